@@ -1,0 +1,68 @@
+"""Tests of zrm_pin.analytic against the Pinocchio model (two independent computations)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from zrm_pin import TABLE_I, analytic
+from zrm_pin.dynamics import load_robot
+
+from .conftest import random_params
+
+N_STATES = 300
+
+
+def _states(rng, n=N_STATES):
+    return (rng.uniform(-np.pi, np.pi, (n, 3)), rng.uniform(-5, 5, (n, 3)), rng.uniform(-20, 20, (n, 3)))
+
+
+def _compare(p, robot, rng):
+    for q, qd, qdd in zip(*_states(rng), strict=True):
+        np.testing.assert_allclose(robot.mass_matrix(q), analytic.mass_matrix(p, q), rtol=0, atol=1e-10)
+        np.testing.assert_allclose(robot.gravity(q), analytic.gravity(p, q), rtol=0, atol=1e-10)
+        np.testing.assert_allclose(robot.inverse_dynamics(q, qd, qdd), analytic.inverse_dynamics(p, q, qd, qdd),
+                                   rtol=0, atol=1e-10)
+        # V alone: inverse dynamics at zero acceleration without gravity is H*0 + V
+        np.testing.assert_allclose(robot.inverse_dynamics(q, qd, np.zeros(3)) - robot.gravity(q),
+                                   analytic.coriolis(p, q, qd), rtol=0, atol=1e-10)
+
+
+def test_appendix_matches_pinocchio_on_table_i(table_robot):
+    """H, V and G of Appendix A (corrected) equal CRBA/RNEA on the URDF tree to 1e-10 on random states."""
+    _compare(TABLE_I, table_robot, np.random.default_rng(10))
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_appendix_matches_pinocchio_on_random_designs(seed):
+    """The agreement holds for randomly drawn masses, lengths, inertias and CMs, not only Table I."""
+    rng = np.random.default_rng(100 + seed)
+    p = random_params(rng)
+    _compare(p, load_robot(p), rng)
+
+
+def test_printed_v2_is_wrong(table_robot):
+    """Appendix A's printed v2 disagrees with Pinocchio, by exactly the erratum term."""
+    q, qd = np.array([0.3, 1.7, 2.9]), np.array([0.5, -1.0, 2.0])
+    pin_v = table_robot.inverse_dynamics(q, qd, np.zeros(3)) - table_robot.gravity(q)
+    printed = analytic.coriolis_as_printed(TABLE_I, q, qd)
+    m9, l5, lc9 = TABLE_I.m[8], TABLE_I.l[4], TABLE_I.lc[8]
+    np.testing.assert_allclose(pin_v[[0, 2]], printed[[0, 2]], atol=1e-12)
+    np.testing.assert_allclose(printed[1] - pin_v[1], -2 * m9 * l5 * lc9 * np.sin(q[1] - q[2]) * qd[2] ** 2,
+                               atol=1e-12)
+
+
+def test_forward_dynamics_inverts_inverse_dynamics():
+    """Forward dynamics of the torques from inverse dynamics returns the accelerations."""
+    rng = np.random.default_rng(11)
+    for q, qd, qdd in zip(*_states(rng, 50), strict=True):
+        tau = analytic.inverse_dynamics(TABLE_I, q, qd, qdd)
+        np.testing.assert_allclose(analytic.forward_dynamics(TABLE_I, q, qd, tau), qdd, atol=1e-9)
+
+
+def test_diagonal_is_constant():
+    """The diagonal of H does not depend on q (Eq. A1)."""
+    rng = np.random.default_rng(12)
+    d = analytic.mass_matrix_diagonal(TABLE_I)
+    for q in rng.uniform(-np.pi, np.pi, (20, 3)):
+        np.testing.assert_array_equal(np.diag(analytic.mass_matrix(TABLE_I, q)), d)

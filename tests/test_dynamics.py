@@ -1,0 +1,132 @@
+"""Tests of zrm_pin.dynamics: the closed-loop tree, its reactions and the balance check."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from zrm_pin import TABLE_I
+from zrm_pin.dynamics import PROXIMAL, check_balance, load_robot
+
+from .conftest import random_params
+
+
+def _rand_state(rng):
+    return rng.uniform(-np.pi, np.pi, 3), rng.uniform(-4, 4, 3), rng.uniform(-15, 15, 3)
+
+
+def _motor_torques_on_tree(robot, tau_m):
+    tau = np.zeros(robot.model.nv)
+    for k in range(3):
+        tau[robot.model.idx_vs[robot.model.getJointId(f"j{k + 1}")]] = tau_m[k]
+    return tau
+
+
+def test_closures_hold_for_every_q(table_robot):
+    """The map theta = S q closes all three loops at any configuration."""
+    rng = np.random.default_rng(0)
+    for q in rng.uniform(-10, 10, (100, 3)):
+        assert table_robot.closure_gaps(table_robot.tree_q(q)).max() < 1e-12
+
+
+def test_end_effector_follows_eq16(table_robot):
+    """The tip of link 9 (E = S - l9 e(q3)) is the end effector of Eq. (16)."""
+    m, d = table_robot.model, table_robot.data
+    l1, l5, l9 = TABLE_I.l[0], TABLE_I.l[4], TABLE_I.l[8]
+    rng = np.random.default_rng(1)
+    for q in rng.uniform(-np.pi, np.pi, (50, 3)):
+        pin.forwardKinematics(m, d, table_robot.tree_q(q))
+        tip = d.oMi[m.getJointId("j9")].act(np.array([-l9, 0.0, 0.0]))
+        expect = l1 * np.array([np.cos(q[0]), np.sin(q[0])]) - l5 * np.array([np.cos(q[1]), np.sin(q[1])]) \
+            - l9 * np.array([np.cos(q[2]), np.sin(q[2])])
+        np.testing.assert_allclose(tip[:2], expect, atol=1e-14)
+
+
+def test_base_moment_is_minus_motor_torque_sum(table_robot):
+    """The z-moment on the base about O equals -(tau1 + tau2 + tau3) (Eq. 7) on random states."""
+    rng = np.random.default_rng(2)
+    for _ in range(200):
+        q, qd, qdd = _rand_state(rng)
+        w = table_robot.base_wrench(q, qd, qdd)
+        assert w[5] == pytest.approx(-table_robot.inverse_dynamics(q, qd, qdd).sum(), abs=1e-10)
+        assert np.abs(w[2:5]).max() < 1e-12  # planar: no fz, nx, ny
+
+
+def test_base_force_is_weight_minus_cm_acceleration():
+    """The base force equals M g - M rcm_ddot, with the CM acceleration from Pinocchio's CoM kinematics."""
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        p = random_params(rng)
+        robot = load_robot(p)
+        for _ in range(40):
+            q, qd, qdd = _rand_state(rng)
+            w = robot.base_wrench(q, qd, qdd)
+            pin.centerOfMass(robot.model, robot.data, robot.tree_q(q), robot.tree_q(qd), robot.tree_q(qdd))
+            expect = robot.mass * (np.array([0.0, -p.g, 0.0]) - robot.data.acom[0])
+            np.testing.assert_allclose(w[:3], expect, atol=1e-10)
+
+
+def test_base_wrench_equals_root_joint_forces_with_constraint_forces(table_robot):
+    """The momentum-based wrench equals the forces in the root joints from RNEA with the closure forces."""
+    r = table_robot
+    m, d = r.model, r.data
+    rng = np.random.default_rng(4)
+    pin.initConstraintDynamics(m, d, r.constraint_models, r.constraint_datas)
+    prox = pin.ProximalSettings(*PROXIMAL)
+    for _ in range(30):
+        q, qd, qdd = _rand_state(rng)
+        th, v = r.tree_q(q), r.tree_q(qd)
+        tau_tree = _motor_torques_on_tree(r, r.inverse_dynamics(q, qd, qdd))
+        a = pin.constraintDynamics(m, d, th, v, tau_tree, r.constraint_models, r.constraint_datas, prox)
+        np.testing.assert_allclose(a, r.tree_q(qdd), atol=1e-9)  # closed-loop accelerations = reduced model
+        lam = d.lambda_c.copy()
+        pin.forwardKinematics(m, d, th)
+        fext = [pin.Force.Zero() for _ in range(m.njoints)]
+        for k, cm in enumerate(r.constraint_models):
+            f = pin.Force(lam[3 * k:3 * k + 3], np.zeros(3))
+            c2Mc1 = (d.oMi[cm.joint2_id] * cm.joint2_placement).inverse() * (d.oMi[cm.joint1_id] * cm.joint1_placement)
+            fext[cm.joint1_id] += cm.joint1_placement.act(f)
+            fext[cm.joint2_id] += cm.joint2_placement.act(pin.Force(-(c2Mc1.rotation @ f.linear), np.zeros(3)))
+        tau = pin.rnea(m, d, th, v, r.tree_q(qdd), fext)
+        np.testing.assert_allclose(tau, tau_tree, atol=1e-9)  # passive joints carry no torque
+        root = pin.Force.Zero()
+        for j in range(1, m.njoints):
+            if m.parents[j] == 0:
+                root += d.oMi[j].act(d.f[j])
+        np.testing.assert_allclose(-root.vector, r.base_wrench(q, qd, qdd), atol=1e-9)
+
+
+def test_exact_design_is_balanced_and_decoupled(exact_robot):
+    """For Table I made exact, H is diagonal and constant, G = 0 and the CM stays at O."""
+    c = check_balance(exact_robot, n=500, seed=7)
+    assert c["configurations"] == 500
+    assert c["max_off_diagonal"] < 1e-12
+    assert c["max_diagonal_change"] < 1e-12
+    assert c["max_gravity_torque"] < 1e-12
+    assert c["max_cm_offset"] < 1e-12
+
+
+def test_table_i_as_printed_is_only_nearly_balanced(table_robot):
+    """Table I as printed leaves small but non-zero coupling, gravity torque and CM offset."""
+    c = check_balance(table_robot, n=500, seed=7)
+    assert 1e-7 < c["max_off_diagonal"] < 1e-3
+    assert 1e-5 < c["max_gravity_torque"] < 1e-1
+    assert 1e-7 < c["max_cm_offset"] < 1e-3
+    assert c["max_diagonal_change"] < 1e-12
+
+
+def test_unbalanced_design_fails_the_check():
+    """A design with all lc = 0 is far from balanced, so the check can fail."""
+    import dataclasses
+
+    c = check_balance(load_robot(dataclasses.replace(TABLE_I, lc=(0.0,) * 9)), n=50)
+    assert c["max_off_diagonal"] > 1e-2 and c["max_gravity_torque"] > 1.0 and c["max_cm_offset"] > 1e-2
+
+
+def test_packaged_urdf_is_table_i():
+    """The packaged URDF gives the same dynamics as the parameter set Table I."""
+    a, b = load_robot(), load_robot(TABLE_I)
+    q = np.array([0.4, 1.9, 3.3])
+    np.testing.assert_allclose(a.mass_matrix(q), b.mass_matrix(q), atol=1e-15)
+    np.testing.assert_allclose(a.gravity(q), b.gravity(q), atol=1e-14)

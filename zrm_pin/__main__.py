@@ -1,0 +1,5 @@
+"""``python -m zrm_pin`` runs the ``zrm`` command line."""
+
+from .cli import main
+
+raise SystemExit(main())
