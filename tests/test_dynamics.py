@@ -37,10 +37,10 @@ def test_end_effector_follows_eq16(table_robot):
     rng = np.random.default_rng(1)
     for q in rng.uniform(-np.pi, np.pi, (50, 3)):
         pin.forwardKinematics(m, d, table_robot.tree_q(q))
-        tip = d.oMi[m.getJointId("j9")].act(np.array([-l9, 0.0, 0.0]))
+        tip = table_robot.end_effector(q)
         expect = l1 * np.array([np.cos(q[0]), np.sin(q[0])]) - l5 * np.array([np.cos(q[1]), np.sin(q[1])]) \
             - l9 * np.array([np.cos(q[2]), np.sin(q[2])])
-        np.testing.assert_allclose(tip[:2], expect, atol=1e-14)
+        np.testing.assert_allclose(tip, expect, atol=1e-14)
 
 
 def test_base_moment_is_minus_motor_torque_sum(table_robot):

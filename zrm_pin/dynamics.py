@@ -35,7 +35,7 @@ REFERENCE_Q = (0.9, 2.3, 3.6)
 CLOSURE_TOL = 1e-9
 
 #: Proximal settings for constraint dynamics (a planar point constraint has a
-#: redundant row, see the pitfalls notes): mu, accuracy, max iterations.
+#: redundant row, see the pitfalls notes): accuracy, mu, max iterations.
 PROXIMAL = (1e-12, 1e-12, 20)
 
 
@@ -98,21 +98,49 @@ class Robot:
     def base_wrench(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
         """Return the wrench the manipulator exerts on its base.
 
-        Computed from the multibody model's momentum: the base applies
-        ``f = dp/dt - M g`` and, about O, ``n = dh_O/dt - c x M g``; the
-        manipulator applies the opposite to its base.
+        Args:
+            q: Absolute angles [rad].
+            qd: Rates [rad/s].
+            qdd: Accelerations [rad/s^2].
 
         Returns:
             ``[fx, fy, fz, nx, ny, nz]`` in the base frame: force [N], moment
             about the motor axis point O [N m].
         """
-        th, v, a = self.tree_q(q), self.tree_q(qd), self.tree_q(qdd)
-        dh = pin.computeCentroidalMomentumTimeVariation(self.model, self.data, th, v, a)
+        return self.tree_wrench(self.tree_q(q), self.tree_q(qd), self.tree_q(qdd))[0]
+
+    def tree_wrench(self, theta: ArrayLike, v: ArrayLike, a: ArrayLike) -> tuple[NDArray[np.float64], ...]:
+        """Return the base wrench and its static part for a tree state.
+
+        Computed from the multibody model's momentum: the base applies
+        ``f = dp/dt - M g`` and, about O, ``n = dh_O/dt - c x M g`` to the
+        mechanism; the manipulator applies the opposite to its base. The
+        static part is the weight ``M g`` and its moment ``c x M g``.
+
+        Args:
+            theta: Tree joint angles [rad]; v rates [rad/s]; a accelerations [rad/s^2].
+
+        Returns:
+            ``(wrench, static)``, each ``[fx, fy, fz, nx, ny, nz]`` [N, N m] about O.
+        """
+        dh = pin.computeCentroidalMomentumTimeVariation(self.model, self.data, np.asarray(theta, dtype=float),
+                                                         np.asarray(v, dtype=float), np.asarray(a, dtype=float))
         c = self.data.com[0]
         weight = self.mass * self.model.gravity.linear
         f = dh.linear - weight
         n = dh.angular + np.cross(c, dh.linear) - np.cross(c, weight)
-        return -np.concatenate([f, n])
+        return -np.concatenate([f, n]), np.concatenate([weight, np.cross(c, weight)])
+
+    def end_effector(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Return the end-effector point E in the base plane [m] (2 values)."""
+        return self.tree_end_effector(self.tree_q(q))
+
+    def tree_end_effector(self, theta: ArrayLike) -> NDArray[np.float64]:
+        """Return E [m] (2 values) for tree joint angles ``theta`` [rad]."""
+        link, point = self.mechanism.end_effector
+        pin.forwardKinematics(self.model, self.data, np.asarray(theta, dtype=float))
+        jid = self.model.getJointId(self.mechanism.parents[link][0])
+        return np.array(self.data.oMi[jid].act(np.array(point)))[:2]
 
     # -- closed-loop tree -------------------------------------------------
     def closure_gaps(self, theta: ArrayLike) -> NDArray[np.float64]:

@@ -7,6 +7,7 @@ parsers ignore::
 
     <zrm_link_set set="1" links="link1 link4 link6"/>
     <zrm_loop_closure name="R" link1="link4" xyz1="0.5 0 0" link2="link5" xyz2="0.18 0 0"/>
+    <zrm_end_effector link="link9" xyz="-0.3 0 0"/>
 
 A link set shares one absolute angle (``q1``, ``q2`` or ``q3``); with them a
 tree joint's angle is ``q[set(child)] - q[set(parent)]``. A closure says that
@@ -131,6 +132,7 @@ def urdf_string(p: Params) -> str:
             f'  <zrm_loop_closure name="{name}" link1="{a}" xyz1="{" ".join(_f(v) for v in pa)}" '
             f'link2="{b}" xyz2="{" ".join(_f(v) for v in pb)}"/>'
         )
+    out.append(f'  <zrm_end_effector link="link9" xyz="{_f(-p.l[8])} 0.0 0.0"/>')
     out.append("</robot>")
     return "\n".join(out) + "\n"
 
@@ -160,12 +162,14 @@ class Mechanism:
         parents: Child link -> (joint name, parent link) for every joint.
         link_sets: Link -> set number 1, 2 or 3 (its absolute angle q1, q2, q3).
         closures: The declared loop closures.
+        end_effector: (link, point in its frame [m]) of the end effector E.
     """
 
     xml: str
     parents: dict[str, tuple[str, str]]
     link_sets: dict[str, int]
     closures: tuple[Closure, ...]
+    end_effector: tuple[str, tuple[float, float, float]]
 
 
 def _xyz(path: str, text: str | None, what: str) -> tuple[float, float, float]:
@@ -252,7 +256,11 @@ def parse_mechanism(data: bytes | str, path: str = "<string>") -> Mechanism:
                              b, _xyz(path, e.get("xyz2"), f"xyz2 of closure {name}")))
     if not found:
         raise UrdfError(path, f"{path}: no <zrm_loop_closure> declared; the mechanism needs its three closures")
-    return Mechanism(raw.decode("utf-8"), parents, link_sets, tuple(found))
+    ee = root.find("zrm_end_effector")
+    if ee is None or ee.get("link") not in link_sets:
+        raise UrdfError(path, f"{path}: no <zrm_end_effector link=... xyz=...> on a moving link; declare the tip")
+    tip = (ee.get("link"), _xyz(path, ee.get("xyz"), "xyz of zrm_end_effector"))
+    return Mechanism(raw.decode("utf-8"), parents, link_sets, tuple(found), tip)
 
 
 def read_mechanism(path: str | os.PathLike[str]) -> Mechanism:
