@@ -1,5 +1,8 @@
 """zrm_pin: the zero-reaction manipulator of Papadopoulos and Abu-Abed."""
 
+from . import analytic
+from .design import solve_balance
+from .dynamics import Robot, load_robot
 from .errors import (
     ChoiceError,
     InputFileError,
@@ -14,17 +17,21 @@ from .errors import (
 from .parameters import TABLE_I, Params, load_params, save_params
 
 __all__ = [
-    "TABLE_I",
     "ChoiceError",
     "InputFileError",
     "Params",
     "ParamsError",
     "PlanningError",
+    "Robot",
     "SimulationError",
+    "TABLE_I",
     "TimingError",
     "UrdfError",
     "ViewerError",
     "ZrmError",
+    "analytic",
     "load_params",
+    "load_robot",
     "save_params",
+    "solve_balance",
 ]
