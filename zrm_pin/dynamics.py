@@ -46,8 +46,9 @@ class Robot:
     Attributes:
         model: Pinocchio model of the nine-joint tree.
         data: Its data.
-        constraint_models: The three loop closures (``RigidConstraintModel``).
-        constraint_datas: Their data.
+        constraint_models: The three loop closures (``RigidConstraintModel``,
+            in a ``pin.StdVec_RigidConstraintModel``).
+        constraint_datas: Their data (``pin.StdVec_RigidConstraintData``).
         S: (9, 3) map from ``q`` to the tree's joint angles (``model.nq`` order).
         mechanism: The checked URDF declarations.
         mass: Total mass [kg].
@@ -55,8 +56,8 @@ class Robot:
 
     model: pin.Model
     data: pin.Data
-    constraint_models: list
-    constraint_datas: list
+    constraint_models: pin.StdVec_RigidConstraintModel
+    constraint_datas: pin.StdVec_RigidConstraintData
     S: NDArray[np.float64]
     mechanism: Mechanism
     mass: float = field(init=False)
@@ -128,8 +129,9 @@ class Robot:
         c = self.data.com[0]
         weight = self.mass * self.model.gravity.linear
         f = dh.linear - weight
-        n = dh.angular + np.cross(c, dh.linear) - np.cross(c, weight)
-        return -np.concatenate([f, n]), np.concatenate([weight, np.cross(c, weight)])
+        cw = _cross(c, weight)
+        n = dh.angular + _cross(c, dh.linear) - cw
+        return -np.concatenate([f, n]), np.concatenate([weight, cw])
 
     def end_effector(self, q: ArrayLike) -> NDArray[np.float64]:
         """Return the end-effector point E in the base plane [m] (2 values)."""
@@ -154,6 +156,11 @@ class Robot:
         return np.array(gaps)
 
 
+def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return a x b for 3-vectors (np.cross costs ten times more for one pair)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def _build(mech: Mechanism, gravity: float, path: str) -> Robot:
     model = pin.buildModelFromXML(mech.xml)
     model.gravity.linear = np.array([0.0, -gravity, 0.0])
@@ -165,7 +172,8 @@ def _build(mech: Mechanism, gravity: float, path: str) -> Robot:
         S[model.idx_qs[jid], col_child] += 1.0
         if parent in mech.link_sets:
             S[model.idx_qs[jid], mech.link_sets[parent] - 1] -= 1.0
-    cms, cds = [], []
+    # Pinocchio's own vectors: passing Python lists costs a conversion (about 30 us) per call
+    cms, cds = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
     for c in mech.closures:
         j1 = model.getJointId(mech.parents[c.link1][0])
         j2 = model.getJointId(mech.parents[c.link2][0])

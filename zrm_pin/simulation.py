@@ -122,10 +122,12 @@ class _ClosedLoop:
     def __init__(self, robot: Robot, baumgarte: tuple[float, float]) -> None:
         self.robot = robot
         self.model, self.data = robot.model, robot.model.createData()
-        self.cms = [cm for cm in robot.constraint_models]
-        for cm in self.cms:
+        self.cms, self.cds = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
+        for cm in robot.constraint_models:
+            cm = pin.RigidConstraintModel(cm)  # a copy: the robot keeps its own gains
             cm.setBaumgarteCorrectorParameters(pin.BaumgarteCorrectorParameters(*baumgarte))
-        self.cds = [cm.createData() for cm in self.cms]
+            self.cms.append(cm)
+            self.cds.append(cm.createData())
         pin.initConstraintDynamics(self.model, self.data, self.cms, self.cds)
         self.prox = pin.ProximalSettings(*PROXIMAL)
         self.motor = np.array([self.model.idx_vs[self.model.getJointId(f"j{k + 1}")] for k in range(3)])
