@@ -1,0 +1,174 @@
+"""Tests of zrm_pin.kinematics: forward kinematics, limits, self-motion and IK on a plane."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from zrm_pin.errors import PlanningError
+from zrm_pin.kinematics import (
+    DEFAULT_LIMITS,
+    Limits,
+    angles_from_relative,
+    augmented_jacobian,
+    forward_kinematics,
+    ik_on_plane,
+    plane_normal,
+    pose_constant,
+    pose_constant_range,
+    relative_angles,
+    self_motion,
+)
+from zrm_pin.parameters import TABLE_I
+
+A = (0.50, 0.50)
+B = (0.55, 0.90)
+
+
+def test_plane_normal_is_mass_ratio():
+    """lambda is [1, h22/h11, h33/h11] with the first entry exactly one."""
+    lam = plane_normal(TABLE_I)
+    assert lam[0] == 1.0
+    assert lam == pytest.approx([1.0, 0.116746, 0.127920], abs=1e-5)
+
+
+def test_forward_kinematics_matches_eq16_and_eq17():
+    """FK of Eq. (16) equals the rotated v(alpha1, alpha2) of Eq. (17), vectorized."""
+    rng = np.random.default_rng(0)
+    q = rng.uniform(-4, 4, size=(5, 7, 3))
+    p = forward_kinematics(TABLE_I, q)
+    assert p.shape == (5, 7, 2)
+    l1, l5, l9 = TABLE_I.l[0], TABLE_I.l[4], TABLE_I.l[8]
+    a1, a2 = relative_angles(q)
+    v = l1 - l5 * np.exp(1j * a1) + l9 * np.exp(1j * (a1 + a2))
+    z = np.exp(1j * q[..., 0]) * v
+    assert np.allclose(p[..., 0], z.real, atol=1e-14) and np.allclose(p[..., 1], z.imag, atol=1e-14)
+
+
+def test_relative_angles_round_trip():
+    """angles_from_relative inverts relative_angles (Eq. 15)."""
+    q = angles_from_relative(0.3, 1.2, 2.5)
+    a1, a2 = relative_angles(q)
+    assert (float(a1), float(a2)) == pytest.approx((1.2, 2.5), abs=1e-15)
+    assert q[0] == 0.3
+
+
+def test_full_turn_shifts_b():
+    """A full turn of the arm shifts b by 2 pi (1 + lambda2 + lambda3)."""
+    q = np.array([0.1, 1.3, 2.0])
+    shift = pose_constant(TABLE_I, q + 2 * math.pi) - pose_constant(TABLE_I, q)
+    assert shift == pytest.approx(2 * math.pi * plane_normal(TABLE_I).sum(), abs=1e-12)
+
+
+def test_augmented_jacobian_matches_finite_differences():
+    """The augmented Jacobian is the derivative of (x, y, b) with respect to q."""
+    q = np.array([0.4, 2.1, 2.9])
+    h = 1e-7
+    lam = plane_normal(TABLE_I)
+    num = np.empty((3, 3))
+    for j in range(3):
+        e = np.zeros(3)
+        e[j] = h
+        fp = np.r_[forward_kinematics(TABLE_I, q + e), lam @ (q + e)]
+        fm = np.r_[forward_kinematics(TABLE_I, q - e), lam @ (q - e)]
+        num[:, j] = (fp - fm) / (2 * h)
+    assert np.allclose(augmented_jacobian(TABLE_I, q), num, atol=1e-7)
+
+
+def test_limits_admit_checks_singularities():
+    """Limits.admits rejects poses near any flat parallelogram, including alpha2 = pi."""
+    wide = Limits(alpha1=(0.0, 2 * math.pi), alpha2=(0.0, 2 * math.pi), margin=0.1)
+    good = angles_from_relative(0.0, 2.0, 2.0)
+    assert wide.admits(good)
+    assert not wide.admits(angles_from_relative(0.0, 2.0, math.pi))  # P-U-W-S flat, link 9 in line with 5
+    assert not wide.admits(angles_from_relative(0.0, math.pi - 0.05, 2.0))  # O-P-R-Q
+    assert not wide.admits(angles_from_relative(0.0, 1.0, math.pi - 1.0 + 0.05))  # O-P-U-T
+    qs = angles_from_relative(np.zeros(3), np.array([2.0, 2.0, 1.1]), np.array([2.0, math.pi, 2.0]))
+    assert wide.admits(qs).tolist() == [True, False, False]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "needle"),
+    [
+        ({"alpha1": (2.0, 1.0)}, "alpha1"),
+        ({"alpha2": (0.1, float("nan"))}, "alpha2"),
+        ({"alpha1": (-0.5, 1.0)}, "alpha1"),
+        ({"alpha2": (0.5, 7.0)}, "alpha2"),
+        ({"margin": -0.1}, "margin"),
+        ({"alpha1": (3.1, 3.14), "margin": 0.1}, "no admissible pose"),
+    ],
+)
+def test_bad_limits_raise(kwargs, needle):
+    """Invalid limits raise PlanningError naming the field or the empty result."""
+    with pytest.raises(PlanningError, match=needle):
+        Limits(**kwargs)
+
+
+def test_paper_points_on_b_2_4():
+    """b = 2.4 rad lies in the b ranges of both A and B, and IK there hits both exactly."""
+    for pt in (A, B):
+        ranges = pose_constant_range(TABLE_I, pt)
+        assert any(lo < 2.4 < hi for lo, hi in ranges)
+        sols = ik_on_plane(TABLE_I, pt, 2.4)
+        assert sols
+        for s in sols:
+            assert np.abs(forward_kinematics(TABLE_I, s.q) - pt).max() < 1e-12
+            assert abs(pose_constant(TABLE_I, s.q) - 2.4) < 1e-12
+            assert DEFAULT_LIMITS.admits(s.q)
+            assert -math.pi < s.q[0] <= math.pi
+
+
+def test_self_motion_pieces_are_on_the_point():
+    """Every sample of every self-motion piece maps to the point and lies inside the limits."""
+    pieces = self_motion(TABLE_I, A, DEFAULT_LIMITS, n=500)
+    assert pieces
+    for piece in pieces:
+        assert np.abs(forward_kinematics(TABLE_I, piece.q) - A).max() < 1e-12
+        assert np.all(DEFAULT_LIMITS.slack_relative(piece.alpha1, piece.alpha2) > -1e-9)
+        assert np.allclose(piece.b, pose_constant(TABLE_I, piece.q))
+        assert piece.b_range[0] <= piece.b.min() + 1e-15 and piece.b_range[1] >= piece.b.max() - 1e-15
+
+
+_WIDE = Limits(alpha1=(0.05, 2 * math.pi - 0.05), alpha2=(0.05, 2 * math.pi - 0.05), margin=0.05)
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    a1=st.floats(0.3, 2.8),
+    a2=st.floats(0.3, 2.8),
+    q1=st.floats(-3.0, 3.0),
+    wide=st.booleans(),
+)
+def test_ik_hits_point_and_plane(a1, a2, q1, wide):
+    """For random admissible poses, IK on their plane returns them among solutions hitting point and plane."""
+    limits = _WIDE if wide else DEFAULT_LIMITS
+    q0 = angles_from_relative(q1, a1, a2)
+    if not limits.admits(q0) or limits.slack_relative(a1, a2) < 1e-3:
+        return
+    pt = forward_kinematics(TABLE_I, q0)
+    b = float(pose_constant(TABLE_I, q0))
+    sols = ik_on_plane(TABLE_I, pt, b, limits)
+    for s in sols:
+        assert np.abs(forward_kinematics(TABLE_I, s.q) - pt).max() < 1e-10
+        assert abs(pose_constant(TABLE_I, s.q) - b) < 1e-10
+        assert limits.slack_relative(s.alpha1, s.alpha2) > -1e-9
+    assert min(np.abs(s.q - q0).max() for s in sols) < 1e-8
+    assert len({s.label for s in sols}) == len(sols)
+
+
+def test_ik_errors_are_useful():
+    """Unreachable points, bad b and non-finite input raise PlanningError with what would work."""
+    with pytest.raises(PlanningError, match=r"reachable radius range \[0\.\d+, 1\.\d+\] m"):
+        ik_on_plane(TABLE_I, (2.0, 0.0), 2.4)
+    with pytest.raises(PlanningError, match=r"b in \[1\.7\d+, 2\.8\d+\] rad would work"):
+        ik_on_plane(TABLE_I, A, 1.0)
+    with pytest.raises(PlanningError, match="not finite"):
+        ik_on_plane(TABLE_I, (float("nan"), 0.1), 2.4)
+    with pytest.raises(PlanningError, match="not finite"):
+        ik_on_plane(TABLE_I, A, float("inf"))
+    with pytest.raises(PlanningError, match="shape"):
+        ik_on_plane(TABLE_I, (0.1, 0.2, 0.3), 2.4)

@@ -1,0 +1,723 @@
+"""Kinematics of the 9-link manipulator on a reactionless plane (paper Section IV).
+
+Conventions (all angles [rad], lengths [m]):
+
+* ``q = [q1, q2, q3]`` are the absolute angles of the link sets 1-4-6, 2-5-8
+  and 3-7-9, measured counter-clockwise from the base x axis.
+* Forward kinematics (Eq. 16), with ``l1 = p.l[0]``, ``l5 = p.l[4]``,
+  ``l9 = p.l[8]``::
+
+      x = l1 cos q1 - l5 cos q2 - l9 cos q3
+      y = l1 sin q1 - l5 sin q2 - l9 sin q3
+
+* Relative angles (Eq. 15): ``alpha1 = q2 - q1``, ``alpha2 = q3 - q2 + pi``.
+  ``alpha2 = pi`` means link 9 lies in line with link 5 (arm stretched);
+  ``alpha1 = pi`` means link 5 points back along link 1 (arm stretched).
+* Plane normal ``lambda = [1, h22/h11, h33/h11]`` from the constant diagonal of
+  the mass matrix; the pose constant is ``b = lambda . q`` (Eq. 14). A
+  reactionless motion keeps ``b`` constant.
+* Angle representation. ``b`` depends on how the angles are represented:
+  adding ``2 pi`` to one ``q_i`` shifts ``b`` by ``2 pi lambda_i``, and a full
+  turn of the whole arm shifts it by ``2 pi (1 + lambda2 + lambda3)``
+  (about 7.82 rad for Table I). This module uses the representation that makes
+  the paper's example work (A = (0.50, 0.50) and B = (0.55, 0.90) both on
+  ``b = 2.4`` rad): ``q1`` in ``(-pi, pi]``, ``q2 = q1 + alpha1``,
+  ``q3 = q2 + alpha2 - pi``, with ``alpha1``, ``alpha2`` inside their limit
+  intervals (subsets of ``(0, 2 pi)``). Physically, the planes ``b`` and
+  ``b + 2 pi k (1 + lambda2 + lambda3)`` hold the same arm poses.
+* Parallelogram singularities. O-P-R-Q is flat when ``alpha1`` is 0 or pi;
+  O-P-U-T is flat when ``q3 - q1 = alpha1 + alpha2 - pi`` is 0 or pi (mod
+  2 pi); P-U-W-S is flat when ``q3 - q2 = alpha2 - pi`` is 0 or pi, i.e.
+  ``alpha2`` in {0, pi, 2 pi}. :meth:`Limits.admits` keeps all three at least
+  ``margin`` away from flat, besides checking the alpha limits.
+* Self-motion closed form (Eq. 17): ``FK = R(q1) v(alpha1, alpha2)`` with
+  ``v = [l1 - l5 cos a1 + l9 cos(a1 + a2), -l5 sin a1 + l9 sin(a1 + a2)]``.
+  For a point at radius ``r``, ``|v|^2 = r^2`` gives, for each ``a1``,
+  ``cos(a2 + arg w) = (r^2 - l1^2 - l5^2 - l9^2 + 2 l1 l5 cos a1) / (2 l9 |w|)``
+  with ``w = l1 exp(i a1) - l5``. The sign of the arccos picks the branch,
+  labelled ``"elbow+"`` and ``"elbow-"``; then ``q1 = atan2(y, x) - atan2(v)``.
+  For a fixed point the two branches join at their turning points and form
+  closed loops in the ``(alpha1, alpha2)`` plane.
+
+Default limits (:data:`DEFAULT_LIMITS`): ``alpha1`` in ``[0.2, pi - 0.2]``,
+``alpha2`` in ``[0.2, pi - 0.2]``, margin 0.1 rad. Reason: the paper does not
+print its joint limits, so they were chosen to be mechanically plausible and
+to reproduce the paper's statements. They keep every parallelogram at least
+0.1 rad (about 6 deg) from flat, keep O-P-R-Q 0.2 rad from flat and let link 9
+fold on one side of link 5 only (``alpha2 < pi``, the arm never passes
+through the stretched, singular ``alpha2 = pi``). With them ``b = 2.4`` rad
+lies in the b ranges of both A and B, and the configurations of A on the
+planes A and B share have ``q1`` in about ``[1.59, 1.91]`` rad: the paper's
+"reachable if the initial angle q1 is between 1.6 and 1.9 rad" (A is the
+initial point of Section V). The result is insensitive to the exact numbers:
+upper limits between 2.85 and 3.0 rad give ``[1.58..1.63, 1.89..1.91]``.
+B's own ``q1`` can never exceed 1.754 rad in any configuration, so the
+paper's 1.6-1.9 cannot be B's ``q1``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import brentq, minimize_scalar
+
+from .analytic import mass_matrix_diagonal
+from .errors import PlanningError
+from .parameters import Params
+
+__all__ = [
+    "BRANCHES",
+    "DEFAULT_LIMITS",
+    "IKSolution",
+    "Limits",
+    "SelfMotionPiece",
+    "angles_from_relative",
+    "augmented_jacobian",
+    "forward_kinematics",
+    "ik_on_plane",
+    "jacobian",
+    "plane_normal",
+    "pose_constant",
+    "pose_constant_range",
+    "reachable_radii",
+    "relative_angles",
+    "self_motion",
+]
+
+TWO_PI = 2.0 * math.pi
+#: Branch labels of the self-motion closed form (sign of the arccos).
+BRANCHES = {1: "elbow+", -1: "elbow-"}
+
+
+# --------------------------------------------------------------------------- basics
+
+
+def plane_normal(params: Params) -> NDArray[np.float64]:
+    """Return ``lambda = [1, h22/h11, h33/h11]``, the normal of the planes of Eq. (14) [-]."""
+    h = mass_matrix_diagonal(params)
+    return h / h[0]
+
+
+def pose_constant(params: Params, q: ArrayLike) -> NDArray[np.float64] | float:
+    """Return ``b = lambda . q`` (Eq. 14) [rad], vectorized over leading axes of ``q`` (..., 3)."""
+    qa = _as_q(q)
+    b = qa @ plane_normal(params)
+    return float(b) if b.ndim == 0 else b
+
+
+def relative_angles(q: ArrayLike, wrap: bool = False) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return ``(alpha1, alpha2) = (q2 - q1, q3 - q2 + pi)`` (Eq. 15) [rad].
+
+    Args:
+        q: Absolute angles, shape (..., 3) [rad].
+        wrap: If true, reduce both angles to ``[0, 2 pi)``.
+    """
+    qa = _as_q(q)
+    a1 = qa[..., 1] - qa[..., 0]
+    a2 = qa[..., 2] - qa[..., 1] + math.pi
+    if wrap:
+        a1, a2 = np.mod(a1, TWO_PI), np.mod(a2, TWO_PI)
+    return a1, a2
+
+
+def angles_from_relative(q1: ArrayLike, alpha1: ArrayLike, alpha2: ArrayLike) -> NDArray[np.float64]:
+    """Return ``q = [q1, q1 + alpha1, q1 + alpha1 + alpha2 - pi]`` with shape (..., 3) [rad]."""
+    q1, a1, a2 = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (q1, alpha1, alpha2)))
+    q2 = q1 + a1
+    return np.stack([q1, q2, q2 + a2 - math.pi], axis=-1)
+
+
+def forward_kinematics(params: Params, q: ArrayLike) -> NDArray[np.float64]:
+    """Return the end-effector position (Eq. 16), shape (..., 2) [m], for ``q`` of shape (..., 3) [rad]."""
+    qa = _as_q(q)
+    l1, l5, l9 = _lengths(params)
+    c, s = np.cos(qa), np.sin(qa)
+    x = l1 * c[..., 0] - l5 * c[..., 1] - l9 * c[..., 2]
+    y = l1 * s[..., 0] - l5 * s[..., 1] - l9 * s[..., 2]
+    return np.stack([x, y], axis=-1)
+
+
+def jacobian(params: Params, q: ArrayLike) -> NDArray[np.float64]:
+    """Return ``d(x, y)/dq``, shape (..., 2, 3) [m/rad]."""
+    qa = _as_q(q)
+    l1, l5, l9 = _lengths(params)
+    c, s = np.cos(qa), np.sin(qa)
+    k = np.array([l1, -l5, -l9])
+    return np.stack([-k * s, k * c], axis=-2)
+
+
+def augmented_jacobian(params: Params, q: ArrayLike) -> NDArray[np.float64]:
+    """Return the 3 x 3 Jacobian of ``(x, y, b)`` with respect to ``q``, shape (..., 3, 3).
+
+    It is singular exactly on the boundary (folds) of the reactionless
+    workspace of the plane through ``q``.
+    """
+    J = jacobian(params, q)
+    lam = np.broadcast_to(plane_normal(params), J.shape[:-2] + (1, 3))
+    return np.concatenate([J, lam], axis=-2)
+
+
+# --------------------------------------------------------------------------- limits
+
+
+def _dist_to_multiple(t: NDArray[np.float64], period: float) -> NDArray[np.float64]:
+    r = np.mod(t, period)
+    return np.minimum(r, period - r)
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Joint limits on the relative angles (Eq. 20) and a singularity margin.
+
+    Attributes:
+        alpha1: ``(lo, hi)`` for ``alpha1 = q2 - q1`` [rad], ``0 <= lo < hi <= 2 pi``.
+        alpha2: ``(lo, hi)`` for ``alpha2 = q3 - q2 + pi`` [rad], same bounds.
+        margin: Least distance [rad] every parallelogram keeps from flat
+            (``alpha1``, ``alpha2 - pi`` and ``alpha1 + alpha2 - pi`` away from
+            multiples of pi), ``0 <= margin < pi/2``.
+
+    Raises:
+        PlanningError: A field is not finite, not ordered, outside
+            ``[0, 2 pi]``, or nothing is admissible after the margin.
+    """
+
+    alpha1: tuple[float, float] = (0.2, math.pi - 0.2)
+    alpha2: tuple[float, float] = (0.2, math.pi - 0.2)
+    margin: float = 0.1
+
+    def __post_init__(self) -> None:
+        for name in ("alpha1", "alpha2"):
+            value = getattr(self, name)
+            try:
+                lo, hi = (float(v) for v in value)
+            except (TypeError, ValueError):
+                raise PlanningError(
+                    f"Limits.{name} = {value!r} is not a pair (lo, hi) of numbers; give e.g. (0.2, 2.9) [rad]"
+                ) from None
+            if not (math.isfinite(lo) and math.isfinite(hi)):
+                raise PlanningError(f"Limits.{name} = {value!r} is not finite; give finite bounds [rad]")
+            if not lo < hi:
+                raise PlanningError(f"Limits.{name} = {value!r} has lo >= hi; give lo < hi [rad]")
+            if lo < 0.0 or hi > TWO_PI:
+                raise PlanningError(
+                    f"Limits.{name} = {value!r} is outside [0, 2 pi]; give bounds in [0, {TWO_PI:.6f}] rad"
+                )
+            object.__setattr__(self, name, (lo, hi))
+        try:
+            m = float(self.margin)
+        except (TypeError, ValueError):
+            raise PlanningError(f"Limits.margin = {self.margin!r} is not a number; give e.g. 0.1 [rad]") from None
+        if not (math.isfinite(m) and 0.0 <= m < math.pi / 2):
+            raise PlanningError(f"Limits.margin = {self.margin!r} must be finite and in [0, pi/2) [rad]")
+        object.__setattr__(self, "margin", m)
+        a1 = np.linspace(*self.alpha1, 401)
+        a2 = np.linspace(*self.alpha2, 401)
+        if not np.any(self.slack_relative(a1[:, None], a2[None, :]) > 0):
+            raise PlanningError(
+                f"Limits alpha1={self.alpha1}, alpha2={self.alpha2} leave no admissible pose after the "
+                f"margin {m} rad (every pose has a parallelogram within the margin of flat); "
+                "widen the limits or lower the margin"
+            )
+
+    def slack_relative(self, alpha1: ArrayLike, alpha2: ArrayLike) -> NDArray[np.float64]:
+        """Return the least distance [rad] to any limit or singularity band; >= 0 means admissible.
+
+        The angles are reduced to ``[0, 2 pi)`` first.
+        """
+        a1 = np.mod(np.asarray(alpha1, dtype=float), TWO_PI)
+        a2 = np.mod(np.asarray(alpha2, dtype=float), TWO_PI)
+        m = self.margin
+        s = np.minimum(a1 - self.alpha1[0], self.alpha1[1] - a1)
+        s = np.minimum(s, np.minimum(a2 - self.alpha2[0], self.alpha2[1] - a2))
+        s = np.minimum(s, _dist_to_multiple(a1, math.pi) - m)  # O-P-R-Q
+        s = np.minimum(s, _dist_to_multiple(a2, math.pi) - m)  # P-U-W-S
+        s = np.minimum(s, _dist_to_multiple(a1 + a2, math.pi) - m)  # O-P-U-T
+        return s
+
+    def admits_relative(self, alpha1: ArrayLike, alpha2: ArrayLike) -> NDArray[np.bool_]:
+        """Return whether relative angles are admissible (vectorized)."""
+        return self.slack_relative(alpha1, alpha2) >= 0.0
+
+    def admits(self, q: ArrayLike) -> NDArray[np.bool_] | bool:
+        """Return whether configurations ``q`` (..., 3) [rad] are admissible (vectorized).
+
+        A configuration is admissible when its relative angles (reduced to
+        ``[0, 2 pi)``) lie inside the alpha limits and all three
+        parallelograms are at least ``margin`` from flat. ``q1`` is free.
+        """
+        a1, a2 = relative_angles(q)
+        ok = self.admits_relative(a1, a2)
+        return bool(ok) if ok.ndim == 0 else ok
+
+    def violation(self, q: ArrayLike) -> str | None:
+        """Return a short description of what a single configuration violates, or None."""
+        a1, a2 = (float(v) for v in relative_angles(q, wrap=True))
+        m = self.margin
+        checks = [
+            (a1 < self.alpha1[0], f"alpha1 = {a1:.4f} below its lower limit {self.alpha1[0]:.4f} rad"),
+            (a1 > self.alpha1[1], f"alpha1 = {a1:.4f} above its upper limit {self.alpha1[1]:.4f} rad"),
+            (a2 < self.alpha2[0], f"alpha2 = {a2:.4f} below its lower limit {self.alpha2[0]:.4f} rad"),
+            (a2 > self.alpha2[1], f"alpha2 = {a2:.4f} above its upper limit {self.alpha2[1]:.4f} rad"),
+            (_dist_to_multiple(np.array(a1), math.pi) < m, "parallelogram O-P-R-Q within the margin of flat"),
+            (_dist_to_multiple(np.array(a2), math.pi) < m, "parallelogram P-U-W-S within the margin of flat"),
+            (_dist_to_multiple(np.array(a1 + a2), math.pi) < m, "parallelogram O-P-U-T within the margin of flat"),
+        ]
+        for bad, text in checks:
+            if bad:
+                return text
+        return None
+
+    def describe(self) -> str:
+        """Return a one-line human description of the limits."""
+        return (
+            f"alpha1 in [{self.alpha1[0]:.4g}, {self.alpha1[1]:.4g}], alpha2 in [{self.alpha2[0]:.4g}, "
+            f"{self.alpha2[1]:.4g}] rad, margin {self.margin:.4g} rad"
+        )
+
+
+#: Default joint limits; see the module docstring for why these.
+DEFAULT_LIMITS = Limits()
+
+
+@functools.lru_cache(maxsize=64)
+def reachable_radii(params: Params, limits: Limits = DEFAULT_LIMITS) -> tuple[float, float]:
+    """Return ``(rmin, rmax)`` [m], the range of ``|FK|`` over admissible poses (grid estimate, +-1 mm)."""
+    a1 = np.linspace(*limits.alpha1, 801)[:, None]
+    a2 = np.linspace(*limits.alpha2, 801)[None, :]
+    ok = limits.admits_relative(a1, a2)
+    r = np.hypot(*_v(params, a1, a2))[ok]
+    return float(r.min()), float(r.max())
+
+
+# --------------------------------------------------------------------------- self-motion
+
+
+@dataclass(frozen=True, eq=False)
+class SelfMotionPiece:
+    """A continuous piece of a point's self-motion curve on one branch, inside the limits.
+
+    Attributes:
+        branch: ``"elbow+"`` or ``"elbow-"`` (sign of the arccos).
+        alpha1: Samples of alpha1, increasing, shape (n,) [rad].
+        alpha2: Matching alpha2 in ``[0, 2 pi)``, shape (n,) [rad].
+        q: Configurations, shape (n, 3) [rad], ``q1`` in ``(-pi, pi]``.
+        b: Pose constants ``lambda . q``, shape (n,) [rad].
+        b_range: Exact (refined) ``(min, max)`` of b over the piece [rad].
+    """
+
+    branch: str
+    alpha1: NDArray[np.float64]
+    alpha2: NDArray[np.float64]
+    q: NDArray[np.float64]
+    b: NDArray[np.float64]
+    b_range: tuple[float, float]
+    _point: tuple[float, float] = field(repr=False, default=(0.0, 0.0))
+    _params: Params | None = field(repr=False, default=None)
+
+    @property
+    def sign(self) -> int:
+        """Return +1 for ``"elbow+"`` and -1 for ``"elbow-"``."""
+        return 1 if self.branch == "elbow+" else -1
+
+    def at(self, alpha1: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Return ``(q, b)`` on this branch at the given alpha1 values (inside the piece) [rad]."""
+        assert self._params is not None
+        _, _, q, b = _branch_eval(self._params, self._point, np.asarray(alpha1, dtype=float), self.sign)
+        return q, b
+
+
+@dataclass(frozen=True, eq=False)
+class IKSolution:
+    """One configuration on a plane that puts the end effector at a point.
+
+    Attributes:
+        q: Configuration [q1, q2, q3] [rad] in the module's representation.
+        branch: ``"elbow+"`` or ``"elbow-"``.
+        index: Order of this solution along alpha1 within its branch (0, 1, ...).
+        alpha1: Relative angle alpha1 [rad].
+        alpha2: Relative angle alpha2 [rad].
+    """
+
+    q: NDArray[np.float64]
+    branch: str
+    index: int
+    alpha1: float
+    alpha2: float
+
+    @property
+    def label(self) -> str:
+        """Return ``"<branch>/<index>"``, e.g. ``"elbow-/0"``."""
+        return f"{self.branch}/{self.index}"
+
+
+def self_motion(
+    params: Params, point: ArrayLike, limits: Limits = DEFAULT_LIMITS, n: int = 2001
+) -> list[SelfMotionPiece]:
+    """Return the self-motion curve of a point, split into continuous admissible pieces.
+
+    The curve is parametrized by alpha1 on a grid of ``n`` samples over the
+    alpha1 limits (plus the exact turning points where the two branches meet).
+    A piece ends where the curve leaves the limits or the margin (endpoint
+    refined by root finding), at a turning point, or where ``q1`` wraps past
+    pi (the representation ``q1`` in ``(-pi, pi]`` makes ``b`` jump there by
+    ``2 pi (1 + lambda2 + lambda3)``).
+
+    Args:
+        params: Parameter set.
+        point: End-effector point ``(x, y)`` [m].
+        limits: Joint limits.
+        n: Number of alpha1 grid samples (>= 50).
+
+    Raises:
+        PlanningError: The point is not finite, or has no admissible configuration.
+    """
+    pt = _as_point(point)
+    if int(n) < 50:
+        raise PlanningError(f"n = {n!r} is too small for a self-motion curve; give n >= 50")
+    r = math.hypot(*pt)
+    if r < 1e-9:
+        raise PlanningError(
+            f"point ({pt[0]:.3g}, {pt[1]:.3g}) m is on the base axis O, where q1 is undetermined; "
+            "give a point at least 1e-9 m away from the origin"
+        )
+    a1, turning = _alpha1_grid(params, pt, limits, int(n))
+    pieces: list[SelfMotionPiece] = []
+    for sign in (1, -1):
+        pieces.extend(_branch_pieces(params, pt, limits, a1, sign, turning))
+    if not pieces:
+        rmin, rmax = reachable_radii(params, limits)
+        if not rmin - 1e-3 <= r <= rmax + 1e-3:
+            raise PlanningError(
+                f"point ({pt[0]:.4g}, {pt[1]:.4g}) m is unreachable: its radius {r:.4f} m is outside the "
+                f"reachable radius range [{rmin:.4f}, {rmax:.4f}] m under limits {limits.describe()}"
+            )
+        raise PlanningError(
+            f"point ({pt[0]:.4g}, {pt[1]:.4g}) m (radius {r:.4f} m) has no configuration inside limits "
+            f"{limits.describe()}; reachable radii are about [{rmin:.4f}, {rmax:.4f}] m but not every "
+            "direction; widen the limits or move the point"
+        )
+    return pieces
+
+
+def pose_constant_range(
+    params: Params, point: ArrayLike, limits: Limits = DEFAULT_LIMITS, n: int = 2001
+) -> list[tuple[float, float]]:
+    """Return the merged, sorted intervals of b [rad] on which a point has an admissible pose."""
+    return merge_intervals([p.b_range for p in self_motion(params, point, limits, n)])
+
+
+def ik_on_plane(
+    params: Params, point: ArrayLike, b: float, limits: Limits = DEFAULT_LIMITS, n: int = 2001
+) -> list[IKSolution]:
+    """Return every admissible configuration with ``FK(q) = point`` and ``lambda . q = b``.
+
+    Roots are bracketed along the self-motion curve (``n`` alpha1 samples),
+    found with Brent's method and polished by Newton's method on the 3 x 3
+    system ``(FK(q) - point, lambda . q - b)``: residuals are below 1e-12.
+    Solutions are sorted by branch (``"elbow+"`` first), then by alpha1.
+
+    Args:
+        params: Parameter set.
+        point: ``(x, y)`` [m].
+        b: Pose constant [rad].
+        limits: Joint limits.
+        n: Number of alpha1 grid samples.
+
+    Raises:
+        PlanningError: Non-finite input, an unreachable point, or ``b`` outside
+            the point's b intervals (the message lists them).
+    """
+    pt = _as_point(point)
+    bt = _as_finite(b, "b")
+    pieces = self_motion(params, pt, limits, n)
+    sols: list[tuple[str, float, NDArray[np.float64]]] = []
+    for piece in pieces:
+        f = piece.b - bt
+        idx = np.nonzero((f[:-1] == 0) | (f[:-1] * f[1:] < 0))[0].tolist()
+        if f[-1] == 0:
+            idx.append(len(f) - 1)
+        lo, hi = piece.b_range
+        for k in idx:
+            if f[k] == 0:
+                a1s = float(piece.alpha1[k])
+            else:
+                a1s = brentq(
+                    lambda a, pc=piece: float(pc.at(a)[1]) - bt,
+                    piece.alpha1[k], piece.alpha1[k + 1], xtol=1e-15, rtol=8.9e-16, maxiter=200,
+                )
+            q, _ = piece.at(a1s)
+            sols.append((piece.branch, a1s, q))
+        # a tangency at an interior extremum that the sign test cannot see
+        for ext in (lo, hi):
+            if abs(ext - bt) < 1e-11 and not idx:
+                k = int(np.argmin(np.abs(f)))
+                sols.append((piece.branch, float(piece.alpha1[k]), piece.q[k]))
+    out: list[IKSolution] = []
+    lam = plane_normal(params)
+    for branch in ("elbow+", "elbow-"):
+        mine = sorted((s for s in sols if s[0] == branch), key=lambda s: s[1])
+        kept: list[NDArray[np.float64]] = []
+        for _, _, q0 in mine:
+            q = _newton(params, lam, q0, pt, bt)
+            if q is None or any(np.max(np.abs(q - k)) < 1e-9 for k in kept):
+                continue
+            if float(limits.slack_relative(*relative_angles(q))) < -1e-9 or not _in_representation(q):
+                continue
+            kept.append(q)
+        for i, q in enumerate(kept):
+            a1, a2 = relative_angles(q)
+            out.append(IKSolution(q=q, branch=branch, index=i, alpha1=float(a1), alpha2=float(a2)))
+    if not out:
+        ranges = merge_intervals([p.b_range for p in pieces])
+        raise PlanningError(
+            f"b = {bt:.6g} rad is outside the pose-constant range of point ({pt[0]:.4g}, {pt[1]:.4g}) m; "
+            f"b in {format_intervals(ranges)} rad would work"
+        )
+    return out
+
+
+# --------------------------------------------------------------------------- intervals
+
+
+def merge_intervals(intervals: list[tuple[float, float]], tol: float = 1e-12) -> list[tuple[float, float]]:
+    """Return the union of closed intervals as sorted, disjoint ``(lo, hi)`` pairs."""
+    items = sorted((float(a), float(b)) for a, b in intervals)
+    out: list[tuple[float, float]] = []
+    for lo, hi in items:
+        if out and lo <= out[-1][1] + tol:
+            out[-1] = (out[-1][0], max(out[-1][1], hi))
+        else:
+            out.append((lo, hi))
+    return out
+
+
+def format_intervals(intervals: list[tuple[float, float]], digits: int = 4) -> str:
+    """Return ``"[a, b] U [c, d]"`` for a list of intervals (``"(none)"`` if empty)."""
+    if not intervals:
+        return "(none)"
+    return " U ".join(f"[{lo:.{digits}f}, {hi:.{digits}f}]" for lo, hi in intervals)
+
+
+# --------------------------------------------------------------------------- internals
+
+
+def _lengths(params: Params) -> tuple[float, float, float]:
+    return params.l[0], params.l[4], params.l[8]
+
+
+def _as_q(q: ArrayLike) -> NDArray[np.float64]:
+    qa = np.asarray(q, dtype=float)
+    if qa.shape[-1:] != (3,):
+        raise PlanningError(f"q has shape {qa.shape}; give configurations of shape (..., 3) [rad]")
+    return qa
+
+
+def _as_finite(value: object, name: str) -> float:
+    try:
+        v = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise PlanningError(f"{name} = {value!r} is not a number; give a finite real number") from None
+    if not math.isfinite(v):
+        raise PlanningError(f"{name} = {value!r} is not finite; give a finite real number")
+    return v
+
+
+def _as_point(point: ArrayLike) -> tuple[float, float]:
+    try:
+        arr = np.asarray(point, dtype=float)
+    except (TypeError, ValueError):
+        raise PlanningError(f"point {point!r} is not a pair of numbers; give (x, y) [m]") from None
+    if arr.shape != (2,):
+        raise PlanningError(f"point {point!r} has shape {arr.shape}; give one point (x, y) [m]")
+    if not np.all(np.isfinite(arr)):
+        raise PlanningError(f"point {point!r} is not finite; give finite (x, y) [m]")
+    return float(arr[0]), float(arr[1])
+
+
+def _v(params: Params, a1: ArrayLike, a2: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return the components of v(alpha1, alpha2) of Eq. (17) [m]."""
+    l1, l5, l9 = _lengths(params)
+    a1 = np.asarray(a1, dtype=float)
+    a12 = a1 + np.asarray(a2, dtype=float)
+    return l1 - l5 * np.cos(a1) + l9 * np.cos(a12), -l5 * np.sin(a1) + l9 * np.sin(a12)
+
+
+def _cos_arg(params: Params, r2: float, a1: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return ``(c, arg w)`` of the self-motion closed form at alpha1 values."""
+    l1, l5, l9 = _lengths(params)
+    wx, wy = l1 * np.cos(a1) - l5, l1 * np.sin(a1)
+    c = (r2 - l1**2 - l5**2 - l9**2 + 2 * l1 * l5 * np.cos(a1)) / (2 * l9 * np.hypot(wx, wy))
+    return c, np.arctan2(wy, wx)
+
+
+def _branch_eval(
+    params: Params, pt: tuple[float, float], a1: NDArray[np.float64], sign: int,
+    turning: NDArray[np.bool_] | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Return ``(c, alpha2, q, b)`` on a branch at alpha1 values (c clipped into [-1, 1] for alpha2).
+
+    ``turning`` marks samples that are exact turning points: there ``c`` is
+    set to +-1 so that both branches meet in exactly the same pose.
+    """
+    x, y = pt
+    c, argw = _cos_arg(params, x * x + y * y, a1)
+    if turning is not None:
+        c = np.where(turning, np.sign(c), c)
+    a2 = np.mod(sign * np.arccos(np.clip(c, -1.0, 1.0)) - argw, TWO_PI)
+    vx, vy = _v(params, a1, a2)
+    q1 = math.atan2(y, x) - np.arctan2(vy, vx)
+    q1 = math.pi - np.mod(math.pi - q1, TWO_PI)  # into (-pi, pi]
+    q = angles_from_relative(q1, a1, a2)
+    return c, a2, q, q @ plane_normal(params)
+
+
+def _alpha1_grid(
+    params: Params, pt: tuple[float, float], limits: Limits, n: int
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Return an alpha1 grid over the limits with the exact turning points (|c| = 1) inserted, and their mask."""
+    lo, hi = limits.alpha1
+    a1 = np.linspace(lo, hi, n)
+    r2 = pt[0] ** 2 + pt[1] ** 2
+    c, _ = _cos_arg(params, r2, a1)
+    extra = []
+    for target in (1.0, -1.0):
+        g = c - target
+        for k in np.nonzero(g[:-1] * g[1:] < 0)[0]:
+            extra.append(
+                brentq(lambda a, t=target: float(_cos_arg(params, r2, np.array(a))[0]) - t,
+                       a1[k], a1[k + 1], xtol=1e-15, rtol=8.9e-16)
+            )
+    grid = np.unique(np.concatenate([a1, np.array(extra)]))
+    return grid, np.isin(grid, np.array(extra))
+
+
+def _branch_pieces(
+    params: Params, pt: tuple[float, float], limits: Limits, a1: NDArray[np.float64], sign: int,
+    turning: NDArray[np.bool_],
+) -> list[SelfMotionPiece]:
+    c, a2, q, b = _branch_eval(params, pt, a1, sign, turning)
+    defined = np.abs(c) <= 1.0 + 1e-9
+    slack = np.where(defined, limits.slack_relative(a1, a2), -1.0)
+    good = slack >= 0.0
+
+    def slack_at(a: float) -> float:
+        cc, aa2, _, _ = _branch_eval(params, pt, np.array(a), sign)
+        return float(limits.slack_relative(a, aa2)) if abs(float(cc)) <= 1.0 + 1e-9 else -1.0
+
+    def wrap_at(a: float) -> float:
+        _, _, qq, _ = _branch_eval(params, pt, np.array(a), sign)
+        return float(np.mod(float(qq[0]), TWO_PI) - math.pi)  # zero where q1 crosses +-pi
+
+    # split into runs of good samples, also where q1 wraps
+    runs: list[tuple[int, int]] = []
+    start = None
+    for k in range(len(a1)):
+        if good[k] and start is None:
+            start = k
+        wrap_next = k + 1 < len(a1) and good[k] and good[k + 1] and abs(q[k + 1, 0] - q[k, 0]) > math.pi
+        if start is not None and (not good[k] or wrap_next or k == len(a1) - 1):
+            end = k if good[k] else k - 1
+            runs.append((start, end))
+            start = k + 1 if wrap_next else None
+    pieces = []
+    for s0, s1 in runs:
+        al = list(a1[s0:s1 + 1])
+        tu = list(turning[s0:s1 + 1])
+        # refine ends against the limits/margin
+        if s0 > 0 and not good[s0 - 1] and defined[s0 - 1]:
+            al.insert(0, _root_inside(slack_at, a1[s0 - 1], a1[s0], inside_right=True))
+            tu.insert(0, False)
+        elif s0 > 0 and good[s0 - 1] and abs(q[s0, 0] - q[s0 - 1, 0]) > math.pi:
+            al.insert(0, _root_inside(wrap_at, a1[s0 - 1], a1[s0], inside_right=True, bisect_only=True))
+            tu.insert(0, False)
+        if s1 < len(a1) - 1 and not good[s1 + 1] and defined[s1 + 1]:
+            al.append(_root_inside(slack_at, a1[s1], a1[s1 + 1], inside_right=False))
+            tu.append(False)
+        elif s1 < len(a1) - 1 and good[s1 + 1] and abs(q[s1 + 1, 0] - q[s1, 0]) > math.pi:
+            al.append(_root_inside(wrap_at, a1[s1], a1[s1 + 1], inside_right=False, bisect_only=True))
+            tu.append(False)
+        al_arr = np.array(al)
+        _, pa2, pq, pb = _branch_eval(params, pt, al_arr, sign, np.array(tu))
+        if len(al_arr) > 1:
+            # an endpoint refined onto q1 = +-pi must sit on its own piece's side of the wrap
+            for e, nb in ((0, 1), (-1, -2)):
+                jump = pq[e, 0] - pq[nb, 0]
+                if abs(jump) > math.pi:
+                    pq[e] -= TWO_PI * np.round(jump / TWO_PI)
+                    pb[e] = pq[e] @ plane_normal(params)
+        rng = _refined_range(params, pt, sign, al_arr, pb)
+        pieces.append(SelfMotionPiece(BRANCHES[sign], al_arr, pa2, pq, pb, rng, pt, params))
+    return pieces
+
+
+def _root_inside(fun, a: float, b: float, inside_right: bool, bisect_only: bool = False) -> float:
+    """Return the boundary between a and b, nudged to the inside (where the piece continues)."""
+    fa, fb = fun(a), fun(b)
+    if bisect_only or fa * fb > 0:
+        # bisection on "which side": keeps the endpoint on the piece's side of the jump
+        ref = fun(b) if inside_right else fun(a)
+        lo, hi = a, b
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            same_as_inside = (fun(mid) > 0) == (ref > 0)
+            if same_as_inside == inside_right:
+                hi = mid
+            else:
+                lo = mid
+        return hi if inside_right else lo
+    r = brentq(fun, a, b, xtol=1e-15, rtol=8.9e-16, maxiter=200)
+    # make sure the endpoint evaluates as inside
+    step = 1e-15 * max(1.0, abs(r))
+    for _ in range(60):
+        if fun(r) >= 0:
+            break
+        r = r + step if inside_right else r - step
+        step *= 2
+    return r
+
+
+def _refined_range(
+    params: Params, pt: tuple[float, float], sign: int, a1: NDArray[np.float64], b: NDArray[np.float64]
+) -> tuple[float, float]:
+    out = []
+    for k, flip in ((int(np.argmin(b)), 1.0), (int(np.argmax(b)), -1.0)):
+        val = float(b[k])
+        if 0 < k < len(b) - 1:
+            res = minimize_scalar(
+                lambda a, f=flip: f * float(_branch_eval(params, pt, np.array(a), sign)[3]),
+                bounds=(a1[k - 1], a1[k + 1]), method="bounded", options={"xatol": 1e-13},
+            )
+            val = min(val, flip * res.fun) if flip > 0 else max(val, flip * res.fun)
+        out.append(val)
+    return out[0], out[1]
+
+
+def _in_representation(q: NDArray[np.float64], tol: float = 1e-9) -> bool:
+    """Return whether q1 is in (-pi, pi] and both raw relative angles are in [0, 2 pi)."""
+    a1, a2 = (float(v) for v in relative_angles(q))
+    return (-math.pi - tol < q[0] <= math.pi + tol and -tol <= a1 < TWO_PI + tol
+            and -tol <= a2 < TWO_PI + tol)
+
+
+def _newton(
+    params: Params, lam: NDArray[np.float64], q0: ArrayLike, pt: tuple[float, float], b: float
+) -> NDArray[np.float64] | None:
+    q = np.array(q0, dtype=float)
+    target = np.array([pt[0], pt[1], b])
+    for _ in range(8):
+        F = np.concatenate([forward_kinematics(params, q), [q @ lam]]) - target
+        if np.max(np.abs(F)) < 1e-15:
+            break
+        try:
+            dq = np.linalg.solve(augmented_jacobian(params, q), -F)
+        except np.linalg.LinAlgError:
+            break
+        q = q + dq
+        if np.max(np.abs(dq)) < 1e-16:
+            break
+    F = np.concatenate([forward_kinematics(params, q), [q @ lam]]) - target
+    return q if np.max(np.abs(F)) < 1e-12 else None
