@@ -10,8 +10,9 @@ import pytest
 
 from zrm_pin import TABLE_I, SimulationError, analytic
 from zrm_pin.dynamics import load_robot
+from zrm_pin.planning import LinePath
 from zrm_pin.simulation import Gains, closed_loop_acceleration, simulate
-from zrm_pin.timing import LinePath, quintic
+from zrm_pin.timing import quintic
 
 from .conftest import random_params
 

@@ -13,10 +13,10 @@ from zrm_pin.analytic import gravity_coefficients, inverse_dynamics, mass_matrix
 from zrm_pin.design import solve_balance
 from zrm_pin.errors import TimingError
 from zrm_pin.parameters import TABLE_I, Params
+from zrm_pin.planning import LinePath
 from zrm_pin.timing import (
     QUINTIC_FLOOR,
     TORQUE_TOLERANCE,
-    LinePath,
     Trajectory,
     matched_quintic,
     max_limit_excess,

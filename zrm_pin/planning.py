@@ -368,16 +368,20 @@ class JointPath:
     """A geometric path ``q(s)`` for ``s`` in ``[0, 1]`` (vectorized over ``s``).
 
     Subclasses implement :meth:`deriv`. A scalar ``s`` gives shape (3,), an
-    array of shape (m,) gives (m, 3).
+    array of shape (m,) gives (m, 3). Calling the path, ``path(s, order)``,
+    is toppra's geometric-path protocol, which :mod:`zrm_pin.timing` uses.
     """
+
+    dof = 3
+    path_interval = np.array([0.0, 1.0])
 
     def deriv(self, s: ArrayLike, order: int = 1) -> NDArray[np.float64]:
         """Return ``d^order q / ds^order`` at ``s`` (order 0 is ``q`` itself) [rad]."""
         raise NotImplementedError
 
-    def eval(self, s: ArrayLike) -> NDArray[np.float64]:
-        """Return ``q(s)`` [rad]."""
-        return self.deriv(s, 0)
+    def __call__(self, s: ArrayLike, order: int = 0) -> NDArray[np.float64]:
+        """Return ``d^order q / ds^order`` at ``s`` [rad] (toppra's protocol)."""
+        return self.deriv(s, order)
 
     def q(self, s: ArrayLike) -> NDArray[np.float64]:
         """Return ``q(s)`` [rad]."""
@@ -394,7 +398,7 @@ class JointPath:
     def check_limits(self, limits: Limits = DEFAULT_LIMITS, n: int = 1001) -> None:
         """Raise PlanningError at the first of ``n`` samples that leaves the limits."""
         s = np.linspace(0.0, 1.0, int(n))
-        q = self.eval(s)
+        q = self.q(s)
         bad = np.nonzero(~np.asarray(limits.admits(q)))[0]
         if bad.size:
             i = int(bad[0])

@@ -3,8 +3,8 @@
 A *path* is anything with toppra's geometric-path protocol: ``path(s, order)``
 for an array ``s`` in ``path.path_interval`` (``[0, 1]``) returns the joint
 angles ``q(s)`` (order 0), ``dq/ds`` (1) or ``d2q/ds2`` (2) as an ``(N, 3)``
-array [rad], and ``path.dof == 3``. :class:`LinePath` is the paper's straight
-joint-space line (Section V, case 3).
+array [rad], and ``path.dof == 3``: every :class:`zrm_pin.planning.JointPath` is one, and
+:class:`zrm_pin.planning.LinePath` is the paper's straight joint line.
 
 A *timing* is a scalar time scaling ``s(t)`` on ``[0, T]``. A
 :class:`Trajectory` keeps the path and the scaling and evaluates
@@ -100,45 +100,6 @@ class GeometricPath(Protocol):
 
 
 # --------------------------------------------------------------------------- paths
-
-
-class LinePath:
-    """The straight joint-space line ``q(s) = q_start + s (q_goal - q_start)``, s in [0, 1].
-
-    Args:
-        q_start: Start angles [rad], three values.
-        q_goal: Goal angles [rad], three values.
-
-    Attributes:
-        q_start: Start angles [rad].
-        q_goal: Goal angles [rad].
-        dof: Number of joints (3).
-        path_interval: ``np.array([0.0, 1.0])``.
-    """
-
-    def __init__(self, q_start: ArrayLike, q_goal: ArrayLike) -> None:
-        self.q_start = _vector3("q_start", q_start, "rad")
-        self.q_goal = _vector3("q_goal", q_goal, "rad")
-        self.dof = 3
-        self.path_interval = np.array([0.0, 1.0])
-        self._delta = self.q_goal - self.q_start
-
-    def __call__(self, s: ArrayLike, order: int = 0) -> NDArray[np.float64]:
-        """Return q(s) [rad] (order 0), dq/ds (1) or d2q/ds2 (2), shape (N, 3) or (3,) for a scalar."""
-        s_arr = np.asarray(s, dtype=float)
-        flat = np.atleast_1d(s_arr)
-        if order == 0:
-            out = self.q_start + flat[:, None] * self._delta
-        elif order == 1:
-            out = np.broadcast_to(self._delta, (flat.size, 3)).copy()
-        elif order == 2:
-            out = np.zeros((flat.size, 3))
-        else:
-            raise TimingError(f"path derivative order {order!r} is not supported; use 0, 1 or 2")
-        return out[0] if s_arr.ndim == 0 else out
-
-    def __repr__(self) -> str:
-        return f"LinePath(q_start={self.q_start.tolist()!r}, q_goal={self.q_goal.tolist()!r})"
 
 
 # --------------------------------------------------------------------------- scalings
@@ -575,7 +536,7 @@ def _toppra_path(path: GeometricPath) -> Any:
 
 def _check_path(path: object) -> None:
     if not callable(path):
-        raise TimingError("path must be callable as path(s, order); give a LinePath or a toppra path")
+        raise TimingError("path must be callable as path(s, order); give a zrm_pin.planning.JointPath or a toppra path")
     dof = getattr(path, "dof", None)
     if dof != 3:
         raise TimingError(f"path.dof is {dof!r}; the manipulator has 3 joints, give a 3-DOF path")
@@ -688,15 +649,3 @@ def _limits(name: str, value: object, unit: str) -> NDArray[np.float64]:
         j = int(np.argmax(bad))
         raise TimingError(f"{name}[{j}] = {arr[j]!r} must be finite and > 0 [{unit}]; give a positive limit")
     return arr
-
-
-def _vector3(name: str, value: object, unit: str) -> NDArray[np.float64]:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise TimingError(f"{name} = {value!r} is not numeric; give three angles [{unit}]") from None
-    if arr.shape != (3,):
-        raise TimingError(f"{name} has shape {arr.shape}; give three angles [{unit}]")
-    if not np.all(np.isfinite(arr)):
-        raise TimingError(f"{name} = {arr.tolist()!r} is not finite; give finite angles [{unit}]")
-    return arr.copy()
