@@ -1,9 +1,13 @@
-"""The paper's Figs. 3 and 4 remade with matplotlib (no pyplot state, Agg-safe).
+"""The paper's Figs. 3, 4 and 5 remade with matplotlib (no pyplot state, Agg-safe).
 
 * :func:`plot_reach` (Fig. 3): ``q1`` [rad] against the pose constant ``b``
   [rad] over each point's self-motion, with the common ``b`` range shaded.
 * :func:`plot_workspace` (Fig. 4): the reactionless workspace of one plane in
   the Cartesian plane [m], with optional labelled points.
+* :func:`plot_cases` (Fig. 5): snapshots of links 1, 5, 9 and the motor
+  torques and base moment [N m] against time [s], one column per case.
+* :func:`plot_trajectory`: one timed trajectory (angles, torques with their
+  limits, base moment).
 
 Both return a :class:`matplotlib.figure.Figure`; pass ``ax`` to draw into an
 existing axes instead. Save with ``fig.savefig(path)``.
@@ -17,13 +21,15 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from .kinematics import DEFAULT_LIMITS, Limits, self_motion
 from .parameters import Params
 from .planning import Workspace, reach
+from .simulation import SimulationResult
+from .urdf import SET_COLOURS
 
-__all__ = ["plot_reach", "plot_workspace"]
+__all__ = ["plot_cases", "plot_reach", "plot_trajectory", "plot_workspace"]
 
 _COLORS = ("tab:blue", "tab:red")
 
@@ -111,4 +117,90 @@ def plot_workspace(
     ax.set_title(f"Reactionless workspace for b = {ws.b:g} rad (Fig. 4)")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="lower right", fontsize="small", framealpha=0.9)
+    return fig
+
+
+def _snapshot(ax: Axes, params: Params, q: NDArray[np.float64], shade: float) -> None:
+    """Draw links 1, 5 and 9 (the paper's snapshots) for one configuration."""
+    l1, l2, l3, l5, l9 = params.l[0], params.l[1], params.l[2], params.l[4], params.l[8]
+    e1, e2, e3 = (np.array([np.cos(a), np.sin(a)]) for a in q)
+    P = l1 * e1
+    S = P - l5 * e2
+    for (a, b), group, width in (((np.zeros(2), P), 1, 2.6), ((P + l2 * e2, S), 2, 2.0),
+                                 ((S + l3 * e3, S - l9 * e3), 3, 1.6)):
+        ax.plot(*np.array([a, b]).T, color=SET_COLOURS[group][:3], alpha=shade, lw=width, solid_capstyle="round")
+
+
+def plot_cases(params: Params, results: Mapping[str, SimulationResult], title: str = "",
+               snapshots: int = 6) -> Figure:
+    """Remake Fig. 5: per case, snapshots of links 1, 5, 9, then motor torques and base moment.
+
+    Args:
+        params: Parameter set (its link lengths draw the snapshots).
+        results: Case name -> simulated run (:class:`zrm_pin.simulation.SimulationResult`).
+        title: Figure title.
+        snapshots: Snapshots per case.
+    """
+    names = list(results)
+    fig = Figure(figsize=(4.2 * len(names), 7.4), layout="constrained")
+    axes = fig.subplots(2, len(names), squeeze=False, gridspec_kw={"height_ratios": [1.15, 1.0]})
+    for col, name in enumerate(names):
+        res = results[name]
+        ax = axes[0, col]
+        for j, k in enumerate(np.linspace(0, len(res.t) - 1, snapshots).astype(int)):
+            _snapshot(ax, params, res.q[k], 0.25 + 0.75 * j / max(1, snapshots - 1))
+        ax.plot(*res.end_effector.T, "k--", lw=0.8, label="tip path")
+        ax.plot(0, 0, "k+", ms=9)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_title(f"({chr(97 + col)}) {name}")
+        ax.grid(True, alpha=0.3)
+        ax = axes[1, col]
+        for m in range(3):
+            ax.plot(res.t, res.tau[:, m], lw=1.2, label=rf"$\tau_{m + 1}$")
+        ax.plot(res.t, res.wrench[:, 5], "k", lw=2.2, label=r"base moment $n_B$")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("torque [N m]")
+        ax.set_title(f"peak |n_B| = {np.abs(res.wrench[:, 5]).max():.2e} N m", fontsize=9)
+        ax.grid(True, alpha=0.3)
+        if col == 0:
+            ax.legend(fontsize="small")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def plot_trajectory(times: NDArray[np.float64], q: NDArray[np.float64], tau: NDArray[np.float64],
+                    base_moment: NDArray[np.float64], title: str = "", tau_max: ArrayLike | None = None) -> Figure:
+    """Plot a timed trajectory: joint angles, motor torques (with limits) and the base moment.
+
+    Args:
+        times: Times [s], (N,).
+        q: Joint angles [rad], (N, 3).
+        tau: Motor torques [N m], (N, 3).
+        base_moment: Base moment about O [N m], (N,).
+        title: Figure title.
+        tau_max: Optional torque limits [N m] drawn as dotted lines.
+    """
+    fig = Figure(figsize=(7.0, 7.5), layout="constrained")
+    ax_q, ax_t, ax_m = fig.subplots(3, 1, sharex=True)
+    for m in range(3):
+        ax_q.plot(times, q[:, m], label=rf"$q_{m + 1}$")
+        line, = ax_t.plot(times, tau[:, m], label=rf"$\tau_{m + 1}$")
+        if tau_max is not None:
+            lim = float(np.broadcast_to(np.asarray(tau_max, dtype=float), (3,))[m])
+            for sign in (1, -1):
+                ax_t.axhline(sign * lim, color=line.get_color(), ls=":", lw=0.9)
+    ax_m.plot(times, base_moment, "k")
+    ax_q.set_ylabel("q [rad]")
+    ax_t.set_ylabel("motor torque [N m]")
+    ax_m.set_ylabel("base moment [N m]")
+    ax_m.set_xlabel("t [s]")
+    for ax in (ax_q, ax_t, ax_m):
+        ax.grid(True, alpha=0.3)
+    ax_q.legend(fontsize="small")
+    ax_t.legend(fontsize="small")
+    if title:
+        fig.suptitle(title)
     return fig
