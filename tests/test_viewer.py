@@ -23,7 +23,7 @@ import pytest
 
 from zrm_pin import viewer
 from zrm_pin.dynamics import load_robot
-from zrm_pin.errors import ViewerError
+from zrm_pin.errors import InputFileError, ViewerError
 from zrm_pin.urdf import SET_COLOURS
 
 CHROMIUM = "/usr/bin/chromium"
@@ -266,7 +266,7 @@ def test_export_html_is_self_contained_and_atomic(robot, motion, tmp_path):
     assert 0.5e6 < len(text) < 3e6
     assert "src=\"http" not in text and "src='http" not in text and "<link" not in text
     assert sorted(p.name for p in tmp_path.iterdir()) == ["motion.html"]
-    with pytest.raises(ViewerError, match="does not exist; create it"):
+    with pytest.raises(InputFileError, match="does not exist; create it"):
         viewer.export_html(tmp_path / "missing" / "motion.html", robot, *motion)
     assert not _children()
 

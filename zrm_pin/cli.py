@@ -18,7 +18,8 @@ from typing import Any
 import numpy as np
 
 from .errors import ZrmError
-from .parameters import TABLE_I, Params, load_params, write_atomic
+from .files import write_atomic
+from .parameters import TABLE_I, Params, load_params
 
 
 class _Parser(argparse.ArgumentParser):

@@ -20,11 +20,10 @@ from __future__ import annotations
 import math
 import os
 import sys
-import tempfile
 from dataclasses import dataclass, fields
-from pathlib import Path
 
 from .errors import InputFileError, ParamsError
+from .files import read_bounded, write_atomic
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -130,29 +129,6 @@ TABLE_I = Params(
 )
 
 
-def read_bounded(path: str | os.PathLike[str], limit: int) -> bytes:
-    """Read a regular file of at most ``limit`` bytes.
-
-    Raises:
-        InputFileError: Missing, a directory, unreadable, empty or too large.
-    """
-    p = Path(path)
-    if p.is_dir():
-        raise InputFileError(str(p), f"{p} is a directory; give a file path")
-    try:
-        with open(p, "rb") as fh:
-            data = fh.read(limit + 1)
-    except FileNotFoundError:
-        raise InputFileError(str(p), f"{p} does not exist; check the path") from None
-    except OSError as exc:
-        raise InputFileError(str(p), f"cannot read {p}: {exc.strerror}; check its permissions") from None
-    if len(data) > limit:
-        raise InputFileError(str(p), f"{p} is larger than {limit} bytes; this is not a zrm_pin file")
-    if not data.strip():
-        raise InputFileError(str(p), f"{p} is empty; give a non-empty file")
-    return data
-
-
 def load_params(path: str | os.PathLike[str]) -> Params:
     """Read a TOML parameter file.
 
@@ -184,33 +160,6 @@ def params_to_toml(params: Params) -> str:
         vals = ", ".join(repr(v) for v in getattr(params, name))
         lines.append(f"{name} = [{vals}]  # [{units[name]}]")
     return "\n".join(lines) + "\n"
-
-
-def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> None:
-    """Write a file through a temporary file and a rename (no partial output).
-
-    Raises:
-        InputFileError: The folder is missing or not writable.
-    """
-    p = Path(path)
-    folder = p.parent if str(p.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputFileError(str(p), f"folder {folder} does not exist; create it or choose another --out")
-    if p.is_dir():
-        raise InputFileError(str(p), f"{p} is a directory; give a file path")
-    raw = data.encode("utf-8") if isinstance(data, str) else data
-    try:
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{p.name}.", suffix=".tmp")
-    except OSError as exc:
-        raise InputFileError(str(p), f"cannot write in {folder}: {exc.strerror}") from None
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(raw)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def save_params(params: Params, path: str | os.PathLike[str]) -> None:

@@ -30,7 +30,8 @@ from pathlib import Path
 from lxml import etree
 
 from .errors import UrdfError
-from .parameters import Params, read_bounded
+from .files import read_bounded
+from .parameters import Params
 
 #: Largest URDF read [bytes].
 MAX_URDF_BYTES = 1 << 20

@@ -60,6 +60,7 @@ import zmq
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import ViewerError
+from .files import check_writable, write_atomic
 from .urdf import SET_COLOURS
 
 __all__ = [
@@ -805,14 +806,8 @@ def export_html(path: str | os.PathLike[str], robot: Any, times: ArrayLike, qs: 
     Raises:
         ViewerError: The folder does not exist or cannot be written, or bad inputs.
     """
-    out = Path(path)
-    folder = out.parent if str(out.parent) else Path(".")
-    if not folder.is_dir():
-        raise ViewerError(f"folder {str(folder)!r} of {str(out)!r} does not exist; create it or choose another path")
-    if out.is_dir():
-        raise ViewerError(f"{str(out)!r} is a folder; give a file name such as motion.html")
-    _write_atomic(out, _static_page(robot, times, qs, base_moment, fps))
-    return out
+    out = check_writable(path)
+    return write_atomic(out, _static_page(robot, times, qs, base_moment, fps))
 
 
 def notebook_html(robot: Any, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, fps: float = 30,
@@ -860,16 +855,13 @@ def show(robot: Any, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, po
     """
     _trajectory(times, qs, base_moment, fps)
     if html is not None:
-        folder = Path(html).parent
-        if not (folder if str(folder) else Path(".")).is_dir():
-            raise ViewerError(f"folder {str(folder)!r} of {str(html)!r} does not exist; "
-                              "create it or choose another path")
+        check_writable(html)
     server = LoopbackServer(port)
     try:
         vis = server.visualizer()
         animation(vis, robot, times, qs, base_moment, fps)
         if html is not None:
-            _write_atomic(Path(html), _add_time_hook(vis.static_html()))
+            write_atomic(html, _add_time_hook(vis.static_html()))
         print(f"zrm viewer: open {server.web_url} (only from this machine); Ctrl-C to stop", flush=True)
         if not block:
             return server
@@ -914,24 +906,3 @@ def _interrupt_is_stop() -> Iterator[_Flag]:
     finally:
         with contextlib.suppress(ValueError, TypeError):
             signal.signal(signal.SIGTERM, old)
-
-
-def _write_atomic(out: Path, text: str) -> None:
-    folder = out.parent if str(out.parent) else Path(".")
-    try:
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{out.name}.", suffix=".tmp")
-    except OSError as exc:
-        raise ViewerError(f"cannot write in folder {str(folder)!r} ({exc.strerror}); choose another path") from None
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, out)
-    except BaseException as exc:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        if isinstance(exc, OSError):
-            raise ViewerError(f"cannot write {str(out)!r} ({exc.strerror}); choose another path") from None
-        raise
