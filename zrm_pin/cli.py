@@ -9,16 +9,21 @@ through a temporary file and a rename, so none is left half-written.
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import math
 import sys
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
+from .cases import CASES, DESIGNS, paper_robot
+from .dynamics import Robot, load_robot
 from .errors import ZrmError
-from .files import write_atomic
+from .files import check_writable, write_atomic
+from .kinematics import DEFAULT_LIMITS, Limits
 from .parameters import TABLE_I, Params, load_params
 
 
@@ -59,7 +64,35 @@ def _params(args: argparse.Namespace) -> Params:
     return load_params(args.params) if getattr(args, "params", None) else TABLE_I
 
 
-# -- design -----------------------------------------------------------------
+def _limits(args: argparse.Namespace) -> Limits:
+    kw = {k: tuple(getattr(args, k)) for k in ("alpha1", "alpha2") if getattr(args, k, None) is not None}
+    return Limits(**kw) if kw else DEFAULT_LIMITS
+
+
+def _design(args: argparse.Namespace) -> tuple[Robot, Params]:
+    """Return the robot and parameters a command works on (``--params`` wins over ``--design``)."""
+    gravity = getattr(args, "gravity", "on") == "on"
+    if getattr(args, "params", None):
+        p = load_params(args.params)
+        p = p if gravity else replace(p, g=0.0)
+        return load_robot(p), p
+    return paper_robot(getattr(args, "design", "exact"), gravity)
+
+
+def _outputs(args: argparse.Namespace, *names: str) -> None:
+    """Check every output path before any work, so a bad one fails fast and nothing is written."""
+    for name in names:
+        if getattr(args, name, None):
+            check_writable(getattr(args, name))
+
+
+def _save_png(fig: Any, path: str) -> None:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    write_atomic(path, buf.getvalue())
+
+
+# -- commands ---------------------------------------------------------------
 def _cmd_design(args: argparse.Namespace) -> None:
     from .report import design_summary, format_design
 
@@ -70,31 +103,192 @@ def _cmd_design(args: argparse.Namespace) -> None:
 def _cmd_urdf(args: argparse.Namespace) -> None:
     from .urdf import urdf_string
 
+    _outputs(args, "out")
     write_atomic(args.out, urdf_string(_params(args)))
     print(f"wrote {args.out}")
 
 
-_COMMANDS: dict[str, tuple[str, Callable[[argparse.Namespace], None]]] = {
-    "design": ("the balancing design (Eq. 10, Table I) and its check with Pinocchio", _cmd_design),
-    "urdf": ("write the URDF of a parameter set", _cmd_urdf),
-}
+def _cmd_reach(args: argparse.Namespace) -> None:
+    from .figures import plot_reach
+    from .planning import reach
+
+    _outputs(args, "png")
+    _, p = _design(args)
+    lim = _limits(args)
+    r = reach(p, args.start, args.goal, lim)
+    obj = {"start": r.start, "goal": r.goal, "b_start": r.b_start, "b_goal": r.b_goal, "overlap": r.overlap,
+           "q1_start": r.q1_start, "q1_goal": r.q1_goal, "reachable": r.reachable, "limits": lim.describe()}
+    if args.png:
+        _save_png(plot_reach(p, args.start, args.goal, lim), args.png)
+    _emit(args, obj, r.summary() + f"\nlimits: {lim.describe()}")
+
+
+def _cmd_workspace(args: argparse.Namespace) -> None:
+    from .figures import plot_workspace
+    from .planning import workspace
+
+    _outputs(args, "png")
+    _, p = _design(args)
+    ws = workspace(p, args.b, _limits(args))
+    points = [tuple(pt) for pt in (args.point or [])]
+    contains = ws.contains(np.array(points)).tolist() if points else []
+    obj = {"b": args.b, "area": ws.area, "resolution": ws.resolution, "contains": contains, "points": points}
+    if args.png:
+        _save_png(plot_workspace(ws, points=points or None), args.png)
+    text = f"reactionless workspace of b = {args.b} rad: area {ws.area:.4f} m^2 (raster {ws.resolution} m)"
+    text += "".join(f"\n  ({x}, {y}) m: {'inside' if c else 'outside'}" for (x, y), c in zip(points, contains,
+                                                                                             strict=True))
+    _emit(args, obj, text)
+
+
+def _cmd_plan(args: argparse.Namespace) -> None:
+    from .figures import plot_trajectory
+    from .motion import plan
+
+    _outputs(args, "csv", "png")
+    robot, p = _design(args)
+    m = plan(robot, p, args.start, args.goal, b=args.b, timing=args.timing, duration=args.duration,
+             tau_max=args.tau_max, vel_max=args.vel_max, limits=_limits(args))
+    if args.csv:
+        write_atomic(args.csv, m.csv())
+    if args.png:
+        _save_png(plot_trajectory(m.t, m.q, m.tau, m.wrench[:, 5], f"{m.trajectory.kind} motion on b = {m.b:.4f} rad",
+                                  m.tau_max), args.png)
+    s = m.summary()
+    text = (f"{s['reason']}\nq_start = {np.round(m.q_start, 4).tolist()} rad, q_goal = "
+            f"{np.round(m.q_goal, 4).tolist()} rad\n{s['timing']}: duration {s['duration']:.4f} s, peak torques "
+            f"{np.round(s['peak_torque'], 4).tolist()} N m, peak base moment {s['peak_base_moment']:.3e} N m")
+    _emit(args, s, text)
+
+
+def _cmd_simulate(args: argparse.Namespace) -> None:
+    from .cases import build_case
+    from .figures import plot_cases
+    from .report import simulation_csv
+    from .simulation import simulate
+
+    _outputs(args, "csv", "png")
+    robot, p = _design(args)
+    case = build_case(args.case, robot, p)
+    res = simulate(robot, case.trajectory, dt=args.dt)
+    if args.csv:
+        write_atomic(args.csv, simulation_csv(res))
+    if args.png:
+        _save_png(plot_cases(p, {args.case: res}, f"{args.case}: {case.description}"), args.png)
+    s = res.summary()
+    text = "\n".join(f"{k:>26}: {v}" for k, v in s.items())
+    _emit(args, s, f"case {args.case} ({case.description}), design {args.design}, gravity {args.gravity}\n{text}")
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> None:
+    from .report import format_summary, reproduce
+
+    summary = reproduce(args.out, progress=not args.no_progress)
+    print(format_summary(summary))
+    print(f"report written to {args.out}/report.md")
+
+
+def _cmd_view(args: argparse.Namespace) -> None:
+    from .cases import build_case
+    from .simulation import simulate
+    from .viewer import show
+
+    _outputs(args, "html")
+    robot, p = _design(args)
+    res = simulate(robot, build_case(args.case, robot, p).trajectory)
+    show(robot, res.t, res.q, res.wrench[:, 5], port=args.port, html=args.html, block=not args.no_block)
+
+
+def _cmd_bench(args: argparse.Namespace) -> None:
+    from .bench import format_table, run_benchmarks
+
+    results = run_benchmarks(quick=args.quick)
+    _emit(args, results, format_table(results))
+
+
+def _add_limits(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--alpha1", nargs=2, type=_finite, metavar=("LO", "HI"), help="limits of alpha1 = q2 - q1 [rad]")
+    p.add_argument("--alpha2", nargs=2, type=_finite, metavar=("LO", "HI"),
+                   help="limits of alpha2 = q3 - q2 + pi [rad]")
+
+
+def _add_design(p: argparse.ArgumentParser, gravity: bool = False) -> None:
+    p.add_argument("--design", choices=DESIGNS, default="exact",
+                   help="exact: Table I made exact (default); table-i: Table I as printed")
+    p.add_argument("--params", metavar="FILE", help="TOML parameter file (overrides --design)")
+    if gravity:
+        p.add_argument("--gravity", choices=("on", "off"), default="on", help="gravity along -y, or none (space)")
+
+
+def _point(p: argparse.ArgumentParser, name: str, required: bool = True) -> None:
+    p.add_argument(f"--{name}", nargs=2, type=_finite, metavar=("X", "Y"), required=required, help=f"{name} point [m]")
 
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the ``zrm`` argument parser."""
-    parser = _Parser(prog="zrm", description="The zero-reaction manipulator (Papadopoulos and Abu-Abed).")
+    parser = _Parser(prog="zrm", description="The zero-reaction manipulator (Papadopoulos and Abu-Abed). SI units.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for name, (help_text, _) in _COMMANDS.items():
+
+    def command(name: str, func: Callable[[argparse.Namespace], None], help_text: str,
+                json_flag: bool = True) -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help_text, description=help_text)
-        p.set_defaults(_func=_COMMANDS[name][1])
-        if name in ("design", "urdf"):
-            p.add_argument("--params", metavar="FILE", help="TOML parameter file (default: Table I)")
-        if name == "design":
-            p.add_argument("--configurations", type=int, default=1000, metavar="N",
-                           help="random configurations for the Pinocchio check (default 1000)")
+        p.set_defaults(_func=func)
+        if json_flag:
             p.add_argument("--json", action="store_true", help="print one JSON object")
-        if name == "urdf":
-            p.add_argument("--out", required=True, metavar="PATH", help="where to write the URDF")
+        return p
+
+    p = command("design", _cmd_design, "the balancing design (Eq. 10, Table I) and its check with Pinocchio")
+    p.add_argument("--params", metavar="FILE", help="TOML parameter file (default: Table I)")
+    p.add_argument("--configurations", type=int, default=1000, metavar="N",
+                   help="random configurations for the Pinocchio check (default 1000)")
+    p = command("urdf", _cmd_urdf, "write the URDF of a parameter set", json_flag=False)
+    p.add_argument("--params", metavar="FILE", help="TOML parameter file (default: Table I)")
+    p.add_argument("--out", required=True, metavar="PATH", help="where to write the URDF")
+    p = command("reach", _cmd_reach, "can the goal be reached from the start on a reactionless plane (Fig. 3)")
+    _point(p, "start")
+    _point(p, "goal")
+    _add_limits(p)
+    _add_design(p)
+    p.add_argument("--png", metavar="FILE", help="write Fig. 3 (q1 against b) there")
+    p = command("workspace", _cmd_workspace, "the reactionless workspace of a plane (Fig. 4)")
+    p.add_argument("--b", type=_finite, required=True, help="pose constant [rad]")
+    p.add_argument("--point", nargs=2, type=_finite, action="append", metavar=("X", "Y"),
+                   help="a point to test [m] (repeatable)")
+    _add_limits(p)
+    _add_design(p)
+    p.add_argument("--png", metavar="FILE", help="write Fig. 4 there")
+    p = command("plan", _cmd_plan, "plan and time a reactionless motion between two points")
+    _point(p, "start")
+    _point(p, "goal")
+    p.add_argument("--b", type=_finite, help="pose constant [rad] (default: chosen, and said why)")
+    p.add_argument("--timing", choices=("quintic", "toppra"), default="quintic", help="time scaling")
+    p.add_argument("--duration", type=_finite, default=1.5, help="quintic travel time [s] (default 1.5)")
+    p.add_argument("--tau-max", nargs=3, type=_finite, metavar=("T1", "T2", "T3"),
+                   help="TOPPRA motor torque limits [N m] (default: the quintic's peak torques)")
+    p.add_argument("--vel-max", nargs=3, type=_finite, metavar=("V1", "V2", "V3"),
+                   help="TOPPRA joint rate limits [rad/s]")
+    _add_limits(p)
+    _add_design(p, gravity=True)
+    p.add_argument("--csv", metavar="FILE", help="write t, q, qd, qdd, tau, base wrench per sample")
+    p.add_argument("--png", metavar="FILE", help="write a plot of the trajectory")
+    p = command("simulate", _cmd_simulate, "simulate a case of Fig. 5 on the closed-loop mechanism")
+    p.add_argument("--case", choices=CASES, default="reactionless", help="which motion (default reactionless)")
+    _add_design(p, gravity=True)
+    p.add_argument("--dt", type=_finite, default=1e-3, help="control period and step [s] (default 1e-3)")
+    p.add_argument("--csv", metavar="FILE", help="write the run per sample")
+    p.add_argument("--png", metavar="FILE", help="write the case's Fig. 5 panel")
+    p = command("reproduce", _cmd_reproduce, "reproduce the paper into a report folder (the main job)",
+                json_flag=False)
+    p.add_argument("--out", default="zrm-report", metavar="DIR", help="report folder (default zrm-report)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p = command("view", _cmd_view, "show a case moving in a browser (meshcat on 127.0.0.1)", json_flag=False)
+    p.add_argument("--case", choices=CASES, default="reactionless", help="which motion (default reactionless)")
+    p.add_argument("--port", type=int, help="HTTP port (default: a free one)")
+    p.add_argument("--html", metavar="FILE", help="also write a self-contained HTML page of the animation")
+    p.add_argument("--no-block", action="store_true", help="exit after loading the scene (for scripts)")
+    _add_design(p, gravity=True)
+    p = command("bench", _cmd_bench, "benchmarks, measured side by side in one run")
+    p.add_argument("--quick", action="store_true", help="fewer repeats (about 20 s)")
     return parser
 
 

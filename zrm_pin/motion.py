@@ -1,0 +1,122 @@
+"""A reactionless motion between two points, planned, timed and checked.
+
+:func:`plan` chains the pieces of Section IV: pick the plane (or take the
+given ``b``), solve IK on it at both points, join them by the straight joint
+line (which stays on the plane), time it (the paper's quintic, or TOPPRA
+under torque limits) and sample it densely to measure the motor torques and
+the base wrench with the Pinocchio model.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .dynamics import Robot
+from .errors import ChoiceError, TimingError
+from .kinematics import DEFAULT_LIMITS, Limits
+from .parameters import Params
+from .planning import LinePath, choose_plane, endpoints
+from .timing import Trajectory, peak_torques, quintic, time_optimal
+
+TIMINGS = ("quintic", "toppra")
+
+#: Dense samples per second of motion for the torque and wrench check (at least 2001 in all).
+SAMPLES_PER_SECOND = 2000
+
+
+@dataclass(frozen=True, eq=False)
+class Motion:
+    """A planned reactionless motion and its dense samples.
+
+    Attributes:
+        b: Pose constant of the plane [rad].
+        reason: Why this ``b`` (given, or chosen and how).
+        q_start, q_goal: End configurations [rad].
+        trajectory: The timed path.
+        t: Sample times [s], (N,).
+        q, qd, qdd: Samples [rad, rad/s, rad/s^2], (N, 3).
+        tau: Motor torques [N m], (N, 3), from RNEA.
+        wrench: Base wrench [N, N m] about O, (N, 6).
+        tau_max: Torque limits used by TOPPRA [N m], or None.
+    """
+
+    b: float
+    reason: str
+    q_start: NDArray[np.float64]
+    q_goal: NDArray[np.float64]
+    trajectory: Trajectory
+    t: NDArray[np.float64]
+    q: NDArray[np.float64]
+    qd: NDArray[np.float64]
+    qdd: NDArray[np.float64]
+    tau: NDArray[np.float64]
+    wrench: NDArray[np.float64]
+    tau_max: NDArray[np.float64] | None
+
+    def summary(self) -> dict[str, Any]:
+        """Return the figures of ``zrm plan --json`` (SI units)."""
+        return {"b": self.b, "reason": self.reason, "q_start": self.q_start.tolist(), "q_goal": self.q_goal.tolist(),
+                "timing": self.trajectory.kind, "duration": self.trajectory.duration,
+                "peak_torque": np.abs(self.tau).max(axis=0).tolist(),
+                "peak_base_moment": float(np.abs(self.wrench[:, 5]).max()),
+                "tau_max": None if self.tau_max is None else self.tau_max.tolist(),
+                "samples": len(self.t)}
+
+    def csv(self) -> str:
+        """Return the samples as CSV: t, q, qd, qdd, tau, base wrench (SI units)."""
+        head = (["t"] + [f"{v}{i}" for v in ("q", "qd", "qdd", "tau") for i in (1, 2, 3)]
+                + ["fx", "fy", "fz", "nx", "ny", "nz"])
+        buf = io.StringIO()
+        np.savetxt(buf, np.column_stack([self.t, self.q, self.qd, self.qdd, self.tau, self.wrench]),
+                   delimiter=",", header=",".join(head), comments="", fmt="%.12g")
+        return buf.getvalue()
+
+
+def plan(robot: Robot, params: Params, start: ArrayLike, goal: ArrayLike, b: float | None = None,
+         timing: str = "quintic", duration: float = 1.5, tau_max: ArrayLike | None = None,
+         vel_max: ArrayLike | None = None, limits: Limits = DEFAULT_LIMITS) -> Motion:
+    """Plan, time and check a reactionless motion from ``start`` to ``goal``.
+
+    Args:
+        robot: The Pinocchio robot (torques and wrench).
+        params: Its parameter set (kinematics and plane).
+        start, goal: Points (x, y) [m].
+        b: Pose constant [rad]; None picks the middle of the widest common interval.
+        timing: ``"quintic"`` (for ``duration``) or ``"toppra"`` (time-optimal).
+        duration: Quintic travel time [s]; with TOPPRA and no ``tau_max``, the
+            limits are the peak torques of this quintic (the same motors, faster).
+        tau_max: Motor torque limits [N m] for TOPPRA.
+        vel_max: Optional joint rate limits [rad/s] for TOPPRA.
+        limits: Joint limits.
+
+    Raises:
+        PlanningError: Unreachable points, no common plane, b outside a point's range.
+        TimingError: Infeasible limits or a bad duration.
+        ChoiceError: Unknown timing.
+    """
+    if timing not in TIMINGS:
+        raise ChoiceError("timing", timing, TIMINGS)
+    if b is None:
+        b, reason = choose_plane(params, start, goal, limits)
+    else:
+        reason = f"b = {float(b):.4f} rad as given"
+    ends = endpoints(params, start, goal, b, limits)
+    path = LinePath(ends.q_start, ends.q_goal)
+    path.check_limits(limits)
+    traj = quintic(path, duration)
+    lim = None
+    if timing == "toppra":
+        lim = peak_torques(traj, robot.inverse_dynamics) if tau_max is None else np.asarray(tau_max, dtype=float)
+        traj = time_optimal(path, lim, robot.inverse_dynamics, vel_max=vel_max)
+    elif tau_max is not None or vel_max is not None:
+        raise TimingError("--tau-max and --vel-max apply to TOPPRA timing; add --timing toppra")
+    t = traj.dense_times(max(2001, int(SAMPLES_PER_SECOND * traj.duration)))
+    q, qd, qdd = traj.sample(t)
+    tau = np.array([robot.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
+    wrench = np.array([robot.base_wrench(*s) for s in zip(q, qd, qdd, strict=True)])
+    return Motion(float(b), reason, ends.q_start, ends.q_goal, traj, t, q, qd, qdd, tau, wrench, lim)
