@@ -68,3 +68,81 @@ def test_negative_mass_file_exit_2(tmp_path):
     p.write_text("m = [1, 1, -1, 1, 1, 1, 1, 1, 1]\n")
     out = run("design", "--params", str(p))
     assert out.returncode == 2 and "m3" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+def test_reach_json_reproduces_the_paper_plane():
+    """`zrm reach --json` gives the documented keys, and b = 2.4 lies in the overlap for A and B."""
+    out = run("reach", "--start", "0.5", "0.5", "--goal", "0.55", "0.9", "--json")
+    assert out.returncode == 0, out.stderr
+    s = json.loads(out.stdout)
+    assert set(s) >= {"b_start", "b_goal", "overlap", "q1_start", "reachable"}
+    assert s["reachable"] and any(lo <= 2.4 <= hi for lo, hi in s["overlap"])
+
+
+def test_workspace_json_contains_one_bool_per_point(tmp_path):
+    """`zrm workspace --json` gives the area and one membership per --point, and writes the PNG."""
+    png = tmp_path / "ws.png"
+    out = run("workspace", "--b", "2.4", "--point", "0.5", "0.5", "--point", "2", "2", "--json", "--png", str(png))
+    assert out.returncode == 0, out.stderr
+    s = json.loads(out.stdout)
+    assert s["contains"] == [True, False] and 0.1 < s["area"] < 2.0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plan_toppra_json_and_csv(tmp_path):
+    """`zrm plan --timing toppra` keeps its torque limits, stays reactionless, and writes one CSV row per sample."""
+    csv = tmp_path / "m.csv"
+    out = run("plan", "--start", "0.5", "0.5", "--goal", "0.55", "0.9", "--b", "2.4", "--timing", "toppra",
+              "--tau-max", "0.5", "0.3", "0.4", "--json", "--csv", str(csv))
+    assert out.returncode == 0, out.stderr
+    s = json.loads(out.stdout)
+    assert s["b"] == 2.4 and len(s["q_start"]) == 3 and len(s["q_goal"]) == 3
+    assert all(pk <= lim * 1.005 for pk, lim in zip(s["peak_torque"], (0.5, 0.3, 0.4), strict=True))
+    assert s["peak_base_moment"] < 1e-10
+    rows = csv.read_text().splitlines()
+    assert rows[0].startswith("t,q1,q2,q3") and len(rows) == s["samples"] + 1
+
+
+def test_plan_without_b_says_which_and_why():
+    """Without --b, `zrm plan` picks a feasible plane and says which and why."""
+    out = run("plan", "--start", "0.5", "0.5", "--goal", "0.55", "0.9")
+    assert out.returncode == 0, out.stderr
+    assert "middle of the widest common interval" in out.stdout
+
+
+def test_simulate_json_keys(tmp_path):
+    """`zrm simulate --json` has the documented keys; the reactionless case puts no moment on the base."""
+    out = run("simulate", "--case", "reactionless", "--json", "--csv", str(tmp_path / "r.csv"))
+    assert out.returncode == 0, out.stderr
+    s = json.loads(out.stdout)
+    assert set(s) >= {"peak_base_moment", "peak_dynamic_base_force", "max_constraint_violation",
+                      "max_tracking_error", "peak_torque", "duration"}
+    assert s["peak_base_moment"] < 1e-9 and s["duration"] == 1.5
+    assert (tmp_path / "r.csv").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "pattern"),
+    [(["reach", "--start", "5", "5", "--goal", "0.55", "0.9"], "unreachable"),
+     (["plan", "--start", "0.5", "0.5", "--goal", "0.55", "0.9", "--b", "9"], "would work"),
+     (["plan", "--start", "0.5", "nan", "--goal", "0.55", "0.9"], "not finite"),
+     (["plan", "--start", "0.5", "0.5", "--goal", "0.55", "0.9", "--alpha1", "2", "1"], "lo >= hi"),
+     (["plan", "--start", "0.5", "0.5", "--goal", "0.55", "0.9", "--design", "table-i", "--timing", "toppra",
+       "--tau-max", "1e-5", "1", "1"], "motor 1"),
+     (["workspace", "--b", "inf"], "not finite"),
+     (["simulate", "--case", "nope"], "invalid choice")],
+)
+def test_planning_errors_exit_2_with_one_line(args, pattern):
+    """Unreachable points, planes off range, bad limits and infeasible torques give one line and status 2."""
+    out = run(*args)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and pattern in lines[0], out.stderr
+
+
+def test_no_partial_output_on_error(tmp_path):
+    """A failing plan writes neither its CSV nor its PNG."""
+    out = run("plan", "--start", "0.5", "0.5", "--goal", "0.55", "0.9", "--b", "9", "--csv", str(tmp_path / "x.csv"),
+              "--png", str(tmp_path / "x.png"))
+    assert out.returncode == 2
+    assert list(tmp_path.iterdir()) == []
