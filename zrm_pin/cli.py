@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import io
-import json
 import math
 import sys
 from collections.abc import Callable, Sequence
@@ -21,8 +20,8 @@ import numpy as np
 
 from .cases import CASES, DESIGNS, paper_robot
 from .dynamics import Robot, load_robot
-from .errors import ZrmError
-from .files import check_writable, write_atomic
+from .errors import PlanningError, SimulationError, ZrmError
+from .files import check_writable, json_text, write_atomic
 from .kinematics import DEFAULT_LIMITS, Limits
 from .parameters import TABLE_I, Params, load_params
 
@@ -44,20 +43,29 @@ def _finite(text: str) -> float:
     return v
 
 
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, dict):
-        return {k: _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, (np.floating, np.integer, np.bool_)):
-        return x.item()
-    return x
+#: Largest point coordinate the CLI takes [m]: the arm is under 2 m long; farther is out of reach anyway.
+MAX_COORDINATE = 1e6
+
+
+def _coordinate(text: str) -> float:
+    v = _finite(text)
+    if abs(v) > MAX_COORDINATE:
+        raise argparse.ArgumentTypeError(f"{text!r} is beyond {MAX_COORDINATE:g} m; give a point near the arm")
+    return v
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be at least 1")
+    return v
 
 
 def _emit(args: argparse.Namespace, obj: dict[str, Any], text: str) -> None:
-    print(json.dumps(_jsonable(obj), indent=2) if getattr(args, "json", False) else text)
+    print(json_text(obj) if getattr(args, "json", False) else text)
 
 
 def _params(args: argparse.Namespace) -> Params:
@@ -93,6 +101,10 @@ def _save_png(fig: Any, path: str) -> None:
 
 
 # -- commands ---------------------------------------------------------------
+#: Control periods ``zrm simulate --dt`` takes [s] (smaller would take hours; larger is not a controller).
+MIN_DT, MAX_DT = 1e-5, 0.05
+
+
 def _cmd_design(args: argparse.Namespace) -> None:
     from .report import design_summary, format_design
 
@@ -130,6 +142,9 @@ def _cmd_workspace(args: argparse.Namespace) -> None:
     _outputs(args, "png")
     _, p = _design(args)
     ws = workspace(p, args.b, _limits(args))
+    if ws.area == 0.0:
+        raise PlanningError(f"no configuration inside the limits lies on the plane b = {args.b} rad, so its "
+                            "workspace is empty; `zrm reach` gives the b ranges of points")
     points = [tuple(pt) for pt in (args.point or [])]
     contains = ws.contains(np.array(points)).tolist() if points else []
     obj = {"b": args.b, "area": ws.area, "resolution": ws.resolution, "contains": contains, "points": points}
@@ -168,6 +183,8 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
     from .simulation import simulate
 
     _outputs(args, "csv", "png")
+    if not MIN_DT <= args.dt <= MAX_DT:
+        raise SimulationError(f"--dt {args.dt!r} s must be in [{MIN_DT:g}, {MAX_DT:g}] s; 1e-3 is the default")
     robot, p = _design(args)
     case = build_case(args.case, robot, p)
     res = simulate(robot, case.trajectory, dt=args.dt)
@@ -221,7 +238,7 @@ def _add_design(p: argparse.ArgumentParser, gravity: bool = False) -> None:
 
 
 def _point(p: argparse.ArgumentParser, name: str, required: bool = True) -> None:
-    p.add_argument(f"--{name}", nargs=2, type=_finite, metavar=("X", "Y"), required=required, help=f"{name} point [m]")
+    p.add_argument(f"--{name}", nargs=2, type=_coordinate, metavar=("X", "Y"), required=required, help=f"{name} point [m]")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -239,7 +256,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = command("design", _cmd_design, "the balancing design (Eq. 10, Table I) and its check with Pinocchio")
     p.add_argument("--params", metavar="FILE", help="TOML parameter file (default: Table I)")
-    p.add_argument("--configurations", type=int, default=1000, metavar="N",
+    p.add_argument("--configurations", type=_positive_int, default=1000, metavar="N",
                    help="random configurations for the Pinocchio check (default 1000)")
     p = command("urdf", _cmd_urdf, "write the URDF of a parameter set", json_flag=False)
     p.add_argument("--params", metavar="FILE", help="TOML parameter file (default: Table I)")
@@ -252,7 +269,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--png", metavar="FILE", help="write Fig. 3 (q1 against b) there")
     p = command("workspace", _cmd_workspace, "the reactionless workspace of a plane (Fig. 4)")
     p.add_argument("--b", type=_finite, required=True, help="pose constant [rad]")
-    p.add_argument("--point", nargs=2, type=_finite, action="append", metavar=("X", "Y"),
+    p.add_argument("--point", nargs=2, type=_coordinate, action="append", metavar=("X", "Y"),
                    help="a point to test [m] (repeatable)")
     _add_limits(p)
     _add_design(p)

@@ -1,4 +1,4 @@
-"""Files in and out: bounded reads of untrusted input, atomic writes of output.
+"""Files in and out: bounded reads of untrusted input, atomic writes of output, JSON.
 
 Every output of zrm_pin is written to a temporary file in the target folder
 and renamed into place, so a failure never leaves a half-written file.
@@ -6,9 +6,14 @@ and renamed into place, so a failure never leaves a half-written file.
 
 from __future__ import annotations
 
+import json
 import os
+import stat
 import tempfile
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from .errors import InputFileError
 
@@ -17,18 +22,33 @@ def read_bounded(path: str | os.PathLike[str], limit: int) -> bytes:
     """Read a regular file of at most ``limit`` bytes.
 
     Raises:
-        InputFileError: Missing, a directory, unreadable, empty or too large.
+        InputFileError: Missing, a directory or another non-regular file, unreadable, empty or too large.
     """
     p = Path(path)
     if p.is_dir():
         raise InputFileError(str(p), f"{p} is a directory; give a file path")
     try:
-        with open(p, "rb") as fh:
-            data = fh.read(limit + 1)
+        # O_NONBLOCK: opening a FIFO must not wait for a writer; it is refused below as not a regular file
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     except FileNotFoundError:
         raise InputFileError(str(p), f"{p} does not exist; check the path") from None
     except OSError as exc:
         raise InputFileError(str(p), f"cannot read {p}: {exc.strerror}; check its permissions") from None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise InputFileError(str(p), f"{p} is not a regular file (a pipe, socket or device); give a file path")
+        if hasattr(os, "set_blocking"):
+            os.set_blocking(fd, True)
+        with os.fdopen(fd, "rb") as fh:
+            fd = -1
+            data = fh.read(limit + 1)
+    except OSError as exc:
+        if isinstance(exc, InputFileError):
+            raise
+        raise InputFileError(str(p), f"cannot read {p}: {exc.strerror}; check its permissions") from None
+    finally:
+        if fd >= 0:
+            os.close(fd)
     if len(data) > limit:
         raise InputFileError(str(p), f"{p} is larger than {limit} bytes; this is not a zrm_pin file")
     if not data.strip():
@@ -74,3 +94,20 @@ def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
             raise InputFileError(str(p), f"cannot write {p}: {exc.strerror}; choose another path") from None
         raise
     return p
+
+
+def _plain(x: Any) -> Any:
+    if isinstance(x, dict):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _plain(x.tolist())
+    if isinstance(x, (np.floating, np.integer, np.bool_)):
+        return x.item()
+    return x
+
+
+def json_text(obj: Any) -> str:
+    """Return ``obj`` (dicts, lists, numbers, numpy arrays and scalars) as indented JSON."""
+    return json.dumps(_plain(obj), indent=2)

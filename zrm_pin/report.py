@@ -8,7 +8,6 @@ SI units) and format them as text tables; :func:`reproduce` is the main job,
 from __future__ import annotations
 
 import io
-import json
 import os
 from pathlib import Path
 from typing import Any
@@ -20,7 +19,7 @@ from .analytic import mass_matrix_diagonal
 from .cases import CASES, PAPER_B, POINT_A, POINT_B, build_case, paper_robot
 from .design import balance_residual, solve_balance
 from .dynamics import check_balance, load_robot
-from .files import check_writable, write_atomic
+from .files import check_writable, json_text, write_atomic
 from .kinematics import DEFAULT_LIMITS, pose_constant
 from .parameters import TABLE_I, Params
 from .simulation import SimulationResult, simulate
@@ -195,21 +194,9 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
             export_html(out / f"motion_{name}.html", robot, res.t, res.q, res.wrench[:, 5])
             step(f"{name}.html")
     bar.close()
-    write_atomic(out / "summary.json", json.dumps(_jsonable(summary), indent=2))
+    write_atomic(out / "summary.json", json_text(summary))
     write_atomic(out / "report.md", format_report(summary))
     return summary
-
-
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, (np.floating, np.integer, np.bool_)):
-        return x.item()
-    return x
 
 
 def _iv(intervals: list) -> str:
