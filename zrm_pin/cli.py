@@ -12,6 +12,7 @@ import argparse
 import io
 import math
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 from typing import Any
@@ -213,7 +214,9 @@ def _cmd_view(args: argparse.Namespace) -> None:
     _outputs(args, "html")
     robot, p = _design(args)
     res = simulate(robot, build_case(args.case, robot, p).trajectory)
-    show(robot, res.t, res.q, res.wrench[:, 5], port=args.port, html=args.html, block=not args.no_block)
+    server = show(robot, res.t, res.q, res.wrench[:, 5], port=args.port, html=args.html, block=not args.no_block)
+    if server is not None:  # --no-block: the scene was loaded and the URL printed; stop the server now
+        server.close()
 
 
 def _cmd_bench(args: argparse.Namespace) -> None:
@@ -238,7 +241,8 @@ def _add_design(p: argparse.ArgumentParser, gravity: bool = False) -> None:
 
 
 def _point(p: argparse.ArgumentParser, name: str, required: bool = True) -> None:
-    p.add_argument(f"--{name}", nargs=2, type=_coordinate, metavar=("X", "Y"), required=required, help=f"{name} point [m]")
+    p.add_argument(f"--{name}", nargs=2, type=_coordinate, metavar=("X", "Y"), required=required,
+                   help=f"{name} point [m]")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -302,7 +306,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--case", choices=CASES, default="reactionless", help="which motion (default reactionless)")
     p.add_argument("--port", type=int, help="HTTP port (default: a free one)")
     p.add_argument("--html", metavar="FILE", help="also write a self-contained HTML page of the animation")
-    p.add_argument("--no-block", action="store_true", help="exit after loading the scene (for scripts)")
+    p.add_argument("--no-block", action="store_true", help="load the scene, print the URL and stop (for scripts)")
     _add_design(p, gravity=True)
     p = command("bench", _cmd_bench, "benchmarks, measured side by side in one run")
     p.add_argument("--quick", action="store_true", help="fewer repeats (about 20 s)")
@@ -312,15 +316,23 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     args = build_parser().parse_args(argv)
-    try:
-        args._func(args)
-    except ZrmError as exc:
-        print(f"zrm: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("zrm: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:  # output piped into a command that stopped reading
-        sys.stderr.close()
-        return 0
+    # Warnings (numpy overflow in an intermediate, say) are collected: an error is then its one line alone,
+    # and a success prints each distinct warning once, on one line.
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for noise in (DeprecationWarning, PendingDeprecationWarning, ResourceWarning):  # for developers, not users
+            warnings.simplefilter("ignore", noise)
+        try:
+            args._func(args)
+        except ZrmError as exc:
+            print(f"zrm: error: {' '.join(str(exc).split())}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt:
+            print("zrm: interrupted", file=sys.stderr)
+            return 130
+        except BrokenPipeError:  # output piped into a command that stopped reading
+            sys.stderr.close()
+            return 0
+    for text in dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught):
+        print(f"zrm: warning: {' '.join(text.split())}", file=sys.stderr)
     return 0

@@ -74,6 +74,7 @@ def solve_balance(p: Params, weights: ArrayLike | None = None, near: ArrayLike |
 
     Raises:
         ParamsError: Weights or ``near`` are not nine finite values (weights > 0).
+            Or Eq. (10) cannot be solved to rounding (an ill-conditioned system).
     """
     A, r = balance_system(p)
     if weights is None:
@@ -87,6 +88,15 @@ def solve_balance(p: Params, weights: ArrayLike | None = None, near: ArrayLike |
         raise ParamsError("near", near, "near must be nine finite CM distances [m]")
     winv = 1.0 / w
     # x = x0 + W^-1 A^T (A W^-1 A^T)^-1 (r - A x0)
-    y = np.linalg.solve((A * winv) @ A.T, r - A @ x0)
-    x = x0 + winv * (A.T @ y)
+    with np.errstate(all="ignore"):
+        try:
+            y = np.linalg.solve((A * winv) @ A.T, r - A @ x0)
+        except np.linalg.LinAlgError:
+            y = np.full(len(r), np.nan)
+        x = x0 + winv * (A.T @ y)
+        gap = np.abs(A @ x - r).max()
+        scale = max(float(np.abs(r).max()), float(np.abs(A).max() * np.abs(x).max()), 1e-300)
+    if not (np.all(np.isfinite(x)) and gap <= 1e-9 * scale):
+        raise ParamsError("lc", tuple(x.tolist()), "Eq. (10) cannot be solved to rounding for these lengths, masses "
+                          "and weights (the system is ill-conditioned); check the values and their units (SI)")
     return replace(p, lc=tuple(float(v) for v in x))

@@ -23,7 +23,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import UrdfError
+from .errors import UrdfError, ZrmError
 from .parameters import Params
 from .urdf import Mechanism, default_urdf_path, parse_mechanism, read_mechanism, urdf_string
 
@@ -162,7 +162,10 @@ def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64
 
 
 def _build(mech: Mechanism, gravity: float, path: str) -> Robot:
-    model = pin.buildModelFromXML(mech.xml)
+    try:
+        model = pin.buildModelFromXML(mech.xml)
+    except (ValueError, RuntimeError) as exc:
+        raise UrdfError(path, f"{path}: Pinocchio cannot build a model from it ({exc})") from None
     model.gravity.linear = np.array([0.0, -gravity, 0.0])
     data = model.createData()
     S = np.zeros((model.nq, 3))
@@ -223,12 +226,17 @@ def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float
         n: Number of random configurations (angles uniform in [-pi, pi)).
         seed: Random seed.
 
+    Raises:
+        ZrmError: ``n`` is not a positive integer.
+
     Returns:
         ``configurations``; ``max_off_diagonal`` [kg m^2];
         ``max_diagonal_change`` (largest change of any h_ii from its value at
         q = 0) [kg m^2]; ``max_gravity_torque`` [N m] (at g = 9.81 m/s^2
         along -y whatever the robot's gravity); ``max_cm_offset`` [m].
     """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ZrmError(f"n = {n!r} configurations: give an integer >= 1 (none would check nothing)")
     rng = np.random.default_rng(seed)
     qs = rng.uniform(-np.pi, np.pi, size=(n, 3))
     H0 = np.diag(robot.mass_matrix(np.zeros(3)))

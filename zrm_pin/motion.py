@@ -10,6 +10,7 @@ the base wrench with the Pinocchio model.
 from __future__ import annotations
 
 import io
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,6 +28,9 @@ TIMINGS = ("quintic", "toppra")
 
 #: Dense samples per second of motion for the torque and wrench check (at least 2001 in all).
 SAMPLES_PER_SECOND = 2000
+
+#: Longest quintic travel time [s] (an hour; the dense check samples 2000 per second).
+MAX_DURATION = 3600.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,11 +100,18 @@ def plan(robot: Robot, params: Params, start: ArrayLike, goal: ArrayLike, b: flo
 
     Raises:
         PlanningError: Unreachable points, no common plane, b outside a point's range.
-        TimingError: Infeasible limits or a bad duration.
+        TimingError: Infeasible limits, a bad duration (not in (0, :data:`MAX_DURATION`] s),
+            or a timing whose samples overflow.
         ChoiceError: Unknown timing.
     """
     if timing not in TIMINGS:
         raise ChoiceError("timing", timing, TIMINGS)
+    try:
+        dur = float(duration)
+    except (TypeError, ValueError):
+        raise TimingError(f"duration = {duration!r} is not a number; give a travel time [s]") from None
+    if not (math.isfinite(dur) and 0.0 < dur <= MAX_DURATION):
+        raise TimingError(f"duration = {duration!r} must be finite, > 0 and at most {MAX_DURATION:g} s")
     if b is None:
         b, reason = choose_plane(params, start, goal, limits)
     else:
@@ -108,7 +119,7 @@ def plan(robot: Robot, params: Params, start: ArrayLike, goal: ArrayLike, b: flo
     ends = endpoints(params, start, goal, b, limits)
     path = LinePath(ends.q_start, ends.q_goal)
     path.check_limits(limits)
-    traj = quintic(path, duration)
+    traj = quintic(path, dur)
     lim = None
     if timing == "toppra":
         lim = peak_torques(traj, robot.inverse_dynamics) if tau_max is None else np.asarray(tau_max, dtype=float)
@@ -116,7 +127,11 @@ def plan(robot: Robot, params: Params, start: ArrayLike, goal: ArrayLike, b: flo
     elif tau_max is not None or vel_max is not None:
         raise TimingError("--tau-max and --vel-max apply to TOPPRA timing; add --timing toppra")
     t = traj.dense_times(max(2001, int(SAMPLES_PER_SECOND * traj.duration)))
-    q, qd, qdd = traj.sample(t)
-    tau = np.array([robot.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
-    wrench = np.array([robot.base_wrench(*s) for s in zip(q, qd, qdd, strict=True)])
+    with np.errstate(all="ignore"):
+        q, qd, qdd = traj.sample(t)
+        tau = np.array([robot.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
+        wrench = np.array([robot.base_wrench(*s) for s in zip(q, qd, qdd, strict=True)])
+    if not all(np.all(np.isfinite(x)) for x in (q, qd, qdd, tau, wrench)):
+        raise TimingError(f"the {traj.kind} timing of {traj.duration:.3g} s gives non-finite rates, torques or "
+                          "wrenches (overflow); give a longer duration")
     return Motion(float(b), reason, ends.q_start, ends.q_goal, traj, t, q, qd, qdd, tau, wrench, lim)

@@ -41,6 +41,12 @@ SHARED_LENGTHS = ((1, 4, 6), (5, 8), (3, 7))
 
 _VECTOR_FIELDS = ("l", "m", "I", "lc")
 
+#: Largest magnitude of any parameter (m, kg, kg m^2, m/s^2): beyond it the design's products overflow.
+MAX_MAGNITUDE = 1e6
+
+#: Smallest length [m] and mass [kg]: below them Eq. (10)'s system underflows to singular.
+MIN_LENGTH_MASS = 1e-6
+
 
 @dataclass(frozen=True)
 class Params:
@@ -67,12 +73,22 @@ class Params:
         if g < 0:
             raise ParamsError("g", g, f"g = {g!r} is negative; give the gravity magnitude >= 0 [m/s^2]")
         object.__setattr__(self, "g", g)
+        if g > MAX_MAGNITUDE:
+            raise ParamsError("g", g, f"g = {g!r} is larger than {MAX_MAGNITUDE:g} m/s^2; give a real gravity")
         for name in ("l", "m", "I"):
             for i, v in enumerate(getattr(self, name)):
                 if v <= 0:
                     raise ParamsError(
                         name, v, f"{name}{i + 1} = {v!r} must be positive; give a value > 0"
                     )
+                if name != "I" and v < MIN_LENGTH_MASS:
+                    raise ParamsError(name, v, f"{name}{i + 1} = {v!r} is below {MIN_LENGTH_MASS:g}; "
+                                      "give a real link (SI units: m, kg)")
+        for name in _VECTOR_FIELDS:
+            for i, v in enumerate(getattr(self, name)):
+                if abs(v) > MAX_MAGNITUDE:
+                    raise ParamsError(name, v, f"{name}{i + 1} = {v!r} is beyond {MAX_MAGNITUDE:g} in magnitude; "
+                                      "give a real link (SI units: m, kg, kg m^2)")
         for group in SHARED_LENGTHS:
             ref = self.l[group[0] - 1]
             for k in group[1:]:
@@ -142,7 +158,8 @@ def load_params(path: str | os.PathLike[str]) -> Params:
     try:
         doc = tomllib.loads(data.decode("utf-8"))
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise InputFileError(str(path), f"{path} is not valid TOML ({exc}); see `zrm params --help`") from None
+        raise InputFileError(str(path), f"{path} is not valid TOML ({exc}); give keys g, l, m, I, lc "
+                             "(nine values each, SI)") from None
     valid = [f.name for f in fields(Params)]
     unknown = sorted(set(doc) - set(valid))
     if unknown:

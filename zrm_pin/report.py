@@ -19,6 +19,7 @@ from .analytic import mass_matrix_diagonal
 from .cases import CASES, PAPER_B, POINT_A, POINT_B, build_case, paper_robot
 from .design import balance_residual, solve_balance
 from .dynamics import check_balance, load_robot
+from .errors import InputFileError
 from .files import check_writable, json_text, write_atomic
 from .kinematics import DEFAULT_LIMITS, pose_constant
 from .parameters import TABLE_I, Params
@@ -129,6 +130,8 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
     out = Path(out_dir)
     if not out.is_dir():
         check_writable(out)
+        if out.exists() or out.is_symlink():
+            raise InputFileError(str(out), f"{out} exists and is not a folder; give a folder for the report")
         out.mkdir()
     steps = 4 + 2 * len(CASES) + (len(CASES) if html else 0)
     bar = tqdm(total=steps, desc="zrm reproduce", unit="step", disable=not progress, leave=False)

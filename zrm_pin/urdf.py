@@ -183,6 +183,43 @@ def _xyz(path: str, text: str | None, what: str) -> tuple[float, float, float]:
     return vals  # type: ignore[return-value]
 
 
+def _number_attr(path: str, elem: etree._Element, attr: str, what: str, positive: bool = False) -> float:
+    text = elem.get(attr)
+    try:
+        v = float(text)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        v = float("nan")
+    if not (abs(v) < 1e6 and (v > 0 if positive else True)):
+        need = "a positive finite number" if positive else "a finite number"
+        raise UrdfError(path, f"{path}: {attr} of {what} needs {need}, got {text!r}", what)
+    return v
+
+
+def _check_numbers(path: str, root: etree._Element) -> None:
+    """Check every origin, mass and inertia: Pinocchio's URDF reader would print and go on with bad ones."""
+    for link in root.iter("link"):
+        name = link.get("name")
+        for origin in link.iter("origin"):
+            for attr in ("xyz", "rpy"):
+                if origin.get(attr) is not None:
+                    _xyz(path, origin.get(attr), f"origin {attr} in link {name}")
+        for inertial in link.findall("inertial"):
+            mass = inertial.find("mass")
+            if mass is None:
+                raise UrdfError(path, f"{path}: the inertial of link {name!r} has no <mass>", name)
+            _number_attr(path, mass, "value", f"the mass of link {name}", positive=True)
+            inertia = inertial.find("inertia")
+            if inertia is None:
+                raise UrdfError(path, f"{path}: the inertial of link {name!r} has no <inertia>", name)
+            for attr in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+                _number_attr(path, inertia, attr, f"the inertia of link {name}", positive=attr == "izz")
+    for joint in root.iter("joint"):
+        for origin in joint.findall("origin"):
+            for attr in ("xyz", "rpy"):
+                if origin.get(attr) is not None:
+                    _xyz(path, origin.get(attr), f"origin {attr} of joint {joint.get('name')}")
+
+
 def parse_mechanism(data: bytes | str, path: str = "<string>") -> Mechanism:
     """Parse and check a zrm URDF: safe XML, a tree, link sets and closures.
 
@@ -191,7 +228,7 @@ def parse_mechanism(data: bytes | str, path: str = "<string>") -> Mechanism:
     """
     raw = data.encode("utf-8") if isinstance(data, str) else data
     parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
-                             dtd_validation=False, huge_tree=False, remove_comments=True)
+                             dtd_validation=False, huge_tree=False, remove_comments=True, remove_pis=True)
     if b"<!DOCTYPE" in raw or b"<!ENTITY" in raw:
         raise UrdfError(path, f"{path} declares a DOCTYPE or entities; remove them (URDF needs none)")
     try:
@@ -200,6 +237,9 @@ def parse_mechanism(data: bytes | str, path: str = "<string>") -> Mechanism:
         raise UrdfError(path, f"{path} is not well-formed XML ({exc}); give a URDF file") from None
     if root.tag != "robot":
         raise UrdfError(path, f"{path}: root element is <{root.tag}>, not <robot>; give a URDF file")
+    if root.getroottree().docinfo.doctype or any(isinstance(e, etree._Entity) for e in root.iter()):
+        raise UrdfError(path, f"{path} declares a DOCTYPE or entities; remove them (URDF needs none)")
+    _check_numbers(path, root)
     links = [e.get("name") for e in root.findall("link")]
     if len(set(links)) != len(links):
         dup = next(n for n in links if links.count(n) > 1)
@@ -241,6 +281,8 @@ def parse_mechanism(data: bytes | str, path: str = "<string>") -> Mechanism:
         for n in (e.get("links") or "").split():
             if n not in links:
                 raise UrdfError(path, f"{path}: link set {group} names unknown link {n!r}", n)
+            if n == roots[0]:
+                raise UrdfError(path, f"{path}: link set {group} names the base link {n!r}, which does not move", n)
             link_sets[n] = group
     missing = [n for n in links if n != roots[0] and n not in link_sets]
     if missing:
@@ -261,7 +303,8 @@ def parse_mechanism(data: bytes | str, path: str = "<string>") -> Mechanism:
     if ee is None or ee.get("link") not in link_sets:
         raise UrdfError(path, f"{path}: no <zrm_end_effector link=... xyz=...> on a moving link; declare the tip")
     tip = (ee.get("link"), _xyz(path, ee.get("xyz"), "xyz of zrm_end_effector"))
-    return Mechanism(raw.decode("utf-8"), parents, link_sets, tuple(found), tip)
+    # the checked tree, re-serialised: no comments or processing instructions, UTF-8 whatever the input encoding
+    return Mechanism(etree.tostring(root, encoding="unicode"), parents, link_sets, tuple(found), tip)
 
 
 def read_mechanism(path: str | os.PathLike[str]) -> Mechanism:
