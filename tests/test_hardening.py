@@ -495,7 +495,7 @@ def test_reach_whose_overlap_edge_is_next_to_the_q1_wrap():
     assert reach(EXACT, ps, pg).reachable
 
 
-@settings(PROPERTY, max_examples=400)
+@settings(PROPERTY, max_examples=450)
 @given(q1=Q1, a1=ALPHA, a2=ALPHA)
 def test_ik_recovers_random_configurations(q1, a1, a2):
     """IK on a random configuration's own plane returns it (1e-9), and every solution hits point and plane (1e-10)."""
