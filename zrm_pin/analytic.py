@@ -117,3 +117,50 @@ def forward_dynamics(p: Params, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> 
     """Return qdd = H^-1 (tau - V - G) [rad/s^2] for motor torques tau [N m]."""
     rhs = np.asarray(tau, dtype=float) - coriolis(p, q, qd) - gravity(p, q)
     return np.linalg.solve(mass_matrix(p, q), rhs)
+
+
+def inverse_dynamics_batch(p: Params, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+    """Return the motor torques of Eq. (6) for many states at once, shape (..., 3) [N m].
+
+    The same expressions as :func:`inverse_dynamics`, vectorized over the leading axes of
+    ``q``, ``qd``, ``qdd`` (each (..., 3)); equal to it to rounding (1e-16 relative).
+    """
+    qa, qda, qdda = (np.asarray(x, dtype=float) for x in (q, qd, qdd))
+    q1, q2, q3 = qa[..., 0], qa[..., 1], qa[..., 2]
+    w = qda * qda
+    a1, a2, a3 = qdda[..., 0], qdda[..., 1], qdda[..., 2]
+    c12, c13, c23 = _coefficients(p)
+    h11, h22, h33 = mass_matrix_diagonal(p)
+    gk = p.g * gravity_coefficients(p)
+    d12, d13, d23 = q1 - q2, q1 - q3, q2 - q3
+    h12, h13, h23 = c12 * np.cos(d12), c13 * np.cos(d13), c23 * np.cos(d23)
+    s12, s13, s23 = c12 * np.sin(d12), c13 * np.sin(d13), c23 * np.sin(d23)
+    out = np.empty(np.broadcast_shapes(qa.shape, qda.shape, qdda.shape))
+    out[..., 0] = (h11 * a1 + h12 * a2 + h13 * a3) + (s12 * w[..., 1] + s13 * w[..., 2]) + gk[0] * np.cos(q1)
+    out[..., 1] = (h12 * a1 + h22 * a2 + h23 * a3) + (-s12 * w[..., 0] + s23 * w[..., 2]) + gk[1] * np.cos(q2)
+    out[..., 2] = (h13 * a1 + h23 * a2 + h33 * a3) + (-s13 * w[..., 0] - s23 * w[..., 1]) + gk[2] * np.cos(q3)
+    return out
+
+
+class InverseDynamicsFunction:
+    """The closed-form inverse dynamics of a parameter set as a callable, with a vectorized form.
+
+    ``f(q, qd, qdd)`` is :func:`inverse_dynamics` for one state (three torques [N m]);
+    ``f.batch(q, qd, qdd)`` is :func:`inverse_dynamics_batch` for (N, 3) arrays of states.
+    :mod:`zrm_pin.timing` uses ``batch`` when a callable has one: TOPPRA's torque coefficients
+    and the dense torque checks are then one numpy evaluation instead of thousands of calls.
+
+    Args:
+        p: Parameter set.
+    """
+
+    def __init__(self, p: Params) -> None:
+        self.params = p
+
+    def __call__(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+        """Return the three motor torques [N m] for one state."""
+        return inverse_dynamics(self.params, q, qd, qdd)
+
+    def batch(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+        """Return the motor torques [N m] for (N, 3) arrays of states, shape (N, 3)."""
+        return inverse_dynamics_batch(self.params, q, qd, qdd)

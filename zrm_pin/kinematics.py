@@ -378,6 +378,17 @@ def self_motion(
     pt = _as_point(point)
     if int(n) < 50:
         raise PlanningError(f"n = {n!r} is too small for a self-motion curve; give n >= 50")
+    # reach() and ik_on_plane() ask for the same curves: keep the last few (copies are handed out)
+    return [_copy_piece(p) for p in _self_motion_cached(params, pt, limits, int(n))]
+
+
+def _copy_piece(p: SelfMotionPiece) -> SelfMotionPiece:
+    return SelfMotionPiece(p.branch, p.alpha1.copy(), p.alpha2.copy(), p.q.copy(), p.b.copy(), p.b_range,
+                           p._point, p._params)
+
+
+@functools.lru_cache(maxsize=32)
+def _self_motion_cached(params: Params, pt: tuple[float, float], limits: Limits, n: int) -> tuple[SelfMotionPiece, ...]:
     r = math.hypot(*pt)
     if r < 1e-9:
         raise PlanningError(
@@ -386,8 +397,9 @@ def self_motion(
         )
     a1, turning = _alpha1_grid(params, pt, limits, int(n))
     pieces: list[SelfMotionPiece] = []
+    common = _grid_common(params, pt, a1, turning)
     for sign in (1, -1):
-        pieces.extend(_branch_pieces(params, pt, limits, a1, sign, turning))
+        pieces.extend(_branch_pieces(params, pt, limits, a1, sign, turning, common))
     if not pieces:
         rmin, rmax = reachable_radii(params, limits)
         if not rmin - 1e-3 <= r <= rmax + 1e-3:
@@ -400,7 +412,7 @@ def self_motion(
             f"{limits.describe()}; reachable radii are about [{rmin:.4f}, {rmax:.4f}] m but not every "
             "direction; widen the limits or move the point"
         )
-    return pieces
+    return tuple(pieces)
 
 
 def pose_constant_range(
@@ -446,10 +458,10 @@ def ik_on_plane(
                 a1s = float(piece.alpha1[k])
             else:
                 a1s = brentq(
-                    lambda a, pc=piece: float(pc.at(a)[1]) - bt,
+                    lambda a, sg=piece.sign: _branch_scalar(params, pt, a, sg)[3] - bt,
                     piece.alpha1[k], piece.alpha1[k + 1], xtol=1e-15, rtol=8.9e-16, maxiter=200,
                 )
-            q, _ = piece.at(a1s)
+            q = np.array(_branch_scalar(params, pt, a1s, piece.sign)[2])
             sols.append((piece.branch, a1s, q))
         # a tangency at an interior extremum that the sign test cannot see
         for ext in (lo, hi):
@@ -554,25 +566,98 @@ def _cos_arg(params: Params, r2: float, a1: NDArray[np.float64]) -> tuple[NDArra
     return c, np.arctan2(wy, wx)
 
 
+@functools.lru_cache(maxsize=64)
+def _scalar_constants(params: Params) -> tuple[float, ...]:
+    """Return ``(l1, l5, l9, lambda1, lambda2, lambda3)`` as floats (for the scalar fast paths)."""
+    lam = plane_normal(params)
+    return (*(float(v) for v in _lengths(params)), *(float(v) for v in lam))
+
+
+def _cos_scalar(params: Params, r2: float, a1: float) -> float:
+    """Return ``c`` of :func:`_cos_arg` at one alpha1 (math instead of numpy: ten times faster)."""
+    l1, l5, l9 = _scalar_constants(params)[:3]
+    ca = math.cos(a1)
+    wx, wy = l1 * ca - l5, l1 * math.sin(a1)
+    return (r2 - l1**2 - l5**2 - l9**2 + 2 * l1 * l5 * ca) / (2 * l9 * math.hypot(wx, wy))
+
+
+def _branch_scalar(
+    params: Params, pt: tuple[float, float], a1: float, sign: int
+) -> tuple[float, float, tuple[float, float, float], float]:
+    """Return ``(c, alpha2, q, b)`` of :func:`_branch_eval` at one alpha1, with math (same expressions)."""
+    l1, l5, l9, lam1, lam2, lam3 = _scalar_constants(params)
+    x, y = pt
+    ca, sa = math.cos(a1), math.sin(a1)
+    wx, wy = l1 * ca - l5, l1 * sa
+    c = (x * x + y * y - l1**2 - l5**2 - l9**2 + 2 * l1 * l5 * ca) / (2 * l9 * math.hypot(wx, wy))
+    if c != c:  # NaN (degenerate w = 0): let numpy produce what the array path gives
+        cc, a2a, qa, ba = _branch_eval(params, pt, np.array(a1), sign)
+        return float(cc), float(a2a), (float(qa[0]), float(qa[1]), float(qa[2])), float(ba)
+    a2 = (sign * math.acos(min(max(c, -1.0), 1.0)) - math.atan2(wy, wx)) % TWO_PI
+    a12 = a1 + a2
+    vx = l1 - l5 * ca + l9 * math.cos(a12)
+    vy = -l5 * sa + l9 * math.sin(a12)
+    q1 = math.atan2(y, x) - math.atan2(vy, vx)
+    q1 = math.pi - (math.pi - q1) % TWO_PI
+    q2 = q1 + a1
+    q3 = q2 + a2 - math.pi
+    return c, a2, (q1, q2, q3), q1 * lam1 + q2 * lam2 + q3 * lam3
+
+
+def _slack_scalar(limits: Limits, alpha1: float, alpha2: float) -> float:
+    """Return :meth:`Limits.slack_relative` for one pair of angles (math instead of numpy)."""
+    a1, a2 = alpha1 % TWO_PI, alpha2 % TWO_PI
+    m = limits.margin
+    (lo1, hi1), (lo2, hi2) = limits.alpha1, limits.alpha2
+    r1, r2, r12 = a1 % math.pi, a2 % math.pi, (a1 + a2) % math.pi
+    return min(a1 - lo1, hi1 - a1, a2 - lo2, hi2 - a2, min(r1, math.pi - r1) - m, min(r2, math.pi - r2) - m,
+               min(r12, math.pi - r12) - m)
+
+
 def _branch_eval(
     params: Params, pt: tuple[float, float], a1: NDArray[np.float64], sign: int,
-    turning: NDArray[np.bool_] | None = None,
+    turning: NDArray[np.bool_] | None = None, common: tuple[NDArray[np.float64], ...] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Return ``(c, alpha2, q, b)`` on a branch at alpha1 values (c clipped into [-1, 1] for alpha2).
 
     ``turning`` marks samples that are exact turning points: there ``c`` is
     set to +-1 so that both branches meet in exactly the same pose.
+    ``common`` is :func:`_grid_common` of ``a1`` (the part both branches share), if already known.
     """
     x, y = pt
-    c, argw = _cos_arg(params, x * x + y * y, a1)
-    if turning is not None:
-        c = np.where(turning, np.sign(c), c)
-    a2 = np.mod(sign * np.arccos(np.clip(c, -1.0, 1.0)) - argw, TWO_PI)
-    vx, vy = _v(params, a1, a2)
+    if common is None:
+        common = _grid_common(params, pt, a1, turning)
+    c, argw, ca, sa, acos = common
+    a2 = np.mod(sign * acos - argw, TWO_PI)
+    l1, l5, l9 = _lengths(params)
+    a12 = a1 + a2
+    vx, vy = l1 - l5 * ca + l9 * np.cos(a12), -l5 * sa + l9 * np.sin(a12)
     q1 = math.atan2(y, x) - np.arctan2(vy, vx)
     q1 = math.pi - np.mod(math.pi - q1, TWO_PI)  # into (-pi, pi]
-    q = angles_from_relative(q1, a1, a2)
+    q = np.empty(np.shape(q1) + (3,))
+    q[..., 0] = q1
+    q[..., 1] = q1 + a1
+    q[..., 2] = q[..., 1] + a2 - math.pi
     return c, a2, q, q @ plane_normal(params)
+
+
+def _grid_common(
+    params: Params, pt: tuple[float, float], a1: NDArray[np.float64], turning: NDArray[np.bool_] | None = None
+) -> tuple[NDArray[np.float64], ...]:
+    """Return what both branches of :func:`_branch_eval` share at alpha1 values.
+
+    That is ``(c, arg w, cos a1, sin a1, arccos c)``, with ``c`` set to +-1 at the ``turning`` samples
+    and clipped into [-1, 1] for the arccos.
+    """
+    x, y = pt
+    l1, l5, l9 = _lengths(params)
+    ca, sa = np.cos(a1), np.sin(a1)
+    # the expressions of _cos_arg, with cos a1 and sin a1 computed once
+    wx, wy = l1 * ca - l5, l1 * sa
+    c = (x * x + y * y - l1**2 - l5**2 - l9**2 + 2 * l1 * l5 * ca) / (2 * l9 * np.hypot(wx, wy))
+    if turning is not None:
+        c = np.where(turning, np.sign(c), c)
+    return c, np.arctan2(wy, wx), ca, sa, np.arccos(np.clip(c, -1.0, 1.0))
 
 
 def _alpha1_grid(
@@ -582,66 +667,71 @@ def _alpha1_grid(
     lo, hi = limits.alpha1
     a1 = np.linspace(lo, hi, n)
     r2 = pt[0] ** 2 + pt[1] ** 2
-    c, _ = _cos_arg(params, r2, a1)
+    l1, l5, l9 = _lengths(params)
+    ca = np.cos(a1)
+    c = (r2 - l1**2 - l5**2 - l9**2 + 2 * l1 * l5 * ca) / (2 * l9 * np.hypot(l1 * ca - l5, l1 * np.sin(a1)))
     extra = []
     for target in (1.0, -1.0):
         g = c - target
         for k in np.nonzero(g[:-1] * g[1:] < 0)[0]:
             extra.append(
-                brentq(lambda a, t=target: float(_cos_arg(params, r2, np.array(a))[0]) - t,
+                brentq(lambda a, t=target: _cos_scalar(params, r2, a) - t,
                        a1[k], a1[k + 1], xtol=1e-15, rtol=8.9e-16)
             )
+    if not extra:
+        return a1, np.zeros(a1.shape, dtype=bool)
     grid = np.unique(np.concatenate([a1, np.array(extra)]))
-    return grid, np.isin(grid, np.array(extra))
+    turning = np.zeros(grid.shape, dtype=bool)
+    turning[np.searchsorted(grid, np.array(extra))] = True  # grid is sorted and holds every extra value
+    return grid, turning
 
 
 def _branch_pieces(
     params: Params, pt: tuple[float, float], limits: Limits, a1: NDArray[np.float64], sign: int,
-    turning: NDArray[np.bool_],
+    turning: NDArray[np.bool_], common: tuple[NDArray[np.float64], ...] | None = None,
 ) -> list[SelfMotionPiece]:
-    c, a2, q, b = _branch_eval(params, pt, a1, sign, turning)
+    c, a2, q, b = _branch_eval(params, pt, a1, sign, turning, common if common is not None else
+                               _grid_common(params, pt, a1, turning))
     defined = np.abs(c) <= 1.0 + 1e-9
     slack = np.where(defined, limits.slack_relative(a1, a2), -1.0)
     good = slack >= 0.0
 
     def slack_at(a: float) -> float:
-        cc, aa2, _, _ = _branch_eval(params, pt, np.array(a), sign)
-        return float(limits.slack_relative(a, aa2)) if abs(float(cc)) <= 1.0 + 1e-9 else -1.0
+        cc, aa2, _, _ = _branch_scalar(params, pt, a, sign)
+        return _slack_scalar(limits, a, aa2) if abs(cc) <= 1.0 + 1e-9 else -1.0
 
     def wrap_at(a: float) -> float:
-        _, _, qq, _ = _branch_eval(params, pt, np.array(a), sign)
-        return float(np.mod(float(qq[0]), TWO_PI) - math.pi)  # zero where q1 crosses +-pi
+        return _branch_scalar(params, pt, a, sign)[2][0] % TWO_PI - math.pi  # zero where q1 crosses +-pi
 
-    # split into runs of good samples, also where q1 wraps
-    runs: list[tuple[int, int]] = []
-    start = None
-    for k in range(len(a1)):
-        if good[k] and start is None:
-            start = k
-        wrap_next = k + 1 < len(a1) and good[k] and good[k + 1] and abs(q[k + 1, 0] - q[k, 0]) > math.pi
-        if start is not None and (not good[k] or wrap_next or k == len(a1) - 1):
-            end = k if good[k] else k - 1
-            runs.append((start, end))
-            start = k + 1 if wrap_next else None
+    # split into runs of good samples, also where q1 wraps (between two good samples)
+    wrap = good[:-1] & good[1:] & (np.abs(q[1:, 0] - q[:-1, 0]) > math.pi)
+    starts = np.nonzero(good & np.concatenate([[True], ~good[:-1] | wrap]))[0]
+    ends = np.nonzero(good & np.concatenate([~good[1:] | wrap, [True]]))[0]
+    runs = list(zip(starts.tolist(), ends.tolist(), strict=True))
     pieces = []
     for s0, s1 in runs:
-        al = list(a1[s0:s1 + 1])
-        tu = list(turning[s0:s1 + 1])
+        head: list[float] = []
+        tail: list[float] = []
         # refine ends against the limits/margin
         if s0 > 0 and not good[s0 - 1] and defined[s0 - 1]:
-            al.insert(0, _root_inside(slack_at, a1[s0 - 1], a1[s0], inside_right=True))
-            tu.insert(0, False)
+            head.append(_root_inside(slack_at, a1[s0 - 1], a1[s0], inside_right=True))
         elif s0 > 0 and good[s0 - 1] and abs(q[s0, 0] - q[s0 - 1, 0]) > math.pi:
-            al.insert(0, _root_inside(wrap_at, a1[s0 - 1], a1[s0], inside_right=True, bisect_only=True))
-            tu.insert(0, False)
+            head.append(_root_inside(wrap_at, a1[s0 - 1], a1[s0], inside_right=True, bisect_only=True))
         if s1 < len(a1) - 1 and not good[s1 + 1] and defined[s1 + 1]:
-            al.append(_root_inside(slack_at, a1[s1], a1[s1 + 1], inside_right=False))
-            tu.append(False)
+            tail.append(_root_inside(slack_at, a1[s1], a1[s1 + 1], inside_right=False))
         elif s1 < len(a1) - 1 and good[s1 + 1] and abs(q[s1 + 1, 0] - q[s1, 0]) > math.pi:
-            al.append(_root_inside(wrap_at, a1[s1], a1[s1 + 1], inside_right=False, bisect_only=True))
-            tu.append(False)
-        al_arr = np.array(al)
-        _, pa2, pq, pb = _branch_eval(params, pt, al_arr, sign, np.array(tu))
+            tail.append(_root_inside(wrap_at, a1[s1], a1[s1 + 1], inside_right=False, bisect_only=True))
+        # the grid samples keep their values; only the refined ends are evaluated
+        inner = slice(s0, s1 + 1)
+        al_arr = np.concatenate([head, a1[inner], tail])
+        if head or tail:
+            _, ea2, eq, eb = _branch_eval(params, pt, np.array(head + tail), sign)
+            nh = len(head)
+            pa2 = np.concatenate([ea2[:nh], a2[inner], ea2[nh:]])
+            pq = np.concatenate([eq[:nh], q[inner], eq[nh:]])
+            pb = np.concatenate([eb[:nh], b[inner], eb[nh:]])
+        else:
+            pa2, pq, pb = a2[inner].copy(), q[inner].copy(), b[inner].copy()
         if len(al_arr) > 1:
             # an endpoint refined onto q1 = +-pi must sit on its own piece's side of the wrap
             for e, nb in ((0, 1), (-1, -2)):
@@ -688,7 +778,7 @@ def _refined_range(
         val = float(b[k])
         if 0 < k < len(b) - 1:
             res = minimize_scalar(
-                lambda a, f=flip: f * float(_branch_eval(params, pt, np.array(a), sign)[3]),
+                lambda a, f=flip: f * _branch_scalar(params, pt, a, sign)[3],
                 bounds=(a1[k - 1], a1[k + 1]), method="bounded", options={"xatol": 1e-13},
             )
             val = min(val, flip * res.fun) if flip > 0 else max(val, flip * res.fun)
@@ -706,18 +796,30 @@ def _in_representation(q: NDArray[np.float64], tol: float = 1e-9) -> bool:
 def _newton(
     params: Params, lam: NDArray[np.float64], q0: ArrayLike, pt: tuple[float, float], b: float
 ) -> NDArray[np.float64] | None:
-    q = np.array(q0, dtype=float)
-    target = np.array([pt[0], pt[1], b])
+    # the 3 x 3 system (FK(q) - pt, lambda . q - b), written with math (the numpy forms cost 10x more)
+    l1, l5, l9 = _scalar_constants(params)[:3]
+    lam_row = [float(v) for v in lam]
+    q = [float(v) for v in np.asarray(q0, dtype=float)]
+
+    def residual(q: list[float]) -> tuple[list[float], tuple[float, ...]]:
+        c = (math.cos(q[0]), math.cos(q[1]), math.cos(q[2]))
+        s = (math.sin(q[0]), math.sin(q[1]), math.sin(q[2]))
+        F = [l1 * c[0] - l5 * c[1] - l9 * c[2] - pt[0], l1 * s[0] - l5 * s[1] - l9 * s[2] - pt[1],
+             q[0] * lam_row[0] + q[1] * lam_row[1] + q[2] * lam_row[2] - b]
+        return F, c + s
+
     for _ in range(8):
-        F = np.concatenate([forward_kinematics(params, q), [q @ lam]]) - target
-        if np.max(np.abs(F)) < 1e-15:
+        F, cs = residual(q)
+        if max(abs(F[0]), abs(F[1]), abs(F[2])) < 1e-15:
             break
+        c, s = cs[:3], cs[3:]
+        A = np.array([[-l1 * s[0], l5 * s[1], l9 * s[2]], [l1 * c[0], -l5 * c[1], -l9 * c[2]], lam_row])
         try:
-            dq = np.linalg.solve(augmented_jacobian(params, q), -F)
+            dq = np.linalg.solve(A, [-F[0], -F[1], -F[2]]).tolist()
         except np.linalg.LinAlgError:
             break
-        q = q + dq
-        if np.max(np.abs(dq)) < 1e-16:
+        q = [q[0] + dq[0], q[1] + dq[1], q[2] + dq[2]]
+        if max(abs(dq[0]), abs(dq[1]), abs(dq[2])) < 1e-16:
             break
-    F = np.concatenate([forward_kinematics(params, q), [q @ lam]]) - target
-    return q if np.max(np.abs(F)) < 1e-12 else None
+    F, _ = residual(q)
+    return np.array(q) if max(abs(F[0]), abs(F[1]), abs(F[2])) < 1e-12 else None

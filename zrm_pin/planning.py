@@ -40,6 +40,7 @@ from .kinematics import (
     SelfMotionPiece,
     _as_finite,
     _as_point,
+    _branch_scalar,
     augmented_jacobian,
     format_intervals,
     forward_kinematics,
@@ -175,10 +176,10 @@ def _q1_on(pieces: list[SelfMotionPiece], bset: list[tuple[float, float]]) -> li
                 for i_in, i_out in ((i0, i0 - 1), (i1, i1 + 1)):
                     if 0 <= i_out < len(piece.b):
                         edge = lo if piece.b[i_out] < lo else hi
-                        a = brentq(lambda x, e=edge, pc=piece: float(pc.at(x)[1]) - e,
+                        a = brentq(lambda x, e=edge, pc=piece: _branch_scalar(pc._params, pc._point, x, pc.sign)[3] - e,
                                    piece.alpha1[min(i_in, i_out)], piece.alpha1[max(i_in, i_out)],
                                    xtol=1e-14)
-                        q1.append(float(piece.at(a)[0][0]))
+                        q1.append(_branch_scalar(piece._params, piece._point, a, piece.sign)[2][0])
                 out.append((min(q1), max(q1)))
     return merge_intervals(out)
 
@@ -331,33 +332,41 @@ def workspace(
     lam = plane_normal(params)
     S = float(lam.sum())
     l1, l5, l9 = params.l[0], params.l[4], params.l[8]
-    # Everything below is separable in (alpha1, alpha2): trig is done on the two 1-D grids only.
+    # Everything below is separable in (alpha1, alpha2): trig is done on the two 1-D grids only, and
+    # the points are one complex matrix product (the k x k grid in a few ms).
     a1 = np.linspace(*limits.alpha1, k)
     a2 = np.linspace(*limits.alpha2, k)
     ph1 = (bt - a1 * (lam[1] + lam[2])) / S  # q1 = b* + phi(a1, a2) (Eq. 18), split as ph1(a1) + ph2(a2)
     ph2 = lam[2] * (math.pi - a2) / S
     m = limits.margin
-    ok1 = (_dist(a1) >= m)[:, None]
-    ok2 = (_dist(a2) >= m)[None, :]
-    ok = ok1 & ok2 & (_dist(a1[:, None] + a2[None, :]) >= m)
+    ok = (_dist(a1) >= m)[:, None] & (_dist(a2) >= m)[None, :]
+    ok &= _dist_at_least(a1[:, None] + a2[None, :], m)
     q1 = ph1[:, None] + ph2[None, :]
-    ok &= (q1 > -math.pi) & (q1 <= math.pi)
+    ok &= q1 > -math.pi
+    ok &= q1 <= math.pi
+    # v = l1 - l5 e(a1) + l9 e(a1 + a2); p = e(q1) v = A(a1) B(a2) + C(a1) D(a2), with
+    # A = e(ph1) (l1 - l5 e(a1)), B = e(ph2), C = l9 e(ph1) e(a1), D = e(ph2) e(a2)
+    e1 = np.cos(a1) + 1j * np.sin(a1)
+    e2 = np.cos(a2) + 1j * np.sin(a2)
+    E1 = np.cos(ph1) + 1j * np.sin(ph1)
+    E2 = np.cos(ph2) + 1j * np.sin(ph2)
+    left = np.stack([E1 * (l1 - l5 * e1), l9 * E1 * e1], axis=1)
+    right = np.stack([E2, E2 * e2])
+    z = (left @ right)[ok]
+    pts = z.view(np.float64).reshape(-1, 2)
     i1, i2 = np.nonzero(ok)
-    c1, s1, c2, s2 = np.cos(a1), np.sin(a1), np.cos(a2), np.sin(a2)
-    cp1, sp1, cp2, sp2 = np.cos(ph1), np.sin(ph1), np.cos(ph2), np.sin(ph2)
-    # v = l1 - l5 e(a1) + l9 e(a1 + a2); p = e(q1) * v with complex products
-    e1 = (c1 + 1j * s1)[i1]
-    e2 = (c2 + 1j * s2)[i2]
-    v = l1 - l5 * e1 + l9 * e1 * e2
-    z = ((cp1 + 1j * sp1)[i1] * (cp2 + 1j * sp2)[i2]) * v
-    pts = np.stack([z.real, z.imag], axis=-1)
-    alphas = np.stack([a1[i1], a2[i2]], axis=-1)
+    alphas = np.empty_like(pts)
+    alphas[:, 0] = a1[i1]
+    alphas[:, 1] = a2[i2]
     R = math.ceil((l1 + l5 + l9) / res + 1) * res
     nx = int(round(2 * R / res))
-    occ = np.zeros((nx, nx), dtype=bool)
-    ix = np.clip(np.floor((pts[:, 0] + R) / res).astype(np.int64), 0, nx - 1)
-    iy = np.clip(np.floor((pts[:, 1] + R) / res).astype(np.int64), 0, nx - 1)
-    occ[iy, ix] = True
+    cell = np.floor((pts + R) / res)
+    np.clip(cell, 0, nx - 1, out=cell)
+    cell = cell.astype(np.int64)
+    flat = cell[:, 1] * nx + cell[:, 0]
+    occ = np.zeros(nx * nx, dtype=bool)
+    occ[flat] = True
+    occ = occ.reshape(nx, nx)
     return Workspace(bt, limits, pts, alphas, occ, (-R, R, -R, R), res)
 
 
@@ -410,9 +419,10 @@ class JointPath:
     @staticmethod
     def _s(s: ArrayLike) -> NDArray[np.float64]:
         sa = np.asarray(s, dtype=float)
-        if not np.all(np.isfinite(sa)) or np.any(sa < -1e-12) or np.any(sa > 1 + 1e-12):
+        # min/max are NaN if any value is: the comparisons then fail too
+        if sa.size and not (sa.min() >= -1e-12 and sa.max() <= 1 + 1e-12):
             raise PlanningError("path parameter s must be finite and in [0, 1]")
-        return np.clip(sa, 0.0, 1.0)
+        return np.minimum(np.maximum(sa, 0.0), 1.0)
 
     @staticmethod
     def _order(order: int) -> int:
@@ -620,6 +630,18 @@ def cartesian_line(
             q, s = qn, s + ds
         qs.append(q.copy())
     return CartesianLinePath(params, b, p0, p1, s_knots, np.array(qs))
+
+
+def _dist_at_least(t: NDArray[np.float64], m: float) -> NDArray[np.bool_]:
+    """Return ``_dist(t) >= m``, faster for angles in [0, 2 pi) (where ``t mod pi`` is ``t`` or ``t - pi``, exactly)."""
+    if t.size == 0 or not (t.min() >= 0.0 and t.max() < 2.0 * math.pi):
+        return _dist(t) >= m
+    r = t - math.pi
+    np.copyto(r, t, where=t < math.pi)
+    ok = r >= m
+    np.subtract(math.pi, r, out=r)
+    ok &= r >= m
+    return ok
 
 
 def _dist(t: NDArray[np.float64]) -> NDArray[np.float64]:

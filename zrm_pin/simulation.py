@@ -23,6 +23,7 @@ not the integrator.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -185,41 +186,334 @@ def simulate(robot: Robot, reference: Reference, dt: float = 1e-3, gains: Gains 
     qd_ref[hold] = 0.0
     qdd_ref[hold] = 0.0
     S = robot.S
-    th, v = S @ q_ref[0], S @ qd_ref[0]
-    out = {k: np.zeros((n + 1, 3)) for k in ("q", "qd", "qdd", "tau", "tau_wanted")}
-    thetas, vs, accs = np.zeros((n + 1, S.shape[0])), np.zeros((n + 1, S.shape[0])), np.zeros((n + 1, S.shape[0]))
+    hist, tau_hist, wanted_hist = _integrate(robot, loop, q_ref, qd_ref, qdd_ref, dt, gains,
+                                             None if tau_max is None else cap, control)
+    nv = S.shape[0]
     m = loop.motor
-    for k in range(n + 1):
-        q, qd = th[m], v[m]
-        if control:
-            a_cmd = qdd_ref[k] + gains.Kd * (qd_ref[k] - qd) + gains.Kp * (q_ref[k] - q)
-            wanted = robot.inverse_dynamics(q, qd, a_cmd)
-        else:
-            wanted = np.zeros(3)
-        tau = wanted if tau_max is None else np.clip(wanted, -cap, cap)
-        a0 = loop.acceleration(th, v, tau)
-        thetas[k], vs[k], accs[k] = th, v, a0
-        out["q"][k], out["qd"][k], out["qdd"][k] = q, qd, a0[m]
-        out["tau"][k], out["tau_wanted"][k] = tau, wanted
-        if k == n:
-            break
-        # RK4 over one control period with the torque held
-        k1v, k1a = v, a0
-        k2v = v + 0.5 * dt * k1a
-        k2a = loop.acceleration(th + 0.5 * dt * k1v, k2v, tau)
-        k3v = v + 0.5 * dt * k2a
-        k3a = loop.acceleration(th + 0.5 * dt * k2v, k3v, tau)
-        k4v = v + dt * k3a
-        k4a = loop.acceleration(th + dt * k3v, k4v, tau)
-        th = th + dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
-        v = v + dt / 6.0 * (k1a + 2 * k2a + 2 * k3a + k4a)
+    thetas, vs, accs = hist[:, :nv], hist[:, nv:2 * nv], hist[:, 2 * nv:]
+    q, qd, qdd = thetas[:, m], vs[:, m], accs[:, m]
     wrench, static, gaps, tip = _observe(robot, thetas, vs, accs)
-    return SimulationResult(t, out["q"], out["qd"], out["qdd"], q_ref, out["tau"], out["tau_wanted"], wrench, static,
+    return SimulationResult(t, q, qd, qdd, q_ref, tau_hist, wanted_hist, wrench, static,
                             gaps, tip, None if tau_max is None else tuple(float(c) for c in cap))
 
 
+def _integrate(robot: Robot, loop: _ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray, dt: float,
+               gains: Gains, cap: NDArray | None, control: bool) -> tuple[NDArray, NDArray, NDArray]:
+    """Run the control loop; return the tree states ``[theta, v, a]`` (N, 27) and the torques applied and wanted.
+
+    Per control period: the computed torque from the sampled state (zero-order hold), then classical
+    RK4 on the constraint dynamics (four ``pin.constraintDynamics`` calls, about 7 us each, which are
+    most of the time). The Python around them is kept to a few numpy calls per step: every buffer is
+    allocated once; ``W[i] = [theta_i, v_i, a_i, ...]`` holds RK4 stage i, so the stage slopes
+    ``k_i = [v_i, a_i]`` are contiguous and the state of stage i + 1 is one dot product
+    ``[1, c] @ [x, k_i]`` on a strided view; the controller and the torque map are precomputed
+    matrices. The stage states are the same floating-point expressions as the textbook form; the
+    final combination and the controller differ from it in rounding only (1e-16 relative). A
+    non-finite acceleration propagates to every later state, so it is detected once, at the end.
+    """
+    S = robot.S
+    nv, n1 = S.shape[0], len(q_ref)
+    m = loop.motor
+    model, data, cms, cds, prox = loop.model, loop.data, loop.cms, loop.cds, loop.prox
+    cdyn = pin.constraintDynamics
+    # W[i] = [theta_i, v_i, a_i, tau (motor torques on the tree), tau wanted]; the state x is W[0, :2 nv]
+    L = 5 * nv
+    W = np.zeros((4, L))
+    x = W[0, :2 * nv]
+    th0, th1, th2, th3 = (W[i, :nv] for i in range(4))
+    v0, v1, v2, v3 = (W[i, nv:2 * nv] for i in range(4))
+    a0, a1, a2, a3 = (W[i, 2 * nv:3 * nv] for i in range(4))
+    tau9, wanted9 = W[0, 3 * nv:4 * nv], W[0, 4 * nv:]
+    if cap is None:
+        tau9 = wanted9 = W[0, 3 * nv:4 * nv]
+    item = W.itemsize
+    strided = np.lib.stride_tricks.as_strided
+    # rows (x, k_{i-1}): the state of stage i is [1, c_i] @ rows
+    p1, p2, p3 = (strided(W, shape=(2, 2 * nv), strides=((L * (i - 1) + nv) * item, item), writeable=False)
+                  for i in (1, 2, 3))
+    c1, c2, c3 = np.array([1.0, 0.5 * dt]), np.array([1.0, 0.5 * dt]), np.array([1.0, dt])
+    s1, s2, s3 = (W[i, :2 * nv] for i in (1, 2, 3))
+    ks = strided(W[0, nv:], shape=(4, 2 * nv), strides=(L * item, item), writeable=False)
+    weights = dt / 6.0 * np.array([1.0, 2.0, 2.0, 1.0])
+    dx = np.zeros(2 * nv)
+    x[:nv] = S @ q_ref[0]
+    x[nv:] = S @ qd_ref[0]
+    hist = np.zeros((n1, L))
+    # controller: Z = M1 x = [0, qd, q, S q, S qd] (q = theta[m], qd = v[m]), u = R[k] - Z[:9] =
+    # [qdd_ref, qd_ref - qd, q_ref - q], a_cmd = qdd_ref + Kd (qd_ref - qd) + Kp (q_ref - q) = G u;
+    # the torques wanted, on the tree's motor joints, are P S^T RNEA(S q, S qd, S a_cmd)
+    E = np.zeros((9, 2 * nv))
+    E[3 + np.arange(3), nv + m] = 1.0
+    E[6 + np.arange(3), m] = 1.0
+    M1 = np.vstack([E, S @ E[6:], S @ E[3:6]])
+    R = np.hstack([qdd_ref, qd_ref, q_ref])
+    G = np.hstack([np.eye(3), gains.Kd * np.eye(3), gains.Kp * np.eye(3)])
+    SG = S @ G
+    Z = np.zeros(9 + 2 * nv)
+    zu, yq, yv = Z[:9], Z[9:9 + nv], Z[9 + nv:]
+    u = np.zeros(9)
+    ya = np.zeros(nv)
+    P = np.zeros((nv, 3))
+    P[m, np.arange(3)] = 1.0
+    PSt = P @ S.T
+    cap9 = None if cap is None else P @ cap
+    ncap9 = None if cap9 is None else -cap9
+    fast_id = type(robot).inverse_dynamics is Robot.inverse_dynamics and "inverse_dynamics" not in vars(robot)
+    id_data = model.createData()
+    rnea, subtract, add, minimum, maximum = pin.rnea, np.subtract, np.add, np.minimum, np.maximum
+    for k in range(n1):
+        if control:
+            if fast_id:
+                M1.dot(x, out=Z)
+                subtract(R[k], zu, out=u)
+                SG.dot(u, out=ya)
+                PSt.dot(rnea(model, id_data, yq, yv, ya), out=wanted9)
+            else:
+                qk, qdk = th0[m], v0[m]
+                a_cmd = qdd_ref[k] + gains.Kd * (qd_ref[k] - qdk) + gains.Kp * (q_ref[k] - qk)
+                P.dot(np.asarray(robot.inverse_dynamics(qk, qdk, a_cmd), dtype=float), out=wanted9)
+            if cap9 is not None:
+                minimum(maximum(wanted9, ncap9, out=tau9), cap9, out=tau9)
+        a0[...] = cdyn(model, data, th0, v0, tau9, cms, cds, prox)
+        hist[k] = W[0]
+        if k == n1 - 1:
+            break
+        # RK4 over one control period with the torque held
+        c1.dot(p1, out=s1)
+        a1[...] = cdyn(model, data, th1, v1, tau9, cms, cds, prox)
+        c2.dot(p2, out=s2)
+        a2[...] = cdyn(model, data, th2, v2, tau9, cms, cds, prox)
+        c3.dot(p3, out=s3)
+        a3[...] = cdyn(model, data, th3, v3, tau9, cms, cds, prox)
+        weights.dot(ks, out=dx)
+        add(x, dx, out=x)
+    _check_finite(hist[:, :3 * nv])
+    wanted_at = 3 * nv if cap is None else 4 * nv
+    return hist[:, :3 * nv], hist[:, 3 * nv + m], hist[:, wanted_at + m]
+
+
+def _check_finite(values: NDArray) -> None:
+    if not np.all(np.isfinite(values)):
+        raise SimulationError("constraint dynamics returned non-finite accelerations; the mechanism reached "
+                              "a singular (flat parallelogram) configuration")
+
+
 def _observe(robot: Robot, thetas: NDArray, vs: NDArray, accs: NDArray) -> tuple[NDArray, ...]:
-    """Return base wrench, its static part, closure gaps and tip position along a run."""
+    """Return base wrench, its static part, closure gaps and tip position along a run.
+
+    For a tree of revolute joints (the mechanism's), the kinematics of every sample are computed at
+    once with numpy from the Pinocchio model's joint placements, axes and inertias: the same
+    quantities as :meth:`Robot.tree_wrench` (``computeCentroidalMomentumTimeVariation``),
+    :meth:`Robot.closure_gaps` and :meth:`Robot.tree_end_effector`, equal to them to rounding
+    (tests/test_bench.py checks 1e-12). Other joint types fall back to those per-sample calls.
+    Vectors are stored component-major, ``(3, n)``, and rotations as ``(3, 3, n)``.
+    """
+    kin = _revolute_tree(robot.model)
+    if kin is None:
+        return _observe_pinocchio(robot, thetas, vs, accs)
+    if all(_about_z(k[1], k[3]) for k in kin[1:]):
+        return _observe_planar(robot, kin, thetas, vs, accs)
+    return _observe_spatial(robot, kin, thetas, vs, accs)
+
+
+def _observe_spatial(robot: Robot, kin: list[Any], thetas: NDArray, vs: NDArray, accs: NDArray) -> tuple[NDArray, ...]:
+    """:func:`_observe` for revolute joints with any axes (3-D vectors)."""
+    model = robot.model
+    n = len(thetas)
+    TH, THD, THDD = thetas.T, vs.T, accs.T
+    eye = np.broadcast_to(np.eye(3)[:, :, None], (3, 3, n))
+    zero = np.zeros((3, n))
+    R: list[NDArray] = [eye]
+    p: list[NDArray] = [zero]
+    w_: list[NDArray] = [zero]
+    al: list[NDArray] = [zero]
+    ao: list[NDArray] = [zero]
+    force = np.zeros((3, n))
+    moment = np.zeros((3, n))
+    mc = np.zeros((3, n))
+    for i in range(1, model.njoints):
+        parent, R0, t0, u, iq = kin[i]
+        Rp, pp, wp, ap, aop = R[parent], p[parent], w_[parent], al[parent], ao[parent]
+        r = _mv(Rp, t0)
+        pos = pp + r
+        a_o = aop + _cross(ap, r) + _cross(wp, _cross(wp, r))
+        Rb = _mm(Rp, R0)
+        axis = _mv(Rb, u)
+        c, s = np.cos(TH[iq]), np.sin(TH[iq])
+        # Rb Rot(u, th) with Rot(u, th) = c I + (1 - c) u u^T + s [u]x
+        ux = np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
+        Ri = c * Rb + (1.0 - c) * (axis[:, None, :] * u[None, :, None]) + s * _mm(Rb, ux)
+        wd = axis * THD[iq]
+        omega = wp + wd
+        alpha = ap + axis * THDD[iq] + _cross(wp, wd)
+        R.append(Ri)
+        p.append(pos)
+        w_.append(omega)
+        al.append(alpha)
+        ao.append(a_o)
+        inert = model.inertias[i]
+        mass = inert.mass
+        if mass == 0.0:
+            continue
+        d = _mv(Ri, np.asarray(inert.lever, dtype=float))
+        ci = pos + d
+        maci = mass * (a_o + _cross(alpha, d) + _cross(omega, _cross(omega, d)))
+        inertia = np.asarray(inert.inertia, dtype=float)
+        Ia = _mv(Ri, inertia @ _mtv(Ri, alpha))
+        Iw = _mv(Ri, inertia @ _mtv(Ri, omega))
+        force += maci
+        moment += _cross(ci, maci) + Ia + _cross(omega, Iw)
+        mc += mass * ci
+    com = mc / robot.mass
+    weight = robot.mass * np.asarray(model.gravity.linear, dtype=float)
+    cw = _cross(com, np.broadcast_to(weight[:, None], com.shape))
+    wrench = -np.concatenate([force - weight[:, None], moment - cw]).T
+    static = np.concatenate([np.broadcast_to(weight[:, None], (3, n)), cw]).T
+    gaps = np.zeros(n)
+    for cm in robot.constraint_models:
+        j1, j2 = cm.joint1_id, cm.joint2_id
+        e = (p[j1] + _mv(R[j1], np.asarray(cm.joint1_placement.translation, dtype=float))
+             - p[j2] - _mv(R[j2], np.asarray(cm.joint2_placement.translation, dtype=float)))
+        gaps = np.maximum(gaps, np.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]))
+    link, point = robot.mechanism.end_effector
+    jid = model.getJointId(robot.mechanism.parents[link][0])
+    tip = (p[jid] + _mv(R[jid], np.asarray(point, dtype=float)))[:2].T
+    return np.ascontiguousarray(wrench), np.ascontiguousarray(static), gaps, np.ascontiguousarray(tip)
+
+
+def _about_z(R0: NDArray, axis: NDArray) -> bool:
+    """Return whether a joint placement rotation and axis keep the motion in planes normal to z."""
+    return bool(R0[2, 2] == 1.0 and not R0[2, :2].any() and not R0[:2, 2].any()
+                and axis[2] in (1.0, -1.0) and not axis[:2].any())
+
+
+def _observe_planar(robot: Robot, kin: list[Any], thetas: NDArray, vs: NDArray, accs: NDArray) -> tuple[NDArray, ...]:
+    """:func:`_observe` when every joint axis is along z (the mechanism): rotations are angles.
+
+    Per body, with ``g = R I e_z`` (the rotated third column of its central inertia): the momentum
+    rate about O is ``sum c x m a_c + alpha g + omega^2 e_z x g`` and the linear one ``sum m a_c``.
+    """
+    model = robot.model
+    n = len(thetas)
+    TH, THD, THDD = thetas.T, vs.T, accs.T
+    zero = np.zeros(n)
+    # per joint: (angle, x, y, z, omega, alpha, a_x, a_y) of its frame (z is a constant)
+    fr: list[tuple[Any, ...]] = [(zero, zero, zero, 0.0, zero, zero, zero, zero)]
+    fx, fy = np.zeros(n), np.zeros(n)
+    mx, my, mz = np.zeros(n), np.zeros(n), np.zeros(n)
+    cx_m, cy_m, cz_m = np.zeros(n), np.zeros(n), 0.0
+    cs: list[tuple[NDArray, NDArray]] = [(np.ones(n), zero)]
+    for i in range(1, model.njoints):
+        parent, R0, t0, u, iq = kin[i]
+        phi_p, xp, yp, zp, wp, alp, axp, ayp = fr[parent]
+        cp, sp = cs[parent]
+        rx = t0[0] * cp - t0[1] * sp
+        ry = t0[0] * sp + t0[1] * cp
+        x, y, z = xp + rx, yp + ry, zp + t0[2]
+        wp2 = wp * wp
+        ax = axp - alp * ry - wp2 * rx
+        ay = ayp + alp * rx - wp2 * ry
+        sign = u[2]
+        phi = phi_p + math.atan2(R0[1, 0], R0[0, 0]) + sign * TH[iq]
+        c, s = np.cos(phi), np.sin(phi)
+        w = wp + sign * THD[iq]
+        al = alp + sign * THDD[iq]
+        fr.append((phi, x, y, z, w, al, ax, ay))
+        cs.append((c, s))
+        inert = model.inertias[i]
+        mass = inert.mass
+        if mass == 0.0:
+            continue
+        lx, ly, lz = np.asarray(inert.lever, dtype=float)
+        dx = lx * c - ly * s
+        dy = lx * s + ly * c
+        w2 = w * w
+        fxi = mass * (ax - al * dy - w2 * dx)
+        fyi = mass * (ay + al * dx - w2 * dy)
+        cx, cy, cz = x + dx, y + dy, z + lz
+        inertia = np.asarray(inert.inertia, dtype=float)
+        gx = inertia[0, 2] * c - inertia[1, 2] * s
+        gy = inertia[0, 2] * s + inertia[1, 2] * c
+        fx += fxi
+        fy += fyi
+        mx += al * gx - w2 * gy - cz * fyi
+        my += al * gy + w2 * gx + cz * fxi
+        mz += cx * fyi - cy * fxi + al * inertia[2, 2]
+        cx_m += mass * cx
+        cy_m += mass * cy
+        cz_m += mass * cz
+    M = robot.mass
+    com = np.stack([cx_m / M, cy_m / M, np.full(n, cz_m / M)], axis=1)
+    weight = M * np.asarray(model.gravity.linear, dtype=float)
+    cw = np.cross(com, weight)
+    force = np.stack([fx, fy, zero], axis=1)
+    moment = np.stack([mx, my, mz], axis=1)
+    wrench = -np.concatenate([force - weight, moment - cw], axis=1)
+    static = np.concatenate([np.broadcast_to(weight, (n, 3)), cw], axis=1)
+
+    def point(j: int, t: NDArray) -> tuple[NDArray, NDArray, float]:
+        _, x, y, z, *_ = fr[j]
+        c, s = cs[j]
+        return x + t[0] * c - t[1] * s, y + t[0] * s + t[1] * c, z + t[2]
+
+    gaps = np.zeros(n)
+    for cm in robot.constraint_models:
+        x1, y1, z1 = point(cm.joint1_id, np.asarray(cm.joint1_placement.translation, dtype=float))
+        x2, y2, z2 = point(cm.joint2_id, np.asarray(cm.joint2_placement.translation, dtype=float))
+        ex, ey, ez = x1 - x2, y1 - y2, z1 - z2
+        gaps = np.maximum(gaps, np.sqrt(ex * ex + ey * ey + ez * ez))
+    link, pt = robot.mechanism.end_effector
+    tx, ty, _ = point(model.getJointId(robot.mechanism.parents[link][0]), np.asarray(pt, dtype=float))
+    return wrench, static, gaps, np.stack([tx, ty], axis=1)
+
+
+def _mv(Rm: NDArray, x: NDArray) -> NDArray:
+    """Return R x for rotations (3, 3, n) and x (3,) or (3, n)."""
+    if x.ndim == 1:
+        return Rm[:, 0] * x[0] + Rm[:, 1] * x[1] + Rm[:, 2] * x[2]
+    return Rm[:, 0] * x[0] + Rm[:, 1] * x[1] + Rm[:, 2] * x[2]
+
+
+def _mtv(Rm: NDArray, x: NDArray) -> NDArray:
+    """Return R^T x for rotations (3, 3, n) and x (3, n)."""
+    return Rm[0] * x[0] + Rm[1] * x[1] + Rm[2] * x[2]
+
+
+def _mm(Rm: NDArray, C: NDArray) -> NDArray:
+    """Return R C for rotations (3, 3, n) and a constant 3 x 3 matrix C, as (3, 3, n)."""
+    return np.einsum("ijn,jk->ikn", Rm, C)
+
+
+def _cross(a: NDArray, b: NDArray) -> NDArray:
+    """Return the cross products of (3, n) arrays."""
+    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+_AXES = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
+
+
+def _revolute_tree(model: pin.Model) -> list[Any] | None:
+    """Return per joint (parent, placement rotation, translation, axis, q index), or None if not all revolute."""
+    out: list[Any] = [None]
+    for i in range(1, model.njoints):
+        joint = model.joints[i]
+        name = joint.shortname()
+        if joint.nq != 1 or joint.nv != 1:
+            return None
+        if name in _AXES:
+            axis = np.array(_AXES[name])
+        elif name == "JointModelRevoluteUnaligned":
+            axis = np.asarray(joint.extract().axis, dtype=float)
+        else:
+            return None
+        M = model.jointPlacements[i]
+        out.append((model.parents[i], np.asarray(M.rotation).copy(), np.asarray(M.translation).copy(), axis,
+                    model.idx_qs[i]))
+    return out
+
+
+def _observe_pinocchio(robot: Robot, thetas: NDArray, vs: NDArray, accs: NDArray) -> tuple[NDArray, ...]:
+    """Return what :func:`_observe` does, by one Pinocchio call per sample and quantity (the reference)."""
     n = len(thetas)
     wrench, static, gaps, tip = np.zeros((n, 6)), np.zeros((n, 6)), np.zeros(n), np.zeros((n, 2))
     for k in range(n):

@@ -41,6 +41,13 @@ Choices:
   third of the measured excess, and the problem is solved again (at most
   :data:`MAX_ATTEMPTS` times); a trajectory that still violates the limits is
   never returned.
+* Speed: an ``inverse_dynamics`` callable that also has a ``batch(q, qd, qdd)``
+  method for (N, 3) arrays of states (as
+  :class:`zrm_pin.analytic.InverseDynamicsFunction` has) is evaluated through
+  it for TOPPRA's torque coefficients (one call for the whole grid, with
+  toppra's own formulas), the dense checks and :func:`matched_quintic`; the
+  results equal the per-state calls to rounding. Without it, every state is
+  one call, as before.
 * Failures are :class:`~zrm_pin.errors.TimingError` with the reason: a motor
   that cannot even hold the arm still at an end of the path (its gravity
   torque ``inverse_dynamics(q, 0, 0)`` is above its limit) is named with the
@@ -307,6 +314,7 @@ def time_optimal(
     n_fixed = None if n_check is None else _count("n_check", n_check, 2)
     _check_path(path)
     inv_dyn = _checked_inverse_dynamics(inverse_dynamics)
+    batch = getattr(inv_dyn, "batch", None)
 
     s_probe = np.linspace(0.0, 1.0, 101)
     if not np.any(np.abs(np.asarray(path(s_probe, 1), dtype=float)) > 0.0):
@@ -320,8 +328,9 @@ def time_optimal(
     t_solve = 0.0
     for attempt in range(1, MAX_ATTEMPTS + 1):
         lim = tau_lim * (1.0 - backoff)
+        torque_constraint = tconstraint.JointTorqueConstraint if batch is None else _batch_torque_constraint()
         constraints: list[Any] = [
-            tconstraint.JointTorqueConstraint(
+            torque_constraint(
                 inv_dyn,
                 np.column_stack([-lim, lim]),
                 np.zeros(3),
@@ -394,6 +403,9 @@ def sampled_torques(
     """
     t = traj.dense_times(n) if times is None else _times(times)
     q, qd, qdd = traj.sample(t)
+    batch = _batch_of(inverse_dynamics)
+    if batch is not None:
+        return t, batch(q, qd, qdd)
     tau = np.array([np.asarray(inverse_dynamics(a, b, c), dtype=float).reshape(3)
                     for a, b, c in zip(q, qd, qdd, strict=True)])
     return t, tau
@@ -474,8 +486,13 @@ def matched_quintic(
     t_unit = unit.dense_times(count)
     q, qd, qdd = unit.sample(t_unit)
     zeros = np.zeros(3)
-    G = np.array([np.asarray(inv_dyn(a, zeros, zeros), dtype=float) for a in q])
-    D = np.array([np.asarray(inv_dyn(a, b, c), dtype=float) for a, b, c in zip(q, qd, qdd, strict=True)]) - G
+    batch = getattr(inv_dyn, "batch", None)
+    if batch is not None:
+        G = batch(q, np.zeros_like(q), np.zeros_like(q))
+        D = batch(q, qd, qdd) - G
+    else:
+        G = np.array([np.asarray(inv_dyn(a, zeros, zeros), dtype=float) for a in q])
+        D = np.array([np.asarray(inv_dyn(a, b, c), dtype=float) for a, b, c in zip(q, qd, qdd, strict=True)]) - G
     over = np.abs(G) / target
     if np.max(over) >= 1.0:
         k, j = np.unravel_index(int(np.argmax(over)), over.shape)
@@ -572,7 +589,90 @@ def _checked_inverse_dynamics(inverse_dynamics: InverseDynamics) -> Callable[...
     def inv_dyn(q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
         return np.asarray(inverse_dynamics(np.asarray(q), np.asarray(qd), np.asarray(qdd)), dtype=float)
 
+    batch = _batch_of(inverse_dynamics)
+    if batch is not None:
+        inv_dyn.batch = batch  # type: ignore[attr-defined]
     return inv_dyn
+
+
+def _batch_of(inverse_dynamics: object) -> Callable[..., NDArray[np.float64]] | None:
+    """Return the checked vectorized form ``inverse_dynamics.batch`` ((N, 3) arrays -> (N, 3)), or None.
+
+    A callable may carry ``batch(q, qd, qdd)`` evaluating many states at once (e.g.
+    :class:`zrm_pin.analytic.InverseDynamicsFunction`); it must equal the per-state call.
+    """
+    raw = getattr(inverse_dynamics, "batch", None)
+    if not callable(raw):
+        return None
+
+    def batch(q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+        qa = np.asarray(q, dtype=float)
+        out = np.asarray(raw(qa, np.asarray(qd, dtype=float), np.asarray(qdd, dtype=float)), dtype=float)
+        if out.shape != qa.shape:
+            raise TimingError(f"inverse_dynamics.batch returned shape {out.shape} for states of shape {qa.shape}; "
+                              "it must return one row of three torques per state")
+        return out
+
+    return batch
+
+
+_BATCH_CONSTRAINT: Any = None
+
+
+def _batch_torque_constraint() -> Any:
+    """Return toppra's ``JointTorqueConstraint`` with its coefficients from one batched evaluation.
+
+    The coefficients are toppra's own (``a = ID(q, 0, q') - c``, ``b = ID(q, q', q'') - c``,
+    ``c = ID(q, 0, 0)``, then the interpolation discretization), from ``inv_dyn.batch`` on the
+    whole grid at once instead of three Python calls per grid point.
+    """
+    global _BATCH_CONSTRAINT
+    if _BATCH_CONSTRAINT is None:
+        import toppra.constraint as tconstraint
+        from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
+
+        class BatchTorqueConstraint(tconstraint.JointTorqueConstraint):  # type: ignore[misc]
+            def __init__(self, inv_dyn: Any, tau_lim: Any, fs_coef: Any,
+                         discretization_scheme: Any = tconstraint.DiscretizationType.Collocation) -> None:
+                # toppra's __init__ less its eager description string (numpy printing: 0.4 ms)
+                tconstraint.LinearConstraint.__init__(self)
+                self.inv_dyn = inv_dyn
+                self.tau_lim = np.array(tau_lim, dtype=float)
+                self.fs_coef = np.array(fs_coef)
+                self.dof = self.tau_lim.shape[0]
+                self.set_discretization_type(discretization_scheme)
+                assert self.tau_lim.shape[1] == 2, "Wrong input shape."
+                self.identical = True
+
+            @property
+            def _format_string(self) -> str:
+                return "    Torque limit: \n" + "".join(
+                    f"      J{i + 1:d}: {lim}" + "\n" for i, lim in enumerate(self.tau_lim))
+
+            def compute_constraint_params(self, path: Any, gridpoints: NDArray[np.float64]) -> Any:
+                if path.dof != self.get_dof():
+                    raise ValueError(f"Wrong dimension: constraint dof ({self.get_dof()}) not equal to path dof "
+                                     f"({path.dof})")
+                batch = self.inv_dyn.batch
+                p, ps, pss = path.eval(gridpoints), path.evald(gridpoints), path.evaldd(gridpoints)
+                dof = path.dof
+                F = np.vstack([np.eye(dof), -np.eye(dof)])
+                g = np.concatenate([self.tau_lim[:, 1], -self.tau_lim[:, 0]])
+                # one evaluation for the three: ID(q, 0, 0), ID(q, 0, q'), ID(q, q', q'')
+                zero = np.zeros_like(p)
+                n = len(p)
+                tau = batch(np.concatenate([p, p, p]), np.concatenate([zero, zero, ps]),
+                            np.concatenate([zero, ps, pss]))
+                c = tau[:n]
+                a = tau[n:2 * n] - c
+                b = tau[2 * n:] - c
+                c = c + self.fs_coef * np.sign(ps)
+                if self.discretization_type == tconstraint.DiscretizationType.Collocation:
+                    return a, b, c, F, g, None, None
+                return canlinear_colloc_to_interpolate(a, b, c, F, g, None, None, gridpoints, identical=True)
+
+        _BATCH_CONSTRAINT = BatchTorqueConstraint
+    return _BATCH_CONSTRAINT
 
 
 def _check_holding(
