@@ -40,12 +40,10 @@ from zrm_pin.kinematics import (
     ik_on_plane,
     plane_normal,
     pose_constant,
-    pose_constant_range,
-    self_motion,
 )
 from zrm_pin.motion import plan
 from zrm_pin.parameters import Params, load_params
-from zrm_pin.planning import LinePath, intersect_intervals, reach, workspace
+from zrm_pin.planning import LinePath, reach, workspace
 from zrm_pin.simulation import simulate
 from zrm_pin.timing import peak_torques, quintic, time_optimal
 from zrm_pin.urdf import read_mechanism, urdf_string
@@ -462,34 +460,16 @@ def _on_plane(b: float, a1: float, a2: float) -> np.ndarray:
     return angles_from_relative(q1, a1, a2)
 
 
-def _at_wrap_defect(point, bs) -> bool:
-    """Whether a plane in ``bs`` falls in the grid interval next to a self-motion piece's end at q1 = +-pi.
-
-    There ``SelfMotionPiece.at`` wraps q1 to -pi while the stored sample keeps +pi (b jumps by
-    2 pi (1 + lambda2 + lambda3)), so IK and reach fail: see the xfail tests below. The property tests
-    leave out just these cases.
-    """
-    for pc in self_motion(EXACT, point):
-        for end, nxt in ((0, 1), (-1, -2)):
-            if abs(pc.q[end, 0]) > math.pi - 1e-9:
-                lo, hi = sorted((pc.b[end], pc.b[nxt]))
-                if any(lo - 1e-9 <= b <= hi + 1e-9 for b in bs):
-                    return True
-    return False
-
-
-@pytest.mark.xfail(strict=True, raises=(ValueError, ZrmError), reason="kinematics: piece end at q1 = pi (bug)")
 @pytest.mark.parametrize("q1", [math.pi, 3.140625])
 def test_ik_next_to_the_q1_wrap(q1):
-    """IK finds a configuration with q1 at or just below pi on its own plane (fails today: a bug in kinematics)."""
+    """IK finds a configuration with q1 at or just below pi on its own plane (a piece ends at the wrap there)."""
     q = angles_from_relative(q1, 1.0, 2.0)
     sols = ik_on_plane(EXACT, forward_kinematics(EXACT, q), float(pose_constant(EXACT, q)))
     assert min(np.abs(s.q - q).max() for s in sols) < 1e-9
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError, reason="planning._q1_on: brentq across the q1 wrap (bug)")
 def test_reach_whose_overlap_edge_is_next_to_the_q1_wrap():
-    """reach() answers for two points whose common b range ends next to q1 = pi (fails today: a bug)."""
+    """reach() answers for two points whose common b range ends next to q1 = pi."""
     ps = forward_kinematics(EXACT, angles_from_relative(1.0, 1.0, 1.0))
     pg = forward_kinematics(EXACT, angles_from_relative(0.875, 1.0, 0.9375))
     assert reach(EXACT, ps, pg).reachable
@@ -501,7 +481,6 @@ def test_ik_recovers_random_configurations(q1, a1, a2):
     """IK on a random configuration's own plane returns it (1e-9), and every solution hits point and plane (1e-10)."""
     q = _config(q1, a1, a2)
     pt, b = forward_kinematics(EXACT, q), float(pose_constant(EXACT, q))
-    assume(not _at_wrap_defect(pt, [b]))
     sols = ik_on_plane(EXACT, pt, b)
     assert min(np.abs(s.q - q).max() for s in sols) < 1e-9
     for s in sols:
@@ -516,9 +495,6 @@ def test_reach_agrees_with_ik_at_both_ends(q1s, a1s, a2s, q1g, a1g, a2g):
     """reach() says a plane is common exactly where IK finds both ends on it; its b ranges hold each point's own b."""
     qs, qg = _config(q1s, a1s, a2s, 0.01), _config(q1g, a1g, a2g, 0.01)
     ps, pg = forward_kinematics(EXACT, qs), forward_kinematics(EXACT, qg)
-    edges = [b for iv in intersect_intervals(pose_constant_range(EXACT, ps), pose_constant_range(EXACT, pg))
-             for b in iv]
-    assume(not (_at_wrap_defect(ps, edges) or _at_wrap_defect(pg, edges)))
     r = reach(EXACT, ps, pg)
     for own, ranges in ((float(pose_constant(EXACT, qs)), r.b_start), (float(pose_constant(EXACT, qg)), r.b_goal)):
         assert any(lo - 1e-9 <= own <= hi + 1e-9 for lo, hi in ranges)

@@ -324,10 +324,27 @@ class SelfMotionPiece:
         return 1 if self.branch == "elbow+" else -1
 
     def at(self, alpha1: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Return ``(q, b)`` on this branch at the given alpha1 values (inside the piece) [rad]."""
+        """Return ``(q, b)`` on this branch at the given alpha1 values (inside the piece) [rad].
+
+        ``q1`` is taken on the piece's side of the +-pi wrap (next to the piece's
+        own samples), so ``b`` is continuous along the piece up to its ends.
+        """
         assert self._params is not None
-        _, _, q, b = _branch_eval(self._params, self._point, np.asarray(alpha1, dtype=float), self.sign)
-        return q, b
+        a = np.asarray(alpha1, dtype=float)
+        _, _, q, _ = _branch_eval(self._params, self._point, a, self.sign)
+        near = np.interp(a, self.alpha1, self.q[:, 0])
+        q = q + (TWO_PI * np.round((near - q[..., 0]) / TWO_PI))[..., None]
+        return q, q @ plane_normal(self._params)
+
+    def at_scalar(self, alpha1: float) -> tuple[tuple[float, float, float], float]:
+        """Return ``(q, b)`` at one alpha1, as :meth:`at` does, with scalar math (fast in root finding)."""
+        assert self._params is not None
+        _, _, q, _ = _branch_scalar(self._params, self._point, alpha1, self.sign)
+        near = float(np.interp(alpha1, self.alpha1, self.q[:, 0]))
+        shift = TWO_PI * round((near - q[0]) / TWO_PI)
+        q = (q[0] + shift, q[1] + shift, q[2] + shift)
+        _, _, _, lam1, lam2, lam3 = _scalar_constants(self._params)
+        return q, q[0] * lam1 + q[1] * lam2 + q[2] * lam3
 
 
 @dataclass(frozen=True, eq=False)
@@ -458,10 +475,10 @@ def ik_on_plane(
                 a1s = float(piece.alpha1[k])
             else:
                 a1s = brentq(
-                    lambda a, sg=piece.sign: _branch_scalar(params, pt, a, sg)[3] - bt,
+                    lambda a, pc=piece: pc.at_scalar(a)[1] - bt,
                     piece.alpha1[k], piece.alpha1[k + 1], xtol=1e-15, rtol=8.9e-16, maxiter=200,
                 )
-            q = np.array(_branch_scalar(params, pt, a1s, piece.sign)[2])
+            q = np.array(piece.at_scalar(a1s)[0])
             sols.append((piece.branch, a1s, q))
         # a tangency at an interior extremum that the sign test cannot see
         for ext in (lo, hi):

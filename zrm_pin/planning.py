@@ -40,7 +40,6 @@ from .kinematics import (
     SelfMotionPiece,
     _as_finite,
     _as_point,
-    _branch_scalar,
     augmented_jacobian,
     format_intervals,
     forward_kinematics,
@@ -176,10 +175,10 @@ def _q1_on(pieces: list[SelfMotionPiece], bset: list[tuple[float, float]]) -> li
                 for i_in, i_out in ((i0, i0 - 1), (i1, i1 + 1)):
                     if 0 <= i_out < len(piece.b):
                         edge = lo if piece.b[i_out] < lo else hi
-                        a = brentq(lambda x, e=edge, pc=piece: _branch_scalar(pc._params, pc._point, x, pc.sign)[3] - e,
+                        a = brentq(lambda x, e=edge, pc=piece: pc.at_scalar(x)[1] - e,
                                    piece.alpha1[min(i_in, i_out)], piece.alpha1[max(i_in, i_out)],
                                    xtol=1e-14)
-                        q1.append(_branch_scalar(piece._params, piece._point, a, piece.sign)[2][0])
+                        q1.append(piece.at_scalar(a)[0][0])
                 out.append((min(q1), max(q1)))
     return merge_intervals(out)
 
