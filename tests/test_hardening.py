@@ -210,9 +210,9 @@ CLI_CASES = [
      "unreachable"),
     # planes no point is on
     ("plane-off-range", ["plan", *AB, "--b", "9", "--csv", "{o}/m.csv", "--png", "{o}/m.png"], "would work"),
-    ("plane-huge", ["plan", *AB, "--b", "1e300"], "would work"),
+    ("plane-huge", ["plan", *AB, "--b", "1e300"], "beyond"),
     ("workspace-empty-plane", ["workspace", "--b", "100", "--png", "{o}/w.png"], "empty"),
-    ("workspace-huge-plane", ["workspace", "--b", "1e300"], "empty"),
+    ("workspace-huge-plane", ["workspace", "--b", "1e300"], "beyond"),
     # limits that leave nothing, or are malformed
     ("limits-leave-nothing", ["reach", *AB, "--alpha1", "3.1", "3.14", "--png", "{o}/r.png"], "no admissible"),
     ("limits-leave-nothing-plan", ["plan", *AB, "--alpha2", "3.1", "3.14"], "no admissible"),
@@ -293,7 +293,7 @@ E2E_CASES = [
     ("fifo", ["plan", *AB, "--params", "{d}/fifo.toml", "--png", "{o}/m.png"], "not a regular file"),
     ("toppra-infeasible", ["plan", *AB, "--design", "table-i", *TOPPRA, "--tau-max", "1e-5", "1", "1", "--csv",
                            "{o}/m.csv"], "motor 1"),
-    ("plane-huge-overflow", ["plan", *AB, "--b", "1e300"], "would work"),
+    ("plane-huge-overflow", ["plan", *AB, "--b", "1e300"], "beyond"),
     ("missing-dir", ["simulate", "--csv", "{o}/missing/s.csv"], "does not exist"),
 ]
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from .cases import CASES, DESIGNS, paper_robot
 from .dynamics import Robot, load_robot
-from .errors import PlanningError, SimulationError, ZrmError
+from .errors import PlanningError, ZrmError
 from .files import check_writable, json_text, write_atomic
 from .kinematics import DEFAULT_LIMITS, Limits
 from .parameters import TABLE_I, Params, load_params
@@ -102,10 +102,6 @@ def _save_png(fig: Any, path: str) -> None:
 
 
 # -- commands ---------------------------------------------------------------
-#: Control periods ``zrm simulate --dt`` takes [s] (smaller would take hours; larger is not a controller).
-MIN_DT, MAX_DT = 1e-5, 0.05
-
-
 def _cmd_design(args: argparse.Namespace) -> None:
     from .report import design_summary, format_design
 
@@ -184,8 +180,6 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
     from .simulation import simulate
 
     _outputs(args, "csv", "png")
-    if not MIN_DT <= args.dt <= MAX_DT:
-        raise SimulationError(f"--dt {args.dt!r} s must be in [{MIN_DT:g}, {MAX_DT:g}] s; 1e-3 is the default")
     robot, p = _design(args)
     case = build_case(args.case, robot, p)
     res = simulate(robot, case.trajectory, dt=args.dt)

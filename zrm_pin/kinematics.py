@@ -89,6 +89,9 @@ __all__ = [
 ]
 
 TWO_PI = 2.0 * math.pi
+#: Largest coordinate [m] or pose constant [rad] taken: the arm is about 1.3 m long (a bound keeps
+#: squares and sign products finite).
+MAX_INPUT = 1e6
 #: Branch labels of the self-motion closed form (sign of the arccos).
 BRANCHES = {1: "elbow+", -1: "elbow-"}
 
@@ -466,7 +469,7 @@ def ik_on_plane(
     sols: list[tuple[str, float, NDArray[np.float64]]] = []
     for piece in pieces:
         f = piece.b - bt
-        idx = np.nonzero((f[:-1] == 0) | (f[:-1] * f[1:] < 0))[0].tolist()
+        idx = np.nonzero((f[:-1] == 0) | (np.sign(f[:-1]) * np.sign(f[1:]) < 0))[0].tolist()
         if f[-1] == 0:
             idx.append(len(f) - 1)
         lo, hi = piece.b_range
@@ -552,6 +555,8 @@ def _as_finite(value: object, name: str) -> float:
         raise PlanningError(f"{name} = {value!r} is not a number; give a finite real number") from None
     if not math.isfinite(v):
         raise PlanningError(f"{name} = {value!r} is not finite; give a finite real number")
+    if abs(v) > MAX_INPUT:
+        raise PlanningError(f"{name} = {value!r} is beyond {MAX_INPUT:g}; give a value near the arm's range")
     return v
 
 
@@ -564,6 +569,8 @@ def _as_point(point: ArrayLike) -> tuple[float, float]:
         raise PlanningError(f"point {point!r} has shape {arr.shape}; give one point (x, y) [m]")
     if not np.all(np.isfinite(arr)):
         raise PlanningError(f"point {point!r} is not finite; give finite (x, y) [m]")
+    if np.abs(arr).max() > MAX_INPUT:
+        raise PlanningError(f"point {point!r} is beyond {MAX_INPUT:g} m; give a point near the arm")
     return float(arr[0]), float(arr[1])
 
 

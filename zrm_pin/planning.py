@@ -294,10 +294,14 @@ class Workspace:
     def contains(self, points: ArrayLike) -> NDArray[np.bool_]:
         """Return whether points (..., 2) [m] fall in an occupied raster cell (vectorized)."""
         p = np.asarray(points, dtype=float)
-        ix = np.floor((p[..., 0] - self.extent[0]) / self.resolution).astype(np.int64)
-        iy = np.floor((p[..., 1] - self.extent[2]) / self.resolution).astype(np.int64)
+        x0, x1, y0, y1 = self.extent
+        ok = np.all(np.isfinite(p), axis=-1) & (p[..., 0] >= x0) & (p[..., 0] < x1) & (p[..., 1] >= y0) \
+            & (p[..., 1] < y1)
+        p = np.where(ok[..., None], p, 0.0)  # no cast of far or non-finite values to integers
+        ix = np.floor((p[..., 0] - x0) / self.resolution).astype(np.int64)
+        iy = np.floor((p[..., 1] - y0) / self.resolution).astype(np.int64)
         ny, nx = self.occupancy.shape
-        ok = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny) & np.all(np.isfinite(p), axis=-1)
+        ok &= (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
         out = np.zeros(ok.shape, dtype=bool)
         out[ok] = self.occupancy[iy[ok], ix[ok]]
         return out

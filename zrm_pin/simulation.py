@@ -34,6 +34,12 @@ from numpy.typing import NDArray
 from .dynamics import PROXIMAL, Robot
 from .errors import SimulationError
 
+#: Control periods taken [s]: below, a run takes hours; above, it is no digital controller.
+MIN_DT, MAX_DT = 1e-5, 0.05
+
+#: Most control steps in one run (an hour at 1 kHz; the samples are kept in memory).
+MAX_STEPS = 4_000_000
+
 #: Baumgarte gains of the closures [1/s^2, 1/s]: a 50 rad/s critically damped correction.
 BAUMGARTE = (2500.0, 100.0)
 
@@ -168,11 +174,14 @@ def simulate(robot: Robot, reference: Reference, dt: float = 1e-3, gains: Gains 
     Raises:
         SimulationError: Bad step, gains or caps, or a singular configuration.
     """
-    if not (np.isfinite(dt) and 0 < dt <= 0.05):
-        raise SimulationError(f"dt = {dt!r} s must be in (0, 0.05]; 1e-3 is the default")
+    if not (np.isfinite(dt) and MIN_DT <= dt <= MAX_DT):
+        raise SimulationError(f"dt = {dt!r} s must be in [{MIN_DT:g}, {MAX_DT:g}] s; 1e-3 is the default")
     T = float(reference.duration if t_end is None else t_end)
     if not (np.isfinite(T) and T > 0):
         raise SimulationError(f"simulated time {T!r} s must be positive and finite")
+    if T / dt > MAX_STEPS:
+        raise SimulationError(f"{T:g} s at dt = {dt:g} s is more than {MAX_STEPS:g} steps; shorten the run "
+                              "or raise dt")
     if tau_max is not None:
         cap = np.asarray(tau_max, dtype=float)
         if cap.shape != (3,) or not np.all(np.isfinite(cap)) or np.any(cap <= 0):
