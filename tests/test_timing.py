@@ -210,7 +210,7 @@ def test_matched_quintic_hits_target():
 
 
 def test_g0_ratio_at_quintic_floor():
-    """Without gravity a TOPPRA line takes sqrt(4/5.7735) = 0.8325 of the matched quintic's time, not less."""
+    """Without gravity a TOPPRA line takes sqrt(4/5.7735) = 0.83236 of the matched quintic's time, not less."""
     cases = [
         (dataclasses.replace(exact_design(TABLE_I), g=0.0), 1e-9),  # H exactly constant and diagonal
         (dataclasses.replace(TABLE_I, g=0.0), 1e-4),  # Table I's rounded lc leave h_ij ~ 1e-5 kg m^2

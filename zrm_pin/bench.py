@@ -52,6 +52,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .timing import QUINTIC_FLOOR
+
 #: Goals of the issue: (key, comparison, value, text).
 GOALS: dict[str, tuple[str, float, str]] = {
     "sim_realtime_factor": (">=", 30.0, ">= 30x real time"),
@@ -201,7 +203,7 @@ def format_table(results: dict[str, Any]) -> str:
 
 def _goal(key: str, results: dict[str, Any]) -> tuple[str, str]:
     if key == "toppra_over_quintic":
-        floor = results.get("details", {}).get("time_optimality", {}).get("floor", 0.8325)
+        floor = results.get("details", {}).get("time_optimality", {}).get("floor", QUINTIC_FLOOR)
         ok = results[key] >= floor - 1e-3
         return f">= floor {floor:.4f}", "ok" if ok else "BELOW FLOOR"
     if key not in GOALS:

@@ -24,7 +24,7 @@ from .files import check_writable, json_text, write_atomic
 from .kinematics import DEFAULT_LIMITS, pose_constant
 from .parameters import TABLE_I, Params
 from .simulation import SimulationResult, simulate
-from .timing import peak_torques
+from .timing import QUINTIC_FLOOR, peak_torques
 
 
 def _lam(p: Params) -> list[float]:
@@ -320,8 +320,8 @@ def format_report(s: dict[str, Any]) -> str:
         f"Under torque limits equal to the quintic's peak torques, TOPPRA moves A to B in "
         f"**{t['toppra_duration']:.3f} s** instead of {t['quintic_duration']:.3f} s "
         f"({t['toppra_over_quintic']:.4f} of it; the bound for a straight line with a constant mass matrix is "
-        f"sqrt(4/5.7735) = 0.8325), peak torque ratio {t['toppra_peak_torque_ratio']:.4f}, and stays on the "
-        f"plane: simulated peak base moment {ex['toppra']['peak_base_moment']:.1e} N m.",
+        f"sqrt(4/5.7735) = {QUINTIC_FLOOR:.5f}), peak torque ratio {t['toppra_peak_torque_ratio']:.4f}, and "
+        f"stays on the plane: simulated peak base moment {ex['toppra']['peak_base_moment']:.1e} N m.",
         "",
         "Animated pages (exact design): " + ", ".join(f"`motion_{n}.html`" for n in ex) + ".",
         "",

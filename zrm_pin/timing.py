@@ -63,7 +63,7 @@ Choices:
 For a double integrator the quintic's peak path acceleration is
 ``10 / sqrt(3) = 5.7735`` times ``range / T^2`` against ``4`` for bang-bang, so
 at equal peak torque a time-optimal rest-to-rest motion takes at least
-``sqrt(4 / 5.7735) = 0.8325`` of the quintic's time (:data:`QUINTIC_FLOOR`).
+``sqrt(4 / 5.7735) = 0.83236`` of the quintic's time (:data:`QUINTIC_FLOOR`).
 """
 
 from __future__ import annotations
