@@ -48,6 +48,8 @@ from zrm_pin.simulation import simulate
 from zrm_pin.timing import peak_torques, quintic, time_optimal
 from zrm_pin.urdf import read_mechanism, urdf_string
 
+from .test_simulation import _Coast
+
 EXACT = solve_balance(TABLE_I, near=TABLE_I.lc)
 A, B = (0.50, 0.50), (0.55, 0.90)
 AB = ["--start", "0.5", "0.5", "--goal", "0.55", "0.9"]
@@ -575,17 +577,6 @@ def test_toppra_keeps_torque_limits_on_random_lines(q1, a1, a2, a1g, a2g, tau):
 # --------------------------------------------------------------------------- long runs and faults
 
 Q_A = np.array([1.75, 2.95, 3.90])
-
-
-class _Coast:
-    """A reference moving at constant joint rates (the arm starts with them)."""
-
-    def __init__(self, q0, rate, duration):
-        self.q0, self.rate, self.duration = np.asarray(q0), np.asarray(rate), duration
-
-    def sample(self, t):
-        t = np.atleast_1d(t)[:, None]
-        return self.q0 + self.rate * t, np.broadcast_to(self.rate, (len(t), 3)).copy(), np.zeros((len(t), 3))
 
 
 def test_sixty_second_passive_run_keeps_closures_and_energy():

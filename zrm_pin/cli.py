@@ -9,7 +9,6 @@ through a temporary file and a rename, so none is left half-written.
 from __future__ import annotations
 
 import argparse
-import io
 import math
 import sys
 import warnings
@@ -95,12 +94,6 @@ def _outputs(args: argparse.Namespace, *names: str) -> None:
             check_writable(getattr(args, name))
 
 
-def _save_png(fig: Any, path: str) -> None:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    write_atomic(path, buf.getvalue())
-
-
 # -- commands ---------------------------------------------------------------
 def _cmd_design(args: argparse.Namespace) -> None:
     from .report import design_summary, format_design
@@ -118,7 +111,7 @@ def _cmd_urdf(args: argparse.Namespace) -> None:
 
 
 def _cmd_reach(args: argparse.Namespace) -> None:
-    from .figures import plot_reach
+    from .figures import plot_reach, save_png
     from .planning import reach
 
     _outputs(args, "png")
@@ -128,12 +121,12 @@ def _cmd_reach(args: argparse.Namespace) -> None:
     obj = {"start": r.start, "goal": r.goal, "b_start": r.b_start, "b_goal": r.b_goal, "overlap": r.overlap,
            "q1_start": r.q1_start, "q1_goal": r.q1_goal, "reachable": r.reachable, "limits": lim.describe()}
     if args.png:
-        _save_png(plot_reach(p, args.start, args.goal, lim), args.png)
+        save_png(plot_reach(p, args.start, args.goal, lim), args.png)
     _emit(args, obj, r.summary() + f"\nlimits: {lim.describe()}")
 
 
 def _cmd_workspace(args: argparse.Namespace) -> None:
-    from .figures import plot_workspace
+    from .figures import plot_workspace, save_png
     from .planning import workspace
 
     _outputs(args, "png")
@@ -146,7 +139,7 @@ def _cmd_workspace(args: argparse.Namespace) -> None:
     contains = ws.contains(np.array(points)).tolist() if points else []
     obj = {"b": args.b, "area": ws.area, "resolution": ws.resolution, "contains": contains, "points": points}
     if args.png:
-        _save_png(plot_workspace(ws, points=points or None), args.png)
+        save_png(plot_workspace(ws, points=points or None), args.png)
     text = f"reactionless workspace of b = {args.b} rad: area {ws.area:.4f} m^2 (raster {ws.resolution} m)"
     text += "".join(f"\n  ({x}, {y}) m: {'inside' if c else 'outside'}" for (x, y), c in zip(points, contains,
                                                                                              strict=True))
@@ -154,7 +147,7 @@ def _cmd_workspace(args: argparse.Namespace) -> None:
 
 
 def _cmd_plan(args: argparse.Namespace) -> None:
-    from .figures import plot_trajectory
+    from .figures import plot_trajectory, save_png
     from .motion import plan
 
     _outputs(args, "csv", "png")
@@ -164,7 +157,7 @@ def _cmd_plan(args: argparse.Namespace) -> None:
     if args.csv:
         write_atomic(args.csv, m.csv())
     if args.png:
-        _save_png(plot_trajectory(m.t, m.q, m.tau, m.wrench[:, 5], f"{m.trajectory.kind} motion on b = {m.b:.4f} rad",
+        save_png(plot_trajectory(m.t, m.q, m.tau, m.wrench[:, 5], f"{m.trajectory.kind} motion on b = {m.b:.4f} rad",
                                   m.tau_max), args.png)
     s = m.summary()
     text = (f"{s['reason']}\nq_start = {np.round(m.q_start, 4).tolist()} rad, q_goal = "
@@ -175,7 +168,7 @@ def _cmd_plan(args: argparse.Namespace) -> None:
 
 def _cmd_simulate(args: argparse.Namespace) -> None:
     from .cases import build_case
-    from .figures import plot_cases
+    from .figures import plot_cases, save_png
     from .report import simulation_csv
     from .simulation import simulate
 
@@ -186,7 +179,7 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
     if args.csv:
         write_atomic(args.csv, simulation_csv(res))
     if args.png:
-        _save_png(plot_cases(p, {args.case: res}, f"{args.case}: {case.description}"), args.png)
+        save_png(plot_cases(p, {args.case: res}, f"{args.case}: {case.description}"), args.png)
     s = res.summary()
     text = "\n".join(f"{k:>26}: {v}" for k, v in s.items())
     _emit(args, s, f"case {args.case} ({case.description}), design {args.design}, gravity {args.gravity}\n{text}")

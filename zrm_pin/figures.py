@@ -15,6 +15,8 @@ existing axes instead. Save with ``fig.savefig(path)``.
 
 from __future__ import annotations
 
+import io
+import os
 from collections.abc import Mapping, Sequence
 
 import numpy as np
@@ -23,13 +25,14 @@ from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike, NDArray
 
+from .files import write_atomic
 from .kinematics import DEFAULT_LIMITS, Limits, self_motion
 from .parameters import Params
 from .planning import Workspace, reach
 from .simulation import SimulationResult
 from .urdf import SET_COLOURS
 
-__all__ = ["plot_cases", "plot_reach", "plot_trajectory", "plot_workspace"]
+__all__ = ["plot_cases", "plot_reach", "plot_trajectory", "plot_workspace", "save_png"]
 
 _COLORS = ("tab:blue", "tab:red")
 
@@ -204,3 +207,10 @@ def plot_trajectory(times: NDArray[np.float64], q: NDArray[np.float64], tau: NDA
     if title:
         fig.suptitle(title)
     return fig
+
+
+def save_png(fig: Figure, path: str | os.PathLike[str], dpi: int = 110) -> None:
+    """Write a figure as PNG atomically (a temporary file, then a rename)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    write_atomic(path, buf.getvalue())

@@ -1,4 +1,4 @@
-"""Files in and out: bounded reads of untrusted input, atomic writes of output, JSON.
+"""Files in and out: bounded reads of untrusted input, atomic writes of output, JSON and CSV.
 
 Every output of zrm_pin is written to a temporary file in the target folder
 and renamed into place, so a failure never leaves a half-written file.
@@ -6,14 +6,17 @@ and renamed into place, so a failure never leaves a half-written file.
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import stat
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import InputFileError
 
@@ -111,3 +114,13 @@ def _plain(x: Any) -> Any:
 def json_text(obj: Any) -> str:
     """Return ``obj`` (dicts, lists, numbers, numpy arrays and scalars) as indented JSON."""
     return json.dumps(_plain(obj), indent=2)
+
+
+def csv_text(header: Sequence[str], columns: Sequence[ArrayLike]) -> str:
+    """Return columns (each (N,) or (N, k)) as CSV text under a header line, 12 significant digits."""
+    data = np.column_stack([np.asarray(c, dtype=float) for c in columns])
+    if data.shape[1] != len(header):
+        raise ValueError(f"{len(header)} names for {data.shape[1]} columns")
+    buf = io.StringIO()
+    np.savetxt(buf, data, delimiter=",", header=",".join(header), comments="", fmt="%.12g")
+    return buf.getvalue()

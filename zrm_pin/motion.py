@@ -9,7 +9,6 @@ the base wrench with the Pinocchio model.
 
 from __future__ import annotations
 
-import io
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -19,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .dynamics import Robot
 from .errors import ChoiceError, TimingError
+from .files import csv_text
 from .kinematics import DEFAULT_LIMITS, Limits
 from .parameters import Params
 from .planning import LinePath, choose_plane, endpoints
@@ -75,10 +75,7 @@ class Motion:
         """Return the samples as CSV: t, q, qd, qdd, tau, base wrench (SI units)."""
         head = (["t"] + [f"{v}{i}" for v in ("q", "qd", "qdd", "tau") for i in (1, 2, 3)]
                 + ["fx", "fy", "fz", "nx", "ny", "nz"])
-        buf = io.StringIO()
-        np.savetxt(buf, np.column_stack([self.t, self.q, self.qd, self.qdd, self.tau, self.wrench]),
-                   delimiter=",", header=",".join(head), comments="", fmt="%.12g")
-        return buf.getvalue()
+        return csv_text(head, [self.t, self.q, self.qd, self.qdd, self.tau, self.wrench])
 
 
 def plan(robot: Robot, params: Params, start: ArrayLike, goal: ArrayLike, b: float | None = None,

@@ -7,7 +7,6 @@ SI units) and format them as text tables; :func:`reproduce` is the main job,
 
 from __future__ import annotations
 
-import io
 import os
 from pathlib import Path
 from typing import Any
@@ -20,7 +19,7 @@ from .cases import CASES, PAPER_B, POINT_A, POINT_B, build_case, paper_robot
 from .design import balance_residual, solve_balance
 from .dynamics import check_balance, load_robot
 from .errors import InputFileError
-from .files import check_writable, json_text, write_atomic
+from .files import check_writable, csv_text, json_text, write_atomic
 from .kinematics import DEFAULT_LIMITS, pose_constant
 from .parameters import TABLE_I, Params
 from .simulation import SimulationResult, simulate
@@ -91,17 +90,7 @@ def simulation_csv(res: SimulationResult) -> str:
     """Return a simulated run as CSV: t, q, qd, qdd, q_ref, tau, base wrench, closure gap (SI units)."""
     head = (["t"] + [f"{v}{i}" for v in ("q", "qd", "qdd", "q_ref", "tau") for i in (1, 2, 3)]
             + ["fx", "fy", "fz", "nx", "ny", "nz", "closure_gap"])
-    buf = io.StringIO()
-    np.savetxt(buf, np.column_stack([res.t, res.q, res.qd, res.qdd, res.q_ref, res.tau, res.wrench,
-                                     res.closure_violation]),
-               delimiter=",", header=",".join(head), comments="", fmt="%.12g")
-    return buf.getvalue()
-
-
-def _png(fig: Any) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    return buf.getvalue()
+    return csv_text(head, [res.t, res.q, res.qd, res.qdd, res.q_ref, res.tau, res.wrench, res.closure_violation])
 
 
 def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = True, html: bool = True,
@@ -123,7 +112,7 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
     Returns:
         The summary written to ``summary.json``.
     """
-    from .figures import plot_cases, plot_reach, plot_trajectory, plot_workspace
+    from .figures import plot_cases, plot_reach, plot_trajectory, plot_workspace, save_png
     from .planning import reach, workspace
     from .viewer import export_html
 
@@ -150,13 +139,13 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
                         "reachable": forward.reachable, "b_paper_in_overlap": any(
                             lo <= PAPER_B <= hi for lo, hi in forward.overlap),
                         "q1_start_from_b": backward.q1_start, "limits": DEFAULT_LIMITS.describe()}
-    write_atomic(out / "fig3_reach.png", _png(plot_reach(p, POINT_A, POINT_B, b_mark=PAPER_B)))
+    save_png(plot_reach(p, POINT_A, POINT_B, b_mark=PAPER_B), out / "fig3_reach.png")
     step("Fig. 3")
     ws = workspace(p, PAPER_B)
     inside = ws.contains(np.array([POINT_A, POINT_B])).tolist()
     summary["workspace"] = {"b": PAPER_B, "area": ws.area, "resolution": ws.resolution,
                             "contains": {"A": inside[0], "B": inside[1]}}
-    write_atomic(out / "fig4_workspace.png", _png(plot_workspace(ws, points={"A": POINT_A, "B": POINT_B})))
+    save_png(plot_workspace(ws, points={"A": POINT_A, "B": POINT_B}), out / "fig4_workspace.png")
     step("Fig. 4")
     runs: dict[str, dict[str, SimulationResult]] = {}
     for design, key in (("exact", "cases"), ("table-i", "cases_table_i")):
@@ -174,7 +163,7 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
         fig = plot_cases(p_d, {n: runs[design][n] for n in ("cartesian", "joint", "reactionless")},
                          f"Fig. 5 remade: {'Table I made exact' if design == 'exact' else 'Table I as printed'}, "
                          "A to B in 1.5 s")
-        write_atomic(out / f"fig5_cases_{tag}.png", _png(fig))
+        save_png(fig, out / f"fig5_cases_{tag}.png")
     quintic_run, toppra_run = runs["exact"]["reactionless"], runs["exact"]["toppra"]
     quintic_case, toppra_case = build_case("reactionless", robot, p), build_case("toppra", robot, p)
     tq = peak_torques(quintic_case.trajectory, robot.inverse_dynamics)
@@ -190,7 +179,7 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
     q, qd, qdd = toppra_case.trajectory.sample(t)
     tau = np.array([robot.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
     moment = np.array([robot.base_wrench(*s)[5] for s in zip(q, qd, qdd, strict=True)])
-    write_atomic(out / "toppra.png", _png(plot_trajectory(t, q, tau, moment, "TOPPRA-timed reactionless path", tq)))
+    save_png(plot_trajectory(t, q, tau, moment, "TOPPRA-timed reactionless path", tq), out / "toppra.png")
     step("timing")
     if html:
         for name, res in runs["exact"].items():
