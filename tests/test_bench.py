@@ -125,17 +125,20 @@ def test_fast_simulation_loop_equals_the_textbook_loop(robots, design, cap, cont
 
 
 @pytest.mark.parametrize("design", ["exact", "table-i"])
-def test_vectorized_observation_equals_pinocchio_per_sample(robots, design):
+def test_observation_pass_equals_the_robot_methods(robots, design):
+    """The simulation's one-call-per-sample observation equals Robot.tree_wrench, closure_gaps and tree_end_effector."""
     robot, _ = robots[design]
     rng = np.random.default_rng(3)
     n = 200
     th = rng.uniform(-3, 3, (n, 3)) @ robot.S.T + 1e-6 * rng.standard_normal((n, 9))  # slightly open closures
     v, a = rng.standard_normal((n, 9)), rng.standard_normal((n, 9))
-    ref = simulation._observe_pinocchio(robot, th, v, a)
-    kin = simulation._revolute_tree(robot.model)
-    for fast in (simulation._observe(robot, th, v, a), simulation._observe_spatial(robot, kin, th, v, a)):
-        for x, y, scale in zip(fast, ref, (100.0, 100.0, 1.0, 1.0), strict=True):
-            np.testing.assert_allclose(x, y, rtol=0, atol=1e-12 * scale)
+    wrench, static, gaps, tip = simulation._observe(robot, th, v, a)
+    for k in range(n):
+        w, st = robot.tree_wrench(th[k], v[k], a[k])
+        np.testing.assert_allclose(wrench[k], w, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(static[k], st, rtol=0, atol=1e-10)
+        assert gaps[k] == pytest.approx(robot.closure_gaps(th[k]).max(), abs=1e-15)
+        np.testing.assert_allclose(tip[k], robot.tree_end_effector(th[k]), rtol=0, atol=1e-15)
 
 
 def test_batch_inverse_dynamics_equals_the_per_state_call(robots):

@@ -108,3 +108,12 @@ def test_missing_empty_and_directory_paths(tmp_path):
         load_robot(_write(tmp_path, ""))
     with pytest.raises(InputFileError, match="directory"):
         load_robot(tmp_path)
+
+
+def test_joint_out_of_the_plane_is_refused(tmp_path):
+    """A joint placed above the plane or tilted out of it is refused, naming the joint."""
+    for bad in ('<origin xyz="0.5 0 0.1" rpy="0 0 0"/>', '<origin xyz="0.5 0 0" rpy="0.2 0 0"/>'):
+        text = XML.replace('<origin xyz="0.5 0 0" rpy="0 0 0"/>', bad, 1)
+        assert text != XML
+        with pytest.raises(UrdfError, match="out of the plane"):
+            load_robot(_write(tmp_path, text))

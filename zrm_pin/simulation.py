@@ -23,7 +23,6 @@ not the integrator.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -310,223 +309,50 @@ def _check_finite(values: NDArray) -> None:
 def _observe(robot: Robot, thetas: NDArray, vs: NDArray, accs: NDArray) -> tuple[NDArray, ...]:
     """Return base wrench, its static part, closure gaps and tip position along a run.
 
-    For a tree of revolute joints (the mechanism's), the kinematics of every sample are computed at
-    once with numpy from the Pinocchio model's joint placements, axes and inertias: the same
-    quantities as :meth:`Robot.tree_wrench` (``computeCentroidalMomentumTimeVariation``),
-    :meth:`Robot.closure_gaps` and :meth:`Robot.tree_end_effector`, equal to them to rounding
-    (tests/test_bench.py checks 1e-12). Other joint types fall back to those per-sample calls.
-    Vectors are stored component-major, ``(3, n)``, and rotations as ``(3, 3, n)``.
+    The wrench comes from Pinocchio, one ``computeCentroidalMomentumTimeVariation`` per sample (as
+    :meth:`Robot.tree_wrench`). The closure gaps and the tip are positions only: they are computed
+    for all samples at once by :func:`_positions`, the planar forward kinematics of the tree.
     """
-    kin = _revolute_tree(robot.model)
-    if kin is None:
-        return _observe_pinocchio(robot, thetas, vs, accs)
-    if all(_about_z(k[1], k[3]) for k in kin[1:]):
-        return _observe_planar(robot, kin, thetas, vs, accs)
-    return _observe_spatial(robot, kin, thetas, vs, accs)
-
-
-def _observe_spatial(robot: Robot, kin: list[Any], thetas: NDArray, vs: NDArray, accs: NDArray) -> tuple[NDArray, ...]:
-    """:func:`_observe` for revolute joints with any axes (3-D vectors)."""
-    model = robot.model
+    model, data = robot.model, robot.model.createData()
     n = len(thetas)
-    TH, THD, THDD = thetas.T, vs.T, accs.T
-    eye = np.broadcast_to(np.eye(3)[:, :, None], (3, 3, n))
-    zero = np.zeros((3, n))
-    R: list[NDArray] = [eye]
-    p: list[NDArray] = [zero]
-    w_: list[NDArray] = [zero]
-    al: list[NDArray] = [zero]
-    ao: list[NDArray] = [zero]
-    force = np.zeros((3, n))
-    moment = np.zeros((3, n))
-    mc = np.zeros((3, n))
-    for i in range(1, model.njoints):
-        parent, R0, t0, u, iq = kin[i]
-        Rp, pp, wp, ap, aop = R[parent], p[parent], w_[parent], al[parent], ao[parent]
-        r = _mv(Rp, t0)
-        pos = pp + r
-        a_o = aop + _cross(ap, r) + _cross(wp, _cross(wp, r))
-        Rb = _mm(Rp, R0)
-        axis = _mv(Rb, u)
-        c, s = np.cos(TH[iq]), np.sin(TH[iq])
-        # Rb Rot(u, th) with Rot(u, th) = c I + (1 - c) u u^T + s [u]x
-        ux = np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
-        Ri = c * Rb + (1.0 - c) * (axis[:, None, :] * u[None, :, None]) + s * _mm(Rb, ux)
-        wd = axis * THD[iq]
-        omega = wp + wd
-        alpha = ap + axis * THDD[iq] + _cross(wp, wd)
-        R.append(Ri)
-        p.append(pos)
-        w_.append(omega)
-        al.append(alpha)
-        ao.append(a_o)
-        inert = model.inertias[i]
-        mass = inert.mass
-        if mass == 0.0:
-            continue
-        d = _mv(Ri, np.asarray(inert.lever, dtype=float))
-        ci = pos + d
-        maci = mass * (a_o + _cross(alpha, d) + _cross(omega, _cross(omega, d)))
-        inertia = np.asarray(inert.inertia, dtype=float)
-        Ia = _mv(Ri, inertia @ _mtv(Ri, alpha))
-        Iw = _mv(Ri, inertia @ _mtv(Ri, omega))
-        force += maci
-        moment += _cross(ci, maci) + Ia + _cross(omega, Iw)
-        mc += mass * ci
-    com = mc / robot.mass
     weight = robot.mass * np.asarray(model.gravity.linear, dtype=float)
-    cw = _cross(com, np.broadcast_to(weight[:, None], com.shape))
-    wrench = -np.concatenate([force - weight[:, None], moment - cw]).T
-    static = np.concatenate([np.broadcast_to(weight[:, None], (3, n)), cw]).T
-    gaps = np.zeros(n)
-    for cm in robot.constraint_models:
-        j1, j2 = cm.joint1_id, cm.joint2_id
-        e = (p[j1] + _mv(R[j1], np.asarray(cm.joint1_placement.translation, dtype=float))
-             - p[j2] - _mv(R[j2], np.asarray(cm.joint2_placement.translation, dtype=float)))
-        gaps = np.maximum(gaps, np.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]))
-    link, point = robot.mechanism.end_effector
-    jid = model.getJointId(robot.mechanism.parents[link][0])
-    tip = (p[jid] + _mv(R[jid], np.asarray(point, dtype=float)))[:2].T
-    return np.ascontiguousarray(wrench), np.ascontiguousarray(static), gaps, np.ascontiguousarray(tip)
+    dp, dh, com = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+    rate = pin.computeCentroidalMomentumTimeVariation
+    for k in range(n):
+        h = rate(model, data, thetas[k], vs[k], accs[k])
+        dp[k], dh[k], com[k] = h.linear, h.angular, data.com[0]
+    cw = np.cross(com, weight)
+    # the base applies f = dp/dt - M g and, about O, dh_O/dt - c x M g; the arm applies the opposite
+    wrench = -np.hstack([dp - weight, dh + np.cross(com, dp) - cw])
+    static = np.hstack([np.broadcast_to(weight, (n, 3)), cw])
+    point = _positions(robot, thetas)
+    gaps = np.max([np.hypot(*(point(cm.joint1_id, cm.joint1_placement.translation)
+                              - point(cm.joint2_id, cm.joint2_placement.translation)))
+                   for cm in robot.constraint_models], axis=0)
+    link, tip_point = robot.mechanism.end_effector
+    tip = point(model.getJointId(robot.mechanism.parents[link][0]), tip_point).T
+    return wrench, static, gaps, tip
 
 
-def _about_z(R0: NDArray, axis: NDArray) -> bool:
-    """Return whether a joint placement rotation and axis keep the motion in planes normal to z."""
-    return bool(R0[2, 2] == 1.0 and not R0[2, :2].any() and not R0[:2, 2].any()
-                and axis[2] in (1.0, -1.0) and not axis[:2].any())
+def _positions(robot: Robot, thetas: NDArray) -> Any:
+    """Return ``point(joint, xyz)``: where a point fixed in a joint's frame is, for every sample, (2, N) [m].
 
-
-def _observe_planar(robot: Robot, kin: list[Any], thetas: NDArray, vs: NDArray, accs: NDArray) -> tuple[NDArray, ...]:
-    """:func:`_observe` when every joint axis is along z (the mechanism): rotations are angles.
-
-    Per body, with ``g = R I e_z`` (the rotated third column of its central inertia): the momentum
-    rate about O is ``sum c x m a_c + alpha g + omega^2 e_z x g`` and the linear one ``sum m a_c``.
+    The tree's joints all turn about z and their placements lie in the plane (the URDF reader checks
+    both), so a frame is an angle and an origin: each joint adds its placement and its angle.
     """
     model = robot.model
     n = len(thetas)
-    TH, THD, THDD = thetas.T, vs.T, accs.T
-    zero = np.zeros(n)
-    # per joint: (angle, x, y, z, omega, alpha, a_x, a_y) of its frame (z is a constant)
-    fr: list[tuple[Any, ...]] = [(zero, zero, zero, 0.0, zero, zero, zero, zero)]
-    fx, fy = np.zeros(n), np.zeros(n)
-    mx, my, mz = np.zeros(n), np.zeros(n), np.zeros(n)
-    cx_m, cy_m, cz_m = np.zeros(n), np.zeros(n), 0.0
-    cs: list[tuple[NDArray, NDArray]] = [(np.ones(n), zero)]
-    for i in range(1, model.njoints):
-        parent, R0, t0, u, iq = kin[i]
-        phi_p, xp, yp, zp, wp, alp, axp, ayp = fr[parent]
-        cp, sp = cs[parent]
-        rx = t0[0] * cp - t0[1] * sp
-        ry = t0[0] * sp + t0[1] * cp
-        x, y, z = xp + rx, yp + ry, zp + t0[2]
-        wp2 = wp * wp
-        ax = axp - alp * ry - wp2 * rx
-        ay = ayp + alp * rx - wp2 * ry
-        sign = u[2]
-        phi = phi_p + math.atan2(R0[1, 0], R0[0, 0]) + sign * TH[iq]
-        c, s = np.cos(phi), np.sin(phi)
-        w = wp + sign * THD[iq]
-        al = alp + sign * THDD[iq]
-        fr.append((phi, x, y, z, w, al, ax, ay))
-        cs.append((c, s))
-        inert = model.inertias[i]
-        mass = inert.mass
-        if mass == 0.0:
-            continue
-        lx, ly, lz = np.asarray(inert.lever, dtype=float)
-        dx = lx * c - ly * s
-        dy = lx * s + ly * c
-        w2 = w * w
-        fxi = mass * (ax - al * dy - w2 * dx)
-        fyi = mass * (ay + al * dx - w2 * dy)
-        cx, cy, cz = x + dx, y + dy, z + lz
-        inertia = np.asarray(inert.inertia, dtype=float)
-        gx = inertia[0, 2] * c - inertia[1, 2] * s
-        gy = inertia[0, 2] * s + inertia[1, 2] * c
-        fx += fxi
-        fy += fyi
-        mx += al * gx - w2 * gy - cz * fyi
-        my += al * gy + w2 * gx + cz * fxi
-        mz += cx * fyi - cy * fxi + al * inertia[2, 2]
-        cx_m += mass * cx
-        cy_m += mass * cy
-        cz_m += mass * cz
-    M = robot.mass
-    com = np.stack([cx_m / M, cy_m / M, np.full(n, cz_m / M)], axis=1)
-    weight = M * np.asarray(model.gravity.linear, dtype=float)
-    cw = np.cross(com, weight)
-    force = np.stack([fx, fy, zero], axis=1)
-    moment = np.stack([mx, my, mz], axis=1)
-    wrench = -np.concatenate([force - weight, moment - cw], axis=1)
-    static = np.concatenate([np.broadcast_to(weight, (n, 3)), cw], axis=1)
+    angle, origin = [np.zeros(n)], [np.zeros((2, n))]
+    for j in range(1, model.njoints):
+        parent, placement = model.parents[j], model.jointPlacements[j]
+        base = angle[parent] + np.arctan2(placement.rotation[1, 0], placement.rotation[0, 0])
+        c, s = np.cos(angle[parent]), np.sin(angle[parent])
+        x, y = placement.translation[:2]
+        origin.append(origin[parent] + np.array([c * x - s * y, s * x + c * y]))
+        angle.append(base + thetas[:, model.idx_qs[j]])
 
-    def point(j: int, t: NDArray) -> tuple[NDArray, NDArray, float]:
-        _, x, y, z, *_ = fr[j]
-        c, s = cs[j]
-        return x + t[0] * c - t[1] * s, y + t[0] * s + t[1] * c, z + t[2]
+    def point(joint: int, xyz: Any) -> NDArray[np.float64]:
+        c, s = np.cos(angle[joint]), np.sin(angle[joint])
+        return origin[joint] + np.array([c * xyz[0] - s * xyz[1], s * xyz[0] + c * xyz[1]])
 
-    gaps = np.zeros(n)
-    for cm in robot.constraint_models:
-        x1, y1, z1 = point(cm.joint1_id, np.asarray(cm.joint1_placement.translation, dtype=float))
-        x2, y2, z2 = point(cm.joint2_id, np.asarray(cm.joint2_placement.translation, dtype=float))
-        ex, ey, ez = x1 - x2, y1 - y2, z1 - z2
-        gaps = np.maximum(gaps, np.sqrt(ex * ex + ey * ey + ez * ez))
-    link, pt = robot.mechanism.end_effector
-    tx, ty, _ = point(model.getJointId(robot.mechanism.parents[link][0]), np.asarray(pt, dtype=float))
-    return wrench, static, gaps, np.stack([tx, ty], axis=1)
-
-
-def _mv(Rm: NDArray, x: NDArray) -> NDArray:
-    """Return R x for rotations (3, 3, n) and x (3,) or (3, n)."""
-    if x.ndim == 1:
-        return Rm[:, 0] * x[0] + Rm[:, 1] * x[1] + Rm[:, 2] * x[2]
-    return Rm[:, 0] * x[0] + Rm[:, 1] * x[1] + Rm[:, 2] * x[2]
-
-
-def _mtv(Rm: NDArray, x: NDArray) -> NDArray:
-    """Return R^T x for rotations (3, 3, n) and x (3, n)."""
-    return Rm[0] * x[0] + Rm[1] * x[1] + Rm[2] * x[2]
-
-
-def _mm(Rm: NDArray, C: NDArray) -> NDArray:
-    """Return R C for rotations (3, 3, n) and a constant 3 x 3 matrix C, as (3, 3, n)."""
-    return np.einsum("ijn,jk->ikn", Rm, C)
-
-
-def _cross(a: NDArray, b: NDArray) -> NDArray:
-    """Return the cross products of (3, n) arrays."""
-    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
-_AXES = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
-
-
-def _revolute_tree(model: pin.Model) -> list[Any] | None:
-    """Return per joint (parent, placement rotation, translation, axis, q index), or None if not all revolute."""
-    out: list[Any] = [None]
-    for i in range(1, model.njoints):
-        joint = model.joints[i]
-        name = joint.shortname()
-        if joint.nq != 1 or joint.nv != 1:
-            return None
-        if name in _AXES:
-            axis = np.array(_AXES[name])
-        elif name == "JointModelRevoluteUnaligned":
-            axis = np.asarray(joint.extract().axis, dtype=float)
-        else:
-            return None
-        M = model.jointPlacements[i]
-        out.append((model.parents[i], np.asarray(M.rotation).copy(), np.asarray(M.translation).copy(), axis,
-                    model.idx_qs[i]))
-    return out
-
-
-def _observe_pinocchio(robot: Robot, thetas: NDArray, vs: NDArray, accs: NDArray) -> tuple[NDArray, ...]:
-    """Return what :func:`_observe` does, by one Pinocchio call per sample and quantity (the reference)."""
-    n = len(thetas)
-    wrench, static, gaps, tip = np.zeros((n, 6)), np.zeros((n, 6)), np.zeros(n), np.zeros((n, 2))
-    for k in range(n):
-        wrench[k], static[k] = robot.tree_wrench(thetas[k], vs[k], accs[k])
-        gaps[k] = robot.closure_gaps(thetas[k]).max()
-        tip[k] = robot.tree_end_effector(thetas[k])
-    return wrench, static, gaps, tip
+    return point

@@ -214,10 +214,13 @@ def _check_numbers(path: str, root: etree._Element) -> None:
             for attr in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
                 _number_attr(path, inertia, attr, f"the inertia of link {name}", positive=attr == "izz")
     for joint in root.iter("joint"):
+        name = joint.get("name")
         for origin in joint.findall("origin"):
-            for attr in ("xyz", "rpy"):
-                if origin.get(attr) is not None:
-                    _xyz(path, origin.get(attr), f"origin {attr} of joint {joint.get('name')}")
+            xyz = _xyz(path, origin.get("xyz", "0 0 0"), f"origin xyz of joint {name}")
+            rpy = _xyz(path, origin.get("rpy", "0 0 0"), f"origin rpy of joint {name}")
+            if xyz[2] != 0.0 or rpy[0] != 0.0 or rpy[1] != 0.0:
+                raise UrdfError(path, f"{path}: joint {name!r} is placed out of the plane (xyz {xyz}, rpy {rpy}); "
+                                "the mechanism is planar: use z = 0, roll = pitch = 0", name)
 
 
 def parse_mechanism(data: bytes | str, path: str = "<string>") -> Mechanism:
