@@ -14,11 +14,18 @@ from .errors import (
     ViewerError,
     ZrmError,
 )
+from .kinematics import DEFAULT_LIMITS, Limits, ik_on_plane
+from .motion import Motion, plan
 from .parameters import TABLE_I, Params, load_params, save_params
+from .planning import reach, workspace
+from .simulation import simulate
 
 __all__ = [
     "ChoiceError",
+    "DEFAULT_LIMITS",
     "InputFileError",
+    "Limits",
+    "Motion",
     "Params",
     "ParamsError",
     "PlanningError",
@@ -30,8 +37,13 @@ __all__ = [
     "ViewerError",
     "ZrmError",
     "analytic",
+    "ik_on_plane",
     "load_params",
     "load_robot",
+    "plan",
+    "reach",
     "save_params",
+    "simulate",
     "solve_balance",
+    "workspace",
 ]
