@@ -193,14 +193,16 @@ def choose_plane(
     Raises:
         PlanningError: No plane holds both points (the message gives both b sets).
     """
-    r = reach(params, start, goal, limits)
-    if not r.reachable:
+    ps, pg = _as_point(start), _as_point(goal)
+    b_s, b_g = pose_constant_intervals(params, ps, limits), pose_constant_intervals(params, pg, limits)
+    overlap = intersect_intervals(b_s, b_g)
+    if not overlap:
         raise PlanningError(
-            f"no reactionless plane holds both {r.start} and {r.goal}: their b intervals "
-            f"{format_intervals(r.b_start)} and {format_intervals(r.b_goal)} rad do not overlap; "
+            f"no reactionless plane holds both {ps} and {pg}: their b intervals "
+            f"{format_intervals(b_s)} and {format_intervals(b_g)} rad do not overlap; "
             "choose closer points or wider limits"
         )
-    lo, hi = max(r.overlap, key=lambda iv: iv[1] - iv[0])
+    lo, hi = max(overlap, key=lambda iv: iv[1] - iv[0])
     b = 0.5 * (lo + hi)
     return b, f"b = {b:.4f} rad, the middle of the widest common interval [{lo:.4f}, {hi:.4f}] rad"
 
