@@ -26,8 +26,9 @@ from .timing import Trajectory, peak_torques, quintic, time_optimal
 
 TIMINGS = ("quintic", "toppra")
 
-#: Dense samples per second of motion for the torque and wrench check (at least 2001 in all).
+#: Dense samples per second of motion for the torque and wrench check (2001 to MAX_SAMPLES in all).
 SAMPLES_PER_SECOND = 2000
+MAX_SAMPLES = 20001
 
 #: Longest quintic travel time [s] (an hour; the dense check samples 2000 per second).
 MAX_DURATION = 3600.0
@@ -123,7 +124,7 @@ def plan(robot: Robot, params: Params, start: ArrayLike, goal: ArrayLike, b: flo
         traj = time_optimal(path, lim, robot.inverse_dynamics, vel_max=vel_max)
     elif tau_max is not None or vel_max is not None:
         raise TimingError("--tau-max and --vel-max apply to TOPPRA timing; add --timing toppra")
-    t = traj.dense_times(max(2001, int(SAMPLES_PER_SECOND * traj.duration)))
+    t = traj.dense_times(int(np.clip(SAMPLES_PER_SECOND * traj.duration, 2001, MAX_SAMPLES)))
     with np.errstate(all="ignore"):
         q, qd, qdd = traj.sample(t)
         tau = np.array([robot.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
