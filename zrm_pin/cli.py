@@ -43,17 +43,6 @@ def _finite(text: str) -> float:
     return v
 
 
-#: Largest point coordinate the CLI takes [m]: the arm is under 2 m long; farther is out of reach anyway.
-MAX_COORDINATE = 1e6
-
-
-def _coordinate(text: str) -> float:
-    v = _finite(text)
-    if abs(v) > MAX_COORDINATE:
-        raise argparse.ArgumentTypeError(f"{text!r} is beyond {MAX_COORDINATE:g} m; give a point near the arm")
-    return v
-
-
 def _positive_int(text: str) -> int:
     try:
         v = int(text)
@@ -228,7 +217,7 @@ def _add_design(p: argparse.ArgumentParser, gravity: bool = False) -> None:
 
 
 def _point(p: argparse.ArgumentParser, name: str, required: bool = True) -> None:
-    p.add_argument(f"--{name}", nargs=2, type=_coordinate, metavar=("X", "Y"), required=required,
+    p.add_argument(f"--{name}", nargs=2, type=_finite, metavar=("X", "Y"), required=required,
                    help=f"{name} point [m]")
 
 
@@ -260,7 +249,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--png", metavar="FILE", help="write Fig. 3 (q1 against b) there")
     p = command("workspace", _cmd_workspace, "the reactionless workspace of a plane (Fig. 4)")
     p.add_argument("--b", type=_finite, required=True, help="pose constant [rad]")
-    p.add_argument("--point", nargs=2, type=_coordinate, action="append", metavar=("X", "Y"),
+    p.add_argument("--point", nargs=2, type=_finite, action="append", metavar=("X", "Y"),
                    help="a point to test [m] (repeatable)")
     _add_limits(p)
     _add_design(p)
