@@ -100,38 +100,47 @@ class Robot:
         """Return the wrench the manipulator exerts on its base.
 
         Args:
-            q: Absolute angles [rad].
-            qd: Rates [rad/s].
-            qdd: Accelerations [rad/s^2].
+            q: Absolute angles [rad], (3,) or (N, 3); qd rates [rad/s]; qdd accelerations [rad/s^2].
 
         Returns:
-            ``[fx, fy, fz, nx, ny, nz]`` in the base frame: force [N], moment
-            about the motor axis point O [N m].
+            ``[fx, fy, fz, nx, ny, nz]`` in the base frame, (6,) or (N, 6): force [N],
+            moment about the motor axis point O [N m].
         """
-        return self.tree_wrench(self.tree_q(q), self.tree_q(qd), self.tree_q(qdd))[0]
+        qs = np.atleast_2d(np.asarray(q, dtype=float))
+        w = self.tree_wrenches(qs @ self.S.T, np.atleast_2d(qd) @ self.S.T, np.atleast_2d(qdd) @ self.S.T)[0]
+        return w if np.ndim(q) == 2 else w[0]
 
     def tree_wrench(self, theta: ArrayLike, v: ArrayLike, a: ArrayLike) -> tuple[NDArray[np.float64], ...]:
-        """Return the base wrench and its static part for a tree state.
+        """Return the base wrench and its static part for one tree state (see :meth:`tree_wrenches`)."""
+        w, st = self.tree_wrenches(np.atleast_2d(theta), np.atleast_2d(v), np.atleast_2d(a))
+        return w[0], st[0]
 
-        Computed from the multibody model's momentum: the base applies
+    def tree_wrenches(self, thetas: ArrayLike, vs: ArrayLike, accs: ArrayLike) -> tuple[NDArray[np.float64], ...]:
+        """Return the base wrench and its static part for tree states, one per row.
+
+        Computed from the multibody model's momentum (one
+        ``computeCentroidalMomentumTimeVariation`` per state): the base applies
         ``f = dp/dt - M g`` and, about O, ``n = dh_O/dt - c x M g`` to the
         mechanism; the manipulator applies the opposite to its base. The
         static part is the weight ``M g`` and its moment ``c x M g``.
 
         Args:
-            theta: Tree joint angles [rad]; v rates [rad/s]; a accelerations [rad/s^2].
+            thetas: Tree joint angles [rad], (N, 9); vs rates [rad/s]; accs accelerations [rad/s^2].
 
         Returns:
-            ``(wrench, static)``, each ``[fx, fy, fz, nx, ny, nz]`` [N, N m] about O.
+            ``(wrench, static)``, each (N, 6) ``[fx, fy, fz, nx, ny, nz]`` [N, N m] about O.
         """
-        dh = pin.computeCentroidalMomentumTimeVariation(self.model, self.data, np.asarray(theta, dtype=float),
-                                                         np.asarray(v, dtype=float), np.asarray(a, dtype=float))
-        c = self.data.com[0]
-        weight = self.mass * self.model.gravity.linear
-        f = dh.linear - weight
-        cw = _cross(c, weight)
-        n = dh.angular + _cross(c, dh.linear) - cw
-        return -np.concatenate([f, n]), np.concatenate([weight, cw])
+        th, v, a = (np.asarray(x, dtype=float) for x in (thetas, vs, accs))
+        n = len(th)
+        dp, dh, com = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+        rate, model, data = pin.computeCentroidalMomentumTimeVariation, self.model, self.data
+        for k in range(n):
+            h = rate(model, data, th[k], v[k], a[k])
+            dp[k], dh[k], com[k] = h.linear, h.angular, data.com[0]
+        weight = self.mass * np.asarray(model.gravity.linear, dtype=float)
+        cw = np.cross(com, weight)
+        wrench = -np.hstack([dp - weight, dh + np.cross(com, dp) - cw])
+        return wrench, np.hstack([np.broadcast_to(weight, (n, 3)), cw])
 
     def end_effector(self, q: ArrayLike) -> NDArray[np.float64]:
         """Return the end-effector point E in the base plane [m] (2 values)."""
@@ -154,11 +163,6 @@ class Robot:
             p2 = self.data.oMi[cm.joint2_id].act(cm.joint2_placement).translation
             gaps.append(float(np.linalg.norm(p1 - p2)))
         return np.array(gaps)
-
-
-def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Return a x b for 3-vectors (np.cross costs ten times more for one pair)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 def _build(mech: Mechanism, gravity: float, path: str) -> Robot:

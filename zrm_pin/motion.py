@@ -124,12 +124,24 @@ def plan(robot: Robot, params: Params, start: ArrayLike, goal: ArrayLike, b: flo
         traj = time_optimal(path, lim, robot.inverse_dynamics, vel_max=vel_max)
     elif tau_max is not None or vel_max is not None:
         raise TimingError("--tau-max and --vel-max apply to TOPPRA timing; add --timing toppra")
+    return Motion(float(b), reason, ends.q_start, ends.q_goal, traj, *sample(robot, traj), lim)
+
+
+def sample(robot: Robot, traj: Trajectory) -> tuple[NDArray[np.float64], ...]:
+    """Sample a timed path densely: ``(t, q, qd, qdd, tau, wrench)`` [s, rad, rad/s, rad/s^2, N m, N and N m].
+
+    ``SAMPLES_PER_SECOND`` samples per second of motion, 2001 to ``MAX_SAMPLES`` in all; torques
+    from RNEA, the base wrench from the momentum (both Pinocchio).
+
+    Raises:
+        TimingError: A sample is not finite (a timing so fast that it overflows).
+    """
     t = traj.dense_times(int(np.clip(SAMPLES_PER_SECOND * traj.duration, 2001, MAX_SAMPLES)))
     with np.errstate(all="ignore"):
         q, qd, qdd = traj.sample(t)
         tau = np.array([robot.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
-        wrench = np.array([robot.base_wrench(*s) for s in zip(q, qd, qdd, strict=True)])
+        wrench = robot.base_wrench(q, qd, qdd)
     if not all(np.all(np.isfinite(x)) for x in (q, qd, qdd, tau, wrench)):
         raise TimingError(f"the {traj.kind} timing of {traj.duration:.3g} s gives non-finite rates, torques or "
                           "wrenches (overflow); give a longer duration")
-    return Motion(float(b), reason, ends.q_start, ends.q_goal, traj, t, q, qd, qdd, tau, wrench, lim)
+    return t, q, qd, qdd, tau, wrench

@@ -15,12 +15,13 @@ import numpy as np
 from tqdm import tqdm
 
 from .analytic import mass_matrix_diagonal
-from .cases import CASES, PAPER_B, POINT_A, POINT_B, build_case, paper_robot
+from .cases import CASES, PAPER_B, POINT_A, POINT_B, Case, build_case, paper_robot
 from .design import balance_residual, solve_balance
 from .dynamics import check_balance, load_robot
 from .errors import InputFileError
 from .files import check_writable, csv_text, json_text, write_atomic
 from .kinematics import DEFAULT_LIMITS, pose_constant
+from .motion import sample
 from .parameters import TABLE_I, Params
 from .simulation import SimulationResult, simulate
 from .timing import QUINTIC_FLOOR, peak_torques
@@ -148,11 +149,14 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
     save_png(plot_workspace(ws, points={"A": POINT_A, "B": POINT_B}), out / "fig4_workspace.png")
     step("Fig. 4")
     runs: dict[str, dict[str, SimulationResult]] = {}
+    cases: dict[str, Case] = {}
     for design, key in (("exact", "cases"), ("table-i", "cases_table_i")):
         robot_d, p_d = (robot, p) if design == "exact" else paper_robot(design)
         runs[design], summary[key] = {}, {}
         for name in CASES:
             case = build_case(name, robot_d, p_d)
+            if design == "exact":
+                cases[name] = case
             res = simulate(robot_d, case.trajectory)
             runs[design][name] = res
             summary[key][name] = res.summary() | {"description": case.description,
@@ -165,7 +169,7 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
                          "A to B in 1.5 s")
         save_png(fig, out / f"fig5_cases_{tag}.png")
     quintic_run, toppra_run = runs["exact"]["reactionless"], runs["exact"]["toppra"]
-    quintic_case, toppra_case = build_case("reactionless", robot, p), build_case("toppra", robot, p)
+    quintic_case, toppra_case = cases["reactionless"], cases["toppra"]
     tq = peak_torques(quintic_case.trajectory, robot.inverse_dynamics)
     tt = peak_torques(toppra_case.trajectory, robot.inverse_dynamics)
     summary["timing"] = {"quintic_duration": quintic_case.trajectory.duration,
@@ -175,11 +179,8 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
                          "quintic_peak_torque": tq.tolist(), "toppra_peak_torque": tt.tolist(),
                          "simulated_peak_torque_ratio": float(np.max(
                              np.abs(toppra_run.tau).max(axis=0) / np.abs(quintic_run.tau).max(axis=0)))}
-    t = toppra_case.trajectory.dense_times(2001)
-    q, qd, qdd = toppra_case.trajectory.sample(t)
-    tau = np.array([robot.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
-    moment = np.array([robot.base_wrench(*s)[5] for s in zip(q, qd, qdd, strict=True)])
-    save_png(plot_trajectory(t, q, tau, moment, "TOPPRA-timed reactionless path", tq), out / "toppra.png")
+    t, q, _, _, tau, wrench = sample(robot, toppra_case.trajectory)
+    save_png(plot_trajectory(t, q, tau, wrench[:, 5], "TOPPRA-timed reactionless path", tq), out / "toppra.png")
     step("timing")
     if html:
         for name, res in runs["exact"].items():

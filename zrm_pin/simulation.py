@@ -309,28 +309,17 @@ def _check_finite(values: NDArray) -> None:
 def _observe(robot: Robot, thetas: NDArray, vs: NDArray, accs: NDArray) -> tuple[NDArray, ...]:
     """Return base wrench, its static part, closure gaps and tip position along a run.
 
-    The wrench comes from Pinocchio, one ``computeCentroidalMomentumTimeVariation`` per sample (as
-    :meth:`Robot.tree_wrench`). The closure gaps and the tip are positions only: they are computed
-    for all samples at once by :func:`_positions`, the planar forward kinematics of the tree.
+    The wrench comes from Pinocchio (:meth:`Robot.tree_wrenches`). The closure gaps and the tip are
+    positions only: they are computed for all samples at once by :func:`_positions`, the planar
+    forward kinematics of the tree.
     """
-    model, data = robot.model, robot.model.createData()
-    n = len(thetas)
-    weight = robot.mass * np.asarray(model.gravity.linear, dtype=float)
-    dp, dh, com = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
-    rate = pin.computeCentroidalMomentumTimeVariation
-    for k in range(n):
-        h = rate(model, data, thetas[k], vs[k], accs[k])
-        dp[k], dh[k], com[k] = h.linear, h.angular, data.com[0]
-    cw = np.cross(com, weight)
-    # the base applies f = dp/dt - M g and, about O, dh_O/dt - c x M g; the arm applies the opposite
-    wrench = -np.hstack([dp - weight, dh + np.cross(com, dp) - cw])
-    static = np.hstack([np.broadcast_to(weight, (n, 3)), cw])
+    wrench, static = robot.tree_wrenches(thetas, vs, accs)
     point = _positions(robot, thetas)
     gaps = np.max([np.hypot(*(point(cm.joint1_id, cm.joint1_placement.translation)
                               - point(cm.joint2_id, cm.joint2_placement.translation)))
                    for cm in robot.constraint_models], axis=0)
     link, tip_point = robot.mechanism.end_effector
-    tip = point(model.getJointId(robot.mechanism.parents[link][0]), tip_point).T
+    tip = point(robot.model.getJointId(robot.mechanism.parents[link][0]), tip_point).T
     return wrench, static, gaps, tip
 
 
