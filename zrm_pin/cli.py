@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .cases import CASES, DESIGNS, paper_robot
+from .cases import CASES, DESIGNS, design_params
 from .dynamics import Robot, load_robot
 from .errors import PlanningError, ZrmError
 from .files import check_writable, json_text, write_atomic
@@ -66,14 +66,19 @@ def _limits(args: argparse.Namespace) -> Limits:
     return Limits(**kw) if kw else DEFAULT_LIMITS
 
 
-def _design(args: argparse.Namespace) -> tuple[Robot, Params]:
-    """Return the robot and parameters a command works on (``--params`` wins over ``--design``)."""
+def _design_params(args: argparse.Namespace) -> Params:
+    """Return the parameters a command works on (``--params`` wins over ``--design``)."""
     gravity = getattr(args, "gravity", "on") == "on"
     if getattr(args, "params", None):
         p = load_params(args.params)
-        p = p if gravity else replace(p, g=0.0)
-        return load_robot(p), p
-    return paper_robot(getattr(args, "design", "exact"), gravity)
+        return p if gravity else replace(p, g=0.0)
+    return design_params(getattr(args, "design", "exact"), gravity)
+
+
+def _design(args: argparse.Namespace) -> tuple[Robot, Params]:
+    """Return the robot and parameters a command simulates or times."""
+    p = _design_params(args)
+    return load_robot(p), p
 
 
 def _outputs(args: argparse.Namespace, *names: str) -> None:
@@ -104,7 +109,7 @@ def _cmd_reach(args: argparse.Namespace) -> None:
     from .planning import reach
 
     _outputs(args, "png")
-    _, p = _design(args)
+    p = _design_params(args)
     lim = _limits(args)
     r = reach(p, args.start, args.goal, lim)
     obj = {"start": r.start, "goal": r.goal, "b_start": r.b_start, "b_goal": r.b_goal, "overlap": r.overlap,
@@ -119,7 +124,7 @@ def _cmd_workspace(args: argparse.Namespace) -> None:
     from .planning import workspace
 
     _outputs(args, "png")
-    _, p = _design(args)
+    p = _design_params(args)
     ws = workspace(p, args.b, _limits(args))
     if ws.area == 0.0:
         raise PlanningError(f"no configuration inside the limits lies on the plane b = {args.b} rad, so its "
