@@ -150,6 +150,20 @@ def test_batch_inverse_dynamics_equals_the_per_state_call(robots):
         np.testing.assert_allclose(f.batch(q, qd, qdd), per_state, rtol=0, atol=1e-13)
 
 
+def test_solve_ivp_baseline_model_equals_the_appendix(robots):
+    """The baseline's lean reduced model gives the appendix's H and V + G on random states."""
+    rng = np.random.default_rng(5)
+    for _, params in robots.values():
+        hvg = bench._reduced_model(params)
+        for q, qd in rng.uniform(-3, 3, (50, 2, 3)):
+            H, vg = hvg(list(q), list(qd))
+            np.testing.assert_allclose(H, analytic.mass_matrix(params, q), rtol=0, atol=1e-12)
+            np.testing.assert_allclose(vg, analytic.coriolis(params, q, qd) + analytic.gravity(params, q),
+                                       rtol=0, atol=1e-12)
+            r = rng.normal(size=3)
+            np.testing.assert_allclose(bench._solve3(H, list(r)), np.linalg.solve(H, r), rtol=1e-10, atol=1e-12)
+
+
 def test_time_optimal_with_batch_dynamics_equals_per_call_dynamics(robots):
     _, params = robots["table-i"]
     line = LinePath(*planning.endpoints(params, POINT_A, POINT_B, 2.4))
