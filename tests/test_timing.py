@@ -297,3 +297,58 @@ def test_trajectory_is_exported_type():
     for traj in (quintic(path, 2.0), time_optimal(path, [1.0, 1.0, 1.0], idyn(TABLE_I), grid_points=21)):
         assert isinstance(traj, Trajectory)
         assert traj.duration == traj.scaling.duration > 0
+
+
+def _toppra_cases():
+    """Yield (constraints factory, path, grid) triples covering torque, velocity and infeasible problems."""
+    import toppra.constraint as tconstraint
+
+    from zrm_pin.analytic import InverseDynamicsFunction
+    from zrm_pin.timing import _batch_torque_constraint, _checked_inverse_dynamics, _toppra_path
+
+    inv = _checked_inverse_dynamics(InverseDynamicsFunction(UNBALANCED))
+    interp = tconstraint.DiscretizationType.Interpolation
+
+    def torque(lim, batch=True):
+        kind = _batch_torque_constraint() if batch else tconstraint.JointTorqueConstraint
+        return lambda: [kind(inv, np.column_stack([-np.asarray(lim), lim]), np.zeros(3),
+                             discretization_scheme=interp)]
+
+    def with_velocity(lim, vel):
+        return lambda: torque(lim)() + [tconstraint.JointVelocityConstraint(np.column_stack([-vel, vel]))]
+
+    wavy = _toppra_path(WavyPath([0.3, 1.0, -0.5], [1.0, 0.2, 0.4], [0.4, -0.3, 0.2], 9.0))
+    for path, tau in random_lines(seed=21, count=3):
+        tau = tau + np.array([20.0, 0.0, 0.0])
+        yield torque(tau), _toppra_path(path), 31
+        yield torque(tau, batch=False), _toppra_path(path), 11
+        yield with_velocity(tau, np.array([0.3, 0.2, 0.4])), _toppra_path(path), 51
+    yield torque([22.0, 1.5, 1.0]), wavy, 21
+    yield torque([22.0, 1.5, 1.0]), wavy, 201
+    yield torque([1e-3, 1.0, 1.0]), wavy, 21  # cannot hold the arm: no timing
+
+
+def test_lean_toppra_equals_toppra():
+    """time_optimal's lean TOPPRA gives toppra's TOPPRA results bit for bit (controllable sets, sd, return code)."""
+    import toppra.algorithm as talgo
+
+    from zrm_pin.timing import _seidel_toppra
+
+    failures = 0
+    for make, path, n in _toppra_cases():
+        grid = np.linspace(0.0, 1.0, n)
+        ref = talgo.TOPPRA(make(), path, gridpoints=grid, solver_wrapper="seidel",
+                           parametrizer="ParametrizeConstAccel")
+        ours = _seidel_toppra()(make(), path, gridpoints=grid, parametrizer="ParametrizeConstAccel")
+        out_ref, out_ours = ref.compute_trajectory(0.0, 0.0), ours.compute_trajectory(0.0, 0.0)
+        assert ours.problem_data.return_code == ref.problem_data.return_code
+        assert (out_ref is None) == (out_ours is None)
+        if out_ref is None:
+            failures += 1
+            continue
+        np.testing.assert_array_equal(ours.problem_data.K, ref.problem_data.K)
+        np.testing.assert_array_equal(ours.problem_data.sd_vec, ref.problem_data.sd_vec)
+        np.testing.assert_array_equal(ours.problem_data.sdd_vec, ref.problem_data.sdd_vec)
+        assert out_ours.duration == out_ref.duration
+        np.testing.assert_array_equal(ours.compute_controllable_sets(0.1, 0.2), ref.compute_controllable_sets(0.1, 0.2))
+    assert failures == 1  # the infeasible case failed in both
