@@ -172,3 +172,38 @@ def test_ik_errors_are_useful():
         ik_on_plane(TABLE_I, A, float("inf"))
     with pytest.raises(PlanningError, match="shape"):
         ik_on_plane(TABLE_I, (0.1, 0.2, 0.3), 2.4)
+
+
+def test_fast_mod_and_grid_slack_equal_numpy_to_the_bit():
+    """The fast remainder mod pi on [0, 4 pi) and the grid slack equal np.mod and Limits.slack_relative to the bit."""
+    from zrm_pin.kinematics import _grid_arrays, _mod_pi_below_4pi, _slack_on_grid
+
+    rng = np.random.default_rng(3)
+    pi, two_pi = math.pi, 2 * math.pi
+    edges = np.array([0.0, pi, two_pi, 3 * pi, np.nextafter(pi, 0), np.nextafter(two_pi, 0),
+                      np.nextafter(4 * pi, 0), 1e-300, 5e-324])
+    t = np.concatenate([rng.uniform(0, 4 * pi, 20000), edges, [math.nan]])
+    np.testing.assert_array_equal(_mod_pi_below_4pi(t), np.mod(t, pi))
+    for limits in (DEFAULT_LIMITS, _WIDE, Limits(alpha1=(0.0, two_pi), alpha2=(0.0, two_pi), margin=0.0)):
+        a1 = np.concatenate([np.linspace(*limits.alpha1, 3001), [pi, two_pi - 1e-12]])
+        a1 = np.clip(a1, *limits.alpha1)
+        a2 = np.mod(rng.uniform(-2 * two_pi, 2 * two_pi, a1.size), two_pi)
+        a2[:4] = [0.0, pi, two_pi, math.nan]
+        grid = _grid_arrays(TABLE_I, a1, limits)
+        np.testing.assert_array_equal(_slack_on_grid(limits, grid, a2), limits.slack_relative(a1, a2))
+
+
+def test_turning_points_inserted_like_a_fresh_grid():
+    """Grid arrays with turning points inserted equal those evaluated on the merged grid, bit for bit."""
+    from zrm_pin.kinematics import _grid_arrays, _grid_base, _insert_turning
+
+    base = _grid_base(TABLE_I, DEFAULT_LIMITS, 2001)
+    a1 = base.a1
+    cases = [[0.5 * (a1[3] + a1[4])], [0.7 * a1[10] + 0.3 * a1[11], 0.5 * (a1[1500] + a1[1501])],
+             [float(a1[7])], [0.5 * (a1[3] + a1[4])] * 2]  # the last two hit a grid value or repeat
+    for extra in cases:
+        grid, turning = _insert_turning(TABLE_I, DEFAULT_LIMITS, base, extra)
+        ref = _grid_arrays(TABLE_I, np.unique(np.concatenate([a1, extra])), DEFAULT_LIMITS)
+        for got, want in zip(grid, ref, strict=True):
+            np.testing.assert_array_equal(got, want)
+        np.testing.assert_array_equal(grid.a1[turning], np.unique(extra))
