@@ -321,6 +321,13 @@ class SelfMotionPiece:
     b_range: tuple[float, float]
     _point: tuple[float, float] = field(repr=False, default=(0.0, 0.0))
     _params: Params | None = field(repr=False, default=None)
+    _q1: NDArray[np.float64] = field(init=False, repr=False)
+    _consts: tuple[float, ...] | None = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        # for at_scalar, called a dozen times per root: q1 as one contiguous array and the scalar constants
+        object.__setattr__(self, "_q1", np.ascontiguousarray(self.q[:, 0]))
+        object.__setattr__(self, "_consts", None if self._params is None else _scalar_constants(self._params))
 
     @property
     def sign(self) -> int:
@@ -342,12 +349,12 @@ class SelfMotionPiece:
 
     def at_scalar(self, alpha1: float) -> tuple[tuple[float, float, float], float]:
         """Return ``(q, b)`` at one alpha1, as :meth:`at` does, with scalar math (fast in root finding)."""
-        assert self._params is not None
-        _, _, q, _ = _branch_scalar(self._params, self._point, alpha1, self.sign)
-        near = float(np.interp(alpha1, self.alpha1, self.q[:, 0]))
+        assert self._params is not None and self._consts is not None
+        _, _, q, _ = _branch_scalar(self._params, self._point, alpha1, self.sign, self._consts)
+        near = float(np.interp(alpha1, self.alpha1, self._q1))
         shift = TWO_PI * round((near - q[0]) / TWO_PI)
         q = (q[0] + shift, q[1] + shift, q[2] + shift)
-        _, _, _, lam1, lam2, lam3 = _scalar_constants(self._params)
+        _, _, _, lam1, lam2, lam3 = self._consts
         return q, q[0] * lam1 + q[1] * lam2 + q[2] * lam3
 
 
@@ -607,10 +614,13 @@ def _cos_scalar(params: Params, r2: float, a1: float) -> float:
 
 
 def _branch_scalar(
-    params: Params, pt: tuple[float, float], a1: float, sign: int
+    params: Params, pt: tuple[float, float], a1: float, sign: int, consts: tuple[float, ...] | None = None
 ) -> tuple[float, float, tuple[float, float, float], float]:
-    """Return ``(c, alpha2, q, b)`` of :func:`_branch_eval` at one alpha1, with math (same expressions)."""
-    l1, l5, l9, lam1, lam2, lam3 = _scalar_constants(params)
+    """Return ``(c, alpha2, q, b)`` of :func:`_branch_eval` at one alpha1, with math (same expressions).
+
+    ``consts`` is :func:`_scalar_constants` of ``params``, if already at hand.
+    """
+    l1, l5, l9, lam1, lam2, lam3 = _scalar_constants(params) if consts is None else consts
     x, y = pt
     ca, sa = math.cos(a1), math.sin(a1)
     wx, wy = l1 * ca - l5, l1 * sa
@@ -830,13 +840,14 @@ def _branch_pieces(
     defined = np.abs(c) <= 1.0 + 1e-9
     slack = np.where(defined, _slack_on_grid(limits, grid, a2), -1.0)
     good = slack >= 0.0
+    consts = _scalar_constants(params)
 
     def slack_at(a: float) -> float:
-        cc, aa2, _, _ = _branch_scalar(params, pt, a, sign)
+        cc, aa2, _, _ = _branch_scalar(params, pt, a, sign, consts)
         return _slack_scalar(limits, a, aa2) if abs(cc) <= 1.0 + 1e-9 else -1.0
 
     def wrap_at(a: float) -> float:
-        return _branch_scalar(params, pt, a, sign)[2][0] % TWO_PI - math.pi  # zero where q1 crosses +-pi
+        return _branch_scalar(params, pt, a, sign, consts)[2][0] % TWO_PI - math.pi  # zero where q1 crosses +-pi
 
     # split into runs of good samples, also where q1 wraps (between two good samples)
     wrap = good[:-1] & good[1:] & (np.abs(q[1:, 0] - q[:-1, 0]) > math.pi)
@@ -908,12 +919,13 @@ def _root_inside(fun, a: float, b: float, inside_right: bool, bisect_only: bool 
 def _refined_range(
     params: Params, pt: tuple[float, float], sign: int, a1: NDArray[np.float64], b: NDArray[np.float64]
 ) -> tuple[float, float]:
+    consts = _scalar_constants(params)
     out = []
     for k, flip in ((int(np.argmin(b)), 1.0), (int(np.argmax(b)), -1.0)):
         val = float(b[k])
         if 0 < k < len(b) - 1:
             res = minimize_scalar(
-                lambda a, f=flip: f * _branch_scalar(params, pt, a, sign)[3],
+                lambda a, f=flip: f * _branch_scalar(params, pt, a, sign, consts)[3],
                 bounds=(a1[k - 1], a1[k + 1]), method="bounded", options={"xatol": 1e-13},
             )
             val = min(val, flip * res.fun) if flip > 0 else max(val, flip * res.fun)
