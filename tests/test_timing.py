@@ -352,3 +352,19 @@ def test_lean_toppra_equals_toppra():
         assert out_ours.duration == out_ref.duration
         np.testing.assert_array_equal(ours.compute_controllable_sets(0.1, 0.2), ref.compute_controllable_sets(0.1, 0.2))
     assert failures == 1  # the infeasible case failed in both
+
+
+@pytest.mark.parametrize("batched", [True, False], ids=["batch", "per-state"])
+def test_reported_excess_is_max_limit_excess(batched):
+    """time_optimal's reported torque and velocity excess equal max_limit_excess and |qd| / vel_max on its samples."""
+    from zrm_pin.analytic import InverseDynamicsFunction
+
+    inv = InverseDynamicsFunction(UNBALANCED) if batched else idyn(UNBALANCED)
+    path, tau = next(random_lines(seed=13, count=1))
+    tau = tau + np.array([20.0, 0.0, 0.0])
+    vmax = np.array([0.4, 0.3, 0.5])
+    traj = time_optimal(path, tau, inv, vel_max=vmax, grid_points=21)
+    t = traj.dense_times(traj.info["n_check"])
+    assert traj.info["torque_excess"] == max_limit_excess(traj, inv, tau, times=t)
+    _, qd, _ = traj.sample(t)
+    assert traj.info["velocity_excess"] == max(0.0, float(np.max(np.max(np.abs(qd), axis=0) / vmax)) - 1.0)

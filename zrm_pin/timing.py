@@ -165,12 +165,13 @@ class ConstAccelScaling:
     def evaluate(self, t: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """Return s [-], sd [1/s], sdd [1/s^2] at the times ``t`` [s] (held at the ends outside [0, T])."""
         t_arr = _times(t)
-        tc = np.clip(t_arr, 0.0, self.duration)
-        idx = np.clip(np.searchsorted(self.t_grid, tc, side="right") - 1, 0, self.u.size - 1)
+        tc = np.minimum(np.maximum(t_arr, 0.0), self.duration)  # np.clip (t is finite), without its overhead
+        idx = np.minimum(np.maximum(np.searchsorted(self.t_grid, tc, side="right") - 1, 0), self.u.size - 1)
         dt = tc - self.t_grid[idx]
         u = self.u[idx]
         v0 = self.sd_grid[idx]
-        s = np.clip(self.gridpoints[idx] + dt * (v0 + 0.5 * dt * u), self.gridpoints[0], self.gridpoints[-1])
+        s = np.minimum(np.maximum(self.gridpoints[idx] + dt * (v0 + 0.5 * dt * u), self.gridpoints[0]),
+                       self.gridpoints[-1])
         sd = np.maximum(v0 + dt * u, 0.0)
         sdd = u.copy()
         before, after = t_arr < 0.0, t_arr >= self.duration
@@ -349,11 +350,13 @@ def time_optimal(
         sd_vec = np.asarray(instance.problem_data.sd_vec, dtype=float)
         traj = Trajectory(path, ConstAccelScaling(gridpoints, sd_vec), kind="toppra", toppra_trajectory=out)
         n_dense = n_fixed or max(DENSE_CHECK_SAMPLES, 10 * (n_grid - 1) + 1)
-        t_dense = traj.dense_times(n_dense)
-        torque_excess = max_limit_excess(traj, inv_dyn, tau_lim, n=n_dense, times=t_dense)
+        # the dense check: max_limit_excess's torques and the velocities from one sampling of the states
+        q, qd, qdd = traj.sample(traj.dense_times(n_dense))
+        tau = batch(q, qd, qdd) if batch is not None else np.array(
+            [inv_dyn(a, b, c).reshape(3) for a, b, c in zip(q, qd, qdd, strict=True)])
+        torque_excess = max(0.0, float(np.max(np.max(np.abs(tau), axis=0) / tau_lim)) - 1.0)
         velocity_excess = 0.0
         if vel_lim is not None:
-            _, qd, _ = traj.sample(t_dense)
             velocity_excess = max(0.0, float(np.max(np.max(np.abs(qd), axis=0) / vel_lim)) - 1.0)
         history.append((n_grid, backoff, torque_excess, velocity_excess))
         worst = max(torque_excess, velocity_excess)
@@ -554,7 +557,8 @@ def _check_path(path: object) -> None:
     if dof != 3:
         raise TimingError(f"path.dof is {dof!r}; the manipulator has 3 joints, give a 3-DOF path")
     interval = np.asarray(getattr(path, "path_interval", None), dtype=float)
-    if interval.shape != (2,) or not np.allclose(interval, [0.0, 1.0], rtol=0, atol=1e-12):
+    # np.allclose(interval, [0, 1], rtol=0, atol=1e-12), without its overhead
+    if interval.shape != (2,) or not (abs(interval[0]) <= 1e-12 and abs(interval[1] - 1.0) <= 1e-12):
         raise TimingError(f"path.path_interval is {interval.tolist()!r}; give a path over s in [0, 1]")
     s = np.linspace(0.0, 1.0, 11)
     for order in (0, 1, 2):
