@@ -112,6 +112,7 @@ def _textbook_simulation(robot, reference, dt, gains, cap, control, n):
 @pytest.mark.parametrize(("design", "cap", "control"), [("exact", None, True), ("table-i", (0.3, 0.1, 0.2), True),
                                                         ("table-i", None, False)])
 def test_fast_simulation_loop_equals_the_textbook_loop(robots, design, cap, control):
+    """simulate() (the compiled loop) equals a loop written here from Robot.inverse_dynamics and one-call steps."""
     robot, params = robots[design]
     ref = build_case("joint", robot, params).trajectory
     T = 0.3
@@ -126,17 +127,13 @@ def test_fast_simulation_loop_equals_the_textbook_loop(robots, design, cap, cont
 
 @pytest.mark.parametrize("design", ["exact", "table-i"])
 def test_observation_pass_equals_the_robot_methods(robots, design):
-    """The simulation's one-call-per-sample observation equals Robot.tree_wrench, closure_gaps and tree_end_effector."""
+    """The simulation's vectorized closure gaps and tip equal Robot.closure_gaps and tree_end_effector per state."""
     robot, _ = robots[design]
     rng = np.random.default_rng(3)
     n = 200
     th = rng.uniform(-3, 3, (n, 3)) @ robot.S.T + 1e-6 * rng.standard_normal((n, 9))  # slightly open closures
-    v, a = rng.standard_normal((n, 9)), rng.standard_normal((n, 9))
-    wrench, static, gaps, tip = simulation._observe(robot, th, v, a)
+    gaps, tip = simulation._closures_and_tip(robot, th)
     for k in range(n):
-        w, st = robot.tree_wrench(th[k], v[k], a[k])
-        np.testing.assert_allclose(wrench[k], w, rtol=0, atol=1e-10)
-        np.testing.assert_allclose(static[k], st, rtol=0, atol=1e-10)
         assert gaps[k] == pytest.approx(robot.closure_gaps(th[k]).max(), abs=1e-15)
         np.testing.assert_allclose(tip[k], robot.tree_end_effector(th[k]), rtol=0, atol=1e-15)
 

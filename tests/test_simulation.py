@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from zrm_pin import TABLE_I, SimulationError, analytic
+from zrm_pin import TABLE_I, ChoiceError, SimulationError, analytic, simulation
 from zrm_pin.dynamics import load_robot
 from zrm_pin.planning import LinePath
 from zrm_pin.simulation import Gains, closed_loop_acceleration, simulate
@@ -124,3 +124,49 @@ def test_bad_simulation_requests_are_refused(table_robot, kwargs, pattern):
         simulate(table_robot, traj, **kwargs)
     with pytest.raises(SimulationError, match="Kp"):
         Gains(Kp=-1.0)
+
+
+def test_compiled_loop_is_built():
+    """The install built the compiled control loop (a lost compiler step fails here, it is not skipped)."""
+    assert simulation.compiled_available()
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_compiled_model_gives_pinocchios_constraint_dynamics(seed):
+    """The model rebuilt in C++ gives pin.constraintDynamics' accelerations on random states and torques."""
+    rng = np.random.default_rng(seed)
+    robot = load_robot(TABLE_I if seed == 0 else random_params(rng))
+    native = simulation.compiled_loop(robot, simulation.BAUMGARTE)
+    loop = simulation._ClosedLoop(robot, simulation.BAUMGARTE)
+    for _ in range(50):
+        th = robot.tree_q(rng.uniform(-np.pi, np.pi, 3)) + rng.normal(0.0, 1e-3, 9)  # off the closures too
+        v, tau = rng.uniform(-3, 3, 9), rng.uniform(-5, 5, 9)
+        expected = pin.constraintDynamics(loop.model, loop.data, th, v, tau, loop.cms, loop.cds, loop.prox)
+        np.testing.assert_allclose(native.acceleration(th, v, tau), expected, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["controlled", "capped", "passive"])
+def test_compiled_and_python_loops_give_the_same_run(table_robot, kind):
+    """The compiled loop and the Python loop give the same states, torques and base wrench along a run."""
+    traj = quintic(LinePath(Q_A, [1.55, 3.30, 4.20]), 0.6)
+    kwargs = {"capped": {"tau_max": (0.3, 0.2, 0.2)}, "passive": {"control": False}}.get(kind, {})
+    a = simulate(table_robot, traj, backend="compiled", **kwargs)
+    b = simulate(table_robot, traj, backend="python", **kwargs)
+    for field in ("q", "qd", "qdd", "tau", "tau_wanted", "wrench", "closure_violation", "end_effector"):
+        np.testing.assert_allclose(getattr(a, field), getattr(b, field), rtol=0, atol=1e-9, err_msg=field)
+    assert a.summary()["torque_saturated"] == (kind == "capped")
+
+
+def test_a_diverging_run_is_refused_by_both_loops(table_robot):
+    """Gains far too high for the step make the run diverge: both loops raise SimulationError saying when."""
+    traj = quintic(LinePath(Q_A, [1.55, 3.30, 4.20]), 0.5)
+    for backend in ("compiled", "python"):
+        with pytest.raises(SimulationError, match=r"diverged at t = [0-9.]+ s"):
+            simulate(table_robot, traj, gains=Gains(Kp=1e9, Kd=1e5), backend=backend)
+
+
+def test_unknown_backend_is_refused(table_robot):
+    """An unknown backend name raises ChoiceError listing the valid ones."""
+    traj = quintic(LinePath(Q_A, [1.55, 3.30, 4.20]), 0.5)
+    with pytest.raises(ChoiceError, match="python"):
+        simulate(table_robot, traj, backend="fortran")

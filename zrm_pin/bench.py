@@ -8,7 +8,8 @@ afterwards), every figure several times and reports its median and spread
 1. ``sim_realtime_factor``: simulated seconds per wall second of
    :func:`zrm_pin.simulation.simulate` on the paper's 1.5 s reactionless
    motion (1 kHz computed-torque control, RK4 on Pinocchio's constraint
-   dynamics, observation pass included). ``sim_speedup_vs_solve_ivp``: the
+   dynamics, observation pass included), by the compiled loop, beside the
+   same loop in Python (``details``). ``sim_speedup_vs_solve_ivp``: the
    same motion and controller (computed torque, same gains, zero-order hold at
    1 kHz) on the analytic reduced equations, integrated by
    ``scipy.integrate.solve_ivp`` (RK45) over each control period, at matched
@@ -181,10 +182,10 @@ def format_table(results: dict[str, Any]) -> str:
     if sim:
         lines.append("")
         lines.append(f"simulation: {sim['sim_time_s']:.2f} s simulated in {1e3 * sim['wall_s']['median']:.1f} ms "
-                     f"(constraintDynamics calls {sim['constraint_dynamics_calls']}, "
-                     f"{1e6 * sim['constraint_dynamics_call_s']:.2f} us each: floor "
-                     f"{sim['sim_time_s'] / (sim['constraint_dynamics_calls'] * sim['constraint_dynamics_call_s']):.1f}"
-                     "x real time); solve_ivp "
+                     f"by the compiled loop ({sim['step_us']:.1f} us per 1 ms step: 4 constraintDynamics calls, RNEA, "
+                     f"momentum); the Python loop {sim['python_loop_realtime_factor']:.1f}x real time, "
+                     f"{sim['compiled_over_python_loop']:.1f}x slower, same angles to "
+                     f"{sim['python_loop_max_difference_rad']:.0e} rad; solve_ivp "
                      f"{1e3 * sim['solve_ivp_wall_s']['median']:.0f} ms; max angle error vs own fine solution: ours "
                      f"{sim['error_rad']:.1e} rad, RK45 {sim['solve_ivp_error_rad']:.1e} rad")
     ti = d.get("simulation_table_i")
@@ -292,26 +293,17 @@ def _timed(fn: Callable[[], Any], repeats: int, warmup: int = 1) -> tuple[list[f
 
 
 def _bench_simulation(robot: Any, params: Any, reps: int, quick: bool) -> dict[str, Any]:
-    import pinocchio as pin
-
     from .cases import build_case
-    from .simulation import BAUMGARTE, Gains, _ClosedLoop, simulate
+    from .simulation import Gains, simulate
 
     case = build_case("reactionless", robot, params)
     ref = case.trajectory
     T = ref.duration
     dt = 1e-3
-    times, res = _timed(lambda: simulate(robot, ref, dt=dt), reps)
+    times, res = _timed(lambda: simulate(robot, ref, dt=dt, backend="compiled"), reps)
+    # side by side: the same control loop in Python (the reference the compiled loop is tested against)
+    py_times, res_py = _timed(lambda: simulate(robot, ref, dt=dt, backend="python"), max(1, min(reps, 3)))
     n = len(res.t) - 1
-    # the floor: the constraint-dynamics calls alone
-    loop = _ClosedLoop(robot, BAUMGARTE)
-    th, v = robot.tree_q(res.q[n // 2]), robot.tree_q(res.qd[n // 2])
-    tau = np.zeros(robot.model.nv)
-    k_cd = 2000
-    t0 = time.perf_counter()
-    for _ in range(k_cd):
-        pin.constraintDynamics(loop.model, loop.data, th, v, tau, loop.cms, loop.cds, loop.prox)
-    cd_call = (time.perf_counter() - t0) / k_cd
     # accuracy of ours: against the same closed loop integrated with RK4 on sub-steps
     substeps = 4 if quick else 8
     q_fine = _fine_pinocchio(robot, ref, dt, n, Gains(), substeps)
@@ -334,8 +326,11 @@ def _bench_simulation(robot: Any, params: Any, reps: int, quick: bool) -> dict[s
         "dt_s": dt,
         "wall_s": _stats(times),
         "realtime_factor": _stats(factor),
-        "constraint_dynamics_calls": 4 * n + 1,
-        "constraint_dynamics_call_s": cd_call,
+        "steps": n,
+        "step_us": 1e6 * float(np.median(times)) / n,
+        "python_loop_realtime_factor": T / float(np.median(py_times)),
+        "compiled_over_python_loop": float(np.median(py_times) / np.median(times)),
+        "python_loop_max_difference_rad": float(np.max(np.abs(res.q - res_py.q))),
         "error_rad": err_ours,
         "reference_substeps": substeps,
         "solve_ivp_rtol": chosen,

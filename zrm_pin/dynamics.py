@@ -137,10 +137,24 @@ class Robot:
         for k in range(n):
             h = rate(model, data, th[k], v[k], a[k])
             dp[k], dh[k], com[k] = h.linear, h.angular, data.com[0]
-        weight = self.mass * np.asarray(model.gravity.linear, dtype=float)
+        return self.wrenches_from_momentum(dp, dh, com)
+
+    def wrenches_from_momentum(self, dp: ArrayLike, dh: ArrayLike, com: ArrayLike) -> tuple[NDArray[np.float64], ...]:
+        """Return the base wrench and its static part from the mechanism's momentum rate, one state per row.
+
+        Args:
+            dp: Rate of the linear momentum [N], (N, 3).
+            dh: Rate of the angular momentum about the CM [N m], (N, 3) (Pinocchio's ``dhg``).
+            com: The CM [m], (N, 3).
+
+        Returns:
+            ``(wrench, static)`` as :meth:`tree_wrenches` returns them.
+        """
+        dp, dh, com = (np.asarray(x, dtype=float) for x in (dp, dh, com))
+        weight = self.mass * np.asarray(self.model.gravity.linear, dtype=float)
         cw = np.cross(com, weight)
         wrench = -np.hstack([dp - weight, dh + np.cross(com, dp) - cw])
-        return wrench, np.hstack([np.broadcast_to(weight, (n, 3)), cw])
+        return wrench, np.hstack([np.broadcast_to(weight, (len(dp), 3)), cw])
 
     def end_effector(self, q: ArrayLike) -> NDArray[np.float64]:
         """Return the end-effector point E in the base plane [m] (2 values)."""

@@ -19,6 +19,12 @@ mechanism is integrated over each step by classical fourth-order Runge-Kutta.
 With dt = 1 ms the local error is O(dt^5): halving dt changes the paper's
 figures by less than 1e-9 N m (see the tests), so they show the mechanism,
 not the integrator.
+
+The loop runs compiled (``zrm_pin/_simloop.cpp``: the same Pinocchio
+algorithms from its C++ headers, about 27 us per step, 35x real time) or, as
+the reference it is tested against, in Python (:func:`_integrate`, about 3x
+slower); both give the same run to rounding. Positions and the base wrench
+are computed after the loop, for all samples at once.
 """
 
 from __future__ import annotations
@@ -31,7 +37,15 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .dynamics import PROXIMAL, Robot
-from .errors import SimulationError
+from .errors import ChoiceError, SimulationError
+
+try:
+    from . import _simloop  # type: ignore[attr-defined]
+except ImportError:  # pragma: no cover - built without a C++ compiler: the Python loop does the same, slower
+    _simloop = None
+
+#: Who runs the control loop (see :func:`simulate`).
+BACKENDS = ("auto", "compiled", "python")
 
 #: Control periods taken [s]: below, a run takes hours; above, it is no digital controller.
 MIN_DT, MAX_DT = 1e-5, 0.05
@@ -157,7 +171,8 @@ def closed_loop_acceleration(robot: Robot, q: NDArray, qd: NDArray, tau: NDArray
 
 def simulate(robot: Robot, reference: Reference, dt: float = 1e-3, gains: Gains | None = None,
              tau_max: tuple[float, float, float] | None = None, t_end: float | None = None,
-             baumgarte: tuple[float, float] = BAUMGARTE, control: bool = True) -> SimulationResult:
+             baumgarte: tuple[float, float] = BAUMGARTE, control: bool = True,
+             backend: str = "auto") -> SimulationResult:
     """Simulate the closed-loop mechanism tracking a reference under computed torque.
 
     Args:
@@ -169,10 +184,17 @@ def simulate(robot: Robot, reference: Reference, dt: float = 1e-3, gains: Gains 
         t_end: Simulated time [s] (default: the reference's duration; after it the reference holds its end).
         baumgarte: Closure stabilisation gains (Kp [1/s^2], Kd [1/s]).
         control: If False the motors apply zero torque (a free, passive run, for energy checks).
+        backend: Who runs the control loop: ``"compiled"`` (``zrm_pin._simloop``, C++), ``"python"``
+            (the same computation in Python, several times slower), or ``"auto"``: compiled when it is
+            built and the tree's joints are all revolute about z (the URDF reader's planar joints).
 
     Raises:
-        SimulationError: Bad step, gains or caps, or a singular configuration.
+        SimulationError: Bad step, gains or caps, a singular configuration, or the compiled loop asked
+            for but not built.
+        ChoiceError: Unknown backend.
     """
+    if backend not in BACKENDS:
+        raise ChoiceError("backend", backend, BACKENDS)
     if not (np.isfinite(dt) and MIN_DT <= dt <= MAX_DT):
         raise SimulationError(f"dt = {dt!r} s must be in [{MIN_DT:g}, {MAX_DT:g}] s; 1e-3 is the default")
     T = float(reference.duration if t_end is None else t_end)
@@ -181,6 +203,7 @@ def simulate(robot: Robot, reference: Reference, dt: float = 1e-3, gains: Gains 
     if T / dt > MAX_STEPS:
         raise SimulationError(f"{T:g} s at dt = {dt:g} s is more than {MAX_STEPS:g} steps; shorten the run "
                               "or raise dt")
+    cap = None
     if tau_max is not None:
         cap = np.asarray(tau_max, dtype=float)
         if cap.shape != (3,) or not np.all(np.isfinite(cap)) or np.any(cap <= 0):
@@ -193,134 +216,155 @@ def simulate(robot: Robot, reference: Reference, dt: float = 1e-3, gains: Gains 
     hold = t > reference.duration
     qd_ref[hold] = 0.0
     qdd_ref[hold] = 0.0
-    S = robot.S
-    hist, tau_hist, wanted_hist = _integrate(robot, loop, q_ref, qd_ref, qdd_ref, dt, gains,
-                                             None if tau_max is None else cap, control)
-    nv = S.shape[0]
+    refs = (np.ascontiguousarray(q_ref), np.ascontiguousarray(qd_ref), np.ascontiguousarray(qdd_ref))
+    if _use_compiled(robot, backend):
+        run = _integrate_compiled(robot, loop, *refs, dt, gains, cap, control, baumgarte)
+    else:
+        run = _integrate(robot, loop, *refs, dt, gains, cap, control)
+    _check_finite(run.accs, len(t), dt)
     m = loop.motor
-    thetas, vs, accs = hist[:, :nv], hist[:, nv:2 * nv], hist[:, 2 * nv:]
-    q, qd, qdd = thetas[:, m], vs[:, m], accs[:, m]
-    wrench, static, gaps, tip = _observe(robot, thetas, vs, accs)
-    return SimulationResult(t, q, qd, qdd, q_ref, tau_hist, wanted_hist, wrench, static,
-                            gaps, tip, None if tau_max is None else tuple(float(c) for c in cap))
+    gaps, tip = _closures_and_tip(robot, run.thetas)
+    return SimulationResult(t, run.thetas[:, m], run.vs[:, m], run.accs[:, m], q_ref, run.tau, run.tau_wanted,
+                            run.wrench, run.static_wrench, gaps, tip,
+                            None if cap is None else tuple(float(c) for c in cap))
+
+
+@dataclass(frozen=True)
+class _Run:
+    """What a control loop returns: tree states (N, nv) [rad, rad/s, rad/s^2], motor torques (N, 3) [N m],
+    base wrench and its static part (N, 6) [N, N m]."""
+
+    thetas: NDArray[np.float64]
+    vs: NDArray[np.float64]
+    accs: NDArray[np.float64]
+    tau: NDArray[np.float64]
+    tau_wanted: NDArray[np.float64]
+    wrench: NDArray[np.float64]
+    static_wrench: NDArray[np.float64]
+
+
+def compiled_available() -> bool:
+    """Return True if the compiled control loop ``zrm_pin._simloop`` is built (see setup.py)."""
+    return _simloop is not None
+
+
+def _use_compiled(robot: Robot, backend: str) -> bool:
+    planar = all(j.shortname() == "JointModelRZ" for j in robot.model.joints[1:])
+    if backend == "compiled":
+        if _simloop is None:
+            raise SimulationError("the compiled loop zrm_pin._simloop is not built: reinstall with a C++17 "
+                                  "compiler (pip install --force-reinstall .) or use backend='python'")
+        if not planar:
+            raise SimulationError("the compiled loop takes revolute-z tree joints only; use backend='python'")
+    return backend != "python" and _simloop is not None and planar
 
 
 def _integrate(robot: Robot, loop: _ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray, dt: float,
-               gains: Gains, cap: NDArray | None, control: bool) -> tuple[NDArray, NDArray, NDArray]:
-    """Run the control loop; return the tree states ``[theta, v, a]`` (N, 27) and the torques applied and wanted.
+               gains: Gains, cap: NDArray | None, control: bool) -> _Run:
+    """Run the control loop in Python (the reference the compiled loop is tested against).
 
-    Per control period: the computed torque from the sampled state (zero-order hold), then classical
-    RK4 on the constraint dynamics (four ``pin.constraintDynamics`` calls, about 7 us each, which are
-    most of the time). The Python around them is kept to a few numpy calls per step: every buffer is
-    allocated once; ``W[i] = [theta_i, v_i, a_i, ...]`` holds RK4 stage i, so the stage slopes
-    ``k_i = [v_i, a_i]`` are contiguous and the state of stage i + 1 is one dot product
-    ``[1, c] @ [x, k_i]`` on a strided view; the controller and the torque map are precomputed
-    matrices. The stage states are the same floating-point expressions as the textbook form; the
-    final combination and the controller differ from it in rounding only (1e-16 relative). A
-    non-finite acceleration propagates to every later state, so it is detected once, at the end.
+    Per control period: the computed torque ``S^T RNEA(S q, S qd, S a_cmd)`` from the sampled motor
+    state, clipped to the cap, held over the period (zero-order hold); then classical RK4 on the
+    constraint dynamics, four ``pin.constraintDynamics`` calls. Stops at a non-finite acceleration.
     """
-    S = robot.S
-    nv, n1 = S.shape[0], len(q_ref)
-    m = loop.motor
+    S, m = robot.S, loop.motor
     model, data, cms, cds, prox = loop.model, loop.data, loop.cms, loop.cds, loop.prox
-    cdyn = pin.constraintDynamics
-    # W[i] = [theta_i, v_i, a_i, tau (motor torques on the tree), tau wanted]; the state x is W[0, :2 nv]
-    L = 5 * nv
-    W = np.zeros((4, L))
-    x = W[0, :2 * nv]
-    th0, th1, th2, th3 = (W[i, :nv] for i in range(4))
-    v0, v1, v2, v3 = (W[i, nv:2 * nv] for i in range(4))
-    a0, a1, a2, a3 = (W[i, 2 * nv:3 * nv] for i in range(4))
-    tau9, wanted9 = W[0, 3 * nv:4 * nv], W[0, 4 * nv:]
-    if cap is None:
-        tau9 = wanted9 = W[0, 3 * nv:4 * nv]
-    item = W.itemsize
-    strided = np.lib.stride_tricks.as_strided
-    # rows (x, k_{i-1}): the state of stage i is [1, c_i] @ rows
-    p1, p2, p3 = (strided(W, shape=(2, 2 * nv), strides=((L * (i - 1) + nv) * item, item), writeable=False)
-                  for i in (1, 2, 3))
-    c1, c2, c3 = np.array([1.0, 0.5 * dt]), np.array([1.0, 0.5 * dt]), np.array([1.0, dt])
-    s1, s2, s3 = (W[i, :2 * nv] for i in (1, 2, 3))
-    ks = strided(W[0, nv:], shape=(4, 2 * nv), strides=(L * item, item), writeable=False)
-    weights = dt / 6.0 * np.array([1.0, 2.0, 2.0, 1.0])
-    dx = np.zeros(2 * nv)
-    x[:nv] = S @ q_ref[0]
-    x[nv:] = S @ qd_ref[0]
-    hist = np.zeros((n1, L))
-    # controller: Z = M1 x = [0, qd, q, S q, S qd] (q = theta[m], qd = v[m]), u = R[k] - Z[:9] =
-    # [qdd_ref, qd_ref - qd, q_ref - q], a_cmd = qdd_ref + Kd (qd_ref - qd) + Kp (q_ref - q) = G u;
-    # the torques wanted, on the tree's motor joints, are P S^T RNEA(S q, S qd, S a_cmd)
-    E = np.zeros((9, 2 * nv))
-    E[3 + np.arange(3), nv + m] = 1.0
-    E[6 + np.arange(3), m] = 1.0
-    M1 = np.vstack([E, S @ E[6:], S @ E[3:6]])
-    R = np.hstack([qdd_ref, qd_ref, q_ref])
-    G = np.hstack([np.eye(3), gains.Kd * np.eye(3), gains.Kp * np.eye(3)])
-    SG = S @ G
-    Z = np.zeros(9 + 2 * nv)
-    zu, yq, yv = Z[:9], Z[9:9 + nv], Z[9 + nv:]
-    u = np.zeros(9)
-    ya = np.zeros(nv)
-    P = np.zeros((nv, 3))
-    P[m, np.arange(3)] = 1.0
-    PSt = P @ S.T
-    cap9 = None if cap is None else P @ cap
-    ncap9 = None if cap9 is None else -cap9
-    fast_id = type(robot).inverse_dynamics is Robot.inverse_dynamics and "inverse_dynamics" not in vars(robot)
-    id_data = model.createData()
-    rnea, subtract, add, minimum, maximum = pin.rnea, np.subtract, np.add, np.minimum, np.maximum
+    aux = model.createData()
+    n1, nv = len(q_ref), model.nv
+    thetas, vs, accs = np.zeros((n1, nv)), np.zeros((n1, nv)), np.zeros((n1, nv))
+    taus, wanted_all = np.zeros((n1, 3)), np.zeros((n1, 3))
+    th, v, tau9 = S @ q_ref[0], S @ qd_ref[0], np.zeros(nv)
+
+    def acc(th: NDArray, v: NDArray) -> NDArray:
+        return pin.constraintDynamics(model, data, th, v, tau9, cms, cds, prox)
+
+    rows = n1
     for k in range(n1):
         if control:
-            if fast_id:
-                M1.dot(x, out=Z)
-                subtract(R[k], zu, out=u)
-                SG.dot(u, out=ya)
-                PSt.dot(rnea(model, id_data, yq, yv, ya), out=wanted9)
-            else:
-                qk, qdk = th0[m], v0[m]
-                a_cmd = qdd_ref[k] + gains.Kd * (qd_ref[k] - qdk) + gains.Kp * (q_ref[k] - qk)
-                P.dot(np.asarray(robot.inverse_dynamics(qk, qdk, a_cmd), dtype=float), out=wanted9)
-            if cap9 is not None:
-                minimum(maximum(wanted9, ncap9, out=tau9), cap9, out=tau9)
-        a0[...] = cdyn(model, data, th0, v0, tau9, cms, cds, prox)
-        hist[k] = W[0]
+            q, qd = th[m], v[m]
+            a_cmd = qdd_ref[k] + gains.Kd * (qd_ref[k] - qd) + gains.Kp * (q_ref[k] - q)
+            wanted = S.T @ pin.rnea(model, aux, S @ q, S @ qd, S @ a_cmd)
+            tau = wanted if cap is None else np.clip(wanted, -cap, cap)
+            tau9[m] = tau
+            taus[k], wanted_all[k] = tau, wanted
+        a0 = acc(th, v)
+        thetas[k], vs[k], accs[k] = th, v, a0
+        if not np.all(np.isfinite(a0)):
+            rows = k + 1
+            break
         if k == n1 - 1:
             break
-        # RK4 over one control period with the torque held
-        c1.dot(p1, out=s1)
-        a1[...] = cdyn(model, data, th1, v1, tau9, cms, cds, prox)
-        c2.dot(p2, out=s2)
-        a2[...] = cdyn(model, data, th2, v2, tau9, cms, cds, prox)
-        c3.dot(p3, out=s3)
-        a3[...] = cdyn(model, data, th3, v3, tau9, cms, cds, prox)
-        weights.dot(ks, out=dx)
-        add(x, dx, out=x)
-    _check_finite(hist[:, :3 * nv])
-    wanted_at = 3 * nv if cap is None else 4 * nv
-    return hist[:, :3 * nv], hist[:, 3 * nv + m], hist[:, wanted_at + m]
+        v1 = v + 0.5 * dt * a0
+        a1 = acc(th + 0.5 * dt * v, v1)
+        v2 = v + 0.5 * dt * a1
+        a2 = acc(th + 0.5 * dt * v1, v2)
+        v3 = v + dt * a2
+        a3 = acc(th + dt * v2, v3)
+        th = th + dt / 6.0 * (v + 2.0 * v1 + 2.0 * v2 + v3)
+        v = v + dt / 6.0 * (a0 + 2.0 * a1 + 2.0 * a2 + a3)
+    thetas, vs, accs = thetas[:rows], vs[:rows], accs[:rows]
+    wrench, static = robot.tree_wrenches(thetas, vs, accs) if rows == n1 else (None, None)
+    return _Run(thetas, vs, accs, taus[:rows], wanted_all[:rows], wrench, static)
 
 
-def _check_finite(values: NDArray) -> None:
-    if not np.all(np.isfinite(values)):
-        raise SimulationError("constraint dynamics returned non-finite accelerations; the mechanism reached "
-                              "a singular (flat parallelogram) configuration")
+def _integrate_compiled(robot: Robot, loop: _ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray,
+                        dt: float, gains: Gains, cap: NDArray | None, control: bool,
+                        baumgarte: tuple[float, float]) -> _Run:
+    """Run the control loop of :func:`_integrate` in C++ (``zrm_pin._simloop``), momentum rates included."""
+    native = compiled_loop(robot, baumgarte)
+    out = native.run(robot.S, [int(i) for i in loop.motor], q_ref, qd_ref, qdd_ref, dt, gains.Kp, gains.Kd,
+                     cap, control)
+    wrench, static = robot.wrenches_from_momentum(out["momentum_rate_linear"], out["momentum_rate_angular"],
+                                                  out["com"])
+    return _Run(out["theta"], out["v"], out["a"], out["tau"], out["tau_wanted"], wrench, static)
 
 
-def _observe(robot: Robot, thetas: NDArray, vs: NDArray, accs: NDArray) -> tuple[NDArray, ...]:
-    """Return base wrench, its static part, closure gaps and tip position along a run.
+def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> Any:
+    """Return the C++ closed loop (``zrm_pin._simloop.ClosedLoop``) built from the robot's Pinocchio model.
 
-    The wrench comes from Pinocchio (:meth:`Robot.tree_wrenches`). The closure gaps and the tip are
-    positions only: they are computed for all samples at once by :func:`_positions`, the planar
-    forward kinematics of the tree.
+    Its ``acceleration(theta, v, tau)`` is one constraint-dynamics call, as :func:`pin.constraintDynamics`
+    on the robot's model (tests check they agree); ``run(...)`` is the control loop of :func:`simulate`.
+
+    Raises:
+        SimulationError: The compiled loop is not built.
     """
-    wrench, static = robot.tree_wrenches(thetas, vs, accs)
+    if _simloop is None:
+        raise SimulationError("the compiled loop zrm_pin._simloop is not built: reinstall with a C++17 compiler "
+                              "(pip install --force-reinstall .)")
+    model = robot.model
+    joints = range(1, model.njoints)
+    inertias = [np.r_[model.inertias[j].mass, model.inertias[j].lever, model.inertias[j].inertia[[0, 0, 1, 0, 1, 2],
+                                                                                                 [0, 1, 1, 2, 2, 2]]]
+                for j in joints]
+    closures = [(cm.joint1_id, cm.joint1_placement.homogeneous, cm.joint2_id, cm.joint2_placement.homogeneous)
+                for cm in robot.constraint_models]
+    return _simloop.ClosedLoop([model.parents[j] for j in joints], [model.jointPlacements[j].homogeneous
+                                                                     for j in joints],
+                               inertias, np.asarray(model.gravity.linear), closures, *baumgarte, *PROXIMAL)
+
+
+def _check_finite(accs: NDArray, samples: int, dt: float) -> None:
+    """Raise if a loop stopped early at a non-finite acceleration (the run diverged)."""
+    bad = np.flatnonzero(~np.all(np.isfinite(accs), axis=1))
+    if len(accs) < samples or len(bad):
+        k = int(bad[0]) if len(bad) else len(accs)
+        raise SimulationError(f"the simulation diverged at t = {k * dt:.4g} s (non-finite accelerations): the "
+                              "gains are too high for dt or a parallelogram went flat; lower the gains or dt")
+
+
+def _closures_and_tip(robot: Robot, thetas: NDArray) -> tuple[NDArray, NDArray]:
+    """Return the largest closure gap [m], (N,), and the tip position [m], (N, 2), along a run.
+
+    Positions only: computed for all samples at once by :func:`_positions`, the planar forward
+    kinematics of the tree.
+    """
     point = _positions(robot, thetas)
     gaps = np.max([np.hypot(*(point(cm.joint1_id, cm.joint1_placement.translation)
                               - point(cm.joint2_id, cm.joint2_placement.translation)))
                    for cm in robot.constraint_models], axis=0)
     link, tip_point = robot.mechanism.end_effector
     tip = point(robot.model.getJointId(robot.mechanism.parents[link][0]), tip_point).T
-    return wrench, static, gaps, tip
+    return gaps, tip
 
 
 def _positions(robot: Robot, thetas: NDArray) -> Any:
