@@ -121,11 +121,21 @@ def test_simulate_json_keys(tmp_path):
     assert (tmp_path / "r.csv").exists()
 
 
+def test_simulate_with_a_torque_cap_reports_the_saturation():
+    """`zrm simulate --tau-max` below the path's needs keeps the torques at the cap and reports the excess."""
+    out = run("simulate", "--case", "joint", "--tau-max", "0.3", "0.1", "0.2", "--json")
+    assert out.returncode == 0, out.stderr
+    s = json.loads(out.stdout)
+    assert s["torque_saturated"] and s["torque_excess"] > 0
+    assert all(pk <= cap + 1e-12 for pk, cap in zip(s["peak_torque"], (0.3, 0.1, 0.2), strict=True))
+
+
 @pytest.mark.parametrize(
     ("args", "pattern"),
     [(["reach", "--start", "5", "5", "--goal", "0.55", "0.9"], "unreachable"),
      (["plan", "--start", "0.5", "0.5", "--goal", "0.55", "0.9", "--b", "9"], "would work"),
      (["plan", "--start", "0.5", "nan", "--goal", "0.55", "0.9"], "not finite"),
+     (["simulate", "--tau-max", "0.3", "0", "0.2"], "positive torques"),
      (["plan", "--start", "0.5", "0.5", "--goal", "0.55", "0.9", "--alpha1", "2", "1"], "lo >= hi"),
      (["plan", "--start", "0.5", "0.5", "--goal", "0.55", "0.9", "--design", "table-i", "--timing", "toppra",
        "--tau-max", "1e-5", "1", "1"], "motor 1"),

@@ -328,8 +328,8 @@ def _toppra_cases():
     yield torque([1e-3, 1.0, 1.0]), wavy, 21  # cannot hold the arm: no timing
 
 
-def test_lean_toppra_equals_toppra():
-    """time_optimal's lean TOPPRA gives toppra's TOPPRA results bit for bit (controllable sets, sd, return code)."""
+def test_seidel_toppra_equals_toppra():
+    """time_optimal's TOPPRA, built without the solver search, gives stock toppra's results bit for bit."""
     import toppra.algorithm as talgo
 
     from zrm_pin.timing import _seidel_toppra

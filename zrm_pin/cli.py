@@ -169,7 +169,7 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
     _outputs(args, "csv", "png")
     robot, p = _design(args)
     case = build_case(args.case, robot, p)
-    res = simulate(robot, case.trajectory, dt=args.dt)
+    res = simulate(robot, case.trajectory, dt=args.dt, tau_max=args.tau_max)
     if args.csv:
         write_atomic(args.csv, simulation_csv(res))
     if args.png:
@@ -277,6 +277,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--case", choices=CASES, default="reactionless", help="which motion (default reactionless)")
     _add_design(p, gravity=True)
     p.add_argument("--dt", type=_finite, default=1e-3, help="control period and step [s] (default 1e-3)")
+    p.add_argument("--tau-max", nargs=3, type=_finite, metavar=("T1", "T2", "T3"),
+                   help="cap the motor torques [N m]; the run reports whether and by how much they saturated")
     p.add_argument("--csv", metavar="FILE", help="write the run per sample")
     p.add_argument("--png", metavar="FILE", help="write the case's Fig. 5 panel")
     p = command("reproduce", _cmd_reproduce, "reproduce the paper into a report folder (the main job)",

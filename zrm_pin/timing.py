@@ -679,27 +679,17 @@ _SEIDEL_TOPPRA: Any = None
 
 
 def _seidel_toppra() -> Any:
-    """Return toppra's ``TOPPRA`` with solver ``"seidel"``, less its per-instance and per-step overheads.
+    """Return toppra's ``TOPPRA`` class with its solver fixed to ``"seidel"`` (built once per process).
 
-    The class is built once per process. It makes exactly the solver calls toppra 0.6.10 makes, with
-    the same arguments in the same order, so its results are toppra's to the bit; what it drops is
-    the solver-availability check of every instance (a file-system search for qpOASES and cvxpy) and
-    the arrays and checks toppra builds anew at every grid point of its two passes.
+    toppra's own constructor searches the file system for every optional solver (qpOASES, cvxpy,
+    ecos) at every instance, about 0.35 ms, before it takes the seidel solver asked for; this
+    subclass builds the same seidel wrapper directly. The passes are toppra's own, unchanged.
     """
     global _SEIDEL_TOPPRA
     if _SEIDEL_TOPPRA is None:
-        import logging
-
         import toppra.algorithm as talgo
         from toppra.algorithm.algorithm import ParameterizationAlgorithm
-        from toppra.algorithm.algorithm import ParameterizationReturnCode as ReturnCode
-        from toppra.constants import MAX_TRIES, SMALL, TINY
-        from toppra.exceptions import BadInputVelocities
         from toppra.solverwrapper.cy_seidel_solverwrapper import seidelWrapper
-
-        log = logging.getLogger("toppra.algorithm.reachabilitybased.reachability_algorithm")
-        g_upper = np.array([1e-9, -1.0])  # toppra's objectives of the controllable-set step
-        g_lower = -g_upper
 
         class SeidelTOPPRA(talgo.TOPPRA):  # type: ignore[misc]
             def __init__(self, constraint_list: Any, path: Any, gridpoints: Any = None,
@@ -708,102 +698,6 @@ def _seidel_toppra() -> Any:
                 ParameterizationAlgorithm.__init__(self, constraint_list, path, gridpoints=gridpoints,
                                                    parametrizer=parametrizer)
                 self.solver_wrapper = seidelWrapper(self.constraints, self.path, self.gridpoints, solve_lp1d=True)
-
-            def compute_controllable_sets(self, sdmin: float, sdmax: float) -> NDArray[np.float64]:
-                assert 0 <= sdmin <= sdmax
-                n = self._N
-                K = np.zeros((n + 1, 2))
-                K[n] = [sdmin**2, sdmax**2]
-                solve = self.solver_wrapper.solve_stagewise_optim
-                nan = math.nan
-                self.solver_wrapper.setup_solver()
-                lo, hi = K[n, 0], K[n, 1]
-                for i in range(n - 1, -1, -1):
-                    if lo != lo or hi != hi:  # toppra's _one_step on a NaN set
-                        lo = hi = nan
-                    else:
-                        up = solve(i, None, g_upper, nan, nan, lo, hi)[1]
-                        lo = solve(i, None, g_lower, nan, nan, lo, hi)[1]
-                        hi = up
-                    if lo < 0:
-                        lo = 0.0
-                    K[i, 0], K[i, 1] = lo, hi
-                    lo, hi = K[i, 0], K[i, 1]
-                    if lo != lo or hi != hi:
-                        log.warning("A numerical error occurs: The controllable set at step "
-                                    "[%d / %d] can't be computed.", i, n + 1)
-                        return K
-                self.solver_wrapper.close_solver()
-                return K
-
-            def compute_parameterization(self, sd_start: float, sd_end: float, return_data: bool = False) -> Any:
-                # ReachabilityAlgorithm.compute_parameterization with TOPPRA's forward step inlined
-                if sd_end < 0 or sd_start < 0:
-                    raise BadInputVelocities(f"Negative path velocities: path velocities must be positive: "
-                                             f"({sd_start}, {sd_end})")
-                K = self.compute_controllable_sets(sd_end, sd_end)
-                data = self._problem_data
-                if np.isnan(K).any():
-                    log.warning("An error occurred when computing controllable velocities. "
-                                "The path is not controllable, or is badly conditioned.")
-                    data.return_code = ReturnCode.FailUncontrollable
-                    return (None, None, None, K) if return_data else (None, None, None)
-                data.K = K
-                x_start = sd_start**2
-                if x_start + SMALL < K[0, 0] or K[0, 1] + SMALL < x_start:
-                    log.warning("The initial velocity is not controllable. %f not in (%f, %f)",
-                                x_start, K[0, 0], K[0, 1])
-                    data.return_code = ReturnCode.FailUncontrollable
-                    return (None, None, None, K) if return_data else (None, None, None)
-                sw = self.solver_wrapper
-                n = sw.get_no_stages()
-                deltas = sw.get_deltas()
-                g_forward = [np.array([-2 * d, -1.0]) for d in deltas]  # toppra's objectives of the forward step
-                k_lo, k_hi = K[:, 0].tolist(), K[:, 1].tolist()
-                two_d = (2 * deltas).tolist()
-                xs = np.zeros(n + 1)
-                xs[0] = x_start
-                us = np.zeros(n)
-                v_vec = np.zeros((n, sw.get_no_vars() - 2))
-                solve = sw.solve_stagewise_optim
-                tries = 0
-                sw.setup_solver()
-                i = 0
-                x = float(xs[0])
-                while i < self._N:
-                    if x != x:
-                        res = np.array([np.nan, np.nan])
-                    else:
-                        res = solve(i, None, g_forward[i], x, x, k_lo[i + 1], k_hi[i + 1])
-                    u = float(res[0])
-                    if u != u:
-                        if tries < MAX_TRIES:  # toppra: retry with the velocity slightly reduced
-                            x = max(x - TINY, 0.999 * x)
-                            xs[i] = x
-                            tries += 1
-                            log.warning("A numerical error occurs: the instance is controllable but forward "
-                                        "pass fails. Attempt to try again with x[%d] slightly reduced.", i)
-                        else:
-                            log.warning("Number of trials (to reduce xs[i]) reaches limits. "
-                                        "Compute parametrization fails!")
-                            xs[i + 1:] = np.nan
-                            break
-                    else:
-                        tries = 0
-                        us[i] = u
-                        x_next = x + two_d[i] * u
-                        x_next = max(x_next - TINY, 0.9999 * x_next)
-                        x = min(k_hi[i + 1], max(k_lo[i + 1], x_next))
-                        xs[i + 1] = x
-                        v_vec[i] = res[2:]
-                        i += 1
-                sw.close_solver()
-                sd_vec = np.sqrt(xs)
-                sdd_vec = np.copy(us)
-                data.sd_vec = sd_vec
-                data.sdd_vec = sdd_vec
-                data.return_code = ReturnCode.ErrUnknown if np.isnan(sd_vec).any() else ReturnCode.Ok
-                return (sdd_vec, sd_vec, v_vec, K) if return_data else (sdd_vec, sd_vec, v_vec)
 
         _SEIDEL_TOPPRA = SeidelTOPPRA
     return _SEIDEL_TOPPRA
