@@ -247,6 +247,15 @@ def test_base_moment_zero_on_plane():
             assert np.max(np.abs(tau.sum(axis=1))) < 1e-10 * np.max(np.abs(tau))
 
 
+def test_limits_that_never_bind_are_refused():
+    """Limits so large that toppra's own speed cap sets the duration raise TimingError, not a wrong optimum."""
+    path, tau = next(random_lines(seed=7, count=1))
+    inv = idyn(TABLE_I)
+    assert time_optimal(path, 1e3 * tau, inv).duration < time_optimal(path, tau, inv).duration  # still binding
+    with pytest.raises(TimingError, match="no limit binds"):
+        time_optimal(path, 1e9 * tau, inv)
+
+
 def test_holding_torque_infeasible_names_motor():
     """A torque limit below the holding torque at the path start raises TimingError naming the motor."""
     inv = idyn(UNBALANCED)

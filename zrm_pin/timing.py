@@ -91,6 +91,10 @@ DEFAULT_GRID_POINTS = 201
 #: Most TOPPRA solves :func:`time_optimal` tries before giving up.
 MAX_ATTEMPTS = 5
 
+#: A time-optimal result drives some motor to its (backed-off) limit; one that stays this fraction
+#: below every limit was set by toppra's own path-speed cap instead, and is refused.
+UNBOUND_MARGIN = 0.02
+
 #: Ratio of the bang-bang to the quintic rest-to-rest duration at equal peak acceleration.
 QUINTIC_FLOOR = math.sqrt(4.0 / (10.0 / math.sqrt(3.0)))
 
@@ -301,7 +305,9 @@ def time_optimal(
 
     Raises:
         TimingError: Invalid limits or path; a motor cannot hold the arm
-            still at an end of the path; TOPPRA finds no timing; or no
+            still at an end of the path; TOPPRA finds no timing; no limit
+            binds (limits so large that toppra's own path-speed cap sets the
+            duration, which is then not time-optimal under them); or no
             attempt keeps the limits within :data:`TORQUE_TOLERANCE`.
     """
     import toppra.constraint as tconstraint  # imported here: toppra pulls in matplotlib
@@ -360,6 +366,14 @@ def time_optimal(
             velocity_excess = max(0.0, float(np.max(np.max(np.abs(qd), axis=0) / vel_lim)) - 1.0)
         history.append((n_grid, backoff, torque_excess, velocity_excess))
         worst = max(torque_excess, velocity_excess)
+        binding = float(np.max(np.max(np.abs(tau), axis=0) / tau_lim))
+        if vel_lim is not None:
+            binding = max(binding, float(np.max(np.max(np.abs(qd), axis=0) / vel_lim)))
+        if binding < (1.0 - backoff) * (1.0 - UNBOUND_MARGIN):
+            raise TimingError(
+                f"no limit binds: TOPPRA stopped at its own path-speed cap ({traj.duration:.3g} s) with the "
+                f"motors at most {100 * binding:.3g} % of their limits; give realistic limits (tau_max in N m, "
+                "vel_max in rad/s)")
         if worst <= TORQUE_TOLERANCE:
             traj.info = {
                 "grid_points": n_grid,
