@@ -1,4 +1,7 @@
-"""Build of the compiled control loop, ``zrm_pin._simloop`` (everything else is in pyproject.toml).
+"""Build of the compiled control loop, ``_zrm_simloop`` (everything else is in pyproject.toml).
+
+The module is top-level, beside the package rather than in it, so that a source checkout's
+``zrm_pin/`` (first on ``sys.path`` under ``python -m pytest``) still finds the installed build.
 
 The extension compiles Pinocchio's header templates (constraint dynamics, RNEA, centroidal momentum)
 into one module, so it links no Pinocchio library; the headers come from the build requirements
@@ -34,7 +37,7 @@ def _cmeel_includes() -> list[str]:
 setup(
     ext_modules=[
         Pybind11Extension(
-            "zrm_pin._simloop",
+            "_zrm_simloop",
             ["zrm_pin/_simloop.cpp"],
             include_dirs=_cmeel_includes(),
             # the Boost.MPL limits Pinocchio's joint variant needs (from its CMake target)

@@ -157,7 +157,7 @@ class ClosedLoop {
 
 }  // namespace
 
-PYBIND11_MODULE(_simloop, m) {
+PYBIND11_MODULE(_zrm_simloop, m) {
   m.doc() = "The closed-loop simulation's control loop, compiled (see zrm_pin.simulation).";
   py::class_<ClosedLoop>(m, "ClosedLoop")
       .def(py::init<const std::vector<int>&, const std::vector<Mat4>&, const std::vector<Inertia10>&, const Vec3&,

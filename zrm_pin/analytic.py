@@ -116,7 +116,7 @@ def inverse_dynamics(p: Params, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> 
 def forward_dynamics(p: Params, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> NDArray[np.float64]:
     """Return qdd = H^-1 (tau - V - G) [rad/s^2] for motor torques tau [N m]."""
     rhs = np.asarray(tau, dtype=float) - coriolis(p, q, qd) - gravity(p, q)
-    return np.linalg.solve(mass_matrix(p, q), rhs)
+    return np.asarray(np.linalg.solve(mass_matrix(p, q), rhs), dtype=np.float64)
 
 
 def inverse_dynamics_batch(p: Params, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:

@@ -62,8 +62,12 @@ def _params(args: argparse.Namespace) -> Params:
 
 
 def _limits(args: argparse.Namespace) -> Limits:
-    kw = {k: tuple(getattr(args, k)) for k in ("alpha1", "alpha2") if getattr(args, k, None) is not None}
-    return Limits(**kw) if kw else DEFAULT_LIMITS
+    a1, a2 = getattr(args, "alpha1", None), getattr(args, "alpha2", None)
+    if a1 is None and a2 is None:
+        return DEFAULT_LIMITS
+    d = DEFAULT_LIMITS
+    return Limits(alpha1=d.alpha1 if a1 is None else (a1[0], a1[1]),
+                  alpha2=d.alpha2 if a2 is None else (a2[0], a2[1]), margin=d.margin)
 
 
 def _design_params(args: argparse.Namespace) -> Params:

@@ -127,7 +127,8 @@ def plan(robot: Robot, params: Params, start: ArrayLike, goal: ArrayLike, b: flo
     return Motion(float(b), reason, ends.q_start, ends.q_goal, traj, *sample(robot, traj), lim)
 
 
-def sample(robot: Robot, traj: Trajectory) -> tuple[NDArray[np.float64], ...]:
+def sample(robot: Robot, traj: Trajectory) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                                                    NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Sample a timed path densely: ``(t, q, qd, qdd, tau, wrench)`` [s, rad, rad/s, rad/s^2, N m, N and N m].
 
     ``SAMPLES_PER_SECOND`` samples per second of motion, 2001 to ``MAX_SAMPLES`` in all; torques

@@ -40,7 +40,7 @@ from .dynamics import PROXIMAL, Robot
 from .errors import ChoiceError, SimulationError
 
 try:
-    from . import _simloop  # type: ignore[attr-defined]
+    import _zrm_simloop as _simloop  # built from _simloop.cpp by setup.py, installed beside the package
 except ImportError:  # pragma: no cover - built without a C++ compiler: the Python loop does the same, slower
     _simloop = None
 
@@ -60,7 +60,8 @@ BAUMGARTE = (2500.0, 100.0)
 class Reference(Protocol):
     """A timed joint trajectory: ``duration`` [s] and ``sample(t)`` -> (q, qd, qdd), each (N, 3)."""
 
-    duration: float
+    @property
+    def duration(self) -> float: ...
 
     def sample(self, t: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]: ...
 
@@ -184,7 +185,7 @@ def simulate(robot: Robot, reference: Reference, dt: float = 1e-3, gains: Gains 
         t_end: Simulated time [s] (default: the reference's duration; after it the reference holds its end).
         baumgarte: Closure stabilisation gains (Kp [1/s^2], Kd [1/s]).
         control: If False the motors apply zero torque (a free, passive run, for energy checks).
-        backend: Who runs the control loop: ``"compiled"`` (``zrm_pin._simloop``, C++), ``"python"``
+        backend: Who runs the control loop: ``"compiled"`` (``_zrm_simloop``, C++), ``"python"``
             (the same computation in Python, several times slower), or ``"auto"``: compiled when it is
             built and the tree's joints are all revolute about z (the URDF reader's planar joints).
 
@@ -211,7 +212,7 @@ def simulate(robot: Robot, reference: Reference, dt: float = 1e-3, gains: Gains 
     gains = gains or Gains()
     loop = _ClosedLoop(robot, baumgarte)
     n = int(round(T / dt))
-    t = np.arange(n + 1) * dt
+    t = np.asarray(np.arange(n + 1) * dt, dtype=np.float64)
     q_ref, qd_ref, qdd_ref = (np.asarray(x, dtype=float) for x in reference.sample(np.minimum(t, reference.duration)))
     hold = t > reference.duration
     qd_ref[hold] = 0.0
@@ -226,7 +227,7 @@ def simulate(robot: Robot, reference: Reference, dt: float = 1e-3, gains: Gains 
     gaps, tip = _closures_and_tip(robot, run.thetas)
     return SimulationResult(t, run.thetas[:, m], run.vs[:, m], run.accs[:, m], q_ref, run.tau, run.tau_wanted,
                             run.wrench, run.static_wrench, gaps, tip,
-                            None if cap is None else tuple(float(c) for c in cap))
+                            None if cap is None else (float(cap[0]), float(cap[1]), float(cap[2])))
 
 
 @dataclass(frozen=True)
@@ -244,7 +245,7 @@ class _Run:
 
 
 def compiled_available() -> bool:
-    """Return True if the compiled control loop ``zrm_pin._simloop`` is built (see setup.py)."""
+    """Return True if the compiled control loop ``_zrm_simloop`` is built (see setup.py)."""
     return _simloop is not None
 
 
@@ -252,7 +253,7 @@ def _use_compiled(robot: Robot, backend: str) -> bool:
     planar = all(j.shortname() == "JointModelRZ" for j in robot.model.joints[1:])
     if backend == "compiled":
         if _simloop is None:
-            raise SimulationError("the compiled loop zrm_pin._simloop is not built: reinstall with a C++17 "
+            raise SimulationError("the compiled loop _zrm_simloop is not built: reinstall with a C++17 "
                                   "compiler (pip install --force-reinstall .) or use backend='python'")
         if not planar:
             raise SimulationError("the compiled loop takes revolute-z tree joints only; use backend='python'")
@@ -303,14 +304,14 @@ def _integrate(robot: Robot, loop: _ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
         th = th + dt / 6.0 * (v + 2.0 * v1 + 2.0 * v2 + v3)
         v = v + dt / 6.0 * (a0 + 2.0 * a1 + 2.0 * a2 + a3)
     thetas, vs, accs = thetas[:rows], vs[:rows], accs[:rows]
-    wrench, static = robot.tree_wrenches(thetas, vs, accs) if rows == n1 else (None, None)
+    wrench, static = robot.tree_wrenches(thetas, vs, accs)
     return _Run(thetas, vs, accs, taus[:rows], wanted_all[:rows], wrench, static)
 
 
 def _integrate_compiled(robot: Robot, loop: _ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray,
                         dt: float, gains: Gains, cap: NDArray | None, control: bool,
                         baumgarte: tuple[float, float]) -> _Run:
-    """Run the control loop of :func:`_integrate` in C++ (``zrm_pin._simloop``), momentum rates included."""
+    """Run the control loop of :func:`_integrate` in C++ (``_zrm_simloop``), momentum rates included."""
     native = compiled_loop(robot, baumgarte)
     out = native.run(robot.S, [int(i) for i in loop.motor], q_ref, qd_ref, qdd_ref, dt, gains.Kp, gains.Kd,
                      cap, control)
@@ -320,7 +321,7 @@ def _integrate_compiled(robot: Robot, loop: _ClosedLoop, q_ref: NDArray, qd_ref:
 
 
 def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> Any:
-    """Return the C++ closed loop (``zrm_pin._simloop.ClosedLoop``) built from the robot's Pinocchio model.
+    """Return the C++ closed loop (``_zrm_simloop.ClosedLoop``) built from the robot's Pinocchio model.
 
     Its ``acceleration(theta, v, tau)`` is one constraint-dynamics call, as :func:`pin.constraintDynamics`
     on the robot's model (tests check they agree); ``run(...)`` is the control loop of :func:`simulate`.
@@ -329,7 +330,7 @@ def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> A
         SimulationError: The compiled loop is not built.
     """
     if _simloop is None:
-        raise SimulationError("the compiled loop zrm_pin._simloop is not built: reinstall with a C++17 compiler "
+        raise SimulationError("the compiled loop _zrm_simloop is not built: reinstall with a C++17 compiler "
                               "(pip install --force-reinstall .)")
     model = robot.model
     joints = range(1, model.njoints)

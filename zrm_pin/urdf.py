@@ -173,6 +173,23 @@ class Mechanism:
     end_effector: tuple[str, tuple[float, float, float]]
 
 
+def _name(path: str, element: etree._Element) -> str:
+    """Return the ``name`` of a <link> or <joint>, or raise if it has none."""
+    name = element.get("name")
+    if not name:
+        raise UrdfError(path, f"{path}: a <{element.tag}> has no name; name every link and joint")
+    return str(name)
+
+
+def _joint_end(path: str, joint: etree._Element, tag: str, name: str, links: list[str]) -> str:
+    """Return the link a joint's <parent> or <child> names, or raise if it names none that is defined."""
+    end = joint.find(tag)
+    link = end.get("link") if end is not None else None
+    if link not in links:
+        raise UrdfError(path, f"{path}: joint {name!r} names link {link!r}, which is not defined", name)
+    return str(link)
+
+
 def _xyz(path: str, text: str | None, what: str) -> tuple[float, float, float]:
     try:
         vals = tuple(float(t) for t in (text or "").split())
@@ -243,18 +260,14 @@ def parse_mechanism(data: bytes | str, path: str = "<string>") -> Mechanism:
     if root.getroottree().docinfo.doctype or any(isinstance(e, etree._Entity) for e in root.iter()):
         raise UrdfError(path, f"{path} declares a DOCTYPE or entities; remove them (URDF needs none)")
     _check_numbers(path, root)
-    links = [e.get("name") for e in root.findall("link")]
+    links = [_name(path, e) for e in root.findall("link")]
     if len(set(links)) != len(links):
         dup = next(n for n in links if links.count(n) > 1)
         raise UrdfError(path, f"{path}: link {dup!r} is defined twice; link names must be unique", dup)
     parents: dict[str, tuple[str, str]] = {}
     for j in root.findall("joint"):
-        name = j.get("name")
-        parent = (j.find("parent").get("link") if j.find("parent") is not None else None)
-        child = (j.find("child").get("link") if j.find("child") is not None else None)
-        for end in (parent, child):
-            if end not in links:
-                raise UrdfError(path, f"{path}: joint {name!r} names link {end!r}, which is not defined", name)
+        name = _name(path, j)
+        parent, child = (_joint_end(path, j, tag, name, links) for tag in ("parent", "child"))
         if child in parents:
             raise UrdfError(
                 path, f"{path}: link {child!r} has two parent joints ({parents[child][0]!r} and {name!r}); "
