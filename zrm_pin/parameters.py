@@ -119,7 +119,7 @@ def _number(name: str, value: object, index: int | None = None) -> float:
                 raise TypeError
         except TypeError:
             raise ParamsError(name, value, f"{label} = {value!r} is not a number; give a real number") from None
-    v = float(value)  # type: ignore[arg-type]
+    v = float(value)
     if not math.isfinite(v):
         raise ParamsError(name, v, f"{label} = {v!r} is not finite; give a finite number")
     return v
@@ -166,7 +166,7 @@ def load_params(path: str | os.PathLike[str]) -> Params:
         raise ParamsError(unknown[0], doc[unknown[0]],
                           f"{path}: unknown key {unknown[0]!r}; valid keys: {', '.join(valid)}")
     merged = TABLE_I.as_dict() | doc
-    return Params(**merged)  # type: ignore[arg-type]
+    return Params(**merged)
 
 
 def params_to_toml(params: Params) -> str:

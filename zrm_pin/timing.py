@@ -549,7 +549,7 @@ def _toppra_path(path: GeometricPath) -> Any:
     """Wrap ``path`` in a subclass of toppra's ``AbstractGeometricPath`` (its constraints call ``eval``)."""
     from toppra.interpolator import AbstractGeometricPath
 
-    class _Adapter(AbstractGeometricPath):  # type: ignore[misc]
+    class _Adapter(AbstractGeometricPath):
         def __call__(self, s: ArrayLike, order: int = 0) -> NDArray[np.float64]:
             return np.asarray(path(s, order), dtype=float)
 
@@ -645,7 +645,7 @@ def _batch_torque_constraint() -> Any:
         import toppra.constraint as tconstraint
         from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 
-        class BatchTorqueConstraint(tconstraint.JointTorqueConstraint):  # type: ignore[misc]
+        class BatchTorqueConstraint(tconstraint.JointTorqueConstraint):
             def __init__(self, inv_dyn: Any, tau_lim: Any, fs_coef: Any,
                          discretization_scheme: Any = tconstraint.DiscretizationType.Collocation) -> None:
                 # toppra's __init__ less its eager description string (numpy printing: 0.4 ms)
@@ -705,7 +705,7 @@ def _seidel_toppra() -> Any:
         from toppra.algorithm.algorithm import ParameterizationAlgorithm
         from toppra.solverwrapper.cy_seidel_solverwrapper import seidelWrapper
 
-        class SeidelTOPPRA(talgo.TOPPRA):  # type: ignore[misc]
+        class SeidelTOPPRA(talgo.TOPPRA):
             def __init__(self, constraint_list: Any, path: Any, gridpoints: Any = None,
                          parametrizer: Any = None) -> None:
                 # ReachabilityAlgorithm.__init__ for solver_wrapper="seidel" and linear constraints

@@ -197,13 +197,13 @@ def _xyz(path: str, text: str | None, what: str) -> tuple[float, float, float]:
         vals = ()
     if len(vals) != 3 or not all(abs(v) < 1e6 for v in vals):
         raise UrdfError(path, f"{path}: {what} needs three finite numbers, got {text!r}", what)
-    return vals  # type: ignore[return-value]
+    return vals
 
 
 def _number_attr(path: str, elem: etree._Element, attr: str, what: str, positive: bool = False) -> float:
     text = elem.get(attr)
     try:
-        v = float(text)  # type: ignore[arg-type]
+        v = float(text)
     except (TypeError, ValueError):
         v = float("nan")
     if not (abs(v) < 1e6 and (v > 0 if positive else True)):
