@@ -59,6 +59,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -502,12 +503,12 @@ def ik_on_plane(
         mine = sorted((s for s in sols if s[0] == branch), key=lambda s: s[1])
         kept: list[NDArray[np.float64]] = []
         for _, _, q0 in mine:
-            q = _newton(params, lam, q0, pt, bt)
-            if q is None or any(np.max(np.abs(q - k)) < 1e-9 for k in kept):
+            polished = _newton(params, lam, q0, pt, bt)
+            if polished is None or any(np.max(np.abs(polished - k)) < 1e-9 for k in kept):
                 continue
-            if float(limits.slack_relative(*relative_angles(q))) < -1e-9 or not _in_representation(q):
+            if float(limits.slack_relative(*relative_angles(polished))) < -1e-9 or not _in_representation(polished):
                 continue
-            kept.append(q)
+            kept.append(polished)
         for i, q in enumerate(kept):
             a1, a2 = relative_angles(q)
             out.append(IKSolution(q=q, branch=branch, index=i, alpha1=float(a1), alpha2=float(a2)))
@@ -689,7 +690,8 @@ def _grid_base(params: Params, limits: Limits, n: int) -> _GridArrays:
     """Return :func:`_grid_arrays` of the evenly spaced alpha1 grid of ``n`` samples over the limits (read-only)."""
     out = _grid_arrays(params, np.linspace(*limits.alpha1, n), limits)
     for arr in out:
-        arr.flags.writeable = False
+        if arr is not None:  # every field is there: the limits were given
+            arr.flags.writeable = False
     return out
 
 
@@ -705,13 +707,16 @@ def _insert_turning(
     fresh = all(0 < p < n and a1[p - 1] < e < a1[p] for p, e in zip(pos, ext.tolist(), strict=True))
     if not fresh or np.any(np.diff(ext) == 0):
         grid = np.unique(np.concatenate([a1, ext]))
-        turning = np.zeros(grid.shape, dtype=bool)
+        turning: NDArray[np.bool_] = np.zeros(grid.shape, dtype=bool)
         turning[np.searchsorted(grid, ext)] = True
         return _grid_arrays(params, grid, limits), turning
     ins = _grid_arrays(params, ext, limits)
     cuts = [0, *pos, n]
-    merged = []
+    merged: list[NDArray[np.float64] | None] = []
     for b_arr, e_arr in zip(base, ins, strict=True):
+        if b_arr is None or e_arr is None:  # a field of the limits, and base was built without them
+            merged.append(None)
+            continue
         parts = [b_arr[cuts[0]:cuts[1]]]
         for k in range(len(pos)):
             parts.append(e_arr[k:k + 1])
@@ -719,7 +724,7 @@ def _insert_turning(
         merged.append(np.concatenate(parts))
     turning = np.zeros(n + len(pos), dtype=bool)
     turning[np.array(pos) + np.arange(len(pos))] = True
-    return _GridArrays(*merged), turning
+    return _GridArrays._make(merged), turning
 
 
 @functools.lru_cache(maxsize=64)
@@ -738,6 +743,15 @@ def _mod_pi_below_4pi(t: NDArray[np.float64]) -> NDArray[np.float64]:
     """
     r = np.where(t >= TWO_PI, t - TWO_PI, t)
     return np.where(r >= math.pi, r - math.pi, r)
+
+
+def _mod_2pi_from_minus_2pi(t: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return ``np.mod(t, 2 pi)`` for angles in ``[-2 pi, 2 pi)`` (or NaN), exactly, with one addition.
+
+    On ``[-2 pi, 0)`` ``np.mod`` adds ``2 pi`` to the exact remainder ``t`` (rounded once, as here); on
+    ``[0, 2 pi)`` it returns ``t``, and ``-0.0`` as ``+0.0`` (hence ``t + 0.0``).
+    """
+    return np.where(t < 0.0, t + TWO_PI, t + 0.0)
 
 
 def _slack_on_grid(limits: Limits, g: _GridArrays, a2: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -772,7 +786,7 @@ def _branch_eval(
     if isinstance(a1, _GridArrays):
         a1 = a1.a1
     c, argw, _, _, acos, vx0, vy0 = common
-    a2 = np.mod(sign * acos - argw, TWO_PI)
+    a2 = _mod_2pi_from_minus_2pi(sign * acos - argw)  # arccos in [0, pi], arg w in (-pi, pi]
     l9 = _lengths(params)[2]
     a12 = a1 + a2
     vx, vy = vx0 + l9 * np.cos(a12), vy0 + l9 * np.sin(a12)
@@ -830,10 +844,22 @@ def _alpha1_grid(
     return _insert_turning(params, limits, base, extra)
 
 
+#: Safety factor on the bound of the slack between two grid samples that decides where to look for islands
+#: (see :func:`_island_intervals`); 1 is the bound itself when alpha2 is monotone over the interval.
+ISLAND_SAFETY = 2.0
+
+
 def _branch_pieces(
     params: Params, pt: tuple[float, float], limits: Limits, grid: _GridArrays, sign: int,
     turning: NDArray[np.bool_], common: tuple[NDArray[np.float64], ...] | None = None,
 ) -> list[SelfMotionPiece]:
+    """Return the admissible pieces of one branch of a point's self-motion, in order of alpha1.
+
+    Runs of admissible grid samples make the pieces, split where ``q1`` wraps, their ends refined by root
+    finding. What the grid steps over is found too: islands admissible only between two inadmissible samples
+    (:func:`_island_intervals`), a run of one boundary sample (slack exactly 0, at the alpha1 limits) whose
+    admissible stretch lies between grid samples, and a ``q1`` wrap between a refined end and the grid.
+    """
     a1 = grid.a1
     c, a2, q, b = _branch_eval(params, pt, grid, sign, turning, common if common is not None else
                                _grid_common(params, pt, grid, turning))
@@ -858,36 +884,147 @@ def _branch_pieces(
     for s0, s1 in runs:
         head: list[float] = []
         tail: list[float] = []
+        head_lim = tail_lim = False  # an end refined against the limits/margin (not at a wrap)
         # refine ends against the limits/margin
         if s0 > 0 and not good[s0 - 1] and defined[s0 - 1]:
+            head_lim = True
             head.append(_root_inside(slack_at, a1[s0 - 1], a1[s0], inside_right=True))
+            if slack[s0] == 0.0:  # a boundary sample (an alpha1 limit): the piece may go on before it
+                isl = _island(slack_at, float(a1[s0 - 1]), float(a1[s0]))
+                if isl is not None and isl[2] == a1[s0]:
+                    head = [isl[0], isl[1]] if isl[0] < isl[1] else [isl[0]]
         elif s0 > 0 and good[s0 - 1] and abs(q[s0, 0] - q[s0 - 1, 0]) > math.pi:
             head.append(_root_inside(wrap_at, a1[s0 - 1], a1[s0], inside_right=True, bisect_only=True))
         if s1 < len(a1) - 1 and not good[s1 + 1] and defined[s1 + 1]:
+            tail_lim = True
             tail.append(_root_inside(slack_at, a1[s1], a1[s1 + 1], inside_right=False))
+            if slack[s1] == 0.0:
+                isl = _island(slack_at, float(a1[s1]), float(a1[s1 + 1]))
+                if isl is not None and isl[0] == a1[s1]:
+                    tail = [isl[1], isl[2]] if isl[1] < isl[2] else [isl[2]]
         elif s1 < len(a1) - 1 and good[s1 + 1] and abs(q[s1 + 1, 0] - q[s1, 0]) > math.pi:
             tail.append(_root_inside(wrap_at, a1[s1], a1[s1 + 1], inside_right=False, bisect_only=True))
         # the grid samples keep their values; only the refined ends are evaluated
         inner = slice(s0, s1 + 1)
         al_arr = np.concatenate([head, a1[inner], tail])
+        nh, nt = len(head), len(tail)
         if head or tail:
             _, ea2, eq, eb = _branch_eval(params, pt, np.array(head + tail), sign)
-            nh = len(head)
             pa2 = np.concatenate([ea2[:nh], a2[inner], ea2[nh:]])
             pq = np.concatenate([eq[:nh], q[inner], eq[nh:]])
             pb = np.concatenate([eb[:nh], b[inner], eb[nh:]])
         else:
             pa2, pq, pb = a2[inner].copy(), q[inner].copy(), b[inner].copy()
-        if len(al_arr) > 1:
+        # q1 may wrap between an end refined against the limits and the grid: a step of more than pi
+        last = len(al_arr) - 1
+        cuts = [j for j in range(nh) if abs(pq[j + 1, 0] - pq[j, 0]) > math.pi] if head_lim else []
+        if tail_lim:
+            cuts += [j for j in range(max(last - nt, nh), last) if abs(pq[j + 1, 0] - pq[j, 0]) > math.pi]
+        pieces.extend(_finish_pieces(params, pt, sign, (al_arr, pa2, pq, pb), cuts, wrap_at))
+    islands = [isl for k in _island_intervals(a1, a2, slack, good, defined)
+               if (isl := _island(slack_at, float(a1[k]), float(a1[k + 1]))) is not None]
+    if not islands:
+        return pieces
+    for isl in islands:
+        al_arr = np.array(sorted(set(isl)))
+        _, pa2, pq, pb = _branch_eval(params, pt, al_arr, sign)
+        cuts = [j for j in range(len(al_arr) - 1) if abs(pq[j + 1, 0] - pq[j, 0]) > math.pi]
+        pieces.extend(_finish_pieces(params, pt, sign, (al_arr, pa2, pq, pb), cuts, wrap_at))
+    return sorted(pieces, key=lambda p: float(p.alpha1[0]))
+
+
+def _finish_pieces(
+    params: Params, pt: tuple[float, float], sign: int,
+    arrays: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
+    cuts: list[int], wrap_at: Callable[[float], float],
+) -> list[SelfMotionPiece]:
+    """Return the pieces of one stretch of samples ``(alpha1, alpha2, q, b)``, split where ``q1`` wraps.
+
+    ``cuts`` are the steps ``j`` (between samples ``j`` and ``j + 1``) where ``q1`` wraps; each is refined by
+    bisection (unless the wrap sits on the stretch's own end, less than 1e-12 rad away: then, as at every end,
+    the end sample is moved onto its piece's side of the wrap).
+    """
+    al_arr, pa2, pq, pb = arrays
+    cols = (al_arr, pa2, pq, pb)
+    segments: list[tuple[NDArray[np.float64], ...]] = [cols]
+    if cuts:
+        segments = []
+        lo = 0
+        first = [arr[:0] for arr in cols]  # what the next segment starts with (the far side of a wrap)
+        last = len(al_arr) - 1
+        for j in cuts:
+            wl = _root_inside(wrap_at, al_arr[j], al_arr[j + 1], inside_right=False, bisect_only=True)
+            wr = _root_inside(wrap_at, al_arr[j], al_arr[j + 1], inside_right=True, bisect_only=True)
+            if (j == 0 and wl - al_arr[0] < 1e-12) or (j == last - 1 and al_arr[-1] - wr < 1e-12):
+                continue
+            _, ea2, eq, eb = _branch_eval(params, pt, np.array([wl, wr]), sign)
+            ends = (np.array([wl, wr]), ea2, eq, eb)
+            segments.append(tuple(np.concatenate([f, arr[lo:j + 1], e[:1]])
+                                  for f, arr, e in zip(first, cols, ends, strict=True)))
+            first = [e[1:] for e in ends]
+            lo = j + 1
+        segments.append(tuple(np.concatenate([f, arr[lo:]]) for f, arr in zip(first, cols, strict=True)))
+    out = []
+    for s_al, s_a2, s_q, s_b in segments:
+        if len(s_al) > 1:
             # an endpoint refined onto q1 = +-pi must sit on its own piece's side of the wrap
             for e, nb in ((0, 1), (-1, -2)):
-                jump = pq[e, 0] - pq[nb, 0]
+                jump = s_q[e, 0] - s_q[nb, 0]
                 if abs(jump) > math.pi:
-                    pq[e] -= TWO_PI * np.round(jump / TWO_PI)
-                    pb[e] = pq[e] @ plane_normal(params)
-        rng = _refined_range(params, pt, sign, al_arr, pb)
-        pieces.append(SelfMotionPiece(BRANCHES[sign], al_arr, pa2, pq, pb, rng, pt, params))
-    return pieces
+                    s_q[e] -= TWO_PI * np.round(jump / TWO_PI)
+                    s_b[e] = s_q[e] @ plane_normal(params)
+        rng = _refined_range(params, pt, sign, s_al, s_b)
+        out.append(SelfMotionPiece(BRANCHES[sign], s_al, s_a2, s_q, s_b, rng, pt, params))
+    return out
+
+
+def _island_intervals(
+    a1: NDArray[np.float64], a2: NDArray[np.float64], slack: NDArray[np.float64], good: NDArray[np.bool_],
+    defined: NDArray[np.bool_],
+) -> list[int]:
+    """Return the grid intervals ``k`` (between samples ``k`` and ``k + 1``) that may hold an unseen island.
+
+    An island is a stretch of admissible alpha1 between two inadmissible samples. Each term of the slack
+    changes along the curve by at most ``|d alpha1| + |d alpha2|`` (it is ``+-alpha1``, ``+-alpha2``,
+    ``+-(alpha1 + alpha2)`` or a distance to a multiple of pi of one of these), so over an interval of width
+    ``h`` where alpha2 changes monotonically by ``d`` [rad], the slack is at most ``(s_k + s_k+1 + h + d) / 2``
+    (``max(s_k, s_k+1) + h + d`` when alpha2 wraps past 2 pi in it, where its limit terms jump). The
+    intervals kept are those where this bound, with :data:`ISLAND_SAFETY` on ``h + d`` (for alpha2 that turns
+    within the interval), reaches 0, and where the grid slack rises into the interval from the left and
+    falls out of it on the right: next to an island the terms that bound it rise and fall, and this keeps the
+    intervals beside an ordinary piece end (whose slack falls away monotonically) out.
+    """
+    last = len(slack) - 2
+    up = slack[1:] >= slack[:-1]  # up[k]: the slack rises (or stays) from sample k to k + 1
+    out = []
+    rise_fall = (up[:-2] > up[2:]).nonzero()[0].tolist()  # i: rises into i + 1 and falls out of i + 2
+    for k in [0, *[i + 1 for i in rise_fall], last]:
+        if (k == 0 and up[1]) or (k == last and not up[-2]) or good[k] or good[k + 1]:
+            continue
+        if not (defined[k] and defined[k + 1]):
+            continue
+        s0, s1 = float(slack[k]), float(slack[k + 1])
+        d = abs(float(a2[k + 1] - a2[k]))
+        wraps = d > math.pi
+        reach = ISLAND_SAFETY * (float(a1[k + 1] - a1[k]) + (TWO_PI - d if wraps else d))
+        if (max(s0, s1) + reach if wraps else 0.5 * (s0 + s1 + reach)) >= 0.0:
+            out.append(k)
+    return out
+
+
+def _island(slack_at: Callable[[float], float], lo: float, hi: float) -> tuple[float, float, float] | None:
+    """Return ``(start, peak, end)`` [rad] of the admissible stretch around the slack's maximum in (lo, hi).
+
+    None when the maximum (bounded Brent, ``xatol`` 1e-12 rad) is negative. The ends are refined as every
+    piece end is, by :func:`_root_inside`; an end is ``lo`` or ``hi`` itself when the slack there is 0.
+    """
+    res = minimize_scalar(lambda a: -slack_at(a), bounds=(lo, hi), method="bounded", options={"xatol": 1e-12})
+    peak = float(res.x)
+    if not slack_at(peak) >= 0.0:
+        return None
+    start = lo if slack_at(lo) == 0.0 else _root_inside(slack_at, lo, peak, inside_right=True)
+    end = hi if slack_at(hi) == 0.0 else _root_inside(slack_at, peak, hi, inside_right=False)
+    return start, peak, end
 
 
 def _root_inside(fun, a: float, b: float, inside_right: bool, bisect_only: bool = False) -> float:

@@ -369,9 +369,9 @@ def workspace(
     np.clip(cell, 0, nx - 1, out=cell)
     cell = cell.astype(np.int64)
     flat = cell[:, 1] * nx + cell[:, 0]
-    occ = np.zeros(nx * nx, dtype=bool)
-    occ[flat] = True
-    occ = occ.reshape(nx, nx)
+    occ_flat = np.zeros(nx * nx, dtype=bool)
+    occ_flat[flat] = True
+    occ = occ_flat.reshape(nx, nx)
     return Workspace(bt, limits, pts, alphas, occ, (-R, R, -R, R), res)
 
 
