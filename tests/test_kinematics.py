@@ -207,3 +207,74 @@ def test_turning_points_inserted_like_a_fresh_grid():
         for got, want in zip(grid, ref, strict=True):
             np.testing.assert_array_equal(got, want)
         np.testing.assert_array_equal(grid.a1[turning], np.unique(extra))
+
+
+# points where the default grid (n = 2001) used to miss a piece that n = 16001 finds, found by searching random
+# points: an island narrower than the grid spacing, a q1 wrap between a refined end and the grid, a run of one
+# boundary sample at an alpha1 limit (default limits); the same at the lower limit and islands on both branches
+# (wide limits)
+_SUB_GRID_POINTS = [
+    (DEFAULT_LIMITS, (0.2701493327630384, -0.10586851046879901)),
+    (DEFAULT_LIMITS, (-0.19864992357309508, 0.4900037653270271)),
+    (DEFAULT_LIMITS, (0.4368254077425211, -1.16546174025832)),
+    (_WIDE, (0.10967340070478637, 0.23961802162750956)),
+    (_WIDE, (-0.09267818012689712, -0.2477184277057826)),
+]
+
+
+def _random_points(seed: int, limits: Limits, n: int) -> list[tuple[float, float]]:
+    # uniform in radius and angle over the reachable annulus; 2 cm off the base axis, where the self-motion is a
+    # tiny loop whose turning points (|c| = 1 nearly tangent) are only known to about 1e-8 rad
+    from zrm_pin.kinematics import reachable_radii
+
+    rmin, rmax = reachable_radii(TABLE_I, limits)
+    rng = np.random.default_rng(seed)
+    r, th = rng.uniform(max(rmin, 0.02), rmax, n), rng.uniform(-math.pi, math.pi, n)
+    return [(float(x), float(y)) for x, y in zip(r * np.cos(th), r * np.sin(th), strict=True)]
+
+
+def _pieces_or_none(pt, limits, n=2001):
+    try:
+        return sorted(self_motion(TABLE_I, pt, limits, n=n), key=lambda p: (p.branch, float(p.alpha1[0])))
+    except PlanningError:
+        return []
+
+
+def test_default_grid_finds_the_pieces_of_a_fine_grid():
+    """On seeded random points and on points the grid used to miss, self_motion finds the pieces n = 16001 finds."""
+    cases = [(lim, pt) for lim in (DEFAULT_LIMITS, _WIDE) for pt in _random_points(0, lim, 100)]
+    for limits, pt in cases + _SUB_GRID_POINTS:
+        got, ref = _pieces_or_none(pt, limits), _pieces_or_none(pt, limits, n=16001)
+        assert [p.branch for p in got] == [p.branch for p in ref], pt
+        for p, r in zip(got, ref, strict=True):
+            assert abs(p.alpha1[0] - r.alpha1[0]) <= 1e-9 and abs(p.alpha1[-1] - r.alpha1[-1]) <= 1e-9, pt
+            # b at an extremum between a refined end and the first grid sample is not refined (about 1e-7 rad)
+            assert p.b_range == pytest.approx(r.b_range, abs=1e-6), pt
+
+
+@pytest.mark.parametrize(("limits", "pt"), _SUB_GRID_POINTS)
+def test_sub_grid_pieces_are_admissible_and_reach_ik(limits, pt):
+    """Every piece, also those narrower than the grid, is on the point, admissible, q1 in (-pi, pi], and IK finds it."""
+    pieces = self_motion(TABLE_I, pt, limits)
+    spacing = (limits.alpha1[1] - limits.alpha1[0]) / 2000
+    assert any(p.alpha1[-1] - p.alpha1[0] < spacing for p in pieces)
+    for p in pieces:
+        assert np.all(np.diff(p.alpha1) > 0)
+        assert np.abs(forward_kinematics(TABLE_I, p.q) - pt).max() < 1e-12
+        assert np.all(limits.slack_relative(p.alpha1, p.alpha2) >= -1e-12)
+        assert np.all(p.q[:, 0] > -math.pi - 1e-12) and np.all(p.q[:, 0] <= math.pi + 1e-12)
+        assert np.allclose(p.b, pose_constant(TABLE_I, p.q), atol=1e-12, rtol=0)
+        b = 0.5 * (p.b_range[0] + p.b_range[1])
+        sols = ik_on_plane(TABLE_I, pt, b, limits)
+        assert any(s.branch == p.branch and p.alpha1[0] - 1e-12 <= s.alpha1 <= p.alpha1[-1] + 1e-12 for s in sols)
+
+
+def test_fast_mod_2pi_equals_numpy_to_the_bit():
+    """The branch's remainder mod 2 pi on [-2 pi, 2 pi) equals np.mod to the bit, signed zeros and NaN included."""
+    from zrm_pin.kinematics import _mod_2pi_from_minus_2pi
+
+    two_pi = 2 * math.pi
+    edges = [-two_pi, np.nextafter(-two_pi, 0), -math.pi, -1e-17, -5e-324, -0.0, 0.0, 5e-324, math.pi,
+             np.nextafter(two_pi, 0), math.nan]
+    t = np.concatenate([np.random.default_rng(4).uniform(-two_pi, two_pi, 20000), edges])
+    np.testing.assert_array_equal(_mod_2pi_from_minus_2pi(t).view(np.int64), np.mod(t, two_pi).view(np.int64))
