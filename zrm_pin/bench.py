@@ -64,8 +64,11 @@ GOALS: dict[str, tuple[str, float, str]] = {
     "toppra_max_torque_excess": ("<=", 0.005, "<= 0.5 %"),
 }
 
-#: TOPPRA grid points of the planning query (the straight line needs few; see the report's grid detail).
-PLAN_GRID_POINTS = 31
+#: TOPPRA grid points of the planning query. A reactionless line of a balanced design has constant
+#: acceleration bounds (H constant, V = G = 0), so a coarse grid with the midpoint on it loses nothing:
+#: the benchmark reports the duration against the default grid (``duration_vs_default_grid``), and
+#: time_optimal's dense check still holds every result to the limits.
+PLAN_GRID_POINTS = 21
 
 #: Samples of the dense torque-limit check of the time-optimality figure.
 DENSE_SAMPLES = 20001
