@@ -141,7 +141,6 @@ class _ClosedLoop:
     """Forward dynamics of the constrained tree, with the motor torques on j1..j3."""
 
     def __init__(self, robot: Robot, baumgarte: tuple[float, float]) -> None:
-        self.robot = robot
         self.model, self.data = robot.model, robot.model.createData()
         self.cms, self.cds = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
         for cm in robot.constraint_models:
@@ -152,7 +151,6 @@ class _ClosedLoop:
         pin.initConstraintDynamics(self.model, self.data, self.cms, self.cds)
         self.prox = pin.ProximalSettings(*PROXIMAL)
         self.motor = np.array([self.model.idx_vs[self.model.getJointId(f"j{k + 1}")] for k in range(3)])
-        self.S = robot.S
 
     def acceleration(self, th: NDArray, v: NDArray, tau_motor: NDArray) -> NDArray:
         tau = np.zeros(self.model.nv)
@@ -250,14 +248,13 @@ def compiled_available() -> bool:
 
 
 def _use_compiled(robot: Robot, backend: str) -> bool:
+    """Return whether :func:`simulate` runs the compiled loop (see its ``backend``)."""
+    if backend == "python":
+        return False
     planar = all(j.shortname() == "JointModelRZ" for j in robot.model.joints[1:])
-    if backend == "compiled":
-        if _simloop is None:
-            raise SimulationError("the compiled loop _zrm_simloop is not built: reinstall with a C++17 "
-                                  "compiler (pip install --force-reinstall .) or use backend='python'")
-        if not planar:
-            raise SimulationError("the compiled loop takes revolute-z tree joints only; use backend='python'")
-    return backend != "python" and _simloop is not None and planar
+    if backend == "compiled" and not planar:
+        raise SimulationError("the compiled loop takes revolute-z tree joints only; use backend='python'")
+    return planar and (backend == "compiled" or _simloop is not None)  # compiled_loop says if it is not built
 
 
 def _integrate(robot: Robot, loop: _ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray, dt: float,
@@ -331,11 +328,11 @@ def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> A
     """
     if _simloop is None:
         raise SimulationError("the compiled loop _zrm_simloop is not built: reinstall with a C++17 compiler "
-                              "(pip install --force-reinstall .)")
+                              "(pip install --force-reinstall .) or use backend='python'")
     model = robot.model
     joints = range(1, model.njoints)
-    inertias = [np.r_[model.inertias[j].mass, model.inertias[j].lever, model.inertias[j].inertia[[0, 0, 1, 0, 1, 2],
-                                                                                                 [0, 1, 1, 2, 2, 2]]]
+    upper = ([0, 0, 1, 0, 1, 2], [0, 1, 1, 2, 2, 2])  # Ixx, Ixy, Iyy, Ixz, Iyz, Izz
+    inertias = [np.r_[model.inertias[j].mass, model.inertias[j].lever, model.inertias[j].inertia[upper]]
                 for j in joints]
     closures = [(cm.joint1_id, cm.joint1_placement.homogeneous, cm.joint2_id, cm.joint2_placement.homogeneous)
                 for cm in robot.constraint_models]
