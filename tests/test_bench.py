@@ -13,7 +13,7 @@ import os
 import numpy as np
 import pytest
 
-from zrm_pin import analytic, bench, kinematics, planning, simulation, timing
+from zrm_pin import analytic, bench, kinematics, planning, selfmotion, simulation, timing
 from zrm_pin.cases import POINT_A, POINT_B, build_case, paper_robot
 from zrm_pin.planning import LinePath
 
@@ -191,12 +191,12 @@ def test_time_optimal_rejects_a_batch_of_the_wrong_shape(robots):
 
 def test_self_motion_cache_hands_out_copies(robots):
     _, params = robots["exact"]
-    first = kinematics.self_motion(params, POINT_A)
+    first = selfmotion.self_motion(params, POINT_A)
     first[0].q[:] = 0.0
     first.clear()
-    again = kinematics.self_motion(params, POINT_A)
-    kinematics._self_motion_cached.cache_clear()
-    fresh = kinematics.self_motion(params, POINT_A)
+    again = selfmotion.self_motion(params, POINT_A)
+    selfmotion._self_motion_cached.cache_clear()
+    fresh = selfmotion.self_motion(params, POINT_A)
     assert len(again) == len(fresh)
     for x, y in zip(again, fresh, strict=True):
         np.testing.assert_array_equal(x.q, y.q)

@@ -37,13 +37,13 @@ from zrm_pin.kinematics import (
     Limits,
     angles_from_relative,
     forward_kinematics,
-    ik_on_plane,
     plane_normal,
     pose_constant,
 )
 from zrm_pin.motion import plan
 from zrm_pin.parameters import Params, load_params
 from zrm_pin.planning import LinePath, reach, workspace
+from zrm_pin.selfmotion import ik_on_plane
 from zrm_pin.simulation import simulate
 from zrm_pin.timing import peak_torques, quintic, time_optimal
 from zrm_pin.urdf import read_mechanism, urdf_string

@@ -16,7 +16,6 @@ from zrm_pin.kinematics import (
     Limits,
     angles_from_relative,
     forward_kinematics,
-    ik_on_plane,
     plane_normal,
     pose_constant,
     relative_angles,
@@ -31,6 +30,7 @@ from zrm_pin.planning import (
     via_spline,
     workspace,
 )
+from zrm_pin.selfmotion import ik_on_plane
 
 A = (0.50, 0.50)
 B = (0.55, 0.90)

@@ -14,10 +14,11 @@ from .errors import (
     ViewerError,
     ZrmError,
 )
-from .kinematics import DEFAULT_LIMITS, Limits, ik_on_plane
+from .kinematics import DEFAULT_LIMITS, Limits
 from .motion import Motion, plan
 from .parameters import TABLE_I, Params, load_params, save_params
 from .planning import reach, workspace
+from .selfmotion import ik_on_plane
 from .simulation import simulate
 
 __all__ = [

@@ -458,7 +458,7 @@ def plan_query(params: Any, start: Any, goal: Any, tau_max: Any, inverse_dynamic
 
 
 def _bench_planning(params: Any, n_queries: int) -> dict[str, Any]:
-    from . import kinematics
+    from . import selfmotion
     from .analytic import InverseDynamicsFunction
     from .cases import PAPER_DURATION, POINT_A, POINT_B
     from .errors import ZrmError
@@ -488,13 +488,13 @@ def _bench_planning(params: Any, n_queries: int) -> dict[str, Any]:
     times, excess, grid_gap = [], [], []
     phases: dict[str, list[float]] = {"choose_plane": [], "endpoints": [], "time_optimal": []}
     for a, g in pairs:
-        kinematics._self_motion_cached.cache_clear()
+        selfmotion._self_motion_cached.cache_clear()
         t0 = time.perf_counter()
         traj = plan_query(params, a, g, tau_max, inv)
         times.append(time.perf_counter() - t0)
         excess.append(traj.info["torque_excess"])
         # the same query again, cold, phase by phase
-        kinematics._self_motion_cached.cache_clear()
+        selfmotion._self_motion_cached.cache_clear()
         t0 = time.perf_counter()
         b, _ = choose_plane(params, a, g)
         t1 = time.perf_counter()

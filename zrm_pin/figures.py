@@ -26,9 +26,10 @@ from matplotlib.figure import Figure
 from numpy.typing import ArrayLike, NDArray
 
 from .files import write_atomic
-from .kinematics import DEFAULT_LIMITS, Limits, self_motion
+from .kinematics import DEFAULT_LIMITS, Limits
 from .parameters import Params
 from .planning import Workspace, reach
+from .selfmotion import self_motion
 from .simulation import SimulationResult
 from .urdf import SET_COLOURS
 

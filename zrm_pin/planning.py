@@ -37,19 +37,15 @@ from .errors import PlanningError
 from .kinematics import (
     DEFAULT_LIMITS,
     Limits,
-    SelfMotionPiece,
     _as_finite,
     _as_point,
     augmented_jacobian,
-    format_intervals,
     forward_kinematics,
-    ik_on_plane,
-    merge_intervals,
     plane_normal,
     pose_constant,
-    self_motion,
 )
 from .parameters import Params
+from .selfmotion import SelfMotionPiece, format_intervals, ik_on_plane, merge_intervals, self_motion
 
 __all__ = [
     "CartesianLinePath",
