@@ -28,14 +28,6 @@ from .kinematics import TWO_PI, Limits, _dist_to_multiple, _lengths, plane_norma
 from .parameters import Params
 
 
-def _cos_arg(params: Params, r2: float, a1: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Return ``(c, arg w)`` of the self-motion closed form at alpha1 values."""
-    l1, l5, l9 = _lengths(params)
-    wx, wy = l1 * np.cos(a1) - l5, l1 * np.sin(a1)
-    c = (r2 - l1**2 - l5**2 - l9**2 + 2 * l1 * l5 * np.cos(a1)) / (2 * l9 * np.hypot(wx, wy))
-    return c, np.arctan2(wy, wx)
-
-
 @functools.lru_cache(maxsize=64)
 def _scalar_constants(params: Params) -> tuple[float, ...]:
     """Return ``(l1, l5, l9, lambda1, lambda2, lambda3)`` as floats (for the scalar fast paths)."""
@@ -44,7 +36,7 @@ def _scalar_constants(params: Params) -> tuple[float, ...]:
 
 
 def _cos_scalar(params: Params, r2: float, a1: float) -> float:
-    """Return ``c`` of :func:`_cos_arg` at one alpha1 (math instead of numpy: ten times faster)."""
+    """Return ``c = (r^2 - l1^2 - l5^2 - l9^2 + 2 l1 l5 cos a1) / (2 l9 |w|)`` at one alpha1 (scalar math)."""
     l1, l5, l9 = _scalar_constants(params)[:3]
     ca = math.cos(a1)
     wx, wy = l1 * ca - l5, l1 * math.sin(a1)
@@ -248,7 +240,7 @@ def _grid_common(
     x, y = pt
     l1, l5, l9 = _lengths(params)
     g = a1 if isinstance(a1, _GridArrays) else _grid_arrays(params, np.asarray(a1, dtype=float))
-    # the expressions of _cos_arg, with the alpha1 terms computed once
+    # the expressions of _cos_scalar, with the alpha1 terms computed once
     c = (x * x + y * y - l1**2 - l5**2 - l9**2 + g.num) / g.den
     if turning is not None:
         c = np.where(turning, np.sign(c), c)
