@@ -360,15 +360,12 @@ def time_optimal(
         q, qd, qdd = traj.sample(traj.dense_times(n_dense))
         tau = batch(q, qd, qdd) if batch is not None else np.array(
             [inv_dyn(a, b, c).reshape(3) for a, b, c in zip(q, qd, qdd, strict=True)])
-        torque_excess = max(0.0, float(np.max(np.max(np.abs(tau), axis=0) / tau_lim)) - 1.0)
-        velocity_excess = 0.0
-        if vel_lim is not None:
-            velocity_excess = max(0.0, float(np.max(np.max(np.abs(qd), axis=0) / vel_lim)) - 1.0)
+        torque_ratio = float(np.max(np.max(np.abs(tau), axis=0) / tau_lim))
+        velocity_ratio = 0.0 if vel_lim is None else float(np.max(np.max(np.abs(qd), axis=0) / vel_lim))
+        torque_excess, velocity_excess = max(0.0, torque_ratio - 1.0), max(0.0, velocity_ratio - 1.0)
         history.append((n_grid, backoff, torque_excess, velocity_excess))
         worst = max(torque_excess, velocity_excess)
-        binding = float(np.max(np.max(np.abs(tau), axis=0) / tau_lim))
-        if vel_lim is not None:
-            binding = max(binding, float(np.max(np.max(np.abs(qd), axis=0) / vel_lim)))
+        binding = max(torque_ratio, velocity_ratio)
         if binding < (1.0 - backoff) * (1.0 - UNBOUND_MARGIN):
             raise TimingError(
                 f"no limit binds: TOPPRA stopped at its own path-speed cap ({traj.duration:.3g} s) with the "
