@@ -1,13 +1,13 @@
-"""Build of the compiled control loop, ``_zrm_simloop`` (everything else is in pyproject.toml).
+"""Build of the compiled control loop, ``zrm_pin.simulation._simloop`` (everything else is in pyproject.toml).
 
-The module is top-level, beside the package rather than in it, so that a source checkout's
-``zrm_pin/`` (first on ``sys.path`` under ``python -m pytest``) still finds the installed build.
+The package lives under ``src/``, so the tests (run from the checkout) import the installed package, with
+its compiled loop.
 
 The extension compiles Pinocchio's header templates (constraint dynamics, RNEA, centroidal momentum)
 into one module, so it links no Pinocchio library; the headers come from the build requirements
 ``libpinocchio`` and ``cmeel-eigen``, found under their ``cmeel.prefix``. It is optional: without a
 C++17 compiler the package installs without it and ``zrm_pin.simulation`` runs its Python loop (the
-same computation, slower); ``tests/test_simulation.py`` fails if it is missing, so CI always builds it.
+same computation, slower); the simulation tests fail if it is missing, so CI always builds it.
 """
 
 from __future__ import annotations
@@ -37,8 +37,8 @@ def _cmeel_includes() -> list[str]:
 setup(
     ext_modules=[
         Pybind11Extension(
-            "_zrm_simloop",
-            ["zrm_pin/_simloop.cpp"],
+            "zrm_pin.simulation._simloop",
+            ["src/zrm_pin/simulation/_simloop.cpp"],
             include_dirs=_cmeel_includes(),
             # the Boost.MPL limits Pinocchio's joint variant needs (from its CMake target)
             define_macros=[("BOOST_MPL_LIMIT_LIST_SIZE", "30"), ("BOOST_MPL_LIMIT_VECTOR_SIZE", "30"),

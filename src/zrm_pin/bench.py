@@ -1,0 +1,617 @@
+"""Benchmarks (``zrm bench``): speed and accuracy figures, side by side, on one core.
+
+:func:`run_benchmarks` measures, in one process pinned to one CPU core (and
+with ``OMP_NUM_THREADS`` / ``OPENBLAS_NUM_THREADS`` = 1 for libraries loaded
+afterwards), every figure several times and reports its median and spread
+(interquartile range, min, max):
+
+1. ``sim_realtime_factor``: simulated seconds per wall second of
+   :func:`zrm_pin.simulation.simulate` on the paper's 1.5 s reactionless
+   motion (1 kHz computed-torque control, RK4 on Pinocchio's constraint
+   dynamics, observation pass included), by the compiled loop, beside the
+   same loop in Python (``details``). ``sim_speedup_vs_solve_ivp``: the
+   same motion and controller (computed torque, same gains, zero-order hold at
+   1 kHz) on the analytic reduced equations, integrated by
+   ``scipy.integrate.solve_ivp`` (RK45) over each control period, at matched
+   accuracy: each method's error is the largest motor-angle difference at the
+   control instants from a fine solution of *its own* model (ours: the same
+   closed loop with RK4 on ``substeps`` sub-steps per period; RK45's: DOP853
+   at rtol = atol = 1e-13), and RK45 gets the loosest rtol (atol = rtol / 100)
+   of a decade ladder whose error is at most ours.
+2. ``plan_latency_ms``: one query from two points to a TOPPRA-timed
+   trajectory: :func:`~zrm_pin.planning.reach.choose_plane` (reachability of both
+   points, the plane), :func:`~zrm_pin.planning.reach.endpoints` (IK at both ends on
+   it) and :func:`~zrm_pin.timing.time_optimal` on the straight joint line,
+   under fixed motor limits, with the closed-form dynamics
+   (:class:`zrm_pin.model.analytic.InverseDynamicsFunction`, whose vectorized form
+   computes TOPPRA's coefficients and the dense torque check; it equals
+   Pinocchio to 1e-10, tests/test_analytic.py) and :data:`PLAN_GRID_POINTS`
+   grid points. Median over distinct random point pairs near the paper's A
+   and B; the arm's self-motion curves are cleared before every query, so each
+   starts cold.
+3. ``workspace_samples_per_s``: :func:`~zrm_pin.planning.workspace.workspace` with
+   10^6 samples (b = 2.4 rad).
+4. ``toppra_over_quintic``: TOPPRA's duration over the quintic's at the same
+   peak torques (:func:`~zrm_pin.timing.matched_quintic`), for the paper's
+   reactionless path (the ``toppra`` case, Pinocchio dynamics);
+   ``toppra_max_torque_excess``: its largest excess over a torque limit under
+   :data:`DENSE_SAMPLES` samples. Deterministic: no spread.
+5. ``verify_states_per_s``: random states per second of the
+   analytic-versus-Pinocchio check of H, V and G (:func:`verify_dynamics`).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import platform
+import sys
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .timing import QUINTIC_FLOOR
+
+#: Goals of the issue: (key, comparison, value, text).
+GOALS: dict[str, tuple[str, float, str]] = {
+    "sim_realtime_factor": (">=", 30.0, ">= 30x real time"),
+    "sim_speedup_vs_solve_ivp": (">=", 4.0, ">= 4x solve_ivp"),
+    "plan_latency_ms": ("<=", 5.0, "<= 5 ms"),
+    "workspace_samples_per_s": (">=", 1e7, "1e6 samples <= 100 ms"),
+    "toppra_max_torque_excess": ("<=", 0.005, "<= 0.5 %"),
+}
+
+#: TOPPRA grid points of the planning query. A reactionless line of a balanced design has constant
+#: acceleration bounds (H constant, V = G = 0), so a coarse grid with the midpoint on it loses nothing:
+#: the benchmark reports the duration against the default grid (``duration_vs_default_grid``), and
+#: time_optimal's dense check still holds every result to the limits.
+PLAN_GRID_POINTS = 21
+
+#: Samples of the dense torque-limit check of the time-optimality figure.
+DENSE_SAMPLES = 20001
+
+#: RK45 relative tolerances tried for the matched-accuracy baseline, loosest first.
+RTOL_LADDER = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
+
+KEYS = ("sim_realtime_factor", "sim_speedup_vs_solve_ivp", "plan_latency_ms", "workspace_samples_per_s",
+        "toppra_over_quintic", "toppra_max_torque_excess", "verify_states_per_s")
+
+
+def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str, Any]:
+    """Run every benchmark and return the figures.
+
+    Args:
+        quick: Fewer repeats, queries and states, and a coarser accuracy
+            reference (for tests; about 10 s instead of about a minute).
+        repeats: Timed repetitions of each measurement (default 3 quick, 7 full).
+
+    Returns:
+        A dict with the keys of :data:`KEYS` (each a median; larger is better
+        except ``plan_latency_ms`` and ``toppra_max_torque_excess``), a
+        ``details`` dict per benchmark (all samples' statistics, accuracies,
+        the chosen tolerances), ``machine`` and ``quick``.
+    """
+    reps = (3 if quick else 7) if repeats is None else int(repeats)
+    if reps < 1:
+        raise ValueError(f"repeats = {repeats!r}: give at least 1")
+    saved_env = {var: os.environ.get(var) for var in _THREAD_VARS}
+    saved = _one_core()
+    try:
+        from .arm import Arm
+
+        arm = Arm.exact()
+        details: dict[str, Any] = {}
+        out: dict[str, Any] = {}
+        sim = _bench_simulation(arm, reps, quick)
+        out["sim_realtime_factor"] = sim["realtime_factor"]["median"]
+        out["sim_speedup_vs_solve_ivp"] = sim["speedup_vs_solve_ivp"]
+        details["simulation"] = sim
+        if not quick:
+            # the balanced design makes the reduced equations a double integrator (RK45 is exact on it):
+            # the printed Table I, whose H, V, G vary, shows the accuracy matching at work
+            details["simulation_table_i"] = _bench_simulation(Arm.table_i(), max(1, reps // 2), quick)
+        plan = _bench_planning(arm, 12 if quick else 60)
+        out["plan_latency_ms"] = plan["latency_ms"]["median"]
+        details["planning"] = plan
+        ws = _bench_workspace(arm, reps)
+        out["workspace_samples_per_s"] = ws["samples_per_s"]["median"]
+        details["workspace"] = ws
+        opt = _bench_time_optimality(arm)
+        out["toppra_over_quintic"] = opt["ratio"]
+        out["toppra_max_torque_excess"] = opt["max_torque_excess"]
+        details["time_optimality"] = opt
+        ver = _bench_verification(arm, reps, 2000 if quick else 20000)
+        out["verify_states_per_s"] = ver["states_per_s"]["median"]
+        details["verification"] = ver
+        out["details"] = details
+        out["machine"] = machine_info()
+        out["quick"] = bool(quick)
+        out["repeats"] = reps
+        return out
+    finally:
+        if saved is not None:
+            os.sched_setaffinity(0, saved)
+        for var, value in saved_env.items():
+            if value is None:
+                os.environ.pop(var, None)
+            else:
+                os.environ[var] = value
+
+
+# --------------------------------------------------------------------------- table
+
+
+def format_table(results: dict[str, Any]) -> str:
+    """Return the figures as a text table: figure, median, spread, goal, status; then the machine."""
+    d = results.get("details", {})
+    sim, plan, ws = d.get("simulation", {}), d.get("planning", {}), d.get("workspace", {})
+    opt, ver = d.get("time_optimality", {}), d.get("verification", {})
+
+    def spread(stats: dict[str, float] | None, fmt: str) -> str:
+        if not stats:
+            return ""
+        return f"IQR {fmt.format(stats['q1'])}-{fmt.format(stats['q3'])}, min {fmt.format(stats['min'])}"
+
+    rows = [
+        ("simulation speed [x real time]", f"{results['sim_realtime_factor']:.1f}",
+         spread(sim.get("realtime_factor"), "{:.1f}"), "sim_realtime_factor"),
+        ("  vs solve_ivp RK45, matched accuracy [x]", f"{results['sim_speedup_vs_solve_ivp']:.1f}",
+         f"RK45 rtol {sim.get('solve_ivp_rtol', float('nan')):.0e}", "sim_speedup_vs_solve_ivp"),
+        ("planning query, 2 points -> TOPPRA [ms]", f"{results['plan_latency_ms']:.2f}",
+         spread(plan.get("latency_ms"), "{:.2f}"), "plan_latency_ms"),
+        ("workspace map [samples/s]", f"{results['workspace_samples_per_s']:.3g}",
+         f"1e6 samples in {ws.get('time_ms', {}).get('median', float('nan')):.1f} ms", "workspace_samples_per_s"),
+        ("TOPPRA / quintic duration, same peaks", f"{results['toppra_over_quintic']:.4f}",
+         f"floor {opt.get('floor', float('nan')):.4f}", "toppra_over_quintic"),
+        ("TOPPRA largest torque-limit excess", f"{100 * results['toppra_max_torque_excess']:.2e} %",
+         f"{opt.get('dense_samples', 0)} samples", "toppra_max_torque_excess"),
+        ("dynamics check, analytic vs Pinocchio [states/s]", f"{results['verify_states_per_s']:.3g}",
+         spread(ver.get("states_per_s"), "{:.3g}"), "verify_states_per_s"),
+    ]
+    head = ("figure", "median", "spread", "goal", "status")
+    lines = []
+    table = [head]
+    for name, value, extra, key in rows:
+        goal, status = _goal(key, results)
+        table.append((name, value, extra, goal, status))
+    widths = [max(len(r[i]) for r in table) for i in range(len(head))]
+    for i, r in enumerate(table):
+        lines.append("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip())
+        if i == 0:
+            lines.append("  ".join("-" * w for w in widths))
+    if sim:
+        lines.append("")
+        lines.append(f"simulation: {sim['sim_time_s']:.2f} s simulated in {1e3 * sim['wall_s']['median']:.1f} ms "
+                     f"by the compiled loop ({sim['step_us']:.1f} us per 1 ms step: 4 constraintDynamics calls, RNEA, "
+                     f"momentum); the Python loop {sim['python_loop_realtime_factor']:.1f}x real time, "
+                     f"{sim['compiled_over_python_loop']:.1f}x slower, same angles to "
+                     f"{sim['python_loop_max_difference_rad']:.0e} rad; solve_ivp "
+                     f"{1e3 * sim['solve_ivp_wall_s']['median']:.0f} ms; max angle error vs own fine solution: ours "
+                     f"{sim['error_rad']:.1e} rad, RK45 {sim['solve_ivp_error_rad']:.1e} rad")
+    ti = d.get("simulation_table_i")
+    if ti:
+        lines.append(f"simulation, printed Table I design: {ti['realtime_factor']['median']:.1f}x real time, "
+                     f"{ti['speedup_vs_solve_ivp']:.1f}x solve_ivp (RK45 rtol {ti['solve_ivp_rtol']:.0e}; errors: ours "
+                     f"{ti['error_rad']:.1e} rad, RK45 {ti['solve_ivp_error_rad']:.1e} rad)")
+    m = results.get("machine", {})
+    if m:
+        lines.append(f"machine: {m.get('cpu_model')} ({m.get('processor') or m.get('machine')}), one core of "
+                     f"{m.get('cpu_count')}; Python {m.get('python')}, pin {m.get('pinocchio')}, numpy "
+                     f"{m.get('numpy')}, scipy {m.get('scipy')}, toppra {m.get('toppra')}"
+                     + ("; quick run" if results.get("quick") else ""))
+    return "\n".join(lines)
+
+
+def _goal(key: str, results: dict[str, Any]) -> tuple[str, str]:
+    if key == "toppra_over_quintic":
+        floor = results.get("details", {}).get("time_optimality", {}).get("floor", QUINTIC_FLOOR)
+        ok = results[key] >= floor - 1e-3
+        return f">= floor {floor:.4f}", "ok" if ok else "BELOW FLOOR"
+    if key not in GOALS:
+        return "-", "-"
+    op, value, text = GOALS[key]
+    v = results[key]
+    ok = v >= value if op == ">=" else v <= value
+    return text, "met" if ok else "not met"
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def machine_info() -> dict[str, Any]:
+    """Return the machine and the versions the figures were measured with."""
+    import pinocchio
+    import scipy
+
+    model = None
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    from importlib import metadata
+
+    try:
+        toppra_version: str | None = metadata.version("toppra")
+    except metadata.PackageNotFoundError:  # pragma: no cover - a dependency
+        toppra_version = None
+    return {
+        "cpu_model": model or platform.processor() or platform.machine(),
+        "processor": platform.processor(),
+        "machine": platform.machine(),
+        "cpu_count": os.cpu_count(),
+        "cores_used": 1,
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "pinocchio": pinocchio.__version__,
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "toppra": toppra_version,
+    }
+
+
+_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _one_core() -> set[int] | None:
+    """Pin this process to one core (returning the old affinity) and ask later-loaded libraries for one thread."""
+    for var in _THREAD_VARS:
+        os.environ.setdefault(var, "1")
+    if not hasattr(os, "sched_setaffinity"):
+        return None
+    try:
+        old = os.sched_getaffinity(0)
+        os.sched_setaffinity(0, {min(old)})
+    except OSError:
+        return None
+    return old
+
+
+def _stats(values: list[float]) -> dict[str, float]:
+    arr = np.asarray(values, dtype=float)
+    q1, med, q3 = np.percentile(arr, [25, 50, 75])
+    return {"median": float(med), "q1": float(q1), "q3": float(q3), "min": float(arr.min()), "max": float(arr.max()),
+            "n": int(arr.size)}
+
+
+def _timed(fn: Callable[[], Any], repeats: int, warmup: int = 1) -> tuple[list[float], Any]:
+    out = None
+    for _ in range(warmup):
+        out = fn()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return times, out
+
+
+# --------------------------------------------------------------------------- 1. simulation
+
+
+def _bench_simulation(arm: Any, reps: int, quick: bool) -> dict[str, Any]:
+    from .cases import build_case
+    from .simulation import Gains, simulate
+
+    robot, params = arm.robot, arm.params
+    case = build_case("reactionless", arm)
+    ref = case.trajectory
+    T = ref.duration
+    dt = 1e-3
+    times, res = _timed(lambda: simulate(robot, ref, dt=dt, backend="compiled"), reps)
+    # side by side: the same control loop in Python (the reference the compiled loop is tested against)
+    py_times, res_py = _timed(lambda: simulate(robot, ref, dt=dt, backend="python"), max(1, min(reps, 3)))
+    n = len(res.t) - 1
+    # accuracy of ours: against the same closed loop integrated with RK4 on sub-steps
+    substeps = 4 if quick else 8
+    q_fine = _fine_pinocchio(robot, ref, dt, n, Gains(), substeps)
+    err_ours = float(np.max(np.abs(res.q - q_fine)))
+    # the baseline: solve_ivp RK45 on the analytic equations, per control period
+    samples = ref.sample(np.minimum(np.arange(n + 1) * dt, T))
+    q_ivp_fine = _ivp_run(params, samples, dt, "DOP853", 1e-12 if quick else 1e-13)
+    ladder = RTOL_LADDER[2::2] if quick else RTOL_LADDER
+    chosen, err_ivp, tried = ladder[-1], math.inf, []
+    for rtol in ladder:
+        err = float(np.max(np.abs(_ivp_run(params, samples, dt, "RK45", rtol) - q_ivp_fine)))
+        tried.append((rtol, err))
+        chosen, err_ivp = rtol, err
+        if err <= err_ours:
+            break
+    ivp_times, _ = _timed(lambda: _ivp_run(params, samples, dt, "RK45", chosen), max(1, min(reps, 3)), warmup=0)
+    factor = [T / t for t in times]
+    return {
+        "sim_time_s": T,
+        "dt_s": dt,
+        "wall_s": _stats(times),
+        "realtime_factor": _stats(factor),
+        "steps": n,
+        "step_us": 1e6 * float(np.median(times)) / n,
+        "python_loop_realtime_factor": T / float(np.median(py_times)),
+        "compiled_over_python_loop": float(np.median(py_times) / np.median(times)),
+        "python_loop_max_difference_rad": float(np.max(np.abs(res.q - res_py.q))),
+        "error_rad": err_ours,
+        "reference_substeps": substeps,
+        "solve_ivp_rtol": chosen,
+        "solve_ivp_atol": chosen / 100,
+        "solve_ivp_error_rad": err_ivp,
+        "solve_ivp_ladder": tried,
+        "solve_ivp_accuracy_matched": bool(err_ivp <= err_ours),
+        "solve_ivp_wall_s": _stats(ivp_times),
+        "speedup_vs_solve_ivp": float(np.median(ivp_times) / np.median(times)),
+    }
+
+
+def _fine_pinocchio(robot: Any, ref: Any, dt: float, n: int, gains: Any, substeps: int) -> NDArray[np.float64]:
+    """Return the motor angles at the control instants of the closed loop with RK4 on ``substeps`` sub-steps."""
+    from .simulation._simulation_old import BAUMGARTE, _ClosedLoop
+
+    loop = _ClosedLoop(robot, BAUMGARTE)
+    t = np.minimum(np.arange(n + 1) * dt, ref.duration)
+    q_ref, qd_ref, qdd_ref = (np.asarray(x, dtype=float) for x in ref.sample(t))
+    th, v = robot.tree_q(q_ref[0]), robot.tree_q(qd_ref[0])
+    m = loop.motor
+    out = np.zeros((n + 1, 3))
+    h = dt / substeps
+    acc = loop.acceleration
+    for k in range(n + 1):
+        q, qd = th[m], v[m]
+        out[k] = q
+        if k == n:
+            break
+        a_cmd = qdd_ref[k] + gains.Kd * (qd_ref[k] - qd) + gains.Kp * (q_ref[k] - q)
+        tau = robot.inverse_dynamics(q, qd, a_cmd)
+        for _ in range(substeps):
+            k1a = acc(th, v, tau)
+            k2v = v + 0.5 * h * k1a
+            k2a = acc(th + 0.5 * h * v, k2v, tau)
+            k3v = v + 0.5 * h * k2a
+            k3a = acc(th + 0.5 * h * k2v, k3v, tau)
+            k4v = v + h * k3a
+            k4a = acc(th + h * k3v, k4v, tau)
+            th = th + h / 6.0 * (v + 2 * k2v + 2 * k3v + k4v)
+            v = v + h / 6.0 * (k1a + 2 * k2a + 2 * k3a + k4a)
+    return out
+
+
+def _reduced_model(params: Any) -> Callable[[list[float], list[float]], tuple[list[list[float]], list[float]]]:
+    """Return ``(q, qd) -> (H, V + G)`` of the analytic equations with math (a lean baseline)."""
+    from .model import analytic
+
+    c12, c13, c23 = analytic.coupling_coefficients(params)
+    h11, h22, h33 = (float(x) for x in analytic.mass_matrix_diagonal(params))
+    g1, g2, g3 = (float(x) for x in params.g * analytic.gravity_coefficients(params))
+
+    def hvg(q: list[float], qd: list[float]) -> tuple[list[list[float]], list[float]]:
+        q1, q2, q3 = q
+        w1, w2, w3 = qd[0] ** 2, qd[1] ** 2, qd[2] ** 2
+        d12, d13, d23 = q1 - q2, q1 - q3, q2 - q3
+        h12, h13, h23 = c12 * math.cos(d12), c13 * math.cos(d13), c23 * math.cos(d23)
+        s12, s13, s23 = c12 * math.sin(d12), c13 * math.sin(d13), c23 * math.sin(d23)
+        vg = [s12 * w2 + s13 * w3 + g1 * math.cos(q1), -s12 * w1 + s23 * w3 + g2 * math.cos(q2),
+              -s13 * w1 - s23 * w2 + g3 * math.cos(q3)]
+        return [[h11, h12, h13], [h12, h22, h23], [h13, h23, h33]], vg
+
+    return hvg
+
+
+def _solve3(H: list[list[float]], r: list[float]) -> list[float]:
+    """Solve the symmetric 3 x 3 system by Cramer's rule (faster than numpy for one system)."""
+    (a, b, c), (_, d, e), (_, _, f) = H
+    A11, A12, A13 = d * f - e * e, c * e - b * f, b * e - c * d
+    det = a * A11 + b * A12 + c * A13
+    A22, A23, A33 = a * f - c * c, b * c - a * e, a * d - b * b
+    x, y, z = r
+    return [(A11 * x + A12 * y + A13 * z) / det, (A12 * x + A22 * y + A23 * z) / det,
+            (A13 * x + A23 * y + A33 * z) / det]
+
+
+def _ivp_run(params: Any, samples: tuple[NDArray[np.float64], ...], dt: float, method: str,
+             rtol: float) -> NDArray[np.float64]:
+    """Return the motor angles at the control instants: analytic model, computed torque held per period."""
+    from scipy.integrate import solve_ivp
+
+    from .simulation import Gains
+
+    gains = Gains()
+    hvg = _reduced_model(params)
+    q_ref, qd_ref, qdd_ref = samples
+    n = len(q_ref) - 1
+
+    def rhs(_t: float, x: NDArray[np.float64], tau: list[float]) -> NDArray[np.float64]:
+        xs = x.tolist()
+        H, vg = hvg(xs[:3], xs[3:])
+        a = _solve3(H, [tau[0] - vg[0], tau[1] - vg[1], tau[2] - vg[2]])
+        return np.array(xs[3:] + a)
+
+    x = np.concatenate([q_ref[0], qd_ref[0]])
+    out = np.zeros((n + 1, 3))
+    for k in range(n + 1):
+        out[k] = x[:3]
+        if k == n:
+            break
+        q, qd = x[:3], x[3:]
+        a_cmd = qdd_ref[k] + gains.Kd * (qd_ref[k] - qd) + gains.Kp * (q_ref[k] - q)
+        H, vg = hvg(q.tolist(), qd.tolist())
+        tau = [sum(H[i][j] * a_cmd[j] for j in range(3)) + vg[i] for i in range(3)]
+        sol = solve_ivp(rhs, (k * dt, (k + 1) * dt), x, method=method, rtol=rtol, atol=rtol / 100, args=(tau,))
+        x = sol.y[:, -1]
+    return out
+
+
+# --------------------------------------------------------------------------- 2. planning
+
+
+def plan_query(arm: Any, start: Any, goal: Any, tau_max: Any, inverse_dynamics: Any,
+               grid_points: int = PLAN_GRID_POINTS) -> Any:
+    """Plan from two points to a TOPPRA-timed reactionless trajectory (the timed query); return it."""
+    from .planning.paths import LinePath
+    from .planning.reach import choose_plane, endpoints
+    from .timing import time_optimal
+
+    b, _ = choose_plane(arm, start, goal)
+    ends = endpoints(arm, start, goal, b)
+    return time_optimal(LinePath(ends.q_start, ends.q_goal), tau_max, inverse_dynamics, grid_points=grid_points)
+
+
+def _bench_planning(arm: Any, n_queries: int) -> dict[str, Any]:
+    from .cases import PAPER_B, PAPER_DURATION, POINT_A, POINT_B
+    from .errors import ZrmError
+    from .model.analytic import InverseDynamicsFunction
+    from .planning.paths import LinePath
+    from .planning.reach import choose_plane, endpoints
+    from .timing import DEFAULT_GRID_POINTS, peak_torques, quintic, time_optimal
+
+    inv = InverseDynamicsFunction(arm.params)
+    line = LinePath(*endpoints(arm, POINT_A, POINT_B, PAPER_B))
+    tau_max = peak_torques(quintic(line, PAPER_DURATION), inv)
+    rng = np.random.default_rng(2024)
+    pairs: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = [(np.array(POINT_A), np.array(POINT_B))]
+    tries = 0
+    while len(pairs) < n_queries and tries < 50 * n_queries:
+        tries += 1
+        a = np.array(POINT_A) + rng.uniform(-0.06, 0.06, 2)
+        g = np.array(POINT_B) + rng.uniform(-0.06, 0.06, 2)
+        try:
+            plan_query(arm, a, g, tau_max, inv)
+        except ZrmError:
+            continue
+        pairs.append((a, g))
+    times, excess, grid_gap = [], [], []
+    phases: dict[str, list[float]] = {"choose_plane": [], "endpoints": [], "time_optimal": []}
+    for a, g in pairs:
+        arm.curves.clear()
+        t0 = time.perf_counter()
+        traj = plan_query(arm, a, g, tau_max, inv)
+        times.append(time.perf_counter() - t0)
+        excess.append(traj.info["torque_excess"])
+        # the same query again, cold, phase by phase
+        arm.curves.clear()
+        t0 = time.perf_counter()
+        b, _ = choose_plane(arm, a, g)
+        t1 = time.perf_counter()
+        ends = endpoints(arm, a, g, b)
+        t2 = time.perf_counter()
+        time_optimal(LinePath(ends.q_start, ends.q_goal), tau_max, inv, grid_points=PLAN_GRID_POINTS)
+        t3 = time.perf_counter()
+        for key, dt_ in zip(phases, (t1 - t0, t2 - t1, t3 - t2), strict=True):
+            phases[key].append(1e3 * dt_)
+    # what the small grid costs in duration, against the default grid, on a few queries
+    for a, g in pairs[:5]:
+        fine = plan_query(arm, a, g, tau_max, inv, grid_points=DEFAULT_GRID_POINTS)
+        coarse = plan_query(arm, a, g, tau_max, inv)
+        grid_gap.append(coarse.duration / fine.duration - 1.0)
+    return {
+        "latency_ms": _stats([1e3 * t for t in times]),
+        "phase_ms": {k: _stats(v)["median"] for k, v in phases.items()},
+        "queries": len(pairs),
+        "grid_points": PLAN_GRID_POINTS,
+        "max_torque_excess": float(max(excess)),
+        "duration_vs_default_grid": {"grid_points": DEFAULT_GRID_POINTS, "max_rel": float(max(np.abs(grid_gap)))},
+        "dynamics": "zrm_pin.model.analytic.InverseDynamicsFunction (vectorized TOPPRA coefficients and dense check)",
+    }
+
+
+# --------------------------------------------------------------------------- 3. workspace
+
+
+def _bench_workspace(arm: Any, reps: int) -> dict[str, Any]:
+    from .cases import PAPER_B
+    from .planning.workspace import workspace
+
+    n = 1_000_000
+    times, ws = _timed(lambda: workspace(arm, PAPER_B, n=n), reps)
+    return {
+        "samples": n,
+        "admissible": int(len(ws.points)),
+        "time_ms": _stats([1e3 * t for t in times]),
+        "samples_per_s": _stats([n / t for t in times]),
+    }
+
+
+# --------------------------------------------------------------------------- 4. time optimality
+
+
+def _bench_time_optimality(arm: Any) -> dict[str, Any]:
+    from .cases import build_case
+    from .timing import QUINTIC_FLOOR, matched_quintic, max_limit_excess, peak_torques
+
+    case = build_case("toppra", arm)
+    traj = case.trajectory
+    inv = arm.robot.inverse_dynamics
+    tau_lim = peak_torques(build_case("reactionless", arm).trajectory, inv)
+    dense_t = traj.dense_times(DENSE_SAMPLES)
+    excess = max_limit_excess(traj, inv, tau_lim, times=dense_t)
+    peaks = peak_torques(traj, inv, times=dense_t)
+    quint = matched_quintic(traj.path, peaks, inv)
+    return {
+        "ratio": float(traj.duration / quint.duration),
+        "max_torque_excess": float(excess),
+        "toppra_duration_s": traj.duration,
+        "quintic_duration_s": quint.duration,
+        "floor": QUINTIC_FLOOR,
+        "dense_samples": DENSE_SAMPLES,
+        "grid_points": traj.info.get("grid_points"),
+        "dynamics": "Pinocchio RNEA (robot.inverse_dynamics)",
+    }
+
+
+# --------------------------------------------------------------------------- 5. verification
+
+
+def verify_dynamics(arm: Any, n: int, seed: int = 0) -> dict[str, float]:
+    """Compare H, V, G of the analytic equations with Pinocchio (CRBA, RNEA) on ``n`` random states.
+
+    States: angles uniform in [-pi, pi), rates in [-5, 5] rad/s. Pinocchio is
+    called per state on the tree (``S q``); the analytic side is vectorized.
+
+    Returns:
+        ``states`` and the largest absolute differences ``max_dH`` [kg m^2],
+        ``max_dV`` and ``max_dG`` [N m].
+    """
+    import pinocchio as pin
+
+    from .model import analytic
+
+    robot, params = arm.robot, arm.params
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-np.pi, np.pi, (n, 3))
+    qd = rng.uniform(-5.0, 5.0, (n, 3))
+    model, data, S = robot.model, robot.model.createData(), robot.S
+    St = np.ascontiguousarray(S.T)
+    th, vv = q @ S.T, qd @ S.T
+    zero = np.zeros(model.nv)
+    Hp, Gp, Vp = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 3))
+    for k in range(n):
+        M = pin.crba(model, data, th[k])
+        M = np.triu(M) + np.triu(M, 1).T
+        Hp[k] = St @ M @ S
+        g = pin.computeGeneralizedGravity(model, data, th[k])
+        Gp[k] = St @ g
+        Vp[k] = St @ (pin.rnea(model, data, th[k], vv[k], zero) - g)
+    c12, c13, c23 = analytic.coupling_coefficients(params)
+    h = analytic.mass_matrix_diagonal(params)
+    Ha = np.empty((n, 3, 3))
+    Ha[:, 0, 0], Ha[:, 1, 1], Ha[:, 2, 2] = h
+    Ha[:, 0, 1] = Ha[:, 1, 0] = c12 * np.cos(q[:, 0] - q[:, 1])
+    Ha[:, 0, 2] = Ha[:, 2, 0] = c13 * np.cos(q[:, 0] - q[:, 2])
+    Ha[:, 1, 2] = Ha[:, 2, 1] = c23 * np.cos(q[:, 1] - q[:, 2])
+    Ga = params.g * analytic.gravity_coefficients(params) * np.cos(q)
+    zeros = np.zeros_like(q)
+    Va = analytic.inverse_dynamics_batch(params, q, qd, zeros) - Ga
+    return {"states": n, "max_dH": float(np.abs(Hp - Ha).max()), "max_dV": float(np.abs(Vp - Va).max()),
+            "max_dG": float(np.abs(Gp - Ga).max())}
+
+
+def _bench_verification(arm: Any, reps: int, n: int) -> dict[str, Any]:
+    times, res = _timed(lambda: verify_dynamics(arm, n), reps)
+    return {"states_per_s": _stats([n / t for t in times]), **res}
+
+
+if __name__ == "__main__":  # pragma: no cover - manual use: python -m zrm_pin.bench [--quick]
+    print(format_table(run_benchmarks(quick="--quick" in sys.argv)))

@@ -1,0 +1,316 @@
+"""The ``zrm`` command line.
+
+Every subcommand prints a human-readable summary, or one JSON object with
+``--json``. Errors a user can cause print one line ``zrm: error: ...`` on
+stderr and exit with status 2, without a traceback; output files are written
+through a temporary file and a rename, so none is left half-written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import warnings
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from .arm import DESIGNS, Arm
+from .cases import CASES
+from .errors import PlanningError, ZrmError
+from .files import check_writable, json_text, write_atomic
+from .limits import DEFAULT_LIMITS, Limits
+from .model.parameters import TABLE_I, Params, load_params
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line and exit status 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"zrm: error: {message} (see `{self.prog} --help`)\n")
+
+
+def _finite(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"{text!r} is not finite; give a finite number")
+    return v
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be at least 1")
+    return v
+
+
+def _emit(args: argparse.Namespace, obj: dict[str, Any], text: str) -> None:
+    print(json_text(obj) if getattr(args, "json", False) else text)
+
+
+def _params(args: argparse.Namespace) -> Params:
+    return load_params(args.params) if getattr(args, "params", None) else TABLE_I
+
+
+def _limits(args: argparse.Namespace) -> Limits:
+    a1, a2 = getattr(args, "alpha1", None), getattr(args, "alpha2", None)
+    if a1 is None and a2 is None:
+        return DEFAULT_LIMITS
+    d = DEFAULT_LIMITS
+    return Limits(alpha1=d.alpha1 if a1 is None else (a1[0], a1[1]),
+                  alpha2=d.alpha2 if a2 is None else (a2[0], a2[1]), margin=d.margin)
+
+
+def _arm(args: argparse.Namespace) -> Arm:
+    """Return the arm a command works on (``--params`` wins over ``--design``), under its limits and gravity."""
+    gravity = getattr(args, "gravity", "on") == "on"
+    if getattr(args, "params", None):
+        arm = Arm.from_file(args.params, _limits(args))
+        return arm if gravity else arm.without_gravity()
+    return Arm.design(getattr(args, "design", "exact"), gravity).with_limits(_limits(args))
+
+
+def _outputs(args: argparse.Namespace, *names: str) -> None:
+    """Check every output path before any work, so a bad one fails fast and nothing is written."""
+    for name in names:
+        if getattr(args, name, None):
+            check_writable(getattr(args, name))
+
+
+# -- commands ---------------------------------------------------------------
+def _cmd_design(args: argparse.Namespace) -> None:
+    from .report import design_summary, format_design
+
+    summary = design_summary(_params(args), n=args.configurations)
+    _emit(args, summary, format_design(summary))
+
+
+def _cmd_urdf(args: argparse.Namespace) -> None:
+    from .urdf import urdf_string
+
+    _outputs(args, "out")
+    write_atomic(args.out, urdf_string(_params(args)))
+    print(f"wrote {args.out}")
+
+
+def _cmd_reach(args: argparse.Namespace) -> None:
+    from .planning.reach import reach
+    from .show.figures import plot_reach, save_png
+
+    _outputs(args, "png")
+    arm = _arm(args)
+    lim = arm.limits
+    r = reach(arm, args.start, args.goal)
+    obj = {"start": r.start, "goal": r.goal, "b_start": r.b_start, "b_goal": r.b_goal, "overlap": r.overlap,
+           "q1_start": r.q1_start, "q1_goal": r.q1_goal, "reachable": r.reachable, "limits": lim.describe()}
+    if args.png:
+        save_png(plot_reach(arm, args.start, args.goal), args.png)
+    _emit(args, obj, r.summary() + f"\nlimits: {lim.describe()}")
+
+
+def _cmd_workspace(args: argparse.Namespace) -> None:
+    from .planning.workspace import workspace
+    from .show.figures import plot_workspace, save_png
+
+    _outputs(args, "png")
+    ws = workspace(_arm(args), args.b)
+    if ws.area == 0.0:
+        raise PlanningError(f"no configuration inside the limits lies on the plane b = {args.b} rad, so its "
+                            "workspace is empty; `zrm reach` gives the b ranges of points")
+    points = [tuple(pt) for pt in (args.point or [])]
+    contains = ws.contains(np.array(points)).tolist() if points else []
+    obj = {"b": args.b, "area": ws.area, "resolution": ws.resolution, "contains": contains, "points": points}
+    if args.png:
+        save_png(plot_workspace(ws, points=points or None), args.png)
+    text = f"reactionless workspace of b = {args.b} rad: area {ws.area:.4f} m^2 (raster {ws.resolution} m)"
+    text += "".join(f"\n  ({x}, {y}) m: {'inside' if c else 'outside'}" for (x, y), c in zip(points, contains,
+                                                                                             strict=True))
+    _emit(args, obj, text)
+
+
+def _cmd_plan(args: argparse.Namespace) -> None:
+    from .motion import plan
+    from .show.figures import plot_trajectory, save_png
+
+    _outputs(args, "csv", "png")
+    m = plan(_arm(args), args.start, args.goal, b=args.b, timing=args.timing, duration=args.duration,
+             tau_max=args.tau_max, vel_max=args.vel_max)
+    if args.csv:
+        write_atomic(args.csv, m.csv())
+    if args.png:
+        save_png(plot_trajectory(m.t, m.q, m.tau, m.wrench[:, 5], f"{m.trajectory.kind} motion on b = {m.b:.4f} rad",
+                                  m.tau_max), args.png)
+    s = m.summary()
+    text = (f"{s['reason']}\nq_start = {np.round(m.q_start, 4).tolist()} rad, q_goal = "
+            f"{np.round(m.q_goal, 4).tolist()} rad\n{s['timing']}: duration {s['duration']:.4f} s, peak torques "
+            f"{np.round(s['peak_torque'], 4).tolist()} N m, peak base moment {s['peak_base_moment']:.3e} N m")
+    _emit(args, s, text)
+
+
+def _cmd_simulate(args: argparse.Namespace) -> None:
+    from .cases import build_case
+    from .report import simulation_csv
+    from .show.figures import plot_cases, save_png
+    from .simulation import simulate
+
+    _outputs(args, "csv", "png")
+    arm = _arm(args)
+    case = build_case(args.case, arm)
+    res = simulate(arm, case.trajectory, dt=args.dt, tau_max=args.tau_max)
+    if args.csv:
+        write_atomic(args.csv, simulation_csv(res))
+    if args.png:
+        save_png(plot_cases(arm, {args.case: res}, f"{args.case}: {case.description}"), args.png)
+    s = res.summary()
+    text = "\n".join(f"{k:>26}: {v}" for k, v in s.items())
+    _emit(args, s, f"case {args.case} ({case.description}), design {args.design}, gravity {args.gravity}\n{text}")
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> None:
+    from .report import format_summary, reproduce
+
+    summary = reproduce(args.out, progress=not args.no_progress)
+    print(format_summary(summary))
+    print(f"report written to {args.out}/report.md")
+
+
+def _cmd_view(args: argparse.Namespace) -> None:
+    from .cases import build_case
+    from .show.viewer import show
+    from .simulation import simulate
+
+    _outputs(args, "html")
+    arm = _arm(args)
+    res = simulate(arm, build_case(args.case, arm).trajectory)
+    server = show(arm.robot, res.t, res.q, res.wrench[:, 5], port=args.port, html=args.html, block=not args.no_block)
+    if server is not None:  # --no-block: the scene was loaded and the URL printed; stop the server now
+        server.close()
+
+
+def _cmd_bench(args: argparse.Namespace) -> None:
+    from .bench import format_table, run_benchmarks
+
+    results = run_benchmarks(quick=args.quick)
+    _emit(args, results, format_table(results))
+
+
+def _add_limits(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--alpha1", nargs=2, type=_finite, metavar=("LO", "HI"), help="limits of alpha1 = q2 - q1 [rad]")
+    p.add_argument("--alpha2", nargs=2, type=_finite, metavar=("LO", "HI"),
+                   help="limits of alpha2 = q3 - q2 + pi [rad]")
+
+
+def _add_design(p: argparse.ArgumentParser, gravity: bool = False) -> None:
+    p.add_argument("--design", choices=DESIGNS, default="exact",
+                   help="exact: Table I made exact (default); table-i: Table I as printed")
+    p.add_argument("--params", metavar="FILE", help="TOML parameter file (overrides --design)")
+    if gravity:
+        p.add_argument("--gravity", choices=("on", "off"), default="on", help="gravity along -y, or none (space)")
+
+
+def _point(p: argparse.ArgumentParser, name: str, required: bool = True) -> None:
+    p.add_argument(f"--{name}", nargs=2, type=_finite, metavar=("X", "Y"), required=required,
+                   help=f"{name} point [m]")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the ``zrm`` argument parser."""
+    parser = _Parser(prog="zrm", description="The zero-reaction manipulator (Papadopoulos and Abu-Abed). SI units.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    def command(name: str, func: Callable[[argparse.Namespace], None], help_text: str,
+                json_flag: bool = True) -> argparse.ArgumentParser:
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        p.set_defaults(_func=func)
+        if json_flag:
+            p.add_argument("--json", action="store_true", help="print one JSON object")
+        return p
+
+    p = command("design", _cmd_design, "the balancing design (Eq. 10, Table I) and its check with Pinocchio")
+    p.add_argument("--params", metavar="FILE", help="TOML parameter file (default: Table I)")
+    p.add_argument("--configurations", type=_positive_int, default=1000, metavar="N",
+                   help="random configurations for the Pinocchio check (default 1000)")
+    p = command("urdf", _cmd_urdf, "write the URDF of a parameter set", json_flag=False)
+    p.add_argument("--params", metavar="FILE", help="TOML parameter file (default: Table I)")
+    p.add_argument("--out", required=True, metavar="PATH", help="where to write the URDF")
+    p = command("reach", _cmd_reach, "can the goal be reached from the start on a reactionless plane (Fig. 3)")
+    _point(p, "start")
+    _point(p, "goal")
+    _add_limits(p)
+    _add_design(p)
+    p.add_argument("--png", metavar="FILE", help="write Fig. 3 (q1 against b) there")
+    p = command("workspace", _cmd_workspace, "the reactionless workspace of a plane (Fig. 4)")
+    p.add_argument("--b", type=_finite, required=True, help="pose constant [rad]")
+    p.add_argument("--point", nargs=2, type=_finite, action="append", metavar=("X", "Y"),
+                   help="a point to test [m] (repeatable)")
+    _add_limits(p)
+    _add_design(p)
+    p.add_argument("--png", metavar="FILE", help="write Fig. 4 there")
+    p = command("plan", _cmd_plan, "plan and time a reactionless motion between two points")
+    _point(p, "start")
+    _point(p, "goal")
+    p.add_argument("--b", type=_finite, help="pose constant [rad] (default: chosen, and said why)")
+    p.add_argument("--timing", choices=("quintic", "toppra"), default="quintic", help="time scaling")
+    p.add_argument("--duration", type=_finite, default=1.5, help="quintic travel time [s] (default 1.5)")
+    p.add_argument("--tau-max", nargs=3, type=_finite, metavar=("T1", "T2", "T3"),
+                   help="TOPPRA motor torque limits [N m] (default: the quintic's peak torques)")
+    p.add_argument("--vel-max", nargs=3, type=_finite, metavar=("V1", "V2", "V3"),
+                   help="TOPPRA joint rate limits [rad/s]")
+    _add_limits(p)
+    _add_design(p, gravity=True)
+    p.add_argument("--csv", metavar="FILE", help="write t, q, qd, qdd, tau, base wrench per sample")
+    p.add_argument("--png", metavar="FILE", help="write a plot of the trajectory")
+    p = command("simulate", _cmd_simulate, "simulate a case of Fig. 5 on the closed-loop mechanism")
+    p.add_argument("--case", choices=CASES, default="reactionless", help="which motion (default reactionless)")
+    _add_design(p, gravity=True)
+    p.add_argument("--dt", type=_finite, default=1e-3, help="control period and step [s] (default 1e-3)")
+    p.add_argument("--tau-max", nargs=3, type=_finite, metavar=("T1", "T2", "T3"),
+                   help="cap the motor torques [N m]; the run reports whether and by how much they saturated")
+    p.add_argument("--csv", metavar="FILE", help="write the run per sample")
+    p.add_argument("--png", metavar="FILE", help="write the case's Fig. 5 panel")
+    p = command("reproduce", _cmd_reproduce, "reproduce the paper into a report folder (the main job)",
+                json_flag=False)
+    p.add_argument("--out", default="zrm-report", metavar="DIR", help="report folder (default zrm-report)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p = command("view", _cmd_view, "show a case moving in a browser (meshcat on 127.0.0.1)", json_flag=False)
+    p.add_argument("--case", choices=CASES, default="reactionless", help="which motion (default reactionless)")
+    p.add_argument("--port", type=int, help="HTTP port (default: a free one)")
+    p.add_argument("--html", metavar="FILE", help="also write a self-contained HTML page of the animation")
+    p.add_argument("--no-block", action="store_true", help="load the scene, print the URL and stop (for scripts)")
+    _add_design(p, gravity=True)
+    p = command("bench", _cmd_bench, "benchmarks, measured side by side in one run")
+    p.add_argument("--quick", action="store_true", help="fewer repeats (about 20 s)")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit status."""
+    args = build_parser().parse_args(argv)
+    # Warnings (numpy overflow in an intermediate, say) are collected: an error is then its one line alone,
+    # and a success prints each distinct warning once, on one line.
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for noise in (DeprecationWarning, PendingDeprecationWarning, ResourceWarning):  # for developers, not users
+            warnings.simplefilter("ignore", noise)
+        try:
+            args._func(args)
+        except ZrmError as exc:
+            print(f"zrm: error: {' '.join(str(exc).split())}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt:
+            print("zrm: interrupted", file=sys.stderr)
+            return 130
+        except BrokenPipeError:  # output piped into a command that stopped reading
+            sys.stderr.close()
+            return 0
+    for text in dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught):
+        print(f"zrm: warning: {' '.join(text.split())}", file=sys.stderr)
+    return 0

@@ -1,0 +1,181 @@
+"""The relative angles of the arm (Eq. 15) and its joint limits (Eq. 20).
+
+Conventions (angles [rad]):
+
+* ``q = [q1, q2, q3]`` are the absolute angles of the link sets 1-4-6, 2-5-8 and 3-7-9, measured
+  counter-clockwise from the base x axis.
+* Relative angles (Eq. 15): ``alpha1 = q2 - q1``, ``alpha2 = q3 - q2 + pi``. ``alpha2 = pi`` means link 9
+  lies in line with link 5 (arm stretched); ``alpha1 = pi`` means link 5 points back along link 1.
+* Parallelogram singularities. O-P-R-Q is flat when ``alpha1`` is 0 or pi; O-P-U-T is flat when
+  ``q3 - q1 = alpha1 + alpha2 - pi`` is 0 or pi (mod 2 pi); P-U-W-S is flat when ``q3 - q2 = alpha2 - pi``
+  is 0 or pi, i.e. ``alpha2`` in {0, pi, 2 pi}. :meth:`Limits.admits` keeps all three at least ``margin``
+  away from flat, besides checking the alpha limits.
+
+Default limits (:data:`DEFAULT_LIMITS`): ``alpha1`` in ``[0.2, pi - 0.2]``, ``alpha2`` in
+``[0.2, pi - 0.2]``, margin 0.1 rad. Reason: the paper does not print its joint limits, so they were chosen
+to be mechanically plausible and to reproduce the paper's statements. They keep every parallelogram at least
+0.1 rad (about 6 deg) from flat, keep O-P-R-Q 0.2 rad from flat and let link 9 fold on one side of link 5
+only (``alpha2 < pi``, the arm never passes through the stretched, singular ``alpha2 = pi``). With them
+``b = 2.4`` rad lies in the b ranges of both A and B, and the configurations of A on the planes A and B share
+have ``q1`` in about ``[1.59, 1.91]`` rad: the paper's "reachable if the initial angle q1 is between 1.6 and
+1.9 rad" (A is the initial point of Section V). The result is insensitive to the exact numbers: upper limits
+between 2.85 and 3.0 rad give ``[1.58..1.63, 1.89..1.91]``. B's own ``q1`` can never exceed 1.754 rad in any
+configuration, so the paper's 1.6-1.9 cannot be B's ``q1``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._checks import configurations
+from .errors import PlanningError
+
+__all__ = ["DEFAULT_LIMITS", "TWO_PI", "Limits", "angles_from_relative", "distance_to_multiple", "relative_angles"]
+
+TWO_PI = 2.0 * math.pi
+
+
+def relative_angles(q: ArrayLike, wrap: bool = False) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return ``(alpha1, alpha2) = (q2 - q1, q3 - q2 + pi)`` (Eq. 15) [rad].
+
+    Args:
+        q: Absolute angles, shape (..., 3) [rad].
+        wrap: If true, reduce both angles to ``[0, 2 pi)``.
+    """
+    qa = configurations(q)
+    a1 = qa[..., 1] - qa[..., 0]
+    a2 = qa[..., 2] - qa[..., 1] + math.pi
+    if wrap:
+        a1, a2 = np.mod(a1, TWO_PI), np.mod(a2, TWO_PI)
+    return a1, a2
+
+
+def angles_from_relative(q1: ArrayLike, alpha1: ArrayLike, alpha2: ArrayLike) -> NDArray[np.float64]:
+    """Return ``q = [q1, q1 + alpha1, q1 + alpha1 + alpha2 - pi]`` with shape (..., 3) [rad]."""
+    q1, a1, a2 = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (q1, alpha1, alpha2)))
+    q2 = q1 + a1
+    return np.stack([q1, q2, q2 + a2 - math.pi], axis=-1)
+
+
+def distance_to_multiple(t: ArrayLike, period: float) -> NDArray[np.float64]:
+    """Return the distance of angles ``t`` [rad] to the nearest multiple of ``period`` [rad]."""
+    r = np.mod(t, period)
+    return np.minimum(r, period - r)
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Joint limits on the relative angles (Eq. 20) and a singularity margin.
+
+    Attributes:
+        alpha1: ``(lo, hi)`` for ``alpha1 = q2 - q1`` [rad], ``0 <= lo < hi <= 2 pi``.
+        alpha2: ``(lo, hi)`` for ``alpha2 = q3 - q2 + pi`` [rad], same bounds.
+        margin: Least distance [rad] every parallelogram keeps from flat
+            (``alpha1``, ``alpha2 - pi`` and ``alpha1 + alpha2 - pi`` away from
+            multiples of pi), ``0 <= margin < pi/2``.
+
+    Raises:
+        PlanningError: A field is not finite, not ordered, outside
+            ``[0, 2 pi]``, or nothing is admissible after the margin.
+    """
+
+    alpha1: tuple[float, float] = (0.2, math.pi - 0.2)
+    alpha2: tuple[float, float] = (0.2, math.pi - 0.2)
+    margin: float = 0.1
+
+    def __post_init__(self) -> None:
+        for name in ("alpha1", "alpha2"):
+            value = getattr(self, name)
+            try:
+                lo, hi = (float(v) for v in value)
+            except (TypeError, ValueError):
+                raise PlanningError(
+                    f"Limits.{name} = {value!r} is not a pair (lo, hi) of numbers; give e.g. (0.2, 2.9) [rad]"
+                ) from None
+            if not (math.isfinite(lo) and math.isfinite(hi)):
+                raise PlanningError(f"Limits.{name} = {value!r} is not finite; give finite bounds [rad]")
+            if not lo < hi:
+                raise PlanningError(f"Limits.{name} = {value!r} has lo >= hi; give lo < hi [rad]")
+            if lo < 0.0 or hi > TWO_PI:
+                raise PlanningError(
+                    f"Limits.{name} = {value!r} is outside [0, 2 pi]; give bounds in [0, {TWO_PI:.6f}] rad"
+                )
+            object.__setattr__(self, name, (lo, hi))
+        try:
+            m = float(self.margin)
+        except (TypeError, ValueError):
+            raise PlanningError(f"Limits.margin = {self.margin!r} is not a number; give e.g. 0.1 [rad]") from None
+        if not (math.isfinite(m) and 0.0 <= m < math.pi / 2):
+            raise PlanningError(f"Limits.margin = {self.margin!r} must be finite and in [0, pi/2) [rad]")
+        object.__setattr__(self, "margin", m)
+        a1 = np.linspace(*self.alpha1, 401)
+        a2 = np.linspace(*self.alpha2, 401)
+        if not np.any(self.slack_relative(a1[:, None], a2[None, :]) > 0):
+            raise PlanningError(
+                f"Limits alpha1={self.alpha1}, alpha2={self.alpha2} leave no admissible pose after the "
+                f"margin {m} rad (every pose has a parallelogram within the margin of flat); "
+                "widen the limits or lower the margin"
+            )
+
+    def slack_relative(self, alpha1: ArrayLike, alpha2: ArrayLike) -> NDArray[np.float64]:
+        """Return the least distance [rad] to any limit or singularity band; >= 0 means admissible.
+
+        The angles are reduced to ``[0, 2 pi)`` first.
+        """
+        a1 = np.mod(np.asarray(alpha1, dtype=float), TWO_PI)
+        a2 = np.mod(np.asarray(alpha2, dtype=float), TWO_PI)
+        m = self.margin
+        s = np.minimum(a1 - self.alpha1[0], self.alpha1[1] - a1)
+        s = np.minimum(s, np.minimum(a2 - self.alpha2[0], self.alpha2[1] - a2))
+        s = np.minimum(s, distance_to_multiple(a1, math.pi) - m)  # O-P-R-Q
+        s = np.minimum(s, distance_to_multiple(a2, math.pi) - m)  # P-U-W-S
+        s = np.minimum(s, distance_to_multiple(a1 + a2, math.pi) - m)  # O-P-U-T
+        return s
+
+    def admits_relative(self, alpha1: ArrayLike, alpha2: ArrayLike) -> NDArray[np.bool_]:
+        """Return whether relative angles are admissible (vectorized)."""
+        return self.slack_relative(alpha1, alpha2) >= 0.0
+
+    def admits(self, q: ArrayLike) -> NDArray[np.bool_] | bool:
+        """Return whether configurations ``q`` (..., 3) [rad] are admissible (vectorized).
+
+        A configuration is admissible when its relative angles (reduced to
+        ``[0, 2 pi)``) lie inside the alpha limits and all three
+        parallelograms are at least ``margin`` from flat. ``q1`` is free.
+        """
+        a1, a2 = relative_angles(q)
+        ok = self.admits_relative(a1, a2)
+        return bool(ok) if ok.ndim == 0 else ok
+
+    def violation(self, q: ArrayLike) -> str | None:
+        """Return a short description of what a single configuration violates, or None."""
+        a1, a2 = (float(v) for v in relative_angles(q, wrap=True))
+        m = self.margin
+        checks = [
+            (a1 < self.alpha1[0], f"alpha1 = {a1:.4f} below its lower limit {self.alpha1[0]:.4f} rad"),
+            (a1 > self.alpha1[1], f"alpha1 = {a1:.4f} above its upper limit {self.alpha1[1]:.4f} rad"),
+            (a2 < self.alpha2[0], f"alpha2 = {a2:.4f} below its lower limit {self.alpha2[0]:.4f} rad"),
+            (a2 > self.alpha2[1], f"alpha2 = {a2:.4f} above its upper limit {self.alpha2[1]:.4f} rad"),
+            (distance_to_multiple(np.array(a1), math.pi) < m, "parallelogram O-P-R-Q within the margin of flat"),
+            (distance_to_multiple(np.array(a2), math.pi) < m, "parallelogram P-U-W-S within the margin of flat"),
+            (distance_to_multiple(np.array(a1 + a2), math.pi) < m, "parallelogram O-P-U-T within the margin of flat"),
+        ]
+        for bad, text in checks:
+            if bad:
+                return text
+        return None
+
+    def describe(self) -> str:
+        """Return a one-line human description of the limits."""
+        return (
+            f"alpha1 in [{self.alpha1[0]:.4g}, {self.alpha1[1]:.4g}], alpha2 in [{self.alpha2[0]:.4g}, "
+            f"{self.alpha2[1]:.4g}] rad, margin {self.margin:.4g} rad"
+        )
+
+
+#: Default joint limits; see the module docstring for why these.
+DEFAULT_LIMITS = Limits()

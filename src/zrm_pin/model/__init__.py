@@ -1,0 +1,9 @@
+"""The model of the arm: its parameters, the balancing design, the paper's equations and the Pinocchio model.
+
+* :mod:`~zrm_pin.model.parameters`: :class:`Params` (lengths, masses, inertias, CM distances, gravity; SI),
+  Table I, TOML files;
+* :mod:`~zrm_pin.model.design`: Eq. (10), the CM distances that balance the arm;
+* :mod:`~zrm_pin.model.analytic`: Appendix A, the closed-form dynamics (the independent reference);
+* :mod:`~zrm_pin.model.urdf`: the URDF writer and the safe, checking reader;
+* :mod:`~zrm_pin.model.robot`: the Pinocchio model, a URDF tree with three loop closures.
+"""

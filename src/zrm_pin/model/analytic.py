@@ -1,0 +1,166 @@
+"""The paper's closed-form dynamics (Appendix A), with its erratum corrected.
+
+``tau = H(q) qdd + V(q, qd) + G(q)`` (Eq. 6) in the three absolute angles
+``q = [q1, q2, q3]`` [rad] of the link sets 1-4-6, 2-5-8 and 3-7-9; torques
+[N m]. These functions are the independent reference against which the
+Pinocchio model of :mod:`zrm_pin.model.robot` is tested.
+
+Erratum. Appendix A prints the second term of ``v2`` as
+``-(m8 l7 lc8 + m9 l5 lc9) sin(q2 - q3) qd3^2``. Lagrange's equations with
+``h23 = c23 cos(q2 - q3)``, ``c23 = m9 l5 lc9 - m8 l7 lc8`` (Eq. A1, which
+Pinocchio confirms) give ``+c23 sin(q2 - q3) qd3^2``, that is
+``-(m8 l7 lc8 - m9 l5 lc9) sin(q2 - q3) qd3^2``: the sign of the
+``m9 l5 lc9`` term is wrong in print. ``v3`` prints the same coefficient with
+the right sign. :func:`coriolis` uses the corrected term; the paper's printed
+version is kept as :func:`coriolis_as_printed` so the difference can be shown.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .parameters import Params
+
+
+def coupling_coefficients(p: Params) -> tuple[float, float, float]:
+    """Return c12, c13, c23 with h_ij = c_ij cos(q_i - q_j) [kg m^2]."""
+    l1, l2, l3, _, l5, _, l7, _, _ = p.l
+    _, _, _, m4, m5, m6, m7, m8, m9 = p.m
+    _, _, _, lc4, lc5, lc6, lc7, lc8, lc9 = p.lc
+    c12 = m4 * l2 * lc4 - m5 * l1 * lc5 - m8 * l1 * lc8 - m9 * l1 * l5
+    c13 = m6 * l3 * lc6 + m7 * l1 * lc7 + m8 * l1 * l7 - m9 * l1 * lc9
+    c23 = m9 * l5 * lc9 - m8 * l7 * lc8
+    return c12, c13, c23
+
+
+def mass_matrix_diagonal(p: Params) -> NDArray[np.float64]:
+    """Return the constant diagonal [h11, h22, h33] of H (Eq. A1) [kg m^2]."""
+    l1, l2, l3, _, l5, _, l7, _, _ = p.l
+    m1, m2, m3, m4, m5, m6, m7, m8, m9 = p.m
+    I1, I2, I3, I4, I5, I6, I7, I8, I9 = p.I
+    lc1, lc2, lc3, lc4, lc5, lc6, lc7, lc8, lc9 = p.lc
+    h11 = I1 + I4 + I6 + m1 * lc1**2 + m4 * lc4**2 + m6 * lc6**2 + (m5 + m7 + m8 + m9) * l1**2
+    h22 = I2 + I5 + I8 + m2 * lc2**2 + m5 * lc5**2 + m8 * lc8**2 + m4 * l2**2 + m9 * l5**2
+    h33 = I3 + I7 + I9 + m3 * lc3**2 + m7 * lc7**2 + m9 * lc9**2 + m6 * l3**2 + m8 * l7**2
+    return np.array([h11, h22, h33])
+
+
+def mass_matrix(p: Params, q: ArrayLike) -> NDArray[np.float64]:
+    """Return the 3 x 3 mass matrix H(q) of Eq. (A1) [kg m^2].
+
+    Args:
+        p: Parameter set.
+        q: Absolute angles [q1, q2, q3] [rad].
+    """
+    q1, q2, q3 = np.asarray(q, dtype=float)
+    c12, c13, c23 = coupling_coefficients(p)
+    h12 = c12 * np.cos(q1 - q2)
+    h13 = c13 * np.cos(q1 - q3)
+    h23 = c23 * np.cos(q2 - q3)
+    h11, h22, h33 = mass_matrix_diagonal(p)
+    return np.array([[h11, h12, h13], [h12, h22, h23], [h13, h23, h33]])
+
+
+def coriolis(p: Params, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
+    """Return the centripetal vector V(q, qd) of Eq. (A2), corrected [N m].
+
+    Args:
+        p: Parameter set.
+        q: Absolute angles [rad].
+        qd: Angular rates [rad/s].
+    """
+    q1, q2, q3 = np.asarray(q, dtype=float)
+    w1, w2, w3 = np.asarray(qd, dtype=float) ** 2
+    c12, c13, c23 = coupling_coefficients(p)
+    s12, s13, s23 = np.sin(q1 - q2), np.sin(q1 - q3), np.sin(q2 - q3)
+    v1 = c12 * s12 * w2 + c13 * s13 * w3
+    v2 = -c12 * s12 * w1 + c23 * s23 * w3  # erratum: printed as -(m8 l7 lc8 + m9 l5 lc9)
+    v3 = -c13 * s13 * w1 - c23 * s23 * w2
+    return np.array([v1, v2, v3])
+
+
+def coriolis_as_printed(p: Params, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
+    """Return V(q, qd) exactly as Appendix A prints it (with its sign error) [N m]."""
+    v = coriolis(p, q, qd)
+    q1, q2, q3 = np.asarray(q, dtype=float)
+    w1 = float(np.asarray(qd, dtype=float)[0]) ** 2
+    w3 = float(np.asarray(qd, dtype=float)[2]) ** 2
+    c12, _, _ = coupling_coefficients(p)
+    printed = -(p.m[7] * p.l[6] * p.lc[7] + p.m[8] * p.l[4] * p.lc[8])
+    v[1] = -c12 * np.sin(q1 - q2) * w1 + printed * np.sin(q2 - q3) * w3
+    return v
+
+
+def gravity_coefficients(p: Params) -> NDArray[np.float64]:
+    """Return k with G = g [k1 cos q1, k2 cos q2, k3 cos q3] (Eq. A3) [kg m]."""
+    l1, l2, l3, _, l5, _, l7, _, _ = p.l
+    m1, m2, m3, m4, m5, m6, m7, m8, m9 = p.m
+    lc1, lc2, lc3, lc4, lc5, lc6, lc7, lc8, lc9 = p.lc
+    k1 = m1 * lc1 + m4 * lc4 + m6 * lc6 + (m5 + m7 + m8 + m9) * l1
+    k2 = m2 * lc2 + m4 * l2 - m5 * lc5 - m8 * lc8 - m9 * l5
+    k3 = m3 * lc3 + m6 * l3 + m7 * lc7 + m8 * l7 - m9 * lc9
+    return np.array([k1, k2, k3])
+
+
+def gravity(p: Params, q: ArrayLike) -> NDArray[np.float64]:
+    """Return the gravity torques G(q) of Eq. (A3) [N m] (gravity along -y)."""
+    return p.g * gravity_coefficients(p) * np.cos(np.asarray(q, dtype=float))
+
+
+def inverse_dynamics(p: Params, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+    """Return the motor torques of Eq. (6), H qdd + V + G [N m]."""
+    return mass_matrix(p, q) @ np.asarray(qdd, dtype=float) + coriolis(p, q, qd) + gravity(p, q)
+
+
+def forward_dynamics(p: Params, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> NDArray[np.float64]:
+    """Return qdd = H^-1 (tau - V - G) [rad/s^2] for motor torques tau [N m]."""
+    rhs = np.asarray(tau, dtype=float) - coriolis(p, q, qd) - gravity(p, q)
+    return np.asarray(np.linalg.solve(mass_matrix(p, q), rhs), dtype=np.float64)
+
+
+def inverse_dynamics_batch(p: Params, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+    """Return the motor torques of Eq. (6) for many states at once, shape (..., 3) [N m].
+
+    The same expressions as :func:`inverse_dynamics`, vectorized over the leading axes of
+    ``q``, ``qd``, ``qdd`` (each (..., 3)); equal to it to rounding (1e-16 relative).
+    """
+    qa, qda, qdda = (np.asarray(x, dtype=float) for x in (q, qd, qdd))
+    q1, q2, q3 = qa[..., 0], qa[..., 1], qa[..., 2]
+    w = qda * qda
+    a1, a2, a3 = qdda[..., 0], qdda[..., 1], qdda[..., 2]
+    c12, c13, c23 = coupling_coefficients(p)
+    h11, h22, h33 = mass_matrix_diagonal(p)
+    gk = p.g * gravity_coefficients(p)
+    d12, d13, d23 = q1 - q2, q1 - q3, q2 - q3
+    h12, h13, h23 = c12 * np.cos(d12), c13 * np.cos(d13), c23 * np.cos(d23)
+    s12, s13, s23 = c12 * np.sin(d12), c13 * np.sin(d13), c23 * np.sin(d23)
+    out = np.empty(np.broadcast_shapes(qa.shape, qda.shape, qdda.shape))
+    out[..., 0] = (h11 * a1 + h12 * a2 + h13 * a3) + (s12 * w[..., 1] + s13 * w[..., 2]) + gk[0] * np.cos(q1)
+    out[..., 1] = (h12 * a1 + h22 * a2 + h23 * a3) + (-s12 * w[..., 0] + s23 * w[..., 2]) + gk[1] * np.cos(q2)
+    out[..., 2] = (h13 * a1 + h23 * a2 + h33 * a3) + (-s13 * w[..., 0] - s23 * w[..., 1]) + gk[2] * np.cos(q3)
+    return out
+
+
+class InverseDynamicsFunction:
+    """The closed-form inverse dynamics of a parameter set as a callable, with a vectorized form.
+
+    ``f(q, qd, qdd)`` is :func:`inverse_dynamics` for one state (three torques [N m]);
+    ``f.batch(q, qd, qdd)`` is :func:`inverse_dynamics_batch` for (N, 3) arrays of states.
+    :mod:`zrm_pin.timing` uses ``batch`` when a callable has one: TOPPRA's torque coefficients
+    and the dense torque checks are then one numpy evaluation instead of thousands of calls.
+
+    Args:
+        p: Parameter set.
+    """
+
+    def __init__(self, p: Params) -> None:
+        self.params = p
+
+    def __call__(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+        """Return the three motor torques [N m] for one state."""
+        return inverse_dynamics(self.params, q, qd, qdd)
+
+    def batch(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+        """Return the motor torques [N m] for (N, 3) arrays of states, shape (N, 3)."""
+        return inverse_dynamics_batch(self.params, q, qd, qdd)

@@ -1,0 +1,269 @@
+"""The manipulator as a Pinocchio model: a URDF tree plus three loop closures.
+
+:func:`load_robot` parses the URDF of :mod:`zrm_pin.model.urdf` and returns a
+:class:`Robot` holding the Pinocchio model and data of the nine-joint tree,
+the three closures as ``pin.RigidConstraintModel`` (3D point constraints),
+and the linear map ``theta = S q`` from the three independent absolute angles
+``q`` [rad] (link sets 1-4-6, 2-5-8, 3-7-9) to the nine tree joint angles.
+The map is exact because every closure is a parallelogram: each tree joint
+angle is a difference of two absolute angles.
+
+The reduced dynamics follow from virtual work: the motors drive tree joints
+``j1, j2, j3`` whose angles are ``q`` itself, so the motor torques are
+``tau = S^T RNEA(S q, S qd, S qdd)`` and the mass matrix ``S^T M(S q) S``.
+Gravity acts along -y with magnitude ``params.g``.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from ..errors import UrdfError, ZrmError
+from .parameters import Params
+from .urdf import Mechanism, default_urdf_path, parse_mechanism, read_mechanism, urdf_string
+
+#: A generic configuration [rad] at which declared closures are checked
+#: (no parallelogram is flat there).
+REFERENCE_Q = (0.9, 2.3, 3.6)
+
+#: Largest closure gap accepted at the reference configuration [m].
+CLOSURE_TOL = 1e-9
+
+#: Proximal settings for constraint dynamics (a planar point constraint has a
+#: redundant row, see the pitfalls notes): accuracy, mu, max iterations.
+PROXIMAL = (1e-12, 1e-12, 20)
+
+
+@dataclass
+class Robot:
+    """The Pinocchio model of the manipulator and its reduced 3-DOF dynamics.
+
+    Attributes:
+        model: Pinocchio model of the nine-joint tree.
+        data: Its data.
+        constraint_models: The three loop closures (``RigidConstraintModel``,
+            in a ``pin.StdVec_RigidConstraintModel``).
+        constraint_datas: Their data (``pin.StdVec_RigidConstraintData``).
+        S: (9, 3) map from ``q`` to the tree's joint angles (``model.nq`` order).
+        mechanism: The checked URDF declarations.
+        mass: Total mass [kg].
+    """
+
+    model: pin.Model
+    data: pin.Data
+    constraint_models: pin.StdVec_RigidConstraintModel
+    constraint_datas: pin.StdVec_RigidConstraintData
+    S: NDArray[np.float64]
+    mechanism: Mechanism
+    mass: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.mass = float(sum(inert.mass for inert in self.model.inertias))
+
+    # -- maps -------------------------------------------------------------
+    def tree_q(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Return the nine tree joint angles [rad] for absolute angles ``q`` [rad]."""
+        return self.S @ np.asarray(q, dtype=float)
+
+    # -- reduced dynamics -------------------------------------------------
+    def mass_matrix(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Return the 3 x 3 reduced mass matrix ``S^T M S`` from CRBA [kg m^2]."""
+        M = pin.crba(self.model, self.data, self.tree_q(q))
+        M = np.triu(M) + np.triu(M, 1).T
+        return self.S.T @ M @ self.S
+
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+        """Return the three motor torques [N m] from RNEA on the tree.
+
+        Args:
+            q: Absolute angles [rad].
+            qd: Rates [rad/s].
+            qdd: Accelerations [rad/s^2].
+        """
+        tau = pin.rnea(self.model, self.data, self.tree_q(q), self.tree_q(qd), self.tree_q(qdd))
+        return self.S.T @ tau
+
+    def gravity(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Return the motor torques that hold the arm still against gravity [N m]."""
+        return self.S.T @ pin.computeGeneralizedGravity(self.model, self.data, self.tree_q(q))
+
+    def center_of_mass(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Return the system CM in the base frame [m] (3 values)."""
+        return np.array(pin.centerOfMass(self.model, self.data, self.tree_q(q)))
+
+    def base_wrench(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+        """Return the wrench the manipulator exerts on its base.
+
+        Args:
+            q: Absolute angles [rad], (3,) or (N, 3); qd rates [rad/s]; qdd accelerations [rad/s^2].
+
+        Returns:
+            ``[fx, fy, fz, nx, ny, nz]`` in the base frame, (6,) or (N, 6): force [N],
+            moment about the motor axis point O [N m].
+        """
+        qs = np.atleast_2d(np.asarray(q, dtype=float))
+        w = self.tree_wrenches(qs @ self.S.T, np.atleast_2d(qd) @ self.S.T, np.atleast_2d(qdd) @ self.S.T)[0]
+        return w if np.ndim(q) == 2 else w[0]
+
+    def tree_wrenches(self, thetas: ArrayLike, vs: ArrayLike, accs: ArrayLike) -> tuple[NDArray[np.float64], ...]:
+        """Return the base wrench and its static part for tree states, one per row.
+
+        Computed from the multibody model's momentum (one
+        ``computeCentroidalMomentumTimeVariation`` per state): the base applies
+        ``f = dp/dt - M g`` and, about O, ``n = dh_O/dt - c x M g`` to the
+        mechanism; the manipulator applies the opposite to its base. The
+        static part is the weight ``M g`` and its moment ``c x M g``.
+
+        Args:
+            thetas: Tree joint angles [rad], (N, 9); vs rates [rad/s]; accs accelerations [rad/s^2].
+
+        Returns:
+            ``(wrench, static)``, each (N, 6) ``[fx, fy, fz, nx, ny, nz]`` [N, N m] about O.
+        """
+        th, v, a = (np.asarray(x, dtype=float) for x in (thetas, vs, accs))
+        n = len(th)
+        dp, dh, com = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+        rate, model, data = pin.computeCentroidalMomentumTimeVariation, self.model, self.data
+        for k in range(n):
+            h = rate(model, data, th[k], v[k], a[k])
+            dp[k], dh[k], com[k] = h.linear, h.angular, data.com[0]
+        return self.wrenches_from_momentum(dp, dh, com)
+
+    def wrenches_from_momentum(self, dp: ArrayLike, dh: ArrayLike, com: ArrayLike) -> tuple[NDArray[np.float64], ...]:
+        """Return the base wrench and its static part from the mechanism's momentum rate, one state per row.
+
+        Args:
+            dp: Rate of the linear momentum [N], (N, 3).
+            dh: Rate of the angular momentum about the CM [N m], (N, 3) (Pinocchio's ``dhg``).
+            com: The CM [m], (N, 3).
+
+        Returns:
+            ``(wrench, static)`` as :meth:`tree_wrenches` returns them.
+        """
+        dp, dh, com = (np.asarray(x, dtype=float) for x in (dp, dh, com))
+        weight = self.mass * np.asarray(self.model.gravity.linear, dtype=float)
+        cw = np.cross(com, weight)
+        wrench = -np.hstack([dp - weight, dh + np.cross(com, dp) - cw])
+        return wrench, np.hstack([np.broadcast_to(weight, (len(dp), 3)), cw])
+
+    def end_effector(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Return the end-effector point E in the base plane [m] (2 values)."""
+        return self.tree_end_effector(self.tree_q(q))
+
+    def tree_end_effector(self, theta: ArrayLike) -> NDArray[np.float64]:
+        """Return E [m] (2 values) for tree joint angles ``theta`` [rad]."""
+        link, point = self.mechanism.end_effector
+        pin.forwardKinematics(self.model, self.data, np.asarray(theta, dtype=float))
+        jid = self.model.getJointId(self.mechanism.parents[link][0])
+        return np.array(self.data.oMi[jid].act(np.array(point)))[:2]
+
+    # -- closed-loop tree -------------------------------------------------
+    def closure_gaps(self, theta: ArrayLike) -> NDArray[np.float64]:
+        """Return the distance between the two points of each closure [m]."""
+        pin.forwardKinematics(self.model, self.data, np.asarray(theta, dtype=float))
+        gaps = []
+        for cm in self.constraint_models:
+            p1 = self.data.oMi[cm.joint1_id].act(cm.joint1_placement).translation
+            p2 = self.data.oMi[cm.joint2_id].act(cm.joint2_placement).translation
+            gaps.append(float(np.linalg.norm(p1 - p2)))
+        return np.array(gaps)
+
+
+def _build(mech: Mechanism, gravity: float, path: str) -> Robot:
+    try:
+        model = pin.buildModelFromXML(mech.xml)
+    except (ValueError, RuntimeError) as exc:
+        raise UrdfError(path, f"{path}: Pinocchio cannot build a model from it ({exc})") from None
+    model.gravity.linear = np.array([0.0, -gravity, 0.0])
+    data = model.createData()
+    S = np.zeros((model.nq, 3))
+    for child, (joint, parent) in mech.parents.items():
+        jid = model.getJointId(joint)
+        col_child = mech.link_sets[child] - 1
+        S[model.idx_qs[jid], col_child] += 1.0
+        if parent in mech.link_sets:
+            S[model.idx_qs[jid], mech.link_sets[parent] - 1] -= 1.0
+    # Pinocchio's own vectors: passing Python lists costs a conversion (about 30 us) per call
+    cms, cds = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
+    for c in mech.closures:
+        j1 = model.getJointId(mech.parents[c.link1][0])
+        j2 = model.getJointId(mech.parents[c.link2][0])
+        cm = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, j1, pin.SE3(np.eye(3), np.array(c.point1)),
+                                      j2, pin.SE3(np.eye(3), np.array(c.point2)), pin.ReferenceFrame.LOCAL)
+        cm.name = c.name
+        cms.append(cm)
+        cds.append(cm.createData())
+    robot = Robot(model, data, cms, cds, S, mech)
+    gaps = robot.closure_gaps(robot.tree_q(REFERENCE_Q))
+    for c, gap in zip(mech.closures, gaps, strict=True):
+        if not gap <= CLOSURE_TOL:
+            raise UrdfError(path, f"{path}: loop closure {c.name!r} ({c.link1}-{c.link2}) is open by {gap:.3g} m "
+                            "at the reference configuration; fix its points or the link lengths", c.name)
+    return robot
+
+
+def load_robot(source: Params | str | os.PathLike[str] | None = None, gravity: float | None = None) -> Robot:
+    """Build the robot from a parameter set or a URDF file.
+
+    Args:
+        source: A :class:`Params` (its URDF is generated), a URDF path, or
+            None for the packaged Table I URDF.
+        gravity: Gravity magnitude [m/s^2] along -y. Default: ``params.g`` for
+            a parameter set, 9.81 for a file.
+
+    Raises:
+        UrdfError: The file is not the mechanism's tree or its closures do not close.
+        InputFileError: The file cannot be read.
+    """
+    if isinstance(source, Params):
+        mech = parse_mechanism(urdf_string(source), "<generated>")
+        return _build(mech, source.g if gravity is None else gravity, "<generated>")
+    path = default_urdf_path() if source is None else source
+    mech = read_mechanism(path)
+    return _build(mech, 9.81 if gravity is None else gravity, str(path))
+
+
+def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float | int]:
+    """Check a design with Pinocchio on random configurations.
+
+    For a balanced design the reduced mass matrix is diagonal and constant,
+    the gravity torques vanish and the system CM stays at O.
+
+    Args:
+        robot: The robot to check.
+        n: Number of random configurations (angles uniform in [-pi, pi)).
+        seed: Random seed.
+
+    Raises:
+        ZrmError: ``n`` is not a positive integer.
+
+    Returns:
+        ``configurations``; ``max_off_diagonal`` [kg m^2];
+        ``max_diagonal_change`` (largest change of any h_ii from its value at
+        q = 0) [kg m^2]; ``max_gravity_torque`` [N m] (at g = 9.81 m/s^2
+        along -y whatever the robot's gravity); ``max_cm_offset`` [m].
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ZrmError(f"n = {n!r} configurations: give an integer >= 1 (none would check nothing)")
+    rng = np.random.default_rng(seed)
+    qs = rng.uniform(-np.pi, np.pi, size=(n, 3))
+    H0 = np.diag(robot.mass_matrix(np.zeros(3)))
+    saved = robot.model.gravity.linear.copy()
+    robot.model.gravity.linear = np.array([0.0, -9.81, 0.0])
+    off = diag = grav = cm = 0.0
+    try:
+        for q in qs:
+            H = robot.mass_matrix(q)
+            off = max(off, float(np.abs(H - np.diag(np.diag(H))).max()))
+            diag = max(diag, float(np.abs(np.diag(H) - H0).max()))
+            grav = max(grav, float(np.abs(robot.gravity(q)).max()))
+            cm = max(cm, float(np.linalg.norm(robot.center_of_mass(q))))
+    finally:
+        robot.model.gravity.linear = saved
+    return {"configurations": n, "max_off_diagonal": off, "max_diagonal_change": diag,
+            "max_gravity_torque": grav, "max_cm_offset": cm}

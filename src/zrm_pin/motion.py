@@ -1,0 +1,149 @@
+"""A reactionless motion between two points, planned, timed and checked.
+
+:func:`plan` chains the pieces of Section IV: pick the plane (or take the
+given ``b``), solve IK on it at both points, join them by the straight joint
+line (which stays on the plane), time it (the paper's quintic, or TOPPRA
+under torque limits) and sample it densely to measure the motor torques and
+the base wrench with the Pinocchio model.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .arm import Arm
+from .errors import ChoiceError, PlanningError, TimingError
+from .files import csv_text
+from .model.robot import Robot
+from .planning.paths import LinePath
+from .planning.reach import choose_plane, endpoints
+from .timing import Trajectory, peak_torques, quintic, time_optimal
+
+TIMINGS = ("quintic", "toppra")
+
+#: Dense samples per second of motion for the torque and wrench check (2001 to MAX_SAMPLES in all).
+SAMPLES_PER_SECOND = 2000
+MAX_SAMPLES = 20001
+
+#: Longest quintic travel time [s] (an hour; the dense check samples 2000 per second).
+MAX_DURATION = 3600.0
+
+
+@dataclass(frozen=True, eq=False)
+class Motion:
+    """A planned reactionless motion and its dense samples.
+
+    Attributes:
+        b: Pose constant of the plane [rad].
+        reason: Why this ``b`` (given, or chosen and how).
+        q_start, q_goal: End configurations [rad].
+        trajectory: The timed path.
+        t: Sample times [s], (N,).
+        q, qd, qdd: Samples [rad, rad/s, rad/s^2], (N, 3).
+        tau: Motor torques [N m], (N, 3), from RNEA.
+        wrench: Base wrench [N, N m] about O, (N, 6).
+        tau_max: Torque limits used by TOPPRA [N m], or None.
+    """
+
+    b: float
+    reason: str
+    q_start: NDArray[np.float64]
+    q_goal: NDArray[np.float64]
+    trajectory: Trajectory
+    t: NDArray[np.float64]
+    q: NDArray[np.float64]
+    qd: NDArray[np.float64]
+    qdd: NDArray[np.float64]
+    tau: NDArray[np.float64]
+    wrench: NDArray[np.float64]
+    tau_max: NDArray[np.float64] | None
+
+    def summary(self) -> dict[str, Any]:
+        """Return the figures of ``zrm plan --json`` (SI units)."""
+        return {"b": self.b, "reason": self.reason, "q_start": self.q_start.tolist(), "q_goal": self.q_goal.tolist(),
+                "timing": self.trajectory.kind, "duration": self.trajectory.duration,
+                "peak_torque": np.abs(self.tau).max(axis=0).tolist(),
+                "peak_base_moment": float(np.abs(self.wrench[:, 5]).max()),
+                "tau_max": None if self.tau_max is None else self.tau_max.tolist(),
+                "samples": len(self.t)}
+
+    def csv(self) -> str:
+        """Return the samples as CSV: t, q, qd, qdd, tau, base wrench (SI units)."""
+        head = (["t"] + [f"{v}{i}" for v in ("q", "qd", "qdd", "tau") for i in (1, 2, 3)]
+                + ["fx", "fy", "fz", "nx", "ny", "nz"])
+        return csv_text(head, [self.t, self.q, self.qd, self.qdd, self.tau, self.wrench])
+
+
+def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, timing: str = "quintic",
+         duration: float = 1.5, tau_max: ArrayLike | None = None, vel_max: ArrayLike | None = None) -> Motion:
+    """Plan, time and check a reactionless motion from ``start`` to ``goal``.
+
+    Args:
+        arm: The arm: kinematics, plane and limits from it, torques and wrench from its robot.
+        start, goal: Points (x, y) [m].
+        b: Pose constant [rad]; None picks the middle of the widest common interval.
+        timing: ``"quintic"`` (for ``duration``) or ``"toppra"`` (time-optimal).
+        duration: Quintic travel time [s]; with TOPPRA and no ``tau_max``, the
+            limits are the peak torques of this quintic (the same motors, faster).
+        tau_max: Motor torque limits [N m] for TOPPRA.
+        vel_max: Optional joint rate limits [rad/s] for TOPPRA.
+
+    Raises:
+        PlanningError: Unreachable points, no common plane, b outside a point's range.
+        TimingError: Infeasible limits, a bad duration (not in (0, :data:`MAX_DURATION`] s),
+            or a timing whose samples overflow.
+        ChoiceError: Unknown timing.
+    """
+    if not isinstance(arm, Arm):
+        raise PlanningError(f"plan() takes an Arm first, not a {type(arm).__name__}; give zrm_pin.Arm.exact(), "
+                            "zrm_pin.Arm.from_file(path) or zrm_pin.Arm(params)")
+    if timing not in TIMINGS:
+        raise ChoiceError("timing", timing, TIMINGS)
+    try:
+        dur = float(duration)
+    except (TypeError, ValueError):
+        raise TimingError(f"duration = {duration!r} is not a number; give a travel time [s]") from None
+    if not (math.isfinite(dur) and 0.0 < dur <= MAX_DURATION):
+        raise TimingError(f"duration = {duration!r} must be finite, > 0 and at most {MAX_DURATION:g} s")
+    if b is None:
+        b, reason = choose_plane(arm, start, goal)
+    else:
+        reason = f"b = {float(b):.4f} rad as given"
+    ends = endpoints(arm, start, goal, b)
+    path = LinePath(ends.q_start, ends.q_goal)
+    path.check_limits(arm.limits)
+    robot = arm.robot
+    traj = quintic(path, dur)
+    lim = None
+    if timing == "toppra":
+        lim = peak_torques(traj, robot.inverse_dynamics) if tau_max is None else np.asarray(tau_max, dtype=float)
+        traj = time_optimal(path, lim, robot.inverse_dynamics, vel_max=vel_max)
+    elif tau_max is not None or vel_max is not None:
+        raise TimingError("--tau-max and --vel-max apply to TOPPRA timing; add --timing toppra")
+    return Motion(float(b), reason, ends.q_start, ends.q_goal, traj, *sample(robot, traj), lim)
+
+
+def sample(robot: Robot, traj: Trajectory) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                                                    NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Sample a timed path densely: ``(t, q, qd, qdd, tau, wrench)`` [s, rad, rad/s, rad/s^2, N m, N and N m].
+
+    ``SAMPLES_PER_SECOND`` samples per second of motion, 2001 to ``MAX_SAMPLES`` in all; torques
+    from RNEA, the base wrench from the momentum (both Pinocchio).
+
+    Raises:
+        TimingError: A sample is not finite (a timing so fast that it overflows).
+    """
+    t = traj.dense_times(int(np.clip(SAMPLES_PER_SECOND * traj.duration, 2001, MAX_SAMPLES)))
+    with np.errstate(all="ignore"):
+        q, qd, qdd = traj.sample(t)
+        tau = np.array([robot.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
+        wrench = robot.base_wrench(q, qd, qdd)
+    if not all(np.all(np.isfinite(x)) for x in (q, qd, qdd, tau, wrench)):
+        raise TimingError(f"the {traj.kind} timing of {traj.duration:.3g} s gives non-finite rates, torques or "
+                          "wrenches (overflow); give a longer duration")
+    return t, q, qd, qdd, tau, wrench

@@ -1,0 +1,46 @@
+"""Reactionless planning on the planes ``lambda . q = b`` (paper Section IV).
+
+Modules, in the order data flows through them:
+
+* :mod:`~zrm_pin.planning.kinematics`: forward kinematics (Eq. 16), Jacobians, the pose constant (Eq. 14);
+* :mod:`~zrm_pin.planning.selfmotion`: the configurations that reach a point (Eq. 17);
+* :mod:`~zrm_pin.planning.ik`: inverse kinematics on a plane, and the one Newton solver on it;
+* :mod:`~zrm_pin.planning.intervals`: unions of intervals of b or q1;
+* :mod:`~zrm_pin.planning.reach`: which planes hold two points (Fig. 3), the plane and end configurations;
+* :mod:`~zrm_pin.planning.workspace`: the reactionless workspace of a plane (Eq. 19, Fig. 4);
+* :mod:`~zrm_pin.planning.paths`: geometric paths on a plane for the timing laws.
+
+Every function takes an :class:`~zrm_pin.arm.Arm` first.
+"""
+
+from .ik import IKSolution, ik_on_plane
+from .kinematics import augmented_jacobian, forward_kinematics, jacobian, pose_constant
+from .paths import CartesianLinePath, JointPath, LinePath, SplinePath, cartesian_line, via_spline
+from .reach import Endpoints, ReachResult, choose_plane, endpoints, reach
+from .selfmotion import SelfMotionPiece, pose_constant_range, self_motion
+from .workspace import Workspace, workspace
+
+__all__ = [
+    "CartesianLinePath",
+    "Endpoints",
+    "IKSolution",
+    "JointPath",
+    "LinePath",
+    "ReachResult",
+    "SelfMotionPiece",
+    "SplinePath",
+    "Workspace",
+    "augmented_jacobian",
+    "cartesian_line",
+    "choose_plane",
+    "endpoints",
+    "forward_kinematics",
+    "ik_on_plane",
+    "jacobian",
+    "pose_constant",
+    "pose_constant_range",
+    "reach",
+    "self_motion",
+    "via_spline",
+    "workspace",
+]

@@ -1,0 +1,169 @@
+"""Inverse kinematics on a reactionless plane, and the one Newton solver on the plane (paper Section IV).
+
+:func:`ik_on_plane` returns every admissible configuration (:class:`IKSolution`) on a plane
+``lambda . q = b`` [rad] (Eq. 14) that puts the end effector at a point (Eq. 16) [m]. It brackets the roots
+of ``b - b_target`` along the point's self-motion (:mod:`zrm_pin.planning.selfmotion`, Brent) and polishes
+them with :func:`newton_on_plane`, Newton's method on the 3 x 3 system ``(FK(q) - point, lambda . q - b)``,
+to residuals below 1e-12. :func:`newton_on_plane` is also what tracks a Cartesian line on a plane
+(:mod:`zrm_pin.planning.paths`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import brentq
+
+from .._checks import finite
+from .._checks import point as as_point
+from ..errors import PlanningError
+from ..limits import TWO_PI, relative_angles
+from .intervals import format_intervals, merge_intervals
+from .selfmotion import self_motion
+
+if TYPE_CHECKING:
+    from ..arm import Arm
+
+__all__ = ["IKSolution", "ik_on_plane", "newton_on_plane"]
+
+
+@dataclass(frozen=True, eq=False)
+class IKSolution:
+    """One configuration on a plane that puts the end effector at a point.
+
+    Attributes:
+        q: Configuration [q1, q2, q3] [rad] in the representation of :mod:`zrm_pin.planning.kinematics`.
+        branch: ``"elbow+"`` or ``"elbow-"``.
+        index: Order of this solution along alpha1 within its branch (0, 1, ...).
+        alpha1: Relative angle alpha1 [rad].
+        alpha2: Relative angle alpha2 [rad].
+    """
+
+    q: NDArray[np.float64]
+    branch: str
+    index: int
+    alpha1: float
+    alpha2: float
+
+    @property
+    def label(self) -> str:
+        """Return ``"<branch>/<index>"``, e.g. ``"elbow-/0"``."""
+        return f"{self.branch}/{self.index}"
+
+
+def ik_on_plane(arm: Arm, point: ArrayLike, b: float, n: int = 2001) -> list[IKSolution]:
+    """Return every admissible configuration with ``FK(q) = point`` and ``lambda . q = b``.
+
+    Roots are bracketed along the self-motion curve (``n`` alpha1 samples),
+    found with Brent's method and polished by Newton's method on the 3 x 3
+    system ``(FK(q) - point, lambda . q - b)``: residuals are below 1e-12.
+    Solutions are sorted by branch (``"elbow+"`` first), then by alpha1.
+
+    Args:
+        arm: The arm (its parameters and joint limits).
+        point: ``(x, y)`` [m].
+        b: Pose constant [rad].
+        n: Number of alpha1 grid samples.
+
+    Raises:
+        PlanningError: Non-finite input, an unreachable point, or ``b`` outside
+            the point's b intervals (the message lists them).
+    """
+    pt = as_point(point)
+    bt = finite(b, "b")
+    limits = arm.limits
+    pieces = self_motion(arm, pt, n)
+    sols: list[tuple[str, float, NDArray[np.float64]]] = []
+    for piece in pieces:
+        f = piece.b - bt
+        idx = np.nonzero((f[:-1] == 0) | (np.sign(f[:-1]) * np.sign(f[1:]) < 0))[0].tolist()
+        if f[-1] == 0:
+            idx.append(len(f) - 1)
+        lo, hi = piece.b_range
+        for k in idx:
+            if f[k] == 0:
+                a1s = float(piece.alpha1[k])
+            else:
+                a1s = brentq(
+                    lambda a, pc=piece: pc.at_scalar(a)[1] - bt,
+                    piece.alpha1[k], piece.alpha1[k + 1], xtol=1e-15, rtol=8.9e-16, maxiter=200,
+                )
+            q = np.array(piece.at_scalar(a1s)[0])
+            sols.append((piece.branch, a1s, q))
+        # a tangency at an interior extremum that the sign test cannot see
+        for ext in (lo, hi):
+            if abs(ext - bt) < 1e-11 and not idx:
+                k = int(np.argmin(np.abs(f)))
+                sols.append((piece.branch, float(piece.alpha1[k]), piece.q[k]))
+    out: list[IKSolution] = []
+    for branch in ("elbow+", "elbow-"):
+        mine = sorted((s for s in sols if s[0] == branch), key=lambda s: s[1])
+        kept: list[NDArray[np.float64]] = []
+        for _, _, q0 in mine:
+            polished, residual = newton_on_plane(arm, q0, pt, bt)
+            if residual >= 1e-12 or any(np.max(np.abs(polished - k)) < 1e-9 for k in kept):
+                continue
+            if float(limits.slack_relative(*relative_angles(polished))) < -1e-9 or not _in_representation(polished):
+                continue
+            kept.append(polished)
+        for i, q in enumerate(kept):
+            a1, a2 = relative_angles(q)
+            out.append(IKSolution(q=q, branch=branch, index=i, alpha1=float(a1), alpha2=float(a2)))
+    if not out:
+        ranges = merge_intervals([p.b_range for p in pieces])
+        raise PlanningError(
+            f"b = {bt:.6g} rad is outside the pose-constant range of point ({pt[0]:.4g}, {pt[1]:.4g}) m; "
+            f"b in {format_intervals(ranges)} rad would work"
+        )
+    return out
+
+
+def newton_on_plane(
+    arm: Arm, q0: ArrayLike, point: tuple[float, float], b: float, max_iter: int = 8
+) -> tuple[NDArray[np.float64], float]:
+    """Solve ``FK(q) = point``, ``lambda . q = b`` by Newton's method from ``q0`` [rad].
+
+    Stops when the residual is below 1e-15, the step below 1e-16 rad, the Jacobian is singular or after
+    ``max_iter`` steps. Written with math, not numpy (the numpy forms cost 10x more in IK).
+
+    Returns:
+        The last iterate ``q`` [rad] and its residual ``max |F|`` [m or rad]; the caller decides whether
+        it is converged.
+    """
+    l1, l5, l9 = arm.scalars[:3]
+    lam_row = list(arm.scalars[3:])
+    q = [float(v) for v in np.asarray(q0, dtype=float)]
+
+    def residual(q: list[float]) -> tuple[list[float], tuple[float, ...]]:
+        c = (math.cos(q[0]), math.cos(q[1]), math.cos(q[2]))
+        s = (math.sin(q[0]), math.sin(q[1]), math.sin(q[2]))
+        F = [l1 * c[0] - l5 * c[1] - l9 * c[2] - point[0], l1 * s[0] - l5 * s[1] - l9 * s[2] - point[1],
+             q[0] * lam_row[0] + q[1] * lam_row[1] + q[2] * lam_row[2] - b]
+        return F, c + s
+
+    for _ in range(max_iter):
+        F, cs = residual(q)
+        if max(abs(F[0]), abs(F[1]), abs(F[2])) < 1e-15:
+            break
+        c, s = cs[:3], cs[3:]
+        A = np.array([[-l1 * s[0], l5 * s[1], l9 * s[2]], [l1 * c[0], -l5 * c[1], -l9 * c[2]], lam_row])
+        try:
+            dq = np.linalg.solve(A, [-F[0], -F[1], -F[2]]).tolist()
+        except np.linalg.LinAlgError:
+            break
+        q = [q[0] + dq[0], q[1] + dq[1], q[2] + dq[2]]
+        if max(abs(dq[0]), abs(dq[1]), abs(dq[2])) < 1e-16:
+            break
+    F, _ = residual(q)
+    return np.array(q), max(abs(F[0]), abs(F[1]), abs(F[2]))
+
+
+def _in_representation(q: NDArray[np.float64], tol: float = 1e-9) -> bool:
+    """Return whether q1 is in (-pi, pi] and both raw relative angles are in [0, 2 pi)."""
+    a1, a2 = (float(v) for v in relative_angles(q))
+    return (-math.pi - tol < q[0] <= math.pi + tol and -tol <= a1 < TWO_PI + tol
+            and -tol <= a2 < TWO_PI + tol)

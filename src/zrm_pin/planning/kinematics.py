@@ -1,0 +1,70 @@
+"""Forward kinematics of the 9-link manipulator and its reactionless planes (paper Section IV, Eqs. 14, 16).
+
+Conventions (all angles [rad], lengths [m]):
+
+* ``q = [q1, q2, q3]`` are the absolute angles of the link sets 1-4-6, 2-5-8 and 3-7-9, measured
+  counter-clockwise from the base x axis; the relative angles and the joint limits are in
+  :mod:`zrm_pin.limits`.
+* Forward kinematics (Eq. 16), with the arm's ``l1``, ``l5``, ``l9``::
+
+      x = l1 cos q1 - l5 cos q2 - l9 cos q3
+      y = l1 sin q1 - l5 sin q2 - l9 sin q3
+
+* Plane normal ``lambda = [1, h22/h11, h33/h11]`` (``arm.lam``) from the constant diagonal of the mass
+  matrix; the pose constant is ``b = lambda . q`` (Eq. 14). A reactionless motion keeps ``b`` constant.
+* Angle representation. ``b`` depends on how the angles are represented: adding ``2 pi`` to one ``q_i``
+  shifts ``b`` by ``2 pi lambda_i``, and a full turn of the whole arm shifts it by
+  ``2 pi (1 + lambda2 + lambda3)`` (about 7.82 rad for Table I). zrm_pin uses the representation that makes
+  the paper's example work (A = (0.50, 0.50) and B = (0.55, 0.90) both on ``b = 2.4`` rad): ``q1`` in
+  ``(-pi, pi]``, ``q2 = q1 + alpha1``, ``q3 = q2 + alpha2 - pi``, with ``alpha1``, ``alpha2`` inside their
+  limit intervals (subsets of ``(0, 2 pi)``). Physically, the planes ``b`` and
+  ``b + 2 pi k (1 + lambda2 + lambda3)`` hold the same arm poses.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import configurations
+
+if TYPE_CHECKING:
+    from ..arm import Arm
+
+__all__ = ["augmented_jacobian", "forward_kinematics", "jacobian", "pose_constant"]
+
+
+def pose_constant(arm: Arm, q: ArrayLike) -> NDArray[np.float64] | float:
+    """Return ``b = lambda . q`` (Eq. 14) [rad], vectorized over leading axes of ``q`` (..., 3)."""
+    b = configurations(q) @ arm.lam
+    return float(b) if b.ndim == 0 else b
+
+
+def forward_kinematics(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
+    """Return the end-effector position (Eq. 16), shape (..., 2) [m], for ``q`` of shape (..., 3) [rad]."""
+    qa = configurations(q)
+    l1, l5, l9 = arm.l1, arm.l5, arm.l9
+    c, s = np.cos(qa), np.sin(qa)
+    x = l1 * c[..., 0] - l5 * c[..., 1] - l9 * c[..., 2]
+    y = l1 * s[..., 0] - l5 * s[..., 1] - l9 * s[..., 2]
+    return np.stack([x, y], axis=-1)
+
+
+def jacobian(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
+    """Return ``d(x, y)/dq``, shape (..., 2, 3) [m/rad]."""
+    qa = configurations(q)
+    c, s = np.cos(qa), np.sin(qa)
+    k = np.array([arm.l1, -arm.l5, -arm.l9])
+    return np.stack([-k * s, k * c], axis=-2)
+
+
+def augmented_jacobian(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
+    """Return the 3 x 3 Jacobian of ``(x, y, b)`` with respect to ``q``, shape (..., 3, 3).
+
+    It is singular exactly on the boundary (folds) of the reactionless workspace of the plane through ``q``.
+    """
+    J = jacobian(arm, q)
+    lam = np.broadcast_to(arm.lam, J.shape[:-2] + (1, 3))
+    return np.concatenate([J, lam], axis=-2)

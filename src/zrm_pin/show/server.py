@@ -1,0 +1,269 @@
+"""The meshcat server, bound to 127.0.0.1 only.
+
+meshcat's own ``meshcat-server`` binds its HTTP/websocket port to every
+network interface, so anyone on the network could watch and drive the scene.
+:class:`LoopbackServer` instead runs meshcat's ``ZMQWebSocketBridge`` in a child
+process of ours whose HTTP socket is bound by us to 127.0.0.1 (``tornado.netutil
+.bind_sockets(port, "127.0.0.1")``) and whose ZMQ socket is
+``tcp://127.0.0.1:<free port>``. A busy port is an error (:class:`ViewerError`),
+never silently replaced by another one. The child is killed with its process
+group by :meth:`LoopbackServer.close` (also on exceptions, Ctrl-C and interpreter
+exit), and exits by itself when our end of its stdin pipe closes, so it cannot
+outlive us.
+"""
+
+from __future__ import annotations
+
+import atexit
+import contextlib
+import io
+import os
+import select
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import weakref
+from typing import Any
+
+import meshcat
+import meshcat.visualizer
+import zmq
+
+from ..errors import ViewerError
+
+__all__ = ["HOST", "LoopbackServer"]
+
+#: The only address the server binds.
+HOST = "127.0.0.1"
+
+#: Seconds to wait for the server process to start and print its URLs.
+START_TIMEOUT = 20.0
+
+#: Milliseconds to wait for the server to answer one ZMQ request.
+REQUEST_TIMEOUT_MS = 30_000
+
+#: The child process: meshcat's bridge with its HTTP socket bound by us to HOST.
+_SERVER_SCRIPT = r"""
+import os, sys, threading
+port = int(sys.argv[1])
+host = sys.argv[2]
+import tornado.httpserver, tornado.netutil
+import zmq
+from meshcat.servers import zmqserver
+
+try:
+    sockets = tornado.netutil.bind_sockets(port, host)
+except OSError as exc:
+    print("error=port %d on %s: %s" % (port, host, exc), flush=True)
+    sys.exit(3)
+port = sockets[0].getsockname()[1]
+
+class Bridge(zmqserver.ZMQWebSocketBridge):
+    def make_app(self):
+        app = super().make_app()
+        def listen(port, address=None, **kwargs):   # the bridge calls app.listen(port): use our sockets
+            server = tornado.httpserver.HTTPServer(app, **kwargs)
+            server.add_sockets(sockets)
+            return server
+        app.listen = listen
+        return app
+
+bridge = Bridge(zmq_url="tcp://%s:*" % host, host=host, port=port)
+bridge.zmq_url = bridge.zmq_socket.getsockopt_string(zmq.LAST_ENDPOINT)
+
+def watchdog():   # our parent holds the other end of stdin: exit when it goes away
+    try:
+        while sys.stdin.buffer.read(4096):
+            pass
+    finally:
+        os._exit(0)
+
+threading.Thread(target=watchdog, daemon=True).start()
+print("zmq_url=" + bridge.zmq_url, flush=True)
+print("web_url=" + bridge.web_url, flush=True)
+sys.stdout = open(os.devnull, "w")
+try:
+    bridge.run()
+except KeyboardInterrupt:
+    pass
+"""
+
+
+class _Window(meshcat.visualizer.ViewerWindow):
+    """A meshcat client window whose requests time out instead of hanging."""
+
+    def connect_zmq(self) -> None:
+        super().connect_zmq()
+        self.zmq_socket.setsockopt(zmq.RCVTIMEO, REQUEST_TIMEOUT_MS)
+        self.zmq_socket.setsockopt(zmq.SNDTIMEO, REQUEST_TIMEOUT_MS)
+        self.zmq_socket.setsockopt(zmq.LINGER, 0)
+
+    def send(self, command: Any) -> None:
+        try:
+            super().send(command)
+        except zmq.Again:
+            raise ViewerError(f"the meshcat server at {self.zmq_url} did not answer within "
+                              f"{REQUEST_TIMEOUT_MS / 1000:g} s; restart it (a new LoopbackServer)") from None
+
+    def get_scene(self) -> str:
+        try:
+            return super().get_scene()
+        except zmq.Again:
+            raise ViewerError(f"the meshcat server at {self.zmq_url} did not send the scene within "
+                              f"{REQUEST_TIMEOUT_MS / 1000:g} s; restart it (a new LoopbackServer)") from None
+
+    def close(self) -> None:
+        """Close the ZMQ socket."""
+        self.zmq_socket.close(linger=0)
+
+
+def _kill_group(proc: subprocess.Popen, timeout: float = 5.0) -> None:
+    """Terminate ``proc`` and every process of its group, then reap it."""
+    if proc.poll() is None:
+        for sig in (signal.SIGTERM, signal.SIGKILL):
+            with contextlib.suppress(ProcessLookupError, PermissionError):
+                os.killpg(proc.pid, sig)
+            try:
+                proc.wait(timeout=timeout)
+                break
+            except subprocess.TimeoutExpired:
+                continue
+    else:  # the leader is gone; its group may still hold children
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    for f in (proc.stdin, proc.stdout):
+        if f is not None:
+            with contextlib.suppress(OSError):
+                f.close()
+
+
+class LoopbackServer:
+    """A meshcat server (ZMQ + HTTP/websocket) listening on 127.0.0.1 only.
+
+    The server is a child process in its own process group: meshcat's
+    ``ZMQWebSocketBridge`` with its HTTP socket bound to ``127.0.0.1:port`` and
+    its ZMQ socket to ``tcp://127.0.0.1:<free port>``. Use it as a context
+    manager or call :meth:`close`; it is also closed when it is garbage
+    collected and at interpreter exit, and the child exits by itself if this
+    process dies.
+
+    Args:
+        port: HTTP port; None picks a free one (chosen by the OS). A port that
+            is already in use raises :class:`ViewerError`; no other port is
+            tried, so a URL you asked for is never silently changed.
+
+    Attributes:
+        web_url: The viewer's URL (``http://127.0.0.1:<port>/static/``).
+        zmq_url: The ZMQ endpoint (``tcp://127.0.0.1:<port>``).
+        port: The HTTP port.
+        pid: The server process id.
+
+    Raises:
+        ViewerError: The port is busy or invalid, or the server did not start.
+
+    Example::
+
+        with LoopbackServer() as server:
+            vis = server.visualizer()
+            draw_robot(vis, robot)
+            print(server.web_url)
+    """
+
+    def __init__(self, port: int | None = None) -> None:
+        if port is not None and (isinstance(port, bool) or not isinstance(port, int) or not 1 <= port <= 65535):
+            raise ViewerError(f"port {port!r} is not valid; give an integer in 1..65535, or None for a free port")
+        self._windows: list[_Window] = []
+        self._stderr = tempfile.TemporaryFile()  # noqa: SIM115 - lives as long as the server
+        env = dict(os.environ, PYTHONUNBUFFERED="1")
+        self._proc = subprocess.Popen(
+            [sys.executable, "-u", "-c", _SERVER_SCRIPT, str(port or 0), HOST],
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr, env=env,
+            start_new_session=True, close_fds=True)
+        self._finalizer = weakref.finalize(self, _kill_group, self._proc)
+        atexit.register(self._finalizer)
+        try:
+            lines = self._read_urls()
+        except BaseException:
+            self.close()
+            raise
+        self.zmq_url = lines["zmq_url"]
+        self.web_url = lines["web_url"]
+        self.port = int(self.web_url.rsplit(":", 1)[1].split("/", 1)[0])
+        self.pid = self._proc.pid
+
+    def _read_urls(self) -> dict[str, str]:
+        assert self._proc.stdout is not None
+        fd = self._proc.stdout.fileno()
+        deadline = time.monotonic() + START_TIMEOUT
+        buf = b""
+        found: dict[str, str] = {}
+        while "web_url" not in found:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise ViewerError(f"the meshcat server did not start within {START_TIMEOUT:g} s; "
+                                  "check that meshcat is installed (pip install meshcat)")
+            ready, _, _ = select.select([fd], [], [], min(left, 0.5))
+            chunk = os.read(fd, 4096) if ready else b""
+            if ready and not chunk:  # EOF: the process ended
+                self._proc.wait(timeout=5)
+                break
+            buf += chunk
+            while b"\n" in buf:
+                line, buf = buf.split(b"\n", 1)
+                key, _, value = line.decode("utf-8", "replace").strip().partition("=")
+                if key == "error":
+                    raise ViewerError(self._busy_message(value) if "in use" in value.lower() else
+                                      f"the meshcat server cannot bind {value}; choose another port")
+                if key in ("zmq_url", "web_url"):
+                    found[key] = value
+        if "web_url" not in found:
+            self._stderr.seek(0)
+            tail = self._stderr.read().decode("utf-8", "replace").strip().splitlines()[-1:] or ["no output"]
+            raise ViewerError(f"the meshcat server exited with status {self._proc.returncode} ({tail[0]}); "
+                              "check the meshcat installation")
+        return found
+
+    @staticmethod
+    def _busy_message(detail: str) -> str:
+        port = detail.split()[1] if len(detail.split()) > 1 else "?"
+        return (f"port {port} on {HOST} is busy (another program listens on it); "
+                "choose another port, or port=None to pick a free one")
+
+    def visualizer(self) -> meshcat.Visualizer:
+        """Return a meshcat client connected to this server (closed with the server)."""
+        if not self.running:
+            raise ViewerError("the meshcat server is not running; start a new LoopbackServer")
+        with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL on connect
+            window = _Window(self.zmq_url, start_server=False, server_args=[])
+        self._windows.append(window)
+        return meshcat.Visualizer(window=window)
+
+    @property
+    def running(self) -> bool:
+        """Whether the server process is alive."""
+        return self._proc.poll() is None
+
+    def close(self) -> None:
+        """Stop the server process and its children and close the clients (idempotent)."""
+        for w in self._windows:
+            with contextlib.suppress(Exception):
+                w.close()
+        self._windows.clear()
+        self._finalizer()
+        atexit.unregister(self._finalizer)
+        with contextlib.suppress(OSError):
+            self._stderr.close()
+
+    def __enter__(self) -> LoopbackServer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        state = "running" if self.running else "closed"
+        return f"<LoopbackServer {getattr(self, 'web_url', '?')} pid={self._proc.pid} {state}>"
+
+

@@ -1,0 +1,170 @@
+// The control loop of zrm_pin.simulation, compiled: the same computation as its Python loop.
+//
+// Per control period dt: the computed torque from the sampled state (zero-order hold), then classical
+// RK4 on Pinocchio's constraint dynamics (four constraintDynamics calls), and the centroidal momentum
+// rate of the sampled state, from which Python forms the base wrench. The model is rebuilt here from
+// the Python model's numbers (joints, placements, inertias, closures), so no Pinocchio object crosses
+// the boundary; tests/test_simulation.py checks that both models give the same accelerations.
+// Units: SI throughout (rad, rad/s, rad/s^2, N m, m, kg).
+
+#include <pinocchio/multibody.hpp>
+#include <pinocchio/algorithm/centroidal.hpp>
+#include <pinocchio/algorithm/constrained-dynamics.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <string>
+#include <tuple>
+#include <vector>
+
+namespace py = pybind11;
+namespace pin = pinocchio;
+
+using Vec = Eigen::VectorXd;
+using Vec3 = Eigen::Vector3d;
+using Mat4 = Eigen::Matrix4d;
+using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using Inertia10 = Eigen::Matrix<double, 10, 1>;  // mass, lever (3), Ixx, Ixy, Iyy, Ixz, Iyz, Izz
+using Closure = std::tuple<int, Mat4, int, Mat4>;  // joint1, placement1, joint2, placement2
+
+namespace {
+
+pin::SE3 se3(const Mat4& T) { return pin::SE3(T.topLeftCorner<3, 3>(), T.topRightCorner<3, 1>()); }
+
+class ClosedLoop {
+ public:
+  ClosedLoop(const std::vector<int>& parents, const std::vector<Mat4>& placements,
+             const std::vector<Inertia10>& inertias, const Vec3& gravity, const std::vector<Closure>& closures,
+             double baumgarte_kp, double baumgarte_kd, double accuracy, double mu, int max_iter)
+      : prox_(accuracy, mu, max_iter) {
+    if (parents.size() != placements.size() || parents.size() != inertias.size())
+      throw std::invalid_argument("parents, placements and inertias must have one entry per joint");
+    for (std::size_t j = 0; j < parents.size(); ++j) {
+      if (parents[j] < 0 || parents[j] > static_cast<int>(j))
+        throw std::invalid_argument("joint " + std::to_string(j + 1) + " has no earlier parent");
+      const auto id = model_.addJoint(parents[j], pin::JointModelRZ(), se3(placements[j]), "j" + std::to_string(j + 1));
+      const Inertia10& in = inertias[j];
+      Eigen::Matrix3d I;
+      I << in[4], in[5], in[7], in[5], in[6], in[8], in[7], in[8], in[9];
+      model_.appendBodyToJoint(id, pin::Inertia(in[0], in.segment<3>(1), I), pin::SE3::Identity());
+    }
+    model_.gravity.linear(gravity);
+    data_ = pin::Data(model_);
+    aux_ = pin::Data(model_);
+    for (const auto& [j1, M1, j2, M2] : closures) {
+      if (j1 < 0 || j2 < 0 || j1 >= model_.njoints || j2 >= model_.njoints)
+        throw std::invalid_argument("a closure names a joint the model does not have");
+      pin::RigidConstraintModel cm(pin::CONTACT_3D, model_, j1, se3(M1), j2, se3(M2), pin::LOCAL);
+      cm.baumgarte_corrector_parameters() = pin::BaumgarteCorrectorParametersTpl<double>(baumgarte_kp, baumgarte_kd);
+      cms_.push_back(cm);
+      cds_.push_back(pin::RigidConstraintData(cm));
+    }
+    pin::initConstraintDynamics(model_, data_, cms_, cds_);
+  }
+
+  int nv() const { return model_.nv; }
+
+  // Tree accelerations [rad/s^2] under tree torques tau [N m] (one constraintDynamics call).
+  Vec acceleration(const Vec& theta, const Vec& v, const Vec& tau) {
+    check_size(theta, "theta");
+    check_size(v, "v");
+    check_size(tau, "tau");
+    return pin::constraintDynamics(model_, data_, theta, v, tau, cms_, cds_, prox_);
+  }
+
+  // The closed loop over the reference samples (row k at t = k dt); see zrm_pin.simulation._integrate.
+  py::dict run(const Rows& S, const std::vector<int>& motor, const Rows& q_ref, const Rows& qd_ref,
+               const Rows& qdd_ref, double dt, double Kp, double Kd, std::optional<Vec3> cap, bool control) {
+    const int nv = model_.nv;
+    const Eigen::Index n1 = q_ref.rows();
+    if (S.rows() != nv || S.cols() != 3 || motor.size() != 3 || q_ref.cols() != 3 || qd_ref.rows() != n1 ||
+        qd_ref.cols() != 3 || qdd_ref.rows() != n1 || qdd_ref.cols() != 3 || n1 < 1)
+      throw std::invalid_argument("run: S is (nv, 3), motor has 3 indices, the references are (N, 3) with N >= 1");
+    for (int i : motor)
+      if (i < 0 || i >= nv) throw std::invalid_argument("run: a motor index is outside the tree");
+    Rows theta(n1, nv), vel(n1, nv), acc(n1, nv), tau_out(n1, 3), wanted_out(n1, 3), dp(n1, 3), dh(n1, 3),
+        com(n1, 3);
+    tau_out.setZero();
+    wanted_out.setZero();
+    Vec th = S * q_ref.row(0).transpose(), v = S * qd_ref.row(0).transpose();
+    Vec tau9 = Vec::Zero(nv), a0(nv), a1(nv), a2(nv), a3(nv), v1(nv), v2(nv), v3(nv);
+    Vec3 q, qd, a_cmd, wanted, tau;
+    Eigen::Index rows = n1;
+    {
+      py::gil_scoped_release release;
+      for (Eigen::Index k = 0; k < n1; ++k) {
+        if (control) {
+          for (int i = 0; i < 3; ++i) q[i] = th[motor[i]], qd[i] = v[motor[i]];
+          a_cmd = qdd_ref.row(k).transpose() + Kd * (qd_ref.row(k).transpose() - qd) +
+                  Kp * (q_ref.row(k).transpose() - q);
+          wanted = S.transpose() * pin::rnea(model_, aux_, S * q, S * qd, S * a_cmd);
+          tau = cap ? Vec3(wanted.cwiseMax(-*cap).cwiseMin(*cap)) : wanted;
+          for (int i = 0; i < 3; ++i) tau9[motor[i]] = tau[i];
+          tau_out.row(k) = tau.transpose();
+          wanted_out.row(k) = wanted.transpose();
+        }
+        a0 = pin::constraintDynamics(model_, data_, th, v, tau9, cms_, cds_, prox_);
+        theta.row(k) = th.transpose();
+        vel.row(k) = v.transpose();
+        acc.row(k) = a0.transpose();
+        const pin::Force& rate = pin::computeCentroidalMomentumTimeVariation(model_, aux_, th, v, a0);
+        dp.row(k) = rate.linear().transpose();
+        dh.row(k) = rate.angular().transpose();
+        com.row(k) = aux_.com[0].transpose();
+        if (!a0.allFinite()) {  // singular: stop here, Python reports it
+          rows = k + 1;
+          break;
+        }
+        if (k == n1 - 1) break;
+        // RK4 over one control period with the torque held
+        v1 = v + 0.5 * dt * a0;
+        a1 = pin::constraintDynamics(model_, data_, Vec(th + 0.5 * dt * v), v1, tau9, cms_, cds_, prox_);
+        v2 = v + 0.5 * dt * a1;
+        a2 = pin::constraintDynamics(model_, data_, Vec(th + 0.5 * dt * v1), v2, tau9, cms_, cds_, prox_);
+        v3 = v + dt * a2;
+        a3 = pin::constraintDynamics(model_, data_, Vec(th + dt * v2), v3, tau9, cms_, cds_, prox_);
+        th += dt / 6.0 * (v + 2.0 * v1 + 2.0 * v2 + v3);
+        v += dt / 6.0 * (a0 + 2.0 * a1 + 2.0 * a2 + a3);
+      }
+    }
+    py::dict out;
+    out["theta"] = Rows(theta.topRows(rows));
+    out["v"] = Rows(vel.topRows(rows));
+    out["a"] = Rows(acc.topRows(rows));
+    out["tau"] = Rows(tau_out.topRows(rows));
+    out["tau_wanted"] = Rows(wanted_out.topRows(rows));
+    out["momentum_rate_linear"] = Rows(dp.topRows(rows));
+    out["momentum_rate_angular"] = Rows(dh.topRows(rows));
+    out["com"] = Rows(com.topRows(rows));
+    return out;
+  }
+
+ private:
+  void check_size(const Vec& x, const char* name) const {
+    if (x.size() != model_.nv) throw std::invalid_argument(std::string(name) + " must have nv entries");
+  }
+
+  pin::Model model_;
+  pin::Data data_, aux_;
+  std::vector<pin::RigidConstraintModel> cms_;
+  std::vector<pin::RigidConstraintData> cds_;
+  pin::ProximalSettings prox_;
+};
+
+}  // namespace
+
+PYBIND11_MODULE(_simloop, m) {
+  m.doc() = "The closed-loop simulation's control loop, compiled (see zrm_pin.simulation).";
+  py::class_<ClosedLoop>(m, "ClosedLoop")
+      .def(py::init<const std::vector<int>&, const std::vector<Mat4>&, const std::vector<Inertia10>&, const Vec3&,
+                    const std::vector<Closure>&, double, double, double, double, int>(),
+           py::arg("parents"), py::arg("placements"), py::arg("inertias"), py::arg("gravity"), py::arg("closures"),
+           py::arg("baumgarte_kp"), py::arg("baumgarte_kd"), py::arg("accuracy"), py::arg("mu"), py::arg("max_iter"))
+      .def_property_readonly("nv", &ClosedLoop::nv)
+      .def("acceleration", &ClosedLoop::acceleration, py::arg("theta"), py::arg("v"), py::arg("tau"))
+      .def("run", &ClosedLoop::run, py::arg("S"), py::arg("motor"), py::arg("q_ref"), py::arg("qd_ref"),
+           py::arg("qdd_ref"), py::arg("dt"), py::arg("Kp"), py::arg("Kd"), py::arg("cap"), py::arg("control"));
+}

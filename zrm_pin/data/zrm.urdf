@@ -1,1 +1,0 @@
-../../urdf/zrm.urdf
