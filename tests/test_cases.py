@@ -5,16 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from zrm_pin import ChoiceError
-from zrm_pin.cases import CASES, PAPER_B, POINT_A, POINT_B, build_case, design_params, paper_robot
-from zrm_pin.kinematics import DEFAULT_LIMITS, forward_kinematics, pose_constant
+from zrm_pin import Arm, ChoiceError
+from zrm_pin.cases import CASES, PAPER_B, POINT_A, POINT_B, build_case
+from zrm_pin.limits import DEFAULT_LIMITS
+from zrm_pin.planning.kinematics import forward_kinematics, jacobian, pose_constant
 
 
 @pytest.fixture(scope="module")
 def cases():
     """Every case of Fig. 5 on the exact design."""
-    robot, p = paper_robot("exact")
-    return p, {name: build_case(name, robot, p) for name in CASES}
+    arm = Arm.exact()
+    return arm, {name: build_case(name, arm) for name in CASES}
 
 
 def test_all_cases_go_from_a_to_b_from_one_start(cases):
@@ -58,8 +59,6 @@ def test_joint_case_ends_nearest_the_start(cases):
     c = cs["joint"]
     best = np.linalg.norm(c.q_goal - c.q_start)
     # nearby configurations at B: move along the self-motion (null space of the Jacobian) and re-solve
-    from zrm_pin.kinematics import jacobian
-
     null = np.linalg.svd(jacobian(p, c.q_goal))[2][-1]
     for eps in (-1e-3, 1e-3):
         q = c.q_goal + eps * null
@@ -70,9 +69,9 @@ def test_joint_case_ends_nearest_the_start(cases):
 
 def test_unknown_names_list_the_choices():
     """Unknown case or design names raise ChoiceError listing the valid ones."""
-    robot, p = paper_robot("table-i", gravity=False)
-    assert p.g == 0.0
+    arm = Arm.table_i(gravity=False)
+    assert arm.params.g == 0.0
     with pytest.raises(ChoiceError, match="cartesian, joint, reactionless, toppra"):
-        build_case("diagonal", robot, p)
+        build_case("diagonal", arm)
     with pytest.raises(ChoiceError, match="exact, table-i"):
-        design_params("paper")
+        Arm.design("paper")

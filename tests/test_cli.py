@@ -3,14 +3,19 @@
 from __future__ import annotations
 
 import json
+import os
+import socket
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 from zrm_pin import TABLE_I
 from zrm_pin.cli import main
-from zrm_pin.urdf import urdf_string
+from zrm_pin.model.urdf import urdf_string
+
+from .hostile import listing
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
@@ -156,3 +161,208 @@ def test_no_partial_output_on_error(tmp_path):
               "--png", str(tmp_path / "x.png"))
     assert out.returncode == 2
     assert list(tmp_path.iterdir()) == []
+
+
+# --------------------------------------------------------------------------- hardening: bad command lines
+
+AB = ["--start", "0.5", "0.5", "--goal", "0.55", "0.9"]
+
+
+def _fill(args: list[str], data: Path, out: Path) -> list[str]:
+    return [a.replace("{d}", str(data)).replace("{o}", str(out)) for a in args]
+
+
+def _call(argv: list[str], capsys) -> tuple[int, str, str]:
+    try:
+        rc = main(argv)
+    except SystemExit as exc:  # argparse errors
+        rc = exc.code
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def _assert_one_error_line(rc: int, err: str) -> str:
+    assert rc == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("zrm: error:"), err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+TOPPRA = ["--timing", "toppra"]
+#: Bad command lines: (id, argv, a word the error line must contain). {d} is the data folder, {o} the output one.
+CLI_CASES = [
+    # non-finite numbers, in every numeric option
+    ("start-nan", ["plan", "--start", "nan", "0.5", "--goal", "0.55", "0.9", "--csv", "{o}/m.csv"], "not finite"),
+    ("goal-inf", ["plan", "--start", "0.5", "0.5", "--goal", "0.55", "inf", "--png", "{o}/m.png"], "not finite"),
+    ("b=-inf", ["plan", *AB, "--b=-inf", "--csv", "{o}/m.csv"], "not finite"),
+    ("b -inf token", ["plan", *AB, "--b", "-inf"], "--b"),
+    ("b-nan", ["plan", *AB, "--b", "nan"], "not finite"),
+    ("duration-nan", ["plan", *AB, "--duration", "nan"], "not finite"),
+    ("duration-inf", ["plan", *AB, "--duration", "inf"], "not finite"),
+    ("tau-max-inf", ["plan", *AB, *TOPPRA, "--tau-max", "1", "inf", "1"], "not finite"),
+    ("tau-max-nan", ["plan", *AB, *TOPPRA, "--tau-max", "nan", "1", "1"], "not finite"),
+    ("vel-max-nan", ["plan", *AB, *TOPPRA, "--vel-max", "1", "1", "nan"], "not finite"),
+    ("alpha1-nan", ["plan", *AB, "--alpha1", "nan", "2"], "not finite"),
+    ("alpha2-inf", ["reach", *AB, "--alpha2", "0.2", "inf"], "not finite"),
+    ("reach-start-inf", ["reach", "--start", "inf", "0", "--goal", "0.55", "0.9"], "not finite"),
+    ("workspace-b-nan", ["workspace", "--b", "nan", "--png", "{o}/w.png"], "not finite"),
+    ("workspace-b-inf", ["workspace", "--b", "inf"], "not finite"),
+    ("point-nan", ["workspace", "--b", "2.4", "--point", "nan", "0.5"], "not finite"),
+    ("point-minus-inf", ["workspace", "--b", "2.4", "--point=0.5", "-inf"], "--point"),
+    ("dt-inf", ["simulate", "--dt", "inf", "--csv", "{o}/s.csv"], "not finite"),
+    ("dt-nan", ["simulate", "--dt", "nan"], "not finite"),
+    ("port-nan", ["view", "--port", "nan", "--no-block"], "--port"),
+    ("configurations-nan", ["design", "--configurations", "nan"], "--configurations"),
+    # numbers out of range
+    ("duration-zero", ["plan", *AB, "--duration", "0", "--csv", "{o}/m.csv"], "duration"),
+    ("duration-negative", ["plan", *AB, "--duration", "-1"], "duration"),
+    ("duration-huge", ["plan", *AB, "--duration", "1e300", "--csv", "{o}/m.csv"], "duration"),
+    ("duration-tiny-overflow", ["plan", *AB, "--duration", "1e-300", "--csv", "{o}/m.csv"], "overflow"),
+    ("tau-max-zero", ["plan", *AB, *TOPPRA, "--tau-max", "0", "1", "1"], "tau_max"),
+    ("tau-max-negative", ["plan", *AB, *TOPPRA, "--tau-max", "-1", "1", "1"], "tau_max"),
+    ("vel-max-zero", ["plan", *AB, *TOPPRA, "--vel-max", "0", "1", "1"], "vel_max"),
+    ("vel-max-tiny", ["plan", *AB, *TOPPRA, "--vel-max", "1e-300", "1", "1", "--csv", "{o}/m.csv"], "velocity"),
+    ("tau-max-without-toppra", ["plan", *AB, "--tau-max", "1", "1", "1"], "toppra"),
+    ("dt-zero", ["simulate", "--dt", "0", "--png", "{o}/s.png"], "dt"),
+    ("dt-too-large", ["simulate", "--dt", "1"], "dt"),
+    ("dt-tiny", ["simulate", "--dt", "1e-300", "--csv", "{o}/s.csv"], "dt"),
+    ("configurations-zero", ["design", "--configurations", "0"], "at least 1"),
+    ("configurations-negative", ["design", "--configurations", "-5"], "--configurations"),
+    ("configurations-word", ["design", "--configurations", "many"], "--configurations"),
+    ("port-out-of-range", ["view", "--port", "70000", "--no-block", "--html", "{o}/v.html"], "port"),
+    ("port-negative", ["view", "--port", "-1", "--no-block"], "port"),
+    # points out of reach
+    ("unreachable-point", ["reach", "--start", "5", "5", "--goal", "0.55", "0.9", "--png", "{o}/r.png"],
+     "unreachable"),
+    ("point-on-axis", ["plan", "--start", "0", "0", "--goal", "0.55", "0.9"], "base axis"),
+    ("point-far-far-away", ["plan", "--start", "1e308", "1e308", "--goal", "0.55", "0.9"], "beyond"),
+    ("point-1e200", ["reach", "--start", "1e200", "1e200", "--goal", "0.55", "0.9"], "beyond"),
+    ("goal-unreachable-plan", ["plan", "--start", "0.5", "0.5", "--goal", "3", "0", "--csv", "{o}/m.csv"],
+     "unreachable"),
+    # planes no point is on
+    ("plane-off-range", ["plan", *AB, "--b", "9", "--csv", "{o}/m.csv", "--png", "{o}/m.png"], "would work"),
+    ("plane-huge", ["plan", *AB, "--b", "1e300"], "beyond"),
+    ("workspace-empty-plane", ["workspace", "--b", "100", "--png", "{o}/w.png"], "empty"),
+    ("workspace-huge-plane", ["workspace", "--b", "1e300"], "beyond"),
+    # limits that leave nothing, or are malformed
+    ("limits-leave-nothing", ["reach", *AB, "--alpha1", "3.1", "3.14", "--png", "{o}/r.png"], "no admissible"),
+    ("limits-leave-nothing-plan", ["plan", *AB, "--alpha2", "3.1", "3.14"], "no admissible"),
+    ("limits-reversed", ["plan", *AB, "--alpha1", "2", "1"], "lo >= hi"),
+    ("limits-outside-2pi", ["reach", *AB, "--alpha2", "0", "7"], "outside"),
+    ("limits-negative", ["workspace", "--b", "2.4", "--alpha1", "-1", "1"], "outside"),
+    # timing that cannot be met
+    ("toppra-infeasible", ["plan", *AB, "--design", "table-i", *TOPPRA, "--tau-max", "1e-5", "1", "1",
+                           "--csv", "{o}/m.csv", "--png", "{o}/m.png"], "motor 1"),
+    ("toppra-no-motion", ["plan", "--start", "0.5", "0.5", "--goal", "0.5", "0.5", *TOPPRA], "does not move"),
+    ("toppra-limits-never-bind", ["plan", *AB, *TOPPRA, "--tau-max", "1e9", "1e9", "1e9", "--csv", "{o}/m.csv"],
+     "no limit binds"),
+    ("simulate-cap-zero", ["simulate", "--tau-max", "1", "0", "1", "--csv", "{o}/s.csv"], "positive torques"),
+    # parameter files
+    ("negative-mass", ["design", "--params", "{d}/neg_mass.toml"], "m3"),
+    ("broken-shared-length", ["plan", *AB, "--params", "{d}/shared.toml", "--csv", "{o}/m.csv"], "l4"),
+    ("not-toml", ["design", "--params", "{d}/not_toml.toml"], "not valid TOML"),
+    ("unknown-key", ["design", "--params", "{d}/unknown.toml"], "unknown key"),
+    ("empty-file", ["design", "--params", "{d}/empty.toml"], "empty"),
+    ("blank-file", ["urdf", "--params", "{d}/blank.toml", "--out", "{o}/x.urdf"], "empty"),
+    ("binary-file", ["design", "--params", "{d}/binary.toml"], "not valid TOML"),
+    ("string-value", ["design", "--params", "{d}/string.toml"], "not a number"),
+    ("short-list", ["design", "--params", "{d}/short.toml"], "nine"),
+    ("nan-in-file", ["design", "--params", "{d}/nan_g.toml"], "not finite"),
+    ("inf-in-file", ["simulate", "--params", "{d}/inf_g.toml", "--csv", "{o}/s.csv"], "not finite"),
+    ("negative-gravity", ["design", "--params", "{d}/neg_g.toml"], "negative"),
+    ("zero-inertia", ["design", "--params", "{d}/zero_inertia.toml"], "I1"),
+    ("bool-value", ["design", "--params", "{d}/bool.toml"], "not a number"),
+    ("huge-value", ["design", "--params", "{d}/huge.toml"], "lc1"),
+    ("tiny-length", ["design", "--params", "{d}/tiny.toml"], "l1"),
+    ("huge-mass", ["design", "--params", "{d}/big_mass.toml"], "m1"),
+    ("too-large-file", ["design", "--params", "{d}/too_large.toml"], "larger than"),
+    ("missing-file", ["design", "--params", "{d}/nowhere.toml"], "does not exist"),
+    ("dangling-link", ["reach", *AB, "--params", "{d}/dangling.toml"], "does not exist"),
+    ("unreadable-path-through-a-file", ["design", "--params", "{d}/good.toml/x"], "cannot read"),
+    ("fifo-as-file", ["design", "--params", "{d}/fifo.toml"], "not a regular file"),
+    ("directory-as-file", ["workspace", "--b", "2.4", "--params", "{d}/folder.toml"], "directory"),
+    # outputs in a missing folder, for every command with an output option, and outputs that are folders
+    ("urdf-out-missing-dir", ["urdf", "--out", "{o}/missing/x.urdf"], "does not exist"),
+    ("urdf-out-is-dir", ["urdf", "--out", "{o}"], "directory"),
+    ("reach-png-missing-dir", ["reach", *AB, "--png", "{o}/missing/r.png"], "does not exist"),
+    ("workspace-png-missing-dir", ["workspace", "--b", "2.4", "--png", "{o}/missing/w.png"], "does not exist"),
+    ("plan-csv-missing-dir", ["plan", *AB, "--csv", "{o}/missing/m.csv", "--png", "{o}/m.png"], "does not exist"),
+    ("plan-png-missing-dir", ["plan", *AB, "--csv", "{o}/m.csv", "--png", "{o}/missing/m.png"], "does not exist"),
+    ("simulate-csv-missing-dir", ["simulate", "--csv", "{o}/missing/s.csv"], "does not exist"),
+    ("simulate-png-missing-dir", ["simulate", "--csv", "{o}/s.csv", "--png", "{o}/missing/s.png"],
+     "does not exist"),
+    ("view-html-missing-dir", ["view", "--no-block", "--html", "{o}/missing/v.html"], "does not exist"),
+    ("reproduce-out-missing-dir", ["reproduce", "--no-progress", "--out", "{o}/missing/report"], "does not exist"),
+    ("reproduce-out-is-a-file", ["reproduce", "--no-progress", "--out", "{d}/good.toml"], "not a folder"),
+    ("output-through-a-file", ["urdf", "--out", "{d}/good.toml/x.urdf"], "does not exist"),
+    # the command line itself
+    ("unknown-command", ["nosuchcommand"], "invalid choice"),
+    ("unknown-option", ["design", "--bogus"], "unrecognized"),
+    ("invalid-case", ["simulate", "--case", "nope"], "invalid choice"),
+    ("invalid-design", ["plan", *AB, "--design", "nope"], "invalid choice"),
+    ("invalid-timing", ["plan", *AB, "--timing", "fast"], "invalid choice"),
+    ("missing-goal", ["plan", "--start", "0.5", "0.5"], "--goal"),
+    ("one-coordinate", ["reach", "--start", "0.5", "--goal", "0.55", "0.9"], "--start"),
+    ("word-for-number", ["workspace", "--b", "two"], "not a number"),
+    ("no-command", [], "required"),
+]
+
+
+@pytest.mark.parametrize(("argv", "needle"), [c[1:] for c in CLI_CASES], ids=[c[0] for c in CLI_CASES])
+def test_bad_command_line_is_one_error_line_and_no_file(argv, needle, dirs, capsys):
+    """Each bad command line exits 2 with one `zrm: error:` line naming the problem and writes no file anywhere."""
+    data, out, cwd = dirs
+    before = listing(data)
+    rc, _, err = _call(_fill(argv, data, out), capsys)
+    line = _assert_one_error_line(rc, err)
+    assert needle in line, line
+    assert listing(out, cwd) == [], "partial output left behind"
+    assert listing(data) == before, "temporary files left behind"
+
+
+#: End-to-end cases (a fresh interpreter each): the one-line, no-traceback promise as a user sees it.
+E2E_CASES = [
+    ("nan", ["plan", "--start", "0.5", "nan", "--goal", "0.55", "0.9", "--csv", "{o}/m.csv"], "not finite"),
+    ("negative-mass", ["design", "--params", "{d}/neg_mass.toml"], "m3"),
+    ("fifo", ["plan", *AB, "--params", "{d}/fifo.toml", "--png", "{o}/m.png"], "not a regular file"),
+    ("toppra-infeasible", ["plan", *AB, "--design", "table-i", *TOPPRA, "--tau-max", "1e-5", "1", "1", "--csv",
+                           "{o}/m.csv"], "motor 1"),
+    ("plane-huge-overflow", ["plan", *AB, "--b", "1e300"], "beyond"),
+    ("missing-dir", ["simulate", "--csv", "{o}/missing/s.csv"], "does not exist"),
+]
+
+
+@pytest.mark.parametrize(("argv", "needle"), [c[1:] for c in E2E_CASES], ids=[c[0] for c in E2E_CASES])
+def test_bad_input_end_to_end_has_no_traceback(argv, needle, dirs):
+    """Through `python -m zrm_pin`, bad input gives status 2, one error line, no traceback, no file."""
+    data, out, cwd = dirs
+    res = run(*_fill(argv, data, out))
+    line = _assert_one_error_line(res.returncode, res.stderr)
+    assert needle in line and res.stdout == ""
+    assert listing(out, cwd) == []
+
+
+def test_busy_port_is_one_error_line():
+    """`zrm view --port` on a port another program listens on exits 2 with one line and writes no HTML."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        sock.listen()
+        port = sock.getsockname()[1]
+        out = Path(os.environ.get("TMPDIR", "/tmp"))
+        html = out / f"zrm-busy-{os.getpid()}.html"
+        res = run("view", "--port", str(port), "--no-block", "--html", str(html))
+    line = _assert_one_error_line(res.returncode, res.stderr)
+    assert "busy" in line and str(port) in line
+    assert not html.exists()
+    assert not list(out.glob(f".{html.name}.*"))
+
+
+def test_warnings_do_not_break_the_one_line_error(capsys):
+    """A numpy overflow inside the work (b = 1e300) leaves only the error line on stderr."""
+    rc, _, err = _call(["plan", *AB, "--b", "1e300"], capsys)
+    _assert_one_error_line(rc, err)
+    assert "RuntimeWarning" not in err
+
+

@@ -26,12 +26,6 @@ import pinocchio as pin
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
-
-from zrm_pin import TABLE_I
-from zrm_pin.cli import main
-from zrm_pin.design import solve_balance
-from zrm_pin.dynamics import check_balance, load_robot
-from zrm_pin.errors import ZrmError
 from zrm_pin.kinematics import (
     DEFAULT_LIMITS,
     Limits,
@@ -40,13 +34,19 @@ from zrm_pin.kinematics import (
     plane_normal,
     pose_constant,
 )
-from zrm_pin.motion import plan
-from zrm_pin.parameters import Params, load_params
-from zrm_pin.planning import LinePath, reach, workspace
 from zrm_pin.selfmotion import ik_on_plane
+
+from zrm_pin import TABLE_I
+from zrm_pin.cli import main
+from zrm_pin.errors import ZrmError
+from zrm_pin.model.design import solve_balance
+from zrm_pin.model.parameters import Params, load_params
+from zrm_pin.model.robot import check_balance, load_robot
+from zrm_pin.model.urdf import read_mechanism, urdf_string
+from zrm_pin.motion import plan
+from zrm_pin.planning import LinePath, reach, workspace
 from zrm_pin.simulation import simulate
 from zrm_pin.timing import peak_torques, quintic, time_optimal
-from zrm_pin.urdf import read_mechanism, urdf_string
 
 from .test_simulation import _Coast
 

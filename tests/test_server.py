@@ -8,9 +8,9 @@ import urllib.request
 from pathlib import Path
 
 import pytest
+from zrm_pin.server import LoopbackServer
 
 from zrm_pin.errors import ViewerError
-from zrm_pin.server import LoopbackServer
 
 
 def _group_pids(pgid: int) -> set[int]:

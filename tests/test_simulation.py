@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 from zrm_pin import TABLE_I, ChoiceError, SimulationError, analytic, simulation
-from zrm_pin.dynamics import load_robot
+from zrm_pin.model.robot import load_robot
 from zrm_pin.planning import LinePath
 from zrm_pin.simulation import Gains, closed_loop_acceleration, simulate
 from zrm_pin.timing import quintic

@@ -9,10 +9,10 @@ import logging
 import numpy as np
 import pytest
 
-from zrm_pin.analytic import gravity_coefficients, inverse_dynamics, mass_matrix, mass_matrix_diagonal
-from zrm_pin.design import solve_balance
 from zrm_pin.errors import TimingError
-from zrm_pin.parameters import TABLE_I, Params
+from zrm_pin.model.analytic import gravity_coefficients, inverse_dynamics, mass_matrix, mass_matrix_diagonal
+from zrm_pin.model.design import solve_balance
+from zrm_pin.model.parameters import TABLE_I, Params
 from zrm_pin.planning import LinePath
 from zrm_pin.timing import (
     QUINTIC_FLOOR,
@@ -312,7 +312,7 @@ def _toppra_cases():
     """Yield (constraints factory, path, grid) triples covering torque, velocity and infeasible problems."""
     import toppra.constraint as tconstraint
 
-    from zrm_pin.analytic import InverseDynamicsFunction
+    from zrm_pin.model.analytic import InverseDynamicsFunction
     from zrm_pin.timing import _batch_torque_constraint, _checked_inverse_dynamics, _toppra_path
 
     inv = _checked_inverse_dynamics(InverseDynamicsFunction(UNBALANCED))
@@ -366,7 +366,7 @@ def test_seidel_toppra_equals_toppra():
 @pytest.mark.parametrize("batched", [True, False], ids=["batch", "per-state"])
 def test_reported_excess_is_max_limit_excess(batched):
     """time_optimal's reported torque and velocity excess equal max_limit_excess and |qd| / vel_max on its samples."""
-    from zrm_pin.analytic import InverseDynamicsFunction
+    from zrm_pin.model.analytic import InverseDynamicsFunction
 
     inv = InverseDynamicsFunction(UNBALANCED) if batched else idyn(UNBALANCED)
     path, tau = next(random_lines(seed=13, count=1))

@@ -20,9 +20,9 @@ import numpy as np
 import pytest
 
 from zrm_pin import viewer
-from zrm_pin.dynamics import load_robot
 from zrm_pin.errors import InputFileError, ViewerError
-from zrm_pin.urdf import SET_COLOURS
+from zrm_pin.model.robot import load_robot
+from zrm_pin.model.urdf import SET_COLOURS
 
 from .test_server import _alive, _children, _listener_pid
 
@@ -54,7 +54,7 @@ def motion():
 _SHOW = """
 import numpy as np
 from zrm_pin import viewer
-from zrm_pin.dynamics import load_robot
+from zrm_pin.model.robot import load_robot
 t = np.linspace(0, 1.5, 16)
 qs = np.array([1.75, 2.95, 3.90]) + np.outer(t / 1.5, [-0.20, 0.35, 0.30])
 viewer.show(load_robot(), t, qs, 0.01 * np.sin(t))

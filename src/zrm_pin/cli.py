@@ -94,7 +94,7 @@ def _cmd_design(args: argparse.Namespace) -> None:
 
 
 def _cmd_urdf(args: argparse.Namespace) -> None:
-    from .urdf import urdf_string
+    from .model.urdf import urdf_string
 
     _outputs(args, "out")
     write_atomic(args.out, urdf_string(_params(args)))

@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from zrm_pin import TABLE_I, analytic
-from zrm_pin.dynamics import load_robot
+from zrm_pin.model.design import solve_balance
+from zrm_pin.model.robot import load_robot
 
-from .conftest import random_params
+from ..conftest import random_params
 
 N_STATES = 300
 
@@ -66,3 +67,13 @@ def test_diagonal_is_constant():
     d = analytic.mass_matrix_diagonal(TABLE_I)
     for q in rng.uniform(-np.pi, np.pi, (20, 3)):
         np.testing.assert_array_equal(np.diag(analytic.mass_matrix(TABLE_I, q)), d)
+
+
+def test_batch_inverse_dynamics_equals_the_per_state_call():
+    """The vectorized inverse dynamics equals the per-state call on random states (1e-13 N m)."""
+    rng = np.random.default_rng(4)
+    for params in (TABLE_I, solve_balance(TABLE_I, near=TABLE_I.lc)):
+        f = analytic.InverseDynamicsFunction(params)
+        q, qd, qdd = rng.uniform(-3, 3, (3, 100, 3))
+        per_state = np.array([f(a, b, c) for a, b, c in zip(q, qd, qdd, strict=True)])
+        np.testing.assert_allclose(f.batch(q, qd, qdd), per_state, rtol=0, atol=1e-13)

@@ -1,4 +1,4 @@
-"""Tests of zrm_pin.selfmotion: the self-motion of a point, its pose-constant range and IK on a plane."""
+"""Tests of zrm_pin.planning.selfmotion: the self-motion of a point, on the grid and between its samples."""
 
 from __future__ import annotations
 
@@ -6,93 +6,36 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
+from zrm_pin import Arm
 from zrm_pin.errors import PlanningError
-from zrm_pin.kinematics import (
-    DEFAULT_LIMITS,
-    Limits,
-    angles_from_relative,
-    forward_kinematics,
-    pose_constant,
-)
-from zrm_pin.parameters import TABLE_I
-from zrm_pin.selfmotion import ik_on_plane, pose_constant_range, self_motion
+from zrm_pin.limits import DEFAULT_LIMITS, Limits
+from zrm_pin.planning.ik import ik_on_plane
+from zrm_pin.planning.kinematics import forward_kinematics, pose_constant
+from zrm_pin.planning.selfmotion import self_motion
 
+ARM = Arm.table_i()
 A = (0.50, 0.50)
-B = (0.55, 0.90)
 
-
-def test_paper_points_on_b_2_4():
-    """b = 2.4 rad lies in the b ranges of both A and B, and IK there hits both exactly."""
-    for pt in (A, B):
-        ranges = pose_constant_range(TABLE_I, pt)
-        assert any(lo < 2.4 < hi for lo, hi in ranges)
-        sols = ik_on_plane(TABLE_I, pt, 2.4)
-        assert sols
-        for s in sols:
-            assert np.abs(forward_kinematics(TABLE_I, s.q) - pt).max() < 1e-12
-            assert abs(pose_constant(TABLE_I, s.q) - 2.4) < 1e-12
-            assert DEFAULT_LIMITS.admits(s.q)
-            assert -math.pi < s.q[0] <= math.pi
-
-
-def test_self_motion_pieces_are_on_the_point():
-    """Every sample of every self-motion piece maps to the point and lies inside the limits."""
-    pieces = self_motion(TABLE_I, A, DEFAULT_LIMITS, n=500)
-    assert pieces
-    for piece in pieces:
-        assert np.abs(forward_kinematics(TABLE_I, piece.q) - A).max() < 1e-12
-        assert np.all(DEFAULT_LIMITS.slack_relative(piece.alpha1, piece.alpha2) > -1e-9)
-        assert np.allclose(piece.b, pose_constant(TABLE_I, piece.q))
-        assert piece.b_range[0] <= piece.b.min() + 1e-15 and piece.b_range[1] >= piece.b.max() - 1e-15
 
 
 _WIDE = Limits(alpha1=(0.05, 2 * math.pi - 0.05), alpha2=(0.05, 2 * math.pi - 0.05), margin=0.05)
 
 
-@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(
-    a1=st.floats(0.3, 2.8),
-    a2=st.floats(0.3, 2.8),
-    q1=st.floats(-3.0, 3.0),
-    wide=st.booleans(),
-)
-def test_ik_hits_point_and_plane(a1, a2, q1, wide):
-    """For random admissible poses, IK on their plane returns them among solutions hitting point and plane."""
-    limits = _WIDE if wide else DEFAULT_LIMITS
-    q0 = angles_from_relative(q1, a1, a2)
-    if not limits.admits(q0) or limits.slack_relative(a1, a2) < 1e-3:
-        return
-    pt = forward_kinematics(TABLE_I, q0)
-    b = float(pose_constant(TABLE_I, q0))
-    sols = ik_on_plane(TABLE_I, pt, b, limits)
-    for s in sols:
-        assert np.abs(forward_kinematics(TABLE_I, s.q) - pt).max() < 1e-10
-        assert abs(pose_constant(TABLE_I, s.q) - b) < 1e-10
-        assert limits.slack_relative(s.alpha1, s.alpha2) > -1e-9
-    assert min(np.abs(s.q - q0).max() for s in sols) < 1e-8
-    assert len({s.label for s in sols}) == len(sols)
-
-
-def test_ik_errors_are_useful():
-    """Unreachable points, bad b and non-finite input raise PlanningError with what would work."""
-    with pytest.raises(PlanningError, match=r"reachable radius range \[0\.\d+, 1\.\d+\] m"):
-        ik_on_plane(TABLE_I, (2.0, 0.0), 2.4)
-    with pytest.raises(PlanningError, match=r"b in \[1\.7\d+, 2\.8\d+\] rad would work"):
-        ik_on_plane(TABLE_I, A, 1.0)
-    with pytest.raises(PlanningError, match="not finite"):
-        ik_on_plane(TABLE_I, (float("nan"), 0.1), 2.4)
-    with pytest.raises(PlanningError, match="not finite"):
-        ik_on_plane(TABLE_I, A, float("inf"))
-    with pytest.raises(PlanningError, match="shape"):
-        ik_on_plane(TABLE_I, (0.1, 0.2, 0.3), 2.4)
+def test_self_motion_pieces_are_on_the_point():
+    """Every sample of every self-motion piece maps to the point and lies inside the limits."""
+    pieces = self_motion(ARM, A, n=500)
+    assert pieces
+    for piece in pieces:
+        assert np.abs(forward_kinematics(ARM, piece.q) - A).max() < 1e-12
+        assert np.all(DEFAULT_LIMITS.slack_relative(piece.alpha1, piece.alpha2) > -1e-9)
+        assert np.allclose(piece.b, pose_constant(ARM, piece.q))
+        assert piece.b_range[0] <= piece.b.min() + 1e-15 and piece.b_range[1] >= piece.b.max() - 1e-15
 
 
 def test_fast_mod_and_grid_slack_equal_numpy_to_the_bit():
     """The fast remainder mod pi on [0, 4 pi) and the grid slack equal np.mod and Limits.slack_relative to the bit."""
-    from zrm_pin._selfmotion_grid import _grid_arrays, _mod_pi_below_4pi, _slack_on_grid
+    from zrm_pin.planning._selfmotion_grid import _mod_pi_below_4pi, slack_on_grid
 
     rng = np.random.default_rng(3)
     pi, two_pi = math.pi, 2 * math.pi
@@ -105,21 +48,21 @@ def test_fast_mod_and_grid_slack_equal_numpy_to_the_bit():
         a1 = np.clip(a1, *limits.alpha1)
         a2 = np.mod(rng.uniform(-2 * two_pi, 2 * two_pi, a1.size), two_pi)
         a2[:4] = [0.0, pi, two_pi, math.nan]
-        grid = _grid_arrays(TABLE_I, a1, limits)
-        np.testing.assert_array_equal(_slack_on_grid(limits, grid, a2), limits.slack_relative(a1, a2))
+        grid = ARM.with_limits(limits).alpha1_terms(a1)
+        np.testing.assert_array_equal(slack_on_grid(limits, grid, a2), limits.slack_relative(a1, a2))
 
 
 def test_turning_points_inserted_like_a_fresh_grid():
     """Grid arrays with turning points inserted equal those evaluated on the merged grid, bit for bit."""
-    from zrm_pin._selfmotion_grid import _grid_arrays, _grid_base, _insert_turning
+    from zrm_pin.planning._selfmotion_grid import _insert_turning
 
-    base = _grid_base(TABLE_I, DEFAULT_LIMITS, 2001)
+    base = ARM.alpha1_grid(2001)
     a1 = base.a1
     cases = [[0.5 * (a1[3] + a1[4])], [0.7 * a1[10] + 0.3 * a1[11], 0.5 * (a1[1500] + a1[1501])],
              [float(a1[7])], [0.5 * (a1[3] + a1[4])] * 2]  # the last two hit a grid value or repeat
     for extra in cases:
-        grid, turning = _insert_turning(TABLE_I, DEFAULT_LIMITS, base, extra)
-        ref = _grid_arrays(TABLE_I, np.unique(np.concatenate([a1, extra])), DEFAULT_LIMITS)
+        grid, turning = _insert_turning(ARM, base, extra)
+        ref = ARM.alpha1_terms(np.unique(np.concatenate([a1, extra])))
         for got, want in zip(grid, ref, strict=True):
             np.testing.assert_array_equal(got, want)
         np.testing.assert_array_equal(grid.a1[turning], np.unique(extra))
@@ -141,9 +84,7 @@ _SUB_GRID_POINTS = [
 def _random_points(seed: int, limits: Limits, n: int) -> list[tuple[float, float]]:
     # uniform in radius and angle over the reachable annulus; 2 cm off the base axis, where the self-motion is a
     # tiny loop whose turning points (|c| = 1 nearly tangent) are only known to about 1e-8 rad
-    from zrm_pin.kinematics import reachable_radii
-
-    rmin, rmax = reachable_radii(TABLE_I, limits)
+    rmin, rmax = ARM.with_limits(limits).reachable_radii
     rng = np.random.default_rng(seed)
     r, th = rng.uniform(max(rmin, 0.02), rmax, n), rng.uniform(-math.pi, math.pi, n)
     return [(float(x), float(y)) for x, y in zip(r * np.cos(th), r * np.sin(th), strict=True)]
@@ -151,7 +92,7 @@ def _random_points(seed: int, limits: Limits, n: int) -> list[tuple[float, float
 
 def _pieces_or_none(pt, limits, n=2001):
     try:
-        return sorted(self_motion(TABLE_I, pt, limits, n=n), key=lambda p: (p.branch, float(p.alpha1[0])))
+        return sorted(self_motion(ARM.with_limits(limits), pt, n=n), key=lambda p: (p.branch, float(p.alpha1[0])))
     except PlanningError:
         return []
 
@@ -171,26 +112,41 @@ def test_default_grid_finds_the_pieces_of_a_fine_grid():
 @pytest.mark.parametrize(("limits", "pt"), _SUB_GRID_POINTS)
 def test_sub_grid_pieces_are_admissible_and_reach_ik(limits, pt):
     """Every piece, also those narrower than the grid, is on the point, admissible, q1 in (-pi, pi], and IK finds it."""
-    pieces = self_motion(TABLE_I, pt, limits)
+    pieces = self_motion(ARM.with_limits(limits), pt)
     spacing = (limits.alpha1[1] - limits.alpha1[0]) / 2000
     assert any(p.alpha1[-1] - p.alpha1[0] < spacing for p in pieces)
     for p in pieces:
         assert np.all(np.diff(p.alpha1) > 0)
-        assert np.abs(forward_kinematics(TABLE_I, p.q) - pt).max() < 1e-12
+        assert np.abs(forward_kinematics(ARM, p.q) - pt).max() < 1e-12
         assert np.all(limits.slack_relative(p.alpha1, p.alpha2) >= -1e-12)
         assert np.all(p.q[:, 0] > -math.pi - 1e-12) and np.all(p.q[:, 0] <= math.pi + 1e-12)
-        assert np.allclose(p.b, pose_constant(TABLE_I, p.q), atol=1e-12, rtol=0)
+        assert np.allclose(p.b, pose_constant(ARM, p.q), atol=1e-12, rtol=0)
         b = 0.5 * (p.b_range[0] + p.b_range[1])
-        sols = ik_on_plane(TABLE_I, pt, b, limits)
+        sols = ik_on_plane(ARM.with_limits(limits), pt, b)
         assert any(s.branch == p.branch and p.alpha1[0] - 1e-12 <= s.alpha1 <= p.alpha1[-1] + 1e-12 for s in sols)
 
 
 def test_fast_mod_2pi_equals_numpy_to_the_bit():
     """The branch's remainder mod 2 pi on [-2 pi, 2 pi) equals np.mod to the bit, signed zeros and NaN included."""
-    from zrm_pin._selfmotion_grid import _mod_2pi_from_minus_2pi
+    from zrm_pin.planning._selfmotion_grid import _mod_2pi_from_minus_2pi
 
     two_pi = 2 * math.pi
     edges = [-two_pi, np.nextafter(-two_pi, 0), -math.pi, -1e-17, -5e-324, -0.0, 0.0, 5e-324, math.pi,
              np.nextafter(two_pi, 0), math.nan]
     t = np.concatenate([np.random.default_rng(4).uniform(-two_pi, two_pi, 20000), edges])
     np.testing.assert_array_equal(_mod_2pi_from_minus_2pi(t).view(np.int64), np.mod(t, two_pi).view(np.int64))
+
+
+def test_kept_curves_are_handed_out_as_copies():
+    """Changing the pieces self_motion returns changes nothing the arm keeps: the next call equals a fresh one."""
+    arm = Arm.exact()
+    first = self_motion(arm, A)
+    first[0].q[:] = 0.0
+    first.clear()
+    again = self_motion(arm, A)
+    arm.curves.clear()
+    fresh = self_motion(arm, A)
+    assert len(again) == len(fresh)
+    for x, y in zip(again, fresh, strict=True):
+        np.testing.assert_array_equal(x.q, y.q)
+        assert x.b_range == y.b_range

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -10,10 +11,12 @@ import pytest
 import yourdfpy
 
 from zrm_pin import TABLE_I, InputFileError, UrdfError
-from zrm_pin.dynamics import load_robot
-from zrm_pin.urdf import default_urdf_path, parse_mechanism, urdf_string
+from zrm_pin.model.robot import load_robot
+from zrm_pin.model.urdf import default_urdf_path, parse_mechanism, urdf_string
 
-ROOT = Path(__file__).resolve().parents[1]
+from ..hostile import GOOD_URDF
+
+ROOT = Path(__file__).resolve().parents[2]
 XML = urdf_string(TABLE_I)
 
 
@@ -117,3 +120,16 @@ def test_joint_out_of_the_plane_is_refused(tmp_path):
         assert text != XML
         with pytest.raises(UrdfError, match="out of the plane"):
             load_robot(_write(tmp_path, text))
+
+
+def test_utf16_urdf_is_read():
+    """A valid URDF saved as UTF-16 loads into the same model as the UTF-8 one."""
+    text = GOOD_URDF.replace('version="1.0"?>', 'version="1.0" encoding="UTF-16"?>')
+    path = Path(os.environ.get("TMPDIR", "/tmp")) / f"zrm-utf16-{os.getpid()}.urdf"
+    try:
+        path.write_bytes(text.encode("utf-16"))
+        robot = load_robot(path)
+    finally:
+        path.unlink(missing_ok=True)
+    q = np.array([1.7, 3.0, 4.0])
+    np.testing.assert_allclose(robot.mass_matrix(q), load_robot(TABLE_I).mass_matrix(q), atol=1e-14)

@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 
 from zrm_pin import TABLE_I, ParamsError, analytic
-from zrm_pin.design import balance_residual, balance_system, solve_balance
+from zrm_pin.model.design import balance_residual, balance_system, solve_balance
 
-from .conftest import random_params
+from ..conftest import random_params
 
 
 def _conditions(p):
     """Return g1, g2, g3 coefficients and h12, h13, h23 coefficients from Appendix A."""
     k = analytic.gravity_coefficients(p)
-    c = analytic._coefficients(p)
+    c = analytic.coupling_coefficients(p)
     return np.concatenate([k, c])
 
 

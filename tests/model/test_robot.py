@@ -7,9 +7,9 @@ import pinocchio as pin
 import pytest
 
 from zrm_pin import TABLE_I
-from zrm_pin.dynamics import PROXIMAL, check_balance, load_robot
+from zrm_pin.model.robot import PROXIMAL, check_balance, load_robot
 
-from .conftest import random_params
+from ..conftest import random_params
 
 
 def _rand_state(rng):

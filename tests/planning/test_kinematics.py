@@ -1,0 +1,57 @@
+"""Tests of zrm_pin.planning.kinematics: the pose constant, forward kinematics and Jacobians."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from zrm_pin import Arm
+from zrm_pin.limits import relative_angles
+from zrm_pin.planning.kinematics import augmented_jacobian, forward_kinematics, pose_constant
+
+ARM = Arm.table_i()
+
+
+
+def test_plane_normal_is_mass_ratio():
+    """lambda is [1, h22/h11, h33/h11] with the first entry exactly one."""
+    lam = ARM.lam
+    assert lam[0] == 1.0
+    assert lam == pytest.approx([1.0, 0.116746, 0.127920], abs=1e-5)
+
+
+def test_forward_kinematics_matches_eq16_and_eq17():
+    """FK of Eq. (16) equals the rotated v(alpha1, alpha2) of Eq. (17), vectorized."""
+    rng = np.random.default_rng(0)
+    q = rng.uniform(-4, 4, size=(5, 7, 3))
+    p = forward_kinematics(ARM, q)
+    assert p.shape == (5, 7, 2)
+    l1, l5, l9 = ARM.params.l[0], ARM.params.l[4], ARM.params.l[8]
+    a1, a2 = relative_angles(q)
+    v = l1 - l5 * np.exp(1j * a1) + l9 * np.exp(1j * (a1 + a2))
+    z = np.exp(1j * q[..., 0]) * v
+    assert np.allclose(p[..., 0], z.real, atol=1e-14) and np.allclose(p[..., 1], z.imag, atol=1e-14)
+
+
+def test_full_turn_shifts_b():
+    """A full turn of the arm shifts b by 2 pi (1 + lambda2 + lambda3)."""
+    q = np.array([0.1, 1.3, 2.0])
+    shift = pose_constant(ARM, q + 2 * math.pi) - pose_constant(ARM, q)
+    assert shift == pytest.approx(2 * math.pi * ARM.lam.sum(), abs=1e-12)
+
+
+def test_augmented_jacobian_matches_finite_differences():
+    """The augmented Jacobian is the derivative of (x, y, b) with respect to q."""
+    q = np.array([0.4, 2.1, 2.9])
+    h = 1e-7
+    lam = ARM.lam
+    num = np.empty((3, 3))
+    for j in range(3):
+        e = np.zeros(3)
+        e[j] = h
+        fp = np.r_[forward_kinematics(ARM, q + e), lam @ (q + e)]
+        fm = np.r_[forward_kinematics(ARM, q - e), lam @ (q - e)]
+        num[:, j] = (fp - fm) / (2 * h)
+    assert np.allclose(augmented_jacobian(ARM, q), num, atol=1e-7)

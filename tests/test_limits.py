@@ -1,0 +1,48 @@
+"""Tests of zrm_pin.limits: the relative angles and the joint limits."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from zrm_pin.errors import PlanningError
+from zrm_pin.limits import Limits, angles_from_relative, relative_angles
+
+
+def test_relative_angles_round_trip():
+    """angles_from_relative inverts relative_angles (Eq. 15)."""
+    q = angles_from_relative(0.3, 1.2, 2.5)
+    a1, a2 = relative_angles(q)
+    assert (float(a1), float(a2)) == pytest.approx((1.2, 2.5), abs=1e-15)
+    assert q[0] == 0.3
+
+
+def test_limits_admit_checks_singularities():
+    """Limits.admits rejects poses near any flat parallelogram, including alpha2 = pi."""
+    wide = Limits(alpha1=(0.0, 2 * math.pi), alpha2=(0.0, 2 * math.pi), margin=0.1)
+    good = angles_from_relative(0.0, 2.0, 2.0)
+    assert wide.admits(good)
+    assert not wide.admits(angles_from_relative(0.0, 2.0, math.pi))  # P-U-W-S flat, link 9 in line with 5
+    assert not wide.admits(angles_from_relative(0.0, math.pi - 0.05, 2.0))  # O-P-R-Q
+    assert not wide.admits(angles_from_relative(0.0, 1.0, math.pi - 1.0 + 0.05))  # O-P-U-T
+    qs = angles_from_relative(np.zeros(3), np.array([2.0, 2.0, 1.1]), np.array([2.0, math.pi, 2.0]))
+    assert wide.admits(qs).tolist() == [True, False, False]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "needle"),
+    [
+        ({"alpha1": (2.0, 1.0)}, "alpha1"),
+        ({"alpha2": (0.1, float("nan"))}, "alpha2"),
+        ({"alpha1": (-0.5, 1.0)}, "alpha1"),
+        ({"alpha2": (0.5, 7.0)}, "alpha2"),
+        ({"margin": -0.1}, "margin"),
+        ({"alpha1": (3.1, 3.14), "margin": 0.1}, "no admissible pose"),
+    ],
+)
+def test_bad_limits_raise(kwargs, needle):
+    """Invalid limits raise PlanningError naming the field or the empty result."""
+    with pytest.raises(PlanningError, match=needle):
+        Limits(**kwargs)
