@@ -189,9 +189,9 @@ class Arm:
         The robot, which does not depend on the limits, is shared.
         """
         new = self.limits if limits is None else limits
-        changes = {k: v for k, v in (("alpha1", alpha1), ("alpha2", alpha2), ("margin", margin)) if v is not None}
-        if changes:
-            new = replace(new, **changes)
+        if alpha1 is not None or alpha2 is not None or margin is not None:
+            new = Limits(new.alpha1 if alpha1 is None else alpha1, new.alpha2 if alpha2 is None else alpha2,
+                         new.margin if margin is None else margin)
         return Arm(self.params, new, self.name, _robot=self._robot)
 
     def without_gravity(self) -> Arm:
