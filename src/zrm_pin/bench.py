@@ -297,7 +297,7 @@ def _timed(fn: Callable[[], Any], repeats: int, warmup: int = 1) -> tuple[list[f
 
 def _bench_simulation(arm: Any, reps: int, quick: bool) -> dict[str, Any]:
     from .cases import build_case
-    from .simulation import Gains, simulate
+    from .simulation import simulate
 
     robot, params = arm.robot, arm.params
     case = build_case("reactionless", arm)
@@ -310,7 +310,7 @@ def _bench_simulation(arm: Any, reps: int, quick: bool) -> dict[str, Any]:
     n = len(res.t) - 1
     # accuracy of ours: against the same closed loop integrated with RK4 on sub-steps
     substeps = 4 if quick else 8
-    q_fine = _fine_pinocchio(robot, ref, dt, n, Gains(), substeps)
+    q_fine = simulate(robot, ref, dt=dt, backend="python", substeps=substeps).q
     err_ours = float(np.max(np.abs(res.q - q_fine)))
     # the baseline: solve_ivp RK45 on the analytic equations, per control period
     samples = ref.sample(np.minimum(np.arange(n + 1) * dt, T))
@@ -345,38 +345,6 @@ def _bench_simulation(arm: Any, reps: int, quick: bool) -> dict[str, Any]:
         "solve_ivp_wall_s": _stats(ivp_times),
         "speedup_vs_solve_ivp": float(np.median(ivp_times) / np.median(times)),
     }
-
-
-def _fine_pinocchio(robot: Any, ref: Any, dt: float, n: int, gains: Any, substeps: int) -> NDArray[np.float64]:
-    """Return the motor angles at the control instants of the closed loop with RK4 on ``substeps`` sub-steps."""
-    from .simulation._simulation_old import BAUMGARTE, _ClosedLoop
-
-    loop = _ClosedLoop(robot, BAUMGARTE)
-    t = np.minimum(np.arange(n + 1) * dt, ref.duration)
-    q_ref, qd_ref, qdd_ref = (np.asarray(x, dtype=float) for x in ref.sample(t))
-    th, v = robot.tree_q(q_ref[0]), robot.tree_q(qd_ref[0])
-    m = loop.motor
-    out = np.zeros((n + 1, 3))
-    h = dt / substeps
-    acc = loop.acceleration
-    for k in range(n + 1):
-        q, qd = th[m], v[m]
-        out[k] = q
-        if k == n:
-            break
-        a_cmd = qdd_ref[k] + gains.Kd * (qd_ref[k] - qd) + gains.Kp * (q_ref[k] - q)
-        tau = robot.inverse_dynamics(q, qd, a_cmd)
-        for _ in range(substeps):
-            k1a = acc(th, v, tau)
-            k2v = v + 0.5 * h * k1a
-            k2a = acc(th + 0.5 * h * v, k2v, tau)
-            k3v = v + 0.5 * h * k2a
-            k3a = acc(th + 0.5 * h * k2v, k3v, tau)
-            k4v = v + h * k3a
-            k4a = acc(th + h * k3v, k4v, tau)
-            th = th + h / 6.0 * (v + 2 * k2v + 2 * k3v + k4v)
-            v = v + h / 6.0 * (k1a + 2 * k2a + 2 * k3a + k4a)
-    return out
 
 
 def _reduced_model(params: Any) -> Callable[[list[float], list[float]], tuple[list[list[float]], list[float]]]:
@@ -436,7 +404,7 @@ def _ivp_run(params: Any, samples: tuple[NDArray[np.float64], ...], dt: float, m
         if k == n:
             break
         q, qd = x[:3], x[3:]
-        a_cmd = qdd_ref[k] + gains.Kd * (qd_ref[k] - qd) + gains.Kp * (q_ref[k] - q)
+        a_cmd = gains.command(q_ref[k], qd_ref[k], qdd_ref[k], q, qd)
         H, vg = hvg(q.tolist(), qd.tolist())
         tau = [sum(H[i][j] * a_cmd[j] for j in range(3)) + vg[i] for i in range(3)]
         sol = solve_ivp(rhs, (k * dt, (k + 1) * dt), x, method=method, rtol=rtol, atol=rtol / 100, args=(tau,))

@@ -4,7 +4,7 @@
 // RK4 on Pinocchio's constraint dynamics (four constraintDynamics calls), and the centroidal momentum
 // rate of the sampled state, from which Python forms the base wrench. The model is rebuilt here from
 // the Python model's numbers (joints, placements, inertias, closures), so no Pinocchio object crosses
-// the boundary; tests/test_simulation.py checks that both models give the same accelerations.
+// the boundary; tests/simulation/test_closed_loop.py checks that both models give the same accelerations.
 // Units: SI throughout (rad, rad/s, rad/s^2, N m, m, kg).
 
 #include <pinocchio/multibody.hpp>
@@ -75,7 +75,7 @@ class ClosedLoop {
     return pin::constraintDynamics(model_, data_, theta, v, tau, cms_, cds_, prox_);
   }
 
-  // The closed loop over the reference samples (row k at t = k dt); see zrm_pin.simulation._integrate.
+  // The closed loop over the reference samples (row k at t = k dt); see zrm_pin.simulation.closed_loop.python_loop.
   py::dict run(const Rows& S, const std::vector<int>& motor, const Rows& q_ref, const Rows& qd_ref,
                const Rows& qdd_ref, double dt, double Kp, double Kd, std::optional<Vec3> cap, bool control) {
     const int nv = model_.nv;

@@ -1,0 +1,235 @@
+"""The mechanism in the loop: constrained dynamics of the tree, and the control loop in Python and in C++.
+
+The state is the nine tree joint angles and rates; only the three base motors (tree joints ``j1, j2,
+j3``) get torques; the loop closures are Pinocchio ``RigidConstraintModel`` point constraints solved by
+``constraintDynamics`` (proximal, since a planar point constraint has one redundant row) with Baumgarte
+stabilisation (:class:`ClosedLoop`). The reduced 3-DOF equations are not used to move the arm: they are
+what the simulation is tested against.
+
+The control loop, per control period ``dt``: the torque of :class:`~zrm_pin.simulation.control.ComputedTorque`
+from the sampled motor state, held over the period (zero-order hold, as a digital controller does);
+then classical fourth-order Runge-Kutta on the constraint dynamics over ``substeps`` equal sub-steps
+(four ``constraintDynamics`` calls each). :func:`python_loop` is the reference: it serves the
+``python`` backend, the accuracy reference of ``zrm bench`` (``substeps > 1``) and the tests;
+:func:`compiled_run` runs the same computation, with one sub-step, in C++ (``_simloop.cpp``, built
+from the same Pinocchio algorithms), the two agreeing to rounding. ``zrm bench`` measures both loops'
+speed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from ..errors import SimulationError
+from ..model.robot import PROXIMAL
+
+if TYPE_CHECKING:
+    from ..model.robot import Robot
+    from .control import ComputedTorque
+
+try:
+    from . import _simloop  # type: ignore[attr-defined]  # built from _simloop.cpp by setup.py
+except ImportError:  # pragma: no cover - built without a C++ compiler: the Python loop does the same, slower
+    _simloop = None
+
+__all__ = ["BAUMGARTE", "ClosedLoop", "LoopRun", "closed_loop_acceleration", "compiled_available", "compiled_loop",
+           "compiled_run", "python_loop"]
+
+#: Baumgarte gains of the closures [1/s^2, 1/s]: a 50 rad/s critically damped correction.
+BAUMGARTE: tuple[float, float] = (2500.0, 100.0)
+
+
+class ClosedLoop:
+    """Forward dynamics of the constrained tree, with the motor torques on j1..j3.
+
+    Args:
+        robot: The robot (its model is shared; its closures are copied with the Baumgarte gains below).
+        baumgarte: Closure stabilisation gains (Kp [1/s^2], Kd [1/s]).
+
+    Attributes:
+        model, data: The tree's Pinocchio model and a data of its own.
+        cms, cds: The closures (``pin.StdVec_RigidConstraintModel``) and their data.
+        prox: The proximal settings of :data:`zrm_pin.model.robot.PROXIMAL`.
+        motor: Indices of the motor joints j1, j2, j3 in the tree's velocity vector, (3,).
+    """
+
+    def __init__(self, robot: Robot, baumgarte: tuple[float, float]) -> None:
+        self.model, self.data = robot.model, robot.model.createData()
+        self.cms, self.cds = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
+        for cm in robot.constraint_models:
+            cm = pin.RigidConstraintModel(cm)  # a copy: the robot keeps its own gains
+            cm.setBaumgarteCorrectorParameters(pin.BaumgarteCorrectorParameters(*baumgarte))
+            self.cms.append(cm)
+            self.cds.append(cm.createData())
+        pin.initConstraintDynamics(self.model, self.data, self.cms, self.cds)
+        self.prox = pin.ProximalSettings(*PROXIMAL)
+        self.motor = np.array([self.model.idx_vs[self.model.getJointId(f"j{k + 1}")] for k in range(3)])
+
+    def acceleration(self, th: NDArray[np.float64], v: NDArray[np.float64],
+                     tau_motor: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Return the tree accelerations [rad/s^2], (nv,), at angles ``th`` [rad] and rates ``v`` [rad/s].
+
+        Args:
+            th: Tree joint angles [rad], (nv,).
+            v: Tree joint rates [rad/s], (nv,).
+            tau_motor: Motor torques [N m], (3,); the other joints are passive.
+
+        Raises:
+            SimulationError: The accelerations are not finite (a flat parallelogram).
+        """
+        tau = np.zeros(self.model.nv)
+        tau[self.motor] = tau_motor
+        a = pin.constraintDynamics(self.model, self.data, th, v, tau, self.cms, self.cds, self.prox)
+        if not np.all(np.isfinite(a)):
+            raise SimulationError("constraint dynamics returned non-finite accelerations; the mechanism reached "
+                                  "a singular (flat parallelogram) configuration")
+        return np.array(a)
+
+
+def closed_loop_acceleration(robot: Robot, q: NDArray, qd: NDArray, tau: NDArray) -> NDArray[np.float64]:
+    """Return the motor accelerations [rad/s^2] of the closed-loop tree under motor torques ``tau`` [N m].
+
+    Args:
+        robot: The robot.
+        q: Motor angles [rad], (3,).
+        qd: Motor rates [rad/s], (3,).
+        tau: Motor torques [N m], (3,).
+    """
+    loop = ClosedLoop(robot, (0.0, 0.0))
+    return loop.acceleration(robot.tree_q(q), robot.tree_q(qd), np.asarray(tau, dtype=float))[loop.motor]
+
+
+@dataclass(frozen=True)
+class LoopRun:
+    """What a control loop returns, one row per control instant (fewer if it stopped at a non-finite state).
+
+    Attributes:
+        thetas, vs, accs: Tree angles [rad], rates [rad/s], accelerations [rad/s^2], (N, nv).
+        tau: Applied motor torques [N m], (N, 3) (zero in a passive run).
+        tau_wanted: Torques the law asked for, before any cap [N m], (N, 3).
+        wrench, static_wrench: Base wrench and its static part, [fx, fy, fz, nx, ny, nz] [N, N m], (N, 6).
+    """
+
+    thetas: NDArray[np.float64]
+    vs: NDArray[np.float64]
+    accs: NDArray[np.float64]
+    tau: NDArray[np.float64]
+    tau_wanted: NDArray[np.float64]
+    wrench: NDArray[np.float64]
+    static_wrench: NDArray[np.float64]
+
+
+def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray, dt: float,
+                law: ComputedTorque | None, substeps: int = 1) -> LoopRun:
+    """Run the control loop in Python: the reference the compiled loop and ``zrm bench`` are measured against.
+
+    Per control period: the torque of ``law`` from the sampled motor state (none if ``law`` is None),
+    held over the period; then classical RK4 on the constraint dynamics over ``substeps`` sub-steps of
+    ``dt / substeps``. Stops at the first non-finite acceleration (the caller reports it).
+
+    Args:
+        robot: The robot.
+        loop: Its constrained dynamics.
+        q_ref, qd_ref, qdd_ref: Reference samples at ``t = k dt`` [rad, rad/s, rad/s^2], (N, 3) each;
+            the arm starts at ``q_ref[0]``, ``qd_ref[0]``.
+        dt: Control period [s].
+        law: The control law, or None for a passive run (zero motor torque).
+        substeps: RK4 steps per control period (1: one step of ``dt``, as the compiled loop).
+    """
+    S, m = robot.S, loop.motor
+    model, data, cms, cds, prox = loop.model, loop.data, loop.cms, loop.cds, loop.prox
+    n1, nv = len(q_ref), model.nv
+    thetas, vs, accs = np.zeros((n1, nv)), np.zeros((n1, nv)), np.zeros((n1, nv))
+    taus, wanted_all = np.zeros((n1, 3)), np.zeros((n1, 3))
+    th, v, tau9 = S @ q_ref[0], S @ qd_ref[0], np.zeros(nv)
+    h = dt / substeps
+
+    def acc(th: NDArray, v: NDArray) -> NDArray:
+        return pin.constraintDynamics(model, data, th, v, tau9, cms, cds, prox)
+
+    rows = n1
+    for k in range(n1):
+        if law is not None:
+            tau, wanted = law(q_ref[k], qd_ref[k], qdd_ref[k], th[m], v[m])
+            tau9[m] = tau
+            taus[k], wanted_all[k] = tau, wanted
+        a0 = acc(th, v)
+        thetas[k], vs[k], accs[k] = th, v, a0
+        if not np.all(np.isfinite(a0)):
+            rows = k + 1
+            break
+        if k == n1 - 1:
+            break
+        for i in range(substeps):
+            if i:
+                a0 = acc(th, v)
+            v1 = v + 0.5 * h * a0
+            a1 = acc(th + 0.5 * h * v, v1)
+            v2 = v + 0.5 * h * a1
+            a2 = acc(th + 0.5 * h * v1, v2)
+            v3 = v + h * a2
+            a3 = acc(th + h * v2, v3)
+            th = th + h / 6.0 * (v + 2.0 * v1 + 2.0 * v2 + v3)
+            v = v + h / 6.0 * (a0 + 2.0 * a1 + 2.0 * a2 + a3)
+    thetas, vs, accs = thetas[:rows], vs[:rows], accs[:rows]
+    wrench, static = robot.tree_wrenches(thetas, vs, accs)
+    return LoopRun(thetas, vs, accs, taus[:rows], wanted_all[:rows], wrench, static)
+
+
+def compiled_available() -> bool:
+    """Return True if the compiled control loop ``zrm_pin.simulation._simloop`` is built (see setup.py)."""
+    return _simloop is not None
+
+
+def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> Any:
+    """Return the C++ closed loop (``_simloop.ClosedLoop``) built from the robot's Pinocchio model.
+
+    Its ``acceleration(theta, v, tau)`` is one constraint-dynamics call, as :meth:`ClosedLoop.acceleration`
+    without the finiteness check (tests check they agree); ``run(...)`` is :func:`python_loop` with one
+    sub-step and the law of :mod:`~zrm_pin.simulation.control`, compiled.
+
+    Args:
+        robot: The robot (revolute-z tree joints only).
+        baumgarte: Closure stabilisation gains (Kp [1/s^2], Kd [1/s]).
+
+    Raises:
+        SimulationError: The compiled loop is not built.
+    """
+    if _simloop is None:
+        raise SimulationError("the compiled loop zrm_pin.simulation._simloop is not built: reinstall with a C++17 "
+                              "compiler (pip install --force-reinstall .) or use backend='python'")
+    model = robot.model
+    joints = range(1, model.njoints)
+    upper = ([0, 0, 1, 0, 1, 2], [0, 1, 1, 2, 2, 2])  # Ixx, Ixy, Iyy, Ixz, Iyz, Izz
+    inertias = [np.r_[model.inertias[j].mass, model.inertias[j].lever, model.inertias[j].inertia[upper]]
+                for j in joints]
+    closures = [(cm.joint1_id, cm.joint1_placement.homogeneous, cm.joint2_id, cm.joint2_placement.homogeneous)
+                for cm in robot.constraint_models]
+    return _simloop.ClosedLoop([model.parents[j] for j in joints], [model.jointPlacements[j].homogeneous
+                                                                     for j in joints],
+                               inertias, np.asarray(model.gravity.linear), closures, *baumgarte, *PROXIMAL)
+
+
+def compiled_run(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray, dt: float,
+                 law: ComputedTorque | None, baumgarte: tuple[float, float]) -> LoopRun:
+    """Run :func:`python_loop` (one sub-step) in C++; the base wrench comes from its momentum rates.
+
+    The arguments are those of :func:`python_loop` (but ``substeps``), and ``baumgarte`` as for
+    :func:`compiled_loop`.
+
+    Raises:
+        SimulationError: The compiled loop is not built.
+    """
+    native = compiled_loop(robot, baumgarte)
+    control = law is not None
+    Kp, Kd = (law.gains.Kp, law.gains.Kd) if law is not None else (0.0, 0.0)
+    cap = law.cap if law is not None else None
+    out = native.run(robot.S, [int(i) for i in loop.motor], q_ref, qd_ref, qdd_ref, dt, Kp, Kd, cap, control)
+    wrench, static = robot.wrenches_from_momentum(out["momentum_rate_linear"], out["momentum_rate_angular"],
+                                                  out["com"])
+    return LoopRun(out["theta"], out["v"], out["a"], out["tau"], out["tau_wanted"], wrench, static)

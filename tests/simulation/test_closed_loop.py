@@ -1,0 +1,216 @@
+"""Tests of zrm_pin.simulation.closed_loop: the closed-loop tree against the reduced model, and both loops."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from zrm_pin import Arm, simulation
+from zrm_pin.cases import build_case
+from zrm_pin.model import analytic
+from zrm_pin.model.parameters import TABLE_I, Params
+from zrm_pin.model.robot import load_robot
+from zrm_pin.planning import LinePath
+from zrm_pin.simulation import BAUMGARTE, ClosedLoop, Gains, closed_loop_acceleration, simulate
+from zrm_pin.timing import quintic
+
+Q_A = np.array([1.75, 2.95, 3.90])
+Q_GOAL = np.array([1.55, 3.30, 4.20])
+
+
+class Coast:
+    """A reference moving at constant joint rates (the arm starts with them)."""
+
+    def __init__(self, q0, rate, duration):
+        self.q0, self.rate, self.duration = np.asarray(q0), np.asarray(rate), duration
+
+    def sample(self, t):
+        t = np.atleast_1d(t)[:, None]
+        return self.q0 + self.rate * t, np.broadcast_to(self.rate, (len(t), 3)).copy(), np.zeros((len(t), 3))
+
+
+def random_params(rng: np.random.Generator) -> Params:
+    """Return a random valid parameter set (shared lengths kept)."""
+    l = rng.uniform(0.1, 0.8, 9)
+    l[3] = l[5] = l[0]
+    l[7] = l[4]
+    l[6] = l[2]
+    return Params(l=tuple(l), m=tuple(rng.uniform(0.2, 5.0, 9)), I=tuple(rng.uniform(0.001, 0.3, 9)),
+                  lc=tuple(rng.uniform(-0.3, 0.3, 9)), g=float(rng.uniform(0.0, 12.0)))
+
+
+def energy(robot, res) -> np.ndarray:
+    """Kinetic plus potential energy [J] at every sample of a run."""
+    model, data = robot.model, robot.model.createData()
+    return np.array([pin.computeKineticEnergy(model, data, robot.tree_q(q), robot.tree_q(qd))
+                     + pin.computePotentialEnergy(model, data, robot.tree_q(q))
+                     for q, qd in zip(res.q, res.qd, strict=True)])
+
+
+@pytest.fixture(scope="module")
+def arms():
+    return {"exact": Arm.exact(), "table-i": Arm.table_i()}
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_closed_loop_accelerations_equal_the_reduced_model(seed):
+    """constraintDynamics on the nine-joint tree gives the reduced model's accelerations on random states."""
+    rng = np.random.default_rng(seed)
+    p = TABLE_I if seed == 0 else random_params(rng)
+    robot = load_robot(p)
+    for _ in range(50):
+        q = rng.uniform(-np.pi, np.pi, 3)
+        qd, tau = rng.uniform(-3, 3, 3), rng.uniform(-5, 5, 3)
+        if min(abs(np.sin(q[1] - q[0])), abs(np.sin(q[2] - q[0])), abs(np.sin(q[2] - q[1]))) < 0.05:
+            continue  # a flat parallelogram is singular
+        np.testing.assert_allclose(closed_loop_acceleration(robot, q, qd, tau),
+                                   analytic.forward_dynamics(p, q, qd, tau), atol=1e-8)
+
+
+def test_compiled_loop_is_built():
+    """The install built the compiled control loop (a lost compiler step fails here, it is not skipped)."""
+    assert simulation.compiled_available()
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_compiled_model_gives_pinocchios_constraint_dynamics(seed):
+    """The model rebuilt in C++ gives pin.constraintDynamics' accelerations on random states and torques."""
+    rng = np.random.default_rng(seed)
+    robot = load_robot(TABLE_I if seed == 0 else random_params(rng))
+    native = simulation.compiled_loop(robot, simulation.BAUMGARTE)
+    loop = ClosedLoop(robot, simulation.BAUMGARTE)
+    for _ in range(50):
+        th = robot.tree_q(rng.uniform(-np.pi, np.pi, 3)) + rng.normal(0.0, 1e-3, 9)  # off the closures too
+        v, tau = rng.uniform(-3, 3, 9), rng.uniform(-5, 5, 9)
+        expected = pin.constraintDynamics(loop.model, loop.data, th, v, tau, loop.cms, loop.cds, loop.prox)
+        np.testing.assert_allclose(native.acceleration(th, v, tau), expected, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["controlled", "capped", "passive"])
+def test_compiled_and_python_loops_give_the_same_run(arms, kind):
+    """The compiled loop and the Python loop give the same states, torques and base wrench along a run."""
+    traj = quintic(LinePath(Q_A, Q_GOAL), 0.6)
+    kwargs = {"capped": {"tau_max": (0.3, 0.2, 0.2)}, "passive": {"control": False}}.get(kind, {})
+    a = simulate(arms["table-i"].robot, traj, backend="compiled", **kwargs)
+    b = simulate(arms["table-i"].robot, traj, backend="python", **kwargs)
+    for field in ("q", "qd", "qdd", "tau", "tau_wanted", "wrench", "closure_violation", "end_effector"):
+        np.testing.assert_allclose(getattr(a, field), getattr(b, field), rtol=0, atol=1e-9, err_msg=field)
+    assert a.summary()["torque_saturated"] == (kind == "capped")
+
+
+def _textbook_simulation(robot, reference, dt, gains, cap, control, n, substeps=1):
+    """The simulation loop as first written (per-call numpy, np.clip), with RK4 on sub-steps, for comparison."""
+    loop = ClosedLoop(robot, BAUMGARTE)
+    t = np.arange(n + 1) * dt
+    q_ref, qd_ref, qdd_ref = (np.asarray(x, dtype=float) for x in reference.sample(np.minimum(t, reference.duration)))
+    S = robot.S
+    th, v = S @ q_ref[0], S @ qd_ref[0]
+    m = loop.motor
+    h = dt / substeps
+    qs, taus, accs = [], [], []
+    for k in range(n + 1):
+        q, qd = th[m], v[m]
+        if control:
+            a_cmd = qdd_ref[k] + gains.Kd * (qd_ref[k] - qd) + gains.Kp * (q_ref[k] - q)
+            wanted = robot.inverse_dynamics(q, qd, a_cmd)
+        else:
+            wanted = np.zeros(3)
+        tau = wanted if cap is None else np.clip(wanted, -cap, cap)
+        a0 = loop.acceleration(th, v, tau)
+        qs.append(q)
+        taus.append(tau)
+        accs.append(a0[m])
+        if k == n:
+            break
+        for i in range(substeps):
+            if i:
+                a0 = loop.acceleration(th, v, tau)
+            k2v = v + 0.5 * h * a0
+            k2a = loop.acceleration(th + 0.5 * h * v, k2v, tau)
+            k3v = v + 0.5 * h * k2a
+            k3a = loop.acceleration(th + 0.5 * h * k2v, k3v, tau)
+            k4v = v + h * k3a
+            k4a = loop.acceleration(th + h * k3v, k4v, tau)
+            th = th + h / 6.0 * (v + 2 * k2v + 2 * k3v + k4v)
+            v = v + h / 6.0 * (a0 + 2 * k2a + 2 * k3a + k4a)
+    return np.array(qs), np.array(taus), np.array(accs)
+
+
+@pytest.mark.parametrize(("design", "cap", "control"), [("exact", None, True), ("table-i", (0.3, 0.1, 0.2), True),
+                                                        ("table-i", None, False)])
+def test_fast_simulation_loop_equals_the_textbook_loop(arms, design, cap, control):
+    """simulate() (the compiled loop) equals a loop written here from Robot.inverse_dynamics and one-call steps."""
+    arm = arms[design]
+    robot = arm.robot
+    ref = build_case("joint", arm).trajectory
+    T = 0.3
+    res = simulate(robot, ref, t_end=T, tau_max=cap, control=control)
+    n = len(res.t) - 1
+    q, tau, qdd = _textbook_simulation(robot, ref, 1e-3, Gains(), None if cap is None else np.array(cap), control, n)
+    np.testing.assert_allclose(res.q, q, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(res.tau, tau, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(res.qdd, qdd, rtol=0, atol=1e-9)  # Baumgarte gains amplify 1-ulp state differences
+
+
+@pytest.mark.parametrize(("design", "cap", "control", "substeps"),
+                         [("exact", None, True, 1), ("table-i", (0.3, 0.1, 0.2), True, 1), ("table-i", None, False, 1),
+                          ("exact", None, True, 4), ("table-i", (0.3, 0.1, 0.2), True, 3)])
+def test_python_loop_is_the_textbook_loop_bit_for_bit(arms, design, cap, control, substeps):
+    """The Python loop does the textbook loop's operations in its order: the same run to the last bit."""
+    arm = arms[design]
+    ref = build_case("joint", arm).trajectory
+    res = simulate(arm, ref, t_end=0.2, tau_max=cap, control=control, backend="python", substeps=substeps)
+    q, tau, qdd = _textbook_simulation(arm.robot, ref, 1e-3, Gains(), None if cap is None else np.array(cap),
+                                       control, len(res.t) - 1, substeps)
+    np.testing.assert_array_equal(res.q, q)
+    np.testing.assert_array_equal(res.tau, tau)
+    np.testing.assert_array_equal(res.qdd, qdd)
+
+
+def test_substeps_converge_to_the_closed_loop_solution(arms):
+    """More RK4 sub-steps per control period approach a fine solution of the same loop at RK4's fourth order."""
+    coast = Coast(Q_A, [3.0, 2.0, 3.5], 1.0)  # passive: nothing but the integrator changes between the runs
+    q = {s: simulate(arms["table-i"], coast, dt=0.05, control=False, backend="python", substeps=s).q
+         for s in (1, 2, 4, 64)}
+    err1, err2, err4 = (float(np.abs(q[s] - q[64]).max()) for s in (1, 2, 4))
+    assert err1 > 8 * err2 > 64 * err4 > 0.0  # about 16 times smaller per halving of the sub-step
+    auto = simulate(arms["table-i"], coast, dt=0.05, control=False, substeps=2)  # "auto" runs substeps > 1 in Python
+    np.testing.assert_array_equal(auto.q, q[2])
+
+
+def test_halving_the_step_does_not_change_the_base_moment(arms):
+    """The base moment history converges with the step (the figures are about the mechanism)."""
+    traj = quintic(LinePath(Q_A, Q_GOAL), 1.5)
+    a = simulate(arms["table-i"].robot, traj, dt=1e-3)
+    b = simulate(arms["table-i"].robot, traj, dt=5e-4)
+    np.testing.assert_allclose(b.wrench[::2, 5], a.wrench[:, 5], atol=2e-3 * np.abs(a.wrench[:, 5]).max())
+
+
+def test_sixty_second_passive_run_keeps_closures_and_energy(arms):
+    """A 60 s passive run of the exact design under gravity stays closed (< 1e-9 m), keeps its energy and coasts."""
+    robot = arms["exact"].robot
+    # the whole arm turns at about 1 rad/s; the relative angles drift slowly and stay clear of flat
+    res = simulate(robot, Coast(Q_A, [1.0, 1.004, 0.997], 60.0), dt=2e-3, control=False)
+    assert res.t[-1] == pytest.approx(60.0)
+    e = energy(robot, res)
+    closure = float(res.closure_violation.max())
+    drift = float(np.abs(e - e[0]).max() / abs(e[0]))
+    print(f"\n60 s passive run: worst closure violation {closure:.3e} m, relative energy drift {drift:.3e} "
+          f"(energy {e[0]:.6f} J)")
+    assert closure < 1e-9
+    assert np.abs(e - e[0]).max() < 1e-8 * max(1.0, abs(e[0]))
+    assert drift < 1e-7
+    assert np.all(np.isfinite(res.q)) and np.abs(res.qd[-1] - res.qd[0]).max() < 1e-3  # still coasting
+
+
+def test_passive_run_under_gravity_work_keeps_closures_and_energy(arms):
+    """A passive run of Table I as printed, whose weight does work, keeps the loops closed and the energy constant."""
+    robot = arms["table-i"].robot
+    res = simulate(robot, Coast(Q_A, [1.0, 1.004, 0.997], 10.0), dt=2e-3, control=False)
+    model, data = robot.model, robot.model.createData()
+    potential = np.array([pin.computePotentialEnergy(model, data, robot.tree_q(q)) for q in res.q])
+    assert np.ptp(potential) > 1e-3  # kinetic and potential energy are exchanged
+    e = energy(robot, res)
+    assert res.closure_violation.max() < 1e-9
+    assert np.abs(e - e[0]).max() < 1e-8 * max(1.0, abs(e[0]))
