@@ -100,4 +100,4 @@ def test_plan_query_reaches_both_points(arms):
     q0, q1 = traj.sample(np.array([0.0, traj.duration]))[0]
     np.testing.assert_allclose(forward_kinematics(arm, q0), POINT_A, atol=1e-12)
     np.testing.assert_allclose(forward_kinematics(arm, q1), POINT_B, atol=1e-12)
-    assert traj.info["torque_excess"] <= timing.TORQUE_TOLERANCE
+    assert traj.report.torque_excess <= timing.TORQUE_TOLERANCE

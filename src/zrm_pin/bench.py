@@ -457,7 +457,7 @@ def _bench_planning(arm: Any, n_queries: int) -> dict[str, Any]:
         t0 = time.perf_counter()
         traj = plan_query(arm, a, g, tau_max, inv)
         times.append(time.perf_counter() - t0)
-        excess.append(traj.info["torque_excess"])
+        excess.append(traj.report.torque_excess)
         # the same query again, cold, phase by phase
         arm.curves.clear()
         t0 = time.perf_counter()
@@ -507,10 +507,12 @@ def _bench_workspace(arm: Any, reps: int) -> dict[str, Any]:
 
 def _bench_time_optimality(arm: Any) -> dict[str, Any]:
     from .cases import build_case
-    from .timing import QUINTIC_FLOOR, matched_quintic, max_limit_excess, peak_torques
+    from .timing import QUINTIC_FLOOR, TimeOptimalReport, matched_quintic, max_limit_excess, peak_torques
 
     case = build_case("toppra", arm)
     traj = case.trajectory
+    report = traj.report
+    assert isinstance(report, TimeOptimalReport)  # the toppra case is timed by time_optimal
     inv = arm.robot.inverse_dynamics
     tau_lim = peak_torques(build_case("reactionless", arm).trajectory, inv)
     dense_t = traj.dense_times(DENSE_SAMPLES)
@@ -524,7 +526,7 @@ def _bench_time_optimality(arm: Any) -> dict[str, Any]:
         "quintic_duration_s": quint.duration,
         "floor": QUINTIC_FLOOR,
         "dense_samples": DENSE_SAMPLES,
-        "grid_points": traj.info.get("grid_points"),
+        "grid_points": report.grid_points,
         "dynamics": "Pinocchio RNEA (robot.inverse_dynamics)",
     }
 

@@ -1,20 +1,60 @@
-"""Timing laws for geometric joint paths (temporary: being split by idea)."""
+"""Timing laws for geometric joint paths: the paper's quintic and a torque-limited TOPPRA.
 
-from ._timing_old import *  # noqa: F403
-from ._timing_old import (  # noqa: F401
+Modules, in the order data flows through them:
+
+* :mod:`~zrm_pin.timing.trajectory`: the path protocol, the time scalings (quintic, constant path
+  acceleration) and :class:`Trajectory`, ``q(t) = path(s(t))``;
+* :mod:`~zrm_pin.timing.torques`: motor torques along a trajectory (:func:`torques_at`, the one evaluation
+  of the dynamics over many states; :func:`sampled_torques`, :func:`peak_torques`, :func:`max_limit_excess`);
+* :mod:`~zrm_pin.timing.quintic_law`: :func:`quintic` (the paper's timing) and :func:`matched_quintic`
+  (the quintic with given peak torques), :data:`QUINTIC_FLOOR`;
+* :mod:`~zrm_pin.timing.optimal_law`: :func:`time_optimal`, TOPPRA under torque and velocity limits,
+  checked densely, with its :class:`TimeOptimalReport`;
+* :mod:`~zrm_pin.timing._toppra_backend` (private): the one place that knows toppra's internals;
+* :mod:`~zrm_pin.timing._inputs` (private): timing's own input checks (sample times, path, dynamics).
+
+The law modules end in ``_law`` so that no module shadows the function it defines (``timing.quintic`` is
+the function).
+
+Timing imports nothing above :mod:`zrm_pin.errors` and :mod:`zrm_pin._checks`: it takes the dynamics as a
+callable ``(q, qd, qdd) -> tau`` (e.g. ``arm.robot.inverse_dynamics``) and paths by protocol (every
+:class:`zrm_pin.planning.JointPath` is one).
+"""
+
+from ._inputs import InverseDynamics
+from .optimal_law import (
     DEFAULT_GRID_POINTS,
-    DENSE_CHECK_SAMPLES,
     MAX_ATTEMPTS,
-    QUINTIC_FLOOR,
     TORQUE_TOLERANCE,
     UNBOUND_MARGIN,
-    ConstAccelScaling,
-    QuinticScaling,
-    Trajectory,
-    matched_quintic,
-    max_limit_excess,
-    peak_torques,
-    quintic,
-    sampled_torques,
+    TimeOptimalAttempt,
+    TimeOptimalReport,
     time_optimal,
 )
+from .quintic_law import QUINTIC_FLOOR, MatchedQuinticReport, matched_quintic, quintic
+from .torques import max_limit_excess, peak_torques, sampled_torques, torques_at
+from .trajectory import DENSE_CHECK_SAMPLES, ConstAccelScaling, GeometricPath, QuinticScaling, Trajectory
+
+__all__ = [
+    "ConstAccelScaling",
+    "DEFAULT_GRID_POINTS",
+    "DENSE_CHECK_SAMPLES",
+    "GeometricPath",
+    "InverseDynamics",
+    "MAX_ATTEMPTS",
+    "MatchedQuinticReport",
+    "QUINTIC_FLOOR",
+    "QuinticScaling",
+    "TORQUE_TOLERANCE",
+    "TimeOptimalAttempt",
+    "TimeOptimalReport",
+    "Trajectory",
+    "UNBOUND_MARGIN",
+    "matched_quintic",
+    "max_limit_excess",
+    "peak_torques",
+    "quintic",
+    "sampled_torques",
+    "time_optimal",
+    "torques_at",
+]

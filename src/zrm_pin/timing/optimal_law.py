@@ -1,0 +1,232 @@
+"""Time a geometric joint path in (near) minimum time under torque and velocity limits: TOPPRA, checked densely.
+
+Choices:
+
+* :func:`time_optimal` is TOPPRA (toppra 0.6.10, through :mod:`zrm_pin.timing._toppra_backend`) with a
+  symmetric ``JointTorqueConstraint`` (no friction) and an optional ``JointVelocityConstraint``, solver
+  ``"seidel"``, the *interpolation* discretization and ``parametrizer="ParametrizeConstAccel"``. The default
+  spline parametrizer overshoots torque limits between grid points by 10-26 % (``shared/notes/pitfalls.md``).
+  With constant path acceleration per grid interval, ``sd^2`` is linear in ``s`` inside the interval, and
+  the interpolation scheme enforces the interval's acceleration at both of its ends; so the torque can only
+  leave the limits through the curvature of the dynamics between two grid points (gravity, Coriolis), which
+  is small. The scaling is rebuilt here from the grid and toppra's path velocities with the same
+  constant-acceleration formulas (:class:`~zrm_pin.timing.ConstAccelScaling`; ``toppra_trajectory`` keeps
+  toppra's own object for comparison), so ``q(t)`` is exactly ``path(s(t))``.
+* The result is checked under dense sampling (at least :data:`~zrm_pin.timing.DENSE_CHECK_SAMPLES` instants,
+  ten per grid interval). On straight lines the measured excess was below 1e-7 for 11 to 801 grid points; on
+  a curved path it was 28 % with 11 points, 4 % with 31 and 0.04 % with 201. If the excess is over
+  :data:`TORQUE_TOLERANCE` (0.5 %) the grid is refined (``2 N - 1`` points) and the limits handed to toppra
+  are backed off by a third of the measured excess, and the problem is solved again (at most
+  :data:`MAX_ATTEMPTS` times); a trajectory that still violates the limits is never returned.
+* Failures are :class:`~zrm_pin.errors.TimingError` with the reason: a motor that cannot even hold the arm
+  still at an end of the path (its gravity torque ``inverse_dynamics(q, 0, 0)`` is above its limit) is named
+  with the needed torque and the limit.
+* How the result was made is typed: the trajectory's ``report`` is a :class:`TimeOptimalReport`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import count, per_motor
+from ..errors import TimingError
+from ._inputs import InverseDynamics, _check_path, _checked_inverse_dynamics
+from ._toppra_backend import _solve, _toppra_path
+from .torques import torques_at
+from .trajectory import DENSE_CHECK_SAMPLES, ConstAccelScaling, GeometricPath, Trajectory
+
+#: Largest accepted excess of a TOPPRA result over a torque or velocity limit (fraction).
+TORQUE_TOLERANCE = 0.005
+
+#: Default number of grid points of :func:`time_optimal`.
+DEFAULT_GRID_POINTS = 201
+
+#: Most TOPPRA solves :func:`time_optimal` tries before giving up.
+MAX_ATTEMPTS = 5
+
+#: A time-optimal result drives some motor to its (backed-off) limit; one that stays this fraction
+#: below every limit was set by toppra's own path-speed cap instead, and is refused.
+UNBOUND_MARGIN = 0.02
+
+
+class TimeOptimalAttempt(NamedTuple):
+    """One TOPPRA solve of :func:`time_optimal` and its dense check.
+
+    Attributes:
+        grid_points: Grid points of the solve.
+        backoff: Fraction taken off the limits handed to toppra [-].
+        torque_excess: Measured excess over the torque limits [-] (>= 0).
+        velocity_excess: Measured excess over the velocity limits [-] (>= 0; 0 without them).
+    """
+
+    grid_points: int
+    backoff: float
+    torque_excess: float
+    velocity_excess: float
+
+
+@dataclass(frozen=True)
+class TimeOptimalReport:
+    """How :func:`time_optimal` made its trajectory (the accepted attempt, and every attempt).
+
+    Attributes:
+        grid_points: Grid points of the accepted solve.
+        attempts: TOPPRA solves made (1 to :data:`MAX_ATTEMPTS`).
+        backoff: Fraction taken off the limits for the accepted solve [-].
+        torque_excess: Measured excess of the result over the torque limits [-] (>= 0, at most
+            :data:`TORQUE_TOLERANCE`).
+        velocity_excess: Measured excess over the velocity limits [-] (>= 0; 0 without them).
+        n_check: Dense samples of the check.
+        solve_ms: Time of the accepted TOPPRA solve [ms] (varies from run to run).
+        history: Every attempt, in order; the last is the accepted one.
+    """
+
+    grid_points: int
+    attempts: int
+    backoff: float
+    torque_excess: float
+    velocity_excess: float
+    n_check: int
+    solve_ms: float
+    history: tuple[TimeOptimalAttempt, ...]
+
+
+def time_optimal(
+    path: GeometricPath,
+    tau_max: ArrayLike,
+    inverse_dynamics: InverseDynamics,
+    vel_max: ArrayLike | None = None,
+    grid_points: int = DEFAULT_GRID_POINTS,
+    *,
+    n_check: int | None = None,
+) -> Trajectory:
+    """Time a path in (near) minimum time under symmetric torque (and velocity) limits, rest to rest.
+
+    Args:
+        path: Geometric path (toppra protocol, s in [0, 1]).
+        tau_max: Torque limits |tau_j| <= tau_max_j of the three motors [N m]
+            (a scalar applies to all three).
+        inverse_dynamics: Callable ``(q, qd, qdd) -> tau`` [rad, rad/s,
+            rad/s^2 -> N m] for one state, e.g. ``arm.robot.inverse_dynamics`` or
+            ``functools.partial(zrm_pin.model.analytic.inverse_dynamics, params)``.
+        vel_max: Optional joint rate limits |qd_j| <= vel_max_j [rad/s].
+        grid_points: TOPPRA grid points (>= 10) of the first attempt.
+        n_check: Dense samples for the final check (default: the larger of
+            :data:`~zrm_pin.timing.DENSE_CHECK_SAMPLES` and ten per grid interval).
+
+    Returns:
+        The trajectory (``kind == "toppra"``); its ``report`` is a :class:`TimeOptimalReport`.
+
+    Raises:
+        TimingError: Invalid limits or path; a motor cannot hold the arm
+            still at an end of the path; TOPPRA finds no timing; no limit
+            binds (limits so large that toppra's own path-speed cap sets the
+            duration, which is then not time-optimal under them); or no
+            attempt keeps the limits within :data:`TORQUE_TOLERANCE`.
+    """
+    tau_lim = per_motor(tau_max, "tau_max", "N m", TimingError)
+    vel_lim = None if vel_max is None else per_motor(vel_max, "vel_max", "rad/s", TimingError)
+    if not callable(inverse_dynamics):
+        raise TimingError("inverse_dynamics must be a callable (q, qd, qdd) -> tau; pass a function")
+    n_grid = count(grid_points, "grid_points", 10, TimingError)
+    n_fixed = None if n_check is None else count(n_check, "n_check", 2, TimingError)
+    _check_path(path)
+    inv_dyn = _checked_inverse_dynamics(inverse_dynamics)
+
+    s_probe = np.linspace(0.0, 1.0, 101)
+    if not np.any(np.abs(np.asarray(path(s_probe, 1), dtype=float)) > 0.0):
+        raise TimingError("the path does not move (dq/ds = 0 everywhere); give distinct start and goal")
+    for s_end, where in ((0.0, "start"), (1.0, "end")):
+        _check_holding(path, inv_dyn, tau_lim, s_end, where)
+
+    adapter = _toppra_path(path)
+    backoff = 0.0
+    history: list[TimeOptimalAttempt] = []
+    for attempt in range(1, MAX_ATTEMPTS + 1):
+        lim = tau_lim * (1.0 - backoff)
+        vl = None if vel_lim is None else vel_lim * (1.0 - backoff)
+        gridpoints = np.linspace(0.0, 1.0, n_grid)
+        solution = _solve(adapter, inv_dyn, lim, vl, gridpoints)
+        if solution.sd is None:
+            raise _toppra_failure(path, inv_dyn, tau_lim, gridpoints, solution.return_code)
+        traj = Trajectory(path, ConstAccelScaling(gridpoints, solution.sd), kind="toppra",
+                          toppra_trajectory=solution.output)
+        n_dense = n_fixed or max(DENSE_CHECK_SAMPLES, 10 * (n_grid - 1) + 1)
+        # the dense check: max_limit_excess's torques and the velocities from one sampling of the states
+        q, qd, qdd = traj.sample(traj.dense_times(n_dense))
+        tau = torques_at(inv_dyn, q, qd, qdd)
+        torque_ratio = float(np.max(np.max(np.abs(tau), axis=0) / tau_lim))
+        velocity_ratio = 0.0 if vel_lim is None else float(np.max(np.max(np.abs(qd), axis=0) / vel_lim))
+        torque_excess, velocity_excess = max(0.0, torque_ratio - 1.0), max(0.0, velocity_ratio - 1.0)
+        history.append(TimeOptimalAttempt(n_grid, backoff, torque_excess, velocity_excess))
+        worst = max(torque_excess, velocity_excess)
+        binding = max(torque_ratio, velocity_ratio)
+        if binding < (1.0 - backoff) * (1.0 - UNBOUND_MARGIN):
+            raise TimingError(
+                f"no limit binds: TOPPRA stopped at its own path-speed cap ({traj.duration:.3g} s) with the "
+                f"motors at most {100 * binding:.3g} % of their limits; give realistic limits (tau_max in N m, "
+                "vel_max in rad/s)")
+        if worst <= TORQUE_TOLERANCE:
+            traj.report = TimeOptimalReport(
+                grid_points=n_grid,
+                attempts=attempt,
+                backoff=backoff,
+                torque_excess=torque_excess,
+                velocity_excess=velocity_excess,
+                n_check=n_dense,
+                solve_ms=1e3 * solution.seconds,
+                history=tuple(history),
+            )
+            return traj
+        # Halving the grid step cuts the between-point excess about fourfold: refine the grid and
+        # back the limits off by a third of the excess measured (plus 0.1 %) for what is left.
+        backoff = min(0.2, 1.0 - (1.0 - backoff) / (1.0 + worst / 3.0) + 0.001)
+        n_grid = 2 * n_grid - 1
+    raise TimingError(
+        f"TOPPRA results exceed the limits by {100 * worst:.2f} % under dense sampling after "
+        f"{MAX_ATTEMPTS} attempts (last grid {history[-1].grid_points} points); use a smoother path or a finer grid"
+    )
+
+
+def _check_holding(
+    path: GeometricPath, inv_dyn: Callable[..., NDArray[np.float64]], tau_lim: NDArray[np.float64],
+    s_value: float, where: str,
+) -> None:
+    """Raise if a motor cannot hold the arm still at ``path(s_value)`` within ``tau_lim`` [N m]."""
+    q = np.asarray(path(np.array([s_value]), 0), dtype=float).reshape(3)
+    z = np.zeros(3)
+    g = inv_dyn(q, z, z)
+    j = int(np.argmax(np.abs(g) / tau_lim))
+    if abs(g[j]) > tau_lim[j]:
+        raise TimingError(
+            f"motor {j + 1} needs {abs(g[j]):.4g} N m to hold still at the path {where} "
+            f"(q = {np.round(q, 4).tolist()} rad) but tau_max[{j}] = {tau_lim[j]:.4g} N m; "
+            f"raise that limit or balance the arm"
+        )
+
+
+def _toppra_failure(
+    path: GeometricPath, inv_dyn: Callable[..., NDArray[np.float64]], tau_lim: NDArray[np.float64],
+    gridpoints: NDArray[np.float64], code: object,
+) -> TimingError:
+    """Return the error for a TOPPRA solve that found no timing: a motor that cannot hold still, or ``code``."""
+    qs = np.asarray(path(gridpoints, 0), dtype=float)
+    zero = np.zeros_like(qs)
+    g = torques_at(inv_dyn, qs, zero, zero)
+    over = np.abs(g) / tau_lim
+    if np.max(over) > 1.0:
+        k, j = np.unravel_index(int(np.argmax(over)), over.shape)
+        return TimingError(
+            f"no timing: motor {j + 1} needs {abs(g[k, j]):.4g} N m to hold still at s = {gridpoints[k]:.3f} "
+            f"(q = {np.round(qs[k], 4).tolist()} rad) but tau_max[{j}] = {tau_lim[j]:.4g} N m; "
+            f"raise that limit or choose another path"
+        )
+    return TimingError(
+        f"TOPPRA found no timing ({getattr(code, 'value', code)}); the torque limits "
+        f"{tau_lim.tolist()} N m may be too low for this path: raise them or use more grid points"
+    )

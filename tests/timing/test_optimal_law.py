@@ -1,0 +1,279 @@
+"""Tests of zrm_pin.timing.optimal_law: TOPPRA timings under torque and velocity limits, checked densely."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from zrm_pin import Arm
+from zrm_pin.errors import TimingError
+from zrm_pin.limits import DEFAULT_LIMITS, angles_from_relative
+from zrm_pin.model.analytic import InverseDynamicsFunction
+from zrm_pin.model.parameters import TABLE_I
+from zrm_pin.planning import LinePath
+from zrm_pin.planning.kinematics import pose_constant
+from zrm_pin.timing import (
+    DENSE_CHECK_SAMPLES,
+    MAX_ATTEMPTS,
+    QUINTIC_FLOOR,
+    TORQUE_TOLERANCE,
+    TimeOptimalAttempt,
+    TimeOptimalReport,
+    matched_quintic,
+    max_limit_excess,
+    peak_torques,
+    time_optimal,
+)
+
+from .support import N_TEST, UNBALANCED, WavyPath, exact_design, idyn, random_lines
+
+
+@pytest.mark.parametrize("params", [TABLE_I, UNBALANCED], ids=["table1", "unbalanced"])
+def test_toppra_keeps_torque_limits(params):
+    """TOPPRA trajectories of random lines keep the torque limits within 0.5 % under dense sampling."""
+    inv = idyn(params)
+    for path, tau in random_lines(seed=7, count=3):
+        tau = tau + (np.array([20.0, 0.0, 0.0]) if params is UNBALANCED else 0.0)
+        traj = time_optimal(path, tau, inv)
+        assert traj.kind == "toppra"
+        excess = max_limit_excess(traj, inv, tau, n=N_TEST)
+        assert excess <= TORQUE_TOLERANCE
+        assert np.max(peak_torques(traj, inv, n=N_TEST) / tau) > 0.99  # some motor works at its limit
+        q, qd, _ = traj.sample([0.0, traj.duration])
+        np.testing.assert_allclose(q, [path.q_start, path.q_goal], atol=1e-12)
+        assert np.all(qd == 0.0)
+
+
+def test_toppra_curved_path_refined():
+    """On a curved path with a coarse grid TOPPRA refines until dense torques stay within 0.5 %."""
+    path = WavyPath([0.3, 1.0, -0.5], [1.0, 0.2, 0.4], [0.4, -0.3, 0.2], 9.0)
+    tau = np.array([1.5, 0.8, 1.0])
+    traj = time_optimal(path, tau, idyn(TABLE_I), grid_points=11)
+    assert traj.report.attempts >= 2  # the first, 11-point solution overshot and was refined
+    assert traj.report.history[0].torque_excess > TORQUE_TOLERANCE
+    assert max_limit_excess(traj, idyn(TABLE_I), tau, n=20001) <= TORQUE_TOLERANCE
+
+
+def test_toppra_keeps_velocity_limits():
+    """With a velocity limit that binds, TOPPRA keeps |qd| within 0.5 % of it and takes longer."""
+    inv = idyn(TABLE_I)
+    path, tau = next(random_lines(seed=11, count=1))
+    free = time_optimal(path, tau, inv)
+    _, qd_free, _ = free.sample(free.dense_times(N_TEST))
+    vmax = 0.5 * np.max(np.abs(qd_free), axis=0)
+    traj = time_optimal(path, tau, inv, vel_max=vmax)
+    _, qd, _ = traj.sample(traj.dense_times(N_TEST))
+    ratio = np.max(np.abs(qd), axis=0) / vmax
+    assert np.max(ratio) <= 1 + TORQUE_TOLERANCE
+    assert np.max(ratio) > 0.99
+    assert traj.duration > 1.2 * free.duration  # trapezoid vs bang-bang at half the peak rate: 1.25
+    assert max_limit_excess(traj, inv, tau, n=N_TEST) <= TORQUE_TOLERANCE
+
+
+def test_toppra_follows_path_exactly_and_matches_toppra_output():
+    """The TOPPRA trajectory is path(s(t)) and equals toppra's own ParametrizeConstAccel output."""
+    path, tau = next(random_lines(seed=5, count=1))
+    traj = time_optimal(path, tau, idyn(TABLE_I))
+    t = traj.dense_times(777)
+    q, qd, qdd = traj.sample(t)
+    np.testing.assert_array_equal(q, path(traj.s(t)))
+    ref = traj.toppra_trajectory
+    assert ref.duration == pytest.approx(traj.duration, rel=1e-12)
+    inside = t[:-1]
+    np.testing.assert_allclose(q[:-1], ref(inside, 0), atol=1e-10)
+    np.testing.assert_allclose(qd[:-1], ref(inside, 1), atol=1e-9)
+    np.testing.assert_allclose(qdd[:-1], ref(inside, 2), atol=1e-8)
+
+
+def test_toppra_faster_than_quintic_at_same_peak_torque():
+    """TOPPRA is faster than the quintic with the same peak torques (Table I and an unbalanced arm)."""
+    for params, extra in ((TABLE_I, 0.0), (UNBALANCED, 20.0)):
+        inv = idyn(params)
+        for path, tau in random_lines(seed=3, count=2):
+            tau = tau + np.array([extra, 0.0, 0.0])
+            fast = time_optimal(path, tau, inv)
+            slow = matched_quintic(path, peak_torques(fast, inv), inv)
+            assert slow.report.peak_ratio == pytest.approx(1.0, abs=1e-6)
+            assert fast.duration < 0.95 * slow.duration
+
+
+def test_g0_ratio_at_quintic_floor():
+    """Without gravity a TOPPRA line takes sqrt(4/5.7735) = 0.83236 of the matched quintic's time, not less."""
+    cases = [
+        (dataclasses.replace(exact_design(TABLE_I), g=0.0), 1e-9),  # H exactly constant and diagonal
+        (dataclasses.replace(TABLE_I, g=0.0), 1e-4),  # Table I's rounded lc leave h_ij ~ 1e-5 kg m^2
+    ]
+    for params, slack in cases:
+        inv = idyn(params)
+        for path, tau in random_lines(seed=1, count=2):
+            fast = time_optimal(path, tau, inv)
+            slow = matched_quintic(path, peak_torques(fast, inv), inv)
+            ratio = fast.duration / slow.duration
+            assert QUINTIC_FLOOR * (1 - slack) <= ratio <= QUINTIC_FLOOR * 1.03
+
+
+def test_limits_that_never_bind_are_refused():
+    """Limits so large that toppra's own speed cap sets the duration raise TimingError, not a wrong optimum."""
+    path, tau = next(random_lines(seed=7, count=1))
+    inv = idyn(TABLE_I)
+    assert time_optimal(path, 1e3 * tau, inv).duration < time_optimal(path, tau, inv).duration  # still binding
+    with pytest.raises(TimingError, match="no limit binds"):
+        time_optimal(path, 1e9 * tau, inv)
+
+
+def test_holding_torque_infeasible_names_motor():
+    """A torque limit below the holding torque at the path start raises TimingError naming the motor."""
+    inv = idyn(UNBALANCED)
+    path = LinePath([0.0, 1.5, 3.0], [0.5, 1.0, 2.5])
+    hold = abs(inv(path.q_start, np.zeros(3), np.zeros(3))[0])
+    assert hold > 10.0
+    with pytest.raises(TimingError, match=r"motor 1 needs 1\d\.\d+ N m .* tau_max\[0\] = 5 N m"):
+        time_optimal(path, [5.0, 2.0, 2.0], inv)
+
+
+def test_holding_torque_infeasible_inside_path():
+    """A path whose middle needs more holding torque than the limit raises TimingError naming the motor."""
+    inv = idyn(UNBALANCED)
+    path = LinePath([1.4, 1.5, 3.0], [-1.4, 1.0, 2.5])  # cos q1 is small at the ends, 1 in the middle
+    hold_mid = abs(inv(path(0.5), np.zeros(3), np.zeros(3))[0])
+    with pytest.raises(TimingError, match="motor 1"):
+        time_optimal(path, [0.3 * hold_mid, 5.0, 5.0], inv, grid_points=51)
+
+
+@pytest.mark.parametrize("batched", [True, False], ids=["batch", "per-state"])
+def test_holding_torque_infeasible_inside_path_is_named_with_either_dynamics(batched):
+    """The mid-path holding failure names motor 1, its torque and the point alike with batched or per-state dynamics."""
+    inv = InverseDynamicsFunction(UNBALANCED) if batched else idyn(UNBALANCED)
+    path = LinePath([1.4, 1.5, 3.0], [-1.4, 1.0, 2.5])
+    with pytest.raises(TimingError, match=r"^no timing: motor 1 needs 15\.21 N m to hold still at s = 0\.500 "):
+        time_optimal(path, [3.0, 5.0, 5.0], inv, grid_points=51)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"tau_max": [1.0, -1.0, 1.0]}, r"tau_max\[1\]"),
+        ({"tau_max": [1.0, float("nan"), 1.0]}, r"tau_max\[1\]"),
+        ({"tau_max": [1.0, 1.0]}, "three limits"),
+        ({"vel_max": [1.0, 0.0, 1.0]}, r"vel_max\[1\]"),
+        ({"grid_points": 3}, "grid_points"),
+        ({"inverse_dynamics": "rnea"}, "callable"),
+    ],
+)
+def test_time_optimal_bad_inputs(kwargs, match):
+    """Invalid limits, grid sizes or dynamics callables raise TimingError naming the input."""
+    args = {"path": LinePath([0, 1, 2], [1, 0, 2]), "tau_max": [1.0, 1.0, 1.0],
+            "inverse_dynamics": idyn(TABLE_I)} | kwargs
+    with pytest.raises(TimingError, match=match):
+        time_optimal(**args)
+
+
+def test_time_optimal_still_path():
+    """A path that does not move raises TimingError."""
+    with pytest.raises(TimingError, match="does not move"):
+        time_optimal(LinePath([0, 1, 2], [0, 1, 2]), [1.0, 1.0, 1.0], idyn(TABLE_I))
+
+
+@pytest.mark.parametrize("batched", [True, False], ids=["batch", "per-state"])
+def test_reported_excess_is_max_limit_excess(batched):
+    """time_optimal's reported torque and velocity excess equal max_limit_excess and |qd| / vel_max on its samples."""
+    inv = InverseDynamicsFunction(UNBALANCED) if batched else idyn(UNBALANCED)
+    path, tau = next(random_lines(seed=13, count=1))
+    tau = tau + np.array([20.0, 0.0, 0.0])
+    vmax = np.array([0.4, 0.3, 0.5])
+    traj = time_optimal(path, tau, inv, vel_max=vmax, grid_points=21)
+    t = traj.dense_times(traj.report.n_check)
+    assert traj.report.torque_excess == max_limit_excess(traj, inv, tau, times=t)
+    _, qd, _ = traj.sample(t)
+    assert traj.report.velocity_excess == max(0.0, float(np.max(np.max(np.abs(qd), axis=0) / vmax)) - 1.0)
+
+
+def test_report_is_typed_and_tells_the_accepted_attempt():
+    """time_optimal's report is a frozen TimeOptimalReport whose last history entry is the accepted attempt."""
+    path = WavyPath([0.3, 1.0, -0.5], [1.0, 0.2, 0.4], [0.4, -0.3, 0.2], 9.0)
+    traj = time_optimal(path, [1.5, 0.8, 1.0], idyn(TABLE_I), grid_points=11)
+    report = traj.report
+    assert isinstance(report, TimeOptimalReport)
+    assert not hasattr(traj, "info")
+    assert 2 <= report.attempts == len(report.history) <= MAX_ATTEMPTS
+    assert all(isinstance(a, TimeOptimalAttempt) for a in report.history)
+    assert report.history[-1] == (report.grid_points, report.backoff, report.torque_excess, report.velocity_excess)
+    assert [a.grid_points for a in report.history] == [10 * 2**k + 1 for k in range(report.attempts)]
+    assert report.history[0].backoff == 0.0 < report.backoff
+    assert report.n_check == max(DENSE_CHECK_SAMPLES, 10 * (report.grid_points - 1) + 1)
+    assert report.torque_excess <= TORQUE_TOLERANCE and report.velocity_excess == 0.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        report.attempts = 1
+    assert time_optimal(path, [1.5, 0.8, 1.0], idyn(TABLE_I), grid_points=201, n_check=3001).report.n_check == 3001
+
+
+# --------------------------------------------------------------------------- property test on random lines
+
+EXACT_ARM = Arm.exact()
+LAM = EXACT_ARM.lam
+PROPERTY = settings(deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow,
+                                                                             HealthCheck.filter_too_much])
+ALPHA = st.floats(DEFAULT_LIMITS.alpha1[0], DEFAULT_LIMITS.alpha1[1], allow_nan=False)
+Q1 = st.floats(-math.pi, math.pi, allow_nan=False, exclude_min=True)
+
+
+def _config(q1: float, a1: float, a2: float, slack: float = 1e-3) -> np.ndarray:
+    q = angles_from_relative(q1, a1, a2)
+    assume(float(DEFAULT_LIMITS.slack_relative(a1, a2)) > slack)
+    return q
+
+
+def _on_plane(b: float, a1: float, a2: float) -> np.ndarray:
+    """The configuration with relative angles (a1, a2) on the plane b (q1 solved from Eq. 18)."""
+    q1 = (b - LAM[1] * a1 - LAM[2] * (a1 + a2 - math.pi)) / LAM.sum()
+    return angles_from_relative(q1, a1, a2)
+
+
+@settings(PROPERTY, max_examples=50)
+@given(q1=Q1, a1=ALPHA, a2=ALPHA, a1g=ALPHA, a2g=ALPHA,
+       tau=st.tuples(*[st.floats(0.05, 3.0)] * 3))
+def test_toppra_keeps_torque_limits_on_random_lines(q1, a1, a2, a1g, a2g, tau):
+    """TOPPRA on a random admissible joint line of a plane keeps each motor within 0.5 % of its limit (10^4 samples)."""
+    arm = EXACT_ARM
+    qs = _config(q1, a1, a2, 0.01)
+    qg = _on_plane(float(pose_constant(arm, qs)), a1g, a2g)
+    assume(np.abs(qg - qs).max() > 0.05)
+    s = np.linspace(0.0, 1.0, 401)[:, None]
+    assume(bool(np.all(DEFAULT_LIMITS.admits(qs + s * (qg - qs)))))
+    robot = arm.robot
+    traj = time_optimal(LinePath(qs, qg), tau, robot.inverse_dynamics)
+    assert math.isfinite(traj.duration) and traj.duration > 0
+    peaks = peak_torques(traj, robot.inverse_dynamics, n=10_001)
+    assert np.all(peaks <= 1.005 * np.asarray(tau)), (peaks, tau)
+    assert max(peaks / np.asarray(tau)) > 0.9  # time-optimal: some motor works near its limit
+    q, qd, _ = traj.sample(np.array([0.0, traj.duration]))
+    np.testing.assert_allclose(q, [qs, qg], atol=1e-12)
+    np.testing.assert_allclose(qd, 0.0, atol=1e-9)
+
+
+def test_time_optimal_with_batch_dynamics_equals_per_call_dynamics():
+    """TOPPRA and the matched quintic give the same durations with vectorized and with per-state dynamics."""
+    import functools
+
+    from zrm_pin.model import analytic
+    from zrm_pin.planning.reach import endpoints
+    from zrm_pin.timing import TORQUE_TOLERANCE, matched_quintic, peak_torques, quintic
+
+    arm = Arm.table_i()
+    line = LinePath(*endpoints(arm, (0.50, 0.50), (0.55, 0.90), 2.4))
+    per_call = functools.partial(analytic.inverse_dynamics, arm.params)
+    batched = analytic.InverseDynamicsFunction(arm.params)
+    tau = peak_torques(quintic(line, 1.5), per_call)
+    np.testing.assert_allclose(peak_torques(quintic(line, 1.5), batched), tau, rtol=1e-13)
+    a = time_optimal(line, tau, per_call, grid_points=51)
+    b = time_optimal(line, tau, batched, grid_points=51)
+    assert b.duration == pytest.approx(a.duration, rel=1e-12)
+    assert b.report is not None and b.report.torque_excess <= TORQUE_TOLERANCE
+    qa = matched_quintic(line, tau, per_call)
+    qb = matched_quintic(line, tau, batched)
+    assert qb.duration == pytest.approx(qa.duration, rel=1e-12)

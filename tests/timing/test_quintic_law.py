@@ -1,0 +1,124 @@
+"""Tests of zrm_pin.timing.quintic_law: the paper's quintic timing and the quintic matched to peak torques."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from zrm_pin.errors import TimingError
+from zrm_pin.planning import LinePath
+from zrm_pin.timing import (
+    DENSE_CHECK_SAMPLES,
+    MatchedQuinticReport,
+    matched_quintic,
+    max_limit_excess,
+    peak_torques,
+    quintic,
+)
+
+from .support import N_TEST, UNBALANCED, WavyPath, idyn
+
+
+def test_quintic_rest_to_rest():
+    """A quintic trajectory starts and ends at rest at the path's end points and lasts its duration."""
+    path = LinePath([0.1, 2.0, -1.0], [1.2, 1.5, 0.3])
+    traj = quintic(path, 1.5)
+    assert traj.duration == 1.5
+    q, qd, qdd = traj.sample([0.0, 1.5, 2.0, -1.0])
+    np.testing.assert_allclose(q[0], path.q_start, atol=1e-15)
+    np.testing.assert_allclose(q[1], path.q_goal, atol=1e-15)
+    np.testing.assert_allclose(q[2], path.q_goal, atol=1e-15)  # held after T
+    np.testing.assert_allclose(q[3], path.q_start, atol=1e-15)  # held before 0
+    assert np.all(qd == 0.0) and np.all(qdd == 0.0)
+    t = traj.dense_times(1001)
+    assert t[0] == 0.0 and t[-1] == 1.5 and len(t) == 1001
+    assert len(traj.dense_times(per_second=100)) == 151
+    s = traj.s(t)
+    assert np.all(np.diff(s) >= 0) and s[-1] == 1.0
+    # peak path acceleration 10/sqrt(3) / T^2 and peak velocity 15/8 / T
+    assert np.max(traj.sdd(t)) == pytest.approx(10 / np.sqrt(3) / 1.5**2, rel=1e-5)
+    assert np.max(traj.sd(t)) == pytest.approx(15 / 8 / 1.5, rel=1e-6)
+
+
+def test_quintic_derivatives_consistent():
+    """The quintic's qd and qdd are the time derivatives of its q (central differences)."""
+    traj = quintic(WavyPath([0, 1, 2], [1, 0, 2.5], [0.2, -0.1, 0.3], 5.0), 2.0)
+    t = np.linspace(0.1, 1.9, 50)
+    h = 1e-5
+    q_p, qd_p, _ = traj.sample(t + h)
+    q_m, qd_m, _ = traj.sample(t - h)
+    _, qd, qdd = traj.sample(t)
+    np.testing.assert_allclose((q_p - q_m) / (2 * h), qd, atol=1e-8)
+    np.testing.assert_allclose((qd_p - qd_m) / (2 * h), qdd, atol=1e-6)
+
+
+@pytest.mark.parametrize("duration", [0.0, -1.0, float("nan"), float("inf"), "x", None])
+def test_quintic_bad_duration(duration):
+    """A non-finite or non-positive duration raises TimingError."""
+    with pytest.raises(TimingError, match="duration"):
+        quintic(LinePath([0, 0, 0], [1, 1, 1]), duration)
+
+
+def test_quintic_has_no_report():
+    """A quintic trajectory is labelled "quintic" and carries no report."""
+    traj = quintic(LinePath([0, 0, 0], [1, 1, 1]), 2.0)
+    assert traj.kind == "quintic"
+    assert traj.report is None
+
+
+def test_matched_quintic_hits_target():
+    """matched_quintic returns the quintic whose worst peak torque ratio to the target is 1."""
+    inv = idyn(UNBALANCED)
+    path = LinePath([0.2, 1.9, 3.0], [1.0, 1.2, 2.0])
+    target = np.array([20.0, 1.0, 1.5])
+    traj = matched_quintic(path, target, inv)
+    peaks = peak_torques(traj, inv, n=N_TEST)
+    assert np.max(peaks / target) == pytest.approx(1.0, abs=1e-5)
+    assert max_limit_excess(quintic(path, 0.99 * traj.duration), inv, target, n=N_TEST) > 0.0
+
+
+def test_matched_quintic_report_is_what_was_measured():
+    """matched_quintic's report holds the target, the sample count and the peak ratio measured on its trajectory."""
+    inv = idyn(UNBALANCED)
+    path = LinePath([0.2, 1.9, 3.0], [1.0, 1.2, 2.0])
+    traj = matched_quintic(path, [20.0, 1.0, 1.5], inv)
+    report = traj.report
+    assert isinstance(report, MatchedQuinticReport)
+    assert report.target == (20.0, 1.0, 1.5)
+    assert report.n == DENSE_CHECK_SAMPLES
+    assert report.peak_ratio == float(np.max(peak_torques(traj, inv, report.n) / np.array(report.target)))
+    assert report.peak_ratio == pytest.approx(1.0, abs=1e-6)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        report.n = 3
+    assert matched_quintic(path, 20.0, inv, n=501).report.n == 501
+
+
+def test_matched_quintic_with_friction_finds_the_duration_by_root_search():
+    """With a Coulomb friction term (not a rigid-body model) matched_quintic still reaches the target ratio."""
+    rigid = idyn(UNBALANCED)
+
+    def with_friction(q, qd, qdd):
+        return rigid(q, qd, qdd) + 0.3 * np.tanh(50.0 * np.asarray(qd))
+
+    path = LinePath([0.2, 1.9, 3.0], [1.0, 1.2, 2.0])
+    target = np.array([20.0, 1.0, 1.5])
+    closed_form = matched_quintic(path, target, rigid)
+    traj = matched_quintic(path, target, with_friction)
+    assert traj.report.peak_ratio == pytest.approx(1.0, abs=1e-6)
+    assert traj.duration > closed_form.duration  # friction takes torque from the motion
+
+
+def test_matched_quintic_refuses_a_target_below_holding():
+    """A target below the torque that holds the arm still on the path raises TimingError naming the motor."""
+    inv = idyn(UNBALANCED)
+    path = LinePath([0.2, 1.9, 3.0], [1.0, 1.2, 2.0])
+    with pytest.raises(TimingError, match=r"motor 1 needs .* above its target 1 N m"):
+        matched_quintic(path, [1.0, 1.0, 1.5], inv)
+
+
+def test_matched_quintic_still_path():
+    """A path that does not move raises TimingError."""
+    with pytest.raises(TimingError, match="does not move"):
+        matched_quintic(LinePath([0, 1, 2], [0, 1, 2]), [20.0, 1.0, 1.0], idyn(UNBALANCED))

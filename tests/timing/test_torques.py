@@ -1,0 +1,85 @@
+"""Tests of zrm_pin.timing.torques: the motor torques along a trajectory, batched or state by state."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from zrm_pin.errors import TimingError
+from zrm_pin.model.analytic import InverseDynamicsFunction
+from zrm_pin.planning import LinePath
+from zrm_pin.timing import max_limit_excess, peak_torques, quintic, sampled_torques, torques_at
+
+from .support import UNBALANCED, WavyPath, idyn
+
+PATH = WavyPath([0.3, 1.0, -0.5], [1.0, 0.2, 0.4], [0.4, -0.3, 0.2], 9.0)
+
+
+class _Counting:
+    """A per-state inverse dynamics that counts its calls."""
+
+    def __init__(self) -> None:
+        self.inv = idyn(UNBALANCED)
+        self.calls = 0
+
+    def __call__(self, q, qd, qdd):
+        self.calls += 1
+        return self.inv(q, qd, qdd)
+
+
+def test_torques_at_batch_equals_per_state():
+    """torques_at gives the same torques through a callable's batch as state by state, to rounding."""
+    q, qd, qdd = quintic(PATH, 0.8).sample(np.linspace(0.0, 0.8, 97))
+    per_state = torques_at(idyn(UNBALANCED), q, qd, qdd)
+    batched = torques_at(InverseDynamicsFunction(UNBALANCED), q, qd, qdd)
+    assert per_state.shape == batched.shape == (97, 3)
+    np.testing.assert_allclose(batched, per_state, rtol=1e-13, atol=1e-13)
+
+
+def test_torques_at_calls_once_per_state_without_batch():
+    """Without a batch method, torques_at calls the dynamics once per state, in order."""
+    q, qd, qdd = quintic(PATH, 0.8).sample(np.linspace(0.0, 0.8, 13))
+    counting = _Counting()
+    tau = torques_at(counting, q, qd, qdd)
+    assert counting.calls == 13
+    np.testing.assert_array_equal(tau[5], counting.inv(q[5], qd[5], qdd[5]))
+
+
+def test_torques_at_rejects_a_batch_of_the_wrong_shape():
+    """A batch method that returns another shape than (N, 3) raises TimingError naming batch."""
+
+    class Bad(InverseDynamicsFunction):
+        def batch(self, q, qd, qdd):
+            return super().batch(q, qd, qdd)[:, :2]
+
+    q, qd, qdd = quintic(PATH, 0.8).sample([0.1, 0.2])
+    with pytest.raises(TimingError, match="batch"):
+        torques_at(Bad(UNBALANCED), q, qd, qdd)
+
+
+def test_peak_torques_is_the_largest_sampled_torque():
+    """peak_torques is the per-motor maximum of |tau| over sampled_torques, at n samples or at given times."""
+    traj = quintic(PATH, 0.8)
+    inv = InverseDynamicsFunction(UNBALANCED)
+    t, tau = sampled_torques(traj, inv, n=301)
+    np.testing.assert_array_equal(t, traj.dense_times(301))
+    np.testing.assert_array_equal(peak_torques(traj, inv, n=301), np.max(np.abs(tau), axis=0))
+    np.testing.assert_array_equal(peak_torques(traj, inv, times=t), peak_torques(traj, inv, n=301))
+
+
+def test_max_limit_excess_is_the_worst_ratio_over_one():
+    """max_limit_excess is max_j peak_j / tau_max_j - 1, and 0 when every motor stays within its limit."""
+    traj = quintic(LinePath([0.2, 1.9, 3.0], [1.0, 1.2, 2.0]), 1.0)
+    inv = idyn(UNBALANCED)
+    peaks = peak_torques(traj, inv, n=501)
+    assert max_limit_excess(traj, inv, 2.0 * peaks, n=501) == 0.0
+    lim = peaks / np.array([1.0, 1.25, 1.1])
+    assert max_limit_excess(traj, inv, lim, n=501) == pytest.approx(0.25, rel=1e-12)
+
+
+@pytest.mark.parametrize(("tau_max", "match"), [([1.0, 2.0], "three limits"), ([1.0, 0.0, 1.0], r"tau_max\[1\]")])
+def test_max_limit_excess_bad_limits(tau_max, match):
+    """Limits of the wrong shape or not positive raise TimingError naming tau_max."""
+    traj = quintic(PATH, 0.8)
+    with pytest.raises(TimingError, match=match):
+        max_limit_excess(traj, idyn(UNBALANCED), tau_max)
