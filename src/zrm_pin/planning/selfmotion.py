@@ -42,7 +42,7 @@ from scipy.optimize import brentq, minimize_scalar
 from .._checks import point as as_point
 from ..arm import Alpha1Grid
 from ..errors import PlanningError
-from ..limits import TWO_PI, Limits
+from ..limits import TWO_PI
 from ._selfmotion_grid import alpha1_grid, branch_eval, branch_scalar, grid_common, slack_on_grid, slack_scalar
 from .intervals import merge_intervals
 

@@ -135,7 +135,10 @@ def workspace(arm: Arm, b: float, n: int = 1_000_000, resolution: float = WORKSP
 
 
 def _dist_at_least(t: NDArray[np.float64], m: float) -> NDArray[np.bool_]:
-    """Return ``distance_to_multiple(t, pi) >= m``, faster for angles in [0, 2 pi) (where ``t mod pi`` is ``t`` or ``t - pi``, exactly)."""
+    """Return ``distance_to_multiple(t, pi) >= m``, faster for angles in [0, 2 pi).
+
+    There ``t mod pi`` is ``t`` or ``t - pi``, exactly.
+    """
     if t.size == 0 or not (t.min() >= 0.0 and t.max() < 2.0 * math.pi):
         return distance_to_multiple(t, math.pi) >= m
     r = t - math.pi
