@@ -2,14 +2,14 @@
 
 meshcat's own ``meshcat-server`` binds its HTTP/websocket port to every
 network interface, so anyone on the network could watch and drive the scene.
-:class:`LoopbackServer` instead runs meshcat's ``ZMQWebSocketBridge`` in a child
-process of ours whose HTTP socket is bound by us to 127.0.0.1 (``tornado.netutil
-.bind_sockets(port, "127.0.0.1")``) and whose ZMQ socket is
-``tcp://127.0.0.1:<free port>``. A busy port is an error (:class:`ViewerError`),
-never silently replaced by another one. The child is killed with its process
-group by :meth:`LoopbackServer.close` (also on exceptions, Ctrl-C and interpreter
-exit), and exits by itself when our end of its stdin pipe closes, so it cannot
-outlive us.
+:class:`LoopbackServer` instead runs :mod:`zrm_pin.show._bridge` in a child
+process of ours: meshcat's ``ZMQWebSocketBridge`` whose HTTP socket is bound by
+the child to 127.0.0.1 (``tornado.netutil.bind_sockets(port, "127.0.0.1")``) and
+whose ZMQ socket is ``tcp://127.0.0.1:<free port>``. A busy port is an error
+(:class:`ViewerError`), never silently replaced by another one. The child is
+killed with its process group by :meth:`LoopbackServer.close` (also on
+exceptions, Ctrl-C, garbage collection and interpreter exit), and exits by
+itself when our end of its stdin pipe closes, so it cannot outlive us.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ import sys
 import tempfile
 import time
 import weakref
+from pathlib import Path
 from typing import Any
 
 import meshcat
@@ -32,11 +33,9 @@ import meshcat.visualizer
 import zmq
 
 from ..errors import ViewerError
+from ._bridge import HOST
 
 __all__ = ["HOST", "LoopbackServer"]
-
-#: The only address the server binds.
-HOST = "127.0.0.1"
 
 #: Seconds to wait for the server process to start and print its URLs.
 START_TIMEOUT = 20.0
@@ -44,57 +43,18 @@ START_TIMEOUT = 20.0
 #: Milliseconds to wait for the server to answer one ZMQ request.
 REQUEST_TIMEOUT_MS = 30_000
 
-#: The child process: meshcat's bridge with its HTTP socket bound by us to HOST.
-_SERVER_SCRIPT = r"""
-import os, sys, threading
-port = int(sys.argv[1])
-host = sys.argv[2]
-import tornado.httpserver, tornado.netutil
-import zmq
-from meshcat.servers import zmqserver
-
-try:
-    sockets = tornado.netutil.bind_sockets(port, host)
-except OSError as exc:
-    print("error=port %d on %s: %s" % (port, host, exc), flush=True)
-    sys.exit(3)
-port = sockets[0].getsockname()[1]
-
-class Bridge(zmqserver.ZMQWebSocketBridge):
-    def make_app(self):
-        app = super().make_app()
-        def listen(port, address=None, **kwargs):   # the bridge calls app.listen(port): use our sockets
-            server = tornado.httpserver.HTTPServer(app, **kwargs)
-            server.add_sockets(sockets)
-            return server
-        app.listen = listen
-        return app
-
-bridge = Bridge(zmq_url="tcp://%s:*" % host, host=host, port=port)
-bridge.zmq_url = bridge.zmq_socket.getsockopt_string(zmq.LAST_ENDPOINT)
-
-def watchdog():   # our parent holds the other end of stdin: exit when it goes away
-    try:
-        while sys.stdin.buffer.read(4096):
-            pass
-    finally:
-        os._exit(0)
-
-threading.Thread(target=watchdog, daemon=True).start()
-print("zmq_url=" + bridge.zmq_url, flush=True)
-print("web_url=" + bridge.web_url, flush=True)
-sys.stdout = open(os.devnull, "w")
-try:
-    bridge.run()
-except KeyboardInterrupt:
-    pass
-"""
+#: The child process's program (run by path, see :mod:`zrm_pin.show._bridge`).
+_BRIDGE = Path(__file__).with_name("_bridge.py")
 
 
 class _Window(meshcat.visualizer.ViewerWindow):
     """A meshcat client window whose requests time out instead of hanging."""
 
     def connect_zmq(self) -> None:
+        """Connect a new REQ socket (closing the one before: meshcat connects twice and drops the first)."""
+        old = getattr(self, "zmq_socket", None)
+        if old is not None:
+            old.close(linger=0)
         super().connect_zmq()
         self.zmq_socket.setsockopt(zmq.RCVTIMEO, REQUEST_TIMEOUT_MS)
         self.zmq_socket.setsockopt(zmq.SNDTIMEO, REQUEST_TIMEOUT_MS)
@@ -178,7 +138,7 @@ class LoopbackServer:
         self._stderr = tempfile.TemporaryFile()  # noqa: SIM115 - lives as long as the server
         env = dict(os.environ, PYTHONUNBUFFERED="1")
         self._proc = subprocess.Popen(
-            [sys.executable, "-u", "-c", _SERVER_SCRIPT, str(port or 0), HOST],
+            [sys.executable, "-u", str(_BRIDGE), str(port or 0), HOST],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr, env=env,
             start_new_session=True, close_fds=True)
         self._finalizer = weakref.finalize(self, _kill_group, self._proc)
@@ -213,9 +173,12 @@ class LoopbackServer:
             while b"\n" in buf:
                 line, buf = buf.split(b"\n", 1)
                 key, _, value = line.decode("utf-8", "replace").strip().partition("=")
-                if key == "error":
+                if key == "error" and value.startswith("port "):
                     raise ViewerError(self._busy_message(value) if "in use" in value.lower() else
                                       f"the meshcat server cannot bind {value}; choose another port")
+                if key == "error":
+                    raise ViewerError(f"the meshcat server refused to start ({value}); "
+                                      "reinstall zrm_pin (its server program does not match)")
                 if key in ("zmq_url", "web_url"):
                     found[key] = value
         if "web_url" not in found:
@@ -223,6 +186,10 @@ class LoopbackServer:
             tail = self._stderr.read().decode("utf-8", "replace").strip().splitlines()[-1:] or ["no output"]
             raise ViewerError(f"the meshcat server exited with status {self._proc.returncode} ({tail[0]}); "
                               "check the meshcat installation")
+        for key, scheme in (("zmq_url", "tcp"), ("web_url", "http")):
+            if not found.get(key, "").startswith(f"{scheme}://{HOST}:"):
+                raise ViewerError(f"the meshcat server reported {key} {found.get(key)!r}, not on {HOST}; "
+                                  "reinstall zrm_pin (its server program does not match)")
         return found
 
     @staticmethod

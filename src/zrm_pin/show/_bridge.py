@@ -1,0 +1,110 @@
+"""The meshcat server process of :class:`zrm_pin.show.server.LoopbackServer`: meshcat's bridge on loopback only.
+
+Run by path (not ``-m``, so the ``zrm_pin`` package is not imported in the child), with the HTTP port
+(0 for a free one) and the host, which must be 127.0.0.1::
+
+    python -u src/zrm_pin/show/_bridge.py PORT 127.0.0.1
+
+It binds the HTTP/websocket socket itself with ``tornado.netutil.bind_sockets(port, "127.0.0.1")`` and hands
+it to meshcat's ``ZMQWebSocketBridge``, whose own ``app.listen`` would bind every interface; the ZMQ socket is
+``tcp://127.0.0.1:<free port>``. A busy port is reported, never replaced by another one. It prints one
+``key=value`` line per fact on stdout, then stays quiet:
+
+* ``error=port <port> on <host>: <reason>`` and exit status 3 if the port cannot be bound,
+  ``error=host <host> is not 127.0.0.1`` and exit status 2 for any other host;
+* ``zmq_url=tcp://127.0.0.1:<port>`` then ``web_url=http://127.0.0.1:<port>/static/`` once serving.
+
+It exits as soon as its stdin reaches end of file: the parent holds the other end of that pipe, so the
+server cannot outlive it (the parent also kills the whole process group when it closes the server).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import threading
+from collections.abc import Sequence
+from typing import Any
+
+#: The only address the server binds.
+HOST = "127.0.0.1"
+
+#: Exit status when the port cannot be bound (busy, privileged, ...).
+EXIT_PORT = 3
+
+#: Exit status for bad arguments (a host other than :data:`HOST`, a port that is not a number).
+EXIT_USAGE = 2
+
+
+def _watch_stdin() -> None:
+    """Block until stdin reaches end of file (the parent died or closed the pipe), then end the process."""
+    try:
+        while sys.stdin.buffer.read(4096):
+            pass
+    finally:
+        os._exit(0)
+
+
+def _bridge(sockets: list[Any]) -> Any:
+    """Return meshcat's ``ZMQWebSocketBridge`` serving HTTP on ``sockets`` and ZMQ on a free loopback port."""
+    import tornado.httpserver
+    import zmq
+    from meshcat.servers import zmqserver
+
+    class Bridge(zmqserver.ZMQWebSocketBridge):
+        def make_app(self) -> Any:
+            app = super().make_app()
+
+            def listen(port: int, address: str | None = None, **kwargs: Any) -> Any:
+                # the bridge calls app.listen(port), which would bind every interface: serve our sockets instead
+                server = tornado.httpserver.HTTPServer(app, **kwargs)
+                server.add_sockets(sockets)
+                return server
+
+            app.listen = listen
+            return app
+
+    port = sockets[0].getsockname()[1]
+    bridge = Bridge(zmq_url=f"tcp://{HOST}:*", host=HOST, port=port)
+    bridge.zmq_url = bridge.zmq_socket.getsockopt_string(zmq.LAST_ENDPOINT)
+    return bridge
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Serve until stdin closes or SIGTERM; return the exit status (see the module docstring).
+
+    Args:
+        argv: ``[PORT, HOST]``; default ``sys.argv[1:]``.
+    """
+    args = list(sys.argv[1:] if argv is None else argv)
+    if len(args) != 2 or not args[0].isdigit():
+        print("error=usage: _bridge.py PORT 127.0.0.1", flush=True)
+        return EXIT_USAGE
+    port, host = int(args[0]), args[1]
+    if host != HOST:
+        print(f"error=host {host} is not {HOST}", flush=True)
+        return EXIT_USAGE
+    import tornado.netutil
+
+    try:
+        sockets = tornado.netutil.bind_sockets(port, host)
+    except OSError as exc:
+        print(f"error=port {port} on {host}: {exc}", flush=True)
+        return EXIT_PORT
+    bridge = _bridge(sockets)
+    threading.Thread(target=_watch_stdin, daemon=True).start()
+    print("zmq_url=" + bridge.zmq_url, flush=True)
+    print("web_url=" + bridge.web_url, flush=True)
+    # meshcat prints on every connection; nobody reads it
+    with open(os.devnull, "w") as sink, contextlib.redirect_stdout(sink), contextlib.suppress(KeyboardInterrupt):
+        bridge.run()
+    return 0
+
+
+if __name__ == "__main__":
+    # Run by path, Python put this file's folder first on sys.path: drop it, so that no module of
+    # zrm_pin.show (server, viewer, ...) can shadow a top-level module that tornado, zmq or meshcat import.
+    if sys.path and os.path.abspath(sys.path[0] or ".") == os.path.dirname(os.path.abspath(__file__)):
+        del sys.path[0]
+    sys.exit(main())

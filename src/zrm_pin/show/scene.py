@@ -1,0 +1,345 @@
+"""The manipulator in a meshcat scene: its links (Pinocchio's MeshcatVisualizer), an overlay and a camera.
+
+The mechanism moves in the x-y plane (joints about z); the camera looks down the z axis at that plane,
+with x to the right and y up.
+
+* The links are Pinocchio's (:mod:`zrm_pin.show.links`): ``pinocchio.visualize.MeshcatVisualizer`` draws
+  the URDF's visuals under ``/meshcat/zrm/visuals/<geometry>`` in their link set's colour
+  (:data:`zrm_pin.model.urdf.SET_COLOURS`) and places them, live or in an animation frame.
+* The overlay is ours: the motor axis O (a dark post), the end effector E (a magenta ball at
+  ``robot.mechanism.end_effector``), the tip path (a magenta line), and below the arm the z moment the
+  manipulator exerts on its base [N m]: a red bar grows from the middle tick to the right for a
+  positive moment, to the left for a negative one, and reaches an end tick at the scale on its label.
+* The camera is ours too: MeshcatVisualizer's camera helpers call methods meshcat 0.3.2 lacks, so the
+  camera properties are set on the scene tree (see :func:`_set_camera`).
+
+MeshcatVisualizer is always given our visualizer (``initViewer(viewer=vis)``); it never starts a server.
+Every function takes a :class:`~zrm_pin.arm.Arm` or its :class:`~zrm_pin.model.robot.Robot`.
+
+Units: angles [rad], lengths [m], moments [N m].
+"""
+
+from __future__ import annotations
+
+import io
+
+import meshcat
+import meshcat.animation
+import meshcat.geometry as mg
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..arm import Arm
+from ..errors import ViewerError
+from ..model.robot import Robot
+from . import _inputs
+from .links import Links
+
+__all__ = [
+    "AXIS_COLOUR",
+    "BAR_COLOUR",
+    "DEFAULT_Q",
+    "EE_COLOUR",
+    "FOV_DEG",
+    "PATH_COLOUR",
+    "ROOT",
+    "TRACK_COLOUR",
+    "Scene",
+    "draw_robot",
+    "set_base_moment",
+    "set_configuration",
+]
+
+#: Root of the scene in the meshcat tree (the links are under ``ROOT/visuals``).
+ROOT = "zrm"
+
+#: Colours (RGB hex) of the markers and the moment indicator.
+AXIS_COLOUR = 0x222222
+EE_COLOUR = 0xD81B90
+PATH_COLOUR = 0xD81B90
+TRACK_COLOUR = 0xB0B0B0
+BAR_COLOUR = 0xE53935
+
+#: Vertical field of view of the camera [deg].
+FOV_DEG = 40.0
+
+#: The configuration drawn when none is given [rad] (no parallelogram flat).
+DEFAULT_Q = (1.75, 2.95, 3.90)
+
+#: Attribute of a meshcat window that holds the :class:`Scene` drawn through it.
+_SCENE_ATTR = "_zrm_scene"
+
+
+def _translation(x: float, y: float, z: float = 0.0) -> NDArray[np.float64]:
+    m = np.eye(4)
+    m[:3, 3] = (x, y, z)
+    return m
+
+
+def _label_png(text: str, width: int = 1024, height: int = 64) -> bytes:
+    """Render one line of dark text on white as a PNG."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    img = Image.new("RGB", (width, height), (255, 255, 255))
+    draw = ImageDraw.Draw(img)
+    try:
+        font = ImageFont.load_default(size=int(height * 0.6))
+    except TypeError:  # Pillow < 10.1: a small bitmap font
+        font = ImageFont.load_default()
+    draw.text((8, height // 2), text, fill=(20, 20, 20), font=font, anchor="lm")
+    out = io.BytesIO()
+    img.save(out, format="PNG")
+    return out.getvalue()
+
+
+class _Layout:
+    """Where the camera looks and where the moment indicator sits, for an x-y bounding box [m]."""
+
+    def __init__(self, box: tuple[float, float, float, float]) -> None:
+        xmin, xmax, ymin, ymax = box
+        w = max(xmax - xmin, 0.2)
+        self.bar_half = 0.4 * w
+        self.bar_x = (xmin + xmax) / 2
+        self.bar_y = ymin - 0.08 * w - 0.03
+        self.label_y = self.bar_y - 0.05
+        self.label_w = 0.9 * w
+        self.label_h = self.label_w / 16
+        ymin_all = self.label_y - self.label_h
+        self.cx = (xmin + xmax) / 2
+        self.cy = (ymin_all + ymax) / 2
+        half_h = (ymax - ymin_all) / 2
+        half_w = w / 2
+        # Perspective camera; allow a 4:3 window and a margin.
+        self.distance = 1.2 * max(half_h, half_w / (4 / 3)) / np.tan(np.radians(FOV_DEG / 2)) + 0.05
+
+
+def _set_camera(vis: meshcat.Visualizer, layout: _Layout) -> None:
+    """Look down -z at the x-y plane, x to the right and y up (three.js is Y-up).
+
+    meshcat 0.3.2's camera is ``/Cameras/default/rotated/<object>``; the
+    ``rotated`` node turns meshcat's z-up frame into three.js's Y-up one, so the
+    camera position is given in three.js axes: (x, y, z) there is meshcat's
+    (x, -z, y). Its OrbitControls always aim at the world origin with three.js
+    Y (meshcat z) as up, which is degenerate for a view straight down meshcat
+    z; so the camera sits a little toward meshcat -y (a 1 degree tilt), which
+    fixes the roll with meshcat y up on the screen. The scene root is shifted
+    instead of the camera to centre the picture (see :class:`Scene`).
+    """
+    d = float(layout.distance)
+    tilt = np.radians(1.0)
+    vis["/Cameras/default"].set_transform(np.eye(4))
+    cam = vis["/Cameras/default/rotated/<object>"]
+    cam.set_property("position", [0.0, d * np.cos(tilt), d * np.sin(tilt)])
+    cam.set_property("near", 0.01)
+    cam.set_property("far", 100.0)
+    cam.set_property("fov", FOV_DEG)
+
+
+def _bar_scale(value: float, scale: float) -> list[float]:
+    """Return the x-y-z scale of the moment bar's group for a moment ``value`` [N m]."""
+    s = float(np.clip(value / scale, -1.0, 1.0))
+    tiny = 1e-6  # a zero scale makes a singular matrix in three.js
+    return [s if abs(s) >= tiny else tiny, 1.0, 1.0]
+
+
+class Scene:
+    """The manipulator drawn in one meshcat visualizer: links, overlay and camera.
+
+    Building a scene draws it (replacing whatever was under :data:`ROOT`), framed on ``frame``; the
+    visualizer's window then remembers it (:meth:`drawn_in`) for :func:`set_configuration` and
+    :func:`set_base_moment`.
+
+    Args:
+        vis: A meshcat visualizer of our server (``LoopbackServer().visualizer()``).
+        arm_or_robot: A :class:`~zrm_pin.arm.Arm` or its :class:`~zrm_pin.model.robot.Robot`.
+        frame: Configurations (M, 3) [rad] the camera must see whole.
+        scale: Moment shown by a full half-length bar [N m].
+
+    Attributes:
+        vis: The visualizer.
+        robot: The robot drawn.
+        scale: The moment of a full half-length bar [N m].
+        links: The :class:`~zrm_pin.show.links.Links` (Pinocchio's MeshcatVisualizer of the links).
+
+    Raises:
+        ViewerError: ``vis`` is not a meshcat visualizer, bad configurations or scale, or a visual
+            the viewer cannot draw.
+    """
+
+    def __init__(self, vis: meshcat.Visualizer, arm_or_robot: Arm | Robot, frame: ArrayLike, scale: float) -> None:
+        if not isinstance(vis, meshcat.Visualizer):  # None would make MeshcatVisualizer start its own server
+            raise ViewerError(f"vis must be a meshcat.Visualizer, got {type(vis).__name__}; "
+                              "use LoopbackServer().visualizer()")
+        self.vis = vis
+        self.robot = _inputs.robot_of(arm_or_robot)
+        self.scale = _inputs.moment_scale(scale)
+        qs = _inputs.configurations(frame, "frame")
+        self.links = Links(self.robot)
+        self._layout = _Layout(self.links.extent(qs))
+        self._draw()
+        setattr(vis.window, _SCENE_ATTR, self)
+
+    @staticmethod
+    def drawn_in(vis: meshcat.Visualizer) -> Scene | None:
+        """Return the scene last drawn through ``vis``'s window, or None."""
+        scene = getattr(getattr(vis, "window", None), _SCENE_ATTR, None)
+        return scene if isinstance(scene, Scene) else None
+
+    def end_effector(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Return the end effector E at the absolute angles ``q`` [rad] in the base frame [m] (3 values)."""
+        return self.links.end_effector(_inputs.configuration(q, "q"))
+
+    # -- drawing ---------------------------------------------------------------
+    def _draw(self) -> None:
+        vis, layout = self.vis, self._layout
+        vis[ROOT].delete()
+        vis["/Grid"].set_property("visible", False)
+        vis["/Axes"].set_property("visible", False)
+        vis["/Background"].set_property("visible", False)  # a white page
+        # The camera's orbit target is the world origin: shift the drawing so the
+        # middle of the framed motion sits there (the drawing's own O is the motor axis).
+        vis[ROOT].set_transform(_translation(-layout.cx, -layout.cy, 0.0))
+        self.links.load(vis, ROOT)
+        axis = vis[f"{ROOT}/motor_axis"]
+        axis.set_object(mg.Cylinder(0.12, 0.008), mg.MeshLambertMaterial(color=AXIS_COLOUR))
+        rot = np.eye(4)
+        rot[1:3, 1:3] = [[0.0, -1.0], [1.0, 0.0]]  # meshcat cylinders run along y: turn it along z
+        axis.set_transform(rot)
+        vis[f"{ROOT}/end_effector"].set_object(mg.Sphere(0.02), mg.MeshLambertMaterial(color=EE_COLOUR))
+        self._draw_indicator()
+        _set_camera(vis, layout)
+
+    def _draw_indicator(self) -> None:
+        """Draw the base-moment bar on its track with three ticks, and its label, below the arm."""
+        layout = self._layout
+        ind = self.vis[f"{ROOT}/base_moment"]
+        ind.set_transform(_translation(layout.bar_x, layout.bar_y, 0.02))
+        L = layout.bar_half
+        ind["track"].set_object(mg.Box([2 * L, 0.006, 0.002]), mg.MeshBasicMaterial(color=TRACK_COLOUR))
+        for i, x in enumerate((-L, 0.0, L)):
+            ind[f"tick{i}"].set_object(mg.Box([0.004, 0.03, 0.002]), mg.MeshBasicMaterial(color=0x555555))
+            ind[f"tick{i}"].set_transform(_translation(x, 0.0, 0.0))
+        # The bar's group is scaled along x by moment / scale; its box spans [0, L],
+        # so it grows from the zero tick: to the right for a positive moment.
+        ind["bar/box"].set_object(mg.Box([L, 0.022, 0.004]), mg.MeshBasicMaterial(color=BAR_COLOUR))
+        ind["bar/box"].set_transform(_translation(L / 2, 0.0, 0.002))
+        text = f"base moment n_z: end tick = \u00b1{self.scale:.3g} N m"
+        texture = mg.ImageTexture(image=mg.PngImage(_label_png(text)))
+        label = self.vis[f"{ROOT}/label"]
+        label.set_object(mg.Box([layout.label_w, layout.label_h, 0.001]), mg.MeshBasicMaterial(map=texture))
+        label.set_transform(_translation(layout.bar_x, layout.label_y, 0.02))
+        ind.set_property("visible", True)
+
+    def draw_path(self, points: ArrayLike) -> None:
+        """Draw the end effector's path, points (3, K) in the base frame [m], as a magenta line (K >= 2)."""
+        pts = np.asarray(points, dtype=np.float32)
+        if pts.ndim == 2 and pts.shape[0] == 3 and pts.shape[1] > 1:
+            self.vis[f"{ROOT}/ee_path"].set_object(mg.Line(mg.PointsGeometry(pts),
+                                                           mg.LineBasicMaterial(color=PATH_COLOUR)))
+
+    # -- moving ----------------------------------------------------------------
+    def place(self, q: ArrayLike, into: meshcat.animation.AnimationFrameVisualizer | None = None
+              ) -> NDArray[np.float64]:
+        """Place the links and the end effector at the absolute angles ``q`` [rad].
+
+        The tree joint angles ``robot.tree_q(q)`` satisfy the loop closures, so the three
+        parallelograms close on screen.
+
+        Args:
+            q: Absolute angles q1, q2, q3 [rad].
+            into: Where to write: None for the live scene, or a ``meshcat.animation`` frame
+                (``anim.at_frame(vis, k)``) to key the poses there.
+
+        Returns:
+            The end effector E in the base frame [m] (3 values).
+        """
+        target = self.vis if into is None else into
+        ee = self.links.place(_inputs.configuration(q, "q"), target)
+        target[f"{ROOT}/end_effector"].set_transform(_translation(*ee))
+        return ee
+
+    def show_moment(self, value: float, into: meshcat.animation.AnimationFrameVisualizer | None = None) -> None:
+        """Show the z moment on the base [N m] on the bar (clipped at the end ticks).
+
+        Args:
+            value: The z moment the manipulator exerts on its base [N m].
+            into: None for the live scene, or a ``meshcat.animation`` frame to key it there.
+        """
+        scale = _bar_scale(_inputs.moment(value), self.scale)
+        if into is None:
+            self.vis[f"{ROOT}/base_moment/bar"].set_property("scale", scale)
+        else:  # an animation frame's set_property takes the three.js type too
+            into[f"{ROOT}/base_moment/bar"].set_property("scale", "vector3", scale)
+
+
+def draw_robot(vis: meshcat.Visualizer, robot: Arm | Robot, q: ArrayLike | None = None, *,
+               moment_scale: float = 1.0, frame: ArrayLike | None = None) -> Scene:
+    """Draw the manipulator in the meshcat scene and aim the camera at its plane.
+
+    Puts every link's URDF visual under ``/meshcat/zrm/visuals`` coloured by link set (through
+    Pinocchio's MeshcatVisualizer), the motor axis (a dark post at O), the end effector E (a magenta
+    ball), and the base-moment indicator (a bar on a grey track below the arm with a label giving its
+    scale). Hides meshcat's grid and axes, sets a white background and a camera looking down -z at the
+    x-y plane. Then places the links at ``q``.
+
+    Args:
+        vis: A meshcat visualizer (``LoopbackServer().visualizer()``).
+        robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`.
+        q: Absolute angles [rad]; default :data:`DEFAULT_Q`.
+        moment_scale: Moment shown by a full half-length bar [N m].
+        frame: Configurations (M, 3) [rad] the camera must see whole; default ``[q]``.
+
+    Returns:
+        The :class:`Scene` drawn.
+
+    Raises:
+        ViewerError: A bad configuration or scale, or a visual the viewer cannot draw.
+    """
+    q0 = _inputs.configuration(DEFAULT_Q if q is None else q, "q")
+    scene = Scene(vis, robot, q0 if frame is None else frame, moment_scale)
+    scene.place(q0)
+    return scene
+
+
+def _scene_of(vis: meshcat.Visualizer, robot: Arm | Robot | None = None) -> Scene:
+    """Return the scene drawn in ``vis`` (of ``robot``, if given), or raise the error naming the fix."""
+    scene = Scene.drawn_in(vis)
+    if scene is None or (robot is not None and scene.robot is not _inputs.robot_of(robot)):
+        raise ViewerError("this robot is not drawn in that visualizer; call draw_robot(vis, robot) first")
+    return scene
+
+
+def set_configuration(vis: meshcat.Visualizer, robot: Arm | Robot, q: ArrayLike,
+                      base_moment: float | None = None) -> None:
+    """Place the links drawn by :func:`draw_robot` at the absolute angles ``q`` (see :meth:`Scene.place`).
+
+    Args:
+        vis: The visualizer the robot was drawn in.
+        robot: The same arm or robot.
+        q: Absolute angles q1, q2, q3 [rad].
+        base_moment: If given, also show this z base moment [N m].
+
+    Raises:
+        ViewerError: The robot is not drawn in ``vis``, or bad angles or moment.
+    """
+    scene = _scene_of(vis, robot)
+    scene.place(q)
+    if base_moment is not None:
+        scene.show_moment(base_moment)
+
+
+def set_base_moment(vis: meshcat.Visualizer, moment: float, scale: float | None = None) -> None:
+    """Show the z moment on the base [N m] on the indicator drawn by :func:`draw_robot`.
+
+    Args:
+        vis: The visualizer the robot was drawn in.
+        moment: The z moment the manipulator exerts on its base [N m].
+        scale: Moment of a full half-length bar [N m]; default the one drawn on the label.
+
+    Raises:
+        ViewerError: Nothing is drawn in ``vis``, or a non-finite moment or bad scale.
+    """
+    scene = _scene_of(vis)
+    value = _inputs.moment(moment)
+    full = scene.scale if scale is None else _inputs.moment_scale(scale)
+    vis[f"{ROOT}/base_moment/bar"].set_property("scale", _bar_scale(value, full))

@@ -1,0 +1,193 @@
+"""What the tests of zrm_pin.show share: process and socket inspection through /proc, a meshcat window
+that records instead of sending, and headless Chromium screenshots."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import meshcat
+import numpy as np
+import pytest
+
+CHROMIUM = "/usr/bin/chromium"
+
+# -- processes and sockets ------------------------------------------------------
+
+
+def _stat_fields(pid: int | str) -> list[str] | None:
+    """Return the fields of /proc/<pid>/stat after the command name (state first), or None if it is gone."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+
+
+def group_pids(pgid: int) -> set[int]:
+    """Return the live (non-zombie) processes of process group ``pgid``."""
+    pids = set()
+    for entry in os.listdir("/proc"):
+        fields = _stat_fields(entry) if entry.isdigit() else None
+        if fields is not None and int(fields[2]) == pgid and fields[0] != "Z":
+            pids.add(int(entry))
+    return pids
+
+
+def alive(pid: int) -> bool:
+    """Return whether process ``pid`` exists and is not a zombie."""
+    fields = _stat_fields(pid)
+    return fields is not None and fields[0] != "Z"
+
+
+def children() -> set[int]:
+    """Return our live child processes."""
+    me = str(os.getpid())
+    kids = set()
+    for entry in os.listdir("/proc"):
+        fields = _stat_fields(entry) if entry.isdigit() else None
+        if fields is not None and fields[1] == me and fields[0] != "Z":
+            kids.add(int(entry))
+    return kids
+
+
+def _socket_inodes(pids: set[int]) -> set[str]:
+    inodes = set()
+    for pid in pids:
+        try:
+            fds = os.listdir(f"/proc/{pid}/fd")
+        except OSError:
+            continue
+        for fd in fds:
+            try:
+                link = os.readlink(f"/proc/{pid}/fd/{fd}")
+            except OSError:
+                continue
+            if link.startswith("socket:["):
+                inodes.add(link[8:-1])
+    return inodes
+
+
+def _hex_addr(text: str) -> tuple[str, int]:
+    """Decode a /proc/net/tcp{,6} local address ``HEXIP:HEXPORT``."""
+    ip_hex, port_hex = text.split(":")
+    raw = bytes.fromhex(ip_hex)
+    if len(raw) == 4:
+        ip = socket.inet_ntop(socket.AF_INET, raw[::-1])
+    else:  # four little-endian 32-bit words
+        ip = socket.inet_ntop(socket.AF_INET6, b"".join(raw[i:i + 4][::-1] for i in range(0, 16, 4)))
+    return ip, int(port_hex, 16)
+
+
+def listening(pids: set[int]) -> list[tuple[str, int]]:
+    """Return (address, port) of every TCP socket in LISTEN state held by ``pids``."""
+    inodes = _socket_inodes(pids)
+    found = []
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        try:
+            lines = Path(table).read_text().splitlines()[1:]
+        except OSError:
+            continue
+        for line in lines:
+            cols = line.split()
+            if cols[3] == "0A" and cols[9] in inodes:  # 0A = TCP_LISTEN
+                found.append(_hex_addr(cols[1]))
+    return found
+
+
+def listener_pid(port: int) -> int | None:
+    """Return the pid of the process listening on TCP ``port``, if any."""
+    for entry in os.listdir("/proc"):
+        if entry.isdigit() and any(p == port for _, p in listening({int(entry)})):
+            return int(entry)
+    return None
+
+
+def kill_group(proc: subprocess.Popen) -> None:
+    """Kill ``proc``'s process group (started with ``start_new_session=True``) and reap it."""
+    if proc.poll() is None:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=10)
+
+
+# -- a meshcat window that records ----------------------------------------------
+
+
+class RecordingWindow:
+    """A meshcat window that keeps the lowered commands it is sent instead of talking to a server."""
+
+    def __init__(self) -> None:
+        self.commands: list[dict[str, Any]] = []
+
+    def send(self, command: Any) -> None:
+        self.commands.append(command.lower())
+
+    def last(self, kind: str, path: str, prop: str | None = None) -> dict[str, Any]:
+        """Return the last command of type ``kind`` on ``path`` (and property ``prop``)."""
+        for c in reversed(self.commands):
+            if c["type"] == kind and c["path"] == path and (prop is None or c.get("property") == prop):
+                return c
+        raise AssertionError(f"no {kind} on {path} {prop or ''}")
+
+    def paths(self, kind: str) -> set[str]:
+        """Return every path a command of type ``kind`` went to."""
+        return {c["path"] for c in self.commands if c["type"] == kind}
+
+
+def recording_visualizer() -> tuple[meshcat.Visualizer, RecordingWindow]:
+    """Return a meshcat visualizer on a :class:`RecordingWindow`, and the window."""
+    window = RecordingWindow()
+    return meshcat.Visualizer(window=window), window
+
+
+def matrix(command: dict[str, Any]) -> np.ndarray:
+    """Return the 4x4 matrix of a lowered ``set_transform`` (meshcat sends it column by column)."""
+    return np.array(command["matrix"], dtype=float).reshape(4, 4).T
+
+
+# -- headless Chromium ------------------------------------------------------------
+
+
+def _chromium() -> str:
+    if not (os.path.exists(CHROMIUM) and os.access(CHROMIUM, os.X_OK)):
+        pytest.fail(f"{CHROMIUM} is missing; install it with: apt-get install chromium chromium-driver")
+    return CHROMIUM
+
+
+def screenshot(url: str, out: Path, budget_ms: int = 1000) -> np.ndarray:
+    """Render ``url`` in headless Chromium (800 x 600) and return the RGB pixels (600, 800, 3)."""
+    profile = tempfile.mkdtemp(prefix="chromium-", dir=out.parent)
+    args = [_chromium(), "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+            "--disable-gpu", "--disable-background-networking", "--disable-component-update", "--disable-sync",
+            "--no-first-run", f"--user-data-dir={profile}", "--window-size=800,600",
+            f"--virtual-time-budget={budget_ms}", f"--screenshot={out}", url]
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+    try:
+        _, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        pytest.fail(f"chromium took over 60 s on {url}")
+    finally:
+        shutil.rmtree(profile, ignore_errors=True)
+    assert proc.returncode == 0 and out.exists(), err.decode(errors="replace")[-2000:]
+    from PIL import Image
+
+    return np.asarray(Image.open(out).convert("RGB")).astype(int)
+
+
+def near_colour(img: np.ndarray, rgb: tuple[float, ...], tol: int = 40) -> np.ndarray:
+    """Return the mask of pixels within ``tol`` levels of the colour ``rgb`` (components in 0..1)."""
+    return np.abs(img - np.array(rgb[:3]) * 255).max(axis=2) < tol
+
+
+def changed(a: np.ndarray, b: np.ndarray) -> float:
+    """Return the fraction of pixels that differ by more than 40 levels between two pictures."""
+    return float((np.abs(a - b).max(axis=2) > 40).mean())

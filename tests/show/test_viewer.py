@@ -1,0 +1,314 @@
+"""Tests of zrm_pin.show.viewer: animation, static page, notebook HTML and the live viewer, with real-browser pictures.
+
+The browser tests run headless Chromium (Debian packages ``chromium`` and
+``chromium-driver``) on the exported static page and on the live server, and
+look at the pixels. Nothing here needs the network.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import signal
+import subprocess
+import sys
+import time
+from contextlib import redirect_stdout
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from zrm_pin import Arm
+from zrm_pin.errors import InputFileError, ViewerError
+from zrm_pin.model.robot import load_robot
+from zrm_pin.model.urdf import SET_COLOURS
+from zrm_pin.show import viewer
+from zrm_pin.show.scene import ROOT, Scene
+
+from .support import alive, changed, children, listener_pid, matrix, near_colour, recording_visualizer, screenshot
+
+Q_A = np.array([1.75, 2.95, 3.90])
+Q_B = np.array([1.55, 3.30, 4.20])
+DURATION = 1.5
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot()
+
+
+@pytest.fixture(scope="module")
+def motion():
+    """A 1.5 s straight move in joint space from q_A to q_B and a smooth base moment."""
+    t = np.linspace(0.0, DURATION, 61)
+    s = t / DURATION
+    qs = Q_A + np.outer(s, Q_B - Q_A)
+    moment = 0.02 * np.sin(2 * np.pi * s)
+    return t, qs, moment
+
+
+# -- animation (no server: a recording window) ---------------------------------
+
+
+def _track(anim, *path: str):
+    import meshcat.path
+
+    return anim.clips[meshcat.path.Path(("meshcat", ROOT, *path))].tracks
+
+
+def test_animation_keys_every_link_each_frame_in_real_time(robot, motion):
+    """At 30 fps a 1.5 s motion has 46 frames keying every link, E and the bar; the last is the last sample exactly."""
+    vis, window = recording_visualizer()
+    anim = viewer.animation(vis, robot, *motion, fps=30, play=False)
+    names = [f"visuals/link{i}_0" for i in range(1, 10)] + ["visuals/base_link_0", "end_effector"]
+    for name in names:
+        position = _track(anim, *name.split("/"))["position"]
+        assert position.frames == list(range(46)), name
+    ee = _track(anim, "end_effector")["position"].values
+    np.testing.assert_allclose(ee[0][:2], robot.end_effector(Q_A), atol=1e-12)
+    np.testing.assert_allclose(ee[-1][:2], robot.end_effector(Q_B), atol=1e-12)
+    bar = _track(anim, "base_moment", "bar")["scale"]
+    assert len(bar.frames) == 46 and max(abs(v[0]) for v in bar.values) == pytest.approx(1.0, abs=5e-3)
+    assert "set_animation" not in {c["type"] for c in window.commands}
+
+
+def test_animation_off_the_frame_grid_ends_on_the_last_sample(robot):
+    """A 1.0 s motion at 7 fps gets a last key at 7.0 (t = 1 s), not only at frame 6 (t = 6/7 s)."""
+    vis, _ = recording_visualizer()
+    t = np.array([0.0, 0.4, 1.0])
+    qs = np.array([Q_A, (Q_A + Q_B) / 2, Q_B])
+    anim = viewer.animation(vis, robot, t, qs, np.zeros(3), fps=7, play=False)
+    position = _track(anim, "end_effector")["position"]
+    assert position.frames == [0, 1, 2, 3, 4, 5, 6, pytest.approx(7.0)]
+    np.testing.assert_allclose(position.values[-1][:2], robot.end_effector(Q_B), atol=1e-12)
+
+
+def test_animation_plays_once_and_draws_the_tip_path(robot, motion):
+    """With play=True the animation is sent once; the scene shows E's path and starts at the first pose."""
+    vis, window = recording_visualizer()
+    viewer.animation(vis, robot, *motion)
+    sent = [c for c in window.commands if c["type"] == "set_animation"]
+    assert len(sent) == 1 and sent[0]["options"] == {"play": True, "repetitions": 1}
+    path = window.last("set_object", f"/meshcat/{ROOT}/ee_path")["object"]
+    assert path["object"]["type"] == "Line"
+    ee = matrix(window.last("set_transform", f"/meshcat/{ROOT}/end_effector"))[:2, 3]
+    np.testing.assert_allclose(ee, robot.end_effector(Q_A), atol=1e-12)
+
+
+@pytest.mark.parametrize(("peak", "scale"), [(0.02, 0.02), (0.021, 0.05), (0.3, 0.5), (7.0, 10.0), (1e-12, 1e-3)])
+def test_default_moment_scale_is_a_round_number_at_or_above_the_peak(robot, motion, peak, scale):
+    """The bar's scale is the smallest 1, 2 or 5 x 10^k at or above the peak moment, and at least MIN_MOMENT_SCALE."""
+    t, qs, moment = motion
+    vis, _ = recording_visualizer()
+    viewer.animation(vis, robot, t, qs, moment / 0.02 * peak, play=False)
+    drawn = Scene.drawn_in(vis)
+    assert drawn is not None and drawn.scale == pytest.approx(scale, rel=1e-12)
+    assert viewer.MIN_MOMENT_SCALE == 1e-3
+
+
+def test_animation_takes_an_arm(motion):
+    """An Arm animates like its robot."""
+    arm = Arm.exact()
+    vis, _ = recording_visualizer()
+    anim = viewer.animation(vis, arm, *motion, play=False)
+    ee = _track(anim, "end_effector")["position"].values[-1]
+    np.testing.assert_allclose(ee[:2], arm.robot.end_effector(Q_B), atol=1e-12)
+
+
+@pytest.mark.parametrize("fps", [0, 0.5, 241, np.nan, "x"])
+def test_bad_fps_is_a_viewer_error(robot, motion, fps):
+    """An fps that is not a number in 1..240 is a one-line ViewerError naming the range."""
+    vis, window = recording_visualizer()
+    with pytest.raises(ViewerError, match="fps") as info:
+        viewer.animation(vis, robot, *motion, fps=fps)
+    assert "\n" not in str(info.value) and window.commands == []
+
+
+# -- process and socket inspection through /proc -------------------------------
+
+_SHOW = """
+import numpy as np
+from zrm_pin.show import viewer
+from zrm_pin.model.robot import load_robot
+t = np.linspace(0, 1.5, 16)
+qs = np.array([1.75, 2.95, 3.90]) + np.outer(t / 1.5, [-0.20, 0.35, 0.30])
+viewer.show(load_robot(), t, qs, 0.01 * np.sin(t))
+print("returned", flush=True)
+"""
+
+
+def _start_show() -> tuple[subprocess.Popen, int, int]:
+    proc = subprocess.Popen([sys.executable, "-c", _SHOW], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    line = ""
+    deadline = time.monotonic() + 30
+    while "http://127.0.0.1:" not in line:
+        line = proc.stdout.readline()
+        if not line and proc.poll() is not None or time.monotonic() > deadline:
+            proc.kill()
+            raise AssertionError(f"show() printed no URL: {proc.stderr.read()}")
+    port = int(line.split("http://127.0.0.1:", 1)[1].split("/", 1)[0])
+    server = listener_pid(port)
+    assert server is not None and server != proc.pid
+    return proc, port, server
+
+
+def _wait_gone(pid: int, timeout: float = 10.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if not alive(pid):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_show_stops_cleanly_on_ctrl_c():
+    """show(block=True) returns on Ctrl-C (SIGINT) and its server process is gone."""
+    proc, _, server = _start_show()
+    try:
+        os.kill(proc.pid, signal.SIGINT)
+        out, _ = proc.communicate(timeout=20)
+        assert proc.returncode == 0 and "returned" in out
+        assert _wait_gone(server)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
+def test_server_exits_when_its_owner_is_killed():
+    """If the owning process is killed outright (SIGKILL), the server notices and exits by itself."""
+    proc, _, server = _start_show()
+    try:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+        assert _wait_gone(server)
+    finally:
+        if alive(server):
+            os.kill(server, signal.SIGKILL)
+
+
+def test_show_without_blocking_returns_the_running_server(robot, motion, tmp_path):
+    """show(block=False) prints the loopback URL, writes the page if asked, and hands back a server to close."""
+    out = io.StringIO()
+    with redirect_stdout(out):
+        server = viewer.show(robot, *motion, html=tmp_path / "live.html", block=False)
+    try:
+        assert isinstance(server, viewer.LoopbackServer) and server.running
+        assert f"open {server.web_url} (only from this machine)" in out.getvalue()
+        assert server.web_url.startswith("http://127.0.0.1:")
+        assert (tmp_path / "live.html").stat().st_size > 0.5e6
+    finally:
+        server.close()
+    assert not children()
+
+
+# -- export -------------------------------------------------------------------
+
+
+def test_export_html_is_self_contained_and_atomic(robot, motion, tmp_path):
+    """The exported page is one ~1 MB file loading nothing from outside, written without leftovers."""
+    out = viewer.export_html(tmp_path / "motion.html", robot, *motion)
+    text = out.read_text(encoding="utf-8")
+    assert 0.5e6 < len(text) < 3e6
+    assert "src=\"http" not in text and "src='http" not in text and "<link" not in text
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["motion.html"]
+    assert text.count("window.location.hash") == 1  # the #t= hook, once
+    with pytest.raises(InputFileError, match="does not exist; create it"):
+        viewer.export_html(tmp_path / "missing" / "motion.html", robot, *motion)
+    assert not children()
+
+
+def test_notebook_html_is_an_iframe_srcdoc(robot, motion):
+    """notebook_html gives an iframe whose srcdoc is the escaped static page, with no server left."""
+    html = viewer.notebook_html(robot, *motion, height=300)
+    assert html.startswith('<div style="height: 300px') and '<iframe srcdoc="' in html
+    assert "<script>" not in html and "&lt;script&gt;" in html
+    assert not children()
+
+
+def test_bad_inputs_are_viewer_errors(robot, motion):
+    """Inconsistent or non-finite inputs raise a one-line ViewerError before any server starts."""
+    t, qs, m = motion
+    before = children()
+    for args in [(t[:-1], qs, m), (t, qs[:, :2], m), (t[::-1], qs, m), (t, qs * np.nan, m)]:
+        with pytest.raises(ViewerError) as info:
+            viewer.export_html("unused.html", robot, *args)
+        assert "\n" not in str(info.value)
+    for call in [lambda: viewer.export_html("unused.html", "robot", t, qs, m),
+                 lambda: viewer.notebook_html(robot, t, qs, m, height=10),
+                 lambda: viewer.show(None, t, qs, m, block=False),
+                 lambda: viewer.show(robot, t, qs, m, port=70000, block=False)]:
+        with pytest.raises(ViewerError) as info:
+            call()
+        assert "\n" not in str(info.value)
+    assert children() <= before
+    assert not Path("unused.html").exists()
+
+
+# -- real browser -------------------------------------------------------------
+
+
+def _assert_mechanism_drawn(img: np.ndarray, what: str) -> None:
+    assert img.shape == (600, 800, 3)
+    drawn = (np.abs(img - 255).max(axis=2) > 40).mean()
+    assert 0.02 < drawn < 0.5, f"{what}: {drawn:.1%} of the picture is drawn (blank or flooded)"
+    for group, rgba in SET_COLOURS.items():
+        near = near_colour(img, rgba).sum()
+        assert near > 800, f"{what}: only {near} pixels of link set {group}'s colour"
+
+
+def test_static_page_draws_and_animates(robot, motion, tmp_path):
+    """The static page shows all three link sets, and the picture at the end time differs from the start."""
+    page = viewer.export_html(tmp_path / "motion.html", robot, *motion)
+    url = page.resolve().as_uri()
+    start = screenshot(url + "#t=0", tmp_path / "start.png")
+    end = screenshot(url + f"#t={DURATION}", tmp_path / "end.png")
+    _assert_mechanism_drawn(start, "static page at t = 0")
+    _assert_mechanism_drawn(end, f"static page at t = {DURATION}")
+    assert changed(start, end) > 0.01, "the arm did not move between t = 0 and the end"
+    played = screenshot(url, tmp_path / "played.png", budget_ms=5000)  # auto-play, no #t
+    assert changed(start, played) > 0.01, "the page did not play the animation"
+
+
+def test_picture_is_the_plane_seen_from_above_with_the_bar_below(robot, motion, tmp_path):
+    """In the picture x grows to the right and y up (E's path goes up and right), and the red bar is below the arm."""
+    page = viewer.export_html(tmp_path / "motion.html", robot, *motion)
+    url = page.resolve().as_uri()
+    # at t = 0.4 s the moment is near its positive peak: a full bar to the right of the middle tick
+    img = screenshot(url + "#t=0.4", tmp_path / "peak.png")
+    arm = near_colour(img, SET_COLOURS[2]) | near_colour(img, SET_COLOURS[3])  # set 1's orange is near the red
+    bar = near_colour(img, (0xE5 / 255, 0x39 / 255, 0x35 / 255), tol=12)
+    assert bar.sum() > 500
+    rows, cols = np.nonzero(bar)
+    arm_rows, arm_cols = np.nonzero(arm)
+    assert rows.min() > arm_rows.max(), "the moment bar is not below the arm"
+    band = slice(rows.min(), rows.max() + 1)  # the bar's rows: the grey track shows left of it only
+    track_cols = np.nonzero(near_colour(img[band], (0xB0 / 255,) * 3, tol=12))[1]
+    assert np.mean(track_cols < cols.min()) > 0.9, "a positive moment's bar does not grow right"
+    assert abs(cols.min() - (track_cols.min() + cols.max()) / 2) < 6, "the bar does not start at the middle tick"
+    ee_colour = (0xD8 / 255, 0x1B / 255, 0x90 / 255)
+    start = np.argwhere(near_colour(screenshot(url + "#t=0", tmp_path / "a.png"), ee_colour, 30)).mean(axis=0)
+    end = np.argwhere(near_colour(screenshot(url + f"#t={DURATION}", tmp_path / "b.png"), ee_colour, 30)).mean(axis=0)
+    x0, y0 = robot.end_effector(Q_A)
+    x1, y1 = robot.end_effector(Q_B)
+    assert np.sign(end[1] - start[1]) == np.sign(x1 - x0), "x does not grow to the right"
+    assert np.sign(start[0] - end[0]) == np.sign(y1 - y0), "y does not grow upwards"
+
+
+def test_notebook_html_renders_inline(robot, motion, tmp_path):
+    """The notebook HTML, put in a page of its own as Jupyter would, draws the mechanism with no server."""
+    page = tmp_path / "notebook.html"
+    page.write_text("<html><body>" + viewer.notebook_html(robot, *motion, height=560) + "</body></html>")
+    assert not children()
+    img = screenshot(page.resolve().as_uri(), tmp_path / "notebook.png", budget_ms=3000)
+    _assert_mechanism_drawn(img, "notebook iframe")
+
+
+def test_live_server_page_draws_the_mechanism(robot, motion, tmp_path):
+    """The live page served on 127.0.0.1 shows all three link sets after the animation has played."""
+    with viewer.LoopbackServer() as server:
+        vis = server.visualizer()
+        viewer.animation(vis, robot, *motion)
+        img = screenshot(server.web_url, tmp_path / "live.png", budget_ms=3000)
+    _assert_mechanism_drawn(img, "live page")
