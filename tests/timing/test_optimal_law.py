@@ -7,12 +7,12 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from zrm_pin import Arm
 from zrm_pin.errors import TimingError
-from zrm_pin.limits import DEFAULT_LIMITS, angles_from_relative
+from zrm_pin.limits import DEFAULT_LIMITS
 from zrm_pin.model.analytic import InverseDynamicsFunction
 from zrm_pin.model.parameters import TABLE_I
 from zrm_pin.planning import LinePath
@@ -30,6 +30,7 @@ from zrm_pin.timing import (
     time_optimal,
 )
 
+from ..conftest import ALPHA, EXACT, PROPERTY, Q1, config_within_limits, on_plane
 from .support import N_TEST, UNBALANCED, WavyPath, exact_design, idyn, random_lines
 
 
@@ -214,24 +215,6 @@ def test_report_is_typed_and_tells_the_accepted_attempt():
 
 # --------------------------------------------------------------------------- property test on random lines
 
-EXACT_ARM = Arm.exact()
-LAM = EXACT_ARM.lam
-PROPERTY = settings(deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow,
-                                                                             HealthCheck.filter_too_much])
-ALPHA = st.floats(DEFAULT_LIMITS.alpha1[0], DEFAULT_LIMITS.alpha1[1], allow_nan=False)
-Q1 = st.floats(-math.pi, math.pi, allow_nan=False, exclude_min=True)
-
-
-def _config(q1: float, a1: float, a2: float, slack: float = 1e-3) -> np.ndarray:
-    q = angles_from_relative(q1, a1, a2)
-    assume(float(DEFAULT_LIMITS.slack_relative(a1, a2)) > slack)
-    return q
-
-
-def _on_plane(b: float, a1: float, a2: float) -> np.ndarray:
-    """The configuration with relative angles (a1, a2) on the plane b (q1 solved from Eq. 18)."""
-    q1 = (b - LAM[1] * a1 - LAM[2] * (a1 + a2 - math.pi)) / LAM.sum()
-    return angles_from_relative(q1, a1, a2)
 
 
 @settings(PROPERTY, max_examples=50)
@@ -239,9 +222,9 @@ def _on_plane(b: float, a1: float, a2: float) -> np.ndarray:
        tau=st.tuples(*[st.floats(0.05, 3.0)] * 3))
 def test_toppra_keeps_torque_limits_on_random_lines(q1, a1, a2, a1g, a2g, tau):
     """TOPPRA on a random admissible joint line of a plane keeps each motor within 0.5 % of its limit (10^4 samples)."""
-    arm = EXACT_ARM
-    qs = _config(q1, a1, a2, 0.01)
-    qg = _on_plane(float(pose_constant(arm, qs)), a1g, a2g)
+    arm = EXACT
+    qs = config_within_limits(q1, a1, a2, 0.01)
+    qg = on_plane(float(pose_constant(arm, qs)), a1g, a2g)
     assume(np.abs(qg - qs).max() > 0.05)
     s = np.linspace(0.0, 1.0, 401)[:, None]
     assume(bool(np.all(DEFAULT_LIMITS.admits(qs + s * (qg - qs)))))
