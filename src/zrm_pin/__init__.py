@@ -15,6 +15,8 @@ timing and simulation function takes it first. The layout follows the data:
   ``zrm bench``.
 """
 
+from importlib.metadata import version as _version
+
 from .arm import Arm
 from .errors import (
     ChoiceError,
@@ -37,6 +39,9 @@ from .planning.ik import ik_on_plane
 from .planning.reach import reach
 from .planning.workspace import workspace
 from .simulation import simulate
+
+#: The installed version of zrm_pin (``zrm --version``).
+__version__ = _version("zrm_pin")
 
 __all__ = [
     "Arm",

@@ -8,6 +8,7 @@ Units are given by the caller and printed in the message.
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -21,16 +22,36 @@ MAX_INPUT = 1e6
 ErrorClass = type[ZrmError]
 
 
+def shown(value: object) -> str:
+    """Return a value as a user reads it in a message: ``0.5`` for ``np.float64(0.5)``, ``[1, 2]`` for arrays."""
+    if isinstance(value, (bool, np.bool_)):
+        return str(bool(value)).lower()
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    if isinstance(value, numbers.Real):
+        return f"{float(value):.6g}"
+    if isinstance(value, np.ndarray) and value.ndim <= 2 and value.size <= 12:
+        return shown(value.tolist())
+    if isinstance(value, (list, tuple)) and len(value) <= 12:
+        return "[" + ", ".join(shown(v) for v in value) + "]"
+    if isinstance(value, str):
+        return repr(value)
+    if value is None:
+        return "nothing"
+    text = str(value)
+    return text if len(text) <= 60 else f"a {type(value).__name__}"
+
+
 def finite(value: object, name: str, error: ErrorClass = PlanningError, bound: float | None = MAX_INPUT) -> float:
     """Return ``value`` as a finite float (at most ``bound`` in magnitude, when one is given)."""
     try:
         v = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        raise error(f"{name} = {value!r} is not a number; give a finite real number") from None
+        raise error(f"{name} = {shown(value)} is not a number; give a finite real number") from None
     if not math.isfinite(v):
-        raise error(f"{name} = {value!r} is not finite; give a finite real number")
+        raise error(f"{name} = {shown(value)} is not finite; give a finite real number")
     if bound is not None and abs(v) > bound:
-        raise error(f"{name} = {value!r} is beyond {bound:g}; give a value near the arm's range")
+        raise error(f"{name} = {shown(value)} is beyond {bound:g}; give a value near the arm's range")
     return v
 
 
@@ -39,16 +60,16 @@ def positive(value: object, name: str, unit: str, error: ErrorClass) -> float:
     try:
         v = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        raise error(f"{name} = {value!r} is not a number; give a positive value [{unit}]") from None
+        raise error(f"{name} = {shown(value)} is not a number; give a positive value [{unit}]") from None
     if isinstance(value, bool) or not math.isfinite(v) or v <= 0:
-        raise error(f"{name} = {value!r} must be finite and > 0 [{unit}]; give a positive value")
+        raise error(f"{name} = {shown(value)} must be finite and > 0 [{unit}]; give a positive value")
     return v
 
 
 def count(value: object, name: str, minimum: int, error: ErrorClass) -> int:
     """Return ``value`` as an int of at least ``minimum`` (booleans and floats refused)."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise error(f"{name} = {value!r} must be an integer >= {minimum}; give a larger count")
+        raise error(f"{name} = {shown(value)} must be an integer >= {minimum}; give a larger count")
     return int(value)
 
 
@@ -57,13 +78,13 @@ def point(value: ArrayLike) -> tuple[float, float]:
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise PlanningError(f"point {value!r} is not a pair of numbers; give (x, y) [m]") from None
+        raise PlanningError(f"point {shown(value)} is not a pair of numbers; give (x, y) [m]") from None
     if arr.shape != (2,):
-        raise PlanningError(f"point {value!r} has shape {arr.shape}; give one point (x, y) [m]")
+        raise PlanningError(f"point {shown(value)} has shape {arr.shape}; give one point (x, y) [m]")
     if not np.all(np.isfinite(arr)):
-        raise PlanningError(f"point {value!r} is not finite; give finite (x, y) [m]")
+        raise PlanningError(f"point {shown(value)} is not finite; give finite (x, y) [m]")
     if np.abs(arr).max() > MAX_INPUT:
-        raise PlanningError(f"point {value!r} is beyond {MAX_INPUT:g} m; give a point near the arm")
+        raise PlanningError(f"point {shown(value)} is beyond {MAX_INPUT:g} m; give a point near the arm")
     return float(arr[0]), float(arr[1])
 
 
@@ -80,11 +101,11 @@ def configuration(q: ArrayLike, name: str) -> NDArray[np.float64]:
     try:
         qa = np.asarray(q, dtype=float).copy()
     except (TypeError, ValueError):
-        raise PlanningError(f"{name} = {q!r} is not three numbers; give [q1, q2, q3] [rad]") from None
+        raise PlanningError(f"{name} = {shown(q)} is not three numbers; give [q1, q2, q3] [rad]") from None
     if qa.shape != (3,):
         raise PlanningError(f"{name} has shape {qa.shape}; give [q1, q2, q3] [rad]")
     if not np.all(np.isfinite(qa)):
-        raise PlanningError(f"{name} = {q!r} is not finite; give finite angles [rad]")
+        raise PlanningError(f"{name} = {shown(q)} is not finite; give finite angles [rad]")
     return qa
 
 
@@ -93,7 +114,7 @@ def per_motor(value: object, name: str, unit: str, error: ErrorClass) -> NDArray
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise error(f"{name} = {value!r} is not numeric; give three positive limits [{unit}]") from None
+        raise error(f"{name} = {shown(value)} is not numeric; give three positive limits [{unit}]") from None
     if arr.ndim == 0:
         arr = np.full(3, float(arr))
     if arr.shape != (3,):
@@ -101,5 +122,5 @@ def per_motor(value: object, name: str, unit: str, error: ErrorClass) -> NDArray
     bad = ~(np.isfinite(arr) & (arr > 0))
     if np.any(bad):
         j = int(np.argmax(bad))
-        raise error(f"{name}[{j}] = {arr[j]!r} must be finite and > 0 [{unit}]; give a positive limit")
+        raise error(f"{name}[{j}] = {shown(arr[j])} must be finite and > 0 [{unit}]; give a positive limit")
     return arr

@@ -27,7 +27,7 @@ def test_replace_revalidates():
 
 @pytest.mark.parametrize(
     ("field", "index", "value", "pattern"),
-    [("l", 1, 0.0, "l2 = 0.0 must be positive"), ("I", 8, -0.1, "I9"), ("lc", 0, math.nan, "lc1 = nan is not finite"),
+    [("l", 1, 0.0, "l2 = 0 must be positive"), ("I", 8, -0.1, "I9"), ("lc", 0, math.nan, "lc1 = nan is not finite"),
      ("m", 3, math.inf, "not finite"), ("l", 3, 0.6, "l4 = 0.6 but l1 = 0.5"), ("l", 7, 0.4, "l8"),
      ("l", 6, 0.3, "l7")],
 )

@@ -36,7 +36,7 @@ class _Path(WavyPath):
     [
         ("a path", "callable"),
         (_Path(dof=2), "path.dof is 2"),
-        (_Path(interval=(0.0, 2.0)), r"path_interval is \[0.0, 2.0\]"),
+        (_Path(interval=(0.0, 2.0)), r"path_interval is \[0, 2\]"),
         (_Path(shape=2), r"path\(s, 0\) has shape \(11, 2\)"),
         (_Path(value=np.nan), r"path\(s, 0\) is not finite"),
     ],

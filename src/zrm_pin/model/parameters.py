@@ -22,6 +22,7 @@ import os
 import sys
 from dataclasses import dataclass, fields
 
+from .._checks import shown
 from ..errors import InputFileError, ParamsError
 from ..files import read_bounded, write_atomic
 
@@ -71,23 +72,23 @@ class Params:
             object.__setattr__(self, name, _nine(name, getattr(self, name)))
         g = _number("g", self.g)
         if g < 0:
-            raise ParamsError("g", g, f"g = {g!r} is negative; give the gravity magnitude >= 0 [m/s^2]")
+            raise ParamsError("g", g, f"g = {shown(g)} is negative; give the gravity magnitude >= 0 [m/s^2]")
         object.__setattr__(self, "g", g)
         if g > MAX_MAGNITUDE:
-            raise ParamsError("g", g, f"g = {g!r} is larger than {MAX_MAGNITUDE:g} m/s^2; give a real gravity")
+            raise ParamsError("g", g, f"g = {shown(g)} is larger than {MAX_MAGNITUDE:g} m/s^2; give a real gravity")
         for name in ("l", "m", "I"):
             for i, v in enumerate(getattr(self, name)):
                 if v <= 0:
                     raise ParamsError(
-                        name, v, f"{name}{i + 1} = {v!r} must be positive; give a value > 0"
+                        name, v, f"{name}{i + 1} = {shown(v)} must be positive; give a value > 0"
                     )
                 if name != "I" and v < MIN_LENGTH_MASS:
-                    raise ParamsError(name, v, f"{name}{i + 1} = {v!r} is below {MIN_LENGTH_MASS:g}; "
+                    raise ParamsError(name, v, f"{name}{i + 1} = {shown(v)} is below {MIN_LENGTH_MASS:g}; "
                                       "give a real link (SI units: m, kg)")
         for name in _VECTOR_FIELDS:
             for i, v in enumerate(getattr(self, name)):
                 if abs(v) > MAX_MAGNITUDE:
-                    raise ParamsError(name, v, f"{name}{i + 1} = {v!r} is beyond {MAX_MAGNITUDE:g} in magnitude; "
+                    raise ParamsError(name, v, f"{name}{i + 1} = {shown(v)} is beyond {MAX_MAGNITUDE:g} in magnitude; "
                                       "give a real link (SI units: m, kg, kg m^2)")
         for group in SHARED_LENGTHS:
             ref = self.l[group[0] - 1]
@@ -97,7 +98,7 @@ class Params:
                     names = " = ".join(f"l{j}" for j in group)
                     raise ParamsError(
                         "l", v,
-                        f"l{k} = {v!r} but l{group[0]} = {ref!r}: the mechanism needs {names}; "
+                        f"l{k} = {shown(v)} but l{group[0]} = {shown(ref)}: the mechanism needs {names}; "
                         "make them equal",
                     )
 
@@ -118,10 +119,10 @@ def _number(name: str, value: object, index: int | None = None) -> float:
             else:
                 raise TypeError
         except TypeError:
-            raise ParamsError(name, value, f"{label} = {value!r} is not a number; give a real number") from None
+            raise ParamsError(name, value, f"{label} = {shown(value)} is not a number; give a real number") from None
     v = float(value)
     if not math.isfinite(v):
-        raise ParamsError(name, v, f"{label} = {v!r} is not finite; give a finite number")
+        raise ParamsError(name, v, f"{label} = {shown(v)} is not finite; give a finite number")
     return v
 
 
@@ -129,7 +130,7 @@ def _nine(name: str, values: object) -> tuple[float, ...]:
     try:
         seq = list(values)  # type: ignore[call-overload]
     except TypeError:
-        raise ParamsError(name, values, f"{name} must be a list of nine numbers, got {values!r}") from None
+        raise ParamsError(name, values, f"{name} must be a list of nine numbers, got {shown(values)}") from None
     if len(seq) != 9:
         raise ParamsError(name, values, f"{name} has {len(seq)} values; give nine (links 1..9)")
     return tuple(_number(name, v, i) for i, v in enumerate(seq))

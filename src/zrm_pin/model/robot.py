@@ -23,6 +23,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from .._checks import shown
 from ..errors import UrdfError, ZrmError
 from .parameters import Params
 from .urdf import Mechanism, default_urdf_path, parse_mechanism, read_mechanism, urdf_string
@@ -249,7 +250,7 @@ def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float
         along -y whatever the robot's gravity); ``max_cm_offset`` [m].
     """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ZrmError(f"n = {n!r} configurations: give an integer >= 1 (none would check nothing)")
+        raise ZrmError(f"n = {shown(n)} configurations: give an integer >= 1 (none would check nothing)")
     rng = np.random.default_rng(seed)
     qs = rng.uniform(-np.pi, np.pi, size=(n, 3))
     H0 = np.diag(robot.mass_matrix(np.zeros(3)))

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
-from .._checks import configuration
+from .._checks import configuration, shown
 from .._checks import point as as_point
 from ..errors import PlanningError
 from ..limits import DEFAULT_LIMITS, Limits
@@ -85,7 +85,7 @@ class JointPath:
     @staticmethod
     def _order(order: int) -> int:
         if order not in (0, 1, 2, 3):
-            raise PlanningError(f"derivative order {order!r} is not supported; give 0, 1, 2 or 3")
+            raise PlanningError(f"derivative order {shown(order)} is not supported; give 0, 1, 2 or 3")
         return int(order)
 
 
@@ -229,7 +229,7 @@ def cartesian_line(arm: Arm, start_q: ArrayLike, goal_point: ArrayLike, n: int =
     p1 = np.asarray(as_point(goal_point))
     limits = arm.limits
     if int(n) < 2:
-        raise PlanningError(f"n = {n!r} is too small; give n >= 2 knots")
+        raise PlanningError(f"n = {shown(n)} is too small; give n >= 2 knots")
     why = limits.violation(q0)
     if why:
         raise PlanningError(f"start_q is outside the limits ({why}); give an admissible start configuration")

@@ -40,6 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq, minimize_scalar
 
 from .._checks import point as as_point
+from .._checks import shown
 from ..arm import Alpha1Grid
 from ..errors import PlanningError
 from ..limits import TWO_PI
@@ -134,7 +135,7 @@ def self_motion(arm: Arm, point: ArrayLike, n: int = 2001) -> list[SelfMotionPie
     """
     pt = as_point(point)
     if int(n) < 50:
-        raise PlanningError(f"n = {n!r} is too small for a self-motion curve; give n >= 50")
+        raise PlanningError(f"n = {shown(n)} is too small for a self-motion curve; give n >= 50")
     # reach() and ik_on_plane() ask for the same curves: the arm keeps the last few (copies are handed out)
     key = (pt, int(n))
     pieces = arm.curves.get(key)

@@ -12,6 +12,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._checks import shown
 from ..errors import TimingError
 
 #: An inverse dynamics ``(q, qd, qdd) -> tau`` for one state [rad, rad/s, rad/s^2 -> N m].
@@ -32,11 +33,11 @@ def _check_path(path: object) -> None:
         raise TimingError("path must be callable as path(s, order); give a zrm_pin.planning.JointPath or a toppra path")
     dof = getattr(path, "dof", None)
     if dof != 3:
-        raise TimingError(f"path.dof is {dof!r}; the manipulator has 3 joints, give a 3-DOF path")
+        raise TimingError(f"path.dof is {shown(dof)}; the manipulator has 3 joints, give a 3-DOF path")
     interval = np.asarray(getattr(path, "path_interval", None), dtype=float)
     # np.allclose(interval, [0, 1], rtol=0, atol=1e-12), without its overhead
     if interval.shape != (2,) or not (abs(interval[0]) <= 1e-12 and abs(interval[1] - 1.0) <= 1e-12):
-        raise TimingError(f"path.path_interval is {interval.tolist()!r}; give a path over s in [0, 1]")
+        raise TimingError(f"path.path_interval is {shown(interval.tolist())}; give a path over s in [0, 1]")
     s = np.linspace(0.0, 1.0, 11)
     for order in (0, 1, 2):
         out = np.asarray(path(s, order), dtype=float)
