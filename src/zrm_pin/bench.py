@@ -6,18 +6,31 @@ afterwards), every figure several times and reports its median and spread
 (interquartile range, min, max):
 
 1. ``sim_realtime_factor``: simulated seconds per wall second of
-   :func:`zrm_pin.simulation.simulate` on the paper's 1.5 s reactionless
-   motion (1 kHz computed-torque control, RK4 on Pinocchio's constraint
-   dynamics, observation pass included), by the compiled loop, beside the
-   same loop in Python (``details``). ``sim_speedup_vs_solve_ivp``: the
-   same motion and controller (computed torque, same gains, zero-order hold at
-   1 kHz) on the analytic reduced equations, integrated by
-   ``scipy.integrate.solve_ivp`` (RK45) over each control period, at matched
+   :func:`zrm_pin.simulation.simulate` (1 kHz computed-torque control, RK4 on
+   Pinocchio's constraint dynamics, observation pass included) by the compiled
+   loop, beside the same loop in Python (``details``), on a motion where the
+   dynamics matter: case 1 (:data:`SIM_CASE`, the Cartesian line) on Table I as
+   printed with gravity, whose H is not diagonal and whose V and G are not zero
+   (``details.simulation.motion`` names it; ``reduced_model_along_motion`` gives
+   the size of those terms along it). ``sim_speedup_vs_solve_ivp``: the same
+   motion and controller (computed torque, same gains, zero-order hold at
+   1 kHz) on the analytic reduced equations in full (H, V, G;
+   :mod:`zrm_pin._bench_ivp`), integrated by ``scipy.integrate.solve_ivp``
+   (RK45) over each control period, timed in the same run, at matched
    accuracy: each method's error is the largest motor-angle difference at the
    control instants from a fine solution of *its own* model (ours: the same
    closed loop with RK4 on ``substeps`` sub-steps per period; RK45's: DOP853
    at rtol = atol = 1e-13), and RK45 gets the loosest rtol (atol = rtol / 100)
-   of a decade ladder whose error is at most ours.
+   of a decade ladder whose error is at most ours. The two fine solutions are
+   compared too (``models_agree_rad``): the baseline simulates the same motion.
+   On a smooth motion the ladder stops at its first rung, whatever the design:
+   the zero-order hold restarts solve_ivp every period, so RK45 takes at least
+   one step per period (``solve_ivp_steps_per_period``), and one 5th-order step
+   of 1 ms is then as accurate as our one RK4 step or more; the speed-up is
+   against RK45 at its cheapest matched setting. ``solve_ivp_ladder_exercised``
+   says whether it went further, ``rounding_scale_rad`` (one unit in the last
+   place of the largest angle per step, accumulated as a random walk) is the
+   size below which an error is rounding.
 2. ``plan_latency_ms``: one query from two points to a TOPPRA-timed
    trajectory: :func:`~zrm_pin.planning.reach.choose_plane` (reachability of both
    points, the plane), :func:`~zrm_pin.planning.reach.endpoints` (IK at both ends on
@@ -32,12 +45,20 @@ afterwards), every figure several times and reports its median and spread
 3. ``workspace_samples_per_s``: :func:`~zrm_pin.planning.workspace.workspace` with
    10^6 samples (b = 2.4 rad).
 4. ``toppra_over_quintic``: TOPPRA's duration over the quintic's at the same
-   peak torques (:func:`~zrm_pin.timing.matched_quintic`), for the paper's
-   reactionless path (the ``toppra`` case, Pinocchio dynamics);
-   ``toppra_max_torque_excess``: its largest excess over a torque limit under
-   :data:`DENSE_SAMPLES` samples. Deterministic: no spread.
+   peak torques (:func:`~zrm_pin.timing.matched_quintic`), TOPPRA timing a
+   quintic case's path under that quintic's peak torques (Pinocchio dynamics),
+   on the reactionless line of the balanced design: a double integrator
+   (constant H, V = G = 0), whose bang-bang optimum is the known floor
+   :data:`~zrm_pin.timing.QUINTIC_FLOOR`. ``toppra_max_torque_excess``: the
+   largest excess over a torque limit under :data:`DENSE_SAMPLES` samples, the
+   worse of that line and case 1's curved path on Table I as printed with
+   gravity (``details.time_optimality_cartesian``), where the torque bounds
+   vary along the path and the dense check can find what TOPPRA's grid
+   missed (on the line the grid is exact). Deterministic: no spread.
 5. ``verify_states_per_s``: random states per second of the
-   analytic-versus-Pinocchio check of H, V and G (:func:`verify_dynamics`).
+   analytic-versus-Pinocchio check of H, V and G (:func:`verify_dynamics`), on
+   Table I as printed with gravity (on the balanced design V and G vanish, and
+   the check would compare zeros).
 """
 
 from __future__ import annotations
@@ -48,11 +69,12 @@ import platform
 import sys
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ._bench_ivp import ivp_run, reduced_model
 from .timing import QUINTIC_FLOOR
 
 #: Goals of the issue: (key, comparison, value, text).
@@ -72,6 +94,9 @@ PLAN_GRID_POINTS = 21
 
 #: Samples of the dense torque-limit check of the time-optimality figure.
 DENSE_SAMPLES = 20001
+
+#: The case of the simulation benchmark, on Table I as printed with gravity (see :func:`run_benchmarks`).
+SIM_CASE = "cartesian"
 
 #: RK45 relative tolerances tried for the matched-accuracy baseline, loosest first.
 RTOL_LADDER = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
@@ -101,29 +126,34 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
     saved = _one_core()
     try:
         from .arm import Arm
+        from .cases import build_case
 
         arm = Arm.exact()
+        # the motion where the dynamics matter: Table I as printed (H not diagonal, V and G non-zero), case 1
+        table_i = Arm.table_i()
+        cartesian = build_case(SIM_CASE, table_i)
         details: dict[str, Any] = {}
         out: dict[str, Any] = {}
-        sim = _bench_simulation(arm, reps, quick)
+        sim = _bench_simulation(table_i, cartesian, reps, quick)
         out["sim_realtime_factor"] = sim["realtime_factor"]["median"]
         out["sim_speedup_vs_solve_ivp"] = sim["speedup_vs_solve_ivp"]
         details["simulation"] = sim
-        if not quick:
-            # the balanced design makes the reduced equations a double integrator (RK45 is exact on it):
-            # the printed Table I, whose H, V, G vary, shows the accuracy matching at work
-            details["simulation_table_i"] = _bench_simulation(Arm.table_i(), max(1, reps // 2), quick)
         plan = _bench_planning(arm, 12 if quick else 60)
         out["plan_latency_ms"] = plan["latency_ms"]["median"]
         details["planning"] = plan
         ws = _bench_workspace(arm, reps)
         out["workspace_samples_per_s"] = ws["samples_per_s"]["median"]
         details["workspace"] = ws
-        opt = _bench_time_optimality(arm)
+        # the reactionless line of the balanced design is a double integrator (constant H, V = G = 0): TOPPRA
+        # must reach the bang-bang floor; case 1's curved path on Table I as printed has varying torque
+        # bounds, where the grid and the dense torque check can differ
+        opt = _bench_time_optimality(arm, build_case("reactionless", arm), floor=QUINTIC_FLOOR)
+        opt_cart = _bench_time_optimality(table_i, cartesian)
         out["toppra_over_quintic"] = opt["ratio"]
-        out["toppra_max_torque_excess"] = opt["max_torque_excess"]
+        out["toppra_max_torque_excess"] = max(opt["max_torque_excess"], opt_cart["max_torque_excess"])
         details["time_optimality"] = opt
-        ver = _bench_verification(arm, reps, 2000 if quick else 20000)
+        details["time_optimality_cartesian"] = opt_cart
+        ver = _bench_verification(table_i, reps, 2000 if quick else 20000)
         out["verify_states_per_s"] = ver["states_per_s"]["median"]
         details["verification"] = ver
         out["details"] = details
@@ -167,7 +197,7 @@ def format_table(results: dict[str, Any]) -> str:
         ("TOPPRA / quintic duration, same peaks", f"{results['toppra_over_quintic']:.4f}",
          f"floor {opt.get('floor', float('nan')):.4f}", "toppra_over_quintic"),
         ("TOPPRA largest torque-limit excess", f"{100 * results['toppra_max_torque_excess']:.2e} %",
-         f"{opt.get('dense_samples', 0)} samples", "toppra_max_torque_excess"),
+         f"{opt.get('dense_samples', 0)} samples, worst of 2 paths", "toppra_max_torque_excess"),
         ("dynamics check, analytic vs Pinocchio [states/s]", f"{results['verify_states_per_s']:.3g}",
          spread(ver.get("states_per_s"), "{:.3g}"), "verify_states_per_s"),
     ]
@@ -184,18 +214,21 @@ def format_table(results: dict[str, Any]) -> str:
             lines.append("  ".join("-" * w for w in widths))
     if sim:
         lines.append("")
-        lines.append(f"simulation: {sim['sim_time_s']:.2f} s simulated in {1e3 * sim['wall_s']['median']:.1f} ms "
-                     f"by the compiled loop ({sim['step_us']:.1f} us per 1 ms step: 4 constraintDynamics calls, RNEA, "
-                     f"momentum); the Python loop {sim['python_loop_realtime_factor']:.1f}x real time, "
-                     f"{sim['compiled_over_python_loop']:.1f}x slower, same angles to "
-                     f"{sim['python_loop_max_difference_rad']:.0e} rad; solve_ivp "
-                     f"{1e3 * sim['solve_ivp_wall_s']['median']:.0f} ms; max angle error vs own fine solution: ours "
-                     f"{sim['error_rad']:.1e} rad, RK45 {sim['solve_ivp_error_rad']:.1e} rad")
-    ti = d.get("simulation_table_i")
-    if ti:
-        lines.append(f"simulation, printed Table I design: {ti['realtime_factor']['median']:.1f}x real time, "
-                     f"{ti['speedup_vs_solve_ivp']:.1f}x solve_ivp (RK45 rtol {ti['solve_ivp_rtol']:.0e}; errors: ours "
-                     f"{ti['error_rad']:.1e} rad, RK45 {ti['solve_ivp_error_rad']:.1e} rad)")
+        lines.extend(_simulation_lines(sim))
+    opt_c = d.get("time_optimality_cartesian")
+    if opt and opt_c:
+        lines.append(f"time optimality: {opt['motion']}: TOPPRA {opt['toppra_duration_s']:.4f} s, "
+                     f"{opt['ratio']:.4f} of the quintic (double integrator, floor {opt['floor']:.4f}), largest "
+                     f"torque excess {100 * opt['max_torque_excess']:.1e} %; {opt_c['motion']} (curved joint path, "
+                     f"torque bounds varying along it): TOPPRA {opt_c['toppra_duration_s']:.4f} s, "
+                     f"{opt_c['ratio']:.4f} of the quintic, largest torque excess "
+                     f"{100 * opt_c['max_torque_excess']:.1e} %")
+    if ver:
+        design = _DESIGN_WORDS.get(ver["design"], f"design {ver['design']}")
+        lines.append(f"dynamics check on {ver['states']} random states of {design} (g = "
+                     f"{ver['gravity_m_s2']:.2f} m/s^2): H to {ver['max_dH']:.0e} kg m^2 (off-diagonal terms up to "
+                     f"{ver['max_offdiag_H']:.1e}), V to {ver['max_dV']:.0e} N m (up to {ver['max_V']:.1e}), G to "
+                     f"{ver['max_dG']:.0e} N m (up to {ver['max_G']:.1e})")
     m = results.get("machine", {})
     if m:
         lines.append(f"machine: {m.get('cpu_model')} ({m.get('processor') or m.get('machine')}), one core of "
@@ -203,6 +236,29 @@ def format_table(results: dict[str, Any]) -> str:
                      f"{m.get('numpy')}, scipy {m.get('scipy')}, toppra {m.get('toppra')}"
                      + ("; quick run" if results.get("quick") else ""))
     return "\n".join(lines)
+
+
+def _simulation_lines(sim: dict[str, Any]) -> list[str]:
+    """Return the simulation benchmark's footnote: the motion, the loops, the baseline and the accuracies."""
+    m = sim["reduced_model_along_motion"]
+    ladder = sim["solve_ivp_ladder"]
+    rung = ("the first rung of its ladder" if not sim["solve_ivp_ladder_exercised"]
+            else f"rung {len(ladder)} of its ladder")
+    return [
+        f"simulation: {sim['motion']}, {sim['sim_time_s']:.2f} s, peak base moment "
+        f"{sim['peak_base_moment_nm']:.3f} N m; along it the reduced model has couplings |h_ij| up to "
+        f"{m['max_offdiag_H']:.1e} kg m^2 (diagonal >= {m['min_diag_H']:.3f}), |V| up to {m['max_V']:.1e} N m "
+        f"and |G| up to {m['max_G']:.1e} N m, against inertial torques |H qdd| up to {m['max_H_qdd']:.3f} N m",
+        f"  compiled loop: {1e3 * sim['wall_s']['median']:.1f} ms ({sim['step_us']:.1f} us per 1 ms step: 4 "
+        f"constraintDynamics calls, RNEA, momentum); the Python loop {sim['python_loop_realtime_factor']:.1f}x real "
+        f"time, {sim['compiled_over_python_loop']:.1f}x slower, same angles to "
+        f"{sim['python_loop_max_difference_rad']:.0e} rad; solve_ivp {1e3 * sim['solve_ivp_wall_s']['median']:.0f} ms",
+        f"  largest angle error against a fine solution of its own model: ours {sim['error_rad']:.1e} rad, RK45 "
+        f"{sim['solve_ivp_error_rad']:.1e} rad at rtol {sim['solve_ivp_rtol']:.0e} ({rung}; "
+        f"{sim['solve_ivp_steps_per_period']:.3f} RK45 steps per control period); rounding scale "
+        f"{sim['rounding_scale_rad']:.1e} rad; the two models' fine solutions agree to "
+        f"{sim['models_agree_rad']:.1e} rad",
+    ]
 
 
 def _goal(key: str, results: dict[str, Any]) -> tuple[str, str]:
@@ -295,12 +351,24 @@ def _timed(fn: Callable[[], Any], repeats: int, warmup: int = 1) -> tuple[list[f
 # --------------------------------------------------------------------------- 1. simulation
 
 
-def _bench_simulation(arm: Any, reps: int, quick: bool) -> dict[str, Any]:
-    from .cases import build_case
+def motion_name(case_name: str, arm: Any) -> str:
+    """Return the name of a benchmark motion: its case, the design and gravity (e.g. ``"cartesian, ..."``).
+
+    Args:
+        case_name: The case of :data:`zrm_pin.cases.CASES`.
+        arm: The arm it is built and simulated on.
+    """
+    design = _DESIGN_WORDS.get(arm.name, f"design {arm.name}")
+    return f"{case_name}, {design}, gravity {'on' if arm.gravity != 0.0 else 'off'}"
+
+
+_DESIGN_WORDS = {"exact": "Table I made exact", "table-i": "Table I as printed"}
+
+
+def _bench_simulation(arm: Any, case: Any, reps: int, quick: bool) -> dict[str, Any]:
     from .simulation import simulate
 
     robot, params = arm.robot, arm.params
-    case = build_case("reactionless", arm)
     ref = case.trajectory
     T = ref.duration
     dt = 1e-3
@@ -314,20 +382,28 @@ def _bench_simulation(arm: Any, reps: int, quick: bool) -> dict[str, Any]:
     err_ours = float(np.max(np.abs(res.q - q_fine)))
     # the baseline: solve_ivp RK45 on the analytic equations, per control period
     samples = ref.sample(np.minimum(np.arange(n + 1) * dt, T))
-    q_ivp_fine = _ivp_run(params, samples, dt, "DOP853", 1e-12 if quick else 1e-13)
-    ladder = RTOL_LADDER[2::2] if quick else RTOL_LADDER
-    chosen, err_ivp, tried = ladder[-1], math.inf, []
+    q_ivp_fine = ivp_run(params, samples, dt, "DOP853", 1e-12 if quick else 1e-13).q
+    ladder = RTOL_LADDER[::2] if quick else RTOL_LADDER
+    chosen, err_ivp, steps, tried = ladder[-1], math.inf, 0, []
     for rtol in ladder:
-        err = float(np.max(np.abs(_ivp_run(params, samples, dt, "RK45", rtol) - q_ivp_fine)))
+        run = ivp_run(params, samples, dt, "RK45", rtol)
+        err = float(np.max(np.abs(run.q - q_ivp_fine)))
         tried.append((rtol, err))
-        chosen, err_ivp = rtol, err
+        chosen, err_ivp, steps = rtol, err, run.steps
         if err <= err_ours:
             break
-    ivp_times, _ = _timed(lambda: _ivp_run(params, samples, dt, "RK45", chosen), max(1, min(reps, 3)), warmup=0)
+    ivp_times, _ = _timed(lambda: ivp_run(params, samples, dt, "RK45", chosen), max(1, min(reps, 3)), warmup=0)
+    rounding = float(np.spacing(np.max(np.abs(res.q))) * math.sqrt(n))
     factor = [T / t for t in times]
     return {
+        "motion": motion_name(case.name, arm),
+        "case": case.name,
+        "design": arm.name,
+        "gravity_m_s2": arm.gravity,
         "sim_time_s": T,
         "dt_s": dt,
+        "peak_base_moment_nm": float(np.max(np.abs(res.wrench[:, 5]))),
+        "reduced_model_along_motion": _model_magnitudes(params, samples),
         "wall_s": _stats(times),
         "realtime_factor": _stats(factor),
         "steps": n,
@@ -337,79 +413,40 @@ def _bench_simulation(arm: Any, reps: int, quick: bool) -> dict[str, Any]:
         "python_loop_max_difference_rad": float(np.max(np.abs(res.q - res_py.q))),
         "error_rad": err_ours,
         "reference_substeps": substeps,
+        "models_agree_rad": float(np.max(np.abs(q_fine - q_ivp_fine))),
+        "rounding_scale_rad": rounding,
         "solve_ivp_rtol": chosen,
         "solve_ivp_atol": chosen / 100,
         "solve_ivp_error_rad": err_ivp,
         "solve_ivp_ladder": tried,
         "solve_ivp_accuracy_matched": bool(err_ivp <= err_ours),
+        "solve_ivp_ladder_exercised": bool(chosen != ladder[0]),
+        "solve_ivp_steps_per_period": steps / n,
         "solve_ivp_wall_s": _stats(ivp_times),
         "speedup_vs_solve_ivp": float(np.median(ivp_times) / np.median(times)),
     }
 
 
-def _reduced_model(params: Any) -> Callable[[list[float], list[float]], tuple[list[list[float]], list[float]]]:
-    """Return ``(q, qd) -> (H, V + G)`` of the analytic equations with math (a lean baseline)."""
-    from .model import analytic
+def _model_magnitudes(params: Any, samples: tuple[NDArray[np.float64], ...]) -> dict[str, float]:
+    """Return the largest coupling, centripetal and gravity terms of the baseline's model along a reference.
 
-    c12, c13, c23 = analytic.coupling_coefficients(params)
-    h11, h22, h33 = (float(x) for x in analytic.mass_matrix_diagonal(params))
-    g1, g2, g3 = (float(x) for x in params.g * analytic.gravity_coefficients(params))
-
-    def hvg(q: list[float], qd: list[float]) -> tuple[list[list[float]], list[float]]:
-        q1, q2, q3 = q
-        w1, w2, w3 = qd[0] ** 2, qd[1] ** 2, qd[2] ** 2
-        d12, d13, d23 = q1 - q2, q1 - q3, q2 - q3
-        h12, h13, h23 = c12 * math.cos(d12), c13 * math.cos(d13), c23 * math.cos(d23)
-        s12, s13, s23 = c12 * math.sin(d12), c13 * math.sin(d13), c23 * math.sin(d23)
-        vg = [s12 * w2 + s13 * w3 + g1 * math.cos(q1), -s12 * w1 + s23 * w3 + g2 * math.cos(q2),
-              -s13 * w1 - s23 * w2 + g3 * math.cos(q3)]
-        return [[h11, h12, h13], [h12, h22, h23], [h13, h23, h33]], vg
-
-    return hvg
-
-
-def _solve3(H: list[list[float]], r: list[float]) -> list[float]:
-    """Solve the symmetric 3 x 3 system by Cramer's rule (faster than numpy for one system)."""
-    (a, b, c), (_, d, e), (_, _, f) = H
-    A11, A12, A13 = d * f - e * e, c * e - b * f, b * e - c * d
-    det = a * A11 + b * A12 + c * A13
-    A22, A23, A33 = a * f - c * c, b * c - a * e, a * d - b * b
-    x, y, z = r
-    return [(A11 * x + A12 * y + A13 * z) / det, (A12 * x + A22 * y + A23 * z) / det,
-            (A13 * x + A23 * y + A33 * z) / det]
-
-
-def _ivp_run(params: Any, samples: tuple[NDArray[np.float64], ...], dt: float, method: str,
-             rtol: float) -> NDArray[np.float64]:
-    """Return the motor angles at the control instants: analytic model, computed torque held per period."""
-    from scipy.integrate import solve_ivp
-
-    from .simulation import Gains
-
-    gains = Gains()
-    hvg = _reduced_model(params)
-    q_ref, qd_ref, qdd_ref = samples
-    n = len(q_ref) - 1
-
-    def rhs(_t: float, x: NDArray[np.float64], tau: list[float]) -> NDArray[np.float64]:
-        xs = x.tolist()
-        H, vg = hvg(xs[:3], xs[3:])
-        a = _solve3(H, [tau[0] - vg[0], tau[1] - vg[1], tau[2] - vg[2]])
-        return np.array(xs[3:] + a)
-
-    x = np.concatenate([q_ref[0], qd_ref[0]])
-    out = np.zeros((n + 1, 3))
-    for k in range(n + 1):
-        out[k] = x[:3]
-        if k == n:
-            break
-        q, qd = x[:3], x[3:]
-        a_cmd = gains.command(q_ref[k], qd_ref[k], qdd_ref[k], q, qd)
-        H, vg = hvg(q.tolist(), qd.tolist())
-        tau = [sum(H[i][j] * a_cmd[j] for j in range(3)) + vg[i] for i in range(3)]
-        sol = solve_ivp(rhs, (k * dt, (k + 1) * dt), x, method=method, rtol=rtol, atol=rtol / 100, args=(tau,))
-        x = sol.y[:, -1]
-    return out
+    ``max_offdiag_H`` [kg m^2] (against the smallest diagonal term ``min_diag_H``), ``max_V`` and
+    ``max_G`` [N m] (against ``max_H_qdd``, the inertial torque): how far the motion's reduced
+    dynamics are from the double integrator of a balanced design.
+    """
+    hvg = reduced_model(params)
+    zero = [0.0, 0.0, 0.0]
+    off, v, g, hqdd = 0.0, 0.0, 0.0, 0.0
+    for q, qd, qdd in zip(*(x.tolist() for x in samples), strict=True):
+        H, vg = hvg(q, qd)
+        _, grav = hvg(q, zero)
+        off = max(off, abs(H[0][1]), abs(H[0][2]), abs(H[1][2]))
+        v = max(v, *(abs(a - b) for a, b in zip(vg, grav, strict=True)))
+        g = max(g, *(abs(x) for x in grav))
+        hqdd = max(hqdd, *(abs(sum(H[i][j] * qdd[j] for j in range(3))) for i in range(3)))
+    H0, _ = hvg(samples[0][0].tolist(), zero)
+    diag = float(min(H0[i][i] for i in range(3)))
+    return {"max_offdiag_H": off, "min_diag_H": diag, "max_V": v, "max_G": g, "max_H_qdd": hqdd}
 
 
 # --------------------------------------------------------------------------- 2. planning
@@ -505,30 +542,35 @@ def _bench_workspace(arm: Any, reps: int) -> dict[str, Any]:
 # --------------------------------------------------------------------------- 4. time optimality
 
 
-def _bench_time_optimality(arm: Any) -> dict[str, Any]:
-    from .cases import build_case
-    from .timing import QUINTIC_FLOOR, TimeOptimalReport, matched_quintic, max_limit_excess, peak_torques
+def _bench_time_optimality(arm: Any, case: Any, floor: float | None = None) -> dict[str, Any]:
+    """TOPPRA on a quintic case's path under the quintic's peak torques, against the quintic at TOPPRA's peaks.
 
-    case = build_case("toppra", arm)
-    traj = case.trajectory
-    report = traj.report
-    assert isinstance(report, TimeOptimalReport)  # the toppra case is timed by time_optimal
+    ``floor``: the known lower bound of the ratio, where there is one (a double integrator).
+    """
+    from .timing import TimeOptimalReport, matched_quintic, max_limit_excess, peak_torques, time_optimal
+
     inv = arm.robot.inverse_dynamics
-    tau_lim = peak_torques(build_case("reactionless", arm).trajectory, inv)
+    tau_lim = peak_torques(case.trajectory, inv)
+    traj = time_optimal(case.trajectory.path, tau_lim, inv)
+    report = cast(TimeOptimalReport, traj.report)
     dense_t = traj.dense_times(DENSE_SAMPLES)
     excess = max_limit_excess(traj, inv, tau_lim, times=dense_t)
     peaks = peak_torques(traj, inv, times=dense_t)
     quint = matched_quintic(traj.path, peaks, inv)
-    return {
+    out = {
+        "motion": motion_name(case.name, arm),
         "ratio": float(traj.duration / quint.duration),
         "max_torque_excess": float(excess),
         "toppra_duration_s": traj.duration,
         "quintic_duration_s": quint.duration,
-        "floor": QUINTIC_FLOOR,
+        "tau_max_nm": [float(x) for x in tau_lim],
         "dense_samples": DENSE_SAMPLES,
         "grid_points": report.grid_points,
         "dynamics": "Pinocchio RNEA (robot.inverse_dynamics)",
     }
+    if floor is not None:
+        out["floor"] = floor
+    return out
 
 
 # --------------------------------------------------------------------------- 5. verification
@@ -541,8 +583,10 @@ def verify_dynamics(arm: Any, n: int, seed: int = 0) -> dict[str, float]:
     called per state on the tree (``S q``); the analytic side is vectorized.
 
     Returns:
-        ``states`` and the largest absolute differences ``max_dH`` [kg m^2],
-        ``max_dV`` and ``max_dG`` [N m].
+        ``states``; the largest absolute differences ``max_dH`` [kg m^2], ``max_dV`` and
+        ``max_dG`` [N m]; and, to read them against, the largest terms Pinocchio gives:
+        ``max_offdiag_H`` [kg m^2], ``max_V`` and ``max_G`` [N m] (near zero on a balanced design,
+        where the check says little about V and G).
     """
     import pinocchio as pin
 
@@ -574,13 +618,15 @@ def verify_dynamics(arm: Any, n: int, seed: int = 0) -> dict[str, float]:
     Ga = params.g * analytic.gravity_coefficients(params) * np.cos(q)
     zeros = np.zeros_like(q)
     Va = analytic.inverse_dynamics_batch(params, q, qd, zeros) - Ga
+    off = np.abs(Hp[:, [0, 0, 1], [1, 2, 2]])
     return {"states": n, "max_dH": float(np.abs(Hp - Ha).max()), "max_dV": float(np.abs(Vp - Va).max()),
-            "max_dG": float(np.abs(Gp - Ga).max())}
+            "max_dG": float(np.abs(Gp - Ga).max()), "max_offdiag_H": float(off.max()),
+            "max_V": float(np.abs(Vp).max()), "max_G": float(np.abs(Gp).max())}
 
 
 def _bench_verification(arm: Any, reps: int, n: int) -> dict[str, Any]:
     times, res = _timed(lambda: verify_dynamics(arm, n), reps)
-    return {"states_per_s": _stats([n / t for t in times]), **res}
+    return {"design": arm.name, "gravity_m_s2": arm.gravity, "states_per_s": _stats([n / t for t in times]), **res}
 
 
 if __name__ == "__main__":  # pragma: no cover - manual use: python -m zrm_pin.bench [--quick]
