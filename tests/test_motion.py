@@ -53,3 +53,26 @@ def test_plan_takes_an_arm():
     """plan() refuses anything but an Arm with one line saying what to give."""
     with pytest.raises(PlanningError, match="Arm.exact"):
         plan(Arm.exact().params, (0.5, 0.5), (0.55, 0.9))  # type: ignore[arg-type]
+
+
+def test_plan_summary_keeps_its_keys_and_adds_the_verdict():
+    """A plan's summary keeps the figures it had and adds the verdict, its static moment from the robot."""
+    arm = Arm.table_i()
+    m = plan(arm, (0.5, 0.5), (0.55, 0.9))
+    s = m.summary()
+    old = {"b", "reason", "q_start", "q_goal", "timing", "duration", "peak_torque", "peak_base_moment", "tau_max",
+           "samples"}
+    assert old | {"reactionless", "reactionless_tolerance", "reactionless_reasons", "reaction_causes"} == set(s)
+    S = arm.robot.S
+    wrench, static = arm.robot.tree_wrenches(m.q @ S.T, m.qd @ S.T, m.qdd @ S.T)
+    np.testing.assert_array_equal(m.wrench, wrench)
+    np.testing.assert_array_equal(m.static_wrench, static)
+    assert s["reaction_causes"]["gravity_moment"] == np.abs(static[:, 5]).max()
+    assert s["reactionless"] is False and m.warnings == (m.reaction.text,)
+
+
+def test_bad_durations_are_shown_as_plain_numbers(design):
+    """A bad numpy duration is named by its value in seconds, not by a Python repr."""
+    with pytest.raises(TimingError, match=r"duration = -1 s must be") as err:
+        plan(design, (0.5, 0.5), (0.55, 0.9), duration=np.float64(-1.0))
+    assert "np." not in str(err.value)

@@ -1,10 +1,12 @@
-"""A reactionless motion between two points, planned, timed and checked.
+"""A motion on a reactionless plane between two points, planned, timed and checked.
 
 :func:`plan` chains the pieces of Section IV: pick the plane (or take the
 given ``b``), solve IK on it at both points, join them by the straight joint
 line (which stays on the plane), time it (the paper's quintic, or TOPPRA
 under torque limits) and sample it densely to measure the motor torques and
-the base wrench with the Pinocchio model.
+the base wrench with the Pinocchio model. The line is reactionless only on a
+balanced design and without gravity acting on a CM offset:
+:attr:`Motion.reaction` (:mod:`zrm_pin.reaction`) says whether it is, and why not.
 """
 
 from __future__ import annotations
@@ -16,12 +18,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._checks import shown
 from .arm import Arm
 from .errors import ChoiceError, PlanningError, TimingError
 from .files import csv_text
 from .model.robot import Robot
 from .planning.paths import LinePath
 from .planning.reach import choose_plane, endpoints
+from .reaction import DEFAULT_TOLERANCE, ReactionVerdict, check_tolerance, reaction_verdict
 from .timing import Trajectory, peak_torques, quintic, time_optimal
 
 TIMINGS = ("quintic", "toppra")
@@ -36,7 +40,7 @@ MAX_DURATION = 3600.0
 
 @dataclass(frozen=True, eq=False)
 class Motion:
-    """A planned reactionless motion and its dense samples.
+    """A planned motion on a reactionless plane, its dense samples and whether it is reactionless.
 
     Attributes:
         b: Pose constant of the plane [rad].
@@ -48,6 +52,8 @@ class Motion:
         tau: Motor torques [N m], (N, 3), from RNEA.
         wrench: Base wrench [N, N m] about O, (N, 6).
         tau_max: Torque limits used by TOPPRA [N m], or None.
+        static_wrench: The static part of ``wrench`` (the weight and its moment about O), (N, 6).
+        reaction: The reactionless verdict on the samples (:func:`zrm_pin.reaction.reaction_verdict`).
     """
 
     b: float
@@ -62,15 +68,26 @@ class Motion:
     tau: NDArray[np.float64]
     wrench: NDArray[np.float64]
     tau_max: NDArray[np.float64] | None
+    static_wrench: NDArray[np.float64]
+    reaction: ReactionVerdict
 
     def summary(self) -> dict[str, Any]:
-        """Return the figures of ``zrm plan --json`` (SI units)."""
+        """Return the figures of ``zrm plan --json`` (SI units).
+
+        With the reactionless verdict's keys (:meth:`zrm_pin.reaction.ReactionVerdict.summary`):
+        ``reactionless``, ``reactionless_tolerance``, ``reactionless_reasons``, ``reaction_causes``.
+        """
         return {"b": self.b, "reason": self.reason, "q_start": self.q_start.tolist(), "q_goal": self.q_goal.tolist(),
                 "timing": self.trajectory.kind, "duration": self.trajectory.duration,
                 "peak_torque": np.abs(self.tau).max(axis=0).tolist(),
                 "peak_base_moment": float(np.abs(self.wrench[:, 5]).max()),
                 "tau_max": None if self.tau_max is None else self.tau_max.tolist(),
-                "samples": len(self.t)}
+                "samples": len(self.t)} | self.reaction.summary()
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        """The lines to warn the user with: the verdict's line if the motion is not reactionless, else none."""
+        return () if self.reaction.reactionless else (self.reaction.text,)
 
     def csv(self) -> str:
         """Return the samples as CSV: t, q, qd, qdd, tau, base wrench (SI units)."""
@@ -80,8 +97,9 @@ class Motion:
 
 
 def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, timing: str = "quintic",
-         duration: float = 1.5, tau_max: ArrayLike | None = None, vel_max: ArrayLike | None = None) -> Motion:
-    """Plan, time and check a reactionless motion from ``start`` to ``goal``.
+         duration: float = 1.5, tau_max: ArrayLike | None = None, vel_max: ArrayLike | None = None,
+         tolerance: float = DEFAULT_TOLERANCE) -> Motion:
+    """Plan, time and check a motion on a reactionless plane from ``start`` to ``goal``.
 
     Args:
         arm: The arm: kinematics, plane and limits from it, torques and wrench from its robot.
@@ -92,9 +110,11 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
             limits are the peak torques of this quintic (the same motors, faster).
         tau_max: Motor torque limits [N m] for TOPPRA.
         vel_max: Optional joint rate limits [rad/s] for TOPPRA.
+        tolerance: Largest peak base moment [N m] the verdict (:attr:`Motion.reaction`) calls reactionless.
 
     Raises:
-        PlanningError: Unreachable points, no common plane, b outside a point's range.
+        PlanningError: Unreachable points, no common plane, b outside a point's range, a tolerance
+            that is not a number >= 0.
         TimingError: Infeasible limits, a bad duration (not in (0, :data:`MAX_DURATION`] s),
             or a timing whose samples overflow.
         ChoiceError: Unknown timing.
@@ -107,9 +127,10 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
     try:
         dur = float(duration)
     except (TypeError, ValueError):
-        raise TimingError(f"duration = {duration!r} is not a number; give a travel time [s]") from None
+        raise TimingError(f"duration = {shown(duration)} is not a number; give a travel time [s]") from None
     if not (math.isfinite(dur) and 0.0 < dur <= MAX_DURATION):
-        raise TimingError(f"duration = {duration!r} must be finite, > 0 and at most {MAX_DURATION:g} s")
+        raise TimingError(f"duration = {shown(duration)} s must be finite, > 0 and at most {MAX_DURATION:g} s")
+    tol = check_tolerance(tolerance, PlanningError)
     if b is None:
         b, reason = choose_plane(arm, start, goal)
     else:
@@ -125,7 +146,9 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
         traj = time_optimal(path, lim, robot.inverse_dynamics, vel_max=vel_max)
     elif tau_max is not None or vel_max is not None:
         raise TimingError("--tau-max and --vel-max apply to TOPPRA timing; add --timing toppra")
-    return Motion(float(b), reason, ends.q_start, ends.q_goal, traj, *sample(robot, traj), lim)
+    t, q, qd, qdd, tau, wrench, static = _samples(robot, traj)
+    verdict = reaction_verdict(arm, q, qdd, wrench, static, tol)
+    return Motion(float(b), reason, ends.q_start, ends.q_goal, traj, t, q, qd, qdd, tau, wrench, lim, static, verdict)
 
 
 def sample(robot: Robot, traj: Trajectory) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
@@ -138,12 +161,18 @@ def sample(robot: Robot, traj: Trajectory) -> tuple[NDArray[np.float64], NDArray
     Raises:
         TimingError: A sample is not finite (a timing so fast that it overflows).
     """
+    t, q, qd, qdd, tau, wrench, _ = _samples(robot, traj)
+    return t, q, qd, qdd, tau, wrench
+
+
+def _samples(robot: Robot, traj: Trajectory) -> tuple[NDArray[np.float64], ...]:
+    """Return :func:`sample`'s arrays and the static part of the base wrench [N, N m], (N, 6)."""
     t = traj.dense_times(int(np.clip(SAMPLES_PER_SECOND * traj.duration, 2001, MAX_SAMPLES)))
     with np.errstate(all="ignore"):
         q, qd, qdd = traj.sample(t)
         tau = np.array([robot.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
-        wrench = robot.base_wrench(q, qd, qdd)
+        wrench, static = robot.tree_wrenches(q @ robot.S.T, qd @ robot.S.T, qdd @ robot.S.T)
     if not all(np.all(np.isfinite(x)) for x in (q, qd, qdd, tau, wrench)):
         raise TimingError(f"the {traj.kind} timing of {traj.duration:.3g} s gives non-finite rates, torques or "
                           "wrenches (overflow); give a longer duration")
-    return t, q, qd, qdd, tau, wrench
+    return t, q, qd, qdd, tau, wrench, static

@@ -47,3 +47,22 @@ def test_summary_figures_are_those_of_the_sampled_run(arms):
     assert s["start_point"] == res.end_effector[0].tolist() and s["end_point"] == res.end_effector[-1].tolist()
     assert res.tau_max is None and s["torque_saturated"] is False and s["torque_excess"] == 0.0
     np.testing.assert_array_equal(res.tau, res.tau_wanted)
+
+
+def test_summary_states_the_goal_and_the_verdict(arms):
+    """The goal figures are the stated reductions of the run, and the verdict's keys come with it."""
+    traj = quintic(LinePath(Q_A, [1.55, 3.30, 4.20]), 0.5)
+    res = simulate(arms["table-i"], traj)
+    s = res.summary()
+    q_goal = traj.sample(np.array([traj.duration]))[0][0]
+    np.testing.assert_array_equal(res.q_goal, q_goal)
+    np.testing.assert_allclose(res.goal_point, arms["table-i"].robot.end_effector(q_goal), rtol=0, atol=0)
+    assert s["goal_point"] == res.goal_point.tolist()
+    assert s["goal_tip_error"] == np.hypot(*(res.end_effector[-1] - res.goal_point))
+    assert s["goal_joint_error"] == np.abs(res.q[-1] - q_goal).max()
+    assert s["goal_reached"] is (s["goal_tip_error"] <= s["goal_tip_tolerance"]
+                                 and s["goal_joint_error"] <= s["goal_joint_tolerance"])
+    assert s["reactionless"] is res.reaction.reactionless is False  # off the plane, on Table I
+    assert s["reactionless_reasons"] == [r._asdict() for r in res.reaction.reasons]
+    assert s["reaction_causes"]["tracking_error"] == s["max_tracking_error"]
+    assert s["reaction_causes"]["dynamic_moment"] == s["peak_dynamic_base_moment"]

@@ -9,9 +9,11 @@ import pytest
 
 from zrm_pin import TABLE_I, Arm, ChoiceError, SimulationError
 from zrm_pin.limits import angles_from_relative
+from zrm_pin.motion import plan
 from zrm_pin.planning import LinePath
-from zrm_pin.planning.kinematics import pose_constant
+from zrm_pin.planning.kinematics import forward_kinematics, pose_constant
 from zrm_pin.simulation import Gains, simulate
+from zrm_pin.simulation.result import GOAL_JOINT_TOLERANCE, GOAL_TIP_TOLERANCE
 from zrm_pin.timing import quintic
 
 Q_A = np.array([1.75, 2.95, 3.90])
@@ -97,8 +99,9 @@ def test_sixty_second_controlled_run_holds_and_stays_closed(exact):
 def test_bad_simulation_requests_are_refused(table, kwargs, pattern):
     """Bad steps, caps, times, gains, Baumgarte gains and sub-steps raise SimulationError naming the problem."""
     traj = quintic(LinePath(Q_A, Q_GOAL), 1.5)
-    with pytest.raises(SimulationError, match=pattern):
+    with pytest.raises(SimulationError, match=pattern) as err:
         simulate(table.robot, traj, **kwargs)
+    assert "np." not in str(err.value) and "array(" not in str(err.value)  # plain numbers, no Python reprs
 
 
 def test_a_diverging_run_is_refused_by_both_loops(table):
@@ -114,3 +117,55 @@ def test_unknown_backend_is_refused(table):
     traj = quintic(LinePath(Q_A, Q_GOAL), 0.5)
     with pytest.raises(ChoiceError, match="python"):
         simulate(table.robot, traj, backend="fortran")
+
+
+@pytest.fixture(scope="module")
+def paper_plan(exact):
+    """The exact design's reactionless quintic from A to B on b = 2.4 rad and its peak torques [N m]."""
+    m = plan(exact, (0.50, 0.50), (0.55, 0.90), b=2.4)
+    return m.trajectory, np.abs(m.tau).max(axis=0)
+
+
+def test_a_capped_run_says_it_missed_the_goal_and_by_how_much(exact, paper_plan):
+    """Motors capped at 30 % of the needed torque miss the goal; the errors are those of Eq. (16)'s FK of the end."""
+    traj, need = paper_plan
+    res = simulate(exact, traj, tau_max=tuple(0.3 * need))
+    s = res.summary()
+    q_goal = traj.sample(np.array([traj.duration]))[0][0]
+    tip = np.linalg.norm(forward_kinematics(exact, res.q[-1]) - forward_kinematics(exact, q_goal))
+    assert s["goal_reached"] is False and s["torque_saturated"] is True
+    assert s["goal_tip_error"] == pytest.approx(tip, rel=1e-9) and tip > 10 * GOAL_TIP_TOLERANCE
+    assert s["goal_joint_error"] == pytest.approx(np.abs(res.q[-1] - q_goal).max(), rel=1e-12)
+    np.testing.assert_allclose(s["goal_point"], forward_kinematics(exact, q_goal), atol=1e-12)
+    assert s["goal_tip_tolerance"] == GOAL_TIP_TOLERANCE and s["goal_joint_tolerance"] == GOAL_JOINT_TOLERANCE
+    line = res.goal_text
+    assert line.startswith("missed the goal by") and f"{tip:.3g} m" in line and "\n" not in line
+    assert line in res.warnings
+
+
+def test_an_uncapped_run_reaches_the_goal(exact, paper_plan):
+    """Without a cap the run ends within the goal tolerances and warns of nothing."""
+    traj, _ = paper_plan
+    res = simulate(exact, traj)
+    assert res.goal_reached and res.summary()["goal_reached"] is True
+    assert res.goal_text.startswith("reached the goal") and res.warnings == ()
+    assert res.summary()["reactionless"] is True
+
+
+def test_proportional_caps_slow_the_line_without_leaving_the_plane(exact, paper_plan):
+    """Caps in the ratio of the needed torques clip all motors alike: the run lags but stays reactionless."""
+    traj, need = paper_plan
+    v = simulate(exact, traj, tau_max=tuple(0.3 * need)).reaction
+    assert v.reactionless and v.saturated and v.tracking_error > 1e-2
+
+
+def test_one_capped_motor_leaves_the_plane_through_feedback(exact, paper_plan):
+    """Capping one motor only pushes the run off its plane: the verdict names feedback, not the plan or design."""
+    traj, need = paper_plan
+    res = simulate(exact, traj, tau_max=tuple(need * [0.3, 10.0, 10.0]))
+    v = res.reaction
+    b = pose_constant(exact, res.q)
+    assert not v.reactionless and [r.cause for r in v.reasons] == ["feedback"]
+    assert v.run_off_plane == pytest.approx(np.abs(b - b[0]).max(), rel=1e-9)
+    assert v.off_plane < 1e-12 and v.saturated
+    assert v.text in res.warnings

@@ -3,6 +3,11 @@
 The control loops (:mod:`~zrm_pin.simulation.closed_loop`) return tree states, torques and the base
 wrench; the positions are computed after the loop, for all samples at once, by :func:`observe`: the
 largest closure gap and the tip, from the planar forward kinematics of the tree.
+
+A run also says whether it was reactionless (:attr:`SimulationResult.reaction`, the verdict of
+:mod:`zrm_pin.reaction`) and whether it reached its goal, the reference's final configuration and its
+tip: within :data:`GOAL_TIP_TOLERANCE` (0.1 mm) at the tip and :data:`GOAL_JOINT_TOLERANCE` (1 mrad) in
+every motor angle at the end of the run.
 """
 
 from __future__ import annotations
@@ -15,8 +20,15 @@ from numpy.typing import NDArray
 
 if TYPE_CHECKING:
     from ..model.robot import Robot
+    from ..reaction import ReactionVerdict
 
-__all__ = ["SimulationResult", "observe"]
+__all__ = ["GOAL_JOINT_TOLERANCE", "GOAL_TIP_TOLERANCE", "SimulationResult", "observe"]
+
+#: A run reached its goal when its final tip is within this distance of the goal's tip [m] ...
+GOAL_TIP_TOLERANCE = 1e-4
+
+#: ... and every final motor angle within this of the goal configuration's [rad].
+GOAL_JOINT_TOLERANCE = 1e-3
 
 
 @dataclass(frozen=True)
@@ -34,6 +46,9 @@ class SimulationResult:
         static_wrench: Its static part, the weight and its moment about O, (N, 6).
         closure_violation: Largest closure gap at each sample [m], (N,).
         end_effector: Tip position [m], (N, 2).
+        q_goal: The goal: the reference's final configuration [rad], (3,).
+        goal_point: Its tip [m], (2,) (the robot's forward kinematics).
+        reaction: The reactionless verdict on the run (:func:`zrm_pin.reaction.reaction_verdict`).
         tau_max: The torque cap [N m] or None.
     """
 
@@ -48,6 +63,9 @@ class SimulationResult:
     static_wrench: NDArray[np.float64]
     closure_violation: NDArray[np.float64]
     end_effector: NDArray[np.float64]
+    q_goal: NDArray[np.float64]
+    goal_point: NDArray[np.float64]
+    reaction: ReactionVerdict
     tau_max: tuple[float, float, float] | None = None
 
     @property
@@ -55,15 +73,57 @@ class SimulationResult:
         """The dynamic part of the base wrench, ``wrench - static_wrench`` [N, N m], (N, 6)."""
         return self.wrench - self.static_wrench
 
+    @property
+    def torque_excess(self) -> float:
+        """The largest ``|tau_wanted| / tau_max - 1`` over the run and the motors, 0 if never capped [-]."""
+        if self.tau_max is None:
+            return 0.0
+        return max(float(np.max(np.abs(self.tau_wanted) / np.asarray(self.tau_max)) - 1.0), 0.0)
+
+    @property
+    def goal_tip_error(self) -> float:
+        """Distance of the final tip from the goal's tip [m]."""
+        return float(np.hypot(*(self.end_effector[-1] - self.goal_point)))
+
+    @property
+    def goal_joint_error(self) -> float:
+        """Largest final motor-angle error from the goal configuration [rad]."""
+        return float(np.abs(self.q[-1] - self.q_goal).max())
+
+    @property
+    def goal_reached(self) -> bool:
+        """Whether the run ended within :data:`GOAL_TIP_TOLERANCE` and :data:`GOAL_JOINT_TOLERANCE` of the goal."""
+        return self.goal_tip_error <= GOAL_TIP_TOLERANCE and self.goal_joint_error <= GOAL_JOINT_TOLERANCE
+
+    @property
+    def goal_text(self) -> str:
+        """One line: whether the run reached its goal, by how much it missed it, and the tolerance."""
+        errors = (f"{self.goal_tip_error:.3g} m at the tip and {self.goal_joint_error:.3g} rad in the joints "
+                  f"after {self.t[-1] - self.t[0]:.4g} s")
+        within = f"(reached means within {GOAL_TIP_TOLERANCE:g} m and {GOAL_JOINT_TOLERANCE:g} rad)"
+        if self.goal_reached:
+            return f"reached the goal: {errors} {within}"
+        capped = (f"; the motors were capped (the controller asked up to {1 + self.torque_excess:.3g} times "
+                  "the cap)" if self.torque_excess > 0 else "")
+        return f"missed the goal by {errors} {within}{capped}"
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        """The lines to warn the user with: the verdict's if not reactionless, the goal's if missed."""
+        lines = [] if self.reaction.reactionless else [self.reaction.text]
+        return tuple(lines if self.goal_reached else [*lines, self.goal_text])
+
     def summary(self) -> dict[str, Any]:
         """Return the run's figures (SI units), as ``zrm simulate --json`` prints them.
 
         ``torque_excess`` is the largest ``|tau_wanted| / tau_max - 1`` over the run and the motors (0 if
         the cap was never reached or there is none); ``torque_saturated`` says whether it is > 0.
+        ``goal_point`` is the goal's tip [m]; ``goal_tip_error`` [m] and ``goal_joint_error`` [rad] are the
+        final errors from the goal; ``goal_reached`` says whether both are within ``goal_tip_tolerance`` and
+        ``goal_joint_tolerance``. Then the reactionless verdict's keys
+        (:meth:`zrm_pin.reaction.ReactionVerdict.summary`).
         """
-        excess = 0.0
-        if self.tau_max is not None:
-            excess = float(np.max(np.abs(self.tau_wanted) / np.asarray(self.tau_max)) - 1.0)
+        excess = self.torque_excess
         return {
             "duration": float(self.t[-1] - self.t[0]),
             "peak_base_moment": float(np.abs(self.wrench[:, 5]).max()),
@@ -76,8 +136,14 @@ class SimulationResult:
             "start_point": self.end_effector[0].tolist(),
             "end_point": self.end_effector[-1].tolist(),
             "torque_saturated": bool(excess > 0.0),
-            "torque_excess": max(excess, 0.0),
-        }
+            "torque_excess": excess,
+            "goal_point": self.goal_point.tolist(),
+            "goal_tip_error": self.goal_tip_error,
+            "goal_joint_error": self.goal_joint_error,
+            "goal_reached": self.goal_reached,
+            "goal_tip_tolerance": GOAL_TIP_TOLERANCE,
+            "goal_joint_tolerance": GOAL_JOINT_TOLERANCE,
+        } | self.reaction.summary()
 
 
 def observe(robot: Robot, thetas: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -1,0 +1,174 @@
+"""Tests of zrm_pin.reaction: the reactionless verdict of plans and runs, and the reasons it gives."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from zrm_pin import TABLE_I, Arm, PlanningError, SimulationError
+from zrm_pin.model import analytic
+from zrm_pin.model.design import balance_residual, balance_system
+from zrm_pin.motion import plan
+from zrm_pin.planning import LinePath
+from zrm_pin.planning.kinematics import pose_constant
+from zrm_pin.reaction import DEFAULT_TOLERANCE, REASON_SHARE, reaction_verdict
+from zrm_pin.simulation import simulate
+from zrm_pin.timing import quintic
+
+from .conftest import random_params
+
+A, B = (0.50, 0.50), (0.55, 0.90)
+Q_A = np.array([1.75, 2.95, 3.90])
+Q_OFF = np.array([1.55, 3.30, 4.20])  # not on Q_A's plane for any design near Table I
+
+
+def causes(verdict):
+    """The causes the verdict names, largest first."""
+    return [r.cause for r in verdict.reasons]
+
+
+def sampled(arm, traj, n=1201):
+    """Return q, qd, qdd, the base wrench and its static part along a timed path, from the arm's robot."""
+    q, qd, qdd = traj.sample(np.linspace(0.0, traj.duration, n))
+    S = arm.robot.S
+    wrench, static = arm.robot.tree_wrenches(q @ S.T, qd @ S.T, qdd @ S.T)
+    return q, qd, qdd, wrench, static
+
+
+def cm_offset_design(excess):
+    """Table I made exact, then moved (least change) so that Eq. (10)'s CM rows miss by ``excess`` [kg m]."""
+    exact = Arm.exact().params
+    A_, _ = balance_system(exact)
+    target = np.array([excess, -excess, excess, 0.0, 0.0, 0.0])
+    step = np.linalg.lstsq(A_, target, rcond=None)[0]
+    return dataclasses.replace(exact, lc=tuple(np.asarray(exact.lc) + step))
+
+
+@pytest.fixture(scope="module")
+def table_plan():
+    """The plan from A to B on Table I as printed, gravity on."""
+    return plan(Arm.table_i(), A, B)
+
+
+def test_exact_design_plan_is_reactionless():
+    """The exact design's motion on its plane is reactionless: verdict true, no reason, no warning."""
+    m = plan(Arm.exact(), A, B)
+    s = m.summary()
+    assert s["reactionless"] is True and s["reactionless_reasons"] == [] and m.warnings == ()
+    assert s["reactionless_tolerance"] == DEFAULT_TOLERANCE
+    assert m.reaction.peak_base_moment == s["peak_base_moment"] <= DEFAULT_TOLERANCE
+    assert m.reaction.text.startswith("reactionless:")
+
+
+def test_table_i_in_space_is_not_reactionless_for_its_couplings():
+    """Without gravity, Table I's plan fails only through Eq. (10)'s coupling rows, with its residual named."""
+    arm = Arm.table_i(gravity=False)
+    m = plan(arm, A, B)
+    v = m.reaction
+    residual = balance_residual(TABLE_I)
+    assert not v.reactionless and causes(v) == ["coupling"]
+    assert v.balance_residual == pytest.approx(np.abs(residual).max(), rel=1e-12)
+    assert v.coupling_residual == pytest.approx(np.abs(residual[3:]).max(), rel=1e-12)
+    assert f"{v.coupling_residual:.3g} kg m" in v.reasons[0].text
+    assert v.gravity_moment == 0.0 and v.off_plane < 1e-12
+    assert len(m.warnings) == 1 and "\n" not in m.warnings[0] and m.warnings[0].startswith("not reactionless")
+
+
+def test_table_i_with_gravity_names_gravity_then_couplings(table_plan):
+    """With gravity, Table I's plan is off mostly by its weight on the CM offset, then by its couplings."""
+    v = table_plan.reaction
+    assert not v.reactionless and causes(v) == ["gravity", "coupling"]
+    assert v.cm_residual == pytest.approx(np.abs(balance_residual(TABLE_I)[:3]).max(), rel=1e-12)
+    assert table_plan.summary()["reactionless_reasons"][0]["cause"] == "gravity"
+
+
+def test_moment_shares_agree_with_the_appendix_dynamics(table_plan):
+    """The peak moment and its shares equal those of Appendix A: n = -sum(tau), static -sum(G), coupling the rest."""
+    m, p = table_plan, Arm.table_i().params
+    tau = analytic.inverse_dynamics_batch(p, m.q, m.qd, m.qdd)
+    grav = p.g * analytic.gravity_coefficients(p) * np.cos(m.q)
+    diag = m.qdd @ analytic.mass_matrix_diagonal(p)
+    v = m.reaction
+    assert v.peak_base_moment == pytest.approx(np.abs(tau.sum(axis=1)).max(), abs=1e-12)
+    assert v.gravity_moment == pytest.approx(np.abs(grav.sum(axis=1)).max(), abs=1e-12)
+    assert v.coupling_moment == pytest.approx(np.abs(tau.sum(axis=1) - diag - grav.sum(axis=1)).max(), abs=1e-12)
+    np.testing.assert_allclose(m.wrench[:, 5], -tau.sum(axis=1), rtol=0, atol=1e-12)
+
+
+def test_a_joint_line_off_the_plane_is_named_off_plane():
+    """On the exact design a joint line between two planes fails by its plane change, as pose_constant gives it."""
+    arm = Arm.exact()
+    q, _, qdd, wrench, static = sampled(arm, quintic(LinePath(Q_A, Q_OFF), 1.5))
+    v = reaction_verdict(arm, q, qdd, wrench, static)
+    change = pose_constant(arm, Q_OFF) - pose_constant(arm, Q_A)
+    assert not v.reactionless and causes(v) == ["off-plane"]
+    assert v.plane_change == pytest.approx(change, abs=1e-12)
+    assert v.off_plane == pytest.approx(abs(change), abs=1e-12)  # a line: b moves monotonically
+    # on a balanced design the moment is h11 b'' exactly (the paper's result)
+    assert v.off_plane_moment == pytest.approx(v.peak_base_moment, rel=1e-9)
+
+
+def test_a_cm_offset_matters_only_under_gravity():
+    """A design whose CM rows miss Eq. (10) (coupling rows met) is reactionless in space, not under gravity."""
+    p = cm_offset_design(2e-3)
+    space = plan(Arm(dataclasses.replace(p, g=0.0)), A, B).reaction
+    ground = plan(Arm(p), A, B)
+    v = ground.reaction
+    assert space.reactionless
+    assert not v.reactionless and causes(v) == ["gravity"]
+    assert v.cm_residual == pytest.approx(2e-3, rel=1e-9)
+    grav = p.g * analytic.gravity_coefficients(p) * np.cos(ground.q)
+    assert v.gravity_moment == pytest.approx(np.abs(grav.sum(axis=1)).max(), rel=1e-9)
+    # the CM from the appendix's first mass moments: M c = sum k_i (cos q_i, sin q_i)
+    k = analytic.gravity_coefficients(p)
+    cm = np.hypot(np.cos(ground.q) @ k, np.sin(ground.q) @ k) / sum(p.m)
+    assert v.cm_offset == pytest.approx(cm.max(), rel=1e-3)
+
+
+def test_the_tolerance_decides_the_verdict(table_plan):
+    """A tolerance just above the peak moment makes the same plan reactionless, just below it not."""
+    peak = table_plan.reaction.peak_base_moment
+    above = plan(Arm.table_i(), A, B, tolerance=1.01 * peak)
+    below = plan(Arm.table_i(), A, B, tolerance=0.99 * peak)
+    assert above.summary()["reactionless"] is True and above.reaction.reasons == ()
+    assert below.summary()["reactionless"] is False and below.summary()["reactionless_tolerance"] == 0.99 * peak
+
+
+def test_bad_tolerances_are_refused_in_plain_words():
+    """A negative or non-numeric tolerance is refused by plan and simulate, the value shown as a plain number."""
+    with pytest.raises(PlanningError, match=r"tolerance = -1 N m is negative"):
+        plan(Arm.exact(), A, B, tolerance=-1.0)
+    with pytest.raises(SimulationError, match=r"tolerance = nan is not finite"):
+        simulate(Arm.exact(), quintic(LinePath(Q_A, Q_OFF), 0.2), tolerance=np.float64("nan"))
+
+
+def test_a_robot_gives_the_same_verdict_without_the_residual():
+    """simulate(robot) judges like simulate(arm), but states the residual as unknown (a robot has no parameters)."""
+    arm = Arm.table_i(gravity=False)
+    goal = Q_OFF.copy()
+    goal[0] = arm.lam @ Q_A - arm.lam[1:] @ goal[1:]  # on Q_A's plane
+    traj = quintic(LinePath(Q_A, goal), 0.8)
+    by_arm, by_robot = simulate(arm, traj).reaction, simulate(arm.robot, traj).reaction
+    assert abs(by_arm.plane_change) < 1e-12  # the reference stays on its plane
+    assert by_robot.balance_residual is None and by_arm.balance_residual is not None
+    assert causes(by_robot) == causes(by_arm) == ["coupling"]
+    for name in ("peak_base_moment", "coupling_moment", "off_diagonal_inertia", "cm_offset", "off_plane"):
+        assert getattr(by_robot, name) == pytest.approx(getattr(by_arm, name), rel=1e-9, abs=1e-15), name
+    assert "residual unknown" in by_robot.reasons[0].text
+
+
+def test_shares_bound_the_peak_and_a_failed_verdict_has_reasons():
+    """On random designs and joint lines the four shares bound the peak moment, and every failure names a reason."""
+    rng = np.random.default_rng(11)
+    for _ in range(4):
+        arm = Arm(random_params(rng))
+        q0 = rng.uniform(-np.pi, np.pi, 3)
+        q, _, qdd, wrench, static = sampled(arm, quintic(LinePath(q0, q0 + rng.uniform(-0.5, 0.5, 3)), 1.0), 401)
+        v = reaction_verdict(arm, q, qdd, wrench, static)
+        total = v.gravity_moment + v.off_plane_moment + v.feedback_moment + v.coupling_moment
+        assert v.peak_base_moment <= total * (1 + 1e-12)
+        assert not v.reactionless and v.reasons
+        assert all(r.moment >= REASON_SHARE * v.peak_base_moment for r in v.reasons)
+        assert [r.moment for r in v.reasons] == sorted((r.moment for r in v.reasons), reverse=True)
