@@ -1,22 +1,26 @@
-"""The motions of the paper's Section V (Fig. 5), defined once and kept fixed.
+"""The motions of the paper's Section V (Fig. 5), and the same motions for any points, plane and design.
 
-From A = (0.50, 0.50) to B = (0.55, 0.90) [m] in 1.5 s, with quintic timing,
-all starting from the same configuration ``q_A``: the solution at A on the
-pose-constant plane b = 2.4 rad (the one :func:`zrm_pin.planning.reach.endpoints`
-picks, so that the straight joint line to B's solution stays inside the
-limits).
+By default from A = :data:`POINT_A` to B = :data:`POINT_B` [m] in :data:`PAPER_DURATION` s on the plane
+b = :data:`PAPER_B` rad, with quintic timing, all starting from the same configuration ``q_A``: the solution
+at the start on the plane b (the one :func:`zrm_pin.planning.reach.endpoints` picks, so that the straight
+joint line to the goal's solution stays inside the limits). :func:`build_case` takes any start, goal and
+plane (``b=None`` lets :func:`zrm_pin.planning.reach.choose_plane` pick it), so that a user's own design can
+be simulated.
 
-* ``cartesian`` -- case 1, a straight line in Cartesian space with the
-  redundancy resolved without any reactionless requirement: minimum-norm
-  joint rates ``dq/ds = J^+ (B - A)`` (the usual resolved-rate choice),
-  integrated from ``q_A`` with a feedback term that keeps the tip on the line.
-* ``joint`` -- case 2, a straight line in joint space whose ends are not on
-  one plane: from ``q_A`` to the configuration at B *nearest to q_A* in joint
-  space (what a joint planner that ignores reactions would pick).
-* ``reactionless`` -- case 3, the straight joint line from ``q_A`` to ``q_B``,
-  both on the plane b = 2.4 rad.
-* ``toppra`` -- case 3's path timed by TOPPRA, time-optimally, under torque
-  limits equal to the quintic's peak torques (the same motors, faster).
+* ``cartesian`` -- case 1, a straight line in Cartesian space with the redundancy resolved without any
+  reactionless requirement: minimum-norm joint rates ``dq/ds = J^+ (B - A)`` (the usual resolved-rate
+  choice), integrated from ``q_A`` with a feedback term that keeps the tip on the line.
+* ``joint`` -- case 2, the straight joint line between case 1's end configurations (``q_A`` and the end
+  of the minimum-norm Cartesian path): cases 1 and 2 differ only in the path, and case 3 only in ending
+  on the plane.
+* ``joint-nearest`` -- a straight joint line from ``q_A`` to the configuration at the goal *nearest to
+  q_A* in joint space (what a joint planner that ignores reactions would pick); its end may lie close to
+  the plane, so its moment can be small.
+* ``reactionless`` -- case 3, the straight joint line from ``q_A`` to ``q_B``, both on the plane b.
+* ``toppra`` -- case 3's path timed by TOPPRA, time-optimally, under torque limits equal to the quintic's
+  peak torques (the same motors, faster).
+* ``toppra-held`` -- the TOPPRA timing held on the controller's clock
+  (:func:`zrm_pin.simulation.held_timing.held_time_optimal`): its closed-loop torques keep those limits.
 """
 
 from __future__ import annotations
@@ -28,11 +32,14 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 from scipy.optimize import minimize
 
+from ._checks import point as as_point
+from ._checks import shown
 from .arm import Arm
 from .errors import ChoiceError, PlanningError
-from .planning.kinematics import forward_kinematics, jacobian
+from .planning.kinematics import forward_kinematics, jacobian, pose_constant
 from .planning.paths import JointPath, LinePath
-from .planning.reach import endpoints
+from .planning.reach import choose_plane, endpoints
+from .simulation.held_timing import HeldTiming, held_time_optimal
 from .timing import Trajectory, peak_torques, quintic, time_optimal
 
 #: The paper's start and goal points [m], pose constant [rad] and travel time [s].
@@ -41,7 +48,10 @@ POINT_B = (0.55, 0.90)
 PAPER_B = 2.4
 PAPER_DURATION = 1.5
 
-CASES = ("cartesian", "joint", "reactionless", "toppra")
+#: The control period the ``toppra-held`` case is made for by default [s] (:func:`zrm_pin.simulate`'s).
+CONTROL_PERIOD = 1e-3
+
+CASES = ("cartesian", "joint", "joint-nearest", "reactionless", "toppra", "toppra-held")
 
 
 class SampledPath(JointPath):
@@ -100,7 +110,8 @@ def nearest_configuration(arm: Arm, point: tuple[float, float], q_near: NDArray[
                                  "jac": lambda q: jacobian(arm, q)}],
                    method="SLSQP", options={"ftol": 1e-15, "maxiter": 200})
     if not res.success or np.abs(forward_kinematics(arm, res.x) - target).max() > 1e-10:
-        raise PlanningError(f"no configuration reaching {point} near {q_near.round(4).tolist()} was found")
+        raise PlanningError(f"no configuration reaching {shown(point)} m near q = {shown(np.round(q_near, 4))} rad was "
+                            "found; give another goal")
     return np.asarray(res.x)
 
 
@@ -110,9 +121,10 @@ class Case:
 
     Attributes:
         name: One of :data:`CASES`.
-        description: One line saying how the path was made.
+        description: One line saying how the path was made (with its plane or pose constants).
         trajectory: The timed reference [rad, s].
         q_start, q_goal: Its end configurations [rad].
+        held: For ``toppra-held``, how the timing was made and checked in closed loop; else None.
     """
 
     name: str
@@ -120,34 +132,67 @@ class Case:
     trajectory: Trajectory
     q_start: NDArray[np.float64]
     q_goal: NDArray[np.float64]
+    held: HeldTiming | None = None
 
 
-def build_case(name: str, arm: Arm, b: float = PAPER_B, duration: float = PAPER_DURATION) -> Case:
-    """Return one of the cases of Fig. 5 for a design.
+def build_case(name: str, arm: Arm, start: ArrayLike = POINT_A, goal: ArrayLike = POINT_B,
+               b: float | None = PAPER_B, duration: float = PAPER_DURATION, dt: float = CONTROL_PERIOD) -> Case:
+    """Return one of the cases of Fig. 5 for a design, points and plane.
 
     Args:
-        name: ``"cartesian"``, ``"joint"``, ``"reactionless"`` or ``"toppra"``.
+        name: One of :data:`CASES`.
         arm: The arm (kinematics, plane and limits; TOPPRA's torques come from its robot).
-        b: Pose constant of the reactionless plane [rad].
+        start: Start point (x, y) [m].
+        goal: Goal point (x, y) [m].
+        b: Pose constant of the reactionless plane [rad]; None lets
+            :func:`~zrm_pin.planning.reach.choose_plane` pick one that holds both points.
         duration: Travel time of the quintic cases [s].
+        dt: Control period the ``toppra-held`` timing is made for [s] (simulate it at this period).
 
     Raises:
         ChoiceError: Unknown case name.
+        PlanningError: A point is not reachable on the plane, the straight joint line between the two
+            configurations on it leaves the limits, or the minimum-norm Cartesian path (cases 1 and 2)
+            leaves them.
+        TimingError: A bad duration, or no TOPPRA timing.
     """
     if name not in CASES:
         raise ChoiceError("case", name, CASES)
-    q_a, q_b = endpoints(arm, POINT_A, POINT_B, b)
+    p_start, p_goal = as_point(start), as_point(goal)
+    plane = choose_plane(arm, p_start, p_goal)[0] if b is None else b
+    ends = endpoints(arm, p_start, p_goal, plane)
+    q_a, q_b = ends
+    if not ends.line_admissible:
+        raise PlanningError(f"the straight joint line from {p_start} to {p_goal} m on the plane b = {shown(plane)} "
+                            "rad leaves the joint limits; choose another plane (b) or plan with via points (zrm plan)")
     line = LinePath(q_a, q_b)
-    if name == "reactionless":
-        return Case(name, f"straight joint line on the plane b = {b} rad", quintic(line, duration), q_a, q_b)
-    if name == "toppra":
+
+    def between(q_goal: NDArray[np.float64]) -> str:
+        return (f"b from {float(pose_constant(arm, q_a)):.4f} to {float(pose_constant(arm, q_goal)):.4f} rad, "
+                f"quintic {shown(duration)} s")
+
+    if name in ("reactionless", "toppra", "toppra-held"):
+        on_plane = quintic(line, duration)
+        if name == "reactionless":
+            return Case(name, f"straight joint line on the plane b = {shown(plane)} rad, quintic {shown(duration)} s",
+                        on_plane, q_a, q_b)
         inverse_dynamics = arm.robot.inverse_dynamics
-        tau = peak_torques(quintic(line, duration), inverse_dynamics)
-        traj = time_optimal(line, tau, inverse_dynamics)
-        return Case(name, "the reactionless line, time-optimal under the quintic's peak torques", traj, q_a, q_b)
-    if name == "joint":
-        q_goal = nearest_configuration(arm, POINT_B, q_a, q_b)
-        return Case(name, "straight joint line to the configuration at B nearest q_A (off the plane)",
+        tau = peak_torques(on_plane, inverse_dynamics)
+        if name == "toppra":
+            return Case(name, f"the reactionless line on b = {shown(plane)} rad, time-optimal (TOPPRA) under the "
+                        "quintic's peak torques", time_optimal(line, tau, inverse_dynamics), q_a, q_b)
+        held = held_time_optimal(arm, line, tau, dt=dt)
+        return Case(name, f"the TOPPRA timing held constant over each {shown(1e3 * held.dt)} ms control period "
+                    f"({held.duration_ratio:.5f} of TOPPRA's duration): closed-loop peak torque "
+                    f"{held.peak_ratio:.4f} of the limits", held.trajectory, q_a, q_b, held)
+    if name == "joint-nearest":
+        q_goal = nearest_configuration(arm, p_goal, q_a, q_b)
+        return Case(name, f"straight joint line to the configuration at the goal nearest q_A ({between(q_goal)})",
                     quintic(LinePath(q_a, q_goal), duration), q_a, q_goal)
-    path = cartesian_min_norm_path(arm, q_a, POINT_B)
-    return Case(name, "straight Cartesian line, minimum-norm joint rates", quintic(path, duration), q_a, path(1.0))
+    path = cartesian_min_norm_path(arm, q_a, p_goal)
+    q_end = path(1.0)
+    if name == "joint":
+        return Case(name, f"straight joint line between case 1's end configurations ({between(q_end)})",
+                    quintic(LinePath(q_a, q_end), duration), q_a, q_end)
+    return Case(name, f"straight Cartesian line, minimum-norm joint rates ({between(q_end)})",
+                quintic(path, duration), q_a, q_end)

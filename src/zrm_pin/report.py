@@ -2,7 +2,9 @@
 
 Functions here compose the lower modules into plain dictionaries (JSON-ready,
 SI units) and format them as text tables; :func:`reproduce` is the main job,
-``zrm reproduce``.
+``zrm reproduce``. Every number the report prints is in ``summary.json``
+(some shown in ms or %), computed by :func:`reproduce`; the paper's own
+statements are the constants of :mod:`zrm_pin.cases` and :data:`PAPER_Q1_START`.
 """
 
 from __future__ import annotations
@@ -12,19 +14,38 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 from tqdm import tqdm
 
 from .arm import Arm
-from .cases import CASES, PAPER_B, POINT_A, POINT_B, Case, build_case
+from .cases import CASES, PAPER_B, PAPER_DURATION, POINT_A, POINT_B, Case, build_case
 from .errors import InputFileError
 from .files import check_writable, csv_text, json_text, write_atomic
 from .model.design import balance_residual, solve_balance
 from .model.parameters import TABLE_I, Params
 from .model.robot import check_balance, load_robot
-from .motion import sample
 from .planning.kinematics import pose_constant
-from .simulation import SimulationResult, simulate
+from .planning.selfmotion import self_motion
+from .simulation import SimulationResult, diagnose_overrun, simulate
+from .simulation.held_timing import peak_torque_ratio
 from .timing import QUINTIC_FLOOR, peak_torques
+
+#: The paper's "reachable if the initial angle q1 is between 1.6 and 1.9 rad" (Section IV) [rad].
+PAPER_Q1_START = (1.6, 1.9)
+
+#: The figures of the report folder, each with what it shows (the caption report.md embeds it with).
+FIGURES = {
+    "fig3_reach.png": "Fig. 3 remade: the pose constants b of the start and goal and their overlap",
+    "fig4_workspace.png": "Fig. 4 remade: the reactionless workspace of the paper's plane",
+    "fig5_cases_exact.png": "Fig. 5 remade on the exact design: snapshots, motor torques, base moment",
+    "fig5_cases_table_i.png": "Fig. 5 remade on Table I as printed",
+    "toppra.png": "TOPPRA-timed reactionless path, simulated in closed loop: torques against the limits",
+    "toppra_held.png": "TOPPRA held on the control clock, simulated in closed loop: torques against the limits",
+}
+
+#: Weightings of Eq. (10)'s weighted minimum-norm solution tried against Table I's lc (name -> w_i).
+_WEIGHTINGS = {"1": lambda p: np.ones(9), "m": lambda p: np.asarray(p.m), "m^2": lambda p: np.asarray(p.m) ** 2,
+               "1/m": lambda p: 1.0 / np.asarray(p.m), "I": lambda p: np.asarray(p.I), "l": lambda p: np.asarray(p.l)}
 
 
 def design_summary(params: Params, n: int = 1000) -> dict[str, Any]:
@@ -40,7 +61,9 @@ def design_summary(params: Params, n: int = 1000) -> dict[str, Any]:
         ``exact`` (Eq. 10's solution nearest the given ``lc``: ``lc`` [m],
         ``residual``, ``max_change`` [m], ``lambda``, ``h_diagonal``);
         ``paper_method`` (the weighted minimum-norm solution from scratch,
-        weights m_i); ``check`` (Pinocchio check of ``exact``).
+        weights m_i); ``weightings`` (for the weightings 1, m, m^2, 1/m, I, l:
+        the largest distance of their minimum-norm lc from the given lc [m]);
+        ``check`` (Pinocchio check of ``exact``).
     """
     exact = solve_balance(params, near=params.lc)
     scratch = solve_balance(params)
@@ -52,8 +75,10 @@ def design_summary(params: Params, n: int = 1000) -> dict[str, Any]:
 
     given = block(params) | {"check": check_balance(load_robot(params), n)}
     ex = block(exact) | {"max_change": float(np.abs(np.subtract(exact.lc, params.lc)).max())}
+    weightings = {name: float(np.abs(np.subtract(solve_balance(params, weights=w(params)).lc, params.lc)).max())
+                  for name, w in _WEIGHTINGS.items()}
     return {"table_i": given, "exact": ex, "paper_method": block(scratch) | {"weights": "m_i"},
-            "check": check_balance(load_robot(exact), n), "params": params.as_dict()}
+            "weightings": weightings, "check": check_balance(load_robot(exact), n), "params": params.as_dict()}
 
 
 def format_design(s: dict[str, Any]) -> str:
@@ -79,8 +104,45 @@ def format_design(s: dict[str, Any]) -> str:
         c = s[key]["check"] if key == "table_i" else s[key]
         lines.append(f"{label:<16} {c['max_off_diagonal']:12.3e} {c['max_diagonal_change']:12.3e} "
                      f"{c['max_gravity_torque']:12.3e} {c['max_cm_offset']:12.3e}")
-    lines.append("(kg m^2, kg m^2, N m at g = 9.81 m/s^2, m)")
+    lines.append(f"(kg m^2, kg m^2, N m at g = {p['g']:g} m/s^2, m)")
     return "\n".join(lines)
+
+
+def appendix_agreement(params: Params, n: int = 200, seed: int = 0) -> dict[str, Any]:
+    """Return how far Appendix A (corrected, and as printed) is from Pinocchio on random states.
+
+    The corrected H, V, G against CRBA and RNEA come from :func:`zrm_pin.bench.verify_dynamics`
+    (``max_dH`` [kg m^2], ``max_dV``, ``max_dG`` [N m], with the largest terms ``max_V``, ``max_G``
+    to read them against); ``printed_v_error`` [N m] is the largest difference of the printed V
+    (the erratum's sign) from Pinocchio's on the same kind of states.
+    """
+    from .bench import verify_dynamics
+    from .model import analytic
+
+    arm = Arm(params)
+    out: dict[str, Any] = dict(verify_dynamics(arm, n, seed))
+    rng = np.random.default_rng(seed)
+    robot, zero = arm.robot, np.zeros(3)
+    worst = 0.0
+    for q, qd in zip(rng.uniform(-np.pi, np.pi, (n, 3)), rng.uniform(-5.0, 5.0, (n, 3)), strict=True):
+        v_pin = robot.inverse_dynamics(q, qd, zero) - robot.gravity(q)
+        worst = max(worst, float(np.abs(analytic.coriolis_as_printed(params, q, qd) - v_pin).max()))
+    out["printed_v_error"] = worst
+    return out
+
+
+def largest_q1(arm: Arm, point: tuple[float, float]) -> float:
+    """Return the largest q1 over a point's admissible self-motion [rad] (refined between the samples)."""
+    best = -np.inf
+    for piece in self_motion(arm, point):
+        k = int(np.argmax(piece.q[:, 0]))
+        best = max(best, float(piece.q[k, 0]))
+        lo, hi = piece.alpha1[max(k - 1, 0)], piece.alpha1[min(k + 1, len(piece.alpha1) - 1)]
+        if hi > lo:
+            res = minimize_scalar(lambda a, pc=piece: -pc.at_scalar(a)[0][0], bounds=(lo, hi), method="bounded",
+                                  options={"xatol": 1e-12})
+            best = max(best, -float(res.fun))
+    return best
 
 
 def simulation_csv(res: SimulationResult) -> str:
@@ -94,11 +156,9 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
               configurations: int = 1000) -> dict[str, Any]:
     """Reproduce everything the paper reports, on the exact design and on Table I as printed.
 
-    Writes into ``out_dir``: ``fig3_reach.png``, ``fig4_workspace.png``,
-    ``fig5_cases_exact.png``, ``fig5_cases_table_i.png``, ``toppra.png``,
-    ``motion_<case>.html`` (one animated page per case, exact design, when
-    ``html``), ``summary.json`` and ``report.md``. Every file is written
-    atomically.
+    Writes into ``out_dir`` the figures of :data:`FIGURES`, ``motion_<case>.html`` (one animated page
+    per case, exact design, when ``html``), ``summary.json`` and ``report.md`` (which embeds the
+    figures). Every file is written atomically.
 
     Args:
         out_dir: Report folder (created if missing; its parent must exist).
@@ -127,23 +187,26 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
         bar.set_postfix_str(label)
         bar.update()
 
-    summary: dict[str, Any] = {"units": "SI: rad, m, kg, s, N, N m"}
+    summary: dict[str, Any] = {"units": "SI: rad, m, kg, s, N, N m",
+                               "paper": {"start": POINT_A, "goal": POINT_B, "b": PAPER_B, "duration": PAPER_DURATION,
+                                         "q1_start": PAPER_Q1_START}}
     summary["design"] = design_summary(TABLE_I, n=configurations)
+    summary["appendix"] = appendix_agreement(TABLE_I)
     step("design")
     arm = Arm.exact()
     robot = arm.robot
     forward, backward = reach(arm, POINT_A, POINT_B), reach(arm, POINT_B, POINT_A)
     summary["reach"] = {"start": POINT_A, "goal": POINT_B, "b_start": forward.b_start, "b_goal": forward.b_goal,
-                        "overlap": forward.overlap, "q1_start": forward.q1_start, "q1_goal": forward.q1_goal,
-                        "reachable": forward.reachable, "b_paper_in_overlap": any(
+                        "overlap": forward.overlap, "q1_start": forward.q1_start,
+                        "reachable": bool(forward.overlap), "b_paper_in_overlap": any(
                             lo <= PAPER_B <= hi for lo, hi in forward.overlap),
-                        "q1_start_from_b": backward.q1_start, "limits": arm.limits.describe()}
+                        "q1_start_from_b": backward.q1_start, "goal_q1_max": largest_q1(arm, POINT_B),
+                        "limits": arm.limits.describe()}
     save_png(plot_reach(arm, POINT_A, POINT_B, b_mark=PAPER_B), out / "fig3_reach.png")
     step("Fig. 3")
     ws = workspace(arm, PAPER_B)
     inside = ws.contains(np.array([POINT_A, POINT_B])).tolist()
-    summary["workspace"] = {"b": PAPER_B, "area": ws.area, "resolution": ws.resolution,
-                            "contains": {"A": inside[0], "B": inside[1]}}
+    summary["workspace"] = {"b": PAPER_B, "area": ws.area, "contains": {"A": inside[0], "B": inside[1]}}
     save_png(plot_workspace(ws, points={"A": POINT_A, "B": POINT_B}), out / "fig4_workspace.png")
     step("Fig. 4")
     runs: dict[str, dict[str, SimulationResult]] = {}
@@ -157,28 +220,40 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
                 cases[name] = case
             res = simulate(arm_d, case.trajectory)
             runs[design][name] = res
-            summary[key][name] = res.summary() | {"description": case.description,
-                                                  "b_start": float(pose_constant(arm_d, case.q_start)),
-                                                  "b_goal": float(pose_constant(arm_d, case.q_goal))}
+            summary[key][name] = res.summary() | {
+                "description": case.description, "b_start": float(pose_constant(arm_d, case.q_start)),
+                "b_goal": float(pose_constant(arm_d, case.q_goal)),
+                "peak_base_moment_time": float(res.t[np.argmax(np.abs(res.wrench[:, 5]))])}
             step(f"{design} {name}")
         tag = "exact" if design == "exact" else "table_i"
         fig = plot_cases(arm_d, {n: runs[design][n] for n in ("cartesian", "joint", "reactionless")},
                          f"Fig. 5 remade: {'Table I made exact' if design == 'exact' else 'Table I as printed'}, "
-                         "A to B in 1.5 s")
+                         f"A to B in {PAPER_DURATION:g} s")
         save_png(fig, out / f"fig5_cases_{tag}.png")
-    quintic_run, toppra_run = runs["exact"]["reactionless"], runs["exact"]["toppra"]
-    quintic_case, toppra_case = cases["reactionless"], cases["toppra"]
-    tq = peak_torques(quintic_case.trajectory, robot.inverse_dynamics)
-    tt = peak_torques(toppra_case.trajectory, robot.inverse_dynamics)
+    ex = summary["cases"]
+    moment = {n: c["peak_base_moment"] for n, c in ex.items()}
+    summary["comparison"] = {"joint_over_cartesian": moment["joint"] / moment["cartesian"],
+                             "joint_nearest_over_cartesian": moment["joint-nearest"] / moment["cartesian"],
+                             "cartesian_over_reactionless": moment["cartesian"] / max(moment["reactionless"], 1e-300),
+                             "joint_over_reactionless": moment["joint"] / max(moment["reactionless"], 1e-300)}
+    quintic_case, toppra_case, held = cases["reactionless"], cases["toppra"], cases["toppra-held"].held
+    assert held is not None  # the toppra-held case always carries how it was made
+    limit = peak_torques(quintic_case.trajectory, robot.inverse_dynamics)
+    overrun = diagnose_overrun(robot, toppra_case.trajectory, limit)
     summary["timing"] = {"quintic_duration": quintic_case.trajectory.duration,
                          "toppra_duration": toppra_case.trajectory.duration,
                          "toppra_over_quintic": toppra_case.trajectory.duration / quintic_case.trajectory.duration,
-                         "toppra_peak_torque_ratio": float(np.max(tt / tq)),
-                         "quintic_peak_torque": tq.tolist(), "toppra_peak_torque": tt.tolist(),
-                         "simulated_peak_torque_ratio": float(np.max(
-                             np.abs(toppra_run.tau).max(axis=0) / np.abs(quintic_run.tau).max(axis=0)))}
-    t, q, _, _, tau, wrench = sample(robot, toppra_case.trajectory)
-    save_png(plot_trajectory(t, q, tau, wrench[:, 5], "TOPPRA-timed reactionless path", tq), out / "toppra.png")
+                         "quintic_floor": QUINTIC_FLOOR, "torque_limit": limit.tolist(),
+                         "toppra_peak_torque_ratio": float(np.max(
+                             peak_torques(toppra_case.trajectory, robot.inverse_dynamics) / limit)),
+                         "simulated_peak_torque_ratio": peak_torque_ratio(runs["exact"]["toppra"], limit),
+                         "overrun": overrun.summary(), "held": held.summary(),
+                         "held_simulated_peak_torque_ratio": peak_torque_ratio(runs["exact"]["toppra-held"], limit)}
+    for name, png, label in (("toppra", "toppra.png", "TOPPRA-timed reactionless path"),
+                             ("toppra-held", "toppra_held.png", "TOPPRA held on the control clock")):
+        res = runs["exact"][name]
+        title = f"{label} (closed loop): peak torque {peak_torque_ratio(res, limit):.4f} of the limits"
+        save_png(plot_trajectory(res.t, res.q, res.tau, res.wrench[:, 5], title, limit), out / png)
     step("timing")
     if html:
         for name, res in runs["exact"].items():
@@ -194,43 +269,67 @@ def _iv(intervals: list) -> str:
     return ", ".join(f"[{lo:.3f}, {hi:.3f}]" for lo, hi in intervals) or "none"
 
 
+def _pt(p: Any) -> str:
+    return f"({p[0]:.2f}, {p[1]:.2f})"
+
+
 def format_summary(s: dict[str, Any]) -> str:
     """Return the short table ``zrm reproduce`` prints."""
     lines = [f"{'case':<14} {'design':<8} {'peak n_B [N m]':>15} {'peak dyn. force [N]':>20} "
-             f"{'closure [m]':>12} {'duration [s]':>12}"]
+             f"{'closure [m]':>12} {'duration [s]':>12} {'torque/limit':>12}"]
+    limit = np.asarray(s["timing"]["torque_limit"])
     for key, label in (("cases", "exact"), ("cases_table_i", "table-i")):
         for name, c in s[key].items():
             lines.append(f"{name:<14} {label:<8} {c['peak_base_moment']:15.3e} {c['peak_dynamic_base_force']:20.3e} "
-                         f"{c['max_constraint_violation']:12.1e} {c['duration']:12.3f}")
-    r = s["reach"]
+                         f"{c['max_constraint_violation']:12.1e} {c['duration']:12.3f}"
+                         + (f" {np.max(np.asarray(c['peak_torque']) / limit):12.4f}"
+                            if key == "cases" and name.startswith("toppra") else ""))
+    r, paper = s["reach"], s["paper"]
     lines.append(f"Fig. 3: b overlap {_iv(r['overlap'])} rad; initial q1 (at A) {_iv(r['q1_start'])} rad "
-                 "(paper: 1.6 to 1.9)")
-    lines.append(f"Fig. 4: workspace of b = {s['workspace']['b']} rad: {s['workspace']['area']:.3f} m^2")
-    t = s["timing"]
-    lines.append(f"TOPPRA: {t['toppra_duration']:.3f} s against the quintic's {t['quintic_duration']:.3f} s "
-                 f"at {t['toppra_peak_torque_ratio']:.4f} of its peak torques")
+                 f"(paper: {paper['q1_start'][0]:g} to {paper['q1_start'][1]:g})")
+    lines.append(f"Fig. 4: workspace of b = {s['workspace']['b']:g} rad: {s['workspace']['area']:.3f} m^2")
+    t, h = s["timing"], s["timing"]["held"]
+    lines.append(f"TOPPRA: {t['toppra_duration']:.3f} s against the quintic's {t['quintic_duration']:.3f} s; "
+                 f"peak torque over the limits (the quintic's peaks): planned {t['toppra_peak_torque_ratio']:.4f}, "
+                 f"simulated in closed loop {t['simulated_peak_torque_ratio']:.4f}")
+    lines.append(f"toppra-held: {h['duration']:.3f} s ({h['duration_ratio']:.5f} of TOPPRA's), simulated in closed "
+                 f"loop {t['held_simulated_peak_torque_ratio']:.4f} of the limits")
     return "\n".join(lines)
 
 
+def _case_lines(cases: dict[str, Any]) -> list[str]:
+    """Return one line per case: its name and how it was made."""
+    return [f"- **{name}**: {c['description']}." for name, c in cases.items()]
+
+
 def format_report(s: dict[str, Any]) -> str:
-    """Return ``report.md``: each result beside what the paper states."""
-    d, r, w, t = s["design"], s["reach"], s["workspace"], s["timing"]
-    ex, ti = s["cases"], s["cases_table_i"]
+    """Return ``report.md``: each result beside what the paper states, with the figures embedded."""
+    d, a, r, w, t = s["design"], s["appendix"], s["reach"], s["workspace"], s["timing"]
+    ex, ti, cmp, paper = s["cases"], s["cases_table_i"], s["comparison"], s["paper"]
+    o, h = t["overrun"], t["held"]
     rl = ex["reactionless"]["peak_base_moment"]
-    noise = max(rl, 1e-300)
+    closest = min(d["weightings"], key=d["weightings"].get)
+    q1_lo, q1_hi = paper["q1_start"]
+
+    backed = (f"after {h['iterations']} timings, the limits backed off by {100 * h['backoff']:.2f} %"
+              if h["iterations"] > 1 else "at the first timing, the limits not backed off")
+
+    def fig(name: str) -> str:
+        return f"![{FIGURES[name]}]({name})"
+
     lines = [
         "# zrm_pin: the zero-reaction manipulator reproduced",
         "",
         "Papadopoulos and Abu-Abed, *Design and Motion Planning for a Zero-Reaction Manipulator*. "
-        "Every number below was computed by `zrm reproduce` (SI units: rad, m, kg, s, N, N m). "
-        "Two designs: **exact** (Table I's lc moved to the nearest exact solution of Eq. 10) and "
-        "**Table I as printed**.",
+        "Every number below was computed by `zrm reproduce` and is in `summary.json` (SI units: rad, m, kg, s, N, "
+        "N m; a few shown in ms or %). Two designs: **exact** (Table I's lc moved to the nearest exact solution of "
+        "Eq. 10) and **Table I as printed**.",
         "",
         "## Design (Section III, Eq. 10, Table I)",
         "",
         "| what | paper | computed |",
         "|---|---|---|",
-        f"| Table I satisfies Eq. (10) | stated | to {d['table_i']['residual']:.2e} kg m only (four printed digits) |",
+        f"| Table I satisfies Eq. (10) | stated | to {d['table_i']['residual']:.2e} kg m only (the printed digits) |",
         f"| Table I made exact | - | largest lc change {d['exact']['max_change']:.2e} m |",
         f"| H diagonal (exact design, {d['check']['configurations']} random q) | Eq. (9) | largest off-diagonal "
         f"{d['check']['max_off_diagonal']:.1e} kg m^2 (Table I as printed: "
@@ -239,40 +338,54 @@ def format_report(s: dict[str, Any]) -> str:
         f"{d['check']['max_cm_offset']:.1e} m (printed: {d['table_i']['check']['max_gravity_torque']:.1e} N m, "
         f"{d['table_i']['check']['max_cm_offset']:.1e} m) |",
         f"| lambda = [1, h22/h11, h33/h11] | - | [1, {d['exact']['lambda'][1]:.6f}, {d['exact']['lambda'][2]:.6f}] |",
-        "| weighted minimum-norm solution | weights not given | no simple weighting (1, m, m^2, 1/m, I, l, ...) "
-        "gives Table I's lc; zrm_pin's w = m solution is in `zrm design` |",
+        "| weighted minimum-norm solution | weights not given | none of the weightings "
+        + ", ".join(d["weightings"]) + f" gives Table I's lc: the closest ({closest}) is "
+        f"{d['weightings'][closest]:.3f} m away; zrm_pin's w = m solution is in `zrm design` |",
         "",
         "**Erratum.** Appendix A prints the second term of v2 as `-(m8 l7 lc8 + m9 l5 lc9) sin(q2-q3) qd3^2`; "
         "Lagrange's equations and Pinocchio's RNEA give `-(m8 l7 lc8 - m9 l5 lc9) sin(q2-q3) qd3^2`. "
-        "H (A1), the rest of V (A2) and G (A3) agree with Pinocchio to 1e-10 on random states.",
+        f"On {a['states']} random states of Table I, H (A1), the corrected V (A2) and G (A3) agree with Pinocchio "
+        f"to {a['max_dH']:.1e} kg m^2, {a['max_dV']:.1e} N m and {a['max_dG']:.1e} N m (against terms up to "
+        f"{a['max_offdiag_H']:.1e} kg m^2, {a['max_V']:.1e} N m and {a['max_G']:.1e} N m); V as printed is off by "
+        f"up to {a['printed_v_error']:.1e} N m.",
         "",
-        "## Reachability (Section IV, Fig. 3) - `fig3_reach.png`",
+        "## Reachability (Section IV, Fig. 3)",
         "",
         f"Limits: {r['limits']} (the paper prints none).",
         "",
+        fig("fig3_reach.png"),
+        "",
         "| what | paper | computed |",
         "|---|---|---|",
-        f"| b range of A (0.50, 0.50) | Fig. 3 | {_iv(r['b_start'])} rad |",
-        f"| b range of B (0.55, 0.90) | Fig. 3 | {_iv(r['b_goal'])} rad |",
-        f"| b = 2.4 rad holds A and B | stated | {'yes' if r['b_paper_in_overlap'] else 'no'}: overlap "
+        f"| b range of A {_pt(r['start'])} | Fig. 3 | {_iv(r['b_start'])} rad |",
+        f"| b range of B {_pt(r['goal'])} | Fig. 3 | {_iv(r['b_goal'])} rad |",
+        f"| b = {paper['b']:g} rad holds A and B | stated | {'yes' if r['b_paper_in_overlap'] else 'no'}: overlap "
         f"{_iv(r['overlap'])} rad |",
-        f"| initial q1 from which the other point is reachable | 1.6 to 1.9 rad | {_iv(r['q1_start'])} rad for "
-        f"start A; {_iv(r['q1_start_from_b'])} rad for start B |",
+        f"| initial q1 from which the other point is reachable | {q1_lo:g} to {q1_hi:g} rad | {_iv(r['q1_start'])} "
+        f"rad for start A; {_iv(r['q1_start_from_b'])} rad for start B |",
         "",
-        "The paper's sentence reads \"(0.50, 0.50) is reachable from (0.55, 0.90) if the initial angle q1 is "
-        "between 1.6 and 1.9 rad\", which makes B the initial point; but no configuration of B has q1 above "
-        "about 1.754 rad, so 1.6-1.9 can only be the q1 of A, the initial point of Section V. The numbers "
-        "match that reading.",
+        f"The paper's sentence reads \"{_pt(paper['start'])} is reachable from {_pt(paper['goal'])} if the initial "
+        f"angle q1 is between {q1_lo:g} and {q1_hi:g} rad\", which makes B the initial point; but no configuration of "
+        f"B has q1 above {r['goal_q1_max']:.4f} rad, so {q1_lo:g}-{q1_hi:g} can only be the q1 of A, the initial "
+        "point of Section V. The numbers match that reading.",
         "",
-        "## Reactionless workspace (Fig. 4) - `fig4_workspace.png`",
+        "## Reactionless workspace (Fig. 4)",
         "",
-        f"Area for b = {w['b']} rad: **{w['area']:.3f} m^2** (raster {w['resolution']} m); A inside: "
-        f"{w['contains']['A']}, B inside: {w['contains']['B']}. The paper gives the picture only.",
+        fig("fig4_workspace.png"),
         "",
-        "## Simulation of the three paths (Section V, Fig. 5) - `fig5_cases_exact.png`, `fig5_cases_table_i.png`",
+        f"Area for b = {w['b']:g} rad: **{w['area']:.3f} m^2**; A inside: {w['contains']['A']}, B inside: "
+        f"{w['contains']['B']}. The paper gives the picture only.",
+        "",
+        "## Simulation of the paths (Section V, Fig. 5)",
         "",
         "Closed-loop mechanism (nine joints, three closures, Pinocchio constraint dynamics), computed torque, "
-        "A to B in 1.5 s, quintic timing, gravity on.",
+        f"A to B in {paper['duration']:g} s, quintic timing unless named, gravity on. The cases:",
+        "",
+        *_case_lines(ex),
+        "",
+        fig("fig5_cases_exact.png"),
+        "",
+        fig("fig5_cases_table_i.png"),
         "",
         "| case | design | peak base moment [N m] | of which dynamic | peak dynamic base force [N] | "
         "closure [m] | tracking [rad] | b at start / end [rad] |",
@@ -286,12 +399,13 @@ def format_report(s: dict[str, Any]) -> str:
     lines += [
         "",
         f"- **Moments, as the paper says:** on the exact design the reactionless path's peak base moment is "
-        f"{rl:.1e} N m (rounding), the Cartesian path's {ex['cartesian']['peak_base_moment']:.3f} N m "
-        f"({ex['cartesian']['peak_base_moment'] / noise:.1e} times more) and the joint path's "
-        f"{ex['joint']['peak_base_moment']:.4f} N m ({ex['joint']['peak_base_moment'] / noise:.1e} times more).",
+        f"{rl:.1e} N m (rounding), the Cartesian path's (case 1) {ex['cartesian']['peak_base_moment']:.3f} N m "
+        f"({cmp['cartesian_over_reactionless']:.1e} times more) and the joint path's (case 2) "
+        f"{ex['joint']['peak_base_moment']:.3f} N m ({cmp['joint_over_reactionless']:.1e} times more, "
+        f"{cmp['joint_over_cartesian']:.2f} of case 1's): \"relatively high for cases 1 and 2\".",
         "- **Forces, unlike the paper's text:** the paper says non-reactionless motions transmit significant "
         "forces. They do not: the design fixes the CM whatever the path, so the dynamic base force is at "
-        f"rounding level on all three paths (at most {max(c['peak_dynamic_base_force'] for c in ex.values()):.1e}"
+        f"rounding level on all paths (at most {max(c['peak_dynamic_base_force'] for c in ex.values()):.1e}"
         " N on the exact design). Only the static weight "
         f"({ex['reactionless']['static_base_force']:.2f} N) remains.",
         f"- **Table I as printed** is not reactionless: its reactionless path puts "
@@ -299,19 +413,54 @@ def format_report(s: dict[str, Any]) -> str:
         f"{ti['reactionless']['peak_dynamic_base_moment']:.1e} N m of it dynamic and the rest the weight acting "
         "at the CM offset of the rounded lc; its dynamic base force is "
         f"{ti['reactionless']['peak_dynamic_base_force']:.1e} N.",
-        "- The joint path's moment depends on which configuration at B it ends in; zrm_pin takes the one nearest "
-        "q_A in joint space (what a planner that ignores reactions picks), which lies close to the plane, so "
-        "its moment is small next to the Cartesian path's.",
+        f"- **Where a joint path ends matters:** case 2 ends where case 1 ends, off the plane (b = "
+        f"{ex['joint']['b_goal']:.4f} rad). The joint line to the configuration at B nearest q_A (joint-nearest) "
+        f"ends close to the plane (b = {ex['joint-nearest']['b_goal']:.4f} rad), so its moment is only "
+        f"{ex['joint-nearest']['peak_base_moment']:.4f} N m, {cmp['joint_nearest_over_cartesian']:.3f} of case 1's.",
         "",
-        "## Beyond the paper: time-optimal reactionless motion (TOPPRA) - `toppra.png`",
+        "## Beyond the paper: time-optimal reactionless motion (TOPPRA)",
         "",
-        f"Under torque limits equal to the quintic's peak torques, TOPPRA moves A to B in "
-        f"**{t['toppra_duration']:.3f} s** instead of {t['quintic_duration']:.3f} s "
-        f"({t['toppra_over_quintic']:.4f} of it; the bound for a straight line with a constant mass matrix is "
-        f"sqrt(4/5.7735) = {QUINTIC_FLOOR:.5f}), peak torque ratio {t['toppra_peak_torque_ratio']:.4f}, and "
-        f"stays on the plane: simulated peak base moment {ex['toppra']['peak_base_moment']:.1e} N m.",
+        f"Under torque limits equal to the quintic's peak torques ({', '.join(f'{v:.4f}' for v in t['torque_limit'])}"
+        f" N m), TOPPRA moves A to B in **{t['toppra_duration']:.3f} s** instead of {t['quintic_duration']:.3f} s "
+        f"({t['toppra_over_quintic']:.4f} of it; the bound for a straight line with a constant mass matrix, "
+        f"bang-bang against the quintic's peak acceleration, is sqrt(4 / (10 / sqrt(3))) = {t['quintic_floor']:.5f}) "
+        f"and stays on the plane: simulated peak base moment {ex['toppra']['peak_base_moment']:.1e} N m. "
+        f"Planned, its peak torque is {t['toppra_peak_torque_ratio']:.4f} of the limits; **simulated in closed loop it "
+        f"is {t['simulated_peak_torque_ratio']:.4f}**: TOPPRA's timing breaks the limits it was made for.",
         "",
-        "Animated pages (exact design): " + ", ".join(f"`motion_{n}.html`" for n in ex) + ".",
+        fig("toppra.png"),
+        "",
+        f"**Where the overrun comes from.** The path acceleration switches sign at t = {o['switch_time']:.4f} s, "
+        f"{1e3 * o['switch_lag']:.3f} ms before the next control instant (period {1e3 * o['dt']:g} ms); the planned "
+        f"torque jumps there by {o['torque_jump']:.3f} times a limit while the controller holds the command of the "
+        "instant before. At the next instant the rate error is the acceleration jump times that lag, and the "
+        f"computed-torque feedback (Kd = {o['gains']['Kd']:g} 1/s, Kp = {o['gains']['Kp']:g} 1/s^2) adds "
+        f"(Kd lag + Kp lag^2 / 2) times the jump: predicted peak {o['predicted_ratio']:.4f}, simulated "
+        f"{o['closed_loop_ratio']:.4f} of the limits. The feedforward alone (zero gains) stays at "
+        f"{o['feedforward_ratio']:.4f} of the limits (but drifts {o['feedforward_tracking_error']:.1e} rad off the "
+        f"path), and at half the period the closed-loop peak falls to {o['half_period_ratio']:.4f}: the zero-order "
+        "hold at the bang-bang switch makes the error, the feedback turns it into torque.",
+        "",
+        f"**A timing that keeps the limits in closed loop (toppra-held).** TOPPRA's timing stretched to a whole number "
+        f"of {1e3 * h['dt']:g} ms control periods and resampled so that its path acceleration is constant over each "
+        "period, as the controller holds its command: the feedback then has nothing to correct. It takes "
+        f"**{h['duration']:.4f} s, {h['duration_ratio']:.5f} of TOPPRA's** (at most one control period longer), and "
+        f"its simulated closed-loop peak torque is **{t['held_simulated_peak_torque_ratio']:.4f} of the limits** "
+        f"(accepted within {100 * h['tolerance']:g} %, {backed}). It is made for "
+        "that control period (and its divisors); `zrm simulate --case toppra-held` runs it.",
+        "",
+        fig("toppra_held.png"),
+        "",
+        "## Motion pages",
+        "",
+        "One animated page per case on the exact design. Each is a self-contained HTML file (the viewer and the "
+        "scene in one file, about 1 MB): open it in a web browser straight from this folder (double-click it, or "
+        "`file://` its path), no server or network needed. It plays once on load; the controls at the top right "
+        "replay, pause and scrub it. Add `#t=<seconds>` to the address to open it paused at that time, e.g. "
+        f"`motion_cartesian.html#t={ex['cartesian']['peak_base_moment_time']:.3f}` shows case 1 at its peak base "
+        "moment.",
+        "",
+        *[f"- `motion_{name}.html`: {c['description']}." for name, c in ex.items()],
         "",
     ]
     return "\n".join(lines)
