@@ -163,6 +163,83 @@ def test_no_partial_output_on_error(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_version_prints_the_installed_version():
+    """`zrm --version` prints the version pip installed."""
+    from zrm_pin import __version__
+
+    out = run("--version")
+    assert out.returncode == 0 and out.stdout.strip() == f"zrm {__version__}"
+
+
+def test_margin_option_reaches_the_limits():
+    """`--margin` sets the parallelogram margin the command reports and works with (reach, workspace)."""
+    out = run("reach", "--start", "0.5", "0.5", "--goal", "0.55", "0.9", "--margin", "0.2", "--json")
+    assert out.returncode == 0, out.stderr
+    assert "margin 0.2 rad" in json.loads(out.stdout)["limits"]
+    wide, narrow = (json.loads(run("workspace", "--b", "2.4", "--margin", m, "--json").stdout)["area"]
+                    for m in ("0.05", "0.3"))
+    assert wide > narrow
+
+
+def test_design_write_params_writes_the_exact_design(tmp_path):
+    """`zrm design --write-params` writes a parameter file that meets Eq. (10) and that the other commands take."""
+    from zrm_pin import load_params
+    from zrm_pin.model.design import balance_residual
+
+    out_file = tmp_path / "exact.toml"
+    out = run("design", "--configurations", "20", "--write-params", str(out_file))
+    assert out.returncode == 0, out.stderr
+    params = load_params(out_file)
+    assert abs(balance_residual(params)).max() < 1e-12
+    assert abs(balance_residual(TABLE_I)).max() > 1e-5
+    plan = run("plan", *AB, "--params", str(out_file), "--json")
+    assert plan.returncode == 0, plan.stderr
+    assert json.loads(plan.stdout)["reactionless"] is True
+
+
+def test_unbalanced_plan_warns_on_stderr_and_says_so_in_json():
+    """A plan on Table I as printed is called not reactionless, with its reasons, on stderr and in the JSON."""
+    out = run("plan", *AB, "--design", "table-i", "--json")
+    assert out.returncode == 0, out.stderr
+    s = json.loads(out.stdout)
+    assert s["reactionless"] is False and s["peak_base_moment"] > s["reactionless_tolerance"]
+    assert any(r["cause"] == "gravity" for r in s["reactionless_reasons"])
+    assert "zrm: warning: not reactionless" in out.stderr
+    loose = json.loads(run("plan", *AB, "--design", "table-i", "--json", "--tolerance", "1e-2").stdout)
+    assert loose["reactionless"] is True
+
+
+def test_console_output_has_units_and_no_python_reprs():
+    """`zrm plan` and `zrm simulate` print labelled values with units, never numpy reprs or 17-digit floats."""
+    import re
+
+    for args in (["plan", *AB], ["simulate", "--case", "cartesian", "--tau-max", "0.3", "0.1", "0.2"]):
+        out = run(*args)
+        assert out.returncode == 0, out.stderr
+        assert "N m" in out.stdout and " rad" in out.stdout
+        assert not re.search(r"np\.|array\(|\d\.\d{9,}|\{'", out.stdout + out.stderr), out.stdout
+
+
+def test_simulate_takes_any_points_and_a_parameter_file(tmp_path):
+    """`zrm simulate --params FILE --start --goal` runs a user's own design between the user's points."""
+    exact = tmp_path / "exact.toml"
+    assert run("design", "--configurations", "5", "--write-params", str(exact)).returncode == 0
+    out = run("simulate", "--params", str(exact), "--start", "0.45", "0.55", "--goal", "0.6", "0.8", "--json")
+    assert out.returncode == 0, out.stderr
+    s = json.loads(out.stdout)
+    assert s["reactionless"] is True and s["goal_reached"] is True
+    assert abs(s["goal_point"][0] - 0.6) < 1e-6 and abs(s["goal_point"][1] - 0.8) < 1e-6
+
+
+def test_saturated_run_says_it_missed_the_goal():
+    """A run capped below the motion's needs says on stderr that it missed the goal, with the tip error."""
+    out = run("simulate", "--case", "reactionless", "--tau-max", "0.2", "0.06", "0.13", "--json")
+    assert out.returncode == 0, out.stderr
+    s = json.loads(out.stdout)
+    assert s["goal_reached"] is False and s["goal_tip_error"] > 1e-3
+    assert "goal" in out.stderr and "missed" in out.stderr
+
+
 # --------------------------------------------------------------------------- hardening: bad command lines
 
 AB = ["--start", "0.5", "0.5", "--goal", "0.55", "0.9"]

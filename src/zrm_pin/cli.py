@@ -17,12 +17,14 @@ from typing import Any
 
 import numpy as np
 
+from . import __version__
 from .arm import DESIGNS, Arm
-from .cases import CASES
+from .cases import CASES, CONTROL_PERIOD, PAPER_B, POINT_A, POINT_B, Case
 from .errors import PlanningError, ZrmError
 from .files import check_writable, json_text, write_atomic
 from .limits import DEFAULT_LIMITS, Limits
 from .model.parameters import TABLE_I, Params, load_params
+from .reaction import DEFAULT_TOLERANCE
 
 
 class _Parser(argparse.ArgumentParser):
@@ -62,11 +64,12 @@ def _params(args: argparse.Namespace) -> Params:
 
 def _limits(args: argparse.Namespace) -> Limits:
     a1, a2 = getattr(args, "alpha1", None), getattr(args, "alpha2", None)
-    if a1 is None and a2 is None:
+    margin = getattr(args, "margin", None)
+    if a1 is None and a2 is None and margin is None:
         return DEFAULT_LIMITS
     d = DEFAULT_LIMITS
     return Limits(alpha1=d.alpha1 if a1 is None else (a1[0], a1[1]),
-                  alpha2=d.alpha2 if a2 is None else (a2[0], a2[1]), margin=d.margin)
+                  alpha2=d.alpha2 if a2 is None else (a2[0], a2[1]), margin=d.margin if margin is None else margin)
 
 
 def _arm(args: argparse.Namespace) -> Arm:
@@ -78,6 +81,72 @@ def _arm(args: argparse.Namespace) -> Arm:
     return Arm.design(getattr(args, "design", "exact"), gravity).with_limits(_limits(args))
 
 
+#: How the console shows a summary field: label and unit ("%" turns a fraction into percent).
+_FIELDS: dict[str, tuple[str, str]] = {
+    "b": ("plane b", "rad"),
+    "q_start": ("start configuration", "rad"),
+    "q_goal": ("goal configuration", "rad"),
+    "tau_max": ("torque limits", "N m"),
+    "duration": ("duration", "s"),
+    "peak_base_moment": ("peak base moment", "N m"),
+    "peak_dynamic_base_moment": ("peak dynamic base moment", "N m"),
+    "peak_dynamic_base_force": ("peak dynamic base force", "N"),
+    "static_base_force": ("static base force (weight)", "N"),
+    "max_constraint_violation": ("largest closure gap", "m"),
+    "max_tracking_error": ("largest tracking error", "rad"),
+    "peak_torque": ("peak motor torques", "N m"),
+    "start_point": ("tip at start", "m"),
+    "end_point": ("tip at end", "m"),
+    "torque_saturated": ("torques capped", ""),
+    "torque_excess": ("largest torque wanted above the cap", "%"),
+    "reactionless_tolerance": ("reactionless tolerance", "N m"),
+    "goal_point": ("goal tip", "m"),
+    "goal_tip_error": ("final tip error", "m"),
+    "goal_joint_error": ("final joint error", "rad"),
+    "goal_reached": ("goal reached", ""),
+    "goal_tip_tolerance": ("goal tip tolerance", "m"),
+    "goal_joint_tolerance": ("goal joint tolerance", "rad"),
+}
+
+#: Summary fields the console leaves to the stderr warnings (and to ``--json``).
+_QUIET = frozenset({"reason", "reactionless_reasons"})
+
+
+def _value(value: Any, unit: str) -> str:
+    """Return a summary value as a person reads it: 4 significant digits, its unit, yes/no, percent."""
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, (int, float)):
+        return f"{100 * value:.3g} %" if unit == "%" else f"{value:.4g} {unit}".rstrip()
+    if isinstance(value, (list, tuple)) and all(isinstance(v, (int, float)) for v in value):
+        return f"[{', '.join(f'{v:.4g}' for v in value)}] {unit}".rstrip()
+    if isinstance(value, (list, tuple)):
+        return "; ".join(str(v) for v in value) or "none"
+    return "none" if value is None else str(value)
+
+
+def _fields(summary: dict[str, Any]) -> str:
+    """Return a summary's fields one per line, labelled and with units (nested tables skipped)."""
+    lines = []
+    for key, value in summary.items():
+        if isinstance(value, dict) or key in _QUIET:
+            continue
+        label, unit = _FIELDS.get(key, (key.replace("_", " "), ""))
+        lines.append(f"  {label:<36} {_value(value, unit)}")
+    return "\n".join(lines)
+
+
+def _warn(lines: Sequence[str]) -> None:
+    """Print a result's warnings (not reactionless, goal missed) on stderr, one line each."""
+    for line in lines:
+        print(f"zrm: warning: {' '.join(line.split())}", file=sys.stderr)
+
+
+def _add_tolerance(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--tolerance", type=_finite, default=DEFAULT_TOLERANCE, metavar="NM",
+                   help=f"largest peak base moment called reactionless [N m] (default {DEFAULT_TOLERANCE:g})")
+
+
 def _outputs(args: argparse.Namespace, *names: str) -> None:
     """Check every output path before any work, so a bad one fails fast and nothing is written."""
     for name in names:
@@ -87,10 +156,18 @@ def _outputs(args: argparse.Namespace, *names: str) -> None:
 
 # -- commands ---------------------------------------------------------------
 def _cmd_design(args: argparse.Namespace) -> None:
+    from .model.design import solve_balance
+    from .model.parameters import save_params
     from .report import design_summary, format_design
 
-    summary = design_summary(_params(args), n=args.configurations)
-    _emit(args, summary, format_design(summary))
+    _outputs(args, "write_params")
+    params = _params(args)
+    summary = design_summary(params, n=args.configurations)
+    text = format_design(summary)
+    if args.write_params:
+        save_params(solve_balance(params, near=params.lc), args.write_params)
+        text += f"\nwrote the exact design (Eq. 10 to rounding) to {args.write_params}"
+    _emit(args, summary, text)
 
 
 def _cmd_urdf(args: argparse.Namespace) -> None:
@@ -142,36 +219,47 @@ def _cmd_plan(args: argparse.Namespace) -> None:
 
     _outputs(args, "csv", "png")
     m = plan(_arm(args), args.start, args.goal, b=args.b, timing=args.timing, duration=args.duration,
-             tau_max=args.tau_max, vel_max=args.vel_max)
+             tau_max=args.tau_max, vel_max=args.vel_max, tolerance=args.tolerance)
     if args.csv:
         write_atomic(args.csv, m.csv())
     if args.png:
         save_png(plot_trajectory(m.t, m.q, m.tau, m.wrench[:, 5], f"{m.trajectory.kind} motion on b = {m.b:.4f} rad",
                                   m.tau_max), args.png)
     s = m.summary()
-    text = (f"{s['reason']}\nq_start = {np.round(m.q_start, 4).tolist()} rad, q_goal = "
-            f"{np.round(m.q_goal, 4).tolist()} rad\n{s['timing']}: duration {s['duration']:.4f} s, peak torques "
-            f"{np.round(s['peak_torque'], 4).tolist()} N m, peak base moment {s['peak_base_moment']:.3e} N m")
-    _emit(args, s, text)
+    _emit(args, s, f"{s['reason']}\n" + _fields(s))
+    _warn(m.warnings)
+
+
+def _case(args: argparse.Namespace, arm: Arm) -> Case:
+    """Return the motion ``zrm simulate`` and ``zrm view`` run: the paper's A to B unless told otherwise."""
+    from .cases import build_case
+
+    start = (args.start[0], args.start[1]) if args.start else POINT_A
+    goal = (args.goal[0], args.goal[1]) if args.goal else POINT_B
+    b = args.b
+    if b is None and (start, goal) == (POINT_A, POINT_B) and not args.params:
+        b = PAPER_B  # the paper's motion on the built-in designs; otherwise the plane is chosen
+    return build_case(args.case, arm, start=start, goal=goal, b=b, duration=args.duration,
+                      dt=getattr(args, "dt", CONTROL_PERIOD))
 
 
 def _cmd_simulate(args: argparse.Namespace) -> None:
-    from .cases import build_case
     from .report import simulation_csv
     from .show.figures import plot_cases, save_png
     from .simulation import simulate
 
     _outputs(args, "csv", "png")
     arm = _arm(args)
-    case = build_case(args.case, arm)
-    res = simulate(arm, case.trajectory, dt=args.dt, tau_max=args.tau_max)
+    case = _case(args, arm)
+    res = simulate(arm, case.trajectory, dt=args.dt, tau_max=args.tau_max, tolerance=args.tolerance)
     if args.csv:
         write_atomic(args.csv, simulation_csv(res))
     if args.png:
         save_png(plot_cases(arm, {args.case: res}, f"{args.case}: {case.description}"), args.png)
     s = res.summary()
-    text = "\n".join(f"{k:>26}: {v}" for k, v in s.items())
-    _emit(args, s, f"case {args.case} ({case.description}), design {args.design}, gravity {args.gravity}\n{text}")
+    head = f"case {args.case}: {case.description}\ndesign {arm.name}, gravity {args.gravity}\n{res.goal_text}"
+    _emit(args, s, head + "\n" + _fields(s))
+    _warn(res.warnings)
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> None:
@@ -183,13 +271,12 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
 
 
 def _cmd_view(args: argparse.Namespace) -> None:
-    from .cases import build_case
     from .show.viewer import show
     from .simulation import simulate
 
     _outputs(args, "html")
     arm = _arm(args)
-    res = simulate(arm, build_case(args.case, arm).trajectory)
+    res = simulate(arm, _case(args, arm).trajectory)
     server = show(arm.robot, res.t, res.q, res.wrench[:, 5], port=args.port, html=args.html, block=not args.no_block)
     if server is not None:  # --no-block: the scene was loaded and the URL printed; stop the server now
         server.close()
@@ -203,9 +290,13 @@ def _cmd_bench(args: argparse.Namespace) -> None:
 
 
 def _add_limits(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--alpha1", nargs=2, type=_finite, metavar=("LO", "HI"), help="limits of alpha1 = q2 - q1 [rad]")
+    d = DEFAULT_LIMITS
+    p.add_argument("--alpha1", nargs=2, type=_finite, metavar=("LO", "HI"),
+                   help=f"limits of alpha1 = q2 - q1 [rad] (default {d.alpha1[0]:.4g} {d.alpha1[1]:.4g})")
     p.add_argument("--alpha2", nargs=2, type=_finite, metavar=("LO", "HI"),
-                   help="limits of alpha2 = q3 - q2 + pi [rad]")
+                   help=f"limits of alpha2 = q3 - q2 + pi [rad] (default {d.alpha2[0]:.4g} {d.alpha2[1]:.4g})")
+    p.add_argument("--margin", type=_finite, metavar="M",
+                   help=f"least distance of every parallelogram from flat [rad] (default {d.margin:g})")
 
 
 def _add_design(p: argparse.ArgumentParser, gravity: bool = False) -> None:
@@ -216,14 +307,25 @@ def _add_design(p: argparse.ArgumentParser, gravity: bool = False) -> None:
         p.add_argument("--gravity", choices=("on", "off"), default="on", help="gravity along -y, or none (space)")
 
 
-def _point(p: argparse.ArgumentParser, name: str, required: bool = True) -> None:
+def _point(p: argparse.ArgumentParser, name: str, required: bool = True, default: str = "") -> None:
     p.add_argument(f"--{name}", nargs=2, type=_finite, metavar=("X", "Y"), required=required,
-                   help=f"{name} point [m]")
+                   help=f"{name} point [m]{default}")
+
+
+def _add_motion(p: argparse.ArgumentParser) -> None:
+    """The motion of ``simulate`` and ``view``: a Fig. 5 case between two points on a plane."""
+    p.add_argument("--case", choices=CASES, default="reactionless", help="which path (default reactionless)")
+    _point(p, "start", required=False, default=f" (default the paper's A, {POINT_A[0]:.2f} {POINT_A[1]:.2f})")
+    _point(p, "goal", required=False, default=f" (default the paper's B, {POINT_B[0]:.2f} {POINT_B[1]:.2f})")
+    p.add_argument("--b", type=_finite, help=f"pose constant of the reactionless plane [rad] (default: {PAPER_B:g} "
+                   "for the paper's A and B on the built-in designs, otherwise chosen, and said why)")
+    p.add_argument("--duration", type=_finite, default=1.5, help="quintic travel time [s] (default 1.5)")
 
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the ``zrm`` argument parser."""
     parser = _Parser(prog="zrm", description="The zero-reaction manipulator (Papadopoulos and Abu-Abed). SI units.")
+    parser.add_argument("--version", action="version", version=f"zrm {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     def command(name: str, func: Callable[[argparse.Namespace], None], help_text: str,
@@ -238,6 +340,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--params", metavar="FILE", help="TOML parameter file (default: Table I)")
     p.add_argument("--configurations", type=_positive_int, default=1000, metavar="N",
                    help="random configurations for the Pinocchio check (default 1000)")
+    p.add_argument("--write-params", metavar="OUT",
+                   help="write the exact design (the lc nearest the given ones solving Eq. 10) as a parameter file")
     p = command("urdf", _cmd_urdf, "write the URDF of a parameter set", json_flag=False)
     p.add_argument("--params", metavar="FILE", help="TOML parameter file (default: Table I)")
     p.add_argument("--out", required=True, metavar="PATH", help="where to write the URDF")
@@ -266,14 +370,18 @@ def build_parser() -> argparse.ArgumentParser:
                    help="TOPPRA joint rate limits [rad/s]")
     _add_limits(p)
     _add_design(p, gravity=True)
+    _add_tolerance(p)
     p.add_argument("--csv", metavar="FILE", help="write t, q, qd, qdd, tau, base wrench per sample")
     p.add_argument("--png", metavar="FILE", help="write a plot of the trajectory")
     p = command("simulate", _cmd_simulate, "simulate a case of Fig. 5 on the closed-loop mechanism")
-    p.add_argument("--case", choices=CASES, default="reactionless", help="which motion (default reactionless)")
+    _add_motion(p)
+    _add_limits(p)
     _add_design(p, gravity=True)
-    p.add_argument("--dt", type=_finite, default=1e-3, help="control period and step [s] (default 1e-3)")
+    p.add_argument("--dt", type=_finite, default=CONTROL_PERIOD,
+                   help=f"control period and step [s] (default {CONTROL_PERIOD:g})")
     p.add_argument("--tau-max", nargs=3, type=_finite, metavar=("T1", "T2", "T3"),
                    help="cap the motor torques [N m]; the run reports whether and by how much they saturated")
+    _add_tolerance(p)
     p.add_argument("--csv", metavar="FILE", help="write the run per sample")
     p.add_argument("--png", metavar="FILE", help="write the case's Fig. 5 panel")
     p = command("reproduce", _cmd_reproduce, "reproduce the paper into a report folder (the main job)",
@@ -281,7 +389,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="zrm-report", metavar="DIR", help="report folder (default zrm-report)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p = command("view", _cmd_view, "show a case moving in a browser (meshcat on 127.0.0.1)", json_flag=False)
-    p.add_argument("--case", choices=CASES, default="reactionless", help="which motion (default reactionless)")
+    _add_motion(p)
+    _add_limits(p)
     p.add_argument("--port", type=int, help="HTTP port (default: a free one)")
     p.add_argument("--html", metavar="FILE", help="also write a self-contained HTML page of the animation")
     p.add_argument("--no-block", action="store_true", help="load the scene, print the URL and stop (for scripts)")
