@@ -46,3 +46,13 @@ def test_bad_limits_raise(kwargs, needle):
     """Invalid limits raise PlanningError naming the field or the empty result."""
     with pytest.raises(PlanningError, match=needle):
         Limits(**kwargs)
+
+
+def test_limit_errors_show_numbers_with_units_not_reprs():
+    """Bad limits given as numpy numbers are reported as plain numbers with their unit, never as Python reprs."""
+    for kwargs in ({"alpha1": (np.float64(2.0), np.float64(1.0))}, {"margin": np.float64(2.0)},
+                   {"alpha2": (np.float64(0.5), np.float64(7.0))}, {"alpha1": (3.1, 3.14)}):
+        with pytest.raises(PlanningError) as err:
+            Limits(**kwargs)
+        text = str(err.value)
+        assert "np." not in text and "float64" not in text and "rad" in text and "\n" not in text

@@ -151,9 +151,9 @@ def build_case(name: str, arm: Arm, start: ArrayLike = POINT_A, goal: ArrayLike 
 
     Raises:
         ChoiceError: Unknown case name.
-        PlanningError: A point is not reachable on the plane, the straight joint line between the two
-            configurations on it leaves the limits, or the minimum-norm Cartesian path (cases 1 and 2)
-            leaves them.
+        PlanningError: A point is not reachable on the plane, the two points lie in different admissible
+            pieces of it (no motion on the plane joins them), or the minimum-norm Cartesian path (cases 1
+            and 2) leaves the limits.
         TimingError: A bad duration, or no TOPPRA timing.
     """
     if name not in CASES:
@@ -162,9 +162,6 @@ def build_case(name: str, arm: Arm, start: ArrayLike = POINT_A, goal: ArrayLike 
     plane = choose_plane(arm, p_start, p_goal)[0] if b is None else b
     ends = endpoints(arm, p_start, p_goal, plane)
     q_a, q_b = ends
-    if not ends.line_admissible:
-        raise PlanningError(f"the straight joint line from {p_start} to {p_goal} m on the plane b = {shown(plane)} "
-                            "rad leaves the joint limits; choose another plane (b) or plan with via points (zrm plan)")
     line = LinePath(q_a, q_b)
 
     def between(q_goal: NDArray[np.float64]) -> str:

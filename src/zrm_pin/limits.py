@@ -9,7 +9,9 @@ Conventions (angles [rad]):
 * Parallelogram singularities. O-P-R-Q is flat when ``alpha1`` is 0 or pi; O-P-U-T is flat when
   ``q3 - q1 = alpha1 + alpha2 - pi`` is 0 or pi (mod 2 pi); P-U-W-S is flat when ``q3 - q2 = alpha2 - pi``
   is 0 or pi, i.e. ``alpha2`` in {0, pi, 2 pi}. :meth:`Limits.admits` keeps all three at least ``margin``
-  away from flat, besides checking the alpha limits.
+  away from flat, besides checking the alpha limits. Every band is bounded by straight lines in
+  (alpha1, alpha2), so the admissible set is a union of convex pieces that no motion crosses
+  (:mod:`zrm_pin.planning.pieces`).
 
 Default limits (:data:`DEFAULT_LIMITS`): ``alpha1`` in ``[0.2, pi - 0.2]``, ``alpha2`` in
 ``[0.2, pi - 0.2]``, margin 0.1 rad. Reason: the paper does not print its joint limits, so they were chosen
@@ -20,7 +22,9 @@ only (``alpha2 < pi``, the arm never passes through the stretched, singular ``al
 have ``q1`` in about ``[1.59, 1.91]`` rad: the paper's "reachable if the initial angle q1 is between 1.6 and
 1.9 rad" (A is the initial point of Section V). The result is insensitive to the exact numbers: upper limits
 between 2.85 and 3.0 rad give ``[1.58..1.63, 1.89..1.91]``. B's own ``q1`` can never exceed 1.754 rad in any
-configuration, so the paper's 1.6-1.9 cannot be B's ``q1``.
+configuration, so the paper's 1.6-1.9 cannot be B's ``q1``. The O-P-U-T band (``alpha1 + alpha2`` within
+0.1 rad of pi) cuts the default box into two pieces, ``alpha1 + alpha2`` below and above pi; A and B lie in
+the upper one on all their common planes.
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import configurations
+from ._checks import configurations, shown
 from .errors import PlanningError
 
 __all__ = ["DEFAULT_LIMITS", "TWO_PI", "Limits", "angles_from_relative", "distance_to_multiple", "relative_angles"]
@@ -94,31 +98,32 @@ class Limits:
                 lo, hi = (float(v) for v in value)
             except (TypeError, ValueError):
                 raise PlanningError(
-                    f"Limits.{name} = {value!r} is not a pair (lo, hi) of numbers; give e.g. (0.2, 2.9) [rad]"
+                    f"Limits.{name} = {shown(value)} is not a pair (lo, hi) of numbers; give e.g. (0.2, 2.9) rad"
                 ) from None
             if not (math.isfinite(lo) and math.isfinite(hi)):
-                raise PlanningError(f"Limits.{name} = {value!r} is not finite; give finite bounds [rad]")
+                raise PlanningError(f"Limits.{name} = {shown(value)} rad is not finite; give finite bounds [rad]")
             if not lo < hi:
-                raise PlanningError(f"Limits.{name} = {value!r} has lo >= hi; give lo < hi [rad]")
+                raise PlanningError(f"Limits.{name} = {shown(value)} rad has lo >= hi; give lo < hi [rad]")
             if lo < 0.0 or hi > TWO_PI:
                 raise PlanningError(
-                    f"Limits.{name} = {value!r} is outside [0, 2 pi]; give bounds in [0, {TWO_PI:.6f}] rad"
+                    f"Limits.{name} = {shown(value)} rad is outside [0, 2 pi]; give bounds in [0, {TWO_PI:.6f}] rad"
                 )
             object.__setattr__(self, name, (lo, hi))
         try:
             m = float(self.margin)
         except (TypeError, ValueError):
-            raise PlanningError(f"Limits.margin = {self.margin!r} is not a number; give e.g. 0.1 [rad]") from None
+            raise PlanningError(f"Limits.margin = {shown(self.margin)} is not a number; give e.g. 0.1 rad") from None
         if not (math.isfinite(m) and 0.0 <= m < math.pi / 2):
-            raise PlanningError(f"Limits.margin = {self.margin!r} must be finite and in [0, pi/2) [rad]")
+            raise PlanningError(f"Limits.margin = {shown(self.margin)} rad must be finite and in [0, pi/2); "
+                                "give e.g. 0.1 rad")
         object.__setattr__(self, "margin", m)
         a1 = np.linspace(*self.alpha1, 401)
         a2 = np.linspace(*self.alpha2, 401)
         if not np.any(self.slack_relative(a1[:, None], a2[None, :]) > 0):
             raise PlanningError(
-                f"Limits alpha1={self.alpha1}, alpha2={self.alpha2} leave no admissible pose after the "
-                f"margin {m} rad (every pose has a parallelogram within the margin of flat); "
-                "widen the limits or lower the margin"
+                f"Limits alpha1 in [{self.alpha1[0]:.4g}, {self.alpha1[1]:.4g}] rad, alpha2 in [{self.alpha2[0]:.4g}, "
+                f"{self.alpha2[1]:.4g}] rad leave no admissible pose after the margin {m:.4g} rad (every pose has a "
+                "parallelogram within the margin of flat); widen the limits or lower the margin"
             )
 
     def slack_relative(self, alpha1: ArrayLike, alpha2: ArrayLike) -> NDArray[np.float64]:

@@ -6,6 +6,7 @@ Modules, in the order data flows through them:
 * :mod:`~zrm_pin.planning.selfmotion`: the configurations that reach a point (Eq. 17);
 * :mod:`~zrm_pin.planning.ik`: inverse kinematics on a plane, and the one Newton solver on it;
 * :mod:`~zrm_pin.planning.intervals`: unions of intervals of b or q1;
+* :mod:`~zrm_pin.planning.pieces`: the admissible pieces of a plane (a motion stays in one);
 * :mod:`~zrm_pin.planning.reach`: which planes hold two points (Fig. 3), the plane and end configurations;
 * :mod:`~zrm_pin.planning.workspace`: the reactionless workspace of a plane (Eq. 19, Fig. 4);
 * :mod:`~zrm_pin.planning.paths`: geometric paths on a plane for the timing laws.
@@ -16,20 +17,25 @@ Every function takes an :class:`~zrm_pin.arm.Arm` first.
 from .ik import IKSolution, ik_on_plane
 from .kinematics import augmented_jacobian, forward_kinematics, jacobian, pose_constant
 from .paths import CartesianLinePath, JointPath, LinePath, SplinePath, cartesian_line, via_spline
-from .reach import Endpoints, ReachResult, choose_plane, endpoints, reach
+from .pieces import PlanePiece, PlanePieces, plane_pieces, plane_q1, turn_period
+from .reach import Connection, Endpoints, ReachResult, choose_plane, endpoints, reach
 from .selfmotion import SelfMotionPiece, pose_constant_range, self_motion
-from .workspace import Workspace, workspace
+from .workspace import Workspace, WorkspacePiece, workspace
 
 __all__ = [
     "CartesianLinePath",
+    "Connection",
     "Endpoints",
     "IKSolution",
     "JointPath",
     "LinePath",
+    "PlanePiece",
+    "PlanePieces",
     "ReachResult",
     "SelfMotionPiece",
     "SplinePath",
     "Workspace",
+    "WorkspacePiece",
     "augmented_jacobian",
     "cartesian_line",
     "choose_plane",
@@ -37,10 +43,13 @@ __all__ = [
     "forward_kinematics",
     "ik_on_plane",
     "jacobian",
+    "plane_pieces",
+    "plane_q1",
     "pose_constant",
     "pose_constant_range",
     "reach",
     "self_motion",
+    "turn_period",
     "via_spline",
     "workspace",
 ]
