@@ -112,7 +112,7 @@ def test_plan_without_b_says_which_and_why():
     """Without --b, `zrm plan` picks a feasible plane and says which and why."""
     out = run("plan", "--start", "0.5", "0.5", "--goal", "0.55", "0.9")
     assert out.returncode == 0, out.stderr
-    assert "middle of the widest common interval" in out.stdout
+    assert "middle of the widest interval" in out.stdout and "on which a motion joins the points" in out.stdout
 
 
 def test_simulate_json_keys(tmp_path):
@@ -321,7 +321,7 @@ CLI_CASES = [
     # planes no point is on
     ("plane-off-range", ["plan", *AB, "--b", "9", "--csv", "{o}/m.csv", "--png", "{o}/m.png"], "would work"),
     ("plane-huge", ["plan", *AB, "--b", "1e300"], "beyond"),
-    ("workspace-empty-plane", ["workspace", "--b", "100", "--png", "{o}/w.png"], "empty"),
+    ("workspace-huge-b", ["workspace", "--b", "1e7", "--png", "{o}/w.png"], "beyond"),
     ("workspace-huge-plane", ["workspace", "--b", "1e300"], "beyond"),
     # limits that leave nothing, or are malformed
     ("limits-leave-nothing", ["reach", *AB, "--alpha1", "3.1", "3.14", "--png", "{o}/r.png"], "no admissible"),

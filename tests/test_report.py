@@ -13,7 +13,7 @@ from zrm_pin import TABLE_I, Arm, InputFileError, analytic
 from zrm_pin.cases import CASES
 from zrm_pin.model.robot import load_robot
 from zrm_pin.planning.kinematics import forward_kinematics
-from zrm_pin.report import FIGURES, format_summary, reproduce
+from zrm_pin.report import COMPARISON_PAGE, FIGURES, format_summary, reproduce
 
 #: A number as the report prints it: 0.484, 1.2e-05, 4.7e+12 (integers are counts, equation and figure numbers).
 NUMBER = re.compile(r"(?<![\w.])-?(?:\d+\.\d+(?:e[-+]?\d+)?|\d+e[-+]?\d+)(?![\w.])")
@@ -53,7 +53,8 @@ def test_reproduce_writes_every_file(report):
     """The report folder holds the figures, one page per case, summary.json and report.md, and nothing else."""
     out, _ = report
     names = sorted(p.name for p in out.iterdir())
-    assert names == sorted([*FIGURES, "summary.json", "report.md"] + [f"motion_{c}.html" for c in CASES])
+    assert names == sorted([*FIGURES, "summary.json", "report.md", COMPARISON_PAGE]
+                           + [f"motion_{c}.html" for c in CASES])
     for name in names:
         if name.endswith(".png"):
             assert (out / name).read_bytes()[:4] == b"\x89PNG"

@@ -20,7 +20,7 @@ import numpy as np
 from . import __version__
 from .arm import DESIGNS, Arm
 from .cases import CASES, CONTROL_PERIOD, PAPER_B, POINT_A, POINT_B, Case
-from .errors import PlanningError, ZrmError
+from .errors import ZrmError
 from .files import check_writable, json_text, write_atomic
 from .limits import DEFAULT_LIMITS, Limits
 from .model.parameters import TABLE_I, Params, load_params
@@ -187,6 +187,8 @@ def _cmd_reach(args: argparse.Namespace) -> None:
     lim = arm.limits
     r = reach(arm, args.start, args.goal)
     obj = {"start": r.start, "goal": r.goal, "b_start": r.b_start, "b_goal": r.b_goal, "overlap": r.overlap,
+           "connected": [c._asdict() for c in r.connected], "separated": r.separated_b,
+           "start_pieces": r.start_pieces, "goal_pieces": r.goal_pieces, "separation": r.separation,
            "q1_start": r.q1_start, "q1_goal": r.q1_goal, "reachable": r.reachable, "limits": lim.describe()}
     if args.png:
         save_png(plot_reach(arm, args.start, args.goal), args.png)
@@ -199,18 +201,21 @@ def _cmd_workspace(args: argparse.Namespace) -> None:
 
     _outputs(args, "png")
     ws = workspace(_arm(args), args.b)
-    if ws.area == 0.0:
-        raise PlanningError(f"no configuration inside the limits lies on the plane b = {args.b} rad, so its "
-                            "workspace is empty; `zrm reach` gives the b ranges of points")
-    points = [tuple(pt) for pt in (args.point or [])]
+    points = [(x, y) for x, y in (args.point or [])]
     contains = ws.contains(np.array(points)).tolist() if points else []
-    obj = {"b": args.b, "area": ws.area, "resolution": ws.resolution, "contains": contains, "points": points}
+    piece = [ws.pieces[i].label if i >= 0 else None for i in ws.piece_of(np.array(points))] if points else []
+    obj = {"b": args.b, "area": ws.area, "area_error": ws.area_error, "raster_area": ws.raster_area,
+           "pieces": [{"label": p.label, "area": p.area, "area_error": p.area_error} for p in ws.pieces],
+           "points": points, "contains": contains, "piece": piece, "limits": ws.limits.describe()}
     if args.png:
         save_png(plot_workspace(ws, points=points or None), args.png)
-    text = f"reactionless workspace of b = {args.b} rad: area {ws.area:.4f} m^2 (raster {ws.resolution} m)"
-    text += "".join(f"\n  ({x}, {y}) m: {'inside' if c else 'outside'}" for (x, y), c in zip(points, contains,
-                                                                                             strict=True))
-    _emit(args, obj, text)
+    lines = [f"reactionless workspace of b = {args.b:g} rad: {ws.area:.4f} m^2 (estimated error {ws.area_error:.1e} "
+             f"m^2), in {len(ws.pieces)} pieces; a motion joins two points of one piece"]
+    lines += [f"  piece {p.label}: {p.area:.4f} m^2" for p in ws.pieces]
+    lines += [f"  point ({x:g}, {y:g}) m: " + (f"in piece {pc}" if pc else "outside")
+              for (x, y), pc in zip(points, piece, strict=True)]
+    lines.append(f"limits: {ws.limits.describe()}")
+    _emit(args, obj, "\n".join(lines))
 
 
 def _cmd_plan(args: argparse.Namespace) -> None:
@@ -276,8 +281,10 @@ def _cmd_view(args: argparse.Namespace) -> None:
 
     _outputs(args, "html")
     arm = _arm(args)
-    res = simulate(arm, _case(args, arm).trajectory)
-    server = show(arm.robot, res.t, res.q, res.wrench[:, 5], port=args.port, html=args.html, block=not args.no_block)
+    case = _case(args, arm)
+    res = simulate(arm, case.trajectory)
+    server = show(arm.robot, res.t, res.q, res.wrench[:, 5], port=args.port, html=args.html, block=not args.no_block,
+                  title=f"{case.name}: {case.description}")
     if server is not None:  # --no-block: the scene was loaded and the URL printed; stop the server now
         server.close()
 

@@ -43,6 +43,10 @@ FIGURES = {
     "toppra_held.png": "TOPPRA held on the control clock, simulated in closed loop: torques against the limits",
 }
 
+#: The cases the comparison page puts side by side, and its file name.
+COMPARED = ("cartesian", "reactionless")
+COMPARISON_PAGE = "motion_compare.html"
+
 #: Weightings of Eq. (10)'s weighted minimum-norm solution tried against Table I's lc (name -> w_i).
 _WEIGHTINGS = {"1": lambda p: np.ones(9), "m": lambda p: np.asarray(p.m), "m^2": lambda p: np.asarray(p.m) ** 2,
                "1/m": lambda p: 1.0 / np.asarray(p.m), "I": lambda p: np.asarray(p.I), "l": lambda p: np.asarray(p.l)}
@@ -172,7 +176,7 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
     from .planning.reach import reach
     from .planning.workspace import workspace
     from .show.figures import plot_cases, plot_reach, plot_trajectory, plot_workspace, save_png
-    from .show.viewer import export_html
+    from .show.viewer import export_comparison_html, export_html, shared_moment_scale
 
     out = Path(out_dir)
     if not out.is_dir():
@@ -256,9 +260,15 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
         save_png(plot_trajectory(res.t, res.q, res.tau, res.wrench[:, 5], title, limit), out / png)
     step("timing")
     if html:
+        scale = shared_moment_scale(res.wrench[:, 5] for res in runs["exact"].values())
+        summary["pages"] = {"moment_scale": scale, "compared": list(COMPARED)}
         for name, res in runs["exact"].items():
-            export_html(out / f"motion_{name}.html", robot, res.t, res.q, res.wrench[:, 5])
+            export_html(out / f"motion_{name}.html", robot, res.t, res.q, res.wrench[:, 5],
+                        title=f"{name}: {cases[name].description}", moment_scale=scale)
             step(f"{name}.html")
+        export_comparison_html(out / COMPARISON_PAGE, robot,
+                               {n: (runs["exact"][n].t, runs["exact"][n].q, runs["exact"][n].wrench[:, 5])
+                                for n in COMPARED}, moment_scale=scale)
     bar.close()
     write_atomic(out / "summary.json", json_text(summary))
     write_atomic(out / "report.md", format_report(summary))
@@ -451,16 +461,23 @@ def format_report(s: dict[str, Any]) -> str:
         "",
         fig("toppra_held.png"),
         "",
-        "## Motion pages",
-        "",
-        "One animated page per case on the exact design. Each is a self-contained HTML file (the viewer and the "
-        "scene in one file, about 1 MB): open it in a web browser straight from this folder (double-click it, or "
-        "`file://` its path), no server or network needed. It plays once on load; the controls at the top right "
-        "replay, pause and scrub it. Add `#t=<seconds>` to the address to open it paused at that time, e.g. "
-        f"`motion_cartesian.html#t={ex['cartesian']['peak_base_moment_time']:.3f}` shows case 1 at its peak base "
-        "moment.",
-        "",
-        *[f"- `motion_{name}.html`: {c['description']}." for name, c in ex.items()],
-        "",
     ]
+    if "pages" in s:
+        lines += [
+            "## Motion pages",
+            "",
+            "One animated page per case on the exact design. Each is a self-contained HTML file (the viewer and the "
+            "scene in one file, about 1 MB): open it in a web browser straight from this folder (double-click it, or "
+            "`file://` its path), no server or network needed. It plays once on load; the controls at the top right "
+            "replay, pause and scrub it. Add `#t=<seconds>` to the address to open it paused at that time, e.g. "
+            f"`motion_cartesian.html#t={ex['cartesian']['peak_base_moment_time']:.3f}` shows case 1 at its peak base "
+            "moment.",
+            "",
+            *[f"- `motion_{name}.html`: {c['description']}." for name, c in ex.items()],
+            f"- `{COMPARISON_PAGE}`: {' and '.join(s['pages']['compared'])} side by side, in step.",
+            "",
+            f"Every page draws the base moment as a bar on one scale, {s['pages']['moment_scale']:g} N m at full "
+            "length, so that a near-zero moment looks near zero beside the others.",
+            "",
+        ]
     return "\n".join(lines)

@@ -3,13 +3,16 @@ that records instead of sending, and headless Chromium screenshots."""
 
 from __future__ import annotations
 
+import base64
 import contextlib
 import os
+import re
 import shutil
 import signal
 import socket
 import subprocess
 import tempfile
+from html.parser import HTMLParser
 from pathlib import Path
 from typing import Any
 
@@ -191,3 +194,71 @@ def near_colour(img: np.ndarray, rgb: tuple[float, ...], tol: int = 40) -> np.nd
 def changed(a: np.ndarray, b: np.ndarray) -> float:
     """Return the fraction of pixels that differ by more than 40 levels between two pictures."""
     return float((np.abs(a - b).max(axis=2) > 40).mean())
+
+
+# -- static pages -------------------------------------------------------------------
+
+
+class _Header(HTMLParser):
+    """Collect the text of the element with id zrm-header, and each zrm-motion span's attributes."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.depth = 0
+        self.text: list[str] = []
+        self.motions: list[tuple[str, float]] = []
+        self.title = ""
+        self._in_title = False
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        a = dict(attrs)
+        if tag == "title":
+            self._in_title = True
+        if self.depth or a.get("id") == "zrm-header":
+            self.depth += 1
+        if a.get("class") == "zrm-motion":
+            self.motions.append((a["data-name"] or "", float(a["data-peak-moment"] or "nan")))
+
+    def handle_endtag(self, tag: str) -> None:
+        if tag == "title":
+            self._in_title = False
+        if self.depth:
+            self.depth -= 1
+
+    def handle_startendtag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        pass  # <br/>: no depth change
+
+    def handle_data(self, data: str) -> None:
+        if self._in_title:
+            self.title += data
+        if self.depth:
+            self.text.append(data)
+
+
+def _parse(page: str) -> _Header:
+    parser = _Header()
+    parser.feed(page.replace("<br>", " "))
+    return parser
+
+
+def header_text(page: str) -> str:
+    """Return the visible text of a zrm page's top-left header."""
+    return " ".join("".join(_parse(page).text).split())
+
+
+def page_title(page: str) -> str:
+    """Return the page's <title>."""
+    return _parse(page).title
+
+
+def page_peaks(page: str) -> list[tuple[str, float]]:
+    """Return each (motion name, peak moment [N m]) the header states."""
+    return _parse(page).motions
+
+
+def page_commands(page: str) -> list[dict[str, Any]]:
+    """Decode the scene commands a meshcat static page replays (msgpack in base64 data URLs)."""
+    import umsgpack
+
+    found = re.findall(r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"\)', page)
+    return [umsgpack.unpackb(base64.b64decode(chunk)) for chunk in found]

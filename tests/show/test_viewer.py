@@ -26,7 +26,19 @@ from zrm_pin.model.urdf import SET_COLOURS
 from zrm_pin.show import viewer
 from zrm_pin.show.scene import ROOT, Scene
 
-from .support import alive, changed, children, listener_pid, matrix, near_colour, recording_visualizer, screenshot
+from .support import (
+    alive,
+    changed,
+    children,
+    header_text,
+    listener_pid,
+    matrix,
+    near_colour,
+    page_peaks,
+    page_title,
+    recording_visualizer,
+    screenshot,
+)
 
 Q_A = np.array([1.75, 2.95, 3.90])
 Q_B = np.array([1.55, 3.30, 4.20])
@@ -125,6 +137,83 @@ def test_bad_fps_is_a_viewer_error(robot, motion, fps):
     assert "\n" not in str(info.value) and window.commands == []
 
 
+# -- titles and one moment scale -------------------------------------------------
+
+
+def _bar_values(anim) -> tuple[np.ndarray, np.ndarray]:
+    """Return the bar's keyed times [s] (at the animation's fps) and x scales."""
+    track = _track(anim, "base_moment", "bar")["scale"]
+    return np.array(track.frames, dtype=float) / anim.default_framerate, np.array([v[0] for v in track.values])
+
+
+def test_one_scale_gives_bars_in_the_ratio_of_the_moments(robot, motion):
+    """With one moment_scale, every frame's bar is the interpolated moment over that scale, so bars compare."""
+    t, qs, moment = motion
+    small = 0.01 * moment + 0.0002 * np.cos(3 * t)  # another shape, about 100 times smaller
+    scale = 0.05
+    bars = {}
+    for name, n in (("large", moment), ("small", small)):
+        vis, _ = recording_visualizer()
+        times, bar = _bar_values(viewer.animation(vis, robot, t, qs, n, play=False, moment_scale=scale))
+        np.testing.assert_allclose(bar, np.interp(times, t, n) / scale, rtol=1e-9, atol=2e-6)  # 0 is drawn 1e-6
+        bars[name] = bar
+    ratio = np.abs(small).max() / np.abs(moment).max()
+    assert np.abs(bars["small"]).max() / np.abs(bars["large"]).max() == pytest.approx(ratio, rel=0.05)
+    vis, _ = recording_visualizer()  # on its own scale the small moment would fill its bar
+    _, alone = _bar_values(viewer.animation(vis, robot, t, qs, small, play=False))
+    assert np.abs(alone).max() > 0.2 > np.abs(bars["small"]).max()
+
+
+def test_shared_moment_scale_is_the_round_number_above_the_largest_peak():
+    """shared_moment_scale is the smallest m x 10^k (m in 1, 2, 5) at or above the largest |moment| of all motions."""
+    rng = np.random.default_rng(3)
+    candidates = np.array([m * 10.0**k for k in range(-4, 4) for m in (1, 2, 5)])
+    for _ in range(50):
+        moments = [rng.normal(size=20) * 10.0 ** rng.uniform(-2.5, 1.5) for _ in range(rng.integers(1, 5))]
+        peak = max(np.abs(m).max() for m in moments)
+        expected = max(candidates[candidates >= peak * (1 - 1e-12)].min(), viewer.MIN_MOMENT_SCALE)
+        assert viewer.shared_moment_scale(moments) == pytest.approx(expected, rel=1e-12)
+    for bad in ([], [[np.nan]], [[]], ["x"]):
+        with pytest.raises(ViewerError):
+            viewer.shared_moment_scale(bad)
+
+
+def test_page_names_the_motion_and_its_peak_moment(robot, motion, tmp_path):
+    """The page's title and top-left text give the motion's name and its peak |moment| computed from the input."""
+    t, qs, moment = motion
+    title = 'case <1> & "the cartesian line"'
+    page = viewer.export_html(tmp_path / "m.html", robot, t, qs, moment, title=title, moment_scale=0.05)
+    text = page.read_text(encoding="utf-8")
+    peak = float(np.max(np.abs(moment)))
+    assert page_title(text) == title
+    assert page_peaks(text) == [(title, pytest.approx(peak, rel=1e-15))]
+    header = header_text(text)
+    assert header.startswith(title) and f"{peak:.3g} N m" in header and "\u00b10.05 N m" in header
+    assert "<1>" not in text  # escaped, not markup
+
+
+def test_the_caption_above_the_arm_is_drawn(robot, motion):
+    """The animation draws a caption plate above every link of the motion (the name and peak live there too)."""
+    vis, window = recording_visualizer()
+    viewer.animation(vis, robot, *motion, title="demo", play=False)
+    caption = window.last("set_object", f"/meshcat/{ROOT}/caption")["object"]
+    assert caption["images"][0]["url"].startswith("data:image/png;base64,")
+    y = matrix(window.last("set_transform", f"/meshcat/{ROOT}/caption"))[1, 3]
+    drawn = Scene.drawn_in(vis)
+    assert drawn is not None and drawn.caption.startswith("demo: peak |n_z| = ")
+    tops = [robot.end_effector(q)[1] for q in motion[1]]
+    assert y > max(tops)
+
+
+@pytest.mark.parametrize("title", [3, None, "x" * 201])
+def test_bad_title_is_a_viewer_error(robot, motion, title):
+    """A title that is not text, or longer than MAX_TITLE characters, is a one-line ViewerError."""
+    vis, window = recording_visualizer()
+    with pytest.raises(ViewerError, match="title") as info:
+        viewer.animation(vis, robot, *motion, title=title)
+    assert "\n" not in str(info.value) and window.commands == []
+
+
 # -- process and socket inspection through /proc -------------------------------
 
 _SHOW = """
@@ -192,12 +281,13 @@ def test_show_without_blocking_returns_the_running_server(robot, motion, tmp_pat
     """show(block=False) prints the loopback URL, writes the page if asked, and hands back a server to close."""
     out = io.StringIO()
     with redirect_stdout(out):
-        server = viewer.show(robot, *motion, html=tmp_path / "live.html", block=False)
+        server = viewer.show(robot, *motion, html=tmp_path / "live.html", block=False, title="demo move")
     try:
         assert isinstance(server, viewer.LoopbackServer) and server.running
-        assert f"open {server.web_url} (only from this machine)" in out.getvalue()
+        assert f"demo move: open {server.web_url} (only from this machine)" in out.getvalue()
         assert server.web_url.startswith("http://127.0.0.1:")
         assert (tmp_path / "live.html").stat().st_size > 0.5e6
+        assert header_text((tmp_path / "live.html").read_text(encoding="utf-8")).startswith("demo move")
     finally:
         server.close()
     assert not children()

@@ -5,24 +5,36 @@
 * :func:`plot_workspace` (Fig. 4): the reactionless workspace of one plane in
   the Cartesian plane [m], with optional labelled points.
 * :func:`plot_cases` (Fig. 5): snapshots of links 1, 5, 9 and the motor
-  torques and base moment [N m] against time [s], one column per case.
+  torques and base moment [N m] against time [s], one column per case, the
+  torque panels on one y scale.
 * :func:`plot_trajectory`: one timed trajectory (angles, torques with their
   limits, base moment).
 
-Both return a :class:`matplotlib.figure.Figure`; pass ``ax`` to draw into an
-existing axes instead. Save with ``fig.savefig(path)``.
+Every figure explains itself: each colour, line style and fading has a legend
+entry, the legends sit outside the data (right of the axes), long titles wrap,
+and at the default size and :data:`DPI` a figure is at least 1600 px wide.
+Each returns a :class:`matplotlib.figure.Figure`; :func:`plot_reach` and
+:func:`plot_workspace` can draw into an existing ``ax`` instead. Save with
+:func:`save_png` (atomic, at :data:`DPI`).
 """
 
 from __future__ import annotations
 
 import io
 import os
+import textwrap
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
-from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
+from matplotlib.legend import Legend
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch, PathPatch
+from matplotlib.path import Path as MplPath
+from matplotlib.transforms import Bbox
 from numpy.typing import ArrayLike, NDArray
 
 from ..arm import Arm
@@ -33,9 +45,32 @@ from ..planning.selfmotion import self_motion
 from ..planning.workspace import Workspace
 from ..simulation import SimulationResult
 
-__all__ = ["plot_cases", "plot_reach", "plot_trajectory", "plot_workspace", "save_png"]
+__all__ = ["DPI", "plot_cases", "plot_reach", "plot_trajectory", "plot_workspace", "save_png"]
 
+#: Resolution of the figures and of :func:`save_png` [dots per inch]; the default sizes give >= 1600 px across.
+DPI = 200
+
+#: Colours of the start and goal points (Fig. 3).
 _COLORS = ("tab:blue", "tab:red")
+
+#: Colours of the workspace's pieces (Fig. 4), by piece index.
+_PIECE_COLOURS = ("tab:green", "tab:purple", "tab:orange", "tab:cyan", "tab:olive", "tab:pink")
+
+#: Line style of each self-motion branch (Fig. 3).
+_BRANCH_STYLES = {"elbow+": ("-", "solid"), "elbow-": ("--", "dashed")}
+
+#: Characters of a wrapped title per inch of figure width (12 pt text is about 11).
+_TITLE_CHARS_PER_INCH = 9
+
+#: The links of a snapshot (Fig. 5): link set, line width [pt] and legend entry.
+_SNAPSHOT_LINKS = ((1, 2.6, "link 1 (set 1, turns with q1)"), (2, 2.0, "link 5 (set 2, turns with q2)"),
+                   (3, 1.6, "link 9 (set 3, turns with q3)"))
+
+#: Longest line of a legend entry before it wraps [characters].
+_LEGEND_CHARS = 50
+
+#: Opacity of the first and the last snapshot (Fig. 5): faint = start, dark = end.
+_FADE = (0.2, 1.0)
 
 
 def _axes(ax: Axes | None, size: tuple[float, float]) -> tuple[Figure, Axes]:
@@ -43,14 +78,50 @@ def _axes(ax: Axes | None, size: tuple[float, float]) -> tuple[Figure, Axes]:
         fig = ax.get_figure()
         assert isinstance(fig, Figure)
         return fig, ax
-    fig = Figure(figsize=size, layout="constrained")
+    fig = Figure(figsize=size, dpi=DPI, layout="constrained")
     return fig, fig.add_subplot()
+
+
+def _set_colour(group: int) -> tuple[float, float, float]:
+    """Return the RGB colour of link set ``group`` (1, 2, 3: the links turning with q1, q2, q3)."""
+    r, g, b, _ = SET_COLOURS[group]
+    return (r, g, b)
+
+
+def _legend_outside(ax: Axes, handles: Sequence[Artist] | None = None) -> Legend:
+    """Put the legend of ``ax`` right of it, outside the data (constrained layout makes room)."""
+    if handles is None:
+        handles = ax.get_legend_handles_labels()[0]
+    return ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+                     fontsize="small")
+
+
+def _suptitle(fig: Figure, title: str) -> None:
+    """Give the figure a title wrapped to its width (never cut at the edges)."""
+    if title:
+        width = max(20, int(fig.get_figwidth() * _TITLE_CHARS_PER_INCH))
+        fig.suptitle(textwrap.fill(title, width=width))
+
+
+def _entry(what: str, values: str) -> str:
+    """Return a legend entry ``what: values``, the values on a line of their own if it is long."""
+    one = f"{what}: {values}"
+    return one if len(one) <= _LEGEND_CHARS else f"{what}:\n{values}"
+
+
+def _intervals(intervals: Sequence[tuple[float, float]]) -> str:
+    return ", ".join(f"[{lo:.3f}, {hi:.3f}]" for lo, hi in intervals)
 
 
 def plot_reach(
     arm: Arm, start: ArrayLike, goal: ArrayLike, ax: Axes | None = None, b_mark: float | None = None,
 ) -> Figure:
     """Plot feasible ``q1`` against ``b`` for two points, common ``b`` range shaded (Fig. 3).
+
+    Colour tells the point (blue start, red goal), line style the branch (solid elbow+,
+    dashed elbow-); grey shades the planes on which a reactionless motion joins the points,
+    hatching the common planes on which none does (the points lie in pieces apart), blue the start
+    q1 from which the goal is reachable. The legend, right of the axes, lists only what is drawn.
 
     Args:
         arm: The arm (parameters and joint limits).
@@ -59,28 +130,48 @@ def plot_reach(
         ax: Axes to draw into (a new figure if None).
         b_mark: Optional plane to mark with a vertical line [rad] (e.g. 2.4).
     """
-    fig, ax = _axes(ax, (6.4, 4.8))
+    fig, ax = _axes(ax, (9.6, 5.4))
     r = reach(arm, start, goal)
+    points: list[Artist] = []
+    branches: set[str] = set()
+    missing = []
     for point, color, name in ((r.start, _COLORS[0], "start"), (r.goal, _COLORS[1], "goal")):
-        first = True
-        for piece in self_motion(arm, point):
-            style = "-" if piece.branch == "elbow+" else "--"
-            ax.plot(piece.b, piece.q[:, 0], style, color=color, lw=1.8,
-                    label=f"{name} ({point[0]:.2f}, {point[1]:.2f}) m" if first else None)
-            first = False
-    for i, (lo, hi) in enumerate(r.overlap):
-        ax.axvspan(lo, hi, color="0.8", alpha=0.6, zorder=0,
-                   label=f"common b: [{lo:.3f}, {hi:.3f}] rad" if i == 0 else None)
+        pieces = self_motion(arm, point)
+        for piece in pieces:
+            ax.plot(piece.b, piece.q[:, 0], _BRANCH_STYLES[piece.branch][0], color=color, lw=1.8)
+            branches.add(piece.branch)
+        label = f"{name} ({point[0]:.2f}, {point[1]:.2f}) m"
+        if pieces:
+            points.append(Patch(color=color, label=label))
+        else:
+            missing.append(label)
+    styles: list[Artist] = [Line2D([], [], color="k", ls=style, lw=1.8, label=f"{word}: {branch} branch")
+                            for branch, (style, word) in _BRANCH_STYLES.items() if branch in branches]
+    shades: list[Artist] = []
+    for intervals, style, label in (
+            (r.connected_b, {"color": "0.8", "alpha": 0.6}, "b where a motion joins them"),
+            (r.separated_b, {"facecolor": "none", "edgecolor": "0.6", "hatch": "//", "lw": 0.0},
+             "b common to both, no motion (pieces apart)")):
+        for i, (lo, hi) in enumerate(intervals):
+            span = ax.axvspan(lo, hi, zorder=0, **style)  # type: ignore[arg-type]
+            if i == 0:
+                span.set_label(_entry(label, f"{_intervals(intervals)} rad"))
+                shades.append(span)
     for i, (lo, hi) in enumerate(r.q1_start):
-        ax.axhspan(lo, hi, color=_COLORS[0], alpha=0.08, zorder=0,
-                   label=f"start q1 reaching goal: [{lo:.3f}, {hi:.3f}] rad" if i == 0 else None)
+        span = ax.axhspan(lo, hi, color=_COLORS[0], alpha=0.12, zorder=0)
+        if i == 0:
+            span.set_label(_entry("start q1 from which the goal is reachable", f"{_intervals(r.q1_start)} rad"))
+            shades.append(span)
     if b_mark is not None:
-        ax.axvline(float(b_mark), color="k", lw=0.8, ls=":", label=f"b = {float(b_mark):g} rad")
+        shades.append(ax.axvline(float(b_mark), color="k", lw=0.8, ls=":", label=f"plane b = {float(b_mark):g} rad"))
+    if missing:
+        ax.text(0.02, 0.98, "\n".join(f"{m}: no admissible configuration" for m in missing),
+                transform=ax.transAxes, va="top", fontsize="small")
     ax.set_xlabel("pose constant b [rad]")
     ax.set_ylabel(r"$q_1$ [rad]")
     ax.set_title("Range of $q_1$ and pose constants b for two (x, y) points (Fig. 3)")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower right", fontsize="small", title="solid: elbow+, dashed: elbow-", title_fontsize="small")
+    _legend_outside(ax, points + styles + shades)
     return fig
 
 
@@ -88,128 +179,189 @@ def plot_workspace(
     ws: Workspace, ax: Axes | None = None,
     points: Mapping[str, Sequence[float]] | Sequence[Sequence[float]] | None = None,
 ) -> Figure:
-    """Plot the reactionless workspace of a plane (Fig. 4).
+    """Plot the reactionless workspace of a plane (Fig. 4), one colour per connected piece.
+
+    Two points are joined by a reactionless motion on this plane when one piece reaches both (pieces may
+    overlap: a point can be reached in several of them). Each piece is filled in its colour and outlined,
+    its area and the estimated error in the legend.
 
     Args:
         ws: Workspace from :func:`zrm_pin.planning.workspace.workspace`.
         ax: Axes to draw into (a new figure if None).
-        points: Points to mark, either ``{"A": (x, y), ...}`` or a list of (x, y) [m].
+        points: Points to mark, either ``{"A": (x, y), ...}`` or a list of (x, y) [m]; the legend says
+            which pieces reach each.
     """
-    fig, ax = _axes(ax, (6.0, 6.0))
-    cmap = ListedColormap(["white", "0.45"])
-    ax.imshow(ws.occupancy, origin="lower", extent=ws.extent, cmap=cmap, vmin=0, vmax=1,
-              interpolation="nearest")
-    ax.plot([], [], "s", color="0.45", label=f"reactionless workspace ({ws.area:.3f} m$^2$)")
-    ax.plot(0, 0, "k+", ms=10, label="base axis O")
+    fig, ax = _axes(ax, (10.0, 7.5))
+    handles: list[Artist] = []
+    for wp in ws.pieces:
+        colour = _PIECE_COLOURS[wp.index % len(_PIECE_COLOURS)]
+        for poly in getattr(wp.region, "geoms", [wp.region]):
+            patch = PathPatch(_polygon_path(poly), facecolor=colour, edgecolor=colour, alpha=0.45, lw=1.0)
+            ax.add_patch(patch)
+        handles.append(Patch(facecolor=colour, edgecolor=colour, alpha=0.45,
+                             label=f"piece {wp.label}: {wp.area:.4f} $\\pm$ {wp.area_error:.1e} m$^2$"))
+    handles += ax.plot(0, 0, "k+", ms=10, label="base axis O")
     if points is not None:
-        items = points.items() if isinstance(points, Mapping) else ((None, p) for p in points)
+        items = list(points.items() if isinstance(points, Mapping) else ((None, p) for p in points))
         for name, (x, y) in items:
-            ax.plot(x, y, "o", ms=7, mec="k", label=f"{name} ({x:.2f}, {y:.2f}) m" if name else f"({x:.2f}, {y:.2f}) m")
-    occ = np.argwhere(ws.occupancy)
-    if occ.size:
-        x0, _, y0, _ = ws.extent
-        lo = occ.min(axis=0) * ws.resolution
-        hi = (occ.max(axis=0) + 1) * ws.resolution
-        pad = 0.05
-        ax.set_xlim(x0 + lo[1] - pad, x0 + hi[1] + pad)
-        ax.set_ylim(y0 + lo[0] - pad, y0 + hi[0] + pad)
+            reached = [wp.label for wp, hit in zip(ws.pieces, ws.pieces_of((x, y)), strict=True) if hit]
+            where = f"in piece {', '.join(reached)}" if reached else "outside"
+            text = f"{name} ({x:.2f}, {y:.2f}) m" if name else f"({x:.2f}, {y:.2f}) m"
+            handles += ax.plot(x, y, "o", ms=7, mec="k", label=f"{text}: {where}")
+    ax.autoscale_view()
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_title(f"Reactionless workspace for b = {ws.b:g} rad (Fig. 4)")
+    ax.set_title(f"Reactionless workspace of b = {ws.b:g} rad (Fig. 4): {ws.area:.4f} $\\pm$ {ws.area_error:.1e} m$^2$")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower right", fontsize="small", framealpha=0.9)
+    legend = _legend_outside(ax, handles)
+    legend.set_title("a motion joins points of one piece")
     return fig
 
 
+def _polygon_path(poly: Any) -> MplPath:
+    """Return a matplotlib path of a shapely polygon with its holes (outer ring counter-clockwise, holes clockwise)."""
+    import shapely
+
+    poly = shapely.orient_polygons(poly)
+    rings = [np.asarray(poly.exterior.coords)] + [np.asarray(r.coords) for r in poly.interiors]
+    verts = np.concatenate(rings)
+    codes = np.concatenate([[MplPath.MOVETO] + [MplPath.LINETO] * (len(r) - 2) + [MplPath.CLOSEPOLY] for r in rings])
+    return MplPath(verts, codes)
+
 def _snapshot(ax: Axes, arm: Arm, q: NDArray[np.float64], shade: float) -> None:
-    """Draw links 1, 5 and 9 (the paper's snapshots) for one configuration."""
+    """Draw links 1, 5 and 9 (the paper's snapshots) for one configuration, at opacity ``shade``."""
     l1, l2, l3, l5, l9 = arm.params.l[0], arm.params.l[1], arm.params.l[2], arm.l5, arm.l9
     e1, e2, e3 = (np.array([np.cos(a), np.sin(a)]) for a in q)
     P = l1 * e1
     S = P - l5 * e2
-    for (a, b), group, width in (((np.zeros(2), P), 1, 2.6), ((P + l2 * e2, S), 2, 2.0),
-                                 ((S + l3 * e3, S - l9 * e3), 3, 1.6)):
-        ax.plot(*np.array([a, b]).T, color=SET_COLOURS[group][:3], alpha=shade, lw=width, solid_capstyle="round")
+    ends = ((np.zeros(2), P), (P + l2 * e2, S), (S + l3 * e3, S - l9 * e3))
+    for (a, b), (group, width, _) in zip(ends, _SNAPSHOT_LINKS, strict=True):
+        ax.plot(*np.array([a, b]).T, color=_set_colour(group), alpha=shade, lw=width, solid_capstyle="round")
+
+
+def _snapshot_legend(snapshots: int) -> list[Artist]:
+    """Return the legend entries of the snapshot panels: each link's colour, the fading, the tip path, O."""
+    faint, dark = _FADE
+    entries: list[Artist] = [Line2D([], [], color=_set_colour(group), lw=width, label=label)
+                             for group, width, label in _SNAPSHOT_LINKS]
+    entries += [Line2D([], [], color="0.2", alpha=faint, lw=2.2, label="faint: start (first snapshot)"),
+                Line2D([], [], color="0.2", alpha=dark, lw=2.2,
+                       label=f"dark: end ({snapshots} snapshots evenly in time)"),
+                Line2D([], [], color="k", ls="--", lw=0.8, label="tip path"),
+                Line2D([], [], color="k", marker="+", ms=9, ls="none", label="base axis O")]
+    return entries
 
 
 def plot_cases(arm: Arm, results: Mapping[str, SimulationResult], title: str = "",
                snapshots: int = 6) -> Figure:
     """Remake Fig. 5: per case, snapshots of links 1, 5, 9, then motor torques and base moment.
 
+    Several cases: one column each, panel (x1) the snapshots above panel (x2) the torques, with
+    x = a, b, c, ... per case; the snapshot panels share their axes and the torque panels one y
+    scale, so the cases compare at a glance. One case: the two panels (a1), (a2) side by side.
+    The legends (right of the last column, one per row; with one case, one legend) give each
+    link's colour (that of its set, also the colour of the motor torque turning it), the fading
+    (faint = start, dark = end), the tip path, the torques and the base moment.
+
     Args:
         arm: The arm (its link lengths draw the snapshots).
         results: Case name -> simulated run (:class:`zrm_pin.simulation.SimulationResult`).
-        title: Figure title.
+        title: Figure title (wrapped to the figure's width).
         snapshots: Snapshots per case.
     """
     names = list(results)
-    fig = Figure(figsize=(4.2 * len(names), 7.4), layout="constrained")
-    axes = fig.subplots(2, len(names), squeeze=False, gridspec_kw={"height_ratios": [1.15, 1.0]})
+    n = len(names)
+    if n == 1:
+        fig = Figure(figsize=(12.0, 5.8), dpi=DPI, layout="constrained")
+        row = fig.subplots(1, 2, width_ratios=[1.0, 1.2])
+        snaps, plots = [row[0]], [row[1]]
+    else:
+        fig = Figure(figsize=(4.3 * n + 2.6, 8.6), dpi=DPI, layout="constrained")
+        grid = fig.subplots(2, n, squeeze=False, height_ratios=[1.15, 1.0])
+        snaps, plots = list(grid[0]), list(grid[1])
+    for ax in plots[1:]:
+        ax.sharey(plots[0])
+    faint, dark = _FADE
     for col, name in enumerate(names):
-        res = results[name]
-        ax = axes[0, col]
+        res, letter = results[name], chr(97 + col % 26)
+        ax = snaps[col]
         for j, k in enumerate(np.linspace(0, len(res.t) - 1, snapshots).astype(int)):
-            _snapshot(ax, arm, res.q[k], 0.25 + 0.75 * j / max(1, snapshots - 1))
-        ax.plot(*res.end_effector.T, "k--", lw=0.8, label="tip path")
+            _snapshot(ax, arm, res.q[k], faint + (dark - faint) * j / max(1, snapshots - 1))
+        ax.plot(*res.end_effector.T, "k--", lw=0.8)
         ax.plot(0, 0, "k+", ms=9)
-        ax.set_aspect("equal")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
-        ax.set_title(f"({chr(97 + col)}) {name}")
+        ax.set_title(f"({letter}1) {name}: links 1, 5, 9")
         ax.grid(True, alpha=0.3)
-        ax = axes[1, col]
+        ax = plots[col]
         for m in range(3):
-            ax.plot(res.t, res.tau[:, m], lw=1.2, label=rf"$\tau_{m + 1}$")
+            ax.plot(res.t, res.tau[:, m], lw=1.2, color=_set_colour(m + 1), label=rf"motor torque $\tau_{m + 1}$")
         ax.plot(res.t, res.wrench[:, 5], "k", lw=2.2, label=r"base moment $n_B$")
         ax.set_xlabel("t [s]")
-        ax.set_ylabel("torque [N m]")
-        ax.set_title(f"peak |n_B| = {np.abs(res.wrench[:, 5]).max():.2e} N m", fontsize=9)
+        ax.set_ylabel("torque, moment [N m]")
+        ax.set_title(f"({letter}2) {name}: peak |n_B| = {np.abs(res.wrench[:, 5]).max():.3g} N m")
         ax.grid(True, alpha=0.3)
-        if col == 0:
-            ax.legend(fontsize="small")
-    if title:
-        fig.suptitle(title)
+    box = Bbox.union([ax.dataLim for ax in snaps])
+    pad = 0.05 * max(box.width, box.height)
+    for ax in snaps:  # one picture scale for every case
+        ax.set_xlim(box.x0 - pad, box.x1 + pad)
+        ax.set_ylim(box.y0 - pad, box.y1 + pad)
+        ax.set_aspect("equal")
+    if n == 1:  # one legend right of the pair, not between the panels
+        _legend_outside(plots[0], _snapshot_legend(snapshots) + plots[0].get_legend_handles_labels()[0])
+    else:
+        _legend_outside(snaps[-1], _snapshot_legend(snapshots))
+        _legend_outside(plots[-1])
+    _suptitle(fig, title)
     return fig
 
 
 def plot_trajectory(times: NDArray[np.float64], q: NDArray[np.float64], tau: NDArray[np.float64],
                     base_moment: NDArray[np.float64], title: str = "", tau_max: ArrayLike | None = None) -> Figure:
-    """Plot a timed trajectory: joint angles, motor torques (with limits) and the base moment.
+    """Plot a timed trajectory: (a) joint angles, (b) motor torques with their limits, (c) the base moment.
+
+    Joint i is drawn in the colour of its link set in every panel; the torque limits are dotted lines
+    in the joint's colour, each with its legend entry; the legends sit right of the panels.
 
     Args:
         times: Times [s], (N,).
         q: Joint angles [rad], (N, 3).
         tau: Motor torques [N m], (N, 3).
         base_moment: Base moment about O [N m], (N,).
-        title: Figure title.
-        tau_max: Optional torque limits [N m] drawn as dotted lines.
+        title: Figure title (wrapped to the figure's width).
+        tau_max: Optional torque limits [N m] (one value or three), drawn as dotted lines at +-tau_max.
     """
-    fig = Figure(figsize=(7.0, 7.5), layout="constrained")
+    fig = Figure(figsize=(10.0, 7.5), dpi=DPI, layout="constrained")
     ax_q, ax_t, ax_m = fig.subplots(3, 1, sharex=True)
+    limits = None if tau_max is None else np.broadcast_to(np.asarray(tau_max, dtype=float), (3,))
     for m in range(3):
-        ax_q.plot(times, q[:, m], label=rf"$q_{m + 1}$")
-        line, = ax_t.plot(times, tau[:, m], label=rf"$\tau_{m + 1}$")
-        if tau_max is not None:
-            lim = float(np.broadcast_to(np.asarray(tau_max, dtype=float), (3,))[m])
+        color = _set_colour(m + 1)
+        ax_q.plot(times, q[:, m], color=color, label=rf"$q_{m + 1}$")
+        ax_t.plot(times, tau[:, m], color=color, label=rf"$\tau_{m + 1}$")
+        if limits is not None:
+            lim = float(limits[m])
             for sign in (1, -1):
-                ax_t.axhline(sign * lim, color=line.get_color(), ls=":", lw=0.9)
-    ax_m.plot(times, base_moment, "k")
+                ax_t.axhline(sign * lim, color=color, ls=":", lw=1.1,
+                             label=rf"limit $\pm\tau_{{{m + 1},max}}$ = {lim:.3g} N m" if sign > 0 else None)
+    ax_m.plot(times, base_moment, "k", label=r"base moment $n_B$")
+    peak = float(np.max(np.abs(base_moment))) if len(base_moment) else 0.0
+    ax_q.set_title("(a) joint angles", loc="left")
+    ax_t.set_title("(b) motor torques" + (" and their limits (dotted)" if limits is not None else ""), loc="left")
+    ax_m.set_title(f"(c) base moment: peak |n_B| = {peak:.3g} N m", loc="left")
     ax_q.set_ylabel("q [rad]")
     ax_t.set_ylabel("motor torque [N m]")
     ax_m.set_ylabel("base moment [N m]")
     ax_m.set_xlabel("t [s]")
     for ax in (ax_q, ax_t, ax_m):
         ax.grid(True, alpha=0.3)
-    ax_q.legend(fontsize="small")
-    ax_t.legend(fontsize="small")
-    if title:
-        fig.suptitle(title)
+        _legend_outside(ax)
+    _suptitle(fig, title)
     return fig
 
 
-def save_png(fig: Figure, path: str | os.PathLike[str], dpi: int = 110) -> None:
-    """Write a figure as PNG atomically (a temporary file, then a rename)."""
+def save_png(fig: Figure, path: str | os.PathLike[str], dpi: int = DPI) -> None:
+    """Write a figure as PNG atomically (a temporary file, then a rename), at ``dpi`` [dots per inch]."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     write_atomic(path, buf.getvalue())

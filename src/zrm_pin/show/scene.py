@@ -9,7 +9,10 @@ with x to the right and y up.
 * The overlay is ours: the motor axis O (a dark post), the end effector E (a magenta ball at
   ``robot.mechanism.end_effector``), the tip path (a magenta line), and below the arm the z moment the
   manipulator exerts on its base [N m]: a red bar grows from the middle tick to the right for a
-  positive moment, to the left for a negative one, and reaches an end tick at the scale on its label.
+  positive moment, to the left for a negative one, and reaches an end tick at the scale on its label;
+  above the arm, an optional caption (the motion's name and its peak moment, say).
+* Several arms can stand side by side in one scene (:func:`draw_side_by_side`), each under its own
+  path ``/meshcat/zrm/motion<i>``, shifted along x, with its own bar and caption on one moment scale.
 * The camera is ours too: MeshcatVisualizer's camera helpers call methods meshcat 0.3.2 lacks, so the
   camera properties are set on the scene tree (see :func:`_set_camera`).
 
@@ -22,6 +25,7 @@ Units: angles [rad], lengths [m], moments [N m].
 from __future__ import annotations
 
 import io
+from collections.abc import Sequence
 
 import meshcat
 import meshcat.animation
@@ -46,6 +50,7 @@ __all__ = [
     "TRACK_COLOUR",
     "Scene",
     "draw_robot",
+    "draw_side_by_side",
     "set_base_moment",
     "set_configuration",
 ]
@@ -66,6 +71,12 @@ FOV_DEG = 40.0
 #: The configuration drawn when none is given [rad] (no parallelogram flat).
 DEFAULT_Q = (1.75, 2.95, 3.90)
 
+#: Empty room left above the drawing, as a fraction of its height (where a page puts its text).
+HEADROOM = 0.12
+
+#: Gap between two arms drawn side by side [m].
+SIDE_BY_SIDE_GAP = 0.1
+
 #: Attribute of a meshcat window that holds the :class:`Scene` drawn through it.
 _SCENE_ATTR = "_zrm_scene"
 
@@ -76,26 +87,39 @@ def _translation(x: float, y: float, z: float = 0.0) -> NDArray[np.float64]:
     return m
 
 
-def _label_png(text: str, width: int = 1024, height: int = 64) -> bytes:
-    """Render one line of dark text on white as a PNG."""
+def _label_png(text: str, width: int = 1024, height: int = 64, centre: bool = False) -> bytes:
+    """Render one line of dark text on white as a PNG, the font shrunk until the line fits the width."""
     from PIL import Image, ImageDraw, ImageFont
 
     img = Image.new("RGB", (width, height), (255, 255, 255))
     draw = ImageDraw.Draw(img)
+    size = int(height * 0.6)
     try:
-        font = ImageFont.load_default(size=int(height * 0.6))
+        font = ImageFont.load_default(size=size)
+        room = width - 16
+        while size > 8 and draw.textlength(text, font=font) > room:
+            size = max(8, int(size * min(0.95, room / draw.textlength(text, font=font))))
+            font = ImageFont.load_default(size=size)
     except TypeError:  # Pillow < 10.1: a small bitmap font
         font = ImageFont.load_default()
-    draw.text((8, height // 2), text, fill=(20, 20, 20), font=font, anchor="lm")
+    if centre:
+        draw.text((width // 2, height // 2), text, fill=(20, 20, 20), font=font, anchor="mm")
+    else:
+        draw.text((8, height // 2), text, fill=(20, 20, 20), font=font, anchor="lm")
     out = io.BytesIO()
     img.save(out, format="PNG")
     return out.getvalue()
 
 
 class _Layout:
-    """Where the camera looks and where the moment indicator sits, for an x-y bounding box [m]."""
+    """Where one arm's moment indicator, its label and its caption sit, for the arm's x-y bounding box [m].
 
-    def __init__(self, box: tuple[float, float, float, float]) -> None:
+    Attributes:
+        box: The x-y box (xmin, xmax, ymin, ymax) framed for the arm, in its own frame [m]: everything
+            drawn, and :data:`HEADROOM` above it.
+    """
+
+    def __init__(self, box: tuple[float, float, float, float], caption: bool) -> None:
         xmin, xmax, ymin, ymax = box
         w = max(xmax - xmin, 0.2)
         self.bar_half = 0.4 * w
@@ -104,17 +128,45 @@ class _Layout:
         self.label_y = self.bar_y - 0.05
         self.label_w = 0.9 * w
         self.label_h = self.label_w / 16
-        ymin_all = self.label_y - self.label_h
-        self.cx = (xmin + xmax) / 2
-        self.cy = (ymin_all + ymax) / 2
-        half_h = (ymax - ymin_all) / 2
-        half_w = w / 2
-        # Perspective camera; allow a 4:3 window and a margin.
-        self.distance = 1.2 * max(half_h, half_w / (4 / 3)) / np.tan(np.radians(FOV_DEG / 2)) + 0.05
+        self.caption_w = w
+        self.caption_h = w / 12
+        self.caption_y = ymax + 0.03 + self.caption_h / 2
+        top = self.caption_y + self.caption_h / 2 if caption else ymax
+        bottom = self.label_y - self.label_h
+        self.box = (min(xmin, self.bar_x - w / 2), max(xmax, self.bar_x + w / 2), bottom,
+                    top + HEADROOM * (top - bottom))
 
 
-def _set_camera(vis: meshcat.Visualizer, layout: _Layout) -> None:
-    """Look down -z at the x-y plane, x to the right and y up (three.js is Y-up).
+def _clear(vis: meshcat.Visualizer) -> None:
+    """Remove our drawing and meshcat's grid, axes and background (a white page)."""
+    vis[ROOT].delete()
+    vis["/Grid"].set_property("visible", False)
+    vis["/Axes"].set_property("visible", False)
+    vis["/Background"].set_property("visible", False)
+
+
+def _aim(vis: meshcat.Visualizer, box: tuple[float, float, float, float]) -> None:
+    """Centre the drawing on ``box`` (x-y [m]) and move the camera back until all of it is seen.
+
+    The camera's orbit target is the world origin: the drawing is shifted so that the middle of
+    ``box`` sits there (the drawing's own O is the motor axis).
+    """
+    xmin, xmax, ymin, ymax = box
+    vis[ROOT].set_transform(_translation(-(xmin + xmax) / 2, -(ymin + ymax) / 2, 0.0))
+    half_h, half_w = (ymax - ymin) / 2, max(xmax - xmin, 0.2) / 2
+    # Perspective camera; allow a 4:3 window and a margin.
+    _set_camera(vis, 1.2 * max(half_h, half_w / (4 / 3)) / np.tan(np.radians(FOV_DEG / 2)) + 0.05)
+
+
+def _check_vis(vis: object) -> meshcat.Visualizer:
+    if not isinstance(vis, meshcat.Visualizer):  # None would make MeshcatVisualizer start its own server
+        raise ViewerError(f"vis must be a meshcat.Visualizer, got {type(vis).__name__}; "
+                          "use LoopbackServer().visualizer()")
+    return vis
+
+
+def _set_camera(vis: meshcat.Visualizer, distance: float) -> None:
+    """Look down -z at the x-y plane from ``distance`` [m], x to the right and y up (three.js is Y-up).
 
     meshcat 0.3.2's camera is ``/Cameras/default/rotated/<object>``; the
     ``rotated`` node turns meshcat's z-up frame into three.js's Y-up one, so the
@@ -123,9 +175,9 @@ def _set_camera(vis: meshcat.Visualizer, layout: _Layout) -> None:
     Y (meshcat z) as up, which is degenerate for a view straight down meshcat
     z; so the camera sits a little toward meshcat -y (a 1 degree tilt), which
     fixes the roll with meshcat y up on the screen. The scene root is shifted
-    instead of the camera to centre the picture (see :class:`Scene`).
+    instead of the camera to centre the picture (see :func:`_aim`).
     """
-    d = float(layout.distance)
+    d = float(distance)
     tilt = np.radians(1.0)
     vis["/Cameras/default"].set_transform(np.eye(4))
     cam = vis["/Cameras/default/rotated/<object>"]
@@ -145,45 +197,65 @@ def _bar_scale(value: float, scale: float) -> list[float]:
 class Scene:
     """The manipulator drawn in one meshcat visualizer: links, overlay and camera.
 
-    Building a scene draws it (replacing whatever was under :data:`ROOT`), framed on ``frame``; the
-    visualizer's window then remembers it (:meth:`drawn_in`) for :func:`set_configuration` and
-    :func:`set_base_moment`.
+    Building a scene draws it, framed on ``frame``. Under the default ``root`` (:data:`ROOT`) it is
+    the only arm: it replaces whatever was drawn, aims the camera, and the visualizer's window
+    remembers it (:meth:`drawn_in`) for :func:`set_configuration` and :func:`set_base_moment`.
+    Under a path inside :data:`ROOT` (``"zrm/motion1"``) it is one arm of several: it draws there
+    only and leaves the camera to :func:`draw_side_by_side`.
 
     Args:
         vis: A meshcat visualizer of our server (``LoopbackServer().visualizer()``).
         arm_or_robot: A :class:`~zrm_pin.arm.Arm` or its :class:`~zrm_pin.model.robot.Robot`.
         frame: Configurations (M, 3) [rad] the camera must see whole.
         scale: Moment shown by a full half-length bar [N m].
+        caption: One line drawn above the arm (e.g. the motion's name and peak moment); none if empty.
+        root: The meshcat path the arm is drawn under.
 
     Attributes:
         vis: The visualizer.
         robot: The robot drawn.
         scale: The moment of a full half-length bar [N m].
+        caption: The line above the arm.
+        root: The meshcat path of the drawing.
         links: The :class:`~zrm_pin.show.links.Links` (Pinocchio's MeshcatVisualizer of the links).
 
     Raises:
-        ViewerError: ``vis`` is not a meshcat visualizer, bad configurations or scale, or a visual
-            the viewer cannot draw.
+        ViewerError: ``vis`` is not a meshcat visualizer, bad configurations, scale or root, or a
+            visual the viewer cannot draw.
     """
 
-    def __init__(self, vis: meshcat.Visualizer, arm_or_robot: Arm | Robot, frame: ArrayLike, scale: float) -> None:
-        if not isinstance(vis, meshcat.Visualizer):  # None would make MeshcatVisualizer start its own server
-            raise ViewerError(f"vis must be a meshcat.Visualizer, got {type(vis).__name__}; "
-                              "use LoopbackServer().visualizer()")
-        self.vis = vis
+    def __init__(self, vis: meshcat.Visualizer, arm_or_robot: Arm | Robot, frame: ArrayLike, scale: float,
+                 caption: str = "", root: str = ROOT) -> None:
+        self.vis = _check_vis(vis)
+        if not (isinstance(root, str) and (root == ROOT or root.startswith(ROOT + "/") and len(root) > len(ROOT) + 1)):
+            raise ViewerError(f"root {str(root)[:40]!r} is not a meshcat path inside {ROOT!r}; "
+                              f"give {ROOT!r} or e.g. {ROOT + '/motion0'!r}")
         self.robot = _inputs.robot_of(arm_or_robot)
         self.scale = _inputs.moment_scale(scale)
+        self.caption = str(caption)
+        self.root = root
         qs = _inputs.configurations(frame, "frame")
         self.links = Links(self.robot)
-        self._layout = _Layout(self.links.extent(qs))
+        self._layout = _Layout(self.links.extent(qs), caption=bool(self.caption))
+        if root == ROOT:
+            _clear(vis)
+        else:
+            vis[root].delete()
         self._draw()
-        setattr(vis.window, _SCENE_ATTR, self)
+        if root == ROOT:
+            _aim(vis, self.box)
+            setattr(vis.window, _SCENE_ATTR, self)
 
     @staticmethod
     def drawn_in(vis: meshcat.Visualizer) -> Scene | None:
-        """Return the scene last drawn through ``vis``'s window, or None."""
+        """Return the scene last drawn alone through ``vis``'s window, or None."""
         scene = getattr(getattr(vis, "window", None), _SCENE_ATTR, None)
         return scene if isinstance(scene, Scene) else None
+
+    @property
+    def box(self) -> tuple[float, float, float, float]:
+        """The x-y box (xmin, xmax, ymin, ymax) of the arm over its frame, the bar and the text, in its frame [m]."""
+        return self._layout.box
 
     def end_effector(self, q: ArrayLike) -> NDArray[np.float64]:
         """Return the end effector E at the absolute angles ``q`` [rad] in the base frame [m] (3 values)."""
@@ -191,28 +263,31 @@ class Scene:
 
     # -- drawing ---------------------------------------------------------------
     def _draw(self) -> None:
-        vis, layout = self.vis, self._layout
-        vis[ROOT].delete()
-        vis["/Grid"].set_property("visible", False)
-        vis["/Axes"].set_property("visible", False)
-        vis["/Background"].set_property("visible", False)  # a white page
-        # The camera's orbit target is the world origin: shift the drawing so the
-        # middle of the framed motion sits there (the drawing's own O is the motor axis).
-        vis[ROOT].set_transform(_translation(-layout.cx, -layout.cy, 0.0))
-        self.links.load(vis, ROOT)
-        axis = vis[f"{ROOT}/motor_axis"]
+        vis, root = self.vis, self.root
+        self.links.load(vis, root)
+        axis = vis[f"{root}/motor_axis"]
         axis.set_object(mg.Cylinder(0.12, 0.008), mg.MeshLambertMaterial(color=AXIS_COLOUR))
         rot = np.eye(4)
         rot[1:3, 1:3] = [[0.0, -1.0], [1.0, 0.0]]  # meshcat cylinders run along y: turn it along z
         axis.set_transform(rot)
-        vis[f"{ROOT}/end_effector"].set_object(mg.Sphere(0.02), mg.MeshLambertMaterial(color=EE_COLOUR))
+        vis[f"{root}/end_effector"].set_object(mg.Sphere(0.02), mg.MeshLambertMaterial(color=EE_COLOUR))
         self._draw_indicator()
-        _set_camera(vis, layout)
+        if self.caption:
+            layout = self._layout
+            self._draw_text("caption", self.caption, layout.caption_y, layout.caption_w, layout.caption_h, True)
+
+    def _draw_text(self, name: str, text: str, y: float, width: float, height: float, centre: bool) -> None:
+        """Draw one line of text on a white plate ``width`` x ``height`` [m] centred at (bar x, ``y``) [m]."""
+        pixels = (1024, max(16, int(round(1024 * height / width))))
+        texture = mg.ImageTexture(image=mg.PngImage(_label_png(text, *pixels, centre=centre)))
+        plate = self.vis[f"{self.root}/{name}"]
+        plate.set_object(mg.Box([width, height, 0.001]), mg.MeshBasicMaterial(map=texture))
+        plate.set_transform(_translation(self._layout.bar_x, y, 0.02))
 
     def _draw_indicator(self) -> None:
         """Draw the base-moment bar on its track with three ticks, and its label, below the arm."""
         layout = self._layout
-        ind = self.vis[f"{ROOT}/base_moment"]
+        ind = self.vis[f"{self.root}/base_moment"]
         ind.set_transform(_translation(layout.bar_x, layout.bar_y, 0.02))
         L = layout.bar_half
         ind["track"].set_object(mg.Box([2 * L, 0.006, 0.002]), mg.MeshBasicMaterial(color=TRACK_COLOUR))
@@ -223,19 +298,20 @@ class Scene:
         # so it grows from the zero tick: to the right for a positive moment.
         ind["bar/box"].set_object(mg.Box([L, 0.022, 0.004]), mg.MeshBasicMaterial(color=BAR_COLOUR))
         ind["bar/box"].set_transform(_translation(L / 2, 0.0, 0.002))
-        text = f"base moment n_z: end tick = \u00b1{self.scale:.3g} N m"
-        texture = mg.ImageTexture(image=mg.PngImage(_label_png(text)))
-        label = self.vis[f"{ROOT}/label"]
-        label.set_object(mg.Box([layout.label_w, layout.label_h, 0.001]), mg.MeshBasicMaterial(map=texture))
-        label.set_transform(_translation(layout.bar_x, layout.label_y, 0.02))
+        self._draw_text("label", f"base moment n_z: end tick = \u00b1{self.scale:.3g} N m", layout.label_y,
+                        layout.label_w, layout.label_h, False)
         ind.set_property("visible", True)
 
     def draw_path(self, points: ArrayLike) -> None:
         """Draw the end effector's path, points (3, K) in the base frame [m], as a magenta line (K >= 2)."""
         pts = np.asarray(points, dtype=np.float32)
         if pts.ndim == 2 and pts.shape[0] == 3 and pts.shape[1] > 1:
-            self.vis[f"{ROOT}/ee_path"].set_object(mg.Line(mg.PointsGeometry(pts),
-                                                           mg.LineBasicMaterial(color=PATH_COLOUR)))
+            self.vis[f"{self.root}/ee_path"].set_object(mg.Line(mg.PointsGeometry(pts),
+                                                                mg.LineBasicMaterial(color=PATH_COLOUR)))
+
+    def _shift(self, dx: float) -> None:
+        """Move this arm's whole drawing by ``dx`` along x [m] (an arm of several, see :func:`draw_side_by_side`)."""
+        self.vis[self.root].set_transform(_translation(dx, 0.0, 0.0))
 
     # -- moving ----------------------------------------------------------------
     def place(self, q: ArrayLike, into: meshcat.animation.AnimationFrameVisualizer | None = None
@@ -255,7 +331,7 @@ class Scene:
         """
         target = self.vis if into is None else into
         ee = self.links.place(_inputs.configuration(q, "q"), target)
-        target[f"{ROOT}/end_effector"].set_transform(_translation(*ee))
+        target[f"{self.root}/end_effector"].set_transform(_translation(*ee))
         return ee
 
     def show_moment(self, value: float, into: meshcat.animation.AnimationFrameVisualizer | None = None) -> None:
@@ -267,13 +343,55 @@ class Scene:
         """
         scale = _bar_scale(_inputs.moment(value), self.scale)
         if into is None:
-            self.vis[f"{ROOT}/base_moment/bar"].set_property("scale", scale)
+            self.vis[f"{self.root}/base_moment/bar"].set_property("scale", scale)
         else:  # an animation frame's set_property takes the three.js type too
-            into[f"{ROOT}/base_moment/bar"].set_property("scale", "vector3", scale)
+            into[f"{self.root}/base_moment/bar"].set_property("scale", "vector3", scale)
+
+
+def draw_side_by_side(vis: meshcat.Visualizer, robot: Arm | Robot, frames: Sequence[ArrayLike],
+                      moment_scale: float, captions: Sequence[str]) -> list[Scene]:
+    """Draw one arm per frame side by side, left to right, each with its own bar and caption, one scale.
+
+    Arm ``i`` is drawn under ``/meshcat/zrm/motion<i>`` (see :class:`Scene`), shifted along x so that
+    the arms and their text do not overlap (a :data:`SIDE_BY_SIDE_GAP` between them); the camera
+    frames them all. The window then remembers no single scene (:func:`set_configuration` asks for
+    :func:`draw_robot`): move the arms through the returned scenes.
+
+    Args:
+        vis: A meshcat visualizer (``LoopbackServer().visualizer()``).
+        robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`, drawn once per frame.
+        frames: Per arm, the configurations (M, 3) [rad] it must be seen whole over.
+        moment_scale: Moment of a full half-length bar [N m], the same for every arm.
+        captions: Per arm, the line drawn above it.
+
+    Returns:
+        The scenes, left to right.
+
+    Raises:
+        ViewerError: Bad inputs (as for :class:`Scene`), or not as many captions as frames.
+    """
+    _check_vis(vis)
+    if isinstance(captions, str) or len(captions) != len(frames) or not len(frames):
+        raise ViewerError(f"give one caption per arm ({len(frames)} arms); got "
+                          f"{'one string' if isinstance(captions, str) else len(captions)}")
+    _inputs.moment_scale(moment_scale)
+    _clear(vis)
+    scenes = [Scene(vis, robot, frame, moment_scale, caption=str(caption), root=f"{ROOT}/motion{i}")
+              for i, (frame, caption) in enumerate(zip(frames, captions, strict=True))]
+    left = scenes[0].box[0]
+    right, ymin, ymax = left - SIDE_BY_SIDE_GAP, np.inf, -np.inf
+    for scene in scenes:
+        x0, x1, y0, y1 = scene.box
+        dx = right + SIDE_BY_SIDE_GAP - x0  # 0 for the first arm
+        scene._shift(dx)
+        right, ymin, ymax = x1 + dx, min(ymin, y0), max(ymax, y1)
+    _aim(vis, (left, right, float(ymin), float(ymax)))
+    setattr(vis.window, _SCENE_ATTR, None)
+    return scenes
 
 
 def draw_robot(vis: meshcat.Visualizer, robot: Arm | Robot, q: ArrayLike | None = None, *,
-               moment_scale: float = 1.0, frame: ArrayLike | None = None) -> Scene:
+               moment_scale: float = 1.0, frame: ArrayLike | None = None, caption: str = "") -> Scene:
     """Draw the manipulator in the meshcat scene and aim the camera at its plane.
 
     Puts every link's URDF visual under ``/meshcat/zrm/visuals`` coloured by link set (through
@@ -288,6 +406,7 @@ def draw_robot(vis: meshcat.Visualizer, robot: Arm | Robot, q: ArrayLike | None 
         q: Absolute angles [rad]; default :data:`DEFAULT_Q`.
         moment_scale: Moment shown by a full half-length bar [N m].
         frame: Configurations (M, 3) [rad] the camera must see whole; default ``[q]``.
+        caption: One line of text drawn above the arm; none if empty.
 
     Returns:
         The :class:`Scene` drawn.
@@ -296,7 +415,7 @@ def draw_robot(vis: meshcat.Visualizer, robot: Arm | Robot, q: ArrayLike | None 
         ViewerError: A bad configuration or scale, or a visual the viewer cannot draw.
     """
     q0 = _inputs.configuration(DEFAULT_Q if q is None else q, "q")
-    scene = Scene(vis, robot, q0 if frame is None else frame, moment_scale)
+    scene = Scene(vis, robot, q0 if frame is None else frame, moment_scale, caption=caption)
     scene.place(q0)
     return scene
 
@@ -342,4 +461,4 @@ def set_base_moment(vis: meshcat.Visualizer, moment: float, scale: float | None 
     scene = _scene_of(vis)
     value = _inputs.moment(moment)
     full = scene.scale if scale is None else _inputs.moment_scale(scale)
-    vis[f"{ROOT}/base_moment/bar"].set_property("scale", _bar_scale(value, full))
+    vis[f"{scene.root}/base_moment/bar"].set_property("scale", _bar_scale(value, full))

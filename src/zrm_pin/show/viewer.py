@@ -1,11 +1,19 @@
-"""The manipulator's motion in meshcat: animation, static HTML, notebooks and a live viewer.
+"""The manipulator's motion in meshcat: animation, static HTML, notebooks, a live viewer and comparisons.
 
 :mod:`zrm_pin.show.scene` draws the arm (links through Pinocchio's MeshcatVisualizer, our overlay and
-camera: x to the right, y up, the base-moment bar below the arm); this module turns a motion into a
-``meshcat.animation`` (every link, the end effector and the bar keyed in real time), writes it as a
-self-contained page (:func:`export_html`, with a ``#t=<seconds>`` hook for stills), embeds that page
-in a notebook (:func:`notebook_html`) or serves it live (:func:`show`). The server is
-:class:`~zrm_pin.show.server.LoopbackServer`, bound to 127.0.0.1 only, and none is left running.
+camera: x to the right, y up, the base-moment bar below the arm, a caption above it); this module turns
+a motion into a ``meshcat.animation`` (every link, the end effector and the bar keyed in real time),
+writes it as a self-contained page (:func:`export_html`, with a ``#t=<seconds>`` hook for stills),
+embeds that page in a notebook (:func:`notebook_html`) or serves it live (:func:`show`). Several
+motions play side by side, in step on one clock, on one comparison page
+(:func:`export_comparison_html`). The server is :class:`~zrm_pin.show.server.LoopbackServer`, bound to
+127.0.0.1 only, and none is left running.
+
+Every motion is shown with its name (``title=``) and its peak base moment [N m], above the arm and,
+on a page, as text in its top left corner. The bar's scale (``moment_scale=``, the moment at the
+bar's end tick [N m]) defaults to a round number above the motion's own peak; give several motions
+one scale (:func:`shared_moment_scale`) so that their bars compare: a near-zero moment then shows a
+near-zero bar next to a large one.
 
 Every function takes a :class:`~zrm_pin.arm.Arm` or its :class:`~zrm_pin.model.robot.Robot`.
 
@@ -15,8 +23,11 @@ Typical use::
     from zrm_pin.show import viewer
 
     arm = Arm.exact()
-    viewer.export_html("motion.html", arm, times, qs, base_moment)   # no server needed to view
-    viewer.show(arm, times, qs, base_moment)                         # live, until Ctrl-C
+    viewer.export_html("motion.html", arm, times, qs, base_moment, title="cartesian")  # no server needed
+    viewer.show(arm, times, qs, base_moment, title="cartesian")                        # live, until Ctrl-C
+    scale = viewer.shared_moment_scale([moment_a, moment_b])
+    viewer.export_comparison_html("both.html", arm, {"cartesian": (t_a, q_a, moment_a),
+                                                     "reactionless": (t_b, q_b, moment_b)})
 
 Units: times [s], angles [rad], lengths [m], moments [N m].
 """
@@ -25,9 +36,10 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import signal
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from html import escape
 from pathlib import Path
 from typing import Any
@@ -53,6 +65,7 @@ from .scene import (
     TRACK_COLOUR,
     Scene,
     draw_robot,
+    draw_side_by_side,
     set_base_moment,
     set_configuration,
 )
@@ -64,17 +77,21 @@ __all__ = [
     "DEFAULT_Q",
     "EE_COLOUR",
     "FOV_DEG",
+    "MAX_COMPARED",
     "MIN_MOMENT_SCALE",
     "PATH_COLOUR",
     "ROOT",
     "TRACK_COLOUR",
     "LoopbackServer",
     "animation",
+    "comparison_animation",
     "draw_robot",
+    "export_comparison_html",
     "export_html",
     "notebook_html",
     "set_base_moment",
     "set_configuration",
+    "shared_moment_scale",
     "show",
 ]
 
@@ -82,10 +99,16 @@ __all__ = [
 #: motion gives |n_z| ~ 1e-12 N m) is not blown up to a full bar.
 MIN_MOMENT_SCALE = 1e-3
 
-#: Most frames an animation may have (at 30 fps: 55 min).
+#: Most frames an animation may have (at 30 fps: 55 min), over all the arms it moves.
 MAX_FRAMES = 100_000
 
-# -- animation ----------------------------------------------------------------
+#: Most motions one comparison page shows side by side.
+MAX_COMPARED = 6
+
+#: Longest title or motion name [characters].
+MAX_TITLE = 200
+
+# -- motions -------------------------------------------------------------------
 
 
 def _nice_scale(peak: float) -> float:
@@ -98,20 +121,29 @@ def _nice_scale(peak: float) -> float:
     return float(10 ** (k + 1))  # pragma: no cover
 
 
-def _trajectory(times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, fps: float
-                ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Check a trajectory and resample it at ``fps`` from its first time (real time).
-
-    Returns:
-        Frame times from 0 [s], angles (K, 3) [rad] (unwrapped) and base moments (K,) [N m]; the last
-        frame is the last sample exactly, even off the ``1 / fps`` grid.
-    """
+def _fps(fps: object) -> float:
     try:
-        fps = float(fps)
+        value = float(fps)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        raise ViewerError(f"fps {fps!r} is not a number; give frames per second, e.g. 30") from None
-    if not (np.isfinite(fps) and 1 <= fps <= 240):
-        raise ViewerError(f"fps {fps!r} is out of range; give 1 to 240 frames per second")
+        raise ViewerError(f"fps {str(fps)[:20]!r} is not a number; give frames per second, e.g. 30") from None
+    if not (np.isfinite(value) and 1 <= value <= 240):
+        raise ViewerError(f"fps {value:g} is out of range; give 1 to 240 frames per second")
+    return value
+
+
+def _title(title: object, what: str = "title") -> str:
+    """Return a title or motion name as one line of text (at most MAX_TITLE characters)."""
+    if not isinstance(title, str):
+        raise ViewerError(f"{what} must be text, got a {type(title).__name__}")
+    line = " ".join(title.split())
+    if len(line) > MAX_TITLE:
+        raise ViewerError(f"{what} has {len(line)} characters; give at most {MAX_TITLE}")
+    return line
+
+
+def _checked(times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike
+             ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Check a motion; return its times from 0 [s], angles (N, 3) [rad] (unwrapped) and base moments (N,) [N m]."""
     try:
         t = np.asarray(times, dtype=float).reshape(-1)
         n = np.asarray(base_moment, dtype=float).reshape(-1)
@@ -125,27 +157,113 @@ def _trajectory(times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, fps: fl
         raise ViewerError("times or base_moment hold NaN or infinite values; give finite numbers")
     if t.shape[0] > 1 and not np.all(np.diff(t) > 0):
         raise ViewerError("times must be strictly increasing (seconds)")
-    q = np.unwrap(q, axis=0)
-    count = int(np.floor((t[-1] - t[0]) * fps + 1e-9)) + 1
-    if count > MAX_FRAMES:
-        raise ViewerError(f"the animation would have {count} frames; lower fps or shorten the motion")
-    tf = t[0] + np.arange(count) / fps
+    return t - t[0], np.unwrap(q, axis=0), n
+
+
+def _frame_times(duration: float, fps: float, arms: int = 1) -> NDArray[np.float64]:
+    """Return frame times from 0 [s] at ``fps``; the last is ``duration`` exactly, even off the ``1 / fps`` grid."""
+    count = int(np.floor(duration * fps + 1e-9)) + 1
+    if count * arms > MAX_FRAMES:
+        raise ViewerError(f"the animation would have {count * arms} frames; lower fps or shorten the motion")
+    tf = np.arange(count) / fps
+    if count > 1 and tf[-1] < duration - 1e-9:  # keep the final pose exactly
+        tf = np.append(tf, duration)
+    return tf
+
+
+def _resample(t: NDArray[np.float64], q: NDArray[np.float64], n: NDArray[np.float64], tf: NDArray[np.float64]
+              ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Interpolate a checked motion linearly at the frame times ``tf`` [s]; after its end it holds its last pose."""
     qf = np.column_stack([np.interp(tf, t, q[:, j]) for j in range(3)])
-    nf = np.interp(tf, t, n)
-    if count > 1 and tf[-1] < t[-1] - 1e-9:  # keep the final pose exactly
-        tf, qf, nf = np.append(tf, t[-1]), np.vstack([qf, q[-1]]), np.append(nf, n[-1])
-    return tf - t[0], qf, nf
+    return qf, np.interp(tf, t, n)
+
+
+def _trajectory(times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, fps: float
+                ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Check a motion and resample it at ``fps`` from its first time (real time).
+
+    Returns:
+        Frame times from 0 [s], angles (K, 3) [rad] (unwrapped) and base moments (K,) [N m]; the last
+        frame is the last sample exactly, even off the ``1 / fps`` grid.
+    """
+    rate = _fps(fps)
+    t, q, n = _checked(times, qs, base_moment)
+    tf = _frame_times(float(t[-1]), rate)
+    return (tf, *_resample(t, q, n, tf))
+
+
+def _peak(base_moment: NDArray[np.float64]) -> float:
+    """Return the largest |n_z| of the samples given [N m] (the number the page prints)."""
+    return float(np.max(np.abs(base_moment)))
+
+
+def _caption(name: str, peak: float) -> str:
+    """Return the line drawn above an arm: its name and its peak base moment."""
+    return f"{name}: peak |n_z| = {peak:.3g} N m" if name else f"peak base moment |n_z| = {peak:.3g} N m"
+
+
+def shared_moment_scale(base_moments: Iterable[ArrayLike]) -> float:
+    """Return one bar scale for several motions: the smallest 1, 2 or 5 x 10^k at or above their largest peak.
+
+    Pass it as ``moment_scale=`` to every page (or the comparison page) so that their bars compare.
+
+    Args:
+        base_moments: The z base moments of each motion [N m], one array per motion.
+
+    Returns:
+        The moment at the bar's end tick [N m] (at least :data:`MIN_MOMENT_SCALE`).
+
+    Raises:
+        ViewerError: No motion, or moments that are not finite numbers.
+    """
+    peaks = []
+    for m in base_moments:
+        try:
+            values = np.abs(np.asarray(m, dtype=float)).reshape(-1)
+        except (TypeError, ValueError):
+            raise ViewerError("base moments must be arrays of numbers in N m") from None
+        if not (values.size and np.all(np.isfinite(values))):
+            raise ViewerError("base moments must be non-empty arrays of finite numbers in N m")
+        peaks.append(float(values.max()))
+    if not peaks:
+        raise ViewerError("give the base moments of at least one motion")
+    return _nice_scale(max(peaks))
+
+
+def _scale_of(moment_scale: float | None, peak: float) -> float:
+    return _nice_scale(peak) if moment_scale is None else _inputs.moment_scale(moment_scale)
+
+
+def _key(vis: meshcat.Visualizer, scenes: Sequence[Scene], tf: NDArray[np.float64],
+         tracks: Sequence[tuple[NDArray[np.float64], NDArray[np.float64]]], fps: float, play: bool
+         ) -> meshcat.animation.Animation:
+    """Draw each arm's tip path and first frame, then key every arm at the frame times ``tf`` on one clock."""
+    for scene, (q, n) in zip(scenes, tracks, strict=True):
+        scene.draw_path(np.array([scene.end_effector(qk) for qk in q]).T)
+        scene.place(q[0])
+        scene.show_moment(n[0])
+    anim = meshcat.animation.Animation(default_framerate=fps)
+    for k, tk in enumerate(tf):
+        # frame numbers at fps: the final pose, off the grid, keys its own time
+        with anim.at_frame(vis, tk * fps if k == len(tf) - 1 else k) as frame:
+            for scene, (q, n) in zip(scenes, tracks, strict=True):
+                scene.place(q[k], into=frame)
+                scene.show_moment(n[k], into=frame)
+    if play:
+        vis.set_animation(anim, play=True, repetitions=1)
+    return anim
 
 
 def animation(vis: meshcat.Visualizer, robot: Arm | Robot, times: ArrayLike, qs: ArrayLike,
-              base_moment: ArrayLike, fps: float = 30, *, play: bool = True, moment_scale: float | None = None
-              ) -> meshcat.animation.Animation:
+              base_moment: ArrayLike, fps: float = 30, *, play: bool = True, moment_scale: float | None = None,
+              title: str = "") -> meshcat.animation.Animation:
     """Draw the robot and build a real-time animation of a motion.
 
     Redraws the scene (a :class:`~zrm_pin.show.scene.Scene` framed on the whole motion, with the end
-    effector's path as a magenta line), then samples the motion at ``fps`` frames per second of real
-    time (linear interpolation in time) and keys every link's pose (Pinocchio's
-    ``MeshcatVisualizer.display`` writing into the frame), the end effector and the base-moment bar.
+    effector's path as a magenta line and, above the arm, the title and the peak base moment of the
+    samples given), then samples the motion at ``fps`` frames per second of real time (linear
+    interpolation in time) and keys every link's pose (Pinocchio's ``MeshcatVisualizer.display``
+    writing into the frame), the end effector and the base-moment bar.
 
     Args:
         vis: A meshcat visualizer (``LoopbackServer().visualizer()``).
@@ -156,8 +274,10 @@ def animation(vis: meshcat.Visualizer, robot: Arm | Robot, times: ArrayLike, qs:
         fps: Frames per second of the animation.
         play: Also send it to ``vis`` (``vis.set_animation``), which plays it once
             in real time and holds the last frame.
-        moment_scale: Moment of a full bar [N m]; default the smallest 1/2/5 x 10^k
-            at or above the peak (at least :data:`MIN_MOMENT_SCALE`).
+        moment_scale: Moment at the bar's end tick [N m] (larger moments clip there); give several
+            motions one scale (:func:`shared_moment_scale`) to compare their bars. Default the
+            smallest 1/2/5 x 10^k at or above this motion's peak (at least :data:`MIN_MOMENT_SCALE`).
+        title: The motion's name, drawn above the arm with its peak moment.
 
     Returns:
         The ``meshcat.animation.Animation``.
@@ -165,21 +285,62 @@ def animation(vis: meshcat.Visualizer, robot: Arm | Robot, times: ArrayLike, qs:
     Raises:
         ViewerError: Inconsistent or non-finite inputs.
     """
-    t, q, n = _trajectory(times, qs, base_moment, fps)
-    scale = _nice_scale(np.abs(n).max()) if moment_scale is None else _inputs.moment_scale(moment_scale)
-    scene = Scene(vis, robot, q, scale)
-    scene.draw_path(np.array([scene.end_effector(qk) for qk in q]).T)
-    scene.place(q[0])
-    scene.show_moment(n[0])
-    anim = meshcat.animation.Animation(default_framerate=fps)
-    for k, (tk, qk, nk) in enumerate(zip(t, q, n, strict=True)):
-        # frame numbers at fps: the final pose, off the grid, keys its own time
-        with anim.at_frame(vis, tk * fps if k == len(t) - 1 else k) as frame:
-            scene.place(qk, into=frame)
-            scene.show_moment(nk, into=frame)
-    if play:
-        vis.set_animation(anim, play=True, repetitions=1)
-    return anim
+    name = _title(title)
+    tf, q, n = _trajectory(times, qs, base_moment, fps)
+    peak = _peak(_checked(times, qs, base_moment)[2])
+    scene = Scene(vis, robot, q, _scale_of(moment_scale, peak), caption=_caption(name, peak))
+    return _key(vis, [scene], tf, [(q, n)], _fps(fps), play)
+
+
+def _motions(motions: object) -> list[tuple[str, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]]:
+    """Check a comparison's motions: name -> (times [s], qs [rad], base_moment [N m]), two to MAX_COMPARED."""
+    if not isinstance(motions, Mapping):
+        raise ViewerError("motions must map each motion's name to (times, qs, base_moment)")
+    if not 2 <= len(motions) <= MAX_COMPARED:
+        raise ViewerError(f"give 2 to {MAX_COMPARED} motions to compare, got {len(motions)}")
+    checked = []
+    for name, motion in motions.items():
+        label = _title(name, "a motion's name")
+        if not (isinstance(motion, Sequence) and len(motion) == 3):
+            raise ViewerError(f"motion {label!r} must be (times, qs, base_moment) in s, rad, N m")
+        checked.append((label, *_checked(*motion)))
+    return checked
+
+
+def comparison_animation(vis: meshcat.Visualizer, robot: Arm | Robot,
+                         motions: Mapping[str, tuple[ArrayLike, ArrayLike, ArrayLike]], fps: float = 30, *,
+                         play: bool = True, moment_scale: float | None = None) -> meshcat.animation.Animation:
+    """Draw one arm per motion side by side and animate them in step, on one clock and one moment scale.
+
+    The arms stand left to right in the order of ``motions`` (see
+    :func:`~zrm_pin.show.scene.draw_side_by_side`), each with its tip path, its own moment bar and,
+    above it, its name and peak base moment. Every arm is keyed at the same frame times, from 0 to
+    the longest motion's duration (a shorter motion holds its last pose); each motion's clock
+    starts at its first sample.
+
+    Args:
+        vis: A meshcat visualizer (``LoopbackServer().visualizer()``).
+        robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`.
+        motions: Name -> (times [s], qs (N, 3) [rad], base_moment (N,) [N m]), two to :data:`MAX_COMPARED`.
+        fps: Frames per second of the animation.
+        play: Also send it to ``vis``, which plays it once.
+        moment_scale: Moment at every bar's end tick [N m]; default :func:`shared_moment_scale` of the motions.
+
+    Returns:
+        The ``meshcat.animation.Animation``.
+
+    Raises:
+        ViewerError: Bad or inconsistent inputs.
+    """
+    rate = _fps(fps)
+    checked = _motions(motions)
+    peaks = [_peak(n) for _, _, _, n in checked]
+    scale = _scale_of(moment_scale, max(peaks))
+    tf = _frame_times(max(float(t[-1]) for _, t, _, _ in checked), rate, arms=len(checked))
+    tracks = [_resample(t, q, n, tf) for _, t, q, n in checked]
+    scenes = draw_side_by_side(vis, robot, [q for q, _ in tracks], scale,
+                               [_caption(name, peak) for (name, *_), peak in zip(checked, peaks, strict=True)])
+    return _key(vis, scenes, tf, tracks, rate, play)
 
 
 # -- export -------------------------------------------------------------------
@@ -203,11 +364,16 @@ _TIME_HOOK = """
         if (done === total) {
             var a = viewer.animator;
             a.reset(); a.pause(); a.seek(t); a.display_progress(t);
-            document.title = "MeshCat zrm t=" + t;
+            document.title = document.title + " (t = " + t + " s)";
         }
     };
 })();
 """
+
+#: Style of the text box in a page's top left corner.
+_HEADER_STYLE = ("position: fixed; top: 6px; left: 8px; z-index: 10; max-width: 62vw; padding: 4px 8px; "
+                 "background: rgba(255, 255, 255, 0.88); color: #222; font: 13px/1.45 sans-serif; "
+                 "pointer-events: none")
 
 
 def _add_time_hook(page: str) -> str:
@@ -218,25 +384,60 @@ def _add_time_hook(page: str) -> str:
     return page.replace(_VIEWER_LINE, _VIEWER_LINE + _TIME_HOOK % count)
 
 
-def _static_page(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, fps: float) -> str:
-    robot = _inputs.robot_of(robot)  # fail on bad input before starting a server
-    _trajectory(times, qs, base_moment, fps)
+def _add_header(page: str, title: str, peaks: Sequence[tuple[str, float]], scale: float) -> str:
+    """Give the page its title and, in its top left corner, the motions' names and peak moments as text.
+
+    One motion: the title and its peak on one line; several: the title, then each motion's peak.
+    Each peak is also a ``data-peak-moment`` attribute (full precision [N m]) of its ``zrm-motion`` span.
+    """
+    spans = [f'<span class="zrm-motion" data-name="{escape(name)}" data-peak-moment="{peak!r}">'
+             f"{escape(name)} {peak:.3g} N m</span>" for name, peak in peaks]
+    if len(peaks) == 1:
+        first = (f'<b>{escape(title)}</b>: peak base moment |n_z| = <span class="zrm-motion" '
+                 f'data-name="{escape(peaks[0][0])}" data-peak-moment="{peaks[0][1]!r}">{peaks[0][1]:.3g} N m</span>')
+    else:
+        first = f"<b>{escape(title)}</b><br>peak base moment |n_z|: " + ", ".join(spans)
+    header = (f'<div id="zrm-header" style="{_HEADER_STYLE}">{first}<br>'
+              f'<span data-moment-scale="{scale!r}">red bar: base moment, end tick \u00b1{scale:.3g} N m'
+              "</span>; replay: Open Controls, Animations, play</div>")
+    page, titled = re.subn(r"<title>.*?</title>", lambda _: f"<title>{escape(title)}</title>", page, count=1)
+    if not titled:
+        header = f"<title>{escape(title)}</title>" + header
+    page, placed = re.subn(r"<body[^>]*>", lambda m: m.group(0) + header, page, count=1)
+    return page if placed else header + page
+
+
+def _render(draw: Callable[[meshcat.Visualizer], Any]) -> str:
+    """Draw into a fresh loopback server's scene and return meshcat's static page of it (no server left)."""
     with LoopbackServer() as server:
         vis = server.visualizer()
-        animation(vis, robot, times, qs, base_moment, fps)
+        draw(vis)
         return _add_time_hook(vis.static_html())
 
 
+def _static_page(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, fps: float,
+                 title: str, moment_scale: float | None) -> str:
+    robot = _inputs.robot_of(robot)  # fail on bad input before starting a server
+    name = _title(title)
+    _trajectory(times, qs, base_moment, fps)
+    peak = _peak(_checked(times, qs, base_moment)[2])
+    scale = _scale_of(moment_scale, peak)
+    page = _render(lambda vis: animation(vis, robot, times, qs, base_moment, fps, moment_scale=scale, title=name))
+    return _add_header(page, name or "zrm motion", [(name or "motion", peak)], scale)
+
+
 def export_html(path: str | os.PathLike[str], robot: Arm | Robot, times: ArrayLike, qs: ArrayLike,
-                base_moment: ArrayLike, fps: float = 30) -> Path:
+                base_moment: ArrayLike, fps: float = 30, *, title: str = "",
+                moment_scale: float | None = None) -> Path:
     """Write a self-contained HTML page that plays the motion, with no server needed.
 
     The page (about 1 MB: meshcat's viewer and the scene) opens from a
     ``file://`` URL and plays the animation once on load; meshcat's controls
-    (top right) replay, pause and scrub it. Opened as ``motion.html#t=0.75``
-    it shows the motion paused at 0.75 s instead (handy for screenshots). The
-    file is written atomically: to a temporary file in the same folder, then
-    renamed over ``path``.
+    (top right) replay, pause and scrub it. Its browser title is ``title``, and
+    its top left corner says, as text, which motion it is, its peak base moment
+    and the bar's scale. Opened as ``motion.html#t=0.75`` it shows the motion
+    paused at 0.75 s instead (handy for screenshots). The file is written
+    atomically: to a temporary file in the same folder, then renamed over ``path``.
 
     Args:
         path: Output file.
@@ -245,6 +446,9 @@ def export_html(path: str | os.PathLike[str], robot: Arm | Robot, times: ArrayLi
         qs: Absolute angles (N, 3) [rad].
         base_moment: z moment on the base (N,) [N m].
         fps: Frames per second of the animation.
+        title: The motion's name (page title, caption above the arm).
+        moment_scale: Moment at the bar's end tick [N m] (see :func:`animation`); pass one
+            :func:`shared_moment_scale` to the pages of several motions so that their bars compare.
 
     Returns:
         The path written.
@@ -253,11 +457,46 @@ def export_html(path: str | os.PathLike[str], robot: Arm | Robot, times: ArrayLi
         ViewerError: The folder does not exist or cannot be written, or bad inputs.
     """
     out = check_writable(path)
-    return write_atomic(out, _static_page(robot, times, qs, base_moment, fps))
+    return write_atomic(out, _static_page(robot, times, qs, base_moment, fps, title, moment_scale))
+
+
+def export_comparison_html(path: str | os.PathLike[str], robot: Arm | Robot,
+                           motions: Mapping[str, tuple[ArrayLike, ArrayLike, ArrayLike]], fps: float = 30, *,
+                           title: str = "", moment_scale: float | None = None) -> Path:
+    """Write a self-contained page that plays two or more motions side by side, in step.
+
+    One arm per motion, left to right in the order of ``motions``, each with its own moment bar and
+    its name and peak moment above it, all bars on one scale, all arms on one clock (see
+    :func:`comparison_animation`). The page's top left corner lists the motions and their peak
+    moments as text; ``#t=<seconds>`` and the atomic write work as for :func:`export_html`.
+
+    Args:
+        path: Output file.
+        robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`.
+        motions: Name -> (times [s], qs (N, 3) [rad], base_moment (N,) [N m]), two to :data:`MAX_COMPARED`.
+        fps: Frames per second of the animation.
+        title: Page title; default the names joined by "vs".
+        moment_scale: Moment at every bar's end tick [N m]; default :func:`shared_moment_scale` of the motions.
+
+    Returns:
+        The path written.
+
+    Raises:
+        ViewerError: The folder does not exist or cannot be written, or bad inputs.
+    """
+    out = check_writable(path)
+    robot = _inputs.robot_of(robot)
+    rate = _fps(fps)
+    checked = _motions(motions)
+    peaks = [(name, _peak(n)) for name, _, _, n in checked]
+    scale = _scale_of(moment_scale, max(p for _, p in peaks))
+    heading = _title(title) or " vs ".join(name for name, _ in peaks)
+    page = _render(lambda vis: comparison_animation(vis, robot, motions, rate, moment_scale=scale))
+    return write_atomic(out, _add_header(page, heading, peaks, scale))
 
 
 def notebook_html(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, fps: float = 30,
-                  height: int = 480) -> str:
+                  height: int = 480, *, title: str = "", moment_scale: float | None = None) -> str:
     """Return HTML that shows the animation inline in Jupyter, with no server left running.
 
     The static page of :func:`export_html` goes into an ``<iframe srcdoc>``;
@@ -270,18 +509,24 @@ def notebook_html(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_mome
         base_moment: z moment on the base (N,) [N m].
         fps: Frames per second of the animation.
         height: Height of the frame [px].
+        title: The motion's name.
+        moment_scale: Moment at the bar's end tick [N m] (see :func:`animation`).
     """
     if not (isinstance(height, int) and 50 <= height <= 5000):
         raise ViewerError(f"height {height!r} must be an integer number of pixels in 50..5000")
-    page = _static_page(robot, times, qs, base_moment, fps)
+    page = _static_page(robot, times, qs, base_moment, fps, title, moment_scale)
     return (f'<div style="height: {height}px; width: 100%; overflow: hidden; resize: both">'
-            f'<iframe srcdoc="{escape(page, quote=True)}" style="width: 100%; height: 100%; border: none">'
-            "</iframe></div>")
+            f'<iframe srcdoc="{escape(page, quote=True)}" title="{escape(_title(title) or "zrm motion")}" '
+            'style="width: 100%; height: 100%; border: none"></iframe></div>')
 
 
 def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, port: int | None = None,
-         html: str | os.PathLike[str] | None = None, block: bool = True, fps: float = 30) -> LoopbackServer | None:
+         html: str | os.PathLike[str] | None = None, block: bool = True, fps: float = 30, *, title: str = "",
+         moment_scale: float | None = None) -> LoopbackServer | None:
     """Serve the animated motion on 127.0.0.1 and print its URL.
+
+    The live page shows the title and the peak base moment above the arm (meshcat's own page keeps
+    its browser title); the page written to ``html`` carries them as text too.
 
     Args:
         robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`.
@@ -292,6 +537,8 @@ def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: Array
         html: If given, also write the static page there (see :func:`export_html`).
         block: Wait until Ctrl-C (or the server dies), then shut the server down.
         fps: Frames per second of the animation.
+        title: The motion's name.
+        moment_scale: Moment at the bar's end tick [N m] (see :func:`animation`).
 
     Returns:
         None if ``block``; else the running server, which the caller must close.
@@ -300,16 +547,21 @@ def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: Array
         ViewerError: Bad inputs, a busy port, or the server died while blocking.
     """
     robot = _inputs.robot_of(robot)
+    name = _title(title)
     _trajectory(times, qs, base_moment, fps)
+    peak = _peak(_checked(times, qs, base_moment)[2])
+    scale = _scale_of(moment_scale, peak)
     if html is not None:
         check_writable(html)
     server = LoopbackServer(port)
     try:
         vis = server.visualizer()
-        animation(vis, robot, times, qs, base_moment, fps)
+        animation(vis, robot, times, qs, base_moment, fps, moment_scale=scale, title=name)
         if html is not None:
-            write_atomic(html, _add_time_hook(vis.static_html()))
-        print(f"zrm viewer: open {server.web_url} (only from this machine); Ctrl-C to stop", flush=True)
+            page = _add_time_hook(vis.static_html())
+            write_atomic(html, _add_header(page, name or "zrm motion", [(name or "motion", peak)], scale))
+        what = f"{name}: " if name else ""
+        print(f"zrm viewer: {what}open {server.web_url} (only from this machine); Ctrl-C to stop", flush=True)
         if not block:
             return server
         with _interrupt_is_stop() as stopped:
