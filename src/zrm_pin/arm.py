@@ -129,10 +129,11 @@ class Arm:
     def __init__(self, params: Params, limits: Limits = DEFAULT_LIMITS, name: str = "custom",
                  *, _robot: Robot | None = None) -> None:
         if not isinstance(params, Params):
-            raise ParamsError("params", params, f"params is a {type(params).__name__}, not a Params; give zrm_pin.Params(...) "
-                              "or use Arm.exact(), Arm.table_i() or Arm.from_file(path)")
+            raise ParamsError("params", params, f"params is a {type(params).__name__}, not a Params; give "
+                              "zrm_pin.Params(...) or use Arm.exact(), Arm.table_i() or Arm.from_file(path)")
         if not isinstance(limits, Limits):
-            raise PlanningError(f"limits is a {type(limits).__name__}, not a Limits; give zrm_pin.Limits(alpha1=..., alpha2=...)")
+            raise PlanningError(f"limits is a {type(limits).__name__}, not a Limits; give "
+                                "zrm_pin.Limits(alpha1=..., alpha2=...)")
         self.params = params
         self.limits = limits
         self.name = str(name)

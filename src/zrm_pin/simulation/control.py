@@ -48,7 +48,8 @@ class Gains:
         for name in ("Kp", "Kd"):
             v = finite(getattr(self, name), f"gain {name}", SimulationError, bound=None)
             if v < 0:
-                raise SimulationError(f"gain {name} = {v:g} must be >= 0; give a gain of 0 or more [1/s^2 for Kp, 1/s for Kd]")
+                raise SimulationError(f"gain {name} = {v:g} must be >= 0; give a gain of 0 or more "
+                                      "[1/s^2 for Kp, 1/s for Kd]")
 
     def command(self, q_ref: NDArray[np.float64], qd_ref: NDArray[np.float64], qdd_ref: NDArray[np.float64],
                 q: NDArray[np.float64], qd: NDArray[np.float64]) -> NDArray[np.float64]:
