@@ -83,8 +83,11 @@ def test_the_papers_claims_come_out(report):
     (lo, hi), = s["reach"]["q1_start"]
     paper_lo, paper_hi = s["paper"]["q1_start"]
     assert abs(lo - paper_lo) < 0.05 and abs(hi - paper_hi) < 0.05
-    assert s["reach"]["b_paper_in_overlap"]
-    assert s["workspace"]["contains"] == {"A": True, "B": True}
+    assert s["reach"]["b_paper_in_overlap"] and s["reach"]["b_paper_connected"]
+    w = s["workspace"]
+    assert w["piece"]["A"] is not None and w["piece"]["A"] == w["piece"]["B"]  # one piece: a motion joins them
+    assert sum(p["area"] for p in w["pieces"]) >= w["area"] - w["area_error"]  # pieces may overlap, never undercount
+    assert w["raster_area"] > w["area"]  # the raster counts boundary cells whole
     t = s["timing"]
     assert t["toppra_duration"] < t["quintic_duration"] and abs(t["toppra_peak_torque_ratio"] - 1) < 0.005
     for c in ex.values():

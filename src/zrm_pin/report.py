@@ -201,16 +201,22 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
     robot = arm.robot
     forward, backward = reach(arm, POINT_A, POINT_B), reach(arm, POINT_B, POINT_A)
     summary["reach"] = {"start": POINT_A, "goal": POINT_B, "b_start": forward.b_start, "b_goal": forward.b_goal,
-                        "overlap": forward.overlap, "q1_start": forward.q1_start,
-                        "reachable": bool(forward.overlap), "b_paper_in_overlap": any(
+                        "overlap": forward.overlap, "connected": forward.connected_b,
+                        "separated": forward.separated_b, "q1_start": forward.q1_start,
+                        "reachable": forward.reachable, "b_paper_in_overlap": any(
                             lo <= PAPER_B <= hi for lo, hi in forward.overlap),
+                        "b_paper_connected": any(lo <= PAPER_B <= hi for lo, hi in forward.connected_b),
                         "q1_start_from_b": backward.q1_start, "goal_q1_max": largest_q1(arm, POINT_B),
                         "limits": arm.limits.describe()}
     save_png(plot_reach(arm, POINT_A, POINT_B, b_mark=PAPER_B), out / "fig3_reach.png")
     step("Fig. 3")
     ws = workspace(arm, PAPER_B)
-    inside = ws.contains(np.array([POINT_A, POINT_B])).tolist()
-    summary["workspace"] = {"b": PAPER_B, "area": ws.area, "contains": {"A": inside[0], "B": inside[1]}}
+    piece_ab = [ws.pieces[i].label if i >= 0 else None for i in ws.piece_of(np.array([POINT_A, POINT_B]))]
+    summary["workspace"] = {"b": PAPER_B, "area": ws.area, "area_error": ws.area_error,
+                            "raster_area": ws.raster_area, "raster_resolution": ws.resolution,
+                            "pieces": [{"label": p.label, "area": p.area, "area_error": p.area_error}
+                                       for p in ws.pieces],
+                            "piece": {"A": piece_ab[0], "B": piece_ab[1]}}
     save_png(plot_workspace(ws, points={"A": POINT_A, "B": POINT_B}), out / "fig4_workspace.png")
     step("Fig. 4")
     runs: dict[str, dict[str, SimulationResult]] = {}
@@ -297,7 +303,9 @@ def format_summary(s: dict[str, Any]) -> str:
     r, paper = s["reach"], s["paper"]
     lines.append(f"Fig. 3: b overlap {_iv(r['overlap'])} rad; initial q1 (at A) {_iv(r['q1_start'])} rad "
                  f"(paper: {paper['q1_start'][0]:g} to {paper['q1_start'][1]:g})")
-    lines.append(f"Fig. 4: workspace of b = {s['workspace']['b']:g} rad: {s['workspace']['area']:.3f} m^2")
+    w = s["workspace"]
+    lines.append(f"Fig. 4: workspace of b = {w['b']:g} rad: {w['area']:.4f} m^2 (estimated error {w['area_error']:.1e} "
+                 f"m^2) in {len(w['pieces'])} pieces; A in piece {w['piece']['A']}, B in piece {w['piece']['B']}")
     t, h = s["timing"], s["timing"]["held"]
     lines.append(f"TOPPRA: {t['toppra_duration']:.3f} s against the quintic's {t['quintic_duration']:.3f} s; "
                  f"peak torque over the limits (the quintic's peaks): planned {t['toppra_peak_torque_ratio']:.4f}, "
@@ -371,6 +379,9 @@ def format_report(s: dict[str, Any]) -> str:
         f"| b range of B {_pt(r['goal'])} | Fig. 3 | {_iv(r['b_goal'])} rad |",
         f"| b = {paper['b']:g} rad holds A and B | stated | {'yes' if r['b_paper_in_overlap'] else 'no'}: overlap "
         f"{_iv(r['overlap'])} rad |",
+        f"| a motion joins A and B on b = {paper['b']:g} rad | implied | "
+        f"{'yes' if r['b_paper_connected'] else 'no'}: both in one admissible piece for b in "
+        f"{_iv(r['connected'])} rad (separated by a singular band: {_iv(r['separated'])}) |",
         f"| initial q1 from which the other point is reachable | {q1_lo:g} to {q1_hi:g} rad | {_iv(r['q1_start'])} "
         f"rad for start A; {_iv(r['q1_start_from_b'])} rad for start B |",
         "",
@@ -383,8 +394,19 @@ def format_report(s: dict[str, Any]) -> str:
         "",
         fig("fig4_workspace.png"),
         "",
-        f"Area for b = {w['b']:g} rad: **{w['area']:.3f} m^2**; A inside: {w['contains']['A']}, B inside: "
-        f"{w['contains']['B']}. The paper gives the picture only.",
+        f"Area for b = {w['b']:g} rad: **{w['area']:.4f} m^2**, estimated error {w['area_error']:.1e} m^2 (the union "
+        "of the images of the admissible (alpha1, alpha2) pieces, meshed at two steps; an occupancy raster of "
+        f"{1e3 * w['raster_resolution']:g} mm cells reads {w['raster_area']:.4f} m^2, "
+        f"{100 * (w['raster_area'] / w['area'] - 1):.1f} % high, the boundary cells counting whole). The paper gives "
+        "the picture only, and says any two points of the workspace can be connected by a reactionless motion. "
+        "That holds per piece: the bands where a parallelogram comes within the margin of flat split the plane's "
+        f"admissible configurations into {len(w['pieces'])} pieces, and no motion on the plane crosses a band.",
+        "",
+        "| piece | area [m^2] | estimated error [m^2] |",
+        "|---|---|---|",
+        *[f"| {p['label']} | {p['area']:.4f} | {p['area_error']:.1e} |" for p in w["pieces"]],
+        "",
+        f"A lies in piece {w['piece']['A']}, B in piece {w['piece']['B']}.",
         "",
         "## Simulation of the paths (Section V, Fig. 5)",
         "",
