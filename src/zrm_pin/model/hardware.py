@@ -1,0 +1,158 @@
+"""What a real arm adds to the paper's nine links: a payload, the motors' rotors and gears, joint friction.
+
+The paper's arm is ideal: direct drive, no payload, no friction. A builder's arm is not:
+
+* :class:`Payload`: a body carried at the end effector: mass [kg], rotational inertia about its own CM
+  [kg m^2] and the offset of its CM from the end-effector point, in link 9's frame [m].
+* :class:`Motors`: per motor (q1, q2, q3), the rotor inertia about its spin axis [kg m^2] and the gear ratio
+  N (rotor turns per joint turn; 1 for the paper's direct drive). The rotor spins relative to the base at
+  ``N qd``: it adds ``J N^2`` to the joint's reflected inertia and ``J N qd`` to the angular momentum about
+  the base axis, two effects that do not scale alike with N.
+* :class:`Friction`: Coulomb [N m] and viscous [N m s/rad] friction at each of the nine joints of the tree
+  (the three motors and the six passive joints), ``tau_f = -(c sign(qd) + v qd)``.
+
+Each is a frozen dataclass that checks its values on creation (finite, non-negative, gear ratios > 0) and
+raises :class:`~zrm_pin.errors.ParamsError` naming the field and the fix. Parameter files carry them as
+``[payload]``, ``[motors]`` and ``[friction]`` tables.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from .._checks import shown
+from ..errors import ParamsError
+
+__all__ = ["MAX_HARDWARE", "Friction", "Motors", "Payload"]
+
+#: Largest magnitude of any payload, motor or friction value (kg, kg m^2, m, N m, N m s/rad, gear ratio).
+MAX_HARDWARE = 1e6
+
+
+def _value(owner: str, name: str, value: object, unit: str, positive: bool = False) -> float:
+    """Return ``value`` as a float in [0, MAX_HARDWARE] (or (0, MAX_HARDWARE] when ``positive``)."""
+    label = f"{owner}.{name}"
+    if isinstance(value, bool):
+        raise ParamsError(label, value, f"{label} = {shown(value)} is not a number; give a value [{unit}]")
+    try:
+        v = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError, OverflowError):
+        raise ParamsError(label, value, f"{label} = {shown(value)} is not a number; give a value [{unit}]") from None
+    if not math.isfinite(v):
+        raise ParamsError(label, value, f"{label} = {shown(value)} is not finite; give a finite value [{unit}]")
+    if v < 0 or (positive and v == 0):
+        need = "> 0" if positive else ">= 0"
+        raise ParamsError(label, value, f"{label} = {shown(value)} must be {need} [{unit}]; give a value {need}")
+    if v > MAX_HARDWARE:
+        raise ParamsError(label, value, f"{label} = {shown(value)} is above {MAX_HARDWARE:g} [{unit}]; "
+                          "give a real value")
+    return v
+
+
+def _values(owner: str, name: str, value: object, n: int, unit: str, positive: bool = False) -> tuple[float, ...]:
+    """Return ``n`` checked values (a single number applies to all ``n``)."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        value = [value] * n
+    try:
+        items = list(value)  # type: ignore[call-overload]
+    except TypeError:
+        raise ParamsError(f"{owner}.{name}", value,
+                          f"{owner}.{name} = {shown(value)} is not a list; give {n} values [{unit}]") from None
+    if len(items) != n:
+        raise ParamsError(f"{owner}.{name}", value,
+                          f"{owner}.{name} has {len(items)} values; give {n} (or one for all) [{unit}]")
+    return tuple(_value(owner, f"{name}[{i}]", v, unit, positive) for i, v in enumerate(items))
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A payload carried at the end effector.
+
+    Attributes:
+        mass: Mass [kg], >= 0 (0: no payload).
+        inertia: Rotational inertia about its own CM, about z [kg m^2], >= 0.
+        offset: Its CM relative to the end-effector point, in link 9's frame (x along link 9) [m].
+    """
+
+    mass: float
+    inertia: float = 0.0
+    offset: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mass", _value("payload", "mass", self.mass, "kg"))
+        object.__setattr__(self, "inertia", _value("payload", "inertia", self.inertia, "kg m^2"))
+        try:
+            x, y = (float(v) for v in self.offset)
+        except (TypeError, ValueError):
+            raise ParamsError("payload.offset", self.offset, f"payload.offset = {shown(self.offset)} is not a pair "
+                              "(x, y); give two values [m]") from None
+        for name, v in (("offset[0]", x), ("offset[1]", y)):
+            if not (math.isfinite(v) and abs(v) <= MAX_HARDWARE):
+                raise ParamsError(f"payload.{name}", v, f"payload.{name} = {shown(v)} must be finite and at most "
+                                  f"{MAX_HARDWARE:g} in magnitude [m]")
+        object.__setattr__(self, "offset", (x, y))
+
+    def as_dict(self) -> dict[str, object]:
+        """Return the ``[payload]`` table of a parameter file."""
+        return {"mass": self.mass, "inertia": self.inertia, "offset": list(self.offset)}
+
+
+@dataclass(frozen=True)
+class Motors:
+    """The motors' rotors and gears (the paper's arm: direct drive, rotors part of the links).
+
+    Attributes:
+        rotor_inertia: Rotor inertia about its spin axis, per motor (q1, q2, q3) [kg m^2], >= 0.
+        gear_ratio: Rotor turns per joint turn, per motor, > 0 (1: direct drive).
+    """
+
+    rotor_inertia: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    gear_ratio: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "rotor_inertia", _values("motors", "rotor_inertia", self.rotor_inertia, 3, "kg m^2"))
+        object.__setattr__(self, "gear_ratio", _values("motors", "gear_ratio", self.gear_ratio, 3, "-", positive=True))
+
+    @property
+    def reflected_inertia(self) -> tuple[float, float, float]:
+        """``J N^2`` per motor [kg m^2]: what the rotor adds to its joint's inertia."""
+        return tuple(j * n * n for j, n in zip(self.rotor_inertia, self.gear_ratio, strict=True))  # type: ignore[return-value]
+
+    @property
+    def momentum_gain(self) -> tuple[float, float, float]:
+        """``J N`` per motor [kg m^2]: the rotor's angular momentum about the base axis per unit joint rate."""
+        return tuple(j * n for j, n in zip(self.rotor_inertia, self.gear_ratio, strict=True))  # type: ignore[return-value]
+
+    def as_dict(self) -> dict[str, object]:
+        """Return the ``[motors]`` table of a parameter file."""
+        return {f.name: list(getattr(self, f.name)) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Coulomb and viscous friction at the nine joints of the tree (motors and passive joints).
+
+    The order is the tree's joints as the robot lists them (``Robot.joint_names``); a single number applies
+    to all nine.
+
+    Attributes:
+        coulomb: Coulomb friction torque per joint [N m], >= 0.
+        viscous: Viscous coefficient per joint [N m s/rad], >= 0.
+    """
+
+    coulomb: tuple[float, ...] = (0.0,) * 9
+    viscous: tuple[float, ...] = (0.0,) * 9
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "coulomb", _values("friction", "coulomb", self.coulomb, 9, "N m"))
+        object.__setattr__(self, "viscous", _values("friction", "viscous", self.viscous, 9, "N m s/rad"))
+
+    @property
+    def is_zero(self) -> bool:
+        """Whether every coefficient is zero (the paper's ideal joints)."""
+        return not any(self.coulomb) and not any(self.viscous)
+
+    def as_dict(self) -> dict[str, object]:
+        """Return the ``[friction]`` table of a parameter file."""
+        return {f.name: list(getattr(self, f.name)) for f in fields(self)}
