@@ -40,6 +40,19 @@ def test_derived_constants_equal_appendix_a():
             arm.lam[1] = 0.0
 
 
+def test_plane_normal_is_the_mass_matrix_diagonal_ratio():
+    """lambda = diag(H) / h11 to rounding, H from Appendix A's H(q) and from Pinocchio's CRBA, on several designs."""
+    rng = np.random.default_rng(19)
+    designs = [TABLE_I, solve_balance(TABLE_I, near=TABLE_I.lc)] + [random_params(rng) for _ in range(6)]
+    for p in designs:
+        arm = Arm(p)
+        for q in rng.uniform(-math.pi, math.pi, (4, 3)):
+            for H in (analytic.mass_matrix(p, q), arm.robot.mass_matrix(q)):
+                h = np.diag(H)
+                np.testing.assert_allclose(arm.lam, h / h[0], rtol=1e-13, atol=0)
+                np.testing.assert_allclose(arm.h_diagonal, h, rtol=1e-13, atol=0)
+
+
 def test_with_limits_and_without_gravity_make_new_arms():
     """with_limits and without_gravity return new arms; the original is unchanged and the robot shared where it can."""
     arm = Arm.exact()

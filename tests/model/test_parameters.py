@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
+import re
+from fractions import Fraction
 
+import numpy as np
 import pytest
 
 from zrm_pin import TABLE_I, InputFileError, Params, ParamsError, load_params, save_params
+from zrm_pin.model.parameters import BOUNDS, MAX_MAGNITUDE, bound_problem
 
 
 def test_table_i_has_nine_links_and_earth_gravity():
@@ -96,3 +101,71 @@ def test_params_are_immutable():
     with pytest.raises(dataclasses.FrozenInstanceError):
         TABLE_I.g = 0.0  # type: ignore[misc]
     assert isinstance(TABLE_I, Params)
+
+
+#: Hostile parameter files of :mod:`tests.hostile` -> a word of the one-line reason they are refused with.
+HOSTILE_TOML = {
+    "deep_array.toml": "too deeply", "deep_table.toml": "too deeply", "nested_list.toml": "m1 = [1] is not a number",
+    "table_value.toml": "a table", "int_400_digits.toml": "about 401 digits is beyond 1e+06",
+    "int_5000_digits.toml": "more than 4300 digits", "int_in_list.toml": "m1 = an integer of about 400 digits",
+    "long_key.toml": "unknown key", "huge.toml": "lc1 = 1e+300 is beyond 1e+06 m", "tiny.toml": "l1 = 1e-300 is below",
+    "big_mass.toml": "m1 = 1e+300 is beyond 1e+06 kg", "neg_g.toml": "g = -1 is negative",
+}
+
+
+@pytest.mark.parametrize("name", sorted(HOSTILE_TOML))
+def test_hostile_parameter_files_give_one_short_line(name, dirs):
+    """Deep nesting, integers past the float range or Python's digit limit, tables and long keys: one short line."""
+    data, _, _ = dirs
+    with pytest.raises((InputFileError, ParamsError)) as info:
+        load_params(data / name)
+    message = str(info.value)
+    assert HOSTILE_TOML[name] in message and "\n" not in message and len(message) < 300, message
+
+
+def test_the_largest_mass_in_a_file_is_taken(dirs):
+    """A file with a 1e6 kg link (the bound itself) is read."""
+    data, _, _ = dirs
+    assert load_params(data / "mass_1e6.toml").m[0] == MAX_MAGNITUDE
+
+
+@pytest.mark.parametrize(
+    ("value", "pattern"),
+    [(10**400, "g = an integer of about 401 digits is beyond 1e+06"),
+     (10**5000, "g = an integer of about 5001 digits is beyond 1e+06"),
+     (-(10**309), "about 310 digits"), (Fraction(10**400, 3), "beyond 1e+06"), (1e6 + 1, "g = 1000001 is beyond"),
+     (3 + 0j, "not a number"), ([9.81], "not a number"), (np.bool_(True), "not a number")],
+    ids=["int-401-digits", "int-5001-digits", "int-negative", "fraction", "just-past", "complex", "list", "np-bool"],
+)
+def test_gravity_beyond_every_float_is_refused_by_its_size(value, pattern):
+    """Integers past the float range or Python's 4300-digit limit, and non-reals, are refused naming g and the bound."""
+    with pytest.raises(ParamsError, match=re.escape(pattern)) as info:
+        dataclasses.replace(TABLE_I, g=value)
+    assert info.value.field == "g"
+
+
+def test_integer_and_numpy_parameters_are_taken_exactly():
+    """Python and numpy integers and floats within the bounds are taken as the same floats."""
+    p = dataclasses.replace(TABLE_I, g=np.float32(9.5), m=(7, *TABLE_I.m[1:]), I=np.array(TABLE_I.I))
+    assert p.g == 9.5 and p.m[0] == 7.0 and p.I == TABLE_I.I
+    assert all(type(v) is float for v in (p.g, *p.m, *p.I))
+
+
+def test_endless_or_shapeless_lists_are_refused_without_reading_them_all():
+    """An endless iterator, a text, a 0-d array or a table for a list of nine is refused, reading at most ten items."""
+    with pytest.raises(ParamsError, match="more than nine"):
+        dataclasses.replace(TABLE_I, m=itertools.count(1))
+    for bad in ("abcdefghi", np.array(1.0), {"a": 1}, None):
+        with pytest.raises(ParamsError, match="list of nine"):
+            dataclasses.replace(TABLE_I, m=bad)
+
+
+@pytest.mark.parametrize("kind", sorted(BOUNDS))
+def test_bounds_take_their_ends_and_refuse_past_them(kind):
+    """Every kind of value is accepted at both ends of its bounds and refused just past each end, naming the bound."""
+    low, high, unit = BOUNDS[kind]
+    assert bound_problem(kind, low) is None and bound_problem(kind, high) is None
+    assert bound_problem(kind, (low + high) / 2) is None
+    past_low, past_high = np.nextafter(low, -math.inf), np.nextafter(high, math.inf)
+    assert f"{high:g}" in bound_problem(kind, past_high) and unit in bound_problem(kind, past_high)
+    assert bound_problem(kind, past_low) is not None and unit in bound_problem(kind, past_low)

@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
+import dataclasses
+import math
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from zrm_pin import TABLE_I
-from zrm_pin.model.robot import PROXIMAL, check_balance, load_robot
+from zrm_pin import TABLE_I, ParamsError, UrdfError, ZrmError
+from zrm_pin.model import analytic
+from zrm_pin.model.parameters import MAX_MAGNITUDE
+from zrm_pin.model.robot import CLOSURE_CHECK_QS, MAX_BALANCE_CONFIGURATIONS, PROXIMAL, check_balance, load_robot
+from zrm_pin.model.urdf import urdf_string
 
 from ..conftest import random_params
 
@@ -118,8 +124,6 @@ def test_table_i_as_printed_is_only_nearly_balanced(table_robot):
 
 def test_unbalanced_design_fails_the_check():
     """A design with all lc = 0 is far from balanced, so the check can fail."""
-    import dataclasses
-
     c = check_balance(load_robot(dataclasses.replace(TABLE_I, lc=(0.0,) * 9)), n=50)
     assert c["max_off_diagonal"] > 1e-2 and c["max_gravity_torque"] > 1.0 and c["max_cm_offset"] > 1e-2
 
@@ -130,3 +134,82 @@ def test_packaged_urdf_is_table_i():
     q = np.array([0.4, 1.9, 3.3])
     np.testing.assert_allclose(a.mass_matrix(q), b.mass_matrix(q), atol=1e-15)
     np.testing.assert_allclose(a.gravity(q), b.gravity(q), atol=1e-14)
+
+
+@pytest.mark.parametrize(
+    ("n", "pattern"),
+    [(10**12, "more than 1000000"), (MAX_BALANCE_CONFIGURATIONS + 1, "more than 1000000"), (0, "n = 0"),
+     (2.5, "integer >= 1"), (True, "integer >= 1"), (10**5000, "about 5001 digits")],
+    ids=["1e12", "bound+1", "zero", "float", "bool", "int-5001-digits"],
+)
+def test_check_balance_counts_are_bounded(table_robot, n, pattern):
+    """A configuration count past the stated bound, or not a positive integer, is refused before any work."""
+    with pytest.raises(ParamsError, match=pattern) as info:
+        check_balance(table_robot, n)
+    assert "\n" not in str(info.value)
+
+
+def test_check_balance_refuses_a_bad_seed_or_robot(table_robot):
+    """A negative or non-integer seed, or something that is not a robot, is a one-line error."""
+    for seed in (-1, 0.5, "x"):
+        with pytest.raises(ParamsError, match="seed"):
+            check_balance(table_robot, 5, seed=seed)
+    with pytest.raises(ParamsError, match="not a Robot"):
+        check_balance(TABLE_I, 5)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("source", "gravity", "pattern"),
+    [(42, None, "neither a Params nor a path"), ("", None, "path is empty"), (None, "9.81", "gravity = '9.81'"),
+     (TABLE_I, -1.0, "gravity = -1 is negative"), (TABLE_I, math.nan, "not finite"),
+     (TABLE_I, 1e7, r"beyond 1e\+06 m/s\^2")],
+)
+def test_load_robot_refuses_what_is_neither_a_source_nor_a_gravity(source, gravity, pattern):
+    """load_robot takes a Params, a path or nothing, and a gravity in the Params bounds; the rest is one line."""
+    with pytest.raises(ZrmError, match=pattern):
+        load_robot(source, gravity=gravity)
+
+
+def test_motor_indices_drive_q(table_robot):
+    """The motor joints' velocity indices are the rows of S that equal q1, q2, q3 themselves."""
+    rows = table_robot.S[table_robot.motor_indices]
+    np.testing.assert_array_equal(rows, np.eye(3))
+
+
+def test_closure_tolerance_allows_rounding_at_the_mechanism_size(tmp_path):
+    """A closure open by 5e-9 m is rounding on a 1e6 m arm but an error on Table I; 1e-6 m is refused on both."""
+    big = dataclasses.replace(TABLE_I, l=(MAX_MAGNITUDE,) * 9)
+    for p, small_ok in ((big, True), (TABLE_I, False)):
+        text = urdf_string(p)
+        closed = f'link2="link5" xyz2="{p.l[1]!r} 0.0 0.0"'
+        assert text.count(closed) == 1
+        for gap, ok in ((5e-9, small_ok), (1e-6, False)):
+            path = tmp_path / "open.urdf"
+            path.write_text(text.replace(closed, f'link2="link5" xyz2="{p.l[1]!r} {gap!r} 0.0"'))
+            if ok:
+                assert load_robot(path).closure_gaps(np.zeros(9)).max() == pytest.approx(gap, rel=0.1)
+            else:
+                with pytest.raises(UrdfError, match="closure 'R' .* is open by"):
+                    load_robot(path)
+
+
+def test_check_balance_reports_the_maxima_over_its_configurations():
+    """The check's figures are Appendix A's maxima over its seeded uniform configurations (CM from Eq. A3's k)."""
+    rng = np.random.default_rng(8)
+    for p in (TABLE_I, random_params(rng), random_params(rng)):
+        c = check_balance(load_robot(p), n=40, seed=3)
+        qs = np.random.default_rng(3).uniform(-np.pi, np.pi, (40, 3))
+        H = [analytic.mass_matrix(p, q) for q in qs]
+        off = max(np.abs(h - np.diag(np.diag(h))).max() for h in H)
+        grav = max(np.abs(analytic.gravity(dataclasses.replace(p, g=9.81), q)).max() for q in qs)
+        k = analytic.gravity_coefficients(p)  # M c = sum k_i e(q_i): the weight's moment about O is g M c_x
+        cm = max(np.hypot(k @ np.cos(q), k @ np.sin(q)) for q in qs) / sum(p.m)
+        np.testing.assert_allclose([c["max_off_diagonal"], c["max_gravity_torque"], c["max_cm_offset"]],
+                                   [off, grav, cm], rtol=1e-9)
+        assert c["max_diagonal_change"] < 1e-12 * max(np.diag(H[0]))
+
+
+def test_the_closure_check_configurations_decide_every_configuration():
+    """Gaps sum_k R(q_k) v_k that vanish at the three check configurations vanish everywhere: the map is invertible."""
+    E = np.exp(1j * np.array(CLOSURE_CHECK_QS))  # row c: e^{i q_k} at configuration c, v_k as complex numbers
+    assert np.linalg.svd(E, compute_uv=False).min() > 1.0  # |gaps| >= |offsets|: no offsets hide from all three

@@ -17,10 +17,15 @@ Parameter files are TOML::
 
 from __future__ import annotations
 
+import itertools
 import math
+import numbers
 import os
 import sys
+from collections.abc import Iterable
 from dataclasses import dataclass, fields
+
+import numpy as np
 
 from .._checks import shown
 from ..errors import InputFileError, ParamsError
@@ -48,6 +53,70 @@ MAX_MAGNITUDE = 1e6
 #: Smallest length [m] and mass [kg]: below them Eq. (10)'s system underflows to singular.
 MIN_LENGTH_MASS = 1e-6
 
+#: The range of every physical value, shared by :class:`Params` and the URDF reader, so that the URDF writer
+#: never writes what the reader refuses: kind -> (lowest, highest, unit), both ends allowed.
+BOUNDS: dict[str, tuple[float, float, str]] = {
+    "length": (MIN_LENGTH_MASS, MAX_MAGNITUDE, "m"),
+    "mass": (MIN_LENGTH_MASS, MAX_MAGNITUDE, "kg"),
+    "inertia": (math.ulp(0.0), MAX_MAGNITUDE, "kg m^2"),  # any positive value
+    "inertia product": (-MAX_MAGNITUDE, MAX_MAGNITUDE, "kg m^2"),
+    "offset": (-MAX_MAGNITUDE, MAX_MAGNITUDE, "m"),
+    "angle": (-MAX_MAGNITUDE, MAX_MAGNITUDE, "rad"),
+    "gravity": (0.0, MAX_MAGNITUDE, "m/s^2"),
+}
+
+#: The kind of each field of :class:`Params` in :data:`BOUNDS`.
+FIELD_KINDS = {"l": "length", "m": "mass", "I": "inertia", "lc": "offset", "g": "gravity"}
+
+
+def bound_problem(kind: str, value: float) -> str | None:
+    """Return what is wrong with a finite ``value`` of a kind of :data:`BOUNDS` and the fix, or None if it is in range.
+
+    The text follows the value in a message: ``"l2 = 0"`` + ``" must be positive; give a value > 0 [m]"``.
+    """
+    low, high, unit = BOUNDS[kind]
+    fix = "give a real gravity" if kind == "gravity" else "give a real link (SI units: m, kg, kg m^2)"
+    if value < low:
+        if low > 0.0 and value <= 0.0:
+            return f"must be positive; give a value > 0 [{unit}]"
+        if low > 0.0:
+            return f"is below {low:g} {unit}; {fix}"
+        if low == 0.0:
+            return f"is negative; give a magnitude >= 0 [{unit}]"
+        return f"is beyond {high:g} {unit} in magnitude; {fix}"
+    if value > high:
+        return f"is beyond {high:g} {unit}; {fix}"
+    return None
+
+
+def shown_exactly(value: float) -> str:
+    """Return a float for a message with the digits that tell it from a bound (``1000001`` not ``1e+06``)."""
+    text = shown(value)
+    return text if float(text) == value else f"{value:.17g}"
+
+
+def describe(value: object) -> str:
+    """Return any value as a message shows it, never raising.
+
+    A number as :func:`~zrm_pin._checks.shown` prints it, a huge integer by its digit count, a nested list or a
+    table by its size, a long text cut after 40 characters.
+    """
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, int) and not -(10**20) < value < 10**20:
+        digits = int(math.log10(abs(value))) + 1
+        return f"an integer of about {digits} digits"
+    if isinstance(value, (list, tuple)) and not all(isinstance(v, (int, float)) for v in value):
+        return f"a list of {len(value)} item{'s' * (len(value) != 1)}"
+    if isinstance(value, dict):
+        return f"a table of {len(value)} key{'s' * (len(value) != 1)}"
+    if isinstance(value, str) and len(value) > 40:
+        return shown(value[:40]) + "..."
+    try:
+        return shown(value)
+    except (ValueError, OverflowError, TypeError):  # a list holding an integer too long to print
+        return f"a {type(value).__name__}"
+
 
 @dataclass(frozen=True)
 class Params:
@@ -70,26 +139,7 @@ class Params:
     def __post_init__(self) -> None:
         for name in _VECTOR_FIELDS:
             object.__setattr__(self, name, _nine(name, getattr(self, name)))
-        g = _number("g", self.g)
-        if g < 0:
-            raise ParamsError("g", g, f"g = {shown(g)} is negative; give the gravity magnitude >= 0 [m/s^2]")
-        object.__setattr__(self, "g", g)
-        if g > MAX_MAGNITUDE:
-            raise ParamsError("g", g, f"g = {shown(g)} is larger than {MAX_MAGNITUDE:g} m/s^2; give a real gravity")
-        for name in ("l", "m", "I"):
-            for i, v in enumerate(getattr(self, name)):
-                if v <= 0:
-                    raise ParamsError(
-                        name, v, f"{name}{i + 1} = {shown(v)} must be positive; give a value > 0"
-                    )
-                if name != "I" and v < MIN_LENGTH_MASS:
-                    raise ParamsError(name, v, f"{name}{i + 1} = {shown(v)} is below {MIN_LENGTH_MASS:g}; "
-                                      "give a real link (SI units: m, kg)")
-        for name in _VECTOR_FIELDS:
-            for i, v in enumerate(getattr(self, name)):
-                if abs(v) > MAX_MAGNITUDE:
-                    raise ParamsError(name, v, f"{name}{i + 1} = {shown(v)} is beyond {MAX_MAGNITUDE:g} in magnitude; "
-                                      "give a real link (SI units: m, kg, kg m^2)")
+        object.__setattr__(self, "g", checked_value("g", self.g, FIELD_KINDS["g"]))
         for group in SHARED_LENGTHS:
             ref = self.l[group[0] - 1]
             for k in group[1:]:
@@ -109,31 +159,52 @@ class Params:
 
 
 def _number(name: str, value: object, index: int | None = None) -> float:
+    """Return one parameter as a finite float, or raise naming it (``m3``) and saying why."""
     label = name if index is None else f"{name}{index + 1}"
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        try:
-            import numpy as np
-
-            if isinstance(value, np.generic) and np.issubdtype(type(value), np.number):
-                value = float(value)
-            else:
-                raise TypeError
-        except TypeError:
-            raise ParamsError(name, value, f"{label} = {shown(value)} is not a number; give a real number") from None
-    v = float(value)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ParamsError(name, value, f"{label} = {describe(value)} is not a number; give a real number")
+    try:
+        v = float(value)
+    except (OverflowError, ValueError):  # an integer (or a fraction) beyond every float
+        raise ParamsError(name, value, f"{label} = {describe(value)} is beyond {MAX_MAGNITUDE:g} in magnitude; "
+                          "give a real link (SI units: m, kg, kg m^2, m/s^2)") from None
     if not math.isfinite(v):
         raise ParamsError(name, v, f"{label} = {shown(v)} is not finite; give a finite number")
     return v
 
 
 def _nine(name: str, values: object) -> tuple[float, ...]:
+    """Return nine parameters as floats; at most ten items of an iterable are ever read."""
+    if isinstance(values, (str, bytes, dict)) or not isinstance(values, Iterable):
+        raise ParamsError(name, values, f"{name} must be a list of nine numbers, got {describe(values)}")
     try:
-        seq = list(values)  # type: ignore[call-overload]
-    except TypeError:
-        raise ParamsError(name, values, f"{name} must be a list of nine numbers, got {shown(values)}") from None
+        seq = list(itertools.islice(values, 10))
+    except TypeError:  # a zero-dimensional array
+        raise ParamsError(name, values, f"{name} must be a list of nine numbers, got {describe(values)}") from None
     if len(seq) != 9:
-        raise ParamsError(name, values, f"{name} has {len(seq)} values; give nine (links 1..9)")
-    return tuple(_number(name, v, i) for i, v in enumerate(seq))
+        count = "more than nine" if len(seq) == 10 else str(len(seq))
+        raise ParamsError(name, values, f"{name} has {count} values; give nine (links 1..9)")
+    return tuple(checked_value(name, v, FIELD_KINDS[name], i) for i, v in enumerate(seq))
+
+
+def checked_value(name: str, value: object, kind: str, index: int | None = None) -> float:
+    """Return a parameter as a float within :data:`BOUNDS` for its kind.
+
+    Args:
+        name: The field (``"m"``) or argument (``"gravity"``) named in the message.
+        value: What was given: a real number (a Python or numpy integer or float).
+        kind: Its kind in :data:`BOUNDS` (``"mass"``).
+        index: Its index in a list of nine, if it is in one (the message says ``m3``).
+
+    Raises:
+        ParamsError: Not a real number, not finite, or out of its bounds.
+    """
+    v = _number(name, value, index)
+    problem = bound_problem(kind, v)
+    if problem is not None:
+        label = name if index is None else f"{name}{index + 1}"
+        raise ParamsError(name, v, f"{label} = {shown_exactly(v)} {problem}")
+    return v
 
 
 #: The paper's Table I (lengths [m], masses [kg], inertias [kg m^2], CM distances [m]).
@@ -149,25 +220,38 @@ TABLE_I = Params(
 def load_params(path: str | os.PathLike[str]) -> Params:
     """Read a TOML parameter file.
 
-    Missing keys are taken from :data:`TABLE_I`; unknown keys are an error.
+    Missing keys are taken from :data:`TABLE_I`; unknown keys are an error. Values are numbers (``g``) or flat
+    lists of nine numbers, each within :data:`BOUNDS`.
 
     Raises:
-        InputFileError: The file cannot be read or is not TOML.
+        InputFileError: The file cannot be read, is not TOML, or nests values too deeply to read.
         ParamsError: A value is invalid.
     """
     data = read_bounded(path, MAX_PARAMS_FILE_BYTES)
+    hint = "give keys g, l, m, I, lc (nine values each, SI)"
     try:
         doc = tomllib.loads(data.decode("utf-8"))
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise InputFileError(str(path), f"{path} is not valid TOML ({exc}); give keys g, l, m, I, lc "
-                             "(nine values each, SI)") from None
+        reason = " ".join(str(exc).split())
+        raise InputFileError(str(path), f"{path} is not valid TOML ({reason}); {hint}") from None
+    except RecursionError:
+        raise InputFileError(str(path), f"{path} nests arrays or tables too deeply to read; {hint}: a number "
+                             "or a flat list of numbers") from None
+    except ValueError:  # Python's limit on the digits of an integer
+        raise InputFileError(str(path), f"{path} holds an integer of more than {_max_int_digits()} digits; every "
+                             f"parameter is at most {MAX_MAGNITUDE:g} in magnitude: {hint}") from None
     valid = [f.name for f in fields(Params)]
     unknown = sorted(set(doc) - set(valid))
     if unknown:
         raise ParamsError(unknown[0], doc[unknown[0]],
-                          f"{path}: unknown key {unknown[0]!r}; valid keys: {', '.join(valid)}")
+                          f"{path}: unknown key {describe(unknown[0])}; valid keys: {', '.join(valid)}")
     merged = TABLE_I.as_dict() | doc
     return Params(**merged)
+
+
+def _max_int_digits() -> int:
+    """Return Python's limit on the digits of an integer read from text (4300 unless changed)."""
+    return sys.get_int_max_str_digits() if hasattr(sys, "get_int_max_str_digits") else 4300
 
 
 def params_to_toml(params: Params) -> str:

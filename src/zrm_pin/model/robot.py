@@ -24,16 +24,31 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import shown
-from ..errors import UrdfError, ZrmError
-from .parameters import Params
+from ..errors import ParamsError, UrdfError
+from .parameters import Params, checked_value, describe
 from .urdf import Mechanism, default_urdf_path, parse_mechanism, read_mechanism, urdf_string
 
 #: A generic configuration [rad] at which declared closures are checked
 #: (no parallelogram is flat there).
 REFERENCE_Q = (0.9, 2.3, 3.6)
 
-#: Largest closure gap accepted at the reference configuration [m].
+#: The configurations [rad] at which declared closures must close. A closure's gap is ``sum_k R(q_k) v_k``
+#: (one constant vector v_k per link set); at these three the map from (v1, v2, v3) to the gaps is invertible
+#: (its singular values are all near sqrt(3)), so a closure that closes at all three closes everywhere.
+CLOSURE_CHECK_QS = (REFERENCE_Q, (-0.1, -2.89, 0.51), (1.4, 0.71, -0.09))
+
+#: Largest closure gap accepted [m], plus :data:`CLOSURE_RTOL` times the mechanism's size.
 CLOSURE_TOL = 1e-9
+
+#: The rounding allowance of a closure gap per metre of the mechanism's size (its joint offsets and closure
+#: points added up): about 50 units in the last place, as large arms round in larger steps.
+CLOSURE_RTOL = 1e-14
+
+#: Most random configurations :func:`check_balance` takes (about 30 us each: 30 s).
+MAX_BALANCE_CONFIGURATIONS = 1_000_000
+
+#: The name errors give a URDF generated from a parameter set.
+GENERATED = "the URDF of the parameter set"
 
 #: Proximal settings for constraint dynamics (a planar point constraint has a
 #: redundant row, see the pitfalls notes): accuracy, mu, max iterations.
@@ -65,6 +80,11 @@ class Robot:
 
     def __post_init__(self) -> None:
         self.mass = float(sum(inert.mass for inert in self.model.inertias))
+
+    @property
+    def motor_indices(self) -> NDArray[np.int64]:
+        """The indices in the tree's velocity (and torque) vector of the motor joints driving q1, q2, q3."""
+        return np.array([self.model.idx_vs[self.model.getJointId(j)] for j in self.mechanism.motors])
 
     # -- maps -------------------------------------------------------------
     def tree_q(self, q: ArrayLike) -> NDArray[np.float64]:
@@ -200,11 +220,16 @@ def _build(mech: Mechanism, gravity: float, path: str) -> Robot:
         cms.append(cm)
         cds.append(cm.createData())
     robot = Robot(model, data, cms, cds, S, mech)
-    gaps = robot.closure_gaps(robot.tree_q(REFERENCE_Q))
-    for c, gap in zip(mech.closures, gaps, strict=True):
-        if not gap <= CLOSURE_TOL:
-            raise UrdfError(path, f"{path}: loop closure {c.name!r} ({c.link1}-{c.link2}) is open by {gap:.3g} m "
-                            "at the reference configuration; fix its points or the link lengths", c.name)
+    size = sum(float(np.linalg.norm(placement.translation)) for placement in model.jointPlacements)
+    size += max(float(np.linalg.norm(p)) for c in mech.closures for p in (c.point1, c.point2))
+    tol = CLOSURE_TOL + CLOSURE_RTOL * size
+    for q in CLOSURE_CHECK_QS:
+        gaps = robot.closure_gaps(robot.tree_q(q))
+        for c, gap in zip(mech.closures, gaps, strict=True):
+            if not gap <= tol:
+                raise UrdfError(path, f"{path}: loop closure {shown(c.name)} ({c.link1}-{c.link2}) is open by "
+                                f"{gap:.3g} m at q = {shown(list(q))} rad; fix its points or the link lengths",
+                                c.name)
     return robot
 
 
@@ -218,15 +243,23 @@ def load_robot(source: Params | str | os.PathLike[str] | None = None, gravity: f
             a parameter set, 9.81 for a file.
 
     Raises:
-        UrdfError: The file is not the mechanism's tree or its closures do not close.
+        UrdfError: The file is not the mechanism (see :func:`~zrm_pin.model.urdf.parse_mechanism`) or its
+            closures do not close at every configuration; ``source`` is neither.
         InputFileError: The file cannot be read.
+        ParamsError: ``gravity`` is not a number in [0, 1e6] m/s^2.
     """
+    g = None if gravity is None else checked_value("gravity", gravity, "gravity")
     if isinstance(source, Params):
-        mech = parse_mechanism(urdf_string(source), "<generated>")
-        return _build(mech, source.g if gravity is None else gravity, "<generated>")
+        mech = parse_mechanism(urdf_string(source), GENERATED)
+        return _build(mech, source.g if g is None else g, GENERATED)
+    if source is not None and (isinstance(source, bool) or not isinstance(source, (str, os.PathLike))):
+        raise UrdfError("source", f"source = {describe(source)} is neither a Params nor a path; give a Params, "
+                        "the path of a URDF file, or nothing for the packaged Table I")
+    if source is not None and not os.fspath(source):
+        raise UrdfError("", "the URDF path is empty; give the path of a URDF file")
     path = default_urdf_path() if source is None else source
     mech = read_mechanism(path)
-    return _build(mech, 9.81 if gravity is None else gravity, str(path))
+    return _build(mech, 9.81 if g is None else g, str(path))
 
 
 def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float | int]:
@@ -241,7 +274,8 @@ def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float
         seed: Random seed.
 
     Raises:
-        ZrmError: ``n`` is not a positive integer.
+        ParamsError: ``robot`` is not a :class:`Robot`, ``n`` is not an integer in
+            1..:data:`MAX_BALANCE_CONFIGURATIONS`, or ``seed`` is not an integer >= 0.
 
     Returns:
         ``configurations``; ``max_off_diagonal`` [kg m^2];
@@ -249,8 +283,17 @@ def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float
         q = 0) [kg m^2]; ``max_gravity_torque`` [N m] (at g = 9.81 m/s^2
         along -y whatever the robot's gravity); ``max_cm_offset`` [m].
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ZrmError(f"n = {shown(n)} configurations: give an integer >= 1 (none would check nothing)")
+    if not isinstance(robot, Robot):
+        raise ParamsError("robot", robot, f"robot = {describe(robot)} is not a Robot; give load_robot(...) or "
+                          "arm.robot")
+    if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ParamsError("n", n, f"n = {describe(n)} configurations: give an integer >= 1 (none would check "
+                          "nothing)")
+    if n > MAX_BALANCE_CONFIGURATIONS:
+        raise ParamsError("n", n, f"n = {describe(int(n))} configurations is more than {MAX_BALANCE_CONFIGURATIONS} "
+                          "(each takes about 30 us); give at most that")
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ParamsError("seed", seed, f"seed = {describe(seed)}: give an integer >= 0")
     rng = np.random.default_rng(seed)
     qs = rng.uniform(-np.pi, np.pi, size=(n, 3))
     H0 = np.diag(robot.mass_matrix(np.zeros(3)))
