@@ -262,3 +262,33 @@ def page_commands(page: str) -> list[dict[str, Any]]:
 
     found = re.findall(r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"\)', page)
     return [umsgpack.unpackb(base64.b64decode(chunk)) for chunk in found]
+
+
+_UUID = re.compile(r"\b[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}\b", re.IGNORECASE)
+
+
+def _strings(node: Any) -> list[str]:
+    """Return every string under a decoded command (keys and values)."""
+    if isinstance(node, str):
+        return [node]
+    if isinstance(node, dict):
+        return [s for k, v in node.items() for s in _strings(k) + _strings(v)]
+    if isinstance(node, (list, tuple)):
+        return [s for item in node for s in _strings(item)]
+    return []
+
+
+def page_ids(page: str) -> list[str]:
+    """Return every UUID-shaped string in the scene commands of a static page (decoded from msgpack)."""
+    return [m for c in page_commands(page) for s in _strings(c) for m in _UUID.findall(s)]
+
+
+def host_traces(page: str) -> list[str]:
+    """Return what in a page tells this host or the time: uuid1 ids (MAC and clock) and this host's MAC in hex."""
+    import uuid
+
+    mac = f"{uuid.getnode():012x}"
+    found = [i for i in page_ids(page) if uuid.UUID(i).version == 1 or i.lower().endswith(mac)]
+    if mac in page.lower():
+        found.append(mac)
+    return found

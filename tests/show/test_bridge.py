@@ -102,3 +102,64 @@ def test_bridge_drops_its_own_folder_from_sys_path(tmp_path):
         f"print('folder' if {str(BRIDGE.parent)!r} in sys.path else 'clean')\n")
     out = subprocess.run([sys.executable, str(probe)], capture_output=True, text=True, timeout=60).stdout
     assert out.splitlines()[-1] == "clean"
+
+
+#: Requests meshcat's bridge chokes on (it then never answers, and its REP socket serves nobody again).
+HOSTILE = {
+    "command not UTF-8": [b"\xff\xfe"],
+    "four frames not UTF-8": [b"\xff", b"\xfe", b"\xfd", b"\xfc"],
+    "path not UTF-8": [b"set_transform", b"/meshcat/\xff", b"x"],
+    "two frames": [b"set_object", b"/meshcat/a"],
+    "capture of one frame": [b"capture_image"],
+    "data not msgpack": [b"set_object", b"/meshcat/a", b"\xc1garbage"],
+    "data not a map": [b"set_property", b"/meshcat/a", b"\x92\x01\x02"],
+    "data of another type": [b"delete", b"/meshcat/a", b"\x81\xa4type\xaaset_object"],
+    "data nested too deep": [b"set_object", b"/meshcat/a", b"\x91" * 100_000 + b"\xc0"],
+}
+
+
+def _request(url: str, frames: list[bytes]) -> bytes:
+    """Send one request from a fresh REQ socket (another local program) and return the answer (20 s hang guard)."""
+    import zmq
+
+    sock = zmq.Context.instance().socket(zmq.REQ)
+    sock.setsockopt(zmq.LINGER, 0)
+    sock.setsockopt(zmq.RCVTIMEO, 20_000)
+    try:
+        sock.connect(url)
+        sock.send_multipart(frames)
+        return bytes(sock.recv())
+    finally:
+        sock.close()
+
+
+@pytest.mark.parametrize("frames", list(HOSTILE.values()), ids=list(HOSTILE))
+def test_a_request_meshcat_chokes_on_is_answered_and_the_next_one_served(frames):
+    """A malformed request gets an "error:" answer; the bridge then still serves the URL and takes a scene command."""
+    import umsgpack
+
+    proc = _start("0", "127.0.0.1")
+    try:
+        zmq_line, web_line = _lines(proc, 2)
+        url = zmq_line.split("=", 1)[1]
+        assert _request(url, frames).startswith(b"error: ")
+        assert _request(url, [b"url"]).decode() == web_line.split("=", 1)[1]
+        command = {"type": "set_transform", "path": "/meshcat/probe", "matrix": [float(i == j) for i in range(4)
+                                                                                 for j in range(4)]}
+        assert _request(url, [b"set_transform", b"/meshcat/probe", umsgpack.packb(command)]) == b"ok"
+        assert proc.poll() is None
+    finally:
+        kill_group(proc)
+
+
+def test_the_refusals_match_what_meshcat_takes():
+    """_refusal passes every well-formed request our client sends and names each hostile one's fault in one line."""
+    import umsgpack
+
+    good = [[b"url"], [b"wait"], [b"get_scene"], [b"no_such_command"],
+            [b"delete", b"/meshcat/zrm", umsgpack.packb({"type": "delete", "path": "/meshcat/zrm"})],
+            [b"capture_image", b"", umsgpack.packb({"type": "capture_image"})]]
+    assert all(_bridge._refusal(f) is None for f in good)
+    for frames in HOSTILE.values():
+        answer = _bridge._refusal(frames)
+        assert answer is not None and answer.startswith(b"error: ") and b"\n" not in answer

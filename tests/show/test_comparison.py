@@ -16,9 +16,11 @@ from zrm_pin.show.scene import ROOT, SIDE_BY_SIDE_GAP, Scene
 from .support import (
     children,
     header_text,
+    host_traces,
     matrix,
     near_colour,
     page_commands,
+    page_ids,
     page_peaks,
     page_title,
     recording_visualizer,
@@ -114,6 +116,16 @@ def test_comparison_page_holds_both_tracks_and_names(robot, motions, tmp_path):
     for name, (_, _, n) in motions.items():
         assert peaks[name] == pytest.approx(float(np.abs(n).max()), rel=1e-15)
         assert f"{name} {np.abs(n).max():.3g} N m" in header_text(text)
+
+
+def test_two_comparison_pages_are_byte_identical_and_name_neither_host_nor_time(robot, motions, tmp_path):
+    """Two comparison pages of the same motions give the same bytes, with no uuid1 id and no MAC address in them."""
+    first = viewer.export_comparison_html(tmp_path / "one.html", robot, motions).read_bytes()
+    second = viewer.export_comparison_html(tmp_path / "two.html", robot, motions).read_bytes()
+    assert first == second
+    page = first.decode("utf-8")
+    ids = page_ids(page)
+    assert len(ids) > 40 and host_traces(page) == []
 
 
 @pytest.mark.parametrize("bad", [{}, {"one": _motion(1.0, 0.01)}, [("a", _motion(1.0, 0.01))] * 2,

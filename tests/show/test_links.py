@@ -132,3 +132,14 @@ def test_a_visual_the_viewer_cannot_draw_is_refused_before_pinocchio_reads_it(ro
     with pytest.raises(ViewerError, match=r"visual of link 'base_link' is a <(mesh|capsule)>; .*box, cylinder") as info:
         Links(load_robot(path))
     assert "\n" not in str(info.value)
+
+
+def test_an_odd_link_name_stays_on_one_line():
+    """A link name with a line break (or none at all) in a refused visual still gives a one-line message."""
+    from zrm_pin.show.links import _check_visual_tags
+
+    for link in ('<link name="a&#10;b">', "<link>"):
+        xml = f'<robot>{link}<visual><geometry><mesh filename="x"/></geometry></visual></link></robot>'
+        with pytest.raises(ViewerError, match=r"is a <mesh>; the viewer draws box, cylinder and sphere") as info:
+            _check_visual_tags(xml)
+        assert "\n" not in str(info.value) and "None" not in str(info.value)

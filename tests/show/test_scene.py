@@ -155,3 +155,12 @@ def test_bad_inputs_are_one_line_viewer_errors_and_start_no_server(robot):
         with pytest.raises(ViewerError):
             call()
     assert children() <= before
+
+
+@pytest.mark.parametrize("root", ["zrm\nmotion0", "other", "zrm/", None, 42])
+def test_a_bad_root_is_one_line_naming_the_paths_to_give(robot, root):
+    """A root outside zrm (or not text) is a one-line ViewerError that gives the valid paths without Python quotes."""
+    vis, window = recording_visualizer()
+    with pytest.raises(ViewerError, match=r"is not a meshcat path inside zrm; give zrm or e\.g\. zrm/motion0$") as info:
+        scene.Scene(vis, robot, [Q], 1.0, root=root)
+    assert "\n" not in str(info.value) and "None" not in str(info.value) and window.commands == []

@@ -47,7 +47,7 @@ def test_busy_port_is_an_error(address):
         blocker.listen()
         port = blocker.getsockname()[1]
         before = children()
-        with pytest.raises(ViewerError, match=rf"port {port} .*busy.*choose another port.*port=None"):
+        with pytest.raises(ViewerError, match=rf"port {port} .*busy.*choose another port, or give no port"):
             LoopbackServer(port)
         assert children() <= before
 
@@ -103,3 +103,86 @@ def test_closed_server_gives_no_visualizer():
     server.close()
     with pytest.raises(ViewerError, match="not running; start a new LoopbackServer"):
         server.visualizer()
+
+
+def _hold(url: str):
+    """Another local program's REQ socket sending ``wait``: meshcat's bridge answers nobody until a browser connects."""
+    import zmq
+
+    sock = zmq.Context.instance().socket(zmq.REQ)
+    sock.setsockopt(zmq.LINGER, 0)
+    sock.setsockopt(zmq.RCVTIMEO, 20_000)
+    sock.connect(url)
+    sock.send(b"wait")
+    return sock
+
+
+def _browser(port: int) -> None:
+    """Open and close a websocket to the server, as a browser showing the page does (releases a ``wait``)."""
+    import asyncio
+
+    from tornado.websocket import websocket_connect
+
+    async def visit() -> None:
+        ws = await websocket_connect(f"ws://127.0.0.1:{port}/")
+        await asyncio.sleep(0.3)
+        ws.close()
+
+    asyncio.run(visit())
+
+
+def test_a_frame_that_is_not_utf8_does_not_wedge_the_viewer():
+    """Another program's non-UTF-8 frame on the command socket gets an error answer, and the viewer still draws."""
+    import zmq
+
+    with LoopbackServer() as server:
+        sock = zmq.Context.instance().socket(zmq.REQ)
+        sock.setsockopt(zmq.LINGER, 0)
+        sock.setsockopt(zmq.RCVTIMEO, 20_000)
+        sock.connect(server.zmq_url)
+        sock.send(b"\xff\xfe\x80")
+        assert sock.recv().startswith(b"error: ")
+        sock.close()
+        vis = server.visualizer()
+        vis["probe"].set_transform()
+        assert "MeshCat.Viewer" in vis.static_html()
+
+
+def test_a_held_server_gives_one_clear_line_and_the_window_recovers(monkeypatch):
+    """While another program holds the server a request fails in one ViewerError line; once freed, the window works."""
+    monkeypatch.setattr(server_module, "REQUEST_TIMEOUT_MS", 300)
+    with LoopbackServer() as server:
+        vis = server.visualizer()
+        holder = _hold(server.zmq_url)
+        try:
+            for _ in range(100):  # until the server has taken the hold (requests before it are served)
+                try:
+                    vis["probe"].set_transform()
+                except ViewerError:
+                    break
+            for call in (server.visualizer, lambda: vis["probe"].set_transform(), vis.static_html):
+                with pytest.raises(ViewerError, match=r"^the meshcat server at tcp://127\.0\.0\.1:\d+ did not .* "
+                                                      r"within 0\.3 s .*start a new LoopbackServer$") as info:
+                    call()
+                assert "\n" not in str(info.value) and not isinstance(info.value.__cause__, Exception)
+            _browser(server.port)
+            assert holder.recv() == b"ok"
+        finally:
+            holder.close()
+        vis["probe"].set_transform()  # the timed-out socket takes requests again
+        assert "MeshCat.Viewer" in vis.static_html() and "MeshCat.Viewer" in server.visualizer().static_html()
+
+
+def test_a_dead_server_fails_at_once_with_its_pid(monkeypatch):
+    """A request to a server whose process died fails saying so (not after the long timeout, not a zmq error)."""
+    import os
+    import signal
+
+    monkeypatch.setattr(server_module, "REQUEST_TIMEOUT_MS", 60_000)  # only the exit check ends the wait soon
+    with LoopbackServer() as server:
+        vis = server.visualizer()
+        os.killpg(server.pid, signal.SIGKILL)
+        with pytest.raises(ViewerError, match=rf"^the meshcat server \(pid {server.pid}\) has exited .*"
+                                              r"start a new LoopbackServer$"):
+            for _ in range(100):  # the first may still be queued before the kill is seen
+                vis["probe"].set_transform()

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import io
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -31,9 +32,11 @@ from .support import (
     changed,
     children,
     header_text,
+    host_traces,
     listener_pid,
     matrix,
     near_colour,
+    page_ids,
     page_peaks,
     page_title,
     recording_visualizer,
@@ -309,6 +312,16 @@ def test_export_html_is_self_contained_and_atomic(robot, motion, tmp_path):
     assert not children()
 
 
+def test_two_exports_are_byte_identical_and_name_neither_host_nor_time(robot, motion, tmp_path):
+    """Two exports of one motion (two servers) give the same bytes, ids of what is drawn: no uuid1, no MAC address."""
+    first = viewer.export_html(tmp_path / "one.html", robot, *motion, title="demo").read_bytes()
+    second = viewer.export_html(tmp_path / "two.html", robot, *motion, title="demo").read_bytes()
+    assert first == second
+    page = first.decode("utf-8")
+    assert len(page_ids(page)) > 20  # the links, markers, texts and their materials
+    assert host_traces(page) == []
+
+
 def test_notebook_html_is_an_iframe_srcdoc(robot, motion):
     """notebook_html gives an iframe whose srcdoc is the escaped static page, with no server left."""
     html = viewer.notebook_html(robot, *motion, height=300)
@@ -334,6 +347,50 @@ def test_bad_inputs_are_viewer_errors(robot, motion):
         assert "\n" not in str(info.value)
     assert children() <= before
     assert not Path("unused.html").exists()
+
+
+def _one_plain_line(message: str) -> bool:
+    """Whether an error message is one line with no Python repr of None, numpy scalars or arrays."""
+    return "\n" not in message and not any(r in message for r in ("None", "np.", "array(", "dtype", "port="))
+
+
+def test_hostile_sizes_and_types_are_one_line_errors_stating_the_bound(robot, motion):
+    """Overflowing times, too many frames, complex or boolean samples: a ViewerError stating the bound, no repr."""
+    t, qs, m = motion
+    vis, window = recording_visualizer()
+    cases = [((np.array([-1e308, 1e308]), qs[:2], m[:2]),
+              re.escape(f"times holds a value beyond {viewer.MAX_TIME:g} s")),
+             ((np.array([0.0, 1e8]), qs[:2], m[:2]), rf"give at most {viewer.MAX_FRAMES} frames"),
+             ((t, qs, m + 1e-3j), r"base_moment must be real numbers in N m"),
+             ((t, qs + 0j, m), r"qs must be real numbers in rad"),
+             ((t > 0.5, qs, m), r"times must be real numbers in s"),
+             ((t, qs, np.full_like(m, 1e300)), r"base_moment holds a value beyond 1e\+09 N m")]
+    for args, needle in cases:
+        with pytest.raises(ViewerError, match=needle) as info:
+            viewer.animation(vis, robot, *args)
+        assert _one_plain_line(str(info.value)), str(info.value)
+    assert window.commands == []
+    for call in [lambda: viewer.notebook_html(robot, t, qs, m, height=None),
+                 lambda: viewer.shared_moment_scale([[1e300]]), lambda: viewer.shared_moment_scale([[1j]]),
+                 lambda: viewer.export_comparison_html("unused.html", robot, {"a": motion, "b\nc": (1, 2)}),
+                 lambda: viewer.animation(vis, robot, *motion, fps=None)]:
+        with pytest.raises(ViewerError) as info:
+            call()
+        assert _one_plain_line(str(info.value)), str(info.value)
+    assert not children() and not Path("unused.html").exists()
+
+
+def test_the_frame_bound_is_kept_at_its_edge(robot):
+    """A motion of exactly MAX_FRAMES frames is taken, one frame more is refused, for one arm and for two."""
+    fps = 30.0
+    last = (viewer.MAX_FRAMES - 1) / fps  # frames 0 .. MAX_FRAMES - 1
+    assert len(viewer._frame_times(last, fps)) == viewer.MAX_FRAMES
+    with pytest.raises(ViewerError, match=rf"at most {viewer.MAX_FRAMES} frames"):
+        viewer._frame_times(last + 1 / fps, fps)
+    half = (viewer.MAX_FRAMES // 2 - 1) / fps
+    assert len(viewer._frame_times(half, fps, arms=2)) * 2 == viewer.MAX_FRAMES
+    with pytest.raises(ViewerError, match=r"2 arms"):
+        viewer._frame_times(half + 1 / fps, fps, arms=2)
 
 
 # -- real browser -------------------------------------------------------------

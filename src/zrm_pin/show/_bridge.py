@@ -14,6 +14,12 @@ it to meshcat's ``ZMQWebSocketBridge``, whose own ``app.listen`` would bind ever
   ``error=host <host> is not 127.0.0.1`` and exit status 2 for any other host;
 * ``zmq_url=tcp://127.0.0.1:<port>`` then ``web_url=http://127.0.0.1:<port>/static/`` once serving.
 
+Every request on the ZMQ socket gets an answer. meshcat's bridge never answers a request it chokes on
+(a frame that is not UTF-8, a capture request of the wrong length, ...), and its REP socket then takes no
+other request ever again: one such frame from any local program wedged the viewer for good. Here such a
+request is answered ``error: <reason>`` (see :func:`_refusal`), and so is any request whose handling
+raises, so the next client is served.
+
 It exits as soon as its stdin reaches end of file: the parent holds the other end of that pipe, so the
 server cannot outlive it (the parent also kills the whole process group when it closes the server).
 """
@@ -46,6 +52,38 @@ def _watch_stdin() -> None:
         os._exit(0)
 
 
+def _refusal(frames: Sequence[bytes]) -> bytes | None:
+    """Return the answer ``error: <reason>`` to a request meshcat's bridge would choke on, or None to serve it.
+
+    A request is one to four frames: a command (UTF-8 text); for a scene command (``set_object``,
+    ``set_transform``, ``delete``, ``set_property``, ``set_animation``) and ``capture_image``, a path
+    (UTF-8 text) and the command's data; a scene command's data must be the msgpack of a map of that type.
+    """
+    import umsgpack
+    from meshcat.servers.zmqserver import MESHCAT_COMMANDS
+
+    try:
+        command = bytes(frames[0]).decode("utf-8")
+    except (IndexError, UnicodeDecodeError):
+        return b"error: the command is not UTF-8 text"
+    if command not in (*MESHCAT_COMMANDS, "capture_image"):
+        return None  # meshcat answers url, wait, get_scene and unknown commands
+    if len(frames) != 3:
+        return b"error: expected 3 frames"
+    try:
+        bytes(frames[1]).decode("utf-8")
+    except UnicodeDecodeError:
+        return b"error: the path is not UTF-8 text"
+    if command in MESHCAT_COMMANDS:
+        try:
+            data = umsgpack.unpackb(bytes(frames[2]))
+        except Exception:  # umsgpack raises many types (and RecursionError on deep nesting)
+            data = None
+        if not (isinstance(data, dict) and data.get("type") == command):
+            return f"error: the data is not a msgpack {command} command".encode()
+    return None
+
+
 def _bridge(sockets: list[Any]) -> Any:
     """Return meshcat's ``ZMQWebSocketBridge`` serving HTTP on ``sockets`` and ZMQ on a free loopback port."""
     import tornado.httpserver
@@ -64,6 +102,19 @@ def _bridge(sockets: list[Any]) -> Any:
 
             app.listen = listen
             return app
+
+        def handle_zmq(self, frames: list[Any]) -> None:
+            """Serve one request; answer one meshcat would choke on (or that fails) with an error."""
+            refusal = _refusal([bytes(f) for f in frames])
+            if refusal is not None:
+                self.zmq_socket.send(refusal)
+                return
+            try:
+                super().handle_zmq(frames)
+            except Exception as exc:
+                # not answered yet (meshcat answers last), so answer now; if it was, the socket refuses a second one
+                with contextlib.suppress(zmq.ZMQError):
+                    self.zmq_socket.send(f"error: {type(exc).__name__}".encode())
 
     port = sockets[0].getsockname()[1]
     bridge = Bridge(zmq_url=f"tcp://{HOST}:*", host=HOST, port=port)

@@ -9,10 +9,16 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import finite, positive
+from .._checks import MAX_INPUT, finite, positive, shown
 from ..arm import Arm
 from ..errors import ViewerError
 from ..model.robot import Robot
+
+#: Largest angle taken [rad] (the planners' own bound on inputs).
+MAX_ANGLE = MAX_INPUT
+
+#: Largest base moment or moment scale drawn [N m] (the arm's moments are a few N m).
+MAX_MOMENT = 1e9
 
 
 def robot_of(arm_or_robot: Arm | Robot) -> Robot:
@@ -24,37 +30,64 @@ def robot_of(arm_or_robot: Arm | Robot) -> Robot:
     return robot
 
 
-def configuration(q: ArrayLike, name: str) -> NDArray[np.float64]:
-    """Return one finite configuration ``[q1, q2, q3]`` [rad] as a new float array."""
+def real_array(value: object, name: str, unit: str, bound: float) -> NDArray[np.float64]:
+    """Return ``value`` as a new float array of finite numbers at most ``bound`` in magnitude [unit].
+
+    Only integers and floats are taken: complex numbers (numpy would drop their imaginary part),
+    booleans, text, None and ragged nesting are refused.
+
+    Raises:
+        ViewerError: Not real numbers, NaN or infinite, or beyond ``bound``; the message names ``name``.
+    """
     try:
-        arr = np.array(q, dtype=float).reshape(-1)
+        raw = np.asarray(value)
+        if raw.dtype.kind == "O":  # objects (None, Decimal, ...): numpy would turn None into NaN
+            items = raw.reshape(-1).tolist()
+            if any(isinstance(x, (str, bytes, bool, np.bool_)) or x is None for x in items):
+                raise TypeError("not a number")
+            arr = np.array([float(x) for x in items], dtype=float).reshape(raw.shape)
+        elif raw.dtype.kind in "iuf":
+            arr = np.array(raw, dtype=float)
+        else:
+            raise TypeError(raw.dtype.kind)
     except (TypeError, ValueError):
-        raise ViewerError(f"{name} must be three angles q1, q2, q3 in rad, got a {type(q).__name__}") from None
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise ViewerError(f"{name} must be three finite angles q1, q2, q3 in rad, got {arr.tolist()!r:.80}")
+        raise ViewerError(f"{name} must be real numbers in {unit}, got {shown(value)}") from None
+    if not np.all(np.isfinite(arr)):
+        raise ViewerError(f"{name} holds NaN or infinite values; give finite numbers in {unit}")
+    if arr.size and float(np.max(np.abs(arr))) > bound:
+        raise ViewerError(f"{name} holds a value beyond {bound:g} {unit}; give values within \u00b1{bound:g} {unit}")
+    return arr
+
+
+def configuration(q: ArrayLike, name: str) -> NDArray[np.float64]:
+    """Return one finite configuration ``[q1, q2, q3]`` [rad] (each within :data:`MAX_ANGLE`) as a new float array."""
+    arr = real_array(q, name, "rad", MAX_ANGLE).reshape(-1)
+    if arr.shape != (3,):
+        raise ViewerError(f"{name} must be three angles q1, q2, q3 in rad, got {arr.size} values")
     return arr
 
 
 def configurations(qs: ArrayLike, name: str) -> NDArray[np.float64]:
     """Return finite configurations as an (N, 3) float array [rad], N >= 1 (one configuration becomes a row)."""
-    try:
-        arr = np.array(qs, dtype=float)
-    except (TypeError, ValueError):
-        raise ViewerError(f"{name} must be an (N, 3) array of angles in rad") from None
+    arr = real_array(qs, name, "rad", MAX_ANGLE)
     if arr.shape == (3,):
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] < 1:
-        raise ViewerError(f"{name} must be an (N, 3) array of angles in rad, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ViewerError(f"{name} holds NaN or infinite angles; give finite angles in rad")
+        raise ViewerError(f"{name} must be an (N, 3) array of angles in rad, got shape {shown(arr.shape)}")
     return arr
 
 
 def moment(value: object) -> float:
-    """Return a base moment [N m] as a finite float."""
-    return finite(value, "base moment [N m]", ViewerError, bound=None)
+    """Return a base moment [N m] as a finite float (within :data:`MAX_MOMENT`)."""
+    value = finite(value, "base moment [N m]", ViewerError, bound=None)
+    if abs(value) > MAX_MOMENT:
+        raise ViewerError(f"base moment {value:.3g} N m is beyond {MAX_MOMENT:g} N m; give a moment within that")
+    return value
 
 
 def moment_scale(value: object) -> float:
-    """Return a moment scale (the moment of a full half-length bar) [N m] as a positive finite float."""
-    return positive(value, "moment scale", "N m", ViewerError)
+    """Return a moment scale (the moment of a full half-length bar) [N m] as a positive float, at most MAX_MOMENT."""
+    value = positive(value, "moment scale", "N m", ViewerError)
+    if value > MAX_MOMENT:
+        raise ViewerError(f"moment scale {value:.3g} N m is beyond {MAX_MOMENT:g} N m; give a smaller scale")
+    return value

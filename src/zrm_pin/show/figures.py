@@ -361,7 +361,11 @@ def plot_trajectory(times: NDArray[np.float64], q: NDArray[np.float64], tau: NDA
 
 
 def save_png(fig: Figure, path: str | os.PathLike[str], dpi: int = DPI) -> None:
-    """Write a figure as PNG atomically (a temporary file, then a rename), at ``dpi`` [dots per inch]."""
+    """Write a figure as PNG atomically (a temporary file, then a rename), at ``dpi`` [dots per inch].
+
+    The file holds the pixels and the resolution only, no text chunk (matplotlib's default
+    ``Software`` names its version): the same figure gives the same bytes on every run.
+    """
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
+    fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
     write_atomic(path, buf.getvalue())

@@ -29,6 +29,7 @@ from lxml import etree
 from numpy.typing import NDArray
 from pinocchio.visualize import MeshcatVisualizer
 
+from .._checks import shown
 from ..errors import ViewerError
 from ..model.robot import Robot
 from ..model.urdf import SET_COLOURS
@@ -45,7 +46,8 @@ def _check_visual_tags(xml: str) -> None:
     for link in etree.fromstring(xml.encode("utf-8"), parser).iter("link"):
         for shape in link.iterfind("visual/geometry/*"):
             if shape.tag not in SHAPES:
-                raise ViewerError(f"the visual of link {link.get('name')!r} is a <{shape.tag}>; "
+                raise ViewerError(f"the visual of link {shown(link.get('name') or '(unnamed)')[:60]} is a "
+                                  f"<{shown(str(shape.tag))[1:-1][:40]}>; "
                                   "the viewer draws box, cylinder and sphere visuals only")
 
 

@@ -33,6 +33,7 @@ import meshcat.geometry as mg
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._checks import shown
 from ..arm import Arm
 from ..errors import ViewerError
 from ..model.robot import Robot
@@ -228,8 +229,8 @@ class Scene:
                  caption: str = "", root: str = ROOT) -> None:
         self.vis = _check_vis(vis)
         if not (isinstance(root, str) and (root == ROOT or root.startswith(ROOT + "/") and len(root) > len(ROOT) + 1)):
-            raise ViewerError(f"root {str(root)[:40]!r} is not a meshcat path inside {ROOT!r}; "
-                              f"give {ROOT!r} or e.g. {ROOT + '/motion0'!r}")
+            raise ViewerError(f"root {shown(root)[:42]} is not a meshcat path inside {ROOT}; "
+                              f"give {ROOT} or e.g. {ROOT}/motion0")
         self.robot = _inputs.robot_of(arm_or_robot)
         self.scale = _inputs.moment_scale(scale)
         self.caption = str(caption)

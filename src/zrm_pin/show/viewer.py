@@ -49,6 +49,7 @@ import meshcat.animation
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._checks import shown
 from ..arm import Arm
 from ..errors import ViewerError
 from ..files import check_writable, write_atomic
@@ -108,6 +109,9 @@ MAX_COMPARED = 6
 #: Longest title or motion name [characters].
 MAX_TITLE = 200
 
+#: Largest sample time taken [s] (about 32 years: any real clock; keeps differences of times finite).
+MAX_TIME = 1e9
+
 # -- motions -------------------------------------------------------------------
 
 
@@ -125,7 +129,7 @@ def _fps(fps: object) -> float:
     try:
         value = float(fps)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        raise ViewerError(f"fps {str(fps)[:20]!r} is not a number; give frames per second, e.g. 30") from None
+        raise ViewerError(f"fps must be a number of frames per second (e.g. 30), got {shown(fps)}") from None
     if not (np.isfinite(value) and 1 <= value <= 240):
         raise ViewerError(f"fps {value:g} is out of range; give 1 to 240 frames per second")
     return value
@@ -144,17 +148,12 @@ def _title(title: object, what: str = "title") -> str:
 def _checked(times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike
              ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Check a motion; return its times from 0 [s], angles (N, 3) [rad] (unwrapped) and base moments (N,) [N m]."""
-    try:
-        t = np.asarray(times, dtype=float).reshape(-1)
-        n = np.asarray(base_moment, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise ViewerError("times and base_moment must be arrays of numbers (s, N m)") from None
+    t = _inputs.real_array(times, "times", "s", MAX_TIME).reshape(-1)
+    n = _inputs.real_array(base_moment, "base_moment", "N m", _inputs.MAX_MOMENT).reshape(-1)
     q = _inputs.configurations(qs, "qs")
     if not (t.shape[0] == q.shape[0] == n.shape[0]):
         raise ViewerError(f"times ({t.shape[0]}), qs ({q.shape[0]}) and base_moment ({n.shape[0]}) "
                           "must have the same number of samples")
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(n))):
-        raise ViewerError("times or base_moment hold NaN or infinite values; give finite numbers")
     if t.shape[0] > 1 and not np.all(np.diff(t) > 0):
         raise ViewerError("times must be strictly increasing (seconds)")
     return t - t[0], np.unwrap(q, axis=0), n
@@ -162,9 +161,12 @@ def _checked(times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike
 
 def _frame_times(duration: float, fps: float, arms: int = 1) -> NDArray[np.float64]:
     """Return frame times from 0 [s] at ``fps``; the last is ``duration`` exactly, even off the ``1 / fps`` grid."""
-    count = int(np.floor(duration * fps + 1e-9)) + 1
+    count = np.floor(duration * fps + 1e-9) + 1  # a float: no overflow before the bound is checked
     if count * arms > MAX_FRAMES:
-        raise ViewerError(f"the animation would have {count * arms} frames; lower fps or shorten the motion")
+        raise ViewerError(f"the animation would have {count * arms:.3g} frames ({duration:.3g} s at {fps:g} fps"
+                          f"{f', {arms} arms' if arms > 1 else ''}); give at most {MAX_FRAMES} frames: "
+                          "lower fps or shorten the motion")
+    count = int(count)
     tf = np.arange(count) / fps
     if count > 1 and tf[-1] < duration - 1e-9:  # keep the final pose exactly
         tf = np.append(tf, duration)
@@ -218,12 +220,9 @@ def shared_moment_scale(base_moments: Iterable[ArrayLike]) -> float:
     """
     peaks = []
     for m in base_moments:
-        try:
-            values = np.abs(np.asarray(m, dtype=float)).reshape(-1)
-        except (TypeError, ValueError):
-            raise ViewerError("base moments must be arrays of numbers in N m") from None
-        if not (values.size and np.all(np.isfinite(values))):
-            raise ViewerError("base moments must be non-empty arrays of finite numbers in N m")
+        values = np.abs(_inputs.real_array(m, "base moments", "N m", _inputs.MAX_MOMENT)).reshape(-1)
+        if not values.size:
+            raise ViewerError("base moments must be non-empty arrays of numbers in N m")
         peaks.append(float(values.max()))
     if not peaks:
         raise ViewerError("give the base moments of at least one motion")
@@ -302,7 +301,7 @@ def _motions(motions: object) -> list[tuple[str, NDArray[np.float64], NDArray[np
     for name, motion in motions.items():
         label = _title(name, "a motion's name")
         if not (isinstance(motion, Sequence) and len(motion) == 3):
-            raise ViewerError(f"motion {label!r} must be (times, qs, base_moment) in s, rad, N m")
+            raise ViewerError(f"motion {shown(label)} must be (times, qs, base_moment) in s, rad, N m")
         checked.append((label, *_checked(*motion)))
     return checked
 
@@ -513,7 +512,7 @@ def notebook_html(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_mome
         moment_scale: Moment at the bar's end tick [N m] (see :func:`animation`).
     """
     if not (isinstance(height, int) and 50 <= height <= 5000):
-        raise ViewerError(f"height {height!r} must be an integer number of pixels in 50..5000")
+        raise ViewerError(f"height must be an integer number of pixels in 50..5000, got {shown(height)}")
     page = _static_page(robot, times, qs, base_moment, fps, title, moment_scale)
     return (f'<div style="height: {height}px; width: 100%; overflow: hidden; resize: both">'
             f'<iframe srcdoc="{escape(page, quote=True)}" title="{escape(_title(title) or "zrm motion")}" '
