@@ -8,13 +8,16 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
+from functools import cache
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from zrm_pin import TABLE_I, Arm
 from zrm_pin.errors import ZrmError
-from zrm_pin.limits import Limits
+from zrm_pin.limits import DEFAULT_LIMITS, Limits
 from zrm_pin.model.design import solve_balance
 from zrm_pin.model.parameters import Params, load_params
 from zrm_pin.model.robot import check_balance, load_robot
@@ -22,6 +25,7 @@ from zrm_pin.model.urdf import read_mechanism
 from zrm_pin.motion import plan
 from zrm_pin.planning.ik import ik_on_plane
 from zrm_pin.planning.paths import LinePath
+from zrm_pin.planning.pieces import plane_pieces
 from zrm_pin.planning.reach import reach
 from zrm_pin.planning.workspace import workspace
 from zrm_pin.simulation import simulate
@@ -122,3 +126,273 @@ def test_bad_api_input_raises_one_line_zrm_error(case, dirs, capfd):
     assert "\n" not in message and needle in message, message
     out, err = capfd.readouterr()  # nothing from C++ parsers either (urdfdom prints its complaints)
     assert out == "" and err == "", err
+
+
+# --------------------------------------------------------------------------- wrong shapes, types and NaN (issue 12)
+
+NAN, INF = math.nan, math.inf
+
+#: Hostile values by kind of argument and class of fault; each is refused by every argument of that kind.
+BAD = {
+    "configuration": {  # one configuration [q1, q2, q3] [rad]
+        "length-2": [1.7, 3.0], "length-9": [0.1] * 9, "scalar": 1.7, "complex": [1.7 + 1j, 3.0, 4.0],
+        "complex-array": np.array([1.7, 3.0, 4.0], dtype=complex), "text": "1.7 3.0 4.0",
+        "text-numbers": ["1.7", "3.0", "4.0"], "booleans": [True, False, True], "none": None,
+        "none-inside": [1.7, None, 4.0], "nan": [1.7, NAN, 4.0], "inf": [INF, 3.0, 4.0], "huge": [1e300, 3.0, 4.0],
+        "ragged": [[1.7, 3.0], 4.0], "dict": {"q1": 1.7}, "two-rows": [[1.7, 3.0, 4.0]] * 2,
+    },
+    "configurations": {  # configurations of shape (..., 3) [rad]
+        "length-2": [1.7, 3.0], "length-9": [0.1] * 9, "scalar": 1.7, "complex": np.full((4, 3), 1 + 1j),
+        "text": "q", "booleans": np.ones((2, 3), dtype=bool), "none": None, "nan-in-batch": np.where(
+            np.arange(15).reshape(5, 3) == 10, NAN, 1.0), "inf": [[INF, 3.0, 4.0]], "rows-of-2": np.ones((4, 2)),
+        "ragged": [[1.7, 3.0, 4.0], [1.7]], "huge": [[1e300, 0.0, 0.0]],
+    },
+    "point": {  # one end-effector point (x, y) [m]
+        "length-3": (0.1, 0.2, 0.3), "scalar": 0.5, "complex": (0.5 + 1j, 0.5), "text": "0.5, 0.5",
+        "text-numbers": ("0.5", "0.5"), "nan": (NAN, 0.5), "inf": (0.5, -INF), "huge": (1e300, 0.0), "none": None,
+        "dict": {"x": 0.5, "y": 0.5}, "booleans": (True, False),
+    },
+    "points": {  # end-effector points (..., 2) [m]
+        "length-3": [0.1, 0.2, 0.3], "text": "A", "complex": [[0.5 + 1j, 0.5]], "nan": [[0.5, 0.5], [NAN, 0.5]],
+        "none": None, "ragged": [[0.5, 0.5], [0.5]],
+    },
+    "number": {  # one real number
+        "text": "2.4", "nan": NAN, "inf": INF, "complex": 2.4 + 0j, "array": [2.4], "none": None, "boolean": True,
+        "huge-int": 10**400,
+    },
+    "angles": {  # an array of angles [rad], any shape
+        "text": "1.0", "complex": [1.0 + 1j], "nan": [1.0, NAN], "none": None, "ragged": [[1.0, 2.0], [1.0]],
+        "booleans": [True], "inf": INF,
+    },
+    "count": {  # a whole number of samples, steps or knots
+        "huge": 10**12, "float": 2001.0, "negative": -1, "text": "2001", "boolean": True, "none": None,
+    },
+    "label": {"number": 3, "none": None, "list": ["exact"], "bytes": b"exact"},
+    "flag": {"text": "9.81", "number": 1.62, "int": 1, "none": None, "word": "yes"},
+    "limits": {"dict": {"alpha1": (0.2, 2.9)}, "tuple": (0.2, 2.9), "text": "default", "number": 0.1},
+    "arm": {"params": TABLE_I, "none": None, "text": "exact", "number": 1.0},
+    "params": {"none": None, "text": "table-i", "dict": {"g": 9.81}, "list": [0.5] * 9},
+    "pair": {  # a pair (lo, hi) of angles [rad]
+        "text": "0.2 2.9", "text-numbers": ("0.2", "2.9"), "complex": (0.2, 2.9j), "nan": (0.2, NAN),
+        "length-3": (0.2, 1.0, 2.9), "scalar": 0.2, "none": None, "dict": {"lo": 0.2}, "booleans": (False, True),
+        "reversed": (2.0, 1.0), "outside": (-0.5, 1.0),
+    },
+    "per-motor": {  # three positive limits, one per motor
+        "length-2": [1.0, 1.0], "complex": [1.0, 1j, 1.0], "text": "1 1 1", "nan": [1.0, NAN, 1.0],
+        "negative": [-1.0, 1.0, 1.0], "none-inside": [1.0, None, 1.0],
+    },
+    "choice": {"unknown": "fast", "number": 3, "none": None, "list": ["quintic"]},
+    "intervals": {"text": "1 2", "nan": [(NAN, 1.0)], "reversed": [(2.0, 1.0)], "triple": [(1.0, 2.0, 3.0)],
+                  "complex": [(1j, 2.0)], "none": None, "number": 3.0},
+    "index": {"huge": 99, "negative": -1, "float": 0.0, "text": "0", "none": None, "boolean": True},
+}
+
+#: Extra values for some arguments (bounds a size or a range must keep).
+EXTRA = {
+    "resolution": {"tiny": 1e-9, "zero": 0.0, "negative": -0.005, "huge": 10.0},
+    "mesh": {"tiny": 1e-6, "huge": 2.0},
+    "positive": {"zero": 0.0, "negative": -1.0},
+    "duration": {"zero": 0.0, "hours": 1e9},
+    "n-raster": {"too-few": 3, "too-many": 10**8},
+    "s": {"outside": 1.5, "below": -0.5},
+    "order": {"four": 4, "negative": -1},
+}
+
+
+@cache
+def _world():
+    """The objects the hardening calls need (built on first use, not at collection)."""
+    from zrm_pin.planning.selfmotion import self_motion
+
+    arm = Arm.exact()
+    line = LinePath([1.75, 2.95, 3.90], [1.6, 3.3, 3.95])
+    return {"arm": arm, "piece": self_motion(arm, A)[0], "ws": workspace(arm, 2.4, n=10_000), "line": line,
+            "pieces": plane_pieces(arm), "traj": quintic(line, 1.0)}
+
+
+def _slots():
+    """Return (slot id, kinds, call taking the bad value, word the message must hold) for every public argument."""
+    from zrm_pin import cases, limits
+    from zrm_pin.motion import sample
+    from zrm_pin.planning import intervals, kinematics, paths, pieces, selfmotion
+    from zrm_pin.planning.ik import newton_on_plane
+    from zrm_pin.planning.reach import choose_plane, endpoints
+
+    w = _world
+    q0, qs = [1.75, 2.95, 3.90], [[1.75, 2.95, 3.90], [1.6, 3.3, 3.95]]
+    return [
+        ("Arm.params", ("params",), lambda v: Arm(v), "params"),
+        ("Arm.limits", ("limits",), lambda v: Arm(TABLE_I, v), "limits"),
+        ("Arm.name", ("label",), lambda v: Arm(TABLE_I, name=v), "name"),
+        ("Arm.exact.gravity", ("flag",), lambda v: Arm.exact(v), "gravity"),
+        ("Arm.table_i.gravity", ("flag",), lambda v: Arm.table_i(gravity=v), "gravity"),
+        ("Arm.design.name", ("choice",), lambda v: Arm.design(v), "design"),
+        ("Arm.design.gravity", ("flag",), lambda v: Arm.design("exact", v), "gravity"),
+        ("Arm.with_limits.limits", ("limits",), lambda v: w()["arm"].with_limits(v), "limits"),
+        ("Arm.with_limits.alpha1", ("pair",), lambda v: w()["arm"].with_limits(alpha1=_given(v)), "alpha1"),
+        ("Arm.with_limits.margin", ("number",), lambda v: w()["arm"].with_limits(margin=_given(v)), "margin"),
+        ("Arm.alpha1_terms.a1", ("angles",), lambda v: w()["arm"].alpha1_terms(v), "a1"),
+        ("Arm.alpha1_terms.with_limits", ("flag",), lambda v: w()["arm"].alpha1_terms([1.0], v), "with_limits"),
+        ("Arm.alpha1_grid.n", ("count",), lambda v: w()["arm"].alpha1_grid(v), "n"),
+        ("relative_angles.q", ("configurations",), lambda v: limits.relative_angles(v), "q"),
+        ("relative_angles.wrap", ("flag",), lambda v: limits.relative_angles(q0, v), "wrap"),
+        ("angles_from_relative.q1", ("angles",), lambda v: limits.angles_from_relative(v, 1.0, 2.0), "q1"),
+        ("angles_from_relative.alpha2", ("angles",), lambda v: limits.angles_from_relative(0.0, 1.0, v), "alpha2"),
+        ("distance_to_multiple.t", ("angles",), lambda v: limits.distance_to_multiple(v, math.pi), "t"),
+        ("distance_to_multiple.period", ("number", "positive"), lambda v: limits.distance_to_multiple(1.0, v),
+         "period"),
+        ("Limits.alpha1", ("pair",), lambda v: Limits(alpha1=v), "Limits.alpha1"),
+        ("Limits.alpha2", ("pair",), lambda v: Limits(alpha2=v), "Limits.alpha2"),
+        ("Limits.margin", ("number",), lambda v: Limits(margin=v), "Limits.margin"),
+        ("Limits.slack_relative.alpha1", ("angles",), lambda v: DEFAULT_LIMITS.slack_relative(v, 1.0), "alpha1"),
+        ("Limits.admits_relative.alpha2", ("angles",), lambda v: DEFAULT_LIMITS.admits_relative(1.0, v), "alpha2"),
+        ("Limits.admits.q", ("configurations",), lambda v: DEFAULT_LIMITS.admits(v), "q"),
+        ("Limits.violation.q", ("configuration",), lambda v: DEFAULT_LIMITS.violation(v), "q"),
+        *[(f"{f.__name__}.q", ("configurations",), lambda v, f=f: f(w()["arm"], v), "q")
+          for f in (kinematics.pose_constant, kinematics.forward_kinematics, kinematics.jacobian,
+                    kinematics.augmented_jacobian)],
+        *[(f"{f.__name__}.arm", ("arm",), lambda v, f=f: f(v, q0), "Arm")
+          for f in (kinematics.pose_constant, kinematics.forward_kinematics, kinematics.jacobian,
+                    kinematics.augmented_jacobian)],
+        ("self_motion.arm", ("arm",), lambda v: selfmotion.self_motion(v, A), "Arm"),
+        ("self_motion.point", ("point",), lambda v: selfmotion.self_motion(w()["arm"], v), "point"),
+        ("self_motion.n", ("count",), lambda v: selfmotion.self_motion(w()["arm"], A, v), "n"),
+        ("pose_constant_range.point", ("point",), lambda v: selfmotion.pose_constant_range(w()["arm"], v), "point"),
+        ("SelfMotionPiece.at.alpha1", ("angles",), lambda v: w()["piece"].at(v), "alpha1"),
+        ("SelfMotionPiece.at_scalar.alpha1", ("number",), lambda v: w()["piece"].at_scalar(v), "alpha1"),
+        ("SelfMotionPiece.alpha1_at.k", ("count",), lambda v: w()["piece"].alpha1_at(v, 2.4), "k"),
+        ("SelfMotionPiece.alpha1_at.b", ("number",), lambda v: w()["piece"].alpha1_at(0, v), "b"),
+        ("ik_on_plane.arm", ("arm",), lambda v: ik_on_plane(v, A, 2.4), "Arm"),
+        ("ik_on_plane.point", ("point",), lambda v: ik_on_plane(w()["arm"], v, 2.4), "point"),
+        ("ik_on_plane.b", ("number",), lambda v: ik_on_plane(w()["arm"], A, v), "b"),
+        ("ik_on_plane.n", ("count",), lambda v: ik_on_plane(w()["arm"], A, 2.4, v), "n"),
+        ("newton_on_plane.q0", ("configuration",), lambda v: newton_on_plane(w()["arm"], v, A, 2.4), "q0"),
+        ("newton_on_plane.point", ("point",), lambda v: newton_on_plane(w()["arm"], q0, v, 2.4), "point"),
+        ("newton_on_plane.b", ("number",), lambda v: newton_on_plane(w()["arm"], q0, A, v), "b"),
+        ("newton_on_plane.max_iter", ("count",), lambda v: newton_on_plane(w()["arm"], q0, A, 2.4, v), "max_iter"),
+        ("merge_intervals.intervals", ("intervals",), lambda v: intervals.merge_intervals(v), "intervals"),
+        ("merge_intervals.tol", ("number",), lambda v: intervals.merge_intervals([(1.0, 2.0)], v), "tol"),
+        ("format_intervals.digits", ("count",), lambda v: intervals.format_intervals([(1.0, 2.0)], v), "digits"),
+        ("intersect_intervals.a", ("intervals",), lambda v: intervals.intersect_intervals(v, [(1.0, 2.0)]), "a"),
+        ("plane_q1.b", ("angles",), lambda v: pieces.plane_q1(w()["arm"], v, 1.0, 2.0), "b"),
+        ("plane_q1.alpha1", ("angles",), lambda v: pieces.plane_q1(w()["arm"], 2.4, v, 2.0), "alpha1"),
+        ("turn_period.arm", ("arm",), lambda v: pieces.turn_period(v), "Arm"),
+        ("plane_pieces.arm", ("arm",), lambda v: pieces.plane_pieces(v), "Arm"),
+        ("PlanePieces.from_limits", ("limits",), lambda v: pieces.PlanePieces.from_limits(v), "limits"),
+        ("PlanePieces.piece_of.alpha1", ("angles",), lambda v: w()["pieces"].piece_of(v, 2.0), "alpha1"),
+        ("PlanePieces.of_configurations.q", ("configurations",), lambda v: w()["pieces"].of_configurations(v), "q"),
+        ("PlanePieces.separation.i", ("index",), lambda v: w()["pieces"].separation(v, 0), "piece i"),
+        ("reach.arm", ("arm",), lambda v: reach(v, A, B), "Arm"),
+        ("reach.start", ("point",), lambda v: reach(w()["arm"], v, B), "start"),
+        ("reach.goal", ("point",), lambda v: reach(w()["arm"], A, v), "goal"),
+        ("reach.n", ("count",), lambda v: reach(w()["arm"], A, B, v), "n"),
+        ("choose_plane.goal", ("point",), lambda v: choose_plane(w()["arm"], A, v), "goal"),
+        ("endpoints.start", ("point",), lambda v: endpoints(w()["arm"], v, B, 2.4), "start"),
+        ("endpoints.b", ("number",), lambda v: endpoints(w()["arm"], A, B, v), "b"),
+        ("workspace.arm", ("arm",), lambda v: workspace(v, 2.4), "Arm"),
+        ("workspace.b", ("number",), lambda v: workspace(w()["arm"], v), "b"),
+        ("workspace.n", ("count", "n-raster"), lambda v: workspace(w()["arm"], 2.4, n=v), "n"),
+        ("workspace.resolution", ("number", "resolution"), lambda v: workspace(w()["arm"], 2.4, resolution=v),
+         "resolution"),
+        ("workspace.mesh", ("number", "mesh"), lambda v: workspace(w()["arm"], 2.4, mesh=v), "mesh"),
+        *[(f"Workspace.{m}.points", ("points",), lambda v, m=m: getattr(w()["ws"], m)(v), "points")
+          for m in ("contains", "piece_of", "pieces_of")],
+        ("LinePath.q_start", ("configuration",), lambda v: LinePath(v, q0), "q_start"),
+        ("LinePath.q_goal", ("configuration",), lambda v: LinePath(q0, v), "q_goal"),
+        ("JointPath.q.s", ("angles", "s"), lambda v: w()["line"].q(v), "path parameter s"),
+        ("JointPath.deriv.order", ("count", "order"), lambda v: w()["line"].deriv(0.5, v), "derivative order"),
+        ("JointPath.check_limits.limits", ("limits",), lambda v: w()["line"].check_limits(v), "limits"),
+        ("JointPath.check_limits.n", ("count",), lambda v: w()["line"].check_limits(DEFAULT_LIMITS, v), "n"),
+        ("via_spline.qs", ("configurations",), lambda v: paths.via_spline(w()["arm"], v), "via points"),
+        ("via_spline.bc_type", ("choice",), lambda v: paths.via_spline(w()["arm"], qs, v), "bc_type"),
+        ("via_spline.tol", ("number",), lambda v: paths.via_spline(w()["arm"], qs, tol=v), "tol"),
+        ("cartesian_line.start_q", ("configuration",), lambda v: paths.cartesian_line(w()["arm"], v, B), "start_q"),
+        ("cartesian_line.goal_point", ("point",), lambda v: paths.cartesian_line(w()["arm"], q0, v), "goal_point"),
+        ("cartesian_line.n", ("count",), lambda v: paths.cartesian_line(w()["arm"], q0, B, v), "n"),
+        ("plan.arm", ("arm",), lambda v: plan(v, A, B), "Arm"),
+        ("plan.start", ("point",), lambda v: plan(w()["arm"], v, B), "start"),
+        ("plan.goal", ("point",), lambda v: plan(w()["arm"], A, v, b=2.4), "goal"),
+        ("plan.b", ("number",), lambda v: plan(w()["arm"], A, B, b=_given(v)), "b"),
+        ("plan.timing", ("choice",), lambda v: plan(w()["arm"], A, B, timing=v), "timing"),
+        ("plan.duration", ("number", "duration"), lambda v: plan(w()["arm"], A, B, duration=v), "duration"),
+        ("plan.tau_max", ("per-motor",), lambda v: plan(w()["arm"], A, B, timing="toppra", tau_max=v), "tau_max"),
+        ("plan.vel_max", ("per-motor",), lambda v: plan(w()["arm"], A, B, timing="toppra", vel_max=v), "vel_max"),
+        ("sample.robot", ("arm",), lambda v: sample(v, w()["traj"]), "Robot"),
+        ("sample.traj", ("arm",), lambda v: sample(w()["arm"].robot, v), "Trajectory"),
+        ("build_case.name", ("choice",), lambda v: cases.build_case(v, w()["arm"]), "case"),
+        ("build_case.arm", ("arm",), lambda v: cases.build_case("joint", v), "Arm"),
+        ("build_case.start", ("point",), lambda v: cases.build_case("joint", w()["arm"], start=v), "start"),
+        ("build_case.b", ("number",), lambda v: cases.build_case("joint", w()["arm"], b=_given(v)), "b"),
+        ("build_case.duration", ("number", "positive"), lambda v: cases.build_case("joint", w()["arm"], duration=v),
+         "duration"),
+        ("build_case.dt", ("number", "positive"), lambda v: cases.build_case("joint", w()["arm"], dt=v), "dt"),
+        ("cartesian_min_norm_path.q_start", ("configuration",),
+         lambda v: cases.cartesian_min_norm_path(w()["arm"], v, B), "q_start"),
+        ("cartesian_min_norm_path.goal", ("point",), lambda v: cases.cartesian_min_norm_path(w()["arm"], q0, v),
+         "goal"),
+        ("cartesian_min_norm_path.n", ("count",), lambda v: cases.cartesian_min_norm_path(w()["arm"], q0, B, v), "n"),
+        ("nearest_configuration.q_near", ("configuration",),
+         lambda v: cases.nearest_configuration(w()["arm"], B, v, q0), "q_near"),
+        ("nearest_configuration.point", ("point",), lambda v: cases.nearest_configuration(w()["arm"], v, q0, q0),
+         "point"),
+        ("SampledPath.s", ("angles", "s"), lambda v: cases.SampledPath(v, np.ones((2, 3))), "s"),
+        ("SampledPath.q", ("configurations",), lambda v: cases.SampledPath([0.0, 1.0], v), "q"),
+    ]
+
+
+def _given(value):
+    """For an argument where None means "the default": put a hostile NaN in its place."""
+    return NAN if value is None else value
+
+
+def _hardening_cases():
+    """Return id -> (call, bad value, needle) over every slot and every hostile value of its kinds."""
+    out = {}
+    for slot, kinds, call, needle in _slots():
+        for kind in kinds:
+            for label, value in {**BAD.get(kind, {}), **EXTRA.get(kind, {})}.items():
+                out[f"{slot}[{kind}:{label}]"] = (call, value, needle)
+    return out
+
+
+HARDENING_IDS = list(_hardening_cases())
+#: Classes of fault: the labels of the hostile values (length-2, complex, nan, text, huge...).
+HARDENING_CLASSES = sorted({i.split(":")[1].rstrip("]") for i in HARDENING_IDS})
+
+#: What a message must not show: Python reprs and type names of numpy, tracebacks.
+_REPRS = re.compile(r"np\.|float64|array\(|dtype|<[A-Za-z_.]+ object|Traceback|None\b")
+
+
+@pytest.mark.parametrize("case", HARDENING_IDS)
+def test_public_functions_refuse_hostile_arguments(case, capfd):
+    """A hostile argument raises a ZrmError of one line that names the argument and the fix, shows no Python repr,
+    prints nothing and returns no NaN."""
+    call, value, needle = _hardening_cases()[case]
+    with pytest.raises(ZrmError) as info:
+        call(value)
+    text = str(info.value)
+    assert "\n" not in text and needle in text, text
+    assert not _REPRS.search(text), text
+    assert any(word in text for word in ("give", "choose", "use")), text
+    out, err = capfd.readouterr()
+    assert out == "" and err == "", err
+
+
+def test_the_hardening_covers_every_public_function_of_the_planning_modules():
+    """Every public function and method of arm, limits, planning, motion and cases taking an argument is probed."""
+    import inspect
+
+    from zrm_pin import arm, cases, limits, motion, planning
+
+    probed = {slot.split(".")[0] for slot in (s[0] for s in _slots())}
+    probed |= {".".join(slot.split(".")[:2]) for slot in (s[0] for s in _slots())}
+    missing = []
+    for mod in (arm, limits, motion, cases, *(getattr(planning, m) for m in (
+            "kinematics", "selfmotion", "ik", "intervals", "pieces", "reach", "workspace", "paths"))):
+        for name, obj in vars(mod).items():
+            if name.startswith("_") or getattr(obj, "__module__", None) != mod.__name__:
+                continue
+            if inspect.isfunction(obj) and len(inspect.signature(obj).parameters) > 0 and name not in probed:
+                missing.append(f"{mod.__name__}.{name}")
+    assert not missing, missing
+    assert len(HARDENING_IDS) > 400 and len(HARDENING_CLASSES) > 40

@@ -56,3 +56,25 @@ def test_limit_errors_show_numbers_with_units_not_reprs():
             Limits(**kwargs)
         text = str(err.value)
         assert "np." not in text and "float64" not in text and "rad" in text and "\n" not in text
+
+
+def test_limits_refuse_text_complex_and_nan_wherever_they_enter():
+    """Text, complex and NaN are refused by the fields (also through dataclasses.replace) and by every method,
+    with the argument named; NaN never comes back as an answer."""
+    import dataclasses
+
+    for kwargs, needle in [({"alpha1": ("0.2", "2.9")}, "Limits.alpha1"), ({"alpha2": (0.2, 2.9j)}, "complex"),
+                           ({"margin": "0.1"}, "Limits.margin"), ({"margin": [0.1, 0.2]}, "one number")]:
+        with pytest.raises(PlanningError, match=needle):
+            Limits(**kwargs)
+    with pytest.raises(PlanningError, match="Limits.margin = nan"):
+        dataclasses.replace(Limits(), margin=math.nan)
+    lim = Limits()
+    with pytest.raises(PlanningError, match=r"alpha2\[1\] = nan is not finite"):
+        lim.slack_relative([1.0, 1.0], [1.0, math.nan])
+    with pytest.raises(PlanningError, match=r"q\[0, 2\] = nan"):
+        lim.admits(np.array([[0.0, 1.0, math.nan]]))
+    with pytest.raises(PlanningError, match="shape 2 x 3; give one configuration"):
+        lim.violation(np.zeros((2, 3)))
+    with pytest.raises(PlanningError, match="shapes do not fit together"):
+        angles_from_relative(np.zeros(2), np.zeros(3), 1.0)

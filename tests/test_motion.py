@@ -76,3 +76,18 @@ def test_bad_durations_are_shown_as_plain_numbers(design):
     with pytest.raises(TimingError, match=r"duration = -1 s must be") as err:
         plan(design, (0.5, 0.5), (0.55, 0.9), duration=np.float64(-1.0))
     assert "np." not in str(err.value)
+
+
+def test_summary_peaks_are_the_peaks_of_the_samples():
+    """The summary's peak base moment is the largest |n_z| over the samples, and equals the largest |tau1 + tau2 +
+    tau3| (the motors, all on the base axis, are the only moment about O); the peak torques are the per-motor
+    maxima; the duration and sample count are the trajectory's."""
+    m = plan(Arm.table_i(), (0.5, 0.5), (0.55, 0.9))  # Table I as printed: a small moment that varies
+    s = m.summary()
+    motors = np.abs(m.tau.sum(axis=1))
+    assert s["peak_base_moment"] == np.abs(m.wrench[:, 5]).max()
+    assert s["peak_base_moment"] == pytest.approx(motors.max(), abs=1e-13)
+    assert s["peak_base_moment"] > 1.5 * motors.mean()  # the peak, not a mean, is what would be read
+    assert s["peak_torque"] == [float(np.abs(m.tau[:, j]).max()) for j in range(3)]
+    assert s["duration"] == m.trajectory.duration and s["samples"] == len(m.t) == len(m.q)
+    assert m.t[0] == 0.0 and m.t[-1] == pytest.approx(m.trajectory.duration, abs=1e-12)

@@ -1,23 +1,38 @@
-"""Every input check of zrm_pin, once: numbers, counts, points, configurations and per-motor limits.
+"""Every input check of zrm_pin, once: numbers, flags, counts, points, configurations, arrays, the arm.
 
 Each check returns the value in the form the caller computes with, or raises the caller's error class
 (a :class:`~zrm_pin.errors.ZrmError` subclass) with one line that names the problem and the fix.
 Units are given by the caller and printed in the message.
+
+What a number is: a real, finite int or float (numpy's too) of bounded size. Text (``"9.81"``), booleans
+(``True`` is no angle), complex numbers (their imaginary part would be dropped), ``None`` and other objects
+are refused, and so is NaN: no check lets a NaN through to give NaN results. Arrays are refused whole when
+one element is bad, and the message names that element (``q[2, 1] = nan``).
 """
 
 from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import PlanningError, ZrmError
+from .errors import ChoiceError, PlanningError, ZrmError
+
+if TYPE_CHECKING:
+    from .arm import Arm
+    from .limits import Limits
 
 #: Largest coordinate [m] or pose constant [rad] taken: the arm is about 1.3 m long (a bound keeps
 #: squares and sign products finite).
 MAX_INPUT = 1e6
+
+#: Most samples along one curve: alpha1 samples of a self-motion, knots or checks of a path, RK4 steps
+#: (about 0.1 s and a few tens of MB each at this bound; the defaults are a few thousand).
+MAX_SAMPLES = 100_000
 
 ErrorClass = type[ZrmError]
 
@@ -27,13 +42,24 @@ def shown(value: object) -> str:
     if isinstance(value, (bool, np.bool_)):
         return str(bool(value)).lower()
     if isinstance(value, numbers.Integral):
-        return str(int(value))
+        v = int(value)
+        if abs(v) < 10**15:
+            return str(v)
+        return f"an integer of {len(str(abs(v))) if v.bit_length() < 4000 else 'over 1200'} digits"
     if isinstance(value, numbers.Real):
         return f"{float(value):.6g}"
-    if isinstance(value, np.ndarray) and value.ndim <= 2 and value.size <= 12:
-        return shown(value.tolist())
-    if isinstance(value, (list, tuple)) and len(value) <= 12:
-        return "[" + ", ".join(shown(v) for v in value) + "]"
+    if isinstance(value, np.ndarray):
+        if value.ndim <= 2 and value.size <= 12:
+            return shown(value.tolist())
+        return "an array of shape " + " x ".join(str(n) for n in value.shape)
+    if isinstance(value, (list, tuple)):
+        if len(value) <= 12:
+            return "[" + ", ".join(shown(v) for v in value) + "]"
+        return f"a {type(value).__name__} of {len(value)} items"
+    if isinstance(value, (complex, np.complexfloating)):
+        return f"{complex(value).real:.6g}{complex(value).imag:+.6g}j"
+    if isinstance(value, bytes):
+        return shown(value.decode("utf-8", "replace"))
     if isinstance(value, str):
         return repr(value)
     if value is None:
@@ -42,10 +68,29 @@ def shown(value: object) -> str:
     return text if len(text) <= 60 else f"a {type(value).__name__}"
 
 
+def has_shape(shape: tuple[int, ...]) -> str:
+    """Return ``"is a single number"``, ``"has shape 2"`` or ``"has shape 4 x 3"`` for an array shape."""
+    if not shape:
+        return "is a single number"
+    return "has shape " + " x ".join(str(int(n)) for n in shape)
+
+
+def _is_text(value: object) -> bool:
+    return isinstance(value, (str, bytes, np.str_, np.bytes_))
+
+
 def finite(value: object, name: str, error: ErrorClass = PlanningError, bound: float | None = MAX_INPUT) -> float:
-    """Return ``value`` as a finite float (at most ``bound`` in magnitude, when one is given)."""
+    """Return ``value`` as a finite float (at most ``bound`` in magnitude, when one is given).
+
+    Text, booleans, complex numbers and arrays of more than one number are refused.
+    """
+    if _is_text(value) or isinstance(value, (bool, np.bool_, complex, np.complexfloating)) \
+            or (isinstance(value, np.ndarray) and value.ndim > 0):
+        raise error(f"{name} = {shown(value)} is not a real number; give a finite real number")
     try:
         v = float(value)  # type: ignore[arg-type]
+    except OverflowError:
+        raise error(f"{name} = {shown(value)} is beyond {bound or MAX_INPUT:g}; give a finite real number") from None
     except (TypeError, ValueError):
         raise error(f"{name} = {shown(value)} is not a number; give a finite real number") from None
     if not math.isfinite(v):
@@ -56,71 +101,199 @@ def finite(value: object, name: str, error: ErrorClass = PlanningError, bound: f
 
 
 def positive(value: object, name: str, unit: str, error: ErrorClass) -> float:
-    """Return ``value`` as a finite float > 0 [unit] (booleans refused)."""
+    """Return ``value`` as a finite float > 0 [unit] (text, booleans and complex numbers refused)."""
+    if _is_text(value) or isinstance(value, (bool, np.bool_, complex, np.complexfloating)) \
+            or (isinstance(value, np.ndarray) and value.ndim > 0):
+        raise error(f"{name} = {shown(value)} is not a real number; give a positive value [{unit}]")
     try:
         v = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise error(f"{name} = {shown(value)} is not a number; give a positive value [{unit}]") from None
-    if isinstance(value, bool) or not math.isfinite(v) or v <= 0:
+    if not math.isfinite(v) or v <= 0:
         raise error(f"{name} = {shown(value)} must be finite and > 0 [{unit}]; give a positive value")
     return v
 
 
-def count(value: object, name: str, minimum: int, error: ErrorClass) -> int:
-    """Return ``value`` as an int of at least ``minimum`` (booleans and floats refused)."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise error(f"{name} = {shown(value)} must be an integer >= {minimum}; give a larger count")
+def count(value: object, name: str, minimum: int, error: ErrorClass, maximum: int | None = None,
+          what: str = "") -> int:
+    """Return ``value`` as an int of at least ``minimum`` and, when given, at most ``maximum``.
+
+    Booleans and floats are refused. ``what`` says what the count is (``"alpha1 samples"``) in the message.
+    """
+    noun = f" {what}" if what else ""
+    if maximum is None:
+        span, fix = f">= {minimum}", "give a larger count"
+    else:
+        span, fix = f"from {minimum} to {maximum}", f"give at least {minimum} and at most {maximum}{noun}"
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_, numbers.Integral)):
+        raise error(f"{name} = {float(value)!r} is a float, not an integer; give an integer {span}")
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise error(f"{name} = {shown(value)} must be an integer {span}; {fix}")
+    if maximum is not None and value > maximum:
+        raise error(f"{name} = {shown(value)} is more than {maximum}{noun}; {fix}")
     return int(value)
 
 
-def point(value: ArrayLike) -> tuple[float, float]:
-    """Return one end-effector point ``(x, y)`` [m] as floats."""
+def flag(value: object, name: str, error: Callable[[str], ZrmError] = PlanningError, meaning: str = "") -> bool:
+    """Return ``value`` as a bool: only ``True`` or ``False`` (numpy's too) are taken, not ``"yes"`` or 9.81.
+
+    ``meaning`` says in the message what true means (``"gravity on"``).
+    """
+    if not isinstance(value, (bool, np.bool_)):
+        what = f" ({meaning})" if meaning else ""
+        raise error(f"{name} = {shown(value)} is not true or false; give {name}=True{what} or {name}=False")
+    return bool(value)
+
+
+def reals(value: object, name: str, error: ErrorClass = PlanningError, unit: str = "rad",
+          bound: float | None = MAX_INPUT, fix: str = "") -> NDArray[np.float64]:
+    """Return ``value`` as a new float array of finite real numbers [unit], of any shape.
+
+    Text, booleans, complex numbers, ``None`` and ragged lists are refused; so is the first element that is
+    not finite, or (with ``bound``) larger than ``bound`` in magnitude; ``fix`` ends the message.
+    """
+    if isinstance(value, float) and (math.isfinite(value) if bound is None else -bound <= value <= bound):
+        return np.array(float(value))  # a single float (np.float64 too), fast
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.size <= 64:  # the common case, fast
+        out = value.copy()
+        flat = out.ravel().tolist()
+        if bound is None:
+            if all(math.isfinite(v) for v in flat):
+                return out
+        elif all(-bound <= v <= bound for v in flat):
+            return out
+    fix = fix or f"give finite real numbers [{unit}]"
+    if _is_text(value):
+        raise error(f"{name} = {shown(value)} is text, not numbers; {fix}")
     try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise PlanningError(f"point {shown(value)} is not a pair of numbers; give (x, y) [m]") from None
+        arr = np.asarray(value)
+    except (TypeError, ValueError, OverflowError):
+        raise error(f"{name} = {shown(value)} is not an array of numbers (ragged or mixed); {fix}") from None
+    kind = arr.dtype.kind
+    if kind == "O":  # objects: None, Decimal, Fraction, huge ints; numbers are taken, the rest refused
+        items = arr.reshape(-1).tolist()
+        if all(isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_)) for x in items):
+            try:
+                arr = np.array([float(x) for x in items], dtype=np.float64).reshape(arr.shape)
+            except OverflowError:
+                raise error(f"{name} = {shown(value)} holds a number beyond {MAX_INPUT:g}; {fix}") from None
+            kind = "f"
+        elif any(isinstance(x, (complex, np.complexfloating)) for x in items):
+            kind = "c"
+    if kind == "c":
+        raise error(f"{name} = {shown(value)} is complex; {fix} (an imaginary part is not dropped silently)")
+    if kind == "b":
+        raise error(f"{name} = {shown(value)} is true/false, not numbers; {fix}")
+    if kind not in "iuf":
+        raise error(f"{name} = {shown(value)} is not numeric; {fix}")
+    with np.errstate(over="ignore"):
+        out = arr.astype(np.float64)  # a copy: the caller may change it
+    bad = ~np.isfinite(out)
+    if bound is not None:
+        bad |= np.abs(out) > bound
+    if bad.any():
+        where = np.argwhere(bad)[0]
+        index = f"[{', '.join(str(int(i)) for i in where)}]" if out.ndim else ""
+        v = arr[tuple(where)] if out.ndim else arr[()]
+        problem = "is not finite" if not np.isfinite(out[tuple(where)]) else f"is beyond {bound:g} {unit}"
+        raise error(f"{name}{index} = {shown(v)} {problem}; {fix}")
+    return out
+
+
+def broadcast(*named: tuple[str, ArrayLike], unit: str = "rad") -> list[NDArray[np.float64]]:
+    """Return the named arrays of finite reals [unit] broadcast together (``("alpha1", a1), ("alpha2", a2)``).
+
+    Raises:
+        PlanningError: An array is not finite reals, or the shapes do not broadcast (the message gives them).
+    """
+    arrays = [reals(v, name, unit=unit) for name, v in named]
+    try:
+        return list(np.broadcast_arrays(*arrays))
+    except ValueError:
+        shapes = ", ".join(f"{name} {has_shape(a.shape)}" for (name, _), a in zip(named, arrays, strict=True))
+        raise PlanningError(f"the shapes do not fit together ({shapes}); give arrays of one shape, or single "
+                            "numbers") from None
+
+
+def point(value: ArrayLike, name: str = "point") -> tuple[float, float]:
+    """Return one end-effector point ``(x, y)`` [m] as floats."""
+    if type(value) is tuple and len(value) == 2 and all(isinstance(v, float) and -MAX_INPUT <= v <= MAX_INPUT
+                                                         for v in value):
+        return float(value[0]), float(value[1])  # the common case, fast: a pair of finite floats
+    arr = reals(value, name, PlanningError, "m", fix="give one finite point (x, y) [m] near the arm")
     if arr.shape != (2,):
-        raise PlanningError(f"point {shown(value)} has shape {arr.shape}; give one point (x, y) [m]")
-    if not np.all(np.isfinite(arr)):
-        raise PlanningError(f"point {shown(value)} is not finite; give finite (x, y) [m]")
-    if np.abs(arr).max() > MAX_INPUT:
-        raise PlanningError(f"point {shown(value)} is beyond {MAX_INPUT:g} m; give a point near the arm")
+        raise PlanningError(f"{name} {shown(value)} {has_shape(arr.shape)}; give one point (x, y) [m]")
     return float(arr[0]), float(arr[1])
 
 
-def configurations(q: ArrayLike) -> NDArray[np.float64]:
-    """Return configurations of shape (..., 3) [rad] as a float array (values unchecked: vectorized maths)."""
-    qa = np.asarray(q, dtype=float)
+def points(value: ArrayLike, name: str = "points") -> NDArray[np.float64]:
+    """Return end-effector points of shape (..., 2) [m] as a float array."""
+    arr = reals(value, name, PlanningError, "m", fix="give finite (x, y) pairs [m], shape (..., 2)")
+    if arr.shape[-1:] != (2,):
+        raise PlanningError(f"{name} {has_shape(arr.shape)}; give (x, y) pairs [m], shape (..., 2)")
+    return arr
+
+
+def configurations(q: ArrayLike, name: str = "q") -> NDArray[np.float64]:
+    """Return finite configurations of shape (..., 3) [rad] as a new float array."""
+    qa = reals(q, name, PlanningError, "rad", fix="give finite angles [q1, q2, q3] [rad], shape (..., 3)")
     if qa.shape[-1:] != (3,):
-        raise PlanningError(f"q has shape {qa.shape}; give configurations of shape (..., 3) [rad]")
+        raise PlanningError(f"{name} {has_shape(qa.shape)}; give configurations [q1, q2, q3] of shape (..., 3) [rad]")
     return qa
 
 
 def configuration(q: ArrayLike, name: str) -> NDArray[np.float64]:
     """Return one finite configuration ``[q1, q2, q3]`` [rad] as a new array."""
-    try:
-        qa = np.asarray(q, dtype=float).copy()
-    except (TypeError, ValueError):
-        raise PlanningError(f"{name} = {shown(q)} is not three numbers; give [q1, q2, q3] [rad]") from None
+    qa = reals(q, name, PlanningError, "rad", fix="give three finite angles [q1, q2, q3] [rad]")
     if qa.shape != (3,):
-        raise PlanningError(f"{name} has shape {qa.shape}; give [q1, q2, q3] [rad]")
-    if not np.all(np.isfinite(qa)):
-        raise PlanningError(f"{name} = {shown(q)} is not finite; give finite angles [rad]")
+        raise PlanningError(f"{name} {has_shape(qa.shape)}; give one configuration [q1, q2, q3] [rad]")
     return qa
 
 
 def per_motor(value: object, name: str, unit: str, error: ErrorClass) -> NDArray[np.float64]:
     """Return three finite positive limits [unit], one per motor (a scalar applies to all three)."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise error(f"{name} = {shown(value)} is not numeric; give three positive limits [{unit}]") from None
+    arr = reals(value, name, error, unit, bound=None, fix=f"give three positive limits [{unit}], one per motor")
     if arr.ndim == 0:
         arr = np.full(3, float(arr))
     if arr.shape != (3,):
-        raise error(f"{name} has shape {arr.shape}; give three limits [{unit}], one per motor")
-    bad = ~(np.isfinite(arr) & (arr > 0))
+        raise error(f"{name} {has_shape(arr.shape)}; give three limits [{unit}], one per motor")
+    bad = ~(arr > 0)
     if np.any(bad):
         j = int(np.argmax(bad))
         raise error(f"{name}[{j}] = {shown(arr[j])} must be finite and > 0 [{unit}]; give a positive limit")
     return arr
+
+
+class _Readable(str):
+    """Text that a :class:`~zrm_pin.errors.ChoiceError` message prints as it is (its repr is itself)."""
+
+    def __repr__(self) -> str:
+        return str(self)
+
+
+def choice(value: object, name: str, choices: Sequence[str]) -> str:
+    """Return ``value`` if it is one of ``choices`` (text); else raise ChoiceError showing it as a user reads it."""
+    if isinstance(value, str) and type(value) is str and value in choices:
+        return value
+    shown_value = value if type(value) is str else _Readable(shown(value))
+    raise ChoiceError(name, shown_value, choices)
+
+
+def an_arm(value: object, caller: str) -> Arm:
+    """Return ``value`` if it is an :class:`~zrm_pin.arm.Arm`; else say what ``caller`` takes."""
+    from .arm import Arm
+
+    if not isinstance(value, Arm):
+        raise PlanningError(f"{caller}() takes an Arm first, not a {type(value).__name__}; give zrm_pin.Arm.exact(), "
+                            "zrm_pin.Arm.from_file(path) or zrm_pin.Arm(params)")
+    return value
+
+
+def a_limits(value: object, name: str = "limits") -> Limits:
+    """Return ``value`` if it is a :class:`~zrm_pin.limits.Limits`; else say how to make one."""
+    from .limits import Limits
+
+    if not isinstance(value, Limits):
+        raise PlanningError(f"{name} is a {type(value).__name__}, not a Limits; give "
+                            "zrm_pin.Limits(alpha1=(lo, hi), alpha2=(lo, hi), margin=m) [rad]")
+    return value

@@ -32,7 +32,8 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import ChoiceError, ParamsError, PlanningError
+from ._checks import MAX_SAMPLES, a_limits, choice, count, flag, reals, shown
+from .errors import ParamsError, PlanningError
 from .limits import DEFAULT_LIMITS, TWO_PI, Limits, distance_to_multiple
 from .model.analytic import mass_matrix_diagonal
 from .model.design import solve_balance
@@ -123,7 +124,7 @@ class Arm:
 
     Raises:
         ParamsError: ``params`` is not a :class:`~zrm_pin.model.parameters.Params`.
-        PlanningError: ``limits`` is not a :class:`~zrm_pin.limits.Limits`.
+        PlanningError: ``limits`` is not a :class:`~zrm_pin.limits.Limits`, or ``name`` is not text.
     """
 
     def __init__(self, params: Params, limits: Limits = DEFAULT_LIMITS, name: str = "custom",
@@ -131,12 +132,11 @@ class Arm:
         if not isinstance(params, Params):
             raise ParamsError("params", params, f"params is a {type(params).__name__}, not a Params; give "
                               "zrm_pin.Params(...) or use Arm.exact(), Arm.table_i() or Arm.from_file(path)")
-        if not isinstance(limits, Limits):
-            raise PlanningError(f"limits is a {type(limits).__name__}, not a Limits; give "
-                                "zrm_pin.Limits(alpha1=..., alpha2=...)")
+        self.limits = a_limits(limits)
+        if not isinstance(name, str):
+            raise PlanningError(f"name = {shown(name)} is not text; give a label such as \"exact\" or a file name")
         self.params = params
-        self.limits = limits
-        self.name = str(name)
+        self.name = name
         h = mass_matrix_diagonal(params)
         self.h_diagonal = h
         self.lam = h / h[0]
@@ -153,24 +153,35 @@ class Arm:
     # -- constructors ------------------------------------------------------
     @classmethod
     def exact(cls, gravity: bool = True) -> Arm:
-        """Return Table I made exact: Eq. (10)'s solution nearest the printed ``lc`` (the paper's arm)."""
+        """Return Table I made exact: Eq. (10)'s solution nearest the printed ``lc`` (the paper's arm).
+
+        Args:
+            gravity: True for Table I's g (9.81 m/s^2 along -y), False for space (g = 0).
+
+        Raises:
+            ParamsError: ``gravity`` is not True or False (another g: ``Arm(replace(arm.params, g=...))``).
+        """
+        g = _gravity(gravity)
         p = solve_balance(TABLE_I, near=TABLE_I.lc)
-        return cls(p if gravity else replace(p, g=0.0), name="exact")
+        return cls(p if g else replace(p, g=0.0), name="exact")
 
     @classmethod
     def table_i(cls, gravity: bool = True) -> Arm:
-        """Return Table I as printed (it satisfies Eq. (10) only to its printed digits)."""
-        return cls(TABLE_I if gravity else replace(TABLE_I, g=0.0), name="table-i")
+        """Return Table I as printed (it satisfies Eq. (10) only to its printed digits).
+
+        ``gravity`` is as in :meth:`exact`.
+        """
+        return cls(TABLE_I if _gravity(gravity) else replace(TABLE_I, g=0.0), name="table-i")
 
     @classmethod
     def design(cls, name: str, gravity: bool = True) -> Arm:
-        """Return a design of the paper by name: ``"exact"`` or ``"table-i"``.
+        """Return a design of the paper by name: ``"exact"`` or ``"table-i"``; ``gravity`` as in :meth:`exact`.
 
         Raises:
             ChoiceError: Unknown design name.
+            ParamsError: ``gravity`` is not True or False.
         """
-        if name not in DESIGNS:
-            raise ChoiceError("design", name, DESIGNS)
+        name = choice(name, "design", DESIGNS)
         return cls.exact(gravity) if name == "exact" else cls.table_i(gravity)
 
     @classmethod
@@ -188,8 +199,11 @@ class Arm:
         """Return this arm under other joint limits: a whole :class:`~zrm_pin.limits.Limits`, or fields of it.
 
         The robot, which does not depend on the limits, is shared.
+
+        Raises:
+            PlanningError: ``limits`` is not a :class:`~zrm_pin.limits.Limits`, or a field is invalid.
         """
-        new = self.limits if limits is None else limits
+        new = self.limits if limits is None else a_limits(limits)
         if alpha1 is not None or alpha2 is not None or margin is not None:
             new = Limits(new.alpha1 if alpha1 is None else alpha1, new.alpha2 if alpha2 is None else alpha2,
                          new.margin if margin is None else margin)
@@ -227,7 +241,8 @@ class Arm:
 
     def alpha1_terms(self, a1: ArrayLike, with_limits: bool = True) -> Alpha1Grid:
         """Return the :class:`Alpha1Grid` terms at alpha1 values ``a1`` [rad] (the limit terms if asked)."""
-        a1 = np.asarray(a1, dtype=float)
+        a1 = reals(a1, "a1")
+        with_limits = flag(with_limits, "with_limits", meaning="the limit terms too")
         l1, l5, l9 = self.l1, self.l5, self.l9
         ca, sa = np.cos(a1), np.sin(a1)
         wx, wy = l1 * ca - l5, l1 * sa
@@ -241,7 +256,12 @@ class Arm:
                           l1 - l5 * ca, -l5 * sa, a1m, slack1)
 
     def alpha1_grid(self, n: int) -> Alpha1Grid:
-        """Return the terms on ``n`` evenly spaced alpha1 values over the alpha1 limits (kept, read-only)."""
+        """Return the terms on ``n`` evenly spaced alpha1 values over the alpha1 limits (kept, read-only).
+
+        Raises:
+            PlanningError: ``n`` is not an integer from 2 to :data:`~zrm_pin._checks.MAX_SAMPLES`.
+        """
+        n = count(n, "n", 2, PlanningError, maximum=MAX_SAMPLES, what="alpha1 samples")
         grid = self._grids.get(n)
         if grid is None:
             grid = self.alpha1_terms(np.linspace(*self.limits.alpha1, n))
@@ -253,3 +273,10 @@ class Arm:
 
     def __repr__(self) -> str:
         return f"<Arm {self.name!r}: g = {self.params.g:g} m/s^2, {self.limits.describe()}>"
+
+
+def _gravity(value: object) -> bool:
+    """Return the ``gravity`` switch of the constructors: True or False only (not ``"9.81"``, not 1.62)."""
+    return flag(value, "gravity", lambda text: ParamsError("g", value, text + "; for another g, use "
+                                                           "Arm(dataclasses.replace(arm.params, g=...))"),
+                meaning=f"g = {TABLE_I.g:g} m/s^2 along -y")

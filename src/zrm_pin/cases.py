@@ -32,10 +32,10 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 from scipy.optimize import minimize
 
+from ._checks import an_arm, choice, configuration, count, finite, positive, reals, shown
 from ._checks import point as as_point
-from ._checks import shown
 from .arm import Arm
-from .errors import ChoiceError, PlanningError
+from .errors import PlanningError, TimingError
 from .planning.kinematics import forward_kinematics, jacobian, pose_constant
 from .planning.paths import JointPath, LinePath
 from .planning.reach import choose_plane, endpoints
@@ -53,12 +53,23 @@ CONTROL_PERIOD = 1e-3
 
 CASES = ("cartesian", "joint", "joint-nearest", "reactionless", "toppra", "toppra-held")
 
+#: Most RK4 steps of :func:`cartesian_min_norm_path` (a pseudo-inverse each: about 3 s at this bound).
+MAX_STEPS = 20_000
+
 
 class SampledPath(JointPath):
     """A joint path through samples ``q(s_k)``: a C2 cubic spline in s in [0, 1]."""
 
-    def __init__(self, s: NDArray[np.float64], q: NDArray[np.float64]) -> None:
-        self._spline = CubicSpline(s, q, axis=0)
+    def __init__(self, s: ArrayLike, q: ArrayLike) -> None:
+        sa = reals(s, "s", unit="-", fix="give increasing samples of s in [0, 1]")
+        qa = reals(q, "q", fix="give finite configurations [rad], one row per sample of s")
+        if sa.ndim != 1 or sa.size < 2 or not np.all(np.diff(sa) > 0) or sa[0] < 0 or sa[-1] > 1:
+            raise PlanningError("s must be at least two increasing samples in [0, 1]; give e.g. 801 evenly spaced "
+                                "values")
+        if qa.shape != (sa.size, 3):
+            raise PlanningError(f"q has {qa.shape[0] if qa.ndim else 0} rows of {qa.shape[-1] if qa.ndim else 0} "
+                                f"for {sa.size} samples of s; give one configuration [q1, q2, q3] per sample [rad]")
+        self._spline = CubicSpline(sa, qa, axis=0)
 
     def deriv(self, s: ArrayLike, order: int = 1) -> NDArray[np.float64]:
         """Return ``d^order q / ds^order`` [rad]."""
@@ -69,15 +80,18 @@ def cartesian_min_norm_path(arm: Arm, q_start: NDArray[np.float64], goal: tuple[
                             n: int = 801) -> SampledPath:
     """Return case 1's path: the tip on a straight line, joint rates of minimum norm.
 
-    Integrates ``dq/ds = J^+ (xdot + k (x(s) - FK(q)))`` by RK4 on ``n`` steps.
+    Integrates ``dq/ds = J^+ (xdot + k (x(s) - FK(q)))`` by RK4 on ``n`` steps (2 to :data:`MAX_STEPS`).
 
     Raises:
-        PlanningError: The path leaves the joint limits (it ignores them by design,
+        PlanningError: A bad input, or the path leaves the joint limits (it ignores them by design,
             but the mechanism cannot follow it there).
     """
+    an_arm(arm, "cartesian_min_norm_path")
+    q_start = configuration(q_start, "q_start")
+    n = count(n, "n", 2, PlanningError, maximum=MAX_STEPS, what="RK4 steps")
     limits = arm.limits
     x0 = forward_kinematics(arm, q_start)
-    dx = np.asarray(goal, dtype=float) - x0
+    dx = np.asarray(as_point(goal, "goal")) - x0
     s = np.linspace(0.0, 1.0, n)
     h = s[1] - s[0]
 
@@ -103,8 +117,17 @@ def cartesian_min_norm_path(arm: Arm, q_start: NDArray[np.float64], goal: tuple[
 
 def nearest_configuration(arm: Arm, point: tuple[float, float], q_near: NDArray[np.float64],
                           q_guess: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Return the configuration reaching ``point`` nearest to ``q_near`` in joint space (Euclidean) [rad]."""
-    target = np.asarray(point, dtype=float)
+    """Return the configuration reaching ``point`` nearest to ``q_near`` in joint space (Euclidean) [rad].
+
+    The search (SLSQP) starts from ``q_guess`` [rad].
+
+    Raises:
+        PlanningError: A bad input, or no such configuration is found.
+    """
+    an_arm(arm, "nearest_configuration")
+    target = np.asarray(as_point(point))
+    q_near = configuration(q_near, "q_near")
+    q_guess = configuration(q_guess, "q_guess")
     res = minimize(lambda q: float(np.sum((q - q_near) ** 2)), q_guess, jac=lambda q: 2 * (q - q_near),
                    constraints=[{"type": "eq", "fun": lambda q: forward_kinematics(arm, q) - target,
                                  "jac": lambda q: jacobian(arm, q)}],
@@ -154,12 +177,14 @@ def build_case(name: str, arm: Arm, start: ArrayLike = POINT_A, goal: ArrayLike 
         PlanningError: A point is not reachable on the plane, the two points lie in different admissible
             pieces of it (no motion on the plane joins them), or the minimum-norm Cartesian path (cases 1
             and 2) leaves the limits.
-        TimingError: A bad duration, or no TOPPRA timing.
+        TimingError: A bad duration or dt, or no TOPPRA timing.
     """
-    if name not in CASES:
-        raise ChoiceError("case", name, CASES)
-    p_start, p_goal = as_point(start), as_point(goal)
-    plane = choose_plane(arm, p_start, p_goal)[0] if b is None else b
+    name = choice(name, "case", CASES)
+    an_arm(arm, "build_case")
+    p_start, p_goal = as_point(start, "start"), as_point(goal, "goal")
+    duration = positive(duration, "duration", "s", TimingError)
+    dt = positive(dt, "dt", "s", TimingError)
+    plane = choose_plane(arm, p_start, p_goal)[0] if b is None else finite(b, "b")
     ends = endpoints(arm, p_start, p_goal, plane)
     q_a, q_b = ends
     line = LinePath(q_a, q_b)

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import configurations, shown
+from ._checks import broadcast, configuration, configurations, finite, flag, reals, shown
 from .errors import PlanningError
 
 __all__ = ["DEFAULT_LIMITS", "TWO_PI", "Limits", "angles_from_relative", "distance_to_multiple", "relative_angles"]
@@ -51,6 +51,7 @@ def relative_angles(q: ArrayLike, wrap: bool = False) -> tuple[NDArray[np.float6
         wrap: If true, reduce both angles to ``[0, 2 pi)``.
     """
     qa = configurations(q)
+    wrap = flag(wrap, "wrap", meaning="reduce both angles to [0, 2 pi)")
     a1 = qa[..., 1] - qa[..., 0]
     a2 = qa[..., 2] - qa[..., 1] + math.pi
     if wrap:
@@ -59,14 +60,25 @@ def relative_angles(q: ArrayLike, wrap: bool = False) -> tuple[NDArray[np.float6
 
 
 def angles_from_relative(q1: ArrayLike, alpha1: ArrayLike, alpha2: ArrayLike) -> NDArray[np.float64]:
-    """Return ``q = [q1, q1 + alpha1, q1 + alpha1 + alpha2 - pi]`` with shape (..., 3) [rad]."""
-    q1, a1, a2 = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (q1, alpha1, alpha2)))
+    """Return ``q = [q1, q1 + alpha1, q1 + alpha1 + alpha2 - pi]`` with shape (..., 3) [rad].
+
+    The three take any shapes that broadcast together.
+    """
+    q1, a1, a2 = broadcast(("q1", q1), ("alpha1", alpha1), ("alpha2", alpha2))
     q2 = q1 + a1
     return np.stack([q1, q2, q2 + a2 - math.pi], axis=-1)
 
 
 def distance_to_multiple(t: ArrayLike, period: float) -> NDArray[np.float64]:
-    """Return the distance of angles ``t`` [rad] to the nearest multiple of ``period`` [rad]."""
+    """Return the distance of angles ``t`` [rad] to the nearest multiple of ``period`` [rad] (> 0)."""
+    p = finite(period, "period")
+    if not p > 0:
+        raise PlanningError(f"period = {shown(period)} rad must be > 0; give e.g. pi rad")
+    return _distance_to_multiple(reals(t, "t"), p)
+
+
+def _distance_to_multiple(t: ArrayLike, period: float) -> NDArray[np.float64]:
+    """:func:`distance_to_multiple` without the checks (NaN gives NaN), for the vectorized internals."""
     r = np.mod(t, period)
     return np.minimum(r, period - r)
 
@@ -94,14 +106,13 @@ class Limits:
     def __post_init__(self) -> None:
         for name in ("alpha1", "alpha2"):
             value = getattr(self, name)
-            try:
-                lo, hi = (float(v) for v in value)
-            except (TypeError, ValueError):
+            pair = reals(value, f"Limits.{name}", bound=None, fix="give a pair (lo, hi) of finite angles, e.g. "
+                         "(0.2, 2.9) rad")
+            if pair.shape != (2,):
                 raise PlanningError(
                     f"Limits.{name} = {shown(value)} is not a pair (lo, hi) of numbers; give e.g. (0.2, 2.9) rad"
-                ) from None
-            if not (math.isfinite(lo) and math.isfinite(hi)):
-                raise PlanningError(f"Limits.{name} = {shown(value)} rad is not finite; give finite bounds [rad]")
+                )
+            lo, hi = float(pair[0]), float(pair[1])
             if not lo < hi:
                 raise PlanningError(f"Limits.{name} = {shown(value)} rad has lo >= hi; give lo < hi [rad]")
             if lo < 0.0 or hi > TWO_PI:
@@ -109,17 +120,17 @@ class Limits:
                     f"Limits.{name} = {shown(value)} rad is outside [0, 2 pi]; give bounds in [0, {TWO_PI:.6f}] rad"
                 )
             object.__setattr__(self, name, (lo, hi))
-        try:
-            m = float(self.margin)
-        except (TypeError, ValueError):
-            raise PlanningError(f"Limits.margin = {shown(self.margin)} is not a number; give e.g. 0.1 rad") from None
-        if not (math.isfinite(m) and 0.0 <= m < math.pi / 2):
+        margin = reals(self.margin, "Limits.margin", bound=None, fix="give one number, e.g. 0.1 rad")
+        if margin.shape != ():
+            raise PlanningError(f"Limits.margin = {shown(self.margin)} is not one number; give e.g. 0.1 rad")
+        m = float(margin)
+        if not 0.0 <= m < math.pi / 2:
             raise PlanningError(f"Limits.margin = {shown(self.margin)} rad must be finite and in [0, pi/2); "
                                 "give e.g. 0.1 rad")
         object.__setattr__(self, "margin", m)
         a1 = np.linspace(*self.alpha1, 401)
         a2 = np.linspace(*self.alpha2, 401)
-        if not np.any(self.slack_relative(a1[:, None], a2[None, :]) > 0):
+        if not np.any(self._slack(a1[:, None], a2[None, :]) > 0):
             raise PlanningError(
                 f"Limits alpha1 in [{self.alpha1[0]:.4g}, {self.alpha1[1]:.4g}] rad, alpha2 in [{self.alpha2[0]:.4g}, "
                 f"{self.alpha2[1]:.4g}] rad leave no admissible pose after the margin {m:.4g} rad (every pose has a "
@@ -129,16 +140,20 @@ class Limits:
     def slack_relative(self, alpha1: ArrayLike, alpha2: ArrayLike) -> NDArray[np.float64]:
         """Return the least distance [rad] to any limit or singularity band; >= 0 means admissible.
 
-        The angles are reduced to ``[0, 2 pi)`` first.
+        The angles are reduced to ``[0, 2 pi)`` first; they take any shapes that broadcast together.
         """
+        return self._slack(*broadcast(("alpha1", alpha1), ("alpha2", alpha2)))
+
+    def _slack(self, alpha1: ArrayLike, alpha2: ArrayLike) -> NDArray[np.float64]:
+        """:meth:`slack_relative` without the checks (NaN gives NaN), for the vectorized internals."""
         a1 = np.mod(np.asarray(alpha1, dtype=float), TWO_PI)
         a2 = np.mod(np.asarray(alpha2, dtype=float), TWO_PI)
         m = self.margin
         s = np.minimum(a1 - self.alpha1[0], self.alpha1[1] - a1)
         s = np.minimum(s, np.minimum(a2 - self.alpha2[0], self.alpha2[1] - a2))
-        s = np.minimum(s, distance_to_multiple(a1, math.pi) - m)  # O-P-R-Q
-        s = np.minimum(s, distance_to_multiple(a2, math.pi) - m)  # P-U-W-S
-        s = np.minimum(s, distance_to_multiple(a1 + a2, math.pi) - m)  # O-P-U-T
+        s = np.minimum(s, _distance_to_multiple(a1, math.pi) - m)  # O-P-R-Q
+        s = np.minimum(s, _distance_to_multiple(a2, math.pi) - m)  # P-U-W-S
+        s = np.minimum(s, _distance_to_multiple(a1 + a2, math.pi) - m)  # O-P-U-T
         return s
 
     def admits_relative(self, alpha1: ArrayLike, alpha2: ArrayLike) -> NDArray[np.bool_]:
@@ -157,17 +172,17 @@ class Limits:
         return bool(ok) if ok.ndim == 0 else ok
 
     def violation(self, q: ArrayLike) -> str | None:
-        """Return a short description of what a single configuration violates, or None."""
-        a1, a2 = (float(v) for v in relative_angles(q, wrap=True))
+        """Return a short description of what a single configuration ``q`` [rad] violates, or None."""
+        a1, a2 = (float(v) for v in relative_angles(configuration(q, "q"), wrap=True))
         m = self.margin
         checks = [
             (a1 < self.alpha1[0], f"alpha1 = {a1:.4f} below its lower limit {self.alpha1[0]:.4f} rad"),
             (a1 > self.alpha1[1], f"alpha1 = {a1:.4f} above its upper limit {self.alpha1[1]:.4f} rad"),
             (a2 < self.alpha2[0], f"alpha2 = {a2:.4f} below its lower limit {self.alpha2[0]:.4f} rad"),
             (a2 > self.alpha2[1], f"alpha2 = {a2:.4f} above its upper limit {self.alpha2[1]:.4f} rad"),
-            (distance_to_multiple(np.array(a1), math.pi) < m, "parallelogram O-P-R-Q within the margin of flat"),
-            (distance_to_multiple(np.array(a2), math.pi) < m, "parallelogram P-U-W-S within the margin of flat"),
-            (distance_to_multiple(np.array(a1 + a2), math.pi) < m, "parallelogram O-P-U-T within the margin of flat"),
+            (_distance_to_multiple(a1, math.pi) < m, "parallelogram O-P-R-Q within the margin of flat"),
+            (_distance_to_multiple(a2, math.pi) < m, "parallelogram P-U-W-S within the margin of flat"),
+            (_distance_to_multiple(a1 + a2, math.pi) < m, "parallelogram O-P-U-T within the margin of flat"),
         ]
         for bad, text in checks:
             if bad:

@@ -11,16 +11,15 @@ balanced design and without gravity acting on a CM offset:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import shown
+from ._checks import an_arm, choice, finite, per_motor, shown
 from .arm import Arm
-from .errors import ChoiceError, PlanningError, TimingError
+from .errors import PlanningError, TimingError
 from .files import csv_text
 from .model.robot import Robot
 from .planning.paths import LinePath
@@ -119,22 +118,22 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
             or a timing whose samples overflow.
         ChoiceError: Unknown timing.
     """
-    if not isinstance(arm, Arm):
-        raise PlanningError(f"plan() takes an Arm first, not a {type(arm).__name__}; give zrm_pin.Arm.exact(), "
-                            "zrm_pin.Arm.from_file(path) or zrm_pin.Arm(params)")
-    if timing not in TIMINGS:
-        raise ChoiceError("timing", timing, TIMINGS)
-    try:
-        dur = float(duration)
-    except (TypeError, ValueError):
-        raise TimingError(f"duration = {shown(duration)} is not a number; give a travel time [s]") from None
-    if not (math.isfinite(dur) and 0.0 < dur <= MAX_DURATION):
-        raise TimingError(f"duration = {shown(duration)} s must be finite, > 0 and at most {MAX_DURATION:g} s")
+    an_arm(arm, "plan")
+    timing = choice(timing, "timing", TIMINGS)
+    if timing != "toppra" and (tau_max is not None or vel_max is not None):
+        raise TimingError("--tau-max and --vel-max apply to TOPPRA timing; add --timing toppra")
+    dur = finite(duration, "duration [s]", TimingError, bound=None)
+    if not 0.0 < dur <= MAX_DURATION:
+        raise TimingError(f"duration = {shown(duration)} s must be finite, > 0 and at most {MAX_DURATION:g} s; give "
+                          "a travel time in that range")
+    limits = None if tau_max is None else per_motor(tau_max, "tau_max", "N m", TimingError)
+    rates = None if vel_max is None else per_motor(vel_max, "vel_max", "rad/s", TimingError)
     tol = check_tolerance(tolerance, PlanningError)
     if b is None:
         b, reason = choose_plane(arm, start, goal)
     else:
-        reason = f"b = {float(b):.4f} rad as given"
+        b = finite(b, "b")
+        reason = f"b = {b:.4f} rad as given"
     ends = endpoints(arm, start, goal, b)
     path = LinePath(ends.q_start, ends.q_goal)
     path.check_limits(arm.limits)
@@ -142,10 +141,8 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
     traj = quintic(path, dur)
     lim = None
     if timing == "toppra":
-        lim = peak_torques(traj, robot.inverse_dynamics) if tau_max is None else np.asarray(tau_max, dtype=float)
-        traj = time_optimal(path, lim, robot.inverse_dynamics, vel_max=vel_max)
-    elif tau_max is not None or vel_max is not None:
-        raise TimingError("--tau-max and --vel-max apply to TOPPRA timing; add --timing toppra")
+        lim = peak_torques(traj, robot.inverse_dynamics) if limits is None else limits
+        traj = time_optimal(path, lim, robot.inverse_dynamics, vel_max=rates)
     t, q, qd, qdd, tau, wrench, static = _samples(robot, traj)
     verdict = reaction_verdict(arm, q, qdd, wrench, static, tol)
     return Motion(float(b), reason, ends.q_start, ends.q_goal, traj, t, q, qd, qdd, tau, wrench, lim, static, verdict)
@@ -160,7 +157,13 @@ def sample(robot: Robot, traj: Trajectory) -> tuple[NDArray[np.float64], NDArray
 
     Raises:
         TimingError: A sample is not finite (a timing so fast that it overflows).
+        PlanningError: ``robot`` is not a Robot or ``traj`` not a Trajectory.
     """
+    if not isinstance(robot, Robot):
+        raise PlanningError(f"sample() takes a Robot first, not a {type(robot).__name__}; give arm.robot")
+    if not isinstance(traj, Trajectory):
+        raise PlanningError(f"sample() takes a Trajectory second, not a {type(traj).__name__}; give "
+                            "plan(...).trajectory or a timing law's result (quintic, time_optimal)")
     t, q, qd, qdd, tau, wrench, _ = _samples(robot, traj)
     return t, q, qd, qdd, tau, wrench
 

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from zrm_pin import Arm
 from zrm_pin.limits import relative_angles
@@ -55,3 +58,30 @@ def test_augmented_jacobian_matches_finite_differences():
         fm = np.r_[forward_kinematics(ARM, q - e), lam @ (q - e)]
         num[:, j] = (fp - fm) / (2 * h)
     assert np.allclose(augmented_jacobian(ARM, q), num, atol=1e-7)
+
+
+@settings(deadline=None, derandomize=True, max_examples=150)
+@given(shape=st.lists(st.integers(1, 4), min_size=0, max_size=2), seed=st.integers(0, 2**16),
+       bad=st.sampled_from([math.nan, math.inf, -math.inf, 1e300]))
+def test_a_bad_angle_anywhere_in_a_batch_is_named_never_computed(shape, seed, bad):
+    """A NaN, infinite or huge angle anywhere in a batch of configurations makes every vectorized function raise a
+    PlanningError naming that element; the same batch without it gives finite results of the batch's shape."""
+    from zrm_pin.errors import PlanningError
+    from zrm_pin.limits import DEFAULT_LIMITS
+    from zrm_pin.planning.kinematics import jacobian
+    from zrm_pin.planning.pieces import plane_pieces
+
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-3.0, 3.0, (*shape, 3))
+    funcs = [lambda x: pose_constant(ARM, x), lambda x: forward_kinematics(ARM, x), lambda x: jacobian(ARM, x),
+             lambda x: augmented_jacobian(ARM, x), lambda x: relative_angles(x)[0], DEFAULT_LIMITS.admits,
+             plane_pieces(ARM).of_configurations]
+    for f in funcs:
+        out = np.asarray(f(q))
+        assert out.shape[:len(shape)] == tuple(shape) and np.all(np.isfinite(out.astype(float)))
+    where = tuple(int(rng.integers(0, n)) for n in (*shape, 3))
+    q[where] = bad
+    index = "[" + ", ".join(map(str, where)) + "]"
+    for f in funcs:
+        with pytest.raises(PlanningError, match=re.escape(f"q{index} = ")):
+            f(q)

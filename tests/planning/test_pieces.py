@@ -139,12 +139,13 @@ def test_default_pieces_are_split_by_the_o_p_u_t_band():
 
 
 def test_piece_of_configurations_and_angle_reduction():
-    """Pieces of configurations use their relative angles reduced to [0, 2 pi), as the limits do; non-finite is -1."""
+    """Pieces of configurations use their relative angles reduced to [0, 2 pi), as the limits do; NaN is refused."""
     pieces = plane_pieces(EXACT)
     q = angles_from_relative(np.array([0.3, -2.0, 1.0]), np.array([1.0, 2.0, 2.0]), np.array([1.0, 2.0, 1.1]))
     assert pieces.of_configurations(q).tolist() == [0, 1, -1]  # the last: alpha1 + alpha2 = 3.1, in the band
     assert pieces.piece_of(1.0 + TWO_PI, 1.0 - TWO_PI) == 0
-    assert pieces.piece_of(np.nan, 1.0) == -1
+    with pytest.raises(PlanningError, match="alpha1 = nan is not finite"):
+        pieces.piece_of(np.nan, 1.0)
 
 
 def test_plane_q1_puts_configurations_on_the_plane():

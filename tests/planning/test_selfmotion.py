@@ -49,7 +49,8 @@ def test_fast_mod_and_grid_slack_equal_numpy_to_the_bit():
         a2 = np.mod(rng.uniform(-2 * two_pi, 2 * two_pi, a1.size), two_pi)
         a2[:4] = [0.0, pi, two_pi, math.nan]
         grid = ARM.with_limits(limits).alpha1_terms(a1)
-        np.testing.assert_array_equal(slack_on_grid(limits, grid, a2), limits.slack_relative(a1, a2))
+        np.testing.assert_array_equal(slack_on_grid(limits, grid, a2), limits._slack(a1, a2))  # NaN in a2 too
+        np.testing.assert_array_equal(limits._slack(a1[1:], a2[1:])[3:], limits.slack_relative(a1[4:], a2[4:]))
 
 
 def test_turning_points_inserted_like_a_fresh_grid():
@@ -98,15 +99,16 @@ def _pieces_or_none(pt, limits, n=2001):
 
 
 def test_default_grid_finds_the_pieces_of_a_fine_grid():
-    """On seeded random points and on points the grid used to miss, self_motion finds the pieces n = 16001 finds."""
+    """On seeded random points and on points the grid used to miss, self_motion finds the pieces n = 16001 finds,
+    with the same b ranges (1e-11 rad)."""
     cases = [(lim, pt) for lim in (DEFAULT_LIMITS, _WIDE) for pt in _random_points(0, lim, 100)]
     for limits, pt in cases + _SUB_GRID_POINTS:
         got, ref = _pieces_or_none(pt, limits), _pieces_or_none(pt, limits, n=16001)
         assert [p.branch for p in got] == [p.branch for p in ref], pt
         for p, r in zip(got, ref, strict=True):
             assert abs(p.alpha1[0] - r.alpha1[0]) <= 1e-9 and abs(p.alpha1[-1] - r.alpha1[-1]) <= 1e-9, pt
-            # b at an extremum between a refined end and the first grid sample is not refined (about 1e-7 rad)
-            assert p.b_range == pytest.approx(r.b_range, abs=1e-6), pt
+            # the extrema of b between samples are refined into the pieces: both grids give the same b range
+            assert p.b_range == pytest.approx(r.b_range, abs=1e-11), pt
 
 
 @pytest.mark.parametrize(("limits", "pt"), _SUB_GRID_POINTS)
@@ -150,3 +152,19 @@ def test_kept_curves_are_handed_out_as_copies():
     for x, y in zip(again, fresh, strict=True):
         np.testing.assert_array_equal(x.q, y.q)
         assert x.b_range == y.b_range
+
+
+def test_extrema_of_b_are_samples_of_their_piece():
+    """Every extremum of b along a piece (found by dense sampling between its samples) is matched by a sample, so
+    the b range is that of the samples; and the sample count is bounded, stated in the error."""
+    from zrm_pin._checks import MAX_SAMPLES
+
+    for limits, pt in [(lim, p) for lim in (DEFAULT_LIMITS, _WIDE) for p in _random_points(5, lim, 25)]:
+        for p in _pieces_or_none(pt, limits):
+            assert p.b_range == (p.b.min(), p.b.max())
+            fine = np.linspace(p.alpha1[0], p.alpha1[-1], 20001)[1:-1]
+            b = p.at(fine)[1]
+            assert b.min() >= p.b_range[0] - 1e-12 and b.max() <= p.b_range[1] + 1e-12, pt
+    with pytest.raises(PlanningError, match=f"at most {MAX_SAMPLES} alpha1 samples"):
+        self_motion(ARM, A, n=MAX_SAMPLES + 1)
+    assert self_motion(ARM, A, n=MAX_SAMPLES)

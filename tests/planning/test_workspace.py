@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import re
 from functools import cache
 
 import numpy as np
@@ -85,7 +86,8 @@ def test_area_converges_with_the_mesh():
 
 
 def test_area_agrees_with_monte_carlo_ik_membership():
-    """Membership by IK agrees with the region away from its boundary; near it, Monte Carlo bounds the area error."""
+    """Membership by IK agrees with the region away from its boundary; near it, Monte Carlo bounds the area error,
+    and the area reported equals the boundary's shoelace area plus that correction (a 1 % error fails)."""
     ws = _exact(2.4)
     region = ws.region
     rng = np.random.default_rng(7)
@@ -106,6 +108,14 @@ def test_area_agrees_with_monte_carlo_ik_membership():
     sigma = band.area * math.sqrt(max(np.mean(diff**2), 1.0 / len(cand)) / len(cand))
     assert abs(correction) <= ws.area_error + 4 * sigma
     assert 4 * sigma < 0.002 * ws.area  # the check is fine enough to see a 0.2 % error
+    # 3. the area reported against an independent one: the shoelace area of the boundary rings (outer rings
+    # counter-clockwise, holes clockwise, as shapely orients them after orient) plus the Monte Carlo correction
+    oriented = shapely.geometry.polygon.orient
+    polys = [oriented(p) for p in getattr(region, "geoms", [region])]
+    rings = [np.asarray(r.coords) for p in polys for r in (p.exterior, *p.interiors)]
+    shoelace = sum(0.5 * float(np.sum(r[:-1, 0] * r[1:, 1] - r[1:, 0] * r[:-1, 1])) for r in rings)
+    assert abs(ws.area - (shoelace + correction)) <= ws.area_error + 4 * sigma
+    assert ws.area_error + 4 * sigma < 0.004 * ws.area  # a 1 % error in the area is far outside
 
 
 def test_area_does_not_depend_on_the_plane():
@@ -200,22 +210,26 @@ def test_workspace_raster_agrees_with_ik(ws24, x, y):
 
 
 def test_membership_shapes_and_bad_points():
-    """contains, piece_of and pieces_of keep the leading shape; non-finite points are outside."""
+    """contains, piece_of and pieces_of keep the leading shape; points out of reach are outside, NaN is refused."""
     ws = _exact(2.4)
-    pts = np.array([[A, B], [(np.nan, 0.5), (5.0, 5.0)]])
+    pts = np.array([[A, B], [(-5.0, 0.5), (5.0, 5.0)]])
     assert ws.contains(pts).tolist() == [[True, True], [False, False]]
     assert ws.piece_of(pts).shape == (2, 2) and ws.piece_of(pts)[1].tolist() == [-1, -1]
     assert ws.pieces_of(pts).shape == (2, 2, len(ws.pieces))
     assert ws.contains(np.zeros((0, 2))).shape == (0,)
-    with pytest.raises(PlanningError, match="shape"):
+    with pytest.raises(PlanningError, match="shape 3"):
         ws.contains([1.0, 2.0, 3.0])
+    pts[1, 0, 0] = np.nan
+    for method in (ws.contains, ws.piece_of, ws.pieces_of):
+        with pytest.raises(PlanningError, match=r"points\[1, 0, 0\] = nan is not finite"):
+            method(pts)
 
 
 def test_workspace_rejects_bad_input():
     """Non-finite b, a non-positive resolution, a bad count or mesh raise PlanningError in plain words."""
     with pytest.raises(PlanningError, match="not finite"):
         workspace(ARM, float("nan"))
-    with pytest.raises(PlanningError, match=r"resolution = 0 m must be positive"):
+    with pytest.raises(PlanningError, match=r"resolution = 0 m is outside"):
         workspace(ARM, 2.4, resolution=np.float64(0.0))
     with pytest.raises(PlanningError, match="n = 3"):
         workspace(ARM, 2.4, n=3)
@@ -234,3 +248,22 @@ def test_fast_angle_band_test_equals_the_modulo_form():
         np.testing.assert_array_equal(_dist_at_least(t, m), distance_to_multiple(t, np.pi) >= m)
     wide = np.array([-1.0, 7.0, 12.0])
     np.testing.assert_array_equal(_dist_at_least(wide, 0.1), distance_to_multiple(wide, np.pi) >= 0.1)
+
+
+def test_workspace_sizes_have_bounds_stated_in_the_error():
+    """The raster's sample count, cell size and the mesh step are bounded; the error states the bound, and the
+    finest raster allowed has at most MAX_RASTER_SIDE (+2 edge) cells a side."""
+    from zrm_pin.planning.workspace import MAX_MESH, MAX_RASTER_SAMPLES, MAX_RASTER_SIDE, MIN_MESH
+
+    with pytest.raises(PlanningError, match=f"more than {MAX_RASTER_SAMPLES} raster samples"):
+        workspace(ARM, 2.4, n=MAX_RASTER_SAMPLES + 1)
+    span = 2 * (ARM.params.l[0] + ARM.params.l[4] + ARM.params.l[8])  # the arm's reach, both ways
+    finest = span / MAX_RASTER_SIDE
+    with pytest.raises(PlanningError, match=re.escape(f"outside [{finest:.2g}, {span:.3g}] m")) as err:
+        workspace(ARM, 2.4, resolution=1e-9)
+    assert f"at most {MAX_RASTER_SIDE} cells a side" in str(err.value)
+    for bad in (MIN_MESH / 2, 2 * MAX_MESH):
+        with pytest.raises(PlanningError, match=re.escape(f"outside [{MIN_MESH:g}, {MAX_MESH:g}] rad")):
+            workspace(ARM, 2.4, mesh=bad)
+    ws = workspace(ARM, 2.4, n=10_000, resolution=finest * (1 + 1e-12))
+    assert max(ws.occupancy.shape) <= MAX_RASTER_SIDE + 2

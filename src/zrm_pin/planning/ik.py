@@ -16,9 +16,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq
 
-from .._checks import finite
+from .._checks import an_arm, configuration, count, finite
 from .._checks import point as as_point
 from ..errors import PlanningError
 from ..limits import TWO_PI, relative_angles
@@ -28,7 +27,10 @@ from .selfmotion import self_motion
 if TYPE_CHECKING:
     from ..arm import Arm
 
-__all__ = ["IKSolution", "ik_on_plane", "newton_on_plane"]
+__all__ = ["MAX_NEWTON", "IKSolution", "ik_on_plane", "newton_on_plane"]
+
+#: Most Newton steps :func:`newton_on_plane` takes (it converges in about five from a close start).
+MAX_NEWTON = 100
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,21 +60,24 @@ class IKSolution:
 def ik_on_plane(arm: Arm, point: ArrayLike, b: float, n: int = 2001) -> list[IKSolution]:
     """Return every admissible configuration with ``FK(q) = point`` and ``lambda . q = b``.
 
-    Roots are bracketed along the self-motion curve (``n`` alpha1 samples),
-    found with Brent's method and polished by Newton's method on the 3 x 3
-    system ``(FK(q) - point, lambda . q - b)``: residuals are below 1e-12.
-    Solutions are sorted by branch (``"elbow+"`` first), then by alpha1.
+    Roots are bracketed along the self-motion curve (``n`` alpha1 samples, with the extrema of b between
+    samples among them), found with Brent's method (:meth:`~zrm_pin.planning.selfmotion.SelfMotionPiece.alpha1_at`)
+    and polished by Newton's method on the 3 x 3 system ``(FK(q) - point, lambda . q - b)``: residuals are
+    below 1e-12, and every solution lies inside the limits (slack >= -1e-9 rad) and in the representation of
+    :mod:`zrm_pin.planning.kinematics`. Solutions are sorted by branch (``"elbow+"`` first), then by alpha1;
+    a pose found from both branches (where they meet, at a turning point) is given once.
 
     Args:
         arm: The arm (its parameters and joint limits).
         point: ``(x, y)`` [m].
         b: Pose constant [rad].
-        n: Number of alpha1 grid samples.
+        n: Number of alpha1 grid samples (50 to :data:`~zrm_pin._checks.MAX_SAMPLES`).
 
     Raises:
         PlanningError: Non-finite input, an unreachable point, or ``b`` outside
             the point's b intervals (the message lists them).
     """
+    an_arm(arm, "ik_on_plane")
     pt = as_point(point)
     bt = finite(b, "b")
     limits = arm.limits
@@ -80,37 +85,33 @@ def ik_on_plane(arm: Arm, point: ArrayLike, b: float, n: int = 2001) -> list[IKS
     sols: list[tuple[str, float, NDArray[np.float64]]] = []
     for piece in pieces:
         f = piece.b - bt
+        # a root between samples k and k + 1 (or at sample k): the extrema of b are samples, so none is missed
         idx = np.nonzero((f[:-1] == 0) | (np.sign(f[:-1]) * np.sign(f[1:]) < 0))[0].tolist()
         if f[-1] == 0:
             idx.append(len(f) - 1)
-        lo, hi = piece.b_range
         for k in idx:
-            if f[k] == 0:
-                a1s = float(piece.alpha1[k])
-            else:
-                a1s = brentq(
-                    lambda a, pc=piece: pc.at_scalar(a)[1] - bt,
-                    piece.alpha1[k], piece.alpha1[k + 1], xtol=1e-15, rtol=8.9e-16, maxiter=200,
-                )
-            q = np.array(piece.at_scalar(a1s)[0])
-            sols.append((piece.branch, a1s, q))
-        # a tangency at an interior extremum that the sign test cannot see
-        for ext in (lo, hi):
-            if abs(ext - bt) < 1e-11 and not idx:
-                k = int(np.argmin(np.abs(f)))
-                sols.append((piece.branch, float(piece.alpha1[k]), piece.q[k]))
+            a1s = float(piece.alpha1[k]) if f[k] == 0 else piece.alpha1_at(k, bt)
+            sols.append((piece.branch, a1s, np.array(piece.at_scalar(a1s)[0])))
+        # a plane beyond an extremum by rounding only (no sign change): the nearest sample, for Newton
+        lo, hi = piece.b_range
+        if not idx and min(abs(lo - bt), abs(hi - bt)) <= 1e-14 * max(1.0, abs(bt)):
+            k = int(np.argmin(np.abs(f)))
+            sols.append((piece.branch, float(piece.alpha1[k]), piece.q[k]))
     out: list[IKSolution] = []
+    kept: list[NDArray[np.float64]] = []
     for branch in ("elbow+", "elbow-"):
         mine = sorted((s for s in sols if s[0] == branch), key=lambda s: s[1])
-        kept: list[NDArray[np.float64]] = []
+        found: list[NDArray[np.float64]] = []
         for _, _, q0 in mine:
-            polished, residual = newton_on_plane(arm, q0, pt, bt)
-            if residual >= 1e-12 or any(np.max(np.abs(polished - k)) < 1e-9 for k in kept):
+            polished, residual = _newton(arm, q0, pt, bt)
+            if not residual < 1e-12 or any(np.max(np.abs(polished - k)) < 1e-9 for k in kept):
                 continue
-            if float(limits.slack_relative(*relative_angles(polished))) < -1e-9 or not _in_representation(polished):
+            inside = float(limits.slack_relative(*relative_angles(polished))) >= -1e-9
+            if not inside or not _in_representation(polished):
                 continue
             kept.append(polished)
-        for i, q in enumerate(kept):
+            found.append(polished)
+        for i, q in enumerate(found):
             a1, a2 = relative_angles(q)
             out.append(IKSolution(q=q, branch=branch, index=i, alpha1=float(a1), alpha2=float(a2)))
     if not out:
@@ -123,31 +124,44 @@ def ik_on_plane(arm: Arm, point: ArrayLike, b: float, n: int = 2001) -> list[IKS
 
 
 def newton_on_plane(
-    arm: Arm, q0: ArrayLike, point: tuple[float, float], b: float, max_iter: int = 8
+    arm: Arm, q0: ArrayLike, point: ArrayLike, b: float, max_iter: int = 8
 ) -> tuple[NDArray[np.float64], float]:
     """Solve ``FK(q) = point``, ``lambda . q = b`` by Newton's method from ``q0`` [rad].
 
     Stops when the residual is below 1e-15, the step below 1e-16 rad, the Jacobian is singular or after
-    ``max_iter`` steps. Written with math, not numpy (the numpy forms cost 10x more in IK).
+    ``max_iter`` steps (1 to :data:`MAX_NEWTON`).
 
     Returns:
-        The last iterate ``q`` [rad] and its residual ``max |F|`` [m or rad]; the caller decides whether
-        it is converged.
+        The iterate ``q`` [rad] with the smallest residual ``max |F|`` [m or rad], and that residual; the
+        caller decides whether it is converged.
+
+    Raises:
+        PlanningError: ``arm`` is not an Arm, ``q0``, ``point`` or ``b`` is not finite, or a bad ``max_iter``.
     """
+    an_arm(arm, "newton_on_plane")
+    return _newton(arm, configuration(q0, "q0"), as_point(point), finite(b, "b"),
+                   count(max_iter, "max_iter", 1, PlanningError, maximum=MAX_NEWTON, what="steps"))
+
+
+def _newton(
+    arm: Arm, q0: ArrayLike, point: tuple[float, float], b: float, max_iter: int = 8
+) -> tuple[NDArray[np.float64], float]:
+    """:func:`newton_on_plane` without the checks, written with math, not numpy (the numpy forms cost 10x more)."""
     l1, l5, l9 = arm.scalars[:3]
     lam_row = list(arm.scalars[3:])
     q = [float(v) for v in np.asarray(q0, dtype=float)]
 
-    def residual(q: list[float]) -> tuple[list[float], tuple[float, ...]]:
+    def residual(q: list[float]) -> tuple[float, tuple[float, ...], tuple[float, ...]]:
         c = (math.cos(q[0]), math.cos(q[1]), math.cos(q[2]))
         s = (math.sin(q[0]), math.sin(q[1]), math.sin(q[2]))
-        F = [l1 * c[0] - l5 * c[1] - l9 * c[2] - point[0], l1 * s[0] - l5 * s[1] - l9 * s[2] - point[1],
-             q[0] * lam_row[0] + q[1] * lam_row[1] + q[2] * lam_row[2] - b]
-        return F, c + s
+        F = (l1 * c[0] - l5 * c[1] - l9 * c[2] - point[0], l1 * s[0] - l5 * s[1] - l9 * s[2] - point[1],
+             q[0] * lam_row[0] + q[1] * lam_row[1] + q[2] * lam_row[2] - b)
+        return max(abs(F[0]), abs(F[1]), abs(F[2])), F, c + s
 
+    r, F, cs = residual(q)
+    best = (r, q)
     for _ in range(max_iter):
-        F, cs = residual(q)
-        if max(abs(F[0]), abs(F[1]), abs(F[2])) < 1e-15:
+        if not r >= 1e-15:  # converged (or NaN: nothing to improve)
             break
         c, s = cs[:3], cs[3:]
         A = np.array([[-l1 * s[0], l5 * s[1], l9 * s[2]], [l1 * c[0], -l5 * c[1], -l9 * c[2]], lam_row])
@@ -156,10 +170,12 @@ def newton_on_plane(
         except np.linalg.LinAlgError:
             break
         q = [q[0] + dq[0], q[1] + dq[1], q[2] + dq[2]]
+        r, F, cs = residual(q)
+        if r < best[0]:
+            best = (r, q)
         if max(abs(dq[0]), abs(dq[1]), abs(dq[2])) < 1e-16:
             break
-    F, _ = residual(q)
-    return np.array(q), max(abs(F[0]), abs(F[1]), abs(F[2]))
+    return np.array(best[1]), best[0]
 
 
 def _in_representation(q: NDArray[np.float64], tol: float = 1e-9) -> bool:

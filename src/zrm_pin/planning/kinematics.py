@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import configurations
+from .._checks import an_arm, configurations
 
 if TYPE_CHECKING:
     from ..arm import Arm
@@ -37,15 +37,19 @@ __all__ = ["augmented_jacobian", "forward_kinematics", "jacobian", "pose_constan
 
 
 def pose_constant(arm: Arm, q: ArrayLike) -> NDArray[np.float64] | float:
-    """Return ``b = lambda . q`` (Eq. 14) [rad], vectorized over leading axes of ``q`` (..., 3)."""
-    b = configurations(q) @ arm.lam
+    """Return ``b = lambda . q`` (Eq. 14) [rad], vectorized over leading axes of ``q`` (..., 3).
+
+    Raises:
+        PlanningError: ``arm`` is not an Arm, or ``q`` is not finite real angles of shape (..., 3).
+    """
+    b = configurations(q) @ an_arm(arm, "pose_constant").lam
     return float(b) if b.ndim == 0 else b
 
 
 def forward_kinematics(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
     """Return the end-effector position (Eq. 16), shape (..., 2) [m], for ``q`` of shape (..., 3) [rad]."""
     qa = configurations(q)
-    l1, l5, l9 = arm.l1, arm.l5, arm.l9
+    l1, l5, l9 = an_arm(arm, "forward_kinematics").scalars[:3]
     c, s = np.cos(qa), np.sin(qa)
     x = l1 * c[..., 0] - l5 * c[..., 1] - l9 * c[..., 2]
     y = l1 * s[..., 0] - l5 * s[..., 1] - l9 * s[..., 2]
@@ -55,8 +59,9 @@ def forward_kinematics(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
 def jacobian(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
     """Return ``d(x, y)/dq``, shape (..., 2, 3) [m/rad]."""
     qa = configurations(q)
+    l1, l5, l9 = an_arm(arm, "jacobian").scalars[:3]
     c, s = np.cos(qa), np.sin(qa)
-    k = np.array([arm.l1, -arm.l5, -arm.l9])
+    k = np.array([l1, -l5, -l9])
     return np.stack([-k * s, k * c], axis=-2)
 
 
@@ -65,6 +70,6 @@ def augmented_jacobian(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
 
     It is singular exactly on the boundary (folds) of the reactionless workspace of the plane through ``q``.
     """
-    J = jacobian(arm, q)
+    J = jacobian(an_arm(arm, "augmented_jacobian"), q)
     lam = np.broadcast_to(arm.lam, J.shape[:-2] + (1, 3))
     return np.concatenate([J, lam], axis=-2)

@@ -18,17 +18,24 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
-from .._checks import configuration, shown
+from .._checks import MAX_SAMPLES, a_limits, an_arm, choice, configuration, count, finite, has_shape, reals, shown
 from .._checks import point as as_point
 from ..errors import PlanningError
 from ..limits import DEFAULT_LIMITS, Limits
-from .ik import newton_on_plane
+from .ik import _newton
 from .kinematics import augmented_jacobian, forward_kinematics, pose_constant
 
 if TYPE_CHECKING:
     from ..arm import Arm
 
-__all__ = ["CartesianLinePath", "JointPath", "LinePath", "SplinePath", "cartesian_line", "via_spline"]
+__all__ = ["MAX_KNOTS", "SPLINE_ENDS", "CartesianLinePath", "JointPath", "LinePath", "SplinePath", "cartesian_line",
+           "via_spline"]
+
+#: Most continuation knots of :func:`cartesian_line` (a few Newton solves each: about 1 s at this bound).
+MAX_KNOTS = 10_000
+
+#: The end conditions :func:`via_spline` takes (those of :class:`scipy.interpolate.CubicSpline` that need no data).
+SPLINE_ENDS = ("natural", "clamped", "not-a-knot")
 
 
 class JointPath:
@@ -63,8 +70,12 @@ class JointPath:
         return self.deriv(s, 2)
 
     def check_limits(self, limits: Limits = DEFAULT_LIMITS, n: int = 1001) -> None:
-        """Raise PlanningError at the first of ``n`` samples that leaves the limits."""
-        s = np.linspace(0.0, 1.0, int(n))
+        """Raise PlanningError at the first of ``n`` samples that leaves the limits.
+
+        ``n`` is 2 to :data:`~zrm_pin._checks.MAX_SAMPLES`.
+        """
+        limits = a_limits(limits)
+        s = np.linspace(0.0, 1.0, count(n, "n", 2, PlanningError, maximum=MAX_SAMPLES, what="samples"))
         q = self.q(s)
         bad = np.nonzero(~np.asarray(limits.admits(q)))[0]
         if bad.size:
@@ -76,17 +87,14 @@ class JointPath:
 
     @staticmethod
     def _s(s: ArrayLike) -> NDArray[np.float64]:
-        sa = np.asarray(s, dtype=float)
-        # min/max are NaN if any value is: the comparisons then fail too
+        sa = reals(s, "path parameter s", unit="-", fix="give s in [0, 1]")
         if sa.size and not (sa.min() >= -1e-12 and sa.max() <= 1 + 1e-12):
-            raise PlanningError("path parameter s must be finite and in [0, 1]")
+            raise PlanningError(f"path parameter s runs from {shown(sa.min())} to {shown(sa.max())}; give s in [0, 1]")
         return np.minimum(np.maximum(sa, 0.0), 1.0)
 
     @staticmethod
     def _order(order: int) -> int:
-        if order not in (0, 1, 2, 3):
-            raise PlanningError(f"derivative order {shown(order)} is not supported; give 0, 1, 2 or 3")
-        return int(order)
+        return count(order, "derivative order", 0, PlanningError, maximum=3)
 
 
 class LinePath(JointPath):
@@ -145,17 +153,22 @@ def via_spline(arm: Arm, qs: ArrayLike, bc_type: str = "natural", tol: float = 1
         tol: Largest accepted spread of ``lambda . q`` over the via points [rad].
 
     Raises:
-        PlanningError: Fewer than two via points, repeated consecutive via
-            points, non-finite values, or via points on different planes.
+        PlanningError: Fewer than two (or more than :data:`~zrm_pin._checks.MAX_SAMPLES`) via points,
+            repeated consecutive via points, non-finite values, via points on different planes, a bad ``tol``.
+        ChoiceError: ``bc_type`` is not one of :data:`SPLINE_ENDS`.
     """
-    q = np.asarray(qs, dtype=float)
-    if q.ndim != 2 or q.shape[1] != 3 or q.shape[0] < 2:
-        raise PlanningError(f"via points have shape {q.shape}; give an (m, 3) array with m >= 2 [rad]")
-    if not np.all(np.isfinite(q)):
-        raise PlanningError("via points contain non-finite values; give finite angles [rad]")
+    an_arm(arm, "via_spline")
+    q = reals(qs, "via points", fix="give finite angles [rad], an (m, 3) array")
+    if q.ndim != 2 or q.shape[1] != 3 or not 2 <= q.shape[0] <= MAX_SAMPLES:
+        raise PlanningError(f"via points {has_shape(q.shape)}; give an (m, 3) array with m from 2 to {MAX_SAMPLES} "
+                            "[rad]")
+    choice(bc_type, "bc_type", SPLINE_ENDS)
+    spread = finite(tol, "tol")
+    if not spread >= 0:
+        raise PlanningError(f"tol = {shown(tol)} rad is negative; give a tolerance >= 0 [rad]")
     lam = arm.lam
     bs = q @ lam
-    if np.ptp(bs) > tol:
+    if np.ptp(bs) > spread:
         raise PlanningError(
             f"via points lie on different planes (b from {bs.min():.6f} to {bs.max():.6f} rad); "
             "a reactionless path needs one b: project them with ik_on_plane"
@@ -187,7 +200,7 @@ class CartesianLinePath(JointPath):
         flat = s.ravel()
         q0 = np.stack([np.interp(flat, self.s_knots, self.q_knots[:, i]) for i in range(3)], axis=-1)
         d = self.p1 - self.p0
-        q = np.array([newton_on_plane(self.arm, qk, (float(self.p0[0] + sk * d[0]), float(self.p0[1] + sk * d[1])),
+        q = np.array([_newton(self.arm, qk, (float(self.p0[0] + sk * d[0]), float(self.p0[1] + sk * d[1])),
                                       self.b, max_iter=20)[0] for qk, sk in zip(q0, flat.tolist(), strict=True)])
         return q.reshape(s.shape + (3,))
 
@@ -217,19 +230,19 @@ def cartesian_line(arm: Arm, start_q: ArrayLike, goal_point: ArrayLike, n: int =
     """Return the path that moves the end effector on a straight line while staying on the plane.
 
     The plane is that of ``start_q`` (``b = lambda . start_q``). IK on the plane
-    is continued from ``start_q`` over ``n`` knots (with step halving).
+    is continued from ``start_q`` over ``n`` knots (2 to :data:`MAX_KNOTS`, with step halving).
 
     Raises:
-        PlanningError: The start is outside the limits, or the line leaves the
+        PlanningError: A bad input, the start is outside the limits, or the line leaves the
             reactionless workspace of the plane (the augmented Jacobian turns
             singular, a fold of the self-motion) or hits a limit; the message
             gives the parameter s and the point where it happens.
     """
+    an_arm(arm, "cartesian_line")
     q0 = configuration(start_q, "start_q")
-    p1 = np.asarray(as_point(goal_point))
+    p1 = np.asarray(as_point(goal_point, "goal_point"))
     limits = arm.limits
-    if int(n) < 2:
-        raise PlanningError(f"n = {shown(n)} is too small; give n >= 2 knots")
+    n = count(n, "n", 2, PlanningError, maximum=MAX_KNOTS, what="knots")
     why = limits.violation(q0)
     if why:
         raise PlanningError(f"start_q is outside the limits ({why}); give an admissible start configuration")
@@ -237,7 +250,7 @@ def cartesian_line(arm: Arm, start_q: ArrayLike, goal_point: ArrayLike, n: int =
     p0 = forward_kinematics(arm, q0)
     d = p1 - p0
 
-    s_knots = np.linspace(0.0, 1.0, int(n))
+    s_knots = np.linspace(0.0, 1.0, n)
     qs = [q0]
     q, s = q0.copy(), 0.0
     for s_next in s_knots[1:]:
@@ -250,7 +263,7 @@ def cartesian_line(arm: Arm, start_q: ArrayLike, goal_point: ArrayLike, n: int =
                     raise _leaves(p0, d, s, b, "the reactionless workspace boundary (augmented Jacobian singular)")
                 pred = q + ds * np.linalg.solve(A, np.concatenate([d, [0.0]]))
                 target = p0 + (s + ds) * d
-                qn, residual = newton_on_plane(arm, pred, (float(target[0]), float(target[1])), b, max_iter=12)
+                qn, residual = _newton(arm, pred, (float(target[0]), float(target[1])), b, max_iter=12)
                 if residual < 1e-13 and np.max(np.abs(qn - pred)) < 0.05 and np.max(np.abs(qn - q)) < 0.2:
                     break
                 ds *= 0.5

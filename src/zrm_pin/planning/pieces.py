@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING, overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._checks import a_limits, an_arm, broadcast, shown
 from ..errors import PlanningError
 from ..limits import TWO_PI, Limits, relative_angles
 
@@ -52,22 +53,21 @@ __all__ = ["PARALLELOGRAMS", "PlanePiece", "PlanePieces", "plane_pieces", "plane
 PARALLELOGRAMS = ("O-P-R-Q (alpha1)", "P-U-W-S (alpha2 - pi)", "O-P-U-T (alpha1 + alpha2 - pi)")
 
 
-def plane_q1(arm: Arm, b: float, alpha1: ArrayLike, alpha2: ArrayLike) -> NDArray[np.float64]:
+def plane_q1(arm: Arm, b: ArrayLike, alpha1: ArrayLike, alpha2: ArrayLike) -> NDArray[np.float64]:
     """Return ``q1`` [rad] of the configurations with relative angles (alpha1, alpha2) on the plane ``b`` (Eq. 18).
 
     ``q = [q1, q1 + alpha1, q1 + alpha1 + alpha2 - pi]`` on ``lambda . q = b`` gives
     ``q1 = (b - (lambda2 + lambda3) alpha1 - lambda3 (alpha2 - pi)) / (1 + lambda2 + lambda3)``, any real value
-    (not reduced to ``(-pi, pi]``).
+    (not reduced to ``(-pi, pi]``). The three take any shapes that broadcast together.
     """
-    lam = arm.lam
-    a1 = np.asarray(alpha1, dtype=float)
-    a2 = np.asarray(alpha2, dtype=float)
-    return np.asarray((b - (lam[1] + lam[2]) * a1 - lam[2] * (a2 - math.pi)) / float(lam.sum()))
+    lam = an_arm(arm, "plane_q1").lam
+    bt, a1, a2 = broadcast(("b", b), ("alpha1", alpha1), ("alpha2", alpha2))
+    return np.asarray((bt - (lam[1] + lam[2]) * a1 - lam[2] * (a2 - math.pi)) / float(lam.sum()))
 
 
 def turn_period(arm: Arm) -> float:
     """Return ``2 pi (1 + lambda2 + lambda3)`` [rad]: the shift of ``b`` when the whole arm turns once."""
-    return TWO_PI * float(arm.lam.sum())
+    return TWO_PI * float(an_arm(arm, "turn_period").lam.sum())
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,9 +126,7 @@ class PlanePieces(Sequence[PlanePiece]):
     @classmethod
     def from_limits(cls, limits: Limits) -> PlanePieces:
         """Return the pieces of ``limits`` (polygons by exact clipping of the box; no sampling)."""
-        if not isinstance(limits, Limits):
-            raise PlanningError(f"PlanePieces.from_limits takes a Limits, not a {type(limits).__name__}; "
-                                "give zrm_pin.Limits(alpha1=..., alpha2=..., margin=...)")
+        limits = a_limits(limits)
         table = np.full((2, 2, 4), -1, dtype=np.int64)
         lo1, hi1 = limits.alpha1
         lo2, hi2 = limits.alpha2
@@ -186,15 +184,13 @@ class PlanePieces(Sequence[PlanePiece]):
         The angles are reduced to ``[0, 2 pi)`` as :meth:`~zrm_pin.limits.Limits.slack_relative` does;
         admissibility is decided by it, the piece by the strip indices.
         """
-        a1 = np.mod(np.asarray(alpha1, dtype=float), TWO_PI)
-        a2 = np.mod(np.asarray(alpha2, dtype=float), TWO_PI)
+        a1, a2 = (np.mod(a, TWO_PI) for a in broadcast(("alpha1", alpha1), ("alpha2", alpha2)))
         ok = self.limits.admits_relative(a1, a2)
         if self.limits.margin == 0.0:
             return np.where(ok, 0, -1).astype(np.int64)
-        with np.errstate(invalid="ignore"):
-            k1 = np.clip(np.floor(a1 / math.pi), 0, 1)
-            k2 = np.clip(np.floor(a2 / math.pi), 0, 1)
-            k3 = np.clip(np.floor((a1 + a2) / math.pi), 0, 3)
+        k1 = np.clip(np.floor(a1 / math.pi), 0, 1)
+        k2 = np.clip(np.floor(a2 / math.pi), 0, 1)
+        k3 = np.clip(np.floor((a1 + a2) / math.pi), 0, 3)
         k1, k2, k3 = (np.where(ok, k, 0).astype(np.int64) for k in (k1, k2, k3))
         return np.where(ok, self._table[k1, k2, k3], -1).astype(np.int64)
 
@@ -204,6 +200,10 @@ class PlanePieces(Sequence[PlanePiece]):
 
     def separation(self, i: int, j: int) -> str:
         """Return which parallelograms' bands lie between pieces ``i`` and ``j``, in words."""
+        for name, v in (("i", i), ("j", j)):
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 0 <= v < len(self.pieces):
+                raise PlanningError(f"piece {name} = {shown(v)} is not the index of a piece; give 0 to "
+                                    f"{len(self.pieces) - 1} (the pieces are {', '.join(self.labels)})")
         si, sj = self.pieces[i].strips, self.pieces[j].strips
         if i == j or si is None or sj is None:
             return "nothing (one piece)"
@@ -213,7 +213,7 @@ class PlanePieces(Sequence[PlanePiece]):
 
 def plane_pieces(arm: Arm) -> PlanePieces:
     """Return the admissible pieces of every plane of ``arm`` under its joint limits (see the module docstring)."""
-    return PlanePieces.from_limits(arm.limits)
+    return PlanePieces.from_limits(an_arm(arm, "plane_pieces").limits)
 
 
 def _clip_sum(verts: list[tuple[float, float]], c0: float, c1: float) -> list[tuple[float, float]]:

@@ -34,9 +34,8 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq
 
-from .._checks import finite
+from .._checks import an_arm, finite
 from .._checks import point as as_point
 from ..errors import PlanningError
 from ..limits import TWO_PI, relative_angles
@@ -151,12 +150,13 @@ def reach(arm: Arm, start: ArrayLike, goal: ArrayLike, n: int = 2001) -> ReachRe
         arm: The arm (kinematics, plane normal, limits).
         start: Start point (x, y) [m].
         goal: Goal point (x, y) [m].
-        n: Samples of each point's self-motion curve.
+        n: Samples of each point's self-motion curve (50 to :data:`~zrm_pin._checks.MAX_SAMPLES`).
 
     Raises:
-        PlanningError: A point is not finite or not reachable at all.
+        PlanningError: A point is not finite or not reachable at all, or a bad ``n``.
     """
-    ps, pg = as_point(start), as_point(goal)
+    an_arm(arm, "reach")
+    ps, pg = as_point(start, "start"), as_point(goal, "goal")
     link = _link(arm, ps, pg, n)
     period = turn_period(arm)
     q1s, q1g = [], []
@@ -182,7 +182,8 @@ def choose_plane(arm: Arm, start: ArrayLike, goal: ArrayLike) -> tuple[float, st
         PlanningError: No plane holds both points, or on every plane that does they lie in different pieces
             (the message says which, and what may help).
     """
-    ps, pg = as_point(start), as_point(goal)
+    an_arm(arm, "choose_plane")
+    ps, pg = as_point(start, "start"), as_point(goal, "goal")
     link = _link(arm, ps, pg, 2001)
     if not link.connected:
         s, g = _pt(ps), _pt(pg)
@@ -241,8 +242,9 @@ def endpoints(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float) -> Endpoint
         PlanningError: A point has no configuration on the plane ``b``, or the two points' configurations on
             it lie in different pieces (the message names them and the planes that would work).
     """
+    an_arm(arm, "endpoints")
     bt = finite(b, "b")
-    ps, pg = as_point(start), as_point(goal)
+    ps, pg = as_point(start, "start"), as_point(goal, "goal")
     pieces = plane_pieces(arm)
     on_s = _on_plane(arm, pieces, ps, bt)
     on_g = _on_plane(arm, pieces, pg, bt)
@@ -389,9 +391,7 @@ def _q1_on(pieces: list[SelfMotionPiece], bset: list[tuple[float, float]]) -> li
                 for i_in, i_out in ((i0, i0 - 1), (i1, i1 + 1)):
                     if 0 <= i_out < len(piece.b):
                         edge = lo if piece.b[i_out] < lo else hi
-                        a = brentq(lambda x, e=edge, pc=piece: pc.at_scalar(x)[1] - e,
-                                   piece.alpha1[min(i_in, i_out)], piece.alpha1[max(i_in, i_out)],
-                                   xtol=1e-14)
+                        a = piece.alpha1_at(min(i_in, i_out), edge)
                         q1.append(piece.at_scalar(a)[0][0])
                 out.append((min(q1), max(q1)))
     return merge_intervals(out)

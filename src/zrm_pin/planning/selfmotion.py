@@ -21,11 +21,14 @@ closed loops in the ``(alpha1, alpha2)`` plane.
 The sampled self-motion. The curve is sampled on ``n`` alpha1 values over the alpha1 limits, with the exact
 turning points inserted; runs of admissible samples make the pieces, split where ``q1`` wraps past pi, their
 ends refined by root finding. What the grid steps over is found too: islands admissible only between two
-samples (a bounded search where a bound on the slack allows one, see :data:`ISLAND_SAFETY`), boundary runs
-at the alpha1 limits and ``q1`` wraps between a refined end and the grid. The b range of each piece is
-refined at its interior extrema. The arm keeps the curves of the last few ``(point, n)`` it was asked for
-(:attr:`zrm_pin.arm.Arm.curves`; copies are handed out). The closed form evaluated on the grid, and its
-scalar fast paths, are in the private :mod:`zrm_pin.planning._selfmotion_grid`.
+samples (a bounded search where a bound on the slack allows one, see :data:`ISLAND_SAFETY`), boundary runs at
+the alpha1 limits and ``q1`` wraps between a refined end and the grid. The extrema of b between samples are
+refined and inserted as samples, so every plane that crosses a piece changes the sign of ``b - b_plane``
+between two of its samples (also next to a fold) and the b range of a piece is that of its samples. Between
+two samples, :meth:`SelfMotionPiece.alpha1_at` finds where b takes a value. The arm keeps the curves of the
+last few ``(point, n)`` it was asked for (:attr:`zrm_pin.arm.Arm.curves`; copies are handed out). The closed
+form evaluated on the grid, and its scalar fast paths, are in the private
+:mod:`zrm_pin.planning._selfmotion_grid`.
 """
 
 from __future__ import annotations
@@ -39,8 +42,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq, minimize_scalar
 
+from .._checks import MAX_SAMPLES, an_arm, count, finite, reals
 from .._checks import point as as_point
-from .._checks import shown
 from ..arm import Alpha1Grid
 from ..errors import PlanningError
 from ..limits import TWO_PI
@@ -99,7 +102,7 @@ class SelfMotionPiece:
         ``q1`` is taken on the piece's side of the +-pi wrap (next to the piece's
         own samples), so ``b`` is continuous along the piece up to its ends.
         """
-        a = np.asarray(alpha1, dtype=float)
+        a = reals(alpha1, "alpha1")
         _, _, q, _ = branch_eval(self.arm, self.point, a, self.sign)
         near = np.interp(a, self.alpha1, self.q[:, 0])
         q = q + (TWO_PI * np.round((near - q[..., 0]) / TWO_PI))[..., None]
@@ -107,12 +110,38 @@ class SelfMotionPiece:
 
     def at_scalar(self, alpha1: float) -> tuple[tuple[float, float, float], float]:
         """Return ``(q, b)`` at one alpha1, as :meth:`at` does, with scalar math (fast in root finding)."""
+        if not (isinstance(alpha1, float) and math.isfinite(alpha1)):  # floats pass at once: root finding
+            alpha1 = finite(alpha1, "alpha1")
         _, _, q, _ = branch_scalar(self.arm, self.point, alpha1, self.sign)
         near = float(np.interp(alpha1, self.alpha1, self._q1))
         shift = TWO_PI * round((near - q[0]) / TWO_PI)
         q = (q[0] + shift, q[1] + shift, q[2] + shift)
         _, _, _, lam1, lam2, lam3 = self.arm.scalars
         return q, q[0] * lam1 + q[1] * lam2 + q[2] * lam3
+
+    def alpha1_at(self, k: int, b: float) -> float:
+        """Return the alpha1 [rad] between samples ``k`` and ``k + 1`` where the piece's pose constant is ``b`` [rad].
+
+        The samples' own b are the values at the two ends (Brent's bracket): the closed form between them may
+        differ from a sample by rounding, by up to 1e-8 rad at a turning point (where both branches meet and the
+        arccos turns the rounding of its argument into an error of its square root). When the samples do not
+        straddle ``b``, the nearer sample is returned; a Newton step on the plane polishes either.
+        """
+        k = count(k, "k", 0, PlanningError, maximum=len(self.alpha1) - 2, what="(the last interval of samples)")
+        b = finite(b, "b")
+        lo, hi = float(self.alpha1[k]), float(self.alpha1[k + 1])
+        f_lo, f_hi = float(self.b[k]) - b, float(self.b[k + 1]) - b
+        if f_lo == 0.0 or f_hi == 0.0 or f_lo * f_hi > 0:
+            return lo if abs(f_lo) <= abs(f_hi) else hi
+
+        def f(a: float) -> float:
+            if a == lo:
+                return f_lo
+            if a == hi:
+                return f_hi
+            return self.at_scalar(a)[1] - b
+
+        return float(brentq(f, lo, hi, xtol=1e-15, rtol=8.9e-16, maxiter=200))
 
 
 def self_motion(arm: Arm, point: ArrayLike, n: int = 2001) -> list[SelfMotionPiece]:
@@ -128,19 +157,19 @@ def self_motion(arm: Arm, point: ArrayLike, n: int = 2001) -> list[SelfMotionPie
     Args:
         arm: The arm (its parameters and joint limits).
         point: End-effector point ``(x, y)`` [m].
-        n: Number of alpha1 grid samples (>= 50).
+        n: Number of alpha1 grid samples (50 to :data:`~zrm_pin._checks.MAX_SAMPLES`).
 
     Raises:
-        PlanningError: The point is not finite, or has no admissible configuration.
+        PlanningError: The point is not finite, a bad ``n``, or the point has no admissible configuration.
     """
+    an_arm(arm, "self_motion")
     pt = as_point(point)
-    if int(n) < 50:
-        raise PlanningError(f"n = {shown(n)} is too small for a self-motion curve; give n >= 50")
+    n = count(n, "n", 50, PlanningError, maximum=MAX_SAMPLES, what="alpha1 samples of a self-motion curve")
     # reach() and ik_on_plane() ask for the same curves: the arm keeps the last few (copies are handed out)
-    key = (pt, int(n))
+    key = (pt, n)
     pieces = arm.curves.get(key)
     if pieces is None:
-        pieces = _self_motion(arm, pt, int(n))
+        pieces = _self_motion(arm, pt, n)
         arm.curves.put(key, pieces)
     return [_copy_piece(p) for p in pieces]
 
@@ -319,8 +348,8 @@ def _finish_pieces(
                 if abs(jump) > math.pi:
                     s_q[e] -= TWO_PI * np.round(jump / TWO_PI)
                     s_b[e] = s_q[e] @ arm.lam
-        rng = _refined_range(arm, pt, sign, s_al, s_b)
-        out.append(SelfMotionPiece(BRANCHES[sign], s_al, s_a2, s_q, s_b, rng, pt, arm))
+        piece = _with_extrema(SelfMotionPiece(BRANCHES[sign], s_al, s_a2, s_q, s_b, (0.0, 0.0), pt, arm))
+        out.append(piece)
     return out
 
 
@@ -399,19 +428,55 @@ def _root_inside(fun, a: float, b: float, inside_right: bool, bisect_only: bool 
     return r
 
 
-def _refined_range(
-    arm: Arm, pt: tuple[float, float], sign: int, a1: NDArray[np.float64], b: NDArray[np.float64]
-) -> tuple[float, float]:
-    out = []
-    for k, flip in ((int(np.argmin(b)), 1.0), (int(np.argmax(b)), -1.0)):
-        val = float(b[k])
-        if 0 < k < len(b) - 1:
-            res = minimize_scalar(
-                lambda a, f=flip: f * branch_scalar(arm, pt, a, sign)[3],
-                bounds=(a1[k - 1], a1[k + 1]), method="bounded", options={"xatol": 1e-13},
-            )
-            val = min(val, flip * res.fun) if flip > 0 else max(val, flip * res.fun)
-        out.append(val)
-    return out[0], out[1]
+#: Least ``1 - |c|`` at an extremum of b inserted into a piece: closer to a turning point (``|c| = 1``) the
+#: arccos turns the rounding of ``c`` (1e-16) into an error of alpha2 above 1e-11 rad.
+TURNING_GUARD = 1e-10
 
 
+def _with_extrema(piece: SelfMotionPiece) -> SelfMotionPiece:
+    """Return the piece with the extrema of its b between samples inserted as samples, and its exact b range.
+
+    A sample that is a local extremum of the sampled b has the true extremum within one sample on either side;
+    an extremum between an end and its neighbour shows as end slopes (one step of 1e-4 of the interval) of
+    opposite signs. Each is refined by bounded Brent (``xatol`` 1e-13 rad) and inserted when it lies beyond
+    the samples around it. With the extrema among the samples, every plane crossing the piece changes the
+    sign of ``b - b_plane`` between two samples, also next to a fold, and ``b_range`` is the samples' range.
+    """
+    al, b = piece.alpha1, piece.b
+    n = len(al)
+    windows: list[tuple[int, int, float]] = []  # (first sample, last sample, +1 for a minimum, -1 for a maximum)
+    if n >= 3:
+        d = np.diff(b)
+        for k in (np.nonzero(d[:-1] * d[1:] < 0)[0] + 1).tolist():
+            windows.append((k - 1, k + 1, 1.0 if d[k - 1] < 0 else -1.0))
+    if n >= 2:
+        for k0 in sorted({0, n - 2}):
+            lo, hi = float(al[k0]), float(al[k0 + 1])
+            step = 1e-4 * (hi - lo)
+            s_lo = piece.at_scalar(lo + step)[1] - b[k0]
+            s_hi = b[k0 + 1] - piece.at_scalar(hi - step)[1]
+            if s_lo * s_hi < 0:
+                windows.append((k0, k0 + 1, 1.0 if s_lo < 0 else -1.0))
+    found: list[float] = []
+    for i0, i1, flip in windows:
+        res = minimize_scalar(lambda a, f=flip: f * piece.at_scalar(a)[1], bounds=(float(al[i0]), float(al[i1])),
+                              method="bounded", options={"xatol": 1e-13})
+        a = float(res.x)
+        c = branch_scalar(piece.arm, piece.point, a, piece.sign)[0]
+        beyond = float(res.fun) < float((flip * b[i0:i1 + 1]).min())  # beyond every sample of the window
+        if beyond and 1.0 - abs(c) > TURNING_GUARD and all(abs(a - x) > 1e-12 for x in found) \
+                and not np.any(al == a):
+            found.append(a)
+    if not found:
+        return _replace_samples(piece, al, piece.alpha2, piece.q, b)
+    ext = np.array(sorted(found))
+    q, eb = piece.at(ext)
+    a2 = np.mod(q[:, 2] - q[:, 1] + math.pi, TWO_PI)
+    pos = np.searchsorted(al, ext)
+    return _replace_samples(piece, np.insert(al, pos, ext), np.insert(piece.alpha2, pos, a2),
+                            np.insert(piece.q, pos, q, axis=0), np.insert(b, pos, eb))
+
+
+def _replace_samples(piece: SelfMotionPiece, al: NDArray[np.float64], a2: NDArray[np.float64],
+                     q: NDArray[np.float64], b: NDArray[np.float64]) -> SelfMotionPiece:
+    return SelfMotionPiece(piece.branch, al, a2, q, b, (float(b.min()), float(b.max())), piece.point, piece.arm)

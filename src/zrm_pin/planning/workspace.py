@@ -36,7 +36,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import count, finite, shown
+from .._checks import an_arm, count, finite, shown
+from .._checks import points as as_points
 from ..errors import PlanningError
 from ..limits import Limits, angles_from_relative, distance_to_multiple
 from .kinematics import forward_kinematics
@@ -47,7 +48,8 @@ if TYPE_CHECKING:
 
     from ..arm import Arm
 
-__all__ = ["AREA_TOLERANCE", "WORKSPACE_MESH", "WORKSPACE_RESOLUTION", "Workspace", "WorkspacePiece", "workspace"]
+__all__ = ["AREA_TOLERANCE", "MAX_MESH", "MAX_RASTER_SAMPLES", "MAX_RASTER_SIDE", "MIN_MESH", "WORKSPACE_MESH",
+           "WORKSPACE_RESOLUTION", "Workspace", "WorkspacePiece", "workspace"]
 
 #: Default raster cell size of :func:`workspace` [m].
 WORKSPACE_RESOLUTION = 0.005
@@ -67,6 +69,17 @@ SPECK = 1e-12
 
 #: Smallest mesh step taken [rad] (a finer one costs seconds per piece).
 MIN_MESH = 0.005
+
+#: Largest mesh step taken [rad].
+MAX_MESH = 0.5
+
+#: Most raster samples of :func:`workspace` (a 2000 x 2000 grid of the relative angles: about 0.4 GB and 1 s;
+#: the default is 10^6).
+MAX_RASTER_SAMPLES = 4_000_000
+
+#: Most raster cells a side (64 million cells at most, 64 MB): the smallest resolution is the arm's span
+#: ``2 (l1 + l5 + l9)`` over this, about 0.35 mm for Table I.
+MAX_RASTER_SIDE = 8000
 
 
 @dataclass(frozen=True, eq=False)
@@ -179,13 +192,14 @@ class Workspace:
         """Return, for points (..., 2) [m], which pieces reach each one: a mask of shape (..., n_pieces).
 
         A point can be reached from several pieces (several configurations on the plane); a motion joins two
-        points when some piece reaches both. Non-finite points are in none.
+        points when some piece reaches both.
+
+        Raises:
+            PlanningError: ``points`` are not finite (x, y) pairs of shape (..., 2) [m].
         """
         import shapely
 
-        p = np.asarray(points, dtype=float)
-        if p.shape[-1:] != (2,):
-            raise PlanningError(f"points have shape {p.shape}; give (x, y) pairs [m], shape (..., 2)")
+        p = as_points(points)
         x, y = p[..., 0].ravel(), p[..., 1].ravel()
         cols = [shapely.intersects_xy(wp.region, x, y) for wp in self.pieces]
         mask = np.stack(cols, axis=-1) if cols else np.zeros((x.size, 0), dtype=bool)
@@ -221,25 +235,34 @@ def workspace(arm: Arm, b: float, n: int = 1_000_000, resolution: float = WORKSP
     Args:
         arm: The arm (lengths, plane normal, limits).
         b: Pose constant [rad].
-        n: Number of raster samples of the relative angles (>= 4).
-        resolution: Raster cell size [m].
-        mesh: Mesh step of the converged area [rad], in [0.005, 0.5].
+        n: Number of raster samples of the relative angles (4 to :data:`MAX_RASTER_SAMPLES`).
+        resolution: Raster cell size [m], from the arm's span ``2 (l1 + l5 + l9)`` over :data:`MAX_RASTER_SIDE`
+            (about 0.35 mm) to the span itself.
+        mesh: Mesh step of the converged area [rad], in [:data:`MIN_MESH`, :data:`MAX_MESH`].
 
     Raises:
-        PlanningError: Non-finite b, bad n, resolution or mesh.
+        PlanningError: Non-finite b, bad n, resolution or mesh (the message gives the bounds).
     """
+    an_arm(arm, "workspace")
     bt = finite(b, "b")
+    l1, l5, l9 = arm.l1, arm.l5, arm.l9
+    span = 2.0 * float(l1 + l5 + l9)
     res = finite(resolution, "resolution")
-    if res <= 0:
-        raise PlanningError(f"resolution = {shown(resolution)} m must be positive; give e.g. 0.005 m")
-    n_samples = count(n, "n", 4, PlanningError)
+    finest = span / MAX_RASTER_SIDE
+    if not finest <= res <= span:
+        raise PlanningError(
+            f"resolution = {shown(resolution)} m is outside [{finest:.2g}, {span:.3g}] m (a raster of at most "
+            f"{MAX_RASTER_SIDE} cells a side over the arm's span of {span:.3g} m); give e.g. "
+            f"{WORKSPACE_RESOLUTION:g} m"
+        )
+    n_samples = count(n, "n", 4, PlanningError, maximum=MAX_RASTER_SAMPLES,
+                      what="raster samples (about 100 bytes each)")
     h = finite(mesh, "mesh")
-    if not MIN_MESH <= h <= 0.5:
-        raise PlanningError(f"mesh = {shown(mesh)} rad is outside [{MIN_MESH:g}, 0.5] rad; give e.g. "
+    if not MIN_MESH <= h <= MAX_MESH:
+        raise PlanningError(f"mesh = {shown(mesh)} rad is outside [{MIN_MESH:g}, {MAX_MESH:g}] rad; give e.g. "
                             f"{WORKSPACE_MESH:g} rad")
     limits = arm.limits
     k = max(2, int(math.ceil(math.sqrt(n_samples))))
-    l1, l5, l9 = arm.l1, arm.l5, arm.l9
     # Everything below is separable in (alpha1, alpha2): trig is done on the two 1-D grids only, and
     # the points are one complex matrix product (the k x k grid in a few ms).
     a1 = np.linspace(*limits.alpha1, k)
