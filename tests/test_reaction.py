@@ -18,10 +18,11 @@ from zrm_pin.simulation import simulate
 from zrm_pin.timing import quintic
 
 from .conftest import random_params
+from .simulation.support import Q_A, other_fold
+from .simulation.support import Q_GOAL as Q_OFF  # not on Q_A's plane for any design near Table I
+from .timing.support import assert_clean_error
 
 A, B = (0.50, 0.50), (0.55, 0.90)
-Q_A = np.array([1.75, 2.95, 3.90])
-Q_OFF = np.array([1.55, 3.30, 4.20])  # not on Q_A's plane for any design near Table I
 
 
 def causes(verdict):
@@ -146,7 +147,7 @@ def test_bad_tolerances_are_refused_in_plain_words():
 
 def test_a_robot_gives_the_same_verdict_without_the_residual():
     """simulate(robot) judges like simulate(arm), but states the residual as unknown (a robot has no parameters)."""
-    arm = Arm.table_i(gravity=False)
+    arm = other_fold(Arm.table_i(gravity=False))
     goal = Q_OFF.copy()
     goal[0] = arm.lam @ Q_A - arm.lam[1:] @ goal[1:]  # on Q_A's plane
     traj = quintic(LinePath(Q_A, goal), 0.8)
@@ -172,3 +173,67 @@ def test_shares_bound_the_peak_and_a_failed_verdict_has_reasons():
         assert not v.reactionless and v.reasons
         assert all(r.moment >= REASON_SHARE * v.peak_base_moment for r in v.reasons)
         assert [r.moment for r in v.reasons] == sorted((r.moment for r in v.reasons), reverse=True)
+
+
+def test_reported_peak_is_the_peak_of_the_samples_for_plans_and_runs(table_plan):
+    """The summaries' and verdicts' peak base moment is max |n_z| of the samples (Appendix A for the plan, minus
+    the applied motor torques for the run, Eq. 11), not a mean or another reduction."""
+    m = table_plan
+    tau = analytic.inverse_dynamics_batch(Arm.table_i().params, m.q, m.qd, m.qdd)
+    moment = -tau.sum(axis=1)
+    assert np.abs(moment).max() > 1.2 * np.abs(moment).mean()  # a mean would be told apart
+    assert m.summary()["peak_base_moment"] == pytest.approx(np.abs(moment).max(), rel=1e-9)
+    assert m.reaction.peak_base_moment == pytest.approx(np.abs(moment).max(), rel=1e-9)
+    run = simulate(Arm.table_i(), m.trajectory)
+    moment = -run.tau.sum(axis=1)
+    assert np.abs(moment).max() > 1.2 * np.abs(moment).mean()
+    assert run.summary()["peak_base_moment"] == pytest.approx(np.abs(moment).max(), rel=1e-9)
+    assert run.reaction.peak_base_moment == pytest.approx(np.abs(moment).max(), rel=1e-9)
+
+
+def _verdict_args(arm, n=5):
+    """Arguments of a plan's verdict: n samples at rest at Q_A (wrench and static part from the arm's robot)."""
+    q = np.tile(Q_A, (n, 1))
+    wrench, static = arm.robot.tree_wrenches(q @ arm.robot.S.T, np.zeros((n, 9)), np.zeros((n, 9)))
+    return {"design": arm, "q": q, "qdd": np.zeros((n, 3)), "wrench": wrench, "static_wrench": static}
+
+
+#: Bad arguments of the verdict: (class, what, the arguments changed, the error, words the message must hold).
+BAD_VERDICTS = [
+    ("wrong object", "design 42", {"design": 42}, PlanningError, ["design", "Arm"]),
+    ("wrong object", "q_ref without qdd_ref", {"q_ref": np.tile(Q_A, (5, 1))}, SimulationError, ["qdd_ref"]),
+    ("wrong shape", "q of (N, 2)", {"q": np.zeros((5, 2))}, PlanningError, ["q ", "N x 3"]),
+    ("wrong shape", "a wrench of (N, 3)", {"wrench": np.zeros((5, 3))}, PlanningError, ["wrench", "N x 6"]),
+    ("wrong shape", "samples of two lengths", {"qdd": np.zeros((4, 3))}, PlanningError, ["qdd", "rows"]),
+    ("wrong shape", "no sample", {"q": np.zeros((0, 3))}, PlanningError, ["q "]),
+    ("wrong shape", "one configuration", {"q": Q_A}, PlanningError, ["q "]),
+    ("wrong shape", "a reference of other length", {"q_ref": np.zeros((3, 3)), "qdd_ref": np.zeros((5, 3))},
+     SimulationError, ["q_ref", "rows"]),
+    ("complex", "complex q", {"q": np.tile(Q_A, (5, 1)) + 1j}, PlanningError, ["q ", "complex"]),
+    ("complex", "complex tolerance", {"tolerance": 1e-6j}, PlanningError, ["tolerance"]),
+    ("NaN or infinite", "NaN q", {"q": np.where(np.eye(5, 3) > 0, np.nan, 1.0)}, PlanningError, ["q[0, 0]"]),
+    ("NaN or infinite", "NaN static wrench", {"static_wrench": np.full((5, 6), np.nan)}, PlanningError,
+     ["static_wrench[0, 0]"]),
+    ("NaN or infinite", "NaN run accelerations", {"q_ref": np.tile(Q_A, (5, 1)), "qdd_ref": np.full((5, 3), np.inf)},
+     SimulationError, ["qdd_ref[0, 0]"]),
+    ("NaN or infinite", "NaN tolerance", {"tolerance": np.nan}, PlanningError, ["tolerance"]),
+    ("text or flag", "saturated as text", {"saturated": "no"}, PlanningError, ["saturated"]),
+    ("text or flag", "q as text", {"q": "Q_A"}, PlanningError, ["q "]),
+    ("out of range", "negative tolerance", {"tolerance": -1.0}, PlanningError, ["tolerance", "negative"]),
+]
+
+
+@pytest.mark.parametrize(("kind", "what", "change", "error", "words"), BAD_VERDICTS,
+                         ids=[f"{k}: {w}" for k, w, *_ in BAD_VERDICTS])
+def test_bad_verdict_inputs_are_refused_in_one_line(kind, what, change, error, words):
+    """The verdict refuses bad samples, designs and flags: PlanningError for a plan, SimulationError for a run."""
+    args = _verdict_args(Arm.table_i()) | change
+    with pytest.raises(error) as err:
+        reaction_verdict(**args)
+    assert_clean_error(err.value, *words)
+
+
+def test_a_good_verdict_call_on_rest_samples_is_the_static_moment():
+    """The argument set the bad cases start from is valid: at rest the peak moment is the static one."""
+    v = reaction_verdict(**_verdict_args(Arm.table_i()))
+    assert v.peak_base_moment == pytest.approx(v.gravity_moment, rel=1e-12) and v.dynamic_moment < 1e-12

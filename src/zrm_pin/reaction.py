@@ -36,11 +36,12 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import ErrorClass, finite, shown
+from ._checks import ErrorClass, finite, flag, shown
 from .arm import Arm
-from .errors import ZrmError
+from .errors import PlanningError, SimulationError
 from .model.design import balance_residual
 from .model.robot import Robot
+from .timing._inputs import _rows
 
 __all__ = ["DEFAULT_TOLERANCE", "REASON_SHARE", "Reason", "ReactionVerdict", "check_tolerance", "reaction_verdict"]
 
@@ -169,17 +170,30 @@ def reaction_verdict(design: Arm | Robot, q: ArrayLike, qdd: ArrayLike, wrench: 
         saturated: Whether the motors were capped below what the controller asked.
 
     Raises:
-        ZrmError: A tolerance that is not a finite number >= 0 (:func:`plan` and :func:`simulate` check it
-            first, with their own error classes).
+        PlanningError: For a plan (no ``q_ref``): a design that is not an arm or a robot, samples that are not
+            finite real arrays of one length N >= 1 and of the shapes above, a tolerance that is not a finite
+            number >= 0 (:func:`plan` checks it first), or ``saturated`` not true or false.
+        SimulationError: The same for a run (``q_ref`` given); also ``q_ref`` without ``qdd_ref`` or the reverse.
     """
-    tol = check_tolerance(tolerance, ZrmError)
-    q, qdd = np.asarray(q, dtype=float), np.asarray(qdd, dtype=float)
-    simulated = q_ref is not None
-    qr = q if q_ref is None else np.asarray(q_ref, dtype=float)
-    ar = qdd if qdd_ref is None else np.asarray(qdd_ref, dtype=float)
+    simulated = q_ref is not None or qdd_ref is not None
+    error: ErrorClass = SimulationError if simulated else PlanningError
+    if simulated and (q_ref is None or qdd_ref is None):
+        given, missing = ("q_ref", "qdd_ref") if qdd_ref is None else ("qdd_ref", "q_ref")
+        raise SimulationError(f"{given} is given without {missing}; give both for a run (the reference's angles "
+                              "and accelerations), or neither for a plan")
+    if not isinstance(design, (Arm, Robot)):
+        raise error(f"design is a {type(design).__name__}, not an Arm or a Robot; give zrm_pin.Arm.exact() "
+                    "(or another Arm) or its .robot")
+    saturated = flag(saturated, "saturated", error, "the motors were capped")
+    tol = check_tolerance(tolerance, error)
+    q = _rows(q, "q", "rad", error)
+    n = len(q)
+    qdd = _rows(qdd, "qdd", "rad/s^2", error, rows=n)
+    nz = _rows(wrench, "wrench", "N, N m", error, width=6, rows=n)[:, 5]
+    static = _rows(static_wrench, "static_wrench", "N, N m", error, width=6, rows=n)[:, 5]
+    qr = q if q_ref is None else _rows(q_ref, "q_ref", "rad", error, rows=n)
+    ar = qdd if qdd_ref is None else _rows(qdd_ref, "qdd_ref", "rad/s^2", error, rows=n)
     robot, lam, h11, residual = _design(design, q[0])
-    nz = np.asarray(wrench, dtype=float)[:, 5]
-    static = np.asarray(static_wrench, dtype=float)[:, 5]
     dynamic = nz - static
     plane_ref, plane_dev = h11 * (ar @ lam), h11 * ((qdd - ar) @ lam)
     coupling = dynamic + plane_ref + plane_dev

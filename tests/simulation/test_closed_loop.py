@@ -8,15 +8,16 @@ import pytest
 
 from zrm_pin import Arm, simulation
 from zrm_pin.cases import build_case
+from zrm_pin.errors import SimulationError
 from zrm_pin.model import analytic
 from zrm_pin.model.parameters import TABLE_I, Params
 from zrm_pin.model.robot import load_robot
 from zrm_pin.planning import LinePath
-from zrm_pin.simulation import BAUMGARTE, ClosedLoop, Gains, closed_loop_acceleration, simulate
+from zrm_pin.simulation import BAUMGARTE, ClosedLoop, Gains, closed_loop, closed_loop_acceleration, simulate
 from zrm_pin.timing import quintic
 
-Q_A = np.array([1.75, 2.95, 3.90])
-Q_GOAL = np.array([1.55, 3.30, 4.20])
+from ..timing.support import assert_clean_error
+from .support import Q_A, Q_GOAL, other_fold
 
 
 class Coast:
@@ -171,11 +172,12 @@ def test_python_loop_is_the_textbook_loop_bit_for_bit(arms, design, cap, control
 def test_substeps_converge_to_the_closed_loop_solution(arms):
     """More RK4 sub-steps per control period approach a fine solution of the same loop at RK4's fourth order."""
     coast = Coast(Q_A, [3.0, 2.0, 3.5], 1.0)  # passive: nothing but the integrator changes between the runs
-    q = {s: simulate(arms["table-i"], coast, dt=0.05, control=False, backend="python", substeps=s).q
+    arm = other_fold(arms["table-i"])
+    q = {s: simulate(arm, coast, dt=0.05, control=False, backend="python", substeps=s).q
          for s in (1, 2, 4, 64)}
     err1, err2, err4 = (float(np.abs(q[s] - q[64]).max()) for s in (1, 2, 4))
     assert err1 > 8 * err2 > 64 * err4 > 0.0  # about 16 times smaller per halving of the sub-step
-    auto = simulate(arms["table-i"], coast, dt=0.05, control=False, substeps=2)  # "auto" runs substeps > 1 in Python
+    auto = simulate(arm, coast, dt=0.05, control=False, substeps=2)  # "auto" runs substeps > 1 in Python
     np.testing.assert_array_equal(auto.q, q[2])
 
 
@@ -214,3 +216,68 @@ def test_passive_run_under_gravity_work_keeps_closures_and_energy(arms):
     e = energy(robot, res)
     assert res.closure_violation.max() < 1e-9
     assert np.abs(e - e[0]).max() < 1e-8 * max(1.0, abs(e[0]))
+
+
+def _loop_call(fn):
+    """Return a call of a control loop (python_loop or compiled_run) on 5 instants, with ``change`` applied."""
+    def call(robot, **change):
+        loop = ClosedLoop(robot)
+        z = np.zeros((5, 3))
+        args = {"robot": robot, "loop": loop, "q_ref": np.tile(Q_A, (5, 1)), "qd_ref": z, "qdd_ref": z, "dt": 1e-3,
+                "law": None} | change
+        if fn is closed_loop.compiled_run:
+            args["baumgarte"] = BAUMGARTE
+        return fn(**args)
+    return call
+
+
+PY, CPP = _loop_call(closed_loop.python_loop), _loop_call(closed_loop.compiled_run)
+
+#: Bad arguments of the closed loop: (class, what, the call on a robot, words the message must hold).
+BAD_LOOP = [
+    ("wrong object", "robot 42", lambda r: ClosedLoop(42), ["robot"]),
+    ("wrong object", "robot 42 for the accelerations", lambda r: closed_loop_acceleration(None, Q_A, Z3, Z3),
+     ["robot"]),
+    ("wrong object", "robot 42 for the compiled loop", lambda r: simulation.compiled_loop("robot"), ["robot"]),
+    ("wrong object", "another robot's loop", lambda r: PY(r, loop=ClosedLoop(load_robot(TABLE_I))), ["loop"]),
+    ("wrong object", "a law that is not one", lambda r: CPP(r, law=Gains()), ["law", "ComputedTorque"]),
+    ("wrong shape", "q of 2", lambda r: closed_loop_acceleration(r, np.zeros(2), Z3, Z3), ["q ", "3 values"]),
+    ("wrong shape", "a scalar torque", lambda r: closed_loop_acceleration(r, Q_A, Z3, 1.0), ["tau ", "single"]),
+    ("wrong shape", "tree angles of 3", lambda r: ClosedLoop(r).acceleration(Z3, np.zeros(9), Z3), ["th ", "9"]),
+    ("wrong shape", "one Baumgarte gain", lambda r: ClosedLoop(r, (1.0,)), ["baumgarte"]),
+    ("wrong shape", "references of (N, 2)", lambda r: PY(r, q_ref=np.zeros((5, 2))), ["q_ref", "N x 3"]),
+    ("wrong shape", "references of two lengths", lambda r: CPP(r, qd_ref=np.zeros((4, 3))), ["qd_ref", "rows"]),
+    ("complex", "complex q", lambda r: closed_loop_acceleration(r, Q_A + 1j, Z3, Z3), ["q ", "complex"]),
+    ("complex", "complex Baumgarte gain", lambda r: ClosedLoop(r, (1j, 1.0)), ["baumgarte Kp"]),
+    ("NaN or infinite", "NaN qd", lambda r: closed_loop_acceleration(r, Q_A, [0, np.nan, 0], Z3), ["qd[1]"]),
+    ("NaN or infinite", "NaN torque", lambda r: ClosedLoop(r).acceleration(r.tree_q(Q_A), np.zeros(9),
+                                                                            [np.nan] * 3), ["tau_motor[0]"]),
+    ("NaN or infinite", "NaN reference", lambda r: PY(r, qdd_ref=np.full((5, 3), np.nan)), ["qdd_ref[0, 0]"]),
+    ("NaN or infinite", "NaN dt", lambda r: CPP(r, dt=np.nan), ["dt"]),
+    ("text or flag", "Baumgarte gains as text", lambda r: ClosedLoop(r, "25"), ["baumgarte"]),
+    ("text or flag", "boolean Baumgarte gain", lambda r: simulation.compiled_loop(r, (True, 1.0)), ["baumgarte"]),
+    ("text or flag", "float sub-steps", lambda r: PY(r, substeps=1.5), ["substeps"]),
+    ("out of range", "negative Baumgarte gain", lambda r: ClosedLoop(r, (1.0, -1.0)), ["baumgarte", ">= 0"]),
+    ("out of range", "zero dt", lambda r: PY(r, dt=0.0), ["dt"]),
+]
+
+Z3 = np.zeros(3)
+
+
+@pytest.mark.parametrize(("kind", "what", "call", "words"), BAD_LOOP, ids=[f"{k}: {w}" for k, w, *_ in BAD_LOOP])
+def test_bad_closed_loop_inputs_are_refused_in_one_line(arms, kind, what, call, words):
+    """The constrained dynamics and both control loops refuse bad arguments, naming them, never giving NaN."""
+    with pytest.raises(SimulationError) as err:
+        call(arms["exact"].robot)
+    assert_clean_error(err.value, *words)
+
+
+def test_an_arm_stands_for_its_robot_in_the_loop_functions(arms):
+    """closed_loop_acceleration, ClosedLoop and compiled_loop take an arm as its robot, with the same results."""
+    arm = arms["table-i"]
+    qd, tau = np.array([0.3, -0.2, 0.1]), np.array([0.2, 0.1, -0.3])
+    np.testing.assert_array_equal(closed_loop_acceleration(arm, Q_A, qd, tau),
+                                  closed_loop_acceleration(arm.robot, Q_A, qd, tau))
+    th, v9 = arm.robot.tree_q(Q_A), arm.robot.tree_q(qd)
+    np.testing.assert_array_equal(simulation.compiled_loop(arm).acceleration(th, v9, np.zeros(9)),
+                                  simulation.compiled_loop(arm.robot).acceleration(th, v9, np.zeros(9)))

@@ -10,25 +10,19 @@ from zrm_pin.planning import LinePath
 from zrm_pin.simulation import ComputedTorque, Gains, closed_loop_acceleration, simulate
 from zrm_pin.timing import quintic
 
-Q_A = np.array([1.75, 2.95, 3.90])
-Q_GOAL = np.array([1.55, 3.30, 4.20])
+from ..timing.support import assert_clean_error
+from .support import Q_A, Q_GOAL, other_fold
 
 
 @pytest.fixture(scope="module")
 def exact():
-    return Arm.exact()
+    """The exact design, under limits that take Q_A and Q_GOAL."""
+    return other_fold(Arm.exact())
 
 
 @pytest.fixture(scope="module")
 def table():
     return Arm.table_i()
-
-
-@pytest.mark.parametrize(("kwargs", "name"), [({"Kp": -1.0}, "Kp"), ({"Kd": np.nan}, "Kd"), ({"Kp": "high"}, "Kp")])
-def test_bad_gains_are_refused(kwargs, name):
-    """A gain that is negative, not finite or not a number raises SimulationError naming it."""
-    with pytest.raises(SimulationError, match=name):
-        Gains(**kwargs)
 
 
 def test_command_is_the_pd_law_on_the_reference_acceleration():
@@ -80,7 +74,7 @@ def test_cap_clips_each_motor_and_keeps_the_wanted_torque(table):
 
 def test_torque_cap_is_reported():
     """Capping the motors below what the path needs clips the torque and says by how much."""
-    arm = Arm.table_i(gravity=False)
+    arm = other_fold(Arm.table_i(gravity=False))
     traj = quintic(LinePath(Q_A, Q_GOAL), 1.5)
     free = simulate(arm, traj).summary()
     cap = tuple(0.5 * np.array(free["peak_torque"]))
@@ -117,3 +111,51 @@ def test_cap_above_the_need_reports_no_saturation(exact):
     s = capped.summary()
     assert s["torque_saturated"] is False and s["torque_excess"] == 0.0
     np.testing.assert_array_equal(capped.tau, free.tau)
+
+
+def test_default_gains_are_the_documented_critically_damped_law():
+    """Gains() commands qdd_ref + 40 (qd_ref - qd) + 400 (q_ref - q): the module's Kp = 400 1/s^2, Kd = 40 1/s."""
+    rng = np.random.default_rng(5)
+    g = Gains()
+    for _ in range(20):
+        q_ref, qd_ref, qdd_ref, q, qd = rng.normal(size=(5, 3))
+        np.testing.assert_allclose(g.command(q_ref, qd_ref, qdd_ref, q, qd),
+                                   qdd_ref + 40.0 * (qd_ref - qd) + 400.0 * (q_ref - q), rtol=1e-15, atol=1e-12)
+    assert g.Kd**2 == 4.0 * g.Kp  # critically damped, as documented
+    assert isinstance(Gains(Kp=np.float32(9.0)).Kp, float)  # kept as floats whatever came in
+
+
+#: Bad arguments of the law: (class, what, the call, words the message must hold).
+BAD_LAW = [
+    ("wrong object", "robot 42", lambda r: ComputedTorque(42, Gains()), ["robot"]),
+    ("wrong object", "gains as a tuple", lambda r: ComputedTorque(r, (400.0, 40.0)), ["Gains"]),
+    ("wrong shape", "q of 2", lambda r: Gains().command(Z3, Z3, Z3, np.zeros(2), Z3), ["q ", "3 values"]),
+    ("wrong shape", "q of 9", lambda r: ComputedTorque(r, Gains()).wanted(Z3, Z3, Z3, np.zeros(9), Z3), ["q "]),
+    ("wrong shape", "a scalar qd_ref", lambda r: Gains().command(Z3, 1.0, Z3, Q_A, Z3), ["qd_ref"]),
+    ("wrong shape", "two caps", lambda r: ComputedTorque(r, Gains(), np.ones(2)), ["tau_max"]),
+    ("complex", "complex q", lambda r: ComputedTorque(r, Gains())(Z3, Z3, Z3, Q_A + 1e-3j, Z3), ["q ", "complex"]),
+    ("complex", "complex gain", lambda r: Gains(Kp=400.0 + 1j), ["Kp"]),
+    ("NaN or infinite", "NaN q", lambda r: Gains().command(Z3, Z3, Z3, np.array([np.nan, 0, 0]), Z3), ["q[0]"]),
+    ("NaN or infinite", "NaN qd", lambda r: ComputedTorque(r, Gains())(Z3, Z3, Z3, Q_A, [0, np.inf, 0]), ["qd[1]"]),
+    ("NaN or infinite", "NaN qdd_ref", lambda r: ComputedTorque(r, Gains()).wanted(Z3, Z3, [np.nan] * 3, Q_A, Z3),
+     ["qdd_ref[0]"]),
+    ("NaN or infinite", "NaN gain", lambda r: Gains(Kd=np.nan), ["Kd"]),
+    ("NaN or infinite", "infinite gain", lambda r: Gains(Kp=np.inf), ["Kp"]),
+    ("NaN or infinite", "NaN cap", lambda r: ComputedTorque(r, Gains(), [1.0, np.nan, 1.0]), ["tau_max[1]"]),
+    ("text or flag", "gain as text", lambda r: Gains(Kp="high"), ["Kp"]),
+    ("text or flag", "gain as a number in text", lambda r: Gains(Kp="400"), ["Kp"]),
+    ("text or flag", "boolean gain", lambda r: Gains(Kd=True), ["Kd"]),
+    ("text or flag", "q as text", lambda r: Gains().command(Z3, Z3, Z3, "q", Z3), ["q "]),
+    ("out of range", "negative gain", lambda r: Gains(Kp=-1.0), ["Kp", ">= 0"]),
+    ("out of range", "negative cap", lambda r: ComputedTorque(r, Gains(), [1.0, -1.0, 1.0]), ["tau_max[1]"]),
+]
+
+Z3 = np.zeros(3)
+
+
+@pytest.mark.parametrize(("kind", "what", "call", "words"), BAD_LAW, ids=[f"{k}: {w}" for k, w, *_ in BAD_LAW])
+def test_bad_law_inputs_are_refused_in_one_line(table, kind, what, call, words):
+    """Gains, the commanded acceleration and the computed torque refuse bad arguments, naming them."""
+    with pytest.raises(SimulationError) as err:
+        call(table.robot)
+    assert_clean_error(err.value, *words)

@@ -11,6 +11,8 @@ from zrm_pin.simulation import Gains, diagnose_overrun, held_time_optimal
 from zrm_pin.simulation.held_timing import DEFAULT_TOLERANCE, on_control_clock, peak_torque_ratio
 from zrm_pin.timing import peak_torques, quintic
 
+from ..timing.support import assert_clean_error
+
 DT = 1e-3
 
 
@@ -148,3 +150,50 @@ def test_bad_requests_are_refused(line):
         held_time_optimal(arm, path, limit, dt=1.0)
     with pytest.raises(TimingError, match="constant-acceleration"):
         diagnose_overrun(arm, case.trajectory, limit)
+
+
+#: Bad arguments of the held timing: (class, what, the call on (arm, path, limit, a TOPPRA timing), words).
+BAD_HELD = [
+    ("wrong object", "robot 42", lambda a, p, l, t: held_time_optimal(42, p, l), SimulationError, ["robot"]),
+    ("wrong object", "path 42", lambda a, p, l, t: held_time_optimal(a, 42, l), TimingError, ["path"]),
+    ("wrong object", "gains as a tuple", lambda a, p, l, t: held_time_optimal(a, p, l, gains=(1, 2)),
+     SimulationError, ["Gains"]),
+    ("wrong object", "timing 42", lambda a, p, l, t: diagnose_overrun(a, 42, l), TimingError, ["Trajectory"]),
+    ("wrong object", "timing 42 on the clock", lambda a, p, l, t: on_control_clock("fast", DT), TimingError,
+     ["Trajectory"]),
+    ("wrong object", "run 42", lambda a, p, l, t: peak_torque_ratio(42, l), TimingError, ["SimulationResult"]),
+    ("wrong object", "robot for the diagnosis", lambda a, p, l, t: diagnose_overrun(None, t, l), SimulationError,
+     ["robot"]),
+    ("wrong shape", "two limits", lambda a, p, l, t: held_time_optimal(a, p, l[:2]), TimingError, ["tau_max"]),
+    ("wrong shape", "limits as rows", lambda a, p, l, t: diagnose_overrun(a, t, np.ones((2, 3))), TimingError,
+     ["tau_max"]),
+    ("complex", "complex limit", lambda a, p, l, t: held_time_optimal(a, p, l + 1j), TimingError, ["complex"]),
+    ("complex", "complex period", lambda a, p, l, t: on_control_clock(t, 1e-3j), TimingError, ["dt"]),
+    ("NaN or infinite", "NaN limit", lambda a, p, l, t: held_time_optimal(a, p, [np.nan, 1, 1]), TimingError,
+     ["tau_max[0]"]),
+    ("NaN or infinite", "NaN tolerance", lambda a, p, l, t: held_time_optimal(a, p, l, tolerance=np.nan),
+     TimingError, ["tolerance"]),
+    ("NaN or infinite", "NaN period", lambda a, p, l, t: diagnose_overrun(a, t, l, dt=np.nan), SimulationError,
+     ["dt"]),
+    ("text or flag", "iterations as text", lambda a, p, l, t: held_time_optimal(a, p, l, max_iterations="5"),
+     TimingError, ["max_iterations"]),
+    ("out of range", "no iterations", lambda a, p, l, t: held_time_optimal(a, p, l, max_iterations=0),
+     TimingError, ["max_iterations"]),
+    ("out of range", "a million iterations", lambda a, p, l, t: held_time_optimal(a, p, l, max_iterations=10**6),
+     TimingError, ["max_iterations", "at most"]),
+    ("out of range", "zero tolerance", lambda a, p, l, t: held_time_optimal(a, p, l, tolerance=0.0), TimingError,
+     ["tolerance"]),
+    ("out of range", "a 1 s period", lambda a, p, l, t: held_time_optimal(a, p, l, dt=1.0), SimulationError, ["dt"]),
+    ("out of range", "a quintic to diagnose", lambda a, p, l, t: diagnose_overrun(a, quintic(p, 1.0), l),
+     TimingError, ["constant-acceleration"]),
+]
+
+
+@pytest.mark.parametrize(("kind", "what", "call", "error", "words"), BAD_HELD,
+                         ids=[f"{k}: {w}" for k, w, *_ in BAD_HELD])
+def test_bad_held_timing_requests_are_refused_in_one_line(line, held, kind, what, call, error, words):
+    """The held timing, the diagnosis, the re-clocking and the peak ratio refuse bad arguments, naming them."""
+    arm, case, limit = line
+    with pytest.raises(error) as err:
+        call(arm, case.trajectory.path, limit, held.toppra)
+    assert_clean_error(err.value, *words)

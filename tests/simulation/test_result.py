@@ -2,20 +2,25 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
-from zrm_pin import Arm
+from zrm_pin import Arm, SimulationError
 from zrm_pin.planning import LinePath
 from zrm_pin.simulation import observe, simulate
+from zrm_pin.simulation.result import GOAL_JOINT_TOLERANCE, GOAL_TIP_TOLERANCE
 from zrm_pin.timing import quintic
 
-Q_A = np.array([1.75, 2.95, 3.90])
+from ..timing.support import assert_clean_error
+from .support import Q_A, Q_GOAL, other_fold
 
 
 @pytest.fixture(scope="module")
 def arms():
-    return {"exact": Arm.exact(), "table-i": Arm.table_i()}
+    """The two designs, under limits that take Q_A and Q_GOAL."""
+    return {"exact": other_fold(Arm.exact()), "table-i": other_fold(Arm.table_i())}
 
 
 @pytest.mark.parametrize("design", ["exact", "table-i"])
@@ -33,7 +38,7 @@ def test_observation_pass_equals_the_robot_methods(arms, design):
 
 def test_summary_figures_are_those_of_the_sampled_run(arms):
     """Every summary figure is the stated reduction of the run's arrays (uncapped: no saturation)."""
-    res = simulate(arms["table-i"], quintic(LinePath(Q_A, [1.55, 3.30, 4.20]), 0.5))
+    res = simulate(arms["table-i"], quintic(LinePath(Q_A, Q_GOAL), 0.5))
     s = res.summary()
     np.testing.assert_array_equal(res.dynamic_wrench, res.wrench - res.static_wrench)
     assert s["duration"] == res.t[-1] - res.t[0]
@@ -51,7 +56,7 @@ def test_summary_figures_are_those_of_the_sampled_run(arms):
 
 def test_summary_states_the_goal_and_the_verdict(arms):
     """The goal figures are the stated reductions of the run, and the verdict's keys come with it."""
-    traj = quintic(LinePath(Q_A, [1.55, 3.30, 4.20]), 0.5)
+    traj = quintic(LinePath(Q_A, Q_GOAL), 0.5)
     res = simulate(arms["table-i"], traj)
     s = res.summary()
     q_goal = traj.sample(np.array([traj.duration]))[0][0]
@@ -66,3 +71,37 @@ def test_summary_states_the_goal_and_the_verdict(arms):
     assert s["reactionless_reasons"] == [r._asdict() for r in res.reaction.reasons]
     assert s["reaction_causes"]["tracking_error"] == s["max_tracking_error"]
     assert s["reaction_causes"]["dynamic_moment"] == s["peak_dynamic_base_moment"]
+
+
+def test_goal_reached_needs_both_the_tip_and_the_joints(arms):
+    """A run reaches its goal only when the tip and every joint are within their tolerances, not one of them."""
+    res = simulate(arms["exact"], quintic(LinePath(Q_A, Q_GOAL), 0.5))
+    assert res.goal_reached
+    tip_off = dataclasses.replace(res, goal_point=res.goal_point + [2 * GOAL_TIP_TOLERANCE, 0.0])
+    joint_off = dataclasses.replace(res, q_goal=res.q_goal + [0.0, 0.0, 2 * GOAL_JOINT_TOLERANCE])
+    assert tip_off.goal_joint_error <= GOAL_JOINT_TOLERANCE < joint_off.goal_joint_error
+    assert joint_off.goal_tip_error <= GOAL_TIP_TOLERANCE < tip_off.goal_tip_error
+    for run in (tip_off, joint_off):
+        assert not run.goal_reached and run.summary()["goal_reached"] is False
+        assert run.goal_text.startswith("missed the goal") and run.goal_text in run.warnings
+
+
+#: Bad arguments of the observation pass: (class, what, the thetas or robot, words the message must hold).
+BAD_OBSERVE = [
+    ("wrong object", "robot 42", 42, np.zeros((4, 9)), ["robot"]),
+    ("wrong shape", "motor angles for tree angles", None, np.zeros((4, 3)), ["thetas", "N x 9"]),
+    ("wrong shape", "one state", None, np.zeros(9), ["thetas", "N x 9"]),
+    ("wrong shape", "no state", None, np.zeros((0, 9)), ["thetas"]),
+    ("complex", "complex angles", None, np.zeros((4, 9)) + 1j, ["thetas", "complex"]),
+    ("NaN or infinite", "NaN angle", None, np.where(np.eye(4, 9) > 0, np.nan, 0.0), ["thetas[0, 0]"]),
+    ("text or flag", "angles as text", None, "thetas", ["thetas"]),
+]
+
+
+@pytest.mark.parametrize(("kind", "what", "robot", "thetas", "words"), BAD_OBSERVE,
+                         ids=[f"{k}: {w}" for k, w, *_ in BAD_OBSERVE])
+def test_bad_observations_are_refused_in_one_line(arms, kind, what, robot, thetas, words):
+    """observe refuses what is not a robot and angles that are not finite (N, 9) arrays, naming them."""
+    with pytest.raises(SimulationError) as err:
+        observe(arms["exact"].robot if robot is None else robot, thetas)
+    assert_clean_error(err.value, *words)

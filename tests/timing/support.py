@@ -57,3 +57,23 @@ def random_lines(seed: int, count: int):
     for _ in range(count):
         q0 = rng.uniform(-np.pi, np.pi, 3)
         yield LinePath(q0, q0 + rng.uniform(-1.5, 1.5, 3)), rng.uniform(0.5, 3.0, 3)
+
+
+#: Python reprs that a message a user reads must not show.
+REPRS = ("np.", "array(", "dtype", "Traceback", "float64", "<class", "0x")
+
+
+def assert_clean_error(error: BaseException, *names: str) -> None:
+    """Assert a bad-input error is a ZrmError subclass with one line that names ``names`` and gives a fix.
+
+    One line, no Python reprs (``np.float64(...)``, ``array(...)``), the problem and the fix joined by ``;``.
+    """
+    from zrm_pin.errors import ZrmError
+
+    text = str(error)
+    assert isinstance(error, ZrmError) and type(error) is not ZrmError, f"{type(error).__name__}: {text}"
+    assert "\n" not in text and text.strip() == text and text, text
+    assert not any(r in text for r in REPRS), text
+    assert "; " in text, text  # "<problem>; <fix>"
+    for name in names:
+        assert name in text, (name, text)

@@ -37,8 +37,8 @@ class _Path(WavyPath):
         ("a path", "callable"),
         (_Path(dof=2), "path.dof is 2"),
         (_Path(interval=(0.0, 2.0)), r"path_interval is \[0, 2\]"),
-        (_Path(shape=2), r"path\(s, 0\) has shape \(11, 2\)"),
-        (_Path(value=np.nan), r"path\(s, 0\) is not finite"),
+        (_Path(shape=2), r"path\(s, 0\) has shape 11 x 2"),
+        (_Path(value=np.nan), r"path\(s, 0\)\[0, 0\] = nan is not finite"),
     ],
 )
 def test_bad_paths_are_refused(path, match):
@@ -58,7 +58,7 @@ def test_sample_times_must_be_finite():
     ("inverse_dynamics", "match"),
     [
         (lambda q, qd, qdd: 1 / 0, r"failed \(division by zero\)"),
-        (lambda q, qd, qdd: np.zeros(2), "returned shape"),
+        (lambda q, qd, qdd: np.zeros(2), "returned an array that has shape 2"),
     ],
 )
 def test_bad_dynamics_are_refused(inverse_dynamics, match):

@@ -10,9 +10,9 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from zrm_pin import Arm
+from zrm_pin import Arm, analytic
 from zrm_pin.errors import TimingError
-from zrm_pin.limits import DEFAULT_LIMITS
+from zrm_pin.limits import DEFAULT_LIMITS, angles_from_relative
 from zrm_pin.model.analytic import InverseDynamicsFunction
 from zrm_pin.model.parameters import TABLE_I
 from zrm_pin.planning import LinePath
@@ -31,7 +31,7 @@ from zrm_pin.timing import (
 )
 
 from ..conftest import ALPHA, EXACT, PROPERTY, Q1, config_within_limits, on_plane
-from .support import N_TEST, UNBALANCED, WavyPath, exact_design, idyn, random_lines
+from .support import N_TEST, UNBALANCED, WavyPath, assert_clean_error, exact_design, idyn, random_lines
 
 
 @pytest.mark.parametrize("params", [TABLE_I, UNBALANCED], ids=["table1", "unbalanced"])
@@ -260,3 +260,63 @@ def test_time_optimal_with_batch_dynamics_equals_per_call_dynamics():
     qa = matched_quintic(line, tau, per_call)
     qb = matched_quintic(line, tau, batched)
     assert qb.duration == pytest.approx(qa.duration, rel=1e-12)
+
+
+def test_exact_design_lines_are_time_optimal_at_the_first_try_and_keep_the_limits():
+    """On the exact design (H constant and diagonal, no gravity torque) TOPPRA's first solve is accepted: its
+    dense torques (Appendix A) reach the binding limit within 0.5 % and never exceed any limit."""
+    arm = EXACT
+    rng = np.random.default_rng(17)
+    done = 0
+    while done < 5:
+        qs = angles_from_relative(rng.uniform(-3, 3), *rng.uniform(0.3, 2.8, 2))
+        qg = on_plane(float(pose_constant(arm, qs)), *rng.uniform(0.3, 2.8, 2))
+        s = np.linspace(0.0, 1.0, 401)[:, None]
+        if np.abs(qg - qs).max() < 0.1 or not np.all(DEFAULT_LIMITS.admits(qs + s * (qg - qs))):
+            continue
+        tau = rng.uniform(0.05, 3.0, 3)
+        traj = time_optimal(LinePath(qs, qg), tau, arm.robot.inverse_dynamics)
+        assert traj.report.attempts == 1 and traj.report.backoff == 0.0
+        q, qd, qdd = traj.sample(np.linspace(0.0, traj.duration, 20_001))
+        ratio = np.abs(analytic.inverse_dynamics_batch(arm.params, q, qd, qdd)).max(axis=0) / tau
+        assert ratio.max() <= 1.0 + 1e-9  # never above a limit
+        assert ratio.max() >= 1.0 - TORQUE_TOLERANCE  # and at the binding one: the limits handed to toppra are tau
+        done += 1
+
+
+#: Bad arguments of time_optimal: (class, what, the arguments changed, words the message must hold).
+BAD_TOPPRA = [
+    ("wrong object", "path 42", {"path": 42}, ["path"]),
+    ("wrong object", "dynamics as text", {"inverse_dynamics": "rnea"}, ["callable"]),
+    ("wrong shape", "two limits", {"tau_max": [1.0, 1.0]}, ["tau_max", "three limits"]),
+    ("wrong shape", "limits as rows", {"tau_max": np.ones((2, 3))}, ["tau_max"]),
+    ("wrong shape", "dynamics of two torques", {"inverse_dynamics": lambda q, qd, qdd: np.zeros(2)}, ["three torques"]),
+    ("complex", "complex limit", {"tau_max": np.array([1 + 1j, 1, 1])}, ["tau_max", "complex"]),
+    ("complex", "complex rate limit", {"vel_max": [1j, 1, 1]}, ["vel_max", "complex"]),
+    ("complex", "complex torques", {"inverse_dynamics": lambda q, qd, qdd: np.zeros(3) + 1j}, ["complex"]),
+    ("NaN or infinite", "NaN limit", {"tau_max": [1.0, float("nan"), 1.0]}, ["tau_max[1]"]),
+    ("NaN or infinite", "scalar NaN limit", {"tau_max": float("nan")}, ["tau_max"]),
+    ("NaN or infinite", "NaN rate limit", {"vel_max": [np.nan, 1.0, 1.0]}, ["vel_max[0]"]),
+    ("NaN or infinite", "NaN torques", {"inverse_dynamics": lambda q, qd, qdd: np.full(3, np.nan)}, ["not finite"]),
+    ("NaN or infinite", "NaN torques away from rest",
+     {"inverse_dynamics": lambda q, qd, qdd: np.where(np.abs(qdd).max() > 0, np.nan, 0.0) + np.zeros(3)},
+     ["not finite"]),
+    ("text or flag", "limits as text", {"tau_max": "high"}, ["tau_max", "text"]),
+    ("text or flag", "float grid", {"grid_points": 50.0}, ["grid_points"]),
+    ("text or flag", "boolean grid", {"grid_points": True}, ["grid_points"]),
+    ("out of range", "negative limit", {"tau_max": [1.0, -1.0, 1.0]}, ["tau_max[1]"]),
+    ("out of range", "zero rate limit", {"vel_max": [1.0, 0.0, 1.0]}, ["vel_max[1]"]),
+    ("out of range", "three grid points", {"grid_points": 3}, ["grid_points"]),
+    ("out of range", "a billion grid points", {"grid_points": 10**9}, ["grid_points", "at most"]),
+    ("out of range", "a billion check samples", {"n_check": 10**9}, ["n_check", "at most"]),
+]
+
+
+@pytest.mark.parametrize(("kind", "what", "change", "words"), BAD_TOPPRA, ids=[f"{k}: {w}" for k, w, *_ in BAD_TOPPRA])
+def test_bad_time_optimal_inputs_are_refused_in_one_line(kind, what, change, words):
+    """Every bad argument of time_optimal raises TimingError naming it and the fix (NaN torques too)."""
+    args = {"path": LinePath([0, 1, 2], [1, 0, 2]), "tau_max": [1.0, 1.0, 1.0],
+            "inverse_dynamics": idyn(TABLE_I)} | change
+    with pytest.raises(TimingError) as err:
+        time_optimal(**args)
+    assert_clean_error(err.value, *words)

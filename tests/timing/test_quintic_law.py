@@ -18,7 +18,7 @@ from zrm_pin.timing import (
     quintic,
 )
 
-from .support import N_TEST, UNBALANCED, WavyPath, idyn
+from .support import N_TEST, UNBALANCED, WavyPath, assert_clean_error, idyn
 
 
 def test_quintic_rest_to_rest():
@@ -122,3 +122,28 @@ def test_matched_quintic_still_path():
     """A path that does not move raises TimingError."""
     with pytest.raises(TimingError, match="does not move"):
         matched_quintic(LinePath([0, 1, 2], [0, 1, 2]), [20.0, 1.0, 1.0], idyn(UNBALANCED))
+
+
+#: Bad arguments of matched_quintic: (class, what, the arguments changed, words the message must hold).
+BAD_MATCHED = [
+    ("wrong object", "path 42", {"path": 42}, ["path"]),
+    ("wrong object", "dynamics as text", {"inverse_dynamics": "rnea"}, ["callable"]),
+    ("wrong shape", "two targets", {"peak_torques_target": [1.0, 1.0]}, ["peak_torques_target", "three"]),
+    ("complex", "complex target", {"peak_torques_target": np.array([1j, 1.0, 1.0])}, ["complex"]),
+    ("NaN or infinite", "NaN target", {"peak_torques_target": [np.nan, 1.0, 1.0]}, ["peak_torques_target[0]"]),
+    ("NaN or infinite", "NaN torques", {"inverse_dynamics": lambda q, qd, qdd: np.full(3, np.nan)}, ["not finite"]),
+    ("text or flag", "samples as text", {"n": "many"}, ["n "]),
+    ("out of range", "zero target", {"peak_torques_target": 0.0}, ["peak_torques_target[0]"]),
+    ("out of range", "a billion samples", {"n": 10**9}, ["n ", "at most"]),
+]
+
+
+@pytest.mark.parametrize(("kind", "what", "change", "words"), BAD_MATCHED,
+                         ids=[f"{k}: {w}" for k, w, *_ in BAD_MATCHED])
+def test_bad_matched_quintic_inputs_are_refused_in_one_line(kind, what, change, words):
+    """Every bad argument of matched_quintic raises TimingError naming it and the fix."""
+    args = {"path": LinePath([0, 1, 2], [1, 0, 2]), "peak_torques_target": [20.0, 5.0, 5.0],
+            "inverse_dynamics": idyn(UNBALANCED)} | change
+    with pytest.raises(TimingError) as err:
+        matched_quintic(**args)
+    assert_clean_error(err.value, *words)

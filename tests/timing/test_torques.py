@@ -10,7 +10,7 @@ from zrm_pin.model.analytic import InverseDynamicsFunction
 from zrm_pin.planning import LinePath
 from zrm_pin.timing import max_limit_excess, peak_torques, quintic, sampled_torques, torques_at
 
-from .support import UNBALANCED, WavyPath, idyn
+from .support import UNBALANCED, WavyPath, assert_clean_error, idyn
 
 PATH = WavyPath([0.3, 1.0, -0.5], [1.0, 0.2, 0.4], [0.4, -0.3, 0.2], 9.0)
 
@@ -83,3 +83,60 @@ def test_max_limit_excess_bad_limits(tau_max, match):
     traj = quintic(PATH, 0.8)
     with pytest.raises(TimingError, match=match):
         max_limit_excess(traj, idyn(UNBALANCED), tau_max)
+
+
+Z = np.zeros((4, 3))
+TRAJ = quintic(PATH, 1.0)
+
+
+class _Batch:
+    """Dynamics whose batch gives ``value`` for every state (the per-state call is the real one)."""
+
+    def __init__(self, value):
+        self.inv, self.value = idyn(UNBALANCED), value
+
+    def __call__(self, q, qd, qdd):
+        return self.inv(q, qd, qdd)
+
+    def batch(self, q, qd, qdd):
+        return np.full(np.shape(q), self.value)
+
+
+#: Bad arguments of the torque evaluations: (class, what, the call, words the message must hold).
+BAD_TORQUES = [
+    ("wrong object", "dynamics 42", lambda: torques_at(42, Z, Z, Z), ["inverse_dynamics", "callable"]),
+    ("wrong object", "trajectory 42", lambda: sampled_torques(42, idyn(UNBALANCED)), ["Trajectory"]),
+    ("wrong object", "a path for a trajectory", lambda: peak_torques(PATH, idyn(UNBALANCED)), ["Trajectory"]),
+    ("wrong shape", "states of (N, 2)", lambda: torques_at(idyn(UNBALANCED), Z[:, :2], Z[:, :2], Z[:, :2]),
+     ["q ", "N x 3"]),
+    ("wrong shape", "one state", lambda: torques_at(idyn(UNBALANCED), Z[0], Z[0], Z[0]), ["q ", "N x 3"]),
+    ("wrong shape", "rates of another length", lambda: torques_at(idyn(UNBALANCED), Z, Z[:3], Z), ["qd ", "rows"]),
+    ("wrong shape", "torques of four", lambda: torques_at(lambda q, qd, qdd: np.zeros(4), Z, Z, Z), ["three torques"]),
+    ("wrong shape", "two limits", lambda: max_limit_excess(TRAJ, idyn(UNBALANCED), [1.0, 2.0]), ["three limits"]),
+    ("complex", "complex angles", lambda: torques_at(idyn(UNBALANCED), Z + 1j, Z, Z), ["q ", "complex"]),
+    ("complex", "complex torques", lambda: torques_at(lambda q, qd, qdd: np.zeros(3) + 1j, Z, Z, Z), ["complex"]),
+    ("complex", "complex limits", lambda: max_limit_excess(TRAJ, idyn(UNBALANCED), np.array([1j, 1, 1])),
+     ["tau_max", "complex"]),
+    ("NaN or infinite", "NaN rate", lambda: torques_at(idyn(UNBALANCED), Z, np.where(Z == 0, np.nan, Z), Z),
+     ["qd[0, 0]"]),
+    ("NaN or infinite", "NaN torques", lambda: torques_at(lambda q, qd, qdd: np.full(3, np.nan), Z, Z, Z),
+     ["not finite"]),
+    ("NaN or infinite", "NaN batch torques", lambda: torques_at(_Batch(np.nan), Z, Z, Z), ["not finite"]),
+    ("NaN or infinite", "NaN sample time", lambda: peak_torques(TRAJ, idyn(UNBALANCED), times=[0, np.nan]),
+     ["t[1]"]),
+    ("NaN or infinite", "NaN limit", lambda: max_limit_excess(TRAJ, idyn(UNBALANCED), [1.0, np.nan, 1.0]),
+     ["tau_max[1]"]),
+    ("text or flag", "limits as text", lambda: max_limit_excess(TRAJ, idyn(UNBALANCED), "1 2 3"), ["tau_max"]),
+    ("text or flag", "times as text", lambda: sampled_torques(TRAJ, idyn(UNBALANCED), times="0.5"), ["t "]),
+    ("out of range", "one sample", lambda: peak_torques(TRAJ, idyn(UNBALANCED), n=1), ["n "]),
+    ("out of range", "a billion samples", lambda: peak_torques(TRAJ, idyn(UNBALANCED), n=10**9), ["n ", "at most"]),
+    ("out of range", "zero limit", lambda: max_limit_excess(TRAJ, idyn(UNBALANCED), [1.0, 0.0, 1.0]), ["tau_max[1]"]),
+]
+
+
+@pytest.mark.parametrize(("kind", "what", "call", "words"), BAD_TORQUES, ids=[f"{k}: {w}" for k, w, *_ in BAD_TORQUES])
+def test_bad_torque_inputs_are_refused_in_one_line(kind, what, call, words):
+    """The torque evaluations refuse bad states, dynamics, trajectories and limits, never giving NaN."""
+    with pytest.raises(TimingError) as err:
+        call()
+    assert_clean_error(err.value, *words)

@@ -11,7 +11,7 @@ from zrm_pin.model.parameters import TABLE_I
 from zrm_pin.planning import LinePath
 from zrm_pin.timing import ConstAccelScaling, QuinticScaling, Trajectory, quintic, sampled_torques, time_optimal
 
-from .support import exact_design, idyn
+from .support import assert_clean_error, exact_design, idyn
 
 
 def test_base_moment_zero_on_plane():
@@ -101,3 +101,58 @@ def test_dense_times_bad_arguments(kwargs, match):
     traj = quintic(LinePath([0, 1, 2], [1, 0, 2]), 1.0)
     with pytest.raises(TimingError, match=match):
         traj.dense_times(**kwargs)
+
+
+class _NoEvaluate:
+    """A scaling with a duration and nothing to evaluate."""
+
+    duration = 1.0
+
+
+class _NanDuration:
+    """A scaling whose duration is not finite."""
+
+    duration = float("nan")
+
+    def evaluate(self, t):
+        return QuinticScaling(1.0).evaluate(t)
+
+
+LINE = LinePath([0, 1, 2], [1, 0, 2])
+
+#: Bad arguments of a trajectory: (class, what, the call, words the message must hold).
+BAD_TRAJECTORY = [
+    ("wrong object", "path 42", lambda tr: Trajectory(42, QuinticScaling(1.0)), ["path"]),
+    ("wrong object", "scaling 42", lambda tr: Trajectory(LINE, 42), ["scaling", "evaluate"]),
+    ("wrong object", "scaling without evaluate", lambda tr: Trajectory(LINE, _NoEvaluate()), ["scaling"]),
+    ("wrong object", "kind 3", lambda tr: Trajectory(LINE, QuinticScaling(1.0), kind=3), ["kind"]),
+    ("wrong shape", "times as a matrix", lambda tr: tr.sample(np.zeros((2, 2))), ["t ", "2 x 2"]),
+    ("wrong shape", "grid and velocities of two lengths", lambda tr: ConstAccelScaling([0, 0.5, 1], [1, 1]),
+     ["matching"]),
+    ("wrong shape", "ragged grid", lambda tr: ConstAccelScaling([[0, 1], [1]], [1, 1]), ["gridpoints"]),
+    ("complex", "complex time", lambda tr: tr.sample(0.5 + 0.1j), ["t ", "complex"]),
+    ("complex", "complex times of s", lambda tr: tr.s(np.array([0.1, 0.2j])), ["complex"]),
+    ("complex", "complex velocities", lambda tr: ConstAccelScaling([0, 1], np.array([1, 1 + 1j])), ["sd", "complex"]),
+    ("complex", "complex duration", lambda tr: QuinticScaling(1.0 + 1j), ["duration"]),
+    ("NaN or infinite", "NaN time", lambda tr: tr.sd([0.1, np.nan]), ["t[1]", "not finite"]),
+    ("NaN or infinite", "infinite time", lambda tr: tr.sdd(np.inf), ["t ", "not finite"]),
+    ("NaN or infinite", "NaN duration of a scaling", lambda tr: Trajectory(LINE, _NanDuration()), ["duration"]),
+    ("NaN or infinite", "NaN grid point", lambda tr: ConstAccelScaling([0, np.nan], [1, 1]), ["gridpoints[1]"]),
+    ("text or flag", "time as text", lambda tr: tr.sample("0.5"), ["t ", "text"]),
+    ("text or flag", "times as flags", lambda tr: tr.sample([True, False]), ["t ", "true/false"]),
+    ("text or flag", "duration as text", lambda tr: QuinticScaling("1"), ["duration"]),
+    ("text or flag", "boolean duration", lambda tr: QuinticScaling(True), ["duration"]),
+    ("text or flag", "grid as text", lambda tr: ConstAccelScaling("01", [1, 1]), ["gridpoints"]),
+    ("out of range", "a trillion samples", lambda tr: tr.dense_times(10**12), ["n ", "at most"]),
+    ("out of range", "a trillion samples a second", lambda tr: tr.dense_times(per_second=1e12), ["per_second"]),
+    ("out of range", "zero duration", lambda tr: QuinticScaling(0.0), ["duration"]),
+]
+
+
+@pytest.mark.parametrize(("kind", "what", "call", "words"), BAD_TRAJECTORY,
+                         ids=[f"{k}: {w}" for k, w, *_ in BAD_TRAJECTORY])
+def test_bad_trajectory_inputs_are_refused_in_one_line(kind, what, call, words):
+    """Trajectories, their scalings and their sampling refuse bad arguments with a TimingError naming them."""
+    with pytest.raises(TimingError) as err:
+        call(quintic(LINE, 1.0))
+    assert_clean_error(err.value, *words)

@@ -3,7 +3,7 @@
 Modules, in the order a run goes through them:
 
 * :mod:`~zrm_pin.simulation.simulator`: :func:`simulate`, the entry point: input checks, reference
-  sampling, backend choice;
+  sampling and its check against the limits (:class:`LimitsWarning`), backend choice;
 * :mod:`~zrm_pin.simulation.control`: the computed-torque law (:class:`Gains`, :class:`ComputedTorque`);
 * :mod:`~zrm_pin.simulation.closed_loop`: the constrained dynamics of the tree (:class:`ClosedLoop`) and
   the control loop, in Python (:func:`~zrm_pin.simulation.closed_loop.python_loop`, the reference) and
@@ -14,15 +14,19 @@ Modules, in the order a run goes through them:
   (:func:`held_time_optimal`, TOPPRA held on the controller's clock) and where TOPPRA's own overrun comes
   from (:func:`diagnose_overrun`).
 
-Every function takes a :class:`~zrm_pin.model.robot.Robot`; :func:`simulate` also an
-:class:`~zrm_pin.arm.Arm`. Units: SI (rad, rad/s, rad/s^2, N m, m, s).
+Every function takes a :class:`~zrm_pin.model.robot.Robot` or an :class:`~zrm_pin.arm.Arm` (its robot;
+:func:`simulate` also checks the reference against the arm's joint limits and gives the verdict the
+design's Eq. (10) residual). Every public function checks what it is given and raises
+:class:`~zrm_pin.errors.SimulationError` (or :class:`~zrm_pin.errors.TimingError` for timings) naming
+the argument and the fix; the private ``_inputs`` holds the checks only a simulation needs. Units: SI
+(rad, rad/s, rad/s^2, N m, m, s).
 """
 
 from .closed_loop import BAUMGARTE, ClosedLoop, closed_loop_acceleration, compiled_available, compiled_loop
 from .control import ComputedTorque, Gains
 from .held_timing import HeldTiming, Overrun, diagnose_overrun, held_time_optimal
 from .result import SimulationResult, observe
-from .simulator import BACKENDS, MAX_DT, MAX_STEPS, MIN_DT, Reference, simulate
+from .simulator import BACKENDS, MAX_DT, MAX_STEPS, MIN_DT, ON_LIMITS, SINGULARITIES, LimitsWarning, Reference, simulate
 
 __all__ = [
     "BACKENDS",
@@ -31,11 +35,14 @@ __all__ = [
     "ComputedTorque",
     "Gains",
     "HeldTiming",
+    "LimitsWarning",
     "MAX_DT",
     "MAX_STEPS",
     "MIN_DT",
+    "ON_LIMITS",
     "Overrun",
     "Reference",
+    "SINGULARITIES",
     "SimulationResult",
     "closed_loop_acceleration",
     "compiled_available",

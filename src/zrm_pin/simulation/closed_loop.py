@@ -25,12 +25,16 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from .._checks import count, finite, positive, shown
 from ..errors import SimulationError
 from ..model.robot import PROXIMAL
+from ..timing._inputs import _rows, _vector
+from ._inputs import robot_of
+from .control import ComputedTorque
 
 if TYPE_CHECKING:
+    from ..arm import Arm
     from ..model.robot import Robot
-    from .control import ComputedTorque
 
 try:
     from . import _simloop  # type: ignore[attr-defined]  # built from _simloop.cpp by setup.py
@@ -48,22 +52,29 @@ class ClosedLoop:
     """Forward dynamics of the constrained tree, with the motor torques on j1..j3.
 
     Args:
-        robot: The robot (its model is shared; its closures are copied with the Baumgarte gains below).
-        baumgarte: Closure stabilisation gains (Kp [1/s^2], Kd [1/s]).
+        robot: The robot (its model is shared; its closures are copied with the Baumgarte gains below), or an
+            arm (its robot).
+        baumgarte: Closure stabilisation gains (Kp [1/s^2], Kd [1/s]), each finite and >= 0.
 
     Attributes:
         model, data: The tree's Pinocchio model and a data of its own.
         cms, cds: The closures (``pin.StdVec_RigidConstraintModel``) and their data.
+        baumgarte: The closure stabilisation gains (Kp [1/s^2], Kd [1/s]) as checked floats.
         prox: The proximal settings of :data:`zrm_pin.model.robot.PROXIMAL`.
         motor: Indices of the motor joints j1, j2, j3 in the tree's velocity vector, (3,).
+
+    Raises:
+        SimulationError: Not a robot, or Baumgarte gains that are not two finite numbers >= 0.
     """
 
-    def __init__(self, robot: Robot, baumgarte: tuple[float, float]) -> None:
+    def __init__(self, robot: Robot | Arm, baumgarte: tuple[float, float] = BAUMGARTE) -> None:
+        robot = robot_of(robot)
+        self.baumgarte = _baumgarte(baumgarte)
         self.model, self.data = robot.model, robot.model.createData()
         self.cms, self.cds = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
         for cm in robot.constraint_models:
             cm = pin.RigidConstraintModel(cm)  # a copy: the robot keeps its own gains
-            cm.setBaumgarteCorrectorParameters(pin.BaumgarteCorrectorParameters(*baumgarte))
+            cm.setBaumgarteCorrectorParameters(pin.BaumgarteCorrectorParameters(*self.baumgarte))
             self.cms.append(cm)
             self.cds.append(cm.createData())
         pin.initConstraintDynamics(self.model, self.data, self.cms, self.cds)
@@ -80,10 +91,14 @@ class ClosedLoop:
             tau_motor: Motor torques [N m], (3,); the other joints are passive.
 
         Raises:
-            SimulationError: The accelerations are not finite (a flat parallelogram).
+            SimulationError: An argument is not of its size or not finite, or the accelerations are not
+                finite (a flat parallelogram).
         """
-        tau = np.zeros(self.model.nv)
-        tau[self.motor] = tau_motor
+        nv = self.model.nv
+        th = _vector(th, "th", "rad", SimulationError, size=nv)
+        v = _vector(v, "v", "rad/s", SimulationError, size=nv)
+        tau = np.zeros(nv)
+        tau[self.motor] = _vector(tau_motor, "tau_motor", "N m", SimulationError)
         a = pin.constraintDynamics(self.model, self.data, th, v, tau, self.cms, self.cds, self.prox)
         if not np.all(np.isfinite(a)):
             raise SimulationError("constraint dynamics returned non-finite accelerations; the mechanism reached "
@@ -91,17 +106,40 @@ class ClosedLoop:
         return np.array(a)
 
 
-def closed_loop_acceleration(robot: Robot, q: NDArray, qd: NDArray, tau: NDArray) -> NDArray[np.float64]:
+def closed_loop_acceleration(robot: Robot | Arm, q: NDArray, qd: NDArray, tau: NDArray) -> NDArray[np.float64]:
     """Return the motor accelerations [rad/s^2] of the closed-loop tree under motor torques ``tau`` [N m].
 
     Args:
-        robot: The robot.
+        robot: The robot, or an arm (its robot).
         q: Motor angles [rad], (3,).
         qd: Motor rates [rad/s], (3,).
         tau: Motor torques [N m], (3,).
+
+    Raises:
+        SimulationError: Not a robot, an argument that is not three finite real numbers, or a flat
+            parallelogram (non-finite accelerations).
     """
+    robot = robot_of(robot)
+    q, qd, tau = (_vector(x, name, unit, SimulationError)
+                  for x, name, unit in ((q, "q", "rad"), (qd, "qd", "rad/s"), (tau, "tau", "N m")))
     loop = ClosedLoop(robot, (0.0, 0.0))
-    return loop.acceleration(robot.tree_q(q), robot.tree_q(qd), np.asarray(tau, dtype=float))[loop.motor]
+    return loop.acceleration(robot.tree_q(q), robot.tree_q(qd), tau)[loop.motor]
+
+
+def _baumgarte(value: Any) -> tuple[float, float]:
+    """Return the closure stabilisation gains (Kp [1/s^2], Kd [1/s]) as two finite floats >= 0."""
+    pair: tuple[Any, ...] = ()
+    if not isinstance(value, (str, bytes)) and hasattr(value, "__iter__"):
+        pair = tuple(value)
+    if len(pair) != 2 or any(isinstance(v, (bool, np.bool_, str, bytes)) for v in pair):
+        raise SimulationError(f"baumgarte = {shown(value)} is not two numbers; give (Kp [1/s^2], Kd [1/s]), "
+                              f"e.g. the default ({BAUMGARTE[0]:g}, {BAUMGARTE[1]:g})")
+    gains = (finite(pair[0], "baumgarte Kp", SimulationError, bound=None),
+             finite(pair[1], "baumgarte Kd", SimulationError, bound=None))
+    if min(gains) < 0:
+        raise SimulationError(f"baumgarte = {shown(value)}: both gains must be >= 0; "
+                              f"({BAUMGARTE[0]:g} 1/s^2, {BAUMGARTE[1]:g} 1/s) is the default")
+    return gains
 
 
 @dataclass(frozen=True)
@@ -140,7 +178,12 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
         dt: Control period [s].
         law: The control law, or None for a passive run (zero motor torque).
         substeps: RK4 steps per control period (1: one step of ``dt``, as the compiled loop).
+
+    Raises:
+        SimulationError: Bad arguments (see :func:`_loop_inputs`).
     """
+    robot, q_ref, qd_ref, qdd_ref = _loop_inputs(robot, loop, q_ref, qd_ref, qdd_ref, dt, law)
+    substeps = count(substeps, "substeps", 1, SimulationError)
     S, m = robot.S, loop.motor
     model, data, cms, cds, prox = loop.model, loop.data, loop.cms, loop.cds, loop.prox
     n1, nv = len(q_ref), model.nv
@@ -155,7 +198,7 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
     rows = n1
     for k in range(n1):
         if law is not None:
-            tau, wanted = law(q_ref[k], qd_ref[k], qdd_ref[k], th[m], v[m])
+            tau, wanted = law._torques(q_ref[k], qd_ref[k], qdd_ref[k], th[m], v[m])
             tau9[m] = tau
             taus[k], wanted_all[k] = tau, wanted
         a0 = acc(th, v)
@@ -181,6 +224,24 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
     return LoopRun(thetas, vs, accs, taus[:rows], wanted_all[:rows], wrench, static)
 
 
+def _loop_inputs(robot: Robot | Arm, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray,
+                 dt: float, law: ComputedTorque | None) -> tuple[Robot, NDArray, NDArray, NDArray]:
+    """Check a control loop's arguments: the robot and its :class:`ClosedLoop`, three finite (N, 3) references
+    of one N, a positive ``dt`` [s] and a :class:`~zrm_pin.simulation.control.ComputedTorque` or None."""
+    robot = robot_of(robot)
+    if not isinstance(loop, ClosedLoop) or loop.model is not robot.model:
+        raise SimulationError(f"loop is a {type(loop).__name__}, not the robot's ClosedLoop; give "
+                              "ClosedLoop(robot, baumgarte) of the same robot")
+    q_ref = np.ascontiguousarray(_rows(q_ref, "q_ref", "rad", SimulationError))
+    qd_ref = np.ascontiguousarray(_rows(qd_ref, "qd_ref", "rad/s", SimulationError, rows=len(q_ref)))
+    qdd_ref = np.ascontiguousarray(_rows(qdd_ref, "qdd_ref", "rad/s^2", SimulationError, rows=len(q_ref)))
+    positive(dt, "dt", "s", SimulationError)
+    if law is not None and not isinstance(law, ComputedTorque):
+        raise SimulationError(f"law is a {type(law).__name__}, not a ComputedTorque; give "
+                              "ComputedTorque(robot, Gains()) or None for a passive run")
+    return robot, q_ref, qd_ref, qdd_ref
+
+
 def compiled_available() -> bool:
     """Return True if the compiled control loop ``zrm_pin.simulation._simloop`` is built (see setup.py)."""
     return _simloop is not None
@@ -194,12 +255,14 @@ def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> A
     sub-step and the law of :mod:`~zrm_pin.simulation.control`, compiled.
 
     Args:
-        robot: The robot (revolute-z tree joints only).
-        baumgarte: Closure stabilisation gains (Kp [1/s^2], Kd [1/s]).
+        robot: The robot (revolute-z tree joints only), or an arm (its robot).
+        baumgarte: Closure stabilisation gains (Kp [1/s^2], Kd [1/s]), each finite and >= 0.
 
     Raises:
-        SimulationError: The compiled loop is not built.
+        SimulationError: Not a robot, bad Baumgarte gains, or the compiled loop is not built.
     """
+    robot = robot_of(robot)
+    baumgarte = _baumgarte(baumgarte)
     if _simloop is None:
         raise SimulationError("the compiled loop zrm_pin.simulation._simloop is not built: reinstall with a C++17 "
                               "compiler (pip install --force-reinstall .) or use backend='python'")
@@ -223,8 +286,9 @@ def compiled_run(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray
     :func:`compiled_loop`.
 
     Raises:
-        SimulationError: The compiled loop is not built.
+        SimulationError: Bad arguments (as :func:`python_loop`), or the compiled loop is not built.
     """
+    robot, q_ref, qd_ref, qdd_ref = _loop_inputs(robot, loop, q_ref, qd_ref, qdd_ref, dt, law)
     native = compiled_loop(robot, baumgarte)
     control = law is not None
     Kp, Kd = (law.gains.Kp, law.gains.Kd) if law is not None else (0.0, 0.0)

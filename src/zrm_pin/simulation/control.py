@@ -8,7 +8,9 @@ joint angles, see :mod:`zrm_pin.model.robot`). With exact model and no cap the t
 at 20 rad/s, fast against the 1.5 s motions of the paper, and are the same in every case.
 
 This is the law's one home in Python (:class:`Gains` for ``a_cmd``, :class:`ComputedTorque` for the
-torque); the compiled loop (``_simloop.cpp``) mirrors it line for line.
+torque); the compiled loop (``_simloop.cpp``) mirrors it line for line. The public methods check what
+they are given (three finite real numbers per argument); the Python loop calls their unchecked cores
+(``_command``, ``_torques``) with states it made itself.
 """
 
 from __future__ import annotations
@@ -20,11 +22,17 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from .._checks import finite
+from .._checks import finite, per_motor, shown
 from ..errors import SimulationError
+from ..timing._inputs import _vector
+from ._inputs import robot_of
 
 if TYPE_CHECKING:
+    from ..arm import Arm
     from ..model.robot import Robot
+
+#: The arguments of the law: name and unit.
+_STATE = (("q_ref", "rad"), ("qd_ref", "rad/s"), ("qdd_ref", "rad/s^2"), ("q", "rad"), ("qd", "rad/s"))
 
 __all__ = ["ComputedTorque", "Gains"]
 
@@ -34,22 +42,25 @@ class Gains:
     """Computed-torque gains, the same for the three motors.
 
     Attributes:
-        Kp: Position gain [1/s^2], finite and >= 0.
-        Kd: Rate gain [1/s], finite and >= 0.
+        Kp: Position gain [1/s^2], finite and >= 0 (kept as a float).
+        Kd: Rate gain [1/s], finite and >= 0 (kept as a float).
 
     Raises:
-        SimulationError: A gain is not a finite number >= 0.
+        SimulationError: A gain is not a finite real number >= 0 (text and booleans are refused).
     """
 
     Kp: float = 400.0
     Kd: float = 40.0
 
     def __post_init__(self) -> None:
-        for name in ("Kp", "Kd"):
-            v = finite(getattr(self, name), f"gain {name}", SimulationError, bound=None)
+        for name, unit in (("Kp", "1/s^2"), ("Kd", "1/s")):
+            value = getattr(self, name)
+            if isinstance(value, (bool, np.bool_, str, bytes)):
+                raise SimulationError(f"gain {name} = {shown(value)} is not a number; give a gain >= 0 [{unit}]")
+            v = finite(value, f"gain {name}", SimulationError, bound=None)
             if v < 0:
-                raise SimulationError(f"gain {name} = {v:g} must be >= 0; give a gain of 0 or more "
-                                      "[1/s^2 for Kp, 1/s for Kd]")
+                raise SimulationError(f"gain {name} = {v:g} must be >= 0; give a gain of 0 or more [{unit}]")
+            object.__setattr__(self, name, v)
 
     def command(self, q_ref: NDArray[np.float64], qd_ref: NDArray[np.float64], qdd_ref: NDArray[np.float64],
                 q: NDArray[np.float64], qd: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -61,21 +72,44 @@ class Gains:
             qdd_ref: Reference accelerations [rad/s^2], (3,).
             q: Measured angles [rad], (3,).
             qd: Measured rates [rad/s], (3,).
+
+        Raises:
+            SimulationError: An argument is not three finite real numbers.
         """
+        return self._command(*_state(q_ref, qd_ref, qdd_ref, q, qd))
+
+    def _command(self, q_ref: NDArray[np.float64], qd_ref: NDArray[np.float64], qdd_ref: NDArray[np.float64],
+                 q: NDArray[np.float64], qd: NDArray[np.float64]) -> NDArray[np.float64]:
+        """:meth:`command` without the checks (the loop's own states)."""
         return qdd_ref + self.Kd * (qd_ref - qd) + self.Kp * (q_ref - q)
+
+
+def _state(*values: object) -> tuple[NDArray[np.float64], ...]:
+    """Return the law's five arguments as checked (3,) float arrays (see :meth:`Gains.command`)."""
+    return tuple(_vector(v, name, unit, SimulationError) for v, (name, unit) in zip(values, _STATE, strict=True))
 
 
 class ComputedTorque:
     """The computed-torque law on a robot, with an optional torque cap.
 
     Args:
-        robot: The robot whose Pinocchio model gives ``H``, ``V`` and ``G`` (a private ``pin.Data`` is used).
+        robot: The robot whose Pinocchio model gives ``H``, ``V`` and ``G`` (a private ``pin.Data`` is used),
+            or an arm (its robot).
         gains: The gains.
-        cap: Motor torque caps [N m], (3,), each > 0, or None; the applied torque is clipped to ``[-cap, cap]``.
+        cap: Motor torque caps [N m] (three, or one for all), each > 0, or None; the applied torque is
+            clipped to ``[-cap, cap]``.
+
+    Raises:
+        SimulationError: Not a robot, gains that are not a :class:`Gains`, or caps that are not
+            three finite torques > 0.
     """
 
-    def __init__(self, robot: Robot, gains: Gains, cap: NDArray[np.float64] | None = None) -> None:
-        self.gains, self.cap = gains, cap
+    def __init__(self, robot: Robot | Arm, gains: Gains, cap: NDArray[np.float64] | None = None) -> None:
+        robot = robot_of(robot)
+        if not isinstance(gains, Gains):
+            raise SimulationError(f"gains {shown(gains)} is not a Gains; give zrm_pin.simulation.Gains(Kp=..., Kd=...)")
+        self.gains = gains
+        self.cap = None if cap is None else per_motor(cap, "tau_max", "N m", SimulationError)
         self.S, self.model = robot.S, robot.model
         self.data = robot.model.createData()
 
@@ -83,18 +117,28 @@ class ComputedTorque:
                q: NDArray[np.float64], qd: NDArray[np.float64]) -> NDArray[np.float64]:
         """Return the torque the law asks for, ``S^T RNEA(S q, S qd, S a_cmd)`` [N m], (3,), before any cap.
 
-        The arguments are those of :meth:`Gains.command`.
+        The arguments (and the errors) are those of :meth:`Gains.command`.
         """
+        return self._wanted(*_state(q_ref, qd_ref, qdd_ref, q, qd))
+
+    def _wanted(self, q_ref: NDArray[np.float64], qd_ref: NDArray[np.float64], qdd_ref: NDArray[np.float64],
+                q: NDArray[np.float64], qd: NDArray[np.float64]) -> NDArray[np.float64]:
+        """:meth:`wanted` without the checks."""
         S = self.S
-        a_cmd = self.gains.command(q_ref, qd_ref, qdd_ref, q, qd)
+        a_cmd = self.gains._command(q_ref, qd_ref, qdd_ref, q, qd)
         return S.T @ pin.rnea(self.model, self.data, S @ q, S @ qd, S @ a_cmd)
 
     def __call__(self, q_ref: NDArray[np.float64], qd_ref: NDArray[np.float64], qdd_ref: NDArray[np.float64],
                  q: NDArray[np.float64], qd: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Return ``(tau, wanted)``: the applied torque (clipped to the cap) and the wanted one [N m], each (3,).
 
-        The arguments are those of :meth:`Gains.command`.
+        The arguments (and the errors) are those of :meth:`Gains.command`.
         """
-        wanted = self.wanted(q_ref, qd_ref, qdd_ref, q, qd)
+        return self._torques(*_state(q_ref, qd_ref, qdd_ref, q, qd))
+
+    def _torques(self, q_ref: NDArray[np.float64], qd_ref: NDArray[np.float64], qdd_ref: NDArray[np.float64],
+                 q: NDArray[np.float64], qd: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``self(...)`` without the checks: the Python loop's call, with the states it made."""
+        wanted = self._wanted(q_ref, qd_ref, qdd_ref, q, qd)
         tau = wanted if self.cap is None else np.clip(wanted, -self.cap, self.cap)
         return tau, wanted

@@ -36,16 +36,18 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import count, per_motor, positive
+from .._checks import count, per_motor, positive, shown
 from ..arm import Arm
-from ..errors import TimingError
+from ..errors import SimulationError, TimingError
 from ..model.robot import Robot
 from ..timing import ConstAccelScaling, GeometricPath, Trajectory, time_optimal, torques_at
+from ._inputs import robot_of
 from .control import Gains
 from .result import SimulationResult
 from .simulator import simulate
 
-__all__ = ["DEFAULT_TOLERANCE", "MAX_ITERATIONS", "HeldTiming", "Overrun", "diagnose_overrun", "held_time_optimal",
+__all__ = ["DEFAULT_TOLERANCE", "MAX_ITERATIONS", "MAX_ITERATIONS_BOUND", "HeldTiming",
+           "Overrun", "diagnose_overrun", "held_time_optimal",
            "on_control_clock", "peak_torque_ratio"]
 
 #: Largest accepted excess of the simulated closed-loop peak torque over a limit (fraction).
@@ -54,6 +56,9 @@ DEFAULT_TOLERANCE = 0.01
 #: Most timings :func:`held_time_optimal` makes and simulates before giving up.
 MAX_ITERATIONS = 5
 
+#: The largest ``max_iterations`` taken (each iteration is a TOPPRA solve and a closed-loop run).
+MAX_ITERATIONS_BOUND = 50
+
 
 def peak_torque_ratio(run: SimulationResult, tau_max: ArrayLike) -> float:
     """Return ``max_j max_t |tau_j| / tau_max_j`` of a simulated run's applied torques [-].
@@ -61,7 +66,13 @@ def peak_torque_ratio(run: SimulationResult, tau_max: ArrayLike) -> float:
     Args:
         run: The simulated run.
         tau_max: The motor torque limits [N m] (three, or one for all).
+
+    Raises:
+        TimingError: ``run`` is not a :class:`~zrm_pin.simulation.SimulationResult`, or bad limits.
     """
+    if not isinstance(run, SimulationResult):
+        raise TimingError(f"run is a {type(run).__name__}, not a SimulationResult; give what "
+                          "zrm_pin.simulation.simulate returns")
     lim = per_motor(tau_max, "tau_max", "N m", TimingError)
     return float(np.max(np.abs(run.tau).max(axis=0) / lim))
 
@@ -91,8 +102,9 @@ def on_control_clock(traj: Trajectory, dt: float) -> Trajectory:
         The trajectory (``kind == "toppra-held"``) on the same path, of duration ``ceil(T / dt) dt``.
 
     Raises:
-        TimingError: ``dt`` is not a positive number.
+        TimingError: ``traj`` is not a :class:`~zrm_pin.timing.Trajectory`, or ``dt`` is not a positive number.
     """
+    _trajectory(traj)
     dt = positive(dt, "dt", "s", TimingError)
     T = traj.duration
     n = max(1, math.ceil(T / dt - 1e-9))
@@ -104,6 +116,22 @@ def on_control_clock(traj: Trajectory, dt: float) -> Trajectory:
     s0, s1 = (float(v) for v in traj.path.path_interval)
     fit = (s1 - s0) / s[-1]  # 1 to rounding, except near a switch (the trapezoid against TOPPRA's s)
     return Trajectory(traj.path, _ClockScaling(dt, s0 + fit * s, fit * sd), kind="toppra-held")
+
+
+def _trajectory(traj: object) -> Trajectory:
+    """Return ``traj`` if it is a :class:`~zrm_pin.timing.Trajectory`, else raise TimingError."""
+    if not isinstance(traj, Trajectory):
+        raise TimingError(f"traj is a {type(traj).__name__}, not a Trajectory; give one made by "
+                          "zrm_pin.timing.time_optimal (or quintic)")
+    return traj
+
+
+def _gains(gains: object) -> Gains:
+    """Return the gains (the default :class:`~zrm_pin.simulation.Gains` for None), else raise SimulationError."""
+    gains = Gains() if gains is None else gains
+    if not isinstance(gains, Gains):
+        raise SimulationError(f"gains {shown(gains)} is not a Gains; give zrm_pin.simulation.Gains(Kp=..., Kd=...)")
+    return gains
 
 
 @dataclass(frozen=True)
@@ -168,26 +196,28 @@ def held_time_optimal(robot: Robot | Arm, path: GeometricPath, tau_max: ArrayLik
         gains: The controller's gains (default :class:`~zrm_pin.simulation.Gains`).
         vel_max: Optional joint rate limits [rad/s], handed to TOPPRA as they are.
         tolerance: Accepted excess of the simulated peak torque over a limit (fraction, > 0).
-        max_iterations: Most timings made and simulated (>= 1).
+        max_iterations: Most timings made and simulated, from 1 to :data:`MAX_ITERATIONS_BOUND`.
 
     Raises:
-        TimingError: Bad limits, tolerance or count; TOPPRA finds no timing; or no timing keeps the
+        TimingError: Bad path, limits, tolerance or count; TOPPRA finds no timing; or no timing keeps the
             simulated peak torque within the tolerance after ``max_iterations``.
-        SimulationError: Bad ``dt`` or gains, or a diverging run.
+        SimulationError: Not a robot or an arm, bad ``dt`` or gains, a path that leaves the limits (see
+            :func:`~zrm_pin.simulation.simulate`: an arm's joint limits, a robot's singularity margin), or
+            a diverging run.
     """
-    if isinstance(robot, Arm):
-        robot = robot.robot
+    design = robot
+    robot = robot_of(robot)
     lim = per_motor(tau_max, "tau_max", "N m", TimingError)
     tol = positive(tolerance, "tolerance", "fraction", TimingError)
-    iterations = count(max_iterations, "max_iterations", 1, TimingError)
-    gains = Gains() if gains is None else gains
+    iterations = count(max_iterations, "max_iterations", 1, TimingError, maximum=MAX_ITERATIONS_BOUND, what="timings")
+    gains = _gains(gains)
     toppra = time_optimal(path, lim, robot.inverse_dynamics, vel_max)
-    toppra_run = simulate(robot, toppra, dt=dt, gains=gains)  # checks dt and the gains
+    toppra_run = simulate(design, toppra, dt=dt, gains=gains)  # checks dt and the limits
     toppra_ratio = peak_torque_ratio(toppra_run, lim)
     scale, base = 1.0, toppra
     for attempt in range(1, iterations + 1):
         held = on_control_clock(base, dt)
-        run = simulate(robot, held, dt=dt, gains=gains)
+        run = simulate(design, held, dt=dt, gains=gains)
         ratio = peak_torque_ratio(run, lim)
         if ratio <= 1.0 + tol:
             return HeldTiming(trajectory=held, toppra=toppra, tau_max=(float(lim[0]), float(lim[1]), float(lim[2])),
@@ -255,20 +285,21 @@ def diagnose_overrun(robot: Robot | Arm, traj: Trajectory, tau_max: ArrayLike, d
         gains: The controller's gains (default :class:`~zrm_pin.simulation.Gains`).
 
     Raises:
-        TimingError: The timing has no constant-acceleration grid, or bad limits.
-        SimulationError: Bad ``dt`` (also ``dt / 2``) or gains, or a diverging run.
+        TimingError: ``traj`` is not a timing with a constant-acceleration grid, or bad limits.
+        SimulationError: Not a robot or an arm, bad ``dt`` (also ``dt / 2``) or gains, a timing that leaves
+            the limits (as :func:`~zrm_pin.simulation.simulate`), or a diverging run.
     """
-    if isinstance(robot, Arm):
-        robot = robot.robot
-    scaling = traj.scaling
+    design = robot
+    robot = robot_of(robot)
+    scaling = _trajectory(traj).scaling
     if not isinstance(scaling, ConstAccelScaling) or scaling.u.size < 2:
         raise TimingError("diagnose_overrun needs a timing with constant-acceleration intervals, as "
                           "zrm_pin.timing.time_optimal makes; give such a timing")
     lim = per_motor(tau_max, "tau_max", "N m", TimingError)
-    gains = Gains() if gains is None else gains
-    closed = simulate(robot, traj, dt=dt, gains=gains)
-    free = simulate(robot, traj, dt=dt, gains=Gains(0.0, 0.0))
-    half = simulate(robot, traj, dt=dt / 2, gains=gains)
+    gains = _gains(gains)
+    closed = simulate(design, traj, dt=dt, gains=gains)
+    free = simulate(design, traj, dt=dt, gains=Gains(0.0, 0.0))
+    half = simulate(design, traj, dt=dt / 2, gains=gains)
     # the plan's torque just before and just after each interior grid time
     t_s = scaling.t_grid[1:-1]
     s, sd, _ = scaling.evaluate(t_s)

@@ -18,7 +18,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import SimulationError
+from ..timing._inputs import _rows
+from ._inputs import robot_of
+
 if TYPE_CHECKING:
+    from ..arm import Arm
     from ..model.robot import Robot
     from ..reaction import ReactionVerdict
 
@@ -50,6 +55,8 @@ class SimulationResult:
         goal_point: Its tip [m], (2,) (the robot's forward kinematics).
         reaction: The reactionless verdict on the run (:func:`zrm_pin.reaction.reaction_verdict`).
         tau_max: The torque cap [N m] or None.
+        limits_warning: Where the reference left the limits, for a run simulated with ``on_limits="warn"``
+            (:func:`~zrm_pin.simulation.simulate`), else None.
     """
 
     t: NDArray[np.float64]
@@ -67,6 +74,7 @@ class SimulationResult:
     goal_point: NDArray[np.float64]
     reaction: ReactionVerdict
     tau_max: tuple[float, float, float] | None = None
+    limits_warning: str | None = None
 
     @property
     def dynamic_wrench(self) -> NDArray[np.float64]:
@@ -109,8 +117,10 @@ class SimulationResult:
 
     @property
     def warnings(self) -> tuple[str, ...]:
-        """The lines to warn the user with: the verdict's if not reactionless, the goal's if missed."""
-        lines = [] if self.reaction.reactionless else [self.reaction.text]
+        """The lines to warn the user with: the limits' if the reference left them, the verdict's if not
+        reactionless, the goal's if missed."""
+        lines = [] if self.limits_warning is None else [self.limits_warning]
+        lines += [] if self.reaction.reactionless else [self.reaction.text]
         return tuple(lines if self.goal_reached else [*lines, self.goal_text])
 
     def summary(self) -> dict[str, Any]:
@@ -146,16 +156,21 @@ class SimulationResult:
         } | self.reaction.summary()
 
 
-def observe(robot: Robot, thetas: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def observe(robot: Robot | Arm, thetas: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Return the largest closure gap [m], (N,), and the tip position [m], (N, 2), along a run.
 
     Positions only, for all samples at once; they equal :meth:`Robot.closure_gaps` and
     :meth:`Robot.tree_end_effector` state by state (tests check it).
 
     Args:
-        robot: The robot.
-        thetas: Tree joint angles [rad], (N, nv).
+        robot: The robot, or an arm (its robot).
+        thetas: Tree joint angles [rad], (N, nv), finite.
+
+    Raises:
+        SimulationError: Not a robot, or angles that are not a finite (N, nv) array.
     """
+    robot = robot_of(robot)
+    thetas = _rows(thetas, "thetas", "rad", SimulationError, width=robot.model.nv)
     point = _positions(robot, thetas)
     gaps = np.max([np.hypot(*(point(cm.joint1_id, cm.joint1_placement.translation)
                               - point(cm.joint2_id, cm.joint2_placement.translation)))

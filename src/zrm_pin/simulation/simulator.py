@@ -10,6 +10,12 @@ residual from its parameters; given a :class:`~zrm_pin.model.robot.Robot`, which
 the design by the off-diagonal H and the CM offset Pinocchio measures along the run, and the residual is
 None (simulate the arm to see it).
 
+Before it runs, :func:`simulate` checks the reference against the limits, densely: given an arm, its
+joint limits (:meth:`~zrm_pin.limits.Limits.admits`: the alpha limits and every parallelogram the
+margin from flat); given a robot, which carries no joint limits, the loop-closure singularities alone
+(:data:`SINGULARITIES`). A reference that leaves them is refused, or with ``on_limits="warn"`` simulated
+with a :class:`LimitsWarning` (its line also in :attr:`SimulationResult.warnings`).
+
 Accuracy: at the default ``dt = 1 ms`` the RK4 step's local error is O(dt^5); ``zrm bench`` reports
 the largest motor-angle difference from the same loop on 8 sub-steps per period (``error_rad``), and
 the tests check that halving ``dt`` (which also doubles the control rate) moves the base moment by at
@@ -18,21 +24,26 @@ most 0.2 % of its peak, so the figures show the mechanism, not the integrator.
 
 from __future__ import annotations
 
-from typing import Any, Protocol
+import warnings
+from typing import Protocol
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from .._checks import count, finite, positive, shown
+from .._checks import count, finite, flag, per_motor, positive, shown
 from ..arm import Arm
 from ..errors import ChoiceError, SimulationError
+from ..limits import DEFAULT_LIMITS, TWO_PI, Limits
 from ..model.robot import Robot
 from ..reaction import DEFAULT_TOLERANCE, check_tolerance, reaction_verdict
+from ..timing import DENSE_CHECK_SAMPLES
+from ._inputs import reference_duration, reference_samples, robot_of
 from .closed_loop import BAUMGARTE, ClosedLoop, compiled_available, compiled_run, python_loop
 from .control import ComputedTorque, Gains
 from .result import SimulationResult, observe
 
-__all__ = ["BACKENDS", "MAX_DT", "MAX_STEPS", "MIN_DT", "Reference", "simulate"]
+__all__ = ["BACKENDS", "MAX_DT", "MAX_STEPS", "MIN_DT", "ON_LIMITS", "SINGULARITIES", "LimitsWarning", "Reference",
+           "simulate"]
 
 #: Who runs the control loop (see :func:`simulate`).
 BACKENDS = ("auto", "compiled", "python")
@@ -43,6 +54,19 @@ MIN_DT, MAX_DT = 1e-5, 0.05
 #: Most integration steps in one run, control steps times sub-steps (an hour at 1 kHz; the samples
 #: are kept in memory).
 MAX_STEPS = 4_000_000
+
+#: What :func:`simulate` does with a reference that leaves the limits: refuse it, or warn and simulate it.
+ON_LIMITS = ("raise", "warn")
+
+#: What a reference given with a :class:`~zrm_pin.model.robot.Robot` (which carries no joint limits) is
+#: checked against: the loop-closure singularities alone, every parallelogram at least the default margin
+#: (0.1 rad) from flat, any relative angle. Near flat a closure loses rank and the constrained dynamics
+#: blow up; the joint limits are the arm's, so simulate the arm to check them too.
+SINGULARITIES = Limits(alpha1=(0.0, TWO_PI), alpha2=(0.0, TWO_PI), margin=DEFAULT_LIMITS.margin)
+
+
+class LimitsWarning(UserWarning):
+    """A simulated reference leaves the limits (``simulate(..., on_limits="warn")``)."""
 
 
 class Reference(Protocol):
@@ -55,18 +79,19 @@ class Reference(Protocol):
 
 
 def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: Gains | None = None,
-             tau_max: tuple[float, float, float] | None = None, t_end: float | None = None,
+             tau_max: ArrayLike | None = None, t_end: float | None = None,
              baumgarte: tuple[float, float] = BAUMGARTE, control: bool = True, backend: str = "auto",
-             substeps: int = 1, tolerance: float = DEFAULT_TOLERANCE) -> SimulationResult:
+             substeps: int = 1, tolerance: float = DEFAULT_TOLERANCE, on_limits: str = "raise") -> SimulationResult:
     """Simulate the closed-loop mechanism tracking a reference under computed torque.
 
     Args:
         robot: The robot, or an arm (its robot; its parameters give the verdict the design's Eq. (10)
-            residual); its gravity is used.
-        reference: The timed trajectory to track; the arm starts on it, in the state ``sample(0)``.
+            residual and its joint limits check the reference); its gravity is used.
+        reference: The timed trajectory to track (e.g. a :class:`~zrm_pin.timing.Trajectory`); the arm starts
+            on it, in the state ``sample(0)``.
         dt: Control period and integration step [s], in [:data:`MIN_DT`, :data:`MAX_DT`].
         gains: Computed-torque gains (default :class:`~zrm_pin.simulation.control.Gains`).
-        tau_max: Optional motor torque caps [N m], one per motor; torques beyond are clipped and reported.
+        tau_max: Optional motor torque caps [N m], three or one for all; torques beyond are clipped and reported.
         t_end: Simulated time [s] (default: the reference's duration; after it the reference holds its end).
         baumgarte: Closure stabilisation gains (Kp [1/s^2], Kd [1/s]), each >= 0.
         control: If False the motors apply zero torque (a free, passive run, for energy checks).
@@ -79,83 +104,110 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
             accuracy reference of ``zrm bench``).
         tolerance: Largest peak base moment [N m] the verdict (:attr:`SimulationResult.reaction`) calls
             reactionless.
+        on_limits: A reference that leaves the limits is refused (``"raise"``, the default) or simulated
+            with a :class:`LimitsWarning` and the same line in :attr:`SimulationResult.warnings` (``"warn"``).
+            It is checked at every control instant and at :data:`~zrm_pin.timing.DENSE_CHECK_SAMPLES`
+            instants over its duration: given an arm, against its joint limits; given a robot, against
+            :data:`SINGULARITIES`. A passive run (``control=False``) follows no reference: only its start
+            is checked.
 
     Raises:
-        SimulationError: Bad step, time, gains, caps, Baumgarte gains, sub-steps or tolerance, a diverging run or a
-            singular configuration, or the compiled loop asked for but not built or not able to run it.
-        ChoiceError: Unknown backend.
+        SimulationError: Not a robot or an arm; a reference that is not a timed trajectory or whose samples
+            are not finite (N, 3) arrays; with ``on_limits="raise"``, a reference that leaves the limits;
+            bad step, time, gains, caps, Baumgarte gains, sub-steps, tolerance or ``control``; a diverging
+            run or a singular configuration; or the compiled loop asked for but not built or not able to run it.
+        ChoiceError: Unknown ``backend`` or ``on_limits``.
     """
-    design = robot
-    if isinstance(robot, Arm):
-        robot = robot.robot
+    design = robot if isinstance(robot, Arm) else robot_of(robot)
+    robot = robot_of(robot)
     if backend not in BACKENDS:
         raise ChoiceError("backend", backend, BACKENDS)
+    if on_limits not in ON_LIMITS:
+        raise ChoiceError("on_limits", on_limits, ON_LIMITS)
+    duration = reference_duration(reference)
     dt = finite(dt, "dt", SimulationError, bound=None)
     if not MIN_DT <= dt <= MAX_DT:
         raise SimulationError(f"dt = {dt:g} s must be in [{MIN_DT:g}, {MAX_DT:g}] s; 1e-3 is the default")
-    T = positive(reference.duration if t_end is None else t_end,
-                 "the reference's duration" if t_end is None else "simulated time t_end", "s", SimulationError)
+    T = duration if t_end is None else positive(t_end, "simulated time t_end", "s", SimulationError)
     substeps = count(substeps, "substeps", 1, SimulationError)
     if T / dt * substeps > MAX_STEPS:
         raise SimulationError(f"{T:g} s at dt = {dt:g} s{f' in {substeps} sub-steps' if substeps > 1 else ''} "
                               f"is more than {MAX_STEPS:g} steps; shorten the run or raise dt")
-    cap = None if tau_max is None else _caps(tau_max)
+    cap = None if tau_max is None else per_motor(tau_max, "tau_max", "N m", SimulationError)
     tol = check_tolerance(tolerance, SimulationError)
     gains = Gains() if gains is None else gains
     if not isinstance(gains, Gains):
         raise SimulationError(f"gains {shown(gains)} is not a Gains; give zrm_pin.simulation.Gains(Kp=..., Kd=...)")
-    baumgarte = _baumgarte(baumgarte)
-    loop = ClosedLoop(robot, baumgarte)
+    control = flag(control, "control", SimulationError, "computed torque; False: a passive run")
+    loop = ClosedLoop(robot, baumgarte)  # checks the Baumgarte gains
     law = ComputedTorque(robot, gains, cap) if control else None
     n = int(round(T / dt))
     t = np.asarray(np.arange(n + 1) * dt, dtype=np.float64)
-    q_ref, qd_ref, qdd_ref = (np.asarray(x, dtype=float) for x in reference.sample(np.minimum(t, reference.duration)))
-    hold = t > reference.duration
+    q_ref, qd_ref, qdd_ref = reference_samples(reference, np.minimum(t, duration))
+    breach = _limits_breach(design, reference, duration, q_ref, t, passive=not control)
+    if breach is not None and on_limits == "raise":
+        fix = ("plan the motion inside them (zrm_pin.plan), widen them (arm.with_limits)" if isinstance(design, Arm)
+               else "keep every parallelogram clear of flat")
+        raise SimulationError(f"{breach}; {fix} or pass on_limits='warn'")
+    if breach is not None:
+        warnings.warn(breach, LimitsWarning, stacklevel=2)
+    hold = t > duration
     qd_ref[hold] = 0.0
     qdd_ref[hold] = 0.0
     refs = (np.ascontiguousarray(q_ref), np.ascontiguousarray(qd_ref), np.ascontiguousarray(qdd_ref))
     if _use_compiled(robot, backend, substeps):
-        run = compiled_run(robot, loop, *refs, dt, law, baumgarte)
+        run = compiled_run(robot, loop, *refs, dt, law, loop.baumgarte)
     else:
         run = python_loop(robot, loop, *refs, dt, law, substeps)
     _check_finite(run.accs, len(t), dt)
     m = loop.motor
     gaps, tip = observe(robot, run.thetas)
     q, qdd = run.thetas[:, m], run.accs[:, m]
-    q_goal = np.asarray(reference.sample(np.array([reference.duration]))[0], dtype=float)[0]
+    q_goal = reference_samples(reference, np.array([duration]))[0][0]
     saturated = cap is not None and bool(np.any(np.abs(run.tau_wanted) > cap))
     verdict = reaction_verdict(design, q, qdd, run.wrench, run.static_wrench, tol, q_ref=q_ref, qdd_ref=qdd_ref,
                                saturated=saturated)
     return SimulationResult(t, q, run.vs[:, m], qdd, q_ref, run.tau, run.tau_wanted, run.wrench, run.static_wrench,
                             gaps, tip, q_goal=q_goal, goal_point=robot.end_effector(q_goal), reaction=verdict,
-                            tau_max=None if cap is None else (float(cap[0]), float(cap[1]), float(cap[2])))
+                            tau_max=None if cap is None else (float(cap[0]), float(cap[1]), float(cap[2])),
+                            limits_warning=breach)
 
 
-def _caps(tau_max: object) -> NDArray[np.float64]:
-    """Return the motor torque caps [N m] as a (3,) array of finite positive floats."""
-    try:
-        cap = np.asarray(tau_max, dtype=float)
-    except (TypeError, ValueError):
-        cap = np.full(1, np.nan)  # not numbers: refused below
-    if cap.shape != (3,) or not np.all(np.isfinite(cap)) or np.any(cap <= 0):
-        raise SimulationError(f"tau_max = {shown(tau_max)} must be three positive torques [N m], one per motor")
-    return cap
+def _limits_breach(design: Robot | Arm, reference: Reference, duration: float, q_ref: NDArray[np.float64],
+                   t: NDArray[np.float64], passive: bool) -> str | None:
+    """Return one line saying where a reference leaves the limits (see :func:`simulate`), or None if it keeps them.
 
-
-def _baumgarte(value: Any) -> tuple[float, float]:
-    """Return the closure stabilisation gains (Kp [1/s^2], Kd [1/s]) as two finite floats >= 0."""
-    try:
-        pair: tuple[Any, ...] = tuple(value)
-    except TypeError:
-        pair = ()
-    if len(pair) != 2:
-        raise SimulationError(f"baumgarte = {shown(value)} is not two numbers; give (Kp [1/s^2], Kd [1/s])")
-    gains = (finite(pair[0], "baumgarte Kp", SimulationError, bound=None),
-             finite(pair[1], "baumgarte Kd", SimulationError, bound=None))
-    if min(gains) < 0:
-        raise SimulationError(f"baumgarte = {shown(value)}: both gains must be >= 0; "
-                              f"({BAUMGARTE[0]:g} 1/s^2, {BAUMGARTE[1]:g} 1/s) is the default")
-    return gains
+    Args:
+        design: An arm (checked against its joint limits) or a robot (against :data:`SINGULARITIES`).
+        reference: The reference; unless ``passive``, also sampled at :data:`~zrm_pin.timing.DENSE_CHECK_SAMPLES`
+            instants over its ``duration`` [s].
+        duration: Its duration [s].
+        q_ref: Its configurations at the control instants ``t`` [rad], (N, 3).
+        t: The control instants [s], (N,).
+        passive: Check the start ``q_ref[0]`` only (a passive run follows no reference after it).
+    """
+    if isinstance(design, Arm):
+        limits, what = design.limits, f"the arm's joint limits ({design.limits.describe()})"
+    else:
+        limits = SINGULARITIES
+        what = (f"the loop-closure singularity margin ({SINGULARITIES.margin:g} rad from a flat parallelogram; "
+                "a Robot carries no joint limits: simulate its Arm to check them)")
+    q, times = q_ref, np.minimum(t, duration)
+    if passive:
+        q, times = q[:1], times[:1]
+    else:
+        dense = np.linspace(0.0, duration, DENSE_CHECK_SAMPLES)
+        q = np.concatenate([q, reference_samples(reference, dense)[0]])
+        times = np.concatenate([times, dense])
+    bad = ~np.asarray(limits.admits(q), dtype=bool).reshape(-1)
+    if not np.any(bad):
+        return None
+    k = np.flatnonzero(bad)[np.argmin(times[bad])]
+    first, last = float(times[k]), float(times[bad].max())
+    span = f"at t = {first:.4g} s" if last == first else f"between t = {first:.4g} s and {last:.4g} s"
+    who = "the start of the passive run" if passive else "the reference"
+    return (f"{who} leaves {what} {span}, first at q = {shown(np.round(q[k], 4))} rad: "
+            f"{limits.violation(q[k]) or 'a relative angle outside them'}")
 
 
 def _use_compiled(robot: Robot, backend: str, substeps: int) -> bool:

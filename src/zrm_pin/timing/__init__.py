@@ -25,6 +25,7 @@ from ._inputs import InverseDynamics
 from .optimal_law import (
     DEFAULT_GRID_POINTS,
     MAX_ATTEMPTS,
+    MAX_GRID_POINTS,
     TORQUE_TOLERANCE,
     UNBOUND_MARGIN,
     TimeOptimalAttempt,
@@ -42,6 +43,7 @@ __all__ = [
     "GeometricPath",
     "InverseDynamics",
     "MAX_ATTEMPTS",
+    "MAX_GRID_POINTS",
     "MatchedQuinticReport",
     "QUINTIC_FLOOR",
     "QuinticScaling",

@@ -1,8 +1,12 @@
-"""Timing's own input checks: sample times, the path protocol and the dynamics callable.
+"""Timing's own input checks: array shapes, sample times, the path protocol and the dynamics callable.
 
-The number, count and per-motor checks shared with the rest of zrm_pin are in :mod:`zrm_pin._checks`;
-these three are about the timing's inputs only. Each raises :class:`~zrm_pin.errors.TimingError` with one
-line naming the problem and the fix.
+The number, count, array and per-motor checks shared with the rest of zrm_pin are in :mod:`zrm_pin._checks`.
+The two shape checks here (:func:`_vector`: one value per motor or joint; :func:`_rows`: one row per state,
+of as many rows as the others), on :func:`zrm_pin._checks.reals`, serve :mod:`zrm_pin.simulation` and
+:mod:`zrm_pin.reaction` too, with their own error classes (timing is the lowest layer that needs them);
+they belong in :mod:`zrm_pin._checks` and should move there. The others are about the timing's inputs only.
+Each raises the caller's :class:`~zrm_pin.errors.ZrmError` subclass (:class:`~zrm_pin.errors.TimingError`
+by default) with one line naming the problem and the fix.
 """
 
 from __future__ import annotations
@@ -12,18 +16,50 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import shown
+from .._checks import MAX_INPUT, ErrorClass, has_shape, reals, shown
 from ..errors import TimingError
 
 #: An inverse dynamics ``(q, qd, qdd) -> tau`` for one state [rad, rad/s, rad/s^2 -> N m].
 InverseDynamics = Callable[[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]], ArrayLike]
 
 
+def _bound(unit: str) -> float | None:
+    """Return the largest magnitude taken for values in ``unit``: :data:`~zrm_pin._checks.MAX_INPUT` for angles."""
+    return MAX_INPUT if unit == "rad" else None
+
+
+def _vector(value: object, name: str, unit: str, error: ErrorClass = TimingError, size: int = 3) -> NDArray[np.float64]:
+    """Return ``value`` as a new finite float array of shape ``(size,)`` [unit]: one value per motor (3) or tree joint.
+
+    Angles ([rad]) are at most :data:`~zrm_pin._checks.MAX_INPUT` in magnitude.
+    """
+    per = "motor" if size == 3 else "tree joint"
+    arr = reals(value, name, error, unit, bound=_bound(unit), fix=f"give {size} finite values [{unit}], one per {per}")
+    if arr.shape != (size,):
+        raise error(f"{name} {has_shape(arr.shape)}; give {size} values [{unit}], one per {per}")
+    return arr
+
+
+def _rows(value: object, name: str, unit: str, error: ErrorClass = TimingError, width: int = 3,
+          rows: int | None = None) -> NDArray[np.float64]:
+    """Return ``value`` as a new finite float array of shape ``(N, width)`` [unit], N >= 1 (``rows`` when given).
+
+    Angles ([rad]) are at most :data:`~zrm_pin._checks.MAX_INPUT` in magnitude.
+    """
+    fix = f"give finite values [{unit}], one row of {width} per state"
+    arr = reals(value, name, error, unit, bound=_bound(unit), fix=fix)
+    if arr.ndim != 2 or arr.shape[1] != width or arr.shape[0] < 1:
+        raise error(f"{name} {has_shape(arr.shape)}; give an N x {width} array [{unit}], one row of {width} per state")
+    if rows is not None and arr.shape[0] != rows:
+        raise error(f"{name} has {arr.shape[0]} rows, not {rows}; give one row per state, as many as the others")
+    return arr
+
+
 def _times(t: ArrayLike) -> NDArray[np.float64]:
-    """Return the sample times ``t`` [s] as a finite 1-D float array."""
-    arr = np.atleast_1d(np.asarray(t, dtype=float)).ravel()
-    if not np.all(np.isfinite(arr)):
-        raise TimingError("sample times must be finite [s]; check t")
+    """Return the sample times ``t`` [s] (a number or a 1-D array) as a finite 1-D float array."""
+    arr = np.atleast_1d(reals(t, "t", TimingError, "s", bound=None, fix="give finite sample times [s]"))
+    if arr.ndim != 1:
+        raise TimingError(f"sample times t {has_shape(arr.shape)}; give a time or a 1-D array of times [s]")
     return arr
 
 
@@ -40,36 +76,36 @@ def _check_path(path: object) -> None:
         raise TimingError(f"path.path_interval is {shown(interval.tolist())}; give a path over s in [0, 1]")
     s = np.linspace(0.0, 1.0, 11)
     for order in (0, 1, 2):
-        out = np.asarray(path(s, order), dtype=float)
+        out = reals(path(s, order), f"path(s, {order})", TimingError, "rad", bound=None,
+                    fix="the path must give finite real angles and derivatives; check the path")
         if out.shape != (11, 3):
-            raise TimingError(
-                f"path(s, {order}) has shape {out.shape} for 11 values of s; it must be (11, 3)"
-            )
-        if not np.all(np.isfinite(out)):
-            raise TimingError(f"path(s, {order}) is not finite; check the path")
+            raise TimingError(f"path(s, {order}) {has_shape(out.shape)} for 11 values of s; it must be 11 x 3")
 
 
 def _checked_inverse_dynamics(inverse_dynamics: InverseDynamics) -> Callable[..., NDArray[np.float64]]:
-    """Return ``inverse_dynamics`` checked on one state, as a callable returning float arrays [N m].
+    """Return ``inverse_dynamics`` checked on one state, as a callable returning finite float arrays [N m].
 
-    The result carries the checked ``batch`` of :func:`_batch_of` when ``inverse_dynamics`` has one.
+    The result carries the checked ``batch`` of :func:`_batch_of` when ``inverse_dynamics`` has one. Both
+    raise :class:`~zrm_pin.errors.TimingError` when the dynamics return other than three finite torques.
     """
     if not callable(inverse_dynamics):
         raise TimingError("inverse_dynamics must be a callable (q, qd, qdd) -> tau; pass a function")
     z = np.zeros(3)
     try:
-        out = np.asarray(inverse_dynamics(z, z, z), dtype=float)
+        out = inverse_dynamics(z, z, z)
     except TimingError:
         raise
     except Exception as exc:  # user code: report any failure as a timing error
         raise TimingError(
             f"inverse_dynamics(q, qd, qdd) failed ({exc}); it must take three 3-vectors"
         ) from exc
-    if out.shape != (3,):
-        raise TimingError(f"inverse_dynamics returned shape {out.shape}; it must return three torques")
+    if np.shape(out) != (3,):
+        raise TimingError(f"inverse_dynamics returned an array that {has_shape(np.shape(out))}; "
+                          "it must return three torques")
+    _torques(out)
 
     def inv_dyn(q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
-        return np.asarray(inverse_dynamics(np.asarray(q), np.asarray(qd), np.asarray(qdd)), dtype=float)
+        return _torques(inverse_dynamics(np.asarray(q), np.asarray(qd), np.asarray(qdd)))
 
     batch = _batch_of(inverse_dynamics)
     if batch is not None:
@@ -77,11 +113,18 @@ def _checked_inverse_dynamics(inverse_dynamics: InverseDynamics) -> Callable[...
     return inv_dyn
 
 
+def _torques(out: object) -> NDArray[np.float64]:
+    """Return the torques ``out`` the dynamics gave as real finite floats [N m], or raise TimingError."""
+    return reals(out, "the torque inverse_dynamics(q, qd, qdd)", TimingError, "N m", bound=None,
+                 fix="the dynamics must return finite real torques; check their parameters and gravity, or the path")
+
+
 def _batch_of(inverse_dynamics: object) -> Callable[..., NDArray[np.float64]] | None:
     """Return the checked vectorized form ``inverse_dynamics.batch`` ((N, 3) arrays -> (N, 3)), or None.
 
     A callable may carry ``batch(q, qd, qdd)`` evaluating many states at once (e.g.
-    :class:`zrm_pin.model.analytic.InverseDynamicsFunction`); it must equal the per-state call.
+    :class:`zrm_pin.model.analytic.InverseDynamicsFunction`); it must equal the per-state call and
+    return finite torques.
     """
     raw = getattr(inverse_dynamics, "batch", None)
     if not callable(raw):
@@ -89,10 +132,10 @@ def _batch_of(inverse_dynamics: object) -> Callable[..., NDArray[np.float64]] | 
 
     def batch(q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
         qa = np.asarray(q, dtype=float)
-        out = np.asarray(raw(qa, np.asarray(qd, dtype=float), np.asarray(qdd, dtype=float)), dtype=float)
-        if out.shape != qa.shape:
-            raise TimingError(f"inverse_dynamics.batch returned shape {out.shape} for states of shape {qa.shape}; "
-                              "it must return one row of three torques per state")
-        return out
+        out = raw(qa, np.asarray(qd, dtype=float), np.asarray(qdd, dtype=float))
+        if np.shape(out) != qa.shape:
+            raise TimingError(f"inverse_dynamics.batch returned an array that {has_shape(np.shape(out))} for "
+                              f"{len(qa)} states; it must return one row of three torques per state")
+        return _torques(out)
 
     return batch

@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import count, per_motor
+from .._checks import MAX_SAMPLES, count, per_motor
 from ..errors import TimingError
 from ._inputs import InverseDynamics, _check_path, _checked_inverse_dynamics
 from ._toppra_backend import _solve, _toppra_path
@@ -45,6 +45,9 @@ TORQUE_TOLERANCE = 0.005
 
 #: Default number of grid points of :func:`time_optimal`.
 DEFAULT_GRID_POINTS = 201
+
+#: Most grid points :func:`time_optimal` takes (each refinement about doubles them, up to 16 times this).
+MAX_GRID_POINTS = 10_001
 
 #: Most TOPPRA solves :func:`time_optimal` tries before giving up.
 MAX_ATTEMPTS = 5
@@ -115,9 +118,9 @@ def time_optimal(
             rad/s^2 -> N m] for one state, e.g. ``arm.robot.inverse_dynamics`` or
             ``functools.partial(zrm_pin.model.analytic.inverse_dynamics, params)``.
         vel_max: Optional joint rate limits |qd_j| <= vel_max_j [rad/s].
-        grid_points: TOPPRA grid points (>= 10) of the first attempt.
-        n_check: Dense samples for the final check (default: the larger of
-            :data:`~zrm_pin.timing.DENSE_CHECK_SAMPLES` and ten per grid interval).
+        grid_points: TOPPRA grid points of the first attempt, from 10 to :data:`MAX_GRID_POINTS`.
+        n_check: Dense samples for the final check, from 2 to :data:`zrm_pin._checks.MAX_SAMPLES` (default:
+            the larger of :data:`~zrm_pin.timing.DENSE_CHECK_SAMPLES` and ten per grid interval).
 
     Returns:
         The trajectory (``kind == "toppra"``); its ``report`` is a :class:`TimeOptimalReport`.
@@ -133,8 +136,9 @@ def time_optimal(
     vel_lim = None if vel_max is None else per_motor(vel_max, "vel_max", "rad/s", TimingError)
     if not callable(inverse_dynamics):
         raise TimingError("inverse_dynamics must be a callable (q, qd, qdd) -> tau; pass a function")
-    n_grid = count(grid_points, "grid_points", 10, TimingError)
-    n_fixed = None if n_check is None else count(n_check, "n_check", 2, TimingError)
+    n_grid = count(grid_points, "grid_points", 10, TimingError, maximum=MAX_GRID_POINTS, what="grid points")
+    n_fixed = None if n_check is None else count(n_check, "n_check", 2, TimingError, maximum=MAX_SAMPLES,
+                                                  what="check samples")
     _check_path(path)
     inv_dyn = _checked_inverse_dynamics(inverse_dynamics)
 
@@ -158,7 +162,7 @@ def time_optimal(
                           toppra_trajectory=solution.output)
         n_dense = n_fixed or max(DENSE_CHECK_SAMPLES, 10 * (n_grid - 1) + 1)
         # the dense check: max_limit_excess's torques and the velocities from one sampling of the states
-        q, qd, qdd = traj.sample(traj.dense_times(n_dense))
+        q, qd, qdd = traj.sample(np.linspace(0.0, traj.duration, n_dense))  # refined grids: past MAX_SAMPLES
         tau = torques_at(inv_dyn, q, qd, qdd)
         torque_ratio = float(np.max(np.max(np.abs(tau), axis=0) / tau_lim))
         velocity_ratio = 0.0 if vel_lim is None else float(np.max(np.max(np.abs(qd), axis=0) / vel_lim))

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._checks import count, per_motor
+from .._checks import MAX_SAMPLES, count, per_motor
 from ..errors import TimingError
 from ._inputs import InverseDynamics, _check_path, _checked_inverse_dynamics
 from .torques import peak_torques, torques_at
@@ -93,7 +93,8 @@ def matched_quintic(
     target = per_motor(peak_torques_target, "peak_torques_target", "N m", TimingError)
     _check_path(path)
     inv_dyn = _checked_inverse_dynamics(inverse_dynamics)
-    samples = DENSE_CHECK_SAMPLES if n is None else count(n, "n", 2, TimingError)
+    samples = DENSE_CHECK_SAMPLES if n is None else count(n, "n", 2, TimingError, maximum=MAX_SAMPLES,
+                                                          what="samples")
     unit = quintic(path, 1.0)
     t_unit = unit.dense_times(samples)
     q, qd, qdd = unit.sample(t_unit)

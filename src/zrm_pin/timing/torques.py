@@ -14,9 +14,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import per_motor
+from .._checks import has_shape, per_motor
 from ..errors import TimingError
-from ._inputs import InverseDynamics, _batch_of, _times
+from ._inputs import InverseDynamics, _batch_of, _rows, _times, _torques
 from .trajectory import Trajectory
 
 
@@ -32,13 +32,23 @@ def torques_at(
         qdd: Joint accelerations [rad/s^2], shape (N, 3).
 
     Raises:
-        TimingError: ``inverse_dynamics.batch`` returns another shape than (N, 3).
+        TimingError: ``inverse_dynamics`` is not callable; the states are not three finite (N, 3) arrays
+            of one N; or the dynamics return other than three finite torques per state.
     """
+    if not callable(inverse_dynamics):
+        raise TimingError("inverse_dynamics must be a callable (q, qd, qdd) -> tau; pass a function")
+    q = _rows(q, "q", "rad")
+    qd = _rows(qd, "qd", "rad/s", rows=len(q))
+    qdd = _rows(qdd, "qdd", "rad/s^2", rows=len(q))
     batch = _batch_of(inverse_dynamics)
     if batch is not None:
         return batch(q, qd, qdd)
-    return np.array([np.asarray(inverse_dynamics(a, b, c), dtype=float).reshape(3)
-                     for a, b, c in zip(q, qd, qdd, strict=True)])
+    outs = [inverse_dynamics(a, b, c) for a, b, c in zip(q, qd, qdd, strict=True)]
+    if any(np.shape(out) != (3,) for out in outs):
+        shape = next(np.shape(out) for out in outs if np.shape(out) != (3,))
+        raise TimingError(f"inverse_dynamics returned an array that {has_shape(shape)}; it must return three "
+                          "torques per state")
+    return _torques(outs)
 
 
 def sampled_torques(
@@ -55,7 +65,14 @@ def sampled_torques(
         inverse_dynamics: Callable ``(q, qd, qdd) -> tau``.
         n: Number of evenly spaced samples (default :data:`~zrm_pin.timing.DENSE_CHECK_SAMPLES`).
         times: Explicit sample times [s] instead of ``n``.
+
+    Raises:
+        TimingError: ``traj`` is not a :class:`~zrm_pin.timing.Trajectory`, bad ``n`` or ``times``, or
+            dynamics as for :func:`torques_at`.
     """
+    if not isinstance(traj, Trajectory):
+        raise TimingError(f"traj is a {type(traj).__name__}, not a Trajectory; give one made by "
+                          "zrm_pin.timing.quintic or time_optimal")
     t = traj.dense_times(n) if times is None else _times(times)
     q, qd, qdd = traj.sample(t)
     return t, torques_at(inverse_dynamics, q, qd, qdd)
@@ -75,6 +92,9 @@ def peak_torques(
         inverse_dynamics: Callable ``(q, qd, qdd) -> tau``.
         n: Number of evenly spaced samples (default :data:`~zrm_pin.timing.DENSE_CHECK_SAMPLES`).
         times: Explicit sample times [s] instead of ``n``.
+
+    Raises:
+        TimingError: As :func:`sampled_torques`.
     """
     _, tau = sampled_torques(traj, inverse_dynamics, n, times=times)
     return np.max(np.abs(tau), axis=0)
@@ -96,6 +116,9 @@ def max_limit_excess(
         tau_max: Torque limits [N m] (scalar or three values).
         n: Number of evenly spaced samples (default :data:`~zrm_pin.timing.DENSE_CHECK_SAMPLES`).
         times: Explicit sample times [s] instead of ``n``.
+
+    Raises:
+        TimingError: Bad limits, or as :func:`sampled_torques`.
     """
     lim = per_motor(tau_max, "tau_max", "N m", TimingError)
     peaks = peak_torques(traj, inverse_dynamics, n, times=times)

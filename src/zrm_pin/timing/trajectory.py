@@ -23,9 +23,9 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import count, positive
+from .._checks import MAX_SAMPLES, count, positive, reals, shown
 from ..errors import TimingError
-from ._inputs import _times
+from ._inputs import _check_path, _times
 
 if TYPE_CHECKING:
     from .optimal_law import TimeOptimalReport
@@ -77,8 +77,8 @@ class ConstAccelScaling:
     """
 
     def __init__(self, gridpoints: ArrayLike, sd: ArrayLike) -> None:
-        ss = np.asarray(gridpoints, dtype=float)
-        v = np.asarray(sd, dtype=float)
+        ss = reals(gridpoints, "gridpoints", TimingError, "-", bound=None, fix="give finite path parameters s")
+        v = reals(sd, "sd", TimingError, "1/s", bound=None, fix="give finite path velocities [1/s]")
         if ss.ndim != 1 or ss.shape != v.shape or ss.size < 2:
             raise TimingError("a scaling needs matching 1-D arrays of grid points and velocities; check them")
         if not (np.all(np.isfinite(ss)) and np.all(np.isfinite(v)) and np.all(np.diff(ss) > 0)):
@@ -127,6 +127,10 @@ class Trajectory:
             :func:`~zrm_pin.timing.time_optimal`, a :class:`~zrm_pin.timing.MatchedQuinticReport` from
             :func:`~zrm_pin.timing.matched_quintic`, else None.
         toppra_trajectory: toppra's own output object, if any (for comparison).
+
+    Raises:
+        TimingError: The path does not follow the protocol, the scaling has no finite positive
+            ``duration`` or no ``evaluate``, or ``kind`` is not text.
     """
 
     path: Any
@@ -134,6 +138,15 @@ class Trajectory:
     kind: str = "custom"
     report: TimeOptimalReport | MatchedQuinticReport | None = None
     toppra_trajectory: Any = None
+
+    def __post_init__(self) -> None:
+        _check_path(self.path)
+        if not callable(getattr(self.scaling, "evaluate", None)):
+            raise TimingError(f"scaling is a {type(self.scaling).__name__} without evaluate(t); give a "
+                              "QuinticScaling, a ConstAccelScaling or an object with duration and evaluate(t)")
+        positive(getattr(self.scaling, "duration", None), "scaling.duration", "s", TimingError)
+        if not isinstance(self.kind, str):
+            raise TimingError(f"kind = {shown(self.kind)} is not text; give a label such as 'custom'")
 
     @property
     def duration(self) -> float:
@@ -157,7 +170,7 @@ class Trajectory:
 
         Times outside [0, T] give the end states at rest.
         """
-        s, sd, sdd = self.scaling.evaluate(t)
+        s, sd, sdd = self.scaling.evaluate(_times(t))
         q = np.asarray(self.path(s, 0), dtype=float).reshape(-1, 3)
         dq = np.asarray(self.path(s, 1), dtype=float).reshape(-1, 3)
         ddq = np.asarray(self.path(s, 2), dtype=float).reshape(-1, 3)
@@ -169,8 +182,9 @@ class Trajectory:
         """Return evenly spaced times over [0, T] [s], both ends included.
 
         Args:
-            n: Number of samples (>= 2); default :data:`DENSE_CHECK_SAMPLES`.
-            per_second: Samples per second instead of ``n`` [1/s] (at least 2 samples).
+            n: Number of samples, from 2 to :data:`zrm_pin._checks.MAX_SAMPLES`; default :data:`DENSE_CHECK_SAMPLES`.
+            per_second: Samples per second instead of ``n`` [1/s] (at least 2 samples, at most
+                :data:`zrm_pin._checks.MAX_SAMPLES`).
 
         Raises:
             TimingError: Both ``n`` and ``per_second`` are given, or either is invalid.
@@ -179,7 +193,12 @@ class Trajectory:
             raise TimingError("give n or per_second to dense_times, not both")
         if per_second is not None:
             rate = positive(per_second, "per_second", "1/s", TimingError)
-            samples = max(2, int(math.ceil(rate * self.duration)) + 1)
+            wanted = rate * self.duration
+            if wanted > MAX_SAMPLES - 1:
+                raise TimingError(f"per_second = {shown(rate)} over {self.duration:.4g} s is more than {MAX_SAMPLES} "
+                                  "samples; give a lower rate")
+            samples = max(2, int(math.ceil(wanted)) + 1)
         else:
-            samples = DENSE_CHECK_SAMPLES if n is None else count(n, "n", 2, TimingError)
+            samples = DENSE_CHECK_SAMPLES if n is None else count(n, "n", 2, TimingError, maximum=MAX_SAMPLES,
+                                                                  what="samples")
         return np.linspace(0.0, self.duration, samples)

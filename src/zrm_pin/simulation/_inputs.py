@@ -1,0 +1,57 @@
+"""The simulation's own input checks: the robot, the reference and its samples.
+
+Numbers, counts and per-motor limits are checked by :mod:`zrm_pin._checks`, arrays of real numbers by
+:mod:`zrm_pin.timing._inputs` (both to be the one home of every check); these are about what only a
+simulation takes. Each raises :class:`~zrm_pin.errors.SimulationError` (or the error class given) with
+one line naming the problem and the fix.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._checks import ErrorClass, finite, shown
+from ..arm import Arm
+from ..errors import SimulationError
+from ..model.robot import Robot
+from ..timing._inputs import _rows
+
+
+def robot_of(value: object, error: ErrorClass = SimulationError) -> Robot:
+    """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or the robot itself."""
+    robot = value.robot if isinstance(value, Arm) else value
+    if not isinstance(robot, Robot):
+        raise error(f"robot is a {type(value).__name__}, not a Robot or an Arm; give zrm_pin.Arm.exact() "
+                    "(or another Arm), its .robot or zrm_pin.load_robot(...)")
+    return robot
+
+
+def reference_duration(reference: object) -> float:
+    """Return a reference's duration [s] after checking it is a timed trajectory (``duration``, ``sample``)."""
+    if not callable(getattr(reference, "sample", None)) or not hasattr(reference, "duration"):
+        raise SimulationError(f"reference is a {type(reference).__name__}, not a timed trajectory; give a "
+                              "zrm_pin.timing.Trajectory (e.g. quintic(path, T)) or an object with duration [s] "
+                              "and sample(t) -> (q, qd, qdd)")
+    duration = finite(reference.duration, "the reference's duration", SimulationError, bound=None)
+    if duration <= 0:
+        raise SimulationError(f"the reference's duration = {shown(duration)} s must be > 0; give a reference "
+                              "that takes time")
+    return duration
+
+
+def reference_samples(reference: Any, t: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+    """Return the reference's ``(q, qd, qdd)`` at the times ``t`` [s], each a finite (len(t), 3) float array."""
+    out = reference.sample(t)
+    try:
+        q, qd, qdd = out
+    except (TypeError, ValueError):
+        raise SimulationError(f"the reference's sample(t) gave a {type(out).__name__}, not (q, qd, qdd); it "
+                              "must return three (N, 3) arrays [rad, rad/s, rad/s^2]") from None
+    n = len(t)
+    named = (("q", "rad"), ("qd", "rad/s"), ("qdd", "rad/s^2"))
+    arrays = tuple(np.array(_rows(x, f"the reference's {name}", unit, SimulationError, rows=n))
+                   for x, (name, unit) in zip((q, qd, qdd), named, strict=True))
+    return arrays
