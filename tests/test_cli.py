@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import socket
@@ -140,7 +141,7 @@ def test_simulate_with_a_torque_cap_reports_the_saturation():
     [(["reach", "--start", "5", "5", "--goal", "0.55", "0.9"], "unreachable"),
      (["plan", "--start", "0.5", "0.5", "--goal", "0.55", "0.9", "--b", "9"], "would work"),
      (["plan", "--start", "0.5", "nan", "--goal", "0.55", "0.9"], "not finite"),
-     (["simulate", "--tau-max", "0.3", "0", "0.2"], "positive torques"),
+     (["simulate", "--tau-max", "0.3", "0", "0.2"], "tau_max"),
      (["plan", "--start", "0.5", "0.5", "--goal", "0.55", "0.9", "--alpha1", "2", "1"], "lo >= hi"),
      (["plan", "--start", "0.5", "0.5", "--goal", "0.55", "0.9", "--design", "table-i", "--timing", "toppra",
        "--tau-max", "1e-5", "1", "1"], "motor 1"),
@@ -335,7 +336,7 @@ CLI_CASES = [
     ("toppra-no-motion", ["plan", "--start", "0.5", "0.5", "--goal", "0.5", "0.5", *TOPPRA], "does not move"),
     ("toppra-limits-never-bind", ["plan", *AB, *TOPPRA, "--tau-max", "1e9", "1e9", "1e9", "--csv", "{o}/m.csv"],
      "no limit binds"),
-    ("simulate-cap-zero", ["simulate", "--tau-max", "1", "0", "1", "--csv", "{o}/s.csv"], "positive torques"),
+    ("simulate-cap-zero", ["simulate", "--tau-max", "1", "0", "1", "--csv", "{o}/s.csv"], "tau_max"),
     # parameter files
     ("negative-mass", ["design", "--params", "{d}/neg_mass.toml"], "m3"),
     ("broken-shared-length", ["plan", *AB, "--params", "{d}/shared.toml", "--csv", "{o}/m.csv"], "l4"),
@@ -443,3 +444,401 @@ def test_warnings_do_not_break_the_one_line_error(capsys):
     assert "RuntimeWarning" not in err
 
 
+
+
+# --------------------------------------------------------------------------- hardening: numbers, counts, paths
+
+def _subparsers():
+    """Each command's parser, by name."""
+    from zrm_pin.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return parser, sub.choices
+
+
+#: The least each command needs besides the option under test.
+_REQUIRED = {"reach": AB, "plan": AB, "workspace": ["--b", "1"], "urdf": ["--out", "x.urdf"]}
+
+
+def _options(match):
+    """(command, action) of every option whose value type ``match`` accepts."""
+    _, commands = _subparsers()
+    return [(name, a) for name, p in commands.items() for a in p._actions if a.option_strings and match(a.type)]
+
+
+@pytest.mark.parametrize("text", ["-1e-3", "-1E+2", "-.5e-1", "-2.5", "-7"])
+def test_every_numeric_option_reads_negative_scientific_numbers(text):
+    """Every float option takes a negative number in any notation as its value, not as an option."""
+    from zrm_pin.cli import _finite
+
+    parser, _ = _subparsers()
+    options = _options(lambda t: t is _finite)
+    assert len(options) >= 20  # every --b, --start, --tau-max, --alpha1, ... of every command
+    for command, action in options:
+        n = action.nargs if isinstance(action.nargs, int) else 1
+        args = parser.parse_args([command, *_REQUIRED.get(command, []), action.option_strings[0], *[text] * n])
+        expected = float(text) if action.nargs is None else [float(text)] * n
+        if isinstance(action, argparse._AppendAction):
+            expected = [expected]
+        assert getattr(args, action.dest) == expected, (command, action.option_strings)
+
+
+def test_negative_scientific_numbers_reach_the_command(capsys):
+    """`--b -1e-3` and `--start -1e-1 0.5` are read as numbers: the error is about the plane, not the option."""
+    rc, _, err = _call(["plan", "--start", "0.5", "0.5", "--goal", "0.55", "0.9", "--b", "-1e-3"], capsys)
+    assert "b = -0.001 rad" in _assert_one_error_line(rc, err)
+    rc, _, err = _call(["plan", "--start", "-1e-1", "0.5", "--goal", "0.55", "0.9"], capsys)
+    assert "(-0.1, 0.5) m" in _assert_one_error_line(rc, err)
+
+
+def test_every_count_states_its_upper_bound(capsys):
+    """Every integer option refuses one more than its bound, and 1e14, with one line that states the bound."""
+    from zrm_pin.cli import _Count
+
+    parser, _ = _subparsers()
+    options = _options(lambda t: isinstance(t, _Count))
+    assert {a.option_strings[0] for _, a in options} >= {"--configurations", "--port"}
+    for command, action in options:
+        option, hi = action.option_strings[0], action.type.hi
+        assert getattr(parser.parse_args([command, option, str(hi)]), action.dest) == hi
+        assert getattr(parser.parse_args([command, option, f"{hi:.6e}"]), action.dest) == hi
+        for text in (str(hi + 1), "1e14", "9" * 5000):
+            rc, _, err = _call([command, option, text], capsys)
+            line = _assert_one_error_line(rc, err)
+            assert option in line and f"at most {hi}" in line, line
+    rc, _, err = _call(["workspace", "--b", "2.4", *["--point", "0.5", "0.5"] * 10_001], capsys)
+    assert "at most 10000 points" in _assert_one_error_line(rc, err)
+
+
+def test_empty_paths_are_errors(capsys, dirs):
+    """An empty path for any file option (`--params ""`, `--csv ""`, ...) is one error line, not Table I or nothing."""
+    from zrm_pin.cli import _path
+
+    options = _options(lambda t: t is _path)
+    assert {a.option_strings[0] for _, a in options} >= {"--params", "--csv", "--png", "--out", "--html",
+                                                         "--write-params"}
+    for command, action in options:
+        option = action.option_strings[0]
+        rc, _, err = _call([command, *_REQUIRED.get(command, []), option, ""], capsys)
+        line = _assert_one_error_line(rc, err)
+        assert option in line and "empty path" in line
+
+
+def test_json_is_valid_even_when_a_value_overflows(capsys):
+    """A denormal --tau-max overflows torque_excess; --json then still prints strict JSON, with null for it."""
+
+    def refuse(constant):
+        raise AssertionError(f"{constant} in --json output")
+
+    rc, out, _ = _call(["simulate", "--case", "joint", "--tau-max", "5e-324", "1", "1", "--json"], capsys)
+    assert rc == 0
+    s = json.loads(out, parse_constant=refuse)
+    assert s["torque_excess"] is None and s["torque_saturated"] is True
+
+
+@pytest.mark.parametrize("args", [["design", "--configurations", "5"], ["design", "--configurations", "5", "--json"]])
+def test_stdout_on_a_full_device_is_one_error_line(args):
+    """`zrm design > /dev/full` exits 2 with one line saying no space is left (no 'Exception ignored')."""
+    with open("/dev/full", "w") as full:
+        res = subprocess.run([sys.executable, "-m", "zrm_pin", *args], stdout=full, stderr=subprocess.PIPE,
+                             text=True, timeout=120)
+    line = _assert_one_error_line(res.returncode, res.stderr)
+    assert "standard output" in line and "no space left" in line
+
+
+# --------------------------------------------------------------------------- hardening: several outputs
+
+def _bad_second_output(out: Path, kind: str) -> str:
+    target = out / "x.png"
+    if kind == "fifo":
+        os.mkfifo(target)
+    elif kind == "folder":
+        target.mkdir()
+    elif kind == "socket":
+        s = socket.socket(socket.AF_UNIX)
+        s.bind(str(target))
+        s.close()
+    elif kind == "missing-folder":
+        target = out / "missing" / "x.png"
+    elif kind == "long-name":
+        target = out / ("x" * 256)
+    return str(target)
+
+
+@pytest.mark.parametrize("kind", ["fifo", "folder", "socket", "missing-folder", "long-name"])
+def test_a_bad_later_output_leaves_no_earlier_one(kind, dirs, capsys):
+    """`--csv ok.csv --png <bad>` writes neither: every output is checked before any is written."""
+    _, out, _ = dirs
+    bad = _bad_second_output(out, kind)
+    before = listing(out)
+    for command in (["plan", *AB], ["simulate", "--case", "reactionless"]):
+        rc, _, err = _call([*command, "--csv", str(out / "ok.csv"), "--png", bad], capsys)
+        _assert_one_error_line(rc, err)
+        assert listing(out) == before
+
+
+def test_a_failure_while_writing_the_second_output_leaves_none(dirs, capsys, monkeypatch):
+    """When the PNG fails after the CSV was made (a full disk, say), neither file is left, nor a temporary one."""
+    import zrm_pin.show.figures as figures
+    from zrm_pin.errors import InputFileError
+
+    _, out, _ = dirs
+
+    def full(fig, path, *a, **k):
+        raise InputFileError(str(path), f"cannot write {path}: no space left on device; free some space")
+    monkeypatch.setattr(figures, "save_png", full)
+    rc, _, err = _call(["plan", *AB, "--csv", str(out / "m.csv"), "--png", str(out / "m.png")], capsys)
+    assert "no space left" in _assert_one_error_line(rc, err)
+    assert listing(out) == []
+
+
+@pytest.mark.parametrize("second", ["{o}/m", "{o}/./m", "{o}/sub/../m", "{o}/link"])
+def test_the_same_path_twice_is_refused(second, dirs, capsys):
+    """`--csv out --png out` (also through '.', '..' or a link) is refused before any work; nothing is written."""
+    _, out, _ = dirs
+    (out / "sub").mkdir()
+    (out / "link").symlink_to(out / "m")
+    before = listing(out)
+    rc, _, err = _call(["plan", *AB, "--csv", str(out / "m"), "--png", second.replace("{o}", str(out))], capsys)
+    line = _assert_one_error_line(rc, err)
+    assert "--csv and --png" in line and "same file" in line
+    assert listing(out) == before
+
+
+def _char_device(folder: Path, minor: int) -> Path:
+    """A private /dev/null (3) or /dev/full (7) node when root (a bug then replaces only it), else the real one."""
+    import stat
+
+    if os.geteuid() != 0:
+        return Path("/dev/null" if minor == 3 else "/dev/full")
+    node = folder / f"dev{minor}"
+    os.mknod(node, stat.S_IFCHR | 0o666, os.makedev(1, minor))
+    return node
+
+
+def test_outputs_to_character_devices(tmp_path, capsys):
+    """`--csv /dev/null` writes into the device and leaves it a device; `/dev/full` is one 'no space left' line."""
+    import stat
+
+    null, full = _char_device(tmp_path, 3), _char_device(tmp_path, 7)
+    rc, _, err = _call(["plan", *AB, "--csv", str(null), "--png", str(null)], capsys)
+    assert rc == 0, err
+    assert stat.S_ISCHR(os.stat(null).st_mode)
+    rc, _, err = _call(["urdf", "--out", str(full)], capsys)
+    assert "no space left on device" in _assert_one_error_line(rc, err)
+    assert sorted(p.name for p in tmp_path.iterdir()) == (["dev3", "dev7"] if null.parent == tmp_path else [])
+
+
+def test_long_file_names(tmp_path, capsys):
+    """A 250-byte (and a 255-byte) output name works; 256 bytes is one error line naming the limit."""
+    for size in (250, 255):
+        rc, _, err = _call(["urdf", "--out", str(tmp_path / ("u" * size))], capsys)
+        assert rc == 0, err
+    rc, _, err = _call(["plan", *AB, "--csv", str(tmp_path / ("c" * 256))], capsys)
+    assert "at most 255" in _assert_one_error_line(rc, err)
+    assert sorted(len(p.name) for p in tmp_path.iterdir()) == [250, 255]
+
+
+# --------------------------------------------------------------------------- hardening: signals
+
+#: Runs the CLI in a child that sends itself a signal when the named function is first called.
+_SIGNAL_AT = r"""
+import importlib, os, signal, sys
+where, signame, *argv = sys.argv[1:]
+module_name, name = where.rsplit(".", 1)
+module = importlib.import_module(module_name)
+real = getattr(module, name)
+
+def hooked(*args, **kwargs):
+    setattr(module, name, real)
+    os.kill(os.getpid(), getattr(signal, signame))
+    return real(*args, **kwargs)
+
+setattr(module, name, hooked)
+from zrm_pin.cli import main
+sys.exit(main(argv))
+"""
+
+_SIGNALS = ["SIGINT", "SIGTERM", "SIGHUP"]
+
+
+def _run_child(script: str, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", script, *args], capture_output=True, text=True, timeout=300)
+
+
+def _assert_interrupted(res: subprocess.CompletedProcess, signame: str) -> None:
+    import signal
+
+    assert res.returncode == 128 + getattr(signal, signame), res.stderr
+    assert res.stderr == f"zrm: interrupted ({signame})\n", res.stderr
+
+
+@pytest.mark.parametrize("signame", _SIGNALS)
+@pytest.mark.parametrize("where", ["tempfile.mkstemp", "os.fsync", "os.replace"])
+def test_a_signal_at_any_step_of_a_write_leaves_a_whole_file_or_none(tmp_path, where, signame):
+    """A signal while a file is written: one line, 128 + signum, no temporary file; a rename under way is finished."""
+    out = tmp_path / "x.urdf"
+    res = _run_child(_SIGNAL_AT, where, signame, "urdf", "--out", str(out))
+    _assert_interrupted(res, signame)
+    assert [p.name for p in tmp_path.iterdir()] == (["x.urdf"] if where == "os.replace" else [])
+    if out.exists():
+        assert out.read_text() == urdf_string(TABLE_I)
+
+
+@pytest.mark.parametrize("signame", _SIGNALS)
+def test_a_signal_between_two_outputs_leaves_neither(tmp_path, signame):
+    """A signal while the PNG is drawn, after the CSV was made, leaves neither output and no temporary file."""
+    res = _run_child(_SIGNAL_AT, "zrm_pin.show.figures.plot_trajectory", signame, "plan", *AB,
+                     "--csv", str(tmp_path / "m.csv"), "--png", str(tmp_path / "m.png"))
+    _assert_interrupted(res, signame)
+    assert list(tmp_path.iterdir()) == []
+
+
+_SWALLOWED = r"""
+import os, signal, sys, time
+import zrm_pin.model.urdf as urdf
+real = urdf.urdf_string
+
+def swallowing(*args, **kwargs):
+    try:  # a library that catches Ctrl-C and carries on
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(5)
+    except KeyboardInterrupt:
+        pass
+    return real(*args, **kwargs)
+
+urdf.urdf_string = swallowing
+from zrm_pin.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_a_swallowed_ctrl_c_still_ends_non_zero(tmp_path):
+    """A Ctrl-C that some library catches still makes the command end with status 130 and the one line."""
+    res = _run_child(_SWALLOWED, "urdf", "--out", str(tmp_path / "x.urdf"))
+    _assert_interrupted(res, "SIGINT")
+
+
+#: Runs the CLI in a child that sends itself a signal when Pinocchio's part of zrm_pin starts to be imported.
+_DURING_IMPORT = r"""
+import os, signal, sys
+signame, *argv = sys.argv[1:]
+
+class Trip:
+    def find_spec(self, name, path=None, target=None):
+        if name == "zrm_pin.arm":
+            sys.meta_path.remove(self)
+            os.kill(os.getpid(), getattr(signal, signame))
+        return None
+
+sys.meta_path.insert(0, Trip())
+from zrm_pin.cli import main
+sys.exit(main(argv))
+"""
+
+
+def _lazy_package() -> bool:
+    res = _run_child("import sys, zrm_pin.cli; print('zrm_pin.arm' in sys.modules)")
+    return res.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("signame", _SIGNALS)
+def test_a_signal_during_start_up_is_one_line(signame):
+    """A signal while the command's modules are imported ends it with the one line and 128 + signum, no traceback."""
+    if not _lazy_package():
+        pytest.skip("zrm_pin/__init__.py imports the whole package before the CLI runs (needs a lazy __init__)")
+    res = _run_child(_DURING_IMPORT, signame, "design", "--configurations", "5")
+    _assert_interrupted(res, signame)
+
+
+def _reproduce_failing_early(argv: list[str], monkeypatch, capsys) -> tuple[int, str]:
+    import zrm_pin.report as report
+    from zrm_pin.errors import PlanningError
+
+    def fails(*args, **kwargs):
+        raise PlanningError("the design check failed (a test's stand-in for any error)")
+    monkeypatch.setattr(report, "design_summary", fails)
+    rc, _, err = _call(argv, capsys)
+    return rc, err
+
+
+def test_no_progress_bar_off_a_terminal(tmp_path, monkeypatch, capsys):
+    """`zrm reproduce` with stderr not a terminal draws no bar: an error is the only line, and no folder is left."""
+    rc, err = _reproduce_failing_early(["reproduce", "--out", str(tmp_path / "r")], monkeypatch, capsys)
+    _assert_one_error_line(rc, err)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_forced_progress_bar_keeps_the_error_on_its_own_line(tmp_path, monkeypatch, capsys):
+    """With --progress off a terminal the bar is drawn, and the error still starts a line of its own."""
+    rc, err = _reproduce_failing_early(["reproduce", "--progress", "--out", str(tmp_path / "r")], monkeypatch, capsys)
+    assert rc == 2 and "zrm reproduce" in err
+    last = err.rstrip("\n").split("\n")[-1]
+    assert last.startswith("zrm: error: the design check failed") and "\r" not in last, repr(err)
+    assert list(tmp_path.iterdir()) == []
+
+
+_FAILING_REPRODUCE = r"""
+import sys
+import zrm_pin.report as report
+from zrm_pin.errors import PlanningError
+
+def fails(*args, **kwargs):
+    raise PlanningError("the design check failed (a test's stand-in for any error)")
+
+report.design_summary = fails
+from zrm_pin.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_on_a_terminal_the_bar_is_drawn_and_cleared_before_the_error(tmp_path):
+    """On a terminal the bar is drawn; an error then starts at the beginning of a line, with no bar text on it."""
+    import fcntl
+    import pty
+    import re
+    import struct
+    import termios
+
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 80, 0, 0))  # a terminal of 80 columns
+    proc = subprocess.Popen([sys.executable, "-c", _FAILING_REPRODUCE, "reproduce", "--out", str(tmp_path / "r")],
+                            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=slave)
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:  # the child closed the terminal
+            break
+        if not data:
+            break
+        chunks.append(data)
+    os.close(master)
+    proc.communicate(timeout=120)
+    text = b"".join(chunks).decode(errors="replace")
+    assert proc.returncode == 2 and "zrm reproduce" in text, text
+    error = re.search(r"(?:^|[\r\n])(zrm: error: [^\r\n]*)", text)
+    assert error and error.group(1).startswith("zrm: error: the design check failed"), repr(text)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(("sig", "name"), [(2, "SIGINT"), (15, "SIGTERM")])
+def test_blocking_view_ends_on_a_signal_with_one_line_and_its_status(sig, name):
+    """`zrm view` serving until stopped ends on SIGINT or SIGTERM with one line and status 128 + signal."""
+    import signal as signals
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "zrm_pin", "view"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        line = proc.stdout.readline()  # the URL line: the server is up and the command blocks
+        assert "open http://127.0.0.1:" in line, line
+        time.sleep(0.3)
+        proc.send_signal(signals.Signals(sig))
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 128 + sig
+    assert err.strip().splitlines() == [f"zrm: interrupted ({name})"]

@@ -5,6 +5,12 @@ from __future__ import annotations
 import json
 import math
 import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,7 +19,7 @@ from zrm_pin import TABLE_I, Arm, InputFileError, analytic
 from zrm_pin.cases import CASES
 from zrm_pin.model.robot import load_robot
 from zrm_pin.planning.kinematics import forward_kinematics
-from zrm_pin.report import COMPARISON_PAGE, FIGURES, format_summary, reproduce
+from zrm_pin.report import COMPARISON_PAGE, FIGURES, format_summary, report_files, reproduce
 
 #: A number as the report prints it: 0.484, 1.2e-05, 4.7e+12 (integers are counts, equation and figure numbers).
 NUMBER = re.compile(r"(?<![\w.])-?(?:\d+\.\d+(?:e[-+]?\d+)?|\d+e[-+]?\d+)(?![\w.])")
@@ -193,3 +199,73 @@ def test_missing_parent_folder_is_refused(tmp_path):
     with pytest.raises(InputFileError, match="does not exist"):
         reproduce(tmp_path / "a" / "b", progress=False)
     assert list(tmp_path.iterdir()) == []
+
+
+# --------------------------------------------------------------------------- hardening: the report folder
+
+def _tree(folder: Path) -> dict[str, bytes]:
+    """Every file of a folder, by name, with its bytes."""
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+def test_two_runs_give_byte_identical_files(report, tmp_path):
+    """A second run, into another folder that holds a stale report, replaces it whole with the same bytes."""
+    out, _ = report
+    second = tmp_path / "elsewhere" / "report-2"
+    shutil.copytree(out, second)
+    (second / "summary.json").write_text("{}")  # stale: must not survive
+    (second / "fig3_reach.png").unlink()
+    reproduce(second, progress=False)
+    first, again = _tree(out), _tree(second)
+    assert sorted(again) == sorted(first)
+    differ = [name for name in first if first[name] != again[name]]
+    assert not differ, f"files that differ between two runs: {differ}"
+    assert sorted(p.name for p in second.parent.iterdir()) == ["report-2"]
+
+
+@pytest.mark.parametrize(("signame", "after"), [("SIGTERM", "fig3_reach.png"), ("SIGHUP", "fig4_workspace.png"),
+                                                ("SIGINT", "fig3_reach.png")])
+def test_an_interrupted_run_leaves_the_old_report_intact(report, tmp_path, signame, after):
+    """A signal after some new figures exist: one line, 128 + signum, the old report byte-for-byte, no leftovers."""
+    out, _ = report
+    target = tmp_path / "zrm-report"
+    shutil.copytree(out, target)
+    before = _tree(target)
+    proc = subprocess.Popen([sys.executable, "-m", "zrm_pin", "reproduce", "--out", str(target)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        while not list(tmp_path.glob(f".zrm-report.*.part/{after}")):  # the new build has written that figure
+            assert proc.poll() is None, "the run ended before it wrote " + after
+            time.sleep(0.02)
+        proc.send_signal(getattr(signal, signame))
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 128 + getattr(signal, signame) and err == f"zrm: interrupted ({signame})\n", err
+    assert _tree(target) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["zrm-report"]
+
+
+def test_a_folder_with_other_files_is_refused_before_any_work(tmp_path, monkeypatch):
+    """A report folder that holds a file the report does not write is refused at once, and left as it was."""
+    import zrm_pin.report as report_module
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("reproduce started working on a folder it must refuse")
+    monkeypatch.setattr(report_module, "design_summary", no_work)
+    target = tmp_path / "zrm-report"
+    target.mkdir()
+    (target / "summary.json").write_text("old")
+    (target / "my notes.txt").write_text("mine")
+    with pytest.raises(InputFileError, match="my notes.txt"):
+        reproduce(target, progress=False)
+    assert _tree(target) == {"my notes.txt": b"mine", "summary.json": b"old"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["zrm-report"]
+
+
+def test_report_files_are_what_a_run_writes(report):
+    """report_files() names exactly the files of a report folder (the names an old report may hold)."""
+    out, _ = report
+    assert report_files() == {p.name for p in out.iterdir()}

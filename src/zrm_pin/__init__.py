@@ -15,33 +15,82 @@ timing and simulation function takes it first. The layout follows the data:
   ``zrm bench``.
 """
 
-from importlib.metadata import version as _version
+from __future__ import annotations
 
-from .arm import Arm
-from .errors import (
-    ChoiceError,
-    InputFileError,
-    ParamsError,
-    PlanningError,
-    SimulationError,
-    TimingError,
-    UrdfError,
-    ViewerError,
-    ZrmError,
-)
-from .limits import DEFAULT_LIMITS, Limits
-from .model import analytic
-from .model.design import solve_balance
-from .model.parameters import TABLE_I, Params, load_params, save_params
-from .model.robot import Robot, load_robot
-from .motion import Motion, plan
-from .planning.ik import ik_on_plane
-from .planning.reach import reach
-from .planning.workspace import workspace
-from .simulation import simulate
+import importlib
+from typing import TYPE_CHECKING, Any
 
-#: The installed version of zrm_pin (``zrm --version``).
-__version__ = _version("zrm_pin")
+if TYPE_CHECKING:
+    from .arm import Arm
+    from .errors import (
+        ChoiceError,
+        InputFileError,
+        ParamsError,
+        PlanningError,
+        SimulationError,
+        TimingError,
+        UrdfError,
+        ViewerError,
+        ZrmError,
+    )
+    from .limits import DEFAULT_LIMITS, Limits
+    from .model import analytic
+    from .model.design import solve_balance
+    from .model.parameters import TABLE_I, Params, load_params, save_params
+    from .model.robot import Robot, load_robot
+    from .motion import Motion, plan
+    from .planning.ik import ik_on_plane
+    from .planning.reach import reach
+    from .planning.workspace import workspace
+    from .simulation import simulate
+
+    __version__: str
+
+#: Each public name and the module that defines it, imported on first use: ``import zrm_pin`` (and so the
+#: ``zrm`` command, before it installs its signal handlers) then loads neither numpy nor Pinocchio.
+_EXPORTS = {
+    "Arm": ".arm",
+    **dict.fromkeys(("ChoiceError", "InputFileError", "ParamsError", "PlanningError", "SimulationError",
+                     "TimingError", "UrdfError", "ViewerError", "ZrmError"), ".errors"),
+    "DEFAULT_LIMITS": ".limits", "Limits": ".limits",
+    "solve_balance": ".model.design",
+    "TABLE_I": ".model.parameters", "Params": ".model.parameters", "load_params": ".model.parameters",
+    "save_params": ".model.parameters",
+    "Robot": ".model.robot", "load_robot": ".model.robot",
+    "Motion": ".motion", "plan": ".motion",
+    "ik_on_plane": ".planning.ik",
+    "reach": ".planning.reach",
+    "workspace": ".planning.workspace",
+    "simulate": ".simulation",
+}
+
+
+#: The modules and subpackages, reachable as attributes after ``import zrm_pin`` (``zrm_pin.simulation``).
+_SUBMODULES = frozenset({"arm", "bench", "cases", "cli", "errors", "files", "limits", "model", "motion", "planning",
+                         "reaction", "report", "show", "simulation", "timing"})
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name on first use (PEP 562); ``__version__`` is the installed version."""
+    if name == "__version__":
+        from importlib.metadata import version
+
+        value: Any = version("zrm_pin")
+    elif name == "analytic":
+        value = importlib.import_module(".model.analytic", __name__)
+    elif name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name], __name__), name)
+    elif name in _SUBMODULES:
+        value = importlib.import_module(f".{name}", __name__)
+    else:
+        raise AttributeError(f"module 'zrm_pin' has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__, "__version__"})
+
 
 __all__ = [
     "Arm",

@@ -1,4 +1,4 @@
-"""``python -m zrm_pin`` runs the ``zrm`` command line."""
+"""``python -m zrm_pin`` runs the ``zrm`` command line (signals and start-up as :func:`zrm_pin.cli.main` says)."""
 
 from .cli import main
 

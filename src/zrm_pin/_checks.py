@@ -38,30 +38,44 @@ ErrorClass = type[ZrmError]
 
 
 def shown(value: object) -> str:
-    """Return a value as a user reads it in a message: ``0.5`` for ``np.float64(0.5)``, ``[1, 2]`` for arrays."""
+    """Return a value as a user reads it in a message, never raising.
+
+    ``0.5`` for ``np.float64(0.5)``, ``[1, 2]`` for arrays, a huge integer by its digit count, a long list or
+    a table by its size, a long text cut after 40 characters.
+    """
+    try:
+        return _shown(value)
+    except (ValueError, OverflowError, TypeError, RecursionError):  # e.g. a list holding a 5000-digit integer
+        return f"a {type(value).__name__}"
+
+
+def _shown(value: object) -> str:
     if isinstance(value, (bool, np.bool_)):
         return str(bool(value)).lower()
     if isinstance(value, numbers.Integral):
         v = int(value)
         if abs(v) < 10**15:
             return str(v)
-        return f"an integer of {len(str(abs(v))) if v.bit_length() < 4000 else 'over 1200'} digits"
+        digits = int(math.log10(abs(v))) + 1
+        return f"an integer of about {digits} digits"
     if isinstance(value, numbers.Real):
         return f"{float(value):.6g}"
     if isinstance(value, np.ndarray):
         if value.ndim <= 2 and value.size <= 12:
-            return shown(value.tolist())
+            return _shown(value.tolist())
         return "an array of shape " + " x ".join(str(n) for n in value.shape)
     if isinstance(value, (list, tuple)):
         if len(value) <= 12:
-            return "[" + ", ".join(shown(v) for v in value) + "]"
+            return "[" + ", ".join(_shown(v) for v in value) + "]"
         return f"a {type(value).__name__} of {len(value)} items"
+    if isinstance(value, dict):
+        return f"a table of {len(value)} key{'s' * (len(value) != 1)}"
     if isinstance(value, (complex, np.complexfloating)):
         return f"{complex(value).real:.6g}{complex(value).imag:+.6g}j"
     if isinstance(value, bytes):
-        return shown(value.decode("utf-8", "replace"))
+        return _shown(value.decode("utf-8", "replace"))
     if isinstance(value, str):
-        return repr(value)
+        return repr(value) if len(value) <= 40 else repr(value[:40]) + "..."
     if value is None:
         return "nothing"
     text = str(value)

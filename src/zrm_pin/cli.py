@@ -1,68 +1,186 @@
 """The ``zrm`` command line.
 
-Every subcommand prints a human-readable summary, or one JSON object with
-``--json``. Errors a user can cause print one line ``zrm: error: ...`` on
-stderr and exit with status 2, without a traceback; output files are written
-through a temporary file and a rename, so none is left half-written.
+Every subcommand prints a human-readable summary, or one JSON object with ``--json`` (always valid
+JSON: a non-finite number, inf or nan, is written as ``null``). Errors a user can cause print one
+line ``zrm: error: ...`` on stderr and exit with status 2, without a traceback.
+
+Outputs: every output of a command is checked before any work (a folder that exists, a name the
+file system takes, not a folder, pipe, socket or block device, no file given twice) and written all
+or nothing, each through a temporary file and a rename (a character device such as ``/dev/null`` is
+written in place); ``zrm reproduce`` builds its folder beside the target and swaps it in whole.
+
+Signals: SIGINT (Ctrl-C), SIGTERM and SIGHUP end any command, also during start-up, with one line
+``zrm: interrupted (SIGTERM)`` on stderr and status 128 + the signal number (130, 143, 129), and
+leave no temporary file or folder: a write or a swap under way is finished or undone first.
+
+This module imports only the standard library until :func:`main` has installed its signal
+handlers; the command's modules (numpy, Pinocchio, ...) are imported after.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
+import os
+import re
+import signal
 import sys
-import warnings
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
+from .errors import InputFileError, PlanningError, ZrmError
+from .files import check_outputs, interrupt, os_reason, output_batch, write_atomic
 
-from . import __version__
-from .arm import DESIGNS, Arm
-from .cases import CASES, CONTROL_PERIOD, PAPER_B, POINT_A, POINT_B, Case
-from .errors import ZrmError
-from .files import check_writable, json_text, write_atomic
-from .limits import DEFAULT_LIMITS, Limits
-from .model.parameters import TABLE_I, Params, load_params
-from .reaction import DEFAULT_TOLERANCE
+if TYPE_CHECKING:
+    from .arm import Arm
+    from .cases import Case
+    from .limits import Limits
+    from .model.parameters import Params
+
+#: The signals that end a command with one line and status 128 + their number.
+SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+#: Most ``--point`` options ``zrm workspace`` takes.
+MAX_POINTS = 10_000
+
+#: What argparse reads as a negative number, not an option: -1, -.5, -1e-3, -2.5E+4, -inf, -nan.
+_NEGATIVE_NUMBER = re.compile(r"^-(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE)
+
+
+class Interrupted(KeyboardInterrupt):
+    """A signal (SIGINT, SIGTERM or SIGHUP) ended the command.
+
+    A :class:`KeyboardInterrupt`, so that code which cleans up on Ctrl-C cleans up on every signal.
+
+    Attributes:
+        signum: The signal's number.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+class _Signals:
+    """The signal handlers of one run of :func:`main`; the first signal is kept even if caught on the way."""
+
+    def __init__(self) -> None:
+        self.first: int | None = None
+        self.closing = False
+        self._old: dict[int, Any] = {}
+
+    def _handle(self, signum: int, frame: object) -> None:
+        if self.closing:  # the command has ended and is saying so: nothing more to stop
+            return
+        if self.first is None:
+            self.first = signum
+        interrupt(Interrupted(signum))
+
+    def install(self) -> None:
+        for sig in SIGNALS:
+            with contextlib.suppress(ValueError, OSError):  # not the main thread: leave the handlers alone
+                self._old[sig] = signal.signal(sig, self._handle)
+
+    def restore(self, for_good: bool) -> None:
+        """Put the old handlers back; ``for_good`` (the process is about to exit): ignore the signals."""
+        self.closing = True
+        for sig, old in self._old.items():
+            with contextlib.suppress(ValueError, OSError, TypeError):
+                signal.signal(sig, signal.SIG_IGN if for_good else old)
+
+
+def _say(line: str) -> None:
+    """Print one line on stderr (an unwritable stderr is ignored: there is nowhere left to say it)."""
+    with contextlib.suppress(OSError, ValueError):
+        print(" ".join(line.split()), file=sys.stderr, flush=True)
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's last flush of a failed stdout cannot fail again."""
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+
+
+def _print(text: str) -> None:
+    """Print ``text`` on stdout and flush it; an unwritable stdout (a full disk) is a one-line error."""
+    try:
+        print(text, flush=True)
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        _silence_stdout()
+        reason = os_reason(exc).split(";")[0]
+        raise InputFileError("<stdout>", f"cannot write to standard output: {reason}; send the output elsewhere "
+                                         "(or free some space)") from None
 
 
 class _Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line and exit status 2."""
+    """An argument parser whose errors are one line and exit status 2, and that reads -1e-3 as a number."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        self.exit(2, f"zrm: error: {message} (see `{self.prog} --help`)\n")
+        _say(f"zrm: error: {message} (see `{self.prog} --help`)")
+        self.exit(2)
 
 
 def _finite(text: str) -> float:
     try:
         v = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        raise argparse.ArgumentTypeError(f"{text[:40]!r} is not a number") from None
     if not math.isfinite(v):
-        raise argparse.ArgumentTypeError(f"{text!r} is not finite; give a finite number")
+        raise argparse.ArgumentTypeError(f"{text[:40]!r} is not finite; give a finite number")
     return v
 
 
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be at least 1")
-    return v
+class _Count:
+    """An argparse type: a whole number from ``lo`` to ``hi`` (``1000`` or ``1e3``); ``what`` says why ``hi``."""
+
+    def __init__(self, lo: int, hi: int, what: str) -> None:
+        self.lo, self.hi, self.what = lo, hi, what
+
+    def __call__(self, text: str) -> int:
+        t, lo, hi = text.strip(), self.lo, self.hi
+        try:
+            v = float(t)  # a huge integer reads as inf, which is more than hi
+        except ValueError:
+            v = math.nan
+        if math.isnan(v) or (math.isfinite(v) and v != int(v)):
+            raise argparse.ArgumentTypeError(f"{t[:40]!r} is not an integer; give a whole number from {lo} to {hi}")
+        if v > hi:
+            raise argparse.ArgumentTypeError(f"{t[:40]!r} is more than {hi} ({self.what}); give at most {hi}")
+        if v < lo:
+            raise argparse.ArgumentTypeError(f"{t[:40]!r} must be at least {lo}; give a whole number from {lo} to {hi}")
+        return int(v)
+
+
+def _path(text: str) -> str:
+    if not text:
+        raise argparse.ArgumentTypeError("an empty path was given; give a file name (or leave the option out)")
+    return text
 
 
 def _emit(args: argparse.Namespace, obj: dict[str, Any], text: str) -> None:
-    print(json_text(obj) if getattr(args, "json", False) else text)
+    from .files import json_text
+
+    _print(json_text(obj) if getattr(args, "json", False) else text)
 
 
 def _params(args: argparse.Namespace) -> Params:
-    return load_params(args.params) if getattr(args, "params", None) else TABLE_I
+    from .model.parameters import TABLE_I, load_params
+
+    return load_params(args.params) if getattr(args, "params", None) is not None else TABLE_I
 
 
 def _limits(args: argparse.Namespace) -> Limits:
+    from .limits import DEFAULT_LIMITS, Limits
+
     a1, a2 = getattr(args, "alpha1", None), getattr(args, "alpha2", None)
     margin = getattr(args, "margin", None)
     if a1 is None and a2 is None and margin is None:
@@ -74,8 +192,10 @@ def _limits(args: argparse.Namespace) -> Limits:
 
 def _arm(args: argparse.Namespace) -> Arm:
     """Return the arm a command works on (``--params`` wins over ``--design``), under its limits and gravity."""
+    from .arm import Arm
+
     gravity = getattr(args, "gravity", "on") == "on"
-    if getattr(args, "params", None):
+    if getattr(args, "params", None) is not None:
         arm = Arm.from_file(args.params, _limits(args))
         return arm if gravity else arm.without_gravity()
     return Arm.design(getattr(args, "design", "exact"), gravity).with_limits(_limits(args))
@@ -143,15 +263,15 @@ def _warn(lines: Sequence[str]) -> None:
 
 
 def _add_tolerance(p: argparse.ArgumentParser) -> None:
+    from .reaction import DEFAULT_TOLERANCE
+
     p.add_argument("--tolerance", type=_finite, default=DEFAULT_TOLERANCE, metavar="NM",
                    help=f"largest peak base moment called reactionless [N m] (default {DEFAULT_TOLERANCE:g})")
 
 
 def _outputs(args: argparse.Namespace, *names: str) -> None:
-    """Check every output path before any work, so a bad one fails fast and nothing is written."""
-    for name in names:
-        if getattr(args, name, None):
-            check_writable(getattr(args, name))
+    """Check every output of a command before any work: each can be written, and no file is named twice."""
+    check_outputs({f"--{name.replace('_', '-')}": getattr(args, name, None) for name in names})
 
 
 # -- commands ---------------------------------------------------------------
@@ -165,7 +285,8 @@ def _cmd_design(args: argparse.Namespace) -> None:
     summary = design_summary(params, n=args.configurations)
     text = format_design(summary)
     if args.write_params:
-        save_params(solve_balance(params, near=params.lc), args.write_params)
+        with output_batch():
+            save_params(solve_balance(params, near=params.lc), args.write_params)
         text += f"\nwrote the exact design (Eq. 10 to rounding) to {args.write_params}"
     _emit(args, summary, text)
 
@@ -174,8 +295,9 @@ def _cmd_urdf(args: argparse.Namespace) -> None:
     from .model.urdf import urdf_string
 
     _outputs(args, "out")
-    write_atomic(args.out, urdf_string(_params(args)))
-    print(f"wrote {args.out}")
+    with output_batch():
+        write_atomic(args.out, urdf_string(_params(args)))
+    _print(f"wrote {args.out}")
 
 
 def _cmd_reach(args: argparse.Namespace) -> None:
@@ -191,24 +313,30 @@ def _cmd_reach(args: argparse.Namespace) -> None:
            "start_pieces": r.start_pieces, "goal_pieces": r.goal_pieces, "separation": r.separation,
            "q1_start": r.q1_start, "q1_goal": r.q1_goal, "reachable": r.reachable, "limits": lim.describe()}
     if args.png:
-        save_png(plot_reach(arm, args.start, args.goal), args.png)
+        with output_batch():
+            save_png(plot_reach(arm, args.start, args.goal), args.png)
     _emit(args, obj, r.summary() + f"\nlimits: {lim.describe()}")
 
 
 def _cmd_workspace(args: argparse.Namespace) -> None:
+    import numpy as np
+
     from .planning.workspace import workspace
     from .show.figures import plot_workspace, save_png
 
     _outputs(args, "png")
-    ws = workspace(_arm(args), args.b)
     points = [(x, y) for x, y in (args.point or [])]
+    if len(points) > MAX_POINTS:
+        raise PlanningError(f"--point is given {len(points)} times; give at most {MAX_POINTS} points")
+    ws = workspace(_arm(args), args.b)
     contains = ws.contains(np.array(points)).tolist() if points else []
     piece = [ws.pieces[i].label if i >= 0 else None for i in ws.piece_of(np.array(points))] if points else []
     obj = {"b": args.b, "area": ws.area, "area_error": ws.area_error, "raster_area": ws.raster_area,
            "pieces": [{"label": p.label, "area": p.area, "area_error": p.area_error} for p in ws.pieces],
            "points": points, "contains": contains, "piece": piece, "limits": ws.limits.describe()}
     if args.png:
-        save_png(plot_workspace(ws, points=points or None), args.png)
+        with output_batch():
+            save_png(plot_workspace(ws, points=points or None), args.png)
     lines = [f"reactionless workspace of b = {args.b:g} rad: {ws.area:.4f} m^2 (estimated error {ws.area_error:.1e} "
              f"m^2), in {len(ws.pieces)} pieces; a motion joins two points of one piece"]
     lines += [f"  piece {p.label}: {p.area:.4f} m^2" for p in ws.pieces]
@@ -225,11 +353,12 @@ def _cmd_plan(args: argparse.Namespace) -> None:
     _outputs(args, "csv", "png")
     m = plan(_arm(args), args.start, args.goal, b=args.b, timing=args.timing, duration=args.duration,
              tau_max=args.tau_max, vel_max=args.vel_max, tolerance=args.tolerance)
-    if args.csv:
-        write_atomic(args.csv, m.csv())
-    if args.png:
-        save_png(plot_trajectory(m.t, m.q, m.tau, m.wrench[:, 5], f"{m.trajectory.kind} motion on b = {m.b:.4f} rad",
-                                  m.tau_max), args.png)
+    with output_batch():  # both or neither
+        if args.csv:
+            write_atomic(args.csv, m.csv())
+        if args.png:
+            save_png(plot_trajectory(m.t, m.q, m.tau, m.wrench[:, 5],
+                                     f"{m.trajectory.kind} motion on b = {m.b:.4f} rad", m.tau_max), args.png)
     s = m.summary()
     _emit(args, s, f"{s['reason']}\n" + _fields(s))
     _warn(m.warnings)
@@ -237,12 +366,12 @@ def _cmd_plan(args: argparse.Namespace) -> None:
 
 def _case(args: argparse.Namespace, arm: Arm) -> Case:
     """Return the motion ``zrm simulate`` and ``zrm view`` run: the paper's A to B unless told otherwise."""
-    from .cases import build_case
+    from .cases import CONTROL_PERIOD, PAPER_B, POINT_A, POINT_B, build_case
 
     start = (args.start[0], args.start[1]) if args.start else POINT_A
     goal = (args.goal[0], args.goal[1]) if args.goal else POINT_B
     b = args.b
-    if b is None and (start, goal) == (POINT_A, POINT_B) and not args.params:
+    if b is None and (start, goal) == (POINT_A, POINT_B) and args.params is None:
         b = PAPER_B  # the paper's motion on the built-in designs; otherwise the plane is chosen
     return build_case(args.case, arm, start=start, goal=goal, b=b, duration=args.duration,
                       dt=getattr(args, "dt", CONTROL_PERIOD))
@@ -257,10 +386,11 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
     arm = _arm(args)
     case = _case(args, arm)
     res = simulate(arm, case.trajectory, dt=args.dt, tau_max=args.tau_max, tolerance=args.tolerance)
-    if args.csv:
-        write_atomic(args.csv, simulation_csv(res))
-    if args.png:
-        save_png(plot_cases(arm, {args.case: res}, f"{args.case}: {case.description}"), args.png)
+    with output_batch():  # both or neither
+        if args.csv:
+            write_atomic(args.csv, simulation_csv(res))
+        if args.png:
+            save_png(plot_cases(arm, {args.case: res}, f"{args.case}: {case.description}"), args.png)
     s = res.summary()
     head = f"case {args.case}: {case.description}\ndesign {arm.name}, gravity {args.gravity}\n{res.goal_text}"
     _emit(args, s, head + "\n" + _fields(s))
@@ -270,9 +400,9 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
 def _cmd_reproduce(args: argparse.Namespace) -> None:
     from .report import format_summary, reproduce
 
-    summary = reproduce(args.out, progress=not args.no_progress)
-    print(format_summary(summary))
-    print(f"report written to {args.out}/report.md")
+    summary = reproduce(args.out, progress=args.progress)
+    _print(format_summary(summary))
+    _print(f"report written to {args.out}/report.md")
 
 
 def _cmd_view(args: argparse.Namespace) -> None:
@@ -297,6 +427,8 @@ def _cmd_bench(args: argparse.Namespace) -> None:
 
 
 def _add_limits(p: argparse.ArgumentParser) -> None:
+    from .limits import DEFAULT_LIMITS
+
     d = DEFAULT_LIMITS
     p.add_argument("--alpha1", nargs=2, type=_finite, metavar=("LO", "HI"),
                    help=f"limits of alpha1 = q2 - q1 [rad] (default {d.alpha1[0]:.4g} {d.alpha1[1]:.4g})")
@@ -307,9 +439,11 @@ def _add_limits(p: argparse.ArgumentParser) -> None:
 
 
 def _add_design(p: argparse.ArgumentParser, gravity: bool = False) -> None:
+    from .arm import DESIGNS
+
     p.add_argument("--design", choices=DESIGNS, default="exact",
                    help="exact: Table I made exact (default); table-i: Table I as printed")
-    p.add_argument("--params", metavar="FILE", help="TOML parameter file (overrides --design)")
+    p.add_argument("--params", type=_path, metavar="FILE", help="TOML parameter file (overrides --design)")
     if gravity:
         p.add_argument("--gravity", choices=("on", "off"), default="on", help="gravity along -y, or none (space)")
 
@@ -321,6 +455,8 @@ def _point(p: argparse.ArgumentParser, name: str, required: bool = True, default
 
 def _add_motion(p: argparse.ArgumentParser) -> None:
     """The motion of ``simulate`` and ``view``: a Fig. 5 case between two points on a plane."""
+    from .cases import CASES, PAPER_B, POINT_A, POINT_B
+
     p.add_argument("--case", choices=CASES, default="reactionless", help="which path (default reactionless)")
     _point(p, "start", required=False, default=f" (default the paper's A, {POINT_A[0]:.2f} {POINT_A[1]:.2f})")
     _point(p, "goal", required=False, default=f" (default the paper's B, {POINT_B[0]:.2f} {POINT_B[1]:.2f})")
@@ -329,8 +465,16 @@ def _add_motion(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", type=_finite, default=1.5, help="quintic travel time [s] (default 1.5)")
 
 
+def _output(p: argparse.ArgumentParser, flag: str, help_text: str, metavar: str = "FILE", **kw: Any) -> None:
+    p.add_argument(flag, type=_path, metavar=metavar, help=help_text, **kw)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the ``zrm`` argument parser."""
+    from . import __version__
+    from .cases import CONTROL_PERIOD
+    from .model.robot import MAX_BALANCE_CONFIGURATIONS
+
     parser = _Parser(prog="zrm", description="The zero-reaction manipulator (Papadopoulos and Abu-Abed). SI units.")
     parser.add_argument("--version", action="version", version=f"zrm {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -340,31 +484,34 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help_text, description=help_text)
         p.set_defaults(_func=func)
         if json_flag:
-            p.add_argument("--json", action="store_true", help="print one JSON object")
+            p.add_argument("--json", action="store_true",
+                           help="print one JSON object (valid JSON: inf and nan are written as null)")
         return p
 
     p = command("design", _cmd_design, "the balancing design (Eq. 10, Table I) and its check with Pinocchio")
-    p.add_argument("--params", metavar="FILE", help="TOML parameter file (default: Table I)")
-    p.add_argument("--configurations", type=_positive_int, default=1000, metavar="N",
-                   help="random configurations for the Pinocchio check (default 1000)")
-    p.add_argument("--write-params", metavar="OUT",
-                   help="write the exact design (the lc nearest the given ones solving Eq. 10) as a parameter file")
+    p.add_argument("--params", type=_path, metavar="FILE", help="TOML parameter file (default: Table I)")
+    p.add_argument("--configurations", default=1000, metavar="N",
+                   type=_Count(1, MAX_BALANCE_CONFIGURATIONS, "about a minute of checking"),
+                   help=f"random configurations for the Pinocchio check, 1 to {MAX_BALANCE_CONFIGURATIONS} "
+                   "(default 1000)")
+    _output(p, "--write-params", "write the exact design (the lc nearest the given ones solving Eq. 10) as a "
+            "parameter file", metavar="OUT")
     p = command("urdf", _cmd_urdf, "write the URDF of a parameter set", json_flag=False)
-    p.add_argument("--params", metavar="FILE", help="TOML parameter file (default: Table I)")
-    p.add_argument("--out", required=True, metavar="PATH", help="where to write the URDF")
+    p.add_argument("--params", type=_path, metavar="FILE", help="TOML parameter file (default: Table I)")
+    _output(p, "--out", "where to write the URDF", metavar="PATH", required=True)
     p = command("reach", _cmd_reach, "can the goal be reached from the start on a reactionless plane (Fig. 3)")
     _point(p, "start")
     _point(p, "goal")
     _add_limits(p)
     _add_design(p)
-    p.add_argument("--png", metavar="FILE", help="write Fig. 3 (q1 against b) there")
+    _output(p, "--png", "write Fig. 3 (q1 against b) there")
     p = command("workspace", _cmd_workspace, "the reactionless workspace of a plane (Fig. 4)")
     p.add_argument("--b", type=_finite, required=True, help="pose constant [rad]")
     p.add_argument("--point", nargs=2, type=_finite, action="append", metavar=("X", "Y"),
-                   help="a point to test [m] (repeatable)")
+                   help=f"a point to test [m] (repeatable, at most {MAX_POINTS} times)")
     _add_limits(p)
     _add_design(p)
-    p.add_argument("--png", metavar="FILE", help="write Fig. 4 there")
+    _output(p, "--png", "write Fig. 4 there")
     p = command("plan", _cmd_plan, "plan and time a reactionless motion between two points")
     _point(p, "start")
     _point(p, "goal")
@@ -378,8 +525,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_limits(p)
     _add_design(p, gravity=True)
     _add_tolerance(p)
-    p.add_argument("--csv", metavar="FILE", help="write t, q, qd, qdd, tau, base wrench per sample")
-    p.add_argument("--png", metavar="FILE", help="write a plot of the trajectory")
+    _output(p, "--csv", "write t, q, qd, qdd, tau, base wrench per sample")
+    _output(p, "--png", "write a plot of the trajectory")
     p = command("simulate", _cmd_simulate, "simulate a case of Fig. 5 on the closed-loop mechanism")
     _add_motion(p)
     _add_limits(p)
@@ -389,17 +536,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tau-max", nargs=3, type=_finite, metavar=("T1", "T2", "T3"),
                    help="cap the motor torques [N m]; the run reports whether and by how much they saturated")
     _add_tolerance(p)
-    p.add_argument("--csv", metavar="FILE", help="write the run per sample")
-    p.add_argument("--png", metavar="FILE", help="write the case's Fig. 5 panel")
+    _output(p, "--csv", "write the run per sample")
+    _output(p, "--png", "write the case's Fig. 5 panel")
     p = command("reproduce", _cmd_reproduce, "reproduce the paper into a report folder (the main job)",
                 json_flag=False)
-    p.add_argument("--out", default="zrm-report", metavar="DIR", help="report folder (default zrm-report)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _output(p, "--out", "report folder (default zrm-report); built beside it and swapped in whole, replacing an "
+            "older report there", metavar="DIR", default="zrm-report")
+    bar = p.add_mutually_exclusive_group()
+    bar.add_argument("--progress", action="store_const", const=True, default="auto",
+                     help="draw the progress bar even when stderr is not a terminal (default: only on a terminal)")
+    bar.add_argument("--no-progress", dest="progress", action="store_const", const=False, help="no progress bar")
     p = command("view", _cmd_view, "show a case moving in a browser (meshcat on 127.0.0.1)", json_flag=False)
     _add_motion(p)
     _add_limits(p)
-    p.add_argument("--port", type=int, help="HTTP port (default: a free one)")
-    p.add_argument("--html", metavar="FILE", help="also write a self-contained HTML page of the animation")
+    p.add_argument("--port", type=_Count(1, 65535, "the largest TCP port"), metavar="P",
+                   help="HTTP port, 1 to 65535 (default: a free one)")
+    _output(p, "--html", "also write a self-contained HTML page of the animation")
     p.add_argument("--no-block", action="store_true", help="load the scene, print the URL and stop (for scripts)")
     _add_design(p, gravity=True)
     p = command("bench", _cmd_bench, "benchmarks, measured side by side in one run")
@@ -407,8 +559,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit status."""
+def _interrupted(signals: _Signals, signum: int) -> int:
+    signals.closing = True
+    _say(f"zrm: interrupted ({signal.Signals(signum).name})")
+    return 128 + signum
+
+
+def _run(argv: Sequence[str] | None, signals: _Signals) -> int:
+    import warnings
+
     args = build_parser().parse_args(argv)
     # Warnings (numpy overflow in an intermediate, say) are collected: an error is then its one line alone,
     # and a success prints each distinct warning once, on one line.
@@ -419,14 +578,37 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             args._func(args)
         except ZrmError as exc:
-            print(f"zrm: error: {' '.join(str(exc).split())}", file=sys.stderr)
+            if signals.first is not None:  # the interruption came first; the error is its consequence
+                return _interrupted(signals, signals.first)
+            signals.closing = True
+            _say(f"zrm: error: {exc}")
             return 2
-        except KeyboardInterrupt:
-            print("zrm: interrupted", file=sys.stderr)
-            return 130
-        except BrokenPipeError:  # output piped into a command that stopped reading
-            sys.stderr.close()
+        except BrokenPipeError:  # output piped into a command that stopped reading: nothing more to say
+            _silence_stdout()
             return 0
+    if signals.first is not None:  # a signal some library caught on the way: the command was still interrupted
+        return _interrupted(signals, signals.first)
     for text in dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught):
-        print(f"zrm: warning: {' '.join(text.split())}", file=sys.stderr)
+        _say(f"zrm: warning: {text}")
     return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit status.
+
+    Args:
+        argv: The arguments after ``zrm``; None reads ``sys.argv`` (the installed command: the
+            signals are then ignored from the end of the command to the process's exit).
+
+    Returns:
+        0 on success, 2 for an error a user can cause (one line on stderr), 128 + the signal's
+        number when SIGINT, SIGTERM or SIGHUP ended the command (one line on stderr).
+    """
+    signals = _Signals()
+    signals.install()
+    try:
+        return _run(argv, signals)
+    except KeyboardInterrupt as exc:  # Interrupted, or Ctrl-C where no handler could be installed
+        return _interrupted(signals, exc.signum if isinstance(exc, Interrupted) else signals.first or signal.SIGINT)
+    finally:
+        signals.restore(for_good=argv is None)

@@ -9,7 +9,10 @@ statements are the constants of :mod:`zrm_pin.cases` and :data:`PAPER_Q1_START`.
 
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -19,8 +22,8 @@ from tqdm import tqdm
 
 from .arm import Arm
 from .cases import CASES, PAPER_B, PAPER_DURATION, POINT_A, POINT_B, Case, build_case
-from .errors import InputFileError
-from .files import check_writable, csv_text, json_text, write_atomic
+from .errors import ChoiceError
+from .files import atomic_folder, csv_text, json_text, write_atomic
 from .model.design import balance_residual, solve_balance
 from .model.parameters import TABLE_I, Params
 from .model.robot import check_balance, load_robot
@@ -156,40 +159,70 @@ def simulation_csv(res: SimulationResult) -> str:
     return csv_text(head, [res.t, res.q, res.qd, res.qdd, res.q_ref, res.tau, res.wrench, res.closure_violation])
 
 
-def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = True, html: bool = True,
+def report_files(html: bool = True) -> frozenset[str]:
+    """Return the names of the files :func:`reproduce` writes (a folder holding only these is an old report)."""
+    pages = {f"motion_{name}.html" for name in CASES} | {COMPARISON_PAGE} if html else set()
+    return frozenset({*FIGURES, "summary.json", "report.md", *pages})
+
+
+def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool | str = "auto", html: bool = True,
               configurations: int = 1000) -> dict[str, Any]:
     """Reproduce everything the paper reports, on the exact design and on Table I as printed.
 
     Writes into ``out_dir`` the figures of :data:`FIGURES`, ``motion_<case>.html`` (one animated page
     per case, exact design, when ``html``), ``summary.json`` and ``report.md`` (which embeds the
-    figures). Every file is written atomically.
+    figures): the names of :func:`report_files`. The report is built in a hidden temporary folder
+    beside ``out_dir`` (``.<name>.<random>.part``) and swapped in whole when it is complete, so an
+    error or a signal leaves ``out_dir`` as it was (an older report stays intact) and no partial
+    folder behind (see :func:`zrm_pin.files.atomic_folder`). Two runs give byte-identical files.
 
     Args:
-        out_dir: Report folder (created if missing; its parent must exist).
-        progress: Show a progress bar on stderr.
+        out_dir: Report folder: a new name (its parent must exist), an empty folder, or an older
+            report, which is replaced; a folder holding other files is refused.
+        progress: Draw a progress bar on stderr: ``"auto"`` only when stderr is a terminal, True
+            always, False never. An error is then printed on a line of its own.
         html: Export the animated pages.
         configurations: Random configurations of the design check.
 
     Returns:
         The summary written to ``summary.json``.
+
+    Raises:
+        InputFileError: ``out_dir`` cannot be written or replaced (checked before any work).
     """
+    if progress not in (True, False, "auto"):
+        raise ChoiceError("progress", progress, ("auto", "True", "False"))
+    steps = 4 + 2 * len(CASES) + (len(CASES) if html else 0)
+    with atomic_folder(out_dir, report_files(), what="zrm report") as out, _progress(progress, steps) as step:
+        return _build(out, step, html, configurations)
+
+
+@contextlib.contextmanager
+def _progress(progress: bool | str, total: int) -> Iterator[Callable[[str], None]]:
+    """Yield ``step(label)``, which advances a progress bar on stderr (drawn as ``progress`` says)."""
+    terminal = sys.stderr.isatty() if hasattr(sys.stderr, "isatty") else False
+    drawn = progress is True or (progress == "auto" and terminal)
+    try:
+        with tqdm(total=total, desc="zrm reproduce", unit="step", disable=not drawn, leave=False) as bar:
+
+            def step(label: str) -> None:
+                bar.set_postfix_str(label)
+                bar.update()
+
+            yield step
+    finally:
+        if drawn and not terminal:  # frames end in a carriage return: end the line, so the next one is its own
+            with contextlib.suppress(OSError, ValueError):
+                sys.stderr.write("\n")
+                sys.stderr.flush()
+
+
+def _build(out: Path, step: Callable[[str], None], html: bool, configurations: int) -> dict[str, Any]:
+    """Compute the report and write its files into the folder ``out``; return the summary."""
     from .planning.reach import reach
     from .planning.workspace import workspace
     from .show.figures import plot_cases, plot_reach, plot_trajectory, plot_workspace, save_png
     from .show.viewer import export_comparison_html, export_html, shared_moment_scale
-
-    out = Path(out_dir)
-    if not out.is_dir():
-        check_writable(out)
-        if out.exists() or out.is_symlink():
-            raise InputFileError(str(out), f"{out} exists and is not a folder; give a folder for the report")
-        out.mkdir()
-    steps = 4 + 2 * len(CASES) + (len(CASES) if html else 0)
-    bar = tqdm(total=steps, desc="zrm reproduce", unit="step", disable=not progress, leave=False)
-
-    def step(label: str) -> None:
-        bar.set_postfix_str(label)
-        bar.update()
 
     summary: dict[str, Any] = {"units": "SI: rad, m, kg, s, N, N m",
                                "paper": {"start": POINT_A, "goal": POINT_B, "b": PAPER_B, "duration": PAPER_DURATION,
@@ -275,7 +308,6 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool = T
         export_comparison_html(out / COMPARISON_PAGE, robot,
                                {n: (runs["exact"][n].t, runs["exact"][n].q, runs["exact"][n].wrench[:, 5])
                                 for n in COMPARED}, moment_scale=scale)
-    bar.close()
     write_atomic(out / "summary.json", json_text(summary))
     write_atomic(out / "report.md", format_report(summary))
     return summary

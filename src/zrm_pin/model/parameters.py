@@ -95,29 +95,6 @@ def shown_exactly(value: float) -> str:
     return text if float(text) == value else f"{value:.17g}"
 
 
-def describe(value: object) -> str:
-    """Return any value as a message shows it, never raising.
-
-    A number as :func:`~zrm_pin._checks.shown` prints it, a huge integer by its digit count, a nested list or a
-    table by its size, a long text cut after 40 characters.
-    """
-    if isinstance(value, bool):
-        return str(value).lower()
-    if isinstance(value, int) and not -(10**20) < value < 10**20:
-        digits = int(math.log10(abs(value))) + 1
-        return f"an integer of about {digits} digits"
-    if isinstance(value, (list, tuple)) and not all(isinstance(v, (int, float)) for v in value):
-        return f"a list of {len(value)} item{'s' * (len(value) != 1)}"
-    if isinstance(value, dict):
-        return f"a table of {len(value)} key{'s' * (len(value) != 1)}"
-    if isinstance(value, str) and len(value) > 40:
-        return shown(value[:40]) + "..."
-    try:
-        return shown(value)
-    except (ValueError, OverflowError, TypeError):  # a list holding an integer too long to print
-        return f"a {type(value).__name__}"
-
-
 @dataclass(frozen=True)
 class Params:
     """Physical parameters of the manipulator, in SI units.
@@ -162,11 +139,11 @@ def _number(name: str, value: object, index: int | None = None) -> float:
     """Return one parameter as a finite float, or raise naming it (``m3``) and saying why."""
     label = name if index is None else f"{name}{index + 1}"
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise ParamsError(name, value, f"{label} = {describe(value)} is not a number; give a real number")
+        raise ParamsError(name, value, f"{label} = {shown(value)} is not a number; give a real number")
     try:
         v = float(value)
     except (OverflowError, ValueError):  # an integer (or a fraction) beyond every float
-        raise ParamsError(name, value, f"{label} = {describe(value)} is beyond {MAX_MAGNITUDE:g} in magnitude; "
+        raise ParamsError(name, value, f"{label} = {shown(value)} is beyond {MAX_MAGNITUDE:g} in magnitude; "
                           "give a real link (SI units: m, kg, kg m^2, m/s^2)") from None
     if not math.isfinite(v):
         raise ParamsError(name, v, f"{label} = {shown(v)} is not finite; give a finite number")
@@ -176,11 +153,11 @@ def _number(name: str, value: object, index: int | None = None) -> float:
 def _nine(name: str, values: object) -> tuple[float, ...]:
     """Return nine parameters as floats; at most ten items of an iterable are ever read."""
     if isinstance(values, (str, bytes, dict)) or not isinstance(values, Iterable):
-        raise ParamsError(name, values, f"{name} must be a list of nine numbers, got {describe(values)}")
+        raise ParamsError(name, values, f"{name} must be a list of nine numbers, got {shown(values)}")
     try:
         seq = list(itertools.islice(values, 10))
     except TypeError:  # a zero-dimensional array
-        raise ParamsError(name, values, f"{name} must be a list of nine numbers, got {describe(values)}") from None
+        raise ParamsError(name, values, f"{name} must be a list of nine numbers, got {shown(values)}") from None
     if len(seq) != 9:
         count = "more than nine" if len(seq) == 10 else str(len(seq))
         raise ParamsError(name, values, f"{name} has {count} values; give nine (links 1..9)")
@@ -244,7 +221,7 @@ def load_params(path: str | os.PathLike[str]) -> Params:
     unknown = sorted(set(doc) - set(valid))
     if unknown:
         raise ParamsError(unknown[0], doc[unknown[0]],
-                          f"{path}: unknown key {describe(unknown[0])}; valid keys: {', '.join(valid)}")
+                          f"{path}: unknown key {shown(unknown[0])}; valid keys: {', '.join(valid)}")
     merged = TABLE_I.as_dict() | doc
     return Params(**merged)
 

@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._checks import shown
 from ..errors import ParamsError, UrdfError
-from .parameters import Params, checked_value, describe
+from .parameters import Params, checked_value
 from .urdf import Mechanism, default_urdf_path, parse_mechanism, read_mechanism, urdf_string
 
 #: A generic configuration [rad] at which declared closures are checked
@@ -253,7 +253,7 @@ def load_robot(source: Params | str | os.PathLike[str] | None = None, gravity: f
         mech = parse_mechanism(urdf_string(source), GENERATED)
         return _build(mech, source.g if g is None else g, GENERATED)
     if source is not None and (isinstance(source, bool) or not isinstance(source, (str, os.PathLike))):
-        raise UrdfError("source", f"source = {describe(source)} is neither a Params nor a path; give a Params, "
+        raise UrdfError("source", f"source = {shown(source)} is neither a Params nor a path; give a Params, "
                         "the path of a URDF file, or nothing for the packaged Table I")
     if source is not None and not os.fspath(source):
         raise UrdfError("", "the URDF path is empty; give the path of a URDF file")
@@ -284,16 +284,16 @@ def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float
         along -y whatever the robot's gravity); ``max_cm_offset`` [m].
     """
     if not isinstance(robot, Robot):
-        raise ParamsError("robot", robot, f"robot = {describe(robot)} is not a Robot; give load_robot(...) or "
+        raise ParamsError("robot", robot, f"robot = {shown(robot)} is not a Robot; give load_robot(...) or "
                           "arm.robot")
     if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ParamsError("n", n, f"n = {describe(n)} configurations: give an integer >= 1 (none would check "
+        raise ParamsError("n", n, f"n = {shown(n)} configurations: give an integer >= 1 (none would check "
                           "nothing)")
     if n > MAX_BALANCE_CONFIGURATIONS:
-        raise ParamsError("n", n, f"n = {describe(int(n))} configurations is more than {MAX_BALANCE_CONFIGURATIONS} "
+        raise ParamsError("n", n, f"n = {shown(int(n))} configurations is more than {MAX_BALANCE_CONFIGURATIONS} "
                           "(each takes about 30 us); give at most that")
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ParamsError("seed", seed, f"seed = {describe(seed)}: give an integer >= 0")
+        raise ParamsError("seed", seed, f"seed = {shown(seed)}: give an integer >= 0")
     rng = np.random.default_rng(seed)
     qs = rng.uniform(-np.pi, np.pi, size=(n, 3))
     H0 = np.diag(robot.mass_matrix(np.zeros(3)))

@@ -587,18 +587,25 @@ class _Flag:
 
 @contextlib.contextmanager
 def _interrupt_is_stop() -> Iterator[_Flag]:
-    """Turn Ctrl-C (and SIGTERM) into a clean end of the block; the flag says it happened."""
+    """Turn Ctrl-C (and SIGTERM) into a clean end of the block; the flag says it happened.
+
+    SIGTERM is taken over only while it has its default action: a caller that handles it (the ``zrm``
+    command ends with its own status) keeps its handler.
+    """
     stopped = _Flag()
     old = signal.getsignal(signal.SIGTERM)
 
     def on_term(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
 
-    with contextlib.suppress(ValueError):  # not the main thread: leave SIGTERM alone
-        signal.signal(signal.SIGTERM, on_term)
+    if old is signal.SIG_DFL:
+        with contextlib.suppress(ValueError):  # not the main thread: leave SIGTERM alone
+            signal.signal(signal.SIGTERM, on_term)
     try:
         yield stopped
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        if type(exc) is not KeyboardInterrupt:  # a caller's own interrupt (the zrm command's): it reports it
+            raise
         stopped.value = True
         print("zrm viewer: stopped", flush=True)
     finally:
