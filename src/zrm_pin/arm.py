@@ -3,18 +3,27 @@
 An :class:`Arm` is what every planning, timing and simulation function takes. It owns
 
 * the parameter set (:class:`~zrm_pin.model.parameters.Params`: lengths, masses, inertias, CM distances,
-  gravity) and the joint limits (:class:`~zrm_pin.limits.Limits`);
-* the constants derived from them, computed once: the constant diagonal ``h_ii`` of the mass matrix
-  (Eq. A1) [kg m^2], the plane normal ``lambda = [1, h22/h11, h33/h11]`` (Eq. 14) [-], the lengths
-  ``l1, l5, l9`` of the kinematics (Eq. 16) [m], the reachable radii [m] and the point-independent
-  arrays of the self-motion closed form on an alpha1 grid (Eq. 17);
+  gravity), what a real arm adds to it (:mod:`zrm_pin.model.hardware`: a payload, the motors' rotors and
+  gears, joint friction; None for the paper's ideal arm) and the joint limits (:class:`~zrm_pin.limits.Limits`);
+* the constants derived from them, computed once: the lengths ``l1, l5, l9`` of the kinematics (Eq. 16) [m],
+  the momentum row and the plane normal (below), the constant diagonal ``h_ii`` of the mass matrix [kg m^2],
+  the reachable radii [m] and the point-independent arrays of the self-motion closed form on an alpha1 grid
+  (Eq. 17);
 * the self-motion curves of the last points asked for (:attr:`Arm.curves`);
-* the Pinocchio model (:attr:`Arm.robot`, built from the parameter set on first use). The arm owns the
-  robot; the robot does not know the arm.
+* the Pinocchio model (:attr:`Arm.robot`, built on first use from the parameter set, the payload and the
+  motors). The arm owns the robot; the robot does not know the arm.
 
-An arm never changes: :meth:`Arm.with_limits` and :meth:`Arm.without_gravity` return new arms. Later
-additions to the physical arm (a payload, motors, friction) belong here, beside the parameter set, so that
-every derived constant and the robot are built from one description.
+The plane. The base feels no moment when the angular momentum about the base axis, ``L = k(q) . qd``, stays
+zero; when ``k`` is constant that holds on every plane ``k . q = b``, whose normal is ``lambda = k / k1``
+(Eq. 14). ``k`` comes from the robot's momentum (Pinocchio's centroidal map about O): for the paper's arm
+``k = [h11, h22, h33]`` (Eq. A1); a rotor adds ``J N`` (its momentum), not the ``J N^2`` it adds to the joint's
+inertia, so an arm with geared motors has a plane of its own. When ``k`` is not constant (a design off
+Eq. (10), or a payload not re-balanced) no plane is reactionless; ``lambda`` is then defined from the mean of
+``k`` over the relative angles (its constant part, which is ``[h11, h22, h33]`` for any parameter set), and
+:meth:`Arm.balance_effects` reports how far the normal at a configuration strays from it.
+
+An arm never changes: :meth:`Arm.with_limits`, :meth:`Arm.without_gravity`, :meth:`Arm.with_payload`,
+:meth:`Arm.with_motors` and :meth:`Arm.with_friction` return new arms.
 
 Units: SI (m, kg, kg m^2, rad, m/s^2).
 """
@@ -26,7 +35,7 @@ import math
 import os
 from collections import OrderedDict
 from collections.abc import Hashable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
@@ -35,14 +44,14 @@ from numpy.typing import ArrayLike, NDArray
 from ._checks import MAX_SAMPLES, a_limits, choice, count, flag, reals, shown
 from .errors import ParamsError, PlanningError
 from .limits import DEFAULT_LIMITS, TWO_PI, Limits, distance_to_multiple
-from .model.analytic import mass_matrix_diagonal
 from .model.design import solve_balance
-from .model.parameters import TABLE_I, Params, load_params
+from .model.hardware import Friction, Motors, Payload, hardware_of
+from .model.parameters import TABLE_I, Params, load_design
 
 if TYPE_CHECKING:
     from .model.robot import Robot
 
-__all__ = ["DESIGNS", "Alpha1Grid", "Arm"]
+__all__ = ["DESIGNS", "Alpha1Grid", "Arm", "BalanceEffects"]
 
 #: The paper's designs by name: Table I made exact (Eq. 10) and Table I as printed.
 DESIGNS = ("exact", "table-i")
@@ -111,41 +120,42 @@ class Arm:
         params: The physical parameters [SI].
         limits: The joint limits (default :data:`~zrm_pin.limits.DEFAULT_LIMITS`).
         name: A label for reports (``"exact"``, ``"table-i"``, a file name...).
+        payload: A payload carried at the end effector, or None. One of zero mass and inertia is None.
+        motors: The motors' rotors and gears, or None (the paper's direct drive). Rotors all of zero
+            inertia are None.
+        friction: Joint friction (used by the simulation), or None. All-zero friction is None.
 
     Attributes:
         params: The parameter set.
         limits: The joint limits.
         name: The label.
-        h_diagonal: ``[h11, h22, h33]`` of Eq. (A1) [kg m^2] (read-only).
-        lam: The plane normal ``[1, h22/h11, h33/h11]`` (Eq. 14) [-] (read-only).
         l1, l5, l9: The lengths of the forward kinematics (Eq. 16) [m].
         curves: The self-motion curves of the last :data:`CURVES_KEPT` points asked for
             (:func:`zrm_pin.planning.selfmotion.self_motion` fills it; ``arm.curves.clear()`` empties it).
 
     Raises:
-        ParamsError: ``params`` is not a :class:`~zrm_pin.model.parameters.Params`.
+        ParamsError: ``params`` is not a :class:`~zrm_pin.model.parameters.Params`, or ``payload``,
+            ``motors``, ``friction`` not of their class (or None).
         PlanningError: ``limits`` is not a :class:`~zrm_pin.limits.Limits`, or ``name`` is not text.
     """
 
     def __init__(self, params: Params, limits: Limits = DEFAULT_LIMITS, name: str = "custom",
-                 *, _robot: Robot | None = None) -> None:
+                 *, payload: Payload | None = None, motors: Motors | None = None, friction: Friction | None = None,
+                 _robot: Robot | None = None) -> None:
         if not isinstance(params, Params):
             raise ParamsError("params", params, f"params is a {type(params).__name__}, not a Params; give "
                               "zrm_pin.Params(...) or use Arm.exact(), Arm.table_i() or Arm.from_file(path)")
         self.limits = a_limits(limits)
         if not isinstance(name, str):
             raise PlanningError(f"name = {shown(name)} is not text; give a label such as \"exact\" or a file name")
+        self._payload, self._motors = hardware_of(payload, motors)
+        if friction is not None and not isinstance(friction, Friction):
+            raise ParamsError("friction", friction, f"friction = {shown(friction)} is not a Friction; give "
+                              "Friction(coulomb=..., viscous=...) or None")
+        self._friction = None if friction is None or friction.is_zero else friction
         self.params = params
         self.name = name
-        h = mass_matrix_diagonal(params)
-        self.h_diagonal = h
-        self.lam = h / h[0]
-        for arr in (self.h_diagonal, self.lam):
-            arr.flags.writeable = False
         self.l1, self.l5, self.l9 = params.l[0], params.l[4], params.l[8]
-        #: ``(l1, l5, l9, lambda1, lambda2, lambda3)`` as floats, for the scalar fast paths.
-        self.scalars: tuple[float, ...] = (float(self.l1), float(self.l5), float(self.l9),
-                                            *(float(v) for v in self.lam))
         self.curves = _Kept(CURVES_KEPT)
         self._grids = _Kept(GRIDS_KEPT)
         self._robot = _robot
@@ -186,13 +196,65 @@ class Arm:
 
     @classmethod
     def from_file(cls, path: str | os.PathLike[str], limits: Limits = DEFAULT_LIMITS) -> Arm:
-        """Return the arm of a TOML parameter file (see :mod:`zrm_pin.model.parameters`).
+        """Return the arm of a TOML parameter file, with its payload, motors and friction tables.
+
+        See :func:`zrm_pin.model.parameters.load_design` for the file.
 
         Raises:
             InputFileError: The file cannot be read or is not TOML.
             ParamsError: A value is invalid.
         """
-        return cls(load_params(path), limits, name=os.path.basename(os.fspath(path)))
+        d = load_design(path)
+        return cls(d.params, limits, name=os.path.basename(os.fspath(path)), payload=d.payload, motors=d.motors,
+                   friction=d.friction)
+
+    # -- the real arm --------------------------------------------------------
+    @property
+    def payload(self) -> Payload | None:
+        """The payload carried at the end effector, or None."""
+        return self._payload
+
+    @property
+    def motors(self) -> Motors | None:
+        """The motors' rotors and gears, or None (direct drive, rotors part of the links)."""
+        return self._motors
+
+    @property
+    def friction(self) -> Friction | None:
+        """The joints' friction, or None (ideal joints)."""
+        return self._friction
+
+    def with_payload(self, payload: Payload | None) -> Arm:
+        """Return this arm carrying ``payload`` (None: none), the rest unchanged.
+
+        Raises:
+            ParamsError: ``payload`` is not a :class:`~zrm_pin.model.hardware.Payload` or None.
+        """
+        return Arm(self.params, self.limits, self.name, payload=payload, motors=self._motors, friction=self._friction)
+
+    def with_motors(self, motors: Motors | None) -> Arm:
+        """Return this arm with the rotors and gears ``motors`` (None: direct drive), the rest unchanged.
+
+        Raises:
+            ParamsError: ``motors`` is not a :class:`~zrm_pin.model.hardware.Motors` or None.
+        """
+        return Arm(self.params, self.limits, self.name, payload=self._payload, motors=motors, friction=self._friction)
+
+    def with_friction(self, friction: Friction | None) -> Arm:
+        """Return this arm with joint friction ``friction`` (None: none); the robot, which has none, is shared.
+
+        Raises:
+            ParamsError: ``friction`` is not a :class:`~zrm_pin.model.hardware.Friction` or None.
+        """
+        return Arm(self.params, self.limits, self.name, payload=self._payload, motors=self._motors,
+                   friction=friction, _robot=self._robot)
+
+    @property
+    def ideal(self) -> Arm:
+        """This arm without payload, rotors and friction: the paper's arm of the same parameter set."""
+        if self._payload is None and self._motors is None and self._friction is None:
+            return self
+        return Arm(self.params, self.limits, self.name)
 
     def with_limits(self, limits: Limits | None = None, *, alpha1: tuple[float, float] | None = None,
                     alpha2: tuple[float, float] | None = None, margin: float | None = None) -> Arm:
@@ -207,11 +269,17 @@ class Arm:
         if alpha1 is not None or alpha2 is not None or margin is not None:
             new = Limits(new.alpha1 if alpha1 is None else alpha1, new.alpha2 if alpha2 is None else alpha2,
                          new.margin if margin is None else margin)
-        return Arm(self.params, new, self.name, _robot=self._robot)
+        arm = Arm(self.params, new, self.name, payload=self._payload, motors=self._motors, friction=self._friction,
+                  _robot=self._robot)
+        for key in ("momentum_row", "lam", "h_diagonal", "scalars"):  # none depends on the limits
+            if key in self.__dict__:
+                arm.__dict__[key] = self.__dict__[key]
+        return arm
 
     def without_gravity(self) -> Arm:
-        """Return this arm in space: the same parameters with ``g = 0``."""
-        return Arm(replace(self.params, g=0.0), self.limits, self.name)
+        """Return this arm in space: the same parameters with ``g = 0`` (payload, motors, friction kept)."""
+        return Arm(replace(self.params, g=0.0), self.limits, self.name, payload=self._payload, motors=self._motors,
+                   friction=self._friction)
 
     # -- derived -----------------------------------------------------------
     @property
@@ -221,12 +289,72 @@ class Arm:
 
     @property
     def robot(self) -> Robot:
-        """The Pinocchio model of this arm (URDF tree and three closures), built on first use."""
+        """The Pinocchio model of this arm (URDF tree, three closures, payload and rotors), built on first use."""
         if self._robot is None:
             from .model.robot import load_robot
 
-            self._robot = load_robot(self.params)
+            self._robot = load_robot(self.params, payload=self._payload, motors=self._motors)
         return self._robot
+
+    @functools.cached_property
+    def momentum_row(self) -> NDArray[np.float64]:
+        """``k``: the angular momentum about the base axis per unit rate of q1, q2, q3 [kg m^2] (read-only).
+
+        The robot's :meth:`~zrm_pin.model.robot.Robot.mean_momentum_row`: the row itself when it is constant (a
+        balanced arm), its mean over the relative angles otherwise. ``[h11, h22, h33]`` for the paper's arm,
+        ``h_ii + J_i N_i`` with rotors.
+        """
+        k = self.robot.mean_momentum_row()
+        k.flags.writeable = False
+        return k
+
+    @functools.cached_property
+    def lam(self) -> NDArray[np.float64]:
+        """The plane normal ``k / k1`` (Eq. 14, from the momentum; see the module notes) [-] (read-only).
+
+        ``[1, h22/h11, h33/h11]`` for the paper's arm.
+        """
+        lam = self.momentum_row / self.momentum_row[0]
+        lam.flags.writeable = False
+        return lam
+
+    @functools.cached_property
+    def h_diagonal(self) -> NDArray[np.float64]:
+        """``[h11, h22, h33]``: the diagonal of the reduced mass matrix, constant for this mechanism [kg m^2].
+
+        From CRBA (Eq. A1 for the paper's arm; a payload and the rotors' ``J N^2`` included). Read-only.
+        """
+        h = np.diag(self.robot.mass_matrix(np.zeros(3))).copy()
+        h.flags.writeable = False
+        return h
+
+    @functools.cached_property
+    def scalars(self) -> tuple[float, ...]:
+        """``(l1, l5, l9, lambda1, lambda2, lambda3)`` as floats, for the scalar fast paths."""
+        return (float(self.l1), float(self.l5), float(self.l9), *(float(v) for v in self.lam))
+
+    def balance_effects(self, n: int = 1000, seed: int = 0) -> BalanceEffects:
+        """Return what this arm's payload and motors do to the balance, against the same arm without them.
+
+        The CM offset, the couplings of H and the gravity torque (on ``n`` random configurations,
+        :func:`~zrm_pin.model.robot.check_balance`), the plane normal against the ideal arm's and how far the
+        normal at a configuration strays from ``lambda``. The base moment of a motion is
+        :func:`zrm_pin.motion.plan`'s verdict (it reads this arm's plane and robot).
+
+        Raises:
+            ParamsError: ``n`` is not an integer in 1..1_000_000, or ``seed`` not an integer >= 0.
+        """
+        from .model.robot import check_balance
+
+        loaded, ideal = check_balance(self.robot, n, seed), check_balance(self.ideal.robot, n, seed)
+        return BalanceEffects(
+            configurations=n, cm_offset=float(loaded["max_cm_offset"]),
+            ideal_cm_offset=float(ideal["max_cm_offset"]), off_diagonal=float(loaded["max_off_diagonal"]),
+            ideal_off_diagonal=float(ideal["max_off_diagonal"]),
+            gravity_torque=float(loaded["max_gravity_torque"]), lam=self.lam, ideal_lam=self.ideal.lam,
+            lam_change=float(np.abs(self.lam - self.ideal.lam).max()),
+            lam_variation=float(loaded["max_plane_variation"]), momentum_row=self.momentum_row,
+            h_diagonal=self.h_diagonal, mass=self.robot.mass)
 
     @functools.cached_property
     def reachable_radii(self) -> tuple[float, float]:
@@ -271,8 +399,55 @@ class Arm:
             self._grids.put(n, grid)
         return grid
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Return the arm for pickling (to worker processes) without its robot, which is rebuilt on first use.
+
+        Pinocchio's constraint models do not pickle; the robot is derived from the parameters, payload and motors.
+        """
+        state = self.__dict__.copy()
+        state["_robot"] = None
+        return state
+
     def __repr__(self) -> str:
-        return f"<Arm {self.name!r}: g = {self.params.g:g} m/s^2, {self.limits.describe()}>"
+        extra = "".join(f", {what}" for what, x in (("payload", self._payload), ("motors", self._motors),
+                                                    ("friction", self._friction)) if x is not None)
+        return f"<Arm {self.name!r}: g = {self.params.g:g} m/s^2{extra}, {self.limits.describe()}>"
+
+
+@dataclass(frozen=True)
+class BalanceEffects:
+    """What a payload and motors do to the balance of an arm (:meth:`Arm.balance_effects`).
+
+    Attributes:
+        configurations: Random configurations checked.
+        cm_offset, ideal_cm_offset: Largest distance of the system CM from O, loaded and ideal [m].
+        off_diagonal, ideal_off_diagonal: Largest coupling ``|h_ij|`` of H, loaded and ideal [kg m^2].
+        gravity_torque: Largest gravity torque at g = 9.81 m/s^2, loaded [N m].
+        lam, ideal_lam: Plane normal of the loaded arm and of the ideal arm [-].
+        lam_change: Largest ``|lam - ideal_lam|`` [-]: how far the payload and motors move the plane.
+        lam_variation: Largest ``|k(q) / k1(q) - lam|`` [-]: zero when the loaded arm has a reactionless plane.
+        momentum_row: ``k`` of the loaded arm [kg m^2].
+        h_diagonal: Diagonal of the loaded arm's mass matrix [kg m^2].
+        mass: Total moving mass, payload included [kg].
+    """
+
+    configurations: int
+    cm_offset: float
+    ideal_cm_offset: float
+    off_diagonal: float
+    ideal_off_diagonal: float
+    gravity_torque: float
+    lam: NDArray[np.float64]
+    ideal_lam: NDArray[np.float64]
+    lam_change: float
+    lam_variation: float
+    momentum_row: NDArray[np.float64]
+    h_diagonal: NDArray[np.float64]
+    mass: float
+
+    def summary(self) -> dict[str, object]:
+        """Return the figures as plain numbers and lists (for JSON)."""
+        return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in self.__dict__.items()}
 
 
 def _gravity(value: object) -> bool:

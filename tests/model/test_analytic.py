@@ -77,3 +77,62 @@ def test_batch_inverse_dynamics_equals_the_per_state_call():
         q, qd, qdd = rng.uniform(-3, 3, (3, 100, 3))
         per_state = np.array([f(a, b, c) for a, b, c in zip(q, qd, qdd, strict=True)])
         np.testing.assert_allclose(f.batch(q, qd, qdd), per_state, rtol=0, atol=1e-13)
+
+
+def test_payload_and_rotor_terms_equal_euler_lagrange_by_sympy():
+    """The hand-written payload and rotor terms equal Euler-Lagrange (sympy) on their energy, and so does the momentum.
+
+    T = m |r'|^2 / 2 + J q3'^2 / 2 + sum_k J_k (N_k q_k')^2 / 2 and V = m g r_y, with r = E + R(q3) offset; the
+    angular momentum about the axis is m (r x r')_z + J q3' + sum_k J_k N_k q_k'.
+    """
+    sp = pytest.importorskip("sympy")
+    from zrm_pin.model.hardware import Motors, Payload
+
+    t = sp.symbols("t")
+    q = [sp.Function(f"q{i}")(t) for i in (1, 2, 3)]
+    m, J, g, ox, oy, l1, l5, l9 = sp.symbols("m J g ox oy l1 l5 l9")
+    Jr, Nr = sp.symbols("J1:4"), sp.symbols("N1:4")
+
+    def e(a):
+        return sp.Matrix([sp.cos(a), sp.sin(a)])
+
+    rot = sp.Matrix([[sp.cos(q[2]), -sp.sin(q[2])], [sp.sin(q[2]), sp.cos(q[2])]])
+    r = l1 * e(q[0]) - l5 * e(q[1]) + rot * sp.Matrix([ox - l9, oy])
+    rd = r.diff(t)
+    qd = [qi.diff(t) for qi in q]
+    T = m * (rd.T * rd)[0] / 2 + J * qd[2] ** 2 / 2 + sum(Jr[k] * (Nr[k] * qd[k]) ** 2 / 2 for k in range(3))
+    L = T - m * g * r[1]
+    tau = [sp.diff(L.diff(qd[i]), t) - L.diff(q[i]) for i in range(3)]
+    momentum = m * (r[0] * rd[1] - r[1] * rd[0]) + J * qd[2] + sum(Jr[k] * Nr[k] * qd[k] for k in range(3))
+    Q, QD, QDD = sp.symbols("Q1:4"), sp.symbols("QD1:4"), sp.symbols("QDD1:4")
+    subs = {qi.diff(t, 2): a for qi, a in zip(q, QDD, strict=True)}
+    subs |= {qi.diff(t): a for qi, a in zip(q, QD, strict=True)}
+    subs |= {qi: a for qi, a in zip(q, Q, strict=True)}
+    args = (*Q, *QD, *QDD, m, J, g, ox, oy, l1, l5, l9, *Jr, *Nr)
+    f_tau = sp.lambdify(args, [x.subs(subs) for x in tau])
+    f_mom = sp.lambdify(args, momentum.subs(subs))
+
+    rng = np.random.default_rng(30)
+    for _ in range(5):
+        p = random_params(rng)
+        payload = Payload(float(rng.uniform(0.1, 2)), float(rng.uniform(0, 0.01)), tuple(rng.uniform(-0.1, 0.1, 2)))
+        motors = Motors(tuple(rng.uniform(1e-6, 1e-3, 3)), tuple(rng.uniform(0.5, 100, 3)))
+        consts = (payload.mass, payload.inertia, p.g, *payload.offset, p.l[0], p.l[4], p.l[8], *motors.rotor_inertia,
+                  *motors.gear_ratio)
+        for q_, qd_, qdd_ in zip(*_states(rng, 20), strict=True):
+            want = np.array(f_tau(*q_, *qd_, *qdd_, *consts), dtype=float)
+            got = (analytic.inverse_dynamics(p, q_, qd_, qdd_, payload, motors)
+                   - analytic.inverse_dynamics(p, q_, qd_, qdd_))
+            np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-10)
+            mom = (analytic.momentum_row(p, q_, payload, motors) - analytic.momentum_row(p, q_)) @ qd_
+            assert mom == pytest.approx(float(f_mom(*q_, *qd_, *qdd_, *consts)), rel=1e-12, abs=1e-12)
+
+
+def test_the_links_momentum_is_the_sum_of_the_columns_of_h():
+    """Without hardware the momentum row is 1^T H(q); on the exact design, the constant diagonal [h11, h22, h33]."""
+    rng = np.random.default_rng(31)
+    exact = solve_balance(TABLE_I, near=TABLE_I.lc)
+    for q in rng.uniform(-np.pi, np.pi, (20, 3)):
+        np.testing.assert_allclose(analytic.momentum_row(TABLE_I, q), analytic.mass_matrix(TABLE_I, q).sum(axis=0),
+                                   rtol=1e-15)
+        np.testing.assert_allclose(analytic.momentum_row(exact, q), analytic.mass_matrix_diagonal(exact), rtol=1e-12)

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from zrm_pin import TABLE_I, InputFileError, Params, ParamsError, load_params, save_params
-from zrm_pin.model.parameters import BOUNDS, MAX_MAGNITUDE, bound_problem
+from zrm_pin.model.hardware import Friction, Motors, Payload
+from zrm_pin.model.parameters import BOUNDS, MAX_MAGNITUDE, Design, bound_problem, load_design
 
 
 def test_table_i_has_nine_links_and_earth_gravity():
@@ -169,3 +170,73 @@ def test_bounds_take_their_ends_and_refuse_past_them(kind):
     past_low, past_high = np.nextafter(low, -math.inf), np.nextafter(high, math.inf)
     assert f"{high:g}" in bound_problem(kind, past_high) and unit in bound_problem(kind, past_high)
     assert bound_problem(kind, past_low) is not None and unit in bound_problem(kind, past_low)
+
+
+# --------------------------------------------------------------------------- the [payload], [motors], [friction] tables
+
+def _random_hardware(rng):
+    """Return a random payload, motors and friction with awkward floats (not short decimals)."""
+    return (Payload(float(rng.uniform(0, 3)), float(rng.uniform(0, 0.1)), tuple(rng.normal(0, 0.1, 2))),
+            Motors(tuple(rng.uniform(0, 1e-3, 3)), tuple(rng.uniform(0.1, 200, 3))),
+            Friction(tuple(rng.uniform(0, 1, 9)), tuple(rng.exponential(1e-3, 9))))
+
+
+def test_tables_round_trip_exactly(tmp_path):
+    """save_params with a payload, motors and friction (any subset) is read back by load_design bit for bit."""
+    rng = np.random.default_rng(40)
+    path = tmp_path / "real.toml"
+    for k in range(8):
+        params = dataclasses.replace(TABLE_I, lc=tuple(rng.uniform(-0.3, 0.3, 9)))
+        given = [x if (k >> i) & 1 else None for i, x in enumerate(_random_hardware(rng))]
+        save_params(params, path, *given)
+        assert load_design(path) == Design(params, *given)
+        assert load_params(path) == params  # the tables read and left out
+
+
+def test_a_file_without_tables_is_the_paper_arm(tmp_path):
+    """A file without tables has no payload, motors or friction; tables with only some keys take the defaults."""
+    path = tmp_path / "plain.toml"
+    save_params(TABLE_I, path)
+    assert load_design(path) == Design(TABLE_I, None, None, None)
+    path.write_text("[payload]\nmass = 0.5\n[motors]\ngear_ratio = 50\n[friction]\n")
+    d = load_design(path)
+    assert d.params == TABLE_I and d.payload == Payload(0.5) and d.motors == Motors(gear_ratio=(50.0,) * 3)
+    assert d.friction == Friction()
+
+
+@pytest.mark.parametrize(
+    ("text", "pattern"),
+    [("payload = 0.5", "payload = 0.5 is not a table; write it as \\[payload\\]"),
+     ("[payload]\nmas = 1", "unknown key 'mas' in \\[payload\\]; valid keys: mass, inertia, offset"),
+     ("[payload]\ninertia = 1e-3", "has no mass"),
+     ("[payload]\nmass = -0.5", "payload.mass = -0.5 must be >= 0"),
+     ("[payload]\nmass = nan", "payload.mass = nan is not finite"),
+     ("[payload]\nmass = 1\noffset = [0.1]", "payload.offset has 1 value"),
+     ("[payload]\nmass = '1'", "payload.mass = '1' is not a number"),
+     ("[motors]\nrotor_inertia = -1e-4", r"motors.rotor_inertia\[0\] = -0.0001 must be >= 0"),
+     ("[motors]\ngear_ratio = [50, 0, 50]", r"motors.gear_ratio\[1\] = 0 must be > 0"),
+     ("[motors]\ngear_ratio = inf", "not finite"),
+     ("[friction]\ncoulomb = [1, 2]", "friction.coulomb has 2 values; give 9"),
+     ("[friction]\nviscous = -inf", "not finite"),
+     ("[friction]\nstiction = 1", "unknown key 'stiction' in \\[friction\\]"),
+     ("[gearbox]\nratio = 2", "unknown key 'gearbox'"),
+     ("[motors.extra]\nx = 1", "unknown key 'extra' in \\[motors\\]")],
+)
+def test_bad_tables_give_one_line_errors(tmp_path, text, pattern):
+    """A bad table, key or value names the file, the field and the fix in one line."""
+    path = tmp_path / "bad.toml"
+    path.write_text(text + "\n")
+    with pytest.raises(ParamsError, match=pattern) as info:
+        load_design(path)
+    message = str(info.value)
+    assert "\n" not in message and str(path) in message and "np." not in message
+
+
+def test_save_params_refuses_tables_of_the_wrong_kind(tmp_path):
+    """A payload that is not a Payload (and so on) is refused before anything is written."""
+    path = tmp_path / "p.toml"
+    with pytest.raises(ParamsError, match="payload = 0.5 is not a Payload"):
+        save_params(TABLE_I, path, payload=0.5)  # type: ignore[arg-type]
+    with pytest.raises(ParamsError, match="is not a Friction"):
+        save_params(TABLE_I, path, friction=Motors())  # type: ignore[arg-type]
+    assert not path.exists()

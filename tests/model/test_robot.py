@@ -11,8 +11,17 @@ import pytest
 
 from zrm_pin import TABLE_I, ParamsError, UrdfError, ZrmError
 from zrm_pin.model import analytic
+from zrm_pin.model.design import solve_balance
+from zrm_pin.model.hardware import Motors, Payload
 from zrm_pin.model.parameters import MAX_MAGNITUDE
-from zrm_pin.model.robot import CLOSURE_CHECK_QS, MAX_BALANCE_CONFIGURATIONS, PROXIMAL, check_balance, load_robot
+from zrm_pin.model.robot import (
+    CLOSURE_CHECK_QS,
+    MAX_BALANCE_CONFIGURATIONS,
+    MAX_MOMENTUM_GRID_STEPS,
+    PROXIMAL,
+    check_balance,
+    load_robot,
+)
 from zrm_pin.model.urdf import urdf_string
 
 from ..conftest import random_params
@@ -204,8 +213,10 @@ def test_check_balance_reports_the_maxima_over_its_configurations():
         grav = max(np.abs(analytic.gravity(dataclasses.replace(p, g=9.81), q)).max() for q in qs)
         k = analytic.gravity_coefficients(p)  # M c = sum k_i e(q_i): the weight's moment about O is g M c_x
         cm = max(np.hypot(k @ np.cos(q), k @ np.sin(q)) for q in qs) / sum(p.m)
-        np.testing.assert_allclose([c["max_off_diagonal"], c["max_gravity_torque"], c["max_cm_offset"]],
-                                   [off, grav, cm], rtol=1e-9)
+        h = analytic.mass_matrix_diagonal(p)  # the mean momentum row: its cos(q_i - q_j) terms average out
+        plane = max(np.abs(analytic.momentum_row(p, q) / analytic.momentum_row(p, q)[0] - h / h[0]).max() for q in qs)
+        np.testing.assert_allclose([c["max_off_diagonal"], c["max_gravity_torque"], c["max_cm_offset"],
+                                    c["max_plane_variation"]], [off, grav, cm, plane], rtol=1e-9)
         assert c["max_diagonal_change"] < 1e-12 * max(np.diag(H[0]))
 
 
@@ -213,3 +224,171 @@ def test_the_closure_check_configurations_decide_every_configuration():
     """Gaps sum_k R(q_k) v_k that vanish at the three check configurations vanish everywhere: the map is invertible."""
     E = np.exp(1j * np.array(CLOSURE_CHECK_QS))  # row c: e^{i q_k} at configuration c, v_k as complex numbers
     assert np.linalg.svd(E, compute_uv=False).min() > 1.0  # |gaps| >= |offsets|: no offsets hide from all three
+
+
+# --------------------------------------------------------------------------- payload and rotors in the model
+
+def _hardware(rng):
+    """Return a random payload (mass, inertia, offset) and random rotors and gears (N from 0.5 to 100)."""
+    payload = Payload(float(rng.uniform(0.05, 2.0)), float(rng.uniform(0.0, 0.01)), tuple(rng.uniform(-0.1, 0.1, 2)))
+    motors = Motors(tuple(rng.uniform(1e-6, 5e-4, 3)), tuple(rng.uniform(0.5, 100.0, 3)))
+    return payload, motors
+
+
+def _literal_rotor_model(robot, motors):
+    """Return the robot's model plus one rotor body per motor on the base, on a mimic joint of the motor (ratio N).
+
+    This is the rotor as it is: a disc of inertia J on the base axis turning at N qd relative to the base.
+    Pinocchio's CRBA, RNEA and centroidal algorithms take mimic joints (its constraint dynamics does not).
+    """
+    model = pin.Model(robot.model)
+    pairs = []
+    for k, joint in enumerate(robot.mechanism.motors):
+        J = motors.rotor_inertia[k]
+        jid = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), f"rotor{k + 1}")
+        model.appendBodyToJoint(jid, pin.Inertia(0.0, np.zeros(3), np.diag([J / 2, J / 2, J])), pin.SE3.Identity())
+        pairs.append((model.getJointId(joint), jid, motors.gear_ratio[k]))
+    for primary, rotor, N in pairs:
+        model = pin.transformJointIntoMimic(model, primary, rotor, N, 0.0)
+    assert (model.nq, model.nv) == (robot.model.nq, robot.model.nv)
+    return model
+
+
+def test_rotors_equal_the_literal_mimic_rotor_model():
+    """With rotors, CRBA, RNEA, the momentum about O and the base wrench equal a model with mimic rotor bodies."""
+    rng = np.random.default_rng(21)
+    for p in (solve_balance(TABLE_I, near=TABLE_I.lc), random_params(rng)):
+        payload, motors = _hardware(rng)
+        robot = load_robot(p, payload=payload, motors=motors)
+        assert (robot.model.nq, robot.model.nv, robot.model.njoints) == (9, 9, 10)  # the tree is unchanged
+        literal = _literal_rotor_model(load_robot(p, payload=payload), motors)
+        data, S = literal.createData(), robot.S
+        for _ in range(40):
+            q, qd, qdd = _rand_state(rng)
+            th, v, a = S @ q, S @ qd, S @ qdd
+            M = pin.crba(literal, data, th)
+            M = np.triu(M) + np.triu(M, 1).T
+            np.testing.assert_allclose(robot.mass_matrix(q), S.T @ M @ S, rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(robot.inverse_dynamics(q, qd, qdd), S.T @ pin.rnea(literal, data, th, v, a),
+                                       rtol=1e-12, atol=1e-10)
+            h = pin.computeCentroidalMomentum(literal, data, th, v)
+            h_o = h.angular + np.cross(data.com[0], h.linear)
+            assert robot.momentum_row(q) @ qd == pytest.approx(h_o[2], rel=1e-12, abs=1e-12)
+            rate = pin.computeCentroidalMomentumTimeVariation(literal, data, th, v, a)
+            wrench, _ = robot.wrenches_from_momentum([rate.linear], [rate.angular], [data.com[0]])
+            np.testing.assert_allclose(robot.base_wrench(q, qd, qdd), wrench[0], rtol=1e-12, atol=1e-10)
+
+
+def test_rotor_momentum_and_inertia_scale_apart():
+    """The base moment is -sum(tau) + sum J N (N - 1) qdd: rotors add J N^2 to the torques, J N to the momentum."""
+    rng = np.random.default_rng(22)
+    p = random_params(rng)
+    _, motors = _hardware(rng)
+    robot = load_robot(p, motors=motors)
+    JN1 = np.array(motors.rotor_inertia) * np.array(motors.gear_ratio) * (np.array(motors.gear_ratio) - 1.0)
+    for _ in range(100):
+        q, qd, qdd = _rand_state(rng)
+        nz = robot.base_wrench(q, qd, qdd)[5]
+        assert nz == pytest.approx(-robot.inverse_dynamics(q, qd, qdd).sum() + JN1 @ qdd, abs=1e-10)
+
+
+def test_payload_and_rotors_equal_appendix_a_written_out_by_hand():
+    """H, RNEA, gravity, the momentum row and the CM with a payload and rotors equal Appendix A plus terms by hand."""
+    rng = np.random.default_rng(23)
+    for _ in range(6):
+        p = random_params(rng)
+        payload, motors = _hardware(rng)
+        robot = load_robot(p, payload=payload, motors=motors)
+        assert robot.mass == pytest.approx(sum(p.m) + payload.mass, rel=1e-14)
+        for _ in range(40):
+            q, qd, qdd = _rand_state(rng)
+            np.testing.assert_allclose(robot.mass_matrix(q), analytic.mass_matrix(p, q, payload, motors), atol=1e-10)
+            np.testing.assert_allclose(robot.inverse_dynamics(q, qd, qdd),
+                                       analytic.inverse_dynamics(p, q, qd, qdd, payload, motors), atol=1e-9)
+            np.testing.assert_allclose(robot.gravity(q), analytic.inverse_dynamics(p, q, np.zeros(3), np.zeros(3),
+                                                                                   payload, motors), atol=1e-10)
+            np.testing.assert_allclose(robot.momentum_row(q), analytic.momentum_row(p, q, payload, motors), atol=1e-10)
+            cm = (sum(p.m) * analytic.links_center_of_mass(p, q) + payload.mass * analytic.payload_point(p, payload, q))
+            np.testing.assert_allclose(robot.center_of_mass(q)[:2], cm / robot.mass, atol=1e-12)
+
+
+def test_payload_sits_at_the_end_effector_plus_its_offset_in_link_9():
+    """The payload sits at E + R(q3) offset: the CM moves by m (E + R(q3) offset) / M, E from the robot's FK."""
+    rng = np.random.default_rng(24)
+    p = random_params(rng)
+    payload, _ = _hardware(rng)
+    bare, loaded = load_robot(p), load_robot(p, payload=payload)
+    for q in rng.uniform(-np.pi, np.pi, (30, 3)):
+        c3, s3 = math.cos(q[2]), math.sin(q[2])
+        point = bare.end_effector(q) + np.array([[c3, -s3], [s3, c3]]) @ np.array(payload.offset)
+        moved = loaded.mass * loaded.center_of_mass(q)[:2] - bare.mass * bare.center_of_mass(q)[:2]
+        np.testing.assert_allclose(moved, payload.mass * point, atol=1e-12)
+        np.testing.assert_allclose(loaded.end_effector(q), bare.end_effector(q), atol=1e-15)
+
+
+def test_constraint_dynamics_carry_the_payload_and_the_rotors():
+    """constraintDynamics on the loaded tree (what the simulation integrates) gives Appendix A's accelerations."""
+    rng = np.random.default_rng(25)
+    p = solve_balance(TABLE_I, near=TABLE_I.lc)
+    payload, motors = _hardware(rng)
+    r = load_robot(p, payload=payload, motors=motors)
+    m, d = r.model, r.data
+    pin.initConstraintDynamics(m, d, r.constraint_models, r.constraint_datas)
+    prox = pin.ProximalSettings(*PROXIMAL)
+    for _ in range(30):
+        q, qd, _ = _rand_state(rng)
+        tau = rng.uniform(-5, 5, 3)
+        H = analytic.mass_matrix(p, q, payload, motors)
+        qdd = np.linalg.solve(H, tau - analytic.inverse_dynamics(p, q, qd, np.zeros(3), payload, motors))
+        a = pin.constraintDynamics(m, d, r.tree_q(q), r.tree_q(qd), _motor_torques_on_tree(r, tau),
+                                   r.constraint_models, r.constraint_datas, prox)
+        np.testing.assert_allclose(a, r.tree_q(qdd), rtol=1e-7, atol=1e-7)
+
+
+def test_balance_check_sees_a_payload_but_not_rotors():
+    """Rotors keep the exact design balanced (constant, diagonal H and one plane); a payload breaks all of it."""
+    rng = np.random.default_rng(26)
+    payload, motors = _hardware(rng)
+    p = solve_balance(TABLE_I, near=TABLE_I.lc)
+    c = check_balance(load_robot(p, motors=motors), n=200)
+    assert max(c["max_off_diagonal"], c["max_gravity_torque"], c["max_cm_offset"], c["max_plane_variation"]) < 1e-12
+    c = check_balance(load_robot(p, payload=payload), n=200)
+    assert min(c["max_off_diagonal"], c["max_gravity_torque"], c["max_cm_offset"], c["max_plane_variation"]) > 1e-4
+
+
+def test_joint_names_and_indices_place_per_joint_values():
+    """joint_names lists j1..j9 (joint i carries link i) and joint_indices is where each sits in the tree's vectors."""
+    r = load_robot(TABLE_I)
+    assert r.joint_names == tuple(f"j{i}" for i in range(1, 10))
+    idx = r.joint_indices
+    assert sorted(idx.tolist()) == list(range(9)) and idx[:3].tolist() == r.motor_indices.tolist()
+    # joint i turns link i relative to its parent: its row of S is e(set of link i) - e(set of the parent)
+    sets = {1: 1, 2: 2, 3: 3, 4: 1, 5: 2, 6: 1, 7: 3, 8: 2, 9: 3}
+    parents = {4: 2, 5: 1, 6: 3, 7: 1, 8: 7, 9: 5}
+    for i in range(1, 10):
+        row = np.zeros(3)
+        row[sets[i] - 1] += 1.0
+        if i in parents:
+            row[sets[parents[i]] - 1] -= 1.0
+        np.testing.assert_array_equal(r.S[idx[i - 1]], row)
+
+
+def test_load_robot_refuses_hardware_of_the_wrong_kind():
+    """A payload or motors that are not Payload / Motors are one-line errors."""
+    with pytest.raises(ParamsError, match="not a Payload"):
+        load_robot(TABLE_I, payload=0.5)  # type: ignore[arg-type]
+    with pytest.raises(ParamsError, match="not a Motors"):
+        load_robot(TABLE_I, motors=(1e-4, 50))  # type: ignore[arg-type]
+
+
+def test_the_mean_momentum_row_does_not_depend_on_the_grid():
+    """The momentum row is first-harmonic in the relative angles: its mean is one on 2, 3, 4 and 7 steps per angle."""
+    rng = np.random.default_rng(27)
+    payload, motors = _hardware(rng)
+    r = load_robot(random_params(rng), payload=payload, motors=motors)
+    means = [r.momentum_rows(steps).mean(axis=0) for steps in (2, 3, 7)]
+    for m in means:
+        np.testing.assert_allclose(m, r.mean_momentum_row(), rtol=1e-12)
+    for bad in (1, 2.5, True, MAX_MOMENTUM_GRID_STEPS + 1):
+        with pytest.raises(ParamsError, match="steps"):
+            r.momentum_rows(bad)

@@ -13,14 +13,32 @@ Pinocchio confirms) give ``+c23 sin(q2 - q3) qd3^2``, that is
 ``m9 l5 lc9`` term is wrong in print. ``v3`` prints the same coefficient with
 the right sign. :func:`coriolis` uses the corrected term; the paper's printed
 version is kept as :func:`coriolis_as_printed` so the difference can be shown.
+
+Beyond the paper, the same equations with a real arm's additions (:mod:`zrm_pin.model.hardware`),
+written out by hand as the reference of the Pinocchio model's payload and rotors:
+
+* a payload of mass ``m`` at ``r = u1 + u2 + u3`` with ``u1 = l1 e(q1)``, ``u2 = -l5 e(q2)``,
+  ``u3 = R(q3) (offset - [l9, 0])`` (the end effector E plus the offset in link 9's frame), and inertia
+  ``J`` turning with q3: ``h_ij += m u_i . u_j + J [i = j = 3]``, and by Newton on the point,
+  ``tau_i += m u_i' . (r'' + g y) + J qdd3 [i = 3]`` with ``u_i' = d u_i / d q_i``;
+* a rotor (inertia ``J``, gear ratio ``N``) turning at ``N qd_i`` relative to the base:
+  ``h_ii += J N^2`` and the angular momentum about the base axis ``+= J N qd_i``;
+* the angular momentum about the axis of the links and the payload is ``1^T H qd``: turning every absolute
+  angle by the same amount turns those bodies rigidly about O, so the momentum conjugate to that turn
+  is the angular momentum about the axis (:func:`momentum_row`).
 """
 
 from __future__ import annotations
+
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .parameters import Params
+
+if TYPE_CHECKING:
+    from .hardware import Motors, Payload
 
 
 def coupling_coefficients(p: Params) -> tuple[float, float, float]:
@@ -46,12 +64,15 @@ def mass_matrix_diagonal(p: Params) -> NDArray[np.float64]:
     return np.array([h11, h22, h33])
 
 
-def mass_matrix(p: Params, q: ArrayLike) -> NDArray[np.float64]:
-    """Return the 3 x 3 mass matrix H(q) of Eq. (A1) [kg m^2].
+def mass_matrix(p: Params, q: ArrayLike, payload: Payload | None = None,
+                motors: Motors | None = None) -> NDArray[np.float64]:
+    """Return the 3 x 3 mass matrix H(q) of Eq. (A1) [kg m^2], with a payload and rotors if given.
 
     Args:
         p: Parameter set.
         q: Absolute angles [q1, q2, q3] [rad].
+        payload: A payload on link 9 (see the module notes), or None.
+        motors: The rotors and gears (``J N^2`` on the diagonal), or None.
     """
     q1, q2, q3 = np.asarray(q, dtype=float)
     c12, c13, c23 = coupling_coefficients(p)
@@ -59,7 +80,58 @@ def mass_matrix(p: Params, q: ArrayLike) -> NDArray[np.float64]:
     h13 = c13 * np.cos(q1 - q3)
     h23 = c23 * np.cos(q2 - q3)
     h11, h22, h33 = mass_matrix_diagonal(p)
-    return np.array([[h11, h12, h13], [h12, h22, h23], [h13, h23, h33]])
+    H = np.array([[h11, h12, h13], [h12, h22, h23], [h13, h23, h33]])
+    if payload is not None:
+        u = _payload_vectors(p, payload, q)
+        H = H + payload.mass * (u @ u.T)
+        H[2, 2] += payload.inertia
+    if motors is not None:
+        H = H + np.diag(np.asarray(motors.rotor_inertia) * np.asarray(motors.gear_ratio) ** 2)
+    return H
+
+
+def _payload_vectors(p: Params, payload: Payload, q: ArrayLike) -> NDArray[np.float64]:
+    """Return the rows ``u1, u2, u3`` whose sum is the payload's CM (see the module notes), (3, 2) [m]."""
+    q1, q2, q3 = np.asarray(q, dtype=float)
+    wx, wy = payload.offset[0] - p.l[8], payload.offset[1]
+    c3, s3 = np.cos(q3), np.sin(q3)
+    return np.array([[p.l[0] * np.cos(q1), p.l[0] * np.sin(q1)], [-p.l[4] * np.cos(q2), -p.l[4] * np.sin(q2)],
+                     [c3 * wx - s3 * wy, s3 * wx + c3 * wy]])
+
+
+def payload_point(p: Params, payload: Payload, q: ArrayLike) -> NDArray[np.float64]:
+    """Return the payload's CM in the base plane [m] (2 values): E plus the offset in link 9's frame."""
+    return np.asarray(_payload_vectors(p, payload, q).sum(axis=0), dtype=np.float64)
+
+
+def payload_torques(p: Params, payload: Payload, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+    """Return the motor torques [N m] that carry the payload alone, by Newton on its CM (module notes)."""
+    u = _payload_vectors(p, payload, q)
+    du = u @ np.array([[0.0, 1.0], [-1.0, 0.0]])  # d u_i / d q_i: u_i turned by +90 degrees
+    qd, qdd = np.asarray(qd, dtype=float), np.asarray(qdd, dtype=float)
+    acc = qdd @ du - (qd**2) @ u + np.array([0.0, p.g])
+    tau = payload.mass * (du @ acc)
+    tau[2] += payload.inertia * qdd[2]
+    return np.asarray(tau, dtype=np.float64)
+
+
+def links_center_of_mass(p: Params, q: ArrayLike) -> NDArray[np.float64]:
+    """Return the nine links' CM in the base plane [m] (2 values): ``sum_i k_i e(q_i) / M`` (Eq. A3's k)."""
+    q = np.asarray(q, dtype=float)
+    k = gravity_coefficients(p)
+    return np.array([k @ np.cos(q), k @ np.sin(q)]) / float(sum(p.m))
+
+
+def momentum_row(p: Params, q: ArrayLike, payload: Payload | None = None,
+                 motors: Motors | None = None) -> NDArray[np.float64]:
+    """Return ``k(q)`` with the angular momentum about the base axis ``L = k . qd`` [kg m^2] (3 values).
+
+    ``1^T H(q)`` for the links and the payload (see the module notes) plus ``J N`` per rotor.
+    """
+    k = mass_matrix(p, q, payload).sum(axis=0)
+    if motors is not None:
+        k = k + np.asarray(motors.rotor_inertia) * np.asarray(motors.gear_ratio)
+    return np.asarray(k, dtype=np.float64)
 
 
 def coriolis(p: Params, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
@@ -108,9 +180,19 @@ def gravity(p: Params, q: ArrayLike) -> NDArray[np.float64]:
     return p.g * gravity_coefficients(p) * np.cos(np.asarray(q, dtype=float))
 
 
-def inverse_dynamics(p: Params, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
-    """Return the motor torques of Eq. (6), H qdd + V + G [N m]."""
-    return mass_matrix(p, q) @ np.asarray(qdd, dtype=float) + coriolis(p, q, qd) + gravity(p, q)
+def inverse_dynamics(p: Params, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, payload: Payload | None = None,
+                     motors: Motors | None = None) -> NDArray[np.float64]:
+    """Return the motor torques of Eq. (6), H qdd + V + G [N m], with a payload and rotors if given.
+
+    The payload's torques are :func:`payload_torques`; a rotor adds ``J N^2 qdd_i``.
+    """
+    qdd = np.asarray(qdd, dtype=float)
+    tau = mass_matrix(p, q) @ qdd + coriolis(p, q, qd) + gravity(p, q)
+    if payload is not None:
+        tau = tau + payload_torques(p, payload, q, qd, qdd)
+    if motors is not None:
+        tau = tau + np.asarray(motors.rotor_inertia) * np.asarray(motors.gear_ratio) ** 2 * qdd
+    return np.asarray(tau, dtype=np.float64)
 
 
 def forward_dynamics(p: Params, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> NDArray[np.float64]:

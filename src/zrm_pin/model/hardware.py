@@ -18,29 +18,41 @@ raises :class:`~zrm_pin.errors.ParamsError` naming the field and the fix. Parame
 
 from __future__ import annotations
 
+import itertools
 import math
+import numbers
+from collections.abc import Iterable
 from dataclasses import dataclass, fields
+
+import numpy as np
 
 from .._checks import shown
 from ..errors import ParamsError
 
-__all__ = ["MAX_HARDWARE", "Friction", "Motors", "Payload"]
+__all__ = ["MAX_HARDWARE", "Friction", "Motors", "Payload", "hardware_of"]
 
 #: Largest magnitude of any payload, motor or friction value (kg, kg m^2, m, N m, N m s/rad, gear ratio).
 MAX_HARDWARE = 1e6
 
 
+def _number(label: str, value: object, unit: str) -> float:
+    """Return ``value`` as a finite float: a real number (a Python or numpy int or float), not text or a flag."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ParamsError(label, value, f"{label} = {shown(value)} is not a number; give a value [{unit}]")
+    try:
+        v = float(value)
+    except (OverflowError, ValueError):  # an integer beyond every float
+        raise ParamsError(label, value, f"{label} = {shown(value)} is above {MAX_HARDWARE:g} [{unit}]; "
+                          "give a real value") from None
+    if not math.isfinite(v):
+        raise ParamsError(label, value, f"{label} = {shown(value)} is not finite; give a finite value [{unit}]")
+    return v
+
+
 def _value(owner: str, name: str, value: object, unit: str, positive: bool = False) -> float:
     """Return ``value`` as a float in [0, MAX_HARDWARE] (or (0, MAX_HARDWARE] when ``positive``)."""
     label = f"{owner}.{name}"
-    if isinstance(value, bool):
-        raise ParamsError(label, value, f"{label} = {shown(value)} is not a number; give a value [{unit}]")
-    try:
-        v = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError, OverflowError):
-        raise ParamsError(label, value, f"{label} = {shown(value)} is not a number; give a value [{unit}]") from None
-    if not math.isfinite(v):
-        raise ParamsError(label, value, f"{label} = {shown(value)} is not finite; give a finite value [{unit}]")
+    v = _number(label, value, unit)
     if v < 0 or (positive and v == 0):
         need = "> 0" if positive else ">= 0"
         raise ParamsError(label, value, f"{label} = {shown(value)} must be {need} [{unit}]; give a value {need}")
@@ -50,18 +62,25 @@ def _value(owner: str, name: str, value: object, unit: str, positive: bool = Fal
     return v
 
 
+def _items(label: str, value: object, n: int, unit: str, what: str) -> list[object]:
+    """Return the ``n`` items of a list (at most ``n + 1`` are ever read), or raise saying what to give."""
+    if isinstance(value, (str, bytes, dict)) or not isinstance(value, Iterable):
+        raise ParamsError(label, value, f"{label} = {shown(value)} is not a list; give {what} [{unit}]")
+    try:
+        items = list(itertools.islice(value, n + 1))
+    except TypeError:  # a zero-dimensional array
+        raise ParamsError(label, value, f"{label} = {shown(value)} is not a list; give {what} [{unit}]") from None
+    if len(items) != n:
+        many = f"more than {n}" if len(items) > n else str(len(items))
+        raise ParamsError(label, value, f"{label} has {many} value{'s' * (many != '1')}; give {what} [{unit}]")
+    return items
+
+
 def _values(owner: str, name: str, value: object, n: int, unit: str, positive: bool = False) -> tuple[float, ...]:
     """Return ``n`` checked values (a single number applies to all ``n``)."""
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
         value = [value] * n
-    try:
-        items = list(value)  # type: ignore[call-overload]
-    except TypeError:
-        raise ParamsError(f"{owner}.{name}", value,
-                          f"{owner}.{name} = {shown(value)} is not a list; give {n} values [{unit}]") from None
-    if len(items) != n:
-        raise ParamsError(f"{owner}.{name}", value,
-                          f"{owner}.{name} has {len(items)} values; give {n} (or one for all) [{unit}]")
+    items = _items(f"{owner}.{name}", value, n, unit, f"{n} values (or one for all)")
     return tuple(_value(owner, f"{name}[{i}]", v, unit, positive) for i, v in enumerate(items))
 
 
@@ -82,15 +101,12 @@ class Payload:
     def __post_init__(self) -> None:
         object.__setattr__(self, "mass", _value("payload", "mass", self.mass, "kg"))
         object.__setattr__(self, "inertia", _value("payload", "inertia", self.inertia, "kg m^2"))
-        try:
-            x, y = (float(v) for v in self.offset)
-        except (TypeError, ValueError):
-            raise ParamsError("payload.offset", self.offset, f"payload.offset = {shown(self.offset)} is not a pair "
-                              "(x, y); give two values [m]") from None
-        for name, v in (("offset[0]", x), ("offset[1]", y)):
-            if not (math.isfinite(v) and abs(v) <= MAX_HARDWARE):
-                raise ParamsError(f"payload.{name}", v, f"payload.{name} = {shown(v)} must be finite and at most "
-                                  f"{MAX_HARDWARE:g} in magnitude [m]")
+        pair = _items("payload.offset", self.offset, 2, "m", "a pair (x, y)")
+        x, y = (_number(f"payload.offset[{i}]", v, "m") for i, v in enumerate(pair))
+        for i, v in enumerate((x, y)):
+            if abs(v) > MAX_HARDWARE:
+                raise ParamsError(f"payload.offset[{i}]", v, f"payload.offset[{i}] = {shown(v)} is beyond "
+                                  f"{MAX_HARDWARE:g} in magnitude [m]; give a real offset")
         object.__setattr__(self, "offset", (x, y))
 
     def as_dict(self) -> dict[str, object]:
@@ -133,8 +149,9 @@ class Motors:
 class Friction:
     """Coulomb and viscous friction at the nine joints of the tree (motors and passive joints).
 
-    The order is the tree's joints as the robot lists them (``Robot.joint_names``); a single number applies
-    to all nine.
+    The order is the tree's joints ``j1`` .. ``j9`` (joint ``ji`` carries link i; j1, j2, j3 are the motors), as
+    ``Robot.joint_names`` lists them; ``Robot.joint_indices`` places each in the tree's velocity vector. A single
+    number applies to all nine.
 
     Attributes:
         coulomb: Coulomb friction torque per joint [N m], >= 0.
@@ -156,3 +173,26 @@ class Friction:
     def as_dict(self) -> dict[str, object]:
         """Return the ``[friction]`` table of a parameter file."""
         return {f.name: list(getattr(self, f.name)) for f in fields(self)}
+
+
+def hardware_of(payload: object, motors: object) -> tuple[Payload | None, Motors | None]:
+    """Return a payload and motors checked for their type; ones that change nothing become None.
+
+    A payload of zero mass and inertia, and motors whose rotors all have zero inertia, are the paper's ideal
+    arm (None).
+
+    Raises:
+        ParamsError: ``payload`` is not a :class:`~zrm_pin.model.hardware.Payload` or None, ``motors`` not a
+            :class:`~zrm_pin.model.hardware.Motors` or None.
+    """
+    if payload is not None and not isinstance(payload, Payload):
+        raise ParamsError("payload", payload, f"payload = {shown(payload)} is not a Payload; give "
+                          "Payload(mass=..., inertia=..., offset=(x, y)) or None")
+    if motors is not None and not isinstance(motors, Motors):
+        raise ParamsError("motors", motors, f"motors = {shown(motors)} is not a Motors; give "
+                          "Motors(rotor_inertia=..., gear_ratio=...) or None")
+    if payload is not None and payload.mass == 0.0 and payload.inertia == 0.0:
+        payload = None
+    if motors is not None and not any(motors.rotor_inertia):
+        motors = None
+    return payload, motors

@@ -13,6 +13,25 @@ Parameter files are TOML::
     m  = [7.00, 1.45, ...]   # [kg]
     I  = [0.2501, ...]       # [kg m^2]
     lc = [-0.2214, ...]      # [m]
+
+and may carry what a real arm adds (:mod:`zrm_pin.model.hardware`), each table optional (a file without
+them is the paper's ideal arm) and each key of a table optional (its default in brackets)::
+
+    [payload]
+    mass = 0.5               # [kg] (0)
+    inertia = 0.001          # about its CM, about z [kg m^2] (0)
+    offset = [0.0, 0.0]      # its CM from the end effector, in link 9's frame [m] ((0, 0))
+
+    [motors]
+    rotor_inertia = 1e-4     # per motor q1, q2, q3, or one for all [kg m^2] (0)
+    gear_ratio = [50, 50, 50]  # rotor turns per joint turn, or one for all [-] (1)
+
+    [friction]
+    coulomb = 0.0            # per joint j1..j9, or one for all [N m] (0)
+    viscous = 0.0            # [N m s/rad] (0)
+
+:func:`load_design` reads all of it, :func:`load_params` the parameter set alone; :func:`save_params` writes
+both, and what it writes reads back exactly.
 """
 
 from __future__ import annotations
@@ -22,14 +41,16 @@ import math
 import numbers
 import os
 import sys
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, fields
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from .._checks import shown
 from ..errors import InputFileError, ParamsError
 from ..files import read_bounded, write_atomic
+from .hardware import Friction, Motors, Payload
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -194,15 +215,40 @@ TABLE_I = Params(
 )
 
 
-def load_params(path: str | os.PathLike[str]) -> Params:
-    """Read a TOML parameter file.
+class Design(NamedTuple):
+    """What a parameter file describes: the links and what a real arm adds (None where the file has no table).
 
-    Missing keys are taken from :data:`TABLE_I`; unknown keys are an error. Values are numbers (``g``) or flat
-    lists of nine numbers, each within :data:`BOUNDS`.
+    Attributes:
+        params: The parameter set.
+        payload: The ``[payload]`` table, or None.
+        motors: The ``[motors]`` table, or None.
+        friction: The ``[friction]`` table, or None.
+    """
+
+    params: Params
+    payload: Payload | None = None
+    motors: Motors | None = None
+    friction: Friction | None = None
+
+
+#: The tables of a parameter file: name -> (the class it makes, its keys).
+TABLES: dict[str, tuple[Callable[..., Any], tuple[str, ...]]] = {
+    "payload": (Payload, tuple(f.name for f in fields(Payload))),
+    "motors": (Motors, tuple(f.name for f in fields(Motors))),
+    "friction": (Friction, tuple(f.name for f in fields(Friction))),
+}
+
+
+def load_design(path: str | os.PathLike[str]) -> Design:
+    """Read a TOML parameter file with its ``[payload]``, ``[motors]`` and ``[friction]`` tables.
+
+    Missing keys are taken from :data:`TABLE_I` (and a missing table is None: the paper's ideal arm); unknown
+    keys are an error. Values are numbers (``g``) or flat lists of nine numbers, each within :data:`BOUNDS`;
+    the tables' values as :mod:`zrm_pin.model.hardware` checks them.
 
     Raises:
         InputFileError: The file cannot be read, is not TOML, or nests values too deeply to read.
-        ParamsError: A value is invalid.
+        ParamsError: A value is invalid, or a table is not a table or has an unknown key.
     """
     data = read_bounded(path, MAX_PARAMS_FILE_BYTES)
     hint = "give keys g, l, m, I, lc (nine values each, SI)"
@@ -218,12 +264,43 @@ def load_params(path: str | os.PathLike[str]) -> Params:
         raise InputFileError(str(path), f"{path} holds an integer of more than {_max_int_digits()} digits; every "
                              f"parameter is at most {MAX_MAGNITUDE:g} in magnitude: {hint}") from None
     valid = [f.name for f in fields(Params)]
-    unknown = sorted(set(doc) - set(valid))
+    unknown = sorted(set(doc) - set(valid) - set(TABLES))
     if unknown:
-        raise ParamsError(unknown[0], doc[unknown[0]],
-                          f"{path}: unknown key {shown(unknown[0])}; valid keys: {', '.join(valid)}")
-    merged = TABLE_I.as_dict() | doc
-    return Params(**merged)
+        raise ParamsError(unknown[0], doc[unknown[0]], f"{path}: unknown key {shown(unknown[0])}; valid keys: "
+                          f"{', '.join(valid)} and the tables [{'], ['.join(TABLES)}]")
+    merged = TABLE_I.as_dict() | {k: v for k, v in doc.items() if k not in TABLES}
+    tables = {name: _table(path, name, doc[name]) for name in TABLES if name in doc}
+    return Design(Params(**merged), **tables)
+
+
+def _table(path: str | os.PathLike[str], name: str, value: object) -> Any:
+    """Return the object of one table of a parameter file (a Payload, Motors or Friction)."""
+    make, keys = TABLES[name]
+    if not isinstance(value, Mapping):
+        raise ParamsError(name, value, f"{path}: {name} = {shown(value)} is not a table; write it as [{name}] "
+                          f"with keys {', '.join(keys)}")
+    unknown = sorted(set(value) - set(keys))
+    if unknown:
+        raise ParamsError(f"{name}.{unknown[0]}", value[unknown[0]], f"{path}: unknown key "
+                          f"{shown(unknown[0])} in [{name}]; valid keys: {', '.join(keys)}")
+    if name == "payload" and "mass" not in value:
+        raise ParamsError("payload.mass", None, f"{path}: [payload] has no mass; give mass = ... [kg] (0 for none)")
+    try:
+        return make(**value)
+    except ParamsError as exc:
+        raise ParamsError(exc.field, exc.value, f"{path}: {exc}") from None
+
+
+def load_params(path: str | os.PathLike[str]) -> Params:
+    """Read the parameter set of a TOML parameter file (its tables are read and checked, then left out).
+
+    See :func:`load_design`, which returns the tables too.
+
+    Raises:
+        InputFileError: The file cannot be read, is not TOML, or nests values too deeply to read.
+        ParamsError: A value is invalid.
+    """
+    return load_design(path).params
 
 
 def _max_int_digits() -> int:
@@ -231,16 +308,35 @@ def _max_int_digits() -> int:
     return sys.get_int_max_str_digits() if hasattr(sys, "get_int_max_str_digits") else 4300
 
 
-def params_to_toml(params: Params) -> str:
-    """Return the TOML text of a parameter set (round-trips exactly)."""
+def params_to_toml(params: Params, payload: Payload | None = None, motors: Motors | None = None,
+                   friction: Friction | None = None) -> str:
+    """Return the TOML text of a parameter set and its tables, for those given (round-trips exactly)."""
     lines = ["# zrm_pin parameter set (SI units); index i-1 is link i", f"g = {params.g!r}  # [m/s^2]"]
     units = {"l": "m", "m": "kg", "I": "kg m^2", "lc": "m"}
     for name in _VECTOR_FIELDS:
         vals = ", ".join(repr(v) for v in getattr(params, name))
         lines.append(f"{name} = [{vals}]  # [{units[name]}]")
+    tables = {"payload": (payload, Payload, "a payload at the end effector: offset in link 9's frame [kg, kg m^2, m]"),
+              "motors": (motors, Motors, "rotor inertia [kg m^2] and gear ratio [-] per motor q1, q2, q3"),
+              "friction": (friction, Friction, "Coulomb [N m] and viscous [N m s/rad] friction per joint j1..j9")}
+    for name, (table, kind, about) in tables.items():
+        if table is None:
+            continue
+        if not isinstance(table, kind):
+            raise ParamsError(name, table, f"{name} = {shown(table)} is not a {kind.__name__}; give "
+                              f"{kind.__name__}(...) or None")
+        lines += ["", f"[{name}]  # {about}"]
+        for key, value in table.as_dict().items():
+            text = f"[{', '.join(repr(v) for v in value)}]" if isinstance(value, list) else repr(value)
+            lines.append(f"{key} = {text}")
     return "\n".join(lines) + "\n"
 
 
-def save_params(params: Params, path: str | os.PathLike[str]) -> None:
-    """Write a parameter set as TOML, atomically."""
-    write_atomic(path, params_to_toml(params))
+def save_params(params: Params, path: str | os.PathLike[str], payload: Payload | None = None,
+                motors: Motors | None = None, friction: Friction | None = None) -> None:
+    """Write a parameter set and the tables given as TOML, atomically (:func:`load_design` reads it back exactly).
+
+    Raises:
+        ParamsError: A table is not of its class (a :class:`~zrm_pin.model.hardware.Payload`, ...).
+    """
+    write_atomic(path, params_to_toml(params, payload, motors, friction))

@@ -12,6 +12,23 @@ The reduced dynamics follow from virtual work: the motors drive tree joints
 ``j1, j2, j3`` whose angles are ``q`` itself, so the motor torques are
 ``tau = S^T RNEA(S q, S qd, S qdd)`` and the mass matrix ``S^T M(S q) S``.
 Gravity acts along -y with magnitude ``params.g``.
+
+What a real arm adds (:mod:`zrm_pin.model.hardware`) is part of the model itself, so that CRBA, RNEA, the
+constraint dynamics the simulation integrates and the momentum the base wrench comes from all carry it:
+
+* a :class:`~zrm_pin.model.hardware.Payload` is a body on link 9's joint (``appendBodyToJoint``): its mass
+  and inertia (a thin disc about z) at the end-effector point plus the offset, in link 9's frame;
+* a motor's rotor (inertia ``J``, gear ratio ``N``) spins relative to the base at ``N qd``: its kinetic energy
+  is ``J N^2 qd^2 / 2`` and its angular momentum about the base axis ``J N qd``. The model carries it as a
+  massless disc of inertia ``J N`` about the axis on the motor's link (it turns at ``qd``: momentum
+  ``J N qd``) plus ``model.armature = J N (N - 1)`` on the motor joint (joint-space inertia only, no
+  momentum), so that the joint sees ``J N^2`` and the momentum ``J N qd``, both exactly, with the tree's
+  nine joints unchanged (``nq = nv = 9``, the same ``S``). Why not the literal model, a rotor body on the
+  base on a ``JointModelMimic`` of the motor with ratio N: Pinocchio 4.1 takes mimic joints in CRBA, RNEA
+  and the centroidal algorithms but ``constraintDynamics`` refuses them ("This algorithm does not support
+  Joint Mimic type in the model"); ``armature`` alone gives the reflected inertia but no momentum, and
+  ``model.rotorInertia`` / ``rotorGearRatio`` are ignored by every algorithm. The tests check the split model
+  against the literal mimic model and against Appendix A with the rotor terms written out by hand.
 """
 
 from __future__ import annotations
@@ -25,6 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._checks import shown
 from ..errors import ParamsError, UrdfError
+from .hardware import Motors, Payload, hardware_of
 from .parameters import Params, checked_value
 from .urdf import Mechanism, default_urdf_path, parse_mechanism, read_mechanism, urdf_string
 
@@ -50,6 +68,15 @@ MAX_BALANCE_CONFIGURATIONS = 1_000_000
 #: The name errors give a URDF generated from a parameter set.
 GENERATED = "the URDF of the parameter set"
 
+#: Steps per relative angle of the grid on which :meth:`Robot.mean_momentum_row` averages the momentum row. The
+#: row is a first-harmonic trigonometric polynomial in the relative angles (every body's CM is a sum of
+#: vectors turning with q1, q2 or q3, so its momentum is bilinear in them): the mean over any grid of
+#: at least 2 steps per angle is exact.
+MOMENTUM_GRID_STEPS = 4
+
+#: Most steps per relative angle :meth:`Robot.momentum_rows` takes (its grid has the square of it).
+MAX_MOMENTUM_GRID_STEPS = 300
+
 #: Proximal settings for constraint dynamics (a planar point constraint has a
 #: redundant row, see the pitfalls notes): accuracy, mu, max iterations.
 PROXIMAL = (1e-12, 1e-12, 20)
@@ -67,7 +94,10 @@ class Robot:
         constraint_datas: Their data (``pin.StdVec_RigidConstraintData``).
         S: (9, 3) map from ``q`` to the tree's joint angles (``model.nq`` order).
         mechanism: The checked URDF declarations.
-        mass: Total mass [kg].
+        payload: The payload the model carries on link 9, or None.
+        motors: The rotors and gears the model carries (see the module notes), or None (direct drive,
+            rotors part of the links).
+        mass: Total mass [kg] (the payload's included; rotors sit on the base and add none).
     """
 
     model: pin.Model
@@ -76,6 +106,8 @@ class Robot:
     constraint_datas: pin.StdVec_RigidConstraintData
     S: NDArray[np.float64]
     mechanism: Mechanism
+    payload: Payload | None = None
+    motors: Motors | None = None
     mass: float = field(init=False)
 
     def __post_init__(self) -> None:
@@ -85,6 +117,20 @@ class Robot:
     def motor_indices(self) -> NDArray[np.int64]:
         """The indices in the tree's velocity (and torque) vector of the motor joints driving q1, q2, q3."""
         return np.array([self.model.idx_vs[self.model.getJointId(j)] for j in self.mechanism.motors])
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The nine tree joints ``j1`` .. ``j9`` in link order (joint ``ji`` carries link i; j1..j3 the motors).
+
+        Per-joint values (:class:`~zrm_pin.model.hardware.Friction`) are in this order; :attr:`joint_indices`
+        places them in the tree's velocity vector.
+        """
+        return tuple(joint for joint, _ in (self.mechanism.parents[f"link{i}"] for i in range(1, 10)))
+
+    @property
+    def joint_indices(self) -> NDArray[np.int64]:
+        """The index in the tree's velocity (and torque) vector of each joint of :attr:`joint_names`."""
+        return np.array([self.model.idx_vs[self.model.getJointId(j)] for j in self.joint_names])
 
     # -- maps -------------------------------------------------------------
     def tree_q(self, q: ArrayLike) -> NDArray[np.float64]:
@@ -172,6 +218,43 @@ class Robot:
         wrench = -np.hstack([dp - weight, dh + np.cross(com, dp) - cw])
         return wrench, np.hstack([np.broadcast_to(weight, (len(dp), 3)), cw])
 
+    def momentum_row(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Return ``k(q)`` with the angular momentum about the base axis ``L = k(q) . qd`` [kg m^2] (3 values).
+
+        From Pinocchio's centroidal map ``A_g`` (momentum about the CM ``c``): about O the angular
+        momentum is ``h_g + c x p``; its z row, mapped through ``S``. Rotors included (``J N`` each).
+        """
+        Ag = pin.computeCentroidalMap(self.model, self.data, self.tree_q(q))
+        c = np.asarray(self.data.com[0], dtype=float)
+        about_o = Ag[3:] + pin.skew(c) @ Ag[:3]
+        return np.asarray(about_o[2] @ self.S, dtype=np.float64)
+
+    def momentum_rows(self, steps: int = MOMENTUM_GRID_STEPS) -> NDArray[np.float64]:
+        """Return :meth:`momentum_row` on a ``steps x steps`` grid of the relative angles, (steps^2, 3) [kg m^2].
+
+        The momentum depends on the relative angles only (a turn of the whole arm about O changes none), so
+        ``q1 = 0``, ``q2 - q1`` and ``q3 - q1`` on ``2 pi k / steps``. Tree configurations (flat parallelograms
+        included) are fine: the momentum is the tree's.
+
+        Raises:
+            ParamsError: ``steps`` is not an integer from 2 to :data:`MAX_MOMENTUM_GRID_STEPS`.
+        """
+        if isinstance(steps, (bool, np.bool_)) or not isinstance(steps, (int, np.integer)) \
+                or not 2 <= steps <= MAX_MOMENTUM_GRID_STEPS:
+            raise ParamsError("steps", steps, f"steps = {shown(steps)} per relative angle: give an integer from 2 "
+                              f"to {MAX_MOMENTUM_GRID_STEPS}")
+        angles = 2.0 * np.pi * np.arange(steps) / steps
+        return np.array([self.momentum_row((0.0, a, b)) for a in angles for b in angles])
+
+    def mean_momentum_row(self) -> NDArray[np.float64]:
+        """Return the momentum row averaged over the relative angles [kg m^2]: its constant part (3 values).
+
+        Exact on the grid of :data:`MOMENTUM_GRID_STEPS` (the row is first-harmonic in the relative angles). For
+        a balanced arm the row is this constant: the plane ``k . q = b`` then carries no angular momentum, so no
+        base moment; for the paper's arm it is ``[h11, h22, h33]`` (Eq. A1), with rotors ``h_ii + J_i N_i``.
+        """
+        return np.asarray(self.momentum_rows().mean(axis=0), dtype=np.float64)
+
     def end_effector(self, q: ArrayLike) -> NDArray[np.float64]:
         """Return the end-effector point E in the base plane [m] (2 values)."""
         return self.tree_end_effector(self.tree_q(q))
@@ -195,11 +278,34 @@ class Robot:
         return np.array(gaps)
 
 
-def _build(mech: Mechanism, gravity: float, path: str) -> Robot:
+def _disc(mass: float, inertia: float) -> pin.Inertia:
+    """Return a thin disc in the plane at its CM: ``inertia`` [kg m^2] about z, half of it about x and y."""
+    return pin.Inertia(mass, np.zeros(3), np.diag([inertia / 2, inertia / 2, inertia]))
+
+
+def _add_hardware(model: pin.Model, mech: Mechanism, payload: Payload | None, motors: Motors | None) -> None:
+    """Put the payload and the rotors into the model (see the module notes)."""
+    if payload is not None:
+        link, point = mech.end_effector
+        at = np.array(point, dtype=float) + np.array([*payload.offset, 0.0])
+        model.appendBodyToJoint(model.getJointId(mech.parents[link][0]), _disc(payload.mass, payload.inertia),
+                                pin.SE3(np.eye(3), at))
+    if motors is not None:
+        armature = np.array(model.armature, dtype=float)
+        for joint, J, N in zip(mech.motors, motors.rotor_inertia, motors.gear_ratio, strict=True):
+            jid = model.getJointId(joint)
+            model.appendBodyToJoint(jid, _disc(0.0, J * N), pin.SE3.Identity())
+            armature[model.idx_vs[jid]] += J * N * (N - 1.0)
+        model.armature = armature
+
+
+def _build(mech: Mechanism, gravity: float, path: str, payload: Payload | None = None,
+           motors: Motors | None = None) -> Robot:
     try:
         model = pin.buildModelFromXML(mech.xml)
     except (ValueError, RuntimeError) as exc:
         raise UrdfError(path, f"{path}: Pinocchio cannot build a model from it ({exc})") from None
+    _add_hardware(model, mech, payload, motors)
     model.gravity.linear = np.array([0.0, -gravity, 0.0])
     data = model.createData()
     S = np.zeros((model.nq, 3))
@@ -219,7 +325,7 @@ def _build(mech: Mechanism, gravity: float, path: str) -> Robot:
         cm.name = c.name
         cms.append(cm)
         cds.append(cm.createData())
-    robot = Robot(model, data, cms, cds, S, mech)
+    robot = Robot(model, data, cms, cds, S, mech, payload, motors)
     size = sum(float(np.linalg.norm(placement.translation)) for placement in model.jointPlacements)
     size += max(float(np.linalg.norm(p)) for c in mech.closures for p in (c.point1, c.point2))
     tol = CLOSURE_TOL + CLOSURE_RTOL * size
@@ -233,7 +339,8 @@ def _build(mech: Mechanism, gravity: float, path: str) -> Robot:
     return robot
 
 
-def load_robot(source: Params | str | os.PathLike[str] | None = None, gravity: float | None = None) -> Robot:
+def load_robot(source: Params | str | os.PathLike[str] | None = None, gravity: float | None = None, *,
+               payload: Payload | None = None, motors: Motors | None = None) -> Robot:
     """Build the robot from a parameter set or a URDF file.
 
     Args:
@@ -241,17 +348,21 @@ def load_robot(source: Params | str | os.PathLike[str] | None = None, gravity: f
             None for the packaged Table I URDF.
         gravity: Gravity magnitude [m/s^2] along -y. Default: ``params.g`` for
             a parameter set, 9.81 for a file.
+        payload: A payload on link 9 (see the module notes), or None.
+        motors: The rotors and gears of the motors, or None (direct drive).
 
     Raises:
         UrdfError: The file is not the mechanism (see :func:`~zrm_pin.model.urdf.parse_mechanism`) or its
             closures do not close at every configuration; ``source`` is neither.
         InputFileError: The file cannot be read.
-        ParamsError: ``gravity`` is not a number in [0, 1e6] m/s^2.
+        ParamsError: ``gravity`` is not a number in [0, 1e6] m/s^2; ``payload`` is not a Payload or
+            ``motors`` not a Motors.
     """
     g = None if gravity is None else checked_value("gravity", gravity, "gravity")
+    payload, motors = hardware_of(payload, motors)
     if isinstance(source, Params):
         mech = parse_mechanism(urdf_string(source), GENERATED)
-        return _build(mech, source.g if g is None else g, GENERATED)
+        return _build(mech, source.g if g is None else g, GENERATED, payload, motors)
     if source is not None and (isinstance(source, bool) or not isinstance(source, (str, os.PathLike))):
         raise UrdfError("source", f"source = {shown(source)} is neither a Params nor a path; give a Params, "
                         "the path of a URDF file, or nothing for the packaged Table I")
@@ -259,14 +370,16 @@ def load_robot(source: Params | str | os.PathLike[str] | None = None, gravity: f
         raise UrdfError("", "the URDF path is empty; give the path of a URDF file")
     path = default_urdf_path() if source is None else source
     mech = read_mechanism(path)
-    return _build(mech, 9.81 if g is None else g, str(path))
+    return _build(mech, 9.81 if g is None else g, str(path), payload, motors)
+
 
 
 def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float | int]:
     """Check a design with Pinocchio on random configurations.
 
     For a balanced design the reduced mass matrix is diagonal and constant,
-    the gravity torques vanish and the system CM stays at O.
+    the gravity torques vanish, the system CM stays at O and the momentum row
+    (:meth:`Robot.momentum_row`) is constant, so the plane normal is one.
 
     Args:
         robot: The robot to check.
@@ -281,7 +394,10 @@ def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float
         ``configurations``; ``max_off_diagonal`` [kg m^2];
         ``max_diagonal_change`` (largest change of any h_ii from its value at
         q = 0) [kg m^2]; ``max_gravity_torque`` [N m] (at g = 9.81 m/s^2
-        along -y whatever the robot's gravity); ``max_cm_offset`` [m].
+        along -y whatever the robot's gravity); ``max_cm_offset`` [m];
+        ``max_plane_variation``: the largest ``|k(q) / k1(q) - lambda|`` [-], the
+        plane normal at a configuration against ``lambda``, the normal of the
+        mean momentum row (:meth:`Robot.mean_momentum_row`).
     """
     if not isinstance(robot, Robot):
         raise ParamsError("robot", robot, f"robot = {shown(robot)} is not a Robot; give load_robot(...) or "
@@ -297,9 +413,11 @@ def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float
     rng = np.random.default_rng(seed)
     qs = rng.uniform(-np.pi, np.pi, size=(n, 3))
     H0 = np.diag(robot.mass_matrix(np.zeros(3)))
+    k0 = robot.mean_momentum_row()
+    lam = k0 / k0[0]
     saved = robot.model.gravity.linear.copy()
     robot.model.gravity.linear = np.array([0.0, -9.81, 0.0])
-    off = diag = grav = cm = 0.0
+    off = diag = grav = cm = plane = 0.0
     try:
         for q in qs:
             H = robot.mass_matrix(q)
@@ -307,7 +425,9 @@ def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float
             diag = max(diag, float(np.abs(np.diag(H) - H0).max()))
             grav = max(grav, float(np.abs(robot.gravity(q)).max()))
             cm = max(cm, float(np.linalg.norm(robot.center_of_mass(q))))
+            k = robot.momentum_row(q)
+            plane = max(plane, float(np.abs(k / k[0] - lam).max()))
     finally:
         robot.model.gravity.linear = saved
     return {"configurations": n, "max_off_diagonal": off, "max_diagonal_change": diag,
-            "max_gravity_torque": grav, "max_cm_offset": cm}
+            "max_gravity_torque": grav, "max_cm_offset": cm, "max_plane_variation": plane}
