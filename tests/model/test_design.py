@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
 from zrm_pin import TABLE_I, ParamsError, analytic
-from zrm_pin.model.design import balance_residual, balance_system, solve_balance
+from zrm_pin.model.design import CONDITIONS, balance_residual, balance_system, solve_balance
 
 from ..conftest import random_params
 
@@ -73,3 +75,63 @@ def test_bad_weights_are_rejected():
         solve_balance(TABLE_I, weights=[1.0] * 8 + [0.0])
     with pytest.raises(ParamsError, match="near"):
         solve_balance(TABLE_I, near=[np.nan] * 9)
+
+
+def test_all_links_movable_is_the_default():
+    """Naming all nine links movable gives the same design, to the bit, as not naming any."""
+    rng = np.random.default_rng(6)
+    for p in [TABLE_I] + [random_params(rng) for _ in range(10)]:
+        for kw in ({}, {"near": p.lc}):
+            assert solve_balance(p, **kw) == solve_balance(p, movable=range(1, 10), **kw)
+
+
+def test_movable_links_meet_eq10_and_the_others_stay():
+    """With six or more movable links of full rank, Eq. (10) is met and the fixed links keep their lc."""
+    rng = np.random.default_rng(7)
+    A_, _ = balance_system(TABLE_I)
+    done = 0
+    for cols in itertools.combinations(range(9), 6):
+        if np.linalg.matrix_rank(A_[:, cols]) < 6:
+            continue
+        q = solve_balance(TABLE_I, near=TABLE_I.lc, movable=[c + 1 for c in cols])
+        assert np.abs(balance_residual(q)).max() < 1e-14
+        fixed = [i for i in range(9) if i not in cols]
+        assert np.all(np.array(q.lc)[fixed] == np.array(TABLE_I.lc)[fixed])
+        done += 1
+    assert done > 10
+    # least change: moves in the null space of the movable columns only add
+    cols = [0, 1, 2, 4, 7, 8]
+    q = solve_balance(TABLE_I, near=TABLE_I.lc, movable=[c + 1 for c in cols])
+    d = np.subtract(q.lc, TABLE_I.lc)[cols]
+    null = np.linalg.svd(A_[:, cols])[2][np.linalg.matrix_rank(A_[:, cols]):]
+    for _ in range(20):
+        other = d + null.T @ rng.normal(scale=0.01, size=len(null))
+        assert np.sum(other**2) >= np.sum(d**2) - 1e-18
+
+
+def test_unmet_conditions_are_named_with_the_links_to_allow():
+    """Movable links that leave conditions untouched raise one line naming exactly those and the links to add."""
+    A_, _ = balance_system(TABLE_I)
+    for movable in ([1, 2, 3], [1, 2, 3, 4, 5, 6, 7], [1, 4, 6, 8, 9]):
+        cols = [j - 1 for j in movable]
+        untouched = [k for k in range(6) if not np.any(A_[k, cols])]
+        if not untouched:  # five links touch all six conditions, but cannot meet them all
+            with pytest.raises(ParamsError, match="together with the others"):
+                solve_balance(TABLE_I, near=TABLE_I.lc, movable=movable)
+            continue
+        with pytest.raises(ParamsError, match="also let") as exc:
+            solve_balance(TABLE_I, near=TABLE_I.lc, movable=movable)
+        text = str(exc.value)
+        assert "\n" not in text
+        named = [name for name, _ in CONDITIONS if f" {name}" in text or f"{name}," in text]
+        assert named == [CONDITIONS[k][0] for k in untouched]
+        others = sorted({j + 1 for k in untouched for j in np.flatnonzero(A_[k]) if j not in cols})
+        assert text.endswith("move") and all(str(j) in text.split("also let")[1] for j in others)
+
+
+@pytest.mark.parametrize("bad", [[0], [10], [1, 1], [], "123", [True], [1.0], 5])
+def test_bad_movable_is_rejected(bad):
+    """Movable links that are not distinct link numbers 1..9 are refused in one line."""
+    with pytest.raises(ParamsError, match="movable") as exc:
+        solve_balance(TABLE_I, near=TABLE_I.lc, movable=bad)
+    assert "\n" not in str(exc.value)

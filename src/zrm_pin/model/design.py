@@ -16,18 +16,36 @@ subject to ``A lc = r``. Defaults:
   because every printed value of Table I carries the same rounding error
   (half a unit in the fourth decimal).
 
-"Table I made exact" is ``solve_balance(TABLE_I, near=TABLE_I.lc)``.
+"Table I made exact" is ``solve_balance(TABLE_I, near=TABLE_I.lc)``. With ``movable`` only some links'
+``lc`` change (the others stay at ``near``); when those cannot meet every condition, the error names the
+conditions left unmet (:data:`CONDITIONS`) and the links to let move as well.
 """
 
 from __future__ import annotations
 
+import itertools
+from collections.abc import Iterable
 from dataclasses import replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._checks import shown
 from ..errors import ParamsError
 from .parameters import Params
+
+#: The six conditions of Eq. (10), in the rows of :func:`balance_system`: (name, what it holds).
+CONDITIONS = (
+    ("g1", "static balance: the CM's q1 term"),
+    ("g2", "static balance: the CM's q2 term"),
+    ("g3", "static balance: the CM's q3 term"),
+    ("h12", "a diagonal H: h12 = 0"),
+    ("h13", "a diagonal H: h13 = 0"),
+    ("h23", "a diagonal H: h23 = 0"),
+)
+
+#: Largest ``|A lc - r|`` of a solution, relative to the size of the system's terms.
+BALANCE_RTOL = 1e-9
 
 
 def balance_system(p: Params) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -59,7 +77,64 @@ def balance_residual(p: Params) -> NDArray[np.float64]:
     return A @ np.asarray(p.lc) - r
 
 
-def solve_balance(p: Params, weights: ArrayLike | None = None, near: ArrayLike | None = None) -> Params:
+def _tolerance(A: NDArray[np.float64], r: NDArray[np.float64], x: NDArray[np.float64]) -> float:
+    """Return the largest ``|A x - r|`` [kg m] that is rounding for a system of this size."""
+    scale = max(float(np.abs(r).max()), float(np.abs(A).max() * np.abs(x).max()), 1e-300)
+    return BALANCE_RTOL * scale
+
+
+def unmet_conditions(p: Params) -> list[int]:
+    """Return the rows of Eq. (10) (indices into :data:`CONDITIONS`) that ``p`` does not meet to rounding."""
+    A, r = balance_system(p)
+    x = np.asarray(p.lc, dtype=float)
+    gaps = np.abs(A @ x - r)
+    return [k for k in range(len(r)) if not gaps[k] <= _tolerance(A, r, x)]
+
+
+def condition_text(rows: Iterable[int]) -> str:
+    """Return conditions of Eq. (10) for a message: ``"condition h23 (a diagonal H: h23 = 0)"`` for one,
+    ``"conditions g3, h23"`` for several.
+
+    Args:
+        rows: Row indices into :data:`CONDITIONS` (0..5).
+    """
+    rows = list(rows)
+    if len(rows) == 1:
+        name, meaning = CONDITIONS[rows[0]]
+        return f"condition {name} of Eq. (10) ({meaning})"
+    return f"conditions {', '.join(CONDITIONS[k][0] for k in rows)} of Eq. (10)"
+
+
+def links_text(links: Iterable[int], joint: str = "or") -> str:
+    """Return link numbers (1-based) for a message: ``"link 9"``, ``"links 8 or 9"``, ``"links 1, 2 and 3"``."""
+    items = [str(j) for j in links]
+    if len(items) == 1:
+        return f"link {items[0]}"
+    return f"links {', '.join(items[:-1])} {joint} {items[-1]}"
+
+
+def _movable(movable: Iterable[int] | None) -> list[int]:
+    """Return the 0-based columns of the links that may move (1-based link numbers, each once)."""
+    if movable is None:
+        return list(range(9))
+    if isinstance(movable, (str, bytes)) or not isinstance(movable, Iterable):
+        raise ParamsError("movable", movable, f"movable = {shown(movable)} is not a list of links; give link numbers "
+                          "1..9, e.g. [1, 5, 9]")
+    items = list(itertools.islice(movable, 10))
+    cols: list[int] = []
+    for j in items:
+        if isinstance(j, (bool, np.bool_)) or not isinstance(j, (int, np.integer)) or not 1 <= j <= 9:
+            raise ParamsError("movable", movable, f"movable holds {shown(j)}, not a link number; give links 1..9")
+        if int(j) - 1 in cols:
+            raise ParamsError("movable", movable, f"movable names link {int(j)} twice; give each link once")
+        cols.append(int(j) - 1)
+    if not cols:
+        raise ParamsError("movable", movable, "movable names no link; give the links whose CM may move (1..9)")
+    return sorted(cols)
+
+
+def solve_balance(p: Params, weights: ArrayLike | None = None, near: ArrayLike | None = None,
+                  movable: Iterable[int] | None = None) -> Params:
     """Solve Eq. (10) for the nine ``lc`` by weighted least change.
 
     Args:
@@ -68,13 +143,17 @@ def solve_balance(p: Params, weights: ArrayLike | None = None, near: ArrayLike |
             when ``near`` is None, else ones (see the module docstring).
         near: Nine CM distances [m] to stay nearest to. Default: zeros
             (the weighted minimum-norm solution).
+        movable: The links (numbers 1..9) whose ``lc`` may change; the others keep
+            their value of ``near`` (or 0 m). Default: all nine.
 
     Returns:
         A new :class:`Params` whose ``lc`` satisfies Eq. (10) to rounding.
 
     Raises:
-        ParamsError: Weights or ``near`` are not nine finite values (weights > 0).
-            Or Eq. (10) cannot be solved to rounding (an ill-conditioned system).
+        ParamsError: Weights or ``near`` are not nine finite values (weights > 0), ``movable`` is not a list of
+            distinct link numbers. Or Eq. (10) cannot be solved to rounding: with ``movable``, the message names
+            the conditions the links allowed to move cannot meet and the links to allow; with all nine, the
+            system is ill-conditioned.
     """
     A, r = balance_system(p)
     if weights is None:
@@ -86,17 +165,33 @@ def solve_balance(p: Params, weights: ArrayLike | None = None, near: ArrayLike |
     x0 = np.zeros(9) if near is None else np.asarray(near, dtype=float).reshape(-1)
     if x0.shape != (9,) or not np.all(np.isfinite(x0)):
         raise ParamsError("near", near, "near must be nine finite CM distances [m]")
-    winv = 1.0 / w
-    # x = x0 + W^-1 A^T (A W^-1 A^T)^-1 (r - A x0)
+    cols = _movable(movable)
+    As, winv = np.ascontiguousarray(A[:, cols]), 1.0 / w[cols]
+    b = r - A @ x0
+    x = x0.copy()
     with np.errstate(all="ignore"):
-        try:
-            y = np.linalg.solve((A * winv) @ A.T, r - A @ x0)
-        except np.linalg.LinAlgError:
-            y = np.full(len(r), np.nan)
-        x = x0 + winv * (A.T @ y)
-        gap = np.abs(A @ x - r).max()
-        scale = max(float(np.abs(r).max()), float(np.abs(A).max() * np.abs(x).max()), 1e-300)
-    if not (np.all(np.isfinite(x)) and gap <= 1e-9 * scale):
-        raise ParamsError("lc", tuple(x.tolist()), "Eq. (10) cannot be solved to rounding for these lengths, masses "
-                          "and weights (the system is ill-conditioned); check the values and their units (SI)")
-    return replace(p, lc=tuple(float(v) for v in x))
+        if len(cols) >= len(r) and np.linalg.matrix_rank(As) == len(r):
+            # x = x0 + W^-1 A^T (A W^-1 A^T)^-1 (r - A x0)
+            try:
+                y = np.linalg.solve((As * winv) @ As.T, b)
+            except np.linalg.LinAlgError:
+                y = np.full(len(r), np.nan)
+            x[cols] += winv * (As.T @ y)
+        else:  # fewer links than conditions, or dependent columns: least squares, least weighted change
+            sw = np.sqrt(winv)
+            x[cols] += sw * np.linalg.lstsq(As * sw, b, rcond=None)[0]
+        gaps = np.abs(A @ x - r)
+        tol = _tolerance(A, r, x)
+    if np.all(np.isfinite(x)) and gaps.max() <= tol:
+        return replace(p, lc=tuple(float(v) for v in x))
+    if len(cols) < 9 and np.all(np.isfinite(x)):
+        unmet = [k for k in range(len(r)) if gaps[k] > tol]
+        others = sorted({j + 1 for k in unmet for j in np.flatnonzero(A[k]) if j not in cols})
+        moving = links_text([j + 1 for j in cols], "and")
+        untouched = all(not np.any(A[k, cols]) for k in unmet)
+        why = "untouched by them" if untouched else "not met by them together with the others"
+        raise ParamsError("movable", [j + 1 for j in cols],
+                          f"{condition_text(unmet)} cannot be met by moving the CMs of {moving} ({why}); "
+                          f"also let {links_text(others)} move")
+    raise ParamsError("lc", tuple(x.tolist()), "Eq. (10) cannot be solved to rounding for these lengths, masses "
+                      "and weights (the system is ill-conditioned); check the values and their units (SI)")
