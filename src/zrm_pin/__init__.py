@@ -36,7 +36,9 @@ if TYPE_CHECKING:
     from .limits import DEFAULT_LIMITS, Limits
     from .model import analytic
     from .model.design import solve_balance
-    from .model.parameters import TABLE_I, Params, load_params, save_params
+    from .model.hardware import Friction, Motors, Payload
+    from .model.parameters import TABLE_I, Design, Params, load_design, load_params, save_params
+    from .model.rebalance import rebalance
     from .model.robot import Robot, load_robot
     from .motion import Motion, plan
     from .planning.ik import ik_on_plane
@@ -54,6 +56,9 @@ _EXPORTS = {
                      "TimingError", "UrdfError", "ViewerError", "ZrmError"), ".errors"),
     "DEFAULT_LIMITS": ".limits", "Limits": ".limits",
     "solve_balance": ".model.design",
+    "Friction": ".model.hardware", "Motors": ".model.hardware", "Payload": ".model.hardware",
+    "Design": ".model.parameters", "load_design": ".model.parameters",
+    "rebalance": ".model.rebalance",
     "TABLE_I": ".model.parameters", "Params": ".model.parameters", "load_params": ".model.parameters",
     "save_params": ".model.parameters",
     "Robot": ".model.robot", "load_robot": ".model.robot",
@@ -96,11 +101,15 @@ __all__ = [
     "Arm",
     "ChoiceError",
     "DEFAULT_LIMITS",
+    "Design",
+    "Friction",
     "InputFileError",
     "Limits",
     "Motion",
+    "Motors",
     "Params",
     "ParamsError",
+    "Payload",
     "PlanningError",
     "Robot",
     "SimulationError",
@@ -111,10 +120,12 @@ __all__ = [
     "ZrmError",
     "analytic",
     "ik_on_plane",
+    "load_design",
     "load_params",
     "load_robot",
     "plan",
     "reach",
+    "rebalance",
     "save_params",
     "simulate",
     "solve_balance",
