@@ -11,7 +11,13 @@ motor torques, ``n_z = -1^T (H qdd + V + G)``, and splits into four shares whose
 * **off-plane**: ``-h11 lambda . qdd_ref = -h11 b''``, the constant diagonal of H turning the planned
   (reference) motion off its plane ``lambda . q = b`` (Eq. 14);
 * **feedback** (simulation only): ``-h11 lambda . (qdd - qdd_ref)``, the same for the run's deviation
-  from its reference (tracking error, capped motors);
+  from its reference (tracking error: capped motors, a controller's model that is not the plant's, joint
+  friction the controller does not cancel). Friction is internal to the arm but at the three motor joints,
+  whose bearings hold the links on the base, and the moment about O is the rate of the arm's angular
+  momentum whatever the torques that cause it: friction adds no share of its own but, left
+  uncompensated, drives the run off its reference and off its plane, and that shows here (with the
+  computed-torque law on the exact design, ``n_z`` is the base joints' friction seen through the
+  high-pass ``s^2 / (s^2 + Kd s + Kp)``: its changes reach the base, its steady part the feedback absorbs);
 * **coupling**: the rest of the dynamic part, ``-1^T ((H - diag H) qdd + V)``: the off-diagonal terms
   of H and their centripetal terms, which only a design that misses Eq. (10) has.
 
@@ -93,6 +99,10 @@ class ReactionVerdict:
         run_off_plane: Largest ``|b(q) - b(q_start)|`` of the simulated run [rad], None for a plan.
         tracking_error: Largest ``|q - q_ref|`` [rad], None for a plan.
         saturated: Whether the motors were capped below what the controller asked.
+        friction_mismatch: Peak of the joint friction the motors feel that the controller's compensation
+            does not cancel, ``|S^T tau_f - nominal|`` [N m] (0 for a plan or without friction).
+        joint_friction: Peak of the joint friction the motors feel, ``|S^T tau_f|`` [N m] (0 for a plan or
+            without friction).
         reasons: The shares that make it not reactionless, largest first (empty when reactionless).
     """
 
@@ -116,6 +126,8 @@ class ReactionVerdict:
     tracking_error: float | None
     saturated: bool
     reasons: tuple[Reason, ...]
+    friction_mismatch: float = 0.0
+    joint_friction: float = 0.0
 
     @property
     def text(self) -> str:
@@ -130,7 +142,8 @@ class ReactionVerdict:
         """Return the figures behind the verdict (SI units: N m, kg m, kg m^2, m, m/s^2, rad)."""
         names = ("gravity_moment", "dynamic_moment", "off_plane_moment", "feedback_moment", "coupling_moment",
                  "balance_residual", "cm_residual", "coupling_residual", "off_diagonal_inertia", "cm_offset",
-                 "gravity", "off_plane", "plane_change", "run_off_plane", "tracking_error", "saturated")
+                 "gravity", "off_plane", "plane_change", "run_off_plane", "tracking_error", "saturated",
+                 "friction_mismatch", "joint_friction")
         return {name: getattr(self, name) for name in names}
 
     def summary(self) -> dict[str, Any]:
@@ -156,7 +169,8 @@ def check_tolerance(value: object, error: ErrorClass) -> float:
 def reaction_verdict(design: Arm | Robot, q: ArrayLike, qdd: ArrayLike, wrench: ArrayLike,
                      static_wrench: ArrayLike, tolerance: float = DEFAULT_TOLERANCE, *,
                      q_ref: ArrayLike | None = None, qdd_ref: ArrayLike | None = None,
-                     saturated: bool = False) -> ReactionVerdict:
+                     saturated: bool = False, friction_mismatch: float = 0.0,
+                     joint_friction: float = 0.0) -> ReactionVerdict:
     """Judge a sampled motion: reactionless or not, and why not.
 
     Args:
@@ -168,11 +182,17 @@ def reaction_verdict(design: Arm | Robot, q: ArrayLike, qdd: ArrayLike, wrench: 
         q_ref, qdd_ref: A simulated run's reference [rad, rad/s^2], (N, 3); None for a plan (the motion
             is its own reference).
         saturated: Whether the motors were capped below what the controller asked.
+        friction_mismatch: Peak joint friction at the motors the controller did not cancel [N m], >= 0.
+        joint_friction: Peak joint friction at the motors [N m], >= 0. ``simulate`` gives both; the feedback
+            reason names the friction not cancelled when it is more than :data:`REASON_SHARE` of the joint
+            friction (not, or not fully, compensated; or compensated where there is none), else, if there is
+            friction, that it was compensated at the control instants only.
 
     Raises:
         PlanningError: For a plan (no ``q_ref``): a design that is not an arm or a robot, samples that are not
             finite real arrays of one length N >= 1 and of the shapes above, a tolerance that is not a finite
-            number >= 0 (:func:`plan` checks it first), or ``saturated`` not true or false.
+            number >= 0 (:func:`plan` checks it first), ``saturated`` not true or false, or friction figures
+            that are not finite numbers >= 0.
         SimulationError: The same for a run (``q_ref`` given); also ``q_ref`` without ``qdd_ref`` or the reverse.
     """
     simulated = q_ref is not None or qdd_ref is not None
@@ -185,6 +205,8 @@ def reaction_verdict(design: Arm | Robot, q: ArrayLike, qdd: ArrayLike, wrench: 
         raise error(f"design is a {type(design).__name__}, not an Arm or a Robot; give zrm_pin.Arm.exact() "
                     "(or another Arm) or its .robot")
     saturated = flag(saturated, "saturated", error, "the motors were capped")
+    mismatch, felt = (_torque(x, name, error) for x, name in ((friction_mismatch, "friction_mismatch"),
+                                                               (joint_friction, "joint_friction")))
     tol = check_tolerance(tolerance, error)
     q = _rows(q, "q", "rad", error)
     n = len(q)
@@ -212,7 +234,8 @@ def reaction_verdict(design: Arm | Robot, q: ArrayLike, qdd: ArrayLike, wrench: 
         gravity=float(np.linalg.norm(robot.model.gravity.linear)),
         off_plane=_peak(b_ref - b_ref[0]), plane_change=float(b_ref[-1] - b_ref[0]),
         run_off_plane=_peak(b_run - b_run[0]) if simulated else None,
-        tracking_error=_peak(q - qr) if simulated else None, saturated=bool(saturated), reasons=())
+        tracking_error=_peak(q - qr) if simulated else None, saturated=bool(saturated), reasons=(),
+        friction_mismatch=mismatch, joint_friction=felt)
     return v if v.reactionless else replace(v, reasons=_reasons(v))
 
 
@@ -243,6 +266,13 @@ def _reasons(v: ReactionVerdict) -> tuple[Reason, ...]:
             return "Eq. (10) residual unknown: a robot carries no parameters; give the Arm, not its robot, to see it"
         return f"the design misses Eq. (10)'s {rows} rows by {_n(value, 'kg m')}"
 
+    causes = ["motors capped"] if v.saturated else []
+    if v.friction_mismatch > REASON_SHARE * v.joint_friction:
+        causes.append(f"joint friction at the motors not cancelled, up to {_n(v.friction_mismatch, 'N m')}")
+    elif v.joint_friction > 0:
+        causes.append(f"joint friction up to {_n(v.joint_friction, 'N m')} at the motors compensated at the control "
+                      "instants only")
+    why = f" ({', '.join(causes)})" if causes else ""
     texts = {
         "gravity": (v.gravity_moment,
                     f"gravity ({_n(v.gravity, 'm/s^2')}) acts on a CM up to {_n(v.cm_offset, 'm')} from O "
@@ -254,7 +284,7 @@ def _reasons(v: ReactionVerdict) -> tuple[Reason, ...]:
                       f"{_n(v.plane_change, 'rad')} from it: {_n(v.off_plane_moment, 'N m')} through h11 b''"),
         "feedback": (v.feedback_moment,
                      f"feedback: the run strays up to {_n(v.tracking_error or 0.0, 'rad')} from its reference"
-                     f"{' (motors capped)' if v.saturated else ''} and up to {_n(v.run_off_plane or 0.0, 'rad')} "
+                     f"{why} and up to {_n(v.run_off_plane or 0.0, 'rad')} "
                      f"off the plane: {_n(v.feedback_moment, 'N m')}"),
         "coupling": (v.coupling_moment,
                      f"H has off-diagonal terms up to {_n(v.off_diagonal_inertia, 'kg m^2')} "
@@ -264,6 +294,14 @@ def _reasons(v: ReactionVerdict) -> tuple[Reason, ...]:
     floor = REASON_SHARE * v.peak_base_moment
     found = [Reason(cause, moment, text) for cause, (moment, text) in texts.items() if moment >= floor]
     return tuple(sorted(found, key=lambda r: -r.moment))
+
+
+def _torque(value: object, name: str, error: ErrorClass) -> float:
+    """Return a peak torque [N m] as a finite float >= 0, or raise ``error`` saying what to give."""
+    v = finite(value, name, error, bound=None)
+    if v < 0:
+        raise error(f"{name} = {shown(value)} N m is negative; give a peak torque >= 0 [N m]")
+    return v
 
 
 def _peak(x: NDArray[np.float64]) -> float:

@@ -4,7 +4,11 @@ Modules, in the order a run goes through them:
 
 * :mod:`~zrm_pin.simulation.simulator`: :func:`simulate`, the entry point: input checks, reference
   sampling and its check against the limits (:class:`LimitsWarning`), backend choice;
-* :mod:`~zrm_pin.simulation.control`: the computed-torque law (:class:`Gains`, :class:`ComputedTorque`);
+* :mod:`~zrm_pin.simulation.control`: the computed-torque law (:class:`Gains`, :class:`ComputedTorque`), on
+  the controller's model (``simulate(..., controller=...)``: the plant's, or a nominal arm's), with an
+  optional friction compensation;
+* :mod:`~zrm_pin.simulation.friction`: joint friction, ``-(c tanh(qd / eps) + v qd)`` at the nine tree
+  joints, and its reflection on the motors through the closures (:class:`TreeFriction`);
 * :mod:`~zrm_pin.simulation.closed_loop`: the constrained dynamics of the tree (:class:`ClosedLoop`) and
   the control loop, in Python (:func:`~zrm_pin.simulation.closed_loop.python_loop`, the reference) and
   compiled (:func:`~zrm_pin.simulation.closed_loop.compiled_run`, ``_simloop.cpp``);
@@ -12,7 +16,9 @@ Modules, in the order a run goes through them:
   and tip, :func:`observe`);
 * :mod:`~zrm_pin.simulation.held_timing`: a time-optimal timing whose closed-loop torques keep the limits
   (:func:`held_time_optimal`, TOPPRA held on the controller's clock) and where TOPPRA's own overrun comes
-  from (:func:`diagnose_overrun`).
+  from (:func:`diagnose_overrun`);
+* :mod:`~zrm_pin.simulation.friction_study`: what friction does to the base moment of a reactionless
+  motion, compensated and not, and why (:func:`friction_study`).
 
 Every function takes a :class:`~zrm_pin.model.robot.Robot` or an :class:`~zrm_pin.arm.Arm` (its robot;
 :func:`simulate` also checks the reference against the arm's joint limits and gives the verdict the
@@ -24,6 +30,8 @@ the argument and the fix; the private ``_inputs`` holds the checks only a simula
 
 from .closed_loop import BAUMGARTE, ClosedLoop, closed_loop_acceleration, compiled_available, compiled_loop
 from .control import ComputedTorque, Gains
+from .friction import SMOOTHING, TreeFriction, friction_torques
+from .friction_study import DEFAULT_FRICTION, FrictionCase, FrictionStudy, friction_study
 from .held_timing import HeldTiming, Overrun, diagnose_overrun, held_time_optimal
 from .result import SimulationResult, observe
 from .simulator import BACKENDS, MAX_DT, MAX_STEPS, MIN_DT, ON_LIMITS, SINGULARITIES, LimitsWarning, Reference, simulate
@@ -33,6 +41,9 @@ __all__ = [
     "BAUMGARTE",
     "ClosedLoop",
     "ComputedTorque",
+    "DEFAULT_FRICTION",
+    "FrictionCase",
+    "FrictionStudy",
     "Gains",
     "HeldTiming",
     "LimitsWarning",
@@ -43,11 +54,15 @@ __all__ = [
     "Overrun",
     "Reference",
     "SINGULARITIES",
+    "SMOOTHING",
     "SimulationResult",
+    "TreeFriction",
     "closed_loop_acceleration",
     "compiled_available",
     "compiled_loop",
     "diagnose_overrun",
+    "friction_study",
+    "friction_torques",
     "held_time_optimal",
     "observe",
     "simulate",

@@ -20,11 +20,14 @@ from ..model.robot import Robot
 from ..timing._inputs import _rows
 
 
-def robot_of(value: object, error: ErrorClass = SimulationError) -> Robot:
-    """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or the robot itself."""
+def robot_of(value: object, error: ErrorClass = SimulationError, name: str = "robot") -> Robot:
+    """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or the robot itself.
+
+    ``name`` is what the message calls the argument (``"robot"``, ``"controller"``).
+    """
     robot = value.robot if isinstance(value, Arm) else value
     if not isinstance(robot, Robot):
-        raise error(f"robot is a {type(value).__name__}, not a Robot or an Arm; give zrm_pin.Arm.exact() "
+        raise error(f"{name} is a {type(value).__name__}, not a Robot or an Arm; give zrm_pin.Arm.exact() "
                     "(or another Arm), its .robot or zrm_pin.load_robot(...)")
     return robot
 

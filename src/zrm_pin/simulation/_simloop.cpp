@@ -1,9 +1,11 @@
 // The control loop of zrm_pin.simulation, compiled: the same computation as its Python loop.
 //
-// Per control period dt: the computed torque from the sampled state (zero-order hold), then classical
-// RK4 on Pinocchio's constraint dynamics (four constraintDynamics calls), and the centroidal momentum
-// rate of the sampled state, from which Python forms the base wrench. The model is rebuilt here from
-// the Python model's numbers (joints, placements, inertias, closures), so no Pinocchio object crosses
+// Per control period dt: the computed torque from the sampled state (zero-order hold), on the controller's
+// model (this loop's own, or another ClosedLoop's), with an optional nominal friction compensation; then
+// classical RK4 on Pinocchio's constraint dynamics (four constraintDynamics calls), the plant's joint
+// friction -(c tanh(v / eps) + v_c v) evaluated at every stage; and the centroidal momentum rate of the
+// sampled state, from which Python forms the base wrench. The model is rebuilt here from the Python
+// model's numbers (joints, placements, inertias, armature, closures), so no Pinocchio object crosses
 // the boundary; tests/simulation/test_closed_loop.py checks that both models give the same accelerations.
 // Units: SI throughout (rad, rad/s, rad/s^2, N m, m, kg).
 
@@ -15,6 +17,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <tuple>
@@ -29,16 +32,26 @@ using Mat4 = Eigen::Matrix4d;
 using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using Inertia10 = Eigen::Matrix<double, 10, 1>;  // mass, lever (3), Ixx, Ixy, Iyy, Ixz, Iyz, Izz
 using Closure = std::tuple<int, Mat4, int, Mat4>;  // joint1, placement1, joint2, placement2
+using Friction = std::tuple<Vec, Vec, double>;     // Coulomb [N m], viscous [N m s/rad] per joint, eps [rad/s]
 
 namespace {
 
 pin::SE3 se3(const Mat4& T) { return pin::SE3(T.topLeftCorner<3, 3>(), T.topRightCorner<3, 1>()); }
 
+// The joints' friction torques -(c tanh(v / eps) + v_c v) [N m] (zero without friction).
+Vec friction_torques(const std::optional<Friction>& f, const Vec& v) {
+  if (!f) return Vec::Zero(v.size());
+  const auto& [c, visc, eps] = *f;
+  Vec out(v.size());
+  for (Eigen::Index i = 0; i < v.size(); ++i) out[i] = -(c[i] * std::tanh(v[i] / eps) + visc[i] * v[i]);
+  return out;
+}
+
 class ClosedLoop {
  public:
   ClosedLoop(const std::vector<int>& parents, const std::vector<Mat4>& placements,
              const std::vector<Inertia10>& inertias, const Vec3& gravity, const std::vector<Closure>& closures,
-             double baumgarte_kp, double baumgarte_kd, double accuracy, double mu, int max_iter)
+             double baumgarte_kp, double baumgarte_kd, double accuracy, double mu, int max_iter, const Vec& armature)
       : prox_(accuracy, mu, max_iter) {
     if (parents.size() != placements.size() || parents.size() != inertias.size())
       throw std::invalid_argument("parents, placements and inertias must have one entry per joint");
@@ -52,6 +65,8 @@ class ClosedLoop {
       model_.appendBodyToJoint(id, pin::Inertia(in[0], in.segment<3>(1), I), pin::SE3::Identity());
     }
     model_.gravity.linear(gravity);
+    if (armature.size() != model_.nv) throw std::invalid_argument("armature must have one entry per joint");
+    model_.armature = armature;
     data_ = pin::Data(model_);
     aux_ = pin::Data(model_);
     for (const auto& [j1, M1, j2, M2] : closures) {
@@ -76,8 +91,13 @@ class ClosedLoop {
   }
 
   // The closed loop over the reference samples (row k at t = k dt); see zrm_pin.simulation.closed_loop.python_loop.
+  // The law uses the controller's model and its map S_controller (this loop's model and S if none), and
+  // compensates the nominal friction `compensation` (on the controller's tree) if given; the plant's joints
+  // carry `friction` if given.
   py::dict run(const Rows& S, const std::vector<int>& motor, const Rows& q_ref, const Rows& qd_ref,
-               const Rows& qdd_ref, double dt, double Kp, double Kd, std::optional<Vec3> cap, bool control) {
+               const Rows& qdd_ref, double dt, double Kp, double Kd, std::optional<Vec3> cap, bool control,
+               ClosedLoop* controller, std::optional<Rows> S_controller, std::optional<Friction> friction,
+               std::optional<Friction> compensation) {
     const int nv = model_.nv;
     const Eigen::Index n1 = q_ref.rows();
     if (S.rows() != nv || S.cols() != 3 || motor.size() != 3 || q_ref.cols() != 3 || qd_ref.rows() != n1 ||
@@ -85,14 +105,29 @@ class ClosedLoop {
       throw std::invalid_argument("run: S is (nv, 3), motor has 3 indices, the references are (N, 3) with N >= 1");
     for (int i : motor)
       if (i < 0 || i >= nv) throw std::invalid_argument("run: a motor index is outside the tree");
+    if ((controller == nullptr) != !S_controller)
+      throw std::invalid_argument("run: give the controller and S_controller together, or neither");
+    ClosedLoop& law = controller ? *controller : *this;
+    const Rows& Sc = S_controller ? *S_controller : S;
+    if (Sc.rows() != law.model_.nv || Sc.cols() != 3)
+      throw std::invalid_argument("run: S_controller is (nv of the controller, 3)");
+    check_friction(friction, nv, "friction");
+    check_friction(compensation, law.model_.nv, "compensation");
     Rows theta(n1, nv), vel(n1, nv), acc(n1, nv), tau_out(n1, 3), wanted_out(n1, 3), dp(n1, 3), dh(n1, 3),
-        com(n1, 3);
+        com(n1, 3), fric_out(n1, nv);
     tau_out.setZero();
     wanted_out.setZero();
+    fric_out.setZero();
     Vec th = S * q_ref.row(0).transpose(), v = S * qd_ref.row(0).transpose();
-    Vec tau9 = Vec::Zero(nv), a0(nv), a1(nv), a2(nv), a3(nv), v1(nv), v2(nv), v3(nv);
+    Vec tau9 = Vec::Zero(nv), a0(nv), a1(nv), a2(nv), a3(nv), v1(nv), v2(nv), v3(nv), vc;
     Vec3 q, qd, a_cmd, wanted, tau;
     Eigen::Index rows = n1;
+    // the plant's dynamics: the held motor torques plus the joints' friction at the stage's rates
+    auto dynamics = [&](const Vec& th_, const Vec& v_) -> Vec {
+      if (!friction) return pin::constraintDynamics(model_, data_, th_, v_, tau9, cms_, cds_, prox_);
+      return pin::constraintDynamics(model_, data_, th_, v_, Vec(tau9 + friction_torques(friction, v_)), cms_, cds_,
+                                     prox_);
+    };
     {
       py::gil_scoped_release release;
       for (Eigen::Index k = 0; k < n1; ++k) {
@@ -100,13 +135,16 @@ class ClosedLoop {
           for (int i = 0; i < 3; ++i) q[i] = th[motor[i]], qd[i] = v[motor[i]];
           a_cmd = qdd_ref.row(k).transpose() + Kd * (qd_ref.row(k).transpose() - qd) +
                   Kp * (q_ref.row(k).transpose() - q);
-          wanted = S.transpose() * pin::rnea(model_, aux_, S * q, S * qd, S * a_cmd);
+          vc = Sc * qd;
+          wanted = Sc.transpose() * pin::rnea(law.model_, law.aux_, Sc * q, vc, Sc * a_cmd);
+          if (compensation) wanted -= Sc.transpose() * friction_torques(compensation, vc);
           tau = cap ? Vec3(wanted.cwiseMax(-*cap).cwiseMin(*cap)) : wanted;
           for (int i = 0; i < 3; ++i) tau9[motor[i]] = tau[i];
           tau_out.row(k) = tau.transpose();
           wanted_out.row(k) = wanted.transpose();
         }
-        a0 = pin::constraintDynamics(model_, data_, th, v, tau9, cms_, cds_, prox_);
+        a0 = dynamics(th, v);
+        if (friction) fric_out.row(k) = friction_torques(friction, v).transpose();
         theta.row(k) = th.transpose();
         vel.row(k) = v.transpose();
         acc.row(k) = a0.transpose();
@@ -121,11 +159,11 @@ class ClosedLoop {
         if (k == n1 - 1) break;
         // RK4 over one control period with the torque held
         v1 = v + 0.5 * dt * a0;
-        a1 = pin::constraintDynamics(model_, data_, Vec(th + 0.5 * dt * v), v1, tau9, cms_, cds_, prox_);
+        a1 = dynamics(Vec(th + 0.5 * dt * v), v1);
         v2 = v + 0.5 * dt * a1;
-        a2 = pin::constraintDynamics(model_, data_, Vec(th + 0.5 * dt * v1), v2, tau9, cms_, cds_, prox_);
+        a2 = dynamics(Vec(th + 0.5 * dt * v1), v2);
         v3 = v + dt * a2;
-        a3 = pin::constraintDynamics(model_, data_, Vec(th + dt * v2), v3, tau9, cms_, cds_, prox_);
+        a3 = dynamics(Vec(th + dt * v2), v3);
         th += dt / 6.0 * (v + 2.0 * v1 + 2.0 * v2 + v3);
         v += dt / 6.0 * (a0 + 2.0 * a1 + 2.0 * a2 + a3);
       }
@@ -139,10 +177,19 @@ class ClosedLoop {
     out["momentum_rate_linear"] = Rows(dp.topRows(rows));
     out["momentum_rate_angular"] = Rows(dh.topRows(rows));
     out["com"] = Rows(com.topRows(rows));
+    out["friction"] = Rows(fric_out.topRows(rows));
     return out;
   }
 
  private:
+  static void check_friction(const std::optional<Friction>& f, int nv, const char* name) {
+    if (!f) return;
+    const auto& [c, visc, eps] = *f;
+    if (c.size() != nv || visc.size() != nv || !(eps > 0))
+      throw std::invalid_argument(std::string("run: ") + name + " has one Coulomb and one viscous value per joint "
+                                  "and a smoothing > 0");
+  }
+
   void check_size(const Vec& x, const char* name) const {
     if (x.size() != model_.nv) throw std::invalid_argument(std::string(name) + " must have nv entries");
   }
@@ -160,11 +207,14 @@ PYBIND11_MODULE(_simloop, m) {
   m.doc() = "The closed-loop simulation's control loop, compiled (see zrm_pin.simulation).";
   py::class_<ClosedLoop>(m, "ClosedLoop")
       .def(py::init<const std::vector<int>&, const std::vector<Mat4>&, const std::vector<Inertia10>&, const Vec3&,
-                    const std::vector<Closure>&, double, double, double, double, int>(),
+                    const std::vector<Closure>&, double, double, double, double, int, const Vec&>(),
            py::arg("parents"), py::arg("placements"), py::arg("inertias"), py::arg("gravity"), py::arg("closures"),
-           py::arg("baumgarte_kp"), py::arg("baumgarte_kd"), py::arg("accuracy"), py::arg("mu"), py::arg("max_iter"))
+           py::arg("baumgarte_kp"), py::arg("baumgarte_kd"), py::arg("accuracy"), py::arg("mu"), py::arg("max_iter"),
+           py::arg("armature"))
       .def_property_readonly("nv", &ClosedLoop::nv)
       .def("acceleration", &ClosedLoop::acceleration, py::arg("theta"), py::arg("v"), py::arg("tau"))
       .def("run", &ClosedLoop::run, py::arg("S"), py::arg("motor"), py::arg("q_ref"), py::arg("qd_ref"),
-           py::arg("qdd_ref"), py::arg("dt"), py::arg("Kp"), py::arg("Kd"), py::arg("cap"), py::arg("control"));
+           py::arg("qdd_ref"), py::arg("dt"), py::arg("Kp"), py::arg("Kd"), py::arg("cap"), py::arg("control"),
+           py::arg("controller") = nullptr, py::arg("S_controller") = py::none(), py::arg("friction") = py::none(),
+           py::arg("compensation") = py::none());
 }

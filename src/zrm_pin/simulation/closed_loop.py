@@ -1,13 +1,15 @@
 """The mechanism in the loop: constrained dynamics of the tree, and the control loop in Python and in C++.
 
-The state is the nine tree joint angles and rates; only the three base motors (tree joints ``j1, j2,
-j3``) get torques; the loop closures are Pinocchio ``RigidConstraintModel`` point constraints solved by
-``constraintDynamics`` (proximal, since a planar point constraint has one redundant row) with Baumgarte
-stabilisation (:class:`ClosedLoop`). The reduced 3-DOF equations are not used to move the arm: they are
-what the simulation is tested against.
+The state is the nine tree joint angles and rates; only the three base motors (tree joints ``j1, j2, j3``) get
+torques, and every tree joint its friction if the plant has some (:mod:`~zrm_pin.simulation.friction`, a
+function of the joint rates evaluated at every RK4 stage); the loop closures are Pinocchio
+``RigidConstraintModel`` point constraints solved by ``constraintDynamics`` (proximal, since a planar point
+constraint has one redundant row) with Baumgarte stabilisation (:class:`ClosedLoop`). The reduced 3-DOF
+equations are not used to move the arm: they are what the simulation is tested against.
 
 The control loop, per control period ``dt``: the torque of :class:`~zrm_pin.simulation.control.ComputedTorque`
-from the sampled motor state, held over the period (zero-order hold, as a digital controller does);
+(on the controller's model, which may differ from the plant's: then it gets its own model and data, in
+Python and in C++) from the sampled motor state, held over the period (zero-order hold, as a digital controller does);
 then classical fourth-order Runge-Kutta on the constraint dynamics over ``substeps`` equal sub-steps
 (four ``constraintDynamics`` calls each). :func:`python_loop` is the reference: it serves the
 ``python`` backend, the accuracy reference of ``zrm bench`` (``substeps > 1``) and the tests;
@@ -31,9 +33,11 @@ from ..model.robot import PROXIMAL
 from ..timing._inputs import _rows, _vector
 from ._inputs import robot_of
 from .control import ComputedTorque
+from .friction import SMOOTHING, TreeFriction, friction_of
 
 if TYPE_CHECKING:
     from ..arm import Arm
+    from ..model.hardware import Friction
     from ..model.robot import Robot
 
 try:
@@ -49,12 +53,14 @@ BAUMGARTE: tuple[float, float] = (2500.0, 100.0)
 
 
 class ClosedLoop:
-    """Forward dynamics of the constrained tree, with the motor torques on j1..j3.
+    """Forward dynamics of the constrained tree, with the motor torques on j1..j3 and the joints' friction.
 
     Args:
         robot: The robot (its model is shared; its closures are copied with the Baumgarte gains below), or an
             arm (its robot).
         baumgarte: Closure stabilisation gains (Kp [1/s^2], Kd [1/s]), each finite and >= 0.
+        friction: The plant's joint friction (None, or all zero: none).
+        smoothing: ``eps`` of its smooth sign [rad/s] (:data:`~zrm_pin.simulation.friction.SMOOTHING`).
 
     Attributes:
         model, data: The tree's Pinocchio model and a data of its own.
@@ -62,14 +68,19 @@ class ClosedLoop:
         baumgarte: The closure stabilisation gains (Kp [1/s^2], Kd [1/s]) as checked floats.
         prox: The proximal settings of :data:`zrm_pin.model.robot.PROXIMAL`.
         motor: Indices of the motor joints j1, j2, j3 in the tree's velocity vector, (3,).
+        friction: The friction on the tree (:class:`~zrm_pin.simulation.friction.TreeFriction`), or None.
 
     Raises:
-        SimulationError: Not a robot, or Baumgarte gains that are not two finite numbers >= 0.
+        SimulationError: Not a robot, Baumgarte gains that are not two finite numbers >= 0, a friction that
+            is not a friction model, or a bad smoothing.
     """
 
-    def __init__(self, robot: Robot | Arm, baumgarte: tuple[float, float] = BAUMGARTE) -> None:
+    def __init__(self, robot: Robot | Arm, baumgarte: tuple[float, float] = BAUMGARTE,
+                 friction: Friction | None = None, smoothing: float = SMOOTHING) -> None:
         robot = robot_of(robot)
         self.baumgarte = _baumgarte(baumgarte)
+        plant = friction_of(friction, "friction")
+        self.friction = None if plant is None else TreeFriction(robot, plant, smoothing)
         self.model, self.data = robot.model, robot.model.createData()
         self.cms, self.cds = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
         for cm in robot.constraint_models:
@@ -88,7 +99,8 @@ class ClosedLoop:
         Args:
             th: Tree joint angles [rad], (nv,).
             v: Tree joint rates [rad/s], (nv,).
-            tau_motor: Motor torques [N m], (3,); the other joints are passive.
+            tau_motor: Motor torques [N m], (3,); the other joints are passive. The joints' friction at
+                ``v`` is added.
 
         Raises:
             SimulationError: An argument is not of its size or not finite, or the accelerations are not
@@ -99,6 +111,8 @@ class ClosedLoop:
         v = _vector(v, "v", "rad/s", SimulationError, size=nv)
         tau = np.zeros(nv)
         tau[self.motor] = _vector(tau_motor, "tau_motor", "N m", SimulationError)
+        if self.friction is not None:
+            tau += self.friction._torques(v)
         a = pin.constraintDynamics(self.model, self.data, th, v, tau, self.cms, self.cds, self.prox)
         if not np.all(np.isfinite(a)):
             raise SimulationError("constraint dynamics returned non-finite accelerations; the mechanism reached "
@@ -151,6 +165,7 @@ class LoopRun:
         tau: Applied motor torques [N m], (N, 3) (zero in a passive run).
         tau_wanted: Torques the law asked for, before any cap [N m], (N, 3).
         wrench, static_wrench: Base wrench and its static part, [fx, fy, fz, nx, ny, nz] [N, N m], (N, 6).
+        friction: The joints' friction torques at the sampled states [N m], (N, nv) (zero without friction).
     """
 
     thetas: NDArray[np.float64]
@@ -160,6 +175,7 @@ class LoopRun:
     tau_wanted: NDArray[np.float64]
     wrench: NDArray[np.float64]
     static_wrench: NDArray[np.float64]
+    friction: NDArray[np.float64]
 
 
 def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray, dt: float,
@@ -168,15 +184,17 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
 
     Per control period: the torque of ``law`` from the sampled motor state (none if ``law`` is None),
     held over the period; then classical RK4 on the constraint dynamics over ``substeps`` sub-steps of
-    ``dt / substeps``. Stops at the first non-finite acceleration (the caller reports it).
+    ``dt / substeps``, the plant's friction (``loop.friction``) evaluated at every stage. Stops at the
+    first non-finite acceleration (the caller reports it).
 
     Args:
-        robot: The robot.
-        loop: Its constrained dynamics.
+        robot: The robot (the plant).
+        loop: Its constrained dynamics (with its friction).
         q_ref, qd_ref, qdd_ref: Reference samples at ``t = k dt`` [rad, rad/s, rad/s^2], (N, 3) each;
             the arm starts at ``q_ref[0]``, ``qd_ref[0]``.
         dt: Control period [s].
-        law: The control law, or None for a passive run (zero motor torque).
+        law: The control law (on the controller's model, the plant's or another), or None for a passive
+            run (zero motor torque).
         substeps: RK4 steps per control period (1: one step of ``dt``, as the compiled loop).
 
     Raises:
@@ -188,12 +206,17 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
     model, data, cms, cds, prox = loop.model, loop.data, loop.cms, loop.cds, loop.prox
     n1, nv = len(q_ref), model.nv
     thetas, vs, accs = np.zeros((n1, nv)), np.zeros((n1, nv)), np.zeros((n1, nv))
-    taus, wanted_all = np.zeros((n1, 3)), np.zeros((n1, 3))
+    taus, wanted_all, frictions = np.zeros((n1, 3)), np.zeros((n1, 3)), np.zeros((n1, nv))
     th, v, tau9 = S @ q_ref[0], S @ qd_ref[0], np.zeros(nv)
     h = dt / substeps
+    friction = loop.friction
 
-    def acc(th: NDArray, v: NDArray) -> NDArray:
-        return pin.constraintDynamics(model, data, th, v, tau9, cms, cds, prox)
+    if friction is None:
+        def acc(th: NDArray, v: NDArray) -> NDArray:
+            return pin.constraintDynamics(model, data, th, v, tau9, cms, cds, prox)
+    else:
+        def acc(th: NDArray, v: NDArray) -> NDArray:
+            return pin.constraintDynamics(model, data, th, v, tau9 + friction._torques(v), cms, cds, prox)
 
     rows = n1
     for k in range(n1):
@@ -203,6 +226,8 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
             taus[k], wanted_all[k] = tau, wanted
         a0 = acc(th, v)
         thetas[k], vs[k], accs[k] = th, v, a0
+        if friction is not None:
+            frictions[k] = friction._torques(v)
         if not np.all(np.isfinite(a0)):
             rows = k + 1
             break
@@ -221,7 +246,7 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
             v = v + h / 6.0 * (a0 + 2.0 * a1 + 2.0 * a2 + a3)
     thetas, vs, accs = thetas[:rows], vs[:rows], accs[:rows]
     wrench, static = robot.tree_wrenches(thetas, vs, accs)
-    return LoopRun(thetas, vs, accs, taus[:rows], wanted_all[:rows], wrench, static)
+    return LoopRun(thetas, vs, accs, taus[:rows], wanted_all[:rows], wrench, static, frictions[:rows])
 
 
 def _loop_inputs(robot: Robot | Arm, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray,
@@ -251,8 +276,9 @@ def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> A
     """Return the C++ closed loop (``_simloop.ClosedLoop``) built from the robot's Pinocchio model.
 
     Its ``acceleration(theta, v, tau)`` is one constraint-dynamics call, as :meth:`ClosedLoop.acceleration`
-    without the finiteness check (tests check they agree); ``run(...)`` is :func:`python_loop` with one
-    sub-step and the law of :mod:`~zrm_pin.simulation.control`, compiled.
+    without friction and without the finiteness check (tests check they agree); ``run(...)`` is
+    :func:`python_loop` with one sub-step and the law of :mod:`~zrm_pin.simulation.control`, compiled. The
+    model carries the tree's joints, placements, inertias and armature (Pinocchio's ``model.armature``).
 
     Args:
         robot: The robot (revolute-z tree joints only), or an arm (its robot).
@@ -275,7 +301,8 @@ def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> A
                 for cm in robot.constraint_models]
     return _simloop.ClosedLoop([model.parents[j] for j in joints], [model.jointPlacements[j].homogeneous
                                                                      for j in joints],
-                               inertias, np.asarray(model.gravity.linear), closures, *baumgarte, *PROXIMAL)
+                               inertias, np.asarray(model.gravity.linear), closures, *baumgarte, *PROXIMAL,
+                               np.asarray(model.armature, dtype=float))
 
 
 def compiled_run(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray, dt: float,
@@ -283,7 +310,9 @@ def compiled_run(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray
     """Run :func:`python_loop` (one sub-step) in C++; the base wrench comes from its momentum rates.
 
     The arguments are those of :func:`python_loop` (but ``substeps``), and ``baumgarte`` as for
-    :func:`compiled_loop`.
+    :func:`compiled_loop`. A law on another model than the plant's gets a compiled model of its own
+    (:func:`compiled_loop` of the law's robot); the plant's friction (``loop.friction``) and the law's
+    compensation cross as coefficient vectors.
 
     Raises:
         SimulationError: Bad arguments (as :func:`python_loop`), or the compiled loop is not built.
@@ -293,7 +322,18 @@ def compiled_run(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray
     control = law is not None
     Kp, Kd = (law.gains.Kp, law.gains.Kd) if law is not None else (0.0, 0.0)
     cap = law.cap if law is not None else None
-    out = native.run(robot.S, [int(i) for i in loop.motor], q_ref, qd_ref, qdd_ref, dt, Kp, Kd, cap, control)
+    own = law is None or law.model is robot.model
+    controller = None if own or law is None else compiled_loop(law.robot, baumgarte)
+    S_controller = None if own or law is None else np.ascontiguousarray(law.S)
+    compensation = None if law is None else _coefficients(law.compensation)
+    out = native.run(robot.S, [int(i) for i in loop.motor], q_ref, qd_ref, qdd_ref, dt, Kp, Kd, cap, control,
+                     controller=controller, S_controller=S_controller, friction=_coefficients(loop.friction),
+                     compensation=compensation)
     wrench, static = robot.wrenches_from_momentum(out["momentum_rate_linear"], out["momentum_rate_angular"],
                                                   out["com"])
-    return LoopRun(out["theta"], out["v"], out["a"], out["tau"], out["tau_wanted"], wrench, static)
+    return LoopRun(out["theta"], out["v"], out["a"], out["tau"], out["tau_wanted"], wrench, static, out["friction"])
+
+
+def _coefficients(friction: TreeFriction | None) -> tuple[NDArray, NDArray, float] | None:
+    """Return a friction as the compiled loop takes it: (Coulomb [N m], viscous [N m s/rad], eps [rad/s]), or None."""
+    return None if friction is None else (friction.coulomb, friction.viscous, friction.smoothing)

@@ -3,7 +3,11 @@
 The commanded acceleration is ``a_cmd = qdd_ref + Kd (qd_ref - qd) + Kp (q_ref - q)`` [rad/s^2] and the
 torque is what the rigid model needs for it, ``tau = H(q) a_cmd + V(q, qd) + G(q) = S^T RNEA(S q, S qd,
 S a_cmd)`` [N m], from the Pinocchio model of the tree (``S`` maps the motor angles to the nine tree
-joint angles, see :mod:`zrm_pin.model.robot`). With exact model and no cap the tracking error obeys
+joint angles, see :mod:`zrm_pin.model.robot`). The model is the controller's: the robot the law is built
+on, which :func:`~zrm_pin.simulation.simulate` lets differ from the plant it drives (``controller=``). A
+nominal friction model can be compensated: the law then adds ``-S^T tau_f(S qd)``, the friction the
+motors feel at the measured rates (:mod:`~zrm_pin.simulation.friction`). With exact model and no cap the
+tracking error obeys
 ``e'' + Kd e' + Kp e = 0``; the default gains ``Kp = 400 1/s^2``, ``Kd = 40 1/s`` make it critically damped
 at 20 rad/s, fast against the 1.5 s motions of the paper, and are the same in every case.
 
@@ -26,9 +30,11 @@ from .._checks import finite, per_motor, shown
 from ..errors import SimulationError
 from ..timing._inputs import _vector
 from ._inputs import robot_of
+from .friction import SMOOTHING, TreeFriction, friction_of
 
 if TYPE_CHECKING:
     from ..arm import Arm
+    from ..model.hardware import Friction
     from ..model.robot import Robot
 
 #: The arguments of the law: name and unit.
@@ -90,7 +96,7 @@ def _state(*values: object) -> tuple[NDArray[np.float64], ...]:
 
 
 class ComputedTorque:
-    """The computed-torque law on a robot, with an optional torque cap.
+    """The computed-torque law on a robot (the controller's model), with an optional torque cap.
 
     Args:
         robot: The robot whose Pinocchio model gives ``H``, ``V`` and ``G`` (a private ``pin.Data`` is used),
@@ -98,24 +104,37 @@ class ComputedTorque:
         gains: The gains.
         cap: Motor torque caps [N m] (three, or one for all), each > 0, or None; the applied torque is
             clipped to ``[-cap, cap]``.
+        compensation: The nominal friction model the law compensates (None, or all zero: none).
+        smoothing: ``eps`` of its smooth sign [rad/s] (:data:`~zrm_pin.simulation.friction.SMOOTHING`).
+
+    Attributes:
+        robot: The controller's robot.
+        compensation: The compensated friction on the robot's tree (:class:`~zrm_pin.simulation.friction.TreeFriction`),
+            or None.
 
     Raises:
-        SimulationError: Not a robot, gains that are not a :class:`Gains`, or caps that are not
-            three finite torques > 0.
+        SimulationError: Not a robot, gains that are not a :class:`Gains`, caps that are not three finite
+            torques > 0, a compensation that is not a friction model, or a bad smoothing.
     """
 
-    def __init__(self, robot: Robot | Arm, gains: Gains, cap: NDArray[np.float64] | None = None) -> None:
+    def __init__(self, robot: Robot | Arm, gains: Gains, cap: NDArray[np.float64] | None = None,
+                 compensation: Friction | None = None, smoothing: float = SMOOTHING) -> None:
         robot = robot_of(robot)
         if not isinstance(gains, Gains):
             raise SimulationError(f"gains {shown(gains)} is not a Gains; give zrm_pin.simulation.Gains(Kp=..., Kd=...)")
         self.gains = gains
         self.cap = None if cap is None else per_motor(cap, "tau_max", "N m", SimulationError)
+        self.robot = robot
         self.S, self.model = robot.S, robot.model
         self.data = robot.model.createData()
+        nominal = friction_of(compensation, "compensation")
+        self.compensation = None if nominal is None else TreeFriction(robot, nominal, smoothing)
 
     def wanted(self, q_ref: NDArray[np.float64], qd_ref: NDArray[np.float64], qdd_ref: NDArray[np.float64],
                q: NDArray[np.float64], qd: NDArray[np.float64]) -> NDArray[np.float64]:
         """Return the torque the law asks for, ``S^T RNEA(S q, S qd, S a_cmd)`` [N m], (3,), before any cap.
+
+        With a compensation, minus the nominal friction the motors feel, ``S^T tau_f(S qd)``.
 
         The arguments (and the errors) are those of :meth:`Gains.command`.
         """
@@ -126,7 +145,11 @@ class ComputedTorque:
         """:meth:`wanted` without the checks."""
         S = self.S
         a_cmd = self.gains._command(q_ref, qd_ref, qdd_ref, q, qd)
-        return S.T @ pin.rnea(self.model, self.data, S @ q, S @ qd, S @ a_cmd)
+        v = S @ qd
+        tau = S.T @ pin.rnea(self.model, self.data, S @ q, v, S @ a_cmd)
+        if self.compensation is not None:
+            tau = tau - S.T @ self.compensation._torques(v)
+        return tau
 
     def __call__(self, q_ref: NDArray[np.float64], qd_ref: NDArray[np.float64], qdd_ref: NDArray[np.float64],
                  q: NDArray[np.float64], qd: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -57,6 +57,10 @@ class SimulationResult:
         tau_max: The torque cap [N m] or None.
         limits_warning: Where the reference left the limits, for a run simulated with ``on_limits="warn"``
             (:func:`~zrm_pin.simulation.simulate`), else None.
+        joint_friction: The friction torques on the plant's tree joints at each sample [N m], (N, nv) in the
+            tree's velocity order (zero without friction; None for a result made without it).
+        friction_smoothing: ``eps`` [rad/s] of the smooth sign the run's friction and compensation used, None
+            for a run without either.
     """
 
     t: NDArray[np.float64]
@@ -75,6 +79,8 @@ class SimulationResult:
     reaction: ReactionVerdict
     tau_max: tuple[float, float, float] | None = None
     limits_warning: str | None = None
+    joint_friction: NDArray[np.float64] | None = None
+    friction_smoothing: float | None = None
 
     @property
     def dynamic_wrench(self) -> NDArray[np.float64]:
@@ -130,7 +136,8 @@ class SimulationResult:
         the cap was never reached or there is none); ``torque_saturated`` says whether it is > 0.
         ``goal_point`` is the goal's tip [m]; ``goal_tip_error`` [m] and ``goal_joint_error`` [rad] are the
         final errors from the goal; ``goal_reached`` says whether both are within ``goal_tip_tolerance`` and
-        ``goal_joint_tolerance``. Then the reactionless verdict's keys
+        ``goal_joint_tolerance``. ``friction_smoothing`` is the smooth sign's rate of the run's friction
+        [rad/s] (None without friction). Then the reactionless verdict's keys
         (:meth:`zrm_pin.reaction.ReactionVerdict.summary`).
         """
         excess = self.torque_excess
@@ -153,6 +160,7 @@ class SimulationResult:
             "goal_reached": self.goal_reached,
             "goal_tip_tolerance": GOAL_TIP_TOLERANCE,
             "goal_joint_tolerance": GOAL_JOINT_TOLERANCE,
+            "friction_smoothing": self.friction_smoothing,
         } | self.reaction.summary()
 
 

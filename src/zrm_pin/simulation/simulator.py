@@ -16,6 +16,13 @@ margin from flat); given a robot, which carries no joint limits, the loop-closur
 (:data:`SINGULARITIES`). A reference that leaves them is refused, or with ``on_limits="warn"`` simulated
 with a :class:`LimitsWarning` (its line also in :attr:`SimulationResult.warnings`).
 
+The plant and the controller. The arm (or robot) given first is the plant, whose dynamics are integrated;
+the computed-torque law uses the ``controller``'s model (default: the plant's), so a motion planned and
+controlled on a nominal arm can be run on a perturbed one. The plant's joints can carry friction
+(``friction``, default the arm's own ``arm.friction`` if it has one) and the controller can compensate a
+nominal friction model set apart from the true one (``compensation``, default none); both use the smooth
+sign of :mod:`~zrm_pin.simulation.friction`.
+
 Accuracy: at the default ``dt = 1 ms`` the RK4 step's local error is O(dt^5); ``zrm bench`` reports
 the largest motor-angle difference from the same loop on 8 sub-steps per period (``error_rad``), and
 the tests check that halving ``dt`` (which also doubles the control rate) moves the base moment by at
@@ -34,12 +41,14 @@ from .._checks import count, finite, flag, per_motor, positive, shown
 from ..arm import Arm
 from ..errors import ChoiceError, SimulationError
 from ..limits import DEFAULT_LIMITS, TWO_PI, Limits
+from ..model.hardware import Friction
 from ..model.robot import Robot
 from ..reaction import DEFAULT_TOLERANCE, check_tolerance, reaction_verdict
 from ..timing import DENSE_CHECK_SAMPLES
 from ._inputs import reference_duration, reference_samples, robot_of
 from .closed_loop import BAUMGARTE, ClosedLoop, compiled_available, compiled_run, python_loop
 from .control import ComputedTorque, Gains
+from .friction import SMOOTHING, friction_of, stable_smoothing
 from .result import SimulationResult, observe
 
 __all__ = ["BACKENDS", "MAX_DT", "MAX_STEPS", "MIN_DT", "ON_LIMITS", "SINGULARITIES", "LimitsWarning", "Reference",
@@ -81,12 +90,15 @@ class Reference(Protocol):
 def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: Gains | None = None,
              tau_max: ArrayLike | None = None, t_end: float | None = None,
              baumgarte: tuple[float, float] = BAUMGARTE, control: bool = True, backend: str = "auto",
-             substeps: int = 1, tolerance: float = DEFAULT_TOLERANCE, on_limits: str = "raise") -> SimulationResult:
+             substeps: int = 1, tolerance: float = DEFAULT_TOLERANCE, on_limits: str = "raise", *,
+             controller: Robot | Arm | None = None, friction: Friction | None = None,
+             compensation: Friction | None = None, friction_smoothing: float | None = None) -> SimulationResult:
     """Simulate the closed-loop mechanism tracking a reference under computed torque.
 
     Args:
-        robot: The robot, or an arm (its robot; its parameters give the verdict the design's Eq. (10)
-            residual and its joint limits check the reference); its gravity is used.
+        robot: The plant: the robot, or an arm (its robot; its parameters give the verdict the design's
+            Eq. (10) residual, its joint limits check the reference, its ``friction`` is the default
+            ``friction``); its gravity is used.
         reference: The timed trajectory to track (e.g. a :class:`~zrm_pin.timing.Trajectory`); the arm starts
             on it, in the state ``sample(0)``.
         dt: Control period and integration step [s], in [:data:`MIN_DT`, :data:`MAX_DT`].
@@ -104,6 +116,18 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
             accuracy reference of ``zrm bench``).
         tolerance: Largest peak base moment [N m] the verdict (:attr:`SimulationResult.reaction`) calls
             reactionless.
+        controller: The robot or arm whose model the computed-torque law uses (default: the plant itself);
+            its three motor angles are the plant's.
+        friction: The plant's joint friction (:class:`~zrm_pin.model.hardware.Friction`), at all nine tree
+            joints; default: the arm's ``friction`` when ``robot`` is an arm that has one, else none. An
+            all-zero ``Friction()`` runs an arm with friction frictionless.
+        compensation: The nominal friction model the controller compensates, on the controller's tree
+            (default None: no compensation; ``compensation=friction`` compensates exactly).
+        friction_smoothing: ``eps`` [rad/s] of the smooth sign ``tanh(qd / eps)`` of Coulomb friction, in the
+            plant and in the compensation; default: :data:`~zrm_pin.simulation.friction.SMOOTHING` (1e-3 rad/s),
+            raised to what the step allows if the Coulomb friction makes it too stiff
+            (:func:`~zrm_pin.simulation.friction.stable_smoothing`; the run says which,
+            :attr:`SimulationResult.friction_smoothing`). A value given is refused if the step cannot take it.
         on_limits: A reference that leaves the limits is refused (``"raise"``, the default) or simulated
             with a :class:`LimitsWarning` and the same line in :attr:`SimulationResult.warnings` (``"warn"``).
             It is checked at every control instant and at :data:`~zrm_pin.timing.DENSE_CHECK_SAMPLES`
@@ -114,12 +138,20 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
     Raises:
         SimulationError: Not a robot or an arm; a reference that is not a timed trajectory or whose samples
             are not finite (N, 3) arrays; with ``on_limits="raise"``, a reference that leaves the limits;
-            bad step, time, gains, caps, Baumgarte gains, sub-steps, tolerance or ``control``; a diverging
-            run or a singular configuration; or the compiled loop asked for but not built or not able to run it.
+            bad step, time, gains, caps, Baumgarte gains, sub-steps, tolerance or ``control``; a controller
+            that is not a robot or an arm; a friction or compensation that is not a
+            :class:`~zrm_pin.model.hardware.Friction`, a bad smoothing, or friction too stiff for ``dt``
+            (:func:`~zrm_pin.simulation.friction.stable_smoothing`); a diverging run or a singular configuration;
+            or the compiled loop asked for but not built or not able to run it.
         ChoiceError: Unknown ``backend`` or ``on_limits``.
     """
     design = robot if isinstance(robot, Arm) else robot_of(robot)
     robot = robot_of(robot)
+    governor = robot if controller is None else robot_of(controller, name="controller")
+    if friction is None and isinstance(design, Arm):
+        friction = design.friction
+    friction = friction_of(friction, "friction")
+    compensation = friction_of(compensation, "compensation")
     if backend not in BACKENDS:
         raise ChoiceError("backend", backend, BACKENDS)
     if on_limits not in ON_LIMITS:
@@ -139,8 +171,10 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
     if not isinstance(gains, Gains):
         raise SimulationError(f"gains {shown(gains)} is not a Gains; give zrm_pin.simulation.Gains(Kp=..., Kd=...)")
     control = flag(control, "control", SimulationError, "computed torque; False: a passive run")
-    loop = ClosedLoop(robot, baumgarte)  # checks the Baumgarte gains
-    law = ComputedTorque(robot, gains, cap) if control else None
+    eps = SMOOTHING if friction_smoothing is None else positive(friction_smoothing, "friction_smoothing", "rad/s",
+                                                                  SimulationError)
+    loop = ClosedLoop(robot, baumgarte, friction, eps)  # checks the Baumgarte gains
+    law = ComputedTorque(governor, gains, cap, compensation, eps) if control else None
     n = int(round(T / dt))
     t = np.asarray(np.arange(n + 1) * dt, dtype=np.float64)
     q_ref, qd_ref, qdd_ref = reference_samples(reference, np.minimum(t, duration))
@@ -151,11 +185,18 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
         raise SimulationError(f"{breach}; {fix} or pass on_limits='warn'")
     if breach is not None:
         warnings.warn(breach, LimitsWarning, stacklevel=2)
+    nominal = None if law is None else law.compensation
+    stable = stable_smoothing(robot, q_ref[0], dt / substeps, loop.friction, nominal,
+                              given=friction_smoothing is not None)
+    if stable != eps:  # Coulomb friction too stiff for the step at 1e-3 rad/s: smoothed as much as it needs
+        eps = stable
+        loop = ClosedLoop(robot, baumgarte, friction, eps)
+        law = ComputedTorque(governor, gains, cap, compensation, eps) if control else None
     hold = t > duration
     qd_ref[hold] = 0.0
     qdd_ref[hold] = 0.0
     refs = (np.ascontiguousarray(q_ref), np.ascontiguousarray(qd_ref), np.ascontiguousarray(qdd_ref))
-    if _use_compiled(robot, backend, substeps):
+    if _use_compiled(robot if law is None else law.robot, robot, backend, substeps):
         run = compiled_run(robot, loop, *refs, dt, law, loop.baumgarte)
     else:
         run = python_loop(robot, loop, *refs, dt, law, substeps)
@@ -165,12 +206,20 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
     q, qdd = run.thetas[:, m], run.accs[:, m]
     q_goal = reference_samples(reference, np.array([duration]))[0][0]
     saturated = cap is not None and bool(np.any(np.abs(run.tau_wanted) > cap))
+    qd = run.vs[:, m]
+    felt = run.friction @ robot.S  # the plant's friction on the motors, S^T tau_f, per sample
+    left = felt
+    if law is not None and law.compensation is not None:  # what the compensation leaves, S^T tau_f + nominal
+        Sc = law.compensation.S
+        left = felt - law.compensation._torques(qd @ Sc.T) @ Sc
     verdict = reaction_verdict(design, q, qdd, run.wrench, run.static_wrench, tol, q_ref=q_ref, qdd_ref=qdd_ref,
-                               saturated=saturated)
-    return SimulationResult(t, q, run.vs[:, m], qdd, q_ref, run.tau, run.tau_wanted, run.wrench, run.static_wrench,
+                               saturated=saturated, friction_mismatch=float(np.abs(left).max()),
+                               joint_friction=float(np.abs(felt).max()))
+    return SimulationResult(t, q, qd, qdd, q_ref, run.tau, run.tau_wanted, run.wrench, run.static_wrench,
                             gaps, tip, q_goal=q_goal, goal_point=robot.end_effector(q_goal), reaction=verdict,
                             tau_max=None if cap is None else (float(cap[0]), float(cap[1]), float(cap[2])),
-                            limits_warning=breach)
+                            limits_warning=breach, joint_friction=run.friction,
+                            friction_smoothing=None if loop.friction is None and nominal is None else eps)
 
 
 def _limits_breach(design: Robot | Arm, reference: Reference, duration: float, q_ref: NDArray[np.float64],
@@ -210,11 +259,11 @@ def _limits_breach(design: Robot | Arm, reference: Reference, duration: float, q
             f"{limits.violation(q[k]) or 'a relative angle outside them'}")
 
 
-def _use_compiled(robot: Robot, backend: str, substeps: int) -> bool:
-    """Return whether :func:`simulate` runs the compiled loop (see its ``backend``)."""
+def _use_compiled(controller: Robot, robot: Robot, backend: str, substeps: int) -> bool:
+    """Return whether :func:`simulate` runs the compiled loop (see its ``backend``), for a plant and its controller."""
     if backend == "python":
         return False
-    planar = all(j.shortname() == "JointModelRZ" for j in robot.model.joints[1:])
+    planar = all(j.shortname() == "JointModelRZ" for r in (robot, controller) for j in r.model.joints[1:])
     if backend == "compiled" and not planar:
         raise SimulationError("the compiled loop takes revolute-z tree joints only; use backend='python'")
     if backend == "compiled" and substeps != 1:
