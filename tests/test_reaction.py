@@ -237,3 +237,17 @@ def test_a_good_verdict_call_on_rest_samples_is_the_static_moment():
     """The argument set the bad cases start from is valid: at rest the peak moment is the static one."""
     v = reaction_verdict(**_verdict_args(Arm.table_i()))
     assert v.peak_base_moment == pytest.approx(v.gravity_moment, rel=1e-12) and v.dynamic_moment < 1e-12
+
+
+def test_a_payload_shows_in_the_design_residual_of_the_verdict():
+    """A payload not re-balanced is named as the cause: the loaded links' Eq. (10) residual, not the bare links'."""
+    from zrm_pin import Arm, Payload, plan
+    from zrm_pin.model.design import balance_residual
+    from zrm_pin.model.rebalance import loaded_params
+
+    arm = Arm.exact().with_payload(Payload(0.5))
+    v = plan(arm, (0.5, 0.5), (0.55, 0.9)).reaction
+    assert not v.reactionless
+    loaded = float(abs(balance_residual(loaded_params(arm.params, arm.payload))).max())
+    assert v.balance_residual == pytest.approx(loaded)
+    assert v.balance_residual > 1e3 * float(abs(balance_residual(arm.params)).max())

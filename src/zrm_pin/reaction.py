@@ -44,8 +44,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._checks import ErrorClass, finite, flag, shown
 from .arm import Arm
-from .errors import PlanningError, SimulationError
+from .errors import ParamsError, PlanningError, SimulationError
 from .model.design import balance_residual
+from .model.rebalance import loaded_params
 from .model.robot import Robot
 from .timing._inputs import _rows
 
@@ -241,11 +242,22 @@ def reaction_verdict(design: Arm | Robot, q: ArrayLike, qdd: ArrayLike, wrench: 
 
 def _design(design: Arm | Robot, q0: NDArray[np.float64]) -> tuple[Robot, NDArray[np.float64], float,
                                                                       NDArray[np.float64] | None]:
-    """Return the robot, the plane normal [-], h11 [kg m^2] and Eq. (10)'s residual [kg m] (None for a robot)."""
+    """Return the robot, the plane normal [-], the first entry of the momentum row k1 [kg m^2] and Eq. (10)'s
+    residual [kg m] of the loaded links (None for a robot).
+
+    The momentum row ``k`` (angular momentum about the base axis per unit joint rate) includes the payload and
+    the rotors; on the paper's arm ``k = diag(H)``. The residual is that of the links with the payload lumped
+    into link 9 (``rebalance.loaded_params``); a payload off link 9's line cannot be lumped, and then the
+    residual is the bare links'.
+    """
     if isinstance(design, Arm):
-        return design.robot, np.asarray(design.lam), float(design.h_diagonal[0]), balance_residual(design.params)
-    h = np.diag(design.mass_matrix(q0))  # constant for this mechanism, whatever its lc (Eq. A1)
-    return design, h / h[0], float(h[0]), None
+        try:
+            links = loaded_params(design.params, design.payload)
+        except ParamsError:
+            links = design.params
+        return design.robot, np.asarray(design.lam), float(design.momentum_row[0]), balance_residual(links)
+    k = design.mean_momentum_row()
+    return design, k / k[0], float(k[0]), None
 
 
 def _design_effects(robot: Robot, q: NDArray[np.float64]) -> tuple[float, float]:
