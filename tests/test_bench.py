@@ -218,3 +218,19 @@ def test_plan_query_reaches_both_points(arms):
     np.testing.assert_allclose(forward_kinematics(arm, q0), POINT_A, atol=1e-12)
     np.testing.assert_allclose(forward_kinematics(arm, q1), POINT_B, atol=1e-12)
     assert traj.report.torque_excess <= timing.TORQUE_TOLERANCE
+
+
+def test_robustness_bench_measures_one_core_and_all_cores_with_the_same_peaks(results):
+    """The robustness figures are positive rates on one core and on every core the process may use, side by
+    side, and both measurements simulated the same arms to the same peaks."""
+    rob = results["details"]["robustness"]
+    assert results["robustness_samples_per_s"] == rob["samples_per_s_one_core"]["median"] > 0
+    assert results["robustness_samples_per_s_all_cores"] == rob["samples_per_s_all_cores"]["median"] > 0
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    assert rob["cores"] == cores
+    assert rob["identical"]
+    assert rob["arms"] == bench.ROBUSTNESS_ARMS[0]  # a quick run
+    assert rob["speedup"] == pytest.approx(rob["samples_per_s_all_cores"]["median"]
+                                           / rob["samples_per_s_one_core"]["median"])
+    text = bench.format_table(results)
+    assert "robustness, perturbed arms" in text and f"all {cores} cores" in text

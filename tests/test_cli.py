@@ -842,3 +842,47 @@ def test_blocking_view_ends_on_a_signal_with_one_line_and_its_status(sig, name):
         proc.kill()
     assert proc.returncode == 128 + sig
     assert err.strip().splitlines() == [f"zrm: interrupted ({name})"]
+
+
+def test_robustness_json_is_the_same_on_one_and_two_workers_and_writes_its_figure(tmp_path, capsys):
+    """`zrm robustness --json` run twice with one seed, on two workers then one, prints the same JSON with the
+    documented keys (p50 <= p95 <= max, the linear p95 near the simulated one), and --png writes a PNG."""
+    png = tmp_path / "robustness.png"
+    outs = []
+    for workers, extra in (("2", ["--png", str(png)]), ("1", [])):
+        rc, out, err = _call(["robustness", "--sigma-lc", "1e-3", "--n", "3", "--seed", "0", "--json", "--workers",
+                              workers, *extra], capsys)
+        assert rc == 0 and err == "", err  # off a terminal: no progress bar
+        outs.append(out)
+    assert outs[0] == outs[1]
+    s = json.loads(outs[0])
+    assert {"n", "seed", "peak_base_moment", "within_budget", "linear_p95", "sensitivity"} <= set(s)
+    assert s["n"] == 3 and s["seed"] == 0 and s["sigma"]["lc"] == 1e-3
+    p = s["peak_base_moment"]
+    assert p["p50"] <= p["p95"] <= p["max"]
+    assert abs(s["linear_p95"] / p["p95"] - 1) < 0.2
+    assert len(s["sensitivity"]) == 32 and s["within_budget"] == 0.0  # 1 mm puts far more than 1e-6 N m on the base
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["--sigma-lc", "-1e-3"], "sigma_lc"), (["--sigma-m", "nan"], "--sigma-m"), (["--sigma-I", "0.5"], "sigma_I"),
+    (["--sigma-l", "inf"], "--sigma-l"), (["--budget", "-0.1"], "budget"), (["--n", "0"], "--n"),
+    (["--seed", "-1"], "--seed"), (["--seed", "1.5"], "--seed"), (["--workers", "0"], "--workers"),
+    (["--png", "/nonexistent/dir/r.png"], "/nonexistent"),
+])
+def test_robustness_bad_input_is_one_error_line(args, needle, capsys):
+    """Bad tolerances, budgets, counts, seeds, workers and outputs of `zrm robustness` are one error line, before
+    any run."""
+    rc, out, err = _call(["robustness", "--n", "2", *args], capsys)
+    assert needle in _assert_one_error_line(rc, err)
+    assert out == ""
+
+
+def test_robustness_help_lists_its_options(capsys):
+    """`zrm robustness --help` prints every tolerance, count and output option and exits 0."""
+    rc, out, err = _call(["robustness", "--help"], capsys)
+    assert rc == 0, err
+    for option in ("--sigma-lc", "--sigma-m", "--sigma-I", "--sigma-l", "--n", "--seed", "--budget", "--workers",
+                   "--png", "--json"):
+        assert option in out, option

@@ -72,7 +72,7 @@ _EXPORTS = {
 
 #: The modules and subpackages, reachable as attributes after ``import zrm_pin`` (``zrm_pin.simulation``).
 _SUBMODULES = frozenset({"arm", "bench", "cases", "cli", "errors", "files", "limits", "model", "motion", "planning",
-                         "reaction", "report", "show", "simulation", "timing"})
+                         "reaction", "report", "robustness", "show", "simulation", "timing"})
 
 
 def __getattr__(name: str) -> Any:

@@ -59,6 +59,15 @@ afterwards), every figure several times and reports its median and spread
    analytic-versus-Pinocchio check of H, V and G (:func:`verify_dynamics`), on
    Table I as printed with gravity (on the balanced design V and G vanish, and
    the check would compare zeros).
+6. ``robustness_samples_per_s`` and ``robustness_samples_per_s_all_cores``:
+   perturbed arms per second of :func:`zrm_pin.robustness.robustness` (the
+   paper's reactionless motion on the exact design, ``sigma_lc`` = 1 mm, each arm
+   one closed-loop run under the nominal arm's computed torque), side by side in
+   the same run: in this process on its one core, and on a pool of one worker
+   process per core the process may use (its affinity is restored for that
+   measurement only); the linear map (33 more runs) is left out, so the
+   figure is the sampling rate. ``details.robustness.identical`` says whether
+   the two gave the same peaks (they must).
 """
 
 from __future__ import annotations
@@ -102,7 +111,12 @@ SIM_CASE = "cartesian"
 RTOL_LADDER = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
 
 KEYS = ("sim_realtime_factor", "sim_speedup_vs_solve_ivp", "plan_latency_ms", "workspace_samples_per_s",
-        "toppra_over_quintic", "toppra_max_torque_excess", "verify_states_per_s")
+        "toppra_over_quintic", "toppra_max_torque_excess", "verify_states_per_s", "robustness_samples_per_s",
+        "robustness_samples_per_s_all_cores")
+
+#: Perturbed arms of each robustness measurement (quick, full), and their CM-distance tolerance [m].
+ROBUSTNESS_ARMS = (8, 48)
+ROBUSTNESS_SIGMA_LC = 1e-3
 
 
 def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str, Any]:
@@ -156,6 +170,10 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
         ver = _bench_verification(table_i, reps, 2000 if quick else 20000)
         out["verify_states_per_s"] = ver["states_per_s"]["median"]
         details["verification"] = ver
+        rob = _bench_robustness(arm, build_case("reactionless", arm), reps, quick, saved)
+        out["robustness_samples_per_s"] = rob["samples_per_s_one_core"]["median"]
+        out["robustness_samples_per_s_all_cores"] = rob["samples_per_s_all_cores"]["median"]
+        details["robustness"] = rob
         out["details"] = details
         out["machine"] = machine_info()
         out["quick"] = bool(quick)
@@ -179,6 +197,7 @@ def format_table(results: dict[str, Any]) -> str:
     d = results.get("details", {})
     sim, plan, ws = d.get("simulation", {}), d.get("planning", {}), d.get("workspace", {})
     opt, ver = d.get("time_optimality", {}), d.get("verification", {})
+    rob = d.get("robustness", {})
 
     def spread(stats: dict[str, float] | None, fmt: str) -> str:
         if not stats:
@@ -200,6 +219,12 @@ def format_table(results: dict[str, Any]) -> str:
          f"{opt.get('dense_samples', 0)} samples, worst of 2 paths", "toppra_max_torque_excess"),
         ("dynamics check, analytic vs Pinocchio [states/s]", f"{results['verify_states_per_s']:.3g}",
          spread(ver.get("states_per_s"), "{:.3g}"), "verify_states_per_s"),
+        ("robustness, perturbed arms [1/s], one core", f"{results['robustness_samples_per_s']:.3g}",
+         spread(rob.get("samples_per_s_one_core"), "{:.3g}"), "robustness_samples_per_s"),
+        (f"  the same on all {rob.get('cores', '?')} cores [1/s]",
+         f"{results['robustness_samples_per_s_all_cores']:.3g}",
+         f"{rob.get('speedup', float('nan')):.2f}x one core, same peaks: {'yes' if rob.get('identical') else 'NO'}",
+         "robustness_samples_per_s_all_cores"),
     ]
     head = ("figure", "median", "spread", "goal", "status")
     lines = []
@@ -627,6 +652,48 @@ def verify_dynamics(arm: Any, n: int, seed: int = 0) -> dict[str, float]:
 def _bench_verification(arm: Any, reps: int, n: int) -> dict[str, Any]:
     times, res = _timed(lambda: verify_dynamics(arm, n), reps)
     return {"design": arm.name, "gravity_m_s2": arm.gravity, "states_per_s": _stats([n / t for t in times]), **res}
+
+
+# --------------------------------------------------------------------------- 6. robustness
+
+
+def _bench_robustness(arm: Any, case: Any, reps: int, quick: bool, cores: set[int] | None) -> dict[str, Any]:
+    """Perturbed arms per second of :func:`~zrm_pin.robustness.robustness`, on one core and on all cores.
+
+    ``cores``: the CPUs the process may use (restored for the all-cores measurement, then the process is
+    pinned to one again), or None where the system has no affinity (then :func:`os.cpu_count` processes).
+    """
+    from .robustness import robustness
+
+    n = ROBUSTNESS_ARMS[0 if quick else 1]
+    reps = max(1, min(reps, 3))
+
+    def run(workers: int) -> Any:
+        return robustness(arm, case.trajectory, sigma_lc=ROBUSTNESS_SIGMA_LC, n=n, seed=0, workers=workers,
+                          linear=False)
+
+    one_times, one = _timed(lambda: run(1), reps, warmup=0)
+    many = len(cores) if cores else (os.cpu_count() or 1)
+    if cores:
+        os.sched_setaffinity(0, cores)
+    try:
+        many_times, res = _timed(lambda: run(many), reps, warmup=0)
+    finally:
+        if cores:
+            os.sched_setaffinity(0, {min(cores)})
+    one_rate, many_rate = _stats([n / t for t in one_times]), _stats([n / t for t in many_times])
+    return {
+        "motion": motion_name(case.name, arm),
+        "sigma_lc_m": ROBUSTNESS_SIGMA_LC,
+        "arms": n,
+        "cores": many,
+        "samples_per_s_one_core": one_rate,
+        "samples_per_s_all_cores": many_rate,
+        "speedup": many_rate["median"] / one_rate["median"],
+        "identical": bool(np.array_equal(one.peaks, res.peaks)),
+        "p95_nm": res.percentiles["p95"],
+        "linear_map_runs": "left out (33 more runs per analysis)",
+    }
 
 
 if __name__ == "__main__":  # pragma: no cover - manual use: python -m zrm_pin.bench [--quick]

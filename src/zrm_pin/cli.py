@@ -426,6 +426,31 @@ def _cmd_bench(args: argparse.Namespace) -> None:
     _emit(args, results, format_table(results))
 
 
+def _cmd_robustness(args: argparse.Namespace) -> None:
+    from tqdm import tqdm
+
+    from .robustness import robustness
+    from .show.figures import plot_robustness, save_png
+
+    _outputs(args, "png")
+    arm = _arm(args)
+    case = _case(args, arm)
+    terminal = sys.stderr.isatty() if hasattr(sys.stderr, "isatty") else False
+    with tqdm(total=None, desc="zrm robustness", unit="run", disable=not terminal, leave=False) as bar:
+
+        def progress(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+
+        result = robustness(arm, case.trajectory, sigma_lc=args.sigma_lc, sigma_m=args.sigma_m, sigma_I=args.sigma_I,
+                            sigma_l=args.sigma_l, n=args.n, seed=args.seed, budget=args.budget, workers=args.workers,
+                            progress=progress, motion=f"case {case.name} ({case.description})")
+    if args.png:
+        with output_batch():
+            save_png(plot_robustness(result), args.png)
+    _emit(args, result.summary(), result.text())
+
+
 def _add_limits(p: argparse.ArgumentParser) -> None:
     from .limits import DEFAULT_LIMITS
 
@@ -556,6 +581,30 @@ def build_parser() -> argparse.ArgumentParser:
     _add_design(p, gravity=True)
     p = command("bench", _cmd_bench, "benchmarks, measured side by side in one run")
     p.add_argument("--quick", action="store_true", help="fewer repeats (about 20 s)")
+    p = command("robustness", _cmd_robustness, "run a motion planned and controlled on the nominal arm on many "
+                "perturbed arms: the peak base moment's distribution, the share within a budget, the sensitivities")
+    from .reaction import DEFAULT_TOLERANCE
+    from .robustness import MAX_RUNS, MAX_SEED, MAX_WORKERS, local_cores
+
+    for name, what in (("lc", "of each CM distance [m]"), ("m", "of each mass, a fraction (0.01 = 1 %%)"),
+                       ("I", "of each moment of inertia, a fraction"),
+                       ("l", "of each length [m] (the lengths a parallelogram shares move together)")):
+        p.add_argument(f"--sigma-{name}", dest=f"sigma_{name}", type=_finite, default=0.0, metavar="S",
+                       help=f"standard deviation of the normal errors {what} (default 0)")
+    p.add_argument("--n", type=_Count(1, MAX_RUNS, "about 0.05 s of simulation each"), default=200, metavar="N",
+                   help=f"perturbed arms, 1 to {MAX_RUNS} (default 200)")
+    p.add_argument("--seed", type=_Count(0, MAX_SEED, "the largest seed"), default=0, metavar="S",
+                   help=f"seed of the errors, 0 to {MAX_SEED} (default 0); the same seed gives the same result")
+    p.add_argument("--budget", type=_finite, default=DEFAULT_TOLERANCE, metavar="NM",
+                   help=f"the peak base moment an arm may put on its base [N m] (default {DEFAULT_TOLERANCE:g}, the "
+                   "reactionless tolerance)")
+    p.add_argument("--workers", type=_Count(1, MAX_WORKERS, "processes"), default=local_cores(), metavar="W",
+                   help=f"processes running the arms, 1 to {MAX_WORKERS} (default: the local cores, {local_cores()}); "
+                   "the result does not depend on it")
+    _add_motion(p)
+    _add_limits(p)
+    _add_design(p, gravity=True)
+    _output(p, "--png", "write the histogram of the peak base moment and the sensitivity chart there")
     return parser
 
 

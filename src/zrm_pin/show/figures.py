@@ -9,6 +9,9 @@
   torque panels on one y scale.
 * :func:`plot_trajectory`: one timed trajectory (angles, torques with their
   limits, base moment).
+* :func:`plot_robustness` (``zrm robustness --png``): :func:`plot_peak_histogram`,
+  the peak base moment [N m] of the perturbed arms against the budget, beside
+  :func:`plot_sensitivity`, the moment each tolerance causes alone.
 
 Every figure explains itself: each colour, line style and fading has a legend
 entry, the legends sit outside the data (right of the axes), long titles wrap,
@@ -43,9 +46,11 @@ from ..model.urdf import SET_COLOURS
 from ..planning.reach import reach
 from ..planning.selfmotion import self_motion
 from ..planning.workspace import Workspace
+from ..robustness import KINDS, PARAMETER_KINDS, PARAMETERS, RobustnessResult
 from ..simulation import SimulationResult
 
-__all__ = ["DPI", "plot_cases", "plot_reach", "plot_trajectory", "plot_workspace", "save_png"]
+__all__ = ["DPI", "plot_cases", "plot_peak_histogram", "plot_reach", "plot_robustness", "plot_sensitivity",
+           "plot_trajectory", "plot_workspace", "save_png"]
 
 #: Resolution of the figures and of :func:`save_png` [dots per inch]; the default sizes give >= 1600 px across.
 DPI = 200
@@ -357,6 +362,126 @@ def plot_trajectory(times: NDArray[np.float64], q: NDArray[np.float64], tau: NDA
         ax.grid(True, alpha=0.3)
         _legend_outside(ax)
     _suptitle(fig, title)
+    return fig
+
+
+#: The colour of each kind of tolerance (the sensitivity chart).
+_KIND_COLOURS = {"lc": "tab:blue", "m": "tab:orange", "I": "tab:green", "l": "tab:purple"}
+
+#: The error each kind's bar shows when it has no tolerance: 1 mm of a length, 1 % of a mass or an inertia.
+_UNIT_ERRORS = {"m": (1e-3, "1 mm"), "fraction": (1e-2, "1 %")}
+
+#: What each kind of tolerance is, in the legend (its symbol in mathtext: I and l differ there).
+_KIND_WORDS = {"lc": r"$l_c$, CM distance", "m": "$m$, mass", "I": "$I$, inertia", "l": "$l$, length"}
+
+
+def _parameter_label(name: str) -> str:
+    """Return a parameter of :data:`~zrm_pin.robustness.PARAMETERS` in mathtext: ``lc3`` -> $l_{c3}$, ``I3`` ->
+    $I_{3}$, ``l3=l7`` -> $l_{3} = l_{7}$ (so that I and l look apart)."""
+    if name.startswith("lc"):
+        return f"$l_{{c{name[2:]}}}$"
+    return "$" + " = ".join(f"{part[0]}_{{{part[1:]}}}" for part in name.split("=")) + "$"
+
+
+def plot_peak_histogram(result: RobustnessResult, ax: Axes | None = None) -> Figure:
+    """Plot the histogram of the perturbed arms' peak base moment [N m], with the budget.
+
+    The simulated arms are filled; the linear model on the same errors, when computed, is the black outline;
+    vertical lines mark the budget (red; when it lies far beyond every arm, the legend says so and the axis
+    is not stretched to it), the simulated p50 and p95 and the linear model's p95.
+
+    Args:
+        result: What :func:`zrm_pin.robustness.robustness` returned.
+        ax: Axes to draw into (a new figure if None).
+    """
+    fig, ax = _axes(ax, (10.0, 6.0))
+    peaks = result.peaks
+    top = float(peaks.max())
+    if result.linear_peaks is not None:
+        top = max(top, float(result.linear_peaks.max()))
+    top = top if top > 0 else 1.0
+    budget_drawn = result.budget <= 1.5 * top
+    hi = 1.05 * (max(top, result.budget) if budget_drawn else top)
+    bins = np.linspace(0.0, hi, int(np.clip(2 * np.sqrt(result.n), 10, 60)) + 1).tolist()
+    ax.hist(peaks, bins=bins, color="tab:blue", alpha=0.6, label=f"simulated arms ({result.n})")
+    p = result.percentiles
+    if result.linear_peaks is not None:
+        ax.hist(result.linear_peaks, bins=bins, histtype="step", color="k", lw=1.4,
+                label="linear model, same errors")
+    within = f"{result.within_budget_count} of {result.n} arms within ({100 * result.within_budget:.3g} %)"
+    if budget_drawn:
+        ax.axvline(result.budget, color="tab:red", lw=2.2, label=_entry(f"budget {result.budget:.3g} N m", within))
+    else:
+        ax.plot([], [], color="tab:red", lw=2.2,
+                label=_entry(f"budget {result.budget:.3g} N m (beyond the axis)", within))
+    ax.axvline(p["p50"], color="tab:blue", ls="--", lw=1.4, label=f"simulated p50 = {p['p50']:.3g} N m")
+    ax.axvline(p["p95"], color="tab:blue", ls="-.", lw=1.4, label=f"simulated p95 = {p['p95']:.3g} N m")
+    if result.linear_p95 is not None:
+        ax.axvline(result.linear_p95, color="k", ls=":", lw=1.4, label=f"linear p95 = {result.linear_p95:.3g} N m")
+    ax.set_xlim(0.0, hi)
+    ax.set_xlabel(r"peak base moment max$_t |n_z|$ [N m]")
+    ax.set_ylabel("arms")
+    ax.set_title(f"(a) peak base moment of {result.n} perturbed arms (seed {result.seed})", loc="left")
+    ax.grid(True, alpha=0.3)
+    _legend_outside(ax)
+    return fig
+
+
+def plot_sensitivity(result: RobustnessResult, ax: Axes | None = None) -> Figure:
+    """Plot, per parameter, the peak base moment its error alone causes [N m]: which tolerance matters most.
+
+    Each bar is the linear sensitivity (N m per unit error) times an error of the parameter's kind: its
+    standard deviation when the analysis has one, else 1 mm (lengths, CM distances) or 1 % (masses,
+    inertias), as the legend says for each colour. Bars are sorted, the largest on top.
+
+    Args:
+        result: What :func:`zrm_pin.robustness.robustness` returned (with its linear map).
+        ax: Axes to draw into (a new figure if None).
+    """
+    fig, ax = _axes(ax, (8.0, 9.0))
+    ax.set_title("(b) sensitivity: the peak base moment of each error alone", loc="left")
+    sens = result.sensitivity
+    if sens is None:
+        ax.text(0.5, 0.5, "no linear map (computed with linear=False)", transform=ax.transAxes, ha="center")
+        ax.set_axis_off()
+        return fig
+    kinds = dict(zip(PARAMETERS, PARAMETER_KINDS, strict=True))
+    sizes, handles = {}, []
+    for kind, unit in KINDS.items():
+        sigma = result.tolerances.as_dict()[kind]
+        size, text = _UNIT_ERRORS[unit]
+        if sigma > 0:
+            size, text = sigma, (f"sigma = {1e3 * sigma:.3g} mm" if unit == "m" else f"sigma = {100 * sigma:.3g} %")
+        else:
+            text += " (no tolerance given)"
+        sizes[kind] = size
+        handles.append(Patch(color=_KIND_COLOURS[kind], label=f"{_KIND_WORDS[kind]}: an error of {text}"))
+    value = {name: sens[name] * sizes[kinds[name]] for name in PARAMETERS}
+    order = sorted(PARAMETERS, key=lambda name: value[name])
+    ax.barh(range(len(order)), [value[name] for name in order], color=[_KIND_COLOURS[kinds[name]] for name in order])
+    ax.set_yticks(range(len(order)), [_parameter_label(name) for name in order], fontsize="small")
+    ax.set_ylim(-0.6, len(order) - 0.4)
+    ax.set_xlabel("peak base moment [N m]")
+    ax.grid(True, axis="x", alpha=0.3)
+    _legend_outside(ax, handles)
+    return fig
+
+
+def plot_robustness(result: RobustnessResult, title: str = "") -> Figure:
+    """Plot :func:`plot_peak_histogram` and :func:`plot_sensitivity` side by side (``zrm robustness --png``).
+
+    Args:
+        result: What :func:`zrm_pin.robustness.robustness` returned.
+        title: Figure title (wrapped to the figure's width); default: the motion, the design and the errors.
+    """
+    fig = Figure(figsize=(17.0, 8.5), dpi=DPI, layout="constrained")
+    ax_h, ax_s = fig.subplots(1, 2, width_ratios=(1.25, 1.0))
+    plot_peak_histogram(result, ax_h)
+    plot_sensitivity(result, ax_s)
+    tol = result.tolerances
+    _suptitle(fig, title or (f"{result.motion}, design {result.design}, on perturbed arms: errors of standard "
+                             f"deviation lc {1e3 * tol.lc:.3g} mm, m {100 * tol.m:.3g} %, I {100 * tol.I:.3g} %, "
+                             f"l {1e3 * tol.l:.3g} mm"))
     return fig
 
 
