@@ -886,3 +886,54 @@ def test_robustness_help_lists_its_options(capsys):
     for option in ("--sigma-lc", "--sigma-m", "--sigma-I", "--sigma-l", "--n", "--seed", "--budget", "--workers",
                    "--png", "--json"):
         assert option in out, option
+
+
+# --------------------------------------------------------------------------- the real arm (issue 13)
+
+
+def test_payload_rebalanced_by_design_write_params_is_reactionless_again(tmp_path):
+    """A 0.5 kg payload breaks the reactionless motion; the file `zrm design --payload 0.5 --write-params` writes
+    restores it (at most 1e-9 N m simulated), and the same file with `--payload 0` is again not reactionless."""
+    loaded = json.loads(run("plan", *AB, "--payload", "0.5", "--json").stdout)
+    assert loaded["reactionless"] is False and loaded["peak_base_moment"] > 1e-3
+    rb = tmp_path / "rb.toml"
+    out = run("design", "--payload", "0.5", "--write-params", str(rb), "--configurations", "20", "--json")
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["penalty"]["added_mass"] > 0
+    assert "[payload]" in rb.read_text()
+    sim = ["simulate", "--params", str(rb), *AB, "--case", "reactionless", "--json"]
+    s = json.loads(run(*sim).stdout)
+    assert s["peak_base_moment"] <= 1e-9 and s["reactionless"] is True
+    bare = run(*sim, "--payload", "0")
+    assert bare.returncode == 0, bare.stderr
+    assert json.loads(bare.stdout)["reactionless"] is False and "not reactionless" in bare.stderr
+
+
+def test_motors_options_give_a_reactionless_plane_from_the_momentum():
+    """With rotor inertia 1e-4 kg m^2 and gear ratio 50 on every motor, the motor-aware plane's run stays at
+    most 1e-9 N m."""
+    out = run("simulate", "--rotor-inertia", "1e-4", "1e-4", "1e-4", "--gear-ratio", "50", "50", "50", "--json")
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["peak_base_moment"] <= 1e-9
+
+
+def test_friction_options_reach_the_plant_and_the_compensation():
+    """Joint friction puts a moment on the base through the tracking error; exact compensation cuts it."""
+    fr = ["simulate", "--coulomb", "0.005", "--viscous", "0.01", "--json"]
+    raw = json.loads(run(*fr).stdout)["peak_base_moment"]
+    fixed = json.loads(run(*fr, "--compensation", "exact").stdout)["peak_base_moment"]
+    assert raw > 1e-4 and fixed < raw / 10
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["--payload", "-1"], "payload.mass"), (["--payload", "nan"], "not finite"),
+    (["--gear-ratio", "0", "1", "1"], "gear_ratio"), (["--rotor-inertia", "-1e-4", "0", "0"], "rotor_inertia"),
+    (["--coulomb", "1", "2"], "9 values"), (["--viscous=-0.1"], "viscous"),
+    (["--payload-offset", "0", "1"], "--payload M"),
+])
+def test_bad_real_arm_options_are_one_line_errors(args, needle):
+    """Negative or non-finite payloads, rotor inertias, gear ratios and friction coefficients: one line, status 2."""
+    out = run("plan", *AB, *args)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("zrm: error:") and needle in lines[0], out.stderr

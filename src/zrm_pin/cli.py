@@ -29,7 +29,7 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
-from .errors import InputFileError, PlanningError, ZrmError
+from .errors import InputFileError, ParamsError, PlanningError, ZrmError
 from .files import check_outputs, interrupt, os_reason, output_batch, write_atomic
 
 if TYPE_CHECKING:
@@ -197,8 +197,35 @@ def _arm(args: argparse.Namespace) -> Arm:
     gravity = getattr(args, "gravity", "on") == "on"
     if getattr(args, "params", None) is not None:
         arm = Arm.from_file(args.params, _limits(args))
-        return arm if gravity else arm.without_gravity()
-    return Arm.design(getattr(args, "design", "exact"), gravity).with_limits(_limits(args))
+        arm = arm if gravity else arm.without_gravity()
+    else:
+        arm = Arm.design(getattr(args, "design", "exact"), gravity).with_limits(_limits(args))
+    return _hardware(args, arm)
+
+
+def _hardware(args: argparse.Namespace, arm: Arm) -> Arm:
+    """Return the arm with the payload, motors and friction the options give (each overrides the file's)."""
+    from .model.hardware import Friction, Motors, Payload
+
+    if getattr(args, "payload", None) is not None:
+        old = arm.payload
+        inertia = args.payload_inertia if args.payload_inertia is not None else (old.inertia if old else 0.0)
+        offset = tuple(args.payload_offset) if args.payload_offset else (old.offset if old else (0.0, 0.0))
+        arm = arm.with_payload(None if args.payload == 0 else Payload(args.payload, inertia, offset))
+    elif getattr(args, "payload_inertia", None) is not None or getattr(args, "payload_offset", None):
+        raise ParamsError("payload", None, "--payload-inertia and --payload-offset describe a payload; give its "
+                          "mass with --payload M [kg]")
+    if getattr(args, "rotor_inertia", None) is not None or getattr(args, "gear_ratio", None) is not None:
+        old_m = arm.motors or Motors()
+        arm = arm.with_motors(Motors(args.rotor_inertia if args.rotor_inertia is not None else old_m.rotor_inertia,
+                                     args.gear_ratio if args.gear_ratio is not None else old_m.gear_ratio))
+    if getattr(args, "coulomb", None) is not None or getattr(args, "viscous", None) is not None:
+        old_f = arm.friction or Friction()
+        coulomb = args.coulomb if args.coulomb is not None else old_f.coulomb
+        viscous = args.viscous if args.viscous is not None else old_f.viscous
+        arm = arm.with_friction(Friction(tuple(coulomb) * (9 if len(coulomb) == 1 else 1),
+                                         tuple(viscous) * (9 if len(viscous) == 1 else 1)))
+    return arm
 
 
 #: How the console shows a summary field: label and unit ("%" turns a fraction into percent).
@@ -276,17 +303,37 @@ def _outputs(args: argparse.Namespace, *names: str) -> None:
 
 # -- commands ---------------------------------------------------------------
 def _cmd_design(args: argparse.Namespace) -> None:
+    """The design of Eq. (10); with a payload (``--payload`` or the file's), the loaded arm re-balanced."""
+    from .arm import Arm
     from .model.design import solve_balance
-    from .model.parameters import save_params
+    from .model.parameters import TABLE_I, load_design, save_params
+    from .model.rebalance import format_rebalanced, rebalance
     from .report import design_summary, format_design
 
     _outputs(args, "write_params")
-    params = _params(args)
+    given = load_design(args.params) if args.params is not None else None
+    params = given.params if given is not None else TABLE_I
+    motors, friction = (None, None) if given is None else (given.motors, given.friction)
+    if given is not None and given.payload is not None:  # a loaded design: re-balance it as it is
+        arm = Arm(params, payload=given.payload, motors=motors, friction=friction)
+    else:  # a bare design: made exact first (Table I's rounding cannot be re-balanced)
+        arm = Arm(solve_balance(params, near=params.lc), motors=motors, friction=friction)
+    arm = _hardware(args, arm)
+    if arm.payload is not None:
+        r = rebalance(arm)
+        summary = r.summary(n=args.configurations)
+        text = format_rebalanced(summary)
+        if args.write_params:
+            with output_batch():
+                r.write_params(args.write_params)
+            text += f"\nwrote the re-balanced design with its payload to {args.write_params}"
+        _emit(args, summary, text)
+        return
     summary = design_summary(params, n=args.configurations)
     text = format_design(summary)
     if args.write_params:
         with output_batch():
-            save_params(solve_balance(params, near=params.lc), args.write_params)
+            save_params(arm.params, args.write_params, motors=arm.motors, friction=arm.friction)
         text += f"\nwrote the exact design (Eq. 10 to rounding) to {args.write_params}"
     _emit(args, summary, text)
 
@@ -385,7 +432,8 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
     _outputs(args, "csv", "png")
     arm = _arm(args)
     case = _case(args, arm)
-    res = simulate(arm, case.trajectory, dt=args.dt, tau_max=args.tau_max, tolerance=args.tolerance)
+    res = simulate(arm, case.trajectory, dt=args.dt, tau_max=args.tau_max, tolerance=args.tolerance,
+                   compensation=arm.friction if args.compensation == "exact" else None)
     with output_batch():  # both or neither
         if args.csv:
             write_atomic(args.csv, simulation_csv(res))
@@ -471,6 +519,24 @@ def _add_design(p: argparse.ArgumentParser, gravity: bool = False) -> None:
     p.add_argument("--params", type=_path, metavar="FILE", help="TOML parameter file (overrides --design)")
     if gravity:
         p.add_argument("--gravity", choices=("on", "off"), default="on", help="gravity along -y, or none (space)")
+    _add_hardware(p)
+
+
+def _add_hardware(p: argparse.ArgumentParser) -> None:
+    """The real arm's options: payload, motors, friction (each overrides the parameter file's table)."""
+    g = p.add_argument_group("the real arm (each overrides the parameter file's [payload], [motors], [friction])")
+    g.add_argument("--payload", type=_finite, metavar="M", help="payload mass at the end effector [kg]; 0 removes it")
+    g.add_argument("--payload-inertia", type=_finite, metavar="I", help="payload inertia about its CM [kg m^2]")
+    g.add_argument("--payload-offset", nargs=2, type=_finite, metavar=("X", "Y"),
+                   help="payload CM from the end effector, in link 9's frame [m]")
+    g.add_argument("--rotor-inertia", nargs=3, type=_finite, metavar=("J1", "J2", "J3"),
+                   help="rotor inertia of each motor [kg m^2] (default 0: direct drive, the paper's)")
+    g.add_argument("--gear-ratio", nargs=3, type=_finite, metavar=("N1", "N2", "N3"),
+                   help="gear ratio of each motor, rotor turns per joint turn (default 1)")
+    g.add_argument("--coulomb", nargs="+", type=_finite, metavar="C",
+                   help="Coulomb friction at the nine joints j1..j9 [N m]: one value for all, or nine")
+    g.add_argument("--viscous", nargs="+", type=_finite, metavar="V",
+                   help="viscous friction at the nine joints j1..j9 [N m s/rad]: one value for all, or nine")
 
 
 def _point(p: argparse.ArgumentParser, name: str, required: bool = True, default: str = "") -> None:
@@ -519,6 +585,7 @@ def build_parser() -> argparse.ArgumentParser:
                    type=_Count(1, MAX_BALANCE_CONFIGURATIONS, "about a minute of checking"),
                    help=f"random configurations for the Pinocchio check, 1 to {MAX_BALANCE_CONFIGURATIONS} "
                    "(default 1000)")
+    _add_hardware(p)
     _output(p, "--write-params", "write the exact design (the lc nearest the given ones solving Eq. 10) as a "
             "parameter file", metavar="OUT")
     p = command("urdf", _cmd_urdf, "write the URDF of a parameter set", json_flag=False)
@@ -561,6 +628,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tau-max", nargs=3, type=_finite, metavar=("T1", "T2", "T3"),
                    help="cap the motor torques [N m]; the run reports whether and by how much they saturated")
     _add_tolerance(p)
+    p.add_argument("--compensation", choices=("none", "exact"), default="none",
+                   help="the controller's friction model: none (default) or the arm's own friction, exactly")
     _output(p, "--csv", "write the run per sample")
     _output(p, "--png", "write the case's Fig. 5 panel")
     p = command("reproduce", _cmd_reproduce, "reproduce the paper into a report folder (the main job)",
