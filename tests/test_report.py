@@ -269,3 +269,16 @@ def test_report_files_are_what_a_run_writes(report):
     """report_files() names exactly the files of a report folder (the names an old report may hold)."""
     out, _ = report
     assert report_files() == {p.name for p in out.iterdir()}
+
+
+def test_the_real_arm_section_holds_what_issue_13_requires(report):
+    """The report's real arm: the payload breaks the motion and re-balancing restores it; the motor-aware plane is
+    reactionless where the naive plane is not; exact friction compensation cuts the moment."""
+    out, s = report
+    ra = s["real_arm"]
+    p, mo, f = ra["payload"], ra["motors"], ra["friction"]
+    assert not p["reactionless"] and p["peak_base_moment"] > 1e-3
+    assert p["rebalanced_reactionless"] and p["rebalanced_peak_base_moment"] <= 1e-9
+    assert mo["aware_peak_base_moment"] <= 1e-9 < 1e-3 < mo["naive_peak_base_moment"]
+    assert f["cases"]["compensated"]["peak_base_moment"] < f["cases"]["uncompensated"]["peak_base_moment"] / 10
+    assert "## Beyond the paper: the real arm" in (out / "report.md").read_text()
