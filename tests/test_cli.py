@@ -502,7 +502,7 @@ def test_every_count_states_its_upper_bound(capsys):
     for command, action in options:
         option, hi = action.option_strings[0], action.type.hi
         assert getattr(parser.parse_args([command, option, str(hi)]), action.dest) == hi
-        assert getattr(parser.parse_args([command, option, f"{hi:.6e}"]), action.dest) == hi
+        assert getattr(parser.parse_args([command, option, f"{hi:.{len(str(hi)) - 1}e}"]), action.dest) == hi
         for text in (str(hi + 1), "1e14", "9" * 5000):
             rc, _, err = _call([command, option, text], capsys)
             line = _assert_one_error_line(rc, err)
