@@ -9,9 +9,8 @@ import pinocchio as pin
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
-from zrm_pin import Arm, SimulationError
+from zrm_pin import SimulationError
 from zrm_pin.model.hardware import Friction
-from zrm_pin.motion import plan
 from zrm_pin.planning import LinePath
 from zrm_pin.simulation import SMOOTHING, ComputedTorque, Gains, friction_torques, simulate
 from zrm_pin.timing import quintic
@@ -25,22 +24,6 @@ SMALL = Friction(coulomb=0.005, viscous=0.01)
 
 #: The joints in the order a Friction lists them: joint ji carries link i.
 JOINTS = tuple(f"j{i}" for i in range(1, 10))
-
-
-@pytest.fixture(scope="module")
-def exact():
-    return Arm.exact()
-
-
-@pytest.fixture(scope="module")
-def table():
-    return Arm.table_i()
-
-
-@pytest.fixture(scope="module")
-def paper(exact):
-    """The exact design's reactionless motion from A to B on b = 2.4 rad (1.5 s)."""
-    return plan(exact, (0.50, 0.50), (0.55, 0.90), b=2.4).trajectory
 
 
 def random_friction(seed):

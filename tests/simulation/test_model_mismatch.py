@@ -8,7 +8,6 @@ import pytest
 
 from zrm_pin import Arm, SimulationError
 from zrm_pin.model.hardware import Motors
-from zrm_pin.motion import plan
 from zrm_pin.planning import LinePath
 from zrm_pin.simulation import Gains, closed_loop, simulate
 from zrm_pin.timing import quintic
@@ -19,22 +18,6 @@ from .support import Q_A, Q_GOAL
 #: Every array a run carries.
 FIELDS = ("t", "q", "qd", "qdd", "q_ref", "tau", "tau_wanted", "wrench", "static_wrench", "closure_violation",
           "end_effector", "joint_friction")
-
-
-@pytest.fixture(scope="module")
-def exact():
-    return Arm.exact()
-
-
-@pytest.fixture(scope="module")
-def table():
-    return Arm.table_i()
-
-
-@pytest.fixture(scope="module")
-def paper(exact):
-    """The exact design's reactionless motion from A to B on b = 2.4 rad (1.5 s)."""
-    return plan(exact, (0.50, 0.50), (0.55, 0.90), b=2.4).trajectory
 
 
 def assert_same_run(a, b):

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from zrm_pin import TABLE_I, Arm, ChoiceError, SimulationError
+from zrm_pin import TABLE_I, ChoiceError, SimulationError
 from zrm_pin.limits import angles_from_relative
 from zrm_pin.motion import plan
 from zrm_pin.planning import LinePath
@@ -32,16 +32,6 @@ def on_plane_relative(arm, b, a1, a2):
     lam = arm.lam
     q1 = (b - lam[1] * a1 - lam[2] * (a1 + a2 - math.pi)) / lam.sum()
     return angles_from_relative(q1, a1, a2)
-
-
-@pytest.fixture(scope="module")
-def exact():
-    return Arm.exact()
-
-
-@pytest.fixture(scope="module")
-def table():
-    return Arm.table_i()
 
 
 def test_reactionless_line_puts_no_moment_on_the_base(exact):
