@@ -56,13 +56,15 @@ def test_plan_takes_an_arm():
 
 
 def test_plan_summary_keeps_its_keys_and_adds_the_verdict():
-    """A plan's summary keeps the figures it had and adds the verdict, its static moment from the robot."""
+    """A plan's summary keeps the figures it had and adds the verdict (its static moment from the robot), the method
+    and path, and the base moment's momentum and gravity parts."""
     arm = Arm.table_i()
     m = plan(arm, (0.5, 0.5), (0.55, 0.9))
     s = m.summary()
     old = {"b", "reason", "q_start", "q_goal", "timing", "duration", "peak_torque", "peak_base_moment", "tau_max",
            "samples"}
-    assert old | {"reactionless", "reactionless_tolerance", "reactionless_reasons", "reaction_causes"} == set(s)
+    assert old | {"reactionless", "reactionless_tolerance", "reactionless_reasons", "reaction_causes", "method", "path",
+                  "peak_momentum_moment", "peak_gravity_moment"} == set(s)
     S = arm.robot.S
     wrench, static = arm.robot.tree_wrenches(m.q @ S.T, m.qd @ S.T, m.qdd @ S.T)
     np.testing.assert_array_equal(m.wrench, wrench)
@@ -91,3 +93,112 @@ def test_summary_peaks_are_the_peaks_of_the_samples():
     assert s["peak_torque"] == [float(np.abs(m.tau[:, j]).max()) for j in range(3)]
     assert s["duration"] == m.trajectory.duration and s["samples"] == len(m.t) == len(m.q)
     assert m.t[0] == 0.0 and m.t[-1] == pytest.approx(m.trajectory.duration, abs=1e-12)
+
+
+# -- reaction null-space planning (method "rns") ------------------------------------------------------------------
+
+POINT_A, POINT_B = (0.50, 0.50), (0.55, 0.90)
+
+
+@pytest.fixture(scope="module")
+def table_i_space():
+    """Table I as printed, gravity off."""
+    return Arm.table_i().without_gravity()
+
+
+@pytest.fixture(scope="module")
+def loaded_space():
+    """The exact design carrying 0.5 kg not re-balanced, gravity off."""
+    from zrm_pin import Payload
+
+    return Arm.exact().with_payload(Payload(0.5)).without_gravity()
+
+
+@pytest.mark.parametrize("which", ["table_i_space", "loaded_space"])
+@pytest.mark.parametrize("timing", ["quintic", "toppra"])
+def test_rns_cartesian_line_puts_no_moment_on_the_base_where_the_plane_does(which, timing, request):
+    """On an arm that is not decoupled the plane's Cartesian line loads the base, the rns line (quintic or TOPPRA)
+    keeps the peak base moment below 1e-9 N m, and its tip still runs from A to B on the straight line."""
+    arm = request.getfixturevalue(which)
+    plane = plan(arm, POINT_A, POINT_B, path="cartesian", timing=timing)
+    rns = plan(arm, POINT_A, POINT_B, method="rns", timing=timing)
+    s_plane, s_rns = plane.summary(), rns.summary()
+    assert s_plane["peak_base_moment"] > 1e-6 and s_plane["reactionless"] is False
+    assert s_rns["peak_base_moment"] <= 1e-9 and s_rns["reactionless"] is True
+    assert (s_rns["method"], s_rns["path"]) == ("rns", "cartesian")
+    tip = forward_kinematics(arm, rns.q)
+    d = np.subtract(POINT_B, POINT_A)
+    along = (tip - POINT_A) @ d / (d @ d)
+    np.testing.assert_allclose(tip, np.add(POINT_A, along[:, None] * d), atol=1e-9)
+    np.testing.assert_allclose(tip[[0, -1]], [POINT_A, POINT_B], atol=1e-9)
+    k = np.array([arm.robot.momentum_row(q) for q in rns.q[::50]])
+    assert np.abs(np.sum(k * rns.qd[::50], axis=1)).max() < 1e-12 * max(1.0, np.abs(rns.qd).max())
+    if timing == "toppra":
+        assert np.all(np.abs(rns.tau) <= rns.tau_max * (1 + 1e-3))
+
+
+def test_rns_moment_recomputed_from_appendix_a_is_zero(loaded_space):
+    """The base moment of the rns plan, -1^T (H qdd + V) from Appendix A with the payload, is at rounding level along
+    the samples, where the same formula gives the plane plan's (non-zero) Pinocchio moment."""
+    arm = loaded_space
+    p, payload = arm.params, arm.payload
+
+    def appendix_moment(m):
+        return np.array([-analytic.inverse_dynamics(p, q, qd, qdd, payload).sum()
+                         for q, qd, qdd in zip(m.q[::10], m.qd[::10], m.qdd[::10], strict=True)])
+
+    rns = plan(arm, POINT_A, POINT_B, method="rns")
+    plane = plan(arm, POINT_A, POINT_B, path="cartesian")
+    assert np.abs(appendix_moment(rns)).max() < 1e-9
+    np.testing.assert_allclose(appendix_moment(plane), plane.wrench[::10, 5], atol=1e-9)
+    assert np.abs(plane.wrench[:, 5]).max() > 1e-3
+
+
+def test_rns_and_the_plane_cartesian_line_agree_on_the_exact_design():
+    """On the exact design the rns tip line and the plane's Cartesian line (IK continuation) agree to 1e-8 rad and
+    the rns line stays on the plane."""
+    arm = Arm.exact().without_gravity()
+    rns = plan(arm, POINT_A, POINT_B, method="rns", b=2.4)
+    on_plane = plan(arm, POINT_A, POINT_B, method="plane", path="cartesian", b=2.4)
+    np.testing.assert_array_equal(rns.t, on_plane.t)
+    assert np.abs(rns.q - on_plane.q).max() < 1e-8
+    assert np.abs(pose_constant(arm, rns.q) - 2.4).max() < 1e-9
+
+
+def test_summary_splits_the_moment_into_momentum_and_gravity_parts():
+    """With gravity, peak_momentum_moment and peak_gravity_moment are the peaks of -dL/dt and of the static moment,
+    and together they bound the peak base moment."""
+    arm = Arm.exact()
+    from zrm_pin import Payload
+
+    m = plan(arm.with_payload(Payload(0.5)), POINT_A, POINT_B, method="rns")
+    s = m.summary()
+    gravity = m.static_wrench[:, 5]
+    assert s["peak_gravity_moment"] == np.abs(gravity).max() > 1e-2
+    assert s["peak_momentum_moment"] == np.abs(m.wrench[:, 5] - gravity).max() < 1e-9
+    assert s["peak_base_moment"] <= s["peak_momentum_moment"] + s["peak_gravity_moment"] + 1e-15
+    assert s["reactionless"] is False
+
+
+def test_rns_refuses_a_joint_path_and_a_plane_method_refuses_q_start():
+    """rns has no joint path and the plane method takes no q_start: each refused in one line saying what to give."""
+    arm = Arm.exact()
+    with pytest.raises(PlanningError, match="path 'cartesian'") as err:
+        plan(arm, POINT_A, POINT_B, method="rns", path="joint")
+    assert "\n" not in str(err.value)
+    with pytest.raises(PlanningError, match="q_start applies to method 'rns'"):
+        plan(arm, POINT_A, POINT_B, q_start=(1.0, 2.0, 3.0))
+    with pytest.raises(ChoiceError):
+        plan(arm, POINT_A, POINT_B, method="nullspace")
+
+
+def test_rns_start_configuration_must_reach_the_start(table_i_space):
+    """A q_start whose tip is not the start point is refused in one line naming both points and the miss."""
+    arm = table_i_space
+    q0 = plan(arm, POINT_A, POINT_B, method="rns").q_start
+    with pytest.raises(PlanningError, match=r"reaches \(0\.5000, 0\.5000\) m, 0\.01 m from the start point "
+                       r"\(0\.5100, 0\.5000\) m") as err:
+        plan(arm, (0.51, 0.50), POINT_B, method="rns", q_start=q0)
+    assert "\n" not in str(err.value)
+    ok = plan(arm, POINT_A, POINT_B, method="rns", q_start=q0)
+    np.testing.assert_allclose(ok.q[0], q0, atol=1e-12)

@@ -7,6 +7,11 @@ under torque limits) and sample it densely to measure the motor torques and
 the base wrench with the Pinocchio model. The line is reactionless only on a
 balanced design and without gravity acting on a CM offset:
 :attr:`Motion.reaction` (:mod:`zrm_pin.reaction`) says whether it is, and why not.
+
+``method="rns"`` plans in the reaction null space instead (:mod:`zrm_pin.planning.rns`): the tip follows the
+straight line with zero angular momentum about the base axis, which is reactionless (gravity off) whatever
+the mass matrix (Table I as printed, a payload not re-balanced, rotors). ``path="cartesian"`` with the plane
+method is the plane's straight tip line (:func:`zrm_pin.planning.paths.cartesian_line`).
 """
 
 from __future__ import annotations
@@ -17,17 +22,21 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import an_arm, choice, finite, per_motor, shown
+from ._checks import an_arm, choice, configuration, finite, per_motor, shown
 from .arm import Arm
 from .errors import PlanningError, TimingError
 from .files import csv_text
 from .model.robot import Robot
-from .planning.paths import LinePath
+from .planning.kinematics import pose_constant
+from .planning.paths import JointPath, LinePath, cartesian_line
 from .planning.reach import choose_plane, endpoints
+from .planning.rns import rns_cartesian_line
 from .reaction import DEFAULT_TOLERANCE, ReactionVerdict, check_tolerance, reaction_verdict
 from .timing import Trajectory, peak_torques, quintic, time_optimal
 
 TIMINGS = ("quintic", "toppra")
+METHODS = ("plane", "rns")
+PATHS = ("joint", "cartesian")
 
 #: Dense samples per second of motion for the torque and wrench check (2001 to MAX_SAMPLES in all).
 SAMPLES_PER_SECOND = 2000
@@ -53,6 +62,8 @@ class Motion:
         tau_max: Torque limits used by TOPPRA [N m], or None.
         static_wrench: The static part of ``wrench`` (the weight and its moment about O), (N, 6).
         reaction: The reactionless verdict on the samples (:func:`zrm_pin.reaction.reaction_verdict`).
+        method: ``"plane"`` or ``"rns"`` (see :func:`plan`).
+        path: ``"joint"`` or ``"cartesian"``.
     """
 
     b: float
@@ -69,17 +80,24 @@ class Motion:
     tau_max: NDArray[np.float64] | None
     static_wrench: NDArray[np.float64]
     reaction: ReactionVerdict
+    method: str = "plane"
+    path: str = "joint"
 
     def summary(self) -> dict[str, Any]:
         """Return the figures of ``zrm plan --json`` (SI units).
 
         With the reactionless verdict's keys (:meth:`zrm_pin.reaction.ReactionVerdict.summary`):
-        ``reactionless``, ``reactionless_tolerance``, ``reactionless_reasons``, ``reaction_causes``.
+        ``reactionless``, ``reactionless_tolerance``, ``reactionless_reasons``, ``reaction_causes``;
+        ``peak_momentum_moment`` is the peak of the momentum-change part ``-dL/dt`` of the base moment and
+        ``peak_gravity_moment`` that of its static (gravity) part [N m].
         """
-        return {"b": self.b, "reason": self.reason, "q_start": self.q_start.tolist(), "q_goal": self.q_goal.tolist(),
+        return {"method": self.method, "path": self.path, "b": self.b, "reason": self.reason,
+                "q_start": self.q_start.tolist(), "q_goal": self.q_goal.tolist(),
                 "timing": self.trajectory.kind, "duration": self.trajectory.duration,
                 "peak_torque": np.abs(self.tau).max(axis=0).tolist(),
                 "peak_base_moment": float(np.abs(self.wrench[:, 5]).max()),
+                "peak_momentum_moment": float(np.abs(self.wrench[:, 5] - self.static_wrench[:, 5]).max()),
+                "peak_gravity_moment": float(np.abs(self.static_wrench[:, 5]).max()),
                 "tau_max": None if self.tau_max is None else self.tau_max.tolist(),
                 "samples": len(self.t)} | self.reaction.summary()
 
@@ -97,8 +115,9 @@ class Motion:
 
 def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, timing: str = "quintic",
          duration: float = 1.5, tau_max: ArrayLike | None = None, vel_max: ArrayLike | None = None,
-         tolerance: float = DEFAULT_TOLERANCE) -> Motion:
-    """Plan, time and check a motion on a reactionless plane from ``start`` to ``goal``.
+         tolerance: float = DEFAULT_TOLERANCE, method: str = "plane", path: str | None = None,
+         q_start: ArrayLike | None = None) -> Motion:
+    """Plan, time and check a reactionless motion from ``start`` to ``goal``.
 
     Args:
         arm: The arm: kinematics, plane and limits from it, torques and wrench from its robot.
@@ -110,16 +129,30 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
         tau_max: Motor torque limits [N m] for TOPPRA.
         vel_max: Optional joint rate limits [rad/s] for TOPPRA.
         tolerance: Largest peak base moment [N m] the verdict (:attr:`Motion.reaction`) calls reactionless.
+        method: ``"plane"``: on the plane ``lambda . q = b`` (reactionless on a decoupled design);
+            ``"rns"``: in the reaction null space of ``k(q)^T`` (reactionless on any design, gravity off).
+        path: ``"joint"`` (the straight joint line, plane method only) or ``"cartesian"`` (the straight
+            tip line); None: ``"joint"`` for the plane method, ``"cartesian"`` for rns.
+        q_start: Start configuration [rad] for rns (it must reach ``start``); None: the plane's solution at
+            ``start`` (on ``b``, or the chosen plane).
 
     Raises:
         PlanningError: Unreachable points, no common plane, b outside a point's range, a tolerance
-            that is not a number >= 0.
+            that is not a number >= 0; rns with ``path="joint"``, a ``q_start`` with the plane method or
+            one that does not reach ``start``, a tip line through a rank loss of ``[J; k^T]`` or a limit.
         TimingError: Infeasible limits, a bad duration (not in (0, :data:`MAX_DURATION`] s),
             or a timing whose samples overflow.
-        ChoiceError: Unknown timing.
+        ChoiceError: Unknown timing, method or path.
     """
     an_arm(arm, "plan")
     timing = choice(timing, "timing", TIMINGS)
+    method = choice(method, "method", METHODS)
+    kind = choice(("joint" if method == "plane" else "cartesian") if path is None else path, "path", PATHS)
+    if method == "rns" and kind == "joint":
+        raise PlanningError("a straight joint line is not reaction-free when k(q) varies, and no other joint path "
+                            "is defined; use path 'cartesian' with method 'rns', or method 'plane'")
+    if method == "plane" and q_start is not None:
+        raise PlanningError("q_start applies to method 'rns'; the plane method solves IK on its plane (give b)")
     if timing != "toppra" and (tau_max is not None or vel_max is not None):
         raise TimingError("--tau-max and --vel-max apply to TOPPRA timing; add --timing toppra")
     dur = finite(duration, "duration [s]", TimingError, bound=None)
@@ -129,23 +162,36 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
     limits = None if tau_max is None else per_motor(tau_max, "tau_max", "N m", TimingError)
     rates = None if vel_max is None else per_motor(vel_max, "vel_max", "rad/s", TimingError)
     tol = check_tolerance(tolerance, PlanningError)
-    if b is None:
+    geometry: JointPath
+    if method == "rns" and q_start is not None:
+        q0 = configuration(q_start, "q_start")
+        b = float(pose_constant(arm, q0))
+        reason = f"b = {b:.4f} rad of the given q_start"
+    elif b is None:
         b, reason = choose_plane(arm, start, goal)
     else:
         b = finite(b, "b")
         reason = f"b = {b:.4f} rad as given"
-    ends = endpoints(arm, start, goal, b)
-    path = LinePath(ends.q_start, ends.q_goal)
-    path.check_limits(arm.limits)
+    if method == "rns":
+        if q_start is None:
+            q0 = endpoints(arm, start, goal, b).q_start
+        geometry = rns_cartesian_line(arm, q0, goal, start=start)
+        q_a, q_b = geometry.q_knots[0], geometry.q_knots[-1]
+    else:
+        ends = endpoints(arm, start, goal, b)
+        q_a = ends.q_start
+        geometry = LinePath(q_a, ends.q_goal) if kind == "joint" else cartesian_line(arm, q_a, goal)
+        geometry.check_limits(arm.limits)
+        q_b = np.asarray(geometry.q(1.0), dtype=float)
     robot = arm.robot
-    traj = quintic(path, dur)
+    traj = quintic(geometry, dur)
     lim = None
     if timing == "toppra":
         lim = peak_torques(traj, robot.inverse_dynamics) if limits is None else limits
-        traj = time_optimal(path, lim, robot.inverse_dynamics, vel_max=rates)
+        traj = time_optimal(geometry, lim, robot.inverse_dynamics, vel_max=rates)
     t, q, qd, qdd, tau, wrench, static = _samples(robot, traj)
     verdict = reaction_verdict(arm, q, qdd, wrench, static, tol)
-    return Motion(float(b), reason, ends.q_start, ends.q_goal, traj, t, q, qd, qdd, tau, wrench, lim, static, verdict)
+    return Motion(float(b), reason, q_a, q_b, traj, t, q, qd, qdd, tau, wrench, lim, static, verdict, method, kind)
 
 
 def sample(robot: Robot, traj: Trajectory) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],

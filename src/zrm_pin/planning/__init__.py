@@ -9,7 +9,8 @@ Modules, in the order data flows through them:
 * :mod:`~zrm_pin.planning.pieces`: the admissible pieces of a plane (a motion stays in one);
 * :mod:`~zrm_pin.planning.reach`: which planes hold two points (Fig. 3), the plane and end configurations;
 * :mod:`~zrm_pin.planning.workspace`: the reactionless workspace of a plane (Eq. 19, Fig. 4);
-* :mod:`~zrm_pin.planning.paths`: geometric paths on a plane for the timing laws.
+* :mod:`~zrm_pin.planning.paths`: geometric paths on a plane for the timing laws;
+* :mod:`~zrm_pin.planning.rns`: reaction null-space paths, a tip line with zero base momentum on any design.
 
 Every function takes an :class:`~zrm_pin.arm.Arm` first.
 """
@@ -19,6 +20,7 @@ from .kinematics import augmented_jacobian, forward_kinematics, jacobian, pose_c
 from .paths import CartesianLinePath, JointPath, LinePath, SplinePath, cartesian_line, via_spline
 from .pieces import PlanePiece, PlanePieces, plane_pieces, plane_q1, turn_period
 from .reach import Connection, Endpoints, ReachResult, choose_plane, endpoints, reach
+from .rns import RnsCartesianPath, rns_cartesian_line, rns_jacobian, rns_rank
 from .selfmotion import SelfMotionPiece, pose_constant_range, self_motion
 from .workspace import Workspace, WorkspacePiece, workspace
 
@@ -32,6 +34,7 @@ __all__ = [
     "PlanePiece",
     "PlanePieces",
     "ReachResult",
+    "RnsCartesianPath",
     "SelfMotionPiece",
     "SplinePath",
     "Workspace",
@@ -48,6 +51,9 @@ __all__ = [
     "pose_constant",
     "pose_constant_range",
     "reach",
+    "rns_cartesian_line",
+    "rns_jacobian",
+    "rns_rank",
     "self_motion",
     "turn_period",
     "via_spline",

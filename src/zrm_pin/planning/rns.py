@@ -1,0 +1,221 @@
+"""Reaction null-space planning: a tip path tracked with zero angular momentum about the base axis.
+
+With the base fixed and no gravity, the moment on the base is ``-dL/dt`` with the arm's angular momentum
+about the motor axis ``L = k(q) . qd`` (:meth:`zrm_pin.model.robot.Robot.momentum_row`, from Pinocchio,
+payload and rotors included). Joint rates in the null space of ``k(q)^T`` put no moment on the base whatever
+the mass matrix (Nenchev's reaction null space). For a tip line ``x(s) = x0 + s (x1 - x0)`` the joint path
+solves ``[J(q); k(q)^T] dq/ds = [dx/ds + gain (x(s) - FK(q)); 0]`` (:func:`rns_cartesian_line`, RK4 with a
+small feedback on the tip error). On a decoupled design ``k`` is constant and the path is the plane's
+Cartesian line (:func:`zrm_pin.planning.paths.cartesian_line`); otherwise it leaves every plane.
+
+:class:`RnsCartesianPath` gives ``dq/ds`` from the ODE itself and ``d2q/ds2`` as its derivative along the
+flow, so ``k^T q' = 0`` and ``d/ds (k^T q') = 0`` hold to rounding at every ``s``: any time scaling
+(quintic, TOPPRA) keeps ``L = 0`` and the base moment at rounding level.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.interpolate import CubicHermiteSpline
+
+from .._checks import an_arm, configuration, count, finite
+from .._checks import point as as_point
+from ..errors import PlanningError
+from .kinematics import forward_kinematics, jacobian
+from .paths import JointPath
+
+if TYPE_CHECKING:
+    from ..arm import Arm
+
+__all__ = ["DEFAULT_GAIN", "MAX_STEPS", "RANK_TOLERANCE", "START_TOLERANCE", "RnsCartesianPath",
+           "rns_cartesian_line", "rns_jacobian", "rns_rank"]
+
+#: Smallest singular value of the scaled ``[J / l; k^T / |k|]`` (``l = l1 + l5 + l9``) below which the tip
+#: line cannot be both tracked and reactionless [-].
+RANK_TOLERANCE = 1e-3
+
+#: Largest distance [m] between the start configuration's tip and the start point.
+START_TOLERANCE = 1e-9
+
+#: Feedback gain on the tip error [1/unit s] (as :func:`zrm_pin.cases.cartesian_min_norm_path`'s).
+DEFAULT_GAIN = 50.0
+
+#: Most RK4 steps of :func:`rns_cartesian_line`.
+MAX_STEPS = 20_000
+
+
+def rns_jacobian(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
+    """Return ``[J(q); k(q)^T]``, the tip Jacobian [m/rad] over the momentum row [kg m^2], shape (3, 3)."""
+    qa = configuration(q, "q")
+    return np.vstack([jacobian(an_arm(arm, "rns_jacobian"), qa), an_arm(arm, "rns_jacobian").robot.momentum_row(qa)])
+
+
+def rns_rank(arm: Arm, q: ArrayLike) -> float:
+    """Return the smallest singular value of ``[J / l; k^T / |k|]`` at ``q`` [-] (``l = l1 + l5 + l9``).
+
+    Zero where the tip cannot move in every direction without angular momentum; compared to
+    :data:`RANK_TOLERANCE`.
+    """
+    return _sigma(an_arm(arm, "rns_rank"), rns_jacobian(arm, q))
+
+
+def _sigma(arm: Arm, A: NDArray[np.float64]) -> float:
+    scale = float(arm.l1 + arm.l5 + arm.l9)
+    B = np.vstack([A[:2] / scale, A[2:] / np.linalg.norm(A[2])])
+    return float(np.linalg.svd(B, compute_uv=False)[-1])
+
+
+class RnsCartesianPath(JointPath):
+    """A tip line tracked with zero angular momentum about the base axis (see the module notes).
+
+    ``q(s)``: the cubic Hermite spline through the RK4 knots and their rates; ``dq/ds``: the ODE's rate at
+    ``q(s)``; ``d2q/ds2``: its derivative along the flow (the momentum's convective term from Pinocchio).
+
+    Attributes:
+        arm: The arm.
+        p0, p1: Start and goal points [m].
+        gain: Feedback gain on the tip error.
+        s_knots: RK4 knots in s, (n,); q_knots their configurations [rad], (n, 3).
+        sigma_min: Smallest scaled singular value of ``[J; k^T]`` met along the path [-].
+    """
+
+    def __init__(self, arm: Arm, p0: NDArray[np.float64], p1: NDArray[np.float64], gain: float,
+                 s_knots: NDArray[np.float64], q_knots: NDArray[np.float64], sigma_min: float) -> None:
+        self.arm = arm
+        self.p0, self.p1, self.gain = p0, p1, gain
+        self.s_knots, self.q_knots = s_knots, q_knots
+        self.sigma_min = sigma_min
+        rates = np.array([_rate(arm, q, float(s), p0, p1 - p0, gain)[0] for q, s in zip(q_knots, s_knots, strict=True)])
+        self._spline = CubicHermiteSpline(s_knots, q_knots, rates, axis=0)
+
+    def deriv(self, s: ArrayLike, order: int = 1) -> NDArray[np.float64]:
+        """Return ``d^order q / ds^order`` for order 0, 1 or 2 [rad]."""
+        sa = self._s(s)
+        order = self._order(order)
+        if order == 3:
+            raise PlanningError("derivative order 3 is not available on a reaction null-space path; give 0, 1 or 2")
+        q = np.asarray(self._spline(sa), dtype=float)
+        if order == 0:
+            return q
+        flat_q, flat_s = q.reshape(-1, 3), sa.ravel()
+        d = self.p1 - self.p0
+        out = np.empty_like(flat_q)
+        for i, (qi, si) in enumerate(zip(flat_q, flat_s.tolist(), strict=True)):
+            f, A = _rate(self.arm, qi, si, self.p0, d, self.gain)
+            out[i] = f if order == 1 else _flow_derivative(self.arm, qi, f, A, d, self.gain)
+        return out.reshape(q.shape)
+
+
+def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: ArrayLike | None = None,
+                       n: int = 801, gain: float = DEFAULT_GAIN, rank_tol: float = RANK_TOLERANCE) -> RnsCartesianPath:
+    """Return the reaction-free joint path whose tip follows the straight line to ``goal``.
+
+    Integrates ``[J; k^T] dq/ds = [dx/ds + gain (x(s) - FK(q)); 0]`` by RK4 on ``n`` steps from ``q_start``.
+
+    Args:
+        arm: The arm (kinematics, limits; the momentum row from its robot).
+        q_start: Start configuration [rad].
+        goal: Goal point (x, y) [m].
+        start: Start point (x, y) [m]; ``q_start`` must reach it within :data:`START_TOLERANCE`. None: the
+            tip of ``q_start``.
+        n: RK4 steps, 2 to :data:`MAX_STEPS`.
+        gain: Feedback gain on the tip error, >= 0.
+        rank_tol: Smallest admitted scaled singular value of ``[J; k^T]`` [-] (:func:`rns_rank`).
+
+    Raises:
+        PlanningError: A bad input; ``q_start`` outside the limits or not reaching ``start``; the line
+            meets a rank loss of ``[J; k^T]`` or a joint limit (the message names s and the tip point).
+    """
+    an_arm(arm, "rns_cartesian_line")
+    q0 = configuration(q_start, "q_start")
+    p1 = np.asarray(as_point(goal, "goal"), dtype=float)
+    n = count(n, "n", 2, PlanningError, maximum=MAX_STEPS, what="RK4 steps")
+    k_gain = finite(gain, "gain")
+    tol = finite(rank_tol, "rank_tol")
+    if k_gain < 0 or tol < 0:
+        raise PlanningError("gain and rank_tol must be >= 0; give e.g. gain = 50 and rank_tol = 1e-3")
+    why = arm.limits.violation(q0)
+    if why:
+        raise PlanningError(f"q_start is outside the limits ({why}); give an admissible start configuration")
+    tip = forward_kinematics(arm, q0)
+    if start is None:
+        p0 = tip
+    else:
+        p0 = np.asarray(as_point(start, "start"), dtype=float)
+        miss = float(np.hypot(*(tip - p0)))
+        if miss > START_TOLERANCE:
+            raise PlanningError(
+                f"the start configuration ({q0[0]:.4f}, {q0[1]:.4f}, {q0[2]:.4f}) rad reaches ({tip[0]:.4f}, "
+                f"{tip[1]:.4f}) m, {miss:.3g} m from the start point ({p0[0]:.4f}, {p0[1]:.4f}) m; give a "
+                "configuration that reaches the start (ik_on_plane, or none to use the plane's)")
+    d = p1 - p0
+    if not np.hypot(*d) > 0:
+        raise PlanningError("the start and goal points coincide; give a goal away from the start")
+    s = np.linspace(0.0, 1.0, n)
+    h = float(s[1] - s[0])
+    qs = np.zeros((n, 3))
+    qs[0] = q0
+    worst = np.inf
+
+    def rate(q: NDArray[np.float64], si: float, s_from: float) -> NDArray[np.float64]:
+        nonlocal worst
+        f, A = _rate(arm, q, si, p0, d, k_gain)
+        sigma = _sigma(arm, A)
+        worst = min(worst, sigma)
+        if not sigma >= tol:
+            raise _where(p0, d, s_from, f"a rank loss of [J; k^T] (smallest scaled singular value {sigma:.2g} "
+                         f"< {tol:.2g}): the tip cannot follow the line there without reaction")
+        return f
+
+    for k in range(n - 1):
+        q, sk = qs[k], float(s[k])
+        k1 = rate(q, sk, sk)
+        k2 = rate(q + 0.5 * h * k1, sk + 0.5 * h, sk)
+        k3 = rate(q + 0.5 * h * k2, sk + 0.5 * h, sk)
+        k4 = rate(q + h * k3, sk + h, sk)
+        qs[k + 1] = q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        why = arm.limits.violation(qs[k + 1])
+        if why:
+            raise _where(p0, d, float(s[k + 1]), f"a joint limit ({why})")
+    return RnsCartesianPath(arm, p0, p1, k_gain, s, qs, float(worst))
+
+
+def _rate(arm: Arm, q: NDArray[np.float64], s: float, p0: NDArray[np.float64], d: NDArray[np.float64],
+          gain: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return the ODE's ``dq/ds`` [rad] and ``[J; k^T]`` at ``(q, s)``."""
+    J = jacobian(arm, q)
+    A = np.vstack([J, arm.robot.momentum_row(q)])
+    err = p0 + s * d - forward_kinematics(arm, q)
+    with np.errstate(all="ignore"):
+        f = np.linalg.lstsq(A, np.concatenate([d + gain * err, [0.0]]), rcond=None)[0]
+    return f, A
+
+
+def _flow_derivative(arm: Arm, q: NDArray[np.float64], f: NDArray[np.float64], A: NDArray[np.float64],
+                     d: NDArray[np.float64], gain: float) -> NDArray[np.float64]:
+    """Return ``d2q/ds2`` along the ODE's flow at ``q`` with rate ``f`` [rad].
+
+    Differentiates ``A(q) f = r(q, s)``: ``A f' = dr/ds - (dA/ds) f``, with the tip rows' ``(dJ/ds) f`` by hand
+    and the momentum row's ``(dk/ds) . f``, the convective rate of the angular momentum, from Pinocchio (the
+    momentum rate at zero acceleration).
+    """
+    robot = arm.robot
+    kk = np.array([arm.l1, -arm.l5, -arm.l9])
+    c, sn = np.cos(q), np.sin(q)
+    w2 = f**2
+    dj = np.array([-(kk * c * w2).sum(), -(kk * sn * w2).sum()])
+    wrench, static = robot.tree_wrenches((robot.S @ q)[None], (robot.S @ f)[None], np.zeros((1, robot.S.shape[0])))
+    convective = -(wrench[0, 5] - static[0, 5])
+    rhs = np.concatenate([gain * (d - A[:2] @ f) - dj, [-convective]])
+    return np.asarray(np.linalg.lstsq(A, rhs, rcond=None)[0], dtype=np.float64)
+
+
+def _where(p0: NDArray[np.float64], d: NDArray[np.float64], s: float, what: str) -> PlanningError:
+    p = p0 + s * d
+    return PlanningError(
+        f"the reaction-free straight line from ({p0[0]:.4f}, {p0[1]:.4f}) to ({p0[0] + d[0]:.4f}, "
+        f"{p0[1] + d[1]:.4f}) m reaches {what} at s = {s:.4f}, tip point ({p[0]:.4f}, {p[1]:.4f}) m; "
+        "stop before it or choose another start configuration")
