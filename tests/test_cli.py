@@ -937,3 +937,18 @@ def test_bad_real_arm_options_are_one_line_errors(args, needle):
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("zrm: error:") and needle in lines[0], out.stderr
+
+
+# --------------------------------------------------------------------------- reaction null space (issue 14)
+
+
+def test_plan_rns_is_reaction_free_where_the_plane_is_not():
+    """Table I as printed, gravity off: the plane method's motion loads the base and says to use rns; `--method
+    rns` (the straight tip line in the reaction null space) puts at most 1e-9 N m on it, also timed by TOPPRA."""
+    base = ["plan", *AB, "--design", "table-i", "--gravity", "off", "--json"]
+    plane = run(*base)
+    assert json.loads(plane.stdout)["peak_base_moment"] > 1e-6 and "--method rns" in plane.stderr
+    for timing in ("quintic", "toppra"):
+        s = json.loads(run(*base, "--method", "rns", "--timing", timing).stdout)
+        assert (s["method"], s["path"]) == ("rns", "cartesian")
+        assert s["peak_base_moment"] <= 1e-9 and s["reactionless"] is True

@@ -399,7 +399,7 @@ def _cmd_plan(args: argparse.Namespace) -> None:
 
     _outputs(args, "csv", "png")
     m = plan(_arm(args), args.start, args.goal, b=args.b, timing=args.timing, duration=args.duration,
-             tau_max=args.tau_max, vel_max=args.vel_max, tolerance=args.tolerance)
+             tau_max=args.tau_max, vel_max=args.vel_max, tolerance=args.tolerance, method=args.method, path=args.path)
     with output_batch():  # both or neither
         if args.csv:
             write_atomic(args.csv, m.csv())
@@ -409,6 +409,9 @@ def _cmd_plan(args: argparse.Namespace) -> None:
     s = m.summary()
     _emit(args, s, f"{s['reason']}\n" + _fields(s))
     _warn(m.warnings)
+    if args.method == "plane" and s["peak_momentum_moment"] > args.tolerance:
+        _warn(["the plane is reactionless only for a decoupled arm (H constant and diagonal) and this one is not; "
+               "--method rns --path cartesian plans a reaction-free motion for it"])
 
 
 def _case(args: argparse.Namespace, arm: Arm) -> Case:
@@ -608,6 +611,12 @@ def build_parser() -> argparse.ArgumentParser:
     _point(p, "start")
     _point(p, "goal")
     p.add_argument("--b", type=_finite, help="pose constant [rad] (default: chosen, and said why)")
+    p.add_argument("--method", choices=("plane", "rns"), default="plane",
+                   help="plane: a joint path on the plane lambda . q = b (reactionless for a decoupled arm, the "
+                   "default); rns: the reaction null space, k(q)^T qd = 0, for any arm")
+    p.add_argument("--path", choices=("joint", "cartesian"),
+                   help="joint: the straight joint line (plane only, its default); cartesian: the straight tip "
+                   "line (the rns default)")
     p.add_argument("--timing", choices=("quintic", "toppra"), default="quintic", help="time scaling")
     p.add_argument("--duration", type=_finite, default=1.5, help="quintic travel time [s] (default 1.5)")
     p.add_argument("--tau-max", nargs=3, type=_finite, metavar=("T1", "T2", "T3"),
