@@ -12,6 +12,9 @@ Modules, in the order a run goes through them:
 * :mod:`~zrm_pin.simulation.closed_loop`: the constrained dynamics of the tree (:class:`ClosedLoop`) and
   the control loop, in Python (:func:`~zrm_pin.simulation.closed_loop.python_loop`, the reference) and
   compiled (:func:`~zrm_pin.simulation.closed_loop.compiled_run`, ``_simloop.cpp``);
+* :mod:`~zrm_pin.simulation.reaction_free`: reaction-free feedback (:class:`ReactionFree`,
+  ``simulate(..., control="reaction-free")``), computed torque projected onto zero base-momentum rate, and
+  :func:`compare_controllers` (both laws on one plant and reference);
 * :mod:`~zrm_pin.simulation.result`: :class:`SimulationResult` and the observation pass (closure gaps
   and tip, :func:`observe`);
 * :mod:`~zrm_pin.simulation.held_timing`: a time-optimal timing whose closed-loop torques keep the limits
@@ -33,12 +36,15 @@ from .control import ComputedTorque, Gains
 from .friction import SMOOTHING, TreeFriction, friction_torques
 from .friction_study import DEFAULT_FRICTION, FrictionCase, FrictionStudy, friction_study
 from .held_timing import HeldTiming, Overrun, diagnose_overrun, held_time_optimal
+from .reaction_free import CONTROLS, ControllerComparison, ReactionFree, compare_controllers
 from .result import SimulationResult, observe
 from .simulator import BACKENDS, MAX_DT, MAX_STEPS, MIN_DT, ON_LIMITS, SINGULARITIES, LimitsWarning, Reference, simulate
 
 __all__ = [
     "BACKENDS",
     "BAUMGARTE",
+    "CONTROLS",
+    "ControllerComparison",
     "ClosedLoop",
     "ComputedTorque",
     "DEFAULT_FRICTION",
@@ -52,6 +58,7 @@ __all__ = [
     "MIN_DT",
     "ON_LIMITS",
     "Overrun",
+    "ReactionFree",
     "Reference",
     "SINGULARITIES",
     "SMOOTHING",
@@ -60,6 +67,7 @@ __all__ = [
     "closed_loop_acceleration",
     "compiled_available",
     "compiled_loop",
+    "compare_controllers",
     "diagnose_overrun",
     "friction_study",
     "friction_torques",

@@ -179,7 +179,8 @@ class LoopRun:
 
 
 def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray, dt: float,
-                law: ComputedTorque | None, substeps: int = 1) -> LoopRun:
+                law: ComputedTorque | None, substeps: int = 1, *,
+                start: tuple[NDArray, NDArray] | None = None) -> LoopRun:
     """Run the control loop in Python: the reference the compiled loop and ``zrm bench`` are measured against.
 
     Per control period: the torque of ``law`` from the sampled motor state (none if ``law`` is None),
@@ -196,6 +197,8 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
         law: The control law (on the controller's model, the plant's or another), or None for a passive
             run (zero motor torque).
         substeps: RK4 steps per control period (1: one step of ``dt``, as the compiled loop).
+        start: The motor angles [rad] and rates [rad/s] the arm starts in, (3,) each, if not the reference's
+            first sample (``simulate(..., initial_offset=...)``).
 
     Raises:
         SimulationError: Bad arguments (see :func:`_loop_inputs`).
@@ -207,7 +210,10 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
     n1, nv = len(q_ref), model.nv
     thetas, vs, accs = np.zeros((n1, nv)), np.zeros((n1, nv)), np.zeros((n1, nv))
     taus, wanted_all, frictions = np.zeros((n1, 3)), np.zeros((n1, 3)), np.zeros((n1, nv))
-    th, v, tau9 = S @ q_ref[0], S @ qd_ref[0], np.zeros(nv)
+    q0, qd0 = (q_ref[0], qd_ref[0]) if start is None else (
+        _vector(start[0], "start angles", "rad", SimulationError), _vector(start[1], "start rates", "rad/s",
+                                                                           SimulationError))
+    th, v, tau9 = S @ q0, S @ qd0, np.zeros(nv)
     h = dt / substeps
     friction = loop.friction
 

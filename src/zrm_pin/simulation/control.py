@@ -144,12 +144,18 @@ class ComputedTorque:
                 q: NDArray[np.float64], qd: NDArray[np.float64]) -> NDArray[np.float64]:
         """:meth:`wanted` without the checks."""
         S = self.S
-        a_cmd = self.gains._command(q_ref, qd_ref, qdd_ref, q, qd)
+        a_cmd = self._acceleration(q_ref, qd_ref, qdd_ref, q, qd)
         v = S @ qd
         tau = S.T @ pin.rnea(self.model, self.data, S @ q, v, S @ a_cmd)
         if self.compensation is not None:
             tau = tau - S.T @ self.compensation._torques(v)
         return tau
+
+    def _acceleration(self, q_ref: NDArray[np.float64], qd_ref: NDArray[np.float64], qdd_ref: NDArray[np.float64],
+                      q: NDArray[np.float64], qd: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The commanded acceleration [rad/s^2] the torque is computed for (the gains' ``a_cmd``; a subclass,
+        :class:`~zrm_pin.simulation.reaction_free.ReactionFree`, projects it)."""
+        return self.gains._command(q_ref, qd_ref, qdd_ref, q, qd)
 
     def __call__(self, q_ref: NDArray[np.float64], qd_ref: NDArray[np.float64], qdd_ref: NDArray[np.float64],
                  q: NDArray[np.float64], qd: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -61,6 +61,13 @@ class SimulationResult:
             tree's velocity order (zero without friction; None for a result made without it).
         friction_smoothing: ``eps`` [rad/s] of the smooth sign the run's friction and compensation used, None
             for a run without either.
+        control: The law: ``"computed-torque"``, ``"reaction-free"``
+            (:mod:`~zrm_pin.simulation.reaction_free`) or ``"passive"``.
+        removed_moment: For a reaction-free run, the moment [N m] the plain command would have put on the
+            base beyond the budget, removed by the projection, at each sample, (N,); else None.
+        reference_tip: The reference's tip at each sample [m], (N, 2), or None for a result made without it.
+        plane_offset: For a reaction-free run, ``lambda . (q_ref - q)`` at each sample [rad], (N,): the part of
+            the error no reactionless motion corrects; else None.
     """
 
     t: NDArray[np.float64]
@@ -81,6 +88,10 @@ class SimulationResult:
     limits_warning: str | None = None
     joint_friction: NDArray[np.float64] | None = None
     friction_smoothing: float | None = None
+    control: str = "computed-torque"
+    removed_moment: NDArray[np.float64] | None = None
+    reference_tip: NDArray[np.float64] | None = None
+    plane_offset: NDArray[np.float64] | None = None
 
     @property
     def dynamic_wrench(self) -> NDArray[np.float64]:
@@ -137,10 +148,16 @@ class SimulationResult:
         ``goal_point`` is the goal's tip [m]; ``goal_tip_error`` [m] and ``goal_joint_error`` [rad] are the
         final errors from the goal; ``goal_reached`` says whether both are within ``goal_tip_tolerance`` and
         ``goal_joint_tolerance``. ``friction_smoothing`` is the smooth sign's rate of the run's friction
-        [rad/s] (None without friction). Then the reactionless verdict's keys
+        [rad/s] (None without friction). The base moment splits into the momentum-change part
+        ``peak_momentum_moment`` (the dynamic moment, what planning and control can remove) and the gravity part
+        ``peak_gravity_moment`` (the weight on the CM offset, which no motion removes) [N m]. ``control`` names the
+        law; ``peak_removed_moment`` and ``final_removed_moment`` [N m] are the largest and the last magnitude of
+        the moment a reaction-free law removed, ``peak_plane_offset`` and ``final_plane_offset`` [rad] those of
+        its plane offset (:attr:`plane_offset`; None for other laws); ``max_tip_error`` is the largest distance of
+        the tip from the reference's tip [m] (None without it). Then the reactionless verdict's keys
         (:meth:`zrm_pin.reaction.ReactionVerdict.summary`).
         """
-        excess = self.torque_excess
+        excess, removed = self.torque_excess, self.removed_moment
         return {
             "duration": float(self.t[-1] - self.t[0]),
             "peak_base_moment": float(np.abs(self.wrench[:, 5]).max()),
@@ -161,6 +178,15 @@ class SimulationResult:
             "goal_tip_tolerance": GOAL_TIP_TOLERANCE,
             "goal_joint_tolerance": GOAL_JOINT_TOLERANCE,
             "friction_smoothing": self.friction_smoothing,
+            "peak_momentum_moment": float(np.abs(self.dynamic_wrench[:, 5]).max()),
+            "peak_gravity_moment": float(np.abs(self.static_wrench[:, 5]).max()),
+            "control": self.control,
+            "peak_removed_moment": None if removed is None else float(np.abs(removed).max()),
+            "final_removed_moment": None if removed is None else float(abs(removed[-1])),
+            "peak_plane_offset": None if self.plane_offset is None else float(np.abs(self.plane_offset).max()),
+            "final_plane_offset": None if self.plane_offset is None else float(abs(self.plane_offset[-1])),
+            "max_tip_error": None if self.reference_tip is None
+            else float(np.hypot(*(self.end_effector - self.reference_tip).T).max()),
         } | self.reaction.summary()
 
 

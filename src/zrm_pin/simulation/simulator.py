@@ -43,12 +43,15 @@ from ..errors import ChoiceError, SimulationError
 from ..limits import DEFAULT_LIMITS, TWO_PI, Limits
 from ..model.hardware import Friction
 from ..model.robot import Robot
+from ..planning.ik import MAX_NEWTON
+from ..planning.kinematics import forward_kinematics, jacobian
 from ..reaction import DEFAULT_TOLERANCE, check_tolerance, reaction_verdict
 from ..timing import DENSE_CHECK_SAMPLES
 from ._inputs import reference_duration, reference_samples, robot_of
 from .closed_loop import BAUMGARTE, ClosedLoop, compiled_available, compiled_run, python_loop
 from .control import ComputedTorque, Gains
 from .friction import SMOOTHING, friction_of, stable_smoothing
+from .reaction_free import CONTROLS, ReactionFree
 from .result import SimulationResult, observe
 
 __all__ = ["BACKENDS", "MAX_DT", "MAX_STEPS", "MIN_DT", "ON_LIMITS", "SINGULARITIES", "LimitsWarning", "Reference",
@@ -89,10 +92,11 @@ class Reference(Protocol):
 
 def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: Gains | None = None,
              tau_max: ArrayLike | None = None, t_end: float | None = None,
-             baumgarte: tuple[float, float] = BAUMGARTE, control: bool = True, backend: str = "auto",
+             baumgarte: tuple[float, float] = BAUMGARTE, control: bool | str = True, backend: str = "auto",
              substeps: int = 1, tolerance: float = DEFAULT_TOLERANCE, on_limits: str = "raise", *,
              controller: Robot | Arm | None = None, friction: Friction | None = None,
-             compensation: Friction | None = None, friction_smoothing: float | None = None) -> SimulationResult:
+             compensation: Friction | None = None, friction_smoothing: float | None = None,
+             initial_offset: ArrayLike | None = None, reaction_budget: float = 0.0) -> SimulationResult:
     """Simulate the closed-loop mechanism tracking a reference under computed torque.
 
     Args:
@@ -106,7 +110,10 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
         tau_max: Optional motor torque caps [N m], three or one for all; torques beyond are clipped and reported.
         t_end: Simulated time [s] (default: the reference's duration; after it the reference holds its end).
         baumgarte: Closure stabilisation gains (Kp [1/s^2], Kd [1/s]), each >= 0.
-        control: If False the motors apply zero torque (a free, passive run, for energy checks).
+        control: The law: ``True`` or ``"computed-torque"`` (the default), ``"reaction-free"`` (computed
+            torque with its acceleration projected onto zero base-momentum rate,
+            :class:`~zrm_pin.simulation.reaction_free.ReactionFree`; Python loop only), or ``False``: the motors
+            apply zero torque (a free, passive run, for energy checks).
         backend: Who runs the control loop: ``"compiled"`` (``zrm_pin.simulation._simloop``, C++),
             ``"python"`` (the same computation in Python, slower), or ``"auto"``: compiled when it is
             built, the tree's joints are all revolute about z (the URDF reader's planar joints) and
@@ -134,16 +141,26 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
             instants over its duration: given an arm, against its joint limits; given a robot, against
             :data:`SINGULARITIES`. A passive run (``control=False``) follows no reference: only its start
             is checked.
+        initial_offset: ``(dx, dy)`` [m]: the run starts with the tip that far from the reference's start, in
+            the configuration minimum-norm Newton steps reach from the reference's start configuration
+            (generally off its plane), at the reference's start rates; the plant must be an arm; Python loop
+            only. Default: on the reference.
+        reaction_budget: With ``control="reaction-free"``, the fraction in [0, 1] of the removed moment let
+            through (0, the default: none).
 
     Raises:
         SimulationError: Not a robot or an arm; a reference that is not a timed trajectory or whose samples
-            are not finite (N, 3) arrays; with ``on_limits="raise"``, a reference that leaves the limits;
+            are not finite (N, 3) arrays; an unknown ``control`` law; with ``on_limits="raise"``, a reference
+            that leaves the limits;
             bad step, time, gains, caps, Baumgarte gains, sub-steps, tolerance or ``control``; a controller
             that is not a robot or an arm; a friction or compensation that is not a
             :class:`~zrm_pin.model.hardware.Friction`, a bad smoothing, or friction too stiff for ``dt``
             (:func:`~zrm_pin.simulation.friction.stable_smoothing`); a diverging run or a singular configuration;
             or the compiled loop asked for but not built or not able to run it.
         ChoiceError: Unknown ``backend`` or ``on_limits``.
+
+    The reaction-free law and an initial offset run in the Python loop (``backend="auto"`` picks it;
+    ``backend="compiled"`` is refused for them).
     """
     design = robot if isinstance(robot, Arm) else robot_of(robot)
     robot = robot_of(robot)
@@ -170,11 +187,18 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
     gains = Gains() if gains is None else gains
     if not isinstance(gains, Gains):
         raise SimulationError(f"gains {shown(gains)} is not a Gains; give zrm_pin.simulation.Gains(Kp=..., Kd=...)")
-    control = flag(control, "control", SimulationError, "computed torque; False: a passive run")
+    mode = _control_mode(control)
+    retarget = controller if isinstance(controller, Arm) else design if controller is None and isinstance(
+        design, Arm) else None
+    control = mode != "passive"
+    budget = finite(reaction_budget, "reaction_budget", SimulationError, bound=None)
+    if budget != 0.0 and mode != "reaction-free":
+        raise SimulationError(f"reaction_budget = {budget:g} is for control='reaction-free' only; drop it or "
+                              "choose that law")
     eps = SMOOTHING if friction_smoothing is None else positive(friction_smoothing, "friction_smoothing", "rad/s",
                                                                   SimulationError)
     loop = ClosedLoop(robot, baumgarte, friction, eps)  # checks the Baumgarte gains
-    law = ComputedTorque(governor, gains, cap, compensation, eps) if control else None
+    law = _law(mode, governor, gains, cap, compensation, eps, budget, retarget)
     n = int(round(T / dt))
     t = np.asarray(np.arange(n + 1) * dt, dtype=np.float64)
     q_ref, qd_ref, qdd_ref = reference_samples(reference, np.minimum(t, duration))
@@ -191,15 +215,21 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
     if stable != eps:  # Coulomb friction too stiff for the step at 1e-3 rad/s: smoothed as much as it needs
         eps = stable
         loop = ClosedLoop(robot, baumgarte, friction, eps)
-        law = ComputedTorque(governor, gains, cap, compensation, eps) if control else None
+        law = _law(mode, governor, gains, cap, compensation, eps, budget, retarget)
+    start = None if initial_offset is None else _offset_start(design, robot, q_ref[0], initial_offset)
     hold = t > duration
     qd_ref[hold] = 0.0
     qdd_ref[hold] = 0.0
     refs = (np.ascontiguousarray(q_ref), np.ascontiguousarray(qd_ref), np.ascontiguousarray(qdd_ref))
-    if _use_compiled(robot if law is None else law.robot, robot, backend, substeps):
+    python_only = mode == "reaction-free" or start is not None
+    if python_only and backend == "compiled":
+        raise SimulationError("the compiled loop runs computed torque from the reference's start only; use "
+                              "backend='python' (or 'auto') for control='reaction-free' or an initial_offset")
+    if not python_only and _use_compiled(robot if law is None else law.robot, robot, backend, substeps):
         run = compiled_run(robot, loop, *refs, dt, law, loop.baumgarte)
     else:
-        run = python_loop(robot, loop, *refs, dt, law, substeps)
+        run = python_loop(robot, loop, *refs, dt, law, substeps,
+                          start=None if start is None else (start, qd_ref[0]))
     _check_finite(run.accs, len(t), dt)
     m = loop.motor
     gaps, tip = observe(robot, run.thetas)
@@ -219,7 +249,67 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
                             gaps, tip, q_goal=q_goal, goal_point=robot.end_effector(q_goal), reaction=verdict,
                             tau_max=None if cap is None else (float(cap[0]), float(cap[1]), float(cap[2])),
                             limits_warning=breach, joint_friction=run.friction,
-                            friction_smoothing=None if loop.friction is None and nominal is None else eps)
+                            friction_smoothing=None if loop.friction is None and nominal is None else eps,
+                            control=mode, reference_tip=observe(robot, q_ref @ robot.S.T)[1],
+                            removed_moment=law.removed_moments(*refs, q, qd) if isinstance(law, ReactionFree)
+                            else None,
+                            plane_offset=law.plane_offsets(q_ref, q) if isinstance(law, ReactionFree) else None)
+
+
+def _control_mode(control: object) -> str:
+    """Return the law ``simulate(control=...)`` asks for: "computed-torque", "reaction-free" or "passive"."""
+    if isinstance(control, str):
+        if control not in CONTROLS:
+            raise SimulationError(f"control = '{control}' is not a law; give 'computed-torque' (or True), "
+                                  "'reaction-free', or False for a passive run")
+        return control
+    return "computed-torque" if flag(control, "control", SimulationError,
+                                     "computed torque; False: a passive run") else "passive"
+
+
+def _law(mode: str, governor: Robot, gains: Gains, cap: NDArray[np.float64] | None, compensation: Friction | None,
+         eps: float, budget: float, retarget: Arm | None) -> ComputedTorque | None:
+    """Return the control law of a run (None for a passive one)."""
+    if mode == "passive":
+        return None
+    if mode == "reaction-free":
+        return ReactionFree(governor, gains, cap, compensation, eps, budget, retarget)
+    return ComputedTorque(governor, gains, cap, compensation, eps)
+
+
+def _offset_start(design: Robot | Arm, robot: Robot, q0: NDArray[np.float64], offset: ArrayLike) -> NDArray[np.float64]:
+    """Return the motor angles [rad] nearest ``q0`` with the tip ``offset`` [m] from the tip at ``q0``.
+
+    Minimum-norm Newton steps ``q += J^+ (x - FK(q))`` from ``q0`` (a start that is generally off ``q0``'s plane:
+    an error plain computed torque corrects with reaction).
+
+    Raises:
+        SimulationError: Not two finite offsets, a plant that is not an arm, an offset point Newton does not
+            reach from ``q0`` (outside the workspace there), or a start outside the arm's joint limits.
+    """
+    d = np.asarray(offset, dtype=object).reshape(-1)
+    if d.size != 2 or any(isinstance(v, (bool, np.bool_, str, bytes)) for v in d):
+        raise SimulationError(f"initial_offset = {shown(offset)} is not two numbers; give (dx, dy) [m]")
+    dx, dy = (finite(v, "initial_offset", SimulationError, bound=None) for v in d)
+    if not isinstance(design, Arm):
+        raise SimulationError("initial_offset needs the arm (its kinematics and joint limits); simulate the Arm, "
+                              "not its Robot")
+    target = forward_kinematics(design, q0) + (dx, dy)
+    q, miss = np.array(q0, dtype=float), float(np.hypot(dx, dy))
+    for _ in range(MAX_NEWTON):
+        if not miss > 1e-13 or miss > 10.0:
+            break
+        q = q + np.linalg.pinv(jacobian(design, q)) @ (target - forward_kinematics(design, q))
+        miss = float(np.hypot(*(target - forward_kinematics(design, q))))
+    where = f"the initial offset ({dx:.4g}, {dy:.4g}) m puts the start tip at ({target[0]:.4g}, {target[1]:.4g}) m"
+    if not miss <= 1e-12:
+        raise SimulationError(f"{where}, outside the workspace near the reference's start (Newton missed it by "
+                              f"{miss:.3g} m); give a smaller offset")
+    if not bool(np.all(design.limits.admits(q))):
+        raise SimulationError(f"{where}, where the arm leaves its joint limits "
+                              f"({design.limits.violation(q) or 'a relative angle outside them'}); "
+                              "give a smaller offset or another direction")
+    return q
 
 
 def _limits_breach(design: Robot | Arm, reference: Reference, duration: float, q_ref: NDArray[np.float64],
