@@ -952,3 +952,18 @@ def test_plan_rns_is_reaction_free_where_the_plane_is_not():
         s = json.loads(run(*base, "--method", "rns", "--timing", timing).stdout)
         assert (s["method"], s["path"]) == ("rns", "cartesian")
         assert s["peak_base_moment"] <= 1e-9 and s["reactionless"] is True
+
+
+def test_simulate_rns_and_reaction_free_feedback():
+    """`zrm simulate --method rns` on Table I as printed (gravity off) stays at most 1e-8 N m in closed loop; with a
+    5 mm initial offset, reaction-free feedback converges with at most 1e-8 N m where computed torque loads the
+    base; an offset out of reach is one error line."""
+    s = json.loads(run("simulate", "--design", "table-i", "--gravity", "off", "--method", "rns", "--json").stdout)
+    assert s["peak_base_moment"] <= 1e-8
+    off = ["simulate", "--gravity", "off", "--initial-offset", "0.005", "0", "--json"]
+    free = json.loads(run(*off, "--controller", "reaction-free").stdout)
+    plain = json.loads(run(*off).stdout)
+    assert free["goal_tip_error"] <= 1e-5 and free["peak_base_moment"] <= 1e-8
+    assert plain["peak_base_moment"] > 1e-3
+    out = run("simulate", "--initial-offset", "5", "0")
+    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1 and "initial offset" in out.stderr

@@ -434,18 +434,37 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
 
     _outputs(args, "csv", "png")
     arm = _arm(args)
-    case = _case(args, arm)
-    res = simulate(arm, case.trajectory, dt=args.dt, tau_max=args.tau_max, tolerance=args.tolerance,
-                   compensation=arm.friction if args.compensation == "exact" else None)
+    name, description, reference = _reference(args, arm)
+    res = simulate(arm, reference, dt=args.dt, tau_max=args.tau_max, tolerance=args.tolerance,
+                   compensation=arm.friction if args.compensation == "exact" else None, control=args.controller,
+                   initial_offset=args.initial_offset, reaction_budget=args.reaction_budget)
     with output_batch():  # both or neither
         if args.csv:
             write_atomic(args.csv, simulation_csv(res))
         if args.png:
-            save_png(plot_cases(arm, {args.case: res}, f"{args.case}: {case.description}"), args.png)
+            save_png(plot_cases(arm, {name: res}, f"{name}: {description}"), args.png)
     s = res.summary()
-    head = f"case {args.case}: {case.description}\ndesign {arm.name}, gravity {args.gravity}\n{res.goal_text}"
+    head = (f"{name}: {description}, {args.controller} control\ndesign {arm.name}, gravity {args.gravity}\n"
+            f"{res.goal_text}")
     _emit(args, s, head + "\n" + _fields(s))
     _warn(res.warnings)
+
+
+def _reference(args: argparse.Namespace, arm: Arm) -> tuple[str, str, Any]:
+    """Return the name, description and timed reference ``zrm simulate`` runs: a Fig. 5 case (``--method
+    plane``) or the reaction null-space path between the points (``--method rns``)."""
+    if args.method == "plane":
+        if args.path is not None:
+            raise PlanningError("--path chooses the path of --method rns; with the plane method, --case chooses it")
+        case = _case(args, arm)
+        return case.name, case.description, case.trajectory
+    from .cases import POINT_A, POINT_B
+    from .motion import plan
+
+    start = (args.start[0], args.start[1]) if args.start else POINT_A
+    goal = (args.goal[0], args.goal[1]) if args.goal else POINT_B
+    m = plan(arm, start, goal, b=args.b, duration=args.duration, method="rns", path=args.path)
+    return "rns", f"the {m.path} path in the reaction null space from {start} to {goal} m", m.trajectory
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> None:
@@ -639,6 +658,16 @@ def build_parser() -> argparse.ArgumentParser:
     _add_tolerance(p)
     p.add_argument("--compensation", choices=("none", "exact"), default="none",
                    help="the controller's friction model: none (default) or the arm's own friction, exactly")
+    p.add_argument("--method", choices=("plane", "rns"), default="plane",
+                   help="plane: the --case path (default); rns: the straight tip line in the reaction null space")
+    p.add_argument("--path", choices=("cartesian",), help="the path of --method rns (default cartesian)")
+    p.add_argument("--controller", choices=("computed-torque", "reaction-free"), default="computed-torque",
+                   help="computed-torque (default), or reaction-free: its feedback changes no base momentum")
+    p.add_argument("--initial-offset", nargs=2, type=_finite, metavar=("DX", "DY"),
+                   help="start the run with the tip this far from the reference's start [m]")
+    p.add_argument("--reaction-budget", type=_finite, default=0.0, metavar="BETA",
+                   help="with --controller reaction-free: the share, 0 to 1, of the base-loading feedback let "
+                   "through (default 0)")
     _output(p, "--csv", "write the run per sample")
     _output(p, "--png", "write the case's Fig. 5 panel")
     p = command("reproduce", _cmd_reproduce, "reproduce the paper into a report folder (the main job)",
