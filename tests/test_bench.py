@@ -234,3 +234,23 @@ def test_robustness_bench_measures_one_core_and_all_cores_with_the_same_peaks(re
                                            / rob["samples_per_s_one_core"]["median"])
     text = bench.format_table(results)
     assert "robustness, perturbed arms" in text and f"all {cores} cores" in text
+
+
+def test_rns_bench_names_its_motion_and_its_timing_keeps_the_momentum_still(results):
+    """The RNS planning query is timed on a named motion of an arm that is not decoupled, and the path it times
+    is reaction-free: k(q)^T dq/ds = 0 along it (an independent check of what the benchmark measures)."""
+    import numpy as np
+
+    from zrm_pin import Arm
+    from zrm_pin.cases import PAPER_B, POINT_A, POINT_B
+    from zrm_pin.planning.reach import endpoints
+    from zrm_pin.planning.rns import rns_cartesian_line
+
+    rns = results["details"]["rns_planning"]
+    assert "reaction null space" in rns["motion"] and "Table I as printed" in rns["motion"]
+    assert results["rns_plan_latency_ms"] == rns["latency_ms"]["median"] > 0
+    arm = Arm.table_i().without_gravity()
+    path = rns_cartesian_line(arm, endpoints(arm, POINT_A, POINT_B, PAPER_B).q_start, POINT_B)
+    s = np.linspace(0.0, 1.0, 41)
+    rates = path.deriv(s)
+    assert max(abs(float(arm.robot.momentum_row(q) @ dq)) for q, dq in zip(path(s), rates, strict=True)) < 1e-9

@@ -112,7 +112,7 @@ RTOL_LADDER = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
 
 KEYS = ("sim_realtime_factor", "sim_speedup_vs_solve_ivp", "plan_latency_ms", "workspace_samples_per_s",
         "toppra_over_quintic", "toppra_max_torque_excess", "verify_states_per_s", "robustness_samples_per_s",
-        "robustness_samples_per_s_all_cores")
+        "robustness_samples_per_s_all_cores", "rns_plan_latency_ms")
 
 #: Perturbed arms of each robustness measurement (quick, full), and their CM-distance tolerance [m].
 ROBUSTNESS_ARMS = (8, 48)
@@ -174,6 +174,9 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
         out["robustness_samples_per_s"] = rob["samples_per_s_one_core"]["median"]
         out["robustness_samples_per_s_all_cores"] = rob["samples_per_s_all_cores"]["median"]
         details["robustness"] = rob
+        rns = _bench_rns(table_i.without_gravity(), 3 if quick else reps)
+        out["rns_plan_latency_ms"] = rns["latency_ms"]["median"]
+        details["rns_planning"] = rns
         out["details"] = details
         out["machine"] = machine_info()
         out["quick"] = bool(quick)
@@ -189,6 +192,26 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
                 os.environ[var] = value
 
 
+def _bench_rns(arm: Any, reps: int) -> dict[str, Any]:
+    """Time the reaction null-space planning query: A to B's straight tip line with ``k(q)^T qd = 0`` on an
+    arm that is not decoupled (Table I as printed, gravity off), timed by TOPPRA under the quintic's peaks."""
+    from .cases import PAPER_B, PAPER_DURATION, POINT_A, POINT_B
+    from .planning.reach import endpoints
+    from .planning.rns import rns_cartesian_line
+    from .timing import peak_torques, quintic, time_optimal
+
+    q_start = endpoints(arm, POINT_A, POINT_B, PAPER_B).q_start
+    inv = arm.robot.inverse_dynamics
+    tau_max = peak_torques(quintic(rns_cartesian_line(arm, q_start, POINT_B), PAPER_DURATION), inv)
+
+    def query() -> Any:
+        return time_optimal(rns_cartesian_line(arm, q_start, POINT_B), tau_max, inv)
+
+    times, traj = _timed(query, reps)
+    return {"motion": "A to B, the straight tip line in the reaction null space, Table I as printed, gravity off",
+            "latency_ms": _stats([1e3 * t for t in times]), "duration_s": traj.duration}
+
+
 # --------------------------------------------------------------------------- table
 
 
@@ -197,7 +220,7 @@ def format_table(results: dict[str, Any]) -> str:
     d = results.get("details", {})
     sim, plan, ws = d.get("simulation", {}), d.get("planning", {}), d.get("workspace", {})
     opt, ver = d.get("time_optimality", {}), d.get("verification", {})
-    rob = d.get("robustness", {})
+    rob, rns = d.get("robustness", {}), d.get("rns_planning", {})
 
     def spread(stats: dict[str, float] | None, fmt: str) -> str:
         if not stats:
@@ -225,6 +248,8 @@ def format_table(results: dict[str, Any]) -> str:
          f"{results['robustness_samples_per_s_all_cores']:.3g}",
          f"{rob.get('speedup', float('nan')):.2f}x one core, same peaks: {'yes' if rob.get('identical') else 'NO'}",
          "robustness_samples_per_s_all_cores"),
+        ("RNS planning query, Cartesian line + TOPPRA [ms]", f"{results['rns_plan_latency_ms']:.0f}",
+         spread(rns.get("latency_ms"), "{:.0f}"), "rns_plan_latency_ms"),
     ]
     head = ("figure", "median", "spread", "goal", "status")
     lines = []
