@@ -282,3 +282,15 @@ def test_the_real_arm_section_holds_what_issue_13_requires(report):
     assert mo["aware_peak_base_moment"] <= 1e-9 < 1e-3 < mo["naive_peak_base_moment"]
     assert f["cases"]["compensated"]["peak_base_moment"] < f["cases"]["uncompensated"]["peak_base_moment"] / 10
     assert "## Beyond the paper: the real arm" in (out / "report.md").read_text()
+
+
+def test_the_reaction_null_space_section_holds_what_issue_14_requires(report):
+    """Arms that are not decoupled: the RNS plans are reaction-free (quintic and TOPPRA) where the plane's are not;
+    reaction-free feedback reaches the goal without loading the base, on the nominal and the heavier plant."""
+    _, s = report
+    nd = s["not_decoupled"]
+    for p in nd["plans"].values():
+        assert p["rns"] <= 1e-9 and p["rns_toppra"] <= 1e-9 < 1e-6 < p["plane"]
+    for c in (nd["controllers"], nd["controllers_mass_error"]):
+        assert c["reaction_free"]["peak_base_moment"] <= 1e-8 < 1e-3 < c["computed_torque"]["peak_base_moment"]
+    assert nd["controllers"]["reaction_free"]["goal_tip_error"] <= 1e-5
