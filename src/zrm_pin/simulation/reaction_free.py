@@ -38,8 +38,11 @@ reported, :meth:`ReactionFree.plane_offsets`). Without ``retarget`` the law proj
 What is removed is reported: the moment the unprojected command would have put on the base,
 ``m = k^T w + d`` [N m] (the part of the correction that cannot be made without reaction). A ``budget``
 ``beta`` in [0, 1] (0 by default) lets that fraction of it through, ``a = w - (1 - beta) H^-1 k m / (k^T H^-1 k)``:
-the base then gets ``beta m`` (on the nominal model). What the controller's model does not know (a mass error
-in the plant, friction it does not compensate) still reaches the base.
+the base then gets ``beta m`` (on the nominal model). With the base fixed, the motors on it and no gravity,
+the base moment is minus the sum of the applied motor torques, and the law makes the torques it commands sum to
+zero whatever the plant: a mass error in the plant changes the tracking, not the base moment. What does reach
+the base is what the applied torques do not carry: gravity on a CM offset, joint friction at the motors, torque
+caps.
 
 :func:`compare_controllers` runs both laws on the same plant and reference, with the same options.
 """
