@@ -955,11 +955,15 @@ def test_plan_rns_is_reaction_free_where_the_plane_is_not():
 
 
 def test_simulate_rns_and_reaction_free_feedback():
-    """`zrm simulate --method rns` on Table I as printed (gravity off) stays at most 1e-8 N m in closed loop; with a
+    """`zrm simulate --method rns` on Table I as printed and with an unbalanced payload (gravity off, quintic and
+    TOPPRA, reaction-free feedback by default) stays at most 1e-8 N m in closed loop; with a
     5 mm initial offset, reaction-free feedback converges with at most 1e-8 N m where computed torque loads the
     base; an offset out of reach is one error line."""
-    s = json.loads(run("simulate", "--design", "table-i", "--gravity", "off", "--method", "rns", "--json").stdout)
-    assert s["peak_base_moment"] <= 1e-8
+    for design in (["--design", "table-i"], ["--payload", "0.5"]):
+        for timing in ("quintic", "toppra"):
+            s = json.loads(run("simulate", *design, "--gravity", "off", "--method", "rns", "--timing", timing,
+                               "--json").stdout)
+            assert s["peak_base_moment"] <= 1e-8 and s["control"] == "reaction-free"
     off = ["simulate", "--gravity", "off", "--initial-offset", "0.005", "0", "--json"]
     free = json.loads(run(*off, "--controller", "reaction-free").stdout)
     plain = json.loads(run(*off).stdout)

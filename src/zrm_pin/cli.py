@@ -435,6 +435,8 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
     _outputs(args, "csv", "png")
     arm = _arm(args)
     name, description, reference = _reference(args, arm)
+    if args.controller is None:  # an RNS motion is reaction-free only if its feedback is too
+        args.controller = "reaction-free" if args.method == "rns" else "computed-torque"
     res = simulate(arm, reference, dt=args.dt, tau_max=args.tau_max, tolerance=args.tolerance,
                    compensation=arm.friction if args.compensation == "exact" else None, control=args.controller,
                    initial_offset=args.initial_offset, reaction_budget=args.reaction_budget)
@@ -463,7 +465,7 @@ def _reference(args: argparse.Namespace, arm: Arm) -> tuple[str, str, Any]:
 
     start = (args.start[0], args.start[1]) if args.start else POINT_A
     goal = (args.goal[0], args.goal[1]) if args.goal else POINT_B
-    m = plan(arm, start, goal, b=args.b, duration=args.duration, method="rns", path=args.path)
+    m = plan(arm, start, goal, b=args.b, duration=args.duration, method="rns", path=args.path, timing=args.timing)
     return "rns", f"the {m.path} path in the reaction null space from {start} to {goal} m", m.trajectory
 
 
@@ -661,8 +663,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", choices=("plane", "rns"), default="plane",
                    help="plane: the --case path (default); rns: the straight tip line in the reaction null space")
     p.add_argument("--path", choices=("cartesian",), help="the path of --method rns (default cartesian)")
-    p.add_argument("--controller", choices=("computed-torque", "reaction-free"), default="computed-torque",
-                   help="computed-torque (default), or reaction-free: its feedback changes no base momentum")
+    p.add_argument("--timing", choices=("quintic", "toppra"), default="quintic",
+                   help="the timing of --method rns: quintic over --duration (default), or TOPPRA under the "
+                   "quintic's peak torques")
+    p.add_argument("--controller", choices=("computed-torque", "reaction-free"),
+                   help="computed-torque, or reaction-free: its feedback changes no base momentum (default: "
+                   "reaction-free with --method rns, computed-torque otherwise)")
     p.add_argument("--initial-offset", nargs=2, type=_finite, metavar=("DX", "DY"),
                    help="start the run with the tip this far from the reference's start [m]")
     p.add_argument("--reaction-budget", type=_finite, default=0.0, metavar="BETA",
