@@ -22,6 +22,10 @@ import pytest
 
 CHROMIUM = "/usr/bin/chromium"
 
+#: Two configurations of the paper's arm that the motions of the viewer tests run between [rad].
+Q_A = np.array([1.75, 2.95, 3.90])
+Q_B = np.array([1.55, 3.30, 4.20])
+
 # -- processes and sockets ------------------------------------------------------
 
 

@@ -7,13 +7,14 @@ import numpy as np
 import pytest
 
 from zrm_pin.errors import ViewerError
-from zrm_pin.model.robot import load_robot
 from zrm_pin.model.urdf import SET_COLOURS
 from zrm_pin.show import viewer
 from zrm_pin.show.links import Links
 from zrm_pin.show.scene import ROOT, SIDE_BY_SIDE_GAP, Scene
 
 from .support import (
+    Q_A,
+    Q_B,
     children,
     header_text,
     host_traces,
@@ -27,14 +28,7 @@ from .support import (
     screenshot,
 )
 
-Q_A = np.array([1.75, 2.95, 3.90])
-Q_B = np.array([1.55, 3.30, 4.20])
 FPS = 30
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return load_robot()
 
 
 def _motion(duration: float, amplitude: float, n: int = 61):

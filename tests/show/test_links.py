@@ -20,11 +20,6 @@ LINKS = [f"link{i}" for i in range(1, 10)]
 VISUALS = [f"{n}_0" for n in ["base_link", *LINKS]]
 
 
-@pytest.fixture(scope="module")
-def robot():
-    return load_robot()
-
-
 def _hex(rgba) -> int:
     r, g, b = (int(c * 255) for c in rgba[:3])
     return (r << 16) | (g << 8) | b

@@ -20,11 +20,6 @@ from .support import children, matrix, recording_visualizer
 Q = np.array([1.75, 2.95, 3.90])
 
 
-@pytest.fixture(scope="module")
-def robot():
-    return load_robot()
-
-
 def _placements(robot, q) -> dict[str, np.ndarray]:
     """Return each visual's placement in the base frame, computed with Pinocchio alone."""
     visuals = pin.buildGeomFromUrdfString(robot.model, robot.mechanism.xml, pin.GeometryType.VISUAL)

@@ -22,12 +22,13 @@ import pytest
 
 from zrm_pin import Arm
 from zrm_pin.errors import InputFileError, ViewerError
-from zrm_pin.model.robot import load_robot
 from zrm_pin.model.urdf import SET_COLOURS
 from zrm_pin.show import viewer
 from zrm_pin.show.scene import ROOT, Scene
 
 from .support import (
+    Q_A,
+    Q_B,
     alive,
     changed,
     children,
@@ -43,14 +44,7 @@ from .support import (
     screenshot,
 )
 
-Q_A = np.array([1.75, 2.95, 3.90])
-Q_B = np.array([1.55, 3.30, 4.20])
 DURATION = 1.5
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return load_robot()
 
 
 @pytest.fixture(scope="module")
