@@ -25,6 +25,7 @@ from .errors import ChoiceError, PlanningError, ZrmError
 if TYPE_CHECKING:
     from .arm import Arm
     from .limits import Limits
+    from .model.robot import Robot
 
 #: Largest coordinate [m] or pose constant [rad] taken: the arm is about 1.3 m long (a bound keeps
 #: squares and sign products finite).
@@ -301,6 +302,21 @@ def an_arm(value: object, caller: str) -> Arm:
         raise PlanningError(f"{caller}() takes an Arm first, not a {type(value).__name__}; give zrm_pin.Arm.exact(), "
                             "zrm_pin.Arm.from_file(path) or zrm_pin.Arm(params)")
     return value
+
+
+def a_robot(value: object, error: ErrorClass, name: str = "robot") -> Robot:
+    """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or ``value`` if it is a robot.
+
+    ``name`` is what the message calls the argument (``"robot"``, ``"controller"``).
+    """
+    from .arm import Arm
+    from .model.robot import Robot
+
+    robot = value.robot if isinstance(value, Arm) else value
+    if not isinstance(robot, Robot):
+        raise error(f"{name} is a {type(value).__name__}, not a Robot or an Arm; give zrm_pin.Arm.exact() "
+                    "(or another Arm), its .robot or zrm_pin.load_robot(...)")
+    return robot
 
 
 def a_limits(value: object, name: str = "limits") -> Limits:

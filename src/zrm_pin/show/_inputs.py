@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import MAX_INPUT, finite, positive, shown
+from .._checks import MAX_INPUT, a_robot, finite, positive, shown
 from ..arm import Arm
 from ..errors import ViewerError
 from ..model.robot import Robot
@@ -22,12 +22,9 @@ MAX_MOMENT = 1e9
 
 
 def robot_of(arm_or_robot: Arm | Robot) -> Robot:
-    """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or the robot itself."""
-    robot = arm_or_robot.robot if isinstance(arm_or_robot, Arm) else arm_or_robot
-    if not isinstance(robot, Robot):
-        raise ViewerError(f"cannot draw a {type(arm_or_robot).__name__}; "
-                          "give a zrm_pin.Arm (e.g. Arm.exact()) or its .robot")
-    return robot
+    """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or the robot itself
+    (:func:`zrm_pin._checks.a_robot` with the viewer's error)."""
+    return a_robot(arm_or_robot, ViewerError)
 
 
 def real_array(value: object, name: str, unit: str, bound: float) -> NDArray[np.float64]:

@@ -13,23 +13,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._checks import ErrorClass, finite, shown
-from ..arm import Arm
+from .._checks import ErrorClass, a_robot, finite, shown
 from ..errors import SimulationError
 from ..model.robot import Robot
 from ..timing._inputs import _rows
 
 
 def robot_of(value: object, error: ErrorClass = SimulationError, name: str = "robot") -> Robot:
-    """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or the robot itself.
-
-    ``name`` is what the message calls the argument (``"robot"``, ``"controller"``).
-    """
-    robot = value.robot if isinstance(value, Arm) else value
-    if not isinstance(robot, Robot):
-        raise error(f"{name} is a {type(value).__name__}, not a Robot or an Arm; give zrm_pin.Arm.exact() "
-                    "(or another Arm), its .robot or zrm_pin.load_robot(...)")
-    return robot
+    """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or the robot itself
+    (:func:`zrm_pin._checks.a_robot` with the simulation's error)."""
+    return a_robot(value, error, name)
 
 
 def reference_duration(reference: object) -> float:
