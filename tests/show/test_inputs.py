@@ -20,7 +20,8 @@ def test_robot_of_takes_an_arm_or_a_robot():
     assert _inputs.robot_of(arm) is arm.robot
     assert _inputs.robot_of(robot) is robot
     for bad in (None, "zrm.urdf", robot.model):
-        with pytest.raises(ViewerError, match=r"not a Robot or an Arm; give zrm_pin\.Arm\.exact\(\) .* its \.robot") as info:
+        with pytest.raises(ViewerError, match=r"not a Robot or an Arm; give zrm_pin\.Arm\.exact\(\) .* its \.robot") \
+                as info:
             _inputs.robot_of(bad)
         assert "\n" not in str(info.value)
 
