@@ -18,6 +18,7 @@ from typing import Any
 
 import meshcat
 import numpy as np
+import pinocchio as pin
 import pytest
 
 CHROMIUM = "/usr/bin/chromium"
@@ -296,3 +297,12 @@ def host_traces(page: str) -> list[str]:
     if mac in page.lower():
         found.append(mac)
     return found
+
+
+def visual_placements(robot, q) -> dict[str, np.ndarray]:
+    """Return each visual's placement in the base frame, computed with Pinocchio alone."""
+    visuals = pin.buildGeomFromUrdfString(robot.model, robot.mechanism.xml, pin.GeometryType.VISUAL)
+    data, gdata = robot.model.createData(), visuals.createData()
+    pin.forwardKinematics(robot.model, data, robot.tree_q(q))
+    pin.updateGeometryPlacements(robot.model, data, visuals, gdata)
+    return {obj.name: gdata.oMg[i].homogeneous for i, obj in enumerate(visuals.geometryObjects)}

@@ -13,7 +13,7 @@ from zrm_pin.model.robot import load_robot
 from zrm_pin.model.urdf import SET_COLOURS
 from zrm_pin.show.links import Links
 
-from .support import children, matrix, recording_visualizer
+from .support import children, matrix, recording_visualizer, visual_placements
 
 Q = np.array([1.75, 2.95, 3.90])
 LINKS = [f"link{i}" for i in range(1, 10)]
@@ -23,15 +23,6 @@ VISUALS = [f"{n}_0" for n in ["base_link", *LINKS]]
 def _hex(rgba) -> int:
     r, g, b = (int(c * 255) for c in rgba[:3])
     return (r << 16) | (g << 8) | b
-
-
-def _placements(robot, q) -> dict[str, np.ndarray]:
-    """Return each visual's placement in the base frame, computed with Pinocchio alone."""
-    visuals = pin.buildGeomFromUrdfString(robot.model, robot.mechanism.xml, pin.GeometryType.VISUAL)
-    data, gdata = robot.model.createData(), visuals.createData()
-    pin.forwardKinematics(robot.model, data, robot.tree_q(q))
-    pin.updateGeometryPlacements(robot.model, data, visuals, gdata)
-    return {obj.name: gdata.oMg[i].homogeneous for i, obj in enumerate(visuals.geometryObjects)}
 
 
 def test_links_are_drawn_by_meshcat_visualizer_in_their_set_colours(robot):
@@ -67,7 +58,7 @@ def test_placements_are_pinocchios_and_place_returns_the_end_effector(robot):
     links.load(vis, "zrm")
     q = Q + [0.3, -0.2, 0.1]
     ee = links.place(q, vis)
-    for name, expected in _placements(robot, q).items():
+    for name, expected in visual_placements(robot, q).items():
         np.testing.assert_allclose(matrix(window.last("set_transform", f"/meshcat/zrm/visuals/{name}")), expected,
                                    atol=1e-12)
     np.testing.assert_allclose(ee[:2], robot.end_effector(q), atol=1e-12)
@@ -101,7 +92,7 @@ def test_extent_is_the_box_of_the_visual_corners_e_and_o(robot):
     half = {o.name: getattr(o.geometry, "halfSide", np.array([0.03, 0.03, 0.04])) for o in visuals.geometryObjects}
     pts = [np.zeros(2)] + [robot.end_effector(q) for q in qs]
     for q in qs:
-        for name, m in _placements(robot, q).items():
+        for name, m in visual_placements(robot, q).items():
             pts += [(m @ [sx * half[name][0], sy * half[name][1], 0.0, 1.0])[:2] for sx in (-1, 1) for sy in (-1, 1)]
     p = np.array(pts)
     expected = (p[:, 0].min(), p[:, 0].max(), p[:, 1].min(), p[:, 1].max())

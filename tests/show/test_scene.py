@@ -5,7 +5,6 @@ from __future__ import annotations
 import meshcat.animation
 import meshcat.path
 import numpy as np
-import pinocchio as pin
 import pytest
 
 from zrm_pin import Arm
@@ -15,18 +14,9 @@ from zrm_pin.show import scene
 from zrm_pin.show.links import Links
 from zrm_pin.show.scene import FOV_DEG, ROOT, Scene
 
-from .support import children, matrix, recording_visualizer
+from .support import children, matrix, recording_visualizer, visual_placements
 
 Q = np.array([1.75, 2.95, 3.90])
-
-
-def _placements(robot, q) -> dict[str, np.ndarray]:
-    """Return each visual's placement in the base frame, computed with Pinocchio alone."""
-    visuals = pin.buildGeomFromUrdfString(robot.model, robot.mechanism.xml, pin.GeometryType.VISUAL)
-    data, gdata = robot.model.createData(), visuals.createData()
-    pin.forwardKinematics(robot.model, data, robot.tree_q(q))
-    pin.updateGeometryPlacements(robot.model, data, visuals, gdata)
-    return {obj.name: gdata.oMg[i].homogeneous for i, obj in enumerate(visuals.geometryObjects)}
 
 
 def test_set_configuration_moves_the_links_and_the_end_effector_ball(robot):
@@ -35,7 +25,7 @@ def test_set_configuration_moves_the_links_and_the_end_effector_ball(robot):
     scene.draw_robot(vis, robot)
     q = Q + [0.3, -0.2, 0.1]
     scene.set_configuration(vis, robot, q)
-    for name, expected in _placements(robot, q).items():
+    for name, expected in visual_placements(robot, q).items():
         got = matrix(window.last("set_transform", f"/meshcat/{ROOT}/visuals/{name}"))
         np.testing.assert_allclose(got, expected, atol=1e-12)
     ee = matrix(window.last("set_transform", f"/meshcat/{ROOT}/end_effector"))[:2, 3]
@@ -53,7 +43,7 @@ def test_camera_looks_down_minus_z_with_y_up_and_the_bar_below_the_arm(robot):
     for hidden in ("/Grid", "/Axes", "/Background"):
         assert window.last("set_property", hidden, "visible")["value"] is False
     bar_y = matrix(window.last("set_transform", f"/meshcat/{ROOT}/base_moment"))[1, 3]
-    lowest = min(m[1, 3] for m in _placements(robot, Q).values())
+    lowest = min(m[1, 3] for m in visual_placements(robot, Q).values())
     assert bar_y < min(lowest, robot.end_effector(Q)[1], 0.0)
 
 

@@ -10,12 +10,13 @@ from zrm_pin import Arm, simulation
 from zrm_pin.cases import build_case
 from zrm_pin.errors import SimulationError
 from zrm_pin.model import analytic
-from zrm_pin.model.parameters import TABLE_I, Params
+from zrm_pin.model.parameters import TABLE_I
 from zrm_pin.model.robot import load_robot
 from zrm_pin.planning import LinePath
 from zrm_pin.simulation import BAUMGARTE, ClosedLoop, Gains, closed_loop, closed_loop_acceleration, simulate
 from zrm_pin.timing import quintic
 
+from ..conftest import random_params
 from ..timing.support import assert_clean_error
 from .support import Q_A, Q_GOAL, other_fold
 
@@ -29,16 +30,6 @@ class Coast:
     def sample(self, t):
         t = np.atleast_1d(t)[:, None]
         return self.q0 + self.rate * t, np.broadcast_to(self.rate, (len(t), 3)).copy(), np.zeros((len(t), 3))
-
-
-def random_params(rng: np.random.Generator) -> Params:
-    """Return a random valid parameter set (shared lengths kept)."""
-    l = rng.uniform(0.1, 0.8, 9)
-    l[3] = l[5] = l[0]
-    l[7] = l[4]
-    l[6] = l[2]
-    return Params(l=tuple(l), m=tuple(rng.uniform(0.2, 5.0, 9)), I=tuple(rng.uniform(0.001, 0.3, 9)),
-                  lc=tuple(rng.uniform(-0.3, 0.3, 9)), g=float(rng.uniform(0.0, 12.0)))
 
 
 def energy(robot, res) -> np.ndarray:
