@@ -12,7 +12,7 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -55,12 +55,17 @@ _WEIGHTINGS = {"1": lambda p: np.ones(9), "m": lambda p: np.asarray(p.m), "m^2":
                "1/m": lambda p: 1.0 / np.asarray(p.m), "I": lambda p: np.asarray(p.I), "l": lambda p: np.asarray(p.l)}
 
 
-def design_summary(params: Params, n: int = 1000) -> dict[str, Any]:
+def design_summary(params: Params, n: int = 1000, objective: str | None = None,
+                   counter_mass_links: Iterable[int] = (), mass_budget: float | None = None,
+                   links: str = "uniform") -> dict[str, Any]:
     """Return the designs of Eq. (10) for a parameter set and their Pinocchio checks.
 
     Args:
         params: The design as given (Table I by default on the CLI).
         n: Random configurations for each check.
+        objective: A design objective (:data:`~zrm_pin.model.design.OBJECTIVES`), or None for none; with
+            ``counter_mass_links``, ``mass_budget`` and ``links`` as :func:`~zrm_pin.model.design.balance`
+            takes them.
 
     Returns:
         ``table_i`` (the given design: ``lc``, ``lambda``, ``h_diagonal``
@@ -70,8 +75,15 @@ def design_summary(params: Params, n: int = 1000) -> dict[str, Any]:
         ``paper_method`` (the weighted minimum-norm solution from scratch,
         weights m_i); ``weightings`` (for the weightings 1, m, m^2, 1/m, I, l:
         the largest distance of their minimum-norm lc from the given lc [m]);
-        ``check`` (Pinocchio check of ``exact``).
+        ``check`` (Pinocchio check of ``exact``). With an objective also ``objective`` (the chosen design,
+        :meth:`~zrm_pin.model.design.Balanced.as_dict`, with ``check``, its Pinocchio check) and
+        ``objectives`` (each of the three objectives on the same links, keyed ``"least-mass (counter-masses)"``
+        and so on, and with counter-masses also the paper's ``"min-norm (moved CMs)"``: ``realisation``,
+        ``statement``, ``penalty``, ``counter_masses``, ``mass_budget``, or ``error``, the one-line reason it
+        has no solution).
     """
+    extra = {} if objective is None else _objective_summary(params, n, objective, counter_mass_links,
+                                                             mass_budget, links)
     exact = solve_balance(params, near=params.lc)
     scratch = solve_balance(params)
 
@@ -85,7 +97,30 @@ def design_summary(params: Params, n: int = 1000) -> dict[str, Any]:
     weightings = {name: float(np.abs(np.subtract(solve_balance(params, weights=w(params)).lc, params.lc)).max())
                   for name, w in _WEIGHTINGS.items()}
     return {"table_i": given, "exact": ex, "paper_method": block(scratch) | {"weights": "m_i"},
-            "weightings": weightings, "check": check_balance(load_robot(exact), n), "params": params.as_dict()}
+            "weightings": weightings, "check": check_balance(load_robot(exact), n), "params": params.as_dict(),
+            **extra}
+
+
+def _objective_summary(params: Params, n: int, objective: str, counter_mass_links: Iterable[int],
+                       mass_budget: float | None, links: str) -> dict[str, Any]:
+    """Return ``objective`` (the chosen design and its Pinocchio check) and ``objectives`` (all compared)."""
+    from .errors import ZrmError
+    from .model.design import OBJECTIVES, balance
+
+    chosen = balance(params, objective, counter_mass_links, mass_budget, links)
+    chosen_links = list(chosen.counter_mass_links)  # checked by balance
+    compared: list[tuple[str, list[int]]] = [("min-norm", [])] if chosen_links else []
+    rows: dict[str, Any] = {}
+    for name, cm in [*compared, *((name, chosen_links) for name in OBJECTIVES)]:
+        key = f"{name} ({'counter-masses' if cm else 'moved CMs'})"
+        try:
+            b = balance(params, name, cm, mass_budget if name == "least-inertia" and cm else None, links)
+        except ZrmError as exc:
+            rows[key] = {"error": str(exc)}
+            continue
+        rows[key] = {"realisation": b.realisation, "statement": b.statement, "penalty": b.penalty.as_dict(),
+                     "counter_masses": b.as_dict()["counter_masses"], "mass_budget": b.mass_budget}
+    return {"objective": chosen.as_dict() | {"check": chosen.check(n)}, "objectives": rows}
 
 
 def format_design(s: dict[str, Any]) -> str:
@@ -112,7 +147,48 @@ def format_design(s: dict[str, Any]) -> str:
         lines.append(f"{label:<16} {c['max_off_diagonal']:12.3e} {c['max_diagonal_change']:12.3e} "
                      f"{c['max_gravity_torque']:12.3e} {c['max_cm_offset']:12.3e}")
     lines.append(f"(kg m^2, kg m^2, N m at g = {p['g']:g} m/s^2, m)")
+    if "objective" in s:
+        lines += ["", *_format_objective(s["objective"], s["objectives"])]
     return "\n".join(lines)
+
+
+def _format_objective(o: dict[str, Any], rows: dict[str, Any]) -> list[str]:
+    """Return the lines of a design objective's result and of the objectives compared."""
+    from .model.design import BALANCE_RTOL
+    from .model.rebalance import POSITIONS
+
+    how = o["realisation"] + (f" on {o['links']} links" if o["links"] else "")
+    lines = [f"Objective {o['objective']}, by {how}:", f"  solves: {o['statement']}"]
+    if o["counter_masses"]:
+        lines.append(f"  {'link':>4} {'position [m]':>13} {'from':>5} {'to':>3} {'mass [kg]':>10}")
+        for c in o["counter_masses"]:
+            frm, to = POSITIONS[c["link"]]
+            lines.append(f"  {c['link']:>4} {c['position']:13.4g} {frm:>5} {to:>3} {c['mass']:10.4g}")
+    q = o["params"]
+    lines.append(f"  {'i':>2} {'m [kg]':>9} {'I [kg m^2]':>11} {'lc [m]':>10}  (the balanced links)")
+    for i in range(9):
+        lines.append(f"  {i + 1:>2} {q['m'][i]:9.4g} {q['I'][i]:11.4g} {q['lc'][i]:10.4g}")
+    pen = o["penalty"]
+    lines.append(f"  Eq. (10) residual {o['residual']:.3e} kg m")
+    lines.append(f"  penalty: added mass {pen['added_mass']:.4g} kg; sum h_ii {pen['inertia_sum']:.4g} kg m^2 against "
+                 f"{pen['baseline_inertia_sum']:.4g} kg m^2 for the baseline (x {pen['inertia_ratio']:.4g})")
+    lines.append(f"  baseline: {o['baseline']}")
+    c = o["check"]
+    h, reach = pen["inertia_sum"], max(q["l"])  # balanced: H diagonal and constant, CM at O, to BALANCE_RTOL
+    ok = (max(c["max_off_diagonal"], c["max_diagonal_change"]) <= BALANCE_RTOL * h
+          and c["max_cm_offset"] <= BALANCE_RTOL * reach)
+    lines.append(f"  Pinocchio check on {c['configurations']} configurations: max |h_ij| {c['max_off_diagonal']:.3e} "
+                 f"kg m^2, max dh_ii {c['max_diagonal_change']:.3e} kg m^2, max |G| {c['max_gravity_torque']:.3e} N m, "
+                 f"max |r_cm| {c['max_cm_offset']:.3e} m: " + ("balanced" if ok else "NOT balanced"))
+    lines += ["", "Objectives compared (same links and baseline):",
+              f"  {'objective':<30} {'added mass [kg]':>15} {'sum h_ii [kg m^2]':>17} {'ratio':>7}"]
+    for name, row in rows.items():
+        if "error" in row:
+            lines.append(f"  {name:<30} no solution: {row['error']}")
+            continue
+        r = row["penalty"]
+        lines.append(f"  {name:<30} {r['added_mass']:15.4g} {r['inertia_sum']:17.4g} {r['inertia_ratio']:7.4g}")
+    return lines
 
 
 def appendix_agreement(params: Params, n: int = 200, seed: int = 0) -> dict[str, Any]:
