@@ -1,6 +1,19 @@
 <?xml version="1.0"?>
 <!-- zero-reaction manipulator (Papadopoulos and Abu-Abed), written by zrm_pin; SI units -->
-<robot name="zrm">
+<!-- READ BEFORE USE. This file is a closed chain written as a tree:
+     * the nine revolute joints j1..j9 form a tree; the mechanism has three more revolute joints,
+       the loop closures (points in each link's frame [m], joints about z):
+         R: the point (0.5, 0, 0) of link4 is the point (0.18, 0, 0) of link5,
+         U: the point (0.5, 0, 0) of link6 is the point (0.2, 0, 0) of link7,
+         W: the point (-0.46, 0, 0) of link8 is the point (0.2, 0, 0) of link9,
+       declared as <zrm_loop_closure> and as Drake's <drake:ball_constraint>; a tool that reads neither
+       simulates an open chain that is not this arm;
+     * only j1, j2, j3 (the three motors on the base axis at O) are actuated: see the <transmission>
+       elements; j4..j9 are passive;
+     * gravity is along -y, in the plane of motion (<zrm_gravity>; its magnitude is the parameter
+       set's g), not a tool's usual -z: along z (the hinge axes) the arm feels no gravity at all;
+     * the command `zrm export` writes a MuJoCo model (MJCF) with all of this. -->
+<robot name="zrm" xmlns:drake="http://drake.mit.edu">
   <link name="base_link">
     <visual><geometry><cylinder radius="0.03" length="0.08"/></geometry>
       <material name="motor_axis"><color rgba="0.2 0.2 0.2 1"/></material></visual>
@@ -183,4 +196,50 @@
   <zrm_loop_closure name="U" link1="link6" xyz1="0.5 0.0 0.0" link2="link7" xyz2="0.2 0.0 0.0"/>
   <zrm_loop_closure name="W" link1="link8" xyz1="-0.46 0.0 0.0" link2="link9" xyz2="0.2 0.0 0.0"/>
   <zrm_end_effector link="link9" xyz="-0.3 0.0 0.0"/>
+  <zrm_gravity direction="0 -1 0"/>
+  <transmission name="transmission1">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="j1">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="motor1">
+      <mechanicalReduction>1.0</mechanicalReduction>
+    </actuator>
+  </transmission>
+  <transmission name="transmission2">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="j2">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="motor2">
+      <mechanicalReduction>1.0</mechanicalReduction>
+    </actuator>
+  </transmission>
+  <transmission name="transmission3">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="j3">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="motor3">
+      <mechanicalReduction>1.0</mechanicalReduction>
+    </actuator>
+  </transmission>
+  <drake:ball_constraint>  <!-- closure R -->
+    <drake:ball_constraint_body_A name="link4"/>
+    <drake:ball_constraint_p_AP value="0.5 0.0 0.0"/>
+    <drake:ball_constraint_body_B name="link5"/>
+    <drake:ball_constraint_p_BQ value="0.18 0.0 0.0"/>
+  </drake:ball_constraint>
+  <drake:ball_constraint>  <!-- closure U -->
+    <drake:ball_constraint_body_A name="link6"/>
+    <drake:ball_constraint_p_AP value="0.5 0.0 0.0"/>
+    <drake:ball_constraint_body_B name="link7"/>
+    <drake:ball_constraint_p_BQ value="0.2 0.0 0.0"/>
+  </drake:ball_constraint>
+  <drake:ball_constraint>  <!-- closure W -->
+    <drake:ball_constraint_body_A name="link8"/>
+    <drake:ball_constraint_p_AP value="-0.46 0.0 0.0"/>
+    <drake:ball_constraint_body_B name="link9"/>
+    <drake:ball_constraint_p_BQ value="0.2 0.0 0.0"/>
+  </drake:ball_constraint>
 </robot>

@@ -16,6 +16,22 @@ link's frame [m]) coincide. Link frames sit at the link's joint with the parent,
 x along the link; every link's inertia sits at its CM of
 ``shared/notes/mechanism.md``. Motion is in the x-y plane, joints about z.
 
+For the standard tools (check_urdf, urdf_parser_py, yourdfpy, Pinocchio, MuJoCo, Drake), which see only the
+tree, the file also says what they would miss, where they or their reader look:
+
+* a comment at the top: the file is a closed chain written as a tree, which joints are motors, where gravity
+  points;
+* ``<transmission>`` elements (ROS ``transmission_interface/SimpleTransmission``, ``EffortJointInterface``) on
+  the motors ``j1``, ``j2``, ``j3`` only, ``mechanicalReduction`` the gear ratio (1 for direct drive), with
+  Drake's ``drake:rotor_inertia`` and ``drake:gear_ratio`` when the arm has motors;
+* ``<zrm_gravity direction="0 -1 0"/>``: gravity along -y, in the plane (its magnitude is the parameter
+  set's ``g``, not part of the file); a tool's default -z is along the hinge axes, where the arm feels none;
+* the closures a second time as Drake's ``<drake:ball_constraint>`` (namespace :data:`DRAKE_NAMESPACE`),
+  which Drake's parser turns into constraints and the other tools ignore.
+
+The reader takes these and checks them: a transmission on a passive joint, a second one on a motor, a gravity
+direction other than -y, or Drake constraints on other links than the closures are refused.
+
 Files are parsed without DTDs or entities and with a size bound, so an
 untrusted file cannot read other files or expand without bound. The reader
 takes only this mechanism, and says why it refuses anything else: the nine
@@ -44,7 +60,11 @@ from lxml import etree
 from .._checks import shown
 from ..errors import UrdfError
 from ..files import read_bounded
+from .hardware import Motors
 from .parameters import Params, bound_problem, shown_exactly
+
+#: The XML namespace of Drake's URDF extensions (``drake:ball_constraint``, ``drake:rotor_inertia``).
+DRAKE_NAMESPACE = "http://drake.mit.edu"
 
 #: Largest URDF read [bytes].
 MAX_URDF_BYTES = 1 << 20
@@ -93,15 +113,102 @@ def closures(p: Params) -> list[tuple[str, str, tuple[float, float, float], str,
     return [(name, a, (xa(p.l), 0.0, 0.0), b, (xb(p.l), 0.0, 0.0)) for name, a, xa, b, xb in _CLOSURE_POINTS]
 
 
+@dataclass(frozen=True)
+class LinkLayout:
+    """One moving link of the tree as the URDF and the MJCF export write it (link frame at its joint, x along it).
+
+    Attributes:
+        name: ``link1`` .. ``link9``.
+        joint: Its tree joint ``j1`` .. ``j9`` (revolute about z).
+        parent: The parent link (``base_link`` for the motor links).
+        group: Its link set 1, 2 or 3 (its absolute angle ``q[group - 1]``).
+        parent_group: The parent's link set, 0 for the base (the joint's angle is ``q[group-1] - q[parent_group-1]``).
+        origin: The joint on the parent's x axis [m].
+        cm: The CM on the link's x axis [m].
+        mass: [kg].
+        inertia: About z at the CM [kg m^2].
+        span: The link's extent along its x axis (joint points and CM) [m].
+    """
+
+    name: str
+    joint: str
+    parent: str
+    group: int
+    parent_group: int
+    origin: float
+    cm: float
+    mass: float
+    inertia: float
+    span: tuple[float, float]
+
+
+def link_layout(p: Params) -> tuple[LinkLayout, ...]:
+    """Return the nine moving links of a parameter set, link1 .. link9 (see :class:`LinkLayout`)."""
+    out = []
+    for i in range(9):
+        name = f"link{i + 1}"
+        parent, group, at = _TREE[name]
+        parent_group = 0 if parent == "base_link" else _TREE[parent][1]
+        out.append(LinkLayout(name, f"j{i + 1}", parent, group, parent_group, float(at(p.l)),
+                              float(_CM_SIGN[i] * p.lc[i]), float(p.m[i]), float(p.I[i]), _span(p, i)))
+    return tuple(out)
+
+
 def _f(x: float) -> str:
     return repr(float(x))
 
 
-def urdf_string(p: Params) -> str:
-    """Return the URDF text of the manipulator for a parameter set."""
+def _header(p: Params) -> list[str]:
+    """Return the comment that tells a reader of the file what standard tools do not see in it."""
+    loops = [f"         {name}: the point ({_f(pa[0])}, 0, 0) of {a} is the point ({_f(pb[0])}, 0, 0) of {b},"
+             for name, a, pa, b, pb in closures(p)]
+    return ["<!-- zero-reaction manipulator (Papadopoulos and Abu-Abed), written by zrm_pin; SI units -->",
+            "<!-- READ BEFORE USE. This file is a closed chain written as a tree:",
+            "     * the nine revolute joints j1..j9 form a tree; the mechanism has three more revolute joints,",
+            "       the loop closures (points in each link's frame [m], joints about z):",
+            *loops,
+            "       declared as <zrm_loop_closure> and as Drake's <drake:ball_constraint>; a tool that reads neither",
+            "       simulates an open chain that is not this arm;",
+            "     * only j1, j2, j3 (the three motors on the base axis at O) are actuated: see the <transmission>",
+            "       elements; j4..j9 are passive;",
+            "     * gravity is along -y, in the plane of motion (<zrm_gravity>; its magnitude is the parameter",
+            "       set's g), not a tool's usual -z: along z (the hinge axes) the arm feels no gravity at all;",
+            "     * the command `zrm export` writes a MuJoCo model (MJCF) with all of this. -->"]
+
+
+def _transmissions(motors: Motors | None) -> list[str]:
+    """Return the <transmission> elements of the three motors (ROS transmission_interface, Drake's rotor terms)."""
+    out = []
+    for i, joint in enumerate(MOTORS):
+        n = 1.0 if motors is None else motors.gear_ratio[i]
+        rotor = [] if motors is None else [
+            f'      <drake:rotor_inertia value="{_f(motors.rotor_inertia[i])}"/>',
+            f'      <drake:gear_ratio value="{_f(n)}"/>']
+        out += [f'  <transmission name="transmission{i + 1}">',
+                "    <type>transmission_interface/SimpleTransmission</type>",
+                f'    <joint name="{joint}">',
+                "      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>",
+                "    </joint>",
+                f'    <actuator name="motor{i + 1}">',
+                f"      <mechanicalReduction>{_f(n)}</mechanicalReduction>",
+                *rotor,
+                "    </actuator>",
+                "  </transmission>"]
+    return out
+
+
+def urdf_string(p: Params, *, motors: Motors | None = None) -> str:
+    """Return the URDF text of the manipulator for a parameter set.
+
+    Args:
+        p: The parameter set.
+        motors: The motors' rotors and gears, or None (direct drive): each <transmission>'s
+            ``mechanicalReduction`` is the gear ratio (1 without), and Drake's ``drake:rotor_inertia`` and
+            ``drake:gear_ratio`` are written when given.
+    """
     out = ['<?xml version="1.0"?>',
-           "<!-- zero-reaction manipulator (Papadopoulos and Abu-Abed), written by zrm_pin; SI units -->",
-           '<robot name="zrm">',
+           *_header(p),
+           f'<robot name="zrm" xmlns:drake="{DRAKE_NAMESPACE}">',
            '  <link name="base_link">',
            '    <visual><geometry><cylinder radius="0.03" length="0.08"/></geometry>',
            '      <material name="motor_axis"><color rgba="0.2 0.2 0.2 1"/></material></visual>',
@@ -150,6 +257,15 @@ def urdf_string(p: Params) -> str:
             f'link2="{b}" xyz2="{" ".join(_f(v) for v in pb)}"/>'
         )
     out.append(f'  <zrm_end_effector link="link9" xyz="{_f(-p.l[8])} 0.0 0.0"/>')
+    out.append('  <zrm_gravity direction="0 -1 0"/>')
+    out += _transmissions(motors)
+    for name, a, pa, b, pb in closures(p):
+        out += [f"  <drake:ball_constraint>  <!-- closure {name} -->",
+                f'    <drake:ball_constraint_body_A name="{a}"/>',
+                f'    <drake:ball_constraint_p_AP value="{" ".join(_f(v) for v in pa)}"/>',
+                f'    <drake:ball_constraint_body_B name="{b}"/>',
+                f'    <drake:ball_constraint_p_BQ value="{" ".join(_f(v) for v in pb)}"/>',
+                "  </drake:ball_constraint>"]
     out.append("</robot>")
     return "\n".join(out) + "\n"
 
@@ -463,6 +579,54 @@ def _end_effector(path: str, root: etree._Element) -> tuple[str, tuple[float, fl
     return END_EFFECTOR_LINK, _xyz(path, elements[0].get("xyz"), "xyz of zrm_end_effector")
 
 
+def _check_gravity(path: str, root: etree._Element) -> None:
+    """Check the declared gravity direction, if any: ``<zrm_gravity direction="0 -1 0"/>``, once."""
+    elements = root.findall("zrm_gravity")
+    if not elements:
+        return
+    direction = _xyz(path, elements[0].get("direction"), "direction of zrm_gravity", "offset")
+    if len(elements) != 1 or direction != (0.0, -1.0, 0.0):
+        got = f"{len(elements)} <zrm_gravity> are declared" if len(elements) != 1 else \
+            f"<zrm_gravity> points along {shown(direction)}"
+        raise UrdfError(path, f"{path}: {got}; the mechanism's gravity is along -y, in its plane: declare one, "
+                        "<zrm_gravity direction=\"0 -1 0\"/>, or none")
+
+
+def _check_transmissions(path: str, root: etree._Element) -> None:
+    """Check that every <transmission> drives one motor joint (j1, j2, j3), each at most once."""
+    driven: list[str] = []
+    for t in root.findall("transmission"):
+        joints = [j.get("name") for j in t.findall("joint")]
+        for joint in joints:
+            if joint not in MOTORS or joint in driven:
+                why = "is passive" if joint not in MOTORS else "already has one"
+                raise UrdfError(path, f"{path}: transmission {_label(t.get('name'))} drives joint {_label(joint)}, "
+                                f"which {why}; the motors are {', '.join(MOTORS)}, one transmission each",
+                                str(joint))
+            driven.append(str(joint))
+
+
+def _check_drake_closures(path: str, root: etree._Element, found: tuple[Closure, ...]) -> None:
+    """Check that the Drake ball constraints, if any, join the pairs of links the declared closures join, once each.
+
+    Their points are not compared: the <zrm_loop_closure> is what zrm_pin reads, and whether it closes is checked
+    with the model (:func:`zrm_pin.model.robot.load_robot`), which names the closure that is open.
+    """
+    ns = f"{{{DRAKE_NAMESPACE}}}"
+    elements = root.findall(f"{ns}ball_constraint")
+    if not elements:
+        return
+    want = [frozenset((c.link1, c.link2)) for c in found]
+    have = []
+    for e in elements:
+        bodies = [e.find(f"{ns}ball_constraint_body_{x}") for x in "AB"]
+        have.append(frozenset(str(None if b is None else b.get("name")) for b in bodies))
+    if sorted(map(sorted, have)) != sorted(map(sorted, want)):
+        pairs = ", ".join("-".join(sorted(p)) for p in have)
+        raise UrdfError(path, f"{path}: the <drake:ball_constraint> join {_label(pairs)}; the <zrm_loop_closure> "
+                        f"join {', '.join('-'.join(sorted(p)) for p in want)}: make the two agree (or drop Drake's)")
+
+
 def parse_mechanism(data: bytes | str, path: str = "<string>") -> Mechanism:
     """Parse and check a zrm URDF: safe XML, a tree, and the zero-reaction mechanism's structure.
 
@@ -494,6 +658,9 @@ def parse_mechanism(data: bytes | str, path: str = "<string>") -> Mechanism:
     link_sets = _link_sets(path, root, links, base)
     found = _closures(path, root, link_sets)
     tip = _end_effector(path, root)
+    _check_gravity(path, root)
+    _check_transmissions(path, root)
+    _check_drake_closures(path, root, found)
     # the checked tree, re-serialised: no comments or processing instructions, UTF-8 whatever the input encoding
     return Mechanism(etree.tostring(root, encoding="unicode"), parents, link_sets, found, tip, MOTORS)
 

@@ -1,0 +1,112 @@
+"""Tests of zrm_pin.crosscheck: MuJoCo replays zrm_pin's torques on the export and agrees with its model."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from zrm_pin import TABLE_I, Arm, simulate
+from zrm_pin.cases import build_case
+from zrm_pin.cli import main
+from zrm_pin.crosscheck import ANGLE_TOLERANCE, FIG5_CASES, MATRIX_TOLERANCE, MOMENT_RTOL, crosscheck, replay
+from zrm_pin.model.design import solve_balance
+from zrm_pin.model.hardware import Friction, Motors
+from zrm_pin.model.parameters import save_params
+
+#: Geared rotors for the second design (the rotor bodies and their coupling in the replay).
+MOTORS = Motors(rotor_inertia=(2e-5, 3e-5, 1e-5), gear_ratio=(50.0, 30.0, 80.0))
+
+
+def _other_design() -> Arm:
+    """A balanced design other than the paper's: Table I's masses changed by up to 25 %, Eq. (10) solved again."""
+    rng = np.random.default_rng(1)
+    p = dataclasses.replace(TABLE_I, m=tuple(np.array(TABLE_I.m) * rng.uniform(0.8, 1.25, 9)))
+    return Arm(solve_balance(p, near=p.lc), name="perturbed").with_motors(MOTORS)
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return crosscheck(Arm.exact())
+
+
+@pytest.fixture(scope="module")
+def other():
+    return crosscheck(_other_design(), b=None)
+
+
+def _check(result):
+    assert [r.case for r in result.replays] == list(FIG5_CASES)
+    for r in result.replays:
+        assert r.t[-1] == pytest.approx(1.5)
+        assert r.angle_error <= ANGLE_TOLERANCE, (r.case, r.angle_error)
+        assert r.max_closure_gap < 1e-6, (r.case, r.max_closure_gap)
+    cartesian = result.replays[0]
+    assert cartesian.peak_moment > 0.1  # a motion that loads the base: the relative figure means something
+    assert cartesian.peak_moment_error <= MOMENT_RTOL
+    assert result.mass_matrix_error <= MATRIX_TOLERANCE and result.gravity_error <= MATRIX_TOLERANCE
+    assert result.momentum_error <= MATRIX_TOLERANCE
+    assert result.agrees and not result.warnings
+
+
+def test_mujoco_agrees_with_zrm_pin_on_the_papers_design(paper):
+    """On the exact Table I, MuJoCo's open-loop replay keeps the motor angles within 1e-3 rad over 1.5 s, the
+    Cartesian case's peak base moment within 1 %, and its reduced mass matrix and gravity within 1e-9."""
+    _check(paper)
+
+
+def test_mujoco_agrees_with_zrm_pin_on_another_balanced_design_with_geared_rotors(other):
+    """The same holds on a design balanced from other masses, with rotor bodies geared 30 to 80 to their joints."""
+    _check(other)
+    assert other.held_drift < 1e-6
+
+
+def test_the_reactionless_motion_stays_reactionless_in_mujoco(paper):
+    """MuJoCo's base moment on the paper's reactionless line stays below 1e-6 N m, against 0.1 N m on the others."""
+    by_case = {r.case: r for r in paper.replays}
+    assert by_case["reactionless"].mujoco_peak_moment < 1e-6
+    assert min(by_case["cartesian"].mujoco_peak_moment, by_case["joint"].mujoco_peak_moment) > 0.1
+
+
+def test_a_wrong_model_is_caught():
+    """Torques computed on the paper's arm, replayed on an export whose link 1 is 10 % heavier, miss by > 1e-3 rad."""
+    arm = Arm.exact()
+    case = build_case("cartesian", arm)
+    result = simulate(arm, case.trajectory)
+    heavier = Arm(dataclasses.replace(arm.params, m=(arm.params.m[0] * 1.1, *arm.params.m[1:])))
+    assert replay(arm, "cartesian", result).angle_error <= ANGLE_TOLERANCE
+    assert replay(heavier, "cartesian", result).angle_error > ANGLE_TOLERANCE
+    assert not replay(heavier, "cartesian", result).agrees
+
+
+def test_friction_is_left_out_and_said(paper):
+    """An arm with friction is compared without it, and the result says so."""
+    arm = Arm.exact().with_friction(Friction(0.01, 0.02))
+    result = crosscheck(arm, cases=("reactionless",), configurations=3)
+    assert result.friction_left_out and "friction is left out" in result.text()
+    assert result.agrees
+
+
+def test_the_command_prints_the_comparison_for_a_users_design(tmp_path, capsys):
+    """`zrm crosscheck --params F --json` prints the replays and model figures of that design; the text too."""
+    arm = _other_design()
+    path = tmp_path / "design.toml"
+    save_params(arm.params, path, motors=arm.motors)
+    assert main(["crosscheck", "--params", str(path), "--json", "--configurations", "5"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["agrees"] is True and set(out["replays"]) == set(FIG5_CASES)
+    assert out["replays"]["cartesian"]["max_angle_difference"] <= ANGLE_TOLERANCE
+    assert out["max_mass_matrix_difference"] <= MATRIX_TOLERANCE and out["configurations"] == 5
+    assert main(["crosscheck", "--configurations", "2"]) == 0
+    text = capsys.readouterr().out
+    assert "design exact: agree" in text and "peak base moment" in text and "closure gap" in text
+
+
+def test_a_motion_that_cannot_be_planned_is_an_error_not_a_pass():
+    """A goal out of reach: no motion is compared, and the cross-check says so in one error instead of agreeing."""
+    from zrm_pin import PlanningError
+
+    with pytest.raises(PlanningError, match="none of the motions"):
+        crosscheck(Arm.exact(), cases=("reactionless",), goal=(5.0, 5.0), b=None, configurations=1)
