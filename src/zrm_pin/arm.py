@@ -11,7 +11,12 @@ An :class:`Arm` is what every planning, timing and simulation function takes. It
   (Eq. 17);
 * the self-motion curves of the last points asked for (:attr:`Arm.curves`);
 * the Pinocchio model (:attr:`Arm.robot`, built on first use from the parameter set, the payload and the
-  motors). The arm owns the robot; the robot does not know the arm.
+  motors). The arm owns the robot; the robot does not know the arm;
+* the base it sits on: fixed (``arm.base`` is None, the paper's) or a free-floating body in the plane
+  (:class:`~zrm_pin.model.hardware.FloatingBase`, :meth:`Arm.with_base`: the arm on a satellite), whose model
+  (:attr:`Arm.floating_robot`, :mod:`zrm_pin.model.floating`) is built on first use. A floating base needs
+  gravity off: with gravity on the whole spacecraft would be in free fall, and the weight would put no moment
+  on the base; it is refused (use ``Arm.exact(gravity=False)`` or :meth:`Arm.without_gravity`).
 
 The plane. The base feels no moment when the angular momentum about the base axis, ``L = k(q) . qd``, stays
 zero; when ``k`` is constant that holds on every plane ``k . q = b``, whose normal is ``lambda = k / k1``
@@ -23,7 +28,7 @@ Eq. (10), or a payload not re-balanced) no plane is reactionless; ``lambda`` is 
 :meth:`Arm.balance_effects` reports how far the normal at a configuration strays from it.
 
 An arm never changes: :meth:`Arm.with_limits`, :meth:`Arm.without_gravity`, :meth:`Arm.with_payload`,
-:meth:`Arm.with_motors` and :meth:`Arm.with_friction` return new arms.
+:meth:`Arm.with_motors`, :meth:`Arm.with_friction` and :meth:`Arm.with_base` return new arms.
 
 Units: SI (m, kg, kg m^2, rad, m/s^2).
 """
@@ -45,10 +50,11 @@ from ._checks import MAX_SAMPLES, a_limits, choice, count, flag, reals, shown
 from .errors import ParamsError, PlanningError
 from .limits import DEFAULT_LIMITS, TWO_PI, Limits, distance_to_multiple
 from .model.design import solve_balance
-from .model.hardware import Friction, Motors, Payload, hardware_of
+from .model.hardware import FloatingBase, Friction, Motors, Payload, hardware_of
 from .model.parameters import TABLE_I, Params, load_design
 
 if TYPE_CHECKING:
+    from .model.floating import FloatingRobot
     from .model.robot import Robot
 
 __all__ = ["DESIGNS", "Alpha1Grid", "Arm", "BalanceEffects"]
@@ -124,6 +130,8 @@ class Arm:
         motors: The motors' rotors and gears, or None (the paper's direct drive). Rotors all of zero
             inertia are None.
         friction: Joint friction (used by the simulation), or None. All-zero friction is None.
+        base: The base: None (fixed, the default) or a :class:`~zrm_pin.model.hardware.FloatingBase`
+            (free-floating, gravity off).
 
     Attributes:
         params: The parameter set.
@@ -135,13 +143,13 @@ class Arm:
 
     Raises:
         ParamsError: ``params`` is not a :class:`~zrm_pin.model.parameters.Params`, or ``payload``,
-            ``motors``, ``friction`` not of their class (or None).
+            ``motors``, ``friction``, ``base`` not of their class (or None); a floating base with gravity on.
         PlanningError: ``limits`` is not a :class:`~zrm_pin.limits.Limits`, or ``name`` is not text.
     """
 
     def __init__(self, params: Params, limits: Limits = DEFAULT_LIMITS, name: str = "custom",
                  *, payload: Payload | None = None, motors: Motors | None = None, friction: Friction | None = None,
-                 _robot: Robot | None = None) -> None:
+                 base: FloatingBase | None = None, _robot: Robot | None = None) -> None:
         if not isinstance(params, Params):
             raise ParamsError("params", params, f"params is a {type(params).__name__}, not a Params; give "
                               "zrm_pin.Params(...) or use Arm.exact(), Arm.table_i() or Arm.from_file(path)")
@@ -153,6 +161,8 @@ class Arm:
             raise ParamsError("friction", friction, f"friction = {shown(friction)} is not a Friction; give "
                               "Friction(coulomb=..., viscous=...) or None")
         self._friction = None if friction is None or friction.is_zero else friction
+        self._base = _base_of(base, params.g)
+        self._floating: FloatingRobot | None = None
         self.params = params
         self.name = name
         self.l1, self.l5, self.l9 = params.l[0], params.l[4], params.l[8]
@@ -196,17 +206,17 @@ class Arm:
 
     @classmethod
     def from_file(cls, path: str | os.PathLike[str], limits: Limits = DEFAULT_LIMITS) -> Arm:
-        """Return the arm of a TOML parameter file, with its payload, motors and friction tables.
+        """Return the arm of a TOML parameter file, with its payload, motors, friction and base tables.
 
         See :func:`zrm_pin.model.parameters.load_design` for the file.
 
         Raises:
             InputFileError: The file cannot be read or is not TOML.
-            ParamsError: A value is invalid.
+            ParamsError: A value is invalid, or the file has a ``[base]`` table and g > 0 (set g = 0).
         """
         d = load_design(path)
         return cls(d.params, limits, name=os.path.basename(os.fspath(path)), payload=d.payload, motors=d.motors,
-                   friction=d.friction)
+                   friction=d.friction, base=d.base)
 
     # -- the real arm --------------------------------------------------------
     @property
@@ -224,13 +234,46 @@ class Arm:
         """The joints' friction, or None (ideal joints)."""
         return self._friction
 
+    @property
+    def base(self) -> FloatingBase | None:
+        """The base: None when fixed (the paper's), else the free-floating base body."""
+        return self._base
+
+    def with_base(self, base: FloatingBase | None) -> Arm:
+        """Return this arm on the base ``base`` (None: fixed), the rest unchanged; the fixed robot is shared.
+
+        Raises:
+            ParamsError: ``base`` is not a :class:`~zrm_pin.model.hardware.FloatingBase` or None, or this arm
+                has gravity on (a floating base in gravity is a spacecraft in free fall: use
+                :meth:`without_gravity`).
+        """
+        return Arm(self.params, self.limits, self.name, payload=self._payload, motors=self._motors,
+                   friction=self._friction, base=base, _robot=self._robot)
+
+    @property
+    def floating_robot(self) -> FloatingRobot:
+        """The Pinocchio model of this arm on its floating base (:mod:`zrm_pin.model.floating`), built on first use.
+
+        Raises:
+            ParamsError: The arm's base is fixed (``arm.base`` is None): give one with :meth:`with_base`.
+        """
+        if self._base is None:
+            raise ParamsError("base", None, "this arm's base is fixed; give it a floating base first: "
+                              "arm.with_base(FloatingBase(mass=..., inertia=...))")
+        if self._floating is None:
+            from .model.floating import load_floating
+
+            self._floating = load_floating(self.robot, self._base)
+        return self._floating
+
     def with_payload(self, payload: Payload | None) -> Arm:
         """Return this arm carrying ``payload`` (None: none), the rest unchanged.
 
         Raises:
             ParamsError: ``payload`` is not a :class:`~zrm_pin.model.hardware.Payload` or None.
         """
-        return Arm(self.params, self.limits, self.name, payload=payload, motors=self._motors, friction=self._friction)
+        return Arm(self.params, self.limits, self.name, payload=payload, motors=self._motors, friction=self._friction,
+                   base=self._base)
 
     def with_motors(self, motors: Motors | None) -> Arm:
         """Return this arm with the rotors and gears ``motors`` (None: direct drive), the rest unchanged.
@@ -238,7 +281,8 @@ class Arm:
         Raises:
             ParamsError: ``motors`` is not a :class:`~zrm_pin.model.hardware.Motors` or None.
         """
-        return Arm(self.params, self.limits, self.name, payload=self._payload, motors=motors, friction=self._friction)
+        return Arm(self.params, self.limits, self.name, payload=self._payload, motors=motors, friction=self._friction,
+                   base=self._base)
 
     def with_friction(self, friction: Friction | None) -> Arm:
         """Return this arm with joint friction ``friction`` (None: none); the robot, which has none, is shared.
@@ -247,14 +291,14 @@ class Arm:
             ParamsError: ``friction`` is not a :class:`~zrm_pin.model.hardware.Friction` or None.
         """
         return Arm(self.params, self.limits, self.name, payload=self._payload, motors=self._motors,
-                   friction=friction, _robot=self._robot)
+                   friction=friction, base=self._base, _robot=self._robot)
 
     @property
     def ideal(self) -> Arm:
-        """This arm without payload, rotors and friction: the paper's arm of the same parameter set."""
+        """This arm without payload, rotors and friction: the paper's arm of the same parameter set (its base kept)."""
         if self._payload is None and self._motors is None and self._friction is None:
             return self
-        return Arm(self.params, self.limits, self.name)
+        return Arm(self.params, self.limits, self.name, base=self._base)
 
     def with_limits(self, limits: Limits | None = None, *, alpha1: tuple[float, float] | None = None,
                     alpha2: tuple[float, float] | None = None, margin: float | None = None) -> Arm:
@@ -270,16 +314,17 @@ class Arm:
             new = Limits(new.alpha1 if alpha1 is None else alpha1, new.alpha2 if alpha2 is None else alpha2,
                          new.margin if margin is None else margin)
         arm = Arm(self.params, new, self.name, payload=self._payload, motors=self._motors, friction=self._friction,
-                  _robot=self._robot)
+                  base=self._base, _robot=self._robot)
+        arm._floating = self._floating
         for key in ("momentum_row", "lam", "h_diagonal", "scalars"):  # none depends on the limits
             if key in self.__dict__:
                 arm.__dict__[key] = self.__dict__[key]
         return arm
 
     def without_gravity(self) -> Arm:
-        """Return this arm in space: the same parameters with ``g = 0`` (payload, motors, friction kept)."""
+        """Return this arm in space: the same parameters with ``g = 0`` (payload, motors, friction, base kept)."""
         return Arm(replace(self.params, g=0.0), self.limits, self.name, payload=self._payload, motors=self._motors,
-                   friction=self._friction)
+                   friction=self._friction, base=self._base)
 
     # -- derived -----------------------------------------------------------
     @property
@@ -406,11 +451,14 @@ class Arm:
         """
         state = self.__dict__.copy()
         state["_robot"] = None
+        state["_floating"] = None
         return state
 
     def __repr__(self) -> str:
         extra = "".join(f", {what}" for what, x in (("payload", self._payload), ("motors", self._motors),
                                                     ("friction", self._friction)) if x is not None)
+        if self._base is not None:
+            extra += f", floating base {self._base.name!r} ({self._base.mass:g} kg, {self._base.inertia:g} kg m^2)"
         return f"<Arm {self.name!r}: g = {self.params.g:g} m/s^2{extra}, {self.limits.describe()}>"
 
 
@@ -448,6 +496,20 @@ class BalanceEffects:
     def summary(self) -> dict[str, object]:
         """Return the figures as plain numbers and lists (for JSON)."""
         return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in self.__dict__.items()}
+
+
+def _base_of(base: object, g: float) -> FloatingBase | None:
+    """Return the arm's base checked: None (fixed) or a :class:`FloatingBase` with gravity off."""
+    if base is None:
+        return None
+    if not isinstance(base, FloatingBase):
+        raise ParamsError("base", base, f"base = {shown(base)} is not a FloatingBase; give FloatingBase(mass=..., "
+                          "inertia=..., cm=(x, y)) or None for a fixed base")
+    if g != 0.0:
+        raise ParamsError("base", base, f"a floating base with gravity on (g = {g:g} m/s^2) is a spacecraft in free "
+                          "fall, whose weight puts no moment on it; turn gravity off (Arm.exact(gravity=False), "
+                          "arm.without_gravity(), --gravity off)")
+    return base
 
 
 def _gravity(value: object) -> bool:

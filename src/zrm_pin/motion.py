@@ -12,6 +12,13 @@ balanced design and without gravity acting on a CM offset:
 straight line with zero angular momentum about the base axis, which is reactionless (gravity off) whatever
 the mass matrix (Table I as printed, a payload not re-balanced, rotors). ``path="cartesian"`` with the plane
 method is the plane's straight tip line (:func:`zrm_pin.planning.paths.cartesian_line`).
+
+On a floating base (an arm with ``arm.base``), ``method="rns"`` keeps the base's attitude rate ``r(q) . qd`` zero
+instead of the fixed base's angular momentum ``k(q) . qd``, and tracks the tip line in the inertial frame (the
+base translates when the arm's CM moves); :attr:`Motion.row` says which row it used. Every plan on a floating
+base also gives the base attitude the planned motion leaves at zero total momentum
+(:attr:`Motion.base_attitude`, ``integral of r(q) . qd dt``). The torques and the base wrench of the samples
+stay the fixed base's (what the arm would put on a held base); simulate the floating arm for its own.
 """
 
 from __future__ import annotations
@@ -30,7 +37,7 @@ from .model.robot import Robot
 from .planning.kinematics import pose_constant
 from .planning.paths import JointPath, LinePath, cartesian_line
 from .planning.reach import choose_plane, endpoints
-from .planning.rns import rns_cartesian_line
+from .planning.rns import RnsCartesianPath, rns_cartesian_line
 from .reaction import DEFAULT_TOLERANCE, ReactionVerdict, check_tolerance, reaction_verdict
 from .timing import Trajectory, peak_torques, quintic, time_optimal
 
@@ -64,6 +71,10 @@ class Motion:
         reaction: The reactionless verdict on the samples (:func:`zrm_pin.reaction.reaction_verdict`).
         method: ``"plane"`` or ``"rns"`` (see :func:`plan`).
         path: ``"joint"`` or ``"cartesian"``.
+        row: For rns, the row kept zero: ``"momentum"`` (``k(q)``, fixed base) or ``"attitude"`` (``r(q)``, floating
+            base); None for the plane method.
+        base_attitude: On a floating base, the base attitude at zero total momentum at each sample [rad], (N,)
+            (the integral of ``r(q) . qd``, trapezoidal); None on a fixed base.
     """
 
     b: float
@@ -82,6 +93,8 @@ class Motion:
     reaction: ReactionVerdict
     method: str = "plane"
     path: str = "joint"
+    row: str | None = None
+    base_attitude: NDArray[np.float64] | None = None
 
     def summary(self) -> dict[str, Any]:
         """Return the figures of ``zrm plan --json`` (SI units).
@@ -99,7 +112,15 @@ class Motion:
                 "peak_momentum_moment": float(np.abs(self.wrench[:, 5] - self.static_wrench[:, 5]).max()),
                 "peak_gravity_moment": float(np.abs(self.static_wrench[:, 5]).max()),
                 "tau_max": None if self.tau_max is None else self.tau_max.tolist(),
-                "samples": len(self.t)} | self.reaction.summary()
+                "samples": len(self.t)} | self.reaction.summary() | self._floating_summary()
+
+    def _floating_summary(self) -> dict[str, Any]:
+        """``rns_row`` for an rns plan; ``planned_base_attitude_peak`` and ``_final`` [rad] on a floating base."""
+        out: dict[str, Any] = {} if self.row is None else {"rns_row": self.row}
+        if self.base_attitude is not None:
+            out |= {"planned_base_attitude_peak": float(np.abs(self.base_attitude).max()),
+                    "planned_base_attitude_final": float(self.base_attitude[-1])}
+        return out
 
     @property
     def warnings(self) -> tuple[str, ...]:
@@ -177,6 +198,9 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
             q0 = endpoints(arm, start, goal, b).q_start
         geometry = rns_cartesian_line(arm, q0, goal, start=start)
         q_a, q_b = geometry.q_knots[0], geometry.q_knots[-1]
+        if geometry.row == "attitude":
+            reason += ("; the floating base's attitude row r(q) kept zero and the tip line tracked in the inertial "
+                       "frame")
     else:
         ends = endpoints(arm, start, goal, b)
         q_a = ends.q_start
@@ -191,7 +215,20 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
         traj = time_optimal(geometry, lim, robot.inverse_dynamics, vel_max=rates)
     t, q, qd, qdd, tau, wrench, static = _samples(robot, traj)
     verdict = reaction_verdict(arm, q, qdd, wrench, static, tol)
-    return Motion(float(b), reason, q_a, q_b, traj, t, q, qd, qdd, tau, wrench, lim, static, verdict, method, kind)
+    row = geometry.row if isinstance(geometry, RnsCartesianPath) else None
+    attitude = None if arm.base is None else _base_attitude(arm, t, q, qd)
+    return Motion(float(b), reason, q_a, q_b, traj, t, q, qd, qdd, tau, wrench, lim, static, verdict, method, kind,
+                  row, attitude)
+
+
+def _base_attitude(arm: Arm, t: NDArray[np.float64], q: NDArray[np.float64],
+                   qd: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return the floating base's attitude at zero total momentum along samples [rad]: ``int r(q) . qd dt``."""
+    fl = arm.floating_robot
+    rate = np.array([fl.attitude_row(qk) @ qdk for qk, qdk in zip(q, qd, strict=True)])
+    out = np.zeros(len(t))
+    out[1:] = np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(t))
+    return out
 
 
 def sample(robot: Robot, traj: Trajectory) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],

@@ -10,6 +10,9 @@ The paper's arm is ideal: direct drive, no payload, no friction. A builder's arm
   the base axis, two effects that do not scale alike with N.
 * :class:`Friction`: Coulomb [N m] and viscous [N m s/rad] friction at each of the nine joints of the tree
   (the three motors and the six passive joints), ``tau_f = -(c sign(qd) + v qd)``.
+* :class:`FloatingBase`: the base itself as a free body (the arm on a satellite): its mass [kg], its rotational
+  inertia about the motor axis [kg m^2] and the offset of its CM from the axis in the base frame [m];
+  :data:`EXAMPLE_BASE` (``FloatingBase.example()``) is a made-up small spacecraft, not a real mission's.
 
 Each is a frozen dataclass that checks its values on creation (finite, non-negative, gear ratios > 0) and
 raises :class:`~zrm_pin.errors.ParamsError` naming the field and the fix. Parameter files carry them as
@@ -29,7 +32,7 @@ import numpy as np
 from .._checks import shown
 from ..errors import ParamsError
 
-__all__ = ["MAX_HARDWARE", "Friction", "Motors", "Payload", "hardware_of"]
+__all__ = ["EXAMPLE_BASE", "MAX_HARDWARE", "FloatingBase", "Friction", "Motors", "Payload", "hardware_of"]
 
 #: Largest magnitude of any payload, motor or friction value (kg, kg m^2, m, N m, N m s/rad, gear ratio).
 MAX_HARDWARE = 1e6
@@ -173,6 +176,73 @@ class Friction:
     def as_dict(self) -> dict[str, object]:
         """Return the ``[friction]`` table of a parameter file."""
         return {f.name: list(getattr(self, f.name)) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class FloatingBase:
+    """The base as a free body in the plane (the arm on a satellite), instead of fixed to the ground.
+
+    The base frame has its origin on the motor axis O; the base turns about z and translates in the plane. Its
+    inertia about its own CM, ``inertia - mass |cm|^2`` (parallel axis), must be > 0.
+
+    Attributes:
+        mass: Mass of the base (the spacecraft without the arm) [kg], > 0.
+        inertia: Its rotational inertia about the motor axis O, about z [kg m^2], > 0.
+        cm: Its CM relative to O, in the base frame (x, y) [m].
+        name: A label for reports (``"custom"``; :data:`EXAMPLE_BASE` is ``"example-smallsat"``).
+
+    Raises:
+        ParamsError: A value that is not a finite number, a mass or inertia that is not > 0, or an inertia
+            about the CM that is not > 0.
+    """
+
+    mass: float
+    inertia: float
+    cm: tuple[float, float] = (0.0, 0.0)
+    name: str = "custom"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mass", _value("base", "mass", self.mass, "kg", positive=True))
+        object.__setattr__(self, "inertia", _value("base", "inertia", self.inertia, "kg m^2", positive=True))
+        pair = _items("base.cm", self.cm, 2, "m", "a pair (x, y)")
+        x, y = (_number(f"base.cm[{i}]", v, "m") for i, v in enumerate(pair))
+        for i, v in enumerate((x, y)):
+            if abs(v) > MAX_HARDWARE:
+                raise ParamsError(f"base.cm[{i}]", v, f"base.cm[{i}] = {shown(v)} is beyond {MAX_HARDWARE:g} in "
+                                  "magnitude [m]; give a real offset")
+        object.__setattr__(self, "cm", (x, y))
+        if not isinstance(self.name, str):
+            raise ParamsError("base.name", self.name, f"base.name = {shown(self.name)} is not text; give a label")
+        own = self.inertia - self.mass * (x * x + y * y)
+        if not own > 0:
+            raise ParamsError("base.inertia", self.inertia, f"base.inertia = {self.inertia:g} kg m^2 about the axis "
+                              f"leaves {own:.4g} kg m^2 about the base's own CM (mass {self.mass:g} kg at "
+                              f"{math.hypot(x, y):g} m from the axis); give an inertia above "
+                              f"{self.mass * (x * x + y * y):g} kg m^2 or a smaller CM offset")
+
+    @property
+    def inertia_about_cm(self) -> float:
+        """The base's inertia about its own CM, ``inertia - mass |cm|^2`` [kg m^2]."""
+        return self.inertia - self.mass * (self.cm[0] ** 2 + self.cm[1] ** 2)
+
+    @classmethod
+    def example(cls) -> FloatingBase:
+        """Return :data:`EXAMPLE_BASE`, a made-up small spacecraft (see there)."""
+        return EXAMPLE_BASE
+
+    def scaled(self, factor: float) -> FloatingBase:
+        """Return this base with its mass and inertia times ``factor`` (> 0), the CM offset kept (a heavier base)."""
+        f = _value("base", "scale factor", factor, "-", positive=True)
+        return FloatingBase(self.mass * f, self.inertia * f, self.cm, self.name)
+
+    def as_dict(self) -> dict[str, object]:
+        """Return the ``[base]`` table of a parameter file."""
+        return {"mass": self.mass, "inertia": self.inertia, "cm": list(self.cm), "name": self.name}
+
+
+#: An example spacecraft, made up for the examples and the docs (not a real mission's): 150 kg, 30 kg m^2 about
+#: the motor axis, its CM 0.1 m from the axis along the base x axis (28.5 kg m^2 about its own CM).
+EXAMPLE_BASE = FloatingBase(150.0, 30.0, (0.1, 0.0), "example-smallsat")
 
 
 def hardware_of(payload: object, motors: object) -> tuple[Payload | None, Motors | None]:

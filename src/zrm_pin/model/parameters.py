@@ -30,6 +30,11 @@ them is the paper's ideal arm) and each key of a table optional (its default in 
     coulomb = 0.0            # per joint j1..j9, or one for all [N m] (0)
     viscous = 0.0            # [N m s/rad] (0)
 
+    [base]                   # a free-floating base (the arm on a satellite; needs g = 0)
+    mass = 100.0             # [kg] (required)
+    inertia = 10.0           # about the motor axis, about z [kg m^2] (required)
+    cm = [0.0, 0.0]          # its CM from the motor axis, in the base frame [m] ((0, 0))
+
 :func:`load_design` reads all of it, :func:`load_params` the parameter set alone; :func:`save_params` writes
 both, and what it writes reads back exactly.
 """
@@ -50,7 +55,7 @@ import numpy as np
 from .._checks import shown
 from ..errors import InputFileError, ParamsError
 from ..files import read_bounded, write_atomic
-from .hardware import Friction, Motors, Payload
+from .hardware import FloatingBase, Friction, Motors, Payload
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -223,12 +228,14 @@ class Design(NamedTuple):
         payload: The ``[payload]`` table, or None.
         motors: The ``[motors]`` table, or None.
         friction: The ``[friction]`` table, or None.
+        base: The ``[base]`` table (a free-floating base), or None (fixed).
     """
 
     params: Params
     payload: Payload | None = None
     motors: Motors | None = None
     friction: Friction | None = None
+    base: FloatingBase | None = None
 
 
 #: The tables of a parameter file: name -> (the class it makes, its keys).
@@ -236,11 +243,12 @@ TABLES: dict[str, tuple[Callable[..., Any], tuple[str, ...]]] = {
     "payload": (Payload, tuple(f.name for f in fields(Payload))),
     "motors": (Motors, tuple(f.name for f in fields(Motors))),
     "friction": (Friction, tuple(f.name for f in fields(Friction))),
+    "base": (FloatingBase, tuple(f.name for f in fields(FloatingBase))),
 }
 
 
 def load_design(path: str | os.PathLike[str]) -> Design:
-    """Read a TOML parameter file with its ``[payload]``, ``[motors]`` and ``[friction]`` tables.
+    """Read a TOML parameter file with its ``[payload]``, ``[motors]``, ``[friction]`` and ``[base]`` tables.
 
     Missing keys are taken from :data:`TABLE_I` (and a missing table is None: the paper's ideal arm); unknown
     keys are an error. Values are numbers (``g``) or flat lists of nine numbers, each within :data:`BOUNDS`;
@@ -285,6 +293,9 @@ def _table(path: str | os.PathLike[str], name: str, value: object) -> Any:
                           f"{shown(unknown[0])} in [{name}]; valid keys: {', '.join(keys)}")
     if name == "payload" and "mass" not in value:
         raise ParamsError("payload.mass", None, f"{path}: [payload] has no mass; give mass = ... [kg] (0 for none)")
+    for key, unit in (("mass", "kg"), ("inertia", "kg m^2 about the motor axis")):
+        if name == "base" and key not in value:
+            raise ParamsError(f"base.{key}", None, f"{path}: [base] has no {key}; give {key} = ... [{unit}]")
     try:
         return make(**value)
     except ParamsError as exc:
@@ -309,7 +320,7 @@ def _max_int_digits() -> int:
 
 
 def params_to_toml(params: Params, payload: Payload | None = None, motors: Motors | None = None,
-                   friction: Friction | None = None) -> str:
+                   friction: Friction | None = None, base: FloatingBase | None = None) -> str:
     """Return the TOML text of a parameter set and its tables, for those given (round-trips exactly)."""
     lines = ["# zrm_pin parameter set (SI units); index i-1 is link i", f"g = {params.g!r}  # [m/s^2]"]
     units = {"l": "m", "m": "kg", "I": "kg m^2", "lc": "m"}
@@ -318,7 +329,9 @@ def params_to_toml(params: Params, payload: Payload | None = None, motors: Motor
         lines.append(f"{name} = [{vals}]  # [{units[name]}]")
     tables = {"payload": (payload, Payload, "a payload at the end effector: offset in link 9's frame [kg, kg m^2, m]"),
               "motors": (motors, Motors, "rotor inertia [kg m^2] and gear ratio [-] per motor q1, q2, q3"),
-              "friction": (friction, Friction, "Coulomb [N m] and viscous [N m s/rad] friction per joint j1..j9")}
+              "friction": (friction, Friction, "Coulomb [N m] and viscous [N m s/rad] friction per joint j1..j9"),
+              "base": (base, FloatingBase, "a free-floating base: mass [kg], inertia about the motor axis [kg m^2], "
+                       "CM from the axis [m]")}
     for name, (table, kind, about) in tables.items():
         if table is None:
             continue
@@ -333,10 +346,11 @@ def params_to_toml(params: Params, payload: Payload | None = None, motors: Motor
 
 
 def save_params(params: Params, path: str | os.PathLike[str], payload: Payload | None = None,
-                motors: Motors | None = None, friction: Friction | None = None) -> None:
+                motors: Motors | None = None, friction: Friction | None = None,
+                base: FloatingBase | None = None) -> None:
     """Write a parameter set and the tables given as TOML, atomically (:func:`load_design` reads it back exactly).
 
     Raises:
         ParamsError: A table is not of its class (a :class:`~zrm_pin.model.hardware.Payload`, ...).
     """
-    write_atomic(path, params_to_toml(params, payload, motors, friction))
+    write_atomic(path, params_to_toml(params, payload, motors, friction, base))

@@ -11,6 +11,17 @@ Cartesian line (:func:`zrm_pin.planning.paths.cartesian_line`); otherwise it lea
 :class:`RnsCartesianPath` gives ``dq/ds`` from the ODE itself and ``d2q/ds2`` as its derivative along the
 flow, so ``k^T q' = 0`` and ``d/ds (k^T q') = 0`` hold to rounding at every ``s``: any time scaling
 (quintic, TOPPRA) keeps ``L = 0`` and the base moment at rounding level.
+
+On a floating base (an arm with ``arm.base``, :mod:`zrm_pin.model.floating`) the base is not held: with zero
+total momentum it moves at ``v_b = -M_bb^-1 M_bm qd``, and the base stays still in attitude when its rate
+``omega = r(q) . qd`` is zero. The attitude row ``r`` (:meth:`~zrm_pin.model.floating.FloatingRobot.attitude_row`)
+then replaces ``k``, and the tip rows are the tip's inertial velocity with the base moving as the momentum makes
+it (Umetani and Yoshida's generalized Jacobian): the base may still translate (the system CM stays put while the
+arm's CM moves in the base frame), which moves the tip, so the path tracks the straight line in the inertial
+frame, ``FK(q) + c(q0) - c(q)`` at zero attitude (``c``: the system CM in the base frame). ``d2q/ds2`` takes the
+convective terms from the floating model (the base rows of its equations of motion, Pinocchio). For the
+decoupled design with the base CM anywhere, ``r`` is ``k`` times a constant and ``c`` is constant, so the path is
+the fixed base's; :attr:`RnsCartesianPath.row` says which row a path used.
 """
 
 from __future__ import annotations
@@ -30,8 +41,8 @@ from .paths import JointPath
 if TYPE_CHECKING:
     from ..arm import Arm
 
-__all__ = ["DEFAULT_GAIN", "MAX_STEPS", "RANK_TOLERANCE", "START_TOLERANCE", "RnsCartesianPath",
-           "rns_cartesian_line", "rns_jacobian", "rns_rank"]
+__all__ = ["DEFAULT_GAIN", "MAX_STEPS", "RANK_TOLERANCE", "ROWS", "START_TOLERANCE", "RnsCartesianPath",
+           "rns_cartesian_line", "rns_jacobian", "rns_rank", "rns_row"]
 
 #: Smallest singular value of the scaled ``[J / l; k^T / |k|]`` (``l = l1 + l5 + l9``) below which the tip
 #: line cannot be both tracked and reactionless [-].
@@ -47,10 +58,32 @@ DEFAULT_GAIN = 50.0
 MAX_STEPS = 20_000
 
 
+#: The row a reaction null-space path keeps zero: the fixed base's angular momentum, or a floating base's attitude rate.
+ROWS = ("momentum", "attitude")
+
+
+def rns_row(arm: Arm) -> str:
+    """Return the row :func:`rns_cartesian_line` uses on this arm: ``"momentum"`` (``k(q)``, a fixed base) or
+    ``"attitude"`` (``r(q)``, a floating base)."""
+    return "momentum" if an_arm(arm, "rns_row").base is None else "attitude"
+
+
 def rns_jacobian(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
-    """Return ``[J(q); k(q)^T]``, the tip Jacobian [m/rad] over the momentum row [kg m^2], shape (3, 3)."""
+    """Return ``[J(q); k(q)^T]``, the tip Jacobian [m/rad] over the momentum row [kg m^2], shape (3, 3).
+
+    On a floating base, ``[J*(q); r(q)^T]``: the generalized Jacobian [m/rad] over the attitude row [-].
+    """
     qa = configuration(q, "q")
-    return np.vstack([jacobian(an_arm(arm, "rns_jacobian"), qa), an_arm(arm, "rns_jacobian").robot.momentum_row(qa)])
+    return _task(an_arm(arm, "rns_jacobian"), qa)[1]
+
+
+def _task(arm: Arm, q: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return the tip the path tracks [m] (without its constant shift) and ``[tip rows; row]`` (3, 3) at ``q``."""
+    if arm.base is None:
+        return forward_kinematics(arm, q), np.vstack([jacobian(arm, q), arm.robot.momentum_row(q)])
+    fl = arm.floating_robot
+    return (forward_kinematics(arm, q) - fl.center_of_mass(q),
+            np.vstack([fl.generalized_jacobian(q), fl.attitude_row(q)]))
 
 
 def rns_rank(arm: Arm, q: ArrayLike) -> float:
@@ -80,15 +113,21 @@ class RnsCartesianPath(JointPath):
         gain: Feedback gain on the tip error.
         s_knots: RK4 knots in s, (n,); q_knots their configurations [rad], (n, 3).
         sigma_min: Smallest scaled singular value of ``[J; k^T]`` met along the path [-].
+        row: The row kept zero: ``"momentum"`` (fixed base) or ``"attitude"`` (floating base, see the module notes).
+        shift: The constant added to the tracked tip [m] (``c(q0)`` on a floating base, zero on a fixed one).
     """
 
     def __init__(self, arm: Arm, p0: NDArray[np.float64], p1: NDArray[np.float64], gain: float,
-                 s_knots: NDArray[np.float64], q_knots: NDArray[np.float64], sigma_min: float) -> None:
+                 s_knots: NDArray[np.float64], q_knots: NDArray[np.float64], sigma_min: float,
+                 shift: NDArray[np.float64] | None = None) -> None:
         self.arm = arm
         self.p0, self.p1, self.gain = p0, p1, gain
         self.s_knots, self.q_knots = s_knots, q_knots
         self.sigma_min = sigma_min
-        rates = np.array([_rate(arm, q, float(s), p0, p1 - p0, gain)[0] for q, s in zip(q_knots, s_knots, strict=True)])
+        self.row = rns_row(arm)
+        self.shift = np.zeros(2) if shift is None else shift
+        rates = np.array([_rate(arm, q, float(s), p0, p1 - p0, gain, self.shift)[0]
+                          for q, s in zip(q_knots, s_knots, strict=True)])
         self._spline = CubicHermiteSpline(s_knots, q_knots, rates, axis=0)
 
     def deriv(self, s: ArrayLike, order: int = 1) -> NDArray[np.float64]:
@@ -104,7 +143,7 @@ class RnsCartesianPath(JointPath):
         d = self.p1 - self.p0
         out = np.empty_like(flat_q)
         for i, (qi, si) in enumerate(zip(flat_q, flat_s.tolist(), strict=True)):
-            f, A = _rate(self.arm, qi, si, self.p0, d, self.gain)
+            f, A = _rate(self.arm, qi, si, self.p0, d, self.gain, self.shift)
             out[i] = f if order == 1 else _flow_derivative(self.arm, qi, f, A, d, self.gain)
         return out.reshape(q.shape)
 
@@ -113,7 +152,8 @@ def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Arr
                        n: int = 801, gain: float = DEFAULT_GAIN, rank_tol: float = RANK_TOLERANCE) -> RnsCartesianPath:
     """Return the reaction-free joint path whose tip follows the straight line to ``goal``.
 
-    Integrates ``[J; k^T] dq/ds = [dx/ds + gain (x(s) - FK(q)); 0]`` by RK4 on ``n`` steps from ``q_start``.
+    Integrates ``[J; k^T] dq/ds = [dx/ds + gain (x(s) - FK(q)); 0]`` by RK4 on ``n`` steps from ``q_start``; on a
+    floating base ``[J*; r^T]`` and the inertial tip (see the module notes).
 
     Args:
         arm: The arm (kinematics, limits; the momentum row from its robot).
@@ -151,6 +191,7 @@ def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Arr
                 f"the start configuration ({q0[0]:.4f}, {q0[1]:.4f}, {q0[2]:.4f}) rad reaches ({tip[0]:.4f}, "
                 f"{tip[1]:.4f}) m, {miss:.3g} m from the start point ({p0[0]:.4f}, {p0[1]:.4f}) m; give a "
                 "configuration that reaches the start (ik_on_plane, or none to use the plane's)")
+    shift = np.zeros(2) if arm.base is None else arm.floating_robot.center_of_mass(q0)
     d = p1 - p0
     if not np.hypot(*d) > 0:
         raise PlanningError("the start and goal points coincide; give a goal away from the start")
@@ -162,7 +203,7 @@ def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Arr
 
     def rate(q: NDArray[np.float64], si: float, s_from: float) -> NDArray[np.float64]:
         nonlocal worst
-        f, A = _rate(arm, q, si, p0, d, k_gain)
+        f, A = _rate(arm, q, si, p0, d, k_gain, shift)
         sigma = _sigma(arm, A)
         worst = min(worst, sigma)
         if not sigma >= tol:
@@ -180,15 +221,14 @@ def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Arr
         why = arm.limits.violation(qs[k + 1])
         if why:
             raise _where(p0, d, float(s[k + 1]), f"a joint limit ({why})")
-    return RnsCartesianPath(arm, p0, p1, k_gain, s, qs, float(worst))
+    return RnsCartesianPath(arm, p0, p1, k_gain, s, qs, float(worst), shift)
 
 
 def _rate(arm: Arm, q: NDArray[np.float64], s: float, p0: NDArray[np.float64], d: NDArray[np.float64],
-          gain: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Return the ODE's ``dq/ds`` [rad] and ``[J; k^T]`` at ``(q, s)``."""
-    J = jacobian(arm, q)
-    A = np.vstack([J, arm.robot.momentum_row(q)])
-    err = p0 + s * d - forward_kinematics(arm, q)
+          gain: float, shift: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return the ODE's ``dq/ds`` [rad] and ``[J; k^T]`` (floating: ``[J*; r^T]``) at ``(q, s)``."""
+    tip, A = _task(arm, q)
+    err = p0 + s * d - (tip + shift)
     with np.errstate(all="ignore"):
         f = np.linalg.lstsq(A, np.concatenate([d + gain * err, [0.0]]), rcond=None)[0]
     return f, A
@@ -202,6 +242,10 @@ def _flow_derivative(arm: Arm, q: NDArray[np.float64], f: NDArray[np.float64], A
     and the momentum row's ``(dk/ds) . f``, the convective rate of the angular momentum, from Pinocchio (the
     momentum rate at zero acceleration).
     """
+    if arm.base is not None:
+        tip_conv, att_conv = arm.floating_robot.convective(q, f)
+        rhs = np.concatenate([gain * (d - A[:2] @ f) - tip_conv, [-att_conv]])
+        return np.asarray(np.linalg.lstsq(A, rhs, rcond=None)[0], dtype=np.float64)
     robot = arm.robot
     kk = np.array([arm.l1, -arm.l5, -arm.l9])
     c, sn = np.cos(q), np.sin(q)

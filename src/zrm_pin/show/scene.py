@@ -335,6 +335,32 @@ class Scene:
         target[f"{self.root}/end_effector"].set_transform(_translation(*ee))
         return ee
 
+    #: The parts that ride on a floating base: the links, the motor axis and the spacecraft's body (the tip too).
+    _ON_BASE = ("visuals", "motor_axis", "spacecraft")
+
+    def draw_spacecraft(self, cm: ArrayLike = (0.0, 0.0), size: float = 0.3) -> None:
+        """Draw a floating base's body: a translucent grey square ``size`` [m] wide centred on its CM (x, y) [m] in
+        the base frame, behind the links; it moves with :meth:`place_base`."""
+        c = np.asarray(cm, dtype=float).reshape(2)
+        body = self.vis[f"{self.root}/spacecraft"]
+        body["body"].set_object(mg.Box([size, size, 0.002]),
+                                mg.MeshLambertMaterial(color=0x9E9E9E, opacity=0.5, transparent=True))
+        body["body"].set_transform(_translation(float(c[0]), float(c[1]), -0.03))
+
+    def place_base(self, pose: ArrayLike, into: meshcat.animation.AnimationFrameVisualizer | None = None,
+                   tip: ArrayLike | None = None) -> None:
+        """Put the base frame (and the arm, the motor axis and the spacecraft body on it) at the base pose
+        ``(x, y, theta)`` [m, m, rad] in the scene's frame, live or in an animation frame; with ``tip`` (the end
+        effector in the base frame, what :meth:`place` returns [m]) the tip's marker too."""
+        x, y, th = (float(v) for v in np.asarray(pose, dtype=float).reshape(3))
+        T = _translation(x, y)
+        T[:2, :2] = [[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]]
+        target = self.vis if into is None else into
+        for part in self._ON_BASE:
+            target[f"{self.root}/{part}"].set_transform(T)
+        if tip is not None:
+            target[f"{self.root}/end_effector"].set_transform(T @ _translation(*np.asarray(tip, dtype=float)[:3]))
+
     def show_moment(self, value: float, into: meshcat.animation.AnimationFrameVisualizer | None = None) -> None:
         """Show the z moment on the base [N m] on the bar (clipped at the end ticks).
 

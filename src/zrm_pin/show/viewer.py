@@ -35,6 +35,7 @@ Units: times [s], angles [rad], lengths [m], moments [N m].
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import re
 import signal
@@ -49,7 +50,7 @@ import meshcat.animation
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import shown
+from .._checks import positive, shown
 from ..arm import Arm
 from ..errors import ViewerError
 from ..files import check_writable, write_atomic
@@ -79,12 +80,15 @@ __all__ = [
     "EE_COLOUR",
     "FOV_DEG",
     "MAX_COMPARED",
+    "MAX_EXAGGERATION",
     "MIN_MOMENT_SCALE",
     "PATH_COLOUR",
     "ROOT",
     "TRACK_COLOUR",
     "LoopbackServer",
+    "SHOWN_ATTITUDE",
     "animation",
+    "base_exaggeration",
     "comparison_animation",
     "draw_robot",
     "export_comparison_html",
@@ -111,6 +115,12 @@ MAX_TITLE = 200
 
 #: Largest sample time taken [s] (about 32 years: any real clock; keeps differences of times finite).
 MAX_TIME = 1e9
+
+#: A floating base's attitude is drawn magnified to at least this peak [rad] (about 3 degrees) ...
+SHOWN_ATTITUDE = 0.05
+
+#: ... by a power of ten at most this.
+MAX_EXAGGERATION = 1e6
 
 # -- motions -------------------------------------------------------------------
 
@@ -234,28 +244,66 @@ def _scale_of(moment_scale: float | None, peak: float) -> float:
 
 
 def _key(vis: meshcat.Visualizer, scenes: Sequence[Scene], tf: NDArray[np.float64],
-         tracks: Sequence[tuple[NDArray[np.float64], NDArray[np.float64]]], fps: float, play: bool
-         ) -> meshcat.animation.Animation:
-    """Draw each arm's tip path and first frame, then key every arm at the frame times ``tf`` on one clock."""
+         tracks: Sequence[tuple[NDArray[np.float64], NDArray[np.float64]]], fps: float, play: bool,
+         poses: NDArray[np.float64] | None = None) -> meshcat.animation.Animation:
+    """Draw each arm's tip path and first frame, then key every arm at the frame times ``tf`` on one clock.
+
+    ``poses``: one arm's floating base pose (x, y, theta) at the frame times, (K, 3), as drawn (exaggerated), or
+    None for a fixed base; the tip path is then drawn where the moving base puts it.
+    """
     for scene, (q, n) in zip(scenes, tracks, strict=True):
-        scene.draw_path(np.array([scene.end_effector(qk) for qk in q]).T)
-        scene.place(q[0])
+        tips = np.array([scene.end_effector(qk) for qk in q]).T
+        if poses is not None:
+            c, sn = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+            tips = np.array([poses[:, 0] + c * tips[0] - sn * tips[1], poses[:, 1] + sn * tips[0] + c * tips[1],
+                             tips[2]])
+        scene.draw_path(tips)
+        ee = scene.place(q[0])
+        if poses is not None:
+            scene.place_base(poses[0], tip=ee)
         scene.show_moment(n[0])
     anim = meshcat.animation.Animation(default_framerate=fps)
     for k, tk in enumerate(tf):
         # frame numbers at fps: the final pose, off the grid, keys its own time
         with anim.at_frame(vis, tk * fps if k == len(tf) - 1 else k) as frame:
             for scene, (q, n) in zip(scenes, tracks, strict=True):
-                scene.place(q[k], into=frame)
+                ee = scene.place(q[k], into=frame)
                 scene.show_moment(n[k], into=frame)
+                if poses is not None:
+                    scene.place_base(poses[k], into=frame, tip=ee)
     if play:
         vis.set_animation(anim, play=True, repetitions=1)
     return anim
 
 
+def base_exaggeration(base_pose: ArrayLike) -> float:
+    """Return the factor a floating base's pose is drawn magnified by: the power of ten that makes its peak
+    attitude at least :data:`SHOWN_ATTITUDE` rad (at most :data:`MAX_EXAGGERATION`), 1 if it already is or if the
+    base does not turn (peak below 1e-9 rad: nothing to magnify).
+
+    Raises:
+        ViewerError: Not finite (N, 3) poses.
+    """
+    pose = _base_pose(base_pose)
+    peak = float(np.abs(pose[:, 2]).max())
+    if peak >= SHOWN_ATTITUDE or peak < 1e-9:
+        return 1.0
+    return float(min(10.0 ** math.ceil(math.log10(SHOWN_ATTITUDE / peak)), MAX_EXAGGERATION))
+
+
+def _base_pose(base_pose: ArrayLike, n: int | None = None) -> NDArray[np.float64]:
+    """Check floating base poses: finite (N, 3) [m, m, rad] (N = ``n`` if given)."""
+    pose = np.asarray(_inputs.real_array(base_pose, "base_pose", "m, m, rad", 1e6), dtype=float)
+    if pose.ndim != 2 or pose.shape[1] != 3 or len(pose) == 0 or (n is not None and len(pose) != n):
+        raise ViewerError(f"base_pose must be (N, 3) poses (x, y, theta) [m, m, rad], one per sample"
+                          f"{f' ({n})' if n is not None else ''}")
+    return pose
+
+
 def animation(vis: meshcat.Visualizer, robot: Arm | Robot, times: ArrayLike, qs: ArrayLike,
               base_moment: ArrayLike, fps: float = 30, *, play: bool = True, moment_scale: float | None = None,
-              title: str = "") -> meshcat.animation.Animation:
+              title: str = "", base_pose: ArrayLike | None = None, exaggeration: float | None = None,
+              base_cm: ArrayLike = (0.0, 0.0)) -> meshcat.animation.Animation:
     """Draw the robot and build a real-time animation of a motion.
 
     Redraws the scene (a :class:`~zrm_pin.show.scene.Scene` framed on the whole motion, with the end
@@ -277,6 +325,10 @@ def animation(vis: meshcat.Visualizer, robot: Arm | Robot, times: ArrayLike, qs:
             motions one scale (:func:`shared_moment_scale`) to compare their bars. Default the
             smallest 1/2/5 x 10^k at or above this motion's peak (at least :data:`MIN_MOMENT_SCALE`).
         title: The motion's name, drawn above the arm with its peak moment.
+        base_pose: A floating base's pose ``(x, y, theta)`` at each sample (N, 3) [m, m, rad]
+            (``SimulationResult.base_pose``): the base body (a grey square at ``base_cm`` [m]) and the arm on it
+            are drawn there, the pose magnified by ``exaggeration`` (default :func:`base_exaggeration`), and the
+            caption says by how much and the peak attitude. None: a fixed base.
 
     Returns:
         The ``meshcat.animation.Animation``.
@@ -286,9 +338,20 @@ def animation(vis: meshcat.Visualizer, robot: Arm | Robot, times: ArrayLike, qs:
     """
     name = _title(title)
     tf, q, n = _trajectory(times, qs, base_moment, fps)
-    peak = _peak(_checked(times, qs, base_moment)[2])
-    scene = Scene(vis, robot, q, _scale_of(moment_scale, peak), caption=_caption(name, peak))
-    return _key(vis, [scene], tf, [(q, n)], _fps(fps), play)
+    t, _, moments = _checked(times, qs, base_moment)
+    peak = _peak(moments)
+    caption = _caption(name, peak)
+    poses = None
+    if base_pose is not None:
+        pose = _base_pose(base_pose, len(t))
+        factor = base_exaggeration(pose) if exaggeration is None else positive(exaggeration, "exaggeration", "-",
+                                                                                 ViewerError)
+        poses = factor * np.column_stack([np.interp(tf, t - t[0], pose[:, j]) for j in range(3)])
+        caption += f"; base turns {float(np.abs(pose[:, 2]).max()):.3g} rad, drawn x{factor:g}"
+    scene = Scene(vis, robot, q, _scale_of(moment_scale, peak), caption=caption)
+    if poses is not None:
+        scene.draw_spacecraft(base_cm)
+    return _key(vis, [scene], tf, [(q, n)], _fps(fps), play, poses)
 
 
 def _motions(motions: object) -> list[tuple[str, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]]:
@@ -521,7 +584,8 @@ def notebook_html(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_mome
 
 def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, port: int | None = None,
          html: str | os.PathLike[str] | None = None, block: bool = True, fps: float = 30, *, title: str = "",
-         moment_scale: float | None = None) -> LoopbackServer | None:
+         moment_scale: float | None = None, base_pose: ArrayLike | None = None,
+         exaggeration: float | None = None, base_cm: ArrayLike = (0.0, 0.0)) -> LoopbackServer | None:
     """Serve the animated motion on 127.0.0.1 and print its URL.
 
     The live page shows the title and the peak base moment above the arm (meshcat's own page keeps
@@ -538,6 +602,7 @@ def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: Array
         fps: Frames per second of the animation.
         title: The motion's name.
         moment_scale: Moment at the bar's end tick [N m] (see :func:`animation`).
+        base_pose, exaggeration, base_cm: A floating base's poses, drawn magnified (see :func:`animation`).
 
     Returns:
         None if ``block``; else the running server, which the caller must close.
@@ -555,7 +620,8 @@ def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: Array
     server = LoopbackServer(port)
     try:
         vis = server.visualizer()
-        animation(vis, robot, times, qs, base_moment, fps, moment_scale=scale, title=name)
+        animation(vis, robot, times, qs, base_moment, fps, moment_scale=scale, title=name, base_pose=base_pose,
+                  exaggeration=exaggeration, base_cm=base_cm)
         if html is not None:
             page = _add_time_hook(vis.static_html())
             write_atomic(html, _add_header(page, name or "zrm motion", [(name or "motion", peak)], scale))

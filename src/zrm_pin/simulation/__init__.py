@@ -21,7 +21,11 @@ Modules, in the order a run goes through them:
   (:func:`held_time_optimal`, TOPPRA held on the controller's clock) and where TOPPRA's own overrun comes
   from (:func:`diagnose_overrun`);
 * :mod:`~zrm_pin.simulation.friction_study`: what friction does to the base moment of a reactionless
-  motion, compensated and not, and why (:func:`friction_study`).
+  motion, compensated and not, and why (:func:`friction_study`);
+* :mod:`~zrm_pin.simulation.floating`: the arm on a free-floating base (the 12-velocity model of
+  :mod:`zrm_pin.model.floating`, its own RK4 loop with ``pin.integrate``, computed torque on the floating model;
+  :func:`simulate` runs it for an arm with ``arm.base``), and :func:`fixed_base_attitude`, the attitude a
+  fixed-base run's moment predicts (the cross-check).
 
 Every function takes a :class:`~zrm_pin.model.robot.Robot` or an :class:`~zrm_pin.arm.Arm` (its robot;
 :func:`simulate` also checks the reference against the arm's joint limits and gives the verdict the
@@ -33,6 +37,7 @@ the argument and the fix; the private ``_inputs`` holds the checks only a simula
 
 from .closed_loop import BAUMGARTE, ClosedLoop, closed_loop_acceleration, compiled_available, compiled_loop
 from .control import ComputedTorque, Gains
+from .floating import FLOATING_CONTROLS, FloatingComputedTorque, FloatingLoop, fixed_base_attitude
 from .friction import SMOOTHING, TreeFriction, friction_torques
 from .friction_study import DEFAULT_FRICTION, FrictionCase, FrictionStudy, friction_study
 from .held_timing import HeldTiming, Overrun, diagnose_overrun, held_time_optimal
@@ -45,6 +50,9 @@ __all__ = [
     "BAUMGARTE",
     "CONTROLS",
     "ControllerComparison",
+    "FLOATING_CONTROLS",
+    "FloatingComputedTorque",
+    "FloatingLoop",
     "ClosedLoop",
     "ComputedTorque",
     "DEFAULT_FRICTION",
@@ -69,6 +77,7 @@ __all__ = [
     "compiled_loop",
     "compare_controllers",
     "diagnose_overrun",
+    "fixed_base_attitude",
     "friction_study",
     "friction_torques",
     "held_time_optimal",

@@ -8,6 +8,12 @@ A run also says whether it was reactionless (:attr:`SimulationResult.reaction`, 
 :mod:`zrm_pin.reaction`) and whether it reached its goal, the reference's final configuration and its
 tip: within :data:`GOAL_TIP_TOLERANCE` (0.1 mm) at the tip and :data:`GOAL_JOINT_TOLERANCE` (1 mrad) in
 every motor angle at the end of the run.
+
+A run on a free-floating base (:meth:`zrm_pin.arm.Arm.with_base`) also carries the base's pose, the total
+momentum and the inertial tip path (:attr:`SimulationResult.base_pose` and the fields after it); its
+``wrench`` is the wrench the arm exerts on the base body, in the base frame, its moment about the base's own CM
+(what turns the base; about O when the CM is on the axis), and its summary adds the base keys (see
+:meth:`SimulationResult.summary`).
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ from ._inputs import robot_of
 
 if TYPE_CHECKING:
     from ..arm import Arm
+    from ..model.hardware import FloatingBase
     from ..model.robot import Robot
     from ..reaction import ReactionVerdict
 
@@ -68,6 +75,16 @@ class SimulationResult:
         reference_tip: The reference's tip at each sample [m], (N, 2), or None for a result made without it.
         plane_offset: For a reaction-free run, ``lambda . (q_ref - q)`` at each sample [rad], (N,): the part of
             the error no reactionless motion corrects; else None.
+        base_pose: On a floating base, the base's pose ``(x, y, theta)`` in the inertial frame (the base frame
+            at the start) at each sample [m, m, rad], (N, 3); None on a fixed base. ``q`` are then the motor
+            angles relative to the base and ``end_effector`` the tip in the base frame.
+        momentum: On a floating base, the total momentum ``(px, py, Lz)`` (``Lz`` about the inertial origin) at
+            each sample [kg m/s, kg m/s, kg m^2/s], (N, 3), from Pinocchio's centroidal momentum; else None.
+        gross_momentum: On a floating base, the bodies' momenta added in magnitude ``(sum |p_i|, sum |L_i|)``,
+            the scale of the momentum drift, (N, 2); else None.
+        inertial_tip: On a floating base, the tip in the inertial frame [m], (N, 2); else None.
+        base: The floating base, or None (fixed).
+        floating_control: On a floating base, the law (:data:`~zrm_pin.simulation.floating.FLOATING_CONTROLS`).
     """
 
     t: NDArray[np.float64]
@@ -92,6 +109,12 @@ class SimulationResult:
     removed_moment: NDArray[np.float64] | None = None
     reference_tip: NDArray[np.float64] | None = None
     plane_offset: NDArray[np.float64] | None = None
+    base_pose: NDArray[np.float64] | None = None
+    momentum: NDArray[np.float64] | None = None
+    gross_momentum: NDArray[np.float64] | None = None
+    inertial_tip: NDArray[np.float64] | None = None
+    base: FloatingBase | None = None
+    floating_control: str | None = None
 
     @property
     def dynamic_wrench(self) -> NDArray[np.float64]:
@@ -155,7 +178,7 @@ class SimulationResult:
         the moment a reaction-free law removed, ``peak_plane_offset`` and ``final_plane_offset`` [rad] those of
         its plane offset (:attr:`plane_offset`; None for other laws); ``max_tip_error`` is the largest distance of
         the tip from the reference's tip [m] (None without it). Then the reactionless verdict's keys
-        (:meth:`zrm_pin.reaction.ReactionVerdict.summary`).
+        (:meth:`zrm_pin.reaction.ReactionVerdict.summary`), and on a floating base :meth:`base_summary`'s.
         """
         excess, removed = self.torque_excess, self.removed_moment
         return {
@@ -187,7 +210,48 @@ class SimulationResult:
             "final_plane_offset": None if self.plane_offset is None else float(abs(self.plane_offset[-1])),
             "max_tip_error": None if self.reference_tip is None
             else float(np.hypot(*(self.end_effector - self.reference_tip).T).max()),
-        } | self.reaction.summary()
+        } | self.reaction.summary() | self.base_summary()
+
+    def base_summary(self) -> dict[str, Any]:
+        """Return the floating base's figures (empty on a fixed base), SI units.
+
+        ``base_attitude_peak`` is the largest ``|theta|`` and ``base_attitude_final`` the final ``theta`` [rad];
+        ``base_translation_peak`` and ``base_translation_final`` the largest and the final distance of the base
+        origin O from its start [m]. ``momentum_drift`` is the larger of the linear and the angular drift, each the
+        largest change of the total momentum from its start value over the peak of the bodies' momenta added in
+        magnitude (:attr:`gross_momentum`; a drift of 0 over a scale of 0 is 0) [-]; ``linear_momentum_drift``
+        [kg m/s] and ``angular_momentum_drift`` [kg m^2/s] are the changes themselves, ``peak_gross_momentum`` the
+        scales. ``inertial_end_point`` is the final tip in the inertial frame [m] and ``max_inertial_tip_error``
+        the largest distance of the inertial tip from the reference's tip (planned on the base frame at rest) [m].
+        ``base`` names the base (``name``, ``mass`` [kg], ``inertia`` about the axis [kg m^2], ``cm`` [m]);
+        ``floating_control`` the law.
+        """
+        pose, mom, gross = self.base_pose, self.momentum, self.gross_momentum
+        if pose is None or mom is None or gross is None or self.base is None:
+            return {}
+        moved = np.hypot(*(pose[:, :2] - pose[0, :2]).T)
+        change = np.abs(mom - mom[0])
+        lin, ang = float(np.hypot(*change[:, :2].T).max()), float(change[:, 2].max())
+        scale = gross.max(axis=0)
+        drifts = [d / float(sc) if sc > 0 else (0.0 if d == 0 else float("inf"))
+                  for d, sc in ((lin, scale[0]), (ang, scale[1]))]
+        tip = self.inertial_tip
+        return {
+            "base": {"name": self.base.name, "mass": self.base.mass, "inertia": self.base.inertia,
+                     "cm": list(self.base.cm)},
+            "floating_control": self.floating_control,
+            "base_attitude_peak": float(np.abs(pose[:, 2]).max()),
+            "base_attitude_final": float(pose[-1, 2]),
+            "base_translation_peak": float(moved.max()),
+            "base_translation_final": float(moved[-1]),
+            "momentum_drift": max(drifts),
+            "linear_momentum_drift": lin,
+            "angular_momentum_drift": ang,
+            "peak_gross_momentum": scale.tolist(),
+            "inertial_end_point": None if tip is None else tip[-1].tolist(),
+            "max_inertial_tip_error": None if tip is None or self.reference_tip is None
+            else float(np.hypot(*(tip - self.reference_tip).T).max()),
+        }
 
 
 def observe(robot: Robot | Arm, thetas: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

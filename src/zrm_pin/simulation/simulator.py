@@ -27,6 +27,14 @@ Accuracy: at the default ``dt = 1 ms`` the RK4 step's local error is O(dt^5); ``
 the largest motor-angle difference from the same loop on 8 sub-steps per period (``error_rad``), and
 the tests check that halving ``dt`` (which also doubles the control rate) moves the base moment by at
 most 0.2 % of its peak, so the figures show the mechanism, not the integrator.
+
+A floating base. Given an arm on a free-floating base (:meth:`~zrm_pin.arm.Arm.with_base`), :func:`simulate`
+runs the floating loop instead (:mod:`~zrm_pin.simulation.floating`: the 12-velocity model, RK4 with
+``pin.integrate``, Python only), with the same checks of the reference, and the result carries the base's pose,
+the total momentum and the inertial tip (:meth:`SimulationResult.base_summary`). The controller is
+``floating_control``: computed torque on the floating model (the default) or the fixed-base law. Friction
+compensation, another controller's model, the reaction-free law, an initial offset and sub-steps are for the
+fixed base and are refused there.
 """
 
 from __future__ import annotations
@@ -50,7 +58,8 @@ from ..timing import DENSE_CHECK_SAMPLES
 from ._inputs import reference_duration, reference_samples, robot_of
 from .closed_loop import BAUMGARTE, ClosedLoop, compiled_available, compiled_run, python_loop
 from .control import ComputedTorque, Gains
-from .friction import SMOOTHING, friction_of, stable_smoothing
+from .floating import FLOATING_CONTROLS, FloatingLoop, base_wrenches, floating_law, floating_loop
+from .friction import SMOOTHING, TreeFriction, friction_of, stable_smoothing
 from .reaction_free import CONTROLS, ReactionFree
 from .result import SimulationResult, observe
 
@@ -96,7 +105,8 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
              substeps: int = 1, tolerance: float = DEFAULT_TOLERANCE, on_limits: str = "raise", *,
              controller: Robot | Arm | None = None, friction: Friction | None = None,
              compensation: Friction | None = None, friction_smoothing: float | None = None,
-             initial_offset: ArrayLike | None = None, reaction_budget: float = 0.0) -> SimulationResult:
+             initial_offset: ArrayLike | None = None, reaction_budget: float = 0.0,
+             floating_control: str = "floating") -> SimulationResult:
     """Simulate the closed-loop mechanism tracking a reference under computed torque.
 
     Args:
@@ -147,6 +157,11 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
             only. Default: on the reference.
         reaction_budget: With ``control="reaction-free"``, the fraction in [0, 1] of the removed moment let
             through (0, the default: none).
+        floating_control: On a floating base (an arm with ``arm.base``), the law: ``"floating"`` (computed torque
+            on the floating model's reduced dynamics at the control rate, held; the default), ``"continuous"``
+            (the same law at every integration stage: exact tracking of the reference) or ``"fixed"`` (the
+            fixed-base law from the encoders alone); see :mod:`~zrm_pin.simulation.floating`. Ignored on a fixed
+            base.
 
     Raises:
         SimulationError: Not a robot or an arm; a reference that is not a timed trajectory or whose samples
@@ -163,6 +178,20 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
     ``backend="compiled"`` is refused for them).
     """
     design = robot if isinstance(robot, Arm) else robot_of(robot)
+    if floating_control not in FLOATING_CONTROLS:
+        raise ChoiceError("floating_control", floating_control, FLOATING_CONTROLS)
+    if isinstance(design, Arm) and design.base is not None:
+        unused = [name for name, given in (("controller", controller is not None),
+                                           ("compensation", compensation is not None),
+                                           ("initial_offset", initial_offset is not None),
+                                           ("reaction_budget", reaction_budget != 0.0), ("substeps", substeps != 1),
+                                           ("backend='compiled'", backend == "compiled"),
+                                           ("control='reaction-free'", control == "reaction-free")) if given]
+        if unused:
+            raise SimulationError(f"{', '.join(unused)}: not available on a floating base (the floating loop runs "
+                                  "computed torque or a passive run, in Python); drop it or simulate the fixed base")
+        return _simulate_floating(design, reference, dt, gains, tau_max, t_end, baumgarte, control, tolerance,
+                                  on_limits, friction, friction_smoothing, floating_control)
     robot = robot_of(robot)
     governor = robot if controller is None else robot_of(controller, name="controller")
     if friction is None and isinstance(design, Arm):
@@ -254,6 +283,82 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
                             removed_moment=law.removed_moments(*refs, q, qd) if isinstance(law, ReactionFree)
                             else None,
                             plane_offset=law.plane_offsets(q_ref, q) if isinstance(law, ReactionFree) else None)
+
+
+def _simulate_floating(arm: Arm, reference: Reference, dt: float, gains: Gains | None, tau_max: ArrayLike | None,
+                       t_end: float | None, baumgarte: tuple[float, float], control: bool | str, tolerance: float,
+                       on_limits: str, friction: Friction | None, friction_smoothing: float | None,
+                       law_name: str) -> SimulationResult:
+    """:func:`simulate` on the arm's floating base (see the module notes): the checks, the loop, the observation."""
+    if on_limits not in ON_LIMITS:
+        raise ChoiceError("on_limits", on_limits, ON_LIMITS)
+    duration = reference_duration(reference)
+    dt = finite(dt, "dt", SimulationError, bound=None)
+    if not MIN_DT <= dt <= MAX_DT:
+        raise SimulationError(f"dt = {dt:g} s must be in [{MIN_DT:g}, {MAX_DT:g}] s; 1e-3 is the default")
+    T = duration if t_end is None else positive(t_end, "simulated time t_end", "s", SimulationError)
+    if T / dt > MAX_STEPS:
+        raise SimulationError(f"{T:g} s at dt = {dt:g} s is more than {MAX_STEPS:g} steps; shorten the run or raise dt")
+    cap = None if tau_max is None else per_motor(tau_max, "tau_max", "N m", SimulationError)
+    tol = check_tolerance(tolerance, SimulationError)
+    gains = Gains() if gains is None else gains
+    if not isinstance(gains, Gains):
+        raise SimulationError(f"gains {shown(gains)} is not a Gains; give zrm_pin.simulation.Gains(Kp=..., Kd=...)")
+    mode = _control_mode(control)
+    robot = arm.robot
+    fl = arm.floating_robot
+    plant = friction_of(arm.friction if friction is None else friction, "friction")
+    eps = SMOOTHING if friction_smoothing is None else positive(friction_smoothing, "friction_smoothing", "rad/s",
+                                                                  SimulationError)
+    loop = ClosedLoop(robot, baumgarte)  # checks the Baumgarte gains (the fixed loop is not run)
+    n = int(round(T / dt))
+    t = np.asarray(np.arange(n + 1) * dt, dtype=np.float64)
+    q_ref, qd_ref, qdd_ref = reference_samples(reference, np.minimum(t, duration))
+    breach = _limits_breach(arm, reference, duration, q_ref, t, passive=mode == "passive")
+    if breach is not None and on_limits == "raise":
+        raise SimulationError(f"{breach}; plan the motion inside them (zrm_pin.plan), widen them (arm.with_limits) "
+                              "or pass on_limits='warn'")
+    if breach is not None:
+        warnings.warn(breach, LimitsWarning, stacklevel=3)
+    if plant is not None:
+        eps = stable_smoothing(robot, q_ref[0], dt, TreeFriction(robot, plant, eps), None,
+                               given=friction_smoothing is not None)
+    tree_friction = None if plant is None else TreeFriction(robot, plant, eps)
+    hold = t > duration
+    qd_ref[hold] = 0.0
+    qdd_ref[hold] = 0.0
+    law = None if mode == "passive" else floating_law(law_name, fl, gains, cap)
+    half = None
+    if law_name == "continuous":
+        th = t + 0.5 * dt
+        half = reference_samples(reference, np.minimum(th, duration))
+        for x in half[1:]:
+            x[th > duration] = 0.0
+    run = floating_loop(FloatingLoop(fl, loop.baumgarte, tree_friction), q_ref, qd_ref, qdd_ref, dt, law, half)
+    _check_finite(run.a, len(t), dt)
+    thetas = run.qf[:, 4:]
+    m = fl.motor - 3
+    q, qd, qdd = thetas[:, m], run.v[:, 3:][:, m], run.a[:, 3:][:, m]
+    gaps, tip = observe(robot, thetas)
+    wrench = base_wrenches(fl, run.v, run.a)
+    static = np.zeros_like(wrench)
+    q_goal = reference_samples(reference, np.array([duration]))[0][0]
+    saturated = cap is not None and bool(np.any(np.abs(run.tau_wanted) > cap))
+    felt = run.friction @ robot.S
+    verdict = reaction_verdict(arm, q, qdd, wrench, static, tol, q_ref=q_ref, qdd_ref=qdd_ref, saturated=saturated,
+                               friction_mismatch=float(np.abs(felt).max()), joint_friction=float(np.abs(felt).max()))
+    pose = np.array([fl.pose(x) for x in run.qf])
+    momentum = np.array([fl.momentum(x, v) for x, v in zip(run.qf, run.v, strict=True)])
+    gross = np.array([fl.gross_momentum(x, v) for x, v in zip(run.qf, run.v, strict=True)])
+    inertial = np.array([fl.tip(x) for x in run.qf])
+    return SimulationResult(t, q, qd, qdd, q_ref, run.tau, run.tau_wanted, wrench, static, gaps, tip, q_goal=q_goal,
+                            goal_point=robot.end_effector(q_goal), reaction=verdict,
+                            tau_max=None if cap is None else (float(cap[0]), float(cap[1]), float(cap[2])),
+                            limits_warning=breach, joint_friction=run.friction,
+                            friction_smoothing=None if plant is None else eps, control=mode,
+                            reference_tip=observe(robot, q_ref @ robot.S.T)[1], base_pose=pose, momentum=momentum,
+                            gross_momentum=gross, inertial_tip=inertial, base=arm.base,
+                            floating_control=None if mode == "passive" else law_name)
 
 
 def _control_mode(control: object) -> str:
