@@ -501,8 +501,9 @@ def test_every_count_states_its_upper_bound(capsys):
     assert {a.option_strings[0] for _, a in options} >= {"--configurations", "--port"}
     for command, action in options:
         option, hi = action.option_strings[0], action.type.hi
-        assert getattr(parser.parse_args([command, option, str(hi)]), action.dest) == hi
-        assert getattr(parser.parse_args([command, option, f"{hi:.{len(str(hi)) - 1}e}"]), action.dest) == hi
+        for text in (str(hi), f"{hi:.{len(str(hi)) - 1}e}"):
+            value = getattr(parser.parse_args([command, option, text]), action.dest)
+            assert (value if action.nargs is None else value[0]) == hi  # a list option takes one value here
         for text in (str(hi + 1), "1e14", "9" * 5000):
             rc, _, err = _call([command, option, text], capsys)
             line = _assert_one_error_line(rc, err)

@@ -8,7 +8,6 @@ computed-torque loop (Kd s + Kp) / (s^2 + Kd s + Kp).
 
 from __future__ import annotations
 
-import multiprocessing
 from dataclasses import replace
 
 import numpy as np
@@ -227,20 +226,37 @@ def test_a_reference_that_cannot_reach_the_workers_is_a_one_line_error(arm, refe
         rb.robustness(arm, Local(), sigma_lc=1e-3, n=9, workers=2, linear=False)
 
 
-@pytest.mark.parametrize("workers", [1, 2])
-def test_a_failing_run_names_its_arm(arm, reference, monkeypatch, workers):
-    """A run that raises ends the analysis with one line naming the arm (through the worker processes too)."""
-
-    if workers > 1 and multiprocessing.get_start_method() != "fork":
-        pytest.skip("the patched run reaches the workers only when they are forked from this process")
+def test_a_failing_run_names_its_arm(arm, reference, monkeypatch):
+    """A run that raises ends the analysis with one line naming the arm."""
 
     def fail(plant, controller, ref):
         raise SimulationError("the simulation diverged at t = 0.1 s")
 
     monkeypatch.setattr(rb, "_moment", fail)
     with pytest.raises(ZrmError) as info:
-        rb.robustness(arm, reference, sigma_lc=1e-3, n=8, workers=workers, linear=False)
-    assert "perturbed arm" in str(info.value) and "diverged" in str(info.value)
+        rb.robustness(arm, reference, sigma_lc=1e-3, n=8, workers=1, linear=False)
+    assert "perturbed arm 0" in str(info.value) and "diverged" in str(info.value)
+
+
+class _Diverging:
+    """A picklable reference (worker processes import this module) whose samples raise after its start."""
+
+    def __init__(self, reference):
+        self.reference = reference
+        self.duration = reference.duration
+
+    def sample(self, t):
+        if np.max(t) > 0.1:
+            raise SimulationError("the simulation diverged at t = 0.1 s")
+        return self.reference.sample(t)
+
+
+def test_a_failing_run_on_worker_processes_names_its_arm(arm, reference):
+    """A run that raises in a worker process of the Dask cluster ends the analysis with one line naming the
+    first arm that failed (the worker processes are spawned: the error comes from the data they are sent)."""
+    with pytest.raises(ZrmError) as info:
+        rb.robustness(arm, _Diverging(reference), sigma_lc=1e-3, n=8, workers=2, linear=False)
+    assert "perturbed arm 0" in str(info.value) and "diverged" in str(info.value) and "\n" not in str(info.value)
 
 
 def test_figure_shows_the_budget_and_one_bar_per_parameter(result, tmp_path):

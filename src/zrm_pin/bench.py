@@ -67,7 +67,17 @@ afterwards), every figure several times and reports its median and spread
    process per core the process may use (its affinity is restored for that
    measurement only); the linear map (33 more runs) is left out, so the
    figure is the sampling rate. ``details.robustness.identical`` says whether
-   the two gave the same peaks (they must).
+   the two gave the same peaks (they must). The pool is a local Dask cluster
+   (:class:`zrm_pin.cluster.Engine`), opened once before the timed runs (its
+   start-up, ``details.robustness.startup_s``, is not in the rate).
+7. ``sweep_designs_per_s`` and ``sweep_designs_per_s_all_cores``: designs per
+   second of :func:`zrm_pin.sweep.sweep` (the issue's space around Table I: l1,
+   l5, l9 and m9 varied; each design balanced, its reactionless workspace area
+   converged, the paper's A to B timed by TOPPRA), side by side in the same
+   run: in this process on its one core, and on a local Dask cluster of one
+   worker per core (opened once; its start-up, ``details.sweep.startup_s``, is
+   not in the rate). ``details.sweep.identical`` says whether the two gave the
+   same table (they must); on 2 cores the ratio approaches 2 on an idle machine.
 """
 
 from __future__ import annotations
@@ -112,11 +122,17 @@ RTOL_LADDER = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
 
 KEYS = ("sim_realtime_factor", "sim_speedup_vs_solve_ivp", "plan_latency_ms", "workspace_samples_per_s",
         "toppra_over_quintic", "toppra_max_torque_excess", "verify_states_per_s", "robustness_samples_per_s",
-        "robustness_samples_per_s_all_cores", "rns_plan_latency_ms")
+        "robustness_samples_per_s_all_cores", "rns_plan_latency_ms", "sweep_designs_per_s",
+        "sweep_designs_per_s_all_cores")
 
 #: Perturbed arms of each robustness measurement (quick, full), and their CM-distance tolerance [m].
 ROBUSTNESS_ARMS = (8, 48)
 ROBUSTNESS_SIGMA_LC = 1e-3
+
+#: Designs of each sweep measurement (quick, full), and the space: the issue's example around Table I.
+SWEEP_DESIGNS = (8, 32)
+SWEEP_SPACE: dict[str, Any] = {"vary": {"l1": [0.40, 0.60], "l5": [0.36, 0.56], "l9": [0.25, 0.40],
+                                        "m9": [0.15, 0.40]}}
 
 
 def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str, Any]:
@@ -177,6 +193,10 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
         rns = _bench_rns(table_i.without_gravity(), 3 if quick else reps)
         out["rns_plan_latency_ms"] = rns["latency_ms"]["median"]
         details["rns_planning"] = rns
+        swp = _bench_sweep(quick, saved)
+        out["sweep_designs_per_s"] = swp["designs_per_s_one_core"]
+        out["sweep_designs_per_s_all_cores"] = swp["designs_per_s_all_cores"]
+        details["sweep"] = swp
         out["details"] = details
         out["machine"] = machine_info()
         out["quick"] = bool(quick)
@@ -220,7 +240,7 @@ def format_table(results: dict[str, Any]) -> str:
     d = results.get("details", {})
     sim, plan, ws = d.get("simulation", {}), d.get("planning", {}), d.get("workspace", {})
     opt, ver = d.get("time_optimality", {}), d.get("verification", {})
-    rob, rns = d.get("robustness", {}), d.get("rns_planning", {})
+    rob, rns, swp = d.get("robustness", {}), d.get("rns_planning", {}), d.get("sweep", {})
 
     def spread(stats: dict[str, float] | None, fmt: str) -> str:
         if not stats:
@@ -250,6 +270,12 @@ def format_table(results: dict[str, Any]) -> str:
          "robustness_samples_per_s_all_cores"),
         ("RNS planning query, Cartesian line + TOPPRA [ms]", f"{results['rns_plan_latency_ms']:.0f}",
          spread(rns.get("latency_ms"), "{:.0f}"), "rns_plan_latency_ms"),
+        ("design sweep [designs/s], one core", f"{results['sweep_designs_per_s']:.3g}",
+         f"{swp.get('designs', '?')} designs of {swp.get('space', '?')}", "sweep_designs_per_s"),
+        (f"  the same on all {swp.get('cores', '?')} cores (Dask) [designs/s]",
+         f"{results['sweep_designs_per_s_all_cores']:.3g}",
+         f"{swp.get('speedup', float('nan')):.2f}x one core, same table: {'yes' if swp.get('identical') else 'NO'}",
+         "sweep_designs_per_s_all_cores"),
     ]
     head = ("figure", "median", "spread", "goal", "status")
     lines = []
@@ -688,21 +714,25 @@ def _bench_robustness(arm: Any, case: Any, reps: int, quick: bool, cores: set[in
     ``cores``: the CPUs the process may use (restored for the all-cores measurement, then the process is
     pinned to one again), or None where the system has no affinity (then :func:`os.cpu_count` processes).
     """
+    from .cluster import Engine
     from .robustness import robustness
 
     n = ROBUSTNESS_ARMS[0 if quick else 1]
     reps = max(1, min(reps, 3))
 
-    def run(workers: int) -> Any:
-        return robustness(arm, case.trajectory, sigma_lc=ROBUSTNESS_SIGMA_LC, n=n, seed=0, workers=workers,
+    def run(engine: Engine) -> Any:
+        return robustness(arm, case.trajectory, sigma_lc=ROBUSTNESS_SIGMA_LC, n=n, seed=0, engine=engine,
                           linear=False)
 
-    one_times, one = _timed(lambda: run(1), reps, warmup=0)
+    one_times, one = _timed(lambda: run(Engine(workers=1)), reps, warmup=0)
     many = len(cores) if cores else (os.cpu_count() or 1)
     if cores:
         os.sched_setaffinity(0, cores)
     try:
-        many_times, res = _timed(lambda: run(many), reps, warmup=0)
+        start = time.perf_counter()
+        with Engine(workers=many) as engine:  # spawned after the affinity is restored: on every core
+            startup = time.perf_counter() - start
+            many_times, res = _timed(lambda: run(engine), reps, warmup=0)
     finally:
         if cores:
             os.sched_setaffinity(0, {min(cores)})
@@ -718,6 +748,49 @@ def _bench_robustness(arm: Any, case: Any, reps: int, quick: bool, cores: set[in
         "identical": bool(np.array_equal(one.peaks, res.peaks)),
         "p95_nm": res.percentiles["p95"],
         "linear_map_runs": "left out (33 more runs per analysis)",
+        "startup_s": startup,
+    }
+
+
+# --------------------------------------------------------------------------- 7. design sweep
+
+
+def _bench_sweep(quick: bool, cores: set[int] | None) -> dict[str, Any]:
+    """Designs per second of :func:`~zrm_pin.sweep.sweep` on one core and on a local Dask cluster of all cores.
+
+    ``cores``: as in :func:`_bench_robustness`. The cluster is opened (and its workers import zrm_pin) before
+    the timed sweep; the one-core sweep runs in this process.
+    """
+    from .cluster import Engine
+    from .sweep import parse_space, sweep
+
+    n = SWEEP_DESIGNS[0 if quick else 1]
+    space = parse_space(SWEEP_SPACE, name="the issue's space around Table I")
+    one = sweep(space, n, engine=Engine(workers=1))
+    many = len(cores) if cores else (os.cpu_count() or 1)
+    if cores:
+        os.sched_setaffinity(0, cores)
+    try:
+        start = time.perf_counter()
+        with Engine(workers=many) as engine:
+            startup = time.perf_counter() - start
+            res = sweep(space, n, engine=engine)
+    finally:
+        if cores:
+            os.sched_setaffinity(0, {min(cores)})
+    one_rate, many_rate = n / one.wall_s, n / res.wall_s
+    return {
+        "space": space.name,
+        "variables": list(space.variables),
+        "designs": n,
+        "cores": many,
+        "designs_per_s_one_core": one_rate,
+        "designs_per_s_all_cores": many_rate,
+        "speedup": many_rate / one_rate,
+        "identical": one.csv() == res.csv(),
+        "feasible": int(one.feasible.sum()),
+        "startup_s": startup,
+        "engine": res.engine,
     }
 
 

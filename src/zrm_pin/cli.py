@@ -194,13 +194,32 @@ def _arm(args: argparse.Namespace) -> Arm:
     """Return the arm a command works on (``--params`` wins over ``--design``), under its limits and gravity."""
     from .arm import Arm
 
+    if getattr(args, "gravity", "on") is None:  # zrm simulate / view: off on a floating base, else on
+        args.gravity = "off" if getattr(args, "base", "fixed") == "floating" else "on"
     gravity = getattr(args, "gravity", "on") == "on"
     if getattr(args, "params", None) is not None:
         arm = Arm.from_file(args.params, _limits(args))
         arm = arm if gravity else arm.without_gravity()
     else:
         arm = Arm.design(getattr(args, "design", "exact"), gravity).with_limits(_limits(args))
-    return _hardware(args, arm)
+    return _base(args, _hardware(args, arm))
+
+
+def _base(args: argparse.Namespace, arm: Arm) -> Arm:
+    """Return the arm on the base the options give: fixed, or floating (the example spacecraft unless told)."""
+    from .model.hardware import EXAMPLE_BASE, FloatingBase
+
+    given = [f for f in ("base_mass", "base_inertia", "base_cm") if getattr(args, f, None) is not None]
+    if getattr(args, "base", "fixed") != "floating":
+        if given:
+            raise ParamsError("base", None, f"--{given[0].replace('_', '-')} describes a floating base; add "
+                              "--base floating")
+        return arm
+    e = EXAMPLE_BASE
+    mass = e.mass if args.base_mass is None else args.base_mass
+    inertia = e.inertia if args.base_inertia is None else args.base_inertia
+    cm = e.cm if args.base_cm is None else (args.base_cm[0], args.base_cm[1])
+    return arm.with_base(FloatingBase(mass, inertia, cm, e.name if not given else "custom"))
 
 
 def _hardware(args: argparse.Namespace, arm: Arm) -> Arm:
@@ -253,6 +272,18 @@ _FIELDS: dict[str, tuple[str, str]] = {
     "goal_reached": ("goal reached", ""),
     "goal_tip_tolerance": ("goal tip tolerance", "m"),
     "goal_joint_tolerance": ("goal joint tolerance", "rad"),
+    "base_attitude_peak": ("peak base attitude", "rad"),
+    "base_attitude_final": ("final base attitude", "rad"),
+    "base_translation_peak": ("peak base translation", "m"),
+    "base_translation_final": ("final base translation", "m"),
+    "momentum_drift": ("momentum drift / peak momentum", "%"),
+    "linear_momentum_drift": ("linear momentum drift", "kg m/s"),
+    "angular_momentum_drift": ("angular momentum drift", "kg m^2/s"),
+    "peak_gross_momentum": ("peak momentum (linear, angular)", "kg m/s, kg m^2/s"),
+    "inertial_end_point": ("inertial tip at end", "m"),
+    "max_inertial_tip_error": ("largest inertial tip error", "m"),
+    "planned_base_attitude_peak": ("planned peak base attitude", "rad"),
+    "planned_base_attitude_final": ("planned final base attitude", "rad"),
 }
 
 #: Summary fields the console leaves to the stderr warnings (and to ``--json``).
@@ -319,6 +350,8 @@ def _cmd_design(args: argparse.Namespace) -> None:
     else:  # a bare design: made exact first (Table I's rounding cannot be re-balanced)
         arm = Arm(solve_balance(params, near=params.lc), motors=motors, friction=friction)
     arm = _hardware(args, arm)
+    if _design_objective(args, params, arm):
+        return
     if arm.payload is not None:
         r = rebalance(arm)
         summary = r.summary(n=args.configurations)
@@ -338,6 +371,36 @@ def _cmd_design(args: argparse.Namespace) -> None:
     _emit(args, summary, text)
 
 
+def _design_objective(args: argparse.Namespace, params: Params, arm: Arm) -> bool:
+    """``zrm design --objective``: balance ``params`` by the objective, print it and the objectives compared, write
+    the chosen design with ``--write-params``; return False (nothing done) without ``--objective``."""
+    chosen = {"--counter-mass-links": args.counter_mass_links, "--mass-budget": args.mass_budget,
+              "--links": args.links}
+    if args.objective is None:
+        given = [flag for flag, value in chosen.items() if value is not None]
+        if given:
+            raise ParamsError("objective", None, f"{' and '.join(given)} only go(es) with --objective; give "
+                              "--objective min-norm, least-inertia or least-mass, or leave them out")
+        return False
+    if arm.payload is not None:
+        raise ParamsError("objective", args.objective, "--objective designs the unloaded links; for a payload leave "
+                          "--objective out (the loaded arm is re-balanced by counter-masses) or give --payload 0")
+    from .model.parameters import Params, save_params
+    from .report import design_summary, format_design
+
+    summary = design_summary(params, n=args.configurations, objective=args.objective,
+                             counter_mass_links=args.counter_mass_links or (), mass_budget=args.mass_budget,
+                             links=args.links or "uniform")
+    text = format_design(summary)
+    if args.write_params:
+        design = Params(**summary["objective"]["params"])
+        with output_batch():
+            save_params(design, args.write_params, motors=arm.motors, friction=arm.friction)
+        text += f"\nwrote the {args.objective} design (Eq. 10 to rounding) to {args.write_params}"
+    _emit(args, summary, text)
+    return True
+
+
 def _cmd_urdf(args: argparse.Namespace) -> None:
     from .model.urdf import urdf_string
 
@@ -345,6 +408,49 @@ def _cmd_urdf(args: argparse.Namespace) -> None:
     with output_batch():
         write_atomic(args.out, urdf_string(_params(args)))
     _print(f"wrote {args.out}")
+
+
+#: The formats ``zrm export`` writes.
+EXPORT_FORMATS = ("mjcf", "urdf")
+
+
+def _cmd_export(args: argparse.Namespace) -> None:
+    """The arm for other tools: a MuJoCo model (closures, motors, rotors, payload, gravity) or its URDF."""
+    if args.out is None:
+        raise InputFileError("--out", "zrm export needs --out FILE, where to write the model")
+    _outputs(args, "out")
+    arm = _arm(args)
+    if args.format == "mjcf":
+        from .model.mjcf import mjcf_string
+
+        text = mjcf_string(arm)
+    else:
+        from .model.urdf import urdf_string
+
+        if arm.payload is not None or arm.friction is not None:
+            raise ParamsError("format", "urdf", "the URDF holds the links and the motors only, not the "
+                              f"{'payload' if arm.payload is not None else 'friction'}; export it with --format mjcf")
+        text = urdf_string(arm.params, motors=arm.motors)
+    with output_batch():
+        write_atomic(args.out, text)
+    _print(f"wrote the {args.format.upper()} model of design {arm.name} to {args.out}")
+
+
+def _cmd_crosscheck(args: argparse.Namespace) -> None:
+    """MuJoCo against zrm_pin on the user's design: the Fig. 5 motions replayed, the models compared."""
+    from .cases import PAPER_B, POINT_A, POINT_B
+    from .crosscheck import crosscheck
+
+    arm = _arm(args)
+    start = (args.start[0], args.start[1]) if args.start else POINT_A
+    goal = (args.goal[0], args.goal[1]) if args.goal else POINT_B
+    b = args.b
+    if b is None and (start, goal) == (POINT_A, POINT_B) and args.params is None:
+        b = PAPER_B  # the paper's motion on the built-in designs; otherwise the plane is chosen
+    result = crosscheck(arm, start=start, goal=goal, b=b, duration=args.duration, configurations=args.configurations,
+                        seed=args.seed)
+    _emit(args, result.summary(), result.text())
+    _warn(result.warnings)
 
 
 def _cmd_reach(args: argparse.Namespace) -> None:
@@ -435,11 +541,12 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
     _outputs(args, "csv", "png")
     arm = _arm(args)
     name, description, reference = _reference(args, arm)
-    if args.controller is None:  # an RNS motion is reaction-free only if its feedback is too
-        args.controller = "reaction-free" if args.method == "rns" else "computed-torque"
+    if args.controller is None:  # an RNS motion is reaction-free only if its feedback is too (fixed base only)
+        args.controller = "reaction-free" if args.method == "rns" and arm.base is None else "computed-torque"
     res = simulate(arm, reference, dt=args.dt, tau_max=args.tau_max, tolerance=args.tolerance,
                    compensation=arm.friction if args.compensation == "exact" else None, control=args.controller,
-                   initial_offset=args.initial_offset, reaction_budget=args.reaction_budget)
+                   initial_offset=args.initial_offset, reaction_budget=args.reaction_budget,
+                   floating_control=args.floating_control)
     with output_batch():  # both or neither
         if args.csv:
             write_atomic(args.csv, simulation_csv(res))
@@ -448,6 +555,10 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
     s = res.summary()
     head = (f"{name}: {description}, {args.controller} control\ndesign {arm.name}, gravity {args.gravity}\n"
             f"{res.goal_text}")
+    if arm.base is not None:
+        b = arm.base
+        head += (f"\nfloating base {b.name}: {b.mass:.4g} kg, {b.inertia:.4g} kg m^2 about the motor axis, CM at "
+                 f"({b.cm[0]:.4g}, {b.cm[1]:.4g}) m; {args.floating_control} control")
     _emit(args, s, head + "\n" + _fields(s))
     _warn(res.warnings)
 
@@ -486,9 +597,20 @@ def _cmd_view(args: argparse.Namespace) -> None:
     case = _case(args, arm)
     res = simulate(arm, case.trajectory)
     server = show(arm.robot, res.t, res.q, res.wrench[:, 5], port=args.port, html=args.html, block=not args.no_block,
-                  title=f"{case.name}: {case.description}")
+                  title=f"{case.name}: {case.description}{_drawn(res.base_pose)}", base_pose=res.base_pose,
+                  base_cm=(0.0, 0.0) if arm.base is None else arm.base.cm)
     if server is not None:  # --no-block: the scene was loaded and the URL printed; stop the server now
         server.close()
+
+
+def _drawn(base_pose: Any) -> str:
+    """Return what the viewer's title says of a floating base (its peak attitude, the exaggeration), or nothing."""
+    if base_pose is None:
+        return ""
+    from .show.viewer import base_exaggeration
+
+    return (f"; floating base, peak attitude {float(abs(base_pose[:, 2]).max()):.3g} rad, drawn x"
+            f"{base_exaggeration(base_pose):g}")
 
 
 def _cmd_bench(args: argparse.Namespace) -> None:
@@ -516,11 +638,64 @@ def _cmd_robustness(args: argparse.Namespace) -> None:
 
         result = robustness(arm, case.trajectory, sigma_lc=args.sigma_lc, sigma_m=args.sigma_m, sigma_I=args.sigma_I,
                             sigma_l=args.sigma_l, n=args.n, seed=args.seed, budget=args.budget, workers=args.workers,
-                            progress=progress, motion=f"case {case.name} ({case.description})")
+                            progress=progress, motion=f"case {case.name} ({case.description})",
+                            scheduler=args.scheduler)
     if args.png:
         with output_batch():
             save_png(plot_robustness(result), args.png)
     _emit(args, result.summary(), result.text())
+
+
+def _cmd_sweep(args: argparse.Namespace) -> None:
+    """A design sweep on Dask: the table, the fronts, the summary, the best designs, written all or nothing."""
+    from .cluster import progress_bar
+    from .files import atomic_folder
+    from .sweep import load_space, sweep
+    from .sweep.run import sweep_files
+
+    space = load_space(args.space)
+    with atomic_folder(args.out, sweep_files(), what="sweep") as build:  # the folder is checked before any work
+        with progress_bar("zrm sweep", "design") as progress:
+            result = sweep(space, args.n, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
+                           progress=progress)
+        written = result.write_into(build, args.write_best)
+    summary = result.summary() | {"out": args.out, "written": written}
+    _emit(args, summary, result.text() + f"\nwrote {', '.join(written)} to {args.out}")
+
+
+def _add_scheduler(p: argparse.ArgumentParser, what: str) -> None:
+    from .cluster import CONNECT_TIMEOUT
+
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help=f"run {what} on an existing Dask cluster: its scheduler's address, tcp://HOST:PORT (from "
+                   f"`dask scheduler`; one that does not answer within {CONNECT_TIMEOUT:g} s is an error); not with "
+                   "--workers")
+
+
+def _add_sweep(command: Callable[..., argparse.ArgumentParser]) -> None:
+    """The ``zrm sweep`` command's options."""
+    from .cluster import MAX_WORKERS, local_cores
+    from .sweep.run import MAX_WRITE_BEST
+    from .sweep.space import MAX_DESIGNS, MAX_SEED
+
+    p = command("sweep", _cmd_sweep, "evaluate many designs of a space on Dask: the balance, its penalty, the "
+                "reactionless workspace area, the TOPPRA time of a reference motion; the table, the Pareto fronts")
+    p.add_argument("--space", type=_path, required=True, metavar="SPACE.toml",
+                   help="the design space: [vary] name = [low, high] (m1..m9, I1..I9, l1 l2 l3 l5 l9, payload), "
+                   "optional base = \"file.toml\", [motion], [limits], [balance], [workspace], [robustness]")
+    p.add_argument("--n", type=_Count(1, MAX_DESIGNS, "designs"), required=True, metavar="N",
+                   help=f"designs, 1 to {MAX_DESIGNS}: design 0 is the base design, the others Sobol points")
+    _output(p, "--out", "the folder to write (designs.parquet, designs.csv, summary.json, pareto.png, "
+            "design-<i>.toml), all or nothing; an older sweep there is replaced", metavar="DIR", required=True)
+    p.add_argument("--workers", type=_Count(1, MAX_WORKERS, "processes"), default=None, metavar="K",
+                   help=f"worker processes of a local Dask cluster, 1 to {MAX_WORKERS} (1: this process; default: "
+                   f"the local cores, {local_cores()}); the table does not depend on it")
+    _add_scheduler(p, "the designs")
+    p.add_argument("--seed", type=_Count(0, MAX_SEED, "the largest seed"), default=0, metavar="S",
+                   help=f"seed of the scrambled Sobol draws, 0 to {MAX_SEED} (default 0)")
+    p.add_argument("--write-best", type=_Count(0, MAX_WRITE_BEST, "parameter files"), default=0, metavar="K",
+                   help="write the best K designs (those no design beats on area, added inertia and duration "
+                   "together, largest area first) as parameter files design-<i>.toml (default 0)")
 
 
 def _add_limits(p: argparse.ArgumentParser) -> None:
@@ -544,6 +719,43 @@ def _add_design(p: argparse.ArgumentParser, gravity: bool = False) -> None:
     if gravity:
         p.add_argument("--gravity", choices=("on", "off"), default="on", help="gravity along -y, or none (space)")
     _add_hardware(p)
+
+
+def _add_base(p: argparse.ArgumentParser) -> None:
+    """The base of ``zrm simulate`` and ``zrm view``: fixed, or free-floating (gravity then off by default)."""
+    from .model.hardware import EXAMPLE_BASE
+
+    e = EXAMPLE_BASE
+    g = p.add_argument_group("the base (an arm on a satellite)")
+    g.add_argument("--base", choices=("fixed", "floating"), default="fixed",
+                   help="fixed (default), or floating: free in the plane, gravity off unless --gravity on (refused)")
+    g.add_argument("--base-mass", type=_finite, metavar="M",
+                   help=f"floating base mass [kg] (default: the example spacecraft {e.name}'s {e.mass:g})")
+    g.add_argument("--base-inertia", type=_finite, metavar="I",
+                   help=f"its inertia about the motor axis [kg m^2] (default {e.inertia:g})")
+    g.add_argument("--base-cm", nargs=2, type=_finite, metavar=("X", "Y"),
+                   help=f"its CM from the motor axis in the base frame [m] (default {e.cm[0]:g} {e.cm[1]:g})")
+    p.set_defaults(gravity=None)  # on for a fixed base, off for a floating one (see _arm)
+
+
+def _add_objective(p: argparse.ArgumentParser) -> None:
+    """``zrm design``'s design objectives (:func:`zrm_pin.model.design.balance`)."""
+    from .model.design import BUDGET_FACTOR, LINKS, OBJECTIVES
+
+    g = p.add_argument_group("design objectives (each says the optimisation it solves; penalty against uniform "
+                             "links with mid-length CMs)")
+    g.add_argument("--objective", choices=OBJECTIVES,
+                   help="min-norm: the paper's weighted minimum norm (moved CMs: min sum m_i lc_i^2); least-inertia: "
+                   "the least sum h_ii; least-mass: the least added mass (needs --counter-mass-links)")
+    g.add_argument("--counter-mass-links", nargs="+", type=_Count(1, 9, "the arm has nine links"), metavar="LINK",
+                   help="links 1..9 that may carry a counter-mass (a point mass within the link's length of its "
+                   "reference point); without it the CMs move with the masses fixed (the paper)")
+    g.add_argument("--mass-budget", type=_finite, metavar="KG",
+                   help=f"most added mass for least-inertia with counter-masses [kg] (default {BUDGET_FACTOR:g} x "
+                   "the least added mass)")
+    g.add_argument("--links", choices=LINKS,
+                   help="what counter-masses are added to: uniform bars with mid-length CMs (default) or the "
+                   "given lc")
 
 
 def _add_hardware(p: argparse.ArgumentParser) -> None:
@@ -609,12 +821,32 @@ def build_parser() -> argparse.ArgumentParser:
                    type=_Count(1, MAX_BALANCE_CONFIGURATIONS, "about a minute of checking"),
                    help=f"random configurations for the Pinocchio check, 1 to {MAX_BALANCE_CONFIGURATIONS} "
                    "(default 1000)")
+    _add_objective(p)
     _add_hardware(p)
-    _output(p, "--write-params", "write the exact design (the lc nearest the given ones solving Eq. 10) as a "
-            "parameter file", metavar="OUT")
+    _output(p, "--write-params", "write the exact design (the lc nearest the given ones solving Eq. 10), or with "
+            "--objective the design it chose, as a parameter file", metavar="OUT")
     p = command("urdf", _cmd_urdf, "write the URDF of a parameter set", json_flag=False)
     p.add_argument("--params", type=_path, metavar="FILE", help="TOML parameter file (default: Table I)")
     _output(p, "--out", "where to write the URDF", metavar="PATH", required=True)
+    p = command("export", _cmd_export, "write the arm for other tools: a MuJoCo model (MJCF) with its closures, "
+                "motors and gravity, or its URDF", json_flag=False)
+    p.add_argument("--format", choices=EXPORT_FORMATS, default="mjcf",
+                   help="mjcf: a MuJoCo model (default); urdf: the URDF with its transmissions")
+    _output(p, "--out", "where to write the model (required)")
+    _add_design(p, gravity=True)
+    p = command("crosscheck", _cmd_crosscheck, "MuJoCo against zrm_pin: the Fig. 5 motions replayed open loop in "
+                "the MuJoCo export, and the mass matrix, gravity and momentum compared")
+    _point(p, "start", required=False, default=" (default the paper's A)")
+    _point(p, "goal", required=False, default=" (default the paper's B)")
+    p.add_argument("--b", type=_finite, help="pose constant of the plane [rad] (default: the paper's on the built-in "
+                   "designs, otherwise chosen)")
+    p.add_argument("--duration", type=_finite, default=1.5, help="quintic travel time [s] (default 1.5)")
+    p.add_argument("--configurations", type=_Count(1, 100_000, "random configurations"), default=20, metavar="N",
+                   help="random configurations the models are compared at, 1 to 100000 (default 20)")
+    p.add_argument("--seed", type=_Count(0, 2**32 - 1, "the largest seed"), default=0, metavar="S",
+                   help="seed of the random configurations (default 0)")
+    _add_limits(p)
+    _add_design(p, gravity=True)
     p = command("reach", _cmd_reach, "can the goal be reached from the start on a reactionless plane (Fig. 3)")
     _point(p, "start")
     _point(p, "goal")
@@ -676,6 +908,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "through (default 0)")
     _output(p, "--csv", "write the run per sample")
     _output(p, "--png", "write the case's Fig. 5 panel")
+    _add_base(p)
+    p.add_argument("--floating-control", choices=("floating", "continuous", "fixed"), default="floating",
+                   help="with --base floating: computed torque on the floating model at the control rate "
+                   "(default), the same at every integration step (exact tracking), or the fixed-base law")
     p = command("reproduce", _cmd_reproduce, "reproduce the paper into a report folder (the main job)",
                 json_flag=False)
     _output(p, "--out", "report folder (default zrm-report); built beside it and swapped in whole, replacing an "
@@ -692,6 +928,7 @@ def build_parser() -> argparse.ArgumentParser:
     _output(p, "--html", "also write a self-contained HTML page of the animation")
     p.add_argument("--no-block", action="store_true", help="load the scene, print the URL and stop (for scripts)")
     _add_design(p, gravity=True)
+    _add_base(p)
     p = command("bench", _cmd_bench, "benchmarks, measured side by side in one run")
     p.add_argument("--quick", action="store_true", help="fewer repeats (about 20 s)")
     p = command("robustness", _cmd_robustness, "run a motion planned and controlled on the nominal arm on many "
@@ -711,13 +948,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", type=_finite, default=DEFAULT_TOLERANCE, metavar="NM",
                    help=f"the peak base moment an arm may put on its base [N m] (default {DEFAULT_TOLERANCE:g}, the "
                    "reactionless tolerance)")
-    p.add_argument("--workers", type=_Count(1, MAX_WORKERS, "processes"), default=local_cores(), metavar="W",
+    p.add_argument("--workers", type=_Count(1, MAX_WORKERS, "processes"), default=None, metavar="W",
                    help=f"processes running the arms, 1 to {MAX_WORKERS} (default: the local cores, {local_cores()}); "
                    "the result does not depend on it")
+    _add_scheduler(p, "the arms")
     _add_motion(p)
     _add_limits(p)
     _add_design(p, gravity=True)
     _output(p, "--png", "write the histogram of the peak base moment and the sensitivity chart there")
+    _add_sweep(command)
     return parser
 
 

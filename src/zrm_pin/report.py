@@ -44,6 +44,7 @@ FIGURES = {
     "fig5_cases_table_i.png": "Fig. 5 remade on Table I as printed",
     "toppra.png": "TOPPRA-timed reactionless path, simulated in closed loop: torques against the limits",
     "toppra_held.png": "TOPPRA held on the control clock, simulated in closed loop: torques against the limits",
+    "fig6_attitude.png": "Beyond the paper: the example spacecraft's attitude under the Fig. 5 motions",
 }
 
 #: The cases the comparison page puts side by side, and its file name.
@@ -268,7 +269,7 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool | s
     """
     if progress not in (True, False, "auto"):
         raise ChoiceError("progress", progress, ("auto", "True", "False"))
-    steps = 6 + 2 * len(CASES) + (len(CASES) if html else 0)
+    steps = 7 + 2 * len(CASES) + (len(CASES) if html else 0)
     with atomic_folder(out_dir, report_files(), what="zrm report") as out, _progress(progress, steps) as step:
         return _build(out, step, html, configurations)
 
@@ -297,7 +298,7 @@ def _build(out: Path, step: Callable[[str], None], html: bool, configurations: i
     """Compute the report and write its files into the folder ``out``; return the summary."""
     from .planning.reach import reach
     from .planning.workspace import workspace
-    from .show.figures import plot_cases, plot_reach, plot_trajectory, plot_workspace, save_png
+    from .show.figures import plot_attitude, plot_cases, plot_reach, plot_trajectory, plot_workspace, save_png
     from .show.viewer import export_comparison_html, export_html, shared_moment_scale
 
     summary: dict[str, Any] = {"units": "SI: rad, m, kg, s, N, N m",
@@ -378,6 +379,9 @@ def _build(out: Path, step: Callable[[str], None], html: bool, configurations: i
     step("real arm")
     summary["not_decoupled"] = not_decoupled_summary(arm)
     step("reaction null space")
+    summary["floating"], attitude_runs = floating_summary(arm)
+    save_png(plot_attitude(attitude_runs), out / "fig6_attitude.png")
+    step("floating base")
     if html:
         scale = shared_moment_scale(res.wrench[:, 5] for res in runs["exact"].values())
         summary["pages"] = {"moment_scale": scale, "compared": list(COMPARED)}
@@ -474,6 +478,67 @@ def not_decoupled_summary(arm: Arm) -> dict[str, Any]:
     mismatch = compare_controllers(heavy, reference, initial_offset=OFFSET, controller=space).summary()
     return {"plans": plans, "offset": list(OFFSET), "mass_error": MASS_ERROR, "controllers": nominal,
             "controllers_mass_error": mismatch}
+
+
+#: The Fig. 5 motions the floating-base section runs.
+FLOATING_MOTIONS = ("cartesian", "joint", "reactionless")
+
+
+def floating_summary(arm: Arm) -> tuple[dict[str, Any], dict[str, SimulationResult]]:
+    """Return what the paper's motions do to a satellite: ``arm`` (gravity off) on the example spacecraft.
+
+    * ``motions``: each of :data:`FLOATING_MOTIONS` on the example base: peak and final attitude [rad], peak and
+      final translation [m], the momentum drift (its runs, returned too, are what Fig. 6 plots);
+    * ``table_i``: Table I as printed on the same base: the peak attitude of the plane's joint line and of the
+      reaction null-space path planned with the floating base's attitude row, each tracked exactly
+      (``floating_control="continuous"``).
+    """
+    from .model.hardware import EXAMPLE_BASE
+    from .motion import plan
+
+    sat = arm.without_gravity().with_base(EXAMPLE_BASE)
+    runs = {name: simulate(sat, build_case(name, sat).trajectory) for name in FLOATING_MOTIONS}
+    keys = ("base_attitude_peak", "base_attitude_final", "base_translation_peak", "base_translation_final",
+            "momentum_drift", "max_inertial_tip_error")
+    motions = {name: {k: run.summary()[k] for k in keys} for name, run in runs.items()}
+    table = Arm.table_i(gravity=False).with_base(EXAMPLE_BASE)
+    plans = {"plane": plan(table, POINT_A, POINT_B, b=PAPER_B), "rns": plan(table, POINT_A, POINT_B, b=PAPER_B,
+                                                                             method="rns")}
+    table_i = {name: simulate(table, m.trajectory, floating_control="continuous").summary()["base_attitude_peak"]
+               for name, m in plans.items()}
+    base = {"name": EXAMPLE_BASE.name, "mass": EXAMPLE_BASE.mass, "inertia": EXAMPLE_BASE.inertia,
+            "cm": list(EXAMPLE_BASE.cm)}
+    return {"base": base, "motions": motions, "table_i": table_i}, runs
+
+
+def _format_floating(fl: dict[str, Any]) -> list[str]:
+    """Return the report's section on the arm on a satellite (a free-floating base)."""
+    b, m, ti = fl["base"], fl["motions"], fl["table_i"]
+    lines = [
+        "## Beyond the paper: the arm on a satellite (a free-floating base)",
+        "",
+        f"On orbit the base turns. The exact design, gravity off, on the example spacecraft `{b['name']}` (made-up "
+        f"numbers, not a real mission's: {b['mass']:g} kg, {b['inertia']:g} kg m^2 about the motor axis, its CM at "
+        f"({b['cm'][0]:g}, {b['cm'][1]:g}) m from it), simulated on the 12-velocity floating model (the derivation: "
+        "zrm_pin's `docs/floating_base.md`):",
+        "",
+        "| motion | peak attitude [rad] | final attitude [rad] | peak translation [m] | momentum drift | "
+        "tip from its reference [m] |",
+        "|---|---|---|---|---|---|",
+    ]
+    lines += [f"| {name} | {r['base_attitude_peak']:.3g} | {r['base_attitude_final']:.3g} | "
+              f"{r['base_translation_peak']:.3g} | {r['momentum_drift']:.2g} | {r['max_inertial_tip_error']:.3g} |"
+              for name, r in m.items()]
+    lines += [
+        "",
+        "The reactionless path leaves the spacecraft still; the others turn it and leave it turned. Table I as "
+        f"printed on the same base: its plane path turns it by {ti['plane']:.3g} rad, the reaction null-space path "
+        f"planned with the floating base's attitude row by {ti['rns']:.2g} rad.",
+        "",
+        "![" + FIGURES["fig6_attitude.png"] + "](fig6_attitude.png)",
+        "",
+    ]
+    return lines
 
 
 def _format_not_decoupled(nd: dict[str, Any]) -> list[str]:
@@ -751,6 +816,7 @@ def format_report(s: dict[str, Any]) -> str:
     ]
     lines += _format_real_arm(s["real_arm"])
     lines += _format_not_decoupled(s["not_decoupled"])
+    lines += _format_floating(s["floating"])
     if "pages" in s:
         lines += [
             "## Motion pages",

@@ -34,18 +34,16 @@ the map is the plant's own base moment along the nominal reference (the torque t
 misses) seen through the closed loop ``(Kd s + Kp) / (s^2 + Kd s + Kp)``; the tests check it against
 that second computation.
 
-The runs go in parallel on worker processes (``concurrent.futures``); each run takes about 0.05 s with the
-compiled loop. Units: SI (m, kg, kg m^2, rad, s, N m).
+The runs go in batches on the engine of the design sweeps (:class:`zrm_pin.cluster.Engine`, Dask): in this
+process for one worker, on a local Dask cluster of worker processes, or on an existing Dask cluster
+(``scheduler=``); each run takes about 0.05 s with the compiled loop. Units: SI (m, kg, kg m^2, rad, s, N m).
 """
 
 from __future__ import annotations
 
-import os
+import functools
 import pickle
-import signal
-from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
@@ -54,7 +52,8 @@ from numpy.typing import NDArray
 
 from ._checks import an_arm, count, finite, shown
 from .arm import Arm
-from .errors import ParamsError, PlanningError, SimulationError, ZrmError
+from .cluster import CONNECT_TIMEOUT, Engine, Failed, local_cores
+from .errors import ParamsError, PlanningError, SimulationError
 from .limits import Limits
 from .model.parameters import SHARED_LENGTHS, Params
 from .reaction import DEFAULT_TOLERANCE
@@ -106,13 +105,6 @@ _LINEAR_BLOCK = 512
 
 #: The nominal arm's hardware a plant carries too (read from the arm when it has them).
 _HARDWARE = ("payload", "motors", "friction")
-
-
-def local_cores() -> int:
-    """Return the CPU cores this process may run on (its affinity where the system has one)."""
-    if hasattr(os, "sched_getaffinity"):
-        return max(1, len(os.sched_getaffinity(0)))
-    return max(1, os.cpu_count() or 1)
 
 
 @dataclass(frozen=True)
@@ -237,6 +229,11 @@ class _Job:
         return Arm(self.params if params is None else params, self.limits, self.name if name is None else name,
                    **self.hardware)
 
+    @functools.cached_property
+    def controller(self) -> Arm:
+        """The nominal arm, the controller's model, built once per job (per worker)."""
+        return self.arm()
+
 
 def _job(arm: Arm, reference: Any) -> _Job:
     """Return the job of an arm and a reference."""
@@ -256,82 +253,43 @@ def _moment(plant: Arm, controller: Arm, reference: Any) -> tuple[NDArray[np.flo
     return run.t, run.wrench[:, 5]
 
 
-#: One run of a task: ``(kind, index, errors)``; kind "sample" (a Monte Carlo arm) or "map" (the linear map:
-#: index -1 is the nominal arm, k the step on parameter k).
+#: One run: ``(kind, index, errors)``; kind "sample" (a Monte Carlo arm) or "map" (the linear map: index -1
+#: is the nominal arm, k the step on parameter k).
 _Row = tuple[str, int, NDArray[np.float64]]
 
 
-@dataclass(frozen=True)
-class _Failure:
-    """A run that raised: which one, and the error's one line."""
+def _run_row(job: _Job, row: _Row) -> Any:
+    """Simulate one run; return its peak base moment [N m] (a sample) or ``(t, moment)`` (a step of the map).
 
-    kind: str
-    index: int
-    message: str
+    The engine's function (:meth:`zrm_pin.cluster.Engine.map`): an error is recorded there, with the row.
+    """
+    kind, _, errors = row
+    plant = job.arm(perturbed_params(job.params, errors), f"{job.name}, perturbed")
+    t, moment = _moment(plant, job.controller, job.reference)
+    return float(np.max(np.abs(moment))) if kind == "sample" else (t, moment)
 
 
-def _run_task(job: _Job, rows: list[_Row]) -> list[tuple[str, int, Any]]:
-    """Simulate the rows of a task; return ``(kind, index, peak or (t, moment))`` per row, or a
-    :class:`_Failure` as the last item when a run raised."""
-    controller = job.arm()
-    out: list[tuple[str, int, Any]] = []
-    for kind, index, errors in rows:
+def _execute(job: _Job, rows: list[_Row], workers: int | None, scheduler: str | None, engine: Engine | None,
+             timeout: float, done: Callable[[int], None]) -> list[Any]:
+    """Run the rows on the engine (one given, or one of ``workers`` / ``scheduler``) in batches of
+    :data:`_CHUNK`, stopping at the first failure; ``done(runs)`` after each batch. Return one result per row."""
+    local = engine.local if engine is not None else (scheduler is None and (workers == 1 or len(rows) <= _CHUNK))
+    if not local:
         try:
-            plant = job.arm(perturbed_params(job.params, errors), f"{job.name}, perturbed")
-            t, moment = _moment(plant, controller, job.reference)
-        except ZrmError as exc:  # sent back as text: errors with extra fields do not unpickle
-            out.append((kind, index, _Failure(kind, index, str(exc))))
-            return out
-        out.append((kind, index, float(np.max(np.abs(moment))) if kind == "sample" else (t, moment)))
-    return out
+            pickle.dumps(job)
+        except (pickle.PicklingError, TypeError, AttributeError) as exc:
+            raise SimulationError(f"the reference cannot be sent to worker processes ({exc}); give workers=1 or a "
+                                  "zrm_pin.timing.Trajectory") from None
+    state = {"done": 0}
 
+    def progress(count_done: int, total: int) -> None:
+        done(count_done - state["done"])
+        state["done"] = count_done
 
-def _quiet_worker() -> None:
-    """Start a worker: Ctrl-C (sent to the whole process group) is the parent's to handle; SIGTERM and SIGHUP
-    end it without a traceback."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    for sig in (signal.SIGTERM, signal.SIGHUP):
-        signal.signal(sig, signal.SIG_DFL)
-
-
-def _execute(job: _Job, tasks: list[list[_Row]], workers: int,
-             done: Callable[[int], None]) -> list[tuple[str, int, Any]]:
-    """Run the tasks, in this process (one worker) or on a process pool; ``done(runs)`` after each task."""
-    results: list[tuple[str, int, Any]] = []
-    if workers == 1 or len(tasks) <= 1:
-        for task in tasks:
-            out = _run_task(job, task)
-            results.extend(out)
-            if isinstance(out[-1][2], _Failure):
-                break
-            done(len(task))
-        return results
-    try:
-        pickle.dumps(job)
-    except (pickle.PicklingError, TypeError, AttributeError) as exc:
-        raise SimulationError(f"the reference cannot be sent to worker processes ({exc}); give workers=1 or a "
-                              "zrm_pin.timing.Trajectory") from None
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), initializer=_quiet_worker)
-    finished_all = False
-    try:
-        futures = [pool.submit(_run_task, job, task) for task in tasks]
-        sizes = {f: len(task) for f, task in zip(futures, tasks, strict=True)}
-        pending: set[Future[list[tuple[str, int, Any]]]] = set(futures)
-        while pending:
-            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for f in finished:
-                out = f.result()
-                results.extend(out)
-                if isinstance(out[-1][2], _Failure):
-                    return results  # the finally cancels the rest
-                done(sizes[f])
-        finished_all = True
-    except BrokenProcessPool:
-        raise SimulationError("a worker process of the robustness analysis died (out of memory?); run with fewer "
-                              "workers or workers=1") from None
-    finally:  # all done: reap the workers; an error or a signal: cancel what has not started and return at once
-        pool.shutdown(wait=finished_all, cancel_futures=not finished_all)
-    return results
+    if engine is not None:
+        return engine.map(_run_row, job, rows, batch=_CHUNK, progress=progress, stop_on_failure=True)
+    with Engine(1 if local and scheduler is None else workers, scheduler, timeout=timeout) as own:
+        return own.map(_run_row, job, rows, batch=_CHUNK, progress=progress, stop_on_failure=True)
 
 
 @dataclass(frozen=True)
@@ -495,7 +453,9 @@ def linear_peaks(nominal_moment: NDArray[np.float64], moment_map: NDArray[np.flo
 def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_m: float = 0.0,
                sigma_I: float = 0.0, sigma_l: float = 0.0, n: int = 200, seed: int = 0,  # noqa: N803
                budget: float = DEFAULT_TOLERANCE, workers: int | None = None, linear: bool = True,
-               progress: Callable[[int, int], None] | None = None, motion: str | None = None) -> RobustnessResult:
+               progress: Callable[[int, int], None] | None = None, motion: str | None = None,
+               scheduler: str | None = None, engine: Engine | None = None,
+               timeout: float = CONNECT_TIMEOUT) -> RobustnessResult:
     """Run a motion planned and controlled on the nominal arm on ``n`` perturbed arms; see the module docstring.
 
     Args:
@@ -513,11 +473,16 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
         seed: Seed of their errors, 0 to :data:`MAX_SEED`.
         budget: The peak base moment [N m] an arm must keep to be within budget (default the reactionless
             tolerance, 1e-6 N m).
-        workers: Processes running the arms, 1 to :data:`MAX_WORKERS` (1: this process alone); default all
-            the local cores (:func:`local_cores`). The result does not depend on it.
+        workers: Processes running the arms, 1 to :data:`MAX_WORKERS` (1: this process alone, more: a local
+            Dask cluster); default all the local cores (:func:`local_cores`). The result does not depend on it.
         linear: Compute the linear map (33 more runs): the sensitivities and ``linear_p95``.
         progress: Called as ``progress(runs_done, runs_total)`` after each batch of runs (a progress bar).
         motion: One line naming the motion in the result (default: the reference's, when it is the default).
+        scheduler: The address of an existing Dask scheduler (``tcp://HOST:PORT``) to run the arms on instead
+            of local workers (not with ``workers``).
+        engine: An open :class:`~zrm_pin.cluster.Engine` to run the arms on (instead of ``workers`` and
+            ``scheduler``), so that several analyses share one cluster.
+        timeout: Seconds to wait for the scheduler to answer [s].
 
     Returns:
         The :class:`RobustnessResult`.
@@ -525,6 +490,7 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
     Raises:
         SimulationError: A bad tolerance, count, seed, budget, worker count, flag or callback; a reference
             that is not a timed trajectory; or a run that fails (its error, naming the arm).
+        ClusterError: ``workers`` and ``scheduler`` both given, a bad address, an unreachable scheduler.
         PlanningError: ``arm`` is not an :class:`~zrm_pin.arm.Arm`, or the default motion cannot be planned on it.
     """
     arm = an_arm(arm, "robustness")
@@ -536,8 +502,12 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
     if budget < 0:
         raise SimulationError(f"budget = {shown(budget)} N m must be >= 0; give the largest peak base moment an arm "
                               "may put on its base [N m]")
-    workers = local_cores() if workers is None else count(workers, "workers", 1, SimulationError,
-                                                          maximum=MAX_WORKERS, what="processes")
+    if workers is not None:
+        workers = count(workers, "workers", 1, SimulationError, maximum=MAX_WORKERS, what="processes")
+    elif scheduler is None and engine is None:
+        workers = local_cores()
+    if engine is not None and not isinstance(engine, Engine):
+        raise SimulationError(f"engine = {shown(engine)} is not an Engine; give zrm_pin.cluster.Engine(...) or None")
     if not isinstance(linear, (bool, np.bool_)):
         raise SimulationError(f"linear = {shown(linear)} is not true or false; give linear=True (the linear map) or "
                               "linear=False")
@@ -572,15 +542,16 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
             progress(state["done"], total)
 
     job = _job(arm, reference)
-    results = _execute(job, list(_chunks(rows, _CHUNK)), workers, done)
-    failure = next((item for _, _, item in results if isinstance(item, _Failure)), None)
+    results = _execute(job, rows, workers, scheduler, engine, timeout, done)
+    failure = next((k for k, item in enumerate(results) if isinstance(item, Failed)), None)
     if failure is not None:
-        which = (f"perturbed arm {failure.index}" if failure.kind == "sample" else "the nominal arm"
-                 if failure.index < 0 else f"the linear map's step on {PARAMETERS[failure.index]}")
-        raise SimulationError(f"the run of {which} failed: {failure.message}")
+        kind, index, _ = rows[failure]
+        which = (f"perturbed arm {index}" if kind == "sample" else "the nominal arm"
+                 if index < 0 else f"the linear map's step on {PARAMETERS[index]}")
+        raise SimulationError(f"the run of {which} failed: {results[failure].message}")
     peaks = np.empty(n)
     series: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
-    for kind, index, value in results:
+    for (kind, index, _), value in zip(rows, results, strict=True):
         if kind == "sample":
             peaks[index] = value
         else:
@@ -592,9 +563,3 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
         lin = linear_peaks(nominal, moment_map, errors)
     return RobustnessResult(n, seed, tolerances, budget, motion, arm.name, arm.gravity, errors, peaks, times, nominal,
                             moment_map, lin, dict(job.hardware))
-
-
-def _chunks(rows: list[_Row], size: int) -> Iterable[list[_Row]]:
-    """Yield the rows in consecutive lists of ``size`` (the last may be shorter)."""
-    for start in range(0, len(rows), size):
-        yield rows[start:start + size]

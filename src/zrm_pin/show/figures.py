@@ -12,6 +12,8 @@
 * :func:`plot_robustness` (``zrm robustness --png``): :func:`plot_peak_histogram`,
   the peak base moment [N m] of the perturbed arms against the budget, beside
   :func:`plot_sensitivity`, the moment each tolerance causes alone.
+* :func:`plot_pareto` (``zrm sweep``): a design sweep's fronts, the workspace
+  area against the added inertia and against the motion time, the base design marked.
 
 Every figure explains itself: each colour, line style and fading has a legend
 entry, the legends sit outside the data (right of the axes), long titles wrap,
@@ -49,8 +51,8 @@ from ..planning.workspace import Workspace
 from ..robustness import KINDS, PARAMETER_KINDS, PARAMETERS, RobustnessResult
 from ..simulation import SimulationResult
 
-__all__ = ["DPI", "plot_cases", "plot_peak_histogram", "plot_reach", "plot_robustness", "plot_sensitivity",
-           "plot_trajectory", "plot_workspace", "save_png"]
+__all__ = ["DPI", "plot_attitude", "plot_cases", "plot_pareto", "plot_peak_histogram", "plot_reach", "plot_robustness",
+           "plot_sensitivity", "plot_trajectory", "plot_workspace", "save_png"]
 
 #: Resolution of the figures and of :func:`save_png` [dots per inch]; the default sizes give >= 1600 px across.
 DPI = 200
@@ -482,6 +484,81 @@ def plot_robustness(result: RobustnessResult, title: str = "") -> Figure:
     _suptitle(fig, title or (f"{result.motion}, design {result.design}, on perturbed arms: errors of standard "
                              f"deviation lc {1e3 * tol.lc:.3g} mm, m {100 * tol.m:.3g} %, I {100 * tol.I:.3g} %, "
                              f"l {1e3 * tol.l:.3g} mm"))
+    return fig
+
+
+def plot_pareto(result: Any, title: str = "") -> Figure:
+    """Plot a design sweep's two fronts (``zrm sweep``): the workspace area [m^2] against the added inertia
+    [kg m^2] and against the reference motion's TOPPRA duration [s].
+
+    Every feasible design is a grey dot, the designs of each front are joined in blue, design 0 (the base
+    design: Table I made exact by default) is the red star, and the legend says whether it is on the front.
+
+    Args:
+        result: What :func:`zrm_pin.sweep.sweep` returned (a :class:`~zrm_pin.sweep.run.SweepResult`).
+        title: Figure title (default: the designs, the space and the feasible count).
+    """
+    from ..sweep.run import FRONTS
+
+    fig = Figure(figsize=(17.0, 7.0), dpi=DPI, layout="constrained")
+    axes = fig.subplots(1, len(FRONTS))
+    fronts = result.fronts()
+    ok = result.feasible
+    area = result.column("area").astype(float)
+    position = result.base_position()
+    labels = {"added_inertia": "added inertia: sum $h_{ii}$ minus the unbalanced baseline's [kg m$^2$]",
+              "duration": "TOPPRA duration of the reference motion [s]"}
+    for ax, (name, (_, other)) in zip(axes, FRONTS.items(), strict=True):
+        x = result.column(other).astype(float)
+        ax.scatter(x[ok], area[ok], s=12, color="0.6", label=f"feasible designs ({int(ok.sum())})")
+        idx = sorted(fronts[name], key=lambda i: x[i])
+        plural = "s" if len(idx) != 1 else ""
+        ax.plot(x[idx], area[idx], "o-", color="tab:blue", ms=5, lw=1.5,
+                label=f"Pareto front ({len(idx)} design{plural})")
+        where = position[name]
+        beaten = where["dominated_by"]
+        text = ("on the front" if where["on_front"] else f"dominated by {beaten} design{'s' if beaten > 1 else ''}"
+                if position["feasible"] else "infeasible")
+        if position["feasible"]:
+            ax.plot([x[0]], [area[0]], "*", color="tab:red", ms=16, label=_entry("design 0 (base)", text))
+        ax.set_xlabel(labels[other])
+        ax.set_ylabel("reactionless workspace area [m$^2$]")
+        ax.set_title(f"area against {other.replace('_', ' ')}", loc="left")
+        ax.grid(True, alpha=0.3)
+        _legend_outside(ax)
+    _suptitle(fig, title or (f"design sweep of {result.n} designs of {result.space.name} "
+                             f"({', '.join(result.space.variables)}): {int(ok.sum())} feasible"))
+    return fig
+
+
+def plot_attitude(results: Mapping[str, SimulationResult], title: str = "", ax: Axes | None = None) -> Figure:
+    """Plot a floating base's attitude over time for several motions, in microradians, peak in each legend entry.
+
+    Args:
+        results: Motion name -> its run on a floating base (``simulate(arm.with_base(...), ...)``).
+        title: Figure title (default: the base's name, mass and inertia).
+        ax: Axes to draw into (default: a new figure).
+
+    Raises:
+        ValueError: No runs, or a run on a fixed base (it has no attitude).
+    """
+    if not results:
+        raise ValueError("plot_attitude takes at least one run on a floating base")
+    fig, ax = _axes(ax, (9.0, 4.5))
+    base = None
+    for name, run in results.items():
+        if run.base_pose is None:
+            raise ValueError(f"run {name!r} is on a fixed base; simulate the arm with a floating base (arm.with_base)")
+        theta = run.base_pose[:, 2]
+        ax.plot(run.t, 1e6 * theta, label=_entry(name, f"peak |theta| = {np.abs(theta).max():.3g} rad"))
+        base = run.base
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(r"base attitude $\theta$ [$\mu$rad]")
+    ax.grid(True, alpha=0.3)
+    _legend_outside(ax)
+    default = ("" if base is None else f"attitude of the floating base {base.name} ({base.mass:g} kg, "
+               f"{base.inertia:g} kg m^2 about the motor axis)")
+    _suptitle(fig, title or default)
     return fig
 
 

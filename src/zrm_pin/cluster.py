@@ -1,0 +1,392 @@
+"""The engine design sweeps and the robustness analysis run on: Dask (``dask.distributed``), embedded or remote.
+
+An :class:`Engine` runs one function on many independent items, in batches (one task evaluates many items:
+one item takes milliseconds to a second and a Dask task costs about a millisecond), in one of three places:
+
+* ``workers=1`` (and no scheduler): this process, one batch after the other, with no Dask at all;
+* ``workers=K > 1``: a :class:`distributed.LocalCluster` of ``K`` worker processes on this machine, one thread
+  each, every socket bound to 127.0.0.1 only, with no dashboard (the scheduler's HTTP server answers health
+  checks only, on a free loopback port); it is shut down when the engine closes, also on Ctrl-C;
+* ``scheduler="tcp://HOST:PORT"``: an existing Dask cluster (a scheduler and workers started with Dask's own
+  ``dask scheduler`` / ``dask worker`` commands); an address that does not answer within ``timeout`` seconds
+  is a one-line :class:`ClusterError`, not a hang.
+
+Whatever the place, :meth:`Engine.map` returns one result per item in the items' order, each computed by the
+same function from the same inputs alone, so that the results are bit-identical for one worker, ``K`` workers
+and a separate cluster (the workers run one thread each, and Dask's worker processes ask numpy's libraries for
+one thread too). An item whose function raises becomes a :class:`Failed` (its index, the error's class and
+its one line), not the end of the run; a worker process that dies takes its batch with it, which is recorded
+the same way.
+
+Worker processes of a local cluster ignore Ctrl-C (the terminal sends it to the whole process group): the
+parent handles it, cancels what has not run and shuts the cluster down.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import re
+import signal
+import sys
+import uuid
+from collections.abc import Callable, Generator, Iterator, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from ._checks import count, finite, shown
+from .errors import ZrmError
+
+__all__ = ["CONNECT_TIMEOUT", "MAX_BATCH", "MAX_TIMEOUT", "MAX_WORKERS", "WARM_MODULES", "ClusterError", "Engine",
+           "Failed", "dask_setup", "local_cores", "progress_bar", "run_batch"]
+
+#: Most worker processes of a local cluster.
+MAX_WORKERS = 256
+
+#: Most items in one task.
+MAX_BATCH = 10_000
+
+#: Seconds to wait for a scheduler to answer (and for its first worker) by default [s].
+CONNECT_TIMEOUT = 5.0
+
+#: Longest wait for a scheduler taken [s].
+MAX_TIMEOUT = 600.0
+
+#: A scheduler address: ``tcp://HOST:PORT`` (or ``tls://``); HOST a name, an IPv4 address or ``[IPv6]``.
+_ADDRESS = re.compile(r"^(tcp|tls)://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})$")
+
+#: The loggers of Dask quieted while an engine is open (their warnings would outlive a one-line error).
+_LOGGERS = ("distributed", "dask")
+
+
+class ClusterError(ZrmError, RuntimeError):
+    """The Dask engine cannot run: a bad worker count or address, a scheduler that does not answer."""
+
+
+def local_cores() -> int:
+    """Return the CPU cores this process may run on (its affinity where the system has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
+
+
+@dataclass(frozen=True)
+class Failed:
+    """An item whose function raised (or whose worker died): a result of :meth:`Engine.map`.
+
+    Attributes:
+        index: The item's index.
+        error: The exception's class name (``"PlanningError"``, ``"KilledWorker"``).
+        message: Its message, on one line.
+    """
+
+    index: int
+    error: str
+    message: str
+
+    @property
+    def reason(self) -> str:
+        """One line: ``"PlanningError: ..."``."""
+        return f"{self.error}: {self.message}"
+
+
+def _one_line(exc: BaseException) -> str:
+    """Return an exception's message on one line, at most 500 characters."""
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 500 else text[:497] + "..."
+
+
+def run_batch(func: Callable[[Any, Any], Any], shared: Any, batch: Sequence[tuple[int, Any]]) -> list[tuple[int, Any]]:
+    """Run ``func(shared, item)`` on each ``(index, item)`` of a batch; return ``(index, result or Failed)``.
+
+    An exception of an item (any :class:`Exception`) is its :class:`Failed`; the next items still run.
+    """
+    out: list[tuple[int, Any]] = []
+    for index, item in batch:
+        try:
+            out.append((index, func(shared, item)))
+        except Exception as exc:  # noqa: BLE001 - recorded with the item: one bad design does not end a sweep
+            out.append((index, Failed(index, type(exc).__name__, _one_line(exc))))
+    return out
+
+
+#: The modules a worker imports when it joins (:meth:`Engine.open`), so that the first batch is not slowed by them.
+WARM_MODULES = ("zrm_pin.arm", "zrm_pin.motion", "zrm_pin.planning.workspace", "zrm_pin.simulation")
+
+
+def _warm() -> None:
+    """Import :data:`WARM_MODULES` (on a worker, from :meth:`Engine.open`); one that fails is left to its task."""
+    import importlib
+
+    for name in WARM_MODULES:
+        with contextlib.suppress(Exception):
+            importlib.import_module(name)
+
+
+def dask_setup(worker: Any = None) -> None:
+    """Start a worker process of a local cluster (Dask's preload hook): Ctrl-C is the parent's to handle,
+    SIGTERM and SIGHUP end the worker without a traceback, and Dask's logs stay quiet (a worker outliving its
+    scheduler for a moment at shut-down is no news; an item's error comes back as its :class:`Failed`)."""
+    for name in _LOGGERS:
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+    with contextlib.suppress(ValueError, OSError):  # not the main thread: leave the handlers alone
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        for sig in (signal.SIGTERM, signal.SIGHUP):
+            signal.signal(sig, signal.SIG_DFL)
+
+
+@contextlib.contextmanager
+def progress_bar(desc: str, unit: str, enabled: bool | None = None) -> Iterator[Callable[[int, int], None]]:
+    """Yield a ``progress(done, total)`` callback drawing a tqdm bar on stderr, only when stderr is a terminal.
+
+    Args:
+        desc: The bar's label.
+        unit: What it counts (``"design"``).
+        enabled: Force the bar on or off; None: on when stderr is a terminal.
+    """
+    from tqdm import tqdm
+
+    if enabled is None:
+        enabled = bool(getattr(sys.stderr, "isatty", lambda: False)())
+    with tqdm(total=None, desc=desc, unit=unit, disable=not enabled, leave=False) as bar:
+
+        def progress(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+
+        yield progress
+
+
+def _address(value: object) -> str:
+    """Return a scheduler address checked for its form (``tcp://HOST:PORT``)."""
+    if not isinstance(value, str):
+        raise ClusterError(f"scheduler = {shown(value)} is not an address; give tcp://HOST:PORT (the address a "
+                           "`dask scheduler` prints)")
+    text = value.strip()
+    match = _ADDRESS.match(text)
+    if match is None or not 1 <= int(match.group(3)) <= 65535:
+        raise ClusterError(f"scheduler = {shown(value)} is not an address; give tcp://HOST:PORT with a port from 1 "
+                           "to 65535 (the address a `dask scheduler` prints)")
+    return text
+
+
+class Engine:
+    """Where batches of items run: this process, a local Dask cluster, or an existing Dask scheduler.
+
+    Use it as a context manager (``with Engine(workers=2) as engine: engine.map(...)``); :meth:`open` and
+    :meth:`close` do the same by hand. Opening a local cluster takes a second or two (the worker processes
+    start and import zrm_pin); the engine can then run many maps.
+
+    Args:
+        workers: Worker processes of a local cluster, 1 to :data:`MAX_WORKERS` (1: this process alone, no
+            Dask); default all the local cores (:func:`local_cores`). Not with ``scheduler``.
+        scheduler: The address of an existing Dask scheduler, ``tcp://HOST:PORT``; its workers run the items.
+        timeout: Seconds to wait for the scheduler to answer and for its first worker (default
+            :data:`CONNECT_TIMEOUT`).
+
+    Raises:
+        ClusterError: A bad worker count, address or timeout, or both ``workers`` and ``scheduler``.
+    """
+
+    def __init__(self, workers: int | None = None, scheduler: str | None = None, *,
+                 timeout: float = CONNECT_TIMEOUT) -> None:
+        if scheduler is not None and workers is not None:
+            raise ClusterError("workers and scheduler both given: a scheduler's workers are its own; give one of "
+                               "them")
+        self.scheduler = None if scheduler is None else _address(scheduler)
+        self._requested = None if workers is None else count(workers, "workers", 1, ClusterError,
+                                                              maximum=MAX_WORKERS, what="worker processes")
+        self.timeout = finite(timeout, "timeout", ClusterError, bound=None)
+        if not 0.0 < self.timeout <= MAX_TIMEOUT:
+            raise ClusterError(f"timeout = {shown(timeout)} s must be > 0 and at most {MAX_TIMEOUT:g} s; give the "
+                               "seconds to wait for the scheduler")
+        self._client: Any = None
+        self._cluster: Any = None
+        self._levels: dict[str, int] = {}
+        self._workers = 1
+
+    # -- what it is ----------------------------------------------------------------------------------------
+    @property
+    def workers(self) -> int:
+        """The worker processes the items run on (after :meth:`open` for a scheduler: its workers then)."""
+        if self.scheduler is None:
+            return local_cores() if self._requested is None else self._requested
+        return self._workers
+
+    @property
+    def local(self) -> bool:
+        """True when the items run in this process (one worker, no scheduler)."""
+        return self.scheduler is None and self.workers == 1
+
+    def describe(self) -> str:
+        """One line saying where the items run."""
+        if self.scheduler is not None:
+            return f"the Dask cluster at {self.scheduler} ({self.workers} worker threads)"
+        if self.local:
+            return "this process (1 worker)"
+        return f"a local Dask cluster of {self.workers} worker processes"
+
+    # -- open and close -------------------------------------------------------------------------------------
+    def __enter__(self) -> Engine:
+        self.open()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def open(self) -> None:
+        """Start the local cluster or connect to the scheduler (nothing for one local worker).
+
+        Raises:
+            ClusterError: The scheduler did not answer, or no worker joined it, within ``timeout`` seconds; the
+                local cluster could not start.
+        """
+        if self._client is not None or self.local:
+            return
+        from distributed import Client
+
+        self._quiet()
+        try:
+            if self.scheduler is not None:
+                self._client = self._connect(Client)
+                try:
+                    self._client.wait_for_workers(1, timeout=self.timeout)
+                except (TimeoutError, OSError):
+                    raise ClusterError(f"no worker joined the Dask scheduler at {self.scheduler} within "
+                                       f"{self.timeout:g} s; start one with `dask worker {self.scheduler}`") from None
+                info = self._client.scheduler_info(n_workers=-1)
+                self._workers = max(1, sum(int(w.get("nthreads", 1)) for w in info.get("workers", {}).values()))
+            else:
+                self._cluster = self._local_cluster()
+                self._client = Client(self._cluster, set_as_default=False)
+            self._client.run(_warm)
+        except BaseException:
+            self.close()
+            raise
+
+    def _connect(self, client_class: Any) -> Any:
+        """Return a client of the scheduler, or raise one line when it does not answer in time."""
+        import dask
+
+        seconds = f"{self.timeout:g}s"
+        with dask.config.set({"distributed.comm.timeouts.connect": seconds}):
+            try:
+                return client_class(self.scheduler, timeout=seconds, set_as_default=False)
+            except (OSError, TimeoutError):
+                raise ClusterError(f"cannot reach the Dask scheduler at {self.scheduler}: no answer within "
+                                   f"{self.timeout:g} s; start one with `dask scheduler`, or leave --scheduler out "
+                                   "to run on this machine") from None
+
+    def _local_cluster(self) -> Any:
+        """Start a local cluster: loopback only, no dashboard, one thread per worker process."""
+        from distributed import LocalCluster
+
+        try:
+            # the scheduler's HTTP server (health checks) on a free loopback port, its dashboard off
+            return LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                scheduler_port=0, dashboard_address=None, worker_dashboard_address=None,
+                                scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+                                silence_logs=logging.CRITICAL, preload=[__name__])
+        except (OSError, TimeoutError, RuntimeError) as exc:
+            raise ClusterError(f"the local Dask cluster of {self.workers} workers did not start "
+                               f"({_one_line(exc)}); run with fewer workers or workers=1") from None
+
+    def close(self) -> None:
+        """Disconnect from the scheduler, or shut the local cluster down (its worker processes end)."""
+        client, cluster, self._client, self._cluster = self._client, self._cluster, None, None
+        try:
+            if client is not None:
+                with contextlib.suppress(Exception):
+                    client.close(timeout=self.timeout)
+            if cluster is not None:
+                with contextlib.suppress(Exception):
+                    cluster.close(timeout=max(self.timeout, 10.0))
+        finally:
+            for name, level in self._levels.items():
+                logging.getLogger(name).setLevel(level)
+            self._levels = {}
+
+    def _quiet(self) -> None:
+        """Quiet Dask's loggers while the engine is open (what goes wrong reaches the caller as a ClusterError or
+        a :class:`Failed`)."""
+        for name in _LOGGERS:
+            log = logging.getLogger(name)
+            self._levels.setdefault(name, log.level)
+            log.setLevel(logging.CRITICAL)
+
+    # -- run ----------------------------------------------------------------------------------------------
+    def map(self, func: Callable[[Any, Any], Any], shared: Any, items: Sequence[Any], *, batch: int = 8,
+            progress: Callable[[int, int], None] | None = None, stop_on_failure: bool = False) -> list[Any]:
+        """Return ``[func(shared, item) for item in items]``, in the items' order, computed in batches.
+
+        Args:
+            func: A module-level function (worker processes import it by name) of ``(shared, item)``.
+            shared: What every item needs (sent once to the workers), picklable.
+            items: The items, picklable.
+            batch: Items per task, 1 to :data:`MAX_BATCH`.
+            progress: Called as ``progress(items_done, items_total)`` after each batch.
+            stop_on_failure: Stop at the first :class:`Failed` (the items not run are left as None).
+
+        Returns:
+            One result per item: the function's value, a :class:`Failed`, or None for an item left out after a
+            failure with ``stop_on_failure``.
+
+        Raises:
+            ClusterError: A bad batch size or callback; ``shared`` or an item cannot be sent to the workers.
+        """
+        size = count(batch, "batch", 1, ClusterError, maximum=MAX_BATCH, what="items per task")
+        if progress is not None and not callable(progress):
+            raise ClusterError(f"progress = {shown(progress)} is not callable; give a function (done, total) or None")
+        indexed = list(enumerate(items))
+        batches = [indexed[k:k + size] for k in range(0, len(indexed), size)]
+        results: list[Any] = [None] * len(indexed)
+        done = 0
+        with contextlib.closing(self._batches(func, shared, batches)) as outs:
+            for out in outs:
+                for index, value in out:
+                    results[index] = value
+                done += len(out)
+                if progress is not None:
+                    progress(done, len(indexed))
+                if stop_on_failure and any(isinstance(value, Failed) for _, value in out):
+                    break
+        return results
+
+    def _batches(self, func: Callable[[Any, Any], Any], shared: Any,
+                 batches: list[list[tuple[int, Any]]]) -> Generator[list[tuple[int, Any]], None, None]:
+        """Yield each batch's results as it completes (in this process: in order)."""
+        if self.local or not batches:
+            for chunk in batches:
+                yield run_batch(func, shared, chunk)
+            return
+        import cloudpickle  # type: ignore[import-untyped]
+
+        try:
+            cloudpickle.dumps((func, shared, batches[0]))
+        except Exception as exc:  # noqa: BLE001 - any pickling failure is the same one-line refusal
+            raise ClusterError(f"the work cannot be sent to worker processes ({_one_line(exc)}); give workers=1 "
+                               "or module-level functions and plain data") from None
+        from distributed import as_completed
+
+        self.open()
+        client = self._client
+        tag = uuid.uuid4().hex[:12]
+        futures: list[Any] = []
+        try:
+            futures.extend(client.scatter([shared], hash=False))
+            shared_future = futures[0]
+            for k, chunk in enumerate(batches):
+                futures.append(client.submit(run_batch, func, shared_future, chunk, key=f"zrm-batch-{tag}-{k}",
+                                             pure=False))
+            chunks = dict(zip((f.key for f in futures[1:]), batches, strict=True))
+            for future in as_completed(futures[1:], loop=client.loop):
+                try:
+                    out = future.result()
+                except Exception as exc:  # noqa: BLE001 - a worker died or could not run the task: its items fail
+                    out = [(index, Failed(index, type(exc).__name__, _one_line(exc))) for index, _ in
+                           chunks[future.key]]
+                yield out
+        finally:  # done, an error or Ctrl-C: what has not run is cancelled
+            with contextlib.suppress(Exception):
+                client.cancel(futures)

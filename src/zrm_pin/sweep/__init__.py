@@ -1,0 +1,19 @@
+"""Design sweeps (``zrm sweep``): many designs of a space evaluated on Dask, their table and Pareto fronts.
+
+* :mod:`zrm_pin.sweep.space`: the space file (the variables' ranges, the base design, the reference motion,
+  the limits) and the seeded Sobol draws;
+* :mod:`zrm_pin.sweep.evaluate`: one design's balance, penalty, workspace area and motion time;
+* :mod:`zrm_pin.sweep.pareto`: the Pareto fronts;
+* :mod:`zrm_pin.sweep.run`: :func:`sweep`, its :class:`SweepResult`, the table and the folder it writes.
+
+The engine is :class:`zrm_pin.cluster.Engine`.
+"""
+
+from __future__ import annotations
+
+from .pareto import dominated_by, pareto_front
+from .run import FRONTS, SweepResult, sweep
+from .space import Space, SweepError, load_space, parse_space
+
+__all__ = ["FRONTS", "Space", "SweepError", "SweepResult", "dominated_by", "load_space", "pareto_front",
+           "parse_space", "sweep"]

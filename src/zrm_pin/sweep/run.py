@@ -1,0 +1,368 @@
+"""A design sweep run: the designs evaluated on the Dask engine, the table, the fronts, the files.
+
+:func:`sweep` draws ``n`` designs of a :class:`~zrm_pin.sweep.space.Space` (design 0 the base design, then the
+seeded Sobol points), evaluates each (:func:`zrm_pin.sweep.evaluate.evaluate`) on an
+:class:`~zrm_pin.cluster.Engine` (this process, a local Dask cluster of ``workers`` processes, or the cluster of
+``scheduler``), in batches, and returns a :class:`SweepResult`: one row per design in the designs' order, so
+that the table is bit-identical whatever runs it.
+
+The fronts (:meth:`SweepResult.fronts`), over the feasible designs: the workspace area (maximised) against
+the added inertia (minimised: the balanced design's ``sum h_ii`` over the unbalanced baseline's), and the area
+against the reference motion's TOPPRA duration (minimised). The *best* designs (:meth:`SweepResult.best`) are
+those no feasible design beats on the three figures together, largest area first.
+
+:meth:`SweepResult.write` writes a folder, all or nothing (:func:`zrm_pin.files.atomic_folder`):
+``designs.parquet`` and ``designs.csv`` (the table), ``summary.json`` (:meth:`SweepResult.summary`),
+``pareto.png`` (the fronts, Table I marked) and, when asked, ``design-<index>.toml``, the best designs' balanced
+parameter files (every command takes them with ``--params``; a payload is lumped into link 9).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._checks import count
+from ..cluster import CONNECT_TIMEOUT, Engine, Failed
+from .evaluate import COLUMNS, Job, evaluate_item, failed_row, job
+from .pareto import dominated_by, pareto_front
+from .space import MAX_DESIGNS, MAX_SEED, Space, SweepError
+
+__all__ = ["FRONTS", "MAX_WRITE_BEST", "SweepResult", "sweep", "sweep_files"]
+
+#: The fronts: name -> (the column maximised, the column minimised).
+FRONTS: dict[str, tuple[str, str]] = {
+    "area_vs_added_inertia": ("area", "added_inertia"),
+    "area_vs_duration": ("area", "duration"),
+}
+
+#: Most best designs written as parameter files.
+MAX_WRITE_BEST = 100
+
+#: Tasks per worker the designs are split into (a few, so that a slow batch does not hold the others up).
+_TASKS_PER_WORKER = 4
+
+#: Most designs per task.
+_MAX_BATCH = 32
+
+_FIXED_FILES = ("designs.parquet", "designs.csv", "summary.json", "pareto.png")
+_DESIGN_FILE = re.compile(r"^design-\d{1,6}\.toml$")
+
+#: A number in a message (grouping the reasons of failure).
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+class _SweepFiles:
+    """The names a sweep folder holds (an older sweep there may be replaced): a collection for
+    :func:`~zrm_pin.files.atomic_folder`."""
+
+    def __contains__(self, name: object) -> bool:
+        return isinstance(name, str) and (name in _FIXED_FILES or _DESIGN_FILE.match(name) is not None)
+
+    def __iter__(self) -> Any:
+        return iter(_FIXED_FILES)
+
+    def __len__(self) -> int:
+        return len(_FIXED_FILES)
+
+
+def sweep_files() -> _SweepFiles:
+    """Return the collection of the names a sweep folder holds (``design-<index>.toml`` for any index)."""
+    return _SweepFiles()
+
+
+@dataclass(frozen=True, eq=False)
+class SweepResult:
+    """A sweep's designs and their figures.
+
+    Attributes:
+        space: The design space.
+        seed: The seed of the draws.
+        values: Each design's values, (n, d) [SI] (columns ``space.variables``).
+        rows: Each design's row (:data:`~zrm_pin.sweep.evaluate.COLUMNS`), in the designs' order.
+        tau_max: The motors' torque limits of the reference motion [N m].
+        wall_s: Wall time of the evaluation [s].
+        workers: Worker processes (or threads of a cluster) it ran on.
+        engine: Where it ran (one line).
+    """
+
+    space: Space
+    seed: int
+    values: NDArray[np.float64] = field(repr=False)
+    rows: list[dict[str, Any]] = field(repr=False)
+    tau_max: tuple[float, float, float]
+    wall_s: float
+    workers: int
+    engine: str
+
+    @property
+    def n(self) -> int:
+        """Designs evaluated."""
+        return len(self.rows)
+
+    @property
+    def columns(self) -> list[str]:
+        """The table's columns: ``index``, the variables, then :data:`~zrm_pin.sweep.evaluate.COLUMNS`."""
+        return ["index", *self.space.variables, *COLUMNS]
+
+    @property
+    def feasible(self) -> NDArray[np.bool_]:
+        """Which designs were balanced, mapped and planned reactionless, (n,)."""
+        return np.array([bool(r["feasible"]) for r in self.rows], dtype=bool)
+
+    def column(self, name: str) -> NDArray[Any]:
+        """Return one column of the table as an array (n,)."""
+        if name not in self.columns:
+            raise SweepError(f"no column {name!r}; the columns are {', '.join(self.columns)}")
+        return np.array([r[name] for r in self.rows])
+
+    def costs(self, names: tuple[str, ...]) -> NDArray[np.float64]:
+        """Return the costs (minimised) of the columns ``names`` (``area`` negated), NaN for infeasible designs."""
+        c = np.column_stack([-self.column(k).astype(float) if k == "area" else self.column(k).astype(float)
+                             for k in names])
+        c[~self.feasible] = np.nan
+        return c
+
+    def fronts(self) -> dict[str, list[int]]:
+        """Return the indices of the designs on each front of :data:`FRONTS`, ascending."""
+        return {name: pareto_front(self.costs(cols)).tolist() for name, cols in FRONTS.items()}
+
+    def best(self, k: int | None = None) -> list[int]:
+        """Return the designs no feasible design beats on area, added inertia and duration together, largest
+        area first (the first ``k`` of them)."""
+        front = pareto_front(self.costs(("area", "added_inertia", "duration")))
+        area = self.column("area").astype(float)
+        order = sorted(front.tolist(), key=lambda i: (-area[i], i))
+        return order if k is None else order[:k]
+
+    def base_position(self) -> dict[str, Any]:
+        """Return where design 0 (the base design, Table I made exact by default) lies against each front.
+
+        Per front: whether design 0 is on it, how many designs dominate it, and the dominating design of the
+        largest area with its gains: the area's relative gain, and the change of the other figure (and its relative
+        change when design 0's figure is positive; the added inertia can be negative).
+        """
+        out: dict[str, Any] = {"feasible": bool(self.rows[0]["feasible"])}
+        for name, (_, other) in FRONTS.items():
+            costs = self.costs(("area", other))
+            beaters = dominated_by(costs, 0).tolist() if out["feasible"] else []
+            entry: dict[str, Any] = {"on_front": out["feasible"] and not beaters, "dominated_by": len(beaters)}
+            if beaters:
+                area = self.column("area").astype(float)
+                top = max(beaters, key=lambda i: (area[i], -i))
+                base_other, top_other = float(self.rows[0][other]), float(self.rows[top][other])
+                entry.update({"best": top, "area_gain": area[top] / area[0] - 1.0,
+                              f"{other}_change": top_other - base_other,
+                              f"{other}_relative_change": (top_other / base_other - 1.0) if base_other > 0 else None})
+            out[name] = entry
+        return out
+
+    def table(self) -> Any:
+        """Return the table as a :class:`pyarrow.Table` (one row per design, :attr:`columns`)."""
+        import pyarrow as pa
+
+        kinds = {"index": pa.int64(), "feasible": pa.bool_(), "reason": pa.string(), "reactionless": pa.bool_(),
+                 "pieces": pa.int64()}
+        arrays = [pa.array([r[c] for r in self.rows], type=kinds.get(c, pa.float64())) for c in self.columns]
+        units = {"index": "", **{v: _unit(v) for v in self.space.variables}, **COLUMNS}
+        schema = pa.schema([pa.field(c, a.type, metadata={"unit": units[c]}) for c, a in
+                            zip(self.columns, arrays, strict=True)])
+        return pa.Table.from_arrays(arrays, schema=schema)
+
+    def csv(self) -> str:
+        """Return the table as CSV text (floats written exactly, ``repr``; NaN empty; flags true/false)."""
+        import csv
+        import io
+
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(self.columns)
+        for r in self.rows:
+            w.writerow([_cell(r[c]) for c in self.columns])
+        return buf.getvalue()
+
+    def summary(self) -> dict[str, Any]:
+        """Return the JSON summary: ``n``, ``feasible`` (a count), ``pareto`` (each front's design indices),
+        ``wall_s``, ``workers``, and the space, the base design's position and the best designs."""
+        feasible = self.feasible
+        return {
+            "n": self.n,
+            "feasible": int(feasible.sum()),
+            "pareto": self.fronts(),
+            "wall_s": self.wall_s,
+            "workers": self.workers,
+            "designs_per_s": self.n / self.wall_s if self.wall_s > 0 else None,
+            "engine": self.engine,
+            "seed": self.seed,
+            "space": self.space.name,
+            "variables": {v: list(self.space.ranges[v]) for v in self.space.variables},
+            "balance": self.space.objective,
+            "motion": {"start": list(self.space.motion.start), "goal": list(self.space.motion.goal),
+                       "b": self.space.motion.b, "tau_max": list(self.tau_max)},
+            "best": self.best(),
+            "base": {"index": 0, **{k: _plain(self.rows[0][k]) for k in ("area", "added_inertia", "duration",
+                                                                           "inertia_ratio", "added_mass")},
+                     **self.base_position()},
+            "reasons": _reasons(self.rows),
+        }
+
+    def text(self) -> str:
+        """Return the summary as a person reads it."""
+        s = self.summary()
+        base = s["base"]
+        lines = [f"sweep of {self.n} designs of {self.space.name} ({', '.join(self.space.variables)}), seed "
+                 f"{self.seed}, on {self.engine}: {s['feasible']} feasible, {self.wall_s:.4g} s "
+                 f"({s['designs_per_s'] or 0:.4g} designs/s)"]
+        for name, idx in s["pareto"].items():
+            lines.append(f"  front {name.replace('_', ' ')}: {len(idx)} design{'s' if len(idx) != 1 else ''}: "
+                         + ", ".join(str(i) for i in idx[:12]) + (" ..." if len(idx) > 12 else ""))
+        lines.append(f"  design 0 (the base design): area {base['area']:.4g} m^2, added inertia "
+                     f"{base['added_inertia']:.4g} kg m^2, duration {base['duration']:.4g} s")
+        for name in FRONTS:
+            e = base[name]
+            where = ("on the front" if e["on_front"] else
+                     f"dominated by {e['dominated_by']} design{'s' if e['dominated_by'] > 1 else ''}; the one of the "
+                     f"largest area, design {e['best']}, has "
+                     f"{100 * e['area_gain']:+.3g} % area" if e.get("best") is not None else "infeasible")
+            lines.append(f"    against {name.replace('_', ' ')}: {where}")
+        for reason, k in list(s["reasons"].items())[:5]:
+            lines.append(f"  {k} design{'s' if k > 1 else ''} infeasible: {reason}")
+        return "\n".join(lines)
+
+    def params_of(self, index: int) -> Any:
+        """Return the balanced parameter set of design ``index`` (a payload lumped into link 9).
+
+        Raises:
+            SweepError: No such design. ZrmError: it cannot be balanced.
+        """
+        from .evaluate import _balanced
+
+        i = count(index, "index", 0, SweepError, maximum=self.n - 1)
+        return _balanced(self.space, self.values[i])[1]
+
+    def write(self, out: str | os.PathLike[str], write_best: int = 0) -> list[str]:
+        """Write the sweep's folder (see the module docstring), all or nothing; return the file names.
+
+        Raises:
+            InputFileError: The folder may not be written (it holds other files, its parent is missing).
+            SweepError: ``write_best`` is not from 0 to :data:`MAX_WRITE_BEST`.
+        """
+        from ..files import atomic_folder
+
+        k = count(write_best, "write_best", 0, SweepError, maximum=MAX_WRITE_BEST, what="parameter files")
+        with atomic_folder(out, sweep_files(), what="sweep") as build:
+            return self.write_into(build, k)
+
+    def write_into(self, folder: str | os.PathLike[str], write_best: int = 0) -> list[str]:
+        """Write the sweep's files into an existing folder (the build folder of :meth:`write`)."""
+        import pyarrow.parquet as pq
+
+        from ..files import json_text, write_atomic
+        from ..model.parameters import save_params
+        from ..show.figures import plot_pareto, save_png
+
+        names = []
+        path = os.path.join(os.fspath(folder), "designs.parquet")
+        pq.write_table(self.table(), path)
+        names.append("designs.parquet")
+        write_atomic(os.path.join(folder, "designs.csv"), self.csv())
+        names.append("designs.csv")
+        summary = self.summary()
+        best = self.best(write_best) if write_best else []
+        summary["written"] = [f"design-{i}.toml" for i in best]
+        write_atomic(os.path.join(folder, "summary.json"), json_text(summary))
+        names.append("summary.json")
+        save_png(plot_pareto(self), os.path.join(folder, "pareto.png"))
+        names.append("pareto.png")
+        for i in best:
+            save_params(self.params_of(i), os.path.join(folder, f"design-{i}.toml"),
+                        motors=self.space.motors, friction=self.space.friction)
+            names.append(f"design-{i}.toml")
+        return names
+
+
+def _unit(variable: str) -> str:
+    return {"l": "m", "m": "kg", "I": "kg m^2"}.get(variable[0], "kg") if variable != "payload" else "kg"
+
+
+def _cell(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return "" if math.isnan(value) else repr(value)
+    return str(value)
+
+
+def _plain(value: Any) -> Any:
+    return None if isinstance(value, float) and not math.isfinite(value) else value
+
+
+def _reasons(rows: list[dict[str, Any]]) -> dict[str, int]:
+    """Return how many designs each kind of failure stopped (the reasons with their numbers written ``#``)."""
+    out: dict[str, int] = {}
+    for r in rows:
+        if r["reason"]:
+            key = _NUMBER.sub("#", r["reason"])
+            out[key] = out.get(key, 0) + 1
+    return dict(sorted(out.items(), key=lambda kv: -kv[1]))
+
+
+def _batch(n: int, workers: int) -> int:
+    """Return the designs per task: a few tasks per worker, at most :data:`_MAX_BATCH` designs each."""
+    return max(1, min(_MAX_BATCH, math.ceil(n / (_TASKS_PER_WORKER * max(1, workers)))))
+
+
+def sweep(space: Space, n: int, *, seed: int = 0, workers: int | None = None, scheduler: str | None = None,
+          engine: Engine | None = None, progress: Callable[[int, int], None] | None = None,
+          timeout: float = CONNECT_TIMEOUT) -> SweepResult:
+    """Evaluate ``n`` designs of a space (see the module docstring).
+
+    Args:
+        space: The design space (:func:`~zrm_pin.sweep.space.load_space`).
+        n: Designs, 1 to :data:`~zrm_pin.sweep.space.MAX_DESIGNS` (design 0 is the base design).
+        seed: Seed of the Sobol draws, 0 to :data:`~zrm_pin.sweep.space.MAX_SEED`.
+        workers: Worker processes of a local Dask cluster (1: this process); default the local cores.
+        scheduler: The address of an existing Dask scheduler (``tcp://HOST:PORT``) to run on instead.
+        engine: An open :class:`~zrm_pin.cluster.Engine` to run on (instead of ``workers`` / ``scheduler``).
+        progress: Called as ``progress(designs_done, n)`` after each batch.
+        timeout: Seconds to wait for the scheduler.
+
+    Returns:
+        The :class:`SweepResult` (the same table whatever runs it).
+
+    Raises:
+        SweepError: Bad ``n`` or ``seed``, or not a Space.
+        ClusterError: Bad workers or address, an unreachable scheduler.
+        ZrmError: The base design cannot be balanced or its reference motion planned (its torque limits are
+            the sweep's motors; give ``motion.tau_max``).
+    """
+    if not isinstance(space, Space):
+        raise SweepError(f"space is a {type(space).__name__}, not a Space; give zrm_pin.sweep.load_space(path)")
+    n = count(n, "n", 1, SweepError, maximum=MAX_DESIGNS, what="designs")
+    seed = count(seed, "seed", 0, SweepError, maximum=MAX_SEED)
+    values = space.designs(n, seed)
+    own = engine is None
+    eng = Engine(workers, scheduler, timeout=timeout) if engine is None else engine
+    items = [(i, values[i]) for i in range(n)]
+    try:
+        eng.open()  # an unreachable scheduler is refused before any work
+        the_job: Job = job(space)
+        start = time.perf_counter()
+        batch = 1 if eng.local else _batch(n, eng.workers)  # in this process a batch costs nothing: one each
+        out = eng.map(evaluate_item, the_job, items, batch=batch, progress=progress)
+        wall = time.perf_counter() - start
+        where, workers_used = eng.describe(), eng.workers
+    finally:
+        if own:
+            eng.close()
+    rows = [failed_row(space, i, values[i], f"error: {r.reason}") if isinstance(r, Failed) else r
+            for i, r in enumerate(out)]
+    return SweepResult(space, seed, values, rows, the_job.tau_max, wall, workers_used, where)

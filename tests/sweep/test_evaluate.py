@@ -1,0 +1,126 @@
+"""Tests of zrm_pin.sweep.evaluate: one design's row, checked against the commands and a second computation.
+
+Table I made exact is design 0 of a sweep around it: its row must give the figures `zrm design`, `zrm workspace`
+and `zrm plan --timing toppra` print for it. The area's independence of the plane is checked as the geometric
+fact behind it (the workspace of b + db is that of b turned about O).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+import shapely
+from shapely import affinity
+
+from zrm_pin import Arm, load_params, workspace
+from zrm_pin.cli import main
+from zrm_pin.sweep import parse_space, sweep
+from zrm_pin.sweep.evaluate import COLUMNS, Job, evaluate, job
+
+SPACE = {"vary": {"l1": [0.40, 0.60], "l5": [0.36, 0.56], "l9": [0.25, 0.40], "m9": [0.15, 0.40]}}
+
+#: Motor torque limits for the designs whose own motion is not the point [N m].
+TORQUES = (0.6, 0.2, 0.4)
+
+
+def _json(argv, capsys) -> dict:
+    assert main(argv) == 0
+    out, _ = capsys.readouterr()
+    return json.loads(out)
+
+
+@pytest.fixture(scope="module")
+def table_i_row():
+    """The sweep's design 0 around Table I: its result (one design, this process)."""
+    return sweep(parse_space(SPACE), 1, workers=1)
+
+
+def test_design_0_is_table_i_made_exact_as_zrm_design_writes_it(table_i_row, tmp_path, capsys):
+    """Design 0's balanced parameter set is the file `zrm design --write-params` writes, bit for bit, and its
+    residual and sum of h_ii are those `zrm design` prints (Pinocchio's CRBA against the penalty's Eq. (A1))."""
+    out = tmp_path / "exact.toml"
+    summary = _json(["design", "--json", "--configurations", "10", "--write-params", str(out)], capsys)
+    assert table_i_row.params_of(0) == load_params(out)
+    row = table_i_row.rows[0]
+    assert row["residual"] == summary["exact"]["residual"]
+    assert row["inertia_sum"] == pytest.approx(sum(summary["exact"]["h_diagonal"]), rel=1e-12)
+    assert row["feasible"] and row["reason"] == ""
+
+
+def test_design_0_has_the_area_zrm_workspace_prints_on_its_plane(table_i_row, capsys):
+    """Design 0's area and its error are those of `zrm workspace --b B` on the row's plane, bit for bit."""
+    row = table_i_row.rows[0]
+    ws = _json(["workspace", "--b", repr(row["b"]), "--json"], capsys)
+    assert row["area"] == ws["area"] and row["area_error"] == ws["area_error"]
+    assert row["pieces"] == len(ws["pieces"])
+
+
+def test_design_0_has_the_motion_time_and_torques_of_zrm_plan(table_i_row, capsys):
+    """Design 0's TOPPRA duration, peak torques and plane are those of `zrm plan --timing toppra` from A to B
+    (whose torque limits are the quintic's peaks, the sweep's motors)."""
+    row = table_i_row.rows[0]
+    m = _json(["plan", "--start", "0.50", "0.50", "--goal", "0.55", "0.90", "--timing", "toppra", "--json"], capsys)
+    assert row["duration"] == m["duration"] and row["b"] == m["b"]
+    assert [row[f"peak_torque_{k}"] for k in (1, 2, 3)] == m["peak_torque"]
+    assert list(table_i_row.tau_max) == m["tau_max"]
+    assert row["reactionless"] is m["reactionless"] is True
+
+
+@pytest.mark.parametrize("db", [0.7, -1.9])
+def test_the_area_is_the_same_on_every_plane_because_the_workspace_turns(db):
+    """The workspace of b + db is the workspace of b turned about O by db / (1 + lambda2 + lambda3): the two
+    regions match after the turn (their difference is rounding), so any plane gives the area."""
+    arm = Arm.exact()
+    a, b = workspace(arm, 2.4, n=10_000, mesh=0.08), workspace(arm, 2.4 + db, n=10_000, mesh=0.08)
+    turn = db / float(np.sum(arm.lam))
+    turned = affinity.rotate(a.region, turn, origin=(0.0, 0.0), use_radians=True)
+    assert float(shapely.symmetric_difference(turned, b.region).area) < 1e-9 * b.area
+    assert a.area == pytest.approx(b.area, rel=1e-12)
+
+
+def test_a_design_that_cannot_be_balanced_is_a_row_with_its_reason():
+    """Counter-masses on link 9 alone cannot meet Eq. (10): the row is kept, infeasible, the reason names the
+    balance step and the unmet conditions, and the later figures are NaN."""
+    space = parse_space(SPACE | {"balance": {"objective": "least-mass", "counter_mass_links": [9]}})
+    row = evaluate(Job(space, TORQUES), 3, space.designs(4)[3])
+    assert row["index"] == 3 and not row["feasible"]
+    assert row["reason"].startswith("balance: ") and "Eq. (10)" in row["reason"]
+    assert all(math.isnan(row[k]) for k in ("area", "duration", "added_mass"))
+    assert set(COLUMNS) <= set(row)
+
+
+def test_a_design_whose_goal_is_out_of_reach_keeps_its_area_and_says_why():
+    """A goal beyond the arm's reach: the balance and the area are computed, the motion's figures are NaN, and the
+    reason names the motion step."""
+    space = parse_space(SPACE | {"motion": {"goal": [1.2, 0.9]}})
+    row = evaluate(Job(space, TORQUES), 0, space.base_values())
+    assert not row["feasible"] and row["reason"].startswith("motion: ") and "unreachable" in row["reason"]
+    assert row["area"] > 0 and math.isnan(row["duration"]) and row["residual"] < 1e-12
+
+
+def test_the_robustness_p95_is_the_robustness_analysis_of_the_design():
+    """With a [robustness] table, the row's p95 is zrm_pin.robustness's on the design's own motion."""
+    from zrm_pin import plan
+    from zrm_pin.robustness import robustness
+
+    space = parse_space(SPACE | {"robustness": {"n": 4, "sigma_lc": 1e-3, "seed": 2}})
+    the_job = job(space)
+    row = evaluate(the_job, 0, space.base_values())
+    arm = Arm.exact()
+    m = plan(arm, (0.5, 0.5), (0.55, 0.9), timing="toppra", tau_max=the_job.tau_max)
+    expected = robustness(arm, m.trajectory, sigma_lc=1e-3, n=4, seed=2, workers=1, linear=False)
+    assert row["robustness_p95"] == expected.percentiles["p95"] > 0
+
+
+def test_a_base_design_that_cannot_size_the_motors_asks_for_them():
+    """When the base design's own reference motion cannot be planned (its goal out of reach), the sweep cannot
+    size the motors from it: one line says so and asks for [motion] tau_max; given, the sweep runs."""
+    from zrm_pin.sweep import SweepError
+
+    with pytest.raises(SweepError) as info:
+        job(parse_space(SPACE | {"motion": {"goal": [1.2, 0.9]}}))
+    assert "tau_max" in str(info.value) and "\n" not in str(info.value)
+    assert job(parse_space(SPACE | {"motion": {"goal": [1.2, 0.9], "tau_max": [0.6, 0.2, 0.4]}})).tau_max == TORQUES

@@ -1,0 +1,242 @@
+"""Tests of zrm_pin.cluster: the Dask engine, in this process, on a local cluster and on a separate one.
+
+The separate cluster is a scheduler and a worker started with Dask's own commands (`dask scheduler`,
+`dask worker`, from the venv's bin) on loopback. The functions the workers run are zrm_pin's own (the worker
+processes import them by name), or this module's, which spawned local workers import too.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.error
+import urllib.request
+from pathlib import Path
+
+import psutil
+import pytest
+
+from zrm_pin import Arm
+from zrm_pin.cases import build_case
+from zrm_pin.cluster import MAX_WORKERS, ClusterError, Engine, Failed, local_cores, progress_bar, run_batch
+from zrm_pin.robustness import robustness
+
+BIN = Path(sys.executable).parent
+
+
+def _square(shared: float, x: int) -> float:
+    """An item's work: a float that depends on the item and the shared value alone (raises on 5)."""
+    if x == 5:
+        raise ValueError("five is refused")
+    return math.sin(x) * shared + x * x
+
+
+def _pid(shared: object, x: int) -> int:
+    return os.getpid()
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.fixture(scope="module")
+def local_engine():
+    """A local cluster of two worker processes, open for the module's tests."""
+    with Engine(workers=2) as engine:
+        yield engine
+
+
+def test_the_results_are_in_order_and_the_same_in_this_process_and_on_two_workers(local_engine):
+    """map gives f(shared, item) for each item in the items' order, bit for bit the same on two worker processes
+    as in this process, whatever the batch size; the raising item is a Failed with its message, not the end."""
+    items = list(range(23))
+    here = Engine(workers=1).map(_square, 1.5, items, batch=4)
+    expected = [f if i == 5 else _square(1.5, i) for i, f in enumerate(here)]
+    assert here == expected
+    assert isinstance(here[5], Failed) and here[5].index == 5 and here[5].error == "ValueError"
+    assert here[5].reason == "ValueError: five is refused"
+    for batch in (1, 3, 23):
+        assert local_engine.map(_square, 1.5, items, batch=batch) == here
+
+
+def test_the_items_run_on_worker_processes_other_than_this_one(local_engine):
+    """On a local cluster the items run in worker processes (not here), on as many as asked."""
+    pids = set(local_engine.map(_pid, None, list(range(40)), batch=1))
+    assert os.getpid() not in pids and 1 <= len(pids) <= 2
+    assert local_engine.workers == 2 and not local_engine.local
+
+
+def test_the_local_cluster_listens_on_loopback_only_and_serves_no_dashboard(local_engine):
+    """Every socket the scheduler (here) and the worker processes listen on is bound to 127.0.0.1, and the
+    scheduler's HTTP server answers health checks but serves no dashboard page."""
+    client = local_engine._client
+    assert local_engine._cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+    pids = [os.getpid(), *client.run(os.getpid).values()]
+    listening = [c.laddr.ip for pid in pids for c in psutil.Process(pid).net_connections(kind="inet")
+                 if c.status == psutil.CONN_LISTEN]
+    assert len(listening) >= 3 and set(listening) == {"127.0.0.1"}
+    port = client.scheduler_info()["services"]["dashboard"]
+    with urllib.request.urlopen(f"http://127.0.0.1:{port}/health", timeout=10) as reply:
+        assert reply.read() == b"ok"
+    with pytest.raises(urllib.error.HTTPError) as info:
+        urllib.request.urlopen(f"http://127.0.0.1:{port}/status", timeout=10)
+    assert info.value.code == 404
+
+
+def test_progress_rises_to_the_total_and_stop_on_failure_leaves_the_rest(local_engine):
+    """progress(done, total) rises batch by batch to the total; with stop_on_failure the run stops at the
+    batch holding the failure (later items left None in this process, where batches run in order)."""
+    seen: list[tuple[int, int]] = []
+    Engine(workers=1).map(_square, 1.0, list(range(10)), batch=3, progress=lambda d, t: seen.append((d, t)))
+    assert seen == [(3, 10), (6, 10), (9, 10), (10, 10)]
+    out = Engine(workers=1).map(_square, 1.0, list(range(10)), batch=3, stop_on_failure=True)
+    assert isinstance(out[5], Failed) and out[6:] == [None] * 4 and out[:5] == [_square(1.0, i) for i in range(5)]
+    seen.clear()
+    local_engine.map(_square, 1.0, list(range(10)), batch=3, progress=lambda d, t: seen.append((d, t)))
+    assert [d for d, _ in seen] == sorted(d for d, _ in seen) and seen[-1] == (10, 10)
+
+
+def test_run_batch_records_every_failure_with_its_index():
+    """run_batch keeps going after an item raises, and returns (index, result or Failed) for each item."""
+    out = run_batch(_square, 2.0, [(7, 4), (8, 5), (9, 6)])
+    assert [i for i, _ in out] == [7, 8, 9]
+    assert out[0][1] == _square(2.0, 4) and isinstance(out[1][1], Failed) and out[2][1] == _square(2.0, 6)
+
+
+def test_closing_the_engine_ends_its_worker_processes():
+    """When the engine closes, the local cluster's worker processes are gone."""
+    with Engine(workers=2) as engine:
+        pids = set(engine._client.run(os.getpid).values())
+        assert len(pids) == 2
+    deadline = time.monotonic() + 10
+    while any(psutil.pid_exists(p) and psutil.Process(p).status() != psutil.STATUS_ZOMBIE for p in pids):
+        assert time.monotonic() < deadline, "worker processes still alive"
+        time.sleep(0.1)
+
+
+@pytest.mark.parametrize(("kwargs", "needle"), [
+    ({"workers": 0}, "workers"), ({"workers": MAX_WORKERS + 1}, "workers"), ({"workers": 2.5}, "workers"),
+    ({"workers": True}, "workers"), ({"scheduler": "localhost:8786"}, "tcp://HOST:PORT"),
+    ({"scheduler": "tcp://127.0.0.1:99999"}, "port"), ({"scheduler": 8786}, "not an address"),
+    ({"scheduler": "tcp://127.0.0.1:8786", "workers": 2}, "both given"), ({"timeout": 0}, "timeout"),
+    ({"timeout": float("nan")}, "timeout"),
+])
+def test_bad_engine_arguments_are_one_line_errors(kwargs, needle):
+    """Bad worker counts, addresses and timeouts are refused by one ClusterError line naming them."""
+    with pytest.raises(ClusterError) as info:
+        Engine(**kwargs)
+    assert needle in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_bad_batch_or_callback_is_refused():
+    """A batch size out of range or a progress that is not callable is one ClusterError line."""
+    with pytest.raises(ClusterError, match="batch"):
+        Engine(workers=1).map(_square, 1.0, [1], batch=0)
+    with pytest.raises(ClusterError, match="progress"):
+        Engine(workers=1).map(_square, 1.0, [1], progress=3)
+
+
+def test_an_unreachable_scheduler_is_one_line_within_its_timeout():
+    """A scheduler address nobody listens on is refused by one line within the timeout (not a hang)."""
+    start = time.monotonic()
+    with pytest.raises(ClusterError) as info:
+        Engine(scheduler=f"tcp://127.0.0.1:{_free_port()}", timeout=1.0).open()
+    assert time.monotonic() - start < 4.0
+    assert "cannot reach the Dask scheduler" in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_separate_cluster_started_with_dask_s_commands_gives_the_same_results():
+    """A scheduler alone is refused (no worker joins it in time); with a worker of `dask worker` it runs the
+    items and returns what this process computes, bit for bit, and so does the robustness analysis."""
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    env = os.environ | {"PYTHONPATH": str(Path(__file__).parent.parent)}  # the worker imports this module
+    scheduler = subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                                  "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    worker = None
+    try:
+        _wait_for_port(port)
+        with pytest.raises(ClusterError, match="no worker joined"):
+            Engine(scheduler=address, timeout=1.0).open()
+        worker = subprocess.Popen([str(BIN / "dask"), "worker", address, "--nworkers", "1", "--nthreads", "1",
+                                   "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+        with Engine(scheduler=address, timeout=30.0) as engine:
+            assert engine.workers == 1 and address in engine.describe()
+            out = engine.map(_square, 1.5, list(range(12)), batch=5)
+        assert out == Engine(workers=1).map(_square, 1.5, list(range(12)), batch=5)
+        # the robustness analysis on the same code path: --scheduler gives the peaks of one local worker
+        arm = Arm.exact()
+        reference = build_case("reactionless", arm).trajectory
+        kwargs = {"sigma_lc": 1e-3, "n": 6, "seed": 4, "linear": False}
+        remote = robustness(arm, reference, scheduler=address, **kwargs)
+        assert remote.peaks.tolist() == robustness(arm, reference, workers=1, **kwargs).peaks.tolist()
+    finally:
+        for proc in (worker, scheduler):
+            if proc is not None:
+                proc.terminate()
+                proc.wait(timeout=20)
+
+
+def _wait_for_port(port: int, seconds: float = 30.0) -> None:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                return
+        time.sleep(0.1)
+    raise AssertionError(f"nothing listens on port {port}")
+
+
+@pytest.mark.parametrize("to_group", [False, True], ids=["to-zrm", "to-its-process-group"])
+def test_ctrl_c_ends_a_sweep_on_a_local_cluster_and_its_workers(tmp_path, to_group):
+    """SIGINT during `zrm sweep --workers 2`, sent to zrm or (as a terminal's Ctrl-C) to its whole process group,
+    ends it with one line and status 130, leaves no partial folder, and the worker processes end with it."""
+    space = tmp_path / "space.toml"
+    space.write_text("[vary]\nl1 = [0.45, 0.55]\n[workspace]\nmesh = 0.08\n")
+    proc = subprocess.Popen([str(BIN / "zrm"), "sweep", "--space", str(space), "--n", "400", "--out",
+                             str(tmp_path / "out"), "--workers", "2"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        parent = psutil.Process(proc.pid)
+        deadline = time.monotonic() + 60
+        while len(parent.children(recursive=True)) < 2:  # the worker processes (and their helpers) are up
+            assert time.monotonic() < deadline and proc.poll() is None, "no worker processes started"
+            time.sleep(0.2)
+        time.sleep(2.0)  # designs under way
+        children = parent.children(recursive=True)
+        if to_group:
+            os.killpg(proc.pid, signal.SIGINT)
+        else:
+            proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines() == ["zrm: interrupted (SIGINT)"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["space.toml"]
+    gone, alive = psutil.wait_procs(children, timeout=15)
+    assert not alive
+
+
+def test_local_cores_is_this_process_s_affinity():
+    """local_cores counts the CPUs this process may run on."""
+    expected = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    assert local_cores() == expected
+
+
+def test_the_progress_bar_draws_only_when_asked_or_on_a_terminal(capsys):
+    """Off a terminal the bar writes nothing; forced on, it writes to stderr."""
+    with progress_bar("zrm test", "item") as progress:
+        progress(1, 2)
+        progress(2, 2)
+    assert capsys.readouterr().err == ""
+    with progress_bar("zrm test", "item", enabled=True) as progress:
+        progress(2, 2)
+    assert "zrm test" in capsys.readouterr().err
