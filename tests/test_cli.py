@@ -458,7 +458,8 @@ def _subparsers():
 
 
 #: The least each command needs besides the option under test.
-_REQUIRED = {"reach": AB, "plan": AB, "workspace": ["--b", "1"], "urdf": ["--out", "x.urdf"]}
+_REQUIRED = {"reach": AB, "plan": AB, "workspace": ["--b", "1"], "urdf": ["--out", "x.urdf"],
+             "sweep": ["--space", "space.toml", "--out", "sweep-out", "--n", "1"]}
 
 
 def _options(match):
@@ -502,10 +503,10 @@ def test_every_count_states_its_upper_bound(capsys):
     for command, action in options:
         option, hi = action.option_strings[0], action.type.hi
         for text in (str(hi), f"{hi:.{len(str(hi)) - 1}e}"):
-            value = getattr(parser.parse_args([command, option, text]), action.dest)
+            value = getattr(parser.parse_args([command, *_REQUIRED.get(command, []), option, text]), action.dest)
             assert (value if action.nargs is None else value[0]) == hi  # a list option takes one value here
         for text in (str(hi + 1), "1e14", "9" * 5000):
-            rc, _, err = _call([command, option, text], capsys)
+            rc, _, err = _call([command, *_REQUIRED.get(command, []), option, text], capsys)
             line = _assert_one_error_line(rc, err)
             assert option in line and f"at most {hi}" in line, line
     rc, _, err = _call(["workspace", "--b", "2.4", *["--point", "0.5", "0.5"] * 10_001], capsys)

@@ -8,7 +8,9 @@ timing and simulation function takes it first. The layout follows the data:
 * :mod:`zrm_pin.planning`: kinematics, self-motion, IK, reach, workspace, paths;
 * :mod:`zrm_pin.timing`: the quintic and TOPPRA timing laws;
 * :mod:`zrm_pin.motion`: :func:`plan`, points to a checked reactionless motion;
-* :mod:`zrm_pin.simulation`: the closed-loop mechanism under computed torque;
+* :mod:`zrm_pin.simulation`: the closed-loop mechanism under computed torque, on a fixed or a floating base;
+* :mod:`zrm_pin.crosscheck`: MuJoCo replays the motions on the exported model (:mod:`zrm_pin.model.mjcf`);
+* :mod:`zrm_pin.sweep`, :mod:`zrm_pin.cluster`: design sweeps and their Pareto fronts, on Dask;
 * :mod:`zrm_pin.cases`: the paper's Fig. 5 motions;
 * :mod:`zrm_pin.show`: figures, the meshcat viewer and its loopback server;
 * :mod:`zrm_pin.report`, :mod:`zrm_pin.cli`, :mod:`zrm_pin.bench`: ``zrm reproduce``, the command line,
@@ -35,8 +37,9 @@ if TYPE_CHECKING:
     )
     from .limits import DEFAULT_LIMITS, Limits
     from .model import analytic
-    from .model.design import solve_balance
-    from .model.hardware import Friction, Motors, Payload
+    from .model.design import Balanced, Penalty, balance, solve_balance
+    from .model.hardware import EXAMPLE_BASE, FloatingBase, Friction, Motors, Payload
+    from .model.mjcf import mjcf_string
     from .model.parameters import TABLE_I, Design, Params, load_design, load_params, save_params
     from .model.rebalance import rebalance
     from .model.robot import Robot, load_robot
@@ -45,6 +48,7 @@ if TYPE_CHECKING:
     from .planning.reach import reach
     from .planning.workspace import workspace
     from .simulation import simulate
+    from .sweep import SweepResult, load_space
 
     __version__: str
 
@@ -55,8 +59,9 @@ _EXPORTS = {
     **dict.fromkeys(("ChoiceError", "InputFileError", "ParamsError", "PlanningError", "SimulationError",
                      "TimingError", "UrdfError", "ViewerError", "ZrmError"), ".errors"),
     "DEFAULT_LIMITS": ".limits", "Limits": ".limits",
-    "solve_balance": ".model.design",
-    "Friction": ".model.hardware", "Motors": ".model.hardware", "Payload": ".model.hardware",
+    **dict.fromkeys(("Balanced", "Penalty", "balance", "solve_balance"), ".model.design"),
+    **dict.fromkeys(("EXAMPLE_BASE", "FloatingBase", "Friction", "Motors", "Payload"), ".model.hardware"),
+    "mjcf_string": ".model.mjcf",
     "Design": ".model.parameters", "load_design": ".model.parameters",
     "rebalance": ".model.rebalance",
     "TABLE_I": ".model.parameters", "Params": ".model.parameters", "load_params": ".model.parameters",
@@ -67,12 +72,14 @@ _EXPORTS = {
     "reach": ".planning.reach",
     "workspace": ".planning.workspace",
     "simulate": ".simulation",
+    "SweepResult": ".sweep", "load_space": ".sweep",
 }
 
 
 #: The modules and subpackages, reachable as attributes after ``import zrm_pin`` (``zrm_pin.simulation``).
-_SUBMODULES = frozenset({"arm", "bench", "cases", "cli", "errors", "files", "limits", "model", "motion", "planning",
-                         "reaction", "report", "robustness", "show", "simulation", "timing"})
+_SUBMODULES = frozenset({"arm", "bench", "cases", "cli", "cluster", "crosscheck", "errors", "files", "limits", "model",
+                         "motion", "planning", "reaction", "report", "robustness", "show", "simulation", "sweep",
+                         "timing"})
 
 
 def __getattr__(name: str) -> Any:
@@ -99,9 +106,12 @@ def __dir__() -> list[str]:
 
 __all__ = [
     "Arm",
+    "Balanced",
     "ChoiceError",
     "DEFAULT_LIMITS",
     "Design",
+    "EXAMPLE_BASE",
+    "FloatingBase",
     "Friction",
     "InputFileError",
     "Limits",
@@ -110,19 +120,24 @@ __all__ = [
     "Params",
     "ParamsError",
     "Payload",
+    "Penalty",
     "PlanningError",
     "Robot",
     "SimulationError",
+    "SweepResult",
     "TABLE_I",
     "TimingError",
     "UrdfError",
     "ViewerError",
     "ZrmError",
     "analytic",
+    "balance",
     "ik_on_plane",
     "load_design",
     "load_params",
     "load_robot",
+    "load_space",
+    "mjcf_string",
     "plan",
     "reach",
     "rebalance",

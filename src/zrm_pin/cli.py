@@ -195,7 +195,7 @@ def _arm(args: argparse.Namespace) -> Arm:
     from .arm import Arm
 
     if getattr(args, "gravity", "on") is None:  # zrm simulate / view: off on a floating base, else on
-        args.gravity = "off" if getattr(args, "base", "fixed") == "floating" else "on"
+        args.gravity = "off" if getattr(args, "base", None) == "floating" else "on"
     gravity = getattr(args, "gravity", "on") == "on"
     if getattr(args, "params", None) is not None:
         arm = Arm.from_file(args.params, _limits(args))
@@ -206,20 +206,28 @@ def _arm(args: argparse.Namespace) -> Arm:
 
 
 def _base(args: argparse.Namespace, arm: Arm) -> Arm:
-    """Return the arm on the base the options give: fixed, or floating (the example spacecraft unless told)."""
+    """Return the arm on the base the options give.
+
+    ``--base fixed``: fixed (a parameter file's ``[base]`` removed); ``--base floating``: the file's base, else
+    the example spacecraft; neither: the file's base if it has one, else fixed. ``--base-mass``,
+    ``--base-inertia`` and ``--base-cm`` override the floating base's values.
+    """
     from .model.hardware import EXAMPLE_BASE, FloatingBase
 
     given = [f for f in ("base_mass", "base_inertia", "base_cm") if getattr(args, f, None) is not None]
-    if getattr(args, "base", "fixed") != "floating":
+    choice = getattr(args, "base", None)
+    if choice == "fixed" or (choice is None and arm.base is None):
         if given:
             raise ParamsError("base", None, f"--{given[0].replace('_', '-')} describes a floating base; add "
                               "--base floating")
-        return arm
-    e = EXAMPLE_BASE
-    mass = e.mass if args.base_mass is None else args.base_mass
-    inertia = e.inertia if args.base_inertia is None else args.base_inertia
-    cm = e.cm if args.base_cm is None else (args.base_cm[0], args.base_cm[1])
-    return arm.with_base(FloatingBase(mass, inertia, cm, e.name if not given else "custom"))
+        return arm.with_base(None) if arm.base is not None else arm
+    old = arm.base or EXAMPLE_BASE
+    if not given:
+        return arm.with_base(old)
+    mass = old.mass if args.base_mass is None else args.base_mass
+    inertia = old.inertia if args.base_inertia is None else args.base_inertia
+    cm = old.cm if args.base_cm is None else (args.base_cm[0], args.base_cm[1])
+    return arm.with_base(FloatingBase(mass, inertia, cm, "custom"))
 
 
 def _hardware(args: argparse.Namespace, arm: Arm) -> Arm:
@@ -727,8 +735,9 @@ def _add_base(p: argparse.ArgumentParser) -> None:
 
     e = EXAMPLE_BASE
     g = p.add_argument_group("the base (an arm on a satellite)")
-    g.add_argument("--base", choices=("fixed", "floating"), default="fixed",
-                   help="fixed (default), or floating: free in the plane, gravity off unless --gravity on (refused)")
+    g.add_argument("--base", choices=("fixed", "floating"),
+                   help="fixed, or floating: free in the plane, gravity off (default: the parameter file's [base] "
+                   "if it has one, else fixed)")
     g.add_argument("--base-mass", type=_finite, metavar="M",
                    help=f"floating base mass [kg] (default: the example spacecraft {e.name}'s {e.mass:g})")
     g.add_argument("--base-inertia", type=_finite, metavar="I",

@@ -2,8 +2,12 @@
 
 * :mod:`~zrm_pin.model.parameters`: :class:`Params` (lengths, masses, inertias, CM distances, gravity; SI),
   Table I, TOML files;
-* :mod:`~zrm_pin.model.design`: Eq. (10), the CM distances that balance the arm;
+* :mod:`~zrm_pin.model.design`: Eq. (10), the CM distances that balance the arm, the design objectives and the
+  balancing penalty;
+* :mod:`~zrm_pin.model.hardware`: the real arm's payload, motors, friction, and a floating base;
 * :mod:`~zrm_pin.model.analytic`: Appendix A, the closed-form dynamics (the independent reference);
 * :mod:`~zrm_pin.model.urdf`: the URDF writer and the safe, checking reader;
-* :mod:`~zrm_pin.model.robot`: the Pinocchio model, a URDF tree with three loop closures.
+* :mod:`~zrm_pin.model.robot`: the Pinocchio model, a URDF tree with three loop closures;
+* :mod:`~zrm_pin.model.floating`: the same on a free-floating planar base (a satellite);
+* :mod:`~zrm_pin.model.mjcf`: the MuJoCo model of the arm, with its closures and motors.
 """
