@@ -290,7 +290,9 @@ class Engine:
                                 silence_logs=logging.CRITICAL, preload=[__name__])
         except (OSError, TimeoutError, RuntimeError) as exc:
             raise ClusterError(f"the local Dask cluster of {self.workers} workers did not start "
-                               f"({_one_line(exc)}); run with fewer workers or workers=1") from None
+                               f"({_one_line(exc)}); in a script, put the work under `if __name__ == "
+                               "\"__main__\":` (each worker process imports the script again), or run with fewer "
+                               "workers or workers=1") from None
 
     def close(self) -> None:
         """Disconnect from the scheduler, or shut the local cluster down (its worker processes end)."""

@@ -200,22 +200,8 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
     compensation = friction_of(compensation, "compensation")
     if backend not in BACKENDS:
         raise ChoiceError("backend", backend, BACKENDS)
-    if on_limits not in ON_LIMITS:
-        raise ChoiceError("on_limits", on_limits, ON_LIMITS)
-    duration = reference_duration(reference)
-    dt = finite(dt, "dt", SimulationError, bound=None)
-    if not MIN_DT <= dt <= MAX_DT:
-        raise SimulationError(f"dt = {dt:g} s must be in [{MIN_DT:g}, {MAX_DT:g}] s; 1e-3 is the default")
-    T = duration if t_end is None else positive(t_end, "simulated time t_end", "s", SimulationError)
-    substeps = count(substeps, "substeps", 1, SimulationError)
-    if T / dt * substeps > MAX_STEPS:
-        raise SimulationError(f"{T:g} s at dt = {dt:g} s{f' in {substeps} sub-steps' if substeps > 1 else ''} "
-                              f"is more than {MAX_STEPS:g} steps; shorten the run or raise dt")
-    cap = None if tau_max is None else per_motor(tau_max, "tau_max", "N m", SimulationError)
-    tol = check_tolerance(tolerance, SimulationError)
-    gains = Gains() if gains is None else gains
-    if not isinstance(gains, Gains):
-        raise SimulationError(f"gains {shown(gains)} is not a Gains; give zrm_pin.simulation.Gains(Kp=..., Kd=...)")
+    duration, dt, T, substeps, cap, tol, gains = _run_inputs(reference, dt, t_end, substeps, on_limits, tau_max,
+                                                             tolerance, gains)
     mode = _control_mode(control)
     retarget = controller if isinstance(controller, Arm) else design if controller is None and isinstance(
         design, Arm) else None
@@ -290,20 +276,7 @@ def _simulate_floating(arm: Arm, reference: Reference, dt: float, gains: Gains |
                        on_limits: str, friction: Friction | None, friction_smoothing: float | None,
                        law_name: str) -> SimulationResult:
     """:func:`simulate` on the arm's floating base (see the module notes): the checks, the loop, the observation."""
-    if on_limits not in ON_LIMITS:
-        raise ChoiceError("on_limits", on_limits, ON_LIMITS)
-    duration = reference_duration(reference)
-    dt = finite(dt, "dt", SimulationError, bound=None)
-    if not MIN_DT <= dt <= MAX_DT:
-        raise SimulationError(f"dt = {dt:g} s must be in [{MIN_DT:g}, {MAX_DT:g}] s; 1e-3 is the default")
-    T = duration if t_end is None else positive(t_end, "simulated time t_end", "s", SimulationError)
-    if T / dt > MAX_STEPS:
-        raise SimulationError(f"{T:g} s at dt = {dt:g} s is more than {MAX_STEPS:g} steps; shorten the run or raise dt")
-    cap = None if tau_max is None else per_motor(tau_max, "tau_max", "N m", SimulationError)
-    tol = check_tolerance(tolerance, SimulationError)
-    gains = Gains() if gains is None else gains
-    if not isinstance(gains, Gains):
-        raise SimulationError(f"gains {shown(gains)} is not a Gains; give zrm_pin.simulation.Gains(Kp=..., Kd=...)")
+    duration, dt, T, _, cap, tol, gains = _run_inputs(reference, dt, t_end, 1, on_limits, tau_max, tolerance, gains)
     mode = _control_mode(control)
     robot = arm.robot
     fl = arm.floating_robot
@@ -359,6 +332,29 @@ def _simulate_floating(arm: Arm, reference: Reference, dt: float, gains: Gains |
                             reference_tip=observe(robot, q_ref @ robot.S.T)[1], base_pose=pose, momentum=momentum,
                             gross_momentum=gross, inertial_tip=inertial, base=arm.base,
                             floating_control=None if mode == "passive" else law_name)
+
+
+def _run_inputs(reference: Reference, dt: float, t_end: float | None, substeps: int, on_limits: str,
+                tau_max: ArrayLike | None, tolerance: float, gains: Gains | None
+                ) -> tuple[float, float, float, int, NDArray[np.float64] | None, float, Gains]:
+    """Check what every run takes; return its duration, step, length [s], sub-steps, caps [N m], tolerance, gains."""
+    if on_limits not in ON_LIMITS:
+        raise ChoiceError("on_limits", on_limits, ON_LIMITS)
+    duration = reference_duration(reference)
+    dt = finite(dt, "dt", SimulationError, bound=None)
+    if not MIN_DT <= dt <= MAX_DT:
+        raise SimulationError(f"dt = {dt:g} s must be in [{MIN_DT:g}, {MAX_DT:g}] s; 1e-3 is the default")
+    T = duration if t_end is None else positive(t_end, "simulated time t_end", "s", SimulationError)
+    substeps = count(substeps, "substeps", 1, SimulationError)
+    if T / dt * substeps > MAX_STEPS:
+        raise SimulationError(f"{T:g} s at dt = {dt:g} s{f' in {substeps} sub-steps' if substeps > 1 else ''} "
+                              f"is more than {MAX_STEPS:g} steps; shorten the run or raise dt")
+    cap = None if tau_max is None else per_motor(tau_max, "tau_max", "N m", SimulationError)
+    tol = check_tolerance(tolerance, SimulationError)
+    gains = Gains() if gains is None else gains
+    if not isinstance(gains, Gains):
+        raise SimulationError(f"gains {shown(gains)} is not a Gains; give zrm_pin.simulation.Gains(Kp=..., Kd=...)")
+    return duration, dt, T, substeps, cap, tol, gains
 
 
 def _control_mode(control: object) -> str:
