@@ -280,6 +280,14 @@ _FIELDS: dict[str, tuple[str, str]] = {
     "goal_reached": ("goal reached", ""),
     "goal_tip_tolerance": ("goal tip tolerance", "m"),
     "goal_joint_tolerance": ("goal joint tolerance", "rad"),
+    "peak_momentum_moment": ("peak momentum-change moment", "N m"),
+    "peak_gravity_moment": ("peak gravity moment", "N m"),
+    "friction_smoothing": ("friction smoothing eps", "rad/s"),
+    "max_tip_error": ("largest tip error", "m"),
+    "peak_removed_moment": ("peak moment removed by the projection", "N m"),
+    "final_removed_moment": ("final moment removed by the projection", "N m"),
+    "peak_plane_offset": ("peak offset off the plane", "rad"),
+    "final_plane_offset": ("final offset off the plane", "rad"),
     "base_attitude_peak": ("peak base attitude", "rad"),
     "base_attitude_final": ("final base attitude", "rad"),
     "base_translation_peak": ("peak base translation", "m"),
@@ -543,7 +551,7 @@ def _case(args: argparse.Namespace, arm: Arm) -> Case:
 
 def _cmd_simulate(args: argparse.Namespace) -> None:
     from .report import simulation_csv
-    from .show.figures import plot_cases, save_png
+    from .show.figures import plot_attitude, plot_cases, save_png
     from .simulation import simulate
 
     _outputs(args, "csv", "png")
@@ -559,7 +567,9 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
         if args.csv:
             write_atomic(args.csv, simulation_csv(res))
         if args.png:
-            save_png(plot_cases(arm, {name: res}, f"{name}: {description}"), args.png)
+            fig = (plot_cases(arm, {name: res}, f"{name}: {description}") if arm.base is None else
+                   plot_attitude({name: res}, f"{name} on the floating base {arm.base.name}: its attitude"))
+            save_png(fig, args.png)
     s = res.summary()
     head = (f"{name}: {description}, {args.controller} control\ndesign {arm.name}, gravity {args.gravity}\n"
             f"{res.goal_text}")
@@ -916,7 +926,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --controller reaction-free: the share, 0 to 1, of the base-loading feedback let "
                    "through (default 0)")
     _output(p, "--csv", "write the run per sample")
-    _output(p, "--png", "write the case's Fig. 5 panel")
+    _output(p, "--png", "write the case's Fig. 5 panel (on a floating base: the base's attitude over time)")
     _add_base(p)
     p.add_argument("--floating-control", choices=("floating", "continuous", "fixed"), default="floating",
                    help="with --base floating: computed torque on the floating model at the control rate "

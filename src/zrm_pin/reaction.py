@@ -105,6 +105,8 @@ class ReactionVerdict:
         joint_friction: Peak of the joint friction the motors feel, ``|S^T tau_f|`` [N m] (0 for a plan or
             without friction).
         reasons: The shares that make it not reactionless, largest first (empty when reactionless).
+        floating: Whether the motion ran on a floating base: the moment is then about the base's CM, and the
+            rest of the dynamic part (``coupling_moment``) holds the base's own motion too.
     """
 
     reactionless: bool
@@ -129,6 +131,7 @@ class ReactionVerdict:
     reasons: tuple[Reason, ...]
     friction_mismatch: float = 0.0
     joint_friction: float = 0.0
+    floating: bool = False
 
     @property
     def text(self) -> str:
@@ -236,7 +239,8 @@ def reaction_verdict(design: Arm | Robot, q: ArrayLike, qdd: ArrayLike, wrench: 
         off_plane=_peak(b_ref - b_ref[0]), plane_change=float(b_ref[-1] - b_ref[0]),
         run_off_plane=_peak(b_run - b_run[0]) if simulated else None,
         tracking_error=_peak(q - qr) if simulated else None, saturated=bool(saturated), reasons=(),
-        friction_mismatch=mismatch, joint_friction=felt)
+        friction_mismatch=mismatch, joint_friction=felt,
+        floating=isinstance(design, Arm) and design.base is not None)
     return v if v.reactionless else replace(v, reasons=_reasons(v))
 
 
@@ -299,9 +303,12 @@ def _reasons(v: ReactionVerdict) -> tuple[Reason, ...]:
                      f"{why} and up to {_n(v.run_off_plane or 0.0, 'rad')} "
                      f"off the plane: {_n(v.feedback_moment, 'N m')}"),
         "coupling": (v.coupling_moment,
-                     f"H has off-diagonal terms up to {_n(v.off_diagonal_inertia, 'kg m^2')} "
-                     f"({residual(v.coupling_residual, 'coupling')}): {_n(v.coupling_moment, 'N m')} "
-                     "through the couplings"),
+                     (f"{_n(v.coupling_moment, 'N m')} through the base's own motion (on a floating base the "
+                      "links' accelerations carry the base's) and the couplings of H, whose off-diagonal terms reach "
+                      f"{_n(v.off_diagonal_inertia, 'kg m^2')}" if v.floating else
+                      f"H has off-diagonal terms up to {_n(v.off_diagonal_inertia, 'kg m^2')} "
+                      f"({residual(v.coupling_residual, 'coupling')}): {_n(v.coupling_moment, 'N m')} "
+                      "through the couplings")),
     }
     floor = REASON_SHARE * v.peak_base_moment
     found = [Reason(cause, moment, text) for cause, (moment, text) in texts.items() if moment >= floor]

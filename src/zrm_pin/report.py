@@ -230,10 +230,15 @@ def largest_q1(arm: Arm, point: tuple[float, float]) -> float:
 
 
 def simulation_csv(res: SimulationResult) -> str:
-    """Return a simulated run as CSV: t, q, qd, qdd, q_ref, tau, base wrench, closure gap (SI units)."""
+    """Return a simulated run as CSV: t, q, qd, qdd, q_ref, tau, base wrench, closure gap (SI units); on a floating
+    base also the base's pose (x, y [m], theta [rad]) and the tip in the inertial frame [m]."""
     head = (["t"] + [f"{v}{i}" for v in ("q", "qd", "qdd", "q_ref", "tau") for i in (1, 2, 3)]
             + ["fx", "fy", "fz", "nx", "ny", "nz", "closure_gap"])
-    return csv_text(head, [res.t, res.q, res.qd, res.qdd, res.q_ref, res.tau, res.wrench, res.closure_violation])
+    columns = [res.t, res.q, res.qd, res.qdd, res.q_ref, res.tau, res.wrench, res.closure_violation]
+    if res.base_pose is not None and res.inertial_tip is not None:
+        head += ["base_x", "base_y", "base_theta", "tip_x", "tip_y"]
+        columns += [res.base_pose, res.inertial_tip]
+    return csv_text(head, columns)
 
 
 def report_files(html: bool = True) -> frozenset[str]:
@@ -642,6 +647,9 @@ def format_summary(s: dict[str, Any]) -> str:
                  f"simulated in closed loop {t['simulated_peak_torque_ratio']:.4f}")
     lines.append(f"toppra-held: {h['duration']:.3f} s ({h['duration_ratio']:.5f} of TOPPRA's), simulated in closed "
                  f"loop {t['held_simulated_peak_torque_ratio']:.4f} of the limits")
+    fl = s["floating"]
+    lines.append(f"on the example spacecraft {fl['base']['name']} (gravity off): peak attitude " + ", ".join(
+        f"{name} {m['base_attitude_peak']:.3g} rad" for name, m in fl["motions"].items()))
     return "\n".join(lines)
 
 

@@ -366,8 +366,8 @@ def test_transmissions_declare_the_three_motors_and_their_gears(motors, tmp_path
 
 
 def test_urdf_parser_py_sees_the_motors():
-    """urdf_parser_py (ROS's reader), when installed, reads three transmissions on the motor joints."""
-    upp = pytest.importorskip("urdf_parser_py.urdf")
+    """urdf_parser_py (ROS's reader, a test dependency) reads three transmissions on the motor joints."""
+    import urdf_parser_py.urdf as upp
     robot = upp.URDF.from_xml_string(urdf_string(TABLE_I, motors=_GEARED).encode())
     assert [[j.name for j in t.joints] for t in robot.transmissions] == [["j1"], ["j2"], ["j3"]]
     assert [t.actuators[0].mechanicalReduction for t in robot.transmissions] == list(_GEARED.gear_ratio)

@@ -1,9 +1,8 @@
 """Tests of zrm_pin.sweep.run and `zrm sweep`: identical tables on 1 worker, 2 workers and a separate cluster,
 the fronts, the summary, the files, and the refusals.
 
-The tables are compared on 10 designs (the command takes 400 too: a parser test says so; 400 designs take
-about 2.5 minutes on one core of the test machine, too long for this file), with a coarse workspace mesh
-(0.08 rad) to keep each design near 0.2 s.
+The tables are compared on 10 designs, and once on the issue's 400 (one worker against two), with a coarse
+workspace mesh (0.08 rad) to keep each design near 0.2 s.
 """
 
 from __future__ import annotations
@@ -92,6 +91,21 @@ def test_two_workers_give_the_table_of_one(space_file, one_worker, tmp_path, cap
     assert rc == 0 and err == "", err
     assert _table_bytes(out) == _table_bytes(one_worker)
     assert json.loads(printed)["workers"] == 2
+
+
+def test_400_designs_give_one_table_on_one_worker_and_on_two(space_file, tmp_path, capsys):
+    """The issue's size: `zrm sweep --n 400` on `--workers 1` and on `--workers 2` writes the same CSV and Parquet
+    files, byte for byte, with the designs spread over both workers' batches."""
+    tables = []
+    for workers in ("1", "2"):
+        out = tmp_path / f"w{workers}"
+        rc, printed, err = _call(["sweep", "--space", str(space_file), "--n", "400", "--out", str(out), "--workers",
+                                  workers, "--json"], capsys)
+        assert rc == 0 and err == "", err
+        assert json.loads(printed)["n"] == 400
+        tables.append(_table_bytes(out))
+    assert tables[0] == tables[1]
+    assert len(tables[0][0].decode().splitlines()) == 401  # a header and one row per design
 
 
 def test_a_separate_cluster_started_with_dask_s_commands_gives_the_same_table(space_file, one_worker, tmp_path,
