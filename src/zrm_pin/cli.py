@@ -454,17 +454,12 @@ def _cmd_export(args: argparse.Namespace) -> None:
 
 def _cmd_crosscheck(args: argparse.Namespace) -> None:
     """MuJoCo against zrm_pin on the user's design: the Fig. 5 motions replayed, the models compared."""
-    from .cases import PAPER_B, POINT_A, POINT_B
     from .crosscheck import crosscheck
 
     arm = _arm(args)
-    start = (args.start[0], args.start[1]) if args.start else POINT_A
-    goal = (args.goal[0], args.goal[1]) if args.goal else POINT_B
-    b = args.b
-    if b is None and (start, goal) == (POINT_A, POINT_B) and args.params is None:
-        b = PAPER_B  # the paper's motion on the built-in designs; otherwise the plane is chosen
-    result = crosscheck(arm, start=start, goal=goal, b=b, duration=args.duration, configurations=args.configurations,
-                        seed=args.seed)
+    start, goal = _ends(args)
+    result = crosscheck(arm, start=start, goal=goal, b=_plane(args, start, goal), duration=args.duration,
+                        configurations=args.configurations, seed=args.seed)
     _emit(args, result.summary(), result.text())
     _warn(result.warnings)
 
@@ -536,16 +531,30 @@ def _cmd_plan(args: argparse.Namespace) -> None:
                "--method rns --path cartesian plans a reaction-free motion for it"])
 
 
-def _case(args: argparse.Namespace, arm: Arm) -> Case:
-    """Return the motion ``zrm simulate`` and ``zrm view`` run: the paper's A to B unless told otherwise."""
-    from .cases import CONTROL_PERIOD, PAPER_B, POINT_A, POINT_B, build_case
+def _ends(args: argparse.Namespace) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Return a motion's start and goal [m]: ``--start`` and ``--goal``, else the paper's A and B."""
+    from .cases import POINT_A, POINT_B
 
     start = (args.start[0], args.start[1]) if args.start else POINT_A
     goal = (args.goal[0], args.goal[1]) if args.goal else POINT_B
-    b = args.b
-    if b is None and (start, goal) == (POINT_A, POINT_B) and args.params is None:
-        b = PAPER_B  # the paper's motion on the built-in designs; otherwise the plane is chosen
-    return build_case(args.case, arm, start=start, goal=goal, b=b, duration=args.duration,
+    return start, goal
+
+
+def _plane(args: argparse.Namespace, start: tuple[float, float], goal: tuple[float, float]) -> float | None:
+    """Return ``--b``; left out, the paper's b for its A and B on a built-in design, else None (chosen)."""
+    from .cases import PAPER_B, POINT_A, POINT_B
+
+    if args.b is None and (start, goal) == (POINT_A, POINT_B) and args.params is None:
+        return PAPER_B
+    return args.b
+
+
+def _case(args: argparse.Namespace, arm: Arm) -> Case:
+    """Return the motion ``zrm simulate`` and ``zrm view`` run: the paper's A to B unless told otherwise."""
+    from .cases import CONTROL_PERIOD, build_case
+
+    start, goal = _ends(args)
+    return build_case(args.case, arm, start=start, goal=goal, b=_plane(args, start, goal), duration=args.duration,
                       dt=getattr(args, "dt", CONTROL_PERIOD))
 
 
@@ -589,11 +598,9 @@ def _reference(args: argparse.Namespace, arm: Arm) -> tuple[str, str, Any]:
             raise PlanningError("--path chooses the path of --method rns; with the plane method, --case chooses it")
         case = _case(args, arm)
         return case.name, case.description, case.trajectory
-    from .cases import POINT_A, POINT_B
     from .motion import plan
 
-    start = (args.start[0], args.start[1]) if args.start else POINT_A
-    goal = (args.goal[0], args.goal[1]) if args.goal else POINT_B
+    start, goal = _ends(args)
     m = plan(arm, start, goal, b=args.b, duration=args.duration, method="rns", path=args.path, timing=args.timing)
     return "rns", f"the {m.path} path in the reaction null space from {start} to {goal} m", m.trajectory
 
