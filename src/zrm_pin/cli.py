@@ -646,21 +646,14 @@ def _cmd_bench(args: argparse.Namespace) -> None:
 
 
 def _cmd_robustness(args: argparse.Namespace) -> None:
-    from tqdm import tqdm
-
+    from .cluster import progress_bar
     from .robustness import robustness
     from .show.figures import plot_robustness, save_png
 
     _outputs(args, "png")
     arm = _arm(args)
     case = _case(args, arm)
-    terminal = sys.stderr.isatty() if hasattr(sys.stderr, "isatty") else False
-    with tqdm(total=None, desc="zrm robustness", unit="run", disable=not terminal, leave=False) as bar:
-
-        def progress(done: int, total: int) -> None:
-            bar.total = total
-            bar.update(done - bar.n)
-
+    with progress_bar("zrm robustness", "run") as progress:
         result = robustness(arm, case.trajectory, sigma_lc=args.sigma_lc, sigma_m=args.sigma_m, sigma_I=args.sigma_I,
                             sigma_l=args.sigma_l, n=args.n, seed=args.seed, budget=args.budget, workers=args.workers,
                             progress=progress, motion=f"case {case.name} ({case.description})",

@@ -52,7 +52,7 @@ from numpy.typing import NDArray
 
 from ._checks import an_arm, count, finite, shown
 from .arm import Arm
-from .cluster import CONNECT_TIMEOUT, Engine, Failed, local_cores
+from .cluster import CONNECT_TIMEOUT, MAX_WORKERS, Engine, Failed, local_cores
 from .errors import ParamsError, PlanningError, SimulationError
 from .limits import Limits
 from .model.parameters import SHARED_LENGTHS, Params
@@ -93,9 +93,6 @@ MAX_RUNS = 100_000
 
 #: Largest seed [-] (numpy's SeedSequence takes any integer >= 0; this one is exact in a float).
 MAX_SEED = 2**32 - 1
-
-#: Most worker processes.
-MAX_WORKERS = 256
 
 #: Perturbed arms per task sent to a worker.
 _CHUNK = 4
