@@ -505,7 +505,8 @@ def floating_summary(arm: Arm) -> tuple[dict[str, Any], dict[str, SimulationResu
     runs = {name: simulate(sat, build_case(name, sat).trajectory) for name in FLOATING_MOTIONS}
     keys = ("base_attitude_peak", "base_attitude_final", "base_translation_peak", "base_translation_final",
             "momentum_drift", "max_inertial_tip_error")
-    motions = {name: {k: run.summary()[k] for k in keys} for name, run in runs.items()}
+    summaries = {name: run.summary() for name, run in runs.items()}
+    motions = {name: {k: s[k] for k in keys} for name, s in summaries.items()}
     table = Arm.table_i(gravity=False).with_base(EXAMPLE_BASE)
     plans = {"plane": plan(table, POINT_A, POINT_B, b=PAPER_B), "rns": plan(table, POINT_A, POINT_B, b=PAPER_B,
                                                                              method="rns")}
