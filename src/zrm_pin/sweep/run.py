@@ -233,8 +233,13 @@ class SweepResult:
                      f"largest area, design {e['best']}, has "
                      f"{100 * e['area_gain']:+.3g} % area" if e.get("best") is not None else "infeasible")
             lines.append(f"    against {name.replace('_', ' ')}: {where}")
-        for reason, k in list(s["reasons"].items())[:5]:
-            lines.append(f"  {k} design{'s' if k > 1 else ''} infeasible: {reason}")
+        first: dict[str, tuple[int, str]] = {}  # each kind of failure's first design, its reason in full
+        for r in self.rows:
+            if r["reason"]:
+                first.setdefault(_NUMBER.sub("#", r["reason"]), (r["index"], r["reason"]))
+        for kind, k in list(s["reasons"].items())[:5]:
+            index, reason = first[kind]
+            lines.append(f"  {k} design{'s' if k > 1 else ''} infeasible, e.g. design {index}: {reason}")
         return "\n".join(lines)
 
     def params_of(self, index: int) -> Any:
