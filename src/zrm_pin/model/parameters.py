@@ -276,7 +276,7 @@ def load_design(path: str | os.PathLike[str]) -> Design:
     if unknown:
         raise ParamsError(unknown[0], doc[unknown[0]], f"{path}: unknown key {shown(unknown[0])}; valid keys: "
                           f"{', '.join(valid)} and the tables [{'], ['.join(TABLES)}]")
-    merged = TABLE_I.as_dict() | {k: v for k, v in doc.items() if k not in TABLES}
+    merged: dict[str, Any] = TABLE_I.as_dict() | {k: v for k, v in doc.items() if k not in TABLES}
     tables = {name: _table(path, name, doc[name]) for name in TABLES if name in doc}
     return Design(Params(**merged), **tables)
 

@@ -223,7 +223,7 @@ class CartesianLinePath(JointPath):
         w2 = dq**2
         c, sn = np.cos(q), np.sin(q)
         h = np.stack([-(k * c * w2).sum(-1), -(k * sn * w2).sum(-1), np.zeros(q.shape[:-1])], axis=-1)
-        return np.linalg.solve(A, -h[..., None])[..., 0]
+        return np.asarray(np.linalg.solve(A, -h[..., None])[..., 0], dtype=np.float64)
 
 
 def cartesian_line(arm: Arm, start_q: ArrayLike, goal_point: ArrayLike, n: int = 101) -> CartesianLinePath:
