@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import importlib.util
-import sys
 from pathlib import Path
 
 import nbformat
@@ -13,7 +12,6 @@ ROOT = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location("render", ROOT / "notebooks" / "render.py")
 assert _spec is not None and _spec.loader is not None
 render = importlib.util.module_from_spec(_spec)
-sys.modules["render"] = render
 _spec.loader.exec_module(render)
 
 
