@@ -1,6 +1,8 @@
 """The design space of a sweep: its TOML file, the designs it draws and how a draw becomes a parameter set.
 
-A space file names the design variables and their ranges; everything else comes from a base design::
+A space file names the design variables and their ranges; everything else comes from a base design (the
+README's section on the space file tabulates every key with its unit, default and bounds, and
+``examples/space.toml`` is a file to start from)::
 
     base = "my_arm.toml"        # optional: a parameter file, relative to this file's folder (default Table I);
                                 # its [payload] and [motors] are kept, a [base] table is not (the designs are
@@ -21,9 +23,9 @@ A space file names the design variables and their ranges; everything else comes 
     vel_max = [5.0, 5.0, 5.0]   # joint rate limits [rad/s] (none)
 
     [limits]                    # the joint limits (the defaults of every command)
-    alpha1 = [0.2, 2.9]         # [rad]
-    alpha2 = [0.2, 2.9]         # [rad]
-    margin = 0.1                # [rad]
+    alpha1 = [0.2, 2.9]         # [rad] ([0.2, pi - 0.2])
+    alpha2 = [0.2, 2.9]         # [rad] ([0.2, pi - 0.2])
+    margin = 0.1                # [rad] (0.1)
 
     [balance]
     objective = "nearest"       # "nearest" (the CMs nearest the base design's that solve Eq. (10), the way
@@ -81,8 +83,8 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-__all__ = ["BALANCE_NEAREST", "MAX_DESIGNS", "MAX_SEED", "MAX_SPACE_BYTES", "VARIABLES", "ReferenceMotion",
-           "Robustness", "Space", "SweepError", "load_space", "parse_space"]
+__all__ = ["BALANCE_NEAREST", "MAX_DESIGNS", "MAX_PAYLOAD", "MAX_SEED", "MAX_SPACE_BYTES", "TABLES", "VARIABLES",
+           "ReferenceMotion", "Robustness", "Space", "SweepError", "load_space", "parse_space"]
 
 #: Largest space file read [bytes].
 MAX_SPACE_BYTES = 64 * 1024
@@ -111,7 +113,7 @@ VARIABLES: dict[str, str] = {
 _UNITS = {"length": "m", "mass": "kg", "inertia": "kg m^2", "payload": "kg"}
 
 #: Largest payload mass [kg].
-_MAX_PAYLOAD = 1e6
+MAX_PAYLOAD = 1e6
 
 _TOP_KEYS = ("base", "vary", "motion", "limits", "balance", "workspace", "robustness")
 _MOTION_KEYS = ("start", "goal", "b", "duration", "tau_max", "vel_max")
@@ -119,6 +121,12 @@ _LIMIT_KEYS = ("alpha1", "alpha2", "margin")
 _BALANCE_KEYS = ("objective", "counter_mass_links")
 _WORKSPACE_KEYS = ("mesh",)
 _ROBUSTNESS_KEYS = ("n", "seed", "sigma_lc", "sigma_m", "sigma_I", "sigma_l", "budget")
+
+#: The tables of a space file and the keys each takes (``[vary]`` takes the names of :data:`VARIABLES`;
+#: ``base`` is a key of the file itself, not of a table).
+TABLES: dict[str, tuple[str, ...]] = {"vary": tuple(VARIABLES), "motion": _MOTION_KEYS, "limits": _LIMIT_KEYS,
+                                      "balance": _BALANCE_KEYS, "workspace": _WORKSPACE_KEYS,
+                                      "robustness": _ROBUSTNESS_KEYS}
 
 
 class SweepError(ZrmError, ValueError):
@@ -396,7 +404,7 @@ def _range(name: str, var: str, value: object) -> tuple[float, float]:
     for end, v in (("low", low), ("high", high)):
         if kind == "payload":
             problem = ("is negative; give a mass >= 0 [kg]" if v < 0 else
-                       f"is beyond {_MAX_PAYLOAD:g} kg; give a real payload" if v > _MAX_PAYLOAD else None)
+                       f"is beyond {MAX_PAYLOAD:g} kg; give a real payload" if v > MAX_PAYLOAD else None)
         else:
             problem = bound_problem(kind, v)
         if problem is not None:
