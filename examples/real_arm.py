@@ -22,7 +22,7 @@ def main() -> None:
           f"{pen['h_sum_after']:.4f} kg m^2 (x {pen['h_ratio']:.3f}), the paper's motion reactionless again: "
           f"{pen['reactionless_after']}")
 
-    geared = arm.with_motors(Motors(rotor_inertia=1e-4, gear_ratio=50))  # [kg m^2], [-]
+    geared = arm.with_motors(Motors(rotor_inertia=(1e-4, 1e-4, 1e-4), gear_ratio=(50.0, 50.0, 50.0)))  # [kg m^2], [-]
     print("geared rotors: the plane from the angular momentum k =", np.round(geared.momentum_row, 4), "kg m^2, "
           "lambda =", np.round(geared.lam, 4), "against", np.round(arm.lam, 4), "direct drive")
 

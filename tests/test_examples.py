@@ -29,18 +29,24 @@ _TIED = re.compile(r"\[`(examples/[\w.]+)`\]\(\1\):$")
 
 def readme_section(title: str) -> str:
     """Return the README's text under the heading ``title`` (any level), up to the next heading of that level
-    or a higher one."""
+    or a higher one (a ``#`` line inside a code block is no heading)."""
     lines = README.read_text(encoding="utf-8").splitlines()
+    fenced = [False] * len(lines)
+    inside = False
     for i, line in enumerate(lines):
-        m = re.match(r"(#+) (.*)$", line)
+        if line.startswith("```"):
+            inside = not inside
+        fenced[i] = inside or line.startswith("```")
+    for i, line in enumerate(lines):
+        m = None if fenced[i] else re.match(r"(#+) (.*)$", line)
         if m and m.group(2) == title:
             level = len(m.group(1))
             body = []
-            for rest in lines[i + 1:]:
-                h = re.match(r"(#+) ", rest)
+            for k in range(i + 1, len(lines)):
+                h = None if fenced[k] else re.match(r"(#+) ", lines[k])
                 if h and len(h.group(1)) <= level:
                     break
-                body.append(rest)
+                body.append(lines[k])
             return "\n".join(body)
     raise AssertionError(f"README has no heading {title!r}")
 

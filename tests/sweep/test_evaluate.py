@@ -124,3 +124,44 @@ def test_a_base_design_that_cannot_size_the_motors_asks_for_them():
         job(parse_space(SPACE | {"motion": {"goal": [1.2, 0.9]}}))
     assert "tau_max" in str(info.value) and "\n" not in str(info.value)
     assert job(parse_space(SPACE | {"motion": {"goal": [1.2, 0.9], "tau_max": [0.6, 0.2, 0.4]}})).tau_max == TORQUES
+
+
+def test_added_inertia_is_the_balanced_sum_of_h_ii_over_uniform_bars_and_negative_for_table_i(table_i_row):
+    """Design 0's inertia_sum and baseline_inertia_sum are the traces of Pinocchio's mass matrix (CRBA) of the
+    balanced design and of the same links as uniform bars; added_inertia is their difference, negative for Table I
+    made exact (its CMs lie nearer the joints than mid-link)."""
+    from zrm_pin import TABLE_I
+    from zrm_pin.model.design import uniform_links
+
+    row = table_i_row.rows[0]
+    q = np.array([0.3, 1.9, 2.6])
+    balanced = float(np.trace(Arm(table_i_row.params_of(0)).robot.mass_matrix(q)))
+    uniform = float(np.trace(Arm(uniform_links(TABLE_I)).robot.mass_matrix(q)))
+    assert row["inertia_sum"] == pytest.approx(balanced, rel=1e-12)
+    assert row["baseline_inertia_sum"] == pytest.approx(uniform, rel=1e-12)
+    assert row["added_inertia"] == row["inertia_sum"] - row["baseline_inertia_sum"] < 0
+    assert row["inertia_ratio"] == pytest.approx(balanced / uniform, rel=1e-12) and row["inertia_ratio"] < 1
+    assert row["added_mass"] == 0.0
+
+
+def test_counter_masses_on_uniform_bars_only_add_inertia():
+    """Balanced by counter-masses (least mass, on every link) instead of moved CMs, a design adds mass and its
+    added inertia is positive: the counter-masses sit on the uniform bars of the baseline."""
+    space = parse_space(SPACE | {"balance": {"objective": "least-mass", "counter_mass_links": list(range(1, 10))}})
+    for i, values in enumerate(space.designs(3, seed=1)):
+        row = evaluate(Job(space, TORQUES), i, values)
+        assert row["added_mass"] > 0 and row["added_inertia"] > 0, row["reason"]
+        assert row["added_inertia"] == row["inertia_sum"] - row["baseline_inertia_sum"]
+
+
+def test_the_readme_defines_every_column_with_its_unit():
+    """The README's table of the sweep's columns has one row per column of COLUMNS, in order, with its unit
+    ('-' for flags and text)."""
+    from ..test_examples import readme_section
+
+    rows = []
+    for line in readme_section("The sweep's table").splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if line.startswith("| `") and len(cells) == 3:
+            rows.append((cells[0].strip("`"), cells[1]))
+    assert rows == [(name, unit or "-") for name, unit in COLUMNS.items()]

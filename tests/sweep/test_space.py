@@ -11,9 +11,22 @@ import pytest
 from zrm_pin import TABLE_I
 from zrm_pin.errors import InputFileError, ZrmError
 from zrm_pin.model.parameters import save_params
-from zrm_pin.sweep.space import MAX_SPACE_BYTES, VARIABLES, Space, SweepError, load_space, parse_space
+from zrm_pin.sweep.space import (
+    MAX_PAYLOAD,
+    MAX_SEED,
+    MAX_SPACE_BYTES,
+    TABLES,
+    VARIABLES,
+    Robustness,
+    Space,
+    SweepError,
+    load_space,
+    parse_space,
+)
 
-ISSUE_SPACE = """
+from ..test_examples import EXAMPLES, readme_section
+
+FOUR_VARIABLES = """
 [vary]                  # name = [low, high]; names as in a parameter file
 l1 = [0.40, 0.60]       # lengths tied to l1 by a parallelogram follow it
 l5 = [0.36, 0.56]
@@ -31,11 +44,11 @@ def _write(folder, text: str, name: str = "space.toml") -> str:
 
 @pytest.fixture()
 def space(tmp_path) -> Space:
-    return load_space(_write(tmp_path, ISSUE_SPACE))
+    return load_space(_write(tmp_path, FOUR_VARIABLES))
 
 
-def test_the_issue_s_space_reads_with_table_i_and_the_paper_s_motion(space):
-    """The issue's example reads: its four variables in order, Table I for the rest, the paper's A to B."""
+def test_a_four_variable_space_reads_with_table_i_and_the_paper_s_motion(space):
+    """Four variables around Table I read in order, with Table I for the rest and the paper's A to B."""
     assert space.variables == ("l1", "l5", "l9", "m9")
     assert space.base == TABLE_I
     assert space.ranges["l5"] == (0.36, 0.56)
@@ -168,3 +181,109 @@ def test_every_variable_name_is_a_parameter_file_field_and_no_tied_length_is_one
     assert list(VARIABLES) == ["l1", "l2", "l3", "l5", "l9", *(f"m{i}" for i in range(1, 10)),
                                *(f"I{i}" for i in range(1, 10)), "payload"]
     assert parse_space({"vary": {"I9": [0.001, 0.01]}}).variables == ("I9",)
+
+
+# -- the example file and the README's table of keys ---------------------------------------------------------
+def _readme_keys() -> dict[str, list[str]]:
+    """Return the rows of the README's table of space-file keys: the key cell -> the other cells."""
+    rows = {}
+    for line in readme_section("The space file").splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if line.startswith("| `") and len(cells) == 4:
+            rows[cells[0]] = cells[1:]
+    return rows
+
+
+def _default_of(space: Space, rob: Robustness, key: str) -> object:
+    """Return the code's default of a dotted key (from a space that sets nothing but one variable)."""
+    table, name = key.split(".")
+    owner = {"motion": space.motion, "limits": space.limits, "robustness": rob}.get(table, space)
+    value = getattr(owner, name)
+    return list(value) if isinstance(value, tuple) else value
+
+
+def test_the_example_space_file_loads_with_every_written_key_at_its_default():
+    """examples/space.toml loads; its four variables are as the README shows, and the keys it writes out are the
+    defaults (it is the Space of its [vary] table alone), as its header says."""
+    example = load_space(EXAMPLES / "space.toml")
+    assert example.variables == ("l1", "l5", "l9", "m9")
+    vary = {v: list(example.ranges[v]) for v in example.variables}
+    assert replace(example, name="space") == parse_space({"vary": vary})
+
+
+def test_a_small_sweep_of_the_example_space_runs_with_design_0_feasible():
+    """Two designs of examples/space.toml, in this process: design 0 (Table I made exact) is balanced, mapped and
+    planned reactionless."""
+    from zrm_pin.sweep import sweep
+
+    result = sweep(load_space(EXAMPLES / "space.toml"), 2, workers=1)
+    assert result.n == 2 and result.rows[0]["feasible"] and result.rows[0]["reason"] == ""
+
+
+def test_the_readme_lists_every_table_and_key_of_the_space_file_with_its_unit():
+    """Every key of TABLES has its row in the README's table (each variable in a [vary] row), and each unit
+    column is one of the units the code uses."""
+    rows = _readme_keys()
+    assert "`base`" in rows and "`[vary]`" in rows and "`[robustness]`" in rows
+    vary_rows = " ".join(k for k in rows if k.startswith("`vary."))
+    for table, keys in TABLES.items():
+        for key in keys:
+            if table == "vary":
+                assert f"`{key}`" in vary_rows or f"`vary.{key}`" in vary_rows or key[0] in "mI" and \
+                    f"`vary.{key[0]}1` ... `{key[0]}9`" in vary_rows, key
+            else:
+                assert f"`{table}.{key}`" in rows, f"{table}.{key}"
+    for key, (unit, _, _) in rows.items():
+        assert unit in ("-", "m", "kg", "kg m^2", "rad", "s", "N m", "rad/s"), key
+
+
+def test_the_readme_s_defaults_are_the_code_s():
+    """Each default the README's table writes as a value is the code's default; the others say what the code
+    does (chosen per design, the base design's peaks, none, Table I)."""
+    import math
+    import sys
+
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
+
+    space = parse_space({"vary": {"l1": [0.4, 0.6]}})
+    rob = parse_space({"vary": {"l1": [0.4, 0.6]}, "robustness": {}}).robustness
+    assert rob is not None
+    checked = 0
+    for cell, (_, default, _) in _readme_keys().items():
+        key = cell.strip("`")
+        if "." not in key or key.startswith("vary."):
+            continue
+        code = _default_of(space, rob, key)
+        written = default.split("`")[1] if default.startswith("`") else None
+        if written is None:
+            assert code is None, key  # b, tau_max, vel_max: chosen, sized by the base design, or none
+        elif "pi" in written:
+            assert written == "[0.2, pi - 0.2]" and code == [0.2, math.pi - 0.2], key
+        else:
+            assert tomllib.loads(f"v = {written}")["v"] == code, key
+            checked += 1
+    assert checked >= 12
+    assert space.base == TABLE_I and "Table I" in _readme_keys()["`base`"][1]
+
+
+def test_the_readme_s_bounds_are_the_code_s():
+    """The bounds the README's table states are the constants the checks use."""
+    from zrm_pin.model.parameters import MAX_MAGNITUDE, MIN_LENGTH_MASS
+    from zrm_pin.planning.workspace import MAX_MESH, MIN_MESH
+    from zrm_pin.robustness import MAX_RUNS, MAX_SIGMA_FRACTION, MAX_SIGMA_LENGTH_SHARE
+
+    rows = {k: " | ".join(v) for k, v in _readme_keys().items()}
+    assert f"[{MIN_LENGTH_MASS:g}, {MAX_MAGNITUDE:g}] m" in rows["`vary.l1` `l2` `l3` `l5` `l9`"]
+    assert f"[{MIN_LENGTH_MASS:g}, {MAX_MAGNITUDE:g}] kg" in rows["`vary.m1` ... `m9`"]
+    assert f"at most {MAX_MAGNITUDE:g} kg m^2" in rows["`vary.I1` ... `I9`"]
+    assert f"[0, {MAX_PAYLOAD:g}] kg" in rows["`vary.payload`"]
+    assert f"[{MIN_MESH:g}, {MAX_MESH:g}] rad" in rows["`workspace.mesh`"]
+    assert f"1 to {MAX_RUNS}" in rows["`robustness.n`"] and f"0 to {MAX_SEED}" in rows["`robustness.seed`"]
+    for key in ("sigma_m", "sigma_I"):
+        assert f"at most {MAX_SIGMA_FRACTION:g}" in rows[f"`robustness.{key}`"]
+    for key in ("sigma_lc", "sigma_l"):
+        assert f"at most {MAX_SIGMA_LENGTH_SHARE:g} of the shortest link" in rows[f"`robustness.{key}`"]
+    assert f"at most {MAX_SPACE_BYTES // 1024} KiB" in readme_section("The space file")

@@ -12,9 +12,11 @@ own functions:
 2. **The balancing penalty** (:func:`zrm_pin.model.design.balancing_penalty`): the added mass [kg], the sum of
    ``h_ii`` of the balanced design and of the *unbalanced baseline* (the same links with every CM at the middle
    of its link, no counter-mass: :func:`zrm_pin.model.design.uniform_links`) [kg m^2], their ratio, and
-   ``added_inertia``, their difference [kg m^2]: the inertia the balance costs. With moved CMs (the paper's way,
-   no added mass) it can be negative: the CMs Eq. (10) asks for may sit nearer the joints than the baseline's
-   mid-link CMs; ``inertia_sum`` is the inertia the motors see.
+   ``added_inertia``, their difference [kg m^2]: the inertia the balance adds over uniform bars. With moved CMs
+   (the paper's way, no added mass) it can be negative, the balanced arm then being easier to drive than uniform
+   bars: the CMs Eq. (10) asks for may sit nearer the joints than the baseline's mid-link CMs (Table I's do);
+   with counter-masses, which sit on the baseline's uniform bars, it is positive. ``inertia_sum`` is the
+   inertia the motors see.
 3. **The reactionless workspace area** (:func:`zrm_pin.planning.workspace.workspace`, the converged area at
    the space's mesh step, :data:`~zrm_pin.planning.workspace.AREA_TOLERANCE`) [m^2]. On a balanced design the
    workspace of the plane ``b + db`` is the workspace of ``b`` turned about O by ``db / (1 + lambda2 +
@@ -46,7 +48,8 @@ from .space import BALANCE_NEAREST, Space, SweepError
 
 __all__ = ["COLUMNS", "Job", "evaluate", "evaluate_item", "failed_row", "job", "reference_tau_max"]
 
-#: The figures of a row after the index and the variables, with their units ("" for flags and text).
+#: The figures of a row after the index and the variables, with their units ("" for flags and text); the README's
+#: table of the sweep's columns says what each one is.
 COLUMNS: dict[str, str] = {
     "feasible": "",
     "reason": "",
