@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 
 import numpy as np
 import pytest
@@ -254,3 +255,94 @@ def test_rns_bench_names_its_motion_and_its_timing_keeps_the_momentum_still(resu
     s = np.linspace(0.0, 1.0, 41)
     rates = path.deriv(s)
     assert max(abs(float(arm.robot.momentum_row(q) @ dq)) for q, dq in zip(path(s), rates, strict=True)) < 1e-9
+
+
+def test_the_sweep_bench_space_is_the_example_space_file():
+    """The benchmark sweeps the space of examples/space.toml: the same Space, apart from its name."""
+    from dataclasses import replace
+
+    from zrm_pin.sweep import load_space, parse_space
+
+    from .test_examples import EXAMPLES
+
+    example = load_space(EXAMPLES / "space.toml")
+    assert replace(parse_space(bench.SWEEP_SPACE), name="x") == replace(example, name="x")
+
+
+def test_the_parallel_figures_share_one_cluster_whose_start_up_is_apart_and_say_why_when_slower(results):
+    """Robustness and sweep ran on one cluster of a worker per core, started once (its start-up printed apart);
+    each side carries its measured load, and a note says why exactly when the all-cores figure is the slower."""
+    d = results["details"]
+    cluster = d["cluster"]
+    assert cluster["startup_s"] > 0 and d["robustness"]["startup_s"] == d["sweep"]["startup_s"] == cluster["startup_s"]
+    assert d["robustness"]["cores"] == d["sweep"]["cores"] == cluster["workers"]
+    text = bench.format_table(results)
+    assert f"started once in {cluster['startup_s']:.2f} s" in text
+    for key, figures in (("robustness", d["robustness"]), ("sweep", d["sweep"])):
+        for side in ("one_core", "all_cores"):
+            load = figures["load"][side]
+            assert load["wall_s"] > 0 and load["cpu_s"] > 0 and load["other_cores"] >= 0, (key, side)
+            assert load["own_cores"] == pytest.approx(load["cpu_s"] / load["wall_s"])
+        slower = figures["speedup"] < 1
+        assert bool(figures["slower_because"]) is slower, key
+        if slower:
+            assert f"slower than one core: {figures['slower_because']}" in text
+    assert text.count("slower than one core:") == sum(d[k]["speedup"] < 1 for k in ("robustness", "sweep"))
+
+
+def test_the_run_reports_its_own_wall_time_per_benchmark(results):
+    """The run's wall time is the sum of its benchmarks' laps, and the table's last line prints it."""
+    wall = results["details"]["wall_s"]
+    laps = {k: v for k, v in wall.items() if k != "total"}
+    assert {"simulation", "cluster start-up", "sweep"} <= set(laps) and min(laps.values()) > 0
+    assert wall["total"] == pytest.approx(sum(laps.values()))
+    assert bench.format_table(results).splitlines()[-1].startswith(f"this run: {wall['total']:.1f} s (set-up ")
+
+
+def test_parallel_note_names_what_was_measured():
+    """The note names the cores other programs kept busy when they did, the workers' extra CPU time per item when
+    it was larger, and otherwise the workers' idle share; nothing measured gives no note."""
+    one = {"wall_s": 2.0, "cpu_s": 2.0, "cpu_s_per_item": 0.25, "own_cores": 1.0, "other_cores": 0.1}
+    busy = {"wall_s": 3.0, "cpu_s": 3.0, "cpu_s_per_item": 0.25, "own_cores": 1.0, "other_cores": 1.5}
+    note = bench.parallel_note(one, busy, 2)
+    assert note == "other programs kept 1.5 of the 2 cores busy during it (0.1 during the one-core run)"
+    costly = dict(busy, other_cores=0.0, cpu_s_per_item=0.5)
+    assert bench.parallel_note(one, costly, 2) == "its workers spent 2.00x the one-core run's CPU time per item"
+    idle = dict(busy, other_cores=0.0, own_cores=0.5)
+    assert "workers sat idle 75 % of the time" in bench.parallel_note(one, idle, 2)
+    assert bench.parallel_note(None, busy, 2) == ""
+
+
+def test_the_cpu_clock_counts_this_process_as_the_os_does():
+    """Over a busy loop, the CPU time the bench's clock gives this process tree is at least this process's own
+    (time.process_time), and the machine's busy time is at least both."""
+    import time
+
+    c0, p0 = bench._cpu_clock(), time.process_time()
+    x = 0.0
+    while time.process_time() - p0 < 0.3:
+        x += math.sqrt(x + 1.0)
+    c1, p1 = bench._cpu_clock(), time.process_time()
+    load = bench._load(c0, c1, 1)
+    assert load is not None
+    assert load["cpu_s"] >= (p1 - p0) - 0.05  # the kernel's CPU clocks tick every 10 ms
+    assert (load["other_cores"] + load["own_cores"]) * load["wall_s"] >= load["cpu_s"] - 0.05
+
+
+def test_the_quick_option_says_what_it_does_from_the_sizes_it_uses(results, capsys):
+    """`zrm bench --help` describes --quick by the sizes the run uses (no time is promised), and a quick run uses
+    the quick sizes."""
+    from zrm_pin.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["bench", "--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
+    assert " ".join(bench.quick_text().split()) in help_text
+    for what, (quick, full) in bench.SIZES.items():
+        assert f"{quick} {what} instead of {full}" in bench.quick_text() or what == "repeats"
+    assert not re.search(r"\d+ ?s\b|seconds|minute", bench.quick_text())
+    d, quick = results["details"], {what: sizes[0] for what, sizes in bench.SIZES.items()}
+    assert d["robustness"]["arms"] == quick["perturbed arms"] and d["sweep"]["designs"] == quick["sweep designs"]
+    assert d["verification"]["states"] == quick["random states"]
+    assert d["simulation"]["reference_substeps"] == quick["accuracy reference sub-steps"]
+    assert d["planning"]["queries"] <= quick["planning queries"]

@@ -64,24 +64,32 @@ afterwards), every figure several times and reports its median and spread
    paper's reactionless motion on the exact design, ``sigma_lc`` = 1 mm, each arm
    one closed-loop run under the nominal arm's computed torque), side by side in
    the same run: in this process on its one core, and on a pool of one worker
-   process per core the process may use (its affinity is restored for that
-   measurement only); the linear map (33 more runs) is left out, so the
+   process per core the process may use (its affinity is restored while the
+   pool starts); the linear map (33 more runs) is left out, so the
    figure is the sampling rate. ``details.robustness.identical`` says whether
-   the two gave the same peaks (they must). The pool is a local Dask cluster
-   (:class:`zrm_pin.cluster.Engine`), opened once before the timed runs (its
-   start-up, ``details.robustness.startup_s``, is not in the rate).
+   the two gave the same peaks (they must).
 7. ``sweep_designs_per_s`` and ``sweep_designs_per_s_all_cores``: designs per
-   second of :func:`zrm_pin.sweep.sweep` (the issue's space around Table I: l1,
-   l5, l9 and m9 varied; each design balanced, its reactionless workspace area
-   converged, the paper's A to B timed by TOPPRA), side by side in the same
-   run: in this process on its one core, and on a local Dask cluster of one
-   worker per core (opened once; its start-up, ``details.sweep.startup_s``, is
-   not in the rate). ``details.sweep.identical`` says whether the two gave the
-   same table (they must); on 2 cores the ratio approaches 2 on an idle machine.
+   second of :func:`zrm_pin.sweep.sweep` (:data:`SWEEP_SPACE`, the space of
+   ``examples/space.toml``: l1, l5, l9 and m9 varied around Table I; each design
+   balanced, its reactionless workspace area converged, the paper's A to B timed
+   by TOPPRA), side by side in the same run: in this process on its one core,
+   and on the same pool. ``details.sweep.identical`` says whether the two gave
+   the same table (they must).
+
+The pool of 6 and 7 is one local Dask cluster (:class:`zrm_pin.cluster.Engine`),
+opened once before their timed runs: its start-up (``details.cluster.startup_s``)
+is reported apart, not in the rates. On a machine whose other programs keep its
+cores busy, the pool can be slower than one core: every one-core and all-cores
+measurement records the CPU time this run's processes and the machine as a whole
+spent during it (``load``: the cores busy elsewhere on average), and the table
+says beside a parallel figure below its one-core one what was measured during it
+(:func:`parallel_note`). The run's wall time, per benchmark, is in
+``details.wall_s`` and on the table's last line.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import platform
@@ -96,7 +104,7 @@ from numpy.typing import NDArray
 from ._bench_ivp import ivp_run, reduced_model
 from .timing import QUINTIC_FLOOR
 
-#: Goals of the issue: (key, comparison, value, text).
+#: The performance goals the figures are held to, where they have one: (key, comparison, value, text).
 GOALS: dict[str, tuple[str, float, str]] = {
     "sim_realtime_factor": (">=", 30.0, ">= 30x real time"),
     "sim_speedup_vs_solve_ivp": (">=", 4.0, ">= 4x solve_ivp"),
@@ -129,18 +137,42 @@ KEYS = ("sim_realtime_factor", "sim_speedup_vs_solve_ivp", "plan_latency_ms", "w
 ROBUSTNESS_ARMS = (8, 48)
 ROBUSTNESS_SIGMA_LC = 1e-3
 
-#: Designs of each sweep measurement (quick, full), and the space: the issue's example around Table I.
+#: Designs of each sweep measurement (quick, full), and the space: that of ``examples/space.toml`` (four
+#: variables around Table I, every other key at its default; tests/test_bench.py holds the two equal).
 SWEEP_DESIGNS = (8, 32)
 SWEEP_SPACE: dict[str, Any] = {"vary": {"l1": [0.40, 0.60], "l5": [0.36, 0.56], "l9": [0.25, 0.40],
                                         "m9": [0.15, 0.40]}}
+
+#: What ``--quick`` makes smaller: what -> (quick, full).
+SIZES: dict[str, tuple[int, int]] = {
+    "repeats": (3, 7),
+    "planning queries": (12, 60),
+    "random states": (2000, 20000),
+    "perturbed arms": ROBUSTNESS_ARMS,
+    "sweep designs": SWEEP_DESIGNS,
+    "accuracy reference sub-steps": (4, 8),
+}
+
+
+def quick_text() -> str:
+    """Return what ``zrm bench --quick`` does, from :data:`SIZES` (the option's help)."""
+    reps = SIZES["repeats"]
+    rest = ", ".join(f"{quick} {what} instead of {full}" for what, (quick, full) in SIZES.items() if what != "repeats")
+    return (f"fewer repeats ({reps[0]} instead of {reps[1]}) and smaller sizes: {rest}, a shorter RK45 ladder; "
+            "the last line says how long the run took")
+
+
+#: The sweep space's name in the figures.
+SWEEP_SPACE_NAME = "the space of examples/space.toml (l1, l5, l9, m9 around Table I)"
 
 
 def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str, Any]:
     """Run every benchmark and return the figures.
 
     Args:
-        quick: Fewer repeats, queries and states, and a coarser accuracy
-            reference (for tests; about 10 s instead of about a minute).
+        quick: Fewer repeats and smaller sizes (:data:`SIZES`, :func:`quick_text`):
+            planning queries, random states, perturbed arms, sweep designs, and a
+            coarser accuracy reference (fewer sub-steps, a shorter RK45 ladder).
         repeats: Timed repetitions of each measurement (default 3 quick, 7 full).
 
     Returns:
@@ -149,7 +181,7 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
         ``details`` dict per benchmark (all samples' statistics, accuracies,
         the chosen tolerances), ``machine`` and ``quick``.
     """
-    reps = (3 if quick else 7) if repeats is None else int(repeats)
+    reps = SIZES["repeats"][0 if quick else 1] if repeats is None else int(repeats)
     if reps < 1:
         raise ValueError(f"repeats = {repeats!r}: give at least 1")
     saved_env = {var: os.environ.get(var) for var in _THREAD_VARS}
@@ -158,22 +190,36 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
         from .arm import Arm
         from .cases import build_case
 
+        wall: dict[str, float] = {}
+        clock = time.perf_counter()
+
+        def lap(name: str) -> None:
+            nonlocal clock
+            now = time.perf_counter()
+            wall[name] = now - clock
+            clock = now
+
         arm = Arm.exact()
         # the motion where the dynamics matter: Table I as printed (H not diagonal, V and G non-zero), case 1
         table_i = Arm.table_i()
         cartesian = build_case(SIM_CASE, table_i)
         details: dict[str, Any] = {}
         out: dict[str, Any] = {}
+        lap("set-up")
+
         sim = _bench_simulation(table_i, cartesian, reps, quick)
         out["sim_realtime_factor"] = sim["realtime_factor"]["median"]
         out["sim_speedup_vs_solve_ivp"] = sim["speedup_vs_solve_ivp"]
         details["simulation"] = sim
-        plan = _bench_planning(arm, 12 if quick else 60)
+        lap("simulation")
+        plan = _bench_planning(arm, SIZES["planning queries"][0 if quick else 1])
         out["plan_latency_ms"] = plan["latency_ms"]["median"]
         details["planning"] = plan
+        lap("planning")
         ws = _bench_workspace(arm, reps)
         out["workspace_samples_per_s"] = ws["samples_per_s"]["median"]
         details["workspace"] = ws
+        lap("workspace")
         # the reactionless line of the balanced design is a double integrator (constant H, V = G = 0): TOPPRA
         # must reach the bang-bang floor; case 1's curved path on Table I as printed has varying torque
         # bounds, where the grid and the dense torque check can differ
@@ -183,20 +229,33 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
         out["toppra_max_torque_excess"] = max(opt["max_torque_excess"], opt_cart["max_torque_excess"])
         details["time_optimality"] = opt
         details["time_optimality_cartesian"] = opt_cart
-        ver = _bench_verification(table_i, reps, 2000 if quick else 20000)
+        lap("time optimality")
+        ver = _bench_verification(table_i, reps, SIZES["random states"][0 if quick else 1])
         out["verify_states_per_s"] = ver["states_per_s"]["median"]
         details["verification"] = ver
-        rob = _bench_robustness(arm, build_case("reactionless", arm), reps, quick, saved)
-        out["robustness_samples_per_s"] = rob["samples_per_s_one_core"]["median"]
-        out["robustness_samples_per_s_all_cores"] = rob["samples_per_s_all_cores"]["median"]
-        details["robustness"] = rob
+        lap("dynamics check")
         rns = _bench_rns(table_i.without_gravity(), 3 if quick else reps)
         out["rns_plan_latency_ms"] = rns["latency_ms"]["median"]
         details["rns_planning"] = rns
-        swp = _bench_sweep(quick, saved)
+        lap("RNS planning")
+        engine, cluster = _open_pool(saved)
+        lap("cluster start-up")
+        try:
+            rob = _bench_robustness(arm, build_case("reactionless", arm), reps, quick, engine)
+            lap("robustness")
+            swp = _bench_sweep(quick, engine)
+            lap("sweep")
+        finally:
+            engine.close()
+        rob["startup_s"] = swp["startup_s"] = cluster["startup_s"]
+        out["robustness_samples_per_s"] = rob["samples_per_s_one_core"]["median"]
+        out["robustness_samples_per_s_all_cores"] = rob["samples_per_s_all_cores"]["median"]
+        details["robustness"] = rob
         out["sweep_designs_per_s"] = swp["designs_per_s_one_core"]
         out["sweep_designs_per_s_all_cores"] = swp["designs_per_s_all_cores"]
         details["sweep"] = swp
+        details["cluster"] = cluster
+        details["wall_s"] = {"total": math.fsum(wall.values()), **wall}
         out["details"] = details
         out["machine"] = machine_info()
         out["quick"] = bool(quick)
@@ -266,28 +325,38 @@ def format_table(results: dict[str, Any]) -> str:
          spread(rob.get("samples_per_s_one_core"), "{:.3g}"), "robustness_samples_per_s"),
         (f"  the same on all {rob.get('cores', '?')} cores [1/s]",
          f"{results['robustness_samples_per_s_all_cores']:.3g}",
-         f"{rob.get('speedup', float('nan')):.2f}x one core, same peaks: {'yes' if rob.get('identical') else 'NO'}",
-         "robustness_samples_per_s_all_cores"),
+         f"{rob.get('speedup', float('nan')):.2f}x one core{_slower(rob)}, same peaks: "
+         f"{'yes' if rob.get('identical') else 'NO'}", "robustness_samples_per_s_all_cores"),
         ("RNS planning query, Cartesian line + TOPPRA [ms]", f"{results['rns_plan_latency_ms']:.0f}",
          spread(rns.get("latency_ms"), "{:.0f}"), "rns_plan_latency_ms"),
         ("design sweep [designs/s], one core", f"{results['sweep_designs_per_s']:.3g}",
          f"{swp.get('designs', '?')} designs of {swp.get('space', '?')}", "sweep_designs_per_s"),
         (f"  the same on all {swp.get('cores', '?')} cores (Dask) [designs/s]",
          f"{results['sweep_designs_per_s_all_cores']:.3g}",
-         f"{swp.get('speedup', float('nan')):.2f}x one core, same table: {'yes' if swp.get('identical') else 'NO'}",
-         "sweep_designs_per_s_all_cores"),
+         f"{swp.get('speedup', float('nan')):.2f}x one core{_slower(swp)}, same table: "
+         f"{'yes' if swp.get('identical') else 'NO'}", "sweep_designs_per_s_all_cores"),
     ]
     head = ("figure", "median", "spread", "goal", "status")
     lines = []
     table = [head]
+    notes = {"robustness_samples_per_s_all_cores": rob.get("slower_because", ""),
+             "sweep_designs_per_s_all_cores": swp.get("slower_because", "")}
+    keys = [""]
     for name, value, extra, key in rows:
         goal, status = _goal(key, results)
         table.append((name, value, extra, goal, status))
+        keys.append(key)
     widths = [max(len(r[i]) for r in table) for i in range(len(head))]
     for i, r in enumerate(table):
         lines.append("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip())
         if i == 0:
             lines.append("  ".join("-" * w for w in widths))
+        if notes.get(keys[i]):  # beside a parallel figure slower than its one-core one: what was measured
+            lines.append(f"    slower than one core: {notes[keys[i]]}")
+    cluster = d.get("cluster")
+    if cluster:
+        lines.append(f"all cores: {cluster['engine']}, started once in {cluster['startup_s']:.2f} s (its start-up "
+                     "is not in the rates)")
     if sim:
         lines.append("")
         lines.extend(_simulation_lines(sim))
@@ -311,7 +380,16 @@ def format_table(results: dict[str, Any]) -> str:
                      f"{m.get('cpu_count')}; Python {m.get('python')}, pin {m.get('pinocchio')}, numpy "
                      f"{m.get('numpy')}, scipy {m.get('scipy')}, toppra {m.get('toppra')}"
                      + ("; quick run" if results.get("quick") else ""))
+    wall = d.get("wall_s")
+    if wall:
+        parts = ", ".join(f"{k} {v:.1f} s" for k, v in wall.items() if k != "total")
+        lines.append(f"this run: {wall['total']:.1f} s ({parts})")
     return "\n".join(lines)
+
+
+def _slower(figures: dict[str, Any]) -> str:
+    """Return ``" (slower: see below)"`` when an all-cores figure is below its one-core one, else ``""``."""
+    return " (slower: see below)" if figures.get("speedup", 1.0) < 1.0 else ""
 
 
 def _simulation_lines(sim: dict[str, Any]) -> list[str]:
@@ -453,7 +531,7 @@ def _bench_simulation(arm: Any, case: Any, reps: int, quick: bool) -> dict[str, 
     py_times, res_py = _timed(lambda: simulate(robot, ref, dt=dt, backend="python"), max(1, min(reps, 3)))
     n = len(res.t) - 1
     # accuracy of ours: against the same closed loop integrated with RK4 on sub-steps
-    substeps = 4 if quick else 8
+    substeps = SIZES["accuracy reference sub-steps"][0 if quick else 1]
     q_fine = simulate(robot, ref, dt=dt, backend="python", substeps=substeps).q
     err_ours = float(np.max(np.abs(res.q - q_fine)))
     # the baseline: solve_ivp RK45 on the analytic equations, per control period
@@ -708,89 +786,168 @@ def _bench_verification(arm: Any, reps: int, n: int) -> dict[str, Any]:
 # --------------------------------------------------------------------------- 6. robustness
 
 
-def _bench_robustness(arm: Any, case: Any, reps: int, quick: bool, cores: set[int] | None) -> dict[str, Any]:
-    """Perturbed arms per second of :func:`~zrm_pin.robustness.robustness`, on one core and on all cores.
+def _open_pool(cores: set[int] | None) -> tuple[Any, dict[str, Any]]:
+    """Open the local Dask cluster of one worker per core the process may use, timed; return it and its figures.
 
-    ``cores``: the CPUs the process may use (restored for the all-cores measurement, then the process is
-    pinned to one again), or None where the system has no affinity (then :func:`os.cpu_count` processes).
+    ``cores``: the CPUs the process may use (restored while the workers are spawned, so that they run on every
+    core, then the process is pinned to one again), or None where the system has no affinity (then
+    :func:`os.cpu_count` workers).
     """
+    from .cluster import Engine
+
+    many = len(cores) if cores else (os.cpu_count() or 1)
+    if cores:
+        os.sched_setaffinity(0, cores)
+    try:
+        start = time.perf_counter()
+        engine = Engine(workers=many)
+        engine.open()  # spawned after the affinity is restored: on every core; the workers import zrm_pin
+        startup = time.perf_counter() - start
+    finally:
+        if cores:
+            os.sched_setaffinity(0, {min(cores)})
+    return engine, {"workers": many, "startup_s": startup, "engine": engine.describe()}
+
+
+def _cpu_clock() -> tuple[float, float, float] | None:
+    """Return (wall [s], CPU time of this process and its children [s], busy CPU time of the whole machine [s]),
+    or None where psutil cannot tell."""
+    try:
+        import psutil  # type: ignore[import-untyped,unused-ignore]  # a dependency of Dask's distributed
+    except ImportError:  # pragma: no cover - distributed brings it
+        return None
+    try:
+        me = psutil.Process()
+        own = 0.0
+        for proc in (me, *me.children(recursive=True)):
+            with contextlib.suppress(psutil.Error):
+                t = proc.cpu_times()
+                own += t.user + t.system
+        m = psutil.cpu_times()
+        busy = sum(m) - m.idle - getattr(m, "iowait", 0.0)
+    except (psutil.Error, OSError):  # pragma: no cover - /proc unreadable
+        return None
+    return time.perf_counter(), own, float(busy)
+
+
+def _load(before: tuple[float, float, float] | None, after: tuple[float, float, float] | None,
+          items: int) -> dict[str, float] | None:
+    """Return what the CPU clocks measured over a timed run of ``items`` items: its wall time [s], the CPU time
+    of this run's processes [s] and per item [s], and the cores busy on average in this run's processes and in
+    the machine's other programs."""
+    if before is None or after is None:
+        return None
+    wall, own, busy = (a - b for a, b in zip(after, before, strict=True))
+    if wall <= 0:
+        return None
+    return {"wall_s": wall, "cpu_s": own, "cpu_s_per_item": own / max(items, 1), "own_cores": own / wall,
+            "other_cores": max(busy - own, 0.0) / wall}
+
+
+def parallel_note(one: dict[str, float] | None, many: dict[str, float] | None, cores: int) -> str:
+    """Return why an all-cores measurement was slower than the one-core one, from what was measured during both.
+
+    Args:
+        one, many: :func:`_load` of the one-core and the all-cores runs (None: not measured).
+        cores: Worker processes of the all-cores run.
+
+    Returns:
+        One clause: the cores other programs kept busy during the all-cores run (out of ``cores``), and the CPU
+        time per item the workers spent against the one-core run's; "" when nothing was measured.
+    """
+    if one is None or many is None:
+        return ""
+    parts = []
+    if many["other_cores"] >= 0.25:
+        parts.append(f"other programs kept {many['other_cores']:.1f} of the {cores} cores busy during it "
+                     f"({one['other_cores']:.1f} during the one-core run)")
+    per_item = many["cpu_s_per_item"] / one["cpu_s_per_item"] if one["cpu_s_per_item"] > 0 else math.nan
+    if per_item >= 1.25:
+        parts.append(f"its workers spent {per_item:.2f}x the one-core run's CPU time per item")
+    idle = 1.0 - many["own_cores"] / cores
+    if not parts:
+        parts.append(f"with the machine otherwise idle ({many['other_cores']:.1f} cores busy elsewhere), its "
+                     f"workers sat idle {100 * max(idle, 0.0):.0f} % of the time (Dask's scheduling and transfer)")
+    return "; ".join(parts)
+
+
+def _why_slower(load: dict[str, dict[str, float] | None], cores: int, speedup: float) -> str:
+    """Return :func:`parallel_note` of a measurement whose all-cores figure is below its one-core one, else ""."""
+    if speedup >= 1:
+        return ""
+    return (parallel_note(load["one_core"], load["all_cores"], cores)
+            or "the load during it could not be measured (psutil could not read the CPU times)")
+
+
+def _bench_robustness(arm: Any, case: Any, reps: int, quick: bool, engine: Any) -> dict[str, Any]:
+    """Perturbed arms per second of :func:`~zrm_pin.robustness.robustness`, on one core and on the pool ``engine``
+    (:func:`_open_pool`)."""
     from .cluster import Engine
     from .robustness import robustness
 
     n = ROBUSTNESS_ARMS[0 if quick else 1]
     reps = max(1, min(reps, 3))
 
-    def run(engine: Engine) -> Any:
-        return robustness(arm, case.trajectory, sigma_lc=ROBUSTNESS_SIGMA_LC, n=n, seed=0, engine=engine,
+    def run(eng: Engine) -> Any:
+        return robustness(arm, case.trajectory, sigma_lc=ROBUSTNESS_SIGMA_LC, n=n, seed=0, engine=eng,
                           linear=False)
 
+    c0 = _cpu_clock()
     one_times, one = _timed(lambda: run(Engine(workers=1)), reps, warmup=0)
-    many = len(cores) if cores else (os.cpu_count() or 1)
-    if cores:
-        os.sched_setaffinity(0, cores)
-    try:
-        start = time.perf_counter()
-        with Engine(workers=many) as engine:  # spawned after the affinity is restored: on every core
-            startup = time.perf_counter() - start
-            many_times, res = _timed(lambda: run(engine), reps, warmup=0)
-    finally:
-        if cores:
-            os.sched_setaffinity(0, {min(cores)})
+    c1 = _cpu_clock()
+    many_times, res = _timed(lambda: run(engine), reps, warmup=0)
+    c2 = _cpu_clock()
     one_rate, many_rate = _stats([n / t for t in one_times]), _stats([n / t for t in many_times])
+    load = {"one_core": _load(c0, c1, n * reps), "all_cores": _load(c1, c2, n * reps)}
+    speedup = many_rate["median"] / one_rate["median"]
     return {
         "motion": motion_name(case.name, arm),
         "sigma_lc_m": ROBUSTNESS_SIGMA_LC,
         "arms": n,
-        "cores": many,
+        "cores": engine.workers,
         "samples_per_s_one_core": one_rate,
         "samples_per_s_all_cores": many_rate,
-        "speedup": many_rate["median"] / one_rate["median"],
+        "speedup": speedup,
         "identical": bool(np.array_equal(one.peaks, res.peaks)),
         "p95_nm": res.percentiles["p95"],
         "linear_map_runs": "left out (33 more runs per analysis)",
-        "startup_s": startup,
+        "load": load,
+        "slower_because": _why_slower(load, engine.workers, speedup),
     }
 
 
 # --------------------------------------------------------------------------- 7. design sweep
 
 
-def _bench_sweep(quick: bool, cores: set[int] | None) -> dict[str, Any]:
-    """Designs per second of :func:`~zrm_pin.sweep.sweep` on one core and on a local Dask cluster of all cores.
-
-    ``cores``: as in :func:`_bench_robustness`. The cluster is opened (and its workers import zrm_pin) before
-    the timed sweep; the one-core sweep runs in this process.
-    """
+def _bench_sweep(quick: bool, engine: Any) -> dict[str, Any]:
+    """Designs per second of :func:`~zrm_pin.sweep.sweep` in this process on one core and on the pool ``engine``
+    (:func:`_open_pool`); the rates are the sweeps' own wall times (the base design's motor sizing left out)."""
     from .cluster import Engine
     from .sweep import parse_space, sweep
 
     n = SWEEP_DESIGNS[0 if quick else 1]
-    space = parse_space(SWEEP_SPACE, name="the issue's space around Table I")
+    space = parse_space(SWEEP_SPACE, name=SWEEP_SPACE_NAME)
+    c0 = _cpu_clock()
     one = sweep(space, n, engine=Engine(workers=1))
-    many = len(cores) if cores else (os.cpu_count() or 1)
-    if cores:
-        os.sched_setaffinity(0, cores)
-    try:
-        start = time.perf_counter()
-        with Engine(workers=many) as engine:
-            startup = time.perf_counter() - start
-            res = sweep(space, n, engine=engine)
-    finally:
-        if cores:
-            os.sched_setaffinity(0, {min(cores)})
+    c1 = _cpu_clock()
+    res = sweep(space, n, engine=engine)
+    c2 = _cpu_clock()
     one_rate, many_rate = n / one.wall_s, n / res.wall_s
+    load = {"one_core": _load(c0, c1, n), "all_cores": _load(c1, c2, n)}
+    speedup = many_rate / one_rate
     return {
         "space": space.name,
         "variables": list(space.variables),
         "designs": n,
-        "cores": many,
+        "cores": engine.workers,
         "designs_per_s_one_core": one_rate,
         "designs_per_s_all_cores": many_rate,
-        "speedup": many_rate / one_rate,
+        "speedup": speedup,
         "identical": one.csv() == res.csv(),
         "feasible": int(one.feasible.sum()),
-        "startup_s": startup,
         "engine": res.engine,
+        "load": load,
+        "slower_because": _why_slower(load, engine.workers, speedup),
     }
 
 

@@ -949,7 +949,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_design(p, gravity=True)
     _add_base(p)
     p = command("bench", _cmd_bench, "benchmarks, measured side by side in one run")
-    p.add_argument("--quick", action="store_true", help="fewer repeats (about 20 s)")
+    from .bench import quick_text
+
+    p.add_argument("--quick", action="store_true", help=quick_text())
     p = command("robustness", _cmd_robustness, "run a motion planned and controlled on the nominal arm on many "
                 "perturbed arms: the peak base moment's distribution, the share within a budget, the sensitivities")
     from .reaction import DEFAULT_TOLERANCE
