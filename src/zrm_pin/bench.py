@@ -919,19 +919,27 @@ def _bench_robustness(arm: Any, case: Any, reps: int, quick: bool, engine: Any) 
 # --------------------------------------------------------------------------- 7. design sweep
 
 
-def _bench_sweep(quick: bool, engine: Any) -> dict[str, Any]:
+def _bench_sweep(quick: bool, engine: Any = None) -> dict[str, Any]:
     """Designs per second of :func:`~zrm_pin.sweep.sweep` in this process on one core and on the pool ``engine``
-    (:func:`_open_pool`); the rates are the sweeps' own wall times (the base design's motor sizing left out)."""
+    (:func:`_open_pool`; None: a pool of :func:`os.cpu_count` workers opened here, its start-up in ``startup_s``);
+    the rates are the sweeps' own wall times (the base design's motor sizing left out)."""
     from .cluster import Engine
     from .sweep import parse_space, sweep
 
     n = SWEEP_DESIGNS[0 if quick else 1]
     space = parse_space(SWEEP_SPACE, name=SWEEP_SPACE_NAME)
-    c0 = _cpu_clock()
-    one = sweep(space, n, engine=Engine(workers=1))
-    c1 = _cpu_clock()
-    res = sweep(space, n, engine=engine)
-    c2 = _cpu_clock()
+    own: dict[str, Any] = {}
+    if engine is None:
+        engine, own = _open_pool(None)
+    try:
+        c0 = _cpu_clock()
+        one = sweep(space, n, engine=Engine(workers=1))
+        c1 = _cpu_clock()
+        res = sweep(space, n, engine=engine)
+        c2 = _cpu_clock()
+    finally:
+        if own:
+            engine.close()
     one_rate, many_rate = n / one.wall_s, n / res.wall_s
     load = {"one_core": _load(c0, c1, n), "all_cores": _load(c1, c2, n)}
     speedup = many_rate / one_rate
@@ -948,6 +956,7 @@ def _bench_sweep(quick: bool, engine: Any) -> dict[str, Any]:
         "engine": res.engine,
         "load": load,
         "slower_because": _why_slower(load, engine.workers, speedup),
+        **({"startup_s": own["startup_s"]} if own else {}),
     }
 
 
