@@ -278,6 +278,8 @@ def test_the_parallel_figures_share_one_cluster_whose_start_up_is_apart_and_say_
     assert d["robustness"]["cores"] == d["sweep"]["cores"] == cluster["workers"]
     text = bench.format_table(results)
     assert f"started once in {cluster['startup_s']:.2f} s" in text
+    for key in ("robustness", "sweep"):
+        assert d[key]["warm_up_s"] > 0 and f"{key} {d[key]['warm_up_s']:.2f} s" in text
     for key, figures in (("robustness", d["robustness"]), ("sweep", d["sweep"])):
         for side in ("one_core", "all_cores"):
             load = figures["load"][side]
@@ -291,12 +293,16 @@ def test_the_parallel_figures_share_one_cluster_whose_start_up_is_apart_and_say_
 
 
 def test_the_run_reports_its_own_wall_time_per_benchmark(results):
-    """The run's wall time is the sum of its benchmarks' laps, and the table's last line prints it."""
+    """The run's wall time is the sum of its benchmarks' laps, and the table's last line prints it with the cores
+    other programs kept busy meanwhile."""
     wall = results["details"]["wall_s"]
     laps = {k: v for k, v in wall.items() if k != "total"}
     assert {"simulation", "cluster start-up", "sweep"} <= set(laps) and min(laps.values()) > 0
     assert wall["total"] == pytest.approx(sum(laps.values()))
-    assert bench.format_table(results).splitlines()[-1].startswith(f"this run: {wall['total']:.1f} s (set-up ")
+    last = bench.format_table(results).splitlines()[-1]
+    assert last.startswith(f"this run: {wall['total']:.1f} s (set-up ")
+    load = results["details"]["load"]
+    assert last.endswith(f"kept {load['other_cores']:.1f} of the {os.cpu_count()} cores busy on average")
 
 
 def test_parallel_note_names_what_was_measured():

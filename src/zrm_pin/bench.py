@@ -77,8 +77,10 @@ afterwards), every figure several times and reports its median and spread
    the same table (they must).
 
 The pool of 6 and 7 is one local Dask cluster (:class:`zrm_pin.cluster.Engine`),
-opened once before their timed runs: its start-up (``details.cluster.startup_s``)
-is reported apart, not in the rates. On a machine whose other programs keep its
+opened once before their timed runs, and each measurement runs once on it
+untimed first (its workers' caches are cold on their first items): the start-up
+(``details.cluster.startup_s``) and the warm-up runs (``warm_up_s``) are
+reported apart, not in the rates. On a machine whose other programs keep its
 cores busy, the pool can be slower than one core: every one-core and all-cores
 measurement records the CPU time this run's processes and the machine as a whole
 spent during it (``load``: the cores busy elsewhere on average), and the table
@@ -192,6 +194,7 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
 
         wall: dict[str, float] = {}
         clock = time.perf_counter()
+        cpu_start = _cpu_clock()
 
         def lap(name: str) -> None:
             nonlocal clock
@@ -256,6 +259,7 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
         details["sweep"] = swp
         details["cluster"] = cluster
         details["wall_s"] = {"total": math.fsum(wall.values()), **wall}
+        details["load"] = _load(cpu_start, _cpu_clock(), 1)
         out["details"] = details
         out["machine"] = machine_info()
         out["quick"] = bool(quick)
@@ -355,8 +359,9 @@ def format_table(results: dict[str, Any]) -> str:
             lines.append(f"    slower than one core: {notes[keys[i]]}")
     cluster = d.get("cluster")
     if cluster:
-        lines.append(f"all cores: {cluster['engine']}, started once in {cluster['startup_s']:.2f} s (its start-up "
-                     "is not in the rates)")
+        lines.append(f"all cores: {cluster['engine']}, started once in {cluster['startup_s']:.2f} s and warmed "
+                     f"by one untimed run of each measurement (robustness {rob.get('warm_up_s', math.nan):.2f} s, "
+                     f"sweep {swp.get('warm_up_s', math.nan):.2f} s); neither is in the rates")
     if sim:
         lines.append("")
         lines.extend(_simulation_lines(sim))
@@ -383,7 +388,10 @@ def format_table(results: dict[str, Any]) -> str:
     wall = d.get("wall_s")
     if wall:
         parts = ", ".join(f"{k} {v:.1f} s" for k, v in wall.items() if k != "total")
-        lines.append(f"this run: {wall['total']:.1f} s ({parts})")
+        load = d.get("load")
+        busy = (f"; other programs kept {load['other_cores']:.1f} of the {m.get('cpu_count', '?')} cores busy on "
+                "average" if load else "")
+        lines.append(f"this run: {wall['total']:.1f} s ({parts}){busy}")
     return "\n".join(lines)
 
 
@@ -895,10 +903,14 @@ def _bench_robustness(arm: Any, case: Any, reps: int, quick: bool, engine: Any) 
     c0 = _cpu_clock()
     one_times, one = _timed(lambda: run(Engine(workers=1)), reps, warmup=0)
     c1 = _cpu_clock()
-    many_times, res = _timed(lambda: run(engine), reps, warmup=0)
+    start = time.perf_counter()
+    run(engine)  # untimed: the workers' first runs (their caches cold) are not the rate
+    warm_up = time.perf_counter() - start
     c2 = _cpu_clock()
+    many_times, res = _timed(lambda: run(engine), reps, warmup=0)
+    c3 = _cpu_clock()
     one_rate, many_rate = _stats([n / t for t in one_times]), _stats([n / t for t in many_times])
-    load = {"one_core": _load(c0, c1, n * reps), "all_cores": _load(c1, c2, n * reps)}
+    load = {"one_core": _load(c0, c1, n * reps), "all_cores": _load(c2, c3, n * reps)}
     speedup = many_rate["median"] / one_rate["median"]
     return {
         "motion": motion_name(case.name, arm),
@@ -911,6 +923,7 @@ def _bench_robustness(arm: Any, case: Any, reps: int, quick: bool, engine: Any) 
         "identical": bool(np.array_equal(one.peaks, res.peaks)),
         "p95_nm": res.percentiles["p95"],
         "linear_map_runs": "left out (33 more runs per analysis)",
+        "warm_up_s": warm_up,
         "load": load,
         "slower_because": _why_slower(load, engine.workers, speedup),
     }
@@ -935,13 +948,17 @@ def _bench_sweep(quick: bool, engine: Any = None) -> dict[str, Any]:
         c0 = _cpu_clock()
         one = sweep(space, n, engine=Engine(workers=1))
         c1 = _cpu_clock()
-        res = sweep(space, n, engine=engine)
+        start = time.perf_counter()
+        sweep(space, engine.workers, engine=engine)  # untimed: each worker's first designs (cold caches)
+        warm_up = time.perf_counter() - start
         c2 = _cpu_clock()
+        res = sweep(space, n, engine=engine)
+        c3 = _cpu_clock()
     finally:
         if own:
             engine.close()
     one_rate, many_rate = n / one.wall_s, n / res.wall_s
-    load = {"one_core": _load(c0, c1, n), "all_cores": _load(c1, c2, n)}
+    load = {"one_core": _load(c0, c1, n), "all_cores": _load(c2, c3, n)}
     speedup = many_rate / one_rate
     return {
         "space": space.name,
@@ -954,6 +971,7 @@ def _bench_sweep(quick: bool, engine: Any = None) -> dict[str, Any]:
         "identical": one.csv() == res.csv(),
         "feasible": int(one.feasible.sum()),
         "engine": res.engine,
+        "warm_up_s": warm_up,
         "load": load,
         "slower_because": _why_slower(load, engine.workers, speedup),
         **({"startup_s": own["startup_s"]} if own else {}),
