@@ -4,8 +4,9 @@ By default from A = :data:`POINT_A` to B = :data:`POINT_B` [m] in :data:`PAPER_D
 b = :data:`PAPER_B` rad, with quintic timing, all starting from the same configuration ``q_A``: the solution
 at the start on the plane b (the one :func:`zrm_pin.planning.reach.endpoints` picks, so that the straight
 joint line to the goal's solution stays inside the limits). :func:`build_case` takes any start, goal and
-plane (``b=None`` lets :func:`zrm_pin.planning.reach.choose_plane` pick it), so that a user's own design can
-be simulated.
+plane (``b=None`` lets :func:`zrm_pin.planning.reach.choose_plane` pick it, as ``zrm plan`` does), so that a
+user's own design can be simulated; :func:`case_plane` says which plane a case runs on and why (the paper's
+b for its A and B while it joins them on the arm, else the one ``zrm plan`` chooses).
 
 * ``cartesian`` -- case 1, a straight line in Cartesian space with the redundancy resolved without any
   reactionless requirement: minimum-norm joint rates ``dq/ds = J^+ (B - A)`` (the usual resolved-rate
@@ -148,6 +149,8 @@ class Case:
         trajectory: The timed reference [rad, s].
         q_start, q_goal: Its end configurations [rad].
         held: For ``toppra-held``, how the timing was made and checked in closed loop; else None.
+        plane: The pose constant b of the plane its ends are on [rad].
+        plane_reason: One line saying why this plane (given, or chosen and how).
     """
 
     name: str
@@ -156,6 +159,38 @@ class Case:
     q_start: NDArray[np.float64]
     q_goal: NDArray[np.float64]
     held: HeldTiming | None = None
+    plane: float = PAPER_B
+    plane_reason: str = ""
+
+
+def case_plane(arm: Arm, start: ArrayLike = POINT_A, goal: ArrayLike = POINT_B, b: float | None = None,
+               paper: bool = True) -> tuple[float, str]:
+    """Return the plane a case between two points runs on [rad], and one line saying why.
+
+    ``b`` given: that plane. Else, for the paper's A and B (and ``paper``), the paper's b = :data:`PAPER_B` when it
+    joins them on this arm (:func:`~zrm_pin.planning.reach.endpoints` finds both in one piece of it; a payload or
+    geared motors turn the plane, and may move A or B off it). Else the plane ``zrm plan`` chooses,
+    :func:`~zrm_pin.planning.reach.choose_plane`, with the reason the paper's was not kept.
+
+    Raises:
+        PlanningError: A bad point or b, or no plane joins the points (:func:`~zrm_pin.planning.reach.choose_plane`).
+    """
+    an_arm(arm, "case_plane")
+    p_start, p_goal = as_point(start, "start"), as_point(goal, "goal")
+    if b is not None:
+        plane = finite(b, "b")
+        return plane, f"b = {plane:.4f} rad as given"
+    not_paper = ""
+    if paper and (p_start, p_goal) == (POINT_A, POINT_B):
+        try:
+            endpoints(arm, p_start, p_goal, PAPER_B)
+        except PlanningError as exc:
+            why = str(exc).split(";")[0]
+            not_paper = f"the paper's b = {PAPER_B:g} rad does not join A and B on this arm ({why}); "
+        else:
+            return PAPER_B, f"b = {PAPER_B:g} rad, the paper's plane for its A and B"
+    plane, reason = choose_plane(arm, p_start, p_goal)
+    return plane, not_paper + reason
 
 
 def build_case(name: str, arm: Arm, start: ArrayLike = POINT_A, goal: ArrayLike = POINT_B,
@@ -184,7 +219,7 @@ def build_case(name: str, arm: Arm, start: ArrayLike = POINT_A, goal: ArrayLike 
     p_start, p_goal = as_point(start, "start"), as_point(goal, "goal")
     duration = positive(duration, "duration", "s", TimingError)
     dt = positive(dt, "dt", "s", TimingError)
-    plane = choose_plane(arm, p_start, p_goal)[0] if b is None else finite(b, "b")
+    plane, reason = case_plane(arm, p_start, p_goal, b, paper=False)
     ends = endpoints(arm, p_start, p_goal, plane)
     q_a, q_b = ends
     line = LinePath(q_a, q_b)
@@ -197,24 +232,26 @@ def build_case(name: str, arm: Arm, start: ArrayLike = POINT_A, goal: ArrayLike 
         on_plane = quintic(line, duration)
         if name == "reactionless":
             return Case(name, f"straight joint line on the plane b = {shown(plane)} rad, quintic {shown(duration)} s",
-                        on_plane, q_a, q_b)
+                        on_plane, q_a, q_b, plane=plane, plane_reason=reason)
         inverse_dynamics = arm.robot.inverse_dynamics
         tau = peak_torques(on_plane, inverse_dynamics)
         if name == "toppra":
             return Case(name, f"the reactionless line on b = {shown(plane)} rad, time-optimal (TOPPRA) under the "
-                        "quintic's peak torques", time_optimal(line, tau, inverse_dynamics), q_a, q_b)
+                        "quintic's peak torques", time_optimal(line, tau, inverse_dynamics), q_a, q_b,
+                        plane=plane, plane_reason=reason)
         held = held_time_optimal(arm, line, tau, dt=dt)
         return Case(name, f"the TOPPRA timing held constant over each {shown(1e3 * held.dt)} ms control period "
                     f"({held.duration_ratio:.5f} of TOPPRA's duration): closed-loop peak torque "
-                    f"{held.peak_ratio:.4f} of the limits", held.trajectory, q_a, q_b, held)
+                    f"{held.peak_ratio:.4f} of the limits", held.trajectory, q_a, q_b, held, plane=plane,
+                    plane_reason=reason)
     if name == "joint-nearest":
         q_goal = nearest_configuration(arm, p_goal, q_a, q_b)
         return Case(name, f"straight joint line to the configuration at the goal nearest q_A ({between(q_goal)})",
-                    quintic(LinePath(q_a, q_goal), duration), q_a, q_goal)
+                    quintic(LinePath(q_a, q_goal), duration), q_a, q_goal, plane=plane, plane_reason=reason)
     path = cartesian_min_norm_path(arm, q_a, p_goal)
     q_end = path(1.0)
     if name == "joint":
         return Case(name, f"straight joint line between case 1's end configurations ({between(q_end)})",
-                    quintic(LinePath(q_a, q_end), duration), q_a, q_end)
+                    quintic(LinePath(q_a, q_end), duration), q_a, q_end, plane=plane, plane_reason=reason)
     return Case(name, f"straight Cartesian line, minimum-norm joint rates ({between(q_end)})",
-                quintic(path, duration), q_a, q_end)
+                quintic(path, duration), q_a, q_end, plane=plane, plane_reason=reason)

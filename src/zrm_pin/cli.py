@@ -300,6 +300,16 @@ _FIELDS: dict[str, tuple[str, str]] = {
     "max_inertial_tip_error": ("largest inertial tip error", "m"),
     "planned_base_attitude_peak": ("planned peak base attitude", "rad"),
     "planned_base_attitude_final": ("planned final base attitude", "rad"),
+    "base_frame_goal_point": ("goal tip in the base frame", "m"),
+    "base_frame_goal_tip_error": ("final tip error in the base frame", "m"),
+}
+
+#: The labels of a floating-base run's tip fields, which say their frame (the goal is judged in the inertial one).
+_BASE_FRAME_LABELS: dict[str, tuple[str, str]] = {
+    "start_point": ("tip at start, base frame", "m"),
+    "end_point": ("tip at end, base frame", "m"),
+    "goal_point": ("goal tip, inertial frame", "m"),
+    "max_tip_error": ("largest tip error, base frame", "m"),
 }
 
 #: Summary fields the console leaves to the stderr warnings (and to ``--json``).
@@ -319,13 +329,14 @@ def _value(value: Any, unit: str) -> str:
     return "none" if value is None else str(value)
 
 
-def _fields(summary: dict[str, Any]) -> str:
-    """Return a summary's fields one per line, labelled and with units (nested tables skipped)."""
+def _fields(summary: dict[str, Any], labels: dict[str, tuple[str, str]] | None = None) -> str:
+    """Return a summary's fields one per line, labelled and with units (nested tables skipped); ``labels``
+    overrides :data:`_FIELDS` for some keys."""
     lines = []
     for key, value in summary.items():
         if isinstance(value, dict) or key in _QUIET:
             continue
-        label, unit = _FIELDS.get(key, (key.replace("_", " "), ""))
+        label, unit = (labels or {}).get(key) or _FIELDS.get(key, (key.replace("_", " "), ""))
         lines.append(f"  {label:<36} {_value(value, unit)}")
     return "\n".join(lines)
 
@@ -550,12 +561,45 @@ def _plane(args: argparse.Namespace, start: tuple[float, float], goal: tuple[flo
 
 
 def _case(args: argparse.Namespace, arm: Arm) -> Case:
-    """Return the motion ``zrm simulate`` and ``zrm view`` run: the paper's A to B unless told otherwise."""
-    from .cases import CONTROL_PERIOD, build_case
+    """Return the motion ``zrm simulate``, ``zrm view`` and ``zrm robustness`` run: the paper's A to B unless told
+    otherwise, on ``--b``, else on the plane :func:`zrm_pin.cases.case_plane` gives (the paper's b for its A and B
+    on a built-in design while it joins them, else the plane ``zrm plan`` chooses), with the reason."""
+    from dataclasses import replace
+
+    from .cases import CONTROL_PERIOD, build_case, case_plane
 
     start, goal = _ends(args)
-    return build_case(args.case, arm, start=start, goal=goal, b=_plane(args, start, goal), duration=args.duration,
+    b, reason = case_plane(arm, start, goal, args.b, paper=args.params is None)
+    case = build_case(args.case, arm, start=start, goal=goal, b=b, duration=args.duration,
                       dt=getattr(args, "dt", CONTROL_PERIOD))
+    return replace(case, plane_reason=reason)
+
+
+#: What runs on a floating base for each ``--floating-control`` (``zrm simulate``).
+_FLOATING_LAWS = {"floating": "computed torque on the floating model, held over each control period",
+                  "continuous": "computed torque on the floating model at every integration step",
+                  "fixed": "the fixed-base computed torque from the motor encoders alone"}
+
+#: Summary keys ``zrm simulate`` leaves out of its console rows: the head states them (the goal line, the law),
+#: or they repeat another row (the momentum-change moment is the dynamic base moment).
+_SIMULATE_STATED = frozenset({"control", "floating_control", "goal_reached", "goal_tip_error", "goal_joint_error",
+                              "goal_tip_tolerance", "goal_joint_tolerance", "peak_momentum_moment",
+                              "base_frame_goal_tip_error"})
+
+
+def _simulate_rows(summary: dict[str, Any], arm: Arm) -> dict[str, Any]:
+    """Return the summary rows that apply to a ``zrm simulate`` run (the JSON keeps every key, None where one does
+    not apply): no None, no cap rows without a cap, no gravity rows without gravity, nothing the head states."""
+    no_cap = summary.get("torque_excess") is None
+    return {key: value for key, value in summary.items()
+            if value is not None and key not in _SIMULATE_STATED
+            and not (no_cap and key == "torque_saturated")
+            and not (arm.gravity == 0 and key in ("static_base_force", "peak_gravity_moment"))}
+
+
+def _gravity_text(arm: Arm) -> str:
+    """Return the gravity the arm has, as the head of a run says it."""
+    return f"gravity {arm.gravity:.4g} m/s^2 along -y" if arm.gravity else "gravity off (g = 0)"
 
 
 def _cmd_simulate(args: argparse.Namespace) -> None:
@@ -565,13 +609,20 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
 
     _outputs(args, "csv", "png")
     arm = _arm(args)
-    name, description, reference = _reference(args, arm)
+    if arm.base is None and args.floating_control is not None:
+        raise PlanningError(f"--floating-control {args.floating_control} chooses the law on a floating base, and this "
+                            "arm's base is fixed; add --base floating, or leave --floating-control out")
+    if arm.base is not None and args.controller == "reaction-free":
+        raise PlanningError("--controller reaction-free runs on a fixed base only; on a floating base "
+                            "--floating-control chooses the law (floating, continuous or fixed)")
+    name, description, reference, plane = _reference(args, arm)
     if args.controller is None:  # an RNS motion is reaction-free only if its feedback is too (fixed base only)
         args.controller = "reaction-free" if args.method == "rns" and arm.base is None else "computed-torque"
+    law = args.floating_control or "floating"
     res = simulate(arm, reference, dt=args.dt, tau_max=args.tau_max, tolerance=args.tolerance,
                    compensation=arm.friction if args.compensation == "exact" else None, control=args.controller,
                    initial_offset=args.initial_offset, reaction_budget=args.reaction_budget,
-                   floating_control=args.floating_control)
+                   floating_control=law)
     with output_batch():  # both or neither
         if args.csv:
             write_atomic(args.csv, simulation_csv(res))
@@ -580,29 +631,33 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
                    plot_attitude({name: res}, f"{name} on the floating base {arm.base.name}: its attitude"))
             save_png(fig, args.png)
     s = res.summary()
-    head = (f"{name}: {description}, {args.controller} control\ndesign {arm.name}, gravity {args.gravity}\n"
-            f"{res.goal_text}")
+    control = (f"{args.controller} control" if arm.base is None else
+               f"{_FLOATING_LAWS[law]} (--floating-control {law})")
+    head = f"{name}: {description}, {control}\ndesign {arm.name}, {_gravity_text(arm)}\n{plane}\n{res.goal_text}"
     if arm.base is not None:
         b = arm.base
         head += (f"\nfloating base {b.name}: {b.mass:.4g} kg, {b.inertia:.4g} kg m^2 about the motor axis, CM at "
-                 f"({b.cm[0]:.4g}, {b.cm[1]:.4g}) m; {args.floating_control} control")
-    _emit(args, s, head + "\n" + _fields(s))
+                 f"({b.cm[0]:.4g}, {b.cm[1]:.4g}) m; the goal judged in the inertial frame")
+    labels = None if arm.base is None else _BASE_FRAME_LABELS
+    _emit(args, s, head + "\n" + _fields(_simulate_rows(s, arm), labels))
     _warn(res.warnings)
 
 
-def _reference(args: argparse.Namespace, arm: Arm) -> tuple[str, str, Any]:
-    """Return the name, description and timed reference ``zrm simulate`` runs: a Fig. 5 case (``--method
-    plane``) or the reaction null-space path between the points (``--method rns``)."""
+def _reference(args: argparse.Namespace, arm: Arm) -> tuple[str, str, Any, str]:
+    """Return the name, description, timed reference and plane (why it) ``zrm simulate`` runs: a Fig. 5 case
+    (``--method plane``) or the reaction null-space path between the points (``--method rns``, its start on the
+    plane ``zrm plan`` chooses)."""
     if args.method == "plane":
         if args.path is not None:
             raise PlanningError("--path chooses the path of --method rns; with the plane method, --case chooses it")
         case = _case(args, arm)
-        return case.name, case.description, case.trajectory
+        return case.name, case.description, case.trajectory, f"plane: {case.plane_reason}"
     from .motion import plan
 
     start, goal = _ends(args)
     m = plan(arm, start, goal, b=args.b, duration=args.duration, method="rns", path=args.path, timing=args.timing)
-    return "rns", f"the {m.path} path in the reaction null space from {start} to {goal} m", m.trajectory
+    return ("rns", f"the {m.path} path in the reaction null space from {start} to {goal} m", m.trajectory,
+            f"start on the plane {m.reason}")
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> None:
@@ -656,7 +711,7 @@ def _cmd_robustness(args: argparse.Namespace) -> None:
     with progress_bar("zrm robustness", "run") as progress:
         result = robustness(arm, case.trajectory, sigma_lc=args.sigma_lc, sigma_m=args.sigma_m, sigma_I=args.sigma_I,
                             sigma_l=args.sigma_l, n=args.n, seed=args.seed, budget=args.budget, workers=args.workers,
-                            progress=progress, motion=f"case {case.name} ({case.description})",
+                            progress=progress, motion=f"case {case.name} ({case.description}; {case.plane_reason})",
                             scheduler=args.scheduler)
     if args.png:
         with output_batch():
@@ -802,13 +857,16 @@ def _point(p: argparse.ArgumentParser, name: str, required: bool = True, default
 def _add_motion(p: argparse.ArgumentParser) -> None:
     """The motion of ``simulate`` and ``view``: a Fig. 5 case between two points on a plane."""
     from .cases import CASES, PAPER_B, POINT_A, POINT_B
+    from .simulation import MIN_CONTROL_STEPS
 
     p.add_argument("--case", choices=CASES, default="reactionless", help="which path (default reactionless)")
     _point(p, "start", required=False, default=f" (default the paper's A, {POINT_A[0]:.2f} {POINT_A[1]:.2f})")
     _point(p, "goal", required=False, default=f" (default the paper's B, {POINT_B[0]:.2f} {POINT_B[1]:.2f})")
     p.add_argument("--b", type=_finite, help=f"pose constant of the reactionless plane [rad] (default: {PAPER_B:g} "
-                   "for the paper's A and B on the built-in designs, otherwise chosen, and said why)")
-    p.add_argument("--duration", type=_finite, default=1.5, help="quintic travel time [s] (default 1.5)")
+                   "for the paper's A and B on the built-in designs while it joins them on the arm, otherwise chosen "
+                   "as zrm plan chooses it; said why)")
+    p.add_argument("--duration", type=_finite, default=1.5, help=f"quintic travel time [s] (default 1.5; at least "
+                   f"{MIN_CONTROL_STEPS} control periods)")
 
 
 def _output(p: argparse.ArgumentParser, flag: str, help_text: str, metavar: str = "FILE", **kw: Any) -> None:
@@ -918,8 +976,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the timing of --method rns: quintic over --duration (default), or TOPPRA under the "
                    "quintic's peak torques")
     p.add_argument("--controller", choices=("computed-torque", "reaction-free"),
-                   help="computed-torque, or reaction-free: its feedback changes no base momentum (default: "
-                   "reaction-free with --method rns, computed-torque otherwise)")
+                   help="computed-torque, or reaction-free: its feedback changes no base momentum (fixed base only; "
+                   "default: reaction-free with --method rns on a fixed base, computed-torque otherwise; on a floating "
+                   "base computed torque runs, the law --floating-control chooses)")
     p.add_argument("--initial-offset", nargs=2, type=_finite, metavar=("DX", "DY"),
                    help="start the run with the tip this far from the reference's start [m]")
     p.add_argument("--reaction-budget", type=_finite, default=0.0, metavar="BETA",
@@ -928,9 +987,10 @@ def build_parser() -> argparse.ArgumentParser:
     _output(p, "--csv", "write the run per sample")
     _output(p, "--png", "write the case's Fig. 5 panel (on a floating base: the base's attitude over time)")
     _add_base(p)
-    p.add_argument("--floating-control", choices=("floating", "continuous", "fixed"), default="floating",
-                   help="with --base floating: computed torque on the floating model at the control rate "
-                   "(default), the same at every integration step (exact tracking), or the fixed-base law")
+    p.add_argument("--floating-control", choices=("floating", "continuous", "fixed"),
+                   help="with --base floating (refused on a fixed base): computed torque on the floating model at the "
+                   "control rate (default), the same at every integration step (exact tracking), or the fixed-base "
+                   "law")
     p = command("reproduce", _cmd_reproduce, "reproduce the paper into a report folder (the main job)",
                 json_flag=False)
     _output(p, "--out", "report folder (default zrm-report); built beside it and swapped in whole, replacing an "
@@ -953,13 +1013,18 @@ def build_parser() -> argparse.ArgumentParser:
     p = command("robustness", _cmd_robustness, "run a motion planned and controlled on the nominal arm on many "
                 "perturbed arms: the peak base moment's distribution, the share within a budget, the sensitivities")
     from .reaction import DEFAULT_TOLERANCE
-    from .robustness import MAX_RUNS, MAX_SEED, MAX_WORKERS, local_cores
+    from .robustness import DEFAULT_TOLERANCES, MAX_RUNS, MAX_SEED, MAX_WORKERS, local_cores
 
-    for name, what in (("lc", "of each CM distance [m]"), ("m", "of each mass, a fraction (0.01 = 1 %%)"),
-                       ("I", "of each moment of inertia, a fraction"),
-                       ("l", "of each length [m] (the lengths a parallelogram shares move together)")):
-        p.add_argument(f"--sigma-{name}", dest=f"sigma_{name}", type=_finite, default=0.0, metavar="S",
-                       help=f"standard deviation of the normal errors {what} (default 0)")
+    tol = DEFAULT_TOLERANCES
+    for name, what, default in (
+            ("lc", "of each CM distance [m]", f"{tol.lc:g} m, a CM known to {1e3 * tol.lc:g} mm from CAD"),
+            ("m", "of each mass, a fraction (0.01 = 1 %%)", f"{tol.m:g}, weighed to {100 * tol.m:g} %%"),
+            ("I", "of each moment of inertia, a fraction", f"{tol.I:g}, computed to {100 * tol.I:g} %%"),
+            ("l", "of each length [m] (the lengths a parallelogram shares move together)",
+             f"{tol.l:g} m, bored to {1e3 * tol.l:g} mm")):
+        p.add_argument(f"--sigma-{name}", dest=f"sigma_{name}", type=_finite, default=getattr(tol, name), metavar="S",
+                       help=f"standard deviation of the normal errors {what} (default {default}; 0 leaves these "
+                       "errors out; all four 0 is refused)")
     p.add_argument("--n", type=_Count(1, MAX_RUNS, "about 0.05 s of simulation each"), default=200, metavar="N",
                    help=f"perturbed arms, 1 to {MAX_RUNS} (default 200)")
     p.add_argument("--seed", type=_Count(0, MAX_SEED, "the largest seed"), default=0, metavar="S",

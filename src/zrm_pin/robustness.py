@@ -6,7 +6,9 @@ law on the nominal model (the *controller*), on many perturbed arms (the *plants
 loop (:func:`zrm_pin.simulation.simulate` with ``controller=``), and reports the distribution of the peak
 base moment ``max |n_z|`` about O (p50, p95, max) and the share of arms within a budget.
 
-The errors (:class:`Tolerances`) are normal, independent, with the standard deviations the user gives:
+The errors (:class:`Tolerances`) are normal, independent, with the standard deviations the user gives (at least
+one of them above zero: with none, every plant would be the nominal arm, and that is refused;
+:data:`DEFAULT_TOLERANCES` are the machining and weighing tolerances ``zrm robustness`` assumes when none is given):
 
 * ``lc``: each CM distance ``lc_i`` [m], ``lc_i + e``;
 * ``m``: each mass, as a fraction, ``m_i (1 + e)``;
@@ -53,13 +55,14 @@ from numpy.typing import NDArray
 from ._checks import an_arm, count, finite, shown
 from .arm import Arm
 from .cluster import CONNECT_TIMEOUT, MAX_WORKERS, Engine, Failed, local_cores
-from .errors import ParamsError, PlanningError, SimulationError
+from .errors import ParamsError, SimulationError
 from .limits import Limits
 from .model.parameters import SHARED_LENGTHS, Params
 from .reaction import DEFAULT_TOLERANCE
 
-__all__ = ["DIFFERENCE_STEP", "KINDS", "LENGTH_GROUPS", "MAX_RUNS", "MAX_SEED", "MAX_SIGMA_FRACTION",
-           "MAX_SIGMA_LENGTH_SHARE", "MAX_WORKERS", "PARAMETERS", "PARAMETER_KINDS", "RobustnessResult", "Tolerances",
+__all__ = ["DEFAULT_TOLERANCES", "DIFFERENCE_STEP", "KINDS", "LENGTH_GROUPS", "MAX_RUNS", "MAX_SEED",
+           "MAX_SIGMA_FRACTION", "MAX_SIGMA_LENGTH_SHARE", "MAX_WORKERS", "PARAMETERS", "PARAMETER_KINDS",
+           "RobustnessResult", "Tolerances",
            "linear_peaks", "local_cores", "parameter_errors", "perturbed_params", "robustness"]
 
 #: The kinds of error, in the order of :data:`PARAMETERS`, with their units.
@@ -138,6 +141,10 @@ class Tolerances:
                                       f"{MAX_SIGMA_FRACTION:g}")
             object.__setattr__(self, f.name, value)
 
+    def any(self) -> bool:
+        """Whether some standard deviation is above zero (else every perturbed arm is the nominal one)."""
+        return any(getattr(self, f.name) > 0 for f in fields(self))
+
     def per_parameter(self) -> NDArray[np.float64]:
         """Return the standard deviation of each of the :data:`PARAMETERS` [m or -], (32,)."""
         return np.array([getattr(self, kind) for kind in PARAMETER_KINDS])
@@ -161,6 +168,12 @@ class Tolerances:
                 raise SimulationError(f"sigma_{name} = {shown(value)} m is more than {share} of the shortest link "
                                       f"({shown(shortest)} m): such errors are no tolerances "
                                       f"(a length could turn negative); give at most {bound:.3g} m")
+
+
+#: The tolerances ``zrm robustness`` assumes when none is given: an arm machined and weighed with ordinary
+#: care, CM distances known to 1 mm (from CAD, not measured), masses weighed to 1 %, inertias (computed from
+#: the CAD) to 2 %, lengths (bored centre to centre) to 0.1 mm.
+DEFAULT_TOLERANCES = Tolerances(lc=1e-3, m=0.01, I=0.02, l=1e-4)
 
 
 def parameter_errors(tolerances: Tolerances, n: int, seed: int) -> NDArray[np.float64]:
@@ -458,10 +471,13 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
     Args:
         arm: The nominal arm: the controller's model, and what the plants perturb (with its payload, motors
             and friction, when it has them).
-        reference: The timed motion (a :class:`~zrm_pin.timing.Trajectory`); default: the paper's reactionless
-            motion from A to B on b = 2.4 rad in 1.5 s, planned on ``arm`` (:func:`zrm_pin.cases.build_case`), or
-            on the plane :func:`~zrm_pin.planning.reach.choose_plane` picks when 2.4 rad misses A or B on it.
-        sigma_lc: Standard deviation of the CM distances [m].
+        reference: The timed motion (a :class:`~zrm_pin.timing.Trajectory`, at least
+            :data:`~zrm_pin.simulation.MIN_CONTROL_STEPS` control periods long); default: the paper's reactionless
+            motion from A to B in 1.5 s, planned on ``arm`` (:func:`zrm_pin.cases.build_case`) on the plane
+            :func:`zrm_pin.cases.case_plane` gives (b = 2.4 rad while it joins A and B on the arm, else the one
+            ``zrm plan`` chooses).
+        sigma_lc: Standard deviation of the CM distances [m]. At least one of the four is above zero
+            (:data:`DEFAULT_TOLERANCES` are typical ones).
         sigma_m: Of the masses, as a fraction [-] (at most :data:`MAX_SIGMA_FRACTION`).
         sigma_I: Of the moments of inertia, as a fraction [-] (at most :data:`MAX_SIGMA_FRACTION`).
         sigma_l: Of the lengths [m] (one error per group the parallelograms tie). ``sigma_lc`` and ``sigma_l``
@@ -485,13 +501,19 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
         The :class:`RobustnessResult`.
 
     Raises:
-        SimulationError: A bad tolerance, count, seed, budget, worker count, flag or callback; a reference
-            that is not a timed trajectory; or a run that fails (its error, naming the arm).
+        SimulationError: A bad tolerance, or all four zero; a bad count, seed, budget, worker count, flag or
+            callback; a reference that is not a timed trajectory or is too short to control; or a run that fails
+            (its error, naming the arm).
         ClusterError: ``workers`` and ``scheduler`` both given, a bad address, an unreachable scheduler.
         PlanningError: ``arm`` is not an :class:`~zrm_pin.arm.Arm`, or the default motion cannot be planned on it.
     """
     arm = an_arm(arm, "robustness")
     tolerances = Tolerances(lc=sigma_lc, m=sigma_m, I=sigma_I, l=sigma_l)
+    if not tolerances.any():
+        d = DEFAULT_TOLERANCES
+        raise SimulationError("every standard deviation is 0 (sigma_lc, sigma_m, sigma_I, sigma_l): each perturbed arm "
+                              "would be the nominal arm; give at least one above 0 (zrm robustness: --sigma-lc and so "
+                              f"on), e.g. the usual tolerances lc {d.lc:g} m, m {d.m:g}, I {d.I:g}, l {d.l:g} m")
     tolerances.check_lengths(arm.params)
     n = count(n, "n", 1, SimulationError, maximum=MAX_RUNS, what="perturbed arms")
     seed = count(seed, "seed", 0, SimulationError, maximum=MAX_SEED)
@@ -513,17 +535,15 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
     if progress is not None and not callable(progress):
         raise SimulationError(f"progress = {shown(progress)} is not callable; give a function (done, total) or None")
     if reference is None:
-        from .cases import build_case
+        from .cases import build_case, case_plane
 
-        try:
-            case = build_case("reactionless", arm)
-        except PlanningError:  # b = 2.4 rad misses A or B on this arm (a payload turns its plane): its own plane
-            case = build_case("reactionless", arm, b=None)
+        case = build_case("reactionless", arm, b=case_plane(arm)[0])
         reference = case.trajectory
-        motion = motion or f"the reactionless motion from A to B ({case.description})"
+        motion = motion or f"the reactionless motion from A to B ({case.description}; {case.plane_reason})"
+    from .cases import CONTROL_PERIOD
     from .simulation._inputs import reference_duration
 
-    reference_duration(reference)
+    reference_duration(reference, CONTROL_PERIOD)  # the period the plants are simulated at
     motion = motion or "the given reference"
     errors = parameter_errors(tolerances, n, seed)
     rows: list[_Row] = [("sample", i, errors[i]) for i in range(n)]

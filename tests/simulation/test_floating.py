@@ -202,7 +202,9 @@ def test_cli_floating_json_has_the_base_keys_and_gravity_defaults_off(capsys):
         assert key in s
     assert s["base_attitude_peak"] <= 1e-12 and s["static_base_force"] == 0.0
     rc, out, _ = _cli(capsys, "simulate", "--case", "reactionless")
-    assert rc == 0 and "gravity on" in out and "base attitude" not in out
+    from zrm_pin import Arm
+
+    assert rc == 0 and f"gravity {Arm.exact().gravity:.4g} m/s^2" in out and "base attitude" not in out
 
 
 def test_base_moment_about_its_cm_turns_the_base():

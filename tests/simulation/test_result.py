@@ -37,7 +37,7 @@ def test_observation_pass_equals_the_robot_methods(arms, design):
 
 
 def test_summary_figures_are_those_of_the_sampled_run(arms):
-    """Every summary figure is the stated reduction of the run's arrays (uncapped: no saturation)."""
+    """Every summary figure is the stated reduction of the run's arrays (uncapped: no saturation, no excess)."""
     res = simulate(arms["table-i"], quintic(LinePath(Q_A, Q_GOAL), 0.5))
     s = res.summary()
     np.testing.assert_array_equal(res.dynamic_wrench, res.wrench - res.static_wrench)
@@ -50,7 +50,8 @@ def test_summary_figures_are_those_of_the_sampled_run(arms):
     assert s["max_tracking_error"] == np.abs(res.q - res.q_ref).max()
     assert s["peak_torque"] == np.abs(res.tau).max(axis=0).tolist()
     assert s["start_point"] == res.end_effector[0].tolist() and s["end_point"] == res.end_effector[-1].tolist()
-    assert res.tau_max is None and s["torque_saturated"] is False and s["torque_excess"] == 0.0
+    assert res.tau_max is None and s["torque_saturated"] is False and s["torque_excess"] is None
+    assert res.torque_excess == 0.0
     np.testing.assert_array_equal(res.tau, res.tau_wanted)
 
 

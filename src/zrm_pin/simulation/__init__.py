@@ -43,7 +43,18 @@ from .friction_study import DEFAULT_FRICTION, FrictionCase, FrictionStudy, frict
 from .held_timing import HeldTiming, Overrun, diagnose_overrun, held_time_optimal
 from .reaction_free import CONTROLS, ControllerComparison, ReactionFree, compare_controllers
 from .result import SimulationResult, observe
-from .simulator import BACKENDS, MAX_DT, MAX_STEPS, MIN_DT, ON_LIMITS, SINGULARITIES, LimitsWarning, Reference, simulate
+from .simulator import (
+    BACKENDS,
+    MAX_DT,
+    MAX_STEPS,
+    MIN_CONTROL_STEPS,
+    MIN_DT,
+    ON_LIMITS,
+    SINGULARITIES,
+    LimitsWarning,
+    Reference,
+    simulate,
+)
 
 __all__ = [
     "BACKENDS",
@@ -63,6 +74,7 @@ __all__ = [
     "LimitsWarning",
     "MAX_DT",
     "MAX_STEPS",
+    "MIN_CONTROL_STEPS",
     "MIN_DT",
     "ON_LIMITS",
     "Overrun",

@@ -18,6 +18,10 @@ from ..errors import SimulationError
 from ..model.robot import Robot
 from ..timing._inputs import _rows
 
+#: Fewest control periods a reference may last: the controller samples a shorter one a handful of times at
+#: most, and the torques it would need grow as 1 / duration^2 (a reference of 1e-9 s asks about 1e18 N m).
+MIN_CONTROL_STEPS = 10
+
 
 def robot_of(value: object, error: ErrorClass = SimulationError, name: str = "robot") -> Robot:
     """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or the robot itself
@@ -25,8 +29,14 @@ def robot_of(value: object, error: ErrorClass = SimulationError, name: str = "ro
     return a_robot(value, error, name)
 
 
-def reference_duration(reference: object) -> float:
-    """Return a reference's duration [s] after checking it is a timed trajectory (``duration``, ``sample``)."""
+def reference_duration(reference: object, dt: float | None = None) -> float:
+    """Return a reference's duration [s] after checking it is a timed trajectory (``duration``, ``sample``).
+
+    Args:
+        reference: The reference.
+        dt: The control period it is to be run at [s]; given, a reference shorter than
+            :data:`MIN_CONTROL_STEPS` periods is refused.
+    """
     if not callable(getattr(reference, "sample", None)) or not hasattr(reference, "duration"):
         raise SimulationError(f"reference is a {type(reference).__name__}, not a timed trajectory; give a "
                               "zrm_pin.timing.Trajectory (e.g. quintic(path, T)) or an object with duration [s] "
@@ -35,6 +45,11 @@ def reference_duration(reference: object) -> float:
     if duration <= 0:
         raise SimulationError(f"the reference's duration = {shown(duration)} s must be > 0; give a reference "
                               "that takes time")
+    if dt is not None and duration < MIN_CONTROL_STEPS * dt:
+        raise SimulationError(f"the reference lasts {shown(duration)} s, less than {MIN_CONTROL_STEPS} control periods "
+                              f"of {shown(dt)} s ({MIN_CONTROL_STEPS * dt:.4g} s): the loop would sample it "
+                              f"{int(duration // dt) + 1} time(s) and ask for torques that grow as 1/duration^2; give "
+                              f"a duration of at least {MIN_CONTROL_STEPS * dt:.4g} s (or a smaller dt)")
     return duration
 
 

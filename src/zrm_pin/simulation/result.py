@@ -7,7 +7,9 @@ largest closure gap and the tip, from the planar forward kinematics of the tree.
 A run also says whether it was reactionless (:attr:`SimulationResult.reaction`, the verdict of
 :mod:`zrm_pin.reaction`) and whether it reached its goal, the reference's final configuration and its
 tip: within :data:`GOAL_TIP_TOLERANCE` (0.1 mm) at the tip and :data:`GOAL_JOINT_TOLERANCE` (1 mrad) in
-every motor angle at the end of the run.
+every motor angle at the end of the run. On a floating base the tip is judged in the inertial frame (what a
+capture needs: the base carries the arm's frame away), against the reference's tip where its planner put it
+(:attr:`SimulationResult.inertial_reference_tip`); the miss in the base frame is reported beside it.
 
 A run on a free-floating base (:meth:`zrm_pin.arm.Arm.with_base`) also carries the base's pose, the total
 momentum and the inertial tip path (:attr:`SimulationResult.base_pose` and the fields after it); its
@@ -83,6 +85,11 @@ class SimulationResult:
         gross_momentum: On a floating base, the bodies' momenta added in magnitude ``(sum |p_i|, sum |L_i|)``,
             the scale of the momentum drift, (N, 2); else None.
         inertial_tip: On a floating base, the tip in the inertial frame [m], (N, 2); else None.
+        inertial_reference_tip: On a floating base, the reference's tip in the inertial frame as it was planned
+            [m], (N, 2): ``FK(q_ref) + c(q_0) - c(q_ref)`` (``c``: the system CM in the base frame) for a
+            reaction null-space path of the floating base (which tracks its line in the inertial frame), else
+            ``FK(q_ref)`` (a path planned with the base at rest); its last sample is the goal the run is judged
+            on. None on a fixed base.
         base: The floating base, or None (fixed).
         floating_control: On a floating base, the law (:data:`~zrm_pin.simulation.floating.FLOATING_CONTROLS`).
     """
@@ -113,6 +120,7 @@ class SimulationResult:
     momentum: NDArray[np.float64] | None = None
     gross_momentum: NDArray[np.float64] | None = None
     inertial_tip: NDArray[np.float64] | None = None
+    inertial_reference_tip: NDArray[np.float64] | None = None
     base: FloatingBase | None = None
     floating_control: str | None = None
 
@@ -129,9 +137,30 @@ class SimulationResult:
         return max(float(np.max(np.abs(self.tau_wanted) / np.asarray(self.tau_max)) - 1.0), 0.0)
 
     @property
-    def goal_tip_error(self) -> float:
-        """Distance of the final tip from the goal's tip [m]."""
+    def inertial_goal(self) -> bool:
+        """Whether the goal is judged in the inertial frame (a floating base) rather than the base frame."""
+        return self.inertial_tip is not None and self.inertial_reference_tip is not None
+
+    @property
+    def judged_goal_point(self) -> NDArray[np.float64]:
+        """The goal's tip the run is judged on [m], (2,): in the inertial frame on a floating base, else
+        :attr:`goal_point`."""
+        if self.inertial_goal and self.inertial_reference_tip is not None:
+            return np.asarray(self.inertial_reference_tip[-1], dtype=float)
+        return self.goal_point
+
+    @property
+    def base_frame_goal_tip_error(self) -> float:
+        """Distance of the final tip from the goal's tip in the base frame [m] (the arm's own frame)."""
         return float(np.hypot(*(self.end_effector[-1] - self.goal_point)))
+
+    @property
+    def goal_tip_error(self) -> float:
+        """Distance of the final tip from the goal's tip [m]: in the inertial frame on a floating base, else in the
+        base frame (fixed, the inertial frame too)."""
+        if self.inertial_goal and self.inertial_tip is not None:
+            return float(np.hypot(*(self.inertial_tip[-1] - self.judged_goal_point)))
+        return self.base_frame_goal_tip_error
 
     @property
     def goal_joint_error(self) -> float:
@@ -146,7 +175,9 @@ class SimulationResult:
     @property
     def goal_text(self) -> str:
         """One line: whether the run reached its goal, by how much it missed it, and the tolerance."""
-        errors = (f"{self.goal_tip_error:.3g} m at the tip and {self.goal_joint_error:.3g} rad in the joints "
+        frame = (f" in the inertial frame ({self.base_frame_goal_tip_error:.3g} m in the base frame)"
+                 if self.inertial_goal else "")
+        errors = (f"{self.goal_tip_error:.3g} m at the tip{frame} and {self.goal_joint_error:.3g} rad in the joints "
                   f"after {self.t[-1] - self.t[0]:.4g} s")
         within = f"(reached means within {GOAL_TIP_TOLERANCE:g} m and {GOAL_JOINT_TOLERANCE:g} rad)"
         if self.goal_reached:
@@ -166,12 +197,13 @@ class SimulationResult:
     def summary(self) -> dict[str, Any]:
         """Return the run's figures (SI units), as ``zrm simulate --json`` prints them.
 
-        ``torque_excess`` is the largest ``|tau_wanted| / tau_max - 1`` over the run and the motors (0 if
-        the cap was never reached or there is none); ``torque_saturated`` says whether it is > 0.
-        ``goal_point`` is the goal's tip [m]; ``goal_tip_error`` [m] and ``goal_joint_error`` [rad] are the
-        final errors from the goal; ``goal_reached`` says whether both are within ``goal_tip_tolerance`` and
-        ``goal_joint_tolerance``. ``friction_smoothing`` is the smooth sign's rate of the run's friction
-        [rad/s] (None without friction). The base moment splits into the momentum-change part
+        A key that does not apply to the run is kept, as None. ``torque_excess`` is the largest
+        ``|tau_wanted| / tau_max - 1`` over the run and the motors (0 if the cap was never reached; None without a
+        cap); ``torque_saturated`` says whether it is > 0. ``goal_point`` is the goal's tip [m] (on a floating
+        base in the inertial frame, :attr:`judged_goal_point`); ``goal_tip_error`` [m] and ``goal_joint_error``
+        [rad] are the final errors from the goal; ``goal_reached`` says whether both are within
+        ``goal_tip_tolerance`` and ``goal_joint_tolerance``. ``friction_smoothing`` is the smooth sign's rate of
+        the run's friction [rad/s] (None without friction). The base moment splits into the momentum-change part
         ``peak_momentum_moment`` (the dynamic moment, what planning and control can remove) and the gravity part
         ``peak_gravity_moment`` (the weight on the CM offset, which no motion removes) [N m]. ``control`` names the
         law; ``peak_removed_moment`` and ``final_removed_moment`` [N m] are the largest and the last magnitude of
@@ -193,8 +225,8 @@ class SimulationResult:
             "start_point": self.end_effector[0].tolist(),
             "end_point": self.end_effector[-1].tolist(),
             "torque_saturated": bool(excess > 0.0),
-            "torque_excess": excess,
-            "goal_point": self.goal_point.tolist(),
+            "torque_excess": None if self.tau_max is None else excess,
+            "goal_point": self.judged_goal_point.tolist(),
             "goal_tip_error": self.goal_tip_error,
             "goal_joint_error": self.goal_joint_error,
             "goal_reached": self.goal_reached,
@@ -222,7 +254,9 @@ class SimulationResult:
         magnitude (:attr:`gross_momentum`; a drift of 0 over a scale of 0 is 0) [-]; ``linear_momentum_drift``
         [kg m/s] and ``angular_momentum_drift`` [kg m^2/s] are the changes themselves, ``peak_gross_momentum`` the
         scales. ``inertial_end_point`` is the final tip in the inertial frame [m] and ``max_inertial_tip_error``
-        the largest distance of the inertial tip from the reference's tip (planned on the base frame at rest) [m].
+        the largest distance of the inertial tip from the reference's planned inertial tip
+        (:attr:`inertial_reference_tip`) [m]; ``base_frame_goal_point`` and ``base_frame_goal_tip_error`` are the
+        goal's tip and the final miss in the base frame [m] (the goal itself is judged in the inertial frame).
         ``base`` names the base (``name``, ``mass`` [kg], ``inertia`` about the axis [kg m^2], ``cm`` [m]);
         ``floating_control`` the law.
         """
@@ -235,7 +269,7 @@ class SimulationResult:
         scale = gross.max(axis=0)
         drifts = [d / float(sc) if sc > 0 else (0.0 if d == 0 else float("inf"))
                   for d, sc in ((lin, scale[0]), (ang, scale[1]))]
-        tip = self.inertial_tip
+        tip, planned = self.inertial_tip, self.inertial_reference_tip
         return {
             "base": {"name": self.base.name, "mass": self.base.mass, "inertia": self.base.inertia,
                      "cm": list(self.base.cm)},
@@ -249,8 +283,10 @@ class SimulationResult:
             "angular_momentum_drift": ang,
             "peak_gross_momentum": scale.tolist(),
             "inertial_end_point": None if tip is None else tip[-1].tolist(),
-            "max_inertial_tip_error": None if tip is None or self.reference_tip is None
-            else float(np.hypot(*(tip - self.reference_tip).T).max()),
+            "max_inertial_tip_error": None if tip is None or planned is None
+            else float(np.hypot(*(tip - planned).T).max()),
+            "base_frame_goal_point": self.goal_point.tolist(),
+            "base_frame_goal_tip_error": self.base_frame_goal_tip_error,
         }
 
 

@@ -49,13 +49,14 @@ from .._checks import count, finite, flag, per_motor, positive, shown
 from ..arm import Arm
 from ..errors import ChoiceError, SimulationError
 from ..limits import DEFAULT_LIMITS, TWO_PI, Limits
+from ..model.floating import FloatingRobot
 from ..model.hardware import Friction
 from ..model.robot import Robot
 from ..planning.ik import MAX_NEWTON
 from ..planning.kinematics import forward_kinematics, jacobian
 from ..reaction import DEFAULT_TOLERANCE, check_tolerance, reaction_verdict
 from ..timing import DENSE_CHECK_SAMPLES
-from ._inputs import reference_duration, reference_samples, robot_of
+from ._inputs import MIN_CONTROL_STEPS, reference_duration, reference_samples, robot_of
 from .closed_loop import BAUMGARTE, ClosedLoop, compiled_available, compiled_run, python_loop
 from .control import ComputedTorque, Gains
 from .floating import FLOATING_CONTROLS, FloatingLoop, base_wrenches, floating_law, floating_loop
@@ -63,7 +64,8 @@ from .friction import SMOOTHING, TreeFriction, friction_of, stable_smoothing
 from .reaction_free import CONTROLS, ReactionFree
 from .result import SimulationResult, observe
 
-__all__ = ["BACKENDS", "MAX_DT", "MAX_STEPS", "MIN_DT", "ON_LIMITS", "SINGULARITIES", "LimitsWarning", "Reference",
+__all__ = ["BACKENDS", "MAX_DT", "MAX_STEPS", "MIN_CONTROL_STEPS", "MIN_DT", "ON_LIMITS",
+           "SINGULARITIES", "LimitsWarning", "Reference",
            "simulate"]
 
 #: Who runs the control loop (see :func:`simulate`).
@@ -113,12 +115,13 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
         robot: The plant: the robot, or an arm (its robot; its parameters give the verdict the design's
             Eq. (10) residual, its joint limits check the reference, its ``friction`` is the default
             ``friction``); its gravity is used.
-        reference: The timed trajectory to track (e.g. a :class:`~zrm_pin.timing.Trajectory`); the arm starts
-            on it, in the state ``sample(0)``.
+        reference: The timed trajectory to track (e.g. a :class:`~zrm_pin.timing.Trajectory`), at least
+            :data:`MIN_CONTROL_STEPS` control periods long; the arm starts on it, in the state ``sample(0)``.
         dt: Control period and integration step [s], in [:data:`MIN_DT`, :data:`MAX_DT`].
         gains: Computed-torque gains (default :class:`~zrm_pin.simulation.control.Gains`).
         tau_max: Optional motor torque caps [N m], three or one for all; torques beyond are clipped and reported.
-        t_end: Simulated time [s] (default: the reference's duration; after it the reference holds its end).
+        t_end: Simulated time [s], at least ``dt`` (default: the reference's duration; after it the reference
+            holds its end).
         baumgarte: Closure stabilisation gains (Kp [1/s^2], Kd [1/s]), each >= 0.
         control: The law: ``True`` or ``"computed-torque"`` (the default), ``"reaction-free"`` (computed
             torque with its acceleration projected onto zero base-momentum rate,
@@ -160,12 +163,14 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
         floating_control: On a floating base (an arm with ``arm.base``), the law: ``"floating"`` (computed torque
             on the floating model's reduced dynamics at the control rate, held; the default), ``"continuous"``
             (the same law at every integration stage: exact tracking of the reference) or ``"fixed"`` (the
-            fixed-base law from the encoders alone); see :mod:`~zrm_pin.simulation.floating`. Ignored on a fixed
-            base.
+            fixed-base law from the encoders alone); see :mod:`~zrm_pin.simulation.floating`. On a fixed base only
+            the default is taken (the others are refused: there is no base motion to control).
 
     Raises:
         SimulationError: Not a robot or an arm; a reference that is not a timed trajectory or whose samples
-            are not finite (N, 3) arrays; an unknown ``control`` law; with ``on_limits="raise"``, a reference
+            are not finite (N, 3) arrays, or one shorter than :data:`MIN_CONTROL_STEPS` control periods; an
+            unknown ``control`` law; ``floating_control`` other than ``"floating"`` on a fixed base;
+            with ``on_limits="raise"``, a reference
             that leaves the limits;
             bad step, time, gains, caps, Baumgarte gains, sub-steps, tolerance or ``control``; a controller
             that is not a robot or an arm; a friction or compensation that is not a
@@ -192,6 +197,9 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
                                   "computed torque or a passive run, in Python); drop it or simulate the fixed base")
         return _simulate_floating(design, reference, dt, gains, tau_max, t_end, baumgarte, control, tolerance,
                                   on_limits, friction, friction_smoothing, floating_control)
+    if floating_control != "floating":
+        raise SimulationError(f"floating_control = '{floating_control}' chooses the law on a floating base, and this "
+                              "plant's base is fixed; leave it out, or put the arm on a base (arm.with_base)")
     robot = robot_of(robot)
     governor = robot if controller is None else robot_of(controller, name="controller")
     if friction is None and isinstance(design, Arm):
@@ -324,14 +332,34 @@ def _simulate_floating(arm: Arm, reference: Reference, dt: float, gains: Gains |
     momentum = np.array([fl.momentum(x, v) for x, v in zip(run.qf, run.v, strict=True)])
     gross = np.array([fl.gross_momentum(x, v) for x, v in zip(run.qf, run.v, strict=True)])
     inertial = np.array([fl.tip(x) for x in run.qf])
+    reference_tip = observe(robot, q_ref @ robot.S.T)[1]
     return SimulationResult(t, q, qd, qdd, q_ref, run.tau, run.tau_wanted, wrench, static, gaps, tip, q_goal=q_goal,
                             goal_point=robot.end_effector(q_goal), reaction=verdict,
                             tau_max=None if cap is None else (float(cap[0]), float(cap[1]), float(cap[2])),
                             limits_warning=breach, joint_friction=run.friction,
                             friction_smoothing=None if plant is None else eps, control=mode,
-                            reference_tip=observe(robot, q_ref @ robot.S.T)[1], base_pose=pose, momentum=momentum,
-                            gross_momentum=gross, inertial_tip=inertial, base=arm.base,
+                            reference_tip=reference_tip, base_pose=pose, momentum=momentum,
+                            gross_momentum=gross, inertial_tip=inertial,
+                            inertial_reference_tip=_planned_inertial_tip(fl, reference, q_ref, reference_tip),
+                            base=arm.base,
                             floating_control=None if mode == "passive" else law_name)
+
+
+def _planned_inertial_tip(fl: FloatingRobot, reference: Reference, q_ref: NDArray[np.float64],
+                          reference_tip: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return the reference's tip in the inertial frame as its planner meant it [m], (N, 2).
+
+    A reaction null-space path of a floating base (its path's ``row`` is ``"attitude"``) tracks its line in the
+    inertial frame with the base translating as the zero momentum makes it, ``FK(q) + c(q_0) - c(q)`` at zero
+    attitude (:mod:`zrm_pin.planning.rns`; ``c(q_0)`` is its ``shift``); any other reference was planned with the
+    base at rest, where the inertial frame is the base frame at the start: ``FK(q)``.
+    """
+    path = getattr(reference, "path", None)
+    if getattr(path, "row", None) != "attitude":
+        return reference_tip
+    shift = np.asarray(getattr(path, "shift", (0.0, 0.0)), dtype=np.float64)
+    centre = np.array([fl.center_of_mass(q) for q in q_ref], dtype=np.float64)
+    return np.asarray(reference_tip + shift - centre, dtype=np.float64)
 
 
 def _run_inputs(reference: Reference, dt: float, t_end: float | None, substeps: int, on_limits: str,
@@ -340,11 +368,15 @@ def _run_inputs(reference: Reference, dt: float, t_end: float | None, substeps: 
     """Check what every run takes; return its duration, step, length [s], sub-steps, caps [N m], tolerance, gains."""
     if on_limits not in ON_LIMITS:
         raise ChoiceError("on_limits", on_limits, ON_LIMITS)
-    duration = reference_duration(reference)
+    reference_duration(reference)  # a timed trajectory, before its step is read
     dt = finite(dt, "dt", SimulationError, bound=None)
     if not MIN_DT <= dt <= MAX_DT:
         raise SimulationError(f"dt = {dt:g} s must be in [{MIN_DT:g}, {MAX_DT:g}] s; 1e-3 is the default")
+    duration = reference_duration(reference, dt)
     T = duration if t_end is None else positive(t_end, "simulated time t_end", "s", SimulationError)
+    if dt > T:
+        raise SimulationError(f"t_end = {shown(T)} s is shorter than one control period dt = {shown(dt)} s; give a "
+                              "simulated time of at least dt (or leave t_end out: the reference's duration)")
     substeps = count(substeps, "substeps", 1, SimulationError)
     if T / dt * substeps > MAX_STEPS:
         raise SimulationError(f"{T:g} s at dt = {dt:g} s{f' in {substeps} sub-steps' if substeps > 1 else ''} "
