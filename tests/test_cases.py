@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from zrm_pin import TABLE_I, Arm, ChoiceError, analytic, simulate
-from zrm_pin.cases import CASES, PAPER_B, POINT_A, POINT_B, build_case
+from zrm_pin.cases import CASES, PAPER_B, POINT_A, POINT_B, build_case, case_plane
 from zrm_pin.limits import DEFAULT_LIMITS
 from zrm_pin.model.design import solve_balance
 from zrm_pin.planning.kinematics import forward_kinematics, jacobian, pose_constant
@@ -153,3 +153,25 @@ def test_unknown_names_list_the_choices():
         build_case("diagonal", arm)
     with pytest.raises(ChoiceError, match="exact, table-i"):
         Arm.design("paper")
+
+
+def test_case_plane_keeps_the_papers_b_only_while_it_joins_a_and_b():
+    """For A and B the paper's b is kept on the exact design; a 0.5 kg payload turns the plane off it, and the plane
+    is then choose_plane's (the one zrm plan takes), with why; other points, paper=False and a given b say so."""
+    from zrm_pin.errors import PlanningError
+    from zrm_pin.model.hardware import Payload
+    from zrm_pin.planning.reach import endpoints
+
+    arm = Arm.exact()
+    assert case_plane(arm) == (PAPER_B, f"b = {PAPER_B:g} rad, the paper's plane for its A and B")
+    loaded = arm.with_payload(Payload(0.5, 0.0, (0.0, 0.0)))
+    with pytest.raises(PlanningError):
+        endpoints(loaded, POINT_A, POINT_B, PAPER_B)
+    b, reason = case_plane(loaded)
+    chosen, why = choose_plane(loaded, POINT_A, POINT_B)
+    assert b == chosen and reason.startswith(f"the paper's b = {PAPER_B:g} rad does not join A and B") and why in reason
+    assert case_plane(arm, paper=False) == choose_plane(arm, POINT_A, POINT_B)
+    assert case_plane(arm, (0.5, 0.5), (0.6, 0.7)) == choose_plane(arm, (0.5, 0.5), (0.6, 0.7))
+    assert case_plane(loaded, b=2.7) == (2.7, "b = 2.7000 rad as given")
+    case = build_case("reactionless", loaded, b=b)
+    assert case.plane == b and np.allclose(pose_constant(loaded, case.q_start), b, atol=1e-12)

@@ -241,6 +241,92 @@ def test_saturated_run_says_it_missed_the_goal():
     assert "goal" in out.stderr and "missed" in out.stderr
 
 
+def test_simulate_chooses_the_plane_a_payload_needs_and_says_why(capsys):
+    """With a 0.5 kg payload the paper's b misses B: `zrm simulate` between A and B runs on the plane zrm plan
+    chooses (choose_plane on the same arm), says why in the text and gives b and the reason in the JSON."""
+    from zrm_pin import Arm
+    from zrm_pin.cases import PAPER_B
+    from zrm_pin.model.hardware import Payload
+    from zrm_pin.planning.reach import choose_plane
+
+    argv = ["simulate", "--case", "reactionless", *AB, "--payload", "0.5"]
+    rc, out, err = _call([*argv, "--json"], capsys)
+    assert rc == 0, err
+    s = json.loads(out)
+    b, why = choose_plane(Arm.exact().with_payload(Payload(0.5, 0.0, (0.0, 0.0))), (0.5, 0.5), (0.55, 0.9))
+    assert s["b"] == b != PAPER_B and why in s["plane_reason"] and s["goal_reached"] is True
+    rc, out, _ = _call(argv, capsys)
+    assert rc == 0 and f"plane: the paper's b = {PAPER_B:g} rad does not join A and B on this arm" in out
+    rc, out, _ = _call(["simulate", "--json"], capsys)
+    assert rc == 0 and json.loads(out)["b"] == PAPER_B
+
+
+def test_simulate_console_prints_the_rows_that_apply(capsys):
+    """Without a cap, friction or reaction-free law the console has no "none" row and no cap rows, while the JSON
+    keeps those keys as null; with --tau-max the cap rows are printed."""
+    rc, out, err = _call(["simulate", "--json"], capsys)
+    assert rc == 0, err
+    s = json.loads(out)
+    for key in ("torque_excess", "friction_smoothing", "peak_removed_moment", "final_plane_offset"):
+        assert key in s and s[key] is None, key
+    rc, out, _ = _call(["simulate"], capsys)
+    assert rc == 0 and "none" not in out and "cap" not in out
+    rows = [line for line in out.splitlines() if line.startswith("  ")]
+    assert 0 < len(rows) <= 16
+    rc, out, _ = _call(["simulate", "--tau-max", "1", "1", "1"], capsys)
+    assert rc == 0 and "torques capped" in out and "largest torque wanted above the cap" in out
+
+
+def test_simulate_prints_the_gravity_the_arm_has(tmp_path, capsys):
+    """A parameter file with g = 0 simulates without gravity, and the run says so (the default --gravity on
+    notwithstanding); the built-in design says its g."""
+    from zrm_pin import Arm
+
+    params = tmp_path / "space.toml"
+    params.write_text("g = 0.0\n")
+    rc, out, err = _call(["simulate", "--params", str(params), "--case", "reactionless"], capsys)
+    assert rc == 0, err
+    assert "gravity off (g = 0)" in out and "gravity on" not in out and "weight" not in out
+    rc, out, _ = _call(["simulate", "--params", str(params), "--json"], capsys)
+    assert json.loads(out)["static_base_force"] == 0.0
+    rc, out, _ = _call(["simulate"], capsys)
+    assert f"gravity {Arm.exact().gravity:.4g} m/s^2 along -y" in out
+
+
+def test_durations_below_ten_control_periods_are_refused(capsys):
+    """`zrm simulate` and `zrm robustness` refuse a travel time below 10 control periods in one line naming the
+    bound; --dt moves the bound."""
+    from zrm_pin.simulation import MIN_CONTROL_STEPS
+
+    for argv, dt in ((["simulate", "--duration", "1e-9", "--json"], 1e-3),
+                     (["simulate", "--duration", "0.015", "--dt", "2e-3"], 2e-3),
+                     (["robustness", "--n", "2", "--duration", "1e-6"], 1e-3)):
+        rc, out, err = _call(argv, capsys)
+        line = _assert_one_error_line(rc, err)
+        assert f"at least {MIN_CONTROL_STEPS * dt:.4g} s" in line and out == ""
+
+
+def test_robustness_defaults_are_tolerances_stated_in_help(capsys):
+    """`zrm robustness` with no sigma runs the default tolerances --help states with units, so its arms differ;
+    all four sigmas 0 is one error line."""
+    from zrm_pin.robustness import DEFAULT_TOLERANCES
+
+    tol = DEFAULT_TOLERANCES
+    rc, out, _ = _call(["robustness", "--help"], capsys)
+    text = " ".join(out.split())
+    assert rc == 0
+    for value in (f"default {tol.lc:g} m", f"default {tol.m:g}", f"default {tol.I:g}", f"default {tol.l:g} m"):
+        assert value in text, value
+    rc, out, err = _call(["robustness", "--n", "3", "--workers", "1", "--json"], capsys)
+    assert rc == 0, err
+    s = json.loads(out)
+    assert s["sigma"] == tol.as_dict()
+    assert s["peak_base_moment"]["min"] < s["peak_base_moment"]["max"]
+    rc, out, err = _call(["robustness", "--n", "2", "--sigma-lc", "0", "--sigma-m", "0", "--sigma-I", "0",
+                          "--sigma-l", "0"], capsys)
+    assert "every standard deviation is 0" in _assert_one_error_line(rc, err)
+
+
 # --------------------------------------------------------------------------- hardening: bad command lines
 
 AB = ["--start", "0.5", "0.5", "--goal", "0.55", "0.9"]

@@ -198,9 +198,14 @@ def test_progress_counts_every_run(arm, reference):
     ({"n": True}, "n ="), ({"n": rb.MAX_RUNS + 1}, "n ="), ({"seed": -1}, "seed"), ({"seed": 2**40}, "seed"),
     ({"seed": 1.0}, "seed"), ({"workers": 0}, "workers"), ({"linear": "yes"}, "linear"), ({"progress": 3}, "progress"),
     ({"reference": "a motion"}, "reference"), ({"motion": 3}, "motion"),
+    ({"duration_s": 1e-6}, "less than 10 control periods"), ({}, "every standard deviation is 0"),
 ])
 def test_bad_input_is_a_one_line_error(arm, kwargs, needle):
-    """Bad tolerances, counts, seeds, budgets, workers, flags and references raise one line naming them."""
+    """Bad tolerances (or none), counts, seeds, budgets, workers, flags and references (or one too short to
+    control) raise one line naming them."""
+    if "duration_s" in kwargs:  # a motion shorter than ten control periods, with a tolerance given
+        kwargs = {"reference": build_case("reactionless", arm, duration=kwargs["duration_s"]).trajectory,
+                  "sigma_lc": 1e-3}
     with pytest.raises(SimulationError) as info:
         rb.robustness(arm, **kwargs)
     text = str(info.value)

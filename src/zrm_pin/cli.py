@@ -582,7 +582,8 @@ _FLOATING_LAWS = {"floating": "computed torque on the floating model, held over 
 
 #: Summary keys ``zrm simulate`` leaves out of its console rows: the head states them (the goal line, the law),
 #: or they repeat another row (the momentum-change moment is the dynamic base moment).
-_SIMULATE_STATED = frozenset({"control", "floating_control", "goal_reached", "goal_tip_error", "goal_joint_error",
+_SIMULATE_STATED = frozenset({"b", "plane_reason", "control", "floating_control", "goal_reached", "goal_tip_error",
+                              "goal_joint_error",
                               "goal_tip_tolerance", "goal_joint_tolerance", "peak_momentum_moment",
                               "base_frame_goal_tip_error"})
 
@@ -615,7 +616,7 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
     if arm.base is not None and args.controller == "reaction-free":
         raise PlanningError("--controller reaction-free runs on a fixed base only; on a floating base "
                             "--floating-control chooses the law (floating, continuous or fixed)")
-    name, description, reference, plane = _reference(args, arm)
+    name, description, reference, b, plane = _reference(args, arm)
     if args.controller is None:  # an RNS motion is reaction-free only if its feedback is too (fixed base only)
         args.controller = "reaction-free" if args.method == "rns" and arm.base is None else "computed-torque"
     law = args.floating_control or "floating"
@@ -630,33 +631,33 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
             fig = (plot_cases(arm, {name: res}, f"{name}: {description}") if arm.base is None else
                    plot_attitude({name: res}, f"{name} on the floating base {arm.base.name}: its attitude"))
             save_png(fig, args.png)
-    s = res.summary()
+    s = {"b": b, "plane_reason": plane} | res.summary()
     control = (f"{args.controller} control" if arm.base is None else
                f"{_FLOATING_LAWS[law]} (--floating-control {law})")
     head = f"{name}: {description}, {control}\ndesign {arm.name}, {_gravity_text(arm)}\n{plane}\n{res.goal_text}"
     if arm.base is not None:
-        b = arm.base
-        head += (f"\nfloating base {b.name}: {b.mass:.4g} kg, {b.inertia:.4g} kg m^2 about the motor axis, CM at "
-                 f"({b.cm[0]:.4g}, {b.cm[1]:.4g}) m; the goal judged in the inertial frame")
+        fb = arm.base
+        head += (f"\nfloating base {fb.name}: {fb.mass:.4g} kg, {fb.inertia:.4g} kg m^2 about the motor axis, CM at "
+                 f"({fb.cm[0]:.4g}, {fb.cm[1]:.4g}) m; the goal judged in the inertial frame")
     labels = None if arm.base is None else _BASE_FRAME_LABELS
     _emit(args, s, head + "\n" + _fields(_simulate_rows(s, arm), labels))
     _warn(res.warnings)
 
 
-def _reference(args: argparse.Namespace, arm: Arm) -> tuple[str, str, Any, str]:
-    """Return the name, description, timed reference and plane (why it) ``zrm simulate`` runs: a Fig. 5 case
-    (``--method plane``) or the reaction null-space path between the points (``--method rns``, its start on the
-    plane ``zrm plan`` chooses)."""
+def _reference(args: argparse.Namespace, arm: Arm) -> tuple[str, str, Any, float, str]:
+    """Return the name, description, timed reference, plane b [rad] and why it, of what ``zrm simulate`` runs: a
+    Fig. 5 case (``--method plane``) or the reaction null-space path between the points (``--method rns``, its
+    start on the plane ``zrm plan`` chooses)."""
     if args.method == "plane":
         if args.path is not None:
             raise PlanningError("--path chooses the path of --method rns; with the plane method, --case chooses it")
         case = _case(args, arm)
-        return case.name, case.description, case.trajectory, f"plane: {case.plane_reason}"
+        return case.name, case.description, case.trajectory, case.plane, f"plane: {case.plane_reason}"
     from .motion import plan
 
     start, goal = _ends(args)
     m = plan(arm, start, goal, b=args.b, duration=args.duration, method="rns", path=args.path, timing=args.timing)
-    return ("rns", f"the {m.path} path in the reaction null space from {start} to {goal} m", m.trajectory,
+    return ("rns", f"the {m.path} path in the reaction null space from {start} to {goal} m", m.trajectory, m.b,
             f"start on the plane {m.reason}")
 
 

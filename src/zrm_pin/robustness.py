@@ -509,11 +509,6 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
     """
     arm = an_arm(arm, "robustness")
     tolerances = Tolerances(lc=sigma_lc, m=sigma_m, I=sigma_I, l=sigma_l)
-    if not tolerances.any():
-        d = DEFAULT_TOLERANCES
-        raise SimulationError("every standard deviation is 0 (sigma_lc, sigma_m, sigma_I, sigma_l): each perturbed arm "
-                              "would be the nominal arm; give at least one above 0 (zrm robustness: --sigma-lc and so "
-                              f"on), e.g. the usual tolerances lc {d.lc:g} m, m {d.m:g}, I {d.I:g}, l {d.l:g} m")
     tolerances.check_lengths(arm.params)
     n = count(n, "n", 1, SimulationError, maximum=MAX_RUNS, what="perturbed arms")
     seed = count(seed, "seed", 0, SimulationError, maximum=MAX_SEED)
@@ -544,6 +539,11 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
     from .simulation._inputs import reference_duration
 
     reference_duration(reference, CONTROL_PERIOD)  # the period the plants are simulated at
+    if not tolerances.any():
+        d = DEFAULT_TOLERANCES
+        raise SimulationError("every standard deviation is 0 (sigma_lc, sigma_m, sigma_I, sigma_l): each perturbed arm "
+                              "would be the nominal arm; give at least one above 0 (zrm robustness: --sigma-lc and so "
+                              f"on), e.g. the usual tolerances lc {d.lc:g} m, m {d.m:g}, I {d.I:g}, l {d.l:g} m")
     motion = motion or "the given reference"
     errors = parameter_errors(tolerances, n, seed)
     rows: list[_Row] = [("sample", i, errors[i]) for i in range(n)]

@@ -218,3 +218,68 @@ def test_base_moment_about_its_cm_turns_the_base():
     theta = np.concatenate([[0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(t))])
     peak = np.abs(run.base_pose[:, 2]).max()
     assert np.abs(theta - run.base_pose[:, 2]).max() <= 1e-4 * peak
+
+
+@pytest.fixture(scope="module")
+def loaded_floating():
+    """The exact design with a 0.5 kg payload it is not balanced for, on the 100 kg base: its CM moves, so the base
+    translates under a plane motion."""
+    from zrm_pin.model.hardware import Payload
+
+    return Arm.exact(gravity=False).with_payload(Payload(0.5, 0.0, (0.0, 0.0))).with_base(BASE)
+
+
+def test_goal_is_judged_in_the_inertial_frame(loaded_floating):
+    """On a floating base the goal is the inertial one: the final tip placed by the base's pose (rotated and moved
+    here by hand) misses the goal by the reported error, millimetres, while the base-frame miss is micrometres; the
+    run says it missed, in the inertial frame."""
+    from zrm_pin.cases import case_plane
+    from zrm_pin.simulation.result import GOAL_TIP_TOLERANCE
+
+    arm = loaded_floating
+    run = simulate(arm, build_case("reactionless", arm, b=case_plane(arm)[0]).trajectory)
+    x, y, theta = run.base_pose[-1]
+    rot = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
+    by_hand = float(np.hypot(*(np.array([x, y]) + rot @ run.end_effector[-1] - run.goal_point)))
+    assert run.goal_tip_error == pytest.approx(by_hand, rel=0, abs=1e-12)
+    assert run.base_frame_goal_tip_error < GOAL_TIP_TOLERANCE < 1e-3 < run.goal_tip_error
+    assert not run.goal_reached and run.goal_text.startswith("missed the goal") and "inertial frame" in run.goal_text
+    s = run.summary()
+    assert s["goal_tip_error"] == run.goal_tip_error and s["goal_reached"] is False
+    assert s["base_frame_goal_tip_error"] == run.base_frame_goal_tip_error
+    assert s["base_frame_goal_point"] == run.goal_point.tolist() == s["goal_point"]  # planned with the base at rest
+
+
+def test_rns_goal_in_the_inertial_frame_is_the_point_asked_for(loaded_floating):
+    """A floating reaction null-space path tracks its line in the inertial frame: the goal it is judged on is the
+    point asked for (to 1e-9 m), not its base-frame end (which the base's translation moves by more than 1 mm), and
+    the run reaches it; the inertial tip follows the planned one within the goal tolerance all along."""
+    from zrm_pin.simulation.result import GOAL_TIP_TOLERANCE
+
+    goal = np.array([0.55, 0.9])
+    run = simulate(loaded_floating, plan(loaded_floating, (0.5, 0.5), tuple(goal), method="rns").trajectory)
+    assert float(np.hypot(*(run.judged_goal_point - goal))) < 1e-9
+    assert float(np.hypot(*(run.goal_point - goal))) > 1e-3
+    assert run.goal_reached and run.goal_tip_error < GOAL_TIP_TOLERANCE
+    assert run.summary()["max_inertial_tip_error"] < GOAL_TIP_TOLERANCE
+
+
+def test_cli_names_the_floating_law_and_refuses_what_does_not_run_there(capsys):
+    """`zrm simulate --method rns --base floating` says which law runs (computed torque on the floating model, not
+    the reaction-free feedback of a fixed base); --controller reaction-free there, and --floating-control on a fixed
+    base, are one error line each."""
+    rc, out, _ = _cli(capsys, "simulate", "--method", "rns", "--base", "floating", "--duration", "0.5")
+    head = out.splitlines()[0]
+    assert rc == 0 and "computed torque on the floating model" in head and "--floating-control floating" in head
+    assert "reaction-free" not in head and "inertial frame" in out
+    for argv, needle in ((("--base", "floating", "--controller", "reaction-free"), "fixed base only"),
+                         (("--floating-control", "continuous"), "base is fixed")):
+        rc, out, err = _cli(capsys, "simulate", *argv)
+        assert rc == 2 and out == "" and len(err.strip().splitlines()) == 1 and needle in err
+
+
+def test_floating_control_other_than_the_default_is_refused_on_a_fixed_base():
+    """simulate(..., floating_control="fixed") on a fixed base would be ignored: it is refused in one line."""
+    arm = Arm.exact(gravity=False)
+    with pytest.raises(SimulationError, match="base is fixed"):
+        simulate(arm, build_case("reactionless", arm).trajectory, floating_control="fixed")

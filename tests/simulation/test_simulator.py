@@ -399,3 +399,27 @@ def test_the_given_gains_reach_the_control_loop(exact, backend, gains, Kp, Kd):
     np.testing.assert_allclose(error, sampled_pd(Kp, Kd, e0, len(error), 1e-3), rtol=0, atol=1e-9 * 0.02)
     t = res.t[1:] - res.t[1]
     np.testing.assert_allclose(error, second_order(Kp, Kd, e0, t), rtol=0, atol=0.01 * 0.02)  # ZOH: ~ omega dt
+
+
+@pytest.mark.parametrize("dt", [1e-3, 4e-3])
+def test_a_reference_shorter_than_the_fewest_control_periods_is_refused(exact, dt):
+    """A reference shorter than MIN_CONTROL_STEPS periods is refused on the fixed and the floating base, the bound
+    in seconds and the fix in the line; one exactly that long runs, and so does a short t_end of a long reference;
+    a t_end below one period is refused."""
+    from zrm_pin.model.hardware import FloatingBase
+    from zrm_pin.simulation import MIN_CONTROL_STEPS
+
+    q0 = angles_from_relative(1.7, 1.2, 2.3)  # inside the arm's limits
+    line = LinePath(q0, q0 + 1e-3)  # a small move, so that the shortest timing stays gentle
+    bound = MIN_CONTROL_STEPS * dt
+    floating = exact.without_gravity().with_base(FloatingBase(100.0, 10.0))
+    for arm in (exact, floating):
+        with pytest.raises(SimulationError) as err:
+            simulate(arm, quintic(line, 0.99 * bound), dt=dt)
+        assert_clean_error(err.value, f"less than {MIN_CONTROL_STEPS} control periods", f"at least {bound:.4g} s")
+    run = simulate(exact, quintic(line, bound), dt=dt)
+    assert len(run.t) == MIN_CONTROL_STEPS + 1
+    assert len(simulate(exact, quintic(line, 1.0), dt=dt, t_end=dt).t) == 2
+    with pytest.raises(SimulationError) as err:
+        simulate(exact, quintic(line, 1.0), dt=dt, t_end=0.5 * dt)
+    assert_clean_error(err.value, "shorter than one control period", "t_end")
