@@ -277,3 +277,15 @@ def test_figure_shows_the_budget_and_one_bar_per_parameter(result, tmp_path):
     widths = sorted(p.get_width() for p in bars.patches if isinstance(p, Rectangle))
     expected = sorted(result.one_sigma.values())
     np.testing.assert_allclose(widths, expected, rtol=1e-12)
+
+
+def test_the_readme_states_the_default_tolerances_and_the_shortest_reference():
+    """The README's default tolerances of zrm robustness and its shortest simulated reference are the code's."""
+    from pathlib import Path
+
+    from zrm_pin.simulation import MIN_CONTROL_STEPS
+
+    readme = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    tol = rb.DEFAULT_TOLERANCES
+    assert f"(lc {1e3 * tol.lc:g} mm, m {100 * tol.m:g} %, I {100 * tol.I:g} %, l {1e3 * tol.l:g} mm;" in readme
+    assert f"refuses a reference shorter than {MIN_CONTROL_STEPS} control periods" in readme
