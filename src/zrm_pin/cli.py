@@ -989,9 +989,9 @@ def build_parser() -> argparse.ArgumentParser:
     _output(p, "--png", "write the case's Fig. 5 panel (on a floating base: the base's attitude over time)")
     _add_base(p)
     p.add_argument("--floating-control", choices=("floating", "continuous", "fixed"),
-                   help="with --base floating (refused on a fixed base): computed torque on the floating model at the "
-                   "control rate (default), the same at every integration step (exact tracking), or the fixed-base "
-                   "law")
+                   help="on a floating base (--base floating, or the parameter file's [base]; refused on a fixed "
+                   "base): computed torque on the floating model at the control rate (default), the same at every "
+                   "integration step (exact tracking), or the fixed-base law")
     p = command("reproduce", _cmd_reproduce, "reproduce the paper into a report folder (the main job)",
                 json_flag=False)
     _output(p, "--out", "report folder (default zrm-report); built beside it and swapped in whole, replacing an "

@@ -10,7 +10,9 @@ residual from its parameters; given a :class:`~zrm_pin.model.robot.Robot`, which
 the design by the off-diagonal H and the CM offset Pinocchio measures along the run, and the residual is
 None (simulate the arm to see it).
 
-Before it runs, :func:`simulate` checks the reference against the limits, densely: given an arm, its
+A reference shorter than :data:`MIN_CONTROL_STEPS` control periods is refused (the loop would sample it a few times
+and ask for torques that grow as 1/duration^2). Before it runs, :func:`simulate` checks the reference against the
+limits, densely: given an arm, its
 joint limits (:meth:`~zrm_pin.limits.Limits.admits`: the alpha limits and every parallelogram the
 margin from flat); given a robot, which carries no joint limits, the loop-closure singularities alone
 (:data:`SINGULARITIES`). A reference that leaves them is refused, or with ``on_limits="warn"`` simulated
@@ -31,7 +33,8 @@ most 0.2 % of its peak, so the figures show the mechanism, not the integrator.
 A floating base. Given an arm on a free-floating base (:meth:`~zrm_pin.arm.Arm.with_base`), :func:`simulate`
 runs the floating loop instead (:mod:`~zrm_pin.simulation.floating`: the 12-velocity model, RK4 with
 ``pin.integrate``, Python only), with the same checks of the reference, and the result carries the base's pose,
-the total momentum and the inertial tip (:meth:`SimulationResult.base_summary`). The controller is
+the total momentum and the inertial tip (:meth:`SimulationResult.base_summary`), and judges the goal in the inertial
+frame (:attr:`SimulationResult.inertial_reference_tip`). The controller is
 ``floating_control``: computed torque on the floating model (the default) or the fixed-base law. Friction
 compensation, another controller's model, the reaction-free law, an initial offset and sub-steps are for the
 fixed base and are refused there.
