@@ -583,9 +583,8 @@ _FLOATING_LAWS = {"floating": "computed torque on the floating model, held over 
 #: Summary keys ``zrm simulate`` leaves out of its console rows: the head states them (the goal line, the law),
 #: or they repeat another row (the momentum-change moment is the dynamic base moment).
 _SIMULATE_STATED = frozenset({"b", "plane_reason", "control", "floating_control", "goal_reached", "goal_tip_error",
-                              "goal_joint_error",
-                              "goal_tip_tolerance", "goal_joint_tolerance", "peak_momentum_moment",
-                              "base_frame_goal_tip_error"})
+                              "goal_joint_error", "goal_tip_tolerance", "goal_joint_tolerance",
+                              "base_frame_goal_tip_error", "peak_momentum_moment"})
 
 
 def _simulate_rows(summary: dict[str, Any], arm: Arm) -> dict[str, Any]:
@@ -604,6 +603,7 @@ def _gravity_text(arm: Arm) -> str:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> None:
+    from .errors import SimulationError
     from .report import simulation_csv
     from .show.figures import plot_attitude, plot_cases, save_png
     from .simulation import simulate
@@ -611,11 +611,11 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
     _outputs(args, "csv", "png")
     arm = _arm(args)
     if arm.base is None and args.floating_control is not None:
-        raise PlanningError(f"--floating-control {args.floating_control} chooses the law on a floating base, and this "
-                            "arm's base is fixed; add --base floating, or leave --floating-control out")
+        raise SimulationError(f"--floating-control {args.floating_control} chooses the law on a floating base, and "
+                              "this arm's base is fixed; add --base floating, or leave --floating-control out")
     if arm.base is not None and args.controller == "reaction-free":
-        raise PlanningError("--controller reaction-free runs on a fixed base only; on a floating base "
-                            "--floating-control chooses the law (floating, continuous or fixed)")
+        raise SimulationError("--controller reaction-free runs on a fixed base only; on a floating base "
+                              "--floating-control chooses the law (floating, continuous or fixed)")
     name, description, reference, b, plane = _reference(args, arm)
     if args.controller is None:  # an RNS motion is reaction-free only if its feedback is too (fixed base only)
         args.controller = "reaction-free" if args.method == "rns" and arm.base is None else "computed-torque"
