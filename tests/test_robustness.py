@@ -198,9 +198,14 @@ def test_progress_counts_every_run(arm, reference):
     ({"n": True}, "n ="), ({"n": rb.MAX_RUNS + 1}, "n ="), ({"seed": -1}, "seed"), ({"seed": 2**40}, "seed"),
     ({"seed": 1.0}, "seed"), ({"workers": 0}, "workers"), ({"linear": "yes"}, "linear"), ({"progress": 3}, "progress"),
     ({"reference": "a motion"}, "reference"), ({"motion": 3}, "motion"),
+    ({"duration_s": 1e-6}, "less than 10 control periods"), ({}, "every standard deviation is 0"),
 ])
 def test_bad_input_is_a_one_line_error(arm, kwargs, needle):
-    """Bad tolerances, counts, seeds, budgets, workers, flags and references raise one line naming them."""
+    """Bad tolerances (or none), counts, seeds, budgets, workers, flags and references (or one too short to
+    control) raise one line naming them."""
+    if "duration_s" in kwargs:  # a motion shorter than ten control periods, with a tolerance given
+        kwargs = {"reference": build_case("reactionless", arm, duration=kwargs["duration_s"]).trajectory,
+                  "sigma_lc": 1e-3}
     with pytest.raises(SimulationError) as info:
         rb.robustness(arm, **kwargs)
     text = str(info.value)
@@ -272,3 +277,15 @@ def test_figure_shows_the_budget_and_one_bar_per_parameter(result, tmp_path):
     widths = sorted(p.get_width() for p in bars.patches if isinstance(p, Rectangle))
     expected = sorted(result.one_sigma.values())
     np.testing.assert_allclose(widths, expected, rtol=1e-12)
+
+
+def test_the_readme_states_the_default_tolerances_and_the_shortest_reference():
+    """The README's default tolerances of zrm robustness and its shortest simulated reference are the code's."""
+    from pathlib import Path
+
+    from zrm_pin.simulation import MIN_CONTROL_STEPS
+
+    readme = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    tol = rb.DEFAULT_TOLERANCES
+    assert f"(lc {1e3 * tol.lc:g} mm, m {100 * tol.m:g} %, I {100 * tol.I:g} %, l {1e3 * tol.l:g} mm;" in readme
+    assert f"refuses a reference shorter than {MIN_CONTROL_STEPS} control periods" in readme
