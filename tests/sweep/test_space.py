@@ -11,6 +11,7 @@ import pytest
 from zrm_pin import TABLE_I
 from zrm_pin.errors import InputFileError, ZrmError
 from zrm_pin.model.parameters import save_params
+from zrm_pin.robustness import DEFAULT_TOLERANCES
 from zrm_pin.sweep.space import (
     MAX_PAYLOAD,
     MAX_SEED,
@@ -287,3 +288,14 @@ def test_the_readme_s_bounds_are_the_code_s():
     for key in ("sigma_lc", "sigma_l"):
         assert f"at most {MAX_SIGMA_LENGTH_SHARE:g} of the shortest link" in rows[f"`robustness.{key}`"]
     assert f"at most {MAX_SPACE_BYTES // 1024} KiB" in readme_section("The space file")
+
+
+def test_a_robustness_table_with_every_sigma_at_zero_is_refused_when_the_space_is_read():
+    """A [robustness] table whose four standard deviations are all 0 (identical arms) is refused at once, naming
+    the keys; one left out takes zrm robustness's usual tolerance."""
+    zeros = {"sigma_lc": 0.0, "sigma_m": 0.0, "sigma_I": 0.0, "sigma_l": 0.0}
+    with pytest.raises(SweepError, match="every standard deviation is 0.*sigma_lc, sigma_m, sigma_I, sigma_l"):
+        parse_space({"vary": {"l1": [0.4, 0.6]}, "robustness": zeros})
+    one_left = {k: v for k, v in zeros.items() if k != "sigma_m"}
+    rob = parse_space({"vary": {"l1": [0.4, 0.6]}, "robustness": one_left}).robustness
+    assert rob is not None and rob.sigma_m == DEFAULT_TOLERANCES.m > 0 and rob.sigma_lc == 0.0

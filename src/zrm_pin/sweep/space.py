@@ -39,6 +39,7 @@ README's section on the space file tabulates every key with its unit, default an
     [robustness]                # optional: the p95 of the peak base moment over perturbed arms
     n = 20                      # perturbed arms per design
     sigma_lc = 1e-3             # and sigma_m, sigma_I, sigma_l, seed, budget as zrm robustness takes them
+                                # (each sigma defaults to zrm robustness's usual tolerance)
 
 A parameter set's lengths are tied by the parallelograms (``l1 = l4 = l6``, ``l5 = l8``, ``l3 = l7``,
 :data:`~zrm_pin.model.parameters.SHARED_LENGTHS`): varying ``l1`` moves ``l4`` and ``l6`` with it, and naming
@@ -77,6 +78,7 @@ from ..files import read_bounded
 from ..limits import DEFAULT_LIMITS, Limits
 from ..model.hardware import Friction, Motors, Payload
 from ..model.parameters import SHARED_LENGTHS, TABLE_I, Params, bound_problem, load_design
+from ..robustness import DEFAULT_TOLERANCES, MAX_RUNS, Tolerances
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -159,10 +161,10 @@ class Robustness:
 
     n: int = 20
     seed: int = 0
-    sigma_lc: float = 0.0
-    sigma_m: float = 0.0
-    sigma_I: float = 0.0  # noqa: N815 - the option's name
-    sigma_l: float = 0.0
+    sigma_lc: float = DEFAULT_TOLERANCES.lc
+    sigma_m: float = DEFAULT_TOLERANCES.m
+    sigma_I: float = DEFAULT_TOLERANCES.I  # noqa: N815 - the option's name
+    sigma_l: float = DEFAULT_TOLERANCES.l
     budget: float = 1e-6
 
     def kwargs(self) -> dict[str, Any]:
@@ -473,7 +475,7 @@ def _objectives() -> tuple[str, ...]:
 
 def _robustness(name: str, t: dict[str, Any]) -> Robustness:
     _keys(name, "[robustness]", t, _ROBUSTNESS_KEYS)
-    from ..robustness import MAX_RUNS
+
 
     kw: dict[str, Any] = {}
     for key in ("n", "seed"):
@@ -491,11 +493,13 @@ def _robustness(name: str, t: dict[str, Any]) -> Robustness:
             kw[key] = _real(name, f"robustness.{key}", t[key])
             if kw[key] < 0:
                 raise SweepError(f"{name}: robustness.{key} = {shown(kw[key])} must be >= 0")
-    from ..robustness import Tolerances
-
+    rob = Robustness(**kw)
     try:
-        Tolerances(lc=kw.get("sigma_lc", 0.0), m=kw.get("sigma_m", 0.0), I=kw.get("sigma_I", 0.0),
-                   l=kw.get("sigma_l", 0.0))
+        tolerances = Tolerances(lc=rob.sigma_lc, m=rob.sigma_m, I=rob.sigma_I, l=rob.sigma_l)
     except ZrmError as exc:
         raise SweepError(f"{name}: [robustness]: {exc}") from None
-    return Robustness(**kw)
+    if not tolerances.any():
+        raise SweepError(f"{name}: [robustness]: every standard deviation is 0, so each perturbed arm would be the "
+                         "nominal one; give at least one of sigma_lc, sigma_m, sigma_I, sigma_l above 0, or leave "
+                         "them out for the usual tolerances")
+    return rob
