@@ -821,7 +821,7 @@ def _cpu_clock() -> tuple[float, float, float] | None:
     """Return (wall [s], CPU time of this process and its children [s], busy CPU time of the whole machine [s]),
     or None where psutil cannot tell."""
     try:
-        import psutil  # type: ignore[import-untyped,unused-ignore]  # a dependency of Dask's distributed
+        import psutil  # type: ignore[import-untyped,unused-ignore]
     except ImportError:  # pragma: no cover - distributed brings it
         return None
     try:
