@@ -106,7 +106,7 @@ def test_plan_toppra_json_and_csv(tmp_path):
     assert all(pk <= lim * 1.005 for pk, lim in zip(s["peak_torque"], (0.5, 0.3, 0.4), strict=True))
     assert s["peak_base_moment"] < 1e-10
     rows = csv.read_text().splitlines()
-    assert rows[0].startswith("t,q1,q2,q3") and len(rows) == s["samples"] + 1
+    assert rows[0].startswith("t [s],q1 [rad],q2 [rad],q3 [rad]") and len(rows) == s["samples"] + 1
 
 
 def test_plan_without_b_says_which_and_why():

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -202,3 +204,24 @@ def test_rns_start_configuration_must_reach_the_start(table_i_space):
     assert "\n" not in str(err.value)
     ok = plan(arm, POINT_A, POINT_B, method="rns", q_start=q0)
     np.testing.assert_allclose(ok.q[0], q0, atol=1e-12)
+
+
+def test_csv_headers_state_their_units_and_the_columns_are_the_samples(design):
+    """Every header of Motion.csv() is ``name [unit]`` with the SI unit of its quantity, and each column read back
+    by its name is the motion's samples (angles in rad, rates in rad/s, torques and moments in N m)."""
+    m = plan(design, (0.5, 0.5), (0.55, 0.9), b=2.4)
+    lines = m.csv().splitlines()
+    heads = lines[0].split(",")
+    parsed = [re.fullmatch(r"([a-z_0-9]+) \[([^\]]+)\]", h) for h in heads]
+    assert all(parsed), heads
+    names = [p.group(1) for p in parsed]
+    units = dict(p.groups() for p in parsed)
+    expected = {"t": "s", "q": "rad", "qd": "rad/s", "qdd": "rad/s^2", "tau": "N m", "f": "N", "n": "N m"}
+    for name, unit in units.items():
+        assert unit == expected[name.rstrip("123xyz")], (name, unit)
+    data = np.loadtxt(lines[1:], delimiter=",")
+    column = {name: data[:, i] for i, name in enumerate(names)}
+    np.testing.assert_allclose(column["t"], m.t, rtol=1e-11, atol=1e-12)
+    np.testing.assert_allclose(column["q2"], m.q[:, 1], rtol=1e-11)
+    np.testing.assert_allclose(column["tau3"], m.tau[:, 2], rtol=1e-11, atol=1e-15)
+    np.testing.assert_allclose(column["fy"], m.wrench[:, 1], rtol=1e-11, atol=1e-15)

@@ -16,10 +16,12 @@ import numpy as np
 import pytest
 
 from zrm_pin import TABLE_I, Arm, InputFileError, analytic
-from zrm_pin.cases import CASES
+from zrm_pin.cases import CASES, build_case
+from zrm_pin.model.hardware import FloatingBase
 from zrm_pin.model.robot import load_robot
 from zrm_pin.planning.kinematics import forward_kinematics
-from zrm_pin.report import COMPARISON_PAGE, FIGURES, format_summary, report_files, reproduce
+from zrm_pin.report import COMPARISON_PAGE, FIGURES, format_summary, report_files, reproduce, simulation_csv
+from zrm_pin.simulation import simulate
 
 #: A number as the report prints it: 0.484, 1.2e-05, 4.7e+12 (integers are counts, equation and figure numbers).
 NUMBER = re.compile(r"(?<![\w.])-?(?:\d+\.\d+(?:e[-+]?\d+)?|\d+e[-+]?\d+)(?![\w.])")
@@ -294,3 +296,25 @@ def test_the_reaction_null_space_section_holds_what_issue_14_requires(report):
     for c in (nd["controllers"], nd["controllers_mass_error"]):
         assert c["reaction_free"]["peak_base_moment"] <= 1e-8 < 1e-3 < c["computed_torque"]["peak_base_moment"]
     assert nd["controllers"]["reaction_free"]["goal_tip_error"] <= 1e-5
+
+
+def test_simulation_csv_headers_state_their_units_and_the_columns_are_the_run():
+    """Every header of simulation_csv is ``name [unit]`` with its quantity's SI unit (a floating base's pose and the
+    inertial tip too), and each column read back by its name is the run's samples."""
+    arm = Arm.exact(gravity=False).with_base(FloatingBase(100.0, 10.0))
+    res = simulate(arm, build_case("cartesian", arm, duration=0.3).trajectory)
+    lines = simulation_csv(res).splitlines()
+    parsed = [re.fullmatch(r"([a-z_0-9]+) \[([^\]]+)\]", h) for h in lines[0].split(",")]
+    assert all(parsed), lines[0]
+    units = {p.group(1): p.group(2) for p in parsed}
+    expected = {"t": "s", "q": "rad", "q_ref": "rad", "qd": "rad/s", "qdd": "rad/s^2", "tau": "N m", "f": "N",
+                "n": "N m", "closure_gap": "m", "base_": "m", "base_theta": "rad", "tip_": "m"}
+    for name, unit in units.items():
+        key = name if name in expected else name.rstrip("123xyz")
+        assert unit == expected[key], (name, unit)
+    data = np.loadtxt(lines[1:], delimiter=",")
+    column = {p.group(1): data[:, i] for i, p in enumerate(parsed)}
+    np.testing.assert_allclose(column["q_ref1"], res.q_ref[:, 0], rtol=1e-11)
+    np.testing.assert_allclose(column["nz"], res.wrench[:, 5], rtol=1e-11, atol=1e-15)
+    np.testing.assert_allclose(column["base_theta"], res.base_pose[:, 2], rtol=1e-11, atol=1e-20)
+    np.testing.assert_allclose(column["tip_y"], res.inertial_tip[:, 1], rtol=1e-11)

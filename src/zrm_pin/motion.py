@@ -128,9 +128,10 @@ class Motion:
         return () if self.reaction.reactionless else (self.reaction.text,)
 
     def csv(self) -> str:
-        """Return the samples as CSV: t, q, qd, qdd, tau, base wrench (SI units)."""
-        head = (["t"] + [f"{v}{i}" for v in ("q", "qd", "qdd", "tau") for i in (1, 2, 3)]
-                + ["fx", "fy", "fz", "nx", "ny", "nz"])
+        """Return the samples as CSV: t, q, qd, qdd, tau, base wrench, each header ``name [unit]`` (SI units)."""
+        head = (["t [s]"] + [f"{v}{i} [{unit}]" for v, unit in (("q", "rad"), ("qd", "rad/s"), ("qdd", "rad/s^2"),
+                                                                ("tau", "N m")) for i in (1, 2, 3)]
+                + [f"{f} [N]" for f in ("fx", "fy", "fz")] + [f"{n} [N m]" for n in ("nx", "ny", "nz")])
         return csv_text(head, [self.t, self.q, self.qd, self.qdd, self.tau, self.wrench])
 
 

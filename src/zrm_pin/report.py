@@ -231,12 +231,15 @@ def largest_q1(arm: Arm, point: tuple[float, float]) -> float:
 
 def simulation_csv(res: SimulationResult) -> str:
     """Return a simulated run as CSV: t, q, qd, qdd, q_ref, tau, base wrench, closure gap (SI units); on a floating
-    base also the base's pose (x, y [m], theta [rad]) and the tip in the inertial frame [m]."""
-    head = (["t"] + [f"{v}{i}" for v in ("q", "qd", "qdd", "q_ref", "tau") for i in (1, 2, 3)]
-            + ["fx", "fy", "fz", "nx", "ny", "nz", "closure_gap"])
+    base also the base's pose (x, y [m], theta [rad]) and the tip in the inertial frame [m]. Each header is
+    ``name [unit]``."""
+    head = (["t [s]"] + [f"{v}{i} [{unit}]" for v, unit in (("q", "rad"), ("qd", "rad/s"), ("qdd", "rad/s^2"),
+                                                            ("q_ref", "rad"), ("tau", "N m")) for i in (1, 2, 3)]
+            + [f"{f} [N]" for f in ("fx", "fy", "fz")] + [f"{n} [N m]" for n in ("nx", "ny", "nz")]
+            + ["closure_gap [m]"])
     columns = [res.t, res.q, res.qd, res.qdd, res.q_ref, res.tau, res.wrench, res.closure_violation]
     if res.base_pose is not None and res.inertial_tip is not None:
-        head += ["base_x", "base_y", "base_theta", "tip_x", "tip_y"]
+        head += ["base_x [m]", "base_y [m]", "base_theta [rad]", "tip_x [m]", "tip_y [m]"]
         columns += [res.base_pose, res.inertial_tip]
     return csv_text(head, columns)
 

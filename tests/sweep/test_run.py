@@ -140,7 +140,21 @@ def test_a_separate_cluster_started_with_dask_s_commands_gives_the_same_table(sp
 
 
 def _rows(folder: Path) -> list[dict[str, str]]:
-    return list(csv.DictReader(io.StringIO((folder / "designs.csv").read_text())))
+    """Return designs.csv's rows by column name (each header ``name [unit]`` read as its name)."""
+    return [{k.split(" [")[0]: v for k, v in row.items()}
+            for row in csv.DictReader(io.StringIO((folder / "designs.csv").read_text()))]
+
+
+def test_every_csv_header_states_the_parquet_files_unit(one_worker):
+    """Each header of designs.csv is ``name [unit]``, its name the Parquet column's and its unit the Parquet field's
+    unit (``-`` where that is a count, a ratio, a flag or text)."""
+    heads = (one_worker / "designs.csv").read_text().splitlines()[0].split(",")
+    schema = pq.read_table(one_worker / "designs.parquet").schema
+    assert len(heads) == len(schema.names)
+    for head, name in zip(heads, schema.names, strict=True):
+        unit = schema.field(name).metadata[b"unit"].decode() or "-"
+        assert head == f"{name} [{unit}]"
+    assert "area [m^2]" in heads and "duration [s]" in heads and "feasible [-]" in heads
 
 
 def test_every_design_is_a_row_and_the_infeasible_ones_say_why(one_worker):

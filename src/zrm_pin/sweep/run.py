@@ -178,13 +178,17 @@ class SweepResult:
         return pa.Table.from_arrays(arrays, schema=schema)
 
     def csv(self) -> str:
-        """Return the table as CSV text (floats written exactly, ``repr``; NaN empty; flags true/false)."""
+        """Return the table as CSV text (floats written exactly, ``repr``; NaN empty; flags true/false).
+
+        Each header is ``name [unit]`` (the Parquet file's unit, ``-`` for a count, a ratio, a flag or text).
+        """
         import csv
         import io
 
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
-        w.writerow(self.columns)
+        units = {"index": "", **{v: _unit(v) for v in self.space.variables}, **COLUMNS}
+        w.writerow([f"{c} [{units[c] or '-'}]" for c in self.columns])
         for r in self.rows:
             w.writerow([_cell(r[c]) for c in self.columns])
         return buf.getvalue()
