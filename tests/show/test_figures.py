@@ -23,6 +23,7 @@ from zrm_pin.planning.kinematics import forward_kinematics
 from zrm_pin.planning.reach import reach
 from zrm_pin.planning.selfmotion import self_motion
 from zrm_pin.show.figures import DPI, plot_cases, plot_reach, plot_trajectory, save_png
+from zrm_pin.show.links import link_segments
 
 POINT_A, POINT_B = (0.50, 0.50), (0.55, 0.90)
 SPLIT_A, SPLIT_B = (0.4924, -0.0053), (0.6222, -0.0460)  # common planes where no motion joins them, and others
@@ -120,6 +121,11 @@ def test_reach_legend_lists_exactly_the_drawn_branches_and_points(arm, tmp_path,
     branches = {p.branch for point in (start, goal) for p in self_motion(arm, point)}
     expected = {{"elbow+": "-", "elbow-": "--"}[b] for b in branches}
     handles = _handles(fig)
+    absent = {"elbow+", "elbow-"} - branches
+    notes = [h for h in handles if h.get_label().startswith("no ")]  # a branch the legend says is not drawn
+    assert len(notes) == (1 if branches and absent else 0)
+    assert all(branch in notes[0].get_label() for branch in absent) if notes else True
+    assert all(branch not in notes[0].get_label() for branch in branches) if notes else True
     black = [h for h in handles if isinstance(h, Line2D) and _rgb(h) == (0.0, 0.0, 0.0) and h.get_linestyle() != ":"]
     assert {h.get_linestyle() for h in black} == expected
     ax = fig.axes[0]
@@ -128,7 +134,7 @@ def test_reach_legend_lists_exactly_the_drawn_branches_and_points(arm, tmp_path,
     patch_colours = {_rgb(h) for h in handles if isinstance(h, Patch)}
     assert curve_colours and curve_colours <= patch_colours
     for handle in handles:  # every shade in the legend is drawn
-        if isinstance(handle, Patch) and _rgb(handle) not in curve_colours:
+        if isinstance(handle, Patch) and _rgb(handle) not in curve_colours and handle not in notes:
             assert any(_rgb(p) == _rgb(handle) for p in ax.patches), handle.get_label()
     labels = " ".join(h.get_label() for h in handles)
     assert (b_mark is None) == ("plane b =" not in labels)
@@ -152,7 +158,7 @@ def test_reach_legend_lists_exactly_the_drawn_branches_and_points(arm, tmp_path,
 def test_cases_share_the_torque_scale_and_the_picture_scale(arm, runs):
     """The torque panels of Fig. 5 share one y range covering every case; the snapshot panels share their limits."""
     fig = _drawn(plot_cases(arm, runs, "two motions"))
-    tops = [ax for ax in fig.axes if ax.get_title().endswith("links 1, 5, 9")]
+    tops = [ax for ax in fig.axes if ax.get_title().endswith("the nine links")]
     plots = [ax for ax in fig.axes if ax not in tops]
     assert len(tops) == len(plots) == 2
     assert plots[0].get_ylim() == plots[1].get_ylim()
@@ -263,3 +269,30 @@ def test_save_png_gives_the_same_bytes_for_the_same_figure_with_no_text(runs, tm
     kinds = _png_chunks(first)
     assert kinds[0] == b"IHDR" and kinds[-1] == b"IEND" and b"IDAT" in kinds
     assert not {b"tEXt", b"zTXt", b"iTXt", b"tIME"} & set(kinds), kinds
+
+
+def test_cases_snapshots_draw_all_nine_links_where_the_robot_puts_them(arm, runs):
+    """Each snapshot of Fig. 5 draws nine segments in their set's colours whose ends are the robot's link ends
+    (Pinocchio), link 9's free end the forward kinematics' tip, so that the three parallelograms close."""
+    snapshots = 4
+    fig = _drawn(plot_cases(arm, runs, snapshots=snapshots))
+    top = next(ax for ax in fig.axes if ax.get_title().startswith("(a1)"))
+    links = [line for line in top.lines if line.get_linestyle() == "-" and line.get_marker() in ("None", "", None)]
+    assert len(links) == 9 * snapshots
+    run = runs["small"]
+    picks = np.linspace(0, len(run.t) - 1, snapshots).astype(int)
+    sets = arm.robot.mechanism.link_sets
+    for j, k in enumerate(picks):
+        drawn = links[9 * j: 9 * (j + 1)]
+        segments = link_segments(arm.robot, run.q[k])
+        assert len(segments) == 9
+        for line, (name, (a, b)) in zip(drawn, segments.items(), strict=True):
+            np.testing.assert_allclose(np.column_stack([line.get_xdata(), line.get_ydata()]), [a, b], atol=1e-12)
+            assert _rgb(line) == tuple(np.round(SET_COLOURS[sets[name]][:3], 3))
+        ends = np.array([p for a, b in segments.values() for p in (a, b)])
+        tip = forward_kinematics(arm, run.q[k])
+        assert np.min(np.linalg.norm(ends - tip, axis=1)) < 1e-9  # link 9 ends at the tip of Eq. (16)
+    labels = " ".join(h.get_label() for h in _handles(fig))
+    for group in (1, 2, 3):
+        names = sorted(link.removeprefix("link") for link, g in sets.items() if g == group)
+        assert all(n in labels for n in names) and f"set {group}" in labels

@@ -8,10 +8,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from zrm_pin import Arm
 from zrm_pin.errors import ViewerError
 from zrm_pin.model.robot import load_robot
 from zrm_pin.model.urdf import SET_COLOURS
-from zrm_pin.show.links import Links
+from zrm_pin.planning.kinematics import forward_kinematics
+from zrm_pin.show.links import Links, link_segments
 
 from .support import children, matrix, recording_visualizer, visual_placements
 
@@ -129,3 +131,25 @@ def test_an_odd_link_name_stays_on_one_line():
         with pytest.raises(ViewerError, match=r"is a <mesh>; the viewer draws box, cylinder and sphere") as info:
             _check_visual_tags(xml)
         assert "\n" not in str(info.value) and "None" not in str(info.value)
+
+
+def test_link_segments_follow_their_set_angle_and_close_the_parallelograms(robot):
+    """At random configurations each of the nine segments runs along its set's absolute angle q_i, link 9 ends at
+    the tip of Eq. (16), and the links a closure joins share an end (the parallelograms close)."""
+    arm = Arm.exact()
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q = np.array([1.69, 3.72, 2.18]) + rng.uniform(-0.3, 0.3, 3)
+        segments = link_segments(arm.robot, q)
+        assert list(segments) == [f"link{i}" for i in range(1, 10)]
+        for name, (a, b) in segments.items():
+            angle = q[arm.robot.mechanism.link_sets[name] - 1]
+            d = (b - a) / np.linalg.norm(b - a)
+            assert abs(d[0] * np.sin(angle) - d[1] * np.cos(angle)) < 1e-12, name  # parallel to (cos q, sin q)
+        tip = forward_kinematics(arm, q)
+        assert min(np.linalg.norm(p - tip) for p in segments["link9"]) < 1e-12
+        for one, other in (("link4", "link5"), ("link6", "link7"), ("link7", "link8"), ("link8", "link9")):
+            gaps = [np.linalg.norm(p - r) for p in segments[one] for r in segments[other]]
+            assert min(gaps) < 1e-12, (one, other)
+    with pytest.raises(ViewerError):
+        link_segments(arm.robot, [1.0, np.nan, 2.0])

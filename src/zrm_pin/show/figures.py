@@ -4,19 +4,25 @@
   [rad] over each point's self-motion, with the common ``b`` range shaded.
 * :func:`plot_workspace` (Fig. 4): the reactionless workspace of one plane in
   the Cartesian plane [m], with optional labelled points.
-* :func:`plot_cases` (Fig. 5): snapshots of links 1, 5, 9 and the motor
-  torques and base moment [N m] against time [s], one column per case, the
-  torque panels on one y scale.
+* :func:`plot_cases` (Fig. 5): snapshots of all nine links (placed by the
+  robot's own forward kinematics, :func:`zrm_pin.show.links.link_segments`) and
+  the motor torques and base moment [N m] against time [s], one column per
+  case, the torque panels on one y scale.
 * :func:`plot_trajectory`: one timed trajectory (angles, torques with their
   limits, base moment).
 * :func:`plot_robustness` (``zrm robustness --png``): :func:`plot_peak_histogram`,
   the peak base moment [N m] of the perturbed arms against the budget, beside
-  :func:`plot_sensitivity`, the moment each tolerance causes alone.
+  :func:`plot_sensitivity`, the moment each tolerance causes alone; the peaks on
+  a log axis, so that a budget far below them is still seen.
 * :func:`plot_pareto` (``zrm sweep``): a design sweep's fronts, the workspace
-  area against the added inertia and against the motion time, the base design marked.
+  area against the added inertia and against the motion time, each front design
+  numbered, the base design marked.
+* :func:`plot_attitude`: a floating base's attitude, in the unit of its axis.
 
 Every figure explains itself: each colour, line style and fading has a legend
-entry, the legends sit outside the data (right of the axes), long titles wrap,
+entry, the legends sit outside the data (right of the axes, or below them in the
+two-panel figures of ``zrm robustness`` and ``zrm sweep``), long titles wrap
+between phrases,
 and at the default size and :data:`DPI` a figure is at least 1600 px wide.
 Each returns a :class:`matplotlib.figure.Figure`; :func:`plot_reach` and
 :func:`plot_workspace` can draw into an existing ``ax`` instead. Save with
@@ -50,6 +56,7 @@ from ..planning.selfmotion import self_motion
 from ..planning.workspace import Workspace
 from ..robustness import KINDS, PARAMETER_KINDS, PARAMETERS, RobustnessResult
 from ..simulation import SimulationResult
+from .links import link_segments
 
 __all__ = ["DPI", "plot_attitude", "plot_cases", "plot_pareto", "plot_peak_histogram", "plot_reach", "plot_robustness",
            "plot_sensitivity", "plot_trajectory", "plot_workspace", "save_png"]
@@ -69,9 +76,8 @@ _BRANCH_STYLES = {"elbow+": ("-", "solid"), "elbow-": ("--", "dashed")}
 #: Characters of a wrapped title per inch of figure width (12 pt text is about 11).
 _TITLE_CHARS_PER_INCH = 9
 
-#: The links of a snapshot (Fig. 5): link set, line width [pt] and legend entry.
-_SNAPSHOT_LINKS = ((1, 2.6, "link 1 (set 1, turns with q1)"), (2, 2.0, "link 5 (set 2, turns with q2)"),
-                   (3, 1.6, "link 9 (set 3, turns with q3)"))
+#: Line width of each link set in a snapshot (Fig. 5) [pt].
+_SET_WIDTHS = {1: 2.4, 2: 1.9, 3: 1.5}
 
 #: Longest line of a legend entry before it wraps [characters].
 _LEGEND_CHARS = 50
@@ -95,19 +101,30 @@ def _set_colour(group: int) -> tuple[float, float, float]:
     return (r, g, b)
 
 
-def _legend_outside(ax: Axes, handles: Sequence[Artist] | None = None) -> Legend:
-    """Put the legend of ``ax`` right of it, outside the data (constrained layout makes room)."""
+def _legend_outside(ax: Axes, handles: Sequence[Artist] | None = None, below: bool = False) -> Legend:
+    """Put the legend of ``ax`` right of it, or ``below`` it (in two columns), outside the data (constrained
+    layout makes room)."""
     if handles is None:
         handles = ax.get_legend_handles_labels()[0]
+    if below:
+        return ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.1), borderaxespad=0.0,
+                         fontsize="small", ncols=2)
     return ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
                      fontsize="small")
 
 
+def _phrase(text: str) -> str:
+    """Return ``text`` as one phrase that a wrapped title never breaks (its spaces made non-breaking)."""
+    return text.replace(" ", "\u00a0")
+
+
 def _suptitle(fig: Figure, title: str) -> None:
-    """Give the figure a title wrapped to its width (never cut at the edges)."""
+    """Give the figure a title wrapped to its width (never cut at the edges); each line of ``title`` wraps on
+    its own, and a :func:`_phrase` stays whole."""
     if title:
         width = max(20, int(fig.get_figwidth() * _TITLE_CHARS_PER_INCH))
-        fig.suptitle(textwrap.fill(title, width=width))
+        fig.suptitle("\n".join(textwrap.fill(line, width=width, break_long_words=False)
+                               for line in title.split("\n")))
 
 
 def _entry(what: str, values: str) -> str:
@@ -126,7 +143,8 @@ def plot_reach(
     """Plot feasible ``q1`` against ``b`` for two points, common ``b`` range shaded (Fig. 3).
 
     Colour tells the point (blue start, red goal), line style the branch (solid elbow+,
-    dashed elbow-); grey shades the planes on which a reactionless motion joins the points,
+    dashed elbow-; a branch with no admissible configuration of either point is not drawn, and the
+    legend says so); grey shades the planes on which a reactionless motion joins the points,
     hatching the common planes on which none does (the points lie in pieces apart), blue the start
     q1 from which the goal is reachable. The legend, right of the axes, lists only what is drawn.
 
@@ -154,6 +172,10 @@ def plot_reach(
             missing.append(label)
     styles: list[Artist] = [Line2D([], [], color="k", ls=style, lw=1.8, label=f"{word}: {branch} branch")
                             for branch, (style, word) in _BRANCH_STYLES.items() if branch in branches]
+    absent = [branch for branch in _BRANCH_STYLES if branch not in branches]
+    if branches and absent:  # say why the other branch is not drawn, with no line style of its own
+        styles.append(Patch(color="none", label=f"no {' or '.join(absent)} branch: neither point\n"
+                            "has one within the joint limits"))
     shades: list[Artist] = []
     for intervals, style, label in (
             (r.connected_b, {"color": "0.8", "alpha": 0.6}, "b where a motion joins them"),
@@ -237,21 +259,29 @@ def _polygon_path(poly: Any) -> MplPath:
     return MplPath(verts, codes)
 
 def _snapshot(ax: Axes, arm: Arm, q: NDArray[np.float64], shade: float) -> None:
-    """Draw links 1, 5 and 9 (the paper's snapshots) for one configuration, at opacity ``shade``."""
-    l1, l2, l3, l5, l9 = arm.params.l[0], arm.params.l[1], arm.params.l[2], arm.l5, arm.l9
-    e1, e2, e3 = (np.array([np.cos(a), np.sin(a)]) for a in q)
-    P = l1 * e1
-    S = P - l5 * e2
-    ends = ((np.zeros(2), P), (P + l2 * e2, S), (S + l3 * e3, S - l9 * e3))
-    for (a, b), (group, width, _) in zip(ends, _SNAPSHOT_LINKS, strict=True):
-        ax.plot(*np.array([a, b]).T, color=_set_colour(group), alpha=shade, lw=width, solid_capstyle="round")
+    """Draw all nine links for one configuration, at opacity ``shade``, each in its set's colour, placed by the
+    robot's forward kinematics (:func:`~zrm_pin.show.links.link_segments`): the parallelograms close."""
+    sets = arm.robot.mechanism.link_sets
+    for link, (a, b) in link_segments(arm.robot, q).items():
+        group = sets[link]
+        ax.plot(*np.array([a, b]).T, color=_set_colour(group), alpha=shade, lw=_SET_WIDTHS[group],
+                solid_capstyle="round")
 
 
-def _snapshot_legend(snapshots: int) -> list[Artist]:
-    """Return the legend entries of the snapshot panels: each link's colour, the fading, the tip path, O."""
+def _set_links(arm: Arm) -> dict[int, list[str]]:
+    """Return the links of each set (1, 2, 3) by number, e.g. ``{1: ["1", "4", "6"], ...}``."""
+    sets: dict[int, list[str]] = {1: [], 2: [], 3: []}
+    for link, group in arm.robot.mechanism.link_sets.items():
+        sets[group].append(link.removeprefix("link"))
+    return {group: sorted(links, key=lambda n: (len(n), n)) for group, links in sets.items()}
+
+
+def _snapshot_legend(arm: Arm, snapshots: int) -> list[Artist]:
+    """Return the legend entries of the snapshot panels: each link set's colour, the fading, the tip path, O."""
     faint, dark = _FADE
-    entries: list[Artist] = [Line2D([], [], color=_set_colour(group), lw=width, label=label)
-                             for group, width, label in _SNAPSHOT_LINKS]
+    entries: list[Artist] = [Line2D([], [], color=_set_colour(group), lw=_SET_WIDTHS[group],
+                                    label=f"links {', '.join(links)} (set {group}, turn with q{group})")
+                             for group, links in _set_links(arm).items()]
     entries += [Line2D([], [], color="0.2", alpha=faint, lw=2.2, label="faint: start (first snapshot)"),
                 Line2D([], [], color="0.2", alpha=dark, lw=2.2,
                        label=f"dark: end ({snapshots} snapshots evenly in time)"),
@@ -262,17 +292,17 @@ def _snapshot_legend(snapshots: int) -> list[Artist]:
 
 def plot_cases(arm: Arm, results: Mapping[str, SimulationResult], title: str = "",
                snapshots: int = 6) -> Figure:
-    """Remake Fig. 5: per case, snapshots of links 1, 5, 9, then motor torques and base moment.
+    """Remake Fig. 5: per case, snapshots of the nine links, then motor torques and base moment.
 
     Several cases: one column each, panel (x1) the snapshots above panel (x2) the torques, with
     x = a, b, c, ... per case; the snapshot panels share their axes and the torque panels one y
     scale, so the cases compare at a glance. One case: the two panels (a1), (a2) side by side.
     The legends (right of the last column, one per row; with one case, one legend) give each
-    link's colour (that of its set, also the colour of the motor torque turning it), the fading
+    link set's colour (also the colour of the motor torque turning it), the fading
     (faint = start, dark = end), the tip path, the torques and the base moment.
 
     Args:
-        arm: The arm (its link lengths draw the snapshots).
+        arm: The arm (its robot places the links of the snapshots).
         results: Case name -> simulated run (:class:`zrm_pin.simulation.SimulationResult`).
         title: Figure title (wrapped to the figure's width).
         snapshots: Snapshots per case.
@@ -294,12 +324,12 @@ def plot_cases(arm: Arm, results: Mapping[str, SimulationResult], title: str = "
         res, letter = results[name], chr(97 + col % 26)
         ax = snaps[col]
         for j, k in enumerate(np.linspace(0, len(res.t) - 1, snapshots).astype(int)):
-            _snapshot(ax, arm, res.q[k], faint + (dark - faint) * j / max(1, snapshots - 1))
+            _snapshot(ax, arm, res.q[k], min(dark, faint + (dark - faint) * j / max(1, snapshots - 1)))
         ax.plot(*res.end_effector.T, "k--", lw=0.8)
         ax.plot(0, 0, "k+", ms=9)
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
-        ax.set_title(f"({letter}1) {name}: links 1, 5, 9")
+        ax.set_title(f"({letter}1) {name}: the nine links")
         ax.grid(True, alpha=0.3)
         ax = plots[col]
         for m in range(3):
@@ -316,9 +346,9 @@ def plot_cases(arm: Arm, results: Mapping[str, SimulationResult], title: str = "
         ax.set_ylim(box.y0 - pad, box.y1 + pad)
         ax.set_aspect("equal")
     if n == 1:  # one legend right of the pair, not between the panels
-        _legend_outside(plots[0], _snapshot_legend(snapshots) + plots[0].get_legend_handles_labels()[0])
+        _legend_outside(plots[0], _snapshot_legend(arm, snapshots) + plots[0].get_legend_handles_labels()[0])
     else:
-        _legend_outside(snaps[-1], _snapshot_legend(snapshots))
+        _legend_outside(snaps[-1], _snapshot_legend(arm, snapshots))
         _legend_outside(plots[-1])
     _suptitle(fig, title)
     return fig

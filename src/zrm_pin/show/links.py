@@ -26,15 +26,16 @@ import meshcat.animation
 import numpy as np
 import pinocchio as pin
 from lxml import etree
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from pinocchio.visualize import MeshcatVisualizer
 
 from .._checks import shown
 from ..errors import ViewerError
 from ..model.robot import Robot
 from ..model.urdf import SET_COLOURS
+from . import _inputs
 
-__all__ = ["SHAPES", "Links"]
+__all__ = ["SHAPES", "Links", "link_segments"]
 
 #: The URDF visual shapes drawn (and framed, with their half sizes).
 SHAPES = ("box", "cylinder", "sphere")
@@ -152,3 +153,51 @@ class Links:
         finally:
             viz.viewer = self._vis
         return self._ee()
+
+
+def _link_points(robot: Robot) -> dict[str, NDArray[np.float64]]:
+    """Return, per link, the points the mechanism fixes on it in the link's frame [m]: its joint (the frame's
+    origin), its children's joints, its loop-closure points and the end effector."""
+    mech, model = robot.mechanism, robot.model
+    points: dict[str, list[Any]] = {link: [np.zeros(3)] for link in mech.parents}
+    for joint, parent in mech.parents.values():
+        if parent in points:
+            points[parent].append(model.jointPlacements[model.getJointId(joint)].translation)
+    for closure in mech.closures:
+        points[closure.link1].append(closure.point1)
+        points[closure.link2].append(closure.point2)
+    link, point = mech.end_effector
+    points[link].append(point)
+    return {link: np.array(p, dtype=float) for link, p in points.items()}
+
+
+def link_segments(robot: Robot, q: ArrayLike) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+    """Return each link's centre line at the absolute angles ``q`` [rad], placed by the robot's own forward kinematics.
+
+    Pinocchio's ``forwardKinematics`` at ``robot.tree_q(q)`` (whose angles close the loops) places every link's
+    frame; a link's line joins the two points furthest apart of those the mechanism fixes on it (its joint,
+    its children's joints, its loop-closure points, the end effector), all on the link's axis.
+
+    Args:
+        robot: The robot.
+        q: Absolute angles q1, q2, q3 [rad].
+
+    Returns:
+        Link name (``link1`` ... ``link9``, in the order of ``robot.mechanism.parents``) -> (start, end), each
+        (x, y) in the base frame [m].
+
+    Raises:
+        ViewerError: ``q`` is not three finite angles.
+    """
+    angles = _inputs.configuration(q, "q")
+    model = robot.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, robot.tree_q(angles))
+    out = {}
+    for link, pts in _link_points(robot).items():
+        joint = model.getJointId(robot.mechanism.parents[link][0])
+        world = np.array([data.oMi[joint].act(p) for p in pts])[:, :2]
+        gaps = np.linalg.norm(world[:, None, :] - world[None, :, :], axis=-1)
+        i, j = np.unravel_index(int(np.argmax(gaps)), gaps.shape)
+        out[link] = (world[i], world[j])
+    return out
