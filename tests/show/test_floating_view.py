@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import meshcat.path
 import numpy as np
 import pytest
@@ -64,14 +66,20 @@ def test_a_base_pose_of_the_wrong_shape_is_refused(robot, turning):
 
 
 def test_attitude_plot_draws_each_run_in_microradians():
-    """plot_attitude draws one line per run, 1e6 times its attitude, and refuses a fixed-base run."""
+    """plot_attitude draws one line per run, 1e6 times its attitude, gives each peak in the axis's microradians,
+    and refuses a fixed-base run."""
     arm = Arm.exact(gravity=False)
     floating = arm.with_base(FloatingBase(100.0, 10.0))
     runs = {name: simulate(floating, build_case(name, arm).trajectory, t_end=0.3) for name in ("cartesian", "joint")}
     fig = plot_attitude(runs)
     lines = fig.axes[0].get_lines()
     assert len(lines) == 2
-    for line, run in zip(lines, runs.values(), strict=True):
+    assert "rad" in fig.axes[0].get_ylabel() and "mu" in fig.axes[0].get_ylabel()
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    for line, run, label in zip(lines, runs.values(), labels, strict=True):
         np.testing.assert_allclose(line.get_ydata(), 1e6 * run.base_pose[:, 2])
+        shown = re.search(r"= (\S+) \$\\mu\$rad", label)  # the peak in the axis's unit, microradians
+        assert shown, label
+        assert float(shown[1]) == pytest.approx(1e6 * np.abs(run.base_pose[:, 2]).max(), rel=1e-3)
     with pytest.raises(ValueError, match="fixed base"):
         plot_attitude({"fixed": simulate(arm, build_case("joint", arm).trajectory, t_end=0.1)})

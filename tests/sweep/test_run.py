@@ -12,6 +12,7 @@ import io
 import json
 import math
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -316,7 +317,8 @@ def test_the_bench_section_measures_one_core_and_all_cores_on_the_same_table():
 
 def test_the_pareto_figure_draws_each_front_and_marks_design_0(space_file):
     """plot_pareto has one panel per front: every feasible design as a dot, the front's designs joined in area
-    order of their cost, and design 0 as the star at its own figures."""
+    order of their cost and numbered with their index, design 0 as the star at its own figures labelled base,
+    the legend naming each kind of point, both axes with their units and the title which way is better."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     from zrm_pin.show.figures import plot_pareto
@@ -336,3 +338,14 @@ def test_the_pareto_figure_draws_each_front_and_marks_design_0(space_file):
         np.testing.assert_array_equal(line.get_ydata(), area[idx])
         assert star.get_xdata()[0] == x[0] and star.get_ydata()[0] == area[0]
         assert len(ax.collections[0].get_offsets()) == int(result.feasible.sum())
+        numbers = {t.get_text(): t.xy for t in ax.texts if t.get_text().isdigit()}  # each front design numbered
+        assert {int(k) for k in numbers} == set(idx)
+        for i in idx:
+            assert numbers[str(i)] == (x[i], area[i])
+        assert any(t.get_text() == "base" and t.xy == (x[0], area[0]) for t in ax.texts)
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert any("feasible design" in text and "one point each" in text for text in labels)
+        assert any("Pareto front" in text for text in labels)
+        assert any("design 0, the base design" in text for text in labels)
+        assert re.search(r"\[.+\]$", ax.get_xlabel()) and re.search(r"\[.+\]$", ax.get_ylabel())
+        assert "better is up" in ax.get_title(loc="left")

@@ -107,7 +107,7 @@ def _legend_outside(ax: Axes, handles: Sequence[Artist] | None = None, below: bo
     if handles is None:
         handles = ax.get_legend_handles_labels()[0]
     if below:
-        return ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.1), borderaxespad=0.0,
+        return ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.08), borderaxespad=0.0,
                          fontsize="small", ncols=2)
     return ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
                      fontsize="small")
@@ -415,51 +415,63 @@ def _parameter_label(name: str) -> str:
     return "$" + " = ".join(f"{part[0]}_{{{part[1:]}}}" for part in name.split("=")) + "$"
 
 
-def plot_peak_histogram(result: RobustnessResult, ax: Axes | None = None) -> Figure:
-    """Plot the histogram of the perturbed arms' peak base moment [N m], with the budget.
+def _log_bins(values: NDArray[np.float64], also: float, count: int) -> NDArray[np.float64]:
+    """Return log-spaced bin edges [N m] over the positive ``values`` and the value ``also`` (the budget): ``count``
+    bins across the values' own span (at least a twentieth of a decade each), continued out to ``also``."""
+    positive = values[values > 0]
+    lo_v, hi_v = (float(positive.min()), float(positive.max())) if positive.size else (also, also)
+    step = max(np.log10(hi_v / lo_v) / count, 0.05)
+    lo = np.log10(min(lo_v, also)) - step
+    hi = np.log10(max(hi_v, also)) + step
+    return np.asarray(10.0 ** np.arange(lo, hi + step / 2, step), dtype=float)
+
+
+def plot_peak_histogram(result: RobustnessResult, ax: Axes | None = None, legend_below: bool = False) -> Figure:
+    """Plot the histogram of the perturbed arms' peak base moment [N m] on a log axis, with the budget.
 
     The simulated arms are filled; the linear model on the same errors, when computed, is the black outline;
-    vertical lines mark the budget (red; when it lies far beyond every arm, the legend says so and the axis
-    is not stretched to it), the simulated p50 and p95 and the linear model's p95.
+    vertical lines mark the budget (red), the simulated p50 and p95 and the linear model's p95. The axis is
+    logarithmic and reaches the budget, so that a budget decades below the arms' moments (1e-6 N m, the
+    reactionless tolerance, against moments of 0.01 N m) is still seen, apart from them; the legend says so.
+    A peak of exactly 0 (an arm with no error) is counted in the lowest bin.
 
     Args:
         result: What :func:`zrm_pin.robustness.robustness` returned.
         ax: Axes to draw into (a new figure if None).
+        legend_below: Put the legend below the axes (else right of them).
     """
     fig, ax = _axes(ax, (10.0, 6.0))
-    peaks = result.peaks
-    top = float(peaks.max())
-    if result.linear_peaks is not None:
-        top = max(top, float(result.linear_peaks.max()))
-    top = top if top > 0 else 1.0
-    budget_drawn = result.budget <= 1.5 * top
-    hi = 1.05 * (max(top, result.budget) if budget_drawn else top)
-    bins = np.linspace(0.0, hi, int(np.clip(2 * np.sqrt(result.n), 10, 60)) + 1).tolist()
-    ax.hist(peaks, bins=bins, color="tab:blue", alpha=0.6, label=f"simulated arms ({result.n})")
+    peaks = np.asarray(result.peaks, dtype=float)
+    every = peaks if result.linear_peaks is None else np.concatenate([peaks, np.asarray(result.linear_peaks)])
+    bins = _log_bins(every, float(result.budget) if result.budget > 0 else float(every.max() or 1.0),
+                     int(np.clip(2 * np.sqrt(result.n), 10, 60)))
+
+    def floor(values: Any) -> NDArray[np.float64]:
+        return np.maximum(np.asarray(values, dtype=float), bins[0])
+
+    ax.hist(floor(peaks), bins=bins.tolist(), color="tab:blue", alpha=0.6, label=f"simulated arms ({result.n})")
     p = result.percentiles
     if result.linear_peaks is not None:
-        ax.hist(result.linear_peaks, bins=bins, histtype="step", color="k", lw=1.4,
+        ax.hist(floor(result.linear_peaks), bins=bins.tolist(), histtype="step", color="k", lw=1.4,
                 label="linear model, same errors")
     within = f"{result.within_budget_count} of {result.n} arms within ({100 * result.within_budget:.3g} %)"
-    if budget_drawn:
-        ax.axvline(result.budget, color="tab:red", lw=2.2, label=_entry(f"budget {result.budget:.3g} N m", within))
-    else:
-        ax.plot([], [], color="tab:red", lw=2.2,
-                label=_entry(f"budget {result.budget:.3g} N m (beyond the axis)", within))
+    ax.axvline(max(result.budget, bins[0]), color="tab:red", lw=2.2,
+               label=_entry(f"budget {result.budget:.3g} N m (log x axis)", within))
     ax.axvline(p["p50"], color="tab:blue", ls="--", lw=1.4, label=f"simulated p50 = {p['p50']:.3g} N m")
     ax.axvline(p["p95"], color="tab:blue", ls="-.", lw=1.4, label=f"simulated p95 = {p['p95']:.3g} N m")
     if result.linear_p95 is not None:
         ax.axvline(result.linear_p95, color="k", ls=":", lw=1.4, label=f"linear p95 = {result.linear_p95:.3g} N m")
-    ax.set_xlim(0.0, hi)
-    ax.set_xlabel(r"peak base moment max$_t |n_z|$ [N m]")
+    ax.set_xscale("log")
+    ax.set_xlim(float(bins[0]), float(bins[-1]))
+    ax.set_xlabel(r"peak base moment max$_t |n_z|$ [N m], log scale")
     ax.set_ylabel("arms")
     ax.set_title(f"(a) peak base moment of {result.n} perturbed arms (seed {result.seed})", loc="left")
     ax.grid(True, alpha=0.3)
-    _legend_outside(ax)
+    _legend_outside(ax, below=legend_below)
     return fig
 
 
-def plot_sensitivity(result: RobustnessResult, ax: Axes | None = None) -> Figure:
+def plot_sensitivity(result: RobustnessResult, ax: Axes | None = None, legend_below: bool = False) -> Figure:
     """Plot, per parameter, the peak base moment its error alone causes [N m]: which tolerance matters most.
 
     Each bar is the linear sensitivity (N m per unit error) times an error of the parameter's kind: its
@@ -469,6 +481,7 @@ def plot_sensitivity(result: RobustnessResult, ax: Axes | None = None) -> Figure
     Args:
         result: What :func:`zrm_pin.robustness.robustness` returned (with its linear map).
         ax: Axes to draw into (a new figure if None).
+        legend_below: Put the legend below the axes (else right of them).
     """
     fig, ax = _axes(ax, (8.0, 9.0))
     ax.set_title("(b) sensitivity: the peak base moment of each error alone", loc="left")
@@ -495,25 +508,28 @@ def plot_sensitivity(result: RobustnessResult, ax: Axes | None = None) -> Figure
     ax.set_ylim(-0.6, len(order) - 0.4)
     ax.set_xlabel("peak base moment [N m]")
     ax.grid(True, axis="x", alpha=0.3)
-    _legend_outside(ax, handles)
+    _legend_outside(ax, handles, below=legend_below)
     return fig
 
 
 def plot_robustness(result: RobustnessResult, title: str = "") -> Figure:
-    """Plot :func:`plot_peak_histogram` and :func:`plot_sensitivity` side by side (``zrm robustness --png``).
+    """Plot :func:`plot_peak_histogram` and :func:`plot_sensitivity` side by side (``zrm robustness --png``), each
+    legend below its panel (the panels take the figure's width).
 
     Args:
         result: What :func:`zrm_pin.robustness.robustness` returned.
-        title: Figure title (wrapped to the figure's width); default: the motion, the design and the errors.
+        title: Figure title (wrapped to the figure's width); default two lines: the motion and the design, then
+            the errors' standard deviations (each a phrase the wrapping keeps whole).
     """
-    fig = Figure(figsize=(17.0, 8.5), dpi=DPI, layout="constrained")
+    fig = Figure(figsize=(17.0, 9.5), dpi=DPI, layout="constrained")
     ax_h, ax_s = fig.subplots(1, 2, width_ratios=(1.25, 1.0))
-    plot_peak_histogram(result, ax_h)
-    plot_sensitivity(result, ax_s)
+    plot_peak_histogram(result, ax_h, legend_below=True)
+    plot_sensitivity(result, ax_s, legend_below=True)
     tol = result.tolerances
-    _suptitle(fig, title or (f"{result.motion}, design {result.design}, on perturbed arms: errors of standard "
-                             f"deviation lc {1e3 * tol.lc:.3g} mm, m {100 * tol.m:.3g} %, I {100 * tol.I:.3g} %, "
-                             f"l {1e3 * tol.l:.3g} mm"))
+    errors = ", ".join(_phrase(e) for e in (f"lc {1e3 * tol.lc:.3g} mm", f"m {100 * tol.m:.3g} %",
+                                            f"I {100 * tol.I:.3g} %", f"l {1e3 * tol.l:.3g} mm"))
+    _suptitle(fig, title or f"{result.motion}, design {result.design}, on {result.n} perturbed arms\n"
+                            f"errors of standard deviation {errors}")
     return fig
 
 
@@ -521,8 +537,11 @@ def plot_pareto(result: Any, title: str = "") -> Figure:
     """Plot a design sweep's two fronts (``zrm sweep``): the workspace area [m^2] against the added inertia
     [kg m^2] and against the reference motion's TOPPRA duration [s].
 
-    Every feasible design is a grey dot, the designs of each front are joined in blue, design 0 (the base
-    design: Table I made exact by default) is the red star, and the legend says whether it is on the front.
+    Each point is one design of the sweep: every feasible design a grey dot, the designs of each front (no other
+    design has both a larger area and a smaller cost) blue dots joined in order and numbered with their design
+    index, design 0 (the base design: Table I made exact by default) the red star, labelled, with whether it
+    is on the front; infeasible designs have no point, and the legend counts them. Each panel's title says
+    which way is better; the legends sit below the panels.
 
     Args:
         result: What :func:`zrm_pin.sweep.sweep` returned (a :class:`~zrm_pin.sweep.run.SweepResult`).
@@ -530,7 +549,7 @@ def plot_pareto(result: Any, title: str = "") -> Figure:
     """
     from ..sweep.run import FRONTS
 
-    fig = Figure(figsize=(17.0, 7.0), dpi=DPI, layout="constrained")
+    fig = Figure(figsize=(17.0, 8.0), dpi=DPI, layout="constrained")
     axes = fig.subplots(1, len(FRONTS))
     fronts = result.fronts()
     ok = result.feasible
@@ -538,24 +557,37 @@ def plot_pareto(result: Any, title: str = "") -> Figure:
     position = result.base_position()
     labels = {"added_inertia": "added inertia: sum $h_{ii}$ minus the unbalanced baseline's [kg m$^2$]",
               "duration": "TOPPRA duration of the reference motion [s]"}
-    for ax, (name, (_, other)) in zip(axes, FRONTS.items(), strict=True):
+    costs = {"added_inertia": "less added inertia", "duration": "a shorter motion"}
+    for k, (ax, (name, (_, other))) in enumerate(zip(axes, FRONTS.items(), strict=True)):
+        letter = chr(97 + k)
         x = result.column(other).astype(float)
-        ax.scatter(x[ok], area[ok], s=12, color="0.6", label=f"feasible designs ({int(ok.sum())})")
+        ax.scatter(x[ok], area[ok], s=12, color="0.6",
+                   label=f"a feasible design (one point each: {int(ok.sum())} of {result.n})")
         idx = sorted(fronts[name], key=lambda i: x[i])
         plural = "s" if len(idx) != 1 else ""
         ax.plot(x[idx], area[idx], "o-", color="tab:blue", ms=5, lw=1.5,
-                label=f"Pareto front ({len(idx)} design{plural})")
+                label=f"Pareto front ({len(idx)} design{plural}), numbered by design index")
+        for i in idx:
+            ax.annotate(str(i), (x[i], area[i]), xytext=(4, 4), textcoords="offset points", color="tab:blue",
+                        fontsize="small")
         where = position[name]
         beaten = where["dominated_by"]
         text = ("on the front" if where["on_front"] else f"dominated by {beaten} design{'s' if beaten > 1 else ''}"
                 if position["feasible"] else "infeasible")
         if position["feasible"]:
-            ax.plot([x[0]], [area[0]], "*", color="tab:red", ms=16, label=_entry("design 0 (base)", text))
+            ax.plot([x[0]], [area[0]], "*", color="tab:red", ms=16, label=_entry("design 0, the base design", text))
+            ax.annotate("base", (x[0], area[0]), xytext=(8, -12), textcoords="offset points", color="tab:red",
+                        fontsize="small")
+        else:
+            ax.plot([], [], "*", color="tab:red", ms=16, label=_entry("design 0, the base design", text))
+        if int((~ok).sum()):
+            ax.plot([], [], ls="none", label=f"infeasible designs: {int((~ok).sum())}, not drawn")
         ax.set_xlabel(labels[other])
         ax.set_ylabel("reactionless workspace area [m$^2$]")
-        ax.set_title(f"area against {other.replace('_', ' ')}", loc="left")
+        ax.set_title(f"({letter}) area against {other.replace('_', ' ')}: better is up (more area) and left "
+                     f"({costs[other]})", loc="left", fontsize="medium")
         ax.grid(True, alpha=0.3)
-        _legend_outside(ax)
+        _legend_outside(ax, below=True)
     _suptitle(fig, title or (f"design sweep of {result.n} designs of {result.space.name} "
                              f"({', '.join(result.space.variables)}): {int(ok.sum())} feasible"))
     return fig
@@ -563,6 +595,8 @@ def plot_pareto(result: Any, title: str = "") -> Figure:
 
 def plot_attitude(results: Mapping[str, SimulationResult], title: str = "", ax: Axes | None = None) -> Figure:
     """Plot a floating base's attitude over time for several motions, in microradians, peak in each legend entry.
+
+    Every number shown is in the axis's unit, microradians (the legend's peaks too).
 
     Args:
         results: Motion name -> its run on a floating base (``simulate(arm.with_base(...), ...)``).
@@ -580,14 +614,15 @@ def plot_attitude(results: Mapping[str, SimulationResult], title: str = "", ax: 
         if run.base_pose is None:
             raise ValueError(f"run {name!r} is on a fixed base; simulate the arm with a floating base (arm.with_base)")
         theta = run.base_pose[:, 2]
-        ax.plot(run.t, 1e6 * theta, label=_entry(name, f"peak |theta| = {np.abs(theta).max():.3g} rad"))
+        ax.plot(run.t, 1e6 * theta,
+                label=_entry(name, f"peak |$\\theta$| = {1e6 * np.abs(theta).max():.4g} $\\mu$rad"))
         base = run.base
     ax.set_xlabel("t [s]")
     ax.set_ylabel(r"base attitude $\theta$ [$\mu$rad]")
     ax.grid(True, alpha=0.3)
     _legend_outside(ax)
-    default = ("" if base is None else f"attitude of the floating base {base.name} ({base.mass:g} kg, "
-               f"{base.inertia:g} kg m^2 about the motor axis)")
+    default = ("" if base is None else f"attitude of the floating base {_phrase(base.name)} "
+               f"({_phrase(f'{base.mass:g} kg')}, {_phrase(f'{base.inertia:g} kg m^2 about the motor axis')})")
     _suptitle(fig, title or default)
     return fig
 
