@@ -8,6 +8,7 @@ import os
 import socket
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -385,6 +386,7 @@ CLI_CASES = [
     ("one-coordinate", ["reach", "--start", "0.5", "--goal", "0.55", "0.9"], "--start"),
     ("word-for-number", ["workspace", "--b", "two"], "not a number"),
     ("no-command", [], "required"),
+    ("view-html-and-port", ["view", "--html", "{o}/v.html", "--port", "8123"], "--port"),
 ]
 
 
@@ -423,18 +425,59 @@ def test_bad_input_end_to_end_has_no_traceback(argv, needle, dirs):
 
 
 def test_busy_port_is_one_error_line():
-    """`zrm view --port` on a port another program listens on exits 2 with one line and writes no HTML."""
+    """`zrm view --port` on a port another program listens on exits 2 with one line and prints nothing else."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
         sock.bind(("127.0.0.1", 0))
         sock.listen()
         port = sock.getsockname()[1]
-        out = Path(os.environ.get("TMPDIR", "/tmp"))
-        html = out / f"zrm-busy-{os.getpid()}.html"
-        res = run("view", "--port", str(port), "--no-block", "--html", str(html))
+        res = run("view", "--port", str(port), "--no-block")
     line = _assert_one_error_line(res.returncode, res.stderr)
     assert "busy" in line and str(port) in line
-    assert not html.exists()
-    assert not list(out.glob(f".{html.name}.*"))
+    assert res.stdout == ""
+
+
+def _processes_marked(mark: str) -> list[int]:
+    """Return the live processes whose environment holds ``ZRM_TEST_MARK=<mark>``."""
+    found = []
+    for entry in os.listdir("/proc"):
+        try:
+            environ = Path(f"/proc/{entry}/environ").read_bytes() if entry.isdigit() else b""
+            state = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()[0] if environ else "Z"
+        except OSError:
+            continue
+        if f"ZRM_TEST_MARK={mark}".encode() in environ.split(b"\0") and state != "Z":
+            found.append(int(entry))
+    return found
+
+
+def _view(*args: str) -> tuple[subprocess.CompletedProcess, list[int]]:
+    """Run `zrm view ARGS` with a mark in its environment; return its result and the marked processes left."""
+    mark = f"{os.getpid()}-{time.monotonic_ns()}"
+    env = dict(os.environ, ZRM_TEST_MARK=mark)
+    res = subprocess.run([sys.executable, "-m", "zrm_pin", "view", *args], capture_output=True, text=True,
+                         timeout=300, env=env)
+    return res, _processes_marked(mark)
+
+
+def test_view_html_writes_the_page_and_exits_with_no_server_left(tmp_path):
+    """`zrm view --html F` writes the self-contained page, exits 0 with no process of its own left running, and
+    prints where the page is, with no URL and no Ctrl-C (nothing serves it)."""
+    page = tmp_path / "v.html"
+    res, left = _view("--html", str(page))
+    assert res.returncode == 0, res.stderr
+    assert left == []
+    assert page.stat().st_size > 0.5e6 and "zrm-time-bar" in page.read_text(encoding="utf-8")
+    assert str(page) in res.stdout and "no server" in res.stdout
+    assert "http://" not in res.stdout and "Ctrl-C" not in res.stdout
+
+
+def test_view_no_block_prints_no_url_it_has_stopped(tmp_path):
+    """`zrm view --no-block` exits 0 with no server left and prints no URL or Ctrl-C: it says the server stopped."""
+    res, left = _view("--no-block")
+    assert res.returncode == 0, res.stderr
+    assert left == []
+    assert "http://" not in res.stdout and "Ctrl-C" not in res.stdout
+    assert "stopped" in res.stdout and "--no-block" in res.stdout
 
 
 def test_warnings_do_not_break_the_one_line_error(capsys):
@@ -830,7 +873,6 @@ def test_on_a_terminal_the_bar_is_drawn_and_cleared_before_the_error(tmp_path):
 def test_blocking_view_ends_on_a_signal_with_one_line_and_its_status(sig, name):
     """`zrm view` serving until stopped ends on SIGINT or SIGTERM with one line and status 128 + signal."""
     import signal as signals
-    import time
 
     proc = subprocess.Popen([sys.executable, "-m", "zrm_pin", "view"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)

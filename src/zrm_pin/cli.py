@@ -614,18 +614,33 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
 
 
 def _cmd_view(args: argparse.Namespace) -> None:
-    from .show.viewer import show
+    """Serve the motion live until stopped; with --html, write its page and exit; with --no-block, build the scene on
+    a server, stop it and exit. Each prints only what holds for its mode."""
+    from .errors import ViewerError
+    from .show.viewer import export_html, show
     from .simulation import simulate
 
+    if args.html is not None and args.port is not None:
+        raise ViewerError("--port is the live viewer's; with --html the page is written to a file and no server is "
+                          "left to open: give one of them")
     _outputs(args, "html")
     arm = _arm(args)
     case = _case(args, arm)
     res = simulate(arm, case.trajectory)
-    server = show(arm.robot, res.t, res.q, res.wrench[:, 5], port=args.port, html=args.html, block=not args.no_block,
-                  title=f"{case.name}: {case.description}{_drawn(res.base_pose)}", base_pose=res.base_pose,
-                  base_cm=(0.0, 0.0) if arm.base is None else arm.base.cm)
-    if server is not None:  # --no-block: the scene was loaded and the URL printed; stop the server now
+    title = f"{case.name}: {case.description}{_drawn(res.base_pose)}"
+    base_cm = (0.0, 0.0) if arm.base is None else arm.base.cm
+    if args.html is not None:
+        export_html(args.html, arm.robot, res.t, res.q, res.wrench[:, 5], title=title, base_pose=res.base_pose,
+                    base_cm=base_cm)
+        print(f"zrm viewer: {case.name}: wrote {args.html}, a self-contained page of the motion; open it in a "
+              "browser (no server is running)", flush=True)
+        return
+    server = show(arm.robot, res.t, res.q, res.wrench[:, 5], port=args.port, block=not args.no_block,
+                  announce=not args.no_block, title=title, base_pose=res.base_pose, base_cm=base_cm)
+    if server is not None:  # --no-block: the scene was built and sent; stop the server now
         server.close()
+        print(f"zrm viewer: {case.name}: the scene was built on a loopback server, now stopped (--no-block): there "
+              "is no page to open; drop --no-block to watch it live, or give --html FILE to write a page", flush=True)
 
 
 def _drawn(base_pose: Any) -> str:
@@ -939,13 +954,16 @@ def build_parser() -> argparse.ArgumentParser:
     bar.add_argument("--progress", action="store_const", const=True, default="auto",
                      help="draw the progress bar even when stderr is not a terminal (default: only on a terminal)")
     bar.add_argument("--no-progress", dest="progress", action="store_const", const=False, help="no progress bar")
-    p = command("view", _cmd_view, "show a case moving in a browser (meshcat on 127.0.0.1)", json_flag=False)
+    p = command("view", _cmd_view, "show a case moving in a browser (meshcat on 127.0.0.1, until Ctrl-C), or write "
+                "its page (--html)", json_flag=False)
     _add_motion(p)
     _add_limits(p)
     p.add_argument("--port", type=_Count(1, 65535, "the largest TCP port"), metavar="P",
-                   help="HTTP port, 1 to 65535 (default: a free one)")
-    _output(p, "--html", "also write a self-contained HTML page of the animation")
-    p.add_argument("--no-block", action="store_true", help="load the scene, print the URL and stop (for scripts)")
+                   help="HTTP port of the live viewer, 1 to 65535 (default: a free one); not with --html")
+    _output(p, "--html", "write a self-contained HTML page of the animation there and exit, serving nothing (a "
+            "server runs only while the page is made)")
+    p.add_argument("--no-block", action="store_true", help="build the scene on a server, stop it and exit: a check "
+                   "that the motion can be shown (for scripts); prints no URL, as none is left to open")
     _add_design(p, gravity=True)
     _add_base(p)
     p = command("bench", _cmd_bench, "benchmarks, measured side by side in one run")

@@ -835,8 +835,9 @@ def format_report(s: dict[str, Any]) -> str:
             "",
             "One animated page per case on the exact design. Each is a self-contained HTML file (the viewer and the "
             "scene in one file, about 1 MB): open it in a web browser straight from this folder (double-click it, or "
-            "`file://` its path), no server or network needed. It plays once on load; the controls at the top right "
-            "replay, pause and scrub it. Add `#t=<seconds>` to the address to open it paused at that time, e.g. "
+            "`file://` its path), no server or network needed. It plays once on load; the time bar across the bottom "
+            "replays, pauses and scrubs it and shows the time in seconds. Add `#t=<seconds>` to the address to open "
+            "it paused at that time, e.g. "
             f"`motion_cartesian.html#t={ex['cartesian']['peak_base_moment_time']:.3f}` shows case 1 at its peak base "
             "moment.",
             "",

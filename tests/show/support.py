@@ -191,6 +191,27 @@ def screenshot(url: str, out: Path, budget_ms: int = 1000) -> np.ndarray:
     return np.asarray(Image.open(out).convert("RGB")).astype(int)
 
 
+def dump_dom(url: str, folder: Path, budget_ms: int = 1500) -> str:
+    """Load ``url`` in headless Chromium (800 x 600), run its scripts for ``budget_ms`` of virtual time, and return
+    the document as it then is (``--dump-dom``)."""
+    profile = tempfile.mkdtemp(prefix="chromium-", dir=folder)
+    args = [_chromium(), "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+            "--disable-gpu", "--disable-background-networking", "--disable-component-update", "--disable-sync",
+            "--no-first-run", f"--user-data-dir={profile}", "--window-size=800,600",
+            f"--virtual-time-budget={budget_ms}", "--dump-dom", url]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        pytest.fail(f"chromium took over 60 s on {url}")
+    finally:
+        shutil.rmtree(profile, ignore_errors=True)
+    assert proc.returncode == 0, err.decode(errors="replace")[-2000:]
+    return out.decode("utf-8", "replace")
+
+
 def near_colour(img: np.ndarray, rgb: tuple[float, ...], tol: int = 40) -> np.ndarray:
     """Return the mask of pixels within ``tol`` levels of the colour ``rgb`` (components in 0..1)."""
     return np.abs(img - np.array(rgb[:3]) * 255).max(axis=2) < tol

@@ -163,3 +163,26 @@ def test_the_refusals_match_what_meshcat_takes():
     for frames in HOSTILE.values():
         answer = _bridge._refusal(frames)
         assert answer is not None and answer.startswith(b"error: ") and b"\n" not in answer
+
+
+def test_the_live_page_is_meshcats_with_the_time_bar():
+    """The bridge serves /static/ and /static/index.html as meshcat's page with the time bar before its end, and
+    meshcat's other files (its viewer script) as they are."""
+    import urllib.request
+
+    proc = _start("0", "127.0.0.1")
+    try:
+        web_url = _lines(proc, 2)[1].removeprefix("web_url=")
+        from meshcat.servers.zmqserver import VIEWER_HTML, VIEWER_ROOT
+
+        original = (Path(VIEWER_ROOT) / VIEWER_HTML).read_text(encoding="utf-8")
+        for url in (web_url, web_url + "index.html"):
+            with urllib.request.urlopen(url, timeout=10) as reply:
+                page = reply.read().decode("utf-8")
+            assert page == _bridge.with_time_bar(original) and page.count('id="zrm-time-bar"') == 1
+            assert page.index('id="zrm-time-bar"') > page.index("new MeshCat.Viewer") and page.rstrip().endswith(
+                "</html>")
+        with urllib.request.urlopen(web_url + "main.min.js", timeout=10) as reply:
+            assert reply.read() == (Path(VIEWER_ROOT) / "main.min.js").read_bytes()
+    finally:
+        kill_group(proc)

@@ -147,3 +147,27 @@ def test_comparison_page_draws_both_arms_and_bars_in_ratio(robot, motions, tmp_p
     bar = near_colour(img, (0xE5 / 255, 0x39 / 255, 0x35 / 255), tol=12)
     widths = [np.ptp(np.nonzero(bar[:, :half])[1]), np.ptp(np.nonzero(bar[:, half:])[1])]
     assert widths[1] / widths[0] == pytest.approx(ratio, abs=0.08)
+
+
+def test_captions_of_arms_of_different_heights_sit_at_one_height(robot):
+    """Side by side, an arm that reaches higher and one with a longer caption still get captions at one height:
+    plates as many lines tall, their lower edges level, above the tallest arm."""
+    t = np.linspace(0.0, 1.0, 21)
+    s = t[:, None]
+    low = Q_A + s * (Q_B - Q_A)
+    high = Q_A + [0.6, 0.6, 0.6] + s * (Q_B - Q_A)  # the whole arm turned: its top is elsewhere
+    tops = [Links(robot).extent(q)[3] for q in (low, high)]
+    assert abs(tops[0] - tops[1]) > 0.05
+    motions = {"a short name": (t, low, 0.01 * np.sin(3 * t)),
+               "a much longer name for the second motion, so that its caption takes more lines than the first": (
+                   t, high, 0.02 * np.sin(3 * t))}
+    vis, window = recording_visualizer()
+    viewer.comparison_animation(vis, robot, motions, play=False)
+    plates = [window.last("set_object", f"/meshcat/{ROOT}/motion{i}/caption")["object"]["geometries"][0]
+              for i in range(2)]
+    centres = [matrix(window.last("set_transform", f"/meshcat/{ROOT}/motion{i}/caption"))[1, 3] for i in range(2)]
+    shifts = [matrix(window.last("set_transform", f"/meshcat/{ROOT}/motion{i}"))[1, 3] for i in range(2)]
+    assert plates[0]["height"] == pytest.approx(plates[1]["height"])
+    bottoms = [c + dy - p["height"] / 2 for c, dy, p in zip(centres, shifts, plates, strict=True)]
+    assert bottoms[0] == pytest.approx(bottoms[1], abs=1e-12)
+    assert bottoms[0] > max(tops)

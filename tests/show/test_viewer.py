@@ -15,6 +15,7 @@ import subprocess
 import sys
 import time
 from contextlib import redirect_stdout
+from html.parser import HTMLParser
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +33,7 @@ from .support import (
     alive,
     changed,
     children,
+    dump_dom,
     header_text,
     host_traces,
     listener_pid,
@@ -275,22 +277,70 @@ def test_server_exits_when_its_owner_is_killed():
 
 
 def test_show_without_blocking_returns_the_running_server(robot, motion, tmp_path):
-    """show(block=False) prints the loopback URL, writes the page if asked, and hands back a server to close."""
+    """show(block=False) prints the loopback URL and that it serves until closed (no Ctrl-C: nothing waits for one),
+    writes the page if asked, and hands back a server to close; announce=False prints nothing."""
     out = io.StringIO()
     with redirect_stdout(out):
         server = viewer.show(robot, *motion, html=tmp_path / "live.html", block=False, title="demo move")
     try:
         assert isinstance(server, viewer.LoopbackServer) and server.running
         assert f"demo move: open {server.web_url} (only from this machine)" in out.getvalue()
+        assert "until the server returned is closed" in out.getvalue() and "Ctrl-C" not in out.getvalue()
         assert server.web_url.startswith("http://127.0.0.1:")
         assert (tmp_path / "live.html").stat().st_size > 0.5e6
         assert header_text((tmp_path / "live.html").read_text(encoding="utf-8")).startswith("demo move")
     finally:
         server.close()
     assert not children()
+    quiet = io.StringIO()
+    with redirect_stdout(quiet):
+        viewer.show(robot, *motion, block=False, announce=False).close()
+    assert quiet.getvalue() == ""
+    assert not children()
 
 
 # -- export -------------------------------------------------------------------
+
+
+def test_the_time_bar_shows_at_once_with_the_time_in_seconds(robot, motion, tmp_path):
+    """Opened at #t=0.75, the page's time bar, a child of the page's body (not inside meshcat's closed controls),
+    shows t = 0.75 s of the motion's duration, and its slider, enabled, spans 0 .. the duration."""
+    out = viewer.export_html(tmp_path / "motion.html", robot, *motion)
+    dom = dump_dom(out.resolve().as_uri() + "#t=0.75", tmp_path)
+    clock = re.search(r'<span id="zrm-clock"[^>]*data-time="([^"]+)"[^>]*>([^<]*)</span>', dom)
+    assert clock, "no time readout"
+    assert float(clock[1]) == pytest.approx(0.75) and clock[2] == f"t = 0.75 s of {DURATION:.2f} s"
+    slider = re.search(r'<input id="zrm-time"[^>]*>', dom)
+    assert slider and 'max="1.5"' in slider[0] and "disabled" not in slider[0]
+    assert dom.count('id="zrm-time-bar"') == 1
+    assert _ancestors(dom, "zrm-time-bar") == ["html", "body"]
+
+
+class _Ancestors(HTMLParser):
+    """Record the open elements around the element of one id."""
+
+    VOID = {"br", "img", "input", "meta", "link", "hr", "source", "wbr", "area", "base", "col", "embed", "track"}
+
+    def __init__(self, wanted: str) -> None:
+        super().__init__()
+        self.wanted, self.stack, self.found = wanted, [], None
+
+    def handle_starttag(self, tag, attrs):
+        if dict(attrs).get("id") == self.wanted and self.found is None:
+            self.found = list(self.stack)
+        if tag not in self.VOID:
+            self.stack.append(tag)
+
+    def handle_endtag(self, tag):
+        if tag in self.stack:
+            while self.stack.pop() != tag:
+                pass
+
+
+def _ancestors(page: str, element_id: str) -> list[str] | None:
+    parser = _Ancestors(element_id)
+    parser.feed(page)
+    return parser.found
 
 
 def test_export_html_is_self_contained_and_atomic(robot, motion, tmp_path):

@@ -14,6 +14,9 @@ it to meshcat's ``ZMQWebSocketBridge``, whose own ``app.listen`` would bind ever
   ``error=host <host> is not 127.0.0.1`` and exit status 2 for any other host;
 * ``zmq_url=tcp://127.0.0.1:<port>`` then ``web_url=http://127.0.0.1:<port>/static/`` once serving.
 
+Its page (``/static/`` and ``/static/index.html``) is meshcat's with :data:`TIME_BAR` added: the animation's
+time control, shown at once (not inside meshcat's closed "Open Controls" menu) with the current time in seconds.
+
 Every request on the ZMQ socket gets an answer. meshcat's bridge never answers a request it chokes on
 (a frame that is not UTF-8, a capture request of the wrong length, ...), and its REP socket then takes no
 other request ever again: one such frame from any local program wedged the viewer for good. Here such a
@@ -41,6 +44,64 @@ EXIT_PORT = 3
 
 #: Exit status for bad arguments (a host other than :data:`HOST`, a port that is not a number).
 EXIT_USAGE = 2
+
+#: The time bar a page gets before its ``</body>`` (the live page here, the static pages in
+#: :mod:`zrm_pin.show.viewer`): across the bottom of the window, a play/pause button, a slider over the
+#: animation's duration and the time it shows, ``t = 0.75 s of 1.50 s``, kept in step with meshcat's animator
+#: (``viewer.animator``: its ``time``, ``duration``, ``play``, ``pause``, ``seek``) on every frame.
+TIME_BAR = """
+<div id="zrm-time-bar" style="position: fixed; left: 8px; right: 8px; bottom: 8px; z-index: 10; display: flex;
+ align-items: center; gap: 8px; padding: 4px 8px; background: rgba(255, 255, 255, 0.9); color: #222;
+ font: 13px/1.4 sans-serif; border-radius: 4px">
+<button id="zrm-play" type="button" style="min-width: 4.5em">play</button>
+<input id="zrm-time" type="range" min="0" max="0" step="any" value="0" aria-label="time [s]"
+ style="flex: 1; accent-color: #555">
+<span id="zrm-clock" style="min-width: 11em; text-align: right; font-variant-numeric: tabular-nums">t = 0.00 s</span>
+</div>
+<script>
+(function () {
+    var slider = document.getElementById("zrm-time"), clock = document.getElementById("zrm-clock"),
+        button = document.getElementById("zrm-play"), dragging = false;
+    function animator() {
+        return (typeof viewer !== "undefined" && viewer && viewer.animator) ? viewer.animator : null;
+    }
+    function show(a) {
+        var d = a ? a.duration : 0, t = a ? Math.max(0, Math.min(a.time, d)) : 0;
+        slider.max = String(d);
+        if (!dragging) { slider.value = String(t); }
+        slider.disabled = button.disabled = !(d > 0);
+        clock.textContent = "t = " + t.toFixed(2) + " s" + (d > 0 ? " of " + d.toFixed(2) + " s" : "");
+        clock.setAttribute("data-time", String(t));
+        button.textContent = a && a.playing ? "pause" : "play";
+    }
+    function seek() {
+        var a = animator(), t = parseFloat(slider.value);
+        if (!a || !isFinite(t)) { return; }
+        a.pause(); a.seek(t); a.display_progress(t); show(a);
+    }
+    slider.addEventListener("pointerdown", function () { dragging = true; });
+    slider.addEventListener("pointerup", function () { dragging = false; });
+    slider.addEventListener("input", seek);
+    slider.addEventListener("change", function () { dragging = false; seek(); });
+    button.addEventListener("click", function () {
+        var a = animator();
+        if (!a) { return; }
+        if (a.playing) { a.pause(); } else {
+            if (a.time >= a.duration - 1e-9) { a.reset(); } else { a.seek(a.time); }
+            a.play();
+        }
+        show(a);
+    });
+    (function tick() { show(animator()); window.requestAnimationFrame(tick); })();
+})();
+</script>
+"""
+
+
+def with_time_bar(page: str) -> str:
+    """Return an HTML page with :data:`TIME_BAR` before its last ``</body>`` (at its end if it has none)."""
+    at = page.rfind("</body>")
+    return page + TIME_BAR if at < 0 else page[:at] + TIME_BAR + page[at:]
 
 
 def _watch_stdin() -> None:
@@ -87,12 +148,25 @@ def _refusal(frames: Sequence[bytes]) -> bytes | None:
 def _bridge(sockets: list[Any]) -> Any:
     """Return meshcat's ``ZMQWebSocketBridge`` serving HTTP on ``sockets`` and ZMQ on a free loopback port."""
     import tornado.httpserver
+    import tornado.web
     import zmq
     from meshcat.servers import zmqserver
+    from tornado.routing import PathMatches, Rule
+
+    class Page(tornado.web.RequestHandler):
+        """meshcat's page with the time bar (see :data:`TIME_BAR`), never cached."""
+
+        def get(self) -> None:
+            with open(os.path.join(zmqserver.VIEWER_ROOT, zmqserver.VIEWER_HTML), encoding="utf-8") as f:
+                page = f.read()
+            self.set_header("Content-Type", "text/html; charset=utf-8")
+            self.set_header("Cache-Control", "no-store")
+            self.write(with_time_bar(page))
 
     class Bridge(zmqserver.ZMQWebSocketBridge):
         def make_app(self) -> Any:
             app = super().make_app()
+            app.wildcard_router.rules.insert(0, Rule(PathMatches(r"/static/(?:index\.html)?$"), Page))
 
             def listen(port: int, address: str | None = None, **kwargs: Any) -> Any:
                 # the bridge calls app.listen(port), which would bind every interface: serve our sockets instead

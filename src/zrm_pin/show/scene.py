@@ -10,7 +10,8 @@ with x to the right and y up.
   ``robot.mechanism.end_effector``), the tip path (a magenta line), and below the arm the z moment the
   manipulator exerts on its base [N m]: a red bar grows from the middle tick to the right for a
   positive moment, to the left for a negative one, and reaches an end tick at the scale on its label;
-  above the arm, an optional caption (the motion's name and its peak moment, say).
+  above the arm, an optional caption (the motion's name and its peak moment, say), wrapped between words into at
+  most :data:`CAPTION_LINES` lines of one font size.
 * Several arms can stand side by side in one scene (:func:`draw_side_by_side`), each under its own
   path ``/meshcat/zrm/motion<i>``, shifted along x, with its own bar and caption on one moment scale.
 * The camera is ours too: MeshcatVisualizer's camera helpers call methods meshcat 0.3.2 lacks, so the
@@ -26,6 +27,7 @@ from __future__ import annotations
 
 import io
 from collections.abc import Sequence
+from typing import Any
 
 import meshcat
 import meshcat.animation
@@ -49,7 +51,9 @@ __all__ = [
     "PATH_COLOUR",
     "ROOT",
     "TRACK_COLOUR",
+    "CAPTION_LINES",
     "Scene",
+    "caption_lines",
     "draw_robot",
     "draw_side_by_side",
     "set_base_moment",
@@ -78,6 +82,20 @@ HEADROOM = 0.12
 #: Gap between two arms drawn side by side [m].
 SIDE_BY_SIDE_GAP = 0.1
 
+#: Most lines of a caption; the rest of a longer one is cut at a word, and the last line ends with an ellipsis.
+CAPTION_LINES = 3
+
+#: Height of one caption line, as a fraction of the drawing's size (the larger of its height and 3/4 of its
+#: width, what the camera frames): the text keeps one size on screen, whatever the caption's length.
+CAPTION_LINE = 1 / 18
+
+#: Width of one caption character, as a fraction of a line's height (the font is 0.6 of the line): a caption
+#: wraps between words at the characters that fit its width.
+CAPTION_CHAR = 0.36
+
+#: Widest caption of an arm drawn alone, as a multiple of the drawing's size (wider than a narrow arm).
+CAPTION_WIDTH = 1.1
+
 #: Attribute of a meshcat window that holds the :class:`Scene` drawn through it.
 _SCENE_ATTR = "_zrm_scene"
 
@@ -88,25 +106,58 @@ def _translation(x: float, y: float, z: float = 0.0) -> NDArray[np.float64]:
     return m
 
 
-def _label_png(text: str, width: int = 1024, height: int = 64, centre: bool = False) -> bytes:
-    """Render one line of dark text on white as a PNG, the font shrunk until the line fits the width."""
+def caption_lines(text: str, chars: int) -> list[str]:
+    """Return a caption as the lines drawn: wrapped between words at ``chars`` characters, at most
+    :data:`CAPTION_LINES` lines (a longer caption is cut at a word and ends with an ellipsis); none if empty."""
+    import textwrap
+
+    lines = textwrap.wrap(" ".join(str(text).split()), chars, break_on_hyphens=False)
+    if len(lines) > CAPTION_LINES:
+        last = textwrap.shorten(" ".join(lines[CAPTION_LINES - 1:]), chars, placeholder=" \u2026")
+        lines = [*lines[:CAPTION_LINES - 1], last]
+    return lines
+
+
+def _font_size(lines: Sequence[str], width: int, line_height: int) -> int:
+    """Return the font size [px] of text lines on a plate ``width`` px wide: 0.6 of ``line_height``, shrunk until
+    the longest line fits (never below 8 px)."""
     from PIL import Image, ImageDraw, ImageFont
 
+    draw = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    size = int(line_height * 0.6)
+    room = width - 16
+    try:
+        while size > 8:
+            longest = max((draw.textlength(line, font=ImageFont.load_default(size=size)) for line in lines), default=0)
+            if longest <= room:
+                break
+            size = max(8, int(size * min(0.95, room / longest)))
+    except TypeError:  # Pillow < 10.1: a small bitmap font, of one size
+        return 11
+    return size
+
+
+def _label_png(lines: Sequence[str], width: int = 1024, height: int = 64, centre: bool = False,
+               rows: int | None = None) -> bytes:
+    """Render lines of dark text on white as a PNG, ``rows`` lines tall (default: as many as given, the text at the
+    top), one font size for all (see :func:`_font_size`)."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    rows = max(rows or len(lines), 1)
     img = Image.new("RGB", (width, height), (255, 255, 255))
     draw = ImageDraw.Draw(img)
-    size = int(height * 0.6)
+    pitch = height / rows
+    size = _font_size(lines, width, int(pitch))
     try:
-        font = ImageFont.load_default(size=size)
-        room = width - 16
-        while size > 8 and draw.textlength(text, font=font) > room:
-            size = max(8, int(size * min(0.95, room / draw.textlength(text, font=font))))
-            font = ImageFont.load_default(size=size)
-    except TypeError:  # Pillow < 10.1: a small bitmap font
+        font: Any = ImageFont.load_default(size=size)
+    except TypeError:  # Pillow < 10.1
         font = ImageFont.load_default()
-    if centre:
-        draw.text((width // 2, height // 2), text, fill=(20, 20, 20), font=font, anchor="mm")
-    else:
-        draw.text((8, height // 2), text, fill=(20, 20, 20), font=font, anchor="lm")
+    for i, line in enumerate(lines):
+        y = int(pitch * (i + 0.5))
+        if centre:
+            draw.text((width // 2, y), line, fill=(20, 20, 20), font=font, anchor="mm")
+        else:
+            draw.text((8, y), line, fill=(20, 20, 20), font=font, anchor="lm")
     out = io.BytesIO()
     img.save(out, format="PNG")
     return out.getvalue()
@@ -115,12 +166,20 @@ def _label_png(text: str, width: int = 1024, height: int = 64, centre: bool = Fa
 class _Layout:
     """Where one arm's moment indicator, its label and its caption sit, for the arm's x-y bounding box [m].
 
+    Args:
+        box: The arm's own x-y box over its frame [m].
+        alone: The arm is drawn alone (its caption may be wider than the arm, :data:`CAPTION_WIDTH`), not
+            beside others (its caption is as wide as the arm).
+
     Attributes:
         box: The x-y box (xmin, xmax, ymin, ymax) framed for the arm, in its own frame [m]: everything
             drawn, and :data:`HEADROOM` above it.
+        caption_line_h: The height of one caption line [m] (:data:`CAPTION_LINE` of the drawing's size).
+        caption_chars: The characters of one caption line (:data:`CAPTION_CHAR`).
+        rows: The caption plate's height in lines (0: no caption).
     """
 
-    def __init__(self, box: tuple[float, float, float, float], caption: bool) -> None:
+    def __init__(self, box: tuple[float, float, float, float], alone: bool = True) -> None:
         xmin, xmax, ymin, ymax = box
         w = max(xmax - xmin, 0.2)
         self.bar_half = 0.4 * w
@@ -129,13 +188,28 @@ class _Layout:
         self.label_y = self.bar_y - 0.05
         self.label_w = 0.9 * w
         self.label_h = self.label_w / 16
-        self.caption_w = w
-        self.caption_h = w / 12
-        self.caption_y = ymax + 0.03 + self.caption_h / 2
-        top = self.caption_y + self.caption_h / 2 if caption else ymax
-        bottom = self.label_y - self.label_h
-        self.box = (min(xmin, self.bar_x - w / 2), max(xmax, self.bar_x + w / 2), bottom,
-                    top + HEADROOM * (top - bottom))
+        self._bottom = self.label_y - self.label_h
+        size = max(ymax - self._bottom, 0.75 * w)
+        self.caption_w = max(w, CAPTION_WIDTH * size) if alone else w
+        self.set_line(size * CAPTION_LINE)
+        half = max(w, self.caption_w) / 2
+        self._x = (min(xmin, self.bar_x - half), max(xmax, self.bar_x + half))
+        self.set_caption(0, ymax + 0.03)
+
+    def set_line(self, height: float) -> None:
+        """Make one caption line ``height`` [m] tall, and so :attr:`caption_chars` characters long."""
+        self.caption_line_h = height
+        self.caption_chars = max(12, int(self.caption_w / (CAPTION_CHAR * height)))
+
+    def set_caption(self, rows: int, bottom: float) -> None:
+        """Make the caption ``rows`` lines tall, its lower edge at ``bottom`` [m], and frame the box up to it (and
+        the headroom)."""
+        self.rows = rows
+        self.caption_h = self.caption_line_h * max(rows, 1)
+        self.caption_bottom = bottom
+        self.caption_y = bottom + self.caption_h / 2
+        top = bottom + self.caption_h if rows else bottom - 0.03
+        self.box = (*self._x, self._bottom, top + HEADROOM * (top - self._bottom))
 
 
 def _clear(vis: meshcat.Visualizer) -> None:
@@ -209,14 +283,16 @@ class Scene:
         arm_or_robot: A :class:`~zrm_pin.arm.Arm` or its :class:`~zrm_pin.model.robot.Robot`.
         frame: Configurations (M, 3) [rad] the camera must see whole.
         scale: Moment shown by a full half-length bar [N m].
-        caption: One line drawn above the arm (e.g. the motion's name and peak moment); none if empty.
+        caption: The text drawn above the arm (e.g. the motion's name and peak moment), wrapped by
+            :func:`caption_lines` to its plate's width; none if empty.
         root: The meshcat path the arm is drawn under.
 
     Attributes:
         vis: The visualizer.
         robot: The robot drawn.
         scale: The moment of a full half-length bar [N m].
-        caption: The line above the arm.
+        caption: The text above the arm.
+        caption_lines: The lines it is drawn in (:func:`caption_lines`).
         root: The meshcat path of the drawing.
         links: The :class:`~zrm_pin.show.links.Links` (Pinocchio's MeshcatVisualizer of the links).
 
@@ -237,7 +313,9 @@ class Scene:
         self.root = root
         qs = _inputs.configurations(frame, "frame")
         self.links = Links(self.robot)
-        self._layout = _Layout(self.links.extent(qs), caption=bool(self.caption))
+        self._layout = _Layout(self.links.extent(qs), alone=root == ROOT)
+        self.caption_lines = caption_lines(self.caption, self._layout.caption_chars)
+        self._layout.set_caption(len(self.caption_lines), self._layout.caption_bottom)
         if root == ROOT:
             _clear(vis)
         else:
@@ -273,17 +351,33 @@ class Scene:
         axis.set_transform(rot)
         vis[f"{root}/end_effector"].set_object(mg.Sphere(0.02), mg.MeshLambertMaterial(color=EE_COLOUR))
         self._draw_indicator()
-        if self.caption:
+        if self.caption_lines:
             layout = self._layout
-            self._draw_text("caption", self.caption, layout.caption_y, layout.caption_w, layout.caption_h, True)
+            self._draw_text("caption", self.caption_lines, layout.caption_y, layout.caption_w, layout.caption_h,
+                            True, rows=layout.rows)
 
-    def _draw_text(self, name: str, text: str, y: float, width: float, height: float, centre: bool) -> None:
-        """Draw one line of text on a white plate ``width`` x ``height`` [m] centred at (bar x, ``y``) [m]."""
+    def _draw_text(self, name: str, lines: Sequence[str], y: float, width: float, height: float, centre: bool,
+                   rows: int | None = None) -> None:
+        """Draw lines of text (``rows`` tall) on a white plate ``width`` x ``height`` [m] centred at (bar x, ``y``)
+        [m]."""
         pixels = (1024, max(16, int(round(1024 * height / width))))
-        texture = mg.ImageTexture(image=mg.PngImage(_label_png(text, *pixels, centre=centre)))
+        texture = mg.ImageTexture(image=mg.PngImage(_label_png(lines, *pixels, centre=centre, rows=rows)))
         plate = self.vis[f"{self.root}/{name}"]
         plate.set_object(mg.Box([width, height, 0.001]), mg.MeshBasicMaterial(map=texture))
         plate.set_transform(_translation(self._layout.bar_x, y, 0.02))
+
+    def _rewrap_caption(self, line: float) -> None:
+        """Wrap the caption again for lines ``line`` [m] tall (arms side by side share one line height)."""
+        self._layout.set_line(line)
+        self.caption_lines = caption_lines(self.caption, self._layout.caption_chars)
+
+    def _align_caption(self, rows: int, bottom: float) -> None:
+        """Redraw the caption ``rows`` lines tall, its lower edge at ``bottom`` [m] (arms side by side align theirs)."""
+        layout = self._layout
+        if self.caption_lines:
+            layout.set_caption(rows, bottom)
+            self._draw_text("caption", self.caption_lines, layout.caption_y, layout.caption_w, layout.caption_h,
+                            True, rows=rows)
 
     def _draw_indicator(self) -> None:
         """Draw the base-moment bar on its track with three ticks, and its label, below the arm."""
@@ -299,7 +393,7 @@ class Scene:
         # so it grows from the zero tick: to the right for a positive moment.
         ind["bar/box"].set_object(mg.Box([L, 0.022, 0.004]), mg.MeshBasicMaterial(color=BAR_COLOUR))
         ind["bar/box"].set_transform(_translation(L / 2, 0.0, 0.002))
-        self._draw_text("label", f"base moment n_z: end tick = \u00b1{self.scale:.3g} N m", layout.label_y,
+        self._draw_text("label", [f"base moment n_z: end tick = \u00b1{self.scale:.3g} N m"], layout.label_y,
                         layout.label_w, layout.label_h, False)
         ind.set_property("visible", True)
 
@@ -381,8 +475,10 @@ def draw_side_by_side(vis: meshcat.Visualizer, robot: Arm | Robot, frames: Seque
 
     Arm ``i`` is drawn under ``/meshcat/zrm/motion<i>`` (see :class:`Scene`), shifted along x so that
     the arms and their text do not overlap (a :data:`SIDE_BY_SIDE_GAP` between them); the camera
-    frames them all. The window then remembers no single scene (:func:`set_configuration` asks for
-    :func:`draw_robot`): move the arms through the returned scenes.
+    frames them all. The captions are aligned: lines of one height (the smallest arm's), plates as many
+    lines tall (the longest caption's), their lower edges at one height, above the tallest arm. The window
+    then remembers no single scene (:func:`set_configuration` asks for :func:`draw_robot`): move the arms
+    through the returned scenes.
 
     Args:
         vis: A meshcat visualizer (``LoopbackServer().visualizer()``).
@@ -405,6 +501,13 @@ def draw_side_by_side(vis: meshcat.Visualizer, robot: Arm | Robot, frames: Seque
     _clear(vis)
     scenes = [Scene(vis, robot, frame, moment_scale, caption=str(caption), root=f"{ROOT}/motion{i}")
               for i, (frame, caption) in enumerate(zip(frames, captions, strict=True))]
+    line = min(scene._layout.caption_line_h for scene in scenes)
+    for scene in scenes:
+        scene._rewrap_caption(line)
+    rows = max(len(scene.caption_lines) for scene in scenes)
+    bottom = max(scene._layout.caption_bottom for scene in scenes)
+    for scene in scenes:
+        scene._align_caption(rows, bottom)
     left = scenes[0].box[0]
     right, ymin, ymax = left - SIDE_BY_SIDE_GAP, np.inf, -np.inf
     for scene in scenes:
@@ -433,7 +536,7 @@ def draw_robot(vis: meshcat.Visualizer, robot: Arm | Robot, q: ArrayLike | None 
         q: Absolute angles [rad]; default :data:`DEFAULT_Q`.
         moment_scale: Moment shown by a full half-length bar [N m].
         frame: Configurations (M, 3) [rad] the camera must see whole; default ``[q]``.
-        caption: One line of text drawn above the arm; none if empty.
+        caption: The text drawn above the arm (wrapped, see :func:`caption_lines`); none if empty.
 
     Returns:
         The :class:`Scene` drawn.

@@ -56,6 +56,7 @@ from ..errors import ViewerError
 from ..files import check_writable, write_atomic
 from ..model.robot import Robot
 from . import _inputs
+from ._bridge import with_time_bar
 from .scene import (
     AXIS_COLOUR,
     BAR_COLOUR,
@@ -461,12 +462,12 @@ def _add_header(page: str, title: str, peaks: Sequence[tuple[str, float]], scale
         first = f"<b>{escape(title)}</b><br>peak base moment |n_z|: " + ", ".join(spans)
     header = (f'<div id="zrm-header" style="{_HEADER_STYLE}">{first}<br>'
               f'<span data-moment-scale="{scale!r}">red bar: base moment, end tick \u00b1{scale:.3g} N m'
-              "</span>; replay: Open Controls, Animations, play</div>")
+              "</span>; the time bar at the bottom plays, pauses and scrubs the motion</div>")
     page, titled = re.subn(r"<title>.*?</title>", lambda _: f"<title>{escape(title)}</title>", page, count=1)
     if not titled:
         header = f"<title>{escape(title)}</title>" + header
     page, placed = re.subn(r"<body[^>]*>", lambda m: m.group(0) + header, page, count=1)
-    return page if placed else header + page
+    return with_time_bar(page if placed else header + page)
 
 
 def _render(draw: Callable[[meshcat.Visualizer], Any]) -> str:
@@ -478,24 +479,33 @@ def _render(draw: Callable[[meshcat.Visualizer], Any]) -> str:
 
 
 def _static_page(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, fps: float,
-                 title: str, moment_scale: float | None) -> str:
+                 title: str, moment_scale: float | None, base_pose: ArrayLike | None = None,
+                 exaggeration: float | None = None, base_cm: ArrayLike = (0.0, 0.0)) -> str:
     robot = _inputs.robot_of(robot)  # fail on bad input before starting a server
     name = _title(title)
     _trajectory(times, qs, base_moment, fps)
-    peak = _peak(_checked(times, qs, base_moment)[2])
+    moments = _checked(times, qs, base_moment)[2]
+    peak = _peak(moments)
     scale = _scale_of(moment_scale, peak)
-    page = _render(lambda vis: animation(vis, robot, times, qs, base_moment, fps, moment_scale=scale, title=name))
+    if base_pose is not None:
+        _base_pose(base_pose, len(moments))
+    page = _render(lambda vis: animation(vis, robot, times, qs, base_moment, fps, moment_scale=scale, title=name,
+                                         base_pose=base_pose, exaggeration=exaggeration, base_cm=base_cm))
     return _add_header(page, name or "zrm motion", [(name or "motion", peak)], scale)
 
 
 def export_html(path: str | os.PathLike[str], robot: Arm | Robot, times: ArrayLike, qs: ArrayLike,
                 base_moment: ArrayLike, fps: float = 30, *, title: str = "",
-                moment_scale: float | None = None) -> Path:
-    """Write a self-contained HTML page that plays the motion, with no server needed.
+                moment_scale: float | None = None, base_pose: ArrayLike | None = None,
+                exaggeration: float | None = None, base_cm: ArrayLike = (0.0, 0.0)) -> Path:
+    """Write a self-contained HTML page that plays the motion, with no server left running.
 
     The page (about 1 MB: meshcat's viewer and the scene) opens from a
-    ``file://`` URL and plays the animation once on load; meshcat's controls
-    (top right) replay, pause and scrub it. Its browser title is ``title``, and
+    ``file://`` URL and plays the animation once on load; the time bar across
+    its bottom (shown at once) plays, pauses and scrubs it and shows the time
+    in seconds (meshcat's own controls, top right, do too). A loopback server
+    runs only while the scene is drawn, and is stopped before the page is
+    written. Its browser title is ``title``, and
     its top left corner says, as text, which motion it is, its peak base moment
     and the bar's scale. Opened as ``motion.html#t=0.75`` it shows the motion
     paused at 0.75 s instead (handy for screenshots). The file is written
@@ -511,6 +521,7 @@ def export_html(path: str | os.PathLike[str], robot: Arm | Robot, times: ArrayLi
         title: The motion's name (page title, caption above the arm).
         moment_scale: Moment at the bar's end tick [N m] (see :func:`animation`); pass one
             :func:`shared_moment_scale` to the pages of several motions so that their bars compare.
+        base_pose, exaggeration, base_cm: A floating base's poses, drawn magnified (see :func:`animation`).
 
     Returns:
         The path written.
@@ -519,7 +530,8 @@ def export_html(path: str | os.PathLike[str], robot: Arm | Robot, times: ArrayLi
         ViewerError: The folder does not exist or cannot be written, or bad inputs.
     """
     out = check_writable(path)
-    return write_atomic(out, _static_page(robot, times, qs, base_moment, fps, title, moment_scale))
+    return write_atomic(out, _static_page(robot, times, qs, base_moment, fps, title, moment_scale, base_pose,
+                                          exaggeration, base_cm))
 
 
 def export_comparison_html(path: str | os.PathLike[str], robot: Arm | Robot,
@@ -585,11 +597,14 @@ def notebook_html(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_mome
 def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, port: int | None = None,
          html: str | os.PathLike[str] | None = None, block: bool = True, fps: float = 30, *, title: str = "",
          moment_scale: float | None = None, base_pose: ArrayLike | None = None,
-         exaggeration: float | None = None, base_cm: ArrayLike = (0.0, 0.0)) -> LoopbackServer | None:
+         exaggeration: float | None = None, base_cm: ArrayLike = (0.0, 0.0),
+         announce: bool = True) -> LoopbackServer | None:
     """Serve the animated motion on 127.0.0.1 and print its URL.
 
     The live page shows the title and the peak base moment above the arm (meshcat's own page keeps
-    its browser title); the page written to ``html`` carries them as text too.
+    its browser title) and the time bar (see :data:`~zrm_pin.show._bridge.TIME_BAR`); the page written to
+    ``html`` carries them as text too. The line printed says what holds for the mode: blocking, open the
+    URL and Ctrl-C to stop; not blocking, the URL serves until the server returned is closed.
 
     Args:
         robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`.
@@ -603,6 +618,7 @@ def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: Array
         title: The motion's name.
         moment_scale: Moment at the bar's end tick [N m] (see :func:`animation`).
         base_pose, exaggeration, base_cm: A floating base's poses, drawn magnified (see :func:`animation`).
+        announce: Print the line with the URL.
 
     Returns:
         None if ``block``; else the running server, which the caller must close.
@@ -626,7 +642,9 @@ def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: Array
             page = _add_time_hook(vis.static_html())
             write_atomic(html, _add_header(page, name or "zrm motion", [(name or "motion", peak)], scale))
         what = f"{name}: " if name else ""
-        print(f"zrm viewer: {what}open {server.web_url} (only from this machine); Ctrl-C to stop", flush=True)
+        stop = "Ctrl-C to stop" if block else "it serves until the server returned is closed"
+        if announce:
+            print(f"zrm viewer: {what}open {server.web_url} (only from this machine); {stop}", flush=True)
         if not block:
             return server
         with _interrupt_is_stop() as stopped:
