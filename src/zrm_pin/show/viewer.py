@@ -10,10 +10,12 @@ motions play side by side, in step on one clock, on one comparison page
 127.0.0.1 only, and none is left running.
 
 Every motion is shown with its name (``title=``) and its peak base moment [N m], above the arm and,
-on a page, as text in its top left corner. The bar's scale (``moment_scale=``, the moment at the
-bar's end tick [N m]) defaults to a round number above the motion's own peak; give several motions
-one scale (:func:`shared_moment_scale`) so that their bars compare: a near-zero moment then shows a
-near-zero bar next to a large one.
+on a page, as text in its top left corner. Every page, static or live, has a time bar across its bottom
+(:data:`~zrm_pin.show._bridge.TIME_BAR`): play/pause, a slider over the motion and the time in seconds.
+
+The moment bar's scale (``moment_scale=``, the moment at the bar's end tick [N m]) defaults to a round
+number above the motion's own peak; give several motions one scale (:func:`shared_moment_scale`) so
+that their bars compare: a near-zero moment then shows a near-zero bar next to a large one.
 
 Every function takes a :class:`~zrm_pin.arm.Arm` or its :class:`~zrm_pin.model.robot.Robot`.
 
