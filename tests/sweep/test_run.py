@@ -12,6 +12,7 @@ import io
 import json
 import math
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -140,7 +141,21 @@ def test_a_separate_cluster_started_with_dask_s_commands_gives_the_same_table(sp
 
 
 def _rows(folder: Path) -> list[dict[str, str]]:
-    return list(csv.DictReader(io.StringIO((folder / "designs.csv").read_text())))
+    """Return designs.csv's rows by column name (each header ``name [unit]`` read as its name)."""
+    return [{k.split(" [")[0]: v for k, v in row.items()}
+            for row in csv.DictReader(io.StringIO((folder / "designs.csv").read_text()))]
+
+
+def test_every_csv_header_states_the_parquet_files_unit(one_worker):
+    """Each header of designs.csv is ``name [unit]``, its name the Parquet column's and its unit the Parquet field's
+    unit (``-`` where that is a count, a ratio, a flag or text)."""
+    heads = (one_worker / "designs.csv").read_text().splitlines()[0].split(",")
+    schema = pq.read_table(one_worker / "designs.parquet").schema
+    assert len(heads) == len(schema.names)
+    for head, name in zip(heads, schema.names, strict=True):
+        unit = schema.field(name).metadata[b"unit"].decode() or "-"
+        assert head == f"{name} [{unit}]"
+    assert "area [m^2]" in heads and "duration [s]" in heads and "feasible [-]" in heads
 
 
 def test_every_design_is_a_row_and_the_infeasible_ones_say_why(one_worker):
@@ -302,7 +317,8 @@ def test_the_bench_section_measures_one_core_and_all_cores_on_the_same_table():
 
 def test_the_pareto_figure_draws_each_front_and_marks_design_0(space_file):
     """plot_pareto has one panel per front: every feasible design as a dot, the front's designs joined in area
-    order of their cost, and design 0 as the star at its own figures."""
+    order of their cost and numbered with their index, design 0 as the star at its own figures labelled base,
+    the legend naming each kind of point, both axes with their units and the title which way is better."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     from zrm_pin.show.figures import plot_pareto
@@ -322,3 +338,14 @@ def test_the_pareto_figure_draws_each_front_and_marks_design_0(space_file):
         np.testing.assert_array_equal(line.get_ydata(), area[idx])
         assert star.get_xdata()[0] == x[0] and star.get_ydata()[0] == area[0]
         assert len(ax.collections[0].get_offsets()) == int(result.feasible.sum())
+        numbers = {t.get_text(): t.xy for t in ax.texts if t.get_text().isdigit()}  # each front design numbered
+        assert {int(k) for k in numbers} == set(idx)
+        for i in idx:
+            assert numbers[str(i)] == (x[i], area[i])
+        assert any(t.get_text() == "base" and t.xy == (x[0], area[0]) for t in ax.texts)
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert any("feasible design" in text and "one point each" in text for text in labels)
+        assert any("Pareto front" in text for text in labels)
+        assert any("design 0, the base design" in text for text in labels)
+        assert re.search(r"\[.+\]$", ax.get_xlabel()) and re.search(r"\[.+\]$", ax.get_ylabel())
+        assert "better is up" in ax.get_title(loc="left")

@@ -4,19 +4,25 @@
   [rad] over each point's self-motion, with the common ``b`` range shaded.
 * :func:`plot_workspace` (Fig. 4): the reactionless workspace of one plane in
   the Cartesian plane [m], with optional labelled points.
-* :func:`plot_cases` (Fig. 5): snapshots of links 1, 5, 9 and the motor
-  torques and base moment [N m] against time [s], one column per case, the
-  torque panels on one y scale.
+* :func:`plot_cases` (Fig. 5): snapshots of all nine links (placed by the
+  robot's own forward kinematics, :func:`zrm_pin.show.links.link_segments`) and
+  the motor torques and base moment [N m] against time [s], one column per
+  case, the torque panels on one y scale.
 * :func:`plot_trajectory`: one timed trajectory (angles, torques with their
   limits, base moment).
 * :func:`plot_robustness` (``zrm robustness --png``): :func:`plot_peak_histogram`,
   the peak base moment [N m] of the perturbed arms against the budget, beside
-  :func:`plot_sensitivity`, the moment each tolerance causes alone.
+  :func:`plot_sensitivity`, the moment each tolerance causes alone; the peaks on
+  a log axis, so that a budget far below them is still seen.
 * :func:`plot_pareto` (``zrm sweep``): a design sweep's fronts, the workspace
-  area against the added inertia and against the motion time, the base design marked.
+  area against the added inertia and against the motion time, each front design
+  numbered, the base design marked.
+* :func:`plot_attitude`: a floating base's attitude, in the unit of its axis.
 
 Every figure explains itself: each colour, line style and fading has a legend
-entry, the legends sit outside the data (right of the axes), long titles wrap,
+entry, the legends sit outside the data (right of the axes, or below them in the
+two-panel figures of ``zrm robustness`` and ``zrm sweep``), long titles wrap
+between phrases,
 and at the default size and :data:`DPI` a figure is at least 1600 px wide.
 Each returns a :class:`matplotlib.figure.Figure`; :func:`plot_reach` and
 :func:`plot_workspace` can draw into an existing ``ax`` instead. Save with
@@ -50,6 +56,7 @@ from ..planning.selfmotion import self_motion
 from ..planning.workspace import Workspace
 from ..robustness import KINDS, PARAMETER_KINDS, PARAMETERS, RobustnessResult
 from ..simulation import SimulationResult
+from .links import link_segments
 
 __all__ = ["DPI", "plot_attitude", "plot_cases", "plot_pareto", "plot_peak_histogram", "plot_reach", "plot_robustness",
            "plot_sensitivity", "plot_trajectory", "plot_workspace", "save_png"]
@@ -69,9 +76,8 @@ _BRANCH_STYLES = {"elbow+": ("-", "solid"), "elbow-": ("--", "dashed")}
 #: Characters of a wrapped title per inch of figure width (12 pt text is about 11).
 _TITLE_CHARS_PER_INCH = 9
 
-#: The links of a snapshot (Fig. 5): link set, line width [pt] and legend entry.
-_SNAPSHOT_LINKS = ((1, 2.6, "link 1 (set 1, turns with q1)"), (2, 2.0, "link 5 (set 2, turns with q2)"),
-                   (3, 1.6, "link 9 (set 3, turns with q3)"))
+#: Line width of each link set in a snapshot (Fig. 5) [pt].
+_SET_WIDTHS = {1: 2.4, 2: 1.9, 3: 1.5}
 
 #: Longest line of a legend entry before it wraps [characters].
 _LEGEND_CHARS = 50
@@ -95,19 +101,30 @@ def _set_colour(group: int) -> tuple[float, float, float]:
     return (r, g, b)
 
 
-def _legend_outside(ax: Axes, handles: Sequence[Artist] | None = None) -> Legend:
-    """Put the legend of ``ax`` right of it, outside the data (constrained layout makes room)."""
+def _legend_outside(ax: Axes, handles: Sequence[Artist] | None = None, below: bool = False) -> Legend:
+    """Put the legend of ``ax`` right of it, or ``below`` it (in two columns), outside the data (constrained
+    layout makes room)."""
     if handles is None:
         handles = ax.get_legend_handles_labels()[0]
+    if below:
+        return ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.08), borderaxespad=0.0,
+                         fontsize="small", ncols=2)
     return ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
                      fontsize="small")
 
 
+def _phrase(text: str) -> str:
+    """Return ``text`` as one phrase that a wrapped title never breaks (its spaces made non-breaking)."""
+    return text.replace(" ", "\u00a0")
+
+
 def _suptitle(fig: Figure, title: str) -> None:
-    """Give the figure a title wrapped to its width (never cut at the edges)."""
+    """Give the figure a title wrapped to its width (never cut at the edges); each line of ``title`` wraps on
+    its own, and a :func:`_phrase` stays whole."""
     if title:
         width = max(20, int(fig.get_figwidth() * _TITLE_CHARS_PER_INCH))
-        fig.suptitle(textwrap.fill(title, width=width))
+        fig.suptitle("\n".join(textwrap.fill(line, width=width, break_long_words=False)
+                               for line in title.split("\n")))
 
 
 def _entry(what: str, values: str) -> str:
@@ -126,7 +143,8 @@ def plot_reach(
     """Plot feasible ``q1`` against ``b`` for two points, common ``b`` range shaded (Fig. 3).
 
     Colour tells the point (blue start, red goal), line style the branch (solid elbow+,
-    dashed elbow-); grey shades the planes on which a reactionless motion joins the points,
+    dashed elbow-; a branch with no admissible configuration of either point is not drawn, and the
+    legend says so); grey shades the planes on which a reactionless motion joins the points,
     hatching the common planes on which none does (the points lie in pieces apart), blue the start
     q1 from which the goal is reachable. The legend, right of the axes, lists only what is drawn.
 
@@ -154,6 +172,10 @@ def plot_reach(
             missing.append(label)
     styles: list[Artist] = [Line2D([], [], color="k", ls=style, lw=1.8, label=f"{word}: {branch} branch")
                             for branch, (style, word) in _BRANCH_STYLES.items() if branch in branches]
+    absent = [branch for branch in _BRANCH_STYLES if branch not in branches]
+    if branches and absent:  # say why the other branch is not drawn, with no line style of its own
+        styles.append(Patch(color="none", label=f"no {' or '.join(absent)} branch: neither point\n"
+                            "has one within the joint limits"))
     shades: list[Artist] = []
     for intervals, style, label in (
             (r.connected_b, {"color": "0.8", "alpha": 0.6}, "b where a motion joins them"),
@@ -237,21 +259,29 @@ def _polygon_path(poly: Any) -> MplPath:
     return MplPath(verts, codes)
 
 def _snapshot(ax: Axes, arm: Arm, q: NDArray[np.float64], shade: float) -> None:
-    """Draw links 1, 5 and 9 (the paper's snapshots) for one configuration, at opacity ``shade``."""
-    l1, l2, l3, l5, l9 = arm.params.l[0], arm.params.l[1], arm.params.l[2], arm.l5, arm.l9
-    e1, e2, e3 = (np.array([np.cos(a), np.sin(a)]) for a in q)
-    P = l1 * e1
-    S = P - l5 * e2
-    ends = ((np.zeros(2), P), (P + l2 * e2, S), (S + l3 * e3, S - l9 * e3))
-    for (a, b), (group, width, _) in zip(ends, _SNAPSHOT_LINKS, strict=True):
-        ax.plot(*np.array([a, b]).T, color=_set_colour(group), alpha=shade, lw=width, solid_capstyle="round")
+    """Draw all nine links for one configuration, at opacity ``shade``, each in its set's colour, placed by the
+    robot's forward kinematics (:func:`~zrm_pin.show.links.link_segments`): the parallelograms close."""
+    sets = arm.robot.mechanism.link_sets
+    for link, (a, b) in link_segments(arm.robot, q).items():
+        group = sets[link]
+        ax.plot(*np.array([a, b]).T, color=_set_colour(group), alpha=shade, lw=_SET_WIDTHS[group],
+                solid_capstyle="round")
 
 
-def _snapshot_legend(snapshots: int) -> list[Artist]:
-    """Return the legend entries of the snapshot panels: each link's colour, the fading, the tip path, O."""
+def _set_links(arm: Arm) -> dict[int, list[str]]:
+    """Return the links of each set (1, 2, 3) by number, e.g. ``{1: ["1", "4", "6"], ...}``."""
+    sets: dict[int, list[str]] = {1: [], 2: [], 3: []}
+    for link, group in arm.robot.mechanism.link_sets.items():
+        sets[group].append(link.removeprefix("link"))
+    return {group: sorted(links, key=lambda n: (len(n), n)) for group, links in sets.items()}
+
+
+def _snapshot_legend(arm: Arm, snapshots: int) -> list[Artist]:
+    """Return the legend entries of the snapshot panels: each link set's colour, the fading, the tip path, O."""
     faint, dark = _FADE
-    entries: list[Artist] = [Line2D([], [], color=_set_colour(group), lw=width, label=label)
-                             for group, width, label in _SNAPSHOT_LINKS]
+    entries: list[Artist] = [Line2D([], [], color=_set_colour(group), lw=_SET_WIDTHS[group],
+                                    label=f"links {', '.join(links)} (set {group}, turn with q{group})")
+                             for group, links in _set_links(arm).items()]
     entries += [Line2D([], [], color="0.2", alpha=faint, lw=2.2, label="faint: start (first snapshot)"),
                 Line2D([], [], color="0.2", alpha=dark, lw=2.2,
                        label=f"dark: end ({snapshots} snapshots evenly in time)"),
@@ -262,17 +292,17 @@ def _snapshot_legend(snapshots: int) -> list[Artist]:
 
 def plot_cases(arm: Arm, results: Mapping[str, SimulationResult], title: str = "",
                snapshots: int = 6) -> Figure:
-    """Remake Fig. 5: per case, snapshots of links 1, 5, 9, then motor torques and base moment.
+    """Remake Fig. 5: per case, snapshots of the nine links, then motor torques and base moment.
 
     Several cases: one column each, panel (x1) the snapshots above panel (x2) the torques, with
     x = a, b, c, ... per case; the snapshot panels share their axes and the torque panels one y
     scale, so the cases compare at a glance. One case: the two panels (a1), (a2) side by side.
     The legends (right of the last column, one per row; with one case, one legend) give each
-    link's colour (that of its set, also the colour of the motor torque turning it), the fading
+    link set's colour (also the colour of the motor torque turning it), the fading
     (faint = start, dark = end), the tip path, the torques and the base moment.
 
     Args:
-        arm: The arm (its link lengths draw the snapshots).
+        arm: The arm (its robot places the links of the snapshots).
         results: Case name -> simulated run (:class:`zrm_pin.simulation.SimulationResult`).
         title: Figure title (wrapped to the figure's width).
         snapshots: Snapshots per case.
@@ -294,12 +324,12 @@ def plot_cases(arm: Arm, results: Mapping[str, SimulationResult], title: str = "
         res, letter = results[name], chr(97 + col % 26)
         ax = snaps[col]
         for j, k in enumerate(np.linspace(0, len(res.t) - 1, snapshots).astype(int)):
-            _snapshot(ax, arm, res.q[k], faint + (dark - faint) * j / max(1, snapshots - 1))
+            _snapshot(ax, arm, res.q[k], min(dark, faint + (dark - faint) * j / max(1, snapshots - 1)))
         ax.plot(*res.end_effector.T, "k--", lw=0.8)
         ax.plot(0, 0, "k+", ms=9)
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
-        ax.set_title(f"({letter}1) {name}: links 1, 5, 9")
+        ax.set_title(f"({letter}1) {name}: the nine links")
         ax.grid(True, alpha=0.3)
         ax = plots[col]
         for m in range(3):
@@ -316,9 +346,9 @@ def plot_cases(arm: Arm, results: Mapping[str, SimulationResult], title: str = "
         ax.set_ylim(box.y0 - pad, box.y1 + pad)
         ax.set_aspect("equal")
     if n == 1:  # one legend right of the pair, not between the panels
-        _legend_outside(plots[0], _snapshot_legend(snapshots) + plots[0].get_legend_handles_labels()[0])
+        _legend_outside(plots[0], _snapshot_legend(arm, snapshots) + plots[0].get_legend_handles_labels()[0])
     else:
-        _legend_outside(snaps[-1], _snapshot_legend(snapshots))
+        _legend_outside(snaps[-1], _snapshot_legend(arm, snapshots))
         _legend_outside(plots[-1])
     _suptitle(fig, title)
     return fig
@@ -385,51 +415,63 @@ def _parameter_label(name: str) -> str:
     return "$" + " = ".join(f"{part[0]}_{{{part[1:]}}}" for part in name.split("=")) + "$"
 
 
-def plot_peak_histogram(result: RobustnessResult, ax: Axes | None = None) -> Figure:
-    """Plot the histogram of the perturbed arms' peak base moment [N m], with the budget.
+def _log_bins(values: NDArray[np.float64], also: float, count: int) -> NDArray[np.float64]:
+    """Return log-spaced bin edges [N m] over the positive ``values`` and the value ``also`` (the budget): ``count``
+    bins across the values' own span (at least a twentieth of a decade each), continued out to ``also``."""
+    positive = values[values > 0]
+    lo_v, hi_v = (float(positive.min()), float(positive.max())) if positive.size else (also, also)
+    step = max(np.log10(hi_v / lo_v) / count, 0.05)
+    lo = np.log10(min(lo_v, also)) - step
+    hi = np.log10(max(hi_v, also)) + step
+    return np.asarray(10.0 ** np.arange(lo, hi + step / 2, step), dtype=float)
+
+
+def plot_peak_histogram(result: RobustnessResult, ax: Axes | None = None, legend_below: bool = False) -> Figure:
+    """Plot the histogram of the perturbed arms' peak base moment [N m] on a log axis, with the budget.
 
     The simulated arms are filled; the linear model on the same errors, when computed, is the black outline;
-    vertical lines mark the budget (red; when it lies far beyond every arm, the legend says so and the axis
-    is not stretched to it), the simulated p50 and p95 and the linear model's p95.
+    vertical lines mark the budget (red), the simulated p50 and p95 and the linear model's p95. The axis is
+    logarithmic and reaches the budget, so that a budget decades below the arms' moments (1e-6 N m, the
+    reactionless tolerance, against moments of 0.01 N m) is still seen, apart from them; the legend says so.
+    A peak of exactly 0 (an arm with no error) is counted in the lowest bin.
 
     Args:
         result: What :func:`zrm_pin.robustness.robustness` returned.
         ax: Axes to draw into (a new figure if None).
+        legend_below: Put the legend below the axes (else right of them).
     """
     fig, ax = _axes(ax, (10.0, 6.0))
-    peaks = result.peaks
-    top = float(peaks.max())
-    if result.linear_peaks is not None:
-        top = max(top, float(result.linear_peaks.max()))
-    top = top if top > 0 else 1.0
-    budget_drawn = result.budget <= 1.5 * top
-    hi = 1.05 * (max(top, result.budget) if budget_drawn else top)
-    bins = np.linspace(0.0, hi, int(np.clip(2 * np.sqrt(result.n), 10, 60)) + 1).tolist()
-    ax.hist(peaks, bins=bins, color="tab:blue", alpha=0.6, label=f"simulated arms ({result.n})")
+    peaks = np.asarray(result.peaks, dtype=float)
+    every = peaks if result.linear_peaks is None else np.concatenate([peaks, np.asarray(result.linear_peaks)])
+    bins = _log_bins(every, float(result.budget) if result.budget > 0 else float(every.max() or 1.0),
+                     int(np.clip(2 * np.sqrt(result.n), 10, 60)))
+
+    def floor(values: Any) -> NDArray[np.float64]:
+        return np.maximum(np.asarray(values, dtype=float), bins[0])
+
+    ax.hist(floor(peaks), bins=bins.tolist(), color="tab:blue", alpha=0.6, label=f"simulated arms ({result.n})")
     p = result.percentiles
     if result.linear_peaks is not None:
-        ax.hist(result.linear_peaks, bins=bins, histtype="step", color="k", lw=1.4,
+        ax.hist(floor(result.linear_peaks), bins=bins.tolist(), histtype="step", color="k", lw=1.4,
                 label="linear model, same errors")
     within = f"{result.within_budget_count} of {result.n} arms within ({100 * result.within_budget:.3g} %)"
-    if budget_drawn:
-        ax.axvline(result.budget, color="tab:red", lw=2.2, label=_entry(f"budget {result.budget:.3g} N m", within))
-    else:
-        ax.plot([], [], color="tab:red", lw=2.2,
-                label=_entry(f"budget {result.budget:.3g} N m (beyond the axis)", within))
+    ax.axvline(max(result.budget, bins[0]), color="tab:red", lw=2.2,
+               label=_entry(f"budget {result.budget:.3g} N m (log x axis)", within))
     ax.axvline(p["p50"], color="tab:blue", ls="--", lw=1.4, label=f"simulated p50 = {p['p50']:.3g} N m")
     ax.axvline(p["p95"], color="tab:blue", ls="-.", lw=1.4, label=f"simulated p95 = {p['p95']:.3g} N m")
     if result.linear_p95 is not None:
         ax.axvline(result.linear_p95, color="k", ls=":", lw=1.4, label=f"linear p95 = {result.linear_p95:.3g} N m")
-    ax.set_xlim(0.0, hi)
-    ax.set_xlabel(r"peak base moment max$_t |n_z|$ [N m]")
+    ax.set_xscale("log")
+    ax.set_xlim(float(bins[0]), float(bins[-1]))
+    ax.set_xlabel(r"peak base moment max$_t |n_z|$ [N m], log scale")
     ax.set_ylabel("arms")
     ax.set_title(f"(a) peak base moment of {result.n} perturbed arms (seed {result.seed})", loc="left")
     ax.grid(True, alpha=0.3)
-    _legend_outside(ax)
+    _legend_outside(ax, below=legend_below)
     return fig
 
 
-def plot_sensitivity(result: RobustnessResult, ax: Axes | None = None) -> Figure:
+def plot_sensitivity(result: RobustnessResult, ax: Axes | None = None, legend_below: bool = False) -> Figure:
     """Plot, per parameter, the peak base moment its error alone causes [N m]: which tolerance matters most.
 
     Each bar is the linear sensitivity (N m per unit error) times an error of the parameter's kind: its
@@ -439,6 +481,7 @@ def plot_sensitivity(result: RobustnessResult, ax: Axes | None = None) -> Figure
     Args:
         result: What :func:`zrm_pin.robustness.robustness` returned (with its linear map).
         ax: Axes to draw into (a new figure if None).
+        legend_below: Put the legend below the axes (else right of them).
     """
     fig, ax = _axes(ax, (8.0, 9.0))
     ax.set_title("(b) sensitivity: the peak base moment of each error alone", loc="left")
@@ -465,25 +508,28 @@ def plot_sensitivity(result: RobustnessResult, ax: Axes | None = None) -> Figure
     ax.set_ylim(-0.6, len(order) - 0.4)
     ax.set_xlabel("peak base moment [N m]")
     ax.grid(True, axis="x", alpha=0.3)
-    _legend_outside(ax, handles)
+    _legend_outside(ax, handles, below=legend_below)
     return fig
 
 
 def plot_robustness(result: RobustnessResult, title: str = "") -> Figure:
-    """Plot :func:`plot_peak_histogram` and :func:`plot_sensitivity` side by side (``zrm robustness --png``).
+    """Plot :func:`plot_peak_histogram` and :func:`plot_sensitivity` side by side (``zrm robustness --png``), each
+    legend below its panel (the panels take the figure's width).
 
     Args:
         result: What :func:`zrm_pin.robustness.robustness` returned.
-        title: Figure title (wrapped to the figure's width); default: the motion, the design and the errors.
+        title: Figure title (wrapped to the figure's width); default two lines: the motion and the design, then
+            the errors' standard deviations (each a phrase the wrapping keeps whole).
     """
-    fig = Figure(figsize=(17.0, 8.5), dpi=DPI, layout="constrained")
+    fig = Figure(figsize=(17.0, 9.5), dpi=DPI, layout="constrained")
     ax_h, ax_s = fig.subplots(1, 2, width_ratios=(1.25, 1.0))
-    plot_peak_histogram(result, ax_h)
-    plot_sensitivity(result, ax_s)
+    plot_peak_histogram(result, ax_h, legend_below=True)
+    plot_sensitivity(result, ax_s, legend_below=True)
     tol = result.tolerances
-    _suptitle(fig, title or (f"{result.motion}, design {result.design}, on perturbed arms: errors of standard "
-                             f"deviation lc {1e3 * tol.lc:.3g} mm, m {100 * tol.m:.3g} %, I {100 * tol.I:.3g} %, "
-                             f"l {1e3 * tol.l:.3g} mm"))
+    errors = ", ".join(_phrase(e) for e in (f"lc {1e3 * tol.lc:.3g} mm", f"m {100 * tol.m:.3g} %",
+                                            f"I {100 * tol.I:.3g} %", f"l {1e3 * tol.l:.3g} mm"))
+    _suptitle(fig, title or f"{result.motion}, design {result.design}, on {result.n} perturbed arms\n"
+                            f"errors of standard deviation {errors}")
     return fig
 
 
@@ -491,8 +537,11 @@ def plot_pareto(result: Any, title: str = "") -> Figure:
     """Plot a design sweep's two fronts (``zrm sweep``): the workspace area [m^2] against the added inertia
     [kg m^2] and against the reference motion's TOPPRA duration [s].
 
-    Every feasible design is a grey dot, the designs of each front are joined in blue, design 0 (the base
-    design: Table I made exact by default) is the red star, and the legend says whether it is on the front.
+    Each point is one design of the sweep: every feasible design a grey dot, the designs of each front (no other
+    design has both a larger area and a smaller cost) blue dots joined in order and numbered with their design
+    index, design 0 (the base design: Table I made exact by default) the red star, labelled, with whether it
+    is on the front; infeasible designs have no point, and the legend counts them. Each panel's title says
+    which way is better; the legends sit below the panels.
 
     Args:
         result: What :func:`zrm_pin.sweep.sweep` returned (a :class:`~zrm_pin.sweep.run.SweepResult`).
@@ -500,7 +549,7 @@ def plot_pareto(result: Any, title: str = "") -> Figure:
     """
     from ..sweep.run import FRONTS
 
-    fig = Figure(figsize=(17.0, 7.0), dpi=DPI, layout="constrained")
+    fig = Figure(figsize=(17.0, 8.0), dpi=DPI, layout="constrained")
     axes = fig.subplots(1, len(FRONTS))
     fronts = result.fronts()
     ok = result.feasible
@@ -508,24 +557,37 @@ def plot_pareto(result: Any, title: str = "") -> Figure:
     position = result.base_position()
     labels = {"added_inertia": "added inertia: sum $h_{ii}$ minus the unbalanced baseline's [kg m$^2$]",
               "duration": "TOPPRA duration of the reference motion [s]"}
-    for ax, (name, (_, other)) in zip(axes, FRONTS.items(), strict=True):
+    costs = {"added_inertia": "less added inertia", "duration": "a shorter motion"}
+    for k, (ax, (name, (_, other))) in enumerate(zip(axes, FRONTS.items(), strict=True)):
+        letter = chr(97 + k)
         x = result.column(other).astype(float)
-        ax.scatter(x[ok], area[ok], s=12, color="0.6", label=f"feasible designs ({int(ok.sum())})")
+        ax.scatter(x[ok], area[ok], s=12, color="0.6",
+                   label=f"a feasible design (one point each: {int(ok.sum())} of {result.n})")
         idx = sorted(fronts[name], key=lambda i: x[i])
         plural = "s" if len(idx) != 1 else ""
         ax.plot(x[idx], area[idx], "o-", color="tab:blue", ms=5, lw=1.5,
-                label=f"Pareto front ({len(idx)} design{plural})")
+                label=f"Pareto front ({len(idx)} design{plural}), numbered by design index")
+        for i in idx:
+            ax.annotate(str(i), (x[i], area[i]), xytext=(4, 4), textcoords="offset points", color="tab:blue",
+                        fontsize="small")
         where = position[name]
         beaten = where["dominated_by"]
         text = ("on the front" if where["on_front"] else f"dominated by {beaten} design{'s' if beaten > 1 else ''}"
                 if position["feasible"] else "infeasible")
         if position["feasible"]:
-            ax.plot([x[0]], [area[0]], "*", color="tab:red", ms=16, label=_entry("design 0 (base)", text))
+            ax.plot([x[0]], [area[0]], "*", color="tab:red", ms=16, label=_entry("design 0, the base design", text))
+            ax.annotate("base", (x[0], area[0]), xytext=(8, -12), textcoords="offset points", color="tab:red",
+                        fontsize="small")
+        else:
+            ax.plot([], [], "*", color="tab:red", ms=16, label=_entry("design 0, the base design", text))
+        if int((~ok).sum()):
+            ax.plot([], [], ls="none", label=f"infeasible designs: {int((~ok).sum())}, not drawn")
         ax.set_xlabel(labels[other])
         ax.set_ylabel("reactionless workspace area [m$^2$]")
-        ax.set_title(f"area against {other.replace('_', ' ')}", loc="left")
+        ax.set_title(f"({letter}) area against {other.replace('_', ' ')}: better is up (more area) and left "
+                     f"({costs[other]})", loc="left", fontsize="medium")
         ax.grid(True, alpha=0.3)
-        _legend_outside(ax)
+        _legend_outside(ax, below=True)
     _suptitle(fig, title or (f"design sweep of {result.n} designs of {result.space.name} "
                              f"({', '.join(result.space.variables)}): {int(ok.sum())} feasible"))
     return fig
@@ -533,6 +595,8 @@ def plot_pareto(result: Any, title: str = "") -> Figure:
 
 def plot_attitude(results: Mapping[str, SimulationResult], title: str = "", ax: Axes | None = None) -> Figure:
     """Plot a floating base's attitude over time for several motions, in microradians, peak in each legend entry.
+
+    Every number shown is in the axis's unit, microradians (the legend's peaks too).
 
     Args:
         results: Motion name -> its run on a floating base (``simulate(arm.with_base(...), ...)``).
@@ -550,14 +614,15 @@ def plot_attitude(results: Mapping[str, SimulationResult], title: str = "", ax: 
         if run.base_pose is None:
             raise ValueError(f"run {name!r} is on a fixed base; simulate the arm with a floating base (arm.with_base)")
         theta = run.base_pose[:, 2]
-        ax.plot(run.t, 1e6 * theta, label=_entry(name, f"peak |theta| = {np.abs(theta).max():.3g} rad"))
+        ax.plot(run.t, 1e6 * theta,
+                label=_entry(name, f"peak |$\\theta$| = {1e6 * np.abs(theta).max():.4g} $\\mu$rad"))
         base = run.base
     ax.set_xlabel("t [s]")
     ax.set_ylabel(r"base attitude $\theta$ [$\mu$rad]")
     ax.grid(True, alpha=0.3)
     _legend_outside(ax)
-    default = ("" if base is None else f"attitude of the floating base {base.name} ({base.mass:g} kg, "
-               f"{base.inertia:g} kg m^2 about the motor axis)")
+    default = ("" if base is None else f"attitude of the floating base {_phrase(base.name)} "
+               f"({_phrase(f'{base.mass:g} kg')}, {_phrase(f'{base.inertia:g} kg m^2 about the motor axis')})")
     _suptitle(fig, title or default)
     return fig
 
