@@ -54,6 +54,72 @@ def test_urdf_command_writes_the_generator_output(tmp_path):
     assert sorted(f.name for f in tmp_path.iterdir()) == ["p.toml", "x.urdf"]
 
 
+def test_urdf_command_is_the_urdf_export(tmp_path, capsys):
+    """`zrm urdf` writes what `zrm export --format urdf` writes (the file's gear ratios too) and refuses the same."""
+    geared = tmp_path / "geared.toml"
+    geared.write_text("g = 9.81\n[motors]\nrotor_inertia = 1e-5\ngear_ratio = [50, 40, 30]\n")
+    a, b = tmp_path / "a.urdf", tmp_path / "b.urdf"
+    assert main(["urdf", "--params", str(geared), "--out", str(a)]) == 0
+    assert main(["export", "--format", "urdf", "--params", str(geared), "--out", str(b)]) == 0
+    assert a.read_text() == b.read_text()
+    assert [f"<mechanicalReduction>{n}" in a.read_text() for n in ("50", "40", "30")] == [True] * 3
+    capsys.readouterr()
+    for table in ("[payload]\nmass = 0.3\n", "[friction]\ncoulomb = 0.1\n"):
+        loaded = tmp_path / "loaded.toml"
+        loaded.write_text("g = 9.81\n" + table)
+        rc, _, err = _call(["urdf", "--params", str(loaded), "--out", str(tmp_path / "c.urdf")], capsys)
+        assert "not the payload" in err or "not the friction" in err, err
+        assert "zrm export --format mjcf" in _assert_one_error_line(rc, err)
+        assert not (tmp_path / "c.urdf").exists()
+
+
+def test_a_massless_payload_with_inertia_is_the_apis(tmp_path, capsys):
+    """`--payload 0 --payload-inertia I` plans on Payload(0, I), as the API does; `--payload 0` alone drops a file's."""
+    from zrm_pin import Arm, Payload, plan
+
+    rc, out, err = _call(["plan", *AB, "--payload", "0", "--payload-inertia", "0.1", "--json"], capsys)
+    assert rc == 0, err
+    api = plan(Arm.exact().with_payload(Payload(0.0, 0.1)), (0.5, 0.5), (0.55, 0.9)).summary()
+    bare = plan(Arm.exact(), (0.5, 0.5), (0.55, 0.9)).summary()
+    s = json.loads(out)
+    assert [s[k] for k in ("b", "q_start", "peak_torque")] == [api[k] for k in ("b", "q_start", "peak_torque")]
+    assert s["peak_torque"] != bare["peak_torque"] and s["q_start"] != bare["q_start"]  # the inertia is there
+    loaded = tmp_path / "loaded.toml"
+    loaded.write_text("g = 9.81\n[payload]\nmass = 0.3\ninertia = 0.01\n")
+    rc, out, err = _call(["plan", *AB, "--params", str(loaded), "--payload", "0", "--json"], capsys)
+    assert rc == 0, err
+    unloaded = plan(Arm.from_file(loaded).with_payload(None), (0.5, 0.5), (0.55, 0.9)).summary()
+    assert json.loads(out)["peak_torque"] == unloaded["peak_torque"]
+
+
+def test_design_check_states_gravity_at_the_files_g(tmp_path, capsys):
+    """`zrm design`'s gravity torques are those of the file's g (Pinocchio at that g agrees); g = 0 says why zero."""
+    import dataclasses
+
+    import numpy as np
+
+    from zrm_pin.model.parameters import save_params
+    from zrm_pin.model.robot import load_robot
+
+    for g in (0.0, 3.7):
+        path = tmp_path / f"g{g}.toml"
+        save_params(dataclasses.replace(TABLE_I, g=g), path)
+        rc, out, err = _call(["design", "--params", str(path), "--configurations", "30", "--json"], capsys)
+        assert rc == 0, err
+        check = json.loads(out)["table_i"]["check"]
+        robot = load_robot(dataclasses.replace(TABLE_I, g=g))
+        qs = np.random.default_rng(0).uniform(-np.pi, np.pi, size=(30, 3))  # check_balance's draws (seed 0)
+        direct = max(float(np.abs(robot.gravity(q)).max()) for q in qs)
+        assert check["g"] == g and check["max_gravity_torque_at_g"] == pytest.approx(direct, rel=1e-9, abs=1e-300)
+        rc, out, err = _call(["design", "--params", str(path), "--configurations", "30"], capsys)
+        assert rc == 0, err
+        lines = out.splitlines()
+        given = lines[next(i for i, line in enumerate(lines) if "max |h_ij|" in line) + 1]
+        assert given.startswith("given ") and float(given.split()[3]) == pytest.approx(direct, rel=1e-3, abs=1e-300)
+        assert f"N m at g = {g:g} m/s^2" in out
+        assert ("zero by construction" in out) == (g == 0)
+
+
 @pytest.mark.parametrize(
     "args",
     [["design", "--params", "/nonexistent/p.toml"], ["design", "--bogus"], ["urdf", "--out", "/nonexistent/dir/x.urdf"],

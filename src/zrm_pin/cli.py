@@ -172,12 +172,6 @@ def _emit(args: argparse.Namespace, obj: dict[str, Any], text: str) -> None:
     _print(json_text(obj) if getattr(args, "json", False) else text)
 
 
-def _params(args: argparse.Namespace) -> Params:
-    from .model.parameters import TABLE_I, load_params
-
-    return load_params(args.params) if getattr(args, "params", None) is not None else TABLE_I
-
-
 def _limits(args: argparse.Namespace) -> Limits:
     from .limits import DEFAULT_LIMITS, Limits
 
@@ -235,10 +229,12 @@ def _hardware(args: argparse.Namespace, arm: Arm) -> Arm:
     from .model.hardware import Friction, Motors, Payload
 
     if getattr(args, "payload", None) is not None:
-        old = arm.payload
+        # --payload 0 drops the file's payload; what the options give is then built as the API builds it, so
+        # --payload 0 --payload-inertia I is Payload(0, I) (a massless body of inertia I), not none
+        old = arm.payload if args.payload != 0 else None
         inertia = args.payload_inertia if args.payload_inertia is not None else (old.inertia if old else 0.0)
         offset = tuple(args.payload_offset) if args.payload_offset else (old.offset if old else (0.0, 0.0))
-        arm = arm.with_payload(None if args.payload == 0 else Payload(args.payload, inertia, offset))
+        arm = arm.with_payload(Payload(args.payload, inertia, offset))  # Payload(0, 0) is no payload (Arm)
     elif getattr(args, "payload_inertia", None) is not None or getattr(args, "payload_offset", None):
         raise ParamsError("payload", None, "--payload-inertia and --payload-offset describe a payload; give its "
                           "mass with --payload M [kg]")
@@ -417,15 +413,6 @@ def _design_objective(args: argparse.Namespace, params: Params, arm: Arm) -> boo
     return True
 
 
-def _cmd_urdf(args: argparse.Namespace) -> None:
-    from .model.urdf import urdf_string
-
-    _outputs(args, "out")
-    with output_batch():
-        write_atomic(args.out, urdf_string(_params(args)))
-    _print(f"wrote {args.out}")
-
-
 #: The formats ``zrm export`` writes.
 EXPORT_FORMATS = ("mjcf", "urdf")
 
@@ -444,8 +431,10 @@ def _cmd_export(args: argparse.Namespace) -> None:
         from .model.urdf import urdf_string
 
         if arm.payload is not None or arm.friction is not None:
-            raise ParamsError("format", "urdf", "the URDF holds the links and the motors only, not the "
-                              f"{'payload' if arm.payload is not None else 'friction'}; export it with --format mjcf")
+            what, drop = (("payload", "--payload 0") if arm.payload is not None else
+                          ("friction", "--coulomb 0 --viscous 0"))
+            raise ParamsError("format", "urdf", f"the URDF holds the links and the motors only, not the {what}; "
+                              f"write the MuJoCo model instead (zrm export --format mjcf), or leave it out ({drop})")
         text = urdf_string(arm.params, motors=arm.motors)
     with output_batch():
         write_atomic(args.out, text)
@@ -844,9 +833,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_hardware(p)
     _output(p, "--write-params", "write the exact design (the lc nearest the given ones solving Eq. 10), or with "
             "--objective the design it chose, as a parameter file", metavar="OUT")
-    p = command("urdf", _cmd_urdf, "write the URDF of a parameter set", json_flag=False)
-    p.add_argument("--params", type=_path, metavar="FILE", help="TOML parameter file (default: Table I)")
+    p = command("urdf", _cmd_export, "write the URDF of a design: the same command as `zrm export --format urdf` "
+                "(its transmissions carry the file's gear ratios; a payload or friction is refused)", json_flag=False)
+    p.set_defaults(format="urdf")
     _output(p, "--out", "where to write the URDF", metavar="PATH", required=True)
+    _add_design(p, gravity=True)
     p = command("export", _cmd_export, "write the arm for other tools: a MuJoCo model (MJCF) with its closures, "
                 "motors and gravity, or its URDF", json_flag=False)
     p.add_argument("--format", choices=EXPORT_FORMATS, default="mjcf",

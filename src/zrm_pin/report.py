@@ -24,7 +24,7 @@ from .arm import Arm
 from .cases import CASES, PAPER_B, PAPER_DURATION, POINT_A, POINT_B, Case, build_case
 from .errors import ChoiceError
 from .files import atomic_folder, csv_text, json_text, write_atomic
-from .model.design import balance_residual, solve_balance
+from .model.design import CHECK_GRAVITY, at_design_gravity, balance_residual, gravity_check_text, solve_balance
 from .model.parameters import TABLE_I, Params
 from .model.robot import check_balance, load_robot
 from .planning.kinematics import pose_constant
@@ -93,12 +93,13 @@ def design_summary(params: Params, n: int = 1000, objective: str | None = None,
         return {"lc": list(p.lc), "lambda": arm.lam.tolist(), "h_diagonal": arm.h_diagonal.tolist(),
                 "residual": float(np.abs(balance_residual(p)).max())}
 
-    given = block(params) | {"check": check_balance(load_robot(params), n)}
+    given = block(params) | {"check": at_design_gravity(check_balance(load_robot(params), n), params.g)}
     ex = block(exact) | {"max_change": float(np.abs(np.subtract(exact.lc, params.lc)).max())}
     weightings = {name: float(np.abs(np.subtract(solve_balance(params, weights=w(params)).lc, params.lc)).max())
                   for name, w in _WEIGHTINGS.items()}
     return {"table_i": given, "exact": ex, "paper_method": block(scratch) | {"weights": "m_i"},
-            "weightings": weightings, "check": check_balance(load_robot(exact), n), "params": params.as_dict(),
+            "weightings": weightings, "check": at_design_gravity(check_balance(load_robot(exact), n), exact.g),
+            "params": params.as_dict(),
             **extra}
 
 
@@ -121,7 +122,8 @@ def _objective_summary(params: Params, n: int, objective: str, counter_mass_link
             continue
         rows[key] = {"realisation": b.realisation, "statement": b.statement, "penalty": b.penalty.as_dict(),
                      "counter_masses": b.as_dict()["counter_masses"], "mass_budget": b.mass_budget}
-    return {"objective": chosen.as_dict() | {"check": chosen.check(n)}, "objectives": rows}
+    return {"objective": chosen.as_dict() | {"check": at_design_gravity(chosen.check(n), chosen.params.g)},
+            "objectives": rows}
 
 
 def format_design(s: dict[str, Any]) -> str:
@@ -146,8 +148,13 @@ def format_design(s: dict[str, Any]) -> str:
     for key, label in (("table_i", "given"), ("check", "exact")):
         c = s[key]["check"] if key == "table_i" else s[key]
         lines.append(f"{label:<16} {c['max_off_diagonal']:12.3e} {c['max_diagonal_change']:12.3e} "
-                     f"{c['max_gravity_torque']:12.3e} {c['max_cm_offset']:12.3e}")
+                     f"{c['max_gravity_torque_at_g']:12.3e} {c['max_cm_offset']:12.3e}")
     lines.append(f"(kg m^2, kg m^2, N m at g = {p['g']:g} m/s^2, m)")
+    if p["g"] == 0:
+        lines.append("g = 0: the gravity torques are zero by construction; the CM offset max |r_cm| is the balance "
+                     f"that holds for any g (at g = {CHECK_GRAVITY:g} m/s^2 it gives max |G| "
+                     f"{s['table_i']['check']['max_gravity_torque']:.3e} N m given, "
+                     f"{s['check']['max_gravity_torque']:.3e} N m exact)")
     if "objective" in s:
         lines += ["", *_format_objective(s["objective"], s["objectives"])]
     return "\n".join(lines)
@@ -179,8 +186,8 @@ def _format_objective(o: dict[str, Any], rows: dict[str, Any]) -> list[str]:
     ok = (max(c["max_off_diagonal"], c["max_diagonal_change"]) <= BALANCE_RTOL * h
           and c["max_cm_offset"] <= BALANCE_RTOL * reach)
     lines.append(f"  Pinocchio check on {c['configurations']} configurations: max |h_ij| {c['max_off_diagonal']:.3e} "
-                 f"kg m^2, max dh_ii {c['max_diagonal_change']:.3e} kg m^2, max |G| {c['max_gravity_torque']:.3e} N m, "
-                 f"max |r_cm| {c['max_cm_offset']:.3e} m: " + ("balanced" if ok else "NOT balanced"))
+                 f"kg m^2, max dh_ii {c['max_diagonal_change']:.3e} kg m^2, max |r_cm| {c['max_cm_offset']:.3e} m, "
+                 f"{gravity_check_text(c)}: " + ("balanced" if ok else "NOT balanced"))
     lines += ["", "Objectives compared (same links and baseline):",
               f"  {'objective':<30} {'added mass [kg]':>15} {'sum h_ii [kg m^2]':>17} {'ratio':>7}"]
     for name, row in rows.items():

@@ -57,7 +57,16 @@ from numpy.typing import NDArray
 from .._checks import shown
 from ..errors import ParamsError
 from .analytic import mass_matrix_diagonal
-from .design import CONDITIONS, balance_residual, condition_text, links_text, solve_balance, unmet_conditions
+from .design import (
+    CONDITIONS,
+    at_design_gravity,
+    balance_residual,
+    condition_text,
+    gravity_check_text,
+    links_text,
+    solve_balance,
+    unmet_conditions,
+)
 from .hardware import Payload
 from .parameters import MAX_MAGNITUDE, Params
 
@@ -305,7 +314,8 @@ class Rebalanced:
             ``lc_before``, ``lc_after`` [m], ``conditions`` (names), ``residual_before``, ``residual_after``
             (six rows [kg m]), ``unloaded_residual`` (the re-balanced links without the payload, [kg m]),
             ``lambda_before``, ``lambda_after``, ``penalty`` (:meth:`penalty`), ``check`` (Pinocchio's
-            :func:`~zrm_pin.model.robot.check_balance` on the loaded re-balanced robot), ``params``.
+            :func:`~zrm_pin.model.robot.check_balance` on the loaded re-balanced robot, with its gravity torque at
+            the design's g: :func:`~zrm_pin.model.design.at_design_gravity`), ``params``.
         """
         from .robot import check_balance
 
@@ -321,7 +331,7 @@ class Rebalanced:
             "unloaded_residual": balance_residual(self.params).tolist(),
             "lambda_before": self.original.lam.tolist(), "lambda_after": self.arm.lam.tolist(),
             "penalty": self.penalty(),
-            "check": check_balance(self.arm.robot, n),
+            "check": at_design_gravity(check_balance(self.arm.robot, n), self.params.g),
             "params": self.params.as_dict(),
         }
 
@@ -369,7 +379,7 @@ def format_rebalanced(s: dict[str, Any]) -> str:
     c = s["check"]
     lines.append(f"Pinocchio check of the loaded re-balanced arm on {c['configurations']} configurations: "
                  f"max |h_ij| {c['max_off_diagonal']:.3e} kg m^2, max dh_ii {c['max_diagonal_change']:.3e} kg m^2, "
-                 f"max |G| {c['max_gravity_torque']:.3e} N m, max |r_cm| {c['max_cm_offset']:.3e} m")
+                 f"max |r_cm| {c['max_cm_offset']:.3e} m, {gravity_check_text(c)}")
     return "\n".join(lines)
 
 
