@@ -11,7 +11,16 @@ import pytest
 from zrm_pin import TABLE_I, Arm, simulate
 from zrm_pin.cases import build_case
 from zrm_pin.cli import main
-from zrm_pin.crosscheck import ANGLE_TOLERANCE, FIG5_CASES, MATRIX_TOLERANCE, MOMENT_RTOL, crosscheck, replay
+from zrm_pin.crosscheck import (
+    ANGLE_TOLERANCE,
+    FIG5_CASES,
+    MATRIX_TOLERANCE,
+    MIN_CONTROL_STEPS,
+    MOMENT_ATOL,
+    MOMENT_RTOL,
+    crosscheck,
+    replay,
+)
 from zrm_pin.model.design import solve_balance
 from zrm_pin.model.hardware import Friction, Motors
 from zrm_pin.model.parameters import save_params
@@ -110,3 +119,40 @@ def test_a_motion_that_cannot_be_planned_is_an_error_not_a_pass():
 
     with pytest.raises(PlanningError, match="none of the motions"):
         crosscheck(Arm.exact(), cases=("reactionless",), goal=(5.0, 5.0), b=None, configurations=1)
+
+
+def test_a_motion_at_rest_agrees_through_the_absolute_floor():
+    """Start == goal: both peaks are rounding (their ratio off by over 1 %); moments within MOMENT_ATOL agree."""
+    result = crosscheck(Arm.exact(), cases=("reactionless",), goal=(0.5, 0.5), start=(0.5, 0.5), b=None,
+                        configurations=1)
+    r = result.replays[0]
+    assert max(r.peak_moment, r.mujoco_peak_moment) < 1e-12 < MOMENT_ATOL and r.peak_moment_error > MOMENT_RTOL
+    assert r.moment_error <= MOMENT_ATOL == r.moment_floor
+    assert r.agrees and result.agrees and not result.warnings
+    assert r.summary()["moment_floor"] == MOMENT_ATOL and "compared within 1e-06 N m" in result.text()
+
+
+@pytest.mark.parametrize("duration", [1e-6, 5e-4, 0.0099])
+def test_a_duration_below_ten_control_periods_is_one_line(duration, capsys):
+    """Durations under MIN_CONTROL_STEPS control periods are refused with the bound, from the API and the command."""
+    from zrm_pin import SimulationError
+    from zrm_pin.cases import CONTROL_PERIOD
+
+    bound = f"at least {MIN_CONTROL_STEPS * CONTROL_PERIOD:g} s"
+    with pytest.raises(SimulationError, match=bound):
+        crosscheck(Arm.exact(), duration=duration, configurations=1)
+    assert main(["crosscheck", "--duration", str(duration), "--configurations", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("zrm: error:") and bound in err and "Traceback" not in err
+
+
+def test_a_run_of_one_instant_is_refused_by_replay():
+    """A run with a single control instant cannot be replayed: one SimulationError, not an IndexError."""
+    from zrm_pin import SimulationError
+
+    arm = Arm.exact()
+    result = simulate(arm, build_case("reactionless", arm).trajectory)
+    one = dataclasses.replace(result, t=result.t[:1], q=result.q[:1], qd=result.qd[:1], tau=result.tau[:1],
+                              wrench=result.wrench[:1])
+    with pytest.raises(SimulationError, match="1 control instant"):
+        replay(arm, "reactionless", one)

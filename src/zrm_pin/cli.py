@@ -850,7 +850,10 @@ def build_parser() -> argparse.ArgumentParser:
     _point(p, "goal", required=False, default=" (default the paper's B)")
     p.add_argument("--b", type=_finite, help="pose constant of the plane [rad] (default: the paper's on the built-in "
                    "designs, otherwise chosen)")
-    p.add_argument("--duration", type=_finite, default=1.5, help="quintic travel time [s] (default 1.5)")
+    from .crosscheck import MIN_CONTROL_STEPS
+
+    p.add_argument("--duration", type=_finite, default=1.5, help="quintic travel time [s] (default 1.5; at least "
+                   f"{MIN_CONTROL_STEPS} control periods, {MIN_CONTROL_STEPS * CONTROL_PERIOD:g} s)")
     p.add_argument("--configurations", type=_Count(1, 100_000, "random configurations"), default=20, metavar="N",
                    help="random configurations the models are compared at, 1 to 100000 (default 20)")
     p.add_argument("--seed", type=_Count(0, 2**32 - 1, "the largest seed"), default=0, metavar="S",

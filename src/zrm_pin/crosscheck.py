@@ -32,16 +32,17 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ._checks import an_arm, choice, count
+from ._checks import an_arm, choice, count, positive, shown
 from .arm import Arm
-from .cases import CASES, PAPER_B, PAPER_DURATION, POINT_A, POINT_B, build_case
+from .cases import CASES, CONTROL_PERIOD, PAPER_B, PAPER_DURATION, POINT_A, POINT_B, build_case
 from .errors import PlanningError, SimulationError, TimingError
 from .limits import angles_from_relative
 from .model.mjcf import JOINTS, load_mujoco, qpos_map
 from .model.urdf import closures
+from .reaction import DEFAULT_TOLERANCE
 
-__all__ = ["ANGLE_TOLERANCE", "FIG5_CASES", "MATRIX_TOLERANCE", "MOMENT_RTOL", "CrossCheck", "Replay",
-           "crosscheck", "model_errors", "replay"]
+__all__ = ["ANGLE_TOLERANCE", "FIG5_CASES", "MATRIX_TOLERANCE", "MIN_CONTROL_STEPS", "MOMENT_ATOL", "MOMENT_RTOL",
+           "CrossCheck", "Replay", "crosscheck", "model_errors", "replay"]
 
 #: The paper's Fig. 5 motions: (a) the Cartesian line, (b) the joint line, (c) the reactionless line.
 FIG5_CASES = ("cartesian", "joint", "reactionless")
@@ -51,6 +52,16 @@ ANGLE_TOLERANCE = 1e-3
 
 #: Largest relative difference of the peak base moment called agreement [-] (1 %).
 MOMENT_RTOL = 0.01
+
+#: The relative test's absolute floor [N m]: base moments that differ by no more than the reactionless tolerance
+#: agree whatever their ratio (both models then call a motion reactionless alike; a reactionless peak is at
+#: rounding level, where a ratio such as 3.2e-15 / 2.6e-15 N m means nothing).
+MOMENT_ATOL = DEFAULT_TOLERANCE
+
+#: Fewest control periods (:data:`zrm_pin.cases.CONTROL_PERIOD`) a replayed motion lasts: the simulation samples a
+#: shorter one a handful of times at most, and its torques grow as 1 / duration^2 (the simulation refuses such
+#: references alike).
+MIN_CONTROL_STEPS = 10
 
 #: Largest difference of the reduced mass matrix [kg m^2], the gravity torques [N m] and the momentum row
 #: [kg m^2] called agreement.
@@ -128,11 +139,17 @@ class Replay:
         """Angles within :data:`ANGLE_TOLERANCE`, and the peak moment within :data:`MOMENT_RTOL` of zrm_pin's.
 
         A reactionless motion's peak is at rounding level, where a relative figure means nothing: there the
-        moments must agree within :data:`MOMENT_RTOL` of :attr:`torque_scale` (MuJoCo's soft constraints let
-        through a part of ``1 - dmax = 1e-4`` of the unconstrained accelerations until their springs load).
+        moments must agree within :attr:`moment_floor`, the larger of :data:`MOMENT_ATOL` and :data:`MOMENT_RTOL`
+        of :attr:`torque_scale` (MuJoCo's soft constraints let through a part of ``1 - dmax = 1e-4`` of the
+        unconstrained accelerations until their springs load).
         """
-        moment_ok = self.peak_moment_error <= MOMENT_RTOL or self.moment_error <= MOMENT_RTOL * self.torque_scale
+        moment_ok = self.peak_moment_error <= MOMENT_RTOL or self.moment_error <= self.moment_floor
         return self.angle_error <= ANGLE_TOLERANCE and moment_ok
+
+    @property
+    def moment_floor(self) -> float:
+        """The difference of the base moments under which they agree whatever their ratio [N m]."""
+        return max(MOMENT_ATOL, MOMENT_RTOL * self.torque_scale)
 
     def summary(self) -> dict[str, Any]:
         """Return the figures of the replay (JSON-ready)."""
@@ -141,6 +158,7 @@ class Replay:
                 "mujoco_peak_base_moment": self.mujoco_peak_moment,
                 "peak_base_moment_difference": self.peak_moment_error,
                 "max_base_moment_difference": self.moment_error, "torque_scale": self.torque_scale,
+                "moment_floor": self.moment_floor,
                 "max_closure_gap": self.max_closure_gap,
                 "agrees": self.agrees}
 
@@ -190,7 +208,8 @@ class CrossCheck:
         out = [f"{r.case}: MuJoCo's motor angles differ by {r.angle_error:.3g} rad (more than "
                f"{ANGLE_TOLERANCE:g})" for r in self.replays if r.angle_error > ANGLE_TOLERANCE]
         out += [f"{r.case}: MuJoCo's peak base moment {r.mujoco_peak_moment:.4g} N m differs from zrm_pin's "
-                f"{r.peak_moment:.4g} N m by {100 * r.peak_moment_error:.3g} % (more than {100 * MOMENT_RTOL:g} %)"
+                f"{r.peak_moment:.4g} N m by {100 * r.peak_moment_error:.3g} % (more than {100 * MOMENT_RTOL:g} %), "
+                f"and the moments by {r.moment_error:.3g} N m (more than the floor {r.moment_floor:.3g} N m)"
                 for r in self.replays if not r.agrees and r.angle_error <= ANGLE_TOLERANCE]
         if self.held_drift > ANGLE_TOLERANCE:
             out.append(f"the held pose moves by {self.held_drift:.3g} rad in {HOLD_TIME:g} s in MuJoCo under zrm_pin's "
@@ -208,7 +227,8 @@ class CrossCheck:
                 "max_mass_matrix_difference": self.mass_matrix_error, "max_gravity_difference": self.gravity_error,
                 "max_momentum_difference": self.momentum_error, "max_held_drift": self.held_drift,
                 "hold_time": HOLD_TIME,
-                "angle_tolerance": ANGLE_TOLERANCE, "moment_rtol": MOMENT_RTOL, "matrix_tolerance": MATRIX_TOLERANCE,
+                "angle_tolerance": ANGLE_TOLERANCE, "moment_rtol": MOMENT_RTOL, "moment_atol": MOMENT_ATOL,
+                "matrix_tolerance": MATRIX_TOLERANCE,
                 "friction_left_out": self.friction_left_out, "notes": list(self.notes),
                 "replays": {r.case: r.summary() for r in self.replays}}
 
@@ -228,7 +248,9 @@ class CrossCheck:
                       f"(tolerance {ANGLE_TOLERANCE:g})",
                       f"      peak base moment          {r.peak_moment:.4g} N m, MuJoCo {r.mujoco_peak_moment:.4g} N m "
                       + (f"({100 * r.peak_moment_error:.3g} %)" if r.peak_moment_error <= MOMENT_RTOL else
-                         f"(a reactionless peak: compared with the motors' {r.torque_scale:.4g} N m)"),
+                         f"(a reactionless peak: the moments compared within {r.moment_floor:.3g} N m, the larger "
+                         f"of {MOMENT_ATOL:g} N m and {100 * MOMENT_RTOL:g} % of the motors' {r.torque_scale:.4g} "
+                         "N m)"),
                       f"      base moment differs by    {r.moment_error:.4g} N m at most",
                       f"      MuJoCo's closure gap      {r.max_closure_gap:.4g} m at most"]
         if self.friction_left_out:
@@ -287,6 +309,9 @@ def replay(arm: Arm, name: str, result: Any, description: str = "") -> Replay:
         SimulationError: The run's period is not a whole number of MuJoCo steps.
     """
     an_arm(arm, "replay")
+    if len(result.t) < 2:
+        raise SimulationError(f"the run of {name} has {len(result.t)} control instant(s); replay a run of at least "
+                              "two (a motion longer than one control period)")
     mj = _Model(arm)
     dt = float(result.t[1] - result.t[0])
     step = float(mj.model.opt.timestep)
@@ -381,17 +406,24 @@ def crosscheck(arm: Arm, cases: tuple[str, ...] = FIG5_CASES, *, start: tuple[fl
         arm: The arm (any design, with its payload and motors; friction is left out of both).
         cases: The motions, names of :data:`zrm_pin.cases.CASES` (default the three of Fig. 5).
         start, goal: Their end points [m]; b: the plane [rad] (None: chosen, as :func:`~zrm_pin.cases.build_case`
-            does); duration: the quintic travel time [s].
+            does); duration: the quintic travel time [s], at least :data:`MIN_CONTROL_STEPS` control periods
+            (:data:`~zrm_pin.cases.CONTROL_PERIOD`).
         configurations: Random admissible configurations the models are compared at; seed: their seed.
 
     Raises:
         ChoiceError: An unknown case.
         PlanningError, TimingError: A motion that cannot be planned (a point out of reach...).
-        SimulationError: A bad count, or a run zrm_pin cannot simulate.
+        SimulationError: A bad count, a duration shorter than :data:`MIN_CONTROL_STEPS` control periods, or a run
+            zrm_pin cannot simulate.
     """
     from .simulation import simulate
 
     an_arm(arm, "crosscheck")
+    shortest = MIN_CONTROL_STEPS * CONTROL_PERIOD
+    if positive(duration, "duration", "s", SimulationError) < shortest:
+        raise SimulationError(f"duration = {shown(duration)} s is shorter than {MIN_CONTROL_STEPS} control periods of "
+                              f"{CONTROL_PERIOD:g} s; give a duration of at least {shortest:g} s (the replays sample "
+                              "the motion once per period)")
     names = tuple(choice(c, "case", CASES) for c in cases)
     had_friction = arm.friction is not None
     arm = arm.with_friction(None)
