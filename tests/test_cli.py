@@ -92,6 +92,16 @@ def test_a_massless_payload_with_inertia_is_the_apis(tmp_path, capsys):
     assert json.loads(out)["peak_torque"] == unloaded["peak_torque"]
 
 
+def test_plan_at_huge_torques_says_it_judged_by_the_rounding_floor(capsys):
+    """`plan --duration 1e-5` on the exact design: reactionless to rounding, said, and no coupling warning."""
+    rc, out, err = _call(["plan", *AB, "--duration", "1e-5"], capsys)
+    assert rc == 0, err
+    assert "reactionless to rounding" in out and "rounding floor of the base moment" in out
+    assert "not reactionless" not in err and "decoupled" not in err
+    rc, out, err = _call(["plan", *AB, "--duration", "1e-5", "--design", "table-i"], capsys)
+    assert rc == 0 and "not reactionless" in err and "not decoupled" not in out and "decoupled arm" in err
+
+
 def test_design_check_states_gravity_at_the_files_g(tmp_path, capsys):
     """`zrm design`'s gravity torques are those of the file's g (Pinocchio at that g agrees); g = 0 says why zero."""
     import dataclasses

@@ -63,7 +63,8 @@ def test_plan_summary_keeps_its_keys_and_adds_the_verdict():
     s = m.summary()
     old = {"b", "reason", "q_start", "q_goal", "timing", "duration", "peak_torque", "peak_base_moment", "tau_max",
            "samples"}
-    assert old | {"reactionless", "reactionless_tolerance", "reactionless_reasons", "reaction_causes", "method", "path",
+    assert old | {"reactionless", "reactionless_tolerance", "reactionless_rounding_floor", "reactionless_reasons",
+                  "reaction_causes", "method", "path",
                   "peak_momentum_moment", "peak_gravity_moment"} == set(s)
     S = arm.robot.S
     wrench, static = arm.robot.tree_wrenches(m.q @ S.T, m.qd @ S.T, m.qdd @ S.T)

@@ -13,7 +13,7 @@ from zrm_pin.model.design import balance_residual, balance_system
 from zrm_pin.motion import plan
 from zrm_pin.planning import LinePath
 from zrm_pin.planning.kinematics import pose_constant
-from zrm_pin.reaction import DEFAULT_TOLERANCE, REASON_SHARE, reaction_verdict
+from zrm_pin.reaction import DEFAULT_TOLERANCE, REASON_SHARE, ROUNDING_RTOL, reaction_verdict
 from zrm_pin.simulation import simulate
 from zrm_pin.timing import quintic
 
@@ -251,3 +251,27 @@ def test_a_payload_shows_in_the_design_residual_of_the_verdict():
     loaded = float(abs(balance_residual(loaded_params(arm.params, arm.payload))).max())
     assert v.balance_residual == pytest.approx(loaded)
     assert v.balance_residual > 1e3 * float(abs(balance_residual(arm.params)).max())
+
+
+@pytest.mark.parametrize("duration", [1e-5, 1e-6])
+def test_rounding_at_huge_torques_is_told_from_a_coupling(duration):
+    """At 1e10 N m and more, the exact design's peak is rounding (within the floor) and Table I's coupling is not."""
+    exact = plan(Arm.exact(), A, B, duration=duration)
+    v = exact.reaction
+    k = np.abs(np.asarray(Arm.exact().momentum_row))
+    scale = float((np.abs(exact.qdd) @ k).max())
+    assert v.moment_scale == pytest.approx(scale, rel=1e-12) and v.rounding_floor == ROUNDING_RTOL * v.moment_scale
+    assert v.tolerance < v.peak_base_moment <= v.rounding_floor
+    assert v.reactionless and not v.reasons and exact.warnings == ()
+    assert v.text.startswith("reactionless to rounding") and "rounding floor" in v.text
+    printed = plan(Arm.table_i(), A, B, duration=duration).reaction
+    assert not printed.reactionless and causes(printed)[0] == "coupling"
+    assert printed.peak_base_moment > 1e6 * printed.rounding_floor
+    assert "and the rounding floor" in printed.text
+
+
+def test_the_rounding_floor_is_far_below_the_tolerance_at_ordinary_speeds():
+    """On the paper's 1.5 s motion the floor is orders below 1e-6 N m, so the tolerance alone judges it."""
+    v = plan(Arm.exact(), A, B).reaction
+    assert 0 < v.rounding_floor < 1e-6 * DEFAULT_TOLERANCE
+    assert v.text.startswith("reactionless: ")

@@ -270,6 +270,7 @@ _FIELDS: dict[str, tuple[str, str]] = {
     "torque_saturated": ("torques capped", ""),
     "torque_excess": ("largest torque wanted above the cap", "%"),
     "reactionless_tolerance": ("reactionless tolerance", "N m"),
+    "reactionless_rounding_floor": ("rounding floor of the base moment", "N m"),
     "goal_point": ("goal tip", "m"),
     "goal_tip_error": ("final tip error", "m"),
     "goal_joint_error": ("final joint error", "rad"),
@@ -513,9 +514,10 @@ def _cmd_plan(args: argparse.Namespace) -> None:
             save_png(plot_trajectory(m.t, m.q, m.tau, m.wrench[:, 5],
                                      f"{m.trajectory.kind} motion on b = {m.b:.4f} rad", m.tau_max), args.png)
     s = m.summary()
-    _emit(args, s, f"{s['reason']}\n" + _fields(s))
+    rounding = m.reaction.reactionless and m.reaction.peak_base_moment > m.reaction.tolerance  # judged by the floor
+    _emit(args, s, f"{s['reason']}\n" + _fields(s) + (f"\n{m.reaction.text}" if rounding else ""))
     _warn(m.warnings)
-    if args.method == "plane" and s["peak_momentum_moment"] > args.tolerance:
+    if args.method == "plane" and any(r.cause == "coupling" for r in m.reaction.reasons):
         _warn(["the plane is reactionless only for a decoupled arm (H constant and diagonal) and this one is not; "
                "--method rns --path cartesian plans a reaction-free motion for it"])
 

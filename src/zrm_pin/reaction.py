@@ -21,7 +21,17 @@ motor torques, ``n_z = -1^T (H qdd + V + G)``, and splits into four shares whose
 * **coupling**: the rest of the dynamic part, ``-1^T ((H - diag H) qdd + V)``: the off-diagonal terms
   of H and their centripetal terms, which only a design that misses Eq. (10) has.
 
-When the peak exceeds the tolerance, each share of at least :data:`REASON_SHARE` of the peak is a reason
+Rounding. The moment is a sum of terms as large as the motors' torques, so double precision leaves a few
+``eps`` (2.2e-16) of them in ``n_z`` even on an exact design: about 1e-15 of the motion's momentum-change scale
+``max_t sum_i |k_i qdd_i|`` [N m] (``k`` the momentum row), measured up to 2.1e-15 on the exact design with and
+without rotors, from 1.5 s down to 1e-6 s quintics. A peak within :data:`ROUNDING_RTOL` of that scale (the
+*rounding floor*) is rounding, not a coupling: the verdict calls the motion reactionless when the peak is within
+the larger of the tolerance and the floor, and says which. At ordinary speeds the floor is far below the
+tolerance (1.2e-13 N m for the paper's 1.5 s motion); it matters when the torques are huge (a 1e-5 s motion
+needs 1e10 N m, and its rounding alone is 2e-5 N m), where a real coupling, a part of the torques of order
+Eq. (10)'s residual, still stands far above it (Table I as printed: about 1e-4 of them).
+
+When the peak exceeds the tolerance and the floor, each share of at least :data:`REASON_SHARE` of the peak is a reason
 (at least one is, since the four bound the peak), named and worded with its figures and units.
 
 The design. Eq. (10)'s residual ``A lc - r`` [kg m] has three CM rows (the first mass moments ``k_i``
@@ -50,10 +60,15 @@ from .model.rebalance import loaded_params
 from .model.robot import Robot
 from .timing._inputs import _rows
 
-__all__ = ["DEFAULT_TOLERANCE", "REASON_SHARE", "Reason", "ReactionVerdict", "check_tolerance", "reaction_verdict"]
+__all__ = ["DEFAULT_TOLERANCE", "REASON_SHARE", "ROUNDING_RTOL", "Reason", "ReactionVerdict", "check_tolerance",
+           "reaction_verdict"]
 
 #: Peak base moment [N m] up to which a motion is called reactionless (plan(..., tolerance=...)).
 DEFAULT_TOLERANCE = 1e-6
+
+#: The rounding floor's share of the motion's momentum-change scale ``max_t sum_i |k_i qdd_i|`` [-]: about 450
+#: ``eps``, 50 times the largest rounding measured (see the module docstring).
+ROUNDING_RTOL = 1e-13
 
 #: A share of the moment is a reason when its peak is at least this fraction of the peak base moment.
 REASON_SHARE = 0.01
@@ -107,6 +122,8 @@ class ReactionVerdict:
         reasons: The shares that make it not reactionless, largest first (empty when reactionless).
         floating: Whether the motion ran on a floating base: the moment is then about the base's CM, and the
             rest of the dynamic part (``coupling_moment``) holds the base's own motion too.
+        moment_scale: The motion's momentum-change scale ``max_t sum_i |k_i qdd_i|`` [N m].
+        rounding_floor: :data:`ROUNDING_RTOL` of it [N m]: a peak within it is rounding.
     """
 
     reactionless: bool
@@ -132,14 +149,22 @@ class ReactionVerdict:
     friction_mismatch: float = 0.0
     joint_friction: float = 0.0
     floating: bool = False
+    moment_scale: float = 0.0
+    rounding_floor: float = 0.0
 
     @property
     def text(self) -> str:
-        """One line: the verdict, the peak against the tolerance and, when not reactionless, the reasons."""
+        """One line: the verdict, the peak against the tolerance (and the rounding floor) and the reasons."""
         head = f"peak base moment {_n(self.peak_base_moment, 'N m')}"
+        floor = (f"the rounding floor {_n(self.rounding_floor, 'N m')} ({ROUNDING_RTOL:g} of the motion's "
+                 f"momentum-change scale {_n(self.moment_scale, 'N m')}, max sum |k_i qdd_i|)")
+        if self.reactionless and self.peak_base_moment > self.tolerance:
+            return (f"reactionless to rounding: {head} is above the tolerance {_n(self.tolerance, 'N m')} but within "
+                    f"{floor}: double precision resolves no smaller moment at these torques")
         if self.reactionless:
             return f"reactionless: {head}, within the tolerance {_n(self.tolerance, 'N m')}"
-        return (f"not reactionless: {head} is above the tolerance {_n(self.tolerance, 'N m')}: "
+        also = f" and {floor}" if self.rounding_floor > self.tolerance else ""
+        return (f"not reactionless: {head} is above the tolerance {_n(self.tolerance, 'N m')}{also}: "
                 + "; ".join(r.text for r in self.reasons))
 
     def figures(self) -> dict[str, Any]:
@@ -147,17 +172,18 @@ class ReactionVerdict:
         names = ("gravity_moment", "dynamic_moment", "off_plane_moment", "feedback_moment", "coupling_moment",
                  "balance_residual", "cm_residual", "coupling_residual", "off_diagonal_inertia", "cm_offset",
                  "gravity", "off_plane", "plane_change", "run_off_plane", "tracking_error", "saturated",
-                 "friction_mismatch", "joint_friction")
+                 "friction_mismatch", "joint_friction", "moment_scale", "rounding_floor")
         return {name: getattr(self, name) for name in names}
 
     def summary(self) -> dict[str, Any]:
         """Return the keys every plan and run summary carries.
 
-        ``reactionless`` (bool), ``reactionless_tolerance`` [N m], ``reactionless_reasons`` (a list of
-        ``{"cause", "moment" [N m], "text"}``, empty when reactionless) and ``reaction_causes``
-        (:meth:`figures`).
+        ``reactionless`` (bool), ``reactionless_tolerance`` [N m], ``reactionless_rounding_floor`` [N m] (the
+        verdict takes the larger of the two), ``reactionless_reasons`` (a list of ``{"cause", "moment" [N m],
+        "text"}``, empty when reactionless) and ``reaction_causes`` (:meth:`figures`).
         """
         return {"reactionless": self.reactionless, "reactionless_tolerance": self.tolerance,
+                "reactionless_rounding_floor": self.rounding_floor,
                 "reactionless_reasons": [r._asdict() for r in self.reasons], "reaction_causes": self.figures()}
 
 
@@ -227,8 +253,10 @@ def reaction_verdict(design: Arm | Robot, q: ArrayLike, qdd: ArrayLike, wrench: 
     b_run = q @ lam
     off_diagonal, cm_offset = _design_effects(robot, q)
     peak = float(np.abs(nz).max())
+    scale = float((np.abs(qdd) @ np.abs(h11 * lam)).max())  # k = h11 lambda, the momentum row
+    floor = ROUNDING_RTOL * scale
     v = ReactionVerdict(
-        reactionless=bool(peak <= tol), tolerance=tol, peak_base_moment=peak,
+        reactionless=bool(peak <= max(tol, floor)), tolerance=tol, peak_base_moment=peak,
         gravity_moment=_peak(static), dynamic_moment=_peak(dynamic), off_plane_moment=_peak(plane_ref),
         feedback_moment=_peak(plane_dev), coupling_moment=_peak(coupling),
         balance_residual=None if residual is None else float(np.abs(residual).max()),
@@ -240,7 +268,7 @@ def reaction_verdict(design: Arm | Robot, q: ArrayLike, qdd: ArrayLike, wrench: 
         run_off_plane=_peak(b_run - b_run[0]) if simulated else None,
         tracking_error=_peak(q - qr) if simulated else None, saturated=bool(saturated), reasons=(),
         friction_mismatch=mismatch, joint_friction=felt,
-        floating=isinstance(design, Arm) and design.base is not None)
+        floating=isinstance(design, Arm) and design.base is not None, moment_scale=scale, rounding_floor=floor)
     return v if v.reactionless else replace(v, reasons=_reasons(v))
 
 
