@@ -102,6 +102,26 @@ def test_plan_at_huge_torques_says_it_judged_by_the_rounding_floor(capsys):
     assert rc == 0 and "not reactionless" in err and "not decoupled" not in out and "decoupled arm" in err
 
 
+def test_toppra_limits_hold_the_friction_and_any_size(capsys):
+    """`plan --timing toppra`: friction slows the motion and its peak torques (friction in) reach the limits; a
+    friction that takes a whole limit is the error's reason; limits of 1e6 N m time the motion too."""
+    base = ["plan", *AB, "--timing", "toppra", "--json"]
+    runs = {}
+    for name, extra in (("bare", []), ("coulomb", ["--coulomb", "0.05"]), ("viscous", ["--viscous", "0.5"])):
+        rc, out, err = _call([*base, "--tau-max", "1", "1", "1", *extra], capsys)
+        assert rc == 0, err
+        runs[name] = json.loads(out)
+    for name in ("coulomb", "viscous"):
+        assert runs[name]["duration"] > runs["bare"]["duration"]
+        assert 0.98 <= max(runs[name]["peak_torque"]) <= 1.005
+    rc, _, err = _call([*base, "--tau-max", "1", "1", "1", "--coulomb", "0.9"], capsys)
+    assert "Coulomb friction and gravity alone" in _assert_one_error_line(rc, err)
+    rc, out, err = _call([*base, "--tau-max", "1e6", "1e6", "1e6"], capsys)
+    assert rc == 0, err
+    s = json.loads(out)
+    assert 0.98e6 <= max(s["peak_torque"]) <= 1.005e6 and s["reactionless"] is True
+
+
 def test_design_check_states_gravity_at_the_files_g(tmp_path, capsys):
     """`zrm design`'s gravity torques are those of the file's g (Pinocchio at that g agrees); g = 0 says why zero."""
     import dataclasses

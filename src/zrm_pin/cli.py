@@ -888,7 +888,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timing", choices=("quintic", "toppra"), default="quintic", help="time scaling")
     p.add_argument("--duration", type=_finite, default=1.5, help="quintic travel time [s] (default 1.5)")
     p.add_argument("--tau-max", nargs=3, type=_finite, metavar=("T1", "T2", "T3"),
-                   help="TOPPRA motor torque limits [N m] (default: the quintic's peak torques)")
+                   help="TOPPRA motor torque limits [N m], any finite size > 0, held by the rigid-body torques plus "
+                   "the arm's joint friction (default: the quintic's peak torques, friction included)")
     p.add_argument("--vel-max", nargs=3, type=_finite, metavar=("V1", "V2", "V3"),
                    help="TOPPRA joint rate limits [rad/s]")
     _add_limits(p)

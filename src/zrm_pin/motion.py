@@ -39,7 +39,7 @@ from .planning.paths import JointPath, LinePath, cartesian_line
 from .planning.reach import choose_plane, endpoints
 from .planning.rns import RnsCartesianPath, rns_cartesian_line
 from .reaction import DEFAULT_TOLERANCE, ReactionVerdict, check_tolerance, reaction_verdict
-from .timing import Trajectory, peak_torques, quintic, time_optimal
+from .timing import MotorFriction, Trajectory, peak_torques, quintic, time_optimal, with_friction
 
 TIMINGS = ("quintic", "toppra")
 METHODS = ("plane", "rns")
@@ -64,7 +64,8 @@ class Motion:
         trajectory: The timed path.
         t: Sample times [s], (N,).
         q, qd, qdd: Samples [rad, rad/s, rad/s^2], (N, 3).
-        tau: Motor torques [N m], (N, 3), from RNEA.
+        tau: Motor torques [N m], (N, 3): RNEA's, plus on an arm with friction the joints' friction as the motors
+            feel it (:class:`~zrm_pin.timing.MotorFriction`, exact sign).
         wrench: Base wrench [N, N m] about O, (N, 6).
         tau_max: Torque limits used by TOPPRA [N m], or None.
         static_wrench: The static part of ``wrench`` (the weight and its moment about O), (N, 6).
@@ -147,7 +148,8 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
         timing: ``"quintic"`` (for ``duration``) or ``"toppra"`` (time-optimal).
         duration: Quintic travel time [s]; with TOPPRA and no ``tau_max``, the
             limits are the peak torques of this quintic (the same motors, faster).
-        tau_max: Motor torque limits [N m] for TOPPRA.
+        tau_max: Motor torque limits [N m] for TOPPRA, any finite size > 0 (they hold the rigid-body torques plus
+            the arm's joint friction; the default, the quintic's peaks, includes the friction too).
         vel_max: Optional joint rate limits [rad/s] for TOPPRA.
         tolerance: Largest peak base moment [N m] the verdict (:attr:`Motion.reaction`) calls reactionless.
         method: ``"plane"``: on the plane ``lambda . q = b`` (reactionless on a decoupled design);
@@ -210,15 +212,32 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
     robot = arm.robot
     traj = quintic(geometry, dur)
     lim = None
+    friction = motor_friction(arm)
     if timing == "toppra":
-        lim = peak_torques(traj, robot.inverse_dynamics) if limits is None else limits
-        traj = time_optimal(geometry, lim, robot.inverse_dynamics, vel_max=rates)
+        lim = peak_torques(traj, with_friction(robot.inverse_dynamics, friction)) if limits is None else limits
+        traj = time_optimal(geometry, lim, robot.inverse_dynamics, vel_max=rates, friction=friction)
     t, q, qd, qdd, tau, wrench, static = _samples(robot, traj)
+    if friction is not None:
+        tau = tau + friction.torques(qd)
     verdict = reaction_verdict(arm, q, qdd, wrench, static, tol)
     row = geometry.row if isinstance(geometry, RnsCartesianPath) else None
     attitude = None if arm.base is None else _base_attitude(arm, t, q, qd)
     return Motion(float(b), reason, q_a, q_b, traj, t, q, qd, qdd, tau, wrench, lim, static, verdict, method, kind,
                   row, attitude)
+
+
+def motor_friction(arm: Arm) -> MotorFriction | None:
+    """Return the arm's joint friction as its motors feel it (:class:`~zrm_pin.timing.MotorFriction`), or None.
+
+    The nine joints' coefficients (:func:`zrm_pin.simulation.friction.tree_coefficients`) through the robot's map
+    ``S`` from motor to tree rates.
+    """
+    if arm.friction is None:
+        return None
+    from .simulation.friction import tree_coefficients
+
+    coulomb, viscous = tree_coefficients(arm, arm.friction)
+    return MotorFriction(arm.robot.S, coulomb, viscous)
 
 
 def _base_attitude(arm: Arm, t: NDArray[np.float64], q: NDArray[np.float64],

@@ -22,6 +22,7 @@ from zrm_pin.timing import (
     MAX_ATTEMPTS,
     QUINTIC_FLOOR,
     TORQUE_TOLERANCE,
+    UNBOUND_MARGIN,
     TimeOptimalAttempt,
     TimeOptimalReport,
     matched_quintic,
@@ -118,13 +119,21 @@ def test_g0_ratio_at_quintic_floor():
             assert QUINTIC_FLOOR * (1 - slack) <= ratio <= QUINTIC_FLOOR * 1.03
 
 
-def test_limits_that_never_bind_are_refused():
-    """Limits so large that toppra's own speed cap sets the duration raise TimingError, not a wrong optimum."""
+def test_limits_of_any_size_bind():
+    """Limits 1e3 to 1e12 times a motion's bind: past TOPPRA_MAXX toppra is solved in a slowed time, so in space the
+    duration scales exactly as 1 / sqrt of the limits, and with gravity (9e5 N m and up failed before) they hold."""
     path, tau = next(random_lines(seed=7, count=1))
-    inv = idyn(TABLE_I)
-    assert time_optimal(path, 1e3 * tau, inv).duration < time_optimal(path, tau, inv).duration  # still binding
-    with pytest.raises(TimingError, match="no limit binds"):
-        time_optimal(path, 1e9 * tau, inv)
+    space = idyn(dataclasses.replace(TABLE_I, g=0.0))
+    base = time_optimal(path, tau, space).duration
+    for k in (1e3, 1e6, 1e9, 1e12):
+        traj = time_optimal(path, k * tau, space)
+        assert traj.duration == pytest.approx(base / math.sqrt(k), rel=1e-6)
+        assert 1.0 - UNBOUND_MARGIN <= float(np.max(peak_torques(traj, space) / (k * tau))) <= 1.0 + TORQUE_TOLERANCE
+    gravity = idyn(TABLE_I)
+    for k in (1e6, 1e9):
+        traj = time_optimal(path, k * tau, gravity)
+        ratio = float(np.max(peak_torques(traj, gravity) / (k * tau)))
+        assert 1.0 - UNBOUND_MARGIN <= ratio <= 1.0 + TORQUE_TOLERANCE
 
 
 def test_holding_torque_infeasible_names_motor():
@@ -320,3 +329,35 @@ def test_bad_time_optimal_inputs_are_refused_in_one_line(kind, what, change, wor
     with pytest.raises(TimingError) as err:
         time_optimal(**args)
     assert_clean_error(err.value, *words)
+
+
+@pytest.mark.parametrize("coulomb, viscous", [(0.05, 0.0), (0.0, 0.5), (0.05, 0.05), (0.0, 2.0)])
+def test_friction_is_held_within_the_limits(coulomb, viscous):
+    """With joint friction the rigid torques plus the friction bind the limits (Coulomb exact, viscous by the
+    tangent bound), so the motion is slower than without; the dense check measures the full friction."""
+    from zrm_pin.model.hardware import Friction
+    from zrm_pin.motion import motor_friction
+    from zrm_pin.timing import with_friction
+
+    arm = Arm.exact().with_friction(Friction(coulomb, viscous))
+    path = LinePath([1.753, 3.68, 2.281], [1.583, 4.12, 3.203])
+    f = motor_friction(arm)
+    tau = np.ones(3)
+    bare = time_optimal(path, tau, arm.robot.inverse_dynamics)
+    traj = time_optimal(path, tau, arm.robot.inverse_dynamics, friction=f)
+    ratio = float(np.max(peak_torques(traj, with_friction(arm.robot.inverse_dynamics, f)) / tau))
+    assert 1.0 - UNBOUND_MARGIN <= ratio <= 1.0 + TORQUE_TOLERANCE
+    assert traj.duration > bare.duration
+    rigid = peak_torques(traj, arm.robot.inverse_dynamics)  # friction opposes the accelerating and helps the braking
+    assert np.max(np.abs(rigid - peak_torques(traj, with_friction(arm.robot.inverse_dynamics, f)))) > 0.01
+
+
+def test_coulomb_friction_that_leaves_nothing_is_named():
+    """Coulomb friction and gravity that take a motor's whole limit at some point are the error's reason."""
+    from zrm_pin.model.hardware import Friction
+    from zrm_pin.motion import motor_friction
+
+    arm = Arm.exact().with_friction(Friction(0.2, 0.0))  # motor 1 feels 5 x 0.2 N m on this path
+    path = LinePath([1.753, 3.68, 2.281], [1.583, 4.12, 3.203])
+    with pytest.raises(TimingError, match=r"motor 1 needs 1 N m for the joints' Coulomb friction and gravity alone"):
+        time_optimal(path, np.ones(3), arm.robot.inverse_dynamics, friction=motor_friction(arm))

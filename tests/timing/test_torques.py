@@ -140,3 +140,41 @@ def test_bad_torque_inputs_are_refused_in_one_line(kind, what, call, words):
     with pytest.raises(TimingError) as err:
         call()
     assert_clean_error(err.value, *words)
+
+
+def test_motor_friction_is_the_simulations_law_with_an_exact_sign():
+    """MotorFriction's torques are what the motors supply against the simulation's friction (its sign made exact),
+    and its Coulomb part and viscous gain split them on a path run forward."""
+    from zrm_pin import Arm
+    from zrm_pin.model.hardware import Friction
+    from zrm_pin.motion import motor_friction
+    from zrm_pin.simulation.friction import TreeFriction
+
+    rng = np.random.default_rng(3)
+    fr = Friction(tuple(rng.uniform(0.0, 0.3, 9)), tuple(rng.uniform(0.0, 0.2, 9)))
+    arm = Arm.exact().with_friction(fr)
+    mf, tree = motor_friction(arm), TreeFriction(arm, fr, smoothing=1e-12)
+    qd = rng.uniform(-2.0, 2.0, (50, 3))
+    np.testing.assert_allclose(mf.torques(qd), [-tree.on_motors(v) for v in qd], rtol=1e-12, atol=1e-12)
+    sd = rng.uniform(0.1, 5.0, (50, 1))  # qd = q' sd on a path run forward
+    np.testing.assert_allclose(mf.torques(qd * sd), mf.coulomb_along(qd) + mf.viscous_gain(qd) * sd, rtol=1e-12,
+                               atol=1e-12)
+
+
+def test_with_friction_adds_the_friction_to_the_dynamics():
+    """with_friction(ID, f) is ID plus f.torques(qd), per state and batched; None gives the dynamics back."""
+    from zrm_pin.timing import MotorFriction, with_friction
+
+    inv = idyn(UNBALANCED)
+    assert with_friction(inv, None) is inv
+    f = MotorFriction(np.vstack([np.eye(3), [[1.0, -1.0, 0.0]]]), [0.1, 0.2, 0.3, 0.4], [0.05, 0.0, 0.1, 0.2])
+    both = with_friction(inv, f)
+    rng = np.random.default_rng(4)
+    q, qd, qdd = (rng.uniform(-1.0, 1.0, (20, 3)) for _ in range(3))
+    expected = np.array([inv(*s) for s in zip(q, qd, qdd, strict=True)]) + f.torques(qd)
+    np.testing.assert_allclose(torques_at(both, q, qd, qdd), expected, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(both(q[0], qd[0], qdd[0]), expected[0], rtol=1e-12, atol=1e-12)
+    with pytest.raises(TimingError, match="not a MotorFriction"):
+        with_friction(inv, "friction")
+    with pytest.raises(TimingError, match="coulomb must be 4 values >= 0"):
+        MotorFriction(f.S, [0.1, -0.2, 0.3, 0.4], [0.0] * 4)

@@ -5,7 +5,8 @@ Modules, in the order data flows through them:
 * :mod:`~zrm_pin.timing.trajectory`: the path protocol, the time scalings (quintic, constant path
   acceleration) and :class:`Trajectory`, ``q(t) = path(s(t))``;
 * :mod:`~zrm_pin.timing.torques`: motor torques along a trajectory (:func:`torques_at`, the one evaluation
-  of the dynamics over many states; :func:`sampled_torques`, :func:`peak_torques`, :func:`max_limit_excess`);
+  of the dynamics over many states; :func:`sampled_torques`, :func:`peak_torques`, :func:`max_limit_excess`;
+  the joints' friction as the motors feel it, :class:`MotorFriction`, and :func:`with_friction`);
 * :mod:`~zrm_pin.timing.quintic_law`: :func:`quintic` (the paper's timing) and :func:`matched_quintic`
   (the quintic with given peak torques), :data:`QUINTIC_FLOOR`;
 * :mod:`~zrm_pin.timing.optimal_law`: :func:`time_optimal`, TOPPRA under torque and velocity limits,
@@ -26,6 +27,7 @@ from .optimal_law import (
     DEFAULT_GRID_POINTS,
     MAX_ATTEMPTS,
     MAX_GRID_POINTS,
+    TOPPRA_MAXX,
     TORQUE_TOLERANCE,
     UNBOUND_MARGIN,
     TimeOptimalAttempt,
@@ -33,7 +35,7 @@ from .optimal_law import (
     time_optimal,
 )
 from .quintic_law import QUINTIC_FLOOR, MatchedQuinticReport, matched_quintic, quintic
-from .torques import max_limit_excess, peak_torques, sampled_torques, torques_at
+from .torques import MotorFriction, max_limit_excess, peak_torques, sampled_torques, torques_at, with_friction
 from .trajectory import DENSE_CHECK_SAMPLES, ConstAccelScaling, GeometricPath, QuinticScaling, Trajectory
 
 __all__ = [
@@ -45,8 +47,10 @@ __all__ = [
     "MAX_ATTEMPTS",
     "MAX_GRID_POINTS",
     "MatchedQuinticReport",
+    "MotorFriction",
     "QUINTIC_FLOOR",
     "QuinticScaling",
+    "TOPPRA_MAXX",
     "TORQUE_TOLERANCE",
     "TimeOptimalAttempt",
     "TimeOptimalReport",
@@ -59,4 +63,5 @@ __all__ = [
     "sampled_torques",
     "time_optimal",
     "torques_at",
+    "with_friction",
 ]

@@ -17,7 +17,8 @@ Mirrors **toppra 0.6.10** (``pip show toppra``); check these against a new toppr
   ``sd_vec`` (the path velocities at the grid points) on success.
 
 The settings are those of :func:`~zrm_pin.timing.time_optimal`: a symmetric ``JointTorqueConstraint``
-(no friction) and an optional ``JointVelocityConstraint``, the *interpolation* discretization, solver
+(the joints' friction, when there is any, through :func:`_solve`'s ``coulomb`` and ``viscous`` terms of the
+batched constraint) and an optional ``JointVelocityConstraint``, the *interpolation* discretization, solver
 ``"seidel"`` and ``parametrizer="ParametrizeConstAccel"``. ``tests/timing/test_toppra_backend.py``
 checks the subclasses against stock toppra bit for bit.
 
@@ -48,17 +49,24 @@ class _Solution(NamedTuple):
 
 def _solve(
     path: Any, inv_dyn: Callable[..., NDArray[np.float64]], tau_lim: NDArray[np.float64],
-    vel_lim: NDArray[np.float64] | None, gridpoints: NDArray[np.float64],
+    vel_lim: NDArray[np.float64] | None, gridpoints: NDArray[np.float64], *,
+    coulomb: NDArray[np.float64] | None = None,
+    viscous: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
 ) -> _Solution:
     """Solve TOPPRA once, rest to rest, under |tau_j| <= tau_lim_j [N m] and |qd_j| <= vel_lim_j [rad/s].
 
     Args:
         path: The path wrapped by :func:`_toppra_path`.
-        inv_dyn: Checked inverse dynamics ``(q, qd, qdd) -> tau``; with a ``batch`` method, the torque
-            coefficients come from :func:`_batch_torque_constraint`.
+        inv_dyn: Checked inverse dynamics ``(q, qd, qdd) -> tau``; with a ``batch`` method (or with
+            ``coulomb`` or ``viscous``), the torque coefficients come from :func:`_batch_torque_constraint`.
         tau_lim: Torque limits [N m], shape (3,).
         vel_lim: Joint rate limits [rad/s], shape (3,), or None.
         gridpoints: The grid in s [-].
+        coulomb: Coulomb friction the motors feel moving forward along the path at each grid point [N m],
+            (N, 3): added to the constraint's constant term ``c`` (it depends on s alone when ``sd > 0``).
+        viscous: ``(beta, gamma)``, each (N, 3) [N m s^2, N m]: a bound of the viscous friction ``|V(s)| sd``
+            linear in ``x = sd^2``, ``beta x + gamma`` (the tangent of ``sqrt``): the upper limit is held by ``a u
+            + b x + c + beta x + gamma`` and the lower by ``a u + b x + c - beta x - gamma`` (six rows).
 
     Returns:
         toppra's trajectory, the path velocities ds/dt at the grid points [1/s] (None on failure),
@@ -67,15 +75,20 @@ def _solve(
     import toppra.constraint as tconstraint  # imported here: toppra pulls in matplotlib
 
     batch = getattr(inv_dyn, "batch", None)
+    extras = coulomb is not None or viscous is not None
+    if batch is None and extras:  # the extra terms live in the batched constraint: batch the per-state calls
+        inv_dyn = _looped(inv_dyn)
+        batch = inv_dyn.batch  # type: ignore[attr-defined]
     torque_constraint = tconstraint.JointTorqueConstraint if batch is None else _batch_torque_constraint()
-    constraints: list[Any] = [
-        torque_constraint(
-            inv_dyn,
-            np.column_stack([-tau_lim, tau_lim]),
-            np.zeros(3),
-            discretization_scheme=tconstraint.DiscretizationType.Interpolation,
-        )
-    ]
+    torque = torque_constraint(
+        inv_dyn,
+        np.column_stack([-tau_lim, tau_lim]),
+        np.zeros(3),
+        discretization_scheme=tconstraint.DiscretizationType.Interpolation,
+    )
+    if extras:
+        torque.coulomb, torque.viscous = coulomb, viscous
+    constraints: list[Any] = [torque]
     if vel_lim is not None:
         constraints.append(tconstraint.JointVelocityConstraint(np.column_stack([-vel_lim, vel_lim])))
     instance = _seidel_toppra()(constraints, path, gridpoints=gridpoints, parametrizer="ParametrizeConstAccel")
@@ -86,6 +99,19 @@ def _solve(
         return _Solution(None, None, instance.problem_data.return_code, seconds)
     sd = np.asarray(instance.problem_data.sd_vec, dtype=float)
     return _Solution(out, sd, instance.problem_data.return_code, seconds)
+
+
+def _looped(inv_dyn: Callable[..., NDArray[np.float64]]) -> Callable[..., NDArray[np.float64]]:
+    """Return ``inv_dyn`` with a ``batch`` that calls it once per state."""
+    def one(q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+        return inv_dyn(q, qd, qdd)
+
+    def batch(q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+        return np.array([inv_dyn(a, b, c) for a, b, c in zip(np.asarray(q), np.asarray(qd), np.asarray(qdd),
+                                                             strict=True)], dtype=float)
+
+    one.batch = batch  # type: ignore[attr-defined]
+    return one
 
 
 def _toppra_path(path: GeometricPath) -> Any:
@@ -134,6 +160,8 @@ def _batch_torque_constraint() -> Any:
                 self.set_discretization_type(discretization_scheme)
                 assert self.tau_lim.shape[1] == 2, "Wrong input shape."
                 self.identical = True
+                self.coulomb: Any = None  # zrm_pin's friction terms (see _solve); None: toppra's own constraint
+                self.viscous: Any = None
 
             @property
             def _format_string(self) -> str:
@@ -158,6 +186,12 @@ def _batch_torque_constraint() -> Any:
                 a = tau[n:2 * n] - c
                 b = tau[2 * n:] - c
                 c = c + self.fs_coef * np.sign(ps)
+                if self.coulomb is not None:
+                    c = c + self.coulomb
+                if self.viscous is not None:  # rows 1-3: the upper limits, 4-6: the lower, each with its bound
+                    beta, gamma = self.viscous
+                    a, b, c = np.hstack([a, -a]), np.hstack([b + beta, beta - b]), np.hstack([c + gamma, gamma - c])
+                    F = np.eye(2 * dof)
                 if self.discretization_type == tconstraint.DiscretizationType.Collocation:
                     return a, b, c, F, g, None, None
                 return canlinear_colloc_to_interpolate(a, b, c, F, g, None, None, gridpoints, identical=True)

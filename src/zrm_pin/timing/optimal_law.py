@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -37,7 +37,7 @@ from .._checks import MAX_SAMPLES, count, per_motor
 from ..errors import TimingError
 from ._inputs import InverseDynamics, _check_path, _checked_inverse_dynamics
 from ._toppra_backend import _solve, _toppra_path
-from .torques import torques_at
+from .torques import MotorFriction, torques_at
 from .trajectory import DENSE_CHECK_SAMPLES, ConstAccelScaling, GeometricPath, Trajectory
 
 #: Largest accepted excess of a TOPPRA result over a torque or velocity limit (fraction).
@@ -55,6 +55,18 @@ MAX_ATTEMPTS = 5
 #: A time-optimal result drives some motor to its (backed-off) limit; one that stays this fraction
 #: below every limit was set by toppra's own path-speed cap instead, and is refused.
 UNBOUND_MARGIN = 0.02
+
+#: Largest squared path speed ``sd^2`` [1/s^2] toppra is handed: its solvers are tuned for ``x = sd^2`` up to
+#: ``toppra.constants.MAXX`` = 1e4, and its seidel solver's absolute tolerances (1e-10 and so on) are lost in the
+#: rounding of x beyond a few 1e6 (the paper's motion under limits of 9e5 N m, sd^2 about 4e6, was "not
+#: controllable" with gravity on). A path whose limits allow more is solved in a slower time, where the limits and
+#: the gravity torques are divided by ``kappa`` and the path speeds multiplied back by ``sqrt(kappa)`` after
+#: (``a u + b x + c <= tau`` is ``a u' + b x' + c / kappa <= tau / kappa`` with ``x = kappa x'``): the same
+#: timing, exactly, for any size of limits.
+TOPPRA_MAXX = 1e4
+
+#: TOPPRA solves that bound the viscous friction, each at the path speeds of the one before (see time_optimal).
+VISCOUS_PASSES = 4
 
 
 class TimeOptimalAttempt(NamedTuple):
@@ -107,6 +119,7 @@ def time_optimal(
     grid_points: int = DEFAULT_GRID_POINTS,
     *,
     n_check: int | None = None,
+    friction: MotorFriction | None = None,
 ) -> Trajectory:
     """Time a path in (near) minimum time under symmetric torque (and velocity) limits, rest to rest.
 
@@ -121,6 +134,12 @@ def time_optimal(
         grid_points: TOPPRA grid points of the first attempt, from 10 to :data:`MAX_GRID_POINTS`.
         n_check: Dense samples for the final check, from 2 to :data:`zrm_pin._checks.MAX_SAMPLES` (default:
             the larger of :data:`~zrm_pin.timing.DENSE_CHECK_SAMPLES` and ten per grid interval).
+        friction: The joints' friction as the motors feel it (:class:`~zrm_pin.timing.MotorFriction`), or None:
+            the limits then hold the rigid-body torques plus the friction. Coulomb friction enters TOPPRA's
+            constraint exactly (on a path run forward its sign is a function of s); viscous friction, ``V(s) sd``,
+            is not of TOPPRA's form (linear in ``x = sd^2``) and enters through the tangent bound ``sd <= (x /
+            sd_0 + sd_0) / 2``, refined over :data:`VISCOUS_PASSES` solves. The dense check measures the full
+            friction.
 
     Returns:
         The trajectory (``kind == "toppra"``); its ``report`` is a :class:`TimeOptimalReport`.
@@ -139,6 +158,9 @@ def time_optimal(
     n_grid = count(grid_points, "grid_points", 10, TimingError, maximum=MAX_GRID_POINTS, what="grid points")
     n_fixed = None if n_check is None else count(n_check, "n_check", 2, TimingError, maximum=MAX_SAMPLES,
                                                   what="check samples")
+    if friction is not None and not isinstance(friction, MotorFriction):
+        raise TimingError(f"friction is a {type(friction).__name__}, not a MotorFriction; give "
+                          "zrm_pin.timing.MotorFriction(S, coulomb, viscous) or None")
     _check_path(path)
     inv_dyn = _checked_inverse_dynamics(inverse_dynamics)
 
@@ -149,21 +171,25 @@ def time_optimal(
         _check_holding(path, inv_dyn, tau_lim, s_end, where)
 
     adapter = _toppra_path(path)
+    kappa = _speed_scale(path, inv_dyn, tau_lim)
+    solve_dyn = inv_dyn if kappa == 1.0 else _slowed(inv_dyn, kappa)
     backoff = 0.0
     history: list[TimeOptimalAttempt] = []
     for attempt in range(1, MAX_ATTEMPTS + 1):
         lim = tau_lim * (1.0 - backoff)
         vl = None if vel_lim is None else vel_lim * (1.0 - backoff)
         gridpoints = np.linspace(0.0, 1.0, n_grid)
-        solution = _solve(adapter, inv_dyn, lim, vl, gridpoints)
-        if solution.sd is None:
-            raise _toppra_failure(path, inv_dyn, tau_lim, gridpoints, solution.return_code)
-        traj = Trajectory(path, ConstAccelScaling(gridpoints, solution.sd), kind="toppra",
-                          toppra_trajectory=solution.output)
+        solution, sd = _solve_scaled(adapter, path, solve_dyn, lim, vl, gridpoints, kappa, friction)
+        if sd is None:
+            raise _toppra_failure(path, inv_dyn, tau_lim, gridpoints, solution.return_code, friction)
+        traj = Trajectory(path, ConstAccelScaling(gridpoints, sd), kind="toppra",
+                          toppra_trajectory=solution.output if kappa == 1.0 else None)
         n_dense = n_fixed or max(DENSE_CHECK_SAMPLES, 10 * (n_grid - 1) + 1)
         # the dense check: max_limit_excess's torques and the velocities from one sampling of the states
         q, qd, qdd = traj.sample(np.linspace(0.0, traj.duration, n_dense))  # refined grids: past MAX_SAMPLES
         tau = torques_at(inv_dyn, q, qd, qdd)
+        if friction is not None:
+            tau = tau + friction.torques(qd)
         torque_ratio = float(np.max(np.max(np.abs(tau), axis=0) / tau_lim))
         velocity_ratio = 0.0 if vel_lim is None else float(np.max(np.max(np.abs(qd), axis=0) / vel_lim))
         torque_excess, velocity_excess = max(0.0, torque_ratio - 1.0), max(0.0, velocity_ratio - 1.0)
@@ -197,6 +223,90 @@ def time_optimal(
     )
 
 
+def _speed_scale(path: GeometricPath, inv_dyn: Callable[..., NDArray[np.float64]],
+                 tau_lim: NDArray[np.float64]) -> float:
+    """Return ``kappa`` >= 1 that brings the squared path speeds TOPPRA would reach to :data:`TOPPRA_MAXX` or below.
+
+    The estimate: the path speed at which the dynamic torque terms ``H q'`` (per unit path acceleration) and
+    ``H q'' + C(q, q') q'`` (per unit ``sd^2``) alone reach the limits, ``min_j tau_j / max_s max(|a_j|, |b_j|)``
+    (friction only lowers the speeds).
+    """
+    s = np.linspace(0.0, 1.0, 101)
+    q, dq, ddq = (np.asarray(path(s, k), dtype=float) for k in (0, 1, 2))
+    zero = np.zeros_like(q)
+    g = torques_at(inv_dyn, q, zero, zero)
+    a = np.abs(torques_at(inv_dyn, q, zero, dq) - g).max(axis=0)
+    b = np.abs(torques_at(inv_dyn, q, dq, ddq) - g).max(axis=0)
+    coef = np.maximum(a, b)
+    moving = coef > 0
+    if not np.any(moving):
+        return 1.0
+    x = float(np.min(tau_lim[moving] / coef[moving]))
+    return 1.0 if not np.isfinite(x) or x <= TOPPRA_MAXX else x / TOPPRA_MAXX
+
+
+def _slowed(inv_dyn: Callable[..., NDArray[np.float64]], kappa: float) -> Callable[..., NDArray[np.float64]]:
+    """Return the dynamics of the slowed problem: ``ID(q, qd, qdd) - (1 - 1/kappa) ID(q, 0, 0)`` [N m], batched.
+
+    With limits ``tau / kappa`` TOPPRA's constraint is then the original one with ``x = kappa x'``, ``u = kappa u'``.
+    """
+    shrink = 1.0 - 1.0 / kappa
+
+    def batch(q: NDArray[np.float64], qd: NDArray[np.float64], qdd: NDArray[np.float64]) -> NDArray[np.float64]:
+        q = np.asarray(q, dtype=float)
+        zero = np.zeros_like(q)
+        return torques_at(inv_dyn, q, np.asarray(qd), np.asarray(qdd)) - shrink * torques_at(inv_dyn, q, zero, zero)
+
+    def one(q: NDArray[np.float64], qd: NDArray[np.float64], qdd: NDArray[np.float64]) -> NDArray[np.float64]:
+        return batch(np.atleast_2d(q), np.atleast_2d(qd), np.atleast_2d(qdd))[0]
+
+    one.batch = batch  # type: ignore[attr-defined]
+    return one
+
+
+def _solve_scaled(adapter: object, path: GeometricPath, solve_dyn: Callable[..., NDArray[np.float64]],
+                  lim: NDArray[np.float64], vl: NDArray[np.float64] | None, gridpoints: NDArray[np.float64],
+                  kappa: float, friction: MotorFriction | None) -> tuple[Any, NDArray[np.float64] | None]:
+    """Solve TOPPRA on the problem slowed by ``kappa``, with the friction; return toppra's solution and the path
+    speeds of the real problem at the grid points [1/s] (None when it found none).
+
+    Viscous friction ``|V(s)| sd`` is bounded by the tangent of ``sqrt`` at a speed ``sd_0(s)``,
+    ``sd <= (x / sd_0 + sd_0) / 2``, which holds for every ``x = sd^2`` and is exact at ``sd = sd_0``: each solve
+    keeps the limits whatever ``sd_0``, and :data:`VISCOUS_PASSES` solves, each at the last one's speeds (the
+    first at the speeds without viscous friction), bring it to the time-optimal timing.
+    """
+    root = np.sqrt(kappa)
+    vls = None if vl is None else vl / root
+    coulomb = None
+    dq = np.asarray(path(gridpoints, 1), dtype=float)
+    if friction is not None:
+        coulomb = friction.coulomb_along(dq) / kappa
+        if not np.any(coulomb):
+            coulomb = None
+    solution = _solve(adapter, solve_dyn, lim / kappa, vls, gridpoints, coulomb=coulomb)
+    if friction is None or not np.any(friction.viscous):
+        return solution, None if solution.sd is None else root * solution.sd
+    gain = np.abs(friction.viscous_gain(dq)) / root  # the slowed problem's |V| per unit of its sd'
+    q = np.asarray(path(gridpoints, 0), dtype=float)
+    zero = np.zeros_like(q)
+    still = np.abs(torques_at(solve_dyn, q, zero, zero) + (0.0 if coulomb is None else coulomb))
+    with np.errstate(divide="ignore", invalid="ignore"):  # the speed at which viscous friction takes the margin
+        cap = np.where(gain > 0, np.maximum(lim / kappa - still, 0.0) / gain, np.inf).min(axis=1)
+    at = np.minimum(cap, np.inf if solution.sd is None else solution.sd)
+    best = None
+    for _ in range(VISCOUS_PASSES):
+        top = float(np.max(at[np.isfinite(at)], initial=0.0))
+        speed = np.maximum(np.where(np.isfinite(at), at, top), 1e-3 * max(top, 1e-300))
+        trial = _solve(adapter, solve_dyn, lim / kappa, vls, gridpoints, coulomb=coulomb,
+                       viscous=(gain / (2.0 * speed[:, None]), gain * speed[:, None] / 2.0))
+        if trial.sd is None:  # tangent taken too fast for the limits somewhere: slower
+            at = 0.5 * speed
+            continue
+        best, at = trial, trial.sd
+    solution = best if best is not None else trial
+    return solution, None if solution.sd is None else root * solution.sd
+
+
 def _check_holding(
     path: GeometricPath, inv_dyn: Callable[..., NDArray[np.float64]], tau_lim: NDArray[np.float64],
     s_value: float, where: str,
@@ -216,9 +326,10 @@ def _check_holding(
 
 def _toppra_failure(
     path: GeometricPath, inv_dyn: Callable[..., NDArray[np.float64]], tau_lim: NDArray[np.float64],
-    gridpoints: NDArray[np.float64], code: object,
+    gridpoints: NDArray[np.float64], code: object, friction: MotorFriction | None = None,
 ) -> TimingError:
-    """Return the error for a TOPPRA solve that found no timing: a motor that cannot hold still, or ``code``."""
+    """Return the error for a TOPPRA solve that found no timing: a motor that cannot hold still, one whose Coulomb
+    friction and gravity leave it nothing to move with, or ``code``."""
     qs = np.asarray(path(gridpoints, 0), dtype=float)
     zero = np.zeros_like(qs)
     g = torques_at(inv_dyn, qs, zero, zero)
@@ -230,6 +341,15 @@ def _toppra_failure(
             f"(q = {np.round(qs[k], 4).tolist()} rad) but tau_max[{j}] = {tau_lim[j]:.4g} N m; "
             f"raise that limit or choose another path"
         )
+    if friction is not None:
+        creep = np.abs(g + friction.coulomb_along(np.asarray(path(gridpoints, 1), dtype=float))) / tau_lim
+        if np.max(creep) >= 1.0 - 1e-9:
+            k, j = np.unravel_index(int(np.argmax(creep)), creep.shape)
+            return TimingError(
+                f"no timing: at s = {gridpoints[k]:.3f} motor {j + 1} needs {creep[k, j] * tau_lim[j]:.4g} N m for the "
+                f"joints' Coulomb friction and gravity alone, moving at any speed along the path, and tau_max[{j}] = "
+                f"{tau_lim[j]:.4g} N m leaves nothing to accelerate with; raise that limit or lower the friction"
+            )
     return TimingError(
         f"TOPPRA found no timing ({getattr(code, 'value', code)}); the torque limits "
         f"{tau_lim.tolist()} N m may be too low for this path: raise them or use more grid points"

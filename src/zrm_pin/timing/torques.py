@@ -11,13 +11,83 @@ other evaluation of many states, are in :mod:`zrm_pin.timing._toppra_backend`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import has_shape, per_motor
+from .._checks import has_shape, per_motor, reals
 from ..errors import TimingError
 from ._inputs import InverseDynamics, _batch_of, _rows, _times, _torques
 from .trajectory import Trajectory
+
+
+class MotorFriction:
+    """Joint friction as the three motors feel it: ``tau_f(qd) = S^T (c sign(S qd) + v S qd)`` [N m].
+
+    The tree's joint rates are linear in the motor rates, ``S qd`` (``S`` constant), so by virtual work the
+    motors supply ``S^T`` of the joints' friction torques on top of the rigid-body torques. The sign is exact
+    (the timing laws plan motions, where nothing sticks). On a path ``q(s)`` run forward (``sd > 0``) the joint
+    rates have the signs of ``S q'(s)``: the Coulomb part is a function of s alone, ``S^T (c sign(S q'))``
+    (:meth:`coulomb_along`, what TOPPRA's constant term takes), and the viscous part is ``V(s) sd`` with
+    ``V(s) = S^T (v S q')`` (:meth:`viscous_gain`).
+
+    Args:
+        S: Map from the motor rates to the tree's joint rates, (n, 3) [-].
+        coulomb: Coulomb friction torque at each tree joint [N m], (n,), >= 0.
+        viscous: Viscous friction at each tree joint [N m s/rad], (n,), >= 0.
+
+    Raises:
+        TimingError: Arrays that are not finite, of those shapes, or negative coefficients.
+    """
+
+    def __init__(self, S: ArrayLike, coulomb: ArrayLike, viscous: ArrayLike) -> None:
+        self.S = reals(S, "S", TimingError, "-", bound=None, fix="give the (n, 3) map from motor to joint rates")
+        if self.S.ndim != 2 or self.S.shape[1] != 3:
+            raise TimingError(f"S {has_shape(self.S.shape)}; give the (n, 3) map from motor to joint rates")
+        n = self.S.shape[0]
+        self.coulomb, self.viscous = (reals(v, name, TimingError, unit, bound=None, fix=f"give {n} values >= 0 "
+                                            f"[{unit}], one per joint") for v, name, unit in
+                                      ((coulomb, "coulomb", "N m"), (viscous, "viscous", "N m s/rad")))
+        for name, v in (("coulomb", self.coulomb), ("viscous", self.viscous)):
+            if v.shape != (n,) or np.any(v < 0):
+                raise TimingError(f"{name} must be {n} values >= 0, one per joint of S; got shape {v.shape}")
+
+    def torques(self, qd: ArrayLike) -> NDArray[np.float64]:
+        """Return the friction torques the motors supply at motor rates ``qd`` (N, 3) [rad/s] -> (N, 3) [N m]."""
+        rates = np.asarray(qd, dtype=float) @ self.S.T
+        return (self.coulomb * np.sign(rates) + self.viscous * rates) @ self.S
+
+    def coulomb_along(self, dq_ds: ArrayLike) -> NDArray[np.float64]:
+        """Return the Coulomb part moving forward along path tangents ``q'(s)`` (N, 3) [rad] -> (N, 3) [N m]."""
+        return (self.coulomb * np.sign(np.asarray(dq_ds, dtype=float) @ self.S.T)) @ self.S
+
+    def viscous_gain(self, dq_ds: ArrayLike) -> NDArray[np.float64]:
+        """Return ``V(s)``, the viscous torque per unit path speed sd, at tangents ``q'(s)`` (N, 3) -> [N m s]."""
+        return (self.viscous * (np.asarray(dq_ds, dtype=float) @ self.S.T)) @ self.S
+
+
+def with_friction(inverse_dynamics: InverseDynamics, friction: MotorFriction | None) -> InverseDynamics:
+    """Return the dynamics plus the motors' friction, ``ID(q, qd, qdd) + friction.torques(qd)`` [N m], batched.
+
+    Without friction, ``inverse_dynamics`` itself. For the torques a motor supplies (peaks, limit checks); not for
+    TOPPRA's constraint, which takes the friction apart (:func:`~zrm_pin.timing.time_optimal`).
+    """
+    if friction is None:
+        return inverse_dynamics
+    if not isinstance(friction, MotorFriction):
+        raise TimingError(f"friction is a {type(friction).__name__}, not a MotorFriction; give "
+                          "zrm_pin.timing.MotorFriction(S, coulomb, viscous) or None")
+
+    def batch(q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+        return torques_at(inverse_dynamics, np.asarray(q), np.asarray(qd), np.asarray(qdd)) + friction.torques(qd)
+
+    def one(q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+        return batch(np.atleast_2d(q), np.atleast_2d(qd), np.atleast_2d(qdd))[0]
+
+    one.batch = batch  # type: ignore[attr-defined]
+    out: Callable[..., NDArray[np.float64]] = one
+    return out
 
 
 def torques_at(
