@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from zrm_pin import TABLE_I
+from zrm_pin import TABLE_I, Arm
 from zrm_pin.cli import main
 from zrm_pin.model.urdf import urdf_string
 
@@ -430,8 +430,8 @@ CLI_CASES = [
     ("toppra-infeasible", ["plan", *AB, "--design", "table-i", *TOPPRA, "--tau-max", "1e-5", "1", "1",
                            "--csv", "{o}/m.csv", "--png", "{o}/m.png"], "motor 1"),
     ("toppra-no-motion", ["plan", "--start", "0.5", "0.5", "--goal", "0.5", "0.5", *TOPPRA], "does not move"),
-    ("toppra-limits-never-bind", ["plan", *AB, *TOPPRA, "--tau-max", "1e9", "1e9", "1e9", "--csv", "{o}/m.csv"],
-     "no limit binds"),
+    ("toppra-friction-takes-the-limit", ["plan", *AB, *TOPPRA, "--tau-max", "1", "1", "1", "--coulomb", "0.9",
+                                         "--csv", "{o}/m.csv"], "Coulomb friction"),
     ("simulate-cap-zero", ["simulate", "--tau-max", "1", "0", "1", "--csv", "{o}/s.csv"], "tau_max"),
     # parameter files
     ("negative-mass", ["design", "--params", "{d}/neg_mass.toml"], "m3"),
@@ -781,7 +781,7 @@ def test_a_signal_at_any_step_of_a_write_leaves_a_whole_file_or_none(tmp_path, w
     _assert_interrupted(res, signame)
     assert [p.name for p in tmp_path.iterdir()] == (["x.urdf"] if where == "os.replace" else [])
     if out.exists():
-        assert out.read_text() == urdf_string(TABLE_I)
+        assert out.read_text() == urdf_string(Arm.exact().params)  # as zrm export --format urdf: the exact design
 
 
 @pytest.mark.parametrize("signame", _SIGNALS)
