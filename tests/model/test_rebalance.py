@@ -284,3 +284,15 @@ def test_summary_is_json_and_the_written_file_carries_the_payload(tmp_path):
     assert back.params == r.params and back.payload == r.payload
     assert np.abs(balance_residual(loaded_params(back.params, back.payload))).max() < 1e-12
     assert np.abs(balance_residual(back.params)).max() > 1e-3
+
+
+def test_the_printed_check_states_gravity_at_the_arms_g():
+    """The re-balanced check's gravity torque is that of the arm's g (linear in g); in space it is zero and said so."""
+    on_earth = rebalance(_loaded()).summary(n=20)
+    c = on_earth["check"]
+    assert c["g"] == 9.81 and c["max_gravity_torque_at_g"] == c["max_gravity_torque"]
+    assert "at g = 9.81 m/s^2" in format_rebalanced(on_earth)
+    space = rebalance(Arm.exact().without_gravity().with_payload(Payload(0.5))).summary(n=20)
+    c = space["check"]
+    assert c["g"] == 0.0 and c["max_gravity_torque_at_g"] == 0.0 < c["max_gravity_torque"]
+    assert "max |G| 0 N m at g = 0 m/s^2 (zero by construction" in format_rebalanced(space)
