@@ -3,7 +3,8 @@
 Choices:
 
 * :func:`time_optimal` is TOPPRA (toppra 0.6.10, through :mod:`zrm_pin.timing._toppra_backend`) with a
-  symmetric ``JointTorqueConstraint`` (no friction) and an optional ``JointVelocityConstraint``, solver
+  symmetric ``JointTorqueConstraint`` (with the joints' friction when given: Coulomb in its constant term,
+  viscous through a tangent bound, see :func:`time_optimal`) and an optional ``JointVelocityConstraint``, solver
   ``"seidel"``, the *interpolation* discretization and ``parametrizer="ParametrizeConstAccel"``. The default
   spline parametrizer overshoots torque limits between grid points by 10-26 % (``shared/notes/pitfalls.md``).
   With constant path acceleration per grid interval, ``sd^2`` is linear in ``s`` inside the interval, and
@@ -18,9 +19,13 @@ Choices:
   :data:`TORQUE_TOLERANCE` (0.5 %) the grid is refined (``2 N - 1`` points) and the limits handed to toppra
   are backed off by a third of the measured excess, and the problem is solved again (at most
   :data:`MAX_ATTEMPTS` times); a trajectory that still violates the limits is never returned.
+* Limits of any size: toppra's seidel solver failed ("not controllable") once the squared path speeds passed a
+  few 1e6 (the paper's motion under 9e5 N m with gravity; 8e5 N m worked). Past :data:`TOPPRA_MAXX` the problem
+  is solved in a slowed time and its speeds scaled back, which is exact (in space the duration then scales as
+  ``1 / sqrt`` of the limits to 1e-6 from 1 to 1e12 times them).
 * Failures are :class:`~zrm_pin.errors.TimingError` with the reason: a motor that cannot even hold the arm
   still at an end of the path (its gravity torque ``inverse_dynamics(q, 0, 0)`` is above its limit) is named
-  with the needed torque and the limit.
+  with the needed torque and the limit, and so is one whose Coulomb friction and gravity take its whole limit.
 * How the result was made is typed: the trajectory's ``report`` is a :class:`TimeOptimalReport`.
 """
 
@@ -146,10 +151,10 @@ def time_optimal(
 
     Raises:
         TimingError: Invalid limits or path; a motor cannot hold the arm
-            still at an end of the path; TOPPRA finds no timing; no limit
-            binds (limits so large that toppra's own path-speed cap sets the
-            duration, which is then not time-optimal under them); or no
-            attempt keeps the limits within :data:`TORQUE_TOLERANCE`.
+            still at an end of the path, or its friction and gravity take its whole
+            limit; TOPPRA finds no timing; no limit binds (the timing set by toppra's
+            own path-speed cap, which the slowed solve should prevent: kept as a
+            guard); or no attempt keeps the limits within :data:`TORQUE_TOLERANCE`.
     """
     tau_lim = per_motor(tau_max, "tau_max", "N m", TimingError)
     vel_lim = None if vel_max is None else per_motor(vel_max, "vel_max", "rad/s", TimingError)
