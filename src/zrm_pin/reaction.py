@@ -29,7 +29,7 @@ without rotors, from 1.5 s down to 1e-6 s quintics. A peak within :data:`ROUNDIN
 the larger of the tolerance and the floor, and says which. At ordinary speeds the floor is far below the
 tolerance (1.2e-13 N m for the paper's 1.5 s motion); it matters when the torques are huge (a 1e-5 s motion
 needs 1e10 N m, and its rounding alone is 2e-5 N m), where a real coupling, a part of the torques of order
-Eq. (10)'s residual, still stands far above it (Table I as printed: about 1e-4 of them).
+Eq. (10)'s residual, still stands far above it (Table I as printed: about 3e-5 of them).
 
 When the peak exceeds the tolerance and the floor, each share of at least :data:`REASON_SHARE` of the peak is a reason
 (at least one is, since the four bound the peak), named and worded with its figures and units.
