@@ -212,7 +212,7 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
     robot = arm.robot
     traj = quintic(geometry, dur)
     lim = None
-    friction = motor_friction(arm)
+    friction = _motor_friction(arm)
     if timing == "toppra":
         lim = peak_torques(traj, with_friction(robot.inverse_dynamics, friction)) if limits is None else limits
         traj = time_optimal(geometry, lim, robot.inverse_dynamics, vel_max=rates, friction=friction)
@@ -226,7 +226,7 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
                   row, attitude)
 
 
-def motor_friction(arm: Arm) -> MotorFriction | None:
+def _motor_friction(arm: Arm) -> MotorFriction | None:
     """Return the arm's joint friction as its motors feel it (:class:`~zrm_pin.timing.MotorFriction`), or None.
 
     The nine joints' coefficients (:func:`zrm_pin.simulation.friction.tree_coefficients`) through the robot's map

@@ -336,12 +336,12 @@ def test_friction_is_held_within_the_limits(coulomb, viscous):
     """With joint friction the rigid torques plus the friction bind the limits (Coulomb exact, viscous by the
     tangent bound), so the motion is slower than without; the dense check measures the full friction."""
     from zrm_pin.model.hardware import Friction
-    from zrm_pin.motion import motor_friction
-    from zrm_pin.timing import with_friction
+    from zrm_pin.simulation.friction import tree_coefficients
+    from zrm_pin.timing import MotorFriction, with_friction
 
     arm = Arm.exact().with_friction(Friction(coulomb, viscous))
     path = LinePath([1.753, 3.68, 2.281], [1.583, 4.12, 3.203])
-    f = motor_friction(arm)
+    f = MotorFriction(arm.robot.S, *tree_coefficients(arm, arm.friction))
     tau = np.ones(3)
     bare = time_optimal(path, tau, arm.robot.inverse_dynamics)
     traj = time_optimal(path, tau, arm.robot.inverse_dynamics, friction=f)
@@ -355,9 +355,11 @@ def test_friction_is_held_within_the_limits(coulomb, viscous):
 def test_coulomb_friction_that_leaves_nothing_is_named():
     """Coulomb friction and gravity that take a motor's whole limit at some point are the error's reason."""
     from zrm_pin.model.hardware import Friction
-    from zrm_pin.motion import motor_friction
+    from zrm_pin.simulation.friction import tree_coefficients
+    from zrm_pin.timing import MotorFriction
 
     arm = Arm.exact().with_friction(Friction(0.2, 0.0))  # motor 1 feels 5 x 0.2 N m on this path
     path = LinePath([1.753, 3.68, 2.281], [1.583, 4.12, 3.203])
+    f = MotorFriction(arm.robot.S, *tree_coefficients(arm, arm.friction))
     with pytest.raises(TimingError, match=r"motor 1 needs 1 N m for the joints' Coulomb friction and gravity alone"):
-        time_optimal(path, np.ones(3), arm.robot.inverse_dynamics, friction=motor_friction(arm))
+        time_optimal(path, np.ones(3), arm.robot.inverse_dynamics, friction=f)

@@ -147,13 +147,14 @@ def test_motor_friction_is_the_simulations_law_with_an_exact_sign():
     and its Coulomb part and viscous gain split them on a path run forward."""
     from zrm_pin import Arm
     from zrm_pin.model.hardware import Friction
-    from zrm_pin.motion import motor_friction
-    from zrm_pin.simulation.friction import TreeFriction
+    from zrm_pin.simulation.friction import TreeFriction, tree_coefficients
+    from zrm_pin.timing import MotorFriction
 
     rng = np.random.default_rng(3)
     fr = Friction(tuple(rng.uniform(0.0, 0.3, 9)), tuple(rng.uniform(0.0, 0.2, 9)))
     arm = Arm.exact().with_friction(fr)
-    mf, tree = motor_friction(arm), TreeFriction(arm, fr, smoothing=1e-12)
+    mf = MotorFriction(arm.robot.S, *tree_coefficients(arm, arm.friction))
+    tree = TreeFriction(arm, fr, smoothing=1e-12)
     qd = rng.uniform(-2.0, 2.0, (50, 3))
     np.testing.assert_allclose(mf.torques(qd), [-tree.on_motors(v) for v in qd], rtol=1e-12, atol=1e-12)
     sd = rng.uniform(0.1, 5.0, (50, 1))  # qd = q' sd on a path run forward
