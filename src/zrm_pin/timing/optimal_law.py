@@ -61,10 +61,11 @@ MAX_ATTEMPTS = 5
 #: below every limit was set by toppra's own path-speed cap instead, and is refused.
 UNBOUND_MARGIN = 0.02
 
-#: Largest squared path speed ``sd^2`` [1/s^2] toppra is handed: its solvers are tuned for ``x = sd^2`` up to
-#: ``toppra.constants.MAXX`` = 1e4, and its seidel solver's absolute tolerances (1e-10 and so on) are lost in the
-#: rounding of x beyond a few 1e6 (the paper's motion under limits of 9e5 N m, sd^2 about 4e6, was "not
-#: controllable" with gravity on). A path whose limits allow more is solved in a slower time, where the limits and
+#: Largest squared path speed ``sd^2`` [1/s^2] toppra is handed (about): toppra's own constants bound ``x = sd^2``
+#: by ``toppra.constants.MAXX`` = 1e4, and its seidel solver lost the instance ("not controllable") beyond a few
+#: 1e6 with gravity on (measured: the paper's motion under limits of 9e5 N m, sd^2 about 4e6, failed and 8e5 N m
+#: worked; a shorter line failed at 3e5 N m, sd^2 about 9e6). A path whose limits allow more is solved in a slower
+#: time, where the limits and
 #: the gravity torques are divided by ``kappa`` and the path speeds multiplied back by ``sqrt(kappa)`` after
 #: (``a u + b x + c <= tau`` is ``a u' + b x' + c / kappa <= tau / kappa`` with ``x = kappa x'``): the same
 #: timing, exactly, for any size of limits.
@@ -278,7 +279,9 @@ def _solve_scaled(adapter: object, path: GeometricPath, solve_dyn: Callable[...,
     Viscous friction ``|V(s)| sd`` is bounded by the tangent of ``sqrt`` at a speed ``sd_0(s)``,
     ``sd <= (x / sd_0 + sd_0) / 2``, which holds for every ``x = sd^2`` and is exact at ``sd = sd_0``: each solve
     keeps the limits whatever ``sd_0``, and :data:`VISCOUS_PASSES` solves, each at the last one's speeds (the
-    first at the speeds without viscous friction), bring it to the time-optimal timing.
+    first at the speeds without viscous friction, or slower where viscous friction would take the limit's whole
+    margin over gravity and Coulomb friction; a pass that finds no timing is tried again at half its speeds), bring
+    it to the time-optimal timing (the paper's line under 1 N m: the durations of passes 2 and 4 agree to 1e-5).
     """
     root = np.sqrt(kappa)
     vls = None if vl is None else vl / root
