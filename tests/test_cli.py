@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from zrm_pin import TABLE_I
+from zrm_pin import TABLE_I, Arm
 from zrm_pin.cli import main
 from zrm_pin.model.urdf import urdf_string
 
@@ -53,6 +53,102 @@ def test_urdf_command_writes_the_generator_output(tmp_path):
     assert main(["urdf", "--params", str(params), "--out", str(out)]) == 0
     assert out.read_text() == urdf_string(TABLE_I)
     assert sorted(f.name for f in tmp_path.iterdir()) == ["p.toml", "x.urdf"]
+
+
+def test_urdf_command_is_the_urdf_export(tmp_path, capsys):
+    """`zrm urdf` writes what `zrm export --format urdf` writes (the file's gear ratios too) and refuses the same."""
+    geared = tmp_path / "geared.toml"
+    geared.write_text("g = 9.81\n[motors]\nrotor_inertia = 1e-5\ngear_ratio = [50, 40, 30]\n")
+    a, b = tmp_path / "a.urdf", tmp_path / "b.urdf"
+    assert main(["urdf", "--params", str(geared), "--out", str(a)]) == 0
+    assert main(["export", "--format", "urdf", "--params", str(geared), "--out", str(b)]) == 0
+    assert a.read_text() == b.read_text()
+    assert [f"<mechanicalReduction>{n}" in a.read_text() for n in ("50", "40", "30")] == [True] * 3
+    capsys.readouterr()
+    for table in ("[payload]\nmass = 0.3\n", "[friction]\ncoulomb = 0.1\n"):
+        loaded = tmp_path / "loaded.toml"
+        loaded.write_text("g = 9.81\n" + table)
+        rc, _, err = _call(["urdf", "--params", str(loaded), "--out", str(tmp_path / "c.urdf")], capsys)
+        assert "not the payload" in err or "not the friction" in err, err
+        assert "zrm export --format mjcf" in _assert_one_error_line(rc, err)
+        assert not (tmp_path / "c.urdf").exists()
+
+
+def test_a_massless_payload_with_inertia_is_the_apis(tmp_path, capsys):
+    """`--payload 0 --payload-inertia I` plans on Payload(0, I), as the API does; `--payload 0` alone drops a file's."""
+    from zrm_pin import Arm, Payload, plan
+
+    rc, out, err = _call(["plan", *AB, "--payload", "0", "--payload-inertia", "0.1", "--json"], capsys)
+    assert rc == 0, err
+    api = plan(Arm.exact().with_payload(Payload(0.0, 0.1)), (0.5, 0.5), (0.55, 0.9)).summary()
+    bare = plan(Arm.exact(), (0.5, 0.5), (0.55, 0.9)).summary()
+    s = json.loads(out)
+    assert [s[k] for k in ("b", "q_start", "peak_torque")] == [api[k] for k in ("b", "q_start", "peak_torque")]
+    assert s["peak_torque"] != bare["peak_torque"] and s["q_start"] != bare["q_start"]  # the inertia is there
+    loaded = tmp_path / "loaded.toml"
+    loaded.write_text("g = 9.81\n[payload]\nmass = 0.3\ninertia = 0.01\n")
+    rc, out, err = _call(["plan", *AB, "--params", str(loaded), "--payload", "0", "--json"], capsys)
+    assert rc == 0, err
+    unloaded = plan(Arm.from_file(loaded).with_payload(None), (0.5, 0.5), (0.55, 0.9)).summary()
+    assert json.loads(out)["peak_torque"] == unloaded["peak_torque"]
+
+
+def test_plan_at_huge_torques_says_it_judged_by_the_rounding_floor(capsys):
+    """`plan --duration 1e-5` on the exact design: reactionless to rounding, said, and no coupling warning."""
+    rc, out, err = _call(["plan", *AB, "--duration", "1e-5"], capsys)
+    assert rc == 0, err
+    assert "reactionless to rounding" in out and "rounding floor of the base moment" in out
+    assert "not reactionless" not in err and "decoupled" not in err
+    rc, out, err = _call(["plan", *AB, "--duration", "1e-5", "--design", "table-i"], capsys)
+    assert rc == 0 and "not reactionless" in err and "not decoupled" not in out and "decoupled arm" in err
+
+
+def test_toppra_limits_hold_the_friction_and_any_size(capsys):
+    """`plan --timing toppra`: friction slows the motion and its peak torques (friction in) reach the limits; a
+    friction that takes a whole limit is the error's reason; limits of 1e6 N m time the motion too."""
+    base = ["plan", *AB, "--timing", "toppra", "--json"]
+    runs = {}
+    for name, extra in (("bare", []), ("coulomb", ["--coulomb", "0.05"]), ("viscous", ["--viscous", "0.5"])):
+        rc, out, err = _call([*base, "--tau-max", "1", "1", "1", *extra], capsys)
+        assert rc == 0, err
+        runs[name] = json.loads(out)
+    for name in ("coulomb", "viscous"):
+        assert runs[name]["duration"] > runs["bare"]["duration"]
+        assert 0.98 <= max(runs[name]["peak_torque"]) <= 1.005
+    rc, _, err = _call([*base, "--tau-max", "1", "1", "1", "--coulomb", "0.9"], capsys)
+    assert "Coulomb friction and gravity alone" in _assert_one_error_line(rc, err)
+    rc, out, err = _call([*base, "--tau-max", "1e6", "1e6", "1e6"], capsys)
+    assert rc == 0, err
+    s = json.loads(out)
+    assert 0.98e6 <= max(s["peak_torque"]) <= 1.005e6 and s["reactionless"] is True
+
+
+def test_design_check_states_gravity_at_the_files_g(tmp_path, capsys):
+    """`zrm design`'s gravity torques are those of the file's g (Pinocchio at that g agrees); g = 0 says why zero."""
+    import dataclasses
+
+    import numpy as np
+
+    from zrm_pin.model.parameters import save_params
+    from zrm_pin.model.robot import load_robot
+
+    for g in (0.0, 3.7):
+        path = tmp_path / f"g{g}.toml"
+        save_params(dataclasses.replace(TABLE_I, g=g), path)
+        rc, out, err = _call(["design", "--params", str(path), "--configurations", "30", "--json"], capsys)
+        assert rc == 0, err
+        check = json.loads(out)["table_i"]["check"]
+        robot = load_robot(dataclasses.replace(TABLE_I, g=g))
+        qs = np.random.default_rng(0).uniform(-np.pi, np.pi, size=(30, 3))  # check_balance's draws (seed 0)
+        direct = max(float(np.abs(robot.gravity(q)).max()) for q in qs)
+        assert check["g"] == g and check["max_gravity_torque_at_g"] == pytest.approx(direct, rel=1e-9, abs=1e-300)
+        rc, out, err = _call(["design", "--params", str(path), "--configurations", "30"], capsys)
+        assert rc == 0, err
+        lines = out.splitlines()
+        given = lines[next(i for i, line in enumerate(lines) if "max |h_ij|" in line) + 1]
+        assert given.startswith("given ") and float(given.split()[3]) == pytest.approx(direct, rel=1e-3, abs=1e-300)
+        assert f"N m at g = {g:g} m/s^2" in out
+        assert ("zero by construction" in out) == (g == 0)
 
 
 @pytest.mark.parametrize(
@@ -421,8 +517,8 @@ CLI_CASES = [
     ("toppra-infeasible", ["plan", *AB, "--design", "table-i", *TOPPRA, "--tau-max", "1e-5", "1", "1",
                            "--csv", "{o}/m.csv", "--png", "{o}/m.png"], "motor 1"),
     ("toppra-no-motion", ["plan", "--start", "0.5", "0.5", "--goal", "0.5", "0.5", *TOPPRA], "does not move"),
-    ("toppra-limits-never-bind", ["plan", *AB, *TOPPRA, "--tau-max", "1e9", "1e9", "1e9", "--csv", "{o}/m.csv"],
-     "no limit binds"),
+    ("toppra-friction-takes-the-limit", ["plan", *AB, *TOPPRA, "--tau-max", "1", "1", "1", "--coulomb", "0.9",
+                                         "--csv", "{o}/m.csv"], "Coulomb friction"),
     ("simulate-cap-zero", ["simulate", "--tau-max", "1", "0", "1", "--csv", "{o}/s.csv"], "tau_max"),
     # parameter files
     ("negative-mass", ["design", "--params", "{d}/neg_mass.toml"], "m3"),
@@ -814,7 +910,7 @@ def test_a_signal_at_any_step_of_a_write_leaves_a_whole_file_or_none(tmp_path, w
     _assert_interrupted(res, signame)
     assert [p.name for p in tmp_path.iterdir()] == (["x.urdf"] if where == "os.replace" else [])
     if out.exists():
-        assert out.read_text() == urdf_string(TABLE_I)
+        assert out.read_text() == urdf_string(Arm.exact().params)  # as zrm export --format urdf: the exact design
 
 
 @pytest.mark.parametrize("signame", _SIGNALS)
