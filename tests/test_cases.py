@@ -175,3 +175,20 @@ def test_case_plane_keeps_the_papers_b_only_while_it_joins_a_and_b():
     assert case_plane(loaded, b=2.7) == (2.7, "b = 2.7000 rad as given")
     case = build_case("reactionless", loaded, b=b)
     assert case.plane == b and np.allclose(pose_constant(loaded, case.q_start), b, atol=1e-12)
+
+
+def test_the_toppra_case_keeps_its_limits_with_the_arms_friction_included(cases):
+    """On an arm with joint friction, the toppra case's limits are the quintic's peaks with the friction, and its
+    rigid-body plus friction torques keep them, which the same limits timed without the friction break."""
+    from zrm_pin import Friction
+    from zrm_pin.simulation.friction import motor_friction
+    from zrm_pin.timing import TORQUE_TOLERANCE, peak_torques, time_optimal, with_friction
+
+    arm, cs = cases
+    rough = arm.with_friction(Friction(coulomb=0.05, viscous=0.05))
+    case = build_case("toppra", rough)
+    supplied = with_friction(rough.robot.inverse_dynamics, motor_friction(rough))
+    limits = peak_torques(build_case("reactionless", rough).trajectory, supplied)
+    assert np.all(peak_torques(case.trajectory, supplied) <= limits * (1 + TORQUE_TOLERANCE))
+    blind = time_optimal(case.trajectory.path, limits, rough.robot.inverse_dynamics)
+    assert np.any(peak_torques(blind, supplied) > limits * (1 + 10 * TORQUE_TOLERANCE))

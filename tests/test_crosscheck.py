@@ -15,7 +15,6 @@ from zrm_pin.crosscheck import (
     ANGLE_TOLERANCE,
     FIG5_CASES,
     MATRIX_TOLERANCE,
-    MIN_CONTROL_STEPS,
     MOMENT_ATOL,
     MOMENT_RTOL,
     crosscheck,
@@ -24,6 +23,7 @@ from zrm_pin.crosscheck import (
 from zrm_pin.model.design import solve_balance
 from zrm_pin.model.hardware import Friction, Motors
 from zrm_pin.model.parameters import save_params
+from zrm_pin.simulation import MIN_CONTROL_STEPS
 
 #: Geared rotors for the second design (the rotor bodies and their coupling in the replay).
 MOTORS = Motors(rotor_inertia=(2e-5, 3e-5, 1e-5), gear_ratio=(50.0, 30.0, 80.0))

@@ -40,8 +40,9 @@ from .errors import PlanningError, TimingError
 from .planning.kinematics import forward_kinematics, jacobian, pose_constant
 from .planning.paths import JointPath, LinePath
 from .planning.reach import choose_plane, endpoints
+from .simulation.friction import motor_friction
 from .simulation.held_timing import HeldTiming, held_time_optimal
-from .timing import Trajectory, peak_torques, quintic, time_optimal
+from .timing import Trajectory, peak_torques, quintic, time_optimal, with_friction
 
 #: The paper's start and goal points [m], pose constant [rad] and travel time [s].
 POINT_A = (0.50, 0.50)
@@ -234,11 +235,13 @@ def build_case(name: str, arm: Arm, start: ArrayLike = POINT_A, goal: ArrayLike 
             return Case(name, f"straight joint line on the plane b = {shown(plane)} rad, quintic {shown(duration)} s",
                         on_plane, q_a, q_b, plane=plane, plane_reason=reason)
         inverse_dynamics = arm.robot.inverse_dynamics
-        tau = peak_torques(on_plane, inverse_dynamics)
         if name == "toppra":
+            friction = motor_friction(arm)
+            tau = peak_torques(on_plane, with_friction(inverse_dynamics, friction))
             return Case(name, f"the reactionless line on b = {shown(plane)} rad, time-optimal (TOPPRA) under the "
-                        "quintic's peak torques", time_optimal(line, tau, inverse_dynamics), q_a, q_b,
-                        plane=plane, plane_reason=reason)
+                        "quintic's peak torques", time_optimal(line, tau, inverse_dynamics, friction=friction),
+                        q_a, q_b, plane=plane, plane_reason=reason)
+        tau = peak_torques(on_plane, inverse_dynamics)
         held = held_time_optimal(arm, line, tau, dt=dt)
         return Case(name, f"the TOPPRA timing held constant over each {shown(1e3 * held.dt)} ms control period "
                     f"({held.duration_ratio:.5f} of TOPPRA's duration): closed-loop peak torque "

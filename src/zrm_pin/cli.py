@@ -926,7 +926,7 @@ def build_parser() -> argparse.ArgumentParser:
     _point(p, "goal", required=False, default=" (default the paper's B)")
     p.add_argument("--b", type=_finite, help="pose constant of the plane [rad] (default: the paper's on the built-in "
                    "designs, otherwise chosen)")
-    from .crosscheck import MIN_CONTROL_STEPS
+    from .simulation import MIN_CONTROL_STEPS
 
     p.add_argument("--duration", type=_finite, default=1.5, help="quintic travel time [s] (default 1.5; at least "
                    f"{MIN_CONTROL_STEPS} control periods, {MIN_CONTROL_STEPS * CONTROL_PERIOD:g} s)")

@@ -40,8 +40,9 @@ from .limits import angles_from_relative
 from .model.mjcf import JOINTS, load_mujoco, qpos_map
 from .model.urdf import closures
 from .reaction import DEFAULT_TOLERANCE
+from .simulation import MIN_CONTROL_STEPS
 
-__all__ = ["ANGLE_TOLERANCE", "FIG5_CASES", "MATRIX_TOLERANCE", "MIN_CONTROL_STEPS", "MOMENT_ATOL", "MOMENT_RTOL",
+__all__ = ["ANGLE_TOLERANCE", "FIG5_CASES", "MATRIX_TOLERANCE", "MOMENT_ATOL", "MOMENT_RTOL",
            "CrossCheck", "Replay", "crosscheck", "model_errors", "replay"]
 
 #: The paper's Fig. 5 motions: (a) the Cartesian line, (b) the joint line, (c) the reactionless line.
@@ -57,11 +58,6 @@ MOMENT_RTOL = 0.01
 #: agree whatever their ratio (both models then call a motion reactionless alike; a reactionless peak is at
 #: rounding level, where a ratio such as 3.2e-15 / 2.6e-15 N m means nothing).
 MOMENT_ATOL = DEFAULT_TOLERANCE
-
-#: Fewest control periods (:data:`zrm_pin.cases.CONTROL_PERIOD`) a replayed motion lasts: the simulation samples a
-#: shorter one a handful of times at most, and its torques grow as 1 / duration^2 (the simulation refuses such
-#: references alike).
-MIN_CONTROL_STEPS = 10
 
 #: Largest difference of the reduced mass matrix [kg m^2], the gravity torques [N m] and the momentum row
 #: [kg m^2] called agreement.

@@ -39,7 +39,8 @@ from .planning.paths import JointPath, LinePath, cartesian_line
 from .planning.reach import choose_plane, endpoints
 from .planning.rns import RnsCartesianPath, rns_cartesian_line
 from .reaction import DEFAULT_TOLERANCE, ReactionVerdict, check_tolerance, reaction_verdict
-from .timing import MotorFriction, Trajectory, peak_torques, quintic, time_optimal, with_friction
+from .simulation.friction import motor_friction
+from .timing import Trajectory, peak_torques, quintic, time_optimal, with_friction
 
 TIMINGS = ("quintic", "toppra")
 METHODS = ("plane", "rns")
@@ -213,7 +214,7 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
     robot = arm.robot
     traj = quintic(geometry, dur)
     lim = None
-    friction = _motor_friction(arm)
+    friction = motor_friction(arm)
     if timing == "toppra":
         lim = peak_torques(traj, with_friction(robot.inverse_dynamics, friction)) if limits is None else limits
         traj = time_optimal(geometry, lim, robot.inverse_dynamics, vel_max=rates, friction=friction)
@@ -225,20 +226,6 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
     attitude = None if arm.base is None else _base_attitude(arm, t, q, qd)
     return Motion(float(b), reason, q_a, q_b, traj, t, q, qd, qdd, tau, wrench, lim, static, verdict, method, kind,
                   row, attitude)
-
-
-def _motor_friction(arm: Arm) -> MotorFriction | None:
-    """Return the arm's joint friction as its motors feel it (:class:`~zrm_pin.timing.MotorFriction`), or None.
-
-    The nine joints' coefficients (:func:`zrm_pin.simulation.friction.tree_coefficients`) through the robot's map
-    ``S`` from motor to tree rates.
-    """
-    if arm.friction is None:
-        return None
-    from .simulation.friction import tree_coefficients
-
-    coulomb, viscous = tree_coefficients(arm, arm.friction)
-    return MotorFriction(arm.robot.S, coulomb, viscous)
 
 
 def _base_attitude(arm: Arm, t: NDArray[np.float64], q: NDArray[np.float64],

@@ -43,6 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import positive, shown
 from ..errors import SimulationError
 from ..model.hardware import Friction
+from ..timing import MotorFriction
 from ..timing._inputs import _rows, _vector
 from ._inputs import robot_of
 
@@ -145,6 +146,18 @@ class TreeFriction:
     def _on_motors(self, qd: NDArray[np.float64]) -> NDArray[np.float64]:
         """:meth:`on_motors` without the checks."""
         return self.S.T @ self._torques(self.S @ qd)
+
+
+def motor_friction(arm: Arm) -> MotorFriction | None:
+    """Return the arm's joint friction as its motors feel it, for the timing's torque limits, or None without friction.
+
+    The nine joints' coefficients (:func:`tree_coefficients`) through the robot's map ``S`` from motor to tree
+    rates (:class:`~zrm_pin.timing.MotorFriction`).
+    """
+    if arm.friction is None:
+        return None
+    coulomb, viscous = tree_coefficients(arm, arm.friction)
+    return MotorFriction(arm.robot.S, coulomb, viscous)
 
 
 def friction_torques(robot: Robot | Arm, friction: Friction, v: ArrayLike, smoothing: float = SMOOTHING
