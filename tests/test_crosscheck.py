@@ -114,10 +114,14 @@ def test_the_command_prints_the_comparison_for_a_users_design(tmp_path, capsys):
 
 
 def test_a_motion_that_cannot_be_planned_is_an_error_not_a_pass():
-    """A goal out of reach: no motion is compared, and the cross-check says so in one error instead of agreeing."""
+    """A goal out of reach: no motion is compared, and the cross-check says so in one error instead of agreeing
+    (on a given plane, that no motion can be planned; with the plane left to choose, that no plane holds the goal)."""
     from zrm_pin import PlanningError
+    from zrm_pin.cases import PAPER_B
 
     with pytest.raises(PlanningError, match="none of the motions"):
+        crosscheck(Arm.exact(), cases=("reactionless",), goal=(5.0, 5.0), b=PAPER_B, configurations=1)
+    with pytest.raises(PlanningError, match=r"point \(5, 5\) m is unreachable"):
         crosscheck(Arm.exact(), cases=("reactionless",), goal=(5.0, 5.0), b=None, configurations=1)
 
 
@@ -156,3 +160,18 @@ def test_a_run_of_one_instant_is_refused_by_replay():
                               wrench=result.wrench[:1])
     with pytest.raises(SimulationError, match="1 control instant"):
         replay(arm, "reactionless", one)
+
+
+def test_a_payload_that_moves_the_plane_is_crosschecked_on_the_plane_it_chooses(capsys):
+    """With a payload A and B are off the paper's plane: the command compares every Fig. 5 motion on the plane
+    case_plane chooses (as zrm simulate does), and MuJoCo agrees there."""
+    from zrm_pin import Payload
+    from zrm_pin.cases import PAPER_B, case_plane
+
+    loaded = Arm.exact().with_payload(Payload(0.5))
+    b, reason = case_plane(loaded)
+    assert b != PAPER_B and "does not join A and B" in reason
+    assert main(["crosscheck", "--payload", "0.5", "--configurations", "2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["agrees"] is True and list(out["replays"]) == list(FIG5_CASES) and not out["notes"]
+    assert f"b = {b:.5f} rad" in out["replays"]["reactionless"]["description"]

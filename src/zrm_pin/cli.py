@@ -455,11 +455,13 @@ def _cmd_export(args: argparse.Namespace) -> None:
 
 def _cmd_crosscheck(args: argparse.Namespace) -> None:
     """MuJoCo against zrm_pin on the user's design: the Fig. 5 motions replayed, the models compared."""
+    from .cases import case_plane
     from .crosscheck import crosscheck
 
     arm = _arm(args)
     start, goal = _ends(args)
-    result = crosscheck(arm, start=start, goal=goal, b=_plane(args, start, goal), duration=args.duration,
+    b = case_plane(arm, start, goal, args.b, paper=args.params is None)[0]
+    result = crosscheck(arm, start=start, goal=goal, b=b, duration=args.duration,
                         configurations=args.configurations, seed=args.seed)
     _emit(args, result.summary(), result.text())
     _warn(result.warnings)
@@ -540,15 +542,6 @@ def _ends(args: argparse.Namespace) -> tuple[tuple[float, float], tuple[float, f
     start = (args.start[0], args.start[1]) if args.start else POINT_A
     goal = (args.goal[0], args.goal[1]) if args.goal else POINT_B
     return start, goal
-
-
-def _plane(args: argparse.Namespace, start: tuple[float, float], goal: tuple[float, float]) -> float | None:
-    """Return ``--b``; left out, the paper's b for its A and B on a built-in design, else None (chosen)."""
-    from .cases import PAPER_B, POINT_A, POINT_B
-
-    if args.b is None and (start, goal) == (POINT_A, POINT_B) and args.params is None:
-        return PAPER_B
-    return args.b
 
 
 def _case(args: argparse.Namespace, arm: Arm) -> Case:

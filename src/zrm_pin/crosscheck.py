@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 
 from ._checks import an_arm, choice, count, positive, shown
 from .arm import Arm
-from .cases import CASES, CONTROL_PERIOD, PAPER_B, PAPER_DURATION, POINT_A, POINT_B, build_case
+from .cases import CASES, CONTROL_PERIOD, PAPER_DURATION, POINT_A, POINT_B, build_case, case_plane
 from .errors import PlanningError, SimulationError, TimingError
 from .limits import angles_from_relative
 from .model.mjcf import JOINTS, load_mujoco, qpos_map
@@ -394,15 +394,16 @@ def model_errors(arm: Arm, configurations: int = CONFIGURATIONS, seed: int = 0) 
 
 
 def crosscheck(arm: Arm, cases: tuple[str, ...] = FIG5_CASES, *, start: tuple[float, float] = POINT_A,
-               goal: tuple[float, float] = POINT_B, b: float | None = PAPER_B, duration: float = PAPER_DURATION,
+               goal: tuple[float, float] = POINT_B, b: float | None = None, duration: float = PAPER_DURATION,
                configurations: int = CONFIGURATIONS, seed: int = 0) -> CrossCheck:
     """Compare an arm's MuJoCo export with zrm_pin: the motions replayed open loop, and the models.
 
     Args:
         arm: The arm (any design, with its payload and motors; friction is left out of both).
         cases: The motions, names of :data:`zrm_pin.cases.CASES` (default the three of Fig. 5).
-        start, goal: Their end points [m]; b: the plane [rad] (None: chosen, as :func:`~zrm_pin.cases.build_case`
-            does); duration: the quintic travel time [s], at least :data:`MIN_CONTROL_STEPS` control periods
+        start, goal: Their end points [m]; b: the plane [rad] (None: :func:`~zrm_pin.cases.case_plane`'s, the
+            paper's for its A and B while it joins them on this arm, else the one ``zrm plan`` chooses);
+            duration: the quintic travel time [s], at least :data:`MIN_CONTROL_STEPS` control periods
             (:data:`~zrm_pin.cases.CONTROL_PERIOD`).
         configurations: Random admissible configurations the models are compared at; seed: their seed.
 
@@ -421,6 +422,7 @@ def crosscheck(arm: Arm, cases: tuple[str, ...] = FIG5_CASES, *, start: tuple[fl
                               f"{CONTROL_PERIOD:g} s; give a duration of at least {shortest:g} s (the replays sample "
                               "the motion once per period)")
     names = tuple(choice(c, "case", CASES) for c in cases)
+    b = case_plane(arm, start, goal, b)[0]
     had_friction = arm.friction is not None
     arm = arm.with_friction(None)
     errors = model_errors(arm, configurations, seed)
