@@ -175,3 +175,14 @@ def test_a_payload_that_moves_the_plane_is_crosschecked_on_the_plane_it_chooses(
     out = json.loads(capsys.readouterr().out)
     assert out["agrees"] is True and list(out["replays"]) == list(FIG5_CASES) and not out["notes"]
     assert f"b = {b:.5f} rad" in out["replays"]["reactionless"]["description"]
+
+
+def test_the_readme_states_the_shortest_duration_the_code_refuses_below():
+    """The README's crosscheck row gives the bound the command enforces (MIN_CONTROL_STEPS periods, in seconds)."""
+    from pathlib import Path
+
+    from zrm_pin.cases import CONTROL_PERIOD
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    row = next(line for line in readme.splitlines() if line.startswith("| `zrm crosscheck "))
+    assert f"`T` at least {MIN_CONTROL_STEPS} control periods, {MIN_CONTROL_STEPS * CONTROL_PERIOD:g} s" in row
