@@ -20,11 +20,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import ChoiceError, PlanningError, ZrmError
+from .errors import ChoiceError, ParamsError, PlanningError, ZrmError
 
 if TYPE_CHECKING:
     from .arm import Arm
     from .limits import Limits
+    from .model.parameters import Params
     from .model.robot import Robot
 
 #: Largest coordinate [m] or pose constant [rad] taken: the arm is about 1.3 m long (a bound keeps
@@ -35,7 +36,17 @@ MAX_INPUT = 1e6
 #: (about 0.1 s and a few tens of MB each at this bound; the defaults are a few thousand).
 MAX_SAMPLES = 100_000
 
-ErrorClass = type[ZrmError]
+#: What a check raises: a :class:`~zrm_pin.errors.ZrmError` subclass taking the message, or a function making
+#: one from it (:func:`params_error` for :class:`~zrm_pin.errors.ParamsError`, which also carries the field).
+ErrorClass = Callable[[str], ZrmError]
+
+
+def params_error(field: str, value: object = None) -> Callable[[str], ParamsError]:
+    """Return the error maker of a check for :class:`~zrm_pin.errors.ParamsError` naming ``field`` and ``value``."""
+    def make(message: str) -> ParamsError:
+        return ParamsError(field, value, message)
+
+    return make
 
 
 def shown(value: object) -> str:
@@ -277,6 +288,102 @@ def per_motor(value: object, name: str, unit: str, error: ErrorClass) -> NDArray
         j = int(np.argmax(bad))
         raise error(f"{name}[{j}] = {shown(arr[j])} must be finite and > 0 [{unit}]; give a positive limit")
     return arr
+
+
+def vector(value: object, name: str, unit: str, error: ErrorClass = PlanningError, size: int = 3,
+           bound: float | None | str = "angles", what: str = "") -> NDArray[np.float64]:
+    """Return ``value`` as a new finite float array of shape ``(size,)`` [unit]: one value per motor, tree joint...
+
+    Args:
+        bound: Largest magnitude taken; ``"angles"`` (the default): :data:`MAX_INPUT` for values in rad and no
+            bound for other units.
+        what: What each value belongs to, in the message (default: ``"motor"`` for 3 values, ``"tree joint"``
+            for 9).
+    """
+    per = what or ("motor" if size == 3 else "tree joint" if size == 9 else "")
+    one = f", one per {per}" if per else ""
+    arr = reals(value, name, error, unit, bound=_bound(unit, bound), fix=f"give {size} finite values [{unit}]{one}")
+    if arr.shape != (size,):
+        raise error(f"{name} {has_shape(arr.shape)}; give {size} values [{unit}]{one}")
+    return arr
+
+
+def state_rows(value: object, name: str, unit: str, error: ErrorClass = PlanningError, width: int = 3,
+               rows: int | None = None, bound: float | None | str = "angles",
+               single: bool = False) -> NDArray[np.float64]:
+    """Return ``value`` as a new finite float array of shape ``(N, width)`` [unit], N >= 1 (``rows`` when given).
+
+    Args:
+        bound: As for :func:`vector`.
+        single: Also take one row of shape ``(width,)`` (returned as it is, 1-D).
+    """
+    fix = f"give finite values [{unit}], one row of {width} per state"
+    arr = reals(value, name, error, unit, bound=_bound(unit, bound), fix=fix)
+    if single and arr.shape == (width,):
+        return arr
+    if arr.ndim != 2 or arr.shape[1] != width or arr.shape[0] < 1:
+        one = f" (or {width} values for one state)" if single else ""
+        raise error(f"{name} {has_shape(arr.shape)}; give an N x {width} array [{unit}], one row of {width} per "
+                    f"state{one}")
+    if rows is not None and arr.shape[0] != rows:
+        raise error(f"{name} has {arr.shape[0]} rows, not {rows}; give one row per state, as many as the others")
+    return arr
+
+
+def state(value: object, name: str, unit: str, size: int = 3, bound: float | None = MAX_INPUT,
+          what: str = "") -> NDArray[np.float64]:
+    """Return one state's values for the dynamics API (:mod:`zrm_pin.model`): ``size`` finite reals [unit].
+
+    Angles [rad], rates [rad/s], accelerations [rad/s^2] and torques [N m] are at most ``bound``
+    (:data:`MAX_INPUT` = 1e6 in SI units) in magnitude: with every parameter bounded too, no result overflows.
+
+    Raises:
+        ParamsError: Naming ``name``: not real numbers, not finite, beyond the bound, or not of shape ``(size,)``.
+    """
+    return vector(value, name, unit, params_error(name, value), size, bound, what)
+
+
+def states(value: object, name: str, unit: str, width: int = 3, rows: int | None = None,
+           bound: float | None = MAX_INPUT, single: bool = False) -> NDArray[np.float64]:
+    """Return states for the dynamics API as an ``(N, width)`` array [unit] (see :func:`state` for the bound).
+
+    Raises:
+        ParamsError: Naming ``name``, as :func:`state`; or not of shape ``(N, width)`` (``rows`` rows when given;
+            with ``single``, one row of shape ``(width,)`` is taken too and returned 1-D).
+    """
+    return state_rows(value, name, unit, params_error(name, value), width, rows, bound, single)
+
+
+def state_batch(value: object, name: str, unit: str, width: int = 3,
+                bound: float | None = MAX_INPUT) -> NDArray[np.float64]:
+    """Return states for the dynamics API as an array of shape ``(..., width)`` [unit] (the bound of :func:`state`).
+
+    Raises:
+        ParamsError: Naming ``name``, as :func:`state`; or the last axis is not of length ``width``.
+    """
+    error = params_error(name, value)
+    arr = reals(value, name, error, unit, bound=bound, fix=f"give finite values [{unit}], shape (..., {width})")
+    if arr.shape[-1:] != (width,):
+        raise error(f"{name} {has_shape(arr.shape)}; give states of shape (..., {width}) [{unit}], {width} values "
+                    "per state")
+    return arr
+
+
+def _bound(unit: str, bound: float | None | str) -> float | None:
+    """Return the largest magnitude a check takes: ``"angles"`` is :data:`MAX_INPUT` in rad, no bound otherwise."""
+    if bound == "angles":
+        return MAX_INPUT if unit == "rad" else None
+    return None if bound is None else float(bound)
+
+
+def a_params(value: object, name: str = "p") -> Params:
+    """Return ``value`` if it is a :class:`~zrm_pin.model.parameters.Params`, else raise a ParamsError naming it."""
+    from .model.parameters import Params
+
+    if not isinstance(value, Params):
+        raise ParamsError(name, value, f"{name} = {shown(value)} is not a Params; give zrm_pin.TABLE_I, "
+                          "Arm.exact().params, load_params(path) or Params(l, m, I, lc)")
+    return value
 
 
 class _Readable(str):

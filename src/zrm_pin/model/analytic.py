@@ -35,14 +35,22 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._checks import a_params, has_shape, params_error, state, state_batch
+from .hardware import hardware_of
 from .parameters import Params
 
 if TYPE_CHECKING:
     from .hardware import Motors, Payload
 
+#: What every function here checks (zrm_pin._checks): ``p`` a Params; ``q``, ``qd``, ``qdd``, ``tau`` three
+#: finite real numbers each [rad, rad/s, rad/s^2, N m], at most 1e6 in magnitude (so that no result
+#: overflows); ``payload`` a Payload or None, ``motors`` a Motors or None. A bad one raises a ParamsError
+#: naming the argument.
+
 
 def coupling_coefficients(p: Params) -> tuple[float, float, float]:
     """Return c12, c13, c23 with h_ij = c_ij cos(q_i - q_j) [kg m^2]."""
+    a_params(p)
     l1, l2, l3, _, l5, _, l7, _, _ = p.l
     _, _, _, m4, m5, m6, m7, m8, m9 = p.m
     _, _, _, lc4, lc5, lc6, lc7, lc8, lc9 = p.lc
@@ -54,6 +62,7 @@ def coupling_coefficients(p: Params) -> tuple[float, float, float]:
 
 def mass_matrix_diagonal(p: Params) -> NDArray[np.float64]:
     """Return the constant diagonal [h11, h22, h33] of H (Eq. A1) [kg m^2]."""
+    a_params(p)
     l1, l2, l3, _, l5, _, l7, _, _ = p.l
     m1, m2, m3, m4, m5, m6, m7, m8, m9 = p.m
     I1, I2, I3, I4, I5, I6, I7, I8, I9 = p.I
@@ -74,7 +83,9 @@ def mass_matrix(p: Params, q: ArrayLike, payload: Payload | None = None,
         payload: A payload on link 9 (see the module notes), or None.
         motors: The rotors and gears (``J N^2`` on the diagonal), or None.
     """
-    q1, q2, q3 = np.asarray(q, dtype=float)
+    a_params(p)
+    q1, q2, q3 = q = state(q, "q", "rad")
+    payload, motors = hardware_of(payload, motors)
     c12, c13, c23 = coupling_coefficients(p)
     h12 = c12 * np.cos(q1 - q2)
     h13 = c13 * np.cos(q1 - q3)
@@ -101,14 +112,34 @@ def _payload_vectors(p: Params, payload: Payload, q: ArrayLike) -> NDArray[np.fl
 
 def payload_point(p: Params, payload: Payload, q: ArrayLike) -> NDArray[np.float64]:
     """Return the payload's CM in the base plane [m] (2 values): E plus the offset in link 9's frame."""
+    a_params(p)
+    payload, q = _a_payload(payload), state(q, "q", "rad")
     return np.asarray(_payload_vectors(p, payload, q).sum(axis=0), dtype=np.float64)
 
 
 def payload_torques(p: Params, payload: Payload, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
     """Return the motor torques [N m] that carry the payload alone, by Newton on its CM (module notes)."""
+    a_params(p)
+    payload, q = _a_payload(payload), state(q, "q", "rad")
+    qd, qdd = state(qd, "qd", "rad/s"), state(qdd, "qdd", "rad/s^2")
+    return _payload_torques(p, payload, q, qd, qdd)
+
+
+def _a_payload(payload: object) -> Payload:
+    """Return ``payload`` if it is a Payload (None and other objects refused)."""
+    from .hardware import Payload
+
+    if not isinstance(payload, Payload):
+        raise params_error("payload", payload)(f"payload is a {type(payload).__name__}, not a Payload; give "
+                                               "Payload(mass=..., inertia=..., offset=(x, y))")
+    return payload
+
+
+def _payload_torques(p: Params, payload: Payload, q: NDArray[np.float64], qd: NDArray[np.float64],
+                     qdd: NDArray[np.float64]) -> NDArray[np.float64]:
+    """:func:`payload_torques` of checked arguments."""
     u = _payload_vectors(p, payload, q)
     du = u @ np.array([[0.0, 1.0], [-1.0, 0.0]])  # d u_i / d q_i: u_i turned by +90 degrees
-    qd, qdd = np.asarray(qd, dtype=float), np.asarray(qdd, dtype=float)
     acc = qdd @ du - (qd**2) @ u + np.array([0.0, p.g])
     tau = payload.mass * (du @ acc)
     tau[2] += payload.inertia * qdd[2]
@@ -117,7 +148,7 @@ def payload_torques(p: Params, payload: Payload, q: ArrayLike, qd: ArrayLike, qd
 
 def links_center_of_mass(p: Params, q: ArrayLike) -> NDArray[np.float64]:
     """Return the nine links' CM in the base plane [m] (2 values): ``sum_i k_i e(q_i) / M`` (Eq. A3's k)."""
-    q = np.asarray(q, dtype=float)
+    q = state(q, "q", "rad")
     k = gravity_coefficients(p)
     return np.array([k @ np.cos(q), k @ np.sin(q)]) / float(sum(p.m))
 
@@ -128,6 +159,7 @@ def momentum_row(p: Params, q: ArrayLike, payload: Payload | None = None,
 
     ``1^T H(q)`` for the links and the payload (see the module notes) plus ``J N`` per rotor.
     """
+    payload, motors = hardware_of(payload, motors)
     k = mass_matrix(p, q, payload).sum(axis=0)
     if motors is not None:
         k = k + np.asarray(motors.rotor_inertia) * np.asarray(motors.gear_ratio)
@@ -142,8 +174,8 @@ def coriolis(p: Params, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
         q: Absolute angles [rad].
         qd: Angular rates [rad/s].
     """
-    q1, q2, q3 = np.asarray(q, dtype=float)
-    w1, w2, w3 = np.asarray(qd, dtype=float) ** 2
+    q1, q2, q3 = state(q, "q", "rad")
+    w1, w2, w3 = state(qd, "qd", "rad/s") ** 2
     c12, c13, c23 = coupling_coefficients(p)
     s12, s13, s23 = np.sin(q1 - q2), np.sin(q1 - q3), np.sin(q2 - q3)
     v1 = c12 * s12 * w2 + c13 * s13 * w3
@@ -155,9 +187,8 @@ def coriolis(p: Params, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
 def coriolis_as_printed(p: Params, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
     """Return V(q, qd) exactly as Appendix A prints it (with its sign error) [N m]."""
     v = coriolis(p, q, qd)
-    q1, q2, q3 = np.asarray(q, dtype=float)
-    w1 = float(np.asarray(qd, dtype=float)[0]) ** 2
-    w3 = float(np.asarray(qd, dtype=float)[2]) ** 2
+    q1, q2, q3 = state(q, "q", "rad")
+    w1, _, w3 = state(qd, "qd", "rad/s") ** 2
     c12, _, _ = coupling_coefficients(p)
     printed = -(p.m[7] * p.l[6] * p.lc[7] + p.m[8] * p.l[4] * p.lc[8])
     v[1] = -c12 * np.sin(q1 - q2) * w1 + printed * np.sin(q2 - q3) * w3
@@ -166,6 +197,7 @@ def coriolis_as_printed(p: Params, q: ArrayLike, qd: ArrayLike) -> NDArray[np.fl
 
 def gravity_coefficients(p: Params) -> NDArray[np.float64]:
     """Return k with G = g [k1 cos q1, k2 cos q2, k3 cos q3] (Eq. A3) [kg m]."""
+    a_params(p)
     l1, l2, l3, _, l5, _, l7, _, _ = p.l
     m1, m2, m3, m4, m5, m6, m7, m8, m9 = p.m
     lc1, lc2, lc3, lc4, lc5, lc6, lc7, lc8, lc9 = p.lc
@@ -177,7 +209,8 @@ def gravity_coefficients(p: Params) -> NDArray[np.float64]:
 
 def gravity(p: Params, q: ArrayLike) -> NDArray[np.float64]:
     """Return the gravity torques G(q) of Eq. (A3) [N m] (gravity along -y)."""
-    return p.g * gravity_coefficients(p) * np.cos(np.asarray(q, dtype=float))
+    k = gravity_coefficients(p)
+    return p.g * k * np.cos(state(q, "q", "rad"))
 
 
 def inverse_dynamics(p: Params, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, payload: Payload | None = None,
@@ -186,10 +219,11 @@ def inverse_dynamics(p: Params, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, pay
 
     The payload's torques are :func:`payload_torques`; a rotor adds ``J N^2 qdd_i``.
     """
-    qdd = np.asarray(qdd, dtype=float)
+    payload, motors = hardware_of(payload, motors)
+    q, qd, qdd = state(q, "q", "rad"), state(qd, "qd", "rad/s"), state(qdd, "qdd", "rad/s^2")
     tau = mass_matrix(p, q) @ qdd + coriolis(p, q, qd) + gravity(p, q)
     if payload is not None:
-        tau = tau + payload_torques(p, payload, q, qd, qdd)
+        tau = tau + _payload_torques(p, payload, q, qd, qdd)
     if motors is not None:
         tau = tau + np.asarray(motors.rotor_inertia) * np.asarray(motors.gear_ratio) ** 2 * qdd
     return np.asarray(tau, dtype=np.float64)
@@ -197,7 +231,7 @@ def inverse_dynamics(p: Params, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, pay
 
 def forward_dynamics(p: Params, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> NDArray[np.float64]:
     """Return qdd = H^-1 (tau - V - G) [rad/s^2] for motor torques tau [N m]."""
-    rhs = np.asarray(tau, dtype=float) - coriolis(p, q, qd) - gravity(p, q)
+    rhs = state(tau, "tau", "N m") - coriolis(p, q, qd) - gravity(p, q)
     return np.asarray(np.linalg.solve(mass_matrix(p, q), rhs), dtype=np.float64)
 
 
@@ -207,7 +241,14 @@ def inverse_dynamics_batch(p: Params, q: ArrayLike, qd: ArrayLike, qdd: ArrayLik
     The same expressions as :func:`inverse_dynamics`, vectorized over the leading axes of
     ``q``, ``qd``, ``qdd`` (each (..., 3)); equal to it to rounding (1e-16 relative).
     """
-    qa, qda, qdda = (np.asarray(x, dtype=float) for x in (q, qd, qdd))
+    qa, qda, qdda = (state_batch(x, name, unit) for x, name, unit in ((q, "q", "rad"), (qd, "qd", "rad/s"),
+                                                                       (qdd, "qdd", "rad/s^2")))
+    try:
+        shape = np.broadcast_shapes(qa.shape, qda.shape, qdda.shape)
+    except ValueError:
+        raise params_error("q", q)(f"the shapes do not fit together (q {has_shape(qa.shape)}, qd "
+                                   f"{has_shape(qda.shape)}, qdd {has_shape(qdda.shape)}); give states of one "
+                                   "shape (..., 3)") from None
     q1, q2, q3 = qa[..., 0], qa[..., 1], qa[..., 2]
     w = qda * qda
     a1, a2, a3 = qdda[..., 0], qdda[..., 1], qdda[..., 2]
@@ -217,7 +258,7 @@ def inverse_dynamics_batch(p: Params, q: ArrayLike, qd: ArrayLike, qdd: ArrayLik
     d12, d13, d23 = q1 - q2, q1 - q3, q2 - q3
     h12, h13, h23 = c12 * np.cos(d12), c13 * np.cos(d13), c23 * np.cos(d23)
     s12, s13, s23 = c12 * np.sin(d12), c13 * np.sin(d13), c23 * np.sin(d23)
-    out = np.empty(np.broadcast_shapes(qa.shape, qda.shape, qdda.shape))
+    out = np.empty(shape)
     out[..., 0] = (h11 * a1 + h12 * a2 + h13 * a3) + (s12 * w[..., 1] + s13 * w[..., 2]) + gk[0] * np.cos(q1)
     out[..., 1] = (h12 * a1 + h22 * a2 + h23 * a3) + (-s12 * w[..., 0] + s23 * w[..., 2]) + gk[1] * np.cos(q2)
     out[..., 2] = (h13 * a1 + h23 * a2 + h33 * a3) + (-s13 * w[..., 0] - s23 * w[..., 1]) + gk[2] * np.cos(q3)
@@ -237,7 +278,7 @@ class InverseDynamicsFunction:
     """
 
     def __init__(self, p: Params) -> None:
-        self.params = p
+        self.params = a_params(p)
 
     def __call__(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
         """Return the three motor torques [N m] for one state."""

@@ -472,12 +472,9 @@ def balance(p: Params, objective: str = "min-norm", counter_mass_links: Iterable
 
 def _budget(value: object) -> float:
     """Return a mass budget [kg] > 0, or raise."""
-    from .._checks import positive
+    from .._checks import params_error, positive
 
-    def error(message: str) -> ParamsError:
-        return ParamsError("mass_budget", value, message)
-
-    v = positive(value, "mass_budget", "kg", error)  # type: ignore[arg-type]
+    v = positive(value, "mass_budget", "kg", params_error("mass_budget", value))
     if v > MAX_BUDGET:
         raise ParamsError("mass_budget", value, f"mass_budget = {shown(value)} kg is more than {MAX_BUDGET:g} kg; "
                           "give a real mass [kg]")

@@ -40,7 +40,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import shown
+from .._checks import shown, state, states
 from ..errors import ParamsError, UrdfError
 from .hardware import Motors, Payload, hardware_of
 from .parameters import Params, checked_value
@@ -133,13 +133,28 @@ class Robot:
         return np.array([self.model.idx_vs[self.model.getJointId(j)] for j in self.joint_names])
 
     # -- maps -------------------------------------------------------------
+    # Every method taking motor angles, rates, accelerations or torques checks them (zrm_pin._checks.state):
+    # three finite real numbers each, at most MAX_INPUT = 1e6 in SI units (rad, rad/s, rad/s^2), so that no
+    # result overflows; a bad one raises a ParamsError naming the argument.
     def tree_q(self, q: ArrayLike) -> NDArray[np.float64]:
-        """Return the nine tree joint angles [rad] for absolute angles ``q`` [rad]."""
-        return self.S @ np.asarray(q, dtype=float)
+        """Return the nine tree joint angles [rad] for absolute angles ``q`` [rad].
+
+        Raises:
+            ParamsError: ``q`` is not three finite real numbers of at most 1e6 rad.
+        """
+        return self.S @ state(q, "q", "rad")
+
+    def _tree(self, value: ArrayLike, name: str, unit: str) -> NDArray[np.float64]:
+        """Return ``S value`` for a checked motor-space vector ``value`` [unit]."""
+        return self.S @ state(value, name, unit)
 
     # -- reduced dynamics -------------------------------------------------
     def mass_matrix(self, q: ArrayLike) -> NDArray[np.float64]:
-        """Return the 3 x 3 reduced mass matrix ``S^T M S`` from CRBA [kg m^2]."""
+        """Return the 3 x 3 reduced mass matrix ``S^T M S`` from CRBA [kg m^2].
+
+        Raises:
+            ParamsError: ``q`` is not three finite real numbers of at most 1e6 rad.
+        """
         M = pin.crba(self.model, self.data, self.tree_q(q))
         M = np.triu(M) + np.triu(M, 1).T
         return self.S.T @ M @ self.S
@@ -151,8 +166,12 @@ class Robot:
             q: Absolute angles [rad].
             qd: Rates [rad/s].
             qdd: Accelerations [rad/s^2].
+
+        Raises:
+            ParamsError: An argument is not three finite real numbers of at most 1e6 in its unit.
         """
-        tau = pin.rnea(self.model, self.data, self.tree_q(q), self.tree_q(qd), self.tree_q(qdd))
+        tau = pin.rnea(self.model, self.data, self.tree_q(q), self._tree(qd, "qd", "rad/s"),
+                       self._tree(qdd, "qdd", "rad/s^2"))
         return self.S.T @ tau
 
     def gravity(self, q: ArrayLike) -> NDArray[np.float64]:
@@ -167,15 +186,24 @@ class Robot:
         """Return the wrench the manipulator exerts on its base.
 
         Args:
-            q: Absolute angles [rad], (3,) or (N, 3); qd rates [rad/s]; qdd accelerations [rad/s^2].
+            q: Absolute angles [rad], (3,) or (N, 3); qd rates [rad/s]; qdd accelerations [rad/s^2], of the
+                same shape.
 
         Returns:
             ``[fx, fy, fz, nx, ny, nz]`` in the base frame, (6,) or (N, 6): force [N],
             moment about the motor axis point O [N m].
+
+        Raises:
+            ParamsError: An argument is not finite real numbers of at most 1e6 in its unit, or the shapes are
+                not (3,) or (N, 3) alike.
         """
-        qs = np.atleast_2d(np.asarray(q, dtype=float))
-        w = self.tree_wrenches(qs @ self.S.T, np.atleast_2d(qd) @ self.S.T, np.atleast_2d(qdd) @ self.S.T)[0]
-        return w if np.ndim(q) == 2 else w[0]
+        qs = states(q, "q", "rad", single=True)
+        one = qs.ndim == 1
+        qds, qdds = ((state(x, name, unit) if one else states(x, name, unit, rows=len(qs)))
+                     for x, name, unit in ((qd, "qd", "rad/s"), (qdd, "qdd", "rad/s^2")))
+        qs, qds, qdds = (np.atleast_2d(x) for x in (qs, qds, qdds))
+        w = self._tree_wrenches(qs @ self.S.T, qds @ self.S.T, qdds @ self.S.T)[0]
+        return w[0] if one else w
 
     def tree_wrenches(self, thetas: ArrayLike, vs: ArrayLike, accs: ArrayLike) -> tuple[NDArray[np.float64], ...]:
         """Return the base wrench and its static part for tree states, one per row.
@@ -191,15 +219,31 @@ class Robot:
 
         Returns:
             ``(wrench, static)``, each (N, 6) ``[fx, fy, fz, nx, ny, nz]`` [N, N m] about O.
+
+        Raises:
+            ParamsError: An argument is not an (N, 9) array of finite real numbers (angles at most 1e6 rad),
+                the three of one N; or the wrench overflows (rates or accelerations beyond every float's range).
         """
-        th, v, a = (np.asarray(x, dtype=float) for x in (thetas, vs, accs))
+        th = states(thetas, "thetas", "rad", width=9)
+        v, a = (states(x, name, unit, width=9, rows=len(th), bound=None)
+                for x, name, unit in ((vs, "vs", "rad/s"), (accs, "accs", "rad/s^2")))
+        wrench, static = self._tree_wrenches(th, v, a)
+        if not np.all(np.isfinite(wrench)):
+            raise ParamsError("vs", vs, f"the base wrench of these states overflows (largest |vs| "
+                              f"{np.abs(v).max():.3g} rad/s, |accs| {np.abs(a).max():.3g} rad/s^2); give the "
+                              "rates and accelerations of a real motion")
+        return wrench, static
+
+    def _tree_wrenches(self, th: NDArray[np.float64], v: NDArray[np.float64],
+                       a: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+        """:meth:`tree_wrenches` of checked arrays."""
         n = len(th)
         dp, dh, com = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
         rate, model, data = pin.computeCentroidalMomentumTimeVariation, self.model, self.data
         for k in range(n):
             h = rate(model, data, th[k], v[k], a[k])
             dp[k], dh[k], com[k] = h.linear, h.angular, data.com[0]
-        return self.wrenches_from_momentum(dp, dh, com)
+        return self._wrenches(dp, dh, com)
 
     def wrenches_from_momentum(self, dp: ArrayLike, dh: ArrayLike, com: ArrayLike) -> tuple[NDArray[np.float64], ...]:
         """Return the base wrench and its static part from the mechanism's momentum rate, one state per row.
@@ -211,8 +255,24 @@ class Robot:
 
         Returns:
             ``(wrench, static)`` as :meth:`tree_wrenches` returns them.
+
+        Raises:
+            ParamsError: An argument is not an (N, 3) array of finite real numbers (the CM at most 1e6 m from O),
+                the three of one N; or the wrench overflows (momentum rates beyond every float's range).
         """
-        dp, dh, com = (np.asarray(x, dtype=float) for x in (dp, dh, com))
+        dpa = states(dp, "dp", "N", bound=None)
+        dha = states(dh, "dh", "N m", rows=len(dpa), bound=None)
+        coma = states(com, "com", "m", rows=len(dpa))
+        wrench, static = self._wrenches(dpa, dha, coma)
+        if not np.all(np.isfinite(wrench)):
+            raise ParamsError("dp", dp, f"the base wrench of these momentum rates overflows (largest |dp| "
+                              f"{np.abs(dpa).max():.3g} N, |dh| {np.abs(dha).max():.3g} N m); give momentum rates "
+                              "of a real motion [N, N m]")
+        return wrench, static
+
+    def _wrenches(self, dp: NDArray[np.float64], dh: NDArray[np.float64],
+                  com: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+        """:meth:`wrenches_from_momentum` of checked arrays."""
         weight = self.mass * np.asarray(self.model.gravity.linear, dtype=float)
         cw = np.cross(com, weight)
         wrench = -np.hstack([dp - weight, dh + np.cross(com, dp) - cw])
@@ -257,19 +317,31 @@ class Robot:
 
     def end_effector(self, q: ArrayLike) -> NDArray[np.float64]:
         """Return the end-effector point E in the base plane [m] (2 values)."""
-        return self.tree_end_effector(self.tree_q(q))
+        return self._tip(self.tree_q(q))
 
     def tree_end_effector(self, theta: ArrayLike) -> NDArray[np.float64]:
-        """Return E [m] (2 values) for tree joint angles ``theta`` [rad]."""
+        """Return E [m] (2 values) for tree joint angles ``theta`` [rad].
+
+        Raises:
+            ParamsError: ``theta`` is not nine finite real numbers of at most 1e6 rad.
+        """
+        return self._tip(state(theta, "theta", "rad", size=9))
+
+    def _tip(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
+        """:meth:`tree_end_effector` of checked angles."""
         link, point = self.mechanism.end_effector
-        pin.forwardKinematics(self.model, self.data, np.asarray(theta, dtype=float))
+        pin.forwardKinematics(self.model, self.data, theta)
         jid = self.model.getJointId(self.mechanism.parents[link][0])
         return np.array(self.data.oMi[jid].act(np.array(point)))[:2]
 
     # -- closed-loop tree -------------------------------------------------
     def closure_gaps(self, theta: ArrayLike) -> NDArray[np.float64]:
-        """Return the distance between the two points of each closure [m]."""
-        pin.forwardKinematics(self.model, self.data, np.asarray(theta, dtype=float))
+        """Return the distance between the two points of each closure [m].
+
+        Raises:
+            ParamsError: ``theta`` is not nine finite real numbers of at most 1e6 rad.
+        """
+        pin.forwardKinematics(self.model, self.data, state(theta, "theta", "rad", size=9))
         gaps = []
         for cm in self.constraint_models:
             p1 = self.data.oMi[cm.joint1_id].act(cm.joint1_placement).translation

@@ -1,10 +1,9 @@
 """Timing's own input checks: array shapes, sample times, the path protocol and the dynamics callable.
 
 The number, count, array and per-motor checks shared with the rest of zrm_pin are in :mod:`zrm_pin._checks`.
-The two shape checks here (:func:`_vector`: one value per motor or joint; :func:`_rows`: one row per state,
-of as many rows as the others), on :func:`zrm_pin._checks.reals`, serve :mod:`zrm_pin.simulation` and
-:mod:`zrm_pin.reaction` too, with their own error classes (timing is the lowest layer that needs them);
-they belong in :mod:`zrm_pin._checks` and should move there. The others are about the timing's inputs only.
+The two shape checks :func:`_vector` (one value per motor or joint) and :func:`_rows` (one row per state, of
+as many rows as the others) are :func:`zrm_pin._checks.vector` and :func:`zrm_pin._checks.state_rows` with the
+timing's error by default. The others are about the timing's inputs only.
 Each raises the caller's :class:`~zrm_pin.errors.ZrmError` subclass (:class:`~zrm_pin.errors.TimingError`
 by default) with one line naming the problem and the fix.
 """
@@ -16,43 +15,22 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import MAX_INPUT, ErrorClass, has_shape, reals, shown
+from .._checks import ErrorClass, has_shape, reals, shown, state_rows, vector
 from ..errors import TimingError
 
 #: An inverse dynamics ``(q, qd, qdd) -> tau`` for one state [rad, rad/s, rad/s^2 -> N m].
 InverseDynamics = Callable[[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]], ArrayLike]
 
 
-def _bound(unit: str) -> float | None:
-    """Return the largest magnitude taken for values in ``unit``: :data:`~zrm_pin._checks.MAX_INPUT` for angles."""
-    return MAX_INPUT if unit == "rad" else None
-
-
 def _vector(value: object, name: str, unit: str, error: ErrorClass = TimingError, size: int = 3) -> NDArray[np.float64]:
-    """Return ``value`` as a new finite float array of shape ``(size,)`` [unit]: one value per motor (3) or tree joint.
-
-    Angles ([rad]) are at most :data:`~zrm_pin._checks.MAX_INPUT` in magnitude.
-    """
-    per = "motor" if size == 3 else "tree joint"
-    arr = reals(value, name, error, unit, bound=_bound(unit), fix=f"give {size} finite values [{unit}], one per {per}")
-    if arr.shape != (size,):
-        raise error(f"{name} {has_shape(arr.shape)}; give {size} values [{unit}], one per {per}")
-    return arr
+    """:func:`zrm_pin._checks.vector` with the timing's error by default."""
+    return vector(value, name, unit, error, size)
 
 
 def _rows(value: object, name: str, unit: str, error: ErrorClass = TimingError, width: int = 3,
           rows: int | None = None) -> NDArray[np.float64]:
-    """Return ``value`` as a new finite float array of shape ``(N, width)`` [unit], N >= 1 (``rows`` when given).
-
-    Angles ([rad]) are at most :data:`~zrm_pin._checks.MAX_INPUT` in magnitude.
-    """
-    fix = f"give finite values [{unit}], one row of {width} per state"
-    arr = reals(value, name, error, unit, bound=_bound(unit), fix=fix)
-    if arr.ndim != 2 or arr.shape[1] != width or arr.shape[0] < 1:
-        raise error(f"{name} {has_shape(arr.shape)}; give an N x {width} array [{unit}], one row of {width} per state")
-    if rows is not None and arr.shape[0] != rows:
-        raise error(f"{name} has {arr.shape[0]} rows, not {rows}; give one row per state, as many as the others")
-    return arr
+    """:func:`zrm_pin._checks.state_rows` with the timing's error by default."""
+    return state_rows(value, name, unit, error, width, rows)
 
 
 def _times(t: ArrayLike) -> NDArray[np.float64]:
