@@ -42,13 +42,12 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import ErrorClass, finite, flag, shown
+from ._checks import MAX_INPUT, ErrorClass, finite, flag, shown, state_rows
 from .arm import Arm
 from .errors import ParamsError, PlanningError, SimulationError
 from .model.design import balance_residual
 from .model.rebalance import loaded_params
 from .model.robot import Robot
-from .timing._inputs import _rows
 
 __all__ = ["DEFAULT_TOLERANCE", "REASON_SHARE", "Reason", "ReactionVerdict", "check_tolerance", "reaction_verdict"]
 
@@ -57,6 +56,10 @@ DEFAULT_TOLERANCE = 1e-6
 
 #: A share of the moment is a reason when its peak is at least this fraction of the peak base moment.
 REASON_SHARE = 0.01
+
+#: Largest magnitude of a wrench sample taken [N, N m]: far beyond any arm's, it keeps the shares' sums finite.
+#: Angles [rad] and accelerations [rad/s^2] are at most :data:`~zrm_pin._checks.MAX_INPUT` = 1e6.
+MAX_WRENCH = 1e100
 
 #: Configurations along a motion at which the design's off-diagonal H and CM offset are measured.
 DESIGN_SAMPLES = 201
@@ -194,7 +197,8 @@ def reaction_verdict(design: Arm | Robot, q: ArrayLike, qdd: ArrayLike, wrench: 
 
     Raises:
         PlanningError: For a plan (no ``q_ref``): a design that is not an arm or a robot, samples that are not
-            finite real arrays of one length N >= 1 and of the shapes above, a tolerance that is not a finite
+            finite real arrays of one length N >= 1 and of the shapes above (angles and accelerations at most
+            1e6 rad, rad/s^2, wrenches at most :data:`MAX_WRENCH`), a tolerance that is not a finite
             number >= 0 (:func:`plan` checks it first), ``saturated`` not true or false, or friction figures
             that are not finite numbers >= 0.
         SimulationError: The same for a run (``q_ref`` given); also ``q_ref`` without ``qdd_ref`` or the reverse.
@@ -212,13 +216,13 @@ def reaction_verdict(design: Arm | Robot, q: ArrayLike, qdd: ArrayLike, wrench: 
     mismatch, felt = (_torque(x, name, error) for x, name in ((friction_mismatch, "friction_mismatch"),
                                                                (joint_friction, "joint_friction")))
     tol = check_tolerance(tolerance, error)
-    q = _rows(q, "q", "rad", error)
+    q = state_rows(q, "q", "rad", error)
     n = len(q)
-    qdd = _rows(qdd, "qdd", "rad/s^2", error, rows=n)
-    nz = _rows(wrench, "wrench", "N, N m", error, width=6, rows=n)[:, 5]
-    static = _rows(static_wrench, "static_wrench", "N, N m", error, width=6, rows=n)[:, 5]
-    qr = q if q_ref is None else _rows(q_ref, "q_ref", "rad", error, rows=n)
-    ar = qdd if qdd_ref is None else _rows(qdd_ref, "qdd_ref", "rad/s^2", error, rows=n)
+    qdd = state_rows(qdd, "qdd", "rad/s^2", error, rows=n, bound=MAX_INPUT)
+    nz = state_rows(wrench, "wrench", "N, N m", error, width=6, rows=n, bound=MAX_WRENCH)[:, 5]
+    static = state_rows(static_wrench, "static_wrench", "N, N m", error, width=6, rows=n, bound=MAX_WRENCH)[:, 5]
+    qr = q if q_ref is None else state_rows(q_ref, "q_ref", "rad", error, rows=n)
+    ar = qdd if qdd_ref is None else state_rows(qdd_ref, "qdd_ref", "rad/s^2", error, rows=n, bound=MAX_INPUT)
     robot, lam, h11, residual = _design(design, q[0])
     dynamic = nz - static
     plane_ref, plane_dev = h11 * (ar @ lam), h11 * ((qdd - ar) @ lam)

@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import shown
+from .._checks import a_params, choice, count, params_error, shown, state
 from ..errors import ParamsError
 from .parameters import Params
 
@@ -72,7 +72,12 @@ def balance_system(p: Params) -> tuple[NDArray[np.float64], NDArray[np.float64]]
     """Return ``(A, r)`` of Eq. (10): ``A lc = r`` [A in kg or kg m/m, r in kg m].
 
     Rows: g1, g2, g3, h12 / l1, h13 / l1, h23 / l5 (each set to zero).
+
+    Raises:
+        ParamsError: ``p`` is not a :class:`~zrm_pin.model.parameters.Params` (so for every function here taking
+            one).
     """
+    a_params(p)
     l1, l2, l3, _, l5, _, _, _, _ = p.l
     m1, m2, m3, m4, m5, m6, m7, m8, m9 = p.m
     A = np.zeros((6, 9))
@@ -118,7 +123,9 @@ def condition_text(rows: Iterable[int]) -> str:
     Args:
         rows: Row indices into :data:`CONDITIONS` (0..5).
     """
-    rows = list(rows)
+    rows = _indices(rows, "rows", 0, len(CONDITIONS) - 1, "condition rows")
+    if not rows:
+        return "no condition of Eq. (10)"
     if len(rows) == 1:
         name, meaning = CONDITIONS[rows[0]]
         return f"condition {name} of Eq. (10) ({meaning})"
@@ -127,10 +134,21 @@ def condition_text(rows: Iterable[int]) -> str:
 
 def links_text(links: Iterable[int], joint: str = "or") -> str:
     """Return link numbers (1-based) for a message: ``"link 9"``, ``"links 8 or 9"``, ``"links 1, 2 and 3"``."""
-    items = [str(j) for j in links]
+    joint = choice(joint, "joint", ("or", "and"))
+    items = [str(j) for j in _indices(links, "links", 1, 9, "link numbers")]
+    if not items:
+        return "no link"
     if len(items) == 1:
         return f"link {items[0]}"
     return f"links {', '.join(items[:-1])} {joint} {items[-1]}"
+
+
+def _indices(values: object, name: str, low: int, high: int, what: str) -> list[int]:
+    """Return a list of integers from ``low`` to ``high`` (at most 10 read), or raise naming ``name``."""
+    if isinstance(values, (str, bytes, dict)) or not isinstance(values, Iterable):
+        raise ParamsError(name, values, f"{name} = {shown(values)} is not a list; give {what} {low}..{high}")
+    items = list(itertools.islice(values, 10))
+    return [count(v, name, low, params_error(name, values), high, what) for v in items]
 
 
 def _link_columns(links: object, name: str) -> list[int]:
@@ -188,12 +206,12 @@ def solve_balance(p: Params, weights: ArrayLike | None = None, near: ArrayLike |
     if weights is None:
         w = np.asarray(p.m, dtype=float) if near is None else np.ones(9)
     else:
-        w = np.asarray(weights, dtype=float).reshape(-1)
-        if w.shape != (9,) or not np.all(np.isfinite(w)) or np.any(w <= 0):
-            raise ParamsError("weights", weights, "weights must be nine finite positive numbers")
-    x0 = np.zeros(9) if near is None else np.asarray(near, dtype=float).reshape(-1)
-    if x0.shape != (9,) or not np.all(np.isfinite(x0)):
-        raise ParamsError("near", near, "near must be nine finite CM distances [m]")
+        w = state(weights, "weights", "-", size=9, bound=None, what="link")
+        if np.any(w <= 0):
+            j = int(np.argmax(w <= 0))
+            raise ParamsError("weights", weights, f"weights[{j}] = {shown(w[j])} must be > 0; give nine positive "
+                              "weights [-], one per link")
+    x0 = np.zeros(9) if near is None else state(near, "near", "m", size=9, what="link")
     cols = _movable(movable)
     As, winv = np.ascontiguousarray(A[:, cols]), 1.0 / w[cols]
     b = r - A @ x0
@@ -252,6 +270,7 @@ def uniform_links(p: Params) -> Params:
     4 and 6 (``l1 / 2``), 7 (``l3 / 2``), 8 (``l5 / 2``); ``(l5 - l2) / 2`` on link 5 (R to S) and
     ``(l9 - l3) / 2`` on link 9 (W to E). Lengths, masses, inertias about the CMs and ``g`` are kept.
     """
+    a_params(p)
     return replace(p, lc=tuple(0.5 * (lo + hi) for lo, hi in _extents(p)))
 
 
@@ -262,6 +281,7 @@ def counter_mass_reach(p: Params) -> tuple[tuple[float, float], ...]:
     on either side: a link may be extended past its joints as a counterweight arm, as Table I's links 1, 2, 3, 6
     and 7 are (their ``lc < 0``). Every joint of a link is within its reach (W and E of link 9, R and S of 5).
     """
+    a_params(p)
     return tuple((-length, length) for length in p.l)
 
 
@@ -319,6 +339,9 @@ def balancing_penalty(balanced: Params, p: Params) -> Penalty:
         p: The design as given: its lengths, masses and inertias make the baseline :func:`uniform_links` ``(p)``.
     """
     from .analytic import mass_matrix_diagonal
+
+    a_params(balanced, "balanced")
+    a_params(p)
 
     h = float(mass_matrix_diagonal(balanced).sum())
     h0 = float(mass_matrix_diagonal(uniform_links(p)).sum())
@@ -432,8 +455,7 @@ def balance(p: Params, objective: str = "min-norm", counter_mass_links: Iterable
         ParamsError: Bad links or budget; least-mass without counter-mass links; no solution (the message names
             the conditions of Eq. (10) left unmet and the links to allow, or the least mass the budget needs).
     """
-    from .._checks import choice
-
+    a_params(p)
     objective = choice(objective, "objective", OBJECTIVES)
     links = choice(links, "links", LINKS)
     cols = [] if counter_mass_links is None else _link_columns(counter_mass_links, "counter_mass_links")

@@ -38,12 +38,15 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import shown
+from .._checks import params_error, shown, state
 from ..errors import ParamsError
 from .hardware import FloatingBase
 from .robot import Robot
 
 __all__ = ["BASE_FRAME", "BASE_JOINT", "FloatingRobot", "load_floating"]
+
+#: Most ``|cos^2 + sin^2 - 1|`` of a configuration's base attitude taken (a unit vector, to rounding).
+ATTITUDE_TOL = 1e-6
 
 #: The name of the planar root joint and of the base body's frame in the floating model.
 BASE_JOINT = "base_joint"
@@ -80,27 +83,37 @@ class FloatingRobot:
     motor: NDArray[np.int64]
 
     # -- states -----------------------------------------------------------------
+    # Every method checks its arguments (zrm_pin._checks.state): finite real numbers of the shape stated, at
+    # most 1e6 in SI units (so that no result overflows), a configuration's (cos theta, sin theta) a unit
+    # vector; a bad one raises a ParamsError naming it.
     def configuration(self, q: ArrayLike, pose: ArrayLike = (0.0, 0.0, 0.0)) -> NDArray[np.float64]:
-        """Return the model's configuration (13,) for motor angles ``q`` [rad] and base pose ``(x, y, theta)``."""
-        x, y, th = (float(v) for v in np.asarray(pose, dtype=float))
-        return np.concatenate([[x, y, math.cos(th), math.sin(th)], self.robot.S @ np.asarray(q, dtype=float)])
+        """Return the model's configuration (13,) for motor angles ``q`` [rad] and base pose ``(x, y, theta)``
+        [m, m, rad]."""
+        qa = state(q, "q", "rad")
+        x, y, th = state(pose, "pose", "m, m, rad", what="coordinate (x, y, theta)").tolist()
+        return np.concatenate([[x, y, math.cos(th), math.sin(th)], self.robot.S @ qa])
 
     def velocity(self, qd: ArrayLike, v_base: ArrayLike | None = None) -> NDArray[np.float64]:
         """Return the model's velocity (12,) for motor rates ``qd`` [rad/s] and base velocity ``(vx, vy, omega)``
-        in the base frame [m/s, rad/s] (default: the zero-momentum one, :meth:`base_map`)."""
-        qd = np.asarray(qd, dtype=float)
-        vb = np.zeros(3) if v_base is None else np.asarray(v_base, dtype=float)
+        in the base frame [m/s, m/s, rad/s] (default: zero; the zero-momentum one is ``base_map(q) @ qd``)."""
+        qd = state(qd, "qd", "rad/s")
+        vb = np.zeros(3) if v_base is None else state(v_base, "v_base", "m/s, m/s, rad/s",
+                                                      what="component (vx, vy, omega)")
+        return self._velocity(qd, vb)
+
+    def _velocity(self, qd: NDArray[np.float64], vb: NDArray[np.float64]) -> NDArray[np.float64]:
+        """:meth:`velocity` of checked rates."""
         return np.concatenate([vb, self.robot.S @ qd])
 
     @staticmethod
     def pose(qf: ArrayLike) -> NDArray[np.float64]:
         """Return the base pose ``(x, y, theta)`` [m, m, rad] of a configuration (theta in (-pi, pi])."""
-        qf = np.asarray(qf, dtype=float)
+        qf = _configuration(qf)
         return np.array([qf[0], qf[1], math.atan2(qf[3], qf[2])])
 
     def motors_of(self, qf: ArrayLike) -> NDArray[np.float64]:
         """Return the motor angles [rad] (relative to the base) of a configuration."""
-        return np.asarray(qf, dtype=float)[self.motor + 1]
+        return _configuration(qf)[self.motor + 1]
 
     # -- dynamics ---------------------------------------------------------------
     def reduced_mass_matrix(self, q: ArrayLike) -> NDArray[np.float64]:
@@ -128,7 +141,7 @@ class FloatingRobot:
         From Pinocchio's ``computeCentroidalMomentum`` (about the system CM ``c``); ``Lz`` is about the inertial
         origin, ``h_g + c x p``.
         """
-        qf, v = np.asarray(qf, dtype=float), np.asarray(v, dtype=float)
+        qf, v = _configuration(qf), _velocity(v)
         h = pin.computeCentroidalMomentum(self.model, self.data, qf, v)
         c = np.array(self.data.com[0], dtype=float)
         p = np.asarray(h.linear, dtype=float)
@@ -141,7 +154,7 @@ class FloatingRobot:
         reactionless motion has zero total momentum but links that move.
         """
         model, data = self.model, self.data
-        pin.forwardKinematics(model, data, np.asarray(qf, dtype=float), np.asarray(v, dtype=float))
+        pin.forwardKinematics(model, data, _configuration(qf), _velocity(v))
         lin = ang = 0.0
         for j in range(1, model.njoints):
             f = data.oMi[j].act(model.inertias[j] * data.v[j])
@@ -160,7 +173,7 @@ class FloatingRobot:
 
     def tip(self, qf: ArrayLike) -> NDArray[np.float64]:
         """Return the end-effector point in the inertial frame [m] (2 values)."""
-        pin.framesForwardKinematics(self.model, self.data, np.asarray(qf, dtype=float))
+        pin.framesForwardKinematics(self.model, self.data, _configuration(qf))
         return np.array(self.data.oMf[self.tip_frame].translation, dtype=float)[:2]
 
     def generalized_jacobian(self, q: ArrayLike) -> NDArray[np.float64]:
@@ -182,8 +195,8 @@ class FloatingRobot:
         Pinocchio's ``nonLinearEffects``; the tip's classical acceleration follows from the kinematics.
         """
         qf = self.configuration(q)
-        qd = np.asarray(qd, dtype=float)
-        v = self.velocity(qd, self.base_map(q) @ qd)
+        qd = state(qd, "qd", "rad/s")
+        v = self._velocity(qd, self.base_map(q) @ qd)
         model, data = self.model, self.data
         saved = model.gravity.linear.copy()
         model.gravity.linear = np.zeros(3)
@@ -193,11 +206,26 @@ class FloatingRobot:
             model.gravity.linear = saved
         Mr = self.reduced_mass_matrix(q)
         ab = -np.linalg.solve(Mr[:3, :3], (self.T.T @ nle)[:3])
-        a = self.velocity(np.zeros(3), ab)
+        a = self._velocity(np.zeros(3), ab)
         pin.forwardKinematics(model, data, qf, v, a)
         pin.updateFramePlacements(model, data)
         acc = pin.getFrameClassicalAcceleration(model, data, self.tip_frame, pin.LOCAL_WORLD_ALIGNED)
         return np.asarray(acc.linear, dtype=float)[:2], float(ab[2])
+
+
+def _configuration(qf: ArrayLike) -> NDArray[np.float64]:
+    """Return a floating model's configuration (13 numbers: x, y [m], cos theta, sin theta, nine angles [rad])."""
+    out = state(qf, "qf", "m, -, rad", size=13, what="coordinate (x, y, cos theta, sin theta, j1..j9)")
+    c, s = out[2], out[3]
+    if not abs(c * c + s * s - 1.0) <= ATTITUDE_TOL:
+        raise params_error("qf", qf)(f"qf[2:4] = ({shown(c)}, {shown(s)}) is not (cos theta, sin theta) of an "
+                                     "attitude (not a unit vector); give FloatingRobot.configuration(q, pose)")
+    return out
+
+
+def _velocity(v: ArrayLike) -> NDArray[np.float64]:
+    """Return a floating model's velocity (12 numbers: vx, vy [m/s], omega and nine joint rates [rad/s])."""
+    return state(v, "v", "m/s, rad/s", size=12, what="component (vx, vy, omega, j1..j9)")
 
 
 def load_floating(robot: Robot, base: FloatingBase) -> FloatingRobot:

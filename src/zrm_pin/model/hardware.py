@@ -189,11 +189,12 @@ class FloatingBase:
         mass: Mass of the base (the spacecraft without the arm) [kg], > 0.
         inertia: Its rotational inertia about the motor axis O, about z [kg m^2], > 0.
         cm: Its CM relative to O, in the base frame (x, y) [m].
-        name: A label for reports (``"custom"``; :data:`EXAMPLE_BASE` is ``"example-smallsat"``).
+        name: A label for reports (``"custom"``; :data:`EXAMPLE_BASE` is ``"example-smallsat"``), printable
+            characters only (no control characters, which a terminal would act on).
 
     Raises:
-        ParamsError: A value that is not a finite number, a mass or inertia that is not > 0, or an inertia
-            about the CM that is not > 0.
+        ParamsError: A value that is not a finite number, a mass or inertia that is not > 0, an inertia
+            about the CM that is not > 0, or a name that is not printable text.
     """
 
     mass: float
@@ -213,6 +214,9 @@ class FloatingBase:
         object.__setattr__(self, "cm", (x, y))
         if not isinstance(self.name, str):
             raise ParamsError("base.name", self.name, f"base.name = {shown(self.name)} is not text; give a label")
+        if not self.name.isprintable():
+            raise ParamsError("base.name", self.name, f"base.name = {shown(self.name)} holds a control (non-printable) "
+                              "character; give a label of printable characters")
         own = self.inertia - self.mass * (x * x + y * y)
         if not own > 0:
             raise ParamsError("base.inertia", self.inertia, f"base.inertia = {self.inertia:g} kg m^2 about the axis "
