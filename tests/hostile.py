@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import os
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from zrm_pin import TABLE_I
+from zrm_pin.model.parameters import params_to_toml
 from zrm_pin.model.urdf import urdf_string
 
 GOOD_URDF = urdf_string(TABLE_I)
@@ -83,7 +85,7 @@ FILES: dict[str, bytes] = {
     "tiny.toml": b"l = [1e-300, 0.18, 0.2, 1e-300, 0.46, 1e-300, 0.2, 0.46, 0.3]\n",
     "big_mass.toml": b"m = [1e300, 1.45, 2.0, 1.5, 0.7, 1.5, 1.15, 0.5, 0.25]\n",
     "too_large.toml": b"#" * 70_000 + b"\n",
-    "good.toml": b"g = 0.0\n",
+    "good.toml": params_to_toml(replace(TABLE_I, g=0.0)).encode(),
     # URDFs (Python API: no CLI option takes a URDF)
     "two_parents.urdf": GOOD_URDF.replace("</robot>", _J5.replace('name="j5"', 'name="jx"') + "</robot>").encode(),
     "cycle.urdf": b'<robot name="x"><link name="b"/><link name="a"/><link name="c"/>'
@@ -115,7 +117,7 @@ FILES: dict[str, bytes] = {
     "int_5000_digits.toml": b"g = " + b"9" * 5000 + b"\n",
     "int_in_list.toml": b"m = [" + b"7" * 400 + b", 1, 1, 1, 1, 1, 1, 1, 1]\n",
     "long_key.toml": b"k" * 20_000 + b" = 1\n",
-    "mass_1e6.toml": b"m = [1e6, 1.45, 2.0, 1.5, 0.7, 1.5, 1.15, 0.5, 0.25]\n",
+    "mass_1e6.toml": params_to_toml(replace(TABLE_I, m=(1e6, *TABLE_I.m[1:]))).encode(),
     # URDFs that are safe XML trees but not the zero-reaction mechanism
     "two_closures.urdf": _without_closures(GOOD_URDF, "W").encode(),
     "one_closure.urdf": _without_closures(GOOD_URDF, "U", "W").encode(),

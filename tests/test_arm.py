@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -129,9 +130,9 @@ def test_bad_arguments_are_refused():
 
 
 def test_from_file_reads_a_parameter_file(tmp_path):
-    """Arm.from_file reads a TOML parameter file (missing keys from Table I) and names the arm after it."""
+    """Arm.from_file reads a TOML parameter file and names the arm after it."""
     path = tmp_path / "space.toml"
-    path.write_text("g = 0.0\n")
+    save_params(dataclasses.replace(TABLE_I, g=0.0), path)
     arm = Arm.from_file(path)
     assert arm.params.g == 0.0 and arm.params.l == TABLE_I.l and arm.name == "space.toml"
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from zrm_pin import TABLE_I
+from zrm_pin import TABLE_I, save_params
 from zrm_pin.cli import main
 from zrm_pin.model.urdf import urdf_string
 
@@ -47,7 +47,7 @@ def test_design_text_prints_the_table(capsys):
 def test_urdf_command_writes_the_generator_output(tmp_path):
     """`zrm urdf --out` writes the same file as the generator, and nothing else."""
     params = tmp_path / "p.toml"
-    params.write_text("g = 0.0\n")
+    save_params(TABLE_I, params)
     out = tmp_path / "x.urdf"
     assert main(["urdf", "--params", str(params), "--out", str(out)]) == 0
     assert out.read_text() == urdf_string(TABLE_I)
@@ -180,6 +180,27 @@ def test_margin_option_reaches_the_limits():
     wide, narrow = (json.loads(run("workspace", "--b", "2.4", "--margin", m, "--json").stdout)["area"]
                     for m in ("0.05", "0.3"))
     assert wide > narrow
+
+
+def test_design_designs_the_lc_a_file_leaves_out(tmp_path, capsys):
+    """`zrm design --params F --write-params OUT` on a file without lc warns that it designs lc by Eq. (10) and
+    writes a design that meets it, with the file's l, m, I and g; other commands refuse that file naming lc and
+    the command."""
+    from zrm_pin import load_params
+    from zrm_pin.model.design import unmet_conditions
+
+    given = tmp_path / "no_lc.toml"
+    given.write_text("".join(f"{k} = {list(getattr(TABLE_I, k))}\n" for k in ("l", "m", "I")) + "g = 1.62\n")
+    out_file = tmp_path / "designed.toml"
+    assert main(["design", "--params", str(given), "--configurations", "5", "--write-params", str(out_file)]) == 0
+    err = capsys.readouterr().err
+    assert "gives no lc: designed from its m and l by Eq. (10)" in err and err.count("\n") == 1, err
+    p = load_params(out_file)
+    assert (p.l, p.m, p.I, p.g) == (TABLE_I.l, TABLE_I.m, TABLE_I.I, 1.62) and unmet_conditions(p) == []
+    assert main(["urdf", "--params", str(given), "--out", str(tmp_path / "x.urdf")]) == 2
+    err = capsys.readouterr().err
+    assert "has no lc" in err and f"zrm design --params {given} --write-params OUT" in err, err
+    assert not (tmp_path / "x.urdf").exists()
 
 
 def test_design_write_params_writes_the_exact_design(tmp_path):

@@ -32,6 +32,12 @@ if TYPE_CHECKING:
 #: squares and sign products finite).
 MAX_INPUT = 1e6
 
+#: Largest rate [rad/s, m/s], acceleration [rad/s^2] or torque [N m] the dynamics (:mod:`zrm_pin.model`) take.
+#: Every parameter is at most 1e6 in SI units, so inertias with their parallel-axis and reflected-rotor terms
+#: stay below about 1e30 kg m^2: squared rates and the products of the equations of motion stay below 1e100,
+#: far inside a float's range (1.8e308), and no result overflows.
+MAX_RATE = 1e30
+
 #: Most samples along one curve: alpha1 samples of a self-motion, knots or checks of a path, RK4 steps
 #: (about 0.1 s and a few tens of MB each at this bound; the defaults are a few thousand).
 MAX_SAMPLES = 100_000
@@ -330,12 +336,14 @@ def state_rows(value: object, name: str, unit: str, error: ErrorClass = Planning
     return arr
 
 
-def state(value: object, name: str, unit: str, size: int = 3, bound: float | None = MAX_INPUT,
+def state(value: object, name: str, unit: str, size: int = 3, bound: float | None | str = "dynamics",
           what: str = "") -> NDArray[np.float64]:
     """Return one state's values for the dynamics API (:mod:`zrm_pin.model`): ``size`` finite reals [unit].
 
-    Angles [rad], rates [rad/s], accelerations [rad/s^2] and torques [N m] are at most ``bound``
-    (:data:`MAX_INPUT` = 1e6 in SI units) in magnitude: with every parameter bounded too, no result overflows.
+    Args:
+        bound: Largest magnitude taken. ``"dynamics"`` (the default): angles [rad] and positions [m] at most
+            :data:`MAX_INPUT` (1e6), rates, accelerations and torques at most :data:`MAX_RATE` (1e30): with every
+            parameter bounded too, no result overflows.
 
     Raises:
         ParamsError: Naming ``name``: not real numbers, not finite, beyond the bound, or not of shape ``(size,)``.
@@ -344,7 +352,7 @@ def state(value: object, name: str, unit: str, size: int = 3, bound: float | Non
 
 
 def states(value: object, name: str, unit: str, width: int = 3, rows: int | None = None,
-           bound: float | None = MAX_INPUT, single: bool = False) -> NDArray[np.float64]:
+           bound: float | None | str = "dynamics", single: bool = False) -> NDArray[np.float64]:
     """Return states for the dynamics API as an ``(N, width)`` array [unit] (see :func:`state` for the bound).
 
     Raises:
@@ -355,14 +363,15 @@ def states(value: object, name: str, unit: str, width: int = 3, rows: int | None
 
 
 def state_batch(value: object, name: str, unit: str, width: int = 3,
-                bound: float | None = MAX_INPUT) -> NDArray[np.float64]:
+                bound: float | None | str = "dynamics") -> NDArray[np.float64]:
     """Return states for the dynamics API as an array of shape ``(..., width)`` [unit] (the bound of :func:`state`).
 
     Raises:
         ParamsError: Naming ``name``, as :func:`state`; or the last axis is not of length ``width``.
     """
     error = params_error(name, value)
-    arr = reals(value, name, error, unit, bound=bound, fix=f"give finite values [{unit}], shape (..., {width})")
+    arr = reals(value, name, error, unit, bound=_bound(unit, bound), fix=f"give finite values [{unit}], shape (..., "
+                f"{width})")
     if arr.shape[-1:] != (width,):
         raise error(f"{name} {has_shape(arr.shape)}; give states of shape (..., {width}) [{unit}], {width} values "
                     "per state")
@@ -370,9 +379,12 @@ def state_batch(value: object, name: str, unit: str, width: int = 3,
 
 
 def _bound(unit: str, bound: float | None | str) -> float | None:
-    """Return the largest magnitude a check takes: ``"angles"`` is :data:`MAX_INPUT` in rad, no bound otherwise."""
+    """Return the largest magnitude a check takes: ``"angles"`` is :data:`MAX_INPUT` in rad, no bound otherwise;
+    ``"dynamics"`` is :data:`MAX_INPUT` for angles and positions (units rad, m, -), :data:`MAX_RATE` otherwise."""
     if bound == "angles":
         return MAX_INPUT if unit == "rad" else None
+    if bound == "dynamics":
+        return MAX_INPUT if set(unit.split(", ")) <= {"rad", "m", "-"} else MAX_RATE
     return None if bound is None else float(bound)
 
 

@@ -36,7 +36,7 @@ if TYPE_CHECKING:
     from .arm import Arm
     from .cases import Case
     from .limits import Limits
-    from .model.parameters import Params
+    from .model.parameters import Design, Params
 
 #: The signals that end a command with one line and status 128 + their number.
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
@@ -353,12 +353,12 @@ def _cmd_design(args: argparse.Namespace) -> None:
     """The design of Eq. (10); with a payload (``--payload`` or the file's), the loaded arm re-balanced."""
     from .arm import Arm
     from .model.design import solve_balance
-    from .model.parameters import TABLE_I, load_design, save_params
+    from .model.parameters import TABLE_I, save_params
     from .model.rebalance import format_rebalanced, rebalance
     from .report import design_summary, format_design
 
     _outputs(args, "write_params")
-    given = load_design(args.params) if args.params is not None else None
+    given = None if args.params is None else _design_file(args.params)
     params = given.params if given is not None else TABLE_I
     motors, friction = (None, None) if given is None else (given.motors, given.friction)
     if given is not None and given.payload is not None:  # a loaded design: re-balance it as it is
@@ -385,6 +385,21 @@ def _cmd_design(args: argparse.Namespace) -> None:
             save_params(arm.params, args.write_params, motors=arm.motors, friction=arm.friction)
         text += f"\nwrote the exact design (Eq. 10 to rounding) to {args.write_params}"
     _emit(args, summary, text)
+
+
+def _design_file(path: str) -> Design:
+    """Return the design of a parameter file for ``zrm design``: a file without ``lc`` gets Eq. (10)'s, with a
+    warning saying so."""
+    from .model.parameters import load_design
+
+    try:
+        return load_design(path)
+    except ParamsError as exc:
+        if exc.field != "lc" or exc.value is not None:
+            raise
+    design = load_design(path, design_lc=True)
+    _warn([f"{path} gives no lc: designed from its m and l by Eq. (10) (the weighted minimum norm, w = m)"])
+    return design
 
 
 def _design_objective(args: argparse.Namespace, params: Params, arm: Arm) -> bool:

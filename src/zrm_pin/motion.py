@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import an_arm, choice, configuration, finite, per_motor, shown
+from ._checks import MAX_INPUT, MAX_RATE, an_arm, choice, configuration, finite, per_motor, shown
 from .arm import Arm
 from .errors import PlanningError, TimingError
 from .files import csv_text
@@ -256,6 +256,11 @@ def _samples(robot: Robot, traj: Trajectory) -> tuple[NDArray[np.float64], ...]:
     t = traj.dense_times(int(np.clip(SAMPLES_PER_SECOND * traj.duration, 2001, MAX_SAMPLES)))
     with np.errstate(all="ignore"):
         q, qd, qdd = traj.sample(t)
+    if not all(np.all(np.abs(x) <= bound) for x, bound in ((q, MAX_INPUT), (qd, MAX_RATE), (qdd, MAX_RATE))):
+        raise TimingError(f"the {traj.kind} timing of {traj.duration:.3g} s gives angles, rates or accelerations "
+                          f"that are not finite or beyond {MAX_INPUT:g} rad, {MAX_RATE:g} rad/s, rad/s^2 (overflow); "
+                          "give a longer duration")
+    with np.errstate(all="ignore"):
         tau = np.array([robot.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
         wrench, static = robot.tree_wrenches(q @ robot.S.T, qd @ robot.S.T, qdd @ robot.S.T)
     if not all(np.all(np.isfinite(x)) for x in (q, qd, qdd, tau, wrench)):

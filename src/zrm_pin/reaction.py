@@ -42,7 +42,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import MAX_INPUT, ErrorClass, finite, flag, shown, state_rows
+from ._checks import MAX_RATE, ErrorClass, finite, flag, shown, state_rows
 from .arm import Arm
 from .errors import ParamsError, PlanningError, SimulationError
 from .model.design import balance_residual
@@ -58,7 +58,8 @@ DEFAULT_TOLERANCE = 1e-6
 REASON_SHARE = 0.01
 
 #: Largest magnitude of a wrench sample taken [N, N m]: far beyond any arm's, it keeps the shares' sums finite.
-#: Angles [rad] and accelerations [rad/s^2] are at most :data:`~zrm_pin._checks.MAX_INPUT` = 1e6.
+#: Angles [rad] are at most :data:`~zrm_pin._checks.MAX_INPUT` = 1e6, accelerations [rad/s^2]
+#: :data:`~zrm_pin._checks.MAX_RATE` = 1e30.
 MAX_WRENCH = 1e100
 
 #: Configurations along a motion at which the design's off-diagonal H and CM offset are measured.
@@ -197,8 +198,8 @@ def reaction_verdict(design: Arm | Robot, q: ArrayLike, qdd: ArrayLike, wrench: 
 
     Raises:
         PlanningError: For a plan (no ``q_ref``): a design that is not an arm or a robot, samples that are not
-            finite real arrays of one length N >= 1 and of the shapes above (angles and accelerations at most
-            1e6 rad, rad/s^2, wrenches at most :data:`MAX_WRENCH`), a tolerance that is not a finite
+            finite real arrays of one length N >= 1 and of the shapes above (angles at most 1e6 rad,
+            accelerations 1e30 rad/s^2, wrenches :data:`MAX_WRENCH`), a tolerance that is not a finite
             number >= 0 (:func:`plan` checks it first), ``saturated`` not true or false, or friction figures
             that are not finite numbers >= 0.
         SimulationError: The same for a run (``q_ref`` given); also ``q_ref`` without ``qdd_ref`` or the reverse.
@@ -218,11 +219,11 @@ def reaction_verdict(design: Arm | Robot, q: ArrayLike, qdd: ArrayLike, wrench: 
     tol = check_tolerance(tolerance, error)
     q = state_rows(q, "q", "rad", error)
     n = len(q)
-    qdd = state_rows(qdd, "qdd", "rad/s^2", error, rows=n, bound=MAX_INPUT)
+    qdd = state_rows(qdd, "qdd", "rad/s^2", error, rows=n, bound=MAX_RATE)
     nz = state_rows(wrench, "wrench", "N, N m", error, width=6, rows=n, bound=MAX_WRENCH)[:, 5]
     static = state_rows(static_wrench, "static_wrench", "N, N m", error, width=6, rows=n, bound=MAX_WRENCH)[:, 5]
     qr = q if q_ref is None else state_rows(q_ref, "q_ref", "rad", error, rows=n)
-    ar = qdd if qdd_ref is None else state_rows(qdd_ref, "qdd_ref", "rad/s^2", error, rows=n, bound=MAX_INPUT)
+    ar = qdd if qdd_ref is None else state_rows(qdd_ref, "qdd_ref", "rad/s^2", error, rows=n, bound=MAX_RATE)
     robot, lam, h11, residual = _design(design, q[0])
     dynamic = nz - static
     plane_ref, plane_dev = h11 * (ar @ lam), h11 * ((qdd - ar) @ lam)

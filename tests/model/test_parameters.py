@@ -15,6 +15,8 @@ from zrm_pin import TABLE_I, InputFileError, Params, ParamsError, load_params, s
 from zrm_pin.model.hardware import Friction, Motors, Payload
 from zrm_pin.model.parameters import BOUNDS, MAX_MAGNITUDE, Design, bound_problem, load_design
 
+from ..conftest import random_params
+
 
 def test_table_i_has_nine_links_and_earth_gravity():
     """Table I holds nine values per field, as printed, and g = 9.81 m/s^2."""
@@ -65,11 +67,61 @@ def test_toml_round_trip_is_exact(tmp_path):
     assert not [f for f in tmp_path.iterdir() if f.name != "p.toml"]
 
 
-def test_partial_file_takes_table_i_for_missing_keys(tmp_path):
-    """A file that sets only g keeps Table I for the rest."""
-    path = tmp_path / "space.toml"
-    path.write_text("g = 0.0\n")
-    assert load_params(path) == dataclasses.replace(TABLE_I, g=0.0)
+def _file_text(params: Params, keys) -> str:
+    """Return the TOML lines of the given keys of a parameter set."""
+    return "".join(f"{k} = {list(getattr(params, k)) if k != 'g' else params.g!r}\n" for k in keys)
+
+
+@pytest.mark.parametrize("missing", [c for n in range(1, 5) for c in itertools.combinations(("l", "m", "I", "lc"), n)])
+def test_a_file_missing_a_required_key_is_refused_naming_it(tmp_path, missing):
+    """A file without l, m, I or lc (any of them) is refused in one line naming every missing key and the fix, never
+    filled in from Table I; without lc it names the command that designs it."""
+    path = tmp_path / "partial.toml"
+    p = dataclasses.replace(TABLE_I, g=1.62, lc=tuple(x * 1.01 for x in TABLE_I.lc))
+    path.write_text(_file_text(p, [k for k in ("g", "l", "m", "I", "lc") if k not in missing]))
+    with pytest.raises(ParamsError) as info:
+        load_design(path)
+    message = str(info.value)
+    assert "\n" not in message and str(path) in message and info.value.field == missing[0]
+    assert all(f"{key} (" in message for key in missing), message
+    assert all(f"{key} (" not in message for key in ("l", "m", "I", "lc") if key not in missing), message
+    assert ("zrm design --params" in message) == ("lc" in missing), message
+
+
+def test_gravity_may_be_left_out_and_is_then_earths(tmp_path):
+    """A file with l, m, I and lc but no g is read with g = 9.81 m/s^2, the other values as written."""
+    path = tmp_path / "no_g.toml"
+    p = dataclasses.replace(TABLE_I, lc=tuple(x * 1.01 for x in TABLE_I.lc), g=0.0)
+    path.write_text(_file_text(p, ("l", "m", "I", "lc")))
+    assert load_params(path) == dataclasses.replace(p, g=9.81)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_design_lc_designs_a_missing_lc_by_eq_10(tmp_path, seed):
+    """With design_lc, a file of random l, m, I without lc gets Eq. (10)'s weighted minimum-norm lc (A lc = r to
+    rounding), the file's other values and tables kept; a file with lc is read as written."""
+    from zrm_pin.model.design import solve_balance, unmet_conditions
+
+    p = random_params(np.random.default_rng(seed))
+    path = tmp_path / "no_lc.toml"
+    path.write_text(_file_text(p, ("g", "l", "m", "I")) + "[payload]\nmass = 0.5\n")
+    d = load_design(path, design_lc=True)
+    assert (d.params.l, d.params.m, d.params.I, d.params.g) == (p.l, p.m, p.I, p.g)
+    assert d.params == solve_balance(dataclasses.replace(p, lc=(0.0,) * 9)) and d.payload == Payload(0.5)
+    assert unmet_conditions(d.params) == [] and unmet_conditions(p) != []
+    save_params(p, path)
+    assert load_design(path, design_lc=True).params == p
+
+
+def test_values_given_are_checked_before_a_missing_key(tmp_path):
+    """A file with a bad value and a missing key names the bad value first (m3 here), and a bad table too."""
+    path = tmp_path / "bad.toml"
+    path.write_text("m = [1, 1, -1, 1, 1, 1, 1, 1, 1]\n")
+    with pytest.raises(ParamsError, match="m3"):
+        load_design(path, design_lc=True)
+    path.write_text(_file_text(TABLE_I, ("l", "m", "I")) + "[payload]\nmass = -1\n")
+    with pytest.raises(ParamsError, match="payload.mass"):
+        load_design(path, design_lc=True)
 
 
 @pytest.mark.parametrize(
@@ -198,7 +250,8 @@ def test_a_file_without_tables_is_the_paper_arm(tmp_path):
     path = tmp_path / "plain.toml"
     save_params(TABLE_I, path)
     assert load_design(path) == Design(TABLE_I, None, None, None)
-    path.write_text("[payload]\nmass = 0.5\n[motors]\ngear_ratio = 50\n[friction]\n")
+    path.write_text(_file_text(TABLE_I, ("g", "l", "m", "I", "lc"))
+                    + "[payload]\nmass = 0.5\n[motors]\ngear_ratio = 50\n[friction]\n")
     d = load_design(path)
     assert d.params == TABLE_I and d.payload == Payload(0.5) and d.motors == Motors(gear_ratio=(50.0,) * 3)
     assert d.friction == Friction()

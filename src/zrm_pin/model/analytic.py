@@ -43,8 +43,8 @@ if TYPE_CHECKING:
     from .hardware import Motors, Payload
 
 #: What every function here checks (zrm_pin._checks): ``p`` a Params; ``q``, ``qd``, ``qdd``, ``tau`` three
-#: finite real numbers each [rad, rad/s, rad/s^2, N m], at most 1e6 in magnitude (so that no result
-#: overflows); ``payload`` a Payload or None, ``motors`` a Motors or None. A bad one raises a ParamsError
+#: finite real numbers each [rad, rad/s, rad/s^2, N m], angles at most 1e6 rad and the others 1e30 (so that
+#: no result overflows); ``payload`` a Payload or None, ``motors`` a Motors or None. A bad one raises a ParamsError
 #: naming the argument.
 
 

@@ -84,8 +84,8 @@ class FloatingRobot:
 
     # -- states -----------------------------------------------------------------
     # Every method checks its arguments (zrm_pin._checks.state): finite real numbers of the shape stated, at
-    # most 1e6 in SI units (so that no result overflows), a configuration's (cos theta, sin theta) a unit
-    # vector; a bad one raises a ParamsError naming it.
+    # most 1e6 for angles and positions, 1e30 for rates (so that no result overflows), a configuration's
+    # (cos theta, sin theta) a unit vector; a bad one raises a ParamsError naming it.
     def configuration(self, q: ArrayLike, pose: ArrayLike = (0.0, 0.0, 0.0)) -> NDArray[np.float64]:
         """Return the model's configuration (13,) for motor angles ``q`` [rad] and base pose ``(x, y, theta)``
         [m, m, rad]."""

@@ -6,7 +6,7 @@ centre of mass ``I`` [kg m^2] and the signed CM distances ``lc`` [m] measured
 as in ``shared/notes/mechanism.md``; plus the gravity magnitude ``g`` [m/s^2]
 (0 for space). :data:`TABLE_I` is the paper's Table I.
 
-Parameter files are TOML::
+Parameter files are TOML (``l``, ``m``, ``I`` and ``lc`` required; ``g`` 9.81 m/s^2 when left out)::
 
     g = 9.81
     l  = [0.50, 0.18, ...]   # nine values [m]
@@ -247,16 +247,20 @@ TABLES: dict[str, tuple[Callable[..., Any], tuple[str, ...]]] = {
 }
 
 
-def load_design(path: str | os.PathLike[str]) -> Design:
+def load_design(path: str | os.PathLike[str], design_lc: bool = False) -> Design:
     """Read a TOML parameter file with its ``[payload]``, ``[motors]``, ``[friction]`` and ``[base]`` tables.
 
-    Missing keys are taken from :data:`TABLE_I` (and a missing table is None: the paper's ideal arm); unknown
-    keys are an error. Values are numbers (``g``) or flat lists of nine numbers, each within :data:`BOUNDS`;
-    the tables' values as :mod:`zrm_pin.model.hardware` checks them.
+    ``l``, ``m``, ``I`` and ``lc`` are required (nine values each); ``g`` may be left out (9.81 m/s^2). With
+    ``design_lc`` a file without ``lc`` is taken too: its ``lc`` is designed from its ``m`` and ``l`` by Eq. (10)
+    (:func:`~zrm_pin.model.design.solve_balance`, the weighted minimum norm, weights ``m_i``), as
+    ``zrm design`` does. A missing table is None (the paper's ideal arm); unknown keys are an error. Values are
+    numbers (``g``) or flat lists of nine numbers, each within :data:`BOUNDS`; the tables' values as
+    :mod:`zrm_pin.model.hardware` checks them. Every value given is checked before a missing key is reported.
 
     Raises:
         InputFileError: The file cannot be read, is not TOML, or nests values too deeply to read.
-        ParamsError: A value is invalid, or a table is not a table or has an unknown key.
+        ParamsError: A value is invalid, a table is not a table or has an unknown key, or ``l``, ``m``, ``I``
+            or ``lc`` is missing (the message names them, and for ``lc`` how to design it).
     """
     data = read_bounded(path, MAX_PARAMS_FILE_BYTES)
     hint = "give keys g, l, m, I, lc (nine values each, SI)"
@@ -276,9 +280,34 @@ def load_design(path: str | os.PathLike[str]) -> Design:
     if unknown:
         raise ParamsError(unknown[0], doc[unknown[0]], f"{path}: unknown key {shown(unknown[0])}; valid keys: "
                           f"{', '.join(valid)} and the tables [{'], ['.join(TABLES)}]")
-    merged: dict[str, Any] = TABLE_I.as_dict() | {k: v for k, v in doc.items() if k not in TABLES}
+    given: dict[str, Any] = {k: v for k, v in doc.items() if k not in TABLES}
+    Params(**(TABLE_I.as_dict() | given))  # each value given checked (with Table I's in the others' places)
     tables = {name: _table(path, name, doc[name]) for name in TABLES if name in doc}
-    return Design(Params(**merged), **tables)
+    missing = [key for key in _VECTOR_FIELDS if key not in given]
+    if missing == ["lc"] and design_lc:
+        from .design import solve_balance
+
+        return Design(solve_balance(Params(**(given | {"lc": (0.0,) * 9}))), **tables)
+    if missing:
+        raise ParamsError(missing[0], None, _missing_text(path, missing))
+    return Design(Params(**given), **tables)
+
+
+#: What each required key of a parameter file holds, for the message that names a missing one.
+_KEY_TEXT = {"l": "the link lengths [m]", "m": "the link masses [kg]", "I": "the inertias about the CMs [kg m^2]",
+             "lc": "the CM distances [m]"}
+
+
+def _missing_text(path: str | os.PathLike[str], missing: list[str]) -> str:
+    """Return the one line that names the missing required keys of a parameter file and the fix."""
+    keys = ", ".join(f"{key} ({_KEY_TEXT[key]})" for key in missing)
+    what = (f"{missing[0]} = [{missing[0]}1, ..., {missing[0]}9]" if len(missing) == 1 else
+            f"{', '.join(missing[:-1])} and {missing[-1]}, nine values each (links 1..9)")
+    text = f"{path} has no {keys}; give {what}"
+    if "lc" in missing:
+        text += (f"; to design lc from m and l by Eq. (10), {'give l, m and I, then ' if len(missing) > 1 else ''}"
+                 f"run zrm design --params {path} --write-params OUT")
+    return text
 
 
 def _table(path: str | os.PathLike[str], name: str, value: object) -> Any:

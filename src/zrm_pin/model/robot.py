@@ -134,8 +134,8 @@ class Robot:
 
     # -- maps -------------------------------------------------------------
     # Every method taking motor angles, rates, accelerations or torques checks them (zrm_pin._checks.state):
-    # three finite real numbers each, at most MAX_INPUT = 1e6 in SI units (rad, rad/s, rad/s^2), so that no
-    # result overflows; a bad one raises a ParamsError naming the argument.
+    # three finite real numbers each, angles at most 1e6 rad, rates and accelerations at most 1e30 rad/s,
+    # rad/s^2 (MAX_INPUT, MAX_RATE), so that no result overflows; a bad one raises a ParamsError naming it.
     def tree_q(self, q: ArrayLike) -> NDArray[np.float64]:
         """Return the nine tree joint angles [rad] for absolute angles ``q`` [rad].
 
@@ -168,7 +168,8 @@ class Robot:
             qdd: Accelerations [rad/s^2].
 
         Raises:
-            ParamsError: An argument is not three finite real numbers of at most 1e6 in its unit.
+            ParamsError: An argument is not three finite real numbers (angles at most 1e6 rad, rates and
+                accelerations at most 1e30 rad/s, rad/s^2).
         """
         tau = pin.rnea(self.model, self.data, self.tree_q(q), self._tree(qd, "qd", "rad/s"),
                        self._tree(qdd, "qdd", "rad/s^2"))
@@ -194,8 +195,8 @@ class Robot:
             moment about the motor axis point O [N m].
 
         Raises:
-            ParamsError: An argument is not finite real numbers of at most 1e6 in its unit, or the shapes are
-                not (3,) or (N, 3) alike.
+            ParamsError: An argument is not finite real numbers (bounded as for :meth:`inverse_dynamics`), or
+                the shapes are not (3,) or (N, 3) alike.
         """
         qs = states(q, "q", "rad", single=True)
         one = qs.ndim == 1
@@ -221,18 +222,13 @@ class Robot:
             ``(wrench, static)``, each (N, 6) ``[fx, fy, fz, nx, ny, nz]`` [N, N m] about O.
 
         Raises:
-            ParamsError: An argument is not an (N, 9) array of finite real numbers (angles at most 1e6 rad),
-                the three of one N; or the wrench overflows (rates or accelerations beyond every float's range).
+            ParamsError: An argument is not an (N, 9) array of finite real numbers (angles at most 1e6 rad, rates
+                and accelerations at most 1e30 rad/s, rad/s^2), the three of one N.
         """
         th = states(thetas, "thetas", "rad", width=9)
-        v, a = (states(x, name, unit, width=9, rows=len(th), bound=None)
+        v, a = (states(x, name, unit, width=9, rows=len(th))
                 for x, name, unit in ((vs, "vs", "rad/s"), (accs, "accs", "rad/s^2")))
-        wrench, static = self._tree_wrenches(th, v, a)
-        if not np.all(np.isfinite(wrench)):
-            raise ParamsError("vs", vs, f"the base wrench of these states overflows (largest |vs| "
-                              f"{np.abs(v).max():.3g} rad/s, |accs| {np.abs(a).max():.3g} rad/s^2); give the "
-                              "rates and accelerations of a real motion")
-        return wrench, static
+        return self._tree_wrenches(th, v, a)
 
     def _tree_wrenches(self, th: NDArray[np.float64], v: NDArray[np.float64],
                        a: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
@@ -257,18 +253,11 @@ class Robot:
             ``(wrench, static)`` as :meth:`tree_wrenches` returns them.
 
         Raises:
-            ParamsError: An argument is not an (N, 3) array of finite real numbers (the CM at most 1e6 m from O),
-                the three of one N; or the wrench overflows (momentum rates beyond every float's range).
+            ParamsError: An argument is not an (N, 3) array of finite real numbers (the CM at most 1e6 m from O,
+                the momentum rates at most 1e30 N, N m), the three of one N.
         """
-        dpa = states(dp, "dp", "N", bound=None)
-        dha = states(dh, "dh", "N m", rows=len(dpa), bound=None)
-        coma = states(com, "com", "m", rows=len(dpa))
-        wrench, static = self._wrenches(dpa, dha, coma)
-        if not np.all(np.isfinite(wrench)):
-            raise ParamsError("dp", dp, f"the base wrench of these momentum rates overflows (largest |dp| "
-                              f"{np.abs(dpa).max():.3g} N, |dh| {np.abs(dha).max():.3g} N m); give momentum rates "
-                              "of a real motion [N, N m]")
-        return wrench, static
+        dpa = states(dp, "dp", "N")
+        return self._wrenches(dpa, states(dh, "dh", "N m", rows=len(dpa)), states(com, "com", "m", rows=len(dpa)))
 
     def _wrenches(self, dp: NDArray[np.float64], dh: NDArray[np.float64],
                   com: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
