@@ -287,7 +287,8 @@ def load_design(path: str | os.PathLike[str], design_lc: bool = False) -> Design
     if missing == ["lc"] and design_lc:
         from .design import solve_balance
 
-        return Design(solve_balance(Params(**(given | {"lc": (0.0,) * 9}))), **tables)
+        unbalanced: dict[str, Any] = given | {"lc": (0.0,) * 9}
+        return Design(solve_balance(Params(**unbalanced)), **tables)
     if missing:
         raise ParamsError(missing[0], None, _missing_text(path, missing))
     return Design(Params(**given), **tables)
