@@ -281,7 +281,8 @@ def load_design(path: str | os.PathLike[str], design_lc: bool = False) -> Design
         raise ParamsError(unknown[0], doc[unknown[0]], f"{path}: unknown key {shown(unknown[0])}; valid keys: "
                           f"{', '.join(valid)} and the tables [{'], ['.join(TABLES)}]")
     given: dict[str, Any] = {k: v for k, v in doc.items() if k not in TABLES}
-    Params(**(TABLE_I.as_dict() | given))  # each value given checked (with Table I's in the others' places)
+    checked: dict[str, Any] = TABLE_I.as_dict() | given
+    Params(**checked)  # each value given checked (with Table I's in the others' places)
     tables = {name: _table(path, name, doc[name]) for name in TABLES if name in doc}
     missing = [key for key in _VECTOR_FIELDS if key not in given]
     if missing == ["lc"] and design_lc:
