@@ -59,7 +59,7 @@ from ..errors import ParamsError
 from .analytic import mass_matrix_diagonal
 from .design import CONDITIONS, balance_residual, condition_text, links_text, solve_balance, unmet_conditions
 from .hardware import Payload
-from .parameters import MAX_MAGNITUDE, Params
+from .parameters import MAX_MAGNITUDE, Params, shown_exactly
 
 if TYPE_CHECKING:
     from ..arm import Arm
@@ -168,6 +168,14 @@ def _payload_body(params: Params, payload: Payload | None) -> list[tuple[int, fl
     if not isinstance(payload, Payload):
         raise ParamsError("payload", payload, f"payload = {shown(payload)} is not a Payload; give "
                           "zrm_pin.model.hardware.Payload(mass, inertia, offset) or nothing")
+    for key, own, unit in (("mass", params.m[8], "kg"), ("inertia", params.I[8], "kg m^2")):
+        most = MAX_MAGNITUDE - own
+        value = getattr(payload, key)
+        if value > most:  # checked here, before link 9 carries it: the lumped link would name m9 or I9 instead
+            raise ParamsError(f"payload.{key}", value, f"payload.{key} = {shown_exactly(value)} {unit} is more than "
+                              f"link 9 can carry: at most {shown_exactly(most)} {unit} (link 9's own {shown(own)} "
+                              f"{unit} and the payload "
+                              f"within {MAX_MAGNITUDE:g} {unit}); give a smaller payload {key}")
     dx, dy = payload.offset
     if dy != 0:
         raise ParamsError("payload.offset", payload.offset, f"payload.offset[1] = {shown(dy)} m puts the payload "
