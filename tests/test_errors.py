@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from zrm_pin import TABLE_I, Arm
-from zrm_pin.errors import ZrmError
+from zrm_pin.errors import PlanningError, ZrmError
 from zrm_pin.limits import DEFAULT_LIMITS, Limits
 from zrm_pin.model.design import solve_balance
 from zrm_pin.model.parameters import Params, load_params
@@ -396,3 +396,344 @@ def test_the_hardening_covers_every_public_function_of_the_planning_modules():
                 missing.append(f"{mod.__name__}.{name}")
     assert not missing, missing
     assert len(HARDENING_IDS) > 400 and len(HARDENING_CLASSES) > 40
+
+
+# --------------------------------------------------------------------------- the dynamics API: model and verdict
+
+def _bad_vectors(n: int) -> dict[str, object]:
+    """Return hostile values for an argument of ``n`` finite real numbers."""
+    good = [0.5] * n
+    return {"short": good[:-1], "long": [*good, 0.5], "scalar": 0.5, "two-rows": [good, good],
+            "nan": [0.5, NAN, *good[2:]], "inf": [*good[:-1], -INF], "overflow": [1e300, *good[1:]],
+            "complex": [0.5 + 1j, *good[1:]], "complex-array": np.array(good, dtype=complex),
+            "imaginary-zero": [0.5 + 0j, *good[1:]], "dict": {"q1": 0.5}, "text": " ".join(["0.5"] * n),
+            "text-numbers": ["0.5"] * n, "booleans": [True] * n, "none": None, "none-inside": [None, *good[1:]],
+            "ragged": [good[:2], 0.5], "object": object()}
+
+
+def _bad_rows(width: int) -> dict[str, object]:
+    """Return hostile values for an argument of N rows of ``width`` finite real numbers."""
+    good = np.full((4, width), 0.5)
+    nan, big, cplx = good.copy(), good.copy(), good.astype(complex)
+    nan[2, 1], big[1, 0], cplx[3, 0] = NAN, 1e300, 0.5 + 1j
+    return {"narrow": np.ones((4, width - 1)), "wide": np.ones((4, width + 1)), "three-d": np.ones((2, 2, width)),
+            "nan": nan, "overflow": big, "complex": cplx, "dict": {"rows": 4}, "text": "rows", "none": None,
+            "ragged": [[0.5] * width, [0.5]], "scalar": 0.5, "empty": np.zeros((0, width))}
+
+
+#: Hostile values by kind of argument of the dynamics API.
+DYN_BAD = {
+    **{f"vector{n}": _bad_vectors(n) for n in (3, 9, 12, 13)},
+    **{f"rows{n}": _bad_rows(n) for n in (3, 6, 9)},
+    "batch3": {k: v for k, v in _bad_rows(3).items() if k not in ("three-d", "empty")},
+    "object": {"dict": {"g": 9.81}, "text": "table-i", "number": 1.0, "list": [0.5] * 9, "none": None},
+    "optional-object": {"dict": {"mass": 1.0}, "text": "payload", "number": 0.5, "list": [0.5, 0.0]},
+    "number": {"nan": NAN, "inf": INF, "overflow": 1e300, "complex": 1.0 + 1j, "dict": {"g": 1.0}, "text": "1.0",
+               "list": [1.0], "boolean": True, "huge-int": 10**400},
+    "count": {"float": 20.0, "negative": -1, "text": "20", "boolean": True, "none": None, "dict": {"n": 1},
+              "complex": 2 + 0j},
+    "big-count": {"huge": 10**12},
+    "indices": {"dict": {"rows": 1}, "text": "g1", "number": 1, "out-of-range": [99], "negative": [-1],
+                "float": [1.5], "nan": [NAN], "complex": [1j], "none": None},
+    "choice": {"unknown": "fastest", "number": 3, "none": None, "list": ["or"]},
+    "flag": {"text": "yes", "number": 1.0, "none": None},
+    "hw-number": {"nan": NAN, "inf": INF, "overflow": 1e300, "complex": 1j, "dict": {"kg": 1.0}, "text": "1",
+                  "negative": -1.0, "boolean": True, "none": None},
+    "hw-list": {"nan": [NAN], "complex": [1j], "dict": {"a": 1.0}, "text": "1 1", "none": None, "long": [0.1] * 20,
+                "overflow": [1e300]},
+    "label": {"escape": "sat\x1b[2J", "newline": "sat\nfake line", "bell": "sat\a", "number": 3, "none": None},
+}
+
+
+@cache
+def _dyn_world():
+    """The objects the dynamics calls need (built on first use)."""
+    from zrm_pin.model.design import balance
+    from zrm_pin.model.floating import load_floating
+    from zrm_pin.model.hardware import EXAMPLE_BASE, Motors, Payload
+
+    robot = EXACT.robot
+    fl = load_floating(load_robot(dataclasses.replace(EXACT.params, g=0.0)), EXAMPLE_BASE)
+    q0 = np.array([1.75, 2.95, 3.90])
+    return {"robot": robot, "fl": fl, "q0": q0, "theta0": robot.tree_q(q0), "qf0": fl.configuration(q0),
+            "payload": Payload(0.5, 1e-3, (0.01, 0.0)), "motors": Motors(1e-4, 50.0), "balanced": balance(TABLE_I),
+            "qs": np.tile(q0, (3, 1))}
+
+
+def _dyn_slots():
+    """Return (slot "module.callable.argument", kinds, call taking the bad value) for every argument of the dynamics
+    API: the robot, the closed-form dynamics, the design functions, the hardware, the floating model, the verdict."""
+    from zrm_pin import reaction
+    from zrm_pin.model import analytic as an
+    from zrm_pin.model import design as de
+    from zrm_pin.model import hardware as hw
+    from zrm_pin.model import robot as ro
+    from zrm_pin.model.floating import FloatingRobot, load_floating
+
+    w = _dyn_world
+    z3, p = np.zeros(3), TABLE_I
+
+    def r():
+        return w()["robot"]
+
+    def f():
+        return w()["fl"]
+
+    q0 = [1.75, 2.95, 3.90]
+    slots = [
+        ("robot.Robot.tree_q.q", ("vector3",), lambda v: r().tree_q(v)),
+        *[(f"robot.Robot.{m}.q", ("vector3",), lambda v, m=m: getattr(r(), m)(v))
+          for m in ("mass_matrix", "gravity", "center_of_mass", "momentum_row", "end_effector")],
+        ("robot.Robot.inverse_dynamics.q", ("vector3",), lambda v: r().inverse_dynamics(v, z3, z3)),
+        ("robot.Robot.inverse_dynamics.qd", ("vector3",), lambda v: r().inverse_dynamics(q0, v, z3)),
+        ("robot.Robot.inverse_dynamics.qdd", ("vector3",), lambda v: r().inverse_dynamics(q0, z3, v)),
+        ("robot.Robot.base_wrench.q", ("rows3",), lambda v: r().base_wrench(v, np.zeros((4, 3)), np.zeros((4, 3)))),
+        ("robot.Robot.base_wrench.qd", ("vector3",), lambda v: r().base_wrench(q0, v, z3)),
+        ("robot.Robot.base_wrench.qdd", ("vector3",), lambda v: r().base_wrench(q0, z3, v)),
+        ("robot.Robot.tree_wrenches.thetas", ("rows9",), lambda v: r().tree_wrenches(v, np.zeros((4, 9)),
+                                                                                     np.zeros((4, 9)))),
+        ("robot.Robot.tree_wrenches.vs", ("rows9",), lambda v: r().tree_wrenches(np.zeros((4, 9)), v,
+                                                                                 np.zeros((4, 9)))),
+        ("robot.Robot.tree_wrenches.accs", ("rows9",), lambda v: r().tree_wrenches(np.zeros((4, 9)),
+                                                                                   np.zeros((4, 9)), v)),
+        ("robot.Robot.wrenches_from_momentum.dp", ("rows3",), lambda v: r().wrenches_from_momentum(
+            v, np.zeros((4, 3)), np.zeros((4, 3)))),
+        ("robot.Robot.wrenches_from_momentum.dh", ("rows3",), lambda v: r().wrenches_from_momentum(
+            np.zeros((4, 3)), v, np.zeros((4, 3)))),
+        ("robot.Robot.wrenches_from_momentum.com", ("rows3",), lambda v: r().wrenches_from_momentum(
+            np.zeros((4, 3)), np.zeros((4, 3)), v)),
+        ("robot.Robot.momentum_rows.steps", ("count", "big-count"), lambda v: r().momentum_rows(v)),
+        ("robot.Robot.tree_end_effector.theta", ("vector9",), lambda v: r().tree_end_effector(v)),
+        ("robot.Robot.closure_gaps.theta", ("vector9",), lambda v: r().closure_gaps(v)),
+        ("robot.load_robot.source", ("optional-object",), lambda v: ro.load_robot(v)),
+        ("robot.load_robot.gravity", ("number",), lambda v: ro.load_robot(p, v)),
+        ("robot.load_robot.payload", ("optional-object",), lambda v: ro.load_robot(p, payload=v)),
+        ("robot.load_robot.motors", ("optional-object",), lambda v: ro.load_robot(p, motors=v)),
+        ("robot.check_balance.robot", ("object",), lambda v: ro.check_balance(v, 5)),
+        ("robot.check_balance.n", ("count", "big-count"), lambda v: ro.check_balance(r(), v)),
+        ("robot.check_balance.seed", ("count",), lambda v: ro.check_balance(r(), 5, v)),
+        *[(f"analytic.{fn.__name__}.p", ("object",), lambda v, fn=fn: fn(v))
+          for fn in (an.coupling_coefficients, an.mass_matrix_diagonal, an.gravity_coefficients,
+                     an.InverseDynamicsFunction)],
+        *[(f"analytic.{fn.__name__}.p", ("object",), lambda v, fn=fn: fn(v, q0))
+          for fn in (an.mass_matrix, an.links_center_of_mass, an.momentum_row, an.gravity)],
+        *[(f"analytic.{fn.__name__}.q", ("vector3",), lambda v, fn=fn: fn(p, v))
+          for fn in (an.mass_matrix, an.links_center_of_mass, an.momentum_row, an.gravity)],
+        *[(f"analytic.{fn.__name__}.{arg}", ("optional-object",), lambda v, fn=fn, arg=arg: fn(p, q0, **{arg: v}))
+          for fn in (an.mass_matrix, an.momentum_row) for arg in ("payload", "motors")],
+        ("analytic.payload_point.p", ("object",), lambda v: an.payload_point(v, w()["payload"], q0)),
+        ("analytic.payload_point.payload", ("object",), lambda v: an.payload_point(p, v, q0)),
+        ("analytic.payload_point.q", ("vector3",), lambda v: an.payload_point(p, w()["payload"], v)),
+        ("analytic.payload_torques.p", ("object",), lambda v: an.payload_torques(v, w()["payload"], q0, z3, z3)),
+        ("analytic.payload_torques.payload", ("object",), lambda v: an.payload_torques(p, v, q0, z3, z3)),
+        *[(f"analytic.payload_torques.{arg}", ("vector3",), lambda v, i=i: an.payload_torques(
+            p, w()["payload"], *[v if j == i else (q0 if j == 0 else z3) for j in range(3)]))
+          for i, arg in enumerate(("q", "qd", "qdd"))],
+        *[(f"analytic.{fn.__name__}.p", ("object",), lambda v, fn=fn: fn(v, q0, z3))
+          for fn in (an.coriolis, an.coriolis_as_printed)],
+        *[(f"analytic.{fn.__name__}.{arg}", ("vector3",), lambda v, fn=fn, i=i: fn(p, *[v if j == i else
+                                                                                          (q0, z3)[j] for j in (0, 1)]))
+          for fn in (an.coriolis, an.coriolis_as_printed) for i, arg in enumerate(("q", "qd"))],
+        ("analytic.inverse_dynamics.p", ("object",), lambda v: an.inverse_dynamics(v, q0, z3, z3)),
+        *[(f"analytic.{name}.{arg}", ("vector3",), lambda v, fn=fn, i=i: fn(
+            *[v if j == i else (q0 if j == 0 else z3) for j in range(3)]))
+          for name, fn in (("inverse_dynamics", lambda *a: an.inverse_dynamics(p, *a)),
+                           ("forward_dynamics", lambda *a: an.forward_dynamics(p, *a)),
+                           ("InverseDynamicsFunction.__call__", lambda *a: an.InverseDynamicsFunction(p)(*a)))
+          for i, arg in enumerate(("q", "qd", "qdd" if name != "forward_dynamics" else "tau"))],
+        *[(f"analytic.inverse_dynamics.{arg}", ("optional-object",), lambda v, arg=arg: an.inverse_dynamics(
+            p, q0, z3, z3, **{arg: v})) for arg in ("payload", "motors")],
+        ("analytic.forward_dynamics.p", ("object",), lambda v: an.forward_dynamics(v, q0, z3, z3)),
+        ("analytic.inverse_dynamics_batch.p", ("object",), lambda v: an.inverse_dynamics_batch(v, q0, z3, z3)),
+        *[(f"analytic.{name}.{arg}", ("batch3",), lambda v, fn=fn, i=i: fn(
+            *[v if j == i else np.tile(q0 if j == 0 else z3, (4, 1)) for j in range(3)]))
+          for name, fn in (("inverse_dynamics_batch", lambda *a: an.inverse_dynamics_batch(p, *a)),
+                           ("InverseDynamicsFunction.batch", lambda *a: an.InverseDynamicsFunction(p).batch(*a)))
+          for i, arg in enumerate(("q", "qd", "qdd"))],
+        *[(f"design.{fn.__name__}.p", ("object",), lambda v, fn=fn: fn(v))
+          for fn in (de.balance_system, de.balance_residual, de.unmet_conditions, de.solve_balance, de.uniform_links,
+                     de.counter_mass_reach, de.balance)],
+        ("design.condition_text.rows", ("indices",), lambda v: de.condition_text(v)),
+        ("design.links_text.links", ("indices",), lambda v: de.links_text(v)),
+        ("design.links_text.joint", ("choice",), lambda v: de.links_text([1, 2], v)),
+        ("design.solve_balance.weights", ("vector9",), lambda v: de.solve_balance(p, weights=v)),
+        ("design.solve_balance.near", ("vector9",), lambda v: de.solve_balance(p, near=v)),
+        ("design.solve_balance.movable", ("indices",), lambda v: de.solve_balance(p, movable=v)),
+        ("design.balancing_penalty.balanced", ("object",), lambda v: de.balancing_penalty(v, p)),
+        ("design.balancing_penalty.p", ("object",), lambda v: de.balancing_penalty(p, v)),
+        ("design.balance.objective", ("choice",), lambda v: de.balance(p, v)),
+        ("design.balance.counter_mass_links", ("indices",), lambda v: de.balance(p, "least-mass", v)),
+        ("design.balance.mass_budget", ("number",), lambda v: de.balance(p, "least-inertia", (1, 2, 3, 5, 9), v)),
+        ("design.balance.links", ("choice",), lambda v: de.balance(p, "least-mass", (1, 2, 3, 5, 9), links=v)),
+        ("design.Balanced.check.n", ("count", "big-count"), lambda v: w()["balanced"].check(v)),
+        ("design.Balanced.check.seed", ("count",), lambda v: w()["balanced"].check(5, v)),
+        ("hardware.Payload.mass", ("hw-number",), lambda v: hw.Payload(v)),
+        ("hardware.Payload.inertia", ("hw-number",), lambda v: hw.Payload(0.5, v)),
+        ("hardware.Payload.offset", ("vector3", "hw-list"), lambda v: hw.Payload(0.5, 0.0, v)),
+        ("hardware.Motors.rotor_inertia", ("vector9", "hw-number"), lambda v: hw.Motors(v)),
+        ("hardware.Motors.gear_ratio", ("vector9", "hw-number"), lambda v: hw.Motors(1e-4, v)),
+        ("hardware.Friction.coulomb", ("vector3", "hw-number"), lambda v: hw.Friction(v)),
+        ("hardware.Friction.viscous", ("vector3", "hw-number"), lambda v: hw.Friction(0.0, v)),
+        ("hardware.FloatingBase.mass", ("hw-number",), lambda v: hw.FloatingBase(v, 10.0)),
+        ("hardware.FloatingBase.inertia", ("hw-number",), lambda v: hw.FloatingBase(100.0, v)),
+        ("hardware.FloatingBase.cm", ("vector3", "hw-list"), lambda v: hw.FloatingBase(100.0, 10.0, v)),
+        ("hardware.FloatingBase.name", ("label",), lambda v: hw.FloatingBase(100.0, 10.0, (0.0, 0.0), v)),
+        ("hardware.FloatingBase.scaled.factor", ("hw-number",), lambda v: hw.EXAMPLE_BASE.scaled(v)),
+        ("hardware.hardware_of.payload", ("optional-object",), lambda v: hw.hardware_of(v, None)),
+        ("hardware.hardware_of.motors", ("optional-object",), lambda v: hw.hardware_of(None, v)),
+        ("floating.load_floating.robot", ("object",), lambda v: load_floating(v, hw.EXAMPLE_BASE)),
+        ("floating.load_floating.base", ("object",), lambda v: load_floating(r(), v)),
+        *[(f"floating.FloatingRobot.{m}.q", ("vector3",), lambda v, m=m: getattr(f(), m)(v))
+          for m in ("configuration", "reduced_mass_matrix", "base_map", "attitude_row", "center_of_mass",
+                    "generalized_jacobian")],
+        ("floating.FloatingRobot.configuration.pose", ("vector3",), lambda v: f().configuration(q0, v)),
+        ("floating.FloatingRobot.velocity.qd", ("vector3",), lambda v: f().velocity(v)),
+        ("floating.FloatingRobot.velocity.v_base", ("vector3",), lambda v: f().velocity(z3, v)),
+        *[(f"floating.FloatingRobot.{m}.qf", ("vector13",), lambda v, m=m: getattr(f(), m)(v))
+          for m in ("pose", "motors_of", "tip")],
+        ("floating.FloatingRobot.pose.qf", ("vector13",), lambda v: FloatingRobot.pose(v)),
+        *[(f"floating.FloatingRobot.{m}.qf", ("vector13",), lambda v, m=m: getattr(f(), m)(v, np.zeros(12)))
+          for m in ("momentum", "gross_momentum")],
+        *[(f"floating.FloatingRobot.{m}.v", ("vector12",), lambda v, m=m: getattr(f(), m)(w()["qf0"], v))
+          for m in ("momentum", "gross_momentum")],
+        ("floating.FloatingRobot.convective.q", ("vector3",), lambda v: f().convective(v, z3)),
+        ("floating.FloatingRobot.convective.qd", ("vector3",), lambda v: f().convective(q0, v)),
+        ("reaction.check_tolerance.value", ("number",), lambda v: reaction.check_tolerance(v, PlanningError)),
+    ]
+    verdict_args = {"q": lambda: w()["qs"], "qdd": lambda: np.zeros((3, 3)), "wrench": lambda: np.zeros((3, 6)),
+                    "static_wrench": lambda: np.zeros((3, 6))}
+
+    def verdict(arg, v, **kw):
+        args = {k: (v if k == arg else make()) for k, make in verdict_args.items()}
+        return reaction.reaction_verdict(EXACT, **args, **kw)
+
+    slots += [(f"reaction.reaction_verdict.{arg}", (f"rows{6 if 'wrench' in arg else 3}",),
+               lambda v, arg=arg: verdict(arg, v)) for arg in verdict_args]
+    slots += [
+        ("reaction.reaction_verdict.design", ("object",), lambda v: reaction.reaction_verdict(
+            v, w()["qs"], np.zeros((3, 3)), np.zeros((3, 6)), np.zeros((3, 6)))),
+        ("reaction.reaction_verdict.tolerance", ("number",), lambda v: verdict("", None, tolerance=v)),
+        ("reaction.reaction_verdict.q_ref", ("rows3",), lambda v: verdict("", None, q_ref=v, qdd_ref=np.zeros((3, 3)))),
+        ("reaction.reaction_verdict.qdd_ref", ("rows3",), lambda v: verdict("", None, q_ref=w()["qs"], qdd_ref=v)),
+        ("reaction.reaction_verdict.saturated", ("flag",), lambda v: verdict("", None, saturated=v)),
+        ("reaction.reaction_verdict.friction_mismatch", ("number",), lambda v: verdict("", None, friction_mismatch=v)),
+        ("reaction.reaction_verdict.joint_friction", ("number",), lambda v: verdict("", None, joint_friction=v)),
+    ]
+    return slots
+
+
+#: What each slot's message starts with when it is not the argument's name (a field of a table, a label).
+_DYN_NEEDLES = {"hardware.FloatingBase.scaled.factor": "base.scale factor",
+                "reaction.check_tolerance.value": "tolerance"}
+
+
+def _dyn_needle(slot: str) -> str:
+    """Return the name a slot's message must start with: the argument, or the table's field (payload.mass)."""
+    if slot in _DYN_NEEDLES:
+        return _DYN_NEEDLES[slot]
+    parts = slot.split(".")
+    owner = {"Payload": "payload", "Motors": "motors", "Friction": "friction", "FloatingBase": "base"}.get(parts[1])
+    if parts[0] == "hardware" and owner:
+        return f"{owner}.{parts[-1]}"
+    return parts[-1]
+
+
+#: Values that a slot takes: a value that means "the default" (None), one value for all, a path, a weight or a
+#: tolerance that no result overflows with.
+_DYN_VALID = {("hardware.Motors.rotor_inertia", "vector9:short"), ("hardware.Motors.gear_ratio", "vector9:short"),
+              ("hardware.Friction.coulomb", "vector3:long"), ("hardware.Friction.viscous", "vector3:long"),
+              ("hardware.Payload.offset", "vector3:short"), ("hardware.FloatingBase.cm", "vector3:short"),
+              ("design.solve_balance.movable", "indices:number"), ("robot.load_robot.source", "optional-object:text"),
+              ("design.solve_balance.weights", "vector9:overflow"), ("hardware.Motors.rotor_inertia", "vector9:scalar"),
+              ("hardware.Motors.gear_ratio", "vector9:scalar"), ("hardware.Friction.coulomb", "vector3:scalar"),
+              ("hardware.Friction.viscous", "vector3:scalar"),
+              *[(slot, "number:overflow") for slot in ("reaction.check_tolerance.value",
+                                                       "reaction.reaction_verdict.tolerance",
+                                                       "reaction.reaction_verdict.friction_mismatch",
+                                                       "reaction.reaction_verdict.joint_friction")],
+              *[(slot, f"{kind}:none") for slot, kind in (
+                  ("design.solve_balance.weights", "vector9"), ("design.solve_balance.near", "vector9"),
+                  ("design.solve_balance.movable", "indices"), ("design.balance.counter_mass_links", "indices"),
+                  ("floating.FloatingRobot.velocity.v_base", "vector3"), ("reaction.reaction_verdict.q_ref", "rows3"),
+                  ("reaction.reaction_verdict.qdd_ref", "rows3"))]}
+
+
+def _dyn_cases():
+    """Return id -> (call, bad value, needle) over every slot of the dynamics API and every hostile value of its
+    kinds."""
+    out = {}
+    for slot, kinds, call in _dyn_slots():
+        for kind in kinds:
+            for label, value in DYN_BAD[kind].items():
+                if (slot, f"{kind}:{label}") in _DYN_VALID:
+                    continue
+                if slot.startswith("hardware.Friction") and kind == "vector3":  # nine values, one per joint
+                    value = _bad_vectors(9)[label]
+                if slot.startswith("hardware.Motors") and kind == "vector9":  # three values, one per motor
+                    value = _bad_vectors(3)[label]
+                if slot.startswith(("hardware.Payload.offset", "hardware.FloatingBase.cm")) and kind == "vector3":
+                    value = _bad_vectors(2)[label]
+                out[f"{slot}[{kind}:{label}]"] = (call, value, _dyn_needle(slot))
+    return out
+
+
+DYN_IDS = list(_dyn_cases())
+_PLAIN = re.compile(r"np\.|float64|array\(|dtype|<[A-Za-z_.]+ object|Traceback|\x1b|\x07")
+
+
+@pytest.mark.parametrize("case", DYN_IDS)
+def test_the_dynamics_api_refuses_hostile_arguments_naming_them(case, capfd):
+    """A bad shape, NaN, infinity, complex number, table, text or overflowing value given to any argument of the
+    dynamics API raises a ZrmError of one line that starts with the argument's name, says what to give, shows no
+    Python repr or control character and prints nothing."""
+    call, value, needle = _dyn_cases()[case]
+    with np.errstate(all="raise"), pytest.raises(ZrmError) as info:
+        call(value)
+    text = str(info.value)
+    assert "\n" not in text and re.match(rf"{re.escape(needle)}(?![A-Za-z0-9_])", text), text
+    assert not _PLAIN.search(text), text
+    assert any(word in text for word in ("give", "choose")), text
+    out, err = capfd.readouterr()
+    assert out == "" and err == "", err
+
+
+def test_the_walk_covers_every_argument_of_the_dynamics_api():
+    """Every argument of every public function, method and constructor of the robot, the closed-form dynamics, the
+    design functions, the hardware, the floating model and the verdict is probed, with every kind of fault."""
+    import inspect
+
+    from zrm_pin import reaction
+    from zrm_pin.model import analytic, design, floating, hardware, robot
+
+    #: Records built by the library from checked inputs (results, or models built by load_robot / load_floating),
+    #: and the error class a caller of check_tolerance raises with (not a user's value).
+    exempt = {"robot.Robot", "floating.FloatingRobot", "design.Balanced", "design.Penalty",
+              "reaction.ReactionVerdict", "reaction.Reason", "reaction.check_tolerance.error"}
+    probed = {s[0] for s in _dyn_slots()}
+    missing = []
+    for mod in (robot, analytic, design, floating, hardware, reaction):
+        short = mod.__name__.rsplit(".", 1)[1]
+        for name, obj in vars(mod).items():
+            if name.startswith("_") or getattr(obj, "__module__", None) != mod.__name__:
+                continue
+            calls = []
+            if inspect.isfunction(obj):
+                calls.append((f"{short}.{name}", obj))
+            elif inspect.isclass(obj):
+                calls.append((f"{short}.{name}", obj))
+                for mname, member in vars(obj).items():
+                    func = member.__func__ if isinstance(member, (staticmethod, classmethod)) else member
+                    if inspect.isfunction(func) and (not mname.startswith("_") or mname == "__call__"):
+                        calls.append((f"{short}.{name}.{mname}", func))
+            for key, func in calls:
+                if key in exempt:
+                    continue
+                try:
+                    params = [q for q in inspect.signature(func).parameters if q not in ("self", "cls")]
+                except (TypeError, ValueError):
+                    continue
+                missing += [f"{key}.{a}" for a in params if f"{key}.{a}" not in probed and f"{key}.{a}" not in exempt]
+    assert not missing, missing
+    kinds = {label for case in DYN_IDS for label in [case.rsplit(":", 1)[1].rstrip("]")]}
+    assert {"nan", "complex", "dict", "overflow", "short", "long", "inf", "text"} <= kinds
+    assert len(DYN_IDS) > 1500

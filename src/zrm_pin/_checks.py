@@ -97,7 +97,7 @@ def _shown(value: object) -> str:
     if value is None:
         return "nothing"
     text = str(value)
-    return text if len(text) <= 60 else f"a {type(value).__name__}"
+    return text if len(text) <= 60 and not text.startswith("<") else f"a {type(value).__name__}"
 
 
 def has_shape(shape: tuple[int, ...]) -> str:
