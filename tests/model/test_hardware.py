@@ -6,9 +6,13 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from zrm_pin import ParamsError
 from zrm_pin.model.hardware import MAX_HARDWARE, Friction, Motors, Payload, hardware_of
+
+from ..conftest import PROPERTY
 
 #: Bad values and what the message says (a field that takes one number for all says "not a list" of text).
 _BAD_NUMBERS = [(-1.0, "must be >(=)? 0"), (math.nan, "not finite"), (math.inf, "not finite"),
@@ -97,3 +101,20 @@ def test_tables_round_trip_through_their_dicts():
         f = Friction(tuple(rng.uniform(0, 1, 9)), tuple(rng.uniform(0, 1, 9)))
         for obj in (p, m, f):
             assert type(obj)(**obj.as_dict()) == obj
+
+
+@PROPERTY
+@given(st.text(min_size=0, max_size=12), st.sampled_from([chr(c) for c in (*range(0, 32), 127, *range(0x80, 0xA0))]
+                                                         + ["\u2028", "\u202e"]), st.integers(0, 12))
+def test_a_floating_base_name_with_a_control_character_is_refused_escaped(text, control, at):
+    """A base name holding a control (non-printable) character anywhere is refused in one line that shows it escaped
+    (no raw control character reaches a terminal); a printable name is kept as given."""
+    from zrm_pin.model.hardware import FloatingBase
+
+    name = text[:at] + control + text[at:]
+    with pytest.raises(ParamsError) as exc:
+        FloatingBase(100.0, 10.0, (0.0, 0.0), name)
+    message = _one_line(exc)
+    assert message.startswith("base.name = ") and "printable" in message and message.isprintable(), message
+    printable = "".join(c for c in text if c.isprintable())
+    assert FloatingBase(100.0, 10.0, (0.0, 0.0), printable).name == printable

@@ -284,3 +284,32 @@ def test_summary_is_json_and_the_written_file_carries_the_payload(tmp_path):
     assert back.params == r.params and back.payload == r.payload
     assert np.abs(balance_residual(loaded_params(back.params, back.payload))).max() < 1e-12
     assert np.abs(balance_residual(back.params)).max() > 1e-3
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_payload_beyond_what_link_9_can_carry_is_refused_naming_the_payload(seed):
+    """A payload whose mass (or inertia) with link 9's own passes the bound of a link is refused naming the payload
+    and the most it may be (MAX_MAGNITUDE less link 9's own), not the lumped m9; one at that most is lumped."""
+    from zrm_pin.model.parameters import MAX_MAGNITUDE, shown_exactly
+
+    p = random_params(np.random.default_rng(seed))
+    most_mass, most_inertia = MAX_MAGNITUDE - p.m[8], MAX_MAGNITUDE - p.I[8]
+    for payload, field, most in ((Payload(np.nextafter(most_mass, np.inf)), "payload.mass", most_mass),
+                                 (Payload(1.0, min(MAX_MAGNITUDE, 2 * most_inertia)), "payload.inertia", most_inertia)):
+        with pytest.raises(ParamsError) as info:
+            loaded_params(p, payload)
+        message = str(info.value)
+        assert info.value.field == field and message.startswith(field) and "m9 =" not in message, message
+        assert f"at most {shown_exactly(most)} " in message, message
+    assert loaded_params(p, Payload(most_mass, offset=(0.0, 0.0))).m[8] == pytest.approx(MAX_MAGNITUDE, rel=1e-15)
+
+
+def test_the_design_command_names_the_payload_bound(capsys):
+    """`zrm design --payload 1e6` is refused in one line naming payload.mass and the most link 9 can carry, not m9."""
+    from zrm_pin.cli import main
+    from zrm_pin.model.parameters import MAX_MAGNITUDE, shown_exactly
+
+    assert main(["design", "--payload", "1e6"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("zrm: error: payload.mass = 1e+06 kg") and err.count("\n") == 1, err
+    assert f"at most {shown_exactly(MAX_MAGNITUDE - TABLE_I.m[8])} kg" in err and "m9 =" not in err, err

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from zrm_pin import TABLE_I, ParamsError, UrdfError, ZrmError
 from zrm_pin.model import analytic
@@ -24,7 +27,13 @@ from zrm_pin.model.robot import (
 )
 from zrm_pin.model.urdf import urdf_string
 
-from ..conftest import random_params
+from ..conftest import PROPERTY, random_params
+
+
+@functools.cache
+def _exact_robot():
+    """The robot of Table I made exact (built once)."""
+    return load_robot(solve_balance(TABLE_I, near=TABLE_I.lc))
 
 
 def _rand_state(rng):
@@ -392,3 +401,64 @@ def test_the_mean_momentum_row_does_not_depend_on_the_grid():
     for bad in (1, 2.5, True, MAX_MOMENTUM_GRID_STEPS + 1):
         with pytest.raises(ParamsError, match="steps"):
             r.momentum_rows(bad)
+
+
+# --------------------------------------------------------------------------- argument checks of the dynamics
+
+
+@PROPERTY
+@given(st.integers(0, 2), st.sampled_from([math.nan, math.inf, -math.inf, 1e300, -2e6]),
+       st.lists(st.floats(-1e6, 1e6), min_size=3, max_size=3),
+       st.sampled_from(["mass_matrix", "gravity", "center_of_mass", "momentum_row", "end_effector", "tree_q"]))
+def test_a_bad_angle_is_refused_naming_its_index(at, bad, q, method):
+    """An angle that is not finite or beyond 1e6 rad, at any index, is refused by every method taking q with a
+    ParamsError naming q[index], its value and the bound; the finite q around it is taken."""
+    robot = _exact_robot()
+    assert np.all(np.isfinite(getattr(robot, method)(q)))
+    q[at] = bad
+    with pytest.raises(ParamsError) as info:
+        getattr(robot, method)(q)
+    text = str(info.value)
+    assert info.value.field == "q" and text.startswith(f"q[{at}] = ") and "\n" not in text, text
+    assert ("not finite" if not math.isfinite(bad) else "beyond 1e+06 rad") in text, text
+
+
+@PROPERTY
+@given(st.integers(0, 2), st.floats(-10, 10), st.floats(1e-300, 10).map(lambda x: complex(0, x)))
+def test_an_imaginary_part_is_never_dropped(at, real, imaginary):
+    """A rate or an angle with an imaginary part (however small) is refused, never computed with its real part."""
+    from zrm_pin.model import analytic as an
+
+    robot = _exact_robot()
+    qd = [0.0, 0.0, 0.0]
+    qd[at] = real + imaginary
+    for call in (lambda: an.coriolis(TABLE_I, [1.0, 2.0, 3.0], qd), lambda: robot.mass_matrix(qd),
+                 lambda: robot.inverse_dynamics([1, 2, 3], qd, [0] * 3),
+                 lambda: robot.base_wrench([1, 2, 3], qd, [0] * 3)):
+        with pytest.raises(ParamsError, match="is complex; give") as info:
+            call()
+        assert info.value.field in ("q", "qd")
+
+
+def test_rates_at_their_bound_give_finite_dynamics_for_the_largest_arm():
+    """The bound on rates and accelerations (MAX_RATE) keeps every result finite: the largest arm the parameter bounds
+    allow, with the heaviest payload and rotors, gives finite torques, wrenches and matrices at qd = qdd = MAX_RATE,
+    in the closed form and in Pinocchio; beyond the bound the rate is refused, the bound stated."""
+    from zrm_pin._checks import MAX_INPUT, MAX_RATE
+    from zrm_pin.model import analytic as an
+
+
+    scale_l, scale_m = MAX_MAGNITUDE / max(TABLE_I.l), MAX_MAGNITUDE / max(TABLE_I.m)
+    p = dataclasses.replace(TABLE_I, l=tuple(min(x * scale_l, MAX_MAGNITUDE) for x in TABLE_I.l),
+                            m=tuple(min(x * scale_m, MAX_MAGNITUDE) for x in TABLE_I.m), I=(MAX_MAGNITUDE,) * 9,
+                            lc=tuple(x * scale_l for x in TABLE_I.lc), g=MAX_MAGNITUDE)
+    payload, motors = Payload(MAX_MAGNITUDE, MAX_MAGNITUDE, (MAX_MAGNITUDE, 0.0)), Motors(MAX_MAGNITUDE, MAX_MAGNITUDE)
+    q, fast = np.array([MAX_INPUT, -MAX_INPUT, 0.5]), np.array([MAX_RATE, -MAX_RATE, MAX_RATE])
+    robot = load_robot(p, payload=payload, motors=motors)
+    with np.errstate(all="raise"):
+        results = [an.inverse_dynamics(p, q, fast, fast, payload, motors), an.mass_matrix(p, q, payload, motors),
+                   an.forward_dynamics(p, q, fast, fast), an.momentum_row(p, q, payload, motors),
+                   robot.inverse_dynamics(q, fast, fast), robot.base_wrench(q, fast, fast), robot.mass_matrix(q)]
+    assert all(np.all(np.isfinite(x)) for x in results)
+    with pytest.raises(ParamsError, match=r"qd\[1\] = -1e\+31 is beyond 1e\+30 rad/s"):
+        robot.inverse_dynamics(q, fast * [1, 10, 1], fast)
