@@ -12,6 +12,7 @@ one element is bad, and the message names that element (``q[2, 1] = nan``).
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 from collections.abc import Callable, Sequence
@@ -194,6 +195,10 @@ def reals(value: object, name: str, error: ErrorClass = PlanningError, unit: str
                 return out
         elif all(-bound <= v <= bound for v in flat):
             return out
+    if isinstance(value, (list, tuple)) and len(value) <= 64 and all(type(v) is float for v in value):
+        flat = list(value)  # a short flat list of floats, fast
+        if all(math.isfinite(v) for v in flat) if bound is None else all(-bound <= v <= bound for v in flat):
+            return np.array(flat, dtype=np.float64)
     fix = fix or f"give finite real numbers [{unit}]"
     if _is_text(value):
         raise error(f"{name} = {shown(value)} is text, not numbers; {fix}")
@@ -378,6 +383,7 @@ def state_batch(value: object, name: str, unit: str, width: int = 3,
     return arr
 
 
+@functools.lru_cache(maxsize=256)
 def _bound(unit: str, bound: float | None | str) -> float | None:
     """Return the largest magnitude a check takes: ``"angles"`` is :data:`MAX_INPUT` in rad, no bound otherwise;
     ``"dynamics"`` is :data:`MAX_INPUT` for angles and positions (units rad, m, -), :data:`MAX_RATE` otherwise."""
