@@ -639,7 +639,8 @@ def _dyn_needle(slot: str) -> str:
 
 
 #: Values that a slot takes: a value that means "the default" (None), one value for all, a path, a weight or a
-#: tolerance that no result overflows with.
+#: tolerance that no result overflows with, and states of any size, NaN included, in the tree-level wrench functions
+#: (the simulator's: a run that diverges reaches them before the simulator reports it).
 _DYN_VALID = {("hardware.Motors.rotor_inertia", "vector9:short"), ("hardware.Motors.gear_ratio", "vector9:short"),
               ("hardware.Friction.coulomb", "vector3:long"), ("hardware.Friction.viscous", "vector3:long"),
               ("hardware.Payload.offset", "vector3:short"), ("hardware.FloatingBase.cm", "vector3:short"),
@@ -647,6 +648,10 @@ _DYN_VALID = {("hardware.Motors.rotor_inertia", "vector9:short"), ("hardware.Mot
               ("design.solve_balance.weights", "vector9:overflow"), ("hardware.Motors.rotor_inertia", "vector9:scalar"),
               ("hardware.Motors.gear_ratio", "vector9:scalar"), ("hardware.Friction.coulomb", "vector3:scalar"),
               ("hardware.Friction.viscous", "vector3:scalar"),
+              *[(f"robot.Robot.{slot}", f"rows{9 if 'tree' in slot else 3}:{fault}")  # the simulator's
+                for slot in ("tree_wrenches.thetas", "tree_wrenches.vs", "tree_wrenches.accs",
+                             "wrenches_from_momentum.dp", "wrenches_from_momentum.dh", "wrenches_from_momentum.com")
+                for fault in ("nan", "overflow")],
               *[(slot, "number:overflow") for slot in ("reaction.check_tolerance.value",
                                                        "reaction.reaction_verdict.tolerance",
                                                        "reaction.reaction_verdict.friction_mismatch",

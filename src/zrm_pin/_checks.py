@@ -179,11 +179,13 @@ def flag(value: object, name: str, error: Callable[[str], ZrmError] = PlanningEr
 
 
 def reals(value: object, name: str, error: ErrorClass = PlanningError, unit: str = "rad",
-          bound: float | None = MAX_INPUT, fix: str = "") -> NDArray[np.float64]:
+          bound: float | None = MAX_INPUT, fix: str = "", finite: bool = True) -> NDArray[np.float64]:
     """Return ``value`` as a new float array of finite real numbers [unit], of any shape.
 
     Text, booleans, complex numbers, ``None`` and ragged lists are refused; so is the first element that is
-    not finite, or (with ``bound``) larger than ``bound`` in magnitude; ``fix`` ends the message.
+    not finite, or (with ``bound``) larger than ``bound`` in magnitude; ``fix`` ends the message. With
+    ``finite=False`` (and no bound) NaN and infinities are taken: only for the arrays of a run that may have
+    diverged, whose caller reports the divergence itself.
     """
     if isinstance(value, float) and (math.isfinite(value) if bound is None else -bound <= value <= bound):
         return np.array(float(value))  # a single float (np.float64 too), fast
@@ -225,7 +227,7 @@ def reals(value: object, name: str, error: ErrorClass = PlanningError, unit: str
         raise error(f"{name} = {shown(value)} is not numeric; {fix}")
     with np.errstate(over="ignore"):
         out = arr.astype(np.float64)  # a copy: the caller may change it
-    bad = ~np.isfinite(out)
+    bad = ~np.isfinite(out) if finite else np.zeros(out.shape, dtype=bool)
     if bound is not None:
         bad |= np.abs(out) > bound
     if bad.any():
@@ -321,15 +323,16 @@ def vector(value: object, name: str, unit: str, error: ErrorClass = PlanningErro
 
 def state_rows(value: object, name: str, unit: str, error: ErrorClass = PlanningError, width: int = 3,
                rows: int | None = None, bound: float | None | str = "angles",
-               single: bool = False) -> NDArray[np.float64]:
+               single: bool = False, finite: bool = True) -> NDArray[np.float64]:
     """Return ``value`` as a new finite float array of shape ``(N, width)`` [unit], N >= 1 (``rows`` when given).
 
     Args:
         bound: As for :func:`vector`.
         single: Also take one row of shape ``(width,)`` (returned as it is, 1-D).
+        finite: As for :func:`reals` (False: NaN and infinities taken; give no bound then).
     """
-    fix = f"give finite values [{unit}], one row of {width} per state"
-    arr = reals(value, name, error, unit, bound=_bound(unit, bound), fix=fix)
+    fix = f"give {'finite ' if finite else ''}values [{unit}], one row of {width} per state"
+    arr = reals(value, name, error, unit, bound=_bound(unit, bound), fix=fix, finite=finite)
     if single and arr.shape == (width,):
         return arr
     if arr.ndim != 2 or arr.shape[1] != width or arr.shape[0] < 1:
@@ -357,14 +360,14 @@ def state(value: object, name: str, unit: str, size: int = 3, bound: float | Non
 
 
 def states(value: object, name: str, unit: str, width: int = 3, rows: int | None = None,
-           bound: float | None | str = "dynamics", single: bool = False) -> NDArray[np.float64]:
+           bound: float | None | str = "dynamics", single: bool = False, finite: bool = True) -> NDArray[np.float64]:
     """Return states for the dynamics API as an ``(N, width)`` array [unit] (see :func:`state` for the bound).
 
     Raises:
         ParamsError: Naming ``name``, as :func:`state`; or not of shape ``(N, width)`` (``rows`` rows when given;
             with ``single``, one row of shape ``(width,)`` is taken too and returned 1-D).
     """
-    return state_rows(value, name, unit, params_error(name, value), width, rows, bound, single)
+    return state_rows(value, name, unit, params_error(name, value), width, rows, bound, single, finite)
 
 
 def state_batch(value: object, name: str, unit: str, width: int = 3,

@@ -222,11 +222,13 @@ class Robot:
             ``(wrench, static)``, each (N, 6) ``[fx, fy, fz, nx, ny, nz]`` [N, N m] about O.
 
         Raises:
-            ParamsError: An argument is not an (N, 9) array of finite real numbers (angles at most 1e6 rad, rates
-                and accelerations at most 1e30 rad/s, rad/s^2), the three of one N.
+            ParamsError: An argument is not an (N, 9) array of real numbers, the three of one N. Values of any
+                size, NaN and infinities included, are taken: this is the simulator's interface, and a run that
+                diverges gives such states before the simulator reports the divergence; their wrench is then not
+                finite either (use :meth:`base_wrench` for checked, bounded motor states).
         """
-        th = states(thetas, "thetas", "rad", width=9)
-        v, a = (states(x, name, unit, width=9, rows=len(th))
+        th = states(thetas, "thetas", "rad", width=9, bound=None, finite=False)
+        v, a = (states(x, name, unit, width=9, rows=len(th), bound=None, finite=False)
                 for x, name, unit in ((vs, "vs", "rad/s"), (accs, "accs", "rad/s^2")))
         return self._tree_wrenches(th, v, a)
 
@@ -253,11 +255,13 @@ class Robot:
             ``(wrench, static)`` as :meth:`tree_wrenches` returns them.
 
         Raises:
-            ParamsError: An argument is not an (N, 3) array of finite real numbers (the CM at most 1e6 m from O,
-                the momentum rates at most 1e30 N, N m), the three of one N.
+            ParamsError: An argument is not an (N, 3) array of real numbers, the three of one N (values of any
+                size, NaN and infinities included, are taken, as by :meth:`tree_wrenches`).
         """
-        dpa = states(dp, "dp", "N")
-        return self._wrenches(dpa, states(dh, "dh", "N m", rows=len(dpa)), states(com, "com", "m", rows=len(dpa)))
+        dpa = states(dp, "dp", "N", bound=None, finite=False)
+        dha, coma = (states(x, name, unit, rows=len(dpa), bound=None, finite=False)
+                     for x, name, unit in ((dh, "dh", "N m"), (com, "com", "m")))
+        return self._wrenches(dpa, dha, coma)
 
     def _wrenches(self, dp: NDArray[np.float64], dh: NDArray[np.float64],
                   com: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
