@@ -6,8 +6,15 @@ Units are given by the caller and printed in the message.
 
 What a number is: a real, finite int or float (numpy's too) of bounded size. Text (``"9.81"``), booleans
 (``True`` is no angle), complex numbers (their imaginary part would be dropped), ``None`` and other objects
-are refused, and so is NaN: no check lets a NaN through to give NaN results. Arrays are refused whole when
-one element is bad, and the message names that element (``q[2, 1] = nan``).
+are refused, and so is NaN: no check lets a NaN through to give NaN results (but the one that takes a
+diverging run's arrays for the simulator to report, ``finite=False``). Arrays are refused whole when one
+element is bad, and the message names that element (``q[2, 1] = nan``).
+
+The dynamics (:mod:`zrm_pin.model`, the verdict) take their arguments through :func:`state`, :func:`states`
+and :func:`state_batch` (one state, rows of states, states of any leading shape) and :func:`a_params`, and
+raise :class:`~zrm_pin.errors.ParamsError` naming the argument (:func:`params_error`). They bound angles and
+positions at :data:`MAX_INPUT` and rates, accelerations and torques at :data:`MAX_RATE`, so that no result
+overflows: a value beyond is refused with its bound stated.
 """
 
 from __future__ import annotations
@@ -305,7 +312,7 @@ def per_motor(value: object, name: str, unit: str, error: ErrorClass) -> NDArray
 
 def vector(value: object, name: str, unit: str, error: ErrorClass = PlanningError, size: int = 3,
            bound: float | None | str = "angles", what: str = "") -> NDArray[np.float64]:
-    """Return ``value`` as a new finite float array of shape ``(size,)`` [unit]: one value per motor, tree joint...
+    """Return ``value`` as a new finite float array of shape ``(size,)`` [unit]: one value per motor, per joint.
 
     Args:
         bound: Largest magnitude taken; ``"angles"`` (the default): :data:`MAX_INPUT` for values in rad and no
