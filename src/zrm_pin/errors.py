@@ -15,11 +15,11 @@ class ZrmError(Exception):
 
 
 class ParamsError(ZrmError, ValueError):
-    """A parameter set is invalid.
+    """A parameter set, or an argument of the dynamics (:mod:`zrm_pin.model`), is invalid.
 
     Attributes:
         field: Name of the offending field (``"l"``, ``"m"``, ``"I"``,
-            ``"lc"``, ``"g"`` or a file key).
+            ``"lc"``, ``"g"`` or a file key) or argument (``"q"``, ``"near"``).
         value: The offending value.
     """
 
