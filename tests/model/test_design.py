@@ -90,6 +90,23 @@ def test_bad_weights_are_rejected():
         solve_balance(TABLE_I, near=[np.nan] * 9)
 
 
+@pytest.mark.parametrize("seed", range(5))
+def test_near_with_an_imaginary_part_or_of_the_wrong_size_is_refused(seed):
+    """near = lc + 0.1j (any imaginary part, on one link or all) and near or weights of other than nine values are
+    refused naming the argument, never solved with the real part; the real lc itself is solved."""
+    rng = np.random.default_rng(seed)
+    lc = np.array(TABLE_I.lc) + rng.normal(0.0, 0.01, 9)
+    assert solve_balance(TABLE_I, near=lc).lc is not None
+    for near in (lc + 0.1j, lc.astype(complex) + np.where(np.arange(9) == rng.integers(9), 1e-12j, 0.0)):
+        with pytest.raises(ParamsError, match=r"^near = .* is complex; give 9 finite values \[m\], one per link"):
+            solve_balance(TABLE_I, near=near)
+    for size in (8, 10):
+        with pytest.raises(ParamsError, match=rf"^near has shape {size}; give 9 values \[m\]"):
+            solve_balance(TABLE_I, near=lc[:size] if size < 9 else np.r_[lc, 0.0])
+        with pytest.raises(ParamsError, match=rf"^weights has shape {size}; give 9 values"):
+            solve_balance(TABLE_I, weights=np.ones(size))
+
+
 def test_all_links_movable_is_the_default():
     """Naming all nine links movable gives the same design, to the bit, as not naming any."""
     rng = np.random.default_rng(6)

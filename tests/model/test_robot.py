@@ -462,3 +462,17 @@ def test_rates_at_their_bound_give_finite_dynamics_for_the_largest_arm():
     assert all(np.all(np.isfinite(x)) for x in results)
     with pytest.raises(ParamsError, match=r"qd\[1\] = -1e\+31 is beyond 1e\+30 rad/s"):
         robot.inverse_dynamics(q, fast * [1, 10, 1], fast)
+
+
+def test_the_robot_refuses_a_short_or_nan_configuration_naming_q():
+    """mass_matrix([1, 2]) and mass_matrix([nan, 3, 4]) raise a ZrmError naming q, its shape or the bad element and
+    what to give, instead of numpy's error or a NaN matrix."""
+    robot = _exact_robot()
+    with pytest.raises(ZrmError, match=r"^q has shape 2; give 3 values \[rad\], one per motor$"):
+        robot.mass_matrix([1.0, 2.0])
+    with pytest.raises(ZrmError, match=r"^q\[0\] = nan is not finite; give 3 finite values \[rad\]"):
+        robot.mass_matrix([math.nan, 3.0, 4.0])
+    with pytest.raises(ZrmError, match=r"^q = a table of 1 key is not numeric"):
+        robot.mass_matrix({"q1": 1.0})
+    with pytest.raises(ZrmError, match=r"^qd\[0\] = 1e\+300 is beyond 1e\+30 rad/s"):
+        robot.inverse_dynamics([1.0, 2.0, 3.0], [1e300, 0.0, 0.0], [0.0, 0.0, 0.0])
