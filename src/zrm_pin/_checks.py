@@ -6,12 +6,20 @@ Units are given by the caller and printed in the message.
 
 What a number is: a real, finite int or float (numpy's too) of bounded size. Text (``"9.81"``), booleans
 (``True`` is no angle), complex numbers (their imaginary part would be dropped), ``None`` and other objects
-are refused, and so is NaN: no check lets a NaN through to give NaN results. Arrays are refused whole when
-one element is bad, and the message names that element (``q[2, 1] = nan``).
+are refused, and so is NaN: no check lets a NaN through to give NaN results (but the one that takes a
+diverging run's arrays for the simulator to report, ``finite=False``). Arrays are refused whole when one
+element is bad, and the message names that element (``q[2, 1] = nan``).
+
+The dynamics (:mod:`zrm_pin.model`, the verdict) take their arguments through :func:`state`, :func:`states`
+and :func:`state_batch` (one state, rows of states, states of any leading shape) and :func:`a_params`, and
+raise :class:`~zrm_pin.errors.ParamsError` naming the argument (:func:`params_error`). They bound angles and
+positions at :data:`MAX_INPUT` and rates, accelerations and torques at :data:`MAX_RATE`, so that no result
+overflows: a value beyond is refused with its bound stated.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 from collections.abc import Callable, Sequence
@@ -20,22 +28,39 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import ChoiceError, PlanningError, ZrmError
+from .errors import ChoiceError, ParamsError, PlanningError, ZrmError
 
 if TYPE_CHECKING:
     from .arm import Arm
     from .limits import Limits
+    from .model.parameters import Params
     from .model.robot import Robot
 
 #: Largest coordinate [m] or pose constant [rad] taken: the arm is about 1.3 m long (a bound keeps
 #: squares and sign products finite).
 MAX_INPUT = 1e6
 
+#: Largest rate [rad/s, m/s], acceleration [rad/s^2] or torque [N m] the dynamics (:mod:`zrm_pin.model`) take.
+#: Every parameter is at most 1e6 in SI units, so inertias with their parallel-axis and reflected-rotor terms
+#: stay below about 1e30 kg m^2: squared rates and the products of the equations of motion stay below 1e100,
+#: far inside a float's range (1.8e308), and no result overflows.
+MAX_RATE = 1e30
+
 #: Most samples along one curve: alpha1 samples of a self-motion, knots or checks of a path, RK4 steps
 #: (about 0.1 s and a few tens of MB each at this bound; the defaults are a few thousand).
 MAX_SAMPLES = 100_000
 
-ErrorClass = type[ZrmError]
+#: What a check raises: a :class:`~zrm_pin.errors.ZrmError` subclass taking the message, or a function making
+#: one from it (:func:`params_error` for :class:`~zrm_pin.errors.ParamsError`, which also carries the field).
+ErrorClass = Callable[[str], ZrmError]
+
+
+def params_error(field: str, value: object = None) -> Callable[[str], ParamsError]:
+    """Return the error maker of a check for :class:`~zrm_pin.errors.ParamsError` naming ``field`` and ``value``."""
+    def make(message: str) -> ParamsError:
+        return ParamsError(field, value, message)
+
+    return make
 
 
 def shown(value: object) -> str:
@@ -80,7 +105,7 @@ def _shown(value: object) -> str:
     if value is None:
         return "nothing"
     text = str(value)
-    return text if len(text) <= 60 else f"a {type(value).__name__}"
+    return text if len(text) <= 60 and not text.startswith("<") else f"a {type(value).__name__}"
 
 
 def has_shape(shape: tuple[int, ...]) -> str:
@@ -161,11 +186,13 @@ def flag(value: object, name: str, error: Callable[[str], ZrmError] = PlanningEr
 
 
 def reals(value: object, name: str, error: ErrorClass = PlanningError, unit: str = "rad",
-          bound: float | None = MAX_INPUT, fix: str = "") -> NDArray[np.float64]:
+          bound: float | None = MAX_INPUT, fix: str = "", finite: bool = True) -> NDArray[np.float64]:
     """Return ``value`` as a new float array of finite real numbers [unit], of any shape.
 
     Text, booleans, complex numbers, ``None`` and ragged lists are refused; so is the first element that is
-    not finite, or (with ``bound``) larger than ``bound`` in magnitude; ``fix`` ends the message.
+    not finite, or (with ``bound``) larger than ``bound`` in magnitude; ``fix`` ends the message. With
+    ``finite=False`` (and no bound) NaN and infinities are taken: only for the arrays of a run that may have
+    diverged, whose caller reports the divergence itself.
     """
     if isinstance(value, float) and (math.isfinite(value) if bound is None else -bound <= value <= bound):
         return np.array(float(value))  # a single float (np.float64 too), fast
@@ -177,6 +204,10 @@ def reals(value: object, name: str, error: ErrorClass = PlanningError, unit: str
                 return out
         elif all(-bound <= v <= bound for v in flat):
             return out
+    if isinstance(value, (list, tuple)) and len(value) <= 64 and all(type(v) is float for v in value):
+        flat = list(value)  # a short flat list of floats, fast
+        if all(math.isfinite(v) for v in flat) if bound is None else all(-bound <= v <= bound for v in flat):
+            return np.array(flat, dtype=np.float64)
     fix = fix or f"give finite real numbers [{unit}]"
     if _is_text(value):
         raise error(f"{name} = {shown(value)} is text, not numbers; {fix}")
@@ -203,7 +234,7 @@ def reals(value: object, name: str, error: ErrorClass = PlanningError, unit: str
         raise error(f"{name} = {shown(value)} is not numeric; {fix}")
     with np.errstate(over="ignore"):
         out = arr.astype(np.float64)  # a copy: the caller may change it
-    bad = ~np.isfinite(out)
+    bad = ~np.isfinite(out) if finite else np.zeros(out.shape, dtype=bool)
     if bound is not None:
         bad |= np.abs(out) > bound
     if bad.any():
@@ -277,6 +308,110 @@ def per_motor(value: object, name: str, unit: str, error: ErrorClass) -> NDArray
         j = int(np.argmax(bad))
         raise error(f"{name}[{j}] = {shown(arr[j])} must be finite and > 0 [{unit}]; give a positive limit")
     return arr
+
+
+def vector(value: object, name: str, unit: str, error: ErrorClass = PlanningError, size: int = 3,
+           bound: float | None | str = "angles", what: str = "") -> NDArray[np.float64]:
+    """Return ``value`` as a new finite float array of shape ``(size,)`` [unit]: one value per motor, per joint.
+
+    Args:
+        bound: Largest magnitude taken; ``"angles"`` (the default): :data:`MAX_INPUT` for values in rad and no
+            bound for other units.
+        what: What each value belongs to, in the message (default: ``"motor"`` for 3 values, ``"tree joint"``
+            for 9).
+    """
+    per = what or ("motor" if size == 3 else "tree joint" if size == 9 else "")
+    one = f", one per {per}" if per else ""
+    arr = reals(value, name, error, unit, bound=_bound(unit, bound), fix=f"give {size} finite values [{unit}]{one}")
+    if arr.shape != (size,):
+        raise error(f"{name} {has_shape(arr.shape)}; give {size} values [{unit}]{one}")
+    return arr
+
+
+def state_rows(value: object, name: str, unit: str, error: ErrorClass = PlanningError, width: int = 3,
+               rows: int | None = None, bound: float | None | str = "angles",
+               single: bool = False, finite: bool = True) -> NDArray[np.float64]:
+    """Return ``value`` as a new finite float array of shape ``(N, width)`` [unit], N >= 1 (``rows`` when given).
+
+    Args:
+        bound: As for :func:`vector`.
+        single: Also take one row of shape ``(width,)`` (returned as it is, 1-D).
+        finite: As for :func:`reals` (False: NaN and infinities taken; give no bound then).
+    """
+    fix = f"give {'finite ' if finite else ''}values [{unit}], one row of {width} per state"
+    arr = reals(value, name, error, unit, bound=_bound(unit, bound), fix=fix, finite=finite)
+    if single and arr.shape == (width,):
+        return arr
+    if arr.ndim != 2 or arr.shape[1] != width or arr.shape[0] < 1:
+        one = f" (or {width} values for one state)" if single else ""
+        raise error(f"{name} {has_shape(arr.shape)}; give an N x {width} array [{unit}], one row of {width} per "
+                    f"state{one}")
+    if rows is not None and arr.shape[0] != rows:
+        raise error(f"{name} has {arr.shape[0]} rows, not {rows}; give one row per state, as many as the others")
+    return arr
+
+
+def state(value: object, name: str, unit: str, size: int = 3, bound: float | None | str = "dynamics",
+          what: str = "") -> NDArray[np.float64]:
+    """Return one state's values for the dynamics API (:mod:`zrm_pin.model`): ``size`` finite reals [unit].
+
+    Args:
+        bound: Largest magnitude taken. ``"dynamics"`` (the default): angles [rad] and positions [m] at most
+            :data:`MAX_INPUT` (1e6), rates, accelerations and torques at most :data:`MAX_RATE` (1e30): with every
+            parameter bounded too, no result overflows.
+
+    Raises:
+        ParamsError: Naming ``name``: not real numbers, not finite, beyond the bound, or not of shape ``(size,)``.
+    """
+    return vector(value, name, unit, params_error(name, value), size, bound, what)
+
+
+def states(value: object, name: str, unit: str, width: int = 3, rows: int | None = None,
+           bound: float | None | str = "dynamics", single: bool = False, finite: bool = True) -> NDArray[np.float64]:
+    """Return states for the dynamics API as an ``(N, width)`` array [unit] (see :func:`state` for the bound).
+
+    Raises:
+        ParamsError: Naming ``name``, as :func:`state`; or not of shape ``(N, width)`` (``rows`` rows when given;
+            with ``single``, one row of shape ``(width,)`` is taken too and returned 1-D).
+    """
+    return state_rows(value, name, unit, params_error(name, value), width, rows, bound, single, finite)
+
+
+def state_batch(value: object, name: str, unit: str, width: int = 3,
+                bound: float | None | str = "dynamics") -> NDArray[np.float64]:
+    """Return states for the dynamics API as an array of shape ``(..., width)`` [unit] (the bound of :func:`state`).
+
+    Raises:
+        ParamsError: Naming ``name``, as :func:`state`; or the last axis is not of length ``width``.
+    """
+    error = params_error(name, value)
+    arr = reals(value, name, error, unit, bound=_bound(unit, bound), fix=f"give finite values [{unit}], shape (..., "
+                f"{width})")
+    if arr.shape[-1:] != (width,):
+        raise error(f"{name} {has_shape(arr.shape)}; give states of shape (..., {width}) [{unit}], {width} values "
+                    "per state")
+    return arr
+
+
+@functools.lru_cache(maxsize=256)
+def _bound(unit: str, bound: float | None | str) -> float | None:
+    """Return the largest magnitude a check takes: ``"angles"`` is :data:`MAX_INPUT` in rad, no bound otherwise;
+    ``"dynamics"`` is :data:`MAX_INPUT` for angles and positions (units rad, m, -), :data:`MAX_RATE` otherwise."""
+    if bound == "angles":
+        return MAX_INPUT if unit == "rad" else None
+    if bound == "dynamics":
+        return MAX_INPUT if set(unit.split(", ")) <= {"rad", "m", "-"} else MAX_RATE
+    return None if bound is None else float(bound)
+
+
+def a_params(value: object, name: str = "p") -> Params:
+    """Return ``value`` if it is a :class:`~zrm_pin.model.parameters.Params`, else raise a ParamsError naming it."""
+    from .model.parameters import Params
+
+    if not isinstance(value, Params):
+        raise ParamsError(name, value, f"{name} = {shown(value)} is not a Params; give zrm_pin.TABLE_I, "
+                          "Arm.exact().params, load_params(path) or Params(l, m, I, lc)")
+    return value
 
 
 class _Readable(str):
