@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import socket
@@ -38,6 +39,13 @@ def test_design_json_has_the_documented_keys():
     assert s["table_i"]["lambda"][0] == 1.0
 
 
+def _table_i_file(path: Path, tables: str = "", g: float = 9.81) -> Path:
+    """Write Table I at gravity g [m/s^2] as a parameter file, with TOML tables appended; return its path."""
+    save_params(dataclasses.replace(TABLE_I, g=g), path)
+    path.write_text(path.read_text() + tables)
+    return path
+
+
 def test_design_text_prints_the_table(capsys):
     """`zrm design` prints Table I's layout with the exact design beside it."""
     assert main(["design", "--configurations", "20"]) == 0
@@ -58,7 +66,7 @@ def test_urdf_command_writes_the_generator_output(tmp_path):
 def test_urdf_command_is_the_urdf_export(tmp_path, capsys):
     """`zrm urdf` writes what `zrm export --format urdf` writes (the file's gear ratios too) and refuses the same."""
     geared = tmp_path / "geared.toml"
-    geared.write_text("g = 9.81\n[motors]\nrotor_inertia = 1e-5\ngear_ratio = [50, 40, 30]\n")
+    _table_i_file(geared, "[motors]\nrotor_inertia = 1e-5\ngear_ratio = [50, 40, 30]\n")
     a, b = tmp_path / "a.urdf", tmp_path / "b.urdf"
     assert main(["urdf", "--params", str(geared), "--out", str(a)]) == 0
     assert main(["export", "--format", "urdf", "--params", str(geared), "--out", str(b)]) == 0
@@ -67,7 +75,7 @@ def test_urdf_command_is_the_urdf_export(tmp_path, capsys):
     capsys.readouterr()
     for table in ("[payload]\nmass = 0.3\n", "[friction]\ncoulomb = 0.1\n"):
         loaded = tmp_path / "loaded.toml"
-        loaded.write_text("g = 9.81\n" + table)
+        _table_i_file(loaded, table)
         rc, _, err = _call(["urdf", "--params", str(loaded), "--out", str(tmp_path / "c.urdf")], capsys)
         assert "not the payload" in err or "not the friction" in err, err
         assert "zrm export --format mjcf" in _assert_one_error_line(rc, err)
@@ -86,7 +94,7 @@ def test_a_massless_payload_with_inertia_is_the_apis(tmp_path, capsys):
     assert [s[k] for k in ("b", "q_start", "peak_torque")] == [api[k] for k in ("b", "q_start", "peak_torque")]
     assert s["peak_torque"] != bare["peak_torque"] and s["q_start"] != bare["q_start"]  # the inertia is there
     loaded = tmp_path / "loaded.toml"
-    loaded.write_text("g = 9.81\n[payload]\nmass = 0.3\ninertia = 0.01\n")
+    _table_i_file(loaded, "[payload]\nmass = 0.3\ninertia = 0.01\n")
     rc, out, err = _call(["plan", *AB, "--params", str(loaded), "--payload", "0", "--json"], capsys)
     assert rc == 0, err
     unloaded = plan(Arm.from_file(loaded).with_payload(None), (0.5, 0.5), (0.55, 0.9)).summary()
@@ -401,7 +409,7 @@ def test_simulate_prints_the_gravity_the_arm_has(tmp_path, capsys):
     from zrm_pin import Arm
 
     params = tmp_path / "space.toml"
-    params.write_text("g = 0.0\n")
+    _table_i_file(params, g=0.0)
     rc, out, err = _call(["simulate", "--params", str(params), "--case", "reactionless"], capsys)
     assert rc == 0, err
     assert "gravity off (g = 0)" in out and "gravity on" not in out and "weight" not in out

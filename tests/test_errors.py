@@ -326,6 +326,10 @@ def _slots():
         ("build_case.duration", ("number", "positive"), lambda v: cases.build_case("joint", w()["arm"], duration=v),
          "duration"),
         ("build_case.dt", ("number", "positive"), lambda v: cases.build_case("joint", w()["arm"], dt=v), "dt"),
+        ("case_plane.arm", ("arm",), lambda v: cases.case_plane(v), "Arm"),
+        ("case_plane.start", ("point",), lambda v: cases.case_plane(w()["arm"], v), "start"),
+        ("case_plane.goal", ("point",), lambda v: cases.case_plane(w()["arm"], A, v), "goal"),
+        ("case_plane.b", ("number",), lambda v: cases.case_plane(w()["arm"], b=_given(v)), "b"),
         ("cartesian_min_norm_path.q_start", ("configuration",),
          lambda v: cases.cartesian_min_norm_path(w()["arm"], v, B), "q_start"),
         ("cartesian_min_norm_path.goal", ("point",), lambda v: cases.cartesian_min_norm_path(w()["arm"], q0, v),
@@ -711,9 +715,11 @@ def test_the_walk_covers_every_argument_of_the_dynamics_api():
     from zrm_pin.model import analytic, design, floating, hardware, robot
 
     #: Records built by the library from checked inputs (results, or models built by load_robot / load_floating),
-    #: and the error class a caller of check_tolerance raises with (not a user's value).
+    #: the error class a caller of check_tolerance raises with, and the text of check_balance's own record (not a
+    #: user's value).
     exempt = {"robot.Robot", "floating.FloatingRobot", "design.Balanced", "design.Penalty",
-              "reaction.ReactionVerdict", "reaction.Reason", "reaction.check_tolerance.error"}
+              "reaction.ReactionVerdict", "reaction.Reason", "reaction.check_tolerance.error",
+              "robot.gravity_check_text.check"}
     probed = {s[0] for s in _dyn_slots()}
     missing = []
     for mod in (robot, analytic, design, floating, hardware, reaction):

@@ -24,9 +24,9 @@ from .arm import Arm
 from .cases import CASES, PAPER_B, PAPER_DURATION, POINT_A, POINT_B, Case, build_case
 from .errors import ChoiceError
 from .files import atomic_folder, csv_text, json_text, write_atomic
-from .model.design import CHECK_GRAVITY, at_design_gravity, balance_residual, gravity_check_text, solve_balance
+from .model.design import balance_residual, solve_balance
 from .model.parameters import TABLE_I, Params
-from .model.robot import check_balance, load_robot
+from .model.robot import CHECK_GRAVITY, check_balance, gravity_check_text, load_robot
 from .planning.kinematics import pose_constant
 from .planning.selfmotion import self_motion
 from .simulation import SimulationResult, diagnose_overrun, simulate
@@ -93,12 +93,12 @@ def design_summary(params: Params, n: int = 1000, objective: str | None = None,
         return {"lc": list(p.lc), "lambda": arm.lam.tolist(), "h_diagonal": arm.h_diagonal.tolist(),
                 "residual": float(np.abs(balance_residual(p)).max())}
 
-    given = block(params) | {"check": at_design_gravity(check_balance(load_robot(params), n), params.g)}
+    given = block(params) | {"check": check_balance(load_robot(params), n)}
     ex = block(exact) | {"max_change": float(np.abs(np.subtract(exact.lc, params.lc)).max())}
     weightings = {name: float(np.abs(np.subtract(solve_balance(params, weights=w(params)).lc, params.lc)).max())
                   for name, w in _WEIGHTINGS.items()}
     return {"table_i": given, "exact": ex, "paper_method": block(scratch) | {"weights": "m_i"},
-            "weightings": weightings, "check": at_design_gravity(check_balance(load_robot(exact), n), exact.g),
+            "weightings": weightings, "check": check_balance(load_robot(exact), n),
             "params": params.as_dict(),
             **extra}
 
@@ -122,7 +122,7 @@ def _objective_summary(params: Params, n: int, objective: str, counter_mass_link
             continue
         rows[key] = {"realisation": b.realisation, "statement": b.statement, "penalty": b.penalty.as_dict(),
                      "counter_masses": b.as_dict()["counter_masses"], "mass_budget": b.mass_budget}
-    return {"objective": chosen.as_dict() | {"check": at_design_gravity(chosen.check(n), chosen.params.g)},
+    return {"objective": chosen.as_dict() | {"check": chosen.check(n)},
             "objectives": rows}
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -153,7 +155,8 @@ def test_base_table_round_trips_through_a_parameter_file(tmp_path):
     with pytest.raises(ParamsError) as exc:
         Arm.from_file(path)
     assert "free fall" in _one_line(exc)
-    path.write_text("g = 0.0\n[base]\nmass = 100.0\n")
+    save_params(dataclasses.replace(TABLE_I, g=0.0), path)
+    path.write_text(path.read_text() + "[base]\nmass = 100.0\n")
     with pytest.raises(ParamsError) as exc:
         load_design(path)
     assert "inertia" in _one_line(exc)

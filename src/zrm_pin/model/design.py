@@ -67,40 +67,6 @@ CONDITIONS = (
 #: Largest ``|A lc - r|`` of a solution, relative to the size of the system's terms.
 BALANCE_RTOL = 1e-9
 
-#: The gravity magnitude [m/s^2] at which :func:`~zrm_pin.model.robot.check_balance` measures the gravity torques,
-#: whatever the robot's own g.
-CHECK_GRAVITY = 9.81
-
-
-def at_design_gravity(check: dict[str, Any], g: float) -> dict[str, Any]:
-    """Return a balance check (:func:`~zrm_pin.model.robot.check_balance`) with its gravity torque at the design's g.
-
-    The gravity torques are linear in g, so the check's ``max_gravity_torque`` (at :data:`CHECK_GRAVITY`) scales
-    to any g exactly; the CM offset ``max_cm_offset`` is what a balanced design keeps zero whatever g is.
-
-    Args:
-        check: The check's figures.
-        g: The design's gravity magnitude [m/s^2] (0 in space).
-
-    Returns:
-        ``check`` with ``g`` [m/s^2] and ``max_gravity_torque_at_g`` [N m] added.
-    """
-    return check | {"g": float(g), "max_gravity_torque_at_g": float(check["max_gravity_torque"]) * g / CHECK_GRAVITY}
-
-
-def gravity_check_text(check: dict[str, Any]) -> str:
-    """Return what a check (:func:`at_design_gravity`) says of gravity: the largest torque at the design's g.
-
-    At ``g = 0`` the gravity torques are zero by construction; the text says so and points at the CM offset,
-    the figure that holds for any g (the torque it would give at :data:`CHECK_GRAVITY` is stated beside it).
-    """
-    g = check["g"]
-    if g == 0:
-        return (f"max |G| 0 N m at g = 0 m/s^2 (zero by construction; the CM offset is the balance that holds for "
-                f"any g: it gives {check['max_gravity_torque']:.3e} N m at g = {CHECK_GRAVITY:g} m/s^2)")
-    return f"max |G| {check['max_gravity_torque_at_g']:.3e} N m at g = {g:g} m/s^2"
-
-
 def balance_system(p: Params) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Return ``(A, r)`` of Eq. (10): ``A lc = r`` [A in kg or kg m/m, r in kg m].
 

@@ -59,16 +59,15 @@ from ..errors import ParamsError
 from .analytic import mass_matrix_diagonal
 from .design import (
     CONDITIONS,
-    at_design_gravity,
     balance_residual,
     condition_text,
-    gravity_check_text,
     links_text,
     solve_balance,
     unmet_conditions,
 )
 from .hardware import Payload
 from .parameters import MAX_MAGNITUDE, Params, shown_exactly
+from .robot import check_balance, gravity_check_text
 
 if TYPE_CHECKING:
     from ..arm import Arm
@@ -323,9 +322,8 @@ class Rebalanced:
             (six rows [kg m]), ``unloaded_residual`` (the re-balanced links without the payload, [kg m]),
             ``lambda_before``, ``lambda_after``, ``penalty`` (:meth:`penalty`), ``check`` (Pinocchio's
             :func:`~zrm_pin.model.robot.check_balance` on the loaded re-balanced robot, with its gravity torque at
-            the design's g: :func:`~zrm_pin.model.design.at_design_gravity`), ``params``.
+            the arm's g too), ``params``.
         """
-        from .robot import check_balance
 
         return {
             "payload": None if self.payload is None else self.payload.as_dict(),
@@ -339,7 +337,7 @@ class Rebalanced:
             "unloaded_residual": balance_residual(self.params).tolist(),
             "lambda_before": self.original.lam.tolist(), "lambda_after": self.arm.lam.tolist(),
             "penalty": self.penalty(),
-            "check": at_design_gravity(check_balance(self.arm.robot, n), self.params.g),
+            "check": check_balance(self.arm.robot, n),
             "params": self.params.as_dict(),
         }
 

@@ -439,6 +439,11 @@ def load_robot(source: Params | str | os.PathLike[str] | None = None, gravity: f
 
 
 
+#: The gravity magnitude [m/s^2] at which :func:`check_balance` measures the gravity torques, whatever the
+#: robot's own g (so that a design for space is checked too).
+CHECK_GRAVITY = 9.81
+
+
 def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float | int]:
     """Check a design with Pinocchio on random configurations.
 
@@ -458,8 +463,10 @@ def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float
     Returns:
         ``configurations``; ``max_off_diagonal`` [kg m^2];
         ``max_diagonal_change`` (largest change of any h_ii from its value at
-        q = 0) [kg m^2]; ``max_gravity_torque`` [N m] (at g = 9.81 m/s^2
-        along -y whatever the robot's gravity); ``max_cm_offset`` [m];
+        q = 0) [kg m^2]; ``max_gravity_torque`` [N m] (at :data:`CHECK_GRAVITY`
+        along -y whatever the robot's gravity); ``g``, the robot's own gravity
+        [m/s^2], and ``max_gravity_torque_at_g`` [N m] there (gravity torques are
+        linear in g); ``max_cm_offset`` [m];
         ``max_plane_variation``: the largest ``|k(q) / k1(q) - lambda|`` [-], the
         plane normal at a configuration against ``lambda``, the normal of the
         mean momentum row (:meth:`Robot.mean_momentum_row`).
@@ -481,7 +488,7 @@ def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float
     k0 = robot.mean_momentum_row()
     lam = k0 / k0[0]
     saved = robot.model.gravity.linear.copy()
-    robot.model.gravity.linear = np.array([0.0, -9.81, 0.0])
+    robot.model.gravity.linear = np.array([0.0, -CHECK_GRAVITY, 0.0])
     off = diag = grav = cm = plane = 0.0
     try:
         for q in qs:
@@ -494,5 +501,20 @@ def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float
             plane = max(plane, float(np.abs(k / k[0] - lam).max()))
     finally:
         robot.model.gravity.linear = saved
+    g = float(np.linalg.norm(saved))
     return {"configurations": n, "max_off_diagonal": off, "max_diagonal_change": diag,
-            "max_gravity_torque": grav, "max_cm_offset": cm, "max_plane_variation": plane}
+            "max_gravity_torque": grav, "g": g, "max_gravity_torque_at_g": grav * g / CHECK_GRAVITY,
+            "max_cm_offset": cm, "max_plane_variation": plane}
+
+
+def gravity_check_text(check: dict[str, float | int]) -> str:
+    """Return what a balance check (:func:`check_balance`) says of gravity: the largest torque at the robot's g.
+
+    At ``g = 0`` the gravity torques are zero by construction; the text says so and points at the CM offset,
+    the figure that holds for any g (the torque it would give at :data:`CHECK_GRAVITY` is stated beside it).
+    """
+    g = check["g"]
+    if g == 0:
+        return (f"max |G| 0 N m at g = 0 m/s^2 (zero by construction; the CM offset is the balance that holds for "
+                f"any g: it gives {check['max_gravity_torque']:.3e} N m at g = {CHECK_GRAVITY:g} m/s^2)")
+    return f"max |G| {check['max_gravity_torque_at_g']:.3e} N m at g = {g:g} m/s^2"
