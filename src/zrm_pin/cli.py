@@ -11,7 +11,11 @@ written in place); ``zrm reproduce`` builds its folder beside the target and swa
 
 Signals: SIGINT (Ctrl-C), SIGTERM and SIGHUP end any command, also during start-up, with one line
 ``zrm: interrupted (SIGTERM)`` on stderr and status 128 + the signal number (130, 143, 129), and
-leave no temporary file or folder: a write or a swap under way is finished or undone first.
+leave no temporary file or folder: a write or a swap under way is finished or undone first. The
+first signal is recorded (:func:`zrm_pin.files.interrupt`): where its exception is lost (raised in a
+garbage-collector or weakref callback, caught by a library), the next check point (a batch of a
+Dask map, a section of ``zrm reproduce``, any write, the output's commit) ends the command, so
+nothing is written or printed once a signal has arrived.
 
 This module imports only the standard library until :func:`main` has installed its signal
 handlers; the command's modules (numpy, Pinocchio, ...) are imported after.
@@ -30,7 +34,7 @@ from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
 from .errors import InputFileError, ParamsError, PlanningError, ZrmError
-from .files import check_outputs, interrupt, os_reason, output_batch, write_atomic
+from .files import check_interrupt, check_outputs, clear_interrupt, interrupt, os_reason, output_batch, write_atomic
 
 if TYPE_CHECKING:
     from .arm import Arm
@@ -63,12 +67,18 @@ class Interrupted(KeyboardInterrupt):
 
 
 class _Signals:
-    """The signal handlers of one run of :func:`main`; the first signal is kept even if caught on the way."""
+    """The signal handlers of one run of :func:`main`; the first signal is kept even if caught on the way.
+
+    While they are installed, an exception Python cannot raise (in a garbage-collector or weakref callback,
+    see :data:`sys.unraisablehook`) is not printed when it is the interruption or comes after it: the command
+    ends on the recorded signal with its one line.
+    """
 
     def __init__(self) -> None:
         self.first: int | None = None
         self.closing = False
         self._old: dict[int, Any] = {}
+        self._old_hook: Callable[[Any], object] | None = None
 
     def _handle(self, signum: int, frame: object) -> None:
         if self.closing:  # the command has ended and is saying so: nothing more to stop
@@ -77,17 +87,30 @@ class _Signals:
             self.first = signum
         interrupt(Interrupted(signum))
 
+    def _unraisable(self, unraisable: Any) -> None:
+        if self.first is not None or isinstance(unraisable.exc_value, Interrupted):
+            return  # the interruption, or what it broke on its way: the command ends on the recorded signal
+        if self._old_hook is not None:
+            self._old_hook(unraisable)
+
     def install(self) -> None:
+        clear_interrupt()
         for sig in SIGNALS:
             with contextlib.suppress(ValueError, OSError):  # not the main thread: leave the handlers alone
                 self._old[sig] = signal.signal(sig, self._handle)
+        if self._old:
+            self._old_hook, sys.unraisablehook = sys.unraisablehook, self._unraisable
 
     def restore(self, for_good: bool) -> None:
-        """Put the old handlers back; ``for_good`` (the process is about to exit): ignore the signals."""
+        """Put the old handlers back; ``for_good`` (the process is about to exit): ignore the signals (and keep
+        quiet what an interruption leaves to the interpreter's exit)."""
         self.closing = True
         for sig, old in self._old.items():
             with contextlib.suppress(ValueError, OSError, TypeError):
                 signal.signal(sig, signal.SIG_IGN if for_good else old)
+        if self._old_hook is not None and not for_good:
+            sys.unraisablehook, self._old_hook = self._old_hook, None
+        clear_interrupt()
 
 
 def _say(line: str) -> None:
@@ -105,7 +128,9 @@ def _silence_stdout() -> None:
 
 
 def _print(text: str) -> None:
-    """Print ``text`` on stdout and flush it; an unwritable stdout (a full disk) is a one-line error."""
+    """Print ``text`` on stdout and flush it (not once a signal has arrived); an unwritable stdout (a full disk) is
+    a one-line error."""
+    check_interrupt()
     try:
         print(text, flush=True)
     except BrokenPipeError:
@@ -677,8 +702,9 @@ def _cmd_sweep(args: argparse.Namespace) -> None:
             result = sweep(space, args.n, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
                            progress=progress)
         written = result.write_into(build, args.write_best)
+        text = result.text()  # before the folder is swapped in: a summary that fails leaves no folder
     summary = result.summary() | {"out": args.out, "written": written}
-    _emit(args, summary, result.text() + f"\nwrote {', '.join(written)} to {args.out}")
+    _emit(args, summary, text + f"\nwrote {', '.join(written)} to {args.out}")
 
 
 def _add_scheduler(p: argparse.ArgumentParser, what: str) -> None:

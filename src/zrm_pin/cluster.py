@@ -8,8 +8,9 @@ one item takes milliseconds to a second and a Dask task costs about a millisecon
   each, every socket bound to 127.0.0.1 only, with no dashboard (the scheduler's HTTP server answers health
   checks only, on a free loopback port); it is shut down when the engine closes, also on Ctrl-C;
 * ``scheduler="tcp://HOST:PORT"``: an existing Dask cluster (a scheduler and workers started with Dask's own
-  ``dask scheduler`` / ``dask worker`` commands); an address that does not answer within ``timeout`` seconds
-  is a one-line :class:`ClusterError`, not a hang.
+  ``dask scheduler`` / ``dask worker`` commands); an address that is not one (an IPv4 address with a number
+  above 255, a malformed name) or whose host name does not resolve is a one-line :class:`ClusterError` at
+  once, and one that does not answer within ``timeout`` seconds is one too, not a hang.
 
 Whatever the place, :meth:`Engine.map` returns one result per item in the items' order, each computed by the
 same function from the same inputs alone, so that the results are bit-identical for one worker, ``K`` workers
@@ -19,12 +20,19 @@ its one line), not the end of the run; a worker process that dies takes its batc
 the same way.
 
 Worker processes of a local cluster ignore Ctrl-C (the terminal sends it to the whole process group): the
-parent handles it, cancels what has not run and shuts the cluster down.
+parent handles it, cancels what has not run and shuts the cluster down. Signals: a local cluster starts and
+shuts down whole (an interruption waits for the end of either, :func:`zrm_pin.files.uninterrupted`, so that
+Dask's exit hook never finds a cluster half made), multiprocessing's resource tracker is started with
+SIGHUP blocked (a terminal's hang-up, sent to the whole process group, would end it, and the tracker started
+again in its place would print a KeyError for each semaphore it never saw), Dask's logs stay silent, even at
+CRITICAL, while an engine is open, and :meth:`Engine.map` stops between batches once a signal has arrived
+(:func:`zrm_pin.files.check_interrupt`), even one whose exception a callback swallowed.
 """
 
 from __future__ import annotations
 
 import contextlib
+import ipaddress
 import logging
 import os
 import re
@@ -37,6 +45,7 @@ from typing import Any
 
 from ._checks import count, finite, shown
 from .errors import ZrmError
+from .files import check_interrupt, uninterrupted
 
 __all__ = ["CONNECT_TIMEOUT", "MAX_BATCH", "MAX_TIMEOUT", "MAX_WORKERS", "WARM_MODULES", "ClusterError", "Engine",
            "Failed", "dask_setup", "local_cores", "progress_bar", "run_batch"]
@@ -58,6 +67,14 @@ _ADDRESS = re.compile(r"^(tcp|tls)://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,
 
 #: The loggers of Dask quieted while an engine is open (their warnings would outlive a one-line error).
 _LOGGERS = ("distributed", "dask")
+
+#: The level Dask's loggers are set to while an engine is open: above CRITICAL, so that nothing is printed (a
+#: scheduler that outlives its client for a moment at an interruption logs CRITICAL with a traceback).
+_SILENT = logging.CRITICAL + 10
+
+#: A host name: dot-separated labels of letters, digits, hyphens and underscores, none starting or ending with a
+#: hyphen, at most 253 characters.
+_HOST_LABEL = re.compile(r"^(?!-)[A-Za-z0-9_-]{1,63}(?<!-)$")
 
 
 class ClusterError(ZrmError, RuntimeError):
@@ -129,7 +146,7 @@ def dask_setup(worker: Any = None) -> None:
     SIGTERM and SIGHUP end the worker without a traceback, and Dask's logs stay quiet (a worker outliving its
     scheduler for a moment at shut-down is no news; an item's error comes back as its :class:`Failed`)."""
     for name in _LOGGERS:
-        logging.getLogger(name).setLevel(logging.CRITICAL)
+        logging.getLogger(name).setLevel(_SILENT)
     with contextlib.suppress(ValueError, OSError):  # not the main thread: leave the handlers alone
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         for sig in (signal.SIGTERM, signal.SIGHUP):
@@ -159,7 +176,7 @@ def progress_bar(desc: str, unit: str, enabled: bool | None = None) -> Iterator[
 
 
 def _address(value: object) -> str:
-    """Return a scheduler address checked for its form (``tcp://HOST:PORT``)."""
+    """Return a scheduler address checked for its form (``tcp://HOST:PORT``, HOST an IP address or a name)."""
     if not isinstance(value, str):
         raise ClusterError(f"scheduler = {shown(value)} is not an address; give tcp://HOST:PORT (the address a "
                            "`dask scheduler` prints)")
@@ -168,7 +185,74 @@ def _address(value: object) -> str:
     if match is None or not 1 <= int(match.group(3)) <= 65535:
         raise ClusterError(f"scheduler = {shown(value)} is not an address; give tcp://HOST:PORT with a port from 1 "
                            "to 65535 (the address a `dask scheduler` prints)")
+    problem = _host_problem(match.group(2))
+    if problem:
+        raise ClusterError(f"scheduler = {shown(value)} is not an address: {problem}; give tcp://HOST:PORT (the "
+                           "address a `dask scheduler` prints)")
     return text
+
+
+def _host_problem(host: str) -> str:
+    """Return what is wrong with the HOST of an address (``""``: nothing): an IP address or a host name."""
+    if host.startswith("["):
+        try:
+            ipaddress.IPv6Address(host[1:-1])
+        except ValueError:
+            return f"{host} is not an IPv6 address"
+        return ""
+    if re.fullmatch(r"[0-9.]+", host):  # all digits and dots: an IPv4 address or nothing
+        try:
+            ipaddress.IPv4Address(host)
+        except ValueError:
+            return f"{host} is not an IPv4 address (four numbers from 0 to 255)"
+        return ""
+    name = host[:-1] if host.endswith(".") else host
+    if len(name) > 253 or not all(_HOST_LABEL.match(label) for label in name.split(".")):
+        return f"{shown(host)} is not a host name (labels of letters, digits and hyphens, 1 to 63 characters each)"
+    return ""
+
+
+def _resolve(address: str) -> None:
+    """Raise one line when the host of ``address`` (a checked ``tcp://HOST:PORT``) does not resolve."""
+    import socket
+
+    match = _ADDRESS.match(address)
+    assert match is not None  # checked by _address
+    host = match.group(2).strip("[]")
+    try:
+        socket.getaddrinfo(host, int(match.group(3)), type=socket.SOCK_STREAM)
+    except (socket.gaierror, UnicodeError) as exc:
+        raise ClusterError(f"the host {host} of the scheduler address {address} does not resolve "
+                           f"({_one_line(exc)}); check the name, or give the scheduler's IP address") from None
+
+
+@contextlib.contextmanager
+def _blocked(*signals: signal.Signals) -> Iterator[None]:
+    """Block ``signals`` in this thread for the block (where the system can): the threads it starts and the
+    processes they start begin with them blocked; one that comes meanwhile is delivered at the end."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, set(signals))
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def _start_resource_tracker() -> None:
+    """Start multiprocessing's resource tracker (if it does not run yet) with SIGHUP blocked in it.
+
+    The worker processes' semaphores are registered with it. It ignores SIGINT and SIGTERM itself, but a
+    terminal's hang-up would end it; the tracker then started in its place would print a KeyError traceback
+    for every semaphore the first one registered.
+    """
+    if os.name != "posix":
+        return
+    from multiprocessing import resource_tracker
+
+    with _blocked(signal.SIGHUP):
+        resource_tracker.ensure_running()
 
 
 class Engine:
@@ -249,6 +333,7 @@ class Engine:
         self._quiet()
         try:
             if self.scheduler is not None:
+                _resolve(self.scheduler)
                 self._client = self._connect(Client)
                 try:
                     self._client.wait_for_workers(1, timeout=self.timeout)
@@ -258,8 +343,13 @@ class Engine:
                 info = self._client.scheduler_info(n_workers=-1)
                 self._workers = max(1, sum(int(w.get("nthreads", 1)) for w in info.get("workers", {}).values()))
             else:
-                self._cluster = self._local_cluster()
-                self._client = Client(self._cluster, set_as_default=False)
+                _start_resource_tracker()
+                # whole or not at all (a cluster half made would be closed by Dask's exit hook, with tracebacks),
+                # and its threads and worker processes start with Ctrl-C blocked: the terminal sends it to the
+                # whole process group, and it is this process's to handle
+                with uninterrupted(), _blocked(signal.SIGINT):
+                    self._cluster = self._local_cluster()
+                    self._client = Client(self._cluster, set_as_default=False)
             self._client.run(_warm)
         except BaseException:
             self.close()
@@ -287,7 +377,7 @@ class Engine:
             return LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                                 scheduler_port=0, dashboard_address=None, worker_dashboard_address=None,
                                 scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
-                                silence_logs=logging.CRITICAL, preload=[__name__])
+                                silence_logs=_SILENT, preload=[__name__])
         except (OSError, TimeoutError, RuntimeError) as exc:
             raise ClusterError(f"the local Dask cluster of {self.workers} workers did not start "
                                f"({_one_line(exc)}); in a script, put the work under `if __name__ == "
@@ -295,19 +385,21 @@ class Engine:
                                "workers or workers=1") from None
 
     def close(self) -> None:
-        """Disconnect from the scheduler, or shut the local cluster down (its worker processes end)."""
+        """Disconnect from the scheduler, or shut the local cluster down (its worker processes end); a signal
+        meanwhile waits for the end (see :func:`zrm_pin.files.uninterrupted`)."""
         client, cluster, self._client, self._cluster = self._client, self._cluster, None, None
-        try:
-            if client is not None:
-                with contextlib.suppress(Exception):
-                    client.close(timeout=self.timeout)
-            if cluster is not None:
-                with contextlib.suppress(Exception):
-                    cluster.close(timeout=max(self.timeout, 10.0))
-        finally:
-            for name, level in self._levels.items():
-                logging.getLogger(name).setLevel(level)
-            self._levels = {}
+        with uninterrupted():
+            try:
+                if client is not None:
+                    with contextlib.suppress(Exception):
+                        client.close(timeout=self.timeout)
+                if cluster is not None:
+                    with contextlib.suppress(Exception):
+                        cluster.close(timeout=max(self.timeout, 10.0))
+            finally:
+                for name, level in self._levels.items():
+                    logging.getLogger(name).setLevel(level)
+                self._levels = {}
 
     def _quiet(self) -> None:
         """Quiet Dask's loggers while the engine is open (what goes wrong reaches the caller as a ClusterError or
@@ -315,7 +407,7 @@ class Engine:
         for name in _LOGGERS:
             log = logging.getLogger(name)
             self._levels.setdefault(name, log.level)
-            log.setLevel(logging.CRITICAL)
+            log.setLevel(_SILENT)
 
     # -- run ----------------------------------------------------------------------------------------------
     def map(self, func: Callable[[Any, Any], Any], shared: Any, items: Sequence[Any], *, batch: int = 8,
@@ -344,8 +436,10 @@ class Engine:
         batches = [indexed[k:k + size] for k in range(0, len(indexed), size)]
         results: list[Any] = [None] * len(indexed)
         done = 0
+        check_interrupt()
         with contextlib.closing(self._batches(func, shared, batches)) as outs:
             for out in outs:
+                check_interrupt()  # a signal whose exception was lost on the way (in a callback) stops here
                 for index, value in out:
                     results[index] = value
                 done += len(out)

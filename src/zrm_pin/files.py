@@ -18,7 +18,14 @@ temporary name it takes too.
 
 Signals: a handler (the command line installs one for SIGINT, SIGTERM and SIGHUP) calls
 :func:`interrupt`; inside a write, a rename or a folder swap the interruption waits until that step is
-done or undone, so a signal never leaves a temporary file or folder behind.
+done or undone, so a signal never leaves a temporary file or folder behind. The first interruption is
+also recorded: :func:`check_interrupt` raises it again, and every write, every commit of a batch and
+every folder swap calls it first, so an interruption that some code caught and ignored on the way (a
+garbage-collector callback, a library's ``except``) still stops the command before it writes anything.
+
+Temporary names carry the process id and a tag of the host (``.<name>.<pid>.<host>.<random>.part``):
+a run that a SIGKILL ended leaves its temporary files and folders, and a later write beside the same
+target removes those of a process of this host that no longer runs (and nothing else).
 
 JSON (:func:`json_text`) is always valid JSON: a non-finite number (inf, -inf, nan) is written as
 ``null``.
@@ -32,6 +39,7 @@ import io
 import json
 import math
 import os
+import re
 import secrets
 import shutil
 import stat
@@ -50,8 +58,12 @@ if TYPE_CHECKING:
 #: Longest file name [bytes] assumed when the file system does not say (Linux, macOS, Windows: 255).
 NAME_MAX = 255
 
-#: Bytes a temporary name adds to the part of the target's name it keeps: "." + "." + 8 random + ".part".
-_TEMP_EXTRA = 15
+#: Bytes a temporary name adds to the part of the target's name it keeps:
+#: "." + "." + the pid (at most 10 digits) + "." + the host tag (6) + "." + 8 random + ".part".
+_TEMP_EXTRA = 33
+
+#: Characters of the host tag in a temporary name.
+_HOST_TAG = 6
 
 #: Longest path shown whole in a message [characters]; a longer one is shown by its ends.
 _SHOWN_PATH = 120
@@ -68,17 +80,50 @@ class _Hold(threading.local):
 _HOLD = _Hold()
 
 
+class _Arrived:
+    """For the whole process: the first interruption since :func:`clear_interrupt` (None: none came)."""
+
+    first: BaseException | None = None
+
+
 def interrupt(exc: BaseException) -> None:
-    """Raise ``exc`` now, or, inside a write, rename or folder swap, as soon as that step is done.
+    """Record ``exc`` and raise it now, or, inside a write, rename or folder swap, as soon as that step is done.
 
     Signal handlers call this (see :func:`zrm_pin.cli.main`); the step under way then completes, or
-    is undone, before ``exc`` is raised, and no temporary file or folder is left behind.
+    is undone, before ``exc`` is raised, and no temporary file or folder is left behind. The first
+    ``exc`` is kept: :func:`check_interrupt` raises it again until :func:`clear_interrupt`.
     """
+    if _Arrived.first is None:
+        _Arrived.first = exc
     if _HOLD.depth:
         if _HOLD.pending is None:
             _HOLD.pending = exc
         return
     raise exc
+
+
+def check_interrupt() -> None:
+    """Raise the first interruption recorded by :func:`interrupt`, if one came.
+
+    The one check point of interruptions: work that proceeds step by step (the batches of a Dask map, the
+    sections of ``zrm reproduce``) calls it between steps, and every write and commit of an output calls it
+    first, so that nothing is written once a signal has arrived, even one whose exception was caught and
+    ignored where it was raised.
+    """
+    exc = _Arrived.first
+    if exc is not None:
+        raise exc.with_traceback(None)
+
+
+def clear_interrupt() -> None:
+    """Forget the interruption recorded by :func:`interrupt` (a new command starts)."""
+    _Arrived.first = None
+
+
+def uninterrupted() -> contextlib.AbstractContextManager[None]:
+    """Return a context in which interruptions wait (see :func:`interrupt`): a step that must finish whole (a
+    local Dask cluster starting or shutting down) runs in it, and the first interruption is raised at its end."""
+    return _held()
 
 
 @contextlib.contextmanager
@@ -233,19 +278,29 @@ def check_outputs(outputs: Mapping[str, str | os.PathLike[str] | None]) -> dict[
 
     Raises:
         InputFileError: An output cannot be written (see :func:`check_writable`), or two name the
-            same file (after following links; a character device may take several).
+            same file (after following symbolic links, or hard links of one file; a character
+            device may take several).
     """
-    seen: dict[Path, str] = {}
+    seen: dict[object, str] = {}
     checked: dict[str, Path] = {}
     for name, path in outputs.items():
         if path is None:
             continue
         target, kind = _target(path)
-        if kind != "device" and target in seen:
-            raise InputFileError(str(path), f"{seen[target]} and {name} name the same file {_shown(path)}; give each "
-                                            "output its own path")
-        seen[target] = name
         checked[name] = Path(path)
+        if kind == "device":
+            continue
+        keys: list[object] = [target]
+        with contextlib.suppress(OSError):  # an existing file: also its device and inode (a hard link is one file)
+            st = os.stat(target)
+            keys.append((st.st_dev, st.st_ino))
+        for key in keys:
+            if key in seen:
+                raise InputFileError(str(path), f"{seen[key]} and {name} name the same file {_shown(path)}"
+                                                f"{' (hard links of one file)' if isinstance(key, tuple) else ''}; "
+                                                "give each output its own path")
+        for key in keys:
+            seen[key] = name
     return checked
 
 
@@ -256,10 +311,70 @@ def _umask() -> int:
     return mask
 
 
-def _temp_prefix(name: str, folder: Path) -> str:
+def _temp_stem(name: str, folder: Path) -> str:
     """Return ``.<the start of name>.``, short enough that a temporary name fits the file system."""
     keep = max(_name_max(folder) - _TEMP_EXTRA, 0)
     return "." + os.fsencode(name)[:keep].decode("utf-8", "ignore") + "."
+
+
+def _host_tag() -> str:
+    """Return the tag of this host in temporary names (the start of a hash of its name)."""
+    import hashlib
+    import socket
+
+    return hashlib.sha256(socket.gethostname().encode("utf-8", "surrogateescape")).hexdigest()[:_HOST_TAG]
+
+
+def _temp_prefix(name: str, folder: Path) -> str:
+    """Return ``.<the start of name>.<pid>.<host tag>.``: the start of this process's temporary names."""
+    return f"{_temp_stem(name, folder)}{os.getpid()}.{_host_tag()}."
+
+
+#: What follows the stem in a temporary name: the pid, the host tag, 8 random characters, the kind.
+_TEMP_TAIL = re.compile(rf"(\d{{1,10}})\.([0-9a-f]{{{_HOST_TAG}}})\.[a-z0-9_]{{8}}\.(part|old|tmp)")
+
+
+def _gone(pid: int) -> bool:
+    """Return True when no process ``pid`` runs on this host (one of another user counts as running)."""
+    if pid == os.getpid() or pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    except OSError:
+        return False
+    return False
+
+
+def _remove_stale(target: Path) -> None:
+    """Remove the temporary files and folders that ended runs left beside ``target``.
+
+    Only entries this module names for ``target`` (:func:`_temp_prefix`), of this host, owned by this
+    user, whose process no longer runs, and of the kind the name says (a ``.part`` folder, a ``.tmp``
+    file, a ``.old`` file or folder); anything else is left alone.
+    """
+    stem, host, uid = _temp_stem(target.name, target.parent), _host_tag(), os.geteuid()
+    try:
+        entries = list(os.scandir(target.parent))
+    except OSError:
+        return
+    for entry in entries:
+        match = _TEMP_TAIL.fullmatch(entry.name, len(stem)) if entry.name.startswith(stem) else None
+        if match is None or match.group(2) != host or not _gone(int(match.group(1))):
+            continue
+        try:
+            st = entry.stat(follow_symlinks=False)
+        except OSError:
+            continue
+        kind, folder, regular = match.group(3), stat.S_ISDIR(st.st_mode), stat.S_ISREG(st.st_mode)
+        if st.st_uid != uid or not (folder if kind == "part" else regular if kind == "tmp" else folder or regular):
+            continue
+        with contextlib.suppress(OSError):
+            if folder:
+                shutil.rmtree(entry.path)
+            else:
+                os.unlink(entry.path)
 
 
 def _write_temp(target: Path, raw: bytes, given: str) -> Path:
@@ -348,9 +463,11 @@ class _Batch:
         done: list[tuple[Path, bool, Path | None]] = []  # target, whether it existed, a link to its old content
         with _held():
             try:
+                check_interrupt()
                 for device, raw, given in self.devices:
                     _write_device(device, raw, given)
                 for target, (tmp, given) in list(self.files.items()):
+                    check_interrupt()  # a signal during the renames: the ones done are undone
                     existed, backup = target.exists(), _link_aside(target)
                     try:
                         _replace(tmp, target, given)
@@ -404,7 +521,8 @@ def output_batch() -> Iterator[None]:
     Inside the block each write makes its temporary file (a device's bytes are kept) and returns;
     when the block ends without an error, the devices are written and the files renamed into
     place, with interruptions held; on an error or a signal nothing is written, and no temporary
-    file is left. One file written twice is refused. A block inside another joins the outer one.
+    file is left (a signal during the renames undoes those done). One file written twice is
+    refused. A block inside another joins the outer one.
     """
     if _CURRENT.batch is not None:
         yield
@@ -413,6 +531,7 @@ def output_batch() -> Iterator[None]:
     try:
         yield
         _CURRENT.batch = None
+        check_interrupt()
         batch.commit()
     except BaseException:
         _CURRENT.batch = None
@@ -426,7 +545,9 @@ def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
     """Write a file whole: a regular file through a temporary file and a rename, a device in place.
 
     The old content of the file stays intact until the new one is complete; on any failure or
-    signal no temporary file is left. Inside :func:`output_batch` the rename waits for the batch.
+    signal no temporary file is left, and once a signal has arrived (:func:`check_interrupt`) the
+    file is not written: a signal before the rename leaves the old content, one during the rename
+    lets it finish. Inside :func:`output_batch` the rename waits for the batch.
 
     Returns:
         ``path``.
@@ -435,6 +556,7 @@ def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
         InputFileError: The path may not be written (see :func:`check_writable`), or writing failed
             (no space left on device, ...).
     """
+    check_interrupt()
     given = _as_text(path, "output")
     raw = data.encode("utf-8") if isinstance(data, str) else bytes(data)
     target, kind = _target(given)
@@ -449,10 +571,16 @@ def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
         if batch is not None and target in batch.files:
             raise InputFileError(given, f"{_shown(given)} is written twice by one command; give each output its own "
                                         "path")
+        _remove_stale(target)
         tmp = _write_temp(target, raw, given)
         if batch is not None:
             batch.files[target] = (tmp, given)
         else:
+            try:
+                check_interrupt()
+            except BaseException:
+                tmp.unlink(missing_ok=True)
+                raise
             _replace(tmp, target, given)
     return Path(given)
 
@@ -543,9 +671,10 @@ def atomic_folder(path: str | os.PathLike[str], replaceable: Collection[str], wh
     ``path`` may be a new name, an empty folder, or a folder that holds only files named in
     ``replaceable`` (an older build): that one stays intact until the new build is complete, then is
     replaced. Anything else is refused before the build starts. The temporary folder is hidden,
-    named ``.<name>.<random>.part``; on an error or a signal it is removed (a killed process
-    leaves it, and its name says it is incomplete). Two builds into the same folder at once both
-    succeed, and the folder is one of them, whole.
+    named ``.<name>.<pid>.<host>.<random>.part``; on an error or a signal it is removed, and it is
+    not swapped in once a signal has arrived (:func:`check_interrupt`). A killed process leaves it;
+    the next build beside the same target removes it (see :func:`_remove_stale`). Two builds into
+    the same folder at once both succeed, and the folder is one of them, whole.
 
     Args:
         path: The folder to build.
@@ -559,9 +688,11 @@ def atomic_folder(path: str | os.PathLike[str], replaceable: Collection[str], wh
         InputFileError: ``path`` may not be replaced, its parent is missing or not writable, or the
             swap failed.
     """
+    check_interrupt()
     target = _folder_target(path, replaceable, what)
     given = _as_text(path, what)
     with _held():
+        _remove_stale(target)
         try:
             build = Path(tempfile.mkdtemp(dir=target.parent, prefix=_temp_prefix(target.name, target.parent),
                                           suffix=".part"))
@@ -570,6 +701,7 @@ def atomic_folder(path: str | os.PathLike[str], replaceable: Collection[str], wh
     try:
         yield build
         with _held():
+            check_interrupt()
             _swap_in(build, target, replaceable, given, what)
     except BaseException:
         with _held():

@@ -23,7 +23,7 @@ from tqdm import tqdm
 from .arm import Arm
 from .cases import CASES, PAPER_B, PAPER_DURATION, POINT_A, POINT_B, Case, build_case
 from .errors import ChoiceError
-from .files import atomic_folder, csv_text, json_text, write_atomic
+from .files import atomic_folder, check_interrupt, csv_text, json_text, write_atomic
 from .model.design import balance_residual, solve_balance
 from .model.parameters import TABLE_I, Params
 from .model.robot import check_balance, load_robot
@@ -254,9 +254,11 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool | s
     Writes into ``out_dir`` the figures of :data:`FIGURES`, ``motion_<case>.html`` (one animated page
     per case, exact design, when ``html``), ``summary.json`` and ``report.md`` (which embeds the
     figures): the names of :func:`report_files`. The report is built in a hidden temporary folder
-    beside ``out_dir`` (``.<name>.<random>.part``) and swapped in whole when it is complete, so an
-    error or a signal leaves ``out_dir`` as it was (an older report stays intact) and no partial
-    folder behind (see :func:`zrm_pin.files.atomic_folder`). Two runs give byte-identical files.
+    beside ``out_dir`` (``.<name>.<pid>.<host>.<random>.part``) and swapped in whole when it is
+    complete, so an error or a signal leaves ``out_dir`` as it was (an older report stays intact)
+    and no partial folder behind; a signal ends the build at the next section even where its
+    exception was lost, and one that a SIGKILL left is removed by the next build (see
+    :func:`zrm_pin.files.atomic_folder`). Two runs give byte-identical files.
 
     Args:
         out_dir: Report folder: a new name (its parent must exist), an empty folder, or an older
@@ -281,13 +283,15 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool | s
 
 @contextlib.contextmanager
 def _progress(progress: bool | str, total: int) -> Iterator[Callable[[str], None]]:
-    """Yield ``step(label)``, which advances a progress bar on stderr (drawn as ``progress`` says)."""
+    """Yield ``step(label)``, which advances a progress bar on stderr (drawn as ``progress`` says), and ends the
+    build when a signal has arrived (:func:`~zrm_pin.files.check_interrupt`)."""
     terminal = sys.stderr.isatty() if hasattr(sys.stderr, "isatty") else False
     drawn = progress is True or (progress == "auto" and terminal)
     try:
         with tqdm(total=total, desc="zrm reproduce", unit="step", disable=not drawn, leave=False) as bar:
 
             def step(label: str) -> None:
+                check_interrupt()
                 bar.set_postfix_str(label)
                 bar.update()
 

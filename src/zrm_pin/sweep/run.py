@@ -210,7 +210,7 @@ class SweepResult:
             "best": self.best(),
             "base": {"index": 0, **{k: _plain(self.rows[0][k]) for k in ("area", "added_inertia", "duration",
                                                                            "inertia_ratio", "added_mass")},
-                     **self.base_position()},
+                     **self.base_position(), "reason": self.rows[0]["reason"] or None},
             "reasons": _reasons(self.rows),
         }
 
@@ -222,10 +222,13 @@ class SweepResult:
                  f"{self.seed}, on {self.engine}: {s['feasible']} feasible, {self.wall_s:.4g} s "
                  f"({s['designs_per_s'] or 0:.4g} designs/s)"]
         for name, idx in s["pareto"].items():
-            lines.append(f"  front {name.replace('_', ' ')}: {len(idx)} design{'s' if len(idx) != 1 else ''}: "
-                         + ", ".join(str(i) for i in idx[:12]) + (" ..." if len(idx) > 12 else ""))
-        lines.append(f"  design 0 (the base design): area {base['area']:.4g} m^2, added inertia "
-                     f"{base['added_inertia']:.4g} kg m^2, duration {base['duration']:.4g} s")
+            lines.append(f"  front {name.replace('_', ' ')}: {len(idx)} design{'s' if len(idx) != 1 else ''}"
+                         + (": " if idx else "") + ", ".join(str(i) for i in idx[:12])
+                         + (" ..." if len(idx) > 12 else ""))
+        figures = (f"area {_figure(base['area'], 'm^2')}, added inertia {_figure(base['added_inertia'], 'kg m^2')}, "
+                   f"duration {_figure(base['duration'], 's')}")
+        lines.append(f"  design 0 (the base design): {figures}" if base["feasible"] else
+                     f"  design 0 (the base design): infeasible ({figures}): {base['reason']}")
         for name in FRONTS:
             e = base[name]
             where = ("on the front" if e["on_front"] else
@@ -239,7 +242,8 @@ class SweepResult:
                 first.setdefault(_NUMBER.sub("#", r["reason"]), (r["index"], r["reason"]))
         for kind, k in list(s["reasons"].items())[:5]:
             index, reason = first[kind]
-            lines.append(f"  {k} design{'s' if k > 1 else ''} infeasible, e.g. design {index}: {reason}")
+            lines.append(f"  {k} design{'s' if k > 1 else ''} infeasible, e.g. design {index}: "
+                         + ("the base design, its reason above" if index == 0 else reason))
         return "\n".join(lines)
 
     def params_of(self, index: int) -> Any:
@@ -308,6 +312,11 @@ def _cell(value: Any) -> str:
 
 def _plain(value: Any) -> Any:
     return None if isinstance(value, float) and not math.isfinite(value) else value
+
+
+def _figure(value: float | None, unit: str) -> str:
+    """Return a figure of the summary with its unit, or ``"none"`` where the design has none (infeasible)."""
+    return "none" if value is None else f"{value:.4g} {unit}"
 
 
 def _reasons(rows: list[dict[str, Any]]) -> dict[str, int]:
