@@ -644,20 +644,42 @@ def test_long_file_names(tmp_path, capsys):
 
 # --------------------------------------------------------------------------- hardening: signals
 
-#: Runs the CLI in a child that sends itself a signal when the named function is first called.
+#: Runs the CLI in a child that sends itself a signal when the named function (``module.function`` or
+#: ``module.Class.method``) is first called; a signal named ``gc:SIGTERM`` is sent from inside a garbage-collector
+#: callback, where Python prints the handler's exception as "Exception ignored" and goes on.
 _SIGNAL_AT = r"""
-import importlib, os, signal, sys
-where, signame, *argv = sys.argv[1:]
-module_name, name = where.rsplit(".", 1)
-module = importlib.import_module(module_name)
-real = getattr(module, name)
+import gc, importlib, os, signal, sys
+where, how, *argv = sys.argv[1:]
+path = where.split(".")
+for k in range(len(path) - 1, 0, -1):
+    try:
+        owner = importlib.import_module(".".join(path[:k]))
+        break
+    except ImportError:
+        continue
+for part in path[k:-1]:
+    owner = getattr(owner, part)
+name = path[-1]
+real = getattr(owner, name)
+in_gc, _, signame = how.rpartition(":")
+
+def send():
+    os.kill(os.getpid(), getattr(signal, signame))
+
+def from_gc(phase, info):
+    gc.callbacks.remove(from_gc)
+    send()
 
 def hooked(*args, **kwargs):
-    setattr(module, name, real)
-    os.kill(os.getpid(), getattr(signal, signame))
+    setattr(owner, name, real)
+    if in_gc:
+        gc.callbacks.append(from_gc)
+        gc.collect()
+    else:
+        send()
     return real(*args, **kwargs)
 
-setattr(module, name, hooked)
+setattr(owner, name, hooked)
 from zrm_pin.cli import main
 sys.exit(main(argv))
 """
@@ -670,8 +692,10 @@ def _run_child(script: str, *args: str) -> subprocess.CompletedProcess:
 
 
 def _assert_interrupted(res: subprocess.CompletedProcess, signame: str) -> None:
+    """Status 128 + signum, the one line alone on stderr (``gc:`` in front of the name is how it was sent)."""
     import signal
 
+    signame = signame.rpartition(":")[2]
     assert res.returncode == 128 + getattr(signal, signame), res.stderr
     assert res.stderr == f"zrm: interrupted ({signame})\n", res.stderr
 
@@ -688,13 +712,32 @@ def test_a_signal_at_any_step_of_a_write_leaves_a_whole_file_or_none(tmp_path, w
         assert out.read_text() == urdf_string(TABLE_I)
 
 
-@pytest.mark.parametrize("signame", _SIGNALS)
+@pytest.mark.parametrize("signame", [*_SIGNALS, "gc:SIGTERM"])
 def test_a_signal_between_two_outputs_leaves_neither(tmp_path, signame):
-    """A signal while the PNG is drawn, after the CSV was made, leaves neither output and no temporary file."""
+    """A signal while the PNG is drawn, after the CSV was made, leaves neither output and no temporary file; so
+    does one whose exception is lost in a garbage-collector callback (the command still stops before writing)."""
     res = _run_child(_SIGNAL_AT, "zrm_pin.show.figures.plot_trajectory", signame, "plan", *AB,
                      "--csv", str(tmp_path / "m.csv"), "--png", str(tmp_path / "m.png"))
     _assert_interrupted(res, signame)
-    assert list(tmp_path.iterdir()) == []
+    assert list(tmp_path.iterdir()) == [] and res.stdout == ""
+
+
+@pytest.mark.parametrize(("argv", "where"), [
+    (["reproduce", "--out", "{out}"], "zrm_pin.report.design_summary"),
+    (["sweep", "--space", "{space}", "--n", "6", "--workers", "1", "--out", "{out}"],
+     "zrm_pin.sweep.run.evaluate_item"),
+], ids=["reproduce", "sweep"])
+def test_a_signal_lost_in_a_gc_callback_still_stops_the_work_and_writes_nothing(tmp_path, argv, where):
+    """SIGTERM from a garbage-collector callback (where the handler's exception is printed as ignored and lost)
+    during the first section of `zrm reproduce` or the first design of a sweep stops the command at its next
+    step (a section, a batch): the one line, 143, nothing printed on stdout, no folder and no temporary one."""
+    space = tmp_path / "in" / "space.toml"
+    space.parent.mkdir()
+    space.write_text("[vary]\nm9 = [0.2, 0.3]\n[workspace]\nmesh = 0.08\n")
+    out = tmp_path / "out"
+    res = _run_child(_SIGNAL_AT, where, "gc:SIGTERM", *(a.format(out=out, space=space) for a in argv))
+    _assert_interrupted(res, "SIGTERM")
+    assert res.stdout == "" and sorted(p.name for p in tmp_path.iterdir()) == ["in"]
 
 
 _SWALLOWED = r"""
@@ -717,9 +760,11 @@ sys.exit(main(sys.argv[1:]))
 
 
 def test_a_swallowed_ctrl_c_still_ends_non_zero(tmp_path):
-    """A Ctrl-C that some library catches still makes the command end with status 130 and the one line."""
+    """A Ctrl-C that some library catches still makes the command end with status 130 and the one line, and
+    nothing is written after it."""
     res = _run_child(_SWALLOWED, "urdf", "--out", str(tmp_path / "x.urdf"))
     _assert_interrupted(res, "SIGINT")
+    assert list(tmp_path.iterdir()) == [] and res.stdout == ""
 
 
 #: Runs the CLI in a child that sends itself a signal when Pinocchio's part of zrm_pin starts to be imported.

@@ -7,6 +7,7 @@ processes import them by name), or this module's, which spawned local workers im
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import signal
@@ -103,6 +104,22 @@ def test_progress_rises_to_the_total_and_stop_on_failure_leaves_the_rest(local_e
     assert [d for d, _ in seen] == sorted(d for d, _ in seen) and seen[-1] == (10, 10)
 
 
+_CRITICAL = """
+import logging
+from zrm_pin.cluster import Engine
+with Engine(workers=2) as engine:
+    for name in ("distributed", "distributed.scheduler", "distributed.worker", "dask"):
+        logging.getLogger(name).critical("Closed comm while trying to write (a test's stand-in)")
+"""
+
+
+def test_dask_logs_nothing_while_an_engine_is_open_not_even_critical():
+    """While an engine is open Dask's loggers print nothing, not even CRITICAL (what its scheduler logs, with a
+    traceback, when its client goes away under an interruption)."""
+    res = subprocess.run([sys.executable, "-c", _CRITICAL], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0 and res.stderr == "", res.stderr
+
+
 def test_run_batch_records_every_failure_with_its_index():
     """run_batch keeps going after an item raises, and returns (index, result or Failed) for each item."""
     out = run_batch(_square, 2.0, [(7, 4), (8, 5), (9, 6)])
@@ -126,7 +143,9 @@ def test_closing_the_engine_ends_its_worker_processes():
     ({"workers": True}, "workers"), ({"scheduler": "localhost:8786"}, "tcp://HOST:PORT"),
     ({"scheduler": "tcp://127.0.0.1:99999"}, "port"), ({"scheduler": 8786}, "not an address"),
     ({"scheduler": "tcp://127.0.0.1:8786", "workers": 2}, "both given"), ({"timeout": 0}, "timeout"),
-    ({"timeout": float("nan")}, "timeout"),
+    ({"timeout": float("nan")}, "timeout"), ({"scheduler": "tcp://999.1.1.1:1"}, "not an IPv4 address"),
+    ({"scheduler": "tcp://10.0.0:8786"}, "not an IPv4 address"), ({"scheduler": "tcp://[1::2::3]:8786"}, "IPv6"),
+    ({"scheduler": "tcp://node..lan:8786"}, "not a host name"), ({"scheduler": "tcp://-node:8786"}, "host name"),
 ])
 def test_bad_engine_arguments_are_one_line_errors(kwargs, needle):
     """Bad worker counts, addresses and timeouts are refused by one ClusterError line naming them."""
@@ -150,6 +169,17 @@ def test_an_unreachable_scheduler_is_one_line_within_its_timeout():
         Engine(scheduler=f"tcp://127.0.0.1:{_free_port()}", timeout=1.0).open()
     assert time.monotonic() - start < 4.0
     assert "cannot reach the Dask scheduler" in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_host_name_that_does_not_resolve_is_one_line_at_once():
+    """A scheduler host whose name does not resolve (``.invalid`` never does) is refused by a line saying so,
+    before any connection is tried (not after the connection timeout); a valid address is taken as given."""
+    with pytest.raises(ClusterError) as info:
+        Engine(scheduler="tcp://no-such-host.invalid:8786", timeout=60.0).open()
+    text = str(info.value)
+    assert "does not resolve" in text and "no-such-host.invalid" in text and "\n" not in text
+    for address in ("tcp://127.0.0.1:8786", "tcp://[::1]:8786", "tcp://localhost:8786", "tls://node-1.lan.:8786"):
+        assert Engine(scheduler=address).scheduler == address
 
 
 def test_a_separate_cluster_started_with_dask_s_commands_gives_the_same_results():
@@ -194,35 +224,66 @@ def _wait_for_port(port: int, seconds: float = 30.0) -> None:
     raise AssertionError(f"nothing listens on port {port}")
 
 
-@pytest.mark.parametrize("to_group", [False, True], ids=["to-zrm", "to-its-process-group"])
-def test_ctrl_c_ends_a_sweep_on_a_local_cluster_and_its_workers(tmp_path, to_group):
-    """SIGINT during `zrm sweep --workers 2`, sent to zrm or (as a terminal's Ctrl-C) to its whole process group,
-    ends it with one line and status 130, leaves no partial folder, and the worker processes end with it."""
+def _session(sid: int) -> list[psutil.Process]:
+    """The processes of session ``sid`` (a command started in a session of its own, its workers and helpers)."""
+    out = []
+    for proc in psutil.process_iter():
+        with contextlib.suppress(psutil.Error, OSError, ValueError):
+            stat = Path(f"/proc/{proc.pid}/stat").read_text()
+            if int(stat.rsplit(")", 1)[1].split()[3]) == sid and proc.status() != psutil.STATUS_ZOMBIE:
+                out.append(proc)
+    return out
+
+
+#: The commands interrupted on a local cluster: a sweep of a small space.
+_ON_CLUSTER = {
+    "sweep": ["sweep", "--space", "{space}", "--n", "400", "--out", "{out}", "--workers", "2"],
+}
+
+
+@pytest.mark.parametrize(("command", "signame", "to_group", "when"), [
+    ("sweep", "SIGINT", False, "starting"), ("sweep", "SIGTERM", False, "starting"),
+    ("sweep", "SIGINT", True, "starting"), ("sweep", "SIGINT", False, "running"), ("sweep", "SIGINT", True, "running"),
+    ("sweep", "SIGHUP", True, "running"),
+], ids=lambda v: {False: "to-zrm", True: "to-its-process-group"}.get(v, v) if isinstance(v, bool) else v)
+def test_a_signal_ends_a_command_on_a_local_cluster_and_its_workers(tmp_path, command, signame, to_group, when):
+    """A signal while the local cluster of `zrm sweep` or `zrm robustness --workers 2` starts (its worker processes
+    coming up) or runs, sent to zrm or (as a terminal's Ctrl-C or hang-up) to its whole process group, ends it with
+    the one line alone on stderr (no traceback of Dask's exit hook, of a worker or of the resource tracker, no
+    log line) and status 128 + signum; nothing is written, and no process of the command is left."""
     space = tmp_path / "space.toml"
     space.write_text("[vary]\nl1 = [0.45, 0.55]\n[workspace]\nmesh = 0.08\n")
-    proc = subprocess.Popen([str(BIN / "zrm"), "sweep", "--space", str(space), "--n", "400", "--out",
-                             str(tmp_path / "out"), "--workers", "2"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    argv = [a.format(space=space, out=tmp_path / "out") for a in _ON_CLUSTER[command]]
+    proc = subprocess.Popen([str(BIN / "zrm"), *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
     try:
         parent = psutil.Process(proc.pid)
         deadline = time.monotonic() + 60
-        while len(parent.children(recursive=True)) < 2:  # the worker processes (and their helpers) are up
-            assert time.monotonic() < deadline and proc.poll() is None, "no worker processes started"
-            time.sleep(0.2)
-        time.sleep(2.0)  # designs under way
-        children = parent.children(recursive=True)
+        while not any("spawn_main" in " ".join(c.cmdline()) for c in parent.children()):  # a worker is starting
+            assert time.monotonic() < deadline and proc.poll() is None, "no worker process started"
+            time.sleep(0.05)
+        if when == "running":
+            while len(parent.children()) < 3:  # the two worker processes and the resource tracker
+                assert time.monotonic() < deadline and proc.poll() is None, "the worker processes did not start"
+                time.sleep(0.1)
+            time.sleep(2.0)  # the cluster is up and items are under way
+        sig = getattr(signal, signame)
         if to_group:
-            os.killpg(proc.pid, signal.SIGINT)
+            os.killpg(proc.pid, sig)
         else:
-            proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
+            proc.send_signal(sig)
+        out, err = proc.communicate(timeout=120)
+        deadline = time.monotonic() + 30
+        while _session(proc.pid) and time.monotonic() < deadline:  # what is left ends, or the test fails
+            time.sleep(0.1)
+        left = [" ".join(p.cmdline())[:80] for p in _session(proc.pid)]
     finally:
-        proc.kill()
-    assert proc.returncode == 130, err
-    assert err.strip().splitlines() == ["zrm: interrupted (SIGINT)"]
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert proc.returncode == 128 + sig and err == f"zrm: interrupted ({signame})\n" and out == "", err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["space.toml"]
-    gone, alive = psutil.wait_procs(children, timeout=15)
-    assert not alive
+    assert not left, left
 
 
 def test_local_cores_is_this_process_s_affinity():

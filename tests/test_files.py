@@ -8,8 +8,11 @@ import json
 import math
 import multiprocessing
 import os
+import signal
 import socket
 import stat
+import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -367,6 +370,19 @@ def test_the_same_file_twice_is_refused_after_resolving_it(tmp_path, monkeypatch
     assert names(tmp_path) == sorted(["sub", "link", *(["null"] if null_device.parent == tmp_path else [])])
 
 
+def test_hard_links_of_one_file_are_one_output(tmp_path):
+    """Two outputs that are hard links of one file are refused as one file (a rename would split them); two
+    files of the same content are two outputs."""
+    (tmp_path / "x.out").write_text("a")
+    os.link(tmp_path / "x.out", tmp_path / "y.out")
+    with pytest.raises(InputFileError) as info:
+        check_outputs({"--csv": tmp_path / "x.out", "--png": tmp_path / "y.out"})
+    assert "--csv and --png" in one_line(info.value) and "hard links" in str(info.value)
+    assert os.stat(tmp_path / "x.out").st_nlink == 2 and (tmp_path / "y.out").read_text() == "a"
+    (tmp_path / "z.out").write_text("a")
+    assert set(check_outputs({"--csv": tmp_path / "x.out", "--png": tmp_path / "z.out"})) == {"--csv", "--png"}
+
+
 def test_a_batch_writes_all_or_nothing(tmp_path):
     """In a batch no file appears before the end; an error in the block leaves none of them and no temp."""
     a, b = tmp_path / "a.csv", tmp_path / "b.png"
@@ -502,6 +518,54 @@ def test_builds_racing_into_one_new_folder_all_succeed(tmp_path):
     assert [p.exitcode for p in procs] == [0, 0, 0, 0]
     tags = {(target / f"f{i}.txt").read_text().split(":")[0] for i in range(5)}
     assert len(tags) == 1 and names(tmp_path) == ["report"] and len(names(target)) == 5
+
+
+#: A process killed (SIGKILL, nothing runs after it) inside a folder build or inside a file's write.
+_KILLED_INSIDE = r"""
+import os, signal, sys
+from zrm_pin.files import atomic_folder, write_atomic
+kind, target = sys.argv[1:]
+if kind == "folder":
+    with atomic_folder(target, {"f"}) as build:
+        (build / "f").write_text("partial")
+        os.kill(os.getpid(), signal.SIGKILL)
+os.fsync = lambda fd: os.kill(os.getpid(), signal.SIGKILL)
+write_atomic(target, "partial")
+"""
+
+
+def test_what_a_killed_run_left_is_removed_by_the_next_write_beside_it_and_nothing_else(tmp_path):
+    """A SIGKILL inside a folder build leaves its hidden .part folder, and inside a write its .tmp file; the
+    next build or write beside the same target removes them, and leaves every entry it cannot prove is such a
+    leftover: one of a running process, of another host, of another target, of another kind, or not its name."""
+    import psutil
+
+    from zrm_pin.files import _host_tag
+
+    report, table = tmp_path / "report", tmp_path / "x.csv"
+    for kind, target in (("folder", report), ("file", table)):
+        proc = subprocess.Popen([sys.executable, "-c", _KILLED_INSIDE, kind, str(target)])
+        assert proc.wait(timeout=120) == -signal.SIGKILL
+    dead = proc.pid
+    assert not psutil.pid_exists(dead)
+    left = names(tmp_path)
+    assert len(left) == 2 and left[0].startswith(".report.") and left[0].endswith(".part"), left
+    assert left[1].startswith(".x.csv.") and left[1].endswith(".tmp") and (tmp_path / left[0]).is_dir(), left
+    tag, other = _host_tag(), "0" * 6 if _host_tag() != "0" * 6 else "1" * 6
+    decoys = {f".report.1.{tag}.abcdefgh.part": "folder",  # pid 1 runs
+              f".report.{dead}.{other}.abcdefgh.part": "folder",  # another host's
+              f".report.{dead}.{tag}.abcdefgh.tmp.part": "file",  # not a kind
+              f".report.{dead}.{tag}.abcdefgh.tmp": "folder",  # a .tmp that is a folder
+              f".other.{dead}.{tag}.abcdefgh.part": "folder",  # another target's
+              f".report.{dead}.{tag}.abcdefgh.part.keep": "folder",
+              "report.part": "folder"}
+    for name, kind in decoys.items():
+        (tmp_path / name).mkdir() if kind == "folder" else (tmp_path / name).write_text("keep")
+    with atomic_folder(report, {"f"}) as build:
+        (build / "f").write_text("whole")
+    write_atomic(table, "whole")
+    assert names(tmp_path) == sorted([*decoys, "report", "x.csv"])
+    assert (report / "f").read_text() == "whole" and table.read_text() == "whole"
 
 
 # --------------------------------------------------------------------------- JSON and reading

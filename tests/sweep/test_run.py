@@ -156,6 +156,42 @@ def test_every_design_is_a_row_and_the_infeasible_ones_say_why(one_worker):
     assert table.schema.field("area").metadata[b"unit"] == b"m^2"
 
 
+#: A space whose base design (Table I) cannot make its motion: the motion crosses the band where a parallelogram
+#: goes flat, on every design of the space.
+_ACROSS_THE_BAND = """
+[motion]
+start = [0.3101, 0.0339]
+goal = [-0.0075, -0.606]
+tau_max = [1, 1, 1]
+
+[vary]
+m9 = [0.2, 0.3]
+
+[workspace]
+mesh = 0.08
+"""
+
+
+def test_an_infeasible_base_design_is_a_row_with_its_reason_like_any_other(tmp_path, capsys):
+    """A sweep whose base design is infeasible runs, writes its folder and exits 0: design 0 is a row with its
+    reason, the summary's base says infeasible with that reason and the figures it has (None for the others),
+    and the printed summary says design 0 is infeasible and why, on one line."""
+    space = tmp_path / "space.toml"
+    space.write_text(_ACROSS_THE_BAND)
+    out = tmp_path / "out"
+    rc, printed, err = _call(["sweep", "--space", str(space), "--workers", "1", "--n", "3", "--out", str(out)], capsys)
+    assert rc == 0 and err == "", err
+    rows = _rows(out)
+    assert rows[0]["feasible"] == "false" and rows[0]["reason"].startswith("motion: ")
+    base = json.loads((out / "summary.json").read_text())["base"]
+    assert base["feasible"] is False and base["reason"] == rows[0]["reason"] and base["duration"] is None
+    assert math.isclose(base["area"], float(rows[0]["area"]), rel_tol=0, abs_tol=0)
+    assert not base["area_vs_duration"]["on_front"]
+    line = next(x for x in printed.splitlines() if x.strip().startswith("design 0 (the base design)"))
+    assert "infeasible" in line and rows[0]["reason"] in line and "duration none" in line
+    assert f"area {float(rows[0]['area']):.4g} m^2" in line
+
+
 def test_the_summary_s_fronts_are_the_brute_force_fronts_of_the_table(one_worker):
     """summary.json has n, feasible, pareto, wall_s and workers; each front is the set of feasible designs no
     other feasible design dominates, checked pair by pair on the CSV's figures."""
