@@ -13,27 +13,30 @@ Only visuals that are a box, cylinder or sphere are taken, and they are checked 
 Pinocchio reads it: a ``<mesh>`` would make it open a file named by the (untrusted) URDF.
 
 MeshcatVisualizer is only ever given a visualizer (``initViewer(viewer=vis)``), so it never starts a server.
+meshcat and ``pinocchio.visualize`` are imported when a :class:`Links` is made: :func:`link_segments` (the
+figures' links) needs neither.
 
 Units: angles [rad], lengths [m].
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import meshcat
-import meshcat.animation
 import numpy as np
 import pinocchio as pin
 from lxml import etree
 from numpy.typing import ArrayLike, NDArray
-from pinocchio.visualize import MeshcatVisualizer
 
 from .._checks import shown
 from ..errors import ViewerError
 from ..model.robot import Robot
 from ..model.urdf import SET_COLOURS
 from . import _inputs
+
+if TYPE_CHECKING:
+    import meshcat
+    import meshcat.animation
 
 __all__ = ["SHAPES", "Links", "link_segments"]
 
@@ -86,6 +89,8 @@ class Links:
     """
 
     def __init__(self, robot: Robot) -> None:
+        from pinocchio.visualize import MeshcatVisualizer
+
         _check_visual_tags(robot.mechanism.xml)
         try:
             visuals = pin.buildGeomFromUrdfString(robot.model, robot.mechanism.xml, pin.GeometryType.VISUAL)
@@ -128,6 +133,8 @@ class Links:
 
     def load(self, vis: meshcat.Visualizer, root: str) -> None:
         """Draw the visuals under ``<root>/visuals`` of ``vis`` (``initViewer(viewer=vis)``, ``loadViewerModel``)."""
+        import meshcat
+
         if not isinstance(vis, meshcat.Visualizer):  # initViewer(viewer=None) would start a meshcat server
             raise ViewerError(f"vis must be a meshcat.Visualizer, got {type(vis).__name__}; "
                               "use LoopbackServer().visualizer()")
