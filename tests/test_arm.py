@@ -139,7 +139,7 @@ def test_from_file_reads_a_parameter_file(tmp_path):
 
 # --------------------------------------------------------------------------- payload, motors, friction
 
-#: The motors of the issue: rotor inertia 1e-4 kg m^2 and gear ratio 50 on every motor.
+#: Geared motors: rotor inertia 1e-4 kg m^2 and gear ratio 50 on every motor.
 GEARED = Motors(1e-4, 50.0)
 A, B = (0.50, 0.50), (0.55, 0.90)
 

@@ -1188,7 +1188,7 @@ def test_robustness_help_lists_its_options(capsys):
         assert option in out, option
 
 
-# --------------------------------------------------------------------------- the real arm (issue 13)
+# --------------------------------------------------------------------------- the real arm
 
 
 def test_payload_rebalanced_by_design_write_params_is_reactionless_again(tmp_path):
@@ -1239,7 +1239,7 @@ def test_bad_real_arm_options_are_one_line_errors(args, needle):
     assert len(lines) == 1 and lines[0].startswith("zrm: error:") and needle in lines[0], out.stderr
 
 
-# --------------------------------------------------------------------------- reaction null space (issue 14)
+# --------------------------------------------------------------------------- reaction null space
 
 
 def test_plan_rns_is_reaction_free_where_the_plane_is_not():

@@ -128,7 +128,7 @@ def test_bad_api_input_raises_one_line_zrm_error(case, dirs, capfd):
     assert out == "" and err == "", err
 
 
-# --------------------------------------------------------------------------- wrong shapes, types and NaN (issue 12)
+# --------------------------------------------------------------------------- wrong shapes, types and NaN
 
 NAN, INF = math.nan, math.inf
 

@@ -10,7 +10,7 @@ from zrm_pin.cases import build_case
 from zrm_pin.model.hardware import FloatingBase
 from zrm_pin.simulation.floating import fixed_base_attitude
 
-#: The issue's test base: 100 kg, 10 kg m^2 about the motor axis.
+#: A test base: 100 kg, 10 kg m^2 about the motor axis.
 BASE = FloatingBase(100.0, 10.0)
 
 

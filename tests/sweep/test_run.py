@@ -1,7 +1,7 @@
 """Tests of zrm_pin.sweep.run and `zrm sweep`: identical tables on 1 worker, 2 workers and a separate cluster,
 the fronts, the summary, the files, and the refusals.
 
-The tables are compared on 10 designs, and once on the issue's 400 (one worker against two), with a coarse
+The tables are compared on 10 designs, and once on 400 (one worker against two), with a coarse
 workspace mesh (0.08 rad) to keep each design near 0.2 s.
 """
 
@@ -30,7 +30,7 @@ from zrm_pin.sweep import load_space, pareto_front, sweep
 
 BIN = Path(sys.executable).parent
 
-#: The issue's space around Table I, with a coarse mesh (faster designs); l1's low end reaches designs whose
+#: The example space around Table I, with a coarse mesh (faster designs); l1's low end reaches designs whose
 #: goal B is out of reach (infeasible rows).
 SPACE = """
 [vary]
@@ -95,7 +95,7 @@ def test_two_workers_give_the_table_of_one(space_file, one_worker, tmp_path, cap
 
 
 def test_400_designs_give_one_table_on_one_worker_and_on_two(space_file, tmp_path, capsys):
-    """The issue's size: `zrm sweep --n 400` on `--workers 1` and on `--workers 2` writes the same CSV and Parquet
+    """A sweep of 400 designs: `zrm sweep --n 400` on `--workers 1` and on `--workers 2` writes the same CSV and Parquet
     files, byte for byte, with the designs spread over both workers' batches."""
     tables = []
     for workers in ("1", "2"):
@@ -310,7 +310,7 @@ def test_an_unreachable_scheduler_is_one_error_line_within_seconds(space_file, t
 
 
 def test_the_command_takes_400_designs_and_its_documented_options():
-    """`zrm sweep --n 400` parses (the issue's size), with every documented option."""
+    """`zrm sweep --n 400` parses (400 designs), with every documented option."""
     args = build_parser().parse_args(["sweep", "--space", "s.toml", "--n", "400", "--out", "d", "--workers", "2",
                                       "--seed", "3", "--write-best", "5", "--json"])
     assert (args.n, args.workers, args.seed, args.write_best, args.json) == (400, 2, 3, 5, True)
