@@ -169,36 +169,14 @@ def _chromium() -> str:
     return CHROMIUM
 
 
-def screenshot(url: str, out: Path, budget_ms: int = 1000) -> np.ndarray:
-    """Render ``url`` in headless Chromium (800 x 600) and return the RGB pixels (600, 800, 3)."""
-    profile = tempfile.mkdtemp(prefix="chromium-", dir=out.parent)
-    args = [_chromium(), "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-            "--disable-gpu", "--disable-background-networking", "--disable-component-update", "--disable-sync",
-            "--no-first-run", f"--user-data-dir={profile}", "--window-size=800,600",
-            f"--virtual-time-budget={budget_ms}", f"--screenshot={out}", url]
-    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
-    try:
-        _, err = proc.communicate(timeout=60)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
-        pytest.fail(f"chromium took over 60 s on {url}")
-    finally:
-        shutil.rmtree(profile, ignore_errors=True)
-    assert proc.returncode == 0 and out.exists(), err.decode(errors="replace")[-2000:]
-    from PIL import Image
-
-    return np.asarray(Image.open(out).convert("RGB")).astype(int)
-
-
-def dump_dom(url: str, folder: Path, budget_ms: int = 1500) -> str:
-    """Load ``url`` in headless Chromium (800 x 600), run its scripts for ``budget_ms`` of virtual time, and return
-    the document as it then is (``--dump-dom``)."""
+def _chromium_run(url: str, folder: Path, budget_ms: int, *mode: str) -> tuple[int, bytes, bytes]:
+    """Run headless Chromium (800 x 600, a fresh profile in ``folder``) on ``url`` for ``budget_ms`` of virtual
+    time with the ``mode`` flags; return its status, stdout and stderr (a run over 60 s fails the test)."""
     profile = tempfile.mkdtemp(prefix="chromium-", dir=folder)
     args = [_chromium(), "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
             "--disable-gpu", "--disable-background-networking", "--disable-component-update", "--disable-sync",
             "--no-first-run", f"--user-data-dir={profile}", "--window-size=800,600",
-            f"--virtual-time-budget={budget_ms}", "--dump-dom", url]
+            f"--virtual-time-budget={budget_ms}", *mode, url]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
     try:
         out, err = proc.communicate(timeout=60)
@@ -208,7 +186,23 @@ def dump_dom(url: str, folder: Path, budget_ms: int = 1500) -> str:
         pytest.fail(f"chromium took over 60 s on {url}")
     finally:
         shutil.rmtree(profile, ignore_errors=True)
-    assert proc.returncode == 0, err.decode(errors="replace")[-2000:]
+    return proc.returncode, out, err
+
+
+def screenshot(url: str, out: Path, budget_ms: int = 1000) -> np.ndarray:
+    """Render ``url`` in headless Chromium (800 x 600) and return the RGB pixels (600, 800, 3)."""
+    status, _, err = _chromium_run(url, out.parent, budget_ms, f"--screenshot={out}")
+    assert status == 0 and out.exists(), err.decode(errors="replace")[-2000:]
+    from PIL import Image
+
+    return np.asarray(Image.open(out).convert("RGB")).astype(int)
+
+
+def dump_dom(url: str, folder: Path, budget_ms: int = 1500) -> str:
+    """Load ``url`` in headless Chromium (800 x 600), run its scripts for ``budget_ms`` of virtual time, and return
+    the document as it then is (``--dump-dom``)."""
+    status, out, err = _chromium_run(url, folder, budget_ms, "--dump-dom")
+    assert status == 0, err.decode(errors="replace")[-2000:]
     return out.decode("utf-8", "replace")
 
 
