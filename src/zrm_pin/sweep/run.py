@@ -229,8 +229,8 @@ class SweepResult:
             lines.append(f"  front {name.replace('_', ' ')}: {len(idx)} design{'s' if len(idx) != 1 else ''}"
                          + (": " if idx else "") + ", ".join(str(i) for i in idx[:12])
                          + (" ..." if len(idx) > 12 else ""))
-        figures = (f"area {_figure(base['area'], 'm^2')}, added inertia {_figure(base['added_inertia'], 'kg m^2')}, "
-                   f"duration {_figure(base['duration'], 's')}")
+        figures = (f"area {_figure(base['area'], 'm^2')}, added inertia {_figure(base['added_inertia'], 'kg m^2')} "
+                   f"(sum h_ii over uniform bars'; < 0: easier to drive), duration {_figure(base['duration'], 's')}")
         lines.append(f"  design 0 (the base design): {figures}" if base["feasible"] else
                      f"  design 0 (the base design): infeasible ({figures}): {base['reason']}")
         for name in FRONTS:
