@@ -102,16 +102,19 @@ def test_a_design_whose_goal_is_out_of_reach_keeps_its_area_and_says_why():
 
 
 def test_the_robustness_p95_is_the_robustness_analysis_of_the_design():
-    """With a [robustness] table, the row's p95 is zrm_pin.robustness's on the design's own motion."""
+    """With a [robustness] table, the row's p95 is zrm_pin.robustness's on the design's own motion (the sigmas the
+    table leaves out at zrm robustness's usual tolerances)."""
     from zrm_pin import plan
-    from zrm_pin.robustness import robustness
+    from zrm_pin.robustness import DEFAULT_TOLERANCES, robustness
 
     space = parse_space(SPACE | {"robustness": {"n": 4, "sigma_lc": 1e-3, "seed": 2}})
     the_job = job(space)
     row = evaluate(the_job, 0, space.base_values())
     arm = Arm.exact()
     m = plan(arm, (0.5, 0.5), (0.55, 0.9), timing="toppra", tau_max=the_job.tau_max)
-    expected = robustness(arm, m.trajectory, sigma_lc=1e-3, n=4, seed=2, workers=1, linear=False)
+    usual = DEFAULT_TOLERANCES
+    expected = robustness(arm, m.trajectory, sigma_lc=1e-3, sigma_m=usual.m, sigma_I=usual.I, sigma_l=usual.l, n=4,
+                          seed=2, workers=1, linear=False)
     assert row["robustness_p95"] == expected.percentiles["p95"] > 0
 
 
