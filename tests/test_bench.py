@@ -13,7 +13,9 @@ import re
 import numpy as np
 import pytest
 
-from zrm_pin import Arm, _bench_ivp, bench, timing
+from zrm_pin import Arm, bench, timing
+from zrm_pin.bench import simulation as _bench_ivp
+from zrm_pin.bench._measure import _cpu_clock, _load
 from zrm_pin.cases import POINT_A, POINT_B, build_case
 from zrm_pin.model import analytic
 from zrm_pin.planning.kinematics import forward_kinematics
@@ -324,12 +326,12 @@ def test_the_cpu_clock_counts_this_process_as_the_os_does():
     (time.process_time), and the machine's busy time is at least both."""
     import time
 
-    c0, p0 = bench._cpu_clock(), time.process_time()
+    c0, p0 = _cpu_clock(), time.process_time()
     x = 0.0
     while time.process_time() - p0 < 0.3:
         x += math.sqrt(x + 1.0)
-    c1, p1 = bench._cpu_clock(), time.process_time()
-    load = bench._load(c0, c1, 1)
+    c1, p1 = _cpu_clock(), time.process_time()
+    load = _load(c0, c1, 1)
     assert load is not None
     assert load["cpu_s"] >= (p1 - p0) - 0.05  # the kernel's CPU clocks tick every 10 ms
     assert (load["other_cores"] + load["own_cores"]) * load["wall_s"] >= load["cpu_s"] - 0.05

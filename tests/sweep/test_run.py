@@ -343,8 +343,9 @@ def test_the_bench_section_measures_one_core_and_all_cores_on_the_same_table():
     """`zrm bench`'s sweep section: positive designs per second on one core and on a local cluster of every core
     the process may use, side by side, with the same table from both (quick mode, 8 designs)."""
     from zrm_pin import bench
+    from zrm_pin.bench.parallel import _bench_sweep
 
-    swp = bench._bench_sweep(True, None)
+    swp = _bench_sweep(True, None)
     assert swp["designs"] == bench.SWEEP_DESIGNS[0] and swp["identical"]
     assert swp["designs_per_s_one_core"] > 0 and swp["designs_per_s_all_cores"] > 0
     assert swp["speedup"] == pytest.approx(swp["designs_per_s_all_cores"] / swp["designs_per_s_one_core"])

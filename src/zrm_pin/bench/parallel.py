@@ -1,0 +1,176 @@
+"""The benchmarks of ``zrm bench`` on one core and on the shared local Dask cluster: robustness and the sweep.
+
+:func:`_open_pool` opens the cluster of one worker per core once, timed; :func:`_bench_robustness` measures
+perturbed arms per second of :func:`zrm_pin.robustness.robustness` and :func:`_bench_sweep` designs per second of
+:func:`zrm_pin.sweep.sweep`, each in this process on its one core and on the pool, side by side;
+:func:`parallel_note` says, from the CPU load measured during both, why a pool slower than one core was.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from typing import Any
+
+import numpy as np
+
+from ._common import ROBUSTNESS_ARMS, SWEEP_DESIGNS, motion_name
+from ._measure import _cpu_clock, _load, _stats, _timed
+
+#: The CM-distance tolerance of the robustness measurement's perturbed arms [m].
+ROBUSTNESS_SIGMA_LC = 1e-3
+
+#: The space of the sweep measurement: that of ``examples/space.toml`` (four variables around Table I, every
+#: other key at its default; tests/test_bench.py holds the two equal).
+SWEEP_SPACE: dict[str, Any] = {"vary": {"l1": [0.40, 0.60], "l5": [0.36, 0.56], "l9": [0.25, 0.40],
+                                        "m9": [0.15, 0.40]}}
+
+#: The sweep space's name in the figures.
+SWEEP_SPACE_NAME = "the space of examples/space.toml (l1, l5, l9, m9 around Table I)"
+
+
+def _open_pool(cores: set[int] | None) -> tuple[Any, dict[str, Any]]:
+    """Open the local Dask cluster of one worker per core the process may use, timed; return it and its figures.
+
+    ``cores``: the CPUs the process may use (restored while the workers are spawned, so that they run on every
+    core, then the process is pinned to one again), or None where the system has no affinity (then
+    :func:`os.cpu_count` workers).
+    """
+    from ..cluster import Engine
+
+    many = len(cores) if cores else (os.cpu_count() or 1)
+    if cores:
+        os.sched_setaffinity(0, cores)
+    try:
+        start = time.perf_counter()
+        engine = Engine(workers=many)
+        engine.open()  # spawned after the affinity is restored: on every core; the workers import zrm_pin
+        startup = time.perf_counter() - start
+    finally:
+        if cores:
+            os.sched_setaffinity(0, {min(cores)})
+    return engine, {"workers": many, "startup_s": startup, "engine": engine.describe()}
+
+
+def parallel_note(one: dict[str, float] | None, many: dict[str, float] | None, cores: int) -> str:
+    """Return why an all-cores measurement was slower than the one-core one, from what was measured during both.
+
+    Args:
+        one, many: :func:`_load` of the one-core and the all-cores runs (None: not measured).
+        cores: Worker processes of the all-cores run.
+
+    Returns:
+        One clause: the cores other programs kept busy during the all-cores run (out of ``cores``), and the CPU
+        time per item the workers spent against the one-core run's; "" when nothing was measured.
+    """
+    if one is None or many is None:
+        return ""
+    parts = []
+    if many["other_cores"] >= 0.25:
+        parts.append(f"other programs kept {many['other_cores']:.1f} of the {cores} cores busy during it "
+                     f"({one['other_cores']:.1f} during the one-core run)")
+    per_item = many["cpu_s_per_item"] / one["cpu_s_per_item"] if one["cpu_s_per_item"] > 0 else math.nan
+    if per_item >= 1.25:
+        parts.append(f"its workers spent {per_item:.2f}x the one-core run's CPU time per item")
+    idle = 1.0 - many["own_cores"] / cores
+    if not parts:
+        parts.append(f"with the machine otherwise idle ({many['other_cores']:.1f} cores busy elsewhere), its "
+                     f"workers sat idle {100 * max(idle, 0.0):.0f} % of the time (Dask's scheduling and transfer)")
+    return "; ".join(parts)
+
+
+def _why_slower(load: dict[str, dict[str, float] | None], cores: int, speedup: float) -> str:
+    """Return :func:`parallel_note` of a measurement whose all-cores figure is below its one-core one, else ""."""
+    if speedup >= 1:
+        return ""
+    return (parallel_note(load["one_core"], load["all_cores"], cores)
+            or "the load during it could not be measured (psutil could not read the CPU times)")
+
+
+def _bench_robustness(arm: Any, case: Any, reps: int, quick: bool, engine: Any) -> dict[str, Any]:
+    """Perturbed arms per second of :func:`~zrm_pin.robustness.robustness`, on one core and on the pool ``engine``
+    (:func:`_open_pool`)."""
+    from ..cluster import Engine
+    from ..robustness import robustness
+
+    n = ROBUSTNESS_ARMS[0 if quick else 1]
+    reps = max(1, min(reps, 3))
+
+    def run(eng: Engine) -> Any:
+        return robustness(arm, case.trajectory, sigma_lc=ROBUSTNESS_SIGMA_LC, n=n, seed=0, engine=eng,
+                          linear=False)
+
+    c0 = _cpu_clock()
+    one_times, one = _timed(lambda: run(Engine(workers=1)), reps, warmup=0)
+    c1 = _cpu_clock()
+    start = time.perf_counter()
+    run(engine)  # untimed: the workers' first runs (their caches cold) are not the rate
+    warm_up = time.perf_counter() - start
+    c2 = _cpu_clock()
+    many_times, res = _timed(lambda: run(engine), reps, warmup=0)
+    c3 = _cpu_clock()
+    one_rate, many_rate = _stats([n / t for t in one_times]), _stats([n / t for t in many_times])
+    load = {"one_core": _load(c0, c1, n * reps), "all_cores": _load(c2, c3, n * reps)}
+    speedup = many_rate["median"] / one_rate["median"]
+    return {
+        "motion": motion_name(case.name, arm),
+        "sigma_lc_m": ROBUSTNESS_SIGMA_LC,
+        "arms": n,
+        "cores": engine.workers,
+        "samples_per_s_one_core": one_rate,
+        "samples_per_s_all_cores": many_rate,
+        "speedup": speedup,
+        "identical": bool(np.array_equal(one.peaks, res.peaks)),
+        "p95_nm": res.percentiles["p95"],
+        "linear_map_runs": "left out (33 more runs per analysis)",
+        "warm_up_s": warm_up,
+        "load": load,
+        "slower_because": _why_slower(load, engine.workers, speedup),
+    }
+
+
+def _bench_sweep(quick: bool, engine: Any = None) -> dict[str, Any]:
+    """Designs per second of :func:`~zrm_pin.sweep.sweep` in this process on one core and on the pool ``engine``
+    (:func:`_open_pool`; None: a pool of :func:`os.cpu_count` workers opened here, its start-up in ``startup_s``);
+    the rates are the sweeps' own wall times (the base design's motor sizing left out)."""
+    from ..cluster import Engine
+    from ..sweep import parse_space, sweep
+
+    n = SWEEP_DESIGNS[0 if quick else 1]
+    space = parse_space(SWEEP_SPACE, name=SWEEP_SPACE_NAME)
+    own: dict[str, Any] = {}
+    if engine is None:
+        engine, own = _open_pool(None)
+    try:
+        c0 = _cpu_clock()
+        one = sweep(space, n, engine=Engine(workers=1))
+        c1 = _cpu_clock()
+        start = time.perf_counter()
+        sweep(space, engine.workers, engine=engine)  # untimed: each worker's first designs (cold caches)
+        warm_up = time.perf_counter() - start
+        c2 = _cpu_clock()
+        res = sweep(space, n, engine=engine)
+        c3 = _cpu_clock()
+    finally:
+        if own:
+            engine.close()
+    one_rate, many_rate = n / one.wall_s, n / res.wall_s
+    load = {"one_core": _load(c0, c1, n), "all_cores": _load(c2, c3, n)}
+    speedup = many_rate / one_rate
+    return {
+        "space": space.name,
+        "variables": list(space.variables),
+        "designs": n,
+        "cores": engine.workers,
+        "designs_per_s_one_core": one_rate,
+        "designs_per_s_all_cores": many_rate,
+        "speedup": speedup,
+        "identical": one.csv() == res.csv(),
+        "feasible": int(one.feasible.sum()),
+        "engine": res.engine,
+        "warm_up_s": warm_up,
+        "load": load,
+        "slower_because": _why_slower(load, engine.workers, speedup),
+        **({"startup_s": own["startup_s"]} if own else {}),
+    }

@@ -1,0 +1,162 @@
+"""The planning benchmarks of ``zrm bench``: the two-point query, the workspace map, TOPPRA's time optimality.
+
+:func:`_bench_planning` times :func:`plan_query` (plane, IK at both ends, TOPPRA on the joint line) on random point
+pairs near the paper's A and B; :func:`_bench_workspace` the workspace map of 10^6 samples;
+:func:`_bench_time_optimality` compares TOPPRA's duration with the quintic's at the same peak torques and checks
+its torque limits on :data:`DENSE_SAMPLES` samples; :func:`_bench_rns` times the reaction null-space query.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any, cast
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._common import motion_name
+from ._measure import _stats, _timed
+
+#: TOPPRA grid points of the planning query. A reactionless line of a balanced design has constant
+#: acceleration bounds (H constant, V = G = 0), so a coarse grid with the midpoint on it loses nothing:
+#: the benchmark reports the duration against the default grid (``duration_vs_default_grid``), and
+#: time_optimal's dense check still holds every result to the limits.
+PLAN_GRID_POINTS = 21
+
+#: Samples of the dense torque-limit check of the time-optimality figure.
+DENSE_SAMPLES = 20001
+
+
+def plan_query(arm: Any, start: Any, goal: Any, tau_max: Any, inverse_dynamics: Any,
+               grid_points: int = PLAN_GRID_POINTS) -> Any:
+    """Plan from two points to a TOPPRA-timed reactionless trajectory (the timed query); return it."""
+    from ..planning.paths import LinePath
+    from ..planning.reach import choose_plane, endpoints
+    from ..timing import time_optimal
+
+    b, _ = choose_plane(arm, start, goal)
+    ends = endpoints(arm, start, goal, b)
+    return time_optimal(LinePath(ends.q_start, ends.q_goal), tau_max, inverse_dynamics, grid_points=grid_points)
+
+
+def _bench_planning(arm: Any, n_queries: int) -> dict[str, Any]:
+    from ..cases import PAPER_B, PAPER_DURATION, POINT_A, POINT_B
+    from ..errors import ZrmError
+    from ..model.analytic import InverseDynamicsFunction
+    from ..planning.paths import LinePath
+    from ..planning.reach import choose_plane, endpoints
+    from ..timing import DEFAULT_GRID_POINTS, peak_torques, quintic, time_optimal
+
+    inv = InverseDynamicsFunction(arm.params)
+    line = LinePath(*endpoints(arm, POINT_A, POINT_B, PAPER_B))
+    tau_max = peak_torques(quintic(line, PAPER_DURATION), inv)
+    rng = np.random.default_rng(2024)
+    pairs: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = [(np.array(POINT_A), np.array(POINT_B))]
+    tries = 0
+    while len(pairs) < n_queries and tries < 50 * n_queries:
+        tries += 1
+        a = np.array(POINT_A) + rng.uniform(-0.06, 0.06, 2)
+        g = np.array(POINT_B) + rng.uniform(-0.06, 0.06, 2)
+        try:
+            plan_query(arm, a, g, tau_max, inv)
+        except ZrmError:
+            continue
+        pairs.append((a, g))
+    times, excess, grid_gap = [], [], []
+    phases: dict[str, list[float]] = {"choose_plane": [], "endpoints": [], "time_optimal": []}
+    for a, g in pairs:
+        arm.curves.clear()
+        t0 = time.perf_counter()
+        traj = plan_query(arm, a, g, tau_max, inv)
+        times.append(time.perf_counter() - t0)
+        excess.append(traj.report.torque_excess)
+        # the same query again, cold, phase by phase
+        arm.curves.clear()
+        t0 = time.perf_counter()
+        b, _ = choose_plane(arm, a, g)
+        t1 = time.perf_counter()
+        ends = endpoints(arm, a, g, b)
+        t2 = time.perf_counter()
+        time_optimal(LinePath(ends.q_start, ends.q_goal), tau_max, inv, grid_points=PLAN_GRID_POINTS)
+        t3 = time.perf_counter()
+        for key, dt_ in zip(phases, (t1 - t0, t2 - t1, t3 - t2), strict=True):
+            phases[key].append(1e3 * dt_)
+    # what the small grid costs in duration, against the default grid, on a few queries
+    for a, g in pairs[:5]:
+        fine = plan_query(arm, a, g, tau_max, inv, grid_points=DEFAULT_GRID_POINTS)
+        coarse = plan_query(arm, a, g, tau_max, inv)
+        grid_gap.append(coarse.duration / fine.duration - 1.0)
+    return {
+        "latency_ms": _stats([1e3 * t for t in times]),
+        "phase_ms": {k: _stats(v)["median"] for k, v in phases.items()},
+        "queries": len(pairs),
+        "grid_points": PLAN_GRID_POINTS,
+        "max_torque_excess": float(max(excess)),
+        "duration_vs_default_grid": {"grid_points": DEFAULT_GRID_POINTS, "max_rel": float(max(np.abs(grid_gap)))},
+        "dynamics": "zrm_pin.model.analytic.InverseDynamicsFunction (vectorized TOPPRA coefficients and dense check)",
+    }
+
+
+def _bench_workspace(arm: Any, reps: int) -> dict[str, Any]:
+    from ..cases import PAPER_B
+    from ..planning.workspace import workspace
+
+    n = 1_000_000
+    times, ws = _timed(lambda: workspace(arm, PAPER_B, n=n), reps)
+    return {
+        "samples": n,
+        "admissible": int(len(ws.points)),
+        "time_ms": _stats([1e3 * t for t in times]),
+        "samples_per_s": _stats([n / t for t in times]),
+    }
+
+
+def _bench_time_optimality(arm: Any, case: Any, floor: float | None = None) -> dict[str, Any]:
+    """TOPPRA on a quintic case's path under the quintic's peak torques, against the quintic at TOPPRA's peaks.
+
+    ``floor``: the known lower bound of the ratio, where there is one (a double integrator).
+    """
+    from ..timing import TimeOptimalReport, matched_quintic, max_limit_excess, peak_torques, time_optimal
+
+    inv = arm.robot.inverse_dynamics
+    tau_lim = peak_torques(case.trajectory, inv)
+    traj = time_optimal(case.trajectory.path, tau_lim, inv)
+    report = cast(TimeOptimalReport, traj.report)
+    dense_t = traj.dense_times(DENSE_SAMPLES)
+    excess = max_limit_excess(traj, inv, tau_lim, times=dense_t)
+    peaks = peak_torques(traj, inv, times=dense_t)
+    quint = matched_quintic(traj.path, peaks, inv)
+    out = {
+        "motion": motion_name(case.name, arm),
+        "ratio": float(traj.duration / quint.duration),
+        "max_torque_excess": float(excess),
+        "toppra_duration_s": traj.duration,
+        "quintic_duration_s": quint.duration,
+        "tau_max_nm": [float(x) for x in tau_lim],
+        "dense_samples": DENSE_SAMPLES,
+        "grid_points": report.grid_points,
+        "dynamics": "Pinocchio RNEA (robot.inverse_dynamics)",
+    }
+    if floor is not None:
+        out["floor"] = floor
+    return out
+
+
+def _bench_rns(arm: Any, reps: int) -> dict[str, Any]:
+    """Time the reaction null-space planning query: A to B's straight tip line with ``k(q)^T qd = 0`` on an
+    arm that is not decoupled (Table I as printed, gravity off), timed by TOPPRA under the quintic's peaks."""
+    from ..cases import PAPER_B, PAPER_DURATION, POINT_A, POINT_B
+    from ..planning.reach import endpoints
+    from ..planning.rns import rns_cartesian_line
+    from ..timing import peak_torques, quintic, time_optimal
+
+    q_start = endpoints(arm, POINT_A, POINT_B, PAPER_B).q_start
+    inv = arm.robot.inverse_dynamics
+    tau_max = peak_torques(quintic(rns_cartesian_line(arm, q_start, POINT_B), PAPER_DURATION), inv)
+
+    def query() -> Any:
+        return time_optimal(rns_cartesian_line(arm, q_start, POINT_B), tau_max, inv)
+
+    times, traj = _timed(query, reps)
+    return {"motion": "A to B, the straight tip line in the reaction null space, Table I as printed, gravity off",
+            "latency_ms": _stats([1e3 * t for t in times]), "duration_s": traj.duration}

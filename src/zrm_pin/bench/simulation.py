@@ -1,0 +1,229 @@
+"""The simulation benchmark of ``zrm bench``: the compiled loop's speed, and its baseline by ``solve_ivp``.
+
+:func:`_bench_simulation` times :func:`zrm_pin.simulation.simulate` (compiled loop, beside the Python loop) on case
+1 on Table I as printed with gravity, and the same closed loop on the analytic reduced equations integrated by
+``scipy.integrate.solve_ivp`` at matched accuracy (RK45 on the loosest rung of :data:`RTOL_LADDER` whose error is
+at most ours).
+
+The baseline (:func:`ivp_run`): the same controller as :func:`zrm_pin.simulation.simulate` (computed torque with
+the default :class:`~zrm_pin.simulation.Gains`, the torque held over each control period) acting on the paper's
+reduced equations ``H(q) qdd + V(q, qd) + G(q) = tau`` (Appendix A, corrected; H, V and G in full,
+so an unbalanced design such as Table I as printed is simulated with its couplings and its weight),
+integrated by :func:`scipy.integrate.solve_ivp` over each period. The right-hand side is written with
+:mod:`math` on Python floats and a 3 x 3 Cramer solve, the leanest form of the appendix, so that the
+baseline is not slowed by numpy's per-call overhead on 3-vectors; tests/test_bench.py holds it to
+:mod:`zrm_pin.model.analytic` and to Pinocchio's constraint dynamics.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._common import SIZES, motion_name
+from ._measure import _stats, _timed
+
+#: The case of the simulation benchmark, on Table I as printed with gravity (see :func:`run_benchmarks`).
+SIM_CASE = "cartesian"
+
+#: RK45 relative tolerances tried for the matched-accuracy baseline, loosest first.
+RTOL_LADDER = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
+
+
+def _bench_simulation(arm: Any, case: Any, reps: int, quick: bool) -> dict[str, Any]:
+    from ..simulation import simulate
+
+    robot, params = arm.robot, arm.params
+    ref = case.trajectory
+    T = ref.duration
+    dt = 1e-3
+    times, res = _timed(lambda: simulate(robot, ref, dt=dt, backend="compiled"), reps)
+    # side by side: the same control loop in Python (the reference the compiled loop is tested against)
+    py_times, res_py = _timed(lambda: simulate(robot, ref, dt=dt, backend="python"), max(1, min(reps, 3)))
+    n = len(res.t) - 1
+    # accuracy of ours: against the same closed loop integrated with RK4 on sub-steps
+    substeps = SIZES["accuracy reference sub-steps"][0 if quick else 1]
+    q_fine = simulate(robot, ref, dt=dt, backend="python", substeps=substeps).q
+    err_ours = float(np.max(np.abs(res.q - q_fine)))
+    # the baseline: solve_ivp RK45 on the analytic equations, per control period
+    samples = ref.sample(np.minimum(np.arange(n + 1) * dt, T))
+    q_ivp_fine = ivp_run(params, samples, dt, "DOP853", 1e-12 if quick else 1e-13).q
+    ladder = RTOL_LADDER[::2] if quick else RTOL_LADDER
+    chosen, err_ivp, steps, tried = ladder[-1], math.inf, 0, []
+    for rtol in ladder:
+        run = ivp_run(params, samples, dt, "RK45", rtol)
+        err = float(np.max(np.abs(run.q - q_ivp_fine)))
+        tried.append((rtol, err))
+        chosen, err_ivp, steps = rtol, err, run.steps
+        if err <= err_ours:
+            break
+    ivp_times, _ = _timed(lambda: ivp_run(params, samples, dt, "RK45", chosen), max(1, min(reps, 3)), warmup=0)
+    rounding = float(np.spacing(np.max(np.abs(res.q))) * math.sqrt(n))
+    factor = [T / t for t in times]
+    return {
+        "motion": motion_name(case.name, arm),
+        "case": case.name,
+        "design": arm.name,
+        "gravity_m_s2": arm.gravity,
+        "sim_time_s": T,
+        "dt_s": dt,
+        "peak_base_moment_nm": float(np.max(np.abs(res.wrench[:, 5]))),
+        "reduced_model_along_motion": _model_magnitudes(params, samples),
+        "wall_s": _stats(times),
+        "realtime_factor": _stats(factor),
+        "steps": n,
+        "step_us": 1e6 * float(np.median(times)) / n,
+        "python_loop_realtime_factor": T / float(np.median(py_times)),
+        "compiled_over_python_loop": float(np.median(py_times) / np.median(times)),
+        "python_loop_max_difference_rad": float(np.max(np.abs(res.q - res_py.q))),
+        "error_rad": err_ours,
+        "reference_substeps": substeps,
+        "models_agree_rad": float(np.max(np.abs(q_fine - q_ivp_fine))),
+        "rounding_scale_rad": rounding,
+        "solve_ivp_rtol": chosen,
+        "solve_ivp_atol": chosen / 100,
+        "solve_ivp_error_rad": err_ivp,
+        "solve_ivp_ladder": tried,
+        "solve_ivp_accuracy_matched": bool(err_ivp <= err_ours),
+        "solve_ivp_ladder_exercised": bool(chosen != ladder[0]),
+        "solve_ivp_steps_per_period": steps / n,
+        "solve_ivp_wall_s": _stats(ivp_times),
+        "speedup_vs_solve_ivp": float(np.median(ivp_times) / np.median(times)),
+    }
+
+
+def _model_magnitudes(params: Any, samples: tuple[NDArray[np.float64], ...]) -> dict[str, float]:
+    """Return the largest coupling, centripetal and gravity terms of the baseline's model along a reference.
+
+    ``max_offdiag_H`` [kg m^2] (against the smallest diagonal term ``min_diag_H``), ``max_V`` and
+    ``max_G`` [N m] (against ``max_H_qdd``, the inertial torque): how far the motion's reduced
+    dynamics are from the double integrator of a balanced design.
+    """
+    hvg = reduced_model(params)
+    zero = [0.0, 0.0, 0.0]
+    off, v, g, hqdd = 0.0, 0.0, 0.0, 0.0
+    for q, qd, qdd in zip(*(x.tolist() for x in samples), strict=True):
+        H, vg = hvg(q, qd)
+        _, grav = hvg(q, zero)
+        off = max(off, abs(H[0][1]), abs(H[0][2]), abs(H[1][2]))
+        v = max(v, *(abs(a - b) for a, b in zip(vg, grav, strict=True)))
+        g = max(g, *(abs(x) for x in grav))
+        hqdd = max(hqdd, *(abs(sum(H[i][j] * qdd[j] for j in range(3))) for i in range(3)))
+    H0, _ = hvg(samples[0][0].tolist(), zero)
+    diag = float(min(H0[i][i] for i in range(3)))
+    return {"max_offdiag_H": off, "min_diag_H": diag, "max_V": v, "max_G": g, "max_H_qdd": hqdd}
+
+
+#: ``(q, qd) -> (H, V + G)`` on Python lists [rad, rad/s -> kg m^2, N m].
+ReducedModel = Callable[[list[float], list[float]], tuple[list[list[float]], list[float]]]
+
+
+def reduced_model(params: Any) -> ReducedModel:
+    """Return ``(q, qd) -> (H, V + G)`` of the analytic equations, written with :mod:`math` (a lean baseline).
+
+    Args:
+        params: The parameter set (:class:`~zrm_pin.model.parameters.Params`); its ``g`` is used.
+    """
+    from ..model import analytic
+
+    c12, c13, c23 = analytic.coupling_coefficients(params)
+    h11, h22, h33 = (float(x) for x in analytic.mass_matrix_diagonal(params))
+    g1, g2, g3 = (float(x) for x in params.g * analytic.gravity_coefficients(params))
+
+    def hvg(q: list[float], qd: list[float]) -> tuple[list[list[float]], list[float]]:
+        q1, q2, q3 = q
+        w1, w2, w3 = qd[0] ** 2, qd[1] ** 2, qd[2] ** 2
+        d12, d13, d23 = q1 - q2, q1 - q3, q2 - q3
+        h12, h13, h23 = c12 * math.cos(d12), c13 * math.cos(d13), c23 * math.cos(d23)
+        s12, s13, s23 = c12 * math.sin(d12), c13 * math.sin(d13), c23 * math.sin(d23)
+        vg = [s12 * w2 + s13 * w3 + g1 * math.cos(q1), -s12 * w1 + s23 * w3 + g2 * math.cos(q2),
+              -s13 * w1 - s23 * w2 + g3 * math.cos(q3)]
+        return [[h11, h12, h13], [h12, h22, h23], [h13, h23, h33]], vg
+
+    return hvg
+
+
+def solve3(H: list[list[float]], r: list[float]) -> list[float]:
+    """Solve the symmetric 3 x 3 system ``H x = r`` by Cramer's rule (faster than numpy for one system)."""
+    (a, b, c), (_, d, e), (_, _, f) = H
+    A11, A12, A13 = d * f - e * e, c * e - b * f, b * e - c * d
+    det = a * A11 + b * A12 + c * A13
+    A22, A23, A33 = a * f - c * c, b * c - a * e, a * d - b * b
+    x, y, z = r
+    return [(A11 * x + A12 * y + A13 * z) / det, (A12 * x + A22 * y + A23 * z) / det,
+            (A13 * x + A23 * y + A33 * z) / det]
+
+
+def forward_dynamics(params: Any) -> Callable[[list[float], list[float], list[float]], list[float]]:
+    """Return ``(q, qd, tau) -> qdd = H^-1 (tau - V - G)`` [rad/s^2], the baseline's right-hand side.
+
+    Args:
+        params: The parameter set; its ``g`` is used.
+    """
+    hvg = reduced_model(params)
+
+    def qdd(q: list[float], qd: list[float], tau: list[float]) -> list[float]:
+        H, vg = hvg(q, qd)
+        return solve3(H, [tau[0] - vg[0], tau[1] - vg[1], tau[2] - vg[2]])
+
+    return qdd
+
+
+@dataclass(frozen=True)
+class IvpRun:
+    """A baseline run.
+
+    Attributes:
+        q: Motor angles at the control instants [rad], (N + 1, 3).
+        steps: Accepted solve_ivp steps over the run (at least one per control period).
+    """
+
+    q: NDArray[np.float64]
+    steps: int
+
+
+def ivp_run(params: Any, samples: tuple[NDArray[np.float64], ...], dt: float, method: str,
+            rtol: float) -> IvpRun:
+    """Run the closed loop on the analytic model, computed torque held per period, by ``solve_ivp``.
+
+    Args:
+        params: The parameter set; its ``g`` is used.
+        samples: The reference ``(q, qd, qdd)`` at the control instants ``k dt``, each (N + 1, 3).
+        dt: Control period [s].
+        method: The ``solve_ivp`` method (``"RK45"``, or ``"DOP853"`` for a fine reference).
+        rtol: Relative tolerance; the absolute tolerance is ``rtol / 100`` [rad, rad/s].
+    """
+    from scipy.integrate import solve_ivp
+
+    from ..simulation import Gains
+
+    gains = Gains()
+    hvg = reduced_model(params)
+    qdd = forward_dynamics(params)
+    q_ref, qd_ref, qdd_ref = samples
+    n = len(q_ref) - 1
+
+    def rhs(_t: float, x: NDArray[np.float64], tau: list[float]) -> NDArray[np.float64]:
+        xs = x.tolist()
+        return np.array(xs[3:] + qdd(xs[:3], xs[3:], tau))
+
+    x = np.concatenate([q_ref[0], qd_ref[0]])
+    out = np.zeros((n + 1, 3))
+    steps = 0
+    for k in range(n + 1):
+        out[k] = x[:3]
+        if k == n:
+            break
+        q, qd = x[:3], x[3:]
+        a_cmd = gains.command(q_ref[k], qd_ref[k], qdd_ref[k], q, qd)
+        H, vg = hvg(q.tolist(), qd.tolist())
+        tau = [sum(H[i][j] * a_cmd[j] for j in range(3)) + vg[i] for i in range(3)]
+        sol = solve_ivp(rhs, (k * dt, (k + 1) * dt), x, method=method, rtol=rtol, atol=rtol / 100, args=(tau,))
+        steps += len(sol.t) - 1
+        x = sol.y[:, -1]
+    return IvpRun(out, steps)
