@@ -339,19 +339,6 @@ def test_a_design_whose_worker_fails_is_a_row_not_the_end(space_file, monkeypatc
     assert os.path.basename(str(space_file)) in result.summary()["space"]
 
 
-def test_the_bench_section_measures_one_core_and_all_cores_on_the_same_table():
-    """`zrm bench`'s sweep section: positive designs per second on one core and on a local cluster of every core
-    the process may use, side by side, with the same table from both (quick mode, 8 designs)."""
-    from zrm_pin import bench
-    from zrm_pin.bench.parallel import _bench_sweep
-
-    swp = _bench_sweep(True, None)
-    assert swp["designs"] == bench.SWEEP_DESIGNS[0] and swp["identical"]
-    assert swp["designs_per_s_one_core"] > 0 and swp["designs_per_s_all_cores"] > 0
-    assert swp["speedup"] == pytest.approx(swp["designs_per_s_all_cores"] / swp["designs_per_s_one_core"])
-    assert swp["cores"] == (os.cpu_count() or 1) and "Dask" in swp["engine"]
-
-
 def test_the_pareto_figure_draws_each_front_and_marks_design_0(space_file):
     """plot_pareto has one panel per front: every feasible design as a dot, the front's designs joined in area
     order of their cost and numbered with their index, design 0 as the star at its own figures labelled base,

@@ -22,7 +22,7 @@ from ._measure import _cpu_clock, _load, _stats, _timed
 ROBUSTNESS_SIGMA_LC = 1e-3
 
 #: The space of the sweep measurement: that of ``examples/space.toml`` (four variables around Table I, every
-#: other key at its default; tests/test_bench.py holds the two equal).
+#: other key at its default; tests/bench/test_parallel.py holds the two equal).
 SWEEP_SPACE: dict[str, Any] = {"vary": {"l1": [0.40, 0.60], "l5": [0.36, 0.56], "l9": [0.25, 0.40],
                                         "m9": [0.15, 0.40]}}
 

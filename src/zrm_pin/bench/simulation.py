@@ -11,7 +11,7 @@ reduced equations ``H(q) qdd + V(q, qd) + G(q) = tau`` (Appendix A, corrected; H
 so an unbalanced design such as Table I as printed is simulated with its couplings and its weight),
 integrated by :func:`scipy.integrate.solve_ivp` over each period. The right-hand side is written with
 :mod:`math` on Python floats and a 3 x 3 Cramer solve, the leanest form of the appendix, so that the
-baseline is not slowed by numpy's per-call overhead on 3-vectors; tests/test_bench.py holds it to
+baseline is not slowed by numpy's per-call overhead on 3-vectors; tests/bench/test_simulation.py holds it to
 :mod:`zrm_pin.model.analytic` and to Pinocchio's constraint dynamics.
 """
 

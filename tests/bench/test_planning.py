@@ -1,0 +1,52 @@
+"""Tests of zrm_pin.bench.planning: the planning query, the time optimality paths, the RNS query."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from zrm_pin import Arm, bench, timing
+from zrm_pin.cases import POINT_A, POINT_B
+from zrm_pin.model import analytic
+from zrm_pin.planning.kinematics import forward_kinematics
+
+
+def test_plan_query_reaches_both_points(arms):
+    """The benchmark's planning query goes from A to B within the torque limits."""
+    arm = arms["exact"]
+    f = analytic.InverseDynamicsFunction(arm.params)
+    traj = bench.plan_query(arm, POINT_A, POINT_B, (0.6, 0.2, 0.45), f)
+    q0, q1 = traj.sample(np.array([0.0, traj.duration]))[0]
+    np.testing.assert_allclose(forward_kinematics(arm, q0), POINT_A, atol=1e-12)
+    np.testing.assert_allclose(forward_kinematics(arm, q1), POINT_B, atol=1e-12)
+    assert traj.report.torque_excess <= timing.TORQUE_TOLERANCE
+
+
+def test_time_optimality_bench_covers_a_path_where_the_dense_check_can_differ_from_the_grid(results):
+    """The line is a double integrator (TOPPRA at its floor, exact on its grid); case 1's path is not."""
+    d = results["details"]
+    line, curved = d["time_optimality"], d["time_optimality_cartesian"]
+    assert "reactionless" in line["motion"] and "Table I made exact" in line["motion"]
+    assert "cartesian" in curved["motion"] and "Table I as printed" in curved["motion"]
+    assert line["ratio"] == pytest.approx(timing.QUINTIC_FLOOR, abs=1e-3)
+    assert curved["max_torque_excess"] > 1e3 * line["max_torque_excess"]
+    assert results["toppra_max_torque_excess"] == max(line["max_torque_excess"], curved["max_torque_excess"])
+
+
+def test_rns_bench_names_its_motion_and_its_timing_keeps_the_momentum_still(results):
+    """The RNS planning query is timed on a named motion of an arm that is not decoupled, and the path it times
+    is reaction-free: k(q)^T dq/ds = 0 along it (an independent check of what the benchmark measures)."""
+    import numpy as np
+
+    from zrm_pin.cases import PAPER_B, POINT_A, POINT_B
+    from zrm_pin.planning.reach import endpoints
+    from zrm_pin.planning.rns import rns_cartesian_line
+
+    rns = results["details"]["rns_planning"]
+    assert "reaction null space" in rns["motion"] and "Table I as printed" in rns["motion"]
+    assert results["rns_plan_latency_ms"] == rns["latency_ms"]["median"] > 0
+    arm = Arm.table_i().without_gravity()
+    path = rns_cartesian_line(arm, endpoints(arm, POINT_A, POINT_B, PAPER_B).q_start, POINT_B)
+    s = np.linspace(0.0, 1.0, 41)
+    rates = path.deriv(s)
+    assert max(abs(float(arm.robot.momentum_row(q) @ dq)) for q, dq in zip(path(s), rates, strict=True)) < 1e-9
