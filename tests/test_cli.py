@@ -977,7 +977,7 @@ def test_a_signal_between_two_outputs_leaves_neither(tmp_path, signame):
 
 
 @pytest.mark.parametrize(("argv", "where"), [
-    (["reproduce", "--out", "{out}"], "zrm_pin.report.design_summary"),
+    (["reproduce", "--out", "{out}"], "zrm_pin.report.design.design_summary"),
     (["sweep", "--space", "{space}", "--n", "6", "--workers", "1", "--out", "{out}"],
      "zrm_pin.sweep.run.evaluate_item"),
 ], ids=["reproduce", "sweep"])
@@ -1054,7 +1054,7 @@ def test_a_signal_during_start_up_is_one_line(signame):
 
 
 def _reproduce_failing_early(argv: list[str], monkeypatch, capsys) -> tuple[int, str]:
-    import zrm_pin.report as report
+    import zrm_pin.report.design as report
     from zrm_pin.errors import PlanningError
 
     def fails(*args, **kwargs):
@@ -1082,7 +1082,7 @@ def test_a_forced_progress_bar_keeps_the_error_on_its_own_line(tmp_path, monkeyp
 
 _FAILING_REPRODUCE = r"""
 import sys
-import zrm_pin.report as report
+import zrm_pin.report.design as report
 from zrm_pin.errors import PlanningError
 
 def fails(*args, **kwargs):

@@ -252,7 +252,7 @@ def test_an_interrupted_run_leaves_the_old_report_intact(report, tmp_path, signa
 
 def test_a_folder_with_other_files_is_refused_before_any_work(tmp_path, monkeypatch):
     """A report folder that holds a file the report does not write is refused at once, and left as it was."""
-    import zrm_pin.report as report_module
+    import zrm_pin.report.design as report_module
 
     def no_work(*args, **kwargs):
         raise AssertionError("reproduce started working on a folder it must refuse")

@@ -1,0 +1,93 @@
+"""The real-arm section (beyond the paper): a payload and its re-balancing, geared motors, joint friction, and
+their section of ``report.md``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..arm import Arm
+from ..cases import POINT_A, POINT_B, build_case
+from ..simulation import simulate
+
+#: The real arm of the report: a payload at the end effector [kg] and motors (rotor inertia [kg m^2], gear ratio).
+REAL_PAYLOAD = 0.5
+REAL_MOTORS = (1e-4, 50.0)
+
+
+def real_arm_summary(arm: Arm, configurations: int = 1000) -> dict[str, Any]:
+    """Return what a payload, geared motors and joint friction do to the paper's motion, and the cures.
+
+    * ``payload``: a :data:`REAL_PAYLOAD` kg payload on ``arm``: its balance effects, the reactionless plan's
+      peak base moment without re-balancing, and the re-balancing's penalty;
+    * ``motors``: rotors of :data:`REAL_MOTORS`: the motor-aware plane's simulated peak base moment and the
+      naive plane's (the plane of h_ii alone, planned on the ideal arm, run on the motored one);
+    * ``friction``: :func:`~zrm_pin.simulation.friction_study` on ``arm`` (compensated exactly, half, not).
+    """
+    from ..model.hardware import Motors, Payload
+    from ..model.rebalance import rebalance
+    from ..motion import plan
+    from ..simulation import friction_study
+
+    loaded = arm.with_payload(Payload(REAL_PAYLOAD))
+    effects = loaded.balance_effects(n=configurations)
+    before = plan(loaded, POINT_A, POINT_B)
+    r = rebalance(loaded)
+    after = plan(r.arm, POINT_A, POINT_B)
+    payload = {"mass": REAL_PAYLOAD, "cm_offset": effects.cm_offset, "off_diagonal": effects.off_diagonal,
+               "lam": effects.lam.tolist(), "ideal_lam": effects.ideal_lam.tolist(),
+               "lam_variation": effects.lam_variation,
+               "b": before.b, "peak_base_moment": before.summary()["peak_base_moment"],
+               "reactionless": before.summary()["reactionless"],
+               "rebalanced_peak_base_moment": after.summary()["peak_base_moment"],
+               "rebalanced_reactionless": after.summary()["reactionless"], "penalty": r.penalty(),
+               "counter_masses": [{"link": c.link, "position": c.position, "mass": m}
+                                  for c, m in zip(r.counter_masses, r.masses, strict=True)]}
+    j, n = REAL_MOTORS
+    motored = arm.with_motors(Motors((j, j, j), (n, n, n)))
+    aware = simulate(motored, build_case("reactionless", motored).trajectory)
+    naive = simulate(motored, build_case("reactionless", motored.ideal).trajectory)
+    motors = {"rotor_inertia": j, "gear_ratio": n, "lam": motored.lam.tolist(), "naive_lam": arm.lam.tolist(),
+              "aware_peak_base_moment": aware.summary()["peak_base_moment"],
+              "naive_peak_base_moment": naive.summary()["peak_base_moment"]}
+    return {"payload": payload, "motors": motors, "friction": friction_study(arm).summary()}
+
+
+
+def format_real_arm(ra: dict[str, Any]) -> list[str]:
+    """Return the report's section on the real arm (payload, motors, friction)."""
+    p, mo, f = ra["payload"], ra["motors"], ra["friction"]
+    pen = p["penalty"]
+    cases = f["cases"]
+    masses = ", ".join(f"{c['mass']:.3f} kg on link {c['link']}" for c in p["counter_masses"] if c["mass"] > 0)
+    return [
+        "## Beyond the paper: the real arm (payload, motors, friction)",
+        "",
+        "The paper says that in practice a payload, unbalanced friction and manufacturing errors cause deviations, "
+        "and that a payload \"can be compensated for by designing appropriately\". Computed on the exact design:",
+        "",
+        f"- **Payload.** {p['mass']:g} kg at the end effector moves the system CM up to {p['cm_offset']:.3g} m from O "
+        f"and couples H (off-diagonal up to {p['off_diagonal']:.3g} kg m^2); the plane normal moves from "
+        f"[1, {p['ideal_lam'][1]:.4f}, {p['ideal_lam'][2]:.4f}] to [1, {p['lam'][1]:.4f}, {p['lam'][2]:.4f}] and "
+        f"varies over the configurations by {p['lam_variation']:.3g}"
+        f"{' (no plane is reactionless)' if p['lam_variation'] > 1e-9 else ''}. The motion A to B "
+        f"planned on it (b = {p['b']:.4f} rad) puts **{p['peak_base_moment']:.3g} N m** on the base "
+        f"(reactionless: {str(p['reactionless']).lower()}).",
+        f"- **Re-balanced** (`zrm design --payload {p['mass']:g} --write-params FILE`) by counter-masses ({masses}; "
+        f"{pen['added_mass']:.3f} kg added, sum of h_ii x {pen['h_ratio']:.3f}), the loaded arm's motion puts "
+        f"**{p['rebalanced_peak_base_moment']:.2g} N m** on the base (reactionless: "
+        f"{str(p['rebalanced_reactionless']).lower()}).",
+        f"- **Motors.** Rotors of {mo['rotor_inertia']:g} kg m^2 geared {mo['gear_ratio']:g}:1 add J N^2 to each "
+        "joint's inertia but only J N to the angular momentum about the base axis, so the reactionless plane comes "
+        f"from the momentum: [1, {mo['lam'][1]:.4f}, {mo['lam'][2]:.4f}]. Its motion puts "
+        f"**{mo['aware_peak_base_moment']:.2g} N m** on the base; the naive plane of h_ii alone "
+        f"([1, {mo['naive_lam'][1]:.4f}, {mo['naive_lam'][2]:.4f}]) puts **{mo['naive_peak_base_moment']:.3g} N m**.",
+        f"- **Friction** (Coulomb {f['coulomb'][0]:g} N m, viscous {f['viscous'][0]:g} N m s/rad at all nine "
+        "joints): uncompensated, the reactionless motion puts "
+        f"{cases['uncompensated']['peak_base_moment']:.3g} N m on the base; compensated exactly, "
+        f"{cases['compensated']['peak_base_moment']:.3g} N m. The friction of the six passive joints moves the arm "
+        "along its plane only; the motor joints' friction reaches the base through the "
+        f"computed-torque feedback, a high-pass s^2 / (s^2 + {f['Kd']:g} s + {f['Kp']:g}) that passes its sudden "
+        f"changes (predicted peak {f['predicted_peak']:.3g} N m); what exact compensation leaves is the compensation "
+        f"held over the {1e3 * f['dt']:g} ms control period.",
+        "",
+    ]
