@@ -725,7 +725,7 @@ def _options(match):
 @pytest.mark.parametrize("text", ["-1e-3", "-1E+2", "-.5e-1", "-2.5", "-7"])
 def test_every_numeric_option_reads_negative_scientific_numbers(text):
     """Every float option takes a negative number in any notation as its value, not as an option."""
-    from zrm_pin.cli import _finite
+    from zrm_pin.cli._common import _finite
 
     parser, _ = _subparsers()
     options = _options(lambda t: t is _finite)
@@ -749,7 +749,7 @@ def test_negative_scientific_numbers_reach_the_command(capsys):
 
 def test_every_count_states_its_upper_bound(capsys):
     """Every integer option refuses one more than its bound, and 1e14, with one line that states the bound."""
-    from zrm_pin.cli import _Count
+    from zrm_pin.cli._common import _Count
 
     parser, _ = _subparsers()
     options = _options(lambda t: isinstance(t, _Count))
@@ -769,7 +769,7 @@ def test_every_count_states_its_upper_bound(capsys):
 
 def test_empty_paths_are_errors(capsys, dirs):
     """An empty path for any file option (`--params ""`, `--csv ""`, ...) is one error line, not Table I or nothing."""
-    from zrm_pin.cli import _path
+    from zrm_pin.cli._common import _path
 
     options = _options(lambda t: t is _path)
     assert {a.option_strings[0] for _, a in options} >= {"--params", "--csv", "--png", "--out", "--html",
