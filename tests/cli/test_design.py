@@ -1,0 +1,135 @@
+"""Tests of zrm_pin.cli.design: zrm design, zrm urdf and zrm export."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from zrm_pin import TABLE_I, save_params
+from zrm_pin.cli import main
+from zrm_pin.model.urdf import urdf_string
+
+from ._shared import AB, assert_one_error_line, call, run, table_i_file
+
+
+def test_design_json_has_the_documented_keys():
+    """`zrm design --json` prints the designs and the check with the keys the docs name."""
+    out = run("design", "--json", "--configurations", "50")
+    assert out.returncode == 0, out.stderr
+    s = json.loads(out.stdout)
+    assert set(s["table_i"]) >= {"lambda", "h_diagonal", "residual"}
+    assert set(s["exact"]) >= {"lc", "residual", "max_change", "lambda"}
+    assert s["check"]["configurations"] == 50
+    assert s["check"]["max_off_diagonal"] < 1e-12 and s["check"]["max_cm_offset"] < 1e-12
+    assert s["table_i"]["residual"] > 1e-5 > s["exact"]["residual"]
+    assert s["table_i"]["lambda"][0] == 1.0
+
+
+def test_design_text_prints_the_table(capsys):
+    """`zrm design` prints Table I's layout with the exact design beside it."""
+    assert main(["design", "--configurations", "20"]) == 0
+    text = capsys.readouterr().out
+    assert "lc exact" in text and "-0.2214" in text and "Pinocchio check" in text
+
+
+def test_urdf_command_writes_the_generator_output(tmp_path):
+    """`zrm urdf --out` writes the same file as the generator, and nothing else."""
+    params = tmp_path / "p.toml"
+    save_params(TABLE_I, params)
+    out = tmp_path / "x.urdf"
+    assert main(["urdf", "--params", str(params), "--out", str(out)]) == 0
+    assert out.read_text() == urdf_string(TABLE_I)
+    assert sorted(f.name for f in tmp_path.iterdir()) == ["p.toml", "x.urdf"]
+
+
+def test_urdf_command_is_the_urdf_export(tmp_path, capsys):
+    """`zrm urdf` writes what `zrm export --format urdf` writes (the file's gear ratios too) and refuses the same."""
+    geared = tmp_path / "geared.toml"
+    table_i_file(geared, "[motors]\nrotor_inertia = 1e-5\ngear_ratio = [50, 40, 30]\n")
+    a, b = tmp_path / "a.urdf", tmp_path / "b.urdf"
+    assert main(["urdf", "--params", str(geared), "--out", str(a)]) == 0
+    assert main(["export", "--format", "urdf", "--params", str(geared), "--out", str(b)]) == 0
+    assert a.read_text() == b.read_text()
+    assert [f"<mechanicalReduction>{n}" in a.read_text() for n in ("50", "40", "30")] == [True] * 3
+    capsys.readouterr()
+    for table in ("[payload]\nmass = 0.3\n", "[friction]\ncoulomb = 0.1\n"):
+        loaded = tmp_path / "loaded.toml"
+        table_i_file(loaded, table)
+        rc, _, err = call(["urdf", "--params", str(loaded), "--out", str(tmp_path / "c.urdf")], capsys)
+        assert "not the payload" in err or "not the friction" in err, err
+        assert "zrm export --format mjcf" in assert_one_error_line(rc, err)
+        assert not (tmp_path / "c.urdf").exists()
+
+
+def test_design_check_states_gravity_at_the_files_g(tmp_path, capsys):
+    """`zrm design`'s gravity torques are those of the file's g (Pinocchio at that g agrees); g = 0 says why zero."""
+    import dataclasses
+
+    import numpy as np
+
+    from zrm_pin.model.parameters import save_params
+    from zrm_pin.model.robot import load_robot
+
+    for g in (0.0, 3.7):
+        path = tmp_path / f"g{g}.toml"
+        save_params(dataclasses.replace(TABLE_I, g=g), path)
+        rc, out, err = call(["design", "--params", str(path), "--configurations", "30", "--json"], capsys)
+        assert rc == 0, err
+        check = json.loads(out)["table_i"]["check"]
+        robot = load_robot(dataclasses.replace(TABLE_I, g=g))
+        qs = np.random.default_rng(0).uniform(-np.pi, np.pi, size=(30, 3))  # check_balance's draws (seed 0)
+        direct = max(float(np.abs(robot.gravity(q)).max()) for q in qs)
+        assert check["g"] == g and check["max_gravity_torque_at_g"] == pytest.approx(direct, rel=1e-9, abs=1e-300)
+        rc, out, err = call(["design", "--params", str(path), "--configurations", "30"], capsys)
+        assert rc == 0, err
+        lines = out.splitlines()
+        given = lines[next(i for i, line in enumerate(lines) if "max |h_ij|" in line) + 1]
+        assert given.startswith("given ") and float(given.split()[3]) == pytest.approx(direct, rel=1e-3, abs=1e-300)
+        assert f"N m at g = {g:g} m/s^2" in out
+        assert ("zero by construction" in out) == (g == 0)
+
+
+def test_negative_mass_file_exit_2(tmp_path):
+    """A parameter file with a negative mass gives one line naming m3."""
+    p = tmp_path / "bad.toml"
+    p.write_text("m = [1, 1, -1, 1, 1, 1, 1, 1, 1]\n")
+    out = run("design", "--params", str(p))
+    assert out.returncode == 2 and "m3" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+def test_design_designs_the_lc_a_file_leaves_out(tmp_path, capsys):
+    """`zrm design --params F --write-params OUT` on a file without lc warns that it designs lc by Eq. (10) and
+    writes a design that meets it, with the file's l, m, I and g; other commands refuse that file naming lc and
+    the command."""
+    from zrm_pin import load_params
+    from zrm_pin.model.design import unmet_conditions
+
+    given = tmp_path / "no_lc.toml"
+    given.write_text("".join(f"{k} = {list(getattr(TABLE_I, k))}\n" for k in ("l", "m", "I")) + "g = 1.62\n")
+    out_file = tmp_path / "designed.toml"
+    assert main(["design", "--params", str(given), "--configurations", "5", "--write-params", str(out_file)]) == 0
+    err = capsys.readouterr().err
+    assert "gives no lc: designed from its m and l by Eq. (10)" in err and err.count("\n") == 1, err
+    p = load_params(out_file)
+    assert (p.l, p.m, p.I, p.g) == (TABLE_I.l, TABLE_I.m, TABLE_I.I, 1.62) and unmet_conditions(p) == []
+    assert main(["urdf", "--params", str(given), "--out", str(tmp_path / "x.urdf")]) == 2
+    err = capsys.readouterr().err
+    assert "has no lc" in err and f"zrm design --params {given} --write-params OUT" in err, err
+    assert not (tmp_path / "x.urdf").exists()
+
+
+def test_design_write_params_writes_the_exact_design(tmp_path):
+    """`zrm design --write-params` writes a parameter file that meets Eq. (10) and that the other commands take."""
+    from zrm_pin import load_params
+    from zrm_pin.model.design import balance_residual
+
+    out_file = tmp_path / "exact.toml"
+    out = run("design", "--configurations", "20", "--write-params", str(out_file))
+    assert out.returncode == 0, out.stderr
+    params = load_params(out_file)
+    assert abs(balance_residual(params)).max() < 1e-12
+    assert abs(balance_residual(TABLE_I)).max() > 1e-5
+    plan = run("plan", *AB, "--params", str(out_file), "--json")
+    assert plan.returncode == 0, plan.stderr
+    assert json.loads(plan.stdout)["reactionless"] is True
