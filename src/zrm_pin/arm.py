@@ -407,8 +407,10 @@ class Arm:
         a1 = np.linspace(*self.limits.alpha1, 801)[:, None]
         a2 = np.linspace(*self.limits.alpha2, 801)[None, :]
         ok = self.limits.admits_relative(a1, a2)
-        a12 = a1 + a2
-        v = (self.l1 - self.l5 * np.cos(a1) + self.l9 * np.cos(a12), -self.l5 * np.sin(a1) + self.l9 * np.sin(a12))
+        from .planning.kinematics import chain_tip
+
+        a12 = a1 + a2  # the tip at q1 = 0: |FK| does not depend on q1
+        v = chain_tip((self.l1, self.l5, self.l9), (1.0, np.cos(a1), -np.cos(a12)), (0.0, np.sin(a1), -np.sin(a12)))
         r = np.hypot(*v)[ok]
         return float(r.min()), float(r.max())
 

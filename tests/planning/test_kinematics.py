@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from zrm_pin import Arm
 from zrm_pin.limits import relative_angles
-from zrm_pin.planning.kinematics import augmented_jacobian, forward_kinematics, pose_constant
+from zrm_pin.planning.kinematics import augmented_jacobian, chain_tip, forward_kinematics, pose_constant
 
 ARM = Arm.table_i()
 
@@ -36,6 +36,19 @@ def test_forward_kinematics_matches_eq16_and_eq17():
     v = l1 - l5 * np.exp(1j * a1) + l9 * np.exp(1j * (a1 + a2))
     z = np.exp(1j * q[..., 0]) * v
     assert np.allclose(p[..., 0], z.real, atol=1e-14) and np.allclose(p[..., 1], z.imag, atol=1e-14)
+
+
+def test_chain_tip_on_floats_equals_forward_kinematics_bit_for_bit():
+    """chain_tip on float cosines gives forward_kinematics's numbers exactly, and in link 1's frame its radius."""
+    rng = np.random.default_rng(3)
+    lengths = ARM.scalars[:3]
+    for q in rng.uniform(-math.pi, math.pi, (50, 3)):
+        q = q.tolist()
+        tip = chain_tip(lengths, np.cos(q).tolist(), np.sin(q).tolist())  # floats, not arrays
+        assert tip == tuple(forward_kinematics(ARM, q).tolist())
+        a1, a2 = (float(v) for v in relative_angles(np.array(q)))
+        local = chain_tip(lengths, (1.0, math.cos(a1), -math.cos(a1 + a2)), (0.0, math.sin(a1), -math.sin(a1 + a2)))
+        assert math.hypot(*local) == pytest.approx(math.hypot(*tip), abs=1e-14)
 
 
 def test_full_turn_shifts_b():

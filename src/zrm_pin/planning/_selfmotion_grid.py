@@ -26,6 +26,7 @@ from scipy.optimize import brentq
 
 from ..arm import Alpha1Grid
 from ..limits import TWO_PI, Limits
+from .kinematics import chain_tip
 
 if TYPE_CHECKING:
     from ..arm import Arm
@@ -53,8 +54,7 @@ def branch_scalar(
         return float(cc), float(a2a), (float(qa[0]), float(qa[1]), float(qa[2])), float(ba)
     a2 = (sign * math.acos(min(max(c, -1.0), 1.0)) - math.atan2(wy, wx)) % TWO_PI
     a12 = a1 + a2
-    vx = l1 - l5 * ca + l9 * math.cos(a12)
-    vy = -l5 * sa + l9 * math.sin(a12)
+    vx, vy = chain_tip((l1, l5, l9), (1.0, ca, -math.cos(a12)), (0.0, sa, -math.sin(a12)))  # tip at q1 = 0
     q1 = math.atan2(y, x) - math.atan2(vy, vx)
     q1 = math.pi - (math.pi - q1) % TWO_PI
     q2 = q1 + a1
@@ -156,6 +156,7 @@ def branch_eval(
     a2 = _mod_2pi_from_minus_2pi(sign * acos - argw)  # arccos in [0, pi], arg w in (-pi, pi]
     l9 = arm.l9
     a12 = a1 + a2
+    # chain_tip at q1 = 0 (its first two terms, l1 - l5 cos a1 and -l5 sin a1, are the grid's vx0, vy0)
     vx, vy = vx0 + l9 * np.cos(a12), vy0 + l9 * np.sin(a12)
     q1 = math.atan2(y, x) - np.arctan2(vy, vx)
     q1 = math.pi - np.mod(math.pi - q1, TWO_PI)  # into (-pi, pi]

@@ -22,6 +22,7 @@ from .._checks import point as as_point
 from ..errors import PlanningError
 from ..limits import TWO_PI, relative_angles
 from .intervals import format_intervals, merge_intervals
+from .kinematics import chain_tip
 from .selfmotion import self_motion
 
 if TYPE_CHECKING:
@@ -147,15 +148,16 @@ def _newton(
     arm: Arm, q0: ArrayLike, point: tuple[float, float], b: float, max_iter: int = 8
 ) -> tuple[NDArray[np.float64], float]:
     """:func:`newton_on_plane` without the checks, written with math, not numpy (the numpy forms cost 10x more)."""
-    l1, l5, l9 = arm.scalars[:3]
+    lengths = arm.scalars[:3]
+    l1, l5, l9 = lengths
     lam_row = list(arm.scalars[3:])
     q = [float(v) for v in np.asarray(q0, dtype=float)]
 
     def residual(q: list[float]) -> tuple[float, tuple[float, ...], tuple[float, ...]]:
         c = (math.cos(q[0]), math.cos(q[1]), math.cos(q[2]))
         s = (math.sin(q[0]), math.sin(q[1]), math.sin(q[2]))
-        F = (l1 * c[0] - l5 * c[1] - l9 * c[2] - point[0], l1 * s[0] - l5 * s[1] - l9 * s[2] - point[1],
-             q[0] * lam_row[0] + q[1] * lam_row[1] + q[2] * lam_row[2] - b)
+        x, y = chain_tip(lengths, c, s)
+        F = (x - point[0], y - point[1], q[0] * lam_row[0] + q[1] * lam_row[1] + q[2] * lam_row[2] - b)
         return max(abs(F[0]), abs(F[1]), abs(F[2])), F, c + s
 
     r, F, cs = residual(q)

@@ -23,7 +23,8 @@ Conventions (all angles [rad], lengths [m]):
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -33,7 +34,28 @@ from .._checks import an_arm, configurations
 if TYPE_CHECKING:
     from ..arm import Arm
 
-__all__ = ["augmented_jacobian", "forward_kinematics", "jacobian", "pose_constant"]
+__all__ = ["augmented_jacobian", "chain_tip", "forward_kinematics", "jacobian", "pose_constant"]
+
+
+def chain_tip(lengths: Sequence[float], c: Sequence[Any], s: Sequence[Any]) -> tuple[Any, Any]:
+    """Return the tip E of the serial chain O-P-S-E (links 1, 5, 9; Eq. 16) from the angles' cosines and sines.
+
+    ``x = l1 c1 - l5 c2 - l9 c3``, ``y = l1 s1 - l5 s2 - l9 s3``, evaluated left to right (so the partial sums
+    are the joints P and S). The one home of the law: the same expressions serve floats (``math``, the scalar
+    hot paths) and arrays of any shape (numpy), bit for bit alike. In the frame of link 1 (``q1 = 0``,
+    relative angles ``alpha1``, ``alpha2``) pass ``c = (1, cos a1, -cos(a1 + a2))`` and
+    ``s = (0, sin a1, -sin(a1 + a2))``.
+
+    Args:
+        lengths: ``(l1, l5, l9)`` [m] (:attr:`~zrm_pin.arm.Arm.scalars`).
+        c: ``(cos q1, cos q2, cos q3)``, floats or arrays that broadcast.
+        s: ``(sin q1, sin q2, sin q3)``, alike.
+
+    Returns:
+        ``(x, y)`` [m], floats or arrays as given.
+    """
+    l1, l5, l9 = lengths
+    return l1 * c[0] - l5 * c[1] - l9 * c[2], l1 * s[0] - l5 * s[1] - l9 * s[2]
 
 
 def pose_constant(arm: Arm, q: ArrayLike) -> NDArray[np.float64] | float:
@@ -49,10 +71,9 @@ def pose_constant(arm: Arm, q: ArrayLike) -> NDArray[np.float64] | float:
 def forward_kinematics(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
     """Return the end-effector position (Eq. 16), shape (..., 2) [m], for ``q`` of shape (..., 3) [rad]."""
     qa = configurations(q)
-    l1, l5, l9 = an_arm(arm, "forward_kinematics").scalars[:3]
+    lengths = an_arm(arm, "forward_kinematics").scalars[:3]
     c, s = np.cos(qa), np.sin(qa)
-    x = l1 * c[..., 0] - l5 * c[..., 1] - l9 * c[..., 2]
-    y = l1 * s[..., 0] - l5 * s[..., 1] - l9 * s[..., 2]
+    x, y = chain_tip(lengths, (c[..., 0], c[..., 1], c[..., 2]), (s[..., 0], s[..., 1], s[..., 2]))
     return np.stack([x, y], axis=-1)
 
 
