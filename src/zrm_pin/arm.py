@@ -74,7 +74,7 @@ class Alpha1Grid(NamedTuple):
 
     For ``w = l1 exp(i a1) - l5``: ``cos a1``, ``sin a1``, ``arg w`` [rad], the alpha1 term
     ``2 l1 l5 cos a1`` of the numerator and the denominator ``2 l9 |w|`` of ``cos(alpha2 + arg w)``
-    [m^2], the alpha1 parts ``l1 - l5 cos a1`` and ``-l5 sin a1`` of ``v`` [m]; with the limits, also
+    [m^2]; with the limits, also
     ``alpha1 mod 2 pi`` and the alpha1 part of :meth:`~zrm_pin.limits.Limits.slack_relative` [rad].
     """
 
@@ -84,8 +84,6 @@ class Alpha1Grid(NamedTuple):
     argw: NDArray[np.float64]
     num: NDArray[np.float64]
     den: NDArray[np.float64]
-    vx0: NDArray[np.float64]
-    vy0: NDArray[np.float64]
     a1m: NDArray[np.float64] | None
     slack1: NDArray[np.float64] | None
 
@@ -427,8 +425,7 @@ class Arm:
             a1m = np.mod(a1, TWO_PI)
             slack1 = np.minimum(np.minimum(a1m - lim.alpha1[0], lim.alpha1[1] - a1m),
                                 distance_to_multiple(a1m, math.pi) - lim.margin)
-        return Alpha1Grid(a1, ca, sa, np.arctan2(wy, wx), 2 * l1 * l5 * ca, 2 * l9 * np.hypot(wx, wy),
-                          l1 - l5 * ca, -l5 * sa, a1m, slack1)
+        return Alpha1Grid(a1, ca, sa, np.arctan2(wy, wx), 2 * l1 * l5 * ca, 2 * l9 * np.hypot(wx, wy), a1m, slack1)
 
     def alpha1_grid(self, n: int) -> Alpha1Grid:
         """Return the terms on ``n`` evenly spaced alpha1 values over the alpha1 limits (kept, read-only).

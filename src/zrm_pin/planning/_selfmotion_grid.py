@@ -152,12 +152,10 @@ def branch_eval(
         common = grid_common(arm, pt, a1, turning)
     if isinstance(a1, Alpha1Grid):
         a1 = a1.a1
-    c, argw, _, _, acos, vx0, vy0 = common
+    c, argw, ca, sa, acos = common
     a2 = _mod_2pi_from_minus_2pi(sign * acos - argw)  # arccos in [0, pi], arg w in (-pi, pi]
-    l9 = arm.l9
     a12 = a1 + a2
-    # chain_tip at q1 = 0 (its first two terms, l1 - l5 cos a1 and -l5 sin a1, are the grid's vx0, vy0)
-    vx, vy = vx0 + l9 * np.cos(a12), vy0 + l9 * np.sin(a12)
+    vx, vy = chain_tip((arm.l1, arm.l5, arm.l9), (1.0, ca, -np.cos(a12)), (0.0, sa, -np.sin(a12)))  # tip at q1 = 0
     q1 = math.atan2(y, x) - np.arctan2(vy, vx)
     q1 = math.pi - np.mod(math.pi - q1, TWO_PI)  # into (-pi, pi]
     q = np.empty(np.shape(q1) + (3,))
@@ -173,7 +171,7 @@ def grid_common(
 ) -> tuple[NDArray[np.float64], ...]:
     """Return what both branches of :func:`branch_eval` share at alpha1 values.
 
-    That is ``(c, arg w, cos a1, sin a1, arccos c, l1 - l5 cos a1, -l5 sin a1)``, with ``c`` set to +-1 at
+    That is ``(c, arg w, cos a1, sin a1, arccos c)``, with ``c`` set to +-1 at
     the ``turning`` samples and clipped into [-1, 1] for the arccos.
     """
     x, y = pt
@@ -183,7 +181,7 @@ def grid_common(
     c = (x * x + y * y - l1**2 - l5**2 - l9**2 + g.num) / g.den
     if turning is not None:
         c = np.where(turning, np.sign(c), c)
-    return c, g.argw, g.ca, g.sa, np.arccos(np.clip(c, -1.0, 1.0)), g.vx0, g.vy0
+    return c, g.argw, g.ca, g.sa, np.arccos(np.clip(c, -1.0, 1.0))
 
 
 def alpha1_grid(arm: Arm, pt: tuple[float, float], n: int) -> tuple[Alpha1Grid, NDArray[np.bool_]]:
