@@ -49,6 +49,7 @@ from numpy.typing import ArrayLike, NDArray
 from ._checks import MAX_SAMPLES, a_limits, choice, count, flag, reals, shown
 from .errors import ParamsError, PlanningError
 from .limits import DEFAULT_LIMITS, TWO_PI, Limits, distance_to_multiple
+from .model.chain import chain_tip
 from .model.design import solve_balance
 from .model.hardware import FloatingBase, Friction, Motors, Payload, hardware_of
 from .model.parameters import TABLE_I, Params, load_design
@@ -405,7 +406,6 @@ class Arm:
         a1 = np.linspace(*self.limits.alpha1, 801)[:, None]
         a2 = np.linspace(*self.limits.alpha2, 801)[None, :]
         ok = self.limits.admits_relative(a1, a2)
-        from .planning.kinematics import chain_tip
 
         a12 = a1 + a2  # the tip at q1 = 0: |FK| does not depend on q1
         v = chain_tip((self.l1, self.l5, self.l9), (1.0, np.cos(a1), -np.cos(a12)), (0.0, np.sin(a1), -np.sin(a12)))

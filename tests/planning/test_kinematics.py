@@ -12,7 +12,8 @@ from hypothesis import strategies as st
 
 from zrm_pin import Arm
 from zrm_pin.limits import relative_angles
-from zrm_pin.planning.kinematics import augmented_jacobian, chain_tip, forward_kinematics, pose_constant
+from zrm_pin.model.chain import chain_tip
+from zrm_pin.planning.kinematics import augmented_jacobian, forward_kinematics, pose_constant
 
 ARM = Arm.table_i()
 

@@ -26,7 +26,7 @@ from scipy.optimize import brentq
 
 from ..arm import Alpha1Grid
 from ..limits import TWO_PI, Limits
-from .kinematics import chain_tip
+from ..model.chain import chain_tip
 
 if TYPE_CHECKING:
     from ..arm import Arm

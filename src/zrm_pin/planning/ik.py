@@ -21,8 +21,8 @@ from .._checks import an_arm, configuration, count, finite
 from .._checks import point as as_point
 from ..errors import PlanningError
 from ..limits import TWO_PI, relative_angles
+from ..model.chain import chain_tip
 from .intervals import format_intervals, merge_intervals
-from .kinematics import chain_tip
 from .selfmotion import self_motion
 
 if TYPE_CHECKING:

@@ -23,39 +23,18 @@ Conventions (all angles [rad], lengths [m]):
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import an_arm, configurations
+from ..model.chain import chain_tip
 
 if TYPE_CHECKING:
     from ..arm import Arm
 
-__all__ = ["augmented_jacobian", "chain_tip", "forward_kinematics", "jacobian", "pose_constant"]
-
-
-def chain_tip(lengths: Sequence[float], c: Sequence[Any], s: Sequence[Any]) -> tuple[Any, Any]:
-    """Return the tip E of the serial chain O-P-S-E (links 1, 5, 9; Eq. 16) from the angles' cosines and sines.
-
-    ``x = l1 c1 - l5 c2 - l9 c3``, ``y = l1 s1 - l5 s2 - l9 s3``, evaluated left to right (so the partial sums
-    are the joints P and S). The one home of the law: the same expressions serve floats (``math``, the scalar
-    hot paths) and arrays of any shape (numpy), bit for bit alike. In the frame of link 1 (``q1 = 0``,
-    relative angles ``alpha1``, ``alpha2``) pass ``c = (1, cos a1, -cos(a1 + a2))`` and
-    ``s = (0, sin a1, -sin(a1 + a2))``.
-
-    Args:
-        lengths: ``(l1, l5, l9)`` [m] (:attr:`~zrm_pin.arm.Arm.scalars`).
-        c: ``(cos q1, cos q2, cos q3)``, floats or arrays that broadcast.
-        s: ``(sin q1, sin q2, sin q3)``, alike.
-
-    Returns:
-        ``(x, y)`` [m], floats or arrays as given.
-    """
-    l1, l5, l9 = lengths
-    return l1 * c[0] - l5 * c[1] - l9 * c[2], l1 * s[0] - l5 * s[1] - l9 * s[2]
+__all__ = ["augmented_jacobian", "forward_kinematics", "jacobian", "pose_constant"]
 
 
 def pose_constant(arm: Arm, q: ArrayLike) -> NDArray[np.float64] | float:
