@@ -424,19 +424,6 @@ def test_hostile_sizes_and_types_are_one_line_errors_stating_the_bound(robot, mo
     assert not children() and not Path("unused.html").exists()
 
 
-def test_the_frame_bound_is_kept_at_its_edge(robot):
-    """A motion of exactly MAX_FRAMES frames is taken, one frame more is refused, for one arm and for two."""
-    fps = 30.0
-    last = (viewer.MAX_FRAMES - 1) / fps  # frames 0 .. MAX_FRAMES - 1
-    assert len(viewer._frame_times(last, fps)) == viewer.MAX_FRAMES
-    with pytest.raises(ViewerError, match=rf"at most {viewer.MAX_FRAMES} frames"):
-        viewer._frame_times(last + 1 / fps, fps)
-    half = (viewer.MAX_FRAMES // 2 - 1) / fps
-    assert len(viewer._frame_times(half, fps, arms=2)) * 2 == viewer.MAX_FRAMES
-    with pytest.raises(ViewerError, match=r"2 arms"):
-        viewer._frame_times(half + 1 / fps, fps, arms=2)
-
-
 # -- real browser -------------------------------------------------------------
 
 

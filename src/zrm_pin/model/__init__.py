@@ -6,7 +6,8 @@
   balancing penalty;
 * :mod:`~zrm_pin.model.hardware`: the real arm's payload, motors, friction, and a floating base;
 * :mod:`~zrm_pin.model.analytic`: Appendix A, the closed-form dynamics (the independent reference);
-* :mod:`~zrm_pin.model.urdf`: the URDF writer and the safe, checking reader;
+* :mod:`~zrm_pin.model.urdf_writer`: the mechanism's tree as the files write it, and its URDF text;
+* :mod:`~zrm_pin.model.urdf`: the safe, checking URDF reader (it also gives the writer's names);
 * :mod:`~zrm_pin.model.robot`: the Pinocchio model, a URDF tree with three loop closures;
 * :mod:`~zrm_pin.model.floating`: the same on a free-floating planar base (a satellite);
 * :mod:`~zrm_pin.model.mjcf`: the MuJoCo model of the arm, with its closures and motors.

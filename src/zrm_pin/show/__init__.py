@@ -7,8 +7,9 @@ figure) loads neither meshcat nor the viewer:
   :func:`plot_reach` (Fig. 3), :func:`plot_workspace` (Fig. 4), :func:`plot_cases` (Fig. 5),
   :func:`plot_trajectory`, :func:`plot_robustness` (with :func:`plot_peak_histogram` and
   :func:`plot_sensitivity`), :func:`plot_pareto`, :func:`plot_attitude`, and :func:`save_png` to write one;
-* the viewer of :mod:`zrm_pin.show.viewer`: :func:`show` (live, on 127.0.0.1), :func:`export_html` and
-  :func:`export_comparison_html` (self-contained pages), :func:`notebook_html` (a page embedded in a notebook);
+* the viewer of :mod:`zrm_pin.show.viewer`: :func:`show` (live, on 127.0.0.1), and the pages of
+  :mod:`zrm_pin.show.pages`: :func:`export_html` and :func:`export_comparison_html` (self-contained pages),
+  :func:`notebook_html` (a page embedded in a notebook);
 * :func:`link_segments` (:mod:`zrm_pin.show.links`): each of the nine links' centre line at a configuration,
   placed by Pinocchio's forward kinematics [m].
 
@@ -42,7 +43,8 @@ if TYPE_CHECKING:
         save_png,
     )
     from .links import link_segments
-    from .viewer import export_comparison_html, export_html, notebook_html, show
+    from .pages import export_comparison_html, export_html, notebook_html
+    from .viewer import show
 
 #: Each public name and the module that defines it, imported on first use.
 _EXPORTS = {
@@ -50,7 +52,8 @@ _EXPORTS = {
                      "plot_robustness", "plot_sensitivity", "plot_trajectory", "plot_workspace", "save_png"),
                     ".figures"),
     "link_segments": ".links",
-    **dict.fromkeys(("export_comparison_html", "export_html", "notebook_html", "show"), ".viewer"),
+    **dict.fromkeys(("export_comparison_html", "export_html", "notebook_html"), ".pages"),
+    "show": ".viewer",
 }
 
 
