@@ -21,11 +21,16 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from zrm_pin.model.urdf import SET_COLOURS
+
 CHROMIUM = "/usr/bin/chromium"
 
 #: Two configurations of the paper's arm that the motions of the viewer tests run between [rad].
 Q_A = np.array([1.75, 2.95, 3.90])
 Q_B = np.array([1.55, 3.30, 4.20])
+
+#: Duration of the shared test motion from q_A to q_B [s] (the ``motion`` fixture of conftest).
+DURATION = 1.5
 
 # -- processes and sockets ------------------------------------------------------
 
@@ -321,3 +326,13 @@ def visual_placements(robot, q) -> dict[str, np.ndarray]:
     pin.forwardKinematics(robot.model, data, robot.tree_q(q))
     pin.updateGeometryPlacements(robot.model, data, visuals, gdata)
     return {obj.name: gdata.oMg[i].homogeneous for i, obj in enumerate(visuals.geometryObjects)}
+
+
+def assert_mechanism_drawn(img: np.ndarray, what: str) -> None:
+    """Assert that a 800 x 600 picture shows the arm: partly drawn, with each link set's colour."""
+    assert img.shape == (600, 800, 3)
+    drawn = (np.abs(img - 255).max(axis=2) > 40).mean()
+    assert 0.02 < drawn < 0.5, f"{what}: {drawn:.1%} of the picture is drawn (blank or flooded)"
+    for group, rgba in SET_COLOURS.items():
+        near = near_colour(img, rgba).sum()
+        assert near > 800, f"{what}: only {near} pixels of link set {group}'s colour"
