@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 import zrm_pin.show
-from zrm_pin.show import figures, links, viewer
+from zrm_pin.show import figures, links, pages, viewer
 
 SRC = str(Path(zrm_pin.show.__file__).resolve().parents[2])
 
@@ -29,11 +29,11 @@ def _modules_after(code: str) -> dict[str, bool]:
 
 
 def test_public_names_are_sorted_and_resolve():
-    """__all__ is sorted, and each name in it is the object its module defines (a figure, the viewer, the links)."""
+    """__all__ is sorted, and each name in it is the object its module defines (a figure, a page, the viewer, links)."""
     names = zrm_pin.show.__all__
     assert names == sorted(names) and len(set(names)) == len(names)
     for name in names:
-        home = next(m for m in (figures, viewer, links) if name in m.__all__)
+        home = next(m for m in (figures, pages, viewer, links) if name in m.__all__)
         assert getattr(zrm_pin.show, name) is getattr(home, name)
         assert callable(getattr(zrm_pin.show, name))
     assert set(names) <= set(dir(zrm_pin.show))
