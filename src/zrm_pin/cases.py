@@ -35,6 +35,7 @@ from scipy.optimize import minimize
 
 from ._checks import an_arm, choice, configuration, count, finite, positive, reals, shown
 from ._checks import point as as_point
+from ._integrate import rk4_step
 from .arm import Arm
 from .errors import PlanningError, TimingError
 from .planning.kinematics import forward_kinematics, jacobian, pose_constant
@@ -104,12 +105,7 @@ def cartesian_min_norm_path(arm: Arm, q_start: NDArray[np.float64], goal: tuple[
     qs = np.zeros((n, 3))
     qs[0] = q_start
     for k in range(n - 1):
-        q, sk = qs[k], s[k]
-        k1 = rate(q, sk)
-        k2 = rate(q + 0.5 * h * k1, sk + 0.5 * h)
-        k3 = rate(q + 0.5 * h * k2, sk + 0.5 * h)
-        k4 = rate(q + h * k3, sk + h)
-        qs[k + 1] = q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        qs[k + 1] = rk4_step(rate, qs[k], s[k], h)
     bad = ~np.asarray(limits.admits(qs))
     if bad.any():
         raise PlanningError(f"the minimum-norm Cartesian path leaves the limits at s = {s[np.argmax(bad)]:.3f}: "

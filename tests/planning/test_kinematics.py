@@ -85,3 +85,29 @@ def test_a_bad_angle_anywhere_in_a_batch_is_named_never_computed(shape, seed, ba
     for f in funcs:
         with pytest.raises(PlanningError, match=re.escape(f"q{index} = ")):
             f(q)
+
+
+def test_jacobian_drift_is_the_tip_acceleration_at_zero_joint_acceleration():
+    """jacobian_drift(q, qd) is d2/dt2 FK(q + t qd) at t = 0 (central differences), vectorized over a batch, and
+    J qdd + jacobian_drift is the tip acceleration of q + t qd + t^2 qdd / 2."""
+    from zrm_pin.planning.kinematics import jacobian, jacobian_drift
+
+    rng = np.random.default_rng(5)
+    q, qd, qdd = rng.uniform(-3, 3, (4, 6, 3)), rng.uniform(-2, 2, (4, 6, 3)), rng.uniform(-2, 2, (4, 6, 3))
+    drift = jacobian_drift(ARM, q, qd)
+    assert drift.shape == (4, 6, 2)
+    h = 1e-4
+    fk = [forward_kinematics(ARM, q + t * qd + 0.5 * t**2 * qdd) for t in (-h, 0.0, h)]
+    second = (fk[0] - 2 * fk[1] + fk[2]) / h**2
+    want = np.einsum("...ij,...j->...i", jacobian(ARM, q), qdd) + drift
+    np.testing.assert_allclose(second, want, atol=1e-6)
+    np.testing.assert_allclose(jacobian_drift(ARM, q[1, 2], qd[1, 2]), drift[1, 2], rtol=0, atol=0)
+
+
+def test_jacobian_drift_refuses_rates_of_another_shape():
+    """Rates of a shape other than the configurations' raise a PlanningError that names both shapes."""
+    from zrm_pin.errors import PlanningError
+    from zrm_pin.planning.kinematics import jacobian_drift
+
+    with pytest.raises(PlanningError, match=r"^q has shape 2 x 3 and qd has shape 3; give one rate per angle"):
+        jacobian_drift(ARM, np.zeros((2, 3)), np.zeros(3))

@@ -40,7 +40,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import shown, state, states
+from .._checks import has_shape, params_error, reals, shown, state, states
 from ..errors import ParamsError, UrdfError
 from .hardware import Motors, Payload, hardware_of
 from .parameters import Params, checked_value
@@ -281,6 +281,26 @@ class Robot:
         c = np.asarray(self.data.com[0], dtype=float)
         about_o = Ag[3:] + pin.skew(c) @ Ag[:3]
         return np.asarray(about_o[2] @ self.S, dtype=np.float64)
+
+    def momentum_drift(self, q: ArrayLike, qd: ArrayLike) -> float:
+        """Return the momentum row's drift ``kdot(q, qd) . qd`` [N m]: the rate of the angular momentum about the
+        base axis at ``qdd = 0``, so that ``dL/dt = k(q) . qdd + kdot . qd`` (:meth:`momentum_row`).
+
+        From Pinocchio's momentum rate at zero acceleration (:meth:`tree_wrenches`: minus the moment about O the
+        base applies beyond the static part); gravity plays no part. ``qd`` [rad/s] may hold NaN and infinities,
+        as the states of a run that diverged do (the drift is then not finite; the run reports the divergence).
+
+        Raises:
+            ParamsError: ``q`` is not three finite real numbers of at most 1e6 rad, or ``qd`` not three real
+                numbers.
+        """
+        th = self.tree_q(q)
+        qda = reals(qd, "qd", params_error("qd", qd), "rad/s", bound=None, finite=False,
+                    fix="give three joint rates [rad/s], one per motor")
+        if qda.shape != (3,):
+            raise ParamsError("qd", qd, f"qd {has_shape(qda.shape)}; give three joint rates [rad/s], one per motor")
+        wrench, static = self._tree_wrenches(th[None], (self.S @ qda)[None], np.zeros((1, self.S.shape[0])))
+        return -float(wrench[0, 5] - static[0, 5])
 
     def momentum_rows(self, steps: int = MOMENTUM_GRID_STEPS) -> NDArray[np.float64]:
         """Return :meth:`momentum_row` on a ``steps x steps`` grid of the relative angles, (steps^2, 3) [kg m^2].

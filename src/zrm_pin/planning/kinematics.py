@@ -28,12 +28,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import an_arm, configurations
+from .._checks import an_arm, configurations, has_shape
+from ..errors import PlanningError
 
 if TYPE_CHECKING:
     from ..arm import Arm
 
-__all__ = ["augmented_jacobian", "forward_kinematics", "jacobian", "pose_constant"]
+__all__ = ["augmented_jacobian", "forward_kinematics", "jacobian", "jacobian_drift", "pose_constant"]
 
 
 def pose_constant(arm: Arm, q: ArrayLike) -> NDArray[np.float64] | float:
@@ -73,3 +74,25 @@ def augmented_jacobian(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
     J = jacobian(an_arm(arm, "augmented_jacobian"), q)
     lam = np.broadcast_to(arm.lam, J.shape[:-2] + (1, 3))
     return np.concatenate([J, lam], axis=-2)
+
+
+def jacobian_drift(arm: Arm, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
+    """Return ``Jdot qd``, the tip acceleration at ``qdd = 0`` (Eq. 16 differentiated twice), shape (..., 2).
+
+    ``d2x/dt2 = J qdd + Jdot qd`` with ``Jdot qd = -(sum_i k_i qd_i^2 cos q_i, sum_i k_i qd_i^2 sin q_i)``,
+    ``k = (l1, -l5, -l9)``. For joint rates [rad/s] it is [m/s^2]; for a path's ``dq/ds`` [rad] it is the tip's
+    ``d2x/ds2`` at ``d2q/ds2 = 0`` [m].
+
+    Raises:
+        PlanningError: ``arm`` is not an Arm, ``q`` or ``qd`` is not finite reals of shape (..., 3), or their
+            shapes differ.
+    """
+    qa, qda = configurations(q), configurations(qd, "qd")
+    if qa.shape != qda.shape:
+        raise PlanningError(f"q {has_shape(qa.shape)} and qd {has_shape(qda.shape)}; give one rate per angle, "
+                            "qd of the shape of q (..., 3) [rad/s]")
+    l1, l5, l9 = an_arm(arm, "jacobian_drift").scalars[:3]
+    k = np.array([l1, -l5, -l9])
+    w2 = qda**2
+    c, s = np.cos(qa), np.sin(qa)
+    return np.stack([-(k * c * w2).sum(-1), -(k * s * w2).sum(-1)], axis=-1)

@@ -23,7 +23,7 @@ from .._checks import point as as_point
 from ..errors import PlanningError
 from ..limits import DEFAULT_LIMITS, Limits
 from .ik import _newton
-from .kinematics import augmented_jacobian, forward_kinematics, pose_constant
+from .kinematics import augmented_jacobian, forward_kinematics, jacobian_drift, pose_constant
 
 if TYPE_CHECKING:
     from ..arm import Arm
@@ -218,11 +218,7 @@ class CartesianLinePath(JointPath):
         dq = np.linalg.solve(A, rhs[..., None])[..., 0]
         if order == 1:
             return dq
-        l1, l5, l9 = self.arm.l1, self.arm.l5, self.arm.l9
-        k = np.array([l1, -l5, -l9])
-        w2 = dq**2
-        c, sn = np.cos(q), np.sin(q)
-        h = np.stack([-(k * c * w2).sum(-1), -(k * sn * w2).sum(-1), np.zeros(q.shape[:-1])], axis=-1)
+        h = np.concatenate([jacobian_drift(self.arm, q, dq), np.zeros(q.shape[:-1] + (1,))], axis=-1)
         return np.asarray(np.linalg.solve(A, -h[..., None])[..., 0], dtype=np.float64)
 
 

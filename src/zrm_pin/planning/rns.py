@@ -34,8 +34,9 @@ from scipy.interpolate import CubicHermiteSpline
 
 from .._checks import an_arm, configuration, count, finite
 from .._checks import point as as_point
+from .._integrate import rk4_step
 from ..errors import PlanningError
-from .kinematics import forward_kinematics, jacobian
+from .kinematics import forward_kinematics, jacobian, jacobian_drift
 from .paths import JointPath
 
 if TYPE_CHECKING:
@@ -200,24 +201,21 @@ def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Arr
     qs = np.zeros((n, 3))
     qs[0] = q0
     worst = np.inf
+    sk = 0.0  # the start of the step being taken (where a rank loss is reported)
 
-    def rate(q: NDArray[np.float64], si: float, s_from: float) -> NDArray[np.float64]:
+    def rate(q: NDArray[np.float64], si: float) -> NDArray[np.float64]:
         nonlocal worst
         f, A = _rate(arm, q, si, p0, d, k_gain, shift)
         sigma = _sigma(arm, A)
         worst = min(worst, sigma)
         if not sigma >= tol:
-            raise _where(p0, d, s_from, f"a rank loss of [J; k^T] (smallest scaled singular value {sigma:.2g} "
+            raise _where(p0, d, sk, f"a rank loss of [J; k^T] (smallest scaled singular value {sigma:.2g} "
                          f"< {tol:.2g}): the tip cannot follow the line there without reaction")
         return f
 
     for k in range(n - 1):
-        q, sk = qs[k], float(s[k])
-        k1 = rate(q, sk, sk)
-        k2 = rate(q + 0.5 * h * k1, sk + 0.5 * h, sk)
-        k3 = rate(q + 0.5 * h * k2, sk + 0.5 * h, sk)
-        k4 = rate(q + h * k3, sk + h, sk)
-        qs[k + 1] = q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        sk = float(s[k])
+        qs[k + 1] = rk4_step(rate, qs[k], sk, h)
         why = arm.limits.violation(qs[k + 1])
         if why:
             raise _where(p0, d, float(s[k + 1]), f"a joint limit ({why})")
@@ -238,22 +236,15 @@ def _flow_derivative(arm: Arm, q: NDArray[np.float64], f: NDArray[np.float64], A
                      d: NDArray[np.float64], gain: float) -> NDArray[np.float64]:
     """Return ``d2q/ds2`` along the ODE's flow at ``q`` with rate ``f`` [rad].
 
-    Differentiates ``A(q) f = r(q, s)``: ``A f' = dr/ds - (dA/ds) f``, with the tip rows' ``(dJ/ds) f`` by hand
-    and the momentum row's ``(dk/ds) . f``, the convective rate of the angular momentum, from Pinocchio (the
-    momentum rate at zero acceleration).
+    Differentiates ``A(q) f = r(q, s)``: ``A f' = dr/ds - (dA/ds) f``, with the tip rows' ``(dJ/ds) f``
+    (:func:`~zrm_pin.planning.kinematics.jacobian_drift`) and the momentum row's ``(dk/ds) . f``, the convective
+    rate of the angular momentum, from Pinocchio (:meth:`~zrm_pin.model.robot.Robot.momentum_drift`).
     """
     if arm.base is not None:
         tip_conv, att_conv = arm.floating_robot.convective(q, f)
         rhs = np.concatenate([gain * (d - A[:2] @ f) - tip_conv, [-att_conv]])
         return np.asarray(np.linalg.lstsq(A, rhs, rcond=None)[0], dtype=np.float64)
-    robot = arm.robot
-    kk = np.array([arm.l1, -arm.l5, -arm.l9])
-    c, sn = np.cos(q), np.sin(q)
-    w2 = f**2
-    dj = np.array([-(kk * c * w2).sum(), -(kk * sn * w2).sum()])
-    wrench, static = robot.tree_wrenches((robot.S @ q)[None], (robot.S @ f)[None], np.zeros((1, robot.S.shape[0])))
-    convective = -(wrench[0, 5] - static[0, 5])
-    rhs = np.concatenate([gain * (d - A[:2] @ f) - dj, [-convective]])
+    rhs = np.concatenate([gain * (d - A[:2] @ f) - jacobian_drift(arm, q, f), [-arm.robot.momentum_drift(q, f)]])
     return np.asarray(np.linalg.lstsq(A, rhs, rcond=None)[0], dtype=np.float64)
 
 

@@ -28,6 +28,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._checks import count, finite, positive, shown
+from .._integrate import rk4_motion_step
 from ..errors import SimulationError
 from ..model.robot import PROXIMAL
 from ..timing._inputs import _rows, _vector
@@ -218,10 +219,10 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
     friction = loop.friction
 
     if friction is None:
-        def acc(th: NDArray, v: NDArray) -> NDArray:
+        def acc(th: NDArray, v: NDArray, t: float = 0.0) -> NDArray:
             return pin.constraintDynamics(model, data, th, v, tau9, cms, cds, prox)
     else:
-        def acc(th: NDArray, v: NDArray) -> NDArray:
+        def acc(th: NDArray, v: NDArray, t: float = 0.0) -> NDArray:
             return pin.constraintDynamics(model, data, th, v, tau9 + friction._torques(v), cms, cds, prox)
 
     rows = n1
@@ -240,16 +241,7 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
         if k == n1 - 1:
             break
         for i in range(substeps):
-            if i:
-                a0 = acc(th, v)
-            v1 = v + 0.5 * h * a0
-            a1 = acc(th + 0.5 * h * v, v1)
-            v2 = v + 0.5 * h * a1
-            a2 = acc(th + 0.5 * h * v1, v2)
-            v3 = v + h * a2
-            a3 = acc(th + h * v2, v3)
-            th = th + h / 6.0 * (v + 2.0 * v1 + 2.0 * v2 + v3)
-            v = v + h / 6.0 * (a0 + 2.0 * a1 + 2.0 * a2 + a3)
+            th, v = rk4_motion_step(acc, th, v, 0.0, h, a0=None if i else a0)
     thetas, vs, accs = thetas[:rows], vs[:rows], accs[:rows]
     wrench, static = robot.tree_wrenches(thetas, vs, accs)
     return LoopRun(thetas, vs, accs, taus[:rows], wanted_all[:rows], wrench, static, frictions[:rows])

@@ -42,6 +42,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._checks import per_motor, shown
+from .._integrate import rk4_motion_step
 from ..errors import SimulationError
 from ..model.floating import FloatingRobot
 from ..model.robot import PROXIMAL
@@ -196,6 +197,19 @@ def floating_loop(loop: FloatingLoop, q_ref: NDArray[np.float64], qd_ref: NDArra
     v = fl.velocity(qd_ref[0], fl.base_map(q_ref[0]) @ qd_ref[0])
     tau = np.zeros(3)
     integrate, acc = pin.integrate, loop.acceleration
+    k = 0
+
+    def move(q: NDArray[np.float64], dq: NDArray[np.float64]) -> NDArray[np.float64]:
+        return integrate(model, q, dq)
+
+    def stage(q: NDArray[np.float64], vq: NDArray[np.float64], t: float) -> NDArray[np.float64]:
+        """The acceleration at the RK4 stage ``t`` [s] into period ``k`` (its middle or its end): under the held
+        torque, or with ``half`` the law's torque on the reference there."""
+        if half is None or law is None:
+            return acc(q, vq, tau)
+        i, ref = (k, half) if t < dt else (k + 1, (q_ref, qd_ref, qdd_ref))
+        return acc(q, vq, law(ref[0][i], ref[1][i], ref[2][i], q, vq)[0])
+
     rows = n1
     for k in range(n1):
         if law is not None:
@@ -210,22 +224,7 @@ def floating_loop(loop: FloatingLoop, q_ref: NDArray[np.float64], qd_ref: NDArra
             break
         if k == n1 - 1:
             break
-        h = dt
-        v1 = v + 0.5 * h * a0
-        q1 = integrate(model, qf, 0.5 * h * v)
-        live = half is not None and law is not None
-        tau1 = law(half[0][k], half[1][k], half[2][k], q1, v1)[0] if live else tau  # type: ignore[index, misc]
-        a1 = acc(q1, v1, tau1)
-        v2 = v + 0.5 * h * a1
-        q2 = integrate(model, qf, 0.5 * h * v1)
-        tau2 = law(half[0][k], half[1][k], half[2][k], q2, v2)[0] if live else tau  # type: ignore[index, misc]
-        a2 = acc(q2, v2, tau2)
-        v3 = v + h * a2
-        q3 = integrate(model, qf, h * v2)
-        tau3 = law(q_ref[k + 1], qd_ref[k + 1], qdd_ref[k + 1], q3, v3)[0] if live else tau  # type: ignore[misc]
-        a3 = acc(q3, v3, tau3)
-        qf = integrate(model, qf, h / 6.0 * (v + 2.0 * v1 + 2.0 * v2 + v3))
-        v = v + h / 6.0 * (a0 + 2.0 * a1 + 2.0 * a2 + a3)
+        qf, v = rk4_motion_step(stage, qf, v, 0.0, dt, move=move, a0=a0)
     return FloatingRun(qfs[:rows], vs[:rows], accs[:rows], taus[:rows], wanted_all[:rows], frictions[:rows])
 
 

@@ -98,7 +98,6 @@ class ReactionFree(ComputedTorque):
             raise SimulationError(f"reaction budget = {beta:g} is outside [0, 1]; give the fraction of the removed "
                                   "moment to let through (0, the default: none)")
         self.budget = beta
-        self._zero = np.zeros(self.model.nv)
 
     def split(self, q_ref: NDArray[np.float64], qd_ref: NDArray[np.float64], qdd_ref: NDArray[np.float64],
               q: NDArray[np.float64], qd: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
@@ -118,9 +117,7 @@ class ReactionFree(ComputedTorque):
         w = self.gains._command(q_ref, qd_ref, qdd_ref, q, qd)
         robot = self.robot
         k = robot.momentum_row(q)
-        th, v = robot.S @ q, robot.S @ qd
-        wrench, static = robot.tree_wrenches(th[None], v[None], self._zero[None])
-        drift = -float(wrench[0, 5] - static[0, 5])  # dL/dt at qdd = 0 [N m]
+        drift = robot.momentum_drift(q, qd)  # dL/dt at qdd = 0 [N m]
         Hk = np.linalg.solve(robot.mass_matrix(q), k)
         removed = (1.0 - self.budget) * (float(k @ w) + drift)
         return w - Hk * (removed / float(k @ Hk)), removed
@@ -167,7 +164,11 @@ class ReactionFree(ComputedTorque):
 
 
 def _jdot_qd(arm: Arm, q: NDArray[np.float64], qd: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Return ``Jdot qd`` [m/s^2] of the tip (Eq. 16), the tip acceleration at ``qdd = 0``, (2,)."""
+    """Return ``Jdot qd`` [m/s^2] of the tip (Eq. 16), the tip acceleration at ``qdd = 0``, (2,).
+
+    The quantity of :func:`~zrm_pin.planning.kinematics.jacobian_drift`, its products and sums taken in another
+    order: the two differ by rounding (about 1e-16 of the value), and the reaction-free runs rest on this one's.
+    """
     l1, l5, l9 = arm.scalars[:3]
     r = np.array([l1, -l5, -l9]) * qd**2
     return -np.array([r @ np.cos(q), r @ np.sin(q)])
