@@ -403,31 +403,31 @@ def test_the_mean_momentum_row_does_not_depend_on_the_grid():
             r.momentum_rows(bad)
 
 
-def test_momentum_drift_is_the_momentum_rate_at_zero_acceleration(table_robot, exact_robot):
-    """momentum_drift(q, qd) is d/dt (k(q) . qd) along q + t qd (central differences of momentum_row) on Table I,
+def test_momentum_row_drift_is_the_momentum_rate_at_zero_acceleration(table_robot, exact_robot):
+    """momentum_row_drift(q, qd) is d/dt (k(q) . qd) along q + t qd (central differences of momentum_row) on Table I,
     zero on the exact design (k constant), and with qdd added the momentum rate k . qdd + drift of tree_wrenches."""
     rng = np.random.default_rng(31)
     eps = 1e-6
     for q, qd, qdd in (_rand_state(rng) for _ in range(10)):
         dk = (table_robot.momentum_row(q + eps * qd) - table_robot.momentum_row(q - eps * qd)) / (2 * eps)
-        drift = table_robot.momentum_drift(q, qd)
+        drift = table_robot.momentum_row_drift(q, qd)
         assert drift == pytest.approx(float(dk @ qd), rel=1e-7, abs=1e-9)
-        assert abs(exact_robot.momentum_drift(q, qd)) <= 1e-12 * max(1.0, float(qd @ qd))
+        assert abs(exact_robot.momentum_row_drift(q, qd)) <= 1e-12 * max(1.0, float(qd @ qd))
         wrench, static = table_robot.tree_wrenches((table_robot.S @ q)[None], (table_robot.S @ qd)[None],
                                                    (table_robot.S @ qdd)[None])
         rate = -float(wrench[0, 5] - static[0, 5])
         assert rate == pytest.approx(float(table_robot.momentum_row(q) @ qdd) + drift, rel=1e-10, abs=1e-10)
 
 
-def test_momentum_drift_takes_a_diverged_rate_and_refuses_a_bad_shape(table_robot):
+def test_momentum_row_drift_takes_a_diverged_rate_and_refuses_a_bad_shape(table_robot):
     """A non-finite qd gives a non-finite drift (a diverged run reports itself); qd of shape 2 or a NaN q raise a
     ParamsError naming the argument."""
     with np.errstate(invalid="ignore"):
-        assert not math.isfinite(table_robot.momentum_drift([0.1, 1.2, 2.0], [math.inf, 0.0, 0.0]))
+        assert not math.isfinite(table_robot.momentum_row_drift([0.1, 1.2, 2.0], [math.inf, 0.0, 0.0]))
     with pytest.raises(ParamsError, match=r"^qd has shape 2; give three joint rates \[rad/s\], one per motor$"):
-        table_robot.momentum_drift([0.1, 1.2, 2.0], [1.0, 2.0])
+        table_robot.momentum_row_drift([0.1, 1.2, 2.0], [1.0, 2.0])
     with pytest.raises(ParamsError, match=r"^q\[1\] = nan is not finite"):
-        table_robot.momentum_drift([0.1, math.nan, 2.0], [1.0, 2.0, 3.0])
+        table_robot.momentum_row_drift([0.1, math.nan, 2.0], [1.0, 2.0, 3.0])
 
 
 # --------------------------------------------------------------------------- argument checks of the dynamics

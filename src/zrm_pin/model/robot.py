@@ -282,7 +282,7 @@ class Robot:
         about_o = Ag[3:] + pin.skew(c) @ Ag[:3]
         return np.asarray(about_o[2] @ self.S, dtype=np.float64)
 
-    def momentum_drift(self, q: ArrayLike, qd: ArrayLike) -> float:
+    def momentum_row_drift(self, q: ArrayLike, qd: ArrayLike) -> float:
         """Return the momentum row's drift ``kdot(q, qd) . qd`` [N m]: the rate of the angular momentum about the
         base axis at ``qdd = 0``, so that ``dL/dt = k(q) . qdd + kdot . qd`` (:meth:`momentum_row`).
 

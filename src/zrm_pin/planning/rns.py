@@ -238,13 +238,13 @@ def _flow_derivative(arm: Arm, q: NDArray[np.float64], f: NDArray[np.float64], A
 
     Differentiates ``A(q) f = r(q, s)``: ``A f' = dr/ds - (dA/ds) f``, with the tip rows' ``(dJ/ds) f``
     (:func:`~zrm_pin.planning.kinematics.jacobian_drift`) and the momentum row's ``(dk/ds) . f``, the convective
-    rate of the angular momentum, from Pinocchio (:meth:`~zrm_pin.model.robot.Robot.momentum_drift`).
+    rate of the angular momentum, from Pinocchio (:meth:`~zrm_pin.model.robot.Robot.momentum_row_drift`).
     """
     if arm.base is not None:
         tip_conv, att_conv = arm.floating_robot.convective(q, f)
         rhs = np.concatenate([gain * (d - A[:2] @ f) - tip_conv, [-att_conv]])
         return np.asarray(np.linalg.lstsq(A, rhs, rcond=None)[0], dtype=np.float64)
-    rhs = np.concatenate([gain * (d - A[:2] @ f) - jacobian_drift(arm, q, f), [-arm.robot.momentum_drift(q, f)]])
+    rhs = np.concatenate([gain * (d - A[:2] @ f) - jacobian_drift(arm, q, f), [-arm.robot.momentum_row_drift(q, f)]])
     return np.asarray(np.linalg.lstsq(A, rhs, rcond=None)[0], dtype=np.float64)
 
 

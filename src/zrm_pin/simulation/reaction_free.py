@@ -117,7 +117,7 @@ class ReactionFree(ComputedTorque):
         w = self.gains._command(q_ref, qd_ref, qdd_ref, q, qd)
         robot = self.robot
         k = robot.momentum_row(q)
-        drift = robot.momentum_drift(q, qd)  # dL/dt at qdd = 0 [N m]
+        drift = robot.momentum_row_drift(q, qd)  # dL/dt at qdd = 0 [N m]
         Hk = np.linalg.solve(robot.mass_matrix(q), k)
         removed = (1.0 - self.budget) * (float(k @ w) + drift)
         return w - Hk * (removed / float(k @ Hk)), removed
