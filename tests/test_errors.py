@@ -254,6 +254,9 @@ def _slots():
         *[(f"{f.__name__}.arm", ("arm",), lambda v, f=f: f(v, q0), "Arm")
           for f in (kinematics.pose_constant, kinematics.forward_kinematics, kinematics.jacobian,
                     kinematics.augmented_jacobian)],
+        ("jacobian_drift.q", ("configurations",), lambda v: kinematics.jacobian_drift(w()["arm"], v, q0), "q"),
+        ("jacobian_drift.qd", ("configurations",), lambda v: kinematics.jacobian_drift(w()["arm"], q0, v), "qd"),
+        ("jacobian_drift.arm", ("arm",), lambda v: kinematics.jacobian_drift(v, q0, q0), "Arm"),
         ("self_motion.arm", ("arm",), lambda v: selfmotion.self_motion(v, A), "Arm"),
         ("self_motion.point", ("point",), lambda v: selfmotion.self_motion(w()["arm"], v), "point"),
         ("self_motion.n", ("count",), lambda v: selfmotion.self_motion(w()["arm"], A, v), "n"),
@@ -506,6 +509,8 @@ def _dyn_slots():
             np.zeros((4, 3)), v, np.zeros((4, 3)))),
         ("robot.Robot.wrenches_from_momentum.com", ("rows3",), lambda v: r().wrenches_from_momentum(
             np.zeros((4, 3)), np.zeros((4, 3)), v)),
+        ("robot.Robot.momentum_row_drift.q", ("vector3",), lambda v: r().momentum_row_drift(v, z3)),
+        ("robot.Robot.momentum_row_drift.qd", ("vector3",), lambda v: r().momentum_row_drift(q0, v)),
         ("robot.Robot.momentum_rows.steps", ("count", "big-count"), lambda v: r().momentum_rows(v)),
         ("robot.Robot.tree_end_effector.theta", ("vector9",), lambda v: r().tree_end_effector(v)),
         ("robot.Robot.closure_gaps.theta", ("vector9",), lambda v: r().closure_gaps(v)),
@@ -656,6 +661,8 @@ _DYN_VALID = {("hardware.Motors.rotor_inertia", "vector9:short"), ("hardware.Mot
                 for slot in ("tree_wrenches.thetas", "tree_wrenches.vs", "tree_wrenches.accs",
                              "wrenches_from_momentum.dp", "wrenches_from_momentum.dh", "wrenches_from_momentum.com")
                 for fault in ("nan", "overflow")],
+              *[("robot.Robot.momentum_row_drift.qd", f"vector3:{fault}")  # a diverged run's rates, as above
+                for fault in ("nan", "inf", "overflow")],
               *[(slot, "number:overflow") for slot in ("reaction.check_tolerance.value",
                                                        "reaction.reaction_verdict.tolerance",
                                                        "reaction.reaction_verdict.friction_mismatch",
