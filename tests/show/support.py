@@ -60,14 +60,23 @@ def alive(pid: int) -> bool:
 
 
 def children() -> set[int]:
-    """Return our live child processes."""
+    """Return our live child processes, but for multiprocessing's resource tracker (started once by any test that
+    ran a local Dask cluster in this process, it lives as long as the process)."""
     me = str(os.getpid())
     kids = set()
     for entry in os.listdir("/proc"):
         fields = _stat_fields(entry) if entry.isdigit() else None
-        if fields is not None and fields[1] == me and fields[0] != "Z":
+        if fields is not None and fields[1] == me and fields[0] != "Z" and not _is_resource_tracker(entry):
             kids.add(int(entry))
     return kids
+
+
+def _is_resource_tracker(pid: str) -> bool:
+    try:
+        with open(f"/proc/{pid}/cmdline", "rb") as f:
+            return b"multiprocessing.resource_tracker" in f.read()
+    except OSError:
+        return False
 
 
 def _socket_inodes(pids: set[int]) -> set[str]:
