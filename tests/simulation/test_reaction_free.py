@@ -11,7 +11,8 @@ from zrm_pin import Arm, SimulationError
 from zrm_pin.cases import build_case
 from zrm_pin.planning.kinematics import forward_kinematics
 from zrm_pin.simulation import Gains, simulate
-from zrm_pin.simulation.reaction_free import ReactionFree, compare_controllers
+from zrm_pin.simulation.comparison import compare_controllers
+from zrm_pin.simulation.reaction_free import ReactionFree
 
 from ..timing.support import assert_clean_error
 

@@ -547,10 +547,8 @@ def plot_pareto(result: Any, title: str = "") -> Figure:
         result: What :func:`zrm_pin.sweep.sweep` returned (a :class:`~zrm_pin.sweep.run.SweepResult`).
         title: Figure title (default: the designs, the space and the feasible count).
     """
-    from ..sweep.run import FRONTS
-
     fig = Figure(figsize=(17.0, 8.0), dpi=DPI, layout="constrained")
-    axes = fig.subplots(1, len(FRONTS))
+    axes = fig.subplots(1, len(result.front_columns))
     fronts = result.fronts()
     ok = result.feasible
     area = result.column("area").astype(float)
@@ -558,7 +556,7 @@ def plot_pareto(result: Any, title: str = "") -> Figure:
     labels = {"added_inertia": "added inertia: sum $h_{ii}$ minus the unbalanced baseline's [kg m$^2$]",
               "duration": "TOPPRA duration of the reference motion [s]"}
     costs = {"added_inertia": "less added inertia", "duration": "a shorter motion"}
-    for k, (ax, (name, (_, other))) in enumerate(zip(axes, FRONTS.items(), strict=True)):
+    for k, (ax, (name, (_, other))) in enumerate(zip(axes, result.front_columns.items(), strict=True)):
         letter = chr(97 + k)
         x = result.column(other).astype(float)
         ax.scatter(x[ok], area[ok], s=12, color="0.6",

@@ -36,12 +36,13 @@ the argument and the fix; the private ``_inputs`` holds the checks only a simula
 """
 
 from .closed_loop import BAUMGARTE, ClosedLoop, closed_loop_acceleration, compiled_available, compiled_loop
+from .comparison import ControllerComparison, compare_controllers
 from .control import ComputedTorque, Gains
 from .floating import FLOATING_CONTROLS, FloatingComputedTorque, FloatingLoop, fixed_base_attitude
 from .friction import SMOOTHING, TreeFriction, friction_torques
 from .friction_study import DEFAULT_FRICTION, FrictionCase, FrictionStudy, friction_study
 from .held_timing import HeldTiming, Overrun, diagnose_overrun, held_time_optimal
-from .reaction_free import CONTROLS, ControllerComparison, ReactionFree, compare_controllers
+from .reaction_free import CONTROLS, ReactionFree
 from .result import SimulationResult, observe
 from .simulator import (
     BACKENDS,

@@ -25,7 +25,7 @@ import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -102,6 +102,9 @@ class SweepResult:
     wall_s: float
     workers: int
     engine: str
+
+    #: The fronts the designs are ranked on (:data:`FRONTS`): name -> (the column maximised, the column minimised).
+    front_columns: ClassVar[dict[str, tuple[str, str]]] = FRONTS
 
     @property
     def n(self) -> int:
