@@ -1,4 +1,4 @@
-"""Every input check of zrm_pin, once: numbers, flags, counts, points, configurations, arrays, the arm.
+"""Every input check of zrm_pin, once: numbers, flags, counts, points, configurations, arrays.
 
 Each check returns the value in the form the caller computes with, or raises the caller's error class
 (a :class:`~zrm_pin.errors.ZrmError` subclass) with one line that names the problem and the fix.
@@ -11,10 +11,15 @@ diverging run's arrays for the simulator to report, ``finite=False``). Arrays ar
 element is bad, and the message names that element (``q[2, 1] = nan``).
 
 The dynamics (:mod:`zrm_pin.model`, the verdict) take their arguments through :func:`state`, :func:`states`
-and :func:`state_batch` (one state, rows of states, states of any leading shape) and :func:`a_params`, and
+and :func:`state_batch` (one state, rows of states, states of any leading shape) and
+:func:`~zrm_pin.model.parameters.a_params`, and
 raise :class:`~zrm_pin.errors.ParamsError` naming the argument (:func:`params_error`). They bound angles and
 positions at :data:`MAX_INPUT` and rates, accelerations and torques at :data:`MAX_RATE`, so that no result
 overflows: a value beyond is refused with its bound stated.
+
+The checks that an argument is one of zrm_pin's own objects stand beside its class, above this module:
+:func:`~zrm_pin.model.parameters.a_params`, :func:`~zrm_pin.limits.a_limits`, :func:`~zrm_pin.arm.an_arm` and
+:func:`~zrm_pin.arm.a_robot`.
 """
 
 from __future__ import annotations
@@ -23,18 +28,11 @@ import functools
 import math
 import numbers
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import ChoiceError, ParamsError, PlanningError, ZrmError
-
-if TYPE_CHECKING:
-    from .arm import Arm
-    from .limits import Limits
-    from .model.parameters import Params
-    from .model.robot import Robot
 
 #: Largest coordinate [m] or pose constant [rad] taken: the arm is about 1.3 m long (a bound keeps
 #: squares and sign products finite).
@@ -404,16 +402,6 @@ def _bound(unit: str, bound: float | None | str) -> float | None:
     return None if bound is None else float(bound)
 
 
-def a_params(value: object, name: str = "p") -> Params:
-    """Return ``value`` if it is a :class:`~zrm_pin.model.parameters.Params`, else raise a ParamsError naming it."""
-    from .model.parameters import Params
-
-    if not isinstance(value, Params):
-        raise ParamsError(name, value, f"{name} = {shown(value)} is not a Params; give zrm_pin.TABLE_I, "
-                          "Arm.exact().params, load_params(path) or Params(l, m, I, lc)")
-    return value
-
-
 class _Readable(str):
     """Text that a :class:`~zrm_pin.errors.ChoiceError` message prints as it is (its repr is itself)."""
 
@@ -427,38 +415,3 @@ def choice(value: object, name: str, choices: Sequence[str]) -> str:
         return value
     shown_value = value if type(value) is str else _Readable(shown(value))
     raise ChoiceError(name, shown_value, choices)
-
-
-def an_arm(value: object, caller: str) -> Arm:
-    """Return ``value`` if it is an :class:`~zrm_pin.arm.Arm`; else say what ``caller`` takes."""
-    from .arm import Arm
-
-    if not isinstance(value, Arm):
-        raise PlanningError(f"{caller}() takes an Arm first, not a {type(value).__name__}; give zrm_pin.Arm.exact(), "
-                            "zrm_pin.Arm.from_file(path) or zrm_pin.Arm(params)")
-    return value
-
-
-def a_robot(value: object, error: ErrorClass, name: str = "robot") -> Robot:
-    """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or ``value`` if it is a robot.
-
-    ``name`` is what the message calls the argument (``"robot"``, ``"controller"``).
-    """
-    from .arm import Arm
-    from .model.robot import Robot
-
-    robot = value.robot if isinstance(value, Arm) else value
-    if not isinstance(robot, Robot):
-        raise error(f"{name} is a {type(value).__name__}, not a Robot or an Arm; give zrm_pin.Arm.exact() "
-                    "(or another Arm), its .robot or zrm_pin.load_robot(...)")
-    return robot
-
-
-def a_limits(value: object, name: str = "limits") -> Limits:
-    """Return ``value`` if it is a :class:`~zrm_pin.limits.Limits`; else say how to make one."""
-    from .limits import Limits
-
-    if not isinstance(value, Limits):
-        raise PlanningError(f"{name} is a {type(value).__name__}, not a Limits; give "
-                            "zrm_pin.Limits(alpha1=(lo, hi), alpha2=(lo, hi), margin=m) [rad]")
-    return value

@@ -46,9 +46,9 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import MAX_SAMPLES, a_limits, choice, count, flag, reals, shown
+from ._checks import MAX_SAMPLES, ErrorClass, choice, count, flag, reals, shown
 from .errors import ParamsError, PlanningError
-from .limits import DEFAULT_LIMITS, TWO_PI, Limits, distance_to_multiple
+from .limits import DEFAULT_LIMITS, TWO_PI, Limits, a_limits, distance_to_multiple
 from .model.design import solve_balance
 from .model.hardware import FloatingBase, Friction, Motors, Payload, hardware_of
 from .model.parameters import TABLE_I, Params, load_design
@@ -517,3 +517,25 @@ def _gravity(value: object) -> bool:
     return flag(value, "gravity", lambda text: ParamsError("g", value, text + "; for another g, use "
                                                            "Arm(dataclasses.replace(arm.params, g=...))"),
                 meaning=f"g = {TABLE_I.g:g} m/s^2 along -y")
+
+
+def an_arm(value: object, caller: str) -> Arm:
+    """Return ``value`` if it is an :class:`~zrm_pin.arm.Arm`; else say what ``caller`` takes."""
+    if not isinstance(value, Arm):
+        raise PlanningError(f"{caller}() takes an Arm first, not a {type(value).__name__}; give zrm_pin.Arm.exact(), "
+                            "zrm_pin.Arm.from_file(path) or zrm_pin.Arm(params)")
+    return value
+
+
+def a_robot(value: object, error: ErrorClass, name: str = "robot") -> Robot:
+    """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or ``value`` if it is a robot.
+
+    ``name`` is what the message calls the argument (``"robot"``, ``"controller"``).
+    """
+    from .model.robot import Robot
+
+    robot = value.robot if isinstance(value, Arm) else value
+    if not isinstance(robot, Robot):
+        raise error(f"{name} is a {type(value).__name__}, not a Robot or an Arm; give zrm_pin.Arm.exact() "
+                    "(or another Arm), its .robot or zrm_pin.load_robot(...)")
+    return robot

@@ -33,9 +33,9 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 from scipy.optimize import minimize
 
-from ._checks import an_arm, choice, configuration, count, finite, positive, reals, shown
+from ._checks import choice, configuration, count, finite, positive, reals, shown
 from ._checks import point as as_point
-from .arm import Arm
+from .arm import Arm, an_arm
 from .errors import PlanningError, TimingError
 from .planning.kinematics import forward_kinematics, jacobian, pose_constant
 from .planning.paths import JointPath, LinePath

@@ -32,8 +32,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ._checks import an_arm, choice, count, positive, shown
-from .arm import Arm
+from ._checks import choice, count, positive, shown
+from .arm import Arm, an_arm
 from .cases import CASES, CONTROL_PERIOD, PAPER_DURATION, POINT_A, POINT_B, build_case, case_plane
 from .errors import PlanningError, SimulationError, TimingError
 from .limits import angles_from_relative

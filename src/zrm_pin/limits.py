@@ -199,3 +199,11 @@ class Limits:
 
 #: Default joint limits; see the module docstring for why these.
 DEFAULT_LIMITS = Limits()
+
+
+def a_limits(value: object, name: str = "limits") -> Limits:
+    """Return ``value`` if it is a :class:`~zrm_pin.limits.Limits`; else say how to make one."""
+    if not isinstance(value, Limits):
+        raise PlanningError(f"{name} is a {type(value).__name__}, not a Limits; give "
+                            "zrm_pin.Limits(alpha1=(lo, hi), alpha2=(lo, hi), margin=m) [rad]")
+    return value

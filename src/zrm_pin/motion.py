@@ -29,8 +29,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import MAX_INPUT, MAX_RATE, an_arm, choice, configuration, finite, per_motor, shown
-from .arm import Arm
+from ._checks import MAX_INPUT, MAX_RATE, choice, configuration, finite, per_motor, shown
+from .arm import Arm, an_arm
 from .errors import PlanningError, TimingError
 from .files import csv_text
 from .model.robot import Robot

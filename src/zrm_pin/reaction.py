@@ -56,7 +56,7 @@ from ._checks import MAX_RATE, ErrorClass, finite, flag, shown, state_rows
 from .arm import Arm
 from .errors import ParamsError, PlanningError, SimulationError
 from .model.design import balance_residual
-from .model.rebalance import loaded_params
+from .model.parameters import loaded_params
 from .model.robot import Robot
 
 __all__ = ["DEFAULT_TOLERANCE", "REASON_SHARE", "ROUNDING_RTOL", "Reason", "ReactionVerdict", "check_tolerance",

@@ -52,8 +52,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ._checks import an_arm, count, finite, shown
-from .arm import Arm
+from ._checks import count, finite, shown
+from .arm import Arm, an_arm
 from .cluster import CONNECT_TIMEOUT, MAX_WORKERS, Engine, Failed, local_cores
 from .errors import ParamsError, SimulationError
 from .limits import Limits

@@ -35,9 +35,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import a_params, has_shape, params_error, state, state_batch
+from .._checks import has_shape, params_error, state, state_batch
 from .hardware import hardware_of
-from .parameters import Params
+from .parameters import Params, a_params
 
 if TYPE_CHECKING:
     from .hardware import Motors, Payload

@@ -50,9 +50,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import a_params, choice, count, params_error, shown, state
+from .._checks import choice, count, params_error, shown, state
 from ..errors import ParamsError
-from .parameters import Params
+from .parameters import Params, a_params, lump
 
 #: The six conditions of Eq. (10), in the rows of :func:`balance_system`: (name, what it holds).
 CONDITIONS = (
@@ -477,8 +477,6 @@ def balance(p: Params, objective: str = "min-norm", counter_mass_links: Iterable
                           "the masses itself: leave the budget out")
     base = uniform_links(p) if links == "uniform" else p
     s, dm, budget = _counter_mass_design(p, base, objective, cols, budget)
-    from .rebalance import lump
-
     used = [(j + 1, float(sj), float(mj)) for j, sj, mj in zip(cols, s, dm, strict=True) if mj > 0]
     solved = lump(base, [(j, sj, mj, 0.0) for j, sj, mj in used])
     left = unmet_conditions(solved)

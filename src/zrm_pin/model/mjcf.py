@@ -55,7 +55,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._checks import an_arm
+from ..arm import an_arm
 from ..errors import ParamsError
 from .urdf import SET_COLOURS, closures, link_layout
 

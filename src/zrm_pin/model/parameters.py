@@ -47,7 +47,7 @@ import numbers
 import os
 import sys
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -159,6 +159,14 @@ class Params:
         """Return the parameters as plain lists and floats (for JSON/TOML)."""
         return {f.name: (list(v) if isinstance(v := getattr(self, f.name), tuple) else v)
                 for f in fields(self)}
+
+
+def a_params(value: object, name: str = "p") -> Params:
+    """Return ``value`` if it is a :class:`~zrm_pin.model.parameters.Params`, else raise a ParamsError naming it."""
+    if not isinstance(value, Params):
+        raise ParamsError(name, value, f"{name} = {shown(value)} is not a Params; give zrm_pin.TABLE_I, "
+                          "Arm.exact().params, load_params(path) or Params(l, m, I, lc)")
+    return value
 
 
 def _number(name: str, value: object, index: int | None = None) -> float:
@@ -385,3 +393,61 @@ def save_params(params: Params, path: str | os.PathLike[str], payload: Payload |
         ParamsError: A table is not of its class (a :class:`~zrm_pin.model.hardware.Payload`, ...).
     """
     write_atomic(path, params_to_toml(params, payload, motors, friction, base))
+
+
+def lump(params: Params, bodies: Iterable[tuple[int, float, float, float]]) -> Params:
+    """Return the equivalent link parameters with bodies lumped into their links (parallel axis, exact).
+
+    Args:
+        params: The links.
+        bodies: ``(link, position, mass, inertia)`` each: link 1..9, position on its line measured like its
+            ``lc`` [m], mass [kg] >= 0, inertia about the body's own CM [kg m^2] >= 0.
+
+    Raises:
+        ParamsError: A body has a negative or non-finite mass or inertia, or the lumped link leaves the bounds.
+    """
+    m, lc, inertia = list(params.m), list(params.lc), list(params.I)
+    for link, s, mb, ib in bodies:
+        if not (math.isfinite(mb) and mb >= 0 and math.isfinite(ib) and ib >= 0):
+            raise ParamsError("bodies", (mb, ib), f"a body on link {link} has mass {shown(mb)} kg and inertia "
+                              f"{shown(ib)} kg m^2; give finite values >= 0")
+        if mb == 0 and ib == 0:
+            continue
+        i = link - 1
+        total = m[i] + mb
+        cm = (m[i] * lc[i] + mb * s) / total
+        inertia[i] += m[i] * (lc[i] - cm) ** 2 + ib + mb * (s - cm) ** 2
+        m[i], lc[i] = total, cm
+    return replace(params, m=tuple(m), lc=tuple(lc), I=tuple(inertia))
+
+
+def _payload_body(params: Params, payload: Payload | None) -> list[tuple[int, float, float, float]]:
+    """Return the payload as a body on link 9 (none for no payload); refuse a perpendicular offset."""
+    if payload is None or (payload.mass == 0 and payload.inertia == 0):
+        return []
+    if not isinstance(payload, Payload):
+        raise ParamsError("payload", payload, f"payload = {shown(payload)} is not a Payload; give "
+                          "zrm_pin.model.hardware.Payload(mass, inertia, offset) or nothing")
+    for key, own, unit in (("mass", params.m[8], "kg"), ("inertia", params.I[8], "kg m^2")):
+        most = MAX_MAGNITUDE - own
+        value = getattr(payload, key)
+        if value > most:  # checked here, before link 9 carries it: the lumped link would name m9 or I9 instead
+            raise ParamsError(f"payload.{key}", value, f"payload.{key} = {shown_exactly(value)} {unit} is more than "
+                              f"link 9 can carry: at most {shown_exactly(most)} {unit} (link 9's own {shown(own)} "
+                              f"{unit} and the payload "
+                              f"within {MAX_MAGNITUDE:g} {unit}); give a smaller payload {key}")
+    dx, dy = payload.offset
+    if dy != 0:
+        raise ParamsError("payload.offset", payload.offset, f"payload.offset[1] = {shown(dy)} m puts the payload "
+                          "off link 9's line, which Eq. (10)'s lc (and a parameter set) cannot hold; give an "
+                          "offset along link 9, (x, 0) [m]")
+    return [(9, params.l[8] - dx, payload.mass, payload.inertia)]
+
+
+def loaded_params(params: Params, payload: Payload | None) -> Params:
+    """Return the equivalent link parameters of links carrying a payload (lumped into link 9).
+
+    Raises:
+        ParamsError: The payload's offset is not along link 9 (see the module docstring).
+    """
+    return lump(params, _payload_body(params, payload))

@@ -16,7 +16,8 @@ point, in the same direction, so that a body at ``s = lc_i`` sits at the link's 
 is the same rigid body as the two apart: mass ``m_i + m_b``, CM ``lc' = (m_i lc_i + m_b s) / (m_i + m_b)``,
 inertia about the new CM ``I_i + m_i (lc_i - lc')^2 + I_b + m_b (s - lc')^2`` (parallel axis). So a
 counter-weighted arm is again a :class:`~zrm_pin.model.parameters.Params`, a loaded arm is one too
-(:func:`loaded_params`), and Eq. (10) (:func:`~zrm_pin.model.design.balance_residual`) applies unchanged.
+(:func:`~zrm_pin.model.parameters.loaded_params`), and Eq. (10) (:func:`~zrm_pin.model.design.balance_residual`)
+applies unchanged.
 The payload's CM sits on link 9 at ``s = l9 - offset[0]`` (E is at ``s = l9``; the offset is in link 9's
 frame, whose x axis points from E towards S).
 
@@ -66,7 +67,7 @@ from .design import (
     unmet_conditions,
 )
 from .hardware import Payload
-from .parameters import MAX_MAGNITUDE, Params, shown_exactly
+from .parameters import MAX_MAGNITUDE, Params, _payload_body, loaded_params, lump
 from .robot import check_balance, gravity_check_text
 
 if TYPE_CHECKING:
@@ -141,64 +142,6 @@ def default_counter_masses(params: Params) -> tuple[CounterMass, ...]:
     tails = [lc if lc < 0 else -length / 2 for lc, length in zip(params.lc[:3], (l1, l2, l3), strict=True)]
     return (CounterMass(9, -l3), CounterMass(5, -l2), CounterMass(1, tails[0]), CounterMass(2, tails[1]),
             CounterMass(3, tails[2]))
-
-
-def lump(params: Params, bodies: Iterable[tuple[int, float, float, float]]) -> Params:
-    """Return the equivalent link parameters with bodies lumped into their links (parallel axis, exact).
-
-    Args:
-        params: The links.
-        bodies: ``(link, position, mass, inertia)`` each: link 1..9, position on its line measured like its
-            ``lc`` [m], mass [kg] >= 0, inertia about the body's own CM [kg m^2] >= 0.
-
-    Raises:
-        ParamsError: A body has a negative or non-finite mass or inertia, or the lumped link leaves the bounds.
-    """
-    m, lc, inertia = list(params.m), list(params.lc), list(params.I)
-    for link, s, mb, ib in bodies:
-        if not (math.isfinite(mb) and mb >= 0 and math.isfinite(ib) and ib >= 0):
-            raise ParamsError("bodies", (mb, ib), f"a body on link {link} has mass {shown(mb)} kg and inertia "
-                              f"{shown(ib)} kg m^2; give finite values >= 0")
-        if mb == 0 and ib == 0:
-            continue
-        i = link - 1
-        total = m[i] + mb
-        cm = (m[i] * lc[i] + mb * s) / total
-        inertia[i] += m[i] * (lc[i] - cm) ** 2 + ib + mb * (s - cm) ** 2
-        m[i], lc[i] = total, cm
-    return replace(params, m=tuple(m), lc=tuple(lc), I=tuple(inertia))
-
-
-def _payload_body(params: Params, payload: Payload | None) -> list[tuple[int, float, float, float]]:
-    """Return the payload as a body on link 9 (none for no payload); refuse a perpendicular offset."""
-    if payload is None or (payload.mass == 0 and payload.inertia == 0):
-        return []
-    if not isinstance(payload, Payload):
-        raise ParamsError("payload", payload, f"payload = {shown(payload)} is not a Payload; give "
-                          "zrm_pin.model.hardware.Payload(mass, inertia, offset) or nothing")
-    for key, own, unit in (("mass", params.m[8], "kg"), ("inertia", params.I[8], "kg m^2")):
-        most = MAX_MAGNITUDE - own
-        value = getattr(payload, key)
-        if value > most:  # checked here, before link 9 carries it: the lumped link would name m9 or I9 instead
-            raise ParamsError(f"payload.{key}", value, f"payload.{key} = {shown_exactly(value)} {unit} is more than "
-                              f"link 9 can carry: at most {shown_exactly(most)} {unit} (link 9's own {shown(own)} "
-                              f"{unit} and the payload "
-                              f"within {MAX_MAGNITUDE:g} {unit}); give a smaller payload {key}")
-    dx, dy = payload.offset
-    if dy != 0:
-        raise ParamsError("payload.offset", payload.offset, f"payload.offset[1] = {shown(dy)} m puts the payload "
-                          "off link 9's line, which Eq. (10)'s lc (and a parameter set) cannot hold; give an "
-                          "offset along link 9, (x, 0) [m]")
-    return [(9, params.l[8] - dx, payload.mass, payload.inertia)]
-
-
-def loaded_params(params: Params, payload: Payload | None) -> Params:
-    """Return the equivalent link parameters of links carrying a payload (lumped into link 9).
-
-    Raises:
-        ParamsError: The payload's offset is not along link 9 (see the module docstring).
-    """
-    return lump(params, _payload_body(params, payload))
 
 
 def _counter_masses(value: object) -> tuple[CounterMass, ...]:
@@ -489,7 +432,7 @@ def rebalance(arm: Arm, counter_masses: Iterable[CounterMass | tuple[int, float]
             with what is allowed (the message names the condition of Eq. (10) left unmet and what to allow).
         PlanningError: ``arm`` is not an Arm.
     """
-    from .._checks import an_arm
+    from ..arm import an_arm
 
     arm = an_arm(arm, "rebalance")
     params, payload = arm.params, arm.payload

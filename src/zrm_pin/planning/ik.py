@@ -17,8 +17,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import an_arm, configuration, count, finite
+from .._checks import configuration, count, finite
 from .._checks import point as as_point
+from ..arm import an_arm
 from ..errors import PlanningError
 from ..limits import TWO_PI, relative_angles
 from .intervals import format_intervals, merge_intervals

@@ -28,7 +28,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import an_arm, configurations
+from .._checks import configurations
+from ..arm import an_arm
 
 if TYPE_CHECKING:
     from ..arm import Arm

@@ -18,10 +18,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
-from .._checks import MAX_SAMPLES, a_limits, an_arm, choice, configuration, count, finite, has_shape, reals, shown
+from .._checks import MAX_SAMPLES, choice, configuration, count, finite, has_shape, reals, shown
 from .._checks import point as as_point
+from ..arm import an_arm
 from ..errors import PlanningError
-from ..limits import DEFAULT_LIMITS, Limits
+from ..limits import DEFAULT_LIMITS, Limits, a_limits
 from .ik import _newton
 from .kinematics import augmented_jacobian, forward_kinematics, pose_constant
 

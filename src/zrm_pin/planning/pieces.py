@@ -38,9 +38,10 @@ from typing import TYPE_CHECKING, overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import a_limits, an_arm, broadcast, shown
+from .._checks import broadcast, shown
+from ..arm import an_arm
 from ..errors import PlanningError
-from ..limits import TWO_PI, Limits, relative_angles
+from ..limits import TWO_PI, Limits, a_limits, relative_angles
 
 if TYPE_CHECKING:
     import shapely

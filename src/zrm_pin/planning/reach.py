@@ -35,8 +35,9 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import an_arm, finite
+from .._checks import finite
 from .._checks import point as as_point
+from ..arm import an_arm
 from ..errors import PlanningError
 from ..limits import TWO_PI, relative_angles
 from .ik import ik_on_plane

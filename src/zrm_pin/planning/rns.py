@@ -32,8 +32,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicHermiteSpline
 
-from .._checks import an_arm, configuration, count, finite
+from .._checks import configuration, count, finite
 from .._checks import point as as_point
+from ..arm import an_arm
 from ..errors import PlanningError
 from .kinematics import forward_kinematics, jacobian
 from .paths import JointPath

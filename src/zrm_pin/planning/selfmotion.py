@@ -42,9 +42,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq, minimize_scalar
 
-from .._checks import MAX_SAMPLES, an_arm, count, finite, reals
+from .._checks import MAX_SAMPLES, count, finite, reals
 from .._checks import point as as_point
-from ..arm import Alpha1Grid
+from ..arm import Alpha1Grid, an_arm
 from ..errors import PlanningError
 from ..limits import TWO_PI
 from ._selfmotion_grid import alpha1_grid, branch_eval, branch_scalar, grid_common, slack_on_grid, slack_scalar

@@ -36,8 +36,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import an_arm, count, finite, shown
+from .._checks import count, finite, shown
 from .._checks import points as as_points
+from ..arm import an_arm
 from ..errors import PlanningError
 from ..limits import Limits, angles_from_relative, distance_to_multiple
 from .kinematics import forward_kinematics

@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import MAX_INPUT, a_robot, finite, positive, shown
-from ..arm import Arm
+from .._checks import MAX_INPUT, finite, positive, shown
+from ..arm import Arm, a_robot
 from ..errors import ViewerError
 from ..model.robot import Robot
 

@@ -13,7 +13,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._checks import ErrorClass, a_robot, finite, shown
+from .._checks import ErrorClass, finite, shown
+from ..arm import a_robot
 from ..errors import SimulationError
 from ..model.robot import Robot
 from ..timing._inputs import _rows

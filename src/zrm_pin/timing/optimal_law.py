@@ -32,8 +32,7 @@ Choices:
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -43,7 +42,14 @@ from ..errors import TimingError
 from ._inputs import InverseDynamics, _check_path, _checked_inverse_dynamics
 from ._toppra_backend import _solve, _toppra_path
 from .torques import MotorFriction, torques_at
-from .trajectory import DENSE_CHECK_SAMPLES, ConstAccelScaling, GeometricPath, Trajectory
+from .trajectory import (
+    DENSE_CHECK_SAMPLES,
+    ConstAccelScaling,
+    GeometricPath,
+    TimeOptimalAttempt,
+    TimeOptimalReport,
+    Trajectory,
+)
 
 #: Largest accepted excess of a TOPPRA result over a torque or velocity limit (fraction).
 TORQUE_TOLERANCE = 0.005
@@ -73,48 +79,6 @@ TOPPRA_MAXX = 1e4
 
 #: TOPPRA solves that bound the viscous friction, each at the path speeds of the one before (see time_optimal).
 VISCOUS_PASSES = 4
-
-
-class TimeOptimalAttempt(NamedTuple):
-    """One TOPPRA solve of :func:`time_optimal` and its dense check.
-
-    Attributes:
-        grid_points: Grid points of the solve.
-        backoff: Fraction taken off the limits handed to toppra [-].
-        torque_excess: Measured excess over the torque limits [-] (>= 0).
-        velocity_excess: Measured excess over the velocity limits [-] (>= 0; 0 without them).
-    """
-
-    grid_points: int
-    backoff: float
-    torque_excess: float
-    velocity_excess: float
-
-
-@dataclass(frozen=True)
-class TimeOptimalReport:
-    """How :func:`time_optimal` made its trajectory (the accepted attempt, and every attempt).
-
-    Attributes:
-        grid_points: Grid points of the accepted solve.
-        attempts: TOPPRA solves made (1 to :data:`MAX_ATTEMPTS`).
-        backoff: Fraction taken off the limits for the accepted solve [-].
-        torque_excess: Measured excess of the result over the torque limits [-] (>= 0, at most
-            :data:`TORQUE_TOLERANCE`).
-        velocity_excess: Measured excess over the velocity limits [-] (>= 0; 0 without them).
-        n_check: Dense samples of the check.
-        solve_ms: Time of the accepted TOPPRA solve [ms] (varies from run to run).
-        history: Every attempt, in order; the last is the accepted one.
-    """
-
-    grid_points: int
-    attempts: int
-    backoff: float
-    torque_excess: float
-    velocity_excess: float
-    n_check: int
-    solve_ms: float
-    history: tuple[TimeOptimalAttempt, ...]
 
 
 def time_optimal(

@@ -18,7 +18,6 @@ at least ``sqrt(4 / 5.7735) = 0.83236`` of the quintic's time (:data:`QUINTIC_FL
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -27,25 +26,10 @@ from .._checks import MAX_SAMPLES, count, per_motor
 from ..errors import TimingError
 from ._inputs import InverseDynamics, _check_path, _checked_inverse_dynamics
 from .torques import peak_torques, torques_at
-from .trajectory import DENSE_CHECK_SAMPLES, GeometricPath, QuinticScaling, Trajectory
+from .trajectory import DENSE_CHECK_SAMPLES, GeometricPath, MatchedQuinticReport, QuinticScaling, Trajectory
 
 #: Ratio of the bang-bang to the quintic rest-to-rest duration at equal peak acceleration.
 QUINTIC_FLOOR = math.sqrt(4.0 / (10.0 / math.sqrt(3.0)))
-
-
-@dataclass(frozen=True)
-class MatchedQuinticReport:
-    """How :func:`matched_quintic` chose its duration.
-
-    Attributes:
-        peak_ratio: The achieved ``max_j peak_j / target_j`` [-] (1 within 1e-6 for rigid-body models).
-        target: The per-motor torques matched [N m].
-        n: Dense samples per evaluation.
-    """
-
-    peak_ratio: float
-    target: tuple[float, float, float]
-    n: int
 
 
 def quintic(path: GeometricPath, duration: float) -> Trajectory:

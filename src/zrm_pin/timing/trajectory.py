@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -27,13 +27,66 @@ from .._checks import MAX_SAMPLES, count, positive, reals, shown
 from ..errors import TimingError
 from ._inputs import _check_path, _times
 
-if TYPE_CHECKING:
-    from .optimal_law import TimeOptimalReport
-    from .quintic_law import MatchedQuinticReport
-
 #: Fewest instants at which :func:`~zrm_pin.timing.time_optimal` checks its result, and the default
 #: number of samples of :meth:`Trajectory.dense_times` and the torque measures.
 DENSE_CHECK_SAMPLES = 2001
+
+
+class TimeOptimalAttempt(NamedTuple):
+    """One TOPPRA solve of :func:`~zrm_pin.timing.time_optimal` and its dense check.
+
+    Attributes:
+        grid_points: Grid points of the solve.
+        backoff: Fraction taken off the limits handed to toppra [-].
+        torque_excess: Measured excess over the torque limits [-] (>= 0).
+        velocity_excess: Measured excess over the velocity limits [-] (>= 0; 0 without them).
+    """
+
+    grid_points: int
+    backoff: float
+    torque_excess: float
+    velocity_excess: float
+
+
+@dataclass(frozen=True)
+class TimeOptimalReport:
+    """How :func:`~zrm_pin.timing.time_optimal` made its trajectory (the accepted attempt, and every attempt).
+
+    Attributes:
+        grid_points: Grid points of the accepted solve.
+        attempts: TOPPRA solves made (1 to :data:`~zrm_pin.timing.optimal_law.MAX_ATTEMPTS`).
+        backoff: Fraction taken off the limits for the accepted solve [-].
+        torque_excess: Measured excess of the result over the torque limits [-] (>= 0, at most
+            :data:`~zrm_pin.timing.optimal_law.TORQUE_TOLERANCE`).
+        velocity_excess: Measured excess over the velocity limits [-] (>= 0; 0 without them).
+        n_check: Dense samples of the check.
+        solve_ms: Time of the accepted TOPPRA solve [ms] (varies from run to run).
+        history: Every attempt, in order; the last is the accepted one.
+    """
+
+    grid_points: int
+    attempts: int
+    backoff: float
+    torque_excess: float
+    velocity_excess: float
+    n_check: int
+    solve_ms: float
+    history: tuple[TimeOptimalAttempt, ...]
+
+
+@dataclass(frozen=True)
+class MatchedQuinticReport:
+    """How :func:`~zrm_pin.timing.matched_quintic` chose its duration.
+
+    Attributes:
+        peak_ratio: The achieved ``max_j peak_j / target_j`` [-] (1 within 1e-6 for rigid-body models).
+        target: The per-motor torques matched [N m].
+        n: Dense samples per evaluation.
+    """
+
+    peak_ratio: float
+    target: tuple[float, float, float]
+    n: int
 
 
 class GeometricPath(Protocol):
