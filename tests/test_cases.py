@@ -181,7 +181,7 @@ def test_the_toppra_case_keeps_its_limits_with_the_arms_friction_included(cases)
     """On an arm with joint friction, the toppra case's limits are the quintic's peaks with the friction, and its
     rigid-body plus friction torques keep them, which the same limits timed without the friction break."""
     from zrm_pin import Friction
-    from zrm_pin.simulation.friction import motor_friction
+    from zrm_pin.arm import motor_friction
     from zrm_pin.timing import TORQUE_TOLERANCE, peak_torques, time_optimal, with_friction
 
     arm, cs = cases

@@ -47,7 +47,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._checks import MAX_SAMPLES, ErrorClass, choice, count, flag, reals, shown
-from .errors import ParamsError, PlanningError
+from .errors import ParamsError, PlanningError, SimulationError
 from .limits import DEFAULT_LIMITS, TWO_PI, Limits, a_limits, distance_to_multiple
 from .model.design import solve_balance
 from .model.hardware import FloatingBase, Friction, Motors, Payload, hardware_of
@@ -56,6 +56,7 @@ from .model.parameters import TABLE_I, Params, load_design
 if TYPE_CHECKING:
     from .model.floating import FloatingRobot
     from .model.robot import Robot
+    from .timing import MotorFriction
 
 __all__ = ["DESIGNS", "Alpha1Grid", "Arm", "BalanceEffects"]
 
@@ -539,3 +540,36 @@ def a_robot(value: object, error: ErrorClass, name: str = "robot") -> Robot:
         raise error(f"{name} is a {type(value).__name__}, not a Robot or an Arm; give zrm_pin.Arm.exact() "
                     "(or another Arm), its .robot or zrm_pin.load_robot(...)")
     return robot
+
+
+def tree_coefficients(robot: Robot | Arm, friction: Friction) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return the Coulomb [N m] and viscous [N m s/rad] coefficients on the robot's velocity vector, each (nv,).
+
+    The nine entries of ``friction`` go to the tree joints in the robot's ``joint_names`` order (j1 .. j9);
+    any other joint of the model (none for the paper's arm) gets none.
+
+    Raises:
+        SimulationError: Not a robot or not a friction model.
+    """
+    robot = a_robot(robot, SimulationError)
+    if not isinstance(friction, Friction):
+        raise SimulationError(f"friction = {shown(friction)} is not a Friction; give zrm_pin.model.hardware.Friction"
+                              "(coulomb=[N m], viscous=[N m s/rad])")
+    coulomb, viscous = np.zeros(robot.model.nv), np.zeros(robot.model.nv)
+    at = robot.joint_indices  # Friction has nine values, the tree nine joints (Robot.joint_names)
+    coulomb[at], viscous[at] = friction.coulomb, friction.viscous
+    return coulomb, viscous
+
+
+def motor_friction(arm: Arm) -> MotorFriction | None:
+    """Return the arm's joint friction as its motors feel it, for the timing's torque limits, or None without friction.
+
+    The nine joints' coefficients (:func:`tree_coefficients`) through the robot's map ``S`` from motor to tree
+    rates (:class:`~zrm_pin.timing.MotorFriction`).
+    """
+    from .timing import MotorFriction
+
+    if arm.friction is None:
+        return None
+    coulomb, viscous = tree_coefficients(arm, arm.friction)
+    return MotorFriction(arm.robot.S, coulomb, viscous)

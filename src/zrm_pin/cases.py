@@ -35,12 +35,11 @@ from scipy.optimize import minimize
 
 from ._checks import choice, configuration, count, finite, positive, reals, shown
 from ._checks import point as as_point
-from .arm import Arm, an_arm
+from .arm import Arm, an_arm, motor_friction
 from .errors import PlanningError, TimingError
 from .planning.kinematics import forward_kinematics, jacobian, pose_constant
 from .planning.paths import JointPath, LinePath
 from .planning.reach import choose_plane, endpoints
-from .simulation.friction import motor_friction
 from .simulation.held_timing import HeldTiming, held_time_optimal
 from .timing import Trajectory, peak_torques, quintic, time_optimal, with_friction
 

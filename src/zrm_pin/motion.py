@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._checks import MAX_INPUT, MAX_RATE, choice, configuration, finite, per_motor, shown
-from .arm import Arm, an_arm
+from .arm import Arm, an_arm, motor_friction
 from .errors import PlanningError, TimingError
 from .files import csv_text
 from .model.robot import Robot
@@ -39,7 +39,6 @@ from .planning.paths import JointPath, LinePath, cartesian_line
 from .planning.reach import choose_plane, endpoints
 from .planning.rns import RnsCartesianPath, rns_cartesian_line
 from .reaction import DEFAULT_TOLERANCE, ReactionVerdict, check_tolerance, reaction_verdict
-from .simulation.friction import motor_friction
 from .timing import Trajectory, peak_torques, quintic, time_optimal, with_friction
 
 TIMINGS = ("quintic", "toppra")

@@ -28,7 +28,7 @@ friction model adds its opposite (:class:`~zrm_pin.simulation.control.ComputedTo
 The coefficients are given per tree joint in the order :class:`~zrm_pin.model.hardware.Friction` names
 (:attr:`~zrm_pin.model.robot.Robot.joint_names`: ``j1`` .. ``j9``, joint ``ji`` carrying link i, j1..j3 the
 motors) and placed on the robot's velocity vector by :attr:`~zrm_pin.model.robot.Robot.joint_indices`
-(:func:`tree_coefficients`).
+(:func:`~zrm_pin.arm.tree_coefficients`).
 """
 
 from __future__ import annotations
@@ -41,9 +41,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import positive, shown
+from ..arm import tree_coefficients
 from ..errors import SimulationError
 from ..model.hardware import Friction
-from ..timing import MotorFriction
 from ..timing._inputs import _rows, _vector
 from ._inputs import robot_of
 
@@ -74,25 +74,6 @@ def friction_of(value: object, name: str) -> Friction | None:
         raise SimulationError(f"{name} = {shown(value)} is not a Friction; give zrm_pin.model.hardware.Friction("
                               "coulomb=[N m], viscous=[N m s/rad]) or None")
     return None if value.is_zero else value
-
-
-def tree_coefficients(robot: Robot | Arm, friction: Friction) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Return the Coulomb [N m] and viscous [N m s/rad] coefficients on the robot's velocity vector, each (nv,).
-
-    The nine entries of ``friction`` go to the tree joints in the robot's ``joint_names`` order (j1 .. j9);
-    any other joint of the model (none for the paper's arm) gets none.
-
-    Raises:
-        SimulationError: Not a robot or not a friction model.
-    """
-    robot = robot_of(robot)
-    if not isinstance(friction, Friction):
-        raise SimulationError(f"friction = {shown(friction)} is not a Friction; give zrm_pin.model.hardware.Friction"
-                              "(coulomb=[N m], viscous=[N m s/rad])")
-    coulomb, viscous = np.zeros(robot.model.nv), np.zeros(robot.model.nv)
-    at = robot.joint_indices  # Friction has nine values, the tree nine joints (Robot.joint_names)
-    coulomb[at], viscous[at] = friction.coulomb, friction.viscous
-    return coulomb, viscous
 
 
 class TreeFriction:
@@ -146,18 +127,6 @@ class TreeFriction:
     def _on_motors(self, qd: NDArray[np.float64]) -> NDArray[np.float64]:
         """:meth:`on_motors` without the checks."""
         return self.S.T @ self._torques(self.S @ qd)
-
-
-def motor_friction(arm: Arm) -> MotorFriction | None:
-    """Return the arm's joint friction as its motors feel it, for the timing's torque limits, or None without friction.
-
-    The nine joints' coefficients (:func:`tree_coefficients`) through the robot's map ``S`` from motor to tree
-    rates (:class:`~zrm_pin.timing.MotorFriction`).
-    """
-    if arm.friction is None:
-        return None
-    coulomb, viscous = tree_coefficients(arm, arm.friction)
-    return MotorFriction(arm.robot.S, coulomb, viscous)
 
 
 def friction_torques(robot: Robot | Arm, friction: Friction, v: ArrayLike, smoothing: float = SMOOTHING
