@@ -213,6 +213,8 @@ def _world():
 def _slots():
     """Return (slot id, kinds, call taking the bad value, word the message must hold) for every public argument."""
     from zrm_pin import cases, limits
+    from zrm_pin.arm import a_robot, an_arm, motor_friction, tree_coefficients
+    from zrm_pin.model.hardware import Friction
     from zrm_pin.motion import sample
     from zrm_pin.planning import intervals, kinematics, paths, pieces, selfmotion
     from zrm_pin.planning.ik import newton_on_plane
@@ -222,6 +224,11 @@ def _slots():
     q0, qs = [1.75, 2.95, 3.90], [[1.75, 2.95, 3.90], [1.6, 3.3, 3.95]]
     return [
         ("Arm.params", ("params",), lambda v: Arm(v), "params"),
+        ("an_arm.value", ("arm",), lambda v: an_arm(v, "plan"), "Arm"),
+        ("a_robot.value", ("arm",), lambda v: a_robot(v, PlanningError), "Robot"),
+        ("a_limits.value", ("limits",), lambda v: limits.a_limits(v), "limits"),
+        ("motor_friction.arm", ("arm",), lambda v: motor_friction(v), "Arm"),
+        ("tree_coefficients.robot", ("arm",), lambda v: tree_coefficients(v, Friction(0.01, 0.001)), "Robot"),
         ("Arm.limits", ("limits",), lambda v: Arm(TABLE_I, v), "limits"),
         ("Arm.name", ("label",), lambda v: Arm(TABLE_I, name=v), "name"),
         ("Arm.exact.gravity", ("flag",), lambda v: Arm.exact(v), "gravity"),

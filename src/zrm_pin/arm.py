@@ -566,9 +566,13 @@ def motor_friction(arm: Arm) -> MotorFriction | None:
 
     The nine joints' coefficients (:func:`tree_coefficients`) through the robot's map ``S`` from motor to tree
     rates (:class:`~zrm_pin.timing.MotorFriction`).
+
+    Raises:
+        PlanningError: ``arm`` is not an Arm.
     """
     from .timing import MotorFriction
 
+    an_arm(arm, "motor_friction")
     if arm.friction is None:
         return None
     coulomb, viscous = tree_coefficients(arm, arm.friction)
