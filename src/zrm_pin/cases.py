@@ -33,15 +33,14 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 from scipy.optimize import minimize
 
-from ._checks import an_arm, choice, configuration, count, finite, positive, reals, shown
+from ._checks import choice, configuration, count, finite, positive, reals, shown
 from ._checks import point as as_point
 from ._integrate import rk4_step
-from .arm import Arm
+from .arm import Arm, an_arm, motor_friction
 from .errors import PlanningError, TimingError
 from .planning.kinematics import forward_kinematics, jacobian, pose_constant
 from .planning.paths import JointPath, LinePath
 from .planning.reach import choose_plane, endpoints
-from .simulation.friction import motor_friction
 from .simulation.held_timing import HeldTiming, held_time_optimal
 from .timing import Trajectory, peak_torques, quintic, time_optimal, with_friction
 

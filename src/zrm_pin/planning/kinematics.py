@@ -28,7 +28,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import an_arm, configurations, has_shape
+from .._checks import configurations, has_shape
+from ..arm import an_arm
 from ..errors import PlanningError
 from ..model.chain import chain_tip
 

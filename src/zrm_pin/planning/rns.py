@@ -32,9 +32,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicHermiteSpline
 
-from .._checks import an_arm, configuration, count, finite
+from .._checks import configuration, count, finite
 from .._checks import point as as_point
 from .._integrate import rk4_step
+from ..arm import an_arm
 from ..errors import PlanningError
 from .kinematics import forward_kinematics, jacobian, jacobian_drift
 from .paths import JointPath
