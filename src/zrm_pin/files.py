@@ -120,15 +120,10 @@ def clear_interrupt() -> None:
     _Arrived.first = None
 
 
-def uninterrupted() -> contextlib.AbstractContextManager[None]:
-    """Return a context in which interruptions wait (see :func:`interrupt`): a step that must finish whole (a
-    local Dask cluster starting or shutting down) runs in it, and the first interruption is raised at its end."""
-    return _held()
-
-
 @contextlib.contextmanager
-def _held() -> Iterator[None]:
-    """Hold interruptions (see :func:`interrupt`) for the block, then raise the first that came."""
+def uninterrupted() -> Iterator[None]:
+    """Hold interruptions (see :func:`interrupt`) for the block, then raise the first that came: a step that must
+    finish whole (a write, a rename, a folder swap, a local Dask cluster starting or shutting down) runs in it."""
     _HOLD.depth += 1
     try:
         yield
@@ -453,7 +448,7 @@ class _Batch:
     devices: list[tuple[Path, bytes, str]] = field(default_factory=list)
 
     def discard(self) -> None:
-        with _held():
+        with uninterrupted():
             for tmp, _ in self.files.values():
                 tmp.unlink(missing_ok=True)
             self.files.clear()
@@ -461,7 +456,7 @@ class _Batch:
     def commit(self) -> None:
         """Write the devices, then rename every file into place; a failed rename undoes the ones before it."""
         done: list[tuple[Path, bool, Path | None]] = []  # target, whether it existed, a link to its old content
-        with _held():
+        with uninterrupted():
             try:
                 check_interrupt()
                 for device, raw, given in self.devices:
@@ -567,7 +562,7 @@ def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
         else:
             _write_device(target, raw, given)
         return Path(given)
-    with _held():
+    with uninterrupted():
         if batch is not None and target in batch.files:
             raise InputFileError(given, f"{_shown(given)} is written twice by one command; give each output its own "
                                         "path")
@@ -691,7 +686,7 @@ def atomic_folder(path: str | os.PathLike[str], replaceable: Collection[str], wh
     check_interrupt()
     target = _folder_target(path, replaceable, what)
     given = _as_text(path, what)
-    with _held():
+    with uninterrupted():
         _remove_stale(target)
         try:
             build = Path(tempfile.mkdtemp(dir=target.parent, prefix=_temp_prefix(target.name, target.parent),
@@ -700,11 +695,11 @@ def atomic_folder(path: str | os.PathLike[str], replaceable: Collection[str], wh
             raise InputFileError(given, f"cannot write in {_shown(target.parent)}: {os_reason(exc)}") from None
     try:
         yield build
-        with _held():
+        with uninterrupted():
             check_interrupt()
             _swap_in(build, target, replaceable, given, what)
     except BaseException:
-        with _held():
+        with uninterrupted():
             shutil.rmtree(build, ignore_errors=True)
         raise
 
