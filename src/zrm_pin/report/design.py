@@ -99,7 +99,8 @@ def format_design(s: dict[str, Any]) -> str:
                      f"{s['table_i']['lc'][i]:10.4f} {s['exact']['lc'][i]:10.6f} {s['paper_method']['lc'][i]:11.4f}")
     lines.append("")
     lines.append(f"{'design':<22} {'Eq.10 residual':>14} {'lambda2':>9} {'lambda3':>9}")
-    for key, label in (("table_i", "given (Table I)"), ("exact", "exact (nearest)"),
+    given = "given (Table I)" if p == TABLE_I.as_dict() else "given (the file's)"
+    for key, label in (("table_i", given), ("exact", "exact (nearest)"),
                        ("paper_method", "min-norm, w = m")):
         b = s[key]
         lines.append(f"{label:<22} {b['residual']:14.3e} {b['lambda'][1]:9.6f} {b['lambda'][2]:9.6f}")
