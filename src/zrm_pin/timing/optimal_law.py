@@ -121,25 +121,8 @@ def time_optimal(
             own path-speed cap, which the slowed solve should prevent: kept as a
             guard); or no attempt keeps the limits within :data:`TORQUE_TOLERANCE`.
     """
-    tau_lim = per_motor(tau_max, "tau_max", "N m", TimingError)
-    vel_lim = None if vel_max is None else per_motor(vel_max, "vel_max", "rad/s", TimingError)
-    if not callable(inverse_dynamics):
-        raise TimingError("inverse_dynamics must be a callable (q, qd, qdd) -> tau; pass a function")
-    n_grid = count(grid_points, "grid_points", 10, TimingError, maximum=MAX_GRID_POINTS, what="grid points")
-    n_fixed = None if n_check is None else count(n_check, "n_check", 2, TimingError, maximum=MAX_SAMPLES,
-                                                  what="check samples")
-    if friction is not None and not isinstance(friction, MotorFriction):
-        raise TimingError(f"friction is a {type(friction).__name__}, not a MotorFriction; give "
-                          "zrm_pin.timing.MotorFriction(S, coulomb, viscous) or None")
-    _check_path(path)
-    inv_dyn = _checked_inverse_dynamics(inverse_dynamics)
-
-    s_probe = np.linspace(0.0, 1.0, 101)
-    if not np.any(np.abs(np.asarray(path(s_probe, 1), dtype=float)) > 0.0):
-        raise TimingError("the path does not move (dq/ds = 0 everywhere); give distinct start and goal")
-    for s_end, where in ((0.0, "start"), (1.0, "end")):
-        _check_holding(path, inv_dyn, tau_lim, s_end, where)
-
+    tau_lim, vel_lim, n_grid, n_fixed, inv_dyn = _checked_inputs(
+        path, tau_max, inverse_dynamics, vel_max, grid_points, n_check, friction)
     adapter = _toppra_path(path)
     kappa = _speed_scale(path, inv_dyn, tau_lim)
     solve_dyn = inv_dyn if kappa == 1.0 else _slowed(inv_dyn, kappa)
@@ -155,22 +138,11 @@ def time_optimal(
         traj = Trajectory(path, ConstAccelScaling(gridpoints, sd), kind="toppra",
                           toppra_trajectory=solution.output if kappa == 1.0 else None)
         n_dense = n_fixed or max(DENSE_CHECK_SAMPLES, 10 * (n_grid - 1) + 1)
-        # the dense check: max_limit_excess's torques and the velocities from one sampling of the states
-        q, qd, qdd = traj.sample(np.linspace(0.0, traj.duration, n_dense))  # refined grids: past MAX_SAMPLES
-        tau = torques_at(inv_dyn, q, qd, qdd)
-        if friction is not None:
-            tau = tau + friction.torques(qd)
-        torque_ratio = float(np.max(np.max(np.abs(tau), axis=0) / tau_lim))
-        velocity_ratio = 0.0 if vel_lim is None else float(np.max(np.max(np.abs(qd), axis=0) / vel_lim))
+        torque_ratio, velocity_ratio = _dense_ratios(traj, inv_dyn, tau_lim, vel_lim, friction, n_dense)
         torque_excess, velocity_excess = max(0.0, torque_ratio - 1.0), max(0.0, velocity_ratio - 1.0)
         history.append(TimeOptimalAttempt(n_grid, backoff, torque_excess, velocity_excess))
         worst = max(torque_excess, velocity_excess)
-        binding = max(torque_ratio, velocity_ratio)
-        if binding < (1.0 - backoff) * (1.0 - UNBOUND_MARGIN):
-            raise TimingError(
-                f"no limit binds: TOPPRA stopped at its own path-speed cap ({traj.duration:.3g} s) with the "
-                f"motors at most {100 * binding:.3g} % of their limits; give realistic limits (tau_max in N m, "
-                "vel_max in rad/s)")
+        _check_binding(traj, max(torque_ratio, velocity_ratio), backoff)
         if worst <= TORQUE_TOLERANCE:
             traj.report = TimeOptimalReport(
                 grid_points=n_grid,
@@ -191,6 +163,64 @@ def time_optimal(
         f"TOPPRA results exceed the limits by {100 * worst:.2f} % under dense sampling after "
         f"{MAX_ATTEMPTS} attempts (last grid {history[-1].grid_points} points); use a smoother path or a finer grid"
     )
+
+
+def _checked_inputs(
+    path: GeometricPath, tau_max: ArrayLike, inverse_dynamics: InverseDynamics, vel_max: ArrayLike | None,
+    grid_points: int, n_check: int | None, friction: MotorFriction | None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64] | None, int, int | None, Callable[..., NDArray[np.float64]]]:
+    """Check :func:`time_optimal`'s inputs in its documented order; return the torque limits [N m], the rate limits
+    [rad/s] or None, the grid points, the fixed check samples or None, and the checked inverse dynamics.
+
+    Raises:
+        TimingError: An invalid input, a path that does not move, or a motor that cannot hold the arm still at an
+            end of the path.
+    """
+    tau_lim = per_motor(tau_max, "tau_max", "N m", TimingError)
+    vel_lim = None if vel_max is None else per_motor(vel_max, "vel_max", "rad/s", TimingError)
+    if not callable(inverse_dynamics):
+        raise TimingError("inverse_dynamics must be a callable (q, qd, qdd) -> tau; pass a function")
+    n_grid = count(grid_points, "grid_points", 10, TimingError, maximum=MAX_GRID_POINTS, what="grid points")
+    n_fixed = None if n_check is None else count(n_check, "n_check", 2, TimingError, maximum=MAX_SAMPLES,
+                                                  what="check samples")
+    if friction is not None and not isinstance(friction, MotorFriction):
+        raise TimingError(f"friction is a {type(friction).__name__}, not a MotorFriction; give "
+                          "zrm_pin.timing.MotorFriction(S, coulomb, viscous) or None")
+    _check_path(path)
+    inv_dyn = _checked_inverse_dynamics(inverse_dynamics)
+
+    s_probe = np.linspace(0.0, 1.0, 101)
+    if not np.any(np.abs(np.asarray(path(s_probe, 1), dtype=float)) > 0.0):
+        raise TimingError("the path does not move (dq/ds = 0 everywhere); give distinct start and goal")
+    for s_end, where in ((0.0, "start"), (1.0, "end")):
+        _check_holding(path, inv_dyn, tau_lim, s_end, where)
+    return tau_lim, vel_lim, n_grid, n_fixed, inv_dyn
+
+
+def _dense_ratios(
+    traj: Trajectory, inv_dyn: Callable[..., NDArray[np.float64]], tau_lim: NDArray[np.float64],
+    vel_lim: NDArray[np.float64] | None, friction: MotorFriction | None, n_dense: int,
+) -> tuple[float, float]:
+    """Return the largest ratios of torque (with the friction) to ``tau_lim`` and of joint rate to ``vel_lim`` (0
+    without rate limits) over ``n_dense`` instants of ``traj``: max_limit_excess's torques and the velocities from
+    one sampling of the states."""
+    q, qd, qdd = traj.sample(np.linspace(0.0, traj.duration, n_dense))  # refined grids: past MAX_SAMPLES
+    tau = torques_at(inv_dyn, q, qd, qdd)
+    if friction is not None:
+        tau = tau + friction.torques(qd)
+    torque_ratio = float(np.max(np.max(np.abs(tau), axis=0) / tau_lim))
+    velocity_ratio = 0.0 if vel_lim is None else float(np.max(np.max(np.abs(qd), axis=0) / vel_lim))
+    return torque_ratio, velocity_ratio
+
+
+def _check_binding(traj: Trajectory, binding: float, backoff: float) -> None:
+    """Raise if no limit binds: the motors stay :data:`UNBOUND_MARGIN` below every (backed-off) limit, so the
+    timing was set by toppra's own path-speed cap."""
+    if binding < (1.0 - backoff) * (1.0 - UNBOUND_MARGIN):
+        raise TimingError(
+            f"no limit binds: TOPPRA stopped at its own path-speed cap ({traj.duration:.3g} s) with the "
+            f"motors at most {100 * binding:.3g} % of their limits; give realistic limits (tau_max in N m, "
+            "vel_max in rad/s)")
 
 
 def _speed_scale(path: GeometricPath, inv_dyn: Callable[..., NDArray[np.float64]],
@@ -256,9 +286,20 @@ def _solve_scaled(adapter: object, path: GeometricPath, solve_dyn: Callable[...,
         if not np.any(coulomb):
             coulomb = None
     solution = _solve(adapter, solve_dyn, lim / kappa, vls, gridpoints, coulomb=coulomb)
-    if friction is None or not np.any(friction.viscous):
-        return solution, None if solution.sd is None else root * solution.sd
-    gain = np.abs(friction.viscous_gain(dq)) / root  # the slowed problem's |V| per unit of its sd'
+    if friction is not None and np.any(friction.viscous):
+        solution = _viscous_refined(adapter, path, solve_dyn, lim, vls, gridpoints, kappa, friction.viscous_gain(dq),
+                                    coulomb, solution)
+    return solution, None if solution.sd is None else root * solution.sd
+
+
+def _viscous_refined(adapter: object, path: GeometricPath, solve_dyn: Callable[..., NDArray[np.float64]],
+                     lim: NDArray[np.float64], vls: NDArray[np.float64] | None, gridpoints: NDArray[np.float64],
+                     kappa: float, viscous_gain: NDArray[np.float64], coulomb: NDArray[np.float64] | None,
+                     solution: Any) -> Any:
+    """Return toppra's solution of the slowed problem with the viscous friction's tangent bound (``viscous_gain``
+    is ``V(s)`` at the grid points [N m s]), refined over :data:`VISCOUS_PASSES` solves from ``solution`` (the
+    solve without it), as :func:`_solve_scaled` tells."""
+    gain = np.abs(viscous_gain) / np.sqrt(kappa)  # the slowed problem's |V| per unit of its sd'
     q = np.asarray(path(gridpoints, 0), dtype=float)
     zero = np.zeros_like(q)
     still = np.abs(torques_at(solve_dyn, q, zero, zero) + (0.0 if coulomb is None else coulomb))
@@ -275,8 +316,7 @@ def _solve_scaled(adapter: object, path: GeometricPath, solve_dyn: Callable[...,
             at = 0.5 * speed
             continue
         best, at = trial, trial.sd
-    solution = best if best is not None else trial
-    return solution, None if solution.sd is None else root * solution.sd
+    return best if best is not None else trial
 
 
 def _check_holding(
