@@ -131,12 +131,7 @@ def time_optimal(
     for attempt in range(1, MAX_ATTEMPTS + 1):
         lim = tau_lim * (1.0 - backoff)
         vl = None if vel_lim is None else vel_lim * (1.0 - backoff)
-        gridpoints = np.linspace(0.0, 1.0, n_grid)
-        solution, sd = _solve_scaled(adapter, path, solve_dyn, lim, vl, gridpoints, kappa, friction)
-        if sd is None:
-            raise _toppra_failure(path, inv_dyn, tau_lim, gridpoints, solution.return_code, friction)
-        traj = Trajectory(path, ConstAccelScaling(gridpoints, sd), kind="toppra",
-                          toppra_trajectory=solution.output if kappa == 1.0 else None)
+        solution, traj = _timed(adapter, path, solve_dyn, inv_dyn, tau_lim, lim, vl, n_grid, kappa, friction)
         n_dense = n_fixed or max(DENSE_CHECK_SAMPLES, 10 * (n_grid - 1) + 1)
         torque_ratio, velocity_ratio = _dense_ratios(traj, inv_dyn, tau_lim, vel_lim, friction, n_dense)
         torque_excess, velocity_excess = max(0.0, torque_ratio - 1.0), max(0.0, velocity_ratio - 1.0)
@@ -195,6 +190,22 @@ def _checked_inputs(
     for s_end, where in ((0.0, "start"), (1.0, "end")):
         _check_holding(path, inv_dyn, tau_lim, s_end, where)
     return tau_lim, vel_lim, n_grid, n_fixed, inv_dyn
+
+
+def _timed(
+    adapter: object, path: GeometricPath, solve_dyn: Callable[..., NDArray[np.float64]],
+    inv_dyn: Callable[..., NDArray[np.float64]], tau_lim: NDArray[np.float64], lim: NDArray[np.float64],
+    vl: NDArray[np.float64] | None, n_grid: int, kappa: float, friction: MotorFriction | None,
+) -> tuple[Any, Trajectory]:
+    """Solve TOPPRA on ``n_grid`` points under the (backed-off) limits ``lim`` [N m] and ``vl`` [rad/s]; return
+    toppra's solution and the trajectory rebuilt from its path speeds, or raise why it found no timing."""
+    gridpoints = np.linspace(0.0, 1.0, n_grid)
+    solution, sd = _solve_scaled(adapter, path, solve_dyn, lim, vl, gridpoints, kappa, friction)
+    if sd is None:
+        raise _toppra_failure(path, inv_dyn, tau_lim, gridpoints, solution.return_code, friction)
+    traj = Trajectory(path, ConstAccelScaling(gridpoints, sd), kind="toppra",
+                      toppra_trajectory=solution.output if kappa == 1.0 else None)
+    return solution, traj
 
 
 def _dense_ratios(
