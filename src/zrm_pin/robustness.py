@@ -6,24 +6,11 @@ law on the nominal model (the *controller*), on many perturbed arms (the *plants
 loop (:func:`zrm_pin.simulation.simulate` with ``controller=``), and reports the distribution of the peak
 base moment ``max |n_z|`` about O (p50, p95, max) and the share of arms within a budget.
 
-The errors (:class:`Tolerances`) are normal, independent, with the standard deviations the user gives (at least
-one of them above zero: with none, every plant would be the nominal arm, and that is refused;
-:data:`DEFAULT_TOLERANCES` are the machining and weighing tolerances ``zrm robustness`` assumes when none is given):
-
-* ``lc``: each CM distance ``lc_i`` [m], ``lc_i + e``;
-* ``m``: each mass, as a fraction, ``m_i (1 + e)``;
-* ``I``: each moment of inertia about its own CM, as a fraction, ``I_i (1 + e)``;
-* ``l``: each length [m]; the lengths the parallelograms tie together (``l1 = l4 = l6``, ``l5 = l8``,
-  ``l3 = l7``) move together, one error per group, or the loops would not close.
-
-That makes :data:`PARAMETERS`, 32 errors per arm. A payload, motors and friction the nominal arm carries
-(``arm.payload``, ``arm.motors``, ``arm.friction``) are carried by every plant too; the controller
-compensates the nominal friction.
-
-Reproducible: the errors of arm ``i`` come from ``numpy.random.SeedSequence(seed, spawn_key=(i,))`` alone,
-so a result depends on the seed and the sample count only, not on the number of worker processes nor on
-their order (the first ``k`` arms of a run of ``n`` are those of a run of ``k``), and every parameter gets
-its draw whether its sigma is zero or not (a sigma changes only the errors of its own kind).
+The errors are those of :mod:`zrm_pin.robustness_tolerances` (:class:`Tolerances`, 32 :data:`PARAMETERS` per
+arm, drawn reproducibly: a result depends on the seed and the sample count only, not on the number of worker
+processes nor on their order); every name of that module is importable from this one too. A payload, motors
+and friction the nominal arm carries are carried by every plant too; the controller compensates the nominal
+friction.
 
 The linear map. On a reactionless motion of a balanced design the base moment is zero, so to first order it
 is linear in the errors: ``n_z(t) = n_0(t) + sum_k J_k(t) e_k``. :func:`robustness` computes the map once,
@@ -45,8 +32,8 @@ from __future__ import annotations
 
 import functools
 import pickle
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, fields, replace
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -55,47 +42,32 @@ from numpy.typing import NDArray
 from ._checks import count, finite, shown
 from .arm import Arm, an_arm
 from .cluster import CONNECT_TIMEOUT, MAX_WORKERS, Engine, Failed, local_cores
-from .errors import ParamsError, SimulationError
+from .errors import SimulationError
 from .limits import Limits
-from .model.parameters import SHARED_LENGTHS, Params
+from .model.parameters import Params
 from .reaction import DEFAULT_TOLERANCE
+from .robustness_tolerances import (
+    DEFAULT_TOLERANCES,
+    KINDS,
+    LENGTH_GROUPS,
+    MAX_RUNS,
+    MAX_SEED,
+    MAX_SIGMA_FRACTION,
+    MAX_SIGMA_LENGTH_SHARE,
+    PARAMETER_KINDS,
+    PARAMETERS,
+    Tolerances,
+    parameter_errors,
+    perturbed_params,
+)
 
 __all__ = ["DEFAULT_TOLERANCES", "DIFFERENCE_STEP", "KINDS", "LENGTH_GROUPS", "MAX_RUNS", "MAX_SEED",
            "MAX_SIGMA_FRACTION", "MAX_SIGMA_LENGTH_SHARE", "MAX_WORKERS", "PARAMETERS", "PARAMETER_KINDS",
            "RobustnessResult", "Tolerances",
            "linear_peaks", "local_cores", "parameter_errors", "perturbed_params", "robustness"]
 
-#: The kinds of error, in the order of :data:`PARAMETERS`, with their units.
-KINDS: dict[str, str] = {"lc": "m", "m": "fraction", "I": "fraction", "l": "m"}
-
-#: The length groups the errors of ``l`` move together (1-based links): the parallelograms' shared lengths,
-#: then the lengths of their own.
-LENGTH_GROUPS: tuple[tuple[int, ...], ...] = tuple(sorted(
-    [*SHARED_LENGTHS, *((k,) for k in range(1, 10) if not any(k in g for g in SHARED_LENGTHS))]))
-
-#: The 32 parameters an arm's errors perturb: lc1..lc9, m1..m9, I1..I9, then one per length group.
-PARAMETERS: tuple[str, ...] = (*(f"lc{i}" for i in range(1, 10)), *(f"m{i}" for i in range(1, 10)),
-                               *(f"I{i}" for i in range(1, 10)),
-                               *("=".join(f"l{k}" for k in group) for group in LENGTH_GROUPS))
-
-#: The kind of each parameter of :data:`PARAMETERS` (a key of :data:`KINDS`).
-PARAMETER_KINDS: tuple[str, ...] = ("lc",) * 9 + ("m",) * 9 + ("I",) * 9 + ("l",) * len(LENGTH_GROUPS)
-
 #: The forward-difference step of the linear map, per parameter (m for lc and l, fraction for m and I).
 DIFFERENCE_STEP = 1e-6
-
-#: Largest standard deviation of a mass or an inertia, as a fraction: at 10 % a negative mass is a
-#: 10-sigma draw; beyond, the errors are no tolerances and the arm would not be built.
-MAX_SIGMA_FRACTION = 0.1
-
-#: Largest standard deviation of a length or a CM distance, as a share of the arm's shortest link.
-MAX_SIGMA_LENGTH_SHARE = 0.1
-
-#: Most perturbed arms one analysis takes (about 0.05 s each on one core).
-MAX_RUNS = 100_000
-
-#: Largest seed [-] (numpy's SeedSequence takes any integer >= 0; this one is exact in a float).
-MAX_SEED = 2**32 - 1
 
 #: Perturbed arms per task sent to a worker.
 _CHUNK = 4
@@ -105,123 +77,6 @@ _LINEAR_BLOCK = 512
 
 #: The nominal arm's hardware a plant carries too (read from the arm when it has them).
 _HARDWARE = ("payload", "motors", "friction")
-
-
-@dataclass(frozen=True)
-class Tolerances:
-    """Standard deviations of the manufacturing errors (normal, independent, mean zero).
-
-    Attributes:
-        lc: Of each CM distance [m].
-        m: Of each mass, as a fraction of it [-].
-        I: Of each moment of inertia about its CM, as a fraction of it [-].
-        l: Of each length [m] (the lengths a parallelogram shares move together).
-
-    Raises:
-        SimulationError: A value is not a finite number >= 0, or a fraction is above :data:`MAX_SIGMA_FRACTION`.
-    """
-
-    lc: float = 0.0
-    m: float = 0.0
-    I: float = 0.0  # noqa: E741 - the paper's name
-    l: float = 0.0  # noqa: E741 - the paper's name
-
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            unit = KINDS[f.name]
-            value = finite(getattr(self, f.name), f"sigma_{f.name}", SimulationError, bound=None)
-            what = "[m]" if unit == "m" else "(a fraction: 0.01 is 1 %)"
-            if value < 0:
-                raise SimulationError(f"sigma_{f.name} = {shown(value)} must be >= 0 {what}; give a standard "
-                                      "deviation of 0 or more")
-            if unit == "fraction" and value > MAX_SIGMA_FRACTION:
-                raise SimulationError(f"sigma_{f.name} = {shown(value)} is more than {MAX_SIGMA_FRACTION:g} "
-                                      f"({100 * MAX_SIGMA_FRACTION:g} %): such errors are no tolerances and give "
-                                      f"negative {'masses' if f.name == 'm' else 'inertias'}; give at most "
-                                      f"{MAX_SIGMA_FRACTION:g}")
-            object.__setattr__(self, f.name, value)
-
-    def any(self) -> bool:
-        """Whether some standard deviation is above zero (else every perturbed arm is the nominal one)."""
-        return any(getattr(self, f.name) > 0 for f in fields(self))
-
-    def per_parameter(self) -> NDArray[np.float64]:
-        """Return the standard deviation of each of the :data:`PARAMETERS` [m or -], (32,)."""
-        return np.array([getattr(self, kind) for kind in PARAMETER_KINDS])
-
-    def as_dict(self) -> dict[str, float]:
-        """Return ``{"lc": ..., "m": ..., "I": ..., "l": ...}`` [m, -, -, m]."""
-        return {f.name: getattr(self, f.name) for f in fields(self)}
-
-    def check_lengths(self, params: Params) -> None:
-        """Refuse length tolerances above :data:`MAX_SIGMA_LENGTH_SHARE` of the shortest link of ``params``.
-
-        Raises:
-            SimulationError: ``lc`` or ``l`` is above the bound (the message gives it) [m].
-        """
-        shortest = min(params.l)
-        bound = MAX_SIGMA_LENGTH_SHARE * shortest
-        for name in ("lc", "l"):
-            value = getattr(self, name)
-            if value > bound:
-                share = f"{100 * MAX_SIGMA_LENGTH_SHARE:g} %"
-                raise SimulationError(f"sigma_{name} = {shown(value)} m is more than {share} of the shortest link "
-                                      f"({shown(shortest)} m): such errors are no tolerances "
-                                      f"(a length could turn negative); give at most {bound:.3g} m")
-
-
-#: The tolerances ``zrm robustness`` assumes when none is given: an arm machined and weighed with ordinary
-#: care, CM distances known to 1 mm (from CAD, not measured), masses weighed to 1 %, inertias (computed from
-#: the CAD) to 2 %, lengths (bored centre to centre) to 0.1 mm.
-DEFAULT_TOLERANCES = Tolerances(lc=1e-3, m=0.01, I=0.02, l=1e-4)
-
-
-def parameter_errors(tolerances: Tolerances, n: int, seed: int) -> NDArray[np.float64]:
-    """Return the errors of ``n`` perturbed arms, one row of the 32 :data:`PARAMETERS` each [m or -], (n, 32).
-
-    Row ``i`` is ``sigma * z`` with ``z`` standard normal from ``SeedSequence(seed, spawn_key=(i,))``.
-
-    Raises:
-        SimulationError: ``tolerances`` is not a :class:`Tolerances`, ``n`` is not from 1 to :data:`MAX_RUNS`
-            or ``seed`` not from 0 to :data:`MAX_SEED`.
-    """
-    if not isinstance(tolerances, Tolerances):
-        raise SimulationError(f"tolerances is a {type(tolerances).__name__}, not a Tolerances; give "
-                              "zrm_pin.robustness.Tolerances(lc=..., m=..., I=..., l=...)")
-    n = count(n, "n", 1, SimulationError, maximum=MAX_RUNS, what="perturbed arms")
-    seed = count(seed, "seed", 0, SimulationError, maximum=MAX_SEED)
-    sigma = tolerances.per_parameter()
-    z = np.array([np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i,))).standard_normal(len(sigma))
-                  for i in range(n)]).reshape(n, len(sigma))
-    return z * sigma
-
-
-def perturbed_params(params: Params, errors: Sequence[float] | NDArray[np.float64]) -> Params:
-    """Return the parameter set with the errors of the 32 :data:`PARAMETERS` applied.
-
-    ``lc_i + e``, ``m_i (1 + e)``, ``I_i (1 + e)``, and each length group of :data:`LENGTH_GROUPS` shifted by
-    its one error, so that the parallelograms still close; ``g`` is kept.
-
-    Raises:
-        SimulationError: ``errors`` is not 32 finite numbers, or the arm they give is not physical (a
-            mass, an inertia or a length that is not positive).
-    """
-    e = np.asarray(errors, dtype=float)
-    if e.shape != (len(PARAMETERS),) or not np.all(np.isfinite(e)):
-        raise SimulationError(f"errors {shown(errors)} are not {len(PARAMETERS)} finite numbers; give one per "
-                              "parameter of zrm_pin.robustness.PARAMETERS")
-    lc = np.asarray(params.lc) + e[:9]
-    m = np.asarray(params.m) * (1.0 + e[9:18])
-    inertia = np.asarray(params.I) * (1.0 + e[18:27])
-    lengths = np.asarray(params.l, dtype=float)
-    for group, de in zip(LENGTH_GROUPS, e[27:], strict=True):
-        for k in group:
-            lengths[k - 1] = params.l[group[0] - 1] + de
-    try:
-        return replace(params, l=tuple(lengths.tolist()), m=tuple(m.tolist()), I=tuple(inertia.tolist()),
-                       lc=tuple(lc.tolist()))
-    except ParamsError as exc:
-        raise SimulationError(f"the errors give an arm that cannot be built ({exc}); lower the tolerances") from None
 
 
 @dataclass(frozen=True)
@@ -510,6 +365,26 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
     arm = an_arm(arm, "robustness")
     tolerances = Tolerances(lc=sigma_lc, m=sigma_m, I=sigma_I, l=sigma_l)
     tolerances.check_lengths(arm.params)
+    n, seed, budget, workers = _checked_run(n, seed, budget, workers, scheduler, engine, linear, motion, progress)
+    reference, motion = _nominal_motion(arm, reference, motion, tolerances)
+    errors = parameter_errors(tolerances, n, seed)
+    rows = _rows(errors, linear)
+    job = _job(arm, reference)
+    results = _execute(job, rows, workers, scheduler, engine, timeout, _counter(progress, len(rows)))
+    peaks, series = _outcomes(rows, results, n)
+    times, nominal, moment_map, lin = _linear_model(series, errors, linear)
+    return RobustnessResult(n, seed, tolerances, budget, motion, arm.name, arm.gravity, errors, peaks, times, nominal,
+                            moment_map, lin, dict(job.hardware))
+
+
+def _checked_run(n: int, seed: int, budget: float, workers: int | None, scheduler: str | None,
+                 engine: Engine | None, linear: bool, motion: str | None,
+                 progress: Callable[[int, int], None] | None) -> tuple[int, int, float, int | None]:
+    """Check the run's settings of :func:`robustness`; return ``n``, ``seed``, ``budget`` [N m] and ``workers``.
+
+    Raises:
+        SimulationError: A bad count, seed, budget, worker count, engine, flag, motion name or callback.
+    """
     n = count(n, "n", 1, SimulationError, maximum=MAX_RUNS, what="perturbed arms")
     seed = count(seed, "seed", 0, SimulationError, maximum=MAX_SEED)
     budget = finite(budget, "budget", SimulationError, bound=None)
@@ -529,6 +404,17 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
         raise SimulationError(f"motion = {shown(motion)} is not text; give one line naming the motion, or None")
     if progress is not None and not callable(progress):
         raise SimulationError(f"progress = {shown(progress)} is not callable; give a function (done, total) or None")
+    return n, seed, budget, workers
+
+
+def _nominal_motion(arm: Arm, reference: Any, motion: str | None, tolerances: Tolerances) -> tuple[Any, str]:
+    """Return the reference (the paper's reactionless motion planned on ``arm`` when None) and its one-line name,
+    once the reference is long enough to control and some tolerance is above zero.
+
+    Raises:
+        SimulationError: A reference too short to control, or every standard deviation zero.
+        PlanningError: The default motion cannot be planned on ``arm``.
+    """
     if reference is None:
         from .cases import build_case, case_plane
 
@@ -544,22 +430,39 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
         raise SimulationError("every standard deviation is 0 (sigma_lc, sigma_m, sigma_I, sigma_l): each perturbed arm "
                               "would be the nominal arm; give at least one above 0 (zrm robustness: --sigma-lc and so "
                               f"on), e.g. the usual tolerances lc {d.lc:g} m, m {d.m:g}, I {d.I:g}, l {d.l:g} m")
-    motion = motion or "the given reference"
-    errors = parameter_errors(tolerances, n, seed)
-    rows: list[_Row] = [("sample", i, errors[i]) for i in range(n)]
+    return reference, motion or "the given reference"
+
+
+def _rows(errors: NDArray[np.float64], linear: bool) -> list[_Row]:
+    """Return the runs: the linear map's (the nominal arm, then one step per parameter) when ``linear``, then one
+    per perturbed arm of ``errors``."""
+    rows: list[_Row] = [("sample", i, errors[i]) for i in range(len(errors))]
     if linear:
         steps = DIFFERENCE_STEP * np.eye(len(PARAMETERS))
         rows = [("map", -1, np.zeros(len(PARAMETERS))), *(("map", k, steps[k]) for k in range(len(PARAMETERS))),
                 *rows]
-    total, state = len(rows), {"done": 0}
+    return rows
+
+
+def _counter(progress: Callable[[int, int], None] | None, total: int) -> Callable[[int], None]:
+    """Return ``done(runs)``, which adds up the runs done and reports them as ``progress(done, total)``."""
+    state = {"done": 0}
 
     def done(runs: int) -> None:
         state["done"] += runs
         if progress is not None:
             progress(state["done"], total)
 
-    job = _job(arm, reference)
-    results = _execute(job, rows, workers, scheduler, engine, timeout, done)
+    return done
+
+
+def _outcomes(rows: list[_Row], results: list[Any],
+              n: int) -> tuple[NDArray[np.float64], dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]]]:
+    """Return each perturbed arm's peak base moment [N m], (n,), and the linear map's runs ``{index: (t, moment)}``.
+
+    Raises:
+        SimulationError: A run failed (the first, naming its arm, with its error).
+    """
     failure = next((k for k, item in enumerate(results) if isinstance(item, Failed)), None)
     if failure is not None:
         kind, index, _ = rows[failure]
@@ -573,10 +476,17 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
             peaks[index] = value
         else:
             series[index] = value
-    times, nominal, moment_map, lin = np.zeros(0), np.zeros(0), None, None
-    if linear:
-        times, nominal = series[-1]
-        moment_map = np.column_stack([(series[k][1] - nominal) / DIFFERENCE_STEP for k in range(len(PARAMETERS))])
-        lin = linear_peaks(nominal, moment_map, errors)
-    return RobustnessResult(n, seed, tolerances, budget, motion, arm.name, arm.gravity, errors, peaks, times, nominal,
-                            moment_map, lin, dict(job.hardware))
+    return peaks, series
+
+
+def _linear_model(series: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]], errors: NDArray[np.float64],
+                  linear: bool) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None,
+                                         NDArray[np.float64] | None]:
+    """Return the times [s], the nominal moment ``n_0`` [N m], the map ``J`` by forward differences and the
+    linear model's peak on each row of ``errors`` [N m], from the linear map's runs (empty, empty, None, None
+    without the map: ``linear`` false)."""
+    if not linear:
+        return np.zeros(0), np.zeros(0), None, None
+    times, nominal = series[-1]
+    moment_map = np.column_stack([(series[k][1] - nominal) / DIFFERENCE_STEP for k in range(len(PARAMETERS))])
+    return times, nominal, moment_map, linear_peaks(nominal, moment_map, errors)
