@@ -43,6 +43,8 @@ fixed base and are refused there.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
+from functools import partial
 from typing import Protocol
 
 import numpy as np
@@ -55,16 +57,15 @@ from ..limits import DEFAULT_LIMITS, TWO_PI, Limits
 from ..model.floating import FloatingRobot
 from ..model.hardware import Friction
 from ..model.robot import Robot
-from ..planning.ik import MAX_NEWTON
-from ..planning.kinematics import forward_kinematics, jacobian
 from ..reaction import DEFAULT_TOLERANCE, check_tolerance, reaction_verdict
 from ..timing import DENSE_CHECK_SAMPLES
+from ._fixed_base import Samples, law_of, observed, offset_start, run_loop
 from ._inputs import MIN_CONTROL_STEPS, reference_duration, reference_samples, robot_of
-from .closed_loop import BAUMGARTE, ClosedLoop, compiled_available, compiled_run, python_loop
+from .closed_loop import BAUMGARTE, ClosedLoop
 from .control import ComputedTorque, Gains
 from .floating import FLOATING_CONTROLS, FloatingLoop, base_wrenches, floating_law, floating_loop
 from .friction import SMOOTHING, TreeFriction, friction_of, stable_smoothing
-from .reaction_free import CONTROLS, ReactionFree
+from .reaction_free import CONTROLS
 from .result import SimulationResult, observe
 
 __all__ = ["BACKENDS", "MAX_DT", "MAX_STEPS", "MIN_CONTROL_STEPS", "MIN_DT", "ON_LIMITS",
@@ -189,97 +190,106 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
     if floating_control not in FLOATING_CONTROLS:
         raise ChoiceError("floating_control", floating_control, FLOATING_CONTROLS)
     if isinstance(design, Arm) and design.base is not None:
-        unused = [name for name, given in (("controller", controller is not None),
-                                           ("compensation", compensation is not None),
-                                           ("initial_offset", initial_offset is not None),
-                                           ("reaction_budget", reaction_budget != 0.0), ("substeps", substeps != 1),
-                                           ("backend='compiled'", backend == "compiled"),
-                                           ("control='reaction-free'", control == "reaction-free")) if given]
-        if unused:
-            raise SimulationError(f"{', '.join(unused)}: not available on a floating base (the floating loop runs "
-                                  "computed torque or a passive run, in Python); drop it or simulate the fixed base")
+        _refuse_on_floating_base(controller, compensation, initial_offset, reaction_budget, substeps, backend, control)
         return _simulate_floating(design, reference, dt, gains, tau_max, t_end, baumgarte, control, tolerance,
                                   on_limits, friction, friction_smoothing, floating_control)
+    plant, governor, friction, compensation = _fixed_plant(design, robot, floating_control, controller, friction,
+                                                           compensation, backend)
+    duration, dt, T, substeps, cap, tol, gains = _run_inputs(reference, dt, t_end, substeps, on_limits, tau_max,
+                                                             tolerance, gains)
+    mode = _control_mode(control)
+    make_law = _law_maker(mode, design, controller, governor, gains, cap, compensation, reaction_budget)
+    eps = SMOOTHING if friction_smoothing is None else positive(friction_smoothing, "friction_smoothing", "rad/s",
+                                                                  SimulationError)
+    make_loop = partial(ClosedLoop, plant, baumgarte, friction)
+    loop, law = make_loop(eps), make_law(eps)  # the loop checks the Baumgarte gains
+    t, samples = _control_samples(reference, T, dt, duration)
+    breach = _limits_breach(design, reference, duration, samples[0], t, passive=mode == "passive")
+    _keep_limits(design, breach, on_limits)
+    nominal = None if law is None else law.compensation
+    stable = stable_smoothing(plant, samples[0][0], dt / substeps, loop.friction, nominal,
+                              given=friction_smoothing is not None)
+    if stable != eps:  # Coulomb friction too stiff for the step at 1e-3 rad/s: smoothed as much as it needs
+        eps, loop, law = stable, make_loop(stable), make_law(stable)
+    start = None if initial_offset is None else (offset_start(design, plant, samples[0][0], initial_offset),
+                                                  samples[1][0])
+    refs = (np.ascontiguousarray(samples[0]), np.ascontiguousarray(samples[1]), np.ascontiguousarray(samples[2]))
+    run = run_loop(plant, loop, law, refs, dt, substeps, backend, mode, start)
+    _check_finite(run.accs, len(t), dt)
+    return observed(design, plant, loop, law, run, t, samples, refs, (reference, duration), cap, tol, breach, mode,
+                    None if loop.friction is None and nominal is None else eps)
+
+
+def _refuse_on_floating_base(controller: Robot | Arm | None, compensation: Friction | None,
+                             initial_offset: ArrayLike | None, reaction_budget: float, substeps: int, backend: str,
+                             control: bool | str) -> None:
+    """Raise if :func:`simulate` is given what only the fixed base takes, for a plant on a floating base."""
+    unused = [name for name, given in (("controller", controller is not None),
+                                       ("compensation", compensation is not None),
+                                       ("initial_offset", initial_offset is not None),
+                                       ("reaction_budget", reaction_budget != 0.0), ("substeps", substeps != 1),
+                                       ("backend='compiled'", backend == "compiled"),
+                                       ("control='reaction-free'", control == "reaction-free")) if given]
+    if unused:
+        raise SimulationError(f"{', '.join(unused)}: not available on a floating base (the floating loop runs "
+                              "computed torque or a passive run, in Python); drop it or simulate the fixed base")
+
+
+def _fixed_plant(design: Robot | Arm, robot: Robot | Arm, floating_control: str, controller: Robot | Arm | None,
+                 friction: Friction | None, compensation: Friction | None, backend: str
+                 ) -> tuple[Robot, Robot, Friction | None, Friction | None]:
+    """Check a fixed-base run's plant and controller; return the plant's robot, the controller's, their frictions."""
     if floating_control != "floating":
         raise SimulationError(f"floating_control = '{floating_control}' chooses the law on a floating base, and this "
                               "plant's base is fixed; leave it out, or put the arm on a base (arm.with_base)")
-    robot = robot_of(robot)
-    governor = robot if controller is None else robot_of(controller, name="controller")
+    plant = robot_of(robot)
+    governor = plant if controller is None else robot_of(controller, name="controller")
     if friction is None and isinstance(design, Arm):
         friction = design.friction
     friction = friction_of(friction, "friction")
     compensation = friction_of(compensation, "compensation")
     if backend not in BACKENDS:
         raise ChoiceError("backend", backend, BACKENDS)
-    duration, dt, T, substeps, cap, tol, gains = _run_inputs(reference, dt, t_end, substeps, on_limits, tau_max,
-                                                             tolerance, gains)
-    mode = _control_mode(control)
+    return plant, governor, friction, compensation
+
+
+def _law_maker(mode: str, design: Robot | Arm, controller: Robot | Arm | None, governor: Robot, gains: Gains,
+               cap: NDArray[np.float64] | None, compensation: Friction | None,
+               reaction_budget: float) -> Callable[[float], ComputedTorque | None]:
+    """Check the reaction budget; return the run's law for a smoothing ``eps`` [rad/s].
+
+    The law is :func:`~zrm_pin.simulation._fixed_base.law_of`'s (None for a passive run).
+    """
     retarget = controller if isinstance(controller, Arm) else design if controller is None and isinstance(
         design, Arm) else None
-    control = mode != "passive"
     budget = finite(reaction_budget, "reaction_budget", SimulationError, bound=None)
     if budget != 0.0 and mode != "reaction-free":
         raise SimulationError(f"reaction_budget = {budget:g} is for control='reaction-free' only; drop it or "
                               "choose that law")
-    eps = SMOOTHING if friction_smoothing is None else positive(friction_smoothing, "friction_smoothing", "rad/s",
-                                                                  SimulationError)
-    loop = ClosedLoop(robot, baumgarte, friction, eps)  # checks the Baumgarte gains
-    law = _law(mode, governor, gains, cap, compensation, eps, budget, retarget)
+    return partial(law_of, mode, governor, gains, cap, compensation, budget=budget, retarget=retarget)
+
+
+def _control_samples(reference: Reference, T: float, dt: float, duration: float
+                     ) -> tuple[NDArray[np.float64], Samples]:
+    """Return the control instants ``t = k dt`` [s] up to ``T`` and the reference's (q, qd, qdd) there, (N, 3) each;
+    after its ``duration`` [s] the reference holds its last point at rest."""
     n = int(round(T / dt))
     t = np.asarray(np.arange(n + 1) * dt, dtype=np.float64)
     q_ref, qd_ref, qdd_ref = reference_samples(reference, np.minimum(t, duration))
-    breach = _limits_breach(design, reference, duration, q_ref, t, passive=not control)
+    hold = t > duration
+    qd_ref[hold] = 0.0
+    qdd_ref[hold] = 0.0
+    return t, (q_ref, qd_ref, qdd_ref)
+
+
+def _keep_limits(design: Robot | Arm, breach: str | None, on_limits: str) -> None:
+    """Refuse a reference that leaves the limits (its line ``breach``), or warn of it with ``on_limits="warn"``."""
     if breach is not None and on_limits == "raise":
         fix = ("plan the motion inside them (zrm_pin.plan), widen them (arm.with_limits)" if isinstance(design, Arm)
                else "keep every parallelogram clear of flat")
         raise SimulationError(f"{breach}; {fix} or pass on_limits='warn'")
     if breach is not None:
-        warnings.warn(breach, LimitsWarning, stacklevel=2)
-    nominal = None if law is None else law.compensation
-    stable = stable_smoothing(robot, q_ref[0], dt / substeps, loop.friction, nominal,
-                              given=friction_smoothing is not None)
-    if stable != eps:  # Coulomb friction too stiff for the step at 1e-3 rad/s: smoothed as much as it needs
-        eps = stable
-        loop = ClosedLoop(robot, baumgarte, friction, eps)
-        law = _law(mode, governor, gains, cap, compensation, eps, budget, retarget)
-    start = None if initial_offset is None else _offset_start(design, robot, q_ref[0], initial_offset)
-    hold = t > duration
-    qd_ref[hold] = 0.0
-    qdd_ref[hold] = 0.0
-    refs = (np.ascontiguousarray(q_ref), np.ascontiguousarray(qd_ref), np.ascontiguousarray(qdd_ref))
-    python_only = mode == "reaction-free" or start is not None
-    if python_only and backend == "compiled":
-        raise SimulationError("the compiled loop runs computed torque from the reference's start only; use "
-                              "backend='python' (or 'auto') for control='reaction-free' or an initial_offset")
-    if not python_only and _use_compiled(robot if law is None else law.robot, robot, backend, substeps):
-        run = compiled_run(robot, loop, *refs, dt, law, loop.baumgarte)
-    else:
-        run = python_loop(robot, loop, *refs, dt, law, substeps,
-                          start=None if start is None else (start, qd_ref[0]))
-    _check_finite(run.accs, len(t), dt)
-    m = loop.motor
-    gaps, tip = observe(robot, run.thetas)
-    q, qdd = run.thetas[:, m], run.accs[:, m]
-    q_goal = reference_samples(reference, np.array([duration]))[0][0]
-    saturated = cap is not None and bool(np.any(np.abs(run.tau_wanted) > cap))
-    qd = run.vs[:, m]
-    felt = run.friction @ robot.S  # the plant's friction on the motors, S^T tau_f, per sample
-    left = felt
-    if law is not None and law.compensation is not None:  # what the compensation leaves, S^T tau_f + nominal
-        Sc = law.compensation.S
-        left = felt - law.compensation._torques(qd @ Sc.T) @ Sc
-    verdict = reaction_verdict(design, q, qdd, run.wrench, run.static_wrench, tol, q_ref=q_ref, qdd_ref=qdd_ref,
-                               saturated=saturated, friction_mismatch=float(np.abs(left).max()),
-                               joint_friction=float(np.abs(felt).max()))
-    return SimulationResult(t, q, qd, qdd, q_ref, run.tau, run.tau_wanted, run.wrench, run.static_wrench,
-                            gaps, tip, q_goal=q_goal, goal_point=robot.end_effector(q_goal), reaction=verdict,
-                            tau_max=None if cap is None else (float(cap[0]), float(cap[1]), float(cap[2])),
-                            limits_warning=breach, joint_friction=run.friction,
-                            friction_smoothing=None if loop.friction is None and nominal is None else eps,
-                            control=mode, reference_tip=observe(robot, q_ref @ robot.S.T)[1],
-                            removed_moment=law.removed_moments(*refs, q, qd) if isinstance(law, ReactionFree)
-                            else None,
-                            plane_offset=law.plane_offsets(q_ref, q) if isinstance(law, ReactionFree) else None)
+        warnings.warn(breach, LimitsWarning, stacklevel=3)
 
 
 def _simulate_floating(arm: Arm, reference: Reference, dt: float, gains: Gains | None, tau_max: ArrayLike | None,
@@ -403,51 +413,6 @@ def _control_mode(control: object) -> str:
                                      "computed torque; False: a passive run") else "passive"
 
 
-def _law(mode: str, governor: Robot, gains: Gains, cap: NDArray[np.float64] | None, compensation: Friction | None,
-         eps: float, budget: float, retarget: Arm | None) -> ComputedTorque | None:
-    """Return the control law of a run (None for a passive one)."""
-    if mode == "passive":
-        return None
-    if mode == "reaction-free":
-        return ReactionFree(governor, gains, cap, compensation, eps, budget, retarget)
-    return ComputedTorque(governor, gains, cap, compensation, eps)
-
-
-def _offset_start(design: Robot | Arm, robot: Robot, q0: NDArray[np.float64], offset: ArrayLike) -> NDArray[np.float64]:
-    """Return the motor angles [rad] nearest ``q0`` with the tip ``offset`` [m] from the tip at ``q0``.
-
-    Minimum-norm Newton steps ``q += J^+ (x - FK(q))`` from ``q0`` (a start that is generally off ``q0``'s plane:
-    an error plain computed torque corrects with reaction).
-
-    Raises:
-        SimulationError: Not two finite offsets, a plant that is not an arm, an offset point Newton does not
-            reach from ``q0`` (outside the workspace there), or a start outside the arm's joint limits.
-    """
-    d = np.asarray(offset, dtype=object).reshape(-1)
-    if d.size != 2 or any(isinstance(v, (bool, np.bool_, str, bytes)) for v in d):
-        raise SimulationError(f"initial_offset = {shown(offset)} is not two numbers; give (dx, dy) [m]")
-    dx, dy = (finite(v, "initial_offset", SimulationError, bound=None) for v in d)
-    if not isinstance(design, Arm):
-        raise SimulationError("initial_offset needs the arm (its kinematics and joint limits); simulate the Arm, "
-                              "not its Robot")
-    target = forward_kinematics(design, q0) + (dx, dy)
-    q, miss = np.array(q0, dtype=float), float(np.hypot(dx, dy))
-    for _ in range(MAX_NEWTON):
-        if not miss > 1e-13 or miss > 10.0:
-            break
-        q = q + np.linalg.pinv(jacobian(design, q)) @ (target - forward_kinematics(design, q))
-        miss = float(np.hypot(*(target - forward_kinematics(design, q))))
-    where = f"the initial offset ({dx:.4g}, {dy:.4g}) m puts the start tip at ({target[0]:.4g}, {target[1]:.4g}) m"
-    if not miss <= 1e-12:
-        raise SimulationError(f"{where}, outside the workspace near the reference's start (Newton missed it by "
-                              f"{miss:.3g} m); give a smaller offset")
-    if not bool(np.all(design.limits.admits(q))):
-        raise SimulationError(f"{where}, where the arm leaves its joint limits "
-                              f"({design.limits.violation(q) or 'a relative angle outside them'}); "
-                              "give a smaller offset or another direction")
-    return q
-
-
 def _limits_breach(design: Robot | Arm, reference: Reference, duration: float, q_ref: NDArray[np.float64],
                    t: NDArray[np.float64], passive: bool) -> str | None:
     """Return one line saying where a reference leaves the limits (see :func:`simulate`), or None if it keeps them.
@@ -483,20 +448,6 @@ def _limits_breach(design: Robot | Arm, reference: Reference, duration: float, q
     who = "the start of the passive run" if passive else "the reference"
     return (f"{who} leaves {what} {span}, first at q = {shown(np.round(q[k], 4))} rad: "
             f"{limits.violation(q[k]) or 'a relative angle outside them'}")
-
-
-def _use_compiled(controller: Robot, robot: Robot, backend: str, substeps: int) -> bool:
-    """Return whether :func:`simulate` runs the compiled loop (see its ``backend``), for a plant and its controller."""
-    if backend == "python":
-        return False
-    planar = all(j.shortname() == "JointModelRZ" for r in (robot, controller) for j in r.model.joints[1:])
-    if backend == "compiled" and not planar:
-        raise SimulationError("the compiled loop takes revolute-z tree joints only; use backend='python'")
-    if backend == "compiled" and substeps != 1:
-        raise SimulationError(f"substeps = {substeps}: the compiled loop takes one RK4 step per control period; "
-                              "use backend='python'")
-    # compiled_run says if the compiled loop is asked for but not built
-    return planar and substeps == 1 and (backend == "compiled" or compiled_available())
 
 
 def _check_finite(accs: NDArray, samples: int, dt: float) -> None:
