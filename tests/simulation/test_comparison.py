@@ -5,26 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from zrm_pin import Arm, SimulationError
-from zrm_pin.cases import build_case
+from zrm_pin import SimulationError
 from zrm_pin.simulation import simulate
 from zrm_pin.simulation.comparison import compare_controllers
 
 from ..timing.support import assert_clean_error
 
 OFFSET = (0.005, 0.0)
-
-
-@pytest.fixture(scope="module")
-def space():
-    """The exact design without gravity."""
-    return Arm.exact().without_gravity()
-
-
-@pytest.fixture(scope="module")
-def reference(space):
-    """The reactionless motion from A = (0.50, 0.50) to B = (0.55, 0.90)."""
-    return build_case("reactionless", space).trajectory
 
 
 def test_each_run_is_simulate_under_its_law(space, reference):

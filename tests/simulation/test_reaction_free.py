@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from zrm_pin import Arm, SimulationError
-from zrm_pin.cases import build_case
 from zrm_pin.planning.kinematics import forward_kinematics
 from zrm_pin.simulation import Gains, simulate
 from zrm_pin.simulation.comparison import compare_controllers
@@ -18,18 +17,6 @@ from ..timing.support import assert_clean_error
 
 OFFSET = (0.005, 0.0)
 HOLD = 0.5  # [s] held after the motion
-
-
-@pytest.fixture(scope="module")
-def space():
-    """The exact design without gravity."""
-    return Arm.exact().without_gravity()
-
-
-@pytest.fixture(scope="module")
-def reference(space):
-    """The reactionless motion from A = (0.50, 0.50) to B = (0.55, 0.90)."""
-    return build_case("reactionless", space).trajectory
 
 
 @pytest.fixture(scope="module")

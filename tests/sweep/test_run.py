@@ -28,6 +28,8 @@ from zrm_pin.model.design import balance_residual
 from zrm_pin.model.parameters import load_design
 from zrm_pin.sweep import load_space, pareto_front, sweep
 
+from ..cli._shared import assert_one_error_line, call
+
 BIN = Path(sys.executable).parent
 
 #: The example space around Table I, with a coarse mesh (faster designs); l1's low end reaches designs whose
@@ -44,22 +46,6 @@ mesh = 0.08
 """
 
 N = 10
-
-
-def _call(argv, capsys) -> tuple[int, str, str]:
-    try:
-        rc = main(argv)
-    except SystemExit as exc:
-        rc = exc.code
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
-def _one_error_line(rc: int, err: str) -> str:
-    assert rc == 2, err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("zrm: error:") and "Traceback" not in err, err
-    return lines[0]
 
 
 @pytest.fixture(scope="module")
@@ -87,7 +73,7 @@ def test_two_workers_give_the_table_of_one(space_file, one_worker, tmp_path, cap
     byte, and says it ran on two workers."""
     capsys.readouterr()
     out = tmp_path / "two"
-    rc, printed, err = _call(["sweep", "--space", str(space_file), "--n", str(N), "--out", str(out), "--workers",
+    rc, printed, err = call(["sweep", "--space", str(space_file), "--n", str(N), "--out", str(out), "--workers",
                               "2", "--json"], capsys)
     assert rc == 0 and err == "", err
     assert _table_bytes(out) == _table_bytes(one_worker)
@@ -100,7 +86,7 @@ def test_400_designs_give_one_table_on_one_worker_and_on_two(space_file, tmp_pat
     tables = []
     for workers in ("1", "2"):
         out = tmp_path / f"w{workers}"
-        rc, printed, err = _call(["sweep", "--space", str(space_file), "--n", "400", "--out", str(out), "--workers",
+        rc, printed, err = call(["sweep", "--space", str(space_file), "--n", "400", "--out", str(out), "--workers",
                                   workers, "--json"], capsys)
         assert rc == 0 and err == "", err
         assert json.loads(printed)["n"] == 400
@@ -125,7 +111,7 @@ def test_a_separate_cluster_started_with_dask_s_commands_gives_the_same_table(sp
         out = tmp_path / "cluster"
         deadline = time.monotonic() + 60
         while True:  # the scheduler takes a moment to listen, the worker to join
-            rc, printed, err = _call(["sweep", "--space", str(space_file), "--n", str(N), "--out", str(out),
+            rc, printed, err = call(["sweep", "--space", str(space_file), "--n", str(N), "--out", str(out),
                                       "--scheduler", address, "--json"], capsys)
             if rc == 0 or time.monotonic() > deadline:
                 break
@@ -194,7 +180,7 @@ def test_an_infeasible_base_design_is_a_row_with_its_reason_like_any_other(tmp_p
     space = tmp_path / "space.toml"
     space.write_text(_ACROSS_THE_BAND)
     out = tmp_path / "out"
-    rc, printed, err = _call(["sweep", "--space", str(space), "--workers", "1", "--n", "3", "--out", str(out)], capsys)
+    rc, printed, err = call(["sweep", "--space", str(space), "--workers", "1", "--n", "3", "--out", str(out)], capsys)
     assert rc == 0 and err == "", err
     rows = _rows(out)
     assert rows[0]["feasible"] == "false" and rows[0]["reason"].startswith("motion: ")
@@ -234,8 +220,8 @@ def test_the_best_designs_are_parameter_files_the_other_commands_take(one_worker
         row = rows[int(f.stem.split("-")[1])]
         assert max(abs(balance_residual(p))) < 1e-12
         assert (p.l[0], p.l[4], p.l[8], p.m[8]) == tuple(float(row[v]) for v in ("l1", "l5", "l9", "m9"))
-        assert _call(["design", "--params", str(f), "--configurations", "5", "--json"], capsys)[0] == 0
-        rc, out, _ = _call(["workspace", "--params", str(f), "--b", row["b"], "--json"], capsys)
+        assert call(["design", "--params", str(f), "--configurations", "5", "--json"], capsys)[0] == 0
+        rc, out, _ = call(["workspace", "--params", str(f), "--b", row["b"], "--json"], capsys)
         assert rc == 0 and json.loads(out)["area"] == pytest.approx(float(row["area"]), rel=0.01)
 
 
@@ -257,15 +243,15 @@ def test_an_older_sweep_is_replaced_and_a_foreign_folder_refused_before_any_work
     out.mkdir()
     (out / "designs.csv").write_text("old")
     (out / "design-99.toml").write_text("old")
-    rc, _, err = _call(["sweep", "--space", str(space_file), "--n", "1", "--out", str(out), "--workers", "1"], capsys)
+    rc, _, err = call(["sweep", "--space", str(space_file), "--n", "1", "--out", str(out), "--workers", "1"], capsys)
     assert rc == 0, err
     assert (out / "designs.csv").read_text() != "old" and not (out / "design-99.toml").exists()
     (out / "notes.txt").write_text("mine")
     before = sorted(p.name for p in out.iterdir())
     start = time.monotonic()
-    rc, _, err = _call(["sweep", "--space", str(space_file), "--n", "400", "--out", str(out), "--workers", "1"],
+    rc, _, err = call(["sweep", "--space", str(space_file), "--n", "400", "--out", str(out), "--workers", "1"],
                        capsys)
-    assert "notes.txt" in _one_error_line(rc, err) and time.monotonic() - start < 5
+    assert "notes.txt" in assert_one_error_line(rc, err) and time.monotonic() - start < 5
     assert sorted(p.name for p in out.iterdir()) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["old"]  # no partial folder left beside it
 
@@ -291,7 +277,7 @@ def test_bad_input_is_one_error_line_and_writes_nothing(tmp_path, capsys, text, 
     space.write_text(text)
     argv = ["sweep", "--space", str(space), "--out", str(tmp_path / "out")]
     argv += extra if "--n" in extra else ["--n", "3", *extra]
-    assert needle in _one_error_line(*_call(argv, capsys)[::2])
+    assert needle in assert_one_error_line(*call(argv, capsys)[::2])
     assert not (tmp_path / "out").exists()
 
 
@@ -302,9 +288,9 @@ def test_an_unreachable_scheduler_is_one_error_line_within_seconds(space_file, t
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     start = time.monotonic()
-    rc, _, err = _call(["sweep", "--space", str(space_file), "--n", "3", "--out", str(tmp_path / "out"),
+    rc, _, err = call(["sweep", "--space", str(space_file), "--n", "3", "--out", str(tmp_path / "out"),
                         "--scheduler", f"tcp://127.0.0.1:{port}"], capsys)
-    assert "cannot reach the Dask scheduler" in _one_error_line(rc, err)
+    assert "cannot reach the Dask scheduler" in assert_one_error_line(rc, err)
     assert time.monotonic() - start < 10
     assert not (tmp_path / "out").exists()
 
