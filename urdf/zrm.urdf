@@ -195,6 +195,7 @@
   <zrm_loop_closure name="R" link1="link4" xyz1="0.5 0.0 0.0" link2="link5" xyz2="0.18 0.0 0.0"/>
   <zrm_loop_closure name="U" link1="link6" xyz1="0.5 0.0 0.0" link2="link7" xyz2="0.2 0.0 0.0"/>
   <zrm_loop_closure name="W" link1="link8" xyz1="-0.46 0.0 0.0" link2="link9" xyz2="0.2 0.0 0.0"/>
+  <zrm_assembly joints="j1 j2 j3 j4 j5 j6 j7 j8 j9" values="0.0 2.0943951023931953 4.1887902047863905 -2.0943951023931953 2.0943951023931953 -4.1887902047863905 4.1887902047863905 -2.0943951023931953 2.0943951023931953"/>
   <zrm_end_effector link="link9" xyz="-0.3 0.0 0.0"/>
   <zrm_gravity direction="0 -1 0"/>
   <transmission name="transmission1">

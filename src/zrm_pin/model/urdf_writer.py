@@ -242,6 +242,7 @@ def urdf_string(p: Params, *, motors: Motors | None = None) -> str:
             f'  <zrm_loop_closure name="{name}" link1="{a}" xyz1="{" ".join(_f(v) for v in pa)}" '
             f'link2="{b}" xyz2="{" ".join(_f(v) for v in pb)}"/>'
         )
+    out.append(_assembly())
     out.append(f'  <zrm_end_effector link="link9" xyz="{_f(-p.l[8])} 0.0 0.0"/>')
     out.append('  <zrm_gravity direction="0 -1 0"/>')
     out += _transmissions(motors)
@@ -254,6 +255,22 @@ def urdf_string(p: Params, *, motors: Motors | None = None) -> str:
                 "  </drake:ball_constraint>"]
     out.append("</robot>")
     return "\n".join(out) + "\n"
+
+
+#: Where the written file says the closed chain is assembled (motor angles q1, q2, q3 [rad], the link sets 120
+#: degrees apart): a configuration away from the closures' singular (flat) ones, such as q = 0, where a
+#: parallelogram can also close crossed; a general reader follows the closures from it.
+ASSEMBLY_Q = (0.0, 2.0943951023931953, 4.1887902047863905)
+
+
+def _assembly() -> str:
+    """The ``<zrm_assembly>`` line: every tree joint's angle at :data:`ASSEMBLY_Q` (``q[set] - q[parent's set]``)."""
+    names, values = [], []
+    for child, (parent, group, _) in _TREE.items():
+        parent_group = 0 if parent == "base_link" else _TREE[parent][1]
+        names.append(f"j{child.removeprefix('link')}")
+        values.append(ASSEMBLY_Q[group - 1] - (ASSEMBLY_Q[parent_group - 1] if parent_group else 0.0))
+    return f'  <zrm_assembly joints="{" ".join(names)}" values="{" ".join(repr(v) for v in values)}"/>'
 
 
 #: The nine moving links: link -> (its tree joint, its parent link or None for the base, its link set).
