@@ -7,6 +7,7 @@ the base. The planar arm (:mod:`zrm_pin.arm`) is one case of it: ``urdf/zrm.urdf
 """
 
 from .body import BASE_KINDS, Multibody, Wrench
+from .library import ARMS, robot_urdf
 from .urdf import Closure, UrdfFile, parse_urdf, read_urdf
 
-__all__ = ["BASE_KINDS", "Closure", "Multibody", "UrdfFile", "Wrench", "parse_urdf", "read_urdf"]
+__all__ = ["ARMS", "BASE_KINDS", "Closure", "Multibody", "UrdfFile", "Wrench", "parse_urdf", "read_urdf", "robot_urdf"]
