@@ -1,7 +1,9 @@
 """Design sweeps (``zrm sweep``): many designs of a space evaluated on Dask, their table and Pareto fronts.
 
+* :mod:`zrm_pin.sweep.design_space`: the design variables, what every design is measured on, the seeded Sobol
+  draws and a draw's parameter set;
 * :mod:`zrm_pin.sweep.space`: the space file (the variables' ranges, the base design, the reference motion,
-  the limits) and the seeded Sobol draws;
+  the limits), read into a :class:`Space`;
 * :mod:`zrm_pin.sweep.evaluate`: one design's balance, penalty, workspace area and motion time;
 * :mod:`zrm_pin.sweep.pareto`: the Pareto fronts;
 * :mod:`zrm_pin.sweep.run`: :func:`sweep`, its :class:`SweepResult`, the table and the folder it writes.
