@@ -24,7 +24,7 @@ import pytest
 
 from zrm_pin import Arm
 from zrm_pin.cases import build_case
-from zrm_pin.cluster import MAX_WORKERS, ClusterError, Engine, Failed, local_cores, progress_bar, run_batch
+from zrm_pin.cluster import MAX_WORKERS, ClusterError, Engine, Failed, local_cores, run_batch
 from zrm_pin.robustness import robustness
 
 BIN = Path(sys.executable).parent
@@ -290,14 +290,3 @@ def test_local_cores_is_this_process_s_affinity():
     """local_cores counts the CPUs this process may run on."""
     expected = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     assert local_cores() == expected
-
-
-def test_the_progress_bar_draws_only_when_asked_or_on_a_terminal(capsys):
-    """Off a terminal the bar writes nothing; forced on, it writes to stderr."""
-    with progress_bar("zrm test", "item") as progress:
-        progress(1, 2)
-        progress(2, 2)
-    assert capsys.readouterr().err == ""
-    with progress_bar("zrm test", "item", enabled=True) as progress:
-        progress(2, 2)
-    assert "zrm test" in capsys.readouterr().err

@@ -37,7 +37,6 @@ import logging
 import os
 import re
 import signal
-import sys
 import uuid
 from collections.abc import Callable, Generator, Iterator, Sequence
 from dataclasses import dataclass
@@ -46,6 +45,7 @@ from typing import Any
 from ._checks import count, finite, shown
 from .errors import ZrmError
 from .files import check_interrupt, uninterrupted
+from .progress import progress_bar
 
 __all__ = ["CONNECT_TIMEOUT", "MAX_BATCH", "MAX_TIMEOUT", "MAX_WORKERS", "WARM_MODULES", "ClusterError", "Engine",
            "Failed", "dask_setup", "local_cores", "progress_bar", "run_batch"]
@@ -151,28 +151,6 @@ def dask_setup(worker: Any = None) -> None:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         for sig in (signal.SIGTERM, signal.SIGHUP):
             signal.signal(sig, signal.SIG_DFL)
-
-
-@contextlib.contextmanager
-def progress_bar(desc: str, unit: str, enabled: bool | None = None) -> Iterator[Callable[[int, int], None]]:
-    """Yield a ``progress(done, total)`` callback drawing a tqdm bar on stderr, only when stderr is a terminal.
-
-    Args:
-        desc: The bar's label.
-        unit: What it counts (``"design"``).
-        enabled: Force the bar on or off; None: on when stderr is a terminal.
-    """
-    from tqdm import tqdm
-
-    if enabled is None:
-        enabled = bool(getattr(sys.stderr, "isatty", lambda: False)())
-    with tqdm(total=None, desc=desc, unit=unit, disable=not enabled, leave=False) as bar:
-
-        def progress(done: int, total: int) -> None:
-            bar.total = total
-            bar.update(done - bar.n)
-
-        yield progress
 
 
 def _address(value: object) -> str:

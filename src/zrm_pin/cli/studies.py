@@ -40,7 +40,7 @@ def _cmd_crosscheck(args: argparse.Namespace) -> None:
 
 
 def _cmd_robustness(args: argparse.Namespace) -> None:
-    from ..cluster import progress_bar
+    from ..progress import progress_bar
     from ..robustness import robustness
     from ..show.figures import plot_robustness, save_png
 
@@ -60,8 +60,8 @@ def _cmd_robustness(args: argparse.Namespace) -> None:
 
 def _cmd_sweep(args: argparse.Namespace) -> None:
     """A design sweep on Dask: the table, the fronts, the summary, the best designs, written all or nothing."""
-    from ..cluster import progress_bar
     from ..files import atomic_folder
+    from ..progress import progress_bar
     from ..sweep import load_space, sweep
     from ..sweep.run import sweep_files
 

@@ -5,17 +5,15 @@ from __future__ import annotations
 
 import contextlib
 import os
-import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
-
-from tqdm import tqdm
 
 from ..arm import Arm
 from ..cases import CASES, PAPER_B, PAPER_DURATION, POINT_A, POINT_B
 from ..errors import ChoiceError
 from ..files import atomic_folder, check_interrupt, json_text, write_atomic
+from ..progress import step_bar
 from ._common import FIGURES
 from .design import design_section
 from .floating import floating_section
@@ -73,22 +71,13 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool | s
 def _progress(progress: bool | str, total: int) -> Iterator[Callable[[str], None]]:
     """Yield ``step(label)``, which advances a progress bar on stderr (drawn as ``progress`` says), and ends the
     build when a signal has arrived (:func:`~zrm_pin.files.check_interrupt`)."""
-    terminal = sys.stderr.isatty() if hasattr(sys.stderr, "isatty") else False
-    drawn = progress is True or (progress == "auto" and terminal)
-    try:
-        with tqdm(total=total, desc="zrm reproduce", unit="step", disable=not drawn, leave=False) as bar:
+    with step_bar("zrm reproduce", "step", total, None if progress == "auto" else progress is True) as advance:
 
-            def step(label: str) -> None:
-                check_interrupt()
-                bar.set_postfix_str(label)
-                bar.update()
+        def step(label: str) -> None:
+            check_interrupt()
+            advance(label)
 
-            yield step
-    finally:
-        if drawn and not terminal:  # frames end in a carriage return: end the line, so the next one is its own
-            with contextlib.suppress(OSError, ValueError):
-                sys.stderr.write("\n")
-                sys.stderr.flush()
+        yield step
 
 
 def _build(out: Path, step: Callable[[str], None], html: bool, configurations: int) -> dict[str, Any]:
