@@ -234,7 +234,8 @@ def test_summary_states_frames_and_peaks_as_norms():
     assert s["peak_base_moment"] <= s["peak_momentum_moment"] + s["peak_gravity_moment"] + 1e-12
     assert "base frame" in s["frames"] and s["samples"] == 41 and s["joints"] == joints
     lines = r.csv().splitlines()
-    assert len(lines) == 42 and lines[0].startswith("t [s],q_shoulder_pan_joint [rad]") and "nz_gravity [N m]" in lines[0]
+    assert len(lines) == 42 and lines[0].startswith("t [s],q_shoulder_pan_joint [rad]")
+    assert "nz_gravity [N m]" in lines[0]
     assert np.allclose(np.loadtxt(lines[1:], delimiter=",")[:, 1:7], r.qm, rtol=1e-11, atol=1e-12)
 
 
