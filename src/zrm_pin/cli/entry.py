@@ -20,7 +20,7 @@ from typing import Any
 
 from ..errors import ZrmError
 from ..files import clear_interrupt, interrupt
-from . import design, plan, reproduce, simulate, studies
+from . import design, plan, reaction, reproduce, simulate, studies
 from ._common import _say, _silence_stdout
 
 #: The signals that end a command with one line and status 128 + their number.
@@ -108,7 +108,7 @@ _COMMANDS = (design.add_design_command, design.add_urdf_command, design.add_expo
              studies.add_crosscheck_command, plan.add_reach_command, plan.add_workspace_command,
              plan.add_plan_command, simulate.add_simulate_command, reproduce.add_reproduce_command,
              simulate.add_view_command, reproduce.add_bench_command, studies.add_robustness_command,
-             studies.add_sweep_command)
+             studies.add_sweep_command, reaction.add_reaction_command)
 
 
 def build_parser() -> argparse.ArgumentParser:
