@@ -76,6 +76,11 @@ afterwards), every figure several times and reports its median and spread
    and on the same pool. ``details.sweep.identical`` says whether the two gave
    the same table (they must).
 
+Beside them, ``reaction_query_ms``: one floating-base reaction query
+(:func:`zrm_pin.multibody.reaction.reaction`, measured by :mod:`~zrm_pin.bench.reaction`) on the Panda of
+example-robot-data on a 100 kg spacecraft: the base pose integrated along a joint line and its samples, the
+median over repeats, the arm read once before them.
+
 The pool of 6 and 7 is one local Dask cluster (:class:`zrm_pin.cluster.Engine`),
 opened once before their timed runs, and each measurement runs once on it
 untimed first (its workers' caches are cold on their first items): the start-up

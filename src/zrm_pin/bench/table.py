@@ -26,7 +26,7 @@ GOALS: dict[str, tuple[str, float, str]] = {
 KEYS = ("sim_realtime_factor", "sim_speedup_vs_solve_ivp", "plan_latency_ms", "workspace_samples_per_s",
         "toppra_over_quintic", "toppra_max_torque_excess", "verify_states_per_s", "robustness_samples_per_s",
         "robustness_samples_per_s_all_cores", "rns_plan_latency_ms", "sweep_designs_per_s",
-        "sweep_designs_per_s_all_cores")
+        "sweep_designs_per_s_all_cores", "reaction_query_ms")
 
 
 def format_table(results: dict[str, Any]) -> str:
@@ -35,6 +35,7 @@ def format_table(results: dict[str, Any]) -> str:
     sim, plan, ws = d.get("simulation", {}), d.get("planning", {}), d.get("workspace", {})
     opt, ver = d.get("time_optimality", {}), d.get("verification", {})
     rob, rns, swp = d.get("robustness", {}), d.get("rns_planning", {}), d.get("sweep", {})
+    react = d.get("reaction", {})
 
     def spread(stats: dict[str, float] | None, fmt: str) -> str:
         if not stats:
@@ -64,6 +65,8 @@ def format_table(results: dict[str, Any]) -> str:
          f"{'yes' if rob.get('identical') else 'NO'}", "robustness_samples_per_s_all_cores"),
         ("RNS planning query, Cartesian line + TOPPRA [ms]", f"{results['rns_plan_latency_ms']:.0f}",
          spread(rns.get("latency_ms"), "{:.0f}"), "rns_plan_latency_ms"),
+        ("floating-base reaction query, Panda [ms]", f"{results['reaction_query_ms']:.1f}",
+         spread(react.get("latency_ms"), "{:.1f}"), "reaction_query_ms"),
         ("design sweep [designs/s], one core", f"{results['sweep_designs_per_s']:.3g}",
          f"{swp.get('designs', '?')} designs of {swp.get('space', '?')}", "sweep_designs_per_s"),
         (f"  the same on all {swp.get('cores', '?')} cores (Dask) [designs/s]",

@@ -408,10 +408,11 @@ def _gross_momentum(model: pin.Model, data: pin.Data, q: NDArray[np.float64], v:
                     c: NDArray[np.float64]) -> tuple[float, float]:
     """The bodies' momenta added in magnitude: ``sum |p_i|`` [kg m/s] and ``sum |L_i|`` about ``c`` [kg m^2/s]."""
     pin.forwardKinematics(model, data, q, v)
+    at_c = pin.SE3(np.eye(3), np.asarray(c, dtype=np.float64)).inverse()
     lin = ang = 0.0
     for j in range(1, model.njoints):
-        f = data.oMi[j].act(model.inertias[j] * data.v[j])
-        lin += float(np.linalg.norm(f.linear))
-        ang += float(np.linalg.norm(f.angular - np.cross(c, f.linear)))
+        f = (at_c * data.oMi[j]).act(model.inertias[j] * data.v[j])  # the body's momentum at c, inertial axes
+        lin += math.sqrt(float(f.linear @ f.linear))
+        ang += math.sqrt(float(f.angular @ f.angular))
     return lin, ang
 
