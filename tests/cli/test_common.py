@@ -69,7 +69,8 @@ def _subparsers():
 
 #: The least each command needs besides the option under test.
 _REQUIRED = {"reach": AB, "plan": AB, "workspace": ["--b", "1"], "urdf": ["--out", "x.urdf"],
-             "sweep": ["--space", "space.toml", "--out", "sweep-out", "--n", "1"]}
+             "sweep": ["--space", "space.toml", "--out", "sweep-out", "--n", "1"],
+             "reaction": ["--urdf", "arm.urdf", "--from", "0", "--to", "0"]}
 
 
 def _options(match):

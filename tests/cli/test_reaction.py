@@ -127,3 +127,15 @@ def test_bad_input_is_one_line_and_writes_nothing(capsys, tmp_path, case):
     rc, _, err = call([*argv(tmp_path), "--csv", str(csv), "--png", str(png)], capsys)
     assert words in assert_one_error_line(rc, err)
     assert not csv.exists() and not png.exists()
+
+
+def test_outputs_are_checked_before_any_work(capsys, tmp_path):
+    """An output in a missing folder, or one file named twice, is one error line and the other output is not
+    written."""
+    good = tmp_path / "r.csv"
+    rc, _, err = call([*_planar(), "--csv", str(good), "--png", str(tmp_path / "missing" / "r.png")], capsys)
+    assert "does not exist" in assert_one_error_line(rc, err)
+    assert not good.exists()
+    rc, _, err = call([*_planar(), "--csv", str(good), "--png", str(good)], capsys)
+    assert_one_error_line(rc, err)
+    assert not good.exists()

@@ -156,9 +156,10 @@ def add_reaction_command(command: Command) -> None:
     from .._checks import MAX_SAMPLES
     from ..multibody.reaction import DEFAULT_DURATION, DEFAULT_SAMPLES, FRAMES, PROFILES
 
-    p = command("reaction", _cmd_reaction,
-                "the reaction of a joint motion of any arm from its URDF: the wrench on a fixed base, or the pose of "
-                "a floating one. Fixed: " + FRAMES["fixed"] + ". Floating: " + FRAMES["floating"] + ". SI units.")
+    what = "the reaction of a joint motion of any arm from its URDF: the wrench on a fixed base, or the pose of a " \
+        "floating one"
+    p = command("reaction", _cmd_reaction, what)
+    p.description = f"{what}. Fixed: {FRAMES['fixed']}. Floating: {FRAMES['floating']}. SI units."
     add_urdf_options(p)
     p.add_argument("--from", dest="q_from", nargs="+", type=_finite, required=True, metavar="Q",
                    help="the moving joints' start values, in --joints order [rad or m]")
