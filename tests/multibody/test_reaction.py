@@ -59,6 +59,7 @@ def test_fixed_base_wrench_agrees_with_mujoco_inverse_dynamics(arm, gravity):
     path = robot_urdf(arm)
     m = mujoco_model(path, free=True, gravity=gravity)
     body = Multibody.from_urdf(path, joints=joints, gravity=gravity)
+    assert float(m.body_mass.sum()) == pytest.approx(body.mass + body.base_inertia.mass, rel=1e-12)
     r = reaction(body, q0, q1, duration=0.8, samples=21)
     theirs = np.array([mujoco_base_wrench(m, root, joints, r.qm[k], r.vm[k], r.am[k]) for k in range(len(r.t))])
     assert _relative(r.wrench, theirs) <= 1e-9
