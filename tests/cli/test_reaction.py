@@ -26,10 +26,11 @@ def test_planar_arm_gives_the_planar_layers_base_moment(capsys, tmp_path):
     (to 1e-9 relative), and its CSV holds the planar layer's base wrench at every sample."""
     from zrm_pin.model.robot import load_robot
 
-    out_csv = tmp_path / "r.csv"
+    out_csv, png = tmp_path / "r.csv", tmp_path / "r.png"
     rc, out, err = call(["reaction", "--urdf", str(PLANAR), "--joints", "j1,j2,j3", *PLANAR_LINE, "--duration",
-                         "1.5", "--samples", "61", "--json", "--csv", str(out_csv)], capsys)
+                         "1.5", "--samples", "61", "--json", "--csv", str(out_csv), "--png", str(png)], capsys)
     assert rc == 0, err
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     s = json.loads(out)
     data = np.loadtxt(out_csv, delimiter=",", skiprows=1)
     header = out_csv.read_text().splitlines()[0].split(",")
