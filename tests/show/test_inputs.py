@@ -26,6 +26,19 @@ def test_robot_of_takes_an_arm_or_a_robot():
         assert "\n" not in str(info.value)
 
 
+def test_visualizer_takes_a_meshcat_visualizer_only():
+    """A meshcat visualizer is returned as it is; None (which would start meshcat's own server) or anything else is a
+    one-line ViewerError that says which visualizer to give."""
+    from .support import recording_visualizer
+
+    vis, _ = recording_visualizer()
+    assert _inputs.visualizer(vis) is vis
+    for bad in (None, "vis", 42):
+        with pytest.raises(ViewerError, match=r"^vis must be a meshcat\.Visualizer, got \w+; use LoopbackServer\(\)"
+                           r"\.visualizer\(\)$"):
+            _inputs.visualizer(bad)
+
+
 def test_configuration_is_three_finite_angles():
     """One configuration comes back as a new float array of three angles; other shapes, NaN, non-numbers are refused."""
     q = [1, 2, 3]

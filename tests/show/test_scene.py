@@ -1,4 +1,5 @@
-"""Tests of zrm_pin.show.scene: the overlay, camera and moment bar, through a meshcat window that records."""
+"""Tests of zrm_pin.show.scene: the overlay and the moment bar, the arm placed live and in animation frames, through a
+meshcat window that records."""
 
 from __future__ import annotations
 
@@ -11,8 +12,7 @@ from zrm_pin import Arm
 from zrm_pin.errors import ViewerError
 from zrm_pin.model.robot import load_robot
 from zrm_pin.show import scene
-from zrm_pin.show.links import Links
-from zrm_pin.show.scene import FOV_DEG, ROOT, Scene
+from zrm_pin.show.scene import ROOT, Scene
 
 from .support import children, matrix, recording_visualizer, visual_placements
 
@@ -30,32 +30,6 @@ def test_set_configuration_moves_the_links_and_the_end_effector_ball(robot):
         np.testing.assert_allclose(got, expected, atol=1e-12)
     ee = matrix(window.last("set_transform", f"/meshcat/{ROOT}/end_effector"))[:2, 3]
     np.testing.assert_allclose(ee, robot.end_effector(q), atol=1e-12)
-
-
-def test_camera_looks_down_minus_z_with_y_up_and_the_bar_below_the_arm(robot):
-    """The camera is on the z axis, tilted 1 degree to fix y up, looking at the plane; the bar is below E and O."""
-    vis, window = recording_visualizer()
-    scene.draw_robot(vis, robot, Q)
-    position = window.last("set_property", "/Cameras/default/rotated/<object>", "position")["value"]
-    x, y_up, z = position  # three.js axes: (x, y, z) is meshcat's (x, -z, y)
-    assert x == 0.0 and y_up > 0 and np.degrees(np.arctan2(z, y_up)) == pytest.approx(1.0)
-    assert window.last("set_property", "/Cameras/default/rotated/<object>", "fov")["value"] == FOV_DEG
-    for hidden in ("/Grid", "/Axes", "/Background"):
-        assert window.last("set_property", hidden, "visible")["value"] is False
-    bar_y = matrix(window.last("set_transform", f"/meshcat/{ROOT}/base_moment"))[1, 3]
-    lowest = min(m[1, 3] for m in visual_placements(robot, Q).values())
-    assert bar_y < min(lowest, robot.end_effector(Q)[1], 0.0)
-
-
-def test_the_drawing_is_centred_on_the_framed_motion(robot):
-    """The scene root is shifted left by the middle of the links' x range over the frame, and down into the picture."""
-    vis, window = recording_visualizer()
-    frame = np.array([Q, Q + [0.5, 0.5, 0.5]])
-    scene.draw_robot(vis, robot, Q, frame=frame)
-    shift = matrix(window.last("set_transform", f"/meshcat/{ROOT}"))[:3, 3]
-    xmin, xmax, ymin, ymax = Links(robot).extent(frame)
-    assert shift[0] == pytest.approx(-(xmin + xmax) / 2, abs=1e-12)
-    assert -shift[1] < (ymin + ymax) / 2 and shift[2] == 0.0  # lowered: the bar and label are below the arm
 
 
 @pytest.mark.parametrize(("moment", "scale_x"), [(0.5, 0.5), (-0.25, -0.25), (3.0, 1.0), (-3.0, -1.0), (0.0, 1e-6)])
@@ -149,42 +123,3 @@ def test_a_bad_root_is_one_line_naming_the_paths_to_give(robot, root):
     with pytest.raises(ViewerError, match=r"is not a meshcat path inside zrm; give zrm or e\.g\. zrm/motion0$") as info:
         scene.Scene(vis, robot, [Q], 1.0, root=root)
     assert "\n" not in str(info.value) and "None" not in str(info.value) and window.commands == []
-
-
-#: A caption as long as a title may be (200 characters), the way `zrm view` titles a floating-base case.
-LONG_CAPTION = ("cartesian: straight Cartesian line, minimum-norm joint rates (b from 2.4000 to 2.3187 rad, quintic "
-                "1.5 s); floating base, peak attitude 0.00366 rad, drawn x10; peak |n_z| = 0.484 N m, and so on and on")
-
-
-def _caption_font_px(window, drawn: Scene, height_px: int = 600) -> float:
-    """Return the caption's font height on screen [px] in a window ``height_px`` tall: the texture's font size
-    scaled by the plate's width on screen, from the camera distance the scene sent."""
-    distance = np.linalg.norm(window.last("set_property", "/Cameras/default/rotated/<object>", "position")["value"])
-    px_per_m = height_px / (2 * distance * np.tan(np.radians(FOV_DEG / 2)))
-    layout = drawn._layout
-    texture_h = max(16, int(round(1024 * layout.caption_h / layout.caption_w)))
-    font = scene._font_size(drawn.caption_lines, 1024, int(texture_h / layout.rows))
-    return font * layout.caption_w * px_per_m / 1024
-
-
-def test_a_long_caption_wraps_into_few_lines_of_readable_text(robot):
-    """A 200-character caption is drawn in at most CAPTION_LINES lines, each within the plate's characters, cut at
-    words (an ellipsis where the text goes on), in text at least 11 px tall at the default 800 x 600 window, the same
-    size as a short caption's."""
-    assert len(LONG_CAPTION) == 200
-    vis, window = recording_visualizer()
-    drawn = scene.draw_robot(vis, robot, Q, caption=LONG_CAPTION)
-    lines = drawn.caption_lines
-    assert 2 <= len(lines) <= scene.CAPTION_LINES
-    assert all(len(line) <= drawn._layout.caption_chars for line in lines)
-    words = " ".join(lines).removesuffix(" \u2026").split()
-    assert words == LONG_CAPTION.split()[:len(words)]
-    assert (words == LONG_CAPTION.split()) != lines[-1].endswith("\u2026")
-    long_px = _caption_font_px(window, drawn)
-    assert long_px >= 11
-    vis, window = recording_visualizer()
-    short = scene.draw_robot(vis, robot, Q, caption="joint: peak |n_z| = 0.285 N m")
-    assert len(short.caption_lines) == 1
-    assert _caption_font_px(window, short) == pytest.approx(long_px, rel=0.15)
-    plate = window.last("set_object", f"/meshcat/{ROOT}/caption")["object"]["geometries"][0]
-    assert plate["height"] == pytest.approx(short._layout.caption_line_h)  # one line, one line's height

@@ -1,10 +1,12 @@
-"""The viewer's input checks: the robot, configurations [rad], moments and scales [N m].
+"""The viewer's input checks: the robot, the meshcat visualizer, configurations [rad], moments and scales [N m].
 
 Each check returns the value in the form the viewer computes with, or raises
 :class:`~zrm_pin.errors.ViewerError` with one line that names the problem and the fix.
 """
 
 from __future__ import annotations
+
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -13,6 +15,9 @@ from .._checks import MAX_INPUT, finite, positive, shown
 from ..arm import Arm, a_robot
 from ..errors import ViewerError
 from ..model.robot import Robot
+
+if TYPE_CHECKING:
+    import meshcat
 
 #: Largest angle taken [rad] (the planners' own bound on inputs).
 MAX_ANGLE = MAX_INPUT
@@ -25,6 +30,17 @@ def robot_of(arm_or_robot: Arm | Robot) -> Robot:
     """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or the robot itself
     (:func:`zrm_pin._checks.a_robot` with the viewer's error)."""
     return a_robot(arm_or_robot, ViewerError)
+
+
+def visualizer(vis: object) -> meshcat.Visualizer:
+    """Return ``vis`` if it is a meshcat visualizer (None would make Pinocchio's MeshcatVisualizer start its own
+    server; meshcat is imported here, on first use)."""
+    import meshcat
+
+    if not isinstance(vis, meshcat.Visualizer):
+        raise ViewerError(f"vis must be a meshcat.Visualizer, got {type(vis).__name__}; "
+                          "use LoopbackServer().visualizer()")
+    return vis
 
 
 def real_array(value: object, name: str, unit: str, bound: float) -> NDArray[np.float64]:

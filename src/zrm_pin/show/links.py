@@ -133,12 +133,7 @@ class Links:
 
     def load(self, vis: meshcat.Visualizer, root: str) -> None:
         """Draw the visuals under ``<root>/visuals`` of ``vis`` (``initViewer(viewer=vis)``, ``loadViewerModel``)."""
-        import meshcat
-
-        if not isinstance(vis, meshcat.Visualizer):  # initViewer(viewer=None) would start a meshcat server
-            raise ViewerError(f"vis must be a meshcat.Visualizer, got {type(vis).__name__}; "
-                              "use LoopbackServer().visualizer()")
-        self.visualizer.initViewer(viewer=vis)
+        self.visualizer.initViewer(viewer=_inputs.visualizer(vis))
         self.visualizer.loadViewerModel(rootNodeName=root)
         self._vis = vis
 

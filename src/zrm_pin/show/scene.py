@@ -15,7 +15,10 @@ with x to the right and y up.
 * Several arms can stand side by side in one scene (:func:`draw_side_by_side`), each under its own
   path ``/meshcat/zrm/motion<i>``, shifted along x, with its own bar and caption on one moment scale.
 * The camera is ours too: MeshcatVisualizer's camera helpers call methods meshcat 0.3.2 lacks, so the
-  camera properties are set on the scene tree (see :func:`_set_camera`).
+  camera properties are set on the scene tree (see :mod:`zrm_pin.show.camera`).
+
+Where the bar, its label and the caption sit is :class:`~zrm_pin.show.layout.Layout`'s; how the caption wraps and
+how text becomes a plate's PNG is :mod:`zrm_pin.show.captions`'; this module draws them and moves the arm.
 
 MeshcatVisualizer is always given our visualizer (``initViewer(viewer=vis)``); it never starts a server.
 Every function takes a :class:`~zrm_pin.arm.Arm` or its :class:`~zrm_pin.model.robot.Robot`.
@@ -25,9 +28,7 @@ Units: angles [rad], lengths [m], moments [N m].
 
 from __future__ import annotations
 
-import io
 from collections.abc import Sequence
-from typing import Any
 
 import meshcat
 import meshcat.animation
@@ -40,6 +41,9 @@ from ..arm import Arm
 from ..errors import ViewerError
 from ..model.robot import Robot
 from . import _inputs
+from .camera import FOV_DEG, aim, clear, translation
+from .captions import CAPTION_LINES, caption_lines, label_png
+from .layout import Layout
 from .links import Links
 
 __all__ = [
@@ -70,196 +74,14 @@ PATH_COLOUR = 0xD81B90
 TRACK_COLOUR = 0xB0B0B0
 BAR_COLOUR = 0xE53935
 
-#: Vertical field of view of the camera [deg].
-FOV_DEG = 40.0
-
 #: The configuration drawn when none is given [rad] (no parallelogram flat).
 DEFAULT_Q = (1.75, 2.95, 3.90)
-
-#: Empty room left above the drawing, as a fraction of its height (where a page puts its text).
-HEADROOM = 0.12
 
 #: Gap between two arms drawn side by side [m].
 SIDE_BY_SIDE_GAP = 0.1
 
-#: Most lines of a caption; the rest of a longer one is cut at a word, and the last line ends with an ellipsis.
-CAPTION_LINES = 3
-
-#: Height of one caption line, as a fraction of the drawing's size (the larger of its height and 3/4 of its
-#: width, what the camera frames): the text keeps one size on screen, whatever the caption's length.
-CAPTION_LINE = 1 / 18
-
-#: Width of one caption character, as a fraction of a line's height (the font is 0.6 of the line): a caption
-#: wraps between words at the characters that fit its width.
-CAPTION_CHAR = 0.36
-
-#: Widest caption of an arm drawn alone, as a multiple of the drawing's size (wider than a narrow arm).
-CAPTION_WIDTH = 1.1
-
 #: Attribute of a meshcat window that holds the :class:`Scene` drawn through it.
 _SCENE_ATTR = "_zrm_scene"
-
-
-def _translation(x: float, y: float, z: float = 0.0) -> NDArray[np.float64]:
-    m = np.eye(4)
-    m[:3, 3] = (x, y, z)
-    return m
-
-
-def caption_lines(text: str, chars: int) -> list[str]:
-    """Return a caption as the lines drawn: wrapped between words at ``chars`` characters, at most
-    :data:`CAPTION_LINES` lines (a longer caption is cut at a word and ends with an ellipsis); none if empty."""
-    import textwrap
-
-    lines = textwrap.wrap(" ".join(str(text).split()), chars, break_on_hyphens=False)
-    if len(lines) > CAPTION_LINES:
-        last = textwrap.shorten(" ".join(lines[CAPTION_LINES - 1:]), chars, placeholder=" \u2026")
-        lines = [*lines[:CAPTION_LINES - 1], last]
-    return lines
-
-
-def _font_size(lines: Sequence[str], width: int, line_height: int) -> int:
-    """Return the font size [px] of text lines on a plate ``width`` px wide: 0.6 of ``line_height``, shrunk until
-    the longest line fits (never below 8 px)."""
-    from PIL import Image, ImageDraw, ImageFont
-
-    draw = ImageDraw.Draw(Image.new("RGB", (1, 1)))
-    size = int(line_height * 0.6)
-    room = width - 16
-    try:
-        while size > 8:
-            longest = max((draw.textlength(line, font=ImageFont.load_default(size=size)) for line in lines), default=0)
-            if longest <= room:
-                break
-            size = max(8, int(size * min(0.95, room / longest)))
-    except TypeError:  # Pillow < 10.1: a small bitmap font, of one size
-        return 11
-    return size
-
-
-def _label_png(lines: Sequence[str], width: int = 1024, height: int = 64, centre: bool = False,
-               rows: int | None = None) -> bytes:
-    """Render lines of dark text on white as a PNG, ``rows`` lines tall (default: as many as given, the text at the
-    top), one font size for all (see :func:`_font_size`)."""
-    from PIL import Image, ImageDraw, ImageFont
-
-    rows = max(rows or len(lines), 1)
-    img = Image.new("RGB", (width, height), (255, 255, 255))
-    draw = ImageDraw.Draw(img)
-    pitch = height / rows
-    size = _font_size(lines, width, int(pitch))
-    try:
-        font: Any = ImageFont.load_default(size=size)
-    except TypeError:  # Pillow < 10.1
-        font = ImageFont.load_default()
-    for i, line in enumerate(lines):
-        y = int(pitch * (i + 0.5))
-        if centre:
-            draw.text((width // 2, y), line, fill=(20, 20, 20), font=font, anchor="mm")
-        else:
-            draw.text((8, y), line, fill=(20, 20, 20), font=font, anchor="lm")
-    out = io.BytesIO()
-    img.save(out, format="PNG")
-    return out.getvalue()
-
-
-class _Layout:
-    """Where one arm's moment indicator, its label and its caption sit, for the arm's x-y bounding box [m].
-
-    Args:
-        box: The arm's own x-y box over its frame [m].
-        alone: The arm is drawn alone (its caption may be wider than the arm, :data:`CAPTION_WIDTH`), not
-            beside others (its caption is as wide as the arm).
-
-    Attributes:
-        box: The x-y box (xmin, xmax, ymin, ymax) framed for the arm, in its own frame [m]: everything
-            drawn, and :data:`HEADROOM` above it.
-        caption_line_h: The height of one caption line [m] (:data:`CAPTION_LINE` of the drawing's size).
-        caption_chars: The characters of one caption line (:data:`CAPTION_CHAR`).
-        rows: The caption plate's height in lines (0: no caption).
-    """
-
-    def __init__(self, box: tuple[float, float, float, float], alone: bool = True) -> None:
-        xmin, xmax, ymin, ymax = box
-        w = max(xmax - xmin, 0.2)
-        self.bar_half = 0.4 * w
-        self.bar_x = (xmin + xmax) / 2
-        self.bar_y = ymin - 0.08 * w - 0.03
-        self.label_y = self.bar_y - 0.05
-        self.label_w = 0.9 * w
-        self.label_h = self.label_w / 16
-        self._bottom = self.label_y - self.label_h
-        size = max(ymax - self._bottom, 0.75 * w)
-        self.caption_w = max(w, CAPTION_WIDTH * size) if alone else w
-        self.set_line(size * CAPTION_LINE)
-        half = max(w, self.caption_w) / 2
-        self._x = (min(xmin, self.bar_x - half), max(xmax, self.bar_x + half))
-        self.set_caption(0, ymax + 0.03)
-
-    def set_line(self, height: float) -> None:
-        """Make one caption line ``height`` [m] tall, and so :attr:`caption_chars` characters long."""
-        self.caption_line_h = height
-        self.caption_chars = max(12, int(self.caption_w / (CAPTION_CHAR * height)))
-
-    def set_caption(self, rows: int, bottom: float) -> None:
-        """Make the caption ``rows`` lines tall, its lower edge at ``bottom`` [m], and frame the box up to it (and
-        the headroom)."""
-        self.rows = rows
-        self.caption_h = self.caption_line_h * max(rows, 1)
-        self.caption_bottom = bottom
-        self.caption_y = bottom + self.caption_h / 2
-        top = bottom + self.caption_h if rows else bottom - 0.03
-        self.box = (*self._x, self._bottom, top + HEADROOM * (top - self._bottom))
-
-
-def _clear(vis: meshcat.Visualizer) -> None:
-    """Remove our drawing and meshcat's grid, axes and background (a white page)."""
-    vis[ROOT].delete()
-    vis["/Grid"].set_property("visible", False)
-    vis["/Axes"].set_property("visible", False)
-    vis["/Background"].set_property("visible", False)
-
-
-def _aim(vis: meshcat.Visualizer, box: tuple[float, float, float, float]) -> None:
-    """Centre the drawing on ``box`` (x-y [m]) and move the camera back until all of it is seen.
-
-    The camera's orbit target is the world origin: the drawing is shifted so that the middle of
-    ``box`` sits there (the drawing's own O is the motor axis).
-    """
-    xmin, xmax, ymin, ymax = box
-    vis[ROOT].set_transform(_translation(-(xmin + xmax) / 2, -(ymin + ymax) / 2, 0.0))
-    half_h, half_w = (ymax - ymin) / 2, max(xmax - xmin, 0.2) / 2
-    # Perspective camera; allow a 4:3 window and a margin.
-    _set_camera(vis, 1.2 * max(half_h, half_w / (4 / 3)) / np.tan(np.radians(FOV_DEG / 2)) + 0.05)
-
-
-def _check_vis(vis: object) -> meshcat.Visualizer:
-    if not isinstance(vis, meshcat.Visualizer):  # None would make MeshcatVisualizer start its own server
-        raise ViewerError(f"vis must be a meshcat.Visualizer, got {type(vis).__name__}; "
-                          "use LoopbackServer().visualizer()")
-    return vis
-
-
-def _set_camera(vis: meshcat.Visualizer, distance: float) -> None:
-    """Look down -z at the x-y plane from ``distance`` [m], x to the right and y up (three.js is Y-up).
-
-    meshcat 0.3.2's camera is ``/Cameras/default/rotated/<object>``; the
-    ``rotated`` node turns meshcat's z-up frame into three.js's Y-up one, so the
-    camera position is given in three.js axes: (x, y, z) there is meshcat's
-    (x, -z, y). Its OrbitControls always aim at the world origin with three.js
-    Y (meshcat z) as up, which is degenerate for a view straight down meshcat
-    z; so the camera sits a little toward meshcat -y (a 1 degree tilt), which
-    fixes the roll with meshcat y up on the screen. The scene root is shifted
-    instead of the camera to centre the picture (see :func:`_aim`).
-    """
-    d = float(distance)
-    tilt = np.radians(1.0)
-    vis["/Cameras/default"].set_transform(np.eye(4))
-    cam = vis["/Cameras/default/rotated/<object>"]
-    cam.set_property("position", [0.0, d * np.cos(tilt), d * np.sin(tilt)])
-    cam.set_property("near", 0.01)
-    cam.set_property("far", 100.0)
-    cam.set_property("fov", FOV_DEG)
 
 
 def _bar_scale(value: float, scale: float) -> list[float]:
@@ -303,7 +125,7 @@ class Scene:
 
     def __init__(self, vis: meshcat.Visualizer, arm_or_robot: Arm | Robot, frame: ArrayLike, scale: float,
                  caption: str = "", root: str = ROOT) -> None:
-        self.vis = _check_vis(vis)
+        self.vis = _inputs.visualizer(vis)
         if not (isinstance(root, str) and (root == ROOT or root.startswith(ROOT + "/") and len(root) > len(ROOT) + 1)):
             raise ViewerError(f"root {shown(root)[:42]} is not a meshcat path inside {ROOT}; "
                               f"give {ROOT} or e.g. {ROOT}/motion0")
@@ -313,16 +135,16 @@ class Scene:
         self.root = root
         qs = _inputs.configurations(frame, "frame")
         self.links = Links(self.robot)
-        self._layout = _Layout(self.links.extent(qs), alone=root == ROOT)
+        self._layout = Layout(self.links.extent(qs), alone=root == ROOT)
         self.caption_lines = caption_lines(self.caption, self._layout.caption_chars)
         self._layout.set_caption(len(self.caption_lines), self._layout.caption_bottom)
         if root == ROOT:
-            _clear(vis)
+            clear(vis, ROOT)
         else:
             vis[root].delete()
         self._draw()
         if root == ROOT:
-            _aim(vis, self.box)
+            aim(vis, ROOT, self.box)
             setattr(vis.window, _SCENE_ATTR, self)
 
     @staticmethod
@@ -361,10 +183,10 @@ class Scene:
         """Draw lines of text (``rows`` tall) on a white plate ``width`` x ``height`` [m] centred at (bar x, ``y``)
         [m]."""
         pixels = (1024, max(16, int(round(1024 * height / width))))
-        texture = mg.ImageTexture(image=mg.PngImage(_label_png(lines, *pixels, centre=centre, rows=rows)))
+        texture = mg.ImageTexture(image=mg.PngImage(label_png(lines, *pixels, centre=centre, rows=rows)))
         plate = self.vis[f"{self.root}/{name}"]
         plate.set_object(mg.Box([width, height, 0.001]), mg.MeshBasicMaterial(map=texture))
-        plate.set_transform(_translation(self._layout.bar_x, y, 0.02))
+        plate.set_transform(translation(self._layout.bar_x, y, 0.02))
 
     def _rewrap_caption(self, line: float) -> None:
         """Wrap the caption again for lines ``line`` [m] tall (arms side by side share one line height)."""
@@ -383,16 +205,16 @@ class Scene:
         """Draw the base-moment bar on its track with three ticks, and its label, below the arm."""
         layout = self._layout
         ind = self.vis[f"{self.root}/base_moment"]
-        ind.set_transform(_translation(layout.bar_x, layout.bar_y, 0.02))
+        ind.set_transform(translation(layout.bar_x, layout.bar_y, 0.02))
         L = layout.bar_half
         ind["track"].set_object(mg.Box([2 * L, 0.006, 0.002]), mg.MeshBasicMaterial(color=TRACK_COLOUR))
         for i, x in enumerate((-L, 0.0, L)):
             ind[f"tick{i}"].set_object(mg.Box([0.004, 0.03, 0.002]), mg.MeshBasicMaterial(color=0x555555))
-            ind[f"tick{i}"].set_transform(_translation(x, 0.0, 0.0))
+            ind[f"tick{i}"].set_transform(translation(x, 0.0, 0.0))
         # The bar's group is scaled along x by moment / scale; its box spans [0, L],
         # so it grows from the zero tick: to the right for a positive moment.
         ind["bar/box"].set_object(mg.Box([L, 0.022, 0.004]), mg.MeshBasicMaterial(color=BAR_COLOUR))
-        ind["bar/box"].set_transform(_translation(L / 2, 0.0, 0.002))
+        ind["bar/box"].set_transform(translation(L / 2, 0.0, 0.002))
         self._draw_text("label", [f"base moment n_z: end tick = \u00b1{self.scale:.3g} N m"], layout.label_y,
                         layout.label_w, layout.label_h, False)
         ind.set_property("visible", True)
@@ -406,7 +228,7 @@ class Scene:
 
     def _shift(self, dx: float) -> None:
         """Move this arm's whole drawing by ``dx`` along x [m] (an arm of several, see :func:`draw_side_by_side`)."""
-        self.vis[self.root].set_transform(_translation(dx, 0.0, 0.0))
+        self.vis[self.root].set_transform(translation(dx, 0.0, 0.0))
 
     # -- moving ----------------------------------------------------------------
     def place(self, q: ArrayLike, into: meshcat.animation.AnimationFrameVisualizer | None = None
@@ -426,7 +248,7 @@ class Scene:
         """
         target = self.vis if into is None else into
         ee = self.links.place(_inputs.configuration(q, "q"), target)
-        target[f"{self.root}/end_effector"].set_transform(_translation(*ee))
+        target[f"{self.root}/end_effector"].set_transform(translation(*ee))
         return ee
 
     #: The parts that ride on a floating base: the links, the motor axis and the spacecraft's body (the tip too).
@@ -439,7 +261,7 @@ class Scene:
         body = self.vis[f"{self.root}/spacecraft"]
         body["body"].set_object(mg.Box([size, size, 0.002]),
                                 mg.MeshLambertMaterial(color=0x9E9E9E, opacity=0.5, transparent=True))
-        body["body"].set_transform(_translation(float(c[0]), float(c[1]), -0.03))
+        body["body"].set_transform(translation(float(c[0]), float(c[1]), -0.03))
 
     def place_base(self, pose: ArrayLike, into: meshcat.animation.AnimationFrameVisualizer | None = None,
                    tip: ArrayLike | None = None) -> None:
@@ -447,13 +269,13 @@ class Scene:
         ``(x, y, theta)`` [m, m, rad] in the scene's frame, live or in an animation frame; with ``tip`` (the end
         effector in the base frame, what :meth:`place` returns [m]) the tip's marker too."""
         x, y, th = (float(v) for v in np.asarray(pose, dtype=float).reshape(3))
-        T = _translation(x, y)
+        T = translation(x, y)
         T[:2, :2] = [[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]]
         target = self.vis if into is None else into
         for part in self._ON_BASE:
             target[f"{self.root}/{part}"].set_transform(T)
         if tip is not None:
-            target[f"{self.root}/end_effector"].set_transform(T @ _translation(*np.asarray(tip, dtype=float)[:3]))
+            target[f"{self.root}/end_effector"].set_transform(T @ translation(*np.asarray(tip, dtype=float)[:3]))
 
     def show_moment(self, value: float, into: meshcat.animation.AnimationFrameVisualizer | None = None) -> None:
         """Show the z moment on the base [N m] on the bar (clipped at the end ticks).
@@ -493,12 +315,12 @@ def draw_side_by_side(vis: meshcat.Visualizer, robot: Arm | Robot, frames: Seque
     Raises:
         ViewerError: Bad inputs (as for :class:`Scene`), or not as many captions as frames.
     """
-    _check_vis(vis)
+    _inputs.visualizer(vis)
     if isinstance(captions, str) or len(captions) != len(frames) or not len(frames):
         raise ViewerError(f"give one caption per arm ({len(frames)} arms); got "
                           f"{'one string' if isinstance(captions, str) else len(captions)}")
     _inputs.moment_scale(moment_scale)
-    _clear(vis)
+    clear(vis, ROOT)
     scenes = [Scene(vis, robot, frame, moment_scale, caption=str(caption), root=f"{ROOT}/motion{i}")
               for i, (frame, caption) in enumerate(zip(frames, captions, strict=True))]
     line = min(scene._layout.caption_line_h for scene in scenes)
@@ -515,7 +337,7 @@ def draw_side_by_side(vis: meshcat.Visualizer, robot: Arm | Robot, frames: Seque
         dx = right + SIDE_BY_SIDE_GAP - x0  # 0 for the first arm
         scene._shift(dx)
         right, ymin, ymax = x1 + dx, min(ymin, y0), max(ymax, y1)
-    _aim(vis, (left, right, float(ymin), float(ymax)))
+    aim(vis, ROOT, (left, right, float(ymin), float(ymax)))
     setattr(vis.window, _SCENE_ATTR, None)
     return scenes
 
