@@ -62,6 +62,15 @@ def test_complex_boolean_text_and_ragged_angles_are_refused(bad):
         assert "\n" not in str(info.value) and "array(" not in str(info.value) and "np." not in str(info.value)
 
 
+def test_an_integer_too_large_for_a_float_is_refused_in_one_line():
+    """An integer beyond a float's range (10**400) in the angles is a one-line ViewerError saying they must be real
+    numbers in rad, naming the integer by its digit count, not an OverflowError."""
+    for check in (_inputs.configuration, _inputs.configurations):
+        with pytest.raises(ViewerError, match=r"^q must be real numbers in rad, got \[1, 2, an integer of about 401 "
+                           r"digits\]$"):
+            check([1, 2, 10**400], "q")
+
+
 def test_bounds_are_stated_and_kept():
     """Angles beyond MAX_ANGLE and moments beyond MAX_MOMENT are refused with the bound and unit; those at it pass."""
     rng = np.random.default_rng(12)

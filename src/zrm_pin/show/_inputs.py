@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import MAX_INPUT, finite, positive, shown
+from .._checks import MAX_INPUT, finite, positive, reals, shown
 from ..arm import Arm, a_robot
 from ..errors import ViewerError
 from ..model.robot import Robot
@@ -46,24 +46,16 @@ def visualizer(vis: object) -> meshcat.Visualizer:
 def real_array(value: object, name: str, unit: str, bound: float) -> NDArray[np.float64]:
     """Return ``value`` as a new float array of finite numbers at most ``bound`` in magnitude [unit].
 
-    Only integers and floats are taken: complex numbers (numpy would drop their imaginary part),
-    booleans, text, None and ragged nesting are refused.
+    What a number is is :func:`zrm_pin._checks.reals`'s: integers and floats are taken; complex numbers (numpy
+    would drop their imaginary part), booleans, text, None and ragged nesting are refused. The viewer then
+    states NaN, infinities and the bound in its own words.
 
     Raises:
         ViewerError: Not real numbers, NaN or infinite, or beyond ``bound``; the message names ``name``.
     """
     try:
-        raw = np.asarray(value)
-        if raw.dtype.kind == "O":  # objects (None, Decimal, ...): numpy would turn None into NaN
-            items = raw.reshape(-1).tolist()
-            if any(isinstance(x, (str, bytes, bool, np.bool_)) or x is None for x in items):
-                raise TypeError("not a number")
-            arr = np.array([float(x) for x in items], dtype=float).reshape(raw.shape)
-        elif raw.dtype.kind in "iuf":
-            arr = np.array(raw, dtype=float)
-        else:
-            raise TypeError(raw.dtype.kind)
-    except (TypeError, ValueError):
+        arr = reals(value, name, ViewerError, unit, bound=None, finite=False)
+    except ViewerError:
         raise ViewerError(f"{name} must be real numbers in {unit}, got {shown(value)}") from None
     if not np.all(np.isfinite(arr)):
         raise ViewerError(f"{name} holds NaN or infinite values; give finite numbers in {unit}")
