@@ -153,3 +153,18 @@ def test_link_segments_follow_their_set_angle_and_close_the_parallelograms(robot
             assert min(gaps) < 1e-12, (one, other)
     with pytest.raises(ViewerError):
         link_segments(arm.robot, [1.0, np.nan, 2.0])
+
+
+def test_link_segments_of_an_arm_are_those_of_its_robot():
+    """link_segments takes an Arm as well as its Robot and gives the same segments on random configurations; a value
+    that is neither is a one-line ViewerError naming both."""
+    arm = Arm.exact()
+    rng = np.random.default_rng(8)
+    for q in rng.uniform(0.0, 2 * np.pi, (5, 3)):
+        by_arm, by_robot = link_segments(arm, q), link_segments(arm.robot, q)
+        assert list(by_arm) == list(by_robot)
+        for name, (a, b) in by_arm.items():
+            assert np.array_equal(a, by_robot[name][0]) and np.array_equal(b, by_robot[name][1])
+    with pytest.raises(ViewerError, match=r"^robot is a str, not a Robot or an Arm; ") as info:
+        link_segments("arm", [1.0, 2.0, 3.0])
+    assert "\n" not in str(info.value)

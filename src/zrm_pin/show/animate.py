@@ -13,7 +13,8 @@ motion's own peak; give several motions one scale (:func:`shared_moment_scale`) 
 a near-zero moment then shows a near-zero bar next to a large one. A floating base's pose is drawn magnified
 (:func:`base_exaggeration`).
 
-Every function takes a :class:`~zrm_pin.arm.Arm` or its :class:`~zrm_pin.model.robot.Robot`.
+The public functions take an :class:`~zrm_pin.arm.Arm` (or its :class:`~zrm_pin.model.robot.Robot`) and unwrap it
+once (:func:`zrm_pin.show._inputs.robot_of`); what they call takes the Robot.
 
 Units: times [s], angles [rad], lengths [m], moments [N m].
 """
@@ -251,7 +252,7 @@ def _base_pose(base_pose: ArrayLike, n: int | None = None) -> NDArray[np.float64
     return pose
 
 
-def animation(vis: meshcat.Visualizer, robot: Arm | Robot, times: ArrayLike, qs: ArrayLike,
+def animation(vis: meshcat.Visualizer, arm: Arm | Robot, times: ArrayLike, qs: ArrayLike,
               base_moment: ArrayLike, fps: float = 30, *, play: bool = True, moment_scale: float | None = None,
               title: str = "", base_pose: ArrayLike | None = None, exaggeration: float | None = None,
               base_cm: ArrayLike = (0.0, 0.0)) -> meshcat.animation.Animation:
@@ -265,7 +266,7 @@ def animation(vis: meshcat.Visualizer, robot: Arm | Robot, times: ArrayLike, qs:
 
     Args:
         vis: A meshcat visualizer (``LoopbackServer().visualizer()``).
-        robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`.
+        arm: The :class:`~zrm_pin.arm.Arm` (or its :class:`~zrm_pin.model.robot.Robot`).
         times: Sample times, strictly increasing [s].
         qs: Absolute angles (N, 3) [rad].
         base_moment: z moment on the base at each sample (N,) [N m].
@@ -299,7 +300,7 @@ def animation(vis: meshcat.Visualizer, robot: Arm | Robot, times: ArrayLike, qs:
                                                                                  ViewerError)
         poses = factor * np.column_stack([np.interp(tf, t - t[0], pose[:, j]) for j in range(3)])
         caption += f"; base turns {float(np.abs(pose[:, 2]).max()):.3g} rad, drawn x{factor:g}"
-    scene = Scene(vis, robot, q, _scale_of(moment_scale, peak), caption=caption)
+    scene = Scene(vis, _inputs.robot_of(arm), q, _scale_of(moment_scale, peak), caption=caption)
     if poses is not None:
         scene.draw_spacecraft(base_cm)
     return _key(vis, [scene], tf, [(q, n)], _fps(fps), play, poses)
@@ -320,7 +321,7 @@ def _motions(motions: object) -> list[tuple[str, NDArray[np.float64], NDArray[np
     return checked
 
 
-def comparison_animation(vis: meshcat.Visualizer, robot: Arm | Robot,
+def comparison_animation(vis: meshcat.Visualizer, arm: Arm | Robot,
                          motions: Mapping[str, tuple[ArrayLike, ArrayLike, ArrayLike]], fps: float = 30, *,
                          play: bool = True, moment_scale: float | None = None) -> meshcat.animation.Animation:
     """Draw one arm per motion side by side and animate them in step, on one clock and one moment scale.
@@ -333,7 +334,7 @@ def comparison_animation(vis: meshcat.Visualizer, robot: Arm | Robot,
 
     Args:
         vis: A meshcat visualizer (``LoopbackServer().visualizer()``).
-        robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`.
+        arm: The :class:`~zrm_pin.arm.Arm` (or its :class:`~zrm_pin.model.robot.Robot`).
         motions: Name -> (times [s], qs (N, 3) [rad], base_moment (N,) [N m]), two to :data:`MAX_COMPARED`.
         fps: Frames per second of the animation.
         play: Also send it to ``vis``, which plays it once.
@@ -351,7 +352,7 @@ def comparison_animation(vis: meshcat.Visualizer, robot: Arm | Robot,
     scale = _scale_of(moment_scale, max(peaks))
     tf = _frame_times(max(float(t[-1]) for _, t, _, _ in checked), rate, arms=len(checked))
     tracks = [_resample(t, q, n, tf) for _, t, q, n in checked]
-    scenes = draw_side_by_side(vis, robot, [q for q, _ in tracks], scale,
+    scenes = draw_side_by_side(vis, arm, [q for q, _ in tracks], scale,
                                [_caption(name, peak) for (name, *_), peak in zip(checked, peaks, strict=True)])
     return _key(vis, scenes, tf, tracks, rate, play)
 

@@ -38,6 +38,8 @@ if TYPE_CHECKING:
     import meshcat
     import meshcat.animation
 
+    from ..arm import Arm
+
 __all__ = ["SHAPES", "Links", "link_segments"]
 
 #: The URDF visual shapes drawn (and framed, with their half sizes).
@@ -173,7 +175,7 @@ def _link_points(robot: Robot) -> dict[str, NDArray[np.float64]]:
     return {link: np.array(p, dtype=float) for link, p in points.items()}
 
 
-def link_segments(robot: Robot, q: ArrayLike) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+def link_segments(arm: Arm | Robot, q: ArrayLike) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
     """Return each link's centre line at the absolute angles ``q`` [rad], placed by the robot's own forward kinematics.
 
     Pinocchio's ``forwardKinematics`` at ``robot.tree_q(q)`` (whose angles close the loops) places every link's
@@ -181,7 +183,7 @@ def link_segments(robot: Robot, q: ArrayLike) -> dict[str, tuple[NDArray[np.floa
     its children's joints, its loop-closure points, the end effector), all on the link's axis.
 
     Args:
-        robot: The robot.
+        arm: The :class:`~zrm_pin.arm.Arm` (or its :class:`~zrm_pin.model.robot.Robot`).
         q: Absolute angles q1, q2, q3 [rad].
 
     Returns:
@@ -189,9 +191,10 @@ def link_segments(robot: Robot, q: ArrayLike) -> dict[str, tuple[NDArray[np.floa
         (x, y) in the base frame [m].
 
     Raises:
-        ViewerError: ``q`` is not three finite angles.
+        ViewerError: ``q`` is not three finite angles, or ``arm`` is not an Arm or a Robot.
     """
     angles = _inputs.configuration(q, "q")
+    robot = _inputs.robot_of(arm)
     model = robot.model
     data = model.createData()
     pin.forwardKinematics(model, data, robot.tree_q(angles))

@@ -131,18 +131,17 @@ def _render(draw: Callable[[meshcat.Visualizer], Any]) -> str:
         return vis.static_html()
 
 
-def _static_page(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, fps: float,
+def _static_page(robot: Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, fps: float,
                  title: str, moment_scale: float | None, base_pose: ArrayLike | None = None,
                  exaggeration: float | None = None, base_cm: ArrayLike = (0.0, 0.0)) -> tuple[str, str]:
-    """Return the page of one motion and the motion's name (checked before a server starts)."""
-    robot = _inputs.robot_of(robot)  # fail on bad input before starting a server
+    """Return the page of one motion of ``robot`` and the motion's name (checked before a server starts)."""
     name, peak, scale = motion_heading(times, qs, base_moment, fps, title, moment_scale, base_pose)
     page = _render(lambda vis: animation(vis, robot, times, qs, base_moment, fps, moment_scale=scale, title=name,
                                          base_pose=base_pose, exaggeration=exaggeration, base_cm=base_cm))
     return motion_page(page, name, peak, scale), name
 
 
-def export_html(path: str | os.PathLike[str], robot: Arm | Robot, times: ArrayLike, qs: ArrayLike,
+def export_html(path: str | os.PathLike[str], arm: Arm | Robot, times: ArrayLike, qs: ArrayLike,
                 base_moment: ArrayLike, fps: float = 30, *, title: str = "",
                 moment_scale: float | None = None, base_pose: ArrayLike | None = None,
                 exaggeration: float | None = None, base_cm: ArrayLike = (0.0, 0.0)) -> Path:
@@ -161,7 +160,7 @@ def export_html(path: str | os.PathLike[str], robot: Arm | Robot, times: ArrayLi
 
     Args:
         path: Output file.
-        robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`.
+        arm: The :class:`~zrm_pin.arm.Arm` (or its :class:`~zrm_pin.model.robot.Robot`).
         times: Sample times [s].
         qs: Absolute angles (N, 3) [rad].
         base_moment: z moment on the base (N,) [N m].
@@ -178,11 +177,12 @@ def export_html(path: str | os.PathLike[str], robot: Arm | Robot, times: ArrayLi
         ViewerError: The folder does not exist or cannot be written, or bad inputs.
     """
     out = check_writable(path)
+    robot = _inputs.robot_of(arm)  # fail on bad input before starting a server
     return write_atomic(out, _static_page(robot, times, qs, base_moment, fps, title, moment_scale, base_pose,
                                           exaggeration, base_cm)[0])
 
 
-def export_comparison_html(path: str | os.PathLike[str], robot: Arm | Robot,
+def export_comparison_html(path: str | os.PathLike[str], arm: Arm | Robot,
                            motions: Mapping[str, tuple[ArrayLike, ArrayLike, ArrayLike]], fps: float = 30, *,
                            title: str = "", moment_scale: float | None = None) -> Path:
     """Write a self-contained page that plays two or more motions side by side, in step.
@@ -194,7 +194,7 @@ def export_comparison_html(path: str | os.PathLike[str], robot: Arm | Robot,
 
     Args:
         path: Output file.
-        robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`.
+        arm: The :class:`~zrm_pin.arm.Arm` (or its :class:`~zrm_pin.model.robot.Robot`).
         motions: Name -> (times [s], qs (N, 3) [rad], base_moment (N,) [N m]), two to :data:`MAX_COMPARED`.
         fps: Frames per second of the animation.
         title: Page title; default the names joined by "vs".
@@ -207,13 +207,13 @@ def export_comparison_html(path: str | os.PathLike[str], robot: Arm | Robot,
         ViewerError: The folder does not exist or cannot be written, or bad inputs.
     """
     out = check_writable(path)
-    robot = _inputs.robot_of(robot)
+    robot = _inputs.robot_of(arm)  # fail on bad input before starting a server
     heading, peaks, scale = comparison_heading(motions, fps, title, moment_scale)
     page = _render(lambda vis: comparison_animation(vis, robot, motions, fps, moment_scale=scale))
     return write_atomic(out, _add_header(_add_time_hook(page), heading, peaks, scale))
 
 
-def notebook_html(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, fps: float = 30,
+def notebook_html(arm: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, fps: float = 30,
                   height: int = 480, *, title: str = "", moment_scale: float | None = None) -> str:
     """Return HTML that shows the animation inline in Jupyter, with no server left running.
 
@@ -221,7 +221,7 @@ def notebook_html(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_mome
     display it with ``IPython.display.HTML(notebook_html(...))``.
 
     Args:
-        robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`.
+        arm: The :class:`~zrm_pin.arm.Arm` (or its :class:`~zrm_pin.model.robot.Robot`).
         times: Sample times [s].
         qs: Absolute angles (N, 3) [rad].
         base_moment: z moment on the base (N,) [N m].
@@ -232,7 +232,7 @@ def notebook_html(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_mome
     """
     if not (isinstance(height, int) and 50 <= height <= 5000):
         raise ViewerError(f"height must be an integer number of pixels in 50..5000, got {shown(height)}")
-    page, name = _static_page(robot, times, qs, base_moment, fps, title, moment_scale)
+    page, name = _static_page(_inputs.robot_of(arm), times, qs, base_moment, fps, title, moment_scale)
     return (f'<div style="height: {height}px; width: 100%; overflow: hidden; resize: both">'
             f'<iframe srcdoc="{escape(page, quote=True)}" title="{escape(name or "zrm motion")}" '
             'style="width: 100%; height: 100%; border: none"></iframe></div>')

@@ -21,7 +21,8 @@ Where the bar, its label and the caption sit is :class:`~zrm_pin.show.layout.Lay
 how text becomes a plate's PNG is :mod:`zrm_pin.show.captions`'; this module draws them and moves the arm.
 
 MeshcatVisualizer is always given our visualizer (``initViewer(viewer=vis)``); it never starts a server.
-Every function takes a :class:`~zrm_pin.arm.Arm` or its :class:`~zrm_pin.model.robot.Robot`.
+The public functions take an :class:`~zrm_pin.arm.Arm` (or its :class:`~zrm_pin.model.robot.Robot`) and unwrap it
+once (:func:`zrm_pin.show._inputs.robot_of`); a :class:`Scene`, and all below it, takes the Robot.
 
 Units: angles [rad], lengths [m], moments [N m].
 """
@@ -102,7 +103,7 @@ class Scene:
 
     Args:
         vis: A meshcat visualizer of our server (``LoopbackServer().visualizer()``).
-        arm_or_robot: A :class:`~zrm_pin.arm.Arm` or its :class:`~zrm_pin.model.robot.Robot`.
+        robot: The robot drawn (:func:`draw_robot` and :func:`draw_side_by_side` take an Arm and give its robot).
         frame: Configurations (M, 3) [rad] the camera must see whole.
         scale: Moment shown by a full half-length bar [N m].
         caption: The text drawn above the arm (e.g. the motion's name and peak moment), wrapped by
@@ -123,13 +124,13 @@ class Scene:
             visual the viewer cannot draw.
     """
 
-    def __init__(self, vis: meshcat.Visualizer, arm_or_robot: Arm | Robot, frame: ArrayLike, scale: float,
+    def __init__(self, vis: meshcat.Visualizer, robot: Robot, frame: ArrayLike, scale: float,
                  caption: str = "", root: str = ROOT) -> None:
         self.vis = _inputs.visualizer(vis)
         if not (isinstance(root, str) and (root == ROOT or root.startswith(ROOT + "/") and len(root) > len(ROOT) + 1)):
             raise ViewerError(f"root {shown(root)[:42]} is not a meshcat path inside {ROOT}; "
                               f"give {ROOT} or e.g. {ROOT}/motion0")
-        self.robot = _inputs.robot_of(arm_or_robot)
+        self.robot = robot
         self.scale = _inputs.moment_scale(scale)
         self.caption = str(caption)
         self.root = root
@@ -291,7 +292,7 @@ class Scene:
             into[f"{self.root}/base_moment/bar"].set_property("scale", "vector3", scale)
 
 
-def draw_side_by_side(vis: meshcat.Visualizer, robot: Arm | Robot, frames: Sequence[ArrayLike],
+def draw_side_by_side(vis: meshcat.Visualizer, arm: Arm | Robot, frames: Sequence[ArrayLike],
                       moment_scale: float, captions: Sequence[str]) -> list[Scene]:
     """Draw one arm per frame side by side, left to right, each with its own bar and caption, one scale.
 
@@ -304,7 +305,7 @@ def draw_side_by_side(vis: meshcat.Visualizer, robot: Arm | Robot, frames: Seque
 
     Args:
         vis: A meshcat visualizer (``LoopbackServer().visualizer()``).
-        robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`, drawn once per frame.
+        arm: The :class:`~zrm_pin.arm.Arm` (or its :class:`~zrm_pin.model.robot.Robot`), drawn once per frame.
         frames: Per arm, the configurations (M, 3) [rad] it must be seen whole over.
         moment_scale: Moment of a full half-length bar [N m], the same for every arm.
         captions: Per arm, the line drawn above it.
@@ -321,6 +322,7 @@ def draw_side_by_side(vis: meshcat.Visualizer, robot: Arm | Robot, frames: Seque
                           f"{'one string' if isinstance(captions, str) else len(captions)}")
     _inputs.moment_scale(moment_scale)
     clear(vis, ROOT)
+    robot = _inputs.robot_of(arm)
     scenes = [Scene(vis, robot, frame, moment_scale, caption=str(caption), root=f"{ROOT}/motion{i}")
               for i, (frame, caption) in enumerate(zip(frames, captions, strict=True))]
     line = min(scene._layout.caption_line_h for scene in scenes)
@@ -342,7 +344,7 @@ def draw_side_by_side(vis: meshcat.Visualizer, robot: Arm | Robot, frames: Seque
     return scenes
 
 
-def draw_robot(vis: meshcat.Visualizer, robot: Arm | Robot, q: ArrayLike | None = None, *,
+def draw_robot(vis: meshcat.Visualizer, arm: Arm | Robot, q: ArrayLike | None = None, *,
                moment_scale: float = 1.0, frame: ArrayLike | None = None, caption: str = "") -> Scene:
     """Draw the manipulator in the meshcat scene and aim the camera at its plane.
 
@@ -354,7 +356,7 @@ def draw_robot(vis: meshcat.Visualizer, robot: Arm | Robot, q: ArrayLike | None 
 
     Args:
         vis: A meshcat visualizer (``LoopbackServer().visualizer()``).
-        robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`.
+        arm: The :class:`~zrm_pin.arm.Arm` (or its :class:`~zrm_pin.model.robot.Robot`).
         q: Absolute angles [rad]; default :data:`DEFAULT_Q`.
         moment_scale: Moment shown by a full half-length bar [N m].
         frame: Configurations (M, 3) [rad] the camera must see whole; default ``[q]``.
@@ -367,33 +369,33 @@ def draw_robot(vis: meshcat.Visualizer, robot: Arm | Robot, q: ArrayLike | None 
         ViewerError: A bad configuration or scale, or a visual the viewer cannot draw.
     """
     q0 = _inputs.configuration(DEFAULT_Q if q is None else q, "q")
-    scene = Scene(vis, robot, q0 if frame is None else frame, moment_scale, caption=caption)
+    scene = Scene(vis, _inputs.robot_of(arm), q0 if frame is None else frame, moment_scale, caption=caption)
     scene.place(q0)
     return scene
 
 
-def _scene_of(vis: meshcat.Visualizer, robot: Arm | Robot | None = None) -> Scene:
+def _scene_of(vis: meshcat.Visualizer, robot: Robot | None = None) -> Scene:
     """Return the scene drawn in ``vis`` (of ``robot``, if given), or raise the error naming the fix."""
     scene = Scene.drawn_in(vis)
-    if scene is None or (robot is not None and scene.robot is not _inputs.robot_of(robot)):
+    if scene is None or (robot is not None and scene.robot is not robot):
         raise ViewerError("this robot is not drawn in that visualizer; call draw_robot(vis, robot) first")
     return scene
 
 
-def set_configuration(vis: meshcat.Visualizer, robot: Arm | Robot, q: ArrayLike,
+def set_configuration(vis: meshcat.Visualizer, arm: Arm | Robot, q: ArrayLike,
                       base_moment: float | None = None) -> None:
     """Place the links drawn by :func:`draw_robot` at the absolute angles ``q`` (see :meth:`Scene.place`).
 
     Args:
         vis: The visualizer the robot was drawn in.
-        robot: The same arm or robot.
+        arm: The same arm (or its robot).
         q: Absolute angles q1, q2, q3 [rad].
         base_moment: If given, also show this z base moment [N m].
 
     Raises:
         ViewerError: The robot is not drawn in ``vis``, or bad angles or moment.
     """
-    scene = _scene_of(vis, robot)
+    scene = _scene_of(vis, _inputs.robot_of(arm))
     scene.place(q)
     if base_moment is not None:
         scene.show_moment(base_moment)

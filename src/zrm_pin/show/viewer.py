@@ -12,7 +12,8 @@ This module also gives the viewer's other names, from their homes: the animation
 :func:`export_comparison_html`, :func:`notebook_html`) and the scene's drawing of
 :mod:`zrm_pin.show.scene`.
 
-Every function takes a :class:`~zrm_pin.arm.Arm` or its :class:`~zrm_pin.model.robot.Robot`.
+The public functions take an :class:`~zrm_pin.arm.Arm` (or its :class:`~zrm_pin.model.robot.Robot`) and unwrap it
+once (:func:`zrm_pin.show._inputs.robot_of`); what they call takes the Robot.
 
 Typical use::
 
@@ -106,7 +107,7 @@ __all__ = [
 ]
 
 
-def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, port: int | None = None,
+def show(arm: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, port: int | None = None,
          html: str | os.PathLike[str] | None = None, block: bool = True, fps: float = 30, *, title: str = "",
          moment_scale: float | None = None, base_pose: ArrayLike | None = None,
          exaggeration: float | None = None, base_cm: ArrayLike = (0.0, 0.0),
@@ -119,7 +120,7 @@ def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: Array
     URL and Ctrl-C to stop; not blocking, the URL serves until the server returned is closed.
 
     Args:
-        robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`.
+        arm: The :class:`~zrm_pin.arm.Arm` (or its :class:`~zrm_pin.model.robot.Robot`).
         times: Sample times [s].
         qs: Absolute angles (N, 3) [rad].
         base_moment: z moment on the base (N,) [N m].
@@ -138,7 +139,7 @@ def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: Array
     Raises:
         ViewerError: Bad inputs, a busy port, or the server died while blocking.
     """
-    robot = _inputs.robot_of(robot)
+    robot = _inputs.robot_of(arm)  # fail on bad input before starting a server
     name, peak, scale = motion_heading(times, qs, base_moment, fps, title, moment_scale)
     if html is not None:
         check_writable(html)

@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.artist import Artist
@@ -26,6 +27,9 @@ from ...simulation import SimulationResult
 from ..links import link_segments
 from ._common import DPI, axes_of, entry, legend_outside, phrase, set_colour, suptitle
 
+if TYPE_CHECKING:
+    from ...model.robot import Robot
+
 __all__ = ["plot_attitude", "plot_cases", "plot_trajectory"]
 
 #: Line width of each link set in a snapshot (Fig. 5) [pt].
@@ -35,30 +39,30 @@ _SET_WIDTHS = {1: 2.4, 2: 1.9, 3: 1.5}
 _FADE = (0.2, 1.0)
 
 
-def _snapshot(ax: Axes, arm: Arm, q: NDArray[np.float64], shade: float) -> None:
+def _snapshot(ax: Axes, robot: Robot, q: NDArray[np.float64], shade: float) -> None:
     """Draw all nine links for one configuration, at opacity ``shade``, each in its set's colour, placed by the
     robot's forward kinematics (:func:`~zrm_pin.show.links.link_segments`): the parallelograms close."""
-    sets = arm.robot.mechanism.link_sets
-    for link, (a, b) in link_segments(arm.robot, q).items():
+    sets = robot.mechanism.link_sets
+    for link, (a, b) in link_segments(robot, q).items():
         group = sets[link]
         ax.plot(*np.array([a, b]).T, color=set_colour(group), alpha=shade, lw=_SET_WIDTHS[group],
                 solid_capstyle="round")
 
 
-def _set_links(arm: Arm) -> dict[int, list[str]]:
+def _set_links(robot: Robot) -> dict[int, list[str]]:
     """Return the links of each set (1, 2, 3) by number, e.g. ``{1: ["1", "4", "6"], ...}``."""
     sets: dict[int, list[str]] = {1: [], 2: [], 3: []}
-    for link, group in arm.robot.mechanism.link_sets.items():
+    for link, group in robot.mechanism.link_sets.items():
         sets[group].append(link.removeprefix("link"))
     return {group: sorted(links, key=lambda n: (len(n), n)) for group, links in sets.items()}
 
 
-def _snapshot_legend(arm: Arm, snapshots: int) -> list[Artist]:
+def _snapshot_legend(robot: Robot, snapshots: int) -> list[Artist]:
     """Return the legend entries of the snapshot panels: each link set's colour, the fading, the tip path, O."""
     faint, dark = _FADE
     entries: list[Artist] = [Line2D([], [], color=set_colour(group), lw=_SET_WIDTHS[group],
                                     label=f"links {', '.join(links)} (set {group}, turn with q{group})")
-                             for group, links in _set_links(arm).items()]
+                             for group, links in _set_links(robot).items()]
     entries += [Line2D([], [], color="0.2", alpha=faint, lw=2.2, label="faint: start (first snapshot)"),
                 Line2D([], [], color="0.2", alpha=dark, lw=2.2,
                        label=f"dark: end ({snapshots} snapshots evenly in time)"),
@@ -84,6 +88,7 @@ def plot_cases(arm: Arm, results: Mapping[str, SimulationResult], title: str = "
         title: Figure title (wrapped to the figure's width).
         snapshots: Snapshots per case.
     """
+    robot = arm.robot
     names = list(results)
     n = len(names)
     if n == 1:
@@ -101,7 +106,7 @@ def plot_cases(arm: Arm, results: Mapping[str, SimulationResult], title: str = "
         res, letter = results[name], chr(97 + col % 26)
         ax = snaps[col]
         for j, k in enumerate(np.linspace(0, len(res.t) - 1, snapshots).astype(int)):
-            _snapshot(ax, arm, res.q[k], min(dark, faint + (dark - faint) * j / max(1, snapshots - 1)))
+            _snapshot(ax, robot, res.q[k], min(dark, faint + (dark - faint) * j / max(1, snapshots - 1)))
         ax.plot(*res.end_effector.T, "k--", lw=0.8)
         ax.plot(0, 0, "k+", ms=9)
         ax.set_xlabel("x [m]")
@@ -123,9 +128,9 @@ def plot_cases(arm: Arm, results: Mapping[str, SimulationResult], title: str = "
         ax.set_ylim(box.y0 - pad, box.y1 + pad)
         ax.set_aspect("equal")
     if n == 1:  # one legend right of the pair, not between the panels
-        legend_outside(plots[0], _snapshot_legend(arm, snapshots) + plots[0].get_legend_handles_labels()[0])
+        legend_outside(plots[0], _snapshot_legend(robot, snapshots) + plots[0].get_legend_handles_labels()[0])
     else:
-        legend_outside(snaps[-1], _snapshot_legend(arm, snapshots))
+        legend_outside(snaps[-1], _snapshot_legend(robot, snapshots))
         legend_outside(plots[-1])
     suptitle(fig, title)
     return fig
