@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING
 
 import meshcat
 import meshcat.animation
@@ -30,11 +31,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import positive, shown
-from ..arm import Arm
 from ..errors import ViewerError
-from ..model.robot import Robot
 from . import _inputs
 from .scene import Scene, draw_side_by_side
+
+if TYPE_CHECKING:
+    from ..arm import Arm
+    from ..model.robot import Robot
 
 __all__ = [
     "MAX_COMPARED",

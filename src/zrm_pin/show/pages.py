@@ -32,20 +32,22 @@ import re
 from collections.abc import Callable, Mapping, Sequence
 from html import escape
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import meshcat
 from numpy.typing import ArrayLike
 
 from .._checks import shown
-from ..arm import Arm
 from ..errors import ViewerError
 from ..files import check_writable, write_atomic
-from ..model.robot import Robot
 from . import _inputs
 from ._bridge import with_time_bar
 from .animate import animation, comparison_animation, comparison_heading, motion_heading
 from .server import LoopbackServer
+
+if TYPE_CHECKING:
+    from ..arm import Arm
+    from ..model.robot import Robot
 
 __all__ = ["export_comparison_html", "export_html", "motion_page", "notebook_html"]
 

@@ -30,6 +30,7 @@ Units: angles [rad], lengths [m], moments [N m].
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import meshcat
 import meshcat.animation
@@ -38,14 +39,16 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import shown
-from ..arm import Arm
 from ..errors import ViewerError
-from ..model.robot import Robot
 from . import _inputs
 from .camera import FOV_DEG, aim, clear, translation
 from .captions import CAPTION_LINES, caption_lines, label_png
 from .layout import Layout
 from .links import Links
+
+if TYPE_CHECKING:
+    from ..arm import Arm
+    from ..model.robot import Robot
 
 __all__ = [
     "AXIS_COLOUR",

@@ -37,14 +37,12 @@ import os
 import signal
 import time
 from collections.abc import Iterator
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from numpy.typing import ArrayLike
 
-from ..arm import Arm
 from ..errors import ViewerError
 from ..files import check_writable, write_atomic
-from ..model.robot import Robot
 from . import _inputs
 from .animate import (
     MAX_COMPARED,
@@ -75,6 +73,10 @@ from .scene import (
     set_configuration,
 )
 from .server import LoopbackServer
+
+if TYPE_CHECKING:
+    from ..arm import Arm
+    from ..model.robot import Robot
 
 __all__ = [
     "AXIS_COLOUR",

@@ -22,12 +22,12 @@ from matplotlib.lines import Line2D
 from matplotlib.transforms import Bbox
 from numpy.typing import ArrayLike, NDArray
 
-from ...arm import Arm
 from ...simulation import SimulationResult
 from ..links import link_segments
 from ._common import DPI, axes_of, entry, legend_outside, phrase, set_colour, suptitle
 
 if TYPE_CHECKING:
+    from ...arm import Arm
     from ...model.robot import Robot
 
 __all__ = ["plot_attitude", "plot_cases", "plot_trajectory"]

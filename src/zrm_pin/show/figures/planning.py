@@ -9,7 +9,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.artist import Artist
@@ -20,11 +20,13 @@ from matplotlib.patches import Patch, PathPatch
 from matplotlib.path import Path as MplPath
 from numpy.typing import ArrayLike
 
-from ...arm import Arm
 from ...planning.reach import reach
 from ...planning.selfmotion import self_motion
 from ...planning.workspace import Workspace
 from ._common import axes_of, entry, legend_outside
+
+if TYPE_CHECKING:
+    from ...arm import Arm
 
 __all__ = ["plot_reach", "plot_workspace"]
 
