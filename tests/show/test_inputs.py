@@ -26,6 +26,19 @@ def test_robot_of_takes_an_arm_or_a_robot():
         assert "\n" not in str(info.value)
 
 
+def test_visualizer_takes_a_meshcat_visualizer_only():
+    """A meshcat visualizer is returned as it is; None (which would start meshcat's own server) or anything else is a
+    one-line ViewerError that says which visualizer to give."""
+    from .support import recording_visualizer
+
+    vis, _ = recording_visualizer()
+    assert _inputs.visualizer(vis) is vis
+    for bad in (None, "vis", 42):
+        with pytest.raises(ViewerError, match=r"^vis must be a meshcat\.Visualizer, got \w+; use LoopbackServer\(\)"
+                           r"\.visualizer\(\)$"):
+            _inputs.visualizer(bad)
+
+
 def test_configuration_is_three_finite_angles():
     """One configuration comes back as a new float array of three angles; other shapes, NaN, non-numbers are refused."""
     q = [1, 2, 3]
@@ -47,6 +60,15 @@ def test_complex_boolean_text_and_ragged_angles_are_refused(bad):
         with pytest.raises(ViewerError, match=r"^q must be real numbers in rad, got ") as info:
             check(bad, "q")
         assert "\n" not in str(info.value) and "array(" not in str(info.value) and "np." not in str(info.value)
+
+
+def test_an_integer_too_large_for_a_float_is_refused_in_one_line():
+    """An integer beyond a float's range (10**400) in the angles is a one-line ViewerError saying they must be real
+    numbers in rad, naming the integer by its digit count, not an OverflowError."""
+    for check in (_inputs.configuration, _inputs.configurations):
+        with pytest.raises(ViewerError, match=r"^q must be real numbers in rad, got \[1, 2, an integer of about 401 "
+                           r"digits\]$"):
+            check([1, 2, 10**400], "q")
 
 
 def test_bounds_are_stated_and_kept():

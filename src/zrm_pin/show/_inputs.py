@@ -1,4 +1,4 @@
-"""The viewer's input checks: the robot, configurations [rad], moments and scales [N m].
+"""The viewer's input checks: the robot, the meshcat visualizer, configurations [rad], moments and scales [N m].
 
 Each check returns the value in the form the viewer computes with, or raises
 :class:`~zrm_pin.errors.ViewerError` with one line that names the problem and the fix.
@@ -6,13 +6,18 @@ Each check returns the value in the form the viewer computes with, or raises
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import MAX_INPUT, finite, positive, shown
+from .._checks import MAX_INPUT, finite, positive, reals, shown
 from ..arm import Arm, a_robot
 from ..errors import ViewerError
 from ..model.robot import Robot
+
+if TYPE_CHECKING:
+    import meshcat
 
 #: Largest angle taken [rad] (the planners' own bound on inputs).
 MAX_ANGLE = MAX_INPUT
@@ -27,27 +32,30 @@ def robot_of(arm_or_robot: Arm | Robot) -> Robot:
     return a_robot(arm_or_robot, ViewerError)
 
 
+def visualizer(vis: object) -> meshcat.Visualizer:
+    """Return ``vis`` if it is a meshcat visualizer (None would make Pinocchio's MeshcatVisualizer start its own
+    server; meshcat is imported here, on first use)."""
+    import meshcat
+
+    if not isinstance(vis, meshcat.Visualizer):
+        raise ViewerError(f"vis must be a meshcat.Visualizer, got {type(vis).__name__}; "
+                          "use LoopbackServer().visualizer()")
+    return vis
+
+
 def real_array(value: object, name: str, unit: str, bound: float) -> NDArray[np.float64]:
     """Return ``value`` as a new float array of finite numbers at most ``bound`` in magnitude [unit].
 
-    Only integers and floats are taken: complex numbers (numpy would drop their imaginary part),
-    booleans, text, None and ragged nesting are refused.
+    What a number is is :func:`zrm_pin._checks.reals`'s: integers and floats are taken; complex numbers (numpy
+    would drop their imaginary part), booleans, text, None and ragged nesting are refused. The viewer then
+    states NaN, infinities and the bound in its own words.
 
     Raises:
         ViewerError: Not real numbers, NaN or infinite, or beyond ``bound``; the message names ``name``.
     """
     try:
-        raw = np.asarray(value)
-        if raw.dtype.kind == "O":  # objects (None, Decimal, ...): numpy would turn None into NaN
-            items = raw.reshape(-1).tolist()
-            if any(isinstance(x, (str, bytes, bool, np.bool_)) or x is None for x in items):
-                raise TypeError("not a number")
-            arr = np.array([float(x) for x in items], dtype=float).reshape(raw.shape)
-        elif raw.dtype.kind in "iuf":
-            arr = np.array(raw, dtype=float)
-        else:
-            raise TypeError(raw.dtype.kind)
-    except (TypeError, ValueError):
+        arr = reals(value, name, ViewerError, unit, bound=None, finite=False)
+    except ViewerError:
         raise ViewerError(f"{name} must be real numbers in {unit}, got {shown(value)}") from None
     if not np.all(np.isfinite(arr)):
         raise ViewerError(f"{name} holds NaN or infinite values; give finite numbers in {unit}")

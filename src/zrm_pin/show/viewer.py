@@ -12,7 +12,8 @@ This module also gives the viewer's other names, from their homes: the animation
 :func:`export_comparison_html`, :func:`notebook_html`) and the scene's drawing of
 :mod:`zrm_pin.show.scene`.
 
-Every function takes a :class:`~zrm_pin.arm.Arm` or its :class:`~zrm_pin.model.robot.Robot`.
+The public functions take an :class:`~zrm_pin.arm.Arm` (or its :class:`~zrm_pin.model.robot.Robot`) and unwrap it
+once (:func:`zrm_pin.show._inputs.robot_of`); what they call takes the Robot.
 
 Typical use::
 
@@ -36,14 +37,12 @@ import os
 import signal
 import time
 from collections.abc import Iterator
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from numpy.typing import ArrayLike
 
-from ..arm import Arm
 from ..errors import ViewerError
 from ..files import check_writable, write_atomic
-from ..model.robot import Robot
 from . import _inputs
 from .animate import (
     MAX_COMPARED,
@@ -74,6 +73,10 @@ from .scene import (
     set_configuration,
 )
 from .server import LoopbackServer
+
+if TYPE_CHECKING:
+    from ..arm import Arm
+    from ..model.robot import Robot
 
 __all__ = [
     "AXIS_COLOUR",
@@ -106,7 +109,7 @@ __all__ = [
 ]
 
 
-def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, port: int | None = None,
+def show(arm: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: ArrayLike, port: int | None = None,
          html: str | os.PathLike[str] | None = None, block: bool = True, fps: float = 30, *, title: str = "",
          moment_scale: float | None = None, base_pose: ArrayLike | None = None,
          exaggeration: float | None = None, base_cm: ArrayLike = (0.0, 0.0),
@@ -119,7 +122,7 @@ def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: Array
     URL and Ctrl-C to stop; not blocking, the URL serves until the server returned is closed.
 
     Args:
-        robot: A :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot`.
+        arm: The :class:`~zrm_pin.arm.Arm` (or its :class:`~zrm_pin.model.robot.Robot`).
         times: Sample times [s].
         qs: Absolute angles (N, 3) [rad].
         base_moment: z moment on the base (N,) [N m].
@@ -138,7 +141,7 @@ def show(robot: Arm | Robot, times: ArrayLike, qs: ArrayLike, base_moment: Array
     Raises:
         ViewerError: Bad inputs, a busy port, or the server died while blocking.
     """
-    robot = _inputs.robot_of(robot)
+    robot = _inputs.robot_of(arm)  # fail on bad input before starting a server
     name, peak, scale = motion_heading(times, qs, base_moment, fps, title, moment_scale)
     if html is not None:
         check_writable(html)
