@@ -1,9 +1,8 @@
 """The simulation's own input checks: the robot, the reference and its samples.
 
-Numbers, counts and per-motor limits are checked by :mod:`zrm_pin._checks`, arrays of real numbers by
-:mod:`zrm_pin.timing._inputs` (both to be the one home of every check); these are about what only a
-simulation takes. Each raises :class:`~zrm_pin.errors.SimulationError` (or the error class given) with
-one line naming the problem and the fix.
+Numbers, counts, per-motor limits and arrays of real numbers are checked by :mod:`zrm_pin._checks` (the one
+home of every check); these are about what only a simulation takes. Each raises
+:class:`~zrm_pin.errors.SimulationError` (or the error class given) with one line naming the problem and the fix.
 """
 
 from __future__ import annotations
@@ -13,11 +12,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._checks import ErrorClass, finite, shown
+from .._checks import ErrorClass, finite, shown, state_rows
 from ..arm import a_robot
 from ..errors import SimulationError
 from ..model.robot import Robot
-from ..timing._inputs import _rows
 
 #: Fewest control periods a reference may last: the controller samples a shorter one a handful of times at
 #: most, and the torques it would need grow as 1 / duration^2 (a reference of 1e-9 s asks about 1e18 N m).
@@ -64,6 +62,6 @@ def reference_samples(reference: Any, t: NDArray[np.float64]) -> tuple[NDArray[n
                               "must return three (N, 3) arrays [rad, rad/s, rad/s^2]") from None
     n = len(t)
     named = (("q", "rad"), ("qd", "rad/s"), ("qdd", "rad/s^2"))
-    arrays = tuple(np.array(_rows(x, f"the reference's {name}", unit, SimulationError, rows=n))
+    arrays = tuple(np.array(state_rows(x, f"the reference's {name}", unit, SimulationError, rows=n))
                    for x, (name, unit) in zip((q, qd, qdd), named, strict=True))
     return arrays

@@ -27,11 +27,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from .._checks import count, finite, positive, shown
+from .._checks import count, finite, positive, shown, state_rows, vector
 from .._integrate import rk4_motion_step
 from ..errors import SimulationError
 from ..model.robot import PROXIMAL
-from ..timing._inputs import _rows, _vector
 from ._inputs import robot_of
 from .control import ComputedTorque
 from .friction import SMOOTHING, TreeFriction, friction_of
@@ -108,10 +107,10 @@ class ClosedLoop:
                 finite (a flat parallelogram).
         """
         nv = self.model.nv
-        th = _vector(th, "th", "rad", SimulationError, size=nv)
-        v = _vector(v, "v", "rad/s", SimulationError, size=nv)
+        th = vector(th, "th", "rad", SimulationError, size=nv)
+        v = vector(v, "v", "rad/s", SimulationError, size=nv)
         tau = np.zeros(nv)
-        tau[self.motor] = _vector(tau_motor, "tau_motor", "N m", SimulationError)
+        tau[self.motor] = vector(tau_motor, "tau_motor", "N m", SimulationError)
         if self.friction is not None:
             tau += self.friction._torques(v)
         a = pin.constraintDynamics(self.model, self.data, th, v, tau, self.cms, self.cds, self.prox)
@@ -135,7 +134,7 @@ def closed_loop_acceleration(robot: Robot | Arm, q: NDArray, qd: NDArray, tau: N
             parallelogram (non-finite accelerations).
     """
     robot = robot_of(robot)
-    q, qd, tau = (_vector(x, name, unit, SimulationError)
+    q, qd, tau = (vector(x, name, unit, SimulationError)
                   for x, name, unit in ((q, "q", "rad"), (qd, "qd", "rad/s"), (tau, "tau", "N m")))
     loop = ClosedLoop(robot, (0.0, 0.0))
     return loop.acceleration(robot.tree_q(q), robot.tree_q(qd), tau)[loop.motor]
@@ -212,7 +211,7 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
     thetas, vs, accs = np.zeros((n1, nv)), np.zeros((n1, nv)), np.zeros((n1, nv))
     taus, wanted_all, frictions = np.zeros((n1, 3)), np.zeros((n1, 3)), np.zeros((n1, nv))
     q0, qd0 = (q_ref[0], qd_ref[0]) if start is None else (
-        _vector(start[0], "start angles", "rad", SimulationError), _vector(start[1], "start rates", "rad/s",
+        vector(start[0], "start angles", "rad", SimulationError), vector(start[1], "start rates", "rad/s",
                                                                            SimulationError))
     th, v, tau9 = S @ q0, S @ qd0, np.zeros(nv)
     h = dt / substeps
@@ -255,9 +254,9 @@ def _loop_inputs(robot: Robot | Arm, loop: ClosedLoop, q_ref: NDArray, qd_ref: N
     if not isinstance(loop, ClosedLoop) or loop.model is not robot.model:
         raise SimulationError(f"loop is a {type(loop).__name__}, not the robot's ClosedLoop; give "
                               "ClosedLoop(robot, baumgarte) of the same robot")
-    q_ref = np.ascontiguousarray(_rows(q_ref, "q_ref", "rad", SimulationError))
-    qd_ref = np.ascontiguousarray(_rows(qd_ref, "qd_ref", "rad/s", SimulationError, rows=len(q_ref)))
-    qdd_ref = np.ascontiguousarray(_rows(qdd_ref, "qdd_ref", "rad/s^2", SimulationError, rows=len(q_ref)))
+    q_ref = np.ascontiguousarray(state_rows(q_ref, "q_ref", "rad", SimulationError))
+    qd_ref = np.ascontiguousarray(state_rows(qd_ref, "qd_ref", "rad/s", SimulationError, rows=len(q_ref)))
+    qdd_ref = np.ascontiguousarray(state_rows(qdd_ref, "qdd_ref", "rad/s^2", SimulationError, rows=len(q_ref)))
     positive(dt, "dt", "s", SimulationError)
     if law is not None and not isinstance(law, ComputedTorque):
         raise SimulationError(f"law is a {type(law).__name__}, not a ComputedTorque; give "

@@ -26,9 +26,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from .._checks import finite, per_motor, shown
+from .._checks import finite, per_motor, shown, vector
 from ..errors import SimulationError
-from ..timing._inputs import _vector
 from ._inputs import robot_of
 from .friction import SMOOTHING, TreeFriction, friction_of
 
@@ -92,7 +91,7 @@ class Gains:
 
 def _state(*values: object) -> tuple[NDArray[np.float64], ...]:
     """Return the law's five arguments as checked (3,) float arrays (see :meth:`Gains.command`)."""
-    return tuple(_vector(v, name, unit, SimulationError) for v, (name, unit) in zip(values, _STATE, strict=True))
+    return tuple(vector(v, name, unit, SimulationError) for v, (name, unit) in zip(values, _STATE, strict=True))
 
 
 class ComputedTorque:

@@ -40,11 +40,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import positive, shown
+from .._checks import positive, shown, state_rows, vector
 from ..arm import tree_coefficients
 from ..errors import SimulationError
 from ..model.hardware import Friction
-from ..timing._inputs import _rows, _vector
 from ._inputs import robot_of
 
 if TYPE_CHECKING:
@@ -108,8 +107,8 @@ class TreeFriction:
         """
         nv = len(self.coulomb)
         arr = np.asarray(v)
-        checked = (_vector(v, "v", "rad/s", SimulationError, size=nv) if arr.ndim == 1
-                   else _rows(v, "v", "rad/s", SimulationError, width=nv))
+        checked = (vector(v, "v", "rad/s", SimulationError, size=nv) if arr.ndim == 1
+                   else state_rows(v, "v", "rad/s", SimulationError, width=nv))
         return self._torques(checked)
 
     def _torques(self, v: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -122,7 +121,7 @@ class TreeFriction:
         Raises:
             SimulationError: ``qd`` is not three finite rates.
         """
-        return self._on_motors(_vector(qd, "qd", "rad/s", SimulationError))
+        return self._on_motors(vector(qd, "qd", "rad/s", SimulationError))
 
     def _on_motors(self, qd: NDArray[np.float64]) -> NDArray[np.float64]:
         """:meth:`on_motors` without the checks."""

@@ -26,8 +26,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._checks import state_rows
 from ..errors import SimulationError
-from ..timing._inputs import _rows
 from ._inputs import robot_of
 
 if TYPE_CHECKING:
@@ -304,7 +304,7 @@ def observe(robot: Robot | Arm, thetas: NDArray) -> tuple[NDArray[np.float64], N
         SimulationError: Not a robot, or angles that are not a finite (N, nv) array.
     """
     robot = robot_of(robot)
-    thetas = _rows(thetas, "thetas", "rad", SimulationError, width=robot.model.nv)
+    thetas = state_rows(thetas, "thetas", "rad", SimulationError, width=robot.model.nv)
     point = _positions(robot, thetas)
     gaps = np.max([np.hypot(*(point(cm.joint1_id, cm.joint1_placement.translation)
                               - point(cm.joint2_id, cm.joint2_placement.translation)))

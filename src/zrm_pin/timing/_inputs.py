@@ -1,11 +1,10 @@
-"""Timing's own input checks: array shapes, sample times, the path protocol and the dynamics callable.
+"""Timing's own input checks: sample times, the path protocol and the dynamics callable.
 
-The number, count, array and per-motor checks shared with the rest of zrm_pin are in :mod:`zrm_pin._checks`.
-The two shape checks :func:`_vector` (one value per motor or joint) and :func:`_rows` (one row per state, of
-as many rows as the others) are :func:`zrm_pin._checks.vector` and :func:`zrm_pin._checks.state_rows` with the
-timing's error by default. The others are about the timing's inputs only.
-Each raises the caller's :class:`~zrm_pin.errors.ZrmError` subclass (:class:`~zrm_pin.errors.TimingError`
-by default) with one line naming the problem and the fix.
+The number, count, array and per-motor checks shared with the rest of zrm_pin are in :mod:`zrm_pin._checks`,
+among them the two shape checks the timing and the simulation take with their own error:
+:func:`zrm_pin._checks.vector` (one value per motor or joint) and :func:`zrm_pin._checks.state_rows` (one row
+per state, of as many rows as the others). These are about the timing's inputs only.
+Each raises :class:`~zrm_pin.errors.TimingError` with one line naming the problem and the fix.
 """
 
 from __future__ import annotations
@@ -15,22 +14,11 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import ErrorClass, has_shape, reals, shown, state_rows, vector
+from .._checks import has_shape, reals, shown
 from ..errors import TimingError
 
 #: An inverse dynamics ``(q, qd, qdd) -> tau`` for one state [rad, rad/s, rad/s^2 -> N m].
 InverseDynamics = Callable[[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]], ArrayLike]
-
-
-def _vector(value: object, name: str, unit: str, error: ErrorClass = TimingError, size: int = 3) -> NDArray[np.float64]:
-    """:func:`zrm_pin._checks.vector` with the timing's error by default."""
-    return vector(value, name, unit, error, size)
-
-
-def _rows(value: object, name: str, unit: str, error: ErrorClass = TimingError, width: int = 3,
-          rows: int | None = None) -> NDArray[np.float64]:
-    """:func:`zrm_pin._checks.state_rows` with the timing's error by default."""
-    return state_rows(value, name, unit, error, width, rows)
 
 
 def _times(t: ArrayLike) -> NDArray[np.float64]:

@@ -16,9 +16,9 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import has_shape, per_motor, reals
+from .._checks import has_shape, per_motor, reals, state_rows
 from ..errors import TimingError
-from ._inputs import InverseDynamics, _batch_of, _rows, _times, _torques
+from ._inputs import InverseDynamics, _batch_of, _times, _torques
 from .trajectory import Trajectory
 
 
@@ -107,9 +107,9 @@ def torques_at(
     """
     if not callable(inverse_dynamics):
         raise TimingError("inverse_dynamics must be a callable (q, qd, qdd) -> tau; pass a function")
-    q = _rows(q, "q", "rad")
-    qd = _rows(qd, "qd", "rad/s", rows=len(q))
-    qdd = _rows(qdd, "qdd", "rad/s^2", rows=len(q))
+    q = state_rows(q, "q", "rad", TimingError)
+    qd = state_rows(qd, "qd", "rad/s", TimingError, rows=len(q))
+    qdd = state_rows(qdd, "qdd", "rad/s^2", TimingError, rows=len(q))
     batch = _batch_of(inverse_dynamics)
     if batch is not None:
         return batch(q, qd, qdd)
