@@ -396,12 +396,13 @@ def test_the_hardening_covers_every_public_function_of_the_planning_modules():
     """Every public function and method of arm, limits, planning, motion and cases taking an argument is probed."""
     import inspect
 
-    from zrm_pin import arm, cases, limits, motion, planning
+    from zrm_pin import cases, limits, motion, planning
+    from zrm_pin.arm import arm, friction
 
     probed = {slot.split(".")[0] for slot in (s[0] for s in _slots())}
     probed |= {".".join(slot.split(".")[:2]) for slot in (s[0] for s in _slots())}
     missing = []
-    for mod in (arm, limits, motion, cases, *(getattr(planning, m) for m in (
+    for mod in (arm, friction, limits, motion, cases, *(getattr(planning, m) for m in (
             "kinematics", "selfmotion", "ik", "intervals", "pieces", "reach", "workspace", "paths"))):
         for name, obj in vars(mod).items():
             if name.startswith("_") or getattr(obj, "__module__", None) != mod.__name__:

@@ -1,4 +1,4 @@
-"""Tests of zrm_pin.arm: the arm owns its parameters, limits and every constant derived from them."""
+"""Tests of zrm_pin.arm.arm: the arm owns its parameters, limits and every constant derived from them."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from zrm_pin.model.parameters import save_params
 from zrm_pin.planning.selfmotion import self_motion
 from zrm_pin.simulation import simulate
 
-from .conftest import random_params
+from ..conftest import random_params
 
 
 def test_paper_designs_by_name():

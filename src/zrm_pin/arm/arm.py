@@ -40,26 +40,27 @@ import math
 import os
 from collections import OrderedDict
 from collections.abc import Hashable
-from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, NamedTuple
+from dataclasses import replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import MAX_SAMPLES, ErrorClass, choice, count, flag, reals, shown
-from .errors import ParamsError, PlanningError, SimulationError
-from .limits import DEFAULT_LIMITS, TWO_PI, Limits, a_limits, distance_to_multiple
-from .model.chain import chain_tip
-from .model.design import solve_balance
-from .model.hardware import FloatingBase, Friction, Motors, Payload, hardware_of
-from .model.parameters import TABLE_I, Params, load_design
+from .._checks import MAX_SAMPLES, ErrorClass, choice, count, flag, reals, shown
+from ..errors import ParamsError, PlanningError
+from ..limits import DEFAULT_LIMITS, TWO_PI, Limits, a_limits, distance_to_multiple
+from ..model.chain import chain_tip
+from ..model.design import solve_balance
+from ..model.hardware import FloatingBase, Friction, Motors, Payload, hardware_of
+from ..model.parameters import TABLE_I, Params, load_design
+from .alpha1_grid import Alpha1Grid
+from .balance import BalanceEffects
 
 if TYPE_CHECKING:
-    from .model.floating import FloatingRobot
-    from .model.robot import Robot
-    from .timing import MotorFriction
+    from ..model.floating import FloatingRobot
+    from ..model.robot import Robot
 
-__all__ = ["DESIGNS", "Alpha1Grid", "Arm", "BalanceEffects"]
+__all__ = ["Arm", "CURVES_KEPT", "DESIGNS", "GRIDS_KEPT", "a_robot", "an_arm"]
 
 #: The paper's designs by name: Table I made exact (Eq. 10) and Table I as printed.
 DESIGNS = ("exact", "table-i")
@@ -69,25 +70,6 @@ CURVES_KEPT = 32
 
 #: Evenly spaced alpha1 grids an arm keeps (one per sample count).
 GRIDS_KEPT = 16
-
-
-class Alpha1Grid(NamedTuple):
-    """The point-independent terms of the self-motion closed form (Eq. 17) at alpha1 values.
-
-    For ``w = l1 exp(i a1) - l5``: ``cos a1``, ``sin a1``, ``arg w`` [rad], the alpha1 term
-    ``2 l1 l5 cos a1`` of the numerator and the denominator ``2 l9 |w|`` of ``cos(alpha2 + arg w)``
-    [m^2]; with the limits, also
-    ``alpha1 mod 2 pi`` and the alpha1 part of :meth:`~zrm_pin.limits.Limits.slack_relative` [rad].
-    """
-
-    a1: NDArray[np.float64]
-    ca: NDArray[np.float64]
-    sa: NDArray[np.float64]
-    argw: NDArray[np.float64]
-    num: NDArray[np.float64]
-    den: NDArray[np.float64]
-    a1m: NDArray[np.float64] | None
-    slack1: NDArray[np.float64] | None
 
 
 class _Kept:
@@ -261,7 +243,7 @@ class Arm:
             raise ParamsError("base", None, "this arm's base is fixed; give it a floating base first: "
                               "arm.with_base(FloatingBase(mass=..., inertia=...))")
         if self._floating is None:
-            from .model.floating import load_floating
+            from ..model.floating import load_floating
 
             self._floating = load_floating(self.robot, self._base)
         return self._floating
@@ -336,7 +318,7 @@ class Arm:
     def robot(self) -> Robot:
         """The Pinocchio model of this arm (URDF tree, three closures, payload and rotors), built on first use."""
         if self._robot is None:
-            from .model.robot import load_robot
+            from ..model.robot import load_robot
 
             self._robot = load_robot(self.params, payload=self._payload, motors=self._motors)
         return self._robot
@@ -389,7 +371,7 @@ class Arm:
         Raises:
             ParamsError: ``n`` is not an integer in 1..1_000_000, or ``seed`` not an integer >= 0.
         """
-        from .model.robot import check_balance
+        from ..model.robot import check_balance
 
         loaded, ideal = check_balance(self.robot, n, seed), check_balance(self.ideal.robot, n, seed)
         return BalanceEffects(
@@ -462,40 +444,6 @@ class Arm:
         return f"<Arm {self.name!r}: g = {self.params.g:g} m/s^2{extra}, {self.limits.describe()}>"
 
 
-@dataclass(frozen=True)
-class BalanceEffects:
-    """What a payload and motors do to the balance of an arm (:meth:`Arm.balance_effects`).
-
-    Attributes:
-        configurations: Random configurations checked.
-        cm_offset, ideal_cm_offset: Largest distance of the system CM from O, loaded and ideal [m].
-        off_diagonal, ideal_off_diagonal: Largest coupling ``|h_ij|`` of H, loaded and ideal [kg m^2].
-        gravity_torque: Largest gravity torque at g = 9.81 m/s^2, loaded [N m].
-        lam, ideal_lam: Plane normal of the loaded arm and of the ideal arm [-].
-        lam_change: Largest ``|lam - ideal_lam|`` [-]: how far the payload and motors move the plane.
-        lam_variation: Largest ``|k(q) / k1(q) - lam|`` [-]: zero when the loaded arm has a reactionless plane.
-        momentum_row: ``k`` of the loaded arm [kg m^2].
-        h_diagonal: Diagonal of the loaded arm's mass matrix [kg m^2].
-        mass: Total moving mass, payload included [kg].
-    """
-
-    configurations: int
-    cm_offset: float
-    ideal_cm_offset: float
-    off_diagonal: float
-    ideal_off_diagonal: float
-    gravity_torque: float
-    lam: NDArray[np.float64]
-    ideal_lam: NDArray[np.float64]
-    lam_change: float
-    lam_variation: float
-    momentum_row: NDArray[np.float64]
-    h_diagonal: NDArray[np.float64]
-    mass: float
-
-    def summary(self) -> dict[str, object]:
-        """Return the figures as plain numbers and lists (for JSON)."""
-        return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in self.__dict__.items()}
 
 
 def _base_of(base: object, g: float) -> FloatingBase | None:
@@ -532,47 +480,10 @@ def a_robot(value: object, error: ErrorClass, name: str = "robot") -> Robot:
 
     ``name`` is what the message calls the argument (``"robot"``, ``"controller"``).
     """
-    from .model.robot import Robot
+    from ..model.robot import Robot
 
     robot = value.robot if isinstance(value, Arm) else value
     if not isinstance(robot, Robot):
         raise error(f"{name} is a {type(value).__name__}, not a Robot or an Arm; give zrm_pin.Arm.exact() "
                     "(or another Arm), its .robot or zrm_pin.load_robot(...)")
     return robot
-
-
-def tree_coefficients(robot: Robot | Arm, friction: Friction) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Return the Coulomb [N m] and viscous [N m s/rad] coefficients on the robot's velocity vector, each (nv,).
-
-    The nine entries of ``friction`` go to the tree joints in the robot's ``joint_names`` order (j1 .. j9);
-    any other joint of the model (none for the paper's arm) gets none.
-
-    Raises:
-        SimulationError: Not a robot or not a friction model.
-    """
-    robot = a_robot(robot, SimulationError)
-    if not isinstance(friction, Friction):
-        raise SimulationError(f"friction = {shown(friction)} is not a Friction; give zrm_pin.model.hardware.Friction"
-                              "(coulomb=[N m], viscous=[N m s/rad])")
-    coulomb, viscous = np.zeros(robot.model.nv), np.zeros(robot.model.nv)
-    at = robot.joint_indices  # Friction has nine values, the tree nine joints (Robot.joint_names)
-    coulomb[at], viscous[at] = friction.coulomb, friction.viscous
-    return coulomb, viscous
-
-
-def motor_friction(arm: Arm) -> MotorFriction | None:
-    """Return the arm's joint friction as its motors feel it, for the timing's torque limits, or None without friction.
-
-    The nine joints' coefficients (:func:`tree_coefficients`) through the robot's map ``S`` from motor to tree
-    rates (:class:`~zrm_pin.timing.MotorFriction`).
-
-    Raises:
-        PlanningError: ``arm`` is not an Arm.
-    """
-    from .timing import MotorFriction
-
-    an_arm(arm, "motor_friction")
-    if arm.friction is None:
-        return None
-    coulomb, viscous = tree_coefficients(arm, arm.friction)
-    return MotorFriction(arm.robot.S, coulomb, viscous)
