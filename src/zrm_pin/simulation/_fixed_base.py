@@ -35,12 +35,13 @@ def law_of(mode: str, governor: Robot, gains: Gains, cap: NDArray[np.float64] | 
     if mode == "passive":
         return None
     if mode == "reaction-free":
-        return ReactionFree(governor, gains, cap, compensation, eps, budget, retarget)
-    return ComputedTorque(governor, gains, cap, compensation, eps)
+        return ReactionFree._on(governor, gains, cap, compensation, eps, budget, retarget)
+    return ComputedTorque._on(governor, gains, cap, compensation, eps)
 
 
-def offset_start(design: Robot | Arm, robot: Robot, q0: NDArray[np.float64], offset: ArrayLike) -> NDArray[np.float64]:
-    """Return the motor angles [rad] nearest ``q0`` with the tip ``offset`` [m] from the tip at ``q0``.
+def offset_start(arm: Arm | None, q0: NDArray[np.float64], offset: ArrayLike) -> NDArray[np.float64]:
+    """Return the motor angles [rad] nearest ``q0`` with the tip ``offset`` [m] from the tip at ``q0``, on the
+    plant's ``arm`` (None: the plant was given as a robot, which is refused).
 
     Minimum-norm Newton steps ``q += J^+ (x - FK(q))`` from ``q0`` (a start that is generally off ``q0``'s plane:
     an error plain computed torque corrects with reaction).
@@ -53,23 +54,23 @@ def offset_start(design: Robot | Arm, robot: Robot, q0: NDArray[np.float64], off
     if d.size != 2 or any(isinstance(v, (bool, np.bool_, str, bytes)) for v in d):
         raise SimulationError(f"initial_offset = {shown(offset)} is not two numbers; give (dx, dy) [m]")
     dx, dy = (finite(v, "initial_offset", SimulationError, bound=None) for v in d)
-    if not isinstance(design, Arm):
+    if arm is None:
         raise SimulationError("initial_offset needs the arm (its kinematics and joint limits); simulate the Arm, "
                               "not its Robot")
-    target = forward_kinematics(design, q0) + (dx, dy)
+    target = forward_kinematics(arm, q0) + (dx, dy)
     q, miss = np.array(q0, dtype=float), float(np.hypot(dx, dy))
     for _ in range(MAX_NEWTON):
         if not miss > 1e-13 or miss > 10.0:
             break
-        q = q + np.linalg.pinv(jacobian(design, q)) @ (target - forward_kinematics(design, q))
-        miss = float(np.hypot(*(target - forward_kinematics(design, q))))
+        q = q + np.linalg.pinv(jacobian(arm, q)) @ (target - forward_kinematics(arm, q))
+        miss = float(np.hypot(*(target - forward_kinematics(arm, q))))
     where = f"the initial offset ({dx:.4g}, {dy:.4g}) m puts the start tip at ({target[0]:.4g}, {target[1]:.4g}) m"
     if not miss <= 1e-12:
         raise SimulationError(f"{where}, outside the workspace near the reference's start (Newton missed it by "
                               f"{miss:.3g} m); give a smaller offset")
-    if not bool(np.all(design.limits.admits(q))):
+    if not bool(np.all(arm.limits.admits(q))):
         raise SimulationError(f"{where}, where the arm leaves its joint limits "
-                              f"({design.limits.violation(q) or 'a relative angle outside them'}); "
+                              f"({arm.limits.violation(q) or 'a relative angle outside them'}); "
                               "give a smaller offset or another direction")
     return q
 
@@ -105,15 +106,15 @@ def run_loop(robot: Robot, loop: ClosedLoop, law: ComputedTorque | None, refs: S
     return python_loop(robot, loop, *refs, dt, law, substeps, start=start)
 
 
-def observed(design: Robot | Arm, robot: Robot, loop: ClosedLoop, law: ComputedTorque | None, run: LoopRun,
+def observed(arm: Arm | None, robot: Robot, loop: ClosedLoop, law: ComputedTorque | None, run: LoopRun,
              t: NDArray[np.float64], samples: Samples, refs: Samples, reference_end: tuple[Any, float],
              cap: NDArray[np.float64] | None, tol: float, breach: str | None, mode: str,
              smoothing: float | None) -> SimulationResult:
     """Return the result of a fixed-base run: the motors, the tip, the closure gaps, the goal and the verdict.
 
     Args:
-        design: The plant as given, an arm or a robot (the verdict's design).
-        robot: Its robot.
+        arm: The plant's arm (the verdict's design), or None when it was given as a robot.
+        robot: The plant's robot.
         loop: The closed loop that ran.
         law: Its control law (None: a passive run).
         run: The run.
@@ -133,7 +134,7 @@ def observed(design: Robot | Arm, robot: Robot, loop: ClosedLoop, law: ComputedT
     q, qdd = run.thetas[:, m], run.accs[:, m]
     q_goal = reference_samples(reference, np.array([duration]))[0][0]
     qd = run.vs[:, m]
-    verdict = _verdict(design, robot, law, run, q, qd, qdd, samples, cap, tol)
+    verdict = _verdict(arm, robot, law, run, q, qd, qdd, samples, cap, tol)
     q_ref = samples[0]
     return SimulationResult(t, q, qd, qdd, q_ref, run.tau, run.tau_wanted, run.wrench, run.static_wrench,
                             gaps, tip, q_goal=q_goal, goal_point=robot.end_effector(q_goal), reaction=verdict,
@@ -145,7 +146,7 @@ def observed(design: Robot | Arm, robot: Robot, loop: ClosedLoop, law: ComputedT
                             plane_offset=law.plane_offsets(q_ref, q) if isinstance(law, ReactionFree) else None)
 
 
-def _verdict(design: Robot | Arm, robot: Robot, law: ComputedTorque | None, run: LoopRun, q: NDArray, qd: NDArray,
+def _verdict(arm: Arm | None, robot: Robot, law: ComputedTorque | None, run: LoopRun, q: NDArray, qd: NDArray,
              qdd: NDArray, samples: Samples, cap: NDArray[np.float64] | None, tol: float) -> ReactionVerdict:
     """Return the run's reactionless verdict (:func:`zrm_pin.reaction.reaction_verdict`)."""
     q_ref, _, qdd_ref = samples
@@ -155,6 +156,6 @@ def _verdict(design: Robot | Arm, robot: Robot, law: ComputedTorque | None, run:
     if law is not None and law.compensation is not None:  # what the compensation leaves, S^T tau_f + nominal
         Sc = law.compensation.S
         left = felt - law.compensation._torques(qd @ Sc.T) @ Sc
-    return reaction_verdict(design, q, qdd, run.wrench, run.static_wrench, tol, q_ref=q_ref, qdd_ref=qdd_ref,
-                            saturated=saturated, friction_mismatch=float(np.abs(left).max()),
+    return reaction_verdict(robot if arm is None else arm, q, qdd, run.wrench, run.static_wrench, tol, q_ref=q_ref,
+                            qdd_ref=qdd_ref, saturated=saturated, friction_mismatch=float(np.abs(left).max()),
                             joint_friction=float(np.abs(felt).max()))

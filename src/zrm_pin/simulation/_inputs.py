@@ -7,13 +7,13 @@ home of every check); these are about what only a simulation takes. Each raises
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .._checks import ErrorClass, finite, shown, state_rows
-from ..arm import a_robot
+from ..arm import Arm, a_robot
 from ..errors import SimulationError
 from ..model.robot import Robot
 
@@ -21,11 +21,44 @@ from ..model.robot import Robot
 #: most, and the torques it would need grow as 1 / duration^2 (a reference of 1e-9 s asks about 1e18 N m).
 MIN_CONTROL_STEPS = 10
 
+_Built = TypeVar("_Built", bound="OnRobot")
+
 
 def robot_of(value: object, error: ErrorClass = SimulationError, name: str = "robot") -> Robot:
     """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or the robot itself
-    (:func:`zrm_pin._checks.a_robot` with the simulation's error)."""
+    (:func:`zrm_pin.arm.a_robot` with the simulation's error).
+
+    A public entry of the simulation unwraps what it is given once, here or in :func:`plant_of`, and hands the
+    robot down: the classes' ``_on`` constructors take it as it is.
+    """
     return a_robot(value, error, name)
+
+
+def plant_of(value: object, name: str = "robot") -> tuple[Robot, Arm | None]:
+    """Return the robot of an :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot` (:func:`robot_of`)
+    and the arm itself, or None when ``value`` is a robot: the arm goes only to what only it knows (its joint
+    limits, friction, kinematics, base and design)."""
+    return robot_of(value, name=name), value if isinstance(value, Arm) else None
+
+
+class OnRobot:
+    """A class of the simulation built on a robot, with two doors.
+
+    ``Cls(robot, ...)`` takes a :class:`~zrm_pin.model.robot.Robot` or an :class:`~zrm_pin.arm.Arm` (its robot,
+    :func:`robot_of`); ``Cls._on(robot, ...)`` takes the robot itself, for the simulation's own callers, which
+    hand down the robot they unwrapped once. Both build the object in the class's ``_build(robot, ...)``.
+    """
+
+    def _build(self, robot: Robot, *args: Any) -> None:
+        """Build the object on ``robot`` with the class's other arguments (each class has its own)."""
+        raise NotImplementedError
+
+    @classmethod
+    def _on(cls: type[_Built], robot: Robot, *args: Any) -> _Built:
+        """Return ``cls(robot, *args)`` on the robot as it is, without the unwrap of an arm."""
+        new = cls.__new__(cls)
+        new._build(robot, *args)
+        return new
 
 
 def reference_duration(reference: object, dt: float | None = None) -> float:

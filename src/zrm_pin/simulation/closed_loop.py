@@ -31,7 +31,7 @@ from .._checks import count, finite, positive, shown, state_rows, vector
 from .._integrate import rk4_motion_step
 from ..errors import SimulationError
 from ..model.robot import PROXIMAL
-from ._inputs import robot_of
+from ._inputs import OnRobot, robot_of
 from .control import ComputedTorque
 from .friction import SMOOTHING, TreeFriction, friction_of
 
@@ -52,7 +52,7 @@ __all__ = ["BAUMGARTE", "ClosedLoop", "LoopRun", "closed_loop_acceleration", "co
 BAUMGARTE: tuple[float, float] = (2500.0, 100.0)
 
 
-class ClosedLoop:
+class ClosedLoop(OnRobot):
     """Forward dynamics of the constrained tree, with the motor torques on j1..j3 and the joints' friction.
 
     Args:
@@ -77,10 +77,14 @@ class ClosedLoop:
 
     def __init__(self, robot: Robot | Arm, baumgarte: tuple[float, float] = BAUMGARTE,
                  friction: Friction | None = None, smoothing: float = SMOOTHING) -> None:
-        robot = robot_of(robot)
+        self._build(robot_of(robot), baumgarte, friction, smoothing)
+
+    def _build(self, robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE, friction: Friction | None = None,
+               smoothing: float = SMOOTHING) -> None:
+        """Build the loop on ``robot`` (the class's arguments)."""
         self.baumgarte = _baumgarte(baumgarte)
         plant = friction_of(friction, "friction")
-        self.friction = None if plant is None else TreeFriction(robot, plant, smoothing)
+        self.friction = None if plant is None else TreeFriction._on(robot, plant, smoothing)
         self.model, self.data = robot.model, robot.model.createData()
         self.cms, self.cds = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
         for cm in robot.constraint_models:

@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from .._checks import finite, per_motor, shown, vector
 from ..errors import SimulationError
-from ._inputs import robot_of
+from ._inputs import OnRobot, robot_of
 from .friction import SMOOTHING, TreeFriction, friction_of
 
 if TYPE_CHECKING:
@@ -94,7 +94,7 @@ def _state(*values: object) -> tuple[NDArray[np.float64], ...]:
     return tuple(vector(v, name, unit, SimulationError) for v, (name, unit) in zip(values, _STATE, strict=True))
 
 
-class ComputedTorque:
+class ComputedTorque(OnRobot):
     """The computed-torque law on a robot (the controller's model), with an optional torque cap.
 
     Args:
@@ -118,7 +118,11 @@ class ComputedTorque:
 
     def __init__(self, robot: Robot | Arm, gains: Gains, cap: NDArray[np.float64] | None = None,
                  compensation: Friction | None = None, smoothing: float = SMOOTHING) -> None:
-        robot = robot_of(robot)
+        self._build(robot_of(robot), gains, cap, compensation, smoothing)
+
+    def _build(self, robot: Robot, gains: Gains, cap: NDArray[np.float64] | None = None,
+               compensation: Friction | None = None, smoothing: float = SMOOTHING) -> None:
+        """Build the law on ``robot`` (the class's arguments)."""
         if not isinstance(gains, Gains):
             raise SimulationError(f"gains {shown(gains)} is not a Gains; give zrm_pin.simulation.Gains(Kp=..., Kd=...)")
         self.gains = gains
@@ -127,7 +131,7 @@ class ComputedTorque:
         self.S, self.model = robot.S, robot.model
         self.data = robot.model.createData()
         nominal = friction_of(compensation, "compensation")
-        self.compensation = None if nominal is None else TreeFriction(robot, nominal, smoothing)
+        self.compensation = None if nominal is None else TreeFriction._on(robot, nominal, smoothing)
 
     def wanted(self, q_ref: NDArray[np.float64], qd_ref: NDArray[np.float64], qdd_ref: NDArray[np.float64],
                q: NDArray[np.float64], qd: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -138,7 +138,7 @@ class _FixedLaw:
 
     def __init__(self, floating: FloatingRobot, gains: Gains, cap: NDArray[np.float64] | None) -> None:
         self.floating = floating
-        self.law = ComputedTorque(floating.robot, gains, cap)
+        self.law = ComputedTorque._on(floating.robot, gains, cap)
         self.cap = self.law.cap
 
     def __call__(self, q_ref: NDArray[np.float64], qd_ref: NDArray[np.float64], qdd_ref: NDArray[np.float64],

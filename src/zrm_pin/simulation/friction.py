@@ -44,7 +44,7 @@ from .._checks import positive, shown, state_rows, vector
 from ..arm import tree_coefficients
 from ..errors import SimulationError
 from ..model.hardware import Friction
-from ._inputs import robot_of
+from ._inputs import OnRobot, robot_of
 
 if TYPE_CHECKING:
     from ..arm import Arm
@@ -75,7 +75,7 @@ def friction_of(value: object, name: str) -> Friction | None:
     return None if value.is_zero else value
 
 
-class TreeFriction:
+class TreeFriction(OnRobot):
     """A friction model placed on a robot's tree: ``tau_f(v) = -(c tanh(v / eps) + v_c v)`` per joint.
 
     Args:
@@ -93,7 +93,10 @@ class TreeFriction:
     """
 
     def __init__(self, robot: Robot | Arm, friction: Friction, smoothing: float = SMOOTHING) -> None:
-        robot = robot_of(robot)
+        self._build(robot_of(robot), friction, smoothing)
+
+    def _build(self, robot: Robot, friction: Friction, smoothing: float = SMOOTHING) -> None:
+        """Place ``friction`` on ``robot``'s tree (the class's arguments)."""
         self.coulomb, self.viscous = tree_coefficients(robot, friction)
         self.smoothing = positive(smoothing, "friction_smoothing", "rad/s", SimulationError)
         self.friction = friction

@@ -241,7 +241,7 @@ def friction_study(arm: Arm | None = None, friction: Friction | None = None, *, 
                                    float(v.run_off_plane or 0.0), v.friction_mismatch, res)
     run = cases["uncompensated"].result
     eps = run.friction_smoothing if run.friction_smoothing is not None else SMOOTHING
-    law = TreeFriction(arm.robot, friction, eps)
+    law = TreeFriction._on(arm.robot, friction, eps)
     f_base = _base_friction(law, run.qd)
     _, qd_ref, _ = ref.sample(np.minimum(run.t, ref.duration))
     qd_ref[run.t > ref.duration] = 0.0

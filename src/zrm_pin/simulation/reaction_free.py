@@ -59,6 +59,7 @@ from .._checks import finite
 from ..errors import SimulationError
 from ..planning.ik import MAX_NEWTON, newton_on_plane
 from ..planning.kinematics import augmented_jacobian, forward_kinematics, jacobian
+from ._inputs import robot_of
 from .control import ComputedTorque, Gains, _state
 from .friction import SMOOTHING
 
@@ -89,7 +90,13 @@ class ReactionFree(ComputedTorque):
     def __init__(self, robot: Robot | Arm, gains: Gains, cap: NDArray[np.float64] | None = None,
                  compensation: Friction | None = None, smoothing: float = SMOOTHING, budget: float = 0.0,
                  retarget: Arm | None = None) -> None:
-        super().__init__(robot, gains, cap, compensation, smoothing)
+        self._build(robot_of(robot), gains, cap, compensation, smoothing, budget, retarget)
+
+    def _build(self, robot: Robot, gains: Gains, cap: NDArray[np.float64] | None = None,
+               compensation: Friction | None = None, smoothing: float = SMOOTHING, budget: float = 0.0,
+               retarget: Arm | None = None) -> None:
+        """Build the law on ``robot`` (the class's arguments)."""
+        super()._build(robot, gains, cap, compensation, smoothing)
         self.retarget = retarget
         beta = finite(budget, "reaction budget", SimulationError, bound=None)
         if not 0.0 <= beta <= 1.0:

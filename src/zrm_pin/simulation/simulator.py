@@ -12,18 +12,27 @@ None (simulate the arm to see it).
 
 A reference shorter than :data:`MIN_CONTROL_STEPS` control periods is refused (the loop would sample it a few times
 and ask for torques that grow as 1/duration^2). Before it runs, :func:`simulate` checks the reference against the
-limits, densely: given an arm, its
+limits, densely (at every control instant and at :data:`~zrm_pin.timing.DENSE_CHECK_SAMPLES` instants over its
+duration; a passive run, ``control=False``, follows no reference: only its start): given an arm, its
 joint limits (:meth:`~zrm_pin.limits.Limits.admits`: the alpha limits and every parallelogram the
 margin from flat); given a robot, which carries no joint limits, the loop-closure singularities alone
 (:data:`SINGULARITIES`). A reference that leaves them is refused, or with ``on_limits="warn"`` simulated
 with a :class:`LimitsWarning` (its line also in :attr:`SimulationResult.warnings`).
 
-The plant and the controller. The arm (or robot) given first is the plant, whose dynamics are integrated;
-the computed-torque law uses the ``controller``'s model (default: the plant's), so a motion planned and
-controlled on a nominal arm can be run on a perturbed one. The plant's joints can carry friction
-(``friction``, default the arm's own ``arm.friction`` if it has one) and the controller can compensate a
-nominal friction model set apart from the true one (``compensation``, default none); both use the smooth
-sign of :mod:`~zrm_pin.simulation.friction`.
+The plant and the controller. The arm (or robot) given first is the plant, whose dynamics are integrated (with its
+gravity); the computed-torque law uses the ``controller``'s model (default: the plant's), whose three motor
+angles are the plant's, so a motion planned and controlled on a nominal arm can be run on a perturbed one. The
+plant's joints can carry friction (``friction``, default the arm's own ``arm.friction`` if it has one; an all-zero
+``Friction()`` runs an arm with friction frictionless) and the controller can compensate a nominal friction model
+set apart from the true one (``compensation``, default none; ``compensation=friction`` compensates exactly); both
+use the smooth sign of :mod:`~zrm_pin.simulation.friction`, ``tanh(qd / eps)``. Its ``friction_smoothing`` ``eps``
+defaults to :data:`~zrm_pin.simulation.friction.SMOOTHING` (1e-3 rad/s), raised to what the step allows if the
+Coulomb friction makes it too stiff (:func:`~zrm_pin.simulation.friction.stable_smoothing`; the run says which,
+:attr:`SimulationResult.friction_smoothing`); a value given is refused if the step cannot take it.
+
+The loops. The compiled loop runs computed torque from the reference's start, one RK4 step per control period;
+the reaction-free law, an initial offset and sub-steps run in the Python loop (``backend="auto"`` picks it;
+``backend="compiled"`` is refused for them).
 
 Accuracy: at the default ``dt = 1 ms`` the RK4 step's local error is O(dt^5); ``zrm bench`` reports
 the largest motor-angle difference from the same loop on 8 sub-steps per period (``error_rad``), and
@@ -60,7 +69,7 @@ from ..model.robot import Robot
 from ..reaction import DEFAULT_TOLERANCE, check_tolerance, reaction_verdict
 from ..timing import DENSE_CHECK_SAMPLES
 from ._fixed_base import Samples, law_of, observed, offset_start, run_loop
-from ._inputs import MIN_CONTROL_STEPS, reference_duration, reference_samples, robot_of
+from ._inputs import MIN_CONTROL_STEPS, plant_of, reference_duration, reference_samples
 from .closed_loop import BAUMGARTE, ClosedLoop
 from .control import ComputedTorque, Gains
 from .floating import FLOATING_CONTROLS, FloatingLoop, base_wrenches, floating_law, floating_loop
@@ -113,110 +122,81 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
              compensation: Friction | None = None, friction_smoothing: float | None = None,
              initial_offset: ArrayLike | None = None, reaction_budget: float = 0.0,
              floating_control: str = "floating") -> SimulationResult:
-    """Simulate the closed-loop mechanism tracking a reference under computed torque.
+    """Simulate the closed-loop mechanism tracking a reference under computed torque (see the module notes).
 
     Args:
-        robot: The plant: the robot, or an arm (its robot; its parameters give the verdict the design's
-            Eq. (10) residual, its joint limits check the reference, its ``friction`` is the default
-            ``friction``); its gravity is used.
+        robot: The plant, whose dynamics (and gravity) are integrated: an arm (its robot; its joint limits check
+            the reference, its parameters give the verdict the design's Eq. (10) residual, its ``friction`` is
+            the default ``friction``, its ``base`` chooses the floating loop) or a robot.
         reference: The timed trajectory to track (e.g. a :class:`~zrm_pin.timing.Trajectory`), at least
             :data:`MIN_CONTROL_STEPS` control periods long; the arm starts on it, in the state ``sample(0)``.
         dt: Control period and integration step [s], in [:data:`MIN_DT`, :data:`MAX_DT`].
         gains: Computed-torque gains (default :class:`~zrm_pin.simulation.control.Gains`).
         tau_max: Optional motor torque caps [N m], three or one for all; torques beyond are clipped and reported.
-        t_end: Simulated time [s], at least ``dt`` (default: the reference's duration; after it the reference
-            holds its end).
+        t_end: Simulated time [s], at least ``dt`` (default: the reference's duration).
         baumgarte: Closure stabilisation gains (Kp [1/s^2], Kd [1/s]), each >= 0.
-        control: The law: ``True`` or ``"computed-torque"`` (the default), ``"reaction-free"`` (computed
-            torque with its acceleration projected onto zero base-momentum rate,
-            :class:`~zrm_pin.simulation.reaction_free.ReactionFree`; Python loop only), or ``False``: the motors
-            apply zero torque (a free, passive run, for energy checks).
-        backend: Who runs the control loop: ``"compiled"`` (``zrm_pin.simulation._simloop``, C++),
-            ``"python"`` (the same computation in Python, slower), or ``"auto"``: compiled when it is
-            built, the tree's joints are all revolute about z (the URDF reader's planar joints) and
-            ``substeps`` is 1, else Python.
-        substeps: RK4 steps per control period, the torque held over the period (Python loop only;
-            1 is the simulation proper, more gives a finer solution of the same closed loop, the
-            accuracy reference of ``zrm bench``).
+        control: The law: ``True`` or ``"computed-torque"`` (the default), ``"reaction-free"``
+            (:class:`~zrm_pin.simulation.reaction_free.ReactionFree`) or ``False``: zero motor torque (a
+            passive run, for energy checks).
+        backend: Who runs the control loop: ``"compiled"`` (``zrm_pin.simulation._simloop``, C++), ``"python"``
+            (the same computation, slower) or ``"auto"``: compiled when it is built, the tree's joints are all
+            revolute about z and ``substeps`` is 1, else Python.
+        substeps: RK4 steps per control period, the torque held over the period (Python loop only; more than 1
+            is the accuracy reference of ``zrm bench``).
         tolerance: Largest peak base moment [N m] the verdict (:attr:`SimulationResult.reaction`) calls
             reactionless.
-        controller: The robot or arm whose model the computed-torque law uses (default: the plant itself);
-            its three motor angles are the plant's.
-        friction: The plant's joint friction (:class:`~zrm_pin.model.hardware.Friction`), at all nine tree
-            joints; default: the arm's ``friction`` when ``robot`` is an arm that has one, else none. An
-            all-zero ``Friction()`` runs an arm with friction frictionless.
-        compensation: The nominal friction model the controller compensates, on the controller's tree
-            (default None: no compensation; ``compensation=friction`` compensates exactly).
-        friction_smoothing: ``eps`` [rad/s] of the smooth sign ``tanh(qd / eps)`` of Coulomb friction, in the
-            plant and in the compensation; default: :data:`~zrm_pin.simulation.friction.SMOOTHING` (1e-3 rad/s),
-            raised to what the step allows if the Coulomb friction makes it too stiff
-            (:func:`~zrm_pin.simulation.friction.stable_smoothing`; the run says which,
-            :attr:`SimulationResult.friction_smoothing`). A value given is refused if the step cannot take it.
-        on_limits: A reference that leaves the limits is refused (``"raise"``, the default) or simulated
-            with a :class:`LimitsWarning` and the same line in :attr:`SimulationResult.warnings` (``"warn"``).
-            It is checked at every control instant and at :data:`~zrm_pin.timing.DENSE_CHECK_SAMPLES`
-            instants over its duration: given an arm, against its joint limits; given a robot, against
-            :data:`SINGULARITIES`. A passive run (``control=False``) follows no reference: only its start
-            is checked.
-        initial_offset: ``(dx, dy)`` [m]: the run starts with the tip that far from the reference's start, in
-            the configuration minimum-norm Newton steps reach from the reference's start configuration
-            (generally off its plane), at the reference's start rates; the plant must be an arm; Python loop
-            only. Default: on the reference.
+        on_limits: A reference that leaves the limits (see the module notes) is refused (``"raise"``) or
+            simulated with a :class:`LimitsWarning`, its line also in :attr:`SimulationResult.warnings` (``"warn"``).
+        controller: The robot or arm whose model the law uses (default: the plant itself).
+        friction: The plant's joint friction (:class:`~zrm_pin.model.hardware.Friction`) at the nine tree joints.
+        compensation: The nominal friction the controller compensates (default None: none).
+        friction_smoothing: ``eps`` [rad/s] of the smooth sign ``tanh(qd / eps)`` of Coulomb friction (default
+            and limits: the module notes).
+        initial_offset: ``(dx, dy)`` [m]: the run starts with the tip that far from the reference's start, in the
+            configuration minimum-norm Newton steps reach from its start (generally off its plane), at its
+            start rates; the plant must be an arm. Default: on the reference.
         reaction_budget: With ``control="reaction-free"``, the fraction in [0, 1] of the removed moment let
             through (0, the default: none).
-        floating_control: On a floating base (an arm with ``arm.base``), the law: ``"floating"`` (computed torque
-            on the floating model's reduced dynamics at the control rate, held; the default), ``"continuous"``
-            (the same law at every integration stage: exact tracking of the reference) or ``"fixed"`` (the
-            fixed-base law from the encoders alone); see :mod:`~zrm_pin.simulation.floating`. On a fixed base only
-            the default is taken (the others are refused: there is no base motion to control).
+        floating_control: On a floating base, the law: ``"floating"`` (the default), ``"continuous"`` or
+            ``"fixed"`` (:mod:`~zrm_pin.simulation.floating`); on a fixed base only the default is taken.
 
     Raises:
-        SimulationError: Not a robot or an arm; a reference that is not a timed trajectory or whose samples
-            are not finite (N, 3) arrays, or one shorter than :data:`MIN_CONTROL_STEPS` control periods; an
-            unknown ``control`` law; ``floating_control`` other than ``"floating"`` on a fixed base;
-            with ``on_limits="raise"``, a reference
-            that leaves the limits;
-            bad step, time, gains, caps, Baumgarte gains, sub-steps, tolerance or ``control``; a controller
-            that is not a robot or an arm; a friction or compensation that is not a
-            :class:`~zrm_pin.model.hardware.Friction`, a bad smoothing, or friction too stiff for ``dt``
-            (:func:`~zrm_pin.simulation.friction.stable_smoothing`); a diverging run or a singular configuration;
-            or the compiled loop asked for but not built or not able to run it.
-        ChoiceError: Unknown ``backend`` or ``on_limits``.
-
-    The reaction-free law and an initial offset run in the Python loop (``backend="auto"`` picks it;
-    ``backend="compiled"`` is refused for them).
+        SimulationError: A bad argument (the line names it and the fix), a reference that leaves the limits
+            (``on_limits="raise"``), what only one loop or one base takes asked of the other (the module notes),
+            friction too stiff for ``dt``, a diverging run or a singular configuration, or the compiled loop
+            asked for but not built.
+        ChoiceError: Unknown ``backend``, ``on_limits`` or ``floating_control``.
     """
-    design = robot if isinstance(robot, Arm) else robot_of(robot)
+    plant, arm = plant_of(robot)  # the one unwrap: the robot goes down, the arm to what only it knows
     if floating_control not in FLOATING_CONTROLS:
         raise ChoiceError("floating_control", floating_control, FLOATING_CONTROLS)
-    if isinstance(design, Arm) and design.base is not None:
+    if arm is not None and arm.base is not None:
         _refuse_on_floating_base(controller, compensation, initial_offset, reaction_budget, substeps, backend, control)
-        return _simulate_floating(design, reference, dt, gains, tau_max, t_end, baumgarte, control, tolerance,
+        return _simulate_floating(arm, reference, dt, gains, tau_max, t_end, baumgarte, control, tolerance,
                                   on_limits, friction, friction_smoothing, floating_control)
-    plant, governor, friction, compensation = _fixed_plant(design, robot, floating_control, controller, friction,
-                                                           compensation, backend)
+    governor, retarget, friction, compensation = _fixed_plant(plant, arm, floating_control, controller, friction,
+                                                              compensation, backend)
     duration, dt, T, substeps, cap, tol, gains = _run_inputs(reference, dt, t_end, substeps, on_limits, tau_max,
                                                              tolerance, gains)
     mode = _control_mode(control)
-    make_law = _law_maker(mode, design, controller, governor, gains, cap, compensation, reaction_budget)
+    make_law = _law_maker(mode, retarget, governor, gains, cap, compensation, reaction_budget)
     eps = SMOOTHING if friction_smoothing is None else positive(friction_smoothing, "friction_smoothing", "rad/s",
                                                                   SimulationError)
-    make_loop = partial(ClosedLoop, plant, baumgarte, friction)
+    make_loop = partial(ClosedLoop._on, plant, baumgarte, friction)
     loop, law = make_loop(eps), make_law(eps)  # the loop checks the Baumgarte gains
     t, samples = _control_samples(reference, T, dt, duration)
-    breach = _limits_breach(design, reference, duration, samples[0], t, passive=mode == "passive")
-    _keep_limits(design, breach, on_limits)
+    breach = _limits_breach(arm, reference, duration, samples[0], t, passive=mode == "passive")
+    _keep_limits(arm, breach, on_limits)
     nominal = None if law is None else law.compensation
     stable = stable_smoothing(plant, samples[0][0], dt / substeps, loop.friction, nominal,
                               given=friction_smoothing is not None)
     if stable != eps:  # Coulomb friction too stiff for the step at 1e-3 rad/s: smoothed as much as it needs
         eps, loop, law = stable, make_loop(stable), make_law(stable)
-    start = None if initial_offset is None else (offset_start(design, plant, samples[0][0], initial_offset),
-                                                  samples[1][0])
+    start = None if initial_offset is None else (offset_start(arm, samples[0][0], initial_offset), samples[1][0])
     refs = (np.ascontiguousarray(samples[0]), np.ascontiguousarray(samples[1]), np.ascontiguousarray(samples[2]))
     run = run_loop(plant, loop, law, refs, dt, substeps, backend, mode, start)
     _check_finite(run.accs, len(t), dt)
-    return observed(design, plant, loop, law, run, t, samples, refs, (reference, duration), cap, tol, breach, mode,
+    return observed(arm, plant, loop, law, run, t, samples, refs, (reference, duration), cap, tol, breach, mode,
                     None if loop.friction is None and nominal is None else eps)
 
 
@@ -235,33 +215,34 @@ def _refuse_on_floating_base(controller: Robot | Arm | None, compensation: Frict
                               "computed torque or a passive run, in Python); drop it or simulate the fixed base")
 
 
-def _fixed_plant(design: Robot | Arm, robot: Robot | Arm, floating_control: str, controller: Robot | Arm | None,
+def _fixed_plant(plant: Robot, arm: Arm | None, floating_control: str, controller: Robot | Arm | None,
                  friction: Friction | None, compensation: Friction | None, backend: str
-                 ) -> tuple[Robot, Robot, Friction | None, Friction | None]:
-    """Check a fixed-base run's plant and controller; return the plant's robot, the controller's, their frictions."""
+                 ) -> tuple[Robot, Arm | None, Friction | None, Friction | None]:
+    """Check a fixed-base run's controller and frictions, for the plant's robot and its arm (None: given a robot).
+
+    Returns:
+        The controller's robot, the arm that carries the reaction-free law's reference onto the run's plane (the
+        controller's, or without one the plant's; None for a robot), the plant's friction and the compensation.
+    """
     if floating_control != "floating":
         raise SimulationError(f"floating_control = '{floating_control}' chooses the law on a floating base, and this "
                               "plant's base is fixed; leave it out, or put the arm on a base (arm.with_base)")
-    plant = robot_of(robot)
-    governor = plant if controller is None else robot_of(controller, name="controller")
-    if friction is None and isinstance(design, Arm):
-        friction = design.friction
+    governor, retarget = (plant, arm) if controller is None else plant_of(controller, name="controller")
+    if friction is None and arm is not None:
+        friction = arm.friction
     friction = friction_of(friction, "friction")
     compensation = friction_of(compensation, "compensation")
     if backend not in BACKENDS:
         raise ChoiceError("backend", backend, BACKENDS)
-    return plant, governor, friction, compensation
+    return governor, retarget, friction, compensation
 
 
-def _law_maker(mode: str, design: Robot | Arm, controller: Robot | Arm | None, governor: Robot, gains: Gains,
-               cap: NDArray[np.float64] | None, compensation: Friction | None,
-               reaction_budget: float) -> Callable[[float], ComputedTorque | None]:
+def _law_maker(mode: str, retarget: Arm | None, governor: Robot, gains: Gains, cap: NDArray[np.float64] | None,
+               compensation: Friction | None, reaction_budget: float) -> Callable[[float], ComputedTorque | None]:
     """Check the reaction budget; return the run's law for a smoothing ``eps`` [rad/s].
 
     The law is :func:`~zrm_pin.simulation._fixed_base.law_of`'s (None for a passive run).
     """
-    retarget = controller if isinstance(controller, Arm) else design if controller is None and isinstance(
-        design, Arm) else None
     budget = finite(reaction_budget, "reaction_budget", SimulationError, bound=None)
     if budget != 0.0 and mode != "reaction-free":
         raise SimulationError(f"reaction_budget = {budget:g} is for control='reaction-free' only; drop it or "
@@ -282,10 +263,10 @@ def _control_samples(reference: Reference, T: float, dt: float, duration: float
     return t, (q_ref, qd_ref, qdd_ref)
 
 
-def _keep_limits(design: Robot | Arm, breach: str | None, on_limits: str) -> None:
+def _keep_limits(arm: Arm | None, breach: str | None, on_limits: str) -> None:
     """Refuse a reference that leaves the limits (its line ``breach``), or warn of it with ``on_limits="warn"``."""
     if breach is not None and on_limits == "raise":
-        fix = ("plan the motion inside them (zrm_pin.plan), widen them (arm.with_limits)" if isinstance(design, Arm)
+        fix = ("plan the motion inside them (zrm_pin.plan), widen them (arm.with_limits)" if arm is not None
                else "keep every parallelogram clear of flat")
         raise SimulationError(f"{breach}; {fix} or pass on_limits='warn'")
     if breach is not None:
@@ -304,7 +285,7 @@ def _simulate_floating(arm: Arm, reference: Reference, dt: float, gains: Gains |
     plant = friction_of(arm.friction if friction is None else friction, "friction")
     eps = SMOOTHING if friction_smoothing is None else positive(friction_smoothing, "friction_smoothing", "rad/s",
                                                                   SimulationError)
-    loop = ClosedLoop(robot, baumgarte)  # checks the Baumgarte gains (the fixed loop is not run)
+    loop = ClosedLoop._on(robot, baumgarte)  # checks the Baumgarte gains (the fixed loop is not run)
     n = int(round(T / dt))
     t = np.asarray(np.arange(n + 1) * dt, dtype=np.float64)
     q_ref, qd_ref, qdd_ref = reference_samples(reference, np.minimum(t, duration))
@@ -315,9 +296,9 @@ def _simulate_floating(arm: Arm, reference: Reference, dt: float, gains: Gains |
     if breach is not None:
         warnings.warn(breach, LimitsWarning, stacklevel=3)
     if plant is not None:
-        eps = stable_smoothing(robot, q_ref[0], dt, TreeFriction(robot, plant, eps), None,
+        eps = stable_smoothing(robot, q_ref[0], dt, TreeFriction._on(robot, plant, eps), None,
                                given=friction_smoothing is not None)
-    tree_friction = None if plant is None else TreeFriction(robot, plant, eps)
+    tree_friction = None if plant is None else TreeFriction._on(robot, plant, eps)
     hold = t > duration
     qd_ref[hold] = 0.0
     qdd_ref[hold] = 0.0
@@ -413,12 +394,13 @@ def _control_mode(control: object) -> str:
                                      "computed torque; False: a passive run") else "passive"
 
 
-def _limits_breach(design: Robot | Arm, reference: Reference, duration: float, q_ref: NDArray[np.float64],
+def _limits_breach(arm: Arm | None, reference: Reference, duration: float, q_ref: NDArray[np.float64],
                    t: NDArray[np.float64], passive: bool) -> str | None:
     """Return one line saying where a reference leaves the limits (see :func:`simulate`), or None if it keeps them.
 
     Args:
-        design: An arm (checked against its joint limits) or a robot (against :data:`SINGULARITIES`).
+        arm: The plant's arm (checked against its joint limits), or None for a robot (against
+            :data:`SINGULARITIES`).
         reference: The reference; unless ``passive``, also sampled at :data:`~zrm_pin.timing.DENSE_CHECK_SAMPLES`
             instants over its ``duration`` [s].
         duration: Its duration [s].
@@ -426,8 +408,8 @@ def _limits_breach(design: Robot | Arm, reference: Reference, duration: float, q
         t: The control instants [s], (N,).
         passive: Check the start ``q_ref[0]`` only (a passive run follows no reference after it).
     """
-    if isinstance(design, Arm):
-        limits, what = design.limits, f"the arm's joint limits ({design.limits.describe()})"
+    if arm is not None:
+        limits, what = arm.limits, f"the arm's joint limits ({arm.limits.describe()})"
     else:
         limits = SINGULARITIES
         what = (f"the loop-closure singularity margin ({SINGULARITIES.margin:g} rad from a flat parallelogram; "
