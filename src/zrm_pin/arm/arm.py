@@ -475,15 +475,19 @@ def an_arm(value: object, caller: str) -> Arm:
     return value
 
 
-def a_robot(value: object, error: ErrorClass, name: str = "robot") -> Robot:
+def a_robot(value: object, error: ErrorClass, name: str = "robot", *, arm: bool = True) -> Robot:
     """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or ``value`` if it is a robot.
 
-    ``name`` is what the message calls the argument (``"robot"``, ``"controller"``).
+    ``name`` is what the message calls the argument (``"robot"``, ``"controller"``); ``arm=False`` refuses an
+    arm too (for a callee that takes the robot its caller unwrapped).
     """
     from ..model.robot import Robot
 
-    robot = value.robot if isinstance(value, Arm) else value
+    robot = value.robot if arm and isinstance(value, Arm) else value
     if not isinstance(robot, Robot):
+        if not arm:
+            raise error(f"{name} is a {type(value).__name__}, not a Robot; give an arm's .robot or "
+                        "zrm_pin.load_robot(...)")
         raise error(f"{name} is a {type(value).__name__}, not a Robot or an Arm; give zrm_pin.Arm.exact() "
                     "(or another Arm), its .robot or zrm_pin.load_robot(...)")
     return robot

@@ -27,9 +27,13 @@ Modules, in the order a run goes through them:
   :func:`simulate` runs it for an arm with ``arm.base``), and :func:`fixed_base_attitude`, the attitude a
   fixed-base run's moment predicts (the cross-check).
 
-Every function takes a :class:`~zrm_pin.model.robot.Robot` or an :class:`~zrm_pin.arm.Arm` (its robot;
+The entries take a :class:`~zrm_pin.model.robot.Robot` or an :class:`~zrm_pin.arm.Arm` (its robot;
 :func:`simulate` also checks the reference against the arm's joint limits and gives the verdict the
-design's Eq. (10) residual). Every public function checks what it is given and raises
+design's Eq. (10) residual), unwrap it once and hand the robot down: the loops
+(:func:`~zrm_pin.simulation.closed_loop.python_loop`, :func:`~zrm_pin.simulation.closed_loop.compiled_run`),
+:func:`observe` and :func:`~zrm_pin.simulation.friction.stable_smoothing` take the robot itself, and the
+classes built on it (:class:`ClosedLoop`, :class:`ComputedTorque`, :class:`ReactionFree`, :class:`TreeFriction`)
+take either at their door and the robot at their ``_on``. Every public function checks what it is given and raises
 :class:`~zrm_pin.errors.SimulationError` (or :class:`~zrm_pin.errors.TimingError` for timings) naming
 the argument and the fix; the private ``_inputs`` holds the checks only a simulation needs. Units: SI
 (rad, rad/s, rad/s^2, N m, m, s).

@@ -34,6 +34,13 @@ def robot_of(value: object, error: ErrorClass = SimulationError, name: str = "ro
     return a_robot(value, error, name)
 
 
+def given_robot(value: object, name: str = "robot") -> Robot:
+    """Return ``value`` if it is a :class:`~zrm_pin.model.robot.Robot` (an arm refused: :func:`zrm_pin.arm.a_robot`
+    with ``arm=False``), for the loops, the observation and the smoothing, which take the robot a public entry
+    unwrapped."""
+    return a_robot(value, SimulationError, name, arm=False)
+
+
 def plant_of(value: object, name: str = "robot") -> tuple[Robot, Arm | None]:
     """Return the robot of an :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot` (:func:`robot_of`)
     and the arm itself, or None when ``value`` is a robot: the arm goes only to what only it knows (its joint

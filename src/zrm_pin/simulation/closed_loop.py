@@ -31,7 +31,7 @@ from .._checks import count, finite, positive, shown, state_rows, vector
 from .._integrate import rk4_motion_step
 from ..errors import SimulationError
 from ..model.robot import PROXIMAL
-from ._inputs import OnRobot, robot_of
+from ._inputs import OnRobot, given_robot, robot_of
 from .control import ComputedTorque
 from .friction import SMOOTHING, TreeFriction, friction_of
 
@@ -140,7 +140,7 @@ def closed_loop_acceleration(robot: Robot | Arm, q: NDArray, qd: NDArray, tau: N
     robot = robot_of(robot)
     q, qd, tau = (vector(x, name, unit, SimulationError)
                   for x, name, unit in ((q, "q", "rad"), (qd, "qd", "rad/s"), (tau, "tau", "N m")))
-    loop = ClosedLoop(robot, (0.0, 0.0))
+    loop = ClosedLoop._on(robot, (0.0, 0.0))
     return loop.acceleration(robot.tree_q(q), robot.tree_q(qd), tau)[loop.motor]
 
 
@@ -250,11 +250,11 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
     return LoopRun(thetas, vs, accs, taus[:rows], wanted_all[:rows], wrench, static, frictions[:rows])
 
 
-def _loop_inputs(robot: Robot | Arm, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray,
+def _loop_inputs(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray,
                  dt: float, law: ComputedTorque | None) -> tuple[Robot, NDArray, NDArray, NDArray]:
     """Check a control loop's arguments: the robot and its :class:`ClosedLoop`, three finite (N, 3) references
     of one N, a positive ``dt`` [s] and a :class:`~zrm_pin.simulation.control.ComputedTorque` or None."""
-    robot = robot_of(robot)
+    robot = given_robot(robot)
     if not isinstance(loop, ClosedLoop) or loop.model is not robot.model:
         raise SimulationError(f"loop is a {type(loop).__name__}, not the robot's ClosedLoop; give "
                               "ClosedLoop(robot, baumgarte) of the same robot")
@@ -288,7 +288,11 @@ def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> A
     Raises:
         SimulationError: Not a robot, bad Baumgarte gains, or the compiled loop is not built.
     """
-    robot = robot_of(robot)
+    return _native(robot_of(robot), baumgarte)
+
+
+def _native(robot: Robot, baumgarte: tuple[float, float]) -> Any:
+    """:func:`compiled_loop` on the robot itself (the compiled run's, which holds it)."""
     baumgarte = _baumgarte(baumgarte)
     if _simloop is None:
         raise SimulationError("the compiled loop zrm_pin.simulation._simloop is not built: reinstall with a C++17 "
@@ -319,12 +323,12 @@ def compiled_run(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray
         SimulationError: Bad arguments (as :func:`python_loop`), or the compiled loop is not built.
     """
     robot, q_ref, qd_ref, qdd_ref = _loop_inputs(robot, loop, q_ref, qd_ref, qdd_ref, dt, law)
-    native = compiled_loop(robot, baumgarte)
+    native = _native(robot, baumgarte)
     control = law is not None
     Kp, Kd = (law.gains.Kp, law.gains.Kd) if law is not None else (0.0, 0.0)
     cap = law.cap if law is not None else None
     own = law is None or law.model is robot.model
-    controller = None if own or law is None else compiled_loop(law.robot, baumgarte)
+    controller = None if own or law is None else _native(law.robot, baumgarte)
     S_controller = None if own or law is None else np.ascontiguousarray(law.S)
     compensation = None if law is None else _coefficients(law.compensation)
     out = native.run(robot.S, [int(i) for i in loop.motor], q_ref, qd_ref, qdd_ref, dt, Kp, Kd, cap, control,

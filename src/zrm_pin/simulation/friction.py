@@ -44,7 +44,7 @@ from .._checks import positive, shown, state_rows, vector
 from ..arm import tree_coefficients
 from ..errors import SimulationError
 from ..model.hardware import Friction
-from ._inputs import OnRobot, robot_of
+from ._inputs import OnRobot, given_robot, robot_of
 
 if TYPE_CHECKING:
     from ..arm import Arm
@@ -147,7 +147,7 @@ def friction_torques(robot: Robot | Arm, friction: Friction, v: ArrayLike, smoot
     return TreeFriction(robot, friction, smoothing).torques(v)
 
 
-def stable_smoothing(robot: Robot | Arm, q: ArrayLike, dt: float, *models: TreeFriction | None,
+def stable_smoothing(robot: Robot, q: ArrayLike, dt: float, *models: TreeFriction | None,
                      given: bool = False) -> float:
     """Return the smooth sign's rate ``eps`` [rad/s] a step of RK4 can take, for a plant's friction and a compensation.
 
@@ -158,7 +158,7 @@ def stable_smoothing(robot: Robot | Arm, q: ArrayLike, dt: float, *models: TreeF
     significant digits rounded up.
 
     Args:
-        robot: The plant (its mass matrix at ``q``).
+        robot: The plant's robot (its mass matrix at ``q``).
         q: A configuration [rad], (3,).
         dt: The integration step [s].
         models: The plant's friction and the controller's compensation (None: none), of one ``eps``.
@@ -168,7 +168,7 @@ def stable_smoothing(robot: Robot | Arm, q: ArrayLike, dt: float, *models: TreeF
         SimulationError: The viscous friction alone is too stiff for ``dt`` (lower it), or with ``given`` the
             smoothing is too small for ``dt`` (the message says what would do).
     """
-    robot = robot_of(robot)
+    robot = given_robot(robot)
     models_ = [m for m in models if m is not None]
     if not models_:
         return SMOOTHING

@@ -28,10 +28,9 @@ from numpy.typing import NDArray
 
 from .._checks import state_rows
 from ..errors import SimulationError
-from ._inputs import robot_of
+from ._inputs import given_robot
 
 if TYPE_CHECKING:
-    from ..arm import Arm
     from ..model.hardware import FloatingBase
     from ..model.robot import Robot
     from ..reaction import ReactionVerdict
@@ -290,20 +289,20 @@ class SimulationResult:
         }
 
 
-def observe(robot: Robot | Arm, thetas: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def observe(robot: Robot, thetas: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Return the largest closure gap [m], (N,), and the tip position [m], (N, 2), along a run.
 
     Positions only, for all samples at once; they equal :meth:`Robot.closure_gaps` and
     :meth:`Robot.tree_end_effector` state by state (tests check it).
 
     Args:
-        robot: The robot, or an arm (its robot).
+        robot: The robot (of an arm: ``arm.robot``).
         thetas: Tree joint angles [rad], (N, nv), finite.
 
     Raises:
         SimulationError: Not a robot, or angles that are not a finite (N, nv) array.
     """
-    robot = robot_of(robot)
+    robot = given_robot(robot)
     thetas = state_rows(thetas, "thetas", "rad", SimulationError, width=robot.model.nv)
     point = _positions(robot, thetas)
     gaps = np.max([np.hypot(*(point(cm.joint1_id, cm.joint1_placement.translation)
