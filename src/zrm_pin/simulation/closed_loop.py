@@ -41,9 +41,9 @@ if TYPE_CHECKING:
     from ..model.robot import Robot
 
 try:
-    from . import _simloop  # type: ignore[attr-defined]  # built from _simloop.cpp by setup.py
+    from ._simloop import ClosedLoop as _NativeLoop  # built from _simloop.cpp by setup.py
 except ImportError:  # pragma: no cover - built without a C++ compiler: the Python loop does the same, slower
-    _simloop = None
+    _NativeLoop = None
 
 __all__ = ["BAUMGARTE", "ClosedLoop", "LoopRun", "closed_loop_acceleration", "compiled_available", "compiled_loop",
            "compiled_run", "python_loop"]
@@ -270,7 +270,7 @@ def _loop_inputs(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray
 
 def compiled_available() -> bool:
     """Return True if the compiled control loop ``zrm_pin.simulation._simloop`` is built (see setup.py)."""
-    return _simloop is not None
+    return _NativeLoop is not None
 
 
 def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> Any:
@@ -294,7 +294,7 @@ def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> A
 def _native(robot: Robot, baumgarte: tuple[float, float]) -> Any:
     """:func:`compiled_loop` on the robot itself (the compiled run's, which holds it)."""
     baumgarte = _baumgarte(baumgarte)
-    if _simloop is None:
+    if _NativeLoop is None:
         raise SimulationError("the compiled loop zrm_pin.simulation._simloop is not built: reinstall with a C++17 "
                               "compiler (pip install --force-reinstall .) or use backend='python'")
     model = robot.model
@@ -304,10 +304,9 @@ def _native(robot: Robot, baumgarte: tuple[float, float]) -> Any:
                 for j in joints]
     closures = [(cm.joint1_id, cm.joint1_placement.homogeneous, cm.joint2_id, cm.joint2_placement.homogeneous)
                 for cm in robot.constraint_models]
-    return _simloop.ClosedLoop([model.parents[j] for j in joints], [model.jointPlacements[j].homogeneous
-                                                                     for j in joints],
-                               inertias, np.asarray(model.gravity.linear), closures, *baumgarte, *PROXIMAL,
-                               np.asarray(model.armature, dtype=float))
+    return _NativeLoop([model.parents[j] for j in joints], [model.jointPlacements[j].homogeneous for j in joints],
+                       inertias, np.asarray(model.gravity.linear), closures, *baumgarte, *PROXIMAL,
+                       np.asarray(model.armature, dtype=float))
 
 
 def compiled_run(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray, dt: float,
