@@ -10,6 +10,7 @@ from zrm_pin import Arm, simulation
 from zrm_pin.cases import build_case
 from zrm_pin.errors import SimulationError
 from zrm_pin.model import analytic
+from zrm_pin.model.hardware import Friction
 from zrm_pin.model.parameters import TABLE_I
 from zrm_pin.model.robot import load_robot
 from zrm_pin.planning import LinePath
@@ -272,3 +273,25 @@ def test_an_arm_stands_for_its_robot_in_the_loop_functions(arms):
     th, v9 = arm.robot.tree_q(Q_A), arm.robot.tree_q(qd)
     np.testing.assert_array_equal(simulation.compiled_loop(arm).acceleration(th, v9, np.zeros(9)),
                                   simulation.compiled_loop(arm.robot).acceleration(th, v9, np.zeros(9)))
+
+
+def test_the_loop_built_on_the_robot_itself_equals_the_loop_built_on_its_arm(arms):
+    """ClosedLoop._on(robot), the simulation's own door, gives the loop ClosedLoop(arm) gives, to the bit."""
+    arm = arms["table-i"].with_friction(Friction(coulomb=0.02, viscous=0.003))
+    th, v = arm.robot.tree_q(Q_A), arm.robot.tree_q(np.array([0.3, -0.2, 0.1]))
+    tau = np.array([0.2, 0.1, -0.3])
+    door = ClosedLoop(arm, BAUMGARTE, arm.friction, 1e-2)
+    inner = ClosedLoop._on(arm.robot, BAUMGARTE, arm.friction, 1e-2)
+    np.testing.assert_array_equal(door.acceleration(th, v, tau), inner.acceleration(th, v, tau))
+    assert inner.model is arm.robot.model and inner.baumgarte == door.baumgarte
+    np.testing.assert_array_equal(inner.friction.coulomb, door.friction.coulomb)
+
+
+def test_the_loops_take_the_robot_itself_and_refuse_an_arm(arms):
+    """python_loop and compiled_run take the robot their caller unwrapped: an arm is refused, naming its robot."""
+    arm = arms["exact"]
+    z = np.zeros((5, 3))
+    for fn, more in ((closed_loop.python_loop, {}), (closed_loop.compiled_run, {"baumgarte": BAUMGARTE})):
+        with pytest.raises(SimulationError) as err:
+            fn(arm, ClosedLoop(arm), np.tile(Q_A, (5, 1)), z, z, 1e-3, None, **more)
+        assert_clean_error(err.value, "robot is a Arm", ".robot")

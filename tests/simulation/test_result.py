@@ -106,3 +106,11 @@ def test_bad_observations_are_refused_in_one_line(arms, kind, what, robot, theta
     with pytest.raises(SimulationError) as err:
         observe(arms["exact"].robot if robot is None else robot, thetas)
     assert_clean_error(err.value, *words)
+
+
+def test_observe_takes_the_robot_itself_and_refuses_an_arm(arms):
+    """observe takes the robot a public entry unwrapped; an arm is refused in one line that names its robot."""
+    arm = arms["exact"]
+    with pytest.raises(SimulationError) as err:
+        observe(arm, np.zeros((4, 9)))
+    assert_clean_error(err.value, "robot is a Arm", ".robot")

@@ -149,7 +149,7 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
             simulated with a :class:`LimitsWarning`, its line also in :attr:`SimulationResult.warnings` (``"warn"``).
         controller: The robot or arm whose model the law uses (default: the plant itself).
         friction: The plant's joint friction (:class:`~zrm_pin.model.hardware.Friction`) at the nine tree joints.
-        compensation: The nominal friction the controller compensates (default None: none).
+        compensation: The nominal friction the controller compensates, on its own tree (default None: none).
         friction_smoothing: ``eps`` [rad/s] of the smooth sign ``tanh(qd / eps)`` of Coulomb friction (default
             and limits: the module notes).
         initial_offset: ``(dx, dy)`` [m]: the run starts with the tip that far from the reference's start, in the
@@ -161,10 +161,12 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
             ``"fixed"`` (:mod:`~zrm_pin.simulation.floating`); on a fixed base only the default is taken.
 
     Raises:
-        SimulationError: A bad argument (the line names it and the fix), a reference that leaves the limits
-            (``on_limits="raise"``), what only one loop or one base takes asked of the other (the module notes),
-            friction too stiff for ``dt``, a diverging run or a singular configuration, or the compiled loop
-            asked for but not built.
+        SimulationError: A bad argument, the line naming it and the fix (not a robot or an arm; a reference that
+            is not a timed trajectory, whose samples are not finite (N, 3) arrays or that is too short; an unknown
+            law; a bad step, time, gains, caps, Baumgarte gains, sub-steps, tolerance, budget, offset, controller,
+            friction, compensation or smoothing); a reference that leaves the limits (``on_limits="raise"``);
+            what only one loop or one base takes asked of the other (the module notes); friction too stiff for
+            ``dt``; a diverging run or a singular configuration; or the compiled loop asked for but not built.
         ChoiceError: Unknown ``backend``, ``on_limits`` or ``floating_control``.
     """
     plant, arm = plant_of(robot)  # the one unwrap: the robot goes down, the arm to what only it knows
