@@ -216,7 +216,7 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
     taus, wanted_all, frictions = np.zeros((n1, 3)), np.zeros((n1, 3)), np.zeros((n1, nv))
     q0, qd0 = (q_ref[0], qd_ref[0]) if start is None else (
         vector(start[0], "start angles", "rad", SimulationError), vector(start[1], "start rates", "rad/s",
-                                                                           SimulationError))
+                                                                          SimulationError))
     th, v, tau9 = S @ q0, S @ qd0, np.zeros(nv)
     h = dt / substeps
     friction = loop.friction
@@ -273,7 +273,7 @@ def compiled_available() -> bool:
     return _NativeLoop is not None
 
 
-def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> Any:
+def compiled_loop(robot: Robot | Arm, baumgarte: tuple[float, float] = BAUMGARTE) -> Any:
     """Return the C++ closed loop (``_simloop.ClosedLoop``) built from the robot's Pinocchio model.
 
     Its ``acceleration(theta, v, tau)`` is one constraint-dynamics call, as :meth:`ClosedLoop.acceleration`

@@ -140,18 +140,19 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
             passive run, for energy checks).
         backend: Who runs the control loop: ``"compiled"`` (``zrm_pin.simulation._simloop``, C++), ``"python"``
             (the same computation, slower) or ``"auto"``: compiled when it is built, the tree's joints are all
-            revolute about z and ``substeps`` is 1, else Python.
+            revolute about z (the URDF reader's planar joints) and ``substeps`` is 1, else Python.
         substeps: RK4 steps per control period, the torque held over the period (Python loop only; more than 1
             is the accuracy reference of ``zrm bench``).
         tolerance: Largest peak base moment [N m] the verdict (:attr:`SimulationResult.reaction`) calls
             reactionless.
-        on_limits: A reference that leaves the limits (see the module notes) is refused (``"raise"``) or
+        on_limits: A reference that leaves the limits (the module notes) is refused (``"raise"``, the default) or
             simulated with a :class:`LimitsWarning`, its line also in :attr:`SimulationResult.warnings` (``"warn"``).
         controller: The robot or arm whose model the law uses (default: the plant itself).
-        friction: The plant's joint friction (:class:`~zrm_pin.model.hardware.Friction`) at the nine tree joints.
+        friction: The plant's joint friction (:class:`~zrm_pin.model.hardware.Friction`) at the nine tree joints
+            (default: the arm's; the module notes).
         compensation: The nominal friction the controller compensates, on its own tree (default None: none).
-        friction_smoothing: ``eps`` [rad/s] of the smooth sign ``tanh(qd / eps)`` of Coulomb friction (default
-            and limits: the module notes).
+        friction_smoothing: ``eps`` [rad/s] of the smooth sign ``tanh(qd / eps)`` of Coulomb friction, in the
+            plant and in the compensation (default and limits: the module notes).
         initial_offset: ``(dx, dy)`` [m]: the run starts with the tip that far from the reference's start, in the
             configuration minimum-norm Newton steps reach from its start (generally off its plane), at its
             start rates; the plant must be an arm. Default: on the reference.
