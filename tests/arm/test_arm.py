@@ -129,6 +129,18 @@ def test_bad_arguments_are_refused():
         Arm(TABLE_I, limits=(0.2, 2.9))  # type: ignore[arg-type]
 
 
+def test_a_robot_unwraps_an_arm_unless_told_to_take_the_robot_itself():
+    """a_robot gives an arm's own robot; with arm=False it passes a robot through and refuses the arm in one line."""
+    from zrm_pin.arm import a_robot
+
+    arm = Arm.exact()
+    assert a_robot(arm, PlanningError) is arm.robot
+    assert a_robot(arm.robot, PlanningError, arm=False) is arm.robot
+    with pytest.raises(PlanningError, match=r"^robot is a Arm, not a Robot; give an arm's \.robot") as err:
+        a_robot(arm, PlanningError, arm=False)
+    assert "\n" not in str(err.value)
+
+
 def test_from_file_reads_a_parameter_file(tmp_path):
     """Arm.from_file reads a TOML parameter file and names the arm after it."""
     path = tmp_path / "space.toml"
