@@ -27,12 +27,11 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from .._checks import count, finite, positive, shown
+from .._checks import count, finite, positive, shown, state_rows, vector
 from .._integrate import rk4_motion_step
 from ..errors import SimulationError
 from ..model.robot import PROXIMAL
-from ..timing._inputs import _rows, _vector
-from ._inputs import robot_of
+from ._inputs import OnRobot, given_robot, robot_of
 from .control import ComputedTorque
 from .friction import SMOOTHING, TreeFriction, friction_of
 
@@ -42,9 +41,9 @@ if TYPE_CHECKING:
     from ..model.robot import Robot
 
 try:
-    from . import _simloop  # type: ignore[attr-defined]  # built from _simloop.cpp by setup.py
+    from ._simloop import ClosedLoop as _NativeLoop  # built from _simloop.cpp by setup.py
 except ImportError:  # pragma: no cover - built without a C++ compiler: the Python loop does the same, slower
-    _simloop = None
+    _NativeLoop = None
 
 __all__ = ["BAUMGARTE", "ClosedLoop", "LoopRun", "closed_loop_acceleration", "compiled_available", "compiled_loop",
            "compiled_run", "python_loop"]
@@ -53,7 +52,7 @@ __all__ = ["BAUMGARTE", "ClosedLoop", "LoopRun", "closed_loop_acceleration", "co
 BAUMGARTE: tuple[float, float] = (2500.0, 100.0)
 
 
-class ClosedLoop:
+class ClosedLoop(OnRobot):
     """Forward dynamics of the constrained tree, with the motor torques on j1..j3 and the joints' friction.
 
     Args:
@@ -78,10 +77,14 @@ class ClosedLoop:
 
     def __init__(self, robot: Robot | Arm, baumgarte: tuple[float, float] = BAUMGARTE,
                  friction: Friction | None = None, smoothing: float = SMOOTHING) -> None:
-        robot = robot_of(robot)
+        self._build(robot_of(robot), baumgarte, friction, smoothing)
+
+    def _build(self, robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE, friction: Friction | None = None,
+               smoothing: float = SMOOTHING) -> None:
+        """Build the loop on ``robot`` (the class's arguments)."""
         self.baumgarte = _baumgarte(baumgarte)
         plant = friction_of(friction, "friction")
-        self.friction = None if plant is None else TreeFriction(robot, plant, smoothing)
+        self.friction = None if plant is None else TreeFriction._on(robot, plant, smoothing)
         self.model, self.data = robot.model, robot.model.createData()
         self.cms, self.cds = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
         for cm in robot.constraint_models:
@@ -108,10 +111,10 @@ class ClosedLoop:
                 finite (a flat parallelogram).
         """
         nv = self.model.nv
-        th = _vector(th, "th", "rad", SimulationError, size=nv)
-        v = _vector(v, "v", "rad/s", SimulationError, size=nv)
+        th = vector(th, "th", "rad", SimulationError, size=nv)
+        v = vector(v, "v", "rad/s", SimulationError, size=nv)
         tau = np.zeros(nv)
-        tau[self.motor] = _vector(tau_motor, "tau_motor", "N m", SimulationError)
+        tau[self.motor] = vector(tau_motor, "tau_motor", "N m", SimulationError)
         if self.friction is not None:
             tau += self.friction._torques(v)
         a = pin.constraintDynamics(self.model, self.data, th, v, tau, self.cms, self.cds, self.prox)
@@ -135,9 +138,9 @@ def closed_loop_acceleration(robot: Robot | Arm, q: NDArray, qd: NDArray, tau: N
             parallelogram (non-finite accelerations).
     """
     robot = robot_of(robot)
-    q, qd, tau = (_vector(x, name, unit, SimulationError)
+    q, qd, tau = (vector(x, name, unit, SimulationError)
                   for x, name, unit in ((q, "q", "rad"), (qd, "qd", "rad/s"), (tau, "tau", "N m")))
-    loop = ClosedLoop(robot, (0.0, 0.0))
+    loop = ClosedLoop._on(robot, (0.0, 0.0))
     return loop.acceleration(robot.tree_q(q), robot.tree_q(qd), tau)[loop.motor]
 
 
@@ -212,8 +215,8 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
     thetas, vs, accs = np.zeros((n1, nv)), np.zeros((n1, nv)), np.zeros((n1, nv))
     taus, wanted_all, frictions = np.zeros((n1, 3)), np.zeros((n1, 3)), np.zeros((n1, nv))
     q0, qd0 = (q_ref[0], qd_ref[0]) if start is None else (
-        _vector(start[0], "start angles", "rad", SimulationError), _vector(start[1], "start rates", "rad/s",
-                                                                           SimulationError))
+        vector(start[0], "start angles", "rad", SimulationError), vector(start[1], "start rates", "rad/s",
+                                                                          SimulationError))
     th, v, tau9 = S @ q0, S @ qd0, np.zeros(nv)
     h = dt / substeps
     friction = loop.friction
@@ -247,17 +250,17 @@ def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray,
     return LoopRun(thetas, vs, accs, taus[:rows], wanted_all[:rows], wrench, static, frictions[:rows])
 
 
-def _loop_inputs(robot: Robot | Arm, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray,
+def _loop_inputs(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray,
                  dt: float, law: ComputedTorque | None) -> tuple[Robot, NDArray, NDArray, NDArray]:
     """Check a control loop's arguments: the robot and its :class:`ClosedLoop`, three finite (N, 3) references
     of one N, a positive ``dt`` [s] and a :class:`~zrm_pin.simulation.control.ComputedTorque` or None."""
-    robot = robot_of(robot)
+    robot = given_robot(robot)
     if not isinstance(loop, ClosedLoop) or loop.model is not robot.model:
         raise SimulationError(f"loop is a {type(loop).__name__}, not the robot's ClosedLoop; give "
                               "ClosedLoop(robot, baumgarte) of the same robot")
-    q_ref = np.ascontiguousarray(_rows(q_ref, "q_ref", "rad", SimulationError))
-    qd_ref = np.ascontiguousarray(_rows(qd_ref, "qd_ref", "rad/s", SimulationError, rows=len(q_ref)))
-    qdd_ref = np.ascontiguousarray(_rows(qdd_ref, "qdd_ref", "rad/s^2", SimulationError, rows=len(q_ref)))
+    q_ref = np.ascontiguousarray(state_rows(q_ref, "q_ref", "rad", SimulationError))
+    qd_ref = np.ascontiguousarray(state_rows(qd_ref, "qd_ref", "rad/s", SimulationError, rows=len(q_ref)))
+    qdd_ref = np.ascontiguousarray(state_rows(qdd_ref, "qdd_ref", "rad/s^2", SimulationError, rows=len(q_ref)))
     positive(dt, "dt", "s", SimulationError)
     if law is not None and not isinstance(law, ComputedTorque):
         raise SimulationError(f"law is a {type(law).__name__}, not a ComputedTorque; give "
@@ -267,10 +270,10 @@ def _loop_inputs(robot: Robot | Arm, loop: ClosedLoop, q_ref: NDArray, qd_ref: N
 
 def compiled_available() -> bool:
     """Return True if the compiled control loop ``zrm_pin.simulation._simloop`` is built (see setup.py)."""
-    return _simloop is not None
+    return _NativeLoop is not None
 
 
-def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> Any:
+def compiled_loop(robot: Robot | Arm, baumgarte: tuple[float, float] = BAUMGARTE) -> Any:
     """Return the C++ closed loop (``_simloop.ClosedLoop``) built from the robot's Pinocchio model.
 
     Its ``acceleration(theta, v, tau)`` is one constraint-dynamics call, as :meth:`ClosedLoop.acceleration`
@@ -285,9 +288,13 @@ def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> A
     Raises:
         SimulationError: Not a robot, bad Baumgarte gains, or the compiled loop is not built.
     """
-    robot = robot_of(robot)
+    return _native(robot_of(robot), baumgarte)
+
+
+def _native(robot: Robot, baumgarte: tuple[float, float]) -> Any:
+    """:func:`compiled_loop` on the robot itself (the compiled run's, which holds it)."""
     baumgarte = _baumgarte(baumgarte)
-    if _simloop is None:
+    if _NativeLoop is None:
         raise SimulationError("the compiled loop zrm_pin.simulation._simloop is not built: reinstall with a C++17 "
                               "compiler (pip install --force-reinstall .) or use backend='python'")
     model = robot.model
@@ -297,10 +304,9 @@ def compiled_loop(robot: Robot, baumgarte: tuple[float, float] = BAUMGARTE) -> A
                 for j in joints]
     closures = [(cm.joint1_id, cm.joint1_placement.homogeneous, cm.joint2_id, cm.joint2_placement.homogeneous)
                 for cm in robot.constraint_models]
-    return _simloop.ClosedLoop([model.parents[j] for j in joints], [model.jointPlacements[j].homogeneous
-                                                                     for j in joints],
-                               inertias, np.asarray(model.gravity.linear), closures, *baumgarte, *PROXIMAL,
-                               np.asarray(model.armature, dtype=float))
+    return _NativeLoop([model.parents[j] for j in joints], [model.jointPlacements[j].homogeneous for j in joints],
+                       inertias, np.asarray(model.gravity.linear), closures, *baumgarte, *PROXIMAL,
+                       np.asarray(model.armature, dtype=float))
 
 
 def compiled_run(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray, dt: float,
@@ -316,12 +322,12 @@ def compiled_run(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray
         SimulationError: Bad arguments (as :func:`python_loop`), or the compiled loop is not built.
     """
     robot, q_ref, qd_ref, qdd_ref = _loop_inputs(robot, loop, q_ref, qd_ref, qdd_ref, dt, law)
-    native = compiled_loop(robot, baumgarte)
+    native = _native(robot, baumgarte)
     control = law is not None
     Kp, Kd = (law.gains.Kp, law.gains.Kd) if law is not None else (0.0, 0.0)
     cap = law.cap if law is not None else None
     own = law is None or law.model is robot.model
-    controller = None if own or law is None else compiled_loop(law.robot, baumgarte)
+    controller = None if own or law is None else _native(law.robot, baumgarte)
     S_controller = None if own or law is None else np.ascontiguousarray(law.S)
     compensation = None if law is None else _coefficients(law.compensation)
     out = native.run(robot.S, [int(i) for i in loop.motor], q_ref, qd_ref, qdd_ref, dt, Kp, Kd, cap, control,

@@ -40,12 +40,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import positive, shown
+from .._checks import positive, shown, state_rows, vector
 from ..arm import tree_coefficients
 from ..errors import SimulationError
 from ..model.hardware import Friction
-from ..timing._inputs import _rows, _vector
-from ._inputs import robot_of
+from ._inputs import OnRobot, given_robot, robot_of
 
 if TYPE_CHECKING:
     from ..arm import Arm
@@ -76,7 +75,7 @@ def friction_of(value: object, name: str) -> Friction | None:
     return None if value.is_zero else value
 
 
-class TreeFriction:
+class TreeFriction(OnRobot):
     """A friction model placed on a robot's tree: ``tau_f(v) = -(c tanh(v / eps) + v_c v)`` per joint.
 
     Args:
@@ -94,7 +93,10 @@ class TreeFriction:
     """
 
     def __init__(self, robot: Robot | Arm, friction: Friction, smoothing: float = SMOOTHING) -> None:
-        robot = robot_of(robot)
+        self._build(robot_of(robot), friction, smoothing)
+
+    def _build(self, robot: Robot, friction: Friction, smoothing: float = SMOOTHING) -> None:
+        """Place ``friction`` on ``robot``'s tree (the class's arguments)."""
         self.coulomb, self.viscous = tree_coefficients(robot, friction)
         self.smoothing = positive(smoothing, "friction_smoothing", "rad/s", SimulationError)
         self.friction = friction
@@ -108,8 +110,8 @@ class TreeFriction:
         """
         nv = len(self.coulomb)
         arr = np.asarray(v)
-        checked = (_vector(v, "v", "rad/s", SimulationError, size=nv) if arr.ndim == 1
-                   else _rows(v, "v", "rad/s", SimulationError, width=nv))
+        checked = (vector(v, "v", "rad/s", SimulationError, size=nv) if arr.ndim == 1
+                   else state_rows(v, "v", "rad/s", SimulationError, width=nv))
         return self._torques(checked)
 
     def _torques(self, v: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -122,7 +124,7 @@ class TreeFriction:
         Raises:
             SimulationError: ``qd`` is not three finite rates.
         """
-        return self._on_motors(_vector(qd, "qd", "rad/s", SimulationError))
+        return self._on_motors(vector(qd, "qd", "rad/s", SimulationError))
 
     def _on_motors(self, qd: NDArray[np.float64]) -> NDArray[np.float64]:
         """:meth:`on_motors` without the checks."""
@@ -145,7 +147,7 @@ def friction_torques(robot: Robot | Arm, friction: Friction, v: ArrayLike, smoot
     return TreeFriction(robot, friction, smoothing).torques(v)
 
 
-def stable_smoothing(robot: Robot | Arm, q: ArrayLike, dt: float, *models: TreeFriction | None,
+def stable_smoothing(robot: Robot, q: ArrayLike, dt: float, *models: TreeFriction | None,
                      given: bool = False) -> float:
     """Return the smooth sign's rate ``eps`` [rad/s] a step of RK4 can take, for a plant's friction and a compensation.
 
@@ -156,7 +158,7 @@ def stable_smoothing(robot: Robot | Arm, q: ArrayLike, dt: float, *models: TreeF
     significant digits rounded up.
 
     Args:
-        robot: The plant (its mass matrix at ``q``).
+        robot: The plant's robot (its mass matrix at ``q``).
         q: A configuration [rad], (3,).
         dt: The integration step [s].
         models: The plant's friction and the controller's compensation (None: none), of one ``eps``.
@@ -166,7 +168,7 @@ def stable_smoothing(robot: Robot | Arm, q: ArrayLike, dt: float, *models: TreeF
         SimulationError: The viscous friction alone is too stiff for ``dt`` (lower it), or with ``given`` the
             smoothing is too small for ``dt`` (the message says what would do).
     """
-    robot = robot_of(robot)
+    robot = given_robot(robot)
     models_ = [m for m in models if m is not None]
     if not models_:
         return SMOOTHING

@@ -1,4 +1,4 @@
-"""Tests of zrm_pin.arm: the arm owns its parameters, limits and every constant derived from them."""
+"""Tests of zrm_pin.arm.arm: the arm owns its parameters, limits and every constant derived from them."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from zrm_pin.model.parameters import save_params
 from zrm_pin.planning.selfmotion import self_motion
 from zrm_pin.simulation import simulate
 
-from .conftest import random_params
+from ..conftest import random_params
 
 
 def test_paper_designs_by_name():
@@ -127,6 +127,18 @@ def test_bad_arguments_are_refused():
         Arm({"l": 1})  # type: ignore[arg-type]
     with pytest.raises(PlanningError, match="Limits"):
         Arm(TABLE_I, limits=(0.2, 2.9))  # type: ignore[arg-type]
+
+
+def test_a_robot_unwraps_an_arm_unless_told_to_take_the_robot_itself():
+    """a_robot gives an arm's own robot; with arm=False it passes a robot through and refuses the arm in one line."""
+    from zrm_pin.arm import a_robot
+
+    arm = Arm.exact()
+    assert a_robot(arm, PlanningError) is arm.robot
+    assert a_robot(arm.robot, PlanningError, arm=False) is arm.robot
+    with pytest.raises(PlanningError, match=r"^robot is a Arm, not a Robot; give an arm's \.robot") as err:
+        a_robot(arm, PlanningError, arm=False)
+    assert "\n" not in str(err.value)
 
 
 def test_from_file_reads_a_parameter_file(tmp_path):
