@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from zrm_pin.errors import PlanningError
-from zrm_pin.limits import Limits, angles_from_relative, relative_angles
+from zrm_pin.limits import Limits, angles_from_relative, distance_to_multiple, relative_angles
 
 
 def test_relative_angles_round_trip():
@@ -29,6 +29,35 @@ def test_limits_admit_checks_singularities():
     assert not wide.admits(angles_from_relative(0.0, 1.0, math.pi - 1.0 + 0.05))  # O-P-U-T
     qs = angles_from_relative(np.zeros(3), np.array([2.0, 2.0, 1.1]), np.array([2.0, math.pi, 2.0]))
     assert wide.admits(qs).tolist() == [True, False, False]
+
+
+def test_the_breach_names_the_first_limit_broken_with_its_value_and_bounds():
+    """On random configurations Limits.breach is None exactly where admits holds; otherwise it names the relative
+    angle or the parallelogram broken, its value lies outside its bounds, and violation says the same in words."""
+    boxed = Limits(alpha1=(0.3, 2.8), alpha2=(0.5, 2.6), margin=0.15)  # the bands lie outside the box
+    wide = Limits(alpha1=(0.0, 2 * math.pi), alpha2=(0.0, 2 * math.pi), margin=0.15)  # the bands only
+    rng = np.random.default_rng(7)
+    seen = set()
+    for lim, q in [(lim, q) for lim in (boxed, wide) for q in rng.uniform(-2 * math.pi, 2 * math.pi, (1000, 3))]:
+        breach = lim.breach(q)
+        assert (breach is None) == bool(lim.admits(q))
+        assert lim.violation(q) == (None if breach is None else breach.text)
+        if breach is None:
+            continue
+        seen.add(breach.joint)
+        assert not breach.lower <= breach.value <= breach.upper, breach
+        a1, a2 = (float(v) for v in relative_angles(q, wrap=True))
+        if breach.joint.startswith("alpha"):
+            assert (breach.value, (breach.lower, breach.upper)) == {"alpha1": (a1, lim.alpha1),
+                                                                     "alpha2": (a2, lim.alpha2)}[breach.joint]
+            assert breach.text.startswith(f"{breach.joint} = {breach.value:.4f} ")
+        else:
+            angle = {"O-P-R-Q": a1, "P-U-W-S": a2, "O-P-U-T": a1 + a2}[breach.joint]
+            assert min(breach.value, math.pi - breach.value) == pytest.approx(
+                float(distance_to_multiple(angle, math.pi)), abs=1e-12)
+            assert (breach.lower, breach.upper) == pytest.approx((lim.margin, math.pi - lim.margin))
+            assert breach.text == f"parallelogram {breach.joint} within the margin of flat"
+    assert seen == {"alpha1", "alpha2", "O-P-R-Q", "P-U-W-S", "O-P-U-T"}
 
 
 @pytest.mark.parametrize(

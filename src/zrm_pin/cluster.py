@@ -44,7 +44,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ._checks import count, finite, shown
-from .errors import ZrmError
+from .errors import ClusterError
 from .files import check_interrupt, uninterrupted
 
 __all__ = ["CONNECT_TIMEOUT", "MAX_BATCH", "MAX_TIMEOUT", "MAX_WORKERS", "WARM_MODULES", "ClusterError", "Engine",
@@ -75,10 +75,6 @@ _SILENT = logging.CRITICAL + 10
 #: A host name: dot-separated labels of letters, digits, hyphens and underscores, none starting or ending with a
 #: hyphen, at most 253 characters.
 _HOST_LABEL = re.compile(r"^(?!-)[A-Za-z0-9_-]{1,63}(?<!-)$")
-
-
-class ClusterError(ZrmError, RuntimeError):
-    """The Dask engine cannot run: a bad worker count or address, a scheduler that does not answer."""
 
 
 def local_cores() -> int:

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -38,7 +39,8 @@ from numpy.typing import ArrayLike, NDArray
 from ._checks import broadcast, configuration, configurations, finite, flag, reals, shown
 from .errors import PlanningError
 
-__all__ = ["DEFAULT_LIMITS", "TWO_PI", "Limits", "angles_from_relative", "distance_to_multiple", "relative_angles"]
+__all__ = ["DEFAULT_LIMITS", "TWO_PI", "LimitBreach", "Limits", "angles_from_relative", "distance_to_multiple",
+           "relative_angles"]
 
 TWO_PI = 2.0 * math.pi
 
@@ -81,6 +83,32 @@ def _distance_to_multiple(t: ArrayLike, period: float) -> NDArray[np.float64]:
     """:func:`distance_to_multiple` without the checks (NaN gives NaN), for the vectorized internals."""
     r = np.mod(t, period)
     return np.minimum(r, period - r)
+
+
+class LimitBreach(NamedTuple):
+    """The first limit a configuration breaks (:meth:`Limits.breach`), as pink's ``NotWithinConfigurationLimits``.
+
+    Attributes:
+        joint: A relative angle (``"alpha1"``, ``"alpha2"``) or a parallelogram (``"O-P-R-Q"``, ``"P-U-W-S"``,
+            ``"O-P-U-T"``).
+        value: The relative angle, or the parallelogram's angle modulo pi [rad].
+        lower: Its least admissible value [rad] (for a parallelogram, the margin).
+        upper: Its largest admissible value [rad] (for a parallelogram, pi minus the margin).
+    """
+
+    joint: str
+    value: float
+    lower: float
+    upper: float
+
+    @property
+    def text(self) -> str:
+        """One line saying what is broken (:meth:`Limits.violation`)."""
+        if self.joint.startswith("alpha"):
+            if self.value < self.lower:
+                return f"{self.joint} = {self.value:.4f} below its lower limit {self.lower:.4f} rad"
+            return f"{self.joint} = {self.value:.4f} above its upper limit {self.upper:.4f} rad"
+        return f"parallelogram {self.joint} within the margin of flat"
 
 
 @dataclass(frozen=True)
@@ -171,23 +199,31 @@ class Limits:
         ok = self.admits_relative(a1, a2)
         return bool(ok) if ok.ndim == 0 else ok
 
-    def violation(self, q: ArrayLike) -> str | None:
-        """Return a short description of what a single configuration ``q`` [rad] violates, or None."""
+    def breach(self, q: ArrayLike) -> LimitBreach | None:
+        """Return the first limit a single configuration ``q`` [rad] breaks, or None.
+
+        The alpha limits come first, then the parallelograms O-P-R-Q (``alpha1``), P-U-W-S (``alpha2``) and
+        O-P-U-T (``alpha1 + alpha2``), each of whose angles modulo pi must stay in ``[margin, pi - margin]``.
+        """
         a1, a2 = (float(v) for v in relative_angles(configuration(q, "q"), wrap=True))
         m = self.margin
+        band = (m, math.pi - m)
         checks = [
-            (a1 < self.alpha1[0], f"alpha1 = {a1:.4f} below its lower limit {self.alpha1[0]:.4f} rad"),
-            (a1 > self.alpha1[1], f"alpha1 = {a1:.4f} above its upper limit {self.alpha1[1]:.4f} rad"),
-            (a2 < self.alpha2[0], f"alpha2 = {a2:.4f} below its lower limit {self.alpha2[0]:.4f} rad"),
-            (a2 > self.alpha2[1], f"alpha2 = {a2:.4f} above its upper limit {self.alpha2[1]:.4f} rad"),
-            (_distance_to_multiple(a1, math.pi) < m, "parallelogram O-P-R-Q within the margin of flat"),
-            (_distance_to_multiple(a2, math.pi) < m, "parallelogram P-U-W-S within the margin of flat"),
-            (_distance_to_multiple(a1 + a2, math.pi) < m, "parallelogram O-P-U-T within the margin of flat"),
+            (a1 < self.alpha1[0] or a1 > self.alpha1[1], ("alpha1", a1, *self.alpha1)),
+            (a2 < self.alpha2[0] or a2 > self.alpha2[1], ("alpha2", a2, *self.alpha2)),
+            (_distance_to_multiple(a1, math.pi) < m, ("O-P-R-Q", a1 % math.pi, *band)),
+            (_distance_to_multiple(a2, math.pi) < m, ("P-U-W-S", a2 % math.pi, *band)),
+            (_distance_to_multiple(a1 + a2, math.pi) < m, ("O-P-U-T", (a1 + a2) % math.pi, *band)),
         ]
-        for bad, text in checks:
+        for bad, (joint, value, lower, upper) in checks:
             if bad:
-                return text
+                return LimitBreach(joint, value, lower, upper)
         return None
+
+    def violation(self, q: ArrayLike) -> str | None:
+        """Return a short description of what a single configuration ``q`` [rad] violates, or None."""
+        breach = self.breach(q)
+        return None if breach is None else breach.text
 
     def describe(self) -> str:
         """Return a one-line human description of the limits."""

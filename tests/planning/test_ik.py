@@ -78,6 +78,19 @@ def test_ik_errors_are_useful():
         ik_on_plane(ARM, (0.1, 0.2, 0.3), 2.4)
 
 
+def test_ik_off_the_range_carries_the_point_the_plane_and_the_planes_that_work():
+    """A plane outside the point's pose-constant range is refused with the point, the plane and the b ranges that
+    would work: they are the point's pose-constant range, and IK succeeds in the middle of each."""
+    with pytest.raises(PlanningError) as err:
+        ik_on_plane(ARM, A, 1.0)
+    e = err.value
+    assert e.point == A and e.b == 1.0
+    np.testing.assert_allclose(e.b_ranges, pose_constant_range(ARM, A), rtol=0, atol=1e-12)
+    assert not any(lo <= 1.0 <= hi for lo, hi in e.b_ranges)
+    for lo, hi in e.b_ranges:
+        assert ik_on_plane(ARM, A, 0.5 * (lo + hi))
+
+
 @pytest.mark.parametrize("q1", [math.pi, 3.140625])
 def test_ik_next_to_the_q1_wrap(q1):
     """IK finds a configuration with q1 at or just below pi on its own plane (a piece ends at the wrap there)."""

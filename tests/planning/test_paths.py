@@ -75,6 +75,47 @@ def test_cartesian_line_reports_where_it_fails():
         cartesian_line(ARM, bad, B)
 
 
+@pytest.mark.parametrize("goal", [(1.2, 0.3), (0.2, 0.9), (0.1, 0.5)], ids=["alpha2", "alpha1", "O-P-U-T"])
+def test_a_line_that_meets_a_joint_limit_carries_the_limit_and_where(goal):
+    """A straight line stopped by a joint limit carries s, the tip point of the line at s, the plane, and the
+    configuration there, which is on the plane, reaches that point and breaks the limit the error names."""
+    from zrm_pin.planning import cartesian_line
+
+    qa, _ = endpoints(ARM, A, B, 2.4)
+    with pytest.raises(PlanningError, match="reaches a joint limit") as err:
+        cartesian_line(ARM, qa, goal)
+    e = err.value
+    assert 0.0 < e.s < 1.0 and e.b == pytest.approx(2.4, abs=1e-12)
+    np.testing.assert_allclose(e.point, np.add(A, e.s * np.subtract(goal, A)), atol=1e-12)
+    q = np.array(e.q)
+    np.testing.assert_allclose(forward_kinematics(ARM, q), e.point, atol=1e-9)
+    assert abs(pose_constant(ARM, q) - 2.4) < 1e-12
+    assert not ARM.limits.admits(q) and ARM.limits.breach(q) == (e.joint, e.value, e.lower, e.upper)
+    assert f"({ARM.limits.violation(q)})" in str(e)
+
+
+def test_a_start_or_path_outside_the_limits_carries_the_configuration_and_the_limit():
+    """cartesian_line's start outside the limits and JointPath.check_limits carry the configuration at fault and
+    the limit it breaks (its relative angle and bounds), where the message names them."""
+    from zrm_pin.limits import relative_angles
+    from zrm_pin.planning import cartesian_line
+
+    bad = angles_from_relative(0.0, 2.0, math.pi)
+    with pytest.raises(PlanningError, match="outside the limits") as err:
+        cartesian_line(ARM, bad, B)
+    e = err.value
+    assert e.q == tuple(bad) and e.joint == "alpha2"
+    assert (e.value, e.lower, e.upper) == pytest.approx((math.pi, *DEFAULT_LIMITS.alpha2))
+    line = LinePath([1.75, 2.95, 3.90], [1.6, 3.3, 3.95])
+    with pytest.raises(PlanningError, match="the path leaves the limits") as err:
+        line.check_limits(DEFAULT_LIMITS, 101)
+    e = err.value
+    np.testing.assert_array_equal(e.q, line.q(e.s))
+    a1, a2 = relative_angles(e.q, wrap=True)
+    assert e.value == {"alpha1": a1, "alpha2": a2}[e.joint] and not e.lower <= e.value <= e.upper
+    assert f"at s = {e.s:.4f}: {e.joint} = {e.value:.4f}" in str(e)
+
+
 def test_paths_reject_bad_s():
     """Path parameters outside [0, 1] or non-finite raise PlanningError."""
     line = LinePath([0, 1, 2], [1, 2, 3])

@@ -260,6 +260,32 @@ def test_separated_pair_is_explained_and_refused():
     assert "O-P-U-T" in str(err.value) and "np." not in str(err.value)
 
 
+def test_endpoints_on_a_plane_that_does_not_join_carry_the_planes_that_would():
+    """Endpoints refused on a plane whose pieces do not join the points carry the start, the plane and the planes
+    that join them: endpoints succeeds in the middle of each, and none holds the refused plane; for a separated
+    pair no plane would, and the planes are none."""
+    rng = np.random.default_rng(12)
+    arm = _arm("wide")
+    for _ in range(400):
+        ps, pg = _random_point(arm, rng), _random_point(arm, rng)
+        r = reach(arm, ps, pg)
+        if r.reachable and r.separated_b:
+            break
+    lo, hi = max(r.separated_b, key=lambda iv: iv[1] - iv[0])
+    b = 0.5 * (lo + hi)
+    with pytest.raises(PlanningError, match="would work") as err:
+        endpoints(arm, ps, pg, b)
+    e = err.value
+    assert e.point == tuple(ps) and e.b == b and e.b_ranges
+    assert not any(a <= b <= z for a, z in e.b_ranges)
+    for a, z in e.b_ranges:
+        assert endpoints(arm, ps, pg, 0.5 * (a + z)).piece
+    ps, pg, r = _separated_pair(EXACT)
+    with pytest.raises(PlanningError, match="no plane would") as err:
+        endpoints(EXACT, ps, pg, 0.5 * sum(r.overlap[0]))
+    assert err.value.b_ranges == ()
+
+
 def test_a_motion_may_turn_motor_1_past_pi():
     """A pair joined only after a full turn: the goal's configuration has q1 beyond pi, and the line is admissible."""
     rng = np.random.default_rng(4)

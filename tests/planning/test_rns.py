@@ -77,6 +77,29 @@ def test_a_line_through_a_rank_loss_is_refused_where_it_happens():
     assert before.sigma_min > 1e-3
 
 
+def test_a_rank_loss_or_a_joint_limit_is_carried_with_where_it_happens():
+    """The rank loss carries the rank_tol it fell below and the singular value below it, at s and the line's point
+    there; a joint limit carries the limit and the configuration, which reaches the line's point and breaks it."""
+    arm = Arm.exact().without_gravity().with_limits(alpha1=(0.01, 6.27), alpha2=(0.01, 6.27), margin=0.0)
+    q_a = endpoints(arm, POINT_A, POINT_B, 2.4).q_start
+    goal = (1.2, 0.3)
+    for tol in (1e-3, 2e-3):
+        with pytest.raises(PlanningError, match="rank loss of") as err:
+            rns_cartesian_line(arm, q_a, goal, rank_tol=tol)
+        e = err.value
+        assert e.limit == "rank_tol" and e.lower == tol and 0 <= e.value < tol and e.q is None
+        assert f"at s = {e.s:.4f}, tip point ({e.point[0]:.4f}, {e.point[1]:.4f}) m" in str(e)
+        np.testing.assert_allclose(e.point, np.add(POINT_A, e.s * np.subtract(goal, POINT_A)), atol=1e-12)
+    table = Arm.table_i()
+    q_t = endpoints(table, POINT_A, POINT_B, 2.4).q_start
+    with pytest.raises(PlanningError, match="reaches a joint limit") as err:
+        rns_cartesian_line(table, q_t, (0.2, 0.9))
+    e = err.value
+    q = np.array(e.q)
+    np.testing.assert_allclose(forward_kinematics(table, q), e.point, atol=1e-8)
+    assert table.limits.breach(q) == (e.joint, e.value, e.lower, e.upper) and not e.lower <= e.value <= e.upper
+
+
 def test_a_start_configuration_off_the_start_point_is_refused():
     """rns_cartesian_line refuses a start configuration that does not reach the start point, in one line."""
     arm = Arm.table_i().without_gravity()
@@ -84,3 +107,13 @@ def test_a_start_configuration_off_the_start_point_is_refused():
     with pytest.raises(PlanningError, match=r"from the start point \(0\.5000, 0\.5010\) m") as err:
         rns_cartesian_line(arm, q_a, POINT_B, start=(0.5, 0.501))
     assert "\n" not in str(err.value)
+
+
+def test_a_start_configuration_off_the_start_point_carries_both():
+    """The refused start configuration and the start point it misses are carried as the message gives them."""
+    arm = Arm.table_i().without_gravity()
+    q_a = endpoints(arm, POINT_A, POINT_B, 2.4).q_start
+    with pytest.raises(PlanningError) as err:
+        rns_cartesian_line(arm, q_a, POINT_B, start=(0.5, 0.501))
+    assert err.value.q == tuple(q_a) and err.value.point == (0.5, 0.501)
+    assert np.hypot(*(forward_kinematics(arm, q_a) - err.value.point)) > 1e-4

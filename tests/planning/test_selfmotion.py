@@ -33,6 +33,22 @@ def test_self_motion_pieces_are_on_the_point():
         assert piece.b_range[0] <= piece.b.min() + 1e-15 and piece.b_range[1] >= piece.b.max() - 1e-15
 
 
+def test_an_unreachable_point_carries_its_radius_and_the_reachable_range():
+    """A point beyond the arm's reach is refused with the point, its radius as the value and the reachable radii as
+    the bounds, which it lies outside; a point on the base axis carries the point."""
+    far = (1.5, -0.9)
+    with pytest.raises(PlanningError, match="unreachable") as err:
+        self_motion(ARM, far)
+    e = err.value
+    assert e.point == far and e.limit == "radius"
+    assert e.value == pytest.approx(math.hypot(*far), abs=1e-15)
+    assert (e.lower, e.upper) == ARM.reachable_radii
+    assert not e.lower <= e.value <= e.upper
+    with pytest.raises(PlanningError, match="base axis") as err:
+        self_motion(ARM, (0.0, 0.0))
+    assert err.value.point == (0.0, 0.0) and err.value.limit is None
+
+
 def test_fast_mod_and_grid_slack_equal_numpy_to_the_bit():
     """The fast remainder mod pi on [0, 4 pi) and the grid slack equal np.mod and Limits.slack_relative to the bit."""
     from zrm_pin.planning._selfmotion_grid import _mod_pi_below_4pi, slack_on_grid

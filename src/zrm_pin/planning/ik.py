@@ -120,7 +120,7 @@ def ik_on_plane(arm: Arm, point: ArrayLike, b: float, n: int = 2001) -> list[IKS
         ranges = merge_intervals([p.b_range for p in pieces])
         raise PlanningError(
             f"b = {bt:.6g} rad is outside the pose-constant range of point ({pt[0]:.4g}, {pt[1]:.4g}) m; "
-            f"b in {format_intervals(ranges)} rad would work"
+            f"b in {format_intervals(ranges)} rad would work", point=pt, b=bt, b_ranges=ranges
         )
     return out
 

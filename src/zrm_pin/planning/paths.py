@@ -12,7 +12,7 @@ toppra's geometric-path protocol (``path(s, order)``, ``dof``, ``path_interval``
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -83,7 +83,7 @@ class JointPath:
             i = int(bad[0])
             raise PlanningError(
                 f"the path leaves the limits at s = {s[i]:.4f}: {limits.violation(q[i])}; "
-                "add via points or choose other endpoints"
+                "add via points or choose other endpoints", s=s[i], q=q[i], breach=limits.breach(q[i])
             )
 
     @staticmethod
@@ -242,7 +242,8 @@ def cartesian_line(arm: Arm, start_q: ArrayLike, goal_point: ArrayLike, n: int =
     n = count(n, "n", 2, PlanningError, maximum=MAX_KNOTS, what="knots")
     why = limits.violation(q0)
     if why:
-        raise PlanningError(f"start_q is outside the limits ({why}); give an admissible start configuration")
+        raise PlanningError(f"start_q is outside the limits ({why}); give an admissible start configuration",
+                            q=q0, breach=limits.breach(q0))
     b = float(pose_constant(arm, q0))
     p0 = forward_kinematics(arm, q0)
     d = p1 - p0
@@ -268,7 +269,7 @@ def cartesian_line(arm: Arm, start_q: ArrayLike, goal_point: ArrayLike, n: int =
                     raise _leaves(p0, d, s, b, "the reactionless workspace boundary (IK continuation fails)")
             why = limits.violation(qn)
             if why:
-                raise _leaves(p0, d, s + ds, b, f"a joint limit ({why})")
+                raise _leaves(p0, d, s + ds, b, f"a joint limit ({why})", q=qn, breach=limits.breach(qn))
             q, s = qn, s + ds
         qs.append(q.copy())
     return CartesianLinePath(arm, b, p0, p1, s_knots, np.array(qs))
@@ -276,10 +277,11 @@ def cartesian_line(arm: Arm, start_q: ArrayLike, goal_point: ArrayLike, n: int =
 
 
 
-def _leaves(p0: NDArray[np.float64], d: NDArray[np.float64], s: float, b: float, what: str) -> PlanningError:
+def _leaves(p0: NDArray[np.float64], d: NDArray[np.float64], s: float, b: float, what: str,
+            **data: Any) -> PlanningError:
     p = p0 + s * d
     return PlanningError(
         f"the straight line from ({p0[0]:.4f}, {p0[1]:.4f}) to ({p0[0] + d[0]:.4f}, {p0[1] + d[1]:.4f}) m "
         f"on b = {b:.4f} rad reaches {what} at s = {s:.4f}, point ({p[0]:.4f}, {p[1]:.4f}) m; "
-        "stop before it, add via points, or choose another plane"
+        "stop before it, add via points, or choose another plane", s=s, point=p, b=b, **data
     )

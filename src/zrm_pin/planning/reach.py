@@ -265,7 +265,7 @@ def endpoints(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float) -> Endpoint
         raise PlanningError(
             f"on the plane b = {bt:.4f} rad the start {_pt(ps)} lies only in piece {', '.join(s_labels)} and the goal "
             f"{_pt(pg)} only in piece {', '.join(g_labels)}, separated by {where}: no motion on this plane joins "
-            f"them; {hint}"
+            f"them; {hint}", point=ps, b=bt, b_ranges=_connected_b(link.connected) if link.connected else ()
         )
     _, qs, ls, qg, lg, i = best
     return Endpoints(qs.copy(), qg.copy(), ls, lg, pieces[i].label)
@@ -370,7 +370,7 @@ def _on_plane(arm: Arm, pieces: PlanePieces, pt: tuple[float, float],
     if not out:
         raise PlanningError(
             f"b = {b:.6g} rad is outside the pose-constant range of point {_pt(pt)}, even after full turns of "
-            f"{period:.4f} rad; b in {format_intervals(ranges)} rad would work"
+            f"{period:.4f} rad; b in {format_intervals(ranges)} rad would work", point=pt, b=b, b_ranges=ranges
         )
     return out
 

@@ -26,7 +26,7 @@ the fixed base's; :attr:`RnsCartesianPath.row` says which row a path used.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -181,7 +181,8 @@ def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Arr
         raise PlanningError("gain and rank_tol must be >= 0; give e.g. gain = 50 and rank_tol = 1e-3")
     why = arm.limits.violation(q0)
     if why:
-        raise PlanningError(f"q_start is outside the limits ({why}); give an admissible start configuration")
+        raise PlanningError(f"q_start is outside the limits ({why}); give an admissible start configuration",
+                            q=q0, breach=arm.limits.breach(q0))
     tip = forward_kinematics(arm, q0)
     if start is None:
         p0 = tip
@@ -192,7 +193,7 @@ def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Arr
             raise PlanningError(
                 f"the start configuration ({q0[0]:.4f}, {q0[1]:.4f}, {q0[2]:.4f}) rad reaches ({tip[0]:.4f}, "
                 f"{tip[1]:.4f}) m, {miss:.3g} m from the start point ({p0[0]:.4f}, {p0[1]:.4f}) m; give a "
-                "configuration that reaches the start (ik_on_plane, or none to use the plane's)")
+                "configuration that reaches the start (ik_on_plane, or none to use the plane's)", q=q0, point=p0)
     shift = np.zeros(2) if arm.base is None else arm.floating_robot.center_of_mass(q0)
     d = p1 - p0
     if not np.hypot(*d) > 0:
@@ -211,7 +212,8 @@ def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Arr
         worst = min(worst, sigma)
         if not sigma >= tol:
             raise _where(p0, d, sk, f"a rank loss of [J; k^T] (smallest scaled singular value {sigma:.2g} "
-                         f"< {tol:.2g}): the tip cannot follow the line there without reaction")
+                         f"< {tol:.2g}): the tip cannot follow the line there without reaction",
+                         limit="rank_tol", value=sigma, lower=tol)
         return f
 
     for k in range(n - 1):
@@ -219,7 +221,8 @@ def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Arr
         qs[k + 1] = rk4_step(rate, qs[k], sk, h)
         why = arm.limits.violation(qs[k + 1])
         if why:
-            raise _where(p0, d, float(s[k + 1]), f"a joint limit ({why})")
+            raise _where(p0, d, float(s[k + 1]), f"a joint limit ({why})", q=qs[k + 1],
+                         breach=arm.limits.breach(qs[k + 1]))
     return RnsCartesianPath(arm, p0, p1, k_gain, s, qs, float(worst), shift)
 
 
@@ -249,9 +252,9 @@ def _flow_derivative(arm: Arm, q: NDArray[np.float64], f: NDArray[np.float64], A
     return np.asarray(np.linalg.lstsq(A, rhs, rcond=None)[0], dtype=np.float64)
 
 
-def _where(p0: NDArray[np.float64], d: NDArray[np.float64], s: float, what: str) -> PlanningError:
+def _where(p0: NDArray[np.float64], d: NDArray[np.float64], s: float, what: str, **data: Any) -> PlanningError:
     p = p0 + s * d
     return PlanningError(
         f"the reaction-free straight line from ({p0[0]:.4f}, {p0[1]:.4f}) to ({p0[0] + d[0]:.4f}, "
         f"{p0[1] + d[1]:.4f}) m reaches {what} at s = {s:.4f}, tip point ({p[0]:.4f}, {p[1]:.4f}) m; "
-        "stop before it or choose another start configuration")
+        "stop before it or choose another start configuration", s=s, point=p, **data)

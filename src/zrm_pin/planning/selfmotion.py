@@ -184,7 +184,7 @@ def _self_motion(arm: Arm, pt: tuple[float, float], n: int) -> tuple[SelfMotionP
     if r < 1e-9:
         raise PlanningError(
             f"point ({pt[0]:.3g}, {pt[1]:.3g}) m is on the base axis O, where q1 is undetermined; "
-            "give a point at least 1e-9 m away from the origin"
+            "give a point at least 1e-9 m away from the origin", point=pt
         )
     limits = arm.limits
     grid, turning = alpha1_grid(arm, pt, int(n))
@@ -197,12 +197,13 @@ def _self_motion(arm: Arm, pt: tuple[float, float], n: int) -> tuple[SelfMotionP
         if not rmin - 1e-3 <= r <= rmax + 1e-3:
             raise PlanningError(
                 f"point ({pt[0]:.4g}, {pt[1]:.4g}) m is unreachable: its radius {r:.4f} m is outside the "
-                f"reachable radius range [{rmin:.4f}, {rmax:.4f}] m under limits {limits.describe()}"
+                f"reachable radius range [{rmin:.4f}, {rmax:.4f}] m under limits {limits.describe()}",
+                point=pt, limit="radius", value=r, lower=rmin, upper=rmax
             )
         raise PlanningError(
             f"point ({pt[0]:.4g}, {pt[1]:.4g}) m (radius {r:.4f} m) has no configuration inside limits "
             f"{limits.describe()}; reachable radii are about [{rmin:.4f}, {rmax:.4f}] m but not every "
-            "direction; widen the limits or move the point"
+            "direction; widen the limits or move the point", point=pt
         )
     return tuple(pieces)
 

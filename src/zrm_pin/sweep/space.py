@@ -73,7 +73,7 @@ from numpy.typing import NDArray
 
 from .._checks import count, shown
 from ..cases import PAPER_DURATION, POINT_A, POINT_B
-from ..errors import InputFileError, ZrmError
+from ..errors import InputFileError, SweepError, ZrmError
 from ..files import read_bounded
 from ..limits import DEFAULT_LIMITS, Limits
 from ..model.hardware import Friction, Motors, Payload
@@ -129,10 +129,6 @@ _ROBUSTNESS_KEYS = ("n", "seed", "sigma_lc", "sigma_m", "sigma_I", "sigma_l", "b
 TABLES: dict[str, tuple[str, ...]] = {"vary": tuple(VARIABLES), "motion": _MOTION_KEYS, "limits": _LIMIT_KEYS,
                                       "balance": _BALANCE_KEYS, "workspace": _WORKSPACE_KEYS,
                                       "robustness": _ROBUSTNESS_KEYS}
-
-
-class SweepError(ZrmError, ValueError):
-    """A sweep's input is invalid (its count, seed, a design variable's range, a table of the space file)."""
 
 
 @dataclass(frozen=True)
