@@ -128,6 +128,151 @@ def test_bad_api_input_raises_one_line_zrm_error(case, dirs, capfd):
     assert out == "" and err == "", err
 
 
+# --------------------------------------------------------------------------- one root, and errors that carry data
+
+def test_every_exception_class_of_the_package_is_a_zrm_error_of_errors_py():
+    """Each error class defined anywhere in zrm_pin (an Exception; warnings and the CLI's signal, a
+    KeyboardInterrupt, are none) derives from ZrmError and is defined in zrm_pin.errors, whose sorted __all__ lists
+    every one; the classes that lived elsewhere are the same objects where they are imported from."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    import zrm_pin
+    from zrm_pin import cluster, errors, sweep
+    from zrm_pin.sweep import space
+
+    found = {}
+    for info in pkgutil.walk_packages(zrm_pin.__path__, "zrm_pin."):
+        if info.name.endswith("__main__"):
+            continue
+        for obj in vars(importlib.import_module(info.name)).values():
+            if (inspect.isclass(obj) and issubclass(obj, Exception) and not issubclass(obj, Warning)
+                    and obj.__module__.startswith("zrm_pin")):
+                found[obj.__qualname__] = obj
+    public = {name for name in found if not name.startswith("_")}
+    assert {"ClusterError", "SweepError", "PlanningError", "TimingError", "SimulationError"} <= public
+    assert all(issubclass(cls, ZrmError) and cls.__module__ == "zrm_pin.errors" for cls in found.values()), found
+    assert errors.__all__ == sorted(errors.__all__) and set(errors.__all__) == public
+    assert cluster.ClusterError is errors.ClusterError
+    assert sweep.SweepError is space.SweepError is errors.SweepError
+
+
+#: Real failures of each kind of error: id -> thunk (the data folder given).
+_PICKLED = {
+    "PlanningError": lambda d: ik_on_plane(EXACT, (2.0, 0.0), 2.4),
+    "TimingError": lambda d: time_optimal(LinePath([1.75, 2.95, 3.90], [1.6, 3.3, 3.95]), [1e-5, 1, 1],
+                                          load_robot(TABLE_I).inverse_dynamics),
+    "SimulationError": lambda d: simulate(EXACT, quintic(LinePath([1.75, 2.95, 3.90], [1.6, 3.3, 3.95]), 1.0),
+                                          dt=1.0),
+    "ParamsError": lambda d: dataclasses.replace(TABLE_I, m=(1, 1, -1, 1, 1, 1, 1, 1, 1)),
+    "InputFileError": lambda d: load_params(d / "folder.toml"),
+    "UrdfError": lambda d: load_robot(d / "cycle.urdf"),
+    "ChoiceError": lambda d: plan(EXACT, A, B, timing="fast"),
+}
+
+
+@pytest.mark.parametrize("kind", list(_PICKLED))
+def test_errors_cross_processes_whole(kind, dirs):
+    """A real error of each kind, pickled and unpickled (as worker processes send them back), is of its class
+    with its message and every attribute it carries."""
+    import pickle
+
+    with pytest.raises(ZrmError) as info:
+        _PICKLED[kind](dirs[0])
+    error = info.value
+    assert type(error).__name__ == kind
+    again = pickle.loads(pickle.dumps(error))
+    assert type(again) is type(error) and str(again) == str(error) and vars(again) == vars(error)
+    assert any(v is not None for v in vars(error).values())
+
+
+def test_simulation_refusals_carry_the_bound_and_what_keeps_it():
+    """A step out of range carries dt and its bounds; friction too stiff carries the dt (or the smoothing) and
+    the one that would do, and a run with it goes through."""
+    from zrm_pin.errors import SimulationError
+    from zrm_pin.model.hardware import Friction
+    from zrm_pin.simulation.simulator import MAX_DT, MIN_DT
+
+    traj = plan(EXACT, A, B, b=2.4).trajectory
+    with pytest.raises(SimulationError) as info:
+        simulate(EXACT, traj, dt=0.5)
+    e = info.value
+    assert (e.limit, e.value, e.lower, e.upper) == ("dt", 0.5, MIN_DT, MAX_DT) and not e.lower <= e.value <= e.upper
+    with pytest.raises(SimulationError, match="too stiff") as info:
+        simulate(EXACT, traj, t_end=0.01, friction=Friction(viscous=100.0))
+    e = info.value
+    assert e.limit == "dt" and e.value == 1e-3 and e.upper < e.value and f"lower dt to {e.upper:g} s" in str(e)
+    assert simulate(EXACT, traj, t_end=0.01, dt=e.upper, friction=Friction(viscous=100.0)).t[-1] > 0
+    with pytest.raises(SimulationError, match="too stiff") as info:
+        simulate(EXACT, traj, t_end=0.01, friction=Friction(coulomb=5.0), friction_smoothing=1e-3)
+    e = info.value
+    assert e.limit == "friction_smoothing" and e.value == 1e-3 and e.lower > e.value
+    run = simulate(EXACT, traj, t_end=0.01, friction=Friction(coulomb=5.0), friction_smoothing=e.lower)
+    assert run.friction_smoothing == e.lower
+
+
+def test_a_diverging_run_carries_when():
+    """A run that diverges carries the instant t of its first non-finite acceleration: a control instant within
+    the reference, the one the message gives, and the same from the compiled loop and the Python loop."""
+    from zrm_pin.errors import SimulationError
+    from zrm_pin.simulation import Gains
+
+    table = Arm.table_i()
+    traj = quintic(LinePath([1.75, 2.95, 3.90], [1.55, 3.30, 4.20]), 0.5)
+    gains, dt = Gains(Kp=1e9, Kd=1e5), 1e-3
+    instants = []
+    for backend in ("compiled", "python"):
+        with pytest.raises(SimulationError, match="diverged") as info:
+            simulate(table.robot, traj, gains=gains, dt=dt, backend=backend)
+        t = info.value.t
+        assert 0 < t <= traj.duration and f"diverged at t = {t:.4g} s" in str(info.value)
+        assert t / dt == pytest.approx(round(t / dt), abs=1e-9)
+        instants.append(t)
+    assert instants[0] == instants[1]
+
+
+def test_an_initial_offset_that_cannot_start_carries_the_point_and_the_limit():
+    """An initial offset outside the workspace carries the start tip it asks for; one whose start leaves the joint
+    limits carries that tip, the start configuration (which reaches it) and the limit it breaks."""
+    from zrm_pin.cases import build_case
+    from zrm_pin.errors import SimulationError
+    from zrm_pin.planning.kinematics import forward_kinematics
+
+    space = Arm.exact().without_gravity()
+    ref = build_case("reactionless", space).trajectory
+    tip = forward_kinematics(space, ref.sample(np.array([0.0]))[0][0])
+    for offset in ((5.0, 0.0), (-0.2, 0.0)):
+        with pytest.raises(SimulationError, match="initial offset") as info:
+            simulate(space, ref, t_end=0.01, initial_offset=offset)
+        e = info.value
+        np.testing.assert_allclose(e.point, tip + offset, atol=1e-15)
+    assert e.joint == "O-P-U-T" and not e.lower <= e.value <= e.upper
+    q = np.array(e.q)
+    np.testing.assert_allclose(forward_kinematics(space, q), e.point, atol=1e-12)
+    assert space.limits.breach(q) == (e.joint, e.value, e.lower, e.upper)
+
+
+def test_a_held_timing_that_overruns_carries_the_excess():
+    """The held timing that still overruns carries the excess of the simulated peak torque over the limits: that of
+    simulating its timing again, TOPPRA's on the control clock."""
+    from zrm_pin.cases import POINT_B, build_case, cartesian_min_norm_path
+    from zrm_pin.simulation import held_time_optimal
+    from zrm_pin.simulation.held_timing import on_control_clock, peak_torque_ratio
+    from zrm_pin.timing import peak_torques
+
+    arm = Arm.table_i()
+    path = cartesian_min_norm_path(arm, build_case("reactionless", arm).q_start, POINT_B)
+    limit = peak_torques(quintic(path, 1.5), arm.robot.inverse_dynamics)
+    dt = 0.02
+    with pytest.raises(ZrmError, match="exceeds the torque limits") as info:
+        held_time_optimal(arm, path, limit, dt=dt, max_iterations=1)
+    held = on_control_clock(time_optimal(path, limit, arm.robot.inverse_dynamics), dt)
+    excess = peak_torque_ratio(simulate(arm, held, dt=dt), limit) - 1
+    assert info.value.excess == excess > 0.01
+    assert f"by {100 * excess:.2f} %" in str(info.value)
+
+
 # --------------------------------------------------------------------------- wrong shapes, types and NaN
 
 NAN, INF = math.nan, math.inf
@@ -255,6 +400,7 @@ def _slots():
         ("Limits.admits_relative.alpha2", ("angles",), lambda v: DEFAULT_LIMITS.admits_relative(1.0, v), "alpha2"),
         ("Limits.admits.q", ("configurations",), lambda v: DEFAULT_LIMITS.admits(v), "q"),
         ("Limits.violation.q", ("configuration",), lambda v: DEFAULT_LIMITS.violation(v), "q"),
+        ("Limits.breach.q", ("configuration",), lambda v: DEFAULT_LIMITS.breach(v), "q"),
         *[(f"{f.__name__}.q", ("configurations",), lambda v, f=f: f(w()["arm"], v), "q")
           for f in (kinematics.pose_constant, kinematics.forward_kinematics, kinematics.jacobian,
                     kinematics.augmented_jacobian)],

@@ -164,6 +164,23 @@ def test_holding_torque_infeasible_inside_path_is_named_with_either_dynamics(bat
         time_optimal(path, [3.0, 5.0, 5.0], inv, grid_points=51)
 
 
+def test_a_motor_that_cannot_hold_still_is_carried_with_its_torque_and_limit():
+    """At the path start and in its middle the refusal carries the motor, the holding torque the dynamics give at
+    the configuration carried (the path's at the s carried), and the limit below it."""
+    inv = idyn(UNBALANCED)
+    start_path = LinePath([0.0, 1.5, 3.0], [0.5, 1.0, 2.5])
+    mid_path = LinePath([1.4, 1.5, 3.0], [-1.4, 1.0, 2.5])
+    for path, tau, s in ((start_path, [5.0, 2.0, 2.0], 0.0), (mid_path, [3.0, 5.0, 5.0], 0.5)):
+        with pytest.raises(TimingError, match="motor 1 needs") as err:
+            time_optimal(path, tau, inv, grid_points=51)
+        e = err.value
+        assert e.motor == 0 and e.upper == tau[0] and e.s == s
+        np.testing.assert_array_equal(e.q, path(s))
+        assert e.value == pytest.approx(abs(inv(path(s), np.zeros(3), np.zeros(3))[0]), rel=1e-12)
+        assert e.value > e.upper
+        assert f"motor {e.motor + 1} needs {e.value:.4g} N m" in str(e)
+
+
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
@@ -363,3 +380,23 @@ def test_coulomb_friction_that_leaves_nothing_is_named():
     f = MotorFriction(arm.robot.S, *tree_coefficients(arm, arm.friction))
     with pytest.raises(TimingError, match=r"motor 1 needs 1 N m for the joints' Coulomb friction and gravity alone"):
         time_optimal(path, np.ones(3), arm.robot.inverse_dynamics, friction=f)
+
+
+def test_coulomb_friction_that_leaves_nothing_carries_the_motor_torque_and_limit():
+    """The Coulomb refusal carries the motor, the s and configuration of the path, and the gravity plus Coulomb
+    torque there, at the motor's limit."""
+    from zrm_pin.model.hardware import Friction
+    from zrm_pin.simulation.friction import tree_coefficients
+    from zrm_pin.timing import MotorFriction
+
+    arm = Arm.exact().with_friction(Friction(0.2, 0.0))
+    path = LinePath([1.753, 3.68, 2.281], [1.583, 4.12, 3.203])
+    f = MotorFriction(arm.robot.S, *tree_coefficients(arm, arm.friction))
+    with pytest.raises(TimingError, match="Coulomb friction and gravity alone") as err:
+        time_optimal(path, np.ones(3), arm.robot.inverse_dynamics, friction=f)
+    e = err.value
+    np.testing.assert_array_equal(e.q, path(e.s))
+    z = np.zeros(3)
+    held = arm.robot.inverse_dynamics(path(e.s), z, z) + f.coulomb_along(path(np.array([e.s]), 1))[0]
+    assert e.motor == 0 and e.upper == 1.0
+    assert e.value == pytest.approx(abs(held[0]), rel=1e-9) and e.value >= e.upper * (1 - 1e-9)

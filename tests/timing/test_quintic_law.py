@@ -118,6 +118,20 @@ def test_matched_quintic_refuses_a_target_below_holding():
         matched_quintic(path, [1.0, 1.0, 1.5], inv)
 
 
+def test_a_target_below_holding_is_carried_with_the_motor_the_torque_and_where():
+    """The refusal carries motor 1, the target it cannot keep, and the holding torque of the dynamics at the
+    configuration carried, the path's at the s carried."""
+    inv = idyn(UNBALANCED)
+    path = LinePath([0.2, 1.9, 3.0], [1.0, 1.2, 2.0])
+    with pytest.raises(TimingError, match="above its target") as err:
+        matched_quintic(path, [1.0, 1.0, 1.5], inv)
+    e = err.value
+    assert e.motor == 0 and e.upper == 1.0 and 0.0 <= e.s <= 1.0
+    np.testing.assert_allclose(e.q, path(e.s), atol=1e-12)
+    assert e.value == pytest.approx(abs(inv(np.array(e.q), np.zeros(3), np.zeros(3))[0]), rel=1e-12)
+    assert e.value >= e.upper
+
+
 def test_matched_quintic_still_path():
     """A path that does not move raises TimingError."""
     with pytest.raises(TimingError, match="does not move"):

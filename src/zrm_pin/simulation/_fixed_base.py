@@ -66,11 +66,12 @@ def offset_start(design: Robot | Arm, robot: Robot, q0: NDArray[np.float64], off
     where = f"the initial offset ({dx:.4g}, {dy:.4g}) m puts the start tip at ({target[0]:.4g}, {target[1]:.4g}) m"
     if not miss <= 1e-12:
         raise SimulationError(f"{where}, outside the workspace near the reference's start (Newton missed it by "
-                              f"{miss:.3g} m); give a smaller offset")
+                              f"{miss:.3g} m); give a smaller offset", point=target)
     if not bool(np.all(design.limits.admits(q))):
         raise SimulationError(f"{where}, where the arm leaves its joint limits "
                               f"({design.limits.violation(q) or 'a relative angle outside them'}); "
-                              "give a smaller offset or another direction")
+                              "give a smaller offset or another direction", point=target, q=q,
+                              breach=design.limits.breach(q))
     return q
 
 

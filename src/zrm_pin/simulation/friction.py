@@ -184,7 +184,8 @@ def stable_smoothing(robot: Robot | Arm, q: ArrayLike, dt: float, *models: TreeF
             f"of {eps:g} rad/s and viscous up to {worst.viscous.max():.3g} N m s/rad bring a rate of {rate:.3g} 1/s "
             f"(dt x rate = {dt * rate:.3g} > {RK4_STIFFNESS:g})")
     if not fits(math.inf):  # the viscous part alone is too stiff
-        raise SimulationError(f"{head}; lower dt to {_rounded(RK4_STIFFNESS / rate, math.floor):g} s")
+        raise SimulationError(f"{head}; lower dt to {_rounded(RK4_STIFFNESS / rate, math.floor):g} s", limit="dt",
+                              value=dt, upper=_rounded(RK4_STIFFNESS / rate, math.floor))
     low, high = eps, 2.0 * eps
     while not fits(high):
         low, high = high, 2.0 * high
@@ -195,7 +196,8 @@ def stable_smoothing(robot: Robot | Arm, q: ArrayLike, dt: float, *models: TreeF
     if given:
         raise SimulationError(f"{head}; raise friction_smoothing to {needed:g} rad/s or more (or leave it out: "
                               f"then it is raised as needed), or lower dt to "
-                              f"{_rounded(RK4_STIFFNESS / rate, math.floor):g} s")
+                              f"{_rounded(RK4_STIFFNESS / rate, math.floor):g} s", limit="friction_smoothing",
+                              value=eps, lower=needed)
     return needed
 
 

@@ -230,7 +230,7 @@ def held_time_optimal(robot: Robot | Arm, path: GeometricPath, tau_max: ArrayLik
     plural = "s" if iterations > 1 else ""
     raise TimingError(f"the held timing still exceeds the torque limits by {100 * (ratio - 1):.2f} % in closed loop "
                       f"after {iterations} timing{plural} (tolerance {100 * tol:.2g} %); raise max_iterations or the "
-                      "tolerance, or lower the gains")
+                      "tolerance, or lower the gains", excess=ratio - 1)
 
 
 @dataclass(frozen=True)

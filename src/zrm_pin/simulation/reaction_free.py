@@ -138,7 +138,8 @@ class ReactionFree(ComputedTorque):
         if not residual <= 1e-10:
             raise SimulationError(f"the reference's tip ({x_ref[0]:.4g}, {x_ref[1]:.4g}) m is out of reach of the "
                                   f"run's plane b = {b:.6g} rad (Newton left {residual:.3g}); start nearer the "
-                                  "reference (a smaller initial_offset) or use control='computed-torque'")
+                                  "reference (a smaller initial_offset) or use control='computed-torque'",
+                                  point=x_ref, b=b)
         J_ref = jacobian(arm, q_ref)
         xd = J_ref @ qd_ref
         xdd = J_ref @ qdd_ref + _jdot_qd(arm, q_ref, qd_ref)

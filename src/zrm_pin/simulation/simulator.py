@@ -384,7 +384,8 @@ def _run_inputs(reference: Reference, dt: float, t_end: float | None, substeps: 
     reference_duration(reference)  # a timed trajectory, before its step is read
     dt = finite(dt, "dt", SimulationError, bound=None)
     if not MIN_DT <= dt <= MAX_DT:
-        raise SimulationError(f"dt = {dt:g} s must be in [{MIN_DT:g}, {MAX_DT:g}] s; 1e-3 is the default")
+        raise SimulationError(f"dt = {dt:g} s must be in [{MIN_DT:g}, {MAX_DT:g}] s; 1e-3 is the default",
+                              limit="dt", value=dt, lower=MIN_DT, upper=MAX_DT)
     duration = reference_duration(reference, dt)
     T = duration if t_end is None else positive(t_end, "simulated time t_end", "s", SimulationError)
     if dt > T:
@@ -456,4 +457,5 @@ def _check_finite(accs: NDArray, samples: int, dt: float) -> None:
     if len(accs) < samples or len(bad):
         k = int(bad[0]) if len(bad) else len(accs)
         raise SimulationError(f"the simulation diverged at t = {k * dt:.4g} s (non-finite accelerations): the "
-                              "gains are too high for dt or a parallelogram went flat; lower the gains or dt")
+                              "gains are too high for dt or a parallelogram went flat; lower the gains or dt",
+                              t=k * dt)

@@ -156,7 +156,8 @@ def time_optimal(
         n_grid = 2 * n_grid - 1
     raise TimingError(
         f"TOPPRA results exceed the limits by {100 * worst:.2f} % under dense sampling after "
-        f"{MAX_ATTEMPTS} attempts (last grid {history[-1].grid_points} points); use a smoother path or a finer grid"
+        f"{MAX_ATTEMPTS} attempts (last grid {history[-1].grid_points} points); use a smoother path or a finer grid",
+        excess=worst
     )
 
 
@@ -343,7 +344,7 @@ def _check_holding(
         raise TimingError(
             f"motor {j + 1} needs {abs(g[j]):.4g} N m to hold still at the path {where} "
             f"(q = {np.round(q, 4).tolist()} rad) but tau_max[{j}] = {tau_lim[j]:.4g} N m; "
-            f"raise that limit or balance the arm"
+            f"raise that limit or balance the arm", motor=j, value=abs(g[j]), upper=tau_lim[j], s=s_value, q=q
         )
 
 
@@ -362,7 +363,8 @@ def _toppra_failure(
         return TimingError(
             f"no timing: motor {j + 1} needs {abs(g[k, j]):.4g} N m to hold still at s = {gridpoints[k]:.3f} "
             f"(q = {np.round(qs[k], 4).tolist()} rad) but tau_max[{j}] = {tau_lim[j]:.4g} N m; "
-            f"raise that limit or choose another path"
+            f"raise that limit or choose another path", motor=j, value=abs(g[k, j]), upper=tau_lim[j],
+            s=gridpoints[k], q=qs[k]
         )
     if friction is not None:
         creep = np.abs(g + friction.coulomb_along(np.asarray(path(gridpoints, 1), dtype=float))) / tau_lim
@@ -371,7 +373,8 @@ def _toppra_failure(
             return TimingError(
                 f"no timing: at s = {gridpoints[k]:.3f} motor {j + 1} needs {creep[k, j] * tau_lim[j]:.4g} N m for the "
                 f"joints' Coulomb friction and gravity alone, moving at any speed along the path, and tau_max[{j}] = "
-                f"{tau_lim[j]:.4g} N m leaves nothing to accelerate with; raise that limit or lower the friction"
+                f"{tau_lim[j]:.4g} N m leaves nothing to accelerate with; raise that limit or lower the friction",
+                motor=j, value=creep[k, j] * tau_lim[j], upper=tau_lim[j], s=gridpoints[k], q=qs[k]
             )
     return TimingError(
         f"TOPPRA found no timing ({getattr(code, 'value', code)}); the torque limits "

@@ -90,7 +90,8 @@ def matched_quintic(
         k, j = np.unravel_index(int(np.argmax(over)), over.shape)
         raise TimingError(
             f"motor {j + 1} needs {abs(G[k, j]):.4g} N m to hold still at s = {unit.s(t_unit[k])[0]:.3f}, "
-            f"above its target {target[j]:.4g} N m; raise that target or choose another path"
+            f"above its target {target[j]:.4g} N m; raise that target or choose another path",
+            motor=j, value=abs(G[k, j]), upper=target[j], s=unit.s(t_unit[k])[0], q=q[k]
         )
     absD = np.abs(D)
     if not np.any(absD > 1e-12 * np.max(target)):
