@@ -140,7 +140,7 @@ def test_every_exception_class_of_the_package_is_a_zrm_error_of_errors_py():
 
     import zrm_pin
     from zrm_pin import cluster, errors, sweep
-    from zrm_pin.sweep import space
+    from zrm_pin.sweep import design_space, space
 
     found = {}
     for info in pkgutil.walk_packages(zrm_pin.__path__, "zrm_pin."):
@@ -155,7 +155,7 @@ def test_every_exception_class_of_the_package_is_a_zrm_error_of_errors_py():
     assert all(issubclass(cls, ZrmError) and cls.__module__ == "zrm_pin.errors" for cls in found.values()), found
     assert errors.__all__ == sorted(errors.__all__) and set(errors.__all__) == public
     assert cluster.ClusterError is errors.ClusterError
-    assert sweep.SweepError is space.SweepError is errors.SweepError
+    assert sweep.SweepError is space.SweepError is design_space.SweepError is errors.SweepError
 
 
 #: Real failures of each kind of error: id -> thunk (the data folder given).
