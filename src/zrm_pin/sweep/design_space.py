@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from .._checks import count
 from ..cases import PAPER_DURATION, POINT_A, POINT_B
-from ..errors import ZrmError
+from ..errors import SweepError
 from ..limits import DEFAULT_LIMITS, Limits
 from ..model.hardware import Friction, Motors, Payload
 from ..model.parameters import SHARED_LENGTHS, TABLE_I, Params
@@ -54,10 +54,6 @@ VARIABLES: dict[str, str] = {
     **{f"I{i}": "inertia" for i in range(1, 10)},
     "payload": "payload",
 }
-
-
-class SweepError(ZrmError, ValueError):
-    """A sweep's input is invalid (its count, seed, a design variable's range, a table of the space file)."""
 
 
 @dataclass(frozen=True)
