@@ -297,6 +297,14 @@ class Multibody:
         Jc = np.vstack(J)
         return np.concatenate(r), Jc[:, self._pv], Jc[:, self._mv]
 
+    def closure_gap(self, q: NDArray[np.float64]) -> float:
+        """The largest distance between the two points of a closure at the full configuration ``q`` [m] (0 when
+        the arm has no closure)."""
+        if not self._frames:
+            return 0.0
+        r = self._closure_terms(q)[0].reshape(-1, 3)
+        return float(np.linalg.norm(r, axis=1).max())
+
     def moving_values(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         """The moving joints' values in a full configuration [rad or m]."""
         return np.array([_get_joint(self.model, q, n) for n in self.joints])

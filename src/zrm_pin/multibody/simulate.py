@@ -1,0 +1,414 @@
+"""Closed-loop simulation of any arm read from its URDF: computed torque on its moving joints, on a held or free base.
+
+:func:`simulate_motion` runs the arm of a :class:`~zrm_pin.multibody.body.Multibody` along the joint path
+``qm(t) = q0 + (q1 - q0) s(t / T)`` (``s`` the quintic ``10 u^3 - 15 u^4 + 6 u^5``, at rest at both ends, or the
+linear ``u``, at constant rate) under computed torque, and returns a :class:`MotionSimulation`:
+
+* **The plant.** On a *fixed* base the root free-flyer is locked at the identity (``pin.buildReducedModel``): the
+  arm's own model, ``q = q_full[7:]``. On a *floating* base the whole model moves (gravity must be off: no external
+  wrench), starting at zero total momentum (:meth:`~zrm_pin.multibody.body.Multibody.base_velocity`). An open arm
+  moves by ``pin.aba``; a closed chain by ``pin.constraintDynamics`` with its closures
+  (:attr:`~zrm_pin.multibody.body.Multibody.constraint_models`, Baumgarte-stabilised). Each control period ``dt``
+  is one classical RK4 step (:func:`zrm_pin._integrate.rk4_motion_step`), the configuration advanced by
+  ``pin.integrate``, the torque held over it.
+* **The law.** Computed torque on the moving joints: the commanded acceleration ``a_cmd = am_ref + Kd (vm_ref -
+  vm) + Kp (qm_ref - qm)`` and the torque the rigid model needs for it. The arm's velocities follow the moving
+  ones through the closures (``v_arm = S vm``, ``a_arm = S am + c``), so the reduced model is ``T^T M T`` with
+  ``T = S`` on a held base and ``T = diag(1_6, S)`` on a free one; on a free base the base's acceleration is the
+  one the reduced dynamics give (it is not actuated), and the torque is the moving rows. With the exact model the
+  error obeys ``e'' + Kd e' + Kp e = 0`` up to the torque being held over a period.
+* **What is reported** (:meth:`MotionSimulation.summary`): the tracking error; on a fixed base the wrench the arm
+  puts on its held base along the simulated states (:meth:`~zrm_pin.multibody.body.Multibody.base_wrench`: at the
+  base frame origin, in the base frame, its momentum and gravity parts); on a floating base the base pose (the
+  rotation vector ``log R(t)`` and the base frame origin's displacement, both in the initial base frame, which is
+  the inertial frame) and how well the integration kept the total momentum at zero; on a closed chain the largest
+  closure gap.
+
+This module stands below the planar arm: it imports none of ``arm``, ``model``, ``simulation`` or the CLI. Units:
+SI (rad or m for joints, s, N m or N for joint efforts, kg).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import choice, finite, positive, shown, vector
+from .._integrate import rk4_motion_step
+from ..errors import SimulationError
+from .body import Multibody, Wrench
+
+__all__ = ["BAUMGARTE", "DEFAULT_DURATION", "DEFAULT_DT", "GAINS", "MAX_STEPS", "MIN_STEPS", "PROFILES",
+           "MotionSimulation", "simulate_motion"]
+
+#: The joint path's time scalings: ``s(u)`` at rest at both ends (quintic) or at constant rate (linear).
+PROFILES = ("quintic", "linear")
+
+#: Travel time of a motion when none is given [s].
+DEFAULT_DURATION = 2.0
+
+#: Control period and RK4 step when none is given [s].
+DEFAULT_DT = 1e-3
+
+#: The computed-torque gains ``(Kp [1/s^2], Kd [1/s])``: critically damped at 20 rad/s.
+GAINS = (400.0, 40.0)
+
+#: Closure stabilisation gains of a closed chain ``(Kp [1/s^2], Kd [1/s])``.
+BAUMGARTE = (2500.0, 100.0)
+
+#: Proximal settings of the constraint dynamics (accuracy, mu, iterations): a planar point closure has a
+#: redundant row, which mu > 0 handles.
+_PROXIMAL = (1e-12, 1e-12, 20)
+
+#: Fewest control periods a motion takes (fewer would sample it a few times only).
+MIN_STEPS = 10
+
+#: Most control periods in one run (the samples are kept in memory).
+MAX_STEPS = 1_000_000
+
+#: Control periods taken [s].
+_DT_RANGE = (1e-5, 0.05)
+
+
+def _scaling(u: NDArray[np.float64], profile: str) -> tuple[NDArray[np.float64], ...]:
+    """``s(u)``, ``s'(u)``, ``s''(u)`` of the time scaling at ``u = t / T`` in [0, 1]."""
+    if profile == "linear":
+        return u, np.ones_like(u), np.zeros_like(u)
+    return (u ** 3 * (10.0 - 15.0 * u + 6.0 * u ** 2), 30.0 * u ** 2 * (1.0 - u) ** 2,
+            60.0 * u * (1.0 - u) * (1.0 - 2.0 * u))
+
+
+def _joint_path(q0: NDArray[np.float64], q1: NDArray[np.float64], duration: float, profile: str,
+                t: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The moving joints' path ``q0 + (q1 - q0) s(t / T)`` and its rates and accelerations at the times ``t`` [s],
+    each (N, nm) [rad or m, per s, per s^2]."""
+    s, ds, dds = _scaling(np.clip(t / duration, 0.0, 1.0), profile)
+    dq = q1 - q0
+    return q0 + np.outer(s, dq), np.outer(ds / duration, dq), np.outer(dds / duration ** 2, dq)
+
+
+@dataclass
+class MotionSimulation:
+    """A simulated motion of a :class:`~zrm_pin.multibody.body.Multibody` (see the module).
+
+    Attributes:
+        body: The arm (its base, joints, model).
+        profile: ``"quintic"`` or ``"linear"``.
+        duration: The motion's travel time [s].
+        dt: The control period and step [s].
+        t: The sample times ``k dt`` [s], (N,).
+        qm, vm: The moving joints' simulated values and rates [rad or m, per s], (N, nm).
+        qm_ref, vm_ref, am_ref: The joint path's values, rates and accelerations, (N, nm).
+        tau: The moving joints' torques (forces for prismatic joints), held from each sample over one period
+            [N m or N], (N, nm).
+        q, v, a: The full configurations, velocities and accelerations of the model (``q[:7]`` the base pose,
+            ``v[:6]`` its velocity in its own frame; zero on a fixed base), (N, nq) and (N, nv).
+        wrench: On a fixed base, the wrench the arm puts on its base at each sample (rows ``[f; n]`` at the base
+            frame origin, base frame [N, N m]; see :class:`~zrm_pin.multibody.body.Wrench`); None on a floating base.
+        momentum: The total momentum at the system CM, world frame ``[p (kg m/s); L (kg m^2/s)]``, (N, 6).
+        held_momentum: The momentum the arm's joint motion alone has (its base held), the scale of the drift,
+            (N, 6).
+        closure_gap: On a closed chain, the largest closure gap at each sample [m], (N,); else None.
+    """
+
+    body: Multibody
+    profile: str
+    duration: float
+    dt: float
+    t: NDArray[np.float64]
+    qm: NDArray[np.float64]
+    vm: NDArray[np.float64]
+    qm_ref: NDArray[np.float64]
+    vm_ref: NDArray[np.float64]
+    am_ref: NDArray[np.float64]
+    tau: NDArray[np.float64]
+    q: NDArray[np.float64] = field(repr=False)
+    v: NDArray[np.float64] = field(repr=False)
+    a: NDArray[np.float64] = field(repr=False)
+    wrench: Wrench | None = field(repr=False)
+    momentum: NDArray[np.float64] = field(repr=False)
+    held_momentum: NDArray[np.float64] = field(repr=False)
+    closure_gap: NDArray[np.float64] | None = field(repr=False)
+
+    @property
+    def base_rotation(self) -> NDArray[np.float64]:
+        """The base's rotation vector ``log R(t)`` in the initial base frame [rad], (N, 3) (zero on a fixed base)."""
+        return np.array([pin.log3(pin.Quaternion(np.asarray(x[3:7], dtype=np.float64)).toRotationMatrix())
+                         for x in self.q])
+
+    @property
+    def base_position(self) -> NDArray[np.float64]:
+        """The base frame origin's displacement from its start, in the initial base frame [m], (N, 3)."""
+        R0 = pin.Quaternion(np.asarray(self.q[0, 3:7], dtype=np.float64)).toRotationMatrix()
+        return np.asarray((self.q[:, :3] - self.q[0, :3]) @ R0, dtype=np.float64)
+
+    def summary(self) -> dict[str, Any]:
+        """The run's figures, SI units (None where one does not apply to this base).
+
+        ``max_tracking_error`` is the largest ``|qm - qm_ref|`` over the run and the moving joints [rad or m],
+        ``final_tracking_error`` the same at the end; ``peak_torque`` each moving joint's largest ``|tau|``.
+        Fixed base: ``peak_base_force`` [N] and ``peak_base_moment`` [N m] are the largest norms of the base
+        wrench's force and moment, and ``peak_momentum_*`` / ``peak_gravity_*`` those of its two parts. Floating
+        base: ``base_rotation_final`` (``log R(T)``, rad), ``base_attitude_final`` (its norm), ``base_attitude_peak``
+        (the largest norm over the run), ``base_position_final`` (m); ``linear_momentum_drift`` [kg m/s] and
+        ``angular_momentum_drift`` [kg m^2/s] are the largest changes of the total momentum from its start, and
+        ``momentum_drift`` the larger of each over the peak of the momentum the joint motion alone has
+        (:attr:`held_momentum`) [-]. ``max_closure_gap`` [m] on a closed chain. ``frames`` states the conventions.
+        """
+        body = self.body
+        err = np.abs(self.qm - self.qm_ref)
+        out: dict[str, Any] = {
+            "base": body.base, "joints": list(body.joints), "profile": self.profile, "duration": self.duration,
+            "dt": self.dt, "q_from": self.qm_ref[0].tolist(), "q_to": self.qm_ref[-1].tolist(),
+            "max_tracking_error": float(err.max()), "final_tracking_error": float(err[-1].max()),
+            "peak_torque": np.abs(self.tau).max(axis=0).tolist(),
+            "max_closure_gap": None if self.closure_gap is None else float(self.closure_gap.max()),
+        }
+        fixed = self.wrench is not None
+        out |= dict.fromkeys(("peak_base_force", "peak_base_moment", "peak_momentum_force", "peak_momentum_moment",
+                              "peak_gravity_force", "peak_gravity_moment"))
+        out |= dict.fromkeys(("base_rotation_final", "base_attitude_final", "base_attitude_peak",
+                              "base_position_final", "momentum_drift", "linear_momentum_drift",
+                              "angular_momentum_drift"))
+        if self.wrench is not None:
+            for key, w in (("base", self.wrench.total), ("momentum", self.wrench.momentum),
+                           ("gravity", self.wrench.gravity)):
+                out[f"peak_{key}_force"] = float(np.linalg.norm(w[:, :3], axis=1).max())
+                out[f"peak_{key}_moment"] = float(np.linalg.norm(w[:, 3:], axis=1).max())
+        else:
+            rot = self.base_rotation
+            angle = np.linalg.norm(rot, axis=1)
+            change = np.abs(self.momentum - self.momentum[0])
+            lin, ang = float(np.linalg.norm(change[:, :3], axis=1).max()), float(np.linalg.norm(change[:, 3:],
+                                                                                               axis=1).max())
+            scale = (float(np.linalg.norm(self.held_momentum[:, :3], axis=1).max()),
+                     float(np.linalg.norm(self.held_momentum[:, 3:], axis=1).max()))
+            drifts = [d / sc if sc > 0 else (0.0 if d == 0 else math.inf) for d, sc in ((lin, scale[0]),
+                                                                                      (ang, scale[1]))]
+            out |= {"base_rotation_final": rot[-1].tolist(), "base_attitude_final": float(angle[-1]),
+                    "base_attitude_peak": float(angle.max()), "base_position_final": self.base_position[-1].tolist(),
+                    "momentum_drift": max(drifts), "linear_momentum_drift": lin, "angular_momentum_drift": ang}
+        out["frames"] = _frames_text(fixed)
+        return out
+
+
+def _frames_text(fixed: bool) -> dict[str, str]:
+    """What the summary's vectors are expressed in, as the JSON states it."""
+    if fixed:
+        return {"base_wrench": "the wrench the arm puts on its held base: force [N] and moment [N m] at the base "
+                "frame origin (the root link's frame), in the base frame; the moment part from the arm's motion "
+                "(momentum) and from its weight (gravity) add up to it",
+                "joints": "the moving joints' values [rad or m] in the order of joints"}
+    return {"base_rotation_final": "rotation vector log R(T) of the base frame [rad], in the initial base frame "
+            "(the inertial frame: the base starts at the identity, at rest, with zero total momentum)",
+            "base_position_final": "displacement of the base frame origin (the root link's frame) [m], in the "
+            "initial base frame",
+            "momentum": "total momentum at the system CM, inertial frame; drift relative to the peak momentum "
+            "the joint motion alone has",
+            "joints": "the moving joints' values [rad or m] in the order of joints"}
+
+
+class _Plant:
+    """The dynamics the run integrates: the arm's own model on a held base, the whole model on a free one."""
+
+    def __init__(self, body: Multibody, baumgarte: tuple[float, float]) -> None:
+        self.body = body
+        self.floating = body.base == "floating"
+        full = body.model
+        if self.floating:
+            self.model = full
+        else:
+            self.model = pin.buildReducedModel(full, [1], pin.neutral(full))
+        self.data = self.model.createData()
+        self.nb = 6 if self.floating else 0  # base velocities in the plant's v
+        self.mv = np.array([self.model.joints[self.model.getJointId(n)].idx_v for n in body.joints], dtype=np.intp)
+        self.cms, self.cds = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
+        if body.closed:
+            for c in body.closures:
+                ends = [self.model.frames[self.model.getFrameId(f"{c.name}_{k}")] for k in (1, 2)]
+                cm = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, self.model, ends[0].parentJoint,
+                                              ends[0].placement, ends[1].parentJoint, ends[1].placement,
+                                              pin.ReferenceFrame.LOCAL)
+                cm.setBaumgarteCorrectorParameters(pin.BaumgarteCorrectorParameters(*baumgarte))
+                self.cms.append(cm)
+                self.cds.append(cm.createData())
+            pin.initConstraintDynamics(self.model, self.data, self.cms, self.cds)
+        self.prox = pin.ProximalSettings(*_PROXIMAL)
+        self.law_data = self.model.createData()
+
+    def full(self, x: NDArray[np.float64], v: NDArray[np.float64]) -> tuple[NDArray[np.float64],
+                                                                             NDArray[np.float64]]:
+        """The full model's (q, v) of a plant state (the base at the identity, at rest, on a held base)."""
+        if self.floating:
+            return x, v
+        return np.r_[pin.neutral(self.body.model)[:7], x], np.r_[np.zeros(6), v]
+
+    def acceleration(self, x: NDArray[np.float64], v: NDArray[np.float64],
+                     tau_m: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The plant's acceleration under the moving joints' efforts ``tau_m`` [N m or N]."""
+        tau = np.zeros(self.model.nv)
+        tau[self.mv] = tau_m
+        if self.body.closed:
+            a = pin.constraintDynamics(self.model, self.data, x, v, tau, self.cms, self.cds, self.prox)
+        else:
+            a = pin.aba(self.model, self.data, x, v, tau)
+        a = np.array(a)
+        if not np.all(np.isfinite(a)):
+            raise SimulationError("the dynamics returned non-finite accelerations: the arm reached a singular "
+                                  "configuration; keep the motion away from it")
+        return a
+
+    def torque(self, x: NDArray[np.float64], v: NDArray[np.float64], a_cmd: NDArray[np.float64]) -> NDArray[
+            np.float64]:
+        """The computed torque: the moving joints' efforts for the moving acceleration ``a_cmd`` (see the module)."""
+        body, nb, nm = self.body, self.nb, self.body.nm
+        qf, vf = self.full(x, v)
+        S = body.velocity_map(qf)
+        c = body.passive_bias(qf, np.r_[np.zeros(6), vf[6:]])  # the closures in the base frame
+        n = self.model.nv
+        T = np.zeros((n, nb + nm))
+        T[:nb, :nb] = np.eye(nb)
+        T[nb:, nb:] = S
+        offset = np.r_[np.zeros(nb), c]
+        M = pin.crba(self.model, self.law_data, x)
+        M = np.triu(M) + np.triu(M, 1).T
+        h = pin.nonLinearEffects(self.model, self.law_data, x, v)
+        Mr = T.T @ M @ T
+        br = T.T @ (M @ offset + h)
+        if nb:
+            ab = -np.linalg.solve(Mr[:nb, :nb], Mr[:nb, nb:] @ a_cmd + br[:nb])
+            return np.asarray(Mr[nb:, :nb] @ ab + Mr[nb:, nb:] @ a_cmd + br[nb:], dtype=np.float64)
+        return np.asarray(Mr @ a_cmd + br, dtype=np.float64)
+
+    def move(self, x: NDArray[np.float64], dx: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The configuration moved by the displacement ``dx`` (Pinocchio's ``integrate``)."""
+        return np.asarray(pin.integrate(self.model, x, dx), dtype=np.float64)
+
+
+def _inputs(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float, profile: str, dt: float,
+            gains: tuple[float, float], baumgarte: tuple[float, float]) -> tuple[Any, ...]:
+    """Check a run's request; return it as checked values."""
+    if not isinstance(body, Multibody):
+        raise SimulationError(f"body {shown(body)} is not a Multibody; build one with Multibody.from_urdf(path)")
+    unit = "rad or m"
+    q0 = vector(q_from, "q_from", unit, SimulationError, size=body.nm, bound=None, what="moving joint")
+    q1 = vector(q_to, "q_to", unit, SimulationError, size=body.nm, bound=None, what="moving joint")
+    profile = choice(profile, "profile", PROFILES)
+    T = positive(duration, "duration", "s", SimulationError)
+    h = finite(dt, "dt", SimulationError, bound=None)
+    if not _DT_RANGE[0] <= h <= _DT_RANGE[1]:
+        raise SimulationError(f"dt = {h:g} s must be in [{_DT_RANGE[0]:g}, {_DT_RANGE[1]:g}] s; "
+                              f"{DEFAULT_DT:g} is the default")
+    steps = round(T / h)
+    if steps < MIN_STEPS:
+        raise SimulationError(f"duration = {T:g} s is fewer than {MIN_STEPS} control periods of dt = {h:g} s; "
+                              "give a longer duration or a smaller dt")
+    if steps > MAX_STEPS:
+        raise SimulationError(f"duration = {T:g} s at dt = {h:g} s is more than {MAX_STEPS:g} steps; shorten the "
+                              "motion or raise dt")
+    kp, kd = (finite(g, name, SimulationError, bound=None) for g, name in zip(gains, ("gain Kp", "gain Kd"),
+                                                                              strict=True))
+    bp, bd = (finite(g, name, SimulationError, bound=None) for g, name in zip(
+        baumgarte, ("Baumgarte Kp", "Baumgarte Kd"), strict=True))
+    if min(kp, kd, bp, bd) < 0:
+        raise SimulationError(f"gains {shown(gains)} and Baumgarte gains {shown(baumgarte)} must be >= 0; "
+                              "give gains of 0 or more")
+    if body.base == "floating" and body.gravity_on:
+        raise SimulationError("gravity acts on a floating base, an external force that changes its momentum; "
+                              "build the arm with gravity off (gravity=False, --gravity off) to float it")
+    return q0, q1, profile, T, h, steps, (kp, kd), (bp, bd)
+
+
+def simulate_motion(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float = DEFAULT_DURATION,
+                    profile: str = "quintic", dt: float = DEFAULT_DT, gains: tuple[float, float] = GAINS,
+                    baumgarte: tuple[float, float] = BAUMGARTE) -> MotionSimulation:
+    """Simulate the arm along the joint path from ``q_from`` to ``q_to`` under computed torque (see the module).
+
+    The arm starts on the path, at ``q_from`` with the path's start rate (zero for the quintic), its passive joints
+    closing the loops; a floating base starts at the identity with zero total momentum. The run lasts
+    ``duration`` in control periods of ``dt``.
+
+    Args:
+        body: The arm, on the base it was built with (a floating one needs gravity off).
+        q_from: The moving joints' start values [rad or m], in ``body.joints``'s order.
+        q_to: Their end values [rad or m].
+        duration: The travel time ``T`` [s], at least :data:`MIN_STEPS` control periods.
+        profile: ``"quintic"`` (the default) or ``"linear"``.
+        dt: The control period and RK4 step [s], 1e-5 to 0.05.
+        gains: ``(Kp [1/s^2], Kd [1/s])`` of the computed-torque law, each >= 0.
+        baumgarte: ``(Kp [1/s^2], Kd [1/s])`` of a closed chain's closure stabilisation, each >= 0.
+
+    Raises:
+        SimulationError: Not a Multibody; joint values not one finite number per moving joint; a duration or a
+            step out of range; negative gains; gravity on a floating base; a singular configuration on the way.
+        ChoiceError: An unknown profile.
+        PlanningError: The closed chain cannot close at ``q_from``.
+    """
+    q0, q1, profile, T, h, steps, (kp, kd), bg = _inputs(body, q_from, q_to, duration, profile, dt, gains, baumgarte)
+    plant = _Plant(body, bg)
+    t = np.arange(steps + 1) * h
+    qr, vr, ar = _joint_path(q0, q1, T, profile, t)
+    qf = body.configuration(q0)
+    vf = np.zeros(body.model.nv)
+    vf[6:] = body.velocity_map(qf) @ vr[0]
+    if plant.floating:
+        vf[:6] = body.base_velocity(qf, vr[0])
+        x, v = qf, vf
+    else:
+        x, v = qf[7:].copy(), vf[6:].copy()
+    xs, vs, accs, taus = [], [], [], []
+    for k in range(steps + 1):
+        a_cmd = ar[k] + kd * (vr[k] - v[plant.mv]) + kp * (qr[k] - _moving(body, plant, x))
+        tau = plant.torque(x, v, a_cmd)
+        a0 = plant.acceleration(x, v, tau)
+        xs.append(x)
+        vs.append(v)
+        accs.append(a0)
+        taus.append(tau)
+        if k == steps:
+            break
+        x, v = rk4_motion_step(_held(plant, tau), x, v, float(t[k]), h, move=plant.move, a0=a0)
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(v))):
+            raise SimulationError(f"the run diverged at t = {t[k + 1]:g} s; take a smaller dt or a slower motion")
+    return _observed(body, plant, profile, T, h, t, (qr, vr, ar), xs, vs, accs, taus)
+
+
+def _held(plant: _Plant, tau: NDArray[np.float64]) -> Callable[[NDArray[np.float64], NDArray[np.float64], float],
+                                                                NDArray[np.float64]]:
+    """The plant's acceleration with the efforts ``tau`` held over a step."""
+    def acceleration(x: NDArray[np.float64], v: NDArray[np.float64], t: float) -> NDArray[np.float64]:
+        return plant.acceleration(x, v, tau)
+    return acceleration
+
+
+def _moving(body: Multibody, plant: _Plant, x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The moving joints' values of a plant configuration [rad or m]."""
+    return body.moving_values(plant.full(x, np.zeros(plant.model.nv))[0])
+
+
+def _observed(body: Multibody, plant: _Plant, profile: str, T: float, h: float, t: NDArray[np.float64],
+              ref: tuple[NDArray[np.float64], ...], xs: list[NDArray[np.float64]], vs: list[NDArray[np.float64]],
+              accs: list[NDArray[np.float64]], taus: list[NDArray[np.float64]]) -> MotionSimulation:
+    """The result of a run from its samples: full states, the moving joints, the base, the closures."""
+    nb = plant.nb
+    q = np.array([plant.full(x, v)[0] for x, v in zip(xs, vs, strict=True)])
+    v = np.array([plant.full(x, v)[1] for x, v in zip(xs, vs, strict=True)])
+    a = np.array([np.r_[np.zeros(6 - nb), acc] for acc in accs])
+    qm = np.array([body.moving_values(x) for x in q])
+    vm = v[:, plant.mv + 6 - nb]
+    momentum = np.array([body.momentum(x, w) for x, w in zip(q, v, strict=True)])
+    held = np.array([body.momentum(x, np.r_[np.zeros(6), w[6:]]) for x, w in zip(q, v, strict=True)])
+    wrench = None
+    if not plant.floating:
+        ws = [body.base_wrench(x, w, b) for x, w, b in zip(q, v, a, strict=True)]
+        wrench = Wrench(np.array([w.total for w in ws]), np.array([w.momentum for w in ws]),
+                        np.array([w.gravity for w in ws]))
+    gaps = np.array([body.closure_gap(x) for x in q]) if body.closed else None
+    return MotionSimulation(body, profile, T, h, t, qm, vm, ref[0], ref[1], ref[2], np.array(taus), q, v, a,
+                            wrench, momentum, held, gaps)
