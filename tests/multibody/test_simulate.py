@@ -1,0 +1,197 @@
+"""Closed-loop simulation of any arm from its URDF: the base's pose and momentum on a free base, the wrench on a
+held one, tracking, and the planar arm through the general layer."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from zrm_pin.errors import ChoiceError, SimulationError
+from zrm_pin.multibody import Multibody, robot_urdf
+from zrm_pin.multibody.simulate import simulate_motion
+
+ROOT = Path(__file__).resolve().parents[2]
+
+#: The Panda's seven arm joints (its fingers stay locked).
+PANDA = tuple(f"panda_joint{k}" for k in range(1, 8))
+
+#: A Panda motion away from its joint limits [rad].
+Q0 = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8])
+Q1 = Q0 + np.array([0.8, 0.4, -0.5, 0.6, 0.7, -0.4, 0.5])
+
+#: The 100 kg spacecraft of the examples: mass [kg] and diagonal inertia [kg m^2].
+SPACECRAFT = {"base_mass": 100.0, "base_inertia": (10.0, 12.0, 8.0)}
+
+
+def panda(base: str, gravity: bool) -> Multibody:
+    return Multibody.from_urdf(robot_urdf("panda"), joints=PANDA, base=base, gravity=gravity, **SPACECRAFT)
+
+
+@pytest.fixture(scope="module")
+def floating_run():
+    """The Panda on the 100 kg spacecraft, gravity off, moved from Q0 to Q1 in 1 s (quintic)."""
+    return simulate_motion(panda("floating", False), Q0, Q1, duration=1.0)
+
+
+@pytest.fixture(scope="module")
+def fixed_run():
+    """The Panda on a held base under gravity, moved from Q0 to Q1 in 1 s (quintic)."""
+    return simulate_motion(panda("fixed", True), Q0, Q1, duration=1.0)
+
+
+def _base_pose_from_momentum(run) -> np.ndarray:
+    """The base pose integrated from the zero-momentum base velocity along the simulated joint states (trapezoid
+    rule on the free-flyer's configuration space), a second computation of the base's path."""
+    body = run.body
+    x = run.q[0].copy()
+    poses = [x[:7].copy()]
+    for k in range(len(run.t) - 1):
+        qk, qn = x.copy(), run.q[k + 1].copy()
+        qn[:7] = x[:7]  # the base where it is now; the base velocity in its own frame does not depend on it
+        vb = 0.5 * (body.base_velocity(qk, run.vm[k]) + body.base_velocity(qn, run.vm[k + 1]))
+        step = np.zeros(body.model.nv)
+        step[:6] = vb * run.dt
+        x = pin.integrate(body.model, np.r_[x[:7], run.q[k + 1][7:]], step)
+        poses.append(x[:7].copy())
+    return np.array(poses)
+
+
+def test_floating_attitude_agrees_with_the_momentum_integral(floating_run):
+    """The simulated base rotation log R(T) and displacement agree to 1e-5 relative with those integrated from the
+    zero-momentum base velocity along the simulated joint states."""
+    poses = _base_pose_from_momentum(floating_run)
+    rot = pin.log3(pin.Quaternion(poses[-1][3:7]).toRotationMatrix())
+    s = floating_run.summary()
+    final = np.array(s["base_rotation_final"])
+    assert s["base_attitude_final"] > 1e-3  # the motion does turn the spacecraft
+    assert np.linalg.norm(final - rot) <= 1e-5 * np.linalg.norm(rot)
+    shift = poses[-1][:3] - poses[0][:3]
+    assert np.linalg.norm(np.array(s["base_position_final"]) - shift) <= 1e-5 * np.linalg.norm(shift)
+
+
+def test_momentum_stays_zero_on_a_floating_base(floating_run):
+    """The total momentum stays at zero to 1e-9 of the momentum the joint motion alone carries, and the system
+    CM moves less than a millionth of the base's own displacement."""
+    s = floating_run.summary()
+    assert s["momentum_drift"] <= 1e-9
+    body = floating_run.body
+    cms = np.array([pin.centerOfMass(body.model, body.data, q) for q in floating_run.q])
+    moved = np.linalg.norm(floating_run.q[:, :3] - floating_run.q[0, :3], axis=1).max()
+    assert moved > 1e-3
+    assert np.linalg.norm(cms - cms[0], axis=1).max() <= 1e-6 * moved
+
+
+def test_time_scaling_does_not_change_the_final_attitude():
+    """The same UR5 joint path in 1 s and 2 s, quintic and linear, ends with the same base rotation (to the
+    tracking error's effect), since the zero-momentum attitude depends on the path alone."""
+    body = Multibody.from_urdf(robot_urdf("ur5"), base="floating", gravity=False, **SPACECRAFT)
+    q0 = np.zeros(body.nm) + 0.2
+    q1 = q0 + np.linspace(0.6, -0.4, body.nm)
+    rots = [np.array(simulate_motion(body, q0, q1, duration=T, profile=p).summary()["base_rotation_final"])
+            for T, p in ((1.0, "quintic"), (2.0, "quintic"), (2.0, "linear"))]
+    for r in rots[1:]:
+        assert np.linalg.norm(r - rots[0]) <= 1e-4 * np.linalg.norm(rots[0])
+
+
+def test_fixed_base_wrench_is_the_rate_of_the_arm_momentum_and_its_weight(fixed_run):
+    """On a held base the simulated wrench's momentum part is minus the rate of the arm's momentum about the base
+    origin (Pinocchio's centroidal momentum rate at each simulated state, to 1e-9 of its peak; and central
+    differences of the simulated momenta, to the 1e-2 the torque held over each period allows), and its gravity
+    part the arm's weight and its moment."""
+    run, body = fixed_run, fixed_run.body
+    model, data = body.model, body.data
+    dyn = run.wrench.momentum
+    p, L, rates = [], [], []
+    for q, v, a in zip(run.q, run.v, run.a, strict=True):
+        h = body.momentum(q, v)
+        c = pin.centerOfMass(model, data, q)
+        p.append(h[:3])
+        L.append(h[3:] + np.cross(c, h[:3]))
+        dh = pin.computeCentroidalMomentumTimeVariation(model, data, q, v, a)
+        rates.append(-np.r_[dh.linear, dh.angular + np.cross(c, dh.linear)])
+    assert np.abs(dyn - np.array(rates)).max() <= 1e-9 * np.abs(dyn).max()
+    p, L = np.array(p), np.array(L)
+    rate = -np.c_[p[2:] - p[:-2], L[2:] - L[:-2]] / (2 * run.dt)
+    assert np.abs(dyn[1:-1] - rate).max() <= 1e-2 * np.abs(dyn).max()
+    g = model.gravity.linear
+    m_base, c_base = body.base_inertia.mass, body.base_inertia.lever
+    for q, w in zip(run.q[::100], run.wrench.gravity[::100], strict=True):
+        c_all = pin.centerOfMass(model, data, q)
+        m_all = data.mass[0]
+        c_arm = (m_all * c_all - m_base * c_base) / (m_all - m_base)
+        weight = (m_all - m_base) * g
+        assert np.allclose(w[:3], weight, rtol=0, atol=1e-10 * np.linalg.norm(weight))
+        assert np.allclose(w[3:], np.cross(c_arm, weight), rtol=0, atol=1e-10 * np.linalg.norm(weight))
+    s = run.summary()
+    assert s["peak_base_force"] == pytest.approx(np.linalg.norm(run.wrench.total[:, :3], axis=1).max())
+    assert s["peak_base_moment"] == pytest.approx(np.linalg.norm(run.wrench.total[:, 3:], axis=1).max())
+
+
+def test_tracking_error_is_small_and_shrinks_with_the_step():
+    """Computed torque with the exact model tracks the path to under 1e-3 rad, and halving the control period
+    (the torque held over a shorter time) lowers the largest error."""
+    body = panda("fixed", True)
+    errors = [simulate_motion(body, Q0, Q1, duration=1.0, dt=dt).summary()["max_tracking_error"]
+              for dt in (2e-3, 1e-3)]
+    assert errors[1] < 1e-3
+    assert errors[1] < errors[0]
+
+
+@pytest.fixture(scope="module")
+def planar_pair():
+    """The planar arm's closed chain (urdf/zrm.urdf, j1, j2, j3) through the general layer and the planar
+    simulator, on the same quintic motion and gains."""
+    from zrm_pin.model.robot import load_robot
+    from zrm_pin.simulation import simulate
+
+    body = Multibody.from_urdf(ROOT / "urdf" / "zrm.urdf", joints=("j1", "j2", "j3"))
+    q0 = body.moving_values(body.reference)
+    q1 = q0 + np.array([0.3, 0.25, -0.2])
+    run = simulate_motion(body, q0, q1, duration=1.0)
+
+    class Quintic:
+        duration = 1.0
+
+        def sample(self, t):
+            s = np.clip(t / self.duration, 0, 1)[:, None]
+            dq = (q1 - q0)[None]
+            return (q0 + dq * s ** 3 * (10 - 15 * s + 6 * s ** 2), dq * 30 * s ** 2 * (1 - s) ** 2,
+                    dq * 60 * s * (1 - s) * (1 - 2 * s))
+
+    planar = simulate(load_robot(ROOT / "urdf" / "zrm.urdf"), Quintic())
+    return run, planar
+
+
+def test_closed_chain_closure_gap_stays_small(planar_pair):
+    """The closed chain's closures stay shut to 1e-9 m along the run."""
+    run, _ = planar_pair
+    assert run.summary()["max_closure_gap"] <= 1e-9
+
+
+def test_closed_chain_base_moment_equals_the_planar_simulator(planar_pair):
+    """The base moment about the motor axis of the general layer's run equals the planar simulator's on the same
+    motion to 1e-6 of its peak, and the motors' angles agree to 1e-8 rad."""
+    run, planar = planar_pair
+    n = run.wrench.total[:, 5]
+    assert len(n) == len(planar.wrench)
+    assert np.abs(n - planar.wrench[:, 5]).max() <= 1e-6 * np.abs(planar.wrench[:, 5]).max()
+    assert np.abs(run.qm - planar.q).max() <= 1e-8
+
+
+def test_bad_requests_are_refused_in_one_line():
+    """Wrong value counts, a non-positive duration, an unknown profile and gravity on a floating base are refused
+    with a message naming the problem."""
+    body = panda("fixed", True)
+    with pytest.raises(SimulationError, match="q_from has shape 3; give 7 values"):
+        simulate_motion(body, [0, 0, 0], Q1)
+    with pytest.raises(SimulationError, match="duration = -1 must be finite and > 0"):
+        simulate_motion(body, Q0, Q1, duration=-1)
+    with pytest.raises(SimulationError, match="fewer than 10 control periods"):
+        simulate_motion(body, Q0, Q1, duration=0.005)
+    with pytest.raises(ChoiceError, match="profile 'cubic' is not valid"):
+        simulate_motion(body, Q0, Q1, profile="cubic")
+    with pytest.raises(SimulationError, match="gravity acts on a floating base"):
+        simulate_motion(panda("floating", True), Q0, Q1)
