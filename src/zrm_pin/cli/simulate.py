@@ -26,6 +26,7 @@ from ._common import (
     _outputs,
     _warn,
 )
+from .simulate_urdf import add_urdf_options, cmd_simulate_urdf, planar_or_urdf
 
 if TYPE_CHECKING:
     from ..arm import Arm
@@ -74,6 +75,9 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
     from ..show.figures import plot_attitude, plot_cases, save_png
     from ..simulation import simulate
 
+    if planar_or_urdf(args):
+        cmd_simulate_urdf(args)
+        return
     _outputs(args, "csv", "png")
     arm = _arm(args)
     if arm.base is None and args.floating_control is not None:
@@ -204,6 +208,7 @@ def add_simulate_command(command: Command) -> None:
                    help="on a floating base (--base floating, or the parameter file's [base]; refused on a fixed "
                    "base): computed torque on the floating model at the control rate (default), the same at every "
                    "integration step (exact tracking), or the fixed-base law")
+    add_urdf_options(p, "simulate it under computed torque")
 
 
 def add_view_command(command: Command) -> None:

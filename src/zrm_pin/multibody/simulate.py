@@ -42,6 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import choice, finite, positive, shown, vector
 from .._integrate import rk4_motion_step
 from ..errors import SimulationError
+from ..files import csv_text
 from .body import Multibody, Wrench
 
 __all__ = ["BAUMGARTE", "DEFAULT_DURATION", "DEFAULT_DT", "GAINS", "MAX_STEPS", "MIN_STEPS", "PROFILES",
@@ -51,7 +52,7 @@ __all__ = ["BAUMGARTE", "DEFAULT_DURATION", "DEFAULT_DT", "GAINS", "MAX_STEPS", 
 PROFILES = ("quintic", "linear")
 
 #: Travel time of a motion when none is given [s].
-DEFAULT_DURATION = 2.0
+DEFAULT_DURATION = 1.5
 
 #: Control period and RK4 step when none is given [s].
 DEFAULT_DT = 1e-3
@@ -147,6 +148,29 @@ class MotionSimulation:
         """The base frame origin's displacement from its start, in the initial base frame [m], (N, 3)."""
         R0 = pin.Quaternion(np.asarray(self.q[0, 3:7], dtype=np.float64)).toRotationMatrix()
         return np.asarray((self.q[:, :3] - self.q[0, :3]) @ R0, dtype=np.float64)
+
+    def csv(self) -> str:
+        """The run per sample as CSV, each header ``name [unit]``: t, each moving joint's value, reference and
+        effort; on a fixed base the base wrench ``fx fy fz [N] nx ny nz [N m]``; on a floating base the base
+        frame origin's displacement ``x y z [m]`` and rotation vector ``rx ry rz [rad]`` (initial base frame);
+        on a closed chain the closure gap [m]."""
+        unit = ["m" if self.body.model.joints[self.body.model.getJointId(n)].shortname().startswith("JointModelP")
+                else "rad" for n in self.body.joints]
+        effort = ["N m" if u == "rad" else "N" for u in unit]
+        head = ["t [s]"]
+        for what, units in (("q", unit), ("q_ref", unit), ("tau", effort)):
+            head += [f"{what}_{n} [{u}]" for n, u in zip(self.body.joints, units, strict=True)]
+        columns: list[ArrayLike] = [self.t, self.qm, self.qm_ref, self.tau]
+        if self.wrench is not None:
+            head += [f"{f} [N]" for f in ("fx", "fy", "fz")] + [f"{n} [N m]" for n in ("nx", "ny", "nz")]
+            columns.append(self.wrench.total)
+        else:
+            head += [f"base_{c} [m]" for c in "xyz"] + [f"base_r{c} [rad]" for c in "xyz"]
+            columns += [self.base_position, self.base_rotation]
+        if self.closure_gap is not None:
+            head.append("closure_gap [m]")
+            columns.append(self.closure_gap)
+        return csv_text(head, columns)
 
     def summary(self) -> dict[str, Any]:
         """The run's figures, SI units (None where one does not apply to this base).

@@ -1,0 +1,208 @@
+"""``zrm simulate --urdf`` and ``zrm view --urdf``: any arm read from its URDF, simulated or shown moving.
+
+The options of an arm from a URDF (``--urdf``, ``--joints``, ``--from``, ``--to``, ``--profile``) sit beside the
+planar arm's on the same subcommands; an option of one kind given with the other is refused in one line
+(:func:`track_options` records which options the command line gave). Shared by both kinds: ``--duration``,
+``--dt``, ``--base``, ``--base-mass``, ``--base-inertia`` (one value for the planar arm, three with ``--urdf``),
+``--gravity``, ``--json`` and the outputs.
+
+Only the standard library is imported here; the handlers import the rest when they run.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Iterable
+from typing import Any
+
+from ..errors import ParamsError
+from ._common import _emit, _fields, _finite, _outputs, _path
+
+#: The options only an arm from a URDF takes.
+URDF_OPTIONS = ("--urdf", "--joints", "--from", "--to", "--profile")
+
+#: The options both kinds of arm take.
+SHARED_OPTIONS = ("--duration", "--dt", "--base", "--base-mass", "--base-inertia", "--gravity", "--json",
+                  "--csv", "--html", "--port", "--no-block", "--help")
+
+#: What ``zrm simulate --urdf`` states of its frames (also in its JSON, ``frames``).
+FRAMES_HELP = ("Frames: the base frame is the URDF root link's frame; the base starts at the identity, so the "
+               "inertial frame is the initial base frame. On a fixed base the wrench the arm puts on its base is "
+               "given at the base frame origin, in the base frame (force N, moment N m); on a floating base "
+               "base_rotation_final is the rotation vector log R(T) [rad] and base_position_final the base frame "
+               "origin's displacement [m], both in the initial base frame.")
+
+#: Console labels and units of the ``--urdf`` summary's fields.
+_LABELS: dict[str, tuple[str, str]] = {
+    "duration": ("duration", "s"),
+    "dt": ("control period", "s"),
+    "max_tracking_error": ("largest tracking error", "rad or m"),
+    "final_tracking_error": ("final tracking error", "rad or m"),
+    "peak_torque": ("peak joint efforts", "N m or N"),
+    "max_closure_gap": ("largest closure gap", "m"),
+    "peak_base_force": ("peak base force", "N"),
+    "peak_base_moment": ("peak base moment", "N m"),
+    "peak_momentum_force": ("peak force from the motion", "N"),
+    "peak_momentum_moment": ("peak moment from the motion", "N m"),
+    "peak_gravity_force": ("peak force from the weight", "N"),
+    "peak_gravity_moment": ("peak moment from the weight", "N m"),
+    "base_rotation_final": ("final base rotation log R", "rad"),
+    "base_attitude_final": ("final base attitude |log R|", "rad"),
+    "base_attitude_peak": ("peak base attitude", "rad"),
+    "base_position_final": ("final base displacement", "m"),
+    "momentum_drift": ("momentum drift / peak momentum", "%"),
+    "linear_momentum_drift": ("linear momentum drift", "kg m/s"),
+    "angular_momentum_drift": ("angular momentum drift", "kg m^2/s"),
+}
+
+#: Summary keys the console head states instead of listing them.
+_STATED = frozenset({"base", "joints", "profile", "q_from", "q_to", "frames", "urdf"})
+
+
+class _Given:
+    """Wraps an argparse action so that the option, when the command line gives it, is recorded in ``_given``."""
+
+    _classes: dict[type, type] = {}
+
+    @classmethod
+    def wrap(cls, action: argparse.Action) -> None:
+        base = type(action)
+        if base not in cls._classes:
+            def _call(self: argparse.Action, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                         values: Any, option_string: str | None = None) -> None:
+                namespace._given = (*getattr(namespace, "_given", ()), option_string or self.dest)
+                base.__call__(self, parser, namespace, values, option_string)
+
+            cls._classes[base] = type(f"Given{base.__name__}", (base,), {"__call__": _call})
+        action.__class__ = cls._classes[base]
+
+
+def track_options(p: argparse.ArgumentParser) -> None:
+    """Record every option the command line gives (``args._given``), to refuse one kind's options with the other."""
+    p.set_defaults(_given=())
+    for action in p._actions:
+        if action.option_strings and not isinstance(action, argparse._HelpAction):
+            _Given.wrap(action)
+
+
+def add_urdf_options(p: argparse.ArgumentParser, what: str) -> None:
+    """The options of an arm from a URDF on ``zrm simulate`` or ``zrm view`` (``what`` says what it does)."""
+    g = p.add_argument_group(f"any arm from its URDF (--urdf: {what}; the planar arm's options are refused "
+                             "with it)", FRAMES_HELP)
+    g.add_argument("--urdf", type=_path, metavar="FILE", help="the arm's URDF (serial or closed-chain, 3-D); "
+                   "package:// meshes resolve under example-robot-data's share folder")
+    g.add_argument("--joints", metavar="J1,J2,...", help="the moving joints, comma-separated (default: the file's "
+                   "<transmission> joints, else every movable joint off a loop); every other movable joint is "
+                   "locked at 0, the joints on a loop follow the closures")
+    g.add_argument("--from", dest="q_from", nargs="+", type=_finite, metavar="Q",
+                   help="the moving joints' start values [rad or m], one per joint")
+    g.add_argument("--to", dest="q_to", nargs="+", type=_finite, metavar="Q",
+                   help="their end values [rad or m]: the path is q0 + (q1 - q0) s(t / T)")
+    g.add_argument("--profile", choices=("quintic", "linear"),
+                   help="s: quintic (at rest at both ends, the default) or linear (constant rate)")
+    for action in p._actions:  # the planar arm's one value, or the URDF base's three
+        if "--base-inertia" in action.option_strings:
+            action.nargs = "+"
+            action.metavar = "I"
+            action.help = (f"{action.help}; with --urdf three values IXX IYY IZZ [kg m^2] about the root link's "
+                           "origin, with --base-mass M, replacing the base body's inertial")
+    track_options(p)
+
+
+def _kind_check(args: argparse.Namespace) -> None:
+    """Refuse an option of one kind of arm given with the other (one line), and the planar base inertia's count."""
+    given = tuple(getattr(args, "_given", ()))
+    if getattr(args, "urdf", None) is not None:
+        planar = [o for o in given if o not in URDF_OPTIONS and o not in SHARED_OPTIONS]
+        if planar:
+            raise ParamsError("urdf", args.urdf, f"{planar[0]} is an option of the planar arm, not of an arm "
+                              "from its URDF; drop it (with --urdf the motion is --from Q... --to Q..., with --joints "
+                              "and --profile), or drop --urdf")
+        return
+    urdf = [o for o in given if o in URDF_OPTIONS]
+    if urdf:
+        raise ParamsError("urdf", None, f"{urdf[0]} is an option of an arm from its URDF; add --urdf FILE, or "
+                          "drop it for the planar arm")
+    inertia = getattr(args, "base_inertia", None)
+    if inertia is not None:
+        if len(inertia) != 1:
+            raise ParamsError("base_inertia", inertia, f"--base-inertia takes one value I [kg m^2] for the planar "
+                              f"arm ({len(inertia)} given); three IXX IYY IZZ are for --urdf")
+        args.base_inertia = inertia[0]
+
+
+def planar_or_urdf(args: argparse.Namespace) -> bool:
+    """Check which kind of arm the command line asks for; return whether it is an arm from a URDF."""
+    _kind_check(args)
+    return getattr(args, "urdf", None) is not None
+
+
+def _body(args: argparse.Namespace) -> Any:
+    """The arm of ``--urdf``, on the base and gravity the options give (gravity off on a floating base by default)."""
+    from ..multibody import Multibody
+
+    base = args.base or "fixed"
+    if args.gravity is None:
+        args.gravity = "off" if base == "floating" else "on"
+    if base == "fixed" and (args.base_mass is not None or args.base_inertia is not None):
+        raise ParamsError("base", base, f"--{'base-mass' if args.base_mass is not None else 'base-inertia'} "
+                          "describes a floating base; add --base floating")
+    joints = None if args.joints is None else [j.strip() for j in args.joints.split(",")]
+    if joints is not None and not all(joints):
+        raise ParamsError("joints", args.joints, f"--joints {args.joints!r} has an empty name; give the moving "
+                          "joints' names separated by commas")
+    if args.base_inertia is not None and len(args.base_inertia) != 3:
+        raise ParamsError("base_inertia", args.base_inertia, f"--base-inertia takes three values IXX IYY IZZ "
+                          f"[kg m^2] with --urdf ({len(args.base_inertia)} given)")
+    return Multibody.from_urdf(args.urdf, joints, base=base, base_mass=args.base_mass,
+                               base_inertia=args.base_inertia, gravity=args.gravity == "on")
+
+
+def _ends(args: argparse.Namespace, body: Any) -> tuple[list[float], list[float]]:
+    """The motion's start and end values, one per moving joint [rad or m], refused in one line otherwise."""
+    for flag, values in (("--from", args.q_from), ("--to", args.q_to)):
+        if values is None:
+            raise ParamsError(flag, None, f"{flag} is missing: with --urdf give --from Q... --to Q..., one value "
+                              f"per moving joint ({body.nm}: {', '.join(body.joints)})")
+        if len(values) != body.nm:
+            raise ParamsError(flag, values, f"{flag} has {len(values)} values; give one per moving joint "
+                              f"({body.nm}: {', '.join(body.joints)}) [rad or m]")
+    return list(args.q_from), list(args.q_to)
+
+
+def _rows(summary: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in summary.items() if v is not None and k not in _STATED}
+
+
+def _head(args: argparse.Namespace, body: Any, summary: dict[str, Any]) -> str:
+    base = ("floating base: free, zero total momentum at the start, base body "
+            f"{body.base_inertia.mass:.4g} kg" if body.base == "floating" else "fixed base: held at rest")
+    gravity = "gravity on" if body.gravity_on else "gravity off"
+    return (f"{args.urdf}: {summary['profile']} joint path of {', '.join(body.joints)} from "
+            f"{_vector(summary['q_from'])} to {_vector(summary['q_to'])} in {summary['duration']:.4g} s, computed "
+            f"torque on the moving joints\n{base}; {gravity}; arm mass {body.mass:.4g} kg"
+            + (f"; {len(body.closures)} loop closures, passive joints {', '.join(body.passive)}" if body.closed else
+               ""))
+
+
+def _vector(values: Iterable[float]) -> str:
+    return "[" + ", ".join(f"{v:.4g}" for v in values) + "]"
+
+
+def cmd_simulate_urdf(args: argparse.Namespace) -> None:
+    """``zrm simulate --urdf``: simulate the arm along the joint path and print its figures."""
+    from ..files import write_atomic
+    from ..multibody.simulate import simulate_motion
+
+    _outputs(args, "csv")
+    body = _body(args)
+    q_from, q_to = _ends(args, body)
+    run = simulate_motion(body, q_from, q_to, duration=args.duration, profile=args.profile or "quintic",
+                          dt=args.dt)
+    if args.csv:
+        write_atomic(args.csv, run.csv())
+    summary = {"urdf": str(args.urdf)} | run.summary()
+    frames = summary["frames"]
+    text = (_head(args, body, summary) + "\n" + _fields(_rows(summary), _LABELS) + "\nframes: "
+            + "; ".join(f"{k}: {v}" for k, v in frames.items()))
+    _emit(args, summary, text)
