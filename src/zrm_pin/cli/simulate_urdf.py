@@ -201,8 +201,8 @@ def cmd_simulate_urdf(args: argparse.Namespace) -> None:
                           dt=args.dt)
     if args.csv:
         write_atomic(args.csv, run.csv())
-    summary = {"urdf": str(args.urdf)} | run.summary()
-    frames = summary["frames"]
+    summary: dict[str, Any] = {"urdf": str(args.urdf)} | run.summary()
+    frames: dict[str, str] = summary["frames"]
     text = (_head(args, body, summary) + "\n" + _fields(_rows(summary), _LABELS) + "\nframes: "
             + "; ".join(f"{k}: {v}" for k, v in frames.items()))
     _emit(args, summary, text)
