@@ -26,7 +26,7 @@ from ._common import (
     _outputs,
     _warn,
 )
-from .simulate_urdf import add_urdf_options, cmd_simulate_urdf, planar_or_urdf
+from .simulate_urdf import add_urdf_options, cmd_simulate_urdf, cmd_view_urdf, planar_or_urdf
 
 if TYPE_CHECKING:
     from ..arm import Arm
@@ -138,6 +138,9 @@ def _cmd_view(args: argparse.Namespace) -> None:
     from ..show.viewer import export_html, show
     from ..simulation import simulate
 
+    if planar_or_urdf(args):
+        cmd_view_urdf(args)
+        return
     if args.html is not None and args.port is not None:
         raise ViewerError("--port is the live viewer's; with --html the page is written to a file and no server is "
                           "left to open: give one of them")
@@ -225,3 +228,4 @@ def add_view_command(command: Command) -> None:
                    "that the motion can be shown (for scripts); prints no URL, as none is left to open")
     _add_design(p, gravity=True)
     _add_base(p)
+    add_urdf_options(p, "show it moving")

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Iterable
+from pathlib import Path
 from typing import Any
 
 from ..errors import ParamsError
@@ -206,3 +207,34 @@ def cmd_simulate_urdf(args: argparse.Namespace) -> None:
     text = (_head(args, body, summary) + "\n" + _fields(_rows(summary), _LABELS) + "\nframes: "
             + "; ".join(f"{k}: {v}" for k, v in frames.items()))
     _emit(args, summary, text)
+
+
+def cmd_view_urdf(args: argparse.Namespace) -> None:
+    """``zrm view --urdf``: simulate the motion and show it (live on 127.0.0.1, or a page with --html)."""
+    from ..errors import ViewerError
+    from ..multibody.simulate import simulate_motion
+    from ..show.multibody_view import view_multibody
+
+    if args.html is not None and args.port is not None:
+        raise ViewerError("--port is the live viewer's; with --html the page is written to a file and no server is "
+                          "left to open: give one of them")
+    _outputs(args, "html")
+    body = _body(args)
+    q_from, q_to = _ends(args, body)
+    run = simulate_motion(body, q_from, q_to, duration=args.duration, profile=args.profile or "quintic")
+    s = run.summary()
+    name = Path(str(args.urdf)).stem
+    title = f"{name}: {s['profile']} joint path in {s['duration']:.4g} s, {body.base} base"
+    figures = ([f"peak base moment {s['peak_base_moment']:.4g} N m, peak base force {s['peak_base_force']:.4g} N "
+                "(at the base frame origin)"] if body.base == "fixed" else
+               [f"base attitude: final {s['base_attitude_final']:.4g} rad, peak {s['base_attitude_peak']:.4g} rad "
+                "(drawn to scale)"])
+    server, how = view_multibody(body, run.t, run.q, title=title, lines=figures, html=args.html, port=args.port,
+                                 block=not args.no_block, announce=not args.no_block)
+    if args.html is not None:
+        print(f"zrm viewer: {name}: wrote {args.html}, a self-contained page of the motion drawn with {how}; open it "
+              "in a browser (no server is running)", flush=True)
+    elif server is not None:  # --no-block: the scene was built and sent; stop the server now
+        server.close()
+        print(f"zrm viewer: {name}: the scene was built on a loopback server with {how}, now stopped (--no-block): "
+              "there is no page to open; drop --no-block to watch it live, or give --html FILE", flush=True)
