@@ -101,3 +101,25 @@ def test_planar_base_inertia_stays_one_value():
     args = build_parser().parse_args(["simulate", "--base", "floating", "--base-inertia", "1", "2", "3"])
     with pytest.raises(ParamsError, match="one value I"):
         planar_or_urdf(args)
+
+
+def test_view_html_writes_the_page_of_the_closed_chain(tmp_path, capsys):
+    """zrm view --urdf --html writes a page whose title names the motion and says it was drawn with the URDF's
+    own shapes, and prints that no server is running."""
+    out = tmp_path / "zrm.html"
+    rc, text, err = call(["view", *ZRM, *ZRM_MOTION, "--duration", "1", "--html", str(out)], capsys)
+    assert rc == 0, err
+    page = out.read_text()
+    assert "<title>zrm: quintic joint path in 1 s, fixed base</title>" in page
+    assert "drawn with the URDF" in page
+    assert "no server is running" in text
+
+
+def test_view_refuses_bad_input_in_one_line(tmp_path, capsys):
+    """zrm view --urdf: a planar option, a port with a page, and a missing --to: one line, exit 2, no page."""
+    out = tmp_path / "v.html"
+    for argv in ([*ZRM, *ZRM_MOTION, "--case", "cartesian"], [*ZRM, *ZRM_MOTION, "--port", "8000"],
+                 [*ZRM, "--from", "0", "2", "4"]):
+        rc, _, err = call(["view", *argv, "--html", str(out)], capsys)
+        assert_one_error_line(rc, err)
+        assert not out.exists()

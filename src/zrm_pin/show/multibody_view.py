@@ -31,7 +31,7 @@ from ..files import check_writable, write_atomic
 from ._bridge import with_time_bar
 from .server import LoopbackServer
 
-__all__ = ["MESHES", "SIMPLE", "arm_geometry", "view_multibody"]
+__all__ = ["MAX_FRAMES", "MESHES", "SIMPLE", "animate_multibody", "arm_geometry", "view_multibody"]
 
 #: What :func:`arm_geometry` says when the URDF's meshes drew the arm.
 MESHES = "the URDF's meshes"
@@ -155,8 +155,9 @@ def _camera(vis: Any, body: Any, q: NDArray[np.float64]) -> None:
     cam.set_property("far", 100.0)
 
 
-def _animate(vis: Any, viz: Any, t: NDArray[np.float64], q: NDArray[np.float64], fps: float) -> None:
-    """Key the configurations ``q`` at times ``t`` into the scene's animation, ``fps`` frames per second."""
+def _animate(vis: Any, viz: Any, t: NDArray[np.float64], q: NDArray[np.float64], fps: float) -> Any:
+    """Key the configurations ``q`` at times ``t`` into the scene's animation, ``fps`` frames per second; play it
+    once and return it."""
     import meshcat.animation
 
     n = int(np.floor(float(t[-1] - t[0]) * fps)) + 1
@@ -172,6 +173,40 @@ def _animate(vis: Any, viz: Any, t: NDArray[np.float64], q: NDArray[np.float64],
             viz.display(q[i])
     viz.viewer = vis
     vis.set_animation(anim, play=True, repetitions=1)
+    return anim
+
+
+def animate_multibody(vis: Any, body: Any, t: ArrayLike, q: ArrayLike, fps: float = 30.0) -> tuple[Any, str]:
+    """Draw the arm into the meshcat visualizer ``vis`` and key its motion; return the animation and what drew the
+    arm (:data:`MESHES`, or :data:`SIMPLE` and why).
+
+    Args:
+        vis: A meshcat visualizer (of a :class:`~zrm_pin.show.server.LoopbackServer`).
+        body: The arm (:class:`~zrm_pin.multibody.body.Multibody`).
+        t: Sample times [s], (N,), increasing.
+        q: Full configurations, (N, nq) (``q[:7]`` the base pose: a floating base turns with it).
+        fps: Frames per second of the animation, 1 to 240.
+
+    Raises:
+        ViewerError: Bad samples or frame rate, or more than :data:`MAX_FRAMES` frames.
+    """
+    ts, qs = _samples(body, t, q, fps)
+    viz, how = _draw(vis, body, qs[0])
+    _camera(vis, body, qs[0])
+    return _animate(vis, viz, ts, qs, fps), how
+
+
+def _samples(body: Any, t: ArrayLike, q: ArrayLike, fps: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Check a motion's samples and frame rate; return them as arrays."""
+    ts = np.asarray(t, dtype=np.float64).reshape(-1)
+    qs = np.asarray(q, dtype=np.float64)
+    if qs.ndim != 2 or qs.shape != (len(ts), body.model.nq) or len(ts) < 1 or not np.all(np.isfinite(qs)) \
+            or not np.all(np.isfinite(ts)) or np.any(np.diff(ts) <= 0):
+        raise ViewerError(f"the motion's samples must be increasing times and one configuration of "
+                          f"{body.model.nq} values each; got times of shape {ts.shape} and q of shape {qs.shape}")
+    if not (np.isfinite(fps) and 1 <= fps <= 240):
+        raise ViewerError(f"fps = {shown(fps)} must be from 1 to 240 frames per second")
+    return ts, qs
 
 
 def _page(static_html: str, title: str, lines: list[str]) -> str:
@@ -210,23 +245,14 @@ def view_multibody(body: Any, t: ArrayLike, q: ArrayLike, *, title: str = "", li
     Raises:
         ViewerError: Bad samples, a busy port, an unwritable page, or the server died.
     """
-    ts = np.asarray(t, dtype=np.float64).reshape(-1)
-    qs = np.asarray(q, dtype=np.float64)
-    if qs.ndim != 2 or qs.shape != (len(ts), body.model.nq) or len(ts) < 1 or not np.all(np.isfinite(qs)) \
-            or not np.all(np.isfinite(ts)) or np.any(np.diff(ts) <= 0):
-        raise ViewerError(f"the motion's samples must be increasing times and one configuration of "
-                          f"{body.model.nq} values each; got times of shape {ts.shape} and q of shape {qs.shape}")
-    if not (np.isfinite(fps) and 1 <= fps <= 240):
-        raise ViewerError(f"fps = {shown(fps)} must be from 1 to 240 frames per second")
+    _samples(body, t, q, fps)
     if html is not None and port is not None:
         raise ViewerError("port is the live viewer's; a page is written to a file and no server is left: give one")
     out = None if html is None else check_writable(html)
     server = LoopbackServer(port)
     try:
         vis = server.visualizer()
-        viz, how = _draw(vis, body, qs[0])
-        _camera(vis, body, qs[0])
-        _animate(vis, viz, ts, qs, fps)
+        _, how = animate_multibody(vis, body, t, q, fps)
         if out is not None:
             write_atomic(out, _page(vis.static_html(), title or "zrm arm", [*(lines or []), f"drawn with {how}"]))
             server.close()
