@@ -101,7 +101,11 @@ def add_urdf_options(p: argparse.ArgumentParser, what: str) -> None:
                    help="their end values [rad or m]: the path is q0 + (q1 - q0) s(t / T)")
     g.add_argument("--profile", choices=("quintic", "linear"),
                    help="s: quintic (at rest at both ends, the default) or linear (constant rate)")
+    from ..multibody.simulate import DEFAULT_DURATION
+
     for action in p._actions:  # the planar arm's one value, or the URDF base's three
+        if "--duration" in action.option_strings:
+            action.help = f"{action.help}; with --urdf the joint path's travel time T (default {DEFAULT_DURATION:g})"
         if "--base-inertia" in action.option_strings:
             action.nargs = "+"
             action.metavar = "I"
@@ -171,6 +175,13 @@ def _ends(args: argparse.Namespace, body: Any) -> tuple[list[float], list[float]
     return list(args.q_from), list(args.q_to)
 
 
+def _duration(args: argparse.Namespace) -> float:
+    """The travel time [s]: ``--duration`` when given, else the URDF arm's default (the planar default differs)."""
+    from ..multibody.simulate import DEFAULT_DURATION
+
+    return float(args.duration) if "--duration" in getattr(args, "_given", ()) else DEFAULT_DURATION
+
+
 def _rows(summary: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in summary.items() if v is not None and k not in _STATED}
 
@@ -198,7 +209,7 @@ def cmd_simulate_urdf(args: argparse.Namespace) -> None:
     _outputs(args, "csv")
     body = _body(args)
     q_from, q_to = _ends(args, body)
-    run = simulate_motion(body, q_from, q_to, duration=args.duration, profile=args.profile or "quintic",
+    run = simulate_motion(body, q_from, q_to, duration=_duration(args), profile=args.profile or "quintic",
                           dt=args.dt)
     if args.csv:
         write_atomic(args.csv, run.csv())
@@ -221,7 +232,7 @@ def cmd_view_urdf(args: argparse.Namespace) -> None:
     _outputs(args, "html")
     body = _body(args)
     q_from, q_to = _ends(args, body)
-    run = simulate_motion(body, q_from, q_to, duration=args.duration, profile=args.profile or "quintic")
+    run = simulate_motion(body, q_from, q_to, duration=_duration(args), profile=args.profile or "quintic")
     s = run.summary()
     name = Path(str(args.urdf)).stem
     title = f"{name}: {s['profile']} joint path in {s['duration']:.4g} s, {body.base} base"

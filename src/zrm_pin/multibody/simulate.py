@@ -52,7 +52,7 @@ __all__ = ["BAUMGARTE", "DEFAULT_DURATION", "DEFAULT_DT", "GAINS", "MAX_STEPS", 
 PROFILES = ("quintic", "linear")
 
 #: Travel time of a motion when none is given [s].
-DEFAULT_DURATION = 1.5
+DEFAULT_DURATION = 2.0
 
 #: Control period and RK4 step when none is given [s].
 DEFAULT_DT = 1e-3
