@@ -69,6 +69,7 @@ def _bad_closure(tmp_path: Path) -> Path:
     ([*ZRM[:2], "--joints", "j1,nope", *ZRM_MOTION], "joint 'nope' is not in the file"),
     ([*PANDA[:2], "--joints", "panda_joint8", "--from", "0", "--to", "1"], "joint 'panda_joint8' is fixed"),
     ([*ZRM, "--from", "0", "2", "--to", "0", "2", "4"], "--from has 2 values; give one per moving joint"),
+    ([*PANDA, *PANDA_MOTION[:4], "0.5", *PANDA_MOTION[5:]], "joint 'panda_joint4' = 0.5 is outside its URDF limits"),
     ([*ZRM, *ZRM_MOTION, "--base", "floating", "--base-mass", "0"], "base mass = 0 must be finite and > 0"),
     ([*ZRM, *ZRM_MOTION, "--base", "floating", "--base-mass", "-5"], "base mass = -5 must be finite and > 0"),
     ([*ZRM, *ZRM_MOTION, "--case", "cartesian"], "--case is an option of the planar arm"),
@@ -79,9 +80,9 @@ def _bad_closure(tmp_path: Path) -> Path:
     (["CLOSURE", "--joints", "j1,j2,j3", *ZRM_MOTION], "the closures do not close"),
 ])
 def test_bad_input_is_one_line_and_writes_nothing(argv, words, tmp_path, capsys):
-    """A URDF that is not one, a missing or fixed joint, wrong value counts, a base of zero or negative mass, one
-    kind's option with the other, gravity on a free base, an unknown profile or a closure that does not close:
-    one line, exit 2, no CSV written."""
+    """A URDF that is not one, a missing or fixed joint, wrong value counts, a joint outside its limits, a base of
+    zero or negative mass, one kind's option with the other, gravity on a free base, an unknown profile or a closure
+    that does not close: one line, exit 2, no CSV written."""
     (tmp_path / "NOTURDF").write_text("not a robot")
     argv = [str(tmp_path / "NOTURDF") if a == "NOTURDF" else a for a in argv]
     if argv[0] == "CLOSURE":

@@ -182,8 +182,8 @@ def test_closed_chain_base_moment_equals_the_planar_simulator(planar_pair):
 
 
 def test_bad_requests_are_refused_in_one_line():
-    """Wrong value counts, a non-positive duration, an unknown profile and gravity on a floating base are refused
-    with a message naming the problem."""
+    """Wrong value counts, a non-positive duration, an unknown profile, a joint outside its URDF limits and gravity
+    on a floating base are refused with a message naming the problem."""
     body = panda("fixed", True)
     with pytest.raises(SimulationError, match="q_from has shape 3; give 7 values"):
         simulate_motion(body, [0, 0, 0], Q1)
@@ -193,5 +193,41 @@ def test_bad_requests_are_refused_in_one_line():
         simulate_motion(body, Q0, Q1, duration=0.005)
     with pytest.raises(ChoiceError, match="profile 'cubic' is not valid"):
         simulate_motion(body, Q0, Q1, profile="cubic")
+    with pytest.raises(SimulationError, match="q_to: joint 'panda_joint4' = 0.5 is outside its URDF limits"):
+        simulate_motion(body, Q0, np.r_[Q1[:3], 0.5, Q1[4:]])
     with pytest.raises(SimulationError, match="gravity acts on a floating base"):
         simulate_motion(panda("floating", True), Q0, Q1)
+
+
+def test_planar_floating_base_equals_the_free_flyer_restricted_to_the_plane():
+    """The planar arm's closed chain on a free base through the general layer (a free flyer, base inertia Izz about
+    the motor axis) turns and moves the base as the planar satellite simulator's planar root joint does, to 1e-9
+    of the peak attitude, on the same motion from the same start."""
+    from zrm_pin import Arm
+    from zrm_pin.model.hardware import FloatingBase
+    from zrm_pin.simulation import SINGULARITIES, simulate
+
+    body = Multibody.from_urdf(ROOT / "urdf" / "zrm.urdf", joints=("j1", "j2", "j3"), base="floating",
+                               base_mass=100.0, base_inertia=(10.0, 10.0, 10.0), gravity=False)
+    q0 = body.moving_values(body.reference)
+    q1 = q0 + np.array([0.3, 0.25, -0.2])
+    run = simulate_motion(body, q0, q1, duration=1.0)
+
+    class Quintic:
+        duration = 1.0
+
+        def sample(self, t):
+            s = np.clip(t / self.duration, 0, 1)[:, None]
+            dq = (q1 - q0)[None]
+            return (q0 + dq * s ** 3 * (10 - 15 * s + 6 * s ** 2), dq * 30 * s ** 2 * (1 - s) ** 2,
+                    dq * 60 * s * (1 - s) * (1 - 2 * s))
+
+    # the file's design is Table I; its angles here are outside the planar limits' convention, so only the
+    # singular bands are kept
+    arm = Arm.table_i(gravity=False).with_limits(SINGULARITIES).with_base(FloatingBase(100.0, 10.0, (0.0, 0.0)))
+    planar = simulate(arm, Quintic())
+    theta = planar.base_pose[:, 2]
+    assert np.abs(theta).max() > 1e-3
+    assert np.abs(run.base_rotation[:, 2] - theta).max() <= 1e-9 * np.abs(theta).max()
+    assert np.abs(run.base_rotation[:, :2]).max() <= 1e-12
+    assert np.abs(run.q[:, :2] - planar.base_pose[:, :2]).max() <= 1e-9 * np.abs(planar.base_pose[:, :2]).max()

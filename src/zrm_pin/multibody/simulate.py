@@ -323,6 +323,8 @@ def _inputs(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float
     unit = "rad or m"
     q0 = vector(q_from, "q_from", unit, SimulationError, size=body.nm, bound=None, what="moving joint")
     q1 = vector(q_to, "q_to", unit, SimulationError, size=body.nm, bound=None, what="moving joint")
+    for name, q in (("q_from", q0), ("q_to", q1)):
+        _within_limits(body, name, q)
     profile = choice(profile, "profile", PROFILES)
     T = positive(duration, "duration", "s", SimulationError)
     h = finite(dt, "dt", SimulationError, bound=None)
@@ -349,6 +351,20 @@ def _inputs(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float
     return q0, q1, profile, T, h, steps, (kp, kd), (bp, bd)
 
 
+def _within_limits(body: Multibody, name: str, q: NDArray[np.float64]) -> None:
+    """Refuse moving-joint values outside the URDF's position limits (the joint line between two admissible ends
+    stays inside them)."""
+    model = body.model
+    for joint, value in zip(body.joints, q, strict=True):
+        j = model.joints[model.getJointId(joint)]
+        if j.nq != 1:  # a continuous joint: no limits
+            continue
+        lo, hi = float(model.lowerPositionLimit[j.idx_q]), float(model.upperPositionLimit[j.idx_q])
+        if not lo - 1e-12 <= value <= hi + 1e-12:
+            raise SimulationError(f"{name}: joint {joint!r} = {value:.6g} is outside its URDF limits [{lo:.6g}, "
+                                  f"{hi:.6g}]; give values inside them")
+
+
 def simulate_motion(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float = DEFAULT_DURATION,
                     profile: str = "quintic", dt: float = DEFAULT_DT, gains: tuple[float, float] = GAINS,
                     baumgarte: tuple[float, float] = BAUMGARTE) -> MotionSimulation:
@@ -369,7 +385,8 @@ def simulate_motion(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duratio
         baumgarte: ``(Kp [1/s^2], Kd [1/s])`` of a closed chain's closure stabilisation, each >= 0.
 
     Raises:
-        SimulationError: Not a Multibody; joint values not one finite number per moving joint; a duration or a
+        SimulationError: Not a Multibody; joint values not one finite number per moving joint, or outside the
+            URDF's position limits; a duration or a
             step out of range; negative gains; gravity on a floating base; a singular configuration on the way.
         ChoiceError: An unknown profile.
         PlanningError: The closed chain cannot close at ``q_from``.
