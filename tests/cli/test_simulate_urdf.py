@@ -124,3 +124,10 @@ def test_view_refuses_bad_input_in_one_line(tmp_path, capsys):
         rc, _, err = call(["view", *argv, "--html", str(out)], capsys)
         assert_one_error_line(rc, err)
         assert not out.exists()
+
+
+def test_an_abbreviated_shared_option_is_taken_with_urdf(capsys):
+    """An option abbreviated as argparse allows (--dur for --duration) counts as the option itself."""
+    rc, text, err = call(["simulate", *ZRM, *ZRM_MOTION, "--dur", "0.5", "--json"], capsys)
+    assert rc == 0, err
+    assert json.loads(text)["duration"] == 0.5

@@ -71,7 +71,8 @@ class _Given:
         if base not in cls._classes:
             def _call(self: argparse.Action, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
                          values: Any, option_string: str | None = None) -> None:
-                namespace._given = (*getattr(namespace, "_given", ()), option_string or self.dest)
+                name = next((o for o in self.option_strings if o.startswith("--")), self.dest)  # not an abbreviation
+                namespace._given = (*getattr(namespace, "_given", ()), name)
                 base.__call__(self, parser, namespace, values, option_string)
 
             cls._classes[base] = type(f"Given{base.__name__}", (base,), {"__call__": _call})
