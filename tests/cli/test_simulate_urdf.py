@@ -131,3 +131,23 @@ def test_an_abbreviated_shared_option_is_taken_with_urdf(capsys):
     rc, text, err = call(["simulate", *ZRM, *ZRM_MOTION, "--dur", "0.5", "--json"], capsys)
     assert rc == 0, err
     assert json.loads(text)["duration"] == 0.5
+
+
+def test_blocking_urdf_view_ends_on_a_signal_with_one_line_and_its_status():
+    """`zrm view --urdf` serving until stopped prints its loopback URL and ends on SIGTERM with one line and status
+    128 + 15."""
+    import signal
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "zrm_pin", "view", *ZRM, *ZRM_MOTION, "--duration", "0.5"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = proc.stdout.readline()  # the URL line: the server is up and the command blocks
+        assert "open http://127.0.0.1:" in line, line
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 128 + signal.SIGTERM
+    assert err.strip().splitlines() == ["zrm: interrupted (SIGTERM)"]

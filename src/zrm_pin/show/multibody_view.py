@@ -234,7 +234,8 @@ def view_multibody(body: Any, t: ArrayLike, q: ArrayLike, *, title: str = "", li
         lines: More lines of the header (figures of the motion).
         html: Write a self-contained page there and stop the server (no server is left).
         port: The live viewer's HTTP port (default: a free one); not with ``html``.
-        block: Live only: serve until Ctrl-C, then stop the server; else return the running server.
+        block: Live only: serve until Ctrl-C, then stop the server (a plain Ctrl-C ends it quietly; the ``zrm``
+            command's interruption goes on to its caller); else return the running server.
         fps: Frames per second of the animation.
         announce: Live only: print the line with the URL.
 
@@ -263,8 +264,15 @@ def view_multibody(body: Any, t: ArrayLike, q: ArrayLike, *, title: str = "", li
                   f"{stop}", flush=True)
         if not block:
             return server, how
-        while server.running:
-            time.sleep(0.2)
+        try:
+            while server.running:
+                time.sleep(0.2)
+        except KeyboardInterrupt as exc:
+            if type(exc) is not KeyboardInterrupt:  # a caller's own interruption (the zrm command's): it reports it
+                raise
+            server.close()
+            print("zrm viewer: stopped", flush=True)
+            return None, how
         raise ViewerError(f"the meshcat server (pid {server.pid}) exited unexpectedly; run the view again")
     except BaseException:
         server.close()
