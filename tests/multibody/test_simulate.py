@@ -173,12 +173,12 @@ def test_closed_chain_closure_gap_stays_small(planar_pair):
 
 def test_closed_chain_base_moment_equals_the_planar_simulator(planar_pair):
     """The base moment about the motor axis of the general layer's run equals the planar simulator's on the same
-    motion to 1e-6 of its peak, and the motors' angles agree to 1e-8 rad."""
+    motion to 1e-9 of its peak, and the motors' angles agree to 1e-12 rad."""
     run, planar = planar_pair
     n = run.wrench.total[:, 5]
     assert len(n) == len(planar.wrench)
-    assert np.abs(n - planar.wrench[:, 5]).max() <= 1e-6 * np.abs(planar.wrench[:, 5]).max()
-    assert np.abs(run.qm - planar.q).max() <= 1e-8
+    assert np.abs(n - planar.wrench[:, 5]).max() <= 1e-9 * np.abs(planar.wrench[:, 5]).max()
+    assert np.abs(run.qm - planar.q).max() <= 1e-12
 
 
 def test_bad_requests_are_refused_in_one_line():
