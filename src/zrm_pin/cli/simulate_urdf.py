@@ -107,6 +107,11 @@ def add_urdf_options(p: argparse.ArgumentParser, what: str) -> None:
     for action in p._actions:  # the planar arm's one value, or the URDF base's three
         if "--duration" in action.option_strings:
             action.help = f"{action.help}; with --urdf the joint path's travel time T (default {DEFAULT_DURATION:g})"
+        if "--base" in action.option_strings:
+            action.help = f"{action.help}; with --urdf a free flyer in 3-D, gravity off by default"
+        if "--base-mass" in action.option_strings:
+            action.help = (f"{action.help}; with --urdf the base body's mass, its CM at the root link's origin "
+                           "(default: the file's inertials)")
         if "--base-inertia" in action.option_strings:
             action.nargs = "+"
             action.metavar = "I"
