@@ -138,6 +138,25 @@ def finite(value: object, name: str, error: ErrorClass = PlanningError, bound: f
     return v
 
 
+def real_number(value: object, name: str, error: ErrorClass, fix: str, beyond: str, not_finite: str) -> float:
+    """Return ``value`` as a finite float: a real number (a Python or numpy int or float, a fraction), not text,
+    a flag, a complex number or an array.
+
+    The caller's words end each message: ``"{name} = {value} is not a number; {fix}"``,
+    ``"{name} = {value} {beyond}"`` for an integer (or a fraction) beyond every float, and
+    ``"{name} = {value} is not finite; {not_finite}"``.
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise error(f"{name} = {shown(value)} is not a number; {fix}")
+    try:
+        v = float(value)
+    except (OverflowError, ValueError):  # an integer (or a fraction) beyond every float
+        raise error(f"{name} = {shown(value)} {beyond}") from None
+    if not math.isfinite(v):
+        raise error(f"{name} = {shown(value)} is not finite; {not_finite}")
+    return v
+
+
 def positive(value: object, name: str, unit: str, error: ErrorClass) -> float:
     """Return ``value`` as a finite float > 0 [unit] (text, booleans and complex numbers refused)."""
     if _is_text(value) or isinstance(value, (bool, np.bool_, complex, np.complexfloating)) \

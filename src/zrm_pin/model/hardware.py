@@ -29,7 +29,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .._checks import shown
+from .._checks import params_error, real_number, shown
 from ..errors import ParamsError
 
 __all__ = ["EXAMPLE_BASE", "MAX_HARDWARE", "FloatingBase", "Friction", "Motors", "Payload", "hardware_of"]
@@ -39,17 +39,9 @@ MAX_HARDWARE = 1e6
 
 
 def _number(label: str, value: object, unit: str) -> float:
-    """Return ``value`` as a finite float: a real number (a Python or numpy int or float), not text or a flag."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise ParamsError(label, value, f"{label} = {shown(value)} is not a number; give a value [{unit}]")
-    try:
-        v = float(value)
-    except (OverflowError, ValueError):  # an integer beyond every float
-        raise ParamsError(label, value, f"{label} = {shown(value)} is above {MAX_HARDWARE:g} [{unit}]; "
-                          "give a real value") from None
-    if not math.isfinite(v):
-        raise ParamsError(label, value, f"{label} = {shown(value)} is not finite; give a finite value [{unit}]")
-    return v
+    """Return ``value`` as a finite float (:func:`~zrm_pin._checks.real_number`, in this module's words)."""
+    return real_number(value, label, params_error(label, value), f"give a value [{unit}]",
+                       f"is above {MAX_HARDWARE:g} [{unit}]; give a real value", f"give a finite value [{unit}]")
 
 
 def _value(owner: str, name: str, value: object, unit: str, positive: bool = False) -> float:

@@ -43,16 +43,13 @@ from __future__ import annotations
 
 import itertools
 import math
-import numbers
 import os
 import sys
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, fields, replace
 from typing import Any, NamedTuple
 
-import numpy as np
-
-from .._checks import shown
+from .._checks import params_error, real_number, shown
 from ..errors import InputFileError, ParamsError
 from ..files import read_bounded, write_atomic
 from .hardware import FloatingBase, Friction, Motors, Payload
@@ -169,21 +166,6 @@ def a_params(value: object, name: str = "p") -> Params:
     return value
 
 
-def _number(name: str, value: object, index: int | None = None) -> float:
-    """Return one parameter as a finite float, or raise naming it (``m3``) and saying why."""
-    label = name if index is None else f"{name}{index + 1}"
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise ParamsError(name, value, f"{label} = {shown(value)} is not a number; give a real number")
-    try:
-        v = float(value)
-    except (OverflowError, ValueError):  # an integer (or a fraction) beyond every float
-        raise ParamsError(name, value, f"{label} = {shown(value)} is beyond {MAX_MAGNITUDE:g} in magnitude; "
-                          "give a real link (SI units: m, kg, kg m^2, m/s^2)") from None
-    if not math.isfinite(v):
-        raise ParamsError(name, v, f"{label} = {shown(v)} is not finite; give a finite number")
-    return v
-
-
 def _nine(name: str, values: object) -> tuple[float, ...]:
     """Return nine parameters as floats; at most ten items of an iterable are ever read."""
     if isinstance(values, (str, bytes, dict)) or not isinstance(values, Iterable):
@@ -210,10 +192,12 @@ def checked_value(name: str, value: object, kind: str, index: int | None = None)
     Raises:
         ParamsError: Not a real number, not finite, or out of its bounds.
     """
-    v = _number(name, value, index)
+    label = name if index is None else f"{name}{index + 1}"
+    v = real_number(value, label, params_error(name, value), "give a real number",
+                    f"is beyond {MAX_MAGNITUDE:g} in magnitude; give a real link (SI units: m, kg, kg m^2, m/s^2)",
+                    "give a finite number")
     problem = bound_problem(kind, v)
     if problem is not None:
-        label = name if index is None else f"{name}{index + 1}"
         raise ParamsError(name, v, f"{label} = {shown_exactly(v)} {problem}")
     return v
 
