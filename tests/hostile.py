@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from zrm_pin import TABLE_I
-from zrm_pin.model.parameters import params_to_toml
+from zrm_pin.model.parameter_file import params_to_toml
 from zrm_pin.model.urdf import urdf_string
 
 GOOD_URDF = urdf_string(TABLE_I)

@@ -13,7 +13,7 @@ from zrm_pin import TABLE_I, Arm, ChoiceError, Limits, ParamsError, PlanningErro
 from zrm_pin.model import analytic
 from zrm_pin.model.design import solve_balance
 from zrm_pin.model.hardware import Friction, Motors, Payload
-from zrm_pin.model.parameters import save_params
+from zrm_pin.model.parameter_file import save_params
 from zrm_pin.planning.selfmotion import self_motion
 from zrm_pin.simulation import simulate
 

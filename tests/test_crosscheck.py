@@ -22,7 +22,7 @@ from zrm_pin.crosscheck import (
 )
 from zrm_pin.model.design import solve_balance
 from zrm_pin.model.hardware import Friction, Motors
-from zrm_pin.model.parameters import save_params
+from zrm_pin.model.parameter_file import save_params
 from zrm_pin.simulation import MIN_CONTROL_STEPS
 
 #: Geared rotors for the second design (the rotor bodies and their coupling in the replay).

@@ -19,7 +19,8 @@ from zrm_pin import TABLE_I, Arm
 from zrm_pin.errors import PlanningError, ZrmError
 from zrm_pin.limits import DEFAULT_LIMITS, Limits
 from zrm_pin.model.design import solve_balance
-from zrm_pin.model.parameters import Params, load_params
+from zrm_pin.model.parameter_file import load_params
+from zrm_pin.model.parameters import Params
 from zrm_pin.model.robot import check_balance, load_robot
 from zrm_pin.model.urdf import read_mechanism
 from zrm_pin.motion import plan

@@ -40,7 +40,8 @@ if TYPE_CHECKING:
     from .model.design import Balanced, Penalty, balance, solve_balance
     from .model.hardware import EXAMPLE_BASE, FloatingBase, Friction, Motors, Payload
     from .model.mjcf import mjcf_string
-    from .model.parameters import TABLE_I, Design, Params, load_design, load_params, save_params
+    from .model.parameter_file import Design, load_design, load_params, save_params
+    from .model.parameters import TABLE_I, Params
     from .model.rebalance import rebalance
     from .model.robot import Robot, load_robot
     from .motion import Motion, plan
@@ -62,10 +63,10 @@ _EXPORTS = {
     **dict.fromkeys(("Balanced", "Penalty", "balance", "solve_balance"), ".model.design"),
     **dict.fromkeys(("EXAMPLE_BASE", "FloatingBase", "Friction", "Motors", "Payload"), ".model.hardware"),
     "mjcf_string": ".model.mjcf",
-    "Design": ".model.parameters", "load_design": ".model.parameters",
+    "Design": ".model.parameter_file", "load_design": ".model.parameter_file",
     "rebalance": ".model.rebalance",
-    "TABLE_I": ".model.parameters", "Params": ".model.parameters", "load_params": ".model.parameters",
-    "save_params": ".model.parameters",
+    "TABLE_I": ".model.parameters", "Params": ".model.parameters", "load_params": ".model.parameter_file",
+    "save_params": ".model.parameter_file",
     "Robot": ".model.robot", "load_robot": ".model.robot",
     "Motion": ".motion", "plan": ".motion",
     "ik_on_plane": ".planning.ik",

@@ -52,7 +52,8 @@ from .limits import DEFAULT_LIMITS, TWO_PI, Limits, a_limits, distance_to_multip
 from .model.chain import chain_tip
 from .model.design import solve_balance
 from .model.hardware import FloatingBase, Friction, Motors, Payload, hardware_of
-from .model.parameters import TABLE_I, Params, load_design
+from .model.parameter_file import load_design
+from .model.parameters import TABLE_I, Params
 
 if TYPE_CHECKING:
     from .model.floating import FloatingRobot
@@ -208,7 +209,7 @@ class Arm:
     def from_file(cls, path: str | os.PathLike[str], limits: Limits = DEFAULT_LIMITS) -> Arm:
         """Return the arm of a TOML parameter file, with its payload, motors, friction and base tables.
 
-        See :func:`zrm_pin.model.parameters.load_design` for the file.
+        See :func:`zrm_pin.model.parameter_file.load_design` for the file.
 
         Raises:
             InputFileError: The file cannot be read or is not TOML.

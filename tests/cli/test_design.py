@@ -68,7 +68,7 @@ def test_design_check_states_gravity_at_the_files_g(tmp_path, capsys):
 
     import numpy as np
 
-    from zrm_pin.model.parameters import save_params
+    from zrm_pin.model.parameter_file import save_params
     from zrm_pin.model.robot import load_robot
 
     for g in (0.0, 3.7):

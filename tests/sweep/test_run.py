@@ -25,7 +25,7 @@ import pytest
 
 from zrm_pin.cli import build_parser, main
 from zrm_pin.model.design import balance_residual
-from zrm_pin.model.parameters import load_design
+from zrm_pin.model.parameter_file import load_design
 from zrm_pin.sweep import load_space, pareto_front, sweep
 
 from ..cli._shared import assert_one_error_line, call

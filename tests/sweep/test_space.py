@@ -10,7 +10,7 @@ import pytest
 
 from zrm_pin import TABLE_I
 from zrm_pin.errors import InputFileError, ZrmError
-from zrm_pin.model.parameters import save_params
+from zrm_pin.model.parameter_file import save_params
 from zrm_pin.robustness import DEFAULT_TOLERANCES
 from zrm_pin.sweep.space import (
     MAX_PAYLOAD,

@@ -26,14 +26,16 @@ from ._common import (
 
 if TYPE_CHECKING:
     from ..arm import Arm
-    from ..model.parameters import Design, Params
+    from ..model.parameter_file import Design
+    from ..model.parameters import Params
 
 
 def _cmd_design(args: argparse.Namespace) -> None:
     """The design of Eq. (10); with a payload (``--payload`` or the file's), the loaded arm re-balanced."""
     from ..arm import Arm
     from ..model.design import solve_balance
-    from ..model.parameters import TABLE_I, save_params
+    from ..model.parameter_file import save_params
+    from ..model.parameters import TABLE_I
     from ..model.rebalance import format_rebalanced, rebalance
     from ..report import design_summary, format_design
 
@@ -70,7 +72,7 @@ def _cmd_design(args: argparse.Namespace) -> None:
 def _design_file(path: str) -> Design:
     """Return the design of a parameter file for ``zrm design``: a file without ``lc`` gets Eq. (10)'s, with a
     warning saying so."""
-    from ..model.parameters import load_design
+    from ..model.parameter_file import load_design
 
     try:
         return load_design(path)
@@ -96,7 +98,8 @@ def _design_objective(args: argparse.Namespace, params: Params, arm: Arm) -> boo
     if arm.payload is not None:
         raise ParamsError("objective", args.objective, "--objective designs the unloaded links; for a payload leave "
                           "--objective out (the loaded arm is re-balanced by counter-masses) or give --payload 0")
-    from ..model.parameters import Params, save_params
+    from ..model.parameter_file import save_params
+    from ..model.parameters import Params
     from ..report import design_summary, format_design
 
     summary = design_summary(params, n=args.configurations, objective=args.objective,

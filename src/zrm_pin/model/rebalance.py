@@ -286,7 +286,7 @@ class Rebalanced:
 
     def write_params(self, path: str | os.PathLike[str]) -> None:
         """Write the re-balanced parameter file, with its payload (and the arm's motors and friction), atomically."""
-        from .parameters import save_params
+        from .parameter_file import save_params
 
         a = self.original
         save_params(self.params, path, payload=self.payload, motors=a.motors, friction=a.friction)

@@ -282,7 +282,7 @@ class SweepResult:
         import pyarrow.parquet as pq
 
         from ..files import json_text, write_atomic
-        from ..model.parameters import save_params
+        from ..model.parameter_file import save_params
         from ..show.figures import plot_pareto, save_png
 
         names = []

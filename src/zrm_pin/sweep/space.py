@@ -77,7 +77,8 @@ from ..errors import InputFileError, ZrmError
 from ..files import read_bounded
 from ..limits import DEFAULT_LIMITS, Limits
 from ..model.hardware import Friction, Motors, Payload
-from ..model.parameters import SHARED_LENGTHS, TABLE_I, Params, bound_problem, load_design
+from ..model.parameter_file import load_design
+from ..model.parameters import SHARED_LENGTHS, TABLE_I, Params, bound_problem
 from ..robustness import DEFAULT_TOLERANCES, MAX_RUNS, Tolerances
 
 if sys.version_info >= (3, 11):
