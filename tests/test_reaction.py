@@ -243,7 +243,7 @@ def test_a_payload_shows_in_the_design_residual_of_the_verdict():
     """A payload not re-balanced is named as the cause: the loaded links' Eq. (10) residual, not the bare links'."""
     from zrm_pin import Arm, Payload, plan
     from zrm_pin.model.design import balance_residual
-    from zrm_pin.model.rebalance import loaded_params
+    from zrm_pin.model.parameters import loaded_params
 
     arm = Arm.exact().with_payload(Payload(0.5))
     v = plan(arm, (0.5, 0.5), (0.55, 0.9)).reaction

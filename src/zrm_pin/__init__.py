@@ -9,7 +9,7 @@ timing and simulation function takes it first. The layout follows the data:
 * :mod:`zrm_pin.timing`: the quintic and TOPPRA timing laws;
 * :mod:`zrm_pin.motion`: :func:`plan`, points to a checked reactionless motion;
 * :mod:`zrm_pin.simulation`: the closed-loop mechanism under computed torque, on a fixed or a floating base;
-* :mod:`zrm_pin.crosscheck`: MuJoCo replays the motions on the exported model (:mod:`zrm_pin.model.mjcf`);
+* :mod:`zrm_pin.crosscheck`: MuJoCo replays the motions on the exported model (:mod:`zrm_pin.mjcf`);
 * :mod:`zrm_pin.sweep`, :mod:`zrm_pin.cluster`: design sweeps and their Pareto fronts, on Dask;
 * :mod:`zrm_pin.cases`: the paper's Fig. 5 motions;
 * :mod:`zrm_pin.show`: figures, the meshcat viewer and its loopback server;
@@ -36,18 +36,18 @@ if TYPE_CHECKING:
         ZrmError,
     )
     from .limits import DEFAULT_LIMITS, Limits
+    from .mjcf import mjcf_string
     from .model import analytic
     from .model.design import Balanced, Penalty, balance, solve_balance
     from .model.hardware import EXAMPLE_BASE, FloatingBase, Friction, Motors, Payload
-    from .model.mjcf import mjcf_string
     from .model.parameter_file import Design, load_design, load_params, save_params
     from .model.parameters import TABLE_I, Params
-    from .model.rebalance import rebalance
     from .model.robot import Robot, load_robot
     from .motion import Motion, plan
     from .planning.ik import ik_on_plane
     from .planning.reach import reach
     from .planning.workspace import workspace
+    from .rebalancing import rebalance
     from .simulation import simulate
     from .sweep import SweepResult, load_space
 
@@ -62,9 +62,9 @@ _EXPORTS = {
     "DEFAULT_LIMITS": ".limits", "Limits": ".limits",
     **dict.fromkeys(("Balanced", "Penalty", "balance", "solve_balance"), ".model.design"),
     **dict.fromkeys(("EXAMPLE_BASE", "FloatingBase", "Friction", "Motors", "Payload"), ".model.hardware"),
-    "mjcf_string": ".model.mjcf",
+    "mjcf_string": ".mjcf",
     "Design": ".model.parameter_file", "load_design": ".model.parameter_file",
-    "rebalance": ".model.rebalance",
+    "rebalance": ".rebalancing",
     "TABLE_I": ".model.parameters", "Params": ".model.parameters", "load_params": ".model.parameter_file",
     "save_params": ".model.parameter_file",
     "Robot": ".model.robot", "load_robot": ".model.robot",
@@ -78,9 +78,9 @@ _EXPORTS = {
 
 
 #: The modules and subpackages, reachable as attributes after ``import zrm_pin`` (``zrm_pin.simulation``).
-_SUBMODULES = frozenset({"arm", "bench", "cases", "cli", "cluster", "crosscheck", "errors", "files", "limits", "model",
-                         "motion", "planning", "reaction", "report", "robustness", "show", "simulation", "sweep",
-                         "timing"})
+_SUBMODULES = frozenset({"arm", "bench", "cases", "cli", "cluster", "crosscheck", "errors", "files", "limits", "mjcf",
+                         "model", "motion", "planning", "reaction", "rebalancing", "report", "robustness", "show",
+                         "simulation", "sweep", "timing"})
 
 
 def __getattr__(name: str) -> Any:

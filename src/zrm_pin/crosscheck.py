@@ -4,11 +4,11 @@
 
 * **replays** the paper's motions (the Fig. 5 cases of :mod:`zrm_pin.cases`, :data:`FIG5_CASES`): zrm_pin
   simulates each in closed loop (:func:`zrm_pin.simulate`, computed torque at 1 ms) and MuJoCo runs the
-  export (:func:`zrm_pin.model.mjcf.mjcf_string`) **open loop** from the same start under the same motor
+  export (:func:`zrm_pin.mjcf.mjcf_string`) **open loop** from the same start under the same motor
   torques, each held over its control period. Compared: the motor angles over the run, the largest closure gap
   MuJoCo reaches, and the base moment.
 * compares the **models** at random admissible configurations: MuJoCo's mass matrix (``mj_fullM``) reduced to
-  the three motor coordinates through the closure map (:func:`~zrm_pin.model.mjcf.qpos_map`, ``M_q = P^T M P``)
+  the three motor coordinates through the closure map (:func:`~zrm_pin.mjcf.qpos_map`, ``M_q = P^T M P``)
   against ``robot.mass_matrix(q)``; MuJoCo's generalized gravity (``qfrc_bias`` at rest) reduced the same way
   against ``robot.gravity(q)``; MuJoCo's angular momentum about O per unit motor rate (``mj_subtreeVel`` on the
   base, the rotors' ``J N`` included) against ``robot.momentum_row(q)``; and the held pose: how far MuJoCo's motor
@@ -37,7 +37,7 @@ from .arm import Arm, an_arm
 from .cases import CASES, CONTROL_PERIOD, PAPER_DURATION, POINT_A, POINT_B, build_case, case_plane
 from .errors import PlanningError, SimulationError, TimingError
 from .limits import angles_from_relative
-from .model.mjcf import JOINTS, load_mujoco, qpos_map
+from .mjcf import JOINTS, load_mujoco, qpos_map
 from .model.urdf import closures
 from .reaction import DEFAULT_TOLERANCE
 from .simulation import MIN_CONTROL_STEPS
@@ -269,7 +269,7 @@ class _Model:
             raise SimulationError(f"the MuJoCo export has {self.model.nq} joints, the closure map {len(self.P)}")
         jid = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in JOINTS]
         if [int(self.model.jnt_qposadr[j]) for j in jid] != list(range(len(JOINTS))):
-            raise SimulationError("the MuJoCo export's joints are not in the order of zrm_pin.model.mjcf.JOINTS")
+            raise SimulationError("the MuJoCo export's joints are not in the order of zrm_pin.mjcf.JOINTS")
         self.motor = np.array([JOINTS.index(j) for j in ("j1", "j2", "j3")])
         self.base = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "base_link")
         self.sites = [(mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, f"{n}_{a}"),

@@ -221,7 +221,7 @@ def _unit_effects(base, places):
     Computed by lumping a unit point mass (parallel axis) and reading Eq. (10) and Eq. (A1) again: both are affine
     in a counter-mass at a fixed place, so these columns are exact; independent of design.py's first moments.
     """
-    from zrm_pin.model.rebalance import lump
+    from zrm_pin.model.parameters import lump
 
     res0 = balance_residual(base)
     h0 = analytic.mass_matrix_diagonal(base).sum()
@@ -373,7 +373,7 @@ def test_more_budget_never_costs_inertia():
 def test_counter_masses_stay_within_reach_and_lump_to_the_params():
     """Every counter-mass lies within |s| <= l of its link, has mass > 0, and lumped into the baseline links gives
     the balanced parameters."""
-    from zrm_pin.model.rebalance import lump
+    from zrm_pin.model.parameters import lump
 
     for objective in OBJECTIVES:
         b = balance(TABLE_I, objective, ALL_LINKS)

@@ -36,7 +36,7 @@ def _cmd_design(args: argparse.Namespace) -> None:
     from ..model.design import solve_balance
     from ..model.parameter_file import save_params
     from ..model.parameters import TABLE_I
-    from ..model.rebalance import format_rebalanced, rebalance
+    from ..rebalancing import format_rebalanced, rebalance
     from ..report import design_summary, format_design
 
     _outputs(args, "write_params")
@@ -126,7 +126,7 @@ def _cmd_export(args: argparse.Namespace) -> None:
     _outputs(args, "out")
     arm = _arm(args)
     if args.format == "mjcf":
-        from ..model.mjcf import mjcf_string
+        from ..mjcf import mjcf_string
 
         text = mjcf_string(arm)
     else:

@@ -10,6 +10,8 @@
 * :mod:`~zrm_pin.model.urdf_writer`: the mechanism's tree as the files write it, and its URDF text;
 * :mod:`~zrm_pin.model.urdf`: the safe, checking URDF reader (it also gives the writer's names);
 * :mod:`~zrm_pin.model.robot`: the Pinocchio model, a URDF tree with three loop closures;
-* :mod:`~zrm_pin.model.floating`: the same on a free-floating planar base (a satellite);
-* :mod:`~zrm_pin.model.mjcf`: the MuJoCo model of the arm, with its closures and motors.
+* :mod:`~zrm_pin.model.floating`: the same on a free-floating planar base (a satellite).
+
+What takes an :class:`~zrm_pin.arm.Arm` stands above it: :mod:`zrm_pin.rebalancing` (a loaded arm re-balanced)
+and :mod:`zrm_pin.mjcf` (the MuJoCo model of the arm).
 """

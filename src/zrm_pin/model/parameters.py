@@ -200,7 +200,7 @@ def lump(params: Params, bodies: Iterable[tuple[int, float, float, float]]) -> P
     return replace(params, m=tuple(m), lc=tuple(lc), I=tuple(inertia))
 
 
-def _payload_body(params: Params, payload: Payload | None) -> list[tuple[int, float, float, float]]:
+def payload_body(params: Params, payload: Payload | None) -> list[tuple[int, float, float, float]]:
     """Return the payload as a body on link 9 (none for no payload); refuse a perpendicular offset."""
     if payload is None or (payload.mass == 0 and payload.inertia == 0):
         return []
@@ -229,4 +229,4 @@ def loaded_params(params: Params, payload: Payload | None) -> Params:
     Raises:
         ParamsError: The payload's offset is not along link 9 (see the module docstring).
     """
-    return lump(params, _payload_body(params, payload))
+    return lump(params, payload_body(params, payload))

@@ -30,7 +30,7 @@ tree, the file also says what they would miss, where they or their reader look:
   which Drake's parser turns into constraints and the other tools ignore.
 
 :func:`link_layout` and :func:`closures` are the tree and the closures the URDF and the MJCF export
-(:mod:`zrm_pin.model.mjcf`) both write; :mod:`zrm_pin.model.urdf` reads the file back and checks it.
+(:mod:`zrm_pin.mjcf`) both write; :mod:`zrm_pin.model.urdf` reads the file back and checks it.
 """
 
 from __future__ import annotations

@@ -126,7 +126,7 @@ def format_design(s: dict[str, Any]) -> str:
 def _format_objective(o: dict[str, Any], rows: dict[str, Any]) -> list[str]:
     """Return the lines of a design objective's result and of the objectives compared."""
     from ..model.design import BALANCE_RTOL
-    from ..model.rebalance import POSITIONS
+    from ..rebalancing import POSITIONS
 
     how = o["realisation"] + (f" on {o['links']} links" if o["links"] else "")
     lines = [f"Objective {o['objective']}, by {how}:", f"  solves: {o['statement']}"]

@@ -24,8 +24,8 @@ def real_arm_summary(arm: Arm, configurations: int = 1000) -> dict[str, Any]:
     * ``friction``: :func:`~zrm_pin.simulation.friction_study` on ``arm`` (compensated exactly, half, not).
     """
     from ..model.hardware import Motors, Payload
-    from ..model.rebalance import rebalance
     from ..motion import plan
+    from ..rebalancing import rebalance
     from ..simulation import friction_study
 
     loaded = arm.with_payload(Payload(REAL_PAYLOAD))

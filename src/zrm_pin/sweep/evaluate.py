@@ -98,7 +98,7 @@ def _arm(space: Space, params: Any) -> Any:
 def _balanced(space: Space, values: Any) -> tuple[Any, Any]:
     """Return the design's parameter set as given (payload lumped into link 9) and its balanced one."""
     from ..model import design
-    from ..model.rebalance import loaded_params
+    from ..model.parameters import loaded_params
 
     given, payload = space.params_of(values)
     given = loaded_params(given, payload)

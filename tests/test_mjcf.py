@@ -1,4 +1,4 @@
-"""Tests of zrm_pin.model.mjcf: the MuJoCo export loads as the arm (tree, closures, motors, rotors, gravity)."""
+"""Tests of zrm_pin.mjcf: the MuJoCo export loads as the arm (tree, closures, motors, rotors, gravity)."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ import pytest
 from zrm_pin import TABLE_I, Arm, PlanningError
 from zrm_pin.cli import main
 from zrm_pin.limits import angles_from_relative
+from zrm_pin.mjcf import HOME_Q, JOINTS, load_mujoco, mjcf_string, qpos_map, write_mjcf
 from zrm_pin.model.hardware import Friction, Motors, Payload
-from zrm_pin.model.mjcf import HOME_Q, JOINTS, load_mujoco, mjcf_string, qpos_map, write_mjcf
 
-from ..conftest import random_params
+from .conftest import random_params
 
 MOTORS = Motors(rotor_inertia=(2e-5, 3e-5, 1e-5), gear_ratio=(50.0, 30.0, 80.0))
 

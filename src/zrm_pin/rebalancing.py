@@ -55,10 +55,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._checks import shown
-from ..errors import ParamsError
-from .analytic import mass_matrix_diagonal
-from .design import (
+from ._checks import shown
+from .errors import ParamsError
+from .model.analytic import mass_matrix_diagonal
+from .model.design import (
     CONDITIONS,
     balance_residual,
     condition_text,
@@ -66,12 +66,12 @@ from .design import (
     solve_balance,
     unmet_conditions,
 )
-from .hardware import Payload
-from .parameters import MAX_MAGNITUDE, Params, _payload_body, loaded_params, lump
-from .robot import check_balance, gravity_check_text
+from .model.hardware import Payload
+from .model.parameters import MAX_MAGNITUDE, Params, loaded_params, lump, payload_body
+from .model.robot import check_balance, gravity_check_text
 
 if TYPE_CHECKING:
-    from ..arm import Arm
+    from .arm import Arm
 
 __all__ = ["PAPER_MOTION", "POSITIONS", "CounterMass", "Rebalanced", "default_counter_masses", "format_rebalanced",
            "loaded_params", "lump", "rebalance"]
@@ -193,7 +193,7 @@ class Rebalanced:
     @functools.cached_property
     def arm(self) -> Arm:
         """The re-balanced arm carrying the payload (the original's limits, motors and friction)."""
-        from ..arm import Arm
+        from .arm import Arm
 
         a = self.original
         return Arm(self.params, a.limits, name=f"{a.name} re-balanced", payload=self.payload, motors=a.motors,
@@ -232,7 +232,7 @@ class Rebalanced:
             ``peak_base_moment_after`` [N m]; ``reactionless_before``, ``reactionless_after``; ``motion``
             (``start``, ``goal``, ``duration``, ``b_before``, ``b_after`` [rad]).
         """
-        from ..motion import plan
+        from .motion import plan
 
         h0, h1 = self.h_sums()
         out: dict[str, Any] = {"added_mass": self.added_mass, "h_sum_before": h0, "h_sum_after": h1,
@@ -286,7 +286,7 @@ class Rebalanced:
 
     def write_params(self, path: str | os.PathLike[str]) -> None:
         """Write the re-balanced parameter file, with its payload (and the arm's motors and friction), atomically."""
-        from .parameter_file import save_params
+        from .model.parameter_file import save_params
 
         a = self.original
         save_params(self.params, path, payload=self.payload, motors=a.motors, friction=a.friction)
@@ -339,7 +339,7 @@ def _unit_columns(params: Params, payload: Payload | None,
     The residual is affine in the counter-masses (it is linear in the links' masses and first moments), so
     the columns are exact to rounding.
     """
-    pay = _payload_body(params, payload)
+    pay = payload_body(params, payload)
     res0 = balance_residual(lump(params, pay))
     cols = [balance_residual(lump(params, [*pay, (c.link, c.position, 1.0, 0.0)])) - res0 for c in places]
     return res0, np.array(cols).reshape(len(places), 6).T
@@ -432,7 +432,7 @@ def rebalance(arm: Arm, counter_masses: Iterable[CounterMass | tuple[int, float]
             with what is allowed (the message names the condition of Eq. (10) left unmet and what to allow).
         PlanningError: ``arm`` is not an Arm.
     """
-    from ..arm import an_arm
+    from .arm import an_arm
 
     arm = an_arm(arm, "rebalance")
     params, payload = arm.params, arm.payload
@@ -450,7 +450,7 @@ def rebalance(arm: Arm, counter_masses: Iterable[CounterMass | tuple[int, float]
         w[8] = (loaded.m[8] / params.m[8]) ** 2
         solved = solve_balance(loaded, weights=w, near=loaded.lc, movable=movable)
         lc = list(solved.lc)
-        body = _payload_body(params, payload)
+        body = payload_body(params, payload)
         if body:
             _, s, mp, _ = body[0]
             lc[8] = (loaded.m[8] * lc[8] - mp * s) / params.m[8]

@@ -1,4 +1,4 @@
-"""Tests of zrm_pin.model.rebalance: lumping, counter-masses, moved CMs, the penalty, the re-balanced arm."""
+"""Tests of zrm_pin.rebalancing: lumping, counter-masses, moved CMs, the penalty, the re-balanced arm."""
 
 from __future__ import annotations
 
@@ -14,7 +14,8 @@ from zrm_pin import TABLE_I, Arm, ParamsError, analytic
 from zrm_pin.cases import build_case
 from zrm_pin.model.design import balance_residual, balance_system
 from zrm_pin.model.hardware import Payload
-from zrm_pin.model.rebalance import (
+from zrm_pin.model.robot import check_balance
+from zrm_pin.rebalancing import (
     CounterMass,
     default_counter_masses,
     format_rebalanced,
@@ -22,9 +23,8 @@ from zrm_pin.model.rebalance import (
     lump,
     rebalance,
 )
-from zrm_pin.model.robot import check_balance
 
-from ..conftest import random_params
+from .conftest import random_params
 
 A, B = (0.50, 0.50), (0.55, 0.90)
 

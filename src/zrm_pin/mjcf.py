@@ -55,12 +55,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..arm import an_arm
-from ..errors import ParamsError
-from .urdf import SET_COLOURS, closures, link_layout
+from .arm import an_arm
+from .errors import ParamsError
+from .model.urdf import SET_COLOURS, closures, link_layout
 
 if TYPE_CHECKING:
-    from ..arm import Arm
+    from .arm import Arm
 
 __all__ = ["HOME_Q", "JOINTS", "SOLIMP", "SOLREF", "TIMESTEP", "TOLERANCE", "load_mujoco", "mjcf_string",
            "qpos_map", "write_mjcf"]
@@ -243,7 +243,7 @@ def write_mjcf(arm: Arm, path: str | os.PathLike[str]) -> Path:
         PlanningError: ``arm`` is not an Arm.
         InputFileError: The path cannot be written.
     """
-    from ..files import write_atomic
+    from .files import write_atomic
 
     return write_atomic(path, mjcf_string(arm))
 
