@@ -740,7 +740,8 @@ def test_the_walk_covers_every_argument_of_the_dynamics_api():
     for mod in (robot, analytic, design, floating, hardware, reaction):
         short = mod.__name__.rsplit(".", 1)[1]
         for name, obj in vars(mod).items():
-            if name.startswith("_") or getattr(obj, "__module__", None) != mod.__name__:
+            home = str(getattr(obj, "__module__", ""))  # a package's names live in its modules
+            if name.startswith("_") or (home != mod.__name__ and not home.startswith(f"{mod.__name__}.")):
                 continue
             calls = []
             if inspect.isfunction(obj):
