@@ -1,6 +1,6 @@
-"""The manipulator as a Pinocchio model: a URDF tree plus three loop closures.
+"""The Robot: the manipulator as a Pinocchio model (a URDF tree plus three loop closures) and its dynamics.
 
-:func:`load_robot` parses the URDF of :mod:`zrm_pin.model.urdf` and returns a
+:func:`~zrm_pin.model.robot.build.load_robot` parses the URDF of :mod:`zrm_pin.model.urdf` and returns a
 :class:`Robot` holding the Pinocchio model and data of the nine-joint tree,
 the three closures as ``pin.RigidConstraintModel`` (3D point constraints),
 and the linear map ``theta = S q`` from the three independent absolute angles
@@ -12,61 +12,20 @@ The reduced dynamics follow from virtual work: the motors drive tree joints
 ``j1, j2, j3`` whose angles are ``q`` itself, so the motor torques are
 ``tau = S^T RNEA(S q, S qd, S qdd)`` and the mass matrix ``S^T M(S q) S``.
 Gravity acts along -y with magnitude ``params.g``.
-
-What a real arm adds (:mod:`zrm_pin.model.hardware`) is part of the model itself, so that CRBA, RNEA, the
-constraint dynamics the simulation integrates and the momentum the base wrench comes from all carry it:
-
-* a :class:`~zrm_pin.model.hardware.Payload` is a body on link 9's joint (``appendBodyToJoint``): its mass
-  and inertia (a thin disc about z) at the end-effector point plus the offset, in link 9's frame;
-* a motor's rotor (inertia ``J``, gear ratio ``N``) spins relative to the base at ``N qd``: its kinetic energy
-  is ``J N^2 qd^2 / 2`` and its angular momentum about the base axis ``J N qd``. The model carries it as a
-  massless disc of inertia ``J N`` about the axis on the motor's link (it turns at ``qd``: momentum
-  ``J N qd``) plus ``model.armature = J N (N - 1)`` on the motor joint (joint-space inertia only, no
-  momentum), so that the joint sees ``J N^2`` and the momentum ``J N qd``, both exactly, with the tree's
-  nine joints unchanged (``nq = nv = 9``, the same ``S``). Why not the literal model, a rotor body on the
-  base on a ``JointModelMimic`` of the motor with ratio N: Pinocchio 4.1 takes mimic joints in CRBA, RNEA
-  and the centroidal algorithms but ``constraintDynamics`` refuses them ("This algorithm does not support
-  Joint Mimic type in the model"); ``armature`` alone gives the reflected inertia but no momentum, and
-  ``model.rotorInertia`` / ``rotorGearRatio`` are ignored by every algorithm. The tests check the split model
-  against the literal mimic model and against Appendix A with the rotor terms written out by hand.
 """
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import has_shape, params_error, reals, shown, state, states
-from ..errors import ParamsError, UrdfError
-from .hardware import Motors, Payload, hardware_of
-from .parameters import Params, checked_value
-from .urdf import Mechanism, default_urdf_path, parse_mechanism, read_mechanism, urdf_string
-
-#: A generic configuration [rad] at which declared closures are checked
-#: (no parallelogram is flat there).
-REFERENCE_Q = (0.9, 2.3, 3.6)
-
-#: The configurations [rad] at which declared closures must close. A closure's gap is ``sum_k R(q_k) v_k``
-#: (one constant vector v_k per link set); at these three the map from (v1, v2, v3) to the gaps is invertible
-#: (its singular values are all near sqrt(3)), so a closure that closes at all three closes everywhere.
-CLOSURE_CHECK_QS = (REFERENCE_Q, (-0.1, -2.89, 0.51), (1.4, 0.71, -0.09))
-
-#: Largest closure gap accepted [m], plus :data:`CLOSURE_RTOL` times the mechanism's size.
-CLOSURE_TOL = 1e-9
-
-#: The rounding allowance of a closure gap per metre of the mechanism's size (its joint offsets and closure
-#: points added up): about 50 units in the last place, as large arms round in larger steps.
-CLOSURE_RTOL = 1e-14
-
-#: Most random configurations :func:`check_balance` takes (about 30 us each: 30 s).
-MAX_BALANCE_CONFIGURATIONS = 1_000_000
-
-#: The name errors give a URDF generated from a parameter set.
-GENERATED = "the URDF of the parameter set"
+from ..._checks import has_shape, params_error, reals, shown, state, states
+from ...errors import ParamsError
+from ..hardware import Motors, Payload
+from ..urdf import Mechanism
 
 #: Steps per relative angle of the grid on which :meth:`Robot.mean_momentum_row` averages the momentum row. The
 #: row is a first-harmonic trigonometric polynomial in the relative angles (every body's CM is a sum of
@@ -74,8 +33,10 @@ GENERATED = "the URDF of the parameter set"
 #: at least 2 steps per angle is exact.
 MOMENTUM_GRID_STEPS = 4
 
+
 #: Most steps per relative angle :meth:`Robot.momentum_rows` takes (its grid has the square of it).
 MAX_MOMENTUM_GRID_STEPS = 300
+
 
 #: Proximal settings for constraint dynamics (a planar point constraint has a
 #: redundant row, see the pitfalls notes): accuracy, mu, max iterations.
@@ -361,180 +322,3 @@ class Robot:
             p2 = self.data.oMi[cm.joint2_id].act(cm.joint2_placement).translation
             gaps.append(float(np.linalg.norm(p1 - p2)))
         return np.array(gaps)
-
-
-def _disc(mass: float, inertia: float) -> pin.Inertia:
-    """Return a thin disc in the plane at its CM: ``inertia`` [kg m^2] about z, half of it about x and y."""
-    return pin.Inertia(mass, np.zeros(3), np.diag([inertia / 2, inertia / 2, inertia]))
-
-
-def _add_hardware(model: pin.Model, mech: Mechanism, payload: Payload | None, motors: Motors | None) -> None:
-    """Put the payload and the rotors into the model (see the module notes)."""
-    if payload is not None:
-        link, point = mech.end_effector
-        at = np.array(point, dtype=float) + np.array([*payload.offset, 0.0])
-        model.appendBodyToJoint(model.getJointId(mech.parents[link][0]), _disc(payload.mass, payload.inertia),
-                                pin.SE3(np.eye(3), at))
-    if motors is not None:
-        armature = np.array(model.armature, dtype=float)
-        for joint, J, N in zip(mech.motors, motors.rotor_inertia, motors.gear_ratio, strict=True):
-            jid = model.getJointId(joint)
-            model.appendBodyToJoint(jid, _disc(0.0, J * N), pin.SE3.Identity())
-            armature[model.idx_vs[jid]] += J * N * (N - 1.0)
-        model.armature = armature
-
-
-def _build(mech: Mechanism, gravity: float, path: str, payload: Payload | None = None,
-           motors: Motors | None = None) -> Robot:
-    try:
-        model = pin.buildModelFromXML(mech.xml)
-    except (ValueError, RuntimeError) as exc:
-        raise UrdfError(path, f"{path}: Pinocchio cannot build a model from it ({exc})") from None
-    _add_hardware(model, mech, payload, motors)
-    model.gravity.linear = np.array([0.0, -gravity, 0.0])
-    data = model.createData()
-    S = np.zeros((model.nq, 3))
-    for child, (joint, parent) in mech.parents.items():
-        jid = model.getJointId(joint)
-        col_child = mech.link_sets[child] - 1
-        S[model.idx_qs[jid], col_child] += 1.0
-        if parent in mech.link_sets:
-            S[model.idx_qs[jid], mech.link_sets[parent] - 1] -= 1.0
-    # Pinocchio's own vectors: passing Python lists costs a conversion (about 30 us) per call
-    cms, cds = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
-    for c in mech.closures:
-        j1 = model.getJointId(mech.parents[c.link1][0])
-        j2 = model.getJointId(mech.parents[c.link2][0])
-        cm = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, j1, pin.SE3(np.eye(3), np.array(c.point1)),
-                                      j2, pin.SE3(np.eye(3), np.array(c.point2)), pin.ReferenceFrame.LOCAL)
-        cm.name = c.name
-        cms.append(cm)
-        cds.append(cm.createData())
-    robot = Robot(model, data, cms, cds, S, mech, payload, motors)
-    size = sum(float(np.linalg.norm(placement.translation)) for placement in model.jointPlacements)
-    size += max(float(np.linalg.norm(p)) for c in mech.closures for p in (c.point1, c.point2))
-    tol = CLOSURE_TOL + CLOSURE_RTOL * size
-    for q in CLOSURE_CHECK_QS:
-        gaps = robot.closure_gaps(robot.tree_q(q))
-        for c, gap in zip(mech.closures, gaps, strict=True):
-            if not gap <= tol:
-                raise UrdfError(path, f"{path}: loop closure {shown(c.name)} ({c.link1}-{c.link2}) is open by "
-                                f"{gap:.3g} m at q = {shown(list(q))} rad; fix its points or the link lengths",
-                                c.name)
-    return robot
-
-
-def load_robot(source: Params | str | os.PathLike[str] | None = None, gravity: float | None = None, *,
-               payload: Payload | None = None, motors: Motors | None = None) -> Robot:
-    """Build the robot from a parameter set or a URDF file.
-
-    Args:
-        source: A :class:`Params` (its URDF is generated), a URDF path, or
-            None for the packaged Table I URDF.
-        gravity: Gravity magnitude [m/s^2] along -y. Default: ``params.g`` for
-            a parameter set, 9.81 for a file.
-        payload: A payload on link 9 (see the module notes), or None.
-        motors: The rotors and gears of the motors, or None (direct drive).
-
-    Raises:
-        UrdfError: The file is not the mechanism (see :func:`~zrm_pin.model.urdf.parse_mechanism`) or its
-            closures do not close at every configuration; ``source`` is neither.
-        InputFileError: The file cannot be read.
-        ParamsError: ``gravity`` is not a number in [0, 1e6] m/s^2; ``payload`` is not a Payload or
-            ``motors`` not a Motors.
-    """
-    g = None if gravity is None else checked_value("gravity", gravity, "gravity")
-    payload, motors = hardware_of(payload, motors)
-    if isinstance(source, Params):
-        mech = parse_mechanism(urdf_string(source), GENERATED)
-        return _build(mech, source.g if g is None else g, GENERATED, payload, motors)
-    if source is not None and (isinstance(source, bool) or not isinstance(source, (str, os.PathLike))):
-        raise UrdfError("source", f"source = {shown(source)} is neither a Params nor a path; give a Params, "
-                        "the path of a URDF file, or nothing for the packaged Table I")
-    if source is not None and not os.fspath(source):
-        raise UrdfError("", "the URDF path is empty; give the path of a URDF file")
-    path = default_urdf_path() if source is None else source
-    mech = read_mechanism(path)
-    return _build(mech, 9.81 if g is None else g, str(path), payload, motors)
-
-
-
-#: The gravity magnitude [m/s^2] at which :func:`check_balance` measures the gravity torques, whatever the
-#: robot's own g (so that a design for space is checked too).
-CHECK_GRAVITY = 9.81
-
-
-def check_balance(robot: Robot, n: int = 1000, seed: int = 0) -> dict[str, float | int]:
-    """Check a design with Pinocchio on random configurations.
-
-    For a balanced design the reduced mass matrix is diagonal and constant,
-    the gravity torques vanish, the system CM stays at O and the momentum row
-    (:meth:`Robot.momentum_row`) is constant, so the plane normal is one.
-
-    Args:
-        robot: The robot to check.
-        n: Number of random configurations (angles uniform in [-pi, pi)).
-        seed: Random seed.
-
-    Raises:
-        ParamsError: ``robot`` is not a :class:`Robot`, ``n`` is not an integer in
-            1..:data:`MAX_BALANCE_CONFIGURATIONS`, or ``seed`` is not an integer >= 0.
-
-    Returns:
-        ``configurations``; ``max_off_diagonal`` [kg m^2];
-        ``max_diagonal_change`` (largest change of any h_ii from its value at
-        q = 0) [kg m^2]; ``max_gravity_torque`` [N m] (at :data:`CHECK_GRAVITY`
-        along -y whatever the robot's gravity); ``g``, the robot's own gravity
-        [m/s^2], and ``max_gravity_torque_at_g`` [N m] there (gravity torques are
-        linear in g); ``max_cm_offset`` [m];
-        ``max_plane_variation``: the largest ``|k(q) / k1(q) - lambda|`` [-], the
-        plane normal at a configuration against ``lambda``, the normal of the
-        mean momentum row (:meth:`Robot.mean_momentum_row`).
-    """
-    if not isinstance(robot, Robot):
-        raise ParamsError("robot", robot, f"robot = {shown(robot)} is not a Robot; give load_robot(...) or "
-                          "arm.robot")
-    if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ParamsError("n", n, f"n = {shown(n)} configurations: give an integer >= 1 (none would check "
-                          "nothing)")
-    if n > MAX_BALANCE_CONFIGURATIONS:
-        raise ParamsError("n", n, f"n = {shown(int(n))} configurations is more than {MAX_BALANCE_CONFIGURATIONS} "
-                          "(each takes about 30 us); give at most that")
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ParamsError("seed", seed, f"seed = {shown(seed)}: give an integer >= 0")
-    rng = np.random.default_rng(seed)
-    qs = rng.uniform(-np.pi, np.pi, size=(n, 3))
-    H0 = np.diag(robot.mass_matrix(np.zeros(3)))
-    k0 = robot.mean_momentum_row()
-    lam = k0 / k0[0]
-    saved = robot.model.gravity.linear.copy()
-    robot.model.gravity.linear = np.array([0.0, -CHECK_GRAVITY, 0.0])
-    off = diag = grav = cm = plane = 0.0
-    try:
-        for q in qs:
-            H = robot.mass_matrix(q)
-            off = max(off, float(np.abs(H - np.diag(np.diag(H))).max()))
-            diag = max(diag, float(np.abs(np.diag(H) - H0).max()))
-            grav = max(grav, float(np.abs(robot.gravity(q)).max()))
-            cm = max(cm, float(np.linalg.norm(robot.center_of_mass(q))))
-            k = robot.momentum_row(q)
-            plane = max(plane, float(np.abs(k / k[0] - lam).max()))
-    finally:
-        robot.model.gravity.linear = saved
-    g = float(np.linalg.norm(saved))
-    return {"configurations": n, "max_off_diagonal": off, "max_diagonal_change": diag,
-            "max_gravity_torque": grav, "g": g, "max_gravity_torque_at_g": grav * g / CHECK_GRAVITY,
-            "max_cm_offset": cm, "max_plane_variation": plane}
-
-
-def gravity_check_text(check: dict[str, float | int]) -> str:
-    """Return what a balance check (:func:`check_balance`) says of gravity: the largest torque at the robot's g.
-
-    At ``g = 0`` the gravity torques are zero by construction; the text says so and points at the CM offset,
-    the figure that holds for any g (the torque it would give at :data:`CHECK_GRAVITY` is stated beside it).
-    """
-    g = check["g"]
-    if g == 0:
-        return (f"max |G| 0 N m at g = 0 m/s^2 (zero by construction; the CM offset is the balance that holds for "
-                f"any g: it gives {check['max_gravity_torque']:.3e} N m at g = {CHECK_GRAVITY:g} m/s^2)")
-    return f"max |G| {check['max_gravity_torque_at_g']:.3e} N m at g = {g:g} m/s^2"
