@@ -1,4 +1,4 @@
-"""Balancing design: the conditions of Eq. (10) and the ways to meet them.
+"""Balancing design: the six conditions that balance the arm (Eq. 10) and the ways to meet them.
 
 * :mod:`~zrm_pin.model.design.conditions`: the linear system ``A lc = r`` of Eq. (10), its residual, the conditions
   a design leaves unmet, and :func:`solve_balance`, the weighted least-change ``lc`` that meets them;
