@@ -43,7 +43,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ._checks import count, finite, shown
-from .errors import ZrmError
+from .errors import ClusterError
 from .files import check_interrupt, uninterrupted
 from .progress import progress_bar
 
@@ -75,10 +75,6 @@ _SILENT = logging.CRITICAL + 10
 #: A host name: dot-separated labels of letters, digits, hyphens and underscores, none starting or ending with a
 #: hyphen, at most 253 characters.
 _HOST_LABEL = re.compile(r"^(?!-)[A-Za-z0-9_-]{1,63}(?<!-)$")
-
-
-class ClusterError(ZrmError, RuntimeError):
-    """The Dask engine cannot run: a bad worker count or address, a scheduler that does not answer."""
 
 
 def local_cores() -> int:

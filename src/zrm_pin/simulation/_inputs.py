@@ -1,33 +1,71 @@
 """The simulation's own input checks: the robot, the reference and its samples.
 
-Numbers, counts and per-motor limits are checked by :mod:`zrm_pin._checks`, arrays of real numbers by
-:mod:`zrm_pin.timing._inputs` (both to be the one home of every check); these are about what only a
-simulation takes. Each raises :class:`~zrm_pin.errors.SimulationError` (or the error class given) with
-one line naming the problem and the fix.
+Numbers, counts, per-motor limits and arrays of real numbers are checked by :mod:`zrm_pin._checks` (the one
+home of every check); these are about what only a simulation takes. Each raises
+:class:`~zrm_pin.errors.SimulationError` (or the error class given) with one line naming the problem and the fix.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .._checks import ErrorClass, finite, shown
-from ..arm import a_robot
+from .._checks import ErrorClass, finite, shown, state_rows
+from ..arm import Arm, a_robot
 from ..errors import SimulationError
 from ..model.robot import Robot
-from ..timing._inputs import _rows
 
 #: Fewest control periods a reference may last: the controller samples a shorter one a handful of times at
 #: most, and the torques it would need grow as 1 / duration^2 (a reference of 1e-9 s asks about 1e18 N m).
 MIN_CONTROL_STEPS = 10
 
+_Built = TypeVar("_Built", bound="OnRobot")
+
 
 def robot_of(value: object, error: ErrorClass = SimulationError, name: str = "robot") -> Robot:
     """Return the :class:`~zrm_pin.model.robot.Robot` of an :class:`~zrm_pin.arm.Arm`, or the robot itself
-    (:func:`zrm_pin._checks.a_robot` with the simulation's error)."""
+    (:func:`zrm_pin.arm.a_robot` with the simulation's error).
+
+    A public entry of the simulation unwraps what it is given once, here or in :func:`plant_of`, and hands the
+    robot down: the classes' ``_on`` constructors take it as it is.
+    """
     return a_robot(value, error, name)
+
+
+def given_robot(value: object, name: str = "robot") -> Robot:
+    """Return ``value`` if it is a :class:`~zrm_pin.model.robot.Robot` (an arm refused: :func:`zrm_pin.arm.a_robot`
+    with ``arm=False``), for the loops, the observation and the smoothing, which take the robot a public entry
+    unwrapped."""
+    return a_robot(value, SimulationError, name, arm=False)
+
+
+def plant_of(value: object, name: str = "robot") -> tuple[Robot, Arm | None]:
+    """Return the robot of an :class:`~zrm_pin.arm.Arm` or a :class:`~zrm_pin.model.robot.Robot` (:func:`robot_of`)
+    and the arm itself, or None when ``value`` is a robot: the arm goes only to what only it knows (its joint
+    limits, friction, kinematics, base and design)."""
+    return robot_of(value, name=name), value if isinstance(value, Arm) else None
+
+
+class OnRobot:
+    """A class of the simulation built on a robot, with two doors.
+
+    ``Cls(robot, ...)`` takes a :class:`~zrm_pin.model.robot.Robot` or an :class:`~zrm_pin.arm.Arm` (its robot,
+    :func:`robot_of`); ``Cls._on(robot, ...)`` takes the robot itself, for the simulation's own callers, which
+    hand down the robot they unwrapped once. Both build the object in the class's ``_build(robot, ...)``.
+    """
+
+    def _build(self, robot: Robot, *args: Any) -> None:
+        """Build the object on ``robot`` with the class's other arguments (each class has its own)."""
+        raise NotImplementedError
+
+    @classmethod
+    def _on(cls: type[_Built], robot: Robot, *args: Any) -> _Built:
+        """Return ``cls(robot, *args)`` on the robot as it is, without the unwrap of an arm."""
+        new = cls.__new__(cls)
+        new._build(robot, *args)
+        return new
 
 
 def reference_duration(reference: object, dt: float | None = None) -> float:
@@ -64,6 +102,6 @@ def reference_samples(reference: Any, t: NDArray[np.float64]) -> tuple[NDArray[n
                               "must return three (N, 3) arrays [rad, rad/s, rad/s^2]") from None
     n = len(t)
     named = (("q", "rad"), ("qd", "rad/s"), ("qdd", "rad/s^2"))
-    arrays = tuple(np.array(_rows(x, f"the reference's {name}", unit, SimulationError, rows=n))
+    arrays = tuple(np.array(state_rows(x, f"the reference's {name}", unit, SimulationError, rows=n))
                    for x, (name, unit) in zip((q, qd, qdd), named, strict=True))
     return arrays
