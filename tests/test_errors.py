@@ -19,7 +19,8 @@ from zrm_pin import TABLE_I, Arm
 from zrm_pin.errors import PlanningError, ZrmError
 from zrm_pin.limits import DEFAULT_LIMITS, Limits
 from zrm_pin.model.design import solve_balance
-from zrm_pin.model.parameters import Params, load_params
+from zrm_pin.model.parameter_file import load_params
+from zrm_pin.model.parameters import Params
 from zrm_pin.model.robot import check_balance, load_robot
 from zrm_pin.model.urdf import read_mechanism
 from zrm_pin.motion import plan
@@ -886,7 +887,8 @@ def test_the_walk_covers_every_argument_of_the_dynamics_api():
     for mod in (robot, analytic, design, floating, hardware, reaction):
         short = mod.__name__.rsplit(".", 1)[1]
         for name, obj in vars(mod).items():
-            if name.startswith("_") or getattr(obj, "__module__", None) != mod.__name__:
+            home = str(getattr(obj, "__module__", ""))  # a package's names live in its modules
+            if name.startswith("_") or (home != mod.__name__ and not home.startswith(f"{mod.__name__}.")):
                 continue
             calls = []
             if inspect.isfunction(obj):

@@ -62,7 +62,8 @@ from .._checks import shown
 from ..errors import InputFileError, ZrmError
 from ..files import read_bounded
 from ..limits import DEFAULT_LIMITS, Limits
-from ..model.parameters import SHARED_LENGTHS, TABLE_I, bound_problem, load_design
+from ..model.parameter_file import load_design
+from ..model.parameters import SHARED_LENGTHS, TABLE_I, bound_problem
 from ..robustness import MAX_RUNS, Tolerances
 from .design_space import (
     BALANCE_NEAREST,
