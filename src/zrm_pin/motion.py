@@ -34,10 +34,10 @@ from .arm import Arm, an_arm, motor_friction
 from .errors import PlanningError, TimingError
 from .files import csv_text
 from .model.robot import Robot
-from .planning.kinematics import pose_constant
-from .planning.paths import JointPath, LinePath, cartesian_line
-from .planning.reach import choose_plane, endpoints
-from .planning.rns import RnsCartesianPath, rns_cartesian_line
+from .planning.kinematics import _pose_constant
+from .planning.paths import JointPath, LinePath, _cartesian_line
+from .planning.reach import _choose_plane, _endpoints
+from .planning.rns import RnsCartesianPath, _rns_cartesian_line
 from .reaction import DEFAULT_TOLERANCE, ReactionVerdict, check_tolerance, reaction_verdict
 from .timing import Trajectory, peak_torques, quintic, time_optimal, with_friction
 
@@ -189,25 +189,25 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
     geometry: JointPath
     if method == "rns" and q_start is not None:
         q0 = configuration(q_start, "q_start")
-        b = float(pose_constant(arm, q0))
+        b = float(_pose_constant(arm, q0))
         reason = f"b = {b:.4f} rad of the given q_start"
     elif b is None:
-        b, reason = choose_plane(arm, start, goal)
+        b, reason = _choose_plane(arm, start, goal)
     else:
         b = finite(b, "b")
         reason = f"b = {b:.4f} rad as given"
     if method == "rns":
         if q_start is None:
-            q0 = endpoints(arm, start, goal, b).q_start
-        geometry = rns_cartesian_line(arm, q0, goal, start=start)
+            q0 = _endpoints(arm, start, goal, b).q_start
+        geometry = _rns_cartesian_line(arm, q0, goal, start=start)
         q_a, q_b = geometry.q_knots[0], geometry.q_knots[-1]
         if geometry.row == "attitude":
             reason += ("; the floating base's attitude row r(q) kept zero and the tip line tracked in the inertial "
                        "frame")
     else:
-        ends = endpoints(arm, start, goal, b)
+        ends = _endpoints(arm, start, goal, b)
         q_a = ends.q_start
-        geometry = LinePath(q_a, ends.q_goal) if kind == "joint" else cartesian_line(arm, q_a, goal)
+        geometry = LinePath(q_a, ends.q_goal) if kind == "joint" else _cartesian_line(arm, q_a, goal)
         geometry.check_limits(arm.limits)
         q_b = np.asarray(geometry.q(1.0), dtype=float)
     robot = arm.robot

@@ -24,7 +24,7 @@ from ..errors import PlanningError
 from ..limits import TWO_PI, relative_angles
 from ..model.chain import chain_tip
 from .intervals import format_intervals, merge_intervals
-from .selfmotion import self_motion
+from .selfmotion import _self_motion
 
 if TYPE_CHECKING:
     from ..arm import Arm
@@ -80,10 +80,15 @@ def ik_on_plane(arm: Arm, point: ArrayLike, b: float, n: int = 2001) -> list[IKS
             the point's b intervals (the message lists them).
     """
     an_arm(arm, "ik_on_plane")
+    return _ik_on_plane(arm, point, b, n)
+
+
+def _ik_on_plane(arm: Arm, point: ArrayLike, b: float, n: int = 2001) -> list[IKSolution]:
+    """:func:`ik_on_plane` of an Arm (the other inputs are checked here)."""
     pt = as_point(point)
     bt = finite(b, "b")
     limits = arm.limits
-    pieces = self_motion(arm, pt, n)
+    pieces = _self_motion(arm, pt, n)
     sols: list[tuple[str, float, NDArray[np.float64]]] = []
     for piece in pieces:
         f = piece.b - bt

@@ -45,15 +45,26 @@ def pose_constant(arm: Arm, q: ArrayLike) -> NDArray[np.float64] | float:
     Raises:
         PlanningError: ``arm`` is not an Arm, or ``q`` is not finite real angles of shape (..., 3).
     """
-    b = configurations(q) @ an_arm(arm, "pose_constant").lam
+    qa = configurations(q)
+    return _pose_constant(an_arm(arm, "pose_constant"), qa)
+
+
+def _pose_constant(arm: Arm, q: NDArray[np.float64]) -> NDArray[np.float64] | float:
+    """:func:`pose_constant` of an Arm at checked configurations ``q`` (..., 3) [rad]."""
+    b = q @ arm.lam
     return float(b) if b.ndim == 0 else b
 
 
 def forward_kinematics(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
     """Return the end-effector position (Eq. 16), shape (..., 2) [m], for ``q`` of shape (..., 3) [rad]."""
     qa = configurations(q)
-    lengths = an_arm(arm, "forward_kinematics").scalars[:3]
-    c, s = np.cos(qa), np.sin(qa)
+    return _forward_kinematics(an_arm(arm, "forward_kinematics"), qa)
+
+
+def _forward_kinematics(arm: Arm, q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """:func:`forward_kinematics` of an Arm at checked configurations ``q`` (..., 3) [rad]."""
+    lengths = arm.scalars[:3]
+    c, s = np.cos(q), np.sin(q)
     x, y = chain_tip(lengths, (c[..., 0], c[..., 1], c[..., 2]), (s[..., 0], s[..., 1], s[..., 2]))
     return np.stack([x, y], axis=-1)
 
@@ -61,8 +72,13 @@ def forward_kinematics(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
 def jacobian(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
     """Return ``d(x, y)/dq``, shape (..., 2, 3) [m/rad]."""
     qa = configurations(q)
-    l1, l5, l9 = an_arm(arm, "jacobian").scalars[:3]
-    c, s = np.cos(qa), np.sin(qa)
+    return _jacobian(an_arm(arm, "jacobian"), qa)
+
+
+def _jacobian(arm: Arm, q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """:func:`jacobian` of an Arm at checked configurations ``q`` (..., 3) [rad]."""
+    l1, l5, l9 = arm.scalars[:3]
+    c, s = np.cos(q), np.sin(q)
     k = np.array([l1, -l5, -l9])
     return np.stack([-k * s, k * c], axis=-2)
 
@@ -72,7 +88,13 @@ def augmented_jacobian(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
 
     It is singular exactly on the boundary (folds) of the reactionless workspace of the plane through ``q``.
     """
-    J = jacobian(an_arm(arm, "augmented_jacobian"), q)
+    an_arm(arm, "augmented_jacobian")
+    return _augmented_jacobian(arm, configurations(q))
+
+
+def _augmented_jacobian(arm: Arm, q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """:func:`augmented_jacobian` of an Arm at checked configurations ``q`` (..., 3) [rad]."""
+    J = _jacobian(arm, q)
     lam = np.broadcast_to(arm.lam, J.shape[:-2] + (1, 3))
     return np.concatenate([J, lam], axis=-2)
 
@@ -92,8 +114,13 @@ def jacobian_drift(arm: Arm, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]
     if qa.shape != qda.shape:
         raise PlanningError(f"q {has_shape(qa.shape)} and qd {has_shape(qda.shape)}; give one rate per angle, "
                             "qd of the shape of q (..., 3) [rad/s]")
-    l1, l5, l9 = an_arm(arm, "jacobian_drift").scalars[:3]
+    return _jacobian_drift(an_arm(arm, "jacobian_drift"), qa, qda)
+
+
+def _jacobian_drift(arm: Arm, q: NDArray[np.float64], qd: NDArray[np.float64]) -> NDArray[np.float64]:
+    """:func:`jacobian_drift` of an Arm at checked configurations and rates of one shape (..., 3) [rad, rad/s]."""
+    l1, l5, l9 = arm.scalars[:3]
     k = np.array([l1, -l5, -l9])
-    w2 = qda**2
-    c, s = np.cos(qa), np.sin(qa)
+    w2 = qd**2
+    c, s = np.cos(q), np.sin(q)
     return np.stack([-(k * c * w2).sum(-1), -(k * s * w2).sum(-1)], axis=-1)

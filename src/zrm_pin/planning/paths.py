@@ -18,13 +18,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
-from .._checks import MAX_SAMPLES, choice, configuration, count, finite, has_shape, reals, shown
+from .._checks import MAX_SAMPLES, choice, configuration, configurations, count, finite, has_shape, reals, shown
 from .._checks import point as as_point
 from ..arm import an_arm
 from ..errors import PlanningError
 from ..limits import DEFAULT_LIMITS, Limits, a_limits
 from .ik import _newton
-from .kinematics import augmented_jacobian, forward_kinematics, jacobian_drift, pose_constant
+from .kinematics import _augmented_jacobian, _forward_kinematics, _jacobian_drift, _pose_constant
 
 if TYPE_CHECKING:
     from ..arm import Arm
@@ -214,12 +214,13 @@ class CartesianLinePath(JointPath):
         q = self._solve(sa)
         if order == 0:
             return q
-        A = augmented_jacobian(self.arm, q)
+        A = _augmented_jacobian(self.arm, q)
         rhs = np.broadcast_to(np.concatenate([self.p1 - self.p0, [0.0]]), q.shape)
         dq = np.linalg.solve(A, rhs[..., None])[..., 0]
         if order == 1:
             return dq
-        h = np.concatenate([jacobian_drift(self.arm, q, dq), np.zeros(q.shape[:-1] + (1,))], axis=-1)
+        qd = configurations(dq, "qd")  # dq/ds grows without bound near a fold: checked as jacobian_drift does
+        h = np.concatenate([_jacobian_drift(self.arm, q, qd), np.zeros(q.shape[:-1] + (1,))], axis=-1)
         return np.asarray(np.linalg.solve(A, -h[..., None])[..., 0], dtype=np.float64)
 
 
@@ -236,6 +237,11 @@ def cartesian_line(arm: Arm, start_q: ArrayLike, goal_point: ArrayLike, n: int =
             gives the parameter s and the point where it happens.
     """
     an_arm(arm, "cartesian_line")
+    return _cartesian_line(arm, start_q, goal_point, n)
+
+
+def _cartesian_line(arm: Arm, start_q: ArrayLike, goal_point: ArrayLike, n: int = 101) -> CartesianLinePath:
+    """:func:`cartesian_line` of an Arm (the other inputs are checked here)."""
     q0 = configuration(start_q, "start_q")
     p1 = np.asarray(as_point(goal_point, "goal_point"))
     limits = arm.limits
@@ -243,8 +249,8 @@ def cartesian_line(arm: Arm, start_q: ArrayLike, goal_point: ArrayLike, n: int =
     why = limits.violation(q0)
     if why:
         raise PlanningError(f"start_q is outside the limits ({why}); give an admissible start configuration")
-    b = float(pose_constant(arm, q0))
-    p0 = forward_kinematics(arm, q0)
+    b = float(_pose_constant(arm, q0))
+    p0 = _forward_kinematics(arm, q0)
     d = p1 - p0
 
     s_knots = np.linspace(0.0, 1.0, n)
@@ -254,7 +260,7 @@ def cartesian_line(arm: Arm, start_q: ArrayLike, goal_point: ArrayLike, n: int =
         while s < s_next - 1e-15:
             ds = s_next - s
             while True:
-                A = augmented_jacobian(arm, q)
+                A = _augmented_jacobian(arm, q)
                 cond = np.linalg.cond(A)
                 if not np.isfinite(cond) or cond > 1e8:
                     raise _leaves(p0, d, s, b, "the reactionless workspace boundary (augmented Jacobian singular)")

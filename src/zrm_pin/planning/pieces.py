@@ -61,14 +61,24 @@ def plane_q1(arm: Arm, b: ArrayLike, alpha1: ArrayLike, alpha2: ArrayLike) -> ND
     ``q1 = (b - (lambda2 + lambda3) alpha1 - lambda3 (alpha2 - pi)) / (1 + lambda2 + lambda3)``, any real value
     (not reduced to ``(-pi, pi]``). The three take any shapes that broadcast together.
     """
-    lam = an_arm(arm, "plane_q1").lam
+    return _plane_q1(an_arm(arm, "plane_q1"), b, alpha1, alpha2)
+
+
+def _plane_q1(arm: Arm, b: ArrayLike, alpha1: ArrayLike, alpha2: ArrayLike) -> NDArray[np.float64]:
+    """:func:`plane_q1` of an Arm (the angles are checked here)."""
+    lam = arm.lam
     bt, a1, a2 = broadcast(("b", b), ("alpha1", alpha1), ("alpha2", alpha2))
     return np.asarray((bt - (lam[1] + lam[2]) * a1 - lam[2] * (a2 - math.pi)) / float(lam.sum()))
 
 
 def turn_period(arm: Arm) -> float:
     """Return ``2 pi (1 + lambda2 + lambda3)`` [rad]: the shift of ``b`` when the whole arm turns once."""
-    return TWO_PI * float(an_arm(arm, "turn_period").lam.sum())
+    return _turn_period(an_arm(arm, "turn_period"))
+
+
+def _turn_period(arm: Arm) -> float:
+    """:func:`turn_period` of an Arm."""
+    return TWO_PI * float(arm.lam.sum())
 
 
 @dataclass(frozen=True, eq=False)

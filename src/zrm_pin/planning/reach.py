@@ -40,10 +40,10 @@ from .._checks import point as as_point
 from ..arm import an_arm
 from ..errors import PlanningError
 from ..limits import TWO_PI, relative_angles
-from .ik import ik_on_plane
+from .ik import _ik_on_plane
 from .intervals import format_intervals, merge_intervals
-from .pieces import PlanePieces, plane_pieces, turn_period
-from .selfmotion import SelfMotionPiece, pose_constant_range, self_motion
+from .pieces import PlanePieces, _turn_period
+from .selfmotion import SelfMotionPiece, _pose_constant_range, _self_motion
 
 if TYPE_CHECKING:
     from ..arm import Arm
@@ -158,8 +158,8 @@ def reach(arm: Arm, start: ArrayLike, goal: ArrayLike, n: int = 2001) -> ReachRe
     """
     an_arm(arm, "reach")
     ps, pg = as_point(start, "start"), as_point(goal, "goal")
-    link = _link(arm, ps, pg, n)
-    period = turn_period(arm)
+    link = _link(arm, PlanePieces.from_limits(arm.limits), ps, pg, n)
+    period = _turn_period(arm)
     q1s, q1g = [], []
     for c in link.connected:
         q1s += _q1_on([p for p, i in link.start if link.labels[i] == c.piece], [(c.lo, c.hi)])
@@ -184,8 +184,13 @@ def choose_plane(arm: Arm, start: ArrayLike, goal: ArrayLike) -> tuple[float, st
             (the message says which, and what may help).
     """
     an_arm(arm, "choose_plane")
+    return _choose_plane(arm, start, goal)
+
+
+def _choose_plane(arm: Arm, start: ArrayLike, goal: ArrayLike) -> tuple[float, str]:
+    """:func:`choose_plane` of an Arm (the points are checked here)."""
     ps, pg = as_point(start, "start"), as_point(goal, "goal")
-    link = _link(arm, ps, pg, 2001)
+    link = _link(arm, PlanePieces.from_limits(arm.limits), ps, pg, 2001)
     if not link.connected:
         s, g = _pt(ps), _pt(pg)
         if not link.overlap:
@@ -244,9 +249,14 @@ def endpoints(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float) -> Endpoint
             it lie in different pieces (the message names them and the planes that would work).
     """
     an_arm(arm, "endpoints")
+    return _endpoints(arm, start, goal, b)
+
+
+def _endpoints(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float) -> Endpoints:
+    """:func:`endpoints` of an Arm (the points and ``b`` are checked here)."""
     bt = finite(b, "b")
     ps, pg = as_point(start, "start"), as_point(goal, "goal")
-    pieces = plane_pieces(arm)
+    pieces = PlanePieces.from_limits(arm.limits)
     on_s = _on_plane(arm, pieces, ps, bt)
     on_g = _on_plane(arm, pieces, pg, bt)
     best: tuple[float, NDArray[np.float64], str, NDArray[np.float64], str, int] | None = None
@@ -259,7 +269,7 @@ def endpoints(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float) -> Endpoint
         s_labels = sorted({pieces[i].label for _, _, i in on_s})
         g_labels = sorted({pieces[j].label for _, _, j in on_g})
         where = _separation(pieces, {i for _, _, i in on_s}, {j for _, _, j in on_g})
-        link = _link(arm, ps, pg, 2001)
+        link = _link(arm, pieces, ps, pg, 2001)
         hint = (f"b in {format_intervals(_connected_b(link.connected))} rad would work (zrm reach)"
                 if link.connected else f"no plane would (zrm reach); other joint limits may ({_BAND_HINT})")
         raise PlanningError(
@@ -290,11 +300,10 @@ class _Link:
     separation: str
 
 
-def _link(arm: Arm, ps: tuple[float, float], pg: tuple[float, float], n: int) -> _Link:
-    pieces = plane_pieces(arm)
-    sm_s, sm_g = self_motion(arm, ps, n), self_motion(arm, pg, n)
-    lab_s, lab_g = _labelled(arm, pieces, sm_s), _labelled(arm, pieces, sm_g)
-    period = turn_period(arm)
+def _link(arm: Arm, pieces: PlanePieces, ps: tuple[float, float], pg: tuple[float, float], n: int) -> _Link:
+    sm_s, sm_g = _self_motion(arm, ps, n), _self_motion(arm, pg, n)
+    lab_s, lab_g = _labelled(pieces, sm_s), _labelled(pieces, sm_g)
+    period = _turn_period(arm)
     shared: list[tuple[float, float]] = []
     joined: dict[tuple[int, int], list[tuple[float, float]]] = {}
     in_s: set[int] = set()
@@ -327,7 +336,7 @@ def _link(arm: Arm, ps: tuple[float, float], pg: tuple[float, float], n: int) ->
     )
 
 
-def _labelled(arm: Arm, pieces: PlanePieces, curve: list[SelfMotionPiece]) -> list[tuple[SelfMotionPiece, int]]:
+def _labelled(pieces: PlanePieces, curve: list[SelfMotionPiece]) -> list[tuple[SelfMotionPiece, int]]:
     """Return each self-motion piece with the index of the plane piece it lies in (its most admissible sample).
 
     A self-motion piece is a continuous admissible curve, so it lies in one plane piece; one whose samples are
@@ -338,7 +347,7 @@ def _labelled(arm: Arm, pieces: PlanePieces, curve: list[SelfMotionPiece]) -> li
         idx = int(pieces.of_configurations(p.q[len(p.q) // 2]))  # an inner sample, inside the limits
         if idx < 0:
             a1, a2 = relative_angles(p.q)
-            k = int(np.argmax(arm.limits.slack_relative(a1, a2)))
+            k = int(np.argmax(pieces.limits.slack_relative(a1, a2)))
             idx = int(pieces.piece_of(a1[k], a2[k]))
         if idx >= 0:
             out.append((p, idx))
@@ -352,14 +361,14 @@ def _on_plane(arm: Arm, pieces: PlanePieces, pt: tuple[float, float],
     Raises:
         PlanningError: The point has none (the message gives its b intervals).
     """
-    period = turn_period(arm)
-    ranges = pose_constant_range(arm, pt)
+    period = _turn_period(arm)
+    ranges = _pose_constant_range(arm, pt)
     turns = sorted({k for lo, hi in ranges
                     for k in range(math.ceil((b - hi - B_TOL) / period), math.floor((b - lo + B_TOL) / period) + 1)})
     out = []
     for k in turns:
         try:
-            sols = ik_on_plane(arm, pt, b - k * period)
+            sols = _ik_on_plane(arm, pt, b - k * period)
         except PlanningError:
             continue
         for s in sols:

@@ -32,12 +32,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicHermiteSpline
 
-from .._checks import configuration, count, finite
+from .._checks import configuration, configurations, count, finite
 from .._checks import point as as_point
 from .._integrate import rk4_step
 from ..arm import an_arm
 from ..errors import PlanningError
-from .kinematics import forward_kinematics, jacobian, jacobian_drift
+from .kinematics import _forward_kinematics, _jacobian, _jacobian_drift
 from .paths import JointPath
 
 if TYPE_CHECKING:
@@ -67,7 +67,12 @@ ROWS = ("momentum", "attitude")
 def rns_row(arm: Arm) -> str:
     """Return the row :func:`rns_cartesian_line` uses on this arm: ``"momentum"`` (``k(q)``, a fixed base) or
     ``"attitude"`` (``r(q)``, a floating base)."""
-    return "momentum" if an_arm(arm, "rns_row").base is None else "attitude"
+    return _rns_row(an_arm(arm, "rns_row"))
+
+
+def _rns_row(arm: Arm) -> str:
+    """:func:`rns_row` of an Arm."""
+    return "momentum" if arm.base is None else "attitude"
 
 
 def rns_jacobian(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
@@ -80,11 +85,15 @@ def rns_jacobian(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
 
 
 def _task(arm: Arm, q: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Return the tip the path tracks [m] (without its constant shift) and ``[tip rows; row]`` (3, 3) at ``q``."""
+    """Return the tip the path tracks [m] (without its constant shift) and ``[tip rows; row]`` (3, 3) at ``q``.
+
+    ``q`` may be an RK4 stage that has run away: it is checked here (finite, within bounds).
+    """
+    qa = configurations(q)
     if arm.base is None:
-        return forward_kinematics(arm, q), np.vstack([jacobian(arm, q), arm.robot.momentum_row(q)])
+        return _forward_kinematics(arm, qa), np.vstack([_jacobian(arm, qa), arm.robot.momentum_row(q)])
     fl = arm.floating_robot
-    return (forward_kinematics(arm, q) - fl.center_of_mass(q),
+    return (_forward_kinematics(arm, qa) - fl.center_of_mass(q),
             np.vstack([fl.generalized_jacobian(q), fl.attitude_row(q)]))
 
 
@@ -94,7 +103,8 @@ def rns_rank(arm: Arm, q: ArrayLike) -> float:
     Zero where the tip cannot move in every direction without angular momentum; compared to
     :data:`RANK_TOLERANCE`.
     """
-    return _sigma(an_arm(arm, "rns_rank"), rns_jacobian(arm, q))
+    an_arm(arm, "rns_rank")
+    return _sigma(arm, _task(arm, configuration(q, "q"))[1])
 
 
 def _sigma(arm: Arm, A: NDArray[np.float64]) -> float:
@@ -126,7 +136,7 @@ class RnsCartesianPath(JointPath):
         self.p0, self.p1, self.gain = p0, p1, gain
         self.s_knots, self.q_knots = s_knots, q_knots
         self.sigma_min = sigma_min
-        self.row = rns_row(arm)
+        self.row = _rns_row(arm)
         self.shift = np.zeros(2) if shift is None else shift
         rates = np.array([_rate(arm, q, float(s), p0, p1 - p0, gain, self.shift)[0]
                           for q, s in zip(q_knots, s_knots, strict=True)])
@@ -172,6 +182,13 @@ def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Arr
             meets a rank loss of ``[J; k^T]`` or a joint limit (the message names s and the tip point).
     """
     an_arm(arm, "rns_cartesian_line")
+    return _rns_cartesian_line(arm, q_start, goal, start, n, gain, rank_tol)
+
+
+def _rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: ArrayLike | None = None,
+                        n: int = 801, gain: float = DEFAULT_GAIN,
+                        rank_tol: float = RANK_TOLERANCE) -> RnsCartesianPath:
+    """:func:`rns_cartesian_line` of an Arm (the other inputs are checked here)."""
     q0 = configuration(q_start, "q_start")
     p1 = np.asarray(as_point(goal, "goal"), dtype=float)
     n = count(n, "n", 2, PlanningError, maximum=MAX_STEPS, what="RK4 steps")
@@ -182,7 +199,7 @@ def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Arr
     why = arm.limits.violation(q0)
     if why:
         raise PlanningError(f"q_start is outside the limits ({why}); give an admissible start configuration")
-    tip = forward_kinematics(arm, q0)
+    tip = _forward_kinematics(arm, q0)
     if start is None:
         p0 = tip
     else:
@@ -245,7 +262,8 @@ def _flow_derivative(arm: Arm, q: NDArray[np.float64], f: NDArray[np.float64], A
         tip_conv, att_conv = arm.floating_robot.convective(q, f)
         rhs = np.concatenate([gain * (d - A[:2] @ f) - tip_conv, [-att_conv]])
         return np.asarray(np.linalg.lstsq(A, rhs, rcond=None)[0], dtype=np.float64)
-    rhs = np.concatenate([gain * (d - A[:2] @ f) - jacobian_drift(arm, q, f), [-arm.robot.momentum_row_drift(q, f)]])
+    drift = _jacobian_drift(arm, configurations(q), configurations(f, "qd"))
+    rhs = np.concatenate([gain * (d - A[:2] @ f) - drift, [-arm.robot.momentum_row_drift(q, f)]])
     return np.asarray(np.linalg.lstsq(A, rhs, rcond=None)[0], dtype=np.float64)
 
 

@@ -163,13 +163,18 @@ def self_motion(arm: Arm, point: ArrayLike, n: int = 2001) -> list[SelfMotionPie
         PlanningError: The point is not finite, a bad ``n``, or the point has no admissible configuration.
     """
     an_arm(arm, "self_motion")
+    return _self_motion(arm, point, n)
+
+
+def _self_motion(arm: Arm, point: ArrayLike, n: int = 2001) -> list[SelfMotionPiece]:
+    """:func:`self_motion` of an Arm (the point and ``n`` are checked here)."""
     pt = as_point(point)
     n = count(n, "n", 50, PlanningError, maximum=MAX_SAMPLES, what="alpha1 samples of a self-motion curve")
     # reach() and ik_on_plane() ask for the same curves: the arm keeps the last few (copies are handed out)
     key = (pt, n)
     pieces = arm.curves.get(key)
     if pieces is None:
-        pieces = _self_motion(arm, pt, n)
+        pieces = _sampled(arm, pt, n)
         arm.curves.put(key, pieces)
     return [_copy_piece(p) for p in pieces]
 
@@ -179,7 +184,8 @@ def _copy_piece(p: SelfMotionPiece) -> SelfMotionPiece:
                            p.point, p.arm)
 
 
-def _self_motion(arm: Arm, pt: tuple[float, float], n: int) -> tuple[SelfMotionPiece, ...]:
+def _sampled(arm: Arm, pt: tuple[float, float], n: int) -> tuple[SelfMotionPiece, ...]:
+    """Return the pieces of the self-motion of ``pt`` [m] on ``n`` alpha1 samples, computed afresh."""
     r = math.hypot(*pt)
     if r < 1e-9:
         raise PlanningError(
@@ -213,7 +219,12 @@ def pose_constant_range(arm: Arm, point: ArrayLike, n: int = 2001) -> list[tuple
     Raises:
         PlanningError: The point is not finite, or has no admissible configuration.
     """
-    return merge_intervals([p.b_range for p in self_motion(arm, point, n)])
+    return _pose_constant_range(an_arm(arm, "self_motion"), point, n)  # the message names self_motion, as it did
+
+
+def _pose_constant_range(arm: Arm, point: ArrayLike, n: int = 2001) -> list[tuple[float, float]]:
+    """:func:`pose_constant_range` of an Arm (the point and ``n`` are checked here)."""
+    return merge_intervals([p.b_range for p in _self_motion(arm, point, n)])
 
 
 # --------------------------------------------------------------------------- internals

@@ -41,8 +41,8 @@ from .._checks import points as as_points
 from ..arm import an_arm
 from ..errors import PlanningError
 from ..limits import Limits, angles_from_relative, distance_to_multiple
-from .kinematics import forward_kinematics
-from .pieces import PlanePiece, PlanePieces, plane_pieces, plane_q1
+from .kinematics import _forward_kinematics
+from .pieces import PlanePiece, PlanePieces, _plane_q1
 
 if TYPE_CHECKING:
     import shapely
@@ -156,7 +156,7 @@ class Workspace:
     # -- converged -----------------------------------------------------------
     @functools.cached_property
     def _converged(self) -> _Converged:
-        return _converge(self.arm, self.b, plane_pieces(self.arm), self.mesh)
+        return _converge(self.arm, self.b, PlanePieces.from_limits(self.arm.limits), self.mesh)
 
     @property
     def area(self) -> float:
@@ -269,8 +269,8 @@ def workspace(arm: Arm, b: float, n: int = 1_000_000, resolution: float = WORKSP
     a1 = np.linspace(*limits.alpha1, k)
     a2 = np.linspace(*limits.alpha2, k)
     # q1 (Eq. 18) is linear in (alpha1, alpha2): q1 = ph1(alpha1) + ph2(alpha2)
-    ph1 = plane_q1(arm, bt, a1, math.pi)
-    ph2 = plane_q1(arm, 0.0, 0.0, a2)
+    ph1 = _plane_q1(arm, bt, a1, math.pi)
+    ph2 = _plane_q1(arm, 0.0, 0.0, a2)
     m = limits.margin
     ok = (distance_to_multiple(a1, math.pi) >= m)[:, None] & (distance_to_multiple(a2, math.pi) >= m)[None, :]
     ok &= _dist_at_least(a1[:, None] + a2[None, :], m)
@@ -365,7 +365,7 @@ def _piece_image(arm: Arm, b: float, piece: PlanePiece, h: float) -> Any:
     k = np.arange(int(n_tri.sum())) - np.repeat(np.cumsum(n_tri) - n_tri, n_tri) + 1
     i0 = first[cell_of]
     a1, a2 = coords[:, 0], coords[:, 1]
-    p = forward_kinematics(arm, angles_from_relative(plane_q1(arm, b, a1, a2), a1, a2))
+    p = _forward_kinematics(arm, angles_from_relative(_plane_q1(arm, b, a1, a2), a1, a2))
     tris = shapely.polygons(np.stack([p[i0], p[i0 + k], p[i0 + k + 1]], axis=1))
     tris = tris[shapely.area(tris) > 1e-20]  # a triangle mapped onto a line adds nothing
     return _clean(shapely.union_all(tris))
