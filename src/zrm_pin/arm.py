@@ -89,6 +89,21 @@ class Alpha1Grid(NamedTuple):
     a1m: NDArray[np.float64] | None
     slack1: NDArray[np.float64] | None
 
+    @classmethod
+    def at(cls, lengths: tuple[float, float, float], a1: NDArray[np.float64],
+           limits: Limits | None = None) -> Alpha1Grid:
+        """Return the terms at checked alpha1 values ``a1`` [rad] for lengths ``(l1, l5, l9)`` [m] (with ``limits``,
+        the limit terms too)."""
+        l1, l5, l9 = lengths
+        ca, sa = np.cos(a1), np.sin(a1)
+        wx, wy = l1 * ca - l5, l1 * sa
+        a1m = slack1 = None
+        if limits is not None:
+            a1m = np.mod(a1, TWO_PI)
+            slack1 = np.minimum(np.minimum(a1m - limits.alpha1[0], limits.alpha1[1] - a1m),
+                                distance_to_multiple(a1m, math.pi) - limits.margin)
+        return cls(a1, ca, sa, np.arctan2(wy, wx), 2 * l1 * l5 * ca, 2 * l9 * np.hypot(wx, wy), a1m, slack1)
+
 
 class _Kept:
     """A small least-recently-used store of an arm's derived data."""
@@ -417,16 +432,7 @@ class Arm:
         """Return the :class:`Alpha1Grid` terms at alpha1 values ``a1`` [rad] (the limit terms if asked)."""
         a1 = reals(a1, "a1")
         with_limits = flag(with_limits, "with_limits", meaning="the limit terms too")
-        l1, l5, l9 = self.l1, self.l5, self.l9
-        ca, sa = np.cos(a1), np.sin(a1)
-        wx, wy = l1 * ca - l5, l1 * sa
-        a1m = slack1 = None
-        if with_limits:
-            lim = self.limits
-            a1m = np.mod(a1, TWO_PI)
-            slack1 = np.minimum(np.minimum(a1m - lim.alpha1[0], lim.alpha1[1] - a1m),
-                                distance_to_multiple(a1m, math.pi) - lim.margin)
-        return Alpha1Grid(a1, ca, sa, np.arctan2(wy, wx), 2 * l1 * l5 * ca, 2 * l9 * np.hypot(wx, wy), a1m, slack1)
+        return Alpha1Grid.at((self.l1, self.l5, self.l9), a1, self.limits if with_limits else None)
 
     def alpha1_grid(self, n: int) -> Alpha1Grid:
         """Return the terms on ``n`` evenly spaced alpha1 values over the alpha1 limits (kept, read-only).

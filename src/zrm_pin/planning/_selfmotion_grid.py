@@ -32,9 +32,12 @@ if TYPE_CHECKING:
     from ..arm import Arm
 
 
-def cos_scalar(arm: Arm, r2: float, a1: float) -> float:
-    """Return ``c = (r^2 - l1^2 - l5^2 - l9^2 + 2 l1 l5 cos a1) / (2 l9 |w|)`` at one alpha1 (scalar math)."""
-    l1, l5, l9 = arm.scalars[:3]
+def cos_scalar(lengths: tuple[float, ...], r2: float, a1: float) -> float:
+    """Return ``c = (r^2 - l1^2 - l5^2 - l9^2 + 2 l1 l5 cos a1) / (2 l9 |w|)`` at one alpha1 (scalar math).
+
+    ``lengths`` are ``(l1, l5, l9)`` [m], ``r2`` the point's squared radius [m^2].
+    """
+    l1, l5, l9 = lengths
     ca = math.cos(a1)
     wx, wy = l1 * ca - l5, l1 * math.sin(a1)
     return (r2 - l1**2 - l5**2 - l9**2 + 2 * l1 * l5 * ca) / (2 * l9 * math.hypot(wx, wy))
@@ -75,6 +78,7 @@ def slack_scalar(limits: Limits, alpha1: float, alpha2: float) -> float:
 def _insert_turning(arm: Arm, base: Alpha1Grid, extra: list[float]) -> tuple[Alpha1Grid, NDArray[np.bool_]]:
     """Return the grid arrays with the turning points ``extra`` inserted in order, and the mask of them."""
     a1 = base.a1
+    lengths = (arm.l1, arm.l5, arm.l9)
     ext = np.sort(np.array(extra))
     pos = np.searchsorted(a1, ext).tolist()
     n = a1.size
@@ -84,8 +88,8 @@ def _insert_turning(arm: Arm, base: Alpha1Grid, extra: list[float]) -> tuple[Alp
         grid = np.unique(np.concatenate([a1, ext]))
         turning: NDArray[np.bool_] = np.zeros(grid.shape, dtype=bool)
         turning[np.searchsorted(grid, ext)] = True
-        return arm.alpha1_terms(grid), turning
-    ins = arm.alpha1_terms(ext)
+        return Alpha1Grid.at(lengths, grid, arm.limits), turning
+    ins = Alpha1Grid.at(lengths, ext, arm.limits)
     cuts = [0, *pos, n]
     merged: list[NDArray[np.float64] | None] = []
     for b_arr, e_arr in zip(base, ins, strict=True):
@@ -149,7 +153,7 @@ def branch_eval(
     """
     x, y = pt
     if common is None:
-        common = grid_common(arm, pt, a1, turning)
+        common = grid_common((arm.l1, arm.l5, arm.l9), pt, a1, turning)
     if isinstance(a1, Alpha1Grid):
         a1 = a1.a1
     c, argw, ca, sa, acos = common
@@ -166,17 +170,17 @@ def branch_eval(
 
 
 def grid_common(
-    arm: Arm, pt: tuple[float, float], a1: NDArray[np.float64] | Alpha1Grid,
+    lengths: tuple[float, float, float], pt: tuple[float, float], a1: NDArray[np.float64] | Alpha1Grid,
     turning: NDArray[np.bool_] | None = None,
 ) -> tuple[NDArray[np.float64], ...]:
-    """Return what both branches of :func:`branch_eval` share at alpha1 values.
+    """Return what both branches of :func:`branch_eval` share at alpha1 values, for lengths ``(l1, l5, l9)`` [m].
 
     That is ``(c, arg w, cos a1, sin a1, arccos c)``, with ``c`` set to +-1 at
     the ``turning`` samples and clipped into [-1, 1] for the arccos.
     """
     x, y = pt
-    l1, l5, l9 = arm.l1, arm.l5, arm.l9
-    g = a1 if isinstance(a1, Alpha1Grid) else arm.alpha1_terms(a1, with_limits=False)
+    l1, l5, l9 = lengths
+    g = a1 if isinstance(a1, Alpha1Grid) else Alpha1Grid.at(lengths, a1)
     # the expressions of cos_scalar, with the alpha1 terms computed once
     c = (x * x + y * y - l1**2 - l5**2 - l9**2 + g.num) / g.den
     if turning is not None:
@@ -194,13 +198,14 @@ def alpha1_grid(arm: Arm, pt: tuple[float, float], n: int) -> tuple[Alpha1Grid, 
     a1 = base.a1
     r2 = pt[0] ** 2 + pt[1] ** 2
     l1, l5, l9 = arm.l1, arm.l5, arm.l9
+    lengths = arm.scalars[:3]
     c = (r2 - l1**2 - l5**2 - l9**2 + base.num) / base.den
     extra = []
     for target in (1.0, -1.0):
         g = c - target
         for k in np.nonzero(g[:-1] * g[1:] < 0)[0]:
             extra.append(
-                brentq(lambda a, t=target: cos_scalar(arm, r2, a) - t,
+                brentq(lambda a, t=target: cos_scalar(lengths, r2, a) - t,
                        a1[k], a1[k + 1], xtol=1e-15, rtol=8.9e-16)
             )
     if not extra:

@@ -195,7 +195,7 @@ def _sampled(arm: Arm, pt: tuple[float, float], n: int) -> tuple[SelfMotionPiece
     limits = arm.limits
     grid, turning = alpha1_grid(arm, pt, int(n))
     pieces: list[SelfMotionPiece] = []
-    common = grid_common(arm, pt, grid, turning)
+    common = grid_common((arm.l1, arm.l5, arm.l9), pt, grid, turning)
     for sign in (1, -1):
         pieces.extend(_branch_pieces(arm, pt, grid, sign, turning, common))
     if not pieces:
@@ -249,7 +249,7 @@ def _branch_pieces(
     a1 = grid.a1
     limits = arm.limits
     c, a2, q, b = branch_eval(arm, pt, grid, sign, turning, common if common is not None else
-                              grid_common(arm, pt, grid, turning))
+                              grid_common((arm.l1, arm.l5, arm.l9), pt, grid, turning))
     defined = np.abs(c) <= 1.0 + 1e-9
     slack = np.where(defined, slack_on_grid(limits, grid, a2), -1.0)
     good = slack >= 0.0
