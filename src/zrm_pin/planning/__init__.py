@@ -12,7 +12,9 @@ Modules, in the order data flows through them:
 * :mod:`~zrm_pin.planning.paths`: geometric paths on a plane for the timing laws;
 * :mod:`~zrm_pin.planning.rns`: reaction null-space paths, a tip line with zero base momentum on any design.
 
-Every function takes an :class:`~zrm_pin.arm.Arm` first.
+Every function takes an :class:`~zrm_pin.arm.Arm` first and checks it. One that other planning code calls hands
+the checked arm to a private twin (``self_motion`` to ``_self_motion``, ...), and that code, and
+:func:`zrm_pin.motion.plan`, calls the twin: an arm is checked once, where a user hands it in.
 """
 
 from .ik import IKSolution, ik_on_plane

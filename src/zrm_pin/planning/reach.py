@@ -249,12 +249,11 @@ def endpoints(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float) -> Endpoint
             it lie in different pieces (the message names them and the planes that would work).
     """
     an_arm(arm, "endpoints")
-    return _endpoints(arm, start, goal, b)
+    return _endpoints(arm, start, goal, finite(b, "b"))
 
 
-def _endpoints(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float) -> Endpoints:
-    """:func:`endpoints` of an Arm (the points and ``b`` are checked here)."""
-    bt = finite(b, "b")
+def _endpoints(arm: Arm, start: ArrayLike, goal: ArrayLike, bt: float) -> Endpoints:
+    """:func:`endpoints` of an Arm on a checked plane ``bt`` [rad] (the points are checked here)."""
     ps, pg = as_point(start, "start"), as_point(goal, "goal")
     pieces = PlanePieces.from_limits(arm.limits)
     on_s = _on_plane(arm, pieces, ps, bt)
