@@ -300,6 +300,7 @@ class _Link:
 
 
 def _link(arm: Arm, pieces: PlanePieces, ps: tuple[float, float], pg: tuple[float, float], n: int) -> _Link:
+    """Return how the self-motions of ``ps`` and ``pg`` [m] (``n`` samples) meet in the plane pieces ``pieces``."""
     sm_s, sm_g = _self_motion(arm, ps, n), _self_motion(arm, pg, n)
     lab_s, lab_g = _labelled(pieces, sm_s), _labelled(pieces, sm_g)
     period = _turn_period(arm)
