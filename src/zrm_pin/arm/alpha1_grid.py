@@ -7,10 +7,16 @@ evaluated on them.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+import math
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
+
+from ..limits import TWO_PI, distance_to_multiple
+
+if TYPE_CHECKING:
+    from ..limits import Limits
 
 __all__ = ["Alpha1Grid"]
 
@@ -32,3 +38,18 @@ class Alpha1Grid(NamedTuple):
     den: NDArray[np.float64]
     a1m: NDArray[np.float64] | None
     slack1: NDArray[np.float64] | None
+
+    @classmethod
+    def at(cls, lengths: tuple[float, float, float], a1: NDArray[np.float64],
+           limits: Limits | None = None) -> Alpha1Grid:
+        """Return the terms at checked alpha1 values ``a1`` [rad] for lengths ``(l1, l5, l9)`` [m] (with ``limits``,
+        the limit terms too)."""
+        l1, l5, l9 = lengths
+        ca, sa = np.cos(a1), np.sin(a1)
+        wx, wy = l1 * ca - l5, l1 * sa
+        a1m = slack1 = None
+        if limits is not None:
+            a1m = np.mod(a1, TWO_PI)
+            slack1 = np.minimum(np.minimum(a1m - limits.alpha1[0], limits.alpha1[1] - a1m),
+                                distance_to_multiple(a1m, math.pi) - limits.margin)
+        return cls(a1, ca, sa, np.arctan2(wy, wx), 2 * l1 * l5 * ca, 2 * l9 * np.hypot(wx, wy), a1m, slack1)

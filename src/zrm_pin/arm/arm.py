@@ -36,7 +36,6 @@ Units: SI (m, kg, kg m^2, rad, m/s^2).
 from __future__ import annotations
 
 import functools
-import math
 import os
 from collections import OrderedDict
 from collections.abc import Hashable
@@ -48,7 +47,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._checks import MAX_SAMPLES, ErrorClass, choice, count, flag, reals, shown
 from ..errors import ParamsError, PlanningError
-from ..limits import DEFAULT_LIMITS, TWO_PI, Limits, a_limits, distance_to_multiple
+from ..limits import DEFAULT_LIMITS, Limits, a_limits
 from ..model.chain import chain_tip
 from ..model.design import solve_balance
 from ..model.hardware import FloatingBase, Friction, Motors, Payload, hardware_of
@@ -400,16 +399,7 @@ class Arm:
         """Return the :class:`Alpha1Grid` terms at alpha1 values ``a1`` [rad] (the limit terms if asked)."""
         a1 = reals(a1, "a1")
         with_limits = flag(with_limits, "with_limits", meaning="the limit terms too")
-        l1, l5, l9 = self.l1, self.l5, self.l9
-        ca, sa = np.cos(a1), np.sin(a1)
-        wx, wy = l1 * ca - l5, l1 * sa
-        a1m = slack1 = None
-        if with_limits:
-            lim = self.limits
-            a1m = np.mod(a1, TWO_PI)
-            slack1 = np.minimum(np.minimum(a1m - lim.alpha1[0], lim.alpha1[1] - a1m),
-                                distance_to_multiple(a1m, math.pi) - lim.margin)
-        return Alpha1Grid(a1, ca, sa, np.arctan2(wy, wx), 2 * l1 * l5 * ca, 2 * l9 * np.hypot(wx, wy), a1m, slack1)
+        return Alpha1Grid.at((self.l1, self.l5, self.l9), a1, self.limits if with_limits else None)
 
     def alpha1_grid(self, n: int) -> Alpha1Grid:
         """Return the terms on ``n`` evenly spaced alpha1 values over the alpha1 limits (kept, read-only).

@@ -163,13 +163,18 @@ def self_motion(arm: Arm, point: ArrayLike, n: int = 2001) -> list[SelfMotionPie
         PlanningError: The point is not finite, a bad ``n``, or the point has no admissible configuration.
     """
     an_arm(arm, "self_motion")
+    return _self_motion(arm, point, n)
+
+
+def _self_motion(arm: Arm, point: ArrayLike, n: int = 2001) -> list[SelfMotionPiece]:
+    """:func:`self_motion` of an Arm (the point and ``n`` are checked here)."""
     pt = as_point(point)
     n = count(n, "n", 50, PlanningError, maximum=MAX_SAMPLES, what="alpha1 samples of a self-motion curve")
     # reach() and ik_on_plane() ask for the same curves: the arm keeps the last few (copies are handed out)
     key = (pt, n)
     pieces = arm.curves.get(key)
     if pieces is None:
-        pieces = _self_motion(arm, pt, n)
+        pieces = _sampled(arm, pt, n)
         arm.curves.put(key, pieces)
     return [_copy_piece(p) for p in pieces]
 
@@ -179,7 +184,8 @@ def _copy_piece(p: SelfMotionPiece) -> SelfMotionPiece:
                            p.point, p.arm)
 
 
-def _self_motion(arm: Arm, pt: tuple[float, float], n: int) -> tuple[SelfMotionPiece, ...]:
+def _sampled(arm: Arm, pt: tuple[float, float], n: int) -> tuple[SelfMotionPiece, ...]:
+    """Return the pieces of the self-motion of ``pt`` [m] on ``n`` alpha1 samples, computed afresh."""
     r = math.hypot(*pt)
     if r < 1e-9:
         raise PlanningError(
@@ -189,7 +195,7 @@ def _self_motion(arm: Arm, pt: tuple[float, float], n: int) -> tuple[SelfMotionP
     limits = arm.limits
     grid, turning = alpha1_grid(arm, pt, int(n))
     pieces: list[SelfMotionPiece] = []
-    common = grid_common(arm, pt, grid, turning)
+    common = grid_common((arm.l1, arm.l5, arm.l9), pt, grid, turning)
     for sign in (1, -1):
         pieces.extend(_branch_pieces(arm, pt, grid, sign, turning, common))
     if not pieces:
@@ -214,7 +220,12 @@ def pose_constant_range(arm: Arm, point: ArrayLike, n: int = 2001) -> list[tuple
     Raises:
         PlanningError: The point is not finite, or has no admissible configuration.
     """
-    return merge_intervals([p.b_range for p in self_motion(arm, point, n)])
+    return _pose_constant_range(an_arm(arm, "self_motion"), point, n)  # the message names self_motion, as it did
+
+
+def _pose_constant_range(arm: Arm, point: ArrayLike, n: int = 2001) -> list[tuple[float, float]]:
+    """:func:`pose_constant_range` of an Arm (the point and ``n`` are checked here)."""
+    return merge_intervals([p.b_range for p in _self_motion(arm, point, n)])
 
 
 # --------------------------------------------------------------------------- internals
@@ -239,7 +250,7 @@ def _branch_pieces(
     a1 = grid.a1
     limits = arm.limits
     c, a2, q, b = branch_eval(arm, pt, grid, sign, turning, common if common is not None else
-                              grid_common(arm, pt, grid, turning))
+                              grid_common((arm.l1, arm.l5, arm.l9), pt, grid, turning))
     defined = np.abs(c) <= 1.0 + 1e-9
     slack = np.where(defined, slack_on_grid(limits, grid, a2), -1.0)
     good = slack >= 0.0
