@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..errors import PlanningError
+from ..errors import ParamsError, PlanningError
 from ..files import output_batch, write_atomic
 from ._common import (
     Command,
@@ -18,6 +18,7 @@ from ._common import (
     _finite,
     _output,
     _outputs,
+    _path,
     _point,
     _warn,
 )
@@ -72,7 +73,67 @@ def _cmd_workspace(args: argparse.Namespace) -> None:
     _emit(args, obj, "\n".join(lines))
 
 
+#: Options only the planar arm takes (refused with ``--urdf``), and their defaults there.
+_PLANAR_ONLY = {"start": None, "b": None, "path": None, "tau_max": None, "vel_max": None, "alpha1": None,
+                "alpha2": None, "margin": None, "design": None, "params": None, "payload": None,
+                "payload_inertia": None, "payload_offset": None, "rotor_inertia": None, "gear_ratio": None,
+                "coulomb": None, "viscous": None, "tolerance": None, "png": None}
+
+#: Options only an arm from a URDF takes (refused without ``--urdf``).
+_URDF_ONLY = ("joints", "q_from", "frame", "offset", "base", "base_mass", "base_inertia")
+
+#: How the console shows the fields of a URDF plan (label, unit), beside :data:`_common._FIELDS`.
+_URDF_FIELDS: dict[str, tuple[str, str]] = {
+    "offset": ("point in the frame", "m"),
+    "q_start": ("start configuration", "rad or m"),
+    "q_goal": ("goal configuration", "rad or m"),
+    "tip_line_error": ("largest distance from the line", "m"),
+    "peak_base_moment": ("peak base moment from the motion", "N m"),
+    "peak_base_force": ("peak base force from the motion", "N"),
+    "peak_gravity_moment": ("peak moment of the weight", "N m"),
+    "peak_total_base_moment": ("peak base moment, weight included", "N m"),
+    "base_rotation_final": ("final base rotation vector", "rad"),
+    "base_position_final": ("final base displacement", "m"),
+    "attitude_tolerance": ("reaction-free tolerance", "rad"),
+    "sigma_min": ("smallest scaled singular value", ""),
+    "rank": ("rank of the rows", ""),
+    "effort_limit_use": ("largest share of an effort limit", "%"),
+    "velocity_limit_use": ("largest share of a velocity limit", "%"),
+}
+
+
+def _option(name: str) -> str:
+    return "--" + {"q_from": "from"}.get(name, name).replace("_", "-")
+
+
 def _cmd_plan(args: argparse.Namespace) -> None:
+    if args.urdf is not None:
+        _cmd_plan_urdf(args)
+        return
+    given = [n for n in _URDF_ONLY if getattr(args, n, None) is not None]
+    if given:
+        raise ParamsError(given[0], None, f"{_option(given[0])} is for an arm read from a URDF; add --urdf FILE "
+                          "(or leave it out for the planar arm)")
+    if args.method == "min-norm":
+        raise ParamsError("method", "min-norm", "--method min-norm is for an arm read from a URDF (add --urdf "
+                          "FILE); the planar arm takes plane or rns")
+    if args.start is None:
+        raise ParamsError("start", None, "the planar arm needs --start X Y [m] (or give --urdf FILE for an arm "
+                          "from its URDF)")
+    if len(args.goal) != 2:
+        raise ParamsError("goal", args.goal, f"--goal has {len(args.goal)} values; the planar arm takes X Y [m] "
+                          "(X Y Z is for --urdf)")
+    from ..reaction import DEFAULT_TOLERANCE
+
+    args.method = args.method or "plane"
+    args.timing = args.timing or "quintic"
+    args.duration = 1.5 if args.duration is None else args.duration
+    args.design = args.design or "exact"
+    args.tolerance = DEFAULT_TOLERANCE if args.tolerance is None else args.tolerance
+    _cmd_plan_planar(args)
+
+
+def _cmd_plan_planar(args: argparse.Namespace) -> None:
     from ..motion import plan
     from ..show.figures import plot_trajectory, save_png
 
@@ -92,6 +153,75 @@ def _cmd_plan(args: argparse.Namespace) -> None:
     if args.method == "plane" and any(r.cause == "coupling" for r in m.reaction.reasons):
         _warn(["the plane is reactionless only for a decoupled arm (H constant and diagonal) and this one is not; "
                "--method rns --path cartesian plans a reaction-free motion for it"])
+
+
+def _urdf_file(text: str) -> str:
+    """The URDF a ``--urdf`` names: a file, else a short name of example-robot-data's arms."""
+    import os
+
+    from ..multibody import ARMS, robot_urdf
+
+    if not os.path.exists(text) and text in ARMS:
+        return str(robot_urdf(text))
+    return text
+
+
+def _joint_list(text: str | None) -> list[str] | None:
+    if text is None:
+        return None
+    names = [n.strip() for n in text.split(",")]
+    if not all(names):
+        raise ParamsError("joints", text, f"--joints {text!r} has an empty name; give names separated by commas "
+                          "(J1,J2,...)")
+    return names
+
+
+def _cmd_plan_urdf(args: argparse.Namespace) -> None:
+    import numpy as np
+
+    from ..multibody import Multibody
+    from ..multibody.rns import plan_line
+
+    planar = [n for n, default in _PLANAR_ONLY.items() if getattr(args, n, default) != default]
+    if planar:
+        raise ParamsError(planar[0], None, f"{_option(planar[0])} is for the planar arm; an arm from --urdf takes "
+                          "--joints, --from, --goal X Y Z, --frame, --method rns|min-norm, --base, --duration")
+    if args.method == "plane":
+        raise ParamsError("method", "plane", "--method plane is the planar arm's; an arm from --urdf takes rns or "
+                          "min-norm")
+    for name in ("q_from", "frame"):
+        if getattr(args, name) is None:
+            raise ParamsError(name, None, f"--urdf needs {_option(name)} "
+                              + ("Q... (the moving joints' start values [rad or m])" if name == "q_from" else
+                                 "LINK (the link whose origin moves along the line)"))
+    if len(args.goal) != 3:
+        raise ParamsError("goal", args.goal, f"--goal has {len(args.goal)} values; an arm from --urdf takes X Y Z "
+                          "[m] in the inertial frame")
+    if args.timing == "toppra" and args.duration is not None:
+        raise ParamsError("duration", args.duration, "--duration sets a quintic's time; TOPPRA chooses its own: "
+                          "give one of --timing toppra and --duration")
+    duration = (1.5 if args.duration is None else args.duration) if args.timing == "quintic" else args.duration
+    base = args.base or "fixed"
+    if args.gravity is None:
+        args.gravity = "off" if base == "floating" else "on"
+    if base == "floating" and args.gravity == "on":
+        raise ParamsError("gravity", "on", "a floating base is planned in free flight (its momentum is kept only "
+                          "without gravity); leave --gravity out or give off")
+    _outputs(args, "csv")
+    body = Multibody.from_urdf(_urdf_file(args.urdf), _joint_list(args.joints), base, args.base_mass,
+                               args.base_inertia, gravity=args.gravity == "on")
+    if len(args.q_from) != body.nm:
+        raise ParamsError("from", args.q_from, f"--from has {len(args.q_from)} values; give one per moving joint "
+                          f"({body.nm}: {', '.join(body.joints)}) [rad or m]")
+    m = plan_line(body, args.q_from, args.goal, args.frame, offset=np.zeros(3) if args.offset is None else
+                  args.offset, method=args.method or "rns", duration=duration)
+    with output_batch():
+        if args.csv:
+            write_atomic(args.csv, m.csv())
+    s = m.summary()
+    text = {k: v for k, v in s.items() if k != "frames"}
+    _emit(args, s, f"{s['reason']}\n" + _fields(text, _URDF_FIELDS) + f"\nframes: {s['frames']}")
+    _warn(m.warnings)
 
 
 def add_reach_command(command: Command) -> None:
@@ -116,19 +246,26 @@ def add_workspace_command(command: Command) -> None:
 
 
 def add_plan_command(command: Command) -> None:
-    """``zrm plan``: its subcommand, handler and options."""
-    p = command("plan", _cmd_plan, "plan and time a reactionless motion between two points")
-    _point(p, "start")
-    _point(p, "goal")
+    """``zrm plan``: its subcommand, handler and options (the planar arm's, and with ``--urdf`` any arm's)."""
+    p = command("plan", _cmd_plan, "plan and time a reactionless motion between two points (the planar arm), or "
+                "with --urdf a reaction-free straight tip line of any arm")
+    _point(p, "start", required=False, default=" (the planar arm; required there)")
+    p.add_argument("--goal", nargs="+", type=_finite, metavar="X", required=True,
+                   help="goal point [m]: X Y for the planar arm; X Y Z in the inertial frame with --urdf")
     p.add_argument("--b", type=_finite, help="pose constant [rad] (default: chosen, and said why)")
-    p.add_argument("--method", choices=("plane", "rns"), default="plane",
+    p.add_argument("--method", choices=("plane", "rns", "min-norm"),
                    help="plane: a joint path on the plane lambda . q = b (reactionless for a decoupled arm, the "
-                   "default); rns: the reaction null space, k(q)^T qd = 0, for any arm")
+                   "planar default); rns: the reaction null space, k(q)^T qd = 0, for any arm (the --urdf default: "
+                   "the base's angular momentum kept zero); min-norm (--urdf): the same line without the momentum "
+                   "rows, for comparison")
     p.add_argument("--path", choices=("joint", "cartesian"),
                    help="joint: the straight joint line (plane only, its default); cartesian: the straight tip "
                    "line (the rns default)")
-    p.add_argument("--timing", choices=("quintic", "toppra"), default="quintic", help="time scaling")
-    p.add_argument("--duration", type=_finite, default=1.5, help="quintic travel time [s] (default 1.5)")
+    p.add_argument("--timing", choices=("quintic", "toppra"),
+                   help="time scaling (default: quintic for the planar arm; toppra with --urdf, against the "
+                   "URDF's velocity and effort limits)")
+    p.add_argument("--duration", type=_finite, help="quintic travel time [s] (default 1.5; with --urdf it asks for "
+                   "a quintic instead of TOPPRA, the limits then checked, not imposed)")
     p.add_argument("--tau-max", nargs=3, type=_finite, metavar=("T1", "T2", "T3"),
                    help="TOPPRA motor torque limits [N m], any finite size > 0, held by the rigid-body torques plus "
                    "the arm's joint friction (default: the quintic's peak torques, friction included)")
@@ -137,5 +274,26 @@ def add_plan_command(command: Command) -> None:
     _add_limits(p)
     _add_design(p, gravity=True)
     _add_tolerance(p)
-    _output(p, "--csv", "write t, q, qd, qdd, tau, base wrench per sample")
-    _output(p, "--png", "write a plot of the trajectory")
+    g = p.add_argument_group(
+        "any arm from its URDF (--urdf): the straight line of LINK's origin from where it is at --from to --goal, "
+        "in the inertial frame (the base frame at the start); fixed base: no moment from the motion (the weight's "
+        "static moment, gravity on, is reported apart); floating base (free flight, gravity off): the attitude "
+        "does not change and the line is straight in the inertial frame as the base moves; --gravity along the "
+        "URDF's -z (or its <zrm_gravity>), on by default on a fixed base, off (free flight) on a floating one")
+    g.add_argument("--urdf", type=_path, metavar="FILE",
+                   help="the arm's URDF (or a short name of example-robot-data's: panda, ur5, ur5_gripper)")
+    g.add_argument("--joints", metavar="J1,J2,...",
+                   help="the moving joints (default: the file's actuated ones); other movable joints are locked at 0")
+    g.add_argument("--from", dest="q_from", nargs="+", type=_finite, metavar="Q",
+                   help="the moving joints' start values [rad or m], one per joint")
+    g.add_argument("--frame", metavar="LINK", help="the link whose origin moves along the line")
+    g.add_argument("--offset", nargs=3, type=_finite, metavar=("X", "Y", "Z"),
+                   help="move this point of LINK instead of its origin [m, LINK's frame]")
+    g.add_argument("--base", choices=("fixed", "floating"), help="fixed (the default) or floating (free flight)")
+    g.add_argument("--base-mass", type=_finite, metavar="M",
+                   help="the base body's mass [kg], its CM at the root link's origin (replaces the file's)")
+    g.add_argument("--base-inertia", nargs=3, type=_finite, metavar=("IXX", "IYY", "IZZ"),
+                   help="its diagonal inertia about that point [kg m^2] (needs --base-mass)")
+    p.set_defaults(gravity=None, design=None, tolerance=None)  # each kind's own defaults (see _cmd_plan)
+    _output(p, "--csv", "write the samples (t, q, qd, qdd, tau, base wrench or base pose) there")
+    _output(p, "--png", "write a plot of the trajectory (the planar arm)")
