@@ -402,7 +402,7 @@ def _limit_fault(body: Multibody, q: NDArray[np.float64]) -> str | None:
         if lo < -1e300 and hi > 1e300:
             continue
         if not lo - 1e-12 <= q[iq] <= hi + 1e-12:
-            return f"joint {name}'s URDF limits [{lo:.4g}, {hi:.4g}] (it would be at {q[iq]:.4g})"
+            return f"joint {name}'s URDF limits [{lo:.6g}, {hi:.6g}] (it would be at {q[iq]:.6g})"
     return None
 
 

@@ -1,0 +1,206 @@
+"""Tests of zrm_pin.multibody.rns: reaction-free straight tip lines of any arm from its URDF."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from zrm_pin import Arm
+from zrm_pin.errors import ParamsError, PlanningError
+from zrm_pin.multibody import Multibody, robot_urdf
+from zrm_pin.multibody.rns import plan_line, tip_line
+
+PANDA = [f"panda_joint{i}" for i in range(1, 8)]
+TCP = "panda_hand_tcp"
+Q0 = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8])
+STEP = np.array([0.1, 0.0, 0.0])  # the tip's line from where it is at Q0 [m]
+ZRM = "urdf/zrm.urdf"
+
+
+@pytest.fixture(scope="module")
+def fixed():
+    return Multibody.from_urdf(robot_urdf("panda"), joints=PANDA)
+
+
+@pytest.fixture(scope="module")
+def floating():
+    return Multibody.from_urdf(robot_urdf("panda"), joints=PANDA, base="floating", base_mass=100.0,
+                               base_inertia=(10.0, 10.0, 10.0), gravity=False)
+
+
+def _goal(body: Multibody, qm: np.ndarray = Q0, step: np.ndarray = STEP) -> np.ndarray:
+    return body.frame_position(body.configuration(qm), TCP) + step
+
+
+@pytest.fixture(scope="module")
+def floating_plans(floating):
+    return {m: plan_line(floating, Q0, _goal(floating), TCP, method=m) for m in ("rns", "min-norm")}
+
+
+@pytest.fixture(scope="module")
+def fixed_plans(fixed):
+    return {m: plan_line(fixed, Q0, _goal(fixed), TCP, method=m) for m in ("rns", "min-norm")}
+
+
+def _attitude_from_samples(body: Multibody, plan) -> np.ndarray:
+    """The base's rotation vector at each sample, from the base angular velocity of the centroidal map alone,
+    composed sample to sample (midpoint rates)."""
+    omega = np.array([body.base_velocity(q, v)[3:] for q, v in zip(plan.q, plan.vm, strict=True)])
+    R = np.eye(3)
+    out = [np.zeros(3)]
+    for k in range(1, len(plan.t)):
+        R = R @ pin.exp3(0.5 * (omega[k - 1] + omega[k]) * (plan.t[k] - plan.t[k - 1]))
+        out.append(pin.log3(R))
+    return np.array(out)
+
+
+def test_rns_keeps_a_floating_panda_still_and_min_norm_turns_it(floating, floating_plans):
+    """On a 100 kg free base the RNS line keeps the attitude within 1e-9 rad (integrated here from the plan's
+    joint motion) and the tip within 1e-6 m of the line; min-norm on the same line turns the base far more."""
+    rns, mn = floating_plans["rns"].summary(), floating_plans["min-norm"].summary()
+    assert rns["base_attitude_peak"] <= 1e-9 and rns["reactionless"] is True
+    assert np.abs(_attitude_from_samples(floating, floating_plans["rns"])).max() <= 1e-9
+    assert rns["tip_line_error"] <= 1e-6 and rns["goal_tip_error"] <= 1e-6
+    assert mn["tip_line_error"] <= 1e-6
+    here = np.linalg.norm(_attitude_from_samples(floating, floating_plans["min-norm"]), axis=1)
+    assert mn["base_attitude_peak"] > 1e-3 and mn["reactionless"] is False
+    assert abs(here.max() - mn["base_attitude_peak"]) <= 1e-3 * mn["base_attitude_peak"]
+    assert "--method rns" in mn["reason"]
+
+
+def test_the_floating_systems_centre_of_mass_stays_put(floating, floating_plans):
+    """Along both lines the system CM (arm and base, base pose as the plan integrated it) moves less than 1e-9 m:
+    the base translates as the momentum makes it."""
+    for plan in floating_plans.values():
+        cm = np.array([pin.centerOfMass(floating.model, floating.data, q) for q in plan.q])
+        assert np.abs(cm - cm[0]).max() <= 1e-9
+        assert np.linalg.norm(plan.base_position[-1]) > 1e-4  # the base did move
+
+
+def test_rns_puts_no_moment_on_a_fixed_base_and_min_norm_does(fixed, fixed_plans):
+    """On a held base the RNS line keeps the arm's angular momentum about the base origin at zero (centroidal
+    momentum moved to the origin, at every sample) and the motion's base moment below 1e-9 N m; min-norm's moment
+    is over 1 N m; both keep the tip within 1e-6 m of the line."""
+    rns = fixed_plans["rns"]
+    for q, vm in zip(rns.q, rns.vm, strict=True):
+        v = np.r_[np.zeros(6), vm]
+        h = pin.computeCentroidalMomentum(fixed.model, fixed.data, q, v)
+        c = pin.centerOfMass(fixed.model, fixed.data, q)
+        assert np.linalg.norm(h.angular + np.cross(c, h.linear)) <= 1e-12
+    s, mn = rns.summary(), fixed_plans["min-norm"].summary()
+    assert s["peak_base_moment"] <= 1e-9 and s["reactionless"] is True
+    assert mn["peak_base_moment"] > 1.0 and mn["reactionless"] is False
+    assert s["tip_line_error"] <= 1e-6 and mn["tip_line_error"] <= 1e-6
+    assert s["peak_gravity_moment"] > 1.0 and "weight" in s["reason"]  # gravity on: the static moment is said
+
+
+def test_toppra_keeps_the_urdf_limits_on_the_timed_samples(fixed, fixed_plans):
+    """The TOPPRA-timed line keeps every moving joint within its URDF velocity and effort limits on the samples
+    (torques recomputed here by RNEA), and one of them binds (the timing is time-optimal)."""
+    model = fixed.model
+    vel = np.array([model.velocityLimit[model.joints[model.getJointId(n)].idx_v] for n in PANDA])
+    eff = np.array([model.effortLimit[model.joints[model.getJointId(n)].idx_v] for n in PANDA])
+    for plan in fixed_plans.values():
+        tau = np.array([pin.rnea(model, fixed.data, q, np.r_[np.zeros(6), v], np.r_[np.zeros(6), a])[6:]
+                        for q, v, a in zip(plan.q, plan.vm, plan.am, strict=True)])
+        np.testing.assert_allclose(tau, plan.tau, atol=1e-9 * np.abs(tau).max())
+        use = max(float(np.max(np.abs(plan.vm) / vel)), float(np.max(np.abs(tau) / eff)))
+        assert 0.99 <= use <= 1.0 + 1e-9
+
+
+def test_the_path_rates_are_the_derivatives_of_the_path(fixed):
+    """``dqm/ds`` is the derivative of the integrated ``qm(s)`` and ``d2qm/ds2`` that of ``dqm/ds`` (central
+    differences), and the quintic's samples obey ``qd = dq/dt``."""
+    line = tip_line(fixed, Q0, _goal(fixed), TCP)
+    h = 1e-4
+    for s in (0.1, 0.5, 0.9):
+        p = line.point(s)
+        np.testing.assert_allclose((line.state(s + h) - line.state(s - h)) / (2 * h), p.f, atol=1e-7)
+        np.testing.assert_allclose((line.point(s + h).f - line.point(s - h).f) / (2 * h), p.df, atol=1e-5)
+    plan = plan_line(fixed, Q0, _goal(fixed), TCP, duration=1.0)
+    dt = np.diff(plan.t)
+    np.testing.assert_allclose(np.diff(plan.qm, axis=0) / dt[:, None], 0.5 * (plan.vm[1:] + plan.vm[:-1]),
+                               atol=1e-4)
+
+
+def test_the_floating_attitude_depends_on_the_path_not_its_timing(floating, floating_plans):
+    """min-norm's final base rotation is the same timed by TOPPRA, or by quintics of 1 s and 2 s (to 1e-9 rad)."""
+    ref = np.array(floating_plans["min-norm"].summary()["base_rotation_final"])
+    for T in (1.0, 2.0):
+        s = plan_line(floating, Q0, _goal(floating), TCP, method="min-norm", duration=T).summary()
+        np.testing.assert_allclose(s["base_rotation_final"], ref, atol=1e-9)
+        assert s["duration"] == T and s["timing"] == "quintic"
+
+
+def test_a_rank_loss_is_refused_naming_where(fixed):
+    """A line into a rank loss of the tip and momentum rows is refused with its path fraction, tip point and
+    joints; the same line stopped before that fraction is planned."""
+    goal = _goal(fixed, step=np.array([0.1, 0.1, -0.1]))
+    with pytest.raises(PlanningError, match="rank loss") as err:
+        tip_line(fixed, Q0, goal, TCP)
+    text = str(err.value)
+    s = float(re.search(r"at s = ([0-9.]+)", text).group(1))
+    assert 0.0 < s < 1.0 and "tip point" in text and "moving joints" in text
+    p0 = _goal(fixed, step=np.zeros(3))
+    line = tip_line(fixed, Q0, p0 + 0.95 * s * (goal - p0), TCP)
+    assert line.sigma_min >= 1e-3
+
+
+def test_a_joint_limit_is_refused_and_a_start_outside_them(fixed):
+    """A line that would take panda_joint1 past its URDF limit is refused naming the joint and where; a start
+    outside the limits is refused."""
+    qm = np.array([2.75, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8])
+    x0 = _goal(fixed, qm, np.zeros(3))
+    a = np.arctan2(x0[1], x0[0])
+    with pytest.raises(PlanningError, match=r"panda_joint1's URDF limits .* at s = 0\.\d+"):
+        tip_line(fixed, qm, x0 + 0.2 * np.array([-np.sin(a), np.cos(a), 0.0]), TCP, method="min-norm")
+    with pytest.raises(PlanningError, match="outside joint panda_joint4's URDF limits"):
+        tip_line(fixed, np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.5, 0.8]), x0, TCP)
+
+
+def test_the_planar_arm_through_its_urdf_follows_the_planar_rns_path():
+    """urdf/zrm.urdf with j1, j2, j3 (a closed chain; 1 moment row and 2 tip rows of rank out of 6): the joint path
+    of the tip line equals the planar RNS path of Table I to 1e-8 rad, and the moments of a quintic on it equal the
+    planar plan's (gravity along -y) to 1e-9 relative."""
+    from zrm_pin.motion import plan
+    from zrm_pin.planning.reach import endpoints
+    from zrm_pin.planning.rns import rns_cartesian_line
+
+    a, b = (0.5, 0.5), (0.55, 0.9)
+    arm = Arm.table_i()
+    q0 = endpoints(arm, a, b, 2.4).q_start
+    body = Multibody.from_urdf(ZRM, joints=["j1", "j2", "j3"], gravity=False)
+    line = tip_line(body, q0, [b[0], b[1], 0.0], "link9", offset=(-0.3, 0.0, 0.0))
+    assert (line.rank, line.rows) == (3, 6)
+    s = np.linspace(0.0, 1.0, 21)
+    planar = rns_cartesian_line(arm.without_gravity(), q0, b)(s, 0)
+    assert np.abs(np.array([line.state(x) for x in s]) - planar).max() <= 1e-8
+    weighed = plan_line(Multibody.from_urdf(ZRM, joints=["j1", "j2", "j3"]), q0, [b[0], b[1], 0.0], "link9",
+                        offset=(-0.3, 0.0, 0.0), duration=1.5)
+    ours, theirs = weighed.summary(), plan(arm, a, b, method="rns", duration=1.5, q_start=q0).summary()
+    np.testing.assert_allclose(ours["q_goal"], theirs["q_goal"], atol=1e-8)
+    np.testing.assert_allclose(ours["peak_gravity_moment"], theirs["peak_gravity_moment"], rtol=1e-9)
+    np.testing.assert_allclose(np.abs(weighed.wrench[:, 5]).max(), theirs["peak_base_moment"], rtol=1e-9)
+    assert ours["peak_base_moment"] <= 1e-9  # the motion's own moment: none
+
+
+def test_bad_requests_are_refused_in_one_line(fixed, floating):
+    """Wrong value counts, a goal at the start, an unknown frame, a floating base with gravity and an unknown
+    method are refused with a message naming the problem."""
+    x0 = _goal(fixed, step=np.zeros(3))
+    with pytest.raises(PlanningError, match="the start has 6 values"):
+        tip_line(fixed, Q0[:6], x0, TCP)
+    with pytest.raises(PlanningError, match="the goal has 2 values"):
+        tip_line(fixed, Q0, x0[:2], TCP)
+    with pytest.raises(PlanningError, match="already is"):
+        tip_line(fixed, Q0, x0, TCP)
+    with pytest.raises(ParamsError, match="no link or frame 'hand'"):
+        tip_line(fixed, Q0, x0 + STEP, "hand")
+    with pytest.raises(ParamsError, match="free flight"):
+        tip_line(Multibody.from_urdf(robot_urdf("panda"), joints=PANDA, base="floating", base_mass=100.0), Q0,
+                 x0 + STEP, TCP)
+    with pytest.raises(Exception, match="min-norm"):
+        tip_line(floating, Q0, x0 + STEP, TCP, method="least")
