@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import json
+import re
+from pathlib import Path
 
 import pytest
 
+from ..hostile import listing
 from ._shared import AB, assert_one_error_line, call, run
 
 
@@ -129,3 +132,119 @@ def test_plan_rns_is_reaction_free_where_the_plane_is_not():
         s = json.loads(run(*base, "--method", "rns", "--timing", timing).stdout)
         assert (s["method"], s["path"]) == ("rns", "cartesian")
         assert s["peak_base_moment"] <= 1e-9 and s["reactionless"] is True
+
+
+# --------------------------------------------------------------------------- an arm from its URDF (--urdf)
+
+ROOT = Path(__file__).resolve().parents[2]
+PANDA = ["--urdf", "panda", "--joints", ",".join(f"panda_joint{i}" for i in range(1, 8)),
+         "--from", "0", "-0.5", "0", "-2", "0", "1.5", "0.8", "--frame", "panda_hand_tcp"]
+SPACECRAFT = ["--base", "floating", "--base-mass", "100", "--base-inertia", "10", "10", "10"]
+
+
+def _panda_goal(step=(0.1, 0.0, 0.0)) -> list[str]:
+    """The goal a step from where the Panda's TCP is at PANDA's --from [m]."""
+    import numpy as np
+
+    from zrm_pin.multibody import Multibody, robot_urdf
+
+    body = Multibody.from_urdf(robot_urdf("panda"), joints=[f"panda_joint{i}" for i in range(1, 8)])
+    x = body.frame_position(body.configuration([0, -0.5, 0, -2, 0, 1.5, 0.8]), "panda_hand_tcp") + np.array(step)
+    return ["--goal", *(repr(float(v)) for v in x)]
+
+
+def test_plan_urdf_keeps_a_floating_panda_still_and_writes_its_samples(tmp_path, capsys):
+    """`zrm plan --urdf panda ... --base floating`: the RNS line keeps the 100 kg base within 1e-9 rad and the tip
+    within 1e-6 m of the line, the CSV has one row per sample; `--method min-norm` turns the base far more and
+    says so on stderr."""
+    csv = tmp_path / "line.csv"
+    rc, out, err = call(["plan", *PANDA, *_panda_goal(), *SPACECRAFT, "--json", "--csv", str(csv)], capsys)
+    assert rc == 0, err
+    s = json.loads(out)
+    assert s["base"] == "floating" and s["gravity"] == "off" and s["timing"] == "toppra"
+    assert s["base_attitude_peak"] <= 1e-9 and s["reactionless"] is True and "inertial frame" in s["frames"]
+    assert s["tip_line_error"] <= 1e-6 and s["goal_tip_error"] <= 1e-6
+    rows = csv.read_text().splitlines()
+    assert rows[0].startswith("t [s],s [-],q_panda_joint1 [rad]") and "base_rx [rad]" in rows[0]
+    assert len(rows) == s["samples"] + 1
+    rc, out, err = call(["plan", *PANDA, *_panda_goal(), *SPACECRAFT, "--method", "min-norm", "--json"], capsys)
+    assert rc == 0, err
+    mn = json.loads(out)
+    assert mn["base_attitude_peak"] > 1e6 * max(s["base_attitude_peak"], 1e-12) and mn["reactionless"] is False
+    assert "zrm: warning: not reaction-free" in err
+
+
+def test_plan_urdf_on_a_fixed_base_prints_the_moments_with_units(capsys):
+    """On a held base (gravity on, the default) the console shows the motion's moment, the weight's apart, and a
+    quintic in --duration seconds."""
+    rc, out, err = call(["plan", *PANDA, *_panda_goal(), "--duration", "2"], capsys)
+    assert rc == 0, err
+    assert out.startswith("reaction-free: the motion puts a moment of at most")
+    assert "peak base moment from the motion" in out and "N m" in out and "peak moment of the weight" in out
+    assert re.search(r"duration\s+2 s", out) and "quintic" in out
+
+
+def test_plan_urdf_the_planar_arm_matches_the_planar_rns_plan(capsys):
+    """`--urdf urdf/zrm.urdf --joints j1,j2,j3 --frame link9 --offset -0.3 0 0` from the planar RNS plan's start:
+    the same goal configuration (1e-8 rad) and the same peak base moment of the weight (1e-9 relative) as
+    `zrm plan --method rns` on Table I."""
+    rc, out, err = call(["plan", *AB, "--method", "rns", "--design", "table-i", "--json"], capsys)
+    assert rc == 0, err
+    planar = json.loads(out)
+    rc, out, err = call(["plan", "--urdf", str(ROOT / "urdf" / "zrm.urdf"), "--joints", "j1,j2,j3",
+                         "--from", *(repr(q) for q in planar["q_start"]), "--goal", "0.55", "0.9", "0",
+                         "--frame", "link9", "--offset", "-0.3", "0", "0", "--duration", str(planar["duration"]),
+                         "--json"], capsys)
+    assert rc == 0, err
+    s = json.loads(out)
+    assert (s["rank"], s["rows"]) == (3, 6)
+    assert max(abs(a - b) for a, b in zip(s["q_goal"], planar["q_goal"], strict=True)) <= 1e-8
+    assert abs(s["peak_gravity_moment"] - planar["peak_gravity_moment"]) <= 1e-9 * planar["peak_gravity_moment"]
+
+
+URDF_BAD = [
+    ("not-a-urdf", ["--urdf", "{d}/not_xml.urdf", "--joints", "j1", "--from", "0", "--goal", "1", "0", "0",
+                    "--frame", "a"], "not well-formed XML"),
+    ("missing-joint", ["--urdf", "panda", "--joints", "panda_joint1,nope", "--from", "0", "0", "--goal", "1", "0",
+                       "0", "--frame", "panda_hand"], "'nope' is not in the file"),
+    ("fixed-joint", ["--urdf", "panda", "--joints", "panda_joint8", "--from", "0", "--goal", "1", "0", "0",
+                     "--frame", "panda_hand"], "'panda_joint8' is fixed"),
+    ("open-closure", ["--urdf", "{d}/open_loop.urdf", "--joints", "j1,j2,j3", "--from", "0", "2", "4",
+                      "--goal", "1", "0", "0", "--frame", "link9"], "do not close"),
+    ("from-count", [*PANDA[:4], "--from", "0", "0", *PANDA[-2:], "--goal", "1", "0", "0"], "--from has 2 values"),
+    ("goal-count", [*PANDA, "--goal", "1", "0"], "--goal has 2 values"),
+    ("zero-base-mass", [*PANDA, "--goal", "1", "0", "0", "--base", "floating", "--base-mass", "0"], "base mass"),
+    ("negative-inertia", [*PANDA, "--goal", "1", "0", "0", *SPACECRAFT[:4], "--base-inertia", "1", "-1", "1"],
+     "base inertia"),
+    ("floating-with-gravity", [*PANDA, "--goal", "1", "0", "0", *SPACECRAFT, "--gravity", "on"], "free flight"),
+    ("planar-option", [*PANDA, "--goal", "1", "0", "0", "--tau-max", "1", "1", "1"], "--tau-max is for the planar"),
+    ("plane-method", [*PANDA, "--goal", "1", "0", "0", "--method", "plane"], "--method plane"),
+    ("no-frame", [*PANDA[:-2], "--goal", "1", "0", "0"], "--urdf needs --frame"),
+    ("toppra-and-duration", [*PANDA, "--goal", "1", "0", "0", "--timing", "toppra", "--duration", "1"],
+     "--duration"),
+    ("urdf-option-without-urdf", [*AB, "--joints", "j1"], "--joints is for an arm read from a URDF"),
+    ("min-norm-planar", [*AB, "--method", "min-norm"], "--method min-norm"),
+    ("planar-goal-count", ["--start", "0.5", "0.5", "--goal", "0.55", "0.9", "0"], "--goal has 3 values"),
+    ("planar-without-start", ["--goal", "0.55", "0.9"], "--start"),
+]
+
+
+@pytest.mark.parametrize(("argv", "needle"), [c[1:] for c in URDF_BAD], ids=[c[0] for c in URDF_BAD])
+def test_plan_urdf_bad_input_is_one_line_and_writes_nothing(argv, needle, dirs, capsys):
+    """Each bad `zrm plan` command line (a file that is no URDF, a missing or fixed joint, a closure that does not
+    close, wrong value counts, a base without mass, options of the other kind) exits 2 with one line naming it
+    and writes no file."""
+    data, out, cwd = dirs
+    argv = [a.replace("{d}", str(data)) for a in argv]
+    rc, _, err = call(["plan", *argv, "--csv", str(out / "m.csv")], capsys)
+    assert needle in assert_one_error_line(rc, err)
+    assert listing(out, cwd) == []
+
+
+def test_plan_urdf_refuses_a_rank_loss_naming_where(dirs, capsys):
+    """A line into a rank loss of the tip and momentum rows: one line naming the path fraction, nothing written."""
+    _, out, cwd = dirs
+    rc, _, err = call(["plan", *PANDA, *_panda_goal((0.1, 0.1, -0.1)), "--csv", str(out / "m.csv")], capsys)
+    line = assert_one_error_line(rc, err)
+    assert "rank loss" in line and re.search(r"at s = 0\.\d{4} \(tip point", line)
+    assert listing(out, cwd) == []
