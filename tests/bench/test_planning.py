@@ -50,3 +50,23 @@ def test_rns_bench_names_its_motion_and_its_timing_keeps_the_momentum_still(resu
     s = np.linspace(0.0, 1.0, 41)
     rates = path.deriv(s)
     assert max(abs(float(arm.robot.momentum_row(q) @ dq)) for q, dq in zip(path(s), rates, strict=True)) < 1e-9
+
+
+def test_urdf_rns_bench_times_a_reaction_free_line_of_the_panda():
+    """The URDF line's figure times a named motion of the Panda on a free base, and the plan it times keeps the
+    base attitude within 1e-9 rad and the tip within 1e-6 m of the line (recomputed here from the plan API)."""
+    import numpy as np
+
+    from zrm_pin.bench.planning import PANDA_START, PANDA_STEP, SPACECRAFT, _bench_urdf_rns
+    from zrm_pin.multibody import Multibody, robot_urdf
+    from zrm_pin.multibody.rns import plan_line
+
+    line = _bench_urdf_rns(1)
+    assert "Panda" in line["motion"] and "free-floating" in line["motion"] and line["latency_ms"]["median"] > 0
+    assert line["base_attitude_peak_rad"] <= 1e-9 and line["tip_line_error_m"] <= 1e-6
+    mass, inertia = SPACECRAFT
+    body = Multibody.from_urdf(robot_urdf("panda"), joints=[f"panda_joint{i}" for i in range(1, 8)],
+                               base="floating", base_mass=mass, base_inertia=inertia, gravity=False)
+    goal = body.frame_position(body.configuration(PANDA_START), "panda_hand_tcp") + np.array(PANDA_STEP)
+    s = plan_line(body, PANDA_START, goal, "panda_hand_tcp").summary()
+    assert s["duration"] == line["duration_s"] and s["base_attitude_peak"] <= 1e-9

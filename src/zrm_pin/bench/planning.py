@@ -3,7 +3,8 @@
 :func:`_bench_planning` times :func:`plan_query` (plane, IK at both ends, TOPPRA on the joint line) on random point
 pairs near the paper's A and B; :func:`_bench_workspace` the workspace map of 10^6 samples;
 :func:`_bench_time_optimality` compares TOPPRA's duration with the quintic's at the same peak torques and checks
-its torque limits on :data:`DENSE_SAMPLES` samples; :func:`_bench_rns` times the reaction null-space query.
+its torque limits on :data:`DENSE_SAMPLES` samples; :func:`_bench_rns` times the reaction null-space query;
+:func:`_bench_urdf_rns` one reaction-free tip line of a real arm from its URDF (the Panda on a free-floating base).
 """
 
 from __future__ import annotations
@@ -160,3 +161,35 @@ def _bench_rns(arm: Any, reps: int) -> dict[str, Any]:
     times, traj = _timed(query, reps)
     return {"motion": "A to B, the straight tip line in the reaction null space, Table I as printed, gravity off",
             "latency_ms": _stats([1e3 * t for t in times]), "duration_s": traj.duration}
+
+
+#: The Panda's line of :func:`_bench_urdf_rns`: its seven joints' start [rad] and the TCP's step from there [m].
+PANDA_START = (0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8)
+PANDA_STEP = (0.1, 0.0, 0.0)
+
+#: The spacecraft it is mounted on: mass [kg] and diagonal inertia [kg m^2].
+SPACECRAFT = (100.0, (10.0, 10.0, 10.0))
+
+
+def _bench_urdf_rns(reps: int) -> dict[str, Any]:
+    """Time one reaction-free tip line of the Panda (example-robot-data's URDF, seven moving joints) on a free-floating
+    base: the RNS path, TOPPRA under the URDF's velocity and effort limits, and the independent checks."""
+    from ..errors import InputFileError
+    from ..multibody import Multibody, robot_urdf
+    from ..multibody.rns import plan_line
+
+    mass, inertia = SPACECRAFT
+    motion = (f"the Panda's TCP {float(np.linalg.norm(PANDA_STEP)):g} m along x in the reaction null space, on a "
+              f"{mass:g} kg free-floating base, timed by TOPPRA under the URDF's limits")
+    try:
+        body = Multibody.from_urdf(robot_urdf("panda"), joints=[f"panda_joint{i}" for i in range(1, 8)],
+                                   base="floating", base_mass=mass, base_inertia=inertia, gravity=False)
+    except InputFileError as exc:  # example-robot-data is a test dependency
+        return {"motion": motion, "latency_ms": _stats([float("nan")]), "skipped": str(exc)}
+    qm = np.array(PANDA_START)
+    goal = body.frame_position(body.configuration(qm), "panda_hand_tcp") + np.array(PANDA_STEP)
+    times, plan = _timed(lambda: plan_line(body, qm, goal, "panda_hand_tcp"), reps)
+    s = plan.summary()
+    return {"motion": motion, "latency_ms": _stats([1e3 * t for t in times]), "duration_s": s["duration"],
+            "base_attitude_peak_rad": s["base_attitude_peak"], "tip_line_error_m": s["tip_line_error"],
+            "path_steps": plan.line.steps, "samples": s["samples"]}

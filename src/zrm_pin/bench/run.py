@@ -1,8 +1,9 @@
 """The run of ``zrm bench``: every benchmark, in one process pinned to one core, and the figures they give.
 
 :func:`run_benchmarks` runs the families in order (simulation, planning, workspace, time optimality, dynamics
-check, RNS planning, then robustness and the sweep on one shared cluster), laps their wall times and gathers the
-headline figures (:data:`~zrm_pin.bench.table.KEYS`), their details, the load and the machine.
+check, RNS planning, an RNS line of a URDF arm, then robustness and the sweep on one shared cluster), laps their
+wall times and gathers the headline figures (:data:`~zrm_pin.bench.table.KEYS`), their details, the load and the
+machine.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from ..timing import QUINTIC_FLOOR
 from ._common import SIZES
 from ._measure import _cpu_clock, _load, _one_core_run, machine_info
 from .parallel import _bench_robustness, _bench_sweep, _open_pool
-from .planning import _bench_planning, _bench_rns, _bench_time_optimality, _bench_workspace
+from .planning import _bench_planning, _bench_rns, _bench_time_optimality, _bench_urdf_rns, _bench_workspace
 from .simulation import SIM_CASE, _bench_simulation
 from .verification import _bench_verification
 
@@ -91,6 +92,10 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
         out["rns_plan_latency_ms"] = rns["latency_ms"]["median"]
         details["rns_planning"] = rns
         lap("RNS planning")
+        line = _bench_urdf_rns(3 if quick else reps)
+        out["rns_urdf_line_ms"] = line["latency_ms"]["median"]
+        details["rns_urdf_line"] = line
+        lap("RNS line of a URDF arm")
         engine, cluster = _open_pool(saved)
         lap("cluster start-up")
         try:

@@ -25,7 +25,7 @@ GOALS: dict[str, tuple[str, float, str]] = {
 
 KEYS = ("sim_realtime_factor", "sim_speedup_vs_solve_ivp", "plan_latency_ms", "workspace_samples_per_s",
         "toppra_over_quintic", "toppra_max_torque_excess", "verify_states_per_s", "robustness_samples_per_s",
-        "robustness_samples_per_s_all_cores", "rns_plan_latency_ms", "sweep_designs_per_s",
+        "robustness_samples_per_s_all_cores", "rns_plan_latency_ms", "rns_urdf_line_ms", "sweep_designs_per_s",
         "sweep_designs_per_s_all_cores")
 
 
@@ -64,6 +64,8 @@ def format_table(results: dict[str, Any]) -> str:
          f"{'yes' if rob.get('identical') else 'NO'}", "robustness_samples_per_s_all_cores"),
         ("RNS planning query, Cartesian line + TOPPRA [ms]", f"{results['rns_plan_latency_ms']:.0f}",
          spread(rns.get("latency_ms"), "{:.0f}"), "rns_plan_latency_ms"),
+        ("RNS tip line, Panda URDF, floating base [ms]", f"{results['rns_urdf_line_ms']:.0f}",
+         spread(d.get("rns_urdf_line", {}).get("latency_ms"), "{:.0f}"), "rns_urdf_line_ms"),
         ("design sweep [designs/s], one core", f"{results['sweep_designs_per_s']:.3g}",
          f"{swp.get('designs', '?')} designs of {swp.get('space', '?')}", "sweep_designs_per_s"),
         (f"  the same on all {swp.get('cores', '?')} cores (Dask) [designs/s]",

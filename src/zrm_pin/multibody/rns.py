@@ -187,12 +187,11 @@ class TipLine:
         arm = oMf.rotation @ self.offset
         Jp = Jf[:3] - _skew(arm) @ Jf[3:]  # the velocity of the point, world axes
         x = oMf.translation + arm
-        M = pin.crba(model, data, q)
-        M = np.triu(M) + np.triu(M, 1).T
+        M = pin.crba(model, data, q)  # its upper triangle: the base rows M[:6, 6:] are in it
         Mb = M[:6, 6:] @ S
         B = None
         if self.floating:
-            B = -np.linalg.solve(M[:6, :6], Mb)
+            B = -np.linalg.solve(np.triu(M[:6, :6]) + np.triu(M[:6, :6], 1).T, Mb)
             J = Jp[:, :6] @ B + Jp[:, 6:] @ S
             W = B[3:]
         else:
