@@ -248,3 +248,21 @@ def test_plan_urdf_refuses_a_rank_loss_naming_where(dirs, capsys):
     line = assert_one_error_line(rc, err)
     assert "rank loss" in line and re.search(r"at s = 0\.\d{4} \(tip point", line)
     assert listing(out, cwd) == []
+
+
+def test_the_readme_example_of_plan_urdf_does_what_it_says(capsys):
+    """The README's `zrm plan --urdf panda` example starts where it says the TCP is (0.3861, 0, 0.5489) m, moves it
+    0.1 m along x, and keeps the 100 kg base still."""
+    import shlex
+
+    from ..test_examples import readme_blocks, readme_section
+
+    text = readme_section("Any arm from its URDF: reaction-free tip lines")
+    assert "x = 0.3861 m, z = 0.5489 m" in text
+    (block,) = [b for _, _, b in readme_blocks(text) if b.startswith("zrm plan --urdf")]
+    argv = shlex.split(block.replace("\\\n", " "))[1:]
+    rc, out, err = call([*argv, "--json"], capsys)
+    assert rc == 0, err
+    s = json.loads(out)
+    assert max(abs(a - b) for a, b in zip(s["start_point"], (0.3861, 0.0, 0.5489), strict=True)) <= 5e-5
+    assert abs(s["goal_point"][0] - s["start_point"][0] - 0.1) <= 5e-5 and s["base_attitude_peak"] <= 1e-9
