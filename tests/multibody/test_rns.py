@@ -204,3 +204,17 @@ def test_bad_requests_are_refused_in_one_line(fixed, floating):
                  x0 + STEP, TCP)
     with pytest.raises(Exception, match="min-norm"):
         tip_line(floating, Q0, x0 + STEP, TCP, method="least")
+
+
+def test_a_six_joint_arm_has_one_rns_motion_and_it_keeps_the_base_still():
+    """The UR5 (six joints: six rows, no redundancy left) on a 100 kg free base: the RNS line up keeps the base
+    within 1e-9 rad and the tip within 1e-6 m of the line; min-norm turns the base far more."""
+    body = Multibody.from_urdf(robot_urdf("ur5"), base="floating", base_mass=100.0, base_inertia=(10.0, 10.0, 10.0),
+                               gravity=False)
+    qm = np.array([0.0, -1.2, 1.5, -1.5, -1.5, 0.0])
+    goal = body.frame_position(body.configuration(qm), "ee_link") + np.array([0.0, 0.0, 0.1])
+    rns = plan_line(body, qm, goal, "ee_link").summary()
+    mn = plan_line(body, qm, goal, "ee_link", method="min-norm").summary()
+    assert (rns["rank"], rns["rows"]) == (6, 6)
+    assert rns["base_attitude_peak"] <= 1e-9 and rns["tip_line_error"] <= 1e-6 and rns["goal_tip_error"] <= 1e-6
+    assert mn["base_attitude_peak"] > 1e-3

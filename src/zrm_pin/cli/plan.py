@@ -275,7 +275,7 @@ def add_plan_command(command: Command) -> None:
     _add_design(p, gravity=True)
     _add_tolerance(p)
     g = p.add_argument_group(
-        "any arm from its URDF (--urdf): the straight line of LINK's origin from where it is at --from to --goal, "
+        "any arm from its URDF (--urdf)", "the straight line of LINK's origin from where it is at --from to --goal, "
         "in the inertial frame (the base frame at the start); fixed base: no moment from the motion (the weight's "
         "static moment, gravity on, is reported apart); floating base (free flight, gravity off): the attitude "
         "does not change and the line is straight in the inertial frame as the base moves; --gravity along the "

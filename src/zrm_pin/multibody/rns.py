@@ -216,7 +216,10 @@ class TipLine:
             y = y0.copy()
             if k:
                 y[:self.body.nm] += rng.normal(0.0, 0.05, self.body.nm)
-            sv = np.linalg.svd(self._rows(y).A, compute_uv=False)
+            try:
+                sv = np.linalg.svd(self._rows(y).A, compute_uv=False)
+            except PlanningError:  # a closed chain that does not close there: another nearby configuration
+                continue
             ranks.append(int(np.sum(sv > 1e-9 * sv[0])))
         self._rows(y0)  # back to the start's assembly
         return max(ranks)
