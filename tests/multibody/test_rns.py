@@ -164,7 +164,7 @@ def test_a_joint_limit_is_refused_and_a_start_outside_them(fixed):
 def test_the_planar_arm_through_its_urdf_follows_the_planar_rns_path():
     """urdf/zrm.urdf with j1, j2, j3 (a closed chain; 1 moment row and 2 tip rows of rank out of 6): the joint path
     of the tip line equals the planar RNS path of Table I to 1e-8 rad, and the moments of a quintic on it equal the
-    planar plan's (gravity along -y) to 1e-9 relative."""
+    planar plan's (gravity along -y) to 1e-9 relative; a goal off the arm's plane is refused at the start."""
     from zrm_pin.motion import plan
     from zrm_pin.planning.reach import endpoints
     from zrm_pin.planning.rns import rns_cartesian_line
@@ -175,6 +175,8 @@ def test_the_planar_arm_through_its_urdf_follows_the_planar_rns_path():
     body = Multibody.from_urdf(ZRM, joints=["j1", "j2", "j3"], gravity=False)
     line = tip_line(body, q0, [b[0], b[1], 0.0], "link9", offset=(-0.3, 0.0, 0.0))
     assert (line.rank, line.rows) == (3, 6)
+    with pytest.raises(PlanningError, match=r"a direction the point cannot move in .* at s = 0\.0000"):
+        tip_line(body, q0, [b[0], b[1], 0.1], "link9", offset=(-0.3, 0.0, 0.0))  # off the arm's plane
     s = np.linspace(0.0, 1.0, 21)
     planar = rns_cartesian_line(arm.without_gravity(), q0, b)(s, 0)
     assert np.abs(np.array([line.state(x) for x in s]) - planar).max() <= 1e-8

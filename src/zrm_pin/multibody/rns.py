@@ -142,7 +142,6 @@ class TipLine:
         self.gain, self.rank_tol = gain, rank_tol
         self._fid = body.frame_id(frame)
         self.floating = body.base == "floating"
-        self._ny = body.nm + (7 if self.floating else 0)
         self._cache = body.configuration(qm_start)
         self.length = _reach(body, self._fid, offset)
         self._w0 = 1.0
