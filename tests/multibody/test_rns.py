@@ -220,3 +220,30 @@ def test_a_six_joint_arm_has_one_rns_motion_and_it_keeps_the_base_still():
     assert (rns["rank"], rns["rows"]) == (6, 6)
     assert rns["base_attitude_peak"] <= 1e-9 and rns["tip_line_error"] <= 1e-6 and rns["goal_tip_error"] <= 1e-6
     assert mn["base_attitude_peak"] > 1e-3
+
+
+def _three_continuous() -> Multibody:
+    """A small spatial arm of three continuous joints (z, y, y) without any <limit>, from URDF text."""
+    inertial = ('<inertial><origin xyz="0.15 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" '
+                'iyz="0" izz="0.01"/></inertial>')
+    links = "".join(f'<link name="{n}">{inertial}</link>' for n in ("base", "a", "b", "c"))
+    joints = "".join(f'<joint name="{n}" type="continuous"><parent link="{p}"/><child link="{c}"/><origin xyz="{x} 0 '
+                     f'0"/><axis xyz="{axis}"/></joint>'
+                     for n, p, c, axis, x in (("j1", "base", "a", "0 0 1", 0.0), ("j2", "a", "b", "0 1 0", 0.3),
+                                              ("j3", "b", "c", "0 1 0", 0.3)))
+    return Multibody.from_string(f'<robot name="three">{links}{joints}</robot>')
+
+
+def test_an_arm_without_limits_needs_a_duration_and_its_continuous_joints_follow_the_line():
+    """A URDF with no velocity or effort limit is refused by TOPPRA with the fix (a duration); with a quintic, its
+    continuous joints (cos, sin in Pinocchio) carry the point along the line within 1e-6 m."""
+    from zrm_pin.errors import TimingError
+
+    body = _three_continuous()
+    qm = np.array([0.2, 0.3, -0.6])
+    goal = body.frame_position(body.configuration(qm), "c") + np.array([0.3, 0.05, 0.05])
+    with pytest.raises(TimingError, match="give a duration"):
+        plan_line(body, qm, goal, "c", offset=(0.3, 0.0, 0.0), method="min-norm")
+    s = plan_line(body, qm, goal, "c", offset=(0.3, 0.0, 0.0), method="min-norm", duration=1.0).summary()
+    assert s["tip_line_error"] <= 1e-6 and s["goal_tip_error"] <= 1e-6
+    assert s["effort_limit_use"] is None and s["velocity_limit_use"] is None
