@@ -247,3 +247,15 @@ def test_an_arm_without_limits_needs_a_duration_and_its_continuous_joints_follow
     s = plan_line(body, qm, goal, "c", offset=(0.3, 0.0, 0.0), method="min-norm", duration=1.0).summary()
     assert s["tip_line_error"] <= 1e-6 and s["goal_tip_error"] <= 1e-6
     assert s["effort_limit_use"] is None and s["velocity_limit_use"] is None
+
+
+def test_the_floating_torques_drive_the_free_system_along_the_plan(floating, floating_plans):
+    """The torques a floating plan times against are the free system's: applied to the free-flyer model (ABA, no
+    base wrench, the base moving as the momentum makes it) they give the plan's joint accelerations (to 1e-8)."""
+    model, data = floating.model, floating.data
+    plan = floating_plans["rns"]
+    for k in range(0, len(plan.t), 25):
+        q, vm = plan.q[k], plan.vm[k]
+        v = np.r_[floating.base_velocity(q, vm), vm]
+        a = pin.aba(model, data, q, v, np.r_[np.zeros(6), plan.tau[k]])
+        np.testing.assert_allclose(a[6:], plan.am[k], atol=1e-8 * max(1.0, float(np.abs(plan.am).max())))
