@@ -259,3 +259,22 @@ def test_the_floating_torques_drive_the_free_system_along_the_plan(floating, flo
         v = np.r_[floating.base_velocity(q, vm), vm]
         a = pin.aba(model, data, q, v, np.r_[np.zeros(6), plan.tau[k]])
         np.testing.assert_allclose(a[6:], plan.am[k], atol=1e-8 * max(1.0, float(np.abs(plan.am).max())))
+
+
+def test_planning_a_line_loads_nothing_of_the_planar_arm():
+    """A fresh interpreter planning a UR5 line imports no module above the multibody layer (arm, model, planning,
+    simulation, show, cli, report)."""
+    import subprocess
+    import sys
+
+    code = ("import sys, numpy as np\n"
+            "from zrm_pin.multibody import Multibody, plan_line, robot_urdf\n"
+            "b = Multibody.from_urdf(robot_urdf('ur5'))\n"
+            "qm = np.array([0.0, -1.2, 1.5, -1.5, -1.5, 0.0])\n"
+            "plan_line(b, qm, b.frame_position(b.configuration(qm), 'ee_link') + [0, 0, 0.1], 'ee_link')\n"
+            "print(' '.join(m for m in sys.modules if m.startswith('zrm_pin.')))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=True)
+    loaded = out.stdout.split()
+    assert "zrm_pin.multibody.rns" in loaded
+    above = ("arm", "model", "planning", "simulation", "show", "cli", "report", "motion", "reaction", "cases")
+    assert not [m for m in loaded if m.split(".")[1] in above]
