@@ -266,3 +266,15 @@ def test_the_readme_example_of_plan_urdf_does_what_it_says(capsys):
     s = json.loads(out)
     assert max(abs(a - b) for a, b in zip(s["start_point"], (0.3861, 0.0, 0.5489), strict=True)) <= 5e-5
     assert abs(s["goal_point"][0] - s["start_point"][0] - 0.1) <= 5e-5 and s["base_attitude_peak"] <= 1e-9
+
+
+def test_plan_urdf_a_quintic_that_breaks_a_limit_says_so(capsys):
+    """A quintic too fast for the Panda's URDF limits is planned, its share of the limits above 100 % in the JSON
+    and a warning naming the limit on stderr; TOPPRA on the same line keeps them."""
+    rc, out, err = call(["plan", *PANDA, *_panda_goal(), "--duration", "0.05", "--json"], capsys)
+    assert rc == 0, err
+    s = json.loads(out)
+    assert s["velocity_limit_use"] > 1.0 and "a URDF velocity limit" in err
+    rc, out, err = call(["plan", *PANDA, *_panda_goal(), "--json"], capsys)
+    t = json.loads(out)
+    assert t["velocity_limit_use"] <= 1.0 and t["effort_limit_use"] <= 1.0 and "limit" not in err
