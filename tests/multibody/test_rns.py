@@ -278,3 +278,18 @@ def test_planning_a_line_loads_nothing_of_the_planar_arm():
     assert "zrm_pin.multibody.rns" in loaded
     above = ("arm", "model", "planning", "simulation", "show", "cli", "report", "motion", "reaction", "cases")
     assert not [m for m in loaded if m.split(".")[1] in above]
+
+
+def test_a_prismatic_moving_joint_is_planned_in_metres():
+    """With a finger (prismatic) among the Panda's moving joints the RNS line still puts no moment on the held base
+    (below 1e-9 N m), the finger stays within its URDF limits, and the CSV heads its columns in m, m/s, m/s^2, N."""
+    joints = [*PANDA, "panda_finger_joint1"]
+    body = Multibody.from_urdf(robot_urdf("panda"), joints=joints)
+    qm = np.r_[Q0, 0.02]
+    goal = body.frame_position(body.configuration(qm), "panda_leftfinger") + np.array([0.05, 0.0, 0.0])
+    plan = plan_line(body, qm, goal, "panda_leftfinger")
+    assert plan.summary()["peak_base_moment"] <= 1e-9 and plan.summary()["tip_line_error"] <= 1e-6
+    assert plan.qm[:, -1].min() >= 0.0 and plan.qm[:, -1].max() <= 0.04
+    head = plan.csv().splitlines()[0].split(",")
+    assert {"q_panda_finger_joint1 [m]", "qd_panda_finger_joint1 [m/s]", "qdd_panda_finger_joint1 [m/s^2]",
+            "tau_panda_finger_joint1 [N]", "q_panda_joint1 [rad]", "tau_panda_joint1 [N m]"} <= set(head)

@@ -366,6 +366,12 @@ class PathPoint:
     x: NDArray[np.float64]
 
 
+def _units(body: Multibody, joint: str) -> tuple[str, str]:
+    """A joint's position and effort units: ``("m", "N")`` for a prismatic joint, else ``("rad", "N m")``."""
+    kind = body.model.joints[body.model.getJointId(joint)].shortname()
+    return ("m", "N") if kind.startswith(("JointModelP", "JointModelPrismatic")) else ("rad", "N m")
+
+
 def _skew(v: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
@@ -604,12 +610,15 @@ class LinePlan:
         return out
 
     def csv(self) -> str:
-        """The samples as CSV: t, s, the moving joints' q, qd, qdd, tau, the tip, then the base wrench (fixed) or the
-        base's position and rotation vector (floating); each header ``name [unit]``."""
+        """The samples as CSV: t, s, the moving joints' q, qd, qdd, tau (rad and N m, or m and N for a prismatic
+        joint), the tip, then the base wrench (fixed) or the base's position and rotation vector (floating); each
+        header ``name [unit]``."""
         names = self.body.joints
-        head = ["t [s]", "s [-]"] + [f"q_{n} [rad]" for n in names] + [f"qd_{n} [rad/s]" for n in names] \
-            + [f"qdd_{n} [rad/s^2]" for n in names] + [f"tau_{n} [N m]" for n in names] \
-            + [f"tip_{a} [m]" for a in "xyz"]
+        units = [_units(self.body, n) for n in names]
+        head = ["t [s]", "s [-]"] + [f"q_{n} [{u[0]}]" for n, u in zip(names, units, strict=True)] \
+            + [f"qd_{n} [{u[0]}/s]" for n, u in zip(names, units, strict=True)] \
+            + [f"qdd_{n} [{u[0]}/s^2]" for n, u in zip(names, units, strict=True)] \
+            + [f"tau_{n} [{u[1]}]" for n, u in zip(names, units, strict=True)] + [f"tip_{a} [m]" for a in "xyz"]
         cols: list[ArrayLike] = [self.t, self.s, self.qm, self.vm, self.am, self.tau, self.tip]
         if self.line.floating:
             head += [f"base_{a} [m]" for a in "xyz"] + [f"base_r{a} [rad]" for a in "xyz"]
