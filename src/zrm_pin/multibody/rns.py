@@ -710,7 +710,7 @@ def plan_line(body: Multibody, qm_start: ArrayLike, goal: ArrayLike, frame: str,
         on_grid = np.searchsorted(s, grid)
         grid_coef = GridLimits(grid, coef.a[on_grid], coef.b[on_grid], coef.c[on_grid], coef.rates[on_grid])
         timed = time_optimal_grid(grid, grid_coef, coef, e_lim if e_cols.size else None,
-                                  v_lim if v_cols.size else None)
+                                  v_lim if v_cols.size else None, [body.joints[k] for k in e_cols])
         x, u, t = path_motion(grid, timed.sd, s)
         sd = np.sqrt(x)
         from ..timing import ConstAccelScaling

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from ..errors import TimingError
 
-__all__ = ["MAX_ATTEMPTS", "GridLimits", "TimedGrid", "time_optimal_grid"]
+__all__ = ["MAX_ATTEMPTS", "GridLimits", "TimedGrid", "limit_use", "path_motion", "time_optimal_grid"]
 
 #: Most TOPPRA solves (each after backing the limits off by what the check measured).
 MAX_ATTEMPTS = 6
@@ -194,7 +194,8 @@ def _solve_scaled(grid: NDArray[np.float64], coefficients: GridLimits, effort: N
 
 
 def time_optimal_grid(grid: NDArray[np.float64], coefficients: GridLimits, check: GridLimits,
-                      effort: NDArray[np.float64] | None, velocity: NDArray[np.float64] | None) -> TimedGrid:
+                      effort: NDArray[np.float64] | None, velocity: NDArray[np.float64] | None,
+                      names: Sequence[str] | None = None) -> TimedGrid:
     """The time-optimal rest-to-rest timing of a path on ``grid`` under effort and velocity limits, checked.
 
     Args:
@@ -203,6 +204,7 @@ def time_optimal_grid(grid: NDArray[np.float64], coefficients: GridLimits, check
         check: The same at the check points (the grid points and points between them).
         effort: The effort limits [N m or N] of the torque columns, or None.
         velocity: The velocity limits [rad/s or m/s] of the rate columns, or None.
+        names: The torque columns' joints, for the messages (default: numbered).
 
     Raises:
         TimingError: No limit to time against, an effort limit below what holds the arm still at a grid point,
@@ -215,9 +217,10 @@ def time_optimal_grid(grid: NDArray[np.float64], coefficients: GridLimits, check
         hold = np.abs(coefficients.c) / effort
         if float(hold.max()) >= 1.0:
             i, j = np.unravel_index(int(np.argmax(hold)), hold.shape)
-            raise TimingError(f"torque column {j + 1} needs {abs(coefficients.c[i, j]):.4g} N m to hold the arm "
-                              f"still at s = {grid[i]:.4f}, beyond its effort limit {effort[j]:.4g} N m; the arm "
-                              "cannot move along this line within the URDF's effort limits")
+            joint = f"joint {names[j]}" if names is not None else f"torque column {j + 1}"
+            raise TimingError(f"{joint} needs {abs(coefficients.c[i, j]):.4g} (N m or N) to hold the arm still at "
+                              f"s = {grid[i]:.4f}, beyond its effort limit {effort[j]:.4g}; the arm cannot move "
+                              "along this line within the URDF's effort limits")
     backoff = 0.0
     for attempt in range(1, MAX_ATTEMPTS + 1):
         keep = 1.0 - backoff
