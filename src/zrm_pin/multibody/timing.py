@@ -217,7 +217,7 @@ def time_optimal_grid(grid: NDArray[np.float64], coefficients: GridLimits, check
         hold = np.abs(coefficients.c) / effort
         if float(hold.max()) >= 1.0:
             i, j = np.unravel_index(int(np.argmax(hold)), hold.shape)
-            joint = f"joint {names[j]}" if names is not None else f"torque column {j + 1}"
+            joint = f"joint {names[int(j)]}" if names is not None else f"torque column {j + 1}"
             raise TimingError(f"{joint} needs {abs(coefficients.c[i, j]):.4g} (N m or N) to hold the arm still at "
                               f"s = {grid[i]:.4f}, beyond its effort limit {effort[j]:.4g}; the arm cannot move "
                               "along this line within the URDF's effort limits")
