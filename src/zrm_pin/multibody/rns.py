@@ -54,7 +54,7 @@ from .._checks import choice, finite, positive, reals, shown
 from ..errors import ParamsError, PlanningError, TimingError
 from ..files import csv_text
 from .body import Multibody
-from .timing import GridLimits, TimedGrid, path_motion, time_optimal_grid
+from .timing import GridLimits, TimedGrid, path_motion, shares, time_optimal_grid
 
 __all__ = ["ATTITUDE_TOLERANCE", "DEFAULT_GAIN", "GRID_POINTS", "METHODS", "MOMENT_TOLERANCE", "PATH_RTOL",
            "RANK_TOLERANCE", "LinePlan", "TipLine", "plan_line", "tip_line"]
@@ -728,19 +728,8 @@ def plan_line(body: Multibody, qm_start: ArrayLike, goal: ArrayLike, frame: str,
         coef = _coefficients(body, points, e_cols, v_cols)
         x = sd**2
         kind = "quintic"
-    e_use, v_use = _uses(coef, x, u, e_lim, v_lim)
+    e_use, v_use = shares(coef, x, u, e_lim if e_lim.size else None, v_lim if v_lim.size else None)
     return _sampled(line, kind, float(scaling.duration), t, s, sd, u, points, timed, e_use, v_use, scaling)
-
-
-def _uses(coef: GridLimits, x: NDArray[np.float64], u: NDArray[np.float64], e_lim: NDArray[np.float64],
-          v_lim: NDArray[np.float64]) -> tuple[float | None, float | None]:
-    e = v = None
-    if e_lim.size:
-        tau = coef.a * u[:, None] + coef.b * x[:, None] + coef.c
-        e = float(np.max(np.abs(tau) / e_lim))
-    if v_lim.size:
-        v = float(np.max(np.abs(coef.rates) * np.sqrt(x)[:, None] / v_lim))
-    return e, v
 
 
 def _sampled(line: TipLine, kind: str, duration: float, t: NDArray[np.float64], s: NDArray[np.float64],

@@ -31,7 +31,8 @@ from numpy.typing import NDArray
 
 from ..errors import TimingError
 
-__all__ = ["MAX_ATTEMPTS", "GridLimits", "TimedGrid", "limit_use", "path_motion", "time_optimal_grid"]
+__all__ = ["MAX_ATTEMPTS", "GridLimits", "TimedGrid", "limit_use", "path_motion", "shares",
+           "time_optimal_grid"]
 
 #: Most TOPPRA solves (each after backing the limits off by what the check measured).
 MAX_ATTEMPTS = 6
@@ -93,8 +94,10 @@ def path_motion(grid: NDArray[np.float64], sd: NDArray[np.float64],
     return x, u_grid[i], t
 
 
-def _use(limits: GridLimits, x: NDArray[np.float64], u: NDArray[np.float64], effort: NDArray[np.float64] | None,
-         velocity: NDArray[np.float64] | None) -> tuple[float | None, float | None]:
+def shares(limits: GridLimits, x: NDArray[np.float64], u: NDArray[np.float64], effort: NDArray[np.float64] | None,
+           velocity: NDArray[np.float64] | None) -> tuple[float | None, float | None]:
+    """The largest ``|tau| / effort`` and ``|qd| / velocity`` at the points of ``limits`` moved at ``x = sd^2`` and
+    ``u = sdd`` [1/s^2] there (None for a limit not given)."""
     e = v = None
     if effort is not None:
         tau = limits.a * u[:, None] + limits.b * x[:, None] + limits.c
@@ -109,7 +112,7 @@ def limit_use(limits: GridLimits, grid: NDArray[np.float64], sd: NDArray[np.floa
               velocity: NDArray[np.float64] | None) -> tuple[float | None, float | None]:
     """The largest ``|tau| / effort`` and ``|qd| / velocity`` at the points of ``limits`` for the timing ``sd``."""
     x, u, _ = path_motion(grid, sd, limits.s)
-    return _use(limits, x, u, effort, velocity)
+    return shares(limits, x, u, effort, velocity)
 
 
 @contextlib.contextmanager
