@@ -251,7 +251,7 @@ class TipLine:
         from scipy.integrate import DOP853, OdeSolution
 
         y0 = self.y0
-        f0, r0, _, sigma0, res0 = self._rate(0.0, y0)
+        _, _, _, sigma0, res0 = self._rate(0.0, y0)
         self._check_point(0.0, y0, sigma0, res0)
         solver = DOP853(self._flow, 0.0, y0, 1.0, rtol=PATH_RTOL, atol=1e-2 * PATH_RTOL)
         ts, interps = [0.0], []
