@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import InputFileError, ParamsError
 from ..files import output_batch, write_atomic
+from . import spatial
 from ._common import (
     Command,
     _add_design,
@@ -39,6 +40,8 @@ def _cmd_design(args: argparse.Namespace) -> None:
     from ..rebalancing import format_rebalanced, rebalance
     from ..report import design_summary, format_design
 
+    if spatial.run_spatial(args):
+        return
     _outputs(args, "write_params")
     given = None if args.params is None else _design_file(args.params)
     params = given.params if given is not None else TABLE_I
@@ -121,6 +124,8 @@ EXPORT_FORMATS = ("mjcf", "urdf")
 
 def _cmd_export(args: argparse.Namespace) -> None:
     """The arm for other tools: a MuJoCo model (closures, motors, rotors, payload, gravity) or its URDF."""
+    if spatial.run_spatial(args):
+        return
     if args.out is None:
         raise InputFileError("--out", "zrm export needs --out FILE, where to write the model")
     _outputs(args, "out")
@@ -177,6 +182,7 @@ def add_design_command(command: Command) -> None:
     _add_hardware(p)
     _output(p, "--write-params", "write the exact design (the lc nearest the given ones solving Eq. 10), or with "
             "--objective the design it chose, as a parameter file", metavar="OUT")
+    spatial.add_arm_options(p)
 
 
 def add_urdf_command(command: Command) -> None:
@@ -196,3 +202,4 @@ def add_export_command(command: Command) -> None:
                    help="mjcf: a MuJoCo model (default); urdf: the URDF with its transmissions")
     _output(p, "--out", "where to write the model (required)")
     _add_design(p, gravity=True)
+    spatial.add_arm_options(p)

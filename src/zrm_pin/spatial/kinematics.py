@@ -99,7 +99,7 @@ def conditioning(d: SpatialDesign, q: ArrayLike) -> tuple[NDArray[np.float64], N
     C = np.broadcast_to(reaction_rows(d), (*J.shape[:-2], 3, 6))
     square = np.linalg.svd(np.concatenate([J, C], axis=-2), compute_uv=False)[..., -1]
     reduced = np.linalg.svd(J @ reaction_free_basis(d), compute_uv=False)[..., -1]
-    return square, reduced
+    return np.asarray(square, dtype=float), np.asarray(reduced, dtype=float)
 
 
 def limit_slack(q: ArrayLike, limits: Limits = DEFAULT_LIMITS) -> NDArray[np.float64]:

@@ -68,10 +68,10 @@ def nominal_heights(scale: float = 1.0) -> NDArray[np.float64]:
 
 
 #: A point mass a module carries at a height that stays: (mass [kg], height [m], its CM coefficients (3,) [m]).
-Carried = tuple[float, float, Sequence[float]]
+Carried = tuple[float, float, ArrayLike]
 
 
-def balance_layers(p: Params, nominal: Sequence[float], extra: Sequence[Carried] = ()) -> NDArray[np.float64]:
+def balance_layers(p: Params, nominal: ArrayLike, extra: Sequence[Carried] = ()) -> NDArray[np.float64]:
     """Return the link heights nearest ``nominal`` (least Euclidean change) that make every ``G_k`` zero [m].
 
     Args:

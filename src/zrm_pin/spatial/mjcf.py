@@ -13,8 +13,9 @@ Gravity is along -z (or off); contacts are off. The keyframe ``home`` is the hom
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import TYPE_CHECKING
+
+from numpy.typing import ArrayLike
 
 from ..mjcf import ITERATIONS, SOLIMP, SOLREF, TIMESTEP, TOLERANCE
 from ..model.urdf_writer import SET_COLOURS
@@ -88,7 +89,7 @@ def qpos_order(d: SpatialDesign) -> tuple[str, ...]:
     return tuple(_bodies(d)[1])
 
 
-def spatial_mjcf_string(d: SpatialDesign, home: Sequence[float], gravity: bool = False) -> str:
+def spatial_mjcf_string(d: SpatialDesign, home: ArrayLike, gravity: bool = False) -> str:
     """Return the MuJoCo model of the spatial arm (see the module), its keyframe at motor angles ``home`` [rad].
 
     Args:

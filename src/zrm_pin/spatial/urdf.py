@@ -21,11 +21,10 @@ along -z, module 1's axis; the arm's CM stays at O, so its weight loads no joint
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ..model.urdf_writer import DRAKE_NAMESPACE, MECHANISM, SET_COLOURS, LinkLayout, closures, link_layout
 
@@ -65,8 +64,9 @@ def link_names() -> tuple[str, ...]:
     return tuple(f"{m}link{i}" for m in MODULES for i in range(1, 10))
 
 
-def joint_angles(q: Sequence[float]) -> dict[str, float]:
+def joint_angles(q: ArrayLike) -> dict[str, float]:
     """Return every tree joint's angle [rad] at motor angles ``q`` (6): ``q[set] - q[parent's set]`` per module."""
+    q = np.asarray(q, dtype=float)
     out = {}
     for k, prefix in enumerate(MODULES):
         qm = q[3 * k:3 * k + 3]
@@ -103,7 +103,7 @@ def _link_lines(name: str, link: LinkLayout, z: float, group: int) -> list[str]:
 
 
 def _closure_list(d: SpatialDesign) -> list[tuple[str, str, tuple[float, ...], str, tuple[float, ...]]]:
-    out = []
+    out: list[tuple[str, str, tuple[float, ...], str, tuple[float, ...]]] = []
     for prefix, p in ((MODULES[0], d.module1), (MODULES[1], d.module2)):
         out += [(prefix + name, prefix + a, pa, prefix + b, pb) for name, a, pa, b, pb in closures(p)]
     return out
@@ -124,7 +124,7 @@ def _transmissions() -> list[str]:
     return out
 
 
-def spatial_urdf_string(d: SpatialDesign, home: Sequence[float]) -> str:
+def spatial_urdf_string(d: SpatialDesign, home: ArrayLike) -> str:
     """Return the URDF text of the spatial arm (see the module), assembled at motor angles ``home`` (6) [rad]."""
     loops = _closure_list(d)
     out = ['<?xml version="1.0"?>',

@@ -1,0 +1,113 @@
+"""``--arm spatial`` of ``zrm design`` and ``zrm export``: the two-module spatial arm designed, and written for
+other tools (its URDF or a MuJoCo model).
+
+:func:`add_arm_options` adds ``--arm`` and the spatial arm's own options to a command; :func:`run_spatial` runs
+the spatial handler when ``--arm spatial`` is given (and refuses the planar arm's options there, and the spatial
+options without it).
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import TYPE_CHECKING
+
+from ..errors import InputFileError, ParamsError
+from ..files import output_batch, write_atomic
+from ._common import _emit, _finite, _outputs, _print
+
+if TYPE_CHECKING:
+    from ..spatial.arm import SpatialArm
+
+__all__ = ["ARMS", "add_arm_options", "run_spatial"]
+
+#: The arms ``--arm`` chooses.
+ARMS = ("planar", "spatial")
+
+#: The spatial arm's options: destination -> flag.
+_SPATIAL = {"axis": "--axis", "mount": "--mount", "module2_scale": "--module2-scale"}
+
+#: The planar arm's options that ``--arm spatial`` refuses: destination -> (flag, its default).
+_PLANAR = {"params": ("--params", None), "design": ("--design", "exact"), "payload": ("--payload", None),
+           "payload_inertia": ("--payload-inertia", None), "payload_offset": ("--payload-offset", None),
+           "rotor_inertia": ("--rotor-inertia", None), "gear_ratio": ("--gear-ratio", None),
+           "coulomb": ("--coulomb", None), "viscous": ("--viscous", None), "objective": ("--objective", None),
+           "counter_mass_links": ("--counter-mass-links", None), "mass_budget": ("--mass-budget", None),
+           "links": ("--links", None)}
+
+
+def add_arm_options(p: argparse.ArgumentParser) -> None:
+    """Add ``--arm`` and the spatial arm's options (``--axis``, ``--mount``, ``--module2-scale``) to a command."""
+    from ..spatial.design import DEFAULT_AXIS, DEFAULT_MOUNT, DEFAULT_SCALE, SCALE_RANGE
+
+    g = p.add_argument_group("the spatial arm (--arm spatial: module 2, a scaled copy of the paper's arm, on "
+                             "module 1's link 9; the default is the design search's best)")
+    g.add_argument("--arm", choices=ARMS, default="planar",
+                   help="planar: the paper's arm (default); spatial: the two-module arm with tip lines in 3-D")
+    g.add_argument("--axis", nargs=3, type=_finite, metavar=("UX", "UY", "UZ"),
+                   help="module 2's motor axis in link 9's frame (x along link 9 from E towards S, z module 1's "
+                   f"axis), any length > 0, not along z (default {' '.join(f'{v:g}' for v in DEFAULT_AXIS)})")
+    g.add_argument("--mount", type=_finite, metavar="S",
+                   help="module 2's base point O2 on link 9 [m], from S towards E: W is -0.2, S 0, E 0.3 "
+                   f"(default {DEFAULT_MOUNT:g})")
+    g.add_argument("--module2-scale", type=_finite, metavar="S",
+                   help=f"module 2's scale, {SCALE_RANGE[0]:g} to {SCALE_RANGE[1]:g}: lengths x S, masses x S^3, "
+                   f"inertias x S^5 (default {DEFAULT_SCALE:g})")
+
+
+def run_spatial(args: argparse.Namespace) -> bool:
+    """Run the spatial arm's handler of ``args.command`` when ``--arm spatial``; return whether it ran.
+
+    Raises:
+        ParamsError: A spatial option without ``--arm spatial``, or a planar arm's option with it.
+    """
+    if getattr(args, "arm", "planar") != "spatial":
+        given = [flag for dest, flag in _SPATIAL.items() if getattr(args, dest, None) is not None]
+        if given:
+            raise ParamsError(given[0].lstrip("-"), None, f"{' and '.join(given)} go(es) with --arm spatial; give "
+                              "--arm spatial, or leave them out for the planar arm")
+        return False
+    planar = [flag for dest, (flag, default) in _PLANAR.items()
+              if getattr(args, dest, default) not in (default, [])]
+    if planar:
+        raise ParamsError(planar[0].lstrip("-"), None, f"{' and '.join(planar)} belong(s) to the planar arm; "
+                          "--arm spatial takes --axis, --mount and --module2-scale")
+    {"design": _cmd_design, "export": _cmd_export, "urdf": _cmd_export}[args.command](args)
+    return True
+
+
+def _arm(args: argparse.Namespace) -> SpatialArm:
+    from ..spatial.arm import spatial_arm
+    from ..spatial.design import DEFAULT_AXIS, DEFAULT_MOUNT, DEFAULT_SCALE
+
+    return spatial_arm(DEFAULT_AXIS if args.axis is None else args.axis,
+                       DEFAULT_MOUNT if args.mount is None else args.mount,
+                       DEFAULT_SCALE if args.module2_scale is None else args.module2_scale)
+
+
+def _cmd_design(args: argparse.Namespace) -> None:
+    """The spatial arm designed: module 2, module 1 re-balanced for it, the layers, the penalty, the home."""
+    from ..spatial.arm import format_spatial
+    from ..spatial.design_file import design_toml
+
+    _outputs(args, "write_params")
+    arm = _arm(args)
+    summary = arm.summary()
+    text = format_spatial(summary)
+    if args.write_params:
+        with output_batch():
+            write_atomic(args.write_params, design_toml(arm))
+        text += f"\nwrote the spatial design to {args.write_params}"
+    _emit(args, summary, text)
+
+
+def _cmd_export(args: argparse.Namespace) -> None:
+    """The spatial arm for other tools: its URDF (18 links, six closures) or a MuJoCo model."""
+    if args.out is None:
+        raise InputFileError("--out", "zrm export needs --out FILE, where to write the model")
+    _outputs(args, "out")
+    arm = _arm(args)
+    text = arm.mjcf(gravity=getattr(args, "gravity", "on") == "on") if args.format == "mjcf" else arm.urdf()
+    with output_batch():
+        write_atomic(args.out, text)
+    _print(f"wrote the {args.format.upper()} model of the spatial arm (module 2 at scale {arm.design.scale:g}) "
+           f"to {args.out}")
