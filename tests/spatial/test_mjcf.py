@@ -37,7 +37,7 @@ def test_mujoco_sees_the_cm_at_o_and_the_closures_closed(arm):
         com = (m.body_mass[:, None] * data.xipos).sum(0) / m.body_mass.sum()
         assert np.linalg.norm(com) <= 1e-12
 
-        def site(name):
+        def site(name, m=m, data=data):
             return data.site_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, name)]
 
         gaps = [np.linalg.norm(site(f"{c}_{a}") - site(f"{c}_{b}")) for c, a, _, b, _ in _closure_list(arm.design)]

@@ -1,0 +1,64 @@
+"""Tests of zrm_pin.cli.spatial: zrm design and zrm export with --arm spatial."""
+
+from __future__ import annotations
+
+import json
+
+import mujoco
+import pytest
+
+from zrm_pin.cli import main
+from zrm_pin.multibody import Multibody
+
+from ._shared import assert_one_error_line, call
+
+
+def test_design_json_has_home_and_its_tip(capsys):
+    """`zrm design --arm spatial --json` prints the six home angles, the tip there and the penalty."""
+    rc, out, err = call(["design", "--arm", "spatial", "--json"], capsys)
+    assert rc == 0, err
+    s = json.loads(out)
+    assert len(s["home"]) == 6 and len(s["home_tip"]) == 3
+    assert s["reach"]["ok"] and s["check"]["max_cm_offset"] < 1e-12
+    assert s["penalty"]["added_mass"] > 0 and s["design"]["scale"] == 0.4
+
+
+def test_design_writes_the_spatial_design(tmp_path, capsys):
+    """`--write-params` writes the design as TOML, and the text says so."""
+    out = tmp_path / "spatial.toml"
+    rc, text, err = call(["design", "--arm", "spatial", "--module2-scale", "0.5", "--write-params", str(out)], capsys)
+    assert rc == 0, err
+    assert "[module2]" in out.read_text() and "scale = 0.5" in out.read_text()
+    assert f"wrote the spatial design to {out}" in text and "penalty" in text
+
+
+def test_export_writes_both_models(tmp_path, capsys):
+    """`zrm export --arm spatial` writes a URDF the general layer reads and an MJCF MuJoCo compiles."""
+    urdf, mjcf = tmp_path / "s.urdf", tmp_path / "s.xml"
+    assert main(["export", "--arm", "spatial", "--format", "urdf", "--out", str(urdf)]) == 0
+    assert main(["export", "--arm", "spatial", "--format", "mjcf", "--gravity", "off", "--out", str(mjcf)]) == 0
+    body = Multibody.from_urdf(urdf)
+    assert len(body.joints) == 6 and len(body.passive) == 12
+    m = mujoco.MjModel.from_xml_path(str(mjcf))
+    assert (m.neq, m.nu) == (6, 6) and m.opt.gravity[2] == 0.0
+    capsys.readouterr()
+
+
+@pytest.mark.parametrize(("argv", "words"), [
+    (["design", "--arm", "spatial", "--axis", "0", "0", "0"], "zero length"),
+    (["design", "--arm", "spatial", "--axis", "0", "0", "2"], "along module 1's axis"),
+    (["design", "--arm", "spatial", "--mount", "0.5"], "off link 9"),
+    (["design", "--arm", "spatial", "--module2-scale", "3"], "outside"),
+    (["design", "--arm", "spatial", "--axis", "1", "0"], "expected 3 arguments"),
+    (["design", "--arm", "spatial", "--mount", "0.1", "0.2"], "unrecognized arguments"),
+    (["design", "--arm", "spatial", "--payload", "1"], "belong(s) to the planar arm"),
+    (["design", "--mount", "0.1"], "go(es) with --arm spatial"),
+    (["export", "--axis", "1", "0", "0", "--out", "x.xml"], "go(es) with --arm spatial"),
+    (["export", "--arm", "spatial", "--design", "table-i", "--out", "x.xml"], "belong(s) to the planar arm"),
+    (["export", "--arm", "spatial"], "needs --out"),
+])
+def test_bad_input_is_one_line_and_status_2(argv, words, capsys):
+    """An axis of zero length or along z, a mount off the link, a bad scale, wrong counts, options of the other
+    arm: one line naming the problem, status 2."""
+    rc, _, err = call(argv, capsys)
+    assert words in assert_one_error_line(rc, err)
