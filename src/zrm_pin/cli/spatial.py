@@ -37,21 +37,18 @@ _PLANAR = {"params": ("--params", None), "design": ("--design", "exact"), "paylo
 
 def add_arm_options(p: argparse.ArgumentParser) -> None:
     """Add ``--arm`` and the spatial arm's options (``--axis``, ``--mount``, ``--module2-scale``) to a command."""
-    from ..spatial.design import DEFAULT_AXIS, DEFAULT_MOUNT, DEFAULT_SCALE, SCALE_RANGE
-
     g = p.add_argument_group("the spatial arm (--arm spatial: module 2, a scaled copy of the paper's arm, on "
-                             "module 1's link 9; the default is the design search's best)")
+                             "module 1's link 9; each option left out takes the design search's best, which "
+                             "`zrm design --arm spatial` prints)")
     g.add_argument("--arm", choices=ARMS, default="planar",
                    help="planar: the paper's arm (default); spatial: the two-module arm with tip lines in 3-D")
     g.add_argument("--axis", nargs=3, type=_finite, metavar=("UX", "UY", "UZ"),
                    help="module 2's motor axis in link 9's frame (x along link 9 from E towards S, z module 1's "
-                   f"axis), any length > 0, not along z (default {' '.join(f'{v:g}' for v in DEFAULT_AXIS)})")
+                   "axis), any length > 0, not along z")
     g.add_argument("--mount", type=_finite, metavar="S",
-                   help="module 2's base point O2 on link 9 [m], from S towards E: W is -0.2, S 0, E 0.3 "
-                   f"(default {DEFAULT_MOUNT:g})")
+                   help="module 2's base point O2 on link 9 [m], from S towards E (W is at -l3, E at l9)")
     g.add_argument("--module2-scale", type=_finite, metavar="S",
-                   help=f"module 2's scale, {SCALE_RANGE[0]:g} to {SCALE_RANGE[1]:g}: lengths x S, masses x S^3, "
-                   f"inertias x S^5 (default {DEFAULT_SCALE:g})")
+                   help="module 2's scale: lengths x S, masses x S^3, inertias x S^5")
 
 
 def run_spatial(args: argparse.Namespace) -> bool:

@@ -2,6 +2,19 @@
 push nothing into the base (see ``docs/spatial.md``).
 
 * :mod:`~zrm_pin.spatial.layers`: the layer heights of a module's links and the layer balance;
-* :mod:`~zrm_pin.spatial.design`: the two-module design (module 2 scaled, module 1 re-balanced for it);
+* :mod:`~zrm_pin.spatial.design`: the two-module design (module 2 scaled, module 1 re-balanced for it, the layers);
 * :mod:`~zrm_pin.spatial.kinematics`: the tip, its Jacobian, the reaction-free rows and the conditioning;
+* :mod:`~zrm_pin.spatial.home`: reaction-free tip lines, the ball check around a home and the home search;
+* :mod:`~zrm_pin.spatial.search`: the design search over axes, mounts and scales;
+* :mod:`~zrm_pin.spatial.urdf`, :mod:`~zrm_pin.spatial.mjcf`, :mod:`~zrm_pin.spatial.design_file`: the URDF tree
+  of the 18 links with six closures, the MuJoCo model, the design as TOML;
+* :mod:`~zrm_pin.spatial.arm`: :func:`spatial_arm` -> :class:`SpatialArm` (design and home, its models, loaded
+  through the general multibody layer, and what ``zrm design --arm spatial`` prints).
 """
+
+from __future__ import annotations
+
+from .arm import SpatialArm, spatial_arm
+from .design import SpatialDesign, design_spatial
+
+__all__ = ["SpatialArm", "SpatialDesign", "design_spatial", "spatial_arm"]
