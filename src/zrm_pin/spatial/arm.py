@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from .design import DEFAULT_AXIS, DEFAULT_MOUNT, DEFAULT_SCALE, SpatialDesign, design_spatial
 from .home import Home, find_home
-from .layers import centred, cm_coefficients, layer_moments, nominal_heights
+from .layers import LAYER_SPACING, centred, cm_coefficients, layer_moments, nominal_heights
 from .mjcf import spatial_mjcf_string
 from .urdf import spatial_urdf_string
 
@@ -150,7 +150,8 @@ def format_spatial(s: dict[str, Any]) -> str:
               f"{_vec(lay['G2'], '.1e')} kg m^2",
               f"  module 1 heights [m]: {_vec(lay['heights1'])}",
               f"  module 2 heights [m]: {_vec(lay['heights2'])}",
-              f"the paper's arm on the nominal stack (1 cm layers): G = {_vec(lay['paper_arm_nominal_G'])} kg m^2, "
+              f"the paper's arm on the nominal stack ({100 * LAYER_SPACING:g} cm layers): "
+              f"G = {_vec(lay['paper_arm_nominal_G'])} kg m^2, "
               "an in-plane angular momentum the planar model does not see",
               f"home {_vec(s['home'])} rad, tip {_vec(s['home_tip'])} m; smallest singular value of [J; C] "
               f"{s['home_sigma_square']:.4f}",

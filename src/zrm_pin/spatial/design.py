@@ -143,7 +143,7 @@ def _scale(scale: object) -> float:
     lo, hi = SCALE_RANGE
     if not lo <= s <= hi:
         raise ParamsError("scale", scale, f"module-2 scale = {shown(scale)} is outside [{lo:g}, {hi:g}]; give a "
-                          "scale of the paper's arm within it (0.4 is a module 2 of 1.03 kg)")
+                          "scale of the paper's arm within it")
     return s
 
 
