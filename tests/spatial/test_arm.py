@@ -20,6 +20,19 @@ def test_the_summary_holds_home_its_tip_and_the_checks(arm):
     assert "penalty" in text and "64 of 64" in text and "NOT" not in text
 
 
+def test_the_fixed_places_cost_more_or_cannot_balance():
+    """The fixed-place re-balancing adds more than the least-mass placement with O2 at S, and behind S (towards W)
+    its places cannot balance module 2, which the summary says in its one line."""
+    from zrm_pin.spatial.arm import fixed_place_penalty
+    from zrm_pin.spatial.design import design_spatial
+
+    at_s = design_spatial(mount=0.0)
+    fixed = fixed_place_penalty(at_s)
+    assert fixed["fixed_place_added_mass"] > at_s.added_mass and fixed["fixed_place_refusal"] is None
+    behind = fixed_place_penalty(design_spatial(mount=-0.1))
+    assert behind["fixed_place_added_mass"] is None and "no solution" in behind["fixed_place_refusal"]
+
+
 def test_a_failed_reach_is_said(arm):
     """When the ball check fails, the printed text says that not every point is reachable, and where."""
     s = arm.summary(n=1)

@@ -27,8 +27,8 @@ from .urdf import spatial_urdf_string
 if TYPE_CHECKING:
     from ..multibody import Multibody
 
-__all__ = ["CHECK_CONFIGURATIONS", "CHECK_SPREAD", "SpatialArm", "cm_offsets", "format_spatial",
-           "paper_layer_moments", "spatial_arm"]
+__all__ = ["CHECK_CONFIGURATIONS", "CHECK_SPREAD", "SpatialArm", "cm_offsets", "fixed_place_penalty",
+           "format_spatial", "paper_layer_moments", "spatial_arm"]
 
 #: Configurations of the CM check ``zrm design --arm spatial`` prints, and how far from home they are drawn:
 #: each motor angle uniform within this many radians of home [rad].
@@ -74,7 +74,8 @@ class SpatialArm:
         Returns:
             ``home`` (six motor angles [rad]), ``home_tip`` [m], ``home_sigma_square``, ``home_sigma_tip``
             [m/rad], ``reach`` (the ball check), ``design`` (``axis``, ``mount`` [m], ``scale``,
-            ``mount_height`` [m], ``module2_mass`` [kg]), ``penalty`` (:meth:`SpatialDesign.penalty`),
+            ``mount_height`` [m], ``module2_mass`` [kg]), ``penalty`` (:meth:`SpatialDesign.penalty`, and
+            :func:`fixed_place_penalty` beside it),
             ``layers`` (the heights [m] and each module's ``G_k`` [kg m^2] after the layer balance, and the paper's
             arm's ``G_k`` on the nominal stack), ``check`` (the largest CM offset from O [m] and linear momentum
             per unit motor rate [kg m/rad s^-1... kg m] on ``n`` configurations near home, Pinocchio through
@@ -86,12 +87,26 @@ class SpatialArm:
         return {**self.home.as_dict(),
                 "design": {"axis": d.axis.tolist(), "mount": d.mount, "scale": d.scale,
                            "mount_height": d.mount_height, "module2_mass": d.mass2, "placement": d.placement},
-                "penalty": d.penalty(),
+                "penalty": d.penalty() | fixed_place_penalty(d),
                 "layers": {"heights1": d.heights1.tolist(), "heights2": d.heights2.tolist(),
                            "nominal1": d.nominal1.tolist(), "nominal2": d.nominal2.tolist(),
                            "G1": g1.tolist(), "G2": g2.tolist(), "paper_arm_nominal_G": paper_layer_moments().tolist()},
                 "check": {"configurations": n, "spread": CHECK_SPREAD, "max_cm_offset": cm,
                           "max_linear_momentum_per_rate": momentum}}
+
+
+def fixed_place_penalty(d: SpatialDesign) -> dict[str, Any]:
+    """Return what the fixed-place re-balancing (:data:`~zrm_pin.spatial.design.PLACEMENTS` ``"fixed"``) would add
+    for the same module 2 and mount: ``fixed_place_added_mass`` [kg], or None with ``fixed_place_refusal`` (its
+    one line) when those places cannot balance it."""
+    from ..errors import ParamsError
+    from .design import PLACEMENTS
+
+    try:
+        return {"fixed_place_added_mass": PLACEMENTS["fixed"](d.rebalanced.original).added_mass,
+                "fixed_place_refusal": None}
+    except ParamsError as exc:
+        return {"fixed_place_added_mass": None, "fixed_place_refusal": str(exc)}
 
 
 def cm_offsets(arm: SpatialArm, n: int, seed: int = 0) -> tuple[float, float]:
@@ -143,6 +158,12 @@ def format_spatial(s: dict[str, Any]) -> str:
              f"(the paper's arm {pen['paper_arm_mass']:.4f} kg)"]
     for cm in pen["counter_masses"]:
         lines.append(f"  counter-mass on link {cm['link']} at {cm['position']:.4f} m: {cm['mass']:.4f} kg")
+    if pen["fixed_place_added_mass"] is None:
+        lines.append(f"  (the fixed places of the planar re-balancing cannot balance it: {pen['fixed_place_refusal']})")
+    else:
+        fixed = pen["fixed_place_added_mass"]
+        lines.append(f"  (the fixed places of the planar re-balancing would add {fixed:.4f} kg, "
+                     f"{fixed / pen['module2_mass']:.3f} x module 2's mass)")
     lines += [f"module 1's h_ii [kg m^2]: {_vec(pen['h1_before'])} -> {_vec(pen['h1_after'])} "
               f"(sum x {pen['h_sum_ratio']:.3f})",
               f"layers balanced (G_k = sum m_i z_i c_ik): largest height change {pen['height_change'][0]:.4f} m "
