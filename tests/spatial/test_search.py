@@ -29,3 +29,17 @@ def test_the_conditioning_map_is_of_admissible_reaction_free_configurations(arm)
     assert len(tips) > 50 and np.all(sigma > 0)
     spread = tips.max(axis=0) - tips.min(axis=0)
     assert np.all(spread > 0.05)
+
+
+def test_the_axis_matters_at_the_default_scale():
+    """At the default scale and mount, module 2's axis across link 9 (0, 1, 0) leaves some 0.1 m lines
+    inadmissible, the default axis none; each axis's conditioning map still spans a 3-D region."""
+    from zrm_pin.spatial.search import evaluate
+
+    across = evaluate((0.0, 1.0, 0.0), DEFAULT_MOUNT, DEFAULT_SCALE)
+    default = evaluate(DEFAULT_AXIS, DEFAULT_MOUNT, DEFAULT_SCALE)
+    assert default.reaches and not across.reaches
+    assert across.home.check.admissible < default.home.check.admissible
+    for c in (across, default):
+        tips, sigma = conditioning_map(c.design, c.home.q, n=300)
+        assert np.all(tips.max(axis=0) - tips.min(axis=0) > 0.05) and np.all(sigma > 0)
