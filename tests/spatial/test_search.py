@@ -12,7 +12,7 @@ from zrm_pin.spatial.search import conditioning_map, rank, search
 def test_the_default_design_ranks_first_around_it():
     """Searched with its runner-up axis and the next smaller scale, the default design comes first: it reaches
     every direction above the floor, while the smaller module 2 (less penalty) does not reach."""
-    rows = search(axes=[DEFAULT_AXIS, (1.0, 0.0, 0.0)], mounts=[DEFAULT_MOUNT], scales=[0.35, DEFAULT_SCALE])
+    rows = search(axes=[DEFAULT_AXIS, (-1.0, 1.0, 0.0)], mounts=[DEFAULT_MOUNT], scales=[0.35, DEFAULT_SCALE])
     best = rows[0]
     assert np.allclose(best.design.axis, np.array(DEFAULT_AXIS) / np.linalg.norm(DEFAULT_AXIS))
     assert (best.design.mount, best.design.scale) == (DEFAULT_MOUNT, DEFAULT_SCALE)

@@ -48,7 +48,7 @@ __all__ = ["DEFAULT_AXIS", "DEFAULT_MOUNT", "DEFAULT_SCALE", "MOUNT_HEIGHT", "PL
 
 #: Module 2's axis in link 9's frame, the mount on link 9 [m from S towards E] and module 2's scale: the design
 #: the search of :mod:`zrm_pin.spatial.search` ranks first (its tests check that it still does).
-DEFAULT_AXIS = (-1.0, 1.0, 0.0)
+DEFAULT_AXIS = (1.0, 0.0, 0.0)
 DEFAULT_MOUNT = 0.0
 DEFAULT_SCALE = 0.4
 
@@ -120,12 +120,12 @@ def _axis(axis: object) -> NDArray[np.float64]:
     n = float(np.linalg.norm(u))
     if not n > 1e-9:
         raise ParamsError("axis", axis, f"axis = {shown(axis)} has zero length; give module 2's motor axis as a "
-                          "direction UX UY UZ in link 9's frame, e.g. -1 1 0")
+                          "direction UX UY UZ in link 9's frame, e.g. 1 0 0")
     u = u / n
     if math.hypot(u[0], u[1]) < math.sin(MIN_AXIS_ANGLE):
         raise ParamsError("axis", axis, f"axis = {shown(axis)} lies along module 1's axis z (within "
                           f"{math.degrees(MIN_AXIS_ANGLE):.0f} deg): module 2 would move in planes parallel to "
-                          "module 1's and the tip could not leave one; give an axis with a part across z, e.g. -1 1 0")
+                          "module 1's and the tip could not leave one; give an axis with a part across z, e.g. 1 0 0")
     return u
 
 

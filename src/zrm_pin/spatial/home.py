@@ -50,6 +50,10 @@ SIGMA_FLOOR = 5e-3
 #: Least joint-limit slack of a home candidate [rad] (room for the 0.1 m lines).
 HOME_SLACK = 0.3
 
+#: Joint-limit slack along the ball's lines [rad] that a home is preferred for before its conditioning: lines that
+#: only just keep the limits on the directions sampled could break them between.
+SLACK_RESERVE = 0.05
+
 #: Coarse lines that screen home candidates, and their points.
 PROBES = 14
 PROBE_STEPS = 5
@@ -221,18 +225,25 @@ def _samples(n: int, rng: np.random.Generator) -> NDArray[np.float64]:
     return np.concatenate([m1, m2], axis=-1)
 
 
+def _merit(c: BallCheck) -> tuple[int, float, float]:
+    """A ball check's merit: admissible lines, then the joint-limit slack up to :data:`SLACK_RESERVE`, then the
+    least singular value."""
+    return c.admissible, min(c.slack, SLACK_RESERVE), c.square
+
+
 def find_home(d: SpatialDesign, samples: int = 1500, candidates: int = 8, seed: int = 0) -> Home:
     """Return the best home found (see the module).
 
     Of ``samples`` random configurations with joint-limit slack :data:`HOME_SLACK`, each is probed by
     :data:`PROBES` coarse lines (:data:`PROBE_STEPS` points each); the ``candidates`` with the most admissible
-    probes (then the largest smallest singular value along them) are ball-checked, and the one whose lines are
-    all admissible with the largest smallest singular value wins (else the one with the most admissible lines).
+    probes (then the largest smallest singular value along them) are ball-checked, and the one with the most
+    admissible lines wins, then the one keeping the joint limits by :data:`SLACK_RESERVE`, then the best
+    conditioned.
     """
     rng = np.random.default_rng(seed)
     q = _samples(samples, rng)
     q = q[limit_slack(q) >= HOME_SLACK]
-    probes = lines_from(d, q, sphere(PROBES), RADIUS, PROBE_STEPS)
+    probes = lines_from(d, q, sphere(PROBES), RADIUS, PROBE_STEPS)  # screened by conditioning and reach only
     good = probes.admissible().all(axis=0)  # (homes, probes)
     floor = np.where(good, probes.square.min(axis=0), 0.0).min(axis=-1)
     order = np.lexsort((-floor, -good.sum(axis=-1)))
@@ -241,7 +252,7 @@ def find_home(d: SpatialDesign, samples: int = 1500, candidates: int = 8, seed: 
         check = ball_check(d, q[i])
         s, r = conditioning(d, q[i])
         home = Home(q[i].copy(), tip(d, q[i]), float(s), float(r), check)
-        if best is None or (check.admissible, check.square) > (best.check.admissible, best.check.square):
+        if best is None or _merit(check) > _merit(best.check):
             best = home
     assert best is not None  # the default limits leave slack 0.45 rad to most samples
     return best

@@ -9,7 +9,8 @@ counter-masses), given its best home (:func:`~zrm_pin.spatial.home.find_home`) a
 * **penalty**: the counter-mass module 1 carries for module 2 [kg];
 * **conditioning**: the least smallest singular value of ``[J; C]`` over the ball's lines.
 
-The ranking (:func:`rank`): candidates that reach first, then the least added mass, then the best conditioning.
+The ranking (:func:`rank`): candidates that reach first, then the least added mass, then those whose lines keep
+the joint limits by :data:`~zrm_pin.spatial.home.SLACK_RESERVE`, then the best conditioning.
 :func:`search` runs a grid (default :data:`AXES` x :data:`MOUNTS` x :data:`SCALES`) and returns it ranked; its
 first row is the default design of :mod:`zrm_pin.spatial.design`. ``python -m zrm_pin.spatial.search`` prints the
 table (``docs/spatial.md`` cites it). :func:`conditioning_map` samples the conditioning over the 3-D region the
@@ -26,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .design import SpatialDesign, design_spatial
-from .home import Home, ball_check, find_home
+from .home import SLACK_RESERVE, Home, ball_check, find_home
 from .kinematics import conditioning, limit_slack, reaction_free_basis, tip
 
 __all__ = ["AXES", "MOUNTS", "SCALES", "Candidate", "conditioning_map", "evaluate", "rank", "reach_radius",
@@ -69,7 +70,8 @@ class Candidate:
         return {"axis": d.axis.tolist(), "mount": d.mount, "scale": d.scale, "module2_mass": d.mass2,
                 "added_mass": d.added_mass, "total_mass": d.total_mass, "reaches": c.ok,
                 "admissible_lines": c.admissible, "lines": c.directions, "min_sigma_square": c.square,
-                "min_sigma_tip": c.reduced, "min_flat_margin": c.flat, "home": self.home.q.tolist()}
+                "min_sigma_tip": c.reduced, "min_flat_margin": c.flat, "min_limit_slack": c.slack,
+                "home": self.home.q.tolist()}
 
 
 def evaluate(axis: Sequence[float], mount: float, scale: float, samples: int = 1500, seed: int = 0) -> Candidate:
@@ -78,12 +80,14 @@ def evaluate(axis: Sequence[float], mount: float, scale: float, samples: int = 1
     return Candidate(d, find_home(d, samples=samples, seed=seed))
 
 
-def _key(c: Candidate) -> tuple[bool, float, float]:
-    return (not c.reaches, round(c.design.added_mass, 9), -c.home.check.square)
+def _key(c: Candidate) -> tuple[bool, float, float, float]:
+    check = c.home.check
+    return (not c.reaches, round(c.design.added_mass, 9), -min(check.slack, SLACK_RESERVE), -check.square)
 
 
 def rank(candidates: Iterable[Candidate]) -> list[Candidate]:
-    """Return the candidates best first: those that reach, then the least added mass, then the best conditioned."""
+    """Return the candidates best first: those that reach, then the least added mass, then those keeping the joint
+    limits by :data:`~zrm_pin.spatial.home.SLACK_RESERVE` along the ball's lines, then the best conditioned."""
     return sorted(candidates, key=_key)
 
 
@@ -112,13 +116,13 @@ def conditioning_map(d: SpatialDesign, home: Sequence[float], n: int = 2000, spr
 
 def _table(rows: list[Candidate]) -> str:
     lines = [f"{'axis (link 9 frame)':>22} {'mount [m]':>9} {'scale':>5} {'M2 [kg]':>7} {'added [kg]':>10} "
-             f"{'lines ok':>8} {'min sigma':>9} {'min flat [rad]':>14}"]
+             f"{'lines ok':>8} {'min sigma':>9} {'min flat [rad]':>14} {'min slack [rad]':>15}"]
     for c in rows:
         r = c.as_dict()
         axis = "(" + ", ".join(f"{v:.2f}" for v in r["axis"]) + ")"
         lines.append(f"{axis:>22} {r['mount']:9.3f} {r['scale']:5.2f} {r['module2_mass']:7.3f} "
                      f"{r['added_mass']:10.3f} {r['admissible_lines']:>4}/{r['lines']:<3} "
-                     f"{r['min_sigma_square']:9.2e} {r['min_flat_margin']:14.3f}")
+                     f"{r['min_sigma_square']:9.2e} {r['min_flat_margin']:14.3f} {r['min_limit_slack']:15.3f}")
     return "\n".join(lines)
 
 
