@@ -86,3 +86,18 @@ def test_unbalanced_layers_leak_momentum(arm):
     q = body.configuration(arm.home.q)
     K = (pin.computeCentroidalMap(body.model, body.data, q)[:, 6:] @ body.velocity_map(q))[3:]
     assert np.abs(K @ reaction_free_basis(d)).max() > 1e-4
+
+
+def test_the_general_layers_planner_draws_a_reaction_free_line_from_home(arm):
+    """From home, multibody's plan_line plans a 0.1 m tip line mostly along z with base force and moment below
+    1e-9 (gravity off) and the tip within 1e-6 m of the line; min-norm on the same line pushes a moment orders of
+    magnitude larger and still no force."""
+    from zrm_pin.multibody.rns import plan_line
+
+    body = arm.multibody()
+    goal = arm.home.tip + 0.1 * np.array([0.3, -0.2, 0.93]) / np.linalg.norm([0.3, -0.2, 0.93])
+    point = (-arm.design.module2.l[8], 0.0, 0.0)
+    rns = plan_line(body, arm.home.q, goal, "m2_link9", point, method="rns", duration=2.0).summary()
+    free = plan_line(body, arm.home.q, goal, "m2_link9", point, method="min-norm", duration=2.0).summary()
+    assert rns["peak_base_moment"] < 1e-9 and rns["peak_base_force"] < 1e-9 and rns["tip_line_error"] < 1e-6
+    assert free["peak_base_moment"] > 1e6 * rns["peak_base_moment"] and free["peak_base_force"] < 1e-9
