@@ -7,8 +7,9 @@ sin)``). A second-order system ``x'' = a(x, x')`` is stepped as the first-order 
 rate ``[v; a]`` (:func:`rk4_motion_step`).
 
 Who takes it: the control loops of :mod:`zrm_pin.simulation.closed_loop` (fixed base) and
-:mod:`zrm_pin.simulation.floating` (:func:`rk4_motion_step`), and the planners that integrate a path's
-``dq/ds``, :func:`zrm_pin.planning.rns.rns_cartesian_line` and :func:`zrm_pin.cases.cartesian_min_norm_path`.
+:mod:`zrm_pin.simulation.floating` (:func:`rk4_motion_step`), and the planner that integrates a path's
+``dq/ds`` in fixed steps, :func:`zrm_pin.cases.cartesian_min_norm_path` (the reaction null-space line,
+:func:`zrm_pin.planning.rns.rns_cartesian_line`, takes scipy's DOP853 with error control).
 The compiled loop (``simulation/_simloop.cpp``) writes the same step in C++.
 """
 

@@ -4,13 +4,30 @@ With the base fixed and no gravity, the moment on the base is ``-dL/dt`` with th
 about the motor axis ``L = k(q) . qd`` (:meth:`zrm_pin.model.robot.Robot.momentum_row`, from Pinocchio,
 payload and rotors included). Joint rates in the null space of ``k(q)^T`` put no moment on the base whatever
 the mass matrix (Nenchev's reaction null space). For a tip line ``x(s) = x0 + s (x1 - x0)`` the joint path
-solves ``[J(q); k(q)^T] dq/ds = [dx/ds + gain (x(s) - FK(q)); 0]`` (:func:`rns_cartesian_line`, RK4 with a
-small feedback on the tip error). On a decoupled design ``k`` is constant and the path is the plane's
-Cartesian line (:func:`zrm_pin.planning.paths.cartesian_line`); otherwise it leaves every plane.
+solves ``[J(q); k(q)^T] dq/ds = [dx/ds + gain (x(s) - FK(q)); 0]`` (:func:`rns_cartesian_line`, with a small
+feedback on the tip error). On a decoupled design ``k`` is constant and the path is the plane's Cartesian line
+(:func:`zrm_pin.planning.paths.cartesian_line`); otherwise it leaves every plane.
+
+Accuracy. The path is integrated by DOP853 with error control (:data:`PATH_RTOL`), and ``q(s)`` is the
+integrator's own dense output (of 7th order) between its steps. The tip's distance from the line obeys
+``e' = -gain e`` exactly, so from a start on the line every gain gives the same path: the gain only damps the
+integration's error, and a large one costs steps (the error of an explicit method grows with it), hence the small
+:data:`DEFAULT_GAIN`. Measured on A to B of Table I as printed (gravity off) against DOP853 at ``rtol = 1e-13``:
+the joint path within 1e-11 rad and the tip within 1e-11 m of the line, as close as the 800 RK4 steps the path
+took before (8e-11 rad, 3e-11 m), in about 20 steps (``tests/planning/test_rns.py`` checks it against RK4 on
+Pinocchio's row). The rank of ``[J; k^T]`` and the joint limits are checked on :data:`CHECK_POINTS` points in ``s``
+and at every step's end, as each step is taken.
+
+On a fixed base ``k(q)`` is a first harmonic of the angle differences (the kinetic energy of rigid links in their
+absolute angles; a payload turns with link 9, a rotor adds a constant): ``k = C^T [1, cos(q1 - q2), sin(q1 - q2),
+cos(q1 - q3), sin(q1 - q3), cos(q2 - q3), sin(q2 - q3)]``. ``C`` is fitted once per robot to Pinocchio's row on a
+grid of configurations and checked against it at others (:func:`_momentum_harmonics`); the path then evaluates
+``k``, its rate and the integrator's steps without a Pinocchio call per point, and an arm whose row the fit does
+not reproduce to rounding is evaluated through Pinocchio at every point.
 
 :class:`RnsCartesianPath` gives ``dq/ds`` from the ODE itself and ``d2q/ds2`` as its derivative along the
 flow, so ``k^T q' = 0`` and ``d/ds (k^T q') = 0`` hold to rounding at every ``s``: any time scaling
-(quintic, TOPPRA) keeps ``L = 0`` and the base moment at rounding level.
+(quintic, TOPPRA) keeps ``L = 0`` and the base moment at rounding level. Both are vectorised over ``s``.
 
 On a floating base (an arm with ``arm.base``, :mod:`zrm_pin.model.floating`) the base is not held: with zero
 total momentum it moves at ``v_b = -M_bb^-1 M_bm qd``, and the base stays still in attitude when its rate
@@ -19,32 +36,36 @@ then replaces ``k``, and the tip rows are the tip's inertial velocity with the b
 it (Umetani and Yoshida's generalized Jacobian): the base may still translate (the system CM stays put while the
 arm's CM moves in the base frame), which moves the tip, so the path tracks the straight line in the inertial
 frame, ``FK(q) + c(q0) - c(q)`` at zero attitude (``c``: the system CM in the base frame). ``d2q/ds2`` takes the
-convective terms from the floating model (the base rows of its equations of motion, Pinocchio). For the
-decoupled design with the base CM anywhere, ``r`` is ``k`` times a constant and ``c`` is constant, so the path is
-the fixed base's; :attr:`RnsCartesianPath.row` says which row a path used.
+convective terms from the floating model (the base rows of its equations of motion, Pinocchio), point by point.
+For the decoupled design with the base CM anywhere, ``r`` is ``k`` times a constant and ``c`` is constant, so the
+path is the fixed base's; :attr:`RnsCartesianPath.row` says which row a path used.
 """
 
 from __future__ import annotations
 
+import math
+import weakref
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import CubicHermiteSpline
 
-from .._checks import configuration, configurations, count, finite
+from .._checks import MAX_INPUT, configuration, configurations, finite
 from .._checks import point as as_point
-from .._integrate import rk4_step
 from ..arm import an_arm
 from ..errors import PlanningError
+from ..model.chain import chain_tip
 from .kinematics import _forward_kinematics, _jacobian, _jacobian_drift
 from .paths import JointPath
 
 if TYPE_CHECKING:
-    from ..arm import Arm
+    from scipy.interpolate import PPoly
 
-__all__ = ["DEFAULT_GAIN", "MAX_STEPS", "RANK_TOLERANCE", "ROWS", "START_TOLERANCE", "RnsCartesianPath",
-           "rns_cartesian_line", "rns_jacobian", "rns_rank", "rns_row"]
+    from ..arm import Arm
+    from ..model.robot import Robot
+
+__all__ = ["CHECK_POINTS", "DEFAULT_GAIN", "MAX_STEPS", "PATH_RTOL", "RANK_TOLERANCE", "ROWS", "START_TOLERANCE",
+           "RnsCartesianPath", "rns_cartesian_line", "rns_jacobian", "rns_rank", "rns_row"]
 
 #: Smallest singular value of the scaled ``[J / l; k^T / |k|]`` (``l = l1 + l5 + l9``) below which the tip
 #: line cannot be both tracked and reactionless [-].
@@ -53,15 +74,40 @@ RANK_TOLERANCE = 1e-3
 #: Largest distance [m] between the start configuration's tip and the start point.
 START_TOLERANCE = 1e-9
 
-#: Feedback gain on the tip error [1/unit s] (as :func:`zrm_pin.cases.cartesian_min_norm_path`'s).
-DEFAULT_GAIN = 50.0
+#: Feedback gain on the tip error [1/unit s] (as :mod:`zrm_pin.multibody.rns`'s; see the module notes).
+DEFAULT_GAIN = 1.0
 
-#: Most RK4 steps of :func:`rns_cartesian_line`.
+#: Relative error tolerance of the path's integration (DOP853; absolute: a hundredth of it, in rad).
+PATH_RTOL = 1e-12
+
+#: The range :func:`rns_cartesian_line` accepts for ``rtol`` (below it DOP853 stops at rounding).
+RTOL_RANGE = (1e-13, 1e-3)
+
+#: Most DOP853 steps of :func:`rns_cartesian_line` (a line that takes more is refused where it stopped).
 MAX_STEPS = 20_000
 
+#: Points evenly spaced in ``s`` where the rank of ``[J; k^T]`` and the joint limits are checked (with every step's
+#: end), as many as the knots of the fixed-step integration the path once took.
+CHECK_POINTS = 801
+
+#: Steps of the integration between two checks of their points (and at its end).
+_CHECK_EVERY = 8
 
 #: The row a reaction null-space path keeps zero: the fixed base's angular momentum, or a floating base's attitude rate.
 ROWS = ("momentum", "attitude")
+
+#: Largest gap between the fitted momentum row and Pinocchio's at the check configurations, relative to the row's size
+#: [-]: above it the path evaluates Pinocchio's row at every point.
+HARMONIC_TOLERANCE = 1e-12
+
+#: Steps per relative angle of the grid the momentum row's harmonics are fitted on (4: seven harmonics, 16 points).
+_FIT_STEPS = 4
+
+#: Configurations [rad] where the fit is checked against Pinocchio (off the fit's grid, q1 not zero).
+_FIT_CHECKS = ((0.3, 1.9, -0.7), (-1.2, 0.4, 2.6), (2.5, -2.9, 0.8), (0.05, 3.0, 1.45), (-2.2, -0.6, -1.7))
+
+#: The fitted harmonics of each live robot, by id: (a weak reference to it, ``C`` or None where the fit fails).
+_HARMONICS: dict[int, tuple[weakref.ref[Robot], NDArray[np.float64] | None]] = {}
 
 
 def rns_row(arm: Arm) -> str:
@@ -85,10 +131,8 @@ def rns_jacobian(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
 
 
 def _task(arm: Arm, q: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Return the tip the path tracks [m] (without its constant shift) and ``[tip rows; row]`` (3, 3) at ``q``.
-
-    ``q`` may be an RK4 stage that has run away: it is checked here (finite, within bounds).
-    """
+    """Return the tip the path tracks [m] (without its constant shift) and ``[tip rows; row]`` (3, 3) at ``q``,
+    from Pinocchio's row."""
     qa = configurations(q)
     if arm.base is None:
         return _forward_kinematics(arm, qa), np.vstack([_jacobian(arm, qa), arm.robot.momentum_row(q)])
@@ -108,64 +152,245 @@ def rns_rank(arm: Arm, q: ArrayLike) -> float:
 
 
 def _sigma(arm: Arm, A: NDArray[np.float64]) -> float:
+    """:func:`_sigmas` of one ``[tip rows; row]`` (3, 3)."""
+    return float(_sigmas(arm, A[None])[0])
+
+
+def _sigmas(arm: Arm, A: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return the smallest singular value of each scaled ``[J / l; k^T / |k|]`` of ``A`` (n, 3, 3) [-], (n,)."""
     scale = float(arm.l1 + arm.l5 + arm.l9)
-    B = np.vstack([A[:2] / scale, A[2:] / np.linalg.norm(A[2])])
-    return float(np.linalg.svd(B, compute_uv=False)[-1])
+    with np.errstate(all="ignore"):
+        B = np.concatenate([A[:, :2] / scale, A[:, 2:] / np.linalg.norm(A[:, 2:], axis=-1, keepdims=True)], axis=1)
+    good = np.all(np.isfinite(B), axis=(1, 2))
+    out = np.full(len(A), np.nan)
+    if np.any(good):
+        out[good] = np.linalg.svd(B[good], compute_uv=False)[:, -1]
+    return out
+
+
+def _harmonic_basis(q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return ``[1, cos(q1 - q2), sin(q1 - q2), cos(q1 - q3), sin(q1 - q3), cos(q2 - q3), sin(q2 - q3)]`` at
+    configurations ``q`` (..., 3) [rad], shape (..., 7)."""
+    c, s = np.cos(q), np.sin(q)
+    cols = [np.ones(q.shape[:-1])]
+    for i, j in ((0, 1), (0, 2), (1, 2)):
+        cols += [c[..., i] * c[..., j] + s[..., i] * s[..., j], s[..., i] * c[..., j] - c[..., i] * s[..., j]]
+    return np.stack(cols, axis=-1)
+
+
+def _harmonic_rate(q: NDArray[np.float64], f: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return the rate of :func:`_harmonic_basis` along ``dq = f`` (..., 3), shape (..., 7)."""
+    c, s = np.cos(q), np.sin(q)
+    cols = [np.zeros(q.shape[:-1])]
+    for i, j in ((0, 1), (0, 2), (1, 2)):
+        cos_ij = c[..., i] * c[..., j] + s[..., i] * s[..., j]
+        sin_ij = s[..., i] * c[..., j] - c[..., i] * s[..., j]
+        w = f[..., i] - f[..., j]
+        cols += [-sin_ij * w, cos_ij * w]
+    return np.stack(cols, axis=-1)
+
+
+def _momentum_harmonics(robot: Robot) -> NDArray[np.float64] | None:
+    """Return ``C`` (7, 3) [kg m^2] with Pinocchio's momentum row ``k(q) = C^T basis(q)`` (:func:`_harmonic_basis`),
+    or None where the fit misses the row by more than :data:`HARMONIC_TOLERANCE` at :data:`_FIT_CHECKS`.
+
+    Fitted by least squares on the ``4 x 4`` grid of the relative angles (``q1 = 0``), on which the seven harmonics
+    are independent; kept for the robot's lifetime.
+    """
+    key = id(robot)
+    kept = _HARMONICS.get(key)
+    if kept is not None and kept[0]() is robot:
+        return kept[1]
+    angles = 2.0 * np.pi * np.arange(_FIT_STEPS) / _FIT_STEPS
+    grid = np.array([(0.0, a, b) for a in angles for b in angles])
+    rows = np.array([robot.momentum_row(q) for q in grid])
+    C = np.linalg.lstsq(_harmonic_basis(grid), rows, rcond=None)[0]
+    checks = np.array(_FIT_CHECKS)
+    truth = np.array([robot.momentum_row(q) for q in checks])
+    size = max(float(np.abs(rows).max()), float(np.abs(truth).max()))
+    gap = max(float(np.abs(_harmonic_basis(grid) @ C - rows).max()),
+              float(np.abs(_harmonic_basis(checks) @ C - truth).max()))
+    fit: NDArray[np.float64] | None = C if gap <= HARMONIC_TOLERANCE * size else None
+    _HARMONICS[key] = (weakref.ref(robot), fit)
+    weakref.finalize(robot, _HARMONICS.pop, key, None)
+    return fit
+
+
+class _Rates:
+    """The ODE's rates on one line: ``dq/ds`` and ``[tip rows; row]`` at configurations and ``s``, and ``d2q/ds2``.
+
+    :meth:`rate` is the integrator's (one configuration); :meth:`rates`, :meth:`matrices` and :meth:`flow` take
+    many at once. This one evaluates Pinocchio point by point (a floating base, or a row the harmonics miss).
+    """
+
+    def __init__(self, arm: Arm, p0: NDArray[np.float64], d: NDArray[np.float64], gain: float,
+                 shift: NDArray[np.float64]) -> None:
+        self.arm, self.p0, self.d, self.gain, self.shift = arm, p0, d, gain, shift
+
+    def rate(self, s: float, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Return ``dq/ds`` at ``(s, q)`` [rad]; NaN at a stage that has run away (not finite, beyond 1e6 rad)."""
+        if not np.all(np.abs(q) <= MAX_INPUT):
+            return np.full(3, np.nan)
+        return _rate(self.arm, q, s, self.p0, self.d, self.gain, self.shift)[0]
+
+    def matrices(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Return ``[tip rows; row]`` at configurations ``q`` (n, 3), shape (n, 3, 3)."""
+        return np.array([_task(self.arm, qi)[1] for qi in q]).reshape(len(q), 3, 3)
+
+    def rates(self, q: NDArray[np.float64], s: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Return ``dq/ds`` (n, 3) [rad] and ``[tip rows; row]`` (n, 3, 3) at configurations ``q`` (n, 3) and ``s``."""
+        pairs = [_rate(self.arm, qi, si, self.p0, self.d, self.gain, self.shift)
+                 for qi, si in zip(q, s.tolist(), strict=True)]
+        return (np.array([f for f, _ in pairs]).reshape(len(q), 3),
+                np.array([A for _, A in pairs]).reshape(len(q), 3, 3))
+
+    def flow(self, q: NDArray[np.float64], f: NDArray[np.float64], A: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Return ``d2q/ds2`` (n, 3) [rad] at configurations ``q`` with rates ``f`` and matrices ``A``."""
+        return np.array([_flow_derivative(self.arm, qi, fi, Ai, self.d, self.gain)
+                         for qi, fi, Ai in zip(q, f, A, strict=True)]).reshape(len(q), 3)
+
+
+class _HarmonicRates(_Rates):
+    """:class:`_Rates` of a fixed base from the momentum row's harmonics ``C`` (:func:`_momentum_harmonics`).
+
+    :meth:`rate` in floats (the integrator calls it about 200 times a line), the others vectorised.
+    """
+
+    def __init__(self, arm: Arm, p0: NDArray[np.float64], d: NDArray[np.float64], gain: float,
+                 C: NDArray[np.float64]) -> None:
+        super().__init__(arm, p0, d, gain, np.zeros(2))
+        self.C = C
+        self._c = [tuple(float(v) for v in row) for row in C]
+
+    def rate(self, s: float, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Return ``dq/ds`` at ``(s, q)`` [rad], in floats: ``[J; k^T]^-1 [dx/ds + gain (x(s) - FK(q)); 0]`` with the
+        inverse's columns as cross products of the rows; NaN where the rows are singular or the stage has run
+        away."""
+        q1, q2, q3 = q.tolist()
+        if not abs(q1) <= MAX_INPUT or not abs(q2) <= MAX_INPUT or not abs(q3) <= MAX_INPUT:
+            return np.full(3, np.nan)
+        l1, l5, l9 = self.arm.scalars[:3]
+        c1, c2, c3 = math.cos(q1), math.cos(q2), math.cos(q3)
+        s1, s2, s3 = math.sin(q1), math.sin(q2), math.sin(q3)
+        x, y = chain_tip((l1, l5, l9), (c1, c2, c3), (s1, s2, s3))
+        dx, dy = float(self.d[0]), float(self.d[1])
+        r1 = dx + self.gain * (float(self.p0[0]) + s * dx - x)
+        r2 = dy + self.gain * (float(self.p0[1]) + s * dy - y)
+        a1, a2, a3 = -l1 * s1, l5 * s2, l9 * s3  # the tip Jacobian's rows (kinematics.jacobian)
+        b1, b2, b3 = l1 * c1, -l5 * c2, -l9 * c3
+        basis = (1.0, c1 * c2 + s1 * s2, s1 * c2 - c1 * s2, c1 * c3 + s1 * s3, s1 * c3 - c1 * s3,
+                 c2 * c3 + s2 * s3, s2 * c3 - c2 * s3)
+        k1 = k2 = k3 = 0.0
+        for w, (u1, u2, u3) in zip(basis, self._c, strict=True):
+            k1 += w * u1
+            k2 += w * u2
+            k3 += w * u3
+        # the inverse's first two columns: (b x k, k x a) / det, det = a . (b x k)
+        bk1, bk2, bk3 = b2 * k3 - b3 * k2, b3 * k1 - b1 * k3, b1 * k2 - b2 * k1
+        ka1, ka2, ka3 = k2 * a3 - k3 * a2, k3 * a1 - k1 * a3, k1 * a2 - k2 * a1
+        det = a1 * bk1 + a2 * bk2 + a3 * bk3
+        if det == 0.0:
+            return np.full(3, np.nan)
+        return np.array(((r1 * bk1 + r2 * ka1) / det, (r1 * bk2 + r2 * ka2) / det, (r1 * bk3 + r2 * ka3) / det))
+
+    def matrices(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Return ``[J; k^T]`` at configurations ``q`` (n, 3), shape (n, 3, 3)."""
+        k = _harmonic_basis(q) @ self.C
+        return np.concatenate([_jacobian(self.arm, q), k[:, None, :]], axis=1)
+
+    def rates(self, q: NDArray[np.float64], s: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Return ``dq/ds`` (n, 3) [rad] and ``[J; k^T]`` (n, 3, 3) at configurations ``q`` (n, 3) and ``s`` (n,)."""
+        A = self.matrices(q)
+        err = self.p0 + s[:, None] * self.d - _forward_kinematics(self.arm, q)
+        rhs = np.concatenate([self.d + self.gain * err, np.zeros((len(q), 1))], axis=1)
+        return np.linalg.solve(A, rhs[..., None])[..., 0], A
+
+    def flow(self, q: NDArray[np.float64], f: NDArray[np.float64], A: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Return ``d2q/ds2`` (n, 3) [rad]: as :func:`_flow_derivative`, with the row's rate ``(dk/ds) . f`` from the
+        harmonics (Pinocchio's :meth:`~zrm_pin.model.robot.Robot.momentum_row_drift`)."""
+        drift = _jacobian_drift(self.arm, q, f)
+        k_drift = np.einsum("ni,ni->n", _harmonic_rate(q, f) @ self.C, f)
+        tip = self.gain * (self.d - np.einsum("nij,nj->ni", A[:, :2], f)) - drift
+        rhs = np.concatenate([tip, -k_drift[:, None]], axis=1)
+        return np.asarray(np.linalg.solve(A, rhs[..., None])[..., 0], dtype=np.float64)
+
+
+def _rates_of(arm: Arm, p0: NDArray[np.float64], d: NDArray[np.float64], gain: float,
+              shift: NDArray[np.float64]) -> _Rates:
+    """Return the rates of a line: from the harmonics on a fixed base whose row they reproduce, else Pinocchio's."""
+    if arm.base is None:
+        C = _momentum_harmonics(arm.robot)
+        if C is not None:
+            return _HarmonicRates(arm, p0, d, gain, C)
+    return _Rates(arm, p0, d, gain, shift)
 
 
 class RnsCartesianPath(JointPath):
     """A tip line tracked with zero angular momentum about the base axis (see the module notes).
 
-    ``q(s)``: the cubic Hermite spline through the RK4 knots and their rates; ``dq/ds``: the ODE's rate at
-    ``q(s)``; ``d2q/ds2``: its derivative along the flow (the momentum's convective term from Pinocchio).
+    ``q(s)``: the integrator's dense output; ``dq/ds``: the ODE's rate at ``q(s)``; ``d2q/ds2``: its derivative
+    along the flow (the momentum's convective term from the row's harmonics, or from Pinocchio point by point).
 
     Attributes:
         arm: The arm.
         p0, p1: Start and goal points [m].
         gain: Feedback gain on the tip error.
-        s_knots: RK4 knots in s, (n,); q_knots their configurations [rad], (n, 3).
-        sigma_min: Smallest scaled singular value of ``[J; k^T]`` met along the path [-].
+        rtol: Relative error tolerance of the integration [-].
+        s_knots: The :data:`CHECK_POINTS` in s, (n,), from 0 to 1; q_knots the path there [rad], (n, 3).
+        s_steps: The ends of the integration's steps in s, from 0 to 1.
+        sigma_min: Smallest scaled singular value of ``[J; k^T]`` met along the path (at its check points) [-].
         row: The row kept zero: ``"momentum"`` (fixed base) or ``"attitude"`` (floating base, see the module notes).
         shift: The constant added to the tracked tip [m] (``c(q0)`` on a floating base, zero on a fixed one).
     """
 
-    def __init__(self, arm: Arm, p0: NDArray[np.float64], p1: NDArray[np.float64], gain: float,
-                 s_knots: NDArray[np.float64], q_knots: NDArray[np.float64], sigma_min: float,
-                 shift: NDArray[np.float64] | None = None) -> None:
+    def __init__(self, arm: Arm, p0: NDArray[np.float64], p1: NDArray[np.float64], gain: float, rtol: float,
+                 solution: PPoly, q_knots: NDArray[np.float64], sigma_min: float, rates: _Rates) -> None:
         self.arm = arm
-        self.p0, self.p1, self.gain = p0, p1, gain
-        self.s_knots, self.q_knots = s_knots, q_knots
+        self.p0, self.p1, self.gain, self.rtol = p0, p1, gain, rtol
+        self.s_knots = np.linspace(0.0, 1.0, len(q_knots))
+        self.q_knots = q_knots
+        self.s_steps = np.asarray(solution.x, dtype=float)
         self.sigma_min = sigma_min
         self.row = _rns_row(arm)
-        self.shift = np.zeros(2) if shift is None else shift
-        rates = np.array([_rate(arm, q, float(s), p0, p1 - p0, gain, self.shift)[0]
-                          for q, s in zip(q_knots, s_knots, strict=True)])
-        self._spline = CubicHermiteSpline(s_knots, q_knots, rates, axis=0)
+        self.shift = rates.shift
+        self._solution = solution
+        self._rates = rates
+        self._kept: tuple[NDArray[np.float64], NDArray[np.float64],
+                          tuple[NDArray[np.float64], NDArray[np.float64]] | None] | None = None
 
     def deriv(self, s: ArrayLike, order: int = 1) -> NDArray[np.float64]:
-        """Return ``d^order q / ds^order`` for order 0, 1 or 2 [rad]."""
+        """Return ``d^order q / ds^order`` for order 0, 1 or 2 [rad].
+
+        The last ``s`` asked for keeps its ``q``, ``dq/ds`` and ``[J; k^T]``: a timing asks for the three orders at
+        the same points in turn.
+        """
         sa = self._s(s)
         order = self._order(order)
         if order == 3:
             raise PlanningError("derivative order 3 is not available on a reaction null-space path; give 0, 1 or 2")
-        q = np.asarray(self._spline(sa), dtype=float)
+        flat = sa.ravel()
+        kept = self._kept
+        if kept is None or not np.array_equal(kept[0], flat):
+            kept = self._kept = (flat.copy(), np.asarray(self._solution(flat), dtype=float).reshape(-1, 3), None)
+        q = kept[1]
         if order == 0:
-            return q
-        flat_q, flat_s = q.reshape(-1, 3), sa.ravel()
-        d = self.p1 - self.p0
-        out = np.empty_like(flat_q)
-        for i, (qi, si) in enumerate(zip(flat_q, flat_s.tolist(), strict=True)):
-            f, A = _rate(self.arm, qi, si, self.p0, d, self.gain, self.shift)
-            out[i] = f if order == 1 else _flow_derivative(self.arm, qi, f, A, d, self.gain)
-        return out.reshape(q.shape)
+            return q.reshape(sa.shape + (3,)).copy()
+        rated = kept[2]
+        if rated is None:
+            rated = self._rates.rates(q, flat)
+            self._kept = (kept[0], q, rated)
+        f, A = rated
+        out = f.copy() if order == 1 else self._rates.flow(q, f, A)
+        return out.reshape(sa.shape + (3,))
 
 
 def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: ArrayLike | None = None,
-                       n: int = 801, gain: float = DEFAULT_GAIN, rank_tol: float = RANK_TOLERANCE) -> RnsCartesianPath:
+                       rtol: float = PATH_RTOL, gain: float = DEFAULT_GAIN,
+                       rank_tol: float = RANK_TOLERANCE) -> RnsCartesianPath:
     """Return the reaction-free joint path whose tip follows the straight line to ``goal``.
 
-    Integrates ``[J; k^T] dq/ds = [dx/ds + gain (x(s) - FK(q)); 0]`` by RK4 on ``n`` steps from ``q_start``; on a
-    floating base ``[J*; r^T]`` and the inertial tip (see the module notes).
+    Integrates ``[J; k^T] dq/ds = [dx/ds + gain (x(s) - FK(q)); 0]`` from ``q_start`` by DOP853 with error control;
+    on a floating base ``[J*; r^T]`` and the inertial tip (see the module notes).
 
     Args:
         arm: The arm (kinematics, limits; the momentum row from its robot).
@@ -173,7 +398,8 @@ def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Arr
         goal: Goal point (x, y) [m].
         start: Start point (x, y) [m]; ``q_start`` must reach it within :data:`START_TOLERANCE`. None: the
             tip of ``q_start``.
-        n: RK4 steps, 2 to :data:`MAX_STEPS`.
+        rtol: Relative error tolerance of the integration, in :data:`RTOL_RANGE` [-] (absolute: a hundredth of it
+            [rad]).
         gain: Feedback gain on the tip error, >= 0.
         rank_tol: Smallest admitted scaled singular value of ``[J; k^T]`` [-] (:func:`rns_rank`).
 
@@ -182,20 +408,23 @@ def rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Arr
             meets a rank loss of ``[J; k^T]`` or a joint limit (the message names s and the tip point).
     """
     an_arm(arm, "rns_cartesian_line")
-    return _rns_cartesian_line(arm, q_start, goal, start, n, gain, rank_tol)
+    return _rns_cartesian_line(arm, q_start, goal, start, rtol, gain, rank_tol)
 
 
 def _rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: ArrayLike | None = None,
-                        n: int = 801, gain: float = DEFAULT_GAIN,
+                        rtol: float = PATH_RTOL, gain: float = DEFAULT_GAIN,
                         rank_tol: float = RANK_TOLERANCE) -> RnsCartesianPath:
     """:func:`rns_cartesian_line` of an Arm (the other inputs are checked here)."""
     q0 = configuration(q_start, "q_start")
     p1 = np.asarray(as_point(goal, "goal"), dtype=float)
-    n = count(n, "n", 2, PlanningError, maximum=MAX_STEPS, what="RK4 steps")
+    tol_int = finite(rtol, "rtol")
+    if not RTOL_RANGE[0] <= tol_int <= RTOL_RANGE[1]:
+        raise PlanningError(f"rtol = {tol_int:g} is outside [{RTOL_RANGE[0]:g}, {RTOL_RANGE[1]:g}]; give a relative "
+                            f"tolerance of the integration in that range, e.g. {PATH_RTOL:g}")
     k_gain = finite(gain, "gain")
     tol = finite(rank_tol, "rank_tol")
     if k_gain < 0 or tol < 0:
-        raise PlanningError("gain and rank_tol must be >= 0; give e.g. gain = 50 and rank_tol = 1e-3")
+        raise PlanningError("gain and rank_tol must be >= 0; give e.g. gain = 5 and rank_tol = 1e-3")
     why = arm.limits.violation(q0)
     if why:
         raise PlanningError(f"q_start is outside the limits ({why}); give an admissible start configuration",
@@ -215,32 +444,105 @@ def _rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Ar
     d = p1 - p0
     if not np.hypot(*d) > 0:
         raise PlanningError("the start and goal points coincide; give a goal away from the start")
-    s = np.linspace(0.0, 1.0, n)
-    h = float(s[1] - s[0])
-    qs = np.zeros((n, 3))
-    qs[0] = q0
-    worst = np.inf
-    sk = 0.0  # the start of the step being taken (where a rank loss is reported)
+    rates = _rates_of(arm, p0, d, k_gain, shift)
+    solution, q_knots, worst = _integrate(arm, rates, q0, tol_int, tol)
+    return RnsCartesianPath(arm, p0, p1, k_gain, tol_int, solution, q_knots, worst, rates)
 
-    def rate(q: NDArray[np.float64], si: float) -> NDArray[np.float64]:
-        nonlocal worst
-        f, A = _rate(arm, q, si, p0, d, k_gain, shift)
-        sigma = _sigma(arm, A)
-        worst = min(worst, sigma)
-        if not sigma >= tol:
-            raise _where(p0, d, sk, f"a rank loss of [J; k^T] (smallest scaled singular value {sigma:.2g} "
-                         f"< {tol:.2g}): the tip cannot follow the line there without reaction",
-                         limit="rank_tol", value=sigma, lower=tol)
-        return f
 
-    for k in range(n - 1):
-        sk = float(s[k])
-        qs[k + 1] = rk4_step(rate, qs[k], sk, h)
-        why = arm.limits.violation(qs[k + 1])
-        if why:
-            raise _where(p0, d, float(s[k + 1]), f"a joint limit ({why})", q=qs[k + 1],
-                         breach=arm.limits.breach(qs[k + 1]))
-    return RnsCartesianPath(arm, p0, p1, k_gain, s, qs, float(worst), shift)
+def _integrate(arm: Arm, rates: _Rates, q0: NDArray[np.float64], rtol: float,
+               tol: float) -> tuple[PPoly, NDArray[np.float64], float]:
+    """Integrate the line by DOP853 from ``q0``; return its dense output as one piecewise polynomial in ``s`` (its
+    breakpoints: the step ends), the configurations at the :data:`CHECK_POINTS` [rad] and the smallest scaled
+    singular value met [-].
+
+    The check points and the step ends are checked every :data:`_CHECK_EVERY` steps, at the end and where the
+    integration fails (:func:`_checked`): a rank loss or a joint limit is refused at the first point where it
+    happens, and a line that meets one stops within a few steps of it.
+    """
+    from scipy.integrate import DOP853
+    from scipy.interpolate import PPoly
+
+    worst = _checked(arm, rates, np.zeros(1), q0[None], tol, np.inf)
+    grid = np.linspace(0.0, 1.0, CHECK_POINTS)
+    solver = DOP853(rates.rate, 0.0, q0, 1.0, rtol=rtol, atol=1e-2 * rtol)
+    ts, qs, on_grid = [0.0], [q0], [q0[None]]
+    coefficients: list[NDArray[np.float64]] = []
+    checked = 1  # the step ends whose steps are checked
+    while solver.status == "running":
+        s_old = solver.t
+        message = solver.step()
+        failed = solver.status == "failed" or len(coefficients) >= MAX_STEPS
+        if not failed:
+            coefficients.append(_step_polynomial(solver.dense_output()))
+            ts.append(solver.t)
+            qs.append(solver.y.copy())
+        if len(ts) > checked and (failed or solver.status == "finished" or len(ts) - checked >= _CHECK_EVERY):
+            piece = PPoly(np.stack(coefficients[checked - 1:], axis=1), np.array(ts[checked - 1:]))
+            lo, hi = np.searchsorted(grid, (ts[checked - 1], ts[-1]), side="right")
+            q_grid = np.asarray(piece(grid[lo:hi]), dtype=float)
+            s_check = np.concatenate([grid[lo:hi], ts[checked:]])
+            order = np.argsort(s_check, kind="stable")
+            q_check = np.concatenate([q_grid, np.array(qs[checked:])])
+            worst = _checked(arm, rates, s_check[order], q_check[order], tol, worst)
+            on_grid.append(q_grid)
+            checked = len(ts)
+        if failed:
+            what = (f"more than {MAX_STEPS} steps of the integration" if solver.status != "failed" else
+                    f"a rate the integration cannot follow ({message})")
+            sigma = _sigmas(arm, rates.matrices(qs[-1][None]))[0]
+            raise _where(rates.p0, rates.d, s_old, f"{what}, the smallest scaled singular value of [J; k^T] "
+                         f"{sigma:.2g} there", q=qs[-1])
+    return PPoly(np.stack(coefficients, axis=1), np.array(ts)), np.concatenate(on_grid), float(worst)
+
+
+def _step_polynomial(step: Any) -> NDArray[np.float64]:
+    """Return the coefficients of one DOP853 step's dense output in powers of ``s - s_old``, highest first, (8, 3)
+    (:class:`scipy.interpolate.PPoly`'s order).
+
+    Mirrors scipy's ``Dop853DenseOutput`` (scipy 1.17; ``tests/planning/test_rns.py`` checks it against the dense
+    output itself): ``y = y_old + x (F6 + (1 - x) (F5 + x (F4 + ...)))`` with ``x = (s - s_old) / h``, expanded. A
+    dense output without that form is fitted through eight points of the step instead.
+    """
+    F = getattr(step, "F", None)
+    y_old = getattr(step, "y_old", None)
+    h = float(step.t - step.t_old)
+    if F is not None and y_old is not None and np.shape(F) == (7, 3):
+        P = np.zeros((8, 3))  # P[j]: the coefficient of x^j
+        for i, f in enumerate(np.asarray(F, dtype=float)[::-1]):
+            P[0] += f
+            if i % 2 == 0:
+                P = np.concatenate([np.zeros((1, 3)), P[:-1]])
+            else:
+                P[1:] -= P[:-1].copy()
+        P[0] += y_old
+    else:
+        x = 0.5 - 0.5 * np.cos(np.pi * (np.arange(8) + 0.5) / 8)
+        P = np.linalg.solve(np.vander(x, 8, increasing=True), np.asarray(step(step.t_old + x * h), dtype=float).T)
+    return np.asarray((P / h ** np.arange(8)[:, None])[::-1], dtype=np.float64)
+
+
+def _checked(arm: Arm, rates: _Rates, s: NDArray[np.float64], q: NDArray[np.float64], tol: float,
+             worst: float) -> float:
+    """Refuse the first of the points ``(s, q)`` (in order of ``s``) off the limits or where the scaled smallest
+    singular value of ``[J; k^T]`` falls below ``tol``; return ``worst`` lowered to the smallest one met [-]."""
+    finite_q = np.all(np.isfinite(q), axis=1)
+    admitted = np.zeros(len(q), dtype=bool)
+    admitted[finite_q] = arm.limits.admits(q[finite_q])
+    sigma = np.full(len(q), np.nan)
+    sigma[admitted] = _sigmas(arm, rates.matrices(q[admitted]))
+    bad = np.nonzero(~admitted | ~(sigma >= tol))[0]
+    if not bad.size:
+        return min(worst, float(sigma.min()))
+    i = int(bad[0])
+    if not admitted[i]:
+        if not finite_q[i]:
+            raise _where(rates.p0, rates.d, float(s[i]), "configurations that are not finite (the integration ran "
+                         "away)")
+        raise _where(rates.p0, rates.d, float(s[i]), f"a joint limit ({arm.limits.violation(q[i])})", q=q[i],
+                     breach=arm.limits.breach(q[i]))
+    raise _where(rates.p0, rates.d, float(s[i]), f"a rank loss of [J; k^T] (smallest scaled singular value "
+                 f"{sigma[i]:.2g} < {tol:.2g}): the tip cannot follow the line there without reaction",
+                 limit="rank_tol", value=float(sigma[i]), lower=tol)
 
 
 def _rate(arm: Arm, q: NDArray[np.float64], s: float, p0: NDArray[np.float64], d: NDArray[np.float64],
