@@ -117,3 +117,147 @@ def test_a_start_configuration_off_the_start_point_carries_both():
         rns_cartesian_line(arm, q_a, POINT_B, start=(0.5, 0.501))
     assert err.value.q == tuple(q_a) and err.value.point == (0.5, 0.501)
     assert np.hypot(*(forward_kinematics(arm, q_a) - err.value.point)) > 1e-4
+
+
+def _rk4_reference(arm, q0, goal, steps):
+    """The line by the project's RK4 step on Pinocchio's momentum row (the fixed-step integration, no harmonics)."""
+    from zrm_pin._integrate import rk4_step
+    from zrm_pin.planning.rns import DEFAULT_GAIN, _rate
+
+    p0 = forward_kinematics(arm, q0)
+    d = np.subtract(goal, p0)
+    s = np.linspace(0.0, 1.0, steps + 1)
+    qs = [np.asarray(q0, dtype=float)]
+    for k in range(steps):
+        qs.append(rk4_step(lambda q, si: _rate(arm, q, si, p0, d, DEFAULT_GAIN, np.zeros(2))[0], qs[-1], s[k],
+                           s[1] - s[0]))
+    return s, np.array(qs), p0, d
+
+
+def test_the_line_is_a_fine_fixed_step_integration_within_1e_11():
+    """On Table I the line (DOP853, the row's harmonics) is 4000 RK4 steps on Pinocchio's row within 1e-11 rad at
+    every RK4 knot, its tip within 1e-11 m of the straight line at 2001 points, and it ends at B within 1e-11 m, in
+    far fewer steps than the 800 it once took."""
+    arm = Arm.table_i().without_gravity()
+    q_a = endpoints(arm, POINT_A, POINT_B, 2.4).q_start
+    path = rns_cartesian_line(arm, q_a, POINT_B, start=POINT_A)
+    s_ref, q_ref, p0, d = _rk4_reference(arm, q_a, POINT_B, 4000)
+    assert np.abs(path(s_ref, 0) - q_ref).max() <= 1e-11
+    s = np.linspace(0.0, 1.0, 2001)
+    off = forward_kinematics(arm, path(s, 0)) - p0
+    assert np.abs(d[0] * off[:, 1] - d[1] * off[:, 0]).max() / np.hypot(*d) <= 1e-11
+    assert np.hypot(*(forward_kinematics(arm, path(1.0, 0)) - POINT_B)) <= 1e-11
+    assert np.abs(path.q_knots - path(path.s_knots, 0)).max() == 0.0
+    assert 2 <= len(path.s_steps) - 1 < 100 and path.s_steps[0] == 0.0 and path.s_steps[-1] == 1.0
+
+
+def _arms_with_hardware():
+    from zrm_pin import Motors, Payload
+
+    rng = np.random.default_rng(11)
+    return {"table-i": Arm.table_i().without_gravity(),
+            "payload": Arm.exact(gravity=False).with_payload(Payload(0.5, 2e-3, (0.03, -0.02))),
+            "motors": Arm.table_i().without_gravity().with_motors(
+                Motors(tuple(rng.uniform(1e-5, 5e-4, 3)), tuple(rng.uniform(5.0, 100.0, 3))))}
+
+
+@pytest.mark.parametrize("name", ["table-i", "payload", "motors"])
+def test_the_harmonic_rates_are_pinocchios_point_by_point(name):
+    """With a payload off link 9's axis or geared rotors too, the momentum row's harmonics give Pinocchio's row, the
+    ODE's rates and d2q/ds2 (Pinocchio's momentum drift) at random states, and the integrator's float rate is the
+    vectorised one, all to rounding."""
+    from zrm_pin.planning.rns import _flow_derivative, _HarmonicRates, _rate, _rates_of
+
+    arm = _arms_with_hardware()[name]
+    rng = np.random.default_rng(3)
+    q = rng.uniform(-np.pi, np.pi, (40, 3))
+    s = rng.uniform(0.0, 1.0, 40)
+    p0, d = np.array([0.5, 0.5]), np.array([0.05, 0.4])
+    rates = _rates_of(arm, p0, d, 1.0, np.zeros(2))
+    assert isinstance(rates, _HarmonicRates)
+    k = np.array([arm.robot.momentum_row(x) for x in q])
+    scale = np.abs(k).max()
+    np.testing.assert_allclose(rates.matrices(q)[:, 2], k, rtol=0, atol=1e-14 * scale)
+    f, A = rates.rates(q, s)
+    f_pin = np.array([_rate(arm, x, si, p0, d, 1.0, np.zeros(2))[0] for x, si in zip(q, s, strict=True)])
+    np.testing.assert_allclose(f, f_pin, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(np.array([rates.rate(si, x) for x, si in zip(q, s, strict=True)]), f,
+                               rtol=1e-10, atol=1e-12)
+    dd = rates.flow(q, f, A)
+    dd_pin = np.array([_flow_derivative(arm, x, fi, Ai, d, 1.0) for x, fi, Ai in zip(q, f, A, strict=True)])
+    np.testing.assert_allclose(dd, dd_pin, rtol=1e-9, atol=1e-10 * np.abs(dd_pin).max())
+    assert np.abs(np.einsum("ni,ni->n", k, f)).max() <= 1e-12 * scale * np.abs(f).max()
+
+
+def test_a_row_that_is_no_first_harmonic_is_evaluated_through_pinocchio(monkeypatch):
+    """A momentum row with a second harmonic is not fitted: the line then evaluates the row point by point, and
+    keeps that row's momentum k . dq/ds at rounding along the path."""
+    from zrm_pin.planning.rns import _momentum_harmonics, _Rates, _rates_of
+
+    arm = Arm.table_i().without_gravity()
+    robot = arm.robot
+    true_row = robot.momentum_row
+    monkeypatch.setattr(robot, "momentum_row", lambda q: true_row(q) + 1e-3 * np.cos(2.0 * (q[1] - q[0])))
+    assert _momentum_harmonics(robot) is None
+    rates = _rates_of(arm, np.array([0.5, 0.5]), np.array([0.05, 0.4]), 1.0, np.zeros(2))
+    assert type(rates) is _Rates
+    q_a = endpoints(arm, POINT_A, POINT_B, 2.4).q_start
+    path = rns_cartesian_line(arm, q_a, POINT_B, start=POINT_A, rtol=1e-8)
+    s = np.linspace(0.0, 1.0, 21)
+    k = np.array([robot.momentum_row(x) for x in path(s, 0)])
+    assert np.abs(np.sum(k * path(s, 1), axis=1)).max() < 1e-14
+
+
+def test_the_path_is_the_integrators_dense_output():
+    """q(s) is DOP853's own dense output, step by step, to rounding; a dense output without its coefficients (RK45's)
+    is fitted through eight points of the step to rounding too."""
+    from scipy.integrate import DOP853, RK45
+    from scipy.interpolate import PPoly
+
+    from zrm_pin.planning.rns import _step_polynomial
+
+    rng = np.random.default_rng(2)
+    for method in (DOP853, RK45):
+        solver = method(lambda t, y: np.array([np.cos(3 * t) * y[1], -y[0], 0.5 * y[2] * np.sin(t)]), 0.0,
+                        np.array([1.0, 0.3, -2.0]), 2.0, rtol=1e-10, atol=1e-12)
+        while solver.status == "running":
+            solver.step()
+            step = solver.dense_output()
+            poly = PPoly(_step_polynomial(step)[:, None, :], np.array([step.t_old, step.t]))
+            t = rng.uniform(step.t_old, step.t, 20)
+            np.testing.assert_allclose(poly(t), step(t).T, rtol=0, atol=1e-13)
+
+
+def test_the_kept_evaluation_gives_a_fresh_evaluations_numbers():
+    """The path keeps the last s's evaluation: each order asked for in any order, or after other points, is bit for
+    bit what a new path of the same line gives."""
+    arm = Arm.table_i().without_gravity()
+    q_a = endpoints(arm, POINT_A, POINT_B, 2.4).q_start
+    s, other = np.linspace(0.0, 1.0, 37), np.array([0.1, 0.7])
+    one, two = (rns_cartesian_line(arm, q_a, POINT_B) for _ in range(2))
+    first = [one(s, k) for k in (0, 1, 2)]
+    second = [two(s, k) for k in (2, 0, 1)]
+    for a, b in zip(first, (second[1], second[2], second[0]), strict=True):
+        assert np.array_equal(a, b)
+    one(other, 1)
+    first[1][0] += 1.0  # the caller's arrays are its own
+    assert np.array_equal(one(s, 1), second[2]) and np.array_equal(one(0.25, 2), two(np.array([0.25]), 2)[0])
+
+
+def test_the_smallest_singular_value_is_the_rank_met_at_the_check_points():
+    """sigma_min is the smallest rns_rank at the check points and step ends of the line."""
+    arm = Arm.table_i().without_gravity()
+    q_a = endpoints(arm, POINT_A, POINT_B, 2.4).q_start
+    path = rns_cartesian_line(arm, q_a, POINT_B)
+    ranks = [rns_rank(arm, q) for q in np.vstack([path.q_knots, path(path.s_steps, 0)])]
+    assert path.sigma_min == pytest.approx(min(ranks), rel=1e-12)
+
+
+@pytest.mark.parametrize("rtol", [0.0, 1e-14, 0.01, float("nan"), "tight"])
+def test_a_bad_integration_tolerance_is_refused_in_one_line(rtol):
+    """An rtol outside its range, not finite or not a number is refused with a message naming rtol."""
+    arm = Arm.table_i().without_gravity()
+    q_a = endpoints(arm, POINT_A, POINT_B, 2.4).q_start
+    with pytest.raises(PlanningError, match="rtol") as err:
+        rns_cartesian_line(arm, q_a, POINT_B, rtol=rtol)
+    assert "\n" not in str(err.value)

@@ -145,22 +145,57 @@ def _bench_time_optimality(arm: Any, case: Any, floor: float | None = None) -> d
 
 def _bench_rns(arm: Any, reps: int) -> dict[str, Any]:
     """Time the reaction null-space planning query: A to B's straight tip line with ``k(q)^T qd = 0`` on an
-    arm that is not decoupled (Table I as printed, gravity off), timed by TOPPRA under the quintic's peaks."""
+    arm that is not decoupled (Table I as printed, gravity off: no payload, no rotors), timed by TOPPRA on its default
+    grid under the quintic's peaks with the dynamics the plane's query uses (the closed form of Appendix A, vectorised).
+
+    Beside it: the two phases (the line, TOPPRA), the same query with Pinocchio's RNEA (as ``zrm plan`` times it) and
+    its duration, and the line's accuracy: its largest joint-angle gap from the line integrated at the finest
+    tolerance, the tip's largest distance from the straight line, and the angular momentum ``k(q) . dq/ds`` from
+    Pinocchio's row, on 2001 points of ``s``.
+    """
     from ..cases import PAPER_B, PAPER_DURATION, POINT_A, POINT_B
+    from ..model.analytic import InverseDynamicsFunction
+    from ..planning.kinematics import forward_kinematics
     from ..planning.reach import endpoints
-    from ..planning.rns import rns_cartesian_line
+    from ..planning.rns import RTOL_RANGE, rns_cartesian_line
     from ..timing import peak_torques, quintic, time_optimal
 
     q_start = endpoints(arm, POINT_A, POINT_B, PAPER_B).q_start
-    inv = arm.robot.inverse_dynamics
+    inv = InverseDynamicsFunction(arm.params)
     tau_max = peak_torques(quintic(rns_cartesian_line(arm, q_start, POINT_B), PAPER_DURATION), inv)
 
-    def query() -> Any:
-        return time_optimal(rns_cartesian_line(arm, q_start, POINT_B), tau_max, inv)
+    def query() -> tuple[float, float, Any]:
+        t0 = time.perf_counter()
+        path = rns_cartesian_line(arm, q_start, POINT_B)
+        t1 = time.perf_counter()
+        traj = time_optimal(path, tau_max, inv)
+        return t1 - t0, time.perf_counter() - t1, traj
 
-    times, traj = _timed(query, reps)
+    query()  # warm-up: the momentum row's harmonics are fitted once per robot
+    runs = [query() for _ in range(reps)]
+    traj = runs[-1][2]
+    pin = arm.robot.inverse_dynamics
+    pin_times, pin_traj = _timed(lambda: time_optimal(rns_cartesian_line(arm, q_start, POINT_B), tau_max, pin),
+                                 max(1, reps // 3), warmup=0)
+    path, fine = traj.path, rns_cartesian_line(arm, q_start, POINT_B, rtol=RTOL_RANGE[0])
+    s = np.linspace(0.0, 1.0, 2001)
+    q, dq = path(s, 0), path(s, 1)
+    p0, d = path.p0, path.p1 - path.p0
+    off = forward_kinematics(arm, q) - p0
+    momentum = np.array([arm.robot.momentum_row(x) @ v for x, v in zip(q, dq, strict=True)])
     return {"motion": "A to B, the straight tip line in the reaction null space, Table I as printed, gravity off",
-            "latency_ms": _stats([1e3 * t for t in times]), "duration_s": traj.duration}
+            "latency_ms": _stats([1e3 * (a + b) for a, b, _ in runs]),
+            "phase_ms": {"line": _stats([1e3 * a for a, _, _ in runs])["median"],
+                         "time_optimal": _stats([1e3 * b for _, b, _ in runs])["median"]},
+            "duration_s": traj.duration, "grid_points": traj.report.grid_points,
+            "dynamics": "zrm_pin.model.analytic.InverseDynamicsFunction (vectorized TOPPRA coefficients and dense "
+                        "check, as the plane's query)",
+            "pinocchio": {"latency_ms": _stats([1e3 * t for t in pin_times]), "duration_s": pin_traj.duration,
+                          "dynamics": "Pinocchio RNEA (robot.inverse_dynamics), as zrm plan times it"},
+            "path": {"integration": "DOP853", "rtol": path.rtol, "gain": path.gain, "steps": len(path.s_steps) - 1,
+                     "error_vs_finest_rad": float(np.abs(q - fine(s, 0)).max()), "finest_rtol": RTOL_RANGE[0],
+                     "tip_line_error_m": float(np.abs(d[0] * off[:, 1] - d[1] * off[:, 0]).max() / np.hypot(*d)),
+                     "momentum_max_kg_m2": float(np.abs(momentum).max())}}
 
 
 #: The Panda's line of :func:`_bench_urdf_rns`: its seven joints' start [rad] and the TCP's step from there [m].
