@@ -70,3 +70,27 @@ def test_urdf_rns_bench_times_a_reaction_free_line_of_the_panda():
     goal = body.frame_position(body.configuration(PANDA_START), "panda_hand_tcp") + np.array(PANDA_STEP)
     s = plan_line(body, PANDA_START, goal, "panda_hand_tcp").summary()
     assert s["duration"] == line["duration_s"] and s["base_attitude_peak"] <= 1e-9
+
+
+def test_rns_bench_times_the_query_with_either_dynamics_to_one_duration_and_states_the_lines_accuracy():
+    """The RNS query's figure is the sum of its two phases' runs, TOPPRA with the closed form and with Pinocchio's RNEA
+    give one duration (1e-9 relative), and the line it times is within 1e-11 rad of the finest integration, its tip
+    within 1e-11 m of the line and its momentum at rounding (recomputed here from the path API)."""
+    from zrm_pin.bench.planning import _bench_rns
+    from zrm_pin.cases import PAPER_B
+    from zrm_pin.planning.reach import endpoints
+    from zrm_pin.planning.rns import RTOL_RANGE, rns_cartesian_line
+
+    arm = Arm.table_i().without_gravity()
+    rns = _bench_rns(arm, 2)
+    assert rns["latency_ms"]["n"] == 2 and rns["grid_points"] == timing.DEFAULT_GRID_POINTS
+    assert rns["phase_ms"]["line"] > 0 and rns["phase_ms"]["time_optimal"] > 0
+    assert rns["pinocchio"]["duration_s"] == pytest.approx(rns["duration_s"], rel=1e-9)
+    path = rns["path"]
+    assert path["error_vs_finest_rad"] <= 1e-11 and path["tip_line_error_m"] <= 1e-11
+    assert path["momentum_max_kg_m2"] <= 1e-14 and path["finest_rtol"] == RTOL_RANGE[0]
+    line = rns_cartesian_line(arm, endpoints(arm, POINT_A, POINT_B, PAPER_B).q_start, POINT_B)
+    assert path["steps"] == len(line.s_steps) - 1 and path["rtol"] == line.rtol and path["gain"] == line.gain
+    s = np.linspace(0.0, 1.0, 2001)
+    finest = rns_cartesian_line(arm, line.q_knots[0], POINT_B, rtol=RTOL_RANGE[0])
+    assert float(np.abs(line(s, 0) - finest(s, 0)).max()) == path["error_vs_finest_rad"]

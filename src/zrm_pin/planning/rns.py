@@ -9,14 +9,15 @@ feedback on the tip error). On a decoupled design ``k`` is constant and the path
 (:func:`zrm_pin.planning.paths.cartesian_line`); otherwise it leaves every plane.
 
 Accuracy. The path is integrated by DOP853 with error control (:data:`PATH_RTOL`), and ``q(s)`` is the
-integrator's own dense output (of 7th order) between its steps. The tip's distance from the line obeys
-``e' = -gain e`` exactly, so from a start on the line every gain gives the same path: the gain only damps the
-integration's error, and a large one costs steps (the error of an explicit method grows with it), hence the small
-:data:`DEFAULT_GAIN`. Measured on A to B of Table I as printed (gravity off) against DOP853 at ``rtol = 1e-13``:
-the joint path within 1e-11 rad and the tip within 1e-11 m of the line, as close as the 800 RK4 steps the path
-took before (8e-11 rad, 3e-11 m), in about 20 steps (``tests/planning/test_rns.py`` checks it against RK4 on
-Pinocchio's row). The rank of ``[J; k^T]`` and the joint limits are checked on :data:`CHECK_POINTS` points in ``s``
-and at every step's end, as each step is taken.
+integrator's own dense output (of 7th order) between its steps, kept as one piecewise polynomial. The tip's
+distance from the line obeys ``e' = -gain e`` exactly, so from a start on the line every gain gives the same path:
+the gain only damps the integration's error, and a large one costs steps (the error of an explicit method grows
+with it), hence the small :data:`DEFAULT_GAIN`. How close it is: the joint path against a fine integration of the
+same line (``zrm bench``: ``details.rns_planning.path``, against DOP853 at the finest ``rtol``; the tests: against
+4000 RK4 steps on Pinocchio's row, within 1e-11 rad), the tip's distance from the straight line (within 1e-11 m),
+and the momentum ``k . dq/ds`` (rounding). The rank of ``[J; k^T]`` and the joint limits are checked on
+:data:`CHECK_POINTS` points in ``s`` and at every step's end, a few steps at a time as the integration goes; a
+problem is reported at the first of them where it happens.
 
 On a fixed base ``k(q)`` is a first harmonic of the angle differences (the kinetic energy of rigid links in their
 absolute angles; a payload turns with link 9, a rotor adds a constant): ``k = C^T [1, cos(q1 - q2), sin(q1 - q2),
