@@ -65,8 +65,9 @@ if TYPE_CHECKING:
     from ..arm import Arm
     from ..model.robot import Robot
 
-__all__ = ["CHECK_POINTS", "DEFAULT_GAIN", "MAX_STEPS", "PATH_RTOL", "RANK_TOLERANCE", "ROWS", "START_TOLERANCE",
-           "RnsCartesianPath", "rns_cartesian_line", "rns_jacobian", "rns_rank", "rns_row"]
+__all__ = ["CHECK_POINTS", "DEFAULT_GAIN", "HARMONIC_TOLERANCE", "MAX_STEPS", "PATH_RTOL", "RANK_TOLERANCE", "ROWS",
+           "RTOL_RANGE", "START_TOLERANCE", "RnsCartesianPath", "rns_cartesian_line", "rns_jacobian", "rns_rank",
+           "rns_row"]
 
 #: Smallest singular value of the scaled ``[J / l; k^T / |k|]`` (``l = l1 + l5 + l9``) below which the tip
 #: line cannot be both tracked and reactionless [-].
@@ -75,7 +76,8 @@ RANK_TOLERANCE = 1e-3
 #: Largest distance [m] between the start configuration's tip and the start point.
 START_TOLERANCE = 1e-9
 
-#: Feedback gain on the tip error [1/unit s] (as :mod:`zrm_pin.multibody.rns`'s; see the module notes).
+#: Feedback gain on the tip error [1/unit s]: small, since the path does not depend on it and a large one costs
+#: steps (see the module notes).
 DEFAULT_GAIN = 1.0
 
 #: Relative error tolerance of the path's integration (DOP853; absolute: a hundredth of it, in rad).
@@ -87,8 +89,8 @@ RTOL_RANGE = (1e-13, 1e-3)
 #: Most DOP853 steps of :func:`rns_cartesian_line` (a line that takes more is refused where it stopped).
 MAX_STEPS = 20_000
 
-#: Points evenly spaced in ``s`` where the rank of ``[J; k^T]`` and the joint limits are checked (with every step's
-#: end), as many as the knots of the fixed-step integration the path once took.
+#: Points evenly spaced in ``s`` (1/800 apart) where the rank of ``[J; k^T]`` and the joint limits are checked (with
+#: every step's end); the path's knots.
 CHECK_POINTS = 801
 
 #: Steps of the integration between two checks of their points (and at its end).
