@@ -75,7 +75,7 @@ def _bad_closure(tmp_path: Path) -> Path:
     ([*ZRM, *ZRM_MOTION, "--case", "cartesian"], "--case is an option of the planar arm"),
     (["--joints", "j1"], "--joints is an option of an arm from its URDF"),
     ([*ZRM, *ZRM_MOTION, "--base", "floating", "--base-mass", "10", "--gravity", "on"],
-     "gravity acts on a floating base"),
+     "a floating base in gravity is in free fall"),
     ([*ZRM, *ZRM_MOTION, "--profile", "cubic"], "invalid choice: 'cubic'"),
     (["CLOSURE", "--joints", "j1,j2,j3", *ZRM_MOTION], "the closures do not close"),
 ])

@@ -247,7 +247,7 @@ def test_bad_requests_are_refused_in_one_line():
     body = Multibody.from_urdf(robot_urdf("panda"), joints=joints)
     with pytest.raises(PlanningError, match="has 6 values; give one per moving joint"):
         reaction(body, q0[:6], q1)
-    with pytest.raises(PlanningError, match="panda_joint4 = 0 is outside its URDF limits"):
+    with pytest.raises(PlanningError, match="joint 'panda_joint4' = 0 is outside its URDF limits"):
         reaction(body, q0, [*q1[:3], 0.0, *q1[4:]])
     with pytest.raises(ChoiceError):
         reaction(body, q0, q1, profile="cubic")

@@ -155,9 +155,10 @@ def test_a_joint_limit_is_refused_and_a_start_outside_them(fixed):
     qm = np.array([2.75, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8])
     x0 = _goal(fixed, qm, np.zeros(3))
     a = np.arctan2(x0[1], x0[0])
-    with pytest.raises(PlanningError, match=r"panda_joint1's URDF limits .* at s = 0\.\d+"):
+    limit = r"a joint limit \(joint 'panda_joint1' = \S+ is outside its URDF limits .* at s = 0\.\d+"
+    with pytest.raises(PlanningError, match=limit):
         tip_line(fixed, qm, x0 + 0.2 * np.array([-np.sin(a), np.cos(a), 0.0]), TCP, method="min-norm")
-    with pytest.raises(PlanningError, match="outside joint panda_joint4's URDF limits"):
+    with pytest.raises(PlanningError, match="joint 'panda_joint4' = 0 is outside its URDF limits"):
         tip_line(fixed, np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.5, 0.8]), x0, TCP)
 
 
@@ -201,7 +202,7 @@ def test_bad_requests_are_refused_in_one_line(fixed, floating):
         tip_line(fixed, Q0, x0, TCP)
     with pytest.raises(ParamsError, match="no link or frame 'hand'"):
         tip_line(fixed, Q0, x0 + STEP, "hand")
-    with pytest.raises(ParamsError, match="free flight"):
+    with pytest.raises(ParamsError, match="a floating base in gravity is in free fall"):
         tip_line(Multibody.from_urdf(robot_urdf("panda"), joints=PANDA, base="floating", base_mass=100.0), Q0,
                  x0 + STEP, TCP)
     with pytest.raises(Exception, match="min-norm"):

@@ -185,7 +185,7 @@ def test_bad_requests_are_refused_in_one_line():
     """Wrong value counts, a non-positive duration, an unknown profile, a joint outside its URDF limits and gravity
     on a floating base are refused with a message naming the problem."""
     body = panda("fixed", True)
-    with pytest.raises(SimulationError, match="q_from has shape 3; give 7 values"):
+    with pytest.raises(SimulationError, match=r"the start \(--from\) has 3 values; give one per moving joint"):
         simulate_motion(body, [0, 0, 0], Q1)
     with pytest.raises(SimulationError, match="duration = -1 must be finite and > 0"):
         simulate_motion(body, Q0, Q1, duration=-1)
@@ -193,9 +193,10 @@ def test_bad_requests_are_refused_in_one_line():
         simulate_motion(body, Q0, Q1, duration=0.005)
     with pytest.raises(ChoiceError, match="profile 'cubic' is not valid"):
         simulate_motion(body, Q0, Q1, profile="cubic")
-    with pytest.raises(SimulationError, match="q_to: joint 'panda_joint4' = 0.5 is outside its URDF limits"):
+    outside = r"the end \(--to\): joint 'panda_joint4' = 0.5 is outside its URDF limits"
+    with pytest.raises(SimulationError, match=outside):
         simulate_motion(body, Q0, np.r_[Q1[:3], 0.5, Q1[4:]])
-    with pytest.raises(SimulationError, match="gravity acts on a floating base"):
+    with pytest.raises(SimulationError, match="a floating base in gravity is in free fall"):
         simulate_motion(panda("floating", True), Q0, Q1)
 
 

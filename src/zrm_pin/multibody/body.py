@@ -41,7 +41,7 @@ from .._checks import finite, params_error, positive, shown
 from ..errors import ParamsError, PlanningError, UrdfError
 from .urdf import Closure, UrdfFile, parse_urdf, read_urdf
 
-__all__ = ["BASE_KINDS", "Multibody", "Wrench"]
+__all__ = ["BASE_KINDS", "EFFORT_UNITS", "Multibody", "Wrench"]
 
 #: The base types: held at rest, or free (zero momentum at the start, no external wrench).
 BASE_KINDS = ("fixed", "floating")
@@ -59,7 +59,8 @@ CLOSURE_STRIDE = 0.05
 #: Newton steps allowed to close the loops.
 CLOSURE_STEPS = 50
 
-_ROOT = "root_joint"
+#: A joint's effort unit by its own: torque for a revolute joint, force for a prismatic one.
+EFFORT_UNITS = {"rad": "N m", "m": "N"}
 
 
 @dataclass(frozen=True)
@@ -204,6 +205,16 @@ class Multibody:
     def base_inertia(self) -> pin.Inertia:
         """The base body's inertia (Pinocchio's, about its CM, expressed in the base frame)."""
         return self.model.inertias[1]
+
+    def unit(self, joint: str) -> str:
+        """A joint's unit: ``"m"`` for a prismatic joint, ``"rad"`` for a revolute or continuous one."""
+        kind = self.model.joints[self.model.getJointId(joint)].shortname()
+        return "m" if kind.startswith("JointModelP") else "rad"  # JointModelPX, PY, PZ, PrismaticUnaligned
+
+    @property
+    def units(self) -> tuple[str, ...]:
+        """Each moving joint's unit, in :attr:`joints`'s order (its effort's: :data:`EFFORT_UNITS`)."""
+        return tuple(self.unit(j) for j in self.joints)
 
     def frame_id(self, name: str) -> int:
         """The id of a frame (a link's name is its frame's), refused in one line when missing."""

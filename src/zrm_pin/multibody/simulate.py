@@ -1,8 +1,8 @@
 """Closed-loop simulation of any arm read from its URDF: computed torque on its moving joints, on a held or free base.
 
-:func:`simulate_motion` runs the arm of a :class:`~zrm_pin.multibody.body.Multibody` along the joint path
-``qm(t) = q0 + (q1 - q0) s(t / T)`` (``s`` the quintic ``10 u^3 - 15 u^4 + 6 u^5``, at rest at both ends, or the
-linear ``u``, at constant rate) under computed torque, and returns a :class:`MotionSimulation`:
+:func:`simulate_motion` runs the arm of a :class:`~zrm_pin.multibody.body.Multibody` along the joint line
+``qm(t) = q0 + (q1 - q0) s(t / T)`` (:class:`~zrm_pin.multibody.motion.JointMotion`: the quintic ``s``, at rest
+at both ends, or the linear one, at constant rate) under computed torque, and returns a :class:`MotionSimulation`:
 
 * **The plant.** On a *fixed* base the root free-flyer is locked at the identity (``pin.buildReducedModel``): the
   arm's own model, ``q = q_full[7:]``. On a *floating* base the whole model moves (gravity must be off: no external
@@ -30,7 +30,6 @@ SI (rad or m for joints, s, N m or N for joint efforts, kg).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -39,20 +38,17 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import choice, finite, positive, shown, vector
+from .._checks import finite, shown
 from .._integrate import rk4_motion_step
 from ..errors import SimulationError
 from ..files import csv_text
-from .body import Multibody, Wrench
+from .body import EFFORT_UNITS, Multibody, Wrench
+from .figures import frames, gross_momentum, momentum_drift, pose_figures, wrench_peaks
+from .motion import DEFAULT_DURATION, PROFILES, free_flight, joint_motion
+from .pose import rotation_vector
 
 __all__ = ["BAUMGARTE", "DEFAULT_DURATION", "DEFAULT_DT", "GAINS", "MAX_STEPS", "MIN_STEPS", "PROFILES",
            "MotionSimulation", "simulate_motion"]
-
-#: The joint path's time scalings: ``s(u)`` at rest at both ends (quintic) or at constant rate (linear).
-PROFILES = ("quintic", "linear")
-
-#: Travel time of a motion when none is given [s].
-DEFAULT_DURATION = 2.0
 
 #: Control period and RK4 step when none is given [s].
 DEFAULT_DT = 1e-3
@@ -77,23 +73,6 @@ MAX_STEPS = 1_000_000
 _DT_RANGE = (1e-5, 0.05)
 
 
-def _scaling(u: NDArray[np.float64], profile: str) -> tuple[NDArray[np.float64], ...]:
-    """``s(u)``, ``s'(u)``, ``s''(u)`` of the time scaling at ``u = t / T`` in [0, 1]."""
-    if profile == "linear":
-        return u, np.ones_like(u), np.zeros_like(u)
-    return (u ** 3 * (10.0 - 15.0 * u + 6.0 * u ** 2), 30.0 * u ** 2 * (1.0 - u) ** 2,
-            60.0 * u * (1.0 - u) * (1.0 - 2.0 * u))
-
-
-def _joint_path(q0: NDArray[np.float64], q1: NDArray[np.float64], duration: float, profile: str,
-                t: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """The moving joints' path ``q0 + (q1 - q0) s(t / T)`` and its rates and accelerations at the times ``t`` [s],
-    each (N, nm) [rad or m, per s, per s^2]."""
-    s, ds, dds = _scaling(np.clip(t / duration, 0.0, 1.0), profile)
-    dq = q1 - q0
-    return q0 + np.outer(s, dq), np.outer(ds / duration, dq), np.outer(dds / duration ** 2, dq)
-
-
 @dataclass
 class MotionSimulation:
     """A simulated motion of a :class:`~zrm_pin.multibody.body.Multibody` (see the module).
@@ -113,8 +92,8 @@ class MotionSimulation:
         wrench: On a fixed base, the wrench the arm puts on its base at each sample (rows ``[f; n]`` at the base
             frame origin, base frame [N, N m]; see :class:`~zrm_pin.multibody.body.Wrench`); None on a floating base.
         momentum: The total momentum at the system CM, world frame ``[p (kg m/s); L (kg m^2/s)]``, (N, 6).
-        held_momentum: The momentum the arm's joint motion alone has (its base held), the scale of the drift,
-            (N, 6).
+        gross_momentum: The bodies' momenta added in magnitude (linear [kg m/s], angular about the system CM
+            [kg m^2/s]), the scale of the drift, (N, 2).
         closure_gap: On a closed chain, the largest closure gap at each sample [m], (N,); else None.
     """
 
@@ -134,14 +113,13 @@ class MotionSimulation:
     a: NDArray[np.float64] = field(repr=False)
     wrench: Wrench | None = field(repr=False)
     momentum: NDArray[np.float64] = field(repr=False)
-    held_momentum: NDArray[np.float64] = field(repr=False)
+    gross_momentum: NDArray[np.float64] = field(repr=False)
     closure_gap: NDArray[np.float64] | None = field(repr=False)
 
     @property
     def base_rotation(self) -> NDArray[np.float64]:
         """The base's rotation vector ``log R(t)`` in the initial base frame [rad], (N, 3) (zero on a fixed base)."""
-        return np.array([pin.log3(pin.Quaternion(np.asarray(x[3:7], dtype=np.float64)).toRotationMatrix())
-                         for x in self.q])
+        return np.array([rotation_vector(x[3:7]) for x in self.q])
 
     @property
     def base_position(self) -> NDArray[np.float64]:
@@ -154,9 +132,8 @@ class MotionSimulation:
         effort; on a fixed base the base wrench ``fx fy fz [N] nx ny nz [N m]``; on a floating base the base
         frame origin's displacement ``x y z [m]`` and rotation vector ``rx ry rz [rad]`` (initial base frame);
         on a closed chain the closure gap [m]."""
-        unit = ["m" if self.body.model.joints[self.body.model.getJointId(n)].shortname().startswith("JointModelP")
-                else "rad" for n in self.body.joints]
-        effort = ["N m" if u == "rad" else "N" for u in unit]
+        unit = self.body.units
+        effort = [EFFORT_UNITS[u] for u in unit]
         head = ["t [s]"]
         for what, units in (("q", unit), ("q_ref", unit), ("tau", effort)):
             head += [f"{what}_{n} [{u}]" for n, u in zip(self.body.joints, units, strict=True)]
@@ -182,8 +159,9 @@ class MotionSimulation:
         base: ``base_rotation_final`` (``log R(T)``, rad), ``base_attitude_final`` (its norm), ``base_attitude_peak``
         (the largest norm over the run), ``base_position_final`` (m); ``linear_momentum_drift`` [kg m/s] and
         ``angular_momentum_drift`` [kg m^2/s] are the largest changes of the total momentum from its start, and
-        ``momentum_drift`` the larger of each over the peak of the momentum the joint motion alone has
-        (:attr:`held_momentum`) [-]. ``max_closure_gap`` [m] on a closed chain. ``frames`` states the conventions.
+        ``momentum_drift`` the larger of each over the peak of the bodies' momenta added in magnitude
+        (:attr:`gross_momentum`; :func:`~zrm_pin.multibody.figures.momentum_drift`) [-]. ``max_closure_gap`` [m]
+        on a closed chain. ``frames`` states the conventions (:func:`~zrm_pin.multibody.figures.frames`).
         """
         body = self.body
         err = np.abs(self.qm - self.qm_ref)
@@ -194,48 +172,19 @@ class MotionSimulation:
             "peak_torque": np.abs(self.tau).max(axis=0).tolist(),
             "max_closure_gap": None if self.closure_gap is None else float(self.closure_gap.max()),
         }
-        fixed = self.wrench is not None
         out |= dict.fromkeys(("peak_base_force", "peak_base_moment", "peak_momentum_force", "peak_momentum_moment",
                               "peak_gravity_force", "peak_gravity_moment"))
         out |= dict.fromkeys(("base_rotation_final", "base_attitude_final", "base_attitude_peak",
                               "base_position_final", "momentum_drift", "linear_momentum_drift",
                               "angular_momentum_drift"))
         if self.wrench is not None:
-            for key, w in (("base", self.wrench.total), ("momentum", self.wrench.momentum),
-                           ("gravity", self.wrench.gravity)):
-                out[f"peak_{key}_force"] = float(np.linalg.norm(w[:, :3], axis=1).max())
-                out[f"peak_{key}_moment"] = float(np.linalg.norm(w[:, 3:], axis=1).max())
+            out |= wrench_peaks(self.wrench.total, self.wrench.momentum, self.wrench.gravity)
         else:
-            rot = self.base_rotation
-            angle = np.linalg.norm(rot, axis=1)
-            change = np.abs(self.momentum - self.momentum[0])
-            lin, ang = float(np.linalg.norm(change[:, :3], axis=1).max()), float(np.linalg.norm(change[:, 3:],
-                                                                                               axis=1).max())
-            scale = (float(np.linalg.norm(self.held_momentum[:, :3], axis=1).max()),
-                     float(np.linalg.norm(self.held_momentum[:, 3:], axis=1).max()))
-            drifts = [d / sc if sc > 0 else (0.0 if d == 0 else math.inf) for d, sc in ((lin, scale[0]),
-                                                                                      (ang, scale[1]))]
-            out |= {"base_rotation_final": rot[-1].tolist(), "base_attitude_final": float(angle[-1]),
-                    "base_attitude_peak": float(angle.max()), "base_position_final": self.base_position[-1].tolist(),
-                    "momentum_drift": max(drifts), "linear_momentum_drift": lin, "angular_momentum_drift": ang}
-        out["frames"] = _frames_text(fixed)
+            drift, lin, ang = momentum_drift(self.momentum, self.gross_momentum)
+            out |= pose_figures(self.base_rotation, self.base_position)
+            out |= {"momentum_drift": drift, "linear_momentum_drift": lin, "angular_momentum_drift": ang}
+        out["frames"] = frames(body.base)
         return out
-
-
-def _frames_text(fixed: bool) -> dict[str, str]:
-    """What the summary's vectors are expressed in, as the JSON states it."""
-    if fixed:
-        return {"base_wrench": "the wrench the arm puts on its held base: force [N] and moment [N m] at the base "
-                "frame origin (the root link's frame), in the base frame; the moment part from the arm's motion "
-                "(momentum) and from its weight (gravity) add up to it",
-                "joints": "the moving joints' values [rad or m] in the order of joints"}
-    return {"base_rotation_final": "rotation vector log R(T) of the base frame [rad], in the initial base frame "
-            "(the inertial frame: the base starts at the identity, at rest, with zero total momentum)",
-            "base_position_final": "displacement of the base frame origin (the root link's frame) [m], in the "
-            "initial base frame",
-            "momentum": "total momentum at the system CM, inertial frame; drift relative to the peak momentum "
-            "the joint motion alone has",
-            "joints": "the moving joints' values [rad or m] in the order of joints"}
 
 
 class _Plant:
@@ -320,13 +269,8 @@ def _inputs(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float
     """Check a run's request; return it as checked values."""
     if not isinstance(body, Multibody):
         raise SimulationError(f"body {shown(body)} is not a Multibody; build one with Multibody.from_urdf(path)")
-    unit = "rad or m"
-    q0 = vector(q_from, "q_from", unit, SimulationError, size=body.nm, bound=None, what="moving joint")
-    q1 = vector(q_to, "q_to", unit, SimulationError, size=body.nm, bound=None, what="moving joint")
-    for name, q in (("q_from", q0), ("q_to", q1)):
-        _within_limits(body, name, q)
-    profile = choice(profile, "profile", PROFILES)
-    T = positive(duration, "duration", "s", SimulationError)
+    motion = joint_motion(body, q_from, q_to, duration, profile, error=SimulationError)
+    T = motion.duration
     h = finite(dt, "dt", SimulationError, bound=None)
     if not _DT_RANGE[0] <= h <= _DT_RANGE[1]:
         raise SimulationError(f"dt = {h:g} s must be in [{_DT_RANGE[0]:g}, {_DT_RANGE[1]:g}] s; "
@@ -345,24 +289,8 @@ def _inputs(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float
     if min(kp, kd, bp, bd) < 0:
         raise SimulationError(f"gains {shown(gains)} and Baumgarte gains {shown(baumgarte)} must be >= 0; "
                               "give gains of 0 or more")
-    if body.base == "floating" and body.gravity_on:
-        raise SimulationError("gravity acts on a floating base, an external force that changes its momentum; "
-                              "build the arm with gravity off (gravity=False, --gravity off) to float it")
-    return q0, q1, profile, T, h, steps, (kp, kd), (bp, bd)
-
-
-def _within_limits(body: Multibody, name: str, q: NDArray[np.float64]) -> None:
-    """Refuse moving-joint values outside the URDF's position limits (the joint line between two admissible ends
-    stays inside them)."""
-    model = body.model
-    for joint, value in zip(body.joints, q, strict=True):
-        j = model.joints[model.getJointId(joint)]
-        if j.nq != 1:  # a continuous joint: no limits
-            continue
-        lo, hi = float(model.lowerPositionLimit[j.idx_q]), float(model.upperPositionLimit[j.idx_q])
-        if not lo - 1e-12 <= value <= hi + 1e-12:
-            raise SimulationError(f"{name}: joint {joint!r} = {value:.6g} is outside its URDF limits [{lo:.6g}, "
-                                  f"{hi:.6g}]; give values inside them")
+    free_flight(body, SimulationError)
+    return motion, h, steps, (kp, kd), (bp, bd)
 
 
 def simulate_motion(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float = DEFAULT_DURATION,
@@ -391,11 +319,11 @@ def simulate_motion(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duratio
         ChoiceError: An unknown profile.
         PlanningError: The closed chain cannot close at ``q_from``.
     """
-    q0, q1, profile, T, h, steps, (kp, kd), bg = _inputs(body, q_from, q_to, duration, profile, dt, gains, baumgarte)
+    motion, h, steps, (kp, kd), bg = _inputs(body, q_from, q_to, duration, profile, dt, gains, baumgarte)
     plant = _Plant(body, bg)
     t = np.arange(steps + 1) * h
-    qr, vr, ar = _joint_path(q0, q1, T, profile, t)
-    qf = body.configuration(q0)
+    qr, vr, ar = motion.at(t)
+    qf = body.configuration(motion.q0)
     vf = np.zeros(body.model.nv)
     vf[6:] = body.velocity_map(qf) @ vr[0]
     if plant.floating:
@@ -417,7 +345,7 @@ def simulate_motion(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duratio
         x, v = rk4_motion_step(_held(plant, tau), x, v, float(t[k]), h, move=plant.move, a0=a0)
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(v))):
             raise SimulationError(f"the run diverged at t = {t[k + 1]:g} s; take a smaller dt or a slower motion")
-    return _observed(body, plant, profile, T, h, t, (qr, vr, ar), xs, vs, accs, taus)
+    return _observed(body, plant, motion.profile, motion.duration, h, t, (qr, vr, ar), xs, vs, accs, taus)
 
 
 def _held(plant: _Plant, tau: NDArray[np.float64]) -> Callable[[NDArray[np.float64], NDArray[np.float64], float],
@@ -444,7 +372,7 @@ def _observed(body: Multibody, plant: _Plant, profile: str, T: float, h: float, 
     qm = np.array([body.moving_values(x) for x in q])
     vm = v[:, plant.mv + 6 - nb]
     momentum = np.array([body.momentum(x, w) for x, w in zip(q, v, strict=True)])
-    held = np.array([body.momentum(x, np.r_[np.zeros(6), w[6:]]) for x, w in zip(q, v, strict=True)])
+    gross = np.array([gross_momentum(body, x, w) for x, w in zip(q, v, strict=True)])
     wrench = None
     if not plant.floating:
         ws = [body.base_wrench(x, w, b) for x, w, b in zip(q, v, a, strict=True)]
@@ -452,4 +380,4 @@ def _observed(body: Multibody, plant: _Plant, profile: str, T: float, h: float, 
                         np.array([w.gravity for w in ws]))
     gaps = np.array([body.closure_gap(x) for x in q]) if body.closed else None
     return MotionSimulation(body, profile, T, h, t, qm, vm, ref[0], ref[1], ref[2], np.array(taus), q, v, a,
-                            wrench, momentum, held, gaps)
+                            wrench, momentum, gross, gaps)
