@@ -68,7 +68,7 @@ def _bad_closure(tmp_path: Path) -> Path:
     (["--urdf", "NOTURDF", "--from", "0", "--to", "1"], "is not well-formed XML"),
     ([*ZRM[:2], "--joints", "j1,nope", *ZRM_MOTION], "joint 'nope' is not in the file"),
     ([*PANDA[:2], "--joints", "panda_joint8", "--from", "0", "--to", "1"], "joint 'panda_joint8' is fixed"),
-    ([*ZRM, "--from", "0", "2", "--to", "0", "2", "4"], "--from has 2 values; give one per moving joint"),
+    ([*ZRM, "--from", "0", "2", "--to", "0", "2", "4"], "the start (--from) has 2 values; give one per moving joint"),
     ([*PANDA, *PANDA_MOTION[:4], "0.5", *PANDA_MOTION[5:]], "joint 'panda_joint4' = 0.5 is outside its URDF limits"),
     ([*ZRM, *ZRM_MOTION, "--base", "floating", "--base-mass", "0"], "base mass = 0 must be finite and > 0"),
     ([*ZRM, *ZRM_MOTION, "--base", "floating", "--base-mass", "-5"], "base mass = -5 must be finite and > 0"),

@@ -194,7 +194,7 @@ def test_bad_requests_are_refused_in_one_line(fixed, floating):
     """Wrong value counts, a goal at the start, an unknown frame, a floating base with gravity and an unknown
     method are refused with a message naming the problem."""
     x0 = _goal(fixed, step=np.zeros(3))
-    with pytest.raises(PlanningError, match="the start has 6 values"):
+    with pytest.raises(PlanningError, match=r"the start \(--from\) has 6 values"):
         tip_line(fixed, Q0[:6], x0, TCP)
     with pytest.raises(PlanningError, match="the goal has 2 values"):
         tip_line(fixed, Q0, x0[:2], TCP)

@@ -22,6 +22,7 @@ from ._common import (
     _point,
     _warn,
 )
+from .reaction import joint_names
 
 #: Most ``--point`` options ``zrm workspace`` takes.
 MAX_POINTS = 10_000
@@ -166,21 +167,11 @@ def _urdf_file(text: str) -> str:
     return text
 
 
-def _joint_list(text: str | None) -> list[str] | None:
-    if text is None:
-        return None
-    names = [n.strip() for n in text.split(",")]
-    if not all(names):
-        raise ParamsError("joints", text, f"--joints {text!r} has an empty name; give names separated by commas "
-                          "(J1,J2,...)")
-    return names
-
-
 def _cmd_plan_urdf(args: argparse.Namespace) -> None:
     import numpy as np
 
-    from ..multibody import Multibody
     from ..multibody.rns import plan_line
+    from .reaction import urdf_body
 
     planar = [n for n, default in _PLANAR_ONLY.items() if getattr(args, n, default) != default]
     if planar:
@@ -201,18 +192,8 @@ def _cmd_plan_urdf(args: argparse.Namespace) -> None:
         raise ParamsError("duration", args.duration, "--duration sets a quintic's time; TOPPRA chooses its own: "
                           "give one of --timing toppra and --duration")
     duration = (1.5 if args.duration is None else args.duration) if args.timing == "quintic" else args.duration
-    base = args.base or "fixed"
-    if args.gravity is None:
-        args.gravity = "off" if base == "floating" else "on"
-    if base == "floating" and args.gravity == "on":
-        raise ParamsError("gravity", "on", "a floating base is planned in free flight (its momentum is kept only "
-                          "without gravity); leave --gravity out or give off")
     _outputs(args, "csv")
-    body = Multibody.from_urdf(_urdf_file(args.urdf), _joint_list(args.joints), base, args.base_mass,
-                               args.base_inertia, gravity=args.gravity == "on")
-    if len(args.q_from) != body.nm:
-        raise ParamsError("from", args.q_from, f"--from has {len(args.q_from)} values; give one per moving joint "
-                          f"({body.nm}: {', '.join(body.joints)}) [rad or m]")
+    body = urdf_body(args, _urdf_file(args.urdf))
     m = plan_line(body, args.q_from, args.goal, args.frame, offset=np.zeros(3) if args.offset is None else
                   args.offset, method=args.method or "rns", duration=duration)
     with output_batch():
@@ -282,7 +263,7 @@ def add_plan_command(command: Command) -> None:
         "URDF's -z (or its <zrm_gravity>), on by default on a fixed base, off (free flight) on a floating one")
     g.add_argument("--urdf", type=_path, metavar="FILE",
                    help="the arm's URDF (or a short name of example-robot-data's: panda, ur5, ur5_gripper)")
-    g.add_argument("--joints", metavar="J1,J2,...",
+    g.add_argument("--joints", type=joint_names, metavar="J1,J2,...",
                    help="the moving joints (default: the file's actuated ones); other movable joints are locked at 0")
     g.add_argument("--from", dest="q_from", nargs="+", type=_finite, metavar="Q",
                    help="the moving joints' start values [rad or m], one per joint")

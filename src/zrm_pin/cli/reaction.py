@@ -4,7 +4,8 @@ The arm's options (:func:`add_urdf_options`): ``--urdf FILE``, ``--joints J1,J2,
 others movable off a loop are locked at 0, those on a loop follow the closures), ``--base fixed|floating``,
 ``--base-mass M --base-inertia IXX IYY IZZ`` (the base body's inertial replaced, floating only), ``--gravity
 on|off`` (default on for a fixed base, off for a floating one). :func:`urdf_body` builds the
-:class:`~zrm_pin.multibody.Multibody` from them.
+:class:`~zrm_pin.multibody.Multibody` from them, for ``zrm reaction``, ``zrm simulate --urdf``, ``zrm view --urdf``
+and ``zrm plan --urdf`` alike; :func:`joint_names` reads ``--joints`` for each.
 """
 
 from __future__ import annotations
@@ -45,7 +46,8 @@ _LABELS: dict[str, tuple[str, str]] = {
 }
 
 
-def _joint_names(text: str) -> list[str]:
+def joint_names(text: str) -> list[str]:
+    """``--joints J1,J2,...`` as a list of names (an argparse type: an empty name is refused in one line)."""
     names = [n.strip() for n in text.split(",")]
     if not text.strip() or any(not n for n in names):
         raise argparse.ArgumentTypeError(f"{text[:60]!r} is not a list of joint names; give them comma-separated, "
@@ -59,7 +61,7 @@ def add_urdf_options(p: argparse.ArgumentParser, required: bool = True) -> None:
     g.add_argument("--urdf", type=_path, metavar="FILE", required=required,
                    help="the arm's URDF (serial or closed-chain; closures as <zrm_loop_closure> or "
                    "<drake:ball_constraint>)")
-    g.add_argument("--joints", type=_joint_names, metavar="J1,J2,...",
+    g.add_argument("--joints", type=joint_names, metavar="J1,J2,...",
                    help="the moving joints, comma-separated (default: the file's <transmission> joints, else every "
                    "movable joint off a loop); every other movable joint off a loop is locked at 0, those on a loop "
                    "follow the closures")
@@ -77,17 +79,20 @@ def add_urdf_options(p: argparse.ArgumentParser, required: bool = True) -> None:
                    "for a fixed base, off for a floating one; a floating base in gravity is refused)")
 
 
-def urdf_body(args: argparse.Namespace) -> Multibody:
-    """The arm the options give (see :func:`add_urdf_options`)."""
+def urdf_body(args: argparse.Namespace, path: str | os.PathLike[str] | None = None) -> Multibody:
+    """The arm the options give (see :func:`add_urdf_options`): the URDF ``path`` (default ``--urdf``), its
+    ``--joints``, on ``--base`` (default fixed) with gravity by ``--gravity`` (default on for a fixed base, off for
+    a floating one)."""
     from ..multibody import Multibody
 
+    base = getattr(args, "base", None) or "fixed"
     given = [f for f in ("base_mass", "base_inertia") if getattr(args, f, None) is not None]
-    if args.base == "fixed" and given:
+    if base == "fixed" and given:
         raise ParamsError(given[0], getattr(args, given[0]), f"--{given[0].replace('_', '-')} describes a floating "
                           "base (a held base's inertial puts nothing on it); add --base floating")
-    gravity = (args.base == "fixed") if args.gravity is None else args.gravity == "on"
-    return Multibody.from_urdf(args.urdf, joints=args.joints, base=args.base, base_mass=args.base_mass,
-                               base_inertia=args.base_inertia, gravity=gravity)
+    gravity = (base == "fixed") if args.gravity is None else args.gravity == "on"
+    return Multibody.from_urdf(args.urdf if path is None else path, joints=args.joints, base=base,
+                               base_mass=args.base_mass, base_inertia=args.base_inertia, gravity=gravity)
 
 
 def _head(args: argparse.Namespace, body: Multibody, r: Reaction) -> str:

@@ -18,6 +18,7 @@ from typing import Any
 
 from ..errors import ParamsError
 from ._common import _emit, _fields, _finite, _outputs, _path
+from .reaction import joint_names, urdf_body
 
 #: The options only an arm from a URDF takes.
 URDF_OPTIONS = ("--urdf", "--joints", "--from", "--to", "--profile")
@@ -25,13 +26,6 @@ URDF_OPTIONS = ("--urdf", "--joints", "--from", "--to", "--profile")
 #: The options both kinds of arm take.
 SHARED_OPTIONS = ("--duration", "--dt", "--base", "--base-mass", "--base-inertia", "--gravity", "--json",
                   "--csv", "--html", "--port", "--no-block", "--help")
-
-#: What ``zrm simulate --urdf`` states of its frames (also in its JSON, ``frames``).
-FRAMES_HELP = ("Frames: the base frame is the URDF root link's frame; the base starts at the identity, so the "
-               "inertial frame is the initial base frame. On a fixed base the wrench the arm puts on its base is "
-               "given at the base frame origin, in the base frame (force N, moment N m); on a floating base "
-               "base_rotation_final is the rotation vector log R(T) [rad] and base_position_final the base frame "
-               "origin's displacement [m], both in the initial base frame.")
 
 #: Console labels and units of the ``--urdf`` summary's fields.
 _LABELS: dict[str, tuple[str, str]] = {
@@ -89,21 +83,23 @@ def track_options(p: argparse.ArgumentParser) -> None:
 
 def add_urdf_options(p: argparse.ArgumentParser, what: str) -> None:
     """The options of an arm from a URDF on ``zrm simulate`` or ``zrm view`` (``what`` says what it does)."""
+    from ..multibody.figures import frames_text
+    from ..multibody.motion import DEFAULT_DURATION, PROFILES
+
     g = p.add_argument_group(f"any arm from its URDF (--urdf: {what}; the planar arm's options are refused "
-                             "with it)", FRAMES_HELP)
+                             "with it)", f"Frames (also in the JSON, frames). Fixed base: {frames_text('fixed')}. "
+                             f"Floating base: {frames_text('floating')}.")
     g.add_argument("--urdf", type=_path, metavar="FILE", help="the arm's URDF (serial or closed-chain, 3-D); "
                    "package:// meshes resolve under example-robot-data's share folder")
-    g.add_argument("--joints", metavar="J1,J2,...", help="the moving joints, comma-separated (default: the file's "
-                   "<transmission> joints, else every movable joint off a loop); every other movable joint is "
-                   "locked at 0, the joints on a loop follow the closures")
+    g.add_argument("--joints", type=joint_names, metavar="J1,J2,...", help="the moving joints, comma-separated "
+                   "(default: the file's <transmission> joints, else every movable joint off a loop); every other "
+                   "movable joint is locked at 0, the joints on a loop follow the closures")
     g.add_argument("--from", dest="q_from", nargs="+", type=_finite, metavar="Q",
                    help="the moving joints' start values [rad or m], one per joint")
     g.add_argument("--to", dest="q_to", nargs="+", type=_finite, metavar="Q",
                    help="their end values [rad or m]: the path is q0 + (q1 - q0) s(t / T)")
-    g.add_argument("--profile", choices=("quintic", "linear"),
+    g.add_argument("--profile", choices=PROFILES,
                    help="s: quintic (at rest at both ends, the default) or linear (constant rate)")
-    from ..multibody.simulate import DEFAULT_DURATION
-
     for action in p._actions:  # the planar arm's one value, or the URDF base's three
         if "--duration" in action.option_strings:
             action.help = f"{action.help}; with --urdf the joint path's travel time T (default {DEFAULT_DURATION:g})"
@@ -149,35 +145,19 @@ def planar_or_urdf(args: argparse.Namespace) -> bool:
 
 
 def _body(args: argparse.Namespace) -> Any:
-    """The arm of ``--urdf``, on the base and gravity the options give (gravity off on a floating base by default)."""
-    from ..multibody import Multibody
-
-    base = args.base or "fixed"
-    if args.gravity is None:
-        args.gravity = "off" if base == "floating" else "on"
-    if base == "fixed" and (args.base_mass is not None or args.base_inertia is not None):
-        raise ParamsError("base", base, f"--{'base-mass' if args.base_mass is not None else 'base-inertia'} "
-                          "describes a floating base; add --base floating")
-    joints = None if args.joints is None else [j.strip() for j in args.joints.split(",")]
-    if joints is not None and not all(joints):
-        raise ParamsError("joints", args.joints, f"--joints {args.joints!r} has an empty name; give the moving "
-                          "joints' names separated by commas")
+    """The arm of ``--urdf`` (:func:`~zrm_pin.cli.reaction.urdf_body`), its base inertia three values."""
     if args.base_inertia is not None and len(args.base_inertia) != 3:
         raise ParamsError("base_inertia", args.base_inertia, f"--base-inertia takes three values IXX IYY IZZ "
                           f"[kg m^2] with --urdf ({len(args.base_inertia)} given)")
-    return Multibody.from_urdf(args.urdf, joints, base=base, base_mass=args.base_mass,
-                               base_inertia=args.base_inertia, gravity=args.gravity == "on")
+    return urdf_body(args)
 
 
 def _ends(args: argparse.Namespace, body: Any) -> tuple[list[float], list[float]]:
-    """The motion's start and end values, one per moving joint [rad or m], refused in one line otherwise."""
+    """The motion's start and end values [rad or m] (their count is the motion's check), refused when missing."""
     for flag, values in (("--from", args.q_from), ("--to", args.q_to)):
         if values is None:
             raise ParamsError(flag, None, f"{flag} is missing: with --urdf give --from Q... --to Q..., one value "
                               f"per moving joint ({body.nm}: {', '.join(body.joints)})")
-        if len(values) != body.nm:
-            raise ParamsError(flag, values, f"{flag} has {len(values)} values; give one per moving joint "
-                              f"({body.nm}: {', '.join(body.joints)}) [rad or m]")
     return list(args.q_from), list(args.q_to)
 
 

@@ -392,7 +392,7 @@ def tip_line(body: Multibody, qm_start: ArrayLike, goal: ArrayLike, frame: str, 
     if not isinstance(body, Multibody):
         raise PlanningError(f"body is a {type(body).__name__}; give a zrm_pin.multibody.Multibody")
     free_flight(body)
-    qm0 = moving_values(body, qm_start, "the start")
+    qm0 = moving_values(body, qm_start, "the start (--from)")
     p1 = reals(goal, "goal", PlanningError, "m", fix="give three finite coordinates X Y Z [m]")
     if p1.shape != (3,):
         raise PlanningError(f"the goal has {p1.size} values; give three coordinates X Y Z [m]")
