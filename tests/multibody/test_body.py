@@ -206,3 +206,18 @@ def test_wrong_value_counts_are_refused():
     for qm in ([0.1, 0.2], [0.1, 0.2, 0.3, 0.4]):
         with pytest.raises(PlanningError, match=f"qm has {len(qm)} values; give one per moving joint .3: j1, j2, j3"):
             body.configuration(qm)
+
+
+def test_a_joints_unit_follows_its_kind():
+    """A revolute joint is in rad with an effort in N m, a prismatic finger (Pinocchio's axis-aligned prismatic
+    joint) in m with an effort in N, and the moving joints' units come in their order; a prismatic joint moves its
+    child along its axis by its value in metres."""
+    from zrm_pin.multibody.body import EFFORT_UNITS
+
+    body = Multibody.from_urdf(robot_urdf("panda"), joints=[*PANDA, FINGERS[0]])
+    assert body.units == ("rad",) * 7 + ("m",)
+    assert [EFFORT_UNITS[u] for u in body.units[-2:]] == ["N m", "N"]
+    q = body.configuration([*Q_PANDA, 0.0])
+    moved = body.configuration([*Q_PANDA, 0.03])
+    shift = body.frame_position(moved, "panda_leftfinger") - body.frame_position(q, "panda_leftfinger")
+    assert np.linalg.norm(shift) == pytest.approx(0.03, rel=1e-12)
