@@ -11,36 +11,19 @@ from zrm_pin.errors import PlanningError
 from zrm_pin.multibody import Multibody, robot_urdf
 from zrm_pin.multibody.rns import plan_line, tip_line
 
-PANDA = [f"panda_joint{i}" for i in range(1, 8)]
-TCP = "panda_hand_tcp"
-Q0 = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8])
-STEP = np.array([0.1, 0.0, 0.0])  # the tip's line from where it is at Q0 [m]
+from ._line_support import PANDA, Q0, TCP, line_goal
+
 ZRM = "urdf/zrm.urdf"
 
 
 @pytest.fixture(scope="module")
-def fixed():
-    return Multibody.from_urdf(robot_urdf("panda"), joints=PANDA)
-
-
-@pytest.fixture(scope="module")
-def floating():
-    return Multibody.from_urdf(robot_urdf("panda"), joints=PANDA, base="floating", base_mass=100.0,
-                               base_inertia=(10.0, 10.0, 10.0), gravity=False)
-
-
-def _goal(body: Multibody, qm: np.ndarray = Q0, step: np.ndarray = STEP) -> np.ndarray:
-    return body.frame_position(body.configuration(qm), TCP) + step
-
-
-@pytest.fixture(scope="module")
 def floating_plans(floating):
-    return {m: plan_line(floating, Q0, _goal(floating), TCP, method=m) for m in ("rns", "min-norm")}
+    return {m: plan_line(floating, Q0, line_goal(floating), TCP, method=m) for m in ("rns", "min-norm")}
 
 
 @pytest.fixture(scope="module")
 def fixed_plans(fixed):
-    return {m: plan_line(fixed, Q0, _goal(fixed), TCP, method=m) for m in ("rns", "min-norm")}
+    return {m: plan_line(fixed, Q0, line_goal(fixed), TCP, method=m) for m in ("rns", "min-norm")}
 
 
 def _attitude_from_samples(body: Multibody, plan) -> np.ndarray:
@@ -112,13 +95,13 @@ def test_toppra_keeps_the_urdf_limits_on_the_timed_samples(fixed, fixed_plans):
 def test_the_path_rates_are_the_derivatives_of_the_path(fixed):
     """``dqm/ds`` is the derivative of the integrated ``qm(s)`` and ``d2qm/ds2`` that of ``dqm/ds`` (central
     differences), and the quintic's samples obey ``qd = dq/dt``."""
-    line = tip_line(fixed, Q0, _goal(fixed), TCP)
+    line = tip_line(fixed, Q0, line_goal(fixed), TCP)
     h = 1e-4
     for s in (0.1, 0.5, 0.9):
         p = line.point(s)
         np.testing.assert_allclose((line.state(s + h) - line.state(s - h)) / (2 * h), p.f, atol=1e-7)
         np.testing.assert_allclose((line.point(s + h).f - line.point(s - h).f) / (2 * h), p.df, atol=1e-5)
-    plan = plan_line(fixed, Q0, _goal(fixed), TCP, duration=1.0)
+    plan = plan_line(fixed, Q0, line_goal(fixed), TCP, duration=1.0)
     dt = np.diff(plan.t)
     np.testing.assert_allclose(np.diff(plan.qm, axis=0) / dt[:, None], 0.5 * (plan.vm[1:] + plan.vm[:-1]),
                                atol=1e-4)
@@ -128,7 +111,7 @@ def test_the_floating_attitude_depends_on_the_path_not_its_timing(floating, floa
     """min-norm's final base rotation is the same timed by TOPPRA, or by quintics of 1 s and 2 s (to 1e-9 rad)."""
     ref = np.array(floating_plans["min-norm"].summary()["base_rotation_final"])
     for T in (1.0, 2.0):
-        s = plan_line(floating, Q0, _goal(floating), TCP, method="min-norm", duration=T).summary()
+        s = plan_line(floating, Q0, line_goal(floating), TCP, method="min-norm", duration=T).summary()
         np.testing.assert_allclose(s["base_rotation_final"], ref, atol=1e-9)
         assert s["duration"] == T and s["timing"] == "quintic"
 
