@@ -22,7 +22,7 @@ from ._common import (
     _point,
     _warn,
 )
-from .reaction import joint_names
+from .reaction import URDF_LABELS, joint_names
 
 #: Most ``--point`` options ``zrm workspace`` takes.
 MAX_POINTS = 10_000
@@ -83,18 +83,16 @@ _PLANAR_ONLY = {"start": None, "b": None, "path": None, "tau_max": None, "vel_ma
 #: Options only an arm from a URDF takes (refused without ``--urdf``).
 _URDF_ONLY = ("joints", "q_from", "frame", "offset", "base", "base_mass", "base_inertia")
 
-#: How the console shows the fields of a URDF plan (label, unit), beside :data:`_common._FIELDS`.
-_URDF_FIELDS: dict[str, tuple[str, str]] = {
+#: How the console shows the fields of a URDF plan (label, unit), beside the figures' (URDF_LABELS; a plan's
+#: peak base moment and force are the motion's part) and :data:`_common._FIELDS`.
+_URDF_FIELDS: dict[str, tuple[str, str]] = URDF_LABELS | {
     "offset": ("point in the frame", "m"),
     "q_start": ("start configuration", "rad or m"),
     "q_goal": ("goal configuration", "rad or m"),
     "tip_line_error": ("largest distance from the line", "m"),
     "peak_base_moment": ("peak base moment from the motion", "N m"),
     "peak_base_force": ("peak base force from the motion", "N"),
-    "peak_gravity_moment": ("peak moment of the weight", "N m"),
     "peak_total_base_moment": ("peak base moment, weight included", "N m"),
-    "base_rotation_final": ("final base rotation vector", "rad"),
-    "base_position_final": ("final base displacement", "m"),
     "attitude_tolerance": ("reaction-free tolerance", "rad"),
     "sigma_min": ("smallest scaled singular value", ""),
     "rank": ("rank of the rows", ""),

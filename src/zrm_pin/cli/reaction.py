@@ -25,24 +25,35 @@ if TYPE_CHECKING:
     from ..multibody.reaction import Reaction
 
 
-#: How the console shows the reaction's fields (label, unit), beside :data:`~zrm_pin.cli._common._FIELDS`.
-_LABELS: dict[str, tuple[str, str]] = {
+#: How the console shows the figures of an arm from its URDF (label, unit), for ``zrm reaction``, ``zrm simulate
+#: --urdf`` and ``zrm plan --urdf`` alike (:mod:`zrm_pin.multibody.figures`), beside
+#: :data:`~zrm_pin.cli._common._FIELDS`.
+URDF_LABELS: dict[str, tuple[str, str]] = {
+    "peak_base_force": ("peak base force", "N"),
+    "peak_base_moment": ("peak base moment", "N m"),
+    "peak_momentum_force": ("peak force from the motion", "N"),
+    "peak_momentum_moment": ("peak moment from the motion", "N m"),
+    "peak_gravity_force": ("peak force of the weight", "N"),
+    "peak_gravity_moment": ("peak moment of the weight", "N m"),
+    "base_rotation_final": ("final base rotation vector log R(T)", "rad"),
+    "base_attitude_final": ("final base attitude |log R(T)|", "rad"),
+    "base_attitude_peak": ("peak base attitude", "rad"),
+    "base_position_final": ("final base displacement", "m"),
+    "momentum_drift": ("momentum drift / bodies' momenta", "%"),
+    "linear_momentum_drift": ("linear momentum drift", "kg m/s"),
+    "angular_momentum_drift": ("angular momentum drift", "kg m^2/s"),
+    "cm_drift": ("system CM drift", "m"),
+    "base_mass": ("base mass", "kg"),
+}
+
+#: How the console shows the reaction's own fields.
+_LABELS: dict[str, tuple[str, str]] = URDF_LABELS | {
     "base": ("base", ""),
     "q_from": ("from", "rad or m"),
     "q_to": ("to", "rad or m"),
     "profile": ("time profile", ""),
     "samples": ("samples", ""),
     "gravity": ("gravity, base frame", "m/s^2"),
-    "peak_base_force": ("peak base force", "N"),
-    "peak_base_moment": ("peak base moment", "N m"),
-    "peak_momentum_force": ("peak momentum-change force", "N"),
-    "peak_momentum_moment": ("peak momentum-change moment", "N m"),
-    "peak_gravity_force": ("peak gravity force (weight)", "N"),
-    "peak_gravity_moment": ("peak gravity moment", "N m"),
-    "base_rotation_final": ("final base rotation vector log R(T)", "rad"),
-    "base_position_final": ("final base position", "m"),
-    "cm_drift": ("system CM drift", "m"),
-    "base_mass": ("base mass", "kg"),
 }
 
 

@@ -18,7 +18,7 @@ from typing import Any
 
 from ..errors import ParamsError
 from ._common import _emit, _fields, _finite, _outputs, _path
-from .reaction import joint_names, urdf_body
+from .reaction import URDF_LABELS, joint_names, urdf_body
 
 #: The options only an arm from a URDF takes.
 URDF_OPTIONS = ("--urdf", "--joints", "--from", "--to", "--profile")
@@ -27,27 +27,14 @@ URDF_OPTIONS = ("--urdf", "--joints", "--from", "--to", "--profile")
 SHARED_OPTIONS = ("--duration", "--dt", "--base", "--base-mass", "--base-inertia", "--gravity", "--json",
                   "--csv", "--html", "--port", "--no-block", "--help")
 
-#: Console labels and units of the ``--urdf`` summary's fields.
-_LABELS: dict[str, tuple[str, str]] = {
+#: Console labels and units of the ``--urdf`` summary's own fields, beside the figures' (URDF_LABELS).
+_LABELS: dict[str, tuple[str, str]] = URDF_LABELS | {
     "duration": ("duration", "s"),
     "dt": ("control period", "s"),
     "max_tracking_error": ("largest tracking error", "rad or m"),
     "final_tracking_error": ("final tracking error", "rad or m"),
     "peak_torque": ("peak joint efforts", "N m or N"),
     "max_closure_gap": ("largest closure gap", "m"),
-    "peak_base_force": ("peak base force", "N"),
-    "peak_base_moment": ("peak base moment", "N m"),
-    "peak_momentum_force": ("peak force from the motion", "N"),
-    "peak_momentum_moment": ("peak moment from the motion", "N m"),
-    "peak_gravity_force": ("peak force from the weight", "N"),
-    "peak_gravity_moment": ("peak moment from the weight", "N m"),
-    "base_rotation_final": ("final base rotation log R", "rad"),
-    "base_attitude_final": ("final base attitude |log R|", "rad"),
-    "base_attitude_peak": ("peak base attitude", "rad"),
-    "base_position_final": ("final base displacement", "m"),
-    "momentum_drift": ("momentum drift / peak momentum", "%"),
-    "linear_momentum_drift": ("linear momentum drift", "kg m/s"),
-    "angular_momentum_drift": ("angular momentum drift", "kg m^2/s"),
 }
 
 #: Summary keys the console head states instead of listing them.
