@@ -83,3 +83,17 @@ def test_a_floating_base_in_gravity_is_refused():
         free_flight(falling, SimulationError)
     free_flight(Multibody.from_urdf(robot_urdf("panda"), joints=PANDA, base="floating", gravity=False))
     free_flight(Multibody.from_urdf(robot_urdf("panda"), joints=PANDA))
+
+
+def test_every_entry_refuses_what_is_not_an_arm():
+    """The reaction, a closed-loop run and a tip line refuse an argument that is not a Multibody in one line, each
+    with its own error class."""
+    from zrm_pin.multibody import reaction, simulate_motion, tip_line
+    from zrm_pin.multibody.motion import a_multibody
+
+    for call, error in ((lambda: reaction("panda.urdf", Q0, Q1), ParamsError),
+                        (lambda: simulate_motion(None, Q0, Q1), SimulationError),
+                        (lambda: tip_line(3.0, Q0, (0.0, 0.0, 1.0), "panda_hand"), PlanningError),
+                        (lambda: a_multibody([1, 2]), ParamsError)):
+        with pytest.raises(error, match="is not a Multibody; build one with Multibody.from_urdf"):
+            call()

@@ -229,3 +229,16 @@ def test_a_prismatic_moving_joint_is_planned_in_metres():
     head = plan.csv().splitlines()[0].split(",")
     assert {"q_panda_finger_joint1 [m]", "qd_panda_finger_joint1 [m/s]", "qdd_panda_finger_joint1 [m/s^2]",
             "tau_panda_finger_joint1 [N]", "q_panda_joint1 [rad]", "tau_panda_joint1 [N m]"} <= set(head)
+
+
+def test_a_bad_timing_request_is_refused_in_one_line(fixed):
+    """A TOPPRA grid of fewer than 11 points, or of a float count, and a duration that is not positive are refused
+    naming the argument."""
+    from zrm_pin.errors import TimingError
+
+    with pytest.raises(TimingError, match="grid_points = 5 must be an integer from 11 to 2001"):
+        plan_line(fixed, Q0, line_goal(fixed), TCP, grid_points=5)
+    with pytest.raises(TimingError, match="grid_points = 51.0 is a float"):
+        plan_line(fixed, Q0, line_goal(fixed), TCP, grid_points=51.0)
+    with pytest.raises(TimingError, match="duration = 0 must be finite and > 0"):
+        plan_line(fixed, Q0, line_goal(fixed), TCP, duration=0.0)

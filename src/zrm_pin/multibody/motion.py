@@ -13,17 +13,17 @@ Units: joint values [rad, or m for a prismatic joint], times [s].
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import ErrorClass, choice, params_error, positive, reals, shown
-from ..errors import PlanningError, TimingError, ZrmError
+from ..errors import PlanningError, TimingError
 from .body import Multibody
 
-__all__ = ["DEFAULT_DURATION", "MAX_DURATION", "PROFILES", "JointMotion", "free_flight", "joint_motion",
+__all__ = ["DEFAULT_DURATION", "MAX_DURATION", "PROFILES", "JointMotion", "a_multibody", "free_flight", "joint_motion",
            "limit_fault", "moving_values", "within_limits"]
 
 #: The time profiles of a joint motion: rest to rest (the default), or constant rates.
@@ -99,7 +99,16 @@ def within_limits(body: Multibody, qm: NDArray[np.float64], what: str, error: Er
         raise error(f"{what}: {fault}; give values inside them")
 
 
-def free_flight(body: Multibody, error: Callable[[str], ZrmError] | None = None) -> None:
+def a_multibody(value: object, error: ErrorClass | None = None) -> Multibody:
+    """``value`` if it is a :class:`~zrm_pin.multibody.Multibody`, else refused in one line
+    (:class:`~zrm_pin.errors.ParamsError` unless ``error`` is given)."""
+    if not isinstance(value, Multibody):
+        make = error or params_error("body", value)
+        raise make(f"body = {shown(value)} is not a Multibody; build one with Multibody.from_urdf(path)")
+    return value
+
+
+def free_flight(body: Multibody, error: ErrorClass | None = None) -> None:
     """Refuse a floating base in gravity (:class:`~zrm_pin.errors.ParamsError` unless ``error`` is given)."""
     if body.base == "floating" and body.gravity_on:
         make = error or params_error("gravity", True)

@@ -36,12 +36,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import MAX_SAMPLES, count, params_error, shown
-from ..errors import ParamsError, SimulationError
+from .._checks import MAX_SAMPLES, count, params_error
+from ..errors import SimulationError
 from ..files import csv_text
 from .body import Multibody
 from .figures import frames_text, gross_momentum, momentum_drift, pose_figures, wrench_peaks
-from .motion import DEFAULT_DURATION, PROFILES, JointMotion, free_flight, joint_motion
+from .motion import DEFAULT_DURATION, PROFILES, JointMotion, a_multibody, free_flight, joint_motion
 from .pose import integrate_pose, rotation_vector
 
 __all__ = ["DEFAULT_DURATION", "DEFAULT_SAMPLES", "FRAMES", "PROFILES", "JointMotion", "Reaction", "joint_motion",
@@ -189,9 +189,7 @@ def reaction(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: floa
         ParamsError: A floating base with gravity on, or a bad sample count.
         SimulationError: The floating base's integration failed.
     """
-    if not isinstance(body, Multibody):
-        raise ParamsError("body", body, f"body = {shown(body)} is not a Multibody; give Multibody.from_urdf(...)")
-    motion = joint_motion(body, q_from, q_to, duration, profile)
+    motion = joint_motion(a_multibody(body), q_from, q_to, duration, profile)
     n = count(samples, "samples", 2, params_error("samples", samples), maximum=MAX_SAMPLES, what="samples")
     free_flight(body)
     t = np.linspace(0.0, motion.duration, n)

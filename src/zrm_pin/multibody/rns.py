@@ -29,7 +29,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import positive, shown
+from .._checks import count, positive
 from ..errors import PlanningError, TimingError
 from ..files import csv_text
 from .body import EFFORT_UNITS, Multibody
@@ -271,14 +271,12 @@ def plan_line(body: Multibody, qm_start: ArrayLike, goal: ArrayLike, frame: str,
         TimingError: A bad duration; no URDF limits for TOPPRA; TOPPRA's failure.
     """
     T = None if duration is None else positive(duration, "duration", "s", TimingError)
-    if isinstance(grid_points, bool) or not isinstance(grid_points, (int, np.integer)) \
-            or not 11 <= int(grid_points) <= 2001:
-        raise TimingError(f"grid_points = {shown(grid_points)}; give a whole number from 11 to 2001")
+    n_grid = count(grid_points, "grid_points", 11, TimingError, maximum=2001, what="TOPPRA grid points")
     line = tip_line(body, qm_start, goal, frame, offset, method, gain, rank_tol)
     e_cols, e_lim, v_cols, v_lim = _limits(body)
     timed: TimedGrid | None = None
     if T is None:
-        grid = np.linspace(0.0, 1.0, int(grid_points))
+        grid = np.linspace(0.0, 1.0, n_grid)
         sub = np.linspace(0.0, 1.0, CHECKS_PER_INTERVAL + 2)[:-1]
         s = np.unique(np.concatenate([(grid[:-1, None] + np.diff(grid)[:, None] * sub[None, :]).ravel(), [1.0]]))
         points = [line.point(si) for si in s]

@@ -44,7 +44,7 @@ from ..errors import SimulationError
 from ..files import csv_text
 from .body import EFFORT_UNITS, Multibody, Wrench
 from .figures import frames, gross_momentum, momentum_drift, pose_figures, wrench_peaks
-from .motion import DEFAULT_DURATION, PROFILES, free_flight, joint_motion
+from .motion import DEFAULT_DURATION, PROFILES, a_multibody, free_flight, joint_motion
 from .pose import rotation_vector
 
 __all__ = ["BAUMGARTE", "DEFAULT_DURATION", "DEFAULT_DT", "GAINS", "MAX_STEPS", "MIN_STEPS", "PROFILES",
@@ -267,9 +267,7 @@ class _Plant:
 def _inputs(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float, profile: str, dt: float,
             gains: tuple[float, float], baumgarte: tuple[float, float]) -> tuple[Any, ...]:
     """Check a run's request; return it as checked values."""
-    if not isinstance(body, Multibody):
-        raise SimulationError(f"body {shown(body)} is not a Multibody; build one with Multibody.from_urdf(path)")
-    motion = joint_motion(body, q_from, q_to, duration, profile, error=SimulationError)
+    motion = joint_motion(a_multibody(body, SimulationError), q_from, q_to, duration, profile, error=SimulationError)
     T = motion.duration
     h = finite(dt, "dt", SimulationError, bound=None)
     if not _DT_RANGE[0] <= h <= _DT_RANGE[1]:

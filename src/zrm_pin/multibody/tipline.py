@@ -49,7 +49,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import choice, finite, reals, shown
 from ..errors import PlanningError
 from .body import Multibody
-from .motion import free_flight, limit_fault, moving_values
+from .motion import a_multibody, free_flight, limit_fault, moving_values
 from .pose import normalized, pose_rate
 
 __all__ = ["DEFAULT_GAIN", "METHODS", "PATH_RTOL", "RANK_TOLERANCE", "RESIDUAL_TOLERANCE", "PathPoint", "TipLine",
@@ -389,9 +389,7 @@ def tip_line(body: Multibody, qm_start: ArrayLike, goal: ArrayLike, frame: str, 
         ParamsError: A floating base with gravity on.
     """
     method = choice(method, "method", METHODS)
-    if not isinstance(body, Multibody):
-        raise PlanningError(f"body is a {type(body).__name__}; give a zrm_pin.multibody.Multibody")
-    free_flight(body)
+    free_flight(a_multibody(body, PlanningError))
     qm0 = moving_values(body, qm_start, "the start (--from)")
     p1 = reals(goal, "goal", PlanningError, "m", fix="give three finite coordinates X Y Z [m]")
     if p1.shape != (3,):
