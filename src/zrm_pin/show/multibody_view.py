@@ -13,7 +13,6 @@ Units: times [s], configurations as Pinocchio's (``q[:7]`` the base pose, positi
 
 from __future__ import annotations
 
-import importlib.metadata
 import os
 import time
 import warnings
@@ -28,6 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import shown
 from ..errors import ViewerError
 from ..files import check_writable, write_atomic
+from ..multibody.library import robots_folder
 from ._bridge import with_time_bar
 from .server import LoopbackServer
 
@@ -56,16 +56,8 @@ def _package_dirs(path: str) -> list[str]:
     if path != "<string>":
         folder = Path(path).resolve().parent
         dirs += [str(p) for p in (folder, *list(folder.parents)[:4])]
-    try:
-        dist = importlib.metadata.distribution("example-robot-data")
-    except importlib.metadata.PackageNotFoundError:
-        return dirs
-    for f in dist.files or ():
-        if "example-robot-data/robots/" in str(f):
-            share = [p for p in Path(str(dist.locate_file(f))).parents if p.name == "example-robot-data"]
-            dirs += [str(share[0].parent)] if share else []
-            break
-    return dirs
+    robots = robots_folder()
+    return dirs + ([str(robots.parent.parent)] if robots is not None else [])
 
 
 def _rod(direction: NDArray[np.float64]) -> pin.SE3:
