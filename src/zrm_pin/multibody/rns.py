@@ -33,7 +33,7 @@ from .._checks import count, positive
 from ..errors import PlanningError, TimingError
 from ..files import csv_text
 from .body import EFFORT_UNITS, Multibody
-from .figures import frames_text, pose_figures
+from .figures import frames_text, pose_figures, wrench_peaks
 from .pose import integrate_pose, rotation_vector
 from .timing import GridLimits, TimedGrid, path_motion, shares, time_optimal_grid
 from .tipline import DEFAULT_GAIN, METHODS, PATH_RTOL, RANK_TOLERANCE, PathPoint, TipLine, tip_line
@@ -174,10 +174,10 @@ class LinePlan:
             out["attitude_tolerance"] = ATTITUDE_TOLERANCE
         else:
             assert self.wrench is not None and self.momentum_wrench is not None and self.gravity_wrench is not None
-            out |= {"peak_base_moment": float(np.max(np.linalg.norm(self.momentum_wrench[:, 3:], axis=1))),
-                    "peak_base_force": float(np.max(np.linalg.norm(self.momentum_wrench[:, :3], axis=1))),
-                    "peak_gravity_moment": float(np.max(np.linalg.norm(self.gravity_wrench[:, 3:], axis=1))),
-                    "peak_total_base_moment": float(np.max(np.linalg.norm(self.wrench[:, 3:], axis=1))),
+            peaks = wrench_peaks(self.wrench, self.momentum_wrench, self.gravity_wrench)
+            out |= {"peak_base_moment": peaks["peak_momentum_moment"], "peak_base_force": peaks["peak_momentum_force"],
+                    "peak_gravity_moment": peaks["peak_gravity_moment"],
+                    "peak_total_base_moment": peaks["peak_base_moment"],
                     "reactionless_tolerance": MOMENT_TOLERANCE}
         out["frames"] = frames_text(body.base, _PEAKS)
         return out
