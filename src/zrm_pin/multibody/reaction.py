@@ -42,7 +42,7 @@ from ..files import csv_text
 from .body import Multibody
 from .figures import frames_text, gross_momentum, momentum_drift, pose_figures, wrench_peaks
 from .motion import DEFAULT_DURATION, PROFILES, JointMotion, a_multibody, free_flight, joint_motion
-from .pose import integrate_pose, rotation_vector
+from .pose import IDENTITY, integrate_pose, rotation_vector
 
 __all__ = ["DEFAULT_DURATION", "DEFAULT_SAMPLES", "FRAMES", "PROFILES", "JointMotion", "Reaction", "joint_motion",
            "reaction"]
@@ -227,7 +227,7 @@ class _Path:
 
     def configuration(self, s: float) -> NDArray[np.float64]:
         q = self.body.configuration(self.motion.q0 + s * self.dq, guess=self.last)
-        q[:7] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+        q[:7] = IDENTITY
         self.last = q
         return q
 
