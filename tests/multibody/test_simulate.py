@@ -140,6 +140,20 @@ def test_tracking_error_is_small_and_shrinks_with_the_step():
     assert errors[1] < errors[0]
 
 
+class _Quintic:
+    """The quintic joint path from q0 to q1 in 1 s, written out here for the planar simulator (its trajectory)."""
+
+    duration = 1.0
+
+    def __init__(self, q0: np.ndarray, q1: np.ndarray) -> None:
+        self.q0, self.dq = q0, (q1 - q0)[None]
+
+    def sample(self, t):
+        s = np.clip(t / self.duration, 0, 1)[:, None]
+        return (self.q0 + self.dq * s ** 3 * (10 - 15 * s + 6 * s ** 2), self.dq * 30 * s ** 2 * (1 - s) ** 2,
+                self.dq * 60 * s * (1 - s) * (1 - 2 * s))
+
+
 @pytest.fixture(scope="module")
 def planar_pair():
     """The planar arm's closed chain (urdf/zrm.urdf, j1, j2, j3) through the general layer and the planar
@@ -152,16 +166,7 @@ def planar_pair():
     q1 = q0 + np.array([0.3, 0.25, -0.2])
     run = simulate_motion(body, q0, q1, duration=1.0)
 
-    class Quintic:
-        duration = 1.0
-
-        def sample(self, t):
-            s = np.clip(t / self.duration, 0, 1)[:, None]
-            dq = (q1 - q0)[None]
-            return (q0 + dq * s ** 3 * (10 - 15 * s + 6 * s ** 2), dq * 30 * s ** 2 * (1 - s) ** 2,
-                    dq * 60 * s * (1 - s) * (1 - 2 * s))
-
-    planar = simulate(load_robot(ROOT / "urdf" / "zrm.urdf"), Quintic())
+    planar = simulate(load_robot(ROOT / "urdf" / "zrm.urdf"), _Quintic(q0, q1))
     return run, planar
 
 
@@ -214,19 +219,10 @@ def test_planar_floating_base_equals_the_free_flyer_restricted_to_the_plane():
     q1 = q0 + np.array([0.3, 0.25, -0.2])
     run = simulate_motion(body, q0, q1, duration=1.0)
 
-    class Quintic:
-        duration = 1.0
-
-        def sample(self, t):
-            s = np.clip(t / self.duration, 0, 1)[:, None]
-            dq = (q1 - q0)[None]
-            return (q0 + dq * s ** 3 * (10 - 15 * s + 6 * s ** 2), dq * 30 * s ** 2 * (1 - s) ** 2,
-                    dq * 60 * s * (1 - s) * (1 - 2 * s))
-
     # the file's design is Table I; its angles here are outside the planar limits' convention, so only the
     # singular bands are kept
     arm = Arm.table_i(gravity=False).with_limits(SINGULARITIES).with_base(FloatingBase(100.0, 10.0, (0.0, 0.0)))
-    planar = simulate(arm, Quintic())
+    planar = simulate(arm, _Quintic(q0, q1))
     theta = planar.base_pose[:, 2]
     assert np.abs(theta).max() > 1e-3
     assert np.abs(run.base_rotation[:, 2] - theta).max() <= 1e-9 * np.abs(theta).max()

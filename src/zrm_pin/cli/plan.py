@@ -270,7 +270,8 @@ def add_plan_command(command: Command) -> None:
                    help="move this point of LINK instead of its origin [m, LINK's frame]")
     g.add_argument("--base", choices=("fixed", "floating"), help="fixed (the default) or floating (free flight)")
     g.add_argument("--base-mass", type=_finite, metavar="M",
-                   help="the base body's mass [kg], its CM at the root link's origin (replaces the file's)")
+                   help="floating base: the base body's mass [kg], its CM at the root link's origin (replaces the "
+                   "file's)")
     g.add_argument("--base-inertia", nargs=3, type=_finite, metavar=("IXX", "IYY", "IZZ"),
                    help="its diagonal inertia about that point [kg m^2] (needs --base-mass)")
     p.set_defaults(gravity=None, design=None, tolerance=None)  # each kind's own defaults (see _cmd_plan)
