@@ -217,6 +217,7 @@ URDF_BAD = [
     ("zero-base-mass", [*PANDA, "--goal", "1", "0", "0", "--base", "floating", "--base-mass", "0"], "base mass"),
     ("negative-inertia", [*PANDA, "--goal", "1", "0", "0", *SPACECRAFT[:4], "--base-inertia", "1", "-1", "1"],
      "base inertia"),
+    ("base-mass-on-a-held-base", [*PANDA, "--goal", "1", "0", "0", "--base-mass", "10"], "describes a floating base"),
     ("floating-with-gravity", [*PANDA, "--goal", "1", "0", "0", *SPACECRAFT, "--gravity", "on"], "in free fall"),
     ("planar-option", [*PANDA, "--goal", "1", "0", "0", "--tau-max", "1", "1", "1"], "--tau-max is for the planar"),
     ("plane-method", [*PANDA, "--goal", "1", "0", "0", "--method", "plane"], "--method plane"),
