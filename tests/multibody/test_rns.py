@@ -2,47 +2,28 @@
 
 from __future__ import annotations
 
-import re
-
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from zrm_pin import Arm
-from zrm_pin.errors import ParamsError, PlanningError
+from zrm_pin.errors import PlanningError
 from zrm_pin.multibody import Multibody, robot_urdf
 from zrm_pin.multibody.rns import plan_line, tip_line
 
-PANDA = [f"panda_joint{i}" for i in range(1, 8)]
-TCP = "panda_hand_tcp"
-Q0 = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8])
-STEP = np.array([0.1, 0.0, 0.0])  # the tip's line from where it is at Q0 [m]
+from ._line_support import PANDA, Q0, TCP, line_goal
+
 ZRM = "urdf/zrm.urdf"
 
 
 @pytest.fixture(scope="module")
-def fixed():
-    return Multibody.from_urdf(robot_urdf("panda"), joints=PANDA)
-
-
-@pytest.fixture(scope="module")
-def floating():
-    return Multibody.from_urdf(robot_urdf("panda"), joints=PANDA, base="floating", base_mass=100.0,
-                               base_inertia=(10.0, 10.0, 10.0), gravity=False)
-
-
-def _goal(body: Multibody, qm: np.ndarray = Q0, step: np.ndarray = STEP) -> np.ndarray:
-    return body.frame_position(body.configuration(qm), TCP) + step
-
-
-@pytest.fixture(scope="module")
 def floating_plans(floating):
-    return {m: plan_line(floating, Q0, _goal(floating), TCP, method=m) for m in ("rns", "min-norm")}
+    return {m: plan_line(floating, Q0, line_goal(floating), TCP, method=m) for m in ("rns", "min-norm")}
 
 
 @pytest.fixture(scope="module")
 def fixed_plans(fixed):
-    return {m: plan_line(fixed, Q0, _goal(fixed), TCP, method=m) for m in ("rns", "min-norm")}
+    return {m: plan_line(fixed, Q0, line_goal(fixed), TCP, method=m) for m in ("rns", "min-norm")}
 
 
 def _attitude_from_samples(body: Multibody, plan) -> np.ndarray:
@@ -114,13 +95,13 @@ def test_toppra_keeps_the_urdf_limits_on_the_timed_samples(fixed, fixed_plans):
 def test_the_path_rates_are_the_derivatives_of_the_path(fixed):
     """``dqm/ds`` is the derivative of the integrated ``qm(s)`` and ``d2qm/ds2`` that of ``dqm/ds`` (central
     differences), and the quintic's samples obey ``qd = dq/dt``."""
-    line = tip_line(fixed, Q0, _goal(fixed), TCP)
+    line = tip_line(fixed, Q0, line_goal(fixed), TCP)
     h = 1e-4
     for s in (0.1, 0.5, 0.9):
         p = line.point(s)
         np.testing.assert_allclose((line.state(s + h) - line.state(s - h)) / (2 * h), p.f, atol=1e-7)
         np.testing.assert_allclose((line.point(s + h).f - line.point(s - h).f) / (2 * h), p.df, atol=1e-5)
-    plan = plan_line(fixed, Q0, _goal(fixed), TCP, duration=1.0)
+    plan = plan_line(fixed, Q0, line_goal(fixed), TCP, duration=1.0)
     dt = np.diff(plan.t)
     np.testing.assert_allclose(np.diff(plan.qm, axis=0) / dt[:, None], 0.5 * (plan.vm[1:] + plan.vm[:-1]),
                                atol=1e-4)
@@ -130,35 +111,9 @@ def test_the_floating_attitude_depends_on_the_path_not_its_timing(floating, floa
     """min-norm's final base rotation is the same timed by TOPPRA, or by quintics of 1 s and 2 s (to 1e-9 rad)."""
     ref = np.array(floating_plans["min-norm"].summary()["base_rotation_final"])
     for T in (1.0, 2.0):
-        s = plan_line(floating, Q0, _goal(floating), TCP, method="min-norm", duration=T).summary()
+        s = plan_line(floating, Q0, line_goal(floating), TCP, method="min-norm", duration=T).summary()
         np.testing.assert_allclose(s["base_rotation_final"], ref, atol=1e-9)
         assert s["duration"] == T and s["timing"] == "quintic"
-
-
-def test_a_rank_loss_is_refused_naming_where(fixed):
-    """A line into a rank loss of the tip and momentum rows is refused with its path fraction, tip point and
-    joints; the same line stopped before that fraction is planned."""
-    goal = _goal(fixed, step=np.array([0.1, 0.1, -0.1]))
-    with pytest.raises(PlanningError, match="rank loss") as err:
-        tip_line(fixed, Q0, goal, TCP)
-    text = str(err.value)
-    s = float(re.search(r"at s = ([0-9.]+)", text).group(1))
-    assert 0.0 < s < 1.0 and "tip point" in text and "moving joints" in text
-    p0 = _goal(fixed, step=np.zeros(3))
-    line = tip_line(fixed, Q0, p0 + 0.95 * s * (goal - p0), TCP)
-    assert line.sigma_min >= 1e-3
-
-
-def test_a_joint_limit_is_refused_and_a_start_outside_them(fixed):
-    """A line that would take panda_joint1 past its URDF limit is refused naming the joint and where; a start
-    outside the limits is refused."""
-    qm = np.array([2.75, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8])
-    x0 = _goal(fixed, qm, np.zeros(3))
-    a = np.arctan2(x0[1], x0[0])
-    with pytest.raises(PlanningError, match=r"panda_joint1's URDF limits .* at s = 0\.\d+"):
-        tip_line(fixed, qm, x0 + 0.2 * np.array([-np.sin(a), np.cos(a), 0.0]), TCP, method="min-norm")
-    with pytest.raises(PlanningError, match="outside joint panda_joint4's URDF limits"):
-        tip_line(fixed, np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.5, 0.8]), x0, TCP)
 
 
 def test_the_planar_arm_through_its_urdf_follows_the_planar_rns_path():
@@ -187,25 +142,6 @@ def test_the_planar_arm_through_its_urdf_follows_the_planar_rns_path():
     np.testing.assert_allclose(ours["peak_gravity_moment"], theirs["peak_gravity_moment"], rtol=1e-9)
     np.testing.assert_allclose(np.abs(weighed.wrench[:, 5]).max(), theirs["peak_base_moment"], rtol=1e-9)
     assert ours["peak_base_moment"] <= 1e-9  # the motion's own moment: none
-
-
-def test_bad_requests_are_refused_in_one_line(fixed, floating):
-    """Wrong value counts, a goal at the start, an unknown frame, a floating base with gravity and an unknown
-    method are refused with a message naming the problem."""
-    x0 = _goal(fixed, step=np.zeros(3))
-    with pytest.raises(PlanningError, match="the start has 6 values"):
-        tip_line(fixed, Q0[:6], x0, TCP)
-    with pytest.raises(PlanningError, match="the goal has 2 values"):
-        tip_line(fixed, Q0, x0[:2], TCP)
-    with pytest.raises(PlanningError, match="already is"):
-        tip_line(fixed, Q0, x0, TCP)
-    with pytest.raises(ParamsError, match="no link or frame 'hand'"):
-        tip_line(fixed, Q0, x0 + STEP, "hand")
-    with pytest.raises(ParamsError, match="free flight"):
-        tip_line(Multibody.from_urdf(robot_urdf("panda"), joints=PANDA, base="floating", base_mass=100.0), Q0,
-                 x0 + STEP, TCP)
-    with pytest.raises(Exception, match="min-norm"):
-        tip_line(floating, Q0, x0 + STEP, TCP, method="least")
 
 
 def test_a_six_joint_arm_has_one_rns_motion_and_it_keeps_the_base_still():
@@ -293,3 +229,16 @@ def test_a_prismatic_moving_joint_is_planned_in_metres():
     head = plan.csv().splitlines()[0].split(",")
     assert {"q_panda_finger_joint1 [m]", "qd_panda_finger_joint1 [m/s]", "qdd_panda_finger_joint1 [m/s^2]",
             "tau_panda_finger_joint1 [N]", "q_panda_joint1 [rad]", "tau_panda_joint1 [N m]"} <= set(head)
+
+
+def test_a_bad_timing_request_is_refused_in_one_line(fixed):
+    """A TOPPRA grid of fewer than 11 points, or of a float count, and a duration that is not positive are refused
+    naming the argument."""
+    from zrm_pin.errors import TimingError
+
+    with pytest.raises(TimingError, match="grid_points = 5 must be an integer from 11 to 2001"):
+        plan_line(fixed, Q0, line_goal(fixed), TCP, grid_points=5)
+    with pytest.raises(TimingError, match="grid_points = 51.0 is a float"):
+        plan_line(fixed, Q0, line_goal(fixed), TCP, grid_points=51.0)
+    with pytest.raises(TimingError, match="duration = 0 must be finite and > 0"):
+        plan_line(fixed, Q0, line_goal(fixed), TCP, duration=0.0)

@@ -4,7 +4,8 @@ The arm's options (:func:`add_urdf_options`): ``--urdf FILE``, ``--joints J1,J2,
 others movable off a loop are locked at 0, those on a loop follow the closures), ``--base fixed|floating``,
 ``--base-mass M --base-inertia IXX IYY IZZ`` (the base body's inertial replaced, floating only), ``--gravity
 on|off`` (default on for a fixed base, off for a floating one). :func:`urdf_body` builds the
-:class:`~zrm_pin.multibody.Multibody` from them.
+:class:`~zrm_pin.multibody.Multibody` from them, for ``zrm reaction``, ``zrm simulate --urdf``, ``zrm view --urdf``
+and ``zrm plan --urdf`` alike; :func:`joint_names` reads ``--joints`` for each.
 """
 
 from __future__ import annotations
@@ -24,28 +25,40 @@ if TYPE_CHECKING:
     from ..multibody.reaction import Reaction
 
 
-#: How the console shows the reaction's fields (label, unit), beside :data:`~zrm_pin.cli._common._FIELDS`.
-_LABELS: dict[str, tuple[str, str]] = {
+#: How the console shows the figures of an arm from its URDF (label, unit), for ``zrm reaction``, ``zrm simulate
+#: --urdf`` and ``zrm plan --urdf`` alike (:mod:`zrm_pin.multibody.figures`), beside
+#: :data:`~zrm_pin.cli._common._FIELDS`.
+URDF_LABELS: dict[str, tuple[str, str]] = {
+    "peak_base_force": ("peak base force", "N"),
+    "peak_base_moment": ("peak base moment", "N m"),
+    "peak_momentum_force": ("peak force from the motion", "N"),
+    "peak_momentum_moment": ("peak moment from the motion", "N m"),
+    "peak_gravity_force": ("peak force of the weight", "N"),
+    "peak_gravity_moment": ("peak moment of the weight", "N m"),
+    "base_rotation_final": ("final base rotation vector log R(T)", "rad"),
+    "base_attitude_final": ("final base attitude |log R(T)|", "rad"),
+    "base_attitude_peak": ("peak base attitude", "rad"),
+    "base_position_final": ("final base displacement", "m"),
+    "momentum_drift": ("momentum drift / bodies' momenta", "%"),
+    "linear_momentum_drift": ("linear momentum drift", "kg m/s"),
+    "angular_momentum_drift": ("angular momentum drift", "kg m^2/s"),
+    "cm_drift": ("system CM drift", "m"),
+    "base_mass": ("base mass", "kg"),
+}
+
+#: How the console shows the reaction's own fields.
+_LABELS: dict[str, tuple[str, str]] = URDF_LABELS | {
     "base": ("base", ""),
     "q_from": ("from", "rad or m"),
     "q_to": ("to", "rad or m"),
     "profile": ("time profile", ""),
     "samples": ("samples", ""),
     "gravity": ("gravity, base frame", "m/s^2"),
-    "peak_base_force": ("peak base force", "N"),
-    "peak_base_moment": ("peak base moment", "N m"),
-    "peak_momentum_force": ("peak momentum-change force", "N"),
-    "peak_momentum_moment": ("peak momentum-change moment", "N m"),
-    "peak_gravity_force": ("peak gravity force (weight)", "N"),
-    "peak_gravity_moment": ("peak gravity moment", "N m"),
-    "base_rotation_final": ("final base rotation vector log R(T)", "rad"),
-    "base_position_final": ("final base position", "m"),
-    "cm_drift": ("system CM drift", "m"),
-    "base_mass": ("base mass", "kg"),
 }
 
 
-def _joint_names(text: str) -> list[str]:
+def joint_names(text: str) -> list[str]:
+    """``--joints J1,J2,...`` as a list of names (an argparse type: an empty name is refused in one line)."""
     names = [n.strip() for n in text.split(",")]
     if not text.strip() or any(not n for n in names):
         raise argparse.ArgumentTypeError(f"{text[:60]!r} is not a list of joint names; give them comma-separated, "
@@ -59,7 +72,7 @@ def add_urdf_options(p: argparse.ArgumentParser, required: bool = True) -> None:
     g.add_argument("--urdf", type=_path, metavar="FILE", required=required,
                    help="the arm's URDF (serial or closed-chain; closures as <zrm_loop_closure> or "
                    "<drake:ball_constraint>)")
-    g.add_argument("--joints", type=_joint_names, metavar="J1,J2,...",
+    g.add_argument("--joints", type=joint_names, metavar="J1,J2,...",
                    help="the moving joints, comma-separated (default: the file's <transmission> joints, else every "
                    "movable joint off a loop); every other movable joint off a loop is locked at 0, those on a loop "
                    "follow the closures")
@@ -77,17 +90,20 @@ def add_urdf_options(p: argparse.ArgumentParser, required: bool = True) -> None:
                    "for a fixed base, off for a floating one; a floating base in gravity is refused)")
 
 
-def urdf_body(args: argparse.Namespace) -> Multibody:
-    """The arm the options give (see :func:`add_urdf_options`)."""
+def urdf_body(args: argparse.Namespace, path: str | os.PathLike[str] | None = None) -> Multibody:
+    """The arm the options give (see :func:`add_urdf_options`): the URDF ``path`` (default ``--urdf``), its
+    ``--joints``, on ``--base`` (default fixed) with gravity by ``--gravity`` (default on for a fixed base, off for
+    a floating one)."""
     from ..multibody import Multibody
 
+    base = getattr(args, "base", None) or "fixed"
     given = [f for f in ("base_mass", "base_inertia") if getattr(args, f, None) is not None]
-    if args.base == "fixed" and given:
+    if base == "fixed" and given:
         raise ParamsError(given[0], getattr(args, given[0]), f"--{given[0].replace('_', '-')} describes a floating "
                           "base (a held base's inertial puts nothing on it); add --base floating")
-    gravity = (args.base == "fixed") if args.gravity is None else args.gravity == "on"
-    return Multibody.from_urdf(args.urdf, joints=args.joints, base=args.base, base_mass=args.base_mass,
-                               base_inertia=args.base_inertia, gravity=gravity)
+    gravity = (base == "fixed") if args.gravity is None else args.gravity == "on"
+    return Multibody.from_urdf(args.urdf if path is None else path, joints=args.joints, base=base,
+                               base_mass=args.base_mass, base_inertia=args.base_inertia, gravity=gravity)
 
 
 def _head(args: argparse.Namespace, body: Multibody, r: Reaction) -> str:
