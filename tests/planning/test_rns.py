@@ -122,14 +122,15 @@ def test_a_start_configuration_off_the_start_point_carries_both():
 def _rk4_reference(arm, q0, goal, steps):
     """The line by the project's RK4 step on Pinocchio's momentum row (the fixed-step integration, no harmonics)."""
     from zrm_pin._integrate import rk4_step
-    from zrm_pin.planning.rns import DEFAULT_GAIN, _rate
+    from zrm_pin.planning.rns import DEFAULT_GAIN
+    from zrm_pin.planning.rns_rates import line_rate
 
     p0 = forward_kinematics(arm, q0)
     d = np.subtract(goal, p0)
     s = np.linspace(0.0, 1.0, steps + 1)
     qs = [np.asarray(q0, dtype=float)]
     for k in range(steps):
-        qs.append(rk4_step(lambda q, si: _rate(arm, q, si, p0, d, DEFAULT_GAIN, np.zeros(2))[0], qs[-1], s[k],
+        qs.append(rk4_step(lambda q, si: line_rate(arm, q, si, p0, d, DEFAULT_GAIN, np.zeros(2))[0], qs[-1], s[k],
                            s[1] - s[0]))
     return s, np.array(qs), p0, d
 
@@ -166,25 +167,25 @@ def test_the_harmonic_rates_are_pinocchios_point_by_point(name):
     """With a payload off link 9's axis or geared rotors too, the momentum row's harmonics give Pinocchio's row, the
     ODE's rates and d2q/ds2 (Pinocchio's momentum drift) at random states, and the integrator's float rate is the
     vectorised one, all to rounding."""
-    from zrm_pin.planning.rns import _flow_derivative, _HarmonicRates, _rate, _rates_of
+    from zrm_pin.planning.rns_rates import HarmonicRates, flow_derivative, line_rate, rates_of
 
     arm = _arms_with_hardware()[name]
     rng = np.random.default_rng(3)
     q = rng.uniform(-np.pi, np.pi, (40, 3))
     s = rng.uniform(0.0, 1.0, 40)
     p0, d = np.array([0.5, 0.5]), np.array([0.05, 0.4])
-    rates = _rates_of(arm, p0, d, 1.0, np.zeros(2))
-    assert isinstance(rates, _HarmonicRates)
+    rates = rates_of(arm, p0, d, 1.0, np.zeros(2))
+    assert isinstance(rates, HarmonicRates)
     k = np.array([arm.robot.momentum_row(x) for x in q])
     scale = np.abs(k).max()
     np.testing.assert_allclose(rates.matrices(q)[:, 2], k, rtol=0, atol=1e-14 * scale)
     f, A = rates.rates(q, s)
-    f_pin = np.array([_rate(arm, x, si, p0, d, 1.0, np.zeros(2))[0] for x, si in zip(q, s, strict=True)])
+    f_pin = np.array([line_rate(arm, x, si, p0, d, 1.0, np.zeros(2))[0] for x, si in zip(q, s, strict=True)])
     np.testing.assert_allclose(f, f_pin, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(np.array([rates.rate(si, x) for x, si in zip(q, s, strict=True)]), f,
                                rtol=1e-10, atol=1e-12)
     dd = rates.flow(q, f, A)
-    dd_pin = np.array([_flow_derivative(arm, x, fi, Ai, d, 1.0) for x, fi, Ai in zip(q, f, A, strict=True)])
+    dd_pin = np.array([flow_derivative(arm, x, fi, Ai, d, 1.0) for x, fi, Ai in zip(q, f, A, strict=True)])
     np.testing.assert_allclose(dd, dd_pin, rtol=1e-9, atol=1e-10 * np.abs(dd_pin).max())
     assert np.abs(np.einsum("ni,ni->n", k, f)).max() <= 1e-12 * scale * np.abs(f).max()
 
@@ -192,15 +193,15 @@ def test_the_harmonic_rates_are_pinocchios_point_by_point(name):
 def test_a_row_that_is_no_first_harmonic_is_evaluated_through_pinocchio(monkeypatch):
     """A momentum row with a second harmonic is not fitted: the line then evaluates the row point by point, and
     keeps that row's momentum k . dq/ds at rounding along the path."""
-    from zrm_pin.planning.rns import _momentum_harmonics, _Rates, _rates_of
+    from zrm_pin.planning.rns_rates import Rates, rates_of
 
     arm = Arm.table_i().without_gravity()
     robot = arm.robot
     true_row = robot.momentum_row
     monkeypatch.setattr(robot, "momentum_row", lambda q: true_row(q) + 1e-3 * np.cos(2.0 * (q[1] - q[0])))
-    assert _momentum_harmonics(robot) is None
-    rates = _rates_of(arm, np.array([0.5, 0.5]), np.array([0.05, 0.4]), 1.0, np.zeros(2))
-    assert type(rates) is _Rates
+    assert robot.momentum_harmonics() is None
+    rates = rates_of(arm, np.array([0.5, 0.5]), np.array([0.05, 0.4]), 1.0, np.zeros(2))
+    assert type(rates) is Rates
     q_a = endpoints(arm, POINT_A, POINT_B, 2.4).q_start
     path = rns_cartesian_line(arm, q_a, POINT_B, start=POINT_A, rtol=1e-8)
     s = np.linspace(0.0, 1.0, 21)

@@ -22,7 +22,8 @@ problem is reported at the first of them where it happens.
 On a fixed base ``k(q)`` is a first harmonic of the angle differences (the kinetic energy of rigid links in their
 absolute angles; a payload turns with link 9, a rotor adds a constant): ``k = C^T [1, cos(q1 - q2), sin(q1 - q2),
 cos(q1 - q3), sin(q1 - q3), cos(q2 - q3), sin(q2 - q3)]``. ``C`` is fitted once per robot to Pinocchio's row on a
-grid of configurations and checked against it at others (:func:`_momentum_harmonics`); the path then evaluates
+grid of configurations and checked against it at others (:meth:`~zrm_pin.model.robot.Robot.momentum_harmonics`,
+:mod:`zrm_pin.planning.rns_rates`); the path then evaluates
 ``k``, its rate and the integrator's steps without a Pinocchio call per point, and an arm whose row the fit does
 not reproduce to rounding is evaluated through Pinocchio at every point.
 
@@ -44,26 +45,24 @@ path is the fixed base's; :attr:`RnsCartesianPath.row` says which row a path use
 
 from __future__ import annotations
 
-import math
-import weakref
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import MAX_INPUT, configuration, configurations, finite
+from .._checks import configuration, finite
 from .._checks import point as as_point
 from ..arm import an_arm
 from ..errors import PlanningError
-from ..model.chain import chain_tip
-from .kinematics import _forward_kinematics, _jacobian, _jacobian_drift
+from ..model.robot.momentum_harmonics import HARMONIC_TOLERANCE
+from .kinematics import _forward_kinematics
 from .paths import JointPath
+from .rns_rates import Rates, rates_of, sigma, sigmas, task
 
 if TYPE_CHECKING:
     from scipy.interpolate import PPoly
 
     from ..arm import Arm
-    from ..model.robot import Robot
 
 __all__ = ["CHECK_POINTS", "DEFAULT_GAIN", "HARMONIC_TOLERANCE", "MAX_STEPS", "PATH_RTOL", "RANK_TOLERANCE", "ROWS",
            "RTOL_RANGE", "START_TOLERANCE", "RnsCartesianPath", "rns_cartesian_line", "rns_jacobian", "rns_rank",
@@ -99,19 +98,6 @@ _CHECK_EVERY = 8
 #: The row a reaction null-space path keeps zero: the fixed base's angular momentum, or a floating base's attitude rate.
 ROWS = ("momentum", "attitude")
 
-#: Largest gap between the fitted momentum row and Pinocchio's at the check configurations, relative to the row's size
-#: [-]: above it the path evaluates Pinocchio's row at every point.
-HARMONIC_TOLERANCE = 1e-12
-
-#: Steps per relative angle of the grid the momentum row's harmonics are fitted on (4: seven harmonics, 16 points).
-_FIT_STEPS = 4
-
-#: Configurations [rad] where the fit is checked against Pinocchio (off the fit's grid, q1 not zero).
-_FIT_CHECKS = ((0.3, 1.9, -0.7), (-1.2, 0.4, 2.6), (2.5, -2.9, 0.8), (0.05, 3.0, 1.45), (-2.2, -0.6, -1.7))
-
-#: The fitted harmonics of each live robot, by id: (a weak reference to it, ``C`` or None where the fit fails).
-_HARMONICS: dict[int, tuple[weakref.ref[Robot], NDArray[np.float64] | None]] = {}
-
 
 def rns_row(arm: Arm) -> str:
     """Return the row :func:`rns_cartesian_line` uses on this arm: ``"momentum"`` (``k(q)``, a fixed base) or
@@ -130,18 +116,7 @@ def rns_jacobian(arm: Arm, q: ArrayLike) -> NDArray[np.float64]:
     On a floating base, ``[J*(q); r(q)^T]``: the generalized Jacobian [m/rad] over the attitude row [-].
     """
     qa = configuration(q, "q")
-    return _task(an_arm(arm, "rns_jacobian"), qa)[1]
-
-
-def _task(arm: Arm, q: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Return the tip the path tracks [m] (without its constant shift) and ``[tip rows; row]`` (3, 3) at ``q``,
-    from Pinocchio's row."""
-    qa = configurations(q)
-    if arm.base is None:
-        return _forward_kinematics(arm, qa), np.vstack([_jacobian(arm, qa), arm.robot.momentum_row(q)])
-    fl = arm.floating_robot
-    return (_forward_kinematics(arm, qa) - fl.center_of_mass(q),
-            np.vstack([fl.generalized_jacobian(q), fl.attitude_row(q)]))
+    return task(an_arm(arm, "rns_jacobian"), qa)[1]
 
 
 def rns_rank(arm: Arm, q: ArrayLike) -> float:
@@ -151,181 +126,7 @@ def rns_rank(arm: Arm, q: ArrayLike) -> float:
     :data:`RANK_TOLERANCE`.
     """
     an_arm(arm, "rns_rank")
-    return _sigma(arm, _task(arm, configuration(q, "q"))[1])
-
-
-def _sigma(arm: Arm, A: NDArray[np.float64]) -> float:
-    """:func:`_sigmas` of one ``[tip rows; row]`` (3, 3)."""
-    return float(_sigmas(arm, A[None])[0])
-
-
-def _sigmas(arm: Arm, A: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Return the smallest singular value of each scaled ``[J / l; k^T / |k|]`` of ``A`` (n, 3, 3) [-], (n,)."""
-    scale = float(arm.l1 + arm.l5 + arm.l9)
-    with np.errstate(all="ignore"):
-        B = np.concatenate([A[:, :2] / scale, A[:, 2:] / np.linalg.norm(A[:, 2:], axis=-1, keepdims=True)], axis=1)
-    good = np.all(np.isfinite(B), axis=(1, 2))
-    out = np.full(len(A), np.nan)
-    if np.any(good):
-        out[good] = np.linalg.svd(B[good], compute_uv=False)[:, -1]
-    return out
-
-
-def _harmonic_basis(q: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Return ``[1, cos(q1 - q2), sin(q1 - q2), cos(q1 - q3), sin(q1 - q3), cos(q2 - q3), sin(q2 - q3)]`` at
-    configurations ``q`` (..., 3) [rad], shape (..., 7)."""
-    c, s = np.cos(q), np.sin(q)
-    cols = [np.ones(q.shape[:-1])]
-    for i, j in ((0, 1), (0, 2), (1, 2)):
-        cols += [c[..., i] * c[..., j] + s[..., i] * s[..., j], s[..., i] * c[..., j] - c[..., i] * s[..., j]]
-    return np.stack(cols, axis=-1)
-
-
-def _harmonic_rate(q: NDArray[np.float64], f: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Return the rate of :func:`_harmonic_basis` along ``dq = f`` (..., 3), shape (..., 7)."""
-    c, s = np.cos(q), np.sin(q)
-    cols = [np.zeros(q.shape[:-1])]
-    for i, j in ((0, 1), (0, 2), (1, 2)):
-        cos_ij = c[..., i] * c[..., j] + s[..., i] * s[..., j]
-        sin_ij = s[..., i] * c[..., j] - c[..., i] * s[..., j]
-        w = f[..., i] - f[..., j]
-        cols += [-sin_ij * w, cos_ij * w]
-    return np.stack(cols, axis=-1)
-
-
-def _momentum_harmonics(robot: Robot) -> NDArray[np.float64] | None:
-    """Return ``C`` (7, 3) [kg m^2] with Pinocchio's momentum row ``k(q) = C^T basis(q)`` (:func:`_harmonic_basis`),
-    or None where the fit misses the row by more than :data:`HARMONIC_TOLERANCE` at :data:`_FIT_CHECKS`.
-
-    Fitted by least squares on the ``4 x 4`` grid of the relative angles (``q1 = 0``), on which the seven harmonics
-    are independent; kept for the robot's lifetime.
-    """
-    key = id(robot)
-    kept = _HARMONICS.get(key)
-    if kept is not None and kept[0]() is robot:
-        return kept[1]
-    angles = 2.0 * np.pi * np.arange(_FIT_STEPS) / _FIT_STEPS
-    grid = np.array([(0.0, a, b) for a in angles for b in angles])
-    rows = np.array([robot.momentum_row(q) for q in grid])
-    C = np.linalg.lstsq(_harmonic_basis(grid), rows, rcond=None)[0]
-    checks = np.array(_FIT_CHECKS)
-    truth = np.array([robot.momentum_row(q) for q in checks])
-    size = max(float(np.abs(rows).max()), float(np.abs(truth).max()))
-    gap = max(float(np.abs(_harmonic_basis(grid) @ C - rows).max()),
-              float(np.abs(_harmonic_basis(checks) @ C - truth).max()))
-    fit: NDArray[np.float64] | None = C if gap <= HARMONIC_TOLERANCE * size else None
-    _HARMONICS[key] = (weakref.ref(robot), fit)
-    weakref.finalize(robot, _HARMONICS.pop, key, None)
-    return fit
-
-
-class _Rates:
-    """The ODE's rates on one line: ``dq/ds`` and ``[tip rows; row]`` at configurations and ``s``, and ``d2q/ds2``.
-
-    :meth:`rate` is the integrator's (one configuration); :meth:`rates`, :meth:`matrices` and :meth:`flow` take
-    many at once. This one evaluates Pinocchio point by point (a floating base, or a row the harmonics miss).
-    """
-
-    def __init__(self, arm: Arm, p0: NDArray[np.float64], d: NDArray[np.float64], gain: float,
-                 shift: NDArray[np.float64]) -> None:
-        self.arm, self.p0, self.d, self.gain, self.shift = arm, p0, d, gain, shift
-
-    def rate(self, s: float, q: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Return ``dq/ds`` at ``(s, q)`` [rad]; NaN at a stage that has run away (not finite, beyond 1e6 rad)."""
-        if not np.all(np.abs(q) <= MAX_INPUT):
-            return np.full(3, np.nan)
-        return _rate(self.arm, q, s, self.p0, self.d, self.gain, self.shift)[0]
-
-    def matrices(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Return ``[tip rows; row]`` at configurations ``q`` (n, 3), shape (n, 3, 3)."""
-        return np.array([_task(self.arm, qi)[1] for qi in q]).reshape(len(q), 3, 3)
-
-    def rates(self, q: NDArray[np.float64], s: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Return ``dq/ds`` (n, 3) [rad] and ``[tip rows; row]`` (n, 3, 3) at configurations ``q`` (n, 3) and ``s``."""
-        pairs = [_rate(self.arm, qi, si, self.p0, self.d, self.gain, self.shift)
-                 for qi, si in zip(q, s.tolist(), strict=True)]
-        return (np.array([f for f, _ in pairs]).reshape(len(q), 3),
-                np.array([A for _, A in pairs]).reshape(len(q), 3, 3))
-
-    def flow(self, q: NDArray[np.float64], f: NDArray[np.float64], A: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Return ``d2q/ds2`` (n, 3) [rad] at configurations ``q`` with rates ``f`` and matrices ``A``."""
-        return np.array([_flow_derivative(self.arm, qi, fi, Ai, self.d, self.gain)
-                         for qi, fi, Ai in zip(q, f, A, strict=True)]).reshape(len(q), 3)
-
-
-class _HarmonicRates(_Rates):
-    """:class:`_Rates` of a fixed base from the momentum row's harmonics ``C`` (:func:`_momentum_harmonics`).
-
-    :meth:`rate` in floats (the integrator calls it about 200 times a line), the others vectorised.
-    """
-
-    def __init__(self, arm: Arm, p0: NDArray[np.float64], d: NDArray[np.float64], gain: float,
-                 C: NDArray[np.float64]) -> None:
-        super().__init__(arm, p0, d, gain, np.zeros(2))
-        self.C = C
-        self._c = [tuple(float(v) for v in row) for row in C]
-
-    def rate(self, s: float, q: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Return ``dq/ds`` at ``(s, q)`` [rad], in floats: ``[J; k^T]^-1 [dx/ds + gain (x(s) - FK(q)); 0]`` with the
-        inverse's columns as cross products of the rows; NaN where the rows are singular or the stage has run
-        away."""
-        q1, q2, q3 = q.tolist()
-        if not abs(q1) <= MAX_INPUT or not abs(q2) <= MAX_INPUT or not abs(q3) <= MAX_INPUT:
-            return np.full(3, np.nan)
-        l1, l5, l9 = self.arm.scalars[:3]
-        c1, c2, c3 = math.cos(q1), math.cos(q2), math.cos(q3)
-        s1, s2, s3 = math.sin(q1), math.sin(q2), math.sin(q3)
-        x, y = chain_tip((l1, l5, l9), (c1, c2, c3), (s1, s2, s3))
-        dx, dy = float(self.d[0]), float(self.d[1])
-        r1 = dx + self.gain * (float(self.p0[0]) + s * dx - x)
-        r2 = dy + self.gain * (float(self.p0[1]) + s * dy - y)
-        a1, a2, a3 = -l1 * s1, l5 * s2, l9 * s3  # the tip Jacobian's rows (kinematics.jacobian)
-        b1, b2, b3 = l1 * c1, -l5 * c2, -l9 * c3
-        basis = (1.0, c1 * c2 + s1 * s2, s1 * c2 - c1 * s2, c1 * c3 + s1 * s3, s1 * c3 - c1 * s3,
-                 c2 * c3 + s2 * s3, s2 * c3 - c2 * s3)
-        k1 = k2 = k3 = 0.0
-        for w, (u1, u2, u3) in zip(basis, self._c, strict=True):
-            k1 += w * u1
-            k2 += w * u2
-            k3 += w * u3
-        # the inverse's first two columns: (b x k, k x a) / det, det = a . (b x k)
-        bk1, bk2, bk3 = b2 * k3 - b3 * k2, b3 * k1 - b1 * k3, b1 * k2 - b2 * k1
-        ka1, ka2, ka3 = k2 * a3 - k3 * a2, k3 * a1 - k1 * a3, k1 * a2 - k2 * a1
-        det = a1 * bk1 + a2 * bk2 + a3 * bk3
-        if det == 0.0:
-            return np.full(3, np.nan)
-        return np.array(((r1 * bk1 + r2 * ka1) / det, (r1 * bk2 + r2 * ka2) / det, (r1 * bk3 + r2 * ka3) / det))
-
-    def matrices(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Return ``[J; k^T]`` at configurations ``q`` (n, 3), shape (n, 3, 3)."""
-        k = _harmonic_basis(q) @ self.C
-        return np.concatenate([_jacobian(self.arm, q), k[:, None, :]], axis=1)
-
-    def rates(self, q: NDArray[np.float64], s: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Return ``dq/ds`` (n, 3) [rad] and ``[J; k^T]`` (n, 3, 3) at configurations ``q`` (n, 3) and ``s`` (n,)."""
-        A = self.matrices(q)
-        err = self.p0 + s[:, None] * self.d - _forward_kinematics(self.arm, q)
-        rhs = np.concatenate([self.d + self.gain * err, np.zeros((len(q), 1))], axis=1)
-        return np.linalg.solve(A, rhs[..., None])[..., 0], A
-
-    def flow(self, q: NDArray[np.float64], f: NDArray[np.float64], A: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Return ``d2q/ds2`` (n, 3) [rad]: as :func:`_flow_derivative`, with the row's rate ``(dk/ds) . f`` from the
-        harmonics (Pinocchio's :meth:`~zrm_pin.model.robot.Robot.momentum_row_drift`)."""
-        drift = _jacobian_drift(self.arm, q, f)
-        k_drift = np.einsum("ni,ni->n", _harmonic_rate(q, f) @ self.C, f)
-        tip = self.gain * (self.d - np.einsum("nij,nj->ni", A[:, :2], f)) - drift
-        rhs = np.concatenate([tip, -k_drift[:, None]], axis=1)
-        return np.asarray(np.linalg.solve(A, rhs[..., None])[..., 0], dtype=np.float64)
-
-
-def _rates_of(arm: Arm, p0: NDArray[np.float64], d: NDArray[np.float64], gain: float,
-              shift: NDArray[np.float64]) -> _Rates:
-    """Return the rates of a line: from the harmonics on a fixed base whose row they reproduce, else Pinocchio's."""
-    if arm.base is None:
-        C = _momentum_harmonics(arm.robot)
-        if C is not None:
-            return _HarmonicRates(arm, p0, d, gain, C)
-    return _Rates(arm, p0, d, gain, shift)
+    return sigma(arm, task(arm, configuration(q, "q"))[1])
 
 
 class RnsCartesianPath(JointPath):
@@ -347,7 +148,7 @@ class RnsCartesianPath(JointPath):
     """
 
     def __init__(self, arm: Arm, p0: NDArray[np.float64], p1: NDArray[np.float64], gain: float, rtol: float,
-                 solution: PPoly, q_knots: NDArray[np.float64], sigma_min: float, rates: _Rates) -> None:
+                 solution: PPoly, q_knots: NDArray[np.float64], sigma_min: float, rates: Rates) -> None:
         self.arm = arm
         self.p0, self.p1, self.gain, self.rtol = p0, p1, gain, rtol
         self.s_knots = np.linspace(0.0, 1.0, len(q_knots))
@@ -447,12 +248,12 @@ def _rns_cartesian_line(arm: Arm, q_start: ArrayLike, goal: ArrayLike, start: Ar
     d = p1 - p0
     if not np.hypot(*d) > 0:
         raise PlanningError("the start and goal points coincide; give a goal away from the start")
-    rates = _rates_of(arm, p0, d, k_gain, shift)
+    rates = rates_of(arm, p0, d, k_gain, shift)
     solution, q_knots, worst = _integrate(arm, rates, q0, tol_int, tol)
     return RnsCartesianPath(arm, p0, p1, k_gain, tol_int, solution, q_knots, worst, rates)
 
 
-def _integrate(arm: Arm, rates: _Rates, q0: NDArray[np.float64], rtol: float,
+def _integrate(arm: Arm, rates: Rates, q0: NDArray[np.float64], rtol: float,
                tol: float) -> tuple[PPoly, NDArray[np.float64], float]:
     """Integrate the line by DOP853 from ``q0``; return its dense output as one piecewise polynomial in ``s`` (its
     breakpoints: the step ends), the configurations at the :data:`CHECK_POINTS` [rad] and the smallest scaled
@@ -492,7 +293,7 @@ def _integrate(arm: Arm, rates: _Rates, q0: NDArray[np.float64], rtol: float,
         if failed:
             what = (f"more than {MAX_STEPS} steps of the integration" if solver.status != "failed" else
                     f"a rate the integration cannot follow ({message})")
-            sigma = _sigmas(arm, rates.matrices(qs[-1][None]))[0]
+            sigma = sigmas(arm, rates.matrices(qs[-1][None]))[0]
             raise _where(rates.p0, rates.d, s_old, f"{what}, the smallest scaled singular value of [J; k^T] "
                          f"{sigma:.2g} there", q=qs[-1])
     return PPoly(np.stack(coefficients, axis=1), np.array(ts)), np.concatenate(on_grid), float(worst)
@@ -524,7 +325,7 @@ def _step_polynomial(step: Any) -> NDArray[np.float64]:
     return np.asarray((P / h ** np.arange(8)[:, None])[::-1], dtype=np.float64)
 
 
-def _checked(arm: Arm, rates: _Rates, s: NDArray[np.float64], q: NDArray[np.float64], tol: float,
+def _checked(arm: Arm, rates: Rates, s: NDArray[np.float64], q: NDArray[np.float64], tol: float,
              worst: float) -> float:
     """Refuse the first of the points ``(s, q)`` (in order of ``s``) off the limits or where the scaled smallest
     singular value of ``[J; k^T]`` falls below ``tol``; return ``worst`` lowered to the smallest one met [-]."""
@@ -532,7 +333,7 @@ def _checked(arm: Arm, rates: _Rates, s: NDArray[np.float64], q: NDArray[np.floa
     admitted = np.zeros(len(q), dtype=bool)
     admitted[finite_q] = arm.limits.admits(q[finite_q])
     sigma = np.full(len(q), np.nan)
-    sigma[admitted] = _sigmas(arm, rates.matrices(q[admitted]))
+    sigma[admitted] = sigmas(arm, rates.matrices(q[admitted]))
     bad = np.nonzero(~admitted | ~(sigma >= tol))[0]
     if not bad.size:
         return min(worst, float(sigma.min()))
@@ -546,33 +347,6 @@ def _checked(arm: Arm, rates: _Rates, s: NDArray[np.float64], q: NDArray[np.floa
     raise _where(rates.p0, rates.d, float(s[i]), f"a rank loss of [J; k^T] (smallest scaled singular value "
                  f"{sigma[i]:.2g} < {tol:.2g}): the tip cannot follow the line there without reaction",
                  limit="rank_tol", value=float(sigma[i]), lower=tol)
-
-
-def _rate(arm: Arm, q: NDArray[np.float64], s: float, p0: NDArray[np.float64], d: NDArray[np.float64],
-          gain: float, shift: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Return the ODE's ``dq/ds`` [rad] and ``[J; k^T]`` (floating: ``[J*; r^T]``) at ``(q, s)``."""
-    tip, A = _task(arm, q)
-    err = p0 + s * d - (tip + shift)
-    with np.errstate(all="ignore"):
-        f = np.linalg.lstsq(A, np.concatenate([d + gain * err, [0.0]]), rcond=None)[0]
-    return f, A
-
-
-def _flow_derivative(arm: Arm, q: NDArray[np.float64], f: NDArray[np.float64], A: NDArray[np.float64],
-                     d: NDArray[np.float64], gain: float) -> NDArray[np.float64]:
-    """Return ``d2q/ds2`` along the ODE's flow at ``q`` with rate ``f`` [rad].
-
-    Differentiates ``A(q) f = r(q, s)``: ``A f' = dr/ds - (dA/ds) f``, with the tip rows' ``(dJ/ds) f``
-    (:func:`~zrm_pin.planning.kinematics.jacobian_drift`) and the momentum row's ``(dk/ds) . f``, the convective
-    rate of the angular momentum, from Pinocchio (:meth:`~zrm_pin.model.robot.Robot.momentum_row_drift`).
-    """
-    if arm.base is not None:
-        tip_conv, att_conv = arm.floating_robot.convective(q, f)
-        rhs = np.concatenate([gain * (d - A[:2] @ f) - tip_conv, [-att_conv]])
-        return np.asarray(np.linalg.lstsq(A, rhs, rcond=None)[0], dtype=np.float64)
-    drift = _jacobian_drift(arm, configurations(q), configurations(f, "qd"))
-    rhs = np.concatenate([gain * (d - A[:2] @ f) - drift, [-arm.robot.momentum_row_drift(q, f)]])
-    return np.asarray(np.linalg.lstsq(A, rhs, rcond=None)[0], dtype=np.float64)
 
 
 def _where(p0: NDArray[np.float64], d: NDArray[np.float64], s: float, what: str, **data: Any) -> PlanningError:

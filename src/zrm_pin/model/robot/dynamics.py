@@ -26,6 +26,7 @@ from ..._checks import has_shape, params_error, reals, shown, state, states
 from ...errors import ParamsError
 from ..hardware import Motors, Payload
 from ..urdf import Mechanism
+from .momentum_harmonics import fit_momentum_harmonics
 
 #: Steps per relative angle of the grid on which :meth:`Robot.mean_momentum_row` averages the momentum row. The
 #: row is a first-harmonic trigonometric polynomial in the relative angles (every body's CM is a sum of
@@ -70,9 +71,18 @@ class Robot:
     payload: Payload | None = None
     motors: Motors | None = None
     mass: float = field(init=False)
+    _harmonics: tuple[NDArray[np.float64] | None] | None = field(init=False, default=None, repr=False)
 
     def __post_init__(self) -> None:
         self.mass = float(sum(inert.mass for inert in self.model.inertias))
+
+    def momentum_harmonics(self) -> NDArray[np.float64] | None:
+        """Return ``C`` (7, 3) [kg m^2] with :meth:`momentum_row` ``= C^T basis(q)``, or None where the first
+        harmonic does not reproduce the row (:func:`~zrm_pin.model.robot.momentum_harmonics.fit_momentum_harmonics`;
+        fitted once, kept by the robot)."""
+        if self._harmonics is None:
+            self._harmonics = (fit_momentum_harmonics(self),)
+        return self._harmonics[0]
 
     @property
     def motor_indices(self) -> NDArray[np.int64]:
