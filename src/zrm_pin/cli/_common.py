@@ -26,6 +26,7 @@ if TYPE_CHECKING:
     from ..arm import Arm
     from ..cases import Case
     from ..limits import Limits
+    from ..model.compliant import CompliantBase
 
 #: How a command module adds its subcommand: ``command(name, handler, help_text, json_flag=True)`` returns the
 #: subcommand's parser (see :func:`zrm_pin.cli.entry.build_parser`).
@@ -142,6 +143,12 @@ def _base(args: argparse.Namespace, arm: Arm) -> Arm:
 
     given = [f for f in ("base_mass", "base_inertia", "base_cm") if getattr(args, f, None) is not None]
     choice = getattr(args, "base", None)
+    springs = [f for f in ("base_stiffness", "base_damping", "settle", "shaper") if getattr(args, f, None) is not None]
+    if springs and choice != "compliant":
+        raise ParamsError("base", None, f"--{springs[0].replace('_', '-')} describes a compliant base; add "
+                          "--base compliant")
+    if choice == "compliant":  # the arm stays on a fixed base: the compliant one is built apart (_compliant_base)
+        return arm.with_base(None) if arm.base is not None else arm
     if choice == "fixed" or (choice is None and arm.base is None):
         if given:
             raise ParamsError("base", None, f"--{given[0].replace('_', '-')} describes a floating base; add "
@@ -154,6 +161,33 @@ def _base(args: argparse.Namespace, arm: Arm) -> Arm:
     inertia = old.inertia if args.base_inertia is None else args.base_inertia
     cm = old.cm if args.base_cm is None else (args.base_cm[0], args.base_cm[1])
     return arm.with_base(FloatingBase(mass, inertia, cm, "custom"))
+
+
+def _compliant_base(args: argparse.Namespace) -> CompliantBase:
+    """Return the compliant base of ``--base compliant``: the example platform, its body's mass, inertia and CM
+    overridden by ``--base-mass``, ``--base-inertia``, ``--base-cm``, its springs by ``--base-stiffness K [KX KY]``
+    (one value: pinned on the motor axis; three: on translational springs too) and ``--base-damping C [CX CY]``."""
+    from ..model.compliant import EXAMPLE_COMPLIANT, CompliantBase
+    from ..model.hardware import FloatingBase
+
+    e = EXAMPLE_COMPLIANT
+    k, c = args.base_stiffness, args.base_damping
+    for name, values in (("--base-stiffness", k), ("--base-damping", c)):
+        if values is not None and len(values) not in (1, 3):
+            raise ParamsError(name, values, f"{name} takes 1 value (rotational) or 3 (rotational, x, y), not "
+                              f"{len(values)}")
+    if c is not None and len(c) == 3 and (k is None or len(k) == 1):
+        raise ParamsError("--base-damping", c, "--base-damping CX CY damp translational springs; give them with "
+                          "--base-stiffness K KX KY, or give --base-damping C alone")
+    body = e.body
+    if any(getattr(args, f, None) is not None for f in ("base_mass", "base_inertia", "base_cm")):
+        body = FloatingBase(body.mass if args.base_mass is None else args.base_mass,
+                            body.inertia if args.base_inertia is None else args.base_inertia,
+                            body.cm if args.base_cm is None else (args.base_cm[0], args.base_cm[1]), "custom")
+    custom = any(x is not None for x in (k, c)) or body is not e.body
+    return CompliantBase(body, e.stiffness if k is None else k[0], e.damping if c is None else c[0],
+                         None if k is None or len(k) == 1 else (k[1], k[2]),
+                         (0.0, 0.0) if c is None or len(c) == 1 else (c[1], c[2]), "custom" if custom else e.name)
 
 
 def _hardware(args: argparse.Namespace, arm: Arm) -> Arm:
@@ -334,16 +368,38 @@ def _add_base(p: argparse.ArgumentParser) -> None:
 
     e = EXAMPLE_BASE
     g = p.add_argument_group("the base (an arm on a satellite)")
-    g.add_argument("--base", choices=("fixed", "floating"),
-                   help="fixed, or floating: free in the plane, gravity off (default: the parameter file's [base] "
-                   "if it has one, else fixed)")
+    g.add_argument("--base", choices=("fixed", "floating", "compliant"),
+                   help="fixed, floating: free in the plane, gravity off, or compliant: on springs and dampers to "
+                   "the ground, gravity on (default: the parameter file's [base] if it has one, else fixed)")
     g.add_argument("--base-mass", type=_finite, metavar="M",
                    help=f"floating base mass [kg] (default: the example spacecraft {e.name}'s {e.mass:g})")
     g.add_argument("--base-inertia", type=_finite, metavar="I",
                    help=f"its inertia about the motor axis [kg m^2] (default {e.inertia:g})")
     g.add_argument("--base-cm", nargs=2, type=_finite, metavar=("X", "Y"),
                    help=f"its CM from the motor axis in the base frame [m] (default {e.cm[0]:g} {e.cm[1]:g})")
+    _add_compliant(p)
     p.set_defaults(gravity=None)  # on for a fixed base, off for a floating one (see _arm)
+
+
+def _add_compliant(p: argparse.ArgumentParser) -> None:
+    """The compliant base's springs, dampers, settle time and shaper (``--base compliant``)."""
+    from ..model.compliant import EXAMPLE_COMPLIANT
+
+    e = EXAMPLE_COMPLIANT
+    g = p.add_argument_group("the compliant base (--base compliant: a truck, a rover; the body as --base-mass, "
+                             f"--base-inertia, --base-cm, default the example platform's {e.body.mass:g} kg, "
+                             f"{e.body.inertia:g} kg m^2)")
+    g.add_argument("--base-stiffness", nargs="+", type=_finite, metavar="K",
+                   help=f"K [N m/rad] about the motor axis, the base pinned to the ground there (default "
+                   f"{e.stiffness:g}); or K KX KY [N m/rad, N/m, N/m]: on translational springs at the axis too")
+    g.add_argument("--base-damping", nargs="+", type=_finite, metavar="C",
+                   help=f"C [N m s/rad] (default {e.damping:g}), or C CX CY [N m s/rad, N s/m, N s/m] with three "
+                   "stiffnesses; an overdamped base is allowed (it is said)")
+    g.add_argument("--settle", type=_finite, metavar="S",
+                   help="time simulated after the motion ends [s], > 0 (default 3 periods of the base's slowest mode)")
+    g.add_argument("--shaper", choices=("zv", "zvd"),
+                   help="shape the motion's reference for the base's slowest mode (its frequency and damping from "
+                   "the model at the start, the servo holding the joints), and compare with the unshaped motion")
 
 
 def _add_hardware(p: argparse.ArgumentParser) -> None:

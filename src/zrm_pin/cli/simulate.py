@@ -80,6 +80,12 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
         return
     _outputs(args, "csv", "png")
     arm = _arm(args)
+    if args.base == "compliant":
+        from .compliant import cmd_simulate_compliant
+
+        name, description, reference, _, _ = _reference(args, arm)
+        cmd_simulate_compliant(args, arm, name, description, reference)
+        return
     if arm.base is None and args.floating_control is not None:
         raise SimulationError(f"--floating-control {args.floating_control} chooses the law on a floating base, and "
                               "this arm's base is fixed; add --base floating, or leave --floating-control out")
@@ -147,30 +153,38 @@ def _cmd_view(args: argparse.Namespace) -> None:
     _outputs(args, "html")
     arm = _arm(args)
     case = _case(args, arm)
-    res = simulate(arm, case.trajectory)
-    title = f"{case.name}: {case.description}{_drawn(res.base_pose)}"
-    base_cm = (0.0, 0.0) if arm.base is None else arm.base.cm
+    if args.base == "compliant":  # the base rocking on its springs; the moment drawn is the springs' on the base
+        from ._common import _compliant_base
+        from .compliant import compliant_view_pose
+
+        t, q, moment, base_pose = compliant_view_pose(args, arm, case.trajectory)
+        base_cm = _compliant_base(args).body.cm
+    else:
+        res = simulate(arm, case.trajectory)
+        t, q, moment, base_pose = res.t, res.q, res.wrench[:, 5], res.base_pose
+        base_cm = (0.0, 0.0) if arm.base is None else arm.base.cm
+    title = f"{case.name}: {case.description}{_drawn(base_pose, args.base or 'floating')}"
     if args.html is not None:
-        export_html(args.html, arm.robot, res.t, res.q, res.wrench[:, 5], title=title, base_pose=res.base_pose,
-                    base_cm=base_cm)
+        export_html(args.html, arm.robot, t, q, moment, title=title, base_pose=base_pose, base_cm=base_cm)
         print(f"zrm viewer: {case.name}: wrote {args.html}, a self-contained page of the motion; open it in a "
               "browser (no server is running)", flush=True)
         return
-    server = show(arm.robot, res.t, res.q, res.wrench[:, 5], port=args.port, block=not args.no_block,
-                  announce=not args.no_block, title=title, base_pose=res.base_pose, base_cm=base_cm)
+    server = show(arm.robot, t, q, moment, port=args.port, block=not args.no_block,
+                  announce=not args.no_block, title=title, base_pose=base_pose, base_cm=base_cm)
     if server is not None:  # --no-block: the scene was built and sent; stop the server now
         server.close()
         print(f"zrm viewer: {case.name}: the scene was built on a loopback server, now stopped (--no-block): there "
               "is no page to open; drop --no-block to watch it live, or give --html FILE to write a page", flush=True)
 
 
-def _drawn(base_pose: Any) -> str:
-    """Return what the viewer's title says of a floating base (its peak attitude, the exaggeration), or nothing."""
+def _drawn(base_pose: Any, kind: str = "floating") -> str:
+    """Return what the viewer's title says of a floating or compliant base (its peak attitude, the exaggeration),
+    or nothing."""
     if base_pose is None:
         return ""
     from ..show.viewer import base_exaggeration
 
-    return (f"; floating base, peak attitude {float(abs(base_pose[:, 2]).max()):.3g} rad, drawn x"
+    return (f"; {kind} base, peak attitude {float(abs(base_pose[:, 2]).max()):.3g} rad, drawn x"
             f"{base_exaggeration(base_pose):g}")
 
 
