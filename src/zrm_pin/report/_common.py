@@ -14,6 +14,7 @@ FIGURES = {
     "toppra.png": "TOPPRA-timed reactionless path, simulated in closed loop: torques against the limits",
     "toppra_held.png": "TOPPRA held on the control clock, simulated in closed loop: torques against the limits",
     "fig6_attitude.png": "Beyond the paper: the example spacecraft's attitude under the Fig. 5 motions",
+    "fig7_compliant.png": "Beyond the paper: a compliant base's rotation and the tip's error, shaped and reactionless",
 }
 
 

@@ -15,6 +15,7 @@ from ..errors import ChoiceError
 from ..files import atomic_folder, check_interrupt, json_text, write_atomic
 from ..progress import step_bar
 from ._common import FIGURES
+from .compliant import compliant_section
 from .design import design_section
 from .floating import floating_section
 from .markdown import format_report
@@ -62,7 +63,7 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool | s
     """
     if progress not in (True, False, "auto"):
         raise ChoiceError("progress", progress, ("auto", "True", "False"))
-    steps = 7 + 2 * len(CASES) + (len(CASES) if html else 0)
+    steps = 8 + 2 * len(CASES) + (len(CASES) if html else 0)
     with atomic_folder(out_dir, report_files(), what="zrm report") as out, _progress(progress, steps) as step:
         return _build(out, step, html, configurations)
 
@@ -103,6 +104,8 @@ def _build(out: Path, step: Callable[[str], None], html: bool, configurations: i
     step("reaction null space")
     summary["floating"] = floating_section(arm, out)
     step("floating base")
+    summary["compliant"] = compliant_section(arm, out)
+    step("compliant base")
     if html:
         summary["pages"] = export_pages(out, robot, runs, cases, step)
     write_atomic(out / "summary.json", json_text(summary))

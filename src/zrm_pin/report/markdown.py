@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from ._common import _iv
+from .compliant import format_compliant
 from .design import format_design_section
 from .floating import format_floating
 from .motions import format_motions
@@ -67,6 +68,8 @@ def format_report(s: dict[str, Any]) -> str:
     lines += format_real_arm(s["real_arm"])
     lines += format_not_decoupled(s["not_decoupled"])
     lines += format_floating(s["floating"])
+    if "compliant" in s:
+        lines += format_compliant(s["compliant"])
     if "pages" in s:
         lines += format_pages(s)
     return "\n".join(lines)
