@@ -21,7 +21,7 @@ def test_simulate_compliant_json_has_the_residuals_and_modes(tmp_path, capsys):
                       "base_mode_frequencies_hz", "base_mode_damping_ratios", "settle"}
     assert s["base_residual_attitude"] > 1e-5 and s["base_pinned"]
     assert s["base_residual_translation"] < 1e-12
-    assert csv.read_text().splitlines()[0].startswith("t_s,base_x_m,base_y_m,base_theta_rad")
+    assert csv.read_text().splitlines()[0].startswith("t [s],base_x [m],base_y [m],base_theta [rad]")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 

@@ -119,7 +119,7 @@ def test_csv_has_the_base_pose(exact):
     """The CSV has a header with the base pose columns and one row per sample, its theta the run's."""
     run = simulate_compliant(exact, build_case("cartesian", exact).trajectory, EXAMPLE_COMPLIANT, settle=0.1)
     lines = run.csv().splitlines()
-    assert lines[0].split(",")[1:4] == ["base_x_m", "base_y_m", "base_theta_rad"]
+    assert lines[0].split(",")[1:4] == ["base_x [m]", "base_y [m]", "base_theta [rad]"]
     assert len(lines) == len(run.t) + 1
     assert float(lines[-1].split(",")[3]) == pytest.approx(run.pose[-1, 2], rel=1e-8, abs=1e-15)
 

@@ -154,11 +154,13 @@ class CompliantResult:
                 "energy_balance_error": self.energy_balance_error, "energy_flow": self.energy_scale}
 
     def csv(self) -> str:
-        """The run per sample: t [s], the base pose x, y [m], theta [rad], the motor angles [rad], the tip in the
-        ground frame [m] and its distance from the goal [m]."""
-        head = "t_s,base_x_m,base_y_m,base_theta_rad,q1_rad,q2_rad,q3_rad,tip_x_m,tip_y_m,tip_error_m"
-        rows = np.column_stack([self.t, self.pose, self.q, self.tip, self.tip_error])
-        return head + "\n" + "\n".join(",".join(f"{x:.10g}" for x in r) for r in rows) + "\n"
+        """The run per sample, each column headed ``name [unit]``: t, the base pose x, y [m] and theta [rad], the
+        motor angles [rad], the tip in the ground frame [m] and its distance from the goal [m]."""
+        from ..files import csv_text
+
+        header = ["t [s]", "base_x [m]", "base_y [m]", "base_theta [rad]", "q1 [rad]", "q2 [rad]", "q3 [rad]",
+                  "tip_x [m]", "tip_y [m]", "tip_error [m]"]
+        return csv_text(header, [self.t, self.pose, self.q, self.tip, self.tip_error])
 
 
 def simulate_compliant(arm: Arm, reference: Any, base: CompliantBase, dt: float = 1e-3, *,
