@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
+
+import zrm_pin
 
 from ._shared import assert_one_error_line, call
 
@@ -80,3 +83,20 @@ def test_view_html_draws_the_base_swaying_magnified(tmp_path, capsys):
     assert rc == 0, err
     text = page.read_text()
     assert "compliant base, peak attitude" in text and "drawn x" in text
+
+
+def test_urdf_arm_has_no_compliant_base(capsys):
+    """`--base compliant` is the planar arm's: with --urdf it is one error line naming the bases there are."""
+    urdf = str(Path(zrm_pin.__file__).parent / "data" / "zrm.urdf")
+    rc, _, err = call(["simulate", "--urdf", urdf, "--from", "0", "0", "0", "--to", "0.1",
+                       "0.1", "0.1", "--base", "compliant"], capsys)
+    assert "'compliant' is not one of fixed, floating" in assert_one_error_line(rc, err)
+
+
+def test_help_states_the_compliant_options(capsys):
+    """`zrm simulate --help` lists the compliant base's options with their units and defaults."""
+    rc, out, _ = call(["simulate", "--help"], capsys)
+    assert rc == 0
+    flat = " ".join(out.split())
+    for text in ("--base-stiffness", "N m/rad", "--base-damping", "--settle", "--shaper {zv,zvd}"):
+        assert text in flat

@@ -127,10 +127,12 @@ def test_csv_has_the_base_pose(exact):
 @pytest.mark.parametrize(("kwargs", "message"), [
     ({"settle": 0.0}, "settle time = 0 must be finite and > 0"),
     ({"settle": -1.0}, "settle time = -1 must be finite and > 0"),
-    ({"dt": 0.1}, "dt = 0.1 s is above 0.05 s"),
+    ({"dt": 0.1}, r"dt = 0.1 s must be in \[1e-05, 0.05\] s"),
+    ({"settle": 1e6}, "is more than 4e\\+06 steps"),
 ])
 def test_bad_input_is_refused(exact, kwargs, message):
-    """A settle time that is not > 0 or a step above 0.05 s raises a SimulationError naming it."""
+    """A settle time that is not > 0 or too long for the step, or a step above 0.05 s, raises a SimulationError
+    naming it."""
     traj = build_case("reactionless", exact).trajectory
     with pytest.raises(SimulationError, match=message):
         simulate_compliant(exact, traj, EXAMPLE_COMPLIANT, **kwargs)

@@ -39,6 +39,7 @@ from ._inputs import reference_duration, reference_samples
 from .closed_loop import BAUMGARTE, ClosedLoop
 from .control import Gains
 from .floating import FloatingLoop, floating_law, floating_loop
+from .simulator import MAX_DT, MAX_STEPS, MIN_DT
 
 __all__ = ["SETTLE_PERIODS", "CompliantLoop", "CompliantResult", "simulate_compliant"]
 
@@ -172,7 +173,7 @@ def simulate_compliant(arm: Arm, reference: Any, base: CompliantBase, dt: float 
         arm: The arm (its base fixed: the compliant base is given apart; no joint friction).
         reference: The timed trajectory (``duration`` [s], ``sample(t)``), starting at rest.
         base: The compliant base.
-        dt: Control period and integration step [s], in (0, 0.05].
+        dt: Control period and integration step [s], in [1e-5, 0.05] (the fixed base's bounds).
         settle: Time simulated after the motion ends [s], > 0 (default :data:`SETTLE_PERIODS` periods of the
             base's slowest mode).
         gains: The computed-torque gains (default :class:`~zrm_pin.simulation.control.Gains`).
@@ -190,10 +191,10 @@ def simulate_compliant(arm: Arm, reference: Any, base: CompliantBase, dt: float 
     if arm.base is not None or arm.friction is not None:
         raise SimulationError("the compliant base takes an arm on a fixed base without joint friction; give "
                               "arm.with_base(None).with_friction(None)")
-    duration = reference_duration(reference, dt)
     dt = positive(dt, "dt", "s", SimulationError)
-    if dt > 0.05:
-        raise SimulationError(f"dt = {dt:g} s is above 0.05 s; give a control period of at most 0.05 s")
+    if not MIN_DT <= dt <= MAX_DT:
+        raise SimulationError(f"dt = {dt:g} s must be in [{MIN_DT:g}, {MAX_DT:g}] s; 1e-3 is the default")
+    duration = reference_duration(reference, dt)
     gains = Gains() if gains is None else gains
     if not isinstance(gains, Gains):
         raise SimulationError(f"gains {shown(gains)} is not a Gains; give zrm_pin.simulation.Gains(Kp=..., Kd=...)")
@@ -205,6 +206,9 @@ def simulate_compliant(arm: Arm, reference: Any, base: CompliantBase, dt: float 
     if settle is None:
         settle = SETTLE_PERIODS * 2 * math.pi / float(modes.frequencies[0])
     settle = positive(settle, "settle time", "s", SimulationError)
+    if (duration + settle) / dt > MAX_STEPS:
+        raise SimulationError(f"{duration:g} s of motion and {settle:g} s of settling at dt = {dt:g} s is more than "
+                              f"{MAX_STEPS:g} steps; shorten the settle time or raise dt")
     n = int(round((duration + settle) / dt))
     t = np.asarray(np.arange(n + 1) * dt, dtype=np.float64)
     q_ref, qd_ref, qdd_ref = reference_samples(reference, np.minimum(t, duration))
