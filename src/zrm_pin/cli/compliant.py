@@ -80,8 +80,8 @@ def cmd_simulate_compliant(args: argparse.Namespace, arm: Arm, name: str, descri
             write_atomic(args.csv, res.csv())
         if args.png:
             save_png(plot_compliant(runs, f"{name} on the {base.describe()}"), args.png)
-    head = f"{name}: {description}\n{base.describe()}\ngravity {arm.gravity:.4g} m/s^2 along -y" if arm.gravity \
-        else f"{name}: {description}\n{base.describe()}\ngravity off (g = 0)"
+    gravity = f"gravity {arm.gravity:.4g} m/s^2 along -y" if arm.gravity else "gravity off (g = 0)"
+    head = f"{name}: {description}\n{base.describe()}\n{gravity}"
     head += ("\nthe motors track the planned joint angles relative to the base (fixed-base computed torque from the "
              "encoders); residuals after the motion ends, the rotation from the base's final equilibrium")
     warnings = []
@@ -98,7 +98,8 @@ def cmd_simulate_compliant(args: argparse.Namespace, arm: Arm, name: str, descri
 
 def compliant_view_pose(args: argparse.Namespace, arm: Arm, reference: Any) -> tuple[Any, Any, Any, Any]:
     """Return what ``zrm view --base compliant`` draws: times [s], motor angles [rad], base moment [N m] (the
-    springs' and dampers' on the base) and base pose (x, y, theta) [m, m, rad]."""
+    rotational spring's and damper's on the base, ``-K theta - C theta'``, the rate by differences) and base pose
+    (x, y, theta) [m, m, rad]."""
     import numpy as np
 
     from ..simulation.compliant import simulate_compliant
@@ -109,5 +110,6 @@ def compliant_view_pose(args: argparse.Namespace, arm: Arm, reference: Any) -> t
 
         reference = shaped(arm, reference, base, args.shaper)[0]
     res = simulate_compliant(arm, reference, base, settle=args.settle)
-    spring = -base.stiffness * res.pose[:, 2]
+    theta = res.pose[:, 2]
+    spring = -base.stiffness * theta - base.damping * np.gradient(theta, res.t)
     return res.t, res.q, np.asarray(spring), res.pose

@@ -46,6 +46,10 @@ def format_summary(s: dict[str, Any]) -> str:
     fl = s["floating"]
     lines.append(f"on the example spacecraft {fl['base']['name']} (gravity off): peak attitude " + ", ".join(
         f"{name} {m['base_attitude_peak']:.3g} rad" for name, m in fl["motions"].items()))
+    if "compliant" in s:
+        nominal = {r["motion"]: r for r in s["compliant"]["rows"] if r["frequency_factor"] == 1.0}
+        lines.append("on the example compliant base, residual rotation after the motion: " + ", ".join(
+            f"{name} {r['base_residual_attitude']:.3g} rad in {r['duration']:.4g} s" for name, r in nominal.items()))
     return "\n".join(lines)
 
 
