@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from ._common import _iv
+from .compliant import format_compliant
 from .design import format_design_section
 from .floating import format_floating
 from .motions import format_motions
@@ -45,6 +46,10 @@ def format_summary(s: dict[str, Any]) -> str:
     fl = s["floating"]
     lines.append(f"on the example spacecraft {fl['base']['name']} (gravity off): peak attitude " + ", ".join(
         f"{name} {m['base_attitude_peak']:.3g} rad" for name, m in fl["motions"].items()))
+    if "compliant" in s:
+        nominal = {r["motion"]: r for r in s["compliant"]["rows"] if r["frequency_factor"] == 1.0}
+        lines.append("on the example compliant base, residual rotation after the motion: " + ", ".join(
+            f"{name} {r['base_residual_attitude']:.3g} rad in {r['duration']:.4g} s" for name, r in nominal.items()))
     return "\n".join(lines)
 
 
@@ -67,6 +72,8 @@ def format_report(s: dict[str, Any]) -> str:
     lines += format_real_arm(s["real_arm"])
     lines += format_not_decoupled(s["not_decoupled"])
     lines += format_floating(s["floating"])
+    if "compliant" in s:
+        lines += format_compliant(s["compliant"])
     if "pages" in s:
         lines += format_pages(s)
     return "\n".join(lines)
