@@ -92,6 +92,33 @@ def test_compiled_and_python_loops_give_the_same_run(arms, kind):
     assert a.summary()["torque_saturated"] == (kind == "capped")
 
 
+@pytest.mark.parametrize("design", ["table-i", "exact"])
+def test_compiled_loops_momentum_rates_are_pinocchios_centroidal_momentum_rates(arms, design):
+    """The momentum rates the compiled loop reads from its constraint solve equal Pinocchio's own centroidal pass.
+
+    The loop takes the rate from what constraintDynamics leaves in its data (bias forces, composite inertias)
+    instead of calling computeCentroidalMomentumTimeVariation; at every recorded state, with friction on the
+    joints and an unbalanced design under gravity, both give the same rate about the same centre of mass.
+    """
+    arm = arms[design].with_friction(Friction(coulomb=0.02, viscous=0.003))
+    robot = arm.robot
+    loop = ClosedLoop(robot, BAUMGARTE, arm.friction)
+    traj = quintic(LinePath(Q_A, Q_GOAL), 0.4)
+    t = np.arange(401) * 1e-3
+    q_ref, qd_ref, qdd_ref = (np.ascontiguousarray(x) for x in traj.sample(np.minimum(t, traj.duration)))
+    out = closed_loop._native(robot, BAUMGARTE).run(
+        robot.S, [int(i) for i in loop.motor], q_ref, qd_ref, qdd_ref, 1e-3, 400.0, 40.0, None, True,
+        friction=(loop.friction.coulomb, loop.friction.viscous, loop.friction.smoothing))
+    model, data = robot.model, robot.model.createData()
+    scale = float(np.abs(out["momentum_rate_angular"]).max() + np.abs(out["momentum_rate_linear"]).max())
+    assert scale > 0.0
+    for k in range(0, len(t), 7):
+        rate = pin.computeCentroidalMomentumTimeVariation(model, data, out["theta"][k], out["v"][k], out["a"][k])
+        np.testing.assert_allclose(out["momentum_rate_linear"][k], rate.linear, rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(out["momentum_rate_angular"][k], rate.angular, rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(out["com"][k], data.com[0], rtol=0, atol=1e-15)
+
+
 def _textbook_simulation(robot, reference, dt, gains, cap, control, n, substeps=1):
     """The simulation loop as first written (per-call numpy, np.clip), with RK4 on sub-steps, for comparison."""
     loop = ClosedLoop(robot, BAUMGARTE)

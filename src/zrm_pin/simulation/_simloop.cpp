@@ -4,13 +4,13 @@
 // model (this loop's own, or another ClosedLoop's), with an optional nominal friction compensation; then
 // classical RK4 on Pinocchio's constraint dynamics (four constraintDynamics calls), the plant's joint
 // friction -(c tanh(v / eps) + v_c v) evaluated at every stage; and the centroidal momentum rate of the
-// sampled state, from which Python forms the base wrench. The model is rebuilt here from the Python
-// model's numbers (joints, placements, inertias, armature, closures), so no Pinocchio object crosses
-// the boundary; tests/simulation/test_closed_loop.py checks that both models give the same accelerations.
-// Units: SI throughout (rad, rad/s, rad/s^2, N m, m, kg).
+// sampled state, read from the first call's passes over the tree, from which Python forms the base wrench.
+// Nothing is allocated in the loop: every stage writes into vectors made before it. The model is rebuilt here
+// from the Python model's numbers (joints, placements, inertias, armature, closures), so no Pinocchio object
+// crosses the boundary; tests/simulation/test_closed_loop.py checks that both models give the same
+// accelerations, and both loops the same runs. Units: SI throughout (rad, rad/s, rad/s^2, N m, m, kg).
 
 #include <pinocchio/multibody.hpp>
-#include <pinocchio/algorithm/centroidal.hpp>
 #include <pinocchio/algorithm/constrained-dynamics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pybind11/eigen.h>
@@ -38,13 +38,11 @@ namespace {
 
 pin::SE3 se3(const Mat4& T) { return pin::SE3(T.topLeftCorner<3, 3>(), T.topRightCorner<3, 1>()); }
 
-// The joints' friction torques -(c tanh(v / eps) + v_c v) [N m] (zero without friction).
-Vec friction_torques(const std::optional<Friction>& f, const Vec& v) {
-  if (!f) return Vec::Zero(v.size());
-  const auto& [c, visc, eps] = *f;
-  Vec out(v.size());
+// The joints' friction torques -(c tanh(v / eps) + v_c v) [N m], written into out.
+void friction_torques(const Friction& f, const Vec& v, Vec& out) {
+  const auto& [c, visc, eps] = f;
+  out.resize(v.size());
   for (Eigen::Index i = 0; i < v.size(); ++i) out[i] = -(c[i] * std::tanh(v[i] / eps) + visc[i] * v[i]);
-  return out;
 }
 
 class ClosedLoop {
@@ -119,14 +117,22 @@ class ClosedLoop {
     wanted_out.setZero();
     fric_out.setZero();
     Vec th = S * q_ref.row(0).transpose(), v = S * qd_ref.row(0).transpose();
-    Vec tau9 = Vec::Zero(nv), a0(nv), a1(nv), a2(nv), a3(nv), v1(nv), v2(nv), v3(nv), vc;
+    Vec tau9 = Vec::Zero(nv), a0(nv), a1(nv), a2(nv), a3(nv), v1(nv), v2(nv), v3(nv), th_s(nv), tau_s(nv),
+        fr(nv);
+    const int nvc = law.model_.nv;
+    Vec qc(nvc), vc(nvc), ac(nvc), fc(nvc);
     Vec3 q, qd, a_cmd, wanted, tau;
     Eigen::Index rows = n1;
-    // the plant's dynamics: the held motor torques plus the joints' friction at the stage's rates
-    auto dynamics = [&](const Vec& th_, const Vec& v_) -> Vec {
-      if (!friction) return pin::constraintDynamics(model_, data_, th_, v_, tau9, cms_, cds_, prox_);
-      return pin::constraintDynamics(model_, data_, th_, v_, Vec(tau9 + friction_torques(friction, v_)), cms_, cds_,
-                                     prox_);
+    // the plant's accelerations at a stage, into out: the held motor torques plus the joints' friction at the
+    // stage's rates
+    auto dynamics = [&](const Vec& th_, const Vec& v_, Vec& out) {
+      if (!friction) {
+        out = pin::constraintDynamics(model_, data_, th_, v_, tau9, cms_, cds_, prox_);
+        return;
+      }
+      friction_torques(*friction, v_, fr);
+      tau_s = tau9 + fr;
+      out = pin::constraintDynamics(model_, data_, th_, v_, tau_s, cms_, cds_, prox_);
     };
     {
       py::gil_scoped_release release;
@@ -135,23 +141,33 @@ class ClosedLoop {
           for (int i = 0; i < 3; ++i) q[i] = th[motor[i]], qd[i] = v[motor[i]];
           a_cmd = qdd_ref.row(k).transpose() + Kd * (qd_ref.row(k).transpose() - qd) +
                   Kp * (q_ref.row(k).transpose() - q);
-          vc = Sc * qd;
-          wanted = Sc.transpose() * pin::rnea(law.model_, law.aux_, Sc * q, vc, Sc * a_cmd);
-          if (compensation) wanted -= Sc.transpose() * friction_torques(compensation, vc);
+          qc.noalias() = Sc * q;
+          vc.noalias() = Sc * qd;
+          ac.noalias() = Sc * a_cmd;
+          wanted = Sc.transpose() * pin::rnea(law.model_, law.aux_, qc, vc, ac);
+          if (compensation) {
+            friction_torques(*compensation, vc, fc);
+            wanted -= Sc.transpose() * fc;
+          }
           tau = cap ? Vec3(wanted.cwiseMax(-*cap).cwiseMin(*cap)) : wanted;
           for (int i = 0; i < 3; ++i) tau9[motor[i]] = tau[i];
           tau_out.row(k) = tau.transpose();
           wanted_out.row(k) = wanted.transpose();
         }
-        a0 = dynamics(th, v);
-        if (friction) fric_out.row(k) = friction_torques(friction, v).transpose();
+        dynamics(th, v, a0);
+        if (friction) fric_out.row(k) = fr.transpose();
         theta.row(k) = th.transpose();
         vel.row(k) = v.transpose();
         acc.row(k) = a0.transpose();
-        const pin::Force& rate = pin::computeCentroidalMomentumTimeVariation(model_, aux_, th, v, a0);
+        // the momentum rate (as Pinocchio's computeCentroidalMomentumTimeVariation gives it, without a pass of its
+        // own) from the passes over the tree of a0's constraintDynamics call, which leave in data_ the bias forces
+        // of[0] = sum Y (a_bias - g) + v x* Y v and dFda, whose product with a0 is the composite inertias'
+        // share: their sum with gravity's part added back, moved from the origin to the centre of mass
+        const pin::Force rate = pin::Force(data_.dFda * a0) + data_.of[0] + data_.oYcrb[0] * model_.gravity;
+        const Vec3 c = data_.oYcrb[0].lever();
         dp.row(k) = rate.linear().transpose();
-        dh.row(k) = rate.angular().transpose();
-        com.row(k) = aux_.com[0].transpose();
+        dh.row(k) = (rate.angular() - c.cross(rate.linear())).transpose();
+        com.row(k) = c.transpose();
         if (!a0.allFinite()) {  // singular: stop here, Python reports it
           rows = k + 1;
           break;
@@ -159,11 +175,14 @@ class ClosedLoop {
         if (k == n1 - 1) break;
         // RK4 over one control period with the torque held
         v1 = v + 0.5 * dt * a0;
-        a1 = dynamics(Vec(th + 0.5 * dt * v), v1);
+        th_s = th + 0.5 * dt * v;
+        dynamics(th_s, v1, a1);
         v2 = v + 0.5 * dt * a1;
-        a2 = dynamics(Vec(th + 0.5 * dt * v1), v2);
+        th_s = th + 0.5 * dt * v1;
+        dynamics(th_s, v2, a2);
         v3 = v + dt * a2;
-        a3 = dynamics(Vec(th + dt * v2), v3);
+        th_s = th + dt * v2;
+        dynamics(th_s, v3, a3);
         th += dt / 6.0 * (v + 2.0 * v1 + 2.0 * v2 + v3);
         v += dt / 6.0 * (a0 + 2.0 * a1 + 2.0 * a2 + a3);
       }
