@@ -65,6 +65,7 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
         sim = _bench_simulation(table_i, cartesian, reps, quick)
         out["sim_realtime_factor"] = sim["realtime_factor"]["median"]
         out["sim_speedup_vs_solve_ivp"] = sim["speedup_vs_solve_ivp"]
+        out["sim_speedup_vs_mujoco"] = sim["speedup_vs_mujoco"]
         details["simulation"] = sim
         lap("simulation")
         plan = _bench_planning(arm, SIZES["planning queries"][0 if quick else 1])

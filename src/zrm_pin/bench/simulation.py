@@ -1,9 +1,16 @@
-"""The simulation benchmark of ``zrm bench``: the compiled loop's speed, and its baseline by ``solve_ivp``.
+"""The simulation benchmark of ``zrm bench``: the compiled loop's speed, beside MuJoCo and a ``solve_ivp`` baseline.
 
 :func:`_bench_simulation` times :func:`zrm_pin.simulation.simulate` (compiled loop, beside the Python loop) on case
-1 on Table I as printed with gravity, and the same closed loop on the analytic reduced equations integrated by
-``scipy.integrate.solve_ivp`` at matched accuracy (RK45 on the loosest rung of :data:`RTOL_LADDER` whose error is
-at most ours).
+1 on Table I as printed with gravity, side by side with MuJoCo on the arm's export (:func:`mujoco_run`), and the
+same closed loop on the analytic reduced equations integrated by ``scipy.integrate.solve_ivp`` at matched accuracy
+(RK45 on the loosest rung of :data:`RTOL_LADDER` whose error is at most ours).
+
+The MuJoCo comparison (:func:`mujoco_run`): the export of :mod:`zrm_pin.mjcf` (RK4, Newton, the same 1 ms step),
+with a force and a torque sensor on ``base_link`` at O, replays the torques zrm_pin's run applied (open loop, each
+held over its period, as :func:`zrm_pin.crosscheck.replay` does) through ``mujoco.rollout``, MuJoCo's compiled
+loop, recording the motor angles and the base wrench at every step. Each one's accuracy is its largest motor-angle
+and base-moment error against a fine run of its own model: ours on :data:`SIZES` sub-steps, MuJoCo on
+:data:`MUJOCO_FINE` steps per period (0.1 ms), the same torques.
 
 The baseline (:func:`ivp_run`): the same controller as :func:`zrm_pin.simulation.simulate` (computed torque with
 the default :class:`~zrm_pin.simulation.Gains`, the torque held over each control period) acting on the paper's
@@ -18,6 +25,8 @@ baseline is not slowed by numpy's per-call overhead on 3-vectors; tests/bench/te
 from __future__ import annotations
 
 import math
+import os
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -34,6 +43,14 @@ SIM_CASE = "cartesian"
 #: RK45 relative tolerances tried for the matched-accuracy baseline, loosest first.
 RTOL_LADDER = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
 
+#: MuJoCo steps per control period of its fine reference (0.1 ms steps for the 1 ms period).
+MUJOCO_FINE = 10
+
+#: The base sensors added to the export: a force and a torque sensor on ``base_link`` at O, then the motor angles.
+_MUJOCO_SENSORS = ('  <sensor>\n    <force name="base_force" site="base_wrench"/>\n'
+                   '    <torque name="base_torque" site="base_wrench"/>\n'
+                   + "".join(f'    <jointpos name="q{i}" joint="j{i}"/>\n' for i in (1, 2, 3)) + "  </sensor>\n")
+
 
 def _bench_simulation(arm: Any, case: Any, reps: int, quick: bool) -> dict[str, Any]:
     from ..simulation import simulate
@@ -42,14 +59,22 @@ def _bench_simulation(arm: Any, case: Any, reps: int, quick: bool) -> dict[str, 
     ref = case.trajectory
     T = ref.duration
     dt = 1e-3
-    times, res = _timed(lambda: simulate(robot, ref, dt=dt, backend="compiled"), reps)
+    load_before = os.getloadavg()
+    res = simulate(robot, ref, dt=dt, backend="compiled")
+    mj = _MujocoExport(arm)
+    loop = loop_call(robot, ref, res.t, dt)
+    # side by side, alternating: the whole simulation, its compiled loop alone, and MuJoCo replaying its torques
+    times, loop_times, mj_times = _side_by_side((lambda: simulate(robot, ref, dt=dt, backend="compiled"), loop,
+                                                 lambda: mujoco_run(mj, res.q[0], res.qd[0], res.tau, dt)), reps)
     # side by side: the same control loop in Python (the reference the compiled loop is tested against)
     py_times, res_py = _timed(lambda: simulate(robot, ref, dt=dt, backend="python"), max(1, min(reps, 3)))
     n = len(res.t) - 1
     # accuracy of ours: against the same closed loop integrated with RK4 on sub-steps
     substeps = SIZES["accuracy reference sub-steps"][0 if quick else 1]
-    q_fine = simulate(robot, ref, dt=dt, backend="python", substeps=substeps).q
+    fine = simulate(robot, ref, dt=dt, backend="python", substeps=substeps)
+    q_fine = fine.q
     err_ours = float(np.max(np.abs(res.q - q_fine)))
+    mujoco = _mujoco_figures(mj, res, fine, dt, times, loop_times, mj_times)
     # the baseline: solve_ivp RK45 on the analytic equations, per control period
     samples = ref.sample(np.minimum(np.arange(n + 1) * dt, T))
     q_ivp_fine = ivp_run(params, samples, dt, "DOP853", 1e-12 if quick else 1e-13).q
@@ -94,6 +119,154 @@ def _bench_simulation(arm: Any, case: Any, reps: int, quick: bool) -> dict[str, 
         "solve_ivp_steps_per_period": steps / n,
         "solve_ivp_wall_s": _stats(ivp_times),
         "speedup_vs_solve_ivp": float(np.median(ivp_times) / np.median(times)),
+        "moment_error_nm": float(np.max(np.abs(res.wrench[:, 5] - fine.wrench[:, 5]))),
+        "mujoco": mujoco,
+        "speedup_vs_mujoco": mujoco["speedup"],
+        "load_average": {"before": list(load_before), "after": list(os.getloadavg())},
+    }
+
+
+def _side_by_side(calls: tuple[Callable[[], Any], ...], repeats: int) -> tuple[list[float], ...]:
+    """Time ``calls`` alternately, ``repeats`` rounds after one untimed round; return each one's wall times [s].
+
+    Alternating puts both under the same load of the machine's other programs, so their ratio holds where their
+    times drift.
+    """
+    for call in calls:
+        call()
+    times: tuple[list[float], ...] = tuple([] for _ in calls)
+    for _ in range(repeats):
+        for call, out in zip(calls, times, strict=True):
+            t0 = time.perf_counter()
+            call()
+            out.append(time.perf_counter() - t0)
+    return times
+
+
+def loop_call(robot: Any, reference: Any, t: NDArray[np.float64], dt: float) -> Callable[[], Any]:
+    """Return a call of the compiled control loop alone on ``reference`` sampled at ``t`` [s]: what
+    :func:`zrm_pin.simulation.simulate` runs (default gains, the base wrench from the momentum rates), without
+    its checks before and its observations and verdict after; it returns the loop's run (``LoopRun``)."""
+    from ..simulation import Gains
+    from ..simulation._inputs import reference_samples
+    from ..simulation.closed_loop import BAUMGARTE, ClosedLoop, compiled_run
+    from ..simulation.control import ComputedTorque
+
+    loop, law = ClosedLoop(robot), ComputedTorque(robot, Gains())
+    refs = tuple(np.ascontiguousarray(x) for x in reference_samples(reference, np.asarray(t, dtype=float)))
+    return lambda: compiled_run(robot, loop, *refs, dt, law, BAUMGARTE)
+
+
+class _MujocoExport:
+    """The arm's MuJoCo export (:func:`zrm_pin.mjcf.mjcf_string`) with the base sensors of :data:`_MUJOCO_SENSORS`."""
+
+    def __init__(self, arm: Any) -> None:
+        import mujoco
+
+        from ..mjcf import mjcf_string, qpos_map
+
+        xml = mjcf_string(arm)
+        anchor = '<body name="base_link" pos="0 0 0">'
+        if xml.count(anchor) != 1 or xml.count("</mujoco>") != 1:
+            raise RuntimeError("the MuJoCo export has no single base_link body to put the base sensors on")
+        xml = xml.replace(anchor, anchor + '\n      <site name="base_wrench" pos="0 0 0"/>')
+        self.xml = xml.replace("</mujoco>", _MUJOCO_SENSORS + "</mujoco>")
+        self.mujoco = mujoco
+        self.model = mujoco.MjModel.from_xml_string(self.xml)
+        self.data = mujoco.MjData(self.model)
+        self.P = qpos_map(arm)
+        self.step = float(self.model.opt.timestep)
+
+
+@dataclass(frozen=True)
+class MujocoRun:
+    """A MuJoCo replay, sampled at the control instants.
+
+    Attributes:
+        q: Motor angles [rad], (N, 3).
+        wrench: The wrench the manipulator exerts on its base, about O, ``[fx, fy, fz, nx, ny, nz]`` [N, N m],
+            (N, 6): zrm_pin's convention (``SimulationResult.wrench``), the opposite of the base sensors'.
+    """
+
+    q: NDArray[np.float64]
+    wrench: NDArray[np.float64]
+
+
+def mujoco_run(mj: _MujocoExport, q0: NDArray[np.float64], qd0: NDArray[np.float64], tau: NDArray[np.float64],
+               dt: float, per_period: int = 1) -> MujocoRun:
+    """Replay motor torques on the export from a start, open loop, in MuJoCo's compiled loop (``mujoco.rollout``).
+
+    Args:
+        mj: The export with its base sensors.
+        q0, qd0: The start's motor angles [rad] and rates [rad/s], (3,) each.
+        tau: The motor torques [N m], (N, 3), row k held over the period from ``k dt``.
+        dt: The control period [s].
+        per_period: MuJoCo steps per period (1: its own step of ``dt``; more for a fine reference).
+
+    Raises:
+        ValueError: ``dt / per_period`` is not the export's step (it is the model's own setting).
+    """
+    from mujoco import rollout
+
+    mujoco = mj.mujoco
+    model, data = mj.model, mj.data
+    if per_period == 1:
+        if abs(mj.step - dt) > 1e-12 * dt:
+            raise ValueError(f"the export's step is {mj.step:g} s, not the control period {dt:g} s")
+    else:
+        model = mujoco.MjModel.from_xml_string(mj.xml)
+        model.opt.timestep = dt / per_period
+        data = mujoco.MjData(model)
+    mujoco.mj_resetData(model, data)
+    data.qpos[:] = mj.P @ q0
+    data.qvel[:] = mj.P @ qd0
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state = np.zeros(mujoco.mj_stateSize(model, spec))
+    mujoco.mj_getState(model, data, state, spec)
+    control = np.ascontiguousarray(np.repeat(np.asarray(tau, dtype=float), per_period, axis=0))
+    _, sensors = rollout.rollout(model, data, state, control)
+    at = sensors[0, ::per_period]  # the sensors of the state each step starts from: the control instants
+    return MujocoRun(np.array(at[:, 6:9]), -np.array(at[:, :6]))
+
+
+def _mujoco_figures(mj: _MujocoExport, res: Any, fine: Any, dt: float, times: list[float], loop_times: list[float],
+                    mj_times: list[float]) -> dict[str, Any]:
+    """Return MuJoCo's side of the comparison: its wall times, its accuracy, and the speed-ups of ours over it.
+
+    ``speedup`` is loop against loop (MuJoCo's replay against our compiled loop: both record the base wrench
+    each step, ours computes the control law too), ``speedup_whole_simulate`` MuJoCo's replay against the whole
+    :func:`~zrm_pin.simulation.simulate` (its checks, observations and verdict too); each the median of the
+    ratios of the alternating rounds.
+    """
+    coarse = mujoco_run(mj, res.q[0], res.qd[0], res.tau, dt)
+    ref = mujoco_run(mj, res.q[0], res.qd[0], res.tau, dt, MUJOCO_FINE)
+    ratios = [m / o for m, o in zip(mj_times, loop_times, strict=True)]
+    whole = [m / o for m, o in zip(mj_times, times, strict=True)]
+    T = float(res.t[-1])
+    model = mj.model
+    return {
+        "what": "the export of zrm_pin.mjcf replaying the compiled run's motor torques open loop (mujoco.rollout), "
+                "base wrench and motor angles recorded by sensors at every step",
+        "mujoco_version": mj.mujoco.__version__,
+        "integrator": "RK4" if int(model.opt.integrator) == int(mj.mujoco.mjtIntegrator.mjINT_RK4)
+        else str(int(model.opt.integrator)),
+        "step_s": mj.step,
+        "solver_tolerance": float(model.opt.tolerance),
+        "steps": len(res.tau),
+        "wall_s": _stats(mj_times),
+        "realtime_factor": T / float(np.median(mj_times)),
+        "step_us": 1e6 * float(np.median(mj_times)) / len(res.tau),
+        "loop_wall_s": _stats(loop_times),
+        "loop_step_us": 1e6 * float(np.median(loop_times)) / max(len(res.tau) - 1, 1),
+        "speedup": float(np.median(ratios)),
+        "speedup_spread": _stats(ratios),
+        "speedup_whole_simulate": float(np.median(whole)),
+        "fine_steps_per_period": MUJOCO_FINE,
+        "error_rad": float(np.max(np.abs(coarse.q - ref.q))),
+        "moment_error_nm": float(np.max(np.abs(coarse.wrench[:, 5] - ref.wrench[:, 5]))),
+        "peak_base_moment_nm": float(np.max(np.abs(coarse.wrench[:, 5]))),
+        "fine_solutions_agree_rad": float(np.max(np.abs(ref.q - fine.q))),
+        "fine_moments_agree_nm": float(np.max(np.abs(ref.wrench[:, 5] - fine.wrench[:, 5]))),
     }
 
 

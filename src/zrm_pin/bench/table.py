@@ -16,14 +16,16 @@ from ._common import _DESIGN_WORDS
 
 #: The performance goals the figures are held to, where they have one: (key, comparison, value, text).
 GOALS: dict[str, tuple[str, float, str]] = {
-    "sim_realtime_factor": (">=", 30.0, ">= 30x real time"),
+    "sim_realtime_factor": (">=", 60.0, ">= 60x real time"),
     "sim_speedup_vs_solve_ivp": (">=", 4.0, ">= 4x solve_ivp"),
+    "sim_speedup_vs_mujoco": (">=", 3.0, ">= 3x MuJoCo"),
     "plan_latency_ms": ("<=", 5.0, "<= 5 ms"),
     "workspace_samples_per_s": (">=", 1e7, "1e6 samples <= 100 ms"),
     "toppra_max_torque_excess": ("<=", 0.005, "<= 0.5 %"),
 }
 
-KEYS = ("sim_realtime_factor", "sim_speedup_vs_solve_ivp", "plan_latency_ms", "workspace_samples_per_s",
+KEYS = ("sim_realtime_factor", "sim_speedup_vs_solve_ivp", "sim_speedup_vs_mujoco",
+        "plan_latency_ms", "workspace_samples_per_s",
         "toppra_over_quintic", "toppra_max_torque_excess", "verify_states_per_s", "robustness_samples_per_s",
         "robustness_samples_per_s_all_cores", "rns_plan_latency_ms", "sweep_designs_per_s",
         "sweep_designs_per_s_all_cores", "reaction_query_ms")
@@ -47,6 +49,9 @@ def format_table(results: dict[str, Any]) -> str:
          spread(sim.get("realtime_factor"), "{:.1f}"), "sim_realtime_factor"),
         ("  vs solve_ivp RK45, matched accuracy [x]", f"{results['sim_speedup_vs_solve_ivp']:.1f}",
          f"RK45 rtol {sim.get('solve_ivp_rtol', float('nan')):.0e}", "sim_speedup_vs_solve_ivp"),
+        ("  vs MuJoCo on the export, same 1 ms step, loop against loop [x]",
+         f"{results['sim_speedup_vs_mujoco']:.2f}", spread(sim.get("mujoco", {}).get("speedup_spread"), "{:.2f}"),
+         "sim_speedup_vs_mujoco"),
         ("planning query, 2 points -> TOPPRA [ms]", f"{results['plan_latency_ms']:.2f}",
          spread(plan.get("latency_ms"), "{:.2f}"), "plan_latency_ms"),
         ("workspace map [samples/s]", f"{results['workspace_samples_per_s']:.3g}",
@@ -146,14 +151,38 @@ def _simulation_lines(sim: dict[str, Any]) -> list[str]:
         f"{m['max_offdiag_H']:.1e} kg m^2 (diagonal >= {m['min_diag_H']:.3f}), |V| up to {m['max_V']:.1e} N m "
         f"and |G| up to {m['max_G']:.1e} N m, against inertial torques |H qdd| up to {m['max_H_qdd']:.3f} N m",
         f"  compiled loop: {1e3 * sim['wall_s']['median']:.1f} ms ({sim['step_us']:.1f} us per 1 ms step: 4 "
-        f"constraintDynamics calls, RNEA, momentum); the Python loop {sim['python_loop_realtime_factor']:.1f}x real "
-        f"time, {sim['compiled_over_python_loop']:.1f}x slower, same angles to "
+        f"constraintDynamics calls and RNEA, then the wrench and the verdict); the Python loop "
+        f"{sim['python_loop_realtime_factor']:.1f}x real time, {sim['compiled_over_python_loop']:.1f}x slower, "
+        f"same angles to "
         f"{sim['python_loop_max_difference_rad']:.0e} rad; solve_ivp {1e3 * sim['solve_ivp_wall_s']['median']:.0f} ms",
         f"  largest angle error against a fine solution of its own model: ours {sim['error_rad']:.1e} rad, RK45 "
         f"{sim['solve_ivp_error_rad']:.1e} rad at rtol {sim['solve_ivp_rtol']:.0e} ({rung}; "
         f"{sim['solve_ivp_steps_per_period']:.3f} RK45 steps per control period); rounding scale "
         f"{sim['rounding_scale_rad']:.1e} rad; the two models' fine solutions agree to "
         f"{sim['models_agree_rad']:.1e} rad",
+        *_mujoco_lines(sim),
+    ]
+
+
+def _mujoco_lines(sim: dict[str, Any]) -> list[str]:
+    """Return the MuJoCo comparison's footnote: what MuJoCo ran, both loops' times and both accuracies."""
+    mj = sim.get("mujoco")
+    if not mj:
+        return []
+    load = sim.get("load_average", {}).get("before", [math.nan])
+    return [
+        f"  MuJoCo {mj['mujoco_version']} on the export ({mj['integrator']}, {1e3 * mj['step_s']:g} ms steps, "
+        f"solver tolerance {mj['solver_tolerance']:.0e}) replaying our run's torques open loop, base wrench "
+        f"recorded each step: {1e3 * mj['wall_s']['median']:.1f} ms ({mj['step_us']:.1f} us per step, "
+        f"{mj['realtime_factor']:.1f}x real time); our compiled loop alone (law, dynamics, base wrench) "
+        f"{1e3 * mj['loop_wall_s']['median']:.1f} ms ({mj['loop_step_us']:.1f} us per step): "
+        f"{mj['speedup']:.2f}x MuJoCo's speed, the whole simulate() {mj['speedup_whole_simulate']:.2f}x; "
+        f"timed alternately (load average {load[0]:.1f} over the last minute)",
+        f"  against a fine run of its own model: ours {sim['error_rad']:.1e} rad and {sim['moment_error_nm']:.1e} "
+        f"N m ({sim['reference_substeps']} sub-steps); MuJoCo {mj['error_rad']:.1e} rad and "
+        f"{mj['moment_error_nm']:.1e} N m ({mj['fine_steps_per_period']} steps per period); the two fine "
+        f"solutions agree to {mj['fine_solutions_agree_rad']:.1e} rad and {mj['fine_moments_agree_nm']:.1e} N m "
+        f"(MuJoCo's soft closures) of a {mj['peak_base_moment_nm']:.3f} N m peak",
     ]
 
 
