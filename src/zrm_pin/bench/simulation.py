@@ -153,8 +153,8 @@ def loop_call(robot: Any, reference: Any, t: NDArray[np.float64], dt: float) -> 
     from ..simulation.control import ComputedTorque
 
     loop, law = ClosedLoop(robot), ComputedTorque(robot, Gains())
-    refs = tuple(np.ascontiguousarray(x) for x in reference_samples(reference, np.asarray(t, dtype=float)))
-    return lambda: compiled_run(robot, loop, *refs, dt, law, BAUMGARTE)
+    q, qd, qdd = (np.ascontiguousarray(x) for x in reference_samples(reference, np.asarray(t, dtype=float)))
+    return lambda: compiled_run(robot, loop, q, qd, qdd, dt, law, BAUMGARTE)
 
 
 class _MujocoExport:
