@@ -9,9 +9,26 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from zrm_pin.bench.simulation import forward_dynamics, ivp_run, reduced_model, solve3
+from zrm_pin import crosscheck
+from zrm_pin.bench.simulation import (
+    MUJOCO_FINE,
+    MujocoExport,
+    forward_dynamics,
+    ivp_run,
+    loop_call,
+    mujoco_run,
+    reduced_model,
+    solve3,
+)
 from zrm_pin.model import analytic
-from zrm_pin.simulation import closed_loop_acceleration, simulate
+from zrm_pin.simulation import ClosedLoop, closed_loop_acceleration, simulate
+
+
+@pytest.fixture(scope="module")
+def bench_run(arms, bench_motion):
+    """The bench's compiled run of its motion, and the MuJoCo export with its base sensors."""
+    arm = arms["table-i"]
+    return simulate(arm.robot, bench_motion.trajectory, dt=1e-3, backend="compiled"), MujocoExport(arm)
 
 
 def test_solve_ivp_baseline_model_equals_the_appendix(arms):
@@ -111,3 +128,58 @@ def test_ladder_choice_meets_the_matched_accuracy_it_claims(results, arms, bench
     assert float(np.abs(q_rk45 - q_dop).max()) <= max(float(np.abs(q_ours - q_tree).max()), sim["error_rad"])
     # both fine solutions are of one motion: the baseline simulates what we simulate
     assert float(np.abs(q_dop - q_tree).max()) < 1e-10
+
+
+def test_mujoco_bench_replay_records_the_crosschecks_angles_and_base_moment(arms, bench_run):
+    """MuJoCo's compiled replay with base sensors gives the motor angles and base moment of the crosscheck's replay.
+
+    The crosscheck steps the export in Python and reads the moment from ``cfrc_int``; the bench rolls it out in
+    MuJoCo's compiled loop and reads force and torque sensors on the base: the same run, and the same moment
+    zrm_pin records.
+    """
+    res, mj = bench_run
+    run = mujoco_run(mj, res.q[0], res.qd[0], res.tau, 1e-3)
+    rep = crosscheck.replay(arms["table-i"], "cartesian", res)
+    peak = float(np.abs(rep.mujoco_moment).max())
+    assert peak > 0.1
+    assert run.q.shape == (len(res.t), 3) and run.wrench.shape == (len(res.t), 6)
+    np.testing.assert_allclose(run.q, rep.mujoco_q, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(run.wrench[:, 5], rep.mujoco_moment, rtol=0, atol=1e-12 * peak)
+    # and zrm_pin's own wrench along its run: the moment to MuJoCo's soft closures, the weight's force
+    np.testing.assert_allclose(run.wrench[:, 5], res.wrench[:, 5], rtol=0, atol=1e-6 * peak)
+    np.testing.assert_allclose(run.wrench[:, :2], res.wrench[:, :2], rtol=1e-4, atol=1e-6)
+
+
+def test_mujoco_fine_reference_converges_and_is_closer_than_the_bench_step(bench_run):
+    """MuJoCo's fine run (0.1 ms steps) is a reference: closer to a twice finer run than the 1 ms run is to it."""
+    res, mj = bench_run
+    coarse, fine, finer = (mujoco_run(mj, res.q[0], res.qd[0], res.tau, 1e-3, n) for n in (1, MUJOCO_FINE,
+                                                                                           2 * MUJOCO_FINE))
+    err_coarse = float(np.abs(coarse.q - fine.q).max())
+    assert float(np.abs(fine.q - finer.q).max()) < err_coarse
+    with pytest.raises(ValueError, match="step"):
+        mujoco_run(mj, res.q[0], res.qd[0], res.tau, 2e-3)
+
+
+def test_mujoco_figures_are_those_of_fresh_runs(results, bench_run, arms, bench_motion):
+    """The JSON's MuJoCo accuracies are those fresh runs give, its speed-up one of the measured ratios' median,
+    and the loop timed against MuJoCo's is the one simulate() runs (the same angles to the bit)."""
+    res, mj = bench_run
+    sim = results["details"]["simulation"]
+    m = sim["mujoco"]
+    assert results["sim_speedup_vs_mujoco"] == sim["speedup_vs_mujoco"] == m["speedup"] > 0.0
+    assert m["speedup_spread"]["min"] <= m["speedup"] <= m["speedup_spread"]["max"]
+    assert m["speedup_whole_simulate"] > 0.0 and m["steps"] == len(res.t) == sim["steps"] + 1
+    coarse = mujoco_run(mj, res.q[0], res.qd[0], res.tau, 1e-3)
+    fine = mujoco_run(mj, res.q[0], res.qd[0], res.tau, 1e-3, m["fine_steps_per_period"])
+    assert m["error_rad"] == float(np.abs(coarse.q - fine.q).max())
+    assert m["moment_error_nm"] == float(np.abs(coarse.wrench[:, 5] - fine.wrench[:, 5]).max())
+    ours_fine = simulate(arms["table-i"].robot, bench_motion.trajectory, dt=1e-3, backend="python",
+                         substeps=sim["reference_substeps"])
+    assert m["fine_solutions_agree_rad"] == float(np.abs(fine.q - ours_fine.q).max())
+    assert sim["moment_error_nm"] == float(np.abs(res.wrench[:, 5] - ours_fine.wrench[:, 5]).max())
+    robot = arms["table-i"].robot
+    run = loop_call(robot, bench_motion.trajectory, res.t, 1e-3)()
+    np.testing.assert_array_equal(run.thetas[:, ClosedLoop(robot).motor], res.q)
+    np.testing.assert_array_equal(run.tau, res.tau)
+    np.testing.assert_array_equal(run.wrench, res.wrench)

@@ -61,7 +61,7 @@ def _bench_simulation(arm: Any, case: Any, reps: int, quick: bool) -> dict[str, 
     dt = 1e-3
     load_before = os.getloadavg()
     res = simulate(robot, ref, dt=dt, backend="compiled")
-    mj = _MujocoExport(arm)
+    mj = MujocoExport(arm)
     loop = loop_call(robot, ref, res.t, dt)
     # side by side, alternating: the whole simulation, its compiled loop alone, and MuJoCo replaying its torques
     times, loop_times, mj_times = _side_by_side((lambda: simulate(robot, ref, dt=dt, backend="compiled"), loop,
@@ -157,7 +157,7 @@ def loop_call(robot: Any, reference: Any, t: NDArray[np.float64], dt: float) -> 
     return lambda: compiled_run(robot, loop, q, qd, qdd, dt, law, BAUMGARTE)
 
 
-class _MujocoExport:
+class MujocoExport:
     """The arm's MuJoCo export (:func:`zrm_pin.mjcf.mjcf_string`) with the base sensors of :data:`_MUJOCO_SENSORS`."""
 
     def __init__(self, arm: Any) -> None:
@@ -192,7 +192,7 @@ class MujocoRun:
     wrench: NDArray[np.float64]
 
 
-def mujoco_run(mj: _MujocoExport, q0: NDArray[np.float64], qd0: NDArray[np.float64], tau: NDArray[np.float64],
+def mujoco_run(mj: MujocoExport, q0: NDArray[np.float64], qd0: NDArray[np.float64], tau: NDArray[np.float64],
                dt: float, per_period: int = 1) -> MujocoRun:
     """Replay motor torques on the export from a start, open loop, in MuJoCo's compiled loop (``mujoco.rollout``).
 
@@ -229,7 +229,7 @@ def mujoco_run(mj: _MujocoExport, q0: NDArray[np.float64], qd0: NDArray[np.float
     return MujocoRun(np.array(at[:, 6:9]), -np.array(at[:, :6]))
 
 
-def _mujoco_figures(mj: _MujocoExport, res: Any, fine: Any, dt: float, times: list[float], loop_times: list[float],
+def _mujoco_figures(mj: MujocoExport, res: Any, fine: Any, dt: float, times: list[float], loop_times: list[float],
                     mj_times: list[float]) -> dict[str, Any]:
     """Return MuJoCo's side of the comparison: its wall times, its accuracy, and the speed-ups of ours over it.
 
