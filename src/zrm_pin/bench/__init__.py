@@ -30,7 +30,13 @@ afterwards), every figure several times and reports its median and spread
    against RK45 at its cheapest matched setting. ``solve_ivp_ladder_exercised``
    says whether it went further, ``rounding_scale_rad`` (one unit in the last
    place of the largest angle per step, accumulated as a random walk) is the
-   size below which an error is rounding.
+   size below which an error is rounding. ``sim_speedup_vs_mujoco``: MuJoCo's
+   time over ours on the same motion and 1 ms step, loop against loop: the
+   export (:mod:`zrm_pin.mjcf`, RK4) replaying our run's torques open loop in
+   ``mujoco.rollout`` with the base wrench recorded by sensors each step,
+   against our compiled loop alone, timed alternately (``details.simulation.
+   mujoco``: both times, the whole ``simulate()`` against MuJoCo, and each
+   one's angle and base-moment error against a fine run of its own model).
 2. ``plan_latency_ms``: one query from two points to a TOPPRA-timed
    trajectory: :func:`~zrm_pin.planning.reach.choose_plane` (reachability of both
    points, the plane), :func:`~zrm_pin.planning.reach.endpoints` (IK at both ends on
