@@ -2,13 +2,23 @@
 
 A payload (:class:`~zrm_pin.model.hardware.Payload`) on link 9 breaks every condition of Eq. (10): the system
 CM leaves O (gravity then loads the base) and H gets off-diagonal terms (a motion on the plane then pushes
-the base). :func:`rebalance` restores Eq. (10) in one of two ways a builder can make:
+the base). :func:`rebalance` restores Eq. (10) in one of three ways a builder can make
+(:mod:`zrm_pin.counter_masses` says where counter-masses go):
 
-(a) **Counter-masses** (the default): point masses at positions the user names on the links the user allows;
-    their masses (>= 0) are solved for, with the least added mass when several choices balance.
-(b) **Moved CMs** (``movable``): the CM distances ``lc`` of the links the user lets move change, by the least
-    Euclidean change from the arm's own ``lc`` (:func:`~zrm_pin.model.design.solve_balance` with ``movable``);
-    masses and inertias about the CMs stay.
+(a) **Counter-masses at fixed places** (the default of :func:`rebalance`): point masses at positions the user
+    names on the links (:func:`~zrm_pin.counter_masses.default_counter_masses` without any); their masses
+    (>= 0) are solved for, unique when the places are as many as the conditions they touch.
+(b) **Counter-masses placed freely** (``objective``): on the links allowed, each counter-mass's position and
+    mass both chosen, least added mass by an exact linear programme (or least added inertia within a mass
+    budget): :func:`~zrm_pin.counter_masses.place_freely`. ``zrm design --payload`` does this by default and
+    compares the fixed places.
+(c) **Moved CMs** (``movable``): the CM distances ``lc`` of the links the user lets move change, by the least
+    Euclidean change from the arm's own ``lc`` (:func:`~zrm_pin.model.design.solve_balance` with ``movable``),
+    or from scratch (``scratch``: the least ``sum m_i lc_i^2`` of the links' own CMs); masses and inertias
+    about the CMs stay.
+
+Counter-masses stay apart from the links in a parameter file (``[[counter_mass]]`` entries,
+:meth:`Rebalanced.write_params`): what to build is in the file, and loading it folds them in.
 
 **Equivalent link parameters.** A body (mass ``m_b`` [kg], inertia ``I_b`` about its own CM [kg m^2]) fixed
 on link i at position ``s`` [m] on the link's line, measured like ``lc_i`` (:data:`POSITIONS`: from the same
@@ -27,16 +37,6 @@ that offset would take perpendicular first moments on other links (a second set 
 from Eq. (10)), which a ``Params`` cannot carry. :func:`loaded_params` and :func:`rebalance` refuse it in one
 line; counter-masses lie on the link lines.
 
-**Default counter-masses** (:func:`default_counter_masses`), the parallelogram chain a builder would use:
-link 9 at W (``s = -l3``, the far end of link 9 from E: balances the payload about S), link 5 at R
-(``s = -l2``, the far end of link 5 from S: balances what link 5 carries at S about P), and links 1, 2, 3 at
-their own counterweights behind O (``s = lc_i`` when ``lc_i < 0``, as in Table I, else ``-l_i / 2``). For a
-payload on link 9's line they always suffice: masses at E and W balance about S, at S and R about P, and
-what is left at P is balanced behind O by link 1 (links 2 and 3 take what the arm's own residual needs).
-
-When no solution exists (negative masses needed, or a condition untouched by the counter-masses or links
-allowed), :class:`~zrm_pin.errors.ParamsError` names the condition of Eq. (10) left unmet and what to allow.
-
 The balancing penalty (:meth:`Rebalanced.penalty`): the added mass [kg], the sum of ``h_ii`` [kg m^2] before
 and after (and their ratio), and the peak motor torques of the paper's motion (A to B in 1.5 s, planned on
 the arm's reactionless plane) before and after.
@@ -46,7 +46,6 @@ from __future__ import annotations
 
 import functools
 import itertools
-import math
 import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
@@ -55,114 +54,29 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ._checks import shown
+from .counter_masses import (
+    CounterMass,
+    counter_mass_places,
+    default_counter_masses,
+    fixed_place_masses,
+    place_freely,
+    with_masses,
+)
 from .errors import ParamsError
 from .model.analytic import mass_matrix_diagonal
-from .model.design import (
-    CONDITIONS,
-    balance_residual,
-    condition_text,
-    links_text,
-    solve_balance,
-    unmet_conditions,
-)
-from .model.hardware import Payload
-from .model.parameters import MAX_MAGNITUDE, Params, loaded_params, lump, payload_body
+from .model.design import CONDITIONS, balance_residual, solve_balance
+from .model.hardware import POSITIONS, CounterMassBody, Payload
+from .model.parameters import Params, loaded_params, lump, payload_body
 from .model.robot import check_balance, gravity_check_text
 
 if TYPE_CHECKING:
     from .arm import Arm
 
 __all__ = ["PAPER_MOTION", "POSITIONS", "CounterMass", "Rebalanced", "default_counter_masses", "format_rebalanced",
-           "loaded_params", "lump", "rebalance"]
-
-#: Where a position on each link is measured from and towards (as its ``lc``): link -> (from, towards).
-POSITIONS = {1: ("O", "P"), 2: ("O", "Q"), 3: ("O", "T"), 4: ("Q", "R"), 5: ("P", "S"), 6: ("T", "U"),
-             7: ("P", "U"), 8: ("U", "W"), 9: ("S", "E")}
+           "loaded_params", "lump", "place_freely", "rebalance"]
 
 #: The paper's motion for the torque penalty: start and goal (x, y) [m] and the quintic's duration [s].
 PAPER_MOTION = ((0.50, 0.50), (0.55, 0.90), 1.5)
-
-#: Most counter-masses taken (a builder names a few).
-MAX_COUNTER_MASSES = 64
-
-
-def _joint_points(p: Params) -> dict[int, dict[str, float]]:
-    """Return the joints of each link as positions measured like its ``lc`` [m] (mechanism notes)."""
-    l1, l2, l3, _, l5, _, _, _, l9 = p.l
-    return {1: {"P": l1}, 2: {"Q": l2}, 3: {"T": l3}, 4: {"Q": 0.0, "R": l1}, 5: {"R": -l2, "P": 0.0, "S": l5},
-            6: {"T": 0.0, "U": l1}, 7: {"P": 0.0, "U": l3}, 8: {"U": 0.0, "W": l5}, 9: {"W": -l3, "S": 0.0, "E": l9}}
-
-
-@dataclass(frozen=True)
-class CounterMass:
-    """A place for a counter-mass: a point on a link's line (its mass is solved for).
-
-    Attributes:
-        link: The link, 1..9.
-        position: Where on the link [m], measured like the link's ``lc`` (:data:`POSITIONS`): on link 9,
-            ``-l3`` is W and ``l9`` is E; on links 1..3, negative is behind O.
-    """
-
-    link: int
-    position: float
-
-    def __post_init__(self) -> None:
-        link = self.link
-        if isinstance(link, (bool, np.bool_)) or not isinstance(link, (int, np.integer)) or not 1 <= link <= 9:
-            raise ParamsError("counter_masses", link, f"counter-mass link = {shown(link)} is not a link; give a "
-                              "link number 1..9")
-        pos = self.position
-        if isinstance(pos, (bool, np.bool_, str, bytes)):
-            raise ParamsError("counter_masses", pos, f"counter-mass position = {shown(pos)} is not a number; give "
-                              "a position on the link [m]")
-        try:
-            s = float(pos)
-        except (TypeError, ValueError, OverflowError):
-            raise ParamsError("counter_masses", pos, f"counter-mass position = {shown(pos)} is not a number; give "
-                              "a position on the link [m]") from None
-        if not (math.isfinite(s) and abs(s) <= MAX_MAGNITUDE):
-            raise ParamsError("counter_masses", pos, f"counter-mass position = {shown(pos)} on link {link} must be "
-                              f"finite and at most {MAX_MAGNITUDE:g} m in magnitude; give a position on the link [m]")
-        object.__setattr__(self, "link", int(link))
-        object.__setattr__(self, "position", s)
-
-    def describe(self) -> str:
-        """Return ``"link 9 at -0.2 m"`` for messages and tables."""
-        return f"link {self.link} at {self.position:.4g} m"
-
-
-def default_counter_masses(params: Params) -> tuple[CounterMass, ...]:
-    """Return the default places of counter-masses (the parallelogram chain of the module docstring).
-
-    Link 9 at W (``-l3``), link 5 at R (``-l2``), links 1, 2, 3 at their counterweights behind O (``lc_i`` when
-    negative, else ``-l_i / 2``).
-    """
-    l1, l2, l3 = params.l[:3]
-    tails = [lc if lc < 0 else -length / 2 for lc, length in zip(params.lc[:3], (l1, l2, l3), strict=True)]
-    return (CounterMass(9, -l3), CounterMass(5, -l2), CounterMass(1, tails[0]), CounterMass(2, tails[1]),
-            CounterMass(3, tails[2]))
-
-
-def _counter_masses(value: object) -> tuple[CounterMass, ...]:
-    """Return the counter-masses given as CounterMass or ``(link, position)`` pairs."""
-    if isinstance(value, (str, bytes, dict)) or not isinstance(value, Iterable):
-        raise ParamsError("counter_masses", value, f"counter_masses = {shown(value)} is not a list; give "
-                          "CounterMass(link, position) or (link, position [m]) pairs")
-    items = list(itertools.islice(value, MAX_COUNTER_MASSES + 1))
-    if len(items) > MAX_COUNTER_MASSES:
-        raise ParamsError("counter_masses", value, f"more than {MAX_COUNTER_MASSES} counter-masses; give fewer")
-    out = []
-    for item in items:
-        if isinstance(item, CounterMass):
-            out.append(item)
-            continue
-        if isinstance(item, (str, bytes)) or not isinstance(item, Sequence) or len(item) != 2:
-            raise ParamsError("counter_masses", item, f"counter-mass {shown(item)} is not (link, position); give "
-                              "a link number 1..9 and a position on it [m]")
-        out.append(CounterMass(item[0], item[1]))
-    return tuple(out)
-
 
 @dataclass(frozen=True, eq=False)
 class Rebalanced:
@@ -172,12 +86,16 @@ class Rebalanced:
         original: The loaded arm as given.
         params: The re-balanced links (counter-masses lumped, or CMs moved), without the payload.
         payload: The payload, unchanged (None: none).
-        method: ``"counter-masses"`` or ``"moved CMs"``.
-        counter_masses: The places of the counter-masses (none when CMs moved).
+        method: ``"counter-masses"`` (at fixed places), ``"counter-masses placed freely"`` or ``"moved CMs"``.
+        counter_masses: The places of the counter-masses (placed freely: the solved positions; none when CMs moved).
         masses: The solved mass of each counter-mass [kg], >= 0.
         moved: The links whose CM was allowed to move (none with counter-masses).
         residual_before: Eq. (10)'s ``A lc - r`` of the loaded arm as given, six rows [kg m].
         residual_after: The same for the re-balanced loaded arm [kg m].
+        objective: Placed freely: the objective (``"least-mass"``, ``"least-inertia"``, ``"min-norm"``), else None.
+        statement: Placed freely: the optimisation solved, in one line; else ``""``.
+        least_mass: Placed freely: the least added mass with those links [kg] (the linear programme's optimum).
+        mass_budget: Placed freely by least-inertia: the most added mass allowed [kg], else None.
     """
 
     original: Arm
@@ -189,6 +107,10 @@ class Rebalanced:
     moved: tuple[int, ...]
     residual_before: NDArray[np.float64]
     residual_after: NDArray[np.float64]
+    objective: str | None = None
+    statement: str = ""
+    least_mass: float | None = None
+    mass_budget: float | None = None
 
     @functools.cached_property
     def arm(self) -> Arm:
@@ -203,6 +125,11 @@ class Rebalanced:
     def added_mass(self) -> float:
         """The mass added by re-balancing [kg] (0 when CMs moved)."""
         return float(sum(self.masses))
+
+    def bodies(self) -> tuple[CounterMassBody, ...]:
+        """Return the counter-masses to build (mass > 0), as a parameter file's ``[[counter_mass]]`` entries."""
+        return tuple(CounterMassBody(c.link, m, c.position) for c, m in zip(self.counter_masses, self.masses,
+                                                                              strict=True) if m > 0)
 
     @property
     def lc_change(self) -> NDArray[np.float64]:
@@ -271,6 +198,8 @@ class Rebalanced:
         return {
             "payload": None if self.payload is None else self.payload.as_dict(),
             "method": self.method,
+            "added_mass": self.added_mass, "objective": self.objective, "statement": self.statement,
+            "least_mass": self.least_mass, "mass_budget": self.mass_budget,
             "counter_masses": [{"link": c.link, "position": c.position, "mass": mass}
                                for c, mass in zip(self.counter_masses, self.masses, strict=True)],
             "moved": list(self.moved),
@@ -284,12 +213,29 @@ class Rebalanced:
             "params": self.params.as_dict(),
         }
 
-    def write_params(self, path: str | os.PathLike[str]) -> None:
-        """Write the re-balanced parameter file, with its payload (and the arm's motors and friction), atomically."""
+    def write_params(self, path: str | os.PathLike[str], links: Params | None = None,
+                     earlier: Sequence[CounterMassBody] = ()) -> None:
+        """Write the re-balanced parameter file, with its payload (and the arm's motors and friction), atomically.
+
+        Counter-masses are written as ``[[counter_mass]]`` entries beside the links' own ``l``, ``m``, ``I`` and
+        ``lc`` (the arm's as given); loading the file folds them in again. Moved CMs are written as the links' new
+        ``lc``.
+
+        Args:
+            path: Where to write [a TOML file].
+            links: The links' own values when the arm's already hold ``earlier`` counter-masses folded in (a
+                parameter file with ``[[counter_mass]]`` entries); default the arm's.
+            earlier: Those counter-masses, written before the new ones.
+        """
         from .model.parameter_file import save_params
 
         a = self.original
-        save_params(self.params, path, payload=self.payload, motors=a.motors, friction=a.friction)
+        if self.method == "moved CMs":
+            save_params(self.params, path, payload=self.payload, motors=a.motors, friction=a.friction)
+            return
+        own = a.params if links is None else links
+        save_params(own, path, payload=self.payload, motors=a.motors, friction=a.friction,
+                    counter_masses=(*earlier, *self.bodies()))
 
 
 def format_rebalanced(s: dict[str, Any]) -> str:
@@ -332,103 +278,32 @@ def format_rebalanced(s: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def _unit_columns(params: Params, payload: Payload | None,
-                  places: Sequence[CounterMass]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Return ``(res0, J)``: Eq. (10)'s residual of the loaded links and its change per kg at each place.
-
-    The residual is affine in the counter-masses (it is linear in the links' masses and first moments), so
-    the columns are exact to rounding.
-    """
-    pay = payload_body(params, payload)
-    res0 = balance_residual(lump(params, pay))
-    cols = [balance_residual(lump(params, [*pay, (c.link, c.position, 1.0, 0.0)])) - res0 for c in places]
-    return res0, np.array(cols).reshape(len(places), 6).T
-
-
-def _solve_masses(params: Params, payload: Payload | None, places: Sequence[CounterMass]) -> NDArray[np.float64]:
-    """Return the counter-masses [kg] (>= 0, least total) that restore Eq. (10), or raise saying why not."""
-    from scipy.optimize import linprog, nnls
-
-    k = len(places)
-    res0, J = _unit_columns(params, payload, places)
-    zero = np.zeros(k)
-
-    def unmet(c: NDArray[np.float64]) -> list[int]:
-        return unmet_conditions(loaded_params(_with_masses(params, places, c), payload))
-
-    if not unmet(zero):
-        return zero
-    c = None
-    if k:
-        lp = linprog(np.ones(k), A_eq=J, b_eq=-res0, bounds=(0, None), method="highs")
-        if lp.status == 0:
-            c = np.maximum(np.asarray(lp.x, dtype=float), 0.0)
-            active = c > 1e-9 * max(float(c.max()), 1e-300)
-            for _ in range(3):  # polish on the active places: the LP solves only to its feasibility tolerance
-                left = balance_residual(loaded_params(_with_masses(params, places, c), payload))
-                step = np.linalg.lstsq(J[:, active], -left, rcond=None)[0]
-                c[active] = np.maximum(c[active] + step, 0.0)
-            if unmet(c):
-                c = None
-    if c is not None:
-        return c
-    # why not: the least-squares masses >= 0 and the conditions they leave
-    c_nn = nnls(J, -res0)[0] if k else zero
-    left = balance_residual(loaded_params(_with_masses(params, places, c_nn), payload))
-    rows = unmet(c_nn) or list(range(6))
-    worst = max(rows, key=lambda r: abs(left[r]))
-    tiny = 1e-12 * max(float(np.abs(J).max()) if k else 0.0, 1.0)
-    touched = k > 0 and bool(np.any(np.abs(J[worst]) > tiny))
-    given = "counter-masses on " + ", ".join(c.describe() for c in places) if places else "no counter-masses"
-    why = "it would need negative masses" if touched else "no counter-mass allowed touches it"
-    exact = "" if not unmet_conditions(params) else (" (the links do not meet Eq. (10) without the payload either: "
-                                                    "make them exact first, solve_balance(params, near=params.lc))")
-    raise ParamsError("counter_masses", [(c.link, c.position) for c in places],
-                      f"re-balancing has no solution with {given}: {condition_text(rows)} "
-                      f"cannot be met ({CONDITIONS[worst][0]} stays at {left[worst]:.3g} kg m; {why}); "
-                      f"allow {_suggest(params, payload, worst, left[worst])}{exact}")
-
-
-def _with_masses(params: Params, places: Sequence[CounterMass], c: NDArray[np.float64]) -> Params:
-    """Return the links with counter-masses ``c`` [kg] lumped at their places."""
-    return lump(params, [(p.link, p.position, float(m), 0.0) for p, m in zip(places, c, strict=True) if m > 0])
-
-
-def _suggest(params: Params, payload: Payload | None, row: int, left: float) -> str:
-    """Return where counter-masses would move condition ``row`` the other way (joints of links, behind O)."""
-    points = [(link, name, s) for link, joints in _joint_points(params).items() for name, s in joints.items()]
-    points += [(i, "O-", -params.l[i - 1] / 2) for i in (1, 2, 3)]
-    places = [CounterMass(link, s) for link, _, s in points]
-    _, J = _unit_columns(params, payload, places)
-    tiny = 1e-12 * max(float(np.abs(J).max()), 1.0)
-    good = [(abs(J[row, j]), link, name, s) for j, (link, name, s) in enumerate(points)
-            if J[row, j] * left < -tiny]
-    good.sort(reverse=True)
-    if not good:
-        links = sorted({link for j, (link, _, _) in enumerate(points) if abs(J[row, j]) > tiny})
-        return f"a counter-mass on {links_text(links)}"
-    picks = ", ".join(f"link {link} {'behind O' if name == 'O-' else 'at ' + name} ({s:.4g} m)"
-                      for _, link, name, s in good[:3])
-    return f"a counter-mass that moves it the other way, e.g. on {picks}"
-
-
 def rebalance(arm: Arm, counter_masses: Iterable[CounterMass | tuple[int, float]] | None = None,
-              movable: Iterable[int] | None = None) -> Rebalanced:
+              movable: Iterable[int] | None = None, *, objective: str | None = None,
+              counter_mass_links: Iterable[int] | None = None, reach: Sequence[tuple[float, float]] | None = None,
+              mass_budget: float | None = None, scratch: bool = False) -> Rebalanced:
     """Restore Eq. (10) for the loaded arm (its links plus ``arm.payload``) by counter-masses or moved CMs.
 
     Args:
         arm: The loaded arm (an :class:`~zrm_pin.arm.Arm`; its payload, if any, on link 9).
-        counter_masses: The places of counter-masses (:class:`CounterMass` or ``(link, position [m])`` pairs);
-            their masses >= 0 are solved for, the least total when several balance. Default (and when
-            ``movable`` is None): :func:`default_counter_masses`.
+        counter_masses: The fixed places of counter-masses (:class:`CounterMass` or ``(link, position [m])``
+            pairs); their masses >= 0 are solved for. Default (when neither ``movable`` nor ``objective`` is
+            given): :func:`default_counter_masses`.
         movable: Instead of counter-masses, the links (1..9) whose CM may move; the least Euclidean change of
-            their ``lc`` [m] is taken. Not with ``counter_masses``.
+            their ``lc`` [m] is taken (``scratch``: the least ``sum m_i lc_i^2``). Not with ``counter_masses``.
+        objective: Counter-masses placed freely by this objective (:func:`~zrm_pin.counter_masses.place_freely`),
+            with ``counter_mass_links``, ``reach`` [m] and ``mass_budget`` [kg]. Not with the other two ways.
+        counter_mass_links: With ``objective``: the links that may carry one (default 1, 2, 3, 5, 9).
+        reach: With ``objective``: per allowed link (sorted by link), ``(lo, hi)`` [m] (default ``(-l_j, l_j)``).
+        mass_budget: With ``objective`` least-inertia: the most added mass [kg].
+        scratch: With ``movable``: design the ``lc`` from scratch (the weighted minimum norm, ``w = m``, of the
+            links' own CMs) rather than nearest the arm's.
 
     Returns:
         The re-balanced design (:class:`Rebalanced`): its links are again a ``Params``; the payload is unchanged.
 
     Raises:
-        ParamsError: Both ways given, bad places or links, a payload offset off link 9's line, or no solution
+        ParamsError: Two ways given, bad places or links, a payload offset off link 9's line, or no solution
             with what is allowed (the message names the condition of Eq. (10) left unmet and what to allow).
         PlanningError: ``arm`` is not an Arm.
     """
@@ -437,29 +312,52 @@ def rebalance(arm: Arm, counter_masses: Iterable[CounterMass | tuple[int, float]
     arm = an_arm(arm, "rebalance")
     params, payload = arm.params, arm.payload
     before = balance_residual(loaded_params(params, payload))  # refuses a payload off link 9's line
-    if counter_masses is not None and movable is not None:
-        raise ParamsError("movable", movable, "give counter_masses or movable, not both: counter-masses are added "
-                          "to the links as they are, moved CMs change the links themselves")
+    ways = [name for name, v in (("counter_masses", counter_masses), ("movable", movable), ("objective", objective))
+            if v is not None]
+    if len(ways) > 1:
+        raise ParamsError(ways[1], None, f"give one of counter_masses (fixed places), objective (placed freely) or "
+                          f"movable (moved CMs), not {' and '.join(ways)}: counter-masses are added to the links as "
+                          "they are, moved CMs change the links themselves")
+    free = {"counter_mass_links": counter_mass_links, "reach": reach, "mass_budget": mass_budget}
+    stray = [name for name, v in free.items() if v is not None]
+    if objective is None and stray:
+        raise ParamsError(stray[0], free[stray[0]], f"{stray[0]} places counter-masses freely; give objective = "
+                          "'least-mass' (or 'least-inertia') with it, or leave it out")
+    if objective is not None:
+        return place_freely(arm, objective, counter_mass_links, reach, mass_budget)
     if movable is not None:
-        if isinstance(movable, Iterable) and not isinstance(movable, (str, bytes)):
-            movable = list(itertools.islice(movable, 10))  # read once: solve_balance checks the links
-        loaded = loaded_params(params, payload)
-        # solve on the equivalent links: link 9's equivalent lc moves by m9 / (m9 + mp) of its own CM's move,
-        # so weighting it by ((m9 + mp) / m9)^2 makes the least change Euclidean in the links' own lc
-        w = np.ones(9)
-        w[8] = (loaded.m[8] / params.m[8]) ** 2
-        solved = solve_balance(loaded, weights=w, near=loaded.lc, movable=movable)
-        lc = list(solved.lc)
-        body = payload_body(params, payload)
-        if body:
-            _, s, mp, _ = body[0]
-            lc[8] = (loaded.m[8] * lc[8] - mp * s) / params.m[8]
-        new = replace(params, lc=tuple(lc))
-        moved = tuple(sorted({int(j) for j in movable}))  # checked by solve_balance
-        return Rebalanced(arm, new, payload, "moved CMs", (), (), moved, before,
-                          balance_residual(loaded_params(new, payload)))
-    places = default_counter_masses(params) if counter_masses is None else _counter_masses(counter_masses)
-    c = _solve_masses(params, payload, places)
-    new = _with_masses(params, places, c)
+        return _moved_cms(arm, movable, before, scratch)
+    places = default_counter_masses(params) if counter_masses is None else counter_mass_places(counter_masses)
+    c = fixed_place_masses(params, payload, places)
+    new = with_masses(params, places, c)
     return Rebalanced(arm, new, payload, "counter-masses", places, tuple(float(v) for v in c), (), before,
+                      balance_residual(loaded_params(new, payload)))
+
+
+def _moved_cms(arm: Arm, movable: Iterable[int], before: NDArray[np.float64], scratch: bool) -> Rebalanced:
+    """Return the arm re-balanced by moving the CMs of ``movable`` (least change, or from scratch)."""
+    params, payload = arm.params, arm.payload
+    if isinstance(movable, Iterable) and not isinstance(movable, (str, bytes)):
+        movable = list(itertools.islice(movable, 10))  # read once: solve_balance checks the links
+    loaded = loaded_params(params, payload)
+    body = payload_body(params, payload)
+    # solve on the equivalent links: link 9's equivalent lc moves by m9 / (m9 + mp) of its own CM's move,
+    # so weighting it by ((m9 + mp) / m9)^2 makes the least change Euclidean in the links' own lc
+    w = np.ones(9)
+    w[8] = (loaded.m[8] / params.m[8]) ** 2
+    near = np.asarray(loaded.lc, dtype=float)
+    if scratch:  # m_i lc_i^2 of the links' own CMs: link 9's is (m9' / m9) m9' (lc9' - mp s / m9')^2
+        w = np.asarray(params.m, dtype=float)
+        w[8] = loaded.m[8] ** 2 / params.m[8]
+        near = np.zeros(9)
+        if body:
+            near[8] = body[0][2] * body[0][1] / loaded.m[8]
+    solved = solve_balance(loaded, weights=w, near=near, movable=movable)
+    lc = list(solved.lc)
+    if body:
+        _, s, mp, _ = body[0]
+        lc[8] = (loaded.m[8] * lc[8] - mp * s) / params.m[8]
+    new = replace(params, lc=tuple(lc))
+    moved = tuple(sorted({int(j) for j in movable}))  # checked by solve_balance
+    return Rebalanced(arm, new, payload, "moved CMs", (), (), moved, before,
                       balance_residual(loaded_params(new, payload)))

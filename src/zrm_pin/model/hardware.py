@@ -10,6 +10,9 @@ The paper's arm is ideal: direct drive, no payload, no friction. A builder's arm
   the base axis, two effects that do not scale alike with N.
 * :class:`Friction`: Coulomb [N m] and viscous [N m s/rad] friction at each of the nine joints of the tree
   (the three motors and the six passive joints), ``tau_f = -(c sign(qd) + v qd)``.
+* :class:`CounterMassBody`: a counter-mass as built, fixed on a link: the link (1..9), its mass [kg], its position
+  on the link's line measured like the link's ``lc`` [m] and its inertia about its own CM [kg m^2] (0: a point
+  mass). Parameter files carry them as ``[[counter_mass]]`` entries, apart from the links' own values.
 * :class:`FloatingBase`: the base itself as a free body (the arm on a satellite): its mass [kg], its rotational
   inertia about the motor axis [kg m^2] and the offset of its CM from the axis in the base frame [m];
   :data:`EXAMPLE_BASE` (``FloatingBase.example()``) is a made-up small spacecraft, not a real mission's.
@@ -32,7 +35,12 @@ import numpy as np
 from .._checks import params_error, real_number, shown
 from ..errors import ParamsError
 
-__all__ = ["EXAMPLE_BASE", "MAX_HARDWARE", "FloatingBase", "Friction", "Motors", "Payload", "hardware_of"]
+__all__ = ["EXAMPLE_BASE", "MAX_HARDWARE", "POSITIONS", "CounterMassBody", "FloatingBase", "Friction", "Motors",
+           "Payload", "hardware_of"]
+
+#: Where a position on each link is measured from and towards (as its ``lc``): link -> (from, towards).
+POSITIONS = {1: ("O", "P"), 2: ("O", "Q"), 3: ("O", "T"), 4: ("Q", "R"), 5: ("P", "S"), 6: ("T", "U"),
+             7: ("P", "U"), 8: ("U", "W"), 9: ("S", "E")}
 
 #: Largest magnitude of any payload, motor or friction value (kg, kg m^2, m, N m, N m s/rad, gear ratio).
 MAX_HARDWARE = 1e6
@@ -107,6 +115,47 @@ class Payload:
     def as_dict(self) -> dict[str, object]:
         """Return the ``[payload]`` table of a parameter file."""
         return {"mass": self.mass, "inertia": self.inertia, "offset": list(self.offset)}
+
+
+@dataclass(frozen=True)
+class CounterMassBody:
+    """A counter-mass as built: a body fixed on a link's line (a ``[[counter_mass]]`` entry of a parameter file).
+
+    Attributes:
+        link: The link that carries it, 1..9.
+        mass: Mass [kg], > 0.
+        position: Where its CM sits on the link's line [m], measured like the link's ``lc`` (from the same joint,
+            in the same direction; negative is behind that joint).
+        inertia: Rotational inertia about its own CM, about z [kg m^2], >= 0 (0: a point mass).
+    """
+
+    link: int
+    mass: float
+    position: float
+    inertia: float = 0.0
+
+    def __post_init__(self) -> None:
+        link = self.link
+        if isinstance(link, (bool, np.bool_)) or not isinstance(link, (int, np.integer)) or not 1 <= link <= 9:
+            raise ParamsError("counter_mass.link", link, f"counter_mass.link = {shown(link)} is not a link; give a "
+                              "link number 1..9")
+        object.__setattr__(self, "link", int(link))
+        object.__setattr__(self, "mass", _value("counter_mass", "mass", self.mass, "kg", positive=True))
+        pos = _number("counter_mass.position", self.position, "m")
+        if abs(pos) > MAX_HARDWARE:
+            raise ParamsError("counter_mass.position", pos, f"counter_mass.position = {shown(pos)} is beyond "
+                              f"{MAX_HARDWARE:g} in magnitude [m]; give a position on link {link}")
+        object.__setattr__(self, "position", pos)
+        object.__setattr__(self, "inertia", _value("counter_mass", "inertia", self.inertia, "kg m^2"))
+
+    def body(self) -> tuple[int, float, float, float]:
+        """Return ``(link, position [m], mass [kg], inertia [kg m^2])``, as
+        :func:`~zrm_pin.model.parameters.lump` takes a body."""
+        return self.link, self.position, self.mass, self.inertia
+
+    def as_dict(self) -> dict[str, object]:
+        """Return the ``[[counter_mass]]`` entry of a parameter file."""
+        return {"link": self.link, "mass": self.mass, "position": self.position, "inertia": self.inertia}
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,17 @@ them is the paper's ideal arm) and each key of a table optional (its default in 
     inertia = 10.0           # about the motor axis, about z [kg m^2] (required)
     cm = [0.0, 0.0]          # its CM from the motor axis, in the base frame [m] ((0, 0))
 
+    [[counter_mass]]         # a counter-mass as built, one entry each (any number)
+    link = 1                 # the link that carries it, 1..9 (required)
+    mass = 2.0               # [kg] > 0 (required)
+    position = -0.5          # on the link's line, measured like its lc [m] (required)
+    inertia = 0.0            # about its own CM [kg m^2] (0: a point mass)
+
+The ``[[counter_mass]]`` entries stay apart from the links: ``l``, ``m``, ``I`` and ``lc`` are the links' own
+values, and loading folds the counter-masses into them (:func:`~zrm_pin.model.parameters.lump`, the parallel
+axis theorem): :attr:`Design.params` is the arm's dynamics, :attr:`Design.links` the links as the file gives
+them.
+
 :func:`load_design` reads all of it, :func:`load_params` the parameter set alone; :func:`save_params` writes
 both, and what it writes reads back exactly.
 
@@ -40,7 +51,7 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import fields
 from typing import Any, NamedTuple
 
@@ -48,8 +59,8 @@ from .._checks import shown
 from ..errors import InputFileError, ParamsError
 from ..files import read_bounded, write_atomic
 from .design import solve_balance
-from .hardware import FloatingBase, Friction, Motors, Payload
-from .parameters import MAX_MAGNITUDE, TABLE_I, VECTOR_FIELDS, Params
+from .hardware import POSITIONS, CounterMassBody, FloatingBase, Friction, Motors, Payload
+from .parameters import MAX_MAGNITUDE, TABLE_I, VECTOR_FIELDS, Params, lump
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -69,6 +80,9 @@ class Design(NamedTuple):
         motors: The ``[motors]`` table, or None.
         friction: The ``[friction]`` table, or None.
         base: The ``[base]`` table (a free-floating base), or None (fixed).
+        counter_masses: The ``[[counter_mass]]`` entries (none: no counter-mass).
+        own: The links as the file gives them when it has counter-masses (``params`` then has them folded in),
+            else None.
     """
 
     params: Params
@@ -76,6 +90,18 @@ class Design(NamedTuple):
     motors: Motors | None = None
     friction: Friction | None = None
     base: FloatingBase | None = None
+    counter_masses: tuple[CounterMassBody, ...] = ()
+    own: Params | None = None
+
+    @property
+    def links(self) -> Params:
+        """The links as the file gives them, before its counter-masses are folded in (``params`` without any)."""
+        return self.params if self.own is None else self.own
+
+
+#: The ``[[counter_mass]]`` entries' keys, and the most entries read.
+COUNTER_MASS_KEYS = tuple(f.name for f in fields(CounterMassBody))
+MAX_COUNTER_MASS_ENTRIES = 64
 
 
 #: The tables of a parameter file: name -> (the class it makes, its keys).
@@ -117,15 +143,22 @@ def load_design(path: str | os.PathLike[str], design_lc: bool = False) -> Design
         raise InputFileError(str(path), f"{path} holds an integer of more than {_max_int_digits()} digits; every "
                              f"parameter is at most {MAX_MAGNITUDE:g} in magnitude: {hint}") from None
     valid = [f.name for f in fields(Params)]
-    unknown = sorted(set(doc) - set(valid) - set(TABLES))
+    unknown = sorted(set(doc) - set(valid) - set(TABLES) - {"counter_mass"})
     if unknown:
         raise ParamsError(unknown[0], doc[unknown[0]], f"{path}: unknown key {shown(unknown[0])}; valid keys: "
-                          f"{', '.join(valid)} and the tables [{'], ['.join(TABLES)}]")
-    given: dict[str, Any] = {k: v for k, v in doc.items() if k not in TABLES}
+                          f"{', '.join(valid)}, the tables [{'], ['.join(TABLES)}] and [[counter_mass]] entries")
+    given: dict[str, Any] = {k: v for k, v in doc.items() if k not in TABLES and k != "counter_mass"}
     checked: dict[str, Any] = TABLE_I.as_dict() | given
     Params(**checked)  # each value given checked (with Table I's in the others' places)
     tables = {name: _table(path, name, doc[name]) for name in TABLES if name in doc}
+    extra = _counter_mass_entries(path, doc["counter_mass"]) if "counter_mass" in doc else ()
     missing = [key for key in VECTOR_FIELDS if key not in given]
+    if extra and "lc" in missing:
+        raise ParamsError("lc", None, f"{path} has [[counter_mass]] entries but no lc: counter-masses are added to "
+                          "links as built; give lc = [lc1, ..., lc9] [m], or leave the entries out to design lc")
+    if extra and not missing:
+        own = Params(**given)
+        return Design(lump(own, [c.body() for c in extra]), **tables, counter_masses=extra, own=own)
     if missing == ["lc"] and design_lc:
         unbalanced: dict[str, Any] = given | {"lc": (0.0,) * 9}
         return Design(solve_balance(Params(**unbalanced)), **tables)
@@ -149,6 +182,36 @@ def _missing_text(path: str | os.PathLike[str], missing: list[str]) -> str:
         text += (f"; to design lc from m and l by Eq. (10), {'give l, m and I, then ' if len(missing) > 1 else ''}"
                  f"run zrm design --params {path} --write-params OUT")
     return text
+
+
+def _counter_mass_entries(path: str | os.PathLike[str], value: object) -> tuple[CounterMassBody, ...]:
+    """Return the ``[[counter_mass]]`` entries of a parameter file, each checked."""
+    how = "write each as [[counter_mass]] with link, mass [kg], position [m] (and inertia [kg m^2])"
+    if isinstance(value, Mapping) or not isinstance(value, list):
+        raise ParamsError("counter_mass", value, f"{path}: counter_mass = {shown(value)} is not a list of "
+                          f"entries; {how}")
+    if len(value) > MAX_COUNTER_MASS_ENTRIES:
+        raise ParamsError("counter_mass", len(value), f"{path}: more than {MAX_COUNTER_MASS_ENTRIES} "
+                          "[[counter_mass]] entries; give fewer (one per place)")
+    out = []
+    for k, entry in enumerate(value):
+        if not isinstance(entry, Mapping):
+            raise ParamsError("counter_mass", entry, f"{path}: counter_mass entry {k + 1} = {shown(entry)} is not "
+                              f"a table; {how}")
+        unknown = sorted(set(entry) - set(COUNTER_MASS_KEYS))
+        if unknown:
+            raise ParamsError(f"counter_mass.{unknown[0]}", entry[unknown[0]], f"{path}: unknown key "
+                              f"{shown(unknown[0])} in [[counter_mass]] entry {k + 1}; valid keys: "
+                              f"{', '.join(COUNTER_MASS_KEYS)}")
+        absent = [key for key in COUNTER_MASS_KEYS[:3] if key not in entry]
+        if absent:
+            raise ParamsError(f"counter_mass.{absent[0]}", None, f"{path}: [[counter_mass]] entry {k + 1} has no "
+                              f"{absent[0]}; {how}")
+        try:
+            out.append(CounterMassBody(**entry))
+        except ParamsError as exc:
+            raise ParamsError(exc.field, exc.value, f"{path}: [[counter_mass]] entry {k + 1}: {exc}") from None
+    return tuple(out)
 
 
 def _table(path: str | os.PathLike[str], name: str, value: object) -> Any:
@@ -190,8 +253,13 @@ def _max_int_digits() -> int:
 
 
 def params_to_toml(params: Params, payload: Payload | None = None, motors: Motors | None = None,
-                   friction: Friction | None = None, base: FloatingBase | None = None) -> str:
-    """Return the TOML text of a parameter set and its tables, for those given (round-trips exactly)."""
+                   friction: Friction | None = None, base: FloatingBase | None = None,
+                   counter_masses: Iterable[CounterMassBody] = ()) -> str:
+    """Return the TOML text of a parameter set and its tables, for those given (round-trips exactly).
+
+    With ``counter_masses``, ``params`` are the links' own values and each counter-mass is a ``[[counter_mass]]``
+    entry (loading folds them in).
+    """
     lines = ["# zrm_pin parameter set (SI units); index i-1 is link i", f"g = {params.g!r}  # [m/s^2]"]
     units = {"l": "m", "m": "kg", "I": "kg m^2", "lc": "m"}
     for name in VECTOR_FIELDS:
@@ -212,15 +280,25 @@ def params_to_toml(params: Params, payload: Payload | None = None, motors: Motor
         for key, value in table.as_dict().items():
             text = f"[{', '.join(repr(v) for v in value)}]" if isinstance(value, list) else repr(value)
             lines.append(f"{key} = {text}")
+    for c in counter_masses:
+        if not isinstance(c, CounterMassBody):
+            raise ParamsError("counter_masses", c, f"counter_masses holds {shown(c)}, not a CounterMassBody; give "
+                              "CounterMassBody(link, mass, position, inertia)")
+        frm, to = POSITIONS[c.link]
+        lines += ["", f"[[counter_mass]]  # on link {c.link}: position from {frm} towards {to} [m], mass [kg], "
+                  "inertia about its CM [kg m^2]"]
+        lines += [f"{key} = {value!r}" for key, value in c.as_dict().items()]
     return "\n".join(lines) + "\n"
 
 
 def save_params(params: Params, path: str | os.PathLike[str], payload: Payload | None = None,
                 motors: Motors | None = None, friction: Friction | None = None,
-                base: FloatingBase | None = None) -> None:
+                base: FloatingBase | None = None, counter_masses: Iterable[CounterMassBody] = ()) -> None:
     """Write a parameter set and the tables given as TOML, atomically (:func:`load_design` reads it back exactly).
+
+    With ``counter_masses``, ``params`` are the links' own values (see :func:`params_to_toml`).
 
     Raises:
         ParamsError: A table is not of its class (a :class:`~zrm_pin.model.hardware.Payload`, ...).
     """
-    write_atomic(path, params_to_toml(params, payload, motors, friction, base))
+    write_atomic(path, params_to_toml(params, payload, motors, friction, base, tuple(counter_masses)))

@@ -31,6 +31,7 @@ from .objectives import (
     balance,
     balancing_penalty,
     counter_mass_reach,
+    place_counter_masses,
     uniform_links,
 )
 
@@ -51,6 +52,7 @@ __all__ = [
     "condition_text",
     "counter_mass_reach",
     "links_text",
+    "place_counter_masses",
     "solve_balance",
     "uniform_links",
     "unmet_conditions",

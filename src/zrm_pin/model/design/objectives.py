@@ -21,6 +21,7 @@ objective, :func:`uniform_links` (:data:`BASELINE`): the same links as uniform b
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, fields, replace
@@ -268,7 +269,7 @@ def balance(p: Params, objective: str = "min-norm", counter_mass_links: Iterable
         raise ParamsError("mass_budget", mass_budget, f"mass_budget bounds least-inertia only; {objective} chooses "
                           "the masses itself: leave the budget out")
     base = uniform_links(p) if links == "uniform" else p
-    s, dm, budget = _counter_mass_design(p, base, objective, cols, budget)
+    s, dm, budget, _ = _counter_mass_design(p, base, objective, cols, budget)
     used = [(j + 1, float(sj), float(mj)) for j, sj, mj in zip(cols, s, dm, strict=True) if mj > 0]
     solved = lump(base, [(j, sj, mj, 0.0) for j, sj, mj in used])
     left = unmet_conditions(solved)
@@ -299,17 +300,90 @@ MAX_BUDGET = 1e6
 BUDGET_FACTOR = 2.0
 
 
-def _counter_mass_design(p: Params, base: Params, objective: str, cols: list[int],
-                         budget: float | None) -> tuple[NDArray[np.float64], NDArray[np.float64], float | None]:
+def place_counter_masses(base: Params, objective: str, counter_mass_links: Iterable[int],
+                         mass_budget: float | None = None,
+                         reach: Sequence[tuple[float, float]] | None = None) -> tuple[
+                             tuple[tuple[int, float, float], ...], float, float | None, str]:
+    """Place one counter-mass on each allowed link of ``base`` (position and mass) so that Eq. (10) holds, best by
+    ``objective``: the counter-mass design of :func:`balance`, on links as they are (a loaded arm's too).
+
+    Args:
+        base: The links the counter-masses are added to (a payload lumped in, if any).
+        objective: One of :data:`OBJECTIVES` (the module docstring says what each solves).
+        counter_mass_links: The links (1..9) that may carry one, each once.
+        mass_budget: Most added mass [kg], least-inertia only (default :data:`BUDGET_FACTOR` x the least).
+        reach: Per allowed link (in the sorted order of the links), the interval ``(lo, hi)`` [m] its counter-mass
+            may sit in, measured like ``lc``; ``lo == hi`` fixes the place. Default :func:`counter_mass_reach`.
+
+    Returns:
+        ``(counter_masses, least_mass, budget, statement)``: ``(link, position [m], mass [kg])`` of each
+        counter-mass used (mass > 0); the least added mass [kg], the linear program's optimum; the budget used
+        (least-inertia); the optimisation solved, in one line.
+
+    Raises:
+        ParamsError: As :func:`balance`, and a reach that is not one ``(lo, hi)`` [m] with ``lo <= hi`` per link.
+    """
+    a_params(base, "base")
+    objective = choice(objective, "objective", OBJECTIVES)
+    cols = _link_columns(counter_mass_links, "counter_mass_links")
+    if not cols:
+        raise ParamsError("counter_mass_links", counter_mass_links, "counter_mass_links names no link; give the "
+                          "links that may carry a counter-mass (1..9)")
+    budget = None if mass_budget is None else _budget(mass_budget)
+    if budget is not None and objective != "least-inertia":
+        raise ParamsError("mass_budget", mass_budget, f"mass_budget bounds least-inertia only; {objective} chooses "
+                          "the masses itself: leave the budget out")
+    bounds = None if reach is None else _reach(reach, cols)
+    s, dm, budget, least = _counter_mass_design(base, base, objective, cols, budget, bounds)
+    used = tuple((j + 1, float(sj), float(mj)) for j, sj, mj in zip(cols, s, dm, strict=True) if mj > 0)
+    statement = _statement(objective, cols, budget)
+    if bounds is not None:
+        statement = statement.replace("within reach", "within the bounds given")
+    return used, least, budget, statement
+
+
+def _reach(reach: Sequence[tuple[float, float]], cols: list[int]) -> NDArray[np.float64]:
+    """Return the user's reach as a ``(k, 2)`` array [m], one ``(lo, hi)`` per allowed link, checked."""
+    from ..._checks import params_error, real_number
+    from ..parameters import MAX_MAGNITUDE
+
+    if isinstance(reach, (str, bytes)) or not isinstance(reach, Iterable):
+        raise ParamsError("reach", reach, f"reach = {shown(reach)} is not a list; give one (lo, hi) [m] per link")
+    rows = list(itertools.islice(reach, 10))
+    if len(rows) != len(cols):
+        raise ParamsError("reach", reach, f"reach has {len(rows)} intervals for {len(cols)} links; give one "
+                          "(lo, hi) [m] per link allowed")
+    out = np.zeros((len(cols), 2))
+    for k, (j, pair) in enumerate(zip(cols, rows, strict=True)):
+        if isinstance(pair, (str, bytes)) or not isinstance(pair, Sequence) or len(pair) != 2:
+            raise ParamsError("reach", pair, f"the reach of link {j + 1} = {shown(pair)} is not (lo, hi); give two "
+                              "positions [m]")
+        lo, hi = (real_number(v, f"the reach of link {j + 1}", params_error("reach", pair), "give (lo, hi) [m]",
+                              f"is beyond {MAX_MAGNITUDE:g} m; give a place on the link", "give a finite value [m]")
+                  for v in pair)
+        if max(abs(lo), abs(hi)) > MAX_MAGNITUDE:
+            raise ParamsError("reach", pair, f"the reach of link {j + 1} = ({shown(lo)}, {shown(hi)}) m is beyond "
+                              f"{MAX_MAGNITUDE:g} m; give a place on the link")
+        if lo > hi:
+            raise ParamsError("reach", pair, f"the reach of link {j + 1}'s counter-mass runs from {shown(lo)} m to "
+                              f"{shown(hi)} m; give lo <= hi [m]")
+        out[k] = lo, hi
+    return out
+
+
+def _counter_mass_design(p: Params, base: Params, objective: str, cols: list[int], budget: float | None,
+                         reach: NDArray[np.float64] | None = None) -> tuple[
+                             NDArray[np.float64], NDArray[np.float64], float | None, float]:
     """Return the positions [m] and masses [kg] of the counter-masses on ``cols`` that balance ``base`` best,
-    and the mass budget used (least-inertia: ``budget``, or twice the least mass when None)."""
+    the mass budget used (least-inertia: ``budget``, or twice the least mass when None) and the least mass."""
     from scipy.optimize import linprog
 
     B, R, c = _moment_system(p)
     k = len(cols)
     res0 = balance_residual(base)
     E = np.hstack([B[:, cols], -R[:, cols]])  # Eq. (10)'s residual is res0 + E [n; dm]
-    reach = np.array(counter_mass_reach(p))[cols]
+    if reach is None:
+        reach = np.array(counter_mass_reach(p))[cols]
     lo, hi = reach[:, 0], reach[:, 1]
     eye = np.eye(k)
     G = np.vstack([np.hstack([eye, -np.diag(hi)]), np.hstack([-eye, np.diag(lo)])])  # G x <= 0: within reach
@@ -334,7 +408,7 @@ def _counter_mass_design(p: Params, base: Params, objective: str, cols: list[int
     else:
         x = _convex_design(objective, x, E, res0, G, c[cols], budget, k, tol)
     n, dm = x[:k], np.maximum(x[k:], 0.0)
-    return (*_polish(n, dm, lo, hi, B[:, cols], R[:, cols], res0, tol), budget)
+    return (*_polish(n, dm, lo, hi, B[:, cols], R[:, cols], res0, tol), budget, least)
 
 
 def _convex_design(objective: str, x0: NDArray[np.float64], E: NDArray[np.float64], res0: NDArray[np.float64],
@@ -356,7 +430,12 @@ def _convex_design(objective: str, x0: NDArray[np.float64], E: NDArray[np.float6
             dm = x[k:]
             return float(np.sum(dm * dm)), np.r_[np.zeros(k), 2 * dm]
 
-    cons = [{"type": "eq", "fun": lambda x: E @ x + res0, "jac": lambda x: E},
+    # Eq. (10)'s rows are often dependent on the links allowed (SLSQP's subproblem is then singular and it stops
+    # where it started): keep an orthonormal set of independent combinations of them
+    U, sv, _ = np.linalg.svd(E, full_matrices=False)
+    rank = int(np.sum(sv > 1e-12 * max(float(sv.max(initial=0.0)), 1e-300)))
+    Er, rr = U[:, :rank].T @ E, U[:, :rank].T @ res0
+    cons = [{"type": "eq", "fun": lambda x: Er @ x + rr, "jac": lambda x: Er},
             {"type": "ineq", "fun": lambda x: -(G @ x), "jac": lambda x: -G}]
     if budget is not None:
         row = np.r_[np.zeros(k), np.ones(k)]
