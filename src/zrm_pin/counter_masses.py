@@ -31,7 +31,7 @@ import itertools
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -53,8 +53,8 @@ if TYPE_CHECKING:
     from .arm import Arm
     from .rebalancing import Rebalanced
 
-__all__ = ["DEFAULT_LINKS", "CounterMass", "counter_mass_places", "default_counter_masses", "fixed_place_masses",
-           "place_freely", "with_masses"]
+__all__ = ["DEFAULT_LINKS", "CounterMass", "counter_mass_places", "default_counter_masses", "fixed_place_comparison",
+           "fixed_place_masses", "place_freely", "with_masses"]
 
 #: The links a payload's counter-masses go on by default, free or fixed: those of :func:`default_counter_masses`.
 DEFAULT_LINKS = (1, 2, 3, 5, 9)
@@ -255,11 +255,43 @@ def place_freely(arm: Arm, objective: str = "least-mass", counter_mass_links: It
     arm = an_arm(arm, "place_freely")
     params, payload = arm.params, arm.payload
     loaded = loaded_params(params, payload)  # refuses a payload off link 9's line
-    links = DEFAULT_LINKS if counter_mass_links is None else counter_mass_links
+    links: Any = DEFAULT_LINKS if counter_mass_links is None else counter_mass_links
+    if isinstance(links, Iterable) and not isinstance(links, (str, bytes, dict)):
+        links = tuple(itertools.islice(links, 10))  # read once: place_counter_masses checks them
     used, least, budget, statement = place_counter_masses(loaded, objective, links, mass_budget, reach)
     places = tuple(CounterMass(j, s) for j, s, _ in used)
     masses = tuple(m for _, _, m in used)
     new = with_masses(params, places, np.array(masses))
     return Rebalanced(arm, new, payload, "counter-masses placed freely", places, masses, (),
                       balance_residual(loaded), balance_residual(loaded_params(new, payload)), objective=objective,
-                      statement=statement, least_mass=least, mass_budget=budget)
+                      statement=statement, least_mass=least, mass_budget=budget,
+                      counter_mass_links=tuple(sorted(int(j) for j in links)))
+
+
+def fixed_place_comparison(params: Params, payload: Payload | None,
+                           links: Iterable[int] = DEFAULT_LINKS) -> dict[str, object]:
+    """Return the fixed-place re-balancing of the same loaded links, to compare with a free placement.
+
+    The places are :func:`default_counter_masses` on ``links`` (those of the free placement); their masses are
+    :func:`fixed_place_masses`.
+
+    Returns:
+        ``places`` (words), ``added_mass`` [kg], ``h_sum`` (the loaded re-balanced arm's ``sum h_ii`` [kg m^2]) and
+        ``counter_masses`` (``link``, ``position`` [m], ``mass`` [kg]); or ``places`` and ``error``, the one-line
+        reason the fixed places cannot balance it.
+    """
+    from .errors import ZrmError
+    from .model.analytic import mass_matrix_diagonal
+
+    allowed = set(links)
+    places = tuple(c for c in default_counter_masses(params) if c.link in allowed)
+    words = "link 9 at W, link 5 at R, links 1, 2, 3 behind O"
+    try:
+        c = fixed_place_masses(params, payload, places)
+    except ZrmError as exc:
+        return {"places": words, "error": str(exc)}
+    new = with_masses(params, places, c)
+    return {"places": words, "added_mass": float(c.sum()),
+            "h_sum": float(mass_matrix_diagonal(loaded_params(new, payload)).sum()),
+            "counter_masses": [{"link": p.link, "position": p.position, "mass": float(m)}
+                               for p, m in zip(places, c, strict=True)]}

@@ -58,6 +58,7 @@ from .counter_masses import (
     CounterMass,
     counter_mass_places,
     default_counter_masses,
+    fixed_place_comparison,
     fixed_place_masses,
     place_freely,
     with_masses,
@@ -96,6 +97,7 @@ class Rebalanced:
         statement: Placed freely: the optimisation solved, in one line; else ``""``.
         least_mass: Placed freely: the least added mass with those links [kg] (the linear programme's optimum).
         mass_budget: Placed freely by least-inertia: the most added mass allowed [kg], else None.
+        counter_mass_links: Placed freely: the links allowed to carry one, else none.
     """
 
     original: Arm
@@ -111,6 +113,7 @@ class Rebalanced:
     statement: str = ""
     least_mass: float | None = None
     mass_budget: float | None = None
+    counter_mass_links: tuple[int, ...] = ()
 
     @functools.cached_property
     def arm(self) -> Arm:
@@ -192,7 +195,9 @@ class Rebalanced:
             (six rows [kg m]), ``unloaded_residual`` (the re-balanced links without the payload, [kg m]),
             ``lambda_before``, ``lambda_after``, ``penalty`` (:meth:`penalty`), ``check`` (Pinocchio's
             :func:`~zrm_pin.model.robot.check_balance` on the loaded re-balanced robot, with its gravity torque at
-            the arm's g too), ``params``.
+            the arm's g too), ``params``; ``added_mass`` [kg], ``objective``, ``statement``, ``least_mass`` [kg],
+            ``mass_budget`` [kg] (placed freely, else None); ``fixed_places``: placed freely, the fixed places on
+            the same links compared (:func:`~zrm_pin.counter_masses.fixed_place_comparison`), else None.
         """
 
         return {
@@ -211,6 +216,8 @@ class Rebalanced:
             "penalty": self.penalty(),
             "check": check_balance(self.arm.robot, n),
             "params": self.params.as_dict(),
+            "fixed_places": (fixed_place_comparison(self.original.params, self.payload, self.counter_mass_links)
+                             if self.method == "counter-masses placed freely" else None),
         }
 
     def write_params(self, path: str | os.PathLike[str], links: Params | None = None,
@@ -243,12 +250,22 @@ def format_rebalanced(s: dict[str, Any]) -> str:
     pay = s["payload"]
     head = "no payload" if pay is None else (f"payload {pay['mass']:g} kg, {pay['inertia']:g} kg m^2, offset "
                                              f"({pay['offset'][0]:g}, {pay['offset'][1]:g}) m on link 9")
-    lines = [f"Re-balancing (Eq. 10) for {head}, by {s['method']}"]
+    lines = [f"Re-balancing (Eq. 10) for {head}, by {s['method']}"
+             + (f" ({s['objective']})" if s.get("objective") else "")]
+    if s.get("statement"):
+        lines.append(f"  solves: {s['statement']}")
+    if s.get("lc_solved"):
+        lines.append(f"  {s['lc_solved']}")
     if s["counter_masses"]:
+        lines.append("what to build: a point mass on each link below, at its position on the link's line (measured "
+                     "from the joint 'from' towards 'to'; negative is behind 'from')")
         lines.append(f"{'link':>4} {'position [m]':>13} {'from':>5} {'to':>3} {'mass [kg]':>10}")
         for c in s["counter_masses"]:
             frm, to = POSITIONS[c["link"]]
             lines.append(f"{c['link']:>4} {c['position']:13.4f} {frm:>5} {to:>3} {c['mass']:10.4f}")
+    fixed = s.get("fixed_places")
+    if fixed:
+        lines.append(_fixed_text(fixed, s))
     lines.append(f"{'i':>2} {'lc given [m]':>13} {'lc re-balanced':>15}")
     for i in range(9):
         lines.append(f"{i + 1:>2} {s['lc_before'][i]:13.6f} {s['lc_after'][i]:15.6f}")
@@ -276,6 +293,17 @@ def format_rebalanced(s: dict[str, Any]) -> str:
                  f"max |h_ij| {c['max_off_diagonal']:.3e} kg m^2, max dh_ii {c['max_diagonal_change']:.3e} kg m^2, "
                  f"max |r_cm| {c['max_cm_offset']:.3e} m, {gravity_check_text(c)}")
     return "\n".join(lines)
+
+
+def _fixed_text(fixed: dict[str, Any], s: dict[str, Any]) -> str:
+    """Return the line comparing a free placement with the fixed places on the same links."""
+    if "error" in fixed:
+        return f"fixed places ({fixed['places']}): no solution ({fixed['error']})"
+    pen = s["penalty"]
+    return (f"fixed places ({fixed['places']}): added mass {fixed['added_mass']:.4f} kg, sum h_ii "
+            f"{fixed['h_sum']:.5f} kg m^2; placed freely: {pen['added_mass']:.4f} kg "
+            f"(x {pen['added_mass'] / fixed['added_mass']:.3f}), {pen['h_sum_after']:.5f} kg m^2 "
+            f"(x {pen['h_sum_after'] / fixed['h_sum']:.3f})")
 
 
 def rebalance(arm: Arm, counter_masses: Iterable[CounterMass | tuple[int, float]] | None = None,
@@ -315,9 +343,9 @@ def rebalance(arm: Arm, counter_masses: Iterable[CounterMass | tuple[int, float]
     ways = [name for name, v in (("counter_masses", counter_masses), ("movable", movable), ("objective", objective))
             if v is not None]
     if len(ways) > 1:
-        raise ParamsError(ways[1], None, f"give one of counter_masses (fixed places), objective (placed freely) or "
-                          f"movable (moved CMs), not {' and '.join(ways)}: counter-masses are added to the links as "
-                          "they are, moved CMs change the links themselves")
+        raise ParamsError(ways[1], None, "give one of counter_masses (fixed places), objective (placed freely) or "
+                          f"movable (moved CMs), not both {' and '.join(ways[:2])}: counter-masses are added to the "
+                          "links as they are, moved CMs change the links themselves")
     free = {"counter_mass_links": counter_mass_links, "reach": reach, "mass_budget": mass_budget}
     stray = [name for name, v in free.items() if v is not None]
     if objective is None and stray:

@@ -36,32 +36,29 @@ def _cmd_design(args: argparse.Namespace) -> None:
     from ..model.design import solve_balance
     from ..model.parameter_file import save_params
     from ..model.parameters import TABLE_I
-    from ..rebalancing import format_rebalanced, rebalance
     from ..report import design_summary, format_design
 
     _outputs(args, "write_params")
-    given = None if args.params is None else _design_file(args.params)
+    given, no_lc = (None, False) if args.params is None else _design_file(args.params)
     params = given.params if given is not None else TABLE_I
     motors, friction = (None, None) if given is None else (given.motors, given.friction)
-    if given is not None and given.payload is not None:  # a loaded design: re-balance it as it is
-        arm = Arm(params, payload=given.payload, motors=motors, friction=friction)
+    payload = None if given is None else given.payload
+    if payload is not None or no_lc:  # a loaded design (re-balanced as it is) or one designed from scratch
+        arm = Arm(params, payload=payload, motors=motors, friction=friction)
     else:  # a bare design: made exact first (Table I's rounding cannot be re-balanced)
         arm = Arm(solve_balance(params, near=params.lc), motors=motors, friction=friction)
     arm = _hardware(args, arm)
-    if _design_objective(args, params, arm):
-        return
     if arm.payload is not None:
-        r = rebalance(arm)
-        summary = r.summary(n=args.configurations)
-        text = format_rebalanced(summary)
-        if args.write_params:
-            with output_batch():
-                r.write_params(args.write_params)
-            text += f"\nwrote the re-balanced design with its payload to {args.write_params}"
-        _emit(args, summary, text)
+        _design_payload(args, arm, given, no_lc)
+        return
+    _free_options_need_payload(args)
+    if _design_objective(args, params, arm, no_lc):
         return
     summary = design_summary(params, n=args.configurations)
     text = format_design(summary)
+    if no_lc:
+        summary["lc_solved"] = LC_SOLVED["min-norm"]
+        _warn([f"{args.params} gives no lc: {summary['lc_solved']}"])
     if args.write_params:
         with output_batch():
             save_params(arm.params, args.write_params, motors=arm.motors, friction=arm.friction)
@@ -69,24 +66,119 @@ def _cmd_design(args: argparse.Namespace) -> None:
     _emit(args, summary, text)
 
 
-def _design_file(path: str) -> Design:
-    """Return the design of a parameter file for ``zrm design``: a file without ``lc`` gets Eq. (10)'s, with a
-    warning saying so."""
+#: How ``zrm design`` solves the ``lc`` of a file that gives none, by objective (moved CMs: no mass added).
+LC_SOLVED = {
+    "min-norm": "designed from its m and l by Eq. (10): lc solved by the weighted minimum norm, min sum m_i lc_i^2 "
+    "(moved CMs, no mass added)",
+    "least-inertia": "designed from its m and l by Eq. (10): lc solved for the least sum h_ii with the masses fixed, "
+    "min sum m_i lc_i^2 (moved CMs, no mass added)",
+    "least-mass": "designed from its m and l by Eq. (10): lc solved with no mass added (moved CMs, the least added "
+    "mass there is); of those designs, min sum m_i lc_i^2",
+    "uniform": "designed from its m and l as uniform bars (each CM at mid-length: lc not solved), the counter-masses "
+    "placed on them to meet Eq. (10)",
+}
+
+
+def _design_file(path: str) -> tuple[Design, bool]:
+    """Return the design of a parameter file for ``zrm design`` and whether the file leaves ``lc`` out (its ``lc``
+    then Eq. (10)'s weighted minimum norm until the objective designs it)."""
     from ..model.parameter_file import load_design
 
     try:
-        return load_design(path)
+        return load_design(path), False
     except ParamsError as exc:
         if exc.field != "lc" or exc.value is not None:
             raise
-    design = load_design(path, design_lc=True)
-    _warn([f"{path} gives no lc: designed from its m and l by Eq. (10) (the weighted minimum norm, w = m)"])
-    return design
+    return load_design(path, design_lc=True), True
 
 
-def _design_objective(args: argparse.Namespace, params: Params, arm: Arm) -> bool:
+def _free_options_need_payload(args: argparse.Namespace) -> None:
+    """Refuse ``--counter-mass-at`` and ``--counter-mass-reach`` without a payload (they place its counter-masses)."""
+    given = [flag for flag, value in (("--counter-mass-at", args.counter_mass_at),
+                                      ("--counter-mass-reach", args.counter_mass_reach)) if value]
+    if given:
+        raise ParamsError("payload", None, f"{' and '.join(given)} place the counter-masses of a payload; give "
+                          "--payload M [kg] (or a file with [payload]), or leave them out")
+
+
+def _design_payload(args: argparse.Namespace, arm: Arm, given: Design | None, no_lc: bool) -> None:
+    """``zrm design`` with a payload: the loaded arm re-balanced (counter-masses placed freely by the objective by
+    default, at the places named with ``--counter-mass-at``, or CMs designed from scratch for a file without lc),
+    printed with what to build; written with ``--write-params`` (counter-masses as ``[[counter_mass]]``)."""
+    from ..arm import Arm
+    from ..model.design import uniform_links
+    from ..rebalancing import format_rebalanced, rebalance
+
+    if args.links is not None:
+        raise ParamsError("links", args.links, "--links chooses the links of an unloaded design; with a payload "
+                          "the counter-masses go on the links as given: leave --links out")
+    objective = args.objective or "least-mass"
+    free = args.counter_mass_links or args.counter_mass_reach or args.mass_budget is not None
+    lc_solved = None
+    if args.counter_mass_at:
+        if args.objective is not None or free:
+            raise ParamsError("counter_mass_at", args.counter_mass_at, "--counter-mass-at names fixed places (their "
+                              "masses solved); --objective, --counter-mass-links, --counter-mass-reach and "
+                              "--mass-budget place counter-masses freely: give one or the other")
+        if no_lc:
+            raise ParamsError("lc", None, f"{args.params} gives no lc: counter-masses at fixed places need the links "
+                              "as built; give lc, or leave --counter-mass-at out (lc is then designed)")
+        _check_points(arm, args.counter_mass_at)
+        r = rebalance(arm, counter_masses=args.counter_mass_at)
+    elif no_lc and not free:
+        r = rebalance(arm, movable=range(1, 10), scratch=True)
+        lc_solved = LC_SOLVED[objective]
+    else:
+        if no_lc:
+            arm = Arm(uniform_links(arm.params), arm.limits, payload=arm.payload, motors=arm.motors,
+                      friction=arm.friction)
+            lc_solved = LC_SOLVED["uniform"]
+        links = sorted(set(args.counter_mass_links or ())) or None
+        r = rebalance(arm, objective=objective, counter_mass_links=links,
+                      reach=_reach(args, arm, links), mass_budget=args.mass_budget)
+    if lc_solved is not None:
+        _warn([f"{args.params} gives no lc: {lc_solved}"])
+    summary = r.summary(n=args.configurations) | {"lc_solved": lc_solved}
+    text = format_rebalanced(summary)
+    if args.write_params:
+        own = given.links if given is not None and given.counter_masses else None
+        with output_batch():
+            r.write_params(args.write_params, links=own, earlier=() if given is None else given.counter_masses)
+        kept = "" if r.method == "moved CMs" else " (the links as given, the counter-masses as [[counter_mass]])"
+        text += f"\nwrote the re-balanced design with its payload to {args.write_params}{kept}"
+    _emit(args, summary, text)
+
+
+def _check_points(arm: Arm, points: list[tuple[int, float]]) -> None:
+    """Refuse a named place beyond its link's reach ``|s| <= l``."""
+    from ..model.design import within_reach
+
+    for link, s in points:
+        within_reach(arm.params, link, s, s)
+
+
+def _reach(args: argparse.Namespace, arm: Arm, links: list[int] | None) -> list[tuple[float, float]] | None:
+    """Return the reach of each allowed link (the user's ``--counter-mass-reach``, else ``(-l, l)``), or None."""
+    from ..counter_masses import DEFAULT_LINKS
+    from ..model.design import counter_mass_reach
+
+    if not args.counter_mass_reach:
+        return None
+    allowed = links or list(DEFAULT_LINKS)
+    reach = dict(enumerate(counter_mass_reach(arm.params), start=1))
+    for link, lo, hi in args.counter_mass_reach:
+        if link not in allowed:
+            raise ParamsError("counter_mass_reach", link, f"--counter-mass-reach bounds link {link}, which may not "
+                              f"carry a counter-mass (allowed: {', '.join(map(str, allowed))}); add it to "
+                              "--counter-mass-links or leave its bounds out")
+        reach[link] = (lo, hi)
+    return [reach[j] for j in allowed]
+
+
+def _design_objective(args: argparse.Namespace, params: Params, arm: Arm, no_lc: bool) -> bool:
     """``zrm design --objective``: balance ``params`` by the objective, print it and the objectives compared, write
-    the chosen design with ``--write-params``; return False (nothing done) without ``--objective``."""
+    the chosen design with ``--write-params`` (counter-masses as ``[[counter_mass]]`` entries beside the links they
+    are added to); return False (nothing done) without ``--objective``."""
     chosen = {"--counter-mass-links": args.counter_mass_links, "--mass-budget": args.mass_budget,
               "--links": args.links}
     if args.objective is None:
@@ -95,21 +187,28 @@ def _design_objective(args: argparse.Namespace, params: Params, arm: Arm) -> boo
             raise ParamsError("objective", None, f"{' and '.join(given)} only go(es) with --objective; give "
                               "--objective min-norm, least-inertia or least-mass, or leave them out")
         return False
-    if arm.payload is not None:
-        raise ParamsError("objective", args.objective, "--objective designs the unloaded links; for a payload leave "
-                          "--objective out (the loaded arm is re-balanced by counter-masses) or give --payload 0")
+    from ..model.design import uniform_links
+    from ..model.hardware import CounterMassBody
     from ..model.parameter_file import save_params
     from ..model.parameters import Params
     from ..report import design_summary, format_design
 
+    if no_lc and args.links == "given":
+        raise ParamsError("links", "given", f"{args.params} gives no lc, so there are no given links to add "
+                          "counter-masses to; leave --links out (uniform bars) or give lc")
     summary = design_summary(params, n=args.configurations, objective=args.objective,
                              counter_mass_links=args.counter_mass_links or (), mass_budget=args.mass_budget,
                              links=args.links or "uniform")
+    o = summary["objective"]
+    if no_lc:
+        summary["lc_solved"] = LC_SOLVED["uniform" if o["counter_masses"] else args.objective]
+        _warn([f"{args.params} gives no lc: {summary['lc_solved']}"])
     text = format_design(summary)
     if args.write_params:
-        design = Params(**summary["objective"]["params"])
+        bodies = [CounterMassBody(c["link"], c["mass"], c["position"]) for c in o["counter_masses"]]
+        design = Params(**o["params"]) if not bodies else uniform_links(params) if o["links"] == "uniform" else params
         with output_batch():
-            save_params(design, args.write_params, motors=arm.motors, friction=arm.friction)
+            save_params(design, args.write_params, motors=arm.motors, friction=arm.friction, counter_masses=bodies)
         text += f"\nwrote the {args.objective} design (Eq. 10 to rounding) to {args.write_params}"
     _emit(args, summary, text)
     return True
@@ -143,6 +242,28 @@ def _cmd_export(args: argparse.Namespace) -> None:
     _print(f"wrote the {args.format.upper()} model of design {arm.name} to {args.out}")
 
 
+def _link_numbers(text: str, count: int, form: str) -> tuple[int, list[float]]:
+    """Return ``LINK`` and the ``count`` numbers [m] of an option value ``LINK:X[:Y]``, or refuse it naming the form."""
+    parts = text.split(":")
+    if len(parts) != count + 1:
+        raise argparse.ArgumentTypeError(f"{text[:40]!r} is not {form}; give a link number and {count} position(s) "
+                                         f"[m] separated by ':'")
+    link = _Count(1, 9, "the arm has nine links")(parts[0])
+    return link, [_finite(v) for v in parts[1:]]
+
+
+def _link_reach(text: str) -> tuple[int, float, float]:
+    """An argparse type: ``LINK:LO:HI``, a link and the interval [m] its counter-mass may sit in."""
+    link, (lo, hi) = _link_numbers(text, 2, "LINK:LO:HI")
+    return link, lo, hi
+
+
+def _link_point(text: str) -> tuple[int, float]:
+    """An argparse type: ``LINK:POS``, a link and a place on it [m]."""
+    link, (s,) = _link_numbers(text, 1, "LINK:POS")
+    return link, s
+
+
 def _add_objective(p: argparse.ArgumentParser) -> None:
     """``zrm design``'s design objectives (:func:`zrm_pin.model.design.balance`)."""
     from ..model.design import BUDGET_FACTOR, LINKS, OBJECTIVES
@@ -151,10 +272,19 @@ def _add_objective(p: argparse.ArgumentParser) -> None:
                              "links with mid-length CMs)")
     g.add_argument("--objective", choices=OBJECTIVES,
                    help="min-norm: the paper's weighted minimum norm (moved CMs: min sum m_i lc_i^2); least-inertia: "
-                   "the least sum h_ii; least-mass: the least added mass (needs --counter-mass-links)")
+                   "the least sum h_ii; least-mass: the least added mass (an exact linear programme; needs "
+                   "--counter-mass-links without a payload). With a payload the counter-masses are placed freely "
+                   "(position and mass chosen) by it; default least-mass")
     g.add_argument("--counter-mass-links", nargs="+", type=_Count(1, 9, "the arm has nine links"), metavar="LINK",
                    help="links 1..9 that may carry a counter-mass (a point mass within the link's length of its "
-                   "reference point); without it the CMs move with the masses fixed (the paper)")
+                   "joint, behind it too); without it the CMs move with the masses fixed (the paper), or with a "
+                   "payload links 1 2 3 5 9")
+    g.add_argument("--counter-mass-reach", nargs="+", type=_link_reach, metavar="LINK:LO:HI",
+                   help="with a payload: where on a link its counter-mass may sit, from LO to HI [m] measured like "
+                   "the link's lc (within -l..l; default the whole -l..l)")
+    g.add_argument("--counter-mass-at", nargs="+", type=_link_point, metavar="LINK:POS",
+                   help="with a payload: fixed places for the counter-masses, a position [m] on each link measured "
+                   "like its lc; only their masses are solved (instead of placing them freely)")
     g.add_argument("--mass-budget", type=_finite, metavar="KG",
                    help=f"most added mass for least-inertia with counter-masses [kg] (default {BUDGET_FACTOR:g} x "
                    "the least added mass)")

@@ -33,6 +33,7 @@ from .objectives import (
     counter_mass_reach,
     place_counter_masses,
     uniform_links,
+    within_reach,
 )
 
 __all__ = [
@@ -56,4 +57,5 @@ __all__ = [
     "solve_balance",
     "uniform_links",
     "unmet_conditions",
+    "within_reach",
 ]

@@ -333,7 +333,7 @@ def place_counter_masses(base: Params, objective: str, counter_mass_links: Itera
     if budget is not None and objective != "least-inertia":
         raise ParamsError("mass_budget", mass_budget, f"mass_budget bounds least-inertia only; {objective} chooses "
                           "the masses itself: leave the budget out")
-    bounds = None if reach is None else _reach(reach, cols)
+    bounds = None if reach is None else _reach(base, reach, cols)
     s, dm, budget, least = _counter_mass_design(base, base, objective, cols, budget, bounds)
     used = tuple((j + 1, float(sj), float(mj)) for j, sj, mj in zip(cols, s, dm, strict=True) if mj > 0)
     statement = _statement(objective, cols, budget)
@@ -342,7 +342,7 @@ def place_counter_masses(base: Params, objective: str, counter_mass_links: Itera
     return used, least, budget, statement
 
 
-def _reach(reach: Sequence[tuple[float, float]], cols: list[int]) -> NDArray[np.float64]:
+def _reach(p: Params, reach: Sequence[tuple[float, float]], cols: list[int]) -> NDArray[np.float64]:
     """Return the user's reach as a ``(k, 2)`` array [m], one ``(lo, hi)`` per allowed link, checked."""
     from ..._checks import params_error, real_number
     from ..parameters import MAX_MAGNITUDE
@@ -364,11 +364,23 @@ def _reach(reach: Sequence[tuple[float, float]], cols: list[int]) -> NDArray[np.
         if max(abs(lo), abs(hi)) > MAX_MAGNITUDE:
             raise ParamsError("reach", pair, f"the reach of link {j + 1} = ({shown(lo)}, {shown(hi)}) m is beyond "
                               f"{MAX_MAGNITUDE:g} m; give a place on the link")
-        if lo > hi:
-            raise ParamsError("reach", pair, f"the reach of link {j + 1}'s counter-mass runs from {shown(lo)} m to "
-                              f"{shown(hi)} m; give lo <= hi [m]")
-        out[k] = lo, hi
+        out[k] = within_reach(p, j + 1, lo, hi)
     return out
+
+
+def within_reach(p: Params, link: int, lo: float, hi: float) -> tuple[float, float]:
+    """Return ``(lo, hi)`` [m], a place or interval for a counter-mass on ``link``, if it lies within the link's
+    reach (:func:`counter_mass_reach`, ``|s| <= l``) with ``lo <= hi``; else raise naming the fix."""
+    if lo > hi:
+        raise ParamsError("reach", (lo, hi), f"the reach of link {link}'s counter-mass runs from {shown(lo)} m to "
+                          f"{shown(hi)} m; give lo <= hi [m]")
+    low, high = counter_mass_reach(p)[link - 1]
+    if lo < low or hi > high:
+        where = f"at {shown(lo)} m" if lo == hi else f"from {shown(lo)} m to {shown(hi)} m"
+        raise ParamsError("reach", (lo, hi), f"a counter-mass on link {link} {where} is beyond its reach |s| <= "
+                          f"l{link} = {shown(high)} m from its joint; give positions from {shown(low)} to "
+                          f"{shown(high)} m")
+    return lo, hi
 
 
 def _counter_mass_design(p: Params, base: Params, objective: str, cols: list[int], budget: float | None,
