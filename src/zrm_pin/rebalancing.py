@@ -266,7 +266,7 @@ def format_rebalanced(s: dict[str, Any]) -> str:
     fixed = s.get("fixed_places")
     if fixed:
         lines.append(_fixed_text(fixed, s))
-    lines.append(f"{'i':>2} {'lc given [m]':>13} {'lc re-balanced':>15}")
+    lines.append(f"{'i':>2} {'lc start [m]' if s.get('lc_solved') else 'lc given [m]':>13} {'lc re-balanced':>15}")
     for i in range(9):
         lines.append(f"{i + 1:>2} {s['lc_before'][i]:13.6f} {s['lc_after'][i]:15.6f}")
     lines.append(f"{'condition':<10} {'loaded, given':>14} {'re-balanced':>12} {'without payload':>16}  [kg m]")

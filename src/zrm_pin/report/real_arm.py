@@ -18,7 +18,9 @@ def real_arm_summary(arm: Arm, configurations: int = 1000) -> dict[str, Any]:
     """Return what a payload, geared motors and joint friction do to the paper's motion, and the cures.
 
     * ``payload``: a :data:`REAL_PAYLOAD` kg payload on ``arm``: its balance effects, the reactionless plan's
-      peak base moment without re-balancing, and the re-balancing's penalty;
+      peak base moment without re-balancing, and the re-balancing's penalty: counter-masses placed freely (least
+      mass, :func:`~zrm_pin.counter_masses.place_freely`) and, as ``fixed_places``, at the default fixed places
+      on the same links (added mass [kg], sum h_ii ratio, the counter-masses);
     * ``motors``: rotors of :data:`REAL_MOTORS`: the motor-aware plane's simulated peak base moment and the
       naive plane's (the plane of h_ii alone, planned on the ideal arm, run on the motored one);
     * ``friction``: :func:`~zrm_pin.simulation.friction_study` on ``arm`` (compensated exactly, half, not).
@@ -31,7 +33,8 @@ def real_arm_summary(arm: Arm, configurations: int = 1000) -> dict[str, Any]:
     loaded = arm.with_payload(Payload(REAL_PAYLOAD))
     effects = loaded.balance_effects(n=configurations)
     before = plan(loaded, POINT_A, POINT_B)
-    r = rebalance(loaded)
+    r = rebalance(loaded, objective="least-mass")
+    fixed = rebalance(loaded)
     after = plan(r.arm, POINT_A, POINT_B)
     payload = {"mass": REAL_PAYLOAD, "cm_offset": effects.cm_offset, "off_diagonal": effects.off_diagonal,
                "lam": effects.lam.tolist(), "ideal_lam": effects.ideal_lam.tolist(),
@@ -41,7 +44,11 @@ def real_arm_summary(arm: Arm, configurations: int = 1000) -> dict[str, Any]:
                "rebalanced_peak_base_moment": after.summary()["peak_base_moment"],
                "rebalanced_reactionless": after.summary()["reactionless"], "penalty": r.penalty(),
                "counter_masses": [{"link": c.link, "position": c.position, "mass": m}
-                                  for c, m in zip(r.counter_masses, r.masses, strict=True)]}
+                                  for c, m in zip(r.counter_masses, r.masses, strict=True)],
+               "statement": r.statement,
+               "fixed_places": {"added_mass": fixed.added_mass, "h_ratio": fixed.h_sums()[1] / fixed.h_sums()[0],
+                                "counter_masses": [{"link": c.link, "position": c.position, "mass": m} for c, m
+                                                   in zip(fixed.counter_masses, fixed.masses, strict=True)]}}
     j, n = REAL_MOTORS
     motored = arm.with_motors(Motors((j, j, j), (n, n, n)))
     aware = simulate(motored, build_case("reactionless", motored).trajectory)
@@ -58,7 +65,11 @@ def format_real_arm(ra: dict[str, Any]) -> list[str]:
     p, mo, f = ra["payload"], ra["motors"], ra["friction"]
     pen = p["penalty"]
     cases = f["cases"]
-    masses = ", ".join(f"{c['mass']:.3f} kg on link {c['link']}" for c in p["counter_masses"] if c["mass"] > 0)
+    masses = ", ".join(f"{c['mass']:.3f} kg on link {c['link']} at {c['position']:.3f} m" for c in p["counter_masses"]
+                       if c["mass"] > 0)
+    fx = p["fixed_places"]
+    fixed = ", ".join(f"{c['mass']:.3f} kg on link {c['link']} at {c['position']:.4f} m" for c in fx["counter_masses"]
+                      if c["mass"] > 0)
     return [
         "## Beyond the paper: the real arm (payload, motors, friction)",
         "",
@@ -72,10 +83,15 @@ def format_real_arm(ra: dict[str, Any]) -> list[str]:
         f"{' (no plane is reactionless)' if p['lam_variation'] > 1e-9 else ''}. The motion A to B "
         f"planned on it (b = {p['b']:.4f} rad) puts **{p['peak_base_moment']:.3g} N m** on the base "
         f"(reactionless: {str(p['reactionless']).lower()}).",
-        f"- **Re-balanced** (`zrm design --payload {p['mass']:g} --write-params FILE`) by counter-masses ({masses}; "
-        f"{pen['added_mass']:.3f} kg added, sum of h_ii x {pen['h_ratio']:.3f}), the loaded arm's motion puts "
-        f"**{p['rebalanced_peak_base_moment']:.2g} N m** on the base (reactionless: "
-        f"{str(p['rebalanced_reactionless']).lower()}).",
+        f"- **Re-balanced** (`zrm design --payload {p['mass']:g} --write-params FILE`) by counter-masses placed "
+        f"freely, each one's position and mass chosen by a linear programme in the masses and first moments, solved "
+        f"exactly ({masses}; {pen['added_mass']:.3f} kg added, sum of h_ii x {pen['h_ratio']:.3f}), the loaded "
+        f"arm's motion puts **{p['rebalanced_peak_base_moment']:.2g} N m** on the base (reactionless: "
+        f"{str(p['rebalanced_reactionless']).lower()}). At fixed places on the same links (link 9 at W, link 5 at R, "
+        f"links 1, 2, 3 behind O: `--counter-mass-at`) the masses are unique and take **{fx['added_mass']:.3f} kg** "
+        f"({fixed}; sum of h_ii x {fx['h_ratio']:.3f}): placed freely, "
+        f"{pen['added_mass'] / fx['added_mass']:.3f} of that mass. The file written keeps the links' own values and "
+        "lists the counter-masses as `[[counter_mass]]` entries, what to build.",
         f"- **Motors.** Rotors of {mo['rotor_inertia']:g} kg m^2 geared {mo['gear_ratio']:g}:1 add J N^2 to each "
         "joint's inertia but only J N to the angular momentum about the base axis, so the reactionless plane comes "
         f"from the momentum: [1, {mo['lam'][1]:.4f}, {mo['lam'][2]:.4f}]. Its motion puts "
