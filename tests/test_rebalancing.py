@@ -325,3 +325,58 @@ def test_the_design_command_names_the_payload_bound(capsys):
     err = capsys.readouterr().err
     assert err.startswith("zrm: error: payload.mass = 1e+06 kg") and err.count("\n") == 1, err
     assert f"at most {shown_exactly(MAX_MAGNITUDE - TABLE_I.m[8])} kg" in err and "m9 =" not in err, err
+
+
+# --------------------------------------------------------------------------- placed freely, from scratch
+def test_moved_cms_from_scratch_are_the_least_own_first_moments():
+    """Moved CMs from scratch meet the loaded Eq. (10) to rounding and have the least sum m_i lc_i^2 of the links'
+    own CMs: no step along the loaded system's null space (random directions) lowers it."""
+    arm = _loaded(0.7, 0.05)
+    r = rebalance(arm, movable=range(1, 10), scratch=True)
+    assert np.abs(r.residual_after).max() <= 1e-12 and r.added_mass == 0
+    m = np.asarray(arm.params.m)
+    lc = np.asarray(r.params.lc)
+    cost = float(m @ lc**2)
+    mp, s = 0.7, arm.params.l[8] - 0.05
+    rng = np.random.default_rng(3)
+    for _ in range(30):
+        d = rng.normal(size=9)
+        for t in (1e-3, 1e-1):
+            trial = replace(r.params, lc=tuple(lc + t * d))
+            A_, r_ = balance_system(loaded_params(trial, arm.payload))
+            # project the step back onto the loaded Eq. (10) (linear in the own lc: link 9's column scaled)
+            scale = np.ones(9)
+            scale[8] = arm.params.m[8] / (arm.params.m[8] + mp)
+            Aown = A_ * scale
+            x = lc + t * d
+            x -= np.linalg.pinv(Aown) @ (Aown @ x - (r_ - A_[:, 8] * mp * s / (arm.params.m[8] + mp)))
+            assert float(m @ x**2) >= cost - 1e-12
+    assert cost < float(m @ np.asarray(rebalance(arm, movable=range(1, 10)).params.lc) ** 2)
+
+
+def test_rebalance_takes_one_way_and_free_options_need_an_objective():
+    """Fixed places, an objective and moved CMs are exclusive; the free placement's options without an objective are
+    refused in one line naming the fix."""
+    arm = _loaded()
+    with pytest.raises(ParamsError, match="not both movable and objective") as exc:
+        rebalance(arm, objective="least-mass", movable=[1, 2, 3])
+    _assert_one_line(exc)
+    for key, value in (("counter_mass_links", (1, 5, 9)), ("mass_budget", 5.0), ("reach", [(-0.1, 0.1)])):
+        with pytest.raises(ParamsError, match=f"{key} places counter-masses freely; give objective") as exc:
+            rebalance(arm, **{key: value})
+        _assert_one_line(exc)
+
+
+def test_placed_freely_reports_its_objective_and_the_fixed_places():
+    """A free placement's summary has the added mass (the sum of its counter-masses), the optimisation solved and the
+    fixed places on the same links compared (more mass there); its text says what to build and compares both."""
+    r = rebalance(_loaded(), objective="least-mass")
+    s = r.summary(n=10)
+    assert s["added_mass"] == pytest.approx(sum(c["mass"] for c in s["counter_masses"]), rel=1e-12)
+    assert s["objective"] == "least-mass" and "linear program" in s["statement"]
+    fixed = rebalance(_loaded())
+    assert s["fixed_places"]["added_mass"] == pytest.approx(fixed.added_mass, rel=1e-12)
+    assert fixed.added_mass > s["added_mass"]
+    text = format_rebalanced(s)
+    assert "what to build" in text and f"added mass {fixed.added_mass:.4f} kg" in text
+    assert rebalance(_loaded()).summary(n=10)["fixed_places"] is None

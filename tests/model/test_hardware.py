@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from zrm_pin import ParamsError
-from zrm_pin.model.hardware import MAX_HARDWARE, Friction, Motors, Payload, hardware_of
+from zrm_pin.model.hardware import MAX_HARDWARE, CounterMassBody, Friction, Motors, Payload, hardware_of
 
 from ..conftest import PROPERTY
 
@@ -118,3 +118,27 @@ def test_a_floating_base_name_with_a_control_character_is_refused_escaped(text, 
     assert message.startswith("base.name = ") and "printable" in message and message.isprintable(), message
     printable = "".join(c for c in text if c.isprintable())
     assert FloatingBase(100.0, 10.0, (0.0, 0.0), printable).name == printable
+
+
+@pytest.mark.parametrize(("make", "pattern"), [
+    (lambda: CounterMassBody(0, 1.0, 0.1), "counter_mass.link = 0 is not a link"),
+    (lambda: CounterMassBody(True, 1.0, 0.1), "counter_mass.link = true is not a link"),
+    (lambda: CounterMassBody(1, 0.0, 0.1), r"counter_mass.mass = 0(\.0)? must be > 0"),
+    (lambda: CounterMassBody(1, -1.0, 0.1), "counter_mass.mass = -1(\\.0)? must be > 0"),
+    (lambda: CounterMassBody(1, 1.0, math.nan), "counter_mass.position = nan is not finite"),
+    (lambda: CounterMassBody(1, 1.0, 2 * MAX_HARDWARE), "counter_mass.position .* beyond"),
+    (lambda: CounterMassBody(1, 1.0, 0.1, -1e-3), "counter_mass.inertia = -0.001 must be >= 0"),
+])
+def test_bad_counter_masses_are_refused_in_one_line(make, pattern):
+    """A counter-mass on no link, of no or negative mass, at a non-finite or huge place, or with a negative inertia
+    is one line naming the field and the fix."""
+    with pytest.raises(ParamsError, match=pattern) as exc:
+        make()
+    assert "give" in _one_line(exc)
+
+
+def test_a_counter_mass_is_the_body_lump_takes():
+    """A counter-mass's body is (link, position, mass, inertia), its entry the same values by name."""
+    c = CounterMassBody(np.int64(5), 1.25, -0.46, 2e-3)
+    assert c.body() == (5, -0.46, 1.25, 2e-3) and type(c.link) is int
+    assert c.as_dict() == {"link": 5, "mass": 1.25, "position": -0.46, "inertia": 2e-3}

@@ -200,3 +200,61 @@ def test_save_params_refuses_tables_of_the_wrong_kind(tmp_path):
     with pytest.raises(ParamsError, match="is not a Friction"):
         save_params(TABLE_I, path, friction=Motors())  # type: ignore[arg-type]
     assert not path.exists()
+
+
+def test_counter_mass_entries_round_trip_to_the_dynamics_of_the_merged_links(tmp_path):
+    """A file with [[counter_mass]] entries reads back bit for bit (the links' own values kept apart) and loads to
+    the dynamics of the merged file (the counter-masses lumped into m, I and lc): same parameters to rounding, same
+    Pinocchio mass matrix and gravity torque at random configurations."""
+    from zrm_pin.model.hardware import CounterMassBody
+    from zrm_pin.model.parameters import lump
+    from zrm_pin.model.robot import load_robot
+
+    rng = np.random.default_rng(41)
+    own, merged = tmp_path / "own.toml", tmp_path / "merged.toml"
+    for _ in range(4):
+        params = dataclasses.replace(TABLE_I, lc=tuple(rng.uniform(-0.3, 0.3, 9)))
+        bodies = tuple(CounterMassBody(int(rng.integers(1, 10)), float(rng.uniform(0.01, 3)),
+                                       float(rng.uniform(-0.5, 0.5)), float(rng.uniform(0, 0.01)))
+                       for _ in range(int(rng.integers(1, 5))))
+        payload = Payload(float(rng.uniform(0, 1)))
+        save_params(params, own, payload=payload, counter_masses=bodies)
+        d = load_design(own)
+        assert d.links == params and d.counter_masses == bodies and d.payload == payload
+        save_params(lump(params, [(c.link, c.position, c.mass, c.inertia) for c in bodies]), merged)
+        m = load_params(merged)
+        for name in ("m", "I", "lc"):
+            assert np.allclose(getattr(d.params, name), getattr(m, name), rtol=1e-13, atol=1e-15)
+        a, b = load_robot(d.params), load_robot(m)
+        for q in rng.uniform(-np.pi, np.pi, size=(5, 3)):
+            assert np.allclose(a.mass_matrix(q), b.mass_matrix(q), rtol=1e-12, atol=1e-14)
+            assert np.allclose(a.gravity(q), b.gravity(q), rtol=1e-12, atol=1e-12)
+        assert load_params(own) == d.params
+
+
+@pytest.mark.parametrize(
+    ("text", "pattern"),
+    [("[[counter_mass]]\nlink = 1\nmass = 1", "entry 1 has no position"),
+     ("[[counter_mass]]\nlink = 1\nmass = 1\nposition = 0.1\nwhere = 2", "unknown key 'where' in \\[\\[counter_mass"),
+     ("[[counter_mass]]\nlink = 10\nmass = 1\nposition = 0.1", "counter_mass.link = 10 is not a link"),
+     ("[[counter_mass]]\nlink = 1\nmass = 0\nposition = 0.1", "entry 1: counter_mass.mass = 0 must be > 0"),
+     ("[counter_mass]\nlink = 1", "is not a list of entries"),
+     ("counter_mass = [1, 2]", "entry 1 = 1 is not a table")],
+)
+def test_bad_counter_mass_entries_give_one_line_errors(tmp_path, text, pattern):
+    """A bad [[counter_mass]] entry names the file, the entry and the fix in one line."""
+    path = tmp_path / "bad.toml"
+    save_params(TABLE_I, path)
+    path.write_text(path.read_text() + text + "\n")
+    with pytest.raises(ParamsError, match=pattern) as info:
+        load_design(path)
+    assert "\n" not in str(info.value) and str(path) in str(info.value)
+
+
+def test_counter_masses_need_the_links_lc(tmp_path):
+    """A file with [[counter_mass]] entries but no lc is refused even for design: entries go on links as built."""
+    path = tmp_path / "no_lc.toml"
+    entry = "[[counter_mass]]\nlink = 1\nmass = 1\nposition = -0.2\n"
+    path.write_text(_file_text(TABLE_I, ("g", "l", "m", "I")) + entry)
+    with pytest.raises(ParamsError, match="has \\[\\[counter_mass\\]\\] entries but no lc"):
+        load_design(path, design_lc=True)
