@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from zrm_pin import TABLE_I, save_params
@@ -11,6 +12,9 @@ from zrm_pin.cli import main
 from zrm_pin.model.urdf import urdf_string
 
 from ._shared import AB, assert_one_error_line, call, run, table_i_file
+
+#: The paper's motion A to B [m].
+AB_POINTS = ((0.5, 0.5), (0.55, 0.9))
 
 
 def test_design_json_has_the_documented_keys():
@@ -133,3 +137,99 @@ def test_design_write_params_writes_the_exact_design(tmp_path):
     plan = run("plan", *AB, "--params", str(out_file), "--json")
     assert plan.returncode == 0, plan.stderr
     assert json.loads(plan.stdout)["reactionless"] is True
+
+
+def test_design_payload_places_counter_masses_freely_and_writes_them(tmp_path, capsys):
+    """`zrm design --payload 0.5 --objective least-mass --write-params F --json` gives the added mass (the sum of the
+    counter-masses, less than the fixed places'), writes the exact design's own links with [[counter_mass]] entries,
+    and the file plans a reactionless motion (at most 1e-9 N m)."""
+    from zrm_pin import Arm, load_design
+    from zrm_pin.motion import plan
+
+    out = tmp_path / "rb.toml"
+    rc, text, err = call(["design", "--payload", "0.5", "--objective", "least-mass", "--configurations", "10",
+                          "--write-params", str(out), "--json"], capsys)
+    assert rc == 0, err
+    s = json.loads(text)
+    assert s["added_mass"] == pytest.approx(sum(c["mass"] for c in s["counter_masses"]), rel=1e-12)
+    assert s["added_mass"] < s["fixed_places"]["added_mass"] / 3
+    assert {"link", "mass", "position"} <= set(s["counter_masses"][0])
+    d = load_design(out)
+    exact = Arm.exact().params
+    assert d.links == exact and [c.mass for c in d.counter_masses] == [c["mass"] for c in s["counter_masses"]]
+    assert plan(Arm(d.params, payload=d.payload), AB_POINTS[0], AB_POINTS[1]).summary()["peak_base_moment"] <= 1e-9
+    rc, text, err = call(["design", "--payload", "0.5", "--configurations", "10"], capsys)
+    assert rc == 0 and "what to build" in text and "placed freely (least-mass)" in text, err
+    assert f"added mass {s['fixed_places']['added_mass']:.4f} kg" in text
+
+
+def test_design_payload_least_inertia_keeps_its_budget(capsys):
+    """`--objective least-inertia --mass-budget 5` adds at most 5 kg and less sum h_ii than least-mass."""
+    runs = {}
+    for objective in ("least-inertia", "least-mass"):
+        budget = ["--mass-budget", "5"] if objective == "least-inertia" else []
+        rc, text, err = call(["design", "--payload", "0.5", "--objective", objective, *budget,
+                              "--configurations", "5", "--json"], capsys)
+        assert rc == 0, err
+        runs[objective] = json.loads(text)
+    li, lm = runs["least-inertia"], runs["least-mass"]
+    assert li["added_mass"] <= 5 * (1 + 1e-9) and li["mass_budget"] == 5
+    assert li["penalty"]["h_sum_after"] < lm["penalty"]["h_sum_after"]
+
+
+@pytest.mark.parametrize(("argv", "words"), [
+    (["--counter-mass-links", "10"], "more than 9"),
+    (["--counter-mass-reach", "9:-0.5:0"], "beyond its reach |s| <= l9 = 0.3 m"),
+    (["--counter-mass-at", "9:-0.5"], "beyond its reach |s| <= l9 = 0.3 m"),
+    (["--counter-mass-reach", "4:-0.1:0.1"], "bounds link 4, which may not carry a counter-mass"),
+    (["--counter-mass-reach", "9:-0.1"], "not LINK:LO:HI"),
+    (["--objective", "least-inertia", "--mass-budget", "1"], "takes at least 3.5 kg"),
+    (["--counter-mass-at", "9:-0.2", "--objective", "least-mass"], "give one or the other"),
+    (["--counter-mass-links", "9"], "also allow counter-masses on"),
+    (["--links", "given"], "leave --links out"),
+])
+def test_design_payload_bad_input_exits_2_writing_nothing(tmp_path, capsys, argv, words):
+    """Unknown links, places beyond |s| <= l, a budget below the least mass, clashing options: one line, status 2,
+    no file written."""
+    out = tmp_path / "rb.toml"
+    rc, _, err = call(["design", "--payload", "0.5", *argv, "--write-params", str(out)], capsys)
+    assert words in assert_one_error_line(rc, err)
+    assert not out.exists()
+
+
+def test_design_payload_file_without_lc_is_designed_from_scratch(tmp_path, capsys):
+    """A file with a payload and no lc is designed by the objective (moved CMs, nothing added), and says so in a
+    warning and in the JSON; the file written keeps the file's l, m, I and plans a reactionless motion."""
+    from zrm_pin import Arm, load_design
+    from zrm_pin.motion import plan
+
+    given = tmp_path / "no_lc.toml"
+    given.write_text("".join(f"{k} = {list(getattr(TABLE_I, k))}\n" for k in ("l", "m", "I"))
+                     + "[payload]\nmass = 0.5\n")
+    out = tmp_path / "designed.toml"
+    rc, text, err = call(["design", "--params", str(given), "--configurations", "5", "--json",
+                          "--write-params", str(out)], capsys)
+    assert rc == 0, err
+    s = json.loads(text)
+    assert "lc solved with no mass added" in s["lc_solved"] and "gives no lc" in err and s["added_mass"] == 0
+    d = load_design(out)
+    assert (d.params.l, d.params.m, d.params.I) == (TABLE_I.l, TABLE_I.m, TABLE_I.I) and d.payload is not None
+    assert plan(Arm(d.params, payload=d.payload), AB_POINTS[0], AB_POINTS[1]).summary()["peak_base_moment"] <= 1e-9
+
+
+def test_design_objective_writes_counter_masses_apart_from_the_links(tmp_path, capsys):
+    """Without a payload, `--objective least-mass --counter-mass-links ...` writes the uniform links with
+    [[counter_mass]] entries; the file loads to the balanced design it printed."""
+    from zrm_pin import load_design
+    from zrm_pin.model.design import balance, uniform_links
+
+    links = ["1", "2", "3", "5", "6", "7", "8", "9"]
+    out = tmp_path / "lm.toml"
+    rc, _, err = call(["design", "--objective", "least-mass", "--counter-mass-links", *links, "--configurations", "5",
+                       "--write-params", str(out)], capsys)
+    assert rc == 0, err
+    d = load_design(out)
+    b = balance(TABLE_I, "least-mass", [int(j) for j in links])
+    assert d.links == uniform_links(TABLE_I) and len(d.counter_masses) == len(b.counter_masses)
+    assert np.allclose(d.params.lc, b.params.lc, rtol=1e-12, atol=1e-15)
+    assert np.allclose(d.params.m, b.params.m, rtol=1e-12) and np.allclose(d.params.I, b.params.I, rtol=1e-12)

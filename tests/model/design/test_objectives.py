@@ -342,3 +342,33 @@ def test_cli_objective_prints_the_optimisation_and_writes_the_design(tmp_path, c
     assert s["objective"]["penalty"] == b.penalty.as_dict()
     assert s["objective"]["check"]["configurations"] == 20
     assert set(s["objectives"]) == {"min-norm (moved CMs)", *(f"{n} (counter-masses)" for n in OBJECTIVES)}
+
+
+def test_place_counter_masses_is_balances_design_on_the_given_links():
+    """place_counter_masses on links as given finds balance's counter-mass design with links="given" (same masses,
+    places and least mass), for each objective."""
+    from zrm_pin.model.design import place_counter_masses
+
+    p = solve_balance(TABLE_I, near=TABLE_I.lc)
+    for objective in OBJECTIVES:
+        b = balance(TABLE_I, objective, ALL_LINKS, links="given")
+        used, least, budget, statement = place_counter_masses(TABLE_I, objective, ALL_LINKS)
+        assert statement == b.statement and budget == b.mass_budget
+        assert np.allclose(np.array(used), np.array(b.counter_masses), rtol=1e-9, atol=1e-12)
+        assert least <= b.penalty.added_mass * (1 + 1e-9)
+    assert place_counter_masses(p, "least-mass", ALL_LINKS)[1] <= 1e-9 * sum(p.m)  # balanced already: none
+
+
+def test_least_inertia_spends_its_budget_when_eq10s_rows_are_dependent():
+    """On links whose Eq. (10) rows are dependent (a loaded arm's 1, 5, 9), least-inertia still leaves the least-mass
+    design when more mass lowers sum h_ii: a heavier counter-mass nearer O on link 1 (no parallelogram term)."""
+    from zrm_pin.model.design import place_counter_masses
+    from zrm_pin.model.hardware import Payload
+    from zrm_pin.model.parameters import loaded_params
+
+    loaded = loaded_params(solve_balance(TABLE_I, near=TABLE_I.lc), Payload(0.5))
+    lm = place_counter_masses(loaded, "least-mass", (1, 5, 9))
+    li = place_counter_masses(loaded, "least-inertia", (1, 5, 9), mass_budget=2 * lm[1])
+    mass = {j: m for j, _, m in li[0]}
+    assert sum(mass.values()) == pytest.approx(2 * lm[1], rel=1e-9)
+    assert mass[1] > {j: m for j, _, m in lm[0]}[1] * 1.5
