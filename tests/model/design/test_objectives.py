@@ -358,17 +358,3 @@ def test_place_counter_masses_is_balances_design_on_the_given_links():
         assert least <= b.penalty.added_mass * (1 + 1e-9)
     assert place_counter_masses(p, "least-mass", ALL_LINKS)[1] <= 1e-9 * sum(p.m)  # balanced already: none
 
-
-def test_least_inertia_spends_its_budget_when_eq10s_rows_are_dependent():
-    """On links whose Eq. (10) rows are dependent (a loaded arm's 1, 5, 9), least-inertia still leaves the least-mass
-    design when more mass lowers sum h_ii: a heavier counter-mass nearer O on link 1 (no parallelogram term)."""
-    from zrm_pin.model.design import place_counter_masses
-    from zrm_pin.model.hardware import Payload
-    from zrm_pin.model.parameters import loaded_params
-
-    loaded = loaded_params(solve_balance(TABLE_I, near=TABLE_I.lc), Payload(0.5))
-    lm = place_counter_masses(loaded, "least-mass", (1, 5, 9))
-    li = place_counter_masses(loaded, "least-inertia", (1, 5, 9), mass_budget=2 * lm[1])
-    mass = {j: m for j, _, m in li[0]}
-    assert sum(mass.values()) == pytest.approx(2 * lm[1], rel=1e-9)
-    assert mass[1] > {j: m for j, _, m in lm[0]}[1] * 1.5

@@ -3,7 +3,10 @@
 * :mod:`~zrm_pin.model.design.conditions`: the linear system ``A lc = r`` of Eq. (10), its residual, the conditions
   a design leaves unmet, and :func:`solve_balance`, the weighted least-change ``lc`` that meets them;
 * :mod:`~zrm_pin.model.design.objectives`: the design objectives (:func:`balance`: moved CMs or counter-masses,
-  least mass, least inertia, minimum norm) and the balancing penalty against uniform links.
+  least mass, least inertia, minimum norm; :func:`place_counter_masses` on links as they are, a loaded arm's) and
+  the balancing penalty against uniform links;
+* :mod:`~zrm_pin.model.design.placement`: the counter-mass solver (positions and masses both chosen: an exact
+  linear programme for least mass, convex programmes for least inertia and minimum norm) and the reach.
 
 Every name is importable from here, as ``zrm_pin.model.design.solve_balance``.
 """
@@ -22,19 +25,16 @@ from .conditions import (
 )
 from .objectives import (
     BASELINE,
-    BUDGET_FACTOR,
     LINKS,
-    MAX_BUDGET,
     OBJECTIVES,
     Balanced,
     Penalty,
     balance,
     balancing_penalty,
-    counter_mass_reach,
     place_counter_masses,
     uniform_links,
-    within_reach,
 )
+from .placement import BUDGET_FACTOR, MAX_BUDGET, counter_mass_reach, within_reach
 
 __all__ = [
     "BALANCE_RTOL",
