@@ -604,6 +604,8 @@ DYN_BAD = {
     "hw-list": {"nan": [NAN], "complex": [1j], "dict": {"a": 1.0}, "text": "1 1", "none": None, "long": [0.1] * 20,
                 "overflow": [1e300]},
     "label": {"escape": "sat\x1b[2J", "newline": "sat\nfake line", "bell": "sat\a", "number": 3, "none": None},
+    "intervals": {"text": "1 2", "nan": [(NAN, 0.1)], "reversed": [(0.2, 0.1)], "triple": [(0.0, 0.1, 0.2)],
+                  "complex": [(1j, 0.1)], "number": 3.0, "outside": [(-1.0, 0.0)], "two": [(0.0, 0.1)] * 2},
 }
 
 
@@ -729,6 +731,18 @@ def _dyn_slots():
         ("design.balance.counter_mass_links", ("indices",), lambda v: de.balance(p, "least-mass", v)),
         ("design.balance.mass_budget", ("number",), lambda v: de.balance(p, "least-inertia", (1, 2, 3, 5, 9), v)),
         ("design.balance.links", ("choice",), lambda v: de.balance(p, "least-mass", (1, 2, 3, 5, 9), links=v)),
+        ("design.place_counter_masses.base", ("object",), lambda v: de.place_counter_masses(v, "least-mass", (1, 9))),
+        ("design.place_counter_masses.objective", ("choice",), lambda v: de.place_counter_masses(p, v, (1, 9))),
+        ("design.place_counter_masses.counter_mass_links", ("indices",),
+         lambda v: de.place_counter_masses(p, "least-mass", v)),
+        ("design.place_counter_masses.mass_budget", ("number",),
+         lambda v: de.place_counter_masses(p, "least-inertia", (1, 2, 3, 5, 9), v)),
+        ("design.place_counter_masses.reach", ("intervals",),
+         lambda v: de.place_counter_masses(p, "least-mass", (9,), reach=v)),
+        ("design.within_reach.p", ("object",), lambda v: de.within_reach(v, 9, 0.0, 0.1)),
+        ("design.within_reach.link", ("count",), lambda v: de.within_reach(p, v, 0.0, 0.1)),
+        ("design.within_reach.lo", ("number",), lambda v: de.within_reach(p, 9, v, 0.1)),
+        ("design.within_reach.hi", ("number",), lambda v: de.within_reach(p, 9, 0.0, v)),
         ("design.Balanced.check.n", ("count", "big-count"), lambda v: w()["balanced"].check(v)),
         ("design.Balanced.check.seed", ("count",), lambda v: w()["balanced"].check(5, v)),
         ("hardware.Payload.mass", ("hw-number",), lambda v: hw.Payload(v)),
@@ -738,6 +752,10 @@ def _dyn_slots():
         ("hardware.Motors.gear_ratio", ("vector9", "hw-number"), lambda v: hw.Motors(1e-4, v)),
         ("hardware.Friction.coulomb", ("vector3", "hw-number"), lambda v: hw.Friction(v)),
         ("hardware.Friction.viscous", ("vector3", "hw-number"), lambda v: hw.Friction(0.0, v)),
+        ("hardware.CounterMassBody.link", ("count",), lambda v: hw.CounterMassBody(v, 1.0, -0.2)),
+        ("hardware.CounterMassBody.mass", ("hw-number",), lambda v: hw.CounterMassBody(1, v, -0.2)),
+        ("hardware.CounterMassBody.position", ("hw-number",), lambda v: hw.CounterMassBody(1, 1.0, v)),
+        ("hardware.CounterMassBody.inertia", ("hw-number",), lambda v: hw.CounterMassBody(1, 1.0, -0.2, v)),
         ("hardware.FloatingBase.mass", ("hw-number",), lambda v: hw.FloatingBase(v, 10.0)),
         ("hardware.FloatingBase.inertia", ("hw-number",), lambda v: hw.FloatingBase(100.0, v)),
         ("hardware.FloatingBase.cm", ("vector3", "hw-list"), lambda v: hw.FloatingBase(100.0, 10.0, v)),
@@ -796,7 +814,8 @@ def _dyn_needle(slot: str) -> str:
     if slot in _DYN_NEEDLES:
         return _DYN_NEEDLES[slot]
     parts = slot.split(".")
-    owner = {"Payload": "payload", "Motors": "motors", "Friction": "friction", "FloatingBase": "base"}.get(parts[1])
+    owner = {"Payload": "payload", "Motors": "motors", "Friction": "friction", "FloatingBase": "base",
+             "CounterMassBody": "counter_mass"}.get(parts[1])
     if parts[0] == "hardware" and owner:
         return f"{owner}.{parts[-1]}"
     return parts[-1]
@@ -812,6 +831,7 @@ _DYN_VALID = {("hardware.Motors.rotor_inertia", "vector9:short"), ("hardware.Mot
               ("design.solve_balance.weights", "vector9:overflow"), ("hardware.Motors.rotor_inertia", "vector9:scalar"),
               ("hardware.Motors.gear_ratio", "vector9:scalar"), ("hardware.Friction.coulomb", "vector3:scalar"),
               ("hardware.Friction.viscous", "vector3:scalar"),
+              ("hardware.CounterMassBody.position", "hw-number:negative"),  # behind the link's joint
               *[(f"robot.Robot.{slot}", f"rows{9 if 'tree' in slot else 3}:{fault}")  # the simulator's
                 for slot in ("tree_wrenches.thetas", "tree_wrenches.vs", "tree_wrenches.accs",
                              "wrenches_from_momentum.dp", "wrenches_from_momentum.dh", "wrenches_from_momentum.com")

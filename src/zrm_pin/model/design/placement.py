@@ -81,11 +81,9 @@ def mass_budget_value(value: object) -> float:
 
 
 def reach_bounds(p: Params, reach: Sequence[tuple[float, float]], cols: list[int]) -> NDArray[np.float64]:
-    """Return the user's reach as a ``(k, 2)`` array [m], one ``(lo, hi)`` per allowed link, checked."""
-    from ..._checks import params_error, real_number
-    from ..parameters import MAX_MAGNITUDE
-
-    if isinstance(reach, (str, bytes)) or not isinstance(reach, Iterable):
+    """Return the user's reach as a ``(k, 2)`` array [m], one ``(lo, hi)`` per allowed link (``cols``, 0-based),
+    each checked by :func:`within_reach`."""
+    if isinstance(reach, (str, bytes, dict)) or not isinstance(reach, Iterable):
         raise ParamsError("reach", reach, f"reach = {shown(reach)} is not a list; give one (lo, hi) [m] per link")
     rows = list(itertools.islice(reach, 10))
     if len(rows) != len(cols):
@@ -94,29 +92,43 @@ def reach_bounds(p: Params, reach: Sequence[tuple[float, float]], cols: list[int
     out = np.zeros((len(cols), 2))
     for k, (j, pair) in enumerate(zip(cols, rows, strict=True)):
         if isinstance(pair, (str, bytes)) or not isinstance(pair, Sequence) or len(pair) != 2:
-            raise ParamsError("reach", pair, f"the reach of link {j + 1} = {shown(pair)} is not (lo, hi); give two "
-                              "positions [m]")
-        lo, hi = (real_number(v, f"the reach of link {j + 1}", params_error("reach", pair), "give (lo, hi) [m]",
-                              f"is beyond {MAX_MAGNITUDE:g} m; give a place on the link", "give a finite value [m]")
-                  for v in pair)
-        if max(abs(lo), abs(hi)) > MAX_MAGNITUDE:
-            raise ParamsError("reach", pair, f"the reach of link {j + 1} = ({shown(lo)}, {shown(hi)}) m is beyond "
-                              f"{MAX_MAGNITUDE:g} m; give a place on the link")
-        out[k] = within_reach(p, j + 1, lo, hi)
+            raise ParamsError("reach", pair, f"reach[{k}] = {shown(pair)} is not (lo, hi); give two positions [m] "
+                              f"on link {j + 1}")
+        try:
+            out[k] = within_reach(p, j + 1, pair[0], pair[1])
+        except ParamsError as exc:
+            raise ParamsError("reach", pair, f"reach[{k}] (link {j + 1}): {exc}") from None
     return out
 
 
 def within_reach(p: Params, link: int, lo: float, hi: float) -> tuple[float, float]:
-    """Return ``(lo, hi)`` [m], a place or interval for a counter-mass on ``link``, if it lies within the link's
-    reach (:func:`counter_mass_reach`, ``|s| <= l``) with ``lo <= hi``; else raise naming the fix."""
+    """Return ``(lo, hi)`` [m], a place (``lo == hi``) or interval for a counter-mass on ``link`` (1..9), measured
+    like its ``lc``, if it lies within the link's reach (:func:`counter_mass_reach`, ``|s| <= l``) with
+    ``lo <= hi``; else raise naming the fix.
+
+    Raises:
+        ParamsError: ``p`` is not a Params, ``link`` not a link number, ``lo`` or ``hi`` not a finite number
+            [m], ``lo > hi``, or the interval beyond the reach.
+    """
+    from ..._checks import count, params_error, real_number
+
+    a_params(p)
+    j = count(link, "link", 1, params_error("link", link), 9)
+    ends = []
+    for name, v in (("lo", lo), ("hi", hi)):
+        x = real_number(v, name, params_error(name, v), "give a position [m]",
+                        "is beyond every link; give a position on the link [m]", "give a finite position [m]")
+        ends.append(x)
+    lo, hi = ends
     if lo > hi:
-        raise ParamsError("reach", (lo, hi), f"the reach of link {link}'s counter-mass runs from {shown(lo)} m to "
-                          f"{shown(hi)} m; give lo <= hi [m]")
-    low, high = counter_mass_reach(p)[link - 1]
+        raise ParamsError("lo", (lo, hi), f"lo = {shown(lo)} m is beyond hi = {shown(hi)} m on link {j}; give "
+                          "lo <= hi [m]")
+    low, high = counter_mass_reach(p)[j - 1]
     if lo < low or hi > high:
         where = f"at {shown(lo)} m" if lo == hi else f"from {shown(lo)} m to {shown(hi)} m"
-        raise ParamsError("reach", (lo, hi), f"a counter-mass on link {link} {where} is beyond its reach |s| <= "
-                          f"l{link} = {shown(high)} m from its joint; give positions from {shown(low)} to "
+        name = "lo" if lo < low else "hi"
+        raise ParamsError(name, (lo, hi), f"{name}: a counter-mass on link {j} {where} is beyond its reach |s| <= "
+                          f"l{j} = {shown(high)} m from its joint; give positions from {shown(low)} to "
                           f"{shown(high)} m")
     return lo, hi
 
