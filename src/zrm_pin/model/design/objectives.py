@@ -158,11 +158,11 @@ def _statement(objective: str, cols: list[int], budget: float | None) -> str:
     where = (f"over one point mass dm_i >= 0 at s_i within reach on each of {links_text([j + 1 for j in cols], 'and')}"
              " subject to Eq. (10)")
     if objective == "least-mass":
-        return (f"min sum_i dm_i {where}: a linear program in (dm_i, n_i = dm_i s_i); of its designs of least "
-                "mass, the one of least added h11 + h22 + h33")
+        return (f"min sum_i dm_i {where}: a linear program in (dm_i, n_i = dm_i s_i), solved exactly (HiGHS); "
+                "of its designs of least mass, the one of least added h11 + h22 + h33")
     if objective == "least-inertia":
         return (f"min added h11 + h22 + h33 = sum_i dm_i (s_i^2 + c_i) {where} and sum_i dm_i <= {budget:.4g} kg: "
-                "convex in (dm_i, n_i = dm_i s_i)")
+                "convex in (dm_i, n_i = dm_i s_i), solved by SLSQP from the least-mass design")
     return f"min sum_i dm_i^2 {where}: the least-squares counter-masses (convex in (dm_i, n_i = dm_i s_i))"
 
 
