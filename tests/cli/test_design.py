@@ -177,6 +177,21 @@ def test_design_payload_least_inertia_keeps_its_budget(capsys):
     assert li["penalty"]["h_sum_after"] < lm["penalty"]["h_sum_after"]
 
 
+def test_design_payload_keeps_the_bounds_given(capsys):
+    """`--counter-mass-links 9 5 1 --counter-mass-reach 9:-0.2:-0.2 1:-0.3:0` puts link 9's counter-mass at W and
+    link 1's within its bounds (the links in any order), at no less mass than the free placement."""
+    runs = []
+    for extra in ([], ["--counter-mass-reach", "9:-0.2:-0.2", "1:-0.3:0"]):
+        rc, text, err = call(["design", "--payload", "0.5", "--counter-mass-links", "9", "5", "1", *extra,
+                              "--configurations", "5", "--json"], capsys)
+        assert rc == 0, err
+        runs.append(json.loads(text))
+    at = {c["link"]: c["position"] for c in runs[1]["counter_masses"]}
+    assert at[9] == -0.2 and -0.3 <= at[1] <= 0.0
+    assert runs[1]["added_mass"] >= runs[0]["added_mass"] - 1e-9
+    assert "within the bounds given" in runs[1]["statement"]
+
+
 @pytest.mark.parametrize(("argv", "words"), [
     (["--counter-mass-links", "10"], "more than 9"),
     (["--counter-mass-reach", "9:-0.5:0"], "beyond its reach |s| <= l9 = 0.3 m"),

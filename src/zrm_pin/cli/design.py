@@ -133,7 +133,7 @@ def _design_payload(args: argparse.Namespace, arm: Arm, given: Design | None, no
             arm = Arm(uniform_links(arm.params), arm.limits, payload=arm.payload, motors=arm.motors,
                       friction=arm.friction)
             lc_solved = LC_SOLVED["uniform"]
-        links = sorted(set(args.counter_mass_links or ())) or None
+        links = list(args.counter_mass_links) if args.counter_mass_links else None
         r = rebalance(arm, objective=objective, counter_mass_links=links,
                       reach=_reach(args, arm, links), mass_budget=args.mass_budget)
     if lc_solved is not None:
@@ -164,7 +164,7 @@ def _reach(args: argparse.Namespace, arm: Arm, links: list[int] | None) -> list[
 
     if not args.counter_mass_reach:
         return None
-    allowed = links or list(DEFAULT_LINKS)
+    allowed = sorted(set(links or DEFAULT_LINKS))  # the order place_counter_masses takes the reach in
     reach = dict(enumerate(counter_mass_reach(arm.params), start=1))
     for link, lo, hi in args.counter_mass_reach:
         if link not in allowed:
