@@ -18,7 +18,7 @@ by link 1 (links 2 and 3 take what the arm's own residual needs).
 in the masses and the first moments ``u_j = m_j s_j``, and the bounds are ``lo_j m_j <= u_j <= hi_j m_j``:
 least added mass is a linear programme in ``(m, u)``, solved exactly (scipy's HiGHS), the least-inertia tie-break
 among its optima and the least-inertia objective (the added ``sum h_ii = sum u_j^2 / m_j + c_j m_j``, convex,
-within a mass budget) by SLSQP from the LP's solution
+within a mass budget) by linear programmes of its tangent planes (cutting planes) refined by SLSQP
 (:func:`~zrm_pin.model.design.place_counter_masses`, the same solver as ``zrm design --objective``).
 
 When no solution exists (negative masses needed, or a condition untouched by the places or links allowed),
@@ -285,7 +285,8 @@ def fixed_place_comparison(params: Params, payload: Payload | None,
 
     allowed = set(links)
     places = tuple(c for c in default_counter_masses(params) if c.link in allowed)
-    words = "link 9 at W, link 5 at R, links 1, 2, 3 behind O"
+    named = {9: "link 9 at W", 5: "link 5 at R"}
+    words = ", ".join(named.get(c.link, f"link {c.link} behind O") for c in places) or "none on these links"
     try:
         c = fixed_place_masses(params, payload, places)
     except ZrmError as exc:

@@ -36,3 +36,23 @@ def test_the_reach_is_the_links_length_either_side_and_is_held():
         with pytest.raises(ParamsError, match=words.replace("|", "\\|")) as exc:
             within_reach(TABLE_I, 9, lo, hi)
         assert "\n" not in str(exc.value)
+
+
+def test_least_inertia_never_adds_more_inertia_than_least_mass():
+    """On several sets of links, least-inertia's added sum h_ii (Eq. A1 on the lumped links) is at most least-mass's,
+    whose design lies within the budget, and its mass within the budget."""
+    from zrm_pin.model.analytic import mass_matrix_diagonal
+    from zrm_pin.model.design import place_counter_masses
+    from zrm_pin.model.hardware import Payload
+    from zrm_pin.model.parameters import loaded_params, lump
+
+    loaded = loaded_params(solve_balance(TABLE_I, near=TABLE_I.lc), Payload(0.5))
+
+    def added_h(used):
+        return float(mass_matrix_diagonal(lump(loaded, [(j, s, m, 0.0) for j, s, m in used])).sum())
+
+    for links in ((1, 5, 6, 7, 8, 9), (1, 2, 3, 5, 9), tuple(range(1, 10)), (1, 5, 9)):
+        lm = place_counter_masses(loaded, "least-mass", links)
+        li = place_counter_masses(loaded, "least-inertia", links)
+        assert sum(m for _, _, m in li[0]) <= li[2] * (1 + 1e-9)
+        assert added_h(li[0]) <= added_h(lm[0]) * (1 + 1e-12)

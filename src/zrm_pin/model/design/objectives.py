@@ -162,7 +162,8 @@ def _statement(objective: str, cols: list[int], budget: float | None) -> str:
                 "of its designs of least mass, the one of least added h11 + h22 + h33")
     if objective == "least-inertia":
         return (f"min added h11 + h22 + h33 = sum_i dm_i (s_i^2 + c_i) {where} and sum_i dm_i <= {budget:.4g} kg: "
-                "convex in (dm_i, n_i = dm_i s_i), solved by SLSQP from the least-mass design")
+                "convex in (dm_i, n_i = dm_i s_i), solved by linear programmes of its tangent planes (cutting planes, "
+                "HiGHS) refined by SLSQP")
     return f"min sum_i dm_i^2 {where}: the least-squares counter-masses (convex in (dm_i, n_i = dm_i s_i))"
 
 
@@ -191,9 +192,10 @@ def balance(p: Params, objective: str = "min-norm", counter_mass_links: Iterable
       reached only with infinite mass);
     * ``"min-norm"``: ``min sum dm_i^2``, the least-squares counter-masses.
 
-    The convex programs are solved by SLSQP from the least-mass solution with exact gradients; every solution is
-    then polished with its positions fixed (the residual is affine in the masses) so that Eq. (10) holds to
-    rounding (:data:`BALANCE_RTOL`).
+    Least inertia (and least-mass's tie-break) is solved by linear programmes of the perspective's tangent planes
+    (cutting planes) refined by SLSQP, min-norm by SLSQP from the least-mass solution, with exact gradients
+    (:mod:`~zrm_pin.model.design.placement`); every solution is then polished with its positions fixed (the
+    residual is affine in the masses) so that Eq. (10) holds to rounding (:data:`BALANCE_RTOL`).
 
     Args:
         p: The design (lengths, masses, inertias; ``lc`` only with ``links="given"``).

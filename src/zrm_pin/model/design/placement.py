@@ -4,9 +4,11 @@ One point mass ``dm_i >= 0`` at ``s_i`` on each allowed link, within a reach ``l
 :func:`counter_mass_reach`, ``|s_i| <= l_i``). With the added first moments ``n_i = dm_i s_i`` as unknowns, Eq. (10)
 is linear in ``(n, dm)`` (:func:`_moment_system` reads ``B (m lc) = R m`` off the system) and the reach is
 ``lo_i dm_i <= n_i <= hi_i dm_i``: least added mass is a linear programme, solved exactly (scipy's HiGHS); the added
-``sum h_ii = sum n_i^2 / dm_i + c_i dm_i`` (least-inertia, within a mass budget) and ``sum dm_i^2`` (min-norm) are
-convex, solved by SLSQP from the linear programme's solution over an independent set of Eq. (10)'s rows (dependent
-rows make SLSQP's subproblem singular), then polished with the positions fixed so that Eq. (10) holds to rounding.
+``sum h_ii = sum n_i^2 / dm_i + c_i dm_i`` (least-inertia, within a mass budget; among the least-mass designs, the
+tie-break of least-mass) is convex: linear programmes of its tangent planes (cutting planes, HiGHS) bound it from
+below until a design attains the bound, then SLSQP refines it. ``sum dm_i^2`` (min-norm) is solved by SLSQP from the
+linear programme's solution. SLSQP works on an independent set of Eq. (10)'s rows (dependent rows make its
+subproblem singular). Every design is polished with the positions fixed so that Eq. (10) holds to rounding.
 """
 
 from __future__ import annotations
@@ -166,18 +168,70 @@ def counter_mass_design(p: Params, base: Params, objective: str, cols: list[int]
     tol = max(_tolerance(A, r, np.asarray(base.lc, dtype=float)), BALANCE_RTOL * float(np.abs(E).max() *
                                                                                      np.abs(x).max()))
     if objective == "least-mass":  # the LP's optimum is often a face: of its designs, the one of least inertia
-        x = _convex_design("least-inertia", x, E, res0, G, c[cols], least, k, tol, exact=True)
+        x = _least_inertia(x, E, res0, G, c[cols], lo, hi, least, k, tol)
+    elif objective == "least-inertia":
+        x = _least_inertia(x, E, res0, G, c[cols], lo, hi, budget, k, tol)
     else:
         x = _convex_design(objective, x, E, res0, G, c[cols], budget, k, tol)
     n, dm = x[:k], np.maximum(x[k:], 0.0)
     return (*_polish(n, dm, lo, hi, B[:, cols], R[:, cols], res0, tol), budget, least)
 
 
+def _least_inertia(x0: NDArray[np.float64], E: NDArray[np.float64], res0: NDArray[np.float64],
+                   G: NDArray[np.float64], c: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.float64],
+                   budget: float | None, k: int, tol: float) -> NDArray[np.float64]:
+    """Return the ``[n; dm]`` of least added ``sum h_ii = sum n_i^2 / dm_i + c_i dm_i`` within ``sum dm <= budget``.
+
+    The perspective ``n^2 / d`` is the supremum of its tangent planes ``2 r n - r^2 d`` over the ratios ``r = n / d``
+    (``(n - r d)^2 / d >= 0``), and ``r`` is a position within the reach: with a grid of ratios per link the problem
+    is a linear programme (HiGHS) whose optimum is a lower bound; tangents added at the solution's own ratios make it
+    tight there (cutting planes, until the bound and the design's true value agree to 1e-12). SLSQP then starts
+    from that design; the better feasible one is kept (``x0``, the least-mass design, if neither is better).
+    """
+    from scipy.optimize import linprog
+
+    def value(x: NDArray[np.float64]) -> float:
+        n, dm = x[:k], x[k:]
+        use = dm > 0
+        return float(np.sum(n[use] ** 2 / dm[use]) + c @ dm)
+
+    ratios = [list(np.linspace(lo[i], hi[i], 65)) for i in range(k)]
+    row = np.r_[np.zeros(k), np.ones(k)]
+    best = x0
+    for _ in range(30):
+        cuts = [(i, r) for i in range(k) for r in ratios[i]]
+        A_cut = np.zeros((len(cuts), 3 * k))
+        for m, (i, r) in enumerate(cuts):
+            A_cut[m, [i, k + i, 2 * k + i]] = 2 * r, -r * r, -1.0
+        A_ub = np.vstack([np.hstack([G, np.zeros((2 * k, k))]), A_cut])
+        b_ub = np.zeros(2 * k + len(cuts))
+        if budget is not None:
+            A_ub, b_ub = np.vstack([A_ub, np.r_[row, np.zeros(k)]]), np.r_[b_ub, budget]
+        lp = linprog(np.r_[np.zeros(k), c, np.ones(k)], A_ub=A_ub, b_ub=b_ub,
+                     A_eq=np.hstack([E, np.zeros((E.shape[0], k))]), b_eq=-res0,
+                     bounds=[(None, None)] * k + [(0.0, None)] * (2 * k), method="highs")
+        if lp.status != 0:
+            break
+        x = np.asarray(lp.x[:2 * k], dtype=float)
+        if value(x) < value(best):
+            best = x
+        if value(x) - float(lp.fun) <= 1e-12 * max(abs(float(lp.fun)), 1e-300):
+            break
+        for i in range(k):
+            if x[k + i] > 0:
+                ratios[i].append(float(np.clip(x[i] / x[k + i], lo[i], hi[i])))
+    try:
+        refined = _convex_design("least-inertia", best, E, res0, G, c, budget, k, tol)
+    except ParamsError:
+        return best
+    return refined if value(refined) < value(best) else best
+
+
 def _convex_design(objective: str, x0: NDArray[np.float64], E: NDArray[np.float64], res0: NDArray[np.float64],
                    G: NDArray[np.float64], c: NDArray[np.float64], budget: float | None, k: int,
-                   tol: float, exact: bool = False) -> NDArray[np.float64]:
-    """Return the least-inertia or min-norm ``[n; dm]`` (SLSQP from the least-mass ``x0``, exact gradients), feasible
-    to ``tol`` [kg m, kg] (the polish then meets Eq. (10) to rounding); ``exact``: the added mass is ``budget``."""
+                   tol: float) -> NDArray[np.float64]:
+    """Return the least-inertia or min-norm ``[n; dm]`` (SLSQP from ``x0``, exact gradients) within ``sum dm <=
+    budget``, feasible to ``tol`` [kg m, kg] (the polish then meets Eq. (10) to rounding)."""
     from scipy.optimize import minimize
 
     eps = 1e-12  # n^2 / (dm + eps): smooth where a counter-mass vanishes; its error is below s^2 eps [kg m^2]
@@ -201,16 +255,15 @@ def _convex_design(objective: str, x0: NDArray[np.float64], E: NDArray[np.float6
             {"type": "ineq", "fun": lambda x: -(G @ x), "jac": lambda x: -G}]
     if budget is not None:
         row = np.r_[np.zeros(k), np.ones(k)]
-        cons.append({"type": "eq" if exact else "ineq", "fun": lambda x: np.array([budget - row @ x]),
-                     "jac": lambda x: -row[None, :]})
+        cons.append({"type": "ineq", "fun": lambda x: np.array([budget - row @ x]), "jac": lambda x: -row[None, :]})
     bounds = [(None, None)] * k + [(0.0, None)] * k
     x = x0
     for ftol in (1e-15, 1e-12):  # SLSQP stops at the precision limit ("positive directional derivative")
-        res = minimize(f, x, jac=True, method="SLSQP", bounds=bounds, constraints=cons,
+        res = minimize(f, x0, jac=True, method="SLSQP", bounds=bounds, constraints=cons,
                        options={"ftol": ftol, "maxiter": 1000})
         x = np.asarray(res.x, dtype=float)
         feasible = float(np.abs(E @ x + res0).max()) <= tol and float((G @ x).max(initial=0.0)) <= tol
-        within = budget is None or (abs(x[k:].sum() - budget) if exact else x[k:].sum() - budget) <= tol
+        within = budget is None or x[k:].sum() - budget <= tol
         if feasible and np.all(x[k:] >= -tol) and within:
             return x
     raise ParamsError("objective", objective, f"{objective}: the optimiser did not find a feasible optimum "
