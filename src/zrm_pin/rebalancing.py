@@ -300,6 +300,9 @@ def _fixed_text(fixed: dict[str, Any], s: dict[str, Any]) -> str:
     if "error" in fixed:
         return f"fixed places ({fixed['places']}): no solution ({fixed['error']})"
     pen = s["penalty"]
+    if fixed["added_mass"] == 0:
+        return (f"fixed places ({fixed['places']}): no mass added, as placed freely: the loaded arm meets Eq. (10) "
+                "already")
     return (f"fixed places ({fixed['places']}): added mass {fixed['added_mass']:.4f} kg, sum h_ii "
             f"{fixed['h_sum']:.5f} kg m^2; placed freely: {pen['added_mass']:.4f} kg "
             f"(x {pen['added_mass'] / fixed['added_mass']:.3f}), {pen['h_sum_after']:.5f} kg m^2 "

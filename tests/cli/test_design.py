@@ -248,3 +248,19 @@ def test_design_objective_writes_counter_masses_apart_from_the_links(tmp_path, c
     assert d.links == uniform_links(TABLE_I) and len(d.counter_masses) == len(b.counter_masses)
     assert np.allclose(d.params.lc, b.params.lc, rtol=1e-12, atol=1e-15)
     assert np.allclose(d.params.m, b.params.m, rtol=1e-12) and np.allclose(d.params.I, b.params.I, rtol=1e-12)
+
+
+def test_a_rebalanced_file_needs_no_more_counter_masses(tmp_path, capsys):
+    """A file `zrm design --payload` wrote, given to `zrm design` again, adds no mass (the fixed places none either)
+    and writes the same design back: the same links, payload and [[counter_mass]] entries."""
+    from zrm_pin import load_design
+
+    first, second = tmp_path / "rb.toml", tmp_path / "again.toml"
+    rc, _, err = call(["design", "--payload", "0.5", "--configurations", "5", "--write-params", str(first)], capsys)
+    assert rc == 0, err
+    rc, text, err = call(["design", "--params", str(first), "--configurations", "5", "--json",
+                          "--write-params", str(second)], capsys)
+    assert rc == 0, err
+    s = json.loads(text)
+    assert s["added_mass"] == 0 and s["counter_masses"] == [] and s["fixed_places"]["added_mass"] == 0
+    assert load_design(second) == load_design(first)
