@@ -120,6 +120,8 @@ def test_fixed_places_have_unique_masses():
     places = default_counter_masses(arm.params)
     J = np.array([balance_residual(lump(loaded, [(c.link, c.position, 1.0, 0.0)])) - res0 for c in places]).T
     assert np.linalg.matrix_rank(J) == 5
+    compared = fixed_place_comparison(arm.params, arm.payload)
+    assert compared["rank"] == 5 and compared["unique"]
     c = fixed_place_masses(arm.params, arm.payload, places)
     assert np.allclose(c, np.linalg.lstsq(J, -res0, rcond=None)[0], rtol=1e-9, atol=1e-12)
 

@@ -276,9 +276,10 @@ def fixed_place_comparison(params: Params, payload: Payload | None,
     :func:`fixed_place_masses`.
 
     Returns:
-        ``places`` (words), ``added_mass`` [kg], ``h_sum`` (the loaded re-balanced arm's ``sum h_ii`` [kg m^2]) and
-        ``counter_masses`` (``link``, ``position`` [m], ``mass`` [kg]); or ``places`` and ``error``, the one-line
-        reason the fixed places cannot balance it.
+        ``places`` (words), ``added_mass`` [kg], ``rank`` of Eq. (10)'s 6 x k system at those places and
+        ``unique`` (rank k: the masses are the one solution), ``h_sum`` (the loaded re-balanced arm's ``sum h_ii``
+        [kg m^2]) and ``counter_masses`` (``link``, ``position`` [m], ``mass`` [kg]); or ``places`` and ``error``,
+        the one-line reason the fixed places cannot balance it.
     """
     from .errors import ZrmError
     from .model.analytic import mass_matrix_diagonal
@@ -292,7 +293,9 @@ def fixed_place_comparison(params: Params, payload: Payload | None,
     except ZrmError as exc:
         return {"places": words, "error": str(exc)}
     new = with_masses(params, places, c)
-    return {"places": words, "added_mass": float(c.sum()),
+    _, J = _unit_columns(params, payload, places)
+    return {"places": words, "added_mass": float(c.sum()), "rank": int(np.linalg.matrix_rank(J)),
+            "unique": bool(np.linalg.matrix_rank(J) == len(places)),
             "h_sum": float(mass_matrix_diagonal(loaded_params(new, payload)).sum()),
             "counter_masses": [{"link": p.link, "position": p.position, "mass": float(m)}
                                for p, m in zip(places, c, strict=True)]}

@@ -33,3 +33,7 @@ def test_the_real_arm_places_counter_masses_freely_beside_the_fixed_places():
     text = "\n".join(format_real_arm(ra))
     assert f"{free.added_mass:.3f} kg added" in text and f"take **{fixed.added_mass:.3f} kg**" in text
     assert f"{free.added_mass / fixed.added_mass:.3f} of that mass" in text
+    fx = p["fixed_places"]
+    assert f"6 x {fx['places']} system has rank {fx['rank']}" in text and fx["unique"] == (fx["rank"] == fx["places"])
+    li = p["least_inertia"]
+    assert li["h_ratio"] < p["penalty"]["h_ratio"] and li["added_mass"] <= li["mass_budget"] * (1 + 1e-9)

@@ -20,11 +20,13 @@ def real_arm_summary(arm: Arm, configurations: int = 1000) -> dict[str, Any]:
     * ``payload``: a :data:`REAL_PAYLOAD` kg payload on ``arm``: its balance effects, the reactionless plan's
       peak base moment without re-balancing, and the re-balancing's penalty: counter-masses placed freely (least
       mass, :func:`~zrm_pin.counter_masses.place_freely`) and, as ``fixed_places``, at the default fixed places
-      on the same links (added mass [kg], sum h_ii ratio, the counter-masses);
+      on the same links (added mass [kg], sum h_ii ratio, the counter-masses), and as ``least_inertia`` the
+      least-inertia placement within its default budget (added mass, budget [kg], sum h_ii ratio);
     * ``motors``: rotors of :data:`REAL_MOTORS`: the motor-aware plane's simulated peak base moment and the
       naive plane's (the plane of h_ii alone, planned on the ideal arm, run on the motored one);
     * ``friction``: :func:`~zrm_pin.simulation.friction_study` on ``arm`` (compensated exactly, half, not).
     """
+    from ..counter_masses import fixed_place_comparison
     from ..model.hardware import Motors, Payload
     from ..motion import plan
     from ..rebalancing import rebalance
@@ -35,6 +37,8 @@ def real_arm_summary(arm: Arm, configurations: int = 1000) -> dict[str, Any]:
     before = plan(loaded, POINT_A, POINT_B)
     r = rebalance(loaded, objective="least-mass")
     fixed = rebalance(loaded)
+    compared = fixed_place_comparison(loaded.params, loaded.payload)
+    inertia = rebalance(loaded, objective="least-inertia")
     after = plan(r.arm, POINT_A, POINT_B)
     payload = {"mass": REAL_PAYLOAD, "cm_offset": effects.cm_offset, "off_diagonal": effects.off_diagonal,
                "lam": effects.lam.tolist(), "ideal_lam": effects.ideal_lam.tolist(),
@@ -46,7 +50,11 @@ def real_arm_summary(arm: Arm, configurations: int = 1000) -> dict[str, Any]:
                "counter_masses": [{"link": c.link, "position": c.position, "mass": m}
                                   for c, m in zip(r.counter_masses, r.masses, strict=True)],
                "statement": r.statement,
+               "least_inertia": {"added_mass": inertia.added_mass, "mass_budget": inertia.mass_budget,
+                                 "h_ratio": inertia.h_sums()[1] / inertia.h_sums()[0]},
                "fixed_places": {"added_mass": fixed.added_mass, "h_ratio": fixed.h_sums()[1] / fixed.h_sums()[0],
+                                "rank": compared["rank"], "unique": compared["unique"],
+                                "places": len(fixed.counter_masses),
                                 "counter_masses": [{"link": c.link, "position": c.position, "mass": m} for c, m
                                                    in zip(fixed.counter_masses, fixed.masses, strict=True)]}}
     j, n = REAL_MOTORS
@@ -88,10 +96,14 @@ def format_real_arm(ra: dict[str, Any]) -> list[str]:
         f"exactly ({masses}; {pen['added_mass']:.3f} kg added, sum of h_ii x {pen['h_ratio']:.3f}), the loaded "
         f"arm's motion puts **{p['rebalanced_peak_base_moment']:.2g} N m** on the base (reactionless: "
         f"{str(p['rebalanced_reactionless']).lower()}). At fixed places on the same links (link 9 at W, link 5 at R, "
-        f"links 1, 2, 3 behind O: `--counter-mass-at`) the masses are unique and take **{fx['added_mass']:.3f} kg** "
+        f"links 1, 2, 3 behind O: `--counter-mass-at`) Eq. (10)'s 6 x {fx['places']} system has rank {fx['rank']}: "
+        f"the masses are {'unique, nothing is chosen' if fx['unique'] else 'not unique'}; they take "
+        f"**{fx['added_mass']:.3f} kg** "
         f"({fixed}; sum of h_ii x {fx['h_ratio']:.3f}): placed freely, "
-        f"{pen['added_mass'] / fx['added_mass']:.3f} of that mass. The file written keeps the links' own values and "
-        "lists the counter-masses as `[[counter_mass]]` entries, what to build.",
+        f"{pen['added_mass'] / fx['added_mass']:.3f} of that mass. `--objective least-inertia` spends its default "
+        f"budget ({p['least_inertia']['mass_budget']:.3f} kg) for a sum of h_ii x {p['least_inertia']['h_ratio']:.3f}. "
+        "The file written keeps the links' own values and lists the counter-masses as `[[counter_mass]]` entries, "
+        "what to build.",
         f"- **Motors.** Rotors of {mo['rotor_inertia']:g} kg m^2 geared {mo['gear_ratio']:g}:1 add J N^2 to each "
         "joint's inertia but only J N to the angular momentum about the base axis, so the reactionless plane comes "
         f"from the momentum: [1, {mo['lam'][1]:.4f}, {mo['lam'][2]:.4f}]. Its motion puts "
