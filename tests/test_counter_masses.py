@@ -14,7 +14,6 @@ from zrm_pin.counter_masses import (
     default_counter_masses,
     fixed_place_comparison,
     fixed_place_masses,
-    place_freely,
 )
 from zrm_pin.errors import ZrmError
 from zrm_pin.model.analytic import mass_matrix_diagonal
@@ -24,6 +23,7 @@ from zrm_pin.model.parameter_file import load_design
 from zrm_pin.model.parameters import Params, loaded_params, lump
 from zrm_pin.model.robot import check_balance, load_robot
 from zrm_pin.motion import plan
+from zrm_pin.rebalancing import place_freely
 
 A, B = (0.50, 0.50), (0.55, 0.90)
 

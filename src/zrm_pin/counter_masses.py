@@ -12,13 +12,13 @@ behind O (``s = lc_i`` when ``lc_i < 0``, as in Table I, else ``-l_i / 2``). For
 always suffice: masses at E and W balance about S, at S and R about P, and what is left at P is balanced behind O
 by link 1 (links 2 and 3 take what the arm's own residual needs).
 
-**Placed freely** (:func:`place_freely`): one counter-mass on each allowed link, its position ``s_j`` and mass
-``m_j`` both chosen, by default anywhere on the link's line with ``|s_j| <= l_j`` (behind the joint too:
-:func:`~zrm_pin.model.design.counter_mass_reach`), or within bounds the user gives per link. Eq. (10) is linear
-in the masses and the first moments ``u_j = m_j s_j``, and the bounds are ``lo_j m_j <= u_j <= hi_j m_j``:
-least added mass is a linear programme in ``(m, u)``, solved exactly (scipy's HiGHS), the least-inertia tie-break
-among its optima and the least-inertia objective (the added ``sum h_ii = sum u_j^2 / m_j + c_j m_j``, convex,
-within a mass budget) by linear programmes of its tangent planes (cutting planes) refined by SLSQP
+**Placed freely** (:func:`~zrm_pin.rebalancing.place_freely` builds the re-balanced arm): one counter-mass on each
+allowed link, its position ``s_j`` and mass ``m_j`` both chosen, by default anywhere on the link's line with ``|s_j|
+<= l_j`` (behind the joint too: :func:`~zrm_pin.model.design.counter_mass_reach`), or within bounds the user gives per
+link. Eq. (10) is linear in the masses and the first moments ``u_j = m_j s_j``, and the bounds are ``lo_j m_j <= u_j
+<= hi_j m_j``: least added mass is a linear programme in ``(m, u)``, solved exactly (scipy's HiGHS), the least-inertia
+tie-break among its optima and the least-inertia objective (the added ``sum h_ii = sum u_j^2 / m_j + c_j m_j``,
+convex, within a mass budget) by linear programmes of its tangent planes (cutting planes) refined by SLSQP
 (:func:`~zrm_pin.model.design.place_counter_masses`, the same solver as ``zrm design --objective``).
 
 When no solution exists (negative masses needed, or a condition untouched by the places or links allowed),
@@ -31,7 +31,7 @@ import itertools
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,18 +43,16 @@ from .model.design import (
     balance_residual,
     condition_text,
     links_text,
-    place_counter_masses,
     unmet_conditions,
 )
 from .model.hardware import Payload
 from .model.parameters import MAX_MAGNITUDE, Params, loaded_params, lump, payload_body
 
 if TYPE_CHECKING:
-    from .arm import Arm
-    from .rebalancing import Rebalanced
+    pass
 
 __all__ = ["DEFAULT_LINKS", "CounterMass", "counter_mass_places", "default_counter_masses", "fixed_place_comparison",
-           "fixed_place_masses", "place_freely", "with_masses"]
+           "fixed_place_masses", "with_masses"]
 
 #: The links a payload's counter-masses go on by default, free or fixed: those of :func:`default_counter_masses`.
 DEFAULT_LINKS = (1, 2, 3, 5, 9)
@@ -225,47 +223,6 @@ def _suggest(params: Params, payload: Payload | None, row: int, left: float) -> 
     return f"a counter-mass that moves it the other way, e.g. on {picks}"
 
 
-
-
-def place_freely(arm: Arm, objective: str = "least-mass", counter_mass_links: Iterable[int] | None = None,
-                 reach: Sequence[tuple[float, float]] | None = None,
-                 mass_budget: float | None = None) -> Rebalanced:
-    """Re-balance the loaded arm by counter-masses whose places and masses are both chosen (module docstring).
-
-    Args:
-        arm: The loaded arm (an :class:`~zrm_pin.arm.Arm`; its payload, if any, on link 9).
-        objective: ``"least-mass"`` (the linear programme, exact), ``"least-inertia"`` (least added ``sum h_ii``
-            within ``mass_budget``) or ``"min-norm"`` (least ``sum m_j^2``); :data:`~zrm_pin.model.design.OBJECTIVES`.
-        counter_mass_links: The links (1..9) that may carry one counter-mass each (default :data:`DEFAULT_LINKS`).
-        reach: Per allowed link (sorted by link), ``(lo, hi)`` [m] measured like ``lc`` (default ``(-l_j, l_j)``;
-            ``lo == hi`` names a point).
-        mass_budget: Most added mass [kg], least-inertia only (default twice the least).
-
-    Returns:
-        The re-balanced design (:class:`~zrm_pin.rebalancing.Rebalanced`, method ``"counter-masses placed
-        freely"``), its places the solved positions.
-
-    Raises:
-        ParamsError: Bad links, reach or budget, a payload off link 9's line, or no solution (the message names
-            the conditions of Eq. (10) left unmet and the links to allow, or the least mass the budget needs).
-    """
-    from .arm import an_arm
-    from .rebalancing import Rebalanced
-
-    arm = an_arm(arm, "place_freely")
-    params, payload = arm.params, arm.payload
-    loaded = loaded_params(params, payload)  # refuses a payload off link 9's line
-    links: Any = DEFAULT_LINKS if counter_mass_links is None else counter_mass_links
-    if isinstance(links, Iterable) and not isinstance(links, (str, bytes, dict)):
-        links = tuple(itertools.islice(links, 10))  # read once: place_counter_masses checks them
-    used, least, budget, statement = place_counter_masses(loaded, objective, links, mass_budget, reach)
-    places = tuple(CounterMass(j, s) for j, s, _ in used)
-    masses = tuple(m for _, _, m in used)
-    new = with_masses(params, places, np.array(masses))
-    return Rebalanced(arm, new, payload, "counter-masses placed freely", places, masses, (),
-                      balance_residual(loaded), balance_residual(loaded_params(new, payload)), objective=objective,
-                      statement=statement, least_mass=least, mass_budget=budget,
-                      counter_mass_links=tuple(sorted(int(j) for j in links)))
 
 
 def fixed_place_comparison(params: Params, payload: Payload | None,

@@ -10,7 +10,7 @@ the base). :func:`rebalance` restores Eq. (10) in one of three ways a builder ca
     (>= 0) are solved for, unique when the places are as many as the conditions they touch.
 (b) **Counter-masses placed freely** (``objective``): on the links allowed, each counter-mass's position and
     mass both chosen, least added mass by an exact linear programme (or least added inertia within a mass
-    budget): :func:`~zrm_pin.counter_masses.place_freely`. ``zrm design --payload`` does this by default and
+    budget): :func:`place_freely`. ``zrm design --payload`` does this by default and
     compares the fixed places.
 (c) **Moved CMs** (``movable``): the CM distances ``lc`` of the links the user lets move change, by the least
     Euclidean change from the arm's own ``lc`` (:func:`~zrm_pin.model.design.solve_balance` with ``movable``),
@@ -55,17 +55,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .counter_masses import (
+    DEFAULT_LINKS,
     CounterMass,
     counter_mass_places,
     default_counter_masses,
     fixed_place_comparison,
     fixed_place_masses,
-    place_freely,
     with_masses,
 )
 from .errors import ParamsError
 from .model.analytic import mass_matrix_diagonal
-from .model.design import CONDITIONS, balance_residual, solve_balance
+from .model.design import CONDITIONS, balance_residual, place_counter_masses, solve_balance
 from .model.hardware import POSITIONS, CounterMassBody, Payload
 from .model.parameters import Params, loaded_params, lump, payload_body
 from .model.robot import check_balance, gravity_check_text
@@ -309,6 +309,46 @@ def _fixed_text(fixed: dict[str, Any], s: dict[str, Any]) -> str:
             f"(x {pen['h_sum_after'] / fixed['h_sum']:.3f})")
 
 
+def place_freely(arm: Arm, objective: str = "least-mass", counter_mass_links: Iterable[int] | None = None,
+                 reach: Sequence[tuple[float, float]] | None = None,
+                 mass_budget: float | None = None) -> Rebalanced:
+    """Re-balance the loaded arm by counter-masses whose places and masses are both chosen (module docstring).
+
+    Args:
+        arm: The loaded arm (an :class:`~zrm_pin.arm.Arm`; its payload, if any, on link 9).
+        objective: ``"least-mass"`` (the linear programme, exact), ``"least-inertia"`` (least added ``sum h_ii``
+            within ``mass_budget``) or ``"min-norm"`` (least ``sum m_j^2``); :data:`~zrm_pin.model.design.OBJECTIVES`.
+        counter_mass_links: The links (1..9) that may carry one counter-mass each (default :data:`DEFAULT_LINKS`).
+        reach: Per allowed link (sorted by link), ``(lo, hi)`` [m] measured like ``lc`` (default ``(-l_j, l_j)``;
+            ``lo == hi`` names a point).
+        mass_budget: Most added mass [kg], least-inertia only (default twice the least).
+
+    Returns:
+        The re-balanced design (:class:`~zrm_pin.rebalancing.Rebalanced`, method ``"counter-masses placed
+        freely"``), its places the solved positions.
+
+    Raises:
+        ParamsError: Bad links, reach or budget, a payload off link 9's line, or no solution (the message names
+            the conditions of Eq. (10) left unmet and the links to allow, or the least mass the budget needs).
+    """
+    from .arm import an_arm
+
+    arm = an_arm(arm, "place_freely")
+    params, payload = arm.params, arm.payload
+    loaded = loaded_params(params, payload)  # refuses a payload off link 9's line
+    links: Any = DEFAULT_LINKS if counter_mass_links is None else counter_mass_links
+    if isinstance(links, Iterable) and not isinstance(links, (str, bytes, dict)):
+        links = tuple(itertools.islice(links, 10))  # read once: place_counter_masses checks them
+    used, least, budget, statement = place_counter_masses(loaded, objective, links, mass_budget, reach)
+    places = tuple(CounterMass(j, s) for j, s, _ in used)
+    masses = tuple(m for _, _, m in used)
+    new = with_masses(params, places, np.array(masses))
+    return Rebalanced(arm, new, payload, "counter-masses placed freely", places, masses, (),
+                      balance_residual(loaded), balance_residual(loaded_params(new, payload)), objective=objective,
+                      statement=statement, least_mass=least, mass_budget=budget,
+                      counter_mass_links=tuple(sorted(int(j) for j in links)))
+
+
 def rebalance(arm: Arm, counter_masses: Iterable[CounterMass | tuple[int, float]] | None = None,
               movable: Iterable[int] | None = None, *, objective: str | None = None,
               counter_mass_links: Iterable[int] | None = None, reach: Sequence[tuple[float, float]] | None = None,
@@ -322,7 +362,7 @@ def rebalance(arm: Arm, counter_masses: Iterable[CounterMass | tuple[int, float]
             given): :func:`default_counter_masses`.
         movable: Instead of counter-masses, the links (1..9) whose CM may move; the least Euclidean change of
             their ``lc`` [m] is taken (``scratch``: the least ``sum m_i lc_i^2``). Not with ``counter_masses``.
-        objective: Counter-masses placed freely by this objective (:func:`~zrm_pin.counter_masses.place_freely`),
+        objective: Counter-masses placed freely by this objective (:func:`place_freely`),
             with ``counter_mass_links``, ``reach`` [m] and ``mass_budget`` [kg]. Not with the other two ways.
         counter_mass_links: With ``objective``: the links that may carry one (default 1, 2, 3, 5, 9).
         reach: With ``objective``: per allowed link (sorted by link), ``(lo, hi)`` [m] (default ``(-l_j, l_j)``).

@@ -2,7 +2,7 @@
 
 The run is :func:`~zrm_pin.simulation.compliant.simulate_compliant`'s (the motors tracking the planned joint angles
 relative to the base, the fixed-base computed torque from the encoders); with ``--shaper`` the reference is shaped
-for the base's slowest mode (:func:`~zrm_pin.simulation.compliant_study.shaped`) and the unshaped motion runs too,
+for the base's slowest mode (:func:`~zrm_pin.compliant_study.shaped`) and the unshaped motion runs too,
 for the comparison: the JSON's ``unshaped`` table holds its residuals, ``--png`` draws both.
 """
 
@@ -44,10 +44,10 @@ _REFUSED = (("floating_control", None, "--floating-control"), ("controller", Non
 
 def cmd_simulate_compliant(args: argparse.Namespace, arm: Arm, name: str, description: str, reference: Any) -> None:
     """Run ``reference`` (named ``name``) on the compliant base the options give; print or write what it shows."""
+    from ..compliant_study import shaped
     from ..show.figures import save_png
     from ..show.figures.compliant import plot_compliant
     from ..simulation.compliant import simulate_compliant
-    from ..simulation.compliant_study import shaped
 
     for attr, default, flag in _REFUSED:
         if getattr(args, attr, default) != default:
@@ -106,7 +106,7 @@ def compliant_view_pose(args: argparse.Namespace, arm: Arm, reference: Any) -> t
 
     base = _compliant_base(args)
     if args.shaper is not None:
-        from ..simulation.compliant_study import shaped
+        from ..compliant_study import shaped
 
         reference = shaped(arm, reference, base, args.shaper)[0]
     res = simulate_compliant(arm, reference, base, settle=args.settle)

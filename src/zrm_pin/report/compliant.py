@@ -16,14 +16,14 @@ def compliant_section(arm: Arm, out: Path) -> dict[str, Any]:
     the Cartesian motion unshaped, ZV- and ZVD-shaped, and the reactionless motion, on the nominal base and on the
     base mistuned by +-20 % in frequency; Table I as printed on the nominal base; and Fig. 7 drawn into ``out``.
 
-    The rows are :meth:`~zrm_pin.simulation.compliant_study.CompliantComparison.rows`; ``modes`` the nominal base's
+    The rows are :meth:`~zrm_pin.compliant_study.CompliantComparison.rows`; ``modes`` the nominal base's
     servo-held modes at the start (what the shapers are tuned to), ``rigid_mode_hz`` its rigid-arm mode.
     """
+    from ..compliant_study import MISTUNING, compare_on_compliant
     from ..model.compliant import EXAMPLE_COMPLIANT, load_compliant
     from ..show.figures import save_png
     from ..show.figures.compliant import plot_compliant
     from ..simulation.compliant import simulate_compliant
-    from ..simulation.compliant_study import MISTUNING, compare_on_compliant
 
     base = EXAMPLE_COMPLIANT
     studies = {kind: compare_on_compliant(arm, base, kind) for kind in ("zv", "zvd")}

@@ -81,7 +81,7 @@ class Robot:
         harmonic does not reproduce the row (:func:`~zrm_pin.model.robot.momentum_harmonics.fit_momentum_harmonics`;
         fitted once, kept by the robot)."""
         if self._harmonics is None:
-            self._harmonics = (fit_momentum_harmonics(self),)
+            self._harmonics = (fit_momentum_harmonics(self.momentum_row),)
         return self._harmonics[0]
 
     @property

@@ -10,13 +10,10 @@ Units: rad, kg m^2.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
-
-if TYPE_CHECKING:
-    from .dynamics import Robot
 
 __all__ = ["HARMONIC_TOLERANCE", "fit_momentum_harmonics", "harmonic_basis", "harmonic_rate"]
 
@@ -53,7 +50,8 @@ def harmonic_rate(q: NDArray[np.float64], f: NDArray[np.float64]) -> NDArray[np.
     return np.stack(cols, axis=-1)
 
 
-def fit_momentum_harmonics(robot: Robot) -> NDArray[np.float64] | None:
+def fit_momentum_harmonics(momentum_row: Callable[[NDArray[np.float64]], NDArray[np.float64]]
+                           ) -> NDArray[np.float64] | None:
     """Return ``C`` (7, 3) [kg m^2] with Pinocchio's momentum row ``k(q) = C^T basis(q)`` (:func:`harmonic_basis`),
     or None where the fit misses the row by more than :data:`HARMONIC_TOLERANCE` at :data:`_FIT_CHECKS`.
 
@@ -63,10 +61,10 @@ def fit_momentum_harmonics(robot: Robot) -> NDArray[np.float64] | None:
     """
     angles = 2.0 * np.pi * np.arange(_FIT_STEPS) / _FIT_STEPS
     grid = np.array([(0.0, a, b) for a in angles for b in angles])
-    rows = np.array([robot.momentum_row(q) for q in grid])
+    rows = np.array([momentum_row(q) for q in grid])
     C = np.linalg.lstsq(harmonic_basis(grid), rows, rcond=None)[0]
     checks = np.array(_FIT_CHECKS)
-    truth = np.array([robot.momentum_row(q) for q in checks])
+    truth = np.array([momentum_row(q) for q in checks])
     size = max(float(np.abs(rows).max()), float(np.abs(truth).max()))
     gap = max(float(np.abs(harmonic_basis(grid) @ C - rows).max()),
               float(np.abs(harmonic_basis(checks) @ C - truth).max()))

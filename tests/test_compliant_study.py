@@ -7,9 +7,9 @@ import pytest
 
 from zrm_pin import Arm, SimulationError
 from zrm_pin.cases import build_case
+from zrm_pin.compliant_study import compare_on_compliant, shaped
 from zrm_pin.model.compliant import EXAMPLE_COMPLIANT, CompliantBase
 from zrm_pin.model.hardware import FloatingBase
-from zrm_pin.simulation.compliant_study import compare_on_compliant, shaped
 
 
 @pytest.fixture(scope="module")

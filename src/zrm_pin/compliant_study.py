@@ -18,15 +18,15 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import positive, shown
-from ..arm import Arm
-from ..cases import build_case
-from ..errors import SimulationError
-from ..model.compliant import BaseModes, CompliantBase, load_compliant
-from ..timing.shaping import ShapedTrajectory, shaper
-from ._inputs import reference_samples
-from .compliant import CompliantResult, simulate_compliant
-from .control import Gains
+from ._checks import positive, shown
+from .arm import Arm
+from .cases import build_case
+from .errors import SimulationError
+from .model.compliant import BaseModes, CompliantBase, load_compliant
+from .simulation._inputs import reference_samples
+from .simulation.compliant import CompliantResult, simulate_compliant
+from .simulation.control import Gains
+from .timing.shaping import ShapedTrajectory, shaper
 
 __all__ = ["MISTUNING", "CompliantComparison", "compare_on_compliant", "shaped"]
 
