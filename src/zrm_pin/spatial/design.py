@@ -14,8 +14,8 @@ module 2 would then move in planes parallel to module 1's and the tip could not 
 
 **Force.** For linear momentum module 2 is a point mass ``M2`` at O2, a point of link 9. Module 1 is re-balanced
 for it as for a payload (:func:`~zrm_pin.rebalancing.rebalance`), so the CM of all 18 links stays at O.
-:data:`PLACEMENTS` says where the counter-masses go: ``"least-mass"`` (default, :func:`least_mass_placement`)
-or ``"fixed"`` (the fixed-place default of :func:`~zrm_pin.rebalancing.rebalance`).
+:data:`PLACEMENTS` says where the counter-masses go: ``"least-mass"`` (default, :func:`least_mass_placement`,
+placed freely) or ``"fixed"`` (the fixed places of :func:`~zrm_pin.rebalancing.rebalance`).
 
 **Layers.** Each module's links sit on their layer heights, balanced (:mod:`zrm_pin.spatial.layers`): module 1's
 with M2 at O2's height, module 2's about O2, each height origin at its module's CM, so the system CM is at O
@@ -73,27 +73,12 @@ def scaled_module(p: Params, s: float) -> Params:
 
 
 def least_mass_placement(arm: Arm) -> Rebalanced:
-    """Re-balance a loaded arm by counter-masses of least added mass placed anywhere on the allowed links.
-
-    Eq. (10) is linear in each counter-mass's mass and first moment, so any mass on a stretch of a link's line is
-    matched (in mass and first moment) by two masses at the stretch's ends: the least-mass placement is the
-    fixed-place linear programme over both ends of :data:`COUNTER_MASS_LINKS` (``-l_j`` and ``l_j``). Each
-    link's two masses are then merged into one at their CM (the same mass and first moment, less inertia) and
-    solved again at those places.
-    """
-    from ..model.design import counter_mass_reach
+    """Re-balance a loaded arm by counter-masses of least added mass, each placed anywhere on its link's line within
+    the link's length (:func:`~zrm_pin.rebalancing.rebalance` with ``objective="least-mass"``: the exact linear
+    programme in the masses and first moments) on :data:`COUNTER_MASS_LINKS`."""
     from ..rebalancing import rebalance
 
-    reach = counter_mass_reach(arm.params)
-    ends = [(j, x) for j in COUNTER_MASS_LINKS for x in reach[j - 1]]
-    first = rebalance(arm, counter_masses=ends)
-    mass: dict[int, float] = {}
-    moment: dict[int, float] = {}
-    for c, m in zip(first.counter_masses, first.masses, strict=True):
-        if m > 0.0:
-            mass[c.link] = mass.get(c.link, 0.0) + m
-            moment[c.link] = moment.get(c.link, 0.0) + m * c.position
-    return rebalance(arm, counter_masses=[(j, moment[j] / mass[j]) for j in sorted(mass)])
+    return rebalance(arm, objective="least-mass", counter_mass_links=COUNTER_MASS_LINKS)
 
 
 def _fixed_placement(arm: Arm) -> Rebalanced:
