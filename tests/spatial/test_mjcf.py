@@ -7,7 +7,7 @@ import numpy as np
 
 from zrm_pin.spatial.kinematics import tip
 from zrm_pin.spatial.mjcf import qpos_order
-from zrm_pin.spatial.urdf import _closure_list, joint_angles
+from zrm_pin.spatial.urdf import joint_angles, module_closures
 
 from .conftest import near_home
 
@@ -40,7 +40,7 @@ def test_mujoco_sees_the_cm_at_o_and_the_closures_closed(arm):
         def site(name, m=m, data=data):
             return data.site_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, name)]
 
-        gaps = [np.linalg.norm(site(f"{c}_{a}") - site(f"{c}_{b}")) for c, a, _, b, _ in _closure_list(arm.design)]
+        gaps = [np.linalg.norm(site(f"{c}_{a}") - site(f"{c}_{b}")) for c, a, _, b, _ in module_closures(arm.design)]
         assert max(gaps) < 1e-12
         assert np.abs(site("tip") - tip(arm.design, qm)).max() < 1e-12
 

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..limits import DEFAULT_LIMITS, Limits, _distance_to_multiple, relative_angles
+from ..limits import DEFAULT_LIMITS, Limits, distance_to_multiple, relative_angles
 from ..model.chain import chain_tip
 from ..planning.kinematics import forward_kinematics, jacobian
 
@@ -119,5 +119,5 @@ def flat_margin(q: ArrayLike) -> NDArray[np.float64]:
     out = []
     for part in (qa[..., :3], qa[..., 3:]):
         a1, a2 = relative_angles(part)
-        out += [_distance_to_multiple(v, np.pi) for v in (a1, a2, a1 + a2)]
+        out += [distance_to_multiple(v, np.pi) for v in (a1, a2, a1 + a2)]
     return np.asarray(np.min(np.stack(out), axis=0), dtype=float)

@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 
 from ..mjcf import ITERATIONS, SOLIMP, SOLREF, TIMESTEP, TOLERANCE
 from ..model.urdf_writer import SET_COLOURS
-from .urdf import MODULES, MOTORS, _closure_list, joint_angles, tree
+from .urdf import MODULES, MOTORS, joint_angles, module_closures, tree
 
 if TYPE_CHECKING:
     from .design import SpatialDesign
@@ -45,7 +45,7 @@ def _bodies(d: SpatialDesign) -> tuple[list[str], list[str]]:
     for (prefix, name), (link, _) in links.items():
         children.setdefault((prefix, link.parent), []).append(name)
     sites: dict[str, list[tuple[str, tuple[float, ...]]]] = {}
-    for name, a, pa, b, pb in _closure_list(d):
+    for name, a, pa, b, pb in module_closures(d):
         sites.setdefault(a, []).append((f"{name}_{a}", pa))
         sites.setdefault(b, []).append((f"{name}_{b}", pb))
     lines: list[str] = []
@@ -120,7 +120,7 @@ def spatial_mjcf_string(d: SpatialDesign, home: ArrayLike, gravity: bool = False
            "    </body>",
            "  </worldbody>",
            "  <equality>"]
-    for name, a, _, b, _ in _closure_list(d):
+    for name, a, _, b, _ in module_closures(d):
         out.append(f'    <connect name="{name}" site1="{name}_{a}" site2="{name}_{b}"/>')
     out += ["  </equality>", "  <actuator>"]
     for i, joint in enumerate(MOTORS):

@@ -31,7 +31,7 @@ from ..model.urdf_writer import DRAKE_NAMESPACE, MECHANISM, SET_COLOURS, LinkLay
 if TYPE_CHECKING:
     from .design import SpatialDesign
 
-__all__ = ["MOTORS", "MODULES", "joint_angles", "link_names", "spatial_urdf_string", "tree"]
+__all__ = ["MODULES", "MOTORS", "joint_angles", "link_names", "module_closures", "rpy", "spatial_urdf_string", "tree"]
 
 #: The prefixes of the two modules' names.
 MODULES = ("m1_", "m2_")
@@ -102,7 +102,8 @@ def _link_lines(name: str, link: LinkLayout, z: float, group: int) -> list[str]:
             "  </link>"]
 
 
-def _closure_list(d: SpatialDesign) -> list[tuple[str, str, tuple[float, ...], str, tuple[float, ...]]]:
+def module_closures(d: SpatialDesign) -> list[tuple[str, str, tuple[float, ...], str, tuple[float, ...]]]:
+    """Return the six closures (name, link1, point1 [m], link2, point2 [m]), module 1's then module 2's."""
     out: list[tuple[str, str, tuple[float, ...], str, tuple[float, ...]]] = []
     for prefix, p in ((MODULES[0], d.module1), (MODULES[1], d.module2)):
         out += [(prefix + name, prefix + a, pa, prefix + b, pb) for name, a, pa, b, pb in closures(p)]
@@ -126,7 +127,7 @@ def _transmissions() -> list[str]:
 
 def spatial_urdf_string(d: SpatialDesign, home: ArrayLike) -> str:
     """Return the URDF text of the spatial arm (see the module), assembled at motor angles ``home`` (6) [rad]."""
-    loops = _closure_list(d)
+    loops = module_closures(d)
     out = ['<?xml version="1.0"?>',
            "<!-- the spatial zero-reaction arm (two modules of Papadopoulos and Abu-Abed's kind), written by zrm_pin;",
            "     SI units. READ BEFORE USE: a closed chain written as a tree. The 18 revolute joints m1_j1..m1_j9,",
