@@ -39,3 +39,14 @@ def test_a_ball_too_large_says_where_it_fails(arm):
     c = ball_check(arm.design, arm.home.q, radius=0.4, directions=16, steps=20)
     assert not c.ok and c.admissible < c.directions
     assert c.first_failure is not None and "fails" in c.first_failure and " m from home" in c.first_failure
+
+
+def test_a_home_search_without_candidates_says_so(arm):
+    """With too few samples to keep any, the home search raises one line asking for more."""
+    import pytest
+
+    from zrm_pin.errors import PlanningError
+    from zrm_pin.spatial.home import find_home
+
+    with pytest.raises(PlanningError, match="give more samples"):
+        find_home(arm.design, samples=0)

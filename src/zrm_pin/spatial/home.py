@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..errors import PlanningError
 from ..limits import angles_from_relative
 from .kinematics import conditioning, flat_margin, limit_slack, reaction_free_basis, tip, tip_jacobian
 
@@ -254,5 +255,7 @@ def find_home(d: SpatialDesign, samples: int = 1500, candidates: int = 8, seed: 
         home = Home(q[i].copy(), tip(d, q[i]), float(s), float(r), check)
         if best is None or _merit(check) > _merit(best.check):
             best = home
-    assert best is not None  # the default limits leave slack 0.45 rad to most samples
+    if best is None:
+        raise PlanningError(f"none of {samples} random configurations keeps {HOME_SLACK:g} rad from every joint "
+                            "limit; give more samples")
     return best
