@@ -53,6 +53,7 @@ def test_export_writes_both_models(tmp_path, capsys):
     (["design", "--arm", "spatial", "--mount", "0.1", "0.2"], "unrecognized arguments"),
     (["design", "--arm", "spatial", "--payload", "1"], "belong(s) to the planar arm"),
     (["design", "--mount", "0.1"], "go(es) with --arm spatial"),
+    (["design", "--arm", "spatial", "--configurations", "20"], "belong(s) to the planar arm"),
     (["export", "--axis", "1", "0", "0", "--out", "x.xml"], "go(es) with --arm spatial"),
     (["export", "--arm", "spatial", "--design", "table-i", "--out", "x.xml"], "belong(s) to the planar arm"),
     (["export", "--arm", "spatial"], "needs --out"),

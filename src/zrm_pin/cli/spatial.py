@@ -32,7 +32,7 @@ _PLANAR = {"params": ("--params", None), "design": ("--design", "exact"), "paylo
            "rotor_inertia": ("--rotor-inertia", None), "gear_ratio": ("--gear-ratio", None),
            "coulomb": ("--coulomb", None), "viscous": ("--viscous", None), "objective": ("--objective", None),
            "counter_mass_links": ("--counter-mass-links", None), "mass_budget": ("--mass-budget", None),
-           "links": ("--links", None)}
+           "links": ("--links", None), "configurations": ("--configurations", 1000)}
 
 
 def add_arm_options(p: argparse.ArgumentParser) -> None:
