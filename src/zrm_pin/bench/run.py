@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 from ..timing import QUINTIC_FLOOR
 from ._common import SIZES
@@ -20,6 +21,10 @@ from .planning import _bench_planning, _bench_rns, _bench_time_optimality, _benc
 from .reaction import _bench_reaction
 from .simulation import SIM_CASE, _bench_simulation
 from .verification import _bench_verification
+
+if TYPE_CHECKING:
+    from ..arm import Arm
+    from ..cases import Case
 
 
 def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str, Any]:
@@ -62,46 +67,7 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
         out: dict[str, Any] = {}
         lap("set-up")
 
-        sim = _bench_simulation(table_i, cartesian, reps, quick)
-        out["sim_realtime_factor"] = sim["realtime_factor"]["median"]
-        out["sim_speedup_vs_solve_ivp"] = sim["speedup_vs_solve_ivp"]
-        out["sim_speedup_vs_mujoco"] = sim["speedup_vs_mujoco"]
-        details["simulation"] = sim
-        lap("simulation")
-        plan = _bench_planning(arm, SIZES["planning queries"][0 if quick else 1])
-        out["plan_latency_ms"] = plan["latency_ms"]["median"]
-        details["planning"] = plan
-        lap("planning")
-        ws = _bench_workspace(arm, reps)
-        out["workspace_samples_per_s"] = ws["samples_per_s"]["median"]
-        details["workspace"] = ws
-        lap("workspace")
-        # the reactionless line of the balanced design is a double integrator (constant H, V = G = 0): TOPPRA
-        # must reach the bang-bang floor; case 1's curved path on Table I as printed has varying torque
-        # bounds, where the grid and the dense torque check can differ
-        opt = _bench_time_optimality(arm, build_case("reactionless", arm), floor=QUINTIC_FLOOR)
-        opt_cart = _bench_time_optimality(table_i, cartesian)
-        out["toppra_over_quintic"] = opt["ratio"]
-        out["toppra_max_torque_excess"] = max(opt["max_torque_excess"], opt_cart["max_torque_excess"])
-        details["time_optimality"] = opt
-        details["time_optimality_cartesian"] = opt_cart
-        lap("time optimality")
-        ver = _bench_verification(table_i, reps, SIZES["random states"][0 if quick else 1])
-        out["verify_states_per_s"] = ver["states_per_s"]["median"]
-        details["verification"] = ver
-        lap("dynamics check")
-        rns = _bench_rns(table_i.without_gravity(), 3 if quick else reps)
-        out["rns_plan_latency_ms"] = rns["latency_ms"]["median"]
-        details["rns_planning"] = rns
-        lap("RNS planning")
-        line = _bench_urdf_rns(3 if quick else reps)
-        out["rns_urdf_line_ms"] = line["latency_ms"]["median"]
-        details["rns_urdf_line"] = line
-        lap("RNS line of a URDF arm")
-        react = _bench_reaction(3 if quick else reps)
-        out["reaction_query_ms"] = react["latency_ms"]["median"]
-        details["reaction"] = react
-        lap("floating-base reaction")
+        _one_core_families(arm, table_i, cartesian, reps, quick, out, details, lap)
         engine, cluster = _open_pool(saved)
         lap("cluster start-up")
         try:
@@ -126,3 +92,50 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
         out["quick"] = bool(quick)
         out["repeats"] = reps
         return out
+
+
+def _one_core_families(arm: Arm, table_i: Arm, cartesian: Case, reps: int, quick: bool, out: dict[str, Any],
+                       details: dict[str, Any], lap: Callable[[str], None]) -> None:
+    """Run the benchmarks of one core, in order, into ``out`` (the headline figures) and ``details``, lapping each."""
+    from ..cases import build_case
+
+    sim = _bench_simulation(table_i, cartesian, reps, quick)
+    out["sim_realtime_factor"] = sim["realtime_factor"]["median"]
+    out["sim_speedup_vs_solve_ivp"] = sim["speedup_vs_solve_ivp"]
+    out["sim_speedup_vs_mujoco"] = sim["speedup_vs_mujoco"]
+    details["simulation"] = sim
+    lap("simulation")
+    plan = _bench_planning(arm, SIZES["planning queries"][0 if quick else 1])
+    out["plan_latency_ms"] = plan["latency_ms"]["median"]
+    details["planning"] = plan
+    lap("planning")
+    ws = _bench_workspace(arm, reps)
+    out["workspace_samples_per_s"] = ws["samples_per_s"]["median"]
+    details["workspace"] = ws
+    lap("workspace")
+    # the reactionless line of the balanced design is a double integrator (constant H, V = G = 0): TOPPRA
+    # must reach the bang-bang floor; case 1's curved path on Table I as printed has varying torque
+    # bounds, where the grid and the dense torque check can differ
+    opt = _bench_time_optimality(arm, build_case("reactionless", arm), floor=QUINTIC_FLOOR)
+    opt_cart = _bench_time_optimality(table_i, cartesian)
+    out["toppra_over_quintic"] = opt["ratio"]
+    out["toppra_max_torque_excess"] = max(opt["max_torque_excess"], opt_cart["max_torque_excess"])
+    details["time_optimality"] = opt
+    details["time_optimality_cartesian"] = opt_cart
+    lap("time optimality")
+    ver = _bench_verification(table_i, reps, SIZES["random states"][0 if quick else 1])
+    out["verify_states_per_s"] = ver["states_per_s"]["median"]
+    details["verification"] = ver
+    lap("dynamics check")
+    rns = _bench_rns(table_i.without_gravity(), 3 if quick else reps)
+    out["rns_plan_latency_ms"] = rns["latency_ms"]["median"]
+    details["rns_planning"] = rns
+    lap("RNS planning")
+    line = _bench_urdf_rns(3 if quick else reps)
+    out["rns_urdf_line_ms"] = line["latency_ms"]["median"]
+    details["rns_urdf_line"] = line
+    lap("RNS line of a URDF arm")
+    react = _bench_reaction(3 if quick else reps)
+    out["reaction_query_ms"] = react["latency_ms"]["median"]
+    details["reaction"] = react
+    lap("floating-base reaction")

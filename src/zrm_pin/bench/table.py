@@ -97,6 +97,16 @@ def format_table(results: dict[str, Any]) -> str:
             lines.append("  ".join("-" * w for w in widths))
         if notes.get(keys[i]):  # beside a parallel figure slower than its one-core one: what was measured
             lines.append(f"    slower than one core: {notes[keys[i]]}")
+    lines.extend(_notes(results, d))
+    return "\n".join(lines)
+
+
+def _notes(results: dict[str, Any], d: dict[str, Any]) -> list[str]:
+    """Return the lines under the table: the cluster, the simulation's accuracy, time optimality, the dynamics
+    check, the machine and this run's wall times."""
+    sim, opt, ver = d.get("simulation", {}), d.get("time_optimality", {}), d.get("verification", {})
+    rob, swp = d.get("robustness", {}), d.get("sweep", {})
+    lines: list[str] = []
     cluster = d.get("cluster")
     if cluster:
         lines.append(f"all cores: {cluster['engine']}, started once in {cluster['startup_s']:.2f} s and warmed "
@@ -132,7 +142,7 @@ def format_table(results: dict[str, Any]) -> str:
         busy = (f"; other programs kept {load['other_cores']:.1f} of the {m.get('cpu_count', '?')} cores busy on "
                 "average" if load else "")
         lines.append(f"this run: {wall['total']:.1f} s ({parts}){busy}")
-    return "\n".join(lines)
+    return lines
 
 
 def _slower(figures: dict[str, Any]) -> str:
