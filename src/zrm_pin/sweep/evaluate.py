@@ -18,7 +18,9 @@ own functions:
    with counter-masses, which sit on the baseline's uniform bars, it is positive. ``inertia_sum`` is the
    inertia the motors see.
 3. **The reactionless workspace area** (:func:`zrm_pin.planning.workspace.workspace`, the converged area at
-   the space's mesh step, :data:`~zrm_pin.planning.workspace.AREA_TOLERANCE`) [m^2]. On a balanced design the
+   the space's mesh step, :data:`~zrm_pin.planning.workspace.AREA_TOLERANCE`) [m^2], or, with ``area="bounds"``,
+   bounds of it from the workspace's raster alone (:func:`area_bounds`, about 15 ms instead of 0.2 s; a sweep
+   converges the area only where it can move a front: :mod:`zrm_pin.sweep.shortcut`). On a balanced design the
    workspace of the plane ``b + db`` is the workspace of ``b`` turned about O by ``db / (1 + lambda2 +
    lambda3)`` (Eq. 18: ``q1`` shifts by that for every pose), so its area does not depend on the plane: every
    plane is a best plane. It is computed on the reference motion's plane (and the tests check the invariance).
@@ -46,7 +48,14 @@ import numpy as np
 from ..errors import ZrmError
 from .space import BALANCE_NEAREST, Space, SweepError
 
-__all__ = ["COLUMNS", "Job", "evaluate", "evaluate_item", "failed_row", "job", "reference_tau_max"]
+__all__ = ["AREAS", "BOUND_CELLS", "COLUMNS", "Job", "area_bounds", "evaluate", "evaluate_item", "failed_row", "job",
+           "reference_tau_max", "refine_item"]
+
+#: How a row's area is found: the converged area (at the space's mesh step, or at twice it) or the raster's bounds.
+AREAS = ("converged", "coarse", "bounds")
+
+#: Raster cells across the arm's reach ``l1 + l5 + l9`` of :func:`area_bounds` (cells of 1 % of the reach).
+BOUND_CELLS = 100
 
 #: The figures of a row after the index and the variables, with their units ("" for flags and text); the README's
 #: table of the sweep's columns says what each one is.
@@ -61,6 +70,7 @@ COLUMNS: dict[str, str] = {
     "added_inertia": "kg m^2",
     "area": "m^2",
     "area_error": "m^2",
+    "area_mesh": "rad",
     "pieces": "-",
     "b": "rad",
     "duration": "s",
@@ -150,12 +160,14 @@ def failed_row(space: Space, index: int, values: Any, reason: str) -> dict[str, 
     return row
 
 
-def evaluate(job: Job, index: int, values: Any) -> dict[str, Any]:
-    """Return the row of design ``index`` of values ``values`` (see the module docstring and :data:`COLUMNS`)."""
-    from ..cases import PAPER_B
+def evaluate(job: Job, index: int, values: Any, area: str = "converged") -> dict[str, Any]:
+    """Return the row of design ``index`` of values ``values`` (see the module docstring and :data:`COLUMNS`).
+
+    ``area``: ``"converged"`` (the area at the space's mesh step), ``"coarse"`` (at twice it) or ``"bounds"``
+    (:func:`area_bounds`: ``area`` the middle of the bounds, ``area_error`` half their gap, ``area_mesh`` NaN).
+    """
     from ..model.design import balance_residual, balancing_penalty
     from ..motion import plan
-    from ..planning.workspace import workspace
 
     space = job.space
     row = _nan_row(space, index, values)
@@ -188,12 +200,10 @@ def evaluate(job: Job, index: int, values: Any) -> dict[str, Any]:
                     "off_diagonal": float(verdict.off_diagonal_inertia)})
         if not verdict.reactionless:
             reasons.append("motion: not reactionless: " + " ".join(verdict.text.split()))
-    try:  # the area is the same on every plane (see the module docstring): the motion's, or the paper's
-        ws = workspace(arm, motion.b if motion is not None else (PAPER_B if m.b is None else m.b), n=10_000,
-                       mesh=space.mesh)
-        row.update({"area": float(ws.area), "area_error": float(ws.area_error), "pieces": len(ws.pieces)})
-    except ZrmError as exc:
-        reasons.append("workspace: " + _line(exc))
+    figures = _area(arm, space, plane_of(space, row), area)
+    if "reason" in figures:
+        reasons.append(figures.pop("reason"))
+    row.update(figures)
     if space.robustness is not None and motion is not None:
         from ..robustness import robustness
 
@@ -207,12 +217,88 @@ def evaluate(job: Job, index: int, values: Any) -> dict[str, Any]:
     return row
 
 
+def plane_of(space: Space, row: dict[str, Any]) -> float:
+    """Return the plane a row's area is computed on [rad]: its motion's, or the space's, or the paper's.
+
+    The area is the same on every plane (see the module docstring).
+    """
+    from ..cases import PAPER_B
+
+    b = row["b"]
+    if isinstance(b, float) and math.isfinite(b):
+        return b
+    return PAPER_B if space.motion.b is None else space.motion.b
+
+
+def area_bounds(arm: Any, b: float) -> tuple[float, float]:
+    """Return a lower and an upper bound of the converged workspace area of the plane ``b`` [m^2], from its raster.
+
+    The raster (:func:`zrm_pin.planning.workspace.workspace`) has cells of 1/:data:`BOUND_CELLS` of the reach
+    ``l1 + l5 + l9``, sampled densely enough that the samples of neighbouring grid points of the relative angles
+    lie within half a cell of each other. The upper bound is the raster area (every cell a sample fell in, the
+    boundary's cells whole); the lower bound counts only the cells whose eight neighbours hold samples too (the
+    raster eroded by one cell). On the first 160 designs of ``examples/space.toml`` the bounds were 0.918 to 0.938
+    and 1.054 to 1.078 times the converged area (:data:`zrm_pin.sweep.shortcut.BOUNDS_MEASURED`); a sweep checks
+    every area it converges against its bounds.
+
+    Args:
+        arm: The arm.
+        b: The plane [rad].
+
+    Returns:
+        ``(lower, upper)`` [m^2].
+    """
+    from ..planning.workspace import workspace
+
+    reach = float(arm.l1 + arm.l5 + arm.l9)
+    cell = reach / BOUND_CELLS
+    widest = max(hi - lo for lo, hi in (arm.limits.alpha1, arm.limits.alpha2))
+    k = math.ceil(2.0 * widest * BOUND_CELLS) + 1  # grid step times the reach: at most half a cell
+    ws = workspace(arm, b, n=k * k, resolution=cell)
+    occ = ws.occupancy
+    inner = occ[1:-1, 1:-1].copy()
+    for dy in (0, 1, 2):
+        for dx in (0, 1, 2):
+            inner &= occ[dy:dy + occ.shape[0] - 2, dx:dx + occ.shape[1] - 2]
+    return float(inner.sum()) * cell * cell, float(ws.raster_area)
+
+
+def _area(arm: Any, space: Space, b: float, how: str) -> dict[str, Any]:
+    """Return a row's area figures (``area``, ``area_error``, ``area_mesh``, ``pieces``) found ``how``
+    (:data:`AREAS`), or the figures that ran and the workspace step's ``reason``."""
+    from ..planning.pieces import plane_pieces
+    from ..planning.workspace import MAX_MESH, workspace
+
+    try:
+        if how == "bounds":
+            low, high = area_bounds(arm, b)
+            return {"area": 0.5 * (low + high), "area_error": 0.5 * (high - low), "area_mesh": math.nan,
+                    "pieces": len(plane_pieces(arm))}
+        ws = workspace(arm, b, n=10_000, mesh=min(2.0 * space.mesh, MAX_MESH) if how == "coarse" else space.mesh)
+        return {"area": float(ws.area), "area_error": float(ws.area_error), "area_mesh": float(ws.mesh_used),
+                "pieces": len(ws.pieces)}
+    except ZrmError as exc:
+        return {"reason": "workspace: " + _line(exc)}
+
+
+def refine_item(job: Job, item: tuple[int, Any, float, str]) -> dict[str, Any]:
+    """Return the area figures of one ``(index, values, b, how)`` item (the function the engine runs when a sweep
+    refines the areas of some designs): :func:`evaluate`'s ``area``, ``area_error``, ``area_mesh`` and ``pieces``
+    found ``how`` on the plane ``b`` [rad], or a ``reason`` when the balance or the workspace fails."""
+    _, values, b, how = item
+    try:
+        _, balanced = _balanced(job.space, values)
+    except ZrmError as exc:
+        return {"reason": "balance: " + _line(exc)}
+    return _area(_arm(job.space, balanced), job.space, b, how)
+
+
 def _line(exc: BaseException) -> str:
     """Return an error's message on one line."""
     return " ".join(str(exc).split())
 
 
-def evaluate_item(job: Job, item: tuple[int, Any]) -> dict[str, Any]:
-    """Return :func:`evaluate` of one ``(index, values)`` item (the function the engine runs)."""
-    index, values = item
-    return evaluate(job, index, values)
+def evaluate_item(job: Job, item: tuple[int, Any] | tuple[int, Any, str]) -> dict[str, Any]:
+    """Return :func:`evaluate` of one ``(index, values)`` or ``(index, values, area)`` item (the function the
+    engine runs)."""
+    return evaluate(job, *item)

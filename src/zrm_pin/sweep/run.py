@@ -6,6 +6,11 @@ seeded Sobol points), evaluates each (:func:`zrm_pin.sweep.evaluate.evaluate`) o
 ``scheduler``), in batches, and returns a :class:`SweepResult`: one row per design in the designs' order, so
 that the table is bit-identical whatever runs it.
 
+With ``areas="front"`` (the default) a design's workspace area is converged only where it can move a front or
+design 0's place against one (:mod:`zrm_pin.sweep.shortcut`): the other designs keep bounds of it from the raster
+(``area_mesh`` empty) or its area at twice the mesh step; the fronts, the best designs, design 0's place and every
+figure of the designs on them are those of ``areas="all"``, which converges every design's area.
+
 The fronts (:meth:`SweepResult.fronts`), over the feasible designs: the workspace area (maximised) against
 the added inertia (minimised: the balanced design's ``sum h_ii`` over the unbalanced baseline's), and the area
 against the reference motion's TOPPRA duration (minimised). The *best* designs (:meth:`SweepResult.best`) are
@@ -30,13 +35,17 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from .._checks import count
+from .._checks import choice, count
 from ..cluster import CONNECT_TIMEOUT, Engine, Failed
-from .evaluate import COLUMNS, Job, evaluate_item, failed_row, job
+from . import shortcut
+from .evaluate import COLUMNS, Job, evaluate_item, failed_row, job, plane_of, refine_item
 from .pareto import dominated_by, pareto_front
 from .space import MAX_DESIGNS, MAX_SEED, Space, SweepError
 
-__all__ = ["FRONTS", "MAX_WRITE_BEST", "SweepResult", "sweep", "sweep_files"]
+__all__ = ["AREAS", "FRONTS", "MAX_WRITE_BEST", "SweepResult", "sweep", "sweep_files"]
+
+#: How a sweep finds its designs' areas: converged where they can move a front, or converged for every design.
+AREAS = ("front", "all")
 
 #: The fronts: name -> (the column maximised, the column minimised).
 FRONTS: dict[str, tuple[str, str]] = {
@@ -47,8 +56,9 @@ FRONTS: dict[str, tuple[str, str]] = {
 #: Most best designs written as parameter files.
 MAX_WRITE_BEST = 100
 
-#: Tasks per worker the designs are split into (a few, so that a slow batch does not hold the others up).
-_TASKS_PER_WORKER = 4
+#: Tasks per worker the designs are split into (several, so that a slow batch does not hold the others up at the
+#: end: a task costs a few milliseconds, a design about 0.1 s).
+_TASKS_PER_WORKER = 8
 
 #: Most designs per task.
 _MAX_BATCH = 32
@@ -92,6 +102,9 @@ class SweepResult:
         wall_s: Wall time of the evaluation [s].
         workers: Worker processes (or threads of a cluster) it ran on.
         engine: Where it ran (one line).
+        areas: How the areas were found (:data:`AREAS`).
+        levels: Each design's area level (:data:`zrm_pin.sweep.shortcut.LEVELS`).
+        stages: Wall time [s] and designs of each map of the run: ``evaluate``, then ``refine-1``, ... .
     """
 
     space: Space
@@ -102,6 +115,9 @@ class SweepResult:
     wall_s: float
     workers: int
     engine: str
+    areas: str = "all"
+    levels: tuple[str, ...] = ()
+    stages: dict[str, dict[str, float]] = field(default_factory=dict)
 
     #: The fronts the designs are ranked on (:data:`FRONTS`): name -> (the column maximised, the column minimised).
     front_columns: ClassVar[dict[str, tuple[str, str]]] = FRONTS
@@ -219,6 +235,7 @@ class SweepResult:
                                                                            "inertia_ratio", "added_mass")},
                      **self.base_position(), "reason": self.rows[0]["reason"] or None},
             "reasons": _reasons(self.rows),
+            "areas": {"found": self.areas, **{lv: sum(1 for x in self.levels if x == lv) for lv in shortcut.LEVELS}},
         }
 
     def text(self) -> str:
@@ -228,6 +245,11 @@ class SweepResult:
         lines = [f"sweep of {self.n} designs of {self.space.name} ({', '.join(self.space.variables)}), seed "
                  f"{self.seed}, on {self.engine}: {s['feasible']} feasible, {self.wall_s:.4g} s "
                  f"({s['designs_per_s'] or 0:.4g} designs/s)"]
+        if self.areas == "front":
+            a = s["areas"]
+            lines.append(f"  areas converged for {a['converged']} design{'s' if a['converged'] != 1 else ''} (those "
+                         "that can reach a front or decide design 0's place); the others bounded: "
+                         f"{a['coarse']} at twice the mesh step, {a['bounds']} by the raster")
         for name, idx in s["pareto"].items():
             lines.append(f"  front {name.replace('_', ' ')}: {len(idx)} design{'s' if len(idx) != 1 else ''}"
                          + (": " if idx else "") + ", ".join(str(i) for i in idx[:12])
@@ -343,7 +365,7 @@ def _batch(n: int, workers: int) -> int:
 
 def sweep(space: Space, n: int, *, seed: int = 0, workers: int | None = None, scheduler: str | None = None,
           engine: Engine | None = None, progress: Callable[[int, int], None] | None = None,
-          timeout: float = CONNECT_TIMEOUT) -> SweepResult:
+          timeout: float = CONNECT_TIMEOUT, areas: str = "front") -> SweepResult:
     """Evaluate ``n`` designs of a space (see the module docstring).
 
     Args:
@@ -355,12 +377,15 @@ def sweep(space: Space, n: int, *, seed: int = 0, workers: int | None = None, sc
         engine: An open :class:`~zrm_pin.cluster.Engine` to run on (instead of ``workers`` / ``scheduler``).
         progress: Called as ``progress(designs_done, n)`` after each batch.
         timeout: Seconds to wait for the scheduler.
+        areas: ``"front"``: converge a design's area only where it can move a front or design 0's place
+            (:mod:`~zrm_pin.sweep.shortcut`); ``"all"``: converge every design's area.
 
     Returns:
         The :class:`SweepResult` (the same table whatever runs it).
 
     Raises:
         SweepError: Bad ``n`` or ``seed``, or not a Space.
+        ChoiceError: ``areas`` is not one of :data:`AREAS`.
         ClusterError: Bad workers or address, an unreachable scheduler.
         ZrmError: The base design cannot be balanced or its reference motion planned (its torque limits are
             the sweep's motors; give ``motion.tau_max``).
@@ -369,21 +394,98 @@ def sweep(space: Space, n: int, *, seed: int = 0, workers: int | None = None, sc
         raise SweepError(f"space is a {type(space).__name__}, not a Space; give zrm_pin.sweep.load_space(path)")
     n = count(n, "n", 1, SweepError, maximum=MAX_DESIGNS, what="designs")
     seed = count(seed, "seed", 0, SweepError, maximum=MAX_SEED)
+    how = choice(areas, "areas", AREAS)
     values = space.designs(n, seed)
     own = engine is None
     eng = Engine(workers, scheduler, timeout=timeout) if engine is None else engine
-    items = [(i, values[i]) for i in range(n)]
     try:
         eng.open()  # an unreachable scheduler is refused before any work
         the_job: Job = job(space)
         start = time.perf_counter()
-        batch = 1 if eng.local else _batch(n, eng.workers)  # in this process a batch costs nothing: one each
-        out = eng.map(evaluate_item, the_job, items, batch=batch, progress=progress)
+        run = _Run(eng, the_job, values, progress)
+        if how == "all":
+            run.evaluate(["converged"] * n)
+        else:
+            run.evaluate(["converged"] + ["bounds"] * (n - 1))  # design 0's place needs its own area
+            run.refine()
+        if progress is not None:
+            progress(n, n)
         wall = time.perf_counter() - start
         where, workers_used = eng.describe(), eng.workers
     finally:
         if own:
             eng.close()
-    rows = [failed_row(space, i, values[i], f"error: {r.reason}") if isinstance(r, Failed) else r
-            for i, r in enumerate(out)]
-    return SweepResult(space, seed, values, rows, the_job.tau_max, wall, workers_used, where)
+    return SweepResult(space, seed, values, run.rows, the_job.tau_max, wall, workers_used, where, how,
+                       tuple(run.levels), run.stages)
+
+
+class _Run:
+    """The maps of one sweep on an open engine: every design evaluated, then some areas refined."""
+
+    def __init__(self, eng: Engine, the_job: Job, values: NDArray[np.float64],
+                 progress: Callable[[int, int], None] | None) -> None:
+        self.eng, self.job, self.values, self.progress = eng, the_job, values, progress
+        self.n = len(values)
+        self.rows: list[dict[str, Any]] = []
+        self.levels: list[str] = []
+        self.earlier: list[list[tuple[float, float]]] = [[] for _ in range(self.n)]
+        self.stages: dict[str, dict[str, float]] = {}
+        self.coarse = False
+
+    def _report(self, done: int, _total: int) -> None:
+        if self.progress is not None:  # the last call is the sweep's own, once every area is found
+            self.progress(min(done, self.n - 1), self.n)
+
+    def evaluate(self, levels: list[str]) -> None:
+        """Evaluate every design, its area found at ``levels``."""
+        from ..planning.workspace import MAX_MESH
+
+        t0 = time.perf_counter()
+        items = [(i, self.values[i], levels[i]) for i in range(self.n)]
+        batch = 1 if self.eng.local else _batch(self.n, self.eng.workers)  # in this process a batch costs nothing
+        out = self.eng.map(evaluate_item, self.job, items, batch=batch, progress=self._report)
+        self.rows = [failed_row(self.job.space, i, self.values[i], f"error: {r.reason}") if isinstance(r, Failed)
+                     else r for i, r in enumerate(out)]
+        self.levels = list(levels)
+        self.coarse = 2.0 * self.job.space.mesh <= MAX_MESH
+        self.stages["evaluate"] = {"wall_s": time.perf_counter() - t0, "designs": float(self.n)}
+
+    def refine(self) -> None:
+        """Move areas up (:func:`~zrm_pin.sweep.shortcut.refinements`) until nothing is open; a converged area out
+        of its earlier bounds makes every area converged."""
+        k = 0
+        while todo := shortcut.refinements(self.rows, self.levels, self.coarse):  # each round moves a design up
+            k += 1
+            if not self._map(todo, f"refine-{k}"):
+                break
+        else:
+            return
+        rest = {i: "converged" for i, lv in enumerate(self.levels) if lv != "converged"}
+        if rest:
+            self._map(rest, "converge-all")
+
+    def _map(self, todo: dict[int, str], stage: str) -> bool:
+        """Refine the areas of ``todo`` (index -> level); return False when a converged one left its bounds."""
+        t0 = time.perf_counter()
+        space = self.job.space
+        indices = sorted(todo)
+        items = [(i, self.values[i], plane_of(space, self.rows[i]), todo[i]) for i in indices]
+        out = self.eng.map(refine_item, self.job, items, batch=1 if self.eng.local else
+                           max(1, math.ceil(len(items) / (_TASKS_PER_WORKER * self.eng.workers))))
+        held = True
+        for i, figures in zip(indices, out, strict=True):
+            row = self.rows[i]
+            self.earlier[i].append(shortcut.bounds(row, self.levels[i]))
+            if isinstance(figures, Failed):
+                self.rows[i] = failed_row(space, i, self.values[i], f"error: {figures.reason}")
+            elif "reason" in figures:
+                row["reason"] = "; ".join(r for r in (row["reason"], figures["reason"]) if r)
+                row["feasible"] = False
+                row.update({key: math.nan for key in ("area", "area_error", "area_mesh")})
+            else:
+                row.update(figures)
+                if todo[i] == "converged":
+                    held &= shortcut.within(float(row["area"]), self.earlier[i])
+            self.levels[i] = todo[i]
+        self.stages[stage] = {"wall_s": time.perf_counter() - t0, "designs": float(len(items))}
+        return held
