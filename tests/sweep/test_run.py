@@ -298,8 +298,8 @@ def test_an_unreachable_scheduler_is_one_error_line_within_seconds(space_file, t
 def test_the_command_takes_400_designs_and_its_documented_options():
     """`zrm sweep --n 400` parses (400 designs), with every documented option."""
     args = build_parser().parse_args(["sweep", "--space", "s.toml", "--n", "400", "--out", "d", "--workers", "2",
-                                      "--seed", "3", "--write-best", "5", "--json"])
-    assert (args.n, args.workers, args.seed, args.write_best, args.json) == (400, 2, 3, 5, True)
+                                      "--seed", "3", "--write-best", "5", "--json", "--areas", "all"])
+    assert (args.n, args.workers, args.seed, args.write_best, args.json, args.areas) == (400, 2, 3, 5, True, "all")
     args = build_parser().parse_args(["sweep", "--space", "s.toml", "--n", "400", "--out", "d", "--scheduler",
                                       "tcp://10.0.0.1:8786"])
     assert args.scheduler == "tcp://10.0.0.1:8786" and args.workers is None

@@ -69,7 +69,7 @@ def _cmd_sweep(args: argparse.Namespace) -> None:
     with atomic_folder(args.out, sweep_files(), what="sweep") as build:  # the folder is checked before any work
         with progress_bar("zrm sweep", "design") as progress:
             result = sweep(space, args.n, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
-                           progress=progress)
+                           progress=progress, areas=args.areas)
         written = result.write_into(build, args.write_best)
         text = result.text()  # before the folder is swapped in: a summary that fails leaves no folder
     summary = result.summary() | {"out": args.out, "written": written}
@@ -88,7 +88,7 @@ def _add_scheduler(p: argparse.ArgumentParser, what: str) -> None:
 def add_sweep_command(command: Command) -> None:
     """``zrm sweep``: its subcommand, handler and options."""
     from ..cluster import MAX_WORKERS, local_cores
-    from ..sweep.run import MAX_WRITE_BEST
+    from ..sweep.run import AREAS, MAX_WRITE_BEST
     from ..sweep.space import MAX_DESIGNS, MAX_SEED
 
     p = command("sweep", _cmd_sweep, "evaluate many designs of a space on Dask: the balance, its penalty, the "
@@ -106,6 +106,10 @@ def add_sweep_command(command: Command) -> None:
     _add_scheduler(p, "the designs")
     p.add_argument("--seed", type=_Count(0, MAX_SEED, "the largest seed"), default=0, metavar="S",
                    help=f"seed of the scrambled Sobol draws, 0 to {MAX_SEED} (default 0)")
+    p.add_argument("--areas", choices=AREAS, default=AREAS[0],
+                   help="front (default): converge the workspace area of the designs that can reach a front or "
+                   "decide design 0's place, the others bounded by the raster (the same fronts and front "
+                   "designs); all: converge every design's area")
     p.add_argument("--write-best", type=_Count(0, MAX_WRITE_BEST, "parameter files"), default=0, metavar="K",
                    help="write the best K designs (those no design beats on area, added inertia and duration "
                    "together, largest area first) as parameter files design-<i>.toml (default 0)")

@@ -238,8 +238,8 @@ def area_bounds(arm: Any, b: float) -> tuple[float, float]:
     lie within half a cell of each other. The upper bound is the raster area (every cell a sample fell in, the
     boundary's cells whole); the lower bound counts only the cells whose eight neighbours hold samples too (the
     raster eroded by one cell). On the first 160 designs of ``examples/space.toml`` the bounds were 0.918 to 0.938
-    and 1.054 to 1.078 times the converged area (:data:`zrm_pin.sweep.shortcut.BOUNDS_MEASURED`); a sweep checks
-    every area it converges against its bounds.
+    and 1.054 to 1.078 times the converged area; a sweep checks every area it converges against its bounds
+    (:mod:`zrm_pin.sweep.shortcut`).
 
     Args:
         arm: The arm.

@@ -34,14 +34,10 @@ from numpy.typing import NDArray
 
 from .pareto import pareto_front
 
-__all__ = ["BOUNDS_MEASURED", "LEVELS", "bounds", "refinements", "within"]
+__all__ = ["LEVELS", "bounds", "refinements", "within"]
 
 #: The levels of a row's area, coarsest first (the ``area`` argument of :func:`zrm_pin.sweep.evaluate.evaluate`).
 LEVELS = ("bounds", "coarse", "converged")
-
-#: The raster's bounds over the converged area as measured on the first 160 designs of ``examples/space.toml``
-#: (seed 0): (lowest, highest) of the lower bound's ratio, then of the upper bound's.
-BOUNDS_MEASURED = ((0.918, 0.938), (1.054, 1.078))
 
 
 def bounds(row: dict[str, Any], level: str) -> tuple[float, float]:
