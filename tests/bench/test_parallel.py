@@ -30,11 +30,21 @@ def test_robustness_bench_measures_one_core_and_all_cores_with_the_same_peaks(re
 def test_the_bench_section_measures_one_core_and_all_cores_on_the_same_table():
     """`zrm bench`'s sweep section: positive designs per second on one core and on a local cluster of every core
     the process may use, side by side, with the same table from both (quick mode, 8 designs)."""
-    swp = _bench_sweep(True, None)
-    assert swp["designs"] == bench.SWEEP_DESIGNS[0] and swp["identical"]
-    assert swp["designs_per_s_one_core"] > 0 and swp["designs_per_s_all_cores"] > 0
+    swp = _bench_sweep(True, None, reps=2)
+    assert swp["designs"] == bench.SWEEP_DESIGNS[0] and swp["identical"] and swp["repeats"] == 2
+    assert swp["designs_per_s_one_core"] == swp["rates_one_core"]["median"] > 0
+    assert swp["designs_per_s_all_cores"] == swp["rates_all_cores"]["median"] > 0
+    assert swp["rates_one_core"]["n"] == swp["rates_all_cores"]["n"] == 2
     assert swp["speedup"] == pytest.approx(swp["designs_per_s_all_cores"] / swp["designs_per_s_one_core"])
     assert swp["cores"] == (os.cpu_count() or 1) and "Dask" in swp["engine"]
+    assert swp["startup_s"] > 0
+    areas = swp["areas"]
+    assert areas["found"] == "front" and areas["converged"] + areas["coarse"] + areas["bounds"] == swp["designs"]
+    for side in ("stages_one_core", "stages_all_cores"):  # every design evaluated first, then some areas refined
+        stages = swp[side]
+        assert next(iter(stages)) == "evaluate" and stages["evaluate"]["designs"] == swp["designs"]
+        assert all(v["wall_s"] > 0 for v in stages.values())
+    assert swp["load"]["one_core"]["wall_s"] > 0 and swp["load"]["all_cores"]["wall_s"] > 0
 
 
 def test_the_sweep_bench_space_is_the_example_space_file():

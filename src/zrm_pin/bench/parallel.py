@@ -130,47 +130,75 @@ def _bench_robustness(arm: Any, case: Any, reps: int, quick: bool, engine: Any) 
     }
 
 
-def _bench_sweep(quick: bool, engine: Any = None) -> dict[str, Any]:
+def _merged(loads: list[dict[str, float] | None]) -> dict[str, float] | None:
+    """Return the :func:`_load` of several timed runs taken together (None if one was not measured)."""
+    if not loads or any(x is None for x in loads):
+        return None
+    wall = math.fsum(x["wall_s"] for x in loads if x)
+    cpu = math.fsum(x["cpu_s"] for x in loads if x)
+    items = math.fsum(x["cpu_s"] / x["cpu_s_per_item"] for x in loads if x and x["cpu_s_per_item"] > 0)
+    other = math.fsum(x["other_cores"] * x["wall_s"] for x in loads if x)
+    return {"wall_s": wall, "cpu_s": cpu, "cpu_s_per_item": cpu / max(items, 1.0), "own_cores": cpu / wall,
+            "other_cores": other / wall}
+
+
+def _bench_sweep(quick: bool, engine: Any = None, reps: int = 1) -> dict[str, Any]:
     """Designs per second of :func:`~zrm_pin.sweep.sweep` in this process on one core and on the pool ``engine``
-    (:func:`_open_pool`; None: a pool of :func:`os.cpu_count` workers opened here, its start-up in ``startup_s``);
-    the rates are the sweeps' own wall times (the base design's motor sizing left out)."""
+    (:func:`_open_pool`; None: a pool of :func:`os.cpu_count` workers opened here, its start-up in ``startup_s``),
+    the two run in turn ``reps`` times (at most 3) and their medians taken; the rates are the sweeps' own wall
+    times (the base design's motor sizing and the pool's start-up left out), with each run's stages (every design
+    evaluated, then the areas refined) and the machine's load averages before and after."""
     from ..cluster import Engine
     from ..sweep import parse_space, sweep
 
     n = SWEEP_DESIGNS[0 if quick else 1]
+    reps = max(1, min(reps, 3))
     space = parse_space(SWEEP_SPACE, name=SWEEP_SPACE_NAME)
     own: dict[str, Any] = {}
     if engine is None:
         engine, own = _open_pool(None)
+    load_before = os.getloadavg() if hasattr(os, "getloadavg") else None
+    ones, manys = [], []
     try:
-        c0 = _cpu_clock()
-        one = sweep(space, n, engine=Engine(workers=1))
-        c1 = _cpu_clock()
         start = time.perf_counter()
         sweep(space, engine.workers, engine=engine)  # untimed: each worker's first designs (cold caches)
         warm_up = time.perf_counter() - start
-        c2 = _cpu_clock()
-        res = sweep(space, n, engine=engine)
-        c3 = _cpu_clock()
+        c = [_cpu_clock()]
+        for _ in range(reps):  # in turn, so that a change of the machine's load falls on both
+            ones.append(sweep(space, n, engine=Engine(workers=1)))
+            c.append(_cpu_clock())
+            manys.append(sweep(space, n, engine=engine))
+            c.append(_cpu_clock())
     finally:
         if own:
             engine.close()
-    one_rate, many_rate = n / one.wall_s, n / res.wall_s
-    load = {"one_core": _load(c0, c1, n), "all_cores": _load(c2, c3, n)}
-    speedup = many_rate / one_rate
+    one_rate = _stats([n / r.wall_s for r in ones])
+    many_rate = _stats([n / r.wall_s for r in manys])
+    load = {"one_core": _merged([_load(c[k], c[k + 1], n) for k in range(0, 2 * reps, 2)]),
+            "all_cores": _merged([_load(c[k], c[k + 1], n) for k in range(1, 2 * reps, 2)])}
+    speedup = many_rate["median"] / one_rate["median"]
+    one, res = ones[-1], manys[-1]
     return {
         "space": space.name,
         "variables": list(space.variables),
         "designs": n,
         "cores": engine.workers,
-        "designs_per_s_one_core": one_rate,
-        "designs_per_s_all_cores": many_rate,
+        "repeats": reps,
+        "designs_per_s_one_core": one_rate["median"],
+        "designs_per_s_all_cores": many_rate["median"],
+        "rates_one_core": one_rate,
+        "rates_all_cores": many_rate,
         "speedup": speedup,
-        "identical": one.csv() == res.csv(),
+        "identical": all(r.csv() == one.csv() for r in (*ones, *manys)),
         "feasible": int(one.feasible.sum()),
+        "areas": one.summary()["areas"],
+        "stages_one_core": one.stages,
+        "stages_all_cores": res.stages,
         "engine": res.engine,
         "warm_up_s": warm_up,
         "load": load,
+        "load_average": {"before": list(load_before) if load_before else None,
+                         "after": list(os.getloadavg()) if load_before else None},
         "slower_because": _why_slower(load, engine.workers, speedup),
         **({"startup_s": own["startup_s"]} if own else {}),
     }

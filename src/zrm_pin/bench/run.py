@@ -102,7 +102,7 @@ def run_benchmarks(quick: bool = False, repeats: int | None = None) -> dict[str,
         try:
             rob = _bench_robustness(arm, build_case("reactionless", arm), reps, quick, engine)
             lap("robustness")
-            swp = _bench_sweep(quick, engine)
+            swp = _bench_sweep(quick, engine, reps)
             lap("sweep")
         finally:
             engine.close()

@@ -21,7 +21,11 @@ GOALS: dict[str, tuple[str, float, str]] = {
     "plan_latency_ms": ("<=", 5.0, "<= 5 ms"),
     "workspace_samples_per_s": (">=", 1e7, "1e6 samples <= 100 ms"),
     "toppra_max_torque_excess": ("<=", 0.005, "<= 0.5 %"),
+    "sweep_designs_per_s_all_cores": (">=", 16.0, ">= 16 designs/s"),
 }
+
+#: The goal of the sweep's all-cores rate over its one-core rate (``details.sweep.speedup``) on two or more cores.
+SWEEP_SPEEDUP_GOAL = 1.8
 
 KEYS = ("sim_realtime_factor", "sim_speedup_vs_solve_ivp", "plan_latency_ms", "workspace_samples_per_s",
         "toppra_over_quintic", "toppra_max_torque_excess", "verify_states_per_s", "robustness_samples_per_s",
@@ -68,10 +72,12 @@ def format_table(results: dict[str, Any]) -> str:
         ("floating-base reaction query, Panda [ms]", f"{results['reaction_query_ms']:.1f}",
          spread(react.get("latency_ms"), "{:.1f}"), "reaction_query_ms"),
         ("design sweep [designs/s], one core", f"{results['sweep_designs_per_s']:.3g}",
-         f"{swp.get('designs', '?')} designs of {swp.get('space', '?')}", "sweep_designs_per_s"),
+         f"{swp.get('designs', '?')} designs of {swp.get('space', '?')}, areas converged for "
+         f"{swp.get('areas', {}).get('converged', '?')}", "sweep_designs_per_s"),
         (f"  the same on all {swp.get('cores', '?')} cores (Dask) [designs/s]",
          f"{results['sweep_designs_per_s_all_cores']:.3g}",
-         f"{swp.get('speedup', float('nan')):.2f}x one core{_slower(swp)}, same table: "
+         f"{swp.get('speedup', float('nan')):.2f}x one core (goal >= {SWEEP_SPEEDUP_GOAL:g}x: "
+         f"{'met' if swp.get('speedup', 0.0) >= SWEEP_SPEEDUP_GOAL else 'not met'}){_slower(swp)}, same table: "
          f"{'yes' if swp.get('identical') else 'NO'}", "sweep_designs_per_s_all_cores"),
     ]
     head = ("figure", "median", "spread", "goal", "status")
