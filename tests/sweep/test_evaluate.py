@@ -168,3 +168,37 @@ def test_the_readme_defines_every_column_with_its_unit():
         if line.startswith("| `") and len(cells) == 3:
             rows.append((cells[0].strip("`"), cells[1]))
     assert rows == [(name, unit or "-") for name, unit in COLUMNS.items()]
+
+
+def test_the_raster_bounds_hold_the_converged_area_and_depend_on_the_masses_through_the_plane():
+    """On designs of the space and on limits of other widths, the raster's bounds hold the converged area; and two
+    designs that differ in a mass alone differ in area by more than its error (the plane's normal moves), which is
+    why no area is shared between designs."""
+    from zrm_pin.sweep.evaluate import _arm, _balanced, area_bounds
+
+    space = parse_space(SPACE)
+    values = space.designs(7, 5)
+    cases = [(space, v) for v in values[1:]]
+    wide = parse_space(SPACE | {"limits": {"alpha1": [0.1, 3.0], "alpha2": [0.3, 2.5], "margin": 0.05}})
+    cases.append((wide, values[0]))
+    for sp, v in cases:
+        arm = _arm(sp, _balanced(sp, v)[1])
+        low, high = area_bounds(arm, 2.4)
+        area = workspace(arm, 2.4, n=10_000, mesh=sp.mesh).area
+        assert 0 < low <= area <= high
+    light, heavy = values[0].copy(), values[0].copy()
+    light[3], heavy[3] = 0.15, 0.40  # m9 [kg]
+    ws = [workspace(_arm(space, _balanced(space, v)[1]), 2.4, n=10_000) for v in (light, heavy)]
+    assert abs(ws[0].area - ws[1].area) > 10 * max(w.area_error for w in ws)
+
+
+def test_a_row_with_bounds_is_the_converged_row_but_for_the_area():
+    """evaluate() with the raster's bounds gives the converged row's every figure but the area's, its area the
+    middle of the bounds and area_mesh empty; converged, area_mesh is the mesh step used."""
+    space = parse_space(SPACE)
+    the_job, v = job(space), space.designs(3, 0)[2]
+    full, bounded = evaluate(the_job, 2, v), evaluate(the_job, 2, v, "bounds")
+    assert {k: x for k, x in full.items() if not k.startswith("area")} == \
+           {k: x for k, x in bounded.items() if not k.startswith("area")}
+    assert full["area_mesh"] == space.mesh and math.isnan(bounded["area_mesh"])
+    assert bounded["area"] - bounded["area_error"] <= full["area"] <= bounded["area"] + bounded["area_error"]

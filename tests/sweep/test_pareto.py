@@ -18,7 +18,7 @@ def _brute_front(costs: np.ndarray) -> list[int]:
     return front
 
 
-@pytest.mark.parametrize("k", [1, 2, 3])
+@pytest.mark.parametrize("k", [1, 2, 3, 4])
 @pytest.mark.parametrize("seed", range(12))
 def test_front_matches_the_brute_force_check(k, seed):
     """On random costs with ties (rounded values), repeated rows and NaNs, the front is the brute force's."""

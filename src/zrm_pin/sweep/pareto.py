@@ -3,7 +3,7 @@
 A design *dominates* another when it is at least as good on every objective and better on one; the *front*
 is the set of designs no design dominates. Objectives are given as columns to minimise (a column to
 maximise, the workspace area, is passed negated). :func:`pareto_front` sorts the designs by the first
-objective and sweeps them (``O(n log n)`` for two objectives; a pairwise check on the candidates for more),
+objective and sweeps them (``O(n log n)`` for two objectives; for more, each design against the front found so far),
 and skips designs with a NaN figure (an infeasible design is on no front). :func:`dominated_by` gives the
 designs that dominate one design (where Table I lies against the front).
 """
@@ -60,11 +60,17 @@ def pareto_front(costs: ArrayLike) -> NDArray[np.int64]:
                 if f1 < best:
                     best, best_first = f1, f0
         return np.sort(ok[front]).astype(np.int64)
-    keep_idx = []
-    for i in range(len(sub)):
-        better_eq = np.all(sub <= sub[i], axis=1) & np.any(sub < sub[i], axis=1)
-        if not better_eq.any():
-            keep_idx.append(i)
+    # in lexicographic order only an earlier row can dominate a row (a later one is worse on the first objective
+    # where they differ), and a dominated earlier row's dominator comes earlier still: so each row is tried
+    # against the front found so far alone (the rows times the front, not the rows squared)
+    order = np.lexsort(sub.T[::-1])
+    keep_idx: list[int] = []
+    front_costs = np.empty((0, sub.shape[1]))
+    for i in order:
+        row = sub[i]
+        if not np.any(np.all(front_costs <= row, axis=1) & np.any(front_costs < row, axis=1)):
+            keep_idx.append(int(i))
+            front_costs = np.vstack([front_costs, row])
     return np.sort(ok[keep_idx]).astype(np.int64)
 
 

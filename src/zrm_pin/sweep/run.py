@@ -468,7 +468,7 @@ class _Run:
         """Refine the areas of ``todo`` (index -> level); return False when a converged one left its bounds."""
         t0 = time.perf_counter()
         space = self.job.space
-        indices = sorted(todo)
+        indices = sorted(todo, key=lambda i: (todo[i] != "converged", i))  # the costliest first: they end together
         items = [(i, self.values[i], plane_of(space, self.rows[i]), todo[i]) for i in indices]
         out = self.eng.map(refine_item, self.job, items, batch=1 if self.eng.local else
                            max(1, math.ceil(len(items) / (_TASKS_PER_WORKER * self.eng.workers))))
