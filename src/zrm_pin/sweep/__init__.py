@@ -6,6 +6,7 @@
   the limits), read into a :class:`Space`;
 * :mod:`zrm_pin.sweep.evaluate`: one design's balance, penalty, workspace area and motion time;
 * :mod:`zrm_pin.sweep.pareto`: the Pareto fronts;
+* :mod:`zrm_pin.sweep.shortcut`: which designs need their converged area (those that can reach a front);
 * :mod:`zrm_pin.sweep.run`: :func:`sweep`, its :class:`SweepResult`, the table and the folder it writes.
 
 The engine is :class:`zrm_pin.cluster.Engine`.
