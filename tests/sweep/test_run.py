@@ -312,10 +312,10 @@ def test_a_design_whose_worker_fails_is_a_row_not_the_end(space_file, monkeypatc
 
     real = ev.evaluate
 
-    def flaky(job, index, values):
+    def flaky(job, index, values, area="converged"):
         if index == 2:
             raise RuntimeError("lost")
-        return real(job, index, values)
+        return real(job, index, values, area)
 
     monkeypatch.setattr(ev, "evaluate", flaky)
     result = sweep(load_space(space_file), 4, workers=1)

@@ -35,7 +35,8 @@ def test_the_shortcut_gives_the_fronts_and_the_front_designs_rows_of_every_area_
     fast, slow = both
     assert _place(fast) == _place(slow)
     on = {0, *fast.best(), *(i for idx in fast.fronts().values() for i in idx)}
-    assert all(fast.rows[i] == slow.rows[i] for i in on)
+    lines, all_lines = fast.csv().splitlines(), slow.csv().splitlines()  # line i + 1: design i (NaN as empty)
+    assert all(lines[i + 1] == all_lines[i + 1] for i in on)
     assert fast.summary()["areas"]["converged"] < fast.n == slow.summary()["areas"]["converged"]
     assert set(fast.levels) <= set(LEVELS) and set(slow.levels) == {"converged"}
 
