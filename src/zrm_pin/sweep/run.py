@@ -460,7 +460,8 @@ class _Run:
                 break
         else:
             return
-        rest = {i: "converged" for i, lv in enumerate(self.levels) if lv != "converged"}
+        rest = {i: "converged" for i, lv in enumerate(self.levels)  # a design whose area failed fails again
+                if lv != "converged" and math.isfinite(float(self.rows[i]["area"]))}
         if rest:
             self._map(rest, "converge-all")
 
