@@ -15,13 +15,20 @@ friction.
 The linear map. On a reactionless motion of a balanced design the base moment is zero, so to first order it
 is linear in the errors: ``n_z(t) = n_0(t) + sum_k J_k(t) e_k``. :func:`robustness` computes the map once,
 by forward differences of the simulated moment (:data:`DIFFERENCE_STEP` on each of the 32 parameters, 33
-closed-loop runs), and evaluates the linear model on the same errors as the Monte Carlo runs:
-``linear_p95`` is the p95 of ``max_t |n_0 + J e|``, which matches the simulated p95 as long as the
-tolerances are small. ``sensitivity[k] = max_t |J_k(t)|`` is the peak base moment per unit error of
-parameter ``k`` alone [N m per m for lc and l, N m per unit fraction for m and I]. On a balanced design
-the map is the plant's own base moment along the nominal reference (the torque the controller's model
-misses) seen through the closed loop ``(Kd s + Kp) / (s^2 + Kd s + Kp)``; the tests check it against
-that second computation.
+closed-loop runs). ``linear_p95`` is its independent prediction of the Monte Carlo: the p95 of
+``max_t |n_0 + J e|`` on :data:`LINEAR_DRAWS` fresh errors (:func:`fresh_normals`, a seed stream of its own,
+not the Monte Carlo's arms); the agreement says whether it lies inside the Monte Carlo p95's interval. The
+linear model on the Monte Carlo's own errors (``linear_peaks``) checks the linearity arm by arm instead.
+``sensitivity[k] = max_t |J_k(t)|`` is the peak base moment per unit error of parameter ``k`` alone [N m per m
+for lc and l, N m per unit fraction for m and I]. On a balanced design the map is the plant's own base moment
+along the nominal reference (the torque the controller's model misses) seen through the closed loop
+``(Kd s + Kp) / (s^2 + Kd s + Kp)``; the tests check it against that second computation.
+
+How sure. The p50 and p95 come with distribution-free 95 % intervals from the order statistics
+(:func:`~zrm_pin.robustness_stats.quantile_interval`), the max with the population share it stands for, and
+the result says how many arms a p95 of a requested relative precision needs
+(:func:`~zrm_pin.robustness_stats.samples_for_precision`). :mod:`zrm_pin.robustness_budget` turns the question
+round: the tolerances that keep the p95 within a budget.
 
 The runs go in batches on the engine of the design sweeps (:class:`zrm_pin.cluster.Engine`, Dask): in this
 process for one worker, on a local Dask cluster of worker processes, or on an existing Dask cluster
@@ -46,10 +53,14 @@ from .errors import SimulationError
 from .limits import Limits
 from .model.parameters import Params
 from .reaction import DEFAULT_TOLERANCE
+from .robustness_result import DIFFERENCE_STEP, LinearMap, RobustnessResult, linear_peaks
+from .robustness_stats import DEFAULT_PRECISION, checked_precision
 from .robustness_tolerances import (
     DEFAULT_TOLERANCES,
     KINDS,
     LENGTH_GROUPS,
+    LINEAR_DRAWS,
+    MAX_DRAWS,
     MAX_RUNS,
     MAX_SEED,
     MAX_SIGMA_FRACTION,
@@ -57,23 +68,18 @@ from .robustness_tolerances import (
     PARAMETER_KINDS,
     PARAMETERS,
     Tolerances,
+    fresh_normals,
     parameter_errors,
     perturbed_params,
 )
 
-__all__ = ["DEFAULT_TOLERANCES", "DIFFERENCE_STEP", "KINDS", "LENGTH_GROUPS", "MAX_RUNS", "MAX_SEED",
-           "MAX_SIGMA_FRACTION", "MAX_SIGMA_LENGTH_SHARE", "MAX_WORKERS", "PARAMETERS", "PARAMETER_KINDS",
-           "RobustnessResult", "Tolerances",
-           "linear_peaks", "local_cores", "parameter_errors", "perturbed_params", "robustness"]
-
-#: The forward-difference step of the linear map, per parameter (m for lc and l, fraction for m and I).
-DIFFERENCE_STEP = 1e-6
+__all__ = ["DEFAULT_TOLERANCES", "DIFFERENCE_STEP", "KINDS", "LENGTH_GROUPS", "LINEAR_DRAWS", "MAX_DRAWS",
+           "MAX_RUNS", "MAX_SEED", "MAX_SIGMA_FRACTION", "MAX_SIGMA_LENGTH_SHARE", "MAX_WORKERS", "PARAMETERS",
+           "PARAMETER_KINDS", "LinearMap", "RobustnessResult", "Tolerances",
+           "fresh_normals", "linear_peaks", "local_cores", "parameter_errors", "perturbed_params", "robustness"]
 
 #: Perturbed arms per task sent to a worker.
 _CHUNK = 4
-
-#: Samples of the linear model evaluated at once (bounds its memory: time samples x this).
-_LINEAR_BLOCK = 512
 
 #: The nominal arm's hardware a plant carries too (read from the arm when it has them).
 _HARDWARE = ("payload", "motors", "friction")
@@ -157,170 +163,13 @@ def _execute(job: _Job, rows: list[_Row], workers: int | None, scheduler: str | 
         return own.map(_run_row, job, rows, batch=_CHUNK, progress=progress, stop_on_failure=True)
 
 
-@dataclass(frozen=True)
-class RobustnessResult:
-    """The base moment of one motion on perturbed arms, and its linear model.
-
-    Attributes:
-        n: Perturbed arms simulated.
-        seed: The seed of their errors.
-        tolerances: The standard deviations of the errors.
-        budget: The base-moment budget [N m].
-        motion: One line saying which motion ran.
-        design: The nominal arm's name.
-        gravity: Its gravity [m/s^2].
-        errors: Each arm's errors, one row of the 32 :data:`PARAMETERS` [m or -], (n, 32).
-        peaks: Each arm's peak base moment ``max |n_z|`` about O [N m], (n,).
-        times: The control instants of a run [s], (N,) (empty without the linear map).
-        nominal_moment: The base moment of the nominal arm ``n_0(t)`` [N m], (N,) (empty without the map).
-        moment_map: The linear map ``J_k(t) = d n_z(t) / d e_k``, (N, 32) [N m per m or per unit fraction]
-            (None without it).
-        linear_peaks: The linear model's peak ``max_t |n_0 + J e|`` for each arm's errors [N m], (n,) (None
-            without the map).
-        plant: The hardware every plant carries besides its links (``payload``, ``motors``, ``friction``).
-    """
-
-    n: int
-    seed: int
-    tolerances: Tolerances
-    budget: float
-    motion: str
-    design: str
-    gravity: float
-    errors: NDArray[np.float64]
-    peaks: NDArray[np.float64]
-    times: NDArray[np.float64]
-    nominal_moment: NDArray[np.float64]
-    moment_map: NDArray[np.float64] | None
-    linear_peaks: NDArray[np.float64] | None
-    plant: dict[str, Any]
-
-    @property
-    def percentiles(self) -> dict[str, float]:
-        """``p50``, ``p95``, ``max`` (and ``min``, ``mean``) of the peak base moment [N m]."""
-        return _distribution(self.peaks)
-
-    @property
-    def within_budget_count(self) -> int:
-        """How many arms keep their peak base moment within the budget."""
-        return int(np.count_nonzero(self.peaks <= self.budget))
-
-    @property
-    def within_budget(self) -> float:
-        """The share of arms [-] whose peak base moment is within the budget."""
-        return self.within_budget_count / self.n
-
-    @property
-    def linear_p95(self) -> float | None:
-        """The p95 of the linear model's peak on the same errors [N m], or None without the map."""
-        return None if self.linear_peaks is None else _distribution(self.linear_peaks)["p95"]
-
-    @property
-    def sensitivity(self) -> dict[str, float] | None:
-        """Per parameter, the peak base moment per unit error of it alone, ``max_t |J_k(t)|`` [N m per m (lc, l)
-        or per unit fraction (m, I)]; None without the map."""
-        if self.moment_map is None:
-            return None
-        return dict(zip(PARAMETERS, np.max(np.abs(self.moment_map), axis=0).tolist(), strict=True))
-
-    @property
-    def one_sigma(self) -> dict[str, float] | None:
-        """Per parameter, the sensitivity times its standard deviation: the peak moment of a one-sigma error of
-        it alone [N m] (0 for a parameter without tolerance); None without the map."""
-        s = self.sensitivity
-        if s is None:
-            return None
-        sigma = self.tolerances.per_parameter()
-        return {name: s[name] * float(sd) for name, sd in zip(PARAMETERS, sigma, strict=True)}
-
-    def summary(self) -> dict[str, Any]:
-        """Return the figures as ``zrm robustness --json`` prints them (SI units; no timing, so that two runs of
-        one seed print the same)."""
-        lin = None if self.linear_peaks is None else _distribution(self.linear_peaks)
-        p95 = self.percentiles["p95"]
-        nominal = float(np.max(np.abs(self.nominal_moment))) if len(self.nominal_moment) else None
-        return {
-            "n": self.n,
-            "seed": self.seed,
-            "sigma": self.tolerances.as_dict(),
-            "sigma_units": dict(KINDS),
-            "budget": self.budget,
-            "motion": self.motion,
-            "design": self.design,
-            "gravity": self.gravity,
-            "plant": {k: (v.as_dict() if hasattr(v, "as_dict") else v) for k, v in self.plant.items()},
-            "peak_base_moment": self.percentiles,
-            "within_budget": self.within_budget,
-            "within_budget_count": self.within_budget_count,
-            "nominal_peak_base_moment": nominal,
-            "linear_p95": None if lin is None else lin["p95"],
-            "linear_p95_error": None if lin is None or p95 == 0 else lin["p95"] / p95 - 1.0,
-            "linear_peak_base_moment": lin,
-            "sensitivity": self.sensitivity,
-            "sensitivity_units": {name: f"N m per {'m' if KINDS[k] == 'm' else 'unit fraction'}"
-                                  for name, k in zip(PARAMETERS, PARAMETER_KINDS, strict=True)},
-            "one_sigma": self.one_sigma,
-            "linear_map": (f"forward differences of the simulated base moment, step {DIFFERENCE_STEP:g} per "
-                           "parameter (m or fraction), from the nominal arm"),
-        }
-
-    def text(self) -> str:
-        """Return the figures as a person reads them (units, percent)."""
-        p = self.percentiles
-        tol = self.tolerances
-        lines = [f"robustness of {self.motion} on {self.n} perturbed arms of design {self.design} (seed {self.seed}),"
-                 f" errors of standard deviation lc {1e3 * tol.lc:.4g} mm, m {100 * tol.m:.4g} %, I "
-                 f"{100 * tol.I:.4g} %, l {1e3 * tol.l:.4g} mm",
-                 f"  peak base moment: p50 {p['p50']:.4g} N m, p95 {p['p95']:.4g} N m, max {p['max']:.4g} N m",
-                 f"  within the budget of {self.budget:.4g} N m: {self.within_budget_count} of {self.n} arms "
-                 f"({100 * self.within_budget:.3g} %)"]
-        if self.linear_peaks is not None and self.sensitivity is not None:
-            lin = self.linear_p95 or 0.0
-            gap = f" ({100 * (lin / p['p95'] - 1):+.2g} % from the simulated p95)" if p["p95"] > 0 else ""
-            lines.append(f"  linear model (the moment's derivative in each error, from {len(PARAMETERS) + 1} runs): "
-                         f"p95 {lin:.4g} N m{gap}; nominal arm's peak "
-                         f"{float(np.max(np.abs(self.nominal_moment))):.3g} N m")
-            one = self.one_sigma or {}
-            given = sorted((name for name in one if one[name] > 0), key=lambda k: -one[k])[:5]
-            if given:
-                lines.append("  largest one-sigma errors alone: " + ", ".join(f"{name} {one[name]:.3g} N m"
-                                                                           for name in given))
-            per = {name: s * (1e-3 if KINDS[k] == "m" else 1e-2)
-                   for (name, s), k in zip(self.sensitivity.items(), PARAMETER_KINDS, strict=True)}
-            lines.append("  largest moments per 1 mm of a length or CM distance, 1 % of a mass or inertia: "
-                         + ", ".join(f"{name} {per[name]:.3g} N m" for name in sorted(per, key=lambda k: -per[k])[:5]))
-        return "\n".join(lines)
-
-
-def _distribution(values: NDArray[np.float64]) -> dict[str, float]:
-    """Return ``p50``, ``p95``, ``max``, ``min`` and ``mean`` of values (numpy's linear percentiles)."""
-    p50, p95 = np.percentile(values, [50, 95])
-    return {"p50": float(p50), "p95": float(p95), "max": float(np.max(values)), "min": float(np.min(values)),
-            "mean": float(np.mean(values))}
-
-
-def linear_peaks(nominal_moment: NDArray[np.float64], moment_map: NDArray[np.float64],
-                 errors: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Return the linear model's peak base moment ``max_t |n_0(t) + J(t) e|`` for each row of errors [N m].
-
-    Args:
-        nominal_moment: ``n_0`` [N m], (N,).
-        moment_map: ``J``, (N, 32) [N m per unit error].
-        errors: The errors, (n, 32) [m or -].
-    """
-    out = np.empty(len(errors))
-    for start in range(0, len(errors), _LINEAR_BLOCK):
-        block = errors[start:start + _LINEAR_BLOCK]
-        out[start:start + len(block)] = np.max(np.abs(nominal_moment[:, None] + moment_map @ block.T), axis=0)
-    return out
-
-
 def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_m: float = 0.0,
                sigma_I: float = 0.0, sigma_l: float = 0.0, n: int = 200, seed: int = 0,  # noqa: N803
                budget: float = DEFAULT_TOLERANCE, workers: int | None = None, linear: bool = True,
                progress: Callable[[int, int], None] | None = None, motion: str | None = None,
-               scheduler: str | None = None, engine: Engine | None = None,
-               timeout: float = CONNECT_TIMEOUT) -> RobustnessResult:
+               scheduler: str | None = None, engine: Engine | None = None, timeout: float = CONNECT_TIMEOUT,
+               draws: int = LINEAR_DRAWS, precision: float = DEFAULT_PRECISION,
+               linear_map: LinearMap | None = None) -> RobustnessResult:
     """Run a motion planned and controlled on the nominal arm on ``n`` perturbed arms; see the module docstring.
 
     Args:
@@ -351,14 +200,19 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
         engine: An open :class:`~zrm_pin.cluster.Engine` to run the arms on (instead of ``workers`` and
             ``scheduler``), so that several analyses share one cluster.
         timeout: Seconds to wait for the scheduler to answer [s].
+        draws: The fresh errors the linear map predicts the p95 on, 1 to :data:`MAX_DRAWS` (with the map).
+        precision: The relative half-width of the p95's 95 % interval the result sizes a Monte Carlo for,
+            in (0, 1) [-] (:attr:`RobustnessResult.samples_needed`).
+        linear_map: The map of an earlier result on the same arm and reference
+            (:attr:`RobustnessResult.linear_map`), used instead of its 33 runs (with ``linear``).
 
     Returns:
         The :class:`RobustnessResult`.
 
     Raises:
-        SimulationError: A bad tolerance, or all four zero; a bad count, seed, budget, worker count, flag or
-            callback; a reference that is not a timed trajectory or is too short to control; or a run that fails
-            (its error, naming the arm).
+        SimulationError: A bad tolerance, or all four zero; a bad count, seed, budget, worker count, flag,
+            callback, draw count, precision or map; a reference that is not a timed trajectory or is too short
+            to control; or a run that fails (its error, naming the arm).
         ClusterError: ``workers`` and ``scheduler`` both given, a bad address, an unreachable scheduler.
         PlanningError: ``arm`` is not an :class:`~zrm_pin.arm.Arm`, or the default motion cannot be planned on it.
     """
@@ -366,15 +220,26 @@ def robustness(arm: Arm, reference: Any = None, *, sigma_lc: float = 0.0, sigma_
     tolerances = Tolerances(lc=sigma_lc, m=sigma_m, I=sigma_I, l=sigma_l)
     tolerances.check_lengths(arm.params)
     n, seed, budget, workers = _checked_run(n, seed, budget, workers, scheduler, engine, linear, motion, progress)
+    draws = count(draws, "draws", 1, SimulationError, maximum=MAX_DRAWS, what="fresh draws of the linear map")
+    precision = checked_precision(precision)
     reference, motion = _nominal_motion(arm, reference, motion, tolerances)
     errors = parameter_errors(tolerances, n, seed)
-    rows = _rows(errors, linear)
+    rows = _rows(errors, linear and linear_map is None)
     job = _job(arm, reference)
     results = _execute(job, rows, workers, scheduler, engine, timeout, _counter(progress, len(rows)))
     peaks, series = _outcomes(rows, results, n)
-    times, nominal, moment_map, lin = _linear_model(series, errors, linear)
+    moment_map: NDArray[np.float64] | None
+    if linear and linear_map is not None:
+        times, nominal, moment_map = _given_map(linear_map)
+    else:
+        times, nominal, moment_map = _linear_model(series, linear)
+    lin: NDArray[np.float64] | None = None
+    fresh: NDArray[np.float64] | None = None
+    if moment_map is not None:
+        lin = linear_peaks(nominal, moment_map, errors)
+        fresh = linear_peaks(nominal, moment_map, fresh_normals(draws, seed) * tolerances.per_parameter())
     return RobustnessResult(n, seed, tolerances, budget, motion, arm.name, arm.gravity, errors, peaks, times, nominal,
-                            moment_map, lin, dict(job.hardware))
+                            moment_map, lin, dict(job.hardware), fresh, precision)
 
 
 def _checked_run(n: int, seed: int, budget: float, workers: int | None, scheduler: str | None,
@@ -479,14 +344,30 @@ def _outcomes(rows: list[_Row], results: list[Any],
     return peaks, series
 
 
-def _linear_model(series: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]], errors: NDArray[np.float64],
-                  linear: bool) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None,
-                                         NDArray[np.float64] | None]:
-    """Return the times [s], the nominal moment ``n_0`` [N m], the map ``J`` by forward differences and the
-    linear model's peak on each row of ``errors`` [N m], from the linear map's runs (empty, empty, None, None
-    without the map: ``linear`` false)."""
+def _linear_model(series: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]],
+                  linear: bool) -> LinearMap | tuple[NDArray[np.float64], NDArray[np.float64], None]:
+    """Return the times [s], the nominal moment ``n_0`` [N m] and the map ``J`` by forward differences from the
+    linear map's runs (empty, empty, None without the map: ``linear`` false)."""
     if not linear:
-        return np.zeros(0), np.zeros(0), None, None
+        return np.zeros(0), np.zeros(0), None
     times, nominal = series[-1]
     moment_map = np.column_stack([(series[k][1] - nominal) / DIFFERENCE_STEP for k in range(len(PARAMETERS))])
-    return times, nominal, moment_map, linear_peaks(nominal, moment_map, errors)
+    return times, nominal, moment_map
+
+
+def _given_map(linear_map: object) -> LinearMap:
+    """Return a map given as ``(times, nominal_moment, moment_map)``, of shapes (N,), (N,), (N, 32), as floats.
+
+    Raises:
+        SimulationError: It is not three finite arrays of those shapes.
+    """
+    try:
+        times, nominal, moment_map = (np.asarray(a, dtype=float) for a in linear_map)  # type: ignore[attr-defined]
+    except (TypeError, ValueError):
+        times = nominal = moment_map = np.zeros((0, 0))
+    size = len(times)
+    if (times.shape != (size,) or size == 0 or nominal.shape != (size,) or moment_map.shape != (size, len(PARAMETERS))
+            or not all(np.all(np.isfinite(a)) for a in (times, nominal, moment_map))):
+        raise SimulationError(f"linear_map = {shown(linear_map)} is not (times, nominal_moment, moment_map) of shapes "
+                              f"(N,), (N,), (N, {len(PARAMETERS)}); give an earlier result's .linear_map or None")
+    return times, nominal, moment_map

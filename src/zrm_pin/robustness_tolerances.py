@@ -16,6 +16,9 @@ Reproducible: the errors of arm ``i`` come from ``numpy.random.SeedSequence(seed
 so a result depends on the seed and the sample count only, not on the number of worker processes nor on
 their order (the first ``k`` arms of a run of ``n`` are those of a run of ``k``), and every parameter gets
 its draw whether its sigma is zero or not (a sigma changes only the errors of its own kind).
+:func:`fresh_normals` draws a separate stream from the same seed (``spawn_key`` :data:`FRESH_STREAM`, two
+words, which no arm's one-word index equals): the errors on which the linear map predicts the Monte Carlo
+independently of the Monte Carlo's own arms.
 
 :func:`zrm_pin.robustness.robustness` runs a motion on the arms they give; every name here is importable from
 :mod:`zrm_pin.robustness` too. Units: SI (m, kg, kg m^2).
@@ -33,9 +36,9 @@ from ._checks import count, finite, shown
 from .errors import ParamsError, SimulationError
 from .model.parameters import SHARED_LENGTHS, Params
 
-__all__ = ["DEFAULT_TOLERANCES", "KINDS", "LENGTH_GROUPS", "MAX_RUNS", "MAX_SEED", "MAX_SIGMA_FRACTION",
-           "MAX_SIGMA_LENGTH_SHARE", "PARAMETERS", "PARAMETER_KINDS", "Tolerances", "parameter_errors",
-           "perturbed_params"]
+__all__ = ["DEFAULT_TOLERANCES", "FRESH_STREAM", "KINDS", "LENGTH_GROUPS", "LINEAR_DRAWS", "MAX_DRAWS", "MAX_RUNS",
+           "MAX_SEED", "MAX_SIGMA_FRACTION", "MAX_SIGMA_LENGTH_SHARE", "PARAMETERS", "PARAMETER_KINDS", "Tolerances",
+           "fresh_normals", "parameter_errors", "perturbed_params"]
 
 #: The kinds of error, in the order of :data:`PARAMETERS`, with their units.
 KINDS: dict[str, str] = {"lc": "m", "m": "fraction", "I": "fraction", "l": "m"}
@@ -62,6 +65,15 @@ MAX_SIGMA_LENGTH_SHARE = 0.1
 
 #: Most perturbed arms one analysis takes (about 0.05 s each on one core).
 MAX_RUNS = 100_000
+
+#: The fresh draws on which the linear map predicts the Monte Carlo, by default (each about 2 us to evaluate).
+LINEAR_DRAWS = 100_000
+
+#: Most fresh draws one analysis takes.
+MAX_DRAWS = 1_000_000
+
+#: The ``spawn_key`` of the fresh draws' stream: two words, so no arm's (its one-word index) is the same.
+FRESH_STREAM = (0, 1)
 
 #: Largest seed [-] (numpy's SeedSequence takes any integer >= 0; this one is exact in a float).
 MAX_SEED = 2**32 - 1
@@ -154,6 +166,20 @@ def parameter_errors(tolerances: Tolerances, n: int, seed: int) -> NDArray[np.fl
     z = np.array([np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i,))).standard_normal(len(sigma))
                   for i in range(n)]).reshape(n, len(sigma))
     return z * sigma
+
+
+def fresh_normals(draws: int, seed: int) -> NDArray[np.float64]:
+    """Return ``draws`` rows of 32 standard normal numbers [-] from the seed's fresh stream (``SeedSequence(seed,
+    spawn_key=FRESH_STREAM)``), independent of every arm's errors of :func:`parameter_errors`; times
+    :meth:`Tolerances.per_parameter` they are errors [m or -].
+
+    Raises:
+        SimulationError: ``draws`` is not from 1 to :data:`MAX_DRAWS`, or ``seed`` not from 0 to :data:`MAX_SEED`.
+    """
+    draws = count(draws, "draws", 1, SimulationError, maximum=MAX_DRAWS, what="fresh draws of the linear map")
+    seed = count(seed, "seed", 0, SimulationError, maximum=MAX_SEED)
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=FRESH_STREAM))
+    return rng.standard_normal((draws, len(PARAMETERS)))
 
 
 def perturbed_params(params: Params, errors: Sequence[float] | NDArray[np.float64]) -> Params:
