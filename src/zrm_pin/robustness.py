@@ -75,8 +75,8 @@ from .robustness_tolerances import (
 
 __all__ = ["DEFAULT_TOLERANCES", "DIFFERENCE_STEP", "KINDS", "LENGTH_GROUPS", "LINEAR_DRAWS", "MAX_DRAWS",
            "MAX_RUNS", "MAX_SEED", "MAX_SIGMA_FRACTION", "MAX_SIGMA_LENGTH_SHARE", "MAX_WORKERS", "PARAMETERS",
-           "PARAMETER_KINDS", "LinearMap", "RobustnessResult", "Tolerances",
-           "fresh_normals", "linear_peaks", "local_cores", "parameter_errors", "perturbed_params", "robustness"]
+           "PARAMETER_KINDS", "LinearMap", "RobustnessResult", "Tolerances", "default_motion", "fresh_normals",
+           "linear_peaks", "local_cores", "parameter_errors", "perturbed_params", "robustness"]
 
 #: Perturbed arms per task sent to a worker.
 _CHUNK = 4
@@ -272,6 +272,20 @@ def _checked_run(n: int, seed: int, budget: float, workers: int | None, schedule
     return n, seed, budget, workers
 
 
+def default_motion(arm: Arm) -> tuple[Any, str]:
+    """Return the reference :func:`robustness` runs when given none, and its one-line name: the paper's
+    reactionless motion from A to B in 1.5 s planned on ``arm``, on the plane :func:`zrm_pin.cases.case_plane`
+    gives.
+
+    Raises:
+        PlanningError: The motion cannot be planned on ``arm``.
+    """
+    from .cases import build_case, case_plane
+
+    case = build_case("reactionless", arm, b=case_plane(arm)[0])
+    return case.trajectory, f"the reactionless motion from A to B ({case.description}; {case.plane_reason})"
+
+
 def _nominal_motion(arm: Arm, reference: Any, motion: str | None, tolerances: Tolerances) -> tuple[Any, str]:
     """Return the reference (the paper's reactionless motion planned on ``arm`` when None) and its one-line name,
     once the reference is long enough to control and some tolerance is above zero.
@@ -281,11 +295,8 @@ def _nominal_motion(arm: Arm, reference: Any, motion: str | None, tolerances: To
         PlanningError: The default motion cannot be planned on ``arm``.
     """
     if reference is None:
-        from .cases import build_case, case_plane
-
-        case = build_case("reactionless", arm, b=case_plane(arm)[0])
-        reference = case.trajectory
-        motion = motion or f"the reactionless motion from A to B ({case.description}; {case.plane_reason})"
+        reference, default = default_motion(arm)
+        motion = motion or default
     from .cases import CONTROL_PERIOD
     from .simulation._inputs import reference_duration
 
