@@ -40,22 +40,34 @@ def _cmd_crosscheck(args: argparse.Namespace) -> None:
 
 
 def _cmd_robustness(args: argparse.Namespace) -> None:
+    """The Monte Carlo of perturbed arms at the given tolerances, or with --budget the tolerances that keep its
+    p95 within the budget, each checked by a Monte Carlo."""
     from ..progress import progress_bar
+    from ..reaction import DEFAULT_TOLERANCE
     from ..robustness import robustness
+    from ..robustness_budget import allocate
     from ..show.figures import plot_robustness, save_png
 
     _outputs(args, "png")
     arm = _arm(args)
     case = _case(args, arm)
+    sigmas = {f"sigma_{k}": getattr(args, f"sigma_{k}") for k in ("lc", "m", "I", "l")}
+    common = {"n": args.n, "seed": args.seed, "workers": args.workers, "scheduler": args.scheduler,
+              "motion": f"case {case.name} ({case.description}; {case.plane_reason})"}
     with progress_bar("zrm robustness", "run") as progress:
-        result = robustness(arm, case.trajectory, sigma_lc=args.sigma_lc, sigma_m=args.sigma_m, sigma_I=args.sigma_I,
-                            sigma_l=args.sigma_l, n=args.n, seed=args.seed, budget=args.budget, workers=args.workers,
-                            progress=progress, motion=f"case {case.name} ({case.description}; {case.plane_reason})",
-                            scheduler=args.scheduler)
+        if args.budget is None:
+            result = robustness(arm, case.trajectory, **sigmas, **common, budget=DEFAULT_TOLERANCE,
+                                precision=args.precision, progress=progress)
+        else:
+            allocation = allocate(arm, case.trajectory, **sigmas, **common, budget=args.budget, progress=progress)
+            result = allocation.ratio.check
     if args.png:
         with output_batch():
             save_png(plot_robustness(result), args.png)
-    _emit(args, result.summary(), result.text())
+    if args.budget is None:
+        _emit(args, result.summary(), result.text())
+    else:
+        _emit(args, allocation.summary(), allocation.text())
 
 
 def _cmd_sweep(args: argparse.Namespace) -> None:
@@ -136,27 +148,37 @@ def add_crosscheck_command(command: Command) -> None:
 def add_robustness_command(command: Command) -> None:
     """``zrm robustness``: its subcommand, handler and options."""
     p = command("robustness", _cmd_robustness, "run a motion planned and controlled on the nominal arm on many "
-                "perturbed arms: the peak base moment's distribution, the share within a budget, the sensitivities")
+                "perturbed arms: the peak base moment's distribution with its intervals, the sensitivities; with "
+                "--budget, the tolerances that keep its p95 within a budget")
     from ..reaction import DEFAULT_TOLERANCE
     from ..robustness import DEFAULT_TOLERANCES, MAX_RUNS, MAX_SEED, MAX_WORKERS, local_cores
+    from ..robustness_stats import DEFAULT_PRECISION
 
     tol = DEFAULT_TOLERANCES
     for name, what, default in (
             ("lc", "of each CM distance [m]", f"{tol.lc:g} m, a CM known to {1e3 * tol.lc:g} mm from CAD"),
-            ("m", "of each mass, a fraction (0.01 = 1 %%)", f"{tol.m:g}, weighed to {100 * tol.m:g} %%"),
-            ("I", "of each moment of inertia, a fraction", f"{tol.I:g}, computed to {100 * tol.I:g} %%"),
+            ("m", "of each mass [-], a fraction (0.01 = 1 %%)", f"{tol.m:g}, weighed to {100 * tol.m:g} %%"),
+            ("I", "of each moment of inertia [-], a fraction (0.01 = 1 %%)", f"{tol.I:g}, computed to "
+             f"{100 * tol.I:g} %%"),
             ("l", "of each length [m] (the lengths a parallelogram shares move together)",
              f"{tol.l:g} m, bored to {1e3 * tol.l:g} mm")):
         p.add_argument(f"--sigma-{name}", dest=f"sigma_{name}", type=_finite, default=getattr(tol, name), metavar="S",
                        help=f"standard deviation of the normal errors {what} (default {default}; 0 leaves these "
-                       "errors out; all four 0 is refused)")
+                       "errors out; all four 0 is refused); with --budget, the ratios kept and the groups allocated")
     p.add_argument("--n", type=_Count(1, MAX_RUNS, "about 0.05 s of simulation each"), default=200, metavar="N",
-                   help=f"perturbed arms, 1 to {MAX_RUNS} (default 200)")
+                   help=f"perturbed arms, 1 to {MAX_RUNS} (default 200; with --budget, of each of its three Monte "
+                   "Carlo runs)")
     p.add_argument("--seed", type=_Count(0, MAX_SEED, "the largest seed"), default=0, metavar="S",
                    help=f"seed of the errors, 0 to {MAX_SEED} (default 0); the same seed gives the same result")
-    p.add_argument("--budget", type=_finite, default=DEFAULT_TOLERANCE, metavar="NM",
-                   help=f"the peak base moment an arm may put on its base [N m] (default {DEFAULT_TOLERANCE:g}, the "
-                   "reactionless tolerance)")
+    p.add_argument("--budget", type=_finite, default=None, metavar="NM",
+                   help="allocate tolerances: the largest that keep the predicted p95 peak base moment within NM [N m] "
+                   "(> 0), the given sigmas scaled together and, apart, equal variance shares per group, each checked "
+                   "by a Monte Carlo (its p95 and 95 %% interval against the budget); without it, the share of arms "
+                   f"within the reactionless tolerance, {DEFAULT_TOLERANCE:g} N m, is reported")
+    p.add_argument("--precision", type=_finite, default=DEFAULT_PRECISION, metavar="P",
+                   help="the relative half-width [-] of the p95's 95 %% interval to size the arms for: the output says "
+                   f"how many arms it needs (not with --budget; default {DEFAULT_PRECISION:g}, i.e. "
+                   f"{100 * DEFAULT_PRECISION:g} %%)")
     p.add_argument("--workers", type=_Count(1, MAX_WORKERS, "processes"), default=None, metavar="W",
                    help=f"processes running the arms, 1 to {MAX_WORKERS} (default: the local cores, {local_cores()}); "
                    "the result does not depend on it")
@@ -164,4 +186,5 @@ def add_robustness_command(command: Command) -> None:
     _add_motion(p)
     _add_limits(p)
     _add_design(p, gravity=True)
-    _output(p, "--png", "write the histogram of the peak base moment and the sensitivity chart there")
+    _output(p, "--png", "write the histogram of the peak base moment and the sensitivity chart there (with --budget: "
+            "of the check of the scaled sigmas)")
