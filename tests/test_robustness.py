@@ -129,11 +129,55 @@ def test_percentiles_are_ordered_and_the_budget_share_counts_the_arms(result):
 
 
 def test_the_linear_model_predicts_the_monte_carlo_p95_at_small_sigma(result):
-    """At small tolerances the linear model's p95 is within 20 % of the simulated p95 (here far closer), and it
-    predicts every arm's peak to 5 %."""
-    assert result.linear_p95 == pytest.approx(result.percentiles["p95"], rel=0.2)
+    """At small tolerances the linear model on the arms' own errors predicts every arm's peak to 5 %, and its
+    independent prediction on fresh draws lies inside the Monte Carlo p95's interval, as the result states."""
     np.testing.assert_allclose(result.linear_peaks, result.peaks, rtol=0.05)
-    assert result.summary()["nominal_peak_base_moment"] < 1e-9  # the nominal arm is reactionless
+    s = result.summary()
+    assert s["nominal_peak_base_moment"] < 1e-9  # the nominal arm is reactionless
+    low, high = s["p95_ci"]
+    assert low <= result.linear_p95 and high is None  # 16 arms bound no upper side of a p95
+    assert s["linear_p95_in_p95_ci"] is True and s["linear_p95"] == result.linear_p95
+    assert s["linear_peak_base_moment"]["p95"] == pytest.approx(result.percentiles["p95"], rel=0.05)
+
+
+def test_the_prediction_uses_fresh_draws_of_the_seed_s_own_stream(arm, reference, result):
+    """The linear prediction is the p95 of the linear map on fresh_normals(draws, seed) times the sigmas, errors
+    that are none of the arms' (the first arm's errors are not the first fresh row), and its interval holds it."""
+    draws = len(result.fresh_peaks)
+    assert draws == rb.LINEAR_DRAWS
+    z = rb.fresh_normals(draws, result.seed)
+    errors = z * result.tolerances.per_parameter()
+    expected = rb.linear_peaks(result.nominal_moment, result.moment_map, errors)
+    np.testing.assert_array_equal(result.fresh_peaks, expected)
+    assert result.linear_p95 == float(np.percentile(expected, 95))
+    assert not np.allclose(errors[: result.n], result.errors)
+    low, high = result.summary()["linear_p95_ci"]
+    assert low <= result.linear_p95 <= high and (high - low) < 0.05 * result.linear_p95
+
+
+def test_the_result_states_its_intervals_and_the_arms_a_precision_needs(result):
+    """The JSON holds the p50/p95 intervals from the order statistics of the peaks (said so), the max's level
+    interval, and the arm count that the stated formula gives for the requested precision."""
+    from zrm_pin.robustness_stats import max_level_interval, quantile_interval, samples_for_precision
+
+    s = result.summary()
+    assert s["p50_ci"] == list(quantile_interval(result.peaks, 0.5)[:2])
+    assert s["p95_ci"] == list(quantile_interval(result.peaks, 0.95)[:2])
+    assert s["max_level_ci"] == list(max_level_interval(result.n))
+    assert "order statistics" in s["interval_method"] and "binomial" in s["interval_method"]
+    assert s["samples_needed"] == samples_for_precision(result.fresh_peaks, s["precision"]) > result.n
+    assert "p95" in result.text() and f"about {s['samples_needed']} arms" in result.text()
+
+
+def test_a_given_linear_map_gives_the_result_of_the_map_computed_again(arm, reference, result):
+    """An analysis given an earlier result's map returns the same figures as one that computes the map."""
+    again = rb.robustness(arm, reference, **SIGMAS, n=4, seed=7, workers=1, budget=0.02)
+    reused = rb.robustness(arm, reference, **SIGMAS, n=4, seed=7, workers=1, budget=0.02,
+                           linear_map=result.linear_map)
+    assert reused.summary() == again.summary()
+    with pytest.raises(SimulationError, match="linear_map") as info:
+        rb.robustness(arm, reference, **SIGMAS, n=4, workers=1, linear_map=(result.times, result.nominal_moment))
+    assert "\n" not in str(info.value)
 
 
 @pytest.mark.parametrize("name", ["lc3", "m4", "I1", "l3=l7"])
@@ -199,6 +243,8 @@ def test_progress_counts_every_run(arm, reference):
     ({"seed": 1.0}, "seed"), ({"workers": 0}, "workers"), ({"linear": "yes"}, "linear"), ({"progress": 3}, "progress"),
     ({"reference": "a motion"}, "reference"), ({"motion": 3}, "motion"),
     ({"duration_s": 1e-6}, "less than 10 control periods"), ({}, "every standard deviation is 0"),
+    ({"draws": 0}, "draws"), ({"draws": rb.MAX_DRAWS + 1}, "draws"), ({"precision": 1.0}, "precision"),
+    ({"precision": 0}, "precision"),
 ])
 def test_bad_input_is_a_one_line_error(arm, kwargs, needle):
     """Bad tolerances (or none), counts, seeds, budgets, workers, flags and references (or one too short to
