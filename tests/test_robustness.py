@@ -335,3 +335,5 @@ def test_the_readme_states_the_default_tolerances_and_the_shortest_reference():
     tol = rb.DEFAULT_TOLERANCES
     assert f"(lc {1e3 * tol.lc:g} mm, m {100 * tol.m:g} %, I {100 * tol.I:g} %, l {1e3 * tol.l:g} mm;" in readme
     assert f"refuses a reference shorter than {MIN_CONTROL_STEPS} control periods" in readme
+    assert f"the linear map on 10^{round(np.log10(rb.LINEAR_DRAWS))} fresh draws" in readme
+    assert 10 ** round(np.log10(rb.LINEAR_DRAWS)) == rb.LINEAR_DRAWS
