@@ -23,6 +23,7 @@ from .not_decoupled import not_decoupled_summary
 from .pages import COMPARISON_PAGE, export_pages
 from .reach import PAPER_Q1_START, reach_section
 from .real_arm import real_arm_summary
+from .tolerances import tolerances_section
 from .toppra import toppra_section
 from .workspace import workspace_section
 
@@ -62,7 +63,7 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool | s
     """
     if progress not in (True, False, "auto"):
         raise ChoiceError("progress", progress, ("auto", "True", "False"))
-    steps = 7 + 2 * len(CASES) + (len(CASES) if html else 0)
+    steps = 8 + 2 * len(CASES) + (len(CASES) if html else 0)
     with atomic_folder(out_dir, report_files(), what="zrm report") as out, _progress(progress, steps) as step:
         return _build(out, step, html, configurations)
 
@@ -99,6 +100,8 @@ def _build(out: Path, step: Callable[[str], None], html: bool, configurations: i
     step("timing")
     summary["real_arm"] = real_arm_summary(arm, configurations)
     step("real arm")
+    summary["tolerances"] = tolerances_section(arm)
+    step("tolerances")
     summary["not_decoupled"] = not_decoupled_summary(arm)
     step("reaction null space")
     summary["floating"] = floating_section(arm, out)

@@ -15,6 +15,7 @@ from .not_decoupled import format_not_decoupled
 from .pages import format_pages
 from .reach import format_reach
 from .real_arm import format_real_arm
+from .tolerances import format_tolerances
 from .toppra import format_toppra
 from .workspace import format_workspace
 
@@ -65,6 +66,7 @@ def format_report(s: dict[str, Any]) -> str:
     lines += format_motions(s)
     lines += format_toppra(s)
     lines += format_real_arm(s["real_arm"])
+    lines += format_tolerances(s["tolerances"])
     lines += format_not_decoupled(s["not_decoupled"])
     lines += format_floating(s["floating"])
     if "pages" in s:
