@@ -191,9 +191,14 @@ def allocate(arm: Arm, reference: Any = None, *, budget: float, sigma_lc: float 
         motion: One line naming the motion.
         progress: Called as ``progress(runs_done, runs_total)`` over all the runs.
 
+    Returns:
+        The :class:`BudgetResult`.
+
     Raises:
         SimulationError: A budget that is not a number above 0, one the nominal arm alone exceeds; and what
             :func:`~zrm_pin.robustness.robustness` refuses.
+        ClusterError: A bad worker count, address or timeout, or both ``workers`` and ``scheduler``.
+        PlanningError: ``arm`` is not an :class:`~zrm_pin.arm.Arm`, or the default motion cannot be planned on it.
     """
     arm = an_arm(arm, "allocate")
     budget = finite(budget, "budget", SimulationError, bound=None)

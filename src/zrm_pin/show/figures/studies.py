@@ -87,7 +87,8 @@ def plot_peak_histogram(result: RobustnessResult, ax: Axes | None = None, legend
     ax.axvline(p["p50"], color="tab:blue", ls="--", lw=1.4, label=f"simulated p50 = {p['p50']:.3g} N m")
     ax.axvline(p["p95"], color="tab:blue", ls="-.", lw=1.4, label=f"simulated p95 = {p['p95']:.3g} N m")
     if result.linear_p95 is not None:
-        ax.axvline(result.linear_p95, color="k", ls=":", lw=1.4, label=f"linear p95 = {result.linear_p95:.3g} N m")
+        ax.axvline(result.linear_p95, color="k", ls=":", lw=1.4,
+                   label=f"linear p95, fresh draws = {result.linear_p95:.3g} N m")
     ax.set_xscale("log")
     ax.set_xlim(float(bins[0]), float(bins[-1]))
     ax.set_xlabel(r"peak base moment max$_t |n_z|$ [N m], log scale")
