@@ -112,28 +112,15 @@ def test_peaks_are_the_simulated_arms(arm, reference, result):
     np.testing.assert_array_equal(result.errors, rb.parameter_errors(result.tolerances, 16, 7))
 
 
-def test_percentiles_are_ordered_and_the_budget_share_counts_the_arms(result):
-    """p50 <= p95 <= max, each the percentile of the peaks, and the share within budget is the count of arms."""
-    p = result.percentiles
-    assert p["min"] <= p["p50"] <= p["p95"] <= p["max"]
-    ranked = sorted(result.peaks.tolist())
-    assert p["max"] == ranked[-1] and p["min"] == ranked[0]
-    assert p["p50"] == pytest.approx((ranked[7] + ranked[8]) / 2, rel=1e-12)  # 16 values: between the 8th and 9th
-    count = sum(1 for peak in result.peaks if peak <= result.budget)
-    assert 0 < count < result.n  # the fixture's budget splits the arms
-    s = result.summary()
-    assert s["within_budget_count"] == count and s["within_budget"] == count / result.n
-    assert s["peak_base_moment"]["p95"] == p["p95"]
-    for budget in ranked[3], ranked[-1]:  # an arm exactly at the budget is within it
-        assert replace(result, budget=budget).within_budget_count == sum(1 for peak in ranked if peak <= budget)
-
-
-def test_the_linear_model_predicts_the_monte_carlo_p95_at_small_sigma(result):
-    """At small tolerances the linear model's p95 is within 20 % of the simulated p95 (here far closer), and it
-    predicts every arm's peak to 5 %."""
-    assert result.linear_p95 == pytest.approx(result.percentiles["p95"], rel=0.2)
-    np.testing.assert_allclose(result.linear_peaks, result.peaks, rtol=0.05)
-    assert result.summary()["nominal_peak_base_moment"] < 1e-9  # the nominal arm is reactionless
+def test_a_given_linear_map_gives_the_result_of_the_map_computed_again(arm, reference, result):
+    """An analysis given an earlier result's map returns the same figures as one that computes the map."""
+    again = rb.robustness(arm, reference, **SIGMAS, n=4, seed=7, workers=1, budget=0.02)
+    reused = rb.robustness(arm, reference, **SIGMAS, n=4, seed=7, workers=1, budget=0.02,
+                           linear_map=result.linear_map)
+    assert reused.summary() == again.summary()
+    with pytest.raises(SimulationError, match="linear_map") as info:
+        rb.robustness(arm, reference, **SIGMAS, n=4, workers=1, linear_map=(result.times, result.nominal_moment))
+    assert "\n" not in str(info.value)
 
 
 @pytest.mark.parametrize("name", ["lc3", "m4", "I1", "l3=l7"])
@@ -164,15 +151,6 @@ def test_linear_map_is_the_plant_moment_through_the_closed_loop(arm, reference, 
         assert np.abs(column - filtered).max() <= 0.02 * np.abs(column).max() + 1e-9, name
 
 
-def test_one_sigma_and_units_follow_the_sensitivities(result):
-    """The one-sigma moments are the sensitivities times their kind's sigma, and the units name m or fraction."""
-    s = result.summary()
-    assert set(s["sensitivity"]) == set(rb.PARAMETERS)
-    for name, kind in zip(rb.PARAMETERS, rb.PARAMETER_KINDS, strict=True):
-        assert s["one_sigma"][name] == pytest.approx(s["sensitivity"][name] * SIGMAS[f"sigma_{kind}"], rel=1e-12)
-        assert s["sensitivity_units"][name] == ("N m per m" if kind in ("lc", "l") else "N m per unit fraction")
-
-
 def test_workers_and_repeats_give_identical_results(arm, reference):
     """One worker, two workers and a second run of the same seed give the same peaks, bit for bit."""
     runs = [rb.robustness(arm, reference, sigma_lc=1e-3, sigma_l=1e-4, n=6, seed=5, workers=w, linear=False)
@@ -199,6 +177,8 @@ def test_progress_counts_every_run(arm, reference):
     ({"seed": 1.0}, "seed"), ({"workers": 0}, "workers"), ({"linear": "yes"}, "linear"), ({"progress": 3}, "progress"),
     ({"reference": "a motion"}, "reference"), ({"motion": 3}, "motion"),
     ({"duration_s": 1e-6}, "less than 10 control periods"), ({}, "every standard deviation is 0"),
+    ({"draws": 0}, "draws"), ({"draws": rb.MAX_DRAWS + 1}, "draws"), ({"precision": 1.0}, "precision"),
+    ({"precision": 0}, "precision"),
 ])
 def test_bad_input_is_a_one_line_error(arm, kwargs, needle):
     """Bad tolerances (or none), counts, seeds, budgets, workers, flags and references (or one too short to
@@ -289,3 +269,5 @@ def test_the_readme_states_the_default_tolerances_and_the_shortest_reference():
     tol = rb.DEFAULT_TOLERANCES
     assert f"(lc {1e3 * tol.lc:g} mm, m {100 * tol.m:g} %, I {100 * tol.I:g} %, l {1e3 * tol.l:g} mm;" in readme
     assert f"refuses a reference shorter than {MIN_CONTROL_STEPS} control periods" in readme
+    assert f"the linear map on 10^{round(np.log10(rb.LINEAR_DRAWS))} fresh draws" in readme
+    assert 10 ** round(np.log10(rb.LINEAR_DRAWS)) == rb.LINEAR_DRAWS

@@ -24,6 +24,7 @@ from .not_decoupled import not_decoupled_summary
 from .pages import COMPARISON_PAGE, export_pages
 from .reach import PAPER_Q1_START, reach_section
 from .real_arm import real_arm_summary
+from .tolerances import tolerances_section
 from .toppra import toppra_section
 from .workspace import workspace_section
 
@@ -100,6 +101,8 @@ def _build(out: Path, step: Callable[[str], None], html: bool, configurations: i
     step("timing")
     summary["real_arm"] = real_arm_summary(arm, configurations)
     step("real arm")
+    summary["tolerances"] = tolerances_section(arm)
+    step("tolerances")
     summary["not_decoupled"] = not_decoupled_summary(arm)
     step("reaction null space")
     summary["floating"] = floating_section(arm, out)
