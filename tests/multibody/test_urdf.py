@@ -74,7 +74,7 @@ def test_example_robot_data_urdfs_are_read():
 
 @pytest.mark.parametrize("text, words", [
     ("not xml at all", "is not well-formed XML"),
-    ("<sdf version='1.6'/>", "the root element is <sdf>, not <robot>"),
+    ("<sdf version='1.6'/>", "root element is <sdf>, not <robot>"),
     ("<robot name='x'/>", "has no <link>"),
     ('<?xml version="1.0"?><!DOCTYPE robot [<!ENTITY e SYSTEM "file:///etc/passwd">]><robot>&e;</robot>',
      "declares a DOCTYPE or entities"),

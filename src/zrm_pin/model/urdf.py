@@ -37,6 +37,7 @@ from lxml import etree
 from .._checks import shown
 from ..errors import UrdfError
 from ..files import read_bounded
+from ..files.xml import urdf_root
 from .parameters import bound_problem, shown_exactly
 from .urdf_writer import (
     CLOSED_PAIRS,
@@ -197,24 +198,6 @@ def _check_numbers(path: str, root: etree._Element) -> None:
             if xyz[2] != 0.0 or rpy[0] != 0.0 or rpy[1] != 0.0:
                 raise UrdfError(path, f"{path}: joint {_label(name)} is placed out of the plane (xyz {shown(xyz)}, "
                                 f"rpy {shown(rpy)}); the mechanism is planar: use z = 0, roll = pitch = 0", name)
-
-
-def _parse_xml(raw: bytes, path: str) -> etree._Element:
-    """Return the root <robot> of safe XML: no DTD, no entities, comments and processing instructions dropped."""
-    parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
-                             dtd_validation=False, huge_tree=False, remove_comments=True, remove_pis=True)
-    if b"<!DOCTYPE" in raw or b"<!ENTITY" in raw:
-        raise UrdfError(path, f"{path} declares a DOCTYPE or entities; remove them (URDF needs none)")
-    try:
-        root = etree.fromstring(raw, parser)
-    except etree.XMLSyntaxError as exc:
-        reason = " ".join(str(exc).split())
-        raise UrdfError(path, f"{path} is not well-formed XML ({reason}); give a URDF file") from None
-    if root.tag != "robot":
-        raise UrdfError(path, f"{path}: root element is <{_label(root.tag)[1:-1]}>, not <robot>; give a URDF file")
-    if root.getroottree().docinfo.doctype or any(isinstance(e, etree._Entity) for e in root.iter()):
-        raise UrdfError(path, f"{path} declares a DOCTYPE or entities; remove them (URDF needs none)")
-    return root
 
 
 def _tree_joints(path: str, root: etree._Element, links: Mapping[str, object]) -> dict[str, tuple[str, str]]:
@@ -432,7 +415,7 @@ def parse_mechanism(data: bytes | str, path: str = "<string>") -> Mechanism:
         UrdfError: The file is not safe XML, not a tree, or not the mechanism; the message says why.
     """
     raw = data.encode("utf-8") if isinstance(data, str) else data
-    root = _parse_xml(raw, path)
+    root = urdf_root(raw, path)
     _check_numbers(path, root)
     links: dict[str, etree._Element] = {}
     for e in root.findall("link"):

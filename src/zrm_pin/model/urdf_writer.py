@@ -49,6 +49,7 @@ __all__ = [
     "LinkLayout",
     "closures",
     "link_layout",
+    "transmissions",
     "urdf_string",
 ]
 
@@ -162,10 +163,11 @@ def _header(p: Params) -> list[str]:
             "     * the command `zrm export` writes a MuJoCo model (MJCF) with all of this. -->"]
 
 
-def _transmissions(motors: Motors | None) -> list[str]:
-    """Return the <transmission> elements of the three motors (ROS transmission_interface, Drake's rotor terms)."""
+def transmissions(joints: tuple[str, ...], motors: Motors | None = None) -> list[str]:
+    """Return the <transmission> lines of motors on ``joints`` (ROS transmission_interface; with ``motors``, one per
+    joint, Drake's rotor terms and the gear ratio as the mechanical reduction, else direct drive)."""
     out = []
-    for i, joint in enumerate(MOTORS):
+    for i, joint in enumerate(joints):
         n = 1.0 if motors is None else motors.gear_ratio[i]
         rotor = [] if motors is None else [
             f'      <drake:rotor_inertia value="{_f(motors.rotor_inertia[i])}"/>',
@@ -245,7 +247,7 @@ def urdf_string(p: Params, *, motors: Motors | None = None) -> str:
     out.append(_assembly())
     out.append(f'  <zrm_end_effector link="link9" xyz="{_f(-p.l[8])} 0.0 0.0"/>')
     out.append('  <zrm_gravity direction="0 -1 0"/>')
-    out += _transmissions(motors)
+    out += transmissions(MOTORS, motors)
     for name, a, pa, b, pb in closures(p):
         out += [f"  <drake:ball_constraint>  <!-- closure {name} -->",
                 f'    <drake:ball_constraint_body_A name="{a}"/>',

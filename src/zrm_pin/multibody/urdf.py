@@ -33,6 +33,7 @@ from lxml import etree
 
 from ..errors import UrdfError
 from ..files import read_bounded
+from ..files.xml import urdf_root
 
 __all__ = ["MAX_URDF_BYTES", "Closure", "UrdfFile", "parse_urdf", "read_urdf"]
 
@@ -110,21 +111,6 @@ def _assembly(path: str, root: etree._Element) -> tuple[tuple[str, float], ...]:
     return tuple(zip(names, values, strict=True))
 
 
-def _safe_root(raw: bytes, path: str) -> etree._Element:
-    if b"<!DOCTYPE" in raw or b"<!ENTITY" in raw:
-        raise UrdfError(path, f"{path} declares a DOCTYPE or entities; remove them (URDF needs none)")
-    parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False,
-                             huge_tree=False, remove_comments=True, remove_pis=True)
-    try:
-        root = etree.fromstring(raw, parser)
-    except etree.XMLSyntaxError as exc:
-        reason = " ".join(str(exc).split())
-        raise UrdfError(path, f"{path} is not well-formed XML ({reason}); give a URDF file") from None
-    if root.tag != "robot":
-        raise UrdfError(path, f"{path}: the root element is <{root.tag}>, not <robot>; give a URDF file")
-    return root
-
-
 def _triple(path: str, text: str | None, what: str) -> tuple[float, float, float]:
     try:
         values = tuple(float(v) for v in (text or "").split())
@@ -185,7 +171,7 @@ def parse_urdf(data: bytes | str, path: str = "<string>") -> UrdfFile:
         UrdfError: Not XML, not a ``<robot>``, a DOCTYPE or entities, or a closure naming a missing link.
     """
     raw = data.encode() if isinstance(data, str) else bytes(data)
-    root = _safe_root(raw, path)
+    root = urdf_root(raw, path)
     links = tuple(str(e.get("name")) for e in root.findall("link"))
     if not links:
         raise UrdfError(path, f"{path} has no <link>; give a URDF file of an arm")

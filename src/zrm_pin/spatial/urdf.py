@@ -26,7 +26,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..model.urdf_writer import DRAKE_NAMESPACE, MECHANISM, SET_COLOURS, LinkLayout, closures, link_layout
+from ..model.urdf_writer import (
+    DRAKE_NAMESPACE,
+    MECHANISM,
+    SET_COLOURS,
+    LinkLayout,
+    closures,
+    link_layout,
+    transmissions,
+)
 
 if TYPE_CHECKING:
     from .design import SpatialDesign
@@ -110,21 +118,6 @@ def module_closures(d: SpatialDesign) -> list[tuple[str, str, tuple[float, ...],
     return out
 
 
-def _transmissions() -> list[str]:
-    out = []
-    for i, joint in enumerate(MOTORS):
-        out += [f'  <transmission name="transmission{i + 1}">',
-                "    <type>transmission_interface/SimpleTransmission</type>",
-                f'    <joint name="{joint}">',
-                "      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>",
-                "    </joint>",
-                f'    <actuator name="motor{i + 1}">',
-                "      <mechanicalReduction>1.0</mechanicalReduction>",
-                "    </actuator>",
-                "  </transmission>"]
-    return out
-
-
 def spatial_urdf_string(d: SpatialDesign, home: ArrayLike) -> str:
     """Return the URDF text of the spatial arm (see the module), assembled at motor angles ``home`` (6) [rad]."""
     loops = module_closures(d)
@@ -170,7 +163,7 @@ def spatial_urdf_string(d: SpatialDesign, home: ArrayLike) -> str:
     out.append(f'  <zrm_assembly joints="{" ".join(angles)}" values="{" ".join(repr(v) for v in angles.values())}"/>')
     out.append(f'  <zrm_end_effector link="{MODULES[1]}link9" xyz="{_v(-d.module2.l[8], 0.0, 0.0)}"/>')
     out.append('  <zrm_gravity direction="0 0 -1"/>')
-    out += _transmissions()
+    out += transmissions(MOTORS)
     for name, a, pa, b, pb in loops:
         out += [f"  <drake:ball_constraint>  <!-- closure {name} -->",
                 f'    <drake:ball_constraint_body_A name="{a}"/>',
