@@ -7,6 +7,7 @@ import argparse
 
 from ..errors import ParamsError, PlanningError
 from ..files import output_batch, write_atomic
+from . import spatial
 from ._common import (
     Command,
     _add_design,
@@ -106,6 +107,8 @@ def _option(name: str) -> str:
 
 
 def _cmd_plan(args: argparse.Namespace) -> None:
+    if spatial.run_spatial(args):
+        return
     if args.urdf is not None:
         _cmd_plan_urdf(args)
         return
@@ -230,7 +233,8 @@ def add_plan_command(command: Command) -> None:
                 "with --urdf a reaction-free straight tip line of any arm")
     _point(p, "start", required=False, default=" (the planar arm; required there)")
     p.add_argument("--goal", nargs="+", type=_finite, metavar="X", required=True,
-                   help="goal point [m]: X Y for the planar arm; X Y Z in the inertial frame with --urdf")
+                   help="goal point [m]: X Y for the planar arm; X Y Z in the inertial frame with --urdf or "
+                   "--arm spatial")
     p.add_argument("--b", type=_finite, help="pose constant [rad] (default: chosen, and said why)")
     p.add_argument("--method", choices=("plane", "rns", "min-norm"),
                    help="plane: a joint path on the plane lambda . q = b (reactionless for a decoupled arm, the "
@@ -264,7 +268,8 @@ def add_plan_command(command: Command) -> None:
     g.add_argument("--joints", type=joint_names, metavar="J1,J2,...",
                    help="the moving joints (default: the file's actuated ones); other movable joints are locked at 0")
     g.add_argument("--from", dest="q_from", nargs="+", type=_finite, metavar="Q",
-                   help="the moving joints' start values [rad or m], one per joint")
+                   help="the moving joints' start values [rad or m], one per joint (--arm spatial: the six motor "
+                   "angles [rad], default the design's home)")
     g.add_argument("--frame", metavar="LINK", help="the link whose origin moves along the line")
     g.add_argument("--offset", nargs=3, type=_finite, metavar=("X", "Y", "Z"),
                    help="move this point of LINK instead of its origin [m, LINK's frame]")
@@ -274,6 +279,7 @@ def add_plan_command(command: Command) -> None:
                    "file's)")
     g.add_argument("--base-inertia", nargs=3, type=_finite, metavar=("IXX", "IYY", "IZZ"),
                    help="its diagonal inertia about that point [kg m^2] (needs --base-mass)")
+    spatial.add_arm_options(p)
     p.set_defaults(gravity=None, design=None, tolerance=None)  # each kind's own defaults (see _cmd_plan)
     _output(p, "--csv", "write the samples (t, q, qd, qdd, tau, base wrench or base pose) there")
     _output(p, "--png", "write a plot of the trajectory (the planar arm)")

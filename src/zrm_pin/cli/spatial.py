@@ -1,5 +1,5 @@
-"""``--arm spatial`` of ``zrm design`` and ``zrm export``: the two-module spatial arm designed, and written for
-other tools (its URDF or a MuJoCo model).
+"""``--arm spatial`` of ``zrm design``, ``zrm export`` and ``zrm plan``: the two-module spatial arm designed,
+written for other tools (its URDF or a MuJoCo model), and its straight tip lines planned.
 
 :func:`add_arm_options` adds ``--arm`` and the spatial arm's own options to a command; :func:`run_spatial` runs
 the spatial handler when ``--arm spatial`` is given (and refuses the planar arm's options there, and the spatial
@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import InputFileError, ParamsError
 from ..files import output_batch, write_atomic
-from ._common import _emit, _finite, _outputs, _print
+from ._common import _emit, _fields, _finite, _outputs, _print, _warn
 
 if TYPE_CHECKING:
     from ..spatial.arm import SpatialArm
@@ -63,6 +63,9 @@ def run_spatial(args: argparse.Namespace) -> bool:
             raise ParamsError(given[0].lstrip("-"), None, f"{' and '.join(given)} go(es) with --arm spatial; give "
                               "--arm spatial, or leave them out for the planar arm")
         return False
+    if args.command == "plan":
+        _cmd_plan(args)
+        return True
     planar = [flag for dest, (flag, default) in _PLANAR.items()
               if getattr(args, dest, default) not in (default, [])]
     if planar:
@@ -108,3 +111,74 @@ def _cmd_export(args: argparse.Namespace) -> None:
         write_atomic(args.out, text)
     _print(f"wrote the {args.format.upper()} model of the spatial arm (module 2 at scale {arm.design.scale:g}) "
            f"to {args.out}")
+
+
+#: What ``zrm plan --arm spatial`` prints, beyond the common labels: key -> (label, unit).
+_PLAN_FIELDS: dict[str, tuple[str, str]] = {
+    "q_start": ("start motor angles", "rad"), "q_goal": ("goal motor angles", "rad"),
+    "start_point": ("start point", "m"), "goal_point": ("goal point", "m"), "end_point": ("end point", "m"),
+    "length": ("line length", "m"),
+    "peak_base_force": ("peak base force from the motion", "N"),
+    "peak_base_moment": ("peak base moment from the motion", "N m"),
+    "peak_gravity_force": ("peak base force of the weight", "N"),
+    "peak_gravity_moment": ("peak base moment of the weight", "N m"),
+    "peak_total_base_force": ("peak base force, weight included", "N"),
+    "peak_total_base_moment": ("peak base moment, weight included", "N m"),
+    "tip_line_error": ("largest distance from the line", "m"), "goal_tip_error": ("distance from the goal", "m"),
+    "max_cm_offset": ("largest CM distance from O", "m"), "min_sigma": ("least smallest singular value", ""),
+    "min_limit_slack": ("least joint-limit slack", "rad"), "min_flat_margin": ("least parallelogram margin", "rad"),
+    "peak_joint_rate": ("peak motor rate", "rad/s"), "reactionless_tolerance": ("reaction-free moment tolerance",
+                                                                               "N m"),
+    "force_tolerance": ("reaction-free force tolerance", "N"),
+}
+
+
+def _plan_refused(args: argparse.Namespace) -> None:
+    """Refuse the options of ``zrm plan`` that the spatial arm does not take."""
+    from .plan import _PLANAR_ONLY, _URDF_ONLY
+
+    names = [*_PLANAR_ONLY, *(n for n in _URDF_ONLY if n != "q_from"), "urdf"]
+    given = [n for n in names if getattr(args, n, None) is not None]
+    if given:
+        flag = "--" + given[0].replace("_", "-")
+        raise ParamsError(given[0], None, f"{flag} is not for the spatial arm; zrm plan --arm spatial takes --from "
+                          "Q1..Q6, --goal X Y Z, --method rns|min-norm, --duration, --gravity, --axis, --mount, "
+                          "--module2-scale, --json, --csv")
+    if args.method == "plane":
+        raise ParamsError("method", "plane", "--method plane is the planar arm's; the spatial arm takes rns or "
+                          "min-norm")
+    if args.timing == "toppra":
+        raise ParamsError("timing", "toppra", "--timing toppra is not for the spatial arm, timed by a quintic of "
+                          "--duration; leave --timing out")
+    if len(args.goal) != 3:
+        raise ParamsError("goal", args.goal, f"--goal has {len(args.goal)} values; the spatial arm takes X Y Z [m] "
+                          "in the base frame")
+    if args.q_from is not None and len(args.q_from) != 6:
+        raise ParamsError("from", args.q_from, f"--from has {len(args.q_from)} values; the spatial arm takes the "
+                          "six motor angles Q1 Q2 Q3 P1 P2 P3 [rad]")
+
+
+def _cmd_plan(args: argparse.Namespace) -> None:
+    """The straight tip line of the spatial arm from the tip at ``--from`` (default home) to ``--goal``."""
+    from ..files import write_atomic
+    from ..multibody.motion import DEFAULT_DURATION
+    from ..spatial.plan import plan_spatial
+
+    _plan_refused(args)
+    _outputs(args, "csv")
+    arm = _arm(args)
+    m = plan_spatial(arm, args.goal, args.q_from, method=args.method or "rns",
+                     duration=DEFAULT_DURATION if args.duration is None else args.duration,
+                     gravity=args.gravity != "off")  # on by default: a fixed base
+    if args.csv:
+        with output_batch():
+            write_atomic(args.csv, m.csv())
+    s = m.summary()
+    head = (f"{s['method']} straight tip line of the spatial arm, {s['length']:.4f} m in {s['duration']:g} s "
+            f"(quintic, {s['samples']} samples; base wrench by the general layer on the URDF, gravity "
+            f"{s['gravity']}): " + ("reaction-free" if s["reactionless"] else "NOT reaction-free"))
+    _emit(args, s, head + "\n" + _fields(s, _PLAN_FIELDS)
+          + (f"\nwrote t and the URDF's 18 joint angles to {args.csv}" if args.csv else ""))
+    if not s["reactionless"] and s["method"] == "rns":
+        _warn([f"the rns line's peak base moment {s['peak_base_moment']:.3e} N m or force "
+               f"{s['peak_base_force']:.3e} N is above the tolerance"])
