@@ -1,4 +1,4 @@
-"""Tests of zrm_pin.cli.spatial: zrm design and zrm export with --arm spatial."""
+"""Tests of zrm_pin.cli.spatial: zrm design, zrm export and zrm plan with --arm spatial."""
 
 from __future__ import annotations
 
@@ -57,9 +57,66 @@ def test_export_writes_both_models(tmp_path, capsys):
     (["export", "--axis", "1", "0", "0", "--out", "x.xml"], "go(es) with --arm spatial"),
     (["export", "--arm", "spatial", "--design", "table-i", "--out", "x.xml"], "belong(s) to the planar arm"),
     (["export", "--arm", "spatial"], "needs --out"),
+    (["plan", "--arm", "spatial", "--goal", "0.1", "0.2"], "--goal has 2 values"),
+    (["plan", "--arm", "spatial", "--goal", "0.5", "0.5", "0.5"], "joint limit or parallelogram margin at s = "),
+    (["plan", "--arm", "spatial", "--goal", "0.1", "0", "0", "--from", "0", "1"], "--from has 2 values"),
+    (["plan", "--arm", "spatial", "--goal", "0.1", "0", "0", "--start", "0.1", "0.2"], "not for the spatial arm"),
+    (["plan", "--arm", "spatial", "--goal", "0.1", "0", "0", "--urdf", "panda"], "not for the spatial arm"),
+    (["plan", "--arm", "spatial", "--goal", "0.1", "0", "0", "--method", "plane"], "planar arm's"),
+    (["plan", "--arm", "spatial", "--goal", "0.1", "0", "0", "--timing", "toppra"], "quintic of --duration"),
+    (["plan", "--arm", "spatial", "--goal", "0.1", "0", "0", "--duration", "0"], "--duration"),
+    (["plan", "--goal", "0.1", "0", "--start", "0.5", "0.5", "--module2-scale", "0.3"], "go(es) with --arm spatial"),
 ])
 def test_bad_input_is_one_line_and_status_2(argv, words, capsys):
     """An axis of zero length or along z, a mount off the link, a bad scale, wrong counts, options of the other
     arm: one line naming the problem, status 2."""
     rc, _, err = call(argv, capsys)
     assert words in assert_one_error_line(rc, err)
+
+
+@pytest.fixture(scope="module")
+def home_tip() -> list[float]:
+    """The default spatial arm's tip at home [m]."""
+    from zrm_pin.spatial.arm import spatial_arm
+
+    return spatial_arm().home.tip.tolist()
+
+
+def _goal(home_tip: list[float]) -> list[str]:
+    return ["--goal", *(str(x + dx) for x, dx in zip(home_tip, (0.03, -0.04, 0.05), strict=True))]
+
+
+def test_plan_json_rns_against_min_norm(home_tip, capsys):
+    """`zrm plan --arm spatial --json` starts at home's tip; rns pushes nothing into the base (1e-9), min-norm on
+    the same line a moment orders of magnitude larger and no force; both end on the goal."""
+    out = {}
+    for method in ("rns", "min-norm"):
+        rc, text, err = call(["plan", "--arm", "spatial", *_goal(home_tip), "--method", method, "--gravity", "off",
+                              "--json"], capsys)
+        assert rc == 0, err
+        out[method] = json.loads(text)
+    rns, mn = out["rns"], out["min-norm"]
+    assert max(abs(a - b) for a, b in zip(rns["start_point"], home_tip, strict=True)) <= 1e-12
+    assert rns["peak_base_force"] <= 1e-9 and rns["peak_base_moment"] <= 1e-9 and rns["reactionless"]
+    assert mn["peak_base_moment"] > 1e6 * rns["peak_base_moment"] and mn["peak_base_force"] <= 1e-9
+    for s in (rns, mn):
+        assert s["tip_line_error"] <= 1e-6 and s["goal_tip_error"] <= 1e-9
+
+
+def test_plan_csv_columns_are_the_exported_urdf_joints(home_tip, tmp_path, capsys):
+    """`--csv` writes t and one column per joint of the exported URDF (all 18, passive included, named as the
+    general layer reads them), from the start angles to the goal's."""
+    import numpy as np
+
+    csv, urdf = tmp_path / "line.csv", tmp_path / "s.urdf"
+    rc, text, err = call(["plan", "--arm", "spatial", *_goal(home_tip), "--duration", "1", "--csv", str(csv)],
+                         capsys)
+    assert rc == 0, err
+    assert f"wrote t and the URDF's 18 joint angles to {csv}" in text
+    assert main(["export", "--arm", "spatial", "--format", "urdf", "--out", str(urdf)]) == 0
+    body = Multibody.from_urdf(urdf)
+    header = csv.read_text().splitlines()[0].split(",")
+    assert header[0] == "t" and sorted(header[1:]) == sorted(body.joints + body.passive)
+    table = np.loadtxt(csv, delimiter=",", skiprows=1)
+    assert table[0, 0] == 0.0 and table[-1, 0] == 1.0 and table.shape[1] == 19
+    capsys.readouterr()
