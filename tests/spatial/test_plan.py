@@ -77,11 +77,11 @@ DIRECTIONS = [*sphere(5), np.array([0.1, 0.2, 0.97]) / np.linalg.norm([0.1, 0.2,
 @pytest.mark.parametrize("direction", DIRECTIONS)
 def test_rns_lines_in_several_directions_are_reaction_free(arm, direction):
     """0.08 m rns lines from home in directions spread over the sphere, one mostly along z, push nothing into the
-    base (1e-9) and stay on the line (1e-6 m)."""
+    base (1e-9), stay on the line (1e-6 m) and within the limits; Pinocchio's tip is the kinematics' (1e-12 m)."""
     p = plan_spatial(arm, arm.home.tip + 0.08 * direction, samples=41)
     s = p.summary()
     assert s["peak_base_moment"] <= 1e-9 and s["peak_base_force"] <= 1e-9 and s["tip_line_error"] <= 1e-6
-    assert np.abs(tip(arm.design, p.q) - p.tip).max() == 0.0 and s["min_limit_slack"] >= 0
+    assert np.abs(tip(arm.design, p.q) - p.tip).max() <= 1e-12 and s["min_limit_slack"] >= 0
 
 
 def test_gravity_adds_the_weight_and_no_moment(arm):
@@ -139,6 +139,7 @@ def test_csv_names_every_urdf_joint(arm, lines):
     ({"goal": [0.1, 0.2, 0.0], "duration": -1.0}, "--duration"),
     ({"goal": [0.1, 0.2, 0.0], "method": "plane"}, "method"),
     ({"goal": [0.1, 0.2, float("nan")]}, "--goal"),
+    ({"goal": [0.1, 0.2, 0.0], "samples": 2}, "samples"),
 ])
 def test_bad_requests_are_one_line_errors(arm, kwargs, words):
     """An unreachable goal names where the line fails; wrong counts, a bad duration or method are refused."""

@@ -230,7 +230,8 @@ def add_workspace_command(command: Command) -> None:
 def add_plan_command(command: Command) -> None:
     """``zrm plan``: its subcommand, handler and options (the planar arm's, and with ``--urdf`` any arm's)."""
     p = command("plan", _cmd_plan, "plan and time a reactionless motion between two points (the planar arm), or "
-                "with --urdf a reaction-free straight tip line of any arm")
+                "with --urdf a reaction-free straight tip line of any arm, or with --arm spatial of the two-module "
+                "arm")
     _point(p, "start", required=False, default=" (the planar arm; required there)")
     p.add_argument("--goal", nargs="+", type=_finite, metavar="X", required=True,
                    help="goal point [m]: X Y for the planar arm; X Y Z in the inertial frame with --urdf or "

@@ -160,9 +160,7 @@ def _plan_refused(args: argparse.Namespace) -> None:
 
 def _cmd_plan(args: argparse.Namespace) -> None:
     """The straight tip line of the spatial arm from the tip at ``--from`` (default home) to ``--goal``."""
-    from ..files import write_atomic
-    from ..multibody.motion import DEFAULT_DURATION
-    from ..spatial.plan import plan_spatial
+    from ..spatial.plan import DEFAULT_DURATION, plan_spatial
 
     _plan_refused(args)
     _outputs(args, "csv")

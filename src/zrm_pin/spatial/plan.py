@@ -12,9 +12,8 @@
 * ``min-norm``: the least joint-rate norm, ``q' = J^+ d``, integrated with error control (DOP853, relative and
   absolute tolerances :data:`ODE_TOL`), each sample then pulled onto the line by least-norm Newton steps.
 
-**The timing.** A quintic rest-to-rest ``s(t)`` of ``duration`` [s] (default
-:data:`~zrm_pin.multibody.motion.DEFAULT_DURATION`), sampled at :data:`SAMPLES` times: ``qd = q' sd``,
-``qdd = q'' sd^2 + q' sdd``.
+**The timing.** A quintic rest-to-rest ``s(t)`` of ``duration`` [s] (default :data:`DEFAULT_DURATION`), sampled
+at :data:`SAMPLES` times: ``qd = q' sd``, ``qdd = q'' sd^2 + q' sdd``.
 
 **The check.** Every sample must keep both modules' joint limits and parallelogram margins
 (:func:`~zrm_pin.spatial.kinematics.limit_slack`; neither the momentum nor the Jacobian sees them) and the
@@ -22,7 +21,7 @@ system's smallest singular value above :data:`~zrm_pin.spatial.home.SIGMA_FLOOR`
 for ``min-norm``); else :class:`~zrm_pin.errors.PlanningError` names where. The base wrench is computed apart, by
 the general layer on the arm's URDF (:meth:`~zrm_pin.multibody.Multibody.state`, the twelve passive joints
 following the six closures, then :meth:`~zrm_pin.multibody.Multibody.base_wrench`), with the CM's distance from
-O (Pinocchio) and the tip's distance from the line.
+O and the tip (module 2's end effector on ``m2_link9``, Pinocchio) and its distance from the line.
 """
 
 from __future__ import annotations
@@ -34,23 +33,26 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import choice, positive, reals, shown
+from .._checks import choice, count, positive, reals, shown
 from ..errors import PlanningError
 from ..multibody.figures import wrench_peaks
-from ..multibody.motion import DEFAULT_DURATION, MAX_DURATION
+from ..multibody.motion import MAX_DURATION
 from ..multibody.rns import MOMENT_TOLERANCE
 from .home import NEWTON_STEPS, SIGMA_FLOOR
 from .kinematics import conditioning, flat_margin, limit_slack, reaction_free_basis, tip, tip_jacobian
-from .urdf import joint_angles
+from .urdf import MODULES, joint_angles
 
 if TYPE_CHECKING:
     from .arm import SpatialArm
     from .design import SpatialDesign
 
-__all__ = ["METHODS", "SAMPLES", "SpatialPlan", "plan_spatial"]
+__all__ = ["DEFAULT_DURATION", "METHODS", "SAMPLES", "SpatialPlan", "plan_spatial"]
 
 #: The ways of following the line: on the reaction-free flat, or by least joint-rate norm.
 METHODS = ("rns", "min-norm")
+
+#: Travel time when none is given [s] (that of ``zrm plan``'s other arms).
+DEFAULT_DURATION = 1.5
 
 #: Samples of the timed motion.
 SAMPLES = 201
@@ -80,7 +82,8 @@ class SpatialPlan:
         t: Times (N,) [s].
         q, qd, qdd: Motor angles, rates, accelerations (N, 6) [rad, rad/s, rad/s^2].
         start_point, goal: The line's ends [m].
-        tip: The tip at each sample (N, 3) [m].
+        tip: The tip at each sample (N, 3) [m], by Pinocchio on the URDF's full configuration (apart from the
+            kinematics the path was solved with).
         wrench: The base wrench (N, 6) [N, N m] (motion and weight), at O in the base frame.
         momentum_wrench: Its part from the motion; gravity_wrench: the weight's part.
         cm: The CM's distance from O at each sample (N,) [m] (Pinocchio on the full configuration).
@@ -226,19 +229,23 @@ def _admissible(d: SpatialDesign, method: str, q: NDArray[np.float64], s: NDArra
 
 def _measure(arm: SpatialArm, gravity: bool, q: NDArray[np.float64], qd: NDArray[np.float64],
              qdd: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
-    """Return the base wrench (total, motion, weight) (N, 6) and the CM's distance from O (N,) by the general
-    layer on the URDF."""
+    """Return the base wrench (total, motion, weight) (N, 6), the CM's distance from O (N,) [m] and the tip
+    (N, 3) [m] (module 2's end effector on ``m2_link9``), by the general layer on the URDF."""
     body = arm.multibody(gravity)
     total, motion, weight = (np.zeros((len(q), 6)) for _ in range(3))
-    cm = np.zeros(len(q))
+    cm, tips = np.zeros(len(q)), np.zeros((len(q), 3))
+    frame = body.frame_id(f"{MODULES[1]}link9")
+    point = np.array([-arm.design.module2.l[8], 0.0, 0.0])
     guess = None
     for k in range(len(q)):
         qf, v, a = body.state(q[k], qd[k], qdd[k], guess=guess)
         w = body.base_wrench(qf, v, a)
         total[k], motion[k], weight[k] = w.total, w.momentum, w.gravity
         cm[k] = float(np.linalg.norm(pin.centerOfMass(body.model, body.data, qf)))
+        pin.framesForwardKinematics(body.model, body.data, qf)
+        tips[k] = body.data.oMf[frame].act(point)
         guess = qf
-    return total, motion, weight, cm
+    return total, motion, weight, cm, tips
 
 
 def plan_spatial(arm: SpatialArm, goal: ArrayLike, q_from: ArrayLike | None = None, method: str = "rns",
@@ -278,14 +285,14 @@ def plan_spatial(arm: SpatialArm, goal: ArrayLike, q_from: ArrayLike | None = No
     v = g - p0
     if np.linalg.norm(v) < MIN_LENGTH:
         raise PlanningError(f"--goal is where the tip already is ({shown(p0)} m); give another goal")
-    t = np.linspace(0.0, T, max(int(samples), 3))
+    t = np.linspace(0.0, T, count(samples, "samples", 3, PlanningError))
     s, sd, sdd = QuinticScaling(T).evaluate(t)
     q, q1, q2 = (_rns_path if method == "rns" else _min_norm_path)(d, q0, p0, v, s)
     sigma, slack, flat = _admissible(d, method, q, s, p0, v)
     qd = q1 * sd[:, None]
     qdd = q2 * (sd * sd)[:, None] + q1 * sdd[:, None]
-    total, motion, weight, cm = _measure(arm, gravity, q, qd, qdd)
+    total, motion, weight, cm, tips = _measure(arm, gravity, q, qd, qdd)
     angles = [joint_angles(qk) for qk in q]
     joints = {name: np.array([a[name] for a in angles]) for name in angles[0]}
-    return SpatialPlan(method, t, q, qd, qdd, p0, g, tip(d, q), total, motion, weight, cm, joints, sigma, slack,
+    return SpatialPlan(method, t, q, qd, qdd, p0, g, tips, total, motion, weight, cm, joints, sigma, slack,
                        flat, T, gravity)
