@@ -6,6 +6,8 @@ push nothing into the base (see ``docs/spatial.md``).
 * :mod:`~zrm_pin.spatial.kinematics`: the tip, its Jacobian, the reaction-free rows and the conditioning;
 * :mod:`~zrm_pin.spatial.home`: reaction-free tip lines, the ball check around a home and the home search;
 * :mod:`~zrm_pin.spatial.search`: the design search over axes, mounts and scales;
+* :mod:`~zrm_pin.spatial.plan`: a timed straight tip line (reaction-free or least-norm), its base wrench measured
+  by the general layer, its samples as CSV for a replay;
 * :mod:`~zrm_pin.spatial.urdf`, :mod:`~zrm_pin.spatial.mjcf`, :mod:`~zrm_pin.spatial.design_file`: the URDF tree
   of the 18 links with six closures, the MuJoCo model, the design as TOML;
 * :mod:`~zrm_pin.spatial.arm`: :func:`spatial_arm` -> :class:`SpatialArm` (design and home, its models, loaded
