@@ -108,7 +108,7 @@ def test_peaks_are_the_simulated_arms(arm, reference, result):
     for i in (0, 9):
         plant = Arm(rb.perturbed_params(arm.params, result.errors[i]), arm.limits)
         run = simulate(plant, reference, controller=arm)
-        assert result.peaks[i] == pytest.approx(float(np.abs(run.wrench[:, 5]).max()), rel=1e-12)
+        assert result.peaks[i] == float(np.abs(run.wrench[:, 5]).max())  # bit for bit: the runs are the same
     np.testing.assert_array_equal(result.errors, rb.parameter_errors(result.tolerances, 16, 7))
 
 
@@ -158,6 +158,23 @@ def test_workers_and_repeats_give_identical_results(arm, reference):
     for other in runs[1:]:
         np.testing.assert_array_equal(other.peaks, runs[0].peaks)
         assert other.summary() == runs[0].summary()
+    observed = [float(np.abs(simulate(Arm(rb.perturbed_params(arm.params, e), arm.limits), reference,
+                                      controller=arm).wrench[:, 5]).max()) for e in runs[0].errors]
+    np.testing.assert_array_equal(runs[0].peaks, observed)  # the unobserved runs are simulate's runs
+
+
+def test_a_job_samples_its_reference_once_and_gives_the_same_samples(arm, reference):
+    """A job's shared reference gives the reference's own samples at any instants, as fresh copies each time
+    (a run that changes them changes nothing for the next), and keeps one entry per set of instants."""
+    shared = rb._job(arm, reference).sampled
+    t = np.linspace(0.0, reference.duration, 57)
+    first = shared.sample(t)
+    for mine, theirs in zip(first, reference.sample(t), strict=True):
+        np.testing.assert_array_equal(mine, theirs)
+    first[1][:] = 0.0
+    again = shared.sample(t.copy())
+    np.testing.assert_array_equal(again[1], reference.sample(t)[1])
+    assert shared.duration == reference.duration and len(shared._kept) == 1
 
 
 def test_progress_counts_every_run(arm, reference):

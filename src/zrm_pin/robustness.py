@@ -105,6 +105,36 @@ class _Job:
         """The nominal arm, the controller's model, built once per job (per worker)."""
         return self.arm()
 
+    @functools.cached_property
+    def sampled(self) -> _SampledOnce:
+        """The reference, each set of instants sampled once per job (per worker) and shared by its runs."""
+        return _SampledOnce(self.reference)
+
+
+class _SampledOnce:
+    """A reference whose samples at a set of instants are computed once and then given again (as copies).
+
+    Every run of one analysis samples the same reference at the same instants (the control instants, the dense
+    check of the limits, the end): the first run computes them, the others read them, the same numbers.
+    """
+
+    def __init__(self, reference: Any) -> None:
+        self.reference = reference
+        self._kept: dict[bytes, tuple[NDArray[np.float64], ...]] = {}
+
+    @property
+    def duration(self) -> float:
+        """The reference's duration [s]."""
+        return float(self.reference.duration)
+
+    def sample(self, t: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+        """Return the reference's ``(q, qd, qdd)`` at the instants ``t`` [s], each (len(t), 3)."""
+        t = np.asarray(t, dtype=np.float64)
+        key = t.tobytes()
+        if key not in self._kept:
+            self._kept[key] = tuple(np.array(x, dtype=np.float64) for x in self.reference.sample(t))
+        return tuple(x.copy() for x in self._kept[key])
+
 
 def _job(arm: Arm, reference: Any) -> _Job:
     """Return the job of an arm and a reference."""
@@ -114,14 +144,14 @@ def _job(arm: Arm, reference: Any) -> _Job:
 
 def _moment(plant: Arm, controller: Arm, reference: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Return the times [s] and the base moment about O [N m] of the plant tracking the reference under the
-    controller's computed torque (compensating the controller's friction, when it has one)."""
-    from .simulation import simulate
+    controller's computed torque (compensating the controller's friction, when it has one): the wrench of
+    :func:`zrm_pin.simulation.simulate`'s run, unobserved (:func:`zrm_pin.simulation.base_wrench`: the result reads
+    no tip, goal nor verdict)."""
+    from .simulation import base_wrench
 
-    extra: dict[str, Any] = {}
-    if getattr(controller, "friction", None) is not None:
-        extra["compensation"] = controller.friction
-    run = simulate(plant, reference, controller=controller, **extra)
-    return run.t, run.wrench[:, 5]
+    t, wrench = base_wrench(plant, reference, controller=controller,
+                            compensation=getattr(controller, "friction", None))
+    return t, wrench[:, 5]
 
 
 #: One run: ``(kind, index, errors)``; kind "sample" (a Monte Carlo arm) or "map" (the linear map: index -1
@@ -136,7 +166,7 @@ def _run_row(job: _Job, row: _Row) -> Any:
     """
     kind, _, errors = row
     plant = job.arm(perturbed_params(job.params, errors), f"{job.name}, perturbed")
-    t, moment = _moment(plant, job.controller, job.reference)
+    t, moment = _moment(plant, job.controller, job.sampled)
     return float(np.max(np.abs(moment))) if kind == "sample" else (t, moment)
 
 

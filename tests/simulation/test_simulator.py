@@ -8,11 +8,13 @@ import numpy as np
 import pytest
 
 from zrm_pin import TABLE_I, ChoiceError, SimulationError
+from zrm_pin.cases import build_case
 from zrm_pin.limits import angles_from_relative
+from zrm_pin.model.hardware import FloatingBase, Friction
 from zrm_pin.motion import plan
 from zrm_pin.planning import LinePath
 from zrm_pin.planning.kinematics import forward_kinematics, pose_constant
-from zrm_pin.simulation import Gains, LimitsWarning, simulate
+from zrm_pin.simulation import Gains, LimitsWarning, base_wrench, simulate
 from zrm_pin.simulation.result import GOAL_JOINT_TOLERANCE, GOAL_TIP_TOLERANCE
 from zrm_pin.timing import quintic
 
@@ -423,3 +425,30 @@ def test_a_reference_shorter_than_the_fewest_control_periods_is_refused(exact, d
     with pytest.raises(SimulationError) as err:
         simulate(exact, quintic(line, 1.0), dt=dt, t_end=0.5 * dt)
     assert_clean_error(err.value, "shorter than one control period", "t_end")
+
+
+def test_base_wrench_is_the_wrench_of_simulate_bit_for_bit(exact, table):
+    """base_wrench gives simulate's instants and base wrench, bit for bit: a perturbed plant with friction
+    under a nominal controller compensating it, a robot, and an arm on a floating base."""
+    reference = build_case("reactionless", exact).trajectory
+    rough = Friction(coulomb=0.005, viscous=0.01)
+    plant, nominal = table.with_friction(rough), exact.with_friction(Friction(coulomb=0.004, viscous=0.012))
+    cases = [(plant, {"controller": nominal, "compensation": nominal.friction}), (exact.robot, {}),
+             (exact.without_gravity().with_base(FloatingBase(50.0, 8.0, (0.2, -0.1))), {})]
+    for robot, options in cases:
+        t, wrench = base_wrench(robot, reference, **options)
+        run = simulate(robot, reference, **options)
+        np.testing.assert_array_equal(t, run.t)
+        np.testing.assert_array_equal(wrench, run.wrench)
+        assert np.abs(wrench[:, 5]).max() > 0
+
+
+def test_base_wrench_refuses_what_simulate_refuses_in_one_line(exact):
+    """base_wrench runs simulate's checks: a reference that leaves the joint limits is refused with its line."""
+    reference = quintic(LinePath(Q_A, Q_A + np.array([0.0, 3.0, 0.0])), 1.0)
+    with pytest.raises(SimulationError) as slow:
+        simulate(exact, reference)
+    with pytest.raises(SimulationError) as fast:
+        base_wrench(exact, reference)
+    assert str(fast.value) == str(slow.value) and "\n" not in str(fast.value)
+

@@ -3,7 +3,8 @@
 Modules, in the order a run goes through them:
 
 * :mod:`~zrm_pin.simulation.simulator`: :func:`simulate`, the entry point: input checks, reference
-  sampling and its check against the limits (:class:`LimitsWarning`), backend choice;
+  sampling and its check against the limits (:class:`LimitsWarning`), backend choice; :func:`base_wrench`, the
+  same run's base wrench alone, unobserved;
 * :mod:`~zrm_pin.simulation.control`: the computed-torque law (:class:`Gains`, :class:`ComputedTorque`), on
   the controller's model (``simulate(..., controller=...)``: the plant's, or a nominal arm's), with an
   optional friction compensation;
@@ -58,6 +59,7 @@ from .simulator import (
     SINGULARITIES,
     LimitsWarning,
     Reference,
+    base_wrench,
     simulate,
 )
 
@@ -94,6 +96,7 @@ __all__ = [
     "compiled_loop",
     "compare_controllers",
     "diagnose_overrun",
+    "base_wrench",
     "fixed_base_attitude",
     "friction_study",
     "friction_torques",

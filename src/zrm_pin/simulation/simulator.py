@@ -54,7 +54,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable
 from functools import partial
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -79,7 +79,7 @@ from .result import SimulationResult, observe
 
 __all__ = ["BACKENDS", "MAX_DT", "MAX_STEPS", "MIN_CONTROL_STEPS", "MIN_DT", "ON_LIMITS",
            "SINGULARITIES", "LimitsWarning", "Reference",
-           "simulate"]
+           "base_wrench", "simulate"]
 
 #: Who runs the control loop (see :func:`simulate`).
 BACKENDS = ("auto", "compiled", "python")
@@ -177,6 +177,41 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
         _refuse_on_floating_base(controller, compensation, initial_offset, reaction_budget, substeps, backend, control)
         return _simulate_floating(arm, reference, dt, gains, tau_max, t_end, baumgarte, control, tolerance,
                                   on_limits, friction, friction_smoothing, floating_control)
+    return observed(*_fixed_run(plant, arm, reference, dt, gains, tau_max, t_end, baumgarte, control, backend,
+                                substeps, tolerance, on_limits, controller, friction, compensation, friction_smoothing,
+                                initial_offset, reaction_budget, floating_control))
+
+
+def base_wrench(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, *, controller: Robot | Arm | None = None,
+                friction: Friction | None = None, compensation: Friction | None = None
+                ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return the control instants [s], (N,), and the base wrench about O [N, N m], (N, 6), of the run
+    :func:`simulate` makes with the same arguments (every other at its default), without observing it.
+
+    The same checks and the same loop, bit for bit the same wrench as ``simulate(...).wrench``; what is left out
+    is the observation of the run (the tip, the closure gaps, the goal and the reactionless verdict, whose design
+    effects take a mass matrix at each of up to 201 samples), for callers that read the wrench alone (the
+    Monte Carlo of :mod:`zrm_pin.robustness`). A plant on a floating base runs :func:`simulate` itself.
+
+    Raises:
+        SimulationError: As :func:`simulate`.
+    """
+    plant, arm = plant_of(robot)
+    if arm is not None and arm.base is not None:
+        run = simulate(robot, reference, dt, controller=controller, friction=friction, compensation=compensation)
+        return run.t, run.wrench
+    parts = _fixed_run(plant, arm, reference, dt, None, None, None, BAUMGARTE, True, "auto", 1, DEFAULT_TOLERANCE,
+                       "raise", controller, friction, compensation, None, None, 0.0, "floating")
+    return parts[5], parts[4].wrench
+
+
+def _fixed_run(plant: Robot, arm: Arm | None, reference: Reference, dt: float, gains: Gains | None,
+               tau_max: ArrayLike | None, t_end: float | None, baumgarte: tuple[float, float], control: bool | str,
+               backend: str, substeps: int, tolerance: float, on_limits: str, controller: Robot | Arm | None,
+               friction: Friction | None, compensation: Friction | None, friction_smoothing: float | None,
+               initial_offset: ArrayLike | None, reaction_budget: float, floating_control: str) -> tuple[Any, ...]:
+    """Check a fixed-base run of :func:`simulate` (its arguments) and run its loop; return what
+    :func:`~zrm_pin.simulation._fixed_base.observed` takes, in its order."""
     governor, retarget, friction, compensation = _fixed_plant(plant, arm, floating_control, controller, friction,
                                                               compensation, backend)
     duration, dt, T, substeps, cap, tol, gains = _run_inputs(reference, dt, t_end, substeps, on_limits, tau_max,
@@ -199,8 +234,8 @@ def simulate(robot: Robot | Arm, reference: Reference, dt: float = 1e-3, gains: 
     refs = (np.ascontiguousarray(samples[0]), np.ascontiguousarray(samples[1]), np.ascontiguousarray(samples[2]))
     run = run_loop(plant, loop, law, refs, dt, substeps, backend, mode, start)
     _check_finite(run.accs, len(t), dt)
-    return observed(arm, plant, loop, law, run, t, samples, refs, (reference, duration), cap, tol, breach, mode,
-                    None if loop.friction is None and nominal is None else eps)
+    return (arm, plant, loop, law, run, t, samples, refs, (reference, duration), cap, tol, breach, mode,
+            None if loop.friction is None and nominal is None else eps)
 
 
 def _refuse_on_floating_base(controller: Robot | Arm | None, compensation: Friction | None,
