@@ -32,7 +32,10 @@ round: the tolerances that keep the p95 within a budget.
 
 The runs go in batches on the engine of the design sweeps (:class:`zrm_pin.cluster.Engine`, Dask): in this
 process for one worker, on a local Dask cluster of worker processes, or on an existing Dask cluster
-(``scheduler=``); each run takes about 0.05 s with the compiled loop. Units: SI (m, kg, kg m^2, rad, s, N m).
+(``scheduler=``). A worker builds the controller and samples the reference once per analysis, and runs each
+arm unobserved (:func:`zrm_pin.simulation.base_wrench`: the wrench alone, bit for bit that of ``simulate``, without
+the tip, the goal and the verdict the result never reads), so that an arm's time is its compiled loop's; ``zrm
+bench`` times one arm both ways. Units: SI (m, kg, kg m^2, rad, s, N m).
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ import os
 import pytest
 
 from zrm_pin import bench
-from zrm_pin.bench.parallel import _bench_sweep
+from zrm_pin.bench.parallel import _bench_sweep, _per_run
 
 
 def test_robustness_bench_measures_one_core_and_all_cores_with_the_same_peaks(results):
@@ -25,6 +25,21 @@ def test_robustness_bench_measures_one_core_and_all_cores_with_the_same_peaks(re
                                            / rob["samples_per_s_one_core"]["median"])
     text = bench.format_table(results)
     assert "robustness, perturbed arms" in text and f"all {cores} cores" in text
+    if hasattr(os, "getloadavg"):
+        assert all(len(rob["load_average"][k]) == 3 for k in ("before", "after"))
+    assert rob["per_run"]["same_wrench"] and rob["per_run"]["base_wrench_ms"] > 0
+
+
+def test_a_perturbed_arm_run_observed_and_not_gives_the_same_wrench():
+    """The per-run figures time one perturbed arm simulated and run unobserved, and the two runs' base wrenches
+    are the same, bit for bit."""
+    from zrm_pin import Arm
+    from zrm_pin.cases import build_case
+
+    arm = Arm.exact()
+    per_run = _per_run(arm, build_case("reactionless", arm).trajectory, 1)
+    assert per_run["same_wrench"] is True
+    assert per_run["simulate_ms"] > 0 and per_run["base_wrench_ms"] > 0
 
 
 def test_the_bench_section_measures_one_core_and_all_cores_on_the_same_table():

@@ -88,9 +88,26 @@ def _why_slower(load: dict[str, dict[str, float] | None], cores: int, speedup: f
             or "the load during it could not be measured (psutil could not read the CPU times)")
 
 
+def _per_run(arm: Any, reference: Any, reps: int) -> dict[str, Any]:
+    """Where one perturbed arm's time goes: the median wall time [ms] of its run observed
+    (:func:`~zrm_pin.simulation.simulate`, as one sample took it before) and unobserved
+    (:func:`~zrm_pin.simulation.base_wrench`, as the Monte Carlo takes it), on this process's core, and whether
+    the two gave the same base wrench."""
+    from ..robustness import Tolerances, parameter_errors, perturbed_params
+    from ..simulation import base_wrench, simulate
+
+    errors = parameter_errors(Tolerances(lc=ROBUSTNESS_SIGMA_LC), 1, 0)[0]
+    plant = type(arm)(perturbed_params(arm.params, errors), arm.limits, f"{arm.name}, perturbed")
+    slow_times, slow = _timed(lambda: simulate(plant, reference, controller=arm), reps)
+    fast_times, fast = _timed(lambda: base_wrench(plant, reference, controller=arm), reps)
+    return {"simulate_ms": 1e3 * _stats(slow_times)["median"], "base_wrench_ms": 1e3 * _stats(fast_times)["median"],
+            "same_wrench": bool(np.array_equal(slow.wrench, fast[1]))}
+
+
 def _bench_robustness(arm: Any, case: Any, reps: int, quick: bool, engine: Any) -> dict[str, Any]:
     """Perturbed arms per second of :func:`~zrm_pin.robustness.robustness`, on one core and on the pool ``engine``
-    (:func:`_open_pool`)."""
+    (:func:`_open_pool`), with the machine's load averages before and after, and one arm's run observed and not
+    (:func:`_per_run`)."""
     from ..cluster import Engine
     from ..robustness import robustness
 
@@ -101,6 +118,7 @@ def _bench_robustness(arm: Any, case: Any, reps: int, quick: bool, engine: Any) 
         return robustness(arm, case.trajectory, sigma_lc=ROBUSTNESS_SIGMA_LC, n=n, seed=0, engine=eng,
                           linear=False)
 
+    load_before = os.getloadavg() if hasattr(os, "getloadavg") else None
     c0 = _cpu_clock()
     one_times, one = _timed(lambda: run(Engine(workers=1)), reps, warmup=0)
     c1 = _cpu_clock()
@@ -110,6 +128,7 @@ def _bench_robustness(arm: Any, case: Any, reps: int, quick: bool, engine: Any) 
     c2 = _cpu_clock()
     many_times, res = _timed(lambda: run(engine), reps, warmup=0)
     c3 = _cpu_clock()
+    load_after = os.getloadavg() if load_before else None
     one_rate, many_rate = _stats([n / t for t in one_times]), _stats([n / t for t in many_times])
     load = {"one_core": _load(c0, c1, n * reps), "all_cores": _load(c2, c3, n * reps)}
     speedup = many_rate["median"] / one_rate["median"]
@@ -126,6 +145,9 @@ def _bench_robustness(arm: Any, case: Any, reps: int, quick: bool, engine: Any) 
         "linear_map_runs": "left out (33 more runs per analysis)",
         "warm_up_s": warm_up,
         "load": load,
+        "load_average": {"before": list(load_before) if load_before else None,
+                         "after": list(load_after) if load_after else None},
+        "per_run": _per_run(arm, case.trajectory, reps),
         "slower_because": _why_slower(load, engine.workers, speedup),
     }
 
