@@ -28,6 +28,13 @@ def test_robustness_bench_measures_one_core_and_all_cores_with_the_same_peaks(re
     if hasattr(os, "getloadavg"):
         assert all(len(rob["load_average"][k]) == 3 for k in ("before", "after"))
     assert rob["per_run"]["same_wrench"] and rob["per_run"]["base_wrench_ms"] > 0
+    from zrm_pin.bench.table import GOALS
+
+    op, goal, words = GOALS["robustness_samples_per_s_all_cores"]
+    line = next(x for x in text.splitlines() if x.startswith(f"  the same on all {cores} cores [1/s]"))
+    met = results["robustness_samples_per_s_all_cores"] >= goal
+    status = line.rstrip().rsplit("  ", 1)[-1].strip()  # the last column
+    assert op == ">=" and words in line and status == ("met" if met else "not met")
 
 
 def test_a_perturbed_arm_run_observed_and_not_gives_the_same_wrench():

@@ -22,6 +22,7 @@ GOALS: dict[str, tuple[str, float, str]] = {
     "plan_latency_ms": ("<=", 5.0, "<= 5 ms"),
     "workspace_samples_per_s": (">=", 1e7, "1e6 samples <= 100 ms"),
     "toppra_max_torque_excess": ("<=", 0.005, "<= 0.5 %"),
+    "robustness_samples_per_s_all_cores": (">=", 100.0, ">= 100 samples/s"),
     "sweep_designs_per_s_all_cores": (">=", 16.0, ">= 16 designs/s"),
 }
 
