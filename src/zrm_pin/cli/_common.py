@@ -217,6 +217,16 @@ def _hardware(args: argparse.Namespace, arm: Arm) -> Arm:
     return arm
 
 
+#: Options of ``zrm plan`` only the planar arm takes (refused with ``--urdf`` or ``--arm spatial``), and their
+#: defaults there.
+PLAN_PLANAR_ONLY = {"start": None, "b": None, "path": None, "tau_max": None, "vel_max": None, "alpha1": None,
+                "alpha2": None, "margin": None, "design": None, "params": None, "payload": None,
+                "payload_inertia": None, "payload_offset": None, "rotor_inertia": None, "gear_ratio": None,
+                "coulomb": None, "viscous": None, "tolerance": None, "png": None}
+
+#: Options only an arm from a URDF takes (refused without ``--urdf``).
+PLAN_URDF_ONLY = ("joints", "q_from", "frame", "offset", "base", "base_mass", "base_inertia")
+
 #: How the console shows a summary field: label and unit ("%" turns a fraction into percent).
 _FIELDS: dict[str, tuple[str, str]] = {
     "b": ("plane b", "rad"),

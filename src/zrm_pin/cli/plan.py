@@ -9,6 +9,8 @@ from ..errors import ParamsError, PlanningError
 from ..files import output_batch, write_atomic
 from . import spatial
 from ._common import (
+    PLAN_PLANAR_ONLY,
+    PLAN_URDF_ONLY,
     Command,
     _add_design,
     _add_limits,
@@ -75,15 +77,6 @@ def _cmd_workspace(args: argparse.Namespace) -> None:
     _emit(args, obj, "\n".join(lines))
 
 
-#: Options only the planar arm takes (refused with ``--urdf``), and their defaults there.
-_PLANAR_ONLY = {"start": None, "b": None, "path": None, "tau_max": None, "vel_max": None, "alpha1": None,
-                "alpha2": None, "margin": None, "design": None, "params": None, "payload": None,
-                "payload_inertia": None, "payload_offset": None, "rotor_inertia": None, "gear_ratio": None,
-                "coulomb": None, "viscous": None, "tolerance": None, "png": None}
-
-#: Options only an arm from a URDF takes (refused without ``--urdf``).
-_URDF_ONLY = ("joints", "q_from", "frame", "offset", "base", "base_mass", "base_inertia")
-
 #: How the console shows the fields of a URDF plan (label, unit), beside the figures' (URDF_LABELS; a plan's
 #: peak base moment and force are the motion's part) and :data:`_common._FIELDS`.
 _URDF_FIELDS: dict[str, tuple[str, str]] = URDF_LABELS | {
@@ -112,7 +105,7 @@ def _cmd_plan(args: argparse.Namespace) -> None:
     if args.urdf is not None:
         _cmd_plan_urdf(args)
         return
-    given = [n for n in _URDF_ONLY if getattr(args, n, None) is not None]
+    given = [n for n in PLAN_URDF_ONLY if getattr(args, n, None) is not None]
     if given:
         raise ParamsError(given[0], None, f"{_option(given[0])} is for an arm read from a URDF; add --urdf FILE "
                           "(or leave it out for the planar arm)")
@@ -174,7 +167,7 @@ def _cmd_plan_urdf(args: argparse.Namespace) -> None:
     from ..multibody.rns import plan_line
     from .reaction import urdf_body
 
-    planar = [n for n, default in _PLANAR_ONLY.items() if getattr(args, n, default) != default]
+    planar = [n for n, default in PLAN_PLANAR_ONLY.items() if getattr(args, n, default) != default]
     if planar:
         raise ParamsError(planar[0], None, f"{_option(planar[0])} is for the planar arm; an arm from --urdf takes "
                           "--joints, --from, --goal X Y Z, --frame, --method rns|min-norm, --base, --duration")

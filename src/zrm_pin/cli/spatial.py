@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import InputFileError, ParamsError
 from ..files import output_batch, write_atomic
-from ._common import _emit, _fields, _finite, _outputs, _print, _warn
+from ._common import PLAN_PLANAR_ONLY, PLAN_URDF_ONLY, _emit, _fields, _finite, _outputs, _print, _warn
 
 if TYPE_CHECKING:
     from ..spatial.arm import SpatialArm
@@ -135,9 +135,7 @@ _PLAN_FIELDS: dict[str, tuple[str, str]] = {
 
 def _plan_refused(args: argparse.Namespace) -> None:
     """Refuse the options of ``zrm plan`` that the spatial arm does not take."""
-    from .plan import _PLANAR_ONLY, _URDF_ONLY
-
-    names = [*_PLANAR_ONLY, *(n for n in _URDF_ONLY if n != "q_from"), "urdf"]
+    names = [*PLAN_PLANAR_ONLY, *(n for n in PLAN_URDF_ONLY if n != "q_from"), "urdf"]
     given = [n for n in names if getattr(args, n, None) is not None]
     if given:
         flag = "--" + given[0].replace("_", "-")
