@@ -46,9 +46,15 @@ print("returned", flush=True)
 """
 
 
+def _sigint_as_in_a_terminal() -> None:
+    """Give the child the default SIGINT, as a terminal's Ctrl-C finds it (a shell's background job, such as a CI
+    runner's, starts with SIGINT ignored, and a child inherits that)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start_show() -> tuple[subprocess.Popen, int, int]:
     proc = subprocess.Popen([sys.executable, "-c", _SHOW], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)
+                            text=True, start_new_session=True, preexec_fn=_sigint_as_in_a_terminal)
     line = ""
     deadline = time.monotonic() + 30
     while "http://127.0.0.1:" not in line:
