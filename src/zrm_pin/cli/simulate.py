@@ -143,7 +143,10 @@ def _cmd_view(args: argparse.Namespace) -> None:
     from ..errors import ViewerError
     from ..show.viewer import export_html, show
     from ..simulation import simulate
+    from .spatial import run_view
 
+    if run_view(args):  # --arm spatial: its planned line in 3-D, the base wrench drawn
+        return
     if planar_or_urdf(args):
         cmd_view_urdf(args)
         return
@@ -242,4 +245,7 @@ def add_view_command(command: Command) -> None:
                    "that the motion can be shown (for scripts); prints no URL, as none is left to open")
     _add_design(p, gravity=True)
     _add_base(p)
+    from .spatial import add_view_options
+
+    add_view_options(p)  # --arm spatial, before the options are tracked
     add_urdf_options(p, "show it moving")

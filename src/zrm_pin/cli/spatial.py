@@ -9,6 +9,7 @@ options without it).
 from __future__ import annotations
 
 import argparse
+from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
 from ..errors import InputFileError, ParamsError
@@ -18,7 +19,7 @@ from ._common import PLAN_PLANAR_ONLY, PLAN_URDF_ONLY, _emit, _fields, _finite, 
 if TYPE_CHECKING:
     from ..spatial.arm import SpatialArm
 
-__all__ = ["ARMS", "add_arm_options", "run_spatial"]
+__all__ = ["ARMS", "VIEW_DIRECTION", "add_arm_options", "add_view_options", "run_spatial", "run_view"]
 
 #: The arms ``--arm`` chooses.
 ARMS = ("planar", "spatial")
@@ -178,3 +179,127 @@ def _cmd_plan(args: argparse.Namespace) -> None:
     if not s["reactionless"] and s["method"] == "rns":
         _warn([f"the rns line's peak base moment {s['peak_base_moment']:.3e} N m or force "
                f"{s['peak_base_force']:.3e} N is above the tolerance"])
+
+
+# -- zrm view --arm spatial: the planned line shown moving in 3-D, the base wrench drawn at O ----------------------
+
+#: The direction of the line ``zrm view --arm spatial`` shows when no ``--goal`` is given (normalised; base frame),
+#: from the tip at the start, as long as the home's reaction-free ball (:data:`~zrm_pin.spatial.home.RADIUS`).
+VIEW_DIRECTION = (1.0, -1.0, 1.0)
+
+#: The options of ``zrm view`` the spatial arm takes.
+_VIEW_OPTIONS = frozenset({"--arm", "--axis", "--mount", "--module2-scale", "--from", "--goal", "--method",
+                           "--duration", "--gravity", "--port", "--no-block", "--html", "--help"})
+
+
+def add_view_options(p: argparse.ArgumentParser) -> None:
+    """Add the spatial arm's options to ``zrm view``: ``--arm`` and the design's (:func:`add_arm_options`),
+    ``--method``, and ``--goal`` taking X Y Z with ``--arm spatial`` (X Y for the planar arm)."""
+    from ..spatial.home import RADIUS
+
+    add_arm_options(p)
+    p.add_argument("--method", choices=("rns", "min-norm"),
+                   help="--arm spatial: rns, the reaction-free line (default), or min-norm, the same line without "
+                   "the momentum rows; the line runs from the tip at --from Q1..Q6 (the six motor angles [rad], "
+                   "default the design's home) to --goal X Y Z")
+    for action in p._actions:
+        if "--goal" in action.option_strings:
+            action.nargs, action.metavar = "+", "X"
+            action.help = (f"{action.help}; X Y Z [m] in the base frame with --arm spatial (default: "
+                           f"{RADIUS:g} m from the tip at the start along {VIEW_DIRECTION})")
+
+
+def run_view(args: argparse.Namespace) -> bool:
+    """Run ``zrm view --arm spatial`` when asked; return whether it ran. Without it, refuse the spatial options
+    and a planar goal of other than two values.
+
+    Raises:
+        ParamsError: A spatial option without ``--arm spatial``, or a planar ``--goal`` of other than X Y.
+    """
+    if getattr(args, "arm", "planar") == "spatial":
+        _cmd_view(args)
+        return True
+    if args.method is not None:
+        raise ParamsError("method", args.method, "--method goes with --arm spatial; the planar view's path is "
+                          "--case, an arm from its URDF's --from and --to")
+    if args.goal is not None and len(args.goal) != 2:
+        raise ParamsError("goal", args.goal, f"--goal has {len(args.goal)} values; the planar arm takes X Y [m] "
+                          "(X Y Z is for --arm spatial)")
+    return run_spatial(args)
+
+
+def _cmd_view(args: argparse.Namespace) -> None:
+    """Plan the line (as ``zrm plan --arm spatial``), then show it moving: live on 127.0.0.1, or a page."""
+    import numpy as np
+
+    from ..errors import PlanningError, ViewerError
+    from ..multibody.body import G0
+    from ..multibody.rns import MOMENT_TOLERANCE
+    from ..show.multibody_view import ARROW_LENGTH, arrow_scale, configurations, view_multibody, wrench_arrows
+    from ..spatial.home import RADIUS
+    from ..spatial.kinematics import tip
+    from ..spatial.plan import DEFAULT_DURATION, plan_spatial
+
+    given = getattr(args, "_given", ())
+    refused = sorted(o for o in given if o not in _VIEW_OPTIONS)
+    if refused:
+        raise ParamsError(refused[0].lstrip("-"), None, f"{refused[0]} is not for the spatial arm; zrm view --arm "
+                          "spatial takes --from Q1..Q6, --goal X Y Z, --method rns|min-norm, --duration, --gravity, "
+                          "--axis, --mount, --module2-scale, --port, --no-block, --html")
+    if args.html is not None and args.port is not None:
+        raise ViewerError("--port is the live viewer's; with --html the page is written to a file and no server is "
+                          "left to open: give one of them")
+    _outputs(args, "html")
+    arm = _arm(args)
+    q0 = arm.home.q if args.q_from is None else np.asarray(args.q_from, dtype=float)
+    direction = np.asarray(VIEW_DIRECTION) / np.linalg.norm(VIEW_DIRECTION)
+    default = args.goal is None
+    # A --from of the wrong count gets its one line from plan_spatial, before the goal is looked at.
+    goal = args.goal if not default else (tip(arm.design, q0) + RADIUS * direction if q0.size == 6 else [])
+    line = {"q_from": args.q_from, "duration": args.duration if "--duration" in given else DEFAULT_DURATION,
+            "gravity": args.gravity != "off"}  # gravity on by default, as zrm plan --arm spatial: a fixed base
+    method = args.method or "rns"
+    plan = plan_spatial(arm, goal, method=method, **line)
+    s = plan.summary()
+    other = None
+    if method == "rns":  # the moment arrow's scale: what the same line pushes without the momentum rows
+        try:
+            other = plan_spatial(arm, goal, method="min-norm", **line).summary()["peak_total_base_moment"]
+        except PlanningError:
+            other = None
+    body = arm.multibody(plan.gravity)
+    weight = body.mass * G0
+    force_scale = arrow_scale(max(s["peak_total_base_force"], weight))
+    moment_ref = max(s["peak_total_base_moment"], other or 0.0, MOMENT_TOLERANCE)
+    moment_scale = arrow_scale(moment_ref)
+    arrows = wrench_arrows(plan.wrench, force_scale, moment_scale)
+    title = (f"spatial arm: {method} straight tip line, {s['length']:.4f} m in {s['duration']:g} s, gravity "
+             f"{s['gravity']}")
+    moment_why = (f"the min-norm line on the same path peaks at {other:.4g} N m" if other is not None else
+                  f"the larger of this line's peak moment and {MOMENT_TOLERANCE:g} N m" if method == "rns" else
+                  "this line's peak moment")
+    lines = [f"from {_vec(s['start_point'])} to {_vec(s['goal_point'])} m"
+             + (f" (no --goal: {RADIUS:g} m from the start's tip along {_vec(direction)})" if default else ""),
+             f"peak base moment {s['peak_total_base_moment']:.3e} N m (from the motion {s['peak_base_moment']:.3e}), "
+             f"peak base force {s['peak_total_base_force']:.4g} N (from the motion {s['peak_base_force']:.3e}): "
+             + ("reaction-free" if s["reactionless"] else "NOT reaction-free"),
+             f"drawn: the 18 links (the URDF's boxes), the tip's path (magenta) and at O the wrench the arm "
+             f"puts on its base, the force arrow (red) {force_scale:g} N per m, the moment arrow (blue) "
+             f"{moment_scale:g} N m per m",
+             f"(scales: the larger of the arm's weight {weight:.4g} N and the peak force at most {ARROW_LENGTH:g} m; "
+             f"{moment_why}, at most {ARROW_LENGTH:g} m)"]
+    _print("zrm viewer: " + title + "\n" + "\n".join("  " + x for x in lines))
+    server, how = view_multibody(body, plan.t, configurations(body, plan.joints), title=title, lines=lines,
+                                 html=args.html, port=args.port, block=not args.no_block,
+                                 announce=not args.no_block, arrows=arrows, path=plan.tip)
+    if args.html is not None:
+        _print(f"zrm viewer: wrote {args.html}, a self-contained page of the line drawn with {how}; open it in a "
+               "browser (no server is running)")
+    elif server is not None:  # --no-block: the scene was built and sent; stop the server now
+        server.close()
+        _print(f"zrm viewer: the scene was built on a loopback server with {how}, now stopped (--no-block): there "
+               "is no page to open; drop --no-block to watch it live, or give --html FILE")
+
+
+def _vec(v: Iterable[float]) -> str:
+    return "(" + ", ".join(f"{float(x):.4f}" for x in v) + ")"
