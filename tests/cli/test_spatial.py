@@ -120,3 +120,171 @@ def test_plan_csv_columns_are_the_exported_urdf_joints(home_tip, tmp_path, capsy
     table = np.loadtxt(csv, delimiter=",", skiprows=1)
     assert table[0, 0] == 0.0 and table[-1, 0] == 1.0 and table.shape[1] == 19
     capsys.readouterr()
+
+
+# -- zrm view --arm spatial ----------------------------------------------------------------------------------
+
+
+_VIEW_GOAL = (0.02, 0.05, -0.04)
+
+
+@pytest.fixture(scope="module")
+def viewed(home_tip):
+    """`zrm view --arm spatial --method min-norm --no-block` on a line from home (gravity on), with what the
+    loopback server held just before the command closed it (its listening addresses and its scene's commands) and
+    what it printed."""
+    import contextlib
+    import io
+
+    from tests.show.support import group_pids, listening, page_commands
+    from zrm_pin.show.server import LoopbackServer
+
+    goal = [x + dx for x, dx in zip(home_tip, _VIEW_GOAL, strict=True)]
+    seen: dict = {}
+    close = LoopbackServer.close
+
+    def recording_close(self):
+        if self.running and "commands" not in seen:
+            seen["listening"] = listening(group_pids(self.pid))
+            seen["commands"] = page_commands(self.visualizer().static_html())
+        close(self)
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(LoopbackServer, "close", recording_close)
+    out = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(out):
+            rc = main(["view", "--arm", "spatial", "--goal", *map(str, goal), "--method", "min-norm", "--duration",
+                       "1", "--no-block"])
+    finally:
+        mp.undo()
+    seen["text"] = out.getvalue()
+    return rc, goal, seen
+
+
+def test_view_no_block_serves_the_18_links_and_the_arrows_on_loopback(viewed):
+    """`zrm view --arm spatial --no-block` exits 0 having built, on a server listening on 127.0.0.1 only, a scene
+    of the 18 links' boxes, the tip's path and the force and moment arrows, with an animation of them."""
+    from zrm_pin.spatial.urdf import link_names
+
+    rc, _, seen = viewed
+    assert rc == 0
+    assert seen["listening"] and {host for host, _ in seen["listening"]} == {"127.0.0.1"}
+    objects = {c["path"] for c in seen["commands"] if c["type"] == "set_object"}
+    assert {f"/meshcat/zrm_arm/visuals/{name}_0" for name in link_names()} <= objects
+    assert {"/meshcat/zrm_overlay/path", "/meshcat/zrm_overlay/force/shaft", "/meshcat/zrm_overlay/force/head",
+            "/meshcat/zrm_overlay/moment/shaft", "/meshcat/zrm_overlay/moment/head"} <= objects
+    assert any(c["type"] == "set_animation" for c in seen["commands"])
+    assert "stopped (--no-block)" in seen["text"] and "http://" not in seen["text"]
+
+
+def _clips(seen: dict) -> dict:
+    animation = next(c for c in seen["commands"] if c["type"] == "set_animation")
+    return {a["path"]: {t["name"]: t for t in a["clip"]["tracks"]} for a in animation["animations"]}
+
+
+def _frames(track: dict, fps: float, t) -> tuple[list, list]:
+    """The keyed values and, per key, the sample it shows: the first sample at or after the frame's time."""
+    import numpy as np
+
+    keys = track["keys"]
+    return [k["value"] for k in keys], [int(np.searchsorted(t, k["time"] / fps - 1e-12)) for k in keys]
+
+
+def test_view_arrows_are_the_plans_wrench_at_the_printed_scales(viewed):
+    """Each frame's force and moment arrows are the base wrench of the same plan (planned here apart) over the
+    scales the command printed, in N per m and N m per m: length and direction."""
+    import re
+
+    import numpy as np
+
+    from zrm_pin.show.multibody_view import ARROW_FLOOR
+    from zrm_pin.spatial.arm import spatial_arm
+    from zrm_pin.spatial.plan import plan_spatial
+
+    rc, goal, seen = viewed
+    text = seen["text"]
+    force_scale = float(re.search(r"force arrow \(red\) (\S+) N per m", text).group(1))
+    moment_scale = float(re.search(r"moment arrow \(blue\) (\S+) N m per m", text).group(1))
+    plan = plan_spatial(spatial_arm(), goal, method="min-norm", duration=1.0, gravity=True)
+    clips = _clips(seen)
+    for name, part, scale in (("force", slice(0, 3), force_scale), ("moment", slice(3, 6), moment_scale)):
+        tracks = clips[f"/meshcat/zrm_overlay/{name}"]
+        scales, samples = _frames(tracks[".scale"], 30.0, plan.t)
+        turns, _ = _frames(tracks[".quaternion"], 30.0, plan.t)
+        assert len(scales) == 31 and samples[-1] == len(plan.t) - 1
+        for value, turn, i in zip(scales, turns, samples, strict=True):
+            vector = plan.wrench[i, part] / scale
+            length = float(np.linalg.norm(vector))
+            np.testing.assert_allclose(value, [max(length, ARROW_FLOOR)] * 3, rtol=1e-9, atol=1e-12)
+            if length > 1e-3:
+                x, y, z, w = turn
+                axis = np.array([2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)])
+                np.testing.assert_allclose(axis, vector / length, atol=1e-9)
+    weight = np.linalg.norm(plan.wrench[:, :3], axis=1).max()
+    moment = np.linalg.norm(plan.wrench[:, 3:], axis=1).max()
+    assert 0.08 < weight / force_scale <= 0.2 and 0.08 < moment / moment_scale <= 0.2  # their peaks drawn long
+
+
+def test_view_animates_the_plans_joint_samples(viewed):
+    """Each frame places module 2's last link where Pinocchio puts it at the plan's 18 joint angles of the frame's
+    sample (the joint samples set by name here, apart from the viewer)."""
+    import numpy as np
+    import pinocchio as pin
+
+    from zrm_pin.spatial.arm import spatial_arm
+    from zrm_pin.spatial.plan import plan_spatial
+
+    _, goal, seen = viewed
+    arm = spatial_arm()
+    plan = plan_spatial(arm, goal, method="min-norm", duration=1.0, gravity=True)
+    body = arm.multibody(True)
+    model, data = body.model, body.model.createData()
+    geom = pin.buildGeomFromUrdfString(model, body.urdf.xml, pin.GeometryType.VISUAL)
+    gdata = geom.createData()
+    gid = geom.getGeometryId("m2_link9_0")
+    tracks = _clips(seen)["/meshcat/zrm_arm/visuals/m2_link9_0"]
+    positions, samples = _frames(tracks[".position"], 30.0, plan.t)
+    for position, i in zip(positions, samples, strict=True):
+        q = pin.neutral(model)
+        for name, values in plan.joints.items():
+            q[model.joints[model.getJointId(name)].idx_q] = values[i]
+        pin.forwardKinematics(model, data, q)
+        pin.updateGeometryPlacements(model, data, geom, gdata)
+        np.testing.assert_allclose(position, gdata.oMg[gid].translation, atol=1e-9)
+    assert len(set(samples)) == len(samples)  # the link moves through distinct samples
+
+
+def test_view_html_writes_the_page_with_the_scales(home_tip, tmp_path, capsys):
+    """`zrm view --arm spatial --html F` with no --goal writes a page whose header says the default line, the peak
+    base moment and the arrows' scales, and prints that no server is running."""
+    from tests.show.support import header_text
+
+    out = tmp_path / "spatial.html"
+    rc, text, err = call(["view", "--arm", "spatial", "--gravity", "off", "--html", str(out)], capsys)
+    assert rc == 0, err
+    header = header_text(out.read_text())
+    assert "no --goal: 0.1 m from the start's tip along (0.5774, -0.5774, 0.5774)" in header
+    assert "peak base moment" in header and "N per m" in header and "N m per m" in header
+    assert "min-norm line on the same path peaks at" in header
+    assert "no server is running" in text and "http://" not in text
+
+
+@pytest.mark.parametrize(("argv", "words"), [
+    (["view", "--arm", "spatial", "--goal", "0.5", "0.5", "0.5"], "joint limit or parallelogram margin at s = "),
+    (["view", "--arm", "spatial", "--goal", "0.1", "0.2"], "--goal has 2 values"),
+    (["view", "--arm", "spatial", "--from", "0", "1"], "--from has 2 values"),
+    (["view", "--arm", "spatial", "--case", "cartesian"], "--case is not for the spatial arm"),
+    (["view", "--arm", "spatial", "--urdf", "panda"], "--urdf is not for the spatial arm"),
+    (["view", "--arm", "spatial", "--duration", "0"], "--duration"),
+    (["view", "--arm", "spatial", "--port", "8000", "--html", "x.html"], "--port is the live viewer's"),
+    (["view", "--arm", "spatial", "--axis", "0", "0", "0"], "zero length"),
+    (["view", "--goal", "0.5", "0.5", "0.5"], "the planar arm takes X Y"),
+    (["view", "--method", "rns"], "--method goes with --arm spatial"),
+    (["view", "--mount", "0.1"], "go(es) with --arm spatial"),
+])
+def test_view_bad_input_is_one_line_and_status_2(argv, words, capsys):
+    """A goal the line cannot reach, wrong counts, options of the other arms, a port with a page, a zero axis, and
+    the spatial options without --arm spatial: one line naming the problem, status 2, nothing served."""
+    rc, _, err = call([*argv, "--no-block"] if "--html" not in argv else argv, capsys)
+    assert words in assert_one_error_line(rc, err)

@@ -103,3 +103,95 @@ def test_bad_samples_are_refused(floating_run, tmp_path):
     with pytest.raises(ViewerError, match="port is the live viewer's"):
         view_multibody(run.body, run.t, run.q, html=tmp_path / "a.html", port=8000)
     assert not Path(tmp_path / "a.html").exists()
+
+
+# -- arrows and a path beside the arm -------------------------------------------------------------------------
+
+
+def test_arrow_scale_is_round_and_keeps_the_peak_within_the_length():
+    """The scale is 1, 2 or 5 times a power of ten per metre, and draws the peak at most the length long and more
+    than 1/2.5 of it, for peaks over twenty decades."""
+    from zrm_pin.show.multibody_view import ARROW_LENGTH, arrow_scale
+
+    rng = np.random.default_rng(3)
+    for peak in [*10.0 ** rng.uniform(-12, 8, 200), 0.2, 1.0, 197.7578]:
+        scale = arrow_scale(peak)
+        mantissa = scale / 10.0 ** np.floor(np.log10(scale) + 1e-12)
+        assert min(abs(mantissa - m) for m in (1.0, 2.0, 5.0)) < 1e-9
+        assert ARROW_LENGTH / 2.5 < peak / scale <= ARROW_LENGTH * (1 + 1e-12)
+    for bad in (0.0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(ViewerError, match="peak and a length > 0"):
+            arrow_scale(bad)
+
+
+@pytest.fixture(scope="module")
+def fixed_panda():
+    """The Panda on a fixed base, gravity off."""
+    return Multibody.from_urdf(robot_urdf("panda"), joints=PANDA, gravity=False)
+
+
+def _decoded(ext) -> np.ndarray:
+    return np.frombuffer(ext.data, dtype=np.float32).reshape(-1, 3)
+
+
+def test_arrows_are_keyed_frame_by_frame_as_their_vectors(fixed_panda):
+    """With a frame on every sample, each arrow's keyed scale is its vector's length (a zero vector drawn at the
+    floor length), its keyed y axis the vector's direction (a zero vector keeps the one before), its position the
+    origin; the path is drawn through its points."""
+    from zrm_pin.show.multibody_view import ARROW_FLOOR, OVERLAY, Arrows
+
+    body, fps, n = fixed_panda, 20.0, 13
+    t = np.arange(n) / fps
+    q = np.array([body.configuration(Q0 + s * (Q1 - Q0)) for s in np.linspace(0, 1, n)])
+    rng = np.random.default_rng(5)
+    v = rng.normal(size=(n, 3)) * 0.1
+    v[4] = 0.0
+    origin = np.array([0.1, -0.2, 0.3])
+    path = rng.normal(size=(7, 3))
+    vis, window = recording_visualizer()
+    anim, _ = animate_multibody(vis, body, t, q, fps=fps, arrows=[Arrows("a", origin, v, 0x00FF00)], path=path)
+    tracks = anim.clips[meshcat.path.Path(("meshcat", OVERLAY, "a"))].tracks
+    frames = np.asarray(tracks["scale"].frames, dtype=float)
+    assert len(frames) == n and np.allclose(frames, np.arange(n), atol=1e-9)
+    lengths = np.linalg.norm(v, axis=1)
+    for k in range(n):
+        np.testing.assert_allclose(tracks["scale"].values[k], [max(lengths[k], ARROW_FLOOR)] * 3, rtol=1e-12)
+        x, y, z, w = tracks["quaternion"].values[k]
+        axis = pin.Quaternion(w, x, y, z).toRotationMatrix()[:, 1]
+        seen = k - 1 if k == 4 else k
+        np.testing.assert_allclose(axis, v[seen] / lengths[seen], atol=1e-9)
+        np.testing.assert_allclose(tracks["position"].values[k], origin, atol=1e-12)
+    line = window.last("set_object", f"/meshcat/{OVERLAY}/path")
+    np.testing.assert_allclose(_decoded(line["object"]["geometries"][0]["data"]["attributes"]["position"]["array"]),
+                               path, rtol=1e-6)
+
+
+def test_wrench_arrows_and_joint_samples_refuse_bad_input(fixed_panda):
+    """A wrench not (N, 6), a scale of zero, arrows of another sample count, a path of one point, and joint samples
+    that miss a joint are each refused with the reason."""
+    from zrm_pin.show.multibody_view import configurations, wrench_arrows
+
+    body = fixed_panda
+    t = np.arange(3) / 30.0
+    q = np.array([body.configuration(Q0)] * 3)
+    with pytest.raises(ViewerError, match=r"\(N, 6\)"):
+        wrench_arrows(np.zeros((3, 5)), 1.0, 1.0)
+    with pytest.raises(ViewerError, match="moment arrows' scale"):
+        wrench_arrows(np.zeros((3, 6)), 1.0, 0.0)
+    with pytest.raises(ViewerError, match="one finite vector"):
+        animate_multibody(recording_visualizer()[0], body, t, q, arrows=wrench_arrows(np.zeros((4, 6)), 1.0, 1.0))
+    with pytest.raises(ViewerError, match="at least two finite points"):
+        animate_multibody(recording_visualizer()[0], body, t, q, path=np.zeros((1, 3)))
+    with pytest.raises(ViewerError, match="missing panda_joint7"):
+        configurations(body, {name: np.zeros(3) for name in PANDA[:6]})
+
+
+def test_named_joint_samples_make_the_general_layers_configurations(fixed_panda):
+    """Joint samples named as in the URDF give the configurations the general layer makes of the same moving
+    joint values."""
+    from zrm_pin.show.multibody_view import configurations
+
+    body = fixed_panda
+    qm = np.array([Q0 + s * (Q1 - Q0) for s in np.linspace(0, 1, 5)])
+    full = configurations(body, {name: qm[:, k] for k, name in enumerate(PANDA)})
+    np.testing.assert_allclose(full, [body.configuration(row) for row in qm], atol=1e-12)
