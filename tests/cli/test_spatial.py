@@ -204,8 +204,8 @@ def test_view_arrows_are_the_plans_wrench_at_the_printed_scales(viewed):
 
     rc, goal, seen = viewed
     text = seen["text"]
-    force_scale = float(re.search(r"force arrow \(red\) (\S+) N per m", text).group(1))
-    moment_scale = float(re.search(r"moment arrow \(blue\) (\S+) N m per m", text).group(1))
+    force_scale = float(re.search(r"force arrow \(magenta\) (\S+) N per m", text).group(1))
+    moment_scale = float(re.search(r"moment arrow \(amber\) (\S+) N m per m", text).group(1))
     plan = plan_spatial(spatial_arm(), goal, method="min-norm", duration=1.0, gravity=True)
     clips = _clips(seen)
     for name, part, scale in (("force", slice(0, 3), force_scale), ("moment", slice(3, 6), moment_scale)):

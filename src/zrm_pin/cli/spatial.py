@@ -283,8 +283,8 @@ def _cmd_view(args: argparse.Namespace) -> None:
              f"peak base moment {s['peak_total_base_moment']:.3e} N m (from the motion {s['peak_base_moment']:.3e}), "
              f"peak base force {s['peak_total_base_force']:.4g} N (from the motion {s['peak_base_force']:.3e}): "
              + ("reaction-free" if s["reactionless"] else "NOT reaction-free"),
-             f"drawn: the 18 links (the URDF's boxes), the tip's path (magenta) and at O the wrench the arm "
-             f"puts on its base, the force arrow (red) {force_scale:g} N per m, the moment arrow (blue) "
+             f"drawn: the 18 links (the URDF's boxes), the tip's path (white) and at O the wrench the arm "
+             f"puts on its base, the force arrow (magenta) {force_scale:g} N per m, the moment arrow (amber) "
              f"{moment_scale:g} N m per m",
              f"(scales: the larger of the arm's weight {weight:.4g} N and the peak force at most {ARROW_LENGTH:g} m; "
              f"{moment_why}, at most {ARROW_LENGTH:g} m)"]

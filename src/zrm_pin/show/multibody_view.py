@@ -65,10 +65,11 @@ MAX_FRAMES = 20_000
 #: The scene node the arrows and the path are drawn under (in the world frame).
 OVERLAY = "zrm_overlay"
 
-#: Colours (RGB hex) of a base wrench's force and moment arrows, and of a drawn path.
-FORCE_COLOUR = 0xE53935
-MOMENT_COLOUR = 0x1E66F5
-PATH_COLOUR = 0xD81B90
+#: Colours (RGB hex) of a base wrench's force (magenta) and moment (amber) arrows, and of a drawn path (white):
+#: none of them a link set's (:data:`~zrm_pin.model.urdf_writer.SET_COLOURS`).
+FORCE_COLOUR = 0xFF00FF
+MOMENT_COLOUR = 0xFFC400
+PATH_COLOUR = 0xFFFFFF
 
 #: The length [m] :func:`arrow_scale` lets the largest value of a scale drawn at most.
 ARROW_LENGTH = 0.2
@@ -78,7 +79,7 @@ ARROW_LENGTH = 0.2
 ARROW_FLOOR = 1e-6
 
 #: An arrow of unit length: its head's length and radius, and its shaft's radius [share of the length].
-_HEAD, _HEAD_RADIUS, _SHAFT_RADIUS = 0.2, 0.06, 0.022
+_HEAD, _HEAD_RADIUS, _SHAFT_RADIUS = 0.25, 0.1, 0.04
 
 
 @dataclass(frozen=True)
