@@ -13,7 +13,7 @@ import pytest
 from zrm_pin.errors import ViewerError
 from zrm_pin.multibody import Multibody, robot_urdf
 from zrm_pin.multibody.simulate import simulate_motion
-from zrm_pin.show.multibody_view import MESHES, SIMPLE, animate_multibody, arm_geometry, view_multibody
+from zrm_pin.show.multibody_view import MESHES, SHAPES, SIMPLE, animate_multibody, arm_geometry, view_multibody
 
 from .support import children, header_text, page_commands, page_title, recording_visualizer
 
@@ -195,3 +195,14 @@ def test_named_joint_samples_make_the_general_layers_configurations(fixed_panda)
     qm = np.array([Q0 + s * (Q1 - Q0) for s in np.linspace(0, 1, 5)])
     full = configurations(body, {name: qm[:, k] for k, name in enumerate(PANDA)})
     np.testing.assert_allclose(full, [body.configuration(row) for row in qm], atol=1e-12)
+
+
+def test_a_urdf_of_boxes_is_said_drawn_with_its_own_shapes():
+    """The planar arm's URDF names boxes and cylinders, no mesh: every visual it loads is a primitive shape, and
+    the viewer says it drew the URDF's own shapes."""
+    import coal
+
+    body = Multibody.from_urdf(Path(__file__).parents[2] / "urdf" / "zrm.urdf", joints=["j1", "j2", "j3"])
+    geom, how = arm_geometry(body)
+    assert how == SHAPES and geom.ngeoms >= 9
+    assert all(isinstance(o.geometry, (coal.Box, coal.Cylinder, coal.Sphere)) for o in geom.geometryObjects)
