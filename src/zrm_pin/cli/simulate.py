@@ -74,7 +74,10 @@ def _cmd_simulate(args: argparse.Namespace) -> None:
     from ..report import simulation_csv
     from ..show.figures import plot_attitude, plot_cases, save_png
     from ..simulation import simulate
+    from .spatial import run_spatial
 
+    if run_spatial(args):
+        return
     if planar_or_urdf(args):
         cmd_simulate_urdf(args)
         return
@@ -191,6 +194,7 @@ def _drawn(base_pose: Any, kind: str = "floating") -> str:
 def add_simulate_command(command: Command) -> None:
     """``zrm simulate``: its subcommand, handler and options."""
     from ..cases import CONTROL_PERIOD
+    from .spatial import add_simulate_options
 
     p = command("simulate", _cmd_simulate, "simulate a case of Fig. 5 on the closed-loop mechanism")
     _add_motion(p)
@@ -221,6 +225,7 @@ def add_simulate_command(command: Command) -> None:
     _output(p, "--csv", "write the run per sample")
     _output(p, "--png", "write the case's Fig. 5 panel (on a floating base: the base's attitude over time)")
     _add_base(p)
+    add_simulate_options(p)
     p.add_argument("--floating-control", choices=("floating", "continuous", "fixed"),
                    help="on a floating base (--base floating, or the parameter file's [base]; refused on a fixed "
                    "base): computed torque on the floating model at the control rate (default), the same at every "

@@ -1,9 +1,10 @@
-"""``--arm spatial`` of ``zrm design``, ``zrm export`` and ``zrm plan``: the two-module spatial arm designed,
-written for other tools (its URDF or a MuJoCo model), and its straight tip lines planned.
+"""``--arm spatial`` of ``zrm design``, ``zrm export``, ``zrm plan`` and ``zrm simulate``: the two-module spatial
+arm designed, written for other tools (its URDF or a MuJoCo model), its straight tip lines planned and run in
+closed loop.
 
-:func:`add_arm_options` adds ``--arm`` and the spatial arm's own options to a command; :func:`run_spatial` runs
-the spatial handler when ``--arm spatial`` is given (and refuses the planar arm's options there, and the spatial
-options without it).
+:func:`add_arm_options` adds ``--arm`` and the spatial arm's own options to a command (:func:`add_simulate_options`
+to ``zrm simulate``, whose ``--goal`` and ``--method`` it widens); :func:`run_spatial` runs the spatial handler
+when ``--arm spatial`` is given (and refuses the planar arm's options there, and the spatial options without it).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from ._common import PLAN_PLANAR_ONLY, PLAN_URDF_ONLY, _emit, _fields, _finite, 
 if TYPE_CHECKING:
     from ..spatial.arm import SpatialArm
 
-__all__ = ["ARMS", "add_arm_options", "run_spatial"]
+__all__ = ["ARMS", "add_arm_options", "add_simulate_options", "run_spatial"]
 
 #: The arms ``--arm`` chooses.
 ARMS = ("planar", "spatial")
@@ -51,6 +52,20 @@ def add_arm_options(p: argparse.ArgumentParser) -> None:
                    help="module 2's scale: lengths x S, masses x S^3, inertias x S^5")
 
 
+def add_simulate_options(p: argparse.ArgumentParser) -> None:
+    """Add ``--arm`` and the spatial arm's options to ``zrm simulate`` (before its options are tracked): its
+    ``--goal`` also takes X Y Z and its ``--method`` also min-norm, each refused for the planar arm."""
+    add_arm_options(p)
+    for action in p._actions:
+        if "--goal" in action.option_strings:
+            action.nargs, action.metavar = "+", "X"
+            action.help = f"{action.help}; X Y Z [m] in the base frame with --arm spatial (required there)"
+        if "--method" in action.option_strings:
+            action.choices = (*(action.choices or ()), "min-norm")
+            action.help = (f"{action.help}; with --arm spatial rns (the default) or min-norm, the straight tip line "
+                           "of zrm plan --arm spatial")
+
+
 def run_spatial(args: argparse.Namespace) -> bool:
     """Run the spatial arm's handler of ``args.command`` when ``--arm spatial``; return whether it ran.
 
@@ -62,9 +77,14 @@ def run_spatial(args: argparse.Namespace) -> bool:
         if given:
             raise ParamsError(given[0].lstrip("-"), None, f"{' and '.join(given)} go(es) with --arm spatial; give "
                               "--arm spatial, or leave them out for the planar arm")
+        if args.command == "simulate":
+            _planar_simulate(args)
         return False
     if args.command == "plan":
         _cmd_plan(args)
+        return True
+    if args.command == "simulate":
+        _cmd_simulate(args)
         return True
     planar = [flag for dest, (flag, default) in _PLANAR.items()
               if getattr(args, dest, default) not in (default, [])]
@@ -142,12 +162,21 @@ def _plan_refused(args: argparse.Namespace) -> None:
         raise ParamsError(given[0], None, f"{flag} is not for the spatial arm; zrm plan --arm spatial takes --from "
                           "Q1..Q6, --goal X Y Z, --method rns|min-norm, --duration, --gravity, --axis, --mount, "
                           "--module2-scale, --json, --csv")
-    if args.method == "plane":
-        raise ParamsError("method", "plane", "--method plane is the planar arm's; the spatial arm takes rns or "
-                          "min-norm")
     if args.timing == "toppra":
         raise ParamsError("timing", "toppra", "--timing toppra is not for the spatial arm, timed by a quintic of "
                           "--duration; leave --timing out")
+    _line_checked(args)
+
+
+def _line_checked(args: argparse.Namespace) -> None:
+    """Refuse a line ``zrm plan`` and ``zrm simulate`` cannot take for the spatial arm: the planar method, a goal
+    or a start of the wrong count."""
+    if args.method == "plane":
+        raise ParamsError("method", "plane", "--method plane is the planar arm's; the spatial arm takes rns or "
+                          "min-norm")
+    if args.goal is None:
+        raise ParamsError("goal", None, f"zrm {args.command} --arm spatial needs --goal X Y Z [m], the line's end "
+                          "in the base frame")
     if len(args.goal) != 3:
         raise ParamsError("goal", args.goal, f"--goal has {len(args.goal)} values; the spatial arm takes X Y Z [m] "
                           "in the base frame")
@@ -178,3 +207,86 @@ def _cmd_plan(args: argparse.Namespace) -> None:
     if not s["reactionless"] and s["method"] == "rns":
         _warn([f"the rns line's peak base moment {s['peak_base_moment']:.3e} N m or force "
                f"{s['peak_base_force']:.3e} N is above the tolerance"])
+
+
+#: The options ``zrm simulate --arm spatial`` takes (any other given is refused).
+_SIMULATE_OPTIONS = ("--arm", "--axis", "--mount", "--module2-scale", "--from", "--goal", "--method", "--duration",
+                     "--gravity", "--base", "--base-mass", "--base-inertia", "--controller", "--dt", "--json", "--csv")
+
+#: What ``zrm simulate --arm spatial`` prints beyond the plan's fields: key -> (label, unit).
+_SIMULATE_FIELDS: dict[str, tuple[str, str]] = _PLAN_FIELDS | {
+    "end_point": ("end point (simulated)", "m"),
+    "dt": ("control period", "s"), "initial_offset": ("start offset from the plan", "rad"),
+    "max_tracking_error": ("largest tracking error", "rad"), "final_tracking_error": ("final tracking error", "rad"),
+    "peak_torque": ("peak motor torques", "N m"), "max_closure_gap": ("largest closure gap", "m"),
+    "base_mass": ("spacecraft mass", "kg"), "base_inertia": ("spacecraft inertia about its CM at O", "kg m^2"),
+    "base_attitude_peak": ("peak base attitude", "rad"), "base_attitude_final": ("final base attitude", "rad"),
+    "base_rotation_final": ("final base rotation vector", "rad"),
+    "base_position_final": ("final base displacement", "m"), "momentum_drift": ("momentum drift", ""),
+    "linear_momentum_drift": ("linear momentum drift", "kg m/s"),
+    "angular_momentum_drift": ("angular momentum drift", "kg m^2/s"),
+    "peak_removed_moment": ("peak moment the law removed", "N m"),
+    "peak_commanded_moment": ("peak moment of the commanded motion", "N m"),
+    "plan_peak_base_moment": ("peak base moment of the plan", "N m"),
+    "attitude_tolerance": ("reaction-free attitude tolerance", "rad"),
+}
+
+#: Summary keys the console head states instead of listing them.
+_SIMULATE_STATED = frozenset({"method", "gravity", "timing", "duration", "samples", "base", "controller",
+                              "reactionless"})
+
+
+def _planar_simulate(args: argparse.Namespace) -> None:
+    """Refuse on ``zrm simulate``'s planar arm what only ``--arm spatial`` takes: a goal X Y Z, min-norm."""
+    if args.goal is not None and len(args.goal) != 2:
+        raise ParamsError("goal", args.goal, f"--goal has {len(args.goal)} values; the planar arm takes X Y [m] "
+                          "(X Y Z is for --arm spatial)")
+    if args.method == "min-norm":
+        raise ParamsError("method", "min-norm", "--method min-norm is for --arm spatial; the planar arm takes plane "
+                          "or rns")
+
+
+def _cmd_simulate(args: argparse.Namespace) -> None:
+    """The straight tip line of the spatial arm planned (as ``zrm plan --arm spatial``) and run in closed loop."""
+    from ..spatial.plan import DEFAULT_DURATION
+    from ..spatial.simulate import simulate_spatial
+
+    given = tuple(getattr(args, "_given", ()))
+    refused = [o for o in given if o not in _SIMULATE_OPTIONS]
+    if refused:
+        raise ParamsError(refused[0].lstrip("-"), None, f"{refused[0]} is not for the spatial arm; zrm simulate "
+                          "--arm spatial takes " + ", ".join(o for o in _SIMULATE_OPTIONS if o != "--arm"))
+    if "--method" not in given:
+        args.method = None
+    _line_checked(args)
+    if args.base == "compliant":
+        raise ParamsError("base", "compliant", "--base compliant is the planar arm's; the spatial arm's base is "
+                          "fixed or floating")
+    if args.base_inertia is not None and len(args.base_inertia) != 3:
+        raise ParamsError("base_inertia", args.base_inertia, f"--base-inertia takes three values IXX IYY IZZ "
+                          f"[kg m^2] with --arm spatial ({len(args.base_inertia)} given)")
+    _outputs(args, "csv")
+    arm = _arm(args)
+    base = args.base or "fixed"
+    gravity = (args.gravity or ("off" if base == "floating" else "on")) == "on"
+    run = simulate_spatial(arm, args.goal, args.q_from, method=args.method or "rns",
+                           duration=args.duration if "--duration" in given else DEFAULT_DURATION, gravity=gravity,
+                           base=base, base_mass=args.base_mass, base_inertia=args.base_inertia,
+                           controller=args.controller, dt=args.dt)
+    if args.csv:
+        with output_batch():
+            write_atomic(args.csv, run.csv())
+    s = run.summary()
+    where = (f"a floating spacecraft of {s['base_mass']:g} kg" if base == "floating" else "a fixed base") + \
+        f", gravity {s['gravity']}"
+    head = (f"{s['method']} straight tip line of the spatial arm in closed loop, {s['length']:.4f} m in "
+            f"{s['duration']:g} s (quintic, {s['samples']} samples at dt = {s['dt']:g} s; {s['controller']} control "
+            f"on {where}; the 18-link URDF through the general layer): "
+            + ("reaction-free" if s["reactionless"] else "NOT reaction-free"))
+    rows = {k: v for k, v in s.items() if v is not None and k not in _SIMULATE_STATED}
+    _emit(args, s, head + "\n" + _fields(rows, _SIMULATE_FIELDS)
+          + (f"\nwrote the run per sample to {args.csv}" if args.csv else ""))
+    if not s["reactionless"] and s["method"] == "rns":
+        what = (f"peak base attitude {s['base_attitude_peak']:.3e} rad" if base == "floating" else
+                f"peak base moment {s['peak_base_moment']:.3e} N m or force {s['peak_base_force']:.3e} N")
+        _warn([f"the rns line's closed-loop {what} is above the tolerance"])

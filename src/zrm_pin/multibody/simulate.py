@@ -1,22 +1,24 @@
 """Closed-loop simulation of any arm read from its URDF: computed torque on its moving joints, on a held or free base.
 
-:func:`simulate_motion` runs the arm of a :class:`~zrm_pin.multibody.body.Multibody` along the joint line
-``qm(t) = q0 + (q1 - q0) s(t / T)`` (:class:`~zrm_pin.multibody.motion.JointMotion`: the quintic ``s``, at rest
-at both ends, or the linear one, at constant rate) under computed torque, and returns a :class:`MotionSimulation`:
+Two entry points, one loop. :func:`simulate_reference` runs the arm of a :class:`~zrm_pin.multibody.body.Multibody`
+along any reference of its moving joints given as samples on the control grid ``t_k = k dt`` (values, rates and
+accelerations: a planned path, read as it is, with no interpolation); :func:`simulate_motion` runs the joint line
+``qm(t) = q0 + (q1 - q0) s(t / T)`` (:class:`~zrm_pin.multibody.motion.JointMotion`: the quintic ``s``, at rest at
+both ends, or the linear one, at constant rate), sampled on that grid. Both return a :class:`MotionSimulation`:
 
-* **The plant.** On a *fixed* base the root free-flyer is locked at the identity (``pin.buildReducedModel``): the
-  arm's own model, ``q = q_full[7:]``. On a *floating* base the whole model moves (gravity must be off: no external
+* **The plant** (:class:`~zrm_pin.multibody.plant.Plant`). On a *fixed* base the root free-flyer is locked at the
+  identity: the arm's own model. On a *floating* base the whole model moves (gravity must be off: no external
   wrench), starting at zero total momentum (:meth:`~zrm_pin.multibody.body.Multibody.base_velocity`). An open arm
-  moves by ``pin.aba``; a closed chain by ``pin.constraintDynamics`` with its closures
-  (:attr:`~zrm_pin.multibody.body.Multibody.constraint_models`, Baumgarte-stabilised). Each control period ``dt``
-  is one classical RK4 step (:func:`zrm_pin._integrate.rk4_motion_step`), the configuration advanced by
-  ``pin.integrate``, the torque held over it.
-* **The law.** Computed torque on the moving joints: the commanded acceleration ``a_cmd = am_ref + Kd (vm_ref -
-  vm) + Kp (qm_ref - qm)`` and the torque the rigid model needs for it. The arm's velocities follow the moving
-  ones through the closures (``v_arm = S vm``, ``a_arm = S am + c``), so the reduced model is ``T^T M T`` with
-  ``T = S`` on a held base and ``T = diag(1_6, S)`` on a free one; on a free base the base's acceleration is the
-  one the reduced dynamics give (it is not actuated), and the torque is the moving rows. With the exact model the
-  error obeys ``e'' + Kd e' + Kp e = 0`` up to the torque being held over a period.
+  moves by ``pin.aba``; a closed chain by ``pin.constraintDynamics`` with its closures (Baumgarte-stabilised). Each
+  control period ``dt`` is one classical RK4 step (:func:`zrm_pin._integrate.rk4_motion_step`), the configuration
+  advanced by ``pin.integrate``, the torque held over it.
+* **The law.** Computed torque on the moving joints: the commanded acceleration ``w = am_ref + Kd (vm_ref - vm) +
+  Kp (qm_ref - qm)`` and the torque the rigid model reduced to the moving joints needs for it
+  (:meth:`~zrm_pin.multibody.plant.Reduced.effort`; on a free base the base moves as the reduced dynamics say). With
+  the exact model the error obeys ``e'' + Kd e' + Kp e = 0`` up to the torque being held over a period. A sampled
+  reference may bring its own law (``command``): a function that turns ``w`` into the acceleration the torque is
+  computed for, given the state and the reduced model (its velocity map and metric), e.g. a projection onto the
+  motions that load no base.
 * **What is reported** (:meth:`MotionSimulation.summary`): the tracking error; on a fixed base the wrench the arm
   puts on its held base along the simulated states (:meth:`~zrm_pin.multibody.body.Multibody.base_wrench`: at the
   base frame origin, in the base frame, its momentum and gravity parts); on a floating base the base pose (the
@@ -30,7 +32,7 @@ SI (rad or m for joints, s, N m or N for joint efforts, kg).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -38,17 +40,18 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import finite, shown
+from .._checks import finite, shown, state_rows
 from .._integrate import rk4_motion_step
 from ..errors import SimulationError
 from ..files import csv_text
 from .body import EFFORT_UNITS, Multibody, Wrench
 from .figures import frames, gross_momentum, momentum_drift, pose_figures, wrench_peaks
-from .motion import DEFAULT_DURATION, PROFILES, a_multibody, free_flight, joint_motion
+from .motion import DEFAULT_DURATION, PROFILES, a_multibody, free_flight, joint_motion, moving_values, within_limits
+from .plant import Plant, Reduced
 from .pose import rotation_vector
 
-__all__ = ["BAUMGARTE", "DEFAULT_DURATION", "DEFAULT_DT", "GAINS", "MAX_STEPS", "MIN_STEPS", "PROFILES",
-           "MotionSimulation", "simulate_motion"]
+__all__ = ["BAUMGARTE", "DEFAULT_DURATION", "DEFAULT_DT", "GAINS", "MAX_STEPS", "MIN_STEPS", "PROFILES", "Command",
+           "MotionSimulation", "simulate_motion", "simulate_reference"]
 
 #: Control period and RK4 step when none is given [s].
 DEFAULT_DT = 1e-3
@@ -59,10 +62,6 @@ GAINS = (400.0, 40.0)
 #: Closure stabilisation gains of a closed chain ``(Kp [1/s^2], Kd [1/s])``.
 BAUMGARTE = (2500.0, 100.0)
 
-#: Proximal settings of the constraint dynamics (accuracy, mu, iterations): a planar point closure has a
-#: redundant row, which mu > 0 handles.
-_PROXIMAL = (1e-12, 1e-12, 20)
-
 #: Fewest control periods a motion takes (fewer would sample it a few times only).
 MIN_STEPS = 10
 
@@ -72,6 +71,11 @@ MAX_STEPS = 1_000_000
 #: Control periods taken [s].
 _DT_RANGE = (1e-5, 0.05)
 
+#: A law on top of computed torque (:func:`simulate_reference`'s ``command``): ``(k, q, v, w, reduced) -> a``, the
+#: sample index, the full configuration and velocity, the computed-torque command [rad/s^2 or m/s^2] and the rigid
+#: model reduced to the moving joints, to the moving acceleration the torque is computed for.
+Command = Callable[[int, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], Reduced], NDArray[np.float64]]
+
 
 @dataclass
 class MotionSimulation:
@@ -79,12 +83,12 @@ class MotionSimulation:
 
     Attributes:
         body: The arm (its base, joints, model).
-        profile: ``"quintic"`` or ``"linear"``.
-        duration: The motion's travel time [s].
+        profile: ``"quintic"`` or ``"linear"`` (a joint line), ``"sampled"`` (a reference given as samples).
+        duration: The motion's travel time [s] (a sampled reference's: its last sample's time).
         dt: The control period and step [s].
         t: The sample times ``k dt`` [s], (N,).
         qm, vm: The moving joints' simulated values and rates [rad or m, per s], (N, nm).
-        qm_ref, vm_ref, am_ref: The joint path's values, rates and accelerations, (N, nm).
+        qm_ref, vm_ref, am_ref: The reference's values, rates and accelerations, (N, nm).
         tau: The moving joints' torques (forces for prismatic joints), held from each sample over one period
             [N m or N], (N, nm).
         q, v, a: The full configurations, velocities and accelerations of the model (``q[:7]`` the base pose,
@@ -127,11 +131,11 @@ class MotionSimulation:
         R0 = pin.Quaternion(np.asarray(self.q[0, 3:7], dtype=np.float64)).toRotationMatrix()
         return np.asarray((self.q[:, :3] - self.q[0, :3]) @ R0, dtype=np.float64)
 
-    def csv(self) -> str:
+    def csv(self, extra: Sequence[tuple[str, ArrayLike]] = ()) -> str:
         """The run per sample as CSV, each header ``name [unit]``: t, each moving joint's value, reference and
         effort; on a fixed base the base wrench ``fx fy fz [N] nx ny nz [N m]``; on a floating base the base
         frame origin's displacement ``x y z [m]`` and rotation vector ``rx ry rz [rad]`` (initial base frame);
-        on a closed chain the closure gap [m]."""
+        on a closed chain the closure gap [m]; then the ``extra`` columns, ``(header, values (N,))`` each."""
         unit = self.body.units
         effort = [EFFORT_UNITS[u] for u in unit]
         head = ["t [s]"]
@@ -147,6 +151,8 @@ class MotionSimulation:
         if self.closure_gap is not None:
             head.append("closure_gap [m]")
             columns.append(self.closure_gap)
+        head += [h for h, _ in extra]
+        columns += [c for _, c in extra]
         return csv_text(head, columns)
 
     def summary(self) -> dict[str, Any]:
@@ -187,88 +193,8 @@ class MotionSimulation:
         return out
 
 
-class _Plant:
-    """The dynamics the run integrates: the arm's own model on a held base, the whole model on a free one."""
-
-    def __init__(self, body: Multibody, baumgarte: tuple[float, float]) -> None:
-        self.body = body
-        self.floating = body.base == "floating"
-        full = body.model
-        if self.floating:
-            self.model = full
-        else:
-            self.model = pin.buildReducedModel(full, [1], pin.neutral(full))
-        self.data = self.model.createData()
-        self.nb = 6 if self.floating else 0  # base velocities in the plant's v
-        self.mv = np.array([self.model.joints[self.model.getJointId(n)].idx_v for n in body.joints], dtype=np.intp)
-        self.cms, self.cds = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
-        if body.closed:
-            for c in body.closures:
-                ends = [self.model.frames[self.model.getFrameId(f"{c.name}_{k}")] for k in (1, 2)]
-                cm = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, self.model, ends[0].parentJoint,
-                                              ends[0].placement, ends[1].parentJoint, ends[1].placement,
-                                              pin.ReferenceFrame.LOCAL)
-                cm.setBaumgarteCorrectorParameters(pin.BaumgarteCorrectorParameters(*baumgarte))
-                self.cms.append(cm)
-                self.cds.append(cm.createData())
-            pin.initConstraintDynamics(self.model, self.data, self.cms, self.cds)
-        self.prox = pin.ProximalSettings(*_PROXIMAL)
-        self.law_data = self.model.createData()
-
-    def full(self, x: NDArray[np.float64], v: NDArray[np.float64]) -> tuple[NDArray[np.float64],
-                                                                             NDArray[np.float64]]:
-        """The full model's (q, v) of a plant state (the base at the identity, at rest, on a held base)."""
-        if self.floating:
-            return x, v
-        return np.r_[pin.neutral(self.body.model)[:7], x], np.r_[np.zeros(6), v]
-
-    def acceleration(self, x: NDArray[np.float64], v: NDArray[np.float64],
-                     tau_m: NDArray[np.float64]) -> NDArray[np.float64]:
-        """The plant's acceleration under the moving joints' efforts ``tau_m`` [N m or N]."""
-        tau = np.zeros(self.model.nv)
-        tau[self.mv] = tau_m
-        if self.body.closed:
-            a = pin.constraintDynamics(self.model, self.data, x, v, tau, self.cms, self.cds, self.prox)
-        else:
-            a = pin.aba(self.model, self.data, x, v, tau)
-        a = np.array(a)
-        if not np.all(np.isfinite(a)):
-            raise SimulationError("the dynamics returned non-finite accelerations: the arm reached a singular "
-                                  "configuration; keep the motion away from it")
-        return a
-
-    def torque(self, x: NDArray[np.float64], v: NDArray[np.float64], a_cmd: NDArray[np.float64]) -> NDArray[
-            np.float64]:
-        """The computed torque: the moving joints' efforts for the moving acceleration ``a_cmd`` (see the module)."""
-        body, nb, nm = self.body, self.nb, self.body.nm
-        qf, vf = self.full(x, v)
-        S = body.velocity_map(qf)
-        c = body.passive_bias(qf, np.r_[np.zeros(6), vf[6:]])  # the closures in the base frame
-        n = self.model.nv
-        T = np.zeros((n, nb + nm))
-        T[:nb, :nb] = np.eye(nb)
-        T[nb:, nb:] = S
-        offset = np.r_[np.zeros(nb), c]
-        M = pin.crba(self.model, self.law_data, x)
-        M = np.triu(M) + np.triu(M, 1).T
-        h = pin.nonLinearEffects(self.model, self.law_data, x, v)
-        Mr = T.T @ M @ T
-        br = T.T @ (M @ offset + h)
-        if nb:
-            ab = -np.linalg.solve(Mr[:nb, :nb], Mr[:nb, nb:] @ a_cmd + br[:nb])
-            return np.asarray(Mr[nb:, :nb] @ ab + Mr[nb:, nb:] @ a_cmd + br[nb:], dtype=np.float64)
-        return np.asarray(Mr @ a_cmd + br, dtype=np.float64)
-
-    def move(self, x: NDArray[np.float64], dx: NDArray[np.float64]) -> NDArray[np.float64]:
-        """The configuration moved by the displacement ``dx`` (Pinocchio's ``integrate``)."""
-        return np.asarray(pin.integrate(self.model, x, dx), dtype=np.float64)
-
-
-def _inputs(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float, profile: str, dt: float,
-            gains: tuple[float, float], baumgarte: tuple[float, float]) -> tuple[Any, ...]:
-    """Check a run's request; return it as checked values."""
-    motion = joint_motion(a_multibody(body, SimulationError), q_from, q_to, duration, profile, error=SimulationError)
-    T = motion.duration
+def _steps(T: float, dt: float) -> tuple[float, int]:
+    """Check a control period [s] and the number of periods a run of ``T`` [s] takes; return both."""
     h = finite(dt, "dt", SimulationError, bound=None)
     if not _DT_RANGE[0] <= h <= _DT_RANGE[1]:
         raise SimulationError(f"dt = {h:g} s must be in [{_DT_RANGE[0]:g}, {_DT_RANGE[1]:g}] s; "
@@ -280,6 +206,11 @@ def _inputs(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float
     if steps > MAX_STEPS:
         raise SimulationError(f"duration = {T:g} s at dt = {h:g} s is more than {MAX_STEPS:g} steps; shorten the "
                               "motion or raise dt")
+    return h, steps
+
+
+def _gains(gains: tuple[float, float], baumgarte: tuple[float, float]) -> tuple[tuple[float, float], ...]:
+    """Check the law's and the closures' gains (each finite and >= 0); return them as floats."""
     kp, kd = (finite(g, name, SimulationError, bound=None) for g, name in zip(gains, ("gain Kp", "gain Kd"),
                                                                               strict=True))
     bp, bd = (finite(g, name, SimulationError, bound=None) for g, name in zip(
@@ -287,8 +218,17 @@ def _inputs(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float
     if min(kp, kd, bp, bd) < 0:
         raise SimulationError(f"gains {shown(gains)} and Baumgarte gains {shown(baumgarte)} must be >= 0; "
                               "give gains of 0 or more")
+    return (kp, kd), (bp, bd)
+
+
+def _inputs(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float, profile: str, dt: float,
+            gains: tuple[float, float], baumgarte: tuple[float, float]) -> tuple[Any, ...]:
+    """Check a joint line's run request; return it as checked values."""
+    motion = joint_motion(a_multibody(body, SimulationError), q_from, q_to, duration, profile, error=SimulationError)
+    h, steps = _steps(motion.duration, dt)
+    law, closures = _gains(gains, baumgarte)
     free_flight(body, SimulationError)
-    return motion, h, steps, (kp, kd), (bp, bd)
+    return motion, h, steps, law, closures
 
 
 def simulate_motion(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float = DEFAULT_DURATION,
@@ -298,7 +238,8 @@ def simulate_motion(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duratio
 
     The arm starts on the path, at ``q_from`` with the path's start rate (zero for the quintic), its passive joints
     closing the loops; a floating base starts at the identity with zero total momentum. The run lasts
-    ``duration`` in control periods of ``dt``.
+    ``duration`` in control periods of ``dt``: the path sampled at ``t_k = k dt`` is run as
+    :func:`simulate_reference` runs any sampled reference.
 
     Args:
         body: The arm, on the base it was built with (a floating one needs gravity off).
@@ -317,11 +258,70 @@ def simulate_motion(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duratio
         ChoiceError: An unknown profile.
         PlanningError: The closed chain cannot close at ``q_from``.
     """
-    motion, h, steps, (kp, kd), bg = _inputs(body, q_from, q_to, duration, profile, dt, gains, baumgarte)
-    plant = _Plant(body, bg)
+    motion, h, steps, law, closures = _inputs(body, q_from, q_to, duration, profile, dt, gains, baumgarte)
     t = np.arange(steps + 1) * h
-    qr, vr, ar = motion.at(t)
-    qf = body.configuration(motion.q0)
+    return _run(body, Plant(body, closures), motion.profile, motion.duration, h, t, motion.at(t), motion.q0, law,
+                None)
+
+
+def simulate_reference(body: Multibody, qm: ArrayLike, vm: ArrayLike, am: ArrayLike, dt: float = DEFAULT_DT,
+                       gains: tuple[float, float] = GAINS, baumgarte: tuple[float, float] = BAUMGARTE,
+                       start: ArrayLike | None = None, command: Command | None = None) -> MotionSimulation:
+    """Simulate the arm along a reference given as samples on the control grid ``t_k = k dt`` (see the module).
+
+    The reference is any motion of the moving joints, sampled at every control period: no interpolation is made,
+    the law reads sample ``k`` over the period from ``t_k``. The arm starts at ``start`` (default the reference's
+    first sample) with the reference's first rate, its passive joints closing the loops; a floating base starts
+    at the identity with zero total momentum.
+
+    Args:
+        body: The arm, on the base it was built with (a floating one needs gravity off).
+        qm, vm, am: The reference's values, rates and accelerations of the moving joints at ``t_k = k dt``, each
+            (N, nm) [rad or m, per s, per s^2], N - 1 from :data:`MIN_STEPS` to :data:`MAX_STEPS`.
+        dt: The control period and RK4 step [s], 1e-5 to 0.05.
+        gains: ``(Kp [1/s^2], Kd [1/s])`` of the computed-torque law, each >= 0.
+        baumgarte: ``(Kp [1/s^2], Kd [1/s])`` of a closed chain's closure stabilisation, each >= 0.
+        start: The moving joints' values at ``t = 0`` [rad or m] (default ``qm[0]``): a start off the reference.
+        command: A law that changes the computed-torque command ``w`` before the torque is computed for it:
+            ``command(k, q, v, w, reduced)`` returns the moving acceleration [rad/s^2 or m/s^2] to compute the
+            torque for, from the sample index, the full configuration and velocity, ``w`` and the rigid model
+            reduced to the moving joints (:class:`~zrm_pin.multibody.plant.Reduced`: its velocity map, its
+            metric). Default: ``w`` itself, plain computed torque.
+
+    Raises:
+        SimulationError: Not a Multibody; reference arrays that are not finite, not (N, nm) each, too few or too
+            many samples, or outside the URDF's position limits; a start not one finite value per moving joint
+            or outside the limits; a step out of range; negative gains; gravity on a floating base; a singular
+            configuration on the way.
+        PlanningError: The closed chain cannot close at the start.
+    """
+    body = a_multibody(body, SimulationError)
+    ref = tuple(state_rows(value, name, "rad or m", SimulationError, width=body.nm, bound=None)
+                for value, name in ((qm, "the reference's qm"), (vm, "the reference's vm"), (am, "the reference's am")))
+    n = ref[0].shape[0]
+    for r, name in zip(ref[1:], ("vm", "am"), strict=True):
+        if r.shape[0] != n:
+            raise SimulationError(f"the reference's {name} has {r.shape[0]} samples and its qm {n}; give one row "
+                                  "per control period in each")
+    h, steps = _steps((n - 1) * finite(dt, "dt", SimulationError, bound=None), dt)
+    law, closures = _gains(gains, baumgarte)
+    free_flight(body, SimulationError)
+    for k in range(n):
+        within_limits(body, ref[0][k], f"the reference at t = {k * h:g} s", SimulationError)
+    q0 = ref[0][0] if start is None else moving_values(body, start, "the start", SimulationError)
+    within_limits(body, q0, "the start", SimulationError)
+    t = np.asarray(np.arange(steps + 1) * h, dtype=np.float64)
+    return _run(body, Plant(body, closures), "sampled", steps * h, h, t, ref, q0, law, command)
+
+
+def _run(body: Multibody, plant: Plant, profile: str, T: float, h: float, t: NDArray[np.float64],
+         ref: tuple[NDArray[np.float64], ...], q0: NDArray[np.float64], gains: tuple[float, float],
+         command: Command | None) -> MotionSimulation:
+    """The closed loop from ``q0`` along the reference ``ref = (qm, vm, am)`` sampled at ``t`` (see the module)."""
+    kp, kd = gains
+    qr, vr, ar = ref
+    steps = len(t) - 1
+    qf = body.configuration(q0)
     vf = np.zeros(body.model.nv)
     vf[6:] = body.velocity_map(qf) @ vr[0]
     if plant.floating:
@@ -331,8 +331,11 @@ def simulate_motion(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duratio
         x, v = qf[7:].copy(), vf[6:].copy()
     xs, vs, accs, taus = [], [], [], []
     for k in range(steps + 1):
-        a_cmd = ar[k] + kd * (vr[k] - v[plant.mv]) + kp * (qr[k] - _moving(body, plant, x))
-        tau = plant.torque(x, v, a_cmd)
+        a_cmd = ar[k] + kd * (vr[k] - v[plant.mv]) + kp * (qr[k] - plant.moving(x))
+        reduced = plant.reduced(x, v)
+        if command is not None:
+            a_cmd = command(k, *plant.full(x, v), a_cmd, reduced)
+        tau = reduced.effort(a_cmd)
         a0 = plant.acceleration(x, v, tau)
         xs.append(x)
         vs.append(v)
@@ -343,23 +346,19 @@ def simulate_motion(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duratio
         x, v = rk4_motion_step(_held(plant, tau), x, v, float(t[k]), h, move=plant.move, a0=a0)
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(v))):
             raise SimulationError(f"the run diverged at t = {t[k + 1]:g} s; take a smaller dt or a slower motion")
-    return _observed(body, plant, motion.profile, motion.duration, h, t, (qr, vr, ar), xs, vs, accs, taus)
+    return _observed(body, plant, profile, T, h, t, (qr[:steps + 1], vr[:steps + 1], ar[:steps + 1]), xs, vs, accs,
+                     taus)
 
 
-def _held(plant: _Plant, tau: NDArray[np.float64]) -> Callable[[NDArray[np.float64], NDArray[np.float64], float],
-                                                                NDArray[np.float64]]:
+def _held(plant: Plant, tau: NDArray[np.float64]) -> Callable[[NDArray[np.float64], NDArray[np.float64], float],
+                                                               NDArray[np.float64]]:
     """The plant's acceleration with the efforts ``tau`` held over a step."""
     def acceleration(x: NDArray[np.float64], v: NDArray[np.float64], t: float) -> NDArray[np.float64]:
         return plant.acceleration(x, v, tau)
     return acceleration
 
 
-def _moving(body: Multibody, plant: _Plant, x: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The moving joints' values of a plant configuration [rad or m]."""
-    return body.moving_values(plant.full(x, np.zeros(plant.model.nv))[0])
-
-
-def _observed(body: Multibody, plant: _Plant, profile: str, T: float, h: float, t: NDArray[np.float64],
+def _observed(body: Multibody, plant: Plant, profile: str, T: float, h: float, t: NDArray[np.float64],
               ref: tuple[NDArray[np.float64], ...], xs: list[NDArray[np.float64]], vs: list[NDArray[np.float64]],
               accs: list[NDArray[np.float64]], taus: list[NDArray[np.float64]]) -> MotionSimulation:
     """The result of a run from its samples: full states, the moving joints, the base, the closures."""
