@@ -1,5 +1,5 @@
 """Closed-loop simulation of any arm from its URDF: the base's pose and momentum on a free base, the wrench on a
-held one, tracking, and the planar arm through the general layer."""
+held one, tracking, the planar arm through the general layer, and a reference given as samples."""
 
 from __future__ import annotations
 
@@ -11,7 +11,8 @@ import pytest
 
 from zrm_pin.errors import ChoiceError, SimulationError
 from zrm_pin.multibody import Multibody, robot_urdf
-from zrm_pin.multibody.simulate import simulate_motion
+from zrm_pin.multibody.motion import JointMotion
+from zrm_pin.multibody.simulate import GAINS, simulate_motion, simulate_reference
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -228,3 +229,88 @@ def test_planar_floating_base_equals_the_free_flyer_restricted_to_the_plane():
     assert np.abs(run.base_rotation[:, 2] - theta).max() <= 1e-9 * np.abs(theta).max()
     assert np.abs(run.base_rotation[:, :2]).max() <= 1e-12
     assert np.abs(run.q[:, :2] - planar.base_pose[:, :2]).max() <= 1e-9 * np.abs(planar.base_pose[:, :2]).max()
+
+
+def _arrays(run):
+    """A run's samples, to compare two runs."""
+    return {"qm": run.qm, "vm": run.vm, "tau": run.tau, "q": run.q, "v": run.v, "a": run.a,
+            "wrench": run.wrench.total}
+
+
+def test_a_sampled_joint_line_is_the_joint_line_run():
+    """The joint line's samples on the control grid run as a sampled reference give the joint line's run: bit for
+    bit from the line's own samples, and to 1e-12 from the quintic written out here."""
+    body = panda("fixed", True)
+    dt, T = 2e-3, _Quintic.duration
+    line = simulate_motion(body, Q0, Q1, duration=T, dt=dt)
+    t = np.arange(round(T / dt) + 1) * dt
+    same = simulate_reference(body, *JointMotion(Q0, Q1, T).at(t), dt=dt)
+    assert same.profile == "sampled" and same.duration == pytest.approx(T)
+    for name, value in _arrays(line).items():
+        assert np.array_equal(value, _arrays(same)[name]), name
+    apart = simulate_reference(body, *_Quintic(Q0, Q1).sample(t), dt=dt)
+    assert np.abs(apart.qm - line.qm).max() <= 1e-12
+    assert np.abs(apart.tau - line.tau).max() <= 1e-10 * np.abs(line.tau).max()
+
+
+def test_a_start_off_the_reference_decays_as_the_critically_damped_error():
+    """Started off a reference at rest, the error follows e'' + Kd e' + Kp e = 0 from rest, e(t) = e0 (1 + w t)
+    exp(-w t) with w = sqrt(Kp) = Kd / 2, to w dt / 2 of e0 (the torque held over each period of dt lags it by
+    about half a period), on a closed chain."""
+    body = Multibody.from_urdf(ROOT / "urdf" / "zrm.urdf", joints=("j1", "j2", "j3"))
+    q0 = body.moving_values(body.reference)
+    n, dt = 201, 1e-3
+    still = np.tile(q0, (n, 1))
+    e0 = np.array([0.02, -0.01, 0.015])
+    run = simulate_reference(body, still, np.zeros_like(still), np.zeros_like(still), dt=dt, start=q0 + e0)
+    w = np.sqrt(GAINS[0])
+    assert GAINS[1] == pytest.approx(2 * w)
+    expected = np.outer((1 + w * run.t) * np.exp(-w * run.t), e0)
+    assert np.abs((run.qm - run.qm_ref) - expected).max() <= 0.5 * w * dt * np.abs(e0).max()
+    assert run.summary()["max_closure_gap"] <= 1e-9
+
+
+def test_a_command_law_chooses_the_acceleration_the_torque_is_computed_for():
+    """A law given as ``command`` is asked once per sample, in order, with the plain command, and the plant then
+    moves with the acceleration it returned (to 1e-8), on a free base too."""
+    body = panda("floating", False)
+    motion = JointMotion(Q0, Q1, 0.1)
+    dt = 5e-3
+    t = np.arange(21) * dt
+    asked, given = [], []
+
+    def half(k, q, v, w, reduced):
+        asked.append(k)
+        assert q.shape == (body.model.nq,) and v.shape == (body.model.nv,) and reduced.metric().shape == (7, 7)
+        given.append(0.5 * w)
+        return given[-1]
+
+    run = simulate_reference(body, *motion.at(t), dt=dt, command=half)
+    assert asked == list(range(len(t)))
+    mv = np.array([body.model.joints[body.model.getJointId(n)].idx_v for n in body.joints])
+    assert np.abs(run.a[:, mv] - np.array(given)).max() <= 1e-8 * np.abs(np.array(given)).max()
+
+
+def test_bad_sampled_references_are_refused_in_one_line():
+    """A reference of the wrong width, rows that do not match, too few samples, a sample outside the URDF limits,
+    a non-finite value and a start of the wrong count are refused with a message naming the problem."""
+    body = panda("fixed", True)
+    motion = JointMotion(Q0, Q1, 0.1)
+    t = np.arange(51) * 2e-3
+    q, v, a = motion.at(t)
+    with pytest.raises(SimulationError, match=r"the reference's qm .*give an N x 7 array"):
+        simulate_reference(body, q[:, :3], v, a, dt=2e-3)
+    with pytest.raises(SimulationError, match="the reference's am has 50 samples and its qm 51"):
+        simulate_reference(body, q, v, a[:-1], dt=2e-3)
+    with pytest.raises(SimulationError, match="fewer than 10 control periods"):
+        simulate_reference(body, q[:5], v[:5], a[:5], dt=2e-3)
+    outside = q.copy()
+    outside[30, 3] = 0.5
+    with pytest.raises(SimulationError, match=r"the reference at t = 0.06 s: joint 'panda_joint4' = 0.5 is outside"):
+        simulate_reference(body, outside, v, a, dt=2e-3)
+    bad = v.copy()
+    bad[3, 1] = np.nan
+    with pytest.raises(SimulationError, match=r"the reference's vm\[3, 1\] = nan is not finite"):
+        simulate_reference(body, q, bad, a, dt=2e-3)
+    with pytest.raises(SimulationError, match="the start has 2 values; give one per moving joint"):
+        simulate_reference(body, q, v, a, dt=2e-3, start=[0.0, 0.1])
