@@ -1,4 +1,4 @@
-"""Tests of zrm_pin.cli.spatial: zrm design, zrm export and zrm plan with --arm spatial."""
+"""Tests of zrm_pin.cli.spatial: zrm design, zrm export, zrm plan and zrm simulate with --arm spatial."""
 
 from __future__ import annotations
 
@@ -120,3 +120,78 @@ def test_plan_csv_columns_are_the_exported_urdf_joints(home_tip, tmp_path, capsy
     table = np.loadtxt(csv, delimiter=",", skiprows=1)
     assert table[0, 0] == 0.0 and table[-1, 0] == 1.0 and table.shape[1] == 19
     capsys.readouterr()
+
+
+#: A short closed-loop run: 0.5 s at dt = 2e-3 s (251 samples).
+_SHORT = ["--duration", "0.5", "--dt", "2e-3"]
+
+
+def test_simulate_json_has_the_plan_keys_and_the_closed_loop(home_tip, capsys):
+    """`zrm simulate --arm spatial --json` prints every key `zrm plan --arm spatial` prints, measured in closed loop
+    (rns, held base, gravity off: no force or moment above 1e-8), and the closed loop's own."""
+    rc, text, err = call(["simulate", "--arm", "spatial", *_goal(home_tip), *_SHORT, "--gravity", "off", "--json"],
+                         capsys)
+    assert rc == 0, err
+    sim = json.loads(text)
+    rc, text, err = call(["plan", "--arm", "spatial", *_goal(home_tip), "--duration", "0.5", "--gravity", "off",
+                          "--json"], capsys)
+    assert rc == 0, err
+    plan = json.loads(text)
+    assert set(plan) <= set(sim)
+    assert sim["start_point"] == plan["start_point"] and sim["goal_point"] == plan["goal_point"]
+    assert sim["method"] == "rns" and sim["controller"] == "reaction-free" and sim["samples"] == 251
+    assert sim["peak_base_force"] <= 1e-8 and sim["peak_base_moment"] <= 1e-8 and sim["reactionless"]
+    assert sim["max_tracking_error"] < 1e-3 and sim["max_closure_gap"] <= 1e-12
+    assert sim["peak_removed_moment"] is not None and sim["base_attitude_peak"] is None
+
+
+def test_simulate_on_a_spacecraft_writes_its_run(home_tip, tmp_path, capsys):
+    """`--base floating --base-mass --base-inertia` runs the line on that spacecraft (gravity off by default): the
+    attitude stays below 1e-8 rad; the text says what ran, and `--csv` writes one row per sample."""
+    csv = tmp_path / "run.csv"
+    rc, text, err = call(["simulate", "--arm", "spatial", *_goal(home_tip), *_SHORT, "--base", "floating",
+                          "--base-mass", "200", "--base-inertia", "10", "20", "30", "--csv", str(csv)], capsys)
+    assert rc == 0, err
+    assert "on a floating spacecraft of 200 kg, gravity off" in text and ": reaction-free" in text
+    assert f"wrote the run per sample to {csv}" in text
+    lines = csv.read_text().splitlines()
+    assert len(lines) == 252 and "base_rz [rad]" in lines[0] and "tip_z [m]" in lines[0]
+    rc, text, err = call(["simulate", "--arm", "spatial", *_goal(home_tip), *_SHORT, "--base", "floating",
+                          "--base-mass", "200", "--base-inertia", "10", "20", "30", "--json"], capsys)
+    s = json.loads(text)
+    assert s["base_mass"] == 200 and s["base_inertia"] == [10, 20, 30] and s["base_attitude_peak"] <= 1e-8
+
+
+@pytest.mark.parametrize(("argv", "words"), [
+    (["--goal", "0.1", "0.2"], "--goal has 2 values"),
+    ([], "needs --goal X Y Z"),
+    (["--goal", "0.1", "0", "0", "--from", "0", "1"], "--from has 2 values"),
+    (["--goal", "0.1", "0", "0", "--method", "plane"], "planar arm's"),
+    (["--goal", "0.1", "0", "0", "--case", "joint"], "--case is not for the spatial arm"),
+    (["--goal", "0.1", "0", "0", "--png", "x.png"], "--png is not for the spatial arm"),
+    (["--goal", "0.1", "0", "0", "--urdf", "x.urdf"], "--urdf is not for the spatial arm"),
+    (["--goal", "0.1", "0", "0", "--base", "compliant"], "the planar arm's"),
+    (["--goal", "0.1", "0", "0", "--base", "floating", "--base-inertia", "3"], "takes three values"),
+    (["--goal", "0.1", "0", "0", "--base-mass", "100"], "the floating spacecraft's"),
+    (["--goal", "0.1", "0", "0", "--base", "floating", "--gravity", "on"], "free fall"),
+    (["--goal", "0.1", "0", "0", "--method", "min-norm", "--controller", "reaction-free"], "would remove its motion"),
+    (["--goal", "0.1", "0", "0", "--duration", "0.5", "--dt", "3e-3"], "not a whole number of control periods"),
+    (["--goal", "0.5", "0.5", "0.5"], "joint limit or parallelogram margin at s = "),
+])
+def test_simulate_bad_input_is_one_line_and_status_2(argv, words, capsys):
+    """Wrong counts, a missing goal, the planar arm's options and base, spacecraft options on a held base, gravity
+    on a floating one, the reaction-free law on min-norm, a duration off the control grid, a goal out of reach:
+    one line naming the problem, status 2."""
+    rc, _, err = call(["simulate", "--arm", "spatial", *argv], capsys)
+    assert words in assert_one_error_line(rc, err)
+
+
+@pytest.mark.parametrize(("argv", "words"), [
+    (["--goal", "0.1", "0.2", "0.3"], "--goal has 3 values; the planar arm takes X Y"),
+    (["--method", "min-norm"], "--method min-norm is for --arm spatial"),
+    (["--axis", "1", "0", "0"], "go(es) with --arm spatial"),
+])
+def test_planar_simulate_refuses_the_spatial_line(argv, words, capsys):
+    """Without --arm spatial, zrm simulate refuses a goal X Y Z, min-norm and the spatial options in one line."""
+    rc, _, err = call(["simulate", *argv], capsys)
+    assert words in assert_one_error_line(rc, err)
