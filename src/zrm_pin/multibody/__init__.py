@@ -10,7 +10,9 @@ the base. Its modules, each the one home of what it holds:
 * :mod:`~zrm_pin.multibody.figures`: the figures the summaries share (wrench peaks, pose, momentum drift) and
   their frames;
 * :mod:`~zrm_pin.multibody.reaction`: the reaction of a joint line on the base (:func:`reaction`);
-* :mod:`~zrm_pin.multibody.simulate`: a closed-loop run under computed torque (:func:`simulate_motion`);
+* :mod:`~zrm_pin.multibody.simulate`: a closed-loop run under computed torque along a joint line
+  (:func:`simulate_motion`) or any reference sampled on the control grid (:func:`simulate_reference`), on the
+  plant of :mod:`~zrm_pin.multibody.plant` (the dynamics integrated, the model reduced to the moving joints);
 * :mod:`~zrm_pin.multibody.tipline` and :mod:`~zrm_pin.multibody.rns`: reaction-free straight tip lines, their
   joint path (:func:`tip_line`) and their timed plan (:func:`plan_line`), with :mod:`~zrm_pin.multibody.timing`
   (TOPPRA for any number of joints);
@@ -24,10 +26,10 @@ from .library import ARMS, robot_urdf
 from .motion import JointMotion, joint_motion
 from .reaction import Reaction, reaction
 from .rns import LinePlan, plan_line
-from .simulate import MotionSimulation, simulate_motion
+from .simulate import MotionSimulation, simulate_motion, simulate_reference
 from .tipline import TipLine, tip_line
 from .urdf import Closure, UrdfFile, parse_urdf, read_urdf
 
 __all__ = ["ARMS", "BASE_KINDS", "Closure", "JointMotion", "LinePlan", "MotionSimulation", "Multibody", "Reaction",
            "TipLine", "UrdfFile", "Wrench", "joint_motion", "parse_urdf", "plan_line", "reaction", "read_urdf",
-           "robot_urdf", "simulate_motion", "tip_line"]
+           "robot_urdf", "simulate_motion", "simulate_reference", "tip_line"]
