@@ -32,8 +32,9 @@ well conditioned everywhere (``C H^-1 C^T`` is 3 x 3 and positive definite whate
 ``C qd`` where it is: zero on a start at rest, so ``L = A C qd`` stays zero and no moment reaches the base, also
 where ``K`` loses rank. It does not drive back a ``C qd`` the plant has leaked (that would need a moment). What
 it removes is reported at every sample, in the general layer's own terms: the moment the plain command ``w``
-would have put on a held base (``K w + d``, by RNEA on the URDF: ``removed_moment``) and the one the commanded
-acceleration puts (``commanded_moment``, zero to rounding on the set).
+would have put on a held base (minus the momentum rate ``K w + d`` it would give, ``d`` the rate at zero motor
+acceleration; by RNEA on the URDF, :meth:`~zrm_pin.multibody.Multibody.base_wrench`: :attr:`ReactionFree.removed`)
+and the one the commanded acceleration puts (:attr:`ReactionFree.commanded`, zero to rounding on the set).
 
 *What the law cannot do.* A start off the reaction-free flat (``initial_offset``, a plant error: the arm is not
 where the plan starts) leaves a part of the error that no reaction-free motion corrects: the law keeps the base
