@@ -170,3 +170,48 @@ def test_bad_requests_are_refused_in_one_line(arm):
         with pytest.raises(error, match=words) as info:
             simulate_spatial(arm, goal, **kwargs)
         assert "\n" not in str(info.value)
+
+
+#: A direction in module 2's angles from home along which I2_vz changes sign within the limits (about 0.47 rad).
+ACROSS = np.array([0.0, 0.0, 0.0, -0.8967022761251738, -0.4416644114201207, 0.029284393059288184])
+
+
+def _momentum_rows(body, qm, guess=None):
+    """The full configuration at the motor angles ``qm``, the three momentum rows K (3 x 6) in motor coordinates
+    (Pinocchio's centroidal map through the closures) and I2_vz, K's qd3 column along z x u (u module 2's axis)."""
+    import pinocchio as pin
+
+    q = body.configuration(qm, guess)
+    K = (pin.computeCentroidalMap(body.model, body.data, q)[:, 6:] @ body.velocity_map(q))[3:]
+    pin.framesForwardKinematics(body.model, body.data, q)
+    u = body.data.oMf[body.frame_id("m2_base_link")].rotation[:, 2]
+    n = np.cross([0.0, 0.0, 1.0], u)
+    return q, K, float(n @ K[:, 2] / np.linalg.norm(n))
+
+
+def test_the_law_keeps_its_rank_where_the_momentum_rows_lose_theirs(arm):
+    """Where I2_vz = 0 (bisection along :data:`ACROSS`) K has rank 2 and a projection on K's rows would divide by
+    a singular pivot K H^-1 K^T (condition >= 1e12), while the law's C H^-1 C^T stays well conditioned (<= 1e3) and
+    an rns line started there runs in closed loop with no base force or moment above 1e-8."""
+    from zrm_pin.multibody.plant import Plant
+    from zrm_pin.multibody.simulate import BAUMGARTE
+    from zrm_pin.spatial.kinematics import limit_slack, tip
+
+    body = arm.multibody(False)
+    lo, hi = 0.4, 0.55
+    assert _momentum_rows(body, arm.home.q + lo * ACROSS)[2] > 0 > _momentum_rows(body, arm.home.q + hi * ACROSS)[2]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if _momentum_rows(body, arm.home.q + mid * ACROSS)[2] > 0 else (lo, mid)
+    qm = arm.home.q + lo * ACROSS
+    assert limit_slack(qm) > 0.1
+    q, K, _ = _momentum_rows(body, qm)
+    sv = np.linalg.svd(K, compute_uv=False)
+    assert sv[-1] <= 1e-12 * sv[0]
+    H = Plant(body, BAUMGARTE).reduced(q[7:], np.zeros(body.model.nv - 6)).metric()
+    C = reaction_rows(arm.design)
+    assert np.linalg.cond(K @ np.linalg.solve(H, K.T)) >= 1e12
+    assert np.linalg.cond(C @ np.linalg.solve(H, C.T)) <= 1e3
+    r = simulate_spatial(arm, tip(arm.design, qm) + np.array([0.01, 0.01, 0.01]), q_from=qm, duration=0.5, dt=DT)
+    s = r.summary()
+    assert s["peak_base_moment"] <= 1e-8 and s["peak_base_force"] <= 1e-8 and s["tip_line_error"] <= 1e-6
