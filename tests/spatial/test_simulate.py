@@ -154,12 +154,14 @@ def test_csv_has_the_run_the_tip_and_what_the_law_removed(runs):
 
 
 def test_bad_requests_are_refused_in_one_line(arm):
-    """The reaction-free law on the min-norm line, a duration off the control grid, spacecraft options on a held
-    base, gravity on a floating one, an offset of the wrong count, an unknown base or law: one line each."""
+    """The reaction-free law on the min-norm line, a duration off the control grid, a control period out of range,
+    spacecraft options on a held base, gravity on a floating one, an offset of the wrong count, an unknown base or
+    law: one line each."""
     goal = arm.home.tip + OFFSET
     cases = [
         ({"method": "min-norm", "controller": "reaction-free"}, SimulationError, "would remove its motion"),
         ({"duration": 0.5, "dt": 3e-3}, SimulationError, "not a whole number of control periods"),
+        ({"duration": 1.0, "dt": 0.1}, SimulationError, r"dt = 0.1 s must be in"),
         ({"base_mass": 100.0}, SimulationError, "the floating spacecraft's"),
         ({"base": "floating", "gravity": True}, SimulationError, "free fall"),
         ({"initial_offset": [0.1, 0.2]}, SimulationError, "initial_offset has 2 values"),
@@ -170,6 +172,12 @@ def test_bad_requests_are_refused_in_one_line(arm):
         with pytest.raises(error, match=words) as info:
             simulate_spatial(arm, goal, **kwargs)
         assert "\n" not in str(info.value)
+
+
+def test_a_control_period_out_of_range_is_refused_before_the_line_is_planned(arm):
+    """A dt out of range is named even when the line itself could not be planned (it is checked first)."""
+    with pytest.raises(SimulationError, match=r"dt = 0.1 s must be in"):
+        simulate_spatial(arm, arm.home.tip + np.array([5.0, 0.0, 0.0]), duration=1.0, dt=0.1)
 
 
 #: A direction in module 2's angles from home along which I2_vz changes sign within the limits (about 0.47 rad).

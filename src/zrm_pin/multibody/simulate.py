@@ -51,7 +51,7 @@ from .plant import Plant, Reduced
 from .pose import rotation_vector
 
 __all__ = ["BAUMGARTE", "DEFAULT_DURATION", "DEFAULT_DT", "GAINS", "MAX_STEPS", "MIN_STEPS", "PROFILES", "Command",
-           "MotionSimulation", "simulate_motion", "simulate_reference"]
+           "MotionSimulation", "control_steps", "simulate_motion", "simulate_reference"]
 
 #: Control period and RK4 step when none is given [s].
 DEFAULT_DT = 1e-3
@@ -193,7 +193,7 @@ class MotionSimulation:
         return out
 
 
-def _steps(T: float, dt: float) -> tuple[float, int]:
+def control_steps(T: float, dt: float) -> tuple[float, int]:
     """Check a control period [s] and the number of periods a run of ``T`` [s] takes; return both."""
     h = finite(dt, "dt", SimulationError, bound=None)
     if not _DT_RANGE[0] <= h <= _DT_RANGE[1]:
@@ -225,7 +225,7 @@ def _inputs(body: Multibody, q_from: ArrayLike, q_to: ArrayLike, duration: float
             gains: tuple[float, float], baumgarte: tuple[float, float]) -> tuple[Any, ...]:
     """Check a joint line's run request; return it as checked values."""
     motion = joint_motion(a_multibody(body, SimulationError), q_from, q_to, duration, profile, error=SimulationError)
-    h, steps = _steps(motion.duration, dt)
+    h, steps = control_steps(motion.duration, dt)
     law, closures = _gains(gains, baumgarte)
     free_flight(body, SimulationError)
     return motion, h, steps, law, closures
@@ -303,7 +303,7 @@ def simulate_reference(body: Multibody, qm: ArrayLike, vm: ArrayLike, am: ArrayL
         if r.shape[0] != n:
             raise SimulationError(f"the reference's {name} has {r.shape[0]} samples and its qm {n}; give one row "
                                   "per control period in each")
-    h, steps = _steps((n - 1) * finite(dt, "dt", SimulationError, bound=None), dt)
+    h, steps = control_steps((n - 1) * finite(dt, "dt", SimulationError, bound=None), dt)
     law, closures = _gains(gains, baumgarte)
     free_flight(body, SimulationError)
     for k in range(n):

@@ -61,7 +61,7 @@ from ..errors import SimulationError
 from ..model.hardware import EXAMPLE_BASE
 from ..multibody.plant import Reduced
 from ..multibody.rns import ATTITUDE_TOLERANCE, MOMENT_TOLERANCE
-from ..multibody.simulate import DEFAULT_DT, GAINS, MotionSimulation, simulate_reference
+from ..multibody.simulate import DEFAULT_DT, GAINS, MotionSimulation, control_steps, simulate_reference
 from .kinematics import conditioning, flat_margin, limit_slack, reaction_rows, tip_jacobian
 from .plan import DEFAULT_DURATION, FORCE_TOLERANCE, METHODS, SpatialPlan, plan_spatial
 from .urdf import MODULES
@@ -264,8 +264,8 @@ def _grid(duration: float, dt: float) -> int:
     if not (np.isfinite(T) and np.isfinite(h) and T > 0 and h > 0):
         raise SimulationError(f"--duration = {shown(duration)} s and --dt = {shown(dt)} s must be finite and > 0; "
                               "give positive times")
-    steps = round(T / h)
-    if steps < 1 or abs(steps * h - T) > GRID_TOL * T:
+    h, steps = control_steps(T, h)  # the period's range and the run's length, before the line is planned
+    if abs(steps * h - T) > GRID_TOL * T:
         raise SimulationError(f"--duration = {T:g} s is not a whole number of control periods --dt = {h:g} s "
                               f"({T / h:.6g}); give a duration that is a multiple of dt")
     return int(steps) + 1
