@@ -19,6 +19,8 @@ a motion and of the studies of a design.
   area against the added inertia and against the motion time, each front design
   numbered, the base design marked.
 * :func:`plot_attitude`: a floating base's attitude, in the unit of its axis.
+* :func:`plot_conditioning`: the spatial arm's design search, the reaction-free tips around each design's home
+  in 3-D coloured by the square system's smallest singular value, and the chosen design's ball of lines.
 
 Every figure explains itself: each colour, line style and fading has a legend
 entry, the legends sit outside the data (right of the axes, or below them in the
@@ -30,10 +32,11 @@ Each returns a :class:`matplotlib.figure.Figure`; :func:`plot_reach` and
 :func:`save_png` (atomic, at :data:`DPI`).
 
 Each family of figures is a module of its own: :mod:`~zrm_pin.show.figures.planning` (Figs. 3 and 4),
-:mod:`~zrm_pin.show.figures.motions` (Fig. 5, a trajectory, an attitude) and
-:mod:`~zrm_pin.show.figures.studies` (robustness, design sweep); what they share (the resolution, legends,
-titles, :func:`save_png`) is in the private :mod:`~zrm_pin.show.figures._common`. This package gives
-every public name of them.
+:mod:`~zrm_pin.show.figures.motions` (Fig. 5, a trajectory, an attitude),
+:mod:`~zrm_pin.show.figures.studies` (robustness, design sweep), :mod:`~zrm_pin.show.figures.compliant` (a
+compliant base) and :mod:`~zrm_pin.show.figures.spatial` (the spatial arm's conditioning); what they share (the
+resolution, legends, titles, :func:`save_png`) is in the private :mod:`~zrm_pin.show.figures._common`. This
+package gives every public name of them.
 """
 
 from __future__ import annotations
@@ -41,7 +44,8 @@ from __future__ import annotations
 from ._common import DPI, save_png
 from .motions import plot_attitude, plot_cases, plot_trajectory
 from .planning import plot_reach, plot_workspace
+from .spatial import plot_conditioning
 from .studies import plot_pareto, plot_peak_histogram, plot_robustness, plot_sensitivity
 
-__all__ = ["DPI", "plot_attitude", "plot_cases", "plot_pareto", "plot_peak_histogram", "plot_reach", "plot_robustness",
-           "plot_sensitivity", "plot_trajectory", "plot_workspace", "save_png"]
+__all__ = ["DPI", "plot_attitude", "plot_cases", "plot_conditioning", "plot_pareto", "plot_peak_histogram",
+           "plot_reach", "plot_robustness", "plot_sensitivity", "plot_trajectory", "plot_workspace", "save_png"]
