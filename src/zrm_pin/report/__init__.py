@@ -10,7 +10,8 @@ The package holds one module per section of the report, each computing its part 
 text that reports it: :mod:`~zrm_pin.report.design` (Eq. 10, Table I, Appendix A; also ``zrm design``'s
 tables), :mod:`~zrm_pin.report.reach` (Fig. 3), :mod:`~zrm_pin.report.workspace` (Fig. 4),
 :mod:`~zrm_pin.report.motions` (the Fig. 5 cases), :mod:`~zrm_pin.report.toppra`,
-:mod:`~zrm_pin.report.real_arm`, :mod:`~zrm_pin.report.not_decoupled`, :mod:`~zrm_pin.report.floating` and
+:mod:`~zrm_pin.report.real_arm`, :mod:`~zrm_pin.report.not_decoupled`, :mod:`~zrm_pin.report.floating`,
+:mod:`~zrm_pin.report.compliant`, :mod:`~zrm_pin.report.spatial` (the two-module spatial arm) and
 :mod:`~zrm_pin.report.pages` (the motion pages); :mod:`~zrm_pin.report.markdown` puts the text together and
 :mod:`~zrm_pin.report.build` builds the folder.
 """

@@ -15,6 +15,8 @@ FIGURES = {
     "toppra_held.png": "TOPPRA held on the control clock, simulated in closed loop: torques against the limits",
     "fig6_attitude.png": "Beyond the paper: the example spacecraft's attitude under the Fig. 5 motions",
     "fig7_compliant.png": "Beyond the paper: a compliant base's rotation and the tip's error, shaped and reactionless",
+    "fig8_spatial.png": "Beyond the paper: the spatial arm's reaction-free tips around each searched design's home in "
+                        "3-D, coloured by the square system's smallest singular value, and the default design's lines",
 }
 
 

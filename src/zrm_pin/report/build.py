@@ -24,6 +24,7 @@ from .not_decoupled import not_decoupled_summary
 from .pages import COMPARISON_PAGE, export_pages
 from .reach import PAPER_Q1_START, reach_section
 from .real_arm import real_arm_summary
+from .spatial import spatial_section
 from .tolerances import tolerances_section
 from .toppra import toppra_section
 from .workspace import workspace_section
@@ -64,7 +65,7 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool | s
     """
     if progress not in (True, False, "auto"):
         raise ChoiceError("progress", progress, ("auto", "True", "False"))
-    steps = 8 + 2 * len(CASES) + (len(CASES) if html else 0)
+    steps = 9 + 2 * len(CASES) + (len(CASES) if html else 0)
     with atomic_folder(out_dir, report_files(), what="zrm report") as out, _progress(progress, steps) as step:
         return _build(out, step, html, configurations)
 
@@ -109,6 +110,8 @@ def _build(out: Path, step: Callable[[str], None], html: bool, configurations: i
     step("floating base")
     summary["compliant"] = compliant_section(arm, out)
     step("compliant base")
+    summary["spatial"] = spatial_section(out)
+    step("spatial arm")
     if html:
         summary["pages"] = export_pages(out, robot, runs, cases, step)
     write_atomic(out / "summary.json", json_text(summary))

@@ -16,6 +16,7 @@ from .not_decoupled import format_not_decoupled
 from .pages import format_pages
 from .reach import format_reach
 from .real_arm import format_real_arm
+from .spatial import format_spatial_section
 from .tolerances import format_tolerances
 from .toppra import format_toppra
 from .workspace import format_workspace
@@ -51,6 +52,11 @@ def format_summary(s: dict[str, Any]) -> str:
         nominal = {r["motion"]: r for r in s["compliant"]["rows"] if r["frequency_factor"] == 1.0}
         lines.append("on the example compliant base, residual rotation after the motion: " + ", ".join(
             f"{name} {r['base_residual_attitude']:.3g} rad in {r['duration']:.4g} s" for name, r in nominal.items()))
+    if "spatial" in s:
+        line = s["spatial"]["line"]
+        lines.append(f"spatial arm, a {line['length']:g} m tip line from home: peak base moment rns "
+                     f"{line['rns']['peak_base_moment']:.3g} N m, "
+                     f"min-norm {line['min-norm']['peak_base_moment']:.3g} N m")
     return "\n".join(lines)
 
 
@@ -76,6 +82,8 @@ def format_report(s: dict[str, Any]) -> str:
     lines += format_floating(s["floating"])
     if "compliant" in s:
         lines += format_compliant(s["compliant"])
+    if "spatial" in s:
+        lines += format_spatial_section(s["spatial"])
     if "pages" in s:
         lines += format_pages(s)
     return "\n".join(lines)
