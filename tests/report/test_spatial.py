@@ -116,7 +116,6 @@ def test_the_rns_line_pushes_nothing_and_min_norm_does(arm, section, plans):
     assert rns["peak_base_moment"] <= 1e-9 and rns["peak_base_force"] <= 1e-9 and rns["reactionless"]
     assert mn["peak_base_moment"] > 1e-3 and mn["peak_base_moment"] > 1e6 * rns["peak_base_moment"]
     assert mn["peak_base_force"] <= 1e-9 and not mn["reactionless"]
-    assert line["moment_ratio"] == pytest.approx(mn["peak_base_moment"] / rns["peak_base_moment"], rel=1e-12)
 
 
 def _independent_replay(arm, plan):

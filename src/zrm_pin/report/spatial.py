@@ -42,8 +42,8 @@ FIGURE = "fig8_spatial.png"
 
 #: The plans' keys the section keeps.
 _PLAN_KEYS = ("peak_base_force", "peak_base_moment", "tip_line_error", "goal_tip_error", "max_cm_offset",
-              "min_sigma", "min_limit_slack", "min_flat_margin", "peak_joint_rate", "reactionless", "duration",
-              "samples")
+              "min_sigma", "min_limit_slack", "min_flat_margin", "peak_joint_rate", "reactionless",
+              "reactionless_tolerance", "duration", "samples")
 
 
 def mujoco_replay(arm: SpatialArm, plan: SpatialPlan) -> dict[str, float]:
@@ -125,8 +125,6 @@ def spatial_section(out: Path) -> dict[str, Any]:
     plans = {m: plan_spatial(arm, goal, method=m, gravity=False) for m in METHODS}
     line = {"direction": u.tolist(), "length": LINE_LENGTH, "goal": goal.tolist(),
             **{m: {k: p.summary()[k] for k in _PLAN_KEYS} for m, p in plans.items()}}
-    moments = {m: line[m]["peak_base_moment"] for m in METHODS}
-    line["moment_ratio"] = moments["min-norm"] / moments["rns"] if moments["rns"] > 0 else None
     axes = [c for c in rows if c.design.scale == DEFAULT_SCALE and c is not chosen]
     save_png(plot_conditioning([chosen, *axes]), out / FIGURE)
     return {"designs": [{k: list(v) if k == "axis" else v for k, v in d.items()} for d in designs],
@@ -195,7 +193,6 @@ def format_spatial_section(sp: dict[str, Any]) -> list[str]:
     g = lay["paper_arm_nominal_G"]
     ln, rns, mn = sp["line"], sp["line"]["rns"], sp["line"]["min-norm"]
     rep, rep_mn = sp["replay"]["rns"], sp["replay"]["min-norm"]
-    ratio = ln["moment_ratio"]
     lines += [
         "",
         f"**The layers.** Balancing them moves a layer height by at most {pen['height_change'][0]:.4f} m in module 1 "
@@ -226,10 +223,10 @@ def format_spatial_section(sp: dict[str, Any]) -> list[str]:
           f"{r['max_closure_gap']:.2g} | {r['max_cm_offset']:.2g} | {r['peak_angular_momentum']:.3g} |"
           for name, p, r in (("rns", rns, rep), ("min-norm", mn, rep_mn))),
         "",
-        ("The rns line pushes no moment into the base" if rns["reactionless"] else
-         "The rns line is NOT reactionless here")
-        + (f"; the min-norm line's peak moment is {ratio:.3g} times its" if ratio is not None else "")
-        + f". Neither pushes more than {max(rns['peak_base_force'], mn['peak_base_force']):.2g} N of dynamic force "
+        ("The rns line pushes no moment into the base (its peak within the reactionless tolerance "
+         if rns["reactionless"] else "The rns line is NOT reactionless here (beyond the tolerance ")
+        + f"{rns['reactionless_tolerance']:g} N m); the min-norm line's peak is {mn['peak_base_moment']:.3g} N m. "
+        f"Neither pushes more than {max(rns['peak_base_force'], mn['peak_base_force']):.2g} N of dynamic force "
         "into the base: the CM stays at O whatever the joints do. Replayed in MuJoCo, the rns line's closures stay "
         f"within {rep['max_closure_gap']:.2g} m, its CM within {rep['max_cm_offset']:.2g} m of O, and its angular "
         f"momentum is {rep['peak_angular_momentum']:.2g} kg m^2/s against the min-norm line's "
