@@ -30,10 +30,10 @@ def test_notebook_is_stored_executed(path: Path) -> None:
     assert code[-1].outputs, f"{path.name}: its last cell (the checks) is stored without its output"
 
 
-def test_the_nine_tutorials_are_rendered() -> None:
-    """The render script finds the nine tutorial notebooks, in their reading order."""
+def test_the_ten_tutorials_are_rendered() -> None:
+    """The render script finds the ten tutorial notebooks, in their reading order."""
     names = [p.name for p in render.notebooks()]
-    assert len(names) == 9 and names == sorted(names) and names[0].startswith("01_") and names[-1].startswith("09_")
+    assert len(names) == 10 and names == sorted(names) and names[0].startswith("01_") and names[-1].startswith("10_")
 
 
 def _notebook(tmp_path: Path, *sources: str) -> Path:
