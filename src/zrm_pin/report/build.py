@@ -65,7 +65,7 @@ def reproduce(out_dir: str | os.PathLike[str] = "zrm-report", progress: bool | s
     """
     if progress not in (True, False, "auto"):
         raise ChoiceError("progress", progress, ("auto", "True", "False"))
-    steps = 9 + 2 * len(CASES) + (len(CASES) if html else 0)
+    steps = 10 + 2 * len(CASES) + (len(CASES) if html else 0)
     with atomic_folder(out_dir, report_files(), what="zrm report") as out, _progress(progress, steps) as step:
         return _build(out, step, html, configurations)
 
