@@ -6,26 +6,20 @@ MuJoCo; and their section of ``report.md``.
 The search here is the default design against the few :data:`ALTERNATIVES` of the search's grid, ranked by
 :func:`~zrm_pin.spatial.search.rank` (few enough for ``zrm reproduce``); the whole grid is
 ``python -m zrm_pin.spatial.search`` (``docs/spatial.md``). The penalty of every mount of the grid is computed
-beside it (a design without its home costs little). :func:`mujoco_replay` reads a plan's CSV as another engine
-would: the joint angles and times only.
+beside it (a design without its home costs little). The lines are replayed in MuJoCo from their CSV
+(:func:`~zrm_pin.spatial.replay.mujoco_replay`: the joint angles and times only, as another engine would read them).
 """
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from ._common import _fig
 
-if TYPE_CHECKING:
-    from ..spatial.arm import SpatialArm
-    from ..spatial.plan import SpatialPlan
-
-__all__ = ["ALTERNATIVES", "LINE_DIRECTION", "LINE_LENGTH", "format_spatial_section", "mujoco_replay",
-           "spatial_section"]
+__all__ = ["ALTERNATIVES", "LINE_DIRECTION", "LINE_LENGTH", "format_spatial_section", "spatial_section"]
 
 #: The alternatives the section evaluates beside the default design, each differing from it in one respect (all of
 #: the search's grid, :mod:`zrm_pin.spatial.search`): module 2's axis diagonal to link 9, its axis across link 9
@@ -46,49 +40,6 @@ _PLAN_KEYS = ("peak_base_force", "peak_base_moment", "tip_line_error", "goal_tip
               "reactionless_tolerance", "duration", "samples")
 
 
-def mujoco_replay(arm: SpatialArm, plan: SpatialPlan) -> dict[str, float]:
-    """Replay a plan's CSV kinematically in MuJoCo on the arm's exported model (gravity off).
-
-    Each row's 18 joint angles are MuJoCo's ``qpos`` (in :func:`~zrm_pin.spatial.mjcf.qpos_order`), ``qvel`` their
-    central differences in time (second order at the ends), then ``mj_forward`` and ``mj_subtreeVel``.
-
-    Returns:
-        ``max_closure_gap`` (the largest distance between the two sites of a closure [m]), ``max_cm_offset`` (the
-        arm's CM from O [m]), ``peak_angular_momentum`` [kg m^2/s] and ``peak_linear_momentum`` [kg m/s] (the
-        whole arm's, about its CM), over the samples.
-    """
-    import mujoco
-
-    from ..spatial.mjcf import qpos_order
-    from ..spatial.urdf import module_closures
-
-    text = plan.csv()
-    names = text.splitlines()[0].split(",")
-    table = np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1, ndmin=2)
-    column = {n: i for i, n in enumerate(names)}
-    model = mujoco.MjModel.from_xml_string(arm.mjcf(gravity=False))
-    data = mujoco.MjData(model)
-    t, qpos = table[:, column["t"]], table[:, [column[j] for j in qpos_order(arm.design)]]
-    qvel = np.gradient(qpos, t, axis=0, edge_order=2)
-
-    def site(name: str) -> int:
-        return int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, name))
-
-    pairs = [(site(f"{c}_{a}"), site(f"{c}_{b}")) for c, a, _, b, _ in module_closures(arm.design)]
-    mass = float(model.body_subtreemass[1])
-    gap = cm = angular = linear = 0.0
-    for qp, qv in zip(qpos, qvel, strict=True):
-        data.qpos[:], data.qvel[:] = qp, qv
-        mujoco.mj_forward(model, data)
-        mujoco.mj_subtreeVel(model, data)
-        gap = max(gap, max(float(np.linalg.norm(data.site_xpos[i] - data.site_xpos[j])) for i, j in pairs))
-        cm = max(cm, float(np.linalg.norm(data.subtree_com[1])))
-        angular = max(angular, float(np.linalg.norm(data.subtree_angmom[1])))
-        linear = max(linear, mass * float(np.linalg.norm(data.subtree_linvel[1])))
-    return {"max_closure_gap": gap, "max_cm_offset": cm, "peak_angular_momentum": angular,
-            "peak_linear_momentum": linear}
-
-
 def spatial_section(out: Path) -> dict[str, Any]:
     """Return the report's ``spatial`` and draw Fig. 8 into the folder ``out`` (see the module).
 
@@ -99,7 +50,7 @@ def spatial_section(out: Path) -> dict[str, Any]:
         ``penalty``, ``layers``, ``check``, ``home``, ``home_tip``, ``reach``, ...), ``mounts`` (each mount's
         least-mass and fixed-place added mass [kg]),
         ``line`` (its direction, length [m], goal [m] and each method's plan summary), ``replay`` (each method's
-        :func:`mujoco_replay`), ``sigma_floor``, ``slack_reserve`` [rad] and ``figure``.
+        :func:`~zrm_pin.spatial.replay.mujoco_replay`), ``sigma_floor``, ``slack_reserve`` [rad] and ``figure``.
     """
     from ..show.figures import save_png
     from ..show.figures.spatial import plot_conditioning
@@ -107,6 +58,7 @@ def spatial_section(out: Path) -> dict[str, Any]:
     from ..spatial.design import DEFAULT_AXIS, DEFAULT_MOUNT, DEFAULT_SCALE, design_spatial
     from ..spatial.home import SIGMA_FLOOR, SLACK_RESERVE
     from ..spatial.plan import METHODS, plan_spatial
+    from ..spatial.replay import mujoco_replay
     from ..spatial.search import MOUNTS, evaluate, rank
 
     default: dict[str, Any] = {"axis": DEFAULT_AXIS, "mount": DEFAULT_MOUNT, "scale": DEFAULT_SCALE}

@@ -10,6 +10,7 @@ push nothing into the base (see ``docs/spatial.md``).
   by the general layer, its samples as CSV for a replay;
 * :mod:`~zrm_pin.spatial.simulate`: that line in closed loop on the URDF through the general layer, on a held base
   or a floating spacecraft, under the reaction-free law (on the structural rows) or plain computed torque;
+* :mod:`~zrm_pin.spatial.replay`: a planned line's CSV replayed in MuJoCo on the export (closures, CM, momentum);
 * :mod:`~zrm_pin.spatial.urdf`, :mod:`~zrm_pin.spatial.mjcf`, :mod:`~zrm_pin.spatial.design_file`: the URDF tree
   of the 18 links with six closures, the MuJoCo model, the design as TOML;
 * :mod:`~zrm_pin.spatial.arm`: :func:`spatial_arm` -> :class:`SpatialArm` (design and home, its models, loaded
@@ -20,6 +21,8 @@ from __future__ import annotations
 
 from .arm import SpatialArm, spatial_arm
 from .design import SpatialDesign, design_spatial
+from .replay import mujoco_replay
 from .simulate import SpatialSimulation, simulate_spatial
 
-__all__ = ["SpatialArm", "SpatialDesign", "SpatialSimulation", "design_spatial", "simulate_spatial", "spatial_arm"]
+__all__ = ["SpatialArm", "SpatialDesign", "SpatialSimulation", "design_spatial", "mujoco_replay", "simulate_spatial",
+           "spatial_arm"]
