@@ -40,10 +40,15 @@ def runs(arm) -> dict[str, SpatialSimulation]:
 
 @pytest.fixture(scope="module")
 def off_flat(arm) -> dict[str, SpatialSimulation]:
-    """The rns line started off the flat (:data:`OFF_FLAT`) under each law, held base, 0.5 s."""
+    """The rns line started off the flat (:data:`OFF_FLAT`) under each law, held base, 0.5 s: the reaction-free law
+    with the reference carried onto the run's flat (the default) and without ("projected"), plain computed torque,
+    and the same line started on the flat ("on the flat")."""
     goal = arm.home.tip + OFFSET
-    return {c: simulate_spatial(arm, goal, duration=0.5, dt=DT, controller=c, initial_offset=OFF_FLAT)
+    runs = {c: simulate_spatial(arm, goal, duration=0.5, dt=DT, controller=c, initial_offset=OFF_FLAT)
             for c in ("reaction-free", "computed-torque")}
+    runs["projected"] = simulate_spatial(arm, goal, duration=0.5, dt=DT, initial_offset=OFF_FLAT, retarget=False)
+    runs["on the flat"] = simulate_spatial(arm, goal, duration=0.5, dt=DT)
+    return runs
 
 
 def test_closed_loop_rns_line_pushes_nothing_into_the_held_base(runs):
@@ -99,9 +104,10 @@ def test_floating_rns_line_keeps_the_attitude_while_the_tip_moves_in_3d(runs):
 
 def test_reaction_free_law_keeps_the_base_unloaded_under_a_plant_error(off_flat):
     """Started off the flat, plain computed torque corrects the error and puts a moment on the base; the
-    reaction-free law puts none (<= 1e-8 N m), having removed exactly what the plain law put (the same moment at
-    the same start, 1e-9 relative), and keeps the off-flat part of the error C (q - q_ref) as it started (1e-12)."""
-    rf, ct = off_flat["reaction-free"], off_flat["computed-torque"]
+    reaction-free law projecting the plain command puts none (<= 1e-8 N m), having removed exactly what the plain
+    law put (the same moment at the same start, 1e-9 relative), and keeps the off-flat part of the error
+    C (q - q_ref) as it started (1e-12)."""
+    rf, ct = off_flat["projected"], off_flat["computed-torque"]
     C = reaction_rows(rf.design)
     s_rf, s_ct = rf.summary(), ct.summary()
     assert s_ct["peak_base_moment"] > 0.1 and not s_ct["reactionless"]
@@ -111,6 +117,23 @@ def test_reaction_free_law_keeps_the_base_unloaded_under_a_plant_error(off_flat)
     assert np.abs(kept - C @ OFF_FLAT).max() <= 1e-12
     corrected = (ct.run.qm[-1] - ct.run.qm_ref[-1]) @ C.T
     assert np.abs(corrected).max() <= 1e-2 * np.abs(C @ OFF_FLAT).max()
+
+
+def test_the_reference_carried_onto_the_runs_flat_brings_the_tip_to_the_goal(off_flat):
+    """Started off the flat, the reaction-free law with the reference carried onto the run's flat keeps the base
+    unloaded (<= 1e-8 N m), keeps and reports the off-flat part C (q_ref - q) as it started (1e-12), and brings the
+    tip where the run started on the flat brings it (1e-6 m), where the projected plain command leaves it off by
+    what the uncorrected part moves it (a hundred times farther at least)."""
+    rt, pr, on = off_flat["reaction-free"], off_flat["projected"], off_flat["on the flat"]
+    s_rt, s_pr, s_on = rt.summary(), pr.summary(), on.summary()
+    C = reaction_rows(rt.design)
+    assert s_rt["peak_base_moment"] <= 1e-8 and s_rt["reactionless"]
+    assert np.abs(rt.flat_offset + C @ OFF_FLAT).max() <= 1e-12
+    assert s_rt["peak_flat_offset"] == pytest.approx(np.linalg.norm(C @ OFF_FLAT), rel=1e-9)
+    assert np.abs((rt.run.qm - rt.run.qm_ref) @ C.T - C @ OFF_FLAT).max() <= 1e-12
+    carried, projected = (float(np.linalg.norm(r.tip[-1] - on.tip[-1])) for r in (rt, pr))
+    assert carried <= 1e-6 and projected >= 100 * carried
+    assert s_on["peak_flat_offset"] <= 1e-12 and s_pr["peak_flat_offset"] is None
 
 
 def test_reaction_free_projection_is_the_nearest_in_the_metric(arm):

@@ -36,12 +36,15 @@ would have put on a held base (minus the momentum rate ``K w + d`` it would give
 acceleration; by RNEA on the URDF, :meth:`~zrm_pin.multibody.Multibody.base_wrench`: :attr:`ReactionFree.removed`)
 and the one the commanded acceleration puts (:attr:`ReactionFree.commanded`, zero to rounding on the set).
 
-*What the law cannot do.* A start off the reaction-free flat (``initial_offset``, a plant error: the arm is not
-where the plan starts) leaves a part of the error that no reaction-free motion corrects: the law keeps the base
-unloaded and the arm follows the line's flat through its own start, the tip off the line by what that part
-moves it (reported, ``tip_line_error``); plain computed torque corrects it and puts a moment on the base. The
-reference of ``min-norm`` is not reaction-free, so the reaction-free law would remove its motion: it is refused
-there.
+*The reference carried onto the run's flat* (:class:`Retarget`, as the planar law carries it onto the run's
+plane). A start off the reaction-free flat (``initial_offset``, a plant error: the arm is not where the plan
+starts) leaves a part of the error, ``C (q_ref - q)`` [rad], that no reaction-free motion corrects. The law
+therefore commands the reference's tip on the flat the run is on: the tip converges to the line and the goal
+while that part stays as it started (reported, ``peak_flat_offset``), and the base stays unloaded. Plain computed
+torque corrects the whole error and puts a moment on the base. Without the retargeting (``retarget=False``) the
+law projects the plain command: the base stays unloaded and the arm follows the line's flat through its own
+start, the tip off the line by what the uncorrected part moves it. The reference of ``min-norm`` is not
+reaction-free, so the reaction-free law would remove its motion: it is refused there.
 
 Units: SI (rad, m, s, N, N m, kg, kg m^2).
 """
@@ -62,8 +65,8 @@ from ..model.hardware import EXAMPLE_BASE
 from ..multibody.plant import Reduced
 from ..multibody.rns import ATTITUDE_TOLERANCE, MOMENT_TOLERANCE
 from ..multibody.simulate import DEFAULT_DT, GAINS, MotionSimulation, control_steps, simulate_reference
-from .kinematics import conditioning, flat_margin, limit_slack, reaction_rows, tip_jacobian
-from .plan import DEFAULT_DURATION, FORCE_TOLERANCE, METHODS, SpatialPlan, plan_spatial
+from .kinematics import conditioning, flat_margin, limit_slack, reaction_free_basis, reaction_rows, tip, tip_jacobian
+from .plan import DEFAULT_DURATION, DIFF_STEP, FORCE_TOLERANCE, METHODS, SpatialPlan, plan_spatial
 from .urdf import MODULES
 
 if TYPE_CHECKING:
@@ -71,8 +74,8 @@ if TYPE_CHECKING:
     from .arm import SpatialArm
     from .design import SpatialDesign
 
-__all__ = ["BASES", "CONTROLLERS", "DEFAULT_BASE_INERTIA", "DEFAULT_BASE_MASS", "ReactionFree",
-           "SpatialSimulation", "simulate_spatial"]
+__all__ = ["BASES", "CONTROLLERS", "DEFAULT_BASE_INERTIA", "DEFAULT_BASE_MASS", "RETARGET_STEPS", "RETARGET_TOL",
+           "ReactionFree", "Retarget", "SpatialSimulation", "simulate_spatial"]
 
 #: The closed-loop laws: the reaction-free projection, or plain computed torque.
 CONTROLLERS = ("reaction-free", "computed-torque")
@@ -91,6 +94,69 @@ DEFAULT_BASE_INERTIA = (EXAMPLE_BASE.inertia,) * 3
 GRID_TOL = 1e-9
 
 
+#: Newton steps that carry the reference's tip onto the run's flat at a sample, and the tip residual that ends
+#: them [m].
+RETARGET_STEPS = 8
+RETARGET_TOL = 1e-13
+
+
+class Retarget:
+    """The reference carried onto the run's own reaction-free flat: the computed-torque command the reaction-free
+    law projects (see the module).
+
+    At sample ``k`` the run is at motor angles ``q`` on the flat ``q + N x`` (:func:`~zrm_pin.spatial.kinematics.
+    reaction_free_basis`); ``q*`` is its point with the reference's tip, ``tip(q*) = tip(q_ref)`` (Newton from
+    ``x = N^T (q_ref - q)``), with the rate and acceleration that keep it there,
+    ``(J N) y = xd_ref``, ``qd* = N y`` and ``(J N) z = xdd_ref - Jdot qd*``, ``qdd* = N z``
+    (``xd_ref = J qd_ref``, ``xdd_ref = J qdd_ref + Jdot qd_ref``; ``Jdot`` by central differences of
+    :data:`~zrm_pin.spatial.plan.DIFF_STEP`), and the command is ``w = qdd* + Kd (qd* - qd) + Kp (q* - q)``.
+    On the reference's own flat ``q* = q_ref``: the plain command. What no reaction-free motion corrects,
+    ``C (q_ref - q)`` [rad], is kept in :attr:`offsets`.
+
+    Args:
+        d: The arm's design (its kinematics).
+        q, qd, qdd: The reference's motor angles, rates and accelerations (N, 6) [rad, rad/s, rad/s^2].
+        gains: ``(Kp [1/s^2], Kd [1/s])``.
+    """
+
+    def __init__(self, d: SpatialDesign, q: NDArray[np.float64], qd: NDArray[np.float64],
+                 qdd: NDArray[np.float64], gains: tuple[float, float]) -> None:
+        self.d, self.N, self.C = d, reaction_free_basis(d), reaction_rows(d)
+        self.q_ref = np.asarray(q, dtype=np.float64)
+        J = tip_jacobian(d, self.q_ref)
+        self.p = tip(d, self.q_ref)
+        self.pd = np.einsum("kij,kj->ki", J, qd)
+        self.pdd = np.einsum("kij,kj->ki", J, qdd) + self._jdot(self.q_ref, np.asarray(qd, dtype=np.float64))
+        self.kp, self.kd = (float(g) for g in gains)
+        self.offsets: list[NDArray[np.float64]] = []
+
+    def _jdot(self, q: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``Jdot v`` (..., 3) [m/s^2] at ``q`` moving at ``v``, by central differences."""
+        h = DIFF_STEP
+        dJ = (tip_jacobian(self.d, q + h * v) - tip_jacobian(self.d, q - h * v)) / (2 * h)
+        return np.asarray(np.einsum("...ij,...j->...i", dJ, v), dtype=np.float64)
+
+    def __call__(self, k: int, q: NDArray[np.float64], qd: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The command [rad/s^2] at sample ``k`` for the run's motor angles ``q`` [rad] and rates ``qd`` [rad/s]."""
+        N, target = self.N, self.p[k]
+        x = N.T @ (self.q_ref[k] - q)
+        for _ in range(RETARGET_STEPS):
+            r = target - tip(self.d, q + N @ x)
+            if np.linalg.norm(r) <= RETARGET_TOL:
+                break
+            x = x + np.linalg.solve(tip_jacobian(self.d, q + N @ x) @ N, r)
+        else:
+            if not np.linalg.norm(target - tip(self.d, q + N @ x)) <= 1e3 * RETARGET_TOL:
+                raise SimulationError(f"the reference's tip at t-sample {k} has no point on the run's reaction-free "
+                                      "flat near it: the run left the line too far; start it nearer the plan")
+        qs = q + N @ x
+        A = tip_jacobian(self.d, qs) @ N
+        qds = N @ np.linalg.solve(A, self.pd[k])
+        qdds = N @ np.linalg.solve(A, self.pdd[k] - self._jdot(qs, qds))
+        self.offsets.append(self.C @ (self.q_ref[k] - q))
+        return np.asarray(qdds + self.kd * (qds - qd) + self.kp * (qs - q), dtype=np.float64)
+
+
 class ReactionFree:
     """The reaction-free feedback with the structural rows ``C`` (see the module): a
     :data:`~zrm_pin.multibody.simulate.Command` of the general layer's closed loop that records what it removed.
@@ -98,14 +164,18 @@ class ReactionFree:
     Args:
         body: The arm the loop runs (the general layer's, fixed or floating base).
         C: The structural rows (3 x 6, :func:`~zrm_pin.spatial.kinematics.reaction_rows`).
+        retarget: The reference carried onto the run's flat (:class:`Retarget`), whose command replaces the plain
+            one; None projects the plain command as it is.
 
     Attributes:
-        removed: Per sample, the moment [N m] (3) the plain command would have put on a held base at O.
+        removed: Per sample, the moment [N m] (3) the command (plain or retargeted) would have put on a held base
+            at O.
         commanded: Per sample, the moment [N m] (3) of the commanded acceleration, the same way.
     """
 
-    def __init__(self, body: Multibody, C: NDArray[np.float64]) -> None:
-        self.body, self.C = body, np.asarray(C, dtype=np.float64)
+    def __init__(self, body: Multibody, C: NDArray[np.float64], retarget: Retarget | None = None) -> None:
+        self.body, self.C, self.retarget = body, np.asarray(C, dtype=np.float64), retarget
+        self._mv = np.array([body.model.joints[body.model.getJointId(n)].idx_v for n in body.joints], dtype=np.intp)
         self.removed: list[NDArray[np.float64]] = []
         self.commanded: list[NDArray[np.float64]] = []
 
@@ -125,6 +195,8 @@ class ReactionFree:
 
     def __call__(self, k: int, q: NDArray[np.float64], v: NDArray[np.float64], w: NDArray[np.float64],
                  reduced: Reduced) -> NDArray[np.float64]:
+        if self.retarget is not None:
+            w = self.retarget(k, self.body.moving_values(q), v[self._mv])
         a = self.project(w, reduced.metric())
         self.removed.append(self.moment(q, v, reduced, w))
         self.commanded.append(self.moment(q, v, reduced, a))
@@ -147,6 +219,8 @@ class SpatialSimulation:
         cm: The 18 links' CM distance from O in the base frame (N,) [m].
         removed, commanded: The reaction-free law's moments [N m] (N, 3) (:class:`ReactionFree`); None under
             computed torque.
+        flat_offset: The part of the error no reaction-free motion corrects, ``C (q_ref - q)`` (N, 3) [rad]
+            (:class:`Retarget`); None when the reference is not retargeted.
     """
 
     design: SpatialDesign = field(repr=False)
@@ -160,6 +234,7 @@ class SpatialSimulation:
     cm: NDArray[np.float64] = field(repr=False)
     removed: NDArray[np.float64] | None = field(repr=False)
     commanded: NDArray[np.float64] | None = field(repr=False)
+    flat_offset: NDArray[np.float64] | None = field(repr=False, default=None)
 
     @property
     def floating(self) -> bool:
@@ -195,7 +270,8 @@ class SpatialSimulation:
         ``peak_torque`` [N m], ``max_closure_gap`` [m]; on a floating base ``base_mass`` [kg], ``base_inertia``
         [kg m^2], ``base_attitude_peak`` / ``base_attitude_final`` [rad], ``base_rotation_final`` [rad],
         ``base_position_final`` [m], ``momentum_drift`` [-] and its parts; under the reaction-free law
-        ``peak_removed_moment`` and ``peak_commanded_moment`` [N m] (:class:`ReactionFree`); the plan's own
+        ``peak_removed_moment`` and ``peak_commanded_moment`` [N m] (:class:`ReactionFree`) and
+        ``peak_flat_offset`` [rad] (:class:`Retarget`); the plan's own
         ``plan_peak_base_moment`` [N m] along the reference; ``initial_offset`` [rad].
         """
         s = self._as_plan().summary()
@@ -219,6 +295,7 @@ class SpatialSimulation:
                                       "angular_momentum_drift")}
         s["peak_removed_moment"] = None if self.removed is None else _peak(self.removed)
         s["peak_commanded_moment"] = None if self.commanded is None else _peak(self.commanded)
+        s["peak_flat_offset"] = None if self.flat_offset is None else _peak(self.flat_offset)
         s["plan_peak_base_moment"] = _peak(self.plan.momentum_wrench[:, 3:])
         s["frames"] = r["frames"]
         return s
@@ -275,7 +352,7 @@ def simulate_spatial(arm: SpatialArm, goal: ArrayLike, q_from: ArrayLike | None 
                      duration: float = DEFAULT_DURATION, gravity: bool = False, base: str = "fixed",
                      base_mass: float | None = None, base_inertia: ArrayLike | None = None,
                      controller: str | None = None, dt: float = DEFAULT_DT,
-                     initial_offset: ArrayLike | None = None,
+                     initial_offset: ArrayLike | None = None, retarget: bool = True,
                      gains: tuple[float, float] = GAINS) -> SpatialSimulation:
     """Plan the straight tip line and run it in closed loop on the 18-link URDF (see the module).
 
@@ -294,6 +371,8 @@ def simulate_spatial(arm: SpatialArm, goal: ArrayLike, q_from: ArrayLike | None 
             computed torque with ``min-norm``, whose reference is not reaction-free).
         dt: The control period and RK4 step [s].
         initial_offset: Added to the plan's start where the run starts [rad] (6), a plant error (default none).
+        retarget: Under the reaction-free law, carry the reference onto the run's own flat (:class:`Retarget`,
+            the default) or project the plain command as it is.
         gains: ``(Kp [1/s^2], Kd [1/s])`` of the computed-torque command.
 
     Raises:
@@ -317,13 +396,17 @@ def simulate_spatial(arm: SpatialArm, goal: ArrayLike, q_from: ArrayLike | None 
     body, mass, inertia = _body(arm, base, bool(gravity), base_mass, base_inertia)
     samples = _grid(duration, dt)
     plan = plan_spatial(arm, goal, q_from, method=method, duration=duration, gravity=bool(gravity), samples=samples)
-    command = ReactionFree(body, reaction_rows(arm.design)) if law == "reaction-free" else None
+    command = carry = None
+    if law == "reaction-free":
+        carry = Retarget(arm.design, plan.q, plan.qd, plan.qdd, gains) if retarget else None
+        command = ReactionFree(body, reaction_rows(arm.design), carry)
     run = simulate_reference(body, plan.q, plan.qd, plan.qdd, dt=dt, gains=gains, start=plan.q[0] + offset,
                              command=command)
     tip, cm = _observe(arm, body, run)
     return SpatialSimulation(arm.design, plan, run, law, mass, inertia, offset, tip, cm,
                              None if command is None else np.array(command.removed),
-                             None if command is None else np.array(command.commanded))
+                             None if command is None else np.array(command.commanded),
+                             None if carry is None else np.array(carry.offsets))
 
 
 def _observe(arm: SpatialArm, body: Multibody, run: MotionSimulation) -> tuple[NDArray[np.float64],
