@@ -180,10 +180,12 @@ class SpatialDesign:
         """The mass of the 18 links, counter-masses included [kg]."""
         return float(sum(self.module1.m)) + self.mass2
 
-    @property
+    @functools.cached_property
     def rotation(self) -> NDArray[np.float64]:
-        """Module 2's base frame in link 9's frame (:func:`mount_rotation`)."""
-        return mount_rotation(self.axis)
+        """Module 2's base frame in link 9's frame (:func:`mount_rotation`; computed once, read-only)."""
+        R = mount_rotation(self.axis)
+        R.flags.writeable = False
+        return R
 
     @functools.cached_property
     def arm1(self) -> Arm:
