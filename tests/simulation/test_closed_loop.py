@@ -80,6 +80,72 @@ def test_compiled_model_gives_pinocchios_constraint_dynamics(seed):
         np.testing.assert_allclose(native.acceleration(th, v, tau), expected, rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_compiled_solves_two_halves_are_pinocchios_constraint_dynamics_to_the_bit(seed):
+    """The compiled solve (Pinocchio's constraintDynamics written out in two halves, its proximal passes stopped
+    by a relative change) gives pin::constraintDynamics' accelerations compiled alike, to the last bit.
+
+    On random designs and states off the closures, with and without Baumgarte gains; it never takes more
+    passes than Pinocchio's own loop takes iterations, and at least two (one to move, one to see it converged).
+    """
+    rng = np.random.default_rng(seed)
+    robot = load_robot(TABLE_I if seed == 0 else random_params(rng))
+    for baumgarte in (simulation.BAUMGARTE, (0.0, 0.0)):
+        native = simulation.compiled_loop(robot, baumgarte)
+        for _ in range(60):
+            th = robot.tree_q(rng.uniform(-np.pi, np.pi, 3)) + rng.normal(0.0, 1e-3, 9)
+            v, tau = rng.uniform(-3, 3, 9), rng.uniform(-5, 5, 9)
+            a = native.acceleration(th, v, tau)
+            passes = native.passes
+            np.testing.assert_array_equal(a, native.pinocchio_acceleration(th, v, tau))
+            assert 2 <= passes <= native.pinocchio_iterations
+
+
+def _bench_like_run(robot, proximal=closed_loop.PROXIMAL):
+    """The compiled loop's run of a 0.4 s line on Table I with friction, with the given proximal settings."""
+    loop = ClosedLoop(robot, BAUMGARTE, Friction(coulomb=0.02, viscous=0.003))
+    traj = quintic(LinePath(Q_A, Q_GOAL), 0.4)
+    t = np.arange(401) * 1e-3
+    q_ref, qd_ref, qdd_ref = (np.ascontiguousarray(x) for x in traj.sample(np.minimum(t, traj.duration)))
+    return closed_loop._native(robot, BAUMGARTE, proximal).run(
+        robot.S, [int(i) for i in loop.motor], q_ref, qd_ref, qdd_ref, 1e-3, 400.0, 40.0, None, True,
+        friction=(loop.friction.coulomb, loop.friction.viscous, loop.friction.smoothing))
+
+
+def test_proximal_settings_change_the_run_by_rounding_only(arms):
+    """The proximal passes' stop and mu move a controlled run by rounding only: passes to the end, or mu a hundred
+    times smaller or ten thousand times larger, give its angles to 1e-14 rad and torques to 1e-12 N m.
+
+    Every solve of the run is counted once (four per period but the last's), each with at least two passes.
+    """
+    robot = arms["table-i"].robot
+    run = _bench_like_run(robot)
+    counts = np.asarray(run["proximal_passes"])
+    assert counts.sum() == 4 * 400 + 1 and counts[:2].sum() == 0
+    for proximal in ((0.0, 1e-12, 20), (1e-12, 1e-14, 20), (1e-12, 1e-8, 20)):
+        other = _bench_like_run(robot, proximal)
+        np.testing.assert_allclose(other["theta"], run["theta"], rtol=0, atol=1e-14, err_msg=str(proximal))
+        np.testing.assert_allclose(other["tau"], run["tau"], rtol=0, atol=1e-12, err_msg=str(proximal))
+    with pytest.raises(ValueError, match="2 passes"):
+        closed_loop._native(robot, BAUMGARTE, (1e-12, 1e-12, 1))
+
+
+def test_compiled_law_from_the_first_solves_passes_is_rnea_on_the_motor_state(arms):
+    """The compiled law's torque, taken from the first solve's M and bias forces at the sampled tree state, is
+    RNEA's on the sampled motor state (Robot.inverse_dynamics) to rounding, at every control instant of a run."""
+    robot = arms["table-i"].robot
+    traj = quintic(LinePath(Q_A, Q_GOAL), 0.4)
+    res = simulate(robot, traj, backend="compiled")
+    q_ref, qd_ref, qdd_ref = traj.sample(np.minimum(res.t, traj.duration))
+    g = Gains()
+    scale = float(np.abs(res.tau).max())
+    assert scale > 0.1
+    for k in range(0, len(res.t), 5):
+        a_cmd = g.command(q_ref[k], qd_ref[k], qdd_ref[k], res.q[k], res.qd[k])
+        np.testing.assert_allclose(res.tau_wanted[k], robot.inverse_dynamics(res.q[k], res.qd[k], a_cmd), rtol=0,
+                                   atol=1e-13 * scale)
+
+
 @pytest.mark.parametrize("kind", ["controlled", "capped", "passive"])
 def test_compiled_and_python_loops_give_the_same_run(arms, kind):
     """The compiled loop and the Python loop give the same states, torques and base wrench along a run."""

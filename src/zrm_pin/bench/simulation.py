@@ -10,7 +10,9 @@ with a force and a torque sensor on ``base_link`` at O, replays the torques zrm_
 held over its period, as :func:`zrm_pin.crosscheck.replay` does) through ``mujoco.rollout``, MuJoCo's compiled
 loop, recording the motor angles and the base wrench at every step. Each one's accuracy is its largest motor-angle
 and base-moment error against a fine run of its own model: ours on :data:`SIZES` sub-steps, MuJoCo on
-:data:`MUJOCO_FINE` steps per period (0.1 ms), the same torques.
+:data:`MUJOCO_FINE` steps per period (0.1 ms), the same torques. Beside it, MuJoCo's step on the export with
+and without the sensors, RK4 and Euler (:func:`mujoco_variants`), and the proximal passes our constraint solves
+took, with the iterations Pinocchio's own loop takes at the same states (:func:`proximal_figures`).
 
 The baseline (:func:`ivp_run`): the same controller as :func:`zrm_pin.simulation.simulate` (computed torque with
 the default :class:`~zrm_pin.simulation.Gains`, the torque held over each control period) acting on the paper's
@@ -75,6 +77,7 @@ def _bench_simulation(arm: Any, case: Any, reps: int, quick: bool) -> dict[str, 
     q_fine = fine.q
     err_ours = float(np.max(np.abs(res.q - q_fine)))
     mujoco = _mujoco_figures(mj, res, fine, dt, times, loop_times, mj_times)
+    mujoco["step_us_by_variant"] = mujoco_variants(arm, res, dt, max(1, min(reps, 3)))
     # the baseline: solve_ivp RK45 on the analytic equations, per control period
     samples = ref.sample(np.minimum(np.arange(n + 1) * dt, T))
     q_ivp_fine = ivp_run(params, samples, dt, "DOP853", 1e-12 if quick else 1e-13).q
@@ -121,6 +124,7 @@ def _bench_simulation(arm: Any, case: Any, reps: int, quick: bool) -> dict[str, 
         "speedup_vs_solve_ivp": float(np.median(ivp_times) / np.median(times)),
         "moment_error_nm": float(np.max(np.abs(res.wrench[:, 5] - fine.wrench[:, 5]))),
         "mujoco": mujoco,
+        **proximal_figures(robot, loop()),
         "speedup_vs_mujoco": mujoco["speedup"],
         "load_average": {"before": list(load_before), "after": list(os.getloadavg())},
     }
@@ -155,6 +159,62 @@ def loop_call(robot: Any, reference: Any, t: NDArray[np.float64], dt: float) -> 
     loop, law = ClosedLoop(robot), ComputedTorque(robot, Gains())
     q, qd, qdd = (np.ascontiguousarray(x) for x in reference_samples(reference, np.asarray(t, dtype=float)))
     return lambda: compiled_run(robot, loop, q, qd, qdd, dt, law, BAUMGARTE)
+
+
+def proximal_figures(robot: Any, run: Any) -> dict[str, Any]:
+    """Return how many proximal passes the compiled loop's constraint solves took, and Pinocchio's own loop's.
+
+    ``proximal_passes_per_solve``: the run's solves per number of passes (the compiled loop stops when a pass
+    moves the multipliers by at most the accuracy relative to their size); ``pinocchio_iterations_per_solve``:
+    the iterations ``pin::constraintDynamics`` takes on the same settings at the run's sampled states, under the
+    torques the run applied there (its criterion, an absolute change, asks for one more pass).
+
+    Args:
+        robot: The plant.
+        run: Its compiled run (``LoopRun``, with its pass counts).
+    """
+    from ..simulation.closed_loop import BAUMGARTE, ClosedLoop, _native
+
+    native, motor = _native(robot, BAUMGARTE), ClosedLoop(robot).motor
+    iterations: dict[str, int] = {}
+    tau9 = np.zeros(robot.model.nv)
+    for th, v, tau in zip(run.thetas, run.vs, run.tau, strict=True):
+        tau9[motor] = tau
+        native.pinocchio_acceleration(th, v, tau9)
+        key = str(native.pinocchio_iterations)
+        iterations[key] = iterations.get(key, 0) + 1
+    passes = {str(p): int(c) for p, c in enumerate(run.proximal_passes) if c}
+    return {"proximal_passes_per_solve": passes, "pinocchio_iterations_per_solve": dict(sorted(iterations.items()))}
+
+
+def mujoco_variants(arm: Any, res: Any, dt: float, repeats: int) -> dict[str, float]:
+    """Return MuJoCo's step [us] on the export replaying the run's torques, with and without the base sensors,
+    RK4 (the export's) and Euler: ``mujoco.rollout`` over the run, timed alternately, the median of ``repeats``."""
+    import mujoco
+    from mujoco import rollout
+
+    from ..mjcf import mjcf_string
+
+    models = {}
+    for sensors, xml in (("sensors", MujocoExport(arm).xml), ("no_sensors", mjcf_string(arm))):
+        for name, integrator in (("rk4", mujoco.mjtIntegrator.mjINT_RK4), ("euler", mujoco.mjtIntegrator.mjINT_EULER)):
+            model = mujoco.MjModel.from_xml_string(xml)
+            model.opt.integrator = integrator
+            model.opt.timestep = dt
+            models[f"{name}_{sensors}"] = model
+    P = MujocoExport(arm).P
+    control = np.ascontiguousarray(np.asarray(res.tau, dtype=float))
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+    def call(model: Any) -> Callable[[], Any]:
+        data = mujoco.MjData(model)
+        data.qpos[:], data.qvel[:] = P @ res.q[0], P @ res.qd[0]
+        state = np.zeros(mujoco.mj_stateSize(model, spec))
+        mujoco.mj_getState(model, data, state, spec)
+        return lambda: rollout.rollout(model, data, state, control)
+
+    times = _side_by_side(tuple(call(m) for m in models.values()), repeats)
+    return {name: 1e6 * float(np.median(t)) / len(control) for name, t in zip(models, times, strict=True)}
 
 
 class MujocoExport:

@@ -169,7 +169,9 @@ def _simulation_lines(sim: dict[str, Any]) -> list[str]:
         f"{m['max_offdiag_H']:.1e} kg m^2 (diagonal >= {m['min_diag_H']:.3f}), |V| up to {m['max_V']:.1e} N m "
         f"and |G| up to {m['max_G']:.1e} N m, against inertial torques |H qdd| up to {m['max_H_qdd']:.3f} N m",
         f"  compiled loop: {1e3 * sim['wall_s']['median']:.1f} ms ({sim['step_us']:.1f} us per 1 ms step: 4 "
-        f"constraintDynamics calls and RNEA, then the wrench and the verdict); the Python loop "
+        f"constraint solves, the law from the first one's passes, then the wrench and the verdict; proximal "
+        f"passes per solve {_counts(sim.get('proximal_passes_per_solve'))}, Pinocchio's own loop "
+        f"{_counts(sim.get('pinocchio_iterations_per_solve'))}); the Python loop "
         f"{sim['python_loop_realtime_factor']:.1f}x real time, {sim['compiled_over_python_loop']:.1f}x slower, "
         f"same angles to "
         f"{sim['python_loop_max_difference_rad']:.0e} rad; solve_ivp {1e3 * sim['solve_ivp_wall_s']['median']:.0f} ms",
@@ -180,6 +182,11 @@ def _simulation_lines(sim: dict[str, Any]) -> list[str]:
         f"{sim['models_agree_rad']:.1e} rad",
         *_mujoco_lines(sim),
     ]
+
+
+def _counts(counts: dict[str, int] | None) -> str:
+    """Return a count of solves per number of passes as ``"2 (6001)"``, or ``"-"``."""
+    return ", ".join(f"{k} ({v})" for k, v in counts.items()) if counts else "-"
 
 
 def _mujoco_lines(sim: dict[str, Any]) -> list[str]:
@@ -201,7 +208,18 @@ def _mujoco_lines(sim: dict[str, Any]) -> list[str]:
         f"{mj['moment_error_nm']:.1e} N m ({mj['fine_steps_per_period']} steps per period); the two fine "
         f"solutions agree to {mj['fine_solutions_agree_rad']:.1e} rad and {mj['fine_moments_agree_nm']:.1e} N m "
         f"(MuJoCo's soft closures) of a {mj['peak_base_moment_nm']:.3f} N m peak",
+        *_mujoco_variant_lines(mj),
     ]
+
+
+def _mujoco_variant_lines(mj: dict[str, Any]) -> list[str]:
+    """Return MuJoCo's step on the export by integrator, with and without the base sensors, or nothing."""
+    v = mj.get("step_us_by_variant")
+    if not v:
+        return []
+    return [f"  MuJoCo's step replaying the run: RK4 {v['rk4_sensors']:.1f} us with the base sensors, "
+            f"{v['rk4_no_sensors']:.1f} us without; Euler {v['euler_sensors']:.1f} us and "
+            f"{v['euler_no_sensors']:.1f} us"]
 
 
 def _goal(key: str, results: dict[str, Any]) -> tuple[str, str]:

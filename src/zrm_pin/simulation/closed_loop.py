@@ -16,6 +16,18 @@ then classical fourth-order Runge-Kutta on the constraint dynamics over ``subste
 :func:`compiled_run` runs the same computation, with one sub-step, in C++ (``_simloop.cpp``, built
 from the same Pinocchio algorithms), the two agreeing to rounding. ``zrm bench`` measures both loops'
 speed.
+
+The compiled loop writes each ``constraintDynamics`` call out in its two halves, with Pinocchio's own passes,
+closure terms and factorisation (the tests hold them to ``pin::constraintDynamics`` compiled alike, to the
+bit): what does not depend on the torques (the passes over the tree, the closures' kinematics, the KKT
+factorisation), then the proximal passes. That lets the law on the plant's own model take ``M`` and the bias
+forces of the first solve's passes at the sampled state instead of an RNEA pass of its own (the same torque to
+rounding: the sampled tree state is ``S q`` to the closures' drift), and stop the proximal passes when one moves
+the multipliers by at most :data:`~zrm_pin.model.robot.PROXIMAL`'s accuracy relative to their size. Each pass
+shrinks their error by ``mu / (sigma + mu)`` (``sigma``: the closures' smallest non-zero Delassus eigenvalue),
+so with ``mu = 1e-12`` two passes give the converged multipliers, where Pinocchio's criterion (an absolute
+change) takes a third that changes nothing; the run counts the solves per number of passes
+(:attr:`LoopRun.proximal_passes`).
 """
 
 from __future__ import annotations
@@ -170,6 +182,8 @@ class LoopRun:
         tau_wanted: Torques the law asked for, before any cap [N m], (N, 3).
         wrench, static_wrench: Base wrench and its static part, [fx, fy, fz, nx, ny, nz] [N, N m], (N, 6).
         friction: The joints' friction torques at the sampled states [N m], (N, nv) (zero without friction).
+        proximal_passes: The compiled loop's constraint solves per number of proximal passes (entry ``p``: the
+            solves that took ``p`` passes), or None (the Python loop, where Pinocchio's loop decides).
     """
 
     thetas: NDArray[np.float64]
@@ -180,6 +194,7 @@ class LoopRun:
     wrench: NDArray[np.float64]
     static_wrench: NDArray[np.float64]
     friction: NDArray[np.float64]
+    proximal_passes: NDArray[np.int64] | None = None
 
 
 def python_loop(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray, qdd_ref: NDArray, dt: float,
@@ -276,8 +291,10 @@ def compiled_available() -> bool:
 def compiled_loop(robot: Robot | Arm, baumgarte: tuple[float, float] = BAUMGARTE) -> Any:
     """Return the C++ closed loop (``_simloop.ClosedLoop``) built from the robot's Pinocchio model.
 
-    Its ``acceleration(theta, v, tau)`` is one constraint-dynamics call, as :meth:`ClosedLoop.acceleration`
-    without friction and without the finiteness check (tests check they agree); ``run(...)`` is
+    Its ``acceleration(theta, v, tau)`` is one constraint solve (``constraintDynamics`` in its two halves, see the
+    module notes; ``passes`` the proximal passes it took), as :meth:`ClosedLoop.acceleration` without friction
+    and without the finiteness check (tests check they agree); ``pinocchio_acceleration(theta, v, tau)`` the same
+    by ``pin::constraintDynamics`` itself (``pinocchio_iterations`` its proximal iterations); ``run(...)`` is
     :func:`python_loop` with one sub-step and the law of :mod:`~zrm_pin.simulation.control`, compiled. The
     model carries the tree's joints, placements, inertias and armature (Pinocchio's ``model.armature``).
 
@@ -291,8 +308,10 @@ def compiled_loop(robot: Robot | Arm, baumgarte: tuple[float, float] = BAUMGARTE
     return _native(robot_of(robot), baumgarte)
 
 
-def _native(robot: Robot, baumgarte: tuple[float, float]) -> Any:
-    """:func:`compiled_loop` on the robot itself (the compiled run's, which holds it)."""
+def _native(robot: Robot, baumgarte: tuple[float, float],
+            proximal: tuple[float, float, int] = PROXIMAL) -> Any:
+    """:func:`compiled_loop` on the robot itself (the compiled run's, which holds it), with the proximal passes'
+    relative accuracy [-], mu and most passes (at least 2; :data:`~zrm_pin.model.robot.PROXIMAL`)."""
     baumgarte = _baumgarte(baumgarte)
     if _NativeLoop is None:
         raise SimulationError("the compiled loop zrm_pin.simulation._simloop is not built: reinstall with a C++17 "
@@ -305,7 +324,7 @@ def _native(robot: Robot, baumgarte: tuple[float, float]) -> Any:
     closures = [(cm.joint1_id, cm.joint1_placement.homogeneous, cm.joint2_id, cm.joint2_placement.homogeneous)
                 for cm in robot.constraint_models]
     return _NativeLoop([model.parents[j] for j in joints], [model.jointPlacements[j].homogeneous for j in joints],
-                       inertias, np.asarray(model.gravity.linear), closures, *baumgarte, *PROXIMAL,
+                       inertias, np.asarray(model.gravity.linear), closures, *baumgarte, *proximal,
                        np.asarray(model.armature, dtype=float))
 
 
@@ -335,7 +354,8 @@ def compiled_run(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray
                      compensation=compensation)
     wrench, static = robot.wrenches_from_momentum(out["momentum_rate_linear"], out["momentum_rate_angular"],
                                                   out["com"])
-    return LoopRun(out["theta"], out["v"], out["a"], out["tau"], out["tau_wanted"], wrench, static, out["friction"])
+    return LoopRun(out["theta"], out["v"], out["a"], out["tau"], out["tau_wanted"], wrench, static, out["friction"],
+                   np.asarray(out["proximal_passes"], dtype=np.int64))
 
 
 def _coefficients(friction: TreeFriction | None) -> tuple[NDArray, NDArray, float] | None:
