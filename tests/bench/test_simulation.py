@@ -183,3 +183,19 @@ def test_mujoco_figures_are_those_of_fresh_runs(results, bench_run, arms, bench_
     np.testing.assert_array_equal(run.thetas[:, ClosedLoop(robot).motor], res.q)
     np.testing.assert_array_equal(run.tau, res.tau)
     np.testing.assert_array_equal(run.wrench, res.wrench)
+
+
+def test_bench_counts_the_proximal_passes_of_a_fresh_run(results, arms, bench_run, bench_motion):
+    """The JSON's proximal passes per solve are a fresh compiled run's, every solve counted once (four per period
+    but the last's), each stopped no later than Pinocchio's own loop, whose iterations are counted at every
+    sampled state; MuJoCo's step is given for both integrators with and without the base sensors."""
+    res, _ = bench_run
+    sim = results["details"]["simulation"]
+    run = loop_call(arms["table-i"].robot, bench_motion.trajectory, res.t, sim["dt_s"])()
+    passes, iterations = sim["proximal_passes_per_solve"], sim["pinocchio_iterations_per_solve"]
+    assert passes == {str(p): int(c) for p, c in enumerate(run.proximal_passes) if c}
+    assert sum(passes.values()) == 4 * sim["steps"] + 1 and sum(iterations.values()) == sim["steps"] + 1
+    assert min(map(int, passes)) >= 2 and max(map(int, passes)) <= max(map(int, iterations))
+    variants = sim["mujoco"]["step_us_by_variant"]
+    assert set(variants) == {"rk4_sensors", "rk4_no_sensors", "euler_sensors", "euler_no_sensors"}
+    assert all(v > 0.0 for v in variants.values())
