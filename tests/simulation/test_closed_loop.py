@@ -82,22 +82,26 @@ def test_compiled_model_gives_pinocchios_constraint_dynamics(seed):
 
 @pytest.mark.parametrize("seed", range(4))
 def test_compiled_solves_two_halves_are_pinocchios_constraint_dynamics_to_the_bit(seed):
-    """The compiled solve (Pinocchio's constraintDynamics written out in two halves, its proximal passes stopped
-    by a relative change) gives pin::constraintDynamics' accelerations compiled alike, to the last bit.
+    """The compiled solve (Pinocchio's constraintDynamics written out in two halves) gives the accelerations of
+    pin::constraintDynamics compiled alike: to the last bit on the same two proximal passes, and to rounding
+    where its passes stop by their estimated error, never later than Pinocchio's own loop and never before the
+    second pass.
 
-    On random designs and states off the closures, with and without Baumgarte gains; it never takes more
-    passes than Pinocchio's own loop takes iterations, and at least two (one to move, one to see it converged).
+    On random designs and states off the closures, with and without Baumgarte gains.
     """
     rng = np.random.default_rng(seed)
     robot = load_robot(TABLE_I if seed == 0 else random_params(rng))
     for baumgarte in (simulation.BAUMGARTE, (0.0, 0.0)):
-        native = simulation.compiled_loop(robot, baumgarte)
+        native = closed_loop._native(robot, baumgarte)
+        two = closed_loop._native(robot, baumgarte, (1e-12, 1e-12, 2))  # both loops take exactly two passes
         for _ in range(60):
             th = robot.tree_q(rng.uniform(-np.pi, np.pi, 3)) + rng.normal(0.0, 1e-3, 9)
             v, tau = rng.uniform(-3, 3, 9), rng.uniform(-5, 5, 9)
+            np.testing.assert_array_equal(two.acceleration(th, v, tau), two.pinocchio_acceleration(th, v, tau))
             a = native.acceleration(th, v, tau)
             passes = native.passes
-            np.testing.assert_array_equal(a, native.pinocchio_acceleration(th, v, tau))
+            expected = native.pinocchio_acceleration(th, v, tau)
+            np.testing.assert_allclose(a, expected, rtol=0, atol=1e-14 * np.abs(expected).max())
             assert 2 <= passes <= native.pinocchio_iterations
 
 

@@ -164,10 +164,11 @@ def loop_call(robot: Any, reference: Any, t: NDArray[np.float64], dt: float) -> 
 def proximal_figures(robot: Any, run: Any) -> dict[str, Any]:
     """Return how many proximal passes the compiled loop's constraint solves took, and Pinocchio's own loop's.
 
-    ``proximal_passes_per_solve``: the run's solves per number of passes (the compiled loop stops when a pass
-    moves the multipliers by at most the accuracy relative to their size); ``pinocchio_iterations_per_solve``:
-    the iterations ``pin::constraintDynamics`` takes on the same settings at the run's sampled states, under the
-    torques the run applied there (its criterion, an absolute change, asks for one more pass).
+    ``proximal_passes_per_solve``: the run's solves per number of passes (the compiled loop stops when the
+    multipliers' error, estimated from the last two passes' contraction, is within the accuracy);
+    ``pinocchio_iterations_per_solve``: the iterations ``pin::constraintDynamics`` takes on the same settings at
+    the run's sampled states, under the torques the run applied there (its criterion, a change within the
+    accuracy, asks for one more pass).
 
     Args:
         robot: The plant.

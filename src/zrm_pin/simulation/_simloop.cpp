@@ -12,10 +12,11 @@
 // composite inertias; the closures' kinematics; the factorisation; the right-hand side), solve() the proximal
 // passes on it. So the law on the plant's own model takes M and the bias forces of the first solve's passes at
 // the sampled state (tau = S^T (M S a_cmd + nle), what RNEA gives there, without a pass of its own), and the
-// proximal passes stop when a pass moves the multipliers by at most the accuracy relative to their size: each
-// pass shrinks their error by mu / (sigma + mu) (sigma: the closures' smallest non-zero Delassus eigenvalue), so
-// with mu = 1e-12 the second pass is the converged solution, which Pinocchio's own criterion (an absolute
-// change) confirms with a third pass that changes nothing. What the two halves skip, nothing here reads: the
+// proximal passes stop when the error they leave is within the accuracy: each pass shrinks it by
+// mu / (sigma + mu) (sigma: the closures' smallest non-zero Delassus eigenvalue), a ratio the last two passes'
+// changes measure, so with mu = 1e-12 the second pass is the converged solution, which Pinocchio's own
+// criterion (a change within the accuracy) confirms with a third pass that changes nothing. What the two halves
+// skip, nothing here reads: the
 // centroidal map Ag, the closures' forces and Pinocchio's absolute residual. tests/simulation/test_closed_loop.py
 // checks that the halves give pin::constraintDynamics' accelerations to the bit, both models the same
 // accelerations, and both loops the same runs.
@@ -308,14 +309,18 @@ class ClosedLoop {
   }
 
   // pin::constraintDynamics' proximal loop on the prepared stage, under tree torques tau [N m]: from zero
-  // multipliers, passes until one moves them by at most accuracy * max(1, |lambda|) (infinity norms), at most
-  // max_passes; returns the accelerations [rad/s^2] (data_.ddq).
+  // multipliers, passes until the multipliers' error is within the accuracy (infinity norms, their units), at
+  // most max_passes; returns the accelerations [rad/s^2] (data_.ddq). Pinocchio stops when a pass changes them by
+  // at most the accuracy; here also when the error the passes leave, estimated from their contraction (the ratio
+  // rho of the last two changes: change rho / (1 - rho)), is: with mu = 1e-12 the second pass, where
+  // Pinocchio's criterion takes a third that changes nothing.
   const Vec& solve(const Vec& tau) {
     auto& x = data_.primal_dual_contact_solution;
     auto& prox = data_.lambda_c_prox;
     const Eigen::Index m = data_.constraint_chol.constraintDim();
     prox.setZero();
     passes_ = 0;
+    double last = 0.0;
     while (passes_ < max_passes_) {
       ++passes_;
       x.head(m) = data_.primal_rhs_contact + prox * mu_;
@@ -323,7 +328,9 @@ class ClosedLoop {
       data_.constraint_chol.solveInPlace(x);
       const double change = (x.head(m) + prox).lpNorm<Eigen::Infinity>();
       prox = -x.head(m);
-      if (change <= accuracy_ * std::max(1.0, prox.lpNorm<Eigen::Infinity>())) break;
+      if (change <= accuracy_ || (passes_ > 1 && change < last && change * change <= accuracy_ * (last - change)))
+        break;
+      last = change;
     }
     data_.ddq = x.tail(model_.nv);
     return data_.ddq;

@@ -22,12 +22,12 @@ closure terms and factorisation (the tests hold them to ``pin::constraintDynamic
 bit): what does not depend on the torques (the passes over the tree, the closures' kinematics, the KKT
 factorisation), then the proximal passes. That lets the law on the plant's own model take ``M`` and the bias
 forces of the first solve's passes at the sampled state instead of an RNEA pass of its own (the same torque to
-rounding: the sampled tree state is ``S q`` to the closures' drift), and stop the proximal passes when one moves
-the multipliers by at most :data:`~zrm_pin.model.robot.PROXIMAL`'s accuracy relative to their size. Each pass
-shrinks their error by ``mu / (sigma + mu)`` (``sigma``: the closures' smallest non-zero Delassus eigenvalue),
-so with ``mu = 1e-12`` two passes give the converged multipliers, where Pinocchio's criterion (an absolute
-change) takes a third that changes nothing; the run counts the solves per number of passes
-(:attr:`LoopRun.proximal_passes`).
+rounding: the sampled tree state is ``S q`` to the closures' drift), and stop the proximal passes when the
+multipliers' error is within :data:`~zrm_pin.model.robot.PROXIMAL`'s accuracy. Each pass shrinks it by
+``mu / (sigma + mu)`` (``sigma``: the closures' smallest non-zero Delassus eigenvalue), a ratio the last two
+passes' changes measure, so with ``mu = 1e-12`` the second pass gives the converged multipliers, where
+Pinocchio's criterion (a change within the accuracy) takes a third that changes nothing; the run counts the
+solves per number of passes (:attr:`LoopRun.proximal_passes`).
 """
 
 from __future__ import annotations
