@@ -333,8 +333,9 @@ def compiled_run(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray
     """Run :func:`python_loop` (one sub-step) in C++; the base wrench comes from its momentum rates.
 
     The arguments are those of :func:`python_loop` (but ``substeps``), and ``baumgarte`` as for
-    :func:`compiled_loop`. A law on another model than the plant's gets a compiled model of its own
-    (:func:`compiled_loop` of the law's robot); the plant's friction (``loop.friction``) and the law's
+    :func:`compiled_loop`. A law on another model than the plant's (one that is not equal to it) gets a
+    compiled model of its own (:func:`compiled_loop` of the law's robot, its torque by RNEA); on the plant's
+    model it takes the first solve's passes; the plant's friction (``loop.friction``) and the law's
     compensation cross as coefficient vectors.
 
     Raises:
@@ -345,7 +346,8 @@ def compiled_run(robot: Robot, loop: ClosedLoop, q_ref: NDArray, qd_ref: NDArray
     control = law is not None
     Kp, Kd = (law.gains.Kp, law.gains.Kd) if law is not None else (0.0, 0.0)
     cap = law.cap if law is not None else None
-    own = law is None or law.model is robot.model
+    # a law on the plant's model, or on an equal one (another robot of the same numbers), takes the plant's passes
+    own = law is None or law.model is robot.model or (law.model == robot.model and np.array_equal(law.S, robot.S))
     controller = None if own or law is None else _native(law.robot, baumgarte)
     S_controller = None if own or law is None else np.ascontiguousarray(law.S)
     compensation = None if law is None else _coefficients(law.compensation)
