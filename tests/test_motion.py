@@ -40,6 +40,22 @@ def test_sampled_torques_are_the_appendix_torques(design):
     assert m.trajectory.duration < 1.5
 
 
+def test_toppra_plan_with_batched_dynamics_is_the_per_state_plan_bit_for_bit(design, monkeypatch):
+    """The time-optimal plan, whose timing evaluates the dynamics a grid at a time, has the very duration,
+    samples, torques and wrenches of the same plan with the dynamics called one state at a time."""
+    from zrm_pin import motion
+    from zrm_pin.model.robot import Robot
+
+    fast = plan(design, (0.5, 0.5), (0.55, 0.9), timing="toppra", tau_max=(0.5, 0.2, 0.3))
+    monkeypatch.setattr(motion, "_batched", lambda robot: robot.inverse_dynamics)
+    monkeypatch.setattr(Robot, "inverse_dynamics_rows", lambda self, q, qd, qdd: np.array(
+        [self.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)]))
+    slow = plan(design, (0.5, 0.5), (0.55, 0.9), timing="toppra", tau_max=(0.5, 0.2, 0.3))
+    assert fast.trajectory.duration == slow.trajectory.duration
+    for name in ("t", "q", "qd", "qdd", "tau", "wrench"):
+        assert np.array_equal(getattr(fast, name), getattr(slow, name)), name
+
+
 def test_plan_refuses_bad_requests(design):
     """Unknown timing, torque limits without TOPPRA and planes off range are clear errors."""
     arm = design

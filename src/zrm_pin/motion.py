@@ -215,8 +215,9 @@ def plan(arm: Arm, start: ArrayLike, goal: ArrayLike, b: float | None = None, ti
     lim = None
     friction = motor_friction(arm)
     if timing == "toppra":
-        lim = peak_torques(traj, with_friction(robot.inverse_dynamics, friction)) if limits is None else limits
-        traj = time_optimal(geometry, lim, robot.inverse_dynamics, vel_max=rates, friction=friction)
+        dynamics = _batched(robot)
+        lim = peak_torques(traj, with_friction(dynamics, friction)) if limits is None else limits
+        traj = time_optimal(geometry, lim, dynamics, vel_max=rates, friction=friction)
     t, q, qd, qdd, tau, wrench, static = _samples(robot, traj)
     if friction is not None:
         tau = tau + friction.torques(qd)
@@ -257,6 +258,17 @@ def sample(robot: Robot, traj: Trajectory) -> tuple[NDArray[np.float64], NDArray
     return t, q, qd, qdd, tau, wrench
 
 
+def _batched(robot: Robot) -> Any:
+    """Return the robot's inverse dynamics of one state with its ``batch`` of many (the timing laws evaluate a
+    whole grid at once through it: :meth:`~zrm_pin.model.robot.Robot.inverse_dynamics_rows`, the same torques bit
+    for bit)."""
+    def one(q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+        return robot.inverse_dynamics(q, qd, qdd)
+
+    one.batch = robot.inverse_dynamics_rows  # type: ignore[attr-defined]
+    return one
+
+
 def _samples(robot: Robot, traj: Trajectory) -> tuple[NDArray[np.float64], ...]:
     """Return :func:`sample`'s arrays and the static part of the base wrench [N, N m], (N, 6)."""
     t = traj.dense_times(int(np.clip(SAMPLES_PER_SECOND * traj.duration, 2001, MAX_SAMPLES)))
@@ -267,7 +279,7 @@ def _samples(robot: Robot, traj: Trajectory) -> tuple[NDArray[np.float64], ...]:
                           f"that are not finite or beyond {MAX_INPUT:g} rad, {MAX_RATE:g} rad/s, rad/s^2 (overflow); "
                           "give a longer duration")
     with np.errstate(all="ignore"):
-        tau = np.array([robot.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
+        tau = robot.inverse_dynamics_rows(q, qd, qdd)
         wrench, static = robot.tree_wrenches(q @ robot.S.T, qd @ robot.S.T, qdd @ robot.S.T)
     if not all(np.all(np.isfinite(x)) for x in (q, qd, qdd, tau, wrench)):
         raise TimingError(f"the {traj.kind} timing of {traj.duration:.3g} s gives non-finite rates, torques or "

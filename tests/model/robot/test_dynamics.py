@@ -245,3 +245,31 @@ def test_the_robot_refuses_a_short_or_nan_configuration_naming_q():
         robot.mass_matrix({"q1": 1.0})
     with pytest.raises(ZrmError, match=r"^qd\[0\] = 1e\+300 is beyond 1e\+30 rad/s"):
         robot.inverse_dynamics([1.0, 2.0, 3.0], [1e300, 0.0, 0.0], [0.0, 0.0, 0.0])
+
+
+def test_inverse_dynamics_rows_are_the_single_state_torques_bit_for_bit(table_robot):
+    """inverse_dynamics_rows gives, row by row, the very bits of inverse_dynamics on random states (zero, signed
+    zero and equal angles included), on Table I's robot and on a random design's."""
+    rng = np.random.default_rng(3)
+    n = 400
+    q = rng.normal(size=(n, 3)) * rng.choice([1e-3, 1.0, 30.0], size=(n, 3))
+    q[::7, 1] = q[::7, 0]
+    q[::11] = 0.0
+    q[::13, 2] = -0.0
+    qd, qdd = rng.normal(size=(n, 3)), rng.normal(size=(n, 3)) * 100.0
+    qd[::5] = 0.0
+    for robot in (table_robot, load_robot(random_params(rng))):
+        rows = robot.inverse_dynamics_rows(q, qd, qdd)
+        one = np.array([robot.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
+        assert rows.shape == (n, 3)
+        assert np.array_equal(rows.view(np.int64), one.view(np.int64))
+
+
+def test_inverse_dynamics_rows_refuses_rows_of_two_sizes_and_a_nan(table_robot):
+    """Rates of another row count and a NaN angle raise a ParamsError naming the argument."""
+    q = np.zeros((4, 3))
+    with pytest.raises(ParamsError, match=r"^qd has 3 rows, not 4; give one row per state"):
+        table_robot.inverse_dynamics_rows(q, np.zeros((3, 3)), q)
+    q[2, 1] = math.nan
+    with pytest.raises(ParamsError, match=r"^q\[2, 1\] = nan is not finite; give finite values \[rad\]"):
+        table_robot.inverse_dynamics_rows(q, q, q)

@@ -146,6 +146,33 @@ class Robot:
                        self._tree(qdd, "qdd", "rad/s^2"))
         return self.S.T @ tau
 
+    def inverse_dynamics_rows(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
+        """Return the motor torques [N m] of many states, one per row: :meth:`inverse_dynamics` of each row, bit
+        for bit, with the states checked once for all rows instead of once per state.
+
+        Args:
+            q: Absolute angles [rad], (N, 3); qd rates [rad/s] and qdd accelerations [rad/s^2] of the same shape.
+
+        Returns:
+            The torques, (N, 3) [N m].
+
+        Raises:
+            ParamsError: An argument is not an (N, 3) array of finite real numbers (bounded as for
+                :meth:`inverse_dynamics`), or the three are not of one N.
+        """
+        qs = states(q, "q", "rad")
+        qds, qdds = (states(x, name, unit, rows=len(qs)) for x, name, unit in ((qd, "qd", "rad/s"),
+                                                                               (qdd, "qdd", "rad/s^2")))
+        # S q: each row of S is one difference of two angles (no sum of three), which every order of the
+        # products rounds alike, so the rows' tree states are those of the single-state call bit for bit; S^T tau
+        # sums up to five torques, and stays a product per row as the single-state call makes it
+        th, v, a = (x @ self.S.T for x in (qs, qds, qdds))
+        ST, model, data, rnea = self.S.T, self.model, self.data, pin.rnea
+        out = np.empty((len(qs), 3))
+        for k in range(len(qs)):
+            out[k] = ST @ rnea(model, data, th[k], v[k], a[k])
+        return out
+
     def gravity(self, q: ArrayLike) -> NDArray[np.float64]:
         """Return the motor torques that hold the arm still against gravity [N m]."""
         return self.S.T @ pin.computeGeneralizedGravity(self.model, self.data, self.tree_q(q))
