@@ -24,7 +24,7 @@ import pytest
 
 from zrm_pin import Arm
 from zrm_pin.cases import build_case
-from zrm_pin.cluster import MAX_WORKERS, ClusterError, Engine, Failed, local_cores, run_batch
+from zrm_pin.cluster import MAX_WORKERS, ClusterError, Engine, Failed, local_cores, run_batch, split
 from zrm_pin.robustness import robustness
 
 BIN = Path(sys.executable).parent
@@ -39,6 +39,13 @@ def _square(shared: float, x: int) -> float:
 
 def _pid(shared: object, x: int) -> int:
     return os.getpid()
+
+
+def _blas_threads(shared: object, x: int) -> int:
+    """The most threads any BLAS or OpenMP library loaded in the process running the item would use."""
+    from threadpoolctl import threadpool_info
+
+    return max((int(info["num_threads"]) for info in threadpool_info()), default=1)
 
 
 def _free_port() -> int:
@@ -65,6 +72,50 @@ def test_the_results_are_in_order_and_the_same_in_this_process_and_on_two_worker
     assert here[5].reason == "ValueError: five is refused"
     for batch in (1, 3, 23):
         assert local_engine.map(_square, 1.5, items, batch=batch) == here
+
+
+@pytest.mark.parametrize("n", [0, 1, 5, 31, 32, 33, 400])
+@pytest.mark.parametrize("size", [1, 2, 7, 32])
+@pytest.mark.parametrize("workers", [1, 2, 3])
+def test_the_batches_cover_the_items_once_and_taper_to_single_items_at_the_end(n, size, workers):
+    """split's sizes add up to the items, none above the batch size; tapered, none grows towards the end, each is
+    at most the items left over twice the workers, and the last one is a single item; untapered, all but the last
+    are the batch size."""
+    for taper in (False, True):
+        sizes = split(n, size, workers, taper)
+        assert sum(sizes) == n and all(1 <= k <= size for k in sizes)
+        if not taper:
+            assert all(k == size for k in sizes[:-1])
+            continue
+        assert all(later <= k for k, later in zip(sizes, sizes[1:], strict=False))
+        left = n
+        for k in sizes:
+            assert k <= max(1, math.ceil(left / (2 * workers)))
+            left -= k
+        assert not sizes or sizes[-1] == 1
+
+
+def test_a_tapered_map_gives_the_same_results_and_its_times_add_up(local_engine):
+    """A map with tapered batches returns the untapered map's results, and its times count every item and task
+    with CPU and busy time that are not negative and a busy time within the workers' wall time."""
+    items = list(range(30))
+    for engine in (Engine(workers=1), local_engine):
+        plain = engine.map(_square, 0.5, items, batch=4)
+        tapered = engine.map(_square, 0.5, items, batch=4, taper=True)
+        assert tapered == plain
+        times = engine.times
+        assert times.items == 30 and times.tasks == len(split(30, 4, engine.workers, True))
+        assert sum(n for _, n in times.per_worker.values()) == 30
+        figures = times.as_dict()
+        assert figures["cpu_s"] >= 0 and 0 <= figures["busy_s"] <= engine.workers * figures["wall_s"] + 1e-9
+        assert figures["idle_s"] == pytest.approx(max(0.0, engine.workers * figures["wall_s"] - figures["busy_s"]))
+
+
+def test_every_item_runs_with_one_blas_thread_here_and_on_the_workers(local_engine):
+    """In this process (one worker) and on the cluster's worker processes, the BLAS and OpenMP libraries run an
+    item with one thread each."""
+    assert set(Engine(workers=1).map(_blas_threads, None, list(range(3)), batch=1)) == {1}
+    assert set(local_engine.map(_blas_threads, None, list(range(6)), batch=1)) == {1}
 
 
 def test_the_items_run_on_worker_processes_other_than_this_one(local_engine):

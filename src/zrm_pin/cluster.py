@@ -37,9 +37,10 @@ import logging
 import os
 import re
 import signal
+import time
 import uuid
 from collections.abc import Callable, Generator, Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from ._checks import count, finite, shown
@@ -48,7 +49,7 @@ from .files import check_interrupt, uninterrupted
 from .progress import progress_bar
 
 __all__ = ["CONNECT_TIMEOUT", "MAX_BATCH", "MAX_TIMEOUT", "MAX_WORKERS", "WARM_MODULES", "ClusterError", "Engine",
-           "Failed", "dask_setup", "local_cores", "progress_bar", "run_batch"]
+           "Failed", "MapTimes", "dask_setup", "local_cores", "progress_bar", "run_batch", "split"]
 
 #: Most worker processes of a local cluster.
 MAX_WORKERS = 256
@@ -124,17 +125,107 @@ def run_batch(func: Callable[[Any, Any], Any], shared: Any, batch: Sequence[tupl
     return out
 
 
+def _timed_batch(func: Callable[[Any, Any], Any], shared: Any,
+                 batch: Sequence[tuple[int, Any]]) -> tuple[list[tuple[int, Any]], float, float, int]:
+    """Return :func:`run_batch` of a batch with the CPU time [s] and the wall time [s] the process running it spent
+    on it, and that process's id (what :class:`MapTimes` adds up)."""
+    c0, t0 = time.process_time(), time.perf_counter()
+    out = run_batch(func, shared, batch)
+    return out, time.process_time() - c0, time.perf_counter() - t0, os.getpid()
+
+
+@dataclass
+class MapTimes:
+    """Where the time of one :meth:`Engine.map` went (:attr:`Engine.times` after it).
+
+    Attributes:
+        items: Items mapped.
+        tasks: Tasks (batches) they ran in.
+        workers: Worker processes of the engine.
+        wall_s: Wall time of the map in the caller, from the first task sent to the last result in [s].
+        cpu_s: CPU time the processes running the batches spent on them, all batches [s].
+        busy_s: Wall time the batches ran for on their workers, all batches [s]; ``workers * wall_s - busy_s``
+            is the time the workers sat idle: waiting for the scheduler, for the transfers, and at the end.
+        per_worker: Each worker process's (by its process id) CPU time [s] and items.
+    """
+
+    items: int = 0
+    tasks: int = 0
+    workers: int = 1
+    wall_s: float = 0.0
+    cpu_s: float = 0.0
+    busy_s: float = 0.0
+    per_worker: dict[int, tuple[float, int]] = field(default_factory=dict)
+
+    def add(self, items: int, cpu_s: float, busy_s: float, pid: int) -> None:
+        """Add one batch of ``items`` items that took ``cpu_s`` [s] of CPU time and ``busy_s`` [s] on worker ``pid``."""
+        self.tasks += 1
+        self.cpu_s += cpu_s
+        self.busy_s += busy_s
+        cpu, n = self.per_worker.get(pid, (0.0, 0))
+        self.per_worker[pid] = (cpu + cpu_s, n + items)
+
+    def as_dict(self) -> dict[str, float]:
+        """The figures as plain numbers: ``tasks``, ``wall_s``, ``cpu_s``, ``busy_s``, ``idle_s`` (the workers'
+        idle time), ``cpu_s_per_item`` [s] and ``worker_cpu_s_per_item_max`` (the busiest worker's) [s]."""
+        per_item = [cpu / n for cpu, n in self.per_worker.values() if n]
+        return {"tasks": float(self.tasks), "wall_s": self.wall_s, "cpu_s": self.cpu_s, "busy_s": self.busy_s,
+                "idle_s": max(0.0, self.workers * self.wall_s - self.busy_s),
+                "cpu_s_per_item": self.cpu_s / self.items if self.items else 0.0,
+                "worker_cpu_s_per_item_max": max(per_item, default=0.0)}
+
+
+def split(n: int, size: int, workers: int = 1, taper: bool = False) -> list[int]:
+    """Return the sizes of the batches ``n`` items are sent in: ``size`` each (the last one the rest), or, with
+    ``taper``, ``size`` while there are many left and then smaller, each at most the items left over twice the
+    workers (down to one), so that the workers run out of work together instead of one waiting for the
+    other's last large batch."""
+    sizes: list[int] = []
+    left = n
+    while left > 0:
+        k = min(size, left) if not taper else max(1, min(size, left, -(-left // (2 * max(1, workers)))))
+        sizes.append(k)
+        left -= k
+    return sizes
+
+
 #: The modules a worker imports when it joins (:meth:`Engine.open`), so that the first batch is not slowed by them.
 WARM_MODULES = ("zrm_pin.arm", "zrm_pin.motion", "zrm_pin.planning.workspace", "zrm_pin.simulation")
 
 
 def _warm() -> None:
-    """Import :data:`WARM_MODULES` (on a worker, from :meth:`Engine.open`); one that fails is left to its task."""
-    import importlib
+    """Import :data:`WARM_MODULES` (on a worker, from :meth:`Engine.open`; one that fails is left to its task), then
+    hold numpy's and scipy's BLAS and OpenMP libraries to one thread in this process (:func:`_one_thread`)."""
+    _warm_here()
+    _one_thread().__enter__()  # for the worker's life
 
-    for name in WARM_MODULES:
-        with contextlib.suppress(Exception):
-            importlib.import_module(name)
+
+_WARMED: list[bool] = []
+
+
+def _warm_here() -> None:
+    """Import :data:`WARM_MODULES` in this process once (the libraries they load are then held to one thread)."""
+    if not _WARMED:
+        import importlib
+
+        for name in WARM_MODULES:
+            with contextlib.suppress(Exception):
+                importlib.import_module(name)
+        _WARMED.append(True)
+
+
+def _one_thread() -> contextlib.AbstractContextManager[Any]:
+    """Return a context in which the BLAS and OpenMP libraries this process has loaded use one thread each.
+
+    A worker is one core's: a library's own threads would compete with the other workers for the cores (and,
+    in a process held to one core, with each other), spending CPU time for no gain. Dask starts its worker
+    processes with ``OMP_NUM_THREADS=1`` and the like, but a library loaded in this process before, or a worker
+    started otherwise, may have more.
+    """
+    from threadpoolctl import ThreadpoolController  # type: ignore[import-untyped]
+
+    out: contextlib.AbstractContextManager[Any] = ThreadpoolController().limit(limits=1)
+    return out
 
 
 def dask_setup(worker: Any = None) -> None:
@@ -263,6 +354,8 @@ class Engine:
         self._cluster: Any = None
         self._levels: dict[str, int] = {}
         self._workers = 1
+        #: Where the time of the last :meth:`map` went.
+        self.times = MapTimes()
 
     # -- what it is ----------------------------------------------------------------------------------------
     @property
@@ -385,7 +478,8 @@ class Engine:
 
     # -- run ----------------------------------------------------------------------------------------------
     def map(self, func: Callable[[Any, Any], Any], shared: Any, items: Sequence[Any], *, batch: int = 8,
-            progress: Callable[[int, int], None] | None = None, stop_on_failure: bool = False) -> list[Any]:
+            progress: Callable[[int, int], None] | None = None, stop_on_failure: bool = False,
+            taper: bool = False) -> list[Any]:
         """Return ``[func(shared, item) for item in items]``, in the items' order, computed in batches.
 
         Args:
@@ -395,6 +489,7 @@ class Engine:
             batch: Items per task, 1 to :data:`MAX_BATCH`.
             progress: Called as ``progress(items_done, items_total)`` after each batch.
             stop_on_failure: Stop at the first :class:`Failed` (the items not run are left as None).
+            taper: Smaller batches towards the end (:func:`split`), so that the workers end together.
 
         Returns:
             One result per item: the function's value, a :class:`Failed`, or None for an item left out after a
@@ -407,12 +502,18 @@ class Engine:
         if progress is not None and not callable(progress):
             raise ClusterError(f"progress = {shown(progress)} is not callable; give a function (done, total) or None")
         indexed = list(enumerate(items))
-        batches = [indexed[k:k + size] for k in range(0, len(indexed), size)]
+        batches, start = [], 0
+        for k in split(len(indexed), size, self.workers, taper):
+            batches.append(indexed[start:start + k])
+            start += k
         results: list[Any] = [None] * len(indexed)
         done = 0
         check_interrupt()
+        self.times = MapTimes(items=len(indexed), workers=self.workers)
+        t0 = time.perf_counter()
         with contextlib.closing(self._batches(func, shared, batches)) as outs:
             for out in outs:
+                self.times.wall_s = time.perf_counter() - t0
                 check_interrupt()  # a signal whose exception was lost on the way (in a callback) stops here
                 for index, value in out:
                     results[index] = value
@@ -425,10 +526,14 @@ class Engine:
 
     def _batches(self, func: Callable[[Any, Any], Any], shared: Any,
                  batches: list[list[tuple[int, Any]]]) -> Generator[list[tuple[int, Any]], None, None]:
-        """Yield each batch's results as it completes (in this process: in order)."""
+        """Yield each batch's results as it completes (in this process: in order, with one BLAS thread)."""
         if self.local or not batches:
-            for chunk in batches:
-                yield run_batch(func, shared, chunk)
+            _warm_here()
+            with _one_thread():
+                for chunk in batches:
+                    out, cpu, busy, pid = _timed_batch(func, shared, chunk)
+                    self.times.add(len(chunk), cpu, busy, pid)
+                    yield out
             return
         import cloudpickle  # type: ignore[import-untyped]
 
@@ -447,12 +552,13 @@ class Engine:
             futures.extend(client.scatter([shared], hash=False))
             shared_future = futures[0]
             for k, chunk in enumerate(batches):
-                futures.append(client.submit(run_batch, func, shared_future, chunk, key=f"zrm-batch-{tag}-{k}",
-                                             pure=False))
+                futures.append(client.submit(_timed_batch, func, shared_future, chunk,
+                                             key=f"zrm-batch-{tag}-{k}", pure=False))
             chunks = dict(zip((f.key for f in futures[1:]), batches, strict=True))
             for future in as_completed(futures[1:], loop=client.loop):
                 try:
-                    out = future.result()
+                    out, cpu, busy, pid = future.result()
+                    self.times.add(len(out), cpu, busy, pid)
                 except Exception as exc:  # noqa: BLE001 - a worker died or could not run the task: its items fail
                     out = [(index, Failed(index, type(exc).__name__, _one_line(exc))) for index, _ in
                            chunks[future.key]]

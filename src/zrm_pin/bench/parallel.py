@@ -164,12 +164,32 @@ def _merged(loads: list[dict[str, float] | None]) -> dict[str, float] | None:
             "other_cores": other / wall}
 
 
+def _sweep_times(ones: list[Any], manys: list[Any]) -> dict[str, Any]:
+    """Return where the sweeps' time went, the median over the runs: ``cpu_ms_per_design`` on one core and on the
+    workers (every stage's CPU time over the designs) [ms], and the all-cores run's ``idle_s`` per stage (the
+    workers' wall time not spent running batches) and in all, against its ``wall_s`` [s]."""
+    def cpu_ms(run: Any) -> float:
+        return 1e3 * math.fsum(st.get("cpu_s", math.nan) for st in run.stages.values()) / len(run.values)
+
+    stages = list(manys[-1].stages)
+    idle = {k: float(np.median([r.stages.get(k, {}).get("idle_s", math.nan) for r in manys])) for k in stages}
+    return {"cpu_ms_per_design": {"one_core": float(np.median([cpu_ms(r) for r in ones])),
+                                  "all_cores": float(np.median([cpu_ms(r) for r in manys]))},
+            "idle_s_all_cores": {**idle, "all": float(np.median([math.fsum(st.get("idle_s", math.nan) for st in
+                                                                           r.stages.values()) for r in manys])),
+                                 "wall_s": float(np.median([r.wall_s for r in manys]))}}
+
+
 def _bench_sweep(quick: bool, engine: Any = None, reps: int = 1) -> dict[str, Any]:
     """Designs per second of :func:`~zrm_pin.sweep.sweep` in this process on one core and on the pool ``engine``
     (:func:`_open_pool`; None: a pool of :func:`os.cpu_count` workers opened here, its start-up in ``startup_s``),
     the two run in turn ``reps`` times (at most 3) and their medians taken; the rates are the sweeps' own wall
     times (the base design's motor sizing and the pool's start-up left out), with each run's stages (every design
-    evaluated, then the areas refined) and the machine's load averages before and after."""
+    evaluated, then the areas refined) and the machine's load averages before and after.
+
+    Where the time went (:func:`_sweep_times`): the CPU time per design of the one-core run and of the workers
+    (the median run's), and the time the workers sat idle in each stage of the all-cores run (at the end of a
+    stage, one waits for the other's last batch; between tasks, for the scheduler and the results' transfer)."""
     from ..cluster import Engine
     from ..sweep import parse_space, sweep
 
@@ -216,6 +236,7 @@ def _bench_sweep(quick: bool, engine: Any = None, reps: int = 1) -> dict[str, An
         "areas": one.summary()["areas"],
         "stages_one_core": one.stages,
         "stages_all_cores": res.stages,
+        **_sweep_times(ones, manys),
         "engine": res.engine,
         "warm_up_s": warm_up,
         "load": load,

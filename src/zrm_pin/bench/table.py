@@ -119,6 +119,12 @@ def _notes(results: dict[str, Any], d: dict[str, Any]) -> list[str]:
         lines.append(f"all cores: {cluster['engine']}, started once in {cluster['startup_s']:.2f} s and warmed "
                      f"by one untimed run of each measurement (robustness {rob.get('warm_up_s', math.nan):.2f} s, "
                      f"sweep {swp.get('warm_up_s', math.nan):.2f} s); neither is in the rates")
+    if swp.get("cpu_ms_per_design"):
+        cpu, idle = swp["cpu_ms_per_design"], swp["idle_s_all_cores"]
+        lines.append(f"sweep: CPU time per design {cpu['one_core']:.1f} ms on one core, {cpu['all_cores']:.1f} ms "
+                     f"on the workers; the workers sat idle {idle['all']:.2f} s of {swp.get('cores', '?')} x "
+                     f"{idle['wall_s']:.2f} s (" + ", ".join(f"{k} {v:.2f} s" for k, v in idle.items()
+                                                           if k not in ("all", "wall_s")) + ")")
     if sim:
         lines.append("")
         lines.extend(_simulation_lines(sim))

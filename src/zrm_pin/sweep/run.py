@@ -104,7 +104,9 @@ class SweepResult:
         engine: Where it ran (one line).
         areas: How the areas were found (:data:`AREAS`).
         levels: Each design's area level (:data:`zrm_pin.sweep.shortcut.LEVELS`).
-        stages: Wall time [s] and designs of each map of the run: ``evaluate``, then ``refine-1``, ... .
+        stages: Each map of the run, ``evaluate``, then ``refine-1``, ...: its ``designs`` and ``wall_s`` [s], and
+            where the time went on the workers (:meth:`zrm_pin.cluster.MapTimes.as_dict`: the tasks, the CPU
+            time, the time the workers ran batches and sat idle [s]).
     """
 
     space: Space
@@ -443,12 +445,13 @@ class _Run:
         t0 = time.perf_counter()
         items = [(i, self.values[i], levels[i]) for i in range(self.n)]
         batch = 1 if self.eng.local else _batch(self.n, self.eng.workers)  # in this process a batch costs nothing
-        out = self.eng.map(evaluate_item, self.job, items, batch=batch, progress=self._report)
+        out = self.eng.map(evaluate_item, self.job, items, batch=batch, progress=self._report, taper=True)
         self.rows = [failed_row(self.job.space, i, self.values[i], f"error: {r.reason}") if isinstance(r, Failed)
                      else r for i, r in enumerate(out)]
         self.levels = list(levels)
         self.coarse = 2.0 * self.job.space.mesh <= MAX_MESH
-        self.stages["evaluate"] = {"wall_s": time.perf_counter() - t0, "designs": float(self.n)}
+        self.stages["evaluate"] = {**self.eng.times.as_dict(), "wall_s": time.perf_counter() - t0,
+                                   "designs": float(self.n)}
 
     def refine(self) -> None:
         """Move areas up (:func:`~zrm_pin.sweep.shortcut.refinements`) until nothing is open; a converged area out
@@ -488,5 +491,6 @@ class _Run:
                 if todo[i] == "converged":
                     held &= shortcut.within(float(row["area"]), self.earlier[i])
             self.levels[i] = todo[i]
-        self.stages[stage] = {"wall_s": time.perf_counter() - t0, "designs": float(len(items))}
+        self.stages[stage] = {**self.eng.times.as_dict(), "wall_s": time.perf_counter() - t0,
+                              "designs": float(len(items))}
         return held
