@@ -359,3 +359,29 @@ def test_the_pareto_figure_draws_each_front_and_marks_design_0(space_file):
         assert any("design 0, the base design" in text for text in labels)
         assert re.search(r"\[.+\]$", ax.get_xlabel()) and re.search(r"\[.+\]$", ax.get_ylabel())
         assert "better is up" in ax.get_title(loc="left")
+
+
+def test_the_batched_dynamics_give_the_table_of_the_per_state_dynamics(space_file, monkeypatch):
+    """The sweep whose motions evaluate the robot's dynamics a grid at a time writes the very table (CSV, bit for
+    bit) of the same sweep with the dynamics called one state at a time, as the sweep did before."""
+    from zrm_pin import motion
+    from zrm_pin.model.robot import Robot
+
+    space = load_space(space_file)
+    fast = sweep(space, N, workers=1)
+    monkeypatch.setattr(motion, "_batched", lambda robot: robot.inverse_dynamics)
+    monkeypatch.setattr(Robot, "inverse_dynamics_rows", lambda self, q, qd, qdd: np.array(
+        [self.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)]))
+    slow = sweep(space, N, workers=1)
+    assert fast.csv() == slow.csv() and fast.levels == slow.levels
+
+
+def test_each_stage_says_where_its_time_went(space_file):
+    """Each stage of a sweep in this process counts its designs in its tasks (one design each), with CPU time and
+    busy time that are not negative and workers that are never idle longer than the stage lasted."""
+    result = sweep(load_space(space_file), 6, workers=1)
+    assert list(result.stages)[0] == "evaluate"
+    for stage in result.stages.values():
+        assert stage["tasks"] == stage["designs"] >= 1
+        assert stage["cpu_s"] >= 0 and stage["busy_s"] >= 0 and 0 <= stage["idle_s"] <= stage["wall_s"]
+        assert stage["cpu_s_per_item"] == pytest.approx(stage["cpu_s"] / stage["designs"])
