@@ -14,10 +14,13 @@ one item takes milliseconds to a second and a Dask task costs about a millisecon
 
 Whatever the place, :meth:`Engine.map` returns one result per item in the items' order, each computed by the
 same function from the same inputs alone, so that the results are bit-identical for one worker, ``K`` workers
-and a separate cluster (the workers run one thread each, and Dask's worker processes ask numpy's libraries for
-one thread too). An item whose function raises becomes a :class:`Failed` (its index, the error's class and
-its one line), not the end of the run; a worker process that dies takes its batch with it, which is recorded
-the same way.
+and a separate cluster (the workers run one thread each, and every batch, in this process or on a worker, runs
+with one thread in each BLAS and OpenMP library: a worker is one core's). :attr:`Engine.times` says where the
+last map's time went (:class:`MapTimes`: its tasks, the CPU time and the busy time of the processes that ran
+them, and so the workers' idle time); ``taper=True`` makes the last batches smaller (:func:`split`), so that the
+workers run out of work together. An item whose function raises becomes a :class:`Failed` (its index, the
+error's class and its one line), not the end of the run; a worker process that dies takes its batch with it,
+which is recorded the same way.
 
 Worker processes of a local cluster ignore Ctrl-C (the terminal sends it to the whole process group): the
 parent handles it, cancels what has not run and shuts the cluster down. Signals: a local cluster starts and
