@@ -238,7 +238,8 @@ def test_a_separate_cluster_started_with_dask_s_commands_gives_the_same_results(
     items and returns what this process computes, bit for bit, and so does the robustness analysis."""
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
-    env = os.environ | {"PYTHONPATH": str(Path(__file__).parent.parent)}  # the worker imports this module
+    root = Path(__file__).parent.parent  # the worker imports this module, and the checkout's zrm_pin
+    env = os.environ | {"PYTHONPATH": os.pathsep.join([str(root), str(root / "src")])}
     scheduler = subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(port),
                                   "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
     worker = None
