@@ -111,6 +111,26 @@ def test_a_tapered_map_gives_the_same_results_and_its_times_add_up(local_engine)
         assert figures["idle_s"] == pytest.approx(max(0.0, engine.workers * figures["wall_s"] - figures["busy_s"]))
 
 
+def test_items_added_while_a_map_runs_are_computed_and_none_ends_it(local_engine):
+    """Items that ``more`` returns join the map, indexed after the others, and are computed like them; ``more``
+    hears of every result once, with the tasks still pending; None ends the map with what has not run left None."""
+    for engine in (Engine(workers=1), local_engine):
+        heard: list[int] = []
+
+        def more(out, pending, heard=heard):
+            assert pending >= 0
+            heard.extend(index for index, _ in out)
+            return [100 + index for index, _ in out if index < 6]  # each first item adds one
+
+        out = engine.map(_square, 2.0, list(range(6)), batch=2, more=more)
+        assert out[:6] == Engine(workers=1).map(_square, 2.0, list(range(6)), batch=2)
+        assert len(out) == 12 and sorted(heard) == list(range(12))
+        assert sorted(out[6:]) == sorted(_square(2.0, 100 + k) for k in range(6))
+        assert engine.times.items == 12
+        ended = engine.map(_square, 2.0, list(range(6)), batch=1, more=lambda out, pending: None)
+        assert len(ended) == 6 and sum(v is None for v in ended) == 5
+
+
 def test_every_item_runs_with_one_blas_thread_here_and_on_the_workers(local_engine):
     """In this process (one worker) and on the cluster's worker processes, the BLAS and OpenMP libraries run an
     item with one thread each."""

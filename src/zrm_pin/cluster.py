@@ -482,7 +482,8 @@ class Engine:
     # -- run ----------------------------------------------------------------------------------------------
     def map(self, func: Callable[[Any, Any], Any], shared: Any, items: Sequence[Any], *, batch: int = 8,
             progress: Callable[[int, int], None] | None = None, stop_on_failure: bool = False,
-            taper: bool = False) -> list[Any]:
+            taper: bool = False, more: Callable[[list[tuple[int, Any]], int], Sequence[Any] | None] | None = None
+            ) -> list[Any]:
         """Return ``[func(shared, item) for item in items]``, in the items' order, computed in batches.
 
         Args:
@@ -493,10 +494,15 @@ class Engine:
             progress: Called as ``progress(items_done, items_total)`` after each batch.
             stop_on_failure: Stop at the first :class:`Failed` (the items not run are left as None).
             taper: Smaller batches towards the end (:func:`split`), so that the workers end together.
+            more: Called in this process after each batch as ``more(batch_results, tasks_pending)`` (the batch's
+                ``(index, result)`` pairs and the tasks sent and not yet back): the items it returns join the map,
+                one task each, indexed after the last item so far (and run as soon as a worker is free, while the
+                rest is still running); None ends the map at once, what has not run left as None.
 
         Returns:
-            One result per item: the function's value, a :class:`Failed`, or None for an item left out after a
-            failure with ``stop_on_failure``.
+            One result per item (the items given, then those ``more`` added): the function's value, a
+            :class:`Failed`, or None for an item left out after a failure with ``stop_on_failure`` or by
+            ``more``.
 
         Raises:
             ClusterError: A bad batch size or callback; ``shared`` or an item cannot be sent to the workers.
@@ -515,16 +521,24 @@ class Engine:
         self.times = MapTimes(items=len(indexed), workers=self.workers)
         t0 = time.perf_counter()
         with contextlib.closing(self._batches(func, shared, batches)) as outs:
-            for out in outs:
+            for back, out in enumerate(outs, start=1):
                 self.times.wall_s = time.perf_counter() - t0
                 check_interrupt()  # a signal whose exception was lost on the way (in a callback) stops here
                 for index, value in out:
                     results[index] = value
                 done += len(out)
                 if progress is not None:
-                    progress(done, len(indexed))
+                    progress(done, len(results))
                 if stop_on_failure and any(isinstance(value, Failed) for _, value in out):
                     break
+                if more is not None:
+                    extra = more(out, len(batches) - back)
+                    if extra is None:
+                        break
+                    for item in extra:  # _batches sends them when it takes its next result
+                        batches.append([(len(results), item)])
+                        results.append(None)
+                        self.times.items += 1
         return results
 
     def _batches(self, func: Callable[[Any, Any], Any], shared: Any,
@@ -533,7 +547,7 @@ class Engine:
         if self.local or not batches:
             _warm_here()
             with _one_thread():
-                for chunk in batches:
+                for chunk in batches:  # the batches map appends meanwhile too
                     out, cpu, busy, pid = _timed_batch(func, shared, chunk)
                     self.times.add(len(chunk), cpu, busy, pid)
                     yield out
@@ -558,7 +572,8 @@ class Engine:
                 futures.append(client.submit(_timed_batch, func, shared_future, chunk,
                                              key=f"zrm-batch-{tag}-{k}", pure=False))
             chunks = dict(zip((f.key for f in futures[1:]), batches, strict=True))
-            for future in as_completed(futures[1:], loop=client.loop):
+            pending = as_completed(futures[1:], loop=client.loop)
+            for future in pending:
                 try:
                     out, cpu, busy, pid = future.result()
                     self.times.add(len(out), cpu, busy, pid)
@@ -566,6 +581,12 @@ class Engine:
                     out = [(index, Failed(index, type(exc).__name__, _one_line(exc))) for index, _ in
                            chunks[future.key]]
                 yield out
+                for k in range(len(chunks), len(batches)):  # the batches map appended meanwhile
+                    extra = client.submit(_timed_batch, func, shared_future, batches[k], key=f"zrm-batch-{tag}-{k}",
+                                          pure=False)
+                    futures.append(extra)
+                    chunks[extra.key] = batches[k]
+                    pending.add(extra)
         finally:  # done, an error or Ctrl-C: what has not run is cancelled
             with contextlib.suppress(Exception):
                 client.cancel(futures)

@@ -377,11 +377,15 @@ def test_the_batched_dynamics_give_the_table_of_the_per_state_dynamics(space_fil
 
 
 def test_each_stage_says_where_its_time_went(space_file):
-    """Each stage of a sweep in this process counts its designs in its tasks (one design each), with CPU time and
-    busy time that are not negative and workers that are never idle longer than the stage lasted."""
+    """A sweep's stages are the evaluation, its rounds of refinements and the engine's times: in this process
+    each design and each area refined is a task, with CPU and busy time that are not negative and a worker never
+    idle longer than the sweep lasted, and no area computed ahead of its round (one worker has no idle time)."""
     result = sweep(load_space(space_file), 6, workers=1)
-    assert list(result.stages)[0] == "evaluate"
-    for stage in result.stages.values():
-        assert stage["tasks"] == stage["designs"] >= 1
-        assert stage["cpu_s"] >= 0 and stage["busy_s"] >= 0 and 0 <= stage["idle_s"] <= stage["wall_s"]
-        assert stage["cpu_s_per_item"] == pytest.approx(stage["cpu_s"] / stage["designs"])
+    assert list(result.stages)[0] == "evaluate" and list(result.stages)[-1] == "engine"
+    rounds = [k for k in result.stages if k.startswith("refine-")]
+    assert rounds == [f"refine-{k}" for k in range(1, len(rounds) + 1)]
+    engine = result.stages["engine"]
+    assert engine["tasks"] == 6 + sum(result.stages[k]["designs"] for k in rounds)
+    assert engine["cpu_s"] >= 0 and engine["busy_s"] >= 0 and 0 <= engine["idle_s"] <= engine["wall_s"]
+    assert engine["ahead"] == engine["unused"] == 0
+    assert all(result.stages[k]["wall_s"] >= 0 for k in result.stages)

@@ -166,18 +166,22 @@ def _merged(loads: list[dict[str, float] | None]) -> dict[str, float] | None:
 
 def _sweep_times(ones: list[Any], manys: list[Any]) -> dict[str, Any]:
     """Return where the sweeps' time went, the median over the runs: ``cpu_ms_per_design`` on one core and on the
-    workers (every stage's CPU time over the designs) [ms], and the all-cores run's ``idle_s`` per stage (the
-    workers' wall time not spent running batches) and in all, against its ``wall_s`` [s]."""
-    def cpu_ms(run: Any) -> float:
-        return 1e3 * math.fsum(st.get("cpu_s", math.nan) for st in run.stages.values()) / len(run.values)
+    workers (the engine's CPU time over the designs) [ms], and the all-cores run's ``idle_s`` (the workers' wall
+    time not spent running batches: waiting for the scheduler, for the transfers, for the last rows before the
+    refinements' rounds, and at the end) against its ``wall_s`` [s], with the areas computed ahead of their round
+    (``ahead``) and those no round asked for (``unused``)."""
+    def engine(run: Any, key: str) -> float:
+        return float(run.stages.get("engine", {}).get(key, math.nan))
 
-    stages = list(manys[-1].stages)
-    idle = {k: float(np.median([r.stages.get(k, {}).get("idle_s", math.nan) for r in manys])) for k in stages}
-    return {"cpu_ms_per_design": {"one_core": float(np.median([cpu_ms(r) for r in ones])),
-                                  "all_cores": float(np.median([cpu_ms(r) for r in manys]))},
-            "idle_s_all_cores": {**idle, "all": float(np.median([math.fsum(st.get("idle_s", math.nan) for st in
-                                                                           r.stages.values()) for r in manys])),
-                                 "wall_s": float(np.median([r.wall_s for r in manys]))}}
+    def median(values: list[float]) -> float:
+        return float(np.median(values))
+
+    return {"cpu_ms_per_design": {"one_core": median([1e3 * engine(r, "cpu_s") / len(r.values) for r in ones]),
+                                  "all_cores": median([1e3 * engine(r, "cpu_s") / len(r.values) for r in manys])},
+            "idle_s_all_cores": {"idle_s": median([engine(r, "idle_s") for r in manys]),
+                                 "wall_s": median([engine(r, "wall_s") for r in manys]),
+                                 "ahead": median([engine(r, "ahead") for r in manys]),
+                                 "unused": median([engine(r, "unused") for r in manys])}}
 
 
 def _bench_sweep(quick: bool, engine: Any = None, reps: int = 1) -> dict[str, Any]:
@@ -187,9 +191,8 @@ def _bench_sweep(quick: bool, engine: Any = None, reps: int = 1) -> dict[str, An
     times (the base design's motor sizing and the pool's start-up left out), with each run's stages (every design
     evaluated, then the areas refined) and the machine's load averages before and after.
 
-    Where the time went (:func:`_sweep_times`): the CPU time per design of the one-core run and of the workers
-    (the median run's), and the time the workers sat idle in each stage of the all-cores run (at the end of a
-    stage, one waits for the other's last batch; between tasks, for the scheduler and the results' transfer)."""
+    Where the time went (:func:`_sweep_times`): the CPU time per design of the one-core run and of the workers,
+    and the time the workers of the all-cores run sat idle."""
     from ..cluster import Engine
     from ..sweep import parse_space, sweep
 

@@ -122,9 +122,9 @@ def _notes(results: dict[str, Any], d: dict[str, Any]) -> list[str]:
     if swp.get("cpu_ms_per_design"):
         cpu, idle = swp["cpu_ms_per_design"], swp["idle_s_all_cores"]
         lines.append(f"sweep: CPU time per design {cpu['one_core']:.1f} ms on one core, {cpu['all_cores']:.1f} ms "
-                     f"on the workers; the workers sat idle {idle['all']:.2f} s of {swp.get('cores', '?')} x "
-                     f"{idle['wall_s']:.2f} s (" + ", ".join(f"{k} {v:.2f} s" for k, v in idle.items()
-                                                           if k not in ("all", "wall_s")) + ")")
+                     f"on the workers; the workers sat idle {idle['idle_s']:.2f} s of {swp.get('cores', '?')} x "
+                     f"{idle['wall_s']:.2f} s; {idle['ahead']:.0f} areas computed ahead of their round, "
+                     f"{idle['unused']:.0f} not needed")
     if sim:
         lines.append("")
         lines.extend(_simulation_lines(sim))

@@ -9,7 +9,10 @@ that the table is bit-identical whatever runs it.
 With ``areas="front"`` (the default) a design's workspace area is converged only where it can move a front or
 design 0's place against one (:mod:`zrm_pin.sweep.shortcut`): the other designs keep bounds of it from the raster
 (``area_mesh`` empty) or its area at twice the mesh step; the fronts, the best designs, design 0's place and every
-figure of the designs on them are those of ``areas="all"``, which converges every design's area.
+figure of the designs on them are those of ``areas="all"``, which converges every design's area. The
+evaluation and the rounds of refinements are one map of the engine (:class:`_Rounds`): while the last designs are
+being evaluated, a worker that would sit idle computes the areas the first round will ask for, as far as the rows
+so far tell; the table is the same as with the rounds run one after the other.
 
 The fronts (:meth:`SweepResult.fronts`), over the feasible designs: the workspace area (maximised) against
 the added inertia (minimised: the balanced design's ``sum h_ii`` over the unbalanced baseline's), and the area
@@ -104,9 +107,11 @@ class SweepResult:
         engine: Where it ran (one line).
         areas: How the areas were found (:data:`AREAS`).
         levels: Each design's area level (:data:`zrm_pin.sweep.shortcut.LEVELS`).
-        stages: Each map of the run, ``evaluate``, then ``refine-1``, ...: its ``designs`` and ``wall_s`` [s], and
-            where the time went on the workers (:meth:`zrm_pin.cluster.MapTimes.as_dict`: the tasks, the CPU
-            time, the time the workers ran batches and sat idle [s]).
+        stages: ``evaluate``, then each round of refinements ``refine-1``, ... (``converge-all`` when a converged
+            area left its bounds): its ``designs`` (with ``ahead``, those computed before the round began) and
+            ``wall_s`` [s]; then ``engine``: where the time went on the workers
+            (:meth:`zrm_pin.cluster.MapTimes.as_dict`: the tasks, the CPU time, the time the workers ran batches
+            and sat idle [s]; ``ahead`` and ``unused``, the areas computed ahead and those no round asked for).
     """
 
     space: Space
@@ -408,8 +413,7 @@ def sweep(space: Space, n: int, *, seed: int = 0, workers: int | None = None, sc
         if how == "all":
             run.evaluate(["converged"] * n)
         else:
-            run.evaluate(["converged"] + ["bounds"] * (n - 1))  # design 0's place needs its own area
-            run.refine()
+            run.stream()
         if progress is not None:
             progress(n, n)
         wall = time.perf_counter() - start
@@ -421,8 +425,16 @@ def sweep(space: Space, n: int, *, seed: int = 0, workers: int | None = None, sc
                        tuple(run.levels), run.stages)
 
 
+def _item(the_job: Job, item: tuple[Any, ...]) -> dict[str, Any]:
+    """Return the row of a ``("design", index, values, level)`` item (:func:`evaluate_item`) or the area figures
+    of an ``("area", index, values, b, how)`` item (:func:`refine_item`): the function a sweep's one map runs."""
+    if item[0] == "design":
+        return evaluate_item(the_job, item[1:])
+    return refine_item(the_job, item[1:])
+
+
 class _Run:
-    """The maps of one sweep on an open engine: every design evaluated, then some areas refined."""
+    """The map of one sweep on an open engine: every design evaluated, then some areas refined, in rounds."""
 
     def __init__(self, eng: Engine, the_job: Job, values: NDArray[np.float64],
                  progress: Callable[[int, int], None] | None) -> None:
@@ -450,38 +462,151 @@ class _Run:
                      else r for i, r in enumerate(out)]
         self.levels = list(levels)
         self.coarse = 2.0 * self.job.space.mesh <= MAX_MESH
-        self.stages["evaluate"] = {**self.eng.times.as_dict(), "wall_s": time.perf_counter() - t0,
-                                   "designs": float(self.n)}
+        wall = time.perf_counter() - t0
+        self.stages["evaluate"] = {"wall_s": wall, "designs": float(self.n)}
+        self.stages["engine"] = {**self.eng.times.as_dict(), "wall_s": wall, "designs": float(self.n)}
 
-    def refine(self) -> None:
-        """Move areas up (:func:`~zrm_pin.sweep.shortcut.refinements`) until nothing is open; a converged area out
-        of its earlier bounds makes every area converged."""
-        k = 0
-        while todo := shortcut.refinements(self.rows, self.levels, self.coarse):  # each round moves a design up
-            k += 1
-            if not self._map(todo, f"refine-{k}"):
-                break
-        else:
-            return
-        rest = {i: "converged" for i, lv in enumerate(self.levels)  # a design whose area failed fails again
-                if lv != "converged" and math.isfinite(float(self.rows[i]["area"]))}
-        if rest:
-            self._map(rest, "converge-all")
+    def stream(self) -> None:
+        """Evaluate every design (design 0's area converged, the others' bounded), then move areas up
+        (:func:`~zrm_pin.sweep.shortcut.refinements`) round after round until nothing is open, as
+        :class:`_Rounds` says, in one map of the engine."""
+        from ..planning.workspace import MAX_MESH
 
-    def _map(self, todo: dict[int, str], stage: str) -> bool:
-        """Refine the areas of ``todo`` (index -> level); return False when a converged one left its bounds."""
         t0 = time.perf_counter()
-        space = self.job.space
-        indices = sorted(todo, key=lambda i: (todo[i] != "converged", i))  # the costliest first: they end together
-        items = [(i, self.values[i], plane_of(space, self.rows[i]), todo[i]) for i in indices]
-        out = self.eng.map(refine_item, self.job, items, batch=1 if self.eng.local else
-                           max(1, math.ceil(len(items) / (_TASKS_PER_WORKER * self.eng.workers))))
+        levels = ["converged"] + ["bounds"] * (self.n - 1)  # design 0's place needs its own area
+        self.levels = list(levels)
+        self.coarse = 2.0 * self.job.space.mesh <= MAX_MESH
+        rounds = _Rounds(self, t0)
+        items = [("design", i, self.values[i], levels[i]) for i in range(self.n)]
+        batch = 1 if self.eng.local else _batch(self.n, self.eng.workers)
+        self.eng.map(_item, self.job, items, batch=batch, taper=True, more=rounds.more)
+        assert rounds.finished, "the sweep's map ended before its last round"
+        self.rows = [r for r in rounds.rows if r is not None]
+        self.stages["engine"] = {**self.eng.times.as_dict(), "wall_s": time.perf_counter() - t0,
+                                 "designs": float(self.n), "ahead": float(rounds.ahead),
+                                 "unused": float(len(rounds.cache) - rounds.used)}
+
+
+class _Rounds:
+    """The rounds of a sweep's refinements, driven by the results of its one map (:meth:`more`).
+
+    Every design is evaluated; once every row is in, each round asks for the areas
+    :func:`~zrm_pin.sweep.shortcut.refinements` names, and, once they are all in, applies them in the order of the
+    designs (the converged ones first) and checks each converged one against its design's earlier bounds
+    (:func:`~zrm_pin.sweep.shortcut.within`); the next round follows from the rows so updated, until nothing is
+    open. A converged area out of its bounds ends the rounds with one that converges every area left. Each area
+    is a pure function of its design, plane and level, so an area computed ahead is the one its round would have
+    asked for: while the last designs are being evaluated and a worker would sit idle, the designs the first round
+    would converge on the rows so far (a design beaten on them is beaten on all of them) are sent ahead. An area
+    sent ahead that no round asks for is left out; the table is that of the rounds run one after the other.
+    """
+
+    def __init__(self, run: _Run, t0: float) -> None:
+        self.run, self.t = run, t0
+        self.rows: list[dict[str, Any] | None] = [None] * run.n
+        self.keys: list[tuple[Any, ...]] = [("design", i) for i in range(run.n)]
+        self.cache: dict[tuple[Any, ...], Any] = {}
+        self.sent: set[tuple[Any, ...]] = set()
+        self.evaluated = 0
+        self.round: tuple[dict[int, str], str, float] | None = None
+        self.k = 0
+        self.finished = False
+        self.ahead = 0  # areas a round found computed already
+        self.used = 0
+
+    def _key(self, i: int, how: str) -> tuple[Any, ...]:
+        row = self.rows[i]
+        assert row is not None
+        return ("area", i, how, plane_of(self.run.job.space, row))
+
+    def _ask(self, todo: dict[int, str], new: list[tuple[Any, ...]], limit: int | None = None) -> None:
+        """Ask for the areas of ``todo`` not asked for yet, the costliest first, at most ``limit`` of them."""
+        for i in sorted(todo, key=lambda i: (todo[i] != "converged", i)):
+            key = self._key(i, todo[i])
+            if key in self.sent:
+                continue
+            if limit is not None and len(new) >= limit:
+                return
+            self.sent.add(key)
+            self.keys.append(key)
+            new.append(("area", i, self.run.values[i], key[3], todo[i]))
+
+    def more(self, out: list[tuple[int, Any]], pending: int) -> list[tuple[Any, ...]] | None:
+        """Take a batch's results; return the items to send next, or None once the last round is applied."""
+        run = self.run
+        for index, value in out:
+            key = self.keys[index]
+            if key[0] == "design":
+                i = key[1]
+                self.rows[i] = (failed_row(run.job.space, i, run.values[i], f"error: {value.reason}")
+                                if isinstance(value, Failed) else value)
+                self.evaluated += 1
+            else:
+                self.cache[key] = value
+        new: list[tuple[Any, ...]] = []
+        if self.evaluated < run.n:
+            run._report(self.evaluated, run.n)
+            if pending < run.eng.workers:  # a worker is about to sit idle: send ahead what the rows so far ask
+                partial = [r if r is not None else failed_row(run.job.space, i, run.values[i], "pending")
+                           for i, r in enumerate(self.rows)]
+                ahead = {i: lv for i, lv in shortcut.refinements(partial, run.levels, run.coarse).items()
+                         if lv == "converged"}
+                self._ask(ahead, new, run.eng.workers - pending)
+            return new
+        if not run.rows:  # every row is in: the rounds begin
+            run.rows = [r for r in self.rows if r is not None]
+            now = time.perf_counter()
+            run.stages["evaluate"] = {"wall_s": now - self.t, "designs": float(run.n)}
+            self.t = now
+        self._advance(new)
+        return None if self.finished else new
+
+    def _advance(self, new: list[tuple[Any, ...]]) -> None:
+        """Apply every round whose areas are all in and start the next, until one waits or none is left."""
+        run = self.run
+        while not self.finished:
+            if self.round is not None:
+                todo, stage, t0 = self.round
+                if not all(self._key(i, lv) in self.cache for i, lv in todo.items()):
+                    return
+                held = self._apply(todo, stage, t0)
+                self.round = None
+                if stage == "converge-all":
+                    self.finished = True
+                elif not held:  # a design whose area failed fails again: left out
+                    rest = {i: "converged" for i, lv in enumerate(run.levels)
+                            if lv != "converged" and math.isfinite(float(run.rows[i]["area"]))}
+                    if rest:
+                        self._start(rest, "converge-all", new)
+                    else:
+                        self.finished = True
+                continue
+            todo = shortcut.refinements(run.rows, run.levels, run.coarse)  # each round moves a design up
+            if not todo:
+                self.finished = True
+                return
+            self.k += 1
+            self._start(todo, f"refine-{self.k}", new)
+
+    def _start(self, todo: dict[int, str], stage: str, new: list[tuple[Any, ...]]) -> None:
+        ahead = sum(self._key(i, lv) in self.sent for i, lv in todo.items())
+        self.ahead += ahead
+        self.round = (todo, stage, time.perf_counter())
+        self.run.stages[stage] = {"wall_s": 0.0, "designs": float(len(todo)), "ahead": float(ahead)}
+        self._ask(todo, new)
+
+    def _apply(self, todo: dict[int, str], stage: str, t0: float) -> bool:
+        """Apply a round's areas (index -> level); return False when a converged one left its bounds."""
+        run = self.run
+        space = run.job.space
         held = True
-        for i, figures in zip(indices, out, strict=True):
-            row = self.rows[i]
-            self.earlier[i].append(shortcut.bounds(row, self.levels[i]))
+        for i in sorted(todo, key=lambda i: (todo[i] != "converged", i)):
+            figures = self.cache[self._key(i, todo[i])]
+            self.used += 1
+            row = run.rows[i]
+            run.earlier[i].append(shortcut.bounds(row, run.levels[i]))
             if isinstance(figures, Failed):
-                self.rows[i] = failed_row(space, i, self.values[i], f"error: {figures.reason}")
+                run.rows[i] = failed_row(space, i, run.values[i], f"error: {figures.reason}")
             elif "reason" in figures:
                 row["reason"] = "; ".join(r for r in (row["reason"], figures["reason"]) if r)
                 row["feasible"] = False
@@ -489,8 +614,7 @@ class _Run:
             else:
                 row.update(figures)
                 if todo[i] == "converged":
-                    held &= shortcut.within(float(row["area"]), self.earlier[i])
-            self.levels[i] = todo[i]
-        self.stages[stage] = {**self.eng.times.as_dict(), "wall_s": time.perf_counter() - t0,
-                              "designs": float(len(items))}
+                    held &= shortcut.within(float(row["area"]), run.earlier[i])
+            run.levels[i] = todo[i]
+        run.stages[stage]["wall_s"] = time.perf_counter() - t0
         return held
