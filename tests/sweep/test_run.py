@@ -389,3 +389,19 @@ def test_each_stage_says_where_its_time_went(space_file):
     assert engine["cpu_s"] >= 0 and engine["busy_s"] >= 0 and 0 <= engine["idle_s"] <= engine["wall_s"]
     assert engine["ahead"] == engine["unused"] == 0
     assert all(result.stages[k]["wall_s"] >= 0 for k in result.stages)
+
+
+def test_areas_sent_ahead_from_the_first_rows_on_leave_the_table_as_it_is(space_file, one_worker, monkeypatch):
+    """On two workers, with areas sent ahead of their round from the first rows on (many of them for designs
+    that a later row beats, which no round asks for), the sweep writes the one-worker table bit for bit, and
+    every area sent ahead is either used by its round or counted unused."""
+    from zrm_pin.sweep import run as sweep_run
+
+    monkeypatch.setattr(sweep_run, "AHEAD", 1000)
+    result = sweep(load_space(space_file), N, workers=2)
+    assert result.csv() == (one_worker / "designs.csv").read_text()
+    engine = result.stages["engine"]
+    rounds = [v for k, v in result.stages.items() if k.startswith(("refine-", "converge-all"))]
+    assert engine["ahead"] == sum(v["ahead"] for v in rounds) <= sum(v["designs"] for v in rounds)
+    assert engine["ahead"] + engine["unused"] >= 1  # something was sent ahead
+    assert engine["tasks"] == N + sum(v["designs"] for v in rounds) + engine["unused"]  # one design or area a task

@@ -66,6 +66,10 @@ _TASKS_PER_WORKER = 8
 #: Most designs per task.
 _MAX_BATCH = 32
 
+#: Tasks per worker left to evaluate when a sweep starts sending areas ahead of their round (they run after the
+#: evaluations sent before them), and most areas sent ahead per worker at a time.
+AHEAD = 2
+
 _FIXED_FILES = ("designs.parquet", "designs.csv", "summary.json", "pareto.png")
 _DESIGN_FILE = re.compile(r"^design-\d{1,6}\.toml$")
 
@@ -496,8 +500,9 @@ class _Rounds:
     (:func:`~zrm_pin.sweep.shortcut.within`); the next round follows from the rows so updated, until nothing is
     open. A converged area out of its bounds ends the rounds with one that converges every area left. Each area
     is a pure function of its design, plane and level, so an area computed ahead is the one its round would have
-    asked for: while the last designs are being evaluated and a worker would sit idle, the designs the first round
-    would converge on the rows so far (a design beaten on them is beaten on all of them) are sent ahead. An area
+    asked for: on a cluster, once no more than :data:`AHEAD` tasks per worker are left to evaluate, the areas the
+    first round would converge on the rows so far (a design beaten on them is beaten on all of them) are sent
+    ahead, to run after those evaluations, so that the workers go on to them without waiting for the last row. An area
     sent ahead that no round asks for is left out; the table is that of the rounds run one after the other.
     """
 
@@ -546,12 +551,12 @@ class _Rounds:
         new: list[tuple[Any, ...]] = []
         if self.evaluated < run.n:
             run._report(self.evaluated, run.n)
-            if pending < run.eng.workers:  # a worker is about to sit idle: send ahead what the rows so far ask
+            if not run.eng.local and pending <= AHEAD * run.eng.workers:  # workers about to run out: send ahead
                 partial = [r if r is not None else failed_row(run.job.space, i, run.values[i], "pending")
-                           for i, r in enumerate(self.rows)]
+                           for i, r in enumerate(self.rows)]  # the rows so far; the others not yet feasible
                 ahead = {i: lv for i, lv in shortcut.refinements(partial, run.levels, run.coarse).items()
                          if lv == "converged"}
-                self._ask(ahead, new, run.eng.workers - pending)
+                self._ask(ahead, new, AHEAD * run.eng.workers)
             return new
         if not run.rows:  # every row is in: the rounds begin
             run.rows = [r for r in self.rows if r is not None]
