@@ -24,7 +24,7 @@ import pytest
 
 from zrm_pin import Arm
 from zrm_pin.cases import build_case
-from zrm_pin.cluster import MAX_WORKERS, ClusterError, Engine, Failed, local_cores, run_batch
+from zrm_pin.cluster import MAX_WORKERS, ClusterError, Engine, Failed, local_cores, run_batch, split
 from zrm_pin.robustness import robustness
 
 BIN = Path(sys.executable).parent
@@ -39,6 +39,13 @@ def _square(shared: float, x: int) -> float:
 
 def _pid(shared: object, x: int) -> int:
     return os.getpid()
+
+
+def _blas_threads(shared: object, x: int) -> int:
+    """The most threads any BLAS or OpenMP library loaded in the process running the item would use."""
+    from threadpoolctl import threadpool_info
+
+    return max((int(info["num_threads"]) for info in threadpool_info()), default=1)
 
 
 def _free_port() -> int:
@@ -65,6 +72,70 @@ def test_the_results_are_in_order_and_the_same_in_this_process_and_on_two_worker
     assert here[5].reason == "ValueError: five is refused"
     for batch in (1, 3, 23):
         assert local_engine.map(_square, 1.5, items, batch=batch) == here
+
+
+@pytest.mark.parametrize("n", [0, 1, 5, 31, 32, 33, 400])
+@pytest.mark.parametrize("size", [1, 2, 7, 32])
+@pytest.mark.parametrize("workers", [1, 2, 3])
+def test_the_batches_cover_the_items_once_and_taper_to_single_items_at_the_end(n, size, workers):
+    """split's sizes add up to the items, none above the batch size; tapered, none grows towards the end, each is
+    at most the items left over twice the workers, and the last one is a single item; untapered, all but the last
+    are the batch size."""
+    for taper in (False, True):
+        sizes = split(n, size, workers, taper)
+        assert sum(sizes) == n and all(1 <= k <= size for k in sizes)
+        if not taper:
+            assert all(k == size for k in sizes[:-1])
+            continue
+        assert all(later <= k for k, later in zip(sizes, sizes[1:], strict=False))
+        left = n
+        for k in sizes:
+            assert k <= max(1, math.ceil(left / (2 * workers)))
+            left -= k
+        assert not sizes or sizes[-1] == 1
+
+
+def test_a_tapered_map_gives_the_same_results_and_its_times_add_up(local_engine):
+    """A map with tapered batches returns the untapered map's results, and its times count every item and task
+    with CPU and busy time that are not negative and a busy time within the workers' wall time."""
+    items = list(range(30))
+    for engine in (Engine(workers=1), local_engine):
+        plain = engine.map(_square, 0.5, items, batch=4)
+        tapered = engine.map(_square, 0.5, items, batch=4, taper=True)
+        assert tapered == plain
+        times = engine.times
+        assert times.items == 30 and times.tasks == len(split(30, 4, engine.workers, True))
+        assert sum(n for _, n in times.per_worker.values()) == 30
+        figures = times.as_dict()
+        assert figures["cpu_s"] >= 0 and 0 <= figures["busy_s"] <= engine.workers * figures["wall_s"] + 1e-9
+        assert figures["idle_s"] == pytest.approx(max(0.0, engine.workers * figures["wall_s"] - figures["busy_s"]))
+
+
+def test_items_added_while_a_map_runs_are_computed_and_none_ends_it(local_engine):
+    """Items that ``more`` returns join the map, indexed after the others, and are computed like them; ``more``
+    hears of every result once, with the tasks still pending; None ends the map with what has not run left None."""
+    for engine in (Engine(workers=1), local_engine):
+        heard: list[int] = []
+
+        def more(out, pending, heard=heard):
+            assert pending >= 0
+            heard.extend(index for index, _ in out)
+            return [100 + index for index, _ in out if index < 6]  # each first item adds one
+
+        out = engine.map(_square, 2.0, list(range(6)), batch=2, more=more)
+        assert out[:6] == Engine(workers=1).map(_square, 2.0, list(range(6)), batch=2)
+        assert len(out) == 12 and sorted(heard) == list(range(12))
+        assert sorted(out[6:]) == sorted(_square(2.0, 100 + k) for k in range(6))
+        assert engine.times.items == 12
+        ended = engine.map(_square, 2.0, list(range(6)), batch=1, more=lambda out, pending: None)
+        assert len(ended) == 6 and sum(v is None for v in ended) == 5
+
+
+def test_every_item_runs_with_one_blas_thread_here_and_on_the_workers(local_engine):
+    """In this process (one worker) and on the cluster's worker processes, the BLAS and OpenMP libraries run an
+    item with one thread each."""
+    assert set(Engine(workers=1).map(_blas_threads, None, list(range(3)), batch=1)) == {1}
+    assert set(local_engine.map(_blas_threads, None, list(range(6)), batch=1)) == {1}
 
 
 def test_the_items_run_on_worker_processes_other_than_this_one(local_engine):
@@ -187,7 +258,8 @@ def test_a_separate_cluster_started_with_dask_s_commands_gives_the_same_results(
     items and returns what this process computes, bit for bit, and so does the robustness analysis."""
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
-    env = os.environ | {"PYTHONPATH": str(Path(__file__).parent.parent)}  # the worker imports this module
+    root = Path(__file__).parent.parent  # the worker imports this module, and the checkout's zrm_pin
+    env = os.environ | {"PYTHONPATH": os.pathsep.join([str(root), str(root / "src")])}
     scheduler = subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(port),
                                   "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
     worker = None

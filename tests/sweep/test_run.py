@@ -359,3 +359,49 @@ def test_the_pareto_figure_draws_each_front_and_marks_design_0(space_file):
         assert any("design 0, the base design" in text for text in labels)
         assert re.search(r"\[.+\]$", ax.get_xlabel()) and re.search(r"\[.+\]$", ax.get_ylabel())
         assert "better is up" in ax.get_title(loc="left")
+
+
+def test_the_batched_dynamics_give_the_table_of_the_per_state_dynamics(space_file, monkeypatch):
+    """The sweep whose motions evaluate the robot's dynamics a grid at a time writes the very table (CSV, bit for
+    bit) of the same sweep with the dynamics called one state at a time, as the sweep did before."""
+    from zrm_pin import motion
+    from zrm_pin.model.robot import Robot
+
+    space = load_space(space_file)
+    fast = sweep(space, N, workers=1)
+    monkeypatch.setattr(motion, "_batched", lambda robot: robot.inverse_dynamics)
+    monkeypatch.setattr(Robot, "inverse_dynamics_rows", lambda self, q, qd, qdd: np.array(
+        [self.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)]))
+    slow = sweep(space, N, workers=1)
+    assert fast.csv() == slow.csv() and fast.levels == slow.levels
+
+
+def test_each_stage_says_where_its_time_went(space_file):
+    """A sweep's stages are the evaluation, its rounds of refinements and the engine's times: in this process
+    each design and each area refined is a task, with CPU and busy time that are not negative and a worker never
+    idle longer than the sweep lasted, and no area computed ahead of its round (one worker has no idle time)."""
+    result = sweep(load_space(space_file), 6, workers=1)
+    assert list(result.stages)[0] == "evaluate" and list(result.stages)[-1] == "engine"
+    rounds = [k for k in result.stages if k.startswith("refine-")]
+    assert rounds == [f"refine-{k}" for k in range(1, len(rounds) + 1)]
+    engine = result.stages["engine"]
+    assert engine["tasks"] == 6 + sum(result.stages[k]["designs"] for k in rounds)
+    assert engine["cpu_s"] >= 0 and engine["busy_s"] >= 0 and 0 <= engine["idle_s"] <= engine["wall_s"]
+    assert engine["ahead"] == engine["unused"] == 0
+    assert all(result.stages[k]["wall_s"] >= 0 for k in result.stages)
+
+
+def test_areas_sent_ahead_from_the_first_rows_on_leave_the_table_as_it_is(space_file, one_worker, monkeypatch):
+    """On two workers, with areas sent ahead of their round from the first rows on (many of them for designs
+    that a later row beats, which no round asks for), the sweep writes the one-worker table bit for bit, and
+    every area sent ahead is either used by its round or counted unused."""
+    from zrm_pin.sweep import run as sweep_run
+
+    monkeypatch.setattr(sweep_run, "AHEAD", 1000)
+    result = sweep(load_space(space_file), N, workers=2)
+    assert result.csv() == (one_worker / "designs.csv").read_text()
+    engine = result.stages["engine"]
+    rounds = [v for k, v in result.stages.items() if k.startswith(("refine-", "converge-all"))]
+    assert engine["ahead"] == sum(v["ahead"] for v in rounds) <= sum(v["designs"] for v in rounds)
+    assert engine["ahead"] + engine["unused"] >= 1  # something was sent ahead
+    assert engine["tasks"] == N + sum(v["designs"] for v in rounds) + engine["unused"]  # one design or area a task

@@ -164,12 +164,35 @@ def _merged(loads: list[dict[str, float] | None]) -> dict[str, float] | None:
             "other_cores": other / wall}
 
 
+def _sweep_times(ones: list[Any], manys: list[Any]) -> dict[str, Any]:
+    """Return where the sweeps' time went, the median over the runs: ``cpu_ms_per_design`` on one core and on the
+    workers (the engine's CPU time over the designs) [ms], and the all-cores run's ``idle_s`` (the workers' wall
+    time not spent running batches: waiting for the scheduler, for the transfers, for the last rows before the
+    refinements' rounds, and at the end) against its ``wall_s`` [s], with the areas computed ahead of their round
+    (``ahead``) and those no round asked for (``unused``)."""
+    def engine(run: Any, key: str) -> float:
+        return float(run.stages.get("engine", {}).get(key, math.nan))
+
+    def median(values: list[float]) -> float:
+        return float(np.median(values))
+
+    return {"cpu_ms_per_design": {"one_core": median([1e3 * engine(r, "cpu_s") / len(r.values) for r in ones]),
+                                  "all_cores": median([1e3 * engine(r, "cpu_s") / len(r.values) for r in manys])},
+            "idle_s_all_cores": {"idle_s": median([engine(r, "idle_s") for r in manys]),
+                                 "wall_s": median([engine(r, "wall_s") for r in manys]),
+                                 "ahead": median([engine(r, "ahead") for r in manys]),
+                                 "unused": median([engine(r, "unused") for r in manys])}}
+
+
 def _bench_sweep(quick: bool, engine: Any = None, reps: int = 1) -> dict[str, Any]:
     """Designs per second of :func:`~zrm_pin.sweep.sweep` in this process on one core and on the pool ``engine``
     (:func:`_open_pool`; None: a pool of :func:`os.cpu_count` workers opened here, its start-up in ``startup_s``),
     the two run in turn ``reps`` times (at most 3) and their medians taken; the rates are the sweeps' own wall
     times (the base design's motor sizing and the pool's start-up left out), with each run's stages (every design
-    evaluated, then the areas refined) and the machine's load averages before and after."""
+    evaluated, then the areas refined) and the machine's load averages before and after.
+
+    Where the time went (:func:`_sweep_times`): the CPU time per design of the one-core run and of the workers,
+    and the time the workers of the all-cores run sat idle."""
     from ..cluster import Engine
     from ..sweep import parse_space, sweep
 
@@ -216,6 +239,7 @@ def _bench_sweep(quick: bool, engine: Any = None, reps: int = 1) -> dict[str, An
         "areas": one.summary()["areas"],
         "stages_one_core": one.stages,
         "stages_all_cores": res.stages,
+        **_sweep_times(ones, manys),
         "engine": res.engine,
         "warm_up_s": warm_up,
         "load": load,
