@@ -300,12 +300,10 @@ def _design(design: Arm | Robot, q0: NDArray[np.float64]) -> tuple[Robot, NDArra
 def _design_effects(robot: Robot, q: NDArray[np.float64]) -> tuple[float, float]:
     """Return the largest off-diagonal ``|h_ij|`` [kg m^2] and CM offset [m] at up to :data:`DESIGN_SAMPLES` points."""
     picks = np.unique(np.linspace(0, len(q) - 1, min(len(q), DESIGN_SAMPLES)).round().astype(int))
-    off = cm = 0.0
-    for k in picks:
-        H = robot.mass_matrix(q[k])
-        off = max(off, float(np.abs(H - np.diag(np.diag(H))).max()))
-        cm = max(cm, float(np.hypot(*robot.center_of_mass(q[k])[:2])))
-    return off, cm
+    H = robot.mass_matrices(q[picks])
+    off = np.abs(H * (1.0 - np.eye(3))).max(initial=0.0)
+    cm = np.hypot(*robot.centers_of_mass(q[picks])[:, :2].T).max(initial=0.0)
+    return float(off), float(cm)
 
 
 def _reasons(v: ReactionVerdict) -> tuple[Reason, ...]:

@@ -265,6 +265,29 @@ def test_inverse_dynamics_rows_are_the_single_state_torques_bit_for_bit(table_ro
         assert np.array_equal(rows.view(np.int64), one.view(np.int64))
 
 
+def test_mass_matrices_and_centers_of_mass_are_the_single_state_ones_bit_for_bit(table_robot):
+    """mass_matrices and centers_of_mass give, row by row, the very bits of mass_matrix and center_of_mass on
+    random states (zero, signed zero and equal angles included), on Table I's robot and on a random design's; a NaN
+    angle is refused naming its place."""
+    rng = np.random.default_rng(5)
+    n = 300
+    q = rng.normal(size=(n, 3)) * rng.choice([1e-3, 1.0, 30.0], size=(n, 3))
+    q[::7, 1] = q[::7, 0]
+    q[::11] = 0.0
+    q[::13, 2] = -0.0
+    for robot in (table_robot, load_robot(random_params(rng))):
+        H, c = robot.mass_matrices(q), robot.centers_of_mass(q)
+        H1 = np.array([robot.mass_matrix(x) for x in q])
+        c1 = np.array([robot.center_of_mass(x) for x in q])
+        assert H.shape == (n, 3, 3) and c.shape == (n, 3)
+        assert np.array_equal(H.view(np.int64), H1.view(np.int64))
+        assert np.array_equal(c.view(np.int64), c1.view(np.int64))
+    q[4, 0] = math.nan
+    for call in (table_robot.mass_matrices, table_robot.centers_of_mass):
+        with pytest.raises(ParamsError, match=r"^q\[4, 0\] = nan is not finite; give finite values \[rad\]"):
+            call(q)
+
+
 def test_inverse_dynamics_rows_refuses_rows_of_two_sizes_and_a_nan(table_robot):
     """Rates of another row count and a NaN angle raise a ParamsError naming the argument."""
     q = np.zeros((4, 3))

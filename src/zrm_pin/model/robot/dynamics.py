@@ -126,9 +126,32 @@ class Robot:
         Raises:
             ParamsError: ``q`` is not three finite real numbers of at most 1e6 rad.
         """
-        M = pin.crba(self.model, self.data, self.tree_q(q))
+        return self._mass(self.tree_q(q))
+
+    def mass_matrices(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Return the reduced mass matrices of many states, one per row: :meth:`mass_matrix` of each row, bit for
+        bit, the states checked once for all rows (the tree states as in :meth:`inverse_dynamics_rows`).
+
+        Args:
+            q: Absolute angles [rad], (N, 3).
+
+        Returns:
+            The matrices, (N, 3, 3) [kg m^2].
+
+        Raises:
+            ParamsError: ``q`` is not an (N, 3) array of finite real numbers of at most 1e6 rad.
+        """
+        th = states(q, "q", "rad") @ self.S.T
+        out = np.empty((len(th), 3, 3))
+        for k in range(len(th)):
+            out[k] = self._mass(th[k])
+        return out
+
+    def _mass(self, th: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``S^T M S`` [kg m^2] at the tree joint angles ``th`` [rad] (CRBA's upper triangle made symmetric)."""
+        M = pin.crba(self.model, self.data, th)
         M = np.triu(M) + np.triu(M, 1).T
-        return self.S.T @ M @ self.S
+        return np.asarray(self.S.T @ M @ self.S, dtype=np.float64)
 
     def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
         """Return the three motor torques [N m] from RNEA on the tree.
@@ -180,6 +203,12 @@ class Robot:
     def center_of_mass(self, q: ArrayLike) -> NDArray[np.float64]:
         """Return the system CM in the base frame [m] (3 values)."""
         return np.array(pin.centerOfMass(self.model, self.data, self.tree_q(q)))
+
+    def centers_of_mass(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Return the system CM of many states, one per row: :meth:`center_of_mass` of each row, bit for bit, the
+        states checked once (q: absolute angles [rad], (N, 3); returns (N, 3) [m])."""
+        th = states(q, "q", "rad") @ self.S.T
+        return np.array([pin.centerOfMass(self.model, self.data, x) for x in th]).reshape(len(th), 3)
 
     def base_wrench(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
         """Return the wrench the manipulator exerts on its base.
