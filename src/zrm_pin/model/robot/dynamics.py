@@ -142,15 +142,16 @@ class Robot:
             ParamsError: ``q`` is not an (N, 3) array of finite real numbers of at most 1e6 rad.
         """
         th = states(q, "q", "rad") @ self.S.T
-        out = np.empty((len(th), 3, 3))
-        for k in range(len(th)):
-            out[k] = self._mass(th[k])
-        return out
+        M = np.array([pin.crba(self.model, self.data, x) for x in th]).reshape(len(th), self.model.nv, self.model.nv)
+        return self._reduced(M)
 
     def _mass(self, th: NDArray[np.float64]) -> NDArray[np.float64]:
-        """``S^T M S`` [kg m^2] at the tree joint angles ``th`` [rad] (CRBA's upper triangle made symmetric)."""
-        M = pin.crba(self.model, self.data, th)
-        M = np.triu(M) + np.triu(M, 1).T
+        """``S^T M S`` [kg m^2] at the tree joint angles ``th`` [rad]."""
+        return self._reduced(pin.crba(self.model, self.data, th))
+
+    def _reduced(self, M: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``S^T M S`` [kg m^2] of CRBA's tree matrices ``M`` (..., nv, nv), their upper triangle made symmetric."""
+        M = np.triu(M) + np.swapaxes(np.triu(M, 1), -1, -2)
         return np.asarray(self.S.T @ M @ self.S, dtype=np.float64)
 
     def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
