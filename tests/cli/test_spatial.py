@@ -1,4 +1,4 @@
-"""Tests of zrm_pin.cli.spatial: zrm design, zrm export, zrm plan and zrm simulate with --arm spatial."""
+"""Tests of zrm_pin.cli.spatial: zrm design, zrm export, zrm plan, zrm simulate and zrm view with --arm spatial."""
 
 from __future__ import annotations
 

@@ -1,10 +1,11 @@
-"""``--arm spatial`` of ``zrm design``, ``zrm export``, ``zrm plan`` and ``zrm simulate``: the two-module spatial
-arm designed, written for other tools (its URDF or a MuJoCo model), its straight tip lines planned and run in
-closed loop.
+"""``--arm spatial`` of ``zrm design``, ``zrm export``, ``zrm plan``, ``zrm simulate`` and ``zrm view``: the
+two-module spatial arm designed, written for other tools (its URDF or a MuJoCo model), its straight tip lines
+planned, run in closed loop and shown moving in 3-D.
 
 :func:`add_arm_options` adds ``--arm`` and the spatial arm's own options to a command (:func:`add_simulate_options`
-to ``zrm simulate``, whose ``--goal`` and ``--method`` it widens); :func:`run_spatial` runs the spatial handler
-when ``--arm spatial`` is given (and refuses the planar arm's options there, and the spatial options without it).
+to ``zrm simulate`` and :func:`add_view_options` to ``zrm view``, whose ``--goal`` and ``--method`` they widen);
+:func:`run_spatial` and :func:`run_view` run the spatial handler when ``--arm spatial`` is given (and refuse the
+planar arm's options there, and the spatial options without it).
 """
 
 from __future__ import annotations
