@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import io
-
-import mujoco
 import numpy as np
 import pytest
 
@@ -13,7 +10,7 @@ from zrm_pin.spatial.home import sphere
 from zrm_pin.spatial.kinematics import reaction_rows, tip, tip_jacobian
 from zrm_pin.spatial.mjcf import qpos_order
 from zrm_pin.spatial.plan import SpatialPlan, plan_spatial
-from zrm_pin.spatial.urdf import module_closures
+from zrm_pin.spatial.replay import mujoco_replay
 
 #: A goal offset from home [m] that both methods reach.
 OFFSET = np.array([0.03, -0.04, 0.05])
@@ -92,37 +89,13 @@ def test_gravity_adds_the_weight_and_no_moment(arm):
     assert s["peak_total_base_moment"] <= 1e-9 and s["peak_base_moment"] <= 1e-9
 
 
-def _replay(arm, plan: SpatialPlan) -> tuple[float, float, float]:
-    """Replay the CSV's angles in MuJoCo (kinematically): the largest closure gap [m], CM offset [m] and angular
-    momentum [kg m^2/s], qvel from central differences of qpos."""
-    table = np.loadtxt(io.StringIO(plan.csv()), delimiter=",", skiprows=1)
-    names = plan.csv().splitlines()[0].split(",")
-    col = {n: i for i, n in enumerate(names)}
-    m = mujoco.MjModel.from_xml_string(arm.mjcf(gravity=False))
-    data = mujoco.MjData(m)
-    order = [col[j] for j in qpos_order(arm.design)]
-    t, qpos = table[:, 0], table[:, order]
-    qvel = np.gradient(qpos, t, axis=0, edge_order=2)
-    site = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, n) for n in
-            (f"{c}_{x}" for c, a, _, b, _ in module_closures(arm.design) for x in (a, b))}
-    sites = [(site[f"{c}_{a}"], site[f"{c}_{b}"]) for c, a, _, b, _ in module_closures(arm.design)]
-    gap = cm = ang = 0.0
-    for qp, qv in zip(qpos, qvel, strict=True):
-        data.qpos[:], data.qvel[:] = qp, qv
-        mujoco.mj_forward(m, data)
-        mujoco.mj_subtreeVel(m, data)
-        gap = max(gap, max(float(np.linalg.norm(data.site_xpos[i] - data.site_xpos[j])) for i, j in sites))
-        cm = max(cm, float(np.linalg.norm(data.subtree_com[1])))
-        ang = max(ang, float(np.linalg.norm(data.subtree_angmom[1])))
-    return gap, cm, ang
-
-
 def test_csv_replayed_in_mujoco_keeps_closures_cm_and_zero_momentum(arm, lines):
-    """The rns CSV replayed in MuJoCo on the exported model: closures closed, CM at O, angular momentum zero to the
-    replay's accuracy (far below the min-norm line's, replayed the same way)."""
-    gap, cm, ang = _replay(arm, lines["rns"])
-    _, _, ang_mn = _replay(arm, lines["min-norm"])
-    assert gap <= 1e-12 and cm <= 1e-12
+    """The rns CSV replayed in MuJoCo on the exported model (:func:`~zrm_pin.spatial.replay.mujoco_replay`, itself
+    checked against MuJoCo summed body by body): closures closed, CM at O, angular momentum zero to the replay's
+    accuracy (far below the min-norm line's, replayed the same way)."""
+    rns, mn = (mujoco_replay(arm, lines[m]) for m in ("rns", "min-norm"))
+    assert rns["max_closure_gap"] <= 1e-12 and rns["max_cm_offset"] <= 1e-12
+    ang, ang_mn = rns["peak_angular_momentum"], mn["peak_angular_momentum"]
     assert ang_mn > 1e-3 and ang <= 1e-10 and ang <= 1e-8 * ang_mn
 
 
