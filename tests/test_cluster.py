@@ -22,6 +22,7 @@ from pathlib import Path
 import psutil
 import pytest
 
+import zrm_pin
 from zrm_pin import Arm
 from zrm_pin.cases import build_case
 from zrm_pin.cluster import MAX_WORKERS, ClusterError, Engine, Failed, local_cores, run_batch, split
@@ -258,8 +259,9 @@ def test_a_separate_cluster_started_with_dask_s_commands_gives_the_same_results(
     items and returns what this process computes, bit for bit, and so does the robustness analysis."""
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
-    root = Path(__file__).parent.parent  # the worker imports this module, and the checkout's zrm_pin
-    env = os.environ | {"PYTHONPATH": os.pathsep.join([str(root), str(root / "src")])}
+    # the worker imports this module, and the zrm_pin this test imports (an installed one, or a checkout's src)
+    root, package = Path(__file__).parent.parent, Path(zrm_pin.__file__).resolve().parent.parent
+    env = os.environ | {"PYTHONPATH": os.pathsep.join([str(root), str(package)])}
     scheduler = subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(port),
                                   "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
     worker = None

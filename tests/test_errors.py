@@ -652,6 +652,14 @@ def _dyn_slots():
         ("robot.Robot.inverse_dynamics.qd", ("vector3",), lambda v: r().inverse_dynamics(q0, v, z3)),
         ("robot.Robot.inverse_dynamics.qdd", ("vector3",), lambda v: r().inverse_dynamics(q0, z3, v)),
         ("robot.Robot.base_wrench.q", ("rows3",), lambda v: r().base_wrench(v, np.zeros((4, 3)), np.zeros((4, 3)))),
+        *[(f"robot.Robot.{m}.q", ("rows3",), lambda v, m=m: getattr(r(), m)(v))
+          for m in ("mass_matrices", "centers_of_mass")],
+        ("robot.Robot.inverse_dynamics_rows.q", ("rows3",), lambda v: r().inverse_dynamics_rows(
+            v, np.zeros((4, 3)), np.zeros((4, 3)))),
+        ("robot.Robot.inverse_dynamics_rows.qd", ("rows3",), lambda v: r().inverse_dynamics_rows(
+            np.zeros((4, 3)), v, np.zeros((4, 3)))),
+        ("robot.Robot.inverse_dynamics_rows.qdd", ("rows3",), lambda v: r().inverse_dynamics_rows(
+            np.zeros((4, 3)), np.zeros((4, 3)), v)),
         ("robot.Robot.base_wrench.qd", ("vector3",), lambda v: r().base_wrench(q0, v, z3)),
         ("robot.Robot.base_wrench.qdd", ("vector3",), lambda v: r().base_wrench(q0, z3, v)),
         ("robot.Robot.tree_wrenches.thetas", ("rows9",), lambda v: r().tree_wrenches(v, np.zeros((4, 9)),

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from zrm_pin.sweep import parse_space, sweep
-from zrm_pin.sweep.run import SweepResult
+from zrm_pin.sweep.result import SweepResult
 from zrm_pin.sweep.shortcut import LEVELS, bounds, refinements
 
 #: The example space with a coarse mesh (each design's converged area near 0.1 s).

@@ -75,7 +75,7 @@ def _cmd_sweep(args: argparse.Namespace) -> None:
     from ..files import atomic_folder
     from ..progress import progress_bar
     from ..sweep import load_space, sweep
-    from ..sweep.run import sweep_files
+    from ..sweep.result import sweep_files
 
     space = load_space(args.space)
     with atomic_folder(args.out, sweep_files(), what="sweep") as build:  # the folder is checked before any work
@@ -100,7 +100,8 @@ def _add_scheduler(p: argparse.ArgumentParser, what: str) -> None:
 def add_sweep_command(command: Command) -> None:
     """``zrm sweep``: its subcommand, handler and options."""
     from ..cluster import MAX_WORKERS, local_cores
-    from ..sweep.run import AREAS, MAX_WRITE_BEST
+    from ..sweep.result import MAX_WRITE_BEST
+    from ..sweep.run import AREAS
     from ..sweep.space import MAX_DESIGNS, MAX_SEED
 
     p = command("sweep", _cmd_sweep, "evaluate many designs of a space on Dask: the balance, its penalty, the "

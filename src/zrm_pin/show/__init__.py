@@ -6,7 +6,8 @@ figure) loads neither meshcat nor the viewer:
 * the figures of :mod:`zrm_pin.show.figures`, each returning a :class:`matplotlib.figure.Figure`:
   :func:`plot_reach` (Fig. 3), :func:`plot_workspace` (Fig. 4), :func:`plot_cases` (Fig. 5),
   :func:`plot_trajectory`, :func:`plot_robustness` (with :func:`plot_peak_histogram` and
-  :func:`plot_sensitivity`), :func:`plot_pareto`, :func:`plot_attitude`, and :func:`save_png` to write one;
+  :func:`plot_sensitivity`), :func:`plot_pareto`, :func:`plot_attitude`, :func:`plot_conditioning` (the spatial
+  arm), and :func:`save_png` to write one;
 * the viewer of :mod:`zrm_pin.show.viewer`: :func:`show` (live, on 127.0.0.1), and the pages of
   :mod:`zrm_pin.show.pages`: :func:`export_html` and :func:`export_comparison_html` (self-contained pages),
   :func:`notebook_html` (a page embedded in a notebook);
@@ -33,6 +34,7 @@ if TYPE_CHECKING:
     from .figures import (
         plot_attitude,
         plot_cases,
+        plot_conditioning,
         plot_pareto,
         plot_peak_histogram,
         plot_reach,
@@ -48,8 +50,9 @@ if TYPE_CHECKING:
 
 #: Each public name and the module that defines it, imported on first use.
 _EXPORTS = {
-    **dict.fromkeys(("plot_attitude", "plot_cases", "plot_pareto", "plot_peak_histogram", "plot_reach",
-                     "plot_robustness", "plot_sensitivity", "plot_trajectory", "plot_workspace", "save_png"),
+    **dict.fromkeys(("plot_attitude", "plot_cases", "plot_conditioning", "plot_pareto", "plot_peak_histogram",
+                     "plot_reach", "plot_robustness", "plot_sensitivity", "plot_trajectory", "plot_workspace",
+                     "save_png"),
                     ".figures"),
     "link_segments": ".links",
     **dict.fromkeys(("export_comparison_html", "export_html", "notebook_html"), ".pages"),
@@ -78,6 +81,7 @@ __all__ = [
     "notebook_html",
     "plot_attitude",
     "plot_cases",
+    "plot_conditioning",
     "plot_pareto",
     "plot_peak_histogram",
     "plot_reach",

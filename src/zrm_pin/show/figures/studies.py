@@ -172,7 +172,7 @@ def plot_pareto(result: Any, title: str = "") -> Figure:
     which way is better; the legends sit below the panels.
 
     Args:
-        result: What :func:`zrm_pin.sweep.sweep` returned (a :class:`~zrm_pin.sweep.run.SweepResult`).
+        result: What :func:`zrm_pin.sweep.sweep` returned (a :class:`~zrm_pin.sweep.result.SweepResult`).
         title: Figure title (default: the designs, the space and the feasible count).
     """
     fig = Figure(figsize=(17.0, 8.0), dpi=DPI, layout="constrained")

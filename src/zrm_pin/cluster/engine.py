@@ -1,36 +1,5 @@
-"""The engine design sweeps and the robustness analysis run on: Dask (``dask.distributed``), embedded or remote.
-
-An :class:`Engine` runs one function on many independent items, in batches (one task evaluates many items:
-one item takes milliseconds to a second and a Dask task costs about a millisecond), in one of three places:
-
-* ``workers=1`` (and no scheduler): this process, one batch after the other, with no Dask at all;
-* ``workers=K > 1``: a :class:`distributed.LocalCluster` of ``K`` worker processes on this machine, one thread
-  each, every socket bound to 127.0.0.1 only, with no dashboard (the scheduler's HTTP server answers health
-  checks only, on a free loopback port); it is shut down when the engine closes, also on Ctrl-C;
-* ``scheduler="tcp://HOST:PORT"``: an existing Dask cluster (a scheduler and workers started with Dask's own
-  ``dask scheduler`` / ``dask worker`` commands); an address that is not one (an IPv4 address with a number
-  above 255, a malformed name) or whose host name does not resolve is a one-line :class:`ClusterError` at
-  once, and one that does not answer within ``timeout`` seconds is one too, not a hang.
-
-Whatever the place, :meth:`Engine.map` returns one result per item in the items' order, each computed by the
-same function from the same inputs alone, so that the results are bit-identical for one worker, ``K`` workers
-and a separate cluster (the workers run one thread each, and every batch, in this process or on a worker, runs
-with one thread in each BLAS and OpenMP library: a worker is one core's). :attr:`Engine.times` says where the
-last map's time went (:class:`MapTimes`: its tasks, the CPU time and the busy time of the processes that ran
-them, and so the workers' idle time); ``taper=True`` makes the last batches smaller (:func:`split`), so that the
-workers run out of work together. An item whose function raises becomes a :class:`Failed` (its index, the
-error's class and its one line), not the end of the run; a worker process that dies takes its batch with it,
-which is recorded the same way.
-
-Worker processes of a local cluster ignore Ctrl-C (the terminal sends it to the whole process group): the
-parent handles it, cancels what has not run and shuts the cluster down. Signals: a local cluster starts and
-shuts down whole (an interruption waits for the end of either, :func:`zrm_pin.files.uninterrupted`, so that
-Dask's exit hook never finds a cluster half made), multiprocessing's resource tracker is started with
-SIGHUP blocked (a terminal's hang-up, sent to the whole process group, would end it, and the tracker started
-again in its place would print a KeyError for each semaphore it never saw), Dask's logs stay silent, even at
-CRITICAL, while an engine is open, and :meth:`Engine.map` stops between batches once a signal has arrived
-(:func:`zrm_pin.files.check_interrupt`), even one whose exception a callback swallowed.
-"""
+"""The engine itself: :class:`Engine`, its three places (this process, a local Dask cluster, a remote one), the
+scheduler address checks and the signals and logs around a cluster (see :mod:`zrm_pin.cluster`)."""
 
 from __future__ import annotations
 
@@ -43,16 +12,14 @@ import signal
 import time
 import uuid
 from collections.abc import Callable, Generator, Iterator, Sequence
-from dataclasses import dataclass, field
 from typing import Any
 
-from ._checks import count, finite, shown
-from .errors import ClusterError
-from .files import check_interrupt, uninterrupted
-from .progress import progress_bar
+from .._checks import count, finite, shown
+from ..errors import ClusterError
+from ..files import check_interrupt, uninterrupted
+from .batches import Failed, MapTimes, local_cores, one_line, one_thread, split, timed_batch, warm, warm_here
 
-__all__ = ["CONNECT_TIMEOUT", "MAX_BATCH", "MAX_TIMEOUT", "MAX_WORKERS", "WARM_MODULES", "ClusterError", "Engine",
-           "Failed", "MapTimes", "dask_setup", "local_cores", "progress_bar", "run_batch", "split"]
+__all__ = ["CONNECT_TIMEOUT", "MAX_BATCH", "MAX_TIMEOUT", "MAX_WORKERS", "Engine", "dask_setup"]
 
 #: Most worker processes of a local cluster.
 MAX_WORKERS = 256
@@ -79,156 +46,6 @@ _SILENT = logging.CRITICAL + 10
 #: A host name: dot-separated labels of letters, digits, hyphens and underscores, none starting or ending with a
 #: hyphen, at most 253 characters.
 _HOST_LABEL = re.compile(r"^(?!-)[A-Za-z0-9_-]{1,63}(?<!-)$")
-
-
-def local_cores() -> int:
-    """Return the CPU cores this process may run on (its affinity where the system has one)."""
-    if hasattr(os, "sched_getaffinity"):
-        return max(1, len(os.sched_getaffinity(0)))
-    return max(1, os.cpu_count() or 1)
-
-
-@dataclass(frozen=True)
-class Failed:
-    """An item whose function raised (or whose worker died): a result of :meth:`Engine.map`.
-
-    Attributes:
-        index: The item's index.
-        error: The exception's class name (``"PlanningError"``, ``"KilledWorker"``).
-        message: Its message, on one line.
-    """
-
-    index: int
-    error: str
-    message: str
-
-    @property
-    def reason(self) -> str:
-        """One line: ``"PlanningError: ..."``."""
-        return f"{self.error}: {self.message}"
-
-
-def _one_line(exc: BaseException) -> str:
-    """Return an exception's message on one line, at most 500 characters."""
-    text = " ".join(str(exc).split()) or type(exc).__name__
-    return text if len(text) <= 500 else text[:497] + "..."
-
-
-def run_batch(func: Callable[[Any, Any], Any], shared: Any, batch: Sequence[tuple[int, Any]]) -> list[tuple[int, Any]]:
-    """Run ``func(shared, item)`` on each ``(index, item)`` of a batch; return ``(index, result or Failed)``.
-
-    An exception of an item (any :class:`Exception`) is its :class:`Failed`; the next items still run.
-    """
-    out: list[tuple[int, Any]] = []
-    for index, item in batch:
-        try:
-            out.append((index, func(shared, item)))
-        except Exception as exc:  # noqa: BLE001 - recorded with the item: one bad design does not end a sweep
-            out.append((index, Failed(index, type(exc).__name__, _one_line(exc))))
-    return out
-
-
-def _timed_batch(func: Callable[[Any, Any], Any], shared: Any,
-                 batch: Sequence[tuple[int, Any]]) -> tuple[list[tuple[int, Any]], float, float, int]:
-    """Return :func:`run_batch` of a batch with the CPU time [s] and the wall time [s] the process running it spent
-    on it, and that process's id (what :class:`MapTimes` adds up)."""
-    c0, t0 = time.process_time(), time.perf_counter()
-    out = run_batch(func, shared, batch)
-    return out, time.process_time() - c0, time.perf_counter() - t0, os.getpid()
-
-
-@dataclass
-class MapTimes:
-    """Where the time of one :meth:`Engine.map` went (:attr:`Engine.times` after it).
-
-    Attributes:
-        items: Items mapped.
-        tasks: Tasks (batches) they ran in.
-        workers: Worker processes of the engine.
-        wall_s: Wall time of the map in the caller, from the first task sent to the last result in [s].
-        cpu_s: CPU time the processes running the batches spent on them, all batches [s].
-        busy_s: Wall time the batches ran for on their workers, all batches [s]; ``workers * wall_s - busy_s``
-            is the time the workers sat idle: waiting for the scheduler, for the transfers, and at the end.
-        per_worker: Each worker process's (by its process id) CPU time [s] and items.
-    """
-
-    items: int = 0
-    tasks: int = 0
-    workers: int = 1
-    wall_s: float = 0.0
-    cpu_s: float = 0.0
-    busy_s: float = 0.0
-    per_worker: dict[int, tuple[float, int]] = field(default_factory=dict)
-
-    def add(self, items: int, cpu_s: float, busy_s: float, pid: int) -> None:
-        """Add one batch of ``items`` items that took ``cpu_s`` [s] of CPU time and ``busy_s`` [s] on worker ``pid``."""
-        self.tasks += 1
-        self.cpu_s += cpu_s
-        self.busy_s += busy_s
-        cpu, n = self.per_worker.get(pid, (0.0, 0))
-        self.per_worker[pid] = (cpu + cpu_s, n + items)
-
-    def as_dict(self) -> dict[str, float]:
-        """The figures as plain numbers: ``tasks``, ``wall_s``, ``cpu_s``, ``busy_s``, ``idle_s`` (the workers'
-        idle time), ``cpu_s_per_item`` [s] and ``worker_cpu_s_per_item_max`` (the busiest worker's) [s]."""
-        per_item = [cpu / n for cpu, n in self.per_worker.values() if n]
-        return {"tasks": float(self.tasks), "wall_s": self.wall_s, "cpu_s": self.cpu_s, "busy_s": self.busy_s,
-                "idle_s": max(0.0, self.workers * self.wall_s - self.busy_s),
-                "cpu_s_per_item": self.cpu_s / self.items if self.items else 0.0,
-                "worker_cpu_s_per_item_max": max(per_item, default=0.0)}
-
-
-def split(n: int, size: int, workers: int = 1, taper: bool = False) -> list[int]:
-    """Return the sizes of the batches ``n`` items are sent in: ``size`` each (the last one the rest), or, with
-    ``taper``, ``size`` while there are many left and then smaller, each at most the items left over twice the
-    workers (down to one), so that the workers run out of work together instead of one waiting for the
-    other's last large batch."""
-    sizes: list[int] = []
-    left = n
-    while left > 0:
-        k = min(size, left) if not taper else max(1, min(size, left, -(-left // (2 * max(1, workers)))))
-        sizes.append(k)
-        left -= k
-    return sizes
-
-
-#: The modules a worker imports when it joins (:meth:`Engine.open`), so that the first batch is not slowed by them.
-WARM_MODULES = ("zrm_pin.arm", "zrm_pin.motion", "zrm_pin.planning.workspace", "zrm_pin.simulation")
-
-
-def _warm() -> None:
-    """Import :data:`WARM_MODULES` (on a worker, from :meth:`Engine.open`; one that fails is left to its task), then
-    hold numpy's and scipy's BLAS and OpenMP libraries to one thread in this process (:func:`_one_thread`)."""
-    _warm_here()
-    _one_thread().__enter__()  # for the worker's life
-
-
-_WARMED: list[bool] = []
-
-
-def _warm_here() -> None:
-    """Import :data:`WARM_MODULES` in this process once (the libraries they load are then held to one thread)."""
-    if not _WARMED:
-        import importlib
-
-        for name in WARM_MODULES:
-            with contextlib.suppress(Exception):
-                importlib.import_module(name)
-        _WARMED.append(True)
-
-
-def _one_thread() -> contextlib.AbstractContextManager[Any]:
-    """Return a context in which the BLAS and OpenMP libraries this process has loaded use one thread each.
-
-    A worker is one core's: a library's own threads would compete with the other workers for the cores (and,
-    in a process held to one core, with each other), spending CPU time for no gain. Dask starts its worker
-    processes with ``OMP_NUM_THREADS=1`` and the like, but a library loaded in this process before, or a worker
-    started otherwise, may have more.
-    """
-    from threadpoolctl import ThreadpoolController  # type: ignore[import-untyped]
-
-    out: contextlib.AbstractContextManager[Any] = ThreadpoolController().limit(limits=1)
-    return out
 
 
 def dask_setup(worker: Any = None) -> None:
@@ -291,7 +108,7 @@ def _resolve(address: str) -> None:
         socket.getaddrinfo(host, int(match.group(3)), type=socket.SOCK_STREAM)
     except (socket.gaierror, UnicodeError) as exc:
         raise ClusterError(f"the host {host} of the scheduler address {address} does not resolve "
-                           f"({_one_line(exc)}); check the name, or give the scheduler's IP address") from None
+                           f"({one_line(exc)}); check the name, or give the scheduler's IP address") from None
 
 
 @contextlib.contextmanager
@@ -420,7 +237,7 @@ class Engine:
                 with uninterrupted(), _blocked(signal.SIGINT):
                     self._cluster = self._local_cluster()
                     self._client = Client(self._cluster, set_as_default=False)
-            self._client.run(_warm)
+            self._client.run(warm)
         except BaseException:
             self.close()
             raise
@@ -450,7 +267,7 @@ class Engine:
                                 silence_logs=_SILENT, preload=[__name__])
         except (OSError, TimeoutError, RuntimeError) as exc:
             raise ClusterError(f"the local Dask cluster of {self.workers} workers did not start "
-                               f"({_one_line(exc)}); in a script, put the work under `if __name__ == "
+                               f"({one_line(exc)}); in a script, put the work under `if __name__ == "
                                "\"__main__\":` (each worker process imports the script again), or run with fewer "
                                "workers or workers=1") from None
 
@@ -545,10 +362,10 @@ class Engine:
                  batches: list[list[tuple[int, Any]]]) -> Generator[list[tuple[int, Any]], None, None]:
         """Yield each batch's results as it completes (in this process: in order, with one BLAS thread)."""
         if self.local or not batches:
-            _warm_here()
-            with _one_thread():
+            warm_here()
+            with one_thread():
                 for chunk in batches:  # the batches map appends meanwhile too
-                    out, cpu, busy, pid = _timed_batch(func, shared, chunk)
+                    out, cpu, busy, pid = timed_batch(func, shared, chunk)
                     self.times.add(len(chunk), cpu, busy, pid)
                     yield out
             return
@@ -557,7 +374,7 @@ class Engine:
         try:
             cloudpickle.dumps((func, shared, batches[0]))
         except Exception as exc:  # noqa: BLE001 - any pickling failure is the same one-line refusal
-            raise ClusterError(f"the work cannot be sent to worker processes ({_one_line(exc)}); give workers=1 "
+            raise ClusterError(f"the work cannot be sent to worker processes ({one_line(exc)}); give workers=1 "
                                "or module-level functions and plain data") from None
         from distributed import as_completed
 
@@ -569,7 +386,7 @@ class Engine:
             futures.extend(client.scatter([shared], hash=False))
             shared_future = futures[0]
             for k, chunk in enumerate(batches):
-                futures.append(client.submit(_timed_batch, func, shared_future, chunk,
+                futures.append(client.submit(timed_batch, func, shared_future, chunk,
                                              key=f"zrm-batch-{tag}-{k}", pure=False))
             chunks = dict(zip((f.key for f in futures[1:]), batches, strict=True))
             pending = as_completed(futures[1:], loop=client.loop)
@@ -578,11 +395,11 @@ class Engine:
                     out, cpu, busy, pid = future.result()
                     self.times.add(len(out), cpu, busy, pid)
                 except Exception as exc:  # noqa: BLE001 - a worker died or could not run the task: its items fail
-                    out = [(index, Failed(index, type(exc).__name__, _one_line(exc))) for index, _ in
+                    out = [(index, Failed(index, type(exc).__name__, one_line(exc))) for index, _ in
                            chunks[future.key]]
                 yield out
                 for k in range(len(chunks), len(batches)):  # the batches map appended meanwhile
-                    extra = client.submit(_timed_batch, func, shared_future, batches[k], key=f"zrm-batch-{tag}-{k}",
+                    extra = client.submit(timed_batch, func, shared_future, batches[k], key=f"zrm-batch-{tag}-{k}",
                                           pure=False)
                     futures.append(extra)
                     chunks[extra.key] = batches[k]
