@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -34,6 +35,20 @@ def table_robot():
 def exact_robot(exact_params):
     """The robot of the exact design."""
     return load_robot(exact_params)
+
+
+@pytest.fixture(scope="module")
+def arm() -> Arm:
+    """The exact design as an Arm (a test module may define its own ``arm`` instead)."""
+    return Arm.exact()
+
+
+@pytest.fixture(scope="module")
+def reference(arm: Arm) -> Any:
+    """The reactionless reference motion of the module's ``arm`` (Fig. 5's case), as the robustness tests take it."""
+    from zrm_pin.cases import build_case
+
+    return build_case("reactionless", arm).trajectory
 
 
 def random_params(rng: np.random.Generator) -> Params:

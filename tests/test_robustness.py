@@ -28,16 +28,6 @@ SIGMAS = {"sigma_lc": 1e-3, "sigma_m": 5e-3, "sigma_I": 1e-2, "sigma_l": 2e-4}
 
 
 @pytest.fixture(scope="module")
-def arm():
-    return Arm.exact()
-
-
-@pytest.fixture(scope="module")
-def reference(arm):
-    return build_case("reactionless", arm).trajectory
-
-
-@pytest.fixture(scope="module")
 def result(arm, reference):
     """Small tolerances of every kind on 16 arms, with the linear map, on two workers."""
     return rb.robustness(arm, reference, **SIGMAS, n=16, seed=7, workers=2, budget=0.02)

@@ -5,9 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from zrm_pin import Arm
 from zrm_pin import robustness as rb
-from zrm_pin.cases import build_case
 from zrm_pin.errors import SimulationError
 from zrm_pin.robustness_budget import allocate
 
@@ -15,16 +13,6 @@ GIVEN = {"sigma_lc": 1e-3, "sigma_m": 0.01, "sigma_I": 0.02, "sigma_l": 1e-4}
 
 #: The budget of the tests [N m]: about 40 % of the given tolerances' p95 on the ground (0.12 N m).
 BUDGET = 0.05
-
-
-@pytest.fixture(scope="module")
-def arm():
-    return Arm.exact()
-
-
-@pytest.fixture(scope="module")
-def reference(arm):
-    return build_case("reactionless", arm).trajectory
 
 
 @pytest.fixture(scope="module")
