@@ -18,6 +18,19 @@ def test_the_jacobian_is_the_tips_derivative():
     assert np.abs(k.tip_jacobian(d, q) - fd).max() < 1e-8
 
 
+def test_the_jacobian_rate_is_the_tips_acceleration_at_zero_joint_acceleration():
+    """Jdot v equals the second derivative of the tip along q + v t at t = 0 (second central differences of the
+    tip, an independent computation) at random configurations and rates, to 1e-5 of its size."""
+    d = design_spatial(axis=(0.3, 0.5, 0.6), mount=0.1, scale=0.45)
+    rng = np.random.default_rng(4)
+    q, v = rng.uniform(-3, 3, (8, 6)), rng.normal(size=(8, 6))
+    h = 1e-4
+    fd = (k.tip(d, q + h * v) - 2 * k.tip(d, q) + k.tip(d, q - h * v)) / h**2
+    rate = k.tip_jacobian_rate(d, q, v)
+    assert rate.shape == (8, 3)
+    assert np.abs(rate - fd).max() <= 1e-5 * np.abs(fd).max()
+
+
 def test_the_tip_is_vectorized():
     """The tip of a batch of configurations is the tip of each one."""
     d = design_spatial()

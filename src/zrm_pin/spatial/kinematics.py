@@ -32,8 +32,12 @@ from ..planning.kinematics import forward_kinematics, jacobian
 if TYPE_CHECKING:
     from .design import SpatialDesign
 
-__all__ = ["conditioning", "flat_margin", "limit_slack", "reaction_free_basis", "reaction_rows", "tip",
-           "tip_jacobian"]
+__all__ = ["DIFF_STEP", "conditioning", "flat_margin", "limit_slack", "reaction_free_basis", "reaction_rows", "tip",
+           "tip_jacobian", "tip_jacobian_rate"]
+
+#: Step of the central differences of :func:`tip_jacobian_rate` (and of the planned paths' second derivatives)
+#: [-].
+DIFF_STEP = 1e-5
 
 
 def _rz(t: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -74,6 +78,16 @@ def tip_jacobian(d: SpatialDesign, q: ArrayLike) -> NDArray[np.float64]:
     J2 = jacobian(d.arm2, qa[..., 3:])  # (..., 2, 3)
     J[..., :, 3:] = np.einsum("...ij,jk,...kl->...il", R9, d.rotation[:, :2], J2)
     return J
+
+
+def tip_jacobian_rate(d: SpatialDesign, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+    """Return ``Jdot v`` (..., 3) [m/s^2]: the tip's acceleration at ``q`` (..., 6) [rad] moving at ``v``
+    (..., 6) [rad/s] with no joint acceleration, by central differences of :func:`tip_jacobian` along ``v``
+    (step :data:`DIFF_STEP`)."""
+    qa, va = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
+    h = DIFF_STEP
+    dJ = (tip_jacobian(d, qa + h * va) - tip_jacobian(d, qa - h * va)) / (2 * h)
+    return np.asarray(np.einsum("...ij,...j->...i", dJ, va), dtype=np.float64)
 
 
 def reaction_rows(d: SpatialDesign) -> NDArray[np.float64]:

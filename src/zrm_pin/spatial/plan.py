@@ -6,9 +6,9 @@
 * ``rns``: on the reaction-free flat ``q = q0 + N x`` (:func:`~zrm_pin.spatial.kinematics.reaction_free_basis`:
   link 9 held, each module on its plane), ``x(s)`` the Newton solution of ``tip(q0 + N x) = p(s)`` at every
   sample (:func:`~zrm_pin.spatial.home.lines_from`'s solve, exact to rounding, no drift), ``x' = (J N)^-1 d`` and
-  ``x''`` from ``d/ds (J N x') = 0``. Its rates are ``N x'`` by construction, so the three rows
-  :func:`~zrm_pin.spatial.kinematics.reaction_rows` (``qd3 = 0``, ``h1 . qd1 = 0``, ``h2 . qd2 = 0``) hold
-  exactly, also where ``I2_vz`` changes sign.
+  ``x''`` from ``d/ds (J N x') = 0`` (``Jdot`` by :func:`~zrm_pin.spatial.kinematics.tip_jacobian_rate`). Its
+  rates are ``N x'`` by construction, so the three rows :func:`~zrm_pin.spatial.kinematics.reaction_rows`
+  (``qd3 = 0``, ``h1 . qd1 = 0``, ``h2 . qd2 = 0``) hold exactly, also where ``I2_vz`` changes sign.
 * ``min-norm``: the least joint-rate norm, ``q' = J^+ d``, integrated with error control (DOP853, relative and
   absolute tolerances :data:`ODE_TOL`), each sample then pulled onto the line by least-norm Newton steps.
 
@@ -39,7 +39,16 @@ from ..multibody.figures import wrench_peaks
 from ..multibody.motion import MAX_DURATION
 from ..multibody.rns import MOMENT_TOLERANCE
 from .home import NEWTON_STEPS, SIGMA_FLOOR
-from .kinematics import conditioning, flat_margin, limit_slack, reaction_free_basis, tip, tip_jacobian
+from .kinematics import (
+    DIFF_STEP,
+    conditioning,
+    flat_margin,
+    limit_slack,
+    reaction_free_basis,
+    tip,
+    tip_jacobian,
+    tip_jacobian_rate,
+)
 from .urdf import MODULES, joint_angles
 
 if TYPE_CHECKING:
@@ -62,9 +71,6 @@ ODE_TOL = 1e-12
 
 #: A sample's tip residual that counts as on the line [m].
 LINE_TOL = 1e-11
-
-#: Step of the central differences that give the path's second derivative [-].
-DIFF_STEP = 1e-5
 
 #: Shortest line planned [m] (the goal at the start is no line).
 MIN_LENGTH = 1e-9
@@ -173,10 +179,8 @@ def _rns_path(d: SpatialDesign, q0: NDArray[np.float64], p0: NDArray[np.float64]
                                 "choose a goal nearer the start", s=float(sk), point=target)
         qk = q0 + N @ x
         A = tip_jacobian(d, qk) @ N
-        x1 = np.linalg.solve(A, v)
-        h = DIFF_STEP
-        dA = (tip_jacobian(d, qk + h * N @ x1) - tip_jacobian(d, qk - h * N @ x1)) @ N / (2 * h)
-        q[k], q1[k], q2[k] = qk, N @ x1, N @ np.linalg.solve(A, -dA @ x1)
+        rate = N @ np.linalg.solve(A, v)
+        q[k], q1[k], q2[k] = qk, rate, N @ np.linalg.solve(A, -tip_jacobian_rate(d, qk, rate))
     return q, q1, q2
 
 

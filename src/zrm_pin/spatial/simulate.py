@@ -65,8 +65,17 @@ from ..model.hardware import EXAMPLE_BASE
 from ..multibody.plant import Reduced
 from ..multibody.rns import ATTITUDE_TOLERANCE, MOMENT_TOLERANCE
 from ..multibody.simulate import DEFAULT_DT, GAINS, MotionSimulation, control_steps, simulate_reference
-from .kinematics import conditioning, flat_margin, limit_slack, reaction_free_basis, reaction_rows, tip, tip_jacobian
-from .plan import DEFAULT_DURATION, DIFF_STEP, FORCE_TOLERANCE, METHODS, SpatialPlan, plan_spatial
+from .kinematics import (
+    conditioning,
+    flat_margin,
+    limit_slack,
+    reaction_free_basis,
+    reaction_rows,
+    tip,
+    tip_jacobian,
+    tip_jacobian_rate,
+)
+from .plan import DEFAULT_DURATION, FORCE_TOLERANCE, METHODS, SpatialPlan, plan_spatial
 from .urdf import MODULES
 
 if TYPE_CHECKING:
@@ -108,8 +117,9 @@ class Retarget:
     reaction_free_basis`); ``q*`` is its point with the reference's tip, ``tip(q*) = tip(q_ref)`` (Newton from
     ``x = N^T (q_ref - q)``), with the rate and acceleration that keep it there,
     ``(J N) y = xd_ref``, ``qd* = N y`` and ``(J N) z = xdd_ref - Jdot qd*``, ``qdd* = N z``
-    (``xd_ref = J qd_ref``, ``xdd_ref = J qdd_ref + Jdot qd_ref``; ``Jdot`` by central differences of
-    :data:`~zrm_pin.spatial.plan.DIFF_STEP`), and the command is ``w = qdd* + Kd (qd* - qd) + Kp (q* - q)``.
+    (``xd_ref = J qd_ref``, ``xdd_ref = J qdd_ref + Jdot qd_ref``; ``Jdot v`` by
+    :func:`~zrm_pin.spatial.kinematics.tip_jacobian_rate`), and the command is
+    ``w = qdd* + Kd (qd* - qd) + Kp (q* - q)``.
     On the reference's own flat ``q* = q_ref``: the plain command. What no reaction-free motion corrects,
     ``C (q_ref - q)`` [rad], is kept in :attr:`offsets`.
 
@@ -126,15 +136,9 @@ class Retarget:
         J = tip_jacobian(d, self.q_ref)
         self.p = tip(d, self.q_ref)
         self.pd = np.einsum("kij,kj->ki", J, qd)
-        self.pdd = np.einsum("kij,kj->ki", J, qdd) + self._jdot(self.q_ref, np.asarray(qd, dtype=np.float64))
+        self.pdd = np.einsum("kij,kj->ki", J, qdd) + tip_jacobian_rate(d, self.q_ref, qd)
         self.kp, self.kd = (float(g) for g in gains)
         self.offsets: list[NDArray[np.float64]] = []
-
-    def _jdot(self, q: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
-        """``Jdot v`` (..., 3) [m/s^2] at ``q`` moving at ``v``, by central differences."""
-        h = DIFF_STEP
-        dJ = (tip_jacobian(self.d, q + h * v) - tip_jacobian(self.d, q - h * v)) / (2 * h)
-        return np.asarray(np.einsum("...ij,...j->...i", dJ, v), dtype=np.float64)
 
     def __call__(self, k: int, q: NDArray[np.float64], qd: NDArray[np.float64]) -> NDArray[np.float64]:
         """The command [rad/s^2] at sample ``k`` for the run's motor angles ``q`` [rad] and rates ``qd`` [rad/s]."""
@@ -152,7 +156,7 @@ class Retarget:
         qs = q + N @ x
         A = tip_jacobian(self.d, qs) @ N
         qds = N @ np.linalg.solve(A, self.pd[k])
-        qdds = N @ np.linalg.solve(A, self.pdd[k] - self._jdot(qs, qds))
+        qdds = N @ np.linalg.solve(A, self.pdd[k] - tip_jacobian_rate(self.d, qs, qds))
         self.offsets.append(self.C @ (self.q_ref[k] - q))
         return np.asarray(qdds + self.kd * (qds - qd) + self.kp * (qs - q), dtype=np.float64)
 
